@@ -58,7 +58,7 @@ DERIVATION = 'derivations/duffing.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 4096
+_CHUNK = 8192
 
 
 class ArgumentError(ValueError):
@@ -2764,108 +2764,176 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
 def _c1(order, Omega, k, zeta, a, Q0):
     """c(1) truncated at ``order``; nonzero orders (1, 3, 5, 7, 9, 11, 13, 15)."""
     if order <= 9:
-        # factored closed forms of c_n(1), n <= 9 (cheaper than the recursion here)
-        # (each term below is divided by 1j, applied once to the sum)
-        # order 1
+        # c(1) truncated at order <= 9: the closed forms of c_n(1) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
+        if order < 3:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
+            del _tmp0
+            _G_1 = _inverse(_tmp1, -Omega*zeta, _R_1)
+            del _R_1, _tmp1
+            _c = (-0.5*Q0)*_G_1*1.0j
+            del _G_1
+            return _c
+        if order < 5:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
+            del _tmp0
+            _G_1 = _inverse(_tmp1, -Omega*zeta, _R_1)
+            del _tmp1
+            _c = Q0*_G_1*(-(0.5) + (0.375*Q0**2*_R_1*a)*_G_1)*1.0j
+            del _G_1, _R_1
+            return _c
+        if order < 7:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = Q0**2*_R_1*a
+            del _R_1
+            _tmp5 = k - 9*_tmp0
+            del _tmp0
+            _R_3 = 1/(9*_tmp2 + _tmp5**2)
+            del _tmp2
+            _G_3 = _inverse(_tmp5, -3*_tmp3, _R_3)
+            del _R_3, _tmp3, _tmp5
+            _tmp6 = -(0.5625*_G_1) - 0.09375*_G_3 - 0.28125*np.conjugate(_G_1)
+            del _G_3
+            _c = _tmp4*_tmp6
+            del _tmp6
+            _c += 0.375
+            _c *= _tmp4*_G_1
+            del _tmp4
+            _c -= 0.5
+            _c *= Q0*_G_1*1.0j
+            del _G_1
+            return _c
+        if order < 9:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = Q0**2
+            _tmp5 = _R_1*_tmp4*a
+            del _tmp4
+            _tmp6 = k - 9*_tmp0
+            del _tmp0
+            _R_3 = 1/(9*_tmp2 + _tmp6**2)
+            del _tmp2
+            _G_3 = _inverse(_tmp6, -3*_tmp3, _R_3)
+            del _tmp3, _tmp6
+            _tmp7 = np.conjugate(_G_1)
+            _tmp8 = 0.3515625*_G_1
+            _tmp8 += 0.140625*_G_3
+            _tmp8 += 0.140625*_tmp7
+            _tmp9 = 0.421875*_tmp7
+            _tmp9 += 0.0703125*np.conjugate(_G_3)
+            _tmp9 *= _tmp7
+            _tmp9 += (1.0546875*_R_1 + 0.046875*_R_3)
+            del _R_1, _R_3
+            _tmp9 += 1.0546875*_G_1**2
+            _tmp9 += _G_3*_tmp8
+            del _tmp8
+            _tmp10 = _tmp5*_tmp9
+            del _tmp9
+            _tmp10 -= 0.5625*_G_1
+            _tmp10 -= 0.09375*_G_3
+            del _G_3
+            _tmp10 -= 0.28125*_tmp7
+            del _tmp7
+            _c = _tmp5*_tmp10
+            del _tmp10
+            _c += 0.375
+            _c *= _tmp5*_G_1
+            del _tmp5
+            _c -= 0.5
+            _c *= Q0*_G_1*1.0j
+            del _G_1
+            return _c
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
-        _c = (-0.5*Q0)*_G_1
-        if order < 3:
-            return _c*1j
-        # order 3
-        _tmp3 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp3)
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
         del _tmp1
         _tmp4 = Q0**2
-        _tmp5 = Q0*_tmp4
-        _tmp6 = _G_1**2
-        _c += (0.375*_R_1*_tmp5*a)*_tmp6
-        if order < 5:
-            return _c*1j
-        # order 5
-        _tmp7 = a**2
-        _tmp8 = _tmp4*_tmp5
-        _tmp9 = _R_1**2
-        _tmp10 = k - 9*_tmp0
-        _G_3 = _inverse(_tmp10, -3*_tmp2)
-        _tmp11 = np.conjugate(_G_1)
-        _tmp12 = 3*_tmp11
-        _tmp13 = 6*_G_1
-        _tmp13 += _G_3
-        _tmp13 += _tmp12
-        _c += (-0.09375*_tmp7*_tmp8*_tmp9)*_tmp13*_tmp6
-        if order < 7:
-            return _c*1j
-        # order 7
-        _tmp14 = _R_1*_tmp9
-        _tmp15 = _tmp7*a
-        _tmp16 = _tmp4*_tmp8
-        _tmp17 = np.conjugate(_G_3)
-        _tmp18 = 6*_tmp11
-        _tmp19 = 15*_G_3
-        _R_3 = 1/(_tmp10**2 + 9*_tmp3)
-        del _tmp10, _tmp3
-        _tmp20 = 2*_R_3
-        _tmp21 = _tmp11**2
-        _tmp22 = _G_3**2
-        _tmp23 = 18*_tmp21
-        _tmp23 += 45*_R_1 + _tmp20
-        _tmp23 += 6*_tmp22
-        _tmp23 += 45*_tmp6
-        _tmp23 += _G_1*_tmp19
-        _tmp23 += _G_3*_tmp18
-        _tmp23 += _tmp12*_tmp17
-        del _tmp12
-        _c += (0.0234375*_tmp14*_tmp15*_tmp16)*_tmp23*_tmp6
-        if order < 9:
-            return _c*1j
-        # order 9
-        _tmp24 = _R_1*_tmp14
-        _tmp25 = _tmp15*a
-        _tmp26 = _tmp16*_tmp4
+        _tmp5 = _tmp4*a
         del _tmp4
-        _tmp27 = k - 25*_tmp0
+        _tmp6 = _R_1*_tmp5
+        _tmp7 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp2 + _tmp7**2)
+        _G_3 = _inverse(_tmp7, -3*_tmp3, _R_3)
+        del _tmp7
+        _tmp8 = np.conjugate(_G_1)
+        _tmp9 = np.conjugate(_G_3)
+        _tmp10 = 0.0703125*_tmp9
+        _tmp11 = _G_1**2
+        _tmp12 = 0.3515625*_G_1
+        _tmp12 += 0.140625*_G_3
+        _tmp12 += 0.140625*_tmp8
+        _tmp13 = k - 25*_tmp0
         del _tmp0
-        _G_5 = _inverse(_tmp27, -5*_tmp2)
-        del _tmp2, _tmp27
-        _tmp28 = 4*_R_3
-        _tmp29 = _tmp11*_tmp21
-        _tmp30 = _G_1*_tmp6
-        _tmp31 = _G_3*_tmp22
-        _tmp32 = 45*_tmp29
-        del _tmp29
-        _tmp32 += 126*_tmp30
-        del _tmp30
-        _tmp32 += 12*_tmp31
-        del _tmp31
-        _tmp32 += (189*_R_1)*_G_1
-        _tmp32 += (12*_R_3)*_G_1
-        _tmp32 += 39*_G_1*_tmp22
-        _tmp32 += (54*_R_1)*_G_3
-        _tmp32 += _tmp28*_G_3
-        _tmp32 += 63*_G_3*_tmp6
-        del _G_3
-        _tmp32 += _tmp20*_G_5
-        del _tmp20
-        _tmp32 += 3*_G_5*_tmp22
+        _R_5 = 1/(_tmp13**2 + 25*_tmp2)
+        del _tmp2
+        _G_5 = _inverse(_tmp13, -5*_tmp3, _R_5)
+        del _R_5, _tmp13, _tmp3
+        _tmp14 = (-(3.322265625*_R_1) - 0.2109375*_R_3) - 2.21484375*_tmp11
+        _tmp15 = -(0.685546875*_G_1) - 0.2109375*_G_3 - 0.052734375*_G_5 - 0.31640625*_tmp8
+        _tmp16 = _G_3*_tmp15
+        del _tmp15
+        _tmp16 += -(0.94921875*_R_1) - 0.0703125*_R_3
+        _tmp16 -= 1.107421875*_tmp11
+        _tmp16 -= 0.263671875*_tmp8**2
+        _tmp17 = -(3.75*_tmp10) - 0.791015625*_tmp8
+        _tmp17 *= _tmp8
+        _tmp17 -= (2.373046875*_R_1 + 0.17578125*_R_3)
+        _tmp17 -= 1.5*_tmp10*_tmp9
+        del _tmp9
+        _tmp18 = -(0.03515625*_G_5) - _tmp10
         del _G_5
-        _tmp32 += (135*_R_1)*_tmp11
-        _tmp32 += (18*_R_1)*_tmp17
-        _tmp32 += (10*_R_3)*_tmp11
+        _tmp18 *= _R_3
+        _tmp18 += _G_1*_tmp14
+        del _tmp14
+        _tmp18 += _G_3*_tmp16
+        del _tmp16
+        _tmp18 -= (4.5*_R_1)*_tmp10
+        _tmp18 += _tmp17*_tmp8
+        del _tmp17
+        _tmp19 = 1.0546875*_tmp11
+        del _tmp11
+        _tmp19 += 0.046875*_R_3
         del _R_3
-        _tmp32 += 18*_tmp11*_tmp22
-        del _tmp11, _tmp22
-        _tmp32 += 15*_tmp17*_tmp21
-        _tmp32 += _tmp28*_tmp17
-        del _tmp28
-        _tmp32 += _tmp17**2*_tmp18
-        del _tmp17, _tmp18
-        _tmp32 += _tmp19*_tmp21
-        del _tmp19, _tmp21
-        _c += (-0.017578125*_tmp24*_tmp25*_tmp26)*_tmp32*_tmp6
-        return _c*1j
+        _tmp19 += _G_3*_tmp12
+        del _tmp12
+        _tmp19 += _R_1*(1.0546875 + _tmp5*_tmp18)
+        del _R_1, _tmp18, _tmp5
+        _tmp19 += _tmp8*(_tmp10 + 0.421875*_tmp8)
+        del _tmp10
+        _tmp20 = _tmp6*_tmp19
+        del _tmp19
+        _tmp20 -= 0.5625*_G_1
+        _tmp20 -= 0.09375*_G_3
+        del _G_3
+        _tmp20 -= 0.28125*_tmp8
+        del _tmp8
+        _c = _tmp6*_tmp20
+        del _tmp20
+        _c += 0.375
+        _c *= _tmp6*_G_1
+        del _tmp6
+        _c -= 0.5
+        _c *= Q0*_G_1*1.0j
+        del _G_1
+        return _c
 
     # the recursion over lower orders
     # order 1
@@ -4095,93 +4163,167 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
 def _c3(order, Omega, k, zeta, a, Q0):
     """c(3) truncated at ``order``; nonzero orders (3, 5, 7, 9, 11, 13, 15)."""
     if order <= 9:
-        # factored closed forms of c_n(3), n <= 9 (cheaper than the recursion here)
-        # (each term below is divided by 1j, applied once to the sum)
+        # c(3) truncated at order <= 9: the closed forms of c_n(3) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
             return (Omega + k + zeta + a + Q0) * 0j
-        # order 3
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp2, -3*_tmp0)
-        _tmp3 = k - _tmp1
-        _G_1 = _inverse(_tmp3, -_tmp0)
-        _tmp4 = _G_1**2
-        _tmp5 = _G_1*_tmp4
-        _tmp6 = _G_3*_tmp5
-        _tmp7 = Q0**2
-        _tmp8 = Q0*_tmp7
-        _c = (-0.125*_tmp8*a)*_tmp6
         if order < 5:
-            return _c*1j
-        # order 5
-        _tmp9 = 2*_G_3
-        _tmp10 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp10 + _tmp3**2)
-        del _tmp3
-        _tmp11 = _R_1*_G_3
-        _tmp12 = a**2
-        _tmp13 = _tmp7*_tmp8
-        _c += (0.09375*_tmp12*_tmp13)*_tmp11*_tmp5*(3*_G_1 + _tmp9)
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+            del _R_3, _tmp2
+            _tmp4 = Q0**2
+            _tmp5 = Q0*_tmp4
+            del _tmp4
+            _tmp6 = k - _tmp0
+            del _tmp0
+            _R_1 = 1/(_tmp1 + _tmp6**2)
+            del _tmp1
+            _G_1 = _inverse(_tmp6, -_tmp3, _R_1)
+            del _R_1, _tmp3, _tmp6
+            _tmp7 = _G_1**2
+            _tmp8 = _G_1*_tmp7
+            del _G_1, _tmp7
+            _c = (-0.125*_tmp5*a)*_G_3*_tmp8*1.0j
+            del _G_3, _tmp5, _tmp8
+            return _c
         if order < 7:
-            return _c*1j
-        # order 7
-        _tmp14 = _tmp12*a
-        _tmp15 = _tmp13*_tmp7
-        _tmp16 = _R_1**2
-        _tmp17 = k - 25*_tmp1
-        del _tmp1
-        _G_5 = _inverse(_tmp17, -5*_tmp0)
-        del _tmp0, _tmp17
-        _tmp18 = _G_3*_G_5
-        _tmp19 = np.conjugate(_G_1)
-        _tmp20 = _G_3**2
-        _tmp21 = 4*_tmp20
-        _tmp21 += 3*_R_1
-        _tmp21 += _tmp18
-        _tmp21 += 9*_tmp4
-        _tmp21 += 9*_G_1*_G_3
-        _tmp21 += _tmp19*_tmp9
-        _c += (-0.0703125*_tmp14*_tmp15*_tmp16)*_tmp21*_tmp6
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = k - 9*_tmp0
+            del _tmp0
+            _R_3 = 1/(9*_tmp2 + _tmp4**2)
+            del _tmp2
+            _G_3 = _inverse(_tmp4, -3*_tmp3, _R_3)
+            del _R_3, _tmp3, _tmp4
+            _tmp5 = Q0**2
+            _tmp6 = Q0*_tmp5
+            _tmp7 = _G_1**2
+            _tmp8 = _G_1*_tmp7
+            del _tmp7
+            _c = 0.28125*_G_1
+            del _G_1
+            _c += 0.1875*_G_3
+            _c *= _R_1*_tmp5*a
+            del _R_1, _tmp5
+            _c -= 0.125
+            _c *= (_tmp6*a)*_G_3*_tmp8*1.0j
+            del _G_3, _tmp6, _tmp8
+            return _c
         if order < 9:
-            return _c*1j
-        # order 9
-        _tmp22 = _R_1*_tmp16
-        _tmp23 = _tmp14*a
-        _tmp24 = _tmp15*_tmp7
-        del _tmp7
-        _R_3 = 1/(9*_tmp10 + _tmp2**2)
-        del _tmp10, _tmp2
-        _tmp25 = 6*_R_3
-        _tmp26 = _G_3*_tmp20
-        _tmp27 = 180*_tmp11
-        _tmp27 += 72*_tmp26
-        del _tmp26
-        _tmp27 += 252*_tmp5
-        _tmp27 += (189*_R_1)*_G_1
-        _tmp27 += 45*_G_1*_tmp18
-        _tmp27 += 222*_G_1*_tmp20
-        _tmp27 += _tmp25*_G_1
-        _tmp27 += 18*_G_3*_G_5**2
-        _tmp27 += _R_3*_G_3
-        del _R_3
-        _tmp27 += 36*_G_3*_tmp19**2
-        _tmp27 += 315*_G_3*_tmp4
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+            del _R_3, _tmp2
+            _tmp4 = k - _tmp0
+            _R_1 = 1/(_tmp1 + _tmp4**2)
+            _tmp5 = Q0**2
+            _tmp6 = _R_1*_tmp5*a
+            _tmp7 = Q0*_tmp5
+            del _tmp5
+            _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
+            del _tmp4
+            _tmp8 = _G_1**2
+            _tmp9 = _G_1*_tmp8
+            _tmp10 = k - 25*_tmp0
+            del _tmp0
+            _R_5 = 1/(25*_tmp1 + _tmp10**2)
+            del _tmp1
+            _G_5 = _inverse(_tmp10, -5*_tmp3, _R_5)
+            del _R_5, _tmp10, _tmp3
+            _tmp11 = -(0.6328125*_G_1) - 0.28125*_G_3 - 0.0703125*_G_5 - 0.140625*np.conjugate(_G_1)
+            del _G_5
+            _tmp12 = _G_3*_tmp11
+            del _tmp11
+            _tmp12 += -0.2109375*_R_1
+            del _R_1
+            _tmp12 -= 0.6328125*_tmp8
+            del _tmp8
+            _tmp13 = 0.28125*_G_1
+            del _G_1
+            _tmp13 += 0.1875*_G_3
+            _tmp13 += _tmp6*_tmp12
+            del _tmp12
+            _c = (_tmp7*a)*_G_3*_tmp9*(-(0.125) + _tmp6*_tmp13)*1.0j
+            del _G_3, _tmp13, _tmp6, _tmp7, _tmp9
+            return _c
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        del _tmp2
+        _tmp4 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp4**2)
+        _tmp5 = Q0**2
+        _tmp6 = _tmp5*a
+        _tmp7 = _R_1*_tmp6
+        _tmp8 = Q0*_tmp5
+        del _tmp5
+        _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
         del _tmp4
-        _tmp27 += 39*_G_5*_tmp20
-        _tmp27 += _tmp25*_G_5
-        del _G_5
-        _tmp27 += (54*_R_1)*_tmp19
-        _tmp27 += (9*_R_1)*np.conjugate(_G_3)
-        del _G_3, _R_1
-        _tmp27 += 18*_tmp18*_tmp19
-        del _tmp18
-        _tmp27 += 72*_tmp19*_tmp20
-        del _tmp20
-        _tmp27 += _tmp25*_tmp19
-        del _tmp19, _tmp25
-        _c += (0.005859375*_tmp22*_tmp23*_tmp24)*_tmp27*_tmp6
-        return _c*1j
+        _tmp9 = _G_1**2
+        _tmp10 = _G_1*_tmp9
+        _tmp11 = k - 25*_tmp0
+        del _tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp11**2)
+        del _tmp1
+        _G_5 = _inverse(_tmp11, -5*_tmp3, _R_5)
+        del _R_5, _tmp11, _tmp3
+        _tmp12 = np.conjugate(_G_1)
+        _tmp13 = -(0.6328125*_G_1) - 0.28125*_G_3 - 0.0703125*_G_5 - 0.140625*_tmp12
+        _tmp14 = 1.4765625*_tmp9
+        _tmp14 += 1.107421875*_R_1 + 0.03515625*_R_3
+        _tmp15 = 1.30078125*_G_1
+        _tmp15 += 0.421875*_G_3
+        _tmp15 += 0.228515625*_G_5
+        _tmp15 += 0.421875*_tmp12
+        _tmp16 = 0.263671875*_G_1
+        _tmp16 += 0.10546875*_G_5
+        _tmp16 += 0.10546875*_tmp12
+        _tmp17 = 0.2109375*_tmp12**2
+        _tmp17 += 1.0546875*_R_1 + 0.005859375*_R_3
+        _tmp17 += 1.845703125*_tmp9
+        _tmp17 += _G_3*_tmp15
+        del _tmp15
+        _tmp17 += _G_5*_tmp16
+        del _tmp16
+        _tmp18 = _G_1*_tmp14
+        del _tmp14
+        _tmp18 += _G_3*_tmp17
+        del _tmp17
+        _tmp18 += _R_1*(0.31640625*_tmp12 + 0.052734375*np.conjugate(_G_3))
+        _tmp18 += _R_3*(0.03515625*_G_5 + 0.03515625*_tmp12)
+        del _G_5, _R_3, _tmp12
+        _tmp19 = _tmp6*_tmp18
+        del _tmp18, _tmp6
+        _tmp19 += -0.2109375
+        _tmp19 *= _R_1
+        del _R_1
+        _tmp19 -= 0.6328125*_tmp9
+        del _tmp9
+        _tmp19 += _G_3*_tmp13
+        del _tmp13
+        _tmp20 = 0.28125*_G_1
+        del _G_1
+        _tmp20 += 0.1875*_G_3
+        _tmp20 += _tmp7*_tmp19
+        del _tmp19
+        _c = (_tmp8*a)*_G_3*_tmp10*(-(0.125) + _tmp7*_tmp20)*1.0j
+        del _G_3, _tmp10, _tmp20, _tmp7, _tmp8
+        return _c
 
     # the recursion over lower orders
     if order < 3:
@@ -5510,79 +5652,124 @@ def _c4_orders(order, Omega, k, zeta, a, Q0):
 def _c5(order, Omega, k, zeta, a, Q0):
     """c(5) truncated at ``order``; nonzero orders (5, 7, 9, 11, 13, 15)."""
     if order <= 9:
-        # factored closed forms of c_n(5), n <= 9 (cheaper than the recursion here)
-        # (each term below is divided by 1j, applied once to the sum)
+        # c(5) truncated at order <= 9: the closed forms of c_n(5) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 5:
             return (Omega + k + zeta + a + Q0) * 0j
-        # order 5
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp2, -3*_tmp0)
-        del _tmp2
-        _tmp3 = k - 25*_tmp1
-        _G_5 = _inverse(_tmp3, -5*_tmp0)
-        del _tmp3
-        _tmp4 = _G_3*_G_5
-        _tmp5 = k - _tmp1
-        _G_1 = _inverse(_tmp5, -_tmp0)
-        _tmp6 = _G_1**2
-        _tmp7 = _G_1*_tmp6
-        _tmp8 = _tmp6*_tmp7
-        del _tmp7
-        _tmp9 = _tmp4*_tmp8
-        del _tmp8
-        _tmp10 = Q0**2
-        _tmp11 = Q0*_tmp10
+        if order < 7:
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+            del _R_3, _tmp2
+            _tmp4 = k - 25*_tmp0
+            _R_5 = 1/(25*_tmp1 + _tmp4**2)
+            _G_5 = _inverse(_tmp4, -5*_tmp3, _R_5)
+            del _R_5, _tmp4
+            _tmp5 = Q0**2
+            _tmp6 = Q0*_tmp5
+            _tmp7 = _tmp5*_tmp6
+            del _tmp5, _tmp6
+            _tmp8 = k - _tmp0
+            del _tmp0
+            _R_1 = 1/(_tmp1 + _tmp8**2)
+            del _tmp1
+            _G_1 = _inverse(_tmp8, -_tmp3, _R_1)
+            del _R_1, _tmp3, _tmp8
+            _tmp9 = _G_1**2
+            _tmp10 = _G_1*_tmp9
+            del _G_1
+            _tmp11 = _tmp10*_tmp9
+            del _tmp10, _tmp9
+            _c = (-0.09375*_tmp7*a**2)*_G_3*_G_5*_tmp11*1.0j
+            del _G_3, _G_5, _tmp11, _tmp7
+            return _c
+        if order < 9:
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+            del _R_3, _tmp2
+            _tmp4 = k - 25*_tmp0
+            _R_5 = 1/(25*_tmp1 + _tmp4**2)
+            _G_5 = _inverse(_tmp4, -5*_tmp3, _R_5)
+            del _R_5, _tmp4
+            _tmp5 = k - _tmp0
+            del _tmp0
+            _R_1 = 1/(_tmp1 + _tmp5**2)
+            del _tmp1
+            _tmp6 = Q0**2
+            _tmp7 = Q0*_tmp6
+            _tmp8 = _tmp6*_tmp7
+            del _tmp7
+            _G_1 = _inverse(_tmp5, -_tmp3, _R_1)
+            del _tmp3, _tmp5
+            _tmp9 = _G_1**2
+            _tmp10 = _G_1*_tmp9
+            _tmp11 = _tmp10*_tmp9
+            del _tmp10, _tmp9
+            _tmp12 = 0.3515625*_G_1
+            del _G_1
+            _tmp12 += 0.1640625*_G_3
+            _tmp12 += 0.140625*_G_5
+            _c = (_tmp8*a**2)*_G_3*_G_5*_tmp11*(-(0.09375) + (_R_1*_tmp6*a)*_tmp12)*1.0j
+            del _G_3, _G_5, _R_1, _tmp11, _tmp12, _tmp6, _tmp8
+            return _c
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        del _R_3, _tmp2
+        _tmp4 = k - 25*_tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp4**2)
+        _G_5 = _inverse(_tmp4, -5*_tmp3, _R_5)
+        del _R_5, _tmp4
+        _tmp5 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp5**2)
+        _tmp6 = Q0**2
+        _tmp7 = _R_1*_tmp6*a
+        _tmp8 = Q0*_tmp6
+        _tmp9 = _tmp6*_tmp8
+        del _tmp6, _tmp8
+        _G_1 = _inverse(_tmp5, -_tmp3, _R_1)
+        del _tmp5
+        _tmp10 = _G_1**2
+        _tmp11 = _G_1*_tmp10
         _tmp12 = _tmp10*_tmp11
         del _tmp11
-        _tmp13 = a**2
-        _c = (-0.09375*_tmp12*_tmp13)*_tmp9
-        if order < 7:
-            return _c*1j
-        # order 7
-        _tmp14 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp14 + _tmp5**2)
-        del _tmp14, _tmp5
-        _tmp15 = _tmp10*_tmp12
-        _tmp16 = _tmp13*a
-        _tmp17 = 6*_G_5
-        _tmp18 = 7*_G_3
-        _tmp19 = 15*_G_1
-        _tmp19 += _tmp17
-        _tmp19 += _tmp18
-        _c += (0.0234375*_R_1*_tmp15*_tmp16)*_tmp19*_tmp9
-        if order < 9:
-            return _c*1j
-        # order 9
-        _tmp20 = _tmp16*a
-        _tmp21 = _tmp10*_tmp15
-        del _tmp10
-        _tmp22 = k - 49*_tmp1
+        _tmp13 = k - 49*_tmp0
+        del _tmp0
+        _R_7 = 1/(49*_tmp1 + _tmp13**2)
         del _tmp1
-        _G_7 = _inverse(_tmp22, -7*_tmp0)
-        del _tmp0, _tmp22
-        _tmp23 = np.conjugate(_G_1)
-        _tmp24 = 16*_G_3**2
-        _tmp24 += 15*_R_1
-        _tmp24 += 12*_G_5**2
-        _tmp24 += 17*_tmp4
-        del _tmp4
-        _tmp24 += 60*_tmp6
-        del _tmp6
-        _tmp24 += 47*_G_1*_G_3
-        _tmp24 += 36*_G_1*_G_5
+        _G_7 = _inverse(_tmp13, -7*_tmp3, _R_7)
+        del _R_7, _tmp13, _tmp3
+        _tmp14 = np.conjugate(_G_1)
+        _tmp15 = -(0.826171875*_G_1) - 0.28125*_G_3 - 0.298828125*_G_5 - 0.017578125*_G_7 - 0.123046875*_tmp14
+        _tmp16 = -(0.6328125*_G_1) - 0.2109375*_G_5 - 0.052734375*_G_7 - 0.10546875*_tmp14
+        del _G_7, _tmp14
+        _tmp17 = _G_3*_tmp15
+        del _tmp15
+        _tmp17 += -0.263671875*_R_1
+        del _R_1
+        _tmp17 -= 1.0546875*_tmp10
+        del _tmp10
+        _tmp17 += _G_5*_tmp16
+        del _tmp16
+        _tmp18 = 0.3515625*_G_1
         del _G_1
-        _tmp24 += _G_3*_G_7
-        del _G_3
-        _tmp24 += 3*_G_5*_G_7
-        del _G_5, _G_7
-        _tmp24 += _tmp17*_tmp23
+        _tmp18 += 0.1640625*_G_3
+        _tmp18 += 0.140625*_G_5
+        _tmp18 += _tmp7*_tmp17
         del _tmp17
-        _tmp24 += _tmp18*_tmp23
-        del _tmp18, _tmp23
-        _c += (-0.017578125*_R_1**2*_tmp20*_tmp21)*_tmp24*_tmp9
-        return _c*1j
+        _c = (_tmp9*a**2)*_G_3*_G_5*_tmp12*(-(0.09375) + _tmp7*_tmp18)*1.0j
+        del _G_3, _G_5, _tmp12, _tmp18, _tmp7, _tmp9
+        return _c
 
     # the recursion over lower orders
     if order < 5:

@@ -60,7 +60,7 @@ DERIVATION = 'derivations/helmholtz_duffing.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 4096
+_CHUNK = 8192
 
 
 class ArgumentError(ValueError):
@@ -2099,50 +2099,58 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
 def _c0(order, Omega, k, zeta, b, a, Q0):
     """c(0) truncated at ``order``; nonzero orders (2, 4, 6, 8)."""
     if order <= 4:
-        # factored closed forms of c_n(0), n <= 4 (cheaper than the recursion here)
+        # c(0) truncated at order <= 4: the closed forms of c_n(0) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 2:
             return (Omega + k + zeta + b + a + Q0) * 0j
-        # order 2
+        if order < 4:
+            _G_0 = 1/k
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
+            del _tmp0, _tmp1
+            _c = -0.5*Q0**2*_G_0*_R_1*b
+            del _G_0, _R_1
+            return _c + 0j
+        _G_0 = 1/k
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
         _R_1 = 1/(_tmp1**2 + _tmp2)
-        _G_0 = 1/k
-        _tmp3 = _G_0*b
-        _tmp4 = Q0**2
-        _c = -0.5*_R_1*_tmp3*_tmp4 + 0j
-        if order < 4:
-            return _c
-        # order 4
-        _tmp5 = _tmp4**2
-        _tmp6 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp6)
-        del _tmp1
-        _tmp7 = k - 4*_tmp0
+        _tmp3 = Q0**2*_R_1
+        _tmp4 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp4, _R_1)
+        del _R_1, _tmp1
+        _tmp5 = k - 4*_tmp0
         del _tmp0
-        _G_2 = _inverse(_tmp7, -2*_tmp6)
-        del _tmp6
-        _R_2 = 1/(4*_tmp2 + _tmp7**2)
-        del _tmp2, _tmp7
-        _tmp8 = b**2
-        _tmp9 = 4*_tmp8
-        _tmp10 = 8*_G_0*_tmp8
-        _tmp11 = np.conjugate(_G_1)
-        _tmp12 = np.conjugate(_G_2)
-        _tmp13 = (6*a)*_G_1
-        _tmp13 += 12*_G_0*a - _G_0**2*_tmp9 - 2*_R_2*_tmp8
-        del _G_0, _R_2, _tmp8
-        _tmp13 -= _tmp10*_G_1
-        _tmp13 += (3*a)*_G_2
-        _tmp13 -= _tmp10*_tmp11
-        del _tmp10
-        _tmp13 += (6*a)*_tmp11
-        _tmp13 += (3*a)*_tmp12
-        _tmp13 -= _tmp9*_G_1*_G_2
+        _R_2 = 1/(4*_tmp2 + _tmp5**2)
+        del _tmp2
+        _G_2 = _inverse(_tmp5, -2*_tmp4, _R_2)
+        del _tmp4, _tmp5
+        _tmp6 = np.conjugate(_G_1)
+        _tmp7 = np.conjugate(_G_2)
+        _tmp8 = 0.375*_G_1
+        _tmp8 += 0.75*_G_0
+        _tmp8 += 0.1875*_G_2
+        _tmp8 += 0.375*_tmp6
+        _tmp8 += 0.1875*_tmp7
+        _tmp9 = -(0.25*_G_0) - 0.5*_G_1 - 0.5*_tmp6
+        _tmp10 = _G_0*_tmp9
+        del _tmp9
+        _tmp10 += -0.125*_R_2
+        del _R_2
+        _tmp10 -= 0.25*_G_1*_G_2
         del _G_1, _G_2
-        _tmp13 -= _tmp9*_tmp11*_tmp12
-        del _tmp11, _tmp12, _tmp9
-        _c += (0.0625*_R_1**2*_tmp3*_tmp5)*_tmp13
+        _tmp10 -= 0.25*_tmp6*_tmp7
+        del _tmp6, _tmp7
+        _c = b**2*_tmp10
+        del _tmp10
+        _c += a*_tmp8
+        del _tmp8
+        _c *= _tmp3
+        _c -= 0.5
+        _c *= _G_0*_tmp3*b
+        del _G_0, _tmp3
         return _c
 
     # the recursion over lower orders
@@ -2808,31 +2816,112 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
 
 def _c1(order, Omega, k, zeta, b, a, Q0):
     """c(1) truncated at ``order``; nonzero orders (1, 3, 5, 7, 9)."""
-    if order <= 3:
-        # factored closed forms of c_n(1), n <= 3 (cheaper than the recursion here)
-        # (each term below is divided by 1j, applied once to the sum)
-        # order 1
+    if order <= 5:
+        # c(1) truncated at order <= 5: the closed forms of c_n(1) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
+        if order < 3:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
+            del _tmp0
+            _G_1 = _inverse(_tmp1, -Omega*zeta, _R_1)
+            del _R_1, _tmp1
+            _c = (-0.5*Q0)*_G_1*1.0j
+            del _G_1
+            return _c
+        if order < 5:
+            _G_0 = 1/k
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = k - 4*_tmp0
+            del _tmp0
+            _R_2 = 1/(4*_tmp2 + _tmp4**2)
+            del _tmp2
+            _G_2 = _inverse(_tmp4, -2*_tmp3, _R_2)
+            del _R_2, _tmp3, _tmp4
+            _c = -(0.5*_G_0*b) - (0.25*b)*_G_2
+            del _G_0, _G_2
+            _c *= b
+            _c += 0.375*a
+            _c *= (Q0**2*_R_1)*_G_1
+            del _R_1
+            _c -= 0.5
+            _c *= Q0*_G_1*1.0j
+            del _G_1
+            return _c
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
-        _c = (-0.5*Q0)*_G_1
-        if order < 3:
-            return _c*1j
-        # order 3
-        _tmp3 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp3)
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
         del _tmp1
-        _tmp4 = _G_1**2
-        _tmp5 = Q0**2
-        _tmp6 = Q0*_tmp5
+        _tmp4 = Q0**2*_R_1
+        del _R_1
         _G_0 = 1/k
-        _tmp7 = k - 4*_tmp0
-        _G_2 = _inverse(_tmp7, -2*_tmp2)
-        _tmp8 = b**2
-        _tmp9 = (3*a - 4*_G_0*_tmp8) - (2*_tmp8)*_G_2
-        _c += (0.125*_R_1*_tmp6)*_tmp4*_tmp9
-        return _c*1j
+        _tmp5 = k - 4*_tmp0
+        _R_2 = 1/(4*_tmp2 + _tmp5**2)
+        _G_2 = _inverse(_tmp5, -2*_tmp3, _R_2)
+        del _tmp5
+        _tmp6 = 0.25*_G_2
+        _tmp7 = b**2
+        _tmp8 = k - 9*_tmp0
+        del _tmp0
+        _R_3 = 1/(9*_tmp2 + _tmp8**2)
+        del _tmp2
+        _G_3 = _inverse(_tmp8, -3*_tmp3, _R_3)
+        del _R_3, _tmp3, _tmp8
+        _tmp9 = np.conjugate(_G_1)
+        _tmp10 = 0.25*_tmp9
+        _tmp11 = np.conjugate(_G_2)
+        _tmp12 = -(0.25*_G_0) - _G_1 - 0.5*_tmp9
+        _tmp13 = -_G_1 - _tmp10 - _tmp6
+        _tmp14 = _G_0*_tmp12
+        del _tmp12
+        _tmp14 += -0.125*_R_2
+        _tmp14 += _G_2*_tmp13
+        del _tmp13
+        _tmp14 -= _tmp10*_tmp11
+        _tmp15 = 1.5*_G_1
+        _tmp15 += 1.125*_G_0
+        _tmp15 += 3*_tmp10
+        _tmp15 += 0.1875*_tmp11
+        _tmp15 += 3.75*_tmp6
+        _tmp16 = 0.1875*_tmp9
+        del _tmp9
+        _tmp17 = 0.75*_G_1
+        _tmp17 += 0.3125*_G_3
+        _tmp17 += _tmp16
+        _tmp17 += 1.5*_tmp6
+        _tmp18 = 0.0625*_G_3
+        _tmp18 += _tmp16
+        del _tmp16
+        _tmp18 *= _tmp11
+        del _tmp11
+        _tmp18 += 0.1875*_R_2
+        _tmp18 += _G_2*_tmp17
+        del _tmp17
+        _tmp19 = _G_0*(_tmp7*_tmp14 + a*_tmp15)
+        del _tmp14, _tmp15
+        _tmp19 += a*_tmp18
+        del _tmp18
+        _tmp19 += _tmp7*(_G_2*(-(_G_1*_tmp6) - _G_3*_tmp6) + _R_2*(-(0.125*_G_3) - 0.5*_tmp10))
+        del _G_2, _R_2
+        _tmp20 = -(0.5625*_G_1) - 0.09375*_G_3 - 1.125*_tmp10
+        del _G_3, _tmp10
+        _tmp21 = _tmp4*(_tmp7*_tmp19 + a**2*_tmp20)
+        del _tmp19, _tmp20, _tmp7
+        _tmp21 += 0.375*a
+        _tmp21 += b*(-(0.5*_G_0*b) - b*_tmp6)
+        del _G_0, _tmp6
+        _c = Q0*_G_1*(-(0.5) + _tmp4*_G_1*_tmp21)*1.0j
+        del _G_1, _tmp21, _tmp4
+        return _c
 
     # the recursion over lower orders
     # order 1
@@ -3772,53 +3861,62 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
 def _c2(order, Omega, k, zeta, b, a, Q0):
     """c(2) truncated at ``order``; nonzero orders (2, 4, 6, 8)."""
     if order <= 4:
-        # factored closed forms of c_n(2), n <= 4 (cheaper than the recursion here)
+        # c(2) truncated at order <= 4: the closed forms of c_n(2) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 2:
             return (Omega + k + zeta + b + a + Q0) * 0j
-        # order 2
+        if order < 4:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _R_1, _tmp1
+            _tmp4 = k - 4*_tmp0
+            del _tmp0
+            _R_2 = 1/(4*_tmp2 + _tmp4**2)
+            del _tmp2
+            _G_2 = _inverse(_tmp4, -2*_tmp3, _R_2)
+            del _R_2, _tmp3, _tmp4
+            _c = (0.25*Q0**2*b)*_G_1**2*_G_2
+            del _G_1, _G_2
+            return _c
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
-        _tmp3 = k - 4*_tmp0
-        _G_2 = _inverse(_tmp3, -2*_tmp2)
-        del _tmp3
-        _tmp4 = b*_G_1**2*_G_2
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+        del _tmp1
+        _tmp4 = k - 4*_tmp0
+        _R_2 = 1/(4*_tmp2 + _tmp4**2)
+        _G_2 = _inverse(_tmp4, -2*_tmp3, _R_2)
+        del _R_2, _tmp4
         _tmp5 = Q0**2
-        _c = (0.25*_tmp5)*_tmp4
-        if order < 4:
-            return _c
-        # order 4
-        _tmp6 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp6)
-        del _tmp1, _tmp6
-        _tmp7 = _tmp5**2
         _G_0 = 1/k
-        _tmp8 = k - 9*_tmp0
+        _tmp6 = b**2
+        _tmp7 = k - 9*_tmp0
         del _tmp0
-        _G_3 = _inverse(_tmp8, -3*_tmp2)
-        del _tmp2, _tmp8
-        _tmp9 = b**2
-        _tmp10 = _G_0*_tmp9
-        _tmp11 = 2*_G_2
-        _tmp12 = _tmp9*_tmp11
-        del _tmp9
-        _tmp13 = 3*a
-        _tmp14 = (4*_tmp10)*_G_1
-        _tmp14 += -_G_0*_tmp13
-        del _G_0
-        _tmp14 += _G_1*_tmp12
-        _tmp14 -= _tmp13*_G_1
-        del _G_1
-        _tmp14 -= _tmp13*_G_2
-        del _G_2, _tmp13
-        _tmp14 += _G_3*_tmp12
-        del _tmp12
-        _tmp14 -= a*_G_3
+        _R_3 = 1/(9*_tmp2 + _tmp7**2)
+        del _tmp2
+        _G_3 = _inverse(_tmp7, -3*_tmp3, _R_3)
+        del _R_3, _tmp3, _tmp7
+        _tmp8 = 0.25*_G_1
+        _tmp8 += 0.25*_G_0
+        _tmp8 += 0.25*_G_3
+        _tmp9 = -(0.375*_G_0) - 0.375*_G_1 - 0.125*_G_3
         del _G_3
-        _tmp14 += _tmp10*_tmp11
-        del _tmp10, _tmp11
-        _c += (0.125*_R_1*_tmp7)*_tmp14*_tmp4
+        _tmp10 = _tmp6*_tmp8
+        del _tmp8
+        _tmp10 += -0.375*a
+        _tmp10 *= _G_2
+        _tmp10 += a*_tmp9
+        del _tmp9
+        _tmp10 += (0.5*_G_0*_tmp6)*_G_1
+        del _G_0, _tmp6
+        _c = (_tmp5*b)*_G_1**2*_G_2*(0.25 + (_R_1*_tmp5)*_tmp10)
+        del _G_1, _G_2, _R_1, _tmp10, _tmp5
         return _c
 
     # the recursion over lower orders
@@ -4578,90 +4676,98 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
 def _c3(order, Omega, k, zeta, b, a, Q0):
     """c(3) truncated at ``order``; nonzero orders (3, 5, 7, 9)."""
     if order <= 5:
-        # factored closed forms of c_n(3), n <= 5 (cheaper than the recursion here)
-        # (each term below is divided by 1j, applied once to the sum)
+        # c(3) truncated at order <= 5: the closed forms of c_n(3) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
             return (Omega + k + zeta + b + a + Q0) * 0j
-        # order 3
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 4*_tmp1
-        _G_2 = _inverse(_tmp2, -2*_tmp0)
-        del _tmp2
-        _tmp3 = b**2
-        _tmp4 = _tmp3*_G_2
-        _tmp5 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp5, -3*_tmp0)
-        del _tmp5
-        _tmp6 = k - _tmp1
-        _G_1 = _inverse(_tmp6, -_tmp0)
+        if order < 5:
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 4*_tmp0
+            _R_2 = 1/(4*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_2 = _inverse(_tmp2, -2*_tmp3, _R_2)
+            del _R_2, _tmp2
+            _tmp4 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp4**2)
+            _G_3 = _inverse(_tmp4, -3*_tmp3, _R_3)
+            del _R_3, _tmp4
+            _tmp5 = Q0**2
+            _tmp6 = Q0*_tmp5
+            del _tmp5
+            _tmp7 = k - _tmp0
+            del _tmp0
+            _R_1 = 1/(_tmp1 + _tmp7**2)
+            del _tmp1
+            _G_1 = _inverse(_tmp7, -_tmp3, _R_1)
+            del _R_1, _tmp3, _tmp7
+            _tmp8 = _G_1**2
+            _tmp9 = _G_1*_tmp8
+            del _G_1, _tmp8
+            _c = _tmp6*_G_3*_tmp9*(-(0.125*a) + (0.25*b**2)*_G_2)*1.0j
+            del _G_2, _G_3, _tmp6, _tmp9
+            return _c
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        del _R_3, _tmp2
+        _tmp4 = Q0**2
+        _tmp5 = Q0*_tmp4
+        _tmp6 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp6**2)
+        _G_1 = _inverse(_tmp6, -_tmp3, _R_1)
+        del _tmp6
         _tmp7 = _G_1**2
         _tmp8 = _G_1*_tmp7
         del _tmp7
-        _tmp9 = _G_3*_tmp8
-        del _tmp8
-        _tmp10 = Q0**2
-        _tmp11 = Q0*_tmp10
-        _c = (0.125*_tmp11)*_tmp9*(-a + 2*_tmp4)
-        if order < 5:
-            return _c*1j
-        # order 5
-        _tmp12 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp12 + _tmp6**2)
-        del _tmp12, _tmp6
-        _tmp13 = _tmp10*_tmp11
-        del _tmp10
+        _tmp9 = k - 4*_tmp0
+        _R_2 = 1/(4*_tmp1 + _tmp9**2)
+        _G_2 = _inverse(_tmp9, -2*_tmp3, _R_2)
+        del _R_2, _tmp9
+        _tmp10 = b**2
         _G_0 = 1/k
-        _tmp14 = k - 16*_tmp1
+        _tmp11 = k - 16*_tmp0
+        del _tmp0
+        _R_4 = 1/(16*_tmp1 + _tmp11**2)
         del _tmp1
-        _G_4 = _inverse(_tmp14, -4*_tmp0)
-        del _tmp0, _tmp14
+        _G_4 = _inverse(_tmp11, -4*_tmp3, _R_4)
+        del _R_4, _tmp11, _tmp3
+        _tmp12 = 0.25*_G_3
+        _tmp13 = 0.375*_G_1
+        _tmp14 = 0.125*_G_3
         _tmp15 = a**2
-        _tmp16 = _G_2**2
-        _tmp17 = _tmp3*a
-        _tmp18 = _tmp3**2
-        del _tmp3
-        _tmp19 = _tmp18*_tmp16
-        _tmp20 = 8*_tmp19
-        _tmp21 = 12*_G_1
-        _tmp22 = a*_tmp4
-        _tmp23 = 24*_G_0
-        _tmp24 = _G_0*_tmp17
-        _tmp25 = 4*_G_3
-        _tmp26 = _tmp18*_G_2
-        del _G_2, _tmp18
-        _tmp27 = 8*_G_3*_tmp26
-        _tmp28 = _G_0*_tmp20
-        _tmp28 += _G_0*_tmp27
-        del _G_0
-        _tmp28 += (9*_tmp15)*_G_1
-        _tmp28 -= 24*_G_1*_tmp22
-        _tmp28 += (6*_tmp15)*_G_3
-        del _tmp15
-        _tmp28 += _G_3*_tmp20
-        del _tmp20
-        _tmp28 -= 16*_G_3*_tmp22
-        del _G_3
-        _tmp28 += 2*_G_4*_tmp19
-        _tmp28 -= 6*_G_4*_tmp22
-        _tmp28 += _G_4*_tmp27
-        del _tmp27
-        _tmp28 -= (15*_tmp17)*_tmp16
-        del _tmp16
-        _tmp28 += _tmp19*_tmp21
-        del _tmp19
-        _tmp28 -= _tmp24*_tmp21
-        del _tmp21
-        _tmp28 -= _tmp23*_tmp22
-        del _tmp22
-        _tmp28 -= _tmp24*_tmp25
-        del _tmp24
-        _tmp28 += _tmp23*_G_1*_tmp26
-        del _G_1, _tmp23, _tmp26
-        _tmp28 -= _tmp17*_G_4*_tmp25
-        del _G_4, _tmp17, _tmp25
-        _c += (0.03125*_R_1*_tmp13)*_tmp28*_tmp9
-        return _c*1j
+        _tmp16 = 0.75*_G_1
+        del _G_1
+        _tmp17 = 0.0625*_G_4
+        _tmp17 += 0.25*_G_0
+        _tmp17 += _tmp12
+        _tmp17 += _tmp13
+        _tmp18 = _tmp12 + _tmp16
+        _tmp18 *= _G_0
+        _tmp18 += _G_2*_tmp17
+        del _tmp17
+        _tmp18 += _G_4*_tmp12
+        _tmp19 = -(0.75*_G_0) - 0.46875*_G_2 - 0.5*_G_3 - 0.1875*_G_4 - _tmp16
+        _tmp20 = _G_2*(_tmp10*_tmp18 + a*_tmp19)
+        del _tmp18, _tmp19
+        _tmp20 += a*(_G_0*(-_tmp13 - _tmp14) - _G_4*_tmp14)
+        del _G_0, _G_4, _tmp13, _tmp14
+        _tmp20 *= _tmp10
+        _tmp20 += (0.75*_tmp15)*_tmp12
+        del _tmp12
+        _tmp20 += (0.375*_tmp15)*_tmp16
+        del _tmp15, _tmp16
+        _tmp21 = (0.25*_tmp10)*_G_2
+        del _G_2, _tmp10
+        _tmp21 += -0.125*a
+        _tmp21 += (_R_1*_tmp4)*_tmp20
+        del _R_1, _tmp20, _tmp4
+        _c = _tmp5*_G_3*_tmp21*_tmp8*1.0j
+        del _G_3, _tmp21, _tmp5, _tmp8
+        return _c
 
     # the recursion over lower orders
     if order < 3:

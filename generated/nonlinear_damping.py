@@ -58,7 +58,7 @@ DERIVATION = 'derivations/nonlinear_damping.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 4096
+_CHUNK = 8192
 
 
 class ArgumentError(ValueError):
@@ -1130,101 +1130,193 @@ def _c0_orders(order, Omega, k, zeta, c, Q0):
 def _c1(order, Omega, k, zeta, c, Q0):
     """c(1) truncated at ``order``; nonzero orders (1, 3, 5, 7, 9)."""
     if order <= 9:
-        # factored closed forms of c_n(1), n <= 9 (cheaper than the recursion here)
-        # order 1
+        # c(1) truncated at order <= 9: the closed forms of c_n(1) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
+        if order < 3:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
+            del _tmp0
+            _G_1 = _inverse(_tmp1, -Omega*zeta, _R_1)
+            del _R_1, _tmp1
+            _c = (-0.5*Q0)*_G_1*1.0j
+            del _G_1
+            return _c
+        if order < 5:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
+            del _tmp0
+            _G_1 = _inverse(_tmp1, -Omega*zeta, _R_1)
+            del _tmp1
+            _c = Q0*_G_1*(-(0.5j) - (0.125*Omega*Q0**2*_R_1*c)*_G_1)
+            del _G_1, _R_1
+            return _c
+        if order < 7:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = Omega*Q0**2*_R_1*c
+            del _R_1
+            _tmp5 = k - 9*_tmp0
+            del _tmp0
+            _R_3 = 1/(9*_tmp2 + _tmp5**2)
+            del _tmp2
+            _G_3 = _inverse(_tmp5, -3*_tmp3, _R_3)
+            del _R_3, _tmp3, _tmp5
+            _tmp6 = _G_1*0.0625j
+            _tmp6 += _G_3*0.03125j
+            del _G_3
+            _tmp6 -= np.conjugate(_G_1)*0.03125j
+            _c = _tmp4*_tmp6
+            del _tmp6
+            _c += -0.125
+            _c *= _tmp4*_G_1
+            del _tmp4
+            _c -= 0.5j
+            _c *= Q0*_G_1
+            del _G_1
+            return _c
+        if order < 9:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = Omega*Q0**2*_R_1*c
+            _tmp5 = k - 9*_tmp0
+            del _tmp0
+            _R_3 = 1/(9*_tmp2 + _tmp5**2)
+            del _tmp2
+            _G_3 = _inverse(_tmp5, -3*_tmp3, _R_3)
+            del _tmp3, _tmp5
+            _tmp6 = np.conjugate(_G_1)
+            _tmp7 = 0.015625*_tmp6
+            _tmp8 = 0.0390625*_G_1
+            _tmp8 += 0.046875*_G_3
+            _tmp8 -= _tmp7
+            _tmp9 = 0.0078125*np.conjugate(_G_3)
+            _tmp9 += _tmp7
+            del _tmp7
+            _tmp9 *= _tmp6
+            _tmp9 -= (0.0390625*_R_1 + 0.015625*_R_3)
+            del _R_1, _R_3
+            _tmp9 += 0.0390625*_G_1**2
+            _tmp9 += _G_3*_tmp8
+            del _tmp8
+            _tmp10 = _G_1*0.0625j
+            _tmp10 += _G_3*0.03125j
+            del _G_3
+            _tmp10 -= _tmp6*0.03125j
+            del _tmp6
+            _tmp10 += _tmp4*_tmp9
+            del _tmp9
+            _c = _tmp4*_tmp10
+            del _tmp10
+            _c += -0.125
+            _c *= _tmp4*_G_1
+            del _tmp4
+            _c -= 0.5j
+            _c *= Q0*_G_1
+            del _G_1
+            return _c
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
-        _c = (-0.5*Q0)*_G_1*1.0j
-        if order < 3:
-            return _c
-        # order 3
-        _tmp3 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp3)
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
         del _tmp1
-        _tmp4 = Q0**2
-        _tmp5 = Q0*_tmp4
-        _tmp6 = _G_1**2
-        _c += (-0.125*Omega*_R_1*_tmp5*c)*_tmp6
-        if order < 5:
-            return _c
-        # order 5
-        _tmp7 = _tmp6*1.0j
-        _tmp8 = _R_1**2
-        _tmp9 = c**2
-        _tmp10 = _tmp4*_tmp5
-        _tmp11 = k - 9*_tmp0
-        _G_3 = _inverse(_tmp11, -3*_tmp2)
-        _tmp12 = np.conjugate(_G_1)
-        _tmp13 = 2*_G_1
-        _tmp13 += _G_3
-        _tmp13 -= _tmp12
-        _c += (0.03125*_tmp0*_tmp10*_tmp8*_tmp9)*_tmp13*_tmp7
-        if order < 7:
-            return _c
-        # order 7
-        _tmp14 = Omega*_tmp0
-        _tmp15 = _R_1*_tmp8
-        _tmp16 = _tmp9*c
-        _tmp17 = _tmp10*_tmp4
-        _R_3 = 1/(_tmp11**2 + 9*_tmp3)
-        del _tmp11, _tmp3
-        _tmp18 = np.conjugate(_G_3)
-        _tmp19 = 5*_G_3
-        _tmp20 = _G_3**2
-        _tmp21 = _tmp12**2
-        _tmp22 = 6*_tmp20
-        _tmp22 += -(5*_R_1) - 2*_R_3
-        _tmp22 += 2*_tmp21
-        _tmp22 += 5*_tmp6
-        _tmp22 += _G_1*_tmp19
-        _tmp22 -= 2*_G_3*_tmp12
-        _tmp22 += _tmp12*_tmp18
-        _c += (0.0078125*_tmp14*_tmp15*_tmp16*_tmp17)*_tmp22*_tmp6
-        if order < 9:
-            return _c
-        # order 9
-        _tmp23 = _R_1*_tmp15
-        _tmp24 = _tmp16*c
-        _tmp25 = Omega*_tmp14
-        _tmp26 = _tmp17*_tmp4
-        del _tmp4
-        _tmp27 = k - 25*_tmp0
-        _G_5 = _inverse(_tmp27, -5*_tmp2)
-        del _tmp2, _tmp27
-        _tmp28 = _G_3*_tmp20
-        _tmp29 = _tmp12*_tmp21
-        _tmp30 = _G_1*_tmp6
-        _tmp31 = 5*_tmp29
-        del _tmp29
-        _tmp31 -= 36*_tmp28
-        del _tmp28
-        _tmp31 -= 14*_tmp30
-        del _tmp30
-        _tmp31 += (21*_R_1)*_G_1
-        _tmp31 += (12*_R_3)*_G_1
-        _tmp31 -= 39*_G_1*_tmp20
-        _tmp31 += (18*_R_1)*_G_3
-        _tmp31 += (12*_R_3)*_G_3
-        _tmp31 -= 21*_G_3*_tmp6
-        del _G_3
-        _tmp31 += (10*_R_3)*_G_5
-        _tmp31 -= 15*_G_5*_tmp20
+        _tmp4 = Omega*Q0**2*c
+        _tmp5 = _R_1*_tmp4
+        _tmp6 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp2 + _tmp6**2)
+        _G_3 = _inverse(_tmp6, -3*_tmp3, _R_3)
+        del _tmp6
+        _tmp7 = np.conjugate(_G_1)
+        _tmp8 = _G_1*1.0j
+        _tmp9 = _G_1**2
+        _tmp10 = 0.015625*_tmp7
+        _tmp11 = np.conjugate(_G_3)
+        _tmp12 = 0.0390625*_G_1
+        _tmp12 += 0.046875*_G_3
+        _tmp12 -= _tmp10
+        _tmp13 = _R_1*1.0j
+        _tmp14 = k - 25*_tmp0
+        del _tmp0
+        _R_5 = 1/(_tmp14**2 + 25*_tmp2)
+        del _tmp2
+        _G_5 = _inverse(_tmp14, -5*_tmp3, _R_5)
+        del _R_5, _tmp14, _tmp3
+        _tmp15 = _G_5*1.0j
         del _G_5
-        _tmp31 -= (15*_R_1)*_tmp12
-        _tmp31 -= (6*_R_1)*_tmp18
-        _tmp31 -= (10*_R_3)*_tmp12
-        _tmp31 -= (12*_R_3)*_tmp18
-        del _R_3
-        _tmp31 += 6*_tmp12*_tmp18**2
-        _tmp31 += 18*_tmp12*_tmp20
-        del _tmp12, _tmp20
-        _tmp31 += 5*_tmp18*_tmp21
+        _tmp16 = _tmp9*1.0j
+        _tmp17 = 0.0234375*_R_3*1.0j
+        _tmp18 = 0.041015625*_tmp13
+        _tmp18 -= 0.02734375*_tmp16
+        _tmp18 += _tmp17
+        _tmp19 = _tmp10*2.25j
+        _tmp19 -= 0.029296875*_tmp15
+        _tmp19 -= 0.076171875*_tmp8
+        _tmp19 -= _G_3*0.0703125j
+        _tmp20 = 0.03515625*_tmp13
+        _tmp20 -= 0.041015625*_tmp16
+        del _tmp16
+        _tmp20 += _tmp17
+        del _tmp17
+        _tmp20 += _G_3*_tmp19
+        del _tmp19
+        _tmp20 -= _tmp10*_tmp7*0.625j
+        _tmp21 = _tmp10*0.625j
+        _tmp21 += _tmp11*0.009765625j
+        _tmp21 *= _tmp7
+        _tmp21 -= 0.029296875*_tmp13
+        _tmp21 -= 0.01953125*_R_3*1.0j
+        _tmp21 += _tmp11**2*0.01171875j
+        _tmp22 = 0.01953125*_tmp15
+        del _tmp15
+        _tmp22 -= _tmp11*0.0234375j
+        _tmp22 *= _R_3
+        _tmp22 += _G_1*_tmp18
         del _tmp18
-        _tmp31 -= _tmp19*_tmp21
-        del _tmp19, _tmp21
-        _c += (0.001953125*_tmp23*_tmp24*_tmp25*_tmp26)*_tmp31*_tmp7
+        _tmp22 += _G_3*_tmp20
+        del _tmp20
+        _tmp22 -= 0.01171875*_tmp11*_tmp13
+        del _tmp13
+        _tmp22 += _tmp21*_tmp7
+        del _tmp21
+        _tmp23 = 0.0390625*_tmp9
+        del _tmp9
+        _tmp23 += -0.015625*_R_3
+        del _R_3
+        _tmp23 += _G_3*_tmp12
+        del _tmp12
+        _tmp23 += _R_1*(-(0.0390625) + _tmp4*_tmp22)
+        del _R_1, _tmp22, _tmp4
+        _tmp23 += _tmp7*(_tmp10 + 0.0078125*_tmp11)
+        del _tmp10, _tmp11
+        _tmp24 = 0.0625*_tmp8
+        del _tmp8
+        _tmp24 += _G_3*0.03125j
+        del _G_3
+        _tmp24 -= _tmp7*0.03125j
+        del _tmp7
+        _tmp24 += _tmp5*_tmp23
+        del _tmp23
+        _c = _tmp5*_tmp24
+        del _tmp24
+        _c += -0.125
+        _c *= _tmp5*_G_1
+        del _tmp5
+        _c -= 0.5j
+        _c *= Q0*_G_1
+        del _G_1
         return _c
 
     # the recursion over lower orders
@@ -1728,93 +1820,181 @@ def _c2_orders(order, Omega, k, zeta, c, Q0):
 def _c3(order, Omega, k, zeta, c, Q0):
     """c(3) truncated at ``order``; nonzero orders (3, 5, 7, 9)."""
     if order <= 9:
-        # factored closed forms of c_n(3), n <= 9 (cheaper than the recursion here)
+        # c(3) truncated at order <= 9: the closed forms of c_n(3) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
             return (Omega + k + zeta + c + Q0) * 0j
-        # order 3
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp2, -3*_tmp0)
-        _tmp3 = k - _tmp1
-        _G_1 = _inverse(_tmp3, -_tmp0)
-        _tmp4 = _G_1**2
-        _tmp5 = _G_1*_tmp4
-        _tmp6 = _G_3*_tmp5
-        _tmp7 = Q0**2
-        _tmp8 = Q0*_tmp7
-        _c = (0.125*Omega*_tmp8*c)*_tmp6
         if order < 5:
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+            del _R_3, _tmp2
+            _tmp4 = Q0**2
+            _tmp5 = Q0*_tmp4
+            del _tmp4
+            _tmp6 = k - _tmp0
+            del _tmp0
+            _R_1 = 1/(_tmp1 + _tmp6**2)
+            del _tmp1
+            _G_1 = _inverse(_tmp6, -_tmp3, _R_1)
+            del _R_1, _tmp3, _tmp6
+            _tmp7 = _G_1**2
+            _tmp8 = _G_1*_tmp7
+            del _G_1, _tmp7
+            _c = (0.125*Omega*_tmp5*c)*_G_3*_tmp8
+            del _G_3, _tmp5, _tmp8
             return _c
-        # order 5
-        _tmp9 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp3**2 + _tmp9)
-        del _tmp3
-        _tmp10 = _R_1*_G_3
-        _tmp11 = c**2
-        _tmp12 = _tmp7*_tmp8
-        _c += (-0.09375*_tmp1*_tmp11*_tmp12)*_tmp10*_tmp5*(_G_1 + 2*_G_3)*1.0j
         if order < 7:
+            _tmp0 = Omega**2
+            _tmp1 = k - _tmp0
+            _tmp2 = _tmp0*zeta**2
+            _R_1 = 1/(_tmp1**2 + _tmp2)
+            _tmp3 = Omega*zeta
+            _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+            del _tmp1
+            _tmp4 = k - 9*_tmp0
+            del _tmp0
+            _R_3 = 1/(9*_tmp2 + _tmp4**2)
+            del _tmp2
+            _G_3 = _inverse(_tmp4, -3*_tmp3, _R_3)
+            del _R_3, _tmp3, _tmp4
+            _tmp5 = Omega*c
+            _tmp6 = Q0**2
+            _tmp7 = Q0*_tmp6
+            _tmp8 = _G_1**2
+            _tmp9 = _G_1*_tmp8
+            del _tmp8
+            _c = -(_G_1*0.09375j) - _G_3*0.1875j
+            del _G_1
+            _c *= _R_1*_tmp5*_tmp6
+            del _R_1, _tmp6
+            _c += 0.125
+            _c *= (_tmp5*_tmp7)*_G_3*_tmp9
+            del _G_3, _tmp5, _tmp7, _tmp9
             return _c
-        # order 7
-        _tmp13 = Omega*_tmp1
-        _tmp14 = _R_1**2
-        _tmp15 = _tmp11*c
-        _tmp16 = _tmp12*_tmp7
-        _tmp17 = _G_1*_G_3
-        _tmp18 = np.conjugate(_G_1)
-        _tmp19 = k - 25*_tmp1
-        _G_5 = _inverse(_tmp19, -5*_tmp0)
-        del _tmp0, _tmp19
-        _tmp20 = _G_3*_G_5
-        _tmp21 = _G_3**2
-        _tmp22 = 2*_G_3*_tmp18
-        _tmp22 += _R_1
-        _tmp22 -= 9*_tmp17
-        _tmp22 -= 5*_tmp20
-        _tmp22 -= 12*_tmp21
-        _tmp22 -= 3*_tmp4
-        _c += (0.0234375*_tmp13*_tmp14*_tmp15*_tmp16)*_tmp22*_tmp6
         if order < 9:
+            _tmp0 = Omega**2
+            _tmp1 = _tmp0*zeta**2
+            _tmp2 = k - 9*_tmp0
+            _R_3 = 1/(9*_tmp1 + _tmp2**2)
+            _tmp3 = Omega*zeta
+            _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+            del _R_3, _tmp2
+            _tmp4 = k - _tmp0
+            _R_1 = 1/(_tmp1 + _tmp4**2)
+            _tmp5 = Omega*c
+            _tmp6 = Q0**2
+            _tmp7 = Q0*_tmp6
+            _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
+            del _tmp4
+            _tmp8 = _G_1**2
+            _tmp9 = _G_1*_tmp8
+            _tmp10 = k - 25*_tmp0
+            del _tmp0
+            _R_5 = 1/(25*_tmp1 + _tmp10**2)
+            del _tmp1
+            _G_5 = _inverse(_tmp10, -5*_tmp3, _R_5)
+            del _R_5, _tmp10, _tmp3
+            _tmp11 = 0.046875*np.conjugate(_G_1)
+            _tmp11 -= 0.2109375*_G_1
+            _tmp11 -= 0.28125*_G_3
+            _tmp11 -= 0.1171875*_G_5
+            del _G_5
+            _tmp12 = _G_3*_tmp11
+            del _tmp11
+            _tmp12 += 0.0234375*_R_1
+            _tmp12 -= 0.0703125*_tmp8
+            del _tmp8
+            _tmp13 = (_R_1*_tmp5*_tmp6)*_tmp12
+            del _tmp12
+            _tmp13 -= _G_1*0.09375j
+            del _G_1
+            _tmp13 -= _G_3*0.1875j
+            _c = (_tmp5*_tmp7)*_G_3*_tmp9*(0.125 + (_R_1*_tmp5*_tmp6)*_tmp13)
+            del _G_3, _R_1, _tmp13, _tmp5, _tmp6, _tmp7, _tmp9
             return _c
-        # order 9
-        _tmp23 = _R_1*_tmp14
-        _tmp24 = _tmp15*c
-        _tmp25 = Omega*_tmp13
-        _tmp26 = _tmp16*_tmp7
-        del _tmp7
-        _R_3 = 1/(_tmp2**2 + 9*_tmp9)
-        del _tmp2, _tmp9
-        _tmp27 = 6*_R_3
-        _tmp28 = _G_3*_tmp21
-        _tmp29 = 216*_tmp28
-        del _tmp28
-        _tmp29 -= 60*_tmp10
-        _tmp29 += 28*_tmp5
-        _tmp29 -= (21*_R_1)*_G_1
-        _tmp29 += 222*_G_1*_tmp21
-        _tmp29 -= _tmp27*_G_1
-        _tmp29 += 150*_G_3*_G_5**2
-        _tmp29 -= (3*_R_3)*_G_3
-        _tmp29 += 12*_G_3*_tmp18**2
-        _tmp29 += 105*_G_3*_tmp4
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        del _tmp2
+        _tmp4 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp4**2)
+        _tmp5 = Omega*c
+        _tmp6 = Q0**2
+        _tmp7 = _tmp5*_tmp6
+        _tmp8 = Q0*_tmp6
+        del _tmp6
+        _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
         del _tmp4
-        _tmp29 -= (30*_R_3)*_G_5
-        del _R_3
-        _tmp29 += 75*_G_5*_tmp17
-        del _tmp17
-        _tmp29 += 195*_G_5*_tmp21
-        del _G_5
-        _tmp29 += (6*_R_1)*_tmp18
-        _tmp29 += (3*_R_1)*np.conjugate(_G_3)
-        del _R_1
-        _tmp29 -= 30*_tmp18*_tmp20
-        del _tmp20
-        _tmp29 -= 72*_tmp18*_tmp21
+        _tmp9 = _G_1**2
+        _tmp10 = _G_1*_tmp9
+        _tmp11 = _G_3*1.0j
+        _tmp12 = _G_1*1.0j
+        _tmp13 = k - 25*_tmp0
+        del _tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp13**2)
+        del _tmp1
+        _G_5 = _inverse(_tmp13, -5*_tmp3, _R_5)
+        del _R_5, _tmp13, _tmp3
+        _tmp14 = np.conjugate(_G_1)
+        _tmp15 = 0.046875*_tmp14
+        _tmp15 -= 0.2109375*_G_1
+        _tmp15 -= 0.28125*_G_3
+        _tmp15 -= 0.1171875*_G_5
+        _tmp16 = _tmp14*1.0j
+        _tmp17 = _G_5*1.0j
+        _tmp18 = _R_3*1.0j
+        _tmp19 = _R_1*1.0j
+        _tmp20 = _tmp9*0.0546875j
+        _tmp20 -= 0.01171875*_tmp18
+        _tmp20 -= 0.041015625*_tmp19
+        _tmp21 = 0.421875*_tmp11
+        _tmp21 += 0.43359375*_tmp12
+        _tmp21 -= 0.140625*_tmp16
+        _tmp21 += 0.380859375*_tmp17
+        _tmp22 = 0.146484375*_tmp12
+        _tmp22 -= 0.05859375*_tmp16
+        _tmp22 += 0.29296875*_tmp17
+        _tmp23 = _tmp9*0.205078125j
+        _tmp23 -= 0.005859375*_tmp18
+        del _tmp18
+        _tmp23 -= 0.1171875*_tmp19
+        del _tmp19
+        _tmp23 += _G_3*_tmp21
         del _tmp21
-        _tmp29 += _tmp27*_tmp18
-        del _tmp18, _tmp27
-        _c += (0.001953125*_tmp23*_tmp24*_tmp25*_tmp26)*_tmp29*_tmp6*1.0j
+        _tmp23 += _G_5*_tmp22
+        del _G_5, _tmp22
+        _tmp23 += 0.0234375*_tmp14*_tmp16
+        del _tmp14
+        _tmp24 = _G_1*_tmp20
+        del _G_1, _tmp20
+        _tmp24 += _G_3*_tmp23
+        del _tmp23
+        _tmp24 += _R_1*(0.01171875*_tmp16 + np.conjugate(_G_3)*0.005859375j)
+        _tmp24 += _R_3*(0.01171875*_tmp16 - 0.05859375*_tmp17)
+        del _R_3, _tmp16, _tmp17
+        _tmp25 = _tmp7*_tmp24
+        del _tmp24
+        _tmp25 += 0.0234375
+        _tmp25 *= _R_1
+        _tmp25 -= 0.0703125*_tmp9
+        del _tmp9
+        _tmp25 += _G_3*_tmp15
+        del _tmp15
+        _tmp26 = (_R_1*_tmp7)*_tmp25
+        del _tmp25
+        _tmp26 -= 0.1875*_tmp11
+        del _tmp11
+        _tmp26 -= 0.09375*_tmp12
+        del _tmp12
+        _c = (_tmp5*_tmp8)*_G_3*_tmp10*(0.125 + (_R_1*_tmp7)*_tmp26)
+        del _G_3, _R_1, _tmp10, _tmp26, _tmp5, _tmp7, _tmp8
         return _c
 
     # the recursion over lower orders

@@ -22,7 +22,7 @@ def test_amplitude_map_equals_direct_and_peak_memory_is_bounded():
     Om, a = _grid()
     ref = duffing.amplitude(Om, 1.0, 0.2, a, 0.1, order=7)
     out = np.empty(ref.shape)  # the answer is not part of the budget
-    budget = 2**20
+    budget = 2**21  # above the generated evaluators' own working block (_CHUNK points)
     tracemalloc.start()
     try:
         got = evaluate_chunked(duffing.amplitude, Om, 1.0, 0.2, a, 0.1, order=7, budget=budget, out=out, progress=False)

@@ -202,6 +202,7 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     if K is None:
         return None
     keep = [st for st in stages if st.key <= K]
+    truncations = _nested_truncations(forms, gmap, values, moduli, gdefs, real, dp_cost)
     # a real first term (e.g. the static offset at order 2) is made complex: the result is complex128
     realness = StrictNumPyPrinter(real=[*real, *(r.name for r, _ in moduli.values())])
     realness.real_names |= {sym.name for sym, e in gdefs.items() if realness.is_real(e)}
@@ -217,7 +218,107 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
              "scaled": st.values[0]}
             for st in keep
         ],
+        "truncations": truncations,
     }
+
+
+def _nest(terms: list[sp.Expr]) -> sp.Expr:
+    """``sum(terms)`` nested from the last term inwards: ``t1 + t2 + t3 = g1*(u1 + g2*(u2 + g3*u3))``.
+
+    Each tail ``t_j + ... + t_N`` gets its common factors (numbers, powers of ``G_k``,
+    ``Q0`` and the parameters) pulled out by :func:`sympy.factor_terms`, so a truncated
+    series is a Horner-like scheme in the forcing: every order costs its own
+    polynomial and one product, not a product of all its powers.
+    """
+    acc = terms[-1]
+    for t in reversed(terms[:-1]):
+        acc = sp.factor_terms(t + acc, radical=False, clear=False, fraction=False)
+    return acc
+
+
+def _push_numbers(expr: sp.Expr, num: sp.Expr) -> sp.Expr:
+    """``num*expr`` with every numeric factor (``I`` included) moved into the innermost sum.
+
+    In ``3*x*(16 + x*(...))`` the ``3`` would cost a pass over the arrays; folded into
+    the coefficients of the innermost polynomial it costs nothing.
+    """
+    if isinstance(expr, sp.Mul):
+        coeff, rest = expr.as_coeff_mul()
+        numbers = [f for f in rest if f.is_number]
+        others = [f for f in rest if not f.is_number]
+        if num is sp.S.One and any(not f.is_real for f in numbers):  # ``I`` stays outside (a shared factor
+            others, numbers = [*numbers, *others], []  # inside would become a temporary of its own)
+        sums = [f for f in others if isinstance(f, sp.Add)]
+        if len(sums) == 1:
+            num = num * coeff * sp.Mul(*numbers)
+            return sp.Mul(*(f for f in others if f is not sums[0]), _push_numbers(sums[0], num), evaluate=False)
+        return sp.Mul(num * coeff * sp.Mul(*numbers), *others)
+    if isinstance(expr, sp.Add):
+        return sp.Add(*(_push_numbers(t, num) for t in expr.args))
+    return num * expr
+
+
+def _horner(expr: sp.Expr) -> sp.Expr:
+    """Greedy multivariate Horner form of every sum: ``v*(sum of t/v) + rest`` for the factor ``v``
+    shared by the most terms (``45*G_1**2 + 15*G_1*G_3 + ...`` -> ``G_1*(45*G_1 + 15*G_3) + ...``)."""
+    if isinstance(expr, sp.Mul):
+        return sp.Mul(*(_horner(f) for f in expr.args), evaluate=False)
+    if not isinstance(expr, sp.Add):
+        return expr
+    terms = [_horner(t) for t in expr.args]
+    if len(terms) < 3:
+        return sp.Add(*terms)
+    counts: dict[sp.Expr, int] = {}
+    for t in terms:
+        for f in sp.Mul.make_args(t):
+            base = f.base if isinstance(f, sp.Pow) and f.exp.is_Integer and f.exp > 0 else f
+            if not base.is_number:
+                counts[base] = counts.get(base, 0) + 1
+    if not counts:
+        return sp.Add(*terms)
+    best = max(sorted(counts, key=sp.default_sort_key), key=lambda b: counts[b])
+    if counts[best] < 2:
+        return sp.Add(*terms)
+    inner = [t for t in terms if any((f.base if isinstance(f, sp.Pow) else f) == best for f in sp.Mul.make_args(t))]
+    rest = [t for t in terms if t not in inner]
+    return sp.Add(best * _horner(sp.Add(*(t / best for t in inner))), _horner(sp.Add(*rest)))
+
+
+def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gdefs: dict, real: list[str],
+                        dp_cost: dict) -> list[dict]:
+    """One straight-line body per truncation order ``N``: the nested sum of ``c_n(m)``, ``n <= N``.
+
+    Bodies are kept up to the highest truncation where they cost fewer printed
+    operations than the recursion; each returns ``_c`` (see :func:`_nest` and ``straight._nested_assign``).
+    """
+    out = []
+    orders = sorted(forms)
+    rmap = {g: r for g, (r, _) in moduli.items()}
+    realness = StrictNumPyPrinter(real=[*real, *(r.name for r in rmap.values())])
+    realness.real_names |= {sym.name for sym, g in gdefs.items() if realness.is_real(g)}
+    acc = sp.Symbol("_c")
+    cheaper = []
+    for N in orders:
+        e = _nest([forms[n] for n in orders if n <= N]).xreplace(values).xreplace(gmap)
+        e = _horner(_push_numbers(_use_moduli(e, rmap), sp.S.One))
+        used = e.free_symbols
+        asg = []
+        for sym, g in gdefs.items():
+            r = moduli.get(sym)
+            if r is not None and (sym in used or r[0] in used):
+                re, im = g.args[:2]
+                asg.append((r[0], 1 / (re**2 + im**2)))
+                asg.append((sym, ComplexInverse(re, im, r[0])))
+            elif sym in used:
+                asg.append((sym, g))
+        asg.append((acc, e))
+        (st,) = straight_line(asg, [(N, [acc], [acc])], real=real, nested=True)
+        cheaper.append(_cost([st])[0] < dp_cost.get(N, 0))
+        # a real sum (e.g. the static offset at order 2) is returned as complex128
+        out.append({"n": N, "lines": st.lines, "value": st.values[0] + (" + 0j" if realness.is_real(e) else "")})
+    # up to the highest truncation where the nested form is cheaper than the recursion
+    last = max((i for i, c in enumerate(cheaper) if c), default=-1)
+    return out[: last + 1]
 
 
 def _use_moduli(expr: sp.Expr, moduli: dict) -> sp.Expr:

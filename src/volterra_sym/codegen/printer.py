@@ -238,6 +238,9 @@ class StrictNumPyPrinter(NumPyPrinter):
 
         real = [f for f in factors if self.is_real(f)]
         cplx = [f for f in factors if not self.is_real(f)]
+        if const != 1 and not real:  # no real factor to scale: one complex scalar (0.5j*G, not 0.5*G*1j)
+            const = const * (-coeff if negative else coeff)
+            coeff, negative = sp.Integer(1), False
         level = PRECEDENCE["Mul"]
         real_num = [self.parenthesize(f, level) for f in real if not is_den(f)]
         real_den = [self.parenthesize(1 / f, level, strict=False) for f in real if is_den(f)]

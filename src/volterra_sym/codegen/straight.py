@@ -109,6 +109,7 @@ def straight_line(
     *,
     real: Iterable[str],
     invariant: Iterable[sp.Symbol] = (),
+    nested: bool = False,
 ) -> list[Stage]:
     """Schedule and print ``assignments`` in stages.
 
@@ -124,6 +125,9 @@ def straight_line(
         Names of input symbols holding real values (public arguments).
     invariant : iterable of Symbol
         Symbols whose products are order-independent (inputs, ``G_m`` targets).
+    nested : bool
+        Evaluate nested forms ``f*(c + g*(d + ...))`` of the targets from the inside
+        out, updating one array in place (see :func:`_nested_assign`).
 
     Returns
     -------
@@ -154,6 +158,10 @@ def straight_line(
     if numbers:
         repl = [(sym, e.xreplace(numbers)) for sym, e in repl if sym not in numbers]
         reduced = [e.xreplace(numbers) for e in reduced]
+    if nested:  # products that cse shared in some places but not in others (inside nested sums)
+        for sym, e in repl:
+            if isinstance(e, sp.Mul):
+                reduced = [r.subs(e, sym) for r in reduced]
     body = dict(zip(names, reduced[: len(names)]))
     reduced_outs = reduced[len(names) :]
     temps = dict(repl)
@@ -180,7 +188,8 @@ def straight_line(
             sym = new
         if printer.is_real(expr):
             printer.real_names.add(sym.name)
-        lines.extend(_assign(printer, sym.name, expr))
+        chain = _nested_assign(printer, sym.name, expr) if nested else None
+        lines.extend(chain or _assign(printer, sym.name, expr))
 
     def need(expr: sp.Expr, lines: list[str]) -> None:
         for s in sorted(expr.free_symbols, key=lambda x: x.name):
@@ -261,6 +270,72 @@ def _assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[str]:
             lines.append(f"{name} -= {printer.doprint(-t)}")
         else:
             lines.append(f"{name} += {printer.doprint(t)}")
+    return lines
+
+
+def _unnest(expr: sp.Expr) -> tuple[sp.Expr, list[tuple[str, sp.Expr]]]:
+    """``expr`` as an innermost term and the updates that rebuild it: ``[("*", f), ("+", c), ...]``.
+
+    A product with exactly one sum factor is the sum times the other factors; a sum
+    with exactly one such product among its terms is that product plus the rest.
+    """
+    ops: list[tuple[str, sp.Expr]] = []
+    while True:
+        if isinstance(expr, sp.Mul):
+            sums = [f for f in expr.args if isinstance(f, sp.Add)]
+            if len(sums) != 1:
+                break
+            ops.append(("*", sp.Mul(*(f for f in expr.args if f is not sums[0]))))
+            expr = sums[0]
+        elif isinstance(expr, sp.Add):
+            inner = [t for t in expr.args if isinstance(t, sp.Mul) and any(isinstance(f, sp.Add) for f in t.args)]
+            if len(inner) != 1:
+                break
+            ops.append(("+", sp.Add(*(t for t in expr.args if t is not inner[0]))))
+            expr = inner[0]
+        else:
+            break
+    return expr, ops[::-1]
+
+
+def _nested_assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[str] | None:
+    """``name = expr`` for a nested form, from the innermost sum outwards, in place.
+
+    ``g*(c + f*(d + e))`` becomes ``name = d + e``, ``name *= f``, ``name += c``,
+    ``name *= g``: one array for the whole chain instead of a temporary per level.
+    Updates are in place only once ``name`` holds a fresh complex array (a real array
+    cannot take a complex update in place, an input must not be changed); before
+    that they are ``name = name * f``. ``None`` when ``expr`` is not nested.
+    """
+    inner, ops = _unnest(expr)
+    if len(ops) < 2:
+        return None
+    lines = _assign(printer, name, inner)
+    fresh = isinstance(inner, sp.Add) or _fresh(inner)
+    cplx = not printer.is_real(inner)
+    updates: list[tuple[str, sp.Expr]] = []
+    for op, operand in ops:
+        if op == "+" and isinstance(operand, sp.Add):  # real terms summed in float, complex ones one by one
+            terms = sorted(operand.args, key=sp.default_sort_key)
+            real = [t for t in terms if printer.is_real(t)]
+            if real:
+                updates.append(("+", sp.Add(*real)))
+            updates.extend(("+", t) for t in terms if not printer.is_real(t))
+        else:
+            updates.append((op, operand))
+    for op, operand in updates:
+        sign = op
+        if op == "+" and operand.could_extract_minus_sign():
+            sign, operand = "-", -operand
+        text = printer.doprint(operand)
+        if isinstance(operand, sp.Add):
+            text = f"({text})"
+        if fresh and cplx:
+            lines.append(f"{name} {sign}= {text}")
+        else:
+            lines.append(f"{name} = {name} {sign} {text}")
+        fresh = True
+        cplx = cplx or not printer.is_real(operand)
     return lines
 
 
