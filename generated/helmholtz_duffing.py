@@ -60,7 +60,9 @@ DERIVATION = 'derivations/helmholtz_duffing.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 8192
+_CHUNK = 4096
+# per-body block sizes (harmonic bodies add theirs, by truncation order)
+_BLOCKS = {}
 
 
 class ArgumentError(ValueError):
@@ -163,6 +165,9 @@ def _shape(names, values):
 def _run(body, names, values, extra=(), rows=0, post=None):
     """Evaluate ``body(*extra, *values)`` with broadcasting, in cache-sized blocks for numpy.
 
+    Blocks have ``_CHUNK`` points, or ``_BLOCKS[body][order - 1]`` for a harmonic body
+    truncated at ``order = extra[0]`` (sized from the body's live temporaries).
+
     ``rows > 0``: ``body`` returns a list of ``rows`` arrays, stacked on a leading axis.
     ``post`` maps each result (e.g. ``2*abs``). Division by zero and overflow give
     inf/nan without warnings.
@@ -171,13 +176,17 @@ def _run(body, names, values, extra=(), rows=0, post=None):
     size = 1
     for d in shape:
         size *= d if isinstance(d, (int, np.integer)) else 1
-    blocked = size > 2 * _CHUNK and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
+    chunk = _CHUNK
+    blocks = _BLOCKS.get(body)
+    if blocks is not None and extra:
+        chunk = blocks[extra[0] - 1]
+    blocked = size > 2 * chunk and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         if blocked:
             flat = [v if np.ndim(v) == 0 else np.broadcast_to(v, shape).reshape(-1) for v in values]
             out = None
-            for i in range(0, size, _CHUNK):
-                j = min(i + _CHUNK, size)
+            for i in range(0, size, chunk):
+                j = min(i + chunk, size)
                 r = body(*extra, *[v if v.ndim == 0 else v[i:j] for v in flat])
                 if rows:
                     r = [post(x) if post else x for x in r]
@@ -5803,3 +5812,16 @@ _HARMONIC_ORDERS = {
     2: _c2_orders,
     3: _c3_orders,
 }
+
+# points per block of each harmonic body, by truncation order 1..MAX_ORDER: the largest
+# power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
+_BLOCKS.update({
+    _c0: (8192, 8192, 8192, 8192, 2048, 2048, 2048, 2048, 2048),
+    _c0_orders: (8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048),
+    _c1: (8192, 8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048),
+    _c1_orders: (8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c2: (8192, 8192, 8192, 8192, 2048, 2048, 2048, 2048, 2048),
+    _c2_orders: (8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048),
+    _c3: (8192, 8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048),
+    _c3_orders: (8192, 8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048),
+})

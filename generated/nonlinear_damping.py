@@ -58,7 +58,9 @@ DERIVATION = 'derivations/nonlinear_damping.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 8192
+_CHUNK = 4096
+# per-body block sizes (harmonic bodies add theirs, by truncation order)
+_BLOCKS = {}
 
 
 class ArgumentError(ValueError):
@@ -161,6 +163,9 @@ def _shape(names, values):
 def _run(body, names, values, extra=(), rows=0, post=None):
     """Evaluate ``body(*extra, *values)`` with broadcasting, in cache-sized blocks for numpy.
 
+    Blocks have ``_CHUNK`` points, or ``_BLOCKS[body][order - 1]`` for a harmonic body
+    truncated at ``order = extra[0]`` (sized from the body's live temporaries).
+
     ``rows > 0``: ``body`` returns a list of ``rows`` arrays, stacked on a leading axis.
     ``post`` maps each result (e.g. ``2*abs``). Division by zero and overflow give
     inf/nan without warnings.
@@ -169,13 +174,17 @@ def _run(body, names, values, extra=(), rows=0, post=None):
     size = 1
     for d in shape:
         size *= d if isinstance(d, (int, np.integer)) else 1
-    blocked = size > 2 * _CHUNK and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
+    chunk = _CHUNK
+    blocks = _BLOCKS.get(body)
+    if blocks is not None and extra:
+        chunk = blocks[extra[0] - 1]
+    blocked = size > 2 * chunk and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         if blocked:
             flat = [v if np.ndim(v) == 0 else np.broadcast_to(v, shape).reshape(-1) for v in values]
             out = None
-            for i in range(0, size, _CHUNK):
-                j = min(i + _CHUNK, size)
+            for i in range(0, size, chunk):
+                j = min(i + chunk, size)
                 r = body(*extra, *[v if v.ndim == 0 else v[i:j] for v in flat])
                 if rows:
                     r = [post(x) if post else x for x in r]
@@ -1190,35 +1199,41 @@ def _c1(order, Omega, k, zeta, c, Q0):
             _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
             del _tmp1
             _tmp4 = Omega*Q0**2*_R_1*c
+            del _R_1
             _tmp5 = k - 9*_tmp0
             del _tmp0
             _R_3 = 1/(9*_tmp2 + _tmp5**2)
             del _tmp2
             _G_3 = _inverse(_tmp5, -3*_tmp3, _R_3)
-            del _tmp3, _tmp5
+            del _R_3, _tmp3, _tmp5
             _tmp6 = np.conjugate(_G_1)
-            _tmp7 = 0.015625*_tmp6
-            _tmp8 = 0.0390625*_G_1
-            _tmp8 += 0.046875*_G_3
-            _tmp8 -= _tmp7
-            _tmp9 = 0.0078125*np.conjugate(_G_3)
-            _tmp9 += _tmp7
-            del _tmp7
-            _tmp9 *= _tmp6
-            _tmp9 -= (0.0390625*_R_1 + 0.015625*_R_3)
-            del _R_1, _R_3
-            _tmp9 += 0.0390625*_G_1**2
-            _tmp9 += _G_3*_tmp8
-            del _tmp8
-            _tmp10 = _G_1*0.0625j
-            _tmp10 += _G_3*0.03125j
-            del _G_3
-            _tmp10 -= _tmp6*0.03125j
-            del _tmp6
-            _tmp10 += _tmp4*_tmp9
+            _tmp7 = 0.0390625*_G_1
+            _tmp8 = 0.015625*_tmp6
+            _tmp9 = np.conjugate(_G_3)
+            _tmp10 = 0.046875*_G_3
+            _tmp10 += _tmp7
+            _tmp10 -= _tmp8
+            _tmp10 -= 0.015625*_tmp9
+            _tmp11 = 0.0078125*_tmp9
             del _tmp9
-            _c = _tmp4*_tmp10
+            _tmp11 -= _tmp7
+            _tmp11 += _tmp8
+            del _tmp8
+            _tmp12 = _G_1*_tmp7
+            del _tmp7
+            _tmp12 += _G_3*_tmp10
             del _tmp10
+            _tmp12 += _tmp11*_tmp6
+            del _tmp11
+            _tmp13 = _G_1*0.0625j
+            _tmp13 += _G_3*0.03125j
+            del _G_3
+            _tmp13 -= _tmp6*0.03125j
+            del _tmp6
+            _tmp13 += _tmp4*_tmp12
+            del _tmp12
+            _c = _tmp4*_tmp13
+            del _tmp13
             _c += -0.125
             _c *= _tmp4*_G_1
             del _tmp4
@@ -1233,21 +1248,23 @@ def _c1(order, Omega, k, zeta, c, Q0):
         _tmp3 = Omega*zeta
         _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
         del _tmp1
-        _tmp4 = Omega*Q0**2*c
-        _tmp5 = _R_1*_tmp4
-        _tmp6 = k - 9*_tmp0
-        _R_3 = 1/(9*_tmp2 + _tmp6**2)
-        _G_3 = _inverse(_tmp6, -3*_tmp3, _R_3)
-        del _tmp6
-        _tmp7 = np.conjugate(_G_1)
-        _tmp8 = _G_1*1.0j
-        _tmp9 = _G_1**2
-        _tmp10 = 0.015625*_tmp7
-        _tmp11 = np.conjugate(_G_3)
-        _tmp12 = 0.0390625*_G_1
-        _tmp12 += 0.046875*_G_3
-        _tmp12 -= _tmp10
+        _tmp4 = Omega*Q0**2*_R_1*c
+        _tmp5 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp2 + _tmp5**2)
+        _G_3 = _inverse(_tmp5, -3*_tmp3, _R_3)
+        del _tmp5
+        _tmp6 = np.conjugate(_G_1)
+        _tmp7 = _G_1*1.0j
+        _tmp8 = _G_1**2
+        _tmp9 = 0.015625*_tmp6
+        _tmp10 = np.conjugate(_G_3)
+        _tmp11 = 0.0390625*_G_1
+        _tmp12 = 0.046875*_G_3
+        _tmp12 -= 0.015625*_tmp10
+        _tmp12 += _tmp11
+        _tmp12 -= _tmp9
         _tmp13 = _R_1*1.0j
+        del _R_1
         _tmp14 = k - 25*_tmp0
         del _tmp0
         _R_5 = 1/(_tmp14**2 + 25*_tmp2)
@@ -1256,14 +1273,14 @@ def _c1(order, Omega, k, zeta, c, Q0):
         del _R_5, _tmp14, _tmp3
         _tmp15 = _G_5*1.0j
         del _G_5
-        _tmp16 = _tmp9*1.0j
+        _tmp16 = _tmp8*1.0j
         _tmp17 = 0.0234375*_R_3*1.0j
         _tmp18 = 0.041015625*_tmp13
         _tmp18 -= 0.02734375*_tmp16
         _tmp18 += _tmp17
-        _tmp19 = _tmp10*2.25j
+        _tmp19 = _tmp9*2.25j
         _tmp19 -= 0.029296875*_tmp15
-        _tmp19 -= 0.076171875*_tmp8
+        _tmp19 -= 0.076171875*_tmp7
         _tmp19 -= _G_3*0.0703125j
         _tmp20 = 0.03515625*_tmp13
         _tmp20 -= 0.041015625*_tmp16
@@ -1272,48 +1289,53 @@ def _c1(order, Omega, k, zeta, c, Q0):
         del _tmp17
         _tmp20 += _G_3*_tmp19
         del _tmp19
-        _tmp20 -= _tmp10*_tmp7*0.625j
-        _tmp21 = _tmp10*0.625j
-        _tmp21 += _tmp11*0.009765625j
-        _tmp21 *= _tmp7
+        _tmp20 -= _tmp6*_tmp9*0.625j
+        _tmp21 = _tmp10*0.009765625j
+        _tmp21 += _tmp9*0.625j
+        _tmp21 *= _tmp6
         _tmp21 -= 0.029296875*_tmp13
         _tmp21 -= 0.01953125*_R_3*1.0j
-        _tmp21 += _tmp11**2*0.01171875j
+        _tmp21 += _tmp10**2*0.01171875j
         _tmp22 = 0.01953125*_tmp15
         del _tmp15
-        _tmp22 -= _tmp11*0.0234375j
+        _tmp22 -= _tmp10*0.0234375j
         _tmp22 *= _R_3
+        del _R_3
         _tmp22 += _G_1*_tmp18
         del _tmp18
         _tmp22 += _G_3*_tmp20
         del _tmp20
-        _tmp22 -= 0.01171875*_tmp11*_tmp13
+        _tmp22 -= 0.01171875*_tmp10*_tmp13
         del _tmp13
-        _tmp22 += _tmp21*_tmp7
+        _tmp22 += _tmp21*_tmp6
         del _tmp21
-        _tmp23 = 0.0390625*_tmp9
+        _tmp23 = 0.0078125*_tmp10
+        del _tmp10
+        _tmp23 -= _tmp11
+        del _tmp11
+        _tmp23 += _tmp9
         del _tmp9
-        _tmp23 += -0.015625*_R_3
-        del _R_3
-        _tmp23 += _G_3*_tmp12
-        del _tmp12
-        _tmp23 += _R_1*(-(0.0390625) + _tmp4*_tmp22)
-        del _R_1, _tmp22, _tmp4
-        _tmp23 += _tmp7*(_tmp10 + 0.0078125*_tmp11)
-        del _tmp10, _tmp11
-        _tmp24 = 0.0625*_tmp8
+        _tmp24 = 0.0390625*_tmp8
         del _tmp8
-        _tmp24 += _G_3*0.03125j
-        del _G_3
-        _tmp24 -= _tmp7*0.03125j
-        del _tmp7
-        _tmp24 += _tmp5*_tmp23
+        _tmp24 += _G_3*_tmp12
+        del _tmp12
+        _tmp24 += _tmp4*_tmp22
+        del _tmp22
+        _tmp24 += _tmp23*_tmp6
         del _tmp23
-        _c = _tmp5*_tmp24
+        _tmp25 = 0.0625*_tmp7
+        del _tmp7
+        _tmp25 += _G_3*0.03125j
+        del _G_3
+        _tmp25 -= _tmp6*0.03125j
+        del _tmp6
+        _tmp25 += _tmp4*_tmp24
         del _tmp24
+        _c = _tmp4*_tmp25
+        del _tmp25
         _c += -0.125
-        _c *= _tmp5*_G_1
-        del _tmp5
+        _c *= _tmp4*_G_1
+        del _tmp4
         _c -= 0.5j
         _c *= Q0*_G_1
         del _G_1
@@ -1892,29 +1914,31 @@ def _c3(order, Omega, k, zeta, c, Q0):
             del _tmp4
             _tmp8 = _G_1**2
             _tmp9 = _G_1*_tmp8
-            _tmp10 = k - 25*_tmp0
+            _tmp10 = np.conjugate(_G_1)
+            _tmp11 = k - 25*_tmp0
             del _tmp0
-            _R_5 = 1/(25*_tmp1 + _tmp10**2)
+            _R_5 = 1/(25*_tmp1 + _tmp11**2)
             del _tmp1
-            _G_5 = _inverse(_tmp10, -5*_tmp3, _R_5)
-            del _R_5, _tmp10, _tmp3
-            _tmp11 = 0.046875*np.conjugate(_G_1)
-            _tmp11 -= 0.2109375*_G_1
-            _tmp11 -= 0.28125*_G_3
-            _tmp11 -= 0.1171875*_G_5
+            _G_5 = _inverse(_tmp11, -5*_tmp3, _R_5)
+            del _R_5, _tmp11, _tmp3
+            _tmp12 = 0.046875*_tmp10
+            _tmp12 -= 0.2109375*_G_1
+            _tmp12 -= 0.28125*_G_3
+            _tmp12 -= 0.1171875*_G_5
             del _G_5
-            _tmp12 = _G_3*_tmp11
-            del _tmp11
-            _tmp12 += 0.0234375*_R_1
-            _tmp12 -= 0.0703125*_tmp8
+            _tmp13 = 0.0234375*_G_1*_tmp10
+            del _tmp10
+            _tmp13 -= 0.0703125*_tmp8
             del _tmp8
-            _tmp13 = (_R_1*_tmp5*_tmp6)*_tmp12
+            _tmp13 += _G_3*_tmp12
             del _tmp12
-            _tmp13 -= _G_1*0.09375j
+            _tmp14 = (_R_1*_tmp5*_tmp6)*_tmp13
+            del _tmp13
+            _tmp14 -= _G_1*0.09375j
             del _G_1
-            _tmp13 -= _G_3*0.1875j
-            _c = (_tmp5*_tmp7)*_G_3*_tmp9*(0.125 + (_R_1*_tmp5*_tmp6)*_tmp13)
-            del _G_3, _R_1, _tmp13, _tmp5, _tmp6, _tmp7, _tmp9
+            _tmp14 -= _G_3*0.1875j
+            _c = (_tmp5*_tmp7)*_G_3*_tmp9*(0.125 + (_R_1*_tmp5*_tmp6)*_tmp14)
+            del _G_3, _R_1, _tmp14, _tmp5, _tmp6, _tmp7, _tmp9
             return _c
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
@@ -1923,31 +1947,31 @@ def _c3(order, Omega, k, zeta, c, Q0):
         _tmp3 = Omega*zeta
         _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
         del _tmp2
-        _tmp4 = k - _tmp0
-        _R_1 = 1/(_tmp1 + _tmp4**2)
-        _tmp5 = Omega*c
+        _tmp4 = Omega*c
+        _tmp5 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp5**2)
         _tmp6 = Q0**2
-        _tmp7 = _tmp5*_tmp6
+        _tmp7 = _R_1*_tmp4*_tmp6
         _tmp8 = Q0*_tmp6
         del _tmp6
-        _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
-        del _tmp4
+        _G_1 = _inverse(_tmp5, -_tmp3, _R_1)
+        del _tmp5
         _tmp9 = _G_1**2
         _tmp10 = _G_1*_tmp9
         _tmp11 = _G_3*1.0j
         _tmp12 = _G_1*1.0j
-        _tmp13 = k - 25*_tmp0
+        _tmp13 = np.conjugate(_G_1)
+        _tmp14 = k - 25*_tmp0
         del _tmp0
-        _R_5 = 1/(25*_tmp1 + _tmp13**2)
+        _R_5 = 1/(25*_tmp1 + _tmp14**2)
         del _tmp1
-        _G_5 = _inverse(_tmp13, -5*_tmp3, _R_5)
-        del _R_5, _tmp13, _tmp3
-        _tmp14 = np.conjugate(_G_1)
-        _tmp15 = 0.046875*_tmp14
+        _G_5 = _inverse(_tmp14, -5*_tmp3, _R_5)
+        del _R_5, _tmp14, _tmp3
+        _tmp15 = 0.046875*_tmp13
         _tmp15 -= 0.2109375*_G_1
         _tmp15 -= 0.28125*_G_3
         _tmp15 -= 0.1171875*_G_5
-        _tmp16 = _tmp14*1.0j
+        _tmp16 = _tmp13*1.0j
         _tmp17 = _G_5*1.0j
         _tmp18 = _R_3*1.0j
         _tmp19 = _R_1*1.0j
@@ -1962,6 +1986,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
         _tmp22 -= 0.05859375*_tmp16
         _tmp22 += 0.29296875*_tmp17
         _tmp23 = _tmp9*0.205078125j
+        del _tmp9
         _tmp23 -= 0.005859375*_tmp18
         del _tmp18
         _tmp23 -= 0.1171875*_tmp19
@@ -1970,31 +1995,32 @@ def _c3(order, Omega, k, zeta, c, Q0):
         del _tmp21
         _tmp23 += _G_5*_tmp22
         del _G_5, _tmp22
-        _tmp23 += 0.0234375*_tmp14*_tmp16
-        del _tmp14
+        _tmp23 += 0.0234375*_tmp13*_tmp16
         _tmp24 = _G_1*_tmp20
-        del _G_1, _tmp20
+        del _tmp20
         _tmp24 += _G_3*_tmp23
         del _tmp23
         _tmp24 += _R_1*(0.01171875*_tmp16 + np.conjugate(_G_3)*0.005859375j)
+        del _R_1
         _tmp24 += _R_3*(0.01171875*_tmp16 - 0.05859375*_tmp17)
         del _R_3, _tmp16, _tmp17
-        _tmp25 = _tmp7*_tmp24
-        del _tmp24
-        _tmp25 += 0.0234375
-        _tmp25 *= _R_1
-        _tmp25 -= 0.0703125*_tmp9
-        del _tmp9
+        _tmp25 = 0.0234375*_tmp13
+        del _tmp13
+        _tmp25 -= 0.0703125*_G_1
+        _tmp25 *= _G_1
+        del _G_1
         _tmp25 += _G_3*_tmp15
         del _tmp15
-        _tmp26 = (_R_1*_tmp7)*_tmp25
+        _tmp25 += _tmp7*_tmp24
+        del _tmp24
+        _tmp26 = _tmp7*_tmp25
         del _tmp25
         _tmp26 -= 0.1875*_tmp11
         del _tmp11
         _tmp26 -= 0.09375*_tmp12
         del _tmp12
-        _c = (_tmp5*_tmp8)*_G_3*_tmp10*(0.125 + (_R_1*_tmp7)*_tmp26)
-        del _G_3, _R_1, _tmp10, _tmp26, _tmp5, _tmp7, _tmp8
+        _c = (_tmp4*_tmp8)*_G_3*_tmp10*(0.125 + _tmp7*_tmp26)
+        del _G_3, _tmp10, _tmp26, _tmp4, _tmp7, _tmp8
         return _c
 
     # the recursion over lower orders
@@ -2500,3 +2526,16 @@ _HARMONIC_ORDERS = {
     2: _c2_orders,
     3: _c3_orders,
 }
+
+# points per block of each harmonic body, by truncation order 1..MAX_ORDER: the largest
+# power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
+_BLOCKS.update({
+    _c0: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c0_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c1: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096),
+    _c1_orders: (8192, 8192, 4096, 4096, 4096, 4096, 2048, 2048, 2048),
+    _c2: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c2_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c3: (8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096),
+    _c3_orders: (8192, 8192, 4096, 4096, 4096, 4096, 2048, 2048, 2048),
+})

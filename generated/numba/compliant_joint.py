@@ -71,7 +71,9 @@ DERIVATION = 'derivations/compliant_joint.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 8192
+_CHUNK = 4096
+# per-body block sizes (harmonic bodies add theirs, by truncation order)
+_BLOCKS = {}
 
 
 class ArgumentError(ValueError):
@@ -174,6 +176,9 @@ def _shape(names, values):
 def _run(body, names, values, extra=(), rows=0, post=None):
     """Evaluate ``body(*extra, *values)`` with broadcasting, in cache-sized blocks for numpy.
 
+    Blocks have ``_CHUNK`` points, or ``_BLOCKS[body][order - 1]`` for a harmonic body
+    truncated at ``order = extra[0]`` (sized from the body's live temporaries).
+
     ``rows > 0``: ``body`` returns a list of ``rows`` arrays, stacked on a leading axis.
     ``post`` maps each result (e.g. ``2*abs``). Division by zero and overflow give
     inf/nan without warnings.
@@ -182,13 +187,17 @@ def _run(body, names, values, extra=(), rows=0, post=None):
     size = 1
     for d in shape:
         size *= d if isinstance(d, (int, np.integer)) else 1
-    blocked = size > 2 * _CHUNK and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
+    chunk = _CHUNK
+    blocks = _BLOCKS.get(body)
+    if blocks is not None and extra:
+        chunk = blocks[extra[0] - 1]
+    blocked = size > 2 * chunk and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         if blocked:
             flat = [v if np.ndim(v) == 0 else np.broadcast_to(v, shape).reshape(-1) for v in values]
             out = None
-            for i in range(0, size, _CHUNK):
-                j = min(i + _CHUNK, size)
+            for i in range(0, size, chunk):
+                j = min(i + chunk, size)
                 r = body(*extra, *[v if v.ndim == 0 else v[i:j] for v in flat])
                 if rows:
                     r = [post(x) if post else x for x in r]
@@ -5623,20 +5632,22 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
             _R_3 = 1/(_tmp18**2 + _tmp17*_tmp5)
             _G_3 = _inverse(_tmp18, -3*_tmp7, _R_3)
             _tmp19 = np.conjugate(_G_1)
-            _tmp20 = 15*_G_1
-            _tmp20 += 6*_G_3
-            _tmp20 += 6*_tmp19
-            _tmp21 = 18*_tmp19
-            _tmp21 += 3*np.conjugate(_G_3)
-            _tmp21 *= _tmp19
-            _tmp21 += (45*_R_1 + 2*_R_3)
-            _tmp21 += 45*_G_1**2
-            _tmp21 += _G_3*_tmp20
-            _tmp22 = (0.16666666666666666*_tmp16)*_tmp21
-            _tmp22 -= 24*_G_1
-            _tmp22 -= 4*_G_3
-            _tmp22 -= 12*_tmp19
-            _c = (0.16666666666666666*_tmp16)*_tmp22
+            _tmp20 = np.conjugate(_G_3)
+            _tmp21 = 15*_G_1
+            _tmp21 += 6*_G_3
+            _tmp21 += 6*_tmp19
+            _tmp21 += 2*_tmp20
+            _tmp22 = 45*_G_1
+            _tmp22 += 18*_tmp19
+            _tmp22 += 3*_tmp20
+            _tmp23 = 45*_G_1**2
+            _tmp23 += _G_3*_tmp21
+            _tmp23 += _tmp19*_tmp22
+            _tmp24 = (0.16666666666666666*_tmp16)*_tmp23
+            _tmp24 -= 24*_G_1
+            _tmp24 -= 4*_G_3
+            _tmp24 -= 12*_tmp19
+            _c = (0.16666666666666666*_tmp16)*_tmp24
             _c += 16
             _c *= (0.00390625*_tmp16)*_G_1
             _c -= 0.5
@@ -5666,56 +5677,58 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         _tmp15 = _tmp15 + _tmp1
         _tmp15 = _tmp15 * d
         _tmp15 = _tmp15 + F*r**2
-        _tmp16 = _tmp13*_tmp14*_tmp15*_tmp9*d*r
-        _tmp17 = _R_1*_tmp16
-        _tmp18 = 9*_tmp0
-        _tmp19 = -_tmp18 - _tmp2
-        _R_3 = 1/(_tmp19**2 + _tmp18*_tmp5)
-        _G_3 = _inverse(_tmp19, -3*_tmp7, _R_3)
-        _tmp20 = np.conjugate(_G_1)
-        _tmp21 = _G_1**2
-        _tmp22 = np.conjugate(_G_3)
-        _tmp23 = 60*_G_1
-        _tmp23 += 24*_G_3
-        _tmp23 += 24*_tmp20
+        _tmp16 = _R_1*_tmp13*_tmp14*_tmp15*_tmp9*d*r
+        _tmp17 = 9*_tmp0
+        _tmp18 = -_tmp17 - _tmp2
+        _R_3 = 1/(_tmp18**2 + _tmp17*_tmp5)
+        _G_3 = _inverse(_tmp18, -3*_tmp7, _R_3)
+        _tmp19 = np.conjugate(_G_1)
+        _tmp20 = _G_1**2
+        _tmp21 = np.conjugate(_G_3)
+        _tmp22 = 60*_G_1
+        _tmp22 += 24*_G_3
+        _tmp22 += 24*_tmp19
+        _tmp22 += 8*_tmp21
+        _tmp23 = 180*_G_1
+        _tmp23 += 72*_tmp19
+        _tmp23 += 12*_tmp21
         _tmp24 = 25*_tmp0
         _tmp25 = -_tmp2 - _tmp24
         _R_5 = 1/(_tmp25**2 + _tmp24*_tmp5)
         _G_5 = _inverse(_tmp25, -5*_tmp7, _R_5)
-        _tmp26 = 126*_tmp21
+        _tmp26 = 126*_tmp20
         _tmp26 += 189*_R_1 + 12*_R_3
         _tmp27 = 39*_G_1
         _tmp27 += 12*_G_3
         _tmp27 += 3*_G_5
-        _tmp27 += 18*_tmp20
-        _tmp28 = 15*_tmp20**2
+        _tmp27 += 18*_tmp19
+        _tmp28 = 15*_tmp19**2
         _tmp28 += 54*_R_1 + 4*_R_3
-        _tmp28 += 63*_tmp21
+        _tmp28 += 63*_tmp20
         _tmp28 += _G_3*_tmp27
-        _tmp29 = 45*_tmp20
-        _tmp29 += 15*_tmp22
-        _tmp29 *= _tmp20
+        _tmp29 = 45*_tmp19
+        _tmp29 += 15*_tmp21
+        _tmp29 *= _tmp19
         _tmp29 += (135*_R_1 + 10*_R_3)
-        _tmp29 += 6*_tmp22**2
+        _tmp29 += 6*_tmp21**2
         _tmp30 = 2*_G_5
-        _tmp30 += 4*_tmp22
+        _tmp30 += 4*_tmp21
         _tmp30 *= _R_3
         _tmp30 += _G_1*_tmp26
         _tmp30 += _G_3*_tmp28
-        _tmp30 += (18*_R_1)*_tmp22
-        _tmp30 += _tmp20*_tmp29
-        _tmp31 = 180*_tmp21
-        _tmp31 += 8*_R_3
-        _tmp31 += _G_3*_tmp23
-        _tmp31 += _R_1*(180 - (0.5*_tmp16)*_tmp30)
-        _tmp31 += _tmp20*(72*_tmp20 + 12*_tmp22)
-        _tmp32 = (0.16666666666666666*_tmp17)*_tmp31
+        _tmp30 += (18*_R_1)*_tmp21
+        _tmp30 += _tmp19*_tmp29
+        _tmp31 = 180*_tmp20
+        _tmp31 += _G_3*_tmp22
+        _tmp31 -= (0.5*_tmp16)*_tmp30
+        _tmp31 += _tmp19*_tmp23
+        _tmp32 = (0.16666666666666666*_tmp16)*_tmp31
         _tmp32 -= 96*_G_1
         _tmp32 -= 16*_G_3
-        _tmp32 -= 48*_tmp20
-        _c = (0.16666666666666666*_tmp17)*_tmp32
+        _tmp32 -= 48*_tmp19
+        _c = (0.16666666666666666*_tmp16)*_tmp32
         _c += 64
-        _c *= (0.0009765625*_tmp17)*_G_1
+        _c *= (0.0009765625*_tmp16)*_G_1
         _c -= 0.5
         _c *= (Q0_I*_tmp6)*_G_1*1.0j
         return _c
@@ -8524,6 +8537,15 @@ _HARMONIC_ORDERS = {
     0: _c0_orders,
     1: _c1_orders,
 }
+
+# points per block of each harmonic body, by truncation order 1..MAX_ORDER: the largest
+# power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
+_BLOCKS.update({
+    _c0: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c0_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096),
+    _c1: (8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c1_orders: (8192, 8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+})
 
 
 #: Default truncation order of :func:`amplitude`: the paper's Eq. OutputFT (order 7).

@@ -64,7 +64,9 @@ DERIVATION = 'derivations/duffing.py'
 
 # numpy inputs larger than this are evaluated in blocks of _CHUNK points, so that the
 # temporaries of the straight-line bodies stay in cache
-_CHUNK = 8192
+_CHUNK = 4096
+# per-body block sizes (harmonic bodies add theirs, by truncation order)
+_BLOCKS = {}
 
 
 class ArgumentError(ValueError):
@@ -167,6 +169,9 @@ def _shape(names, values):
 def _run(body, names, values, extra=(), rows=0, post=None):
     """Evaluate ``body(*extra, *values)`` with broadcasting, in cache-sized blocks for numpy.
 
+    Blocks have ``_CHUNK`` points, or ``_BLOCKS[body][order - 1]`` for a harmonic body
+    truncated at ``order = extra[0]`` (sized from the body's live temporaries).
+
     ``rows > 0``: ``body`` returns a list of ``rows`` arrays, stacked on a leading axis.
     ``post`` maps each result (e.g. ``2*abs``). Division by zero and overflow give
     inf/nan without warnings.
@@ -175,13 +180,17 @@ def _run(body, names, values, extra=(), rows=0, post=None):
     size = 1
     for d in shape:
         size *= d if isinstance(d, (int, np.integer)) else 1
-    blocked = size > 2 * _CHUNK and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
+    chunk = _CHUNK
+    blocks = _BLOCKS.get(body)
+    if blocks is not None and extra:
+        chunk = blocks[extra[0] - 1]
+    blocked = size > 2 * chunk and all(isinstance(v, (np.ndarray, np.generic)) for v in values)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         if blocked:
             flat = [v if np.ndim(v) == 0 else np.broadcast_to(v, shape).reshape(-1) for v in values]
             out = None
-            for i in range(0, size, _CHUNK):
-                j = min(i + _CHUNK, size)
+            for i in range(0, size, chunk):
+                j = min(i + chunk, size)
                 r = body(*extra, *[v if v.ndim == 0 else v[i:j] for v in flat])
                 if rows:
                     r = [post(x) if post else x for x in r]
@@ -2355,20 +2364,22 @@ def _c1(order, Omega, k, zeta, a, Q0):
             _R_3 = 1/(9*_tmp2 + _tmp6**2)
             _G_3 = _inverse(_tmp6, -3*_tmp3, _R_3)
             _tmp7 = np.conjugate(_G_1)
-            _tmp8 = 0.3515625*_G_1
-            _tmp8 += 0.140625*_G_3
-            _tmp8 += 0.140625*_tmp7
-            _tmp9 = 0.421875*_tmp7
-            _tmp9 += 0.0703125*np.conjugate(_G_3)
-            _tmp9 *= _tmp7
-            _tmp9 += (1.0546875*_R_1 + 0.046875*_R_3)
-            _tmp9 += 1.0546875*_G_1**2
-            _tmp9 += _G_3*_tmp8
-            _tmp10 = _tmp5*_tmp9
-            _tmp10 -= 0.5625*_G_1
-            _tmp10 -= 0.09375*_G_3
-            _tmp10 -= 0.28125*_tmp7
-            _c = _tmp5*_tmp10
+            _tmp8 = np.conjugate(_G_3)
+            _tmp9 = 0.3515625*_G_1
+            _tmp9 += 0.140625*_G_3
+            _tmp9 += 0.140625*_tmp7
+            _tmp9 += 0.046875*_tmp8
+            _tmp10 = 1.0546875*_G_1
+            _tmp10 += 0.421875*_tmp7
+            _tmp10 += 0.0703125*_tmp8
+            _tmp11 = 1.0546875*_G_1**2
+            _tmp11 += _G_3*_tmp9
+            _tmp11 += _tmp10*_tmp7
+            _tmp12 = _tmp5*_tmp11
+            _tmp12 -= 0.5625*_G_1
+            _tmp12 -= 0.09375*_G_3
+            _tmp12 -= 0.28125*_tmp7
+            _c = _tmp5*_tmp12
             _c += 0.375
             _c *= _tmp5*_G_1
             _c -= 0.5
@@ -2381,49 +2392,51 @@ def _c1(order, Omega, k, zeta, a, Q0):
         _tmp3 = Omega*zeta
         _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
         _tmp4 = Q0**2
-        _tmp5 = _tmp4*a
-        _tmp6 = _R_1*_tmp5
-        _tmp7 = k - 9*_tmp0
-        _R_3 = 1/(9*_tmp2 + _tmp7**2)
-        _G_3 = _inverse(_tmp7, -3*_tmp3, _R_3)
-        _tmp8 = np.conjugate(_G_1)
+        _tmp5 = _R_1*_tmp4*a
+        _tmp6 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp2 + _tmp6**2)
+        _G_3 = _inverse(_tmp6, -3*_tmp3, _R_3)
+        _tmp7 = np.conjugate(_G_1)
+        _tmp8 = _G_1**2
         _tmp9 = np.conjugate(_G_3)
-        _tmp10 = 0.0703125*_tmp9
-        _tmp11 = _G_1**2
-        _tmp12 = 0.3515625*_G_1
-        _tmp12 += 0.140625*_G_3
-        _tmp12 += 0.140625*_tmp8
-        _tmp13 = k - 25*_tmp0
-        _R_5 = 1/(_tmp13**2 + 25*_tmp2)
-        _G_5 = _inverse(_tmp13, -5*_tmp3, _R_5)
-        _tmp14 = (-(3.322265625*_R_1) - 0.2109375*_R_3) - 2.21484375*_tmp11
-        _tmp15 = -(0.685546875*_G_1) - 0.2109375*_G_3 - 0.052734375*_G_5 - 0.31640625*_tmp8
-        _tmp16 = _G_3*_tmp15
-        _tmp16 += -(0.94921875*_R_1) - 0.0703125*_R_3
-        _tmp16 -= 1.107421875*_tmp11
-        _tmp16 -= 0.263671875*_tmp8**2
-        _tmp17 = -(3.75*_tmp10) - 0.791015625*_tmp8
-        _tmp17 *= _tmp8
-        _tmp17 -= (2.373046875*_R_1 + 0.17578125*_R_3)
-        _tmp17 -= 1.5*_tmp10*_tmp9
-        _tmp18 = -(0.03515625*_G_5) - _tmp10
-        _tmp18 *= _R_3
-        _tmp18 += _G_1*_tmp14
-        _tmp18 += _G_3*_tmp16
-        _tmp18 -= (4.5*_R_1)*_tmp10
-        _tmp18 += _tmp17*_tmp8
-        _tmp19 = 1.0546875*_tmp11
-        _tmp19 += 0.046875*_R_3
-        _tmp19 += _G_3*_tmp12
-        _tmp19 += _R_1*(1.0546875 + _tmp5*_tmp18)
-        _tmp19 += _tmp8*(_tmp10 + 0.421875*_tmp8)
-        _tmp20 = _tmp6*_tmp19
+        _tmp10 = 0.3515625*_G_1
+        _tmp10 += 0.140625*_G_3
+        _tmp10 += 0.140625*_tmp7
+        _tmp10 += 0.046875*_tmp9
+        _tmp11 = k - 25*_tmp0
+        _R_5 = 1/(_tmp11**2 + 25*_tmp2)
+        _G_5 = _inverse(_tmp11, -5*_tmp3, _R_5)
+        _tmp12 = 0.0703125*_tmp9
+        _tmp13 = (-(3.322265625*_R_1) - 0.2109375*_R_3) - 2.21484375*_tmp8
+        _tmp14 = -(0.685546875*_G_1) - 0.2109375*_G_3 - 0.052734375*_G_5 - 0.31640625*_tmp7
+        _tmp15 = _G_3*_tmp14
+        _tmp15 += -(0.94921875*_R_1) - 0.0703125*_R_3
+        _tmp15 -= 0.263671875*_tmp7**2
+        _tmp15 -= 1.107421875*_tmp8
+        _tmp16 = -(3.75*_tmp12) - 0.791015625*_tmp7
+        _tmp16 *= _tmp7
+        _tmp16 -= (2.373046875*_R_1 + 0.17578125*_R_3)
+        _tmp16 -= 1.5*_tmp12*_tmp9
+        _tmp17 = -(0.03515625*_G_5) - _tmp12
+        _tmp17 *= _R_3
+        _tmp17 += _G_1*_tmp13
+        _tmp17 += _G_3*_tmp15
+        _tmp17 -= (4.5*_R_1)*_tmp12
+        _tmp17 += _tmp16*_tmp7
+        _tmp18 = 1.0546875*_G_1
+        _tmp18 += _tmp12
+        _tmp18 += 0.421875*_tmp7
+        _tmp19 = 1.0546875*_tmp8
+        _tmp19 += _G_3*_tmp10
+        _tmp19 += _tmp5*_tmp17
+        _tmp19 += _tmp18*_tmp7
+        _tmp20 = _tmp5*_tmp19
         _tmp20 -= 0.5625*_G_1
         _tmp20 -= 0.09375*_G_3
-        _tmp20 -= 0.28125*_tmp8
-        _c = _tmp6*_tmp20
+        _tmp20 -= 0.28125*_tmp7
+        _c = _tmp5*_tmp20
         _c += 0.375
-        _c *= _tmp6*_G_1
+        _c *= _tmp5*_G_1
         _c -= 0.5
         _c *= Q0*_G_1*1.0j
         return _c
@@ -3544,17 +3557,18 @@ def _c3(order, Omega, k, zeta, a, Q0):
             _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
             _tmp8 = _G_1**2
             _tmp9 = _G_1*_tmp8
-            _tmp10 = k - 25*_tmp0
-            _R_5 = 1/(25*_tmp1 + _tmp10**2)
-            _G_5 = _inverse(_tmp10, -5*_tmp3, _R_5)
-            _tmp11 = -(0.6328125*_G_1) - 0.28125*_G_3 - 0.0703125*_G_5 - 0.140625*np.conjugate(_G_1)
-            _tmp12 = _G_3*_tmp11
-            _tmp12 += -0.2109375*_R_1
-            _tmp12 -= 0.6328125*_tmp8
-            _tmp13 = 0.28125*_G_1
-            _tmp13 += 0.1875*_G_3
-            _tmp13 += _tmp6*_tmp12
-            _c = (_tmp7*a)*_G_3*_tmp9*(-(0.125) + _tmp6*_tmp13)*1.0j
+            _tmp10 = np.conjugate(_G_1)
+            _tmp11 = k - 25*_tmp0
+            _R_5 = 1/(25*_tmp1 + _tmp11**2)
+            _G_5 = _inverse(_tmp11, -5*_tmp3, _R_5)
+            _tmp12 = -(0.6328125*_G_1) - 0.28125*_G_3 - 0.0703125*_G_5 - 0.140625*_tmp10
+            _tmp13 = _G_3*_tmp12
+            _tmp13 -= 0.6328125*_tmp8
+            _tmp13 -= 0.2109375*_G_1*_tmp10
+            _tmp14 = 0.28125*_G_1
+            _tmp14 += 0.1875*_G_3
+            _tmp14 += _tmp6*_tmp13
+            _c = (_tmp7*a)*_G_3*_tmp9*(-(0.125) + _tmp6*_tmp14)*1.0j
             return _c
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
@@ -3565,44 +3579,43 @@ def _c3(order, Omega, k, zeta, a, Q0):
         _tmp4 = k - _tmp0
         _R_1 = 1/(_tmp1 + _tmp4**2)
         _tmp5 = Q0**2
-        _tmp6 = _tmp5*a
-        _tmp7 = _R_1*_tmp6
-        _tmp8 = Q0*_tmp5
+        _tmp6 = _R_1*_tmp5*a
+        _tmp7 = Q0*_tmp5
         _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
-        _tmp9 = _G_1**2
-        _tmp10 = _G_1*_tmp9
-        _tmp11 = k - 25*_tmp0
-        _R_5 = 1/(25*_tmp1 + _tmp11**2)
-        _G_5 = _inverse(_tmp11, -5*_tmp3, _R_5)
-        _tmp12 = np.conjugate(_G_1)
-        _tmp13 = -(0.6328125*_G_1) - 0.28125*_G_3 - 0.0703125*_G_5 - 0.140625*_tmp12
-        _tmp14 = 1.4765625*_tmp9
+        _tmp8 = _G_1**2
+        _tmp9 = _G_1*_tmp8
+        _tmp10 = np.conjugate(_G_1)
+        _tmp11 = 0.6328125*_G_1
+        _tmp12 = k - 25*_tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp12**2)
+        _G_5 = _inverse(_tmp12, -5*_tmp3, _R_5)
+        _tmp13 = -(0.28125*_G_3) - 0.0703125*_G_5 - 0.140625*_tmp10 - _tmp11
+        _tmp14 = 1.4765625*_tmp8
         _tmp14 += 1.107421875*_R_1 + 0.03515625*_R_3
         _tmp15 = 1.30078125*_G_1
         _tmp15 += 0.421875*_G_3
         _tmp15 += 0.228515625*_G_5
-        _tmp15 += 0.421875*_tmp12
+        _tmp15 += 0.421875*_tmp10
         _tmp16 = 0.263671875*_G_1
         _tmp16 += 0.10546875*_G_5
-        _tmp16 += 0.10546875*_tmp12
-        _tmp17 = 0.2109375*_tmp12**2
+        _tmp16 += 0.10546875*_tmp10
+        _tmp17 = 0.2109375*_tmp10**2
         _tmp17 += 1.0546875*_R_1 + 0.005859375*_R_3
-        _tmp17 += 1.845703125*_tmp9
+        _tmp17 += 1.845703125*_tmp8
         _tmp17 += _G_3*_tmp15
         _tmp17 += _G_5*_tmp16
         _tmp18 = _G_1*_tmp14
         _tmp18 += _G_3*_tmp17
-        _tmp18 += _R_1*(0.31640625*_tmp12 + 0.052734375*np.conjugate(_G_3))
-        _tmp18 += _R_3*(0.03515625*_G_5 + 0.03515625*_tmp12)
-        _tmp19 = _tmp6*_tmp18
-        _tmp19 += -0.2109375
-        _tmp19 *= _R_1
-        _tmp19 -= 0.6328125*_tmp9
+        _tmp18 += _R_1*(0.31640625*_tmp10 + 0.052734375*np.conjugate(_G_3))
+        _tmp18 += _R_3*(0.03515625*_G_5 + 0.03515625*_tmp10)
+        _tmp19 = -(0.2109375*_tmp10) - _tmp11
+        _tmp19 *= _G_1
         _tmp19 += _G_3*_tmp13
+        _tmp19 += _tmp6*_tmp18
         _tmp20 = 0.28125*_G_1
         _tmp20 += 0.1875*_G_3
-        _tmp20 += _tmp7*_tmp19
-        _c = (_tmp8*a)*_G_3*_tmp10*(-(0.125) + _tmp7*_tmp20)*1.0j
+        _tmp20 += _tmp6*_tmp19
+        _c = (_tmp7*a)*_G_3*_tmp9*(-(0.125) + _tmp6*_tmp20)*1.0j
         return _c
 
     # the recursion over lower orders
@@ -4831,15 +4844,15 @@ def _c5(order, Omega, k, zeta, a, Q0):
         _tmp10 = _G_1**2
         _tmp11 = _G_1*_tmp10
         _tmp12 = _tmp10*_tmp11
-        _tmp13 = k - 49*_tmp0
-        _R_7 = 1/(49*_tmp1 + _tmp13**2)
-        _G_7 = _inverse(_tmp13, -7*_tmp3, _R_7)
-        _tmp14 = np.conjugate(_G_1)
-        _tmp15 = -(0.826171875*_G_1) - 0.28125*_G_3 - 0.298828125*_G_5 - 0.017578125*_G_7 - 0.123046875*_tmp14
-        _tmp16 = -(0.6328125*_G_1) - 0.2109375*_G_5 - 0.052734375*_G_7 - 0.10546875*_tmp14
+        _tmp13 = np.conjugate(_G_1)
+        _tmp14 = k - 49*_tmp0
+        _R_7 = 1/(49*_tmp1 + _tmp14**2)
+        _G_7 = _inverse(_tmp14, -7*_tmp3, _R_7)
+        _tmp15 = -(0.826171875*_G_1) - 0.28125*_G_3 - 0.298828125*_G_5 - 0.017578125*_G_7 - 0.123046875*_tmp13
+        _tmp16 = -(0.6328125*_G_1) - 0.2109375*_G_5 - 0.052734375*_G_7 - 0.10546875*_tmp13
         _tmp17 = _G_3*_tmp15
-        _tmp17 += -0.263671875*_R_1
         _tmp17 -= 1.0546875*_tmp10
+        _tmp17 -= 0.263671875*_G_1*_tmp13
         _tmp17 += _G_5*_tmp16
         _tmp18 = 0.3515625*_G_1
         _tmp18 += 0.1640625*_G_3
@@ -5969,6 +5982,23 @@ _HARMONIC_ORDERS = {
     4: _c4_orders,
     5: _c5_orders,
 }
+
+# points per block of each harmonic body, by truncation order 1..MAX_ORDER: the largest
+# power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
+_BLOCKS.update({
+    _c0: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c0_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096),
+    _c1: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c1_orders: (8192, 8192, 4096, 4096, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c2: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c2_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096),
+    _c3: (8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c3_orders: (8192, 8192, 4096, 4096, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c4: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
+    _c4_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096),
+    _c5: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c5_orders: (8192, 8192, 8192, 8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+})
 
 
 # ----------------------------------------------------------------- numba backend

@@ -31,7 +31,7 @@ from ..probing import kernel_program, kernel_relation
 from ..progress import progress_iter
 from .printer import ComplexInverse, StrictNumPyPrinter
 from .explicit import explicit_contributions
-from .straight import straight_line
+from .straight import live_arrays, straight_line
 
 __all__ = ["render_module", "write_module", "compile_module", "TEMPLATES", "template_environment"]
 
@@ -145,6 +145,7 @@ def _harmonic_ctx(der: Derivation, real: list[str]) -> tuple[list[dict], tuple, 
         }
         if m in explicit:
             entry["explicit"] = _explicit_path(explicit[m], stages, gdefs, values, real)
+        entry["blocks"], entry["blocks_orders"] = _blocks(entry, N)
         harm.append(entry)
     return harm, supported, {m: nonzero[m] for m in supported}
 
@@ -222,6 +223,48 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     }
 
 
+#: Working set of one block of a generated body, bytes (about the per-core L2 cache).
+BLOCK_BYTES = 3 * 2**19
+#: Points per block: a power of two from ``BLOCK_MIN`` to ``BLOCK_MAX``.
+BLOCK_MIN, BLOCK_MAX = 2048, 8192
+
+
+def _block_size(lines: list[str], rows: int = 0) -> int:
+    """Points per block for a body whose ``lines`` keep at most ``live_arrays(lines)`` arrays alive.
+
+    Counts 16 bytes (complex128) per live array and point, two more for the temporaries
+    of an expression and ``rows`` for the per-order results; the largest power of two
+    whose block fits :data:`BLOCK_BYTES` (bigger blocks: less call overhead per point,
+    smaller ones: temporaries stay in cache).
+    """
+    per_point = 16 * (live_arrays(lines) + 2 + rows)
+    chunk = BLOCK_MAX
+    while chunk > BLOCK_MIN and chunk * per_point > BLOCK_BYTES:
+        chunk //= 2
+    return chunk
+
+
+def _blocks(entry: dict, top: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """Block sizes of ``_c{m}`` and ``_c{m}_orders`` for the truncation orders ``1..top``."""
+    dp = entry["stages"]
+    ex = entry["explicit"]
+    truncs = ex["truncations"] if ex else []
+    staged = ex["stages"] if ex else []
+    one, rows = [], []
+    for N in range(1, top + 1):
+        dp_lines = [ln for st in dp if st["n"] <= N for ln in st["lines"]]
+        body = [t for t in truncs if t["n"] <= N]
+        if truncs and N <= truncs[-1]["n"]:
+            one.append(_block_size(body[-1]["lines"]) if body else BLOCK_MAX)
+        else:
+            one.append(_block_size(dp_lines))
+        if ex and N <= ex["K"]:
+            rows.append(_block_size([ln for st in staged if st["n"] <= N for ln in st["lines"]], rows=N))
+        else:
+            rows.append(_block_size(dp_lines, rows=N))
+    return tuple(one), tuple(rows)
+
+
 def _nest(terms: list[sp.Expr]) -> sp.Expr:
     """``sum(terms)`` nested from the last term inwards: ``t1 + t2 + t3 = g1*(u1 + g2*(u2 + g3*u3))``.
 
@@ -256,6 +299,27 @@ def _push_numbers(expr: sp.Expr, num: sp.Expr) -> sp.Expr:
     if isinstance(expr, sp.Add):
         return sp.Add(*(_push_numbers(t, num) for t in expr.args))
     return num * expr
+
+
+def _moduli_in_sums(expr: sp.Expr, inverse: dict) -> sp.Expr:
+    """Inside a complex sum, a real term ``c*R_k`` back as ``c*G_k*conj(G_k)``.
+
+    Added on its own a real term costs its real products plus a mixed-type add; as a
+    product of ``G``'s it joins a Horner group of the sum (one scaled add).
+    """
+    if isinstance(expr, sp.Mul):
+        return sp.Mul(*(_moduli_in_sums(f, inverse) for f in expr.args), evaluate=False)
+    if not isinstance(expr, sp.Add):
+        return expr
+    terms = [_moduli_in_sums(t, inverse) for t in expr.args]
+    if all(t.free_symbols <= set(inverse) for t in terms):
+        return sp.Add(*terms)
+    out = []
+    for t in terms:
+        if t.free_symbols and t.free_symbols <= set(inverse):
+            t = t.xreplace({r: g * sp.conjugate(g) for r, g in inverse.items()})
+        out.append(t)
+    return sp.Add(*out)
 
 
 def _horner(expr: sp.Expr) -> sp.Expr:
@@ -300,7 +364,8 @@ def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gde
     cheaper = []
     for N in orders:
         e = _nest([forms[n] for n in orders if n <= N]).xreplace(values).xreplace(gmap)
-        e = _horner(_push_numbers(_use_moduli(e, rmap), sp.S.One))
+        e = _push_numbers(_use_moduli(e, rmap), sp.S.One)
+        e = _horner(_moduli_in_sums(e, {r: g for g, r in rmap.items()}))
         used = e.free_symbols
         asg = []
         for sym, g in gdefs.items():

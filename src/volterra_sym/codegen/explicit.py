@@ -6,7 +6,11 @@ forcing and the parameters, and its factored form (:func:`sympy.factor_terms`: c
 fewer numpy operations than the recursion, which has to build every intermediate
 table. The generated evaluators use these forms for truncations up to the order
 where they stop being cheaper (decided in :mod:`~volterra_sym.codegen.emit` by
-counting the printed operations) and the recursion above it.
+counting the printed operations) and the recursion above it. ``harmonic`` gets one
+body per truncation order, the sum of the forms nested from the highest order
+inwards (common factors of every tail pulled out, numbers folded into the innermost
+polynomial, a greedy Horner scheme for each sum), evaluated in place; the per-order
+``harmonic_orders`` evaluates the forms one by one.
 
 The expansion interprets the engine's harmonic program in a sparse polynomial ring
 (:mod:`sympy.polys.rings`) with the ``G_k`` as generators; it is exact (Gaussian

@@ -27,7 +27,7 @@ import sympy as sp
 
 from .printer import StrictNumPyPrinter
 
-__all__ = ["Stage", "straight_line"]
+__all__ = ["Stage", "straight_line", "live_arrays"]
 
 
 @dataclass
@@ -337,6 +337,25 @@ def _nested_assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> lis
         fresh = True
         cplx = cplx or not printer.is_real(operand)
     return lines
+
+
+_TARGET = re.compile(r"^(_\w+) [-+*]?= ")
+
+
+def live_arrays(lines: Iterable[str]) -> int:
+    """Most private names alive at once in straight-line ``lines`` (assignments minus ``del``)."""
+    live: set[str] = set()
+    most = 0
+    for line in lines:
+        text = line.strip()
+        if text.startswith("del "):
+            live.difference_update(n.strip() for n in text[4:].split(","))
+            continue
+        m = _TARGET.match(text)
+        if m:
+            live.add(m.group(1))
+            most = max(most, len(live))
+    return most
 
 
 #: Private names of generated bodies: temporaries ``_tmpN`` and program targets ``_G_1``, ``_Y_3_1``, ...

@@ -1,0 +1,103 @@
+"""The nested (Horner-like) closed forms behind the generated ``harmonic``: identities and in-place safety."""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from volterra_sym.codegen.emit import _horner, _nest, _push_numbers
+from volterra_sym.codegen.explicit import explicit_contributions
+from volterra_sym.codegen.printer import StrictNumPyPrinter
+from volterra_sym.codegen.straight import _nested_assign
+from conftest import ALL
+
+MODULES = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")
+
+
+def _forms(name: str, m: int) -> dict:
+    ode = ALL[name]()
+    return explicit_contributions(ode, 9, [m]).get(m, {})
+
+
+@pytest.mark.parametrize("name, m", [("duffing", 1), ("duffing", 3), ("helmholtz", 0), ("helmholtz", 2)])
+def test_nesting_is_an_identity(name, m):
+    forms = _forms(name, m)
+    assert len(forms) >= 2
+    orders = sorted(forms)
+    for N in orders:
+        terms = [forms[n] for n in orders if n <= N]
+        nested = _nest(terms)
+        assert sp.expand(nested - sum(terms)) == 0
+        rewritten = _horner(_push_numbers(nested, sp.S.One))
+        assert sp.expand(rewritten - sum(terms)) == 0
+
+
+def test_numbers_move_to_the_innermost_sum_and_i_stays_outside():
+    x, g = sp.symbols("x g")
+    e = 3 * sp.I * x * (16 + x * g * (2 + x))
+    out = _push_numbers(e, sp.S.One)
+    assert sp.expand(out - e) == 0
+    inner = [f for f in sp.Mul.make_args(out) if isinstance(f, sp.Add)]
+    assert sp.I in sp.Mul.make_args(out) and 48 in inner[0].args
+
+
+def test_greedy_horner_factors_the_most_shared_variable():
+    a, b, c = sp.symbols("a b c")
+    e = 45 * a**2 + 15 * a * b + 6 * b**2 + 6 * b * c + 18 * c**2 + 3 * c
+    h = _horner(e)
+    assert sp.expand(h - e) == 0
+    assert sp.count_ops(h) < sp.count_ops(e)
+
+
+def _run(lines, env):
+    exec("\n".join(lines), env)
+    return env["_c"]
+
+
+def test_in_place_chain_never_touches_inputs_and_handles_real_leaves():
+    x, y = sp.symbols("x y", real=True)
+    z, w = sp.symbols("z w")
+    printer = StrictNumPyPrinter(real=["x", "y"])
+    rng = np.random.default_rng(3)
+    vals = {"x": rng.uniform(1, 2, 9), "y": rng.uniform(1, 2, 9),
+            "z": rng.normal(size=9) + 1j * rng.normal(size=9), "w": rng.normal(size=9) + 1j * rng.normal(size=9)}
+    cases = [
+        z * (1 + w * (2 + x * z)),  # complex leaf
+        z * (3 + w * (x + y)),  # real innermost sum, complex later
+        w * (1 + x * (2 + y)),  # real until the last product
+        x * (y + z * (x + w)),  # a bare input could be the leaf of a product
+        x * (2 + y * (3 + x)),  # real throughout: never in place
+    ]
+    for expr in cases:
+        lines = _nested_assign(printer, "_c", expr)
+        assert lines is not None, expr
+        env = {"np": np, **{k: v.copy() for k, v in vals.items()}}
+        got = _run(lines, env)
+        ref = sp.lambdify([x, y, z, w], expr, "numpy")(vals["x"], vals["y"], vals["z"], vals["w"])
+        np.testing.assert_allclose(got, ref, rtol=1e-14, atol=0)
+        for k, v in vals.items():
+            np.testing.assert_array_equal(env[k], v, err_msg=f"{k} modified by {lines}")
+    assert _nested_assign(printer, "_c", z * w + x) is None  # nothing nested: the plain path
+    assert _nested_assign(printer, "_c", z * (2 + w * x)) is None  # one level: the plain path
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_truncated_bodies_equal_the_per_order_sum(name):
+    """``harmonic`` (nested bodies / recursion) against ``harmonic_orders`` (one form per order), every m and order."""
+    mod = importlib.import_module(f"volterra_sym.generated.{name}")
+    rng = np.random.default_rng(11)
+    n = 64
+    args = []
+    for arg in mod.ARGUMENTS:
+        lo, hi = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2)}.get(arg, (0.3, 1.2))
+        args.append(rng.uniform(lo, hi, n))
+    for m in mod.HARMONICS:
+        for order in range(1, mod.MAX_ORDER + 1):
+            got = mod.harmonic(*args, m=m, order=order)
+            ref = mod.harmonic_orders(*args, m=m, order=order).sum(axis=0)
+            assert got.dtype == np.complex128 and got.shape == (n,)
+            np.testing.assert_allclose(got, ref, rtol=1e-11, atol=1e-15 * np.max(np.abs(ref), initial=1.0),
+                                       err_msg=f"{name} m={m} order={order}")
