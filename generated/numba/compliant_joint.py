@@ -5450,7 +5450,7 @@ def harmonic(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, 
     -----
     All arguments broadcast against each other numpy-style and must be real;
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    blocks of ``_CHUNK`` points; other array types (e.g. dask) go through the same
+    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
 
     Where ``L(1j k Omega) = 0`` for a harmonic ``k`` the recursion needs (undamped
@@ -5506,7 +5506,7 @@ def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.
     -----
     All arguments broadcast against each other numpy-style and must be real;
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    blocks of ``_CHUNK`` points; other array types (e.g. dask) go through the same
+    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
     """
     order = _check_order(order)

@@ -1617,7 +1617,7 @@ def harmonic(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     -----
     All arguments broadcast against each other numpy-style and must be real;
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    blocks of ``_CHUNK`` points; other array types (e.g. dask) go through the same
+    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
 
     Where ``L(1j k Omega) = 0`` for a harmonic ``k`` the recursion needs (undamped
@@ -1669,7 +1669,7 @@ def harmonic_orders(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     -----
     All arguments broadcast against each other numpy-style and must be real;
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    blocks of ``_CHUNK`` points; other array types (e.g. dask) go through the same
+    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
     """
     order = _check_order(order)
@@ -1714,7 +1714,7 @@ def amplitude(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     -----
     All arguments broadcast against each other numpy-style and must be real;
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    blocks of ``_CHUNK`` points; other array types (e.g. dask) go through the same
+    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
     """
     order = _check_order(order)

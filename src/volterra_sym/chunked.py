@@ -16,7 +16,9 @@ call in pieces whose working memory stays inside a budget in bytes:
 * the slab size comes from the budget: two probe slabs (4096 and 16384 points) are
   evaluated under ``tracemalloc``; the slope of their peaks is the call's memory per
   point, the intercept its fixed working memory, and every later slab has
-  ``(budget - fixed) / (bytes per point)`` points;
+  ``(budget - fixed) / (bytes per point)`` points (the generated numpy evaluators
+  themselves work in cache-sized blocks of up to 8192 points, about 1.5 MiB of
+  temporaries at order 7: budgets of a few MiB and more are meaningful);
 * results go straight into a preallocated output (``out=``, e.g. a
   :func:`numpy.lib.format.open_memmap` file for maps larger than memory), with a
   progress bar from :mod:`volterra_sym.progress`.
