@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from volterra_sym.codegen.emit import _horner, _nest, _push_numbers
+from volterra_sym.codegen.nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
 from volterra_sym.codegen.explicit import explicit_contributions
 from volterra_sym.codegen.printer import StrictNumPyPrinter
-from volterra_sym.codegen.straight import _nested_assign
+from volterra_sym.codegen.straight import _nested_assign, block_size, live_arrays
 from conftest import ALL
 
 MODULES = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")
@@ -29,16 +29,16 @@ def test_nesting_is_an_identity(name, m):
     orders = sorted(forms)
     for N in orders:
         terms = [forms[n] for n in orders if n <= N]
-        nested = _nest(terms)
+        nested = nest_terms(terms)
         assert sp.expand(nested - sum(terms)) == 0
-        rewritten = _horner(_push_numbers(nested, sp.S.One))
+        rewritten = horner(push_numbers(nested, sp.S.One))
         assert sp.expand(rewritten - sum(terms)) == 0
 
 
 def test_numbers_move_to_the_innermost_sum_and_i_stays_outside():
     x, g = sp.symbols("x g")
     e = 3 * sp.I * x * (16 + x * g * (2 + x))
-    out = _push_numbers(e, sp.S.One)
+    out = push_numbers(e, sp.S.One)
     assert sp.expand(out - e) == 0
     inner = [f for f in sp.Mul.make_args(out) if isinstance(f, sp.Add)]
     assert sp.I in sp.Mul.make_args(out) and 48 in inner[0].args
@@ -47,9 +47,29 @@ def test_numbers_move_to_the_innermost_sum_and_i_stays_outside():
 def test_greedy_horner_factors_the_most_shared_variable():
     a, b, c = sp.symbols("a b c")
     e = 45 * a**2 + 15 * a * b + 6 * b**2 + 6 * b * c + 18 * c**2 + 3 * c
-    h = _horner(e)
+    h = horner(e)
     assert sp.expand(h - e) == 0
     assert sp.count_ops(h) < sp.count_ops(e)
+
+
+def test_moduli_round_trip():
+    g = sp.Symbol("g")
+    r = sp.Symbol("r", real=True)
+    e = 3 * g**2 * sp.conjugate(g) + 5 * g * sp.conjugate(g)
+    m = use_moduli(e, {g: r})
+    assert m == 3 * r * g + 5 * r
+    back = moduli_in_sums(m, {r: g})  # the lone real term joins the complex sum as g*conj(g)
+    assert back == 3 * r * g + 5 * g * sp.conjugate(g)
+    assert sp.expand(back.xreplace({r: g * sp.conjugate(g)}) - e) == 0
+
+
+def test_block_size_from_live_arrays():
+    lines = ["_a = x*y", "_b = _a + 1", "del _a", "_c = _b*2", "_d = _c*_b"]
+    assert live_arrays(lines) == 3
+    assert block_size(lines) == 8192  # (3 + 2) * 16 B * 8192 = 640 KiB
+    many = [f"_t{i} = x*{i}" for i in range(100)]
+    assert block_size(many) == 2048  # never below the minimum
+    assert block_size(lines, rows=15) == 4096
 
 
 def _run(lines, env):

@@ -31,7 +31,8 @@ from ..probing import kernel_program, kernel_relation
 from ..progress import progress_iter
 from .printer import ComplexInverse, StrictNumPyPrinter
 from .explicit import explicit_contributions
-from .straight import live_arrays, straight_line
+from .nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
+from .straight import BLOCK_MAX, block_size, straight_line
 
 __all__ = ["render_module", "write_module", "compile_module", "TEMPLATES", "template_environment"]
 
@@ -178,7 +179,7 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     for sym, e in gdefs.items():
         if isinstance(e, ComplexInverse):
             moduli[sym] = (sp.Symbol(f"_R{sym.name[2:]}", real=True), e)
-    exprs = {n: _use_moduli(e, {g: r for g, (r, _) in moduli.items()}) for n, e in exprs.items()}
+    exprs = {n: use_moduli(e, {g: r for g, (r, _) in moduli.items()}) for n, e in exprs.items()}
     # a common imaginary unit is applied once, to the sum
     scaled = all(sp.I in sp.Mul.make_args(e) for e in exprs.values())
     if scaled:
@@ -223,27 +224,6 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     }
 
 
-#: Working set of one block of a generated body, bytes (about the per-core L2 cache).
-BLOCK_BYTES = 3 * 2**19
-#: Points per block: a power of two from ``BLOCK_MIN`` to ``BLOCK_MAX``.
-BLOCK_MIN, BLOCK_MAX = 2048, 8192
-
-
-def _block_size(lines: list[str], rows: int = 0) -> int:
-    """Points per block for a body whose ``lines`` keep at most ``live_arrays(lines)`` arrays alive.
-
-    Counts 16 bytes (complex128) per live array and point, two more for the temporaries
-    of an expression and ``rows`` for the per-order results; the largest power of two
-    whose block fits :data:`BLOCK_BYTES` (bigger blocks: less call overhead per point,
-    smaller ones: temporaries stay in cache).
-    """
-    per_point = 16 * (live_arrays(lines) + 2 + rows)
-    chunk = BLOCK_MAX
-    while chunk > BLOCK_MIN and chunk * per_point > BLOCK_BYTES:
-        chunk //= 2
-    return chunk
-
-
 def _blocks(entry: dict, top: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """Block sizes of ``_c{m}`` and ``_c{m}_orders`` for the truncation orders ``1..top``."""
     dp = entry["stages"]
@@ -255,97 +235,14 @@ def _blocks(entry: dict, top: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
         dp_lines = [ln for st in dp if st["n"] <= N for ln in st["lines"]]
         body = [t for t in truncs if t["n"] <= N]
         if truncs and N <= truncs[-1]["n"]:
-            one.append(_block_size(body[-1]["lines"]) if body else BLOCK_MAX)
+            one.append(block_size(body[-1]["lines"]) if body else BLOCK_MAX)
         else:
-            one.append(_block_size(dp_lines))
+            one.append(block_size(dp_lines))
         if ex and N <= ex["K"]:
-            rows.append(_block_size([ln for st in staged if st["n"] <= N for ln in st["lines"]], rows=N))
+            rows.append(block_size([ln for st in staged if st["n"] <= N for ln in st["lines"]], rows=N))
         else:
-            rows.append(_block_size(dp_lines, rows=N))
+            rows.append(block_size(dp_lines, rows=N))
     return tuple(one), tuple(rows)
-
-
-def _nest(terms: list[sp.Expr]) -> sp.Expr:
-    """``sum(terms)`` nested from the last term inwards: ``t1 + t2 + t3 = g1*(u1 + g2*(u2 + g3*u3))``.
-
-    Each tail ``t_j + ... + t_N`` gets its common factors (numbers, powers of ``G_k``,
-    ``Q0`` and the parameters) pulled out by :func:`sympy.factor_terms`, so a truncated
-    series is a Horner-like scheme in the forcing: every order costs its own
-    polynomial and one product, not a product of all its powers.
-    """
-    acc = terms[-1]
-    for t in reversed(terms[:-1]):
-        acc = sp.factor_terms(t + acc, radical=False, clear=False, fraction=False)
-    return acc
-
-
-def _push_numbers(expr: sp.Expr, num: sp.Expr) -> sp.Expr:
-    """``num*expr`` with every numeric factor (``I`` included) moved into the innermost sum.
-
-    In ``3*x*(16 + x*(...))`` the ``3`` would cost a pass over the arrays; folded into
-    the coefficients of the innermost polynomial it costs nothing.
-    """
-    if isinstance(expr, sp.Mul):
-        coeff, rest = expr.as_coeff_mul()
-        numbers = [f for f in rest if f.is_number]
-        others = [f for f in rest if not f.is_number]
-        if num is sp.S.One and any(not f.is_real for f in numbers):  # ``I`` stays outside (a shared factor
-            others, numbers = [*numbers, *others], []  # inside would become a temporary of its own)
-        sums = [f for f in others if isinstance(f, sp.Add)]
-        if len(sums) == 1:
-            num = num * coeff * sp.Mul(*numbers)
-            return sp.Mul(*(f for f in others if f is not sums[0]), _push_numbers(sums[0], num), evaluate=False)
-        return sp.Mul(num * coeff * sp.Mul(*numbers), *others)
-    if isinstance(expr, sp.Add):
-        return sp.Add(*(_push_numbers(t, num) for t in expr.args))
-    return num * expr
-
-
-def _moduli_in_sums(expr: sp.Expr, inverse: dict) -> sp.Expr:
-    """Inside a complex sum, a real term ``c*R_k`` back as ``c*G_k*conj(G_k)``.
-
-    Added on its own a real term costs its real products plus a mixed-type add; as a
-    product of ``G``'s it joins a Horner group of the sum (one scaled add).
-    """
-    if isinstance(expr, sp.Mul):
-        return sp.Mul(*(_moduli_in_sums(f, inverse) for f in expr.args), evaluate=False)
-    if not isinstance(expr, sp.Add):
-        return expr
-    terms = [_moduli_in_sums(t, inverse) for t in expr.args]
-    if all(t.free_symbols <= set(inverse) for t in terms):
-        return sp.Add(*terms)
-    out = []
-    for t in terms:
-        if t.free_symbols and t.free_symbols <= set(inverse):
-            t = t.xreplace({r: g * sp.conjugate(g) for r, g in inverse.items()})
-        out.append(t)
-    return sp.Add(*out)
-
-
-def _horner(expr: sp.Expr) -> sp.Expr:
-    """Greedy multivariate Horner form of every sum: ``v*(sum of t/v) + rest`` for the factor ``v``
-    shared by the most terms (``45*G_1**2 + 15*G_1*G_3 + ...`` -> ``G_1*(45*G_1 + 15*G_3) + ...``)."""
-    if isinstance(expr, sp.Mul):
-        return sp.Mul(*(_horner(f) for f in expr.args), evaluate=False)
-    if not isinstance(expr, sp.Add):
-        return expr
-    terms = [_horner(t) for t in expr.args]
-    if len(terms) < 3:
-        return sp.Add(*terms)
-    counts: dict[sp.Expr, int] = {}
-    for t in terms:
-        for f in sp.Mul.make_args(t):
-            base = f.base if isinstance(f, sp.Pow) and f.exp.is_Integer and f.exp > 0 else f
-            if not base.is_number:
-                counts[base] = counts.get(base, 0) + 1
-    if not counts:
-        return sp.Add(*terms)
-    best = max(sorted(counts, key=sp.default_sort_key), key=lambda b: counts[b])
-    if counts[best] < 2:
-        return sp.Add(*terms)
-    inner = [t for t in terms if any((f.base if isinstance(f, sp.Pow) else f) == best for f in sp.Mul.make_args(t))]
-    rest = [t for t in terms if t not in inner]
-    return sp.Add(best * _horner(sp.Add(*(t / best for t in inner))), _horner(sp.Add(*rest)))
 
 
 def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gdefs: dict, real: list[str],
@@ -363,9 +260,9 @@ def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gde
     acc = sp.Symbol("_c")
     cheaper = []
     for N in orders:
-        e = _nest([forms[n] for n in orders if n <= N]).xreplace(values).xreplace(gmap)
-        e = _push_numbers(_use_moduli(e, rmap), sp.S.One)
-        e = _horner(_moduli_in_sums(e, {r: g for g, r in rmap.items()}))
+        e = nest_terms([forms[n] for n in orders if n <= N]).xreplace(values).xreplace(gmap)
+        e = push_numbers(use_moduli(e, rmap), sp.S.One)
+        e = horner(moduli_in_sums(e, {r: g for g, r in rmap.items()}))
         used = e.free_symbols
         asg = []
         for sym, g in gdefs.items():
@@ -384,29 +281,6 @@ def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gde
     # up to the highest truncation where the nested form is cheaper than the recursion
     last = max((i for i, c in enumerate(cheaper) if c), default=-1)
     return out[: last + 1]
-
-
-def _use_moduli(expr: sp.Expr, moduli: dict) -> sp.Expr:
-    """Rewrite ``G**a * conj(G)**b`` as ``R**min(a, b)`` times the remaining power (``R = |G|**2``)."""
-
-    def fix(node: sp.Expr) -> sp.Expr:
-        if not isinstance(node, sp.Mul):
-            return node
-        powers = node.as_powers_dict()
-        changed = False
-        for g, r in moduli.items():
-            c = sp.conjugate(g)
-            a, b = powers.get(g, 0), powers.get(c, 0)
-            if a and b and a.is_Integer and b.is_Integer and a > 0 and b > 0:
-                common = min(a, b)
-                powers[g], powers[c] = a - common, b - common
-                powers[r] = powers.get(r, 0) + common
-                changed = True
-        if not changed:
-            return node
-        return sp.Mul(*(base**e for base, e in powers.items() if e != 0))
-
-    return expr.replace(lambda n: isinstance(n, sp.Mul), fix)
 
 
 def _kernel_ctx(der: Derivation, real: list[str]) -> list[dict]:

@@ -27,7 +27,7 @@ import sympy as sp
 
 from .printer import StrictNumPyPrinter
 
-__all__ = ["Stage", "straight_line", "live_arrays"]
+__all__ = ["Stage", "straight_line", "live_arrays", "block_size", "BLOCK_BYTES", "BLOCK_MIN", "BLOCK_MAX"]
 
 
 @dataclass
@@ -356,6 +356,27 @@ def live_arrays(lines: Iterable[str]) -> int:
             live.add(m.group(1))
             most = max(most, len(live))
     return most
+
+
+#: Working set of one block of a generated body, bytes (about the per-core L2 cache).
+BLOCK_BYTES = 3 * 2**19
+#: Points per block: a power of two from ``BLOCK_MIN`` to ``BLOCK_MAX``.
+BLOCK_MIN, BLOCK_MAX = 2048, 8192
+
+
+def block_size(lines: list[str], rows: int = 0) -> int:
+    """Points per block for a body whose ``lines`` keep at most ``live_arrays(lines)`` arrays alive.
+
+    Counts 16 bytes (complex128) per live array and point, two more for the temporaries
+    of an expression and ``rows`` for the per-order results; the largest power of two
+    whose block fits :data:`BLOCK_BYTES` (bigger blocks: less call overhead per point,
+    smaller ones: temporaries stay in cache).
+    """
+    per_point = 16 * (live_arrays(lines) + 2 + rows)
+    chunk = BLOCK_MAX
+    while chunk > BLOCK_MIN and chunk * per_point > BLOCK_BYTES:
+        chunk //= 2
+    return chunk
 
 
 #: Private names of generated bodies: temporaries ``_tmpN`` and program targets ``_G_1``, ``_Y_3_1``, ...
