@@ -2489,14 +2489,14 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
         # order 4
         _tmp5 = _tmp4**2
         _tmp6 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp6)
+        _G_1 = _inverse(_tmp1, -_tmp6, _R_1)
         del _tmp1
         _tmp7 = k - 4*_tmp0
         del _tmp0
-        _G_2 = _inverse(_tmp7, -2*_tmp6)
-        del _tmp6
         _R_2 = 1/(4*_tmp2 + _tmp7**2)
-        del _tmp2, _tmp7
+        del _tmp2
+        _G_2 = _inverse(_tmp7, -2*_tmp6, _R_2)
+        del _tmp6, _tmp7
         _tmp8 = b**2
         _tmp9 = 4*_tmp8
         _tmp10 = 8*_G_0*_tmp8
@@ -3394,21 +3394,23 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
         # order 1
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+        del _tmp1
         _c[0] = ((-0.5*Q0)*_G_1)*1j
         if order < 3:
             return _c
         # order 3
-        _tmp3 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp3)
-        del _tmp1
         _tmp4 = _G_1**2
         _tmp5 = Q0**2
         _tmp6 = Q0*_tmp5
         _G_0 = 1/k
         _tmp7 = k - 4*_tmp0
-        _G_2 = _inverse(_tmp7, -2*_tmp2)
+        _R_2 = 1/(4*_tmp2 + _tmp7**2)
+        _G_2 = _inverse(_tmp7, -2*_tmp3, _R_2)
+        del _tmp7
         _tmp8 = b**2
         _tmp9 = (3*a - 4*_G_0*_tmp8) - (2*_tmp8)*_G_2
         _c[2] = ((0.125*_R_1*_tmp6)*_tmp4*_tmp9)*1j
@@ -4289,26 +4291,29 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
         # order 2
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
-        _tmp3 = k - 4*_tmp0
-        _G_2 = _inverse(_tmp3, -2*_tmp2)
-        del _tmp3
-        _tmp4 = b*_G_1**2*_G_2
-        _tmp5 = Q0**2
-        _c[1] = (0.25*_tmp5)*_tmp4
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+        del _tmp1
+        _tmp4 = k - 4*_tmp0
+        _R_2 = 1/(4*_tmp2 + _tmp4**2)
+        _G_2 = _inverse(_tmp4, -2*_tmp3, _R_2)
+        del _R_2, _tmp4
+        _tmp5 = b*_G_1**2*_G_2
+        _tmp6 = Q0**2
+        _c[1] = (0.25*_tmp6)*_tmp5
         if order < 4:
             return _c
         # order 4
-        _tmp6 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp6)
-        del _tmp1, _tmp6
-        _tmp7 = _tmp5**2
+        _tmp7 = _tmp6**2
         _G_0 = 1/k
         _tmp8 = k - 9*_tmp0
         del _tmp0
-        _G_3 = _inverse(_tmp8, -3*_tmp2)
-        del _tmp2, _tmp8
+        _R_3 = 1/(9*_tmp2 + _tmp8**2)
+        del _tmp2
+        _G_3 = _inverse(_tmp8, -3*_tmp3, _R_3)
+        del _R_3, _tmp3, _tmp8
         _tmp9 = b**2
         _tmp10 = _G_0*_tmp9
         _tmp11 = 2*_G_2
@@ -4329,7 +4334,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
         del _G_3
         _tmp14 += _tmp10*_tmp11
         del _tmp10, _tmp11
-        _c[3] = (0.125*_R_1*_tmp7)*_tmp14*_tmp4
+        _c[3] = (0.125*_R_1*_tmp7)*_tmp14*_tmp5
         return _c
 
     # the recursion over lower orders
@@ -5253,48 +5258,52 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
         if order < 3:
             return _c
         # order 3
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 4*_tmp1
-        _G_2 = _inverse(_tmp2, -2*_tmp0)
-        del _tmp2
-        _tmp3 = b**2
-        _tmp4 = _tmp3*_G_2
-        _tmp5 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp5, -3*_tmp0)
-        del _tmp5
-        _tmp6 = k - _tmp1
-        _G_1 = _inverse(_tmp6, -_tmp0)
-        _tmp7 = _G_1**2
-        _tmp8 = _G_1*_tmp7
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 4*_tmp0
+        _R_2 = 1/(4*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_2 = _inverse(_tmp2, -2*_tmp3, _R_2)
+        del _R_2, _tmp2
+        _tmp4 = b**2
+        _tmp5 = _tmp4*_G_2
+        _tmp6 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp6**2)
+        _G_3 = _inverse(_tmp6, -3*_tmp3, _R_3)
+        del _R_3, _tmp6
+        _tmp7 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp7**2)
+        _G_1 = _inverse(_tmp7, -_tmp3, _R_1)
         del _tmp7
-        _tmp9 = _G_3*_tmp8
+        _tmp8 = _G_1**2
+        _tmp9 = _G_1*_tmp8
         del _tmp8
-        _tmp10 = Q0**2
-        _tmp11 = Q0*_tmp10
-        _c[2] = ((0.125*_tmp11)*_tmp9*(-a + 2*_tmp4))*1j
+        _tmp10 = _G_3*_tmp9
+        del _tmp9
+        _tmp11 = Q0**2
+        _tmp12 = Q0*_tmp11
+        _c[2] = ((0.125*_tmp12)*_tmp10*(-a + 2*_tmp5))*1j
         if order < 5:
             return _c
         # order 5
-        _tmp12 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp12 + _tmp6**2)
-        del _tmp12, _tmp6
-        _tmp13 = _tmp10*_tmp11
-        del _tmp10
+        _tmp13 = _tmp11*_tmp12
+        del _tmp11
         _G_0 = 1/k
-        _tmp14 = k - 16*_tmp1
+        _tmp14 = k - 16*_tmp0
+        del _tmp0
+        _R_4 = 1/(16*_tmp1 + _tmp14**2)
         del _tmp1
-        _G_4 = _inverse(_tmp14, -4*_tmp0)
-        del _tmp0, _tmp14
+        _G_4 = _inverse(_tmp14, -4*_tmp3, _R_4)
+        del _R_4, _tmp14, _tmp3
         _tmp15 = a**2
         _tmp16 = _G_2**2
-        _tmp17 = _tmp3*a
-        _tmp18 = _tmp3**2
-        del _tmp3
+        _tmp17 = _tmp4*a
+        _tmp18 = _tmp4**2
+        del _tmp4
         _tmp19 = _tmp18*_tmp16
         _tmp20 = 8*_tmp19
         _tmp21 = 12*_G_1
-        _tmp22 = a*_tmp4
+        _tmp22 = a*_tmp5
         _tmp23 = 24*_G_0
         _tmp24 = _G_0*_tmp17
         _tmp25 = 4*_G_3
@@ -5330,7 +5339,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
         del _G_1, _tmp23, _tmp26
         _tmp28 -= _tmp17*_G_4*_tmp25
         del _G_4, _tmp17, _tmp25
-        _c[4] = ((0.03125*_R_1*_tmp13)*_tmp28*_tmp9)*1j
+        _c[4] = ((0.03125*_R_1*_tmp13)*_tmp10*_tmp28)*1j
         return _c
 
     # the recursion over lower orders
@@ -5821,7 +5830,7 @@ _BLOCKS.update({
     _c1: (8192, 8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048),
     _c1_orders: (8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
     _c2: (8192, 8192, 8192, 8192, 2048, 2048, 2048, 2048, 2048),
-    _c2_orders: (8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048, 2048),
+    _c2_orders: (8192, 8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048),
     _c3: (8192, 8192, 8192, 8192, 4096, 2048, 2048, 2048, 2048),
     _c3_orders: (8192, 8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048),
 })

@@ -1542,15 +1542,15 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         # order 1
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
+        del _tmp1
         _c[0] = (-0.5*Q0)*_G_1*1.0j
         if order < 3:
             return _c
         # order 3
-        _tmp3 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp3)
-        del _tmp1
         _tmp4 = Q0**2
         _tmp5 = Q0*_tmp4
         _tmp6 = _G_1**2
@@ -1563,7 +1563,9 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         _tmp9 = c**2
         _tmp10 = _tmp4*_tmp5
         _tmp11 = k - 9*_tmp0
-        _G_3 = _inverse(_tmp11, -3*_tmp2)
+        _R_3 = 1/(_tmp11**2 + 9*_tmp2)
+        _G_3 = _inverse(_tmp11, -3*_tmp3, _R_3)
+        del _tmp11
         _tmp12 = np.conjugate(_G_1)
         _tmp13 = 2*_G_1
         _tmp13 += _G_3
@@ -1576,8 +1578,6 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         _tmp15 = _R_1*_tmp8
         _tmp16 = _tmp9*c
         _tmp17 = _tmp10*_tmp4
-        _R_3 = 1/(_tmp11**2 + 9*_tmp3)
-        del _tmp11, _tmp3
         _tmp18 = np.conjugate(_G_3)
         _tmp19 = 5*_G_3
         _tmp20 = _G_3**2
@@ -1599,8 +1599,10 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         _tmp26 = _tmp17*_tmp4
         del _tmp4
         _tmp27 = k - 25*_tmp0
-        _G_5 = _inverse(_tmp27, -5*_tmp2)
-        del _tmp2, _tmp27
+        _R_5 = 1/(25*_tmp2 + _tmp27**2)
+        del _tmp2
+        _G_5 = _inverse(_tmp27, -5*_tmp3, _R_5)
+        del _R_5, _tmp27, _tmp3
         _tmp28 = _G_3*_tmp20
         _tmp29 = _tmp12*_tmp21
         _tmp30 = _G_1*_tmp6
@@ -2230,40 +2232,44 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
         if order < 3:
             return _c
         # order 3
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp2, -3*_tmp0)
-        _tmp3 = k - _tmp1
-        _G_1 = _inverse(_tmp3, -_tmp0)
-        _tmp4 = _G_1**2
-        _tmp5 = _G_1*_tmp4
-        _tmp6 = _G_3*_tmp5
-        _tmp7 = Q0**2
-        _tmp8 = Q0*_tmp7
-        _c[2] = (0.125*Omega*_tmp8*c)*_tmp6
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        del _tmp2
+        _tmp4 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp4**2)
+        _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
+        del _tmp4
+        _tmp5 = _G_1**2
+        _tmp6 = _G_1*_tmp5
+        _tmp7 = _G_3*_tmp6
+        _tmp8 = Q0**2
+        _tmp9 = Q0*_tmp8
+        _c[2] = (0.125*Omega*_tmp9*c)*_tmp7
         if order < 5:
             return _c
         # order 5
-        _tmp9 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp3**2 + _tmp9)
-        del _tmp3
         _tmp10 = _R_1*_G_3
         _tmp11 = c**2
-        _tmp12 = _tmp7*_tmp8
-        _c[4] = (-0.09375*_tmp1*_tmp11*_tmp12)*_tmp10*_tmp5*(_G_1 + 2*_G_3)*1.0j
+        _tmp12 = _tmp8*_tmp9
+        _c[4] = (-0.09375*_tmp0*_tmp11*_tmp12)*_tmp10*_tmp6*(_G_1 + 2*_G_3)*1.0j
         if order < 7:
             return _c
         # order 7
-        _tmp13 = Omega*_tmp1
+        _tmp13 = Omega*_tmp0
         _tmp14 = _R_1**2
         _tmp15 = _tmp11*c
-        _tmp16 = _tmp12*_tmp7
+        _tmp16 = _tmp12*_tmp8
         _tmp17 = _G_1*_G_3
         _tmp18 = np.conjugate(_G_1)
-        _tmp19 = k - 25*_tmp1
-        _G_5 = _inverse(_tmp19, -5*_tmp0)
-        del _tmp0, _tmp19
+        _tmp19 = k - 25*_tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp19**2)
+        del _tmp1
+        _G_5 = _inverse(_tmp19, -5*_tmp3, _R_5)
+        del _R_5, _tmp19, _tmp3
         _tmp20 = _G_3*_G_5
         _tmp21 = _G_3**2
         _tmp22 = 2*_G_3*_tmp18
@@ -2271,32 +2277,30 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
         _tmp22 -= 9*_tmp17
         _tmp22 -= 5*_tmp20
         _tmp22 -= 12*_tmp21
-        _tmp22 -= 3*_tmp4
-        _c[6] = (0.0234375*_tmp13*_tmp14*_tmp15*_tmp16)*_tmp22*_tmp6
+        _tmp22 -= 3*_tmp5
+        _c[6] = (0.0234375*_tmp13*_tmp14*_tmp15*_tmp16)*_tmp22*_tmp7
         if order < 9:
             return _c
         # order 9
         _tmp23 = _R_1*_tmp14
         _tmp24 = _tmp15*c
         _tmp25 = Omega*_tmp13
-        _tmp26 = _tmp16*_tmp7
-        del _tmp7
-        _R_3 = 1/(_tmp2**2 + 9*_tmp9)
-        del _tmp2, _tmp9
+        _tmp26 = _tmp16*_tmp8
+        del _tmp8
         _tmp27 = 6*_R_3
         _tmp28 = _G_3*_tmp21
         _tmp29 = 216*_tmp28
         del _tmp28
         _tmp29 -= 60*_tmp10
-        _tmp29 += 28*_tmp5
+        _tmp29 += 28*_tmp6
         _tmp29 -= (21*_R_1)*_G_1
         _tmp29 += 222*_G_1*_tmp21
         _tmp29 -= _tmp27*_G_1
         _tmp29 += 150*_G_3*_G_5**2
         _tmp29 -= (3*_R_3)*_G_3
         _tmp29 += 12*_G_3*_tmp18**2
-        _tmp29 += 105*_G_3*_tmp4
-        del _tmp4
+        _tmp29 += 105*_G_3*_tmp5
+        del _tmp5
         _tmp29 -= (30*_R_3)*_G_5
         del _R_3
         _tmp29 += 75*_G_5*_tmp17
@@ -2312,7 +2316,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
         del _tmp21
         _tmp29 += _tmp27*_tmp18
         del _tmp18, _tmp27
-        _c[8] = (0.001953125*_tmp23*_tmp24*_tmp25*_tmp26)*_tmp29*_tmp6*1.0j
+        _c[8] = (0.001953125*_tmp23*_tmp24*_tmp25*_tmp26)*_tmp29*_tmp7*1.0j
         return _c
 
     # the recursion over lower orders

@@ -2928,14 +2928,14 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         # order 1
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
-        _tmp2 = Omega*zeta
-        _G_1 = _inverse(_tmp1, -_tmp2)
+        _tmp2 = _tmp0*zeta**2
+        _R_1 = 1/(_tmp1**2 + _tmp2)
+        _tmp3 = Omega*zeta
+        _G_1 = _inverse(_tmp1, -_tmp3, _R_1)
         _c[0] = ((-0.5*Q0)*_G_1)*1j
         if order < 3:
             return _c
         # order 3
-        _tmp3 = _tmp0*zeta**2
-        _R_1 = 1/(_tmp1**2 + _tmp3)
         _tmp4 = Q0**2
         _tmp5 = Q0*_tmp4
         _tmp6 = _G_1**2
@@ -2947,7 +2947,8 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _tmp8 = _tmp4*_tmp5
         _tmp9 = _R_1**2
         _tmp10 = k - 9*_tmp0
-        _G_3 = _inverse(_tmp10, -3*_tmp2)
+        _R_3 = 1/(_tmp10**2 + 9*_tmp2)
+        _G_3 = _inverse(_tmp10, -3*_tmp3, _R_3)
         _tmp11 = np.conjugate(_G_1)
         _tmp12 = 3*_tmp11
         _tmp13 = 6*_G_1
@@ -2963,7 +2964,6 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _tmp17 = np.conjugate(_G_3)
         _tmp18 = 6*_tmp11
         _tmp19 = 15*_G_3
-        _R_3 = 1/(_tmp10**2 + 9*_tmp3)
         _tmp20 = 2*_R_3
         _tmp21 = _tmp11**2
         _tmp22 = _G_3**2
@@ -2982,7 +2982,8 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _tmp25 = _tmp15*a
         _tmp26 = _tmp16*_tmp4
         _tmp27 = k - 25*_tmp0
-        _G_5 = _inverse(_tmp27, -5*_tmp2)
+        _R_5 = 1/(25*_tmp2 + _tmp27**2)
+        _G_5 = _inverse(_tmp27, -5*_tmp3, _R_5)
         _tmp28 = 4*_R_3
         _tmp29 = _tmp11*_tmp21
         _tmp30 = _G_1*_tmp6
@@ -4159,58 +4160,59 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         if order < 3:
             return _c
         # order 3
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp2, -3*_tmp0)
-        _tmp3 = k - _tmp1
-        _G_1 = _inverse(_tmp3, -_tmp0)
-        _tmp4 = _G_1**2
-        _tmp5 = _G_1*_tmp4
-        _tmp6 = _G_3*_tmp5
-        _tmp7 = Q0**2
-        _tmp8 = Q0*_tmp7
-        _c[2] = ((-0.125*_tmp8*a)*_tmp6)*1j
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        _tmp4 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp4**2)
+        _G_1 = _inverse(_tmp4, -_tmp3, _R_1)
+        _tmp5 = _G_1**2
+        _tmp6 = _G_1*_tmp5
+        _tmp7 = _G_3*_tmp6
+        _tmp8 = Q0**2
+        _tmp9 = Q0*_tmp8
+        _c[2] = ((-0.125*_tmp9*a)*_tmp7)*1j
         if order < 5:
             return _c
         # order 5
-        _tmp9 = 2*_G_3
-        _tmp10 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp10 + _tmp3**2)
+        _tmp10 = 2*_G_3
         _tmp11 = _R_1*_G_3
         _tmp12 = a**2
-        _tmp13 = _tmp7*_tmp8
-        _c[4] = ((0.09375*_tmp12*_tmp13)*_tmp11*_tmp5*(3*_G_1 + _tmp9))*1j
+        _tmp13 = _tmp8*_tmp9
+        _c[4] = ((0.09375*_tmp12*_tmp13)*_tmp11*_tmp6*(3*_G_1 + _tmp10))*1j
         if order < 7:
             return _c
         # order 7
         _tmp14 = _tmp12*a
-        _tmp15 = _tmp13*_tmp7
+        _tmp15 = _tmp13*_tmp8
         _tmp16 = _R_1**2
-        _tmp17 = k - 25*_tmp1
-        _G_5 = _inverse(_tmp17, -5*_tmp0)
+        _tmp17 = k - 25*_tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp17**2)
+        _G_5 = _inverse(_tmp17, -5*_tmp3, _R_5)
         _tmp18 = _G_3*_G_5
         _tmp19 = np.conjugate(_G_1)
         _tmp20 = _G_3**2
         _tmp21 = 4*_tmp20
         _tmp21 += 3*_R_1
         _tmp21 += _tmp18
-        _tmp21 += 9*_tmp4
+        _tmp21 += 9*_tmp5
         _tmp21 += 9*_G_1*_G_3
-        _tmp21 += _tmp19*_tmp9
-        _c[6] = ((-0.0703125*_tmp14*_tmp15*_tmp16)*_tmp21*_tmp6)*1j
+        _tmp21 += _tmp10*_tmp19
+        _c[6] = ((-0.0703125*_tmp14*_tmp15*_tmp16)*_tmp21*_tmp7)*1j
         if order < 9:
             return _c
         # order 9
         _tmp22 = _R_1*_tmp16
         _tmp23 = _tmp14*a
-        _tmp24 = _tmp15*_tmp7
-        _R_3 = 1/(9*_tmp10 + _tmp2**2)
+        _tmp24 = _tmp15*_tmp8
         _tmp25 = 6*_R_3
         _tmp26 = _G_3*_tmp20
         _tmp27 = 180*_tmp11
         _tmp27 += 72*_tmp26
-        _tmp27 += 252*_tmp5
+        _tmp27 += 252*_tmp6
         _tmp27 += (189*_R_1)*_G_1
         _tmp27 += 45*_G_1*_tmp18
         _tmp27 += 222*_G_1*_tmp20
@@ -4218,7 +4220,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         _tmp27 += 18*_G_3*_G_5**2
         _tmp27 += _R_3*_G_3
         _tmp27 += 36*_G_3*_tmp19**2
-        _tmp27 += 315*_G_3*_tmp4
+        _tmp27 += 315*_G_3*_tmp5
         _tmp27 += 39*_G_5*_tmp20
         _tmp27 += _tmp25*_G_5
         _tmp27 += (54*_R_1)*_tmp19
@@ -4226,7 +4228,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         _tmp27 += 18*_tmp18*_tmp19
         _tmp27 += 72*_tmp19*_tmp20
         _tmp27 += _tmp25*_tmp19
-        _c[8] = ((0.005859375*_tmp22*_tmp23*_tmp24)*_tmp27*_tmp6)*1j
+        _c[8] = ((0.005859375*_tmp22*_tmp23*_tmp24)*_tmp27*_tmp7)*1j
         return _c
 
     # the recursion over lower orders
@@ -5391,57 +5393,60 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
         if order < 5:
             return _c
         # order 5
-        _tmp0 = Omega*zeta
-        _tmp1 = Omega**2
-        _tmp2 = k - 9*_tmp1
-        _G_3 = _inverse(_tmp2, -3*_tmp0)
-        _tmp3 = k - 25*_tmp1
-        _G_5 = _inverse(_tmp3, -5*_tmp0)
-        _tmp4 = _G_3*_G_5
-        _tmp5 = k - _tmp1
-        _G_1 = _inverse(_tmp5, -_tmp0)
-        _tmp6 = _G_1**2
-        _tmp7 = _G_1*_tmp6
-        _tmp8 = _tmp6*_tmp7
-        _tmp9 = _tmp4*_tmp8
-        _tmp10 = Q0**2
-        _tmp11 = Q0*_tmp10
-        _tmp12 = _tmp10*_tmp11
-        _tmp13 = a**2
-        _c[4] = ((-0.09375*_tmp12*_tmp13)*_tmp9)*1j
+        _tmp0 = Omega**2
+        _tmp1 = _tmp0*zeta**2
+        _tmp2 = k - 9*_tmp0
+        _R_3 = 1/(9*_tmp1 + _tmp2**2)
+        _tmp3 = Omega*zeta
+        _G_3 = _inverse(_tmp2, -3*_tmp3, _R_3)
+        _tmp4 = k - 25*_tmp0
+        _R_5 = 1/(25*_tmp1 + _tmp4**2)
+        _G_5 = _inverse(_tmp4, -5*_tmp3, _R_5)
+        _tmp5 = _G_3*_G_5
+        _tmp6 = k - _tmp0
+        _R_1 = 1/(_tmp1 + _tmp6**2)
+        _G_1 = _inverse(_tmp6, -_tmp3, _R_1)
+        _tmp7 = _G_1**2
+        _tmp8 = _G_1*_tmp7
+        _tmp9 = _tmp7*_tmp8
+        _tmp10 = _tmp5*_tmp9
+        _tmp11 = Q0**2
+        _tmp12 = Q0*_tmp11
+        _tmp13 = _tmp11*_tmp12
+        _tmp14 = a**2
+        _c[4] = ((-0.09375*_tmp13*_tmp14)*_tmp10)*1j
         if order < 7:
             return _c
         # order 7
-        _tmp14 = _tmp1*zeta**2
-        _R_1 = 1/(_tmp14 + _tmp5**2)
-        _tmp15 = _tmp10*_tmp12
-        _tmp16 = _tmp13*a
+        _tmp15 = _tmp11*_tmp13
+        _tmp16 = _tmp14*a
         _tmp17 = 6*_G_5
         _tmp18 = 7*_G_3
         _tmp19 = 15*_G_1
         _tmp19 += _tmp17
         _tmp19 += _tmp18
-        _c[6] = ((0.0234375*_R_1*_tmp15*_tmp16)*_tmp19*_tmp9)*1j
+        _c[6] = ((0.0234375*_R_1*_tmp15*_tmp16)*_tmp10*_tmp19)*1j
         if order < 9:
             return _c
         # order 9
         _tmp20 = _tmp16*a
-        _tmp21 = _tmp10*_tmp15
-        _tmp22 = k - 49*_tmp1
-        _G_7 = _inverse(_tmp22, -7*_tmp0)
+        _tmp21 = _tmp11*_tmp15
+        _tmp22 = k - 49*_tmp0
+        _R_7 = 1/(49*_tmp1 + _tmp22**2)
+        _G_7 = _inverse(_tmp22, -7*_tmp3, _R_7)
         _tmp23 = np.conjugate(_G_1)
         _tmp24 = 16*_G_3**2
         _tmp24 += 15*_R_1
         _tmp24 += 12*_G_5**2
-        _tmp24 += 17*_tmp4
-        _tmp24 += 60*_tmp6
+        _tmp24 += 17*_tmp5
+        _tmp24 += 60*_tmp7
         _tmp24 += 47*_G_1*_G_3
         _tmp24 += 36*_G_1*_G_5
         _tmp24 += _G_3*_G_7
         _tmp24 += 3*_G_5*_G_7
         _tmp24 += _tmp17*_tmp23
         _tmp24 += _tmp18*_tmp23
-        _c[8] = ((-0.017578125*_R_1**2*_tmp20*_tmp21)*_tmp24*_tmp9)*1j
+        _c[8] = ((-0.017578125*_R_1**2*_tmp20*_tmp21)*_tmp10*_tmp24)*1j
         return _c
 
     # the recursion over lower orders

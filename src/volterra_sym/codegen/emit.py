@@ -185,15 +185,7 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     if scaled:
         exprs = {n: e / sp.I for n, e in exprs.items()}
     used = set().union(*(e.free_symbols for e in exprs.values()))
-    asg = []
-    for sym, e in gdefs.items():
-        r = moduli.get(sym)
-        if r is not None and (sym in used or r[0] in used):
-            re, im = e.args[:2]
-            asg.append((r[0], 1 / (re**2 + im**2)))
-            asg.append((sym, e))  # (two-argument form: back ends such as numba provide that one)
-        elif sym in used:
-            asg.append((sym, e))
+    asg = _g_assignments(gdefs, moduli, used)
     stages = straight_line(asg, [(n, [], [exprs[n]]) for n in orders], real=real)
     ex_cost = _cost(stages)
     dp_cost = dict(zip([st.key for st in dp_stages], _cost(dp_stages)))
@@ -204,10 +196,10 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     if K is None:
         return None
     keep = [st for st in stages if st.key <= K]
-    truncations = _nested_truncations(forms, gmap, values, moduli, gdefs, real, dp_cost)
-    # a real first term (e.g. the static offset at order 2) is made complex: the result is complex128
     realness = StrictNumPyPrinter(real=[*real, *(r.name for r, _ in moduli.values())])
     realness.real_names |= {sym.name for sym, e in gdefs.items() if realness.is_real(e)}
+    truncations = _nested_truncations(forms, gmap, values, moduli, gdefs, real, realness, dp_cost)
+    # a real first term (e.g. the static offset at order 2) is made complex: the result is complex128
     first_real = realness.is_real(exprs[keep[0].key])
     return {
         "first_real": first_real,
@@ -245,35 +237,38 @@ def _blocks(entry: dict, top: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
     return tuple(one), tuple(rows)
 
 
+def _g_assignments(gdefs: dict, moduli: dict, used: set) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """The ``G_k`` definitions ``used`` needs; ``R_k = |G_k|**2`` first where used, shared by ``G_k``."""
+    asg = []
+    for sym, g in gdefs.items():
+        r = moduli.get(sym)
+        if r is not None and (sym in used or r[0] in used):
+            re, im = g.args[:2]
+            asg.append((r[0], 1 / (re**2 + im**2)))
+            asg.append((sym, ComplexInverse(re, im, r[0])))
+        elif sym in used:
+            asg.append((sym, g))
+    return asg
+
+
 def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gdefs: dict, real: list[str],
-                        dp_cost: dict) -> list[dict]:
+                        realness: StrictNumPyPrinter, dp_cost: dict) -> list[dict]:
     """One straight-line body per truncation order ``N``: the nested sum of ``c_n(m)``, ``n <= N``.
 
     Bodies are kept up to the highest truncation where they cost fewer printed
-    operations than the recursion; each returns ``_c`` (see :func:`_nest` and ``straight._nested_assign``).
+    operations than the recursion; each returns ``_c`` (see
+    :mod:`~volterra_sym.codegen.nested` and ``straight._nested_assign``).
     """
     out = []
     orders = sorted(forms)
     rmap = {g: r for g, (r, _) in moduli.items()}
-    realness = StrictNumPyPrinter(real=[*real, *(r.name for r in rmap.values())])
-    realness.real_names |= {sym.name for sym, g in gdefs.items() if realness.is_real(g)}
     acc = sp.Symbol("_c")
     cheaper = []
     for N in orders:
         e = nest_terms([forms[n] for n in orders if n <= N]).xreplace(values).xreplace(gmap)
         e = push_numbers(use_moduli(e, rmap), sp.S.One)
         e = horner(moduli_in_sums(e, {r: g for g, r in rmap.items()}))
-        used = e.free_symbols
-        asg = []
-        for sym, g in gdefs.items():
-            r = moduli.get(sym)
-            if r is not None and (sym in used or r[0] in used):
-                re, im = g.args[:2]
-                asg.append((r[0], 1 / (re**2 + im**2)))
-                asg.append((sym, ComplexInverse(re, im, r[0])))
-            elif sym in used:
-                asg.append((sym, g))
-        asg.append((acc, e))
+        asg = [*_g_assignments(gdefs, moduli, e.free_symbols), (acc, e)]
         (st,) = straight_line(asg, [(N, [acc], [acc])], real=real, nested=True)
         cheaper.append(_cost([st])[0] < dp_cost.get(N, 0))
         # a real sum (e.g. the static offset at order 2) is returned as complex128
