@@ -6950,6 +6950,282 @@ def _c0_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
 
 def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     """c(1) truncated at ``order``; nonzero orders (1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21)."""
+    if order <= 9:
+        # c(1) truncated at order <= 9: the closed forms of c_n(1) summed in
+        # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
+        if order < 3:
+            _tmp0 = Omega**2
+            _tmp1 = -_tmp0 - F*d*r/(I*r - I*d)
+            _R_1 = 1/(_tmp1**2 + _tmp0*zeta_I**2/I**2)
+            del _tmp0
+            _tmp2 = 1/I
+            _G_1 = _inverse(_tmp1, -Omega*_tmp2*zeta_I, _R_1)
+            del _R_1, _tmp1
+            _c = (-0.5*Q0_I*_tmp2)*_G_1*1.0j
+            del _G_1, _tmp2
+            return _c
+        if order < 5:
+            _tmp0 = Omega**2
+            _tmp1 = d*r
+            _tmp2 = -_tmp0 - F*_tmp1/(I*r - I*d)
+            _tmp3 = I**2
+            _R_1 = 1/(_tmp2**2 + _tmp0*zeta_I**2/_tmp3)
+            del _tmp0
+            _tmp4 = 1/I
+            _G_1 = _inverse(_tmp2, -Omega*_tmp4*zeta_I, _R_1)
+            del _tmp2
+            _tmp5 = 0.0625*F
+            _tmp6 = I*_tmp3
+            del _tmp3
+            _tmp7 = r - d
+            _tmp8 = _tmp7**2
+            _tmp9 = _tmp7*_tmp8
+            del _tmp7, _tmp8
+            _c = 0.1875*r - 0.1875*d
+            _c = _c * K
+            _c = _c + _tmp5
+            _c = _c * r
+            _c = _c + _tmp5*d
+            _c = _c * d
+            _c = _c + _tmp5*r**2
+            del _tmp5
+            _c = _c * (Q0_I**2*_R_1*_tmp1/_tmp6/_tmp9)*_G_1
+            del _R_1, _tmp1, _tmp6, _tmp9
+            _c -= 0.5
+            _c *= (Q0_I*_tmp4)*_G_1*1.0j
+            del _G_1, _tmp4
+            return _c
+        if order < 7:
+            _tmp0 = Omega**2
+            _tmp1 = F*d
+            _tmp2 = _tmp1*r/(I*r - I*d)
+            _tmp3 = -_tmp0 - _tmp2
+            _tmp4 = I**2
+            _tmp5 = zeta_I**2/_tmp4
+            _R_1 = 1/(_tmp3**2 + _tmp0*_tmp5)
+            _tmp6 = 1/I
+            _tmp7 = Omega*_tmp6*zeta_I
+            _G_1 = _inverse(_tmp3, -_tmp7, _R_1)
+            del _tmp3
+            _tmp8 = I*_tmp4
+            del _tmp4
+            _tmp9 = r - d
+            _tmp10 = _tmp9**2
+            _tmp11 = _tmp10*_tmp9
+            del _tmp10, _tmp9
+            _tmp12 = 3*r - 3*d
+            _tmp12 = _tmp12 * K
+            _tmp12 = _tmp12 + F
+            _tmp12 = _tmp12 * r
+            _tmp12 = _tmp12 + _tmp1
+            del _tmp1
+            _tmp12 = _tmp12 * d
+            _tmp12 = _tmp12 + F*r**2
+            _tmp12 = _tmp12 * Q0_I**2*_R_1*d*r/_tmp11/_tmp8
+            del _R_1, _tmp11, _tmp8
+            _tmp13 = 9*_tmp0
+            del _tmp0
+            _tmp14 = -_tmp13 - _tmp2
+            del _tmp2
+            _R_3 = 1/(_tmp14**2 + _tmp13*_tmp5)
+            del _tmp13, _tmp5
+            _G_3 = _inverse(_tmp14, -3*_tmp7, _R_3)
+            del _R_3, _tmp14, _tmp7
+            _tmp15 = 6*_G_1
+            _tmp15 += _G_3
+            del _G_3
+            _tmp15 += 3*np.conjugate(_G_1)
+            _c = 4 - (0.16666666666666666*_tmp12)*_tmp15
+            del _tmp15
+            _c *= (0.015625*_tmp12)*_G_1
+            del _tmp12
+            _c -= 0.5
+            _c *= (Q0_I*_tmp6)*_G_1*1.0j
+            del _G_1, _tmp6
+            return _c
+        if order < 9:
+            _tmp0 = Omega**2
+            _tmp1 = F*d
+            _tmp2 = _tmp1*r/(I*r - I*d)
+            _tmp3 = -_tmp0 - _tmp2
+            _tmp4 = I**2
+            _tmp5 = zeta_I**2/_tmp4
+            _R_1 = 1/(_tmp3**2 + _tmp0*_tmp5)
+            _tmp6 = 1/I
+            _tmp7 = Omega*_tmp6*zeta_I
+            _G_1 = _inverse(_tmp3, -_tmp7, _R_1)
+            del _tmp3
+            _tmp8 = I*_tmp4
+            del _tmp4
+            _tmp9 = 1/_tmp8
+            del _tmp8
+            _tmp10 = r - d
+            _tmp11 = _tmp10**2
+            _tmp12 = _tmp10*_tmp11
+            del _tmp10, _tmp11
+            _tmp13 = 1/_tmp12
+            del _tmp12
+            _tmp14 = Q0_I**2
+            _tmp15 = 3*r - 3*d
+            _tmp15 = _tmp15 * K
+            _tmp15 = _tmp15 + F
+            _tmp15 = _tmp15 * r
+            _tmp15 = _tmp15 + _tmp1
+            del _tmp1
+            _tmp15 = _tmp15 * d
+            _tmp15 = _tmp15 + F*r**2
+            _tmp16 = _R_1*_tmp13*_tmp14*_tmp15*_tmp9*d*r
+            del _R_1, _tmp13, _tmp14, _tmp15, _tmp9
+            _tmp17 = 9*_tmp0
+            del _tmp0
+            _tmp18 = -_tmp17 - _tmp2
+            del _tmp2
+            _R_3 = 1/(_tmp18**2 + _tmp17*_tmp5)
+            del _tmp17, _tmp5
+            _G_3 = _inverse(_tmp18, -3*_tmp7, _R_3)
+            del _R_3, _tmp18, _tmp7
+            _tmp19 = np.conjugate(_G_1)
+            _tmp20 = np.conjugate(_G_3)
+            _tmp21 = 15*_G_1
+            _tmp21 += 6*_G_3
+            _tmp21 += 6*_tmp19
+            _tmp21 += 2*_tmp20
+            _tmp22 = 45*_G_1
+            _tmp22 += 18*_tmp19
+            _tmp22 += 3*_tmp20
+            del _tmp20
+            _tmp23 = 45*_G_1**2
+            _tmp23 += _G_3*_tmp21
+            del _tmp21
+            _tmp23 += _tmp19*_tmp22
+            del _tmp22
+            _tmp24 = (0.16666666666666666*_tmp16)*_tmp23
+            del _tmp23
+            _tmp24 -= 24*_G_1
+            _tmp24 -= 4*_G_3
+            del _G_3
+            _tmp24 -= 12*_tmp19
+            del _tmp19
+            _c = (0.16666666666666666*_tmp16)*_tmp24
+            del _tmp24
+            _c += 16
+            _c *= (0.00390625*_tmp16)*_G_1
+            del _tmp16
+            _c -= 0.5
+            _c *= (Q0_I*_tmp6)*_G_1*1.0j
+            del _G_1, _tmp6
+            return _c
+        _tmp0 = Omega**2
+        _tmp1 = F*d
+        _tmp2 = _tmp1*r/(I*r - I*d)
+        _tmp3 = -_tmp0 - _tmp2
+        _tmp4 = I**2
+        _tmp5 = zeta_I**2/_tmp4
+        _R_1 = 1/(_tmp3**2 + _tmp0*_tmp5)
+        _tmp6 = 1/I
+        _tmp7 = Omega*_tmp6*zeta_I
+        _G_1 = _inverse(_tmp3, -_tmp7, _R_1)
+        del _tmp3
+        _tmp8 = I*_tmp4
+        del _tmp4
+        _tmp9 = 1/_tmp8
+        del _tmp8
+        _tmp10 = r - d
+        _tmp11 = _tmp10**2
+        _tmp12 = _tmp10*_tmp11
+        del _tmp10, _tmp11
+        _tmp13 = 1/_tmp12
+        del _tmp12
+        _tmp14 = Q0_I**2
+        _tmp15 = 3*r - 3*d
+        _tmp15 = _tmp15 * K
+        _tmp15 = _tmp15 + F
+        _tmp15 = _tmp15 * r
+        _tmp15 = _tmp15 + _tmp1
+        del _tmp1
+        _tmp15 = _tmp15 * d
+        _tmp15 = _tmp15 + F*r**2
+        _tmp16 = _R_1*_tmp13*_tmp14*_tmp15*_tmp9*d*r
+        del _tmp13, _tmp14, _tmp15, _tmp9
+        _tmp17 = 9*_tmp0
+        _tmp18 = -_tmp17 - _tmp2
+        _R_3 = 1/(_tmp18**2 + _tmp17*_tmp5)
+        del _tmp17
+        _G_3 = _inverse(_tmp18, -3*_tmp7, _R_3)
+        del _tmp18
+        _tmp19 = np.conjugate(_G_1)
+        _tmp20 = _G_1**2
+        _tmp21 = np.conjugate(_G_3)
+        _tmp22 = 60*_G_1
+        _tmp22 += 24*_G_3
+        _tmp22 += 24*_tmp19
+        _tmp22 += 8*_tmp21
+        _tmp23 = 180*_G_1
+        _tmp23 += 72*_tmp19
+        _tmp23 += 12*_tmp21
+        _tmp24 = 25*_tmp0
+        del _tmp0
+        _tmp25 = -_tmp2 - _tmp24
+        del _tmp2
+        _R_5 = 1/(_tmp25**2 + _tmp24*_tmp5)
+        del _tmp24, _tmp5
+        _G_5 = _inverse(_tmp25, -5*_tmp7, _R_5)
+        del _R_5, _tmp25, _tmp7
+        _tmp26 = 126*_tmp20
+        _tmp26 += 189*_R_1 + 12*_R_3
+        _tmp27 = 39*_G_1
+        _tmp27 += 12*_G_3
+        _tmp27 += 3*_G_5
+        _tmp27 += 18*_tmp19
+        _tmp28 = 15*_tmp19**2
+        _tmp28 += 54*_R_1 + 4*_R_3
+        _tmp28 += 63*_tmp20
+        _tmp28 += _G_3*_tmp27
+        del _tmp27
+        _tmp29 = 45*_tmp19
+        _tmp29 += 15*_tmp21
+        _tmp29 *= _tmp19
+        _tmp29 += (135*_R_1 + 10*_R_3)
+        _tmp29 += 6*_tmp21**2
+        _tmp30 = 2*_G_5
+        del _G_5
+        _tmp30 += 4*_tmp21
+        _tmp30 *= _R_3
+        del _R_3
+        _tmp30 += _G_1*_tmp26
+        del _tmp26
+        _tmp30 += _G_3*_tmp28
+        del _tmp28
+        _tmp30 += (18*_R_1)*_tmp21
+        del _R_1, _tmp21
+        _tmp30 += _tmp19*_tmp29
+        del _tmp29
+        _tmp31 = 180*_tmp20
+        del _tmp20
+        _tmp31 += _G_3*_tmp22
+        del _tmp22
+        _tmp31 -= (0.5*_tmp16)*_tmp30
+        del _tmp30
+        _tmp31 += _tmp19*_tmp23
+        del _tmp23
+        _tmp32 = (0.16666666666666666*_tmp16)*_tmp31
+        del _tmp31
+        _tmp32 -= 96*_G_1
+        _tmp32 -= 16*_G_3
+        del _G_3
+        _tmp32 -= 48*_tmp19
+        del _tmp19
+        _c = (0.16666666666666666*_tmp16)*_tmp32
+        del _tmp32
+        _c += 64
+        _c *= (0.0009765625*_tmp16)*_G_1
+        del _tmp16
+        _c -= 0.5
+        _c *= (Q0_I*_tmp6)*_G_1*1.0j
+        del _G_1, _tmp6
+        return _c
+
+    # the recursion over lower orders
     # order 1
     _tmp0 = Omega**2
     _tmp1 = d*r
@@ -8432,6 +8708,151 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     """c_n(1) for n = 1..order, as a list."""
     _zero = (F + Omega + r + d + K + I + zeta_I + Q0_I) * 0j
     _c = [_zero] * order
+    if order <= 9:
+        # factored closed forms of c_n(1), n <= 9 (cheaper than the recursion here)
+        # order 1
+        _tmp0 = Omega**2
+        _tmp1 = d*r
+        _tmp2 = F*_tmp1
+        _tmp3 = _tmp2/(I*r - I*d)
+        _tmp4 = -_tmp0 - _tmp3
+        _tmp5 = I**2
+        _tmp6 = zeta_I**2/_tmp5
+        _R_1 = 1/(_tmp4**2 + _tmp0*_tmp6)
+        _tmp7 = 1/I
+        _tmp8 = Omega*_tmp7*zeta_I
+        _G_1 = _inverse(_tmp4, -_tmp8, _R_1)
+        del _tmp4
+        _c[0] = ((-0.5*Q0_I*_tmp7)*_G_1)*1j
+        if order < 3:
+            return _c
+        # order 3
+        _tmp9 = _tmp5**2
+        _tmp10 = _G_1**2
+        _tmp11 = r - d
+        _tmp12 = _tmp11**2
+        _tmp13 = _tmp11*_tmp12
+        del _tmp11, _tmp12
+        _tmp14 = Q0_I**2
+        _tmp15 = Q0_I*_tmp14
+        _tmp16 = 3*K
+        _tmp17 = _tmp16*r
+        _tmp18 = _tmp16*d
+        del _tmp16
+        _tmp19 = d**2
+        _tmp20 = _tmp19
+        _tmp21 = r**2
+        _tmp22 = _tmp21
+        _tmp23 = _tmp2 + F*_tmp20 + F*_tmp22 + _tmp18*_tmp22 - _tmp17*_tmp20
+        _c[2] = ((0.0625*_R_1*_tmp1*_tmp15*_tmp23/_tmp13/_tmp9)*_tmp10)*1j
+        if order < 5:
+            return _c
+        # order 5
+        _tmp24 = _R_1**2
+        _tmp25 = _tmp13**2
+        _tmp26 = _tmp2 + F*_tmp19 + F*_tmp21 + _tmp18*_tmp21 - _tmp17*_tmp19
+        del _tmp17, _tmp18, _tmp19, _tmp2, _tmp21
+        _tmp27 = _tmp26**2
+        _tmp28 = I*_tmp5
+        del _tmp5
+        _tmp29 = _tmp28*_tmp9
+        _tmp30 = _tmp14*_tmp15
+        _tmp31 = 9*_tmp0
+        _tmp32 = -_tmp3 - _tmp31
+        _R_3 = 1/(_tmp32**2 + _tmp31*_tmp6)
+        del _tmp31
+        _G_3 = _inverse(_tmp32, -3*_tmp8, _R_3)
+        del _tmp32
+        _tmp33 = np.conjugate(_G_1)
+        _tmp34 = 3*_tmp33
+        _tmp35 = 6*_G_1
+        _tmp35 += _G_3
+        _tmp35 += _tmp34
+        _c[4] = ((-0.0026041666666666665*_tmp20*_tmp22*_tmp24*_tmp27*_tmp30/_tmp25/_tmp29)*_tmp10*_tmp35)*1j
+        if order < 7:
+            return _c
+        # order 7
+        _tmp36 = _R_1*_tmp24
+        _tmp37 = _tmp20*d
+        _tmp38 = _tmp22*r
+        _tmp39 = _tmp13*_tmp25
+        _tmp40 = _tmp26*_tmp27
+        _tmp41 = _tmp28*_tmp29
+        _tmp42 = _tmp14*_tmp30
+        _tmp43 = 2*_R_3
+        _tmp44 = np.conjugate(_G_3)
+        _tmp45 = 6*_tmp33
+        _tmp46 = 15*_G_3
+        _tmp47 = _G_3**2
+        _tmp48 = _tmp33**2
+        _tmp49 = 45*_tmp10
+        _tmp49 += 45*_R_1 + _tmp43
+        _tmp49 += 6*_tmp47
+        _tmp49 += 18*_tmp48
+        _tmp49 += _G_1*_tmp46
+        _tmp49 += _G_3*_tmp45
+        _tmp49 += _tmp34*_tmp44
+        del _tmp34
+        _c[6] = ((0.00010850694444444444*_tmp36*_tmp37*_tmp38*_tmp40*_tmp42/_tmp39/_tmp41)*_tmp10*_tmp49)*1j
+        if order < 9:
+            return _c
+        # order 9
+        _tmp50 = _tmp14*_tmp42
+        del _tmp14
+        _tmp51 = _R_1*_tmp36
+        _tmp52 = _tmp37*d
+        _tmp53 = _tmp38*r
+        _tmp54 = _tmp13*_tmp39
+        _tmp55 = _tmp26*_tmp40
+        del _tmp26
+        _tmp56 = _tmp28*_tmp41
+        del _tmp28
+        _tmp57 = 25*_tmp0
+        del _tmp0
+        _tmp58 = -_tmp3 - _tmp57
+        del _tmp3
+        _R_5 = 1/(_tmp58**2 + _tmp57*_tmp6)
+        del _tmp57, _tmp6
+        _G_5 = _inverse(_tmp58, -5*_tmp8, _R_5)
+        del _R_5, _tmp58, _tmp8
+        _tmp59 = 4*_R_3
+        _tmp60 = _G_1*_tmp10
+        _tmp61 = _G_3*_tmp47
+        _tmp62 = _tmp33*_tmp48
+        _tmp63 = 126*_tmp60
+        del _tmp60
+        _tmp63 += 12*_tmp61
+        del _tmp61
+        _tmp63 += 45*_tmp62
+        del _tmp62
+        _tmp63 += (189*_R_1)*_G_1
+        _tmp63 += (12*_R_3)*_G_1
+        _tmp63 += 39*_G_1*_tmp47
+        _tmp63 += (54*_R_1)*_G_3
+        _tmp63 += 63*_G_3*_tmp10
+        _tmp63 += _tmp59*_G_3
+        del _G_3
+        _tmp63 += _tmp43*_G_5
+        del _tmp43
+        _tmp63 += 3*_G_5*_tmp47
+        del _G_5
+        _tmp63 += (135*_R_1)*_tmp33
+        _tmp63 += (18*_R_1)*_tmp44
+        _tmp63 += (10*_R_3)*_tmp33
+        del _R_3
+        _tmp63 += 18*_tmp33*_tmp47
+        del _tmp33, _tmp47
+        _tmp63 += 15*_tmp44*_tmp48
+        _tmp63 += _tmp59*_tmp44
+        del _tmp59
+        _tmp63 += _tmp44**2*_tmp45
+        del _tmp44, _tmp45
+        _tmp63 += _tmp46*_tmp48
+        del _tmp46, _tmp48
+        _c[8] = ((-1.3563368055555555e-05*_tmp50*_tmp51*_tmp52*_tmp53*_tmp55/_tmp54/_tmp56)*_tmp10*_tmp63)*1j
+        return _c
+
+    # the recursion over lower orders
     # order 1
     _tmp0 = Omega**2
     _tmp1 = d*r
@@ -9925,8 +10346,8 @@ _HARMONIC_ORDERS = {
 _BLOCKS.update({
     _c0: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192),
     _c0_orders: (8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096, 4096),
-    _c1: (8192, 8192, 4096, 4096, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c1_orders: (8192, 8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c1: (8192, 8192, 8192, 8192, 4096, 4096, 4096, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c1_orders: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
 })
 
 

@@ -154,18 +154,36 @@ def _harmonic_ctx(der: Derivation, real: list[str]) -> tuple[list[dict], tuple, 
 _OP = re.compile(r"\*\*|[*/+]|(?<![(e])-|np\.")
 
 
+def _inverse_ops(text: str) -> int:
+    """Operations hidden in ``_inverse(re, nim)`` calls that compute ``1/(re**2 + nim**2)`` themselves."""
+    ops, start = 0, 0
+    while (i := text.find("_inverse(", start)) >= 0:
+        depth, commas, j = 0, 0, i + len("_inverse(")
+        while j < len(text) and depth >= 0:
+            depth += {"(": 1, ")": -1}.get(text[j], 0)
+            commas += text[j] == "," and depth == 0
+            j += 1
+        ops += 4 if commas == 1 else 0
+        start = j
+    return ops
+
+
 def _cost(stages) -> list[int]:
     """Cumulative count of numpy operations after each stage (a proxy for run time)."""
     total, out = 0, []
     for st in stages:
         lines = [ln.split("=", 1)[1] for ln in st.lines if "=" in ln] + list(st.values)
-        total += sum(len(_OP.findall(t)) + 1 for t in lines)
+        total += sum(len(_OP.findall(t)) + _inverse_ops(t) + 1 for t in lines)
         out.append(total)
     return out
 
 
 def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list[str]) -> dict | None:
-    """Stages evaluating the factored ``c_n(m)`` directly, for truncations where that is cheaper."""
+    """Closed-form paths where they are cheaper than the recursion, or ``None``.
+
+    ``stages``: the factored ``c_n(m)`` one by one (``harmonic_orders``) up to order
+    ``K``; ``truncations``: one nested body per truncation order (``harmonic``).
+    """
     gmap = {}
     for sym in gdefs:
         k = int(sym.name[3:])
@@ -189,24 +207,24 @@ def _explicit_path(forms: dict, dp_stages, gdefs: dict, values: dict, real: list
     stages = straight_line(asg, [(n, [], [exprs[n]]) for n in orders], real=real)
     ex_cost = _cost(stages)
     dp_cost = dict(zip([st.key for st in dp_stages], _cost(dp_stages)))
-    K = None
+    K = 0  # the per-order forms are used up to order K (0: not at all)
     for n, c in zip(orders, ex_cost):
         if c < dp_cost.get(n, 0):
             K = n
-    if K is None:
-        return None
     keep = [st for st in stages if st.key <= K]
     realness = StrictNumPyPrinter(real=[*real, *(r.name for r, _ in moduli.values())])
     realness.real_names |= {sym.name for sym, e in gdefs.items() if realness.is_real(e)}
     truncations = _nested_truncations(forms, gmap, values, moduli, gdefs, real, realness, dp_cost)
+    if not keep and not truncations:
+        return None
     # a real first term (e.g. the static offset at order 2) is made complex: the result is complex128
-    first_real = realness.is_real(exprs[keep[0].key])
+    first_real = bool(keep) and realness.is_real(exprs[keep[0].key])
     return {
         "first_real": first_real,
         "K": K,
         "scale": "1j" if scaled else "",
         # the first term is a fresh product (not an alias of a temporary): accumulate in place
-        "inplace": first_real or not keep[0].values[0].isidentifier(),
+        "inplace": first_real or bool(keep) and not keep[0].values[0].isidentifier(),
         "stages": [
             {"n": st.key, "lines": st.lines, "value": f"({st.values[0]})*1j" if scaled else st.values[0],
              "scaled": st.values[0]}
