@@ -121,3 +121,26 @@ def test_truncated_bodies_equal_the_per_order_sum(name):
             assert got.dtype == np.complex128 and got.shape == (n,)
             np.testing.assert_allclose(got, ref, rtol=1e-11, atol=1e-15 * np.max(np.abs(ref), initial=1.0),
                                        err_msg=f"{name} m={m} order={order}")
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_evaluators_never_modify_their_inputs(name):
+    """In-place updates touch fresh arrays only: inputs of every shape come back unchanged."""
+    mod = importlib.import_module(f"volterra_sym.generated.{name}")
+    rng = np.random.default_rng(5)
+    layouts = [
+        [(100,)],  # one shape, unblocked: the inputs themselves reach the bodies
+        [(200,), (200, 1), (1, 200), ()],  # broadcast, blocked, 0-d
+    ]
+    for shapes in layouts:
+        args = []
+        for i, arg in enumerate(mod.ARGUMENTS):
+            lo, hi = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2)}.get(arg, (0.3, 1.2))
+            shape = shapes[i % len(shapes)]
+            args.append(rng.uniform(lo, hi, shape) if shape else np.float64(rng.uniform(lo, hi)))
+        copies = [np.copy(x) for x in args]
+        for m in mod.HARMONICS:
+            for order in sorted({1, 2, 3, 7, 9, mod.MAX_ORDER}):
+                mod.harmonic(*args, m=m, order=order)
+                for arg, x, c in zip(mod.ARGUMENTS, args, copies):
+                    np.testing.assert_array_equal(x, c, err_msg=f"{name}: `{arg}` changed by m={m}, order={order}")
