@@ -45,7 +45,7 @@ from _common import machine_line  # noqa: E402
 from volterra_sym import PolynomialODE, brute_force_contribution, harmonic_program  # noqa: E402
 from volterra_sym.codegen.derive import load_derivation  # noqa: E402
 from volterra_sym.codegen.emit import render_module  # noqa: E402
-from volterra_sym.derivation import Derivation  # noqa: E402
+from volterra_sym._derivation import Derivation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_SECONDS = 10.0
@@ -64,10 +64,10 @@ def _brute_any_order(ode: PolynomialODE, n: int, m: int) -> sp.Expr:
     """The steps of :func:`brute_force_contribution`, without its ``n <= 10`` guard."""
     if n <= 10:
         return brute_force_contribution(ode, n, m)
-    from volterra_sym.harmonics import G, _input_coeff
-    from volterra_sym.model import S
-    from volterra_sym.harmonics import OMEGA
-    from volterra_sym.probing import kernel
+    from volterra_sym._harmonics import G, _input_coeff
+    from volterra_sym._model import S
+    from volterra_sym._harmonics import OMEGA
+    from volterra_sym._probing import kernel
 
     block = kernel(ode, n)
     svars = sp.symbols(f"s1:{n + 1}")

@@ -6,7 +6,7 @@ Run: ``.venv/bin/python bench/bench_memory.py [--big 10000] [--budget 67108864]`
    the evaluator) of ``duffing.amplitude`` (order 7), ``harmonic_orders`` and the numba
    backend: ``tracemalloc`` peak (numpy's allocations) and bytes per point, for growing
    ``n``: the direct call grows linearly with the grid.
-3. :func:`volterra_sym.chunked.evaluate_chunked` on the same maps with a fixed budget:
+3. :func:`volterra_sym._chunked.evaluate_chunked` on the same maps with a fixed budget:
    the working memory stays flat.
 1. (first, so that maxrss means something) The ``--big`` x ``--big`` map (10^8 points by default) of ``duffing.amplitude`` at
    order 7, through ``evaluate_chunked`` into a ``.npy`` memory map under
@@ -29,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine_line, mib, peak_memory  # noqa: E402
 
-from volterra_sym.chunked import evaluate_chunked  # noqa: E402
+from volterra_sym._chunked import evaluate_chunked  # noqa: E402
 from volterra_sym.generated import duffing  # noqa: E402
 
 try:

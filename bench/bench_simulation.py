@@ -10,7 +10,7 @@ model of Eq. DuffingO: the model the evaluators implement). That is timed on a
 random ``--sample`` of the points of the paper's ``--map`` x ``--map`` amplitude
 map (``F`` in [2e-3, 0.3] N, ``Omega/2pi`` in [0.02, 3] Hz, ``paper/reproduce.py``'s
 grid) and extrapolated to the full map, for one core and for every core of the
-machine (ideal parallel speed-up, as ``volterra_sym.sweep`` would give at best).
+machine (ideal parallel speed-up, as ``volterra_sym._sweep`` would give at best).
 
 Against it, on the full map: ``generated/compliant_joint.py``'s ``amplitude``
 (Volterra series, order 7), ``convergence`` (orders 11 and 21), ``amplitude_hb``

@@ -13,7 +13,7 @@ import sympy as sp
 from volterra_sym import OMEGA, Q0, PolynomialODE
 from volterra_sym import joint as J
 from volterra_sym.balance import AMP, HarmonicBalance
-from volterra_sym.derivation import Derivation
+from volterra_sym import Derivation
 
 t = sp.Symbol("t")
 theta, u = sp.Function("theta")(t), sp.Function("u")(t)

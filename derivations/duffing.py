@@ -7,7 +7,7 @@ orders vanish: the system is odd in ``(y, u)``).
 import sympy as sp
 
 from volterra_sym import PolynomialODE
-from volterra_sym.derivation import Derivation
+from volterra_sym import Derivation
 
 t = sp.Symbol("t")
 y, u = sp.Function("y")(t), sp.Function("u")(t)

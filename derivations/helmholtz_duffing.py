@@ -7,7 +7,7 @@ offset ``c(0)`` and the second harmonic appear at order 2.
 import sympy as sp
 
 from volterra_sym import PolynomialODE
-from volterra_sym.derivation import Derivation
+from volterra_sym import Derivation
 
 t = sp.Symbol("t")
 y, u = sp.Function("y")(t), sp.Function("u")(t)

@@ -9,7 +9,7 @@ about ``y = 0``. Odd in ``(y, u)``: odd orders and odd harmonics only.
 import sympy as sp
 
 from volterra_sym import PolynomialODE
-from volterra_sym.derivation import Derivation
+from volterra_sym import Derivation
 
 t = sp.Symbol("t")
 y, u = sp.Function("y")(t), sp.Function("u")(t)

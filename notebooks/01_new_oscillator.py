@@ -35,7 +35,7 @@ from IPython.display import display
 import volterra_sym as vs
 from volterra_sym import plotting as vp
 from volterra_sym.codegen import compile_module
-from volterra_sym.simulate import simulate_ode
+from volterra_sym._simulate import simulate_ode
 
 # %% [markdown]
 # ## 1. Define the ODE
@@ -106,7 +106,7 @@ assert abs(complex(mod.H2(s1, s2, **{kk: p[kk] for kk in mod.KERNEL_ARGUMENTS}))
 # %% [markdown]
 # ## 4. Amplitude response and harmonics, checked against simulation
 # At a moderate forcing $Q_0 = 0.1$ the series converges across the band. Circles are
-# time-domain simulations (`volterra_sym.simulate`: DOP853, transient discarded, Fourier
+# time-domain simulations (`volterra_sym._simulate`: DOP853, transient discarded, Fourier
 # coefficients by projection over whole periods). Note the super-harmonic resonances: the
 # second and third harmonics peak at $\Omega = 1/2$ (where $2\Omega$ hits $\sqrt{k} = 1$), the
 # third shows a shoulder at $\Omega = 1/3$.

@@ -24,7 +24,7 @@
 # Pieces used: `volterra_sym.joint` (exact torque, derived Taylor coefficients, $F_*$, $F_3$),
 # the generated module `volterra_sym.generated.compliant_joint` (Volterra series to order 21,
 # harmonic balance, convergence indicator, in the physical variables), `volterra_sym.balance`
-# (line of maxima) and `volterra_sym.sweep` + `joint.simulate_point` (exact-torque simulations).
+# (line of maxima) and `volterra_sym._sweep` + `joint.simulate_point` (exact-torque simulations).
 
 # %%
 # %matplotlib inline
@@ -37,7 +37,7 @@ from volterra_sym import joint as J
 from volterra_sym import plotting as vp
 from volterra_sym.balance import line_of_maxima
 from volterra_sym.generated import compliant_joint as cj
-from volterra_sym.sweep import sweep
+from volterra_sym._sweep import sweep
 
 P = J.TABLE
 print(P)

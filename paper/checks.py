@@ -24,7 +24,7 @@ import sympy as sp
 from volterra_sym import OMEGA, Q0, brute_force_contribution, harmonic_series, harmonic_value, kernel_value
 from volterra_sym import joint as J
 from volterra_sym.balance import XSQ, HarmonicBalance, paper_amplitude_polynomial
-from volterra_sym.probing import H as Hfun
+from volterra_sym._probing import H as Hfun
 
 import printed as P
 from joint_model import DUFFING, hb_amplitude
@@ -212,7 +212,7 @@ def check_recursive() -> dict:
         "Eq. RecursiveRel", "agrees" if ok else "differs",
         "H3 = -a H1(sum) H1 H1 H1; H5 = -3a H1(sum) H1(s1) H1(s2) H3(s3:5); "
         "H7 = -3a H1(sum)[H1 H1 H5(s3:7) + H1(s1) H3(s2:4) H3(s5:7)]",
-        "probing (volterra_sym.probing) gives the block kernels: sums over the compositions of n into the three "
+        "probing (volterra_sym._probing) gives the block kernels: sums over the compositions of n into the three "
         "factors of a theta^3; (1,1,3) and permutations for H5, (1,1,5) and (1,3,3) families for H7",
         f"printed relations symmetrised over all n! argument orders vs the engine's symmetric kernel at 3 random "
         f"complex s (3 for H3, H5; 1 for H7, whose 5040 orderings are the cost) (k=1.3, a=0.7, zeta=0.4): max relative difference "
@@ -331,7 +331,7 @@ def _simulation_c7(sim: Callable) -> str:
     """Simulated c(1) of a Duffing oscillator vs the series with the engine's or the printed 7th order."""
     vals = {"k": 1.0, "a": 1.0, "zeta": 0.2}
     Om, q = 0.4, 0.2
-    from volterra_sym.simulate import simulate_ode
+    from volterra_sym._simulate import simulate_ode
 
     res = simulate_ode(DUFFING, vals, Om, q, method="converged", harmonics=3)
     c_sim = res.harmonic(1)

@@ -5,8 +5,8 @@ amplitudes and the convergence indicator come from the generated module
 ``volterra_sym.generated.compliant_joint`` (``make derive``); :func:`volterra_orders`
 and :func:`convergence_engine` compute the same from the engine's harmonic program
 (the cross-check in ``tests/test_joint.py``). Harmonic balance is
-``volterra_sym.balance``; simulations are ``volterra_sym.simulate`` through
-``volterra_sym.sweep``.
+``volterra_sym.balance``; simulations are ``volterra_sym._simulate`` through
+``volterra_sym._sweep``.
 
 Physical variables: ``F`` in newtons, ``Omega`` in rad/s, amplitudes in radians.
 """
@@ -23,7 +23,7 @@ from volterra_sym import OMEGA, Q0, PolynomialODE, harmonic_program
 from volterra_sym import joint as J
 from volterra_sym.balance import HarmonicBalance, line_of_maxima
 from volterra_sym.generated import compliant_joint as G
-from volterra_sym.sweep import SweepResult, sweep
+from volterra_sym._sweep import SweepResult, sweep
 
 __all__ = ["DUFFING", "duffing_params", "volterra_orders", "volterra_amplitude", "convergence",
            "convergence_engine", "hb_solution", "hb_amplitude", "hb_line_of_maxima", "simulate_points", "CONVERGENCE_ORDERS"]
@@ -117,7 +117,7 @@ def hb_line_of_maxima(Omega_values, bounds: tuple[float, float], params: J.Joint
 
 def simulate_points(points: Sequence[tuple[str, float, float, str]], *, executor=None, progress: bool = True,
                     params: J.JointParameters = J.TABLE, desc: str | None = None) -> SweepResult:
-    """Simulate ``(model, F, Omega, method)`` points through :func:`volterra_sym.sweep.sweep`.
+    """Simulate ``(model, F, Omega, method)`` points through :func:`volterra_sym._sweep.sweep`.
 
     ``model`` in {"exact", "duffing"}; ``executor`` as in ``sweep`` (default local
     processes). Failed integrations come back as ``SimulationResult(ok=False, reason=...)``,

@@ -6,7 +6,7 @@ Writes PNG figures, ``checks.json`` (one entry per printed claim: item, verdict,
 printed, derived, evidence) and ``report.md`` (the same, readable, with the figures
 and what each shows) under ``--out``. ``--quick`` shrinks grids and sample counts
 (what ``tests/test_paper_reproduction.py`` runs); ``--serial`` runs simulations in
-this process instead of the default local process pool of ``volterra_sym.sweep``.
+this process instead of the default local process pool of ``volterra_sym._sweep``.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from volterra_sym import joint as J  # noqa: E402
-from volterra_sym.sweep import sweep  # noqa: E402
+from volterra_sym._sweep import sweep  # noqa: E402
 
 import checks as C  # noqa: E402
 import figures as FIG  # noqa: E402
@@ -198,7 +198,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
         "Octave ode45, absolute and relative tolerances 1e-6, amplitude = |analytic signal| (hilbert)",
         f"paper method (RK45 1e-6, Hilbert envelope) vs converged method: max relative difference {d_pm:.2e} "
         f"(at {f_w} Hz, F = {F_w:.4f} N), median {med:.1e}",
-        "both cuts; volterra_sym.simulate methods 'paper' and 'converged'. The Hilbert envelope of a response with "
+        "both cuts; volterra_sym._simulate methods 'paper' and 'converged'. The Hilbert envelope of a response with "
         "harmonics is biased by their square, so the largest gap is where the response is most nonlinear"))
     return out
 

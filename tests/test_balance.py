@@ -20,7 +20,7 @@ from volterra_sym.balance import (
     paper_amplitude_polynomial,
     polynomial_real_roots,
 )
-from volterra_sym.harmonics import OMEGA, Q0
+from volterra_sym._harmonics import OMEGA, Q0
 
 #: A hardening Duffing with a bistable band around Omega = 1.5 at Q0 = 0.3.
 PAR = dict(zeta=0.1, k=1.0, a=0.5)

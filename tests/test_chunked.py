@@ -1,4 +1,4 @@
-"""volterra_sym.chunked: memory-bounded evaluation equals the direct call, within its budget."""
+"""volterra_sym._chunked: memory-bounded evaluation equals the direct call, within its budget."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from volterra_sym.chunked import MIN_POINTS, ChunkError, _slab_from, evaluate_chunked
+from volterra_sym._chunked import MIN_POINTS, ChunkError, _slab_from, evaluate_chunked
 from volterra_sym.generated import compliant_joint as cj
 from volterra_sym.generated import duffing
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from volterra_sym.cli import build_parser, main
+from volterra_sym._cli import build_parser, main
 from volterra_sym.codegen.derive import derive, load_derivation
 from volterra_sym.errors import CodegenError
 
@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GOOD = '''
 import sympy as sp
 from volterra_sym import PolynomialODE
-from volterra_sym.derivation import Derivation
+from volterra_sym._derivation import Derivation
 t = sp.Symbol("t"); y, u = sp.Function("y")(t), sp.Function("u")(t)
 k, zeta, a = sp.symbols("k zeta a")
 DERIVATION = Derivation(name="{name}", ode=PolynomialODE(y.diff(t, 2) + zeta*y.diff(t) + k*y + a*y**3 - u, y, u),
@@ -144,9 +144,9 @@ def test_makefile_command_runs_from_project_root():
 
 
 def test_progress_bars_on_request_and_off_switch(project, capsys):
-    """Codegen loops report progress through volterra_sym.progress: forced on, a bar
+    """Codegen loops report progress through volterra_sym._progress: forced on, a bar
     appears on stderr; --no-progress silences every bar."""
-    from volterra_sym.progress import get_progress, progress_setting
+    from volterra_sym._progress import get_progress, progress_setting
 
     out = project / "g"
     with progress_setting(True):
@@ -158,6 +158,6 @@ def test_progress_bars_on_request_and_off_switch(project, capsys):
         assert capsys.readouterr().err == ""
         assert get_progress() is False
     finally:
-        from volterra_sym.progress import set_progress
+        from volterra_sym._progress import set_progress
 
         set_progress("auto")

@@ -14,7 +14,7 @@ import volterra_sym as vs
 from conftest import ALL, D, a, k, t, u, y, zeta
 from volterra_sym.codegen import StrictNumPyPrinter, compile_module, render_module
 from volterra_sym.codegen.straight import straight_line
-from volterra_sym.derivation import Derivation
+from volterra_sym._derivation import Derivation
 from volterra_sym.errors import CodegenError
 
 duffing = importlib.import_module("volterra_sym.generated.duffing")

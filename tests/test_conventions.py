@@ -1,4 +1,4 @@
-"""The conventions, stated once (``volterra_sym.harmonics`` docstring, README) and tested here.
+"""The conventions, stated once (``volterra_sym._harmonics`` docstring, README) and tested here.
 
 * ``u(t) = Q0 sin(Omega t) = sum_{k=+-1} U_k e^{j k Omega t}``, ``U_{+-1} = -+ j Q0/2``.
 * ``y(t) = sum_m c(m) e^{j m Omega t}``, ``c(-m) = conj c(m)`` for real parameters.
@@ -13,8 +13,8 @@ import numpy as np
 
 from conftest import helmholtz
 from volterra_sym import Q0, harmonic_value
-from volterra_sym.harmonics import _input_coeff
-from volterra_sym.simulate import simulate_ode
+from volterra_sym._harmonics import _input_coeff
+from volterra_sym._simulate import simulate_ode
 
 
 def test_input_coefficients_are_the_fourier_coefficients_of_sine():

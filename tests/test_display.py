@@ -14,7 +14,7 @@ import pytest
 import sympy as sp
 
 from volterra_sym import OMEGA, Q0, PolynomialODE, harmonic_series, kernel, kernel_relation
-from volterra_sym.probing import H
+from volterra_sym._probing import H
 
 from conftest import D, a, b, c, duffing, k, m, u, y, zeta
 

@@ -103,7 +103,7 @@ def _fresh_venv(tmp_path: Path) -> tuple[Path, Path]:
                                check=True, capture_output=True, text=True).stdout.strip())
     deps = Path(__import__("numpy").__file__).parents[1]
     (site / "deps.pth").write_text(str(deps) + "\n")
-    r = subprocess.run([str(py), "-c", "import volterra_sym.derivation"], capture_output=True, text=True, cwd=tmp_path)
+    r = subprocess.run([str(py), "-c", "import volterra_sym._derivation"], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode != 0, "the fresh venv must not see the project before installing it"
     return py, site
 

@@ -12,8 +12,8 @@ import sympy as sp
 import volterra_sym as vs
 from volterra_sym.codegen.derive import load_derivation
 from volterra_sym.generated import nonlinear_damping as mod
-from volterra_sym.harmonics import G
-from volterra_sym.simulate import simulate_ode
+from volterra_sym._harmonics import G
+from volterra_sym._simulate import simulate_ode
 
 DER = load_derivation(Path(__file__).resolve().parents[1] / "derivations" / "nonlinear_damping.py")
 ODE = DER.ode

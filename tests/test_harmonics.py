@@ -8,8 +8,8 @@ import sympy as sp
 
 from conftest import ALL, a, duffing, helmholtz, input_nonlinearity
 from volterra_sym import OMEGA, Q0, OrderError, ModelError, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
-from volterra_sym.harmonics import G
-from volterra_sym.probing import H
+from volterra_sym._harmonics import G
+from volterra_sym._probing import H
 
 MAX_N = {"duffing": 7, "helmholtz": 7, "derivative_nonlinearity": 7, "input_nonlinearity": 6, "quadratic_cubic": 6, "third_order": 6}
 CASES = [(name, n) for name in sorted(ALL) for n in range(1, MAX_N[name] + 1)]

@@ -5,7 +5,7 @@ nothing corrected); here it is compared with the engine, order by order. Where
 they disagree the exact difference is pinned, and an independent check (a
 converged time-domain simulation, which shares nothing with either) decides.
 
-Relations used (see ``volterra_sym.harmonics`` for the conventions): the paper's
+Relations used (see ``volterra_sym._harmonics`` for the conventions): the paper's
 ``Y(Omega)`` coefficient of ``delta(omega - Omega)`` is ``Y_n = -2 pi c_n(1)`` for
 odd ``n`` (``Y_n = (-1)^n 2 pi c_n(1)``: the paper's ``X_{+-1} = +-j pi Q0`` is
 ``-2 pi U_{+-1}``), and ``H_1(x)`` in the paper means ``H_1(j x)``.
@@ -24,8 +24,8 @@ import sympy as sp
 
 from conftest import a, duffing, k, zeta
 from volterra_sym import OMEGA, Q0, harmonic_series, harmonic_value, kernel, s_symbols, symmetrize
-from volterra_sym.probing import H
-from volterra_sym.simulate import simulate_ode
+from volterra_sym._probing import H
+from volterra_sym._simulate import simulate_ode
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "paper"))
 import printed as P  # noqa: E402

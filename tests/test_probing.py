@@ -21,7 +21,7 @@ from sympy import QQ_I
 
 from conftest import ALL, a, b, c, duffing, helmholtz, k, m, quadratic_cubic, zeta
 from volterra_sym import OrderError, kernel, kernel_relation, kernel_value, s_symbols, symmetrize
-from volterra_sym.probing import H, kernel_program
+from volterra_sym._probing import H, kernel_program
 
 S = sp.Symbol("s")
 

@@ -7,8 +7,8 @@ import warnings
 
 import pytest
 
-from volterra_sym import progress as pg
-from volterra_sym.progress import NullBar, ProgressError, ProgressWarning, progress_bar, progress_iter
+from volterra_sym import _progress as pg
+from volterra_sym._progress import NullBar, ProgressError, ProgressWarning, progress_bar, progress_iter
 
 tqdm_auto = pytest.importorskip("tqdm.auto")
 

@@ -1,4 +1,4 @@
-"""Time-domain references (volterra_sym.simulate) against the series, and the series against them."""
+"""Time-domain references (volterra_sym._simulate) against the series, and the series against them."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from volterra_sym import PolynomialODE, harmonic_value
-from volterra_sym.simulate import (
+from volterra_sym._simulate import (
     METHODS,
     SimulationError,
     first_order_system,

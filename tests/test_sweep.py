@@ -1,4 +1,4 @@
-"""Parallel sweeps (volterra_sym.sweep): executors, ordering, failures, interrupts."""
+"""Parallel sweeps (volterra_sym._sweep): executors, ordering, failures, interrupts."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from functools import partial
 import pytest
 from numpy.testing import assert_allclose
 
-from volterra_sym.simulate import SimulationResult, simulate_ode
-from volterra_sym.sweep import (
+from volterra_sym._simulate import SimulationResult, simulate_ode
+from volterra_sym._sweep import (
     PointError,
     SweepError,
     SweepInterrupted,

@@ -2,11 +2,11 @@
 
 The path through the package follows the folders:
 
-* :mod:`volterra_sym.model` -- :class:`PolynomialODE`, parsed and validated once;
-* :mod:`volterra_sym.probing` -- harmonic probing: kernel relations and block kernels;
-* :mod:`volterra_sym.harmonics` -- closed-form harmonic outputs ``c_n(m)`` for ``u = Q0 sin(Omega t)``;
+* :mod:`volterra_sym._model` -- :class:`PolynomialODE`, parsed and validated once;
+* :mod:`volterra_sym._probing` -- harmonic probing: kernel relations and block kernels;
+* :mod:`volterra_sym._harmonics` -- closed-form harmonic outputs ``c_n(m)`` for ``u = Q0 sin(Omega t)``;
 * :mod:`volterra_sym.codegen` -- strict numpy printer, jinja2 templates, ``generated/`` modules;
-* :mod:`volterra_sym.balance`, :mod:`volterra_sym.simulate`, :mod:`volterra_sym.sweep` --
+* :mod:`volterra_sym.balance`, :mod:`volterra_sym._simulate`, :mod:`volterra_sym._sweep` --
   harmonic balance and time-domain references to check the series against.
 
 Conventions: ``u(t) = Q0 sin(Omega t)``; ``y(t) = sum_m c(m) exp(j m Omega t)``;
@@ -14,17 +14,23 @@ the amplitude of harmonic ``m >= 1`` is ``2 |c(m)|``.
 """
 
 from .balance import HarmonicBalance, line_of_maxima
+from ._chunked import evaluate_chunked
+from ._derivation import Derivation
+from ._progress import set_progress
 from .errors import CodegenError, ModelError, NonPolynomialError, OrderError, VolterraError
-from .harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
-from .model import Monomial, PolynomialODE, s_symbols
-from .probing import KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
-from .simulate import SimulationResult, simulate_ode, simulate_second_order
-from .sweep import grid, sweep
+from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
+from ._model import Monomial, PolynomialODE, s_symbols
+from ._probing import KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
+from ._simulate import SimulationResult, simulate_ode, simulate_second_order
+from ._sweep import grid, sweep
 
 __version__ = "0.1.0"
 
 __all__ = [
     "PolynomialODE",
+    "Derivation",
+    "evaluate_chunked",
+    "set_progress",
     "Monomial",
     "s_symbols",
     "KernelRelation",

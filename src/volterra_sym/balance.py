@@ -5,7 +5,7 @@ For ``u(t) = Q0 sin(Omega t)`` we look for periodic responses
 
 Supported ODEs
 --------------
-:class:`HarmonicBalance` accepts a :class:`~volterra_sym.model.PolynomialODE`
+:class:`HarmonicBalance` accepts a :class:`~volterra_sym._model.PolynomialODE`
 ``L(D) y + N(y, y') = B(D) u`` with ``L`` of order exactly 2 (the Krylov-Bogoliubov
 slow flow is that of a second-order oscillator), the input entering linearly only
 (any ``B(D)``, no monomial containing ``u``), and every nonlinear monomial of **odd**
@@ -56,8 +56,8 @@ import sympy as sp
 from scipy.optimize import minimize_scalar
 
 from .errors import ModelError, VolterraError
-from .harmonics import OMEGA, Q0
-from .model import S, PolynomialODE
+from ._harmonics import OMEGA, Q0
+from ._model import S, PolynomialODE
 
 __all__ = [
     "AMP", "PSI", "XSQ", "BRANCHES", "CHUNK", "HarmonicBalance", "BalanceSolution", "LineOfMaxima",

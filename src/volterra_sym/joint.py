@@ -415,7 +415,7 @@ def f_three_uncertainty(n: int = 200, seed: int = 0, params: JointParameters = T
     (``I`` and ``zeta I`` do not enter the torque.) Returns mean, standard deviation
     and the linearised (first-order) standard deviation from central differences.
     ``mapper(fn, items) -> list`` evaluates the draws (default: in this process; e.g.
-    ``lambda f, xs: volterra_sym.sweep.sweep(f, xs).results`` for parallel draws).
+    ``lambda f, xs: volterra_sym._sweep.sweep(f, xs).results`` for parallel draws).
     """
     from functools import partial
 
@@ -438,7 +438,7 @@ def exact_restoring(theta: float, thetadot: float, F: float, params: JointParame
     """``zeta thetadot + tau(theta, F)/I`` with the exact torque (scalar floats, for ``solve_ivp``).
 
     Bind ``F`` and ``params`` with ``functools.partial`` to get the ``restoring``
-    callable of :func:`volterra_sym.simulate.simulate_second_order` (it pickles).
+    callable of :func:`volterra_sym._simulate.simulate_second_order` (it pickles).
     """
     length = math.sqrt(params.eps**2 + 4 * params.S * math.sin(theta / 2) ** 2)
     tau = (params.K * (length - params.eps) + F) / length * params.S * math.sin(theta)
@@ -462,14 +462,14 @@ def simulate_point(point: tuple[str, float, float, str], params: JointParameters
 
     ``model`` is ``"exact"`` (Eq. Torque, no Taylor approximation) or ``"duffing"``
     (the cubic truncation); ``method`` is ``"converged"`` or ``"paper"`` (see
-    :mod:`volterra_sym.simulate`). Module level, so a sweep can ship it to workers:
+    :mod:`volterra_sym._simulate`). Module level, so a sweep can ship it to workers:
     ``sweep(functools.partial(simulate_point, params=p), points)``.
-    Returns a :class:`~volterra_sym.simulate.SimulationResult` (``ok=False`` with a
+    Returns a :class:`~volterra_sym._simulate.SimulationResult` (``ok=False`` with a
     reason when the integration fails).
     """
     from functools import partial
 
-    from .simulate import simulate_second_order
+    from ._simulate import simulate_second_order
 
     model, F, Omega, method = point
     if model not in ("exact", "duffing"):

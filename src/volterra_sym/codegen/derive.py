@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 from typing import IO, Iterable, Sequence
 
-from ..derivation import Derivation
+from .._derivation import Derivation
 from ..errors import CodegenError
 from .emit import write_module
 

@@ -1,4 +1,4 @@
-"""Module source from a :class:`~volterra_sym.derivation.Derivation`: context, templates, files.
+"""Module source from a :class:`~volterra_sym._derivation.Derivation`: context, templates, files.
 
 One code path serves ``make derive``, the CLI and the in-memory path:
 :func:`render_module` builds the template context (engine programs through
@@ -23,12 +23,12 @@ from typing import Any, Iterable
 import jinja2
 import sympy as sp
 
-from ..derivation import Derivation
+from .._derivation import Derivation
 from ..errors import CodegenError
-from ..harmonics import G, harmonic_program
-from ..model import PolynomialODE
-from ..probing import kernel_program, kernel_relation
-from ..progress import progress_iter
+from .._harmonics import G, harmonic_program
+from .._model import PolynomialODE
+from .._probing import kernel_program, kernel_relation
+from .._progress import progress_iter
 from .printer import ComplexInverse, StrictNumPyPrinter
 from .explicit import explicit_contributions
 from .nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli

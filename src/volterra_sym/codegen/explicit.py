@@ -22,9 +22,9 @@ from __future__ import annotations
 import sympy as sp
 from sympy.polys.rings import ring
 
-from ..harmonics import OMEGA, Q0, harmonic_program
-from ..model import PolynomialODE
-from ..program import interpret
+from .._harmonics import OMEGA, Q0, harmonic_program
+from .._model import PolynomialODE
+from .._program import interpret
 
 __all__ = ["explicit_contributions", "g_index"]
 

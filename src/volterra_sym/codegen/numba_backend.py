@@ -1,7 +1,7 @@
 """The numba backend: the same derivations, rendered into fused compiled evaluators.
 
 A numba module (``generated/numba/NAME.py``) is rendered from the same
-:class:`~volterra_sym.derivation.Derivation`, the same template context and the same
+:class:`~volterra_sym._derivation.Derivation`, the same template context and the same
 templates as the numpy module ``generated/NAME.py`` (``module.py.jinja``'s sections
 are included by ``numba_module.py.jinja``), so both expose the same functions with
 the same docstrings, argument rules and numbers. What differs is the run-time
@@ -27,7 +27,7 @@ import re
 import types
 from pathlib import Path
 
-from ..derivation import Derivation
+from .._derivation import Derivation
 from ..errors import CodegenError
 from .emit import render_module, write_atomic
 

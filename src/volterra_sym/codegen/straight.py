@@ -1,6 +1,6 @@
 """Straight-line numpy code from engine programs: grouping, CSE, scheduling, printing.
 
-The engine's :class:`~volterra_sym.program.Program` objects are dynamic
+The engine's :class:`~volterra_sym._program.Program` objects are dynamic
 programmes over orders (kernels: interval DP; harmonics: convolutions of lower
 orders). This module turns one into the body of a generated function:
 

@@ -11,7 +11,7 @@ matplotlib objects it made, so the caller can restyle, annotate or save them:
   against frequency, with simulation points;
 * :func:`amplitude_map` -- a 2-D amplitude map with 1-D cuts beside it;
 * :func:`kernel_map` -- ``|H2(j w1, j w2)|`` of a generated (or in-memory) module's
-  ``H2`` or of :func:`volterra_sym.probing.kernel_program`;
+  ``H2`` or of :func:`volterra_sym._probing.kernel_program`;
 * :func:`convergence_map` -- the convergence indicator ``rho`` (below 1: the series
   converges) with its ``rho = 1`` contour.
 

@@ -6,14 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import VolterraError
-
-class PlottingError(VolterraError):
-    """An argument of a plot helper is invalid; the message names it."""
-
-
-class MissingDependencyError(VolterraError, ImportError):
-    """An optional dependency (matplotlib) is not installed."""
+from ..errors import MissingDependencyError, PlottingError
 
 
 def pyplot():

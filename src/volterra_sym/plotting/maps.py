@@ -112,7 +112,7 @@ def amplitude_map(
 
 def _kernel_values(kernel: Any, S1: np.ndarray, S2: np.ndarray, args: Sequence, kwargs: Mapping | None,
                    values: Mapping | None) -> np.ndarray:
-    from ..program import Program
+    from .._program import Program
 
     if isinstance(kernel, Program):
         if list(kernel.outputs) != [2]:
@@ -160,7 +160,7 @@ def kernel_map(
     kernel : callable or Program
         A generated (or :func:`~volterra_sym.codegen.compile_module`) module's ``H2``,
         called as ``kernel(s1, s2, *args, **kwargs)``; or
-        ``volterra_sym.probing.kernel_program(ode, 2)`` with the parameter ``values``.
+        ``volterra_sym._probing.kernel_program(ode, 2)`` with the parameter ``values``.
     w1, w2 : sequence of float
         Frequencies (rad/s; any sign); ``w2`` defaults to ``w1``.
     values : mapping, optional

@@ -38,10 +38,10 @@ from sympy.polys.rings import ring
 from sympy.printing.defaults import Printable
 
 from .errors import ModelError, OrderError
-from .model import S, PolynomialODE
-from .probing import H, _factor_list, _param_env, check_order, kernel
-from .program import Program, interpret
-from .progress import progress_iter
+from ._model import S, PolynomialODE
+from ._probing import H, _factor_list, _param_env, check_order, kernel
+from ._program import Program, interpret
+from ._progress import progress_iter
 
 __all__ = [
     "OMEGA",
@@ -93,7 +93,7 @@ def harmonic_program(
         ones, which halves the work but is valid only for real parameters and real
         ``Omega`` (the numeric evaluators use it).
     progress : bool or None
-        Progress bar over the orders (:mod:`volterra_sym.progress`; None: package default).
+        Progress bar over the orders (:mod:`volterra_sym._progress`; None: package default).
     """
     order = check_order(order, "order")
     _check_symbols(ode)

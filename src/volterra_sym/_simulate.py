@@ -6,7 +6,7 @@ package convention), the state starts at rest (``x(0) = 0``) unless ``x0`` is
 given, and the output is the first state component ``y = x[0]``.
 
 Three ways in, one engine: :func:`simulate_ode` (a
-:class:`~volterra_sym.model.PolynomialODE` at given values, made first order by
+:class:`~volterra_sym._model.PolynomialODE` at given values, made first order by
 :func:`first_order_system`), :func:`simulate_second_order` (``y'' + r(y, y') =
 Q0 sin(Omega t)`` for any callable ``r``: the compliant joint's exact torque, no Taylor
 approximation) and :func:`simulate_system` (any first-order ``f(t, x)``).
@@ -82,8 +82,8 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from .errors import VolterraError
-from .model import S, PolynomialODE
+from .errors import SimulationError, VolterraError
+from ._model import S, PolynomialODE
 
 __all__ = [
     "SimulationError",
@@ -107,10 +107,6 @@ METHODS: dict[str, dict[str, object]] = {
 PAPER_SETTINGS = {"min_transient_periods": 20, "decay_times": 10.0, "window_periods": 20,
                   "samples_per_period": 64, "edge": 0.1, "periodic_tol": 1e-3}
 _MIN_TRANSIENT_PERIODS = 5
-
-
-class SimulationError(VolterraError):
-    """A simulation was asked for with arguments that cannot work."""
 
 
 @dataclass(frozen=True)

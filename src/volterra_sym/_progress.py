@@ -36,7 +36,7 @@ time a bar is requested.
 
 Use
 ---
->>> from volterra_sym.progress import progress_bar, progress_iter
+>>> from volterra_sym._progress import progress_bar, progress_iter
 >>> with progress_bar(total=3, desc="points", progress=False) as bar:
 ...     for _ in range(3):
 ...         bar.update()
@@ -52,7 +52,7 @@ import sys
 import warnings
 from typing import Any, Iterable, Iterator, TypeVar
 
-from .errors import VolterraError
+from .errors import ProgressError, VolterraError
 
 __all__ = [
     "ENV_VAR",
@@ -80,10 +80,6 @@ _default: Any = _UNSET  # True, False, "auto" or _UNSET (then the environment de
 _warned = False
 
 T = TypeVar("T")
-
-
-class ProgressError(VolterraError):
-    """A progress setting is not one of the accepted values."""
 
 
 class ProgressWarning(UserWarning):

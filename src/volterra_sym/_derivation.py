@@ -15,8 +15,8 @@ from typing import Any, Mapping, Sequence
 import sympy as sp
 
 from .errors import CodegenError
-from .harmonics import OMEGA, Q0
-from .model import PolynomialODE
+from ._harmonics import OMEGA, Q0
+from ._model import PolynomialODE
 
 __all__ = ["Derivation", "FORCING"]
 

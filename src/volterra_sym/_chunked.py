@@ -21,7 +21,7 @@ call in pieces whose working memory stays inside a budget in bytes:
   temporaries at order 7: budgets of a few MiB and more are meaningful);
 * results go straight into a preallocated output (``out=``, e.g. a
   :func:`numpy.lib.format.open_memmap` file for maps larger than memory), with a
-  progress bar from :mod:`volterra_sym.progress`.
+  progress bar from :mod:`volterra_sym._progress`.
 
 The output itself is not part of the budget (it is the answer); pass ``out=`` a
 memory map to keep it on disk.
@@ -29,7 +29,7 @@ memory map to keep it on disk.
 Example
 -------
 >>> import numpy as np
->>> from volterra_sym.chunked import evaluate_chunked
+>>> from volterra_sym._chunked import evaluate_chunked
 >>> from volterra_sym.generated import duffing
 >>> Om = np.linspace(0.5, 2.0, 300)[:, None]; a = np.linspace(-0.2, 0.2, 200)[None, :]
 >>> A = evaluate_chunked(duffing.amplitude, Om, 1.0, 0.2, a, 0.1, order=7, budget=2**20, progress=False)
@@ -45,7 +45,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .errors import VolterraError
+from .errors import ChunkError, VolterraError
 
 __all__ = ["ChunkError", "evaluate_chunked", "DEFAULT_BUDGET", "PROBE_POINTS", "MIN_POINTS"]
 
@@ -57,10 +57,6 @@ PROBE_POINTS = 4096
 PROBE_FACTOR = 4
 #: Fewest points per slab, whatever the budget (the call's fixed overhead dominates below).
 MIN_POINTS = 256
-
-
-class ChunkError(VolterraError):
-    """Bad arguments of :func:`evaluate_chunked`; the message names the argument."""
 
 
 def _is_array(x: Any) -> bool:
@@ -142,7 +138,7 @@ def evaluate_chunked(
         Preallocated output(s) of the full result shape and dtype (e.g. memory maps);
         default: allocated here.
     progress : bool, optional
-        Progress bar over the points (:func:`volterra_sym.progress.progress_bar`);
+        Progress bar over the points (:func:`volterra_sym._progress.progress_bar`);
         ``None`` uses the package default.
     bytes_per_point : float, optional
         Skip the probe and use this working-memory estimate.
@@ -185,7 +181,7 @@ def evaluate_chunked(
     if not arrays or size <= PROBE_POINTS and out is None:
         return fn(*args, **kwargs)
 
-    from .progress import progress_bar
+    from ._progress import progress_bar
 
     if size == 0:
         return fn(*args, **kwargs)

@@ -15,7 +15,7 @@ in input order. The work runs on
 Points are sent in chunks (``chunksize`` points per task) to keep the scheduling
 overhead small. An exception raised by ``fn`` at one point is recorded for that point
 (:class:`PointError`, with its traceback) and the sweep goes on; nothing is raised
-mid-sweep. A :class:`~volterra_sym.simulate.SimulationResult` with ``ok=False`` is an
+mid-sweep. A :class:`~volterra_sym._simulate.SimulationResult` with ``ok=False`` is an
 ordinary value: its ``reason`` travels with it.
 
 Pickling: with processes or dask, ``fn`` and the points travel to other
@@ -49,8 +49,8 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .errors import VolterraError
-from .progress import progress_bar
+from .errors import SweepError, VolterraError
+from ._progress import progress_bar
 
 __all__ = [
     "sweep",
@@ -61,10 +61,6 @@ __all__ = [
     "SweepInterrupted",
     "SweepInterruptedWarning",
 ]
-
-
-class SweepError(VolterraError):
-    """A sweep was asked for with arguments that cannot work."""
 
 
 class SweepInterruptedWarning(UserWarning):
@@ -206,7 +202,7 @@ def _is_dask_client(executor: object) -> bool:
 
 
 def _progress_bar(total: int, progress: bool | None, desc: str | None):
-    # one switch for the package: volterra_sym.progress (a no-op bar when off)
+    # one switch for the package: volterra_sym._progress (a no-op bar when off)
     return progress_bar(total=total, desc=desc or "sweep", unit="pt", progress=progress, smoothing=0.1)
 
 
@@ -249,7 +245,7 @@ def sweep(
         Where to run (see the module docstring). None: a local process pool.
     progress : bool or None
         Show a ``tqdm.auto`` bar; False prints nothing; None follows the package
-        default (:mod:`volterra_sym.progress`).
+        default (:mod:`volterra_sym._progress`).
     chunksize : int, optional
         Points per task. Default: ``ceil(n / (8 * workers))``, at most 64.
     max_workers : int, optional

@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .codegen.derive import derive
 
         if args.no_progress:
-            from .progress import set_progress
+            from ._progress import set_progress
 
             set_progress(False)
         return derive(args.paths, args.out, check=args.check)

@@ -34,9 +34,9 @@ import sympy as sp
 from sympy.printing.defaults import Printable
 
 from .errors import ModelError, OrderError
-from .model import S, PolynomialODE, s_symbols
-from .program import Program
-from .progress import progress_iter
+from ._model import S, PolynomialODE, s_symbols
+from ._program import Program
+from ._progress import progress_iter
 
 __all__ = [
     "KernelRelation",
