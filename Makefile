@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.stamp-install
 EXTRAS ?= test
 
-.PHONY: venv derive check-generated test test-slow paper bench clean
+.PHONY: venv derive check-generated test test-slow paper bench docs clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,17 @@ test-slow: $(STAMP)
 ## paper: reproduce every figure and number of the compliant-joint paper under build/paper/
 paper: $(STAMP)
 	$(BIN)/python paper/reproduce.py --out build/paper
+
+## docs: the documentation site (Sphinx, warnings are errors) into build/docs, its doctests, a link check
+$(VENV)/.stamp-docs: $(STAMP)
+	$(BIN)/python -m pip install -q --disable-pip-version-check -e ".[test,docs]"
+	touch $@
+
+docs: $(VENV)/.stamp-docs
+	test -f build/paper/report.md || $(MAKE) paper
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs build/docs
+	$(BIN)/sphinx-build -W --keep-going -q -b doctest docs build/docs-doctest
+	$(BIN)/python docs/_tools/check_links.py build/docs
 
 ## bench: benchmarks (ratios measured in one run; never timed tests)
 bench: $(STAMP)

@@ -6,20 +6,16 @@ backticks) and says what would work. Each part of the package raises its own
 subclass, all defined here. (Generated modules carry their own ``ArgumentError``,
 also a ``ValueError``: they import numpy only.)
 
-=========================  ====================================================
-class                      raised for
-=========================  ====================================================
-:class:`NonPolynomialError` a term that is not polynomial in the output and input
-:class:`ModelError`        a polynomial ODE with no Volterra series as written
-:class:`OrderError`        an order, harmonic or integer argument out of range
-:class:`CodegenError`      a derivation or expression that cannot become code
-:class:`SimulationError`   simulation arguments that cannot work
-:class:`SweepError`        sweep arguments that cannot work
-:class:`ChunkError`        bad arguments of ``evaluate_chunked``
-:class:`ProgressError`     a progress setting that is not accepted
-:class:`PlottingError`     a bad argument of a plot helper
-:class:`MissingDependencyError` an optional dependency that is not installed
-=========================  ====================================================
+* :class:`NonPolynomialError`: a term that is not polynomial in the output and input;
+* :class:`ModelError`: a polynomial ODE with no Volterra series as written;
+* :class:`OrderError`: an order, harmonic or integer argument out of range;
+* :class:`CodegenError`: a derivation or expression that cannot become code;
+* :class:`SimulationError`: simulation arguments that cannot work;
+* :class:`SweepError`: sweep arguments that cannot work;
+* :class:`ChunkError`: bad arguments of ``evaluate_chunked``;
+* :class:`ProgressError`: a progress setting that is not accepted;
+* :class:`PlottingError`: a bad argument of a plot helper;
+* :class:`MissingDependencyError`: an optional dependency that is not installed.
 """
 
 from __future__ import annotations

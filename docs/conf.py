@@ -1,0 +1,97 @@
+"""Sphinx configuration of the volterra_sym documentation site (``make docs``).
+
+The site is built from these pages, the docstrings of the public API (autodoc +
+autosummary + numpydoc), the jupytext notebooks in ``../notebooks`` and the gallery
+pages in ``gallery/`` (both executed by myst-nb at build time), and the output of
+``make paper`` (``build/paper``: figures and the verdict table). Warnings are errors
+(``sphinx-build -W``), so a broken reference or a docstring that does not parse fails
+the build.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import volterra_sym
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = Path(__file__).resolve().parent
+PAPER_OUT = ROOT / "build" / "paper"
+
+project = "volterra_sym"
+author = "the volterra_sym developers"
+copyright = "2026, the volterra_sym developers"
+release = version = volterra_sym.__version__
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.doctest",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "myst_nb",
+]
+
+# -- sources -------------------------------------------------------------------------
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".py": "myst-nb"}
+nb_custom_formats = {".py": ["jupytext.reads", {"fmt": "py:percent"}]}
+exclude_patterns = ["_build", "_tools", "conf.py", "paper_results/*.md", "**.ipynb_checkpoints"]
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
+myst_heading_anchors = 3
+
+# -- notebooks: executed at every build, any error fails it ----------------------------
+nb_execution_mode = "force"
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+nb_merge_streams = True
+
+# -- doctests: the ``{doctest}`` blocks of the pages (docstring examples are not re-run here)
+doctest_test_doctest_blocks = ""
+
+# -- API reference: the public face only ------------------------------------------------
+autosummary_generate = True
+autosummary_imported_members = True
+autodoc_typehints = "none"
+autodoc_default_options = {"members": True, "inherited-members": False}
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+numpydoc_validation_checks: set[str] = set()
+
+nitpicky = False
+suppress_warnings = ["mystnb.unknown_mime_type"]
+
+html_theme = "furo"
+html_title = "volterra_sym"
+html_static_path = ["_static"]
+
+
+def _copy_notebooks() -> None:
+    """The notebooks of ``../notebooks`` as gallery sources (copies, ignored by git)."""
+    target = DOCS / "gallery" / "notebooks"
+    target.mkdir(exist_ok=True)
+    for src in sorted((ROOT / "notebooks").glob("[0-9]*.py")):
+        dst = target / src.name
+        if not dst.exists() or dst.read_bytes() != src.read_bytes():
+            shutil.copyfile(src, dst)
+
+
+def _copy_paper() -> None:
+    """``make paper``'s figures and report into ``paper/_build`` (copies, ignored by git)."""
+    target = DOCS / "paper_results"
+    target.mkdir(exist_ok=True)
+    if not (PAPER_OUT / "report.md").is_file():
+        raise RuntimeError(f"{PAPER_OUT / 'report.md'} is missing: run `make paper` before `make docs`")
+    for src in sorted(PAPER_OUT.glob("*.png")):
+        shutil.copyfile(src, target / src.name)
+    # the report is included from docs/paper.md: its figure links become relative to that page
+    report = (PAPER_OUT / "report.md").read_text(encoding="utf-8")
+    report = re.sub(r"\]\(([\w.-]+\.png)\)", r"](paper_results/\1)", report)
+    (target / "report.md").write_text(report, encoding="utf-8")
+
+
+_copy_notebooks()
+_copy_paper()
