@@ -66,7 +66,16 @@ suppress_warnings = ["mystnb.unknown_mime_type"]
 
 html_theme = "furo"
 html_title = "volterra_sym"
-html_static_path = ["_static"]
+
+# -- math: MathJax 2 served from the site itself (the package jupyter-server-mathjax ships it),
+#    so formulas render offline and the site needs no CDN
+import jupyter_server_mathjax  # noqa: E402
+
+html_static_path = ["_static", str(Path(jupyter_server_mathjax.__file__).parent / "static")]
+mathjax_path = "MathJax.js?config=TeX-AMS-MML_HTMLorMML-full"
+mathjax2_config = {"tex2jax": {"inlineMath": [["\\(", "\\)"]], "displayMath": [["\\[", "\\]"]],
+                               "processEscapes": True}, "CommonHTML": {"linebreaks": {"automatic": True}}}
+myst_update_mathjax = False
 
 
 def _copy_notebooks() -> None:
