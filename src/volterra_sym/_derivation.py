@@ -9,21 +9,38 @@ into ``generated/<name>.py``. The in-memory path
 from __future__ import annotations
 
 import keyword
+import math
+import numbers
+import re
+import sys
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
+import numpy as np
 import sympy as sp
+from sympy.parsing.sympy_parser import parse_expr
 
 from .errors import CodegenError
 from ._harmonics import OMEGA, Q0
 from ._model import PolynomialODE
+from ._validation import check_int_tuple, is_integer
 
-__all__ = ["Derivation", "FORCING"]
+__all__ = ["Derivation", "FORCING", "BACKEND_FOLDERS"]
 
 #: Names of the forcing ``u = Q0 sin(Omega t)``: always arguments of ``harmonic(...)``.
 FORCING = ("Omega", "Q0")
 
+#: Sub-folders of the output folder holding other back ends' modules (``generated/numba``).
+BACKEND_FOLDERS = ("numba",)
+
+#: Names generated code uses itself.
 _RESERVED = {"m", "order", "np", "numpy", "s"}
+
+#: Module names a derivation must not take: a generated module of that name would shadow
+#: them when its folder is on ``sys.path`` (or shadow a back-end sub-folder).
+_SHADOWED = frozenset(sys.stdlib_module_names) | {"numpy", "numba", "scipy", "sympy", "volterra_sym", "generated"}
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def _name_ok(name: object, what: str) -> str:
@@ -39,6 +56,101 @@ def _name_ok(name: object, what: str) -> str:
     return name
 
 
+def _module_name_ok(name: object) -> str:
+    """``name`` if it can name ``generated/<name>.py`` without shadowing anything."""
+    _name_ok(name, "derivation `name`")
+    if name in BACKEND_FOLDERS:
+        raise CodegenError(
+            f"derivation `name` {name!r} is the sub-folder of the {name} back end "
+            f"(generated/{name}/); rename the derivation"
+        )
+    if name in _SHADOWED:
+        raise CodegenError(
+            f"derivation `name` {name!r} would shadow the module {name!r} (standard library or a "
+            f"dependency) wherever the generated folder is on sys.path; rename the derivation"
+        )
+    return name
+
+
+def _default(name: str, value: object) -> float:
+    """The default of argument ``name`` as a finite Python float, or a CodegenError."""
+    if isinstance(value, sp.Basic) and value.is_number and value.is_real:
+        value = float(value)
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise CodegenError(
+            f"the default of argument `{name}` must be a real number (e.g. 1.5); got {value!r} "
+            f"({type(value).__name__})"
+        )
+    out = float(value)
+    if not math.isfinite(out):
+        raise CodegenError(
+            f"the default of argument `{name}` is {out}: generated signatures need a finite default; "
+            f"give a finite number or no default"
+        )
+    return out
+
+
+def _harmonics(value: object) -> tuple[int, ...]:
+    """``harmonics`` as a sorted tuple of distinct ints, or a CodegenError."""
+    hint = f"; for one harmonic write `harmonics=({int(value)},)`" if is_integer(value) else ""
+    try:
+        hs = check_int_tuple(value, "harmonics", minimum=0, error=CodegenError, what="non-negative integers")
+    except CodegenError:
+        raise CodegenError(f"`harmonics` must be non-negative integers, e.g. (1, 3); got {value!r}{hint}") from None
+    return tuple(sorted(set(hs)))
+
+
+def _expression(key: str, value: object, names: Sequence[str]) -> sp.Expr:
+    """The substitution ``value`` for ``key`` as a sympy expression, or a CodegenError.
+
+    In a string, every identifier in ``names`` (arguments, parameters, forcing) is a
+    plain symbol, even one to which sympy gives a meaning of its own (``E``, ``S``, ``beta``).
+    """
+    try:
+        if isinstance(value, str):
+            local = {n: sp.Symbol(n) for n in _IDENTIFIER.findall(value) if n in names}
+            expr = parse_expr(value, local_dict=local)
+        else:
+            expr = sp.sympify(value, strict=True)
+    except Exception as exc:  # sympy's parser raises SyntaxError, TokenError, SympifyError, ...
+        raise CodegenError(
+            f"`substitutions`[{key!r}] = {value!r} does not parse as a sympy expression "
+            f"({type(exc).__name__}); give a sympy expression or a string such as 'kappa*F/I'"
+        ) from None
+    if not isinstance(expr, sp.Expr):
+        raise CodegenError(
+            f"`substitutions`[{key!r}] = {value!r} is a {type(expr).__name__}, not an expression; "
+            f"give the value of {key!r} as an expression of the public arguments"
+        )
+    return expr
+
+
+def _check_fields(der: "Derivation") -> None:
+    """Type checks of the plain fields of ``der`` (CodegenError naming the field)."""
+    if not isinstance(der.ode, PolynomialODE):
+        raise CodegenError(f"`ode` must be a PolynomialODE; got {type(der.ode).__name__}")
+    if not is_integer(der.orders) or not 1 <= der.orders <= 40:
+        raise CodegenError(f"`orders` must be an integer from 1 to 40; got {der.orders!r}")
+    for fld in ("source", "description"):
+        if not isinstance(getattr(der, fld), str):
+            raise CodegenError(f"`{fld}` must be a string; got {type(getattr(der, fld)).__name__}")
+    if der.path is not None and not isinstance(der.path, str):
+        raise CodegenError(f"`path` must be a string or None; got {type(der.path).__name__}")
+    if der.params is not None and (isinstance(der.params, str) or not isinstance(der.params, Sequence)
+                                   or not all(isinstance(p, str) for p in der.params)):
+        raise CodegenError(f"`params` must be a sequence of parameter names, e.g. ('k', 'zeta', 'a'); got {der.params!r}")
+    if not isinstance(der.substitutions, Mapping) or not all(isinstance(k, str) for k in der.substitutions):
+        raise CodegenError(f"`substitutions` must map names to expressions, e.g. {{'k': 'K/I'}}; got {der.substitutions!r}")
+    docs = der.argument_docs
+    if not isinstance(docs, Mapping) or not all(isinstance(k, str) and isinstance(v, str) for k, v in docs.items()):
+        raise CodegenError(f"`argument_docs` must map argument names to strings; got {docs!r}")
+    if isinstance(der.extras, (str, Mapping)) or not isinstance(der.extras, Sequence):
+        raise CodegenError(f"`extras` must be a sequence of (template_name, context dict); got {der.extras!r}")
+    for extra in der.extras:
+        if not (isinstance(extra, tuple) and len(extra) == 2 and isinstance(extra[0], str) and isinstance(extra[1], Mapping)):
+            raise CodegenError(f"`extras` entries must be (template_name, context dict); got {extra!r}")
+
+
 @dataclass(frozen=True)
 class Derivation:
     """One system for code generation: the ODE, its public arguments, orders and harmonics.
@@ -47,17 +159,20 @@ class Derivation:
     ----------
     name : str
         Module name: the output is ``generated/<name>.py``, importable as
-        ``volterra_sym.generated.<name>``. A Python identifier.
+        ``volterra_sym.generated.<name>``. A Python identifier that is not a keyword,
+        a back-end sub-folder (``numba``), a standard-library module or a dependency
+        (``sys``, ``math``, ``numpy``, ...).
     ode : PolynomialODE
         The system ``L(D) y + nonlinear terms = B(D) u``, forced by ``u = Q0 sin(Omega t)``.
     params : sequence of str, optional
         Order of the ODE's parameters in the generated signatures, by name (default
-        :attr:`PolynomialODE.params`). Must list every parameter exactly once.
+        :attr:`PolynomialODE.params`). Must list every parameter exactly once. No
+        parameter may be named ``Omega`` or ``Q0`` (the forcing's names).
     orders : int
-        Highest order ``N`` generated: kernels ``H1..HN`` and harmonic truncations up
+        Highest order (1 to 40; Python or numpy integer) ``N`` generated: kernels ``H1..HN`` and harmonic truncations up
         to total order ``N``.
     harmonics : sequence of int
-        Harmonics ``m >= 0`` whose coefficient ``c(m)`` is generated. The module also
+        Harmonics ``m >= 0`` (a sequence even for one: ``(1,)``) whose coefficient ``c(m)`` is generated. The module also
         accepts every other ``0 <= m <= max(harmonics)`` whose ``c(m)`` is identically
         zero (e.g. even harmonics of an odd system) and returns zeros for it.
     source : str
@@ -66,7 +181,7 @@ class Derivation:
         One paragraph on the system; printed in the module docstring.
     arguments : sequence of str or (str, float), optional
         The public arguments of ``harmonic(...)``, in positional order, each a name
-        or ``(name, default)``. Default: ``("Omega", *params, "Q0")``. ``"Omega"``
+        or ``(name, default)`` with a finite real default. Default: ``("Omega", *params, "Q0")``. ``"Omega"``
         (forcing frequency, rad/s) and ``"Q0"`` (forcing amplitude) must be among
         them, or be given by ``substitutions``. Arguments with defaults must come
         after those without (Python's rule). Kernels ``Hn(s1..sn, ...)`` take the
@@ -74,7 +189,9 @@ class Derivation:
     substitutions : mapping of str to sympy expression, optional
         Internal symbols (ODE parameters, ``Omega``, ``Q0``) expressed through the
         public arguments, e.g. ``{"k": kappa(F) / I0, "a": alpha(F) / I0}`` for a
-        joint whose public argument is a physical tension ``F``. Expressions use
+        joint whose public argument is a physical tension ``F``. A value may be a
+        string (``"K*r/I"``), in which every argument or parameter name is a plain
+        symbol (even ``E``, ``S`` or ``beta``, which mean something else to sympy). Expressions use
         sympy symbols named like the public arguments (any assumptions), and may
         use the functions the strict printer knows (``exp``, ``sqrt``, ``log``, ...).
         Every internal symbol must be a public argument or substituted.
@@ -93,10 +210,15 @@ class Derivation:
         defines replaces the built-in one of the same name (e.g. a system-specific
         ``convergence``), and is listed in ``__all__``.
     argument_docs : mapping of str to str, optional
-        One-line descriptions (with units) of public arguments for the generated
+        One-line descriptions (with units) of public arguments (keys must be public arguments) for the generated
         docstrings, e.g. ``{"F": "cable tension (N)"}``.
     path : str, optional
         The derivation file (set by the loader; used in the generated header).
+
+    Raises
+    ------
+    CodegenError
+        Any field that cannot become a module, with a message naming the field.
     """
 
     name: str
@@ -113,31 +235,33 @@ class Derivation:
     path: str | None = None
 
     def __post_init__(self) -> None:
-        _name_ok(self.name, "derivation `name`")
-        if not isinstance(self.ode, PolynomialODE):
-            raise CodegenError(f"`ode` must be a PolynomialODE; got {type(self.ode).__name__}")
-        if isinstance(self.orders, bool) or not isinstance(self.orders, int) or not 1 <= self.orders <= 40:
-            raise CodegenError(f"`orders` must be an integer from 1 to 40; got {self.orders!r}")
-        hs = tuple(self.harmonics)
-        if not hs or any(isinstance(m, bool) or not isinstance(m, int) or m < 0 for m in hs):
-            raise CodegenError(f"`harmonics` must be non-negative integers, e.g. (1, 3); got {self.harmonics!r}")
+        _module_name_ok(self.name)
+        _check_fields(self)
+        object.__setattr__(self, "orders", int(self.orders))
+        hs = _harmonics(self.harmonics)
         if max(hs) > self.orders:
             raise CodegenError(
                 f"`harmonics` {hs} asks for m = {max(hs)} but `orders` = {self.orders}: harmonic m first "
                 f"appears at order m, so raise `orders` or drop the harmonic"
             )
-        object.__setattr__(self, "harmonics", tuple(sorted(set(hs))))
-        for extra in self.extras:
-            if not (isinstance(extra, tuple) and len(extra) == 2 and isinstance(extra[0], str) and isinstance(extra[1], Mapping)):
-                raise CodegenError(f"`extras` entries must be (template_name, context dict); got {extra!r}")
+        object.__setattr__(self, "harmonics", hs)
         self.param_names  # validate now
-        self.public  # validate now
+        names = [n for n, _ in self.public]  # validates arguments and substitutions
+        unknown = sorted(set(self.argument_docs) - set(names))
+        if unknown:
+            raise CodegenError(f"`argument_docs` documents {', '.join(unknown)}, which are not public `arguments` {names}")
 
     # ------------------------------------------------------------- parameters
     @property
     def param_names(self) -> tuple[str, ...]:
         """The ODE parameter names in generated-signature order."""
         names = [p.name for p in self.ode.params]
+        forcing = [n for n in names if n in FORCING]
+        if forcing:
+            raise CodegenError(
+                f"the ODE has a parameter named `{forcing[0]}`, but `Omega` and `Q0` are reserved for the "
+                f"forcing u = Q0 sin(Omega t); rename the parameter (e.g. `{forcing[0]}_0`)"
+            )
         if self.params is None:
             return tuple(names)
         given = tuple(self.params)
@@ -147,30 +271,34 @@ class Derivation:
             )
         return given
 
-    @property
-    def public(self) -> tuple[tuple[str, float | None], ...]:
-        """Public arguments as ``(name, default or None)`` in positional order."""
+    def _arguments(self) -> list[tuple[str, float | None]]:
+        """``arguments`` (or its default) as checked ``(name, default or None)`` pairs."""
         raw = self.arguments if self.arguments is not None else ("Omega", *self.param_names, "Q0")
+        if isinstance(raw, str) or not isinstance(raw, Sequence):
+            raise CodegenError(f"`arguments` must be a sequence of names or (name, default); got {raw!r}")
         out: list[tuple[str, float | None]] = []
-        seen_default = False
         for item in raw:
             if isinstance(item, str):
-                nm, default = item, None
+                out.append((_name_ok(item, "argument"), None))
             elif isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], str):
-                nm, default = item[0], float(item[1])
+                out.append((_name_ok(item[0], "argument"), _default(item[0], item[1])))
             else:
                 raise CodegenError(f"`arguments` entries must be a name or (name, default); got {item!r}")
-            _name_ok(nm, "argument")
-            if default is None and seen_default:
+            if out[-1][1] is None and any(d is not None for _, d in out[:-1]):
                 raise CodegenError(
-                    f"argument {nm!r} without a default follows one with a default in `arguments`; "
+                    f"argument {out[-1][0]!r} without a default follows one with a default in `arguments`; "
                     f"put the arguments with defaults last"
                 )
-            seen_default |= default is not None
-            out.append((nm, default))
         names = [n for n, _ in out]
         if len(set(names)) != len(names):
             raise CodegenError(f"`arguments` lists a name twice: {names}")
+        return out
+
+    @property
+    def public(self) -> tuple[tuple[str, float | None], ...]:
+        """Public arguments as ``(name, default or None)`` in positional order."""
+        out = self._arguments()
+        names = [n for n, _ in out]
         subs = self.substitution_map
         internal = [*self.param_names, *FORCING]
         for nm in internal:
@@ -192,8 +320,9 @@ class Derivation:
 
     @property
     def substitution_map(self) -> dict[str, sp.Expr]:
-        """``substitutions`` with every value sympified and every key checked."""
+        """``substitutions`` with every value parsed as a sympy expression and every key checked."""
         internal = {*self.param_names, *FORCING}
+        names = sorted({*internal, *(n for n, _ in self._arguments())})
         out = {}
         for key in sorted(self.substitutions):
             if key not in internal:
@@ -201,7 +330,7 @@ class Derivation:
                     f"`substitutions` key {key!r} is not an ODE parameter or Omega/Q0 "
                     f"(those are {sorted(internal)})"
                 )
-            out[key] = sp.sympify(self.substitutions[key])
+            out[key] = _expression(key, self.substitutions[key], names)
         return out
 
     def symbol(self, name: str) -> sp.Symbol:
