@@ -161,3 +161,138 @@ def test_progress_bars_on_request_and_off_switch(project, capsys):
         from volterra_sym._progress import set_progress
 
         set_progress("auto")
+
+
+# ------------------------------------------------ issue 11, items 9-11: failures, imports, outputs
+EXITS = {
+    "exit0.py": "import sys\nsys.exit(0)\n",
+    "exit3.py": "import sys\nsys.exit(3)\n",
+    "base.py": "class Odd(BaseException):\n    pass\nraise Odd('not an Exception')\n",
+}
+
+
+def test_exiting_and_base_exception_files_are_reported(project, capsys):
+    """sys.exit(0), sys.exit(3) and a BaseException subclass are failures with their path;
+    the good file still generates; the status is 1, and --check fails as well."""
+    d, out = project / "derivations", project / "generated"
+    for name, text in EXITS.items():
+        (d / name).write_text(text)
+    assert main(["derive", str(d), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert f"{d / 'exit0.py'}: SystemExit: the file called sys.exit(0); a derivation file must define" in err
+    assert f"{d / 'exit3.py'}: SystemExit: the file called sys.exit(3)" in err
+    assert f"{d / 'base.py'}: Odd: not an Exception" in err
+    assert "3 derivation file(s) failed" in err
+    assert (out / "good.py").exists() and (out / "numba" / "good.py").exists()
+    assert main(["derive", str(d), "--out", str(out), "--check", "--no-progress"]) == 1
+    assert f"{d / 'exit0.py'}: SystemExit" in capsys.readouterr().err
+    with pytest.raises(CodegenError, match=r"exit3.py: SystemExit: the file called sys.exit\(3\)"):
+        load_derivation(d / "exit3.py")
+
+
+def test_keyboard_interrupt_is_not_swallowed(project):
+    (project / "derivations" / "stop.py").write_text("raise KeyboardInterrupt\n")
+    with pytest.raises(KeyboardInterrupt):
+        derive([project / "derivations" / "stop.py"], project / "generated")
+
+
+BOOM = '''
+import sympy as sp
+from volterra_sym import PolynomialODE
+from volterra_sym._derivation import Derivation
+t = sp.Symbol("t"); y, u = sp.Function("y")(t), sp.Function("u")(t)
+k, zeta, a = sp.symbols("k zeta a")
+DERIVATION = Derivation(name="boom", ode=PolynomialODE(y.diff(t, 2) + zeta*y.diff(t) + k*y + a*y**3 - u, y, u),
+                        orders=3, extras=(("boom.py.jinja", {{}}),){more})
+'''
+
+
+def test_module_that_does_not_import_is_never_written(project, capsys):
+    """An extra whose code fails at import: neither back end's module is written, the
+    error names the derivation file and the line; --check fails too."""
+    d, out = project / "derivations", project / "generated"
+    (d / "boom.py").write_text(BOOM.format(more=""))
+    (d / "boom.py.jinja").write_text("def extra_value():\n    return 1.0\n\n\nSCALE = undefined_name * 2\n")
+    assert main(["derive", str(d), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert f"{d / 'boom.py'}: CodegenError: the generated numpy module 'boom' of {d / 'boom.py'} does not import at line" in err
+    assert "(NameError: name 'undefined_name' is not defined); nothing was written for it" in err
+    assert not (out / "boom.py").exists() and not (out / "numba" / "boom.py").exists()
+    assert (out / "good.py").exists()
+    assert main(["derive", str(d), "--out", str(out), "--check", "--no-progress"]) == 1
+
+
+def test_infinite_default_is_refused_before_anything_is_written(project, capsys):
+    d, out = project / "derivations", project / "generated"
+    (d / "boom.py").write_text(BOOM.format(more=', arguments=("Omega", "k", "zeta", "Q0", ("a", float("inf")))')
+                               .replace('extras=(("boom.py.jinja", {}),)', "source='x'"))
+    assert main(["derive", str(d), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert f"{d / 'boom.py'}: CodegenError: the default of argument `a` is inf" in err
+    assert not (out / "boom.py").exists()
+
+
+def test_outputs_of_a_derivation_are_all_written_or_none(project, capsys):
+    """An unwritable numba folder (a file in its place): the numpy module is not written
+    either; when an older version existed, its bytes are put back."""
+    d, out = project / "derivations", project / "generated"
+    out.mkdir()
+    (out / "numba").write_text("not a folder\n")
+    assert main(["derive", str(d), "--out", str(out), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert f"{d / 'good.py'}: CodegenError: writing the modules of 'good' failed (FileExistsError" in err
+    assert "none of its modules changed" in err
+    assert not (out / "good.py").exists()
+    (out / "numba").unlink()
+    assert main(["derive", str(d), "--out", str(out), "--no-progress"]) == 0
+    before = {p: p.read_bytes() for p in (out / "good.py", out / "numba" / "good.py")}
+    (d / "good.py").write_text(GOOD.format(name="good").replace("orders=3", "orders=5"))
+    import shutil
+
+    shutil.rmtree(out / "numba")
+    (out / "numba").write_text("not a folder\n")
+    assert main(["derive", str(d), "--out", str(out), "--no-progress"]) == 1
+    assert (out / "good.py").read_bytes() == before[out / "good.py"]  # restored: MAX_ORDER = 3
+    assert "MAX_ORDER = 3\n" in (out / "good.py").read_text()
+
+
+def test_other_derivations_in_out_are_left_alone(project, capsys):
+    """Deriving another folder, or a single file, into a shared --out removes only the
+    stale modules of the derivations given, and says so before deleting."""
+    a, b, out = project / "derivations", project / "more", project / "generated"
+    b.mkdir()
+    (b / "other.py").write_text(GOOD.format(name="other"))
+    (b / "renamed.py").write_text(GOOD.format(name="before"))
+    assert main(["derive", str(a), "--out", str(out), "--no-progress"]) == 0
+    assert main(["derive", str(b), "--out", str(out), "--no-progress"]) == 0
+    assert main(["derive", str(a / "good.py"), "--out", str(out), "--no-progress"]) == 0
+    mods = {"good", "other", "before"}
+    assert {p.stem for p in out.glob("*.py")} == mods == {p.stem for p in (out / "numba").glob("*.py")}
+    capsys.readouterr()
+    (b / "other.py").unlink()
+    (b / "renamed.py").write_text(GOOD.format(name="after"))
+    assert main(["derive", str(b), "--out", str(out), "--check", "--no-progress"]) == 1
+    text = capsys.readouterr().out
+    assert f"{out / 'other.py'}: no derivation generates it (its derivation more/other.py no longer exists)" in text
+    assert f"{out / 'before.py'}: no derivation generates it (more/renamed.py now generates 'after')" in text
+    assert "good.py: no derivation" not in text
+    import io
+
+    stream, order = io.StringIO(), []
+    original = Path.unlink
+
+    def unlink(self, *args, **kwargs):
+        order.append((self.name, f"removing {self}" in stream.getvalue()))
+        return original(self, *args, **kwargs)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Path, "unlink", unlink)
+        assert derive([b], out, stdout=stream) == 0
+    assert sorted(order) == [("before.py", True), ("before.py", True), ("other.py", True), ("other.py", True)]
+    assert f"removing {out / 'numba' / 'other.py'}: no derivation generates it" in stream.getvalue()
+    assert {p.stem for p in out.glob("*.py")} == {"good", "after"} == {p.stem for p in (out / "numba").glob("*.py")}
+
+
+def test_a_single_path_string_is_accepted(project, capsys):
+    assert derive(str(project / "derivations"), project / "generated") == 0
+    assert (project / "generated" / "good.py").exists()
