@@ -296,3 +296,10 @@ def test_other_derivations_in_out_are_left_alone(project, capsys):
 def test_a_single_path_string_is_accepted(project, capsys):
     assert derive(str(project / "derivations"), project / "generated") == 0
     assert (project / "generated" / "good.py").exists()
+
+
+def test_paths_and_out_must_be_paths(project):
+    with pytest.raises(CodegenError, match=r"`paths` and `out` must be paths \(str or Path\); got .* and None"):
+        derive([project / "derivations"], None)
+    with pytest.raises(CodegenError, match=r"`paths` and `out` must be paths"):
+        derive([3], project / "generated")

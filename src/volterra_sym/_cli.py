@@ -20,18 +20,22 @@ def build_parser() -> argparse.ArgumentParser:
         prog="volterra-sym",
         description=(
             "Volterra-series frequency-domain descriptions of polynomial ODEs: "
-            "derive numpy evaluators from derivation files."
+            "derive numpy and numba evaluators from derivation files."
         ),
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     d = sub.add_parser(
         "derive",
-        help="generate one numpy module per derivation file",
+        help="generate the numpy and numba modules of each derivation file",
         description=(
             "Run each derivation file (a Python file defining DERIVATION = Derivation(...)) "
-            "through the engine and write OUT/<name>.py. A failing file is reported with "
-            "its path and the error; the others still generate; the exit status is then 1."
+            "through the engine and write OUT/<name>.py and OUT/numba/<name>.py (both or "
+            "neither; each is imported before it is written). A failing file (any exception, "
+            "sys.exit included) is reported with its path and the error; the others still "
+            "generate; the exit status is then 1. Modules whose derivation file under PATHS "
+            "no longer exists (or now generates another name) are listed and removed; other "
+            "modules in OUT are left alone."
         ),
     )
     d.add_argument(

@@ -44,6 +44,7 @@ _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def _name_ok(name: object, what: str) -> str:
+    """``name`` if it is an identifier generated code can use for ``what``, else a CodegenError."""
     if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
         raise CodegenError(f"{what} {name!r} is not a valid Python identifier; use letters, digits and _")
     if name.startswith("_"):

@@ -145,6 +145,7 @@ def _verify(der: Derivation, texts: dict[str, str]) -> None:
 
 
 def _target(out: Path, sub: str, name: str) -> Path:
+    """The module ``name`` of the back end in sub-folder ``sub`` of ``out``."""
     return (out / sub if sub else out) / f"{name}.py"
 
 
@@ -298,6 +299,12 @@ def derive(
     stdout, stderr : text streams, optional
         Where progress and diffs (``stdout``) and failures (``stderr``) are printed.
 
+    Raises
+    ------
+    CodegenError
+        ``paths`` or ``out`` is not a path (every failure of a derivation file is
+        reported, not raised).
+
     Returns
     -------
     int
@@ -307,8 +314,10 @@ def derive(
     """
     stdout = stdout or sys.stdout
     stderr = stderr or sys.stderr
-    given = [Path(paths)] if isinstance(paths, (str, os.PathLike)) else [Path(p) for p in paths]
-    out = Path(out)
+    given = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
+    if not isinstance(out, (str, os.PathLike)) or not all(isinstance(p, (str, os.PathLike)) for p in given):
+        raise CodegenError(f"`paths` and `out` must be paths (str or Path); got {paths!r} and {out!r}")
+    given, out = [Path(p) for p in given], Path(out)
     try:
         files = derivation_files(given)
     except CodegenError as exc:
