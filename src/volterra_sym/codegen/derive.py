@@ -158,8 +158,10 @@ def _write_all(der: Derivation, out: Path, texts: dict[str, str]) -> Path:
             old = target.read_bytes() if target.is_file() else None
             write_atomic(target.parent, der.name, text)
             done.append((target, old))
-    except Exception as exc:
+    except BaseException as exc:
         left = _roll_back(done)
+        if not isinstance(exc, Exception):  # KeyboardInterrupt: rolled back, then re-raised
+            raise
         kept = f"could not restore {', '.join(map(str, left))}" if left else "none of its modules changed"
         raise CodegenError(f"writing the modules of {der.name!r} failed ({_describe(exc)}); {kept}") from exc
     return _target(out, "", der.name)
