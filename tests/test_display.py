@@ -36,8 +36,8 @@ def test_ode_latex_term_order_and_dot_notation():
 def test_ode_latex_signs_sum_coefficients_and_input_terms():
     ode = PolynomialODE(m * D(y, 2) + (zeta + c) * D(y) + k * y - 2 * a * y * D(y) ** 2 - u - c * D(u), y, u)
     assert sp.latex(ode) == r"m \ddot{y} + \left(c + \zeta\right) \dot{y} + k y - 2 a y \dot{y}^{2} = c \dot{u} + u"
-    ode = PolynomialODE(sp.Eq(D(y, 4) + y + y * D(y, 4) ** 2, -u + y * u), y, u)
-    assert sp.latex(ode) == r"y^{(4)} + y - y u + y \left(y^{(4)}\right)^{2} = - u"
+    ode = PolynomialODE(sp.Eq(D(y, 4) + 4 * D(y, 3) + 6 * D(y, 2) + 4 * D(y) + y + y * D(y, 4) ** 2, -u + y * u), y, u)
+    assert sp.latex(ode) == r"y^{(4)} + 4 \dddot{y} + 6 \ddot{y} + 4 \dot{y} + y - y u + y \left(y^{(4)}\right)^{2} = - u"
 
 
 def test_ode_latex_is_valid_mathtext():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import sympy as sp
 
@@ -52,7 +53,7 @@ def test_any_operator_order_and_degree():
 
 def test_params_default_and_explicit():
     assert PolynomialODE(D(y, 2) + k * y + a * y**3 - u, y, u, params=[k, a]).params == (k, a)
-    assert PolynomialODE(D(y, 2) + 2 * y + y**3 - u, y, u).params == ()
+    assert PolynomialODE(D(y, 2) + D(y) + 2 * y + y**3 - u, y, u).params == ()
 
 
 def test_summary_and_latex():
@@ -163,5 +164,141 @@ def test_autonomous_system_has_no_volterra_series():
 
 
 def test_bad_taylor_degree():
-    with pytest.raises(ModelError, match=r"`taylor` must be a positive integer degree; got 0"):
+    with pytest.raises(ModelError, match=r"`taylor` must be a positive integer degree >= 1; got 0"):
         PolynomialODE(D(y, 2) + k * sp.sin(y) - u, y, u, taylor=0)
+
+
+# ------------------------------------------- issue 11: no silent wrong model
+def test_parameter_named_like_the_laplace_variable_is_refused():
+    s_param = sp.Symbol("s")
+    with pytest.raises(ModelError, match=r"parameter name 's' is reserved: `s` is the Laplace variable"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + s_param * y + a * y**3 - u, y, u)
+    with pytest.raises(ModelError, match=r"parameter name 's' is reserved"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + sp.Symbol("s", positive=True) * y**3 - u, y, u)
+    with pytest.raises(ModelError, match=r"parameter name 's2' is reserved.*kernel arguments"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + sp.Symbol("s2") * y**3 - u, y, u)
+    # names that merely start with s are parameters like any other
+    assert sp.Symbol("sigma") in PolynomialODE(D(y, 2) + sp.Symbol("sigma") * D(y) + k * y - u, y, u).params
+
+
+@pytest.mark.parametrize("name", ["Y_0", "Y_1", "U_0", "U_1"])
+def test_real_symbols_named_like_the_placeholders_stay_parameters(name):
+    p = sp.Symbol(name, real=True)
+    ode = PolynomialODE(D(y, 2) + zeta * D(y) + k * y + p * y**2 + a * y**3 - u + D(u), y, u)
+    assert {(m.y_orders, m.coeff) for m in ode.monomials} == {((0, 0), p), ((0, 0, 0), a)}
+    assert sp.expand(ode.L - (s**2 + zeta * s + k)) == 0 and sp.expand(ode.B - (1 - s)) == 0
+    assert p in ode.params
+
+
+def test_a_time_symbol_with_other_assumptions_is_refused():
+    with pytest.raises(ModelError, match=r"symbol 't' in the equation is not the time variable"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + sp.Symbol("t", real=True) * y**3 - u, y, u)
+
+
+def test_taylor_keeps_the_users_polynomial_terms():
+    ode = PolynomialODE(D(y, 2) + zeta * D(y) + k * sp.sin(y) + a * y**5 - u, y, u, taylor=3)
+    assert {m.degree: m.coeff for m in ode.monomials} == {3: -k / 6, 5: a}
+    duff = PolynomialODE(D(y, 2) + zeta * D(y) + k * y + a * y**3 - u, y, u, taylor=2)
+    assert duff == duffing() and duff.monomials == duffing().monomials
+
+
+def test_taylor_refuses_a_degree_that_drops_a_term():
+    with pytest.raises(ModelError, match=r"`taylor=2` drops the term .*y\(t\)\*\*3\*sin\(y\(t\)\).*Raise `taylor`"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + a * y**3 * sp.sin(y) - u, y, u, taylor=2)
+
+
+def test_taylor_integers_are_uniform():
+    expected = PolynomialODE(D(y, 2) + zeta * D(y) + k * sp.sin(y) - u, y, u, taylor=3).monomials
+    assert PolynomialODE(D(y, 2) + zeta * D(y) + k * sp.sin(y) - u, y, u, taylor=np.int64(3)).monomials == expected
+    for bad in (True, 3.0, "3"):
+        with pytest.raises(ModelError, match=r"`taylor` must be a positive integer degree; got"):
+            PolynomialODE(D(y, 2) + zeta * D(y) + k * sp.sin(y) - u, y, u, taylor=bad)
+
+
+@pytest.mark.parametrize(
+    "lhs, roots",
+    [
+        (D(y, 2) + sp.Rational(1, 5) * D(y) - y + y**3, r"-1\.105, 0\.9050"),  # double well about y = 0
+        (D(y, 2) + y + y**3, r"-1\.0\*I, 1\.0\*I"),  # undamped: marginal
+        (D(y) + y**2, r"0"),  # an integrator: marginal
+        (D(y, 3) + D(y, 2) + D(y) + 2 * y, None),  # Routh: 1*1 - 2 < 0
+    ],
+)
+def test_numeric_unstable_or_marginal_linear_part_is_refused(lhs, roots):
+    match = r"L\(s\) = .* has a root with real part >= 0 \(its roots: " + (roots or "") + r".*unstable or marginal"
+    with pytest.raises(ModelError, match=match):
+        PolynomialODE(lhs - u, y, u)
+
+
+def test_numeric_stable_linear_parts_are_accepted():
+    for lhs in (D(y, 2) + 0.2 * D(y) + y, D(y, 3) + 2 * D(y, 2) + 3 * D(y) + 5 * y, 2 * y, D(y) + sp.sqrt(2) * y):
+        ode = PolynomialODE(lhs + y**3 - u, y, u)
+        assert all(sp.re(r) < 0 for r in sp.Poly(ode.L, s).nroots()) or ode.order == 0
+
+
+@pytest.mark.parametrize("coeff", [(1 + 2 * sp.I) * a, sp.I * k, sp.I])
+def test_complex_coefficients_are_refused(coeff):
+    with pytest.raises(ModelError, match=r"complex coefficient .*I.* coefficients must be real"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + coeff * y**3 - u, y, u)
+    with pytest.raises(ModelError, match=r"complex coefficient"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + coeff * y - u, y, u)
+
+
+def test_imaginary_unit_that_cancels_is_real():
+    ode = PolynomialODE(D(y, 2) + zeta * D(y) + k * y + sp.I * (sp.I * a) * y**3 - u, y, u)
+    assert ode.monomials[0].coeff == -a
+
+
+@pytest.mark.parametrize(
+    "equation, shown",
+    [
+        ("y(t).diff(t, 2) + zeta*y(t) - u(t)", r"`equation` is a string; pass a sympy expression.*E, I, N, O, Q, S, beta"),
+        (None, r"`equation` must be a sympy expression .* or a sympy.Eq .*got NoneType None"),
+        ([D(y, 2) + k * y - u], r"`equation` must be a sympy expression .*got list"),
+        (3, r"`equation` must be a sympy expression .*got the number 3"),
+        (sp.Integer(0), r"`equation` must be a sympy expression .*got the number 0"),
+        (sp.Eq(y, y), r"`equation` must be a sympy expression .*got BooleanTrue"),
+    ],
+)
+def test_equation_of_the_wrong_kind(equation, shown):
+    with pytest.raises(ModelError, match=shown):
+        PolynomialODE(equation, y, u)
+
+
+@pytest.mark.parametrize("y_arg, u_arg, shown", [
+    ("y", u, r"`y` must be an undefined function"), (None, u, r"`y` must be an undefined function"),
+    (y, 5, r"`u` must be an undefined function of t"), (y, sp.Function("u"), r"`u` must be an undefined function of t"),
+])
+def test_output_and_input_of_the_wrong_type(y_arg, u_arg, shown):
+    with pytest.raises(ModelError, match=shown):
+        PolynomialODE(D(y, 2) + k * y - u, y_arg, u_arg)
+
+
+@pytest.mark.parametrize("params", [5, "k", k])
+def test_params_not_a_sequence(params):
+    with pytest.raises(ModelError, match=r"`params` must be a sequence of sympy Symbols"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y - u, y, u, params=params)
+
+
+def test_nan_and_infinite_coefficients_are_named():
+    with pytest.raises(ModelError, match=r"a NaN coefficient in the equation"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + float("nan") * y**3 - u, y, u)
+    with pytest.raises(ModelError, match=r"an infinite coefficient"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + sp.oo * y**3 - u, y, u)
+
+
+def test_unknown_function_of_the_parameters():
+    f = sp.Function("f")
+    with pytest.raises(ModelError, match=r"unknown function f\(k\) of the parameters.*replace f\(k\) by a symbol"):
+        PolynomialODE(D(y, 2) + zeta * D(y) + k * y + f(k) * y**3 - u, y, u)
+
+
+def test_parameter_values_is_the_one_unknown_parameter_check():
+    ode = duffing()
+    assert ode.parameter_values({"k": 1.0, a: 2}) == {k: 1.0, a: 2}
+    with pytest.raises(ModelError, match=r"unknown parameter 'q'; the parameters are \['a', 'k', 'zeta'\]"):
+        ode.parameter_values({"q": 1.0})
+    with pytest.raises(ModelError, match=r"missing value\(s\) for parameter\(s\) k, zeta"):
+        ode.parameter_values({"a": 1.0}, complete=True)
+    with pytest.raises(ModelError, match=r"parameter values must be a mapping"):
+        ode.parameter_values([1.0])

@@ -22,6 +22,15 @@ import sympy as sp
 from sympy.core.function import AppliedUndef
 from sympy.printing.defaults import Printable
 
+from ._model_checks import (
+    as_expression,
+    check_constant,
+    check_functions,
+    check_reserved_names,
+    hurwitz_stable,
+    is_complex,
+)
+from ._validation import check_positive_int
 from .errors import ModelError, NonPolynomialError
 
 __all__ = ["Monomial", "PolynomialODE", "s_symbols"]
@@ -63,10 +72,6 @@ class Monomial:
         return out
 
 
-def _is_function_of_t(f: object) -> bool:
-    return isinstance(f, AppliedUndef) and len(f.args) == 1 and isinstance(f.args[0], sp.Symbol)
-
-
 class PolynomialODE(Printable):
     """A polynomial ODE in an output ``y(t)`` driven by an input ``u(t)``.
 
@@ -83,18 +88,23 @@ class PolynomialODE(Printable):
         when given, every free symbol of the equation must be listed, and every
         listed symbol must appear.
     taylor : int, optional
-        Expand non-polynomial terms (``sin(y)``, ``1/(1 + y)``, ...) in a Taylor
-        series about ``y = u = 0`` up to this total degree. Without it such terms
-        are an error.
+        Expand each non-polynomial term (``sin(y)``, ``1/(1 + y)``, ...) in a Taylor
+        series about ``y = u = 0`` up to this total degree. Polynomial terms are
+        kept whole, whatever their degree (``sin(y) + a*y**5`` with ``taylor=3``
+        keeps ``a*y**5``). Without it non-polynomial terms are an error.
 
     Raises
     ------
     NonPolynomialError
         A term is not polynomial in the output, the input and their derivatives.
     ModelError
-        The equation has no Volterra series about ``y = 0``: no linear term in the
-        output, a constant term, no input, a coefficient depending on ``t``, an
-        unknown parameter, or ``y``/``u`` not functions of ``t``.
+        The equation is not a sympy expression or ``Eq``; or it has no Volterra
+        series about ``y = 0``: no linear term in the output, a constant term, no
+        input, a coefficient depending on ``t``, an unknown function, a NaN, infinite
+        or complex coefficient, a numeric ``L(s)`` with a root of real part >= 0
+        (unstable or marginal), a symbol named ``s`` or ``s1, s2, ...`` (reserved for
+        the Laplace variable and the kernel arguments), an unknown parameter, or
+        ``y``/``u`` not functions of ``t``.
 
     Examples
     --------
@@ -115,47 +125,29 @@ class PolynomialODE(Printable):
         *,
         taylor: int | None = None,
     ) -> None:
-        if not _is_function_of_t(y):
-            raise ModelError(
-                f"`y` must be an undefined function of one symbol, such as y(t); got {y!r}"
-            )
-        self.y = y
-        self.t: sp.Symbol = y.args[0]
-        if u is None:
-            raise ModelError(
-                "no input `u` given: an autonomous system has no Volterra series "
-                "(a Volterra series maps an input to an output; a self-excited "
-                "oscillator such as Van der Pol has none about its unstable "
-                "equilibrium). Pass the forcing as u(t)"
-            )
-        if not _is_function_of_t(u) or u.args[0] != self.t:
-            raise ModelError(
-                f"`u` must be an undefined function of {self.t}, such as u({self.t}); got {u!r}"
-            )
-        if u.func == y.func:
-            raise ModelError("`y` and `u` must be different functions")
-        self.u = u
-        if isinstance(equation, sp.Eq):
-            expr = equation.lhs - equation.rhs
-        else:
-            expr = sp.sympify(equation)
-        self.equation: sp.Expr = sp.expand(expr)
-        if taylor is not None and (not isinstance(taylor, int) or taylor < 1):
-            raise ModelError(f"`taylor` must be a positive integer degree; got {taylor!r}")
+        self.y, self.u, self.t = check_functions(y, u)
+        self.equation: sp.Expr = sp.expand(as_expression(equation, y, u))
+        if taylor is not None:
+            taylor = check_positive_int(taylor, "taylor", error=ModelError, what="a positive integer degree")
         self._parse(taylor)
         self.params: tuple[sp.Symbol, ...] = self._check_params(params)
+        self._check_stable()
 
     # ------------------------------------------------------------------ parsing
     def _derivative_symbols(self, expr: sp.Expr) -> tuple[sp.Expr, dict, dict]:
-        """Replace ``D^k y`` and ``D^k u`` by plain symbols ``Y_k``, ``U_k``."""
+        """Replace ``D^k y`` and ``D^k u`` by placeholders ``Y_k``, ``U_k``.
+
+        The placeholders are :class:`sympy.Dummy` symbols: no user symbol, whatever
+        its name and assumptions, can be equal to one.
+        """
         t = self.t
         orders: dict[str, int] = {"y": 0, "u": 0}
         for node in expr.atoms(sp.Derivative):
             if node.expr in (self.y, self.u) and set(node.variables) == {t}:
                 key = "y" if node.expr == self.y else "u"
                 orders[key] = max(orders[key], node.derivative_count)
-        ysyms = sp.symbols(f"Y_0:{orders['y'] + 1}", real=True)
-        usyms = sp.symbols(f"U_0:{orders['u'] + 1}", real=True)
+        ysyms = tuple(sp.Dummy(f"Y_{k}", real=True) for k in range(orders["y"] + 1))
+        usyms = tuple(sp.Dummy(f"U_{k}", real=True) for k in range(orders["u"] + 1))
         subs = {}
         for k in range(orders["y"], 0, -1):
             subs[self.y.diff(t, k)] = ysyms[k]
@@ -170,80 +162,94 @@ class PolynomialODE(Printable):
         return expr.xreplace(back)
 
     def _parse(self, taylor: int | None) -> None:
+        check_reserved_names(self.equation, self.t)
         expr, self._ysyms, self._usyms = self._derivative_symbols(self.equation)
         gens = [*self._ysyms.values(), *self._usyms.values()]
+        self._check_nodes(expr)
+        if taylor is not None:
+            expr = self._taylor(expr, gens, taylor)
+        lin_y: dict[int, sp.Expr] = {}
+        lin_u: dict[int, sp.Expr] = {}
+        monos: dict[tuple[tuple[int, ...], tuple[int, ...]], sp.Expr] = {}
+        ny = len(self._ysyms)
+        for term in sp.Add.make_args(sp.expand(expr)):
+            for exps, c in self._polynomial(term, gens).terms():
+                yo = tuple(k for k in range(ny) for _ in range(exps[k]))
+                uo = tuple(k for k in range(len(exps) - ny) for _ in range(exps[ny + k]))
+                if not yo and not uo:
+                    check_constant(c)
+                elif len(yo) + len(uo) == 1 and yo:
+                    lin_y[yo[0]] = lin_y.get(yo[0], 0) + c
+                elif len(yo) + len(uo) == 1:
+                    lin_u[uo[0]] = lin_u.get(uo[0], 0) + c
+                else:
+                    monos[(yo, uo)] = monos.get((yo, uo), 0) + c
+        self.L: sp.Expr = sp.expand(sum(c * S**k for k, c in lin_y.items()))
+        self.B: sp.Expr = sp.expand(-sum(c * S**k for k, c in lin_u.items()))
+        self.monomials: tuple[Monomial, ...] = tuple(
+            Monomial(sp.expand(c), yo, uo)
+            for (yo, uo), c in sorted(monos.items(), key=lambda kv: (len(kv[0][0]) + len(kv[0][1]), kv[0]))
+            if sp.expand(c) != 0
+        )
+        self._check_structure()
+
+    def _check_nodes(self, expr: sp.Expr) -> None:
+        """Refuse what is not a coefficient: other derivatives and unknown functions."""
         t = self.t
-        # anything still depending on t is an error: a function of t or t itself
         for node in sp.preorder_traversal(expr):
             if isinstance(node, sp.Derivative):
                 raise ModelError(
                     f"unsupported derivative {self._readable(node)}: only derivatives of "
                     f"{self.y} and {self.u} with respect to {t} may appear"
                 )
-            if isinstance(node, AppliedUndef):
+            if isinstance(node, AppliedUndef) and t in node.free_symbols:
                 raise ModelError(
                     f"unknown function {self._readable(node)} in the equation: only the "
                     f"output {self.y} and the input {self.u} may depend on {t}"
                 )
-        if taylor is not None:
-            expr = self._taylor(expr, gens, taylor)
-        terms = sp.Add.make_args(sp.expand(expr))
-        poly_terms = []
-        for term in terms:
-            if t in term.free_symbols:
+            if isinstance(node, AppliedUndef):
                 raise ModelError(
-                    f"the term {self._readable(term)} depends on {t} explicitly: coefficients "
-                    f"must be constant (time-invariant); put time-varying forcing in the "
-                    f"input {self.u}"
+                    f"unknown function {node} of the parameters in the equation: a coefficient "
+                    f"must be an explicit expression of the parameters; replace {node} by a "
+                    f"symbol (e.g. sympy.Symbol('{node.func.__name__}')) or by its formula"
                 )
-            try:
-                p = sp.Poly(term, *gens)
-            except sp.PolynomialError:
-                p = None
-            if p is None or any(g in c.free_symbols for c in p.coeffs() for g in gens):
-                bad = self._offending(term, gens)
-                raise NonPolynomialError(
-                    f"only polynomial nonlinearities are supported; got {self._readable(bad)} "
-                    f"in the term {self._readable(term)}. Pass `taylor=N` to expand it to "
-                    f"degree N about y = 0, or rewrite it as a polynomial"
+
+    def _polynomial(self, term: sp.Expr, gens: list[sp.Symbol]) -> sp.Poly:
+        """``term`` as a polynomial in the placeholders, with time-invariant real coefficients."""
+        if self.t in term.free_symbols:
+            raise ModelError(
+                f"the term {self._readable(term)} depends on {self.t} explicitly: coefficients "
+                f"must be constant (time-invariant); put time-varying forcing in the "
+                f"input {self.u}"
+            )
+        try:
+            p = sp.Poly(term, *gens)
+        except sp.PolynomialError:
+            p = None
+        if p is None or any(g in c.free_symbols for c in p.coeffs() for g in gens):
+            bad = self._offending(term, gens)
+            raise NonPolynomialError(
+                f"only polynomial nonlinearities are supported; got {self._readable(bad)} "
+                f"in the term {self._readable(term)}. Pass `taylor=N` to expand it to "
+                f"degree N about y = 0, or rewrite it as a polynomial"
+            )
+        for c in p.coeffs():
+            if is_complex(c):
+                raise ModelError(
+                    f"complex coefficient {c} in the term {self._readable(term)}: it is not real, "
+                    f"and coefficients must be real (the engine and the generated code use c(-m) = conj(c(m)), "
+                    f"true only for a real ODE). Write a complex system as two real equations"
                 )
-            poly_terms.append(p)
-        lin_y: dict[int, sp.Expr] = {}
-        lin_u: dict[int, sp.Expr] = {}
-        monos: dict[tuple[tuple[int, ...], tuple[int, ...]], sp.Expr] = {}
-        ny = len(self._ysyms)
-        for p in poly_terms:
-            for exps, c in p.terms():
-                deg = sum(exps)
-                if deg == 0:
-                    if c != 0:
-                        raise ModelError(
-                            f"constant term {c} in the equation: y = 0 is not an equilibrium, "
-                            f"so there is no Volterra series about it. Shift the output to an "
-                            f"equilibrium y0 (substitute y -> y0 + y) and drop the constant"
-                        )
-                    continue
-                yo = tuple(k for k in range(ny) for _ in range(exps[k]))
-                uo = tuple(k for k in range(len(exps) - ny) for _ in range(exps[ny + k]))
-                if deg == 1 and yo:
-                    lin_y[yo[0]] = lin_y.get(yo[0], 0) + c
-                elif deg == 1:
-                    lin_u[uo[0]] = lin_u.get(uo[0], 0) + c
-                else:
-                    monos[(yo, uo)] = monos.get((yo, uo), 0) + c
-        self.L: sp.Expr = sp.expand(sum(c * S**k for k, c in lin_y.items()))
-        self.B: sp.Expr = sp.expand(-sum(c * S**k for k, c in lin_u.items()))
+        return p
+
+    def _check_structure(self) -> None:
+        """Refuse an ODE with no first-order kernel or no input."""
         if self.L == 0:
             raise ModelError(
                 f"no linear term in {self.y}: L(s) = 0, so the first-order kernel "
                 f"H1 = B(s)/L(s) does not exist. A Volterra series about y = 0 needs a "
                 f"linear restoring or damping term, e.g. k*{self.y}"
             )
-        self.monomials: tuple[Monomial, ...] = tuple(
-            Monomial(sp.expand(c), yo, uo)
-            for (yo, uo), c in sorted(monos.items(), key=lambda kv: (len(kv[0][0]) + len(kv[0][1]), kv[0]))
-            if sp.expand(c) != 0
-        )
         if self.B == 0 and not any(m.u_orders for m in self.monomials):
             raise ModelError(
                 f"the input {self.u} does not appear in the equation: an autonomous system "
@@ -252,11 +258,38 @@ class PolynomialODE(Printable):
                 f"unstable equilibrium). Add the forcing term, e.g. '- {self.u}'"
             )
 
+    def _check_stable(self) -> None:
+        """Refuse a numeric ``L(s)`` with a root of real part >= 0 (no series exists about y = 0)."""
+        if self.L.free_symbols - {S}:
+            return  # symbolic coefficients: the stability conditions are the generated code's
+        coeffs = sp.Poly(self.L, S).all_coeffs()
+        if hurwitz_stable(coeffs):
+            return
+        roots = ", ".join(sp.sstr(sp.N(r, 4)) for r in sp.Poly(self.L, S).nroots(n=15))
+        raise ModelError(
+            f"L(s) = {sp.sstr(self.L)} has a root with real part >= 0 (its roots: {roots}): "
+            f"y = 0 is an unstable or marginal equilibrium and no Volterra series exists about "
+            f"it. Add damping, or expand about a stable equilibrium"
+        )
+
     def _taylor(self, expr: sp.Expr, gens: list[sp.Symbol], degree: int) -> sp.Expr:
+        """Expand each non-polynomial term to total degree ``degree``; keep polynomial terms whole."""
         eps = sp.Dummy("eps")
-        scaled = expr.xreplace({g: eps * g for g in gens})
-        series = sp.series(scaled, eps, 0, degree + 1).removeO()
-        return sp.expand(series.subs(eps, 1))
+        gens_set = set(gens)
+        out = []
+        for term in sp.Add.make_args(sp.expand(expr)):
+            if not term.free_symbols & gens_set or term.is_polynomial(*gens):
+                out.append(term)
+                continue
+            scaled = term.xreplace({g: eps * g for g in gens})
+            series = sp.expand(sp.series(scaled, eps, 0, degree + 1).removeO().subs(eps, 1))
+            if series == 0:
+                raise ModelError(
+                    f"`taylor={degree}` drops the term {self._readable(term)} entirely: its "
+                    f"expansion has no terms of degree <= {degree}. Raise `taylor`"
+                )
+            out.append(series)
+        return sp.Add(*out)
 
     def _offending(self, term: sp.Expr, gens: list[sp.Symbol]) -> sp.Expr:
         """The smallest sub-expression that makes ``term`` non-polynomial."""
@@ -274,6 +307,8 @@ class PolynomialODE(Printable):
         used = set().union(*(sp.sympify(c).free_symbols for c in coeffs)) if coeffs else set()
         if params is None:
             return tuple(sorted(used, key=lambda s: s.name))
+        if isinstance(params, (str, sp.Basic)) or not isinstance(params, Iterable):
+            raise ModelError(f"`params` must be a sequence of sympy Symbols, e.g. [k, a]; got {params!r}")
         params = tuple(params)
         for p in params:
             if not isinstance(p, sp.Symbol):
@@ -292,6 +327,27 @@ class PolynomialODE(Printable):
                 f"not in `params`; list them or substitute values"
             )
         return params
+
+    def parameter_values(self, values: Mapping[sp.Symbol | str, object], *, complete: bool = False) -> dict[sp.Symbol, object]:
+        """``values`` keyed by parameter symbol (keys may be symbols or their names).
+
+        The one check of parameter names used across the package: a key that is not
+        a parameter raises :class:`~volterra_sym.errors.ModelError` ("unknown
+        parameter"); with ``complete=True`` a parameter without a value does too.
+        """
+        if not isinstance(values, Mapping):
+            raise ModelError(f"parameter values must be a mapping such as {{'k': 1.0}}; got {values!r}")
+        names = {p.name: p for p in self.params}
+        out = {}
+        for key, val in values.items():
+            sym = names.get(key) if isinstance(key, str) else key
+            if sym not in self.params:
+                raise ModelError(f"unknown parameter {key!r}; the parameters are {list(names)}")
+            out[sym] = val
+        missing = [p.name for p in self.params if p not in out]
+        if complete and missing:
+            raise ModelError(f"missing value(s) for parameter(s) {', '.join(missing)}")
+        return out
 
     def lin_coefficients(self) -> list[sp.Expr]:
         """Coefficients of ``L(s)`` and ``B(s)``."""
@@ -362,27 +418,10 @@ class PolynomialODE(Printable):
 
     def substitute(self, values: Mapping[sp.Symbol | str, object]) -> "PolynomialODE":
         """A new ODE with some parameters replaced by values or expressions."""
-        subs = {}
-        names = {p.name: p for p in self.params}
-        for key, val in values.items():
-            sym = names.get(key) if isinstance(key, str) else key
-            if sym not in self.params:
-                raise ModelError(f"unknown parameter {key!r}; the parameters are {list(names)}")
-            subs[sym] = sp.sympify(val)
+        subs = {sym: sp.sympify(val) for sym, val in self.parameter_values(values).items()}
         return PolynomialODE(self.equation.subs(subs), self.y, self.u)
 
     # ----------------------------------------------------------------- display
-    def nonlinear_expr(self) -> sp.Expr:
-        """Sum of the nonlinear terms, as written on the left-hand side."""
-        return sp.Add(*(m.expr(self.y, self.u, self.t) for m in self.monomials))
-
-    def as_eq(self) -> sp.Eq:
-        """The ODE as ``Eq(L(D) y + nonlinear terms, B(D) u)``."""
-        t = self.t
-        lhs = sum(c * (self.y.diff(t, k) if k else self.y) for k, c in self._lin_terms(self.L))
-        rhs = sum(c * (self.u.diff(t, k) if k else self.u) for k, c in self._lin_terms(self.B))
-        return sp.Eq(lhs + self.nonlinear_expr(), rhs, evaluate=False)
-
     @staticmethod
     def _lin_terms(poly: sp.Expr) -> Iterable[tuple[int, sp.Expr]]:
         if poly == 0:
