@@ -8,7 +8,10 @@ import warnings
 import pytest
 
 from volterra_sym import _progress as pg
-from volterra_sym._progress import NullBar, ProgressError, ProgressWarning, progress_bar, progress_iter
+from volterra_sym._progress import ProgressWarning, progress_bar, progress_iter
+from volterra_sym.errors import ProgressError
+
+NullBar = pg._NullBar
 
 tqdm_auto = pytest.importorskip("tqdm.auto")
 
@@ -118,10 +121,16 @@ def test_progress_iter_wraps_and_closes():
 
 def test_null_bar_interface():
     bar = NullBar([1, 2])
-    assert list(bar) == [1, 2] and bar.total is None and bar.disable
-    bar.set_description("x")
-    bar.set_postfix(a=1)
+    assert list(bar) == [1, 2] and bar.total is None
     bar.update(3)
     bar.close()
     assert bar.n == 3 and list(NullBar()) == []
     assert progress_bar([1, 2, 3], progress=False).total == 3
+
+
+def test_exports_are_what_the_package_uses():
+    assert sorted(pg.__all__) == ["ProgressWarning", "get_progress", "progress_bar", "progress_iter",
+                                  "progress_setting", "set_progress"]
+    import volterra_sym
+
+    assert volterra_sym.set_progress is pg.set_progress

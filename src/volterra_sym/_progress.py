@@ -52,21 +52,9 @@ import sys
 import warnings
 from typing import Any, Iterable, Iterator, TypeVar
 
-from .errors import ProgressError, VolterraError
+from .errors import ProgressError
 
-__all__ = [
-    "ENV_VAR",
-    "AUTO_DELAY",
-    "ProgressError",
-    "ProgressWarning",
-    "NullBar",
-    "set_progress",
-    "get_progress",
-    "progress_setting",
-    "resolve",
-    "progress_bar",
-    "progress_iter",
-]
+__all__ = ["ProgressWarning", "set_progress", "get_progress", "progress_setting", "progress_bar", "progress_iter"]
 
 #: Environment variable giving the package default when :func:`set_progress` was not called.
 ENV_VAR = "VOLTERRA_SYM_PROGRESS"
@@ -165,7 +153,7 @@ def _tqdm():
     return tqdm
 
 
-def resolve(progress: bool | str | None = None) -> tuple[bool, bool]:
+def _resolve(progress: bool | str | None = None) -> tuple[bool, bool]:
     """Decide a call site's bar: ``(show, explicit)``.
 
     Parameters
@@ -194,13 +182,8 @@ def resolve(progress: bool | str | None = None) -> tuple[bool, bool]:
     return bool(value), bool(value)
 
 
-class NullBar:
-    """A do-nothing stand-in for a tqdm bar: same methods, prints nothing.
-
-    Iterating it yields the wrapped iterable unchanged.
-    """
-
-    disable = True
+class _NullBar:
+    """A do-nothing stand-in for a tqdm bar (``update``, ``close``, iteration, ``with``)."""
 
     def __init__(self, iterable: Iterable | None = None, total: int | None = None) -> None:
         self.iterable = iterable
@@ -208,24 +191,16 @@ class NullBar:
         self.n = 0
 
     def __iter__(self):
-        if self.iterable is None:
-            return iter(())
-        return iter(self.iterable)
+        return iter(() if self.iterable is None else self.iterable)
 
     def update(self, n: int = 1) -> None:
         """Count ``n`` more steps (kept in :attr:`n`, nothing shown)."""
         self.n += n
 
-    def set_description(self, desc: str | None = None, refresh: bool = True) -> None:
-        """Ignored."""
-
-    def set_postfix(self, *args: Any, **kwargs: Any) -> None:
-        """Ignored."""
-
     def close(self) -> None:
-        """Ignored."""
+        """Nothing to close."""
 
-    def __enter__(self) -> "NullBar":
+    def __enter__(self) -> "_NullBar":
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -241,7 +216,7 @@ def progress_bar(
     progress: bool | str | None = None,
     **tqdm_kwargs: Any,
 ):
-    """A ``tqdm.auto`` bar, or a :class:`NullBar` when bars are off or tqdm is missing.
+    """A ``tqdm.auto`` bar, or a null bar when bars are off or tqdm is missing.
 
     Parameters
     ----------
@@ -260,8 +235,8 @@ def progress_bar(
 
     Returns
     -------
-    tqdm.auto.tqdm or NullBar
-        Both support ``update``, ``close``, ``set_postfix``, iteration and ``with``.
+    tqdm.auto.tqdm or a null bar
+        Both support ``update``, ``close``, iteration and ``with``.
 
     Warns
     -----
@@ -270,11 +245,11 @@ def progress_bar(
         per process.
     """
     global _warned
-    show, explicit = resolve(progress)
+    show, explicit = _resolve(progress)
     if total is None and iterable is not None and hasattr(iterable, "__len__"):
         total = len(iterable)
     if not show:
-        return NullBar(iterable, total)
+        return _NullBar(iterable, total)
     tqdm = _tqdm()
     if tqdm is None:
         if explicit and not _warned:
@@ -285,7 +260,7 @@ def progress_bar(
                 ProgressWarning,
                 stacklevel=2,
             )
-        return NullBar(iterable, total)
+        return _NullBar(iterable, total)
     kwargs = {"file": sys.stderr, "leave": explicit, "delay": 0.0 if explicit else AUTO_DELAY}
     kwargs.update(tqdm_kwargs)
     return tqdm(iterable, total=total, desc=desc, unit=unit, **kwargs)
