@@ -45,9 +45,11 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .errors import ChunkError, VolterraError
+from ._progress import progress_bar
+from ._validation import is_integer
+from .errors import ChunkError
 
-__all__ = ["ChunkError", "evaluate_chunked", "DEFAULT_BUDGET", "PROBE_POINTS", "MIN_POINTS"]
+__all__ = ["evaluate_chunked", "DEFAULT_BUDGET", "PROBE_POINTS", "MIN_POINTS"]
 
 #: Default working-memory budget of :func:`evaluate_chunked` (bytes): 256 MiB.
 DEFAULT_BUDGET = 256 * 2**20
@@ -73,10 +75,50 @@ def _box_shape(shape: Sequence[int], box: tuple[slice, ...]) -> tuple[int, ...]:
     return tuple(len(range(*s.indices(n))) for n, s in zip(shape, box))
 
 
-def _call(fn: Callable, box, ndim, args, kwargs, arr_pos, arr_kw):
-    a = [(_slab_of(v, box, ndim) if i in arr_pos else v) for i, v in enumerate(args)]
-    kw = {k: (_slab_of(v, box, ndim) if k in arr_kw else v) for k, v in kwargs.items()}
-    return fn(*a, **kw)
+class _Grid:
+    """The call ``fn(*args, **kwargs)`` and the broadcast grid of its array arguments."""
+
+    def __init__(self, fn: Callable, args: tuple, kwargs: dict) -> None:
+        self.fn, self.args, self.kwargs = fn, args, kwargs
+        self.arr_pos = {i for i, v in enumerate(args) if _is_array(v)}
+        self.arr_kw = {k for k, v in kwargs.items() if _is_array(v)}
+        self.arrays = [args[i] for i in sorted(self.arr_pos)] + [kwargs[k] for k in sorted(self.arr_kw)]
+        try:
+            self.shape = np.broadcast_shapes(*(a.shape for a in self.arrays))
+        except ValueError:
+            raise ChunkError(
+                f"the array arguments do not broadcast: shapes {[a.shape for a in self.arrays]}"
+            ) from None
+
+    def call(self, box: tuple[slice, ...]) -> Any:
+        """``fn`` on the slab ``box`` (each array argument sliced at its own shape)."""
+        ndim = len(self.shape)
+        a = [(_slab_of(v, box, ndim) if i in self.arr_pos else v) for i, v in enumerate(self.args)]
+        kw = {k: (_slab_of(v, box, ndim) if k in self.arr_kw else v) for k, v in self.kwargs.items()}
+        return self.fn(*a, **kw)
+
+
+class _Store:
+    """The output array(s), written slab by slab."""
+
+    def __init__(self, shape: tuple[int, ...], results: tuple[np.ndarray, ...], first_shape: tuple[int, ...],
+                 out: Any, single: bool) -> None:
+        self.shape, self.single = shape, single
+        self.layouts = [_layout(r, first_shape) for r in results]
+        self.outs = _outputs(out, results, self.layouts, shape, single)
+        self.views = [o.reshape(lead + shape + trail) for o, (lead, trail) in zip(self.outs, self.layouts)]
+
+    def put(self, box: tuple[slice, ...], result: Any, bar: Any) -> int:
+        """Write ``fn``'s result on ``box``; return its number of points."""
+        rs = (result,) if self.single else tuple(result)
+        for v, r, (lead, trail) in zip(self.views, rs, self.layouts):
+            v[tuple(slice(None) for _ in lead) + box + tuple(slice(None) for _ in trail)] = r
+        n = math.prod(_box_shape(self.shape, box))
+        bar.update(n)
+        return n
+
+    def result(self) -> np.ndarray | tuple[np.ndarray, ...]:
+        return self.outs[0] if self.single else tuple(self.outs)
 
 
 def _measure(thunk: Callable[[], Any]) -> tuple[Any, int]:
@@ -161,76 +203,60 @@ def evaluate_chunked(
     does not report to ``tracemalloc`` (compiled numba loops allocate nothing
     proportional to the slab) is not measured.
     """
-    if not callable(fn):
-        raise ChunkError(f"`fn` must be callable; got {type(fn).__name__}")
-    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget <= 0:
-        raise ChunkError(f"`budget` must be a positive number of bytes, e.g. 2**28; got {budget!r}")
-    if bytes_per_point is not None and not (isinstance(bytes_per_point, (int, float)) and bytes_per_point > 0):
-        raise ChunkError(f"`bytes_per_point` must be a positive number or None; got {bytes_per_point!r}")
-    arr_pos = {i for i, v in enumerate(args) if _is_array(v)}
-    arr_kw = {k for k, v in kwargs.items() if _is_array(v)}
-    arrays = [args[i] for i in sorted(arr_pos)] + [kwargs[k] for k in sorted(arr_kw)]
-    try:
-        shape = np.broadcast_shapes(*(a.shape for a in arrays))
-    except ValueError:
-        raise ChunkError(
-            f"the array arguments do not broadcast: shapes {[a.shape for a in arrays]}"
-        ) from None
-    ndim = len(shape)
-    size = math.prod(shape)
-    if not arrays or size <= PROBE_POINTS and out is None:
+    _check_arguments(fn, budget, bytes_per_point)
+    grid = _Grid(fn, args, kwargs)
+    size = math.prod(grid.shape)
+    if not grid.arrays or size == 0 or (size <= PROBE_POINTS and out is None):
         return fn(*args, **kwargs)
-
-    from ._progress import progress_bar
-
-    if size == 0:
-        return fn(*args, **kwargs)
-    first = _slab_from(shape, PROBE_POINTS, 0)
-    first_shape = _box_shape(shape, first)
-    result, peak = _measure(lambda: _call(fn, first, ndim, args, kwargs, arr_pos, arr_kw))
+    first = _slab_from(grid.shape, PROBE_POINTS, 0)
+    result, peak = _measure(lambda: grid.call(first))
     single = not isinstance(result, tuple)
-    results = (result,) if single else tuple(result)
-    results = tuple(np.asarray(r) for r in results)
-    layouts = [_layout(r, first_shape) for r in results]
-    outs = _outputs(out, results, layouts, shape, single)
-    views = [o.reshape(lead + shape + trail) for o, (lead, trail) in zip(outs, layouts)]
-
-    def store(box, rs):
-        for v, r, (lead, trail) in zip(views, rs, layouts):
-            v[tuple(slice(None) for _ in lead) + box + tuple(slice(None) for _ in trail)] = r
-
+    results = tuple(np.asarray(r) for r in ((result,) if single else result))
+    del result
+    store = _Store(grid.shape, results, _box_shape(grid.shape, first), out, single)
     with progress_bar(total=size, desc=getattr(fn, "__name__", "points"), progress=progress) as bar:
-        n1 = math.prod(first_shape)
-        store(first, results)
-        del result, results
-        bar.update(n1)
-        start = n1
-        fixed, per_point = 0.0, (float(bytes_per_point) if bytes_per_point is not None else max(peak, 1) / n1)
-        if bytes_per_point is None and start < size:
-            # a second, larger probe: the slope of peak memory against points (the per-point
-            # cost) and its intercept (the call's fixed working memory, e.g. cache blocks)
-            box = _slab_from(shape, PROBE_FACTOR * PROBE_POINTS, start)
-            n2 = math.prod(_box_shape(shape, box))
-            r, peak2 = _measure(lambda: _call(fn, box, ndim, args, kwargs, arr_pos, arr_kw))
-            store(box, (r,) if single else tuple(r))
-            del r
-            bar.update(n2)
-            start += n2
-            if n2 > n1 and peak2 > peak:
-                per_point = (peak2 - peak) / (n2 - n1)
-                fixed = max(0.0, peak - per_point * n1)
-            else:
-                per_point = max(peak, peak2, 1) / max(n1, n2)
+        start = store.put(first, results[0] if single else results, bar)
+        del results
+        if bytes_per_point is not None:
+            fixed, per_point = 0.0, float(bytes_per_point)
+        else:
+            fixed, per_point, start = _second_probe(grid, store, peak, start, bar)
         points = max(MIN_POINTS, int((budget - fixed) // per_point))
         while start < size:
-            box = _slab_from(shape, points, start)
-            r = _call(fn, box, ndim, args, kwargs, arr_pos, arr_kw)
-            store(box, (r,) if single else tuple(r))
-            del r  # before the next slab is computed
-            n = math.prod(_box_shape(shape, box))
-            bar.update(n)
-            start += n
-    return outs[0] if single else tuple(outs)
+            box = _slab_from(grid.shape, points, start)
+            start += store.put(box, grid.call(box), bar)  # the slab's result is freed before the next
+    return store.result()
+
+
+def _check_arguments(fn: object, budget: object, bytes_per_point: object) -> None:
+    if not callable(fn):
+        raise ChunkError(f"`fn` must be callable; got {type(fn).__name__}")
+    if not is_integer(budget) or budget <= 0:
+        raise ChunkError(f"`budget` must be a positive number of bytes, e.g. 2**28; got {budget!r}")
+    if bytes_per_point is not None and (
+        isinstance(bytes_per_point, bool) or not isinstance(bytes_per_point, (int, float, np.integer, np.floating))
+        or not bytes_per_point > 0
+    ):
+        raise ChunkError(f"`bytes_per_point` must be a positive number or None; got {bytes_per_point!r}")
+
+
+def _second_probe(grid: _Grid, store: _Store, peak: int, start: int, bar: Any) -> tuple[float, float, int]:
+    """``(fixed bytes, bytes per point, next start)`` from a second, larger probe slab.
+
+    The slope of peak memory against points is the per-point cost, its intercept the
+    call's fixed working memory (e.g. cache blocks).
+    """
+    n1 = start
+    if start >= math.prod(grid.shape):
+        return 0.0, max(peak, 1) / n1, start
+    box = _slab_from(grid.shape, PROBE_FACTOR * PROBE_POINTS, start)
+    r, peak2 = _measure(lambda: grid.call(box))
+    n2 = store.put(box, r, bar)
+    del r
+    if n2 > n1 and peak2 > peak:
+        per_point = (peak2 - peak) / (n2 - n1)
+        return max(0.0, peak - per_point * n1), per_point, start + n2
+    return 0.0, max(peak, peak2, 1) / max(n1, n2), start + n2
 
 
 def _slab_from(shape: tuple[int, ...], points: int, start: int) -> tuple[slice, ...]:

@@ -23,8 +23,8 @@ no display), notebooks the inline backend.
 
 
 from ._common import MissingDependencyError, PlottingError, pyplot
-from .maps import amplitude_map, convergence_map, kernel_map
-from .response import amplitude_response, balance_branches, harmonics_response
+from ._maps import amplitude_map, convergence_map, kernel_map
+from ._response import amplitude_response, balance_branches, harmonics_response
 
 __all__ = [
     "PlottingError",
