@@ -8,6 +8,7 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from functools import partial
 
+import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
@@ -215,3 +216,16 @@ def test_grid_errors():
 def test_empty_sweep():
     res = sweep(_square, [], progress=False)
     assert len(res) == 0 and not res.interrupted
+
+
+def test_integer_arguments_are_uniform_and_points_must_be_iterable():
+    res = sweep(abs, [-1, 2], executor="serial", progress=False, chunksize=np.int64(1))
+    assert res.results == [1, 2]
+    with pytest.raises(SweepError, match=r"`chunksize` must be a positive integer; got True"):
+        sweep(abs, [-1, 2], executor="serial", progress=False, chunksize=True)
+    with pytest.raises(SweepError, match=r"`max_workers` must be a positive integer >= 1; got 0"):
+        sweep(abs, [-1, 2], progress=False, max_workers=0)
+    with pytest.raises(SweepError, match=r"`points` must be an iterable of points"):
+        sweep(abs, 5, executor="serial", progress=False)
+    with pytest.raises(SweepError, match=r"`name` 'real' is not an attribute"):
+        sweep(str, [1], executor="serial", progress=False).array("real")

@@ -49,15 +49,15 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .errors import SweepError, VolterraError
 from ._progress import progress_bar
+from ._validation import check_positive_int
+from .errors import SweepError
 
 __all__ = [
     "sweep",
     "grid",
     "SweepResult",
     "PointError",
-    "SweepError",
     "SweepInterrupted",
     "SweepInterruptedWarning",
 ]
@@ -133,6 +133,8 @@ class SweepResult:
         for r, okay in zip(self.results, self.ok):
             if not okay:
                 vals.append(fill)
+            elif name is not None and not hasattr(r, name):
+                raise SweepError(f"`name` {name!r} is not an attribute of the results ({type(r).__name__})")
             else:
                 vals.append(r if name is None else getattr(r, name))
         out = np.array(vals)
@@ -272,19 +274,12 @@ def sweep(
     A simulation sweep over frequencies (``law`` a module-level function ``(y, ydot) -> float``):
     ``sweep(partial(simulate_second_order, law, Q0=0.1, decay_rate=0.1), [0.5, 1.0, 1.5])``.
     """
-    if not callable(fn):
-        raise SweepError(f"`fn` must be callable with one argument, the point; got {fn!r}")
-    if on_interrupt not in ("return", "raise"):
-        raise SweepError(f"`on_interrupt` must be 'return' or 'raise'; got {on_interrupt!r}")
-    if isinstance(points, Mapping):
-        raise SweepError("`points` is a mapping; pass a list of points, e.g. grid(**axes) for a grid of named axes")
-    pts = list(points)
+    pts = _check_sweep(fn, points, on_interrupt)
     n = len(pts)
-    if max_workers is not None and (isinstance(max_workers, bool) or not isinstance(max_workers, int) or max_workers < 1):
-        raise SweepError(f"`max_workers` must be a positive integer; got {max_workers!r}")
-    if chunksize is not None and (isinstance(chunksize, bool) or not isinstance(chunksize, (int, np.integer)) or chunksize < 1):
-        raise SweepError(f"`chunksize` must be a positive integer; got {chunksize!r}")
-
+    if max_workers is not None:
+        max_workers = check_positive_int(max_workers, "max_workers", error=SweepError)
+    if chunksize is not None:
+        chunksize = check_positive_int(chunksize, "chunksize", error=SweepError)
     kind, own = _executor_kind(executor)
     workers = _workers(executor, kind, max_workers)
     if chunksize is None:
@@ -296,41 +291,18 @@ def sweep(
         _check_picklable(fn, pts)
     indexed = list(enumerate(pts))
     chunks = [indexed[i : i + chunksize] for i in range(0, n, chunksize)]
-    bar = _progress_bar(n, progress, desc)
     start = time.perf_counter()
-
-    def record(out: list[tuple[int, bool, Any]]) -> None:
-        for i, okay, val in out:
-            if okay:
-                result.results[i] = val
-            else:
-                result.errors[i] = val
-            result.done[i] = True
-        if bar is not None:
-            bar.update(len(out))
-
-    def record_task_failure(chunk, exc: BaseException) -> None:
-        err = PointError.from_exception(exc)
-        record([(i, False, err) for i, _ in chunk])
-
-    pool = None
-    try:
-        if kind == "serial":
-            for chunk in chunks:
-                record(_run_chunk(fn, chunk, unpack))
-        elif kind == "dask":
-            _run_dask(executor, fn, chunks, unpack, record, record_task_failure)
-        else:
-            pool = cf.ProcessPoolExecutor(max_workers=workers) if own else executor
-            _run_futures(pool, fn, chunks, unpack, record, record_task_failure)
-    except KeyboardInterrupt:
-        result.interrupted = True
-    finally:
-        if own and pool is not None:
-            pool.shutdown(wait=not result.interrupted, cancel_futures=True)
-        if bar is not None:
-            bar.close()
-        result.elapsed = time.perf_counter() - start
+    with _progress_bar(n, progress, desc) as bar:
+        recorder = _Recorder(result, bar)
+        pool = cf.ProcessPoolExecutor(max_workers=workers) if own and kind == "processes" else executor
+        try:
+            _run(kind, pool, fn, chunks, unpack, recorder)
+        except KeyboardInterrupt:
+            result.interrupted = True
+        finally:
+            if own and pool is not None:
+                pool.shutdown(wait=not result.interrupted, cancel_futures=True)
+            result.elapsed = time.perf_counter() - start
     if result.interrupted:
         if on_interrupt == "raise":
             raise SweepInterrupted(result)
@@ -341,6 +313,49 @@ def sweep(
             stacklevel=2,
         )
     return result
+
+
+def _check_sweep(fn: object, points: object, on_interrupt: object) -> list:
+    """The points as a list, once ``fn``, ``points`` and ``on_interrupt`` are checked."""
+    if not callable(fn):
+        raise SweepError(f"`fn` must be callable with one argument, the point; got {fn!r}")
+    if on_interrupt not in ("return", "raise"):
+        raise SweepError(f"`on_interrupt` must be 'return' or 'raise'; got {on_interrupt!r}")
+    if isinstance(points, Mapping):
+        raise SweepError("`points` is a mapping; pass a list of points, e.g. grid(**axes) for a grid of named axes")
+    if isinstance(points, (str, bytes)) or not isinstance(points, Iterable):
+        raise SweepError(f"`points` must be an iterable of points, e.g. a list or grid(**axes); got {points!r}")
+    return list(points)
+
+
+class _Recorder:
+    """Stores each chunk's results (or errors) in the :class:`SweepResult` and counts them."""
+
+    def __init__(self, result: SweepResult, bar: Any) -> None:
+        self.result, self.bar = result, bar
+
+    def record(self, out: list[tuple[int, bool, Any]]) -> None:
+        for i, okay, val in out:
+            if okay:
+                self.result.results[i] = val
+            else:
+                self.result.errors[i] = val
+            self.result.done[i] = True
+        self.bar.update(len(out))
+
+    def task_failed(self, chunk: list, exc: BaseException) -> None:
+        err = PointError.from_exception(exc)
+        self.record([(i, False, err) for i, _ in chunk])
+
+
+def _run(kind: str, pool: Any, fn: Callable, chunks: list, unpack: bool, recorder: _Recorder) -> None:
+    if kind == "serial":
+        for chunk in chunks:
+            recorder.record(_run_chunk(fn, chunk, unpack))
+    elif kind == "dask":
+        _run_dask(pool, fn, chunks, unpack, recorder.record, recorder.task_failed)
+    else:
+        _run_futures(pool, fn, chunks, unpack, recorder.record, recorder.task_failed)
 
 
 def _executor_kind(executor: Any) -> tuple[str, bool]:
