@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from volterra_sym import PolynomialODE, harmonic_value
+from volterra_sym import ModelError, PolynomialODE, harmonic_value
 from volterra_sym._simulate import (
     METHODS,
     SimulationError,
@@ -228,8 +228,6 @@ def test_unstable_linear_part_needs_decay_rate():
 @pytest.mark.parametrize(
     "values, match",
     [
-        ({zeta: 0.2, k: 1.0}, r"`values` lacks the parameter\(s\) a"),
-        ({zeta: 0.2, k: 1.0, a: 1.0, "q": 2.0}, r"`values` has an unknown parameter 'q'"),
         ({zeta: 0.2, k: 1.0, a: 1 + 2j}, r"`values\[a\]` must be a finite real number"),
         ({zeta: 0.2, k: 1.0, a: math.inf}, r"`values\[a\]` must be a finite real number"),
         ({zeta: 0.2, k: 1.0, a: "x"}, r"`values\[a\]` must be a real number"),
@@ -237,6 +235,19 @@ def test_unstable_linear_part_needs_decay_rate():
 )
 def test_bad_values(values, match):
     with pytest.raises(SimulationError, match=match):
+        simulate_ode(duffing(), values, 1.0, 0.1)
+
+
+@pytest.mark.parametrize(
+    "values, match",
+    [
+        ({zeta: 0.2, k: 1.0}, r"missing value\(s\) for parameter\(s\) a"),
+        ({zeta: 0.2, k: 1.0, a: 1.0, "q": 2.0}, r"unknown parameter 'q'; the parameters are \['a', 'k', 'zeta'\]"),
+        ([0.2, 1.0, 1.0], r"parameter values must be a mapping"),
+    ],
+)
+def test_parameter_names_are_checked_by_the_model(values, match):
+    with pytest.raises(ModelError, match=match):
         simulate_ode(duffing(), values, 1.0, 0.1)
 
 
@@ -251,7 +262,8 @@ def test_bad_values(values, match):
         ({"atol": 0}, r"`atol` must be positive"),
         ({"harmonics": 64}, r"`harmonics` = 64 needs `samples_per_period` > 128"),
         ({"harmonics": -1}, r"`harmonics` must be an integer >= 0"),
-        ({"max_periods": 2.5}, r"`max_periods` must be an integer >= 2"),
+        ({"max_periods": 2.5}, r"`max_periods` must be an integer; got 2.5 \(float\)"),
+        ({"max_periods": True}, r"`max_periods` must be an integer; got True \(bool\)"),
         ({"max_periods": 1}, r"`max_periods` must be an integer >= 2"),
         ({"fourier_periods": 0}, r"`fourier_periods` must be an integer >= 1"),
         ({"periodic_tol": -1}, r"`periodic_tol` must be positive"),

@@ -82,7 +82,8 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from .errors import SimulationError, VolterraError
+from ._validation import check_int
+from .errors import SimulationError
 from ._model import S, PolynomialODE
 
 __all__ = [
@@ -235,12 +236,8 @@ def _compile(ode: PolynomialODE, params: tuple[sp.Symbol, ...]) -> tuple[Callabl
 
 
 def _float_values(ode: PolynomialODE, values: Mapping[sp.Symbol | str, float]) -> tuple[float, ...]:
-    names = {p.name: p for p in ode.params}
-    got: dict[sp.Symbol, float] = {}
-    for key, val in values.items():
-        sym = names.get(key) if isinstance(key, str) else key
-        if sym not in ode.params:
-            raise SimulationError(f"`values` has an unknown parameter {key!r}; the parameters are {list(names)}")
+    got = ode.parameter_values(values, complete=True)  # the one unknown/missing parameter check
+    for sym, val in got.items():
         try:
             z = complex(val)
         except (TypeError, ValueError):
@@ -248,9 +245,6 @@ def _float_values(ode: PolynomialODE, values: Mapping[sp.Symbol | str, float]) -
         if z.imag != 0 or not math.isfinite(z.real):
             raise SimulationError(f"`values[{sym.name}]` must be a finite real number; got {val!r}")
         got[sym] = z.real
-    missing = [p.name for p in ode.params if p not in got]
-    if missing:
-        raise SimulationError(f"`values` lacks the parameter(s) {', '.join(missing)}; give a number for each")
     return tuple(got[p] for p in ode.params)
 
 
@@ -591,6 +585,4 @@ def _check_positive(v: object, name: str) -> float:
 
 
 def _check_int(v: object, name: str, minimum: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
-        raise SimulationError(f"`{name}` must be an integer >= {minimum}; got {v!r}")
-    return int(v)
+    return check_int(v, name, minimum=minimum, error=SimulationError)
