@@ -71,33 +71,21 @@ def amplitude_map(
     plt = pyplot()
     fig, (ax_map, ax_cut) = plt.subplots(1, 2, figsize=figsize, layout="constrained",
                                          gridspec_kw={"width_ratios": [1.25, 1.0]})
-    if log:
-        _log_mesh(ax_map, xs, ys, Zg, "viridis", zlabel)
-    else:
-        finite = Zg[np.isfinite(Zg)]
-        if finite.size == 0:
-            raise PlottingError("`Z`: no finite value to draw")
-        mesh = ax_map.pcolormesh(xs, ys, np.ma.masked_invalid(Zg), cmap="viridis", shading="auto")
-        fig.colorbar(mesh, ax=ax_map, label=zlabel)
+    _draw_map(ax_map, xs, ys, Zg, log=log, zlabel=zlabel, lines=lines)
     if boundary is not None:
         B = _grid("boundary", boundary, shape)
         if np.nanmin(B) < boundary_level < np.nanmax(B):
             cs = ax_map.contour(xs, ys, B, levels=[boundary_level], colors="w", linewidths=1.5)
             ax_map.clabel(cs, fmt={boundary_level: boundary_label}, fontsize="small")
-    for label, (lx, ly) in (lines or {}).items():
-        ax_map.plot(np.asarray(lx, float), np.asarray(ly, float), "r-", lw=1.5, label=label)
     colors = plt.get_cmap("tab10")
     for i, c in enumerate(cut_vals):
         row = int(np.argmin(np.abs(ys - c)))
-        col = colors(i)
-        ax_map.axhline(ys[row], color=col, ls=":", lw=1.5)
+        ax_map.axhline(ys[row], color=colors(i), ls=":", lw=1.5)
         lab = cut_label(ys[row]) if cut_label else f"{ylabel} = {ys[row]:.4g}"
-        ax_cut.plot(xs, Zg[row], "-", color=col, lw=1.8, label=lab)
+        ax_cut.plot(xs, Zg[row], "-", color=colors(i), lw=1.8, label=lab)
         for j, (name, Zo) in enumerate(over.items()):
-            ax_cut.plot(xs, Zo[row], ls=("--", "-.", ":")[j % 3], color=col, lw=1.3,
+            ax_cut.plot(xs, Zo[row], ls=("--", "-.", ":")[j % 3], color=colors(i), lw=1.3,
                         label=f"{lab}, {name}")
-    if lines:
-        ax_map.legend(fontsize="small", loc="best")
     ax_map.set_xlabel(xlabel)
     ax_map.set_ylabel(ylabel)
     ax_cut.set_xlabel(xlabel)
@@ -108,6 +96,22 @@ def amplitude_map(
         ax_cut.legend(fontsize="small")
     ax_cut.grid(True, which="both", alpha=0.3)
     return fig, (ax_map, ax_cut)
+
+
+def _draw_map(ax: Any, xs: np.ndarray, ys: np.ndarray, Z: np.ndarray, *, log: bool, zlabel: str,
+              lines: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None) -> None:
+    """The colour map of ``Z`` (log or linear scale) with its colour bar and the ``lines``."""
+    if log:
+        _log_mesh(ax, xs, ys, Z, "viridis", zlabel)
+    else:
+        if not np.any(np.isfinite(Z)):
+            raise PlottingError("`Z`: no finite value to draw")
+        mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(Z), cmap="viridis", shading="auto")
+        ax.figure.colorbar(mesh, ax=ax, label=zlabel)
+    for label, (lx, ly) in (lines or {}).items():
+        ax.plot(np.asarray(lx, float), np.asarray(ly, float), "r-", lw=1.5, label=label)
+    if lines:
+        ax.legend(fontsize="small", loc="best")
 
 
 def _kernel_values(kernel: Any, S1: np.ndarray, S2: np.ndarray, args: Sequence, kwargs: Mapping | None,
@@ -127,7 +131,10 @@ def _kernel_values(kernel: Any, S1: np.ndarray, S2: np.ndarray, args: Sequence, 
             key = p.name if p.name in vals else p
             if key not in vals:
                 raise PlottingError(f"`values` must give every parameter of the kernel; missing {p.name!r}")
-            env[p] = complex(vals.pop(key))
+            try:
+                env[p] = complex(vals.pop(key))
+            except (TypeError, ValueError):
+                raise PlottingError(f"`values[{p.name!r}]` must be a number") from None
         if vals:
             raise PlottingError(f"`values` has unknown parameter(s) {sorted(map(str, vals))}; the parameters are {[p.name for p in params]}")
         out = kernel.evaluate(env)[2]

@@ -186,25 +186,14 @@ def amplitude_response(
         A bad argument (the message names it), or nothing to draw.
     """
     Om = _vector("Omega", Omega, positive=True)
-    levels = np.atleast_1d(np.asarray(Q0_levels, dtype=float))
-    if levels.ndim != 1 or levels.size == 0 or not np.all(np.isfinite(levels)):
-        raise PlottingError(f"`Q0_levels` must be a non-empty 1-D sequence of finite numbers; got {Q0_levels!r}")
-    _callable("volterra", volterra)
-    _callable("convergence", convergence)
-    if volterra is None and balance is None and not simulation:
-        raise PlottingError("nothing to draw: give at least one of `volterra`, `balance` or `simulation`")
-    if convergence is not None and volterra is None:
-        raise PlottingError("`convergence` marks the Volterra curve: give `volterra` too")
-    if simulation is not None and not isinstance(simulation, Mapping):
-        raise PlottingError(f"`simulation` must be a mapping Q0 -> (Omega_points, amplitudes); got {type(simulation).__name__}")
+    levels = _check_response(Q0_levels, volterra, balance, convergence, simulation)
     pyplot()  # a clear error first if matplotlib is missing
     from matplotlib.lines import Line2D
 
     fig, ax = _figure_axes(ax, (8.5, 4.5))
-    colors = _colors(len(levels))
     handles = []
     trusted: list[np.ndarray] = []  # what sets the amplitude range (not a diverging series)
-    for Q, col in zip(levels, colors):
+    for Q, col in zip(levels, _colors(len(levels))):
         handles.append(Line2D([], [], color=col, lw=2, label=f"{level_label} = {Q:g}"))
         if balance is not None:
             A, stable = _balance_roots(balance, Om, float(Q), params)
@@ -212,35 +201,14 @@ def amplitude_response(
                 ax.plot(w, a, "-" if s else "--", color=col, lw=1.8 if s else 1.2)
                 trusted.append(a)
         if volterra is not None:
-            amp = np.broadcast_to(np.asarray(volterra(Om, float(Q)), dtype=float), Om.shape)
-            if convergence is None:
-                ax.plot(Om, amp, ":", color=col, lw=2.2)
-                trusted.append(amp)
-            else:
-                rho = np.broadcast_to(np.asarray(convergence(Om, float(Q)), dtype=float), Om.shape)
-                good = rho < 1
-                trusted.append(amp[good])
-                ax.plot(Om, np.where(good, amp, np.nan), ":", color=col, lw=2.2)
-                ax.plot(Om, np.where(good, np.nan, amp), ":", color=col, lw=1.0, alpha=0.35)
-                # mark the last trusted point before each stretch where the series diverges
-                starts = np.flatnonzero(good[:-1] & ~good[1:])
-                ax.plot(Om[starts], amp[starts], "x", color=col, ms=8, mew=2, ls="")
+            trusted.append(_draw_volterra(ax, Om, float(Q), volterra, convergence, col))
         if simulation is not None and Q in simulation:
             ws, amps = (np.asarray(v, dtype=float) for v in simulation[Q])
             if ws.shape != amps.shape:
                 raise PlottingError(f"`simulation`[{Q:g}] must be two arrays of the same length; got {ws.shape} and {amps.shape}")
             ax.plot(ws, amps, "o", mfc="none", mec=col, ms=7, mew=1.5)
             trusted.append(amps)
-    if balance is not None:
-        handles += [Line2D([], [], color="k", ls="-", label="harmonic balance, stable"),
-                    Line2D([], [], color="k", ls="--", label="harmonic balance, unstable")]
-    if volterra is not None:
-        handles.append(Line2D([], [], color="k", ls=":", lw=2.2, label=volterra_label))
-        if convergence is not None:
-            handles.append(Line2D([], [], color="k", ls="", marker="x", mew=2,
-                                  label=r"$\rho$ reaches 1: series diverges"))
-    if simulation:
-        handles.append(Line2D([], [], color="k", ls="", marker="o", mfc="none", label="simulation"))
+    handles += _method_handles(balance, volterra, volterra_label, convergence, simulation)
     if logy:
         ax.set_yscale("log")
     vals = np.concatenate([np.ravel(v) for v in trusted]) if trusted else np.array([])
@@ -254,6 +222,60 @@ def amplitude_response(
     ax.legend(handles=handles, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(True, alpha=0.3)
     return fig, ax
+
+
+def _check_response(Q0_levels: Any, volterra: Any, balance: Any, convergence: Any, simulation: Any) -> np.ndarray:
+    """The forcing levels, once the arguments of :func:`amplitude_response` are checked."""
+    try:
+        levels = np.atleast_1d(np.asarray(Q0_levels, dtype=float))
+    except (TypeError, ValueError):
+        levels = np.array([[]])
+    if levels.ndim != 1 or levels.size == 0 or not np.all(np.isfinite(levels)):
+        raise PlottingError(f"`Q0_levels` must be a non-empty 1-D sequence of finite numbers; got {Q0_levels!r}")
+    _callable("volterra", volterra)
+    _callable("convergence", convergence)
+    if volterra is None and balance is None and not simulation:
+        raise PlottingError("nothing to draw: give at least one of `volterra`, `balance` or `simulation`")
+    if convergence is not None and volterra is None:
+        raise PlottingError("`convergence` marks the Volterra curve: give `volterra` too")
+    if simulation is not None and not isinstance(simulation, Mapping):
+        raise PlottingError(f"`simulation` must be a mapping Q0 -> (Omega_points, amplitudes); got {type(simulation).__name__}")
+    return levels
+
+
+def _draw_volterra(ax: Any, Om: np.ndarray, Q: float, volterra: Callable, convergence: Callable | None,
+                   col: Any) -> np.ndarray:
+    """The Volterra curve at one level (faint where ``rho >= 1``); returns its trusted values."""
+    amp = np.broadcast_to(np.asarray(volterra(Om, Q), dtype=float), Om.shape)
+    if convergence is None:
+        ax.plot(Om, amp, ":", color=col, lw=2.2)
+        return amp
+    rho = np.broadcast_to(np.asarray(convergence(Om, Q), dtype=float), Om.shape)
+    good = rho < 1
+    ax.plot(Om, np.where(good, amp, np.nan), ":", color=col, lw=2.2)
+    ax.plot(Om, np.where(good, np.nan, amp), ":", color=col, lw=1.0, alpha=0.35)
+    # mark the last trusted point before each stretch where the series diverges
+    starts = np.flatnonzero(good[:-1] & ~good[1:])
+    ax.plot(Om[starts], amp[starts], "x", color=col, ms=8, mew=2, ls="")
+    return amp[good]
+
+
+def _method_handles(balance: Any, volterra: Any, volterra_label: str, convergence: Any, simulation: Any) -> list:
+    """Legend entries (in black) for the methods drawn."""
+    from matplotlib.lines import Line2D
+
+    handles = []
+    if balance is not None:
+        handles += [Line2D([], [], color="k", ls="-", label="harmonic balance, stable"),
+                    Line2D([], [], color="k", ls="--", label="harmonic balance, unstable")]
+    if volterra is not None:
+        handles.append(Line2D([], [], color="k", ls=":", lw=2.2, label=volterra_label))
+        if convergence is not None:
+            handles.append(Line2D([], [], color="k", ls="", marker="x", mew=2,
+                                  label=r"$\rho$ reaches 1: series diverges"))
+    if simulation:
+        handles.append(Line2D([], [], color="k", ls="", marker="o", mfc="none", label="simulation"))
+    return handles
 
 
 def harmonics_response(
