@@ -77,6 +77,9 @@ def test_substitute():
     assert ode.monomials == ()
     with pytest.raises(ModelError, match=r"unknown parameter 'q'"):
         duffing().substitute({"q": 1})
+    with pytest.raises(ModelError, match=r"the value of k must be a number or a sympy expression; got 'abc'"):
+        duffing().substitute({"k": "abc"})
+    assert sp.expand(duffing().substitute({"k": np.float64(2.0), zeta: sp.Rational(1, 5)}).L - (s**2 + s / 5 + 2)) == 0
 
 
 # ------------------------------------------------------------------ bad input

@@ -276,3 +276,27 @@ def test_missing_matplotlib_is_a_clear_error(monkeypatch):
         vp.pyplot()
     with pytest.raises(ImportError):  # also catchable as an ImportError
         vp.convergence_map([1, 2], [1, 2], np.ones((2, 2)))
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: vp.amplitude_response([1, 2], [1], simulation={1.0: 5}), r"`simulation`\[1\] must be two arrays"),
+        (lambda: vp.amplitude_map([1, 2], [1, 2], np.ones((2, 2)), cuts="x"), r"`cuts` must be a sequence of `y` values"),
+        (lambda: vp.amplitude_map([1, 2], [1, 2], np.ones((2, 2)), lines={"a": 5}), r"`lines`\['a'\] must be a pair"),
+        (lambda: vp.amplitude_map([1, 2], [1, 2], np.ones((2, 2)), lines={"a": ([1, 2], [1])}), r"differ in shape"),
+        (lambda: vp.amplitude_map([1, 2], [1, 2], np.ones((2, 2)), overlays=5), r"`overlays` must be a mapping"),
+        (lambda: vp.convergence_map([1, 2], [1, 2], np.ones((2, 2)), decades=True), r"`decades` must be a positive number"),
+    ],
+)
+def test_malformed_arguments_are_plotting_errors(call, match):
+    with pytest.raises(PlottingError, match=match):
+        call()
+
+
+def test_plotting_modules_are_private():
+    import volterra_sym.plotting as pkg
+
+    assert not hasattr(pkg, "maps") and not hasattr(pkg, "response")
+    assert pkg.amplitude_map.__module__ == "volterra_sym.plotting._maps"
+    assert pkg.amplitude_response.__module__ == "volterra_sym.plotting._response"

@@ -315,3 +315,18 @@ def test_first_order_system_with_input_derivatives_and_pickling():
     assert f.n_state == 2 and f.decay_rate == pytest.approx(0.5, rel=1e-12)
     g2 = pickle.loads(pickle.dumps(f))
     assert_allclose(g2(tt, x), f(tt, x), rtol=0, atol=0)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: simulate_ode("x", DUFF, 1.0, 0.1), r"`ode` must be a PolynomialODE; got str"),
+        (lambda: simulate_ode(duffing(), DUFF, 1.0, 0.1, foo=1), r"unknown option\(s\) 'foo'; the options are"),
+        (lambda: simulate_second_order(lambda y_, v: y_, 1.0, 0.1, decay_rate=0.1, rtl=1), r"unknown option\(s\) 'rtl'"),
+        (lambda: simulate_system(lambda t_, x: x, 2, 1.0, decay_rate=0.1, args=5), r"`args` must be a tuple"),
+        (lambda: simulate_system(lambda t_, x: x, 2, 1.0, decay_rate=0.1, x0="ab"), r"`x0` must be 2 finite numbers"),
+    ],
+)
+def test_malformed_calls_are_simulation_errors(call, match):
+    with pytest.raises(SimulationError, match=match):
+        call()

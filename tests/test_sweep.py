@@ -229,3 +229,8 @@ def test_integer_arguments_are_uniform_and_points_must_be_iterable():
         sweep(abs, 5, executor="serial", progress=False)
     with pytest.raises(SweepError, match=r"`name` 'real' is not an attribute"):
         sweep(str, [1], executor="serial", progress=False).array("real")
+
+
+def test_array_shape_must_hold_the_results():
+    with pytest.raises(SweepError, match=r"`shape` \(3,\) does not hold the 2 results"):
+        sweep(abs, [1, 2], executor="serial", progress=False).array(shape=(3,))

@@ -24,6 +24,7 @@ from sympy.printing.defaults import Printable
 
 from ._model_checks import (
     as_expression,
+    as_value,
     check_constant,
     check_functions,
     check_reserved_names,
@@ -418,7 +419,7 @@ class PolynomialODE(Printable):
 
     def substitute(self, values: Mapping[sp.Symbol | str, object]) -> "PolynomialODE":
         """A new ODE with some parameters replaced by values or expressions."""
-        subs = {sym: sp.sympify(val) for sym, val in self.parameter_values(values).items()}
+        subs = {sym: as_value(val, sym) for sym, val in self.parameter_values(values).items()}
         return PolynomialODE(self.equation.subs(subs), self.y, self.u)
 
     # ----------------------------------------------------------------- display

@@ -10,8 +10,10 @@ unstable or marginal equilibrium).
 
 from __future__ import annotations
 
+import numbers
 from typing import Sequence
 
+import numpy as np
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
@@ -20,6 +22,7 @@ from .errors import ModelError
 __all__ = [
     "check_functions",
     "as_expression",
+    "as_value",
     "check_reserved_names",
     "check_constant",
     "is_complex",
@@ -132,3 +135,15 @@ def hurwitz_stable(coeffs: Sequence[sp.Expr]) -> bool:
         nxt = [sp.cancel((cur[0] * prev[j + 1] - prev[0] * cur[j + 1]) / cur[0]) for j in range(m - 1)]
         prev, cur = cur, [*nxt, 0]
     return True
+
+
+def as_value(value: object, name: object) -> sp.Expr:
+    """A substitution value as a sympy expression: a number or an expression, never a string."""
+    if isinstance(value, sp.Expr):
+        return value
+    if isinstance(value, (numbers.Number, np.number)) and not isinstance(value, (bool, np.bool_)):
+        return sp.sympify(value)
+    raise ModelError(
+        f"the value of {name} must be a number or a sympy expression; got {value!r} (a string is "
+        f"not parsed: build the expression from your own symbols)"
+    )

@@ -281,6 +281,8 @@ def first_order_system(
         A nonlinear term contains a derivative of order >= deg L, the leading
         coefficient of ``L`` vanishes at ``values``, or a value is missing or not real.
     """
+    if not isinstance(ode, PolynomialODE):
+        raise SimulationError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
     fun, n = _compile(ode, ode.params)
     params = _float_values(ode, values)
     env, lead = dict(zip(ode.params, params)), sp.Poly(ode.L, S).LC()
@@ -323,6 +325,7 @@ def simulate_ode(
         raise SimulationError(f"L(s) = {ode.L} has a root with non-negative real part at these `values` "
                               f"(slowest decay rate {rate:.3g}): the rest state is not asymptotically stable, "
                               f"so there is no transient time to wait for; pass `decay_rate=` explicitly")
+    _check_options(options)
     return simulate_system(system.fun, system.n_state, Omega, decay_rate=rate, method=method,
                            harmonics=harmonics, args=system.args, Q0=system.args[0], **options)
 
@@ -372,6 +375,7 @@ def simulate_second_order(
         raise SimulationError(f"`restoring` must be a callable (y, ydot) -> float; got {restoring!r}")
     Q0 = _check_real(Q0, "Q0")
     Omega = _check_positive(Omega, "Omega")
+    _check_options(options)
     return simulate_system(_SecondOrder(restoring, Q0, Omega), 2, Omega, decay_rate=decay_rate,
                            method=method, harmonics=harmonics, Q0=Q0, **options)
 
@@ -443,12 +447,9 @@ def simulate_system(
     atol = _check_positive(settings["atol"] if atol is None else atol, "atol")
     periodic_tol = _check_positive(periodic_tol, "periodic_tol")
     blowup = _check_positive(blowup, "blowup")
-    if x0 is None:
-        x = np.zeros(n_state)
-    else:
-        x = np.asarray(x0, dtype=float)
-        if x.shape != (n_state,) or not np.all(np.isfinite(x)):
-            raise SimulationError(f"`x0` must be {n_state} finite numbers; got {x0!r}")
+    if not isinstance(args, tuple):
+        raise SimulationError(f"`args` must be a tuple of extra arguments of `rhs`; got {args!r}")
+    x = _initial_state(x0, n_state)
     run = _Runner(rhs, args, settings["solver"], rtol, atol, blowup)
     T = 2 * math.pi / Omega
     if method == "paper":
@@ -582,6 +583,26 @@ def _check_positive(v: object, name: str) -> float:
     if f <= 0:
         raise SimulationError(f"`{name}` must be positive; got {v!r}")
     return f
+
+
+def _initial_state(x0: object, n_state: int) -> np.ndarray:
+    if x0 is None:
+        return np.zeros(n_state)
+    try:
+        x = np.asarray(x0, dtype=float)
+    except (TypeError, ValueError):
+        x = np.full(0, np.nan)
+    if x.shape != (n_state,) or not np.all(np.isfinite(x)):
+        raise SimulationError(f"`x0` must be {n_state} finite numbers; got {x0!r}")
+    return x
+
+
+def _check_options(options: Mapping[str, object]) -> None:
+    """Refuse keyword options that :func:`simulate_system` does not take, naming them."""
+    allowed = ("x0", "rtol", "atol", "periodic_tol", "max_periods", "samples_per_period", "fourier_periods", "blowup")
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise SimulationError(f"unknown option(s) {', '.join(map(repr, unknown))}; the options are {list(allowed)}")
 
 
 def _check_int(v: object, name: str, minimum: int) -> int:

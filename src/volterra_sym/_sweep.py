@@ -138,6 +138,8 @@ class SweepResult:
             else:
                 vals.append(r if name is None else getattr(r, name))
         out = np.array(vals)
+        if shape is not None and math.prod(shape) != out.size:
+            raise SweepError(f"`shape` {tuple(shape)} does not hold the {out.size} results")
         return out.reshape(shape) if shape is not None else out
 
     def raise_failures(self) -> None:

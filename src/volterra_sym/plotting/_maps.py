@@ -63,8 +63,12 @@ def amplitude_map(
     xs, ys = _vector("x", x), _vector("y", y)
     shape = (ys.size, xs.size)
     Zg = _grid("Z", Z, shape)
-    over = {k: _grid(f"overlays[{k!r}]", v, shape) for k, v in (overlays or {}).items()}
-    cut_vals = np.atleast_1d(np.asarray(cuts, dtype=float))
+    over = {k: _grid(f"overlays[{k!r}]", v, shape) for k, v in _mapping("overlays", overlays).items()}
+    lines = {k: _line(k, v) for k, v in _mapping("lines", lines).items()}
+    try:
+        cut_vals = np.atleast_1d(np.asarray(cuts, dtype=float))
+    except (TypeError, ValueError):
+        raise PlottingError(f"`cuts` must be a sequence of `y` values; got {cuts!r}") from None
     for c in cut_vals:
         if not ys.min() <= c <= ys.max():
             raise PlottingError(f"`cuts` value {c:g} is outside the `y` range [{ys.min():g}, {ys.max():g}]")
@@ -98,6 +102,24 @@ def amplitude_map(
     return fig, (ax_map, ax_cut)
 
 
+def _mapping(name: str, value: object) -> Mapping:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise PlottingError(f"`{name}` must be a mapping label -> data; got {type(value).__name__}")
+    return value
+
+
+def _line(label: object, value: object) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        lx, ly = (np.asarray(v, dtype=float) for v in value)
+    except (TypeError, ValueError):
+        raise PlottingError(f"`lines`[{label!r}] must be a pair (x_points, y_points); got {value!r}") from None
+    if lx.shape != ly.shape:
+        raise PlottingError(f"`lines`[{label!r}]: x and y points differ in shape, {lx.shape} and {ly.shape}")
+    return lx, ly
+
+
 def _draw_map(ax: Any, xs: np.ndarray, ys: np.ndarray, Z: np.ndarray, *, log: bool, zlabel: str,
               lines: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None) -> None:
     """The colour map of ``Z`` (log or linear scale) with its colour bar and the ``lines``."""
@@ -108,8 +130,8 @@ def _draw_map(ax: Any, xs: np.ndarray, ys: np.ndarray, Z: np.ndarray, *, log: bo
             raise PlottingError("`Z`: no finite value to draw")
         mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(Z), cmap="viridis", shading="auto")
         ax.figure.colorbar(mesh, ax=ax, label=zlabel)
-    for label, (lx, ly) in (lines or {}).items():
-        ax.plot(np.asarray(lx, float), np.asarray(ly, float), "r-", lw=1.5, label=label)
+    for label, (lx, ly) in lines.items():
+        ax.plot(lx, ly, "r-", lw=1.5, label=label)
     if lines:
         ax.legend(fontsize="small", loc="best")
 
@@ -240,7 +262,7 @@ def convergence_map(
     """
     xs, ys = _vector("x", x), _vector("y", y)
     R = _grid("rho", rho, (ys.size, xs.size))
-    if not (isinstance(decades, (int, float)) and decades > 0):
+    if isinstance(decades, bool) or not (isinstance(decades, (int, float, np.integer, np.floating)) and decades > 0):
         raise PlottingError(f"`decades` must be a positive number; got {decades!r}")
     if not np.any(np.isfinite(R) & (R > 0)):
         raise PlottingError("`rho`: no finite positive value to draw")

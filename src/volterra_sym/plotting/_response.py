@@ -203,9 +203,12 @@ def amplitude_response(
         if volterra is not None:
             trusted.append(_draw_volterra(ax, Om, float(Q), volterra, convergence, col))
         if simulation is not None and Q in simulation:
-            ws, amps = (np.asarray(v, dtype=float) for v in simulation[Q])
+            try:
+                ws, amps = (np.asarray(v, dtype=float) for v in simulation[Q])
+            except (TypeError, ValueError):
+                ws, amps = np.zeros(0), np.zeros(1)
             if ws.shape != amps.shape:
-                raise PlottingError(f"`simulation`[{Q:g}] must be two arrays of the same length; got {ws.shape} and {amps.shape}")
+                raise PlottingError(f"`simulation`[{Q:g}] must be two arrays of the same length, (Omega_points, amplitudes); got {simulation[Q]!r}")
             ax.plot(ws, amps, "o", mfc="none", mec=col, ms=7, mew=1.5)
             trusted.append(amps)
     handles += _method_handles(balance, volterra, volterra_label, convergence, simulation)
