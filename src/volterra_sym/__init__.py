@@ -1,13 +1,21 @@
 """volterra_sym: exact frequency-domain descriptions of polynomial ODEs.
 
-The path through the package follows the folders:
+The public face is this package root, :mod:`volterra_sym.errors`,
+:mod:`volterra_sym.codegen`, :mod:`volterra_sym.balance`, :mod:`volterra_sym.plotting`
+and the generated modules :mod:`volterra_sym.generated`; modules whose names start
+with ``_`` are internal. The path through the package:
 
-* :mod:`volterra_sym._model` -- :class:`PolynomialODE`, parsed and validated once;
-* :mod:`volterra_sym._probing` -- harmonic probing: kernel relations and block kernels;
-* :mod:`volterra_sym._harmonics` -- closed-form harmonic outputs ``c_n(m)`` for ``u = Q0 sin(Omega t)``;
-* :mod:`volterra_sym.codegen` -- strict numpy printer, jinja2 templates, ``generated/`` modules;
-* :mod:`volterra_sym.balance`, :mod:`volterra_sym._simulate`, :mod:`volterra_sym._sweep` --
-  harmonic balance and time-domain references to check the series against.
+* :class:`PolynomialODE` -- the ODE, parsed and validated once (``_model``);
+* :func:`kernel_relation`, :func:`kernel` -- harmonic probing (``_probing``);
+* :func:`harmonic_series`, :func:`harmonic_value` -- closed-form harmonic outputs
+  ``c_n(m)`` for ``u = Q0 sin(Omega t)`` (``_harmonics``);
+* :class:`Derivation` and :mod:`volterra_sym.codegen` -- ``generated/`` modules;
+* :class:`HarmonicBalance`, :func:`simulate_ode`, :func:`sweep`,
+  :func:`evaluate_chunked` -- references to check the series against and tools to
+  evaluate it on large grids; :func:`set_progress` switches every progress bar.
+
+Every input error is a :class:`VolterraError` (a ``ValueError``); the subclasses are in
+:mod:`volterra_sym.errors`.
 
 Conventions: ``u(t) = Q0 sin(Omega t)``; ``y(t) = sum_m c(m) exp(j m Omega t)``;
 the amplitude of harmonic ``m >= 1`` is ``2 |c(m)|``.
