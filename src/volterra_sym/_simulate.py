@@ -586,10 +586,8 @@ def _check_positive(v: object, name: str) -> float:
 
 
 def _initial_state(x0: object, n_state: int) -> np.ndarray:
-    if x0 is None:
-        return np.zeros(n_state)
     try:
-        x = np.asarray(x0, dtype=float)
+        x = np.zeros(n_state) if x0 is None else np.asarray(x0, dtype=float)
     except (TypeError, ValueError):
         x = np.full(0, np.nan)
     if x.shape != (n_state,) or not np.all(np.isfinite(x)):
@@ -599,10 +597,13 @@ def _initial_state(x0: object, n_state: int) -> np.ndarray:
 
 def _check_options(options: Mapping[str, object]) -> None:
     """Refuse keyword options that :func:`simulate_system` does not take, naming them."""
-    allowed = ("x0", "rtol", "atol", "periodic_tol", "max_periods", "samples_per_period", "fourier_periods", "blowup")
-    unknown = sorted(set(options) - set(allowed))
+    unknown = sorted(set(options) - set(_OPTIONS))
     if unknown:
-        raise SimulationError(f"unknown option(s) {', '.join(map(repr, unknown))}; the options are {list(allowed)}")
+        raise SimulationError(f"unknown option(s) {', '.join(map(repr, unknown))}; the options are {list(_OPTIONS)}")
+
+
+#: The keyword options of :func:`simulate_system` that the ODE entry points pass on.
+_OPTIONS = ("x0", "rtol", "atol", "periodic_tol", "max_periods", "samples_per_period", "fourier_periods", "blowup")
 
 
 def _check_int(v: object, name: str, minimum: int) -> int:
