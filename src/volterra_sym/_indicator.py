@@ -84,7 +84,8 @@ def convergence_ratio(c, nonzero, terminates=False):
     """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
 
     ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
-    lowest nonzero orders and every later nonzero order ``j`` (module docstring).
+    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    and the battery that validates it described, in ``volterra_sym._indicator``.
 
     Parameters
     ----------
