@@ -1,7 +1,9 @@
 """The convergence indicator (issue 11): ``convergence_ratio`` against a simulated battery.
 
-The battery (``tests/data/make_indicator_battery.py``: 9 cases, 87 points) is simulated
-once and cached in ``tests/data/indicator_battery.npz``; the series side ``c_n(1)``,
+The battery (``tests/data/make_indicator_battery.py``: 10 cases, 97 points) is simulated
+once and cached in ``tests/data/indicator_battery.npz`` (the reference ``c1``: a
+quasi-static sweep up in ``Q0``, which follows the small-amplitude branch to its fold;
+``c1_rest``: from rest); the series side ``c_n(1)``,
 ``n = 1..11``, is recomputed here by the engine's numeric recursion
 (:func:`volterra_sym._harmonics.harmonic_value`, ~0.1 s per case). The truncation error
 at order ``N`` is ``|sum_{n <= N} c_n(1) - c_sim(1)| / |c_sim(1)|`` (inf where the
@@ -71,9 +73,10 @@ def test_cache_matches_the_battery(battery):
     assert_array_equal(data["Omega"], [p[4] for p in points])
     assert_array_equal(data["Q0"], [p[5] for p in points])
     assert len(BATTERY.BATTERY) >= 6 and len(points) >= 60
-    # only the softening Duffing past escape has no periodic response
-    failed = [(points[p][1], points[p][5]) for p in np.flatnonzero(~data["ok"])]
-    assert failed == [("softening Duffing", 0.6)]
+    assert np.all(data["ok"])
+    # from rest, the softening Duffing at Omega = 0.8, Q0 = 0.6 escapes (no periodic response)
+    failed = [(points[p][1], points[p][4], points[p][5]) for p in np.flatnonzero(~data["ok_rest"])]
+    assert failed == [("softening Duffing", 0.8, 0.6)]
     assert battery["nonzero"] == (1, 3, 5, 7, 9, 11)  # c_n(1) vanishes at even n (parity of the +-1 tuples)
 
 
@@ -95,6 +98,8 @@ def test_below_half_the_truncation_is_within_ten_percent(battery, N):
     wrong = [(battery["points"][p][1:2] + battery["points"][p][4:], rho[p], error[p])
              for p in np.flatnonzero(trusted & (error > TRUST_ERROR))]
     assert wrong == []
+    # with margin: every point off by more than 10 % reads at least 0.7
+    assert rho[error > TRUST_ERROR].min() > 0.7
     # the test has teeth: many points are trusted, many are wrong by more than 10 %
     assert trusted.sum() >= 25 and (error > TRUST_ERROR).sum() >= 25
 
@@ -121,13 +126,34 @@ def test_flags_the_issue_case(battery):
 
 @pytest.mark.parametrize("N", (7, 11))
 def test_the_two_order_ratio_fails_the_battery(battery, N):
-    """(d) The previous indicator says "trust it" at points off by more than 10 % (5 at order 7, 4 at 11).
+    """(d) The previous indicator says "trust it" at points off by more than 10 % (3 at order 7, 2 at 11).
 
     At order 9 it happens not to: its denominator c_7 is the accidentally small order, which
     inflates the ratio (and makes it read > 1 where the series plainly converges).
     """
     old = two_order_ratio(battery["c"][:N], battery["nonzero"])
     assert np.any((old < TRUST) & (battery["error"][N] > TRUST_ERROR))
+
+
+def test_from_rest_may_end_on_a_branch_the_series_cannot_see(battery):
+    """Bistable points: the sweep stays on the small branch (the series' branch), rest jumps.
+
+    Recorded, not judged: there the series converges to the small branch (within 5 % at
+    order 11) while the response from rest is on the large-amplitude branch (> 100 % off),
+    at indicator values down to 0.46 (hardening Duffing far above resonance, from
+    ``Q0 ~ 0.6 Q0_fold``). No indicator computed from the series can see that branch.
+    """
+    data, points, c = battery["data"], battery["points"], battery["c"]
+    differs = ~np.isclose(data["c1"], data["c1_rest"], rtol=1e-3, atol=0)
+    where = [(points[p][1], points[p][5]) for p in np.flatnonzero(differs)]
+    far = [(q, "hardening Duffing, far above resonance") for q in (4.5, 4.9, 5.3, 5.7, 6.1, 6.4, 7.2)]
+    assert where == ([("quadratic+cubic, issue 11", 2.5), ("quadratic+cubic, issue 11", 2.8),
+                      ("hardening Duffing, fold", 0.5)] + [(label, q) for q, label in far]
+                     + [("softening Duffing", 0.6)])
+    jumped = np.flatnonzero(differs & data["ok_rest"])
+    rest_error = np.abs(c[:, jumped].sum(axis=0) - data["c1_rest"][jumped]) / np.abs(data["c1_rest"][jumped])
+    assert np.all(battery["error"][11][jumped] < 0.05) and np.all(rest_error > 1.0)
+    assert_allclose(convergence_ratio(c[:, jumped], battery["nonzero"]).min(), 0.46, atol=0.01)
 
 
 # --------------------------------------------------------------- edge cases (e)

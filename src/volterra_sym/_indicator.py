@@ -51,10 +51,18 @@ Why this one, and not the alternatives:
 What is left is the algebraic prefactor ``n**-alpha`` (a fold is a square-root branch
 point, ``alpha = 3/2`` in ``Q0**2``), which biases every finite-order estimate low by
 ``(n_1/j)**(alpha/(j - n_1))``; the advice "below 0.5: trust the truncation" carries
-that margin. ``tests/test_indicator.py`` checks it on a battery of 87 simulated points
+that margin. ``tests/test_indicator.py`` checks it on a battery of 97 simulated points
 (folds, super-harmonic resonances, quadratic+cubic, softening, derivative
-nonlinearities): wherever ``rho < 0.5`` the truncation at that order is within 10% of
-a converged simulation, and ``rho < 1`` wherever the series plainly converges.
+nonlinearities): wherever ``rho < 0.5`` the truncation at orders 7, 9 and 11 is within
+10 % of a converged simulation (in fact within 0.14 %; every point off by more than
+10 % reads ``rho >= 0.71``), and ``rho < 1`` wherever the series plainly converges.
+
+The series describes the small-amplitude branch (continued quasi-statically from
+``Q0 = 0``). Where a large-amplitude branch coexists, the response *from rest* may
+end on it before the fold: a hardening Duffing far above resonance does so from
+``Q0 ~ 0.6 Q0_fold``, where ``rho ~ 0.45`` and the series is right about the small
+branch. No indicator computed from the series can see the other branch; harmonic
+balance (``volterra_sym.balance``) counts the branches.
 
 Special values
 --------------

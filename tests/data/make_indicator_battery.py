@@ -9,12 +9,25 @@ series is hard to judge: near the fold that ends the small-amplitude branch, nea
 super-harmonic resonances (``Omega ~ omega0/3``, ``omega0/2``), a quadratic + cubic
 stiffness (the case of issue 11, ``Omega = 1.7``, with ``Q0`` up to 5.7), a softening
 Duffing up to escape, and derivative nonlinearities (``c y**2 y'``, ``a y y'**2``).
-Each point is simulated from rest with :func:`volterra_sym._simulate.simulate_ode`
+Each point is simulated with :func:`volterra_sym._simulate.simulate_ode`
 (``method="converged"``: DOP853, here ``rtol=1e-11``, ``atol=1e-13``, residual
-transient below ``1e-10``, first harmonic by Fourier projection over two periods) and
-its ``c(1)`` written to ``tests/data/indicator_battery.npz``; a point with no periodic
-response (escape, sub-harmonic) is kept with ``ok = False`` and ``c1 = nan``.
-``tests/test_indicator.py`` reads the cache and recomputes the series side (fast).
+transient below ``1e-10``, harmonics by Fourier projection over two periods) in two
+protocols, and both ``c(1)`` are written to ``tests/data/indicator_battery.npz``:
+
+``c1`` -- a quasi-static sweep up in ``Q0`` (the reference of the tests)
+    at each ``Omega`` the smallest ``Q0`` starts from rest, every next one from the
+    steady orbit of the previous (``y(0), y'(0)`` from its harmonics ``0..7``). This
+    follows the small-amplitude branch, which the Volterra series describes, up to
+    its fold, and the only branch beyond.
+``c1_rest`` -- from rest at every point
+    In a bistable range the transient from rest may end on the coexisting
+    large-amplitude branch well before the fold (hardening Duffing far above
+    resonance: from ``Q0 ~ 0.6 Q0_fold`` on), where the series still converges to
+    the small branch. No indicator computed from the series can see that branch;
+    the tests record those points instead of judging the indicator on them.
+
+A point with no periodic response (escape, sub-harmonic) is kept with ``ok = False``
+and ``nan``. ``tests/test_indicator.py`` reads the cache and recomputes the series side.
 """
 
 from __future__ import annotations
@@ -32,7 +45,7 @@ OUT = HERE / "indicator_battery.npz"
 MAX_ORDER = 11
 ORDERS = (7, 9, 11)
 #: solve_ivp settings of the reference (tighter than the converged defaults).
-SIMULATION = {"rtol": 1e-11, "atol": 1e-13, "periodic_tol": 1e-10, "max_periods": 6000, "harmonics": 1}
+SIMULATION = {"rtol": 1e-11, "atol": 1e-13, "periodic_tol": 1e-10, "max_periods": 6000, "harmonics": 7}
 
 t = sp.Symbol("t")
 y, u = sp.Function("y")(t), sp.Function("u")(t)
@@ -56,6 +69,8 @@ BATTERY = (
      (0.8,), (0.2, 0.4, 0.6, 0.8, 1.0, 1.3)),
     ("hardening Duffing, fold", "duffing", {"zeta": 0.1, "k": 1.0, "a": 0.5},
      (1.4,), (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0)),
+    ("hardening Duffing, far above resonance", "duffing", {"zeta": 0.05, "k": 1.0, "a": 0.5},
+     (2.5,), (3.8, 4.2, 4.5, 4.9, 5.3, 5.7, 6.1, 6.4, 7.2, 7.9)),
     ("hardening Duffing, resonance", "duffing", {"zeta": 0.2, "k": 1.0, "a": 1.0},
      (1.0, 1.2), (0.05, 0.1, 0.2, 0.3, 0.4)),
     ("softening Duffing", "duffing", {"zeta": 0.2, "k": 1.0, "a": -0.1},
@@ -86,18 +101,32 @@ def points():
         case += 1
 
 
+def orbit_start(result, Omega: float) -> np.ndarray:
+    """``(y(0), y'(0))`` of a steady periodic result, from its harmonics."""
+    m = np.arange(len(result.c))
+    weight = np.where(m == 0, 1.0, 2.0)
+    return np.array([np.sum(weight * result.c).real, np.sum(weight * 1j * m * Omega * result.c).real])
+
+
 def main() -> None:
     from volterra_sym._simulate import simulate_ode
 
-    rows = []
+    rows, previous = [], None
     for case, label, name, values, Omega, Q0 in points():
-        r = simulate_ode(ode_of(name), values, Omega, Q0, **SIMULATION)
-        rows.append((case, Omega, Q0, r.harmonic(1) if r.ok else complex(np.nan, np.nan), r.ok, r.reason))
-        print(f"{label:40s} Omega={Omega:<6g} Q0={Q0:<5g} {'ok' if r.ok else r.reason[:60]} "
-              f"amp={r.amplitude:.6g} periods={r.periods}", flush=True)
-    case, Omega, Q0, c1, ok, reason = zip(*rows)
+        ode = ode_of(name)
+        same_sweep = previous is not None and previous[:2] == (case, Omega) and previous[2].ok
+        x0 = orbit_start(previous[2], Omega) if same_sweep else None
+        swept = simulate_ode(ode, values, Omega, Q0, x0=x0, **SIMULATION)
+        rest = swept if x0 is None else simulate_ode(ode, values, Omega, Q0, **SIMULATION)
+        previous = (case, Omega, swept)
+        c1, c1_rest = (r.harmonic(1) if r.ok else complex(np.nan, np.nan) for r in (swept, rest))
+        rows.append((case, Omega, Q0, c1, swept.ok, swept.reason, c1_rest, rest.ok))
+        print(f"{label:40s} Omega={Omega:<6g} Q0={Q0:<5g} {'ok' if swept.ok else swept.reason[:50]} "
+              f"amp={swept.amplitude:.6g} from rest {rest.amplitude:.6g}", flush=True)
+    case, Omega, Q0, c1, ok, reason, c1_rest, ok_rest = zip(*rows)
     np.savez(OUT, case=np.array(case), Omega=np.array(Omega), Q0=np.array(Q0), c1=np.array(c1),
-             ok=np.array(ok), reason=np.array(reason), simulation=np.array(repr(SIMULATION)))
+             ok=np.array(ok), reason=np.array(reason), c1_rest=np.array(c1_rest), ok_rest=np.array(ok_rest),
+             simulation=np.array(repr(SIMULATION)))
     print(f"wrote {OUT} ({len(rows)} points)")
 
 
