@@ -255,10 +255,14 @@ def test_convergence_template_renders_a_working_function():
 
     from volterra_sym.codegen import template_environment
 
-    text = template_environment().get_template("convergence.py.jinja").render(
+    context = dict(
         signature="Omega, a, Q0", max_order=7, public=[SimpleNamespace(name=n) for n in ("Omega", "a", "Q0")],
         arg_docs="    Omega, a, Q0 : array_like of float\n        Arguments.\n",
         indicator_source=inspect.getsource(convergence_ratio), series_terminates={1: False, 2: True})
+    template = template_environment().get_template("convergence.py.jinja")
+    text = template.render(overridden=[], **context)
+    overridden = template.render(overridden=["convergence"], **context)
+    assert "def convergence_ratio(" in overridden and "def convergence(" not in overridden
     rows = np.array([[0.5, 2.0], [0, 0], [0.02, 0.3], [0, 0], [0.004, 0.2], [0, 0], [1e-5, 0.1]])
 
     class ArgumentError(ValueError):
