@@ -1,6 +1,6 @@
 """Converged simulations of the convergence-indicator battery (issue 11).
 
-Run from the project root (about a minute on one core)::
+Run from the project root (about four minutes on one core)::
 
     PYTHONPATH=src .venv/bin/python tests/data/make_indicator_battery.py
 
