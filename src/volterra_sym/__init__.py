@@ -16,6 +16,7 @@ the amplitude of harmonic ``m >= 1`` is ``2 |c(m)|``.
 from .balance import HarmonicBalance, line_of_maxima
 from ._chunked import evaluate_chunked
 from ._derivation import Derivation
+from ._equilibria import Equilibrium, about, equilibria, stability_condition
 from ._progress import set_progress
 from .errors import CodegenError, ModelError, NonPolynomialError, OrderError, VolterraError
 from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
@@ -32,6 +33,10 @@ __all__ = [
     "evaluate_chunked",
     "set_progress",
     "Monomial",
+    "Equilibrium",
+    "equilibria",
+    "about",
+    "stability_condition",
     "s_symbols",
     "KernelRelation",
     "kernel_relation",

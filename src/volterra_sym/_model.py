@@ -86,6 +86,11 @@ class PolynomialODE(Printable):
         Expand non-polynomial terms (``sin(y)``, ``1/(1 + y)``, ...) in a Taylor
         series about ``y = u = 0`` up to this total degree. Without it such terms
         are an error.
+    equilibrium : sympy expression, optional
+        The value ``y0`` of the output at the equilibrium this model is written
+        about (a sympy expression in the parameters, default 0): the modelled ``y``
+        is the deviation ``x`` and the physical output is ``y0 + x``. Set by
+        :func:`volterra_sym.about`.
 
     Raises
     ------
@@ -114,7 +119,9 @@ class PolynomialODE(Printable):
         params: Sequence[sp.Symbol] | None = None,
         *,
         taylor: int | None = None,
+        equilibrium: object = 0,
     ) -> None:
+        self.equilibrium: sp.Expr = sp.sympify(equilibrium)
         if not _is_function_of_t(y):
             raise ModelError(
                 f"`y` must be an undefined function of one symbol, such as y(t); got {y!r}"
@@ -369,7 +376,7 @@ class PolynomialODE(Printable):
             if sym not in self.params:
                 raise ModelError(f"unknown parameter {key!r}; the parameters are {list(names)}")
             subs[sym] = sp.sympify(val)
-        return PolynomialODE(self.equation.subs(subs), self.y, self.u)
+        return PolynomialODE(self.equation.subs(subs), self.y, self.u, equilibrium=self.equilibrium.subs(subs))
 
     # ----------------------------------------------------------------- display
     def nonlinear_expr(self) -> sp.Expr:
@@ -474,6 +481,8 @@ class PolynomialODE(Printable):
             lines.append("  linear (no nonlinear terms)")
         elif self.is_odd:
             lines.append("  odd in (y, u): every even-order kernel is zero")
+        if self.equilibrium != 0:
+            lines.append(f"  about the equilibrium y0 = {sp.sstr(self.equilibrium)} (physical output y0 + {self.y.func.__name__})")
         lines.append(f"  parameters: {', '.join(map(str, self.params)) or 'none'}")
         return "\n".join(lines)
 
@@ -486,7 +495,8 @@ class PolynomialODE(Printable):
             and self.y == other.y
             and self.u == other.u
             and sp.expand(self.equation - other.equation) == 0
+            and sp.expand(self.equilibrium - other.equilibrium) == 0
         )
 
     def __hash__(self) -> int:
-        return hash((self.y, self.u, self.L, self.B, self.monomials))
+        return hash((self.y, self.u, self.L, self.B, self.monomials, sp.expand(self.equilibrium)))
