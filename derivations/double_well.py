@@ -43,10 +43,12 @@ DERIVATION = Derivation(
         "Damped double-well (bistable) Duffing oscillator with negative linear stiffness k < 0 and "
         "hardening cubic stiffness a > 0, per unit mass, expanded about its stable equilibrium "
         "y0 = +sqrt(-k/a) (the right well): the series describes the deviation x = y - y0, so the "
-        "physical static value is y0 + c(0) of the series (the model's `equilibrium` is y0). The system above is "
-        "written with y_e = sqrt(-k/a) (k = -a y_e**2). Domain: k < 0 < a and zeta > 0 (the well is then asymptotically stable, linear resonance sqrt(-2 k)); "
-        "outside it the arguments give nan. Valid for forcing that keeps the response in the well "
-        "(no cross-well motion)."
+        "physical static value is y0 + c(0) of the series (the model's `equilibrium` is y0). The system above "
+        "is written with y_e = sqrt(-k/a) (k = -a y_e**2). Domain: k < 0 < a and zeta > 0, where "
+        "the well is asymptotically stable (L(s) = s**2 + zeta s - 2 k, linear resonance "
+        "sqrt(-2 k)); for k/a > 0 there is no well (y_e is nan, so are the results), for zeta <= 0 "
+        "no steady state. Valid for forcing that keeps the response in the well (no cross-well "
+        "motion): check convergence(...) and that |x| stays well below the distance y0 to the hump."
     ),
     argument_docs={
         "k": "Linear stiffness per unit mass (rad/s)**2, negative (the hump at y = 0).",

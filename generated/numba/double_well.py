@@ -22,9 +22,11 @@ and hardening cubic stiffness a > 0, per unit mass, expanded about its stable
 equilibrium y0 = +sqrt(-k/a) (the right well): the series describes the deviation x = y
 - y0, so the physical static value is y0 + c(0) of the series (the model's `equilibrium`
 is y0). The system above is written with y_e = sqrt(-k/a) (k = -a y_e**2). Domain: k < 0
-< a and zeta > 0 (the well is then asymptotically stable, linear resonance sqrt(-2 k));
-outside it the arguments give nan. Valid for forcing that keeps the response in the well
-(no cross-well motion).
+< a and zeta > 0, where the well is asymptotically stable (L(s) = s**2 + zeta s - 2 k,
+linear resonance sqrt(-2 k)); for k/a > 0 there is no well (y_e is nan, so are the
+results), for zeta <= 0 no steady state. Valid for forcing that keeps the response in
+the well (no cross-well motion): check convergence(...) and that |x| stays well below
+the distance y0 to the hump.
 
 Source: I. Kovacic and M. J. Brennan (eds.), The Duffing Equation: Nonlinear Oscillators
 and their Behaviour, Wiley, 2011 (the twin-well Duffing oscillator); R. L. Harne and K.
