@@ -82,19 +82,25 @@ class Equilibrium:
         return f"Equilibrium(y0={sp.sstr(self.y0)}, L(s)={sp.sstr(self.L)}, {state})"
 
 
-def static_polynomial(ode: PolynomialODE, y0: sp.Expr) -> sp.Expr:
-    """``P(y0)``: the left-hand side of ``ode`` at ``y = y0`` constant and ``u = 0``."""
+def _static_terms(ode: PolynomialODE, y0: sp.Expr) -> list[sp.Expr]:
     terms = [ode.L.subs(S, 0) * y0]
     terms += [m.coeff * y0 ** len(m.y_orders) for m in ode.monomials
               if not m.u_orders and not any(m.y_orders)]
-    return sp.Add(*terms)
+    return terms
+
+
+def static_polynomial(ode: PolynomialODE, y0: sp.Expr) -> sp.Expr:
+    """``P(y0)``: the left-hand side of ``ode`` at ``y = y0`` constant and ``u = 0``."""
+    return sp.Add(*_static_terms(ode, y0))
 
 
 def _check_static(ode: PolynomialODE, y0: sp.Expr) -> None:
     """Raise ModelError unless ``P(y0) = 0`` (exactly, or to ``_STATIC_TOL`` for numbers)."""
-    residual = static_polynomial(ode, y0)
-    if not residual.free_symbols and residual.is_number:
-        parts = sp.Add.make_args(sp.expand(residual))
+    parts = _static_terms(ode, y0)
+    residual = sp.Add(*parts)
+    if residual == 0:
+        return
+    if all(p.is_number for p in parts):
         scale = sum(abs(complex(p)) for p in parts)
         if abs(complex(residual)) <= _STATIC_TOL * scale:
             return
