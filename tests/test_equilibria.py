@@ -215,7 +215,16 @@ def test_generated_kernels_match_the_engine():
         expr = vs.kernel(SHIFTED, n).subs({sp.Symbol(p): v for p, v in vals.items()})
         ref = complex(expr.subs(dict(zip(vs.s_symbols(n), svals[:n]))))
         assert_allclose(getattr(dw, f"H{n}")(*svals[:n], *args), ref, rtol=1e-12)
-    assert vs.kernel_relation(SHIFTED, 2).explicit() is not None
+
+
+def test_second_kernel_of_the_well_by_hand():
+    """H2 = -3 a y_e H1(s1) H1(s2) H1(s1 + s2): the quadratic term 3 a y_e x**2 alone."""
+    s1, s2 = vs.s_symbols(2)
+    L = SHIFTED.L
+    a_, y_e = sp.Symbol("a"), sp.Symbol("y_e")
+    by_hand = -3 * a_ * y_e / (L.subs(SHIFTED.s, s1) * L.subs(SHIFTED.s, s2) * L.subs(SHIFTED.s, s1 + s2))
+    assert sp.cancel(vs.kernel(SHIFTED, 2) - by_hand) == 0
+    assert sp.cancel(vs.kernel_relation(SHIFTED, 2).explicit() - by_hand) == 0
 
 
 def test_in_memory_module_equals_generated():
