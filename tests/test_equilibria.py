@@ -295,3 +295,12 @@ def test_generated_c0_includes_the_equilibrium():
     y0 = np.sqrt(-float(REF["k"]) / float(REF["a"]))
     p = _public(0.5, 0.01)
     assert_allclose(dw.harmonic(**p, m=0), y0 + dw.harmonic_orders(**p, m=0).sum(axis=0), rtol=1e-14)
+
+
+def test_docstring_examples():
+    import doctest
+
+    from volterra_sym import _equilibria
+
+    result = doctest.testmod(_equilibria)
+    assert result.attempted >= 8 and result.failed == 0

@@ -162,7 +162,7 @@ def about(ode: PolynomialODE, y0: object) -> PolynomialODE:
     >>> zeta, a, w = sp.symbols("zeta a w")
     >>> well = PolynomialODE(y.diff(t, 2) + zeta*y.diff(t) - a*w**2*y + a*y**3 - u, y, u)
     >>> about(well, w).equation_str()
-    "y'' + zeta*y' + 2*a*w**2*y + 3*a*w*y**2 + a*y**3 = u"
+    "y'' + y'*zeta + 2*a*w**2*y + 3*a*w*y**2 + a*y**3 = u"
     """
     if not isinstance(ode, PolynomialODE):
         raise ModelError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
