@@ -304,3 +304,21 @@ def test_docstring_examples():
 
     result = doctest.testmod(_equilibria)
     assert result.attempted >= 8 and result.failed == 0
+
+
+def test_equilibria_of_the_shifted_model_are_the_originals_moved():
+    """In deviation coordinates the wells and the hump sit at x = 0, -2 y_e and -y_e."""
+    eqs = equilibria(SHIFTED, {"zeta": 0.2, "a": 1.0, "y_e": 1.5})
+    assert_allclose([float(SHIFTED.equilibrium.subs("y_e", 1.5) + e.y0) for e in eqs], [-1.5, 0, 1.5], atol=1e-13)
+    assert [e.stable for e in eqs] == [True, False, True]
+
+
+@pytest.mark.slow
+def test_numba_module_matches_numpy_module():
+    pytest.importorskip("numba")
+    from volterra_sym.generated.numba import double_well as nb
+
+    Om = np.linspace(0.3, 3.0, 11)
+    for m in (0, 1, 2, 3):
+        assert_allclose(nb.harmonic(Om, -1.0, 0.2, 1.0, 0.05, m=m), dw.harmonic(Om, -1.0, 0.2, 1.0, 0.05, m=m),
+                        rtol=1e-12, atol=1e-18)
