@@ -20,7 +20,7 @@ from volterra_sym import Derivation, PolynomialODE, about
 t = sp.Symbol("t")
 y, u = sp.Function("y")(t), sp.Function("u")(t)
 zeta, a, y_e = sp.symbols("zeta a y_e")
-k_pub, a_pub = sp.symbols("k a")
+k = sp.Symbol("k")  # public only: k = -a y_e**2
 
 #: The double well with k = -a y_e**2, and the model about its right well y = y_e.
 WELL = PolynomialODE(y.diff(t, 2) + zeta * y.diff(t) - a * y_e**2 * y + a * y**3 - u, y, u)
@@ -32,7 +32,7 @@ DERIVATION = Derivation(
     orders=9,
     harmonics=(0, 1, 2, 3),
     arguments=("Omega", "k", "zeta", "a", "Q0"),
-    substitutions={"y_e": sp.sqrt(-k_pub / a_pub)},
+    substitutions={"y_e": sp.sqrt(-k / a)},
     source=(
         "I. Kovacic and M. J. Brennan (eds.), The Duffing Equation: Nonlinear Oscillators and "
         "their Behaviour, Wiley, 2011 (the twin-well Duffing oscillator); R. L. Harne and K. W. Wang, "
