@@ -32,7 +32,7 @@ from ._model_checks import (
     is_complex,
 )
 from ._validation import check_positive_int
-from .errors import ModelError, NonPolynomialError
+from .errors import ModelError, NonPolynomialError, VolterraError
 
 __all__ = ["Monomial", "PolynomialODE", "s_symbols"]
 
@@ -93,6 +93,16 @@ class PolynomialODE(Printable):
         series about ``y = u = 0`` up to this total degree. Polynomial terms are
         kept whole, whatever their degree (``sin(y) + a*y**5`` with ``taylor=3``
         keeps ``a*y**5``). Without it non-polynomial terms are an error.
+    equilibrium : sympy expression, optional
+        The value ``y0`` of the output at the equilibrium this model is written
+        about (a sympy expression in the parameters, default 0): the modelled ``y``
+        is the deviation ``x`` and the physical output is ``y0 + x``. Set by
+        :func:`volterra_sym.about`.
+    about : sympy expression or number, optional
+        Write the model about this equilibrium ``y0`` instead of ``y = 0``: the
+        same as ``volterra_sym.about(PolynomialODE(equation, y, u), y0)``, but
+        usable when ``y = 0`` itself is unstable (a numeric double well, which is
+        refused about ``y = 0``).
 
     Raises
     ------
@@ -125,14 +135,32 @@ class PolynomialODE(Printable):
         params: Sequence[sp.Symbol] | None = None,
         *,
         taylor: int | None = None,
+        equilibrium: object = 0,
+        about: object = None,
     ) -> None:
+        self._build(equation, y, u, params, taylor, equilibrium)
+        if about is not None:
+            from ._equilibria import about as shift  # noqa: PLC0415 - the shift lives with the equilibria
+
+            self.__dict__.update(shift(self, about).__dict__)
+        self._check_stable()
+
+    @classmethod
+    def _unchecked(cls, equation, y, u, params=None, *, taylor=None, equilibrium=0) -> "PolynomialODE":
+        """A model built without the stability check (for linearising about any equilibrium)."""
+        out = cls.__new__(cls)
+        out._build(equation, y, u, params, taylor, equilibrium)
+        return out
+
+    def _build(self, equation, y, u, params, taylor, equilibrium) -> None:
+        """Parse and validate everything but stability (which ``about=`` checks after the shift)."""
+        self.equilibrium: sp.Expr = sp.sympify(equilibrium)
         self.y, self.u, self.t = check_functions(y, u)
         self.equation: sp.Expr = sp.expand(as_expression(equation, y, u))
         if taylor is not None:
             taylor = check_positive_int(taylor, "taylor", error=ModelError, what="a positive integer degree")
         self._parse(taylor)
         self.params: tuple[sp.Symbol, ...] = self._check_params(params)
-        self._check_stable()
 
     # ------------------------------------------------------------------ parsing
     def _derivative_symbols(self, expr: sp.Expr) -> tuple[sp.Expr, dict, dict]:
@@ -270,8 +298,21 @@ class PolynomialODE(Printable):
         raise ModelError(
             f"L(s) = {sp.sstr(self.L)} has a root with real part >= 0 (its roots: {roots}): "
             f"y = 0 is an unstable or marginal equilibrium and no Volterra series exists about "
-            f"it. Add damping, or expand about a stable equilibrium"
+            f"it. Add damping, or expand about a stable equilibrium{self._stable_equilibria_hint()}"
         )
+
+    def _stable_equilibria_hint(self) -> str:
+        """``': PolynomialODE(..., about=y0) with y0 in [...]'`` for the stable real equilibria, if any."""
+        from ._equilibria import equilibria  # noqa: PLC0415 - the equilibria need the parsed model
+
+        try:
+            stable = [e.y0 for e in equilibria(self) if e.y0 != 0 and e.stable]
+        except VolterraError:  # e.g. a static polynomial sympy cannot solve
+            return ""
+        if not stable:
+            return " (this model has no stable equilibrium)"
+        listed = ", ".join(sp.sstr(sp.N(y0, 6)) for y0 in stable)
+        return f": pass `about=y0` to PolynomialODE with y0 one of the stable equilibria {listed}"
 
     def _taylor(self, expr: sp.Expr, gens: list[sp.Symbol], degree: int) -> sp.Expr:
         """Expand each non-polynomial term to total degree ``degree``; keep polynomial terms whole."""
@@ -419,8 +460,15 @@ class PolynomialODE(Printable):
 
     def substitute(self, values: Mapping[sp.Symbol | str, object]) -> "PolynomialODE":
         """A new ODE with some parameters replaced by values or expressions."""
+        out = self._substituted(values)
+        out._check_stable()
+        return out
+
+    def _substituted(self, values: Mapping[sp.Symbol | str, object]) -> "PolynomialODE":
+        """:meth:`substitute` without the stability check (equilibria linearise any point)."""
         subs = {sym: as_value(val, sym) for sym, val in self.parameter_values(values).items()}
-        return PolynomialODE(self.equation.subs(subs), self.y, self.u)
+        return PolynomialODE._unchecked(self.equation.subs(subs), self.y, self.u,
+                                        equilibrium=self.equilibrium.subs(subs))
 
     # ----------------------------------------------------------------- display
     @staticmethod
@@ -514,6 +562,8 @@ class PolynomialODE(Printable):
             lines.append("  linear (no nonlinear terms)")
         elif self.is_odd:
             lines.append("  odd in (y, u): every even-order kernel is zero")
+        if self.equilibrium != 0:
+            lines.append(f"  about the equilibrium y0 = {sp.sstr(self.equilibrium)} (physical output y0 + {self.y.func.__name__})")
         lines.append(f"  parameters: {', '.join(map(str, self.params)) or 'none'}")
         return "\n".join(lines)
 
@@ -526,7 +576,8 @@ class PolynomialODE(Printable):
             and self.y == other.y
             and self.u == other.u
             and sp.expand(self.equation - other.equation) == 0
+            and sp.expand(self.equilibrium - other.equilibrium) == 0
         )
 
     def __hash__(self) -> int:
-        return hash((self.y, self.u, self.L, self.B, self.monomials))
+        return hash((self.y, self.u, self.L, self.B, self.monomials, sp.expand(self.equilibrium)))
