@@ -17,23 +17,24 @@ CASES = [(name, n) for name in sorted(ALL) for n in range(1, MAX_N[name] + 1)]
 
 @pytest.fixture(scope="module")
 def expanded():
-    """Ring-expanded c_n(m) of each test ODE up to its MAX_N."""
+    """Exactly expanded c_n(m) of each test ODE up to its MAX_N (polynomials in G_k, Omega, Q0, parameters)."""
     out = {}
     for name, builder in ALL.items():
         hs = harmonic_series(builder(), MAX_N[name])
-        out[name] = (hs, hs._expanded)
+        exp = hs.expansion
+        out[name] = (hs, {(n, m): exp.expression(exp.polynomial(n, m)) for n in range(1, MAX_N[name] + 1)
+                          for m in range(-n, n + 1)})
     return out
 
 
 @pytest.mark.parametrize("name, n", CASES)
 def test_equals_brute_force_tuple_sum(expanded, name, n):
     """Exact identity (expanded polynomials in G_k = 1/L(jk Omega), Q0, parameters) at every harmonic."""
-    hs, ring_values = expanded[name]
+    hs, values = expanded[name]
     ode = hs.ode
     for m in range(-n, n + 1):
         brute = brute_force_contribution(ode, n, m)
-        ours = ring_values[(n, m)].as_expr() if (n, m) in ring_values else sp.Integer(0)
-        assert sp.expand(ours - brute) == 0, (name, n, m)
+        assert sp.expand(values[(n, m)] - brute) == 0, (name, n, m)
 
 
 def test_numeric_program_conjugate_form_equals_full_form():

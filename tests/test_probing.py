@@ -20,7 +20,7 @@ import sympy as sp
 from sympy import QQ_I
 
 from conftest import ALL, a, b, c, duffing, helmholtz, k, m, quadratic_cubic, zeta
-from volterra_sym import OrderError, kernel, kernel_relation, kernel_value, s_symbols, symmetrize
+from volterra_sym import ModelError, OrderError, kernel, kernel_relation, kernel_value, s_symbols, symmetrize
 from volterra_sym._probing import H, kernel_program
 
 S = sp.Symbol("s")
@@ -222,7 +222,7 @@ def test_kernel_value_numeric_symmetric_and_block():
 
 def test_bad_orders():
     ode = duffing()
-    for bad, msg in [(0, r"\(1, 2, \.\.\.\); got 0"), (-2, "got -2"), (2.5, "got 2.5"), ("3", "got '3'"), (True, "got True")]:
+    for bad, msg in [(0, r">= 1; got 0"), (-2, "got -2"), (2.5, "got 2.5"), ("3", "got '3'"), (True, "got True")]:
         with pytest.raises(OrderError, match=rf"`n` must be a positive integer order.*{msg}"):
             kernel_relation(ode, bad)
     with pytest.raises(OrderError, match=r"`s` must hold 3 frequencies for H_3; got 2"):
@@ -231,3 +231,28 @@ def test_bad_orders():
         kernel_value(ode, 1, (1j,), {"k": 1, "zeta": 1})
     with pytest.raises(OrderError, match=r"symbolic symmetrisation of order 8 needs 40320 terms"):
         symmetrize(sp.Integer(1), s_symbols(8))
+
+
+def test_numpy_integer_orders_are_accepted():
+    ode = duffing()
+    assert kernel_relation(ode, np.int64(3)).n == 3 and kernel_relation(ode, np.int64(3)).rhs == kernel_relation(ode, 3).rhs
+
+
+@pytest.mark.parametrize("bad", ["x", None, [1, 2], sp.Symbol("y")])
+def test_entry_points_refuse_what_is_not_an_ode(bad):
+    """Issue 11, item 7: a ModelError naming `ode`, never an AttributeError from sympy or Python."""
+    from volterra_sym import brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
+
+    calls = [
+        lambda: kernel_relation(bad, 3),
+        lambda: kernel(bad, 3),
+        lambda: kernel_program(bad, 3),
+        lambda: kernel_value(bad, 1, (1j,), {}),
+        lambda: harmonic_program(bad, 3),
+        lambda: harmonic_series(bad, 3),
+        lambda: harmonic_value(bad, 1.0, 0.1, {}, order=3),
+        lambda: brute_force_contribution(bad, 3, 1),
+    ]
+    for call in calls:
+        with pytest.raises(ModelError, match=r"`ode` must be a PolynomialODE, e\.g\. PolynomialODE\(.*got "):
+            call()

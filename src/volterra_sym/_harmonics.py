@@ -30,18 +30,21 @@ from __future__ import annotations
 
 import itertools
 from functools import cached_property
-from typing import Iterable, Mapping
+from typing import Mapping
 
 import numpy as np
 import sympy as sp
-from sympy.polys.rings import ring
 from sympy.printing.defaults import Printable
 
-from .errors import ModelError, OrderError
-from ._model import S, PolynomialODE
-from ._probing import H, _factor_list, _param_env, check_order, kernel
-from ._program import Program, interpret
+from .errors import ModelError, OrderError, VolterraError
+from ._convolution import OMEGA, Q0, Convolution, input_coeff
+from ._expansion import Expansion, Poly
+from ._model import S, Monomial, PolynomialODE
+from ._probing import H, _param_env, check_ode, check_order, kernel
+from ._program import Program
 from ._progress import progress_iter
+from ._symbols import inverse_symbol
+from ._validation import check_int
 
 __all__ = [
     "OMEGA",
@@ -54,19 +57,13 @@ __all__ = [
     "G",
 ]
 
-#: Forcing frequency (rad/s) and amplitude symbols used by every harmonic expression.
-OMEGA = sp.Symbol("Omega", real=True)
-Q0 = sp.Symbol("Q0", real=True)
+#: ``G(m)``: the symbol of ``1/L(j m Omega)`` (an alias of :func:`volterra_sym._symbols.inverse_symbol`).
+G = inverse_symbol
+#: ``U_k`` of the forcing (kept under its old name for the tests of the conventions).
+_input_coeff = input_coeff
 
-
-def G(m: int) -> sp.Symbol:
-    """Symbol standing for ``1/L(j m Omega)`` inside harmonic programs."""
-    return sp.Symbol(f"G_{m}" if m >= 0 else f"G_m{-m}", complex=True)
-
-
-def _input_coeff(k: int) -> sp.Expr:
-    """``U_k`` of ``Q0 sin(Omega t)``: ``-j Q0/2`` at ``k = +1`` and ``+j Q0/2`` at ``k = -1``."""
-    return -sp.I * Q0 / 2 if k == 1 else sp.I * Q0 / 2
+#: The expansion stops (with an :class:`OrderError`) when one order's tables hold more terms than this.
+MAX_EXPANDED_TERMS = 400_000
 
 
 def _check_symbols(ode: PolynomialODE) -> None:
@@ -77,6 +74,48 @@ def _check_symbols(ode: PolynomialODE) -> None:
             )
 
 
+class _ProgramAlgebra:
+    """The recursion's values as sympy expressions, every table entry a named program assignment."""
+
+    zero = sp.Integer(0)
+
+    def __init__(self, ode: PolynomialODE, prog: Program, conjugate: bool) -> None:
+        self.ode, self.prog, self.conj = ode, prog, conjugate
+        self._inverse: dict[int, sp.Expr] = {}
+
+    def is_zero(self, value: sp.Expr) -> bool:
+        return value == 0
+
+    def inverse(self, m: int) -> sp.Expr:
+        if m not in self._inverse:
+            if self.conj and m < 0:
+                self._inverse[m] = sp.conjugate(self.inverse(-m))
+            else:
+                self._inverse[m] = self.prog.assign(inverse_symbol(m), 1 / self.ode.L.subs(S, sp.I * m * OMEGA))
+        return self._inverse[m]
+
+    def drive(self, m: int) -> sp.Expr:
+        return self.ode.B.subs(S, sp.I * m * OMEGA) * input_coeff(m)
+
+    def input(self, m: int, d: int) -> sp.Expr:
+        return (sp.I * m * OMEGA) ** d * input_coeff(m) if d else input_coeff(m)
+
+    def derivative(self, m: int, d: int, value: sp.Expr) -> sp.Expr:
+        return (sp.I * m * OMEGA) ** d * value
+
+    def coefficient(self, index: int, mono: Monomial) -> sp.Expr:
+        return mono.coeff
+
+    def total(self, terms: list) -> sp.Expr:
+        return sp.Add(*terms)
+
+    def name(self, label: str, value: sp.Expr) -> sp.Expr:
+        return self.prog.assign(label, value)
+
+    def conjugate(self, value: sp.Expr) -> sp.Expr:
+        return sp.conjugate(value)
+
+
 def harmonic_program(
     ode: PolynomialODE, order: int, *, conjugate: bool = False, progress: bool | None = None
 ) -> Program:
@@ -84,7 +123,7 @@ def harmonic_program(
 
     Outputs are keyed ``(n, m)`` for ``|m| <= n``, ``m = n mod 2`` (all other
     contributions vanish). The program reads ``Omega``, ``Q0``, the parameters and
-    the assignments ``G_m = 1/L(j m Omega)``.
+    the assignments ``G_m = 1/L(j m Omega)`` (symbols :func:`G`).
 
     Parameters
     ----------
@@ -95,132 +134,29 @@ def harmonic_program(
     progress : bool or None
         Progress bar over the orders (:mod:`volterra_sym._progress`; None: package default).
     """
+    ode = check_ode(ode)
     order = check_order(order, "order")
     _check_symbols(ode)
     prog = Program(inputs=(OMEGA, Q0, *ode.params))
-    Gv: dict[int, sp.Expr] = {}
-
-    def g(m: int) -> sp.Expr:
-        if m not in Gv:
-            if conjugate and m < 0:
-                Gv[m] = sp.conjugate(g(-m))
-            else:
-                Gv[m] = prog.assign(G(m).name, 1 / ode.L.subs(S, sp.I * m * OMEGA))
-        return Gv[m]
-
-    Y: dict[tuple[int, int], sp.Expr] = {}
-    kinds = sorted({f for mono in ode.monomials for f in _factor_list(mono)})
-    F: dict[tuple[str, int], dict[tuple[int, int], sp.Expr]] = {f: {} for f in kinds}
-    # partial products P[(mono index, r)][(n, m)] over the first r factors, r >= 2
-    P: dict[tuple[int, int], dict[tuple[int, int], sp.Expr]] = {}
-
-    def harmonics_of(n: int) -> list[int]:
-        ms = list(range(-n, n + 1, 2))
-        if conjugate:  # negative harmonics read their positive partners: do those first
-            ms.sort(key=lambda m: (m < 0, abs(m)))
-        return ms
-
-    orders = progress_iter(range(1, order + 1), desc=f"harmonic program, order {order}", unit="order", progress=progress)
-    for n in orders:
-        # 1. partial products at order n (they only read orders < n)
-        for mi, mono in enumerate(ode.monomials):
-            factors = _factor_list(mono)
-            for r in range(2, len(factors) + 1):
-                if r > n:
-                    break
-                table = P.setdefault((mi, r), {})
-                prev = F[factors[0]] if r == 2 else P[(mi, r - 1)]
-                fr = F[factors[r - 1]]
-                for m in harmonics_of(n):
-                    if conjugate and m < 0:
-                        pos = table.get((n, -m), 0)
-                        table[(n, m)] = sp.conjugate(pos) if pos != 0 else sp.Integer(0)
-                        continue
-                    terms = []
-                    for (n1, m1), v1 in prev.items():
-                        if n1 >= n:
-                            continue
-                        v2 = fr.get((n - n1, m - m1))
-                        if v2 is not None and v2 != 0 and v1 != 0:
-                            terms.append(v1 * v2)
-                    if terms:
-                        table[(n, m)] = prog.assign(f"P{mi}_{r}_{n}_{_mname(m)}", sp.Add(*terms))
-        # 2. the contributions c_n(m)
-        for m in harmonics_of(n):
-            if conjugate and m < 0:
-                pos = Y[(n, -m)]
-                Y[(n, m)] = sp.conjugate(pos) if pos != 0 else sp.Integer(0)
-                continue
-            acc = ode.B.subs(S, sp.I * m * OMEGA) * _input_coeff(m) if n == 1 else sp.Integer(0)
-            for mi, mono in enumerate(ode.monomials):
-                table = P.get((mi, len(_factor_list(mono))), {})
-                if (n, m) in table:
-                    acc -= mono.coeff * table[(n, m)]
-            Y[(n, m)] = prog.assign(f"Y_{n}_{_mname(m)}", g(m) * acc) if acc != 0 else sp.Integer(0)
-        # 3. factor series at order n
-        for kind, d in kinds:
-            for m in harmonics_of(n):
-                if kind == "y":
-                    val = (sp.I * m * OMEGA) ** d * Y[(n, m)] if d else Y[(n, m)]
-                elif n == 1:
-                    val = (sp.I * m * OMEGA) ** d * _input_coeff(m) if d else _input_coeff(m)
-                else:
-                    continue
-                if val != 0:
-                    F[(kind, d)][(n, m)] = val
-    for (n, m), v in Y.items():
-        prog.outputs[(n, m)] = v
+    conv = Convolution(ode, _ProgramAlgebra(ode, prog, conjugate), conjugate=conjugate)
+    for _ in progress_iter(range(order), desc=f"harmonic program, order {order}", unit="order", progress=progress):
+        conv.advance()
+    prog.outputs.update(conv.Y)
     return prog
 
 
-def _mname(m: int) -> str:
-    return str(m) if m >= 0 else f"m{-m}"
+def _real_array(value: object, name: str, what: str) -> np.ndarray:
+    """``value`` as a float array, or a :class:`VolterraError` naming ``name``."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biuf":
+        kind = "complex" if arr.dtype.kind == "c" else type(value).__name__
+        raise VolterraError(f"`{name}` must be real ({what}); got a {kind} value {value!r:.60}")
+    return arr.astype(float)
 
 
-class _Ring:
-    """Exact expansion of programs in a sparse polynomial ring (sympy.polys.rings)."""
-
-    def __init__(self, ode: PolynomialODE, ms: Iterable[int]) -> None:
-        self.ms = sorted(set(ms))
-        gsyms = [G(m) for m in self.ms]
-        try:
-            gens = [*gsyms, OMEGA, Q0, *ode.params]
-            self.R, *_ = ring(gens, sp.QQ_I)
-            for mono in ode.monomials:
-                self.R.from_expr(mono.coeff)
-            self.ground: set = set()
-        except Exception:  # non-polynomial coefficients: keep parameters in the ground domain
-            gens = [*gsyms, OMEGA, Q0]
-            self.R, *_ = ring(gens, sp.EX)
-            self.ground = set(ode.params)
-        self.env = {s: g for s, g in zip(gens, self.R.gens)}
-        self.gsyms = gsyms
-
-    def const(self, expr: sp.Expr):
-        return self.R.ground_new(self.R.domain.from_sympy(expr))
-
-    def evaluate(self, prog: Program) -> dict:
-        env = dict(self.env)
-        values = {}
-        for sym, expr in prog.assignments:
-            if sym.name.startswith("G_"):
-                continue  # G_m stay generators
-            env[sym] = self._interp(expr, env)
-        for key, expr in prog.outputs.items():
-            values[key] = self._interp(sp.sympify(expr), env)
-        return values
-
-    def _interp(self, expr, env):
-        if self.ground and expr.free_symbols <= self.ground:
-            return self.const(expr)
-        if isinstance(expr, sp.Mul) and self.ground:
-            coeff = [a for a in expr.args if a.free_symbols <= self.ground]
-            rest = [a for a in expr.args if not a.free_symbols <= self.ground]
-            out = self.const(sp.Mul(*coeff))
-            for a in rest:
-                out = out * self._interp(a, env)
-            return out
-        return interpret(expr, env, self.const)
+def equilibrium(ode: PolynomialODE) -> sp.Expr:
+    """The equilibrium the series is taken about (``ode.equilibrium``, 0 when it has none)."""
+    return sp.sympify(getattr(ode, "equilibrium", 0))
 
 
 def harmonic_value(
@@ -238,20 +174,37 @@ def harmonic_value(
     ``Omega``, ``Q0_value`` and the parameter values may be numpy arrays that
     broadcast together. Returns the sum over orders, or with ``per_order=True`` a
     dict ``n -> c_n(m)``. An independent check of the generated evaluators: it
-    interprets the engine's program directly, without code generation.
+    interprets the engine's program directly, without code generation. ``c(0)`` is
+    the equilibrium of the ODE (its ``equilibrium``, 0 when it has none) plus the
+    series' static offset; the per-order values exclude the equilibrium.
+
+    Raises
+    ------
+    OrderError
+        ``m`` is not an integer, or ``order`` not a positive integer.
+    VolterraError
+        ``Omega`` or ``Q0_value`` is not real.
     """
+    ode = check_ode(ode)
     order = check_order(order, "order")
+    m = check_int(m, "m", what="an integer harmonic")
+    Om = _real_array(Omega, "Omega", "a forcing frequency in rad/s")
+    q0 = _real_array(Q0_value, "Q0_value", "a forcing amplitude")
     prog = harmonic_program(ode, order)
-    env = {k: np.asarray(v, dtype=complex) for k, v in _param_env(ode, values, scalar=False).items()}
-    Om = np.asarray(Omega, dtype=float)
+    params = _param_env(ode, values, scalar=False)
+    env = {k: np.asarray(v, dtype=complex) for k, v in params.items()}
     env[OMEGA] = Om.astype(complex)
-    env[Q0] = np.asarray(Q0_value, dtype=complex)
+    env[Q0] = q0.astype(complex)
     keys = [(n, m) for n in range(1, order + 1) if prog.outputs.get((n, m), 0) != 0]
-    values = prog.pruned(keys).evaluate(env, complex)
-    out = {n: values.get((n, m), 0j) for n in range(1, order + 1)}
+    out = prog.pruned(keys).evaluate(env, complex)
+    out = {n: out.get((n, m), 0j) for n in range(1, order + 1)}
     if per_order:
         return out
-    return sum(out.values())
+    total = sum(out.values())
+    y0 = equilibrium(ode)
+    if m == 0 and y0 != 0:
+        total = total + sp.lambdify(list(ode.params), y0, "numpy")(*(params[p] for p in ode.params))
+    return total
 
 
 class HarmonicSeries(Printable):
@@ -263,10 +216,14 @@ class HarmonicSeries(Printable):
       Eq. OutputFT is written), ``Q0`` and the nonlinear coefficients;
     * ``"explicit"``: the same with ``H_1`` replaced by ``B/L`` (fully explicit);
     * ``"nested"``: the unexpanded nested form straight from the recursion.
+
+    The expanded forms are computed exactly (:mod:`volterra_sym._expansion`), order
+    by order as they are asked for; ``c(0)`` from :meth:`total` includes the ODE's
+    equilibrium (its ``equilibrium``, 0 when it has none).
     """
 
     def __init__(self, ode: PolynomialODE, order: int) -> None:
-        self.ode = ode
+        self.ode = check_ode(ode)
         self.order = check_order(order, "order")
         self.program = harmonic_program(ode, self.order)
 
@@ -280,47 +237,53 @@ class HarmonicSeries(Printable):
         return repr(self)
 
     @cached_property
-    def _expanded(self) -> dict:
-        ms = [int(s.name[2:]) if not s.name.startswith("G_m") else -int(s.name[3:])
-              for s, _ in self.program.assignments if s.name.startswith("G_")]
-        self._ring = _Ring(self.ode, ms)
-        return self._ring.evaluate(self.program)
+    def expansion(self) -> Expansion:
+        """The exact polynomials behind the ``"H1"`` and ``"explicit"`` forms (computed on demand)."""
+        return Expansion(self.ode, self.order, on_order=_check_size)
 
     def _check(self, n: int, m: int) -> None:
         check_order(n, "n", self.order)
-        if not isinstance(m, (int, np.integer)) or isinstance(m, bool):
-            raise OrderError(f"`m` must be an integer harmonic; got {m!r}")
+        check_int(m, "m", what="an integer harmonic")
 
     def contribution(self, n: int, m: int = 1, form: str = "H1") -> sp.Expr:
         """The closed-form contribution ``c_n(m)`` of order ``n`` at harmonic ``m``."""
         self._check(n, m)
+        if form not in ("H1", "explicit", "nested"):
+            raise OrderError(f"`form` must be 'H1', 'explicit' or 'nested'; got {form!r}")
         if abs(m) > n or (n - m) % 2:
             return sp.Integer(0)
         if form == "nested":
             return self.program.pruned([(n, m)]).expressions()[(n, m)]
-        if form not in ("H1", "explicit"):
-            raise OrderError(f"`form` must be 'H1', 'explicit' or 'nested'; got {form!r}")
-        poly = self._expanded[(n, m)]
-        expr = poly.as_expr() if hasattr(poly, "as_expr") else sp.sympify(poly)
-        return expr.xreplace(self._g_subs(form))
+        return self.expansion.expression(self.expansion.polynomial(n, m), self._inverse(form))
 
-    def _g_subs(self, form: str) -> dict:
+    def _inverse(self, form: str) -> dict[int, sp.Expr]:
+        """``k -> 1/L(j k Omega)`` in ``form``: ``H_1(j k Omega)/B(j k Omega)`` or ``1/L`` expanded."""
         out = {}
-        h1 = H(1)
-        for sym in self._ring.gsyms:
-            name = sym.name
-            m = -int(name[3:]) if name.startswith("G_m") else int(name[2:])
-            s_m = sp.I * m * OMEGA
+        for k in range(-self.order, self.order + 1):
+            s_k = sp.I * k * OMEGA
             if form == "H1" and self.ode.B != 0:
-                out[sym] = h1(s_m) / self.ode.B.subs(S, s_m)
+                out[k] = H(1)(s_k) / self.ode.B.subs(S, s_k)
             else:
-                out[sym] = 1 / sp.expand(self.ode.L.subs(S, s_m))
+                out[k] = 1 / sp.expand(self.ode.L.subs(S, s_k))
         return out
 
     def total(self, m: int = 1, order: int | None = None, form: str = "H1") -> sp.Expr:
-        """``c(m)`` truncated at ``order`` (default: the series order)."""
+        """``c(m)`` truncated at ``order`` (default: the series order).
+
+        ``c(0)`` is the equilibrium (``ode.equilibrium``, 0 when absent) plus the
+        static offset of the series; :meth:`contribution` never includes it.
+        """
         order = self.order if order is None else check_order(order, "order", self.order)
-        return sp.Add(*(self.contribution(n, m, form) for n in range(1, order + 1)))
+        self._check(1, m)
+        if form == "nested":
+            parts = [self.contribution(n, m, form) for n in range(1, order + 1)]
+        else:  # one polynomial over the orders: one conversion to sympy
+            self.contribution(1, 1, form)  # checks the form
+            poly = Poly.sum(self.expansion.polynomial(n, m) for n in range(1, order + 1) if (n - m) % 2 == 0)
+            parts = [self.expansion.expression(poly, self._inverse(form))]
+        if m == 0:
+            parts.insert(0, equilibrium(self.ode))
+        return sp.Add(*parts)
 
     def _latex(self, printer) -> str:
         # every non-zero c_n(m), m >= 0 (c(-m) is the conjugate), grouped by harmonic;
@@ -337,6 +300,16 @@ class HarmonicSeries(Printable):
         return r"\begin{aligned}" + r"\\ ".join(rows) + r"\end{aligned}"
 
 
+def _check_size(n: int, expansion: Expansion) -> None:
+    """Refuse to go on when one order's expanded tables exceed :data:`MAX_EXPANDED_TERMS` terms."""
+    size = sum(len(v) for (k, _), v in expansion.convolution.Y.items() if k == n)
+    if size > MAX_EXPANDED_TERMS:
+        raise OrderError(
+            f"the expanded c_{n}(m) hold {size} terms (more than {MAX_EXPANDED_TERMS}): orders >= {n} "
+            "cannot be expanded in reasonable time; use form='nested', or harmonic_value/compile_module for numbers"
+        )
+
+
 def harmonic_series(ode: PolynomialODE, order: int) -> HarmonicSeries:
     """Harmonic contributions ``c_n(m)`` of ``ode`` for ``u = Q0 sin(Omega t)``, ``n <= order``."""
     return HarmonicSeries(ode, order)
@@ -348,7 +321,9 @@ def brute_force_contribution(ode: PolynomialODE, n: int, m: int) -> sp.Expr:
     Returns an expanded polynomial in the ``G_k = 1/L(j k Omega)`` symbols, ``Q0``
     and the parameters (comparable with ``HarmonicSeries`` ring values).
     """
+    ode = check_ode(ode)
     n = check_order(n, "n", 10)
+    m = check_int(m, "m", what="an integer harmonic")
     block = kernel(ode, n)
     svars = sp.symbols(f"s1:{n + 1}")
     lvals = {}

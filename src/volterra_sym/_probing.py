@@ -29,7 +29,6 @@ import math
 from functools import lru_cache
 from typing import Iterator, Mapping, Sequence
 
-import numpy as np
 import sympy as sp
 from sympy.printing.defaults import Printable
 
@@ -37,6 +36,7 @@ from .errors import ModelError, OrderError
 from ._model import S, PolynomialODE, s_symbols
 from ._program import Program
 from ._progress import progress_iter
+from ._validation import check_positive_int
 
 __all__ = [
     "KernelRelation",
@@ -46,6 +46,7 @@ __all__ = [
     "symmetrize",
     "kernel_value",
     "check_order",
+    "check_ode",
     "H",
 ]
 
@@ -56,14 +57,18 @@ def H(n: int) -> sp.Function:
 
 
 def check_order(n: object, name: str = "n", maximum: int | None = None) -> int:
-    """Validate an order argument: a positive integer (numpy integers accepted)."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise OrderError(f"`{name}` must be a positive integer order; got {n!r}")
-    if n < 1:
-        raise OrderError(f"`{name}` must be a positive integer order (1, 2, ...); got {n}")
-    if maximum is not None and n > maximum:
-        raise OrderError(f"`{name}` = {n} exceeds the maximum {maximum}")
-    return int(n)
+    """Validate an order argument: a positive integer (numpy integers accepted), at most ``maximum``."""
+    return check_positive_int(n, name, maximum=maximum, what="a positive integer order")
+
+
+def check_ode(ode: object, name: str = "ode") -> PolynomialODE:
+    """``ode`` itself if it is a :class:`PolynomialODE`, else a :class:`ModelError` naming ``name``."""
+    if not isinstance(ode, PolynomialODE):
+        raise ModelError(
+            f"`{name}` must be a PolynomialODE, e.g. PolynomialODE(y.diff(t, 2) + k*y + a*y**3 - u, y, u); "
+            f"got {type(ode).__name__} {ode!r:.60}"
+        )
+    return ode
 
 
 def compositions(total: int, parts: int, allowed: frozenset[int] | None = None) -> Iterator[tuple[int, ...]]:
@@ -138,6 +143,7 @@ def kernel_relation(ode: PolynomialODE, n: int) -> KernelRelation:
     system) are left out of the right-hand side; if ``H_n`` itself is zero the
     relation reads ``H_n = 0`` and :attr:`KernelRelation.note` says why.
     """
+    ode = check_ode(ode)
     n = check_order(n)
     svars = s_symbols(n)
     total = sum(svars)
@@ -187,6 +193,7 @@ def kernel_program(
     partial products over intervals, at polynomial cost in ``n``. The output key is
     ``n``.
     """
+    ode = check_ode(ode)
     n = check_order(n)
     svars = tuple(svars) if svars is not None else s_symbols(n)
     prog = Program(inputs=(*svars, *ode.params))
@@ -202,7 +209,7 @@ def kernel_program(
             j = i + length - 1
             total = sp.Add(*svars[i : j + 1])
             acc = ode.B.subs(S, svars[i]) if length == 1 else sp.Integer(0)
-            for mi, mono in enumerate(ode.monomials):
+            for mono in ode.monomials:
                 factors = _factor_list(mono)
                 if len(factors) > length:
                     continue
@@ -244,6 +251,7 @@ def kernel(ode: PolynomialODE, n: int, *, h1: bool = False) -> sp.Expr:
         The block (unsymmetrised) kernel in ``s1..sn``; use :func:`symmetrize` for
         the symmetric kernel.
     """
+    ode = check_ode(ode)
     n = check_order(n)
     expr = _kernel_cached(ode, n)
     if not h1:
@@ -303,6 +311,7 @@ def kernel_value(
         (the symmetric kernel; affordable for ``n <= 9``); False returns the block
         kernel value.
     """
+    ode = check_ode(ode)
     n = check_order(n)
     if len(s) != n:
         raise OrderError(f"`s` must hold {n} frequencies for H_{n}; got {len(s)}")

@@ -42,12 +42,16 @@ class Program:
     assignments: list[tuple[sp.Symbol, sp.Expr]] = field(default_factory=list)
     outputs: dict[Any, sp.Expr] = field(default_factory=dict)
 
-    def assign(self, name: str, expr: sp.Expr) -> sp.Expr:
-        """Append ``name = expr`` and return the symbol (or ``expr`` itself if trivial)."""
+    def assign(self, name: str | sp.Symbol, expr: sp.Expr) -> sp.Expr:
+        """Append ``name = expr`` and return the symbol (or ``expr`` itself if trivial).
+
+        ``name`` is a string (a complex symbol of that name is made) or the target symbol
+        itself (e.g. a registered one, :mod:`volterra_sym._symbols`).
+        """
         expr = sp.sympify(expr)
         if expr.is_Atom or (isinstance(expr, sp.Mul) and len(expr.args) == 2 and expr.args[0].is_Number and expr.args[1].is_Symbol):
             return expr
-        sym = sp.Symbol(name, complex=True)
+        sym = name if isinstance(name, sp.Symbol) else sp.Symbol(name, complex=True)
         self.assignments.append((sym, expr))
         return sym
 

@@ -12,21 +12,21 @@ inwards (common factors of every tail pulled out, numbers folded into the innerm
 polynomial, a greedy Horner scheme for each sum), evaluated in place; the per-order
 ``harmonic_orders`` evaluates the forms one by one.
 
-The expansion interprets the engine's harmonic program in a sparse polynomial ring
-(:mod:`sympy.polys.rings`) with the ``G_k`` as generators; it is exact (Gaussian
-rationals).
+The expansion is the package's one exact expansion (:mod:`volterra_sym._expansion`),
+computed order by order and only as far as the forms stay short.
 """
 
 from __future__ import annotations
 
+from typing import Iterable
+
 import sympy as sp
-from sympy.polys.rings import ring
 
-from .._harmonics import OMEGA, Q0, harmonic_program
+from .._expansion import Expansion
 from .._model import PolynomialODE
-from .._program import interpret
+from .._probing import check_ode, check_order
 
-__all__ = ["explicit_contributions", "g_index"]
+__all__ = ["explicit_contributions"]
 
 #: Expansion stops at the first order whose contribution has more terms than this.
 MAX_TERMS = 40
@@ -34,13 +34,7 @@ MAX_TERMS = 40
 MAX_ORDER = 9
 
 
-def g_index(sym: sp.Symbol) -> int:
-    """``k`` of the program symbol ``G_k`` / ``G_mk`` (``1/L(j k Omega)``)."""
-    name = sym.name
-    return -int(name[3:]) if name.startswith("G_m") else int(name[2:])
-
-
-def explicit_contributions(ode: PolynomialODE, order: int, harmonics) -> dict[int, dict[int, sp.Expr]]:
+def explicit_contributions(ode: PolynomialODE, order: int, harmonics: Iterable[int]) -> dict[int, dict[int, sp.Expr]]:
     """Factored ``c_n(m)`` for each ``m`` in ``harmonics`` and the low orders where they stay short.
 
     Returns
@@ -48,44 +42,26 @@ def explicit_contributions(ode: PolynomialODE, order: int, harmonics) -> dict[in
     dict
         ``m -> {n: expr}`` for consecutive nonzero orders ``n`` from the first one,
         stopping at the first order with more than :data:`MAX_TERMS` terms (or above
-        :data:`MAX_ORDER`); expressions are in the program's ``G_k``/``G_mk`` symbols,
-        ``Omega``, ``Q0`` and the ODE parameters. Empty when the coefficients are
-        not polynomial in the parameters.
+        :data:`MAX_ORDER`); expressions are in the symbols ``G_k``
+        (:func:`~volterra_sym._symbols.inverse_symbol`), ``Omega``, ``Q0`` and the ODE
+        parameters. Empty when a coefficient of the ODE is not a polynomial in the
+        parameters with Gaussian-rational numbers (the recursion is used instead).
     """
-    top = min(order, MAX_ORDER)
-    prog = harmonic_program(ode, top)
-    gsyms = [s for s, _ in prog.assignments if s.name.startswith("G_")]
-    gens = [*gsyms, OMEGA, Q0, *ode.params]
-    try:
-        R, *_ = ring(gens, sp.QQ_I)
-        for mono in ode.monomials:
-            R.from_expr(mono.coeff)
-        for c in (ode.L, ode.B):
-            R.from_expr(sp.expand(c).subs(sp.Symbol("s"), 1))
-    except Exception:  # coefficients that are not polynomial: the recursion only
+    ode = check_ode(ode)
+    top = min(check_order(order, "order"), MAX_ORDER)
+    expansion = Expansion(ode, top)
+    if not expansion.exact:
         return {}
-    env = {s: g for s, g in zip(gens, R.gens)}
-
-    def const(e: sp.Expr):
-        return R.ground_new(R.domain.from_sympy(e))
-
-    cache: dict = {}
-    values: dict = {}
-    out: dict[int, dict[int, sp.Expr]] = {m: {} for m in harmonics}
-    done = {m: False for m in harmonics}
-    for sym, expr in prog.assignments:
-        if sym.name.startswith("G_"):
-            continue
-        env[sym] = interpret(expr, env, const, cache)
+    out: dict[int, dict[int, sp.Expr]] = {}
     for m in harmonics:
-        for n in range(1, top + 1):
-            e = prog.outputs.get((n, m), 0)
-            if e == 0 or done[m]:
+        forms = {}
+        for n in (n for n in range(abs(m) or 1, top + 1) if (n - m) % 2 == 0):
+            poly = expansion.polynomial(n, m)
+            if not poly:
                 continue
-            poly = interpret(sp.sympify(e), env, const, cache)
-            if len(poly.terms()) > MAX_TERMS:
-                done[m] = True
-                continue
-            values[(n, m)] = poly
-            out[m][n] = sp.factor_terms(poly.as_expr())
-    return {m: v for m, v in out.items() if v}
+            if len(poly) > MAX_TERMS:
+                break
+            forms[n] = sp.factor_terms(expansion.expression(poly))
+        if forms:
+            out[m] = forms
+    return out
