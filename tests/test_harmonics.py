@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from conftest import ALL, a, duffing, helmholtz, input_nonlinearity
-from volterra_sym import OMEGA, Q0, OrderError, ModelError, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
+from volterra_sym import OMEGA, Q0, ModelError, OrderError, PolynomialODE, VolterraError, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
 from volterra_sym._harmonics import G
 from volterra_sym._probing import H
 
@@ -151,3 +151,54 @@ def test_harmonic_value_broadcasts_arrays_and_program_evaluates_conjugates():
     out = prog.evaluate(env)
     np.testing.assert_allclose(sum(out[(n, 1)] for n in (1, 3, 5)), grid[0], rtol=1e-13, atol=0)
     np.testing.assert_allclose(out[(3, -1)], np.conj(out[(3, 1)]), rtol=1e-15, atol=0)
+
+
+def _rational_coefficient_ode():
+    """y'' + zeta y' + k y + b y**2 + a/(1 + k) y**3 = u: a coefficient not polynomial in the parameters."""
+    from conftest import D, b, k, t, u, y, zeta
+
+    return PolynomialODE(D(y, 2) + zeta * D(y) + k * y + b * y**2 + a / (1 + k) * y**3 - u, y, u)
+
+
+def test_rational_coefficient_beside_another_parameter_expands():
+    """Issue 11, item 5: total(m=1) raised KeyError: b; now exact (brute force) and right numerically."""
+    ode = _rational_coefficient_ode()
+    hs = harmonic_series(ode, 3)
+    assert hs.total(m=1).has(H(1)) and hs.total(m=1).has(sp.Symbol("b"))
+    exp = hs.expansion
+    for m in (-1, 1, 3):
+        assert sp.expand(exp.expression(exp.polynomial(3, m)) - brute_force_contribution(ode, 3, m)) == 0
+    vals = {"k": 1.3, "zeta": 0.2, "b": 0.4, "a": 0.7}
+    point = {sp.Symbol(n): v for n, v in vals.items()} | {OMEGA: 0.9, Q0: 0.3}
+    explicit = complex(hs.total(m=1, form="explicit").subs(point))
+    np.testing.assert_allclose(explicit, harmonic_value(ode, 0.9, 0.3, vals, order=3), rtol=1e-12, atol=0)
+
+
+def test_harmonic_value_refuses_a_non_integer_harmonic_and_a_complex_frequency():
+    """Issue 11, item 6: m=1.5 returned 0j; a complex Omega raised a raw TypeError."""
+    ode = duffing()
+    vals = {"k": 1.0, "zeta": 0.1, "a": 0.2}
+    with pytest.raises(OrderError, match=r"`m` must be an integer harmonic; got 1\.5"):
+        harmonic_value(ode, 1.0, 0.1, vals, m=1.5, order=3)
+    with pytest.raises(VolterraError, match=r"`Omega` must be real \(a forcing frequency in rad/s\); got a complex"):
+        harmonic_value(ode, 1.0 + 0.5j, 0.1, vals, order=3)
+    with pytest.raises(VolterraError, match=r"`Q0_value` must be real"):
+        harmonic_value(ode, 1.0, "big", vals, order=3)
+    same = harmonic_value(ode, 1.0, 0.1, vals, m=np.int64(1), order=3)
+    assert same == harmonic_value(ode, 1.0, 0.1, vals, m=1, order=3)
+
+
+def test_static_harmonic_includes_the_equilibrium():
+    """c(0) is the equilibrium (``ode.equilibrium``) plus the series offset; per-order values exclude it."""
+    ode = helmholtz()
+    kk, bb = sp.symbols("k b")
+    ode.equilibrium = bb / kk  # what the shifted model (issue 11) carries; any expression in the parameters
+    hs = harmonic_series(ode, 4)
+    series = hs.contribution(2, 0) + hs.contribution(4, 0)
+    assert sp.expand(hs.total(m=0) - bb / kk - series) == 0
+    assert sp.expand(hs.total(m=2) - hs.contribution(2, 2) - hs.contribution(4, 2)) == 0
+    vals = {"k": 1.5, "zeta": 0.2, "b": 0.3}
+    per_order = harmonic_value(ode, 0.8, 0.2, vals, m=0, order=4, per_order=True)
+    total = harmonic_value(ode, 0.8, 0.2, vals, m=0, order=4)
+    np.testing.assert_allclose(total, 0.3 / 1.5 + sum(per_order.values()), rtol=1e-14, atol=0)
+    np.testing.assert_allclose(per_order[2], harmonic_value(helmholtz(), 0.8, 0.2, vals, m=0, order=2), rtol=1e-14, atol=0)
