@@ -202,3 +202,29 @@ def test_static_harmonic_includes_the_equilibrium():
     total = harmonic_value(ode, 0.8, 0.2, vals, m=0, order=4)
     np.testing.assert_allclose(total, 0.3 / 1.5 + sum(per_order.values()), rtol=1e-14, atol=0)
     np.testing.assert_allclose(per_order[2], harmonic_value(helmholtz(), 0.8, 0.2, vals, m=0, order=2), rtol=1e-14, atol=0)
+
+
+def test_expansion_refuses_orders_predicted_beyond_the_budget(monkeypatch):
+    """The honest bound: an order whose expansion would be too large is refused before it is computed."""
+    import volterra_sym._harmonics as harmonics_module
+
+    monkeypatch.setattr(harmonics_module, "MAX_EXPANDED_TERMS", 1500)
+    hs = harmonic_series(ALL["quadratic_cubic"](), 9)
+    assert hs.contribution(5, 1) != 0  # small orders expand
+    with pytest.raises(OrderError, match=r"order 8 would hold about 3\.1e\+03 terms .*form='nested'"):
+        hs.total(m=1)
+    assert hs.expansion.done == 7  # order 8 was never started
+    assert hs.contribution(9, 1, "nested") != 0
+    sizes = hs.expansion.sizes
+    assert hs.expansion.predicted_terms(8) == pytest.approx(sizes[7] ** 2 / sizes[6])
+
+
+def test_ground_domain_is_decided_from_the_numbers():
+    from volterra_sym._expansion import ground_domain
+
+    assert ground_domain([sp.Integer(3), sp.Integer(-1)]) == sp.ZZ
+    assert ground_domain([sp.Rational(1, 2), sp.Float(0.3)]) == sp.QQ
+    assert ground_domain([sp.I, sp.Integer(2)]) == sp.ZZ_I
+    assert ground_domain([sp.I / 3]) == sp.QQ_I
+    assert ground_domain([sp.sqrt(2)]) == sp.EX
+    assert harmonic_series(duffing(), 3).expansion.algebra.domain == sp.ZZ

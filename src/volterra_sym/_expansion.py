@@ -24,13 +24,14 @@ sympy expression (:meth:`Expansion.expression`).
 from __future__ import annotations
 
 from functools import cmp_to_key
-from typing import Callable, Iterable, Mapping
+from typing import Iterable, Mapping
 
 import sympy as sp
 from sympy.polys.domains import EX, QQ, QQ_I, ZZ, ZZ_I
 from sympy.polys.domains.domain import Domain
 
 from ._convolution import OMEGA, Q0, Convolution
+from .errors import OrderError
 from ._model import S, Monomial, PolynomialODE
 from ._symbols import inverse_symbol
 
@@ -220,16 +221,38 @@ class Expansion:
     ode : PolynomialODE
     order : int
         The highest order that may be asked for.
-    on_order : callable, optional
-        Called as ``on_order(n, expansion)`` after each order is computed (a budget
-        check may raise there).
+    max_terms : int, optional
+        Refuse (:class:`~volterra_sym.errors.OrderError`) to compute an order whose
+        contributions, extrapolated from the growth of the orders already done, would
+        hold more terms than this in total (the time grows with the terms).
     """
 
-    def __init__(self, ode: PolynomialODE, order: int, *, on_order: Callable | None = None) -> None:
-        self.ode, self.order = ode, order
+    def __init__(self, ode: PolynomialODE, order: int, *, max_terms: int | None = None) -> None:
+        self.ode, self.order, self.max_terms = ode, order, max_terms
         self.algebra = _RingAlgebra(ode, order)
         self.convolution = Convolution(ode, self.algebra, share=True)
-        self.on_order = on_order
+        self.sizes: dict[int, int] = {}  # order -> terms of all its c_n(m)
+
+    def _advance(self) -> None:
+        n = self.convolution.order + 1
+        predicted = self.predicted_terms(n)
+        if self.max_terms is not None and predicted > self.max_terms:
+            done = ", ".join(f"{k}: {v}" for k, v in self.sizes.items() if v)
+            raise OrderError(
+                f"the expanded contributions of order {n} would hold about {predicted:.2g} terms (terms by order "
+                f"so far: {done}), more than the {self.max_terms} that expand in a few minutes; ask for a lower "
+                "`order`, for form='nested', or for numbers (harmonic_value, compile_module)"
+            )
+        self.convolution.advance()
+        self.sizes[n] = sum(len(v) for (k, _), v in self.convolution.Y.items() if k == n)
+
+    def predicted_terms(self, n: int) -> float:
+        """Terms of order ``n`` extrapolated geometrically from the last two nonzero orders done (0 if unknown)."""
+        nonzero = [(k, v) for k, v in self.sizes.items() if v]
+        if len(nonzero) < 2:
+            return 0.0
+        (a, sa), (b, sb) = nonzero[-2:]
+        return sb * (sb / sa) ** ((n - b) / (b - a))
 
     @property
     def exact(self) -> bool:
@@ -246,9 +269,7 @@ class Expansion:
         if n > self.order:
             raise ValueError(f"order {n} beyond the expansion's {self.order}")  # pragma: no cover - internal
         while self.convolution.order < n:
-            self.convolution.advance()
-            if self.on_order is not None:
-                self.on_order(self.convolution.order, self)
+            self._advance()
         return self.convolution.Y.get((n, m), self.algebra.zero)
 
     def expression(self, poly: Poly, inverse: Mapping[int, sp.Expr] | None = None) -> sp.Expr:

@@ -62,8 +62,9 @@ G = inverse_symbol
 #: ``U_k`` of the forcing (kept under its old name for the tests of the conventions).
 _input_coeff = input_coeff
 
-#: The expansion stops (with an :class:`OrderError`) when one order's tables hold more terms than this.
-MAX_EXPANDED_TERMS = 400_000
+#: The expanded forms refuse (:class:`OrderError`) an order predicted to hold more terms than this
+#: (the quadratic + cubic oscillator: order 12 has 3e5 terms, 16 s; order 13 8e5, 1 min; order 14 is refused)
+MAX_EXPANDED_TERMS = 1_000_000
 
 
 def _check_symbols(ode: PolynomialODE) -> None:
@@ -239,7 +240,7 @@ class HarmonicSeries(Printable):
     @cached_property
     def expansion(self) -> Expansion:
         """The exact polynomials behind the ``"H1"`` and ``"explicit"`` forms (computed on demand)."""
-        return Expansion(self.ode, self.order, on_order=_check_size)
+        return Expansion(self.ode, self.order, max_terms=MAX_EXPANDED_TERMS)
 
     def _check(self, n: int, m: int) -> None:
         check_order(n, "n", self.order)
@@ -298,16 +299,6 @@ class HarmonicSeries(Printable):
         if not rows:
             return r"c_n(m) = 0"
         return r"\begin{aligned}" + r"\\ ".join(rows) + r"\end{aligned}"
-
-
-def _check_size(n: int, expansion: Expansion) -> None:
-    """Refuse to go on when one order's expanded tables exceed :data:`MAX_EXPANDED_TERMS` terms."""
-    size = sum(len(v) for (k, _), v in expansion.convolution.Y.items() if k == n)
-    if size > MAX_EXPANDED_TERMS:
-        raise OrderError(
-            f"the expanded c_{n}(m) hold {size} terms (more than {MAX_EXPANDED_TERMS}): orders >= {n} "
-            "cannot be expanded in reasonable time; use form='nested', or harmonic_value/compile_module for numbers"
-        )
 
 
 def harmonic_series(ode: PolynomialODE, order: int) -> HarmonicSeries:

@@ -198,11 +198,16 @@ def kernel_program(
     svars = tuple(svars) if svars is not None else s_symbols(n)
     prog = Program(inputs=(*svars, *ode.params))
     K: dict[tuple[int, int], sp.Expr] = {}
+    memo: dict[tuple[str, int, int, int], sp.Expr] = {}
 
     def factor(kind: str, d: int, i: int, j: int) -> sp.Expr:
-        if kind == "u":
-            return svars[i] ** d if i == j else sp.Integer(0)
-        return sp.Add(*svars[i : j + 1]) ** d * K[i, j]
+        key = (kind, d, i, j)
+        if key not in memo:
+            if kind == "u":
+                memo[key] = svars[i] ** d if i == j else sp.Integer(0)
+            else:
+                memo[key] = sp.Add(*svars[i : j + 1]) ** d * K[i, j] if d else K[i, j]
+        return memo[key]
 
     for length in progress_iter(range(1, n + 1), desc=f"kernel H{n}", unit="order", progress=progress):
         for i in range(0, n - length + 1):
