@@ -108,6 +108,28 @@ def brute(n: int, cap: float) -> tuple[float, int] | None:
     return q.get() if not q.empty() else None
 
 
+def print_growth(rows: list[dict]) -> None:
+    """Growth per order step and the log-log slopes of the last rows."""
+    print("\ngrowth per order step (N-2 -> N), ratio of consecutive rows:")
+    for prev, row in zip(rows, rows[1:]):
+        parts = [f"engine x{row['engine'] / prev['engine']:.2f}", f"ops c(1) x{row['ops'] / prev['ops']:.2f}",
+                 f"generate x{row['generate'] / prev['generate']:.2f}", f"bytes x{row['bytes'] / prev['bytes']:.2f}"]
+        if row.get("brute") and prev.get("brute"):
+            parts.append(f"brute x{row['brute'] / prev['brute']:.1f}, brute ops x{row['brute_ops'] / prev['brute_ops']:.1f}")
+        print(f"  {prev['N']:2d} -> {row['N']:2d}: " + ", ".join(parts))
+    if len(rows) >= 3:
+        a, b = rows[len(rows) // 2], rows[-1]
+        for key in ("engine", "ops", "generate", "bytes"):
+            slope = math.log(b[key] / a[key]) / math.log(b["N"] / a["N"])
+            print(f"  log-log slope of {key} over N = {a['N']}..{b['N']}: {slope:.2f} (cost ~ N^{slope:.1f})")
+        bs = [r for r in rows if r.get("brute")]
+        if len(bs) >= 2:
+            f = (bs[-1]["brute_ops"] / bs[-2]["brute_ops"]) ** 0.5
+            print(f"  brute-force result size grows x{f:.2f} per order (exponential: the 2^N tuple sum; "
+                  f"program ops at the same N: {next(r['ops'] for r in rows if r['N'] == bs[-1]['N'])} vs "
+                  f"{bs[-1]['brute_ops']})")
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--max-order", type=int, default=21)
@@ -147,24 +169,7 @@ def main(argv=None) -> dict:
                 (f"{'> ' + format(args.brute_cap, 'g'):>9} {'stopped':>10}" if "brute" in row else f"{'':>9} {'':>10}"))
         print(f"{N:3d} {t_engine:9.3f} {row['assignments']:5d} {row['ops']:9d} {flat_ops if flat_ops >= 0 else '-':>12} {t_gen:10.2f} "
               f"{row['bytes'] / 1e3:9.1f} {row['lines']:6d} | {bcol}", flush=True)
-    print("\ngrowth per order step (N-2 -> N), ratio of consecutive rows:")
-    for prev, row in zip(rows, rows[1:]):
-        parts = [f"engine x{row['engine'] / prev['engine']:.2f}", f"ops c(1) x{row['ops'] / prev['ops']:.2f}",
-                 f"generate x{row['generate'] / prev['generate']:.2f}", f"bytes x{row['bytes'] / prev['bytes']:.2f}"]
-        if row.get("brute") and prev.get("brute"):
-            parts.append(f"brute x{row['brute'] / prev['brute']:.1f}, brute ops x{row['brute_ops'] / prev['brute_ops']:.1f}")
-        print(f"  {prev['N']:2d} -> {row['N']:2d}: " + ", ".join(parts))
-    if len(rows) >= 3:
-        a, b = rows[len(rows) // 2], rows[-1]
-        for key in ("engine", "ops", "generate", "bytes"):
-            slope = math.log(b[key] / a[key]) / math.log(b["N"] / a["N"])
-            print(f"  log-log slope of {key} over N = {a['N']}..{b['N']}: {slope:.2f} (cost ~ N^{slope:.1f})")
-        bs = [r for r in rows if r.get("brute")]
-        if len(bs) >= 2:
-            f = (bs[-1]["brute_ops"] / bs[-2]["brute_ops"]) ** 0.5
-            print(f"  brute-force result size grows x{f:.2f} per order (exponential: the 2^N tuple sum; "
-                  f"program ops at the same N: {next(r['ops'] for r in rows if r['N'] == bs[-1]['N'])} vs "
-                  f"{bs[-1]['brute_ops']})")
+    print_growth(rows)
     sp.core.cache.clear_cache()
     t0 = time.perf_counter()
     der = load_derivation(ROOT / "derivations" / "duffing.py")

@@ -32,6 +32,7 @@ from _common import machine_line  # noqa: E402
 
 from volterra_sym import OMEGA, Q0, harmonic_program, harmonic_series, set_progress  # noqa: E402
 from volterra_sym._program import interpret  # noqa: E402
+from volterra_sym._symbols import inverse_index  # noqa: E402
 from volterra_sym._expansion import Poly  # noqa: E402
 from volterra_sym.codegen import compile_module  # noqa: E402
 from volterra_sym.codegen.derive import load_derivation  # noqa: E402
@@ -59,7 +60,7 @@ def old_total(ode, order: int, m: int = 1) -> sp.Expr:
     """``c(m)`` expanded as before issue 10: the program interpreted in a QQ_I ring, then ``as_expr``."""
     full = harmonic_program(ode, order)
     prog = full.pruned([key for key in full.outputs if key[1] == m])
-    gsyms = [s for s, _ in prog.assignments if s.name.startswith("G_")]
+    gsyms = [s for s, _ in prog.assignments if inverse_index(s) is not None]
     R, *gens = ring([*gsyms, OMEGA, Q0, *ode.params], sp.QQ_I)
     env = dict(zip([*gsyms, OMEGA, Q0, *ode.params], R.gens))
     const = lambda e: R.ground_new(R.domain.from_sympy(e))  # noqa: E731

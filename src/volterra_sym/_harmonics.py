@@ -24,6 +24,10 @@ with ``F(n, m) = (j m Omega)^d c_n(m)`` for a factor ``D^d y`` and
 ``F(1, +-1) = (+-j Omega)^e U_{+-1}`` for a factor ``D^e u``. The cost is
 polynomial in the order; the plain sum over ``2^n`` tuples
 (:func:`brute_force_contribution`) is kept as a test oracle.
+
+The recursion itself lives in :mod:`volterra_sym._convolution`; here it builds the
+straight-line program (:func:`harmonic_program`), and :class:`HarmonicSeries` gets its
+expanded closed forms from the one exact expansion, :mod:`volterra_sym._expansion`.
 """
 
 from __future__ import annotations
