@@ -144,3 +144,18 @@ def test_evaluators_never_modify_their_inputs(name):
                 mod.harmonic(*args, m=m, order=order)
                 for arg, x, c in zip(mod.ARGUMENTS, args, copies):
                     np.testing.assert_array_equal(x, c, err_msg=f"{name}: `{arg}` changed by m={m}, order={order}")
+
+
+def test_explicit_forms_are_the_factored_expansion_and_absent_for_rational_coefficients():
+    """The per-order forms equal the brute-force tuple sum; a coefficient a/(1 + k) leaves the recursion alone."""
+    from conftest import D, a, k, t, u, y, zeta
+    from volterra_sym import PolynomialODE, brute_force_contribution
+
+    ode = ALL["helmholtz"]()
+    forms = explicit_contributions(ode, 9, [0, 1])
+    for m, by_order in forms.items():
+        for n, expr in by_order.items():
+            if n <= 5:
+                assert sp.expand(expr - brute_force_contribution(ode, n, m)) == 0, (m, n)
+    rational = PolynomialODE(D(y, 2) + zeta * D(y) + k * y + a / (1 + k) * y**3 - u, y, u)
+    assert explicit_contributions(rational, 7, [1]) == {}
