@@ -32,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine_line, mib, peak_memory, timed  # noqa: E402
 
-from volterra_sym import joint  # noqa: E402
+from paper import joint  # noqa: E402
 from volterra_sym.generated import compliant_joint as cj  # noqa: E402
 
 try:

@@ -2,18 +2,26 @@
 
 ``theta'' + zeta theta' + k(F) theta + a(F) theta^3 = Q0 sin(Omega t)`` per unit inertia,
 with ``k = kappa(F)/I`` and ``a = alpha(F)/I`` the Taylor coefficients of the exact
-torque (Eq. Torque), *derived* by :mod:`volterra_sym.joint` (not typed in), and
+torque (Eq. Torque), *derived* by :mod:`paper.joint` (not typed in), and
 ``zeta = (zeta I)/I``, ``Q0 = (Q0 I)/I`` from the paper's Table. The public arguments
 are physical: tension ``F`` (N), forcing frequency ``Omega`` (rad/s), and the Table's
 values as keyword defaults (SI units).
+
+Two extras complete the module: ``compliant_joint.py.jinja`` (next to this file) checks
+the physical arguments in every evaluator (``F > 0``, ``d > r``, ...; NaN passes
+through) and sets the paper's default order and convergence orders; the library's
+:func:`volterra_sym.balance.balance_extra` adds ``amplitude_hb`` and
+``amplitude_hb_roots`` with the same checks. Needs the project root on the import path
+(``python -m volterra_sym derive`` from there).
 """
+
+from dataclasses import replace
 
 import sympy as sp
 
-from volterra_sym import OMEGA, Q0, PolynomialODE
-from volterra_sym import joint as J
-from volterra_sym.balance import AMP, HarmonicBalance
-from volterra_sym import Derivation
+from paper import joint
+from volterra_sym import Derivation, PolynomialODE
+from volterra_sym.balance import balance_extra
 
 t = sp.Symbol("t")
 theta, u = sp.Function("theta")(t), sp.Function("u")(t)
@@ -21,39 +29,21 @@ zeta, k, a = sp.symbols("zeta k a")
 
 ODE = PolynomialODE(theta.diff(t, 2) + zeta * theta.diff(t) + k * theta + a * theta**3 - u, theta, u)
 
-_duff = J.duffing_substitutions()
-_NAMES = ("F", "Omega", "r", "d", "K", "I", "zeta_I", "Q0_I")
-_pub = {n: sp.Symbol(n, real=True) for n in _NAMES}
+_duffing = joint.duffing_substitutions()
+_I, _zeta_I, _Q0_I = sp.symbols("I zeta_I Q0_I", real=True)
 
+#: the joint's own extra: argument checks, default order and convergence orders
+_JOINT_EXTRA = (
+    "compliant_joint.py.jinja",
+    {
+        "default_order": joint.DEFAULT_ORDER,
+        "conv_orders": joint.CONVERGENCE_ORDERS,
+        "positive": ("F", "Omega", "r", "d", "K", "I", "zeta_I", "Q0_I"),
+        "ordered": (("r", "d"),),
+    },
+)
 
-def _public(expr):
-    """``expr`` with every symbol replaced by the real public symbol of the same name."""
-    return expr.xreplace({s: _pub[s.name] for s in expr.free_symbols if s.name in _pub})
-
-
-#: internal symbols of the ODE and the forcing as expressions of the public arguments
-_INTERNAL = {
-    k: _public(_duff["k"]),
-    a: _public(_duff["a"]),
-    zeta: _pub["zeta_I"] / _pub["I"],
-    Q0: _pub["Q0_I"] / _pub["I"],
-    OMEGA: _pub["Omega"],
-}
-
-# single-harmonic balance, derived by volterra_sym.balance, in the public arguments
-_HB = HarmonicBalance(ODE)
-_A = sp.Symbol("_A", real=True)
-_HB_CONTEXT = {
-    "hb_coeffs": [sp.sympify(c).xreplace(_INTERNAL) for c in _HB.coefficients],
-    "hb_trace": sp.sympify(_HB.trace).xreplace(_INTERNAL).xreplace({AMP: _A}),
-    "hb_det": sp.sympify(_HB.determinant).xreplace(_INTERNAL).xreplace({AMP: _A}),
-    "default_order": 7,
-    "conv_orders": (11, 21),
-    "positive": _NAMES,
-    "ordered": (("r", "d"),),
-}
-
-DERIVATION = Derivation(
+_BASE = Derivation(
     name="compliant_joint",
     ode=ODE,
     params=("k", "a", "zeta"),
@@ -68,14 +58,14 @@ DERIVATION = Derivation(
     arguments=(
         "F",
         "Omega",
-        ("r", J.TABLE.r),
-        ("d", J.TABLE.d),
-        ("K", J.TABLE.K),
-        ("I", J.TABLE.I),
-        ("zeta_I", J.TABLE.zeta_I),
-        ("Q0_I", J.TABLE.Q0_I),
+        ("r", joint.TABLE.r),
+        ("d", joint.TABLE.d),
+        ("K", joint.TABLE.K),
+        ("I", joint.TABLE.I),
+        ("zeta_I", joint.TABLE.zeta_I),
+        ("Q0_I", joint.TABLE.Q0_I),
     ),
-    substitutions={"k": _INTERNAL[k], "a": _INTERNAL[a], "zeta": _INTERNAL[zeta], "Q0": _INTERNAL[Q0]},
+    substitutions={"k": _duffing["k"], "a": _duffing["a"], "zeta": _zeta_I / _I, "Q0": _Q0_I / _I},
     argument_docs={
         "F": "Spring pre-tension F (N), the controlled input; > 0.",
         "Omega": "Forcing frequency Omega (rad/s) of Gamma = Q0 sin(Omega t); > 0.",
@@ -86,5 +76,7 @@ DERIVATION = Derivation(
         "zeta_I": "Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).",
         "Q0_I": "Forcing torque amplitude Q0*I (N m) (Table: 1e-4).",
     },
-    extras=(("compliant_joint.py.jinja", _HB_CONTEXT),),
+    extras=(_JOINT_EXTRA,),
 )
+
+DERIVATION = replace(_BASE, extras=(_JOINT_EXTRA, balance_extra(_BASE, check="_physical")))

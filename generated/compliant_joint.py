@@ -10355,24 +10355,22 @@ _BLOCKS.update({
 DEFAULT_ORDER = 7
 #: Orders (M, N) of :func:`convergence`: mean growth per order from c_M(1) to c_N(1).
 CONVERGENCE_ORDERS = (11, 21)
-#: Branch choices of :func:`amplitude_hb`.
-HB_BRANCHES = ("max-stable", "min-stable", "unique-stable")
 
 
 def _physical(values):
-    """Check the public arguments: finite everywhere, and > 0 for F, Omega, r, d, K, I, zeta_I, Q0_I."""
+    """The public arguments checked: > 0 for F, Omega, r, d, K, I, zeta_I, Q0_I, no infinity; nan passes through."""
     out = []
     for name, value in zip(ARGUMENTS, values):
         x = _real(name, value)
         if isinstance(x, (np.ndarray, np.generic)):
-            if not np.all(np.isfinite(x)):
+            if np.any(np.isinf(x)):
                 raise ArgumentError(
-                    f"`{name}` must be finite; got non-finite values (nan or inf). Mask such grid "
-                    f"points before the call: these evaluators do not propagate nan"
+                    f"`{name}` must be finite; got an infinite value. nan is accepted and gives nan "
+                    f"at that point"
                 )
             if name in ('F', 'Omega', 'r', 'd', 'K', 'I', 'zeta_I', 'Q0_I') and np.any(x <= 0):
                 raise ArgumentError(
-                    f"`{name}` must be > 0 everywhere (got a minimum of {float(np.min(x))!r}): a tension F, a "
+                    f"`{name}` must be > 0 everywhere (got a minimum of {float(np.nanmin(x))!r}): a tension F, a "
                     f"frequency Omega and the joint's constants are positive physical quantities"
                 )
         out.append(x)
@@ -10382,6 +10380,102 @@ def _physical(values):
             "`d` must exceed `r` everywhere (the joint's spring length at rest is d - r > 0)"
         )
     return tuple(out)
+
+
+def harmonic(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, m=1, order=MAX_ORDER):
+    """Fourier coefficient ``c(m)`` of the joint's steady angle, truncated at total order ``order``.
+
+    ``theta(t) = sum_m c(m) exp(1j m Omega t)``; the amplitude of the first harmonic
+    is ``2|c(1)|`` (:func:`amplitude`). The arguments are checked as physical
+    quantities (``F``, ``Omega`` and the constants > 0, ``d > r``); nan gives nan.
+
+    Parameters
+    ----------
+    F : array_like of float
+        Spring pre-tension F (N), the controlled input; > 0.
+    Omega : array_like of float
+        Forcing frequency Omega (rad/s) of Gamma = Q0 sin(Omega t); > 0.
+    r : array_like of float, default 0.02024
+        Lever distance r (m) on the first body (Table: 20.24 +- 0.02 mm).
+    d : array_like of float, default 0.02768
+        Lever distance d (m) on the second body, d > r (Table: 27.68 +- 0.02 mm).
+    K : array_like of float, default 81.0
+        Spring stiffness K (N/m) (Table: 81 +- 1 N/m).
+    I : array_like of float, default 3.1e-05
+        Moment of inertia I (kg m^2) about the joint axis (Table: (3.1 +- 0.1) 1e-5).
+    zeta_I : array_like of float, default 0.00022
+        Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).
+    Q0_I : array_like of float, default 0.0001
+        Forcing torque amplitude Q0*I (N m) (Table: 1e-4).
+    m : int, default 1
+        Harmonic, ``|m|`` in ``HARMONICS`` = (0, 1) (``m`` in (0,) is identically zero); ``c(-m) = conj(c(m))``.
+    order : int, default MAX_ORDER = 21
+        Truncation: contributions of total order ``n <= order``.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.complex128
+        Broadcast shape of the arguments.
+
+    Raises
+    ------
+    ArgumentError
+        A non-physical argument (``F <= 0``, ``Omega <= 0``, a non-positive constant,
+        ``d <= r``, an infinity), or a bad ``m`` or ``order``; the message names it.
+    """
+    order = _check_order(order)
+    m = _check_m(m)
+    _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
+    if m < 0:
+        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
+    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+
+
+def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, m=1, order=MAX_ORDER):
+    """Per-order contributions ``c_n(m)``, ``n = 1..order``, stacked on a leading axis.
+
+    Entry ``n - 1`` is ``c_n(m)``; the sum over the leading axis is :func:`harmonic`.
+    Arguments are checked as in :func:`harmonic`.
+
+    Parameters
+    ----------
+    F : array_like of float
+        Spring pre-tension F (N), the controlled input; > 0.
+    Omega : array_like of float
+        Forcing frequency Omega (rad/s) of Gamma = Q0 sin(Omega t); > 0.
+    r : array_like of float, default 0.02024
+        Lever distance r (m) on the first body (Table: 20.24 +- 0.02 mm).
+    d : array_like of float, default 0.02768
+        Lever distance d (m) on the second body, d > r (Table: 27.68 +- 0.02 mm).
+    K : array_like of float, default 81.0
+        Spring stiffness K (N/m) (Table: 81 +- 1 N/m).
+    I : array_like of float, default 3.1e-05
+        Moment of inertia I (kg m^2) about the joint axis (Table: (3.1 +- 0.1) 1e-5).
+    zeta_I : array_like of float, default 0.00022
+        Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).
+    Q0_I : array_like of float, default 0.0001
+        Forcing torque amplitude Q0*I (N m) (Table: 1e-4).
+    m : int, default 1
+        Harmonic, ``|m|`` in ``HARMONICS`` = (0, 1).
+    order : int, default MAX_ORDER = 21
+        Highest order returned.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(order, *broadcast_shape)``, complex128.
+
+    Raises
+    ------
+    ArgumentError
+        As in :func:`harmonic`.
+    """
+    order = _check_order(order)
+    m = _check_m(m)
+    _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
+    if m < 0:
+        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
+    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
 
 
 def amplitude(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, order=DEFAULT_ORDER):
@@ -10421,8 +10515,8 @@ def amplitude(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022,
     Raises
     ------
     ArgumentError
-        ``F <= 0``, ``Omega <= 0`` or a non-positive constant, non-finite values, or a
-        bad ``order``; the message names the argument.
+        A non-physical argument as in :func:`harmonic`, or a bad ``order``; the
+        message names it.
     """
     order = _check_order(order)
     _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
@@ -10482,7 +10576,74 @@ def convergence(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.0002
         return (c[hi - 1] / c[lo - 1]) ** (1.0 / (hi - lo))
 
 
-def _hb_roots(F_shape, F, Omega, r, d, K, I, zeta_I, Q0_I):
+#: Branch choices of :func:`amplitude_hb`.
+HB_BRANCHES = ('max-stable', 'min-stable', 'unique-stable')
+
+
+# the root solver and branch choice of volterra_sym.balance, included verbatim
+def _companion_real_roots(coeffs, real_tol=1e-7):
+    """Real roots of ``sum_i coeffs[..., i] x^i``, from stacked companion matrices (numpy only).
+
+    The reversed polynomial in ``y = 1/x`` is monic when the constant term is non-zero;
+    its companion matrices, one per point, go to ``numpy.linalg.eigvals`` at once. A
+    root is real when ``|Im y| <= real_tol |y|``. Rows with a zero constant term or a
+    non-finite coefficient (NaN in) give all NaN (NaN out).
+
+    Parameters
+    ----------
+    coeffs : numpy.ndarray
+        Float coefficients, constant term first, on the last axis.
+    real_tol : float, default 1e-7
+        Relative tolerance on the imaginary part of a real root.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(..., n)``: the finite non-zero real roots ascending, NaN-padded.
+    """
+    n = coeffs.shape[-1] - 1
+    shape = coeffs.shape[:-1]
+    flat = coeffs.reshape(-1, n + 1)
+    bad = ~np.all(np.isfinite(flat), axis=-1) | (flat[:, 0] == 0)
+    lead = np.where(bad, 1.0, flat[:, 0])
+    comp = np.zeros((flat.shape[0], n, n))
+    comp[:, 0, :] = -np.where(bad[:, None], 0.0, flat[:, 1:]) / lead[:, None]
+    comp[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+    ev = np.linalg.eigvals(comp)  # roots of the reversed polynomial, y = 1/x
+    with np.errstate(all="ignore"):
+        real = (np.abs(ev.imag) <= real_tol * np.abs(ev)) & (ev.real != 0) & ~bad[:, None]
+        x = np.where(real, 1.0 / ev.real, np.nan)
+    return np.sort(x, axis=-1).reshape(*shape, n)
+
+def _stable_branch(A, stable, branch):
+    """The observed amplitude among roots ``A`` (last axis) under a stated branch choice (numpy only).
+
+    Parameters
+    ----------
+    A : array_like
+        Amplitudes, NaN-padded, roots on the last axis.
+    stable : array_like of bool
+        Same shape: True where the root is a stable periodic solution.
+    branch : {"max-stable", "min-stable", "unique-stable"}
+        Where several roots are stable, ``"max-stable"`` takes the largest,
+        ``"min-stable"`` the smallest and ``"unique-stable"`` gives NaN. The caller
+        checks ``branch`` (any other value is taken as ``"unique-stable"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The shape of ``A`` without its last axis; NaN where no root is stable.
+    """
+    n = stable.sum(axis=-1)
+    if branch == "min-stable":
+        return np.where(n > 0, np.min(np.where(stable, A, np.inf), axis=-1), np.nan)
+    hi = np.where(n > 0, np.max(np.where(stable, A, -np.inf), axis=-1), np.nan)
+    return hi if branch == "max-stable" else np.where(n == 1, hi, np.nan)
+
+
+def _hb_roots(_grid, F, Omega, r, d, K, I, zeta_I, Q0_I):
+    """Every root ``A > 0`` of the amplitude polynomial on the broadcast shape ``_grid``, and its stability."""
+    # coefficients of the amplitude polynomial in X = A**2, constant term first
     _tmp0 = 1/I**2
     _tmp1 = d**2
     _tmp2 = r**2
@@ -10505,19 +10666,13 @@ def _hb_roots(F_shape, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c1 = _tmp10 + 2*_tmp8*_tmp9 + F**2*_tmp3/_tmp11 + _tmp0*_tmp9*zeta_I**2
     _c2 = 0.25*_tmp13*_tmp5*_tmp6*(-_tmp8 - _tmp9)/_tmp14
     _c3 = 0.015625*_tmp13**2*_tmp3/_tmp15
-    _c0, _c1, _c2, _c3 = (np.broadcast_to(np.asarray(x, dtype=float), F_shape) for x in (_c0, _c1, _c2, _c3))
-    # roots y = 1/X of the reversed polynomial _c0 y^3 + _c1 y^2 + _c2 y + _c3 (_c0 = -Q0^2 != 0),
-    # all points at once through stacked companion matrices
-    comp = np.zeros((*F_shape, 3, 3))
-    comp[..., 0, 0] = -_c1 / _c0
-    comp[..., 0, 1] = -_c2 / _c0
-    comp[..., 0, 2] = -_c3 / _c0
-    comp[..., 1, 0] = 1.0
-    comp[..., 2, 1] = 1.0
-    ev = np.linalg.eigvals(comp)
-    real = (np.abs(ev.imag) <= 1e-7 * np.abs(ev)) & (ev.real > 0)
-    A = np.sort(np.where(real, 1.0 / np.sqrt(np.where(real, ev.real, 1.0)), np.nan), axis=-1)
-    _A = A
+    _coeffs = np.stack(
+        [np.broadcast_to(np.asarray(x, dtype=float), _grid) for x in (_c0, _c1, _c2, _c3,)], axis=-1
+    )
+    _X = _companion_real_roots(_coeffs)
+    _amplitudes = np.sqrt(np.where(_X > 0, _X, np.nan))
+    # slow-flow trace and determinant at each root _A (the block below may free its inputs)
+    _A = _amplitudes
     F = np.asarray(F)[..., None]
     Omega = np.asarray(Omega)[..., None]
     r = np.asarray(r)[..., None]
@@ -10556,32 +10711,52 @@ def _hb_roots(F_shape, F, Omega, r, d, K, I, zeta_I, Q0_I):
     del _tmp11, _tmp12, _tmp13, _tmp14, _tmp15, _tmp16, _tmp17, _tmp18, _tmp19, _tmp2, _tmp20, _tmp21, _tmp4, _tmp6, _tmp7, _tmp8, _tmp9
     _tr = -_tmp0*zeta_I
     _det = 0.015625*_tmp22/_tmp1
-    stable = np.isfinite(A) & (np.broadcast_to(_tr, A.shape) < 0) & (np.broadcast_to(_det, A.shape) > 0)
-    return A, stable
+    _shape_A = _amplitudes.shape
+    _stable = np.isfinite(_amplitudes) & (np.broadcast_to(_tr, _shape_A) < 0) & (np.broadcast_to(_det, _shape_A) > 0)
+    return _amplitudes, _stable
 
 
 def amplitude_hb_roots(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001):
-    """Every single-harmonic-balance amplitude (Eq. Amplitude, in ``A^2``) with its stability.
+    """Every single-harmonic-balance amplitude of ``y = A sin(Omega t + psi)`` with its stability.
 
-    Harmonic balance of the Duffing joint for ``theta = A sin(Omega t + psi)`` gives
-    ``9a^2/16 X^3 + 3(k - Omega^2)a/2 X^2 + [(k - Omega^2)^2 + zeta^2 Omega^2] X - Q0^2 = 0``
-    with ``X = A^2`` (derived by ``volterra_sym.balance``; the paper prints it with ``A``
-    in place of ``X``). A root is stable when the slow-flow (averaged) Jacobian has
-    negative trace and positive determinant.
+    Harmonic balance gives the amplitude polynomial ``Omega**4*X - 3*Omega**2*X**2*a/2 - 2*Omega**2*X*k + Omega**2*X*zeta**2 - Q0**2 + 9*X**3*a**2/16 + 3*X**2*a*k/2 + X*k**2 = 0 with X = A**2``
+    (derived by ``volterra_sym.balance``, the substitutions of this module applied). Its
+    positive roots ``X`` give ``A = sqrt(X)``; a root is stable when the slow-flow
+    (averaged) Jacobian has negative trace and positive determinant.
+
+    Parameters
+    ----------
+    F : array_like of float
+        Spring pre-tension F (N), the controlled input; > 0.
+    Omega : array_like of float
+        Forcing frequency Omega (rad/s) of Gamma = Q0 sin(Omega t); > 0.
+    r : array_like of float, default 0.02024
+        Lever distance r (m) on the first body (Table: 20.24 +- 0.02 mm).
+    d : array_like of float, default 0.02768
+        Lever distance d (m) on the second body, d > r (Table: 27.68 +- 0.02 mm).
+    K : array_like of float, default 81.0
+        Spring stiffness K (N/m) (Table: 81 +- 1 N/m).
+    I : array_like of float, default 3.1e-05
+        Moment of inertia I (kg m^2) about the joint axis (Table: (3.1 +- 0.1) 1e-5).
+    zeta_I : array_like of float, default 0.00022
+        Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).
+    Q0_I : array_like of float, default 0.0001
+        Forcing torque amplitude Q0*I (N m) (Table: 1e-4).
 
     Returns
     -------
     A : numpy.ndarray
-        Shape ``(*broadcast_shape, 3)``: positive amplitudes (rad) ascending, nan-padded.
+        Shape ``(*broadcast_shape, 3)``: positive amplitudes ascending, nan-padded
+        (all nan where an argument is nan or the forcing vanishes).
     stable : numpy.ndarray of bool
         Same shape.
 
     Raises
     ------
     ArgumentError
-        As in :func:`amplitude`.
+        Arguments that are not real numbers or do not broadcast (the message names the argument).
     """
-    _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
+    _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I,))
     shape = _shape(ARGUMENTS, _values)
     lazy = [v for v in _values if not isinstance(v, (np.ndarray, np.generic))]
     if lazy and hasattr(lazy[0], "map_blocks"):
@@ -10609,7 +10784,7 @@ def _hb_roots_lazy(lazy, values):
 
 
 def amplitude_hb(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, branch="max-stable"):
-    """Observed harmonic-balance amplitude (rad): a stable root of :func:`amplitude_hb_roots`.
+    """Observed single-harmonic-balance amplitude: a stable root of :func:`amplitude_hb_roots`.
 
     Parameters
     ----------
@@ -10632,27 +10807,21 @@ def amplitude_hb(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.000
     branch : {"max-stable", "min-stable", "unique-stable"}
         Where several roots are stable (bistable region; the observed one depends on
         the history), ``"max-stable"`` (default) returns the largest (the resonant
-        branch of a hardening joint, reached from large amplitude or by sweeping up in
-        frequency), ``"min-stable"`` the smallest, ``"unique-stable"`` nan there. With
-        the Table's values there is no bistable point for ``Omega/2pi <= 3 Hz``; all
-        roots: :func:`amplitude_hb_roots`.
+        branch of a hardening oscillator, reached from large amplitude or by sweeping up
+        in frequency), ``"min-stable"`` the smallest, ``"unique-stable"`` nan there.
+        All roots: :func:`amplitude_hb_roots`.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        Broadcast shape of the arguments; nan where no root is stable.
 
     Raises
     ------
     ArgumentError
-        Unknown ``branch``, or bad arguments as in :func:`amplitude`.
+        Unknown ``branch``, or bad arguments as in :func:`amplitude_hb_roots`.
     """
     if branch not in HB_BRANCHES:
         raise ArgumentError(f"`branch` must be one of {HB_BRANCHES}; got {branch!r}")
-    A, stable = amplitude_hb_roots(F, Omega, r, d, K, I, zeta_I, Q0_I)
-    n = stable.sum(axis=-1)
-    with np.errstate(invalid="ignore"):
-        hi = np.max(np.where(stable, A, -np.inf), axis=-1)
-        lo = np.min(np.where(stable, A, np.inf), axis=-1)
-    if branch == "max-stable":
-        out = np.where(n > 0, hi, np.nan)
-    elif branch == "min-stable":
-        out = np.where(n > 0, lo, np.nan)
-    else:
-        out = np.where(n == 1, hi, np.nan)
+    out = _stable_branch(*amplitude_hb_roots(F, Omega, r, d, K, I, zeta_I, Q0_I), branch)
     return out[()] if out.ndim == 0 else out

@@ -21,10 +21,12 @@
 # walks through those results with small grids; `make paper` regenerates every figure and
 # number at full size, with a verdict on each printed equation (`build/paper/report.md`).
 #
-# Pieces used: `volterra_sym.joint` (exact torque, derived Taylor coefficients, $F_*$, $F_3$),
-# the generated module `volterra_sym.generated.compliant_joint` (Volterra series to order 21,
-# harmonic balance, convergence indicator, in the physical variables), `volterra_sym.balance`
-# (line of maxima) and `volterra_sym._sweep` + `joint.simulate_point` (exact-torque simulations).
+# Pieces used: `paper.joint` (exact torque, derived Taylor coefficients, $F_*$, $F_3$; the paper's
+# package, a client of the library: run the notebook with the project root on the import path),
+# `paper.printed` (the paper's formulas as printed), the generated module
+# `volterra_sym.generated.compliant_joint` (Volterra series to order 21, harmonic balance,
+# convergence indicator, in the physical variables), `volterra_sym.balance` (line of maxima)
+# and `volterra_sym.sweep` + `joint.simulate_point` (exact-torque simulations).
 
 # %%
 # %matplotlib inline
@@ -33,21 +35,22 @@ import numpy as np
 import sympy as sp
 from IPython.display import display
 
-from volterra_sym import joint as J
 from volterra_sym import plotting as vp
+from volterra_sym import sweep
 from volterra_sym.balance import line_of_maxima
 from volterra_sym.generated import compliant_joint as cj
-from volterra_sym._sweep import sweep
 
-P = J.TABLE
-print(P)
+from paper import joint, printed
+
+TABLE = joint.TABLE
+print(TABLE)
 
 # %% [markdown]
 # ## 1. The torque and its Taylor expansion
-# The exact torque (paper Eq. Torque), with $\epsilon = d - r$ and $S = r d$:
+# The exact torque (paper Eq. Torque), with $\epsilon = d - r$ and $r d$ (the paper's $S$):
 
 # %%
-display(sp.Eq(sp.Symbol(r"\tau"), J.torque_expr()))
+display(sp.Eq(sp.Symbol(r"\tau"), joint.torque_expr()))
 
 # %% [markdown]
 # Its Taylor coefficients are *derived* by sympy, not typed in: $\kappa(F)$ (linear) and
@@ -55,14 +58,14 @@ display(sp.Eq(sp.Symbol(r"\tau"), J.torque_expr()))
 # closed form; the derived and the printed forms agree:
 
 # %%
-c = J.taylor_coefficients(3)
+c = joint.taylor_coefficients(3)
 display(sp.Eq(sp.Symbol(r"\kappa"), c[1]), sp.Eq(sp.Symbol(r"\alpha"), c[3]))
-display(sp.Eq(sp.Symbol("F_*"), J.f_star_expr()))
-assert sp.simplify(J.f_star_expr() - J.f_star_printed()) == 0
-F_star = J.f_star()
-F3, theta3 = J.f_three()
+display(sp.Eq(sp.Symbol("F_*"), joint.f_star_expr()))
+assert sp.simplify(joint.f_star_expr() - printed.f_star_printed()) == 0
+F_star = joint.f_star()
+F3, theta3 = joint.f_three()
 print(f"F_* = {F_star:.4f} N;  F_3 = {F3:.3f} N (paper: 0.590 +- 0.001 N), error angle {theta3:.2f} rad")
-print(f"radius of convergence of the torque's Taylor series: {J.taylor_radius():.3f} rad")
+print(f"radius of convergence of the torque's Taylor series: {joint.taylor_radius():.3f} rad")
 
 # %% [markdown]
 # Torque against angle for $F = (0.5, 0.9, 1, 1.5)\,F_*$: hardening below $F_*$ (the cubic
@@ -72,8 +75,8 @@ print(f"radius of convergence of the torque's Taylor series: {J.taylor_radius():
 theta = np.linspace(-np.pi / 2, np.pi / 2, 401)
 fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
 for f_rel in (0.5, 0.9, 1.0, 1.5):
-    line, = ax.plot(theta, J.torque(theta, f_rel * F_star), label=f"$F = {f_rel} F_*$")
-    ax.plot(theta, J.taylor_torque(theta, f_rel * F_star, 1), ":", color=line.get_color())
+    line, = ax.plot(theta, joint.torque(theta, f_rel * F_star), label=f"$F = {f_rel} F_*$")
+    ax.plot(theta, joint.taylor_torque(theta, f_rel * F_star, 1), ":", color=line.get_color())
 ax.set_xlabel(r"$\theta$ (rad)")
 ax.set_ylabel(r"$\tau$ (N m)")
 ax.legend()
@@ -133,7 +136,7 @@ fig, ax, _ = vp.convergence_map(F_grid, f_hz, rho, xlabel="tension $F$ (N)", yla
 # %%
 F_sim = np.array([0.005, 0.02, 0.08, 0.25])
 points = [("exact", float(f), 2 * np.pi * fz, "converged") for fz in (0.5, 1.5) for f in F_sim]
-res = sweep(J.simulate_point, points, executor="serial", progress=False)
+res = sweep(joint.simulate_point, points, executor="serial", progress=False)
 res.raise_failures()
 sim = np.array([r.amplitude for r in res.results]).reshape(2, -1)
 

@@ -22,12 +22,13 @@ import numpy as np
 import sympy as sp
 
 from volterra_sym import OMEGA, Q0, brute_force_contribution, harmonic_series, harmonic_value, kernel_value
-from volterra_sym import joint as J
-from volterra_sym.balance import XSQ, HarmonicBalance, paper_amplitude_polynomial
-from volterra_sym._probing import H as Hfun
+from volterra_sym._probing import H as linear_transfer
+from volterra_sym.errors import VolterraError
+from volterra_sym.balance import XSQ, HarmonicBalance
 
-import printed as P
-from joint_model import DUFFING, hb_amplitude
+from paper import joint
+from paper import printed as printed_eqs
+from paper.duffing_model import DUFFING, hb_amplitude
 
 __all__ = ["run_checks", "entry"]
 
@@ -37,7 +38,7 @@ VERDICTS = ("agrees", "differs", "not reproduced")
 def entry(item: str, verdict: str, printed: str, derived: str, evidence: str) -> dict:
     """One check record (the verdict must be one of :data:`VERDICTS`)."""
     if verdict not in VERDICTS:
-        raise ValueError(f"`verdict` must be one of {VERDICTS}; got {verdict!r}")
+        raise VolterraError(f"`verdict` must be one of {VERDICTS}; got {verdict!r}")
     return {"item": item, "verdict": verdict, "printed": printed, "derived": derived, "evidence": evidence}
 
 
@@ -47,14 +48,14 @@ def _is_zero(expr: sp.Expr) -> bool:
 
 # ------------------------------------------------------------------- joint model
 def check_torque() -> dict:
-    geo = J.torque_expr(geometric=True)
-    pr = J.torque_expr().subs({J.EPS: J.D - J.R, J.S: J.R * J.D})
+    geo = joint.torque_expr(geometric=True)
+    pr = joint.torque_expr().subs({joint.EPS: joint.D - joint.R, joint.RD: joint.R * joint.D})
     rng = np.random.default_rng(1)
-    f1 = sp.lambdify((J.THETA, J.F, J.R, J.D, J.K), geo)
-    f2 = sp.lambdify((J.THETA, J.F, J.R, J.D, J.K), pr)
+    f1 = sp.lambdify((joint.THETA, joint.F, joint.R, joint.D, joint.K), geo)
+    f2 = sp.lambdify((joint.THETA, joint.F, joint.R, joint.D, joint.K), pr)
     pts = rng.uniform([-3, 0.1, 0.01, 0.03, 10], [3, 2, 0.02, 0.05, 200], size=(200, 5))
     rel = max(abs(f1(*p) - f2(*p)) / max(abs(f1(*p)), 1e-300) for p in pts)
-    tau_lin_F = sp.simplify(sp.diff(J.torque_expr(), J.F, 2)) == 0
+    tau_lin_F = sp.simplify(sp.diff(joint.torque_expr(), joint.F, 2)) == 0
     return entry(
         "Eq. Torque", "agrees",
         "tau = [K (sqrt(eps^2 + 4 S sin^2(theta/2)) - eps) + F] / sqrt(eps^2 + 4 S sin^2(theta/2)) * S sin(theta), "
@@ -67,32 +68,32 @@ def check_torque() -> dict:
 
 
 def check_kappa_alpha() -> list[dict]:
-    c = J.taylor_coefficients(7)
-    ok_k = _is_zero(c[1] - J.kappa_printed())
-    ok_a = _is_zero(c[3] - J.alpha_printed())
-    p = J.TABLE
-    geo = {J.EPS: p.eps, J.S: p.S, J.K: p.K}
+    c = joint.taylor_coefficients(7)
+    ok_k = _is_zero(c[1] - printed_eqs.kappa_printed())
+    ok_a = _is_zero(c[3] - printed_eqs.alpha_printed())
+    p = joint.TABLE
+    geo = {joint.EPS: p.eps, joint.RD: p.rd, joint.K: p.K}
     out = [
         entry("kappa(F)", "agrees" if ok_k else "differs", "kappa(F) = S F / eps", sp.sstr(c[1]),
               f"sympy series of Eq. Torque to theta^7; derived - printed simplifies to 0: {ok_k}. "
-              f"Table: kappa = {float(c[1].subs(geo).subs(J.F, 1)):.6g} F N m/rad (F in N)"),
+              f"Table: kappa = {float(c[1].subs(geo).subs(joint.F, 1)):.6g} F N m/rad (F in N)"),
         entry("alpha(F)", "agrees" if ok_a else "differs",
               "alpha(F) = (S F/eps) [S/(2 eps^2) (eps K/F - 1) - 1/6]", sp.sstr(c[3]),
               f"sympy series coefficient of theta^3; derived - printed simplifies to 0: {ok_a}. "
               f"Higher odd coefficients (not printed): c5 = {sp.sstr(c[5])}, c7 = {sp.sstr(c[7])}. "
-              f"The series converges only for |theta| < {J.taylor_radius(p):.4f} rad (branch points of the "
+              f"The series converges only for |theta| < {joint.taylor_radius(p):.4f} rad (branch points of the "
               f"square root at theta = +-2j asinh(eps/(2 sqrt S)))"),
     ]
     return out
 
 
 def check_f_star() -> dict:
-    derived = J.f_star_expr()
-    ok = _is_zero(derived - J.f_star_printed())
-    p = J.TABLE
-    fs = J.f_star(p)
-    a_lo = float(J.taylor_coefficients(3)[3].subs({J.EPS: p.eps, J.S: p.S, J.K: p.K, J.F: 0.5 * fs}))
-    a_hi = float(J.taylor_coefficients(3)[3].subs({J.EPS: p.eps, J.S: p.S, J.K: p.K, J.F: 1.5 * fs}))
+    derived = joint.f_star_expr()
+    ok = _is_zero(derived - printed_eqs.f_star_printed())
+    p = joint.TABLE
+    fs = joint.f_star(p)
+    a_lo = float(joint.taylor_coefficients(3)[3].subs({joint.EPS: p.eps, joint.RD: p.rd, joint.K: p.K, joint.F: 0.5 * fs}))
+    a_hi = float(joint.taylor_coefficients(3)[3].subs({joint.EPS: p.eps, joint.RD: p.rd, joint.K: p.K, joint.F: 1.5 * fs}))
     return entry(
         "F_*", "agrees" if ok else "differs", "F_* = eps K / (eps^2/(3 S) + 1)", sp.sstr(derived),
         f"sympy solve(alpha(F) = 0, F) has the single root shown; derived - printed = 0: {ok}. "
@@ -102,15 +103,15 @@ def check_f_star() -> dict:
 
 
 def check_f_zero() -> dict:
-    p = J.TABLE
-    fs = J.f_star(p)
-    tay = {tm: (J.f_zero(tm, norm="L2") / fs, J.f_zero(tm, norm="max") / fs) for tm in (0.1, 0.2, 0.3, 1.0, 3.0)}
-    exact = {tm: (J.f_zero(tm, source="exact") / fs, J.f_zero(tm, source="exact", norm="max") / fs)
+    p = joint.TABLE
+    fs = joint.f_star(p)
+    tay = {tm: (joint.f_zero(tm, norm="L2") / fs, joint.f_zero(tm, norm="max") / fs) for tm in (0.1, 0.2, 0.3, 1.0, 3.0)}
+    exact = {tm: (joint.f_zero(tm, source="exact") / fs, joint.f_zero(tm, source="exact", norm="max") / fs)
              for tm in (0.3, 0.5, 0.8, 1.0, 1.57)}
     from scipy.optimize import brentq
 
-    tm_l2 = brentq(lambda tm: J.f_zero(tm, source="exact") / fs - 0.9, 0.3, 1.5, xtol=1e-6)
-    tm_mx = brentq(lambda tm: J.f_zero(tm, source="exact", norm="max") / fs - 0.9, 0.3, 1.5, xtol=1e-6)
+    tm_l2 = brentq(lambda tm: joint.f_zero(tm, source="exact") / fs - 0.9, 0.3, 1.5, xtol=1e-6)
+    tm_mx = brentq(lambda tm: joint.f_zero(tm, source="exact", norm="max") / fs - 0.9, 0.3, 1.5, xtol=1e-6)
     lo = min(min(v) for v in tay.values())
     hi = max(max(v) for v in tay.values())
     t_txt = ", ".join(f"{tm:g}: {a:.3f}/{b:.3f}" for tm, (a, b) in tay.items())
@@ -124,16 +125,16 @@ def check_f_zero() -> dict:
         f"exact nonlinear part tau - kappa theta (all orders) over a wide range: {e_txt}; F_0 = 0.9 F_* exactly for "
         f"theta_max = {tm_l2:.3f} rad (L2) or {tm_mx:.3f} rad (max). "
         f"The printed number depends on an unstated angle range and on using the exact torque, not the 7th-order "
-        f"truncation; see joint.f_zero",
+        f"truncation; see paper.joint.f_zero",
     )
 
 
 def check_f_three(n_mc: int, precomputed: tuple | None = None) -> dict:
     """``precomputed = (F_3, peak angle, f_three_uncertainty(...) dict)`` skips the computation."""
-    p = J.TABLE
+    p = joint.TABLE
     if precomputed is None:
-        f3, th3 = J.f_three(p)
-        unc = J.f_three_uncertainty(n_mc, seed=0, params=p)
+        f3, th3 = joint.f_three(p)
+        unc = joint.f_three_uncertainty(n_mc, seed=0, params=p)
     else:
         f3, th3, unc = precomputed
     printed, printed_u = 0.590, 0.001
@@ -155,14 +156,14 @@ def check_f_three(n_mc: int, precomputed: tuple | None = None) -> dict:
 # ---------------------------------------------------------------- harmonic balance
 def check_amplitude_equation(sim: Callable | None) -> dict:
     hb = HarmonicBalance(DUFFING)
-    printed_poly, A = paper_amplitude_polynomial()
+    printed_poly, A = printed_eqs.amplitude_polynomial_printed()
     k, a, zeta = sp.symbols("k a zeta")
     derived = hb.squared_amplitude_polynomial
     same_in_X = _is_zero(printed_poly.subs(A, XSQ) - derived.subs({s: sp.Symbol(s.name) for s in DUFFING.params}))
     # numeric: at one joint point, the printed polynomial's root vs the simulated amplitude
-    p = J.TABLE
+    p = joint.TABLE
     F, Om = 0.05, 2 * np.pi * 1.5
-    kk, aa = J.duffing_coefficients(F, p)
+    kk, aa = joint.duffing_coefficients(F, p)
     coeffs = [float(sp.sympify(c).subs({sp.Symbol("a"): aa, sp.Symbol("k"): kk, sp.Symbol("zeta"): p.zeta,
                                         OMEGA: Om, Q0: p.Q0}))
               for c in sp.Poly(printed_poly, A).all_coeffs()]
@@ -188,8 +189,8 @@ def check_amplitude_equation(sim: Callable | None) -> dict:
 # ---------------------------------------------------------------- Volterra kernels
 def check_h1() -> dict:
     s = sp.Symbol("s")
-    ok = _is_zero(DUFFING.H1.subs(sp.Symbol("s"), s) - P.h1_printed(s).subs(
-        {P.k: sp.Symbol("k"), P.zeta: sp.Symbol("zeta")}))
+    ok = _is_zero(DUFFING.H1.subs(sp.Symbol("s"), s) - printed_eqs.h1_printed(s).subs(
+        {printed_eqs.k: sp.Symbol("k"), printed_eqs.zeta: sp.Symbol("zeta")}))
     return entry("Eq. H1", "agrees" if ok else "differs", "H1(s) = 1/(s^2 + zeta s + k)", sp.sstr(DUFFING.H1),
                  f"PolynomialODE(theta'' + zeta theta' + k theta + a theta^3 = u).H1; difference simplifies to 0: {ok}")
 
@@ -197,7 +198,7 @@ def check_h1() -> dict:
 def check_recursive() -> dict:
     rng = np.random.default_rng(3)
     vals = {"k": 1.3, "a": 0.7, "zeta": 0.4}
-    kern = P.printed_kernels(vals["k"], vals["zeta"], vals["a"])
+    kern = printed_eqs.printed_kernels(vals["k"], vals["zeta"], vals["a"])
     worst = {}
     for n in (3, 5, 7):
         errs = []
@@ -262,16 +263,16 @@ def check_input_spectrum() -> dict:
 
 def _paper_Y_to_c(expr: sp.Expr) -> sp.Expr:
     """Printed Y_n with the H1 symbols replaced by the engine's H_1(j m Omega) functions, divided by -2 pi."""
-    h1 = Hfun(1)
-    rep = {P.H1p: h1(sp.I * OMEGA), P.H1m: h1(-sp.I * OMEGA), P.H3p: h1(3 * sp.I * OMEGA),
-           P.H3m: h1(-3 * sp.I * OMEGA), P.a: sp.Symbol("a"), P.Q0: Q0}
+    h1 = linear_transfer(1)
+    rep = {printed_eqs.H1p: h1(sp.I * OMEGA), printed_eqs.H1m: h1(-sp.I * OMEGA), printed_eqs.H3p: h1(3 * sp.I * OMEGA),
+           printed_eqs.H3m: h1(-3 * sp.I * OMEGA), printed_eqs.a: sp.Symbol("a"), printed_eqs.Q0: Q0}
     return sp.expand(expr.xreplace(rep) / (-2 * sp.pi))
 
 
 def check_output_ft(sim: Callable | None) -> list[dict]:
     hs = harmonic_series(DUFFING, 7)
     out = []
-    printed = P.output_ft_orders()
+    printed = printed_eqs.output_ft_orders()
     for n in (1, 3, 5, 7):
         eng = sp.expand(hs.contribution(n, 1, "H1"))
         pap = _paper_Y_to_c(printed[n])
@@ -311,7 +312,7 @@ def _tuple_sum_check(n: int) -> dict:
     """Paper's Eq. FToutput evaluated with the paper's own printed kernels and X, numerically."""
     vals = {"k": 1.0, "a": 1.0, "zeta": 0.2}
     Om, q = 0.4, 0.3
-    kernels = P.printed_kernels(vals["k"], vals["zeta"], vals["a"])
+    kernels = printed_eqs.printed_kernels(vals["k"], vals["zeta"], vals["a"])
     h1 = kernels[1]
     kern = kernels[n]
     X = {1: 1j * q * math.pi, -1: -1j * q * math.pi}
@@ -322,8 +323,8 @@ def _tuple_sum_check(n: int) -> dict:
         Y += kern(*(1j * kk * Om for kk in ks)) * np.prod([X[kk] for kk in ks])
     Y *= (2 * math.pi) ** (1 - n)
     c_eng = harmonic_value(DUFFING, Om, q, vals, order=n, per_order=True)[n]
-    pr = complex(P.output_ft_orders()[n].subs({P.a: 1, P.Q0: q, P.H1p: h1(1j * Om), P.H1m: h1(-1j * Om),
-                                               P.H3p: h1(3j * Om), P.H3m: h1(-3j * Om)}))
+    pr = complex(printed_eqs.output_ft_orders()[n].subs({printed_eqs.a: 1, printed_eqs.Q0: q, printed_eqs.H1p: h1(1j * Om), printed_eqs.H1m: h1(-1j * Om),
+                                               printed_eqs.H3p: h1(3j * Om), printed_eqs.H3m: h1(-3j * Om)}))
     return {"engine": abs(Y - (-2 * math.pi * c_eng)) / abs(Y), "printed": abs(Y - pr) / abs(Y)}
 
 
@@ -338,8 +339,8 @@ def _simulation_c7(sim: Callable) -> str:
     per = harmonic_value(DUFFING, Om, q, vals, order=25, per_order=True)
     eng = sum(per.values())
     h1 = lambda x: 1 / (x**2 + vals["zeta"] * x + vals["k"])  # noqa: E731
-    Y7 = complex(P.output_ft_orders()[7].subs({P.a: 1, P.Q0: q, P.H1p: h1(1j * Om), P.H1m: h1(-1j * Om),
-                                               P.H3p: h1(3j * Om), P.H3m: h1(-3j * Om)}))
+    Y7 = complex(printed_eqs.output_ft_orders()[7].subs({printed_eqs.a: 1, printed_eqs.Q0: q, printed_eqs.H1p: h1(1j * Om), printed_eqs.H1m: h1(-1j * Om),
+                                               printed_eqs.H3p: h1(3j * Om), printed_eqs.H3m: h1(-3j * Om)}))
     pap = eng - per[7] + Y7 / (-2 * math.pi)
     return (f". Simulation (converged, Duffing k=1, zeta=0.2, a=1, Q0={q}, Omega={Om}): |c_sim - series_25| / |c_sim| "
             f"= {abs(c_sim - eng) / abs(c_sim):.1e} with the derived 7th order, "
@@ -347,15 +348,15 @@ def _simulation_c7(sim: Callable) -> str:
 
 
 def check_amplitude_rule(sim: Callable | None) -> dict:
-    p = J.TABLE
+    p = joint.TABLE
     F, Om = 0.3, 2 * np.pi * 1.5
-    k, a = J.duffing_coefficients(F, p)
+    k, a = joint.duffing_coefficients(F, p)
     h1 = 1 / ((1j * Om) ** 2 + p.zeta * 1j * Om + k)
-    Y1 = complex(P.output_ft_orders()[1].subs({P.Q0: p.Q0, P.H1p: h1}))
-    yv = sum(complex(P.output_ft_orders()[n].subs({P.a: a, P.Q0: p.Q0, P.H1p: h1,
-                                                   P.H1m: np.conj(h1),
-                                                   P.H3p: 1 / ((3j * Om) ** 2 + p.zeta * 3j * Om + k),
-                                                   P.H3m: 1 / ((-3j * Om) ** 2 - p.zeta * 3j * Om + k)}))
+    Y1 = complex(printed_eqs.output_ft_orders()[1].subs({printed_eqs.Q0: p.Q0, printed_eqs.H1p: h1}))
+    yv = sum(complex(printed_eqs.output_ft_orders()[n].subs({printed_eqs.a: a, printed_eqs.Q0: p.Q0, printed_eqs.H1p: h1,
+                                                   printed_eqs.H1m: np.conj(h1),
+                                                   printed_eqs.H3p: 1 / ((3j * Om) ** 2 + p.zeta * 3j * Om + k),
+                                                   printed_eqs.H3m: 1 / ((-3j * Om) ** 2 - p.zeta * 3j * Om + k)}))
              for n in (1, 3, 5, 7))
     txt = ""
     if sim is not None:
@@ -366,7 +367,7 @@ def check_amplitude_rule(sim: Callable | None) -> dict:
         "amplitude = |Y(Omega)|/pi = 2 |c(1)| (Y = -2 pi c(1) with the paper's X): the printed rule is 2x too large",
         f"linear order: Y_1 = j pi Q0 H1(Omega), so |Y_1|/pi = Q0 |H1| is the amplitude of the linear oscillator. "
         f"At F = {F} N, 1.5 Hz (nearly linear: (3/4) a A^2 / k = {0.75 * a * (abs(yv) / math.pi) ** 2 / k:.1e}): |Y|/pi = {abs(yv) / math.pi:.6e} rad, "
-        f"2|Y/pi| = {P.amplitude_rule(yv):.6e} rad{txt}",
+        f"2|Y/pi| = {printed_eqs.amplitude_rule(yv):.6e} rad{txt}",
     )
 
 

@@ -1,6 +1,6 @@
 """The figures of the compliant-joint paper, redrawn from volterra_sym's numbers (matplotlib, Agg).
 
-Each ``fig_*`` function takes the data computed by ``paper/reproduce.py`` and writes
+Each ``fig_*`` function takes the data computed by :mod:`paper.reproduce` and writes
 one PNG. Frequencies are shown as ``Omega / 2 pi`` in Hz, tensions in N, angles
 and amplitudes in rad.
 """
@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-from volterra_sym import joint as J  # noqa: E402
+from paper import joint  # noqa: E402
 
 __all__ = ["fig_error_angle", "fig_torque", "fig_amplitude_map", "fig_hb_vs_volterra", "fig_cuts", "fig_validity"]
 
@@ -38,7 +38,7 @@ def fig_error_angle(path: Path, F: np.ndarray, theta_err: np.ndarray, f3: float,
     ax.axvspan(f3 - f3_std, f3 + f3_std, color="C0", alpha=0.2, label=rf"derived $F_3$ = {f3:.4f} $\pm$ {f3_std:.4f} N")
     ax.axvline(f3, color="C0", lw=1)
     ax.axvline(f3_printed, color="C3", ls="--", lw=1, label=f"printed $F_3$ = {f3_printed:.3f} N")
-    ax.axhline(J.taylor_radius(), color="0.5", ls=":", lw=1, label="Taylor radius of convergence")
+    ax.axhline(joint.taylor_radius(), color="0.5", ls=":", lw=1, label="Taylor radius of convergence")
     ax.set_xlabel("tension $F$ (N)")
     ax.set_ylabel(r"error angle $\theta_{err}$ (rad)")
     ax.set_title(r"Approximation error of the cubic Taylor torque ($\Delta F$ = 0.05 N)", fontsize=9)

@@ -1,7 +1,10 @@
-"""The paper's printed equations, transcribed exactly as printed (nothing simplified or corrected).
+"""The paper's printed equations, all of them, transcribed exactly as printed (nothing simplified or corrected).
 
-Each function returns sympy expressions in plain symbols, so that ``paper/checks.py``
-can compare them with what volterra_sym derives. Names follow the paper's labels.
+Each function returns sympy expressions, so that :mod:`paper.checks` and the tests can
+compare them with what :mod:`paper.joint` and volterra_sym derive. Names follow the
+paper's labels. The joint's formulas (``kappa``, ``alpha``, ``F_*``) are written in the
+symbols of :mod:`paper.joint` (the paper's ``S = r d`` is :data:`paper.joint.RD`); the
+Volterra formulas in plain symbols ``a, k, zeta, Q0``.
 ``H1p, H1m, H3p, H3m`` stand for ``H_1(Omega), H_1(-Omega), H_1(3 Omega), H_1(-3 Omega)``
 (the paper writes ``H_1(x)`` for ``H_1(s = j x)``).
 """
@@ -9,9 +12,14 @@ can compare them with what volterra_sym derives. Names follow the paper's labels
 from __future__ import annotations
 
 import sympy as sp
+from volterra_sym import OMEGA
+from volterra_sym import Q0 as FORCING_Q0
+
+from paper.joint import EPS, RD, F, K
 
 __all__ = ["H1_SYMBOLS", "output_ft_orders", "output_ft", "input_spectrum", "amplitude_rule",
-           "recursive_relations", "printed_kernels", "h1_printed"]
+           "recursive_relations", "printed_kernels", "h1_printed", "kappa_printed", "alpha_printed",
+           "f_star_printed", "amplitude_polynomial_printed"]
 
 a, k, zeta, Q0 = sp.symbols("a k zeta Q0")
 H1p, H1m, H3p, H3m = sp.symbols("H1p H1m H3p H3m")
@@ -93,3 +101,34 @@ def output_ft() -> sp.Expr:
 def amplitude_rule(Y: complex) -> float:
     """"The amplitude ... is obtained by taking the double of the modulus of ``Y(Omega)/pi``"."""
     return 2 * abs(Y / complex(sp.pi))
+
+
+# ------------------------------------------------------------------ the joint (Sec. 3)
+def kappa_printed() -> sp.Expr:
+    """The paper's printed ``kappa(F) = S F / epsilon`` (``S`` is ``rd = r d``)."""
+    return RD * F / EPS
+
+
+def alpha_printed() -> sp.Expr:
+    """The paper's printed ``alpha(F) = (S F/eps) [S/(2 eps^2) (eps K/F - 1) - 1/6]``."""
+    return RD * F / EPS * (RD / (2 * EPS**2) * (EPS * K / F - 1) - sp.Rational(1, 6))
+
+
+def f_star_printed() -> sp.Expr:
+    """The paper's printed ``F_* = eps K / (eps^2/(3 S) + 1)``."""
+    return EPS * K / (EPS**2 / (3 * RD) + 1)
+
+
+# -------------------------------------------------------- harmonic balance (Sec. hsDuff)
+def amplitude_polynomial_printed() -> tuple[sp.Expr, sp.Symbol]:
+    """The paper's Eq. Amplitude transcribed exactly as printed, and its variable ``A``.
+
+    ``A^3 9a^2/16 + A^2 3(k - Omega^2) a/2 + A[(Omega^2 + zeta^2 - 2k) Omega^2 + k^2] - Q0^2``
+    with plain symbols ``A, a, k, zeta`` and volterra_sym's ``OMEGA`` and ``Q0``. It
+    equals the derived ``HarmonicBalance.squared_amplitude_polynomial`` of Duffing with
+    ``A -> X``: the printed ``A`` is the *squared* amplitude of ``theta = A sin(Omega t + psi)``.
+    """
+    A = sp.Symbol("A")
+    expr = (A**3 * sp.Rational(9, 16) * a**2 + A**2 * sp.Rational(3, 2) * (k - OMEGA**2) * a
+            + A * ((OMEGA**2 + zeta**2 - 2 * k) * OMEGA**2 + k**2) - FORCING_Q0**2)
+    return expr, A

@@ -1,6 +1,8 @@
 """Reproduce every figure and number of the compliant-joint paper: ``make paper``.
 
-    .venv/bin/python paper/reproduce.py --out build/paper [--quick] [--serial]
+    .venv/bin/python -m paper.reproduce --out build/paper [--quick] [--serial]
+
+(from the project root, so that the package ``paper`` is importable).
 
 Writes PNG figures, ``checks.json`` (one entry per printed claim: item, verdict,
 printed, derived, evidence) and ``report.md`` (the same, readable, with the figures
@@ -13,21 +15,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from volterra_sym import sweep
 
-from volterra_sym import joint as J  # noqa: E402
-from volterra_sym._sweep import sweep  # noqa: E402
-
-import checks as C  # noqa: E402
-import figures as FIG  # noqa: E402
-import joint_model as M  # noqa: E402
+from paper import checks, duffing_model, figures, joint
 
 #: Grids of the full run and of ``--quick``.
 SIZES = {
@@ -43,7 +39,7 @@ def _sim_runner(executor):
     """``run(points) -> results``; a point whose simulation raised becomes a failed result with its reason."""
 
     def run(points):
-        res = M.simulate_points(points, executor=executor, progress=False)
+        res = duffing_model.simulate_points(points, executor=executor, progress=False)
         out = []
         for point, r, e in zip(points, res.results, res.errors):
             if e is not None:
@@ -57,17 +53,17 @@ def _sim_runner(executor):
 
 def joint_numbers(size: dict, mapper=None) -> dict:
     """F_*, F_3 (with its Monte Carlo spread), the error-angle curve and the torque curves."""
-    p = J.TABLE
-    fs = J.f_star(p)
+    p = joint.TABLE
+    fs = joint.f_star(p)
     F = np.linspace(0.05, 1.2, size["err_F"])
-    te = J.theta_error(F, p)
-    f3, th3 = J.f_three(p)
-    unc = J.f_three_uncertainty(size["mc"], seed=0, params=p, mapper=mapper)
+    te = joint.theta_error(F, p)
+    f3, th3 = joint.f_three(p)
+    unc = joint.f_three_uncertainty(size["mc"], seed=0, params=p, mapper=mapper)
     theta = np.linspace(-np.pi / 2, np.pi / 2, 401)
-    curves = {f"F = {c:g} F_* = {c * fs:.3f} N" + (" (paper's F_0)" if c == 0.9 else ""): J.torque(theta, c * fs, p)
+    curves = {f"F = {c:g} F_* = {c * fs:.3f} N" + (" (paper's F_0)" if c == 0.9 else ""): joint.torque(theta, c * fs, p)
               for c in (0.5, 0.9, 1.0, 1.5)}
     return {"F_star": fs, "F_err": F, "theta_err": te, "F3": f3, "theta3": th3, "F3_unc": unc, "theta": theta,
-            "curves": curves, "linear": p.S * fs / p.eps * theta}
+            "curves": curves, "linear": p.rd * fs / p.eps * theta}
 
 
 def maps(size: dict) -> dict:
@@ -77,16 +73,16 @@ def maps(size: dict) -> dict:
     F = np.linspace(*F_RANGE, n)
     Om = 2 * np.pi * f_hz[:, None]
     Fg = F[None, :]
-    sol = M.hb_solution(Fg, Om)
-    hb = M.hb_amplitude(Fg, Om)
-    v7 = M.volterra_amplitude(Fg, Om, 7)
-    rho = M.convergence(Fg, Om)
+    sol = duffing_model.hb_solution(Fg, Om)
+    hb = duffing_model.hb_amplitude(Fg, Om)
+    v7 = duffing_model.volterra_amplitude(Fg, Om, 7)
+    rho = duffing_model.convergence(Fg, Om)
     with np.errstate(invalid="ignore", divide="ignore"):
         rel = np.abs(hb - v7) / hb
-        tau = J.torque(hb, Fg)
-        terr = np.abs(tau - J.taylor_torque(hb, Fg, 3)) / np.abs(tau)
+        tau = joint.torque(hb, Fg)
+        terr = np.abs(tau - joint.taylor_torque(hb, Fg, 3)) / np.abs(tau)
     Om_line = 2 * np.pi * np.linspace(0.05, FREQ_RANGE[1], size["line"])
-    line = M.hb_line_of_maxima(Om_line, (1e-4, 0.6), grid=400)
+    line = duffing_model.hb_line_of_maxima(Om_line, (1e-4, 0.6), grid=400)
     return {"f_hz": f_hz, "F": F, "hb": hb, "v7": v7, "rho": rho, "rel": rel, "bistable": sol.bistable,
             "taylor_err": terr, "line": line}
 
@@ -105,12 +101,12 @@ def cuts(size: dict, run) -> dict:
         amp = np.array([r.amplitude for r in res])
         ok = np.array([r.ok for r in res])
         out[fhz] = {
-            "F": F, "hb": M.hb_amplitude(F, Om), "hb_low": M.hb_amplitude(F, Om, branch="min-stable"),
-            "v7": M.volterra_amplitude(F, Om, 7), "rho": M.convergence(F, Om),
+            "F": F, "hb": duffing_model.hb_amplitude(F, Om), "hb_low": duffing_model.hb_amplitude(F, Om, branch="min-stable"),
+            "v7": duffing_model.volterra_amplitude(F, Om, 7), "rho": duffing_model.convergence(F, Om),
             "Fs": Fs, "sim_paper": amp[:n], "sim_conv": amp[n:2 * n], "sim_duff": amp[2 * n:],
             "sim_ok": ok[:n] & ok[n:2 * n] & ok[2 * n:],
             "reasons": [r.reason for r in res if not r.ok],
-            "hb_s": M.hb_amplitude(Fs, Om), "v7_s": M.volterra_amplitude(Fs, Om, 7), "rho_s": M.convergence(Fs, Om),
+            "hb_s": duffing_model.hb_amplitude(Fs, Om), "v7_s": duffing_model.volterra_amplitude(Fs, Om, 7), "rho_s": duffing_model.convergence(Fs, Om),
         }
     return out
 
@@ -137,7 +133,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
 
     e_hb = np.nanmax(rel(c15["hb_s"], c15["sim_conv"]))
     e_v7 = np.nanmax(rel(c15["v7_s"], c15["sim_conv"]))
-    out.append(C.entry(
+    out.append(checks.entry(
         "Fig. ORFcut, 1.5 Hz", "agrees" if max(e_hb, e_v7) < 0.05 else "differs",
         "\"For the 1.5 Hz frequency, both models predict the simulated amplitude accurately\"",
         f"max relative difference to the exact-torque simulation over F in [{F_RANGE[0]}, {F_RANGE[1]}] N: "
@@ -145,7 +141,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
         f"{len(c15['Fs'])} converged simulations (DOP853, rtol 1e-10) of the exact torque at log-spaced tensions"))
     r_hb = rel(c05["hb_s"], c05["sim_conv"])
     lowF, highF = c05["Fs"] < 0.02, c05["Fs"] > 0.1
-    out.append(C.entry(
+    out.append(checks.entry(
         "Fig. ORFcut, 0.5 Hz, harmonic balance", "agrees" if np.nanmax(r_hb[lowF]) > 3 * np.nanmax(r_hb[highF]) else "differs",
         "\"the amplitude predicted by Eq. Amplitude drifts away from the simulated value for lower tensions\"",
         f"HB vs exact-torque simulation: max relative difference {np.nanmax(r_hb[lowF]):.2%} for F < 0.02 N, "
@@ -154,7 +150,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
         f"Duffing-model simulations: max |A_duffing - A_exact|/A_exact = "
         f"{np.nanmax(rel(c05['sim_duff'], c05['sim_conv'])[lowF]):.2%} for F < 0.02 N"))
     div = c05["Fs"][c05["rho_s"] > 1]
-    out.append(C.entry(
+    out.append(checks.entry(
         "Fig. ORFcut, 0.5 Hz, Volterra", "agrees" if div.size and div.max() < 0.1 else "differs",
         "\"The amplitude calculated using the Volterra expansion diverges for low tensions at this frequency\"",
         (f"convergence indicator rho (orders 11-21) > 1 for F <= {div.max():.4f} N at 0.5 Hz" if div.size
@@ -167,7 +163,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
     f_hz = mp["f_hz"]
     low = (f_hz[:, None] < 1.0) & (F[None, :] < 0.03)
     high = (f_hz[:, None] > 2.0) & (F[None, :] > 0.1)
-    out.append(C.entry(
+    out.append(checks.entry(
         "Fig. ORF b", "agrees" if np.nanmedian(rel_map[low]) > 100 * np.nanmedian(rel_map[high]) else "differs",
         "\"The two approximations differ for regions of low frequency and low tension\"",
         f"median |A_HB - A_V7|/A_HB: {np.nanmedian(rel_map[low]):.1e} for Omega/2pi < 1 Hz, F < 0.03 N; "
@@ -175,11 +171,11 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
         f"{rel_map.size}-point grid, HB stable root (max-stable) vs Volterra order 7"))
     # accuracy where the series converges: Volterra (order 21) vs HB against the Duffing simulation
     good = [(c, c["rho_s"] < 0.5) for c in (c05, c15)]
-    e_v21 = max(np.nanmax(rel(M.volterra_amplitude(c["Fs"][g], 2 * np.pi * f, 21), c["sim_duff"][g]))
+    e_v21 = max(np.nanmax(rel(duffing_model.volterra_amplitude(c["Fs"][g], 2 * np.pi * f, 21), c["sim_duff"][g]))
                 for (c, g), f in zip(good, (0.5, 1.5)) if g.any())
     e_hbd = max(np.nanmax(rel(c["hb_s"][g], c["sim_duff"][g])) for c, g in good if g.any())
     n_bad = int(sum((c["rho_s"] >= 1).sum() for c in (c05, c15)))
-    out.append(C.entry(
+    out.append(checks.entry(
         "Sec. SolMeth trade-off", "agrees",
         "\"[the Volterra method] allows to study the response ... to more general forcing, but the tension range for "
         "which it is valid is smaller\"",
@@ -193,7 +189,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
     d_pm = float(np.nanmax(d_all[f_w]))
     F_w = cut[f_w]["Fs"][int(np.nanargmax(d_all[f_w]))]
     med = float(np.nanmedian(np.r_[d_all[0.5], d_all[1.5]]))
-    out.append(C.entry(
+    out.append(checks.entry(
         "simulation method", "agrees" if d_pm < 0.01 else "differs",
         "Octave ode45, absolute and relative tolerances 1e-6, amplitude = |analytic signal| (hilbert)",
         f"paper method (RK45 1e-6, Hilbert envelope) vs converged method: max relative difference {d_pm:.2e} "
@@ -206,7 +202,7 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
 def write_report(out: Path, entries: list[dict], jn: dict, mp: dict, cut: dict, vg: dict, figs: dict,
                  elapsed: float, stages: dict[str, float]) -> None:
     lines = ["# Compliant joint paper: reproduction report", "",
-             "Generated by `make paper` (`paper/reproduce.py`). Every number below is computed at run time.", "",
+             "Generated by `make paper` (`python -m paper.reproduce`). Every number below is computed at run time.", "",
              "Conventions: volterra_sym writes the forcing as `Gamma = Q0 sin(Omega t) = sum_(k=+-1) U_k e^(j k Omega t)` "
              "with `U_(+-1) = -+ j Q0/2`, the steady output as `theta = sum_m c(m) e^(j m Omega t)`, and the amplitude "
              "of the first harmonic as `2|c(1)|`. With the paper's printed `X(+-1) = +- j pi Q0 = -2 pi U_(+-1)` its "
@@ -244,10 +240,10 @@ def _lin_dev(theta: np.ndarray, tau: np.ndarray, slope: float, lim: float) -> fl
 
 def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
     """Write every PNG; return ``title -> (path, what it shows, with numbers)``."""
-    p = J.TABLE
+    p = joint.TABLE
     figs = {}
     line = mp["line"]
-    path = FIG.fig_error_angle(out / "error_angle.png", jn["F_err"], jn["theta_err"], jn["F3"], jn["F3_unc"]["std"])
+    path = figures.fig_error_angle(out / "error_angle.png", jn["F_err"], jn["theta_err"], jn["F3"], jn["F3_unc"]["std"])
     te = jn["theta_err"]
     figs["Approximation-error angle (Fig. ErrorModel)"] = (path, (
         f"The error angle grows from {te[0]:.2f} rad at F = {jn['F_err'][0]:.2f} N to a sharp cusp at F_3 = "
@@ -256,11 +252,11 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         f"The peak sits next to F = eps K = {p.eps * p.K:.4f} N, where the torque is exactly K S sin(theta) and the "
         f"error is that of sin's cubic Taylor polynomial. The printed 0.590 N (dashed) lies inside the band "
         f"propagated from the Table (+-{jn['F3_unc']['std']:.4f} N) but outside the printed +-0.001 N. Away from "
-        f"the cusp the error angle is of the order of the Taylor radius {J.taylor_radius(p):.3f} rad (dotted)."))
-    path = FIG.fig_torque(out / "torque.png", jn["theta"], jn["curves"], jn["linear"])
+        f"the cusp the error angle is of the order of the Taylor radius {joint.taylor_radius(p):.3f} rad (dotted)."))
+    path = figures.fig_torque(out / "torque.png", jn["theta"], jn["curves"], jn["linear"])
     fs = jn["F_star"]
-    devs = {c: (_lin_dev(jn["theta"], J.torque(jn["theta"], c * fs), p.S * c * fs / p.eps, 0.5),
-                _lin_dev(jn["theta"], J.torque(jn["theta"], c * fs), p.S * c * fs / p.eps, 1.0))
+    devs = {c: (_lin_dev(jn["theta"], joint.torque(jn["theta"], c * fs), p.rd * c * fs / p.eps, 0.5),
+                _lin_dev(jn["theta"], joint.torque(jn["theta"], c * fs), p.rd * c * fs / p.eps, 1.0))
             for c in (0.5, 0.9, 1.0, 1.5)}
     dtxt = "; ".join(f"{c:g} F_*: {a:.1%} / {b:.1%}" for c, (a, b) in devs.items())
     figs["Torque vs angle (Fig. JointTorque)"] = (path, (
@@ -270,11 +266,11 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         f"max over |theta| <= 0.5 rad / 1 rad: {dtxt}. F_* is the most linear at small angles, 0.9 F_* over "
         "about 1 rad (the range on which the exact-torque F_0 criterion gives 0.9 F_*). Every curve saturates "
         "(the moment arm shrinks), so no tension gives a linear spring at large angles."))
-    path = FIG.fig_amplitude_map(out / "amplitude_map.png", mp["f_hz"], mp["F"], mp["hb"], line.Omega / (2 * np.pi),
+    path = figures.fig_amplitude_map(out / "amplitude_map.png", mp["f_hz"], mp["F"], mp["hb"], line.Omega / (2 * np.pi),
                                  line.control, line.at_bound, mp["bistable"], mp["rho"], CUTS_HZ)
     edge = line.Omega[~line.at_bound].min() / (2 * np.pi) if np.any(~line.at_bound) else float("nan")
     imax = np.unravel_index(np.nanargmax(mp["hb"]), mp["hb"].shape)
-    a0 = float(J.duffing_coefficients(0.0, p)[1])
+    a0 = float(joint.duffing_coefficients(0.0, p)[1])
     amax = float(np.nanmax(mp["hb"]))
     fb = float(np.sqrt(0.75 * a0 * amax**2) / (2 * np.pi))
     figs["Amplitude map (Fig. ORF a)"] = (path, (
@@ -291,13 +287,13 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         f"stable roots ({int(mp['bistable'].sum())} bistable points: the damping zeta = {p.zeta:.2f}/s is too "
         f"strong for the Table's forcing). Red: rho = 1, the Volterra series diverges below it "
         f"({np.mean(mp['rho'] >= 1):.1%} of the map)."))
-    path = FIG.fig_hb_vs_volterra(out / "hb_vs_volterra.png", mp["f_hz"], mp["F"], mp["rel"], mp["rho"])
+    path = figures.fig_hb_vs_volterra(out / "hb_vs_volterra.png", mp["f_hz"], mp["F"], mp["rel"], mp["rho"])
     figs["HB vs Volterra (Fig. ORF b)"] = (path, (
         f"log10 of |A_HB - A_V7| / A_HB (paper's Fig. ORF b). The two differ by O(1) (up to "
         f"{np.nanmax(mp['rel']):.1e}) at low frequency and low tension, inside the divergence region of the series "
         f"(cyan, rho = 1), and by 1e-7 to 1e-4 elsewhere (median {np.nanmedian(mp['rel']):.1e}), as the paper says. "
         f"The thin dark curves are sign changes of A_HB - A_V7, not regions of exact agreement."))
-    path = FIG.fig_cuts(out / "cuts.png", cut)
+    path = figures.fig_cuts(out / "cuts.png", cut)
     figs["Amplitude cuts (Fig. ORFcut)"] = (path, (
         "Amplitude vs tension (log axis) at 0.5 and 1.5 Hz: harmonic balance solid, Volterra order 7 dashed, "
         "exact-torque simulations as circles (paper method: RK45, tolerances 1e-6, Hilbert envelope) and + "
@@ -305,7 +301,7 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         "everywhere (resonance peak near F = 0.03 N). At 0.5 Hz HB lies above the simulations at low tension and the "
         "order-7 series leaves them abruptly inside the shaded region -- the paper's description. See the verdicts "
         "'Fig. ORFcut' for the numbers."))
-    path = FIG.fig_validity(out / "validity.png", mp["f_hz"], mp["F"], mp["rho"], mp["taylor_err"], vg)
+    path = figures.fig_validity(out / "validity.png", mp["f_hz"], mp["F"], mp["rho"], mp["taylor_err"], vg)
     rel = vg["rel"]
     iw = np.unravel_index(np.nanargmax(rel), rel.shape)
     figs["Validity map"] = (path, (
@@ -316,7 +312,7 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         f"{rel.shape[0]}x{rel.shape[1]} grid (largest {np.nanmax(rel):.1e} at {vg['f_hz'][iw[0]]:.2f} Hz, "
         f"F = {vg['F'][iw[1]]:.3f} N); lines = |tau - tau_3|/|tau| at the HB amplitude (1 % and 10 %). For the "
         f"Table's forcing the Duffing model is within {np.nanmax(rel):.0e} of the exact joint everywhere in the map; "
-        f"the amplitudes stay below the Taylor radius {J.taylor_radius(p):.3f} rad."))
+        f"the amplitudes stay below the Taylor radius {joint.taylor_radius(p):.3f} rad."))
     return figs
 
 
@@ -350,7 +346,7 @@ def main(argv: list[str] | None = None) -> int:
     mp = timed("maps (HB, Volterra 7, convergence, line of maxima)", maps, size)
     cut = timed("cuts (simulations at 0.5 and 1.5 Hz)", cuts, size, run)
     vg = timed("validity grid (exact vs Duffing simulations)", validity_grid, size, run)
-    entries = timed("checks", lambda: C.run_checks(quick=args.quick, sim=run, f3=(jn["F3"], jn["theta3"], jn["F3_unc"]))) + figure_claims(cut, mp)
+    entries = timed("checks", lambda: checks.run_checks(quick=args.quick, sim=run, f3=(jn["F3"], jn["theta3"], jn["F3_unc"]))) + figure_claims(cut, mp)
     figs = make_figures(out, jn, mp, cut, vg)
     elapsed = time.time() - t0
     (out / "checks.json").write_text(json.dumps(entries, indent=2) + "\n")

@@ -17,7 +17,6 @@ from volterra_sym.balance import (
     HarmonicBalance,
     cubic_real_roots,
     line_of_maxima,
-    paper_amplitude_polynomial,
     polynomial_real_roots,
 )
 from volterra_sym._harmonics import OMEGA, Q0
@@ -66,15 +65,6 @@ def test_duffing_amplitude_polynomial_is_the_hand_derived_one(hb):
     assert hb.degree == 3
     assert sp.expand(hb.P_s - ((k - OMEGA**2) * A + sp.Rational(3, 4) * a * A**3)) == 0
     assert sp.expand(hb.P_c - zeta * OMEGA * A) == 0
-
-
-def test_paper_amplitude_printed_is_a_cubic_in_the_squared_amplitude(hb):
-    printed, A_printed = paper_amplitude_polynomial()
-    # pinned: the printed polynomial with its "A" replaced by A^2 is the derived one ...
-    assert sp.expand(printed.subs(A_printed, AMP**2) - hb.amplitude_polynomial) == 0
-    assert sp.expand(printed.subs(A_printed, XSQ) - hb.squared_amplitude_polynomial) == 0
-    # ... and read literally (its "A" the amplitude of theta = A sin(Omega t + psi)) it is not
-    assert sp.expand(printed.subs(A_printed, AMP) - hb.amplitude_polynomial) != 0
 
 
 def test_duffing_slow_flow_is_the_textbook_one(hb):
@@ -242,7 +232,7 @@ def test_branch_choices(hb):
 
 # ------------------------------------------------------------------ simulation
 @pytest.mark.parametrize("Omega,branch", [(0.5, 0), (1.2, 0), (1.5, 0), (1.5, 2), (2.0, 0)])
-def test_duffing_simulation_agrees_and_fixes_the_reading_of_the_paper(hb, Omega, branch):
+def test_duffing_simulation_agrees(hb, Omega, branch):
     """HB within 2% of the simulated first harmonic where the 3rd harmonic is < 3% of the first."""
     sol = hb.solve(Omega, QF, **PAR)
     A, psi = sol.amplitude[branch], sol.phase[branch]
@@ -251,14 +241,6 @@ def test_duffing_simulation_agrees_and_fixes_the_reading_of_the_paper(hb, Omega,
     assert h3 < 0.03
     assert_allclose(A, amp, rtol=0.02, atol=0)
     assert abs(np.angle(np.exp(1j * (psi - ph)))) < 0.02
-    # the paper's printed polynomial: its roots are A^2, read literally they are far off
-    printed, Ap = paper_amplitude_polynomial()
-    coeffs = sp.Poly(printed.subs({OMEGA: Omega, Q0: QF, zeta: 0.1, k: 1, a: sp.Rational(1, 2)}), Ap).all_coeffs()
-    r = np.roots(np.array(coeffs, float))
-    r = np.sort(r[np.abs(r.imag) < 1e-9].real)
-    root = r[min(branch, r.size - 1)]
-    assert_allclose(np.sqrt(root), amp, rtol=0.02, atol=0)
-    assert abs(root / amp - 1) > 0.3
 
 
 def test_middle_root_is_not_observed(hb):

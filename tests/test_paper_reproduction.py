@@ -1,23 +1,17 @@
 """`make paper`, small: every printed claim gets its verdict, every figure is written.
 
-Runs ``paper/reproduce.py --quick --serial`` once (small grids, 40 Monte Carlo draws,
+Runs ``python -m paper.reproduce --quick --serial`` once (small grids, 40 Monte Carlo draws,
 simulations in this process) and checks the verdicts, which are computed, not stored.
 """
 
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "paper"))
-
-import checks as C  # noqa: E402
-import reproduce  # noqa: E402
+from paper import checks, reproduce
 
 #: The verdict each printed claim must get (the brief's list, then the Results section).
 EXPECTED = {
@@ -97,4 +91,4 @@ def test_amplitude_rule_factor_two_against_simulation(quick_run):
 
 def test_entry_rejects_unknown_verdict():
     with pytest.raises(ValueError, match="`verdict` must be one of"):
-        C.entry("x", "maybe", "p", "d", "e")
+        checks.entry("x", "maybe", "p", "d", "e")

@@ -139,7 +139,7 @@ def test_paper_vs_converged_on_the_joint(F, freq):
     Heavily damped and forced far below its ~5 Hz resonance, the joint's response is
     nearly sinusoidal (no Hilbert bias) and RK45 takes small steps (set by the stiffness).
     """
-    joint = pytest.importorskip("volterra_sym.joint")
+    joint = pytest.importorskip("paper.joint")
     law = partial(joint.exact_restoring, F=F)
     kw = dict(decay_rate=joint.TABLE.zeta / 2)
     conv = simulate_second_order(law, 2 * math.pi * freq, joint.TABLE.Q0, **kw)

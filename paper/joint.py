@@ -2,25 +2,26 @@
 
 The joint (paper Sec. 2-3) is a rotational spring: a linear spring of stiffness ``K``
 and pre-tension ``F`` joins a point at distance ``r`` from the axis on one body to a
-point at distance ``d`` on the other. With ``epsilon = d - r`` and ``S = r d`` the
-spring length is ``l(theta) = sqrt(epsilon**2 + 4 S sin(theta/2)**2)`` and the
+point at distance ``d`` on the other. With ``epsilon = d - r`` and ``rd = r d`` (the
+paper calls it ``S``; here :data:`RD`, so that it is not read as the Laplace variable)
+the spring length is ``l(theta) = sqrt(epsilon**2 + 4 rd sin(theta/2)**2)`` and the
 restoring torque (paper Eq. Torque) is
 
 .. math::
 
-    \\tau(\\theta, F) = \\frac{K (l - \\epsilon) + F}{l}\\, S \\sin\\theta .
+    \\tau(\\theta, F) = \\frac{K (l - \\epsilon) + F}{l}\\, r d \\sin\\theta .
 
 Everything downstream of the torque is *derived* here with sympy, never typed in:
 the odd Taylor coefficients ``c_1 = kappa(F)``, ``c_3 = alpha(F)``, ``c_5``, ``c_7``,
 ... (:func:`taylor_coefficients`), the tension ``F_*`` where ``alpha`` vanishes
 (:func:`f_star_expr`), and the Duffing model ``theta'' + zeta theta' + k theta +
 a theta**3 = Gamma`` per unit inertia (:func:`duffing_substitutions`). The
-paper's printed formulas are transcribed verbatim (``*_printed``) so that tests
-and ``paper/reproduce.py`` can compare the two.
+paper's printed formulas are transcribed verbatim in :mod:`paper.printed`, so that
+:mod:`paper.checks` and the tests can compare the two.
 
 Two derived tensions need a definition the paper does not give; both are stated
 in the docstrings of :func:`f_zero` and :func:`f_three` and their sensitivity is
-reported by ``paper/reproduce.py``.
+reported by :mod:`paper.reproduce`.
 
 Units are SI throughout: metres, newtons, N/m, kg m^2, seconds, radians.
 """
@@ -29,13 +30,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
+from functools import lru_cache, partial
 from typing import Mapping
 
 import numpy as np
 import sympy as sp
 
-from .errors import VolterraError
+from volterra_sym import simulate_second_order
+from volterra_sym.errors import ModelError, VolterraError
 
 __all__ = [
     "JointParameters",
@@ -47,15 +49,14 @@ __all__ = [
     "D",
     "K",
     "EPS",
-    "S",
+    "RD",
+    "DEFAULT_ORDER",
+    "CONVERGENCE_ORDERS",
     "torque_expr",
     "torque",
     "taylor_coefficients",
     "taylor_torque",
-    "kappa_printed",
-    "alpha_printed",
     "f_star_expr",
-    "f_star_printed",
     "f_star",
     "taylor_radius",
     "duffing_substitutions",
@@ -69,6 +70,12 @@ __all__ = [
     "simulate_point",
 ]
 
+#: Truncation order of the paper's Eq. OutputFT: the default of the generated ``amplitude``.
+DEFAULT_ORDER = 7
+#: Orders ``(M, N)``, ``M < N``, of the joint's convergence indicator: mean growth per order
+#: from ``c_M(1)`` to ``c_N(1)`` (the generated ``convergence`` and :mod:`paper.duffing_model`).
+CONVERGENCE_ORDERS = (11, 21)
+
 #: Force-sensor resolution used for the reference error ``Delta tau = r Delta F`` (N).
 DELTA_F = 0.05
 
@@ -78,7 +85,8 @@ R = sp.Symbol("r", positive=True)
 D = sp.Symbol("d", positive=True)
 K = sp.Symbol("K", positive=True)
 EPS = sp.Symbol("epsilon", positive=True)
-S = sp.Symbol("S", positive=True)
+#: ``r d`` (m^2), the paper's ``S``
+RD = sp.Symbol("rd", positive=True)
 I_SYM = sp.Symbol("I", positive=True)
 
 
@@ -129,8 +137,8 @@ class JointParameters:
         return self.d - self.r
 
     @property
-    def S(self) -> float:
-        """``S = r d`` (m^2)."""
+    def rd(self) -> float:
+        """``r d`` (m^2), the paper's ``S``."""
         return self.r * self.d
 
     @property
@@ -142,10 +150,6 @@ class JointParameters:
     def Q0(self) -> float:
         """Specific forcing amplitude ``Q0`` (rad/s^2)."""
         return self.Q0_I / self.I
-
-    def geometry(self) -> dict[str, float]:
-        """Values of the symbols ``epsilon, S, K`` (for the torque expressions)."""
-        return {"epsilon": self.eps, "S": self.S, "K": self.K}
 
     def sample(self, n: int, rng: np.random.Generator) -> list["JointParameters"]:
         """``n`` parameter sets drawn independently, normal with the stated uncertainties."""
@@ -162,7 +166,7 @@ TABLE = JointParameters()
 
 # ---------------------------------------------------------------- exact torque
 def torque_expr(*, geometric: bool = False) -> sp.Expr:
-    """Paper Eq. Torque in the symbols ``theta, F, epsilon, S, K``.
+    """Paper Eq. Torque in the symbols ``theta, F, epsilon, rd, K``.
 
     With ``geometric=True``, the spring length is built from first principles,
     ``l**2 = r**2 + d**2 - 2 r d cos(theta)`` and moment arm ``r d sin(theta)/l``,
@@ -172,16 +176,16 @@ def torque_expr(*, geometric: bool = False) -> sp.Expr:
         length = sp.sqrt(R**2 + D**2 - 2 * R * D * sp.cos(THETA))
         force = K * (length - (D - R)) + F
         return force * R * D * sp.sin(THETA) / length
-    length = sp.sqrt(EPS**2 + 4 * S * sp.sin(THETA / 2) ** 2)
-    return (K * (length - EPS) + F) / length * S * sp.sin(THETA)
+    length = sp.sqrt(EPS**2 + 4 * RD * sp.sin(THETA / 2) ** 2)
+    return (K * (length - EPS) + F) / length * RD * sp.sin(THETA)
 
 
 def torque(theta: np.ndarray | float, F: np.ndarray | float, params: JointParameters = TABLE) -> np.ndarray:
     """Exact torque ``tau(theta, F)`` (N m), broadcasting over ``theta`` and ``F``."""
     theta = np.asarray(theta, dtype=float)
     F = np.asarray(F, dtype=float)
-    length = np.sqrt(params.eps**2 + 4 * params.S * np.sin(theta / 2) ** 2)
-    return (params.K * (length - params.eps) + F) / length * params.S * np.sin(theta)
+    length = np.sqrt(params.eps**2 + 4 * params.rd * np.sin(theta / 2) ** 2)
+    return (params.K * (length - params.eps) + F) / length * params.rd * np.sin(theta)
 
 
 # ------------------------------------------------------------------ Taylor series
@@ -190,7 +194,7 @@ def taylor_coefficients(order: int = 7) -> dict[int, sp.Expr]:
     """Odd Taylor coefficients ``c_n(F)`` of the exact torque, ``n <= order``, derived by sympy.
 
     ``tau = sum_n c_n theta**n``; ``c_1 = kappa(F)``, ``c_3 = alpha(F)``. Each
-    coefficient is affine in ``F`` and is returned factored, in ``epsilon, S, K, F``.
+    coefficient is affine in ``F`` and is returned factored, in ``epsilon, rd, K, F``.
     The series has radius of convergence :func:`taylor_radius` (a branch point of
     the square root at imaginary ``theta``), so truncations of any order are only
     useful well inside it.
@@ -205,7 +209,7 @@ def taylor_coefficients(order: int = 7) -> dict[int, sp.Expr]:
         out[n] = sp.factor(sp.simplify(ser.coeff(th, n)))
     even = [sp.simplify(ser.coeff(th, n)) for n in range(0, order + 1, 2)]
     if any(e != 0 for e in even):  # the torque is odd in theta; an even term is a derivation bug
-        raise AssertionError(f"even Taylor coefficients of the torque are not zero: {even}")
+        raise ModelError(f"even Taylor coefficients of the torque are not zero (a derivation bug): {even}")
     return out
 
 
@@ -223,7 +227,7 @@ def taylor_torque(theta: np.ndarray | float, F: np.ndarray | float, order: int =
 def _affine_coefficients(order: int, params: JointParameters) -> dict[int, tuple[float, float]]:
     """Each ``c_n(F) = slope * F + offset`` at the given geometry."""
     funcs = _affine_functions(order)
-    return {n: (float(fs(params.eps, params.S, params.K)), float(fo(params.eps, params.S, params.K)))
+    return {n: (float(fs(params.eps, params.rd, params.K)), float(fo(params.eps, params.rd, params.K)))
             for n, (fs, fo) in funcs.items()}
 
 
@@ -232,45 +236,30 @@ def _affine_functions(order: int) -> dict[int, tuple]:
     out = {}
     for n, c in taylor_coefficients(order).items():
         c = sp.expand(c)
-        out[n] = tuple(sp.lambdify((EPS, S, K), c.coeff(F, j), "math") for j in (1, 0))
+        out[n] = tuple(sp.lambdify((EPS, RD, K), c.coeff(F, j), "math") for j in (1, 0))
     return out
-
-
-def kappa_printed() -> sp.Expr:
-    """The paper's printed ``kappa(F) = S F / epsilon`` (transcribed as printed)."""
-    return S * F / EPS
-
-
-def alpha_printed() -> sp.Expr:
-    """The paper's printed ``alpha(F) = (S F/eps) [S/(2 eps^2) (eps K/F - 1) - 1/6]``."""
-    return S * F / EPS * (S / (2 * EPS**2) * (EPS * K / F - 1) - sp.Rational(1, 6))
 
 
 def f_star_expr() -> sp.Expr:
     """``F_*``: the unique root in ``F`` of the derived ``alpha(F) = 0`` (sympy solve)."""
     roots = sp.solve(sp.Eq(taylor_coefficients(3)[3], 0), F)
     if len(roots) != 1:
-        raise AssertionError(f"alpha(F) = 0 should have one root; got {roots}")
+        raise ModelError(f"alpha(F) = 0 should have one root in F; got {roots}")
     return sp.factor(roots[0])
-
-
-def f_star_printed() -> sp.Expr:
-    """The paper's printed ``F_* = eps K / (eps^2/(3 S) + 1)``."""
-    return EPS * K / (EPS**2 / (3 * S) + 1)
 
 
 def f_star(params: JointParameters = TABLE) -> float:
     """Numeric ``F_*`` (N) at the given geometry."""
-    return float(f_star_expr().subs({EPS: params.eps, S: params.S, K: params.K}))
+    return float(f_star_expr().subs({EPS: params.eps, RD: params.rd, K: params.K}))
 
 
 def taylor_radius(params: JointParameters = TABLE) -> float:
     """Radius of convergence in ``theta`` of the torque's Taylor series (rad).
 
-    The square root ``l(theta)`` has branch points where ``eps**2 + 4 S
-    sin(theta/2)**2 = 0``, nearest at ``theta = +-2j asinh(eps / (2 sqrt(S)))``.
+    The square root ``l(theta)`` has branch points where ``eps**2 + 4 rd
+    sin(theta/2)**2 = 0``, nearest at ``theta = +-2j asinh(eps / (2 sqrt(rd)))``.
     """
-    return float(2 * np.arcsinh(params.eps / (2 * np.sqrt(params.S))))
+    return float(2 * np.arcsinh(params.eps / (2 * np.sqrt(params.rd))))
 
 
 def duffing_substitutions(params_as_symbols: bool = True) -> dict[str, sp.Expr]:
@@ -278,11 +267,11 @@ def duffing_substitutions(params_as_symbols: bool = True) -> dict[str, sp.Expr]:
 
     Returns ``{"k": kappa/I, "a": alpha/I}`` with ``kappa, alpha`` from
     :func:`taylor_coefficients`, written in ``F, r, d, K, I`` (``epsilon = d - r``,
-    ``S = r d`` substituted). ``zeta = zeta_I / I`` and ``Q0 = Q0_I / I`` follow
+    ``rd = r d`` substituted). ``zeta = zeta_I / I`` and ``Q0 = Q0_I / I`` follow
     from the Table's products and are left to the caller.
     """
     coeffs = taylor_coefficients(3)
-    geo = {EPS: D - R, S: R * D}
+    geo = {EPS: D - R, RD: R * D}
     return {
         "k": sp.factor(coeffs[1].subs(geo) / I_SYM),
         "a": sp.factor(coeffs[3].subs(geo) / I_SYM),
@@ -318,7 +307,7 @@ def f_zero(theta_max: float = 0.25, *, order: int = 7, norm: str = "L2", source:
         raise VolterraError(f"`order` must be an odd integer >= 5; got {order!r}")
     if source == "exact":
         th = np.linspace(0.0, theta_max, 4001)
-        slope_e = torque(th, 1.0, params) - torque(th, 0.0, params) - params.S / params.eps * th
+        slope_e = torque(th, 1.0, params) - torque(th, 0.0, params) - params.rd / params.eps * th
         offset_e = torque(th, 0.0, params)
         if norm == "L2":
             return float(-np.sum(slope_e * offset_e) / np.sum(slope_e**2))
@@ -415,10 +404,8 @@ def f_three_uncertainty(n: int = 200, seed: int = 0, params: JointParameters = T
     (``I`` and ``zeta I`` do not enter the torque.) Returns mean, standard deviation
     and the linearised (first-order) standard deviation from central differences.
     ``mapper(fn, items) -> list`` evaluates the draws (default: in this process; e.g.
-    ``lambda f, xs: volterra_sym._sweep.sweep(f, xs).results`` for parallel draws).
+    ``lambda f, xs: volterra_sym.sweep(f, xs).results`` for parallel draws).
     """
-    from functools import partial
-
     rng = np.random.default_rng(seed)
     draws = params.sample(n, rng)
     fn = partial(_f_three_of, delta_F=delta_F)
@@ -438,10 +425,10 @@ def exact_restoring(theta: float, thetadot: float, F: float, params: JointParame
     """``zeta thetadot + tau(theta, F)/I`` with the exact torque (scalar floats, for ``solve_ivp``).
 
     Bind ``F`` and ``params`` with ``functools.partial`` to get the ``restoring``
-    callable of :func:`volterra_sym._simulate.simulate_second_order` (it pickles).
+    callable of :func:`volterra_sym.simulate_second_order` (it pickles).
     """
-    length = math.sqrt(params.eps**2 + 4 * params.S * math.sin(theta / 2) ** 2)
-    tau = (params.K * (length - params.eps) + F) / length * params.S * math.sin(theta)
+    length = math.sqrt(params.eps**2 + 4 * params.rd * math.sin(theta / 2) ** 2)
+    tau = (params.K * (length - params.eps) + F) / length * params.rd * math.sin(theta)
     return params.zeta * thetadot + tau / params.I
 
 
@@ -462,15 +449,11 @@ def simulate_point(point: tuple[str, float, float, str], params: JointParameters
 
     ``model`` is ``"exact"`` (Eq. Torque, no Taylor approximation) or ``"duffing"``
     (the cubic truncation); ``method`` is ``"converged"`` or ``"paper"`` (see
-    :mod:`volterra_sym._simulate`). Module level, so a sweep can ship it to workers:
+    :func:`volterra_sym.simulate_second_order`). Module level, so a sweep can ship it to workers:
     ``sweep(functools.partial(simulate_point, params=p), points)``.
-    Returns a :class:`~volterra_sym._simulate.SimulationResult` (``ok=False`` with a
+    Returns a :class:`~volterra_sym.SimulationResult` (``ok=False`` with a
     reason when the integration fails).
     """
-    from functools import partial
-
-    from ._simulate import simulate_second_order
-
     model, F, Omega, method = point
     if model not in ("exact", "duffing"):
         raise VolterraError(f"`model` must be 'exact' or 'duffing'; got {model!r}")

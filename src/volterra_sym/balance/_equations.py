@@ -1,7 +1,7 @@
-"""Single-harmonic balance and its slow flow, derived with sympy, solved on grids.
+"""Single-harmonic balance and its slow flow: the equations derived with sympy, solved on grids.
 
 For ``u(t) = Q0 sin(Omega t)`` we look for periodic responses
-``y(t) = A sin(Omega t + psi)`` (Luo 1997, the paper's section *hsDuff*).
+``y(t) = A sin(Omega t + psi)`` (Luo 1997; Nayfeh & Mook, *Nonlinear Oscillations*, 4.1).
 
 Supported ODEs
 --------------
@@ -24,9 +24,8 @@ of the expanded residual is exact trigonometric averaging: ``P_s(A) = F_s(psi)``
 Squaring and adding removes ``psi``: the **amplitude polynomial**
 ``P_s^2 + P_c^2 - Q0^2 |B(j Omega)|^2``, even in ``A``, of degree ``max degree`` in
 ``X = A^2``. For Duffing ``y'' + zeta y' + k y + a y^3 = u`` it is
-``9a^2/16 A^6 + 3(k - Omega^2) a/2 A^4 + [(k - Omega^2)^2 + zeta^2 Omega^2] A^2 - Q0^2``;
-the paper's Eq. Amplitude prints this as a cubic in a variable it calls ``A``, which
-is therefore ``X = A^2`` (:func:`paper_amplitude_polynomial`).
+``9a^2/16 A^6 + 3(k - Omega^2) a/2 A^4 + [(k - Omega^2)^2 + zeta^2 Omega^2] A^2 - Q0^2``,
+a cubic in ``X`` (:attr:`HarmonicBalance.squared_amplitude_polynomial`).
 
 *Slow flow.* Variation of constants with ``y = A sin phi``, ``y' = A Omega cos phi``
 and averaging give ``A' = <g cos phi>/Omega``, ``A psi' = -<g sin phi>/Omega``,
@@ -36,43 +35,34 @@ at one, with ``psi`` eliminated, stable iff ``trace < 0`` and ``det > 0``, where
 
 Numerics
 --------
-Roots in ``X`` at every point at once, in chunks of :data:`CHUNK` points. A cubic
-(the paper's case) uses Blinn's homogeneous closed form (J. Blinn, "How to solve a
-cubic equation", IEEE CG&A 2006-2007), each root from its well-conditioned side,
-accurate when the leading coefficient vanishes (``a(F_*) = 0`` in the joint). At
-a fold (double root) the count of real roots is decided to rounding. Higher degrees use ``numpy.linalg.eigvals`` on
-stacked companion matrices of the reversed polynomial (monic: its leading
-coefficient is ``-Q0^2 |B|^2``), a root being real when ``|Im| <= 1e-7 |root|``.
+Roots in ``X`` at every point at once, in chunks of :data:`CHUNK` points: a cubic
+with :func:`~volterra_sym.balance.cubic_real_roots` (closed form, accurate when the
+leading coefficient vanishes, e.g. where the cubic stiffness changes sign), higher
+degrees with :func:`~volterra_sym.balance.polynomial_real_roots` (companion
+matrices); the branch choice is :func:`~volterra_sym.balance._roots._stable_branch`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable, Mapping, NamedTuple
 
 import numpy as np
 import sympy as sp
-from scipy.optimize import minimize_scalar
 
-from .errors import ModelError, VolterraError
-from ._harmonics import OMEGA, Q0
-from ._model import S, PolynomialODE
+from .._harmonics import OMEGA, Q0
+from .._model import S, PolynomialODE
+from ..errors import ModelError, VolterraError
+from ._roots import BRANCHES, _stable_branch, cubic_real_roots, polynomial_real_roots
 
-__all__ = [
-    "AMP", "PSI", "XSQ", "BRANCHES", "CHUNK", "HarmonicBalance", "BalanceSolution", "LineOfMaxima",
-    "cubic_real_roots", "polynomial_real_roots", "line_of_maxima", "paper_amplitude_polynomial",
-]
+__all__ = ["AMP", "PSI", "XSQ", "CHUNK", "HarmonicBalance", "BalanceSolution"]
 
 #: Amplitude ``A`` of ``y = A sin(Omega t + psi)``, its phase, and ``X = A^2``.
 AMP = sp.Symbol("A", positive=True)
 PSI = sp.Symbol("psi", real=True)
 XSQ = sp.Symbol("X", positive=True)
 
-#: Branch choices of :meth:`HarmonicBalance.amplitude`.
-BRANCHES = ("max-stable", "min-stable", "unique-stable")
-
-_Z, _W, _REAL_TOL = sp.Symbol("z"), sp.Symbol("w"), 1e-7
+_Z, _W = sp.Symbol("z"), sp.Symbol("w")
 #: Points per chunk of :meth:`HarmonicBalance.roots`: temporaries stay in cache.
 CHUNK = 1 << 14
 
@@ -89,16 +79,6 @@ def _printer():
 
     return _Printer({"fully_qualified_modules": False, "inline": True,
                      "allow_unknown_functions": True, "user_functions": {}})
-
-
-def _sort3(x0, x1, x2):
-    """Ascending sort of three arrays with NaN last (a min/max network)."""
-    a, b, c = (np.where(np.isfinite(v), v, np.inf) for v in (x0, x1, x2))
-    a, b = np.minimum(a, b), np.maximum(a, b)
-    b, c = np.minimum(b, c), np.maximum(b, c)
-    a, b = np.minimum(a, b), np.maximum(a, b)
-    out = np.stack([a, b, c], axis=-1)
-    return np.where(np.isinf(out), np.nan, out)
 
 
 # ---------------------------------------------------------------- derivation
@@ -155,83 +135,6 @@ def _realness(expr: sp.Expr, what: str) -> sp.Expr:
     if expr.has(sp.I):
         raise ModelError(f"the {what} of the balance is not real ({sp.sstr(expr)}): coefficients must be real")
     return expr
-
-
-# ------------------------------------------------------------------ numerics
-def cubic_real_roots(c3, c2, c1, c0) -> np.ndarray:
-    """Real roots of ``c3 x^3 + c2 x^2 + c1 x + c0``, vectorised (Blinn's homogeneous method).
-
-    ``c3, c2, c1, c0`` (array_like, broadcast) are real; ``c3`` may vanish (the root at
-    infinity is dropped). Returns shape ``(..., 3)``: the finite real roots ascending,
-    NaN-padded; three when the discriminant is ``>= 0``, otherwise one.
-    """
-    cs = [np.asarray(v, dtype=float) for v in (c3, c2, c1, c0)]
-    shape = np.broadcast_shapes(*(v.shape for v in cs))
-    A, B, C, D = (np.broadcast_to(v, shape).reshape(-1) * f for v, f in zip(cs, (1.0, 1 / 3, 1 / 3, 1.0)))
-    out = np.full((A.size, 3), np.nan)
-    with np.errstate(all="ignore"):
-        d1, d2, d3 = A * C - B * B, A * D - B * C, B * D - C * C
-        disc = 4.0 * d1 * d3 - d2 * d2
-        three = disc >= 0
-        # each branch is evaluated on its own points only
-        m = ~three
-        A1, B1, C1, D1, e1, e2, e3, dc = A[m], B[m], C[m], D[m], d1[m], d2[m], d3[m], disc[m]
-        # one real root: pick the better-conditioned side
-        aside = B1 * B1 * B1 * D1 >= A1 * C1 * C1 * C1
-        Cb = np.where(aside, e1, e3)
-        Db = np.where(aside, -2.0 * B1 * e1 + A1 * e2, -D1 * e2 + 2.0 * C1 * e3)
-        T0 = -np.copysign(np.abs(np.where(aside, A1, D1)) * np.sqrt(-dc), Db)
-        T1 = -Db + T0
-        p = np.cbrt(T1 / 2.0)
-        q = np.where(T0 == T1, -p, -Cb / p)
-        x1 = np.where(Cb <= 0, p + q, -Db / (p * p + q * q + Cb))
-        out[m, 0] = np.where(aside, (x1 - B1) / A1, -D1 / (x1 + C1))
-        # three real roots: largest from the A side, smallest from the D side, middle from both
-        A3, B3, C3, D3, e1, e2, e3 = A[three], B[three], C[three], D[three], d1[three], d2[three], d3[three]
-        sq = np.sqrt(disc[three])
-
-        def side(lead, cbar, dbar):
-            c = np.cos(np.abs(np.arctan2(lead * sq, -dbar)) / 3.0)  # angle in [0, pi/3]
-            r = 2.0 * np.sqrt(np.maximum(-cbar, 0.0))
-            return r * c, r * (-0.5 * c - 0.5 * np.sqrt(3.0 * np.maximum(1.0 - c * c, 0.0)))
-
-        x1a, x3a = side(A3, e1, -2.0 * B3 * e1 + A3 * e2)
-        xl, wl = np.where(x1a + x3a > 2.0 * B3, x1a, x3a) - B3, A3
-        x1d, x3d = side(D3, e3, -D3 * e2 + 2.0 * C3 * e3)
-        xs, ws = -D3, np.where(x1d + x3d < 2.0 * C3, x1d, x3d) + C3
-        E, F, G = wl * ws, -xl * ws - wl * xs, xl * xs
-        out[three] = _sort3(xl / wl, (C3 * F - B3 * G) / (-B3 * F + C3 * E), xs / ws)
-        out[~np.isfinite(out)] = np.nan
-    return out.reshape(*shape, 3)
-
-
-def polynomial_real_roots(coeffs: np.ndarray) -> np.ndarray:
-    """Real roots of ``sum_i coeffs[..., i] x^i`` with ``coeffs[..., 0] != 0``, vectorised.
-
-    Uses ``numpy.linalg.eigvals`` on stacked companion matrices of the reversed
-    polynomial in ``1/x`` (monic because ``coeffs[..., 0] != 0``, so a vanishing
-    leading coefficient is harmless). A root is real when ``|Im| <= 1e-7 |root|``.
-
-    Returns
-    -------
-    numpy.ndarray
-        Shape ``(..., n)`` with ``n = coeffs.shape[-1] - 1``: finite non-zero real
-        roots ascending, NaN-padded. Rows with ``coeffs[..., 0] == 0`` are all NaN.
-    """
-    c = np.asarray(coeffs, dtype=float)
-    n = c.shape[-1] - 1
-    shape = c.shape[:-1]
-    flat = c.reshape(-1, n + 1)
-    bad = ~np.all(np.isfinite(flat), axis=-1) | (flat[:, 0] == 0)
-    lead = np.where(bad, 1.0, flat[:, 0])
-    comp = np.zeros((flat.shape[0], n, n))
-    comp[:, 0, :] = -np.where(bad[:, None], 0.0, flat[:, 1:]) / lead[:, None]
-    comp[:, np.arange(1, n), np.arange(n - 1)] = 1.0
-    ev = np.linalg.eigvals(comp)  # roots of the reversed polynomial, y = 1/x
-    with np.errstate(all="ignore"):
-        real = (np.abs(ev.imag) <= _REAL_TOL * np.abs(ev)) & (ev.real != 0) & ~bad[:, None]
-        x = np.where(real, 1.0 / ev.real, np.nan)
-    return np.sort(x, axis=-1).reshape(*shape, n)
 
 
 class BalanceSolution(NamedTuple):
@@ -477,12 +380,7 @@ class HarmonicBalance:
         """
         if branch not in BRANCHES:
             raise VolterraError(f"`branch` must be one of {BRANCHES}; got {branch!r}")
-        A, stable = self.roots(Omega, Q0, **params)
-        n = stable.sum(axis=-1)
-        if branch == "min-stable":
-            return np.where(n > 0, np.min(np.where(stable, A, np.inf), axis=-1), np.nan)
-        hi = np.where(n > 0, np.max(np.where(stable, A, -np.inf), axis=-1), np.nan)
-        return hi if branch == "max-stable" else np.where(n == 1, hi, np.nan)
+        return _stable_branch(*self.roots(Omega, Q0, **params), branch)
 
     def bistable(self, Omega, Q0, **params) -> np.ndarray:
         """Boolean map: True where two or more periodic solutions are stable."""
@@ -490,7 +388,7 @@ class HarmonicBalance:
 
     def controlled(self, param_map: Callable[[np.ndarray], Mapping[str, object]], Q0: object, *,
                    branch: str = "max-stable", **fixed: object) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-        """``amplitude_fn(control, Omega)`` for :func:`line_of_maxima`.
+        """``amplitude_fn(control, Omega)`` for :func:`~volterra_sym.balance.line_of_maxima`.
 
         Parameters
         ----------
@@ -507,93 +405,3 @@ class HarmonicBalance:
             return self.amplitude(Omega, Q0, branch=branch, **{**fixed, **dict(param_map(np.asarray(control, float)))})
 
         return amplitude_fn
-
-
-# ------------------------------------------------------------ line of maxima
-@dataclass(frozen=True)
-class LineOfMaxima:
-    """The control value maximising the amplitude at each frequency."""
-
-    Omega: np.ndarray  #: the frequencies
-    control: np.ndarray  #: optimiser's maximiser (NaN where the amplitude is NaN on the whole grid)
-    amplitude: np.ndarray  #: amplitude at ``control``
-    grid_control: np.ndarray  #: the grid argmax that seeded the optimiser
-    grid_amplitude: np.ndarray  #: amplitude at ``grid_control``
-    at_bound: np.ndarray  #: True where the maximiser sits on a bound (the maximum may lie outside)
-
-
-def line_of_maxima(amplitude_fn: Callable[[np.ndarray, np.ndarray], np.ndarray], Omega_values,
-                   bounds: tuple[float, float], *, grid: int = 64, xtol: float | None = None) -> LineOfMaxima:
-    """For each ``Omega``, the control (e.g. tension) maximising ``amplitude_fn(control, Omega)``.
-
-    A vectorised grid evaluation over ``(Omega, control)`` gives each frequency's
-    grid argmax; ``scipy.optimize.minimize_scalar(method="bounded")`` then refines it
-    inside the two neighbouring grid cells. The refined point is kept only if it is
-    at least as high as the grid point. A peak narrower than one grid cell and away
-    from the grid argmax can be missed: raise ``grid``. NaN amplitudes count as
-    ``-inf``. With ``branch="max-stable"`` the amplitude of a hardening oscillator
-    jumps down at the end of the resonant branch; the maximiser then converges to
-    that edge (to ``xtol``).
-
-    Parameters
-    ----------
-    amplitude_fn : callable
-        ``(control, Omega) -> amplitude``, broadcasting (e.g. :meth:`HarmonicBalance.controlled`).
-    Omega_values : array_like
-        1-D frequencies; ``bounds = (lo, hi)`` the control's search interval.
-    grid, xtol : int, float
-        Seeding grid size (>= 3); absolute tolerance on the control (default ``1e-9 (hi - lo)``).
-    """
-    Om = np.asarray(Omega_values, dtype=float)
-    if Om.ndim != 1 or Om.size == 0 or not np.all(np.isfinite(Om)):
-        raise VolterraError("`Omega_values` must be a non-empty 1-D array of finite frequencies")
-    try:
-        lo, hi = (float(b) for b in bounds)
-    except (TypeError, ValueError):
-        raise VolterraError(f"`bounds` must be a pair (lo, hi) of numbers; got {bounds!r}") from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-        raise VolterraError(f"`bounds` must satisfy lo < hi, both finite; got {bounds!r}")
-    if not isinstance(grid, (int, np.integer)) or grid < 3:
-        raise VolterraError(f"`grid` must be an integer >= 3; got {grid!r}")
-    xtol = 1e-9 * (hi - lo) if xtol is None else float(xtol)
-    Fg = np.linspace(lo, hi, grid)
-    vals = np.asarray(amplitude_fn(Fg[None, :], Om[:, None]), dtype=float)
-    if vals.shape != (Om.size, grid):
-        raise VolterraError(f"`amplitude_fn` must broadcast (control, Omega) to shape {(Om.size, grid)}; got {vals.shape}")
-    vals = np.where(np.isfinite(vals), vals, -np.inf)
-    idx = np.argmax(vals, axis=1)
-    gbest = vals[np.arange(Om.size), idx]
-    ctrl, amp = np.full(Om.size, np.nan), np.full(Om.size, np.nan)
-    for i, om in enumerate(Om):  # one 1-D optimisation per frequency
-        if not np.isfinite(gbest[i]):
-            continue
-        a, b = Fg[max(idx[i] - 1, 0)], Fg[min(idx[i] + 1, grid - 1)]
-
-        def neg(F, om=om):
-            v = float(np.asarray(amplitude_fn(np.asarray(F), np.asarray(om))))
-            return -v if np.isfinite(v) else np.inf
-
-        res = minimize_scalar(neg, bounds=(a, b), method="bounded", options={"xatol": xtol})
-        if np.isfinite(res.fun) and -res.fun >= gbest[i]:
-            ctrl[i], amp[i] = res.x, -res.fun
-        else:
-            ctrl[i], amp[i] = Fg[idx[i]], gbest[i]
-    with np.errstate(invalid="ignore"):
-        at_bound = (np.abs(ctrl - lo) <= 10 * xtol) | (np.abs(ctrl - hi) <= 10 * xtol)
-    return LineOfMaxima(Om, ctrl, amp, np.where(np.isfinite(gbest), Fg[idx], np.nan),
-                        np.where(np.isfinite(gbest), gbest, np.nan), at_bound)
-
-
-# --------------------------------------------------------------- the paper
-def paper_amplitude_polynomial() -> tuple[sp.Expr, sp.Symbol]:
-    """The paper's Eq. Amplitude transcribed exactly as printed, and its variable ``A``.
-
-    ``A^3 9a^2/16 + A^2 3(k - Omega^2) a/2 + A[(Omega^2 + zeta^2 - 2k) Omega^2 + k^2] - Q0^2``
-    with plain symbols ``A, a, k, zeta`` and the package's :data:`OMEGA`, :data:`Q0`.
-    It equals the derived :attr:`HarmonicBalance.squared_amplitude_polynomial` of Duffing with
-    ``A -> X``: the printed ``A`` is the *squared* amplitude of ``theta = A sin(Omega t + psi)``.
-    """
-    A, a, k, zeta = sp.symbols("A a k zeta")
-    expr = (A**3 * sp.Rational(9, 16) * a**2 + A**2 * sp.Rational(3, 2) * (k - OMEGA**2) * a
-            + A * ((OMEGA**2 + zeta**2 - 2 * k) * OMEGA**2 + k**2) - Q0**2)
-    return expr, A
