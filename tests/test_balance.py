@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -9,17 +11,20 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from conftest import D, a, b, c, derivative_nonlinearity, duffing, g, helmholtz, input_nonlinearity, k, m, t, third_order, u, y, zeta
-from volterra_sym import ModelError, PolynomialODE, VolterraError
+from volterra_sym import CodegenError, ModelError, PolynomialODE, VolterraError
 from volterra_sym.balance import (
     AMP,
+    BRANCHES,
     PSI,
     XSQ,
     HarmonicBalance,
+    balance_extra,
     cubic_real_roots,
     line_of_maxima,
     polynomial_real_roots,
 )
 from volterra_sym._harmonics import OMEGA, Q0
+from volterra_sym.balance import _roots
 
 #: A hardening Duffing with a bistable band around Omega = 1.5 at Q0 = 0.3.
 PAR = dict(zeta=0.1, k=1.0, a=0.5)
@@ -363,3 +368,67 @@ def test_softening_large_branch_is_a_known_limitation(hb):
     escape.terminal = True
     run = solve_ivp(rhs, (0.0, 400.0), [A * np.sin(psi), A * 0.6 * np.cos(psi)], rtol=1e-9, atol=1e-11, events=escape)
     assert run.status == 1 and run.t[-1] < 50.0
+
+
+# --------------------------------------------- the generic codegen extension point
+@pytest.fixture(scope="module")
+def hb_module():
+    """A quintic oscillator in physical arguments (stiffness through a substitution) with balance_extra."""
+    from dataclasses import replace
+
+    from volterra_sym import Derivation
+    from volterra_sym.codegen import compile_module
+
+    base = Derivation(name="quintic_hb", ode=quintic(), orders=3, arguments=("Omega", "zeta", "k0", "a", "g", "Q0"),
+                      substitutions={"k": sp.Symbol("k0") ** 2})
+    return compile_module(replace(base, extras=(balance_extra(base),)))
+
+
+def test_balance_extra_matches_harmonic_balance_and_runs_the_library_solver(hb_module):
+    """Generated companion-matrix roots vs HarmonicBalance (quintic: degree 5 in X), same solver source."""
+    hb5 = HarmonicBalance(quintic())
+    rng = np.random.default_rng(5)
+    Om, z, k0 = rng.uniform(0.5, 2.0, 200), rng.uniform(0.05, 0.3, 200), rng.uniform(0.8, 1.2, 200)
+    par = dict(zeta=z, k=k0**2, a=0.3, g=0.02)
+    A_lib, st_lib = hb5.roots(Om, 0.4, **par)
+    A_gen, st_gen = hb_module.amplitude_hb_roots(Om, z, k0, 0.3, 0.02, 0.4)
+    assert A_gen.shape == (200, hb5.degree) == A_lib.shape
+    assert_allclose(A_gen, A_lib, rtol=1e-12, atol=0, equal_nan=True)
+    assert np.array_equal(st_gen, st_lib)
+    for branch in BRANCHES:
+        assert_allclose(hb_module.amplitude_hb(Om, z, k0, 0.3, 0.02, 0.4, branch=branch),
+                        hb5.amplitude(Om, 0.4, branch=branch, **par), rtol=1e-12, atol=0, equal_nan=True)
+    assert inspect.getsource(_roots._companion_real_roots) in hb_module.__source__
+    assert inspect.getsource(_roots._stable_branch) in hb_module.__source__
+    assert {"amplitude_hb", "amplitude_hb_roots"} <= set(hb_module.__all__)
+
+
+def test_balance_extra_nan_in_nan_out_and_errors(hb_module):
+    A, stable = hb_module.amplitude_hb_roots(np.array([1.0, np.nan]), 0.1, 1.0, 0.3, 0.02, 0.4)
+    assert np.isfinite(A[0]).any() and np.all(np.isnan(A[1])) and not stable[1].any()
+    assert np.isnan(hb_module.amplitude_hb(1.0, 0.1, 1.0, 0.3, 0.02, 0.0))  # no forcing: no root
+    assert np.ndim(hb_module.amplitude_hb(1.0, 0.1, 1.0, 0.3, 0.02, 0.4)) == 0
+    with pytest.raises(hb_module.ArgumentError, match="`branch` must be one of"):
+        hb_module.amplitude_hb(1.0, 0.1, 1.0, 0.3, 0.02, 0.4, branch="upper")
+    with pytest.raises(hb_module.ArgumentError, match="`zeta` must be real"):
+        hb_module.amplitude_hb_roots(1.0, 0.1j, 1.0, 0.3, 0.02, 0.4)
+
+
+def test_balance_extra_refuses_what_it_cannot_generate():
+    from volterra_sym import Derivation
+
+    with pytest.raises(CodegenError, match="`derivation` must be a volterra_sym.Derivation"):
+        balance_extra(duffing())
+    der = Derivation(name="duffing_hb", ode=duffing())
+    with pytest.raises(CodegenError, match="`check` must be the name of a function"):
+        balance_extra(der, check="not a name")
+    with pytest.raises(ModelError, match="has even degree 2"):
+        balance_extra(Derivation(name="helmholtz_hb", ode=helmholtz()))
+
+
+def test_stable_branch_choices():
+    A = np.array([[0.1, 0.5, 0.9], [0.2, np.nan, np.nan], [0.3, 0.4, np.nan]])
+    st = np.array([[True, False, True], [False, False, False], [True, False, False]])
+    assert_allclose(_roots._stable_branch(A, st, "max-stable"), [0.9, np.nan, 0.3], equal_nan=True)
+    assert_allclose(_roots._stable_branch(A, st, "min-stable"), [0.1, np.nan, 0.3], equal_nan=True)
+    assert_allclose(_roots._stable_branch(A, st, "unique-stable"), [np.nan, np.nan, 0.3], equal_nan=True)
