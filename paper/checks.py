@@ -157,7 +157,6 @@ def check_f_three(n_mc: int, precomputed: tuple | None = None) -> dict:
 def check_amplitude_equation(sim: Callable | None) -> dict:
     hb = HarmonicBalance(DUFFING)
     printed_poly, A = printed_eqs.amplitude_polynomial_printed()
-    k, a, zeta = sp.symbols("k a zeta")
     derived = hb.squared_amplitude_polynomial
     same_in_X = _is_zero(printed_poly.subs(A, XSQ) - derived.subs({s: sp.Symbol(s.name) for s in DUFFING.params}))
     # numeric: at one joint point, the printed polynomial's root vs the simulated amplitude
@@ -246,7 +245,6 @@ def check_torque_fit() -> dict:
 
 
 def check_input_spectrum() -> dict:
-    t, w = sp.symbols("t omega", real=True)
     N = 64
     tt = np.arange(N) * 2 * np.pi / N
     fft = np.fft.fft(np.sin(tt)) / N  # e^{-j} convention: coefficient U_{+1} of sin
@@ -352,7 +350,6 @@ def check_amplitude_rule(sim: Callable | None) -> dict:
     F, Om = 0.3, 2 * np.pi * 1.5
     k, a = joint.duffing_coefficients(F, p)
     h1 = 1 / ((1j * Om) ** 2 + p.zeta * 1j * Om + k)
-    Y1 = complex(printed_eqs.output_ft_orders()[1].subs({printed_eqs.Q0: p.Q0, printed_eqs.H1p: h1}))
     yv = sum(complex(printed_eqs.output_ft_orders()[n].subs({printed_eqs.a: a, printed_eqs.Q0: p.Q0, printed_eqs.H1p: h1,
                                                    printed_eqs.H1m: np.conj(h1),
                                                    printed_eqs.H3p: 1 / ((3j * Om) ** 2 + p.zeta * 3j * Om + k),

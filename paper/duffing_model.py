@@ -14,7 +14,7 @@ Physical variables: ``F`` in newtons, ``Omega`` in rad/s, amplitudes in radians.
 from __future__ import annotations
 
 import functools
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 import sympy as sp

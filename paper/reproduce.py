@@ -123,14 +123,16 @@ def validity_grid(size: dict, run) -> dict:
             "failed": [(p, r.reason) for p, r in zip(pts, res) if not r.ok]}
 
 
-def figure_claims(cut: dict, mp: dict) -> list[dict]:
-    """Verdicts on the Results section's statements about Figs. ORF and ORFcut."""
+def _rel(a, b):
+    """Relative difference ``|a - b| / |b|``."""
+    return np.abs(a - b) / np.abs(b)
+
+
+def _cut_claims(cut: dict) -> list[dict]:
+    """Verdicts on the statements about the cuts at 1.5 and 0.5 Hz (Fig. ORFcut)."""
     out = []
     c15, c05 = cut[1.5], cut[0.5]
-
-    def rel(a, b):
-        return np.abs(a - b) / np.abs(b)
-
+    rel = _rel
     e_hb = np.nanmax(rel(c15["hb_s"], c15["sim_conv"]))
     e_v7 = np.nanmax(rel(c15["v7_s"], c15["sim_conv"]))
     out.append(checks.entry(
@@ -158,6 +160,14 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
         "rho = (|c_21(1)|/|c_11(1)|)^(1/10) from the generated module (equal to the engine's harmonic program to "
         f"1e-10, tests/test_joint.py); relative error of the order-7 truncation vs simulation at the lowest tension "
         f"{c05['Fs'][0]:.3g} N: {rel(c05['v7_s'], c05['sim_conv'])[0]:.2e}"))
+    return out
+
+
+def _map_claims(cut: dict, mp: dict) -> list[dict]:
+    """Verdicts on Fig. ORF b and on the trade-off between the two methods (Sec. SolMeth)."""
+    out = []
+    c15, c05 = cut[1.5], cut[0.5]
+    rel = _rel
     rel_map = mp["rel"]
     F = mp["F"]
     f_hz = mp["f_hz"]
@@ -184,19 +194,29 @@ def figure_claims(cut: dict, mp: dict) -> list[dict]:
         f"{2 * len(c05['Fs'])} cut tensions rho >= 1 and the series is useless",
         "same cut points; HB neglects the third harmonic's feedback, the series does not; the series' range is "
         "bounded by its radius of convergence (validity map)"))
-    d_all = {f: rel(c["sim_paper"], c["sim_conv"]) for f, c in ((0.5, c05), (1.5, c15))}
+    return out
+
+
+def _simulation_method_claim(cut: dict) -> dict:
+    """Verdict on the paper's simulation method (RK45 1e-6 + Hilbert) against converged simulations."""
+    c15, c05 = cut[1.5], cut[0.5]
+    d_all = {f: _rel(c["sim_paper"], c["sim_conv"]) for f, c in ((0.5, c05), (1.5, c15))}
     f_w = max(d_all, key=lambda f: np.nanmax(d_all[f]))
     d_pm = float(np.nanmax(d_all[f_w]))
     F_w = cut[f_w]["Fs"][int(np.nanargmax(d_all[f_w]))]
     med = float(np.nanmedian(np.r_[d_all[0.5], d_all[1.5]]))
-    out.append(checks.entry(
+    return checks.entry(
         "simulation method", "agrees" if d_pm < 0.01 else "differs",
         "Octave ode45, absolute and relative tolerances 1e-6, amplitude = |analytic signal| (hilbert)",
         f"paper method (RK45 1e-6, Hilbert envelope) vs converged method: max relative difference {d_pm:.2e} "
         f"(at {f_w} Hz, F = {F_w:.4f} N), median {med:.1e}",
         "both cuts; volterra_sym._simulate methods 'paper' and 'converged'. The Hilbert envelope of a response with "
-        "harmonics is biased by their square, so the largest gap is where the response is most nonlinear"))
-    return out
+        "harmonics is biased by their square, so the largest gap is where the response is most nonlinear")
+
+
+def figure_claims(cut: dict, mp: dict) -> list[dict]:
+    """Verdicts on the Results section's statements about Figs. ORF and ORFcut, and on the simulation method."""
+    return [*_cut_claims(cut), *_map_claims(cut, mp), _simulation_method_claim(cut)]
 
 
 def write_report(out: Path, entries: list[dict], jn: dict, mp: dict, cut: dict, vg: dict, figs: dict,
@@ -238,11 +258,10 @@ def _lin_dev(theta: np.ndarray, tau: np.ndarray, slope: float, lim: float) -> fl
     return float(np.max(np.abs(tau[sel] - slope * theta[sel])) / np.max(np.abs(slope * theta[sel])))
 
 
-def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
-    """Write every PNG; return ``title -> (path, what it shows, with numbers)``."""
+def _joint_figures(out: Path, jn: dict) -> dict:
+    """The joint's figures (error angle, torque): ``title -> (path, what it shows)``."""
     p = joint.TABLE
     figs = {}
-    line = mp["line"]
     path = figures.fig_error_angle(out / "error_angle.png", jn["F_err"], jn["theta_err"], jn["F3"], jn["F3_unc"]["std"])
     te = jn["theta_err"]
     figs["Approximation-error angle (Fig. ErrorModel)"] = (path, (
@@ -266,6 +285,14 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         f"max over |theta| <= 0.5 rad / 1 rad: {dtxt}. F_* is the most linear at small angles, 0.9 F_* over "
         "about 1 rad (the range on which the exact-torque F_0 criterion gives 0.9 F_*). Every curve saturates "
         "(the moment arm shrinks), so no tension gives a linear spring at large angles."))
+    return figs
+
+
+def _map_figures(out: Path, mp: dict) -> dict:
+    """The (Omega, F) maps (amplitude with the line of maxima, HB vs Volterra): ``title -> (path, what it shows)``."""
+    p = joint.TABLE
+    figs = {}
+    line = mp["line"]
     path = figures.fig_amplitude_map(out / "amplitude_map.png", mp["f_hz"], mp["F"], mp["hb"], line.Omega / (2 * np.pi),
                                  line.control, line.at_bound, mp["bistable"], mp["rho"], CUTS_HZ)
     edge = line.Omega[~line.at_bound].min() / (2 * np.pi) if np.any(~line.at_bound) else float("nan")
@@ -293,6 +320,13 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
         f"{np.nanmax(mp['rel']):.1e}) at low frequency and low tension, inside the divergence region of the series "
         f"(cyan, rho = 1), and by 1e-7 to 1e-4 elsewhere (median {np.nanmedian(mp['rel']):.1e}), as the paper says. "
         f"The thin dark curves are sign changes of A_HB - A_V7, not regions of exact agreement."))
+    return figs
+
+
+def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
+    """Write every PNG; return ``title -> (path, what it shows, with numbers)``."""
+    p = joint.TABLE
+    figs = {**_joint_figures(out, jn), **_map_figures(out, mp)}
     path = figures.fig_cuts(out / "cuts.png", cut)
     figs["Amplitude cuts (Fig. ORFcut)"] = (path, (
         "Amplitude vs tension (log axis) at 0.5 and 1.5 Hz: harmonic balance solid, Volterra order 7 dashed, "

@@ -160,7 +160,7 @@ def test_amplitude_printed_is_a_cubic_in_the_squared_amplitude(balance):
 def test_amplitude_printed_roots_are_squared_amplitudes(balance, Omega):
     """numpy.roots of the printed cubic vs the balance solver (closed-form cubic): root = A^2, not A."""
     par = dict(zeta=0.1, k=1.0, a=0.5)
-    A, stable = balance.roots(Omega, 0.3, **par)
+    A = balance.roots(Omega, 0.3, **par)[0]
     printed, Ap = printed_eqs.amplitude_polynomial_printed()
     coeffs = sp.Poly(printed.subs({OMEGA: Omega, Q0: 0.3, zeta: 0.1, k: 1, a: sp.Rational(1, 2)}), Ap).all_coeffs()
     r = np.roots(np.array(coeffs, float))
