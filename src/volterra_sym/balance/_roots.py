@@ -10,10 +10,13 @@ Two solvers, both vectorised over any number of leading axes (no loop over point
   stacked companion matrices of the reversed polynomial (monic because the constant
   term is non-zero), a root being real when ``|Im| <= 1e-7 |root|``.
 
-:func:`_companion_real_roots` and :func:`_stable_branch` are plain numpy functions
-(``np`` their only global): generated modules include their source text verbatim
-(:func:`volterra_sym.balance.balance_extra`), so a generated ``amplitude_hb`` runs the
-same code as :class:`~volterra_sym.balance.HarmonicBalance`. NaN in gives NaN out.
+:func:`_companion_real_roots` (behind :func:`polynomial_real_roots`) and
+:func:`_stable_branch` (behind :meth:`HarmonicBalance.amplitude`) are plain numpy
+functions (``np`` their only global): generated modules include their source text
+verbatim (:func:`volterra_sym.balance.balance_extra`), so a generated ``amplitude_hb``
+runs the library's own solver and branch choice for every degree, while
+:class:`~volterra_sym.balance.HarmonicBalance` prefers the closed form for a cubic.
+NaN in gives NaN out.
 """
 
 from __future__ import annotations
