@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 from volterra_sym.errors import VolterraError
 
-__all__ = ["AFO_GAINS", "AdaptiveFrequencyOscillator", "ZeroCrossing"]
+__all__ = ["AFO_GAINS", "AdaptiveFrequencyOscillator", "ZeroCrossing", "settling"]
 
 #: The documented AFO gains: phase coupling K (1/s), frequency gain eta (1/s^2), output filter (s).
 AFO_GAINS = {"K": 4.0, "eta": 2.0, "tau_out": 0.5}
@@ -126,3 +126,21 @@ class ZeroCrossing:
             self.estimate = math.pi / (crossing - self._last)
         self._last = crossing
         return self.estimate
+
+
+def settling(estimator, f_hz: float, duration: float, tol: float = 0.01) -> tuple[float, float]:
+    """Feed ``sin(2 pi f_hz t)`` for ``duration`` s; return (settling time, final relative error).
+
+    The settling time is the first time after which ``|estimate / Omega - 1| <= tol`` for the
+    rest of the record (``inf`` if it never settles); the final error is taken at the end.
+    """
+    Omega = 2 * math.pi * f_hz
+    n = int(round(duration / estimator.dt))
+    last_bad = -1
+    err = math.inf
+    for k in range(n):
+        err = abs(estimator.update(math.sin(Omega * k * estimator.dt)) / Omega - 1)
+        if err > tol:
+            last_bad = k
+    settled = math.inf if last_bad == n - 1 else (last_bad + 1) * estimator.dt
+    return settled, err
