@@ -4,15 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # no pyplot: no global backend switch, works headless and in notebooks
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .closed_loop import CONTROLLERS, ScenarioRun  # noqa: E402
-from .optimum import ExactOptimum  # noqa: E402
-from .schedule import Schedule  # noqa: E402
+from .closed_loop import CONTROLLERS, ScenarioRun
+from .optimum import ExactOptimum
+from .schedule import Schedule
 
 __all__ = ["fig_schedule", "fig_histories", "fig_performance", "LABELS"]
 
@@ -27,13 +24,13 @@ _VALIDITY = {"volterra": ("C0", "Volterra series trusted"), "hb": ("C1", "harmon
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def fig_schedule(path: Path, sch: Schedule, opt: ExactOptimum) -> Path:
     """Scheduled tension vs frequency, coloured by validity, with the exact-torque optimum."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig = Figure(figsize=(10, 3.8))
+    ax, bx = fig.subplots(1, 2)
     for v, (color, label) in _VALIDITY.items():
         m = sch.validity == v
         if np.any(m):
@@ -51,7 +48,8 @@ def fig_schedule(path: Path, sch: Schedule, opt: ExactOptimum) -> Path:
 
 def fig_histories(path: Path, run: ScenarioRun, amp: np.ndarray, opt: ExactOptimum) -> Path:
     """Omega and its estimates, tensions, and amplitudes vs time for one scenario."""
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fig = Figure(figsize=(9, 8))
+    axes = fig.subplots(3, 1, sharex=True)
     a, b, c = axes
     a.plot(run.t, run.f, "k", lw=1.5, label="true $\\Omega/2\\pi$")
     a.plot(run.t, run.f_afo, "C1", lw=1, label="AFO")
@@ -76,7 +74,8 @@ def fig_histories(path: Path, run: ScenarioRun, amp: np.ndarray, opt: ExactOptim
 
 def fig_performance(path: Path, rows: list[dict]) -> Path:
     """Power and amplitude ratios to the quasi-static optimum vs sweep rate, per controller."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    fig = Figure(figsize=(10, 3.8))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, what in zip(axes, ("power_ratio", "amplitude_ratio")):
         for i, name in enumerate(CONTROLLERS + ("best fixed",)):
             for kind, ls in (("chirp", "-"), ("walk", "--")):
