@@ -41,8 +41,7 @@ sys.path.insert(0, str(Path.cwd().parent))  # the repository root, where paper/ 
 from paper.controller import figures as FIG
 from paper.controller.closed_loop import Scenario, run_scenario
 from paper.controller.estimators import AdaptiveFrequencyOscillator, ZeroCrossing, settling
-from paper.controller.metrics import amplitude_history, score
-from paper.controller.optimum import exact_optimum, power_bound
+from paper.controller.optimum import amplitude_history, exact_optimum, power_bound, score
 from paper.controller.plant import Actuator
 from paper.controller.schedule import build_schedule
 

@@ -127,7 +127,7 @@ def test_afo_ramp_lag_follows_the_averaged_theory():
 def test_closed_loop_scheduled_controller_tracks_the_optimum(schedule):
     scn = Scenario("walk", 0.05, BAND, warmup=5.0, segments=1)
     opt = exact_optimum(np.linspace(*BAND, 5), schedule, samples=128)
-    from paper.controller.metrics import score
+    from paper.controller.optimum import score
 
     sc = score(run_scenario(scn, schedule.f_hz, schedule.F_power, (0.01, 0.2)), opt)
     assert 0.99 < sc["true"]["power_ratio"] < 1.01 and sc["zero-crossing"]["power_ratio"] > 0.98

@@ -22,7 +22,7 @@ is ``Gamma = I Q0 sin(varphi)``, ``varphi = int Omega dt``.
     constant tensions (the best of them is the "best fixed F in hindsight").
 
 Every run starts at rest with the tension ``F0`` and the same actuator. The result holds
-the scored metrics (computed by :mod:`paper.controller.metrics`) and decimated histories.
+decimated histories, scored by :func:`paper.controller.optimum.score`.
 """
 
 from __future__ import annotations

@@ -11,6 +11,17 @@ For the power it is bounded by ``(I Q0)^2 / (2 zeta I)`` (:func:`power_bound`): 
 linear damping the mean input power equals ``zeta I <thetadot^2>``, and Cauchy-Schwarz
 on ``-I Q0 Omega Re c(1)`` gives the bound, reached by a sinusoidal response in phase
 with the forcing.
+
+Scores of a closed-loop run (:func:`score`), over its scored window (after the warm-up):
+
+``power_ratio``
+    the energy the forcing transferred, ``W(t_end) - W(t_0)`` (accumulated at every step
+    of the simulation), over ``int P*(f(t)) dt``, with ``P*`` the exact quasi-static
+    optimum (:class:`~paper.controller.optimum.ExactOptimum`) at the instantaneous frequency;
+``amplitude_ratio``
+    the mean over the window of ``A(t) / A*(f(t))``, with ``A(t) = 2 |D(t) - D(t - T)| / T``
+    the first-harmonic amplitude demodulated over the last local period ``T = 1/f(t)``
+    (``D`` the running ``int theta e^{-j varphi} dt`` of the run).
 """
 
 from __future__ import annotations
@@ -21,10 +32,11 @@ import numpy as np
 
 from volterra_sym.errors import VolterraError
 
+from .closed_loop import ScenarioRun
 from .plant import TABLE, steady_state
 from .schedule import Schedule
 
-__all__ = ["ExactOptimum", "exact_optimum", "power_bound"]
+__all__ = ["ExactOptimum", "exact_optimum", "power_bound", "amplitude_history", "score"]
 
 
 def power_bound(params=TABLE) -> float:
@@ -109,3 +121,34 @@ def exact_optimum(f_hz, schedule: Schedule, *, span: float = 0.3, n: int = 9, de
         value[o] = allv[np.arange(f.size), best]
     return ExactOptimum(f, delta, F_exact, value, F_s, {o: check[o][:, 1] for o in objectives},
                         {o: check[o][:, 2] for o in objectives}, {o: check[o][:, 3] for o in objectives})
+
+def amplitude_history(run: ScenarioRun) -> np.ndarray:
+    """``A(t)`` (rad) per run, shape ``(runs, samples)``; nan during the first period."""
+    T = 1.0 / run.f
+    back = run.t - T
+    out = np.full(run.theta.shape, np.nan)
+    ok = back >= 0
+    for i, D in enumerate(run.demod):
+        earlier = np.interp(back[ok], run.t, D.real) + 1j * np.interp(back[ok], run.t, D.imag)
+        out[i, ok] = 2 * np.abs(D[ok] - earlier) / T[ok]
+    return out
+
+
+def score(run: ScenarioRun, optimum: ExactOptimum) -> dict[str, dict[str, float]]:
+    """``{controller: {"power_ratio", "amplitude_ratio", "mean_power", "mean_amplitude"}}``."""
+    m = run.t >= run.scenario.warmup
+    t, f = run.t[m], run.f[m]
+    duration = t[-1] - t[0]
+    p_star = np.trapezoid(optimum.optimum(f, "power"), t)
+    a_star = optimum.optimum(f, "amplitude")
+    amp = amplitude_history(run)[:, m]
+    out = {}
+    for i, name in enumerate(run.names):
+        energy = run.work[i, m][-1] - run.work[i, m][0]
+        out[name] = {
+            "power_ratio": float(energy / p_star),
+            "amplitude_ratio": float(np.mean(amp[i] / a_star)),
+            "mean_power": float(energy / duration),
+            "mean_amplitude": float(np.mean(amp[i])),
+        }
+    return out
