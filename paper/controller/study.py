@@ -132,21 +132,12 @@ def _fmt_limit(lim: dict) -> str:
     return ", ".join(f"{k}: {'none up to the fastest rate' if v is None else f'{v:g} Hz/s'}" for k, v in lim.items())
 
 
-def markdown(numbers: dict, figs: dict, featured: Scenario) -> str:
-    """The section, with the figures linked by file name (they sit next to ``controller.md``)."""
-    s, act, afo, esc = numbers["schedule"], numbers["actuator"], numbers["afo_gains"], numbers["esc_gains"]
+def _schedule_text(numbers: dict) -> list[str]:
+    """The paragraphs on the schedule and its check against the exact torque."""
+    s = numbers["schedule"]
     trust = "; ".join(f"{k}: {lo:.2f}-{hi:.2f} Hz" for k, (lo, hi) in s["trusted_ranges_hz"].items())
     lo, hi = numbers["band_hz"]
-    rows = numbers["table"]
-    settle_max = max(r["afo_settle_s"] for r in numbers["estimators"])
-    err_max = max(r["afo_error"] for r in numbers["estimators"])
-    md = [
-        "## Beyond the paper: a tension controller",
-        "",
-        "*Not in the paper.* Its conclusion proposes a controller that keeps the joint on the line of maxima "
-        "for a slowly varying forcing frequency, by direct calculation or with adaptive frequency oscillators "
-        "(AFO). This section builds and tests one (`paper/controller/`, issue 15).",
-        "",
+    return [
         "**Schedule.** For each `Omega` the tension maximising the mean transferred power "
         "`P = -I Q0 Omega Re c(1)` (and, separately, the amplitude `2|c(1)|`) from the generated evaluators: "
         f"the Volterra series (order 21) where `rho < {numbers['rho_trust']:g}`, else harmonic balance where the "
@@ -154,8 +145,10 @@ def markdown(numbers: dict, figs: dict, featured: Scenario) -> str:
         f"Below {s['interior_from_hz']:.2f} Hz the optimum is at the lowest tension (no interior maximum: "
         "the heavily damped joint's amplitude grows as `F -> 0`), so the closed loop uses "
         f"{lo:g}-{hi:g} Hz. Largest number of stable harmonic-balance amplitudes on the tension grid: "
-        f"{s['max_stable_roots']} (no bistable point; the schedule targets the `max-stable` branch, here the "
-        "unique one). The power and amplitude schedules differ by at most "
+        f"{s['max_stable_roots']} ("
+        + ("no bistable point; the schedule targets the `max-stable` branch, here the unique one"
+           if s["max_stable_roots"] <= 1 else "bistable somewhere: the schedule targets the `max-stable` (resonant) branch")
+        + "). The power and amplitude schedules differ by at most "
         f"{s['power_vs_amplitude_F_max_rel']:.1e} (relative) in `F`, and on the line the power equals the bound "
         f"`(I Q0)^2/(2 zeta I)` = {numbers['power_bound_W']:.4e} W (resonance: velocity in phase with the forcing).",
         "",
@@ -166,6 +159,23 @@ def markdown(numbers: dict, figs: dict, featured: Scenario) -> str:
         f"`F_sched (1 - 5 %)` gives less: {s['power']['minus_delta_less'] and s['amplitude']['minus_delta_less']}, "
         f"`F_sched (1 + 5 %)` gives less: {s['power']['plus_delta_less'] and s['amplitude']['plus_delta_less']}.",
         "",
+    ]
+
+
+def markdown(numbers: dict, figs: dict, featured: Scenario) -> str:
+    """The section, with the figures linked by file name (they sit next to ``controller.md``)."""
+    act, afo, esc = numbers["actuator"], numbers["afo_gains"], numbers["esc_gains"]
+    rows = numbers["table"]
+    settle_max = max(r["afo_settle_s"] for r in numbers["estimators"])
+    err_max = max(r["afo_error"] for r in numbers["estimators"])
+    md = [
+        "## Beyond the paper: a tension controller",
+        "",
+        "*Not in the paper.* Its conclusion proposes a controller that keeps the joint on the line of maxima "
+        "for a slowly varying forcing frequency, by direct calculation or with adaptive frequency oscillators "
+        "(AFO). This section builds and tests one (`paper/controller/`, issue 15).",
+        "",
+        *_schedule_text(numbers),
         f"![schedule]({Path(figs['schedule']).name})",
         "",
         f"**Estimators** (driven by the measured forcing). AFO (Righetti, Buchli & Ijspeert 2006): `K = {afo['K']:g} /s`, "
@@ -184,8 +194,8 @@ def markdown(numbers: dict, figs: dict, featured: Scenario) -> str:
         "measured power only. Fixed tensions: "
         + ", ".join(f"{F:.3g}" for F in numbers["fixed_F_N"]) + " N (best in hindsight per scenario). "
         "Cells: mean power / mean amplitude, relative to the exact quasi-static optimum at the instantaneous "
-        "frequency (ratios slightly above 1 under fast sweeps: the actuator does work on the joint and the "
-        "response lags the falling optimal amplitude; the quasi-static optimum bounds steady states only).",
+        "frequency. Ratios can exceed 1 under fast sweeps: the quasi-static optimum bounds steady states only "
+        "(the actuator can do work on the joint, and the response lags the falling optimal amplitude).",
         "",
         *_table(rows),
         "",
