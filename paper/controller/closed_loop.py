@@ -44,8 +44,10 @@ __all__ = ["Scenario", "ExtremumSeeking", "ESC_GAINS", "ScenarioRun", "run_scena
 #: The model-based controllers, in batch order (fixed tensions follow).
 CONTROLLERS = ("true", "afo", "zero-crossing", "esc")
 #: Extremum-seeking settings: dither amplitude in log F, dither frequency (Hz), gain (1/s),
-#: power low-pass (two cascaded stages, s), washout (s), demodulation phase (rad).
-ESC_GAINS = {"a": 0.15, "f_dither": 0.2, "k": 0.5, "tau_power": 0.25, "tau_washout": 1.6, "phase": math.pi / 4}
+#: power low-pass (two cascaded stages, s), washout (s), demodulation phase (rad). The gain
+#: and dither frequency were picked by a scan on this study's scenarios (k in {0.5, 1.5, 3, 6},
+#: f_dither in {0.1, 0.2, 0.4} Hz): k = 6 is unstable, so k = 3 is within a factor 2 of it.
+ESC_GAINS = {"a": 0.15, "f_dither": 0.2, "k": 3.0, "tau_power": 0.25, "tau_washout": 1.6, "phase": math.pi / 4}
 
 
 @dataclass(frozen=True)
