@@ -17,11 +17,11 @@ venv: $(STAMP)
 
 ## derive: run every derivation in derivations/ and (re)write generated/
 derive: $(STAMP)
-	$(BIN)/volterra-sym derive derivations --out generated
+	$(BIN)/python -m volterra_sym derive derivations --out generated
 
 ## check-generated: regenerate into a temporary directory and diff against generated/
 check-generated: $(STAMP)
-	$(BIN)/volterra-sym derive derivations --out generated --check
+	$(BIN)/python -m volterra_sym derive derivations --out generated --check
 
 ## test: generated/ is current, then the test suite (slow checks excluded)
 test: $(STAMP) check-generated
@@ -32,7 +32,7 @@ test-slow: $(STAMP)
 
 ## paper: reproduce every figure and number of the compliant-joint paper under build/paper/
 paper: $(STAMP)
-	$(BIN)/python paper/reproduce.py --out build/paper
+	$(BIN)/python -m paper.reproduce --out build/paper
 
 ## docs: the documentation site (Sphinx, warnings are errors) into build/docs, its doctests, a link check
 $(VENV)/.stamp-docs: $(STAMP)
@@ -47,7 +47,7 @@ docs: $(VENV)/.stamp-docs
 
 ## bench: benchmarks (ratios measured in one run; never timed tests)
 bench: $(STAMP)
-	$(BIN)/python bench/run_all.py
+	PYTHONPATH=. $(BIN)/python bench/run_all.py
 
 clean:
 	rm -rf build .pytest_cache

@@ -301,7 +301,7 @@ def check_output_ft(sim: Callable | None) -> list[dict]:
 @functools.lru_cache(maxsize=None)
 def _brute_force_ok(n: int) -> bool:
     hs = harmonic_series(DUFFING, n)
-    ring_val = hs._expanded[(n, 1)].as_expr()
+    ring_val = hs.expansion.expression(hs.expansion.polynomial(n, 1))
     return sp.expand(ring_val - brute_force_contribution(DUFFING, n, 1)) == 0
 
 

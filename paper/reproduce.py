@@ -24,6 +24,7 @@ import numpy as np
 from volterra_sym import sweep
 
 from paper import checks, duffing_model, figures, joint
+from paper.controller.study import run_study as run_controller_study
 
 #: Grids of the full run and of ``--quick``.
 SIZES = {
@@ -385,7 +386,14 @@ def main(argv: list[str] | None = None) -> int:
     elapsed = time.time() - t0
     (out / "checks.json").write_text(json.dumps(entries, indent=2) + "\n")
     write_report(out, entries, jn, mp, cut, vg, figs, elapsed, stages)
-    print(f"wrote {len(figs)} figures, {len(entries)} checks to {out} in {elapsed:.1f} s")
+    # beyond the paper: the tension controller its conclusion proposes (paper.controller)
+    ctl = timed("controller study (beyond the paper)", lambda: run_controller_study(
+        out, quick=args.quick, executor="serial" if args.serial else None))
+    with open(out / "report.md", "a", encoding="utf-8") as fh:
+        fh.write("\n" + ctl["markdown"].rstrip("\n") + "\n")
+    elapsed = time.time() - t0
+    print(f"wrote {len(figs) + len(ctl['figures'])} figures, {len(entries)} checks and the controller study "
+          f"to {out} in {elapsed:.1f} s")
     return 0
 
 

@@ -10,24 +10,20 @@ a ramp as its averaged theory says; the quick study writes its labelled section.
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository root, where paper/ lives
-
-from paper.controller.closed_loop import CONTROLLERS, ExtremumSeeking, Scenario, run_scenario  # noqa: E402
-from paper.controller.estimators import AFO_GAINS, AdaptiveFrequencyOscillator, ZeroCrossing, settling  # noqa: E402
-from paper.controller.optimum import exact_optimum, power_bound  # noqa: E402
-from paper.controller.plant import TABLE, Actuator, J, steady_state  # noqa: E402
-from paper.controller.schedule import RHO_TRUST, build_schedule  # noqa: E402
-from volterra_sym.balance import line_of_maxima  # noqa: E402
-from volterra_sym.errors import SimulationError, VolterraError  # noqa: E402
-from volterra_sym.generated import compliant_joint as CJ  # noqa: E402
+from paper.controller.closed_loop import CONTROLLERS, ExtremumSeeking, Scenario, run_scenario
+from paper.controller.estimators import AFO_GAINS, AdaptiveFrequencyOscillator, ZeroCrossing, settling
+from paper.controller.optimum import exact_optimum, power_bound
+from paper.controller.plant import TABLE, Actuator, J, steady_state
+from paper.controller.schedule import RHO_TRUST, build_schedule
+from volterra_sym.balance import line_of_maxima
+from volterra_sym.errors import SimulationError, VolterraError
+from volterra_sym.generated import compliant_joint as CJ
 
 BAND = (1.2, 2.8)
 

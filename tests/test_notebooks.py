@@ -30,7 +30,7 @@ NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 #: Time budget of one notebook, kernel start included (seconds).
 BUDGET = 90.0
 #: Figures each notebook must draw (image/png outputs), and the smallest PNG accepted (bytes).
-EXPECTED_FIGURES = {"01_new_oscillator.py": 4, "02_compliant_joint.py": 5}
+EXPECTED_FIGURES = {"01_new_oscillator.py": 4, "02_compliant_joint.py": 5, "03_tension_controller.py": 2}
 MIN_PNG_BYTES = 8_000
 
 
@@ -44,7 +44,9 @@ def kernel_env(tmp_path_factory):
         "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
         "display_name": "Python 3 (volterra_sym tests)",
         "language": "python",
-        "env": {"VOLTERRA_SYM_PROGRESS": "off"},
+        # the project root on the path: notebook 02 (and 03) import the paper package
+        "env": {"VOLTERRA_SYM_PROGRESS": "off",
+                "PYTHONPATH": os.pathsep.join(filter(None, [str(NOTEBOOKS.parent), os.environ.get("PYTHONPATH", "")]))},
     }
     (spec_dir / "kernel.json").write_text(json.dumps(spec), encoding="utf-8")
     mp = pytest.MonkeyPatch()

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from volterra_sym import joint as J  # the one place the joint's torque and Table come from
+from paper import joint as J  # the one place the joint's torque and Table come from
 from volterra_sym.errors import SimulationError
 
 __all__ = ["TABLE", "ACTUATOR_TIME", "F_MAX", "Actuator", "rk4_step", "steady_state", "SteadyState"]
