@@ -1,0 +1,14 @@
+"""Multi-harmonic balance: exact Fourier-convolution residuals, continuation and Hill stability.
+
+Modules, one idea each: :mod:`._fourier` (the exact residual and Jacobian of a polynomial ODE),
+:mod:`._newton` (Newton from the linear response), :mod:`._continuation` (pseudo-arclength
+continuation, folds and branch points), :mod:`._stability` (Hill's method and the Floquet
+cross-check), :mod:`._problem` (one validated problem), :mod:`._response` (entry points and results).
+"""
+
+from ._fourier import BalanceSystem, balance_system
+from ._response import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
+from ._stability import floquet_multipliers, hill_exponents
+
+__all__ = ["BalanceSystem", "balance_system", "BalancePoint", "Bifurcation", "FrequencyResponse",
+           "harmonic_balance", "frequency_response", "parameter_response", "floquet_multipliers", "hill_exponents"]

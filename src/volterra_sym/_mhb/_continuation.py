@@ -1,0 +1,180 @@
+"""Pseudo-arclength continuation of the balance equations in ``Omega``, ``Q0`` or any parameter.
+
+The curve ``R(x, lambda) = 0`` is followed in the arclength of ``z = (x, lambda)``: predictor
+``z + h t`` along the unit tangent ``t`` (the kernel of ``[J_x | dR/dlambda]``, oriented as the
+previous one), corrector Newton on ``R = 0, t . (z - z_pred) = 0`` (the bordered Jacobian is
+regular at folds, so the curve turns round them).
+
+Step control: the step grows by 1.5 after a corrector converging in <= 3 iterations, shrinks by 2
+after > 6, and a failed corrector, or a tangent turning by more than :data:`MAX_TURN` radians,
+halves the step and retries; below ``min_step`` the continuation stops and says so.
+
+Detected along the curve (each bracketed by two consecutive points, then refined):
+
+* **fold** (saddle-node): the ``lambda``-component of the tangent changes sign, equivalently the
+  determinant of the parameter-fixed Jacobian ``J_x``; refined by Brent's method on that
+  component along the arclength between the two points, each trial point corrected on the curve;
+* **branch point**: the determinant of the bordered Jacobian ``[J_x, dR/dlambda; t^T]`` changes
+  sign (it is regular at folds); reported at the bracketing pair's midpoint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import VolterraError
+
+__all__ = ["Curve", "Special", "continuation", "MAX_TURN"]
+
+#: Largest angle (radians) between consecutive tangents before the step is refused.
+MAX_TURN = 0.25
+
+#: ``fun(x, lam) -> (R, J_x, dR/dlam)`` on the unknowns that are kept.
+Problem = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Special:
+    """A fold or branch point found on the curve."""
+
+    kind: str  #: ``"fold"`` or ``"branch point"``
+    index: int  #: the point before it on the curve
+    z: np.ndarray  #: ``(x, lambda)`` there (refined for a fold)
+
+
+@dataclass
+class Curve:
+    """Points ``z = (x, lambda)`` along the curve, with tangents and what was found."""
+
+    z: list[np.ndarray] = field(default_factory=list)
+    tangents: list[np.ndarray] = field(default_factory=list)
+    specials: list[Special] = field(default_factory=list)
+    status: str = ""
+
+
+def _bordered(fun: Problem, z: np.ndarray, t: np.ndarray):
+    R, Jx, Jl = fun(z[:-1], z[-1])
+    return R, np.vstack([np.column_stack([Jx, Jl]), t[None, :]])
+
+
+def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unit tangent at ``z`` oriented along ``t_prev``, and the sign-carrying bordered determinant."""
+    _, M = _bordered(fun, z, t_prev)
+    rhs = np.zeros(len(z))
+    rhs[-1] = 1.0
+    t = np.linalg.solve(M, rhs)
+    t /= np.linalg.norm(t)
+    _, Mt = _bordered(fun, z, t)
+    sign, _ = np.linalg.slogdet(Mt)
+    return t, float(sign)
+
+
+def _correct(fun: Problem, z_pred: np.ndarray, t: np.ndarray, tol: float, max_iter: int = 12):
+    """Newton on ``R = 0, t . (z - z_pred) = 0``; returns ``(z, iterations)`` or ``(None, max_iter)``."""
+    z = z_pred.copy()
+    for it in range(1, max_iter + 1):
+        R, M = _bordered(fun, z, t)
+        F = np.append(R, t @ (z - z_pred))
+        if not np.all(np.isfinite(F)):
+            return None, it
+        try:
+            dz = np.linalg.solve(M, -F)
+        except np.linalg.LinAlgError:
+            return None, it
+        z = z + dz
+        if np.linalg.norm(dz, np.inf) <= tol * (1 + np.linalg.norm(z, np.inf)):
+            return z, it
+    return None, max_iter
+
+
+def _refine_fold(fun: Problem, za: np.ndarray, ta: np.ndarray, zb: np.ndarray, tol: float) -> np.ndarray:
+    """The fold between ``za`` and ``zb``: zero of the tangent's ``lambda``-component along the arc."""
+    sb = float(ta @ (zb - za))
+
+    def point(s):
+        z, _ = _correct(fun, za + s * ta, ta, tol)
+        return z
+
+    def g(s):
+        z = point(s)
+        if z is None:
+            raise _Lost
+        return _tangent(fun, z, ta)[0][-1]
+
+    try:
+        s = brentq(g, 0.0, sb, xtol=1e-14 * (1 + abs(sb)), rtol=1e-13)
+        z = point(s)
+    except (_Lost, ValueError):
+        z = None
+    return 0.5 * (za + zb) if z is None else z
+
+
+class _Lost(Exception):
+    """The corrector failed while refining."""
+
+
+def continuation(fun: Problem, z0: np.ndarray, bounds: tuple[float, float], *, step: float, min_step: float,
+                 max_step: float, max_points: int, tol: float = 1e-12) -> Curve:
+    """Follow the curve from the solution ``z0 = (x0, lambda0)`` towards increasing ``lambda``.
+
+    Stops when ``lambda`` leaves ``bounds`` (the last point is placed on the bound), after
+    ``max_points`` points, or when the step falls below ``min_step`` (``status`` says which).
+    """
+    lo, hi = bounds
+    t = np.zeros(len(z0))
+    t[-1] = 1.0
+    t, det = _tangent(fun, z0, t)
+    if t[-1] < 0:
+        t = -t
+    curve = Curve([z0], [t])
+    dets, h = [det], step
+    while len(curve.z) < max_points:
+        z, t = curve.z[-1], curve.tangents[-1]
+        znew, its = _correct(fun, z + h * t, t, tol)
+        tnew = None
+        if znew is not None:
+            tnew, det = _tangent(fun, znew, t)
+            if np.arccos(np.clip(tnew @ t, -1.0, 1.0)) > MAX_TURN:
+                znew = None
+        if znew is None:
+            h /= 2
+            if h < min_step:
+                curve.status = f"step below min_step = {min_step:g} at lambda = {z[-1]:.10g}"
+                return curve
+            continue
+        if not lo <= znew[-1] <= hi:
+            curve.z.append(_on_bound(fun, z, t, znew, lo if znew[-1] < lo else hi, tol))
+            curve.tangents.append(tnew)
+            curve.status = "reached the bound"
+            return curve
+        curve.z.append(znew)
+        curve.tangents.append(tnew)
+        dets.append(det)
+        _detect(fun, curve, dets, tol)
+        h = min(h * 1.5, max_step) if its <= 3 else (h / 2 if its > 6 else h)
+    curve.status = f"stopped after max_points = {max_points}"
+    return curve
+
+
+def _on_bound(fun: Problem, z: np.ndarray, t: np.ndarray, znew: np.ndarray, bound: float, tol: float) -> np.ndarray:
+    """The curve point with ``lambda = bound`` between ``z`` and ``znew``: corrector with ``lambda`` fixed."""
+    frac = (bound - z[-1]) / (znew[-1] - z[-1])
+    e = np.zeros(len(z))
+    e[-1] = 1.0
+    zb, _ = _correct(fun, z + frac * (znew - z), e, tol)
+    if zb is None:
+        raise VolterraError(f"the corrector failed on the bound lambda = {bound:g}; narrow the range")
+    return zb
+
+
+def _detect(fun: Problem, curve: Curve, dets: list[float], tol: float) -> None:
+    i = len(curve.z) - 2
+    ta, tb = curve.tangents[i], curve.tangents[i + 1]
+    if ta[-1] * tb[-1] < 0:
+        curve.specials.append(Special("fold", i, _refine_fold(fun, curve.z[i], ta, curve.z[i + 1], tol)))
+    if dets[i] * dets[i + 1] < 0:
+        curve.specials.append(Special("branch point", i, 0.5 * (curve.z[i] + curve.z[i + 1])))

@@ -1,0 +1,246 @@
+"""Public entry points: one balance solution, and whole response curves with stability.
+
+:func:`harmonic_balance` solves at one point (Newton from the linear response or a given
+start); :func:`frequency_response` follows the response over a frequency range and
+:func:`parameter_response` over any parameter (``Q0`` or a parameter of the ODE), by
+pseudo-arclength continuation (:mod:`._continuation`), every point classified by Hill's method
+(:mod:`._stability`). Conventions: ``u = Q0 sin(Omega t)``, ``y = sum_m c(m) e^{j m Omega t}``,
+the amplitude of the first harmonic is ``2 |c(1)|``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..errors import SimulationError, VolterraError
+from .._model import PolynomialODE
+from ._continuation import continuation
+from ._problem import BalanceProblem, real_number
+
+__all__ = ["BalancePoint", "Bifurcation", "FrequencyResponse", "harmonic_balance", "frequency_response",
+           "parameter_response"]
+
+
+@dataclass(frozen=True)
+class BalancePoint:
+    """One periodic solution: ``c(0..H)``, first-harmonic amplitude and stability."""
+
+    Omega: float
+    Q0: float
+    coefficients: np.ndarray  #: complex ``c(0), ..., c(H)``
+    stable: bool
+    exponents: np.ndarray  #: Floquet exponents (Hill)
+    multipliers: np.ndarray  #: Floquet multipliers ``exp(exponents 2 pi / Omega)``
+    residual: float  #: largest balance residual over harmonics ``0..H``
+
+    @property
+    def amplitude(self) -> float:
+        """``2 |c(1)|``."""
+        return 2 * abs(self.coefficients[1])
+
+    def __repr__(self) -> str:
+        return (f"BalancePoint(Omega={self.Omega:.6g}, Q0={self.Q0:.6g}, amplitude={self.amplitude:.10g}, "
+                f"{'stable' if self.stable else 'unstable'}, H={len(self.coefficients) - 1}, "
+                f"residual={self.residual:.1e})")
+
+
+@dataclass(frozen=True)
+class Bifurcation:
+    """A fold (saddle-node), branch point or symmetry-breaking point found on a curve."""
+
+    kind: str  #: ``"fold"``, ``"branch point"`` or ``"symmetry-breaking"``
+    value: float  #: the continuation parameter there
+    amplitude: float  #: ``2 |c(1)|`` there
+    index: int  #: the curve point just before it
+
+
+@dataclass(frozen=True, repr=False)
+class FrequencyResponse:
+    """A response curve: one row per continuation point, in arclength order.
+
+    Attributes
+    ----------
+    parameter : str
+        What varies along the curve (``"Omega"``, ``"Q0"`` or a parameter name).
+    values : numpy.ndarray
+        Its value at each point, shape ``(n,)`` (not monotonic past a fold).
+    coefficients : numpy.ndarray
+        Complex ``c(0..H)``, shape ``(n, H + 1)``.
+    amplitude : numpy.ndarray
+        ``2 |c(1)|``, shape ``(n,)``.
+    stable : numpy.ndarray of bool
+        Hill's verdict at each point.
+    exponents, multipliers : numpy.ndarray
+        Floquet exponents and multipliers, shape ``(n, order of L)``.
+    folds, branch_points : tuple of Bifurcation
+        Saddle-node folds; branch points (and symmetry-breaking points of an odd solution).
+    H, odd, status
+        Harmonics kept, whether only odd ones were solved for, why the continuation stopped.
+    """
+
+    parameter: str
+    values: np.ndarray
+    coefficients: np.ndarray
+    amplitude: np.ndarray
+    stable: np.ndarray
+    exponents: np.ndarray
+    multipliers: np.ndarray
+    folds: tuple[Bifurcation, ...]
+    branch_points: tuple[Bifurcation, ...]
+    H: int
+    odd: bool
+    status: str
+    _problem: BalanceProblem = field(compare=False)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def solutions_at(self, value: float) -> list[BalancePoint]:
+        """Every solution on the curve at ``parameter = value`` (Newton-polished), by amplitude."""
+        v = real_number(value, "value")
+        pb, lam = self._problem, self.values
+        out = []
+        for i in np.flatnonzero((lam[:-1] - v) * (lam[1:] - v) <= 0):
+            if lam[i] == lam[i + 1]:
+                continue
+            w = (v - lam[i]) / (lam[i + 1] - lam[i])
+            x0 = pb.system.to_real((1 - w) * self.coefficients[i] + w * self.coefficients[i + 1])[pb.idx]
+            xr, _, ok = pb.solve(v, x0)
+            if ok and not any(np.allclose(xr, pb.system.to_real(p.coefficients)[pb.idx], atol=1e-8) for p in out):
+                out.append(_point(pb, xr, v))
+        return sorted(out, key=lambda p: p.amplitude)
+
+    def __repr__(self) -> str:
+        lo, hi = np.min(self.values), np.max(self.values)
+        lines = [f"FrequencyResponse({self.parameter} in [{lo:.6g}, {hi:.6g}], {len(self)} points, H={self.H}"
+                 f"{' (odd harmonics)' if self.odd else ''}, {int(np.sum(~self.stable))} unstable points; "
+                 f"{self.status})"]
+        for b in (*self.folds, *self.branch_points):
+            lines.append(f"  {b.kind} at {self.parameter} = {b.value:.10g}, amplitude {b.amplitude:.10g}")
+        return "\n".join(lines)
+
+
+def _point(pb: BalanceProblem, xr: np.ndarray, lam: float) -> BalancePoint:
+    Omega, Q0, _ = pb.at(lam)
+    an = pb.analyse(xr, lam)
+    return BalancePoint(Omega, Q0, pb.system.to_complex(pb.full(xr)), an.stable, an.exponents, an.multipliers,
+                        pb.residual_norm(xr, lam))
+
+
+def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: float, *, H: int = 9,
+                     start: Sequence[complex] | None = None, odd: bool | None = None) -> BalancePoint:
+    """The periodic solution with harmonics ``0..H`` at one forcing point.
+
+    Parameters
+    ----------
+    ode : PolynomialODE
+        Any single polynomial ODE of the engine.
+    values : mapping
+        Parameter name (or symbol) -> real value, for every parameter.
+    Omega, Q0 : float
+        Forcing ``u = Q0 sin(Omega t)``, ``Omega > 0``.
+    H : int
+        Highest harmonic (default 9).
+    start : sequence of complex, optional
+        Initial ``c(0), c(1), ...`` (shorter is zero-padded); default the linear response.
+        Several solutions may coexist: the one found depends on the start (all of them:
+        :meth:`FrequencyResponse.solutions_at`).
+    odd : bool, optional
+        Solve for the odd harmonics only; default: when every term is odd (detected).
+
+    Raises
+    ------
+    SimulationError
+        Newton did not converge from the start.
+    """
+    pb = BalanceProblem(ode, values, Omega, Q0, H, odd=odd)
+    x0 = None
+    if start is not None:
+        c = np.zeros(pb.system.H + 1, dtype=complex)
+        s = np.atleast_1d(np.asarray(start, dtype=complex))
+        if s.ndim != 1 or len(s) > pb.system.H + 1 or not np.all(np.isfinite(s)):
+            raise VolterraError(f"`start` must be at most H + 1 = {pb.system.H + 1} finite complex numbers")
+        c[:len(s)] = s
+        x0 = pb.system.to_real(c)[pb.idx]
+    xr, its, ok = pb.solve(pb.Omega, x0)
+    if not ok:
+        raise SimulationError(f"Newton did not converge at Omega = {pb.Omega:g} from the "
+                              f"{'given `start`' if start is not None else 'linear response'} ({its} iterations); "
+                              f"give another `start` or follow the curve with frequency_response")
+    return _point(pb, xr, pb.Omega)
+
+
+def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[float, float], Q0: float, *,
+                       H: int = 9, step: float = 0.02, max_step: float = 0.1, min_step: float = 1e-6,
+                       max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
+    """The response curve over ``Omega`` in ``Omega_range``, every branch, folds and stability.
+
+    Starts at ``Omega_range[0]`` from the linear response and follows the curve by
+    pseudo-arclength continuation (arclength ``step``, within ``[min_step, max_step]``)
+    until ``Omega`` leaves the range. See :class:`FrequencyResponse`.
+    """
+    bounds = _bounds(Omega_range, "Omega_range", positive=True)
+    return _trace(BalanceProblem(ode, values, bounds[0], Q0, H, parameter="Omega", odd=odd), bounds,
+                  step, max_step, min_step, max_points)
+
+
+def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, bounds: tuple[float, float], *,
+                       Omega: float, Q0: float, H: int = 9, step: float = 0.02, max_step: float = 0.1,
+                       min_step: float = 1e-6, max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
+    """The response curve in ``parameter`` (``"Q0"`` or a parameter name) over ``bounds``.
+
+    The other quantities are fixed by ``values``, ``Omega`` and ``Q0`` (the value given for
+    ``parameter`` itself is replaced by ``bounds[0]``).
+    """
+    lo_hi = _bounds(bounds, "bounds", positive=False)
+    pb = BalanceProblem(ode, values, Omega, Q0, H, parameter=parameter, odd=odd)
+    if parameter == "Omega":
+        raise VolterraError("`parameter` 'Omega': use frequency_response for a frequency curve")
+    pb = BalanceProblem(ode, {**pb.values, **({parameter: lo_hi[0]} if parameter != "Q0" else {})}, Omega,
+                        lo_hi[0] if parameter == "Q0" else Q0, H, parameter=parameter, odd=odd)
+    return _trace(pb, lo_hi, step, max_step, min_step, max_points)
+
+
+def _bounds(rng: object, name: str, *, positive: bool) -> tuple[float, float]:
+    try:
+        lo, hi = rng  # type: ignore[misc]
+    except (TypeError, ValueError):
+        raise VolterraError(f"`{name}` must be a pair (lo, hi); got {rng!r}") from None
+    lo, hi = real_number(lo, f"{name}[0]", positive=positive), real_number(hi, f"{name}[1]", positive=positive)
+    if not lo < hi:
+        raise VolterraError(f"`{name}` must satisfy lo < hi; got {rng!r}")
+    return lo, hi
+
+
+def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> FrequencyResponse:
+    step, max_step, min_step = (real_number(v, n, positive=True) for v, n in
+                                ((step, "step"), (max_step, "max_step"), (min_step, "min_step")))
+    if not min_step <= step <= max_step:
+        raise VolterraError(f"steps must satisfy `min_step` <= `step` <= `max_step`; got {min_step}, {step}, {max_step}")
+    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 2:
+        raise VolterraError(f"`max_points` must be an integer >= 2; got {max_points!r}")
+    xr, its, ok = pb.solve(bounds[0])
+    if not ok:
+        raise SimulationError(f"Newton did not converge from the linear response at the start "
+                              f"{pb.parameter} = {bounds[0]:g}; start the range where the response is small")
+    curve = continuation(pb.fun, np.append(xr, bounds[0]), bounds, step=step, min_step=min_step,
+                         max_step=max_step, max_points=int(max_points))
+    Z = np.array(curve.z)
+    analyses = [pb.analyse(z[:-1], z[-1]) for z in Z]
+    coeffs = pb.system.to_complex(np.array([pb.full(z[:-1]) for z in Z]))
+
+    def bif(kind, i, z):
+        return Bifurcation(kind, float(z[-1]), 2 * abs(pb.system.to_complex(pb.full(z[:-1]))[1]), i)
+
+    folds = tuple(bif("fold", s.index, s.z) for s in curve.specials if s.kind == "fold")
+    branch = [bif("branch point", s.index, s.z) for s in curve.specials if s.kind != "fold"]
+    signs = np.array([a.even_sign for a in analyses])
+    for i in np.flatnonzero(signs[:-1] * signs[1:] < 0):
+        branch.append(bif("symmetry-breaking", int(i), 0.5 * (Z[i] + Z[i + 1])))
+    return FrequencyResponse(pb.parameter, Z[:, -1], coeffs, 2 * np.abs(coeffs[:, 1]),
+                             np.array([a.stable for a in analyses]), np.array([a.exponents for a in analyses]),
+                             np.array([a.multipliers for a in analyses]), folds,
+                             tuple(sorted(branch, key=lambda b: b.index)), pb.system.H, pb.odd, curve.status, pb)

@@ -1,0 +1,141 @@
+"""Stability of a periodic balance solution: Hill's method, cross-checked by Floquet theory.
+
+Hill's method
+-------------
+A perturbation ``v = e^{lambda t} sum_{|m| <= H} p_m e^{j m Omega t}`` of the periodic solution
+``y_p`` obeys the linearised ODE ``L(D) v + sum_d G_d(t) D^d v = 0``, ``G_d`` the derivative of
+the nonlinear terms with respect to ``D^d y`` along ``y_p`` (Toeplitz operators of
+:meth:`~._fourier.BalanceSystem.operators`). With ``D -> lambda + j m Omega`` it is the
+quadratic (order-``n``) eigenvalue problem ``sum_r lambda^r A_r p = 0``, solved by a block
+companion linearisation of size ``n (2H + 1)``. All harmonics ``-H..H`` are kept, also for an
+odd solution: a perturbation of the even harmonics is how symmetry breaks.
+
+Each Floquet exponent appears ``2H + 1`` times, shifted by ``j k Omega``; the copy that matters
+is the one whose eigenvector is centred on the harmonic index 0 (the weighted mean of ``m`` by
+``|p_m|^2`` closest to 0), the ``n`` such eigenvalues being the exponents; the multipliers are
+``exp(lambda T)``, ``T = 2 pi / Omega``. Stable when every exponent has ``Re lambda < 0``.
+
+Floquet (the cross-check)
+-------------------------
+:func:`floquet_multipliers` integrates the ODE and its variational equation over one period
+with ``scipy.integrate.solve_ivp`` (DOP853, ``rtol = 1e-11``) from the balance solution's state
+at ``t = 0``; the eigenvalues of the monodromy matrix are the multipliers.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import comb
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from ..errors import ModelError, SimulationError
+from .._model import S, PolynomialODE
+from ._fourier import BalanceSystem
+
+__all__ = ["hill_matrices", "hill_exponents", "floquet_multipliers", "state_at_zero"]
+
+
+def _check_hill(system: BalanceSystem) -> None:
+    for mono in system.ode.monomials:
+        if max(mono.y_orders, default=0) >= system.order:
+            term = mono.expr(system.ode.y, system.ode.u, system.ode.t)
+            raise ModelError(f"the term {term} contains a derivative of order >= {system.order} = deg L(s): "
+                             f"the linearised equation cannot be solved for its highest derivative, so Hill's "
+                             f"method does not apply")
+
+
+def hill_matrices(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
+                  coeffs: np.ndarray) -> list[np.ndarray]:
+    """``A_0, ..., A_n``: the Hill matrix polynomial ``sum_r lambda^r A_r`` over harmonics ``-H..H``."""
+    _check_hill(system)
+    n, jm = system.order, 1j * system.m * Omega
+    Y = system.spectrum(x)
+    ops = system.operators(Y, Omega, Q0, coeffs)
+    A = []
+    for r in range(n + 1):
+        diag = sum(coeffs[i] * comb(i, r) * jm ** (i - r) for i in range(r, system.nL))
+        Ar = np.diag(np.asarray(diag, dtype=complex) * np.ones(len(jm)))
+        for d, G in ops.items():
+            if d >= r:
+                Ar = Ar + G * (comb(d, r) * jm[None, :] ** (d - r))
+        A.append(Ar)
+    return A
+
+
+def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
+                   coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ``n`` Floquet exponents selected from the Hill spectrum, and the whole spectrum.
+
+    Returns
+    -------
+    exponents : numpy.ndarray
+        Shape ``(n,)``, complex, sorted by decreasing real part.
+    spectrum : numpy.ndarray
+        All ``n (2H + 1)`` Hill eigenvalues.
+    """
+    A = hill_matrices(system, x, Omega, Q0, coeffs)
+    n, N = system.order, 2 * system.H + 1
+    lead = A[n]
+    C = np.zeros((n * N, n * N), dtype=complex)
+    for r in range(n - 1):
+        C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
+    C[(n - 1) * N:] = -np.linalg.solve(lead, np.hstack(A[:n]))
+    lam, vec = np.linalg.eig(C)
+    w = np.abs(vec[:N]) ** 2
+    centre = (system.m @ w) / np.sum(w, axis=0)
+    pick = np.argsort(np.abs(centre), kind="stable")[:n]
+    ex = lam[pick]
+    return ex[np.argsort(-ex.real, kind="stable")], lam
+
+
+def state_at_zero(system: BalanceSystem, x: np.ndarray, Omega: float) -> np.ndarray:
+    """``(y, y', ..., y^(n-1))`` at ``t = 0`` of the truncated Fourier series."""
+    Y = system.spectrum(x)
+    return np.array([np.sum((1j * system.m * Omega) ** d * Y).real for d in range(system.order)])
+
+
+@lru_cache(maxsize=32)
+def _variational(ode: PolynomialODE):
+    """Lambdified ``f(t, x, Q0, Omega, *params)`` and its state Jacobian for the first-order form."""
+    n = int(ode.order)
+    t, q, w = sp.Symbol("t"), sp.Symbol("Q0_"), sp.Symbol("Omega_")
+    xs = sp.symbols(f"x0:{n}", real=True)
+    u = [q * w**e * [sp.sin, sp.cos, lambda z: -sp.sin(z), lambda z: -sp.cos(z)][e % 4](w * t) for e in range(8)]
+    lin = sp.Poly(ode.L, S)
+    N = sum((mono.coeff * sp.Mul(*(xs[d] for d in mono.y_orders)) * sp.Mul(*(u[e] for e in mono.u_orders))
+             for mono in ode.monomials), sp.Integer(0))
+    forcing = sum((c * u[k[0]] for k, c in sp.Poly(ode.B, S).terms()), sp.Integer(0)) if ode.B != 0 else 0
+    low = sum((lin.coeff_monomial(S**i) * xs[i] for i in range(n)), sp.Integer(0))
+    f = [*xs[1:], (forcing - low - N) / lin.coeff_monomial(S**n)]
+    Jf = sp.Matrix(f).jacobian(xs)
+    args = (t, xs, q, w, *ode.params)
+    return sp.lambdify(args, f, modules="math", cse=True), sp.lambdify(args, Jf, modules="numpy", cse=True), n
+
+
+def floquet_multipliers(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
+                        values: dict[str, float], *, rtol: float = 1e-11) -> np.ndarray:
+    """Floquet multipliers of the periodic solution from the monodromy matrix (``solve_ivp``).
+
+    Integrates the full ODE with the variational equation ``Phi' = J_f(t, x) Phi``, ``Phi(0) = I``,
+    over one period from :func:`state_at_zero`. Returns the ``n`` multipliers sorted by decreasing
+    modulus.
+    """
+    _check_hill(system)
+    f, Jf, n = _variational(system.ode)
+    theta = tuple(float(values[name]) for name in system.names)
+
+    def rhs(t, z):
+        xs = z[:n]
+        Phi = z[n:].reshape(n, n)
+        dPhi = np.asarray(Jf(t, xs, Q0, Omega, *theta), dtype=float) @ Phi
+        return np.concatenate([f(t, xs, Q0, Omega, *theta), dPhi.reshape(-1)])
+
+    z0 = np.concatenate([state_at_zero(system, x, Omega), np.eye(n).reshape(-1)])
+    sol = solve_ivp(rhs, (0.0, 2 * np.pi / Omega), z0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
+    if not sol.success:
+        raise SimulationError(f"the variational equation could not be integrated: {sol.message}")
+    mu = np.linalg.eigvals(sol.y[n:, -1].reshape(n, n))
+    return mu[np.argsort(-np.abs(mu), kind="stable")]
