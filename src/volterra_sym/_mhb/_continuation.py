@@ -68,8 +68,8 @@ def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarra
     rhs[-1] = 1.0
     t = np.linalg.solve(M, rhs)
     t /= np.linalg.norm(t)
-    _, Mt = _bordered(fun, z, t)
-    sign, _ = np.linalg.slogdet(Mt)
+    M[-1] = t
+    sign, _ = np.linalg.slogdet(M)
     return t, float(sign)
 
 

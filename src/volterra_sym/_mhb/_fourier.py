@@ -34,7 +34,7 @@ from ..errors import ModelError, OrderError, VolterraError
 from .._model import S, PolynomialODE
 from .._validation import check_positive_int
 
-__all__ = ["BalanceSystem", "Evaluation", "balance_system", "MAX_H"]
+__all__ = ["BalanceSystem", "Evaluation", "balance_system", "real_jacobian", "MAX_H"]
 
 #: Largest number of harmonics accepted.
 MAX_H = 200
@@ -181,9 +181,9 @@ class BalanceSystem:
             scale = cn[j] * Q0 ** len(term.u_orders)
             for g, (d, r) in enumerate(term.y_groups):
                 Q = _convolve_all(self._factors(term, Y, Omega, skip=g))
-                c = (len(Q) - 1) // 2
-                Qp = np.pad(Q, 2 * self.H)
-                G = (scale * r) * Qp[c + 2 * self.H + self._diff]
+                Qp = np.zeros(len(Q) + 4 * self.H, dtype=complex)
+                Qp[2 * self.H: 2 * self.H + len(Q)] = Q
+                G = (scale * r) * Qp[(len(Q) - 1) // 2 + 2 * self.H + self._diff]
                 ops[d] = ops[d] + G if d in ops else G
         return ops
 
@@ -215,7 +215,7 @@ class BalanceSystem:
             Jc = np.diag(Lv).astype(complex)
             for d, G in self.operators(Y, Omega, Q0, coeffs).items():
                 Jc += G * s[None, :] ** d
-            J = _real_jacobian(Jc[H:], H)
+            J = real_jacobian(Jc[H:], H)
         dp = None
         if param is not None:
             dp = _real_rows(self._param_derivative(param, Y, Omega, Q0, coeffs, grad, P, qpow)[H:])
@@ -261,7 +261,7 @@ def _real_rows(R: np.ndarray) -> np.ndarray:
     return out
 
 
-def _real_jacobian(Jc: np.ndarray, H: int) -> np.ndarray:
+def real_jacobian(Jc: np.ndarray, H: int) -> np.ndarray:
     """Chain rule from the holomorphic ``dR(k)/dY(n)`` to the real layout (``Y(-n) = conj Y(n)``)."""
     cols = np.empty((H + 1, 2 * H + 1), dtype=complex)
     cols[:, 0] = Jc[:, H]

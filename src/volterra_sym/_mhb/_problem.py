@@ -20,7 +20,7 @@ from .._model import PolynomialODE
 from .._validation import check_positive_int
 from ._fourier import MAX_H, BalanceSystem, balance_system
 from ._newton import linear_guess, newton
-from ._stability import hill_exponents
+from ._stability import hill_exponents, hill_matrices
 
 __all__ = ["BalanceProblem", "Analysis", "real_number"]
 
@@ -86,6 +86,11 @@ class BalanceProblem:
         self.odd = odd
         self.idx = self.system.indices(odd)
         self.even = np.setdiff1d(np.arange(self.system.size), self.idx) if odd else None
+        self._fixed = self.system.coefficients(self.values)  # the coefficients unless a parameter varies
+
+    def coefficients(self, values: dict[str, float]) -> np.ndarray:
+        """Numeric coefficients at ``values`` (cached when the continuation is in Omega or Q0)."""
+        return self.system.coefficients(values) if self.parameter in self.system.names else self._fixed
 
     # ------------------------------------------------------------ points
     def at(self, lam: float) -> tuple[float, float, dict[str, float]]:
@@ -120,7 +125,7 @@ class BalanceProblem:
             return np.full(len(xr), np.nan), np.eye(len(xr)), np.zeros(len(xr))
         S = self.system
         grad = S.coefficient_gradient(values, self.parameter) if self.parameter in S.names else None
-        ev = S.evaluate(self.full(xr), Omega, Q0, S.coefficients(values), param=self.parameter, grad=grad)
+        ev = S.evaluate(self.full(xr), Omega, Q0, self.coefficients(values), param=self.parameter, grad=grad)
         i = self.idx
         return ev.residual[i], ev.jacobian[np.ix_(i, i)], ev.dparam[i]
 
@@ -128,7 +133,7 @@ class BalanceProblem:
         """Newton at fixed ``lam`` from ``x0`` (kept unknowns) or from the linear response."""
         Omega, Q0, values = self.at(lam)
         if x0 is None:
-            x0 = linear_guess(self.system, Omega, Q0, self.system.coefficients(values))[self.idx]
+            x0 = linear_guess(self.system, Omega, Q0, self.coefficients(values))[self.idx]
 
         def f(xr):
             R, J, _ = self.fun(xr, lam)
@@ -139,17 +144,17 @@ class BalanceProblem:
         """Hill exponents, multipliers and stability of the solution ``xr`` at ``lam``."""
         Omega, Q0, values = self.at(lam)
         S, x = self.system, self.full(xr)
-        coeffs = S.coefficients(values)
-        ex, _ = hill_exponents(S, x, Omega, Q0, coeffs)
+        coeffs = self.coefficients(values)
+        A = hill_matrices(S, x, Omega, Q0, coeffs)
+        ex, _ = hill_exponents(S, x, Omega, Q0, coeffs, parity=self.odd, matrices=A)
         sign = math.nan
-        if self.even is not None:
-            J = S.evaluate(x, Omega, Q0, coeffs).jacobian
-            sign = float(np.linalg.slogdet(J[np.ix_(self.even, self.even)])[0])
+        if self.even is not None:  # A[0] is the balance Jacobian over every harmonic
+            sign = float(np.linalg.slogdet(A[0][np.ix_(self.even, self.even)])[0])
         return Analysis(ex, np.exp(ex * 2 * np.pi / Omega), bool(np.all(ex.real < 0)), sign)
 
     def residual_norm(self, xr: np.ndarray, lam: float) -> float:
         """Largest residual component over every harmonic ``0..H`` (also the ones not kept)."""
         Omega, Q0, values = self.at(lam)
         S = self.system
-        return float(np.max(np.abs(S.evaluate(self.full(xr), Omega, Q0, S.coefficients(values),
+        return float(np.max(np.abs(S.evaluate(self.full(xr), Omega, Q0, self.coefficients(values),
                                               jacobian=False).residual)))

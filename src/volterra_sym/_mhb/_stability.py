@@ -33,9 +33,9 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from .._model import S, PolynomialODE
-from ._fourier import BalanceSystem
+from ._fourier import BalanceSystem, real_jacobian
 
-__all__ = ["hill_matrices", "hill_exponents", "floquet_multipliers", "state_at_zero"]
+__all__ = ["hill_matrices", "hill_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
 
 
 def _check_hill(system: BalanceSystem) -> None:
@@ -49,11 +49,14 @@ def _check_hill(system: BalanceSystem) -> None:
 
 def hill_matrices(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
                   coeffs: np.ndarray) -> list[np.ndarray]:
-    """``A_0, ..., A_n``: the Hill matrix polynomial ``sum_r lambda^r A_r`` over harmonics ``-H..H``."""
+    """``A_0, ..., A_n``: the Hill matrix polynomial ``sum_r lambda^r A_r``, real layout of harmonics ``0..H``.
+
+    Built on the two-sided harmonics ``-H..H`` and mapped to the real layout of
+    :mod:`._fourier` (the operators are real, so the matrices are); ``A_0`` is the balance Jacobian.
+    """
     _check_hill(system)
-    n, jm = system.order, 1j * system.m * Omega
-    Y = system.spectrum(x)
-    ops = system.operators(Y, Omega, Q0, coeffs)
+    n, H, jm = system.order, system.H, 1j * system.m * Omega
+    ops = system.operators(system.spectrum(x), Omega, Q0, coeffs)
     A = []
     for r in range(n + 1):
         diag = sum(coeffs[i] * comb(i, r) * jm ** (i - r) for i in range(r, system.nL))
@@ -61,13 +64,29 @@ def hill_matrices(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
         for d, G in ops.items():
             if d >= r:
                 Ar = Ar + G * (comb(d, r) * jm[None, :] ** (d - r))
-        A.append(Ar)
+        A.append(real_jacobian(Ar[H:], H))
     return A
 
 
-def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
-                   coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def parity_blocks(H: int) -> list[np.ndarray]:
+    """Real-layout indices of the even harmonics ``0, 2, ...`` and of the odd ones ``1, 3, ...``."""
+    k = np.concatenate([[0], np.repeat(np.arange(1, H + 1), 2)])
+    return [np.flatnonzero(k % 2 == 0), np.flatnonzero(k % 2 == 1)]
+
+
+def _two_sided(vec: np.ndarray, H: int) -> np.ndarray:
+    """Two-sided ``V(-H..H)`` of (complex) real-layout vectors (columns)."""
+    a, b = vec[1::2], vec[2::2]
+    return np.concatenate([(a - 1j * b)[::-1], vec[:1], a + 1j * b])
+
+
+def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
+                   parity: bool = False, matrices: list[np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The ``n`` Floquet exponents selected from the Hill spectrum, and the whole spectrum.
+
+    ``parity=True`` for a solution with odd harmonics only: the Hill matrices then couple even
+    with even and odd with odd harmonics, and the two blocks are solved apart (same spectrum,
+    a quarter of the work). ``matrices`` reuses :func:`hill_matrices` at this point.
 
     Returns
     -------
@@ -76,18 +95,23 @@ def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
     spectrum : numpy.ndarray
         All ``n (2H + 1)`` Hill eigenvalues.
     """
-    A = hill_matrices(system, x, Omega, Q0, coeffs)
-    n, N = system.order, 2 * system.H + 1
-    lead = A[n]
-    C = np.zeros((n * N, n * N), dtype=complex)
-    for r in range(n - 1):
-        C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
-    C[(n - 1) * N:] = -np.linalg.solve(lead, np.hstack(A[:n]))
-    lam, vec = np.linalg.eig(C)
-    w = np.abs(vec[:N]) ** 2
-    centre = (system.m @ w) / np.sum(w, axis=0)
-    pick = np.argsort(np.abs(centre), kind="stable")[:n]
-    ex = lam[pick]
+    A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
+    n, H = system.order, system.H
+    lams, centres = [], []
+    for ix in parity_blocks(H) if parity else [np.arange(system.size)]:
+        N = len(ix)
+        C = np.zeros((n * N, n * N))
+        for r in range(n - 1):
+            C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
+        C[(n - 1) * N:] = -np.linalg.solve(A[n][np.ix_(ix, ix)], np.hstack([Ar[np.ix_(ix, ix)] for Ar in A[:n]]))
+        lam, vec = np.linalg.eig(C)
+        full = np.zeros((system.size, len(lam)), dtype=complex)
+        full[ix] = vec[:N]
+        w = np.abs(_two_sided(full, H)) ** 2
+        lams.append(lam)
+        centres.append((system.m @ w) / np.sum(w, axis=0))
+    lam, centre = np.concatenate(lams), np.concatenate(centres)
+    ex = lam[np.argsort(np.abs(centre), kind="stable")[:n]]
     return ex[np.argsort(-ex.real, kind="stable")], lam
 
 
