@@ -86,6 +86,8 @@ class BalanceProblem:
         self.odd = odd
         self.idx = self.system.indices(odd)
         self.even = np.setdiff1d(np.arange(self.system.size), self.idx) if odd else None
+        self._kept = np.ix_(self.idx, self.idx)
+        self._even_block = np.ix_(self.even, self.even) if odd else None
         self._fixed = self.system.coefficients(self.values)  # the coefficients unless a parameter varies
 
     def coefficients(self, values: dict[str, float]) -> np.ndarray:
@@ -127,7 +129,7 @@ class BalanceProblem:
         grad = S.coefficient_gradient(values, self.parameter) if self.parameter in S.names else None
         ev = S.evaluate(self.full(xr), Omega, Q0, self.coefficients(values), param=self.parameter, grad=grad)
         i = self.idx
-        return ev.residual[i], ev.jacobian[np.ix_(i, i)], ev.dparam[i]
+        return ev.residual[i], ev.jacobian[self._kept], ev.dparam[i]
 
     def solve(self, lam: float, x0: np.ndarray | None = None) -> tuple[np.ndarray, int, bool]:
         """Newton at fixed ``lam`` from ``x0`` (kept unknowns) or from the linear response."""
@@ -149,7 +151,7 @@ class BalanceProblem:
         ex, _ = hill_exponents(S, x, Omega, Q0, coeffs, parity=self.odd, matrices=A)
         sign = math.nan
         if self.even is not None:  # A[0] is the balance Jacobian over every harmonic
-            sign = float(np.linalg.slogdet(A[0][np.ix_(self.even, self.even)])[0])
+            sign = float(np.linalg.slogdet(A[0][self._even_block])[0])
         return Analysis(ex, np.exp(ex * 2 * np.pi / Omega), bool(np.all(ex.real < 0)), sign)
 
     def residual_norm(self, xr: np.ndarray, lam: float) -> float:

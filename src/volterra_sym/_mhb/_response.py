@@ -174,12 +174,12 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
 
 
 def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[float, float], Q0: float, *,
-                       H: int = 9, step: float = 0.02, max_step: float = 0.1, min_step: float = 1e-6,
+                       H: int = 9, step: float | None = None, max_step: float = 0.1, min_step: float = 1e-6,
                        max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
     """The response curve over ``Omega`` in ``Omega_range``, every branch, folds and stability.
 
     Starts at ``Omega_range[0]`` from the linear response and follows the curve by
-    pseudo-arclength continuation (arclength ``step``, within ``[min_step, max_step]``)
+    pseudo-arclength continuation (first arclength step ``step``, default ``max_step / 5``, then within ``[min_step, max_step]``)
     until ``Omega`` leaves the range. See :class:`FrequencyResponse`.
     """
     bounds = _bounds(Omega_range, "Omega_range", positive=True)
@@ -188,7 +188,7 @@ def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[f
 
 
 def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, bounds: tuple[float, float], *,
-                       Omega: float, Q0: float, H: int = 9, step: float = 0.02, max_step: float = 0.1,
+                       Omega: float, Q0: float, H: int = 9, step: float | None = None, max_step: float = 0.1,
                        min_step: float = 1e-6, max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
     """The response curve in ``parameter`` (``"Q0"`` or a parameter name) over ``bounds``.
 
@@ -216,6 +216,8 @@ def _bounds(rng: object, name: str, *, positive: bool) -> tuple[float, float]:
 
 
 def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> FrequencyResponse:
+    if step is None:
+        step = real_number(max_step, "max_step", positive=True) / 5
     step, max_step, min_step = (real_number(v, n, positive=True) for v, n in
                                 ((step, "step"), (max_step, "max_step"), (min_step, "min_step")))
     if not min_step <= step <= max_step:

@@ -68,10 +68,11 @@ def hill_matrices(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
     return A
 
 
-def parity_blocks(H: int) -> list[np.ndarray]:
+@lru_cache(maxsize=None)
+def parity_blocks(H: int) -> tuple[np.ndarray, np.ndarray]:
     """Real-layout indices of the even harmonics ``0, 2, ...`` and of the odd ones ``1, 3, ...``."""
     k = np.concatenate([[0], np.repeat(np.arange(1, H + 1), 2)])
-    return [np.flatnonzero(k % 2 == 0), np.flatnonzero(k % 2 == 1)]
+    return np.flatnonzero(k % 2 == 0), np.flatnonzero(k % 2 == 1)
 
 
 def _two_sided(vec: np.ndarray, H: int) -> np.ndarray:
@@ -98,12 +99,13 @@ def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
     A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
     n, H = system.order, system.H
     lams, centres = [], []
-    for ix in parity_blocks(H) if parity else [np.arange(system.size)]:
+    for ix in parity_blocks(H) if parity else (np.arange(system.size),):
         N = len(ix)
         C = np.zeros((n * N, n * N))
         for r in range(n - 1):
             C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
-        C[(n - 1) * N:] = -np.linalg.solve(A[n][np.ix_(ix, ix)], np.hstack([Ar[np.ix_(ix, ix)] for Ar in A[:n]]))
+        block = np.ix_(ix, ix)
+        C[(n - 1) * N:] = -np.linalg.solve(A[n][block], np.hstack([Ar[block] for Ar in A[:n]]))
         lam, vec = np.linalg.eig(C)
         full = np.zeros((system.size, len(lam)), dtype=complex)
         full[ix] = vec[:N]
