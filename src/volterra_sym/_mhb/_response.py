@@ -54,7 +54,7 @@ class Bifurcation:
     kind: str  #: ``"fold"``, ``"branch point"`` or ``"symmetry-breaking"``
     value: float  #: the continuation parameter there
     amplitude: float  #: ``2 |c(1)|`` there
-    index: int  #: the curve point just before it
+    index: int  #: a fold is the curve point with this index; any other: the point just before it
 
 
 @dataclass(frozen=True, repr=False)
@@ -215,6 +215,22 @@ def _bounds(rng: object, name: str, *, positive: bool) -> tuple[float, float]:
     return lo, hi
 
 
+def _merge(curve) -> tuple[np.ndarray, list[int], list[tuple[int, np.ndarray]]]:
+    """Curve rows with each refined fold inserted after its bracketing point; fold rows; other specials."""
+    rows, fold_rows, others = [], [], []
+    for i, z in enumerate(curve.z):
+        rows.append(z)
+        for sp_ in curve.specials:
+            if sp_.index != i:
+                continue
+            if sp_.kind == "fold":
+                rows.append(sp_.z)
+                fold_rows.append(len(rows) - 1)
+            else:
+                others.append((len(rows) - 1, sp_.z))
+    return np.array(rows), fold_rows, others
+
+
 def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> FrequencyResponse:
     if step is None:
         step = real_number(max_step, "max_step", positive=True) / 5
@@ -230,19 +246,18 @@ def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> 
                               f"{pb.parameter} = {bounds[0]:g}; start the range where the response is small")
     curve = continuation(pb.fun, np.append(xr, bounds[0]), bounds, step=step, min_step=min_step,
                          max_step=max_step, max_points=int(max_points))
-    Z = np.array(curve.z)
+    Z, fold_rows, others = _merge(curve)
     analyses = [pb.analyse(z[:-1], z[-1]) for z in Z]
     coeffs = pb.system.to_complex(np.array([pb.full(z[:-1]) for z in Z]))
-
-    def bif(kind, i, z):
-        return Bifurcation(kind, float(z[-1]), 2 * abs(pb.system.to_complex(pb.full(z[:-1]))[1]), i)
-
-    folds = tuple(bif("fold", s.index, s.z) for s in curve.specials if s.kind == "fold")
-    branch = [bif("branch point", s.index, s.z) for s in curve.specials if s.kind != "fold"]
-    signs = np.array([a.even_sign for a in analyses])
-    for i in np.flatnonzero(signs[:-1] * signs[1:] < 0):
-        branch.append(bif("symmetry-breaking", int(i), 0.5 * (Z[i] + Z[i + 1])))
-    return FrequencyResponse(pb.parameter, Z[:, -1], coeffs, 2 * np.abs(coeffs[:, 1]),
+    amp = 2 * np.abs(coeffs[:, 1])
+    folds = tuple(Bifurcation("fold", float(Z[i, -1]), float(amp[i]), i) for i in fold_rows)
+    branch = [Bifurcation("branch point", float(z[-1]), 2 * abs(pb.system.to_complex(pb.full(z[:-1]))[1]), i)
+              for i, z in others]
+    signs = np.array([an.even_sign for an in analyses])
+    for i in np.flatnonzero(signs[:-1] * signs[1:] < 0):  # an even-harmonic perturbation turns critical
+        branch.append(Bifurcation("symmetry-breaking", float(0.5 * (Z[i, -1] + Z[i + 1, -1])),
+                                  float(0.5 * (amp[i] + amp[i + 1])), int(i)))
+    return FrequencyResponse(pb.parameter, Z[:, -1], coeffs, amp,
                              np.array([a.stable for a in analyses]), np.array([a.exponents for a in analyses]),
                              np.array([a.multipliers for a in analyses]), folds,
                              tuple(sorted(branch, key=lambda b: b.index)), pb.system.H, pb.odd, curve.status, pb)

@@ -10,10 +10,13 @@ quadratic (order-``n``) eigenvalue problem ``sum_r lambda^r A_r p = 0``, solved 
 companion linearisation of size ``n (2H + 1)``. All harmonics ``-H..H`` are kept, also for an
 odd solution: a perturbation of the even harmonics is how symmetry breaks.
 
-Each Floquet exponent appears ``2H + 1`` times, shifted by ``j k Omega``; the copy that matters
-is the one whose eigenvector is centred on the harmonic index 0 (the weighted mean of ``m`` by
-``|p_m|^2`` closest to 0), the ``n`` such eigenvalues being the exponents; the multipliers are
-``exp(lambda T)``, ``T = 2 pi / Omega``. Stable when every exponent has ``Re lambda < 0``.
+Each Floquet exponent appears ``2H + 1`` times, shifted by ``j k Omega``; the copies far from
+``Im = 0`` carry the truncation error (their eigenvectors sit at the edge ``|m| ~ H``), so the
+exponents are the ``n`` eigenvalues of smallest ``|Im|`` (Moore 2005; Lazarus & Thomas 2010),
+one copy per family (:func:`select_exponents`); the multipliers are ``exp(lambda T)``,
+``T = 2 pi / Omega``, which do not depend on the copy. Stable when every exponent has
+``Re lambda < 0``. (The eigenvector-centroid criterion was tried: with ``H = 1`` it picks the
+one-harmonic ``m = 0`` block of an odd solution and misses the saddle of the middle branch.)
 
 Floquet (the cross-check)
 -------------------------
@@ -35,7 +38,7 @@ from ..errors import ModelError, SimulationError
 from .._model import S, PolynomialODE
 from ._fourier import BalanceSystem, real_jacobian
 
-__all__ = ["hill_matrices", "hill_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
+__all__ = ["hill_matrices", "hill_exponents", "select_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
 
 
 def _check_hill(system: BalanceSystem) -> None:
@@ -75,10 +78,26 @@ def parity_blocks(H: int) -> tuple[np.ndarray, np.ndarray]:
     return np.flatnonzero(k % 2 == 0), np.flatnonzero(k % 2 == 1)
 
 
-def _two_sided(vec: np.ndarray, H: int) -> np.ndarray:
-    """Two-sided ``V(-H..H)`` of (complex) real-layout vectors (columns)."""
-    a, b = vec[1::2], vec[2::2]
-    return np.concatenate([(a - 1j * b)[::-1], vec[:1], a + 1j * b])
+def select_exponents(spectrum: np.ndarray, n: int, Omega: float) -> np.ndarray:
+    """The ``n`` Floquet exponents from a Hill spectrum: smallest ``|Im|``, one copy per family.
+
+    The copies ``lambda + j k Omega`` of one exponent have the same multiplier; when two of them tie
+    for the smallest ``|Im|`` (``Im lambda = Omega/2``: a negative real multiplier), the second copy
+    is skipped so that each family is counted once.
+    """
+    tol = 1e-7 * (1 + np.abs(spectrum))
+    picked: list[complex] = []
+    for i in np.argsort(np.abs(spectrum.imag), kind="stable"):
+        lam = spectrum[i]
+        shift = [(lam.imag - p.imag) / Omega for p in picked]
+        if any(abs(lam.real - p.real) < tol[i] and abs(k) > 0.5 and abs(k - round(k)) < 1e-6
+               for p, k in zip(picked, shift)):
+            continue
+        picked.append(lam)
+        if len(picked) == n:
+            break
+    ex = np.array(picked)
+    return ex[np.argsort(-ex.real, kind="stable")]
 
 
 def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
@@ -92,29 +111,23 @@ def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
     Returns
     -------
     exponents : numpy.ndarray
-        Shape ``(n,)``, complex, sorted by decreasing real part.
+        Shape ``(n,)``, complex, sorted by decreasing real part (:func:`select_exponents`).
     spectrum : numpy.ndarray
         All ``n (2H + 1)`` Hill eigenvalues.
     """
     A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
-    n, H = system.order, system.H
-    lams, centres = [], []
-    for ix in parity_blocks(H) if parity else (np.arange(system.size),):
+    n = system.order
+    lams = []
+    for ix in parity_blocks(system.H) if parity else (np.arange(system.size),):
         N = len(ix)
         C = np.zeros((n * N, n * N))
         for r in range(n - 1):
             C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
         block = np.ix_(ix, ix)
         C[(n - 1) * N:] = -np.linalg.solve(A[n][block], np.hstack([Ar[block] for Ar in A[:n]]))
-        lam, vec = np.linalg.eig(C)
-        full = np.zeros((system.size, len(lam)), dtype=complex)
-        full[ix] = vec[:N]
-        w = np.abs(_two_sided(full, H)) ** 2
-        lams.append(lam)
-        centres.append((system.m @ w) / np.sum(w, axis=0))
-    lam, centre = np.concatenate(lams), np.concatenate(centres)
-    ex = lam[np.argsort(np.abs(centre), kind="stable")[:n]]
-    return ex[np.argsort(-ex.real, kind="stable")], lam
+        lams.append(np.linalg.eigvals(C))
+    spectrum = np.concatenate(lams)
+    return select_exponents(spectrum, n, Omega), spectrum
 
 
 def state_at_zero(system: BalanceSystem, x: np.ndarray, Omega: float) -> np.ndarray:
