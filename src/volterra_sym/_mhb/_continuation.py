@@ -61,9 +61,14 @@ def _bordered(fun: Problem, z: np.ndarray, t: np.ndarray):
     return R, np.vstack([np.column_stack([Jx, Jl]), t[None, :]])
 
 
-def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarray, float]:
-    """Unit tangent at ``z`` oriented along ``t_prev``, and the sign-carrying bordered determinant."""
-    _, M = _bordered(fun, z, t_prev)
+def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray, M: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    """Unit tangent at ``z`` oriented along ``t_prev``, and the sign-carrying bordered determinant.
+
+    ``M`` is the bordered Jacobian (last row ``t_prev``) if already evaluated at (or, to the
+    corrector's tolerance, next to) ``z``.
+    """
+    if M is None:
+        M = _bordered(fun, z, t_prev)[1]
     rhs = np.zeros(len(z))
     rhs[-1] = 1.0
     t = np.linalg.solve(M, rhs)
@@ -74,21 +79,21 @@ def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarra
 
 
 def _correct(fun: Problem, z_pred: np.ndarray, t: np.ndarray, tol: float, max_iter: int = 12):
-    """Newton on ``R = 0, t . (z - z_pred) = 0``; returns ``(z, iterations)`` or ``(None, max_iter)``."""
+    """Newton on ``R = 0, t . (z - z_pred) = 0``: ``(z, iterations, last bordered Jacobian)``, z None on failure."""
     z = z_pred.copy()
     for it in range(1, max_iter + 1):
         R, M = _bordered(fun, z, t)
         F = np.append(R, t @ (z - z_pred))
         if not np.all(np.isfinite(F)):
-            return None, it
+            return None, it, None
         try:
             dz = np.linalg.solve(M, -F)
         except np.linalg.LinAlgError:
-            return None, it
+            return None, it, None
         z = z + dz
         if np.linalg.norm(dz, np.inf) <= tol * (1 + np.linalg.norm(z, np.inf)):
-            return z, it
-    return None, max_iter
+            return z, it, M
+    return None, max_iter, None
 
 
 def _refine_fold(fun: Problem, za: np.ndarray, ta: np.ndarray, zb: np.ndarray, tol: float) -> np.ndarray:
@@ -96,8 +101,7 @@ def _refine_fold(fun: Problem, za: np.ndarray, ta: np.ndarray, zb: np.ndarray, t
     sb = float(ta @ (zb - za))
 
     def point(s):
-        z, _ = _correct(fun, za + s * ta, ta, tol)
-        return z
+        return _correct(fun, za + s * ta, ta, tol)[0]
 
     def g(s):
         z = point(s)
@@ -134,10 +138,10 @@ def continuation(fun: Problem, z0: np.ndarray, bounds: tuple[float, float], *, s
     dets, h = [det], step
     while len(curve.z) < max_points:
         z, t = curve.z[-1], curve.tangents[-1]
-        znew, its = _correct(fun, z + h * t, t, tol)
+        znew, its, M = _correct(fun, z + h * t, t, tol)
         tnew = None
         if znew is not None:
-            tnew, det = _tangent(fun, znew, t)
+            tnew, det = _tangent(fun, znew, t, M)
             if np.arccos(np.clip(tnew @ t, -1.0, 1.0)) > MAX_TURN:
                 znew = None
         if znew is None:
@@ -165,7 +169,7 @@ def _on_bound(fun: Problem, z: np.ndarray, t: np.ndarray, znew: np.ndarray, boun
     frac = (bound - z[-1]) / (znew[-1] - z[-1])
     e = np.zeros(len(z))
     e[-1] = 1.0
-    zb, _ = _correct(fun, z + frac * (znew - z), e, tol)
+    zb = _correct(fun, z + frac * (znew - z), e, tol)[0]
     if zb is None:
         raise VolterraError(f"the corrector failed on the bound lambda = {bound:g}; narrow the range")
     return zb

@@ -96,9 +96,12 @@ class BalanceSystem:
         syms = list(ode.params)
         self._coeff_fn = sp.lambdify(syms, exprs, modules="numpy")
         self._grad_fn = sp.lambdify(syms, [[sp.diff(e, p) for e in exprs] for p in syms], modules="numpy")
+        self._degrees = np.concatenate([np.arange(self.nL), np.arange(self.nB), np.zeros(len(ode.monomials))])
         h = np.arange(-self.H, self.H + 1)
         self.m = h  #: two-sided harmonic indices ``-H..H``
         self._diff = h[:, None] - h[None, :]  # m - n, for the Toeplitz operators
+        self._unit_input = np.zeros(2 * self.H + 1, dtype=complex)
+        self._unit_input[self.H + 1], self._unit_input[self.H - 1] = -0.5j, 0.5j  # Q0 = 1: U(+-1) = -+ j/2
 
     # ------------------------------------------------------------ layout
     @property
@@ -151,9 +154,7 @@ class BalanceSystem:
         return (1j * self.m * Omega) ** d * Y
 
     def _input(self, Omega: float, e: int) -> np.ndarray:
-        U = np.zeros(2 * self.H + 1, dtype=complex)
-        U[self.H + 1], U[self.H - 1] = -0.5j, 0.5j  # Q0 = 1: U(+-1) = -+ j/2
-        return (1j * self.m * Omega) ** e * U
+        return self._unit_input if e == 0 else (1j * self.m * Omega) ** e * self._unit_input
 
     def _factors(self, term: _Term, Y: np.ndarray, Omega: float, skip: int | None = None) -> list[np.ndarray]:
         out = []
@@ -189,8 +190,8 @@ class BalanceSystem:
 
     def linear(self, coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``L(s)`` and ``B(s)`` at the numeric coefficients."""
-        Lv = sum(coeffs[i] * s**i for i in range(self.nL))
-        Bv = sum(coeffs[self.nL + i] * s**i for i in range(self.nB)) if self.nB else np.zeros_like(s)
+        Lv = np.polyval(coeffs[self.nL - 1::-1], s)
+        Bv = np.polyval(coeffs[self.nL + self.nB - 1:self.nL - 1:-1], s) if self.nB else np.zeros_like(s)
         return Lv, Bv
 
     # ---------------------------------------------------------- evaluation
@@ -228,10 +229,8 @@ class BalanceSystem:
             return lin + sum((cn[j] * len(t.u_orders) * Q0 ** max(len(t.u_orders) - 1, 0) * P[j]
                               for j, t in enumerate(self.terms) if t.u_orders), np.zeros_like(Y))
         if param == "Omega":
-            js = 1j * self.m
-            dL = sum(i * coeffs[i] * js**i * Omega ** (i - 1) for i in range(1, self.nL))
-            dB = sum(i * coeffs[self.nL + i] * js**i * Omega ** (i - 1) for i in range(1, self.nB))
-            out = dL * Y - Q0 * dB * U
+            dLv, dBv = self.linear(coeffs * self._degrees, s)  # s d/ds, then / Omega: d/dOmega
+            out = (dLv * Y - Q0 * dBv * U) / Omega
             return out + sum((cn[j] * qpow[j] * t.omega_degree / Omega * P[j]
                               for j, t in enumerate(self.terms) if t.omega_degree), np.zeros_like(Y))
         dLv, dBv = self.linear(grad, s)

@@ -105,20 +105,23 @@ def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
     """The ``n`` Floquet exponents selected from the Hill spectrum, and the whole spectrum.
 
     ``parity=True`` for a solution with odd harmonics only: the Hill matrices then couple even
-    with even and odd with odd harmonics, and the two blocks are solved apart (same spectrum,
-    a quarter of the work). ``matrices`` reuses :func:`hill_matrices` at this point.
+    with even and odd with odd harmonics. A Floquet solution ``e^{lambda t} p(t)`` with ``p`` on
+    the even harmonics is also ``e^{(lambda - j Omega) t} (e^{j Omega t} p(t))`` on the odd ones, so
+    each block holds every exponent (up to ``j Omega``, which leaves the multiplier unchanged):
+    only the odd block is solved (an eighth of the work of the full matrix; Floquet agreement is
+    tested). ``matrices`` reuses :func:`hill_matrices` at this point.
 
     Returns
     -------
     exponents : numpy.ndarray
         Shape ``(n,)``, complex, sorted by decreasing real part (:func:`select_exponents`).
     spectrum : numpy.ndarray
-        All ``n (2H + 1)`` Hill eigenvalues.
+        The Hill eigenvalues: all ``n (2H + 1)``, or the ``2 n ceil(H/2)`` of the odd block.
     """
     A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
     n = system.order
     lams = []
-    for ix in parity_blocks(system.H) if parity else (np.arange(system.size),):
+    for ix in parity_blocks(system.H)[1:] if parity else (np.arange(system.size),):
         N = len(ix)
         C = np.zeros((n * N, n * N))
         for r in range(n - 1):
