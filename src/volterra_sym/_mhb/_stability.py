@@ -78,6 +78,13 @@ def parity_blocks(H: int) -> tuple[np.ndarray, np.ndarray]:
     return np.flatnonzero(k % 2 == 0), np.flatnonzero(k % 2 == 1)
 
 
+@lru_cache(maxsize=None)
+def _blocks(H: int, parity: bool) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """``numpy.ix_`` of the Hill blocks solved: the odd-harmonic block, or every harmonic."""
+    ix = parity_blocks(H)[1] if parity else np.arange(2 * H + 1)
+    return (np.ix_(ix, ix),)
+
+
 def select_exponents(spectrum: np.ndarray, n: int, Omega: float) -> np.ndarray:
     """The ``n`` Floquet exponents from a Hill spectrum: smallest ``|Im|``, one copy per family.
 
@@ -121,13 +128,13 @@ def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
     A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
     n = system.order
     lams = []
-    for ix in parity_blocks(system.H)[1:] if parity else (np.arange(system.size),):
-        N = len(ix)
+    # A_n = l_n I: the nonlinear terms hold derivatives of order < n only (checked)
+    for block in _blocks(system.H, parity):
+        N = len(block[0])
         C = np.zeros((n * N, n * N))
         for r in range(n - 1):
             C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
-        block = np.ix_(ix, ix)
-        C[(n - 1) * N:] = -np.linalg.solve(A[n][block], np.hstack([Ar[block] for Ar in A[:n]]))
+        C[(n - 1) * N:] = np.hstack([Ar[block] for Ar in A[:n]]) / -coeffs[n]
         lams.append(np.linalg.eigvals(C))
     spectrum = np.concatenate(lams)
     return select_exponents(spectrum, n, Omega), spectrum
