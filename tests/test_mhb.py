@@ -288,3 +288,30 @@ def test_bad_curve_arguments():
                          dict(zeta=0.1, k=1.0, g=0.1), 1.0, 0.1)
     with pytest.raises(SimulationError, match="Newton did not converge"):
         harmonic_balance(duffing(), DUFF, 1.5, 0.3, start=[0, 1e6])
+
+
+# ------------------------------------------------------- symmetry breaking
+def test_symmetry_breaking_is_found_both_ways_and_confirmed_by_simulation():
+    """Duffing Q0 = 2: the odd solution loses stability to an even-harmonic perturbation near Omega ~ 0.8-0.92."""
+    v, Q0 = DUFF, 2.0
+    odd = frequency_response(duffing(), v, (0.3, 3.0), Q0, H=15, max_step=0.05)
+    full = frequency_response(duffing(), v, (0.3, 3.0), Q0, H=15, max_step=0.05, odd=False)
+    sb = [b.value for b in odd.branch_points if b.kind == "symmetry-breaking"]
+    bp = [b.value for b in full.branch_points if b.kind == "branch point"]
+    assert len(sb) == len(bp) == 2  # even block of J_x (odd solve) and bordered determinant (full solve)
+    assert_allclose(sb, bp, atol=0.03)
+    assert_allclose(sb, [0.80, 0.92], atol=0.03)
+    S = balance_system(duffing(), 25)  # H = 15: Hill and Floquet differ by 3.6e-7 here (truncation)
+    for Om, stable in ((0.75, True), (0.88, False), (1.0, True)):
+        (p15,) = odd.solutions_at(Om)
+        p = harmonic_balance(duffing(), v, Om, Q0, H=25, start=p15.coefficients)
+        assert p.stable == p15.stable == stable
+        x = S.to_real(p.coefficients)
+        mu = floquet_multipliers(S, x, Om, Q0, v)  # the Hill odd block holds the even-harmonic exponent too
+        assert_allclose(np.sort_complex(p.multipliers), np.sort_complex(mu), rtol=0, atol=1e-7)
+        T, P = 2 * np.pi / Om, 20 if stable else 120
+        tt = (P - 1) * T + np.arange(64) * T / 64
+        sol = solve_ivp(lambda s, z: [z[1], Q0 * np.sin(Om * s) - 0.1 * z[1] - z[0] - z[0] ** 3], (0, P * T),
+                        state_at_zero(S, x, Om) * (1 + 1e-6), t_eval=tt, method="DOP853", rtol=1e-10, atol=1e-12)
+        c0 = abs(np.mean(sol.y[0]))
+        assert c0 > 0.1 if not stable else c0 < 1e-9  # it leaves for an asymmetric orbit, or stays symmetric
