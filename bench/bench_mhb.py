@@ -10,8 +10,9 @@ Run: ``.venv/bin/python bench/bench_mhb.py [--sim-points 4] [--repeat 5]``.
   (``simulate_ode(method="converged")``: DOP853 1e-10, run until periodic to 1e-10, Fourier
   projection), sweeping up and then down, each point started from the previous steady state
   (that is how a sweep finds both stable branches; it never finds the unstable one). Timed on
-  ``--sim-points`` consecutive points of each sweep and **extrapolated** linearly to 400
-  points per sweep (said in the output).
+  ``--sim-points`` points spread over the range, swept up and down, and **extrapolated**
+  linearly to 400 points per sweep (said in the output): the converged method waits a
+  transient fixed by the decay rate, so a closer start barely shortens a point.
 * Cost growth with H: the same curve (same steps) for H = 1 ... 41, time per curve point, and
   the fitted exponent of time vs H.
 """
@@ -72,7 +73,7 @@ def time_sweep(ode: PolynomialODE, omegas: np.ndarray) -> tuple[float, float, li
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sim-points", type=int, default=4)
+    ap.add_argument("--sim-points", type=int, default=6)
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     ode = duffing()
@@ -83,12 +84,13 @@ def main() -> None:
           f"({', '.join(f'{f.value:.6f}' for f in fr.folds)}), wall {wall * 1e3:.0f} ms (median {med * 1e3:.0f} ms), "
           f"CPU {cpu * 1e3:.0f} ms, {wall / n * 1e6:.0f} us/point")
     grid = np.linspace(*RANGE, 400)
-    up, up_cpu, _ = time_sweep(ode, grid[:args.sim_points])
-    down, down_cpu, _ = time_sweep(ode, grid[::-1][:args.sim_points])
+    sample = grid[np.linspace(0, len(grid) - 1, args.sim_points).round().astype(int)]
+    up, up_cpu, _ = time_sweep(ode, sample)
+    down, down_cpu, _ = time_sweep(ode, sample[::-1])
     per_point, per_cpu = (up + down) / (2 * args.sim_points), (up_cpu + down_cpu) / (2 * args.sim_points)
     sim_total, sim_cpu = per_point * 800, per_cpu * 800
     print(f"simulated sweep: {per_point:.3f} s/point wall, {per_cpu:.3f} s/point CPU (measured on {args.sim_points} "
-          f"points up from {grid[0]:.2f} and {args.sim_points} down from {grid[-1]:.2f}); EXTRAPOLATED to 400 points "
+          f"points spread over the range, swept up then down); EXTRAPOLATED to 400 points "
           f"up + 400 down: {sim_total:.0f} s wall, {sim_cpu:.0f} s CPU")
     print(f"ratio simulated sweeps / MHB curve: {sim_total / wall:.3g}x wall/wall, {sim_cpu / cpu:.3g}x CPU/CPU")
     print("cost vs H (same curve, same step bounds):")
