@@ -100,6 +100,7 @@ class BalanceSystem:
         h = np.arange(-self.H, self.H + 1)
         self.m = h  #: two-sided harmonic indices ``-H..H``
         self._diff = h[:, None] - h[None, :]  # m - n, for the Toeplitz operators
+        self._y_orders = sorted({d for t in self.terms for d, _ in t.y_groups})
         self._unit_input = np.zeros(2 * self.H + 1, dtype=complex)
         self._unit_input[self.H + 1], self._unit_input[self.H - 1] = -0.5j, 0.5j  # Q0 = 1: U(+-1) = -+ j/2
 
@@ -150,43 +151,45 @@ class BalanceSystem:
         return np.array([complex(v) for v in row]).real
 
     # ------------------------------------------------------------ kernels
-    def _factor(self, Y: np.ndarray, Omega: float, d: int) -> np.ndarray:
-        return (1j * self.m * Omega) ** d * Y
-
-    def _input(self, Omega: float, e: int) -> np.ndarray:
-        return self._unit_input if e == 0 else (1j * self.m * Omega) ** e * self._unit_input
-
-    def _factors(self, term: _Term, Y: np.ndarray, Omega: float, skip: int | None = None) -> list[np.ndarray]:
-        out = []
-        for g, (d, r) in enumerate(term.y_groups):
-            out += [self._factor(Y, Omega, d)] * (r - (g == skip))
-        return out + [self._input(Omega, e) for e in term.u_orders]
-
     def _truncate(self, P: np.ndarray) -> np.ndarray:
         c = (len(P) - 1) // 2
         return P[c - self.H: c + self.H + 1]
 
-    def products(self, Y: np.ndarray, Omega: float) -> list[np.ndarray]:
-        """``P_j(m)``, ``m = -H..H``, of every monomial at ``Q0 = 1`` (scale by ``Q0^{number of u factors}``)."""
-        return [self._truncate(_convolve_all(self._factors(t, Y, Omega))) for t in self.terms]
+    def expand(self, Y: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
+               operators: bool) -> tuple[list[np.ndarray], dict[int, np.ndarray] | None]:
+        """Monomial spectra ``P_j(m)`` (at ``Q0 = 1``, ``m = -H..H``) and, if asked, the operators ``G_d``.
+
+        ``G_d[m, n] = sum_j c_j Q0^{u factors} r Q(m - n)``, ``Q`` the spectrum of monomial ``j``
+        with one of its ``r`` factors ``D^d y`` removed: the linearisation ``sum_d G_d (D^d v)`` of
+        the nonlinear terms, shape ``(2H+1, 2H+1)`` over ``m, n = -H..H``. Each leave-one-out
+        product is computed once and also gives ``P_j = Q * D^d y``.
+        """
+        s = 1j * self.m * Omega
+        F = {d: s**d * Y for d in self._y_orders}
+        ops: dict[int, np.ndarray] | None = {} if operators else None
+        P, cn = [], coeffs[self.nL + self.nB:]
+        for j, term in enumerate(self.terms):
+            rest = [s**e * self._unit_input for e in term.u_orders]
+            if not term.y_groups:
+                P.append(self._truncate(_convolve_all(rest)))
+                continue
+            for g, (d, r) in enumerate(term.y_groups):
+                if g and not operators:
+                    break
+                Q = _convolve_all([F[dd] for gg, (dd, rr) in enumerate(term.y_groups)
+                                   for _ in range(rr - (gg == g))] + rest)
+                if g == 0:
+                    P.append(self._truncate(np.convolve(Q, F[d])))
+                if operators:
+                    Qp = np.zeros(len(Q) + 4 * self.H, dtype=complex)
+                    Qp[2 * self.H: 2 * self.H + len(Q)] = Q
+                    G = (cn[j] * Q0 ** len(term.u_orders) * r) * Qp[(len(Q) - 1) // 2 + 2 * self.H + self._diff]
+                    ops[d] = ops[d] + G if d in ops else G
+        return P, ops
 
     def operators(self, Y: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray) -> dict[int, np.ndarray]:
-        """Toeplitz operators ``G_d[m, n]``: the linearisation ``sum_d G_d (D^d v)`` of the nonlinear terms.
-
-        ``G_d[m, n] = sum_j c_j r Q(m - n)``, ``Q`` the spectrum of monomial ``j`` with one of its ``r``
-        factors ``D^d y`` removed. Shape ``(2H+1, 2H+1)`` over ``m, n = -H..H``.
-        """
-        ops: dict[int, np.ndarray] = {}
-        cn = coeffs[self.nL + self.nB:]
-        for j, term in enumerate(self.terms):
-            scale = cn[j] * Q0 ** len(term.u_orders)
-            for g, (d, r) in enumerate(term.y_groups):
-                Q = _convolve_all(self._factors(term, Y, Omega, skip=g))
-                Qp = np.zeros(len(Q) + 4 * self.H, dtype=complex)
-                Qp[2 * self.H: 2 * self.H + len(Q)] = Q
-                G = (scale * r) * Qp[(len(Q) - 1) // 2 + 2 * self.H + self._diff]
-                ops[d] = ops[d] + G if d in ops else G
-        return ops
+        """The Toeplitz operators ``G_d`` of :meth:`expand`."""
+        return self.expand(Y, Omega, Q0, coeffs, operators=True)[1]
 
     def linear(self, coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``L(s)`` and ``B(s)`` at the numeric coefficients."""
@@ -206,15 +209,15 @@ class BalanceSystem:
         Y = self.spectrum(x)
         s = 1j * m * Omega
         Lv, Bv = self.linear(coeffs, s)
-        U = self._input(Omega, 0)
-        P = self.products(Y, Omega)
+        U = self._unit_input
+        P, ops = self.expand(Y, Omega, Q0, coeffs, operators=jacobian)
         cn = coeffs[self.nL + self.nB:]
         qpow = [Q0 ** len(t.u_orders) for t in self.terms]
         R = Lv * Y - Q0 * Bv * U + sum((cn[j] * qpow[j] * P[j] for j in range(len(P))), np.zeros_like(Y))
         J = None
         if jacobian:
             Jc = np.diag(Lv).astype(complex)
-            for d, G in self.operators(Y, Omega, Q0, coeffs).items():
+            for d, G in ops.items():
                 Jc += G * s[None, :] ** d
             J = real_jacobian(Jc[H:], H)
         dp = None
@@ -223,7 +226,7 @@ class BalanceSystem:
         return Evaluation(_real_rows(R[H:]), J, dp)
 
     def _param_derivative(self, param, Y, Omega, Q0, coeffs, grad, P, qpow) -> np.ndarray:
-        s, U, cn = 1j * self.m * Omega, self._input(Omega, 0), coeffs[self.nL + self.nB:]
+        s, U, cn = 1j * self.m * Omega, self._unit_input, coeffs[self.nL + self.nB:]
         if param == "Q0":
             lin = -self.linear(coeffs, s)[1] * U
             return lin + sum((cn[j] * len(t.u_orders) * Q0 ** max(len(t.u_orders) - 1, 0) * P[j]
