@@ -100,6 +100,10 @@ def test_duffing_curve_has_two_folds_and_an_unstable_middle_branch(curves, Q0):
     fr = curves[Q0]
     assert fr.status == "reached the bound" and fr.values[0] == 0.5 and fr.values[-1] == 3.0
     assert len(fr.folds) == 2 and fr.branch_points == ()
+    S = balance_system(duffing(), HC)
+    res = [S.evaluate(S.to_real(c), om, Q0, S.coefficients(DUFF), jacobian=False).residual
+           for c, om in zip(fr.coefficients, fr.values)]
+    assert np.max(np.abs(res)) < 1e-13  # every curve point (also the refined folds) solves the balance
     hi, lo = fr.folds  # the jump-down (upper) fold is met first going up the resonant branch
     assert hi.value > lo.value and hi.amplitude > lo.amplitude
     i, j = hi.index, lo.index

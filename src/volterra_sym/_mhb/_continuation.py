@@ -79,8 +79,12 @@ def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray, M: np.ndarray | No
 
 
 def _correct(fun: Problem, z_pred: np.ndarray, t: np.ndarray, tol: float, max_iter: int = 12):
-    """Newton on ``R = 0, t . (z - z_pred) = 0``: ``(z, iterations, last bordered Jacobian)``, z None on failure."""
-    z = z_pred.copy()
+    """Newton on ``R = 0, t . (z - z_pred) = 0``: ``(z, iterations, last bordered Jacobian)``, z None on failure.
+
+    Converged when the step, or the next step predicted from quadratic convergence
+    (``|dz_k|^3 / |dz_{k-1}|^2``), is below ``tol (1 + |z|)``: the last evaluation is skipped.
+    """
+    z, prev = z_pred.copy(), np.inf
     for it in range(1, max_iter + 1):
         R, M = _bordered(fun, z, t)
         F = np.append(R, t @ (z - z_pred))
@@ -91,8 +95,10 @@ def _correct(fun: Problem, z_pred: np.ndarray, t: np.ndarray, tol: float, max_it
         except np.linalg.LinAlgError:
             return None, it, None
         z = z + dz
-        if np.linalg.norm(dz, np.inf) <= tol * (1 + np.linalg.norm(z, np.inf)):
+        step, bound = np.linalg.norm(dz, np.inf), tol * (1 + np.linalg.norm(z, np.inf))
+        if step <= bound or (it > 1 and step < 1e-3 * prev and step**3 <= bound * prev**2):
             return z, it, M
+        prev = step
     return None, max_iter, None
 
 
