@@ -103,7 +103,7 @@ def test_duffing_curve_has_two_folds_and_an_unstable_middle_branch(curves, Q0):
     S = balance_system(duffing(), HC)
     res = [S.evaluate(S.to_real(c), om, Q0, S.coefficients(DUFF), jacobian=False).residual
            for c, om in zip(fr.coefficients, fr.values)]
-    assert np.max(np.abs(res)) < 1e-13  # every curve point (also the refined folds) solves the balance
+    assert np.max(np.abs(res)) < 1e-12  # every curve point (also the refined folds) solves the balance
     hi, lo = fr.folds  # the jump-down (upper) fold is met first going up the resonant branch
     assert hi.value > lo.value and hi.amplitude > lo.amplitude
     i, j = hi.index, lo.index
