@@ -265,12 +265,18 @@ def test_repr_is_readable(curves):
     (dict(Q0=float("nan")), VolterraError, "`Q0` must be a finite real"),
     (dict(odd="yes"), VolterraError, "`odd` must be True, False or None"),
     (dict(start=[0, 1, 2, 3, 4]), VolterraError, "`start` must be at most H \\+ 1 = 4"),
+    (dict(start=["x"]), VolterraError, "`start` must be complex numbers"),
     (dict(ode="y''"), ModelError, "`ode` must be a PolynomialODE"),
 ])
 def test_bad_arguments_name_the_argument(kwargs, error, match):
     args = dict(ode=duffing(), values=DUFF, Omega=1.5, Q0=0.3, H=3) | kwargs
     with pytest.raises(error, match=match):
         harmonic_balance(args.pop("ode"), args.pop("values"), args.pop("Omega"), args.pop("Q0"), **args)
+
+
+def test_values_keyed_by_symbols():
+    p = harmonic_balance(duffing(), {zeta: 0.1, k: 1.0, a: 1.0}, 1.5, 0.3)
+    assert p.amplitude == harmonic_balance(duffing(), DUFF, 1.5, 0.3).amplitude
 
 
 def test_bad_curve_arguments():

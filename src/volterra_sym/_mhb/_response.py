@@ -160,7 +160,10 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
     x0 = None
     if start is not None:
         c = np.zeros(pb.system.H + 1, dtype=complex)
-        s = np.atleast_1d(np.asarray(start, dtype=complex))
+        try:
+            s = np.atleast_1d(np.asarray(start, dtype=complex))
+        except (TypeError, ValueError):
+            raise VolterraError(f"`start` must be complex numbers c(0), c(1), ...; got {start!r}") from None
         if s.ndim != 1 or len(s) > pb.system.H + 1 or not np.all(np.isfinite(s)):
             raise VolterraError(f"`start` must be at most H + 1 = {pb.system.H + 1} finite complex numbers")
         c[:len(s)] = s
@@ -176,11 +179,44 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
 def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[float, float], Q0: float, *,
                        H: int = 9, step: float | None = None, max_step: float = 0.1, min_step: float = 1e-6,
                        max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
-    """The response curve over ``Omega`` in ``Omega_range``, every branch, folds and stability.
+    """The response curve over ``Omega`` in ``Omega_range``: every branch met, folds, stability.
 
-    Starts at ``Omega_range[0]`` from the linear response and follows the curve by
-    pseudo-arclength continuation (first arclength step ``step``, default ``max_step / 5``, then within ``[min_step, max_step]``)
-    until ``Omega`` leaves the range. See :class:`FrequencyResponse`.
+    Starts at ``Omega_range[0]`` from the linear response (Newton) and follows the curve by
+    pseudo-arclength continuation until ``Omega`` leaves the range; the last point lies on the
+    bound. Branches not connected to the starting one (isolas) are not found.
+
+    Parameters
+    ----------
+    ode : PolynomialODE
+        Any single polynomial ODE of the engine (nonlinear terms with derivatives of order
+        below that of ``L(s)``, for Hill's method).
+    values : mapping
+        Parameter name (or symbol) -> real value, for every parameter.
+    Omega_range : (float, float)
+        ``0 < lo < hi``.
+    Q0 : float
+        Forcing amplitude of ``u = Q0 sin(Omega t)``.
+    H : int
+        Highest harmonic (default 9); odd harmonics only when the ODE allows (``odd``).
+    step, max_step, min_step : float
+        Arclength steps in ``(c, Omega)``: the first (default ``max_step / 5``), the largest and
+        the smallest before giving up (``status`` then says where).
+    max_points : int
+        Largest number of continuation points.
+    odd : bool, optional
+        Solve for the odd harmonics only (default: when every term is odd).
+
+    Returns
+    -------
+    FrequencyResponse
+        Arrays along the curve, the folds (refined, also rows of the arrays) and branch points.
+
+    Raises
+    ------
+    ModelError, OrderError, VolterraError
+        Bad ``ode``, ``H``, ``values`` or ranges (the message names the argument).
+    SimulationError
+        Newton does not converge at the start of the range.
     """
     bounds = _bounds(Omega_range, "Omega_range", positive=True)
     return _trace(BalanceProblem(ode, values, bounds[0], Q0, H, parameter="Omega", odd=odd), bounds,
@@ -192,8 +228,15 @@ def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, boun
                        min_step: float = 1e-6, max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
     """The response curve in ``parameter`` (``"Q0"`` or a parameter name) over ``bounds``.
 
-    The other quantities are fixed by ``values``, ``Omega`` and ``Q0`` (the value given for
-    ``parameter`` itself is replaced by ``bounds[0]``).
+    As :func:`frequency_response`, with ``Omega`` fixed and ``parameter`` continued from
+    ``bounds[0]`` (``lo < hi``, any sign). The other quantities are fixed by ``values``,
+    ``Omega`` and ``Q0``; the value given for ``parameter`` itself is replaced by ``bounds[0]``.
+    The parameter derivative of the balance is exact (sympy derivatives of the coefficients).
+
+    Returns
+    -------
+    FrequencyResponse
+        With ``parameter`` naming what varies and ``values`` its values along the curve.
     """
     lo_hi = _bounds(bounds, "bounds", positive=False)
     pb = BalanceProblem(ode, values, Omega, Q0, H, parameter=parameter, odd=odd)
