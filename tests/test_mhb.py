@@ -14,7 +14,7 @@ import sympy as sp
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
-from conftest import D, a, b, derivative_nonlinearity, duffing, g, input_nonlinearity, k, t, u, y, zeta
+from conftest import D, a, b, derivative_nonlinearity, duffing, g, input_nonlinearity, k, u, y, zeta
 from volterra_sym import HarmonicBalance, ModelError, OrderError, PolynomialODE, VolterraError, harmonic_value
 from volterra_sym._mhb import (
     balance_system,
@@ -92,6 +92,17 @@ def test_odd_harmonics_detected():
     p = harmonic_balance(duffing(), DUFF, 1.5, 0.3, odd=False)  # solving for every harmonic: even ones vanish
     assert np.max(np.abs(p.coefficients[::2])) < 1e-14
     assert_allclose(p.coefficients, harmonic_balance(duffing(), DUFF, 1.5, 0.3).coefficients, atol=1e-14)
+
+
+def test_odd_harmonics_suffice_with_an_odd_input_nonlinearity():
+    """Every factor has odd harmonics, so an odd-degree product does too, whatever mixes y and u."""
+    ode = PolynomialODE(D(y, 2) + zeta * D(y) + k * y + g * y**2 * u + a * y**3 - u, y, u)
+    v = dict(zeta=0.1, k=1.0, g=0.5, a=1.0)
+    p = harmonic_balance(ode, v, 1.2, 0.4, H=9)
+    full = harmonic_balance(ode, v, 1.2, 0.4, H=9, odd=False)
+    assert balance_system(ode, 9).odd and np.max(np.abs(full.coefficients[::2])) < 1e-14
+    assert_allclose(p.coefficients, full.coefficients, rtol=0, atol=1e-14)
+    assert_allclose(p.multipliers, full.multipliers, rtol=0, atol=1e-10)  # odd Hill block vs full Hill matrix
 
 
 # ------------------------------------------------- Duffing: branches and folds
