@@ -1,0 +1,190 @@
+"""Stability of a periodic balance solution: Hill's method, cross-checked by Floquet theory.
+
+Hill's method
+-------------
+A perturbation ``v = e^{lambda t} sum_{|m| <= H} p_m e^{j m Omega t}`` of the periodic solution
+``y_p`` obeys the linearised ODE ``L(D) v + sum_d G_d(t) D^d v = 0``, ``G_d`` the derivative of
+the nonlinear terms with respect to ``D^d y`` along ``y_p`` (Toeplitz operators of
+:meth:`~._fourier.BalanceSystem.operators`). With ``D -> lambda + j m Omega`` it is the
+quadratic (order-``n``) eigenvalue problem ``sum_r lambda^r A_r p = 0``, solved by a block
+companion linearisation of size ``n (2H + 1)``. All harmonics ``-H..H`` are kept, also for an
+odd solution: a perturbation of the even harmonics is how symmetry breaks.
+
+Each Floquet exponent appears ``2H + 1`` times, shifted by ``j k Omega``; the copies far from
+``Im = 0`` carry the truncation error (their eigenvectors sit at the edge ``|m| ~ H``), so the
+exponents are the ``n`` eigenvalues of smallest ``|Im|`` (Moore 2005; Lazarus & Thomas 2010),
+one copy per family (:func:`select_exponents`); the multipliers are ``exp(lambda T)``,
+``T = 2 pi / Omega``, which do not depend on the copy. Stable when every exponent has
+``Re lambda < 0``. (The eigenvector-centroid criterion was tried: with ``H = 1`` it picks the
+one-harmonic ``m = 0`` block of an odd solution and misses the saddle of the middle branch.)
+
+Floquet (the cross-check)
+-------------------------
+:func:`floquet_multipliers` integrates the ODE and its variational equation over one period
+with ``scipy.integrate.solve_ivp`` (DOP853, ``rtol = 1e-11``) from the balance solution's state
+at ``t = 0``; the eigenvalues of the monodromy matrix are the multipliers.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from math import comb
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from ..errors import ModelError, SimulationError
+from .._model import S, PolynomialODE
+from ._fourier import BalanceSystem, real_jacobian
+
+__all__ = ["hill_matrices", "hill_exponents", "select_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
+
+
+def _check_hill(system: BalanceSystem) -> None:
+    for mono in system.ode.monomials:
+        if max(mono.y_orders, default=0) >= system.order:
+            term = mono.expr(system.ode.y, system.ode.u, system.ode.t)
+            raise ModelError(f"the term {term} contains a derivative of order >= {system.order} = deg L(s): "
+                             f"the linearised equation cannot be solved for its highest derivative, so Hill's "
+                             f"method does not apply")
+
+
+def hill_matrices(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
+                  coeffs: np.ndarray) -> list[np.ndarray]:
+    """``A_0, ..., A_n``: the Hill matrix polynomial ``sum_r lambda^r A_r``, real layout of harmonics ``0..H``.
+
+    Built on the two-sided harmonics ``-H..H`` and mapped to the real layout of
+    :mod:`._fourier` (the operators are real, so the matrices are); ``A_0`` is the balance Jacobian.
+    """
+    _check_hill(system)
+    n, H, jm = system.order, system.H, 1j * system.m * Omega
+    ops = system.operators(system.spectrum(x), Omega, Q0, coeffs)
+    A = []
+    for r in range(n + 1):
+        diag = sum(coeffs[i] * comb(i, r) * jm ** (i - r) for i in range(r, system.nL))
+        Ar = np.diag(np.asarray(diag, dtype=complex) * np.ones(len(jm)))
+        for d, G in ops.items():
+            if d >= r:
+                Ar = Ar + G * (comb(d, r) * jm[None, :] ** (d - r))
+        A.append(real_jacobian(Ar[H:], H))
+    return A
+
+
+@lru_cache(maxsize=None)
+def parity_blocks(H: int) -> tuple[np.ndarray, np.ndarray]:
+    """Real-layout indices of the even harmonics ``0, 2, ...`` and of the odd ones ``1, 3, ...``."""
+    k = np.concatenate([[0], np.repeat(np.arange(1, H + 1), 2)])
+    return np.flatnonzero(k % 2 == 0), np.flatnonzero(k % 2 == 1)
+
+
+@lru_cache(maxsize=None)
+def _blocks(H: int, parity: bool) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """``numpy.ix_`` of the Hill blocks solved: the odd-harmonic block, or every harmonic."""
+    ix = parity_blocks(H)[1] if parity else np.arange(2 * H + 1)
+    return (np.ix_(ix, ix),)
+
+
+def select_exponents(spectrum: np.ndarray, n: int, Omega: float) -> np.ndarray:
+    """The ``n`` Floquet exponents from a Hill spectrum: smallest ``|Im|``, one copy per family.
+
+    The copies ``lambda + j k Omega`` of one exponent have the same multiplier; when two of them tie
+    for the smallest ``|Im|`` (``Im lambda = Omega/2``: a negative real multiplier), the second copy
+    is skipped so that each family is counted once.
+    """
+    tol = 1e-7 * (1 + np.abs(spectrum))
+    picked: list[complex] = []
+    for i in np.argsort(np.abs(spectrum.imag), kind="stable"):
+        lam = spectrum[i]
+        shift = [(lam.imag - p.imag) / Omega for p in picked]
+        if any(abs(lam.real - p.real) < tol[i] and abs(k) > 0.5 and abs(k - round(k)) < 1e-6
+               for p, k in zip(picked, shift)):
+            continue
+        picked.append(lam)
+        if len(picked) == n:
+            break
+    ex = np.array(picked)
+    return ex[np.argsort(-ex.real, kind="stable")]
+
+
+def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
+                   parity: bool = False, matrices: list[np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ``n`` Floquet exponents selected from the Hill spectrum, and the whole spectrum.
+
+    ``parity=True`` for a solution with odd harmonics only: the Hill matrices then couple even
+    with even and odd with odd harmonics. A Floquet solution ``e^{lambda t} p(t)`` with ``p`` on
+    the even harmonics is also ``e^{(lambda - j Omega) t} (e^{j Omega t} p(t))`` on the odd ones, so
+    each block holds every exponent (up to ``j Omega``, which leaves the multiplier unchanged):
+    only the odd block is solved (an eighth of the work of the full matrix; Floquet agreement is
+    tested). ``matrices`` reuses :func:`hill_matrices` at this point.
+
+    Returns
+    -------
+    exponents : numpy.ndarray
+        Shape ``(n,)``, complex, sorted by decreasing real part (:func:`select_exponents`).
+    spectrum : numpy.ndarray
+        The Hill eigenvalues: all ``n (2H + 1)``, or the ``2 n ceil(H/2)`` of the odd block.
+    """
+    A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
+    n = system.order
+    lams = []
+    # A_n = l_n I: the nonlinear terms hold derivatives of order < n only (checked)
+    for block in _blocks(system.H, parity):
+        N = len(block[0])
+        C = np.zeros((n * N, n * N))
+        for r in range(n - 1):
+            C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
+        C[(n - 1) * N:] = np.hstack([Ar[block] for Ar in A[:n]]) / -coeffs[n]
+        lams.append(np.linalg.eigvals(C))
+    spectrum = np.concatenate(lams)
+    return select_exponents(spectrum, n, Omega), spectrum
+
+
+def state_at_zero(system: BalanceSystem, x: np.ndarray, Omega: float) -> np.ndarray:
+    """``(y, y', ..., y^(n-1))`` at ``t = 0`` of the truncated Fourier series."""
+    Y = system.spectrum(x)
+    return np.array([np.sum((1j * system.m * Omega) ** d * Y).real for d in range(system.order)])
+
+
+@lru_cache(maxsize=32)
+def _variational(ode: PolynomialODE):
+    """Lambdified ``f(t, x, Q0, Omega, *params)`` and its state Jacobian for the first-order form."""
+    n = int(ode.order)
+    t, q, w = sp.Symbol("t"), sp.Symbol("Q0_"), sp.Symbol("Omega_")
+    xs = sp.symbols(f"x0:{n}", real=True)
+    u = [q * w**e * [sp.sin, sp.cos, lambda z: -sp.sin(z), lambda z: -sp.cos(z)][e % 4](w * t) for e in range(8)]
+    lin = sp.Poly(ode.L, S)
+    N = sum((mono.coeff * sp.Mul(*(xs[d] for d in mono.y_orders)) * sp.Mul(*(u[e] for e in mono.u_orders))
+             for mono in ode.monomials), sp.Integer(0))
+    forcing = sum((c * u[k[0]] for k, c in sp.Poly(ode.B, S).terms()), sp.Integer(0)) if ode.B != 0 else 0
+    low = sum((lin.coeff_monomial(S**i) * xs[i] for i in range(n)), sp.Integer(0))
+    f = [*xs[1:], (forcing - low - N) / lin.coeff_monomial(S**n)]
+    Jf = sp.Matrix(f).jacobian(xs)
+    args = (t, xs, q, w, *ode.params)
+    return sp.lambdify(args, f, modules="math", cse=True), sp.lambdify(args, Jf, modules="numpy", cse=True), n
+
+
+def floquet_multipliers(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
+                        values: dict[str, float], *, rtol: float = 1e-11) -> np.ndarray:
+    """Floquet multipliers of the periodic solution from the monodromy matrix (``solve_ivp``).
+
+    Integrates the full ODE with the variational equation ``Phi' = J_f(t, x) Phi``, ``Phi(0) = I``,
+    over one period from :func:`state_at_zero`. Returns the ``n`` multipliers sorted by decreasing
+    modulus.
+    """
+    _check_hill(system)
+    f, Jf, n = _variational(system.ode)
+    theta = tuple(float(values[name]) for name in system.names)
+
+    def rhs(t, z):
+        xs = z[:n]
+        Phi = z[n:].reshape(n, n)
+        dPhi = np.asarray(Jf(t, xs, Q0, Omega, *theta), dtype=float) @ Phi
+        return np.concatenate([f(t, xs, Q0, Omega, *theta), dPhi.reshape(-1)])
+
+    z0 = np.concatenate([state_at_zero(system, x, Omega), np.eye(n).reshape(-1)])
+    sol = solve_ivp(rhs, (0.0, 2 * np.pi / Omega), z0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
+    if not sol.success:
+        raise SimulationError(f"the variational equation could not be integrated: {sol.message}")
+    mu = np.linalg.eigvals(sol.y[n:, -1].reshape(n, n))
+    return mu[np.argsort(-np.abs(mu), kind="stable")]
