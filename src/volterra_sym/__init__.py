@@ -28,6 +28,7 @@ from ._equilibria import Equilibrium, about, equilibria, stability_condition
 from ._progress import set_progress
 from .errors import CodegenError, ModelError, NonPolynomialError, OrderError, VolterraError
 from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
+from ._mhb import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
 from ._model import Monomial, PolynomialODE, s_symbols
 from ._probing import KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
 from ._simulate import SimulationResult, simulate_ode, simulate_second_order
@@ -36,6 +37,12 @@ from ._sweep import grid, sweep
 __version__ = "0.1.0"
 
 __all__ = [
+    "harmonic_balance",
+    "frequency_response",
+    "parameter_response",
+    "FrequencyResponse",
+    "BalancePoint",
+    "Bifurcation",
     "PolynomialODE",
     "Derivation",
     "evaluate_chunked",
