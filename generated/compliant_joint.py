@@ -46,7 +46,7 @@ numpy-style; scalars give 0-d results (numpy scalars); the results are complex12
 
 import numpy as np
 
-__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'H10', 'H11', 'H12', 'H13', 'H14', 'H15', 'H16', 'H17', 'H18', 'H19', 'H20', 'H21', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'ArgumentError', 'amplitude_hb_roots', 'amplitude_hb']
+__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'H10', 'H11', 'H12', 'H13', 'H14', 'H15', 'H16', 'H17', 'H18', 'H19', 'H20', 'H21', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'stable', 'ArgumentError', 'amplitude_hb_roots', 'amplitude_hb']
 
 #: Highest order generated (kernels H1..H21, truncations up to this total order).
 MAX_ORDER = 21
@@ -293,6 +293,7 @@ def H1(s1, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022):
 
 
 def _H1(s1, F, r, d, K, I, zeta_I):
+    # H_1 by the probing recursion over lower kernels. Total ops: 15
     _tmp0 = 1/I
     _K_0_0 = 1/(-(F*_tmp0*d*r/(r - d)) + s1**2 + (_tmp0*zeta_I)*s1)
     del _tmp0
@@ -338,6 +339,7 @@ def H2(s1, s2, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022):
 
 
 def _H2(s1, s2, F, r, d, K, I, zeta_I):
+    # H_2 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -384,6 +386,7 @@ def H3(s1, s2, s3, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022):
 
 
 def _H3(s1, s2, s3, F, r, d, K, I, zeta_I):
+    # H_3 by the probing recursion over lower kernels. Total ops: 71
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -450,6 +453,7 @@ def H4(s1, s2, s3, s4, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.0002
 
 
 def _H4(s1, s2, s3, s4, F, r, d, K, I, zeta_I):
+    # H_4 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -502,6 +506,7 @@ def H5(s1, s2, s3, s4, s5, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.
 
 
 def _H5(s1, s2, s3, s4, s5, F, r, d, K, I, zeta_I):
+    # H_5 by the probing recursion over lower kernels. Total ops: 127
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -593,6 +598,7 @@ def H6(s1, s2, s3, s4, s5, s6, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_
 
 
 def _H6(s1, s2, s3, s4, s5, s6, F, r, d, K, I, zeta_I):
+    # H_6 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -651,6 +657,7 @@ def H7(s1, s2, s3, s4, s5, s6, s7, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, z
 
 
 def _H7(s1, s2, s3, s4, s5, s6, s7, F, r, d, K, I, zeta_I):
+    # H_7 by the probing recursion over lower kernels. Total ops: 224
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -782,6 +789,7 @@ def H8(s1, s2, s3, s4, s5, s6, s7, s8, F, r=0.02024, d=0.02768, K=81.0, I=3.1e-0
 
 
 def _H8(s1, s2, s3, s4, s5, s6, s7, s8, F, r, d, K, I, zeta_I):
+    # H_8 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -848,6 +856,7 @@ def H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, F, r=0.02024, d=0.02768, K=81.0, I=3.
 
 
 def _H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, F, r, d, K, I, zeta_I):
+    # H_9 by the probing recursion over lower kernels. Total ops: 374
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -1060,6 +1069,7 @@ def H10(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, F, r=0.02024, d=0.02768, K=81.0
 
 
 def _H10(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, F, r, d, K, I, zeta_I):
+    # H_10 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -1138,6 +1148,7 @@ def H11(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, F, r=0.02024, d=0.02768, K
 
 
 def _H11(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, F, r, d, K, I, zeta_I):
+    # H_11 by the probing recursion over lower kernels. Total ops: 584
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -1465,6 +1476,7 @@ def H12(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, F, r=0.02024, d=0.027
 
 
 def _H12(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, F, r, d, K, I, zeta_I):
+    # H_12 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -1554,6 +1566,7 @@ def H13(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, F, r=0.02024, d=
 
 
 def _H13(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, F, r, d, K, I, zeta_I):
+    # H_13 by the probing recursion over lower kernels. Total ops: 860
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -2030,6 +2043,7 @@ def H14(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, F, r=0.0202
 
 
 def _H14(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, F, r, d, K, I, zeta_I):
+    # H_14 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + s13 + s14 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -2135,6 +2149,7 @@ def H15(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, F, r=0
 
 
 def _H15(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, F, r, d, K, I, zeta_I):
+    # H_15 by the probing recursion over lower kernels. Total ops: 1211
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -2799,6 +2814,7 @@ def H16(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, F
 
 
 def _H16(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, F, r, d, K, I, zeta_I):
+    # H_16 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + s13 + s14 + s15 + s16 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -2923,6 +2939,7 @@ def H17(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s
 
 
 def _H17(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, F, r, d, K, I, zeta_I):
+    # H_17 by the probing recursion over lower kernels. Total ops: 1644
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -3821,6 +3838,7 @@ def H18(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s
 
 
 def _H18(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18, F, r, d, K, I, zeta_I):
+    # H_18 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + s13 + s14 + s15 + s16 + s17 + s18 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -3969,6 +3987,7 @@ def H19(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s
 
 
 def _H19(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18, s19, F, r, d, K, I, zeta_I):
+    # H_19 by the probing recursion over lower kernels. Total ops: 2166
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -5152,6 +5171,7 @@ def H20(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s
 
 
 def _H20(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18, s19, s20, F, r, d, K, I, zeta_I):
+    # H_20 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + s13 + s14 + s15 + s16 + s17 + s18 + s19 + s20 + F + r + d + K + I + zeta_I) * 0j
 
 
@@ -5326,6 +5346,7 @@ def H21(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s
 
 
 def _H21(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18, s19, s20, s21, F, r, d, K, I, zeta_I):
+    # H_21 by the probing recursion over lower kernels. Total ops: 2788
     _tmp0 = 1/I
     _tmp1 = _tmp0*zeta_I
     _tmp2 = r - d
@@ -6877,13 +6898,15 @@ def harmonic(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, 
     sub-harmonics) the result is inf/nan, without a warning; near such points with
     small damping the terms grow fast and the truncated series is only meaningful
     where :func:`convergence` is well below 1. NaN in gives NaN out.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("F", F), _real("Omega", Omega), _real("r", r), _real("d", d), _real("K", K), _real("I", I), _real("zeta_I", zeta_I), _real("Q0_I", Q0_I), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, m=1, order=MAX_ORDER):
@@ -6927,13 +6950,73 @@ def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("F", F), _real("Omega", Omega), _real("r", r), _real("d", d), _real("K", K), _real("I", I), _real("zeta_I", zeta_I), _real("Q0_I", Q0_I), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
+
+
+def stable(F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022):
+    """Where the Volterra series about the equilibrium exists: ``L(s)`` asymptotically stable.
+
+    ``L(s) = k + s**2 + s*zeta`` must have every root in the open left half-plane
+    (no series about an unstable or marginal equilibrium). By Routh-Hurwitz this holds
+    exactly where
+
+        ``zeta_I/I > 0``
+        ``-F*d*r/(I*(-d + r)) > 0``
+
+    :func:`harmonic`, :func:`harmonic_orders` and :func:`amplitude` return nan where
+    this is False, :func:`convergence` returns inf.
+
+    Parameters
+    ----------
+    F : array_like of float
+        Spring pre-tension F (N), the controlled input; > 0.
+    r : array_like of float, default 0.02024
+        Lever distance r (m) on the first body (Table: 20.24 +- 0.02 mm).
+    d : array_like of float, default 0.02768
+        Lever distance d (m) on the second body, d > r (Table: 27.68 +- 0.02 mm).
+    K : array_like of float, default 81.0
+        Spring stiffness K (N/m) (Table: 81 +- 1 N/m).
+    I : array_like of float, default 3.1e-05
+        Moment of inertia I (kg m^2) about the joint axis (Table: (3.1 +- 0.1) 1e-5).
+    zeta_I : array_like of float, default 0.00022
+        Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).
+
+    Returns
+    -------
+    numpy.ndarray or numpy.bool_
+        Broadcast shape of the arguments, bool; False where an argument is nan.
+    """
+    _values = (_real("F", F), _real("r", r), _real("d", d), _real("K", K), _real("I", I), _real("zeta_I", zeta_I), )
+    return _run(_stable, KERNEL_ARGUMENTS, _values)
+
+
+def _stable(F, r, d, K, I, zeta_I):
+    # Routh-Hurwitz conditions of L(s), each > 0 (nan compares False)
+    _ok = (F + r + d + K + I + zeta_I) * 0.0 == 0.0
+    _ok = _ok & np.greater(zeta_I/I, 0.0)
+    _ok = _ok & np.greater(-F*d*r/I/(r - d), 0.0)
+    return _ok
+
+
+# positions of the kernel arguments (those L depends on) in ARGUMENTS
+_STABLE_ARGUMENTS = (0, 2, 3, 4, 5, 6, )
+
+
+def _where_stable(r, values, fill=np.nan):
+    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
+    if np.all(_ok):
+        return r
+    _r = np.where(_ok, r, fill)
+    return _r[()] if _r.ndim == 0 else _r
 
 
 def _c0(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
@@ -6954,6 +7037,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         # c(1) truncated at order <= 9: the closed forms of c_n(1) summed in
         # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
+            # order <= 1. Total ops: 31
             _tmp0 = Omega**2
             _tmp1 = -_tmp0 - F*d*r/(I*r - I*d)
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta_I**2/I**2)
@@ -6965,6 +7049,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
             del _G_1, _tmp2
             return _c
         if order < 5:
+            # order <= 3. Total ops: 71
             _tmp0 = Omega**2
             _tmp1 = d*r
             _tmp2 = -_tmp0 - F*_tmp1/(I*r - I*d)
@@ -6996,6 +7081,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
             del _G_1, _tmp4
             return _c
         if order < 7:
+            # order <= 5. Total ops: 98
             _tmp0 = Omega**2
             _tmp1 = F*d
             _tmp2 = _tmp1*r/(I*r - I*d)
@@ -7044,6 +7130,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
             del _G_1, _tmp6
             return _c
         if order < 9:
+            # order <= 7. Total ops: 131
             _tmp0 = Omega**2
             _tmp1 = F*d
             _tmp2 = _tmp1*r/(I*r - I*d)
@@ -7115,6 +7202,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
             _c *= (Q0_I*_tmp6)*_G_1*1.0j
             del _G_1, _tmp6
             return _c
+        # order <= 9. Total ops: 200
         _tmp0 = Omega**2
         _tmp1 = F*d
         _tmp2 = _tmp1*r/(I*r - I*d)
@@ -7226,7 +7314,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 29
     _tmp0 = Omega**2
     _tmp1 = d*r
     _tmp2 = F*_tmp1
@@ -7240,7 +7328,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 45
     _tmp7 = np.conjugate(_Y_1_1)
     _tmp8 = 2*_Y_1_1
     _P0_2_2_0 = _tmp7*_tmp8
@@ -7265,7 +7353,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 45
     _P0_3_3_3 = _P0_2_2_2*_Y_1_1
     _G_3 = _inverse(-(9*_tmp0) - _tmp3, -3*_tmp5)
     _tmp18 = _tmp16*_tmp4
@@ -7291,7 +7379,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 59
     _P0_2_4_4 = _Y_3_3*_tmp8
     _P0_3_5_3 = _P0_2_2_0*_Y_3_3
     _P0_3_5_3 += _P0_2_2_2*_Y_3_1
@@ -7326,7 +7414,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 109
     _P0_3_5_5 = _P0_2_2_2*_Y_3_3
     _P0_3_5_5 += _P0_2_4_4*_Y_1_1
     _G_5 = _inverse(-(25*_tmp0) - _tmp3, -5*_tmp5)
@@ -7384,7 +7472,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_9_1
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 151
     _P0_2_6_6 = _Y_3_3**2
     _P0_2_6_6 += _Y_5_5*_tmp8
     _P0_3_7_5 = _P0_2_2_0*_Y_5_5
@@ -7466,7 +7554,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_11_1
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 231
     _P0_3_7_7 = _P0_2_2_2*_Y_5_5
     _P0_3_7_7 += _P0_2_4_4*_Y_3_3
     _P0_3_7_7 += _P0_2_6_6*_Y_1_1
@@ -7586,7 +7674,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_13_1
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 307
     _P0_2_8_8 = _Y_5_5*_tmp26
     _P0_2_8_8 += _Y_7_7*_tmp8
     _P0_3_9_7 = _P0_2_2_0*_Y_7_7
@@ -7747,7 +7835,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_15_1
     if order < 17:
         return _c
-    # order 17
+    # order 17. Ops: 427
     _P0_3_9_9 = _P0_2_2_2*_Y_7_7
     _P0_3_9_9 += _P0_2_4_4*_Y_5_5
     _P0_3_9_9 += _P0_2_6_6*_Y_3_3
@@ -7966,7 +8054,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_17_1
     if order < 19:
         return _c
-    # order 19
+    # order 19. Ops: 547
     _P0_2_10_10 = _Y_5_5**2
     _P0_2_10_10 += _Y_7_7*_tmp26
     _P0_2_10_10 += _Y_9_9*_tmp8
@@ -8248,7 +8336,7 @@ def _c1(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = _c + _Y_19_1
     if order < 21:
         return _c
-    # order 21
+    # order 21. Ops: 710
     _P0_3_11_11 = _P0_2_10_10*_Y_1_1
     _P0_3_11_11 += _P0_2_2_2*_Y_9_9
     _P0_3_11_11 += _P0_2_4_4*_Y_7_7
@@ -8710,7 +8798,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c = [_zero] * order
     if order <= 9:
         # factored closed forms of c_n(1), n <= 9 (cheaper than the recursion here)
-        # order 1
+        # order 1. Ops: 37
         _tmp0 = Omega**2
         _tmp1 = d*r
         _tmp2 = F*_tmp1
@@ -8726,7 +8814,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         _c[0] = ((-0.5*Q0_I*_tmp7)*_G_1)*1j
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 43
         _tmp9 = _tmp5**2
         _tmp10 = _G_1**2
         _tmp11 = r - d
@@ -8747,7 +8835,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         _c[2] = ((0.0625*_R_1*_tmp1*_tmp15*_tmp23/_tmp13/_tmp9)*_tmp10)*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 54
         _tmp24 = _R_1**2
         _tmp25 = _tmp13**2
         _tmp26 = _tmp2 + F*_tmp19 + F*_tmp21 + _tmp18*_tmp21 - _tmp17*_tmp19
@@ -8771,7 +8859,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         _c[4] = ((-0.0026041666666666665*_tmp20*_tmp22*_tmp24*_tmp27*_tmp30/_tmp25/_tmp29)*_tmp10*_tmp35)*1j
         if order < 7:
             return _c
-        # order 7
+        # order 7. Ops: 51
         _tmp36 = _R_1*_tmp24
         _tmp37 = _tmp20*d
         _tmp38 = _tmp22*r
@@ -8796,7 +8884,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         _c[6] = ((0.00010850694444444444*_tmp36*_tmp37*_tmp38*_tmp40*_tmp42/_tmp39/_tmp41)*_tmp10*_tmp49)*1j
         if order < 9:
             return _c
-        # order 9
+        # order 9. Ops: 97
         _tmp50 = _tmp14*_tmp42
         del _tmp14
         _tmp51 = _R_1*_tmp36
@@ -8853,7 +8941,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 29
     _tmp0 = Omega**2
     _tmp1 = d*r
     _tmp2 = F*_tmp1
@@ -8867,7 +8955,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[0] = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 45
     _tmp7 = np.conjugate(_Y_1_1)
     _tmp8 = 2*_Y_1_1
     _P0_2_2_0 = _tmp7*_tmp8
@@ -8892,7 +8980,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[2] = _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 45
     _P0_3_3_3 = _P0_2_2_2*_Y_1_1
     _G_3 = _inverse(-(9*_tmp0) - _tmp3, -3*_tmp5)
     _tmp18 = _tmp16*_tmp4
@@ -8918,7 +9006,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[4] = _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 59
     _P0_2_4_4 = _Y_3_3*_tmp8
     _P0_3_5_3 = _P0_2_2_0*_Y_3_3
     _P0_3_5_3 += _P0_2_2_2*_Y_3_1
@@ -8953,7 +9041,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[6] = _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 109
     _P0_3_5_5 = _P0_2_2_2*_Y_3_3
     _P0_3_5_5 += _P0_2_4_4*_Y_1_1
     _G_5 = _inverse(-(25*_tmp0) - _tmp3, -5*_tmp5)
@@ -9011,7 +9099,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[8] = _Y_9_1
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 151
     _P0_2_6_6 = _Y_3_3**2
     _P0_2_6_6 += _Y_5_5*_tmp8
     _P0_3_7_5 = _P0_2_2_0*_Y_5_5
@@ -9093,7 +9181,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[10] = _Y_11_1
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 231
     _P0_3_7_7 = _P0_2_2_2*_Y_5_5
     _P0_3_7_7 += _P0_2_4_4*_Y_3_3
     _P0_3_7_7 += _P0_2_6_6*_Y_1_1
@@ -9213,7 +9301,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[12] = _Y_13_1
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 307
     _P0_2_8_8 = _Y_5_5*_tmp26
     _P0_2_8_8 += _Y_7_7*_tmp8
     _P0_3_9_7 = _P0_2_2_0*_Y_7_7
@@ -9374,7 +9462,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[14] = _Y_15_1
     if order < 17:
         return _c
-    # order 17
+    # order 17. Ops: 427
     _P0_3_9_9 = _P0_2_2_2*_Y_7_7
     _P0_3_9_9 += _P0_2_4_4*_Y_5_5
     _P0_3_9_9 += _P0_2_6_6*_Y_3_3
@@ -9593,7 +9681,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[16] = _Y_17_1
     if order < 19:
         return _c
-    # order 19
+    # order 19. Ops: 547
     _P0_2_10_10 = _Y_5_5**2
     _P0_2_10_10 += _Y_7_7*_tmp26
     _P0_2_10_10 += _Y_9_9*_tmp8
@@ -9875,7 +9963,7 @@ def _c1_orders(order, F, Omega, r, d, K, I, zeta_I, Q0_I):
     _c[18] = _Y_19_1
     if order < 21:
         return _c
-    # order 21
+    # order 21. Ops: 710
     _P0_3_11_11 = _P0_2_10_10*_Y_1_1
     _P0_3_11_11 += _P0_2_2_2*_Y_9_9
     _P0_3_11_11 += _P0_2_4_4*_Y_7_7

@@ -39,7 +39,7 @@ numpy-style; scalars give 0-d results (numpy scalars); the results are complex12
 
 import numpy as np
 
-__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'H10', 'H11', 'H12', 'H13', 'H14', 'H15', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'ArgumentError']
+__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'H10', 'H11', 'H12', 'H13', 'H14', 'H15', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'stable', 'ArgumentError']
 
 #: Highest order generated (kernels H1..H15, truncations up to this total order).
 MAX_ORDER = 15
@@ -280,6 +280,7 @@ def H1(s1, k, zeta, a):
 
 
 def _H1(s1, k, zeta, a):
+    # H_1 by the probing recursion over lower kernels. Total ops: 7
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     return _K_0_0
 
@@ -317,6 +318,7 @@ def H2(s1, s2, k, zeta, a):
 
 
 def _H2(s1, s2, k, zeta, a):
+    # H_2 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + k + zeta + a) * 0j
 
 
@@ -357,6 +359,7 @@ def H3(s1, s2, s3, k, zeta, a):
 
 
 def _H3(s1, s2, s3, k, zeta, a):
+    # H_3 by the probing recursion over lower kernels. Total ops: 32
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -403,6 +406,7 @@ def H4(s1, s2, s3, s4, k, zeta, a):
 
 
 def _H4(s1, s2, s3, s4, k, zeta, a):
+    # H_4 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + k + zeta + a) * 0j
 
 
@@ -449,6 +453,7 @@ def H5(s1, s2, s3, s4, s5, k, zeta, a):
 
 
 def _H5(s1, s2, s3, s4, s5, k, zeta, a):
+    # H_5 by the probing recursion over lower kernels. Total ops: 87
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -518,6 +523,7 @@ def H6(s1, s2, s3, s4, s5, s6, k, zeta, a):
 
 
 def _H6(s1, s2, s3, s4, s5, s6, k, zeta, a):
+    # H_6 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + k + zeta + a) * 0j
 
 
@@ -570,6 +576,7 @@ def H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, a):
 
 
 def _H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, a):
+    # H_7 by the probing recursion over lower kernels. Total ops: 184
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -679,6 +686,7 @@ def H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, a):
 
 
 def _H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, a):
+    # H_8 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + k + zeta + a) * 0j
 
 
@@ -739,6 +747,7 @@ def H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, a):
 
 
 def _H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, a):
+    # H_9 by the probing recursion over lower kernels. Total ops: 334
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -929,6 +938,7 @@ def H10(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, k, zeta, a):
 
 
 def _H10(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, k, zeta, a):
+    # H_10 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + k + zeta + a) * 0j
 
 
@@ -1001,6 +1011,7 @@ def H11(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, k, zeta, a):
 
 
 def _H11(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, k, zeta, a):
+    # H_11 by the probing recursion over lower kernels. Total ops: 544
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1306,6 +1317,7 @@ def H12(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, k, zeta, a):
 
 
 def _H12(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, k, zeta, a):
+    # H_12 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + k + zeta + a) * 0j
 
 
@@ -1389,6 +1401,7 @@ def H13(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, k, zeta, a):
 
 
 def _H13(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, k, zeta, a):
+    # H_13 by the probing recursion over lower kernels. Total ops: 820
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1843,6 +1856,7 @@ def H14(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, k, zeta, a)
 
 
 def _H14(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, k, zeta, a):
+    # H_14 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + s9 + s10 + s11 + s12 + s13 + s14 + k + zeta + a) * 0j
 
 
@@ -1942,6 +1956,7 @@ def H15(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, k, zet
 
 
 def _H15(s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, k, zeta, a):
+    # H_15 by the probing recursion over lower kernels. Total ops: 1171
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -2613,13 +2628,15 @@ def harmonic(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     sub-harmonics) the result is inf/nan, without a warning; near such points with
     small damping the terms grow fast and the truncated series is only meaningful
     where :func:`convergence` is well below 1. NaN in gives NaN out.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
@@ -2657,13 +2674,15 @@ def harmonic_orders(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def amplitude(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
@@ -2700,11 +2719,14 @@ def amplitude(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude)
+    return _where_stable(_run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
 
 
 def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
@@ -2719,7 +2741,8 @@ def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     ``Q0**n``, ``rho`` estimates ``Q0 / Q0_radius``: the truncated series is reliable
     where ``rho`` is well below 1 and diverges where it is at or above 1. It is a
     heuristic (the last ratio of a convergent series can exceed 1 transiently); use a
-    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish.
+    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish; ``inf``
+    where no series exists (the Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
 
     Parameters
     ----------
@@ -2755,7 +2778,59 @@ def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
     c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1))
+        return _where_stable((c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1)), _values, fill=np.inf)
+
+
+def stable(k, zeta, a):
+    """Where the Volterra series about the equilibrium exists: ``L(s)`` asymptotically stable.
+
+    ``L(s) = k + s**2 + s*zeta`` must have every root in the open left half-plane
+    (no series about an unstable or marginal equilibrium). By Routh-Hurwitz this holds
+    exactly where
+
+        ``zeta > 0``
+        ``k > 0``
+
+    :func:`harmonic`, :func:`harmonic_orders` and :func:`amplitude` return nan where
+    this is False, :func:`convergence` returns inf.
+
+    Parameters
+    ----------
+    k : array_like of float
+        Linear stiffness per unit mass (rad/s)**2; the linear resonance is near sqrt(k).
+    zeta : array_like of float
+        Viscous damping per unit mass (1/s), the coefficient of y'.
+    a : array_like of float
+        Cubic stiffness per unit mass, the coefficient of y**3.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.bool_
+        Broadcast shape of the arguments, bool; False where an argument is nan.
+    """
+    _values = (_real("k", k), _real("zeta", zeta), _real("a", a), )
+    return _run(_stable, KERNEL_ARGUMENTS, _values)
+
+
+def _stable(k, zeta, a):
+    # Routh-Hurwitz conditions of L(s), each > 0 (nan compares False)
+    _ok = (k + zeta + a) * 0.0 == 0.0
+    _ok = _ok & np.greater(zeta, 0.0)
+    _ok = _ok & np.greater(k, 0.0)
+    return _ok
+
+
+# positions of the kernel arguments (those L depends on) in ARGUMENTS
+_STABLE_ARGUMENTS = (1, 2, 3, )
+
+
+def _where_stable(r, values, fill=np.nan):
+    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
+    if np.all(_ok):
+        return r
+    _r = np.where(_ok, r, fill)
+    return _r[()] if _r.ndim == 0 else _r
 
 
 def _c0(order, Omega, k, zeta, a, Q0):
@@ -2776,6 +2851,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
         # c(1) truncated at order <= 9: the closed forms of c_n(1) summed in
         # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
+            # order <= 1. Total ops: 18
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -2786,6 +2862,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
             del _G_1
             return _c
         if order < 5:
+            # order <= 3. Total ops: 25
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -2796,6 +2873,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
             del _G_1, _R_1
             return _c
         if order < 7:
+            # order <= 5. Total ops: 50
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -2823,6 +2901,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
             del _G_1
             return _c
         if order < 9:
+            # order <= 7. Total ops: 76
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -2870,6 +2949,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
             _c *= Q0*_G_1*1.0j
             del _G_1
             return _c
+        # order <= 9. Total ops: 147
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -2952,7 +3032,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2960,7 +3040,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 18
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _P0_2_2_0 = _tmp2*_tmp3
@@ -2974,7 +3054,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 42
     _P0_3_3_3 = _P0_2_2_2*_Y_1_1
     _G_3 = _inverse(k - 9*_tmp0, -3*_tmp1)
     _tmp5 = (-a)*_G_3
@@ -2998,7 +3078,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 59
     _P0_2_4_4 = _Y_3_3*_tmp3
     _P0_3_5_3 = _P0_2_2_0*_Y_3_3
     _P0_3_5_3 += _P0_2_2_2*_Y_3_1
@@ -3033,7 +3113,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 108
     _P0_3_5_5 = _P0_2_2_2*_Y_3_3
     _P0_3_5_5 += _P0_2_4_4*_Y_1_1
     _G_5 = _inverse(k - 25*_tmp0, -5*_tmp1)
@@ -3091,7 +3171,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_9_1
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 151
     _P0_2_6_6 = _Y_3_3**2
     _P0_2_6_6 += _Y_5_5*_tmp3
     _P0_3_7_5 = _P0_2_2_0*_Y_5_5
@@ -3173,7 +3253,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_11_1
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 230
     _P0_3_7_7 = _P0_2_2_2*_Y_5_5
     _P0_3_7_7 += _P0_2_4_4*_Y_3_3
     _P0_3_7_7 += _P0_2_6_6*_Y_1_1
@@ -3294,7 +3374,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_13_1
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 304
     _P0_2_8_8 = _Y_5_5*_tmp10
     _P0_2_8_8 += _Y_7_7*_tmp3
     _P0_3_9_7 = _P0_2_2_0*_Y_7_7
@@ -3510,7 +3590,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c = [_zero] * order
     if order <= 9:
         # factored closed forms of c_n(1), n <= 9 (cheaper than the recursion here)
-        # order 1
+        # order 1. Ops: 20
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -3521,14 +3601,14 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _c[0] = ((-0.5*Q0)*_G_1)*1j
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 11
         _tmp4 = Q0**2
         _tmp5 = Q0*_tmp4
         _tmp6 = _G_1**2
         _c[2] = ((0.375*_R_1*_tmp5*a)*_tmp6)*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 33
         _tmp7 = a**2
         _tmp8 = _tmp4*_tmp5
         _tmp9 = _R_1**2
@@ -3544,7 +3624,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _c[4] = ((-0.09375*_tmp7*_tmp8*_tmp9)*_tmp13*_tmp6)*1j
         if order < 7:
             return _c
-        # order 7
+        # order 7. Ops: 39
         _tmp14 = _R_1*_tmp9
         _tmp15 = _tmp7*a
         _tmp16 = _tmp4*_tmp8
@@ -3565,7 +3645,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _c[6] = ((0.0234375*_tmp14*_tmp15*_tmp16)*_tmp23*_tmp6)*1j
         if order < 9:
             return _c
-        # order 9
+        # order 9. Ops: 83
         _tmp24 = _R_1*_tmp14
         _tmp25 = _tmp15*a
         _tmp26 = _tmp16*_tmp4
@@ -3614,7 +3694,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -3622,7 +3702,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[0] = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 18
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _P0_2_2_0 = _tmp2*_tmp3
@@ -3636,7 +3716,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[2] = _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 42
     _P0_3_3_3 = _P0_2_2_2*_Y_1_1
     _G_3 = _inverse(k - 9*_tmp0, -3*_tmp1)
     _tmp5 = (-a)*_G_3
@@ -3660,7 +3740,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[4] = _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 59
     _P0_2_4_4 = _Y_3_3*_tmp3
     _P0_3_5_3 = _P0_2_2_0*_Y_3_3
     _P0_3_5_3 += _P0_2_2_2*_Y_3_1
@@ -3695,7 +3775,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[6] = _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 108
     _P0_3_5_5 = _P0_2_2_2*_Y_3_3
     _P0_3_5_5 += _P0_2_4_4*_Y_1_1
     _G_5 = _inverse(k - 25*_tmp0, -5*_tmp1)
@@ -3753,7 +3833,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[8] = _Y_9_1
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 151
     _P0_2_6_6 = _Y_3_3**2
     _P0_2_6_6 += _Y_5_5*_tmp3
     _P0_3_7_5 = _P0_2_2_0*_Y_5_5
@@ -3835,7 +3915,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[10] = _Y_11_1
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 230
     _P0_3_7_7 = _P0_2_2_2*_Y_5_5
     _P0_3_7_7 += _P0_2_4_4*_Y_3_3
     _P0_3_7_7 += _P0_2_6_6*_Y_1_1
@@ -3956,7 +4036,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[12] = _Y_13_1
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 304
     _P0_2_8_8 = _Y_5_5*_tmp10
     _P0_2_8_8 += _Y_7_7*_tmp3
     _P0_3_9_7 = _P0_2_2_0*_Y_7_7
@@ -4186,6 +4266,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
         if order < 3:
             return (Omega + k + zeta + a + Q0) * 0j
         if order < 5:
+            # order <= 3. Total ops: 42
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 9*_tmp0
@@ -4209,6 +4290,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
             del _G_3, _tmp5, _tmp8
             return _c
         if order < 7:
+            # order <= 5. Total ops: 50
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -4237,6 +4319,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
             del _G_3, _tmp6, _tmp8
             return _c
         if order < 9:
+            # order <= 7. Total ops: 84
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 9*_tmp0
@@ -4277,6 +4360,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
             _c = (_tmp7*a)*_G_3*_tmp9*(-(0.125) + _tmp6*_tmp14)*1.0j
             del _G_3, _tmp14, _tmp6, _tmp7, _tmp9
             return _c
+        # order <= 9. Total ops: 135
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -4347,7 +4431,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return (Omega + k + zeta + a + Q0) * 0j
-    # order 3
+    # order 3. Ops: 31
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -4362,7 +4446,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 34
     _tmp3 = np.conjugate(_Y_1_1)
     _tmp4 = 2*_Y_1_1
     _P0_2_2_0 = _tmp3*_tmp4
@@ -4385,7 +4469,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 74
     _tmp7 = np.conjugate(_Y_3_1)
     _P0_2_4_0 = _Y_3_1*_tmp6
     _P0_2_4_0 += _tmp4*_tmp7
@@ -4426,7 +4510,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 107
     _tmp12 = np.conjugate(_Y_3_3)
     _tmp13 = np.conjugate(_Y_5_1)
     _P0_2_6_0 = _Y_3_1*_tmp10
@@ -4486,7 +4570,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_9_3
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 182
     _P0_3_7_7 = _P0_2_2_2*_Y_5_5
     _P0_3_7_7 += _P0_2_4_4*_Y_3_3
     _P0_3_7_7 += _P0_2_6_6*_Y_1_1
@@ -4582,7 +4666,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_11_3
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 249
     _P0_2_8_8 = _Y_5_5*_tmp11
     _P0_2_8_8 += _Y_7_7*_tmp4
     _P0_3_9_7 = _P0_2_2_0*_Y_7_7
@@ -4714,7 +4798,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_13_3
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 364
     _P0_3_9_9 = _P0_2_2_2*_Y_7_7
     _P0_3_9_9 += _P0_2_4_4*_Y_5_5
     _P0_3_9_9 += _P0_2_6_6*_Y_3_3
@@ -4962,7 +5046,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         # factored closed forms of c_n(3), n <= 9 (cheaper than the recursion here)
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 43
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -4982,7 +5066,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         _c[2] = ((-0.125*_tmp9*a)*_tmp7)*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 16
         _tmp10 = 2*_G_3
         _tmp11 = _R_1*_G_3
         _tmp12 = a**2
@@ -4990,7 +5074,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         _c[4] = ((0.09375*_tmp12*_tmp13)*_tmp11*_tmp6*(3*_G_1 + _tmp10))*1j
         if order < 7:
             return _c
-        # order 7
+        # order 7. Ops: 43
         _tmp14 = _tmp12*a
         _tmp15 = _tmp13*_tmp8
         _tmp16 = _R_1**2
@@ -5012,7 +5096,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         _c[6] = ((-0.0703125*_tmp14*_tmp15*_tmp16)*_tmp21*_tmp7)*1j
         if order < 9:
             return _c
-        # order 9
+        # order 9. Ops: 66
         _tmp22 = _R_1*_tmp16
         _tmp23 = _tmp14*a
         _tmp24 = _tmp15*_tmp8
@@ -5051,7 +5135,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 31
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -5066,7 +5150,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[2] = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 34
     _tmp3 = np.conjugate(_Y_1_1)
     _tmp4 = 2*_Y_1_1
     _P0_2_2_0 = _tmp3*_tmp4
@@ -5089,7 +5173,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[4] = _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 74
     _tmp7 = np.conjugate(_Y_3_1)
     _P0_2_4_0 = _Y_3_1*_tmp6
     _P0_2_4_0 += _tmp4*_tmp7
@@ -5130,7 +5214,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[6] = _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 107
     _tmp12 = np.conjugate(_Y_3_3)
     _tmp13 = np.conjugate(_Y_5_1)
     _P0_2_6_0 = _Y_3_1*_tmp10
@@ -5190,7 +5274,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[8] = _Y_9_3
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 182
     _P0_3_7_7 = _P0_2_2_2*_Y_5_5
     _P0_3_7_7 += _P0_2_4_4*_Y_3_3
     _P0_3_7_7 += _P0_2_6_6*_Y_1_1
@@ -5286,7 +5370,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[10] = _Y_11_3
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 249
     _P0_2_8_8 = _Y_5_5*_tmp11
     _P0_2_8_8 += _Y_7_7*_tmp4
     _P0_3_9_7 = _P0_2_2_0*_Y_7_7
@@ -5418,7 +5502,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[12] = _Y_13_3
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 364
     _P0_3_9_9 = _P0_2_2_2*_Y_7_7
     _P0_3_9_9 += _P0_2_4_4*_Y_5_5
     _P0_3_9_9 += _P0_2_6_6*_Y_3_3
@@ -5678,6 +5762,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
         if order < 5:
             return (Omega + k + zeta + a + Q0) * 0j
         if order < 7:
+            # order <= 5. Total ops: 60
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 9*_tmp0
@@ -5708,6 +5793,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
             del _G_3, _G_5, _tmp11, _tmp7
             return _c
         if order < 9:
+            # order <= 7. Total ops: 71
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 9*_tmp0
@@ -5740,6 +5826,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
             _c = (_tmp8*a**2)*_G_3*_G_5*_tmp11*(-(0.09375) + (_R_1*_tmp6*a)*_tmp12)*1.0j
             del _G_3, _G_5, _R_1, _tmp11, _tmp12, _tmp6, _tmp8
             return _c
+        # order <= 9. Total ops: 117
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -5795,7 +5882,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 5:
         return (Omega + k + zeta + a + Q0) * 0j
-    # order 5
+    # order 5. Ops: 52
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -5819,7 +5906,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
     _c = _Y_5_5
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 56
     _tmp5 = np.conjugate(_Y_1_1)
     _P0_2_2_0 = _tmp3*_tmp5
     _P0_3_3_1 = _P0_2_2_0*_Y_1_1
@@ -5854,7 +5941,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_7_5
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 112
     _tmp9 = np.conjugate(_Y_3_1)
     _P0_2_4_0 = _Y_3_1*_tmp7
     _P0_2_4_0 += _tmp3*_tmp9
@@ -5915,7 +6002,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_9_5
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 171
     _tmp14 = np.conjugate(_Y_3_3)
     _tmp15 = np.conjugate(_Y_5_1)
     _P0_2_6_0 = _Y_3_1*_tmp11
@@ -6008,7 +6095,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_11_5
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 266
     _tmp21 = np.conjugate(_Y_7_1)
     _tmp22 = np.conjugate(_Y_5_3)
     _P0_2_8_0 = _Y_5_1*_tmp11
@@ -6148,7 +6235,7 @@ def _c5(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_13_5
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 369
     _tmp28 = np.conjugate(_Y_9_1)
     _tmp29 = np.conjugate(_Y_7_3)
     _tmp30 = np.conjugate(_Y_5_5)
@@ -6397,7 +6484,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
         # factored closed forms of c_n(5), n <= 9 (cheaper than the recursion here)
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 63
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -6428,7 +6515,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
         _c[4] = ((-0.09375*_tmp13*_tmp14)*_tmp10)*1j
         if order < 7:
             return _c
-        # order 7
+        # order 7. Ops: 18
         _tmp15 = _tmp11*_tmp13
         _tmp16 = _tmp14*a
         _tmp17 = 6*_G_5
@@ -6439,7 +6526,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
         _c[6] = ((0.0234375*_R_1*_tmp15*_tmp16)*_tmp10*_tmp19)*1j
         if order < 9:
             return _c
-        # order 9
+        # order 9. Ops: 53
         _tmp20 = _tmp16*a
         _tmp21 = _tmp11*_tmp15
         del _tmp11
@@ -6474,7 +6561,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 52
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -6498,7 +6585,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
     _c[4] = _Y_5_5
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 56
     _tmp5 = np.conjugate(_Y_1_1)
     _P0_2_2_0 = _tmp3*_tmp5
     _P0_3_3_1 = _P0_2_2_0*_Y_1_1
@@ -6533,7 +6620,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
     _c[6] = _Y_7_5
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 112
     _tmp9 = np.conjugate(_Y_3_1)
     _P0_2_4_0 = _Y_3_1*_tmp7
     _P0_2_4_0 += _tmp3*_tmp9
@@ -6594,7 +6681,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
     _c[8] = _Y_9_5
     if order < 11:
         return _c
-    # order 11
+    # order 11. Ops: 171
     _tmp14 = np.conjugate(_Y_3_3)
     _tmp15 = np.conjugate(_Y_5_1)
     _P0_2_6_0 = _Y_3_1*_tmp11
@@ -6687,7 +6774,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
     _c[10] = _Y_11_5
     if order < 13:
         return _c
-    # order 13
+    # order 13. Ops: 266
     _tmp21 = np.conjugate(_Y_7_1)
     _tmp22 = np.conjugate(_Y_5_3)
     _P0_2_8_0 = _Y_5_1*_tmp11
@@ -6827,7 +6914,7 @@ def _c5_orders(order, Omega, k, zeta, a, Q0):
     _c[12] = _Y_13_5
     if order < 15:
         return _c
-    # order 15
+    # order 15. Ops: 369
     _tmp28 = np.conjugate(_Y_9_1)
     _tmp29 = np.conjugate(_Y_7_3)
     _tmp30 = np.conjugate(_Y_5_5)

@@ -41,7 +41,7 @@ numpy-style; scalars give 0-d results (numpy scalars); the results are complex12
 
 import numpy as np
 
-__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'ArgumentError']
+__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'stable', 'ArgumentError']
 
 #: Highest order generated (kernels H1..H9, truncations up to this total order).
 MAX_ORDER = 9
@@ -284,6 +284,7 @@ def H1(s1, k, zeta, b, a):
 
 
 def _H1(s1, k, zeta, b, a):
+    # H_1 by the probing recursion over lower kernels. Total ops: 7
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     return _K_0_0
 
@@ -325,6 +326,7 @@ def H2(s1, s2, k, zeta, b, a):
 
 
 def _H2(s1, s2, k, zeta, b, a):
+    # H_2 by the probing recursion over lower kernels. Total ops: 24
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _tmp0 = s1 + s2
@@ -373,6 +375,7 @@ def H3(s1, s2, s3, k, zeta, b, a):
 
 
 def _H3(s1, s2, s3, k, zeta, b, a):
+    # H_3 by the probing recursion over lower kernels. Total ops: 58
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -433,6 +436,7 @@ def H4(s1, s2, s3, s4, k, zeta, b, a):
 
 
 def _H4(s1, s2, s3, s4, k, zeta, b, a):
+    # H_4 by the probing recursion over lower kernels. Total ops: 115
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -519,6 +523,7 @@ def H5(s1, s2, s3, s4, s5, k, zeta, b, a):
 
 
 def _H5(s1, s2, s3, s4, s5, k, zeta, b, a):
+    # H_5 by the probing recursion over lower kernels. Total ops: 198
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -647,6 +652,7 @@ def H6(s1, s2, s3, s4, s5, s6, k, zeta, b, a):
 
 
 def _H6(s1, s2, s3, s4, s5, s6, k, zeta, b, a):
+    # H_6 by the probing recursion over lower kernels. Total ops: 313
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -834,6 +840,7 @@ def H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, b, a):
 
 
 def _H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, b, a):
+    # H_7 by the probing recursion over lower kernels. Total ops: 463
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1101,6 +1108,7 @@ def H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, b, a):
 
 
 def _H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, b, a):
+    # H_8 by the probing recursion over lower kernels. Total ops: 651
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1469,6 +1477,7 @@ def H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, b, a):
 
 
 def _H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, b, a):
+    # H_9 by the probing recursion over lower kernels. Total ops: 883
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1954,13 +1963,15 @@ def harmonic(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     sub-harmonics) the result is inf/nan, without a warning; near such points with
     small damping the terms grow fast and the truncated series is only meaningful
     where :func:`convergence` is well below 1. NaN in gives NaN out.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
@@ -2000,13 +2011,15 @@ def harmonic_orders(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def amplitude(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
@@ -2045,11 +2058,14 @@ def amplitude(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude)
+    return _where_stable(_run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
 
 
 def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
@@ -2064,7 +2080,8 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     ``Q0**n``, ``rho`` estimates ``Q0 / Q0_radius``: the truncated series is reliable
     where ``rho`` is well below 1 and diverges where it is at or above 1. It is a
     heuristic (the last ratio of a convergent series can exceed 1 transiently); use a
-    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish.
+    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish; ``inf``
+    where no series exists (the Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
 
     Parameters
     ----------
@@ -2102,7 +2119,61 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
     c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1))
+        return _where_stable((c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1)), _values, fill=np.inf)
+
+
+def stable(k, zeta, b, a):
+    """Where the Volterra series about the equilibrium exists: ``L(s)`` asymptotically stable.
+
+    ``L(s) = k + s**2 + s*zeta`` must have every root in the open left half-plane
+    (no series about an unstable or marginal equilibrium). By Routh-Hurwitz this holds
+    exactly where
+
+        ``zeta > 0``
+        ``k > 0``
+
+    :func:`harmonic`, :func:`harmonic_orders` and :func:`amplitude` return nan where
+    this is False, :func:`convergence` returns inf.
+
+    Parameters
+    ----------
+    k : array_like of float
+        Linear stiffness per unit mass (rad/s)**2.
+    zeta : array_like of float
+        Viscous damping per unit mass (1/s), the coefficient of y'.
+    b : array_like of float
+        Quadratic stiffness per unit mass, the coefficient of y**2.
+    a : array_like of float
+        Cubic stiffness per unit mass, the coefficient of y**3.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.bool_
+        Broadcast shape of the arguments, bool; False where an argument is nan.
+    """
+    _values = (_real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), )
+    return _run(_stable, KERNEL_ARGUMENTS, _values)
+
+
+def _stable(k, zeta, b, a):
+    # Routh-Hurwitz conditions of L(s), each > 0 (nan compares False)
+    _ok = (k + zeta + b + a) * 0.0 == 0.0
+    _ok = _ok & np.greater(zeta, 0.0)
+    _ok = _ok & np.greater(k, 0.0)
+    return _ok
+
+
+# positions of the kernel arguments (those L depends on) in ARGUMENTS
+_STABLE_ARGUMENTS = (1, 2, 3, 4, )
+
+
+def _where_stable(r, values, fill=np.nan):
+    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
+    if np.all(_ok):
+        return r
+    _r = np.where(_ok, r, fill)
+    return _r[()] if _r.ndim == 0 else _r
 
 
 def _c0(order, Omega, k, zeta, b, a, Q0):
@@ -2113,6 +2184,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
         if order < 2:
             return (Omega + k + zeta + b + a + Q0) * 0j
         if order < 4:
+            # order <= 2. Total ops: 20
             _G_0 = 1/k
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
@@ -2121,6 +2193,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
             _c = -0.5*Q0**2*_G_0*_R_1*b
             del _G_0, _R_1
             return _c + 0j
+        # order <= 4. Total ops: 76
         _G_0 = 1/k
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
@@ -2165,7 +2238,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return (Omega + k + zeta + b + a + Q0) * 0j
-    # order 2
+    # order 2. Ops: 28
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2181,7 +2254,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_2_0
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 74
     _tmp6 = _Y_1_1**2
     _P0_2_2_2 = _tmp6
     _P1_2_2_0 = _tmp4
@@ -2224,7 +2297,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_4_0
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 139
     _tmp18 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp18
     _P1_2_3_3 = _tmp18
@@ -2300,7 +2373,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_6_0
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 248
     _tmp32 = _Y_2_2**2
     _tmp32 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp32
@@ -2475,7 +2548,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
         # factored closed forms of c_n(0), n <= 4 (cheaper than the recursion here)
         if order < 2:
             return _c
-        # order 2
+        # order 2. Ops: 22
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -2486,7 +2559,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
         _c[1] = -0.5*_R_1*_tmp3*_tmp4
         if order < 4:
             return _c
-        # order 4
+        # order 4. Ops: 67
         _tmp5 = _tmp4**2
         _tmp6 = Omega*zeta
         _G_1 = _inverse(_tmp1, -_tmp6, _R_1)
@@ -2521,7 +2594,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return _c
-    # order 2
+    # order 2. Ops: 28
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2537,7 +2610,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     _c[1] = _Y_2_0
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 74
     _tmp6 = _Y_1_1**2
     _P0_2_2_2 = _tmp6
     _P1_2_2_0 = _tmp4
@@ -2580,7 +2653,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     _c[3] = _Y_4_0
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 139
     _tmp18 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp18
     _P1_2_3_3 = _tmp18
@@ -2656,7 +2729,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     _c[5] = _Y_6_0
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 248
     _tmp32 = _Y_2_2**2
     _tmp32 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp32
@@ -2829,6 +2902,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
         # c(1) truncated at order <= 5: the closed forms of c_n(1) summed in
         # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
+            # order <= 1. Total ops: 18
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -2839,6 +2913,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
             del _G_1
             return _c
         if order < 5:
+            # order <= 3. Total ops: 49
             _G_0 = 1/k
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
@@ -2863,6 +2938,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
             _c *= Q0*_G_1*1.0j
             del _G_1
             return _c
+        # order <= 5. Total ops: 151
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -2933,7 +3009,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2941,7 +3017,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 53
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _tmp4 = _tmp2*_tmp3
@@ -2973,7 +3049,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 113
     _tmp12 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp12
     _P1_2_3_1 = _tmp9
@@ -3036,7 +3112,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 216
     _tmp23 = _Y_2_2**2
     _tmp23 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp23
@@ -3152,7 +3228,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 364
     _tmp38 = _Y_3_3*_tmp8
     _tmp38 += _Y_4_4*_tmp3
     _P0_2_5_5 = _tmp38
@@ -3391,7 +3467,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c = [_zero] * order
     if order <= 3:
         # factored closed forms of c_n(1), n <= 3 (cheaper than the recursion here)
-        # order 1
+        # order 1. Ops: 20
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -3402,7 +3478,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
         _c[0] = ((-0.5*Q0)*_G_1)*1j
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 35
         _tmp4 = _G_1**2
         _tmp5 = Q0**2
         _tmp6 = Q0*_tmp5
@@ -3417,7 +3493,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -3425,7 +3501,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[0] = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 53
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _tmp4 = _tmp2*_tmp3
@@ -3457,7 +3533,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[2] = _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 113
     _tmp12 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp12
     _P1_2_3_1 = _tmp9
@@ -3520,7 +3596,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[4] = _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 216
     _tmp23 = _Y_2_2**2
     _tmp23 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp23
@@ -3636,7 +3712,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[6] = _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 364
     _tmp38 = _Y_3_3*_tmp8
     _tmp38 += _Y_4_4*_tmp3
     _P0_2_5_5 = _tmp38
@@ -3877,6 +3953,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
         if order < 2:
             return (Omega + k + zeta + b + a + Q0) * 0j
         if order < 4:
+            # order <= 2. Total ops: 36
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -3893,6 +3970,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
             _c = (0.25*Q0**2*b)*_G_1**2*_G_2
             del _G_1, _G_2
             return _c
+        # order <= 4. Total ops: 81
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -3933,7 +4011,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return (Omega + k + zeta + b + a + Q0) * 0j
-    # order 2
+    # order 2. Ops: 30
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -3947,7 +4025,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_2_2
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 79
     _tmp4 = np.conjugate(_Y_1_1)
     _tmp5 = 2*_Y_1_1
     _tmp6 = _tmp4*_tmp5
@@ -3994,7 +4072,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_4_2
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 166
     _tmp15 = np.conjugate(_Y_3_1)
     _tmp16 = np.conjugate(_Y_2_2)
     _tmp17 = _Y_2_0**2
@@ -4085,7 +4163,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_6_2
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 303
     _tmp27 = _Y_3_3*_tmp8
     _tmp27 += _Y_4_4*_tmp5
     _P0_2_5_5 = _tmp27
@@ -4288,7 +4366,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
         # factored closed forms of c_n(2), n <= 4 (cheaper than the recursion here)
         if order < 2:
             return _c
-        # order 2
+        # order 2. Ops: 37
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -4305,7 +4383,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
         _c[1] = (0.25*_tmp6)*_tmp5
         if order < 4:
             return _c
-        # order 4
+        # order 4. Ops: 49
         _tmp7 = _tmp6**2
         _G_0 = 1/k
         _tmp8 = k - 9*_tmp0
@@ -4340,7 +4418,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return _c
-    # order 2
+    # order 2. Ops: 30
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -4354,7 +4432,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     _c[1] = _Y_2_2
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 79
     _tmp4 = np.conjugate(_Y_1_1)
     _tmp5 = 2*_Y_1_1
     _tmp6 = _tmp4*_tmp5
@@ -4401,7 +4479,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     _c[3] = _Y_4_2
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 166
     _tmp15 = np.conjugate(_Y_3_1)
     _tmp16 = np.conjugate(_Y_2_2)
     _tmp17 = _Y_2_0**2
@@ -4492,7 +4570,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     _c[5] = _Y_6_2
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 303
     _tmp27 = _Y_3_3*_tmp8
     _tmp27 += _Y_4_4*_tmp5
     _P0_2_5_5 = _tmp27
@@ -4695,6 +4773,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
         if order < 3:
             return (Omega + k + zeta + b + a + Q0) * 0j
         if order < 5:
+            # order <= 3. Total ops: 59
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 4*_tmp0
@@ -4721,6 +4800,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
             _c = _tmp6*_G_3*_tmp9*(-(0.125*a) + (0.25*b**2)*_G_2)*1.0j
             del _G_2, _G_3, _tmp6, _tmp9
             return _c
+        # order <= 5. Total ops: 131
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -4786,7 +4866,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return (Omega + k + zeta + b + a + Q0) * 0j
-    # order 3
+    # order 3. Ops: 55
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -4811,7 +4891,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 106
     _tmp8 = np.conjugate(_Y_1_1)
     _tmp9 = _tmp4*_tmp8
     _P0_2_2_0 = _tmp9
@@ -4873,7 +4953,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 227
     _tmp18 = np.conjugate(_Y_3_1)
     _tmp19 = np.conjugate(_Y_2_2)
     _tmp20 = _Y_2_0**2
@@ -4996,7 +5076,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 404
     _tmp32 = np.conjugate(_Y_5_1)
     _tmp33 = np.conjugate(_Y_4_2)
     _tmp34 = np.conjugate(_Y_3_3)
@@ -5257,7 +5337,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
         # factored closed forms of c_n(3), n <= 5 (cheaper than the recursion here)
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 60
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 4*_tmp0
@@ -5285,7 +5365,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
         _c[2] = ((0.125*_tmp12)*_tmp10*(-a + 2*_tmp5))*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 91
         _tmp13 = _tmp11*_tmp12
         del _tmp11
         _G_0 = 1/k
@@ -5345,7 +5425,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 55
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -5370,7 +5450,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     _c[2] = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 106
     _tmp8 = np.conjugate(_Y_1_1)
     _tmp9 = _tmp4*_tmp8
     _P0_2_2_0 = _tmp9
@@ -5432,7 +5512,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     _c[4] = _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 227
     _tmp18 = np.conjugate(_Y_3_1)
     _tmp19 = np.conjugate(_Y_2_2)
     _tmp20 = _Y_2_0**2
@@ -5555,7 +5635,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     _c[6] = _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 404
     _tmp32 = np.conjugate(_Y_5_1)
     _tmp33 = np.conjugate(_Y_4_2)
     _tmp34 = np.conjugate(_Y_3_3)

@@ -39,7 +39,7 @@ numpy-style; scalars give 0-d results (numpy scalars); the results are complex12
 
 import numpy as np
 
-__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'ArgumentError']
+__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'stable', 'ArgumentError']
 
 #: Highest order generated (kernels H1..H9, truncations up to this total order).
 MAX_ORDER = 9
@@ -280,6 +280,7 @@ def H1(s1, k, zeta, c):
 
 
 def _H1(s1, k, zeta, c):
+    # H_1 by the probing recursion over lower kernels. Total ops: 7
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     return _K_0_0
 
@@ -317,6 +318,7 @@ def H2(s1, s2, k, zeta, c):
 
 
 def _H2(s1, s2, k, zeta, c):
+    # H_2 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + k + zeta + c) * 0j
 
 
@@ -357,6 +359,7 @@ def H3(s1, s2, s3, k, zeta, c):
 
 
 def _H3(s1, s2, s3, k, zeta, c):
+    # H_3 by the probing recursion over lower kernels. Total ops: 33
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -403,6 +406,7 @@ def H4(s1, s2, s3, s4, k, zeta, c):
 
 
 def _H4(s1, s2, s3, s4, k, zeta, c):
+    # H_4 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + k + zeta + c) * 0j
 
 
@@ -449,6 +453,7 @@ def H5(s1, s2, s3, s4, s5, k, zeta, c):
 
 
 def _H5(s1, s2, s3, s4, s5, k, zeta, c):
+    # H_5 by the probing recursion over lower kernels. Total ops: 92
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -520,6 +525,7 @@ def H6(s1, s2, s3, s4, s5, s6, k, zeta, c):
 
 
 def _H6(s1, s2, s3, s4, s5, s6, k, zeta, c):
+    # H_6 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + k + zeta + c) * 0j
 
 
@@ -574,6 +580,7 @@ def H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, c):
 
 
 def _H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, c):
+    # H_7 by the probing recursion over lower kernels. Total ops: 198
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -689,6 +696,7 @@ def H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, c):
 
 
 def _H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, c):
+    # H_8 by the probing recursion over lower kernels. Total ops: 0
     return (s1 + s2 + s3 + s4 + s5 + s6 + s7 + s8 + k + zeta + c) * 0j
 
 
@@ -751,6 +759,7 @@ def H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, c):
 
 
 def _H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, c):
+    # H_9 by the probing recursion over lower kernels. Total ops: 361
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -979,13 +988,15 @@ def harmonic(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
     sub-harmonics) the result is inf/nan, without a warning; near such points with
     small damping the terms grow fast and the truncated series is only meaningful
     where :func:`convergence` is well below 1. NaN in gives NaN out.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("c", c), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
@@ -1023,13 +1034,15 @@ def harmonic_orders(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("c", c), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def amplitude(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
@@ -1066,11 +1079,14 @@ def amplitude(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("c", c), _real("Q0", Q0), )
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude)
+    return _where_stable(_run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
 
 
 def convergence(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
@@ -1085,7 +1101,8 @@ def convergence(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
     ``Q0**n``, ``rho`` estimates ``Q0 / Q0_radius``: the truncated series is reliable
     where ``rho`` is well below 1 and diverges where it is at or above 1. It is a
     heuristic (the last ratio of a convergent series can exceed 1 transiently); use a
-    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish.
+    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish; ``inf``
+    where no series exists (the Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
 
     Parameters
     ----------
@@ -1121,7 +1138,59 @@ def convergence(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("c", c), _real("Q0", Q0), )
     c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1))
+        return _where_stable((c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1)), _values, fill=np.inf)
+
+
+def stable(k, zeta, c):
+    """Where the Volterra series about the equilibrium exists: ``L(s)`` asymptotically stable.
+
+    ``L(s) = k + s**2 + s*zeta`` must have every root in the open left half-plane
+    (no series about an unstable or marginal equilibrium). By Routh-Hurwitz this holds
+    exactly where
+
+        ``zeta > 0``
+        ``k > 0``
+
+    :func:`harmonic`, :func:`harmonic_orders` and :func:`amplitude` return nan where
+    this is False, :func:`convergence` returns inf.
+
+    Parameters
+    ----------
+    k : array_like of float
+        Linear stiffness per unit mass (rad/s)**2.
+    zeta : array_like of float
+        Viscous damping per unit mass (1/s), the coefficient of y'.
+    c : array_like of float
+        Nonlinear damping coefficient, the coefficient of y**2 y'.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.bool_
+        Broadcast shape of the arguments, bool; False where an argument is nan.
+    """
+    _values = (_real("k", k), _real("zeta", zeta), _real("c", c), )
+    return _run(_stable, KERNEL_ARGUMENTS, _values)
+
+
+def _stable(k, zeta, c):
+    # Routh-Hurwitz conditions of L(s), each > 0 (nan compares False)
+    _ok = (k + zeta + c) * 0.0 == 0.0
+    _ok = _ok & np.greater(zeta, 0.0)
+    _ok = _ok & np.greater(k, 0.0)
+    return _ok
+
+
+# positions of the kernel arguments (those L depends on) in ARGUMENTS
+_STABLE_ARGUMENTS = (1, 2, 3, )
+
+
+def _where_stable(r, values, fill=np.nan):
+    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
+    if np.all(_ok):
+        return r
+    _r = np.where(_ok, r, fill)
+    return _r[()] if _r.ndim == 0 else _r
 
 
 def _c0(order, Omega, k, zeta, c, Q0):
@@ -1142,6 +1211,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
         # c(1) truncated at order <= 9: the closed forms of c_n(1) summed in
         # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
+            # order <= 1. Total ops: 18
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -1152,6 +1222,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
             del _G_1
             return _c
         if order < 5:
+            # order <= 3. Total ops: 26
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -1162,6 +1233,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
             del _G_1, _R_1
             return _c
         if order < 7:
+            # order <= 5. Total ops: 50
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -1191,6 +1263,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
             del _G_1
             return _c
         if order < 9:
+            # order <= 7. Total ops: 75
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -1241,6 +1314,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
             _c *= Q0*_G_1
             del _G_1
             return _c
+        # order <= 9. Total ops: 150
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -1342,7 +1416,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -1350,7 +1424,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
     _c = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 27
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _P0_2_2_0 = _tmp2*_tmp3
@@ -1369,7 +1443,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
     _c = _c + _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 51
     _P0_3_3_3 = _P0_2_2_2*_tmp6
     _G_3 = _inverse(k - 9*_tmp0, -3*_tmp1)
     _tmp10 = (-c)*_G_3
@@ -1399,7 +1473,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
     _c = _c + _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 69
     _P0_2_4_4 = _Y_3_3*_tmp3
     _P0_3_5_3 = _P0_2_2_0*_tmp17
     _P0_3_5_3 += _P0_2_2_2*_tmp18
@@ -1442,7 +1516,7 @@ def _c1(order, Omega, k, zeta, c, Q0):
     _c = _c + _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 118
     _P0_3_5_5 = _P0_2_2_2*_tmp17
     _P0_3_5_5 += _P0_2_4_4*_tmp6
     _G_5 = _inverse(k - 25*_tmp0, -5*_tmp1)
@@ -1539,7 +1613,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
     _c = [_zero] * order
     if order <= 9:
         # factored closed forms of c_n(1), n <= 9 (cheaper than the recursion here)
-        # order 1
+        # order 1. Ops: 19
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -1550,14 +1624,14 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         _c[0] = (-0.5*Q0)*_G_1*1.0j
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 13
         _tmp4 = Q0**2
         _tmp5 = Q0*_tmp4
         _tmp6 = _G_1**2
         _c[2] = (-0.125*Omega*_R_1*_tmp5*c)*_tmp6
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 33
         _tmp7 = _tmp6*1.0j
         _tmp8 = _R_1**2
         _tmp9 = c**2
@@ -1573,7 +1647,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         _c[4] = (0.03125*_tmp0*_tmp10*_tmp8*_tmp9)*_tmp13*_tmp7
         if order < 7:
             return _c
-        # order 7
+        # order 7. Ops: 41
         _tmp14 = Omega*_tmp0
         _tmp15 = _R_1*_tmp8
         _tmp16 = _tmp9*c
@@ -1592,7 +1666,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         _c[6] = (0.0078125*_tmp14*_tmp15*_tmp16*_tmp17)*_tmp22*_tmp6
         if order < 9:
             return _c
-        # order 9
+        # order 9. Ops: 87
         _tmp23 = _R_1*_tmp15
         _tmp24 = _tmp16*c
         _tmp25 = Omega*_tmp14
@@ -1638,7 +1712,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -1646,7 +1720,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
     _c[0] = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 27
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _P0_2_2_0 = _tmp2*_tmp3
@@ -1665,7 +1739,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
     _c[2] = _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 51
     _P0_3_3_3 = _P0_2_2_2*_tmp6
     _G_3 = _inverse(k - 9*_tmp0, -3*_tmp1)
     _tmp10 = (-c)*_G_3
@@ -1695,7 +1769,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
     _c[4] = _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 69
     _P0_2_4_4 = _Y_3_3*_tmp3
     _P0_3_5_3 = _P0_2_2_0*_tmp17
     _P0_3_5_3 += _P0_2_2_2*_tmp18
@@ -1738,7 +1812,7 @@ def _c1_orders(order, Omega, k, zeta, c, Q0):
     _c[6] = _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 118
     _P0_3_5_5 = _P0_2_2_2*_tmp17
     _P0_3_5_5 += _P0_2_4_4*_tmp6
     _G_5 = _inverse(k - 25*_tmp0, -5*_tmp1)
@@ -1849,6 +1923,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
         if order < 3:
             return (Omega + k + zeta + c + Q0) * 0j
         if order < 5:
+            # order <= 3. Total ops: 43
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 9*_tmp0
@@ -1872,6 +1947,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
             del _G_3, _tmp5, _tmp8
             return _c
         if order < 7:
+            # order <= 5. Total ops: 52
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -1900,6 +1976,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
             del _G_3, _tmp5, _tmp7, _tmp9
             return _c
         if order < 9:
+            # order <= 7. Total ops: 85
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 9*_tmp0
@@ -1942,6 +2019,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
             _c = (_tmp5*_tmp7)*_G_3*_tmp9*(0.125 + (_R_1*_tmp5*_tmp6)*_tmp14)
             del _G_3, _R_1, _tmp14, _tmp5, _tmp6, _tmp7, _tmp9
             return _c
+        # order <= 9. Total ops: 146
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -2028,7 +2106,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
     # the recursion over lower orders
     if order < 3:
         return (Omega + k + zeta + c + Q0) * 0j
-    # order 3
+    # order 3. Ops: 36
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2046,7 +2124,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
     _c = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 47
     _tmp6 = np.conjugate(_Y_1_1)
     _tmp7 = 2*_Y_1_1
     del _Y_1_1
@@ -2078,7 +2156,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
     _c = _c + _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 84
     _tmp17 = np.conjugate(_Y_3_1)
     _P0_2_4_0 = _Y_3_1*_tmp11
     _P0_2_4_0 += _tmp17*_tmp7
@@ -2127,7 +2205,7 @@ def _c3(order, Omega, k, zeta, c, Q0):
     _c = _c + _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 121
     _tmp27 = np.conjugate(_Y_5_1)
     _tmp28 = np.conjugate(_Y_3_3)
     _P0_2_6_0 = _Y_3_1*_tmp20
@@ -2231,7 +2309,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
         # factored closed forms of c_n(3), n <= 9 (cheaper than the recursion here)
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 43
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -2251,14 +2329,14 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
         _c[2] = (0.125*Omega*_tmp9*c)*_tmp7
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 15
         _tmp10 = _R_1*_G_3
         _tmp11 = c**2
         _tmp12 = _tmp8*_tmp9
         _c[4] = (-0.09375*_tmp0*_tmp11*_tmp12)*_tmp10*_tmp6*(_G_1 + 2*_G_3)*1.0j
         if order < 7:
             return _c
-        # order 7
+        # order 7. Ops: 47
         _tmp13 = Omega*_tmp0
         _tmp14 = _R_1**2
         _tmp15 = _tmp11*c
@@ -2281,7 +2359,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
         _c[6] = (0.0234375*_tmp13*_tmp14*_tmp15*_tmp16)*_tmp22*_tmp7
         if order < 9:
             return _c
-        # order 9
+        # order 9. Ops: 71
         _tmp23 = _R_1*_tmp14
         _tmp24 = _tmp15*c
         _tmp25 = Omega*_tmp13
@@ -2322,7 +2400,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
     # the recursion over lower orders
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 36
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2340,7 +2418,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
     _c[2] = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 47
     _tmp6 = np.conjugate(_Y_1_1)
     _tmp7 = 2*_Y_1_1
     del _Y_1_1
@@ -2372,7 +2450,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
     _c[4] = _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 84
     _tmp17 = np.conjugate(_Y_3_1)
     _P0_2_4_0 = _Y_3_1*_tmp11
     _P0_2_4_0 += _tmp17*_tmp7
@@ -2421,7 +2499,7 @@ def _c3_orders(order, Omega, k, zeta, c, Q0):
     _c[6] = _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 121
     _tmp27 = np.conjugate(_Y_5_1)
     _tmp28 = np.conjugate(_Y_3_3)
     _P0_2_6_0 = _Y_3_1*_tmp20

@@ -47,7 +47,7 @@ numpy-style; scalars give 0-d results (numpy scalars); the results are complex12
 import numba as _nb
 import numpy as np
 
-__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'ArgumentError']
+__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'stable', 'ArgumentError']
 
 #: Highest order generated (kernels H1..H9, truncations up to this total order).
 MAX_ORDER = 9
@@ -168,7 +168,7 @@ def _shape(names, values):
     return shape
 
 
-def _run(body, names, values, extra=(), rows=0, post=None):
+def _numpy_run(body, names, values, extra=(), rows=0, post=None):
     """Evaluate ``body(*extra, *values)`` with broadcasting, in cache-sized blocks for numpy.
 
     Blocks have ``_CHUNK`` points, or ``_BLOCKS[body][order - 1]`` for a harmonic body
@@ -290,6 +290,7 @@ def H1(s1, k, zeta, b, a):
 
 
 def _H1(s1, k, zeta, b, a):
+    # H_1 by the probing recursion over lower kernels. Total ops: 7
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     return _K_0_0
 
@@ -331,6 +332,7 @@ def H2(s1, s2, k, zeta, b, a):
 
 
 def _H2(s1, s2, k, zeta, b, a):
+    # H_2 by the probing recursion over lower kernels. Total ops: 24
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _tmp0 = s1 + s2
@@ -378,6 +380,7 @@ def H3(s1, s2, s3, k, zeta, b, a):
 
 
 def _H3(s1, s2, s3, k, zeta, b, a):
+    # H_3 by the probing recursion over lower kernels. Total ops: 58
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -435,6 +438,7 @@ def H4(s1, s2, s3, s4, k, zeta, b, a):
 
 
 def _H4(s1, s2, s3, s4, k, zeta, b, a):
+    # H_4 by the probing recursion over lower kernels. Total ops: 115
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -511,6 +515,7 @@ def H5(s1, s2, s3, s4, s5, k, zeta, b, a):
 
 
 def _H5(s1, s2, s3, s4, s5, k, zeta, b, a):
+    # H_5 by the probing recursion over lower kernels. Total ops: 198
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -617,6 +622,7 @@ def H6(s1, s2, s3, s4, s5, s6, k, zeta, b, a):
 
 
 def _H6(s1, s2, s3, s4, s5, s6, k, zeta, b, a):
+    # H_6 by the probing recursion over lower kernels. Total ops: 313
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -766,6 +772,7 @@ def H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, b, a):
 
 
 def _H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, b, a):
+    # H_7 by the probing recursion over lower kernels. Total ops: 463
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -973,6 +980,7 @@ def H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, b, a):
 
 
 def _H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, b, a):
+    # H_8 by the probing recursion over lower kernels. Total ops: 651
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1256,6 +1264,7 @@ def H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, b, a):
 
 
 def _H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, b, a):
+    # H_9 by the probing recursion over lower kernels. Total ops: 883
     _K_0_0 = 1/(k + s1**2 + zeta*s1)
     _K_1_1 = 1/(k + s2**2 + zeta*s2)
     _K_2_2 = 1/(k + s3**2 + zeta*s3)
@@ -1625,13 +1634,15 @@ def harmonic(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     sub-harmonics) the result is inf/nan, without a warning; near such points with
     small damping the terms grow fast and the truncated series is only meaningful
     where :func:`convergence` is well below 1. NaN in gives NaN out.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
@@ -1671,13 +1682,15 @@ def harmonic_orders(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def amplitude(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
@@ -1716,11 +1729,14 @@ def amplitude(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude)
+    return _where_stable(_run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
 
 
 def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
@@ -1735,7 +1751,8 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     ``Q0**n``, ``rho`` estimates ``Q0 / Q0_radius``: the truncated series is reliable
     where ``rho`` is well below 1 and diverges where it is at or above 1. It is a
     heuristic (the last ratio of a convergent series can exceed 1 transiently); use a
-    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish.
+    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish; ``inf``
+    where no series exists (the Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
 
     Parameters
     ----------
@@ -1773,7 +1790,61 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
     c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1))
+        return _where_stable((c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1)), _values, fill=np.inf)
+
+
+def stable(k, zeta, b, a):
+    """Where the Volterra series about the equilibrium exists: ``L(s)`` asymptotically stable.
+
+    ``L(s) = k + s**2 + s*zeta`` must have every root in the open left half-plane
+    (no series about an unstable or marginal equilibrium). By Routh-Hurwitz this holds
+    exactly where
+
+        ``zeta > 0``
+        ``k > 0``
+
+    :func:`harmonic`, :func:`harmonic_orders` and :func:`amplitude` return nan where
+    this is False, :func:`convergence` returns inf.
+
+    Parameters
+    ----------
+    k : array_like of float
+        Linear stiffness per unit mass (rad/s)**2.
+    zeta : array_like of float
+        Viscous damping per unit mass (1/s), the coefficient of y'.
+    b : array_like of float
+        Quadratic stiffness per unit mass, the coefficient of y**2.
+    a : array_like of float
+        Cubic stiffness per unit mass, the coefficient of y**3.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.bool_
+        Broadcast shape of the arguments, bool; False where an argument is nan.
+    """
+    _values = (_real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), )
+    return _run(_stable, KERNEL_ARGUMENTS, _values)
+
+
+def _stable(k, zeta, b, a):
+    # Routh-Hurwitz conditions of L(s), each > 0 (nan compares False)
+    _ok = (k + zeta + b + a) * 0.0 == 0.0
+    _ok = _ok & np.greater(zeta, 0.0)
+    _ok = _ok & np.greater(k, 0.0)
+    return _ok
+
+
+# positions of the kernel arguments (those L depends on) in ARGUMENTS
+_STABLE_ARGUMENTS = (1, 2, 3, 4, )
+
+
+def _where_stable(r, values, fill=np.nan):
+    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
+    if np.all(_ok):
+        return r
+    _r = np.where(_ok, r, fill)
+    return _r[()] if _r.ndim == 0 else _r
 
 
 def _c0(order, Omega, k, zeta, b, a, Q0):
@@ -1784,12 +1855,14 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
         if order < 2:
             return (Omega + k + zeta + b + a + Q0) * 0j
         if order < 4:
+            # order <= 2. Total ops: 20
             _G_0 = 1/k
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
             _c = -0.5*Q0**2*_G_0*_R_1*b
             return _c + 0j
+        # order <= 4. Total ops: 76
         _G_0 = 1/k
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
@@ -1823,7 +1896,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return (Omega + k + zeta + b + a + Q0) * 0j
-    # order 2
+    # order 2. Ops: 28
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -1838,7 +1911,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_2_0
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 74
     _tmp6 = _Y_1_1**2
     _P0_2_2_2 = _tmp6
     _P1_2_2_0 = _tmp4
@@ -1875,7 +1948,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_4_0
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 139
     _tmp18 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp18
     _P1_2_3_3 = _tmp18
@@ -1943,7 +2016,7 @@ def _c0(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_6_0
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 248
     _tmp32 = _Y_2_2**2
     _tmp32 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp32
@@ -2074,7 +2147,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
         # factored closed forms of c_n(0), n <= 4 (cheaper than the recursion here)
         if order < 2:
             return _c
-        # order 2
+        # order 2. Ops: 22
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -2085,7 +2158,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
         _c[1] = -0.5*_R_1*_tmp3*_tmp4
         if order < 4:
             return _c
-        # order 4
+        # order 4. Ops: 67
         _tmp5 = _tmp4**2
         _tmp6 = Omega*zeta
         _G_1 = _inverse(_tmp1, -_tmp6, _R_1)
@@ -2112,7 +2185,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return _c
-    # order 2
+    # order 2. Ops: 28
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2127,7 +2200,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     _c[1] = _Y_2_0
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 74
     _tmp6 = _Y_1_1**2
     _P0_2_2_2 = _tmp6
     _P1_2_2_0 = _tmp4
@@ -2164,7 +2237,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     _c[3] = _Y_4_0
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 139
     _tmp18 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp18
     _P1_2_3_3 = _tmp18
@@ -2232,7 +2305,7 @@ def _c0_orders(order, Omega, k, zeta, b, a, Q0):
     _c[5] = _Y_6_0
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 248
     _tmp32 = _Y_2_2**2
     _tmp32 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp32
@@ -2361,6 +2434,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
         # c(1) truncated at order <= 5: the closed forms of c_n(1) summed in
         # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
+            # order <= 1. Total ops: 18
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -2368,6 +2442,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
             _c = (-0.5*Q0)*_G_1*1.0j
             return _c
         if order < 5:
+            # order <= 3. Total ops: 49
             _G_0 = 1/k
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
@@ -2385,6 +2460,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
             _c -= 0.5
             _c *= Q0*_G_1*1.0j
             return _c
+        # order <= 5. Total ops: 151
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -2436,7 +2512,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2444,7 +2520,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 53
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _tmp4 = _tmp2*_tmp3
@@ -2471,7 +2547,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 113
     _tmp12 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp12
     _P1_2_3_1 = _tmp9
@@ -2526,7 +2602,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 216
     _tmp23 = _Y_2_2**2
     _tmp23 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp23
@@ -2632,7 +2708,7 @@ def _c1(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 364
     _tmp38 = _Y_3_3*_tmp8
     _tmp38 += _Y_4_4*_tmp3
     _P0_2_5_5 = _tmp38
@@ -2818,7 +2894,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c = [_zero] * order
     if order <= 3:
         # factored closed forms of c_n(1), n <= 3 (cheaper than the recursion here)
-        # order 1
+        # order 1. Ops: 20
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -2828,7 +2904,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
         _c[0] = ((-0.5*Q0)*_G_1)*1j
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 35
         _tmp4 = _G_1**2
         _tmp5 = Q0**2
         _tmp6 = Q0*_tmp5
@@ -2842,7 +2918,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 14
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -2850,7 +2926,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[0] = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 53
     _tmp2 = np.conjugate(_Y_1_1)
     _tmp3 = 2*_Y_1_1
     _tmp4 = _tmp2*_tmp3
@@ -2877,7 +2953,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[2] = _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 113
     _tmp12 = _Y_2_2*_tmp3
     _P0_2_3_3 = _tmp12
     _P1_2_3_1 = _tmp9
@@ -2932,7 +3008,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[4] = _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 216
     _tmp23 = _Y_2_2**2
     _tmp23 += _Y_3_3*_tmp3
     _P0_2_4_4 = _tmp23
@@ -3038,7 +3114,7 @@ def _c1_orders(order, Omega, k, zeta, b, a, Q0):
     _c[6] = _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 364
     _tmp38 = _Y_3_3*_tmp8
     _tmp38 += _Y_4_4*_tmp3
     _P0_2_5_5 = _tmp38
@@ -3226,6 +3302,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
         if order < 2:
             return (Omega + k + zeta + b + a + Q0) * 0j
         if order < 4:
+            # order <= 2. Total ops: 36
             _tmp0 = Omega**2
             _tmp1 = k - _tmp0
             _tmp2 = _tmp0*zeta**2
@@ -3237,6 +3314,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
             _G_2 = _inverse(_tmp4, -2*_tmp3, _R_2)
             _c = (0.25*Q0**2*b)*_G_1**2*_G_2
             return _c
+        # order <= 4. Total ops: 81
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -3267,7 +3345,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return (Omega + k + zeta + b + a + Q0) * 0j
-    # order 2
+    # order 2. Ops: 30
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -3280,7 +3358,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_2_2
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 79
     _tmp4 = np.conjugate(_Y_1_1)
     _tmp5 = 2*_Y_1_1
     _tmp6 = _tmp4*_tmp5
@@ -3319,7 +3397,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_4_2
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 166
     _tmp15 = np.conjugate(_Y_3_1)
     _tmp16 = np.conjugate(_Y_2_2)
     _tmp17 = _Y_2_0**2
@@ -3400,7 +3478,7 @@ def _c2(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_6_2
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 303
     _tmp27 = _Y_3_3*_tmp8
     _tmp27 += _Y_4_4*_tmp5
     _P0_2_5_5 = _tmp27
@@ -3558,7 +3636,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
         # factored closed forms of c_n(2), n <= 4 (cheaper than the recursion here)
         if order < 2:
             return _c
-        # order 2
+        # order 2. Ops: 37
         _tmp0 = Omega**2
         _tmp1 = k - _tmp0
         _tmp2 = _tmp0*zeta**2
@@ -3573,7 +3651,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
         _c[1] = (0.25*_tmp6)*_tmp5
         if order < 4:
             return _c
-        # order 4
+        # order 4. Ops: 49
         _tmp7 = _tmp6**2
         _G_0 = 1/k
         _tmp8 = k - 9*_tmp0
@@ -3598,7 +3676,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return _c
-    # order 2
+    # order 2. Ops: 30
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -3611,7 +3689,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     _c[1] = _Y_2_2
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 79
     _tmp4 = np.conjugate(_Y_1_1)
     _tmp5 = 2*_Y_1_1
     _tmp6 = _tmp4*_tmp5
@@ -3650,7 +3728,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     _c[3] = _Y_4_2
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 166
     _tmp15 = np.conjugate(_Y_3_1)
     _tmp16 = np.conjugate(_Y_2_2)
     _tmp17 = _Y_2_0**2
@@ -3731,7 +3809,7 @@ def _c2_orders(order, Omega, k, zeta, b, a, Q0):
     _c[5] = _Y_6_2
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 303
     _tmp27 = _Y_3_3*_tmp8
     _tmp27 += _Y_4_4*_tmp5
     _P0_2_5_5 = _tmp27
@@ -3889,6 +3967,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
         if order < 3:
             return (Omega + k + zeta + b + a + Q0) * 0j
         if order < 5:
+            # order <= 3. Total ops: 59
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = k - 4*_tmp0
@@ -3907,6 +3986,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
             _tmp9 = _G_1*_tmp8
             _c = _tmp6*_G_3*_tmp9*(-(0.125*a) + (0.25*b**2)*_G_2)*1.0j
             return _c
+        # order <= 5. Total ops: 131
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 9*_tmp0
@@ -3956,7 +4036,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return (Omega + k + zeta + b + a + Q0) * 0j
-    # order 3
+    # order 3. Ops: 55
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -3978,7 +4058,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     _c = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 106
     _tmp8 = np.conjugate(_Y_1_1)
     _tmp9 = _tmp4*_tmp8
     _P0_2_2_0 = _tmp9
@@ -4030,7 +4110,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 227
     _tmp18 = np.conjugate(_Y_3_1)
     _tmp19 = np.conjugate(_Y_2_2)
     _tmp20 = _Y_2_0**2
@@ -4141,7 +4221,7 @@ def _c3(order, Omega, k, zeta, b, a, Q0):
     _c = _c + _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 404
     _tmp32 = np.conjugate(_Y_5_1)
     _tmp33 = np.conjugate(_Y_4_2)
     _tmp34 = np.conjugate(_Y_3_3)
@@ -4349,7 +4429,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
         # factored closed forms of c_n(3), n <= 5 (cheaper than the recursion here)
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 60
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = k - 4*_tmp0
@@ -4372,7 +4452,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
         _c[2] = ((0.125*_tmp12)*_tmp10*(-a + 2*_tmp5))*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 91
         _tmp13 = _tmp11*_tmp12
         _G_0 = 1/k
         _tmp14 = k - 16*_tmp0
@@ -4414,7 +4494,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 55
     _tmp0 = Omega**2
     _tmp1 = Omega*zeta
     _G_1 = _inverse(k - _tmp0, -_tmp1)
@@ -4436,7 +4516,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     _c[2] = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 106
     _tmp8 = np.conjugate(_Y_1_1)
     _tmp9 = _tmp4*_tmp8
     _P0_2_2_0 = _tmp9
@@ -4488,7 +4568,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     _c[4] = _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 227
     _tmp18 = np.conjugate(_Y_3_1)
     _tmp19 = np.conjugate(_Y_2_2)
     _tmp20 = _Y_2_0**2
@@ -4599,7 +4679,7 @@ def _c3_orders(order, Omega, k, zeta, b, a, Q0):
     _c[6] = _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 404
     _tmp32 = np.conjugate(_Y_5_1)
     _tmp33 = np.conjugate(_Y_4_2)
     _tmp34 = np.conjugate(_Y_3_3)
@@ -4830,7 +4910,6 @@ _BLOCKS.update({
 # ----------------------------------------------------------------- numba backend
 # points per parallel task (each task restarts the multi-index once)
 _BLOCK = 1024
-_numpy_run = _run
 
 
 def _scalar_inverse(re, nim, r=None):

@@ -1,24 +1,58 @@
-"""Code generation: engine programs to standalone numpy modules.
+"""Code generation: a derivation to standalone numpy (and numba) modules.
 
+The flow, one derivation at a time (``make derive`` / ``volterra-sym derive`` in
+:mod:`~volterra_sym.codegen.derive`, or :func:`compile_module` in memory)::
+
+    Derivation --build_context--> ModuleContext --render_module(config)--> text --> file / module
+                  (_context)                        (emit + templates)          (_output)
+
+* :mod:`~volterra_sym.codegen._context` -- :func:`build_context`: the typed template
+  context (:class:`~volterra_sym.codegen._context.ModuleContext`: kernels, harmonic
+  bodies, Routh-Hurwitz conditions from :mod:`volterra_sym._stability`, docs),
+  built once per derivation from the engine programs;
+* :mod:`~volterra_sym.codegen.straight` -- grouping, CSE and scheduling of each body
+  into typed :class:`~volterra_sym.codegen.straight.Line` statements, printed by
 * :mod:`~volterra_sym.codegen.printer` -- :class:`StrictNumPyPrinter`, the strict numpy printer;
-* :mod:`~volterra_sym.codegen.straight` -- grouping, CSE and scheduling of straight-line bodies;
-* :mod:`~volterra_sym.codegen.emit` -- template context, :func:`render_module`,
-  :func:`write_module` (atomic files) and :func:`compile_module` (in memory);
+* :mod:`~volterra_sym.codegen._explicit_path` -- the closed-form paths of ``c(m)``
+  (factored per-order forms from :mod:`~volterra_sym.codegen.explicit`, nested
+  truncations from :mod:`~volterra_sym.codegen.nested`) where cheaper;
+* :mod:`~volterra_sym.codegen._cost` -- the cost model deciding that (operation
+  counts of the expressions) and the cache-sized block of each body;
+* :mod:`~volterra_sym.codegen.emit` -- :class:`CodegenConfig` (one per back end),
+  :func:`render_module`: renders a context with ``templates/*.py.jinja``, which
+  branch on the configuration;
+* :mod:`~volterra_sym.codegen.numba_backend` -- :func:`render_numba_module` (the
+  numba configuration and its fused loops), :func:`write_numba_module`,
+  :func:`compile_numba_module`;
+* :mod:`~volterra_sym.codegen._output` -- :func:`write_module`, :func:`write_atomic`
+  (atomic files) and :func:`compile_module` (in memory);
 * :mod:`~volterra_sym.codegen.derive` -- loading ``derivations/*.py`` and the ``derive``
-  command (``make derive``, ``volterra-sym derive``).
+  command.
 
-The structure of a generated module lives in ``templates/*.py.jinja``; expressions
-come from the printer.
+Symbols that carry a meaning (``_G_m = 1/L(j m Omega)``, ``_R_m = |G_m|**2``) are
+looked up in :mod:`volterra_sym._symbols`, never parsed from their names.
 """
 
-from .emit import TEMPLATES, compile_module, render_module, template_environment, write_module
+from ._context import ModuleContext, build_context
+from ._output import compile_module, write_atomic, write_module
+from .emit import NUMBA, NUMPY, TEMPLATES, CodegenConfig, render_module, template_environment
+from .numba_backend import compile_numba_module, render_numba_module, write_numba_module
 from .printer import StrictNumPyPrinter
 
 __all__ = [
     "StrictNumPyPrinter",
+    "CodegenConfig",
+    "NUMPY",
+    "NUMBA",
+    "ModuleContext",
+    "build_context",
     "render_module",
+    "render_numba_module",
     "write_module",
+    "write_numba_module",
+    "write_atomic",
     "compile_module",
+    "compile_numba_module",
     "template_environment",
     "TEMPLATES",
 ]

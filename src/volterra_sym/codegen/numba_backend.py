@@ -10,8 +10,11 @@ with ``numba.njit`` and wraps it in a ``prange`` loop over the points, so one ca
 is one pass over the grid with no temporary array of the grid's size; broadcasting
 is index arithmetic over strides (no copies).
 
-The only change to the bodies is that ``del`` statements (which the numpy bodies use
-to release temporaries early, and which numba does not compile) are dropped.
+The two back ends differ only by their :class:`~volterra_sym.codegen.emit.CodegenConfig`
+(:data:`~volterra_sym.codegen.emit.NUMBA` here): the shared templates leave out the
+``del`` statements (which the numpy bodies use to release temporaries early and numba
+does not compile) and name the numpy entry point ``_numpy_run``, so that the module
+defines ``_run`` once, in ``numba_runtime.py.jinja``.
 
 Rendering needs no numba; importing a rendered module does. ``make derive`` writes
 the numba modules next to the numpy ones and ``make check-generated`` checks them
@@ -21,15 +24,15 @@ the numba modules next to the numpy ones and ``make check-generated`` checks the
 from __future__ import annotations
 
 import ast
-import linecache
 import os
-import re
 import types
 from pathlib import Path
 
 from .._derivation import Derivation
 from ..errors import CodegenError
-from .emit import render_module, write_atomic
+from ._context import ModuleContext
+from ._output import load_source, write_atomic
+from .emit import NUMBA, render_module
 
 __all__ = ["NUMBA_SUBDIR", "render_numba_module", "write_numba_module", "compile_numba_module", "numba_available"]
 
@@ -37,10 +40,7 @@ __all__ = ["NUMBA_SUBDIR", "render_numba_module", "write_numba_module", "compile
 NUMBA_SUBDIR = "numba"
 
 #: The template of a numba module.
-NUMBA_TEMPLATE = "numba_module.py.jinja"
-
-# ``del _a, _b`` statements of the straight-line bodies (private names only)
-_DEL = re.compile(r"^[ \t]+del _\w+(?:, _\w+)*[ \t]*\n", re.MULTILINE)
+NUMBA_TEMPLATE = NUMBA.template
 
 
 def numba_available() -> bool:
@@ -52,7 +52,8 @@ def numba_available() -> bool:
     return True
 
 
-def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = None) -> str:
+def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = None,
+                        context: ModuleContext | None = None) -> str:
     """The numba module's source text for ``der`` (numba itself is not needed here).
 
     Parameters
@@ -60,14 +61,15 @@ def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = Non
     der : Derivation
     root : path, optional
         As in :func:`~volterra_sym.codegen.emit.render_module`.
+    context : ModuleContext, optional
+        The context the numpy module was rendered from (built here when omitted).
 
     Raises
     ------
     CodegenError
         As :func:`~volterra_sym.codegen.emit.render_module`.
     """
-    text = render_module(der, root=root, template=NUMBA_TEMPLATE)
-    text = _DEL.sub("", text)
+    text = render_module(der, root=root, config=NUMBA, context=context)
     try:
         tree = ast.parse(text)
     except SyntaxError as exc:  # pragma: no cover - a template bug, never user input
@@ -83,14 +85,15 @@ def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = Non
     return text
 
 
-def write_numba_module(der: Derivation, out_dir: str | os.PathLike, *, root: str | os.PathLike | None = None) -> Path:
+def write_numba_module(der: Derivation, out_dir: str | os.PathLike, *, root: str | os.PathLike | None = None,
+                       context: ModuleContext | None = None) -> Path:
     """Render ``der`` with the numba backend and write ``out_dir/<name>.py`` atomically.
 
     ``out_dir`` is the numba folder itself (``generated/numba``); ``root`` defaults
     to the project root two levels up. Rewritten only when its bytes change.
     """
     out = Path(out_dir)
-    text = render_numba_module(der, root=root if root is not None else out.resolve().parent.parent)
+    text = render_numba_module(der, root=root if root is not None else out.resolve().parent.parent, context=context)
     return write_atomic(out, der.name, text)
 
 
@@ -111,10 +114,5 @@ def compile_numba_module(der: Derivation, *, name: str | None = None) -> types.M
         )
     text = render_numba_module(der)
     modname = name or f"{der.name}_numba"
-    filename = f"<volterra_sym.generated.numba {modname} (in memory)>"
-    module = types.ModuleType(modname, f"in-memory numba module for {der.name}")
-    module.__file__ = filename
-    module.__source__ = text
-    linecache.cache[filename] = (len(text), None, text.splitlines(keepends=True), filename)
-    exec(compile(text, filename, "exec"), module.__dict__)
-    return module
+    return load_source(text, modname, f"<volterra_sym.generated.numba {modname} (in memory)>",
+                       f"in-memory numba module for {der.name}")

@@ -19,24 +19,72 @@ orders). This module turns one into the body of a generated function:
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
 import sympy as sp
 
+from ._cost import operation_count
 from .printer import StrictNumPyPrinter
 
-__all__ = ["Stage", "straight_line", "live_arrays", "block_size", "BLOCK_BYTES", "BLOCK_MIN", "BLOCK_MAX"]
+__all__ = ["Line", "Stage", "straight_line"]
+
+
+class Line(str):
+    """One printed statement of a generated body, carrying what it writes, touches and costs.
+
+    It is the statement's text (a ``str``, so templates print it as it is) plus typed
+    data for the decisions made on it: ``target`` (the name assigned, ``None`` for a
+    ``del``), ``names`` (the private names it writes or reads), ``ops`` (operations of
+    the printed right-hand side, :func:`~volterra_sym.codegen._cost.operation_count`)
+    and ``is_del``.
+    """
+
+    target: str | None
+    names: frozenset
+    ops: int
+    is_del: bool
+
+    def __new__(cls, text: str, *, target: str | None = None, names: Iterable[str] = (), ops: int = 0,
+                is_del: bool = False) -> "Line":
+        line = super().__new__(cls, text)
+        line.target, line.names, line.ops, line.is_del = target, frozenset(names), ops, is_del
+        return line
+
+    @classmethod
+    def assign(cls, printer: StrictNumPyPrinter, name: str, op: str, expr: sp.Expr, *, update: bool = False,
+               rebind: bool = False) -> "Line":
+        """``name op expr`` (``op`` one of ``=``, ``+=``, ``-=``, ``*=``).
+
+        ``update``: a link of a nested chain (a sum operand in parentheses); ``rebind``:
+        written ``name = name op expr`` (not in place).
+        """
+        text = printer.doprint(expr)
+        ops = operation_count(expr)
+        if update and isinstance(expr, sp.Add):
+            text = f"({text})"
+        if rebind:
+            text, ops = f"{name} = {name} {op[0]} {text}", ops + 1
+        else:
+            text = f"{name} {op} {text}"
+        names = {name} | {s.name for s in expr.free_symbols if s.name.startswith("_")}
+        return cls(text, target=name, names=names, ops=ops)
 
 
 @dataclass
 class Stage:
-    """One stage of a generated body: its code lines and the printed value of each output."""
+    """One stage of a generated body: its lines, the printed value of each output and its expression."""
 
     key: object
-    lines: list[str]
+    lines: list[Line]
     values: list[str]
+    value_exprs: list[sp.Expr] = field(default_factory=list)
+
+    @property
+    def ops(self) -> int:
+        """Operations of this stage: its statements (one per assignment) and its outputs."""
+        lines = sum(ln.ops + 1 for ln in self.lines if not ln.is_del)
+        return lines + sum(operation_count(e) + 1 for e in self.value_exprs)
 
 
 def _group_invariants(expr: sp.Expr, invariant: set, memo: dict, defs: list) -> sp.Expr:
@@ -133,22 +181,31 @@ def straight_line(
     -------
     list of Stage
     """
+    names, exprs, inv_defs, n_outs = _grouped(assignments, stages, set(invariant))
+    body, temps, outs = _common_subexpressions(names, exprs, inv_defs, n_outs, nested)
+    return _Scheduler(StrictNumPyPrinter(real=real), body, temps, nested).run(stages, outs)
+
+
+def _grouped(assignments, stages, invariant: set) -> tuple[list, list, list, int]:
+    """Targets and invariant groups with their expressions, then the outputs (power chains shared)."""
     defs = dict(assignments)
     targets = [s for s, _ in assignments]
-    inv_set = set(invariant)
     memo: dict[sp.Expr, sp.Symbol] = {}
     inv_defs: list[tuple[sp.Symbol, sp.Expr]] = []
-    grouped = {s: _group_invariants(defs[s], inv_set, memo, inv_defs) for s in targets}
+    grouped = {s: _group_invariants(defs[s], invariant, memo, inv_defs) for s in targets}
     out_exprs = [sp.sympify(e) for _, _, outs in stages for e in outs]
     chained = _power_chains([*(grouped[s] for s in targets), *(e for _, e in inv_defs), *out_exprs], inv_defs)
-    k = len(targets)
-    grouped = dict(zip(targets, chained[:k]))
-    inv_defs[: len(chained) - k - len(out_exprs)] = [
-        (sym, e) for (sym, _), e in zip(inv_defs, chained[k : len(chained) - len(out_exprs)])
+    k, n_outs = len(targets), len(out_exprs)
+    inv_defs[: len(chained) - k - n_outs] = [
+        (sym, e) for (sym, _), e in zip(inv_defs, chained[k : len(chained) - n_outs])
     ]
-    out_exprs = chained[len(chained) - len(out_exprs) :]
     names = [*targets, *(s for s, _ in inv_defs)]
-    exprs = [*(grouped[s] for s in targets), *(e for _, e in inv_defs), *out_exprs]
+    exprs = [*chained[:k], *(e for _, e in inv_defs), *chained[len(chained) - n_outs :]]
+    return names, exprs, inv_defs, n_outs
+
+
+def _common_subexpressions(names, exprs, inv_defs, n_outs, nested) -> tuple[dict, dict, list]:
+    """CSE over every statement: the bodies of ``names``, the temporaries and the reduced outputs."""
     repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_cse"), order="none")
     numbers = {}
     for sym, e in repl:  # a number (3*I) or a negated symbol (-k) is not worth a temporary
@@ -163,7 +220,7 @@ def straight_line(
             if isinstance(e, sp.Mul):
                 reduced = [r.subs(e, sym) for r in reduced]
     body = dict(zip(names, reduced[: len(names)]))
-    reduced_outs = reduced[len(names) :]
+    outs = reduced[len(names) :]
     temps = dict(repl)
     temps.update({s: body[s] for s, _ in inv_defs})
     # sums inside products get their own (in-place accumulated) temporaries
@@ -172,54 +229,60 @@ def straight_line(
         body[sym] = _hoist_sums(body[sym], hoisted, temps)
     for sym in list(temps):
         temps[sym] = _hoist_sums(temps[sym], hoisted, temps)
-    reduced_outs = [_hoist_sums(e, hoisted, temps) for e in reduced_outs]
-    printer = StrictNumPyPrinter(real=real)
-    rename: dict[sp.Symbol, sp.Symbol] = {}
-    emitted: set[sp.Symbol] = set()
-    result: list[Stage] = []
-    counter = [0]
+    return body, temps, [_hoist_sums(e, hoisted, temps) for e in outs]
 
-    def show(sym: sp.Symbol, expr: sp.Expr, lines: list[str]) -> None:
-        expr = expr.xreplace(rename)
-        if sym in temps:
-            new = sp.Symbol(f"_tmp{counter[0]}")
-            counter[0] += 1
-            rename[sym] = new
+
+class _Scheduler:
+    """Emits statements in stages, each temporary just before its first use, numbered in order."""
+
+    def __init__(self, printer: StrictNumPyPrinter, body: dict, temps: dict, nested: bool) -> None:
+        self.printer, self.body, self.temps, self.nested = printer, body, temps, nested
+        self.rename: dict[sp.Symbol, sp.Symbol] = {}
+        self.emitted: set[sp.Symbol] = set()
+
+    def run(self, stages, outs: list) -> list[Stage]:
+        result, k = [], 0
+        for key, stage_targets, stage_outs in stages:
+            lines: list[Line] = []
+            for s in stage_targets:
+                if s not in self.emitted:
+                    self.emit(s, lines)
+            values, value_exprs = [], []
+            for _ in stage_outs:
+                e = outs[k]
+                k += 1
+                self.need(e, lines)
+                e = e.xreplace(self.rename)
+                value_exprs.append(e)
+                values.append(self.printer.doprint(e))
+            result.append(Stage(key, lines, values, value_exprs))
+        _add_dels(result)
+        return result
+
+    def show(self, sym: sp.Symbol, expr: sp.Expr, lines: list) -> None:
+        expr = expr.xreplace(self.rename)
+        if sym in self.temps:
+            new = sp.Symbol(f"_tmp{len(self.rename)}")
+            self.rename[sym] = new
             sym = new
-        if printer.is_real(expr):
-            printer.real_names.add(sym.name)
-        chain = _nested_assign(printer, sym.name, expr) if nested else None
-        lines.extend(chain or _assign(printer, sym.name, expr))
+        if self.printer.is_real(expr):
+            self.printer.real_names.add(sym.name)
+        chain = _nested_assign(self.printer, sym.name, expr) if self.nested else None
+        lines.extend(chain or _assign(self.printer, sym.name, expr))
 
-    def need(expr: sp.Expr, lines: list[str]) -> None:
+    def need(self, expr: sp.Expr, lines: list) -> None:
         for s in sorted(expr.free_symbols, key=lambda x: x.name):
-            if s in temps and s not in emitted:
-                emitted.add(s)
-                need(temps[s], lines)
-                show(s, temps[s], lines)
-            elif s in body and s not in emitted:
-                emit(s, lines)
+            if s in self.temps and s not in self.emitted:
+                self.emitted.add(s)
+                self.need(self.temps[s], lines)
+                self.show(s, self.temps[s], lines)
+            elif s in self.body and s not in self.emitted:
+                self.emit(s, lines)
 
-    def emit(s: sp.Symbol, lines: list[str]) -> None:
-        emitted.add(s)
-        need(body[s], lines)
-        show(s, body[s], lines)
-
-    k = 0
-    for key, stage_targets, outs in stages:
-        lines: list[str] = []
-        for s in stage_targets:
-            if s not in emitted:
-                emit(s, lines)
-        values = []
-        for _ in outs:
-            e = reduced_outs[k]
-            k += 1
-            need(e, lines)
-            values.append(printer.doprint(e.xreplace(rename)))
-        result.append(Stage(key, lines, values))
-    _add_dels(result)
-    return result
+    def emit(self, s: sp.Symbol, lines: list) -> None:
+        self.emitted.add(s)
+        self.need(self.body[s], lines)
+        self.show(s, self.body[s], lines)
 
 
 def _hoist_sums(expr: sp.Expr, memo: dict, temps: dict) -> sp.Expr:
@@ -246,7 +309,7 @@ def _fresh(expr: sp.Expr) -> bool:
     return isinstance(expr, (sp.Mul, sp.Pow, sp.Function)) and not expr.could_extract_minus_sign()
 
 
-def _assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[str]:
+def _assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[Line]:
     """``name = expr``; a complex sum of products is accumulated in place (``+=``, ``-=``).
 
     The first term is a fresh complex product, so the updates never touch an input
@@ -254,22 +317,22 @@ def _assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[str]:
     back to ``name = name + term``.
     """
     if not isinstance(expr, sp.Add) or printer.is_real(expr):
-        return [f"{name} = {printer.doprint(expr)}"]
+        return [Line.assign(printer, name, "=", expr)]
     terms = sorted(expr.args, key=sp.default_sort_key)
     first = next((t for t in terms if _fresh(t) and not printer.is_real(t)), None)
     if first is None:
-        return [f"{name} = {printer.doprint(expr)}"]
+        return [Line.assign(printer, name, "=", expr)]
     rest = [t for t in terms if t is not first]
     real = [t for t in rest if printer.is_real(t)]
     cplx = [t for t in rest if not printer.is_real(t)]
-    lines = [f"{name} = {printer.doprint(first)}"]
+    lines = [Line.assign(printer, name, "=", first)]
     if real:
-        lines.append(f"{name} += {printer.doprint(sp.Add(*real))}")
+        lines.append(Line.assign(printer, name, "+=", sp.Add(*real)))
     for t in cplx:
         if t.could_extract_minus_sign():
-            lines.append(f"{name} -= {printer.doprint(-t)}")
+            lines.append(Line.assign(printer, name, "-=", -t))
         else:
-            lines.append(f"{name} += {printer.doprint(t)}")
+            lines.append(Line.assign(printer, name, "+=", t))
     return lines
 
 
@@ -298,7 +361,7 @@ def _unnest(expr: sp.Expr) -> tuple[sp.Expr, list[tuple[str, sp.Expr]]]:
     return expr, ops[::-1]
 
 
-def _nested_assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[str] | None:
+def _nested_assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> list[Line] | None:
     """``name = expr`` for a nested form, from the innermost sum outwards, in place.
 
     ``g*(c + f*(d + e))`` becomes ``name = d + e``, ``name *= f``, ``name += c``,
@@ -327,60 +390,11 @@ def _nested_assign(printer: StrictNumPyPrinter, name: str, expr: sp.Expr) -> lis
         sign = op
         if op == "+" and operand.could_extract_minus_sign():
             sign, operand = "-", -operand
-        text = printer.doprint(operand)
-        if isinstance(operand, sp.Add):
-            text = f"({text})"
-        if fresh and cplx:
-            lines.append(f"{name} {sign}= {text}")
-        else:
-            lines.append(f"{name} = {name} {sign} {text}")
+        lines.append(Line.assign(printer, name, sign + "=", operand, update=True,
+                                 rebind=not (fresh and cplx)))
         fresh = True
         cplx = cplx or not printer.is_real(operand)
     return lines
-
-
-_TARGET = re.compile(r"^(_\w+) [-+*]?= ")
-
-
-def live_arrays(lines: Iterable[str]) -> int:
-    """Most private names alive at once in straight-line ``lines`` (assignments minus ``del``)."""
-    live: set[str] = set()
-    most = 0
-    for line in lines:
-        text = line.strip()
-        if text.startswith("del "):
-            live.difference_update(n.strip() for n in text[4:].split(","))
-            continue
-        m = _TARGET.match(text)
-        if m:
-            live.add(m.group(1))
-            most = max(most, len(live))
-    return most
-
-
-#: Working set of one block of a generated body, bytes (about the per-core L2 cache).
-BLOCK_BYTES = 3 * 2**19
-#: Points per block: a power of two from ``BLOCK_MIN`` to ``BLOCK_MAX``.
-BLOCK_MIN, BLOCK_MAX = 2048, 8192
-
-
-def block_size(lines: list[str], rows: int = 0) -> int:
-    """Points per block for a body whose ``lines`` keep at most ``live_arrays(lines)`` arrays alive.
-
-    Counts 16 bytes (complex128) per live array and point, two more for the temporaries
-    of an expression and ``rows`` for the per-order results; the largest power of two
-    whose block fits :data:`BLOCK_BYTES` (bigger blocks: less call overhead per point,
-    smaller ones: temporaries stay in cache).
-    """
-    per_point = 16 * (live_arrays(lines) + 2 + rows)
-    chunk = BLOCK_MAX
-    while chunk > BLOCK_MIN and chunk * per_point > BLOCK_BYTES:
-        chunk //= 2
-    return chunk
-
-
-#: Private names of generated bodies: temporaries ``_tmpN`` and program targets ``_G_1``, ``_Y_3_1``, ...
-_NAME = re.compile(r"\b_(?:tmp\d+|[A-Z][A-Za-z0-9_]*)\b")
 
 
 def _add_dels(stages: list[Stage]) -> None:
@@ -392,10 +406,10 @@ def _add_dels(stages: list[Stage]) -> None:
     keep: set[str] = {"_c", "_zero"}
     for si, st in enumerate(stages):
         for li, line in enumerate(st.lines):
-            for nm in _NAME.findall(line):
+            for nm in line.names:
                 last[nm] = (si, li)
-        for v in st.values:
-            keep.update(_NAME.findall(v))
+        for v in st.value_exprs:
+            keep.update(s.name for s in v.free_symbols)
     dead: dict[tuple[int, int], list[str]] = {}
     for nm, pos in last.items():
         if nm not in keep:
@@ -405,5 +419,6 @@ def _add_dels(stages: list[Stage]) -> None:
         for li, line in enumerate(st.lines):
             out.append(line)
             if (si, li) in dead:
-                out.append("del " + ", ".join(sorted(dead[(si, li)])))
+                freed = sorted(dead[(si, li)])
+                out.append(Line("del " + ", ".join(freed), names=freed, is_del=True))
         st.lines = out
