@@ -2172,7 +2172,7 @@ def _where_stable(r, values, fill=np.nan):
     _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
     if np.all(_ok):
         return r
-    _r = np.where(_ok, r, fill)
+    _r = np.where(_ok, r, fill if np.isrealobj(r) else complex(fill, fill))
     return _r[()] if _r.ndim == 0 else _r
 
 

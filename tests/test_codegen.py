@@ -184,7 +184,10 @@ def test_every_test_oscillator_against_numeric_recursion(name):
     rng = np.random.default_rng(7)
     vals = {p: rng.uniform(0.2, 1.0) for p in params}
     vals["zeta" if "zeta" in vals else "c"] = 0.4
+    if name == "third_order":
+        vals["k"] = 0.5  # Routh-Hurwitz: 2*zeta - k > 0 (no series about an unstable equilibrium)
     pub = {public[p]: v for p, v in vals.items()}
+    assert mod.stable(**{n: pub[n] for n in mod.KERNEL_ARGUMENTS})
     Om, Q = 0.8, 0.3
     for m in (0, 1, 2, 3):
         for order in (1, 3, 5):
@@ -312,7 +315,7 @@ def test_nan_in_nan_out_and_resonance():
     assert not np.isfinite(r)
     assert np.isfinite(r3) or np.isnan(r3)
     assert duffing.harmonic(1.2, 1.0, 0.0, 0.3, 0.2).dtype == np.complex128  # zeta = 0 off resonance
-    assert np.isfinite(duffing.harmonic(1.2, 1.0, 0.0, 0.3, 0.2))
+    assert np.isnan(duffing.harmonic(1.2, 1.0, 0.0, 0.3, 0.2))  # marginal (undamped): no series
 
 
 def test_convergence_indicator():

@@ -180,3 +180,54 @@ def test_checked_in_numba_modules_match_numpy(name):
         args = (rng.uniform(0.01, 0.3, (50, 1)), 2 * np.pi * rng.uniform(0.1, 3.0, (1, 10)))
     _close(nb.amplitude(*args), ref.amplitude(*args))
     _close(nb.convergence(*args), ref.convergence(*args))
+
+
+def test_one_context_renders_both_back_ends_and_run_is_defined_once():
+    from volterra_sym.codegen import NUMBA, NUMPY, CodegenConfig, build_context, render_module
+
+    der = _small("duffing", 3, (1, 3))
+    ctx = build_context(der)
+    numpy_text = render_module(der, context=ctx)
+    numba_text = render_numba_module(der, context=ctx)
+    assert numpy_text == render_module(der, config=NUMPY)
+    assert numba_text == render_module(der, config=NUMBA, context=ctx)
+    for text in (numpy_text, numba_text):
+        tree = ast.parse(text)
+        runs = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "_run"]
+        assert len(runs) == 1
+    assert "\n    del _" in numpy_text and "del _" not in numba_text
+    assert "_CHUNK = 512\n" in render_module(der, config=CodegenConfig(chunk=512), context=ctx)
+    with pytest.raises(CodegenError, match=r"`backend` must be 'numpy' or 'numba'; got 'jax'"):
+        CodegenConfig(backend="jax")
+    with pytest.raises(CodegenError, match=r"`config` must be a CodegenConfig; got str"):
+        render_module(der, config="numba")
+    with pytest.raises(CodegenError, match=r"`context` must be the ModuleContext"):
+        render_module(_small("duffing", 3, (1,)), context=ctx)
+
+
+def test_bodies_carry_section_comments_and_operation_counts():
+    from volterra_sym.codegen import build_context
+
+    der = _small("duffing", 5, (1,))
+    ctx = build_context(der)
+    text = render_numba_module(der, context=ctx)
+    for k in ctx.kernels[1:]:
+        assert k.ops > 0 and f"# H_{k.n} by the probing recursion over lower kernels. Total ops: {k.ops}" in text
+    for st in ctx.harm[1].stages:
+        assert st.ops > 0 and f"# order {st.n}. Ops: {st.ops}" in text
+
+
+def test_operation_count_follows_the_printed_form():
+    import sympy as sp
+
+    from volterra_sym.codegen._cost import operation_count
+    from volterra_sym.codegen.printer import ComplexInverse
+
+    x, y, z = sp.symbols("x y z")
+    cases = {
+        x: 0, -x: 1, x * y / z: 2, 3 * x * y + x**3: 5, x**2: 1, x**5: 4, x**11: 1, 1 / x: 1,
+        x - y - z: 2, -x - y: 2, 0.5 * sp.I * x: 1, sp.conjugate(x) * y: 2,
+        ComplexInverse(x, y): 4, ComplexInverse(x, y, z): 2, (x + y) * (y + z): 3,
+    }
+    for expr, ops in cases.items():
+        assert operation_count(expr) == ops, expr

@@ -30,7 +30,7 @@ from sympy.printing.precedence import PRECEDENCE
 
 from ..errors import CodegenError
 
-__all__ = ["StrictNumPyPrinter", "ComplexInverse", "print_expr", "ALLOWED_FUNCTIONS"]
+__all__ = ["StrictNumPyPrinter", "ComplexInverse", "ALLOWED_FUNCTIONS"]
 
 #: sympy function classes the printer accepts, with their numpy spelling.
 ALLOWED_FUNCTIONS: dict[str, str] = {
@@ -155,7 +155,6 @@ class StrictNumPyPrinter(NumPyPrinter):
             raise CodegenError(f"symbol {name!r} is not a valid Python identifier")
         return name
 
-    # -- operations ----------------------------------------------------------
     # -- realness ------------------------------------------------------------
     def is_real(self, expr: sp.Expr) -> bool:
         """Whether ``expr`` evaluates to a real (float) array: real symbols and numbers only."""
@@ -307,14 +306,3 @@ class StrictNumPyPrinter(NumPyPrinter):
 
     def _print_im(self, expr) -> str:
         return f"np.imag({self._print(expr.args[0])})"
-
-
-_PRINTER: StrictNumPyPrinter | None = None
-
-
-def print_expr(expr: sp.Expr) -> str:
-    """Print one expression with the shared :class:`StrictNumPyPrinter`."""
-    global _PRINTER
-    if _PRINTER is None:
-        _PRINTER = StrictNumPyPrinter()
-    return _PRINTER.doprint(expr)

@@ -24,10 +24,10 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
-from ._cost import operation_count
+from ._cost import block_size, live_arrays, operation_count  # block sizing moved to _cost
 from .printer import StrictNumPyPrinter
 
-__all__ = ["Line", "Stage", "straight_line"]
+__all__ = ["Line", "Stage", "straight_line", "block_size", "live_arrays"]
 
 
 class Line(str):
