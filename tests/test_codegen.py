@@ -365,3 +365,20 @@ def test_every_harmonic_and_order_is_complex128_numpy(name):
     for n, H in mod.KERNELS.items():
         h = H(*([0.3j] * n), *([0.9] * len(mod.KERNEL_ARGUMENTS)))
         assert isinstance(h, np.complex128), (n, type(h))
+
+
+def test_equilibrium_enters_c0_only():
+    """An ODE expanded about ``y0`` (``ode.equilibrium``): ``harmonic(m=0)`` is ``y0`` plus the series."""
+    from conftest import helmholtz
+
+    plain = compile_module(helmholtz(), name="about_zero", orders=3, harmonics=(0, 1))
+    ode = helmholtz()
+    b_, k_ = (next(p for p in ode.params if p.name == n) for n in ("b", "k"))
+    ode.equilibrium = b_ / k_  # any expression of the parameters
+    shifted = compile_module(ode, name="about_y0", orders=3, harmonics=(0, 1))
+    args = dict(Omega=np.array([0.7, 1.3]), k=1.2, zeta=0.3, b=0.4, Q0=0.2)
+    np.testing.assert_allclose(shifted.harmonic(**args, m=0), plain.harmonic(**args, m=0) + 0.4 / 1.2,
+                               rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(shifted.harmonic_orders(**args, m=0), plain.harmonic_orders(**args, m=0))
+    np.testing.assert_array_equal(shifted.harmonic(**args, m=1), plain.harmonic(**args, m=1))
+    assert "_equilibrium" not in plain.__source__ and "y0 = b/k" in shifted.__source__

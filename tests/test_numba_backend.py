@@ -211,7 +211,7 @@ def test_bodies_carry_section_comments_and_operation_counts():
     der = _small("duffing", 5, (1,))
     ctx = build_context(der)
     text = render_numba_module(der, context=ctx)
-    for k in ctx.kernels[1:]:
+    for k in (k for k in ctx.kernels if k.lines):
         assert k.ops > 0 and f"# H_{k.n} by the probing recursion over lower kernels. Total ops: {k.ops}" in text
     for st in ctx.harm[1].stages:
         assert st.ops > 0 and f"# order {st.n}. Ops: {st.ops}" in text
