@@ -6839,126 +6839,51 @@ KERNELS = {
     21: H21,
 }
 
-
-def harmonic(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, m=1, order=MAX_ORDER):
-    """Fourier coefficient ``c(m)`` of the steady output, truncated at total order ``order``.
-
-    For ``u(t) = Q0 sin(Omega t)`` the steady output is ``y(t) = sum_m c(m) exp(1j m Omega t)``
-    with ``c(m) = sum_{n <= order} c_n(m)``; ``c_n(m)`` is the order-``n`` Volterra
-    contribution, the sum of ``H_n(1j k1 Omega, ..., 1j kn Omega) U_k1 ... U_kn`` over
-    ``k_i = +-1`` with ``k1 + ... + kn = m``, ``U_{+-1} = -+1j Q0/2``. It is computed by
-    the polynomial-cost recursion over lower orders (no sum over frequency tuples).
-    Real parameters are assumed: ``c(-m) = conj(c(m))`` is used inside, and a negative
-    ``m`` returns ``conj(c(|m|))``. ``c(0)`` is the static offset and the amplitude of
-    harmonic ``m >= 1`` is ``2|c(m)|`` (see :func:`amplitude`).
-
-    Parameters
-    ----------
-    F : array_like of float
-        Spring pre-tension F (N), the controlled input; > 0.
-    Omega : array_like of float
-        Forcing frequency Omega (rad/s) of Gamma = Q0 sin(Omega t); > 0.
-    r : array_like of float, default 0.02024
-        Lever distance r (m) on the first body (Table: 20.24 +- 0.02 mm).
-    d : array_like of float, default 0.02768
-        Lever distance d (m) on the second body, d > r (Table: 27.68 +- 0.02 mm).
-    K : array_like of float, default 81.0
-        Spring stiffness K (N/m) (Table: 81 +- 1 N/m).
-    I : array_like of float, default 3.1e-05
-        Moment of inertia I (kg m^2) about the joint axis (Table: (3.1 +- 0.1) 1e-5).
-    zeta_I : array_like of float, default 0.00022
-        Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).
-    Q0_I : array_like of float, default 0.0001
-        Forcing torque amplitude Q0*I (N m) (Table: 1e-4).
-    m : int, default 1
-        Harmonic, ``|m|`` in ``HARMONICS`` = (0, 1) (``m`` in (0,) is identically zero for this system).
-    order : int, default MAX_ORDER = 21
-        Truncation: contributions of total order ``n <= order`` (1 <= order <= 21).
-
-    Returns
-    -------
-    numpy.ndarray or numpy.complex128
-        ``c(m)`` with the broadcast shape of the arguments, complex128 (0-d for scalars).
-
-    Raises
-    ------
-    ArgumentError
-        Unsupported ``m`` or ``order``, complex or non-numeric arguments, or
-        arguments that do not broadcast (the message names the argument).
-
-    Notes
-    -----
-    All arguments broadcast against each other numpy-style and must be real;
-    integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
-    arithmetic unchanged and stay lazy.
-
-    Where ``L(1j k Omega) = 0`` for a harmonic ``k`` the recursion needs (undamped
-    resonance: ``zeta = 0`` and ``Omega`` at a linear resonance, or one of its
-    sub-harmonics) the result is inf/nan, without a warning; near such points with
-    small damping the terms grow fast and the truncated series is only meaningful
-    where :func:`convergence` is well below 1. NaN in gives NaN out.
-    The series exists only about an asymptotically stable equilibrium: where the
-    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
-    marginal linear part, see :func:`stable`) the result is nan.
-    """
-    order = _check_order(order)
-    m = _check_m(m)
-    _values = (_real("F", F), _real("Omega", Omega), _real("r", r), _real("d", d), _real("K", K), _real("I", I), _real("zeta_I", zeta_I), _real("Q0_I", Q0_I), )
-    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
-    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
+#: For each harmonic ``m``: True where ``NONZERO_ORDERS[m]`` lists every nonzero order of the
+#: full series (it terminates: a linear ODE, or an identically zero harmonic).
+SERIES_TERMINATES = {0: True, 1: False}
 
 
-def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, m=1, order=MAX_ORDER):
-    """Per-order contributions ``c_n(m)``, ``n = 1..order``, stacked on a leading axis.
+def convergence_ratio(c, nonzero, terminates=False):
+    """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
 
-    Entry ``n - 1`` of the result is ``c_n(m)``; the sum over the leading axis is
-    :func:`harmonic` (up to rounding). Identically-zero orders (e.g. even orders of an
-    odd system, or orders below ``|m|``) hold exact zeros (nan where an input is nan).
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
+    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    and the battery that validates it described, in ``volterra_sym._indicator``.
 
     Parameters
     ----------
-    F : array_like of float
-        Spring pre-tension F (N), the controlled input; > 0.
-    Omega : array_like of float
-        Forcing frequency Omega (rad/s) of Gamma = Q0 sin(Omega t); > 0.
-    r : array_like of float, default 0.02024
-        Lever distance r (m) on the first body (Table: 20.24 +- 0.02 mm).
-    d : array_like of float, default 0.02768
-        Lever distance d (m) on the second body, d > r (Table: 27.68 +- 0.02 mm).
-    K : array_like of float, default 81.0
-        Spring stiffness K (N/m) (Table: 81 +- 1 N/m).
-    I : array_like of float, default 3.1e-05
-        Moment of inertia I (kg m^2) about the joint axis (Table: (3.1 +- 0.1) 1e-5).
-    zeta_I : array_like of float, default 0.00022
-        Damping coefficient zeta*I (N m s) (Table: (2.2 +- 0.1) 1e-4).
-    Q0_I : array_like of float, default 0.0001
-        Forcing torque amplitude Q0*I (N m) (Table: 1e-4).
-    m : int, default 1
-        Harmonic, ``|m|`` in ``HARMONICS`` = (0, 1).
-    order : int, default MAX_ORDER = 21
-        Highest order returned.
+    c : array_like, shape (N, ...)
+        ``c_n(m)``, ``n = 1..N``, on the leading axis (complex, or their moduli): what
+        a generated ``harmonic_orders(..., order=N)`` returns.
+    nonzero : tuple of int
+        The orders whose ``c_n(m)`` is not identically zero (``NONZERO_ORDERS[m]``);
+        orders above ``N`` are ignored.
+    terminates : bool, default False
+        ``nonzero`` lists every nonzero order of the full series (a linear ODE, an
+        identically zero harmonic): then ``rho = 0`` once ``N`` reaches them all.
 
     Returns
     -------
-    numpy.ndarray
-        Shape ``(order, *broadcast_shape)``, complex128.
-
-    Notes
-    -----
-    All arguments broadcast against each other numpy-style and must be real;
-    integers are promoted to float64 (no overflow). numpy inputs are evaluated in
-    cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
-    arithmetic unchanged and stay lazy.
-    The series exists only about an asymptotically stable equilibrium: where the
-    Routh-Hurwitz conditions of ``L(s) = k + s**2 + s*zeta`` fail (an unstable or
-    marginal linear part, see :func:`stable`) the result is nan.
+    numpy.ndarray or numpy.float64
+        Shape ``c.shape[1:]``, float64: ``< 1`` converges, ``< 0.5`` trust the
+        truncation, ``inf`` cannot be estimated, ``nan`` where ``c`` is nan.
     """
-    order = _check_order(order)
-    m = _check_m(m)
-    _values = (_real("F", F), _real("Omega", Omega), _real("r", r), _real("d", d), _real("K", K), _real("I", I), _real("zeta_I", zeta_I), _real("Q0_I", Q0_I), )
-    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
-    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
+    size = np.abs(c)
+    orders = [n for n in nonzero if n <= size.shape[0]]
+    used = [size[n - 1] for n in orders]
+    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if terminates and len(orders) == len(nonzero):
+        return (nan + 0.0)[()]
+    if len(orders) < 2:
+        return (nan + np.inf)[()]
+    rho = nan
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for a, i in enumerate(orders[:2]):
+            for j, top in zip(orders[a + 1:], used[a + 1:]):
+                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
+                rho = np.maximum(rho, r)
+    return rho[()]
 
 
 def stable(F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022):
@@ -10514,9 +10439,8 @@ def harmonic(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, 
     order = _check_order(order)
     m = _check_m(m)
     _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, m=1, order=MAX_ORDER):
@@ -10561,9 +10485,8 @@ def harmonic_orders(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.
     order = _check_order(order)
     m = _check_m(m)
     _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def amplitude(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, order=DEFAULT_ORDER):
@@ -10608,18 +10531,19 @@ def amplitude(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022,
     """
     order = _check_order(order)
     _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
-    return _run(_HARMONIC[1], ARGUMENTS, _values, extra=(order,), post=_amplitude)
+    return _where_stable(_run(_HARMONIC[1], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
 
 
 def convergence(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022, Q0_I=0.0001, *, orders=CONVERGENCE_ORDERS):
     """Convergence indicator of the Volterra series: below 1 where it converges.
 
-    ``rho = (|c_N(1)| / |c_M(1)|) ** (1 / (N - M))`` with ``(M, N) = orders``
-    (default (11, 21)): the mean growth factor per order of the last terms.
-    The series of ``c(1)`` is a power series in ``Q0``, so ``rho`` estimates
-    ``Q0 / R`` with ``R`` its radius of convergence; averaging over ``N - M`` orders
-    keeps a single near-cancelling order from dominating. ``rho < 1``: the terms
-    shrink geometrically and the series converges; ``rho > 1``: it diverges.
+    The module's indicator (:func:`convergence_ratio`) over the odd orders
+    ``M..N`` with ``(M, N) = orders`` (default (11, 21)): the largest root
+    ratio ``(|c_j(1)| / |c_i(1)|) ** (1 / (j - i))`` from the two lowest of them,
+    ``i in (M, M + 2)``, to every later one. The series of ``c(1)`` is a power series
+    in ``Q0``, so ``rho`` estimates ``Q0 / R`` with ``R`` its radius of convergence,
+    and a single near-cancelling order cannot make it dip. ``rho < 1``: the series
+    converges; ``rho > 1``: it diverges; inf outside the Routh-Hurwitz conditions.
 
     Parameters
     ----------
@@ -10660,8 +10584,8 @@ def convergence(F, Omega, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.0002
         raise ArgumentError(f"`orders` must be odd orders M < N (c_n(1) vanishes at even n); got {orders!r}")
     _values = _physical((F, Omega, r, d, K, I, zeta_I, Q0_I))
     c = _run(_HARMONIC_ORDERS[1], ARGUMENTS, _values, extra=(hi,), rows=hi, post=np.abs)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (c[hi - 1] / c[lo - 1]) ** (1.0 / (hi - lo))
+    rho = convergence_ratio(c, tuple(n for n in NONZERO_ORDERS[1] if lo <= n <= hi))
+    return _where_stable(rho, _values, fill=np.inf)
 
 
 #: Branch choices of :func:`amplitude_hb`.

@@ -2066,22 +2066,71 @@ def amplitude(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     m = _check_m(m, minimum=1)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
     return _where_stable(_run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
+#: For each harmonic ``m``: True where ``NONZERO_ORDERS[m]`` lists every nonzero order of the
+#: full series (it terminates: a linear ODE, or an identically zero harmonic).
+SERIES_TERMINATES = {0: False, 1: False, 2: False, 3: False}
+
+
+def convergence_ratio(c, nonzero, terminates=False):
+    """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
+
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
+    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    and the battery that validates it described, in ``volterra_sym._indicator``.
+
+    Parameters
+    ----------
+    c : array_like, shape (N, ...)
+        ``c_n(m)``, ``n = 1..N``, on the leading axis (complex, or their moduli): what
+        a generated ``harmonic_orders(..., order=N)`` returns.
+    nonzero : tuple of int
+        The orders whose ``c_n(m)`` is not identically zero (``NONZERO_ORDERS[m]``);
+        orders above ``N`` are ignored.
+    terminates : bool, default False
+        ``nonzero`` lists every nonzero order of the full series (a linear ODE, an
+        identically zero harmonic): then ``rho = 0`` once ``N`` reaches them all.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        Shape ``c.shape[1:]``, float64: ``< 1`` converges, ``< 0.5`` trust the
+        truncation, ``inf`` cannot be estimated, ``nan`` where ``c`` is nan.
+    """
+    size = np.abs(c)
+    orders = [n for n in nonzero if n <= size.shape[0]]
+    used = [size[n - 1] for n in orders]
+    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if terminates and len(orders) == len(nonzero):
+        return (nan + 0.0)[()]
+    if len(orders) < 2:
+        return (nan + np.inf)[()]
+    rho = nan
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for a, i in enumerate(orders[:2]):
+            for j, top in zip(orders[a + 1:], used[a + 1:]):
+                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
+                rho = np.maximum(rho, r)
+    return rho[()]
 
 
 def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
-    """Ratio-test indicator of the series for ``c(m)``: below 1 where it converges.
+    """Estimated ``Q0 / R`` of the series for ``c(m)``: below 1 where it converges.
 
-    With ``n1 < n2`` the two highest orders ``<= order`` whose contribution to
-    ``c(m)`` is not identically zero (``NONZERO_ORDERS[m]``), the indicator is
+    ``c(m) = sum_n c_n(m)`` is a power series in ``Q0`` with radius of convergence ``R``
+    (set by the nearest singularity, e.g. the fold that ends the small-amplitude
+    branch). With ``n_0 < n_1 < ...`` the nonzero orders ``<= order``
+    (``NONZERO_ORDERS[m]``), the estimate is the largest root ratio from the two lowest
+    orders to every later one,
 
-        ``rho = (|c_n2(m)| / |c_n1(m)|) ** (1 / (n2 - n1))``,
+        ``rho = max (|c_j(m)| / |c_i(m)|) ** (1 / (j - i))``, ``i in (n_0, n_1)``, ``j > i``,
 
-    the per-order growth factor of the last terms. Since ``c_n(m)`` scales as
-    ``Q0**n``, ``rho`` estimates ``Q0 / Q0_radius``: the truncated series is reliable
-    where ``rho`` is well below 1 and diverges where it is at or above 1. It is a
-    heuristic (the last ratio of a convergent series can exceed 1 transiently); use a
-    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish; ``inf``
-    where no series exists (the Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
+    so an accidentally small order cannot make it dip. Below 0.5 the truncation at
+    ``order`` is within 10 % of a converged simulation on the validation battery of
+    ``tests/test_indicator.py``; at or above 1 the series diverges and no truncation
+    can be trusted. ``0.0`` where the series terminates (``SERIES_TERMINATES[m]``: the
+    truncation is exact), ``inf`` where a vanishing order leaves it undetermined,
+    ``nan`` where an input is nan, ``inf`` where no series exists (the
+    Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
 
     Parameters
     ----------
@@ -2098,9 +2147,9 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     Q0 : array_like of float
         Forcing amplitude of u(t) = Q0 sin(Omega t).
     m : int, default 1
-        Harmonic, ``m >= 1`` with at least two nonzero orders up to ``order``.
+        Harmonic, ``m >= 1``.
     order : int, default MAX_ORDER = 9
-        Highest order used.
+        Highest order used; it needs two nonzero orders unless the series terminates.
 
     Returns
     -------
@@ -2110,16 +2159,14 @@ def convergence(Omega, k, zeta, b, a, Q0, *, m=1, order=MAX_ORDER):
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _orders = [n for n in NONZERO_ORDERS[m] if n <= order]
-    if len(_orders) < 2:
+    if len(_orders) < 2 and not (SERIES_TERMINATES[m] and len(_orders) == len(NONZERO_ORDERS[m])):
         raise ArgumentError(
             f"`order` = {order} leaves {len(_orders)} nonzero order(s) of c({m}) "
-            f"(nonzero orders: {NONZERO_ORDERS[m]}); the ratio test needs two: raise `order`"
+            f"(nonzero orders: {NONZERO_ORDERS[m]}); the indicator needs two: raise `order`"
         )
-    n1, n2 = _orders[-2], _orders[-1]
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("b", b), _real("a", a), _real("Q0", Q0), )
     c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _where_stable((c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1)), _values, fill=np.inf)
+    return _where_stable(convergence_ratio(c, NONZERO_ORDERS[m], SERIES_TERMINATES[m]), _values, fill=np.inf)
 
 
 def stable(k, zeta, b, a):

@@ -289,8 +289,6 @@ def test_truncation_error_falls_like_q0_to_the_next_order(m, N):
     assert fitted >= 1
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11 wiring by other helpers: harmonic(m=0) adds ode.equilibrium; "
-                                         "remove this marker when it lands")
 def test_generated_c0_includes_the_equilibrium():
     y0 = np.sqrt(-float(REF["k"]) / float(REF["a"]))
     p = _public(0.5, 0.01)

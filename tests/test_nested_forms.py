@@ -11,7 +11,7 @@ import sympy as sp
 from volterra_sym.codegen.nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
 from volterra_sym.codegen.explicit import explicit_contributions
 from volterra_sym.codegen.printer import StrictNumPyPrinter
-from volterra_sym.codegen.straight import _nested_assign, block_size, live_arrays
+from volterra_sym.codegen.straight import Line, _nested_assign, block_size, live_arrays
 from conftest import ALL
 
 MODULES = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")
@@ -64,10 +64,11 @@ def test_moduli_round_trip():
 
 
 def test_block_size_from_live_arrays():
-    lines = ["_a = x*y", "_b = _a + 1", "del _a", "_c = _b*2", "_d = _c*_b"]
+    lines = [Line("_a = x*y", target="_a"), Line("_b = _a + 1", target="_b"), Line("del _a", names=["_a"], is_del=True),
+             Line("_c = _b*2", target="_c"), Line("_d = _c*_b", target="_d")]
     assert live_arrays(lines) == 3
     assert block_size(lines) == 8192  # (3 + 2) * 16 B * 8192 = 640 KiB
-    many = [f"_t{i} = x*{i}" for i in range(100)]
+    many = [Line(f"_t{i} = x*{i}", target=f"_t{i}") for i in range(100)]
     assert block_size(many) == 2048  # never below the minimum
     assert block_size(lines, rows=15) == 4096
 
@@ -112,15 +113,18 @@ def test_truncated_bodies_equal_the_per_order_sum(name):
     n = 64
     args = []
     for arg in mod.ARGUMENTS:
-        lo, hi = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2)}.get(arg, (0.3, 1.2))
+        ranges = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2), **({"k": (-1.2, -0.3)} if name == "double_well" else {})}
+        lo, hi = ranges.get(arg, (0.3, 1.2))
         args.append(rng.uniform(lo, hi, n))
     for m in mod.HARMONICS:
         for order in range(1, mod.MAX_ORDER + 1):
             got = mod.harmonic(*args, m=m, order=order)
             ref = mod.harmonic_orders(*args, m=m, order=order).sum(axis=0)
             assert got.dtype == np.complex128 and got.shape == (n,)
-            np.testing.assert_allclose(got, ref, rtol=1e-11, atol=1e-15 * np.max(np.abs(ref), initial=1.0),
-                                       err_msg=f"{name} m={m} order={order}")
+            # nan exactly where L is not stable (e.g. the joint's random d < r); the same nan pattern
+            assert np.isfinite(ref).sum() >= n // 4, f"{name}: too few stable points"
+            np.testing.assert_allclose(got, ref, rtol=1e-11, atol=1e-15 * np.nanmax(np.abs(ref), initial=1.0),
+                                       equal_nan=True, err_msg=f"{name} m={m} order={order}")
 
 
 @pytest.mark.parametrize("name", MODULES)

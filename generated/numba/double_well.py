@@ -55,7 +55,7 @@ numpy-style; scalars give 0-d results (numpy scalars); the results are complex12
 import numba as _nb
 import numpy as np
 
-__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'ArgumentError']
+__all__ = ['H1', 'H2', 'H3', 'H4', 'H5', 'H6', 'H7', 'H8', 'H9', 'KERNELS', 'harmonic', 'harmonic_orders', 'amplitude', 'convergence', 'stable', 'ArgumentError']
 
 #: Highest order generated (kernels H1..H9, truncations up to this total order).
 MAX_ORDER = 9
@@ -176,7 +176,7 @@ def _shape(names, values):
     return shape
 
 
-def _run(body, names, values, extra=(), rows=0, post=None):
+def _numpy_run(body, names, values, extra=(), rows=0, post=None):
     """Evaluate ``body(*extra, *values)`` with broadcasting, in cache-sized blocks for numpy.
 
     Blocks have ``_CHUNK`` points, or ``_BLOCKS[body][order - 1]`` for a harmonic body
@@ -296,6 +296,7 @@ def H1(s1, k, zeta, a):
 
 
 def _H1(s1, k, zeta, a):
+    # H_1 by the probing recursion over lower kernels. Total ops: 8
     _K_0_0 = 1/(-(2*k) + s1**2 + zeta*s1)
     return _K_0_0
 
@@ -335,6 +336,7 @@ def H2(s1, s2, k, zeta, a):
 
 
 def _H2(s1, s2, k, zeta, a):
+    # H_2 by the probing recursion over lower kernels. Total ops: 32
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -381,6 +383,7 @@ def H3(s1, s2, s3, k, zeta, a):
 
 
 def _H3(s1, s2, s3, k, zeta, a):
+    # H_3 by the probing recursion over lower kernels. Total ops: 67
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -438,6 +441,7 @@ def H4(s1, s2, s3, s4, k, zeta, a):
 
 
 def _H4(s1, s2, s3, s4, k, zeta, a):
+    # H_4 by the probing recursion over lower kernels. Total ops: 124
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -515,6 +519,7 @@ def H5(s1, s2, s3, s4, s5, k, zeta, a):
 
 
 def _H5(s1, s2, s3, s4, s5, k, zeta, a):
+    # H_5 by the probing recursion over lower kernels. Total ops: 207
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -621,6 +626,7 @@ def H6(s1, s2, s3, s4, s5, s6, k, zeta, a):
 
 
 def _H6(s1, s2, s3, s4, s5, s6, k, zeta, a):
+    # H_6 by the probing recursion over lower kernels. Total ops: 322
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -770,6 +776,7 @@ def H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, a):
 
 
 def _H7(s1, s2, s3, s4, s5, s6, s7, k, zeta, a):
+    # H_7 by the probing recursion over lower kernels. Total ops: 472
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -979,6 +986,7 @@ def H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, a):
 
 
 def _H8(s1, s2, s3, s4, s5, s6, s7, s8, k, zeta, a):
+    # H_8 by the probing recursion over lower kernels. Total ops: 660
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -1263,6 +1271,7 @@ def H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, a):
 
 
 def _H9(s1, s2, s3, s4, s5, s6, s7, s8, s9, k, zeta, a):
+    # H_9 by the probing recursion over lower kernels. Total ops: 892
     _tmp0 = -2*k
     _K_0_0 = 1/(_tmp0 + s1**2 + zeta*s1)
     _K_1_1 = 1/(_tmp0 + s2**2 + zeta*s2)
@@ -1632,13 +1641,19 @@ def harmonic(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     sub-harmonics) the result is inf/nan, without a warning; near such points with
     small damping the terms grow fast and the truncated series is only meaningful
     where :func:`convergence` is well below 1. NaN in gives NaN out.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = 2*a*y_e**2 + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
+    ``c(0)`` includes the equilibrium ``y0 = np.sqrt(-k/a)`` the series is about
+    (:func:`harmonic_orders` holds the series orders only).
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC[-m], ARGUMENTS, _values, extra=(order,)))
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,))
+    _c = _run(_HARMONIC[abs(m)], ARGUMENTS, _values, extra=(order,))
+    if m == 0:
+        _c = _c + _run(_equilibrium, ARGUMENTS, _values)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def harmonic_orders(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
@@ -1676,13 +1691,17 @@ def harmonic_orders(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = 2*a*y_e**2 + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
+    The rows are the series orders only: ``c(0)`` of :func:`harmonic` adds the
+    equilibrium ``y0 = np.sqrt(-k/a)``.
     """
     order = _check_order(order)
     m = _check_m(m)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
-    if m < 0:
-        return np.conjugate(_run(_HARMONIC_ORDERS[-m], ARGUMENTS, _values, extra=(order,), rows=order))
-    return _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order)
+    _c = _run(_HARMONIC_ORDERS[abs(m)], ARGUMENTS, _values, extra=(order,), rows=order)
+    return _where_stable(np.conjugate(_c) if m < 0 else _c, _values)
 
 
 def amplitude(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
@@ -1719,26 +1738,79 @@ def amplitude(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     integers are promoted to float64 (no overflow). numpy inputs are evaluated in
     cache-sized blocks (``_BLOCKS``); other array types (e.g. dask) go through the same
     arithmetic unchanged and stay lazy.
+    The series exists only about an asymptotically stable equilibrium: where the
+    Routh-Hurwitz conditions of ``L(s) = 2*a*y_e**2 + s**2 + s*zeta`` fail (an unstable or
+    marginal linear part, see :func:`stable`) the result is nan.
     """
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
-    return _run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude)
+    return _where_stable(_run(_HARMONIC[m], ARGUMENTS, _values, extra=(order,), post=_amplitude), _values)
+#: For each harmonic ``m``: True where ``NONZERO_ORDERS[m]`` lists every nonzero order of the
+#: full series (it terminates: a linear ODE, or an identically zero harmonic).
+SERIES_TERMINATES = {0: False, 1: False, 2: False, 3: False}
+
+
+def convergence_ratio(c, nonzero, terminates=False):
+    """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
+
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
+    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    and the battery that validates it described, in ``volterra_sym._indicator``.
+
+    Parameters
+    ----------
+    c : array_like, shape (N, ...)
+        ``c_n(m)``, ``n = 1..N``, on the leading axis (complex, or their moduli): what
+        a generated ``harmonic_orders(..., order=N)`` returns.
+    nonzero : tuple of int
+        The orders whose ``c_n(m)`` is not identically zero (``NONZERO_ORDERS[m]``);
+        orders above ``N`` are ignored.
+    terminates : bool, default False
+        ``nonzero`` lists every nonzero order of the full series (a linear ODE, an
+        identically zero harmonic): then ``rho = 0`` once ``N`` reaches them all.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        Shape ``c.shape[1:]``, float64: ``< 1`` converges, ``< 0.5`` trust the
+        truncation, ``inf`` cannot be estimated, ``nan`` where ``c`` is nan.
+    """
+    size = np.abs(c)
+    orders = [n for n in nonzero if n <= size.shape[0]]
+    used = [size[n - 1] for n in orders]
+    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if terminates and len(orders) == len(nonzero):
+        return (nan + 0.0)[()]
+    if len(orders) < 2:
+        return (nan + np.inf)[()]
+    rho = nan
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for a, i in enumerate(orders[:2]):
+            for j, top in zip(orders[a + 1:], used[a + 1:]):
+                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
+                rho = np.maximum(rho, r)
+    return rho[()]
 
 
 def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
-    """Ratio-test indicator of the series for ``c(m)``: below 1 where it converges.
+    """Estimated ``Q0 / R`` of the series for ``c(m)``: below 1 where it converges.
 
-    With ``n1 < n2`` the two highest orders ``<= order`` whose contribution to
-    ``c(m)`` is not identically zero (``NONZERO_ORDERS[m]``), the indicator is
+    ``c(m) = sum_n c_n(m)`` is a power series in ``Q0`` with radius of convergence ``R``
+    (set by the nearest singularity, e.g. the fold that ends the small-amplitude
+    branch). With ``n_0 < n_1 < ...`` the nonzero orders ``<= order``
+    (``NONZERO_ORDERS[m]``), the estimate is the largest root ratio from the two lowest
+    orders to every later one,
 
-        ``rho = (|c_n2(m)| / |c_n1(m)|) ** (1 / (n2 - n1))``,
+        ``rho = max (|c_j(m)| / |c_i(m)|) ** (1 / (j - i))``, ``i in (n_0, n_1)``, ``j > i``,
 
-    the per-order growth factor of the last terms. Since ``c_n(m)`` scales as
-    ``Q0**n``, ``rho`` estimates ``Q0 / Q0_radius``: the truncated series is reliable
-    where ``rho`` is well below 1 and diverges where it is at or above 1. It is a
-    heuristic (the last ratio of a convergent series can exceed 1 transiently); use a
-    higher ``order`` for a sharper estimate. ``nan`` where both terms vanish.
+    so an accidentally small order cannot make it dip. Below 0.5 the truncation at
+    ``order`` is within 10 % of a converged simulation on the validation battery of
+    ``tests/test_indicator.py``; at or above 1 the series diverges and no truncation
+    can be trusted. ``0.0`` where the series terminates (``SERIES_TERMINATES[m]``: the
+    truncation is exact), ``inf`` where a vanishing order leaves it undetermined,
+    ``nan`` where an input is nan, ``inf`` where no series exists (the
+    Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
 
     Parameters
     ----------
@@ -1753,9 +1825,9 @@ def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     Q0 : array_like of float
         Forcing amplitude of u(t) = Q0 sin(Omega t).
     m : int, default 1
-        Harmonic, ``m >= 1`` with at least two nonzero orders up to ``order``.
+        Harmonic, ``m >= 1``.
     order : int, default MAX_ORDER = 9
-        Highest order used.
+        Highest order used; it needs two nonzero orders unless the series terminates.
 
     Returns
     -------
@@ -1765,16 +1837,71 @@ def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     order = _check_order(order)
     m = _check_m(m, minimum=1)
     _orders = [n for n in NONZERO_ORDERS[m] if n <= order]
-    if len(_orders) < 2:
+    if len(_orders) < 2 and not (SERIES_TERMINATES[m] and len(_orders) == len(NONZERO_ORDERS[m])):
         raise ArgumentError(
             f"`order` = {order} leaves {len(_orders)} nonzero order(s) of c({m}) "
-            f"(nonzero orders: {NONZERO_ORDERS[m]}); the ratio test needs two: raise `order`"
+            f"(nonzero orders: {NONZERO_ORDERS[m]}); the indicator needs two: raise `order`"
         )
-    n1, n2 = _orders[-2], _orders[-1]
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("a", a), _real("Q0", Q0), )
     c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return (c[n2 - 1] / c[n1 - 1]) ** (1.0 / (n2 - n1))
+    return _where_stable(convergence_ratio(c, NONZERO_ORDERS[m], SERIES_TERMINATES[m]), _values, fill=np.inf)
+
+
+def stable(k, zeta, a):
+    """Where the Volterra series about the equilibrium exists: ``L(s)`` asymptotically stable.
+
+    ``L(s) = 2*a*y_e**2 + s**2 + s*zeta`` must have every root in the open left half-plane
+    (no series about an unstable or marginal equilibrium). By Routh-Hurwitz this holds
+    exactly where
+
+        ``zeta > 0``
+        ``-2*k > 0``
+
+    :func:`harmonic`, :func:`harmonic_orders` and :func:`amplitude` return nan where
+    this is False, :func:`convergence` returns inf.
+
+    Parameters
+    ----------
+    k : array_like of float
+        Linear stiffness per unit mass (rad/s)**2, negative (the hump at y = 0).
+    zeta : array_like of float
+        Viscous damping per unit mass (1/s), the coefficient of y'; positive.
+    a : array_like of float
+        Cubic stiffness per unit mass, the coefficient of y**3; positive. The wells are at +-sqrt(-k/a).
+
+    Returns
+    -------
+    numpy.ndarray or numpy.bool_
+        Broadcast shape of the arguments, bool; False where an argument is nan.
+    """
+    _values = (_real("k", k), _real("zeta", zeta), _real("a", a), )
+    return _run(_stable, KERNEL_ARGUMENTS, _values)
+
+
+def _stable(k, zeta, a):
+    # Routh-Hurwitz conditions of L(s), each > 0 (nan compares False)
+    _ok = (k + zeta + a) * 0.0 == 0.0
+    _ok = _ok & np.greater(zeta, 0.0)
+    _ok = _ok & np.greater(-2*k, 0.0)
+    return _ok
+
+
+# positions of the kernel arguments (those L depends on) in ARGUMENTS
+_STABLE_ARGUMENTS = (1, 2, 3, )
+
+
+def _where_stable(r, values, fill=np.nan):
+    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
+    if np.all(_ok):
+        return r
+    _r = np.where(_ok, r, fill if np.isrealobj(r) else complex(fill, fill))
+    return _r[()] if _r.ndim == 0 else _r
+
+
+def _equilibrium(Omega, k, zeta, a, Q0):
+    # the equilibrium y0 the series is about
+    return np.sqrt(-k/a) + 0.0 * (Omega + k + zeta + a + Q0)
 
 
 def _c0(order, Omega, k, zeta, a, Q0):
@@ -1785,12 +1912,14 @@ def _c0(order, Omega, k, zeta, a, Q0):
         if order < 2:
             return (Omega + k + zeta + a + Q0) * 0j
         if order < 4:
+            # order <= 2. Total ops: 27
             _G_0 = -0.5/k
             _tmp0 = Omega**2
             _tmp1 = -_tmp0 - 2*k
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
             _c = (-1.5*Q0**2*_G_0*_R_1*a)*np.sqrt(-k/a)
             return _c
+        # order <= 4. Total ops: 80
         _tmp0 = 2*k
         _G_0 = -1/_tmp0
         _tmp1 = Omega**2
@@ -1824,7 +1953,7 @@ def _c0(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return (Omega + k + zeta + a + Q0) * 0j
-    # order 2
+    # order 2. Ops: 38
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -1841,7 +1970,7 @@ def _c0(order, Omega, k, zeta, a, Q0):
     _c = _Y_2_0
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 75
     _tmp8 = _Y_1_1**2
     _P0_2_2_2 = _tmp8
     _P1_2_2_0 = _tmp5
@@ -1878,7 +2007,7 @@ def _c0(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_4_0
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 140
     _tmp20 = _Y_2_2*_tmp4
     _P0_2_3_3 = _tmp20
     _P1_2_3_3 = _tmp20
@@ -1946,7 +2075,7 @@ def _c0(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_6_0
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 249
     _tmp34 = _Y_2_2**2
     _tmp34 += _Y_3_3*_tmp4
     _P0_2_4_4 = _tmp34
@@ -2077,7 +2206,7 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
         # factored closed forms of c_n(0), n <= 4 (cheaper than the recursion here)
         if order < 2:
             return _c
-        # order 2
+        # order 2. Ops: 30
         _tmp0 = Omega**2
         _tmp1 = 2*k
         _tmp2 = -_tmp0 - _tmp1
@@ -2089,7 +2218,7 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
         _c[1] = (-1.5*_R_1*_tmp5*a)*_tmp4
         if order < 4:
             return _c
-        # order 4
+        # order 4. Ops: 61
         _tmp6 = _tmp5**2
         _tmp7 = Omega*zeta
         _G_1 = _inverse(_tmp2, -_tmp7, _R_1)
@@ -2115,7 +2244,7 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return _c
-    # order 2
+    # order 2. Ops: 38
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -2132,7 +2261,7 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
     _c[1] = _Y_2_0
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 75
     _tmp8 = _Y_1_1**2
     _P0_2_2_2 = _tmp8
     _P1_2_2_0 = _tmp5
@@ -2169,7 +2298,7 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
     _c[3] = _Y_4_0
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 140
     _tmp20 = _Y_2_2*_tmp4
     _P0_2_3_3 = _tmp20
     _P1_2_3_3 = _tmp20
@@ -2237,7 +2366,7 @@ def _c0_orders(order, Omega, k, zeta, a, Q0):
     _c[5] = _Y_6_0
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 249
     _tmp34 = _Y_2_2**2
     _tmp34 += _Y_3_3*_tmp4
     _P0_2_4_4 = _tmp34
@@ -2366,6 +2495,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
         # c(1) truncated at order <= 5: the closed forms of c_n(1) summed in
         # nested (Horner-like) form, one body per truncation (cheaper than the recursion here)
         if order < 3:
+            # order <= 1. Total ops: 20
             _tmp0 = Omega**2
             _tmp1 = -_tmp0 - 2*k
             _R_1 = 1/(_tmp1**2 + _tmp0*zeta**2)
@@ -2373,6 +2503,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
             _c = (-0.5*Q0)*_G_1*1.0j
             return _c
         if order < 5:
+            # order <= 3. Total ops: 50
             _tmp0 = 2*k
             _G_0 = -1/_tmp0
             _tmp1 = Omega**2
@@ -2392,6 +2523,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
             _c -= 0.5
             _c *= Q0*_G_1*1.0j
             return _c
+        # order <= 5. Total ops: 148
         _tmp0 = Omega**2
         _tmp1 = 2*k
         _tmp2 = -_tmp0 - _tmp1
@@ -2448,7 +2580,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 17
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -2457,7 +2589,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 61
     _tmp3 = np.conjugate(_Y_1_1)
     _tmp4 = 2*_Y_1_1
     _tmp5 = _tmp3*_tmp4
@@ -2485,7 +2617,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 114
     _tmp14 = _Y_2_2*_tmp4
     _P0_2_3_3 = _tmp14
     _P1_2_3_1 = _tmp11
@@ -2540,7 +2672,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 217
     _tmp25 = _Y_2_2**2
     _tmp25 += _Y_3_3*_tmp4
     _P0_2_4_4 = _tmp25
@@ -2646,7 +2778,7 @@ def _c1(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 365
     _tmp40 = _Y_3_3*_tmp10
     _tmp40 += _Y_4_4*_tmp4
     _P0_2_5_5 = _tmp40
@@ -2832,7 +2964,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c = [_zero] * order
     if order <= 5:
         # factored closed forms of c_n(1), n <= 5 (cheaper than the recursion here)
-        # order 1
+        # order 1. Ops: 23
         _tmp0 = Omega**2
         _tmp1 = 2*k
         _tmp2 = -_tmp0 - _tmp1
@@ -2843,7 +2975,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _c[0] = ((-0.5*Q0)*_G_1)*1j
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 37
         _tmp5 = _G_1**2
         _tmp6 = Q0**2
         _tmp7 = Q0*_tmp6
@@ -2858,7 +2990,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         _c[2] = ((0.375*_R_1*_tmp7*a)*_tmp11*_tmp5)*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 124
         _tmp12 = _tmp6*_tmp7
         _tmp13 = -(9*_tmp0) - _tmp1
         _R_3 = 1/(_tmp13**2 + 9*_tmp3)
@@ -2884,7 +3016,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
         return _c
 
     # the recursion over lower orders
-    # order 1
+    # order 1. Ops: 17
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -2893,7 +3025,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[0] = _Y_1_1
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 61
     _tmp3 = np.conjugate(_Y_1_1)
     _tmp4 = 2*_Y_1_1
     _tmp5 = _tmp3*_tmp4
@@ -2921,7 +3053,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[2] = _Y_3_1
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 114
     _tmp14 = _Y_2_2*_tmp4
     _P0_2_3_3 = _tmp14
     _P1_2_3_1 = _tmp11
@@ -2976,7 +3108,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[4] = _Y_5_1
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 217
     _tmp25 = _Y_2_2**2
     _tmp25 += _Y_3_3*_tmp4
     _P0_2_4_4 = _tmp25
@@ -3082,7 +3214,7 @@ def _c1_orders(order, Omega, k, zeta, a, Q0):
     _c[6] = _Y_7_1
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 365
     _tmp40 = _Y_3_3*_tmp10
     _tmp40 += _Y_4_4*_tmp4
     _P0_2_5_5 = _tmp40
@@ -3270,6 +3402,7 @@ def _c2(order, Omega, k, zeta, a, Q0):
         if order < 2:
             return (Omega + k + zeta + a + Q0) * 0j
         if order < 4:
+            # order <= 2. Total ops: 44
             _tmp0 = Omega**2
             _tmp1 = 2*k
             _tmp2 = -_tmp0 - _tmp1
@@ -3282,6 +3415,7 @@ def _c2(order, Omega, k, zeta, a, Q0):
             _G_2 = _inverse(_tmp5, -2*_tmp4, _R_2)
             _c = (0.75*Q0**2*a)*_G_1**2*_G_2*np.sqrt(-k/a)
             return _c
+        # order <= 4. Total ops: 84
         _tmp0 = Omega**2
         _tmp1 = 2*k
         _tmp2 = -_tmp0 - _tmp1
@@ -3308,7 +3442,7 @@ def _c2(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return (Omega + k + zeta + a + Q0) * 0j
-    # order 2
+    # order 2. Ops: 40
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -3323,7 +3457,7 @@ def _c2(order, Omega, k, zeta, a, Q0):
     _c = _Y_2_2
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 81
     _tmp6 = np.conjugate(_Y_1_1)
     _tmp7 = 2*_Y_1_1
     _tmp8 = _tmp6*_tmp7
@@ -3362,7 +3496,7 @@ def _c2(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_4_2
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 167
     _tmp17 = np.conjugate(_Y_3_1)
     _tmp18 = np.conjugate(_Y_2_2)
     _tmp19 = _Y_2_0**2
@@ -3443,7 +3577,7 @@ def _c2(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_6_2
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 304
     _tmp29 = _Y_3_3*_tmp10
     _tmp29 += _Y_4_4*_tmp7
     _P0_2_5_5 = _tmp29
@@ -3601,7 +3735,7 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
         # factored closed forms of c_n(2), n <= 4 (cheaper than the recursion here)
         if order < 2:
             return _c
-        # order 2
+        # order 2. Ops: 45
         _tmp0 = Omega**2
         _tmp1 = 2*k
         _tmp2 = -_tmp0 - _tmp1
@@ -3617,7 +3751,7 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
         _c[1] = (0.75*_tmp7*a)*_tmp6
         if order < 4:
             return _c
-        # order 4
+        # order 4. Ops: 48
         _tmp8 = _tmp7**2
         _G_0 = -0.5/k
         _tmp9 = -(9*_tmp0) - _tmp1
@@ -3633,7 +3767,7 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 2:
         return _c
-    # order 2
+    # order 2. Ops: 40
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -3648,7 +3782,7 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
     _c[1] = _Y_2_2
     if order < 4:
         return _c
-    # order 4
+    # order 4. Ops: 81
     _tmp6 = np.conjugate(_Y_1_1)
     _tmp7 = 2*_Y_1_1
     _tmp8 = _tmp6*_tmp7
@@ -3687,7 +3821,7 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
     _c[3] = _Y_4_2
     if order < 6:
         return _c
-    # order 6
+    # order 6. Ops: 167
     _tmp17 = np.conjugate(_Y_3_1)
     _tmp18 = np.conjugate(_Y_2_2)
     _tmp19 = _Y_2_0**2
@@ -3768,7 +3902,7 @@ def _c2_orders(order, Omega, k, zeta, a, Q0):
     _c[5] = _Y_6_2
     if order < 8:
         return _c
-    # order 8
+    # order 8. Ops: 304
     _tmp29 = _Y_3_3*_tmp10
     _tmp29 += _Y_4_4*_tmp7
     _P0_2_5_5 = _tmp29
@@ -3926,6 +4060,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
         if order < 3:
             return (Omega + k + zeta + a + Q0) * 0j
         if order < 5:
+            # order <= 3. Total ops: 64
             _tmp0 = Omega**2
             _tmp1 = _tmp0*zeta**2
             _tmp2 = 2*k
@@ -3945,6 +4080,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
             _tmp10 = _G_1*_tmp9
             _c = (_tmp7*a)*_G_3*_tmp10*(-(0.125) - (2.25*k)*_G_2)*1.0j
             return _c
+        # order <= 5. Total ops: 129
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = 2*k
@@ -4000,7 +4136,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return (Omega + k + zeta + a + Q0) * 0j
-    # order 3
+    # order 3. Ops: 66
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -4024,7 +4160,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 108
     _tmp10 = np.conjugate(_Y_1_1)
     _tmp11 = _tmp10*_tmp6
     _P0_2_2_0 = _tmp11
@@ -4076,7 +4212,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 228
     _tmp20 = np.conjugate(_Y_3_1)
     _tmp21 = np.conjugate(_Y_2_2)
     _tmp22 = _Y_2_0**2
@@ -4187,7 +4323,7 @@ def _c3(order, Omega, k, zeta, a, Q0):
     _c = _c + _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 405
     _tmp34 = np.conjugate(_Y_5_1)
     _tmp35 = np.conjugate(_Y_4_2)
     _tmp36 = np.conjugate(_Y_3_3)
@@ -4395,7 +4531,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         # factored closed forms of c_n(3), n <= 5 (cheaper than the recursion here)
         if order < 3:
             return _c
-        # order 3
+        # order 3. Ops: 66
         _tmp0 = Omega**2
         _tmp1 = _tmp0*zeta**2
         _tmp2 = 2*k
@@ -4419,7 +4555,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
         _c[2] = ((0.125*_tmp13*a)*_tmp8*(-1 - _tmp11))*1j
         if order < 5:
             return _c
-        # order 5
+        # order 5. Ops: 87
         _tmp14 = _tmp12*_tmp13
         _G_0 = -0.5/k
         _tmp15 = -(16*_tmp0) - _tmp2
@@ -4457,7 +4593,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     # the recursion over lower orders
     if order < 3:
         return _c
-    # order 3
+    # order 3. Ops: 66
     _tmp0 = Omega**2
     _tmp1 = 2*k
     _tmp2 = Omega*zeta
@@ -4481,7 +4617,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[2] = _Y_3_3
     if order < 5:
         return _c
-    # order 5
+    # order 5. Ops: 108
     _tmp10 = np.conjugate(_Y_1_1)
     _tmp11 = _tmp10*_tmp6
     _P0_2_2_0 = _tmp11
@@ -4533,7 +4669,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[4] = _Y_5_3
     if order < 7:
         return _c
-    # order 7
+    # order 7. Ops: 228
     _tmp20 = np.conjugate(_Y_3_1)
     _tmp21 = np.conjugate(_Y_2_2)
     _tmp22 = _Y_2_0**2
@@ -4644,7 +4780,7 @@ def _c3_orders(order, Omega, k, zeta, a, Q0):
     _c[6] = _Y_7_3
     if order < 9:
         return _c
-    # order 9
+    # order 9. Ops: 405
     _tmp34 = np.conjugate(_Y_5_1)
     _tmp35 = np.conjugate(_Y_4_2)
     _tmp36 = np.conjugate(_Y_3_3)
@@ -4875,7 +5011,6 @@ _BLOCKS.update({
 # ----------------------------------------------------------------- numba backend
 # points per parallel task (each task restarts the multi-index once)
 _BLOCK = 1024
-_numpy_run = _run
 
 
 def _scalar_inverse(re, nim, r=None):

@@ -11,6 +11,7 @@ templates (:mod:`~volterra_sym.codegen.emit`).
 
 from __future__ import annotations
 
+import inspect
 import os
 import textwrap
 from dataclasses import dataclass
@@ -20,6 +21,7 @@ import sympy as sp
 
 from .._derivation import Derivation
 from .._harmonics import harmonic_program
+from .._indicator import convergence_ratio
 from .._model import S
 from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
@@ -104,6 +106,10 @@ class ModuleContext:
     always_unstable: bool
     #: the equilibrium ``y0`` the series is about, printed in the public arguments ("" when 0)
     equilibrium: str
+    #: the convergence indicator's source (numpy only), rendered verbatim into the module
+    indicator_source: str
+    #: for each harmonic: True where the series of ``c(m)`` terminates within ``max_order``
+    series_terminates: dict
     derivation: Derivation
 
     def template_dict(self) -> dict:
@@ -296,5 +302,12 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
         stability_text=stability_text,
         always_unstable=never,
         equilibrium=_equilibrium(der, real),
+        indicator_source=inspect.getsource(convergence_ratio),
+        series_terminates={m: _terminates(der, m) for m in supported},
         derivation=der,
     )
+
+
+def _terminates(der: Derivation, m: int) -> bool:
+    """Whether every structurally nonzero order of ``c(m)`` is ``<= der.orders`` (the series is a polynomial)."""
+    return max((n for n in der.ode.nonzero_orders if n >= abs(m) and (n - m) % 2 == 0), default=0) <= der.orders

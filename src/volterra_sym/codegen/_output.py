@@ -106,7 +106,7 @@ def compile_module(
     from .emit import render_module
 
     if isinstance(obj, PolynomialODE):
-        der = Derivation(name=name or "oscillator", ode=obj, orders=orders, harmonics=tuple(harmonics), **derivation_kwargs)
+        der = Derivation(name=name or "oscillator", ode=obj, orders=orders, harmonics=harmonics, **derivation_kwargs)
     elif isinstance(obj, Derivation):
         if derivation_kwargs or name is not None:
             der = dataclasses.replace(obj, name=name or obj.name, **derivation_kwargs)

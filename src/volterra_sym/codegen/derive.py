@@ -40,6 +40,7 @@ from typing import IO, Callable, Iterable, Sequence
 
 from .._derivation import Derivation
 from ..errors import CodegenError, VolterraError
+from ._context import build_context
 from .emit import render_module, write_atomic
 from .numba_backend import render_numba_module
 
@@ -119,8 +120,9 @@ def _describe(exc: BaseException) -> str:
 
 
 def _render(der: Derivation, root: Path) -> dict[str, str]:
-    """Every back end's module text for ``der``, keyed by sub-folder ("" for numpy)."""
-    return {sub: render(der, root=root) for sub, render in _BACKENDS}
+    """Every back end's module text for ``der``, keyed by sub-folder ("" for numpy), from one context."""
+    context = build_context(der, root=root)
+    return {sub: render(der, root=root, context=context) for sub, render in _BACKENDS}
 
 
 def _verify(der: Derivation, texts: dict[str, str]) -> None:

@@ -217,8 +217,9 @@ def _common_subexpressions(names, exprs, inv_defs, n_outs, nested) -> tuple[dict
         reduced = [e.xreplace(numbers) for e in reduced]
     if nested:  # products that cse shared in some places but not in others (inside nested sums)
         for sym, e in repl:
-            if isinstance(e, sp.Mul):
-                reduced = [r.subs(e, sym) for r in reduced]
+            if isinstance(e, sp.Mul):  # (an expression without all of e's symbols cannot contain it)
+                fs = e.free_symbols
+                reduced = [r.subs(e, sym) if fs <= r.free_symbols else r for r in reduced]
     body = dict(zip(names, reduced[: len(names)]))
     outs = reduced[len(names) :]
     temps = dict(repl)
