@@ -7,6 +7,9 @@ matplotlib objects it made, so the caller can restyle, annotate or save them:
   levels: the Volterra series (dotted, faint where its convergence indicator is
   >= 1), every harmonic-balance root (stable solid, unstable dashed: the bend and the
   multi-valued region) and simulation points (circles);
+* :func:`frequency_response_curve` -- a multi-harmonic-balance
+  :class:`~volterra_sym.FrequencyResponse`: stable runs solid, unstable dashed, folds
+  marked, the Volterra series where its convergence indicator is < 1, simulations;
 * :func:`harmonics_response` -- the amplitudes ``2|c(m)|`` of several harmonics
   against frequency, with simulation points;
 * :func:`amplitude_map` -- a 2-D amplitude map with 1-D cuts beside it;
@@ -23,6 +26,7 @@ no display), notebooks the inline backend.
 
 
 from ._common import MissingDependencyError, PlottingError, pyplot
+from ._frc import frequency_response_curve
 from ._maps import amplitude_map, convergence_map, kernel_map
 from ._response import amplitude_response, balance_branches, harmonics_response
 
@@ -32,6 +36,7 @@ __all__ = [
     "pyplot",
     "amplitude_response",
     "harmonics_response",
+    "frequency_response_curve",
     "amplitude_map",
     "kernel_map",
     "convergence_map",
