@@ -2211,11 +2211,12 @@ _STABLE_ARGUMENTS = (1, 2, 3, )
 
 
 def _where_stable(r, values, fill=np.nan):
-    """``r`` where :func:`stable` holds, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
+    """``r`` where :func:`stable` holds or ``r`` is nan, ``fill`` elsewhere (``r`` itself where it holds everywhere)."""
     _ok = _run(_stable, KERNEL_ARGUMENTS, [values[i] for i in _STABLE_ARGUMENTS])
-    if np.all(_ok):
+    if isinstance(_ok, (np.ndarray, np.generic, bool)) and np.all(_ok):  # (lazy arrays stay lazy)
         return r
-    _r = np.where(_ok, r, fill if np.isrealobj(r) else complex(fill, fill))
+    # nan stays nan (nan in, nan out); elsewhere outside the conditions: fill
+    _r = np.where(_ok | np.isnan(r), r, complex(fill, fill) if r.dtype.kind == "c" else fill)
     return _r[()] if _r.ndim == 0 else _r
 
 

@@ -19,7 +19,7 @@ from typing import Sequence
 import numpy as np
 import sympy as sp
 
-from volterra_sym import OMEGA, Q0, PolynomialODE, harmonic_program, sweep
+from volterra_sym import OMEGA, Q0, PolynomialODE, convergence_ratio, harmonic_program, sweep
 from volterra_sym.balance import HarmonicBalance, line_of_maxima
 from volterra_sym._sweep import SweepResult
 from volterra_sym.generated import compliant_joint
@@ -75,19 +75,20 @@ def convergence(F, Omega, params: joint.JointParameters = joint.TABLE, orders: t
 
 def convergence_engine(F, Omega, params: joint.JointParameters = joint.TABLE,
                        orders: tuple[int, int] = CONVERGENCE_ORDERS):
-    """Convergence indicator ``rho = (|c_N(1)| / |c_M(1)|)^(1/(N-M))`` from the engine.
+    """Convergence indicator of ``c(1)`` from the engine: :func:`volterra_sym.convergence_ratio`.
 
     The Volterra series of ``c(1)`` is a power series in ``Q0`` (only odd powers);
-    ``rho`` is a root-test estimate of ``Q0 / R`` with ``R`` its radius of
-    convergence, averaged over the orders ``M..N`` (default 11..21) so that a single
-    near-cancelling order does not dominate. ``rho < 1``: the terms shrink
-    geometrically and the truncated series converges; ``rho > 1``: it diverges.
-    ``orders = (M, N)`` with ``M < N`` (:data:`paper.joint.CONVERGENCE_ORDERS`).
+    ``rho`` estimates ``Q0 / R`` with ``R`` its radius of convergence: the largest root
+    ratio from the two lowest of the odd orders ``M..N`` (default 11..21) to every later
+    one, so a single near-cancelling order cannot make it dip. ``rho < 1``: the
+    truncated series converges; ``rho > 1``: it diverges. ``orders = (M, N)`` with
+    ``M < N`` (:data:`paper.joint.CONVERGENCE_ORDERS`).
     """
     M, N = orders
     c = volterra_orders(F, Omega, N, params)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return (np.abs(c[N]) / np.abs(c[M])) ** (1.0 / (N - M))
+    shape = next(iter(c.values())).shape
+    rows = np.stack([np.abs(c[n]) if n in c else np.zeros(shape) for n in range(1, N + 1)])
+    return convergence_ratio(rows, tuple(range(M, N + 1, 2)))
 
 
 @functools.lru_cache(maxsize=1)

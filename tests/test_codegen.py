@@ -322,8 +322,10 @@ def test_convergence_indicator():
     small = duffing.convergence(1.5, 1.0, 0.2, 0.1, 0.05)
     large = duffing.convergence(1.0, 1.0, 0.05, 1.0, 2.0)
     assert small < 0.2 and large > 1
-    c = duffing.harmonic_orders(1.5, 1.0, 0.2, 0.1, 0.05)
-    np.testing.assert_allclose(small, (abs(c[14]) / abs(c[12])) ** 0.5, rtol=1e-14)
+    c = np.abs(duffing.harmonic_orders(1.5, 1.0, 0.2, 0.1, 0.05))
+    # the all-orders estimate: the largest root ratio from the two lowest nonzero orders (1, 3)
+    expected = max((c[j - 1] / c[i - 1]) ** (1 / (j - i)) for i in (1, 3) for j in range(i + 2, 16, 2))
+    np.testing.assert_allclose(small, expected, rtol=1e-14)
 
 
 @pytest.mark.parametrize(
@@ -340,7 +342,7 @@ def test_convergence_indicator():
         (lambda: duffing.harmonic(1.0, "x", 0.1, 0.1, 0.1), r"`k` must be a real number or an array of them; got dtype"),
         (lambda: duffing.harmonic(1.0, 1.0, 0.1, 10**400, 0.1), r"`a` = 1000.* is too large for float64"),
         (lambda: duffing.H2("s", 1.0, 1.0, 0.1, 0.1), r"`s1` must be a complex number or an array of them"),
-        (lambda: duffing.convergence(1.0, 1.0, 0.1, 0.1, 0.1, order=2), r"the ratio test needs two: raise `order`"),
+        (lambda: duffing.convergence(1.0, 1.0, 0.1, 0.1, 0.1, order=2), r"the indicator needs two: raise `order`"),
     ],
 )
 def test_argument_errors(call, match):

@@ -187,11 +187,11 @@ SHIFTED = DER.ode  # x'' + zeta x' + 2 a y_e**2 x + 3 a y_e x**2 + a x**3 = u
 def test_engine_equals_brute_force_on_the_shifted_model(n):
     """(b) Ring-expanded c_n(m) of the recursion == plain sum over the 2**n input tuples."""
     hs = vs.harmonic_series(SHIFTED, 5)
-    ring = hs._expanded
+    ex = hs.expansion
     static = 1 / SHIFTED.L.subs(SHIFTED.s, 0)
     for m in range(-n, n + 1):
         brute = vs.brute_force_contribution(SHIFTED, n, m)
-        ours = ring[(n, m)].as_expr() if (n, m) in ring else sp.Integer(0)
+        ours = ex.expression(ex.polynomial(n, m))
         # the brute force writes 1/L(0) = 1/(2 a y_e**2) out instead of G_0: compare with it explicit
         assert sp.expand((ours - brute).subs(G(0), static)) == 0, (n, m)
     assert hs.contribution(2, 0) != 0  # the quadratic term: a static offset at order 2

@@ -7,7 +7,7 @@ must return the same arrays to 1e-15 relative (``assert_allclose(rtol=1e-15, ato
 except ``convergence`` (its indicator is redesigned on purpose, issue 11) and the
 compliant joint's harmonic-balance extra (``amplitude_hb*``, rewritten as a generic
 extension). The numba modules compile on first call (minutes for everything): the
-default run checks ``H1..H3`` and ``harmonic`` at ``MAX_ORDER`` for every ``m``; the
+default run checks ``H1..H3`` and ``harmonic`` at ``MAX_ORDER`` for ``m = 1``; the
 full comparison is marked slow.
 """
 
@@ -34,7 +34,8 @@ def _reference_script():
 
 REF = _reference_script()
 SNAPSHOT = dict(np.load(DATA / "generated_reference.npz"))
-MODULES = REF.modules(ROOT)
+#: the modules the snapshot holds (a derivation added after it, e.g. double_well, has none)
+MODULES = [(k, p) for k, p in REF.modules(ROOT) if any(s.startswith(k + "|") for s in SNAPSHOT)]
 NUMPY = [(k, p) for k, p in MODULES if k.startswith("numpy/")]
 NUMBA = [(k, p) for k, p in MODULES if k.startswith("numba/")]
 
@@ -65,7 +66,7 @@ def _subset(mod, seed: int = 1234) -> dict[str, np.ndarray]:
     out = {}
     for n in range(1, min(mod.MAX_ORDER, 3) + 1):
         out[f"H{n}"] = np.asarray(getattr(mod, f"H{n}")(*REF.kernel_points(n, rng), **kargs))
-    for m in (m for m in mod.HARMONICS if m in mod.NONZERO_ORDERS):
+    for m in (1,):  # one compiled body per module in the default run (numba compiles on first call)
         out[f"harmonic|m={m}|order={mod.MAX_ORDER}"] = np.asarray(mod.harmonic(**args, m=m, order=mod.MAX_ORDER))
     return out
 

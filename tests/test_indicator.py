@@ -271,6 +271,7 @@ def test_convergence_template_renders_a_working_function():
     namespace = {
         "np": np, "ArgumentError": ArgumentError, "MAX_ORDER": 7, "ARGUMENTS": ("Omega", "a", "Q0"),
         "NONZERO_ORDERS": {1: ODD, 2: ()}, "_HARMONIC_ORDERS": {1: "c1", 2: "c2"},
+        "_where_stable": lambda r, values, fill=np.nan: r,  # the module's stability mask: all stable here
         "_check_order": lambda order: order, "_check_m": lambda m, minimum=None: m, "_real": lambda name, x: x,
         "_run": lambda body, names, values, extra, rows, post: post(
             rows_of[body][:rows] * (1.0 + 0.0 * values[0])),

@@ -105,6 +105,10 @@ def test_in_place_chain_never_touches_inputs_and_handles_real_leaves():
     assert _nested_assign(printer, "_c", z * (2 + w * x)) is None  # one level: the plain path
 
 
+#: argument ranges where a module's arguments must be physical (joint: d > r) or its series exists (double well: k < 0)
+SPECIAL_RANGES = {"double_well": {"k": (-1.2, -0.3)}, "compliant_joint": {"r": (0.3, 0.6), "d": (0.7, 1.2)}}
+
+
 @pytest.mark.parametrize("name", MODULES)
 def test_truncated_bodies_equal_the_per_order_sum(name):
     """``harmonic`` (nested bodies / recursion) against ``harmonic_orders`` (one form per order), every m and order."""
@@ -113,7 +117,7 @@ def test_truncated_bodies_equal_the_per_order_sum(name):
     n = 64
     args = []
     for arg in mod.ARGUMENTS:
-        ranges = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2), **({"k": (-1.2, -0.3)} if name == "double_well" else {})}
+        ranges = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2), **SPECIAL_RANGES.get(name, {})}
         lo, hi = ranges.get(arg, (0.3, 1.2))
         args.append(rng.uniform(lo, hi, n))
     for m in mod.HARMONICS:
@@ -139,7 +143,7 @@ def test_evaluators_never_modify_their_inputs(name):
     for shapes in layouts:
         args = []
         for i, arg in enumerate(mod.ARGUMENTS):
-            lo, hi = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2)}.get(arg, (0.3, 1.2))
+            lo, hi = {"Omega": (0.2, 3.0), "Q0": (0.01, 0.2), **SPECIAL_RANGES.get(name, {})}.get(arg, (0.3, 1.2))
             shape = shapes[i % len(shapes)]
             args.append(rng.uniform(lo, hi, shape) if shape else np.float64(rng.uniform(lo, hi)))
         copies = [np.copy(x) for x in args]

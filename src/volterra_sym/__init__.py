@@ -27,6 +27,7 @@ from ._derivation import Derivation
 from ._equilibria import Equilibrium, about, equilibria, stability_condition
 from ._progress import set_progress
 from .errors import CodegenError, ModelError, NonPolynomialError, OrderError, VolterraError
+from ._indicator import convergence_ratio
 from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
 from ._mhb import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
 from ._model import Monomial, PolynomialODE, s_symbols
@@ -37,6 +38,7 @@ from ._sweep import grid, sweep
 __version__ = "0.1.0"
 
 __all__ = [
+    "convergence_ratio",
     "harmonic_balance",
     "frequency_response",
     "parameter_response",
