@@ -41,8 +41,8 @@ $(VENV)/.stamp-docs: $(STAMP)
 
 docs: $(VENV)/.stamp-docs
 	test -f build/paper/report.md || $(MAKE) paper
-	$(BIN)/sphinx-build -W --keep-going -q -b html docs build/docs
-	$(BIN)/sphinx-build -W --keep-going -q -b doctest docs build/docs-doctest
+	PYTHONPATH=$(CURDIR) $(BIN)/sphinx-build -W --keep-going -q -b html docs build/docs
+	PYTHONPATH=$(CURDIR) $(BIN)/sphinx-build -W --keep-going -q -b doctest docs build/docs-doctest
 	$(BIN)/python docs/_tools/check_links.py build/docs
 
 ## bench: benchmarks (ratios measured in one run; never timed tests)

@@ -122,6 +122,48 @@ def make_plain_loop(body):
     return plain
 
 
+def _compile_and_check(args) -> dict:
+    """Compile the numba kernels and check them against the numpy module (2000 points)."""
+    t0 = time.perf_counter()
+    hand = make_hand_fused()
+    plain = make_plain_loop(duffing_nb._s_c1)
+    p = points(2000, seed=1)
+    for order in args.orders:
+        ref = duffing.harmonic(*p, m=1, order=order)
+        out = np.empty(2000, np.complex128)
+        hand(order, *p, out)
+        err_hand = float(np.max(np.abs(out - ref) / np.abs(ref)))
+        plain(order, *p, out)
+        err_plain = float(np.max(np.abs(out - ref) / np.abs(ref)))
+        got = duffing_nb.harmonic(*p, m=1, order=order)
+        err_nb = float(np.max(np.abs(got - ref) / np.abs(ref)))
+        assert max(err_nb, err_plain) < 1e-12 and err_hand < 1e-10, (err_nb, err_plain, err_hand)
+        print(f"order {order}: max relative difference to numpy: numba backend {err_nb:.1e}, plain loop "
+              f"{err_plain:.1e}, hand-fused {err_hand:.1e} (a different summation order)")
+    print(f"numba compilation (all kernels, both orders): {time.perf_counter() - t0:.1f} s")
+    return {"hand": hand, "plain": plain}
+
+
+def _memory(args, kernels: dict, have_nb: bool) -> None:
+    """Peak memory per call of each evaluator (tracemalloc)."""
+    print("\npeak memory per call (tracemalloc; maxrss is the process high-water mark)")
+    order = min(args.orders)
+    for n in args.memory_points:
+        p = points(n)
+        out = np.empty(n, np.complex128)
+        row = {"numpy": lambda: duffing.harmonic(*p, m=1, order=order), "bare H1": lambda: bare_h1(p[0], p[1], p[2])}
+        if have_nb:
+            row["numba"] = lambda: duffing_nb.harmonic(*p, m=1, order=order)
+            row["plain loop"] = lambda: kernels["plain"](order, *p, out)
+        parts = []
+        for name, fn in row.items():
+            peak, rss = peak_memory(fn)
+            parts.append(f"{name} {mib(peak)} ({peak / n:.0f} B/pt)")
+        print(f"  {n:.0e} points, order {order}: " + "; ".join(parts) + f"; maxrss {mib(rss)}")
+        p = out = None  # release before the next size
+    print("  (inputs: 5 float64 arrays, 40 B/point, not counted; the complex128 result is 16 B/point)")
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, nargs="+", default=[10**6, 10**7])
@@ -136,26 +178,7 @@ def main(argv=None) -> dict:
     have_nb = nb is not None
     if not have_nb:
         print("numba not installed: compiled cases skipped (pip install 'volterra-sym[numba]')")
-    kernels = {}
-    if have_nb:
-        t0 = time.perf_counter()
-        hand = make_hand_fused()
-        plain = make_plain_loop(duffing_nb._s_c1)
-        p = points(2000, seed=1)
-        for order in args.orders:
-            ref = duffing.harmonic(*p, m=1, order=order)
-            out = np.empty(2000, np.complex128)
-            hand(order, *p, out)
-            err_hand = float(np.max(np.abs(out - ref) / np.abs(ref)))
-            plain(order, *p, out)
-            err_plain = float(np.max(np.abs(out - ref) / np.abs(ref)))
-            got = duffing_nb.harmonic(*p, m=1, order=order)
-            err_nb = float(np.max(np.abs(got - ref) / np.abs(ref)))
-            assert max(err_nb, err_plain) < 1e-12 and err_hand < 1e-10, (err_nb, err_plain, err_hand)
-            print(f"order {order}: max relative difference to numpy: numba backend {err_nb:.1e}, plain loop "
-                  f"{err_plain:.1e}, hand-fused {err_hand:.1e} (a different summation order)")
-        print(f"numba compilation (all kernels, both orders): {time.perf_counter() - t0:.1f} s")
-        kernels = {"hand": hand, "plain": plain}
+    kernels = _compile_and_check(args) if have_nb else {}
     results = {}
     for n in args.points:
         p = points(n)
@@ -190,23 +213,8 @@ def main(argv=None) -> dict:
                 print(f"  numpy / numba         = {t['numpy'][0] / t['numba'][0]:6.2f}   "
                       f"(numba on {nb.get_num_threads()} threads)")
                 print(f"  numba / bare H1       = {t['numba'][0] / t['bare H1'][0]:6.2f}")
-        del p, out
-    print("\npeak memory per call (tracemalloc; maxrss is the process high-water mark)")
-    order = min(args.orders)
-    for n in args.memory_points:
-        p = points(n)
-        out = np.empty(n, np.complex128)
-        row = {"numpy": lambda: duffing.harmonic(*p, m=1, order=order), "bare H1": lambda: bare_h1(p[0], p[1], p[2])}
-        if have_nb:
-            row["numba"] = lambda: duffing_nb.harmonic(*p, m=1, order=order)
-            row["plain loop"] = lambda: kernels["plain"](order, *p, out)
-        parts = []
-        for name, fn in row.items():
-            peak, rss = peak_memory(fn)
-            parts.append(f"{name} {mib(peak)} ({peak / n:.0f} B/pt)")
-        print(f"  {n:.0e} points, order {order}: " + "; ".join(parts) + f"; maxrss {mib(rss)}")
-        del p, out
-    print("  (inputs: 5 float64 arrays, 40 B/point, not counted; the complex128 result is 16 B/point)")
+        p = out = None  # release before the next size
+    _memory(args, kernels, have_nb)
     return results
 
 

@@ -10,7 +10,7 @@ import sympy as sp
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
-from conftest import D, a, b, c, derivative_nonlinearity, duffing, g, helmholtz, input_nonlinearity, k, m, t, third_order, u, y, zeta
+from conftest import D, a, b, c, derivative_nonlinearity, duffing, g, helmholtz, input_nonlinearity, k, m, third_order, u, y, zeta
 from volterra_sym import CodegenError, ModelError, PolynomialODE, VolterraError
 from volterra_sym.balance import (
     AMP,
@@ -114,7 +114,6 @@ def test_mass_normalisation_gives_the_same_roots():
 
 
 def test_linear_oscillator_is_exact():
-    s = sp.Symbol("s")
     hb = HarmonicBalance(PolynomialODE(m * D(y, 2) + c * D(y) + k * y - u - b * D(u), y, u))
     assert hb.degree == 1
     Om = np.linspace(0.2, 3.0, 15)

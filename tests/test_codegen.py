@@ -3,7 +3,6 @@ in-memory path, and the generated-module contract (dtypes, broadcasting, errors)
 
 from __future__ import annotations
 
-import dataclasses
 import importlib
 
 import numpy as np
@@ -11,7 +10,7 @@ import pytest
 import sympy as sp
 
 import volterra_sym as vs
-from conftest import ALL, D, a, k, t, u, y, zeta
+from conftest import ALL, D, a, k, u, y, zeta
 from volterra_sym.codegen import StrictNumPyPrinter, compile_module, render_module
 from volterra_sym.codegen.straight import straight_line
 from volterra_sym._derivation import Derivation

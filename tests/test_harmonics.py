@@ -155,7 +155,7 @@ def test_harmonic_value_broadcasts_arrays_and_program_evaluates_conjugates():
 
 def _rational_coefficient_ode():
     """y'' + zeta y' + k y + b y**2 + a/(1 + k) y**3 = u: a coefficient not polynomial in the parameters."""
-    from conftest import D, b, k, t, u, y, zeta
+    from conftest import D, b, k, u, y, zeta
 
     return PolynomialODE(D(y, 2) + zeta * D(y) + k * y + b * y**2 + a / (1 + k) * y**3 - u, y, u)
 

@@ -156,7 +156,7 @@ def test_evaluators_never_modify_their_inputs(name):
 
 def test_explicit_forms_are_the_factored_expansion_and_absent_for_rational_coefficients():
     """The per-order forms equal the brute-force tuple sum; a coefficient a/(1 + k) leaves the recursion alone."""
-    from conftest import D, a, k, t, u, y, zeta
+    from conftest import D, a, k, u, y, zeta
     from volterra_sym import PolynomialODE, brute_force_contribution
 
     ode = ALL["helmholtz"]()

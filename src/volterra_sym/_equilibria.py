@@ -30,6 +30,7 @@ from typing import Mapping
 import numpy as np
 import sympy as sp
 
+from ._stability import hurwitz_conditions
 from .errors import ModelError
 from ._model import S, PolynomialODE
 
@@ -194,26 +195,12 @@ def shifted(ode: PolynomialODE, y0: sp.Expr) -> PolynomialODE:
 
 
 def stability_condition(L: sp.Expr) -> sp.Basic:
-    """Routh-Hurwitz stability of ``L(s)`` (all roots in ``Re s < 0``), Lienard-Chipart form.
+    """Routh-Hurwitz stability of ``L(s)`` (all roots in ``Re s < 0``) as a sympy Boolean.
 
-    With ``L = a_n s**n + ... + a_0``: every ``a_i > 0`` (after making ``a_n``
-    positive when it is a number), and the Hurwitz determinants ``Delta_{n-1},
-    Delta_{n-3}, ... > 0`` down to ``Delta_2``. For ``n <= 2`` this is just the
-    coefficients' signs. Returns a sympy Boolean (``True``/``False`` when decided).
+    The conjunction of :func:`volterra_sym._stability.hurwitz_conditions` (each
+    ``> 0``), simplified; ``True``/``False`` when decided.
     """
-    coeffs = sp.Poly(L, S).all_coeffs()[::-1]  # a_0, ..., a_n
-    n = len(coeffs) - 1
-    if coeffs[n].is_number and coeffs[n] < 0:
-        coeffs = [-c for c in coeffs]
-    conds = [sp.simplify(c) > 0 for c in coeffs]
-
-    def a(i: int) -> sp.Expr:
-        return coeffs[i] if 0 <= i <= n else sp.Integer(0)
-
-    for k in range(n - 1, 1, -2):
-        hurwitz = sp.Matrix(k, k, lambda i, j: a(n - 2 * j + i - 1))
-        conds.append(sp.simplify(hurwitz.det()) > 0)
-    return sp.simplify(sp.And(*conds))
+    return sp.simplify(sp.And(*(sp.simplify(c) > 0 for c in hurwitz_conditions(L, S))))
 
 
 def _numeric_values(ode: PolynomialODE, values: Mapping) -> PolynomialODE:

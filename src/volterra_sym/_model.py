@@ -28,9 +28,9 @@ from ._model_checks import (
     check_constant,
     check_functions,
     check_reserved_names,
-    hurwitz_stable,
     is_complex,
 )
+from ._stability import is_stable
 from ._validation import check_positive_int
 from .errors import ModelError, NonPolynomialError, VolterraError
 
@@ -291,8 +291,8 @@ class PolynomialODE(Printable):
         """Refuse a numeric ``L(s)`` with a root of real part >= 0 (no series exists about y = 0)."""
         if self.L.free_symbols - {S}:
             return  # symbolic coefficients: the stability conditions are the generated code's
-        coeffs = sp.Poly(self.L, S).all_coeffs()
-        if hurwitz_stable(coeffs):
+        exact = self.L.xreplace({f: sp.Rational(f) for f in self.L.atoms(sp.Float)})  # exact: a zero is marginal
+        if is_stable(exact, S):
             return
         roots = ", ".join(sp.sstr(sp.N(r, 4)) for r in sp.Poly(self.L, S).nroots(n=15))
         raise ModelError(

@@ -11,7 +11,6 @@ unstable or marginal equilibrium).
 from __future__ import annotations
 
 import numbers
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
@@ -26,7 +25,6 @@ __all__ = [
     "check_reserved_names",
     "check_constant",
     "is_complex",
-    "hurwitz_stable",
 ]
 
 
@@ -114,27 +112,6 @@ def is_complex(c: sp.Expr) -> bool:
         return c.is_real is False
     real = c.xreplace({p: sp.Dummy(p.name, real=True) for p in c.free_symbols})
     return sp.simplify(sp.im(real)) != 0
-
-
-def _positive(x: sp.Expr) -> bool:
-    positive = sp.sympify(x).is_positive
-    return bool(sp.N(x, 50) > 0) if positive is None else bool(positive)
-
-
-def hurwitz_stable(coeffs: Sequence[sp.Expr]) -> bool:
-    """Whether every root of the polynomial (numeric ``coeffs``, highest power first) has real
-    part < 0: the Routh array's first column is positive (exact arithmetic; a zero is marginal)."""
-    a = [sp.sympify(c).xreplace({f: sp.Rational(f) for f in sp.sympify(c).atoms(sp.Float)}) for c in coeffs]
-    if not _positive(a[0]):
-        a = [-c for c in a]
-    n, m = len(a) - 1, (len(a) + 1) // 2
-    prev, cur = (a[0::2] + [0] * m)[:m], (a[1::2] + [0] * m)[:m]
-    for _ in range(n):
-        if not _positive(cur[0]):
-            return False
-        nxt = [sp.cancel((cur[0] * prev[j + 1] - prev[0] * cur[j + 1]) / cur[0]) for j in range(m - 1)]
-        prev, cur = cur, [*nxt, 0]
-    return True
 
 
 def as_value(value: object, name: object) -> sp.Expr:
