@@ -17,6 +17,8 @@ benchmark                   what (issue)                                        
 ``bench_balance.py``        vectorised harmonic balance vs numpy.roots (6.3)    defaults (10^6 points)
 ``bench_simulation.py``     paper simulation vs evaluators, 200x200 map (6.4)   16 simulated points
 ``bench_memory.py``         peak memory vs grid size; 10^8 points chunked (6.5) defaults (64 MiB budget)
+``bench_symbolic.py``       compile_module / HarmonicSeries.total speed (10)     defaults
+``bench_mhb.py``            multi-harmonic balance curve vs simulation (14)      defaults
 ==========================  ==================================================  =========
 """
 
@@ -43,6 +45,8 @@ BENCHMARKS = [
     ("bench_balance.py", [], 150),
     ("bench_simulation.py", ["--sample", "16"], 150),
     ("bench_memory.py", [], 150),
+    ("bench_symbolic.py", [], 240),
+    ("bench_mhb.py", [], 150),
 ]
 
 

@@ -158,7 +158,7 @@ def _cut_claims(cut: dict) -> list[dict]:
         "\"The amplitude calculated using the Volterra expansion diverges for low tensions at this frequency\"",
         (f"convergence indicator rho (orders 11-21) > 1 for F <= {div.max():.4f} N at 0.5 Hz" if div.size
          else "rho < 1 at every simulated tension at 0.5 Hz"),
-        "rho = (|c_21(1)|/|c_11(1)|)^(1/10) from the generated module (equal to the engine's harmonic program to "
+        "rho = max (|c_j(1)|/|c_i(1)|)^(1/(j-i)), i in (11, 13), i < j <= 21 (volterra_sym.convergence_ratio) from the generated module (equal to the engine's harmonic program to "
         f"1e-10, tests/test_joint.py); relative error of the order-7 truncation vs simulation at the lowest tension "
         f"{c05['Fs'][0]:.3g} N: {rel(c05['v7_s'], c05['sim_conv'])[0]:.2e}"))
     return out
@@ -340,7 +340,7 @@ def make_figures(out: Path, jn: dict, mp: dict, cut: dict, vg: dict) -> dict:
     rel = vg["rel"]
     iw = np.unravel_index(np.nanargmax(rel), rel.shape)
     figs["Validity map"] = (path, (
-        "Left: the convergence indicator rho = (|c_21(1)|/|c_11(1)|)^(1/10) of the Volterra series (generated "
+        "Left: the convergence indicator rho = max (|c_j(1)|/|c_i(1)|)^(1/(j-i)), i in (11, 13), i < j <= 21 (volterra_sym.convergence_ratio) of the Volterra series (generated "
         "module, `convergence`); the series converges where rho < 1 (blue) and diverges in the red corner of low "
         "frequency and low tension. Right: where the Duffing (cubic Taylor) model departs from the exact torque: "
         f"colour = relative amplitude difference of converged simulations of the two models on a "

@@ -2319,7 +2319,7 @@ def convergence_ratio(c, nonzero, terminates=False):
 
 
 def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
-    """Estimated ``Q0 / R`` of the series for ``c(m)``: below 1 where it converges.
+    """Estimated ``Q0 / R`` of the series for ``c(m)``: below 0.5 trust the truncation.
 
     ``c(m) = sum_n c_n(m)`` is a power series in ``Q0`` with radius of convergence ``R``
     (set by the nearest singularity, e.g. the fold that ends the small-amplitude
@@ -2332,7 +2332,9 @@ def convergence(Omega, k, zeta, a, Q0, *, m=1, order=MAX_ORDER):
     so an accidentally small order cannot make it dip. Below 0.5 the truncation at
     ``order`` is within 10 % of a converged simulation on the validation battery of
     ``tests/test_indicator.py``; at or above 1 the series diverges and no truncation
-    can be trusted. ``0.0`` where the series terminates (``SERIES_TERMINATES[m]``: the
+    can be trusted. Between 0.5 and 1 nothing is proven: next to a fold the estimate
+    reads only 0.72-0.78 of the true ratio, so a reading of 0.8 can belong to a series
+    that diverges. ``0.0`` where the series terminates (``SERIES_TERMINATES[m]``: the
     truncation is exact), ``inf`` where a vanishing order leaves it undetermined,
     ``nan`` where an input is nan, ``inf`` where no series exists (the
     Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
