@@ -337,14 +337,6 @@ def kernel_value(
 
 
 def _param_env(ode: PolynomialODE, values: Mapping[sp.Symbol | str, float], scalar: bool = True) -> dict:
-    names = {p.name: p for p in ode.params}
-    env = {}
-    for key, val in values.items():
-        sym = names.get(key) if isinstance(key, str) else key
-        if sym not in ode.params:
-            raise ModelError(f"unknown parameter {key!r}; the parameters are {list(names)}")
-        env[sym] = complex(val) if scalar else val
-    missing = [p.name for p in ode.params if p not in env]
-    if missing:
-        raise ModelError(f"missing value(s) for parameter(s) {', '.join(missing)}")
-    return env
+    """Every parameter's value (complex scalars, or as given), through the model's one check."""
+    env = ode.parameter_values(values, complete=True)
+    return {sym: complex(val) if scalar else val for sym, val in env.items()}
