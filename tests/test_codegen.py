@@ -94,7 +94,7 @@ def test_derivation_defaults_and_kernel_arguments():
         ({"name": "not valid"}, "not a valid Python identifier"),
         ({"name": "_x"}, "starts with '_'"),
         ({"name": "order"}, "clashes with a name"),
-        ({"orders": 0}, "`orders` must be an integer from 1 to 40"),
+        ({"orders": 0}, "`orders` must be an integer from 1 to 25"),
         ({"harmonics": (-1,)}, "`harmonics` must be non-negative integers"),
         ({"harmonics": (5,), "orders": 3}, "harmonic m first appears at order m"),
         ({"params": ("k", "a")}, "must list each ODE parameter exactly once"),

@@ -126,12 +126,22 @@ def _expression(key: str, value: object, names: Sequence[str]) -> sp.Expr:
     return expr
 
 
+#: Highest ``orders`` accepted: generation time grows like ``N**5.7`` (measured, bench/bench_symbolic.py)
+MAX_ORDERS = 25
+_TOO_HIGH = (
+    f": code generation grows like N**5.7 (the quadratic + cubic oscillator took 22 s at order 15 and "
+    f"152 s at 21 on 2 cores), so orders above {MAX_ORDERS} would take well over ten minutes. For a "
+    f"sharper series estimate use harmonic_value(..., order=N) (the numeric recursion, any order)"
+)
+
+
 def _check_fields(der: "Derivation") -> None:
     """Type checks of the plain fields of ``der`` (CodegenError naming the field)."""
     if not isinstance(der.ode, PolynomialODE):
         raise CodegenError(f"`ode` must be a PolynomialODE; got {type(der.ode).__name__}")
-    if not is_integer(der.orders) or not 1 <= der.orders <= 40:
-        raise CodegenError(f"`orders` must be an integer from 1 to 40; got {der.orders!r}")
+    if not is_integer(der.orders) or not 1 <= der.orders <= MAX_ORDERS:
+        raise CodegenError(f"`orders` must be an integer from 1 to {MAX_ORDERS}; got {der.orders!r}"
+                           + (_TOO_HIGH if is_integer(der.orders) and der.orders > MAX_ORDERS else ""))
     for fld in ("source", "description"):
         if not isinstance(getattr(der, fld), str):
             raise CodegenError(f"`{fld}` must be a string; got {type(getattr(der, fld)).__name__}")
@@ -170,7 +180,7 @@ class Derivation:
         :attr:`PolynomialODE.params`). Must list every parameter exactly once. No
         parameter may be named ``Omega`` or ``Q0`` (the forcing's names).
     orders : int
-        Highest order (1 to 40; Python or numpy integer) ``N`` generated: kernels ``H1..HN`` and harmonic truncations up
+        Highest order (1 to 25, :data:`MAX_ORDERS`; Python or numpy integer) ``N`` generated: kernels ``H1..HN`` and harmonic truncations up
         to total order ``N``.
     harmonics : sequence of int
         Harmonics ``m >= 0`` (a sequence even for one: ``(1,)``) whose coefficient ``c(m)`` is generated. The module also
