@@ -10,7 +10,7 @@ For the Duffing oscillator ``y'' + zeta y' + k y + a y^3 = u`` and odd orders
   ``c(1)`` (the closed form of the first harmonic as a straight-line program), and
   ``count_ops`` of the single flattened expression of ``c_N(1)`` (unexpanded; ``N <= 11``
   only, as that tree grows exponentially);
-* ``generate`` -- :func:`volterra_sym.codegen.emit.render_module` of a derivation with
+* ``generate`` -- :func:`volterra_sym.codegen._emit.render_module` of a derivation with
   ``orders=N, harmonics=(1,)`` (engine, kernels ``H1..HN``, CSE, printing, templates):
   seconds, module bytes and lines;
 * ``brute``    -- :func:`volterra_sym.brute_force_contribution` (the symbolic sum of
@@ -43,8 +43,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine_line  # noqa: E402
 
 from volterra_sym import PolynomialODE, brute_force_contribution, harmonic_program  # noqa: E402
-from volterra_sym.codegen.derive import load_derivation  # noqa: E402
-from volterra_sym.codegen.emit import render_module  # noqa: E402
+from volterra_sym.codegen._derive import load_derivation  # noqa: E402
+from volterra_sym.codegen._emit import render_module  # noqa: E402
 from volterra_sym._derivation import Derivation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -35,7 +35,7 @@ from volterra_sym._program import interpret  # noqa: E402
 from volterra_sym._symbols import inverse_index  # noqa: E402
 from volterra_sym._expansion import Poly  # noqa: E402
 from volterra_sym.codegen import compile_module  # noqa: E402
-from volterra_sym.codegen.derive import load_derivation  # noqa: E402
+from volterra_sym.codegen._derive import load_derivation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 OSCILLATORS = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from volterra_sym._cli import build_parser, main
-from volterra_sym.codegen.derive import derive, load_derivation
+from volterra_sym.codegen._derive import derive, load_derivation
 from volterra_sym.errors import CodegenError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -126,7 +126,7 @@ def test_atomic_write_leaves_old_file_on_failure(project, monkeypatch):
     assert main(["derive", str(project / "derivations"), "--out", str(out)]) == 0
     before = (out / "good.py").read_bytes()
     (project / "derivations" / "good.py").write_text(GOOD.format(name="good").replace("orders=3", "orders=5"))
-    import volterra_sym.codegen.emit as emit
+    import volterra_sym.codegen._emit as emit
 
     def boom(*a, **k):
         raise OSError("disk full")

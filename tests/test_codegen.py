@@ -12,7 +12,7 @@ import sympy as sp
 import volterra_sym as vs
 from conftest import ALL, D, a, k, u, y, zeta
 from volterra_sym.codegen import StrictNumPyPrinter, compile_module, render_module
-from volterra_sym.codegen.straight import straight_line
+from volterra_sym.codegen._straight import straight_line
 from volterra_sym._derivation import Derivation
 from volterra_sym.errors import CodegenError
 
@@ -155,7 +155,7 @@ def test_in_memory_source_is_the_file_text_for_the_same_derivation():
     """``make derive`` and the in-memory path share one code path: the same text."""
     from pathlib import Path
 
-    from volterra_sym.codegen.derive import load_derivation
+    from volterra_sym.codegen._derive import load_derivation
 
     root = Path(__file__).resolve().parents[1]
     der = load_derivation(root / "derivations" / "duffing.py")

@@ -20,7 +20,7 @@ from numpy.testing import assert_allclose
 import volterra_sym as vs
 from volterra_sym import ModelError, PolynomialODE, about, equilibria, stability_condition
 from volterra_sym.codegen import compile_module
-from volterra_sym.codegen.derive import load_derivation
+from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.generated import double_well as dw
 from volterra_sym._harmonics import G
 

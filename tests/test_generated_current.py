@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from volterra_sym.codegen.derive import derivation_files, derive, load_derivation
-from volterra_sym.codegen.emit import render_module
+from volterra_sym.codegen._derive import derivation_files, derive, load_derivation
+from volterra_sym.codegen._emit import render_module
 
 ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable

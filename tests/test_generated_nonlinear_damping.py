@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 import volterra_sym as vs
-from volterra_sym.codegen.derive import load_derivation
+from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.generated import nonlinear_damping as mod
 from volterra_sym._harmonics import G
 from volterra_sym._simulate import simulate_ode

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from volterra_sym.codegen.nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
-from volterra_sym.codegen.explicit import explicit_contributions
-from volterra_sym.codegen.printer import StrictNumPyPrinter
-from volterra_sym.codegen.straight import Line, _nested_assign, block_size, live_arrays
+from volterra_sym.codegen._nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
+from volterra_sym.codegen._explicit import explicit_contributions
+from volterra_sym.codegen._printer import StrictNumPyPrinter
+from volterra_sym.codegen._straight import Line, _nested_assign, block_size, live_arrays
 from conftest import ALL
 
 MODULES = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from volterra_sym.codegen.derive import derivation_files, load_derivation
-from volterra_sym.codegen.emit import compile_module
-from volterra_sym.codegen.numba_backend import NUMBA_SUBDIR, compile_numba_module, numba_available, render_numba_module
+from volterra_sym.codegen._derive import derivation_files, load_derivation
+from volterra_sym.codegen._emit import compile_module
+from volterra_sym.codegen._numba_backend import NUMBA_SUBDIR, compile_numba_module, numba_available, render_numba_module
 from volterra_sym.errors import CodegenError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -221,7 +221,7 @@ def test_operation_count_follows_the_printed_form():
     import sympy as sp
 
     from volterra_sym.codegen._cost import operation_count
-    from volterra_sym.codegen.printer import ComplexInverse
+    from volterra_sym.codegen._printer import ComplexInverse
 
     x, y, z = sp.symbols("x y z")
     cases = {

@@ -65,7 +65,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``volterra-sym``; returns the exit status."""
     args = build_parser().parse_args(argv)
     if args.command == "derive":
-        from .codegen.derive import derive
+        from .codegen._derive import derive
 
         if args.no_progress:
             from ._progress import set_progress

@@ -1,7 +1,7 @@
 """Exact expansion of the harmonic contributions ``c_n(m)`` into polynomials.
 
 The expanded closed forms (``HarmonicSeries.contribution``, and the factored low-order
-forms that code generation prints, :mod:`~volterra_sym.codegen.explicit`) are
+forms that code generation prints, :mod:`~volterra_sym.codegen._explicit`) are
 polynomials in ``G_k = 1/L(j k Omega)``, ``Omega``, ``Q0`` and the parameters. They
 are computed here, once for the whole package, by running the harmonic recursion
 (:mod:`volterra_sym._convolution`) on exact sparse polynomials.

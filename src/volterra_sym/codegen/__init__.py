@@ -1,7 +1,7 @@
 """Code generation: a derivation to standalone numpy (and numba) modules.
 
 The flow, one derivation at a time (``make derive`` / ``volterra-sym derive`` in
-:mod:`~volterra_sym.codegen.derive`, or :func:`compile_module` in memory)::
+:mod:`~volterra_sym.codegen._derive`, or :func:`compile_module` in memory)::
 
     Derivation --build_context--> ModuleContext --render_module(config)--> text --> file / module
                   (_context)                        (emit + templates)          (_output)
@@ -10,23 +10,23 @@ The flow, one derivation at a time (``make derive`` / ``volterra-sym derive`` in
   context (:class:`~volterra_sym.codegen._context.ModuleContext`: kernels, harmonic
   bodies, Routh-Hurwitz conditions from :mod:`volterra_sym._stability`, docs),
   built once per derivation from the engine programs;
-* :mod:`~volterra_sym.codegen.straight` -- grouping, CSE and scheduling of each body
-  into typed :class:`~volterra_sym.codegen.straight.Line` statements, printed by
-* :mod:`~volterra_sym.codegen.printer` -- :class:`StrictNumPyPrinter`, the strict numpy printer;
+* :mod:`~volterra_sym.codegen._straight` -- grouping, CSE and scheduling of each body
+  into typed :class:`~volterra_sym.codegen._straight.Line` statements, printed by
+* :mod:`~volterra_sym.codegen._printer` -- :class:`StrictNumPyPrinter`, the strict numpy printer;
 * :mod:`~volterra_sym.codegen._explicit_path` -- the closed-form paths of ``c(m)``
-  (factored per-order forms from :mod:`~volterra_sym.codegen.explicit`, nested
-  truncations from :mod:`~volterra_sym.codegen.nested`) where cheaper;
+  (factored per-order forms from :mod:`~volterra_sym.codegen._explicit`, nested
+  truncations from :mod:`~volterra_sym.codegen._nested`) where cheaper;
 * :mod:`~volterra_sym.codegen._cost` -- the cost model deciding that (operation
   counts of the expressions) and the cache-sized block of each body;
-* :mod:`~volterra_sym.codegen.emit` -- :class:`CodegenConfig` (one per back end),
+* :mod:`~volterra_sym.codegen._emit` -- :class:`CodegenConfig` (one per back end),
   :func:`render_module`: renders a context with ``templates/*.py.jinja``, which
   branch on the configuration;
-* :mod:`~volterra_sym.codegen.numba_backend` -- :func:`render_numba_module` (the
+* :mod:`~volterra_sym.codegen._numba_backend` -- :func:`render_numba_module` (the
   numba configuration and its fused loops), :func:`write_numba_module`,
   :func:`compile_numba_module`;
 * :mod:`~volterra_sym.codegen._output` -- :func:`write_module`, :func:`write_atomic`
   (atomic files) and :func:`compile_module` (in memory);
-* :mod:`~volterra_sym.codegen.derive` -- loading ``derivations/*.py`` and the ``derive``
+* :mod:`~volterra_sym.codegen._derive` -- loading ``derivations/*.py`` and the ``derive``
   command.
 
 Symbols that carry a meaning (``_G_m = 1/L(j m Omega)``, ``_R_m = |G_m|**2``) are
@@ -35,9 +35,10 @@ looked up in :mod:`volterra_sym._symbols`, never parsed from their names.
 
 from ._context import ModuleContext, build_context
 from ._output import compile_module, write_atomic, write_module
-from .emit import NUMBA, NUMPY, TEMPLATES, CodegenConfig, render_module, template_environment
-from .numba_backend import compile_numba_module, render_numba_module, write_numba_module
-from .printer import StrictNumPyPrinter
+from ._emit import NUMBA, NUMPY, TEMPLATES, CodegenConfig, render_module, template_environment
+from ._numba_backend import compile_numba_module, render_numba_module, write_numba_module
+from ._printer import StrictNumPyPrinter
+from ._derive import derive, load_derivation
 
 __all__ = [
     "StrictNumPyPrinter",
@@ -55,4 +56,6 @@ __all__ = [
     "compile_numba_module",
     "template_environment",
     "TEMPLATES",
+    "derive",
+    "load_derivation",
 ]

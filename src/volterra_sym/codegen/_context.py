@@ -6,7 +6,7 @@
 cheaper, an :class:`ExplicitPath` of closed forms, see
 :mod:`~volterra_sym.codegen._explicit_path`), the Routh-Hurwitz stability conditions
 and the documentation strings. Every back end renders the same context with its own
-templates (:mod:`~volterra_sym.codegen.emit`).
+templates (:mod:`~volterra_sym.codegen._emit`).
 """
 
 from __future__ import annotations
@@ -29,9 +29,9 @@ from .._stability import hurwitz_conditions
 from .._symbols import inverse_index, inverse_symbol, register
 from ._cost import harmonic_blocks
 from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator
-from .explicit import explicit_contributions
-from .printer import StrictNumPyPrinter
-from .straight import Line, Stage, straight_line
+from ._explicit import explicit_contributions
+from ._printer import StrictNumPyPrinter
+from ._straight import Line, Stage, straight_line
 
 __all__ = ["Argument", "StageContext", "KernelContext", "HarmonicEntry", "ModuleContext", "build_context"]
 
@@ -269,7 +269,7 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
     """The typed template context of ``der`` (engine programs, CSE, cost decisions, docs).
 
     ``root`` is the directory the header's derivation path is relative to. Extras
-    (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen.emit.render_module`.
+    (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen._emit.render_module`.
     """
     real = [n for n, _ in der.public]
     harm, supported, nonzero = _harmonics(der, real)

@@ -1,7 +1,7 @@
 """The cost model of generated bodies: operation counts and cache-sized blocks.
 
 Two decisions of code generation rest on it, both made on typed data (sympy
-expressions and :class:`~volterra_sym.codegen.straight.Line` records), never on
+expressions and :class:`~volterra_sym.codegen._straight.Line` records), never on
 printed text:
 
 * **which path evaluates ``c(m)``** -- the closed forms of ``c_n(m)`` are used up to
@@ -22,7 +22,7 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
-from .printer import ComplexInverse
+from ._printer import ComplexInverse
 
 __all__ = ["operation_count", "cumulative_ops", "live_arrays", "block_size", "BLOCK_BYTES", "BLOCK_MIN", "BLOCK_MAX"]
 
@@ -57,7 +57,7 @@ def _product_ops(expr: sp.Mul) -> int:
 
 
 def operation_count(expr: sp.Expr) -> int:
-    """Numpy operations of ``expr`` as printed by :class:`~volterra_sym.codegen.printer.StrictNumPyPrinter`.
+    """Numpy operations of ``expr`` as printed by :class:`~volterra_sym.codegen._printer.StrictNumPyPrinter`.
 
     Examples
     --------
@@ -84,7 +84,7 @@ def operation_count(expr: sp.Expr) -> int:
 
 
 def cumulative_ops(stages: Sequence) -> list[int]:
-    """Operations after each stage (:attr:`Stage.ops <volterra_sym.codegen.straight.Stage.ops>`, summed)."""
+    """Operations after each stage (:attr:`Stage.ops <volterra_sym.codegen._straight.Stage.ops>`, summed)."""
     total, out = 0, []
     for st in stages:
         total += st.ops

@@ -1,10 +1,10 @@
 """Closed-form paths of ``c(m)``: factored ``c_n(m)`` and nested truncations, where cheaper.
 
 The recursion over lower orders evaluates every ``c(m)``; for low truncation orders
-the closed forms of :func:`~volterra_sym.codegen.explicit.explicit_contributions`
+the closed forms of :func:`~volterra_sym.codegen._explicit.explicit_contributions`
 cost fewer operations. :func:`explicit_path` prints both kinds -- the factored
 ``c_n(m)`` one by one (``harmonic_orders``) and one nested (Horner-like) body per
-truncation order (``harmonic``, see :mod:`~volterra_sym.codegen.nested`) -- and keeps
+truncation order (``harmonic``, see :mod:`~volterra_sym.codegen._nested`) -- and keeps
 each up to the highest order where the cost model
 (:mod:`~volterra_sym.codegen._cost`) finds it cheaper than the recursion.
 """
@@ -18,9 +18,9 @@ import sympy as sp
 from .._harmonics import G
 from .._symbols import inverse_index, register
 from ._cost import cumulative_ops
-from .nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
-from .printer import ComplexInverse, StrictNumPyPrinter
-from .straight import Line, Stage, straight_line
+from ._nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
+from ._printer import ComplexInverse, StrictNumPyPrinter
+from ._straight import Line, Stage, straight_line
 
 __all__ = ["StageContext", "Truncation", "ExplicitPath", "explicit_path", "fix_denominator"]
 
@@ -149,7 +149,7 @@ def _nested_truncations(forms: dict, gmap: dict, values: dict, moduli: dict, gde
     """One straight-line body per truncation order ``N``: the nested sum of ``c_n(m)``, ``n <= N``.
 
     Bodies are kept up to the highest truncation where they cost fewer operations
-    than the recursion; each returns ``_c`` (see :mod:`~volterra_sym.codegen.nested`
+    than the recursion; each returns ``_c`` (see :mod:`~volterra_sym.codegen._nested`
     and ``straight._nested_assign``).
     """
     out = []

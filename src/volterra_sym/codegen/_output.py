@@ -1,6 +1,6 @@
 """Where rendered modules go: files written atomically, or modules compiled in memory.
 
-:func:`write_module` renders a derivation (:func:`~volterra_sym.codegen.emit.render_module`)
+:func:`write_module` renders a derivation (:func:`~volterra_sym.codegen._emit.render_module`)
 and writes it with :func:`write_atomic` (temporary file, then a rename; identical
 bytes are not rewritten); :func:`compile_module` executes the same text into a fresh
 module object (:func:`load_source`, shared with the numba back end).
@@ -29,7 +29,7 @@ def write_module(der: Derivation, out_dir: str | os.PathLike, *, root: str | os.
     The file is rewritten only when its bytes change (so ``make derive`` is idempotent
     and leaves modification times alone).
     """
-    from .emit import render_module
+    from ._emit import render_module
 
     text = render_module(der, root=root if root is not None else Path(out_dir).resolve().parent)
     return write_atomic(Path(out_dir), der.name, text)
@@ -103,7 +103,7 @@ def compile_module(
     >>> float(mod.amplitude(1.2, a=0.1, k=1.0, zeta=0.2, Q0=0.3)) > 0
     True
     """
-    from .emit import render_module
+    from ._emit import render_module
 
     if isinstance(obj, PolynomialODE):
         der = Derivation(name=name or "oscillator", ode=obj, orders=orders, harmonics=harmonics, **derivation_kwargs)

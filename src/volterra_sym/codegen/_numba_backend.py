@@ -10,15 +10,15 @@ with ``numba.njit`` and wraps it in a ``prange`` loop over the points, so one ca
 is one pass over the grid with no temporary array of the grid's size; broadcasting
 is index arithmetic over strides (no copies).
 
-The two back ends differ only by their :class:`~volterra_sym.codegen.emit.CodegenConfig`
-(:data:`~volterra_sym.codegen.emit.NUMBA` here): the shared templates leave out the
+The two back ends differ only by their :class:`~volterra_sym.codegen._emit.CodegenConfig`
+(:data:`~volterra_sym.codegen._emit.NUMBA` here): the shared templates leave out the
 ``del`` statements (which the numpy bodies use to release temporaries early and numba
 does not compile) and name the numpy entry point ``_numpy_run``, so that the module
 defines ``_run`` once, in ``numba_runtime.py.jinja``.
 
 Rendering needs no numba; importing a rendered module does. ``make derive`` writes
 the numba modules next to the numpy ones and ``make check-generated`` checks them
-(see :func:`volterra_sym.codegen.derive.derive`).
+(see :func:`volterra_sym.codegen._derive.derive`).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from .._derivation import Derivation
 from ..errors import CodegenError
 from ._context import ModuleContext
 from ._output import load_source, write_atomic
-from .emit import NUMBA, render_module
+from ._emit import NUMBA, render_module
 
 __all__ = ["NUMBA_SUBDIR", "render_numba_module", "write_numba_module", "compile_numba_module", "numba_available"]
 
@@ -60,14 +60,14 @@ def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = Non
     ----------
     der : Derivation
     root : path, optional
-        As in :func:`~volterra_sym.codegen.emit.render_module`.
+        As in :func:`~volterra_sym.codegen._emit.render_module`.
     context : ModuleContext, optional
         The context the numpy module was rendered from (built here when omitted).
 
     Raises
     ------
     CodegenError
-        As :func:`~volterra_sym.codegen.emit.render_module`.
+        As :func:`~volterra_sym.codegen._emit.render_module`.
     """
     text = render_module(der, root=root, config=NUMBA, context=context)
     try:

@@ -5,7 +5,7 @@ forcing and the parameters, and its factored form (:func:`sympy.factor_terms`: c
 ``c_5(1) = -3j/32 Q0**5 a**2 G_1**4 conj(G_1)**2 (6 G_1 + G_3 + 3 conj(G_1))``) costs
 fewer numpy operations than the recursion, which has to build every intermediate
 table. The generated evaluators use these forms for truncations up to the order
-where they stop being cheaper (decided in :mod:`~volterra_sym.codegen.emit` by
+where they stop being cheaper (decided in :mod:`~volterra_sym.codegen._emit` by
 counting the printed operations) and the recursion above it. ``harmonic`` gets one
 body per truncation order, the sum of the forms nested from the highest order
 inwards (common factors of every tail pulled out, numbers folded into the innermost

@@ -7,8 +7,8 @@ files not starting with ``_``, in sorted order) through four steps:
 1. **load** -- execute the file (:func:`load_derivation`); any failure, ``SystemExit``
    included, is reported with the file's path;
 2. **render** -- every back end's text: ``<out>/<name>.py`` (numpy,
-   :func:`~volterra_sym.codegen.emit.render_module`) and ``<out>/numba/<name>.py``
-   (:func:`~volterra_sym.codegen.numba_backend.render_numba_module`);
+   :func:`~volterra_sym.codegen._emit.render_module`) and ``<out>/numba/<name>.py``
+   (:func:`~volterra_sym.codegen._numba_backend.render_numba_module`);
 3. **verify** -- each text is compiled and executed in a throwaway module object (the
    numba one only compiled when numba is not installed): a module that does not import
    is never written;
@@ -41,8 +41,8 @@ from typing import IO, Callable, Iterable, Sequence
 from .._derivation import Derivation
 from ..errors import CodegenError, VolterraError
 from ._context import build_context
-from .emit import render_module, write_atomic
-from .numba_backend import render_numba_module
+from ._emit import render_module, write_atomic
+from ._numba_backend import render_numba_module
 
 __all__ = ["load_derivation", "derivation_files", "derive", "HEADER"]
 

@@ -2,12 +2,12 @@
 
 A truncated harmonic ``c(m) = c_1(m) + c_3(m) + ... + c_N(m)`` of low order is a sum of
 factored polynomials in ``G_k = 1/L(j k Omega)``, the forcing and the parameters
-(:mod:`~volterra_sym.codegen.explicit`). Evaluated term by term, every order repeats
+(:mod:`~volterra_sym.codegen._explicit`). Evaluated term by term, every order repeats
 the powers of its predecessors; nested, ``g_1 (u_1 + g_3 (u_3 + ...))``, each order costs
 its own polynomial and one product. These are exact sympy rewrites (each one an
-identity, tested with :func:`sympy.expand`); :mod:`~volterra_sym.codegen.emit` prints
+identity, tested with :func:`sympy.expand`); :mod:`~volterra_sym.codegen._emit` prints
 the result, one body per truncation order, with
-:func:`~volterra_sym.codegen.straight.straight_line` (``nested=True``: updated in place).
+:func:`~volterra_sym.codegen._straight.straight_line` (``nested=True``: updated in place).
 
 * :func:`nest_terms` -- common factors of every tail pulled out (:func:`sympy.factor_terms`);
 * :func:`use_moduli` -- ``G_k conj(G_k) = |G_k|**2`` as a real symbol ``R_k``;

@@ -13,7 +13,7 @@ orders). This module turns one into the body of a generated function:
    truncated evaluation can return early), each temporary just before its first
    use, in a deterministic order; temporaries are then numbered ``_tmp0, _tmp1, ...``
    in emission order;
-4. **printing** -- through :class:`~volterra_sym.codegen.printer.StrictNumPyPrinter`,
+4. **printing** -- through :class:`~volterra_sym.codegen._printer.StrictNumPyPrinter`,
    which knows which names hold real values.
 """
 
@@ -25,7 +25,7 @@ from typing import Iterable, Sequence
 import sympy as sp
 
 from ._cost import block_size, live_arrays, operation_count  # block sizing moved to _cost
-from .printer import StrictNumPyPrinter
+from ._printer import StrictNumPyPrinter
 
 __all__ = ["Line", "Stage", "straight_line", "block_size", "live_arrays"]
 

@@ -24,8 +24,8 @@ import sympy as sp
 from .._derivation import Derivation
 from ..errors import CodegenError
 from ._context import ModuleContext, build_context
-from .printer import StrictNumPyPrinter
-from .straight import straight_line
+from ._printer import StrictNumPyPrinter
+from ._straight import straight_line
 
 __all__ = ["CodegenConfig", "NUMPY", "NUMBA", "render_module", "write_module", "write_atomic", "compile_module",
            "TEMPLATES", "template_environment", "build_context"]
