@@ -35,7 +35,7 @@ from IPython.display import display
 import volterra_sym as vs
 from volterra_sym import plotting as vp
 from volterra_sym.codegen import compile_module
-from volterra_sym._simulate import simulate_ode
+from volterra_sym import simulate_ode
 
 # %% [markdown]
 # ## 1. Define the ODE

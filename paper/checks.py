@@ -22,7 +22,7 @@ import numpy as np
 import sympy as sp
 
 from volterra_sym import OMEGA, Q0, brute_force_contribution, harmonic_series, harmonic_value, kernel_value
-from volterra_sym._probing import H as linear_transfer
+from volterra_sym import H as linear_transfer
 from volterra_sym.errors import VolterraError
 from volterra_sym.balance import XSQ, HarmonicBalance
 
@@ -330,7 +330,7 @@ def _simulation_c7(sim: Callable) -> str:
     """Simulated c(1) of a Duffing oscillator vs the series with the engine's or the printed 7th order."""
     vals = {"k": 1.0, "a": 1.0, "zeta": 0.2}
     Om, q = 0.4, 0.2
-    from volterra_sym._simulate import simulate_ode
+    from volterra_sym import simulate_ode
 
     res = simulate_ode(DUFFING, vals, Om, q, method="converged", harmonics=3)
     c_sim = res.harmonic(1)

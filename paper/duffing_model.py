@@ -19,9 +19,8 @@ from typing import Sequence
 import numpy as np
 import sympy as sp
 
-from volterra_sym import OMEGA, Q0, PolynomialODE, convergence_ratio, harmonic_program, sweep
+from volterra_sym import OMEGA, Q0, PolynomialODE, SweepResult, convergence_ratio, harmonic_program, sweep
 from volterra_sym.balance import HarmonicBalance, line_of_maxima
-from volterra_sym._sweep import SweepResult
 from volterra_sym.generated import compliant_joint
 
 from paper import joint

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from volterra_sym._sweep import sweep
+from volterra_sym import sweep
 from volterra_sym.errors import SimulationError
 
 from . import figures as FIG

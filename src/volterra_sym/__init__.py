@@ -31,13 +31,15 @@ from ._indicator import convergence_ratio
 from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
 from ._mhb import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
 from ._model import Monomial, PolynomialODE, s_symbols
-from ._probing import KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
+from ._probing import H, KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
 from ._simulate import SimulationResult, simulate_ode, simulate_second_order
-from ._sweep import grid, sweep
+from ._sweep import SweepResult, grid, sweep
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "H",
+    "SweepResult",
     "convergence_ratio",
     "harmonic_balance",
     "frequency_response",
