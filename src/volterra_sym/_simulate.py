@@ -82,7 +82,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from ._validation import check_int
+from ._validation import check_int, check_real
 from .errors import SimulationError
 from ._model import S, PolynomialODE
 
@@ -237,15 +237,7 @@ def _compile(ode: PolynomialODE, params: tuple[sp.Symbol, ...]) -> tuple[Callabl
 
 def _float_values(ode: PolynomialODE, values: Mapping[sp.Symbol | str, float]) -> tuple[float, ...]:
     got = ode.parameter_values(values, complete=True)  # the one unknown/missing parameter check
-    for sym, val in got.items():
-        try:
-            z = complex(val)
-        except (TypeError, ValueError):
-            raise SimulationError(f"`values[{sym.name}]` must be a real number; got {val!r}") from None
-        if z.imag != 0 or not math.isfinite(z.real):
-            raise SimulationError(f"`values[{sym.name}]` must be a finite real number; got {val!r}")
-        got[sym] = z.real
-    return tuple(got[p] for p in ode.params)
+    return tuple(check_real(got[p], f"values[{p.name}]", error=SimulationError) for p in ode.params)
 
 
 def _decay_rate_of(L: sp.Expr, env: dict) -> float:

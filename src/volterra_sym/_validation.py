@@ -8,6 +8,7 @@ integral ones such as ``3.0``) and strings are refused.
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Iterable
 
@@ -15,7 +16,7 @@ import numpy as np
 
 from .errors import OrderError, VolterraError
 
-__all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple"]
+__all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple", "check_real"]
 
 
 def is_integer(value: object) -> bool:
@@ -73,3 +74,17 @@ def check_int_tuple(
     if not items:
         raise error(f"`{name}` must not be empty")
     return tuple(check_int(v, name, minimum=minimum, error=error, what=f"a sequence of {what}") for v in items)
+
+
+def check_real(value: object, name: str, *, positive: bool = False,
+               error: type[VolterraError] = VolterraError) -> float:
+    """``value`` as a finite real ``float`` (``> 0`` with ``positive``), or ``error`` naming ``name``."""
+    try:
+        z = complex(value)
+    except (TypeError, ValueError):
+        raise error(f"`{name}` must be a real number; got {value!r}") from None
+    if z.imag != 0 or not math.isfinite(z.real):
+        raise error(f"`{name}` must be a finite real number; got {value!r}")
+    if positive and not z.real > 0:
+        raise error(f"`{name}` must be > 0; got {z.real!r}")
+    return z.real

@@ -17,7 +17,7 @@ import sympy as sp
 
 from ..errors import ModelError, VolterraError
 from .._model import PolynomialODE
-from .._validation import check_positive_int
+from .._validation import check_positive_int, check_real
 from ._fourier import MAX_H, BalanceSystem, balance_system
 from ._newton import linear_guess, newton
 from ._stability import hill_exponents, hill_matrices
@@ -27,15 +27,7 @@ __all__ = ["BalanceProblem", "Analysis", "real_number"]
 
 def real_number(value: object, name: str, *, positive: bool = False) -> float:
     """``value`` as a finite real float, or a :class:`VolterraError` naming ``name``."""
-    try:
-        z = complex(value)
-    except (TypeError, ValueError):
-        raise VolterraError(f"`{name}` must be a real number; got {value!r}") from None
-    if z.imag != 0 or not math.isfinite(z.real):
-        raise VolterraError(f"`{name}` must be a finite real number; got {value!r}")
-    if positive and not z.real > 0:
-        raise VolterraError(f"`{name}` must be > 0; got {z.real!r}")
-    return z.real
+    return check_real(value, name, positive=positive)
 
 
 def _values(ode: PolynomialODE, values: object) -> dict[str, float]:

@@ -26,7 +26,7 @@ from .._model import S
 from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
-from .._symbols import inverse_index, inverse_symbol, register
+from .._symbols import inverse_index, register
 from ._cost import harmonic_blocks
 from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator
 from ._explicit import explicit_contributions
@@ -153,14 +153,11 @@ def _source_label(der: Derivation, root: str | os.PathLike | None) -> str:
 
 
 # ---------------------------------------------------------------------- harmonics
-def _renamed(prog, values: dict, top: int) -> tuple[list, dict, set]:
+def _renamed(prog, values: dict) -> tuple[list, dict, set]:
     """The program's assignments on private names (``_G_m`` registered), ``1/L`` as ``ComplexInverse``.
 
-    The engine's ``G_m``, ``|m| <= top``, are the registry's :func:`inverse_symbol` (registered here
-    as well, so the lookup does not depend on the engine having done it).
+    The engine's ``G_m`` are the registry's :func:`~volterra_sym._symbols.inverse_symbol`.
     """
-    for m in range(-top, top + 1):
-        inverse_symbol(m)
     rename = {}
     for s, _ in prog.assignments:
         rename[s] = sp.Symbol("_" + s.name)
@@ -192,7 +189,7 @@ def _harmonics(der: Derivation, real: list[str]) -> tuple[tuple[HarmonicEntry, .
     N = der.orders
     prog = harmonic_program(der.ode, N, conjugate=True)
     values = der.internal_values()
-    asg, rename, gsyms = _renamed(prog, values, N)
+    asg, rename, gsyms = _renamed(prog, values)
     outputs = {k: sp.sympify(v).xreplace(rename) for k, v in prog.outputs.items()}
     invariant = {der.symbol(n) for n, _ in der.public} | gsyms
     top = max(der.harmonics)
