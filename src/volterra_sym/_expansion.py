@@ -191,10 +191,13 @@ class _RingAlgebra:
     def inverse(self, m: int) -> Poly:
         return Poly({self.layout.monomial({self.gens[m]: 1}): self.domain.one})
 
-    def drive(self, m: int) -> Poly:
+    def solve(self, m: int, sums: list) -> list:
+        return [self.inverse(m) * sums[0]]
+
+    def drive(self, i: int, m: int) -> Poly:
         return Poly.sum(b * self._term(-m * m**d, w=d, q=1) for d, b in self._b.items())
 
-    def input(self, m: int, d: int) -> Poly:
+    def input(self, j: int, m: int, d: int) -> Poly:
         return self._term(-m * m**d, w=d, q=1)  # U_m = -m q
 
     def derivative(self, m: int, d: int, value: Poly) -> Poly:

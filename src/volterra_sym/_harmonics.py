@@ -99,10 +99,13 @@ class _ProgramAlgebra:
                 self._inverse[m] = self.prog.assign(inverse_symbol(m), 1 / self.ode.L.subs(S, sp.I * m * OMEGA))
         return self._inverse[m]
 
-    def drive(self, m: int) -> sp.Expr:
+    def solve(self, m: int, sums: list) -> list:
+        return [self.inverse(m) * sums[0]]
+
+    def drive(self, i: int, m: int) -> sp.Expr:
         return self.ode.B.subs(S, sp.I * m * OMEGA) * input_coeff(m)
 
-    def input(self, m: int, d: int) -> sp.Expr:
+    def input(self, j: int, m: int, d: int) -> sp.Expr:
         return (sp.I * m * OMEGA) ** d * input_coeff(m) if d else input_coeff(m)
 
     def derivative(self, m: int, d: int, value: sp.Expr) -> sp.Expr:
