@@ -24,7 +24,7 @@ class Meaning:
     """
 
     kind: str
-    index: int
+    index: int | tuple[int, ...]
 
 
 _REGISTRY: dict[sp.Symbol, Meaning] = {}
@@ -33,7 +33,7 @@ _REGISTRY: dict[sp.Symbol, Meaning] = {}
 def register(symbol: sp.Symbol, kind: str, index: int) -> sp.Symbol:
     """Record that ``symbol`` means ``(kind, index)`` and return it."""
     known = _REGISTRY.get(symbol)
-    new = Meaning(kind, int(index))
+    new = Meaning(kind, tuple(int(i) for i in index) if isinstance(index, tuple) else int(index))
     if known is not None and known != new:
         raise RuntimeError(f"internal symbol {symbol} registered as {known} and {new}")
     _REGISTRY[symbol] = new
@@ -45,12 +45,19 @@ def meaning(symbol: sp.Basic) -> Meaning | None:
     return _REGISTRY.get(symbol) if isinstance(symbol, sp.Symbol) else None
 
 
-def inverse_symbol(m: int) -> sp.Symbol:
-    """The symbol ``G_m`` standing for ``1/L(j m Omega)`` in harmonic programs."""
+def inverse_symbol(m: int | tuple[int, ...]) -> sp.Symbol:
+    """The symbol ``G_m`` standing for ``1/L(j m Omega)`` in harmonic programs.
+
+    A multi-index ``m = (m_1, ..., m_K)`` (``K`` tones) stands for ``1/L(j sum_k m_k Omega_k)``
+    and is named ``Gt_1_m2`` for ``(1, -2)``.
+    """
+    if isinstance(m, tuple):
+        name = "Gt_" + "_".join(str(x) if x >= 0 else f"m{-x}" for x in m)
+        return register(sp.Symbol(name, complex=True), "tone inverse", m)
     return register(sp.Symbol(f"G_{m}" if m >= 0 else f"G_m{-m}", complex=True), "inverse", m)
 
 
 def inverse_index(symbol: sp.Basic) -> int | None:
-    """``m`` if ``symbol`` stands for ``1/L(j m Omega)``, else ``None``."""
+    """``m`` if ``symbol`` stands for ``1/L(j m Omega)`` (one tone), else ``None``."""
     info = meaning(symbol)
     return info.index if info is not None and info.kind == "inverse" else None

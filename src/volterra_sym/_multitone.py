@@ -1,0 +1,220 @@
+"""Harmonic outputs for a multi-tone input: the one recursion over multi-indices.
+
+Conventions
+-----------
+* Input ``u(t) = sum_{k=1..K} Q_k sin(Omega_k t + phi_k)``; its lines are the
+  multi-indices ``+-e_k`` with ``U(+e_k) = -j Q_k/2 e^{j phi_k}`` and
+  ``U(-e_k) = conj(U(+e_k))``.
+* Output ``y(t) = sum_m c(m) e^{j (m.Omega) t}`` over multi-indices ``m = (m_1..m_K)``,
+  ``m.Omega = sum_k m_k Omega_k``; ``c(-m) = conj(c(m))`` for real parameters.
+* Order ``n`` contributes at ``m`` only where ``sum_k |m_k| <= n`` and
+  ``n - sum_k |m_k|`` is even.
+* Phases enter exactly as a factor: every term of ``c_n(m)`` carries
+  ``prod_k e^{j m_k phi_k}``, so ``c_n(m; phi) = c_n(m; 0) e^{j m.phi}``; the program
+  is written at zero phase and evaluators multiply by ``e^{j m.phi}``.
+* For *commensurate* tones (``Omega_k`` integer multiples of one fundamental) distinct
+  multi-indices can share a frequency: the line at that frequency is the **sum** of
+  their coefficients (the tones are then one periodic input).
+
+With ``K = 1`` the recursion performs exactly the operations of the single-tone
+:func:`~volterra_sym._harmonics.harmonic_program` (same harmonics, same order, same
+names), so its numbers are bit-identical.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+
+from ._convolution import Convolution, Harmonic
+from ._model import S, Monomial, PolynomialODE
+from ._probing import _param_env, check_ode, check_order
+from ._program import Program
+from ._progress import progress_iter
+from ._symbols import inverse_symbol
+from ._validation import check_positive_int
+from .errors import ModelError, OrderError, VolterraError
+
+__all__ = ["tone_symbols", "tone_lines", "tone_frequency", "multitone_program", "multitone_value"]
+
+#: The most tones the engine takes (the harmonics of order n grow like n^(K-1) per order).
+MAX_TONES = 6
+
+
+def tone_symbols(K: int) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
+    """The frequency and amplitude symbols ``(Omega1..OmegaK), (Q1..QK)`` of a ``K``-tone input."""
+    omegas = tuple(sp.Symbol(f"Omega{k}", real=True) for k in range(1, K + 1))
+    amps = tuple(sp.Symbol(f"Q{k}", real=True) for k in range(1, K + 1))
+    return omegas, amps
+
+
+def tone_lines(K: int) -> list[tuple[int, ...]]:
+    """The order-1 lines ``+-e_k`` of a ``K``-tone input."""
+    out = []
+    for k in range(K):
+        for sign in (1, -1):
+            out.append(tuple(sign if i == k else 0 for i in range(K)))
+    return sorted(out)
+
+
+def tone_frequency(m: tuple[int, ...], omegas) -> sp.Expr:
+    """``m.Omega = sum_k m_k Omega_k`` (works on symbols and on numbers)."""
+    return sum((mk * w for mk, w in zip(m, omegas)), sp.Integer(0))
+
+
+def _check_tones(tones: object) -> int:
+    K = check_positive_int(tones, "tones", error=OrderError, what="a positive number of tones")
+    if K > MAX_TONES:
+        raise OrderError(f"`tones` must be at most {MAX_TONES} (the lines per order grow like n^(K-1)); got {K}")
+    return K
+
+
+class _ToneAlgebra:
+    """The recursion's values for ``K`` tones as sympy expressions, every entry a program assignment."""
+
+    zero = sp.Integer(0)
+
+    def __init__(self, ode: PolynomialODE, prog: Program, K: int, conjugate: bool) -> None:
+        self.ode, self.prog, self.conj = ode, prog, conjugate
+        self.omegas, self.amps = tone_symbols(K)
+        self._inverse: dict[tuple, sp.Expr] = {}
+
+    def frequency(self, m: tuple) -> sp.Expr:
+        return tone_frequency(m, self.omegas)
+
+    def line(self, m: tuple) -> sp.Expr:
+        """``U(m)`` at zero phase: ``-+j Q_k/2`` at ``m = +-e_k``."""
+        k = next(i for i, x in enumerate(m) if x)
+        return -m[k] * sp.I * self.amps[k] / 2
+
+    def is_zero(self, value: sp.Expr) -> bool:
+        return value == 0
+
+    def inverse(self, m: tuple) -> sp.Expr:
+        if m not in self._inverse:
+            neg = tuple(-x for x in m)
+            if self.conj and next((x < 0 for x in m if x), False):
+                self._inverse[m] = sp.conjugate(self.inverse(neg))
+            else:
+                value = 1 / self.ode.L.subs(S, sp.I * self.frequency(m))
+                self._inverse[m] = self.prog.assign(inverse_symbol(m), value)
+        return self._inverse[m]
+
+    def solve(self, m: tuple, sums: list) -> list:
+        return [self.inverse(m) * sums[0]]
+
+    def drive(self, i: int, m: tuple) -> sp.Expr:
+        return self.ode.B.subs(S, sp.I * self.frequency(m)) * self.line(m)
+
+    def input(self, j: int, m: tuple, d: int) -> sp.Expr:
+        return (sp.I * self.frequency(m)) ** d * self.line(m) if d else self.line(m)
+
+    def derivative(self, m: tuple, d: int, value: sp.Expr) -> sp.Expr:
+        return (sp.I * self.frequency(m)) ** d * value
+
+    def coefficient(self, index: int, mono: Monomial) -> sp.Expr:
+        return mono.coeff
+
+    def total(self, terms: list) -> sp.Expr:
+        return sp.Add(*terms)
+
+    def name(self, label: str, value: sp.Expr) -> sp.Expr:
+        return self.prog.assign(label, value)
+
+    def conjugate(self, value: sp.Expr) -> sp.Expr:
+        return sp.conjugate(value)
+
+
+def _check_names(ode: PolynomialODE, K: int) -> None:
+    omegas, amps = tone_symbols(K)
+    reserved = {s.name for s in (*omegas, *amps)} | {"Omega", "Q0"}
+    for p in ode.params:
+        if p.name in reserved:
+            raise ModelError(
+                f"parameter name {p.name!r} is reserved for the {K}-tone forcing "
+                f"u = sum_k Q_k sin(Omega_k t + phi_k); rename it"
+            )
+
+
+def multitone_program(
+    ode: PolynomialODE, tones: int, order: int, *, conjugate: bool = False, progress: bool | None = None
+) -> Program:
+    """Straight-line program of every ``c_n(m)``, ``n <= order``, for a ``tones``-tone input.
+
+    Outputs are keyed ``(n, m)`` with ``m`` a tuple of ``tones`` integers (only the
+    nonzero-able lines: ``sum |m_k| <= n``, same parity as ``n``). The program reads
+    ``Omega1..OmegaK``, ``Q1..QK`` and the parameters, at zero phase (multiply by
+    ``exp(j m.phi)`` for phases). ``conjugate`` as for
+    :func:`~volterra_sym._harmonics.harmonic_program`.
+    """
+    ode = check_ode(ode)
+    order = check_order(order, "order")
+    K = _check_tones(tones)
+    _check_names(ode, K)
+    omegas, amps = tone_symbols(K)
+    prog = Program(inputs=(*omegas, *amps, *ode.params))
+    conv = Convolution(ode, _ToneAlgebra(ode, prog, K, conjugate), conjugate=conjugate, lines=tone_lines(K))
+    for _ in progress_iter(range(order), desc=f"{K}-tone program, order {order}", unit="order", progress=progress):
+        conv.advance()
+    prog.outputs.update(conv.Y)
+    return prog
+
+
+def _real(value: object, name: str) -> np.ndarray:
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biuf":
+        raise VolterraError(f"`{name}` must be real; got {value!r:.60}")
+    return arr.astype(float)
+
+
+def _per_tone(value: object, name: str, K: int) -> list[np.ndarray]:
+    if np.ndim(value) == 0 or len(value) != K:  # type: ignore[arg-type]
+        raise VolterraError(f"`{name}` must be a sequence of {K} values, one per tone; got {value!r:.60}")
+    return [_real(v, f"{name}[{k}]") for k, v in enumerate(value)]  # type: ignore[arg-type]
+
+
+def _harmonic(m: object, K: int) -> tuple[int, ...]:
+    if isinstance(m, (int, np.integer)) and K == 1:
+        return (int(m),)
+    if not isinstance(m, tuple) or len(m) != K or not all(isinstance(x, (int, np.integer)) for x in m):
+        raise OrderError(f"`m` must be a tuple of {K} integers (one harmonic index per tone); got {m!r}")
+    return tuple(int(x) for x in m)
+
+
+def multitone_value(
+    ode: PolynomialODE,
+    Omegas,
+    Qs,
+    values: Mapping[sp.Symbol | str, float],
+    *,
+    m: Harmonic,
+    order: int,
+    phases=None,
+    per_order: bool = False,
+):
+    """Numeric ``c(m)`` of a multi-tone input truncated at ``order`` (the interpreted program).
+
+    ``Omegas``, ``Qs`` (and ``phases``, default zeros) are sequences of ``K`` values (or
+    arrays that broadcast together), ``m`` a tuple of ``K`` integers. Returns the sum over
+    orders or, with ``per_order=True``, a dict ``n -> c_n(m)``. ``c(0, ..., 0)`` excludes
+    the equilibrium (the series' static offset only).
+    """
+    ode = check_ode(ode)
+    order = check_order(order, "order")
+    K = _check_tones(len(Omegas) if np.ndim(Omegas) or isinstance(Omegas, (list, tuple)) else 0)
+    m = _harmonic(m, K)
+    om = _per_tone(Omegas, "Omegas", K)
+    qs = _per_tone(Qs, "Qs", K)
+    ph = _per_tone([0.0] * K if phases is None else phases, "phases", K)
+    prog = multitone_program(ode, K, order)
+    omegas, amps = tone_symbols(K)
+    env = {k: np.asarray(v, dtype=complex) for k, v in _param_env(ode, values, scalar=False).items()}
+    env.update({s: v.astype(complex) for s, v in zip(omegas, om)})
+    env.update({s: v.astype(complex) for s, v in zip(amps, qs)})
+    keys = [(n, m) for n in range(1, order + 1) if prog.outputs.get((n, m), 0) != 0]
+    out = prog.pruned(keys).evaluate(env, complex)
+    shift = np.exp(1j * sum(mk * p for mk, p in zip(m, ph))) if any(m) and phases is not None else 1.0
+    res = {n: out.get((n, m), 0j) * shift for n in range(1, order + 1)}
+    return res if per_order else sum(res.values())
