@@ -51,9 +51,15 @@ __all__ = [
 ]
 
 
+#: The order of each unevaluated kernel function ``H_n`` made by :func:`H` (looked up, never parsed from names).
+_KERNEL_ORDER: dict = {}
+
+
 def H(n: int) -> sp.Function:
     """The unevaluated kernel function ``H_n`` used in relations."""
-    return sp.Function(f"H_{n}")
+    func = sp.Function(f"H_{n}")
+    _KERNEL_ORDER[func] = n
+    return func
 
 
 def check_order(n: object, name: str = "n", maximum: int | None = None) -> int:
@@ -111,9 +117,8 @@ class KernelRelation(Printable):
         """The right-hand side with every lower kernel replaced by its explicit block form."""
         reps = {}
         for f in self.rhs.atoms(sp.Function):
-            name = type(f).__name__
-            if name.startswith("H_") and name[2:].isdigit():
-                k = int(name[2:])
+            k = _KERNEL_ORDER.get(f.func)
+            if k is not None:
                 reps[f] = kernel(self.ode, k).xreplace(dict(zip(s_symbols(k), f.args)))
         return self.rhs.xreplace(reps)
 
