@@ -80,11 +80,11 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
 
-from ._validation import check_int, check_real
-from .errors import SimulationError
 from ._model import S, PolynomialODE
+from ._steady import METHODS, PAPER_SETTINGS, check_finite, check_options, check_positive, steady_response
+from ._validation import check_real
+from .errors import SimulationError
 
 __all__ = [
     "SimulationError",
@@ -97,18 +97,6 @@ __all__ = [
     "METHODS",
     "PAPER_SETTINGS",
 ]
-
-#: Integration settings of each method: solver, rtol, atol.
-METHODS: dict[str, dict[str, object]] = {
-    "converged": {"solver": "DOP853", "rtol": 1e-10, "atol": 1e-12},
-    "paper": {"solver": "RK45", "rtol": 1e-6, "atol": 1e-6},
-}
-
-#: The paper method's choices (the paper states none of them; see the module docstring).
-PAPER_SETTINGS = {"min_transient_periods": 20, "decay_times": 10.0, "window_periods": 20,
-                  "samples_per_period": 64, "edge": 0.1, "periodic_tol": 1e-3}
-_MIN_TRANSIENT_PERIODS = 5
-
 
 @dataclass(frozen=True)
 class SimulationResult:
@@ -281,8 +269,8 @@ def first_order_system(
     if float(sp.sympify(lead).subs(env)) == 0.0:
         raise SimulationError(f"the leading coefficient {lead} of L(s) = {ode.L} is zero at the given "
                               f"`values`: the ODE cannot be solved for its highest derivative; make it non-zero")
-    Q0 = _check_real(Q0, "Q0")
-    Omega = _check_positive(Omega, "Omega")
+    Q0 = check_finite(Q0, "Q0")
+    Omega = check_positive(Omega, "Omega")
     return FirstOrderSystem(ode, (Q0, Omega, *params), n, _decay_rate_of(ode.L, env), fun)
 
 
@@ -317,7 +305,7 @@ def simulate_ode(
         raise SimulationError(f"L(s) = {ode.L} has a root with non-negative real part at these `values` "
                               f"(slowest decay rate {rate:.3g}): the rest state is not asymptotically stable, "
                               f"so there is no transient time to wait for; pass `decay_rate=` explicitly")
-    _check_options(options)
+    check_options(options)
     return simulate_system(system.fun, system.n_state, Omega, decay_rate=rate, method=method,
                            harmonics=harmonics, args=system.args, Q0=system.args[0], **options)
 
@@ -365,9 +353,9 @@ def simulate_second_order(
     """
     if not callable(restoring):
         raise SimulationError(f"`restoring` must be a callable (y, ydot) -> float; got {restoring!r}")
-    Q0 = _check_real(Q0, "Q0")
-    Omega = _check_positive(Omega, "Omega")
-    _check_options(options)
+    Q0 = check_finite(Q0, "Q0")
+    Omega = check_positive(Omega, "Omega")
+    check_options(options)
     return simulate_system(_SecondOrder(restoring, Q0, Omega), 2, Omega, decay_rate=decay_rate,
                            method=method, harmonics=harmonics, Q0=Q0, **options)
 
@@ -420,183 +408,10 @@ def simulate_system(
     blowup : float
         Report a blow-up when a state component exceeds this in magnitude.
     """
-    if method not in METHODS:
-        raise SimulationError(f"`method` must be one of {sorted(METHODS)}; got {method!r}")
-    if not callable(rhs):
-        raise SimulationError(f"`rhs` must be callable as rhs(t, x, *args); got {rhs!r}")
-    n_state = _check_int(n_state, "n_state", 1)
-    Omega = _check_positive(Omega, "Omega")
-    decay_rate = _check_positive(decay_rate, "decay_rate")
-    harmonics = _check_int(harmonics, "harmonics", 0)
-    samples_per_period = _check_int(samples_per_period, "samples_per_period", 4)
-    if harmonics >= samples_per_period // 2:
-        raise SimulationError(f"`harmonics` = {harmonics} needs `samples_per_period` > {2 * harmonics} "
-                              f"(got {samples_per_period}); raise it or ask for fewer harmonics")
-    fourier_periods = _check_int(fourier_periods, "fourier_periods", 1)
-    max_periods = _check_int(max_periods, "max_periods", 2)
-    settings = METHODS[method]
-    rtol = _check_positive(settings["rtol"] if rtol is None else rtol, "rtol")
-    atol = _check_positive(settings["atol"] if atol is None else atol, "atol")
-    periodic_tol = _check_positive(periodic_tol, "periodic_tol")
-    blowup = _check_positive(blowup, "blowup")
-    if not isinstance(args, tuple):
-        raise SimulationError(f"`args` must be a tuple of extra arguments of `rhs`; got {args!r}")
-    x = _initial_state(x0, n_state)
-    run = _Runner(rhs, args, settings["solver"], rtol, atol, blowup)
-    T = 2 * math.pi / Omega
-    if method == "paper":
-        return _paper(run, x, Omega, float(Q0), T, decay_rate, max_periods)
-    return _converged(run, x, Omega, float(Q0), T, decay_rate, harmonics, periodic_tol, max_periods,
-                      samples_per_period, fourier_periods)
-
-
-# ------------------------------------------------------------------ engine
-class _Failure(Exception):
-    """An integration failure: becomes ``ok=False`` with this message."""
-
-
-class _Runner:
-    """``solve_ivp`` with the blow-up event and failure translation."""
-
-    def __init__(self, rhs, args, solver, rtol, atol, blowup) -> None:
-        self.rhs, self.args, self.solver = rhs, tuple(args), solver
-        self.rtol, self.atol, self.blowup = rtol, atol, blowup
-        self.nfev = 0
-
-        def escaped(t, x, *a):
-            return blowup - max(abs(v) for v in x)
-
-        escaped.terminal = True
-        self.event = escaped
-
-    def __call__(self, x, t0, t1, *, dense=False):
-        sol = solve_ivp(self.rhs, (t0, t1), x, method=self.solver, rtol=self.rtol, atol=self.atol,
-                        dense_output=dense, events=self.event, args=self.args or None)
-        self.nfev += sol.nfev
-        if sol.status == -1:
-            raise _Failure(f"solver failed at t = {sol.t[-1]:.6g}: {sol.message}")
-        if sol.status == 1:
-            raise _Failure(f"blow-up: a state component exceeded {self.blowup:.3g} in magnitude at "
-                           f"t = {sol.t_events[0][0]:.6g} (unbounded response)")
-        if not np.all(np.isfinite(sol.y)):
-            raise _Failure(f"non-finite state reached before t = {t1:.6g}")
-        return sol
-
-
-def _relative_change(a: np.ndarray, b: np.ndarray, scale: np.ndarray, atol: float) -> float:
-    return float(np.max(np.abs(b - a) / np.maximum(scale, atol)))
-
-
-def _failed(method, Omega, Q0, reason, periods, periodicity, nfev, harmonics=None) -> SimulationResult:
-    c = None if harmonics is None else np.full(harmonics + 1, complex(math.nan, math.nan))
-    return SimulationResult(method, Omega, Q0, math.nan, c, False, reason, periods, 0, periodicity, math.nan, nfev)
-
-
-def _converged(run, x, Omega, Q0, T, rate, harmonics, tol, max_periods, K, P) -> SimulationResult:
-    settle = -math.expm1(-rate * T)  # 1 - exp(-lambda T): the transient's decay per period
-    n_tr = int(min(max(_MIN_TRANSIENT_PERIODS, math.ceil(math.log(1 / tol) / (rate * T))), max_periods - 1))
-    periods, change, prev = n_tr, math.nan, None
-    try:
-        x = run(x, 0.0, n_tr * T).y[:, -1]
-        while True:
-            sol = run(x, periods * T, (periods + 1) * T)
-            periods += 1
-            scale = np.max(np.abs(sol.y), axis=1)
-            change = _relative_change(x, sol.y[:, -1], scale, run.atol) / settle
-            if change <= tol:
-                x = sol.y[:, -1]
-                break
-            if periods >= max_periods:
-                two = math.nan if prev is None else _relative_change(prev, sol.y[:, -1], scale, run.atol)
-                kind = ("a period-2 sub-harmonic (the state repeats after two periods)" if two <= 1e3 * tol
-                        else "sub-harmonic, quasi-periodic or chaotic")
-                raise _Failure(
-                    f"not periodic with period 2 pi/Omega after {periods} periods: the state "
-                    f"still changes by {change:.3g} (relative, > periodic_tol = {tol:.3g}) per period; "
-                    f"{kind}, or a transient slower than decay_rate = {rate:.3g} (raise `max_periods`)")
-            prev, x = x, sol.y[:, -1]
-        t0 = periods * T
-        t = t0 + np.arange(P * K) * (T / K)
-        sol = run(x, t0, t0 + P * T, dense=True)
-        periods += P
-        yv = sol.sol(t)[0]
-    except _Failure as exc:
-        return _failed("converged", Omega, Q0, str(exc), periods, change, run.nfev, harmonics)
-    spectrum = np.fft.fft(yv.reshape(P, K), axis=1).mean(axis=0) / K
-    c = spectrum[: harmonics + 1].copy()
-    c[0] = c[0].real
-    amp = 2 * abs(spectrum[1])
-    return SimulationResult("converged", Omega, Q0, amp, c, True, "", periods, P, change, math.nan, run.nfev)
-
-
-def _paper(run, x, Omega, Q0, T, rate, max_periods) -> SimulationResult:
-    from scipy.signal import hilbert
-
-    cfg = PAPER_SETTINGS
-    n_tr = max(cfg["min_transient_periods"], math.ceil(cfg["decay_times"] / (rate * T)))
-    n_w, K = cfg["window_periods"], cfg["samples_per_period"]
-    total = n_tr + n_w
-    if total > max_periods:
-        reason = (f"the paper method needs {total} periods (transient {n_tr} + window {n_w}), "
-                  f"more than `max_periods` = {max_periods}")
-        return _failed("paper", Omega, Q0, reason, 0, math.nan, 0)
-    try:
-        sol = run(x, 0.0, total * T, dense=True)
-    except _Failure as exc:
-        return _failed("paper", Omega, Q0, str(exc), total, math.nan, run.nfev)
-    t = n_tr * T + np.arange(n_w * K + 1) * (T / K)
-    states = sol.sol(t)
-    env = np.abs(hilbert(states[0, :-1]))
-    edge = int(round(cfg["edge"] * len(env)))
-    middle = env[edge : len(env) - edge]
-    amp = float(middle.mean())
-    ripple = float((middle.max() - middle.min()) / amp) if amp > 0 else 0.0
-    scale = np.max(np.abs(states), axis=1)
-    change = _relative_change(states[:, -1 - K], states[:, -1], scale, run.atol)
-    if change > cfg["periodic_tol"]:
-        reason = (f"not periodic with period 2 pi/Omega: the state changes by {change:.3g} (relative, "
-                  f"> {cfg['periodic_tol']:g}) over the last period; envelope ripple {ripple:.3g}")
-        return SimulationResult("paper", Omega, Q0, math.nan, None, False, reason, total, n_w, change, ripple, run.nfev)
-    return SimulationResult("paper", Omega, Q0, amp, None, True, "", total, n_w, change, ripple, run.nfev)
-
-
-def _check_real(v: object, name: str) -> float:
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        f = math.nan
-    if not math.isfinite(f):
-        raise SimulationError(f"`{name}` must be a finite real number; got {v!r}")
-    return f
-
-
-def _check_positive(v: object, name: str) -> float:
-    f = _check_real(v, name)
-    if f <= 0:
-        raise SimulationError(f"`{name}` must be positive; got {v!r}")
-    return f
-
-
-def _initial_state(x0: object, n_state: int) -> np.ndarray:
-    try:
-        x = np.zeros(n_state) if x0 is None else np.asarray(x0, dtype=float)
-    except (TypeError, ValueError):
-        x = np.full(0, np.nan)
-    if x.shape != (n_state,) or not np.all(np.isfinite(x)):
-        raise SimulationError(f"`x0` must be {n_state} finite numbers; got {x0!r}")
-    return x
-
-
-def _check_options(options: Mapping[str, object]) -> None:
-    """Refuse keyword options that :func:`simulate_system` does not take, naming them."""
-    unknown = sorted(set(options) - set(_OPTIONS))
-    if unknown:
-        raise SimulationError(f"unknown option(s) {', '.join(map(repr, unknown))}; the options are {list(_OPTIONS)}")
-
-
-#: The keyword options of :func:`simulate_system` that the ODE entry points pass on.
-_OPTIONS = ("x0", "rtol", "atol", "periodic_tol", "max_periods", "samples_per_period", "fourier_periods", "blowup")
-
-
-def _check_int(v: object, name: str, minimum: int) -> int:
-    return check_int(v, name, minimum=minimum, error=SimulationError)
+    st = steady_response(rhs, n_state, Omega, decay_rate=decay_rate, method=method, harmonics=harmonics,
+                         args=args, x0=x0, rtol=rtol, atol=atol, periodic_tol=periodic_tol,
+                         max_periods=max_periods, samples_per_period=samples_per_period,
+                         fourier_periods=fourier_periods, blowup=blowup)
+    c = None if st.c is None else st.c[0]
+    return SimulationResult(st.method, float(Omega), float(Q0), st.amplitude[0], c, st.ok, st.reason,
+                            st.periods, st.window, st.periodicity, st.ripple[0], st.nfev)
