@@ -1,0 +1,365 @@
+"""Time-domain references for systems of polynomial ODEs: vector state, one ``c(m)`` per output.
+
+:func:`simulate_polynomial_system` (reached through
+:func:`volterra_sym._simulate.simulate_ode`, which dispatches on the model type) is the
+system counterpart of the single-equation reference, with the same two methods, the
+same transient rule and periodicity test (:mod:`volterra_sym._simulate`,
+:mod:`volterra_sym._steady`):
+
+* **Forcing.** ``u_j(t) = Q0_j sin(Omega t)`` on any subset of the inputs, all at one
+  frequency: ``Q0`` is a number for a one-input system, else a sequence (one amplitude
+  per input) or a mapping ``{input: Q0_j}`` (names, functions or indices; inputs left
+  out are not forced). Input derivatives are evaluated from the analytic forcing.
+* **First order.** With ``n_i`` the highest derivative of output ``y_i`` anywhere in
+  the equations, the state is ``(y_1, ..., y_1^(n_1-1), y_2, ..., y_p^(n_p-1))`` (the
+  order of an ``x0`` you pass). Every equation is affine in the highest derivatives
+  ``h = (y_1^(n_1), ..., y_p^(n_p))``: ``M h + r(x, t) = 0`` with the *mass matrix*
+  ``M`` constant (a term multiplying a highest derivative by anything but parameters
+  is refused). ``M`` is inverted once per parameter point, and refused when singular
+  (an algebraic constraint), naming the outputs whose highest derivatives it cannot
+  give.
+* **Transient.** The decay rate is that of the slowest linear mode: ``min(-Re(s))``
+  over the roots of ``det L(s)`` at the values.
+* **Result.** A :class:`SystemSimulationResult`: ``c`` of shape ``(p, M + 1)`` (row ``i``
+  is output ``i``), ``amplitude`` of shape ``(p,)`` (``2|c_i(1)|``), and
+  :meth:`SystemSimulationResult.harmonic` for one output or all. It pickles, so
+  sweeps over processes carry it (``sweep(partial(simulate_ode, system, values, Q0=...),
+  Omegas)``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
+
+import numpy as np
+import sympy as sp
+
+from ._simulate import _decay_rate_of, _float_values, _forcing_derivative
+from ._steady import check_finite, check_options, check_positive, steady_response
+from ._validation import is_integer
+from .errors import SimulationError
+
+__all__ = ["SystemSimulationResult", "SystemFirstOrder", "system_first_order", "simulate_polynomial_system",
+           "input_amplitudes"]
+
+
+@dataclass(frozen=True, eq=False)
+class SystemSimulationResult:
+    """The steady periodic response of a system at one forcing point.
+
+    Attributes
+    ----------
+    method : str
+        ``"converged"`` or ``"paper"``.
+    Omega : float
+        The forcing frequency.
+    Q0 : tuple of float
+        The amplitude on each input (0 for an input not forced).
+    amplitude : numpy.ndarray
+        Shape ``(p,)``: ``2 |c_i(1)|`` (converged) or the mean Hilbert envelope (paper)
+        of each output; nan if not ok.
+    c : numpy.ndarray or None
+        Shape ``(p, M + 1)``: complex ``c_i(0..M)`` of output ``i`` (converged; nan if
+        not ok); None (paper).
+    ok, reason, periods, window, periodicity, nfev
+        As in :class:`~volterra_sym._simulate.SimulationResult` (``periodicity`` over the
+        whole state).
+    ripple : numpy.ndarray
+        Shape ``(p,)``: paper method's relative envelope ripple per output (else nan).
+    output_names, input_names : tuple of str
+        The system's outputs and inputs, in order.
+    """
+
+    method: str
+    Omega: float
+    Q0: tuple[float, ...]
+    amplitude: np.ndarray
+    c: np.ndarray | None
+    ok: bool
+    reason: str
+    periods: int
+    window: int
+    periodicity: float
+    ripple: np.ndarray
+    nfev: int
+    output_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+
+    def output_index(self, output: int | str) -> int:
+        """The row of ``output``: an index ``0..p-1`` or an output name."""
+        names = self.output_names
+        if is_integer(output) and 0 <= int(output) < len(names):
+            return int(output)
+        if isinstance(output, str) and output in names:
+            return names.index(output)
+        raise SimulationError(f"`output` must be an index in 0..{len(names) - 1} or one of the output names "
+                              f"{list(names)}; got {output!r}")
+
+    def harmonic(self, m: int, output: int | str | None = None) -> complex | np.ndarray:
+        """``c_i(m)`` for ``0 <= |m| <= M`` (``c(-m) = conj(c(m))``: the outputs are real).
+
+        ``output`` is an index or a name (one complex value); the default None stacks
+        every output, an array of shape ``(p,)`` in the order of :attr:`output_names`.
+        """
+        if self.c is None:
+            raise SimulationError("the paper method measures only the envelope amplitude; use "
+                                  "`method='converged'` for the Fourier coefficients c(m)")
+        M = self.c.shape[1] - 1
+        if not is_integer(m) or abs(m) > M:
+            raise SimulationError(f"`m` must be an integer with |m| <= {M} (the `harmonics` simulated); got {m!r}")
+        col = self.c[:, m] if m >= 0 else np.conj(self.c[:, -m])
+        return col.copy() if output is None else complex(col[self.output_index(output)])
+
+    def __repr__(self) -> str:
+        status = "ok" if self.ok else f"FAILED ({self.reason})"
+        amps = ", ".join(f"{n}={a:.10g}" for n, a in zip(self.output_names, self.amplitude))
+        return (f"SystemSimulationResult({self.method}, Omega={self.Omega:.6g}, amplitude: {amps}, "
+                f"{status}, periods={self.periods}, periodicity={self.periodicity:.2g})")
+
+
+# ---------------------------------------------------- system -> first order
+class _Compiled(NamedTuple):
+    fun: Callable  # f(t, x, *Q0_j, Omega, *params, *Minv.flat)
+    orders: tuple[int, ...]  # highest derivative of each output
+    mass: sp.Matrix  # coefficients of the highest derivatives, equation x output
+
+
+def _derivative_order(der: sp.Derivative, t: sp.Symbol) -> int:
+    if any(v != t for v, _ in der.variable_count):
+        raise SimulationError(f"the derivative {der} is not with respect to {t} alone")
+    return int(der.derivative_count)
+
+
+def _highest_orders(equations, outputs, t) -> tuple[int, ...]:
+    orders = {f: 0 for f in outputs}
+    for eq in equations:
+        for der in eq.atoms(sp.Derivative):
+            if der.expr in orders:
+                orders[der.expr] = max(orders[der.expr], _derivative_order(der, t))
+    for f, n in orders.items():
+        if n == 0:
+            raise SimulationError(f"the output {f} appears in no derivative: its equation is algebraic, and "
+                                  f"simulation needs every output in the first-order state (a derivative of each)")
+    return tuple(orders[f] for f in outputs)
+
+
+def _state_substitution(equations, outputs, inputs, t, orders, states, highest, Q0s, w, tt) -> dict:
+    """Every output and input node of the equations -> its state symbol, highest symbol or forcing."""
+    subs: dict = {}
+    for i, f in enumerate(outputs):
+        subs[f] = states[i][0]
+    for j, u in enumerate(inputs):
+        subs[u] = _forcing_derivative(0, Q0s[j], w, tt)
+    for eq in equations:
+        for der in eq.atoms(sp.Derivative):
+            d = _derivative_order(der, t)
+            if der.expr in outputs:
+                i = outputs.index(der.expr)
+                subs[der] = highest[i] if d == orders[i] else states[i][d]
+            elif der.expr in inputs:
+                subs[der] = _forcing_derivative(d, Q0s[inputs.index(der.expr)], w, tt)
+    return subs
+
+
+def _mass_row(eq: sp.Expr, i: int, subs: dict, highest, params: frozenset) -> list[sp.Expr]:
+    """Coefficients of the highest derivatives in equation ``i``; refuse a non-constant one."""
+    for term in sp.Add.make_args(sp.expand(eq)):
+        sub = term.xreplace(subs)
+        if any(not sub.diff(h).free_symbols <= params for h in highest):
+            raise SimulationError(
+                f"the term {term} of equation {i} multiplies the highest derivative of an output by an "
+                f"output, input or derivative: the system cannot be solved for its highest derivatives. Only "
+                f"terms in derivatives of lower order can be nonlinear (the mass matrix must be constant)")
+    sub = sp.expand(eq.xreplace(subs))
+    return [sub.diff(h) for h in highest]
+
+
+@lru_cache(maxsize=64)
+def compile_equations(equations: tuple, outputs: tuple, inputs: tuple, t: sp.Symbol, params: tuple) -> _Compiled:
+    """Lambdify the first-order right-hand side of ``equations`` (each ``= 0``) once per system (per process).
+
+    The function is ``f(t, x, Q0_1, ..., Q0_q, Omega, *params, *Minv.flat)`` with ``Minv``
+    the inverse mass matrix (row-major), ``x`` ordered as the module docstring says.
+    """
+    orders = _highest_orders(equations, outputs, t)
+    states = [sp.symbols(f"x{i}_0:{n}", real=True) for i, n in enumerate(orders)]
+    highest = sp.symbols(f"h0:{len(outputs)}", real=True)
+    Q0s = sp.symbols(f"Q0_0:{len(inputs)}", real=True)
+    w, tt = sp.Dummy("Omega"), sp.Dummy("t")
+    subs = _state_substitution(equations, outputs, inputs, t, orders, states, highest, Q0s, w, tt)
+    known = {*params, *highest, *Q0s, w, tt, *(x for row in states for x in row)}
+    for i, eq in enumerate(equations):
+        left = eq.xreplace(subs).free_symbols - known
+        if left or eq.xreplace(subs).atoms(sp.core.function.AppliedUndef):
+            raise SimulationError(f"equation {i} ({eq} = 0) contains {sorted(map(str, left)) or 'a function'} that "
+                                  f"is neither a parameter, an output nor an input; list it in `params`")
+    mass = sp.Matrix([_mass_row(eq, i, subs, highest, frozenset(params)) for i, eq in enumerate(equations)])
+    zero = dict.fromkeys(highest, 0)
+    residual = [sp.expand(eq.xreplace(subs)).xreplace(zero) for eq in equations]
+    p = len(outputs)
+    minv = sp.symbols(f"m0:{p * p}", real=True)
+    exprs = []
+    for i in range(p):
+        exprs.extend(states[i][1:])
+        exprs.append(-sp.Add(*(minv[i * p + k] * residual[k] for k in range(p))))
+    flat = [x for row in states for x in row]
+    fun = sp.lambdify((tt, flat, *Q0s, w, *params, *minv), exprs, modules="math", cse=True)
+    return _Compiled(fun, orders, mass)
+
+
+def _mass_inverse(compiled: _Compiled, env: dict, outputs: tuple) -> np.ndarray:
+    """The inverse of the numeric mass matrix; a :class:`SimulationError` naming the outputs if singular."""
+    M = np.array([[float(e.xreplace(env)) for e in row] for row in compiled.mass.tolist()], dtype=float)
+    sv = np.linalg.svd(M, compute_uv=False)
+    if sv[0] == 0 or sv[-1] <= 1e-12 * sv[0]:
+        null = np.abs(np.linalg.svd(M)[2][-1])
+        stuck = [i for i, v in enumerate(null) if v > 1e-8 * null.max()]
+        highest = ", ".join(str(outputs[i].diff(outputs[i].args[0], compiled.orders[i])) for i in stuck)
+        raise SimulationError(
+            f"the mass matrix {M.tolist()} of the highest derivatives is singular at the given `values`: "
+            f"the equations cannot be solved for {highest} (outputs "
+            f"{', '.join(str(outputs[i].func) for i in stuck)}); an algebraic constraint cannot be "
+            f"simulated, change `values` or the model")
+    return np.linalg.inv(M)
+
+
+@dataclass(frozen=True)
+class SystemFirstOrder:
+    """``x' = f(t, x)`` of a system at given values and forcing (picklable, like ``FirstOrderSystem``).
+
+    :attr:`output_states` are the state indices of ``y_1..y_p``; :attr:`fun` with
+    :attr:`args` is the raw compiled function.
+    """
+
+    system: Any
+    args: tuple[float, ...]
+    n_state: int
+    decay_rate: float
+    output_states: tuple[int, ...]
+    fun: Callable = field(repr=False, compare=False)
+
+    def __call__(self, t: float, x: Sequence[float]) -> list[float]:
+        return self.fun(t, x, *self.args)
+
+    def __reduce__(self):
+        return (_rebuild, (self.system, self.args, self.n_state, self.decay_rate, self.output_states))
+
+
+def _compiled_of(system) -> _Compiled:
+    return compile_equations(tuple(system.equations), tuple(system.outputs), tuple(system.inputs),
+                             system.t, tuple(system.params))
+
+
+def _rebuild(system, args, n_state, decay_rate, output_states) -> SystemFirstOrder:
+    return SystemFirstOrder(system, args, n_state, decay_rate, output_states, _compiled_of(system).fun)
+
+
+def input_amplitudes(system, Q0: object) -> tuple[float, ...]:
+    """``Q0`` (a number, a sequence per input, or a mapping ``{input: value}``) as one float per input."""
+    names, q = tuple(system.input_names), len(system.inputs)
+    if isinstance(Q0, Mapping):
+        out = [0.0] * q
+        for key, value in Q0.items():
+            if is_integer(key) and 0 <= int(key) < q:
+                j = int(key)
+            elif key in names or key in system.inputs:
+                j = names.index(key) if isinstance(key, str) else tuple(system.inputs).index(key)
+            else:
+                raise SimulationError(f"`Q0` names an unknown input {key!r}; the inputs are {list(names)}")
+            out[j] = check_finite(value, f"Q0[{names[j]}]")
+        return tuple(out)
+    if isinstance(Q0, (str, bytes)) or np.ndim(Q0) == 0:
+        if q != 1:
+            raise SimulationError(f"`Q0` is a single number but the system has {q} inputs {list(names)}; give one "
+                                  f"amplitude per input as a sequence, or a mapping {{name: Q0}} (inputs left out "
+                                  f"are not forced)")
+        return (check_finite(Q0, "Q0"),)
+    values = list(Q0)
+    if len(values) != q:
+        raise SimulationError(f"`Q0` must give {q} amplitudes, one per input {list(names)}; got {len(values)}")
+    return tuple(check_finite(v, f"Q0[{n}]") for v, n in zip(values, names))
+
+
+def system_first_order(system, values: Mapping[sp.Symbol | str, float], Q0: object,
+                       Omega: float) -> SystemFirstOrder:
+    """The first-order system of a :class:`~volterra_sym._system.PolynomialSystem` for ``u_j = Q0_j sin(Omega t)``.
+
+    Parameters
+    ----------
+    system : PolynomialSystem
+        ``L(D) y + N(...) = B(D) u``, p outputs and q inputs.
+    values : mapping
+        A real number for every parameter (keys are symbols or their names).
+    Q0 : float, sequence or mapping
+        Forcing amplitudes (see the module docstring).
+    Omega : float
+        Forcing frequency (rad per unit time).
+
+    Returns
+    -------
+    SystemFirstOrder
+        With ``decay_rate = min(-Re(roots of det L))`` (not positive if ``L`` is not stable).
+
+    Raises
+    ------
+    SimulationError
+        A term multiplies a highest derivative by a state or an input, an output appears
+        in no derivative, the mass matrix is singular at ``values``, or an argument is bad.
+    """
+    compiled = _compiled_of(system)
+    params = _float_values(system, values)
+    env = dict(zip(system.params, params))
+    minv = _mass_inverse(compiled, env, tuple(system.outputs))
+    amplitudes = input_amplitudes(system, Q0)
+    Omega = check_positive(Omega, "Omega")
+    offsets = tuple(int(v) for v in np.cumsum((0,) + compiled.orders[:-1]))
+    args = (*amplitudes, Omega, *params, *(float(v) for v in minv.ravel()))
+    rate = _decay_rate_of(system.determinant, env)
+    return SystemFirstOrder(system, args, sum(compiled.orders), rate, offsets, compiled.fun)
+
+
+def simulate_polynomial_system(
+    system,
+    values: Mapping[sp.Symbol | str, float],
+    Omega: float,
+    Q0: object,
+    *,
+    method: str = "converged",
+    harmonics: int = 3,
+    decay_rate: float | None = None,
+    **options,
+) -> SystemSimulationResult:
+    """Steady response of a polynomial system to ``u_j = Q0_j sin(Omega t)``.
+
+    Parameters
+    ----------
+    system, values
+        The system and a real value for each parameter.
+    Omega : float
+        Forcing frequency (> 0).
+    Q0 : float, sequence or mapping
+        A number (one-input system), one amplitude per input, or ``{input: amplitude}``.
+    method, harmonics, **options
+        As in :func:`volterra_sym._simulate.simulate_system` (``x0`` in the state order of
+        the module docstring).
+    decay_rate : float, optional
+        Override the transient decay rate (default: from the roots of ``det L(s)``).
+    """
+    first = system_first_order(system, values, Q0, Omega)
+    rate = first.decay_rate if decay_rate is None else decay_rate
+    if decay_rate is None and not rate > 0:
+        raise SimulationError(f"det L(s) = {system.determinant} has a root with non-negative real part at these "
+                              f"`values` (slowest decay rate {rate:.3g}): the rest state is not asymptotically "
+                              f"stable, so there is no transient time to wait for; pass `decay_rate=` explicitly")
+    check_options(options)
+    st = steady_response(first.fun, first.n_state, Omega, decay_rate=rate, method=method, harmonics=harmonics,
+                         args=first.args, outputs=first.output_states, **options)
+    c = None if st.c is None else np.array(st.c)
+    q = len(system.inputs)
+    return SystemSimulationResult(st.method, float(Omega), first.args[:q], np.array(st.amplitude, dtype=float), c,
+                                  st.ok, st.reason, st.periods, st.window, st.periodicity,
+                                  np.array(st.ripple, dtype=float), st.nfev, tuple(system.output_names),
+                                  tuple(system.input_names))
