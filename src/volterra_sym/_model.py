@@ -63,6 +63,15 @@ class Monomial:
         """Total degree in the output and the input."""
         return len(self.y_orders) + len(self.u_orders)
 
+    @property
+    def factors(self) -> tuple[tuple[str, int, int], ...]:
+        """``(kind, channel, order)`` per factor, outputs first: ``("y", 0, d)``, then ``("u", 0, e)``.
+
+        The same shape as :attr:`volterra_sym._system.SystemMonomial.factors`, with the one
+        output and the one input as channel 0.
+        """
+        return tuple(("y", 0, d) for d in self.y_orders) + tuple(("u", 0, e) for e in self.u_orders)
+
     def expr(self, y: sp.Expr, u: sp.Expr | None, t: sp.Symbol) -> sp.Expr:
         """The term as a sympy expression in ``y(t)`` and ``u(t)``."""
         out = self.coeff

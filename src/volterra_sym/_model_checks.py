@@ -11,6 +11,7 @@ unstable or marginal equilibrium).
 from __future__ import annotations
 
 import numbers
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 import sympy as sp
@@ -25,6 +26,11 @@ __all__ = [
     "check_reserved_names",
     "check_constant",
     "is_complex",
+    "check_function_list",
+    "check_harmonic_names",
+    "check_param_list",
+    "offending_subexpression",
+    "taylor_expand",
 ]
 
 
@@ -124,3 +130,97 @@ def as_value(value: object, name: object) -> sp.Expr:
         f"the value of {name} must be a number or a sympy expression; got {value!r} (a string is "
         f"not parsed: build the expression from your own symbols)"
     )
+
+
+def check_function_list(functions: object, name: str, t: sp.Symbol | None = None) -> tuple[tuple[sp.Expr, ...], sp.Symbol]:
+    """``(functions, t)``: a non-empty sequence of distinct undefined functions of one symbol ``t``."""
+    example = "[y1(t), y2(t)]" if name == "outputs" else "[u(t)]"
+    if isinstance(functions, (str, sp.Basic)) or not isinstance(functions, Iterable):
+        raise ModelError(f"`{name}` must be a sequence of functions of t, e.g. {example}; got {functions!r}")
+    items = tuple(functions)
+    if not items:
+        raise ModelError(f"`{name}` is empty; give at least one function of t, e.g. {example}")
+    for k, f in enumerate(items):
+        if not _is_function_of_t(f):
+            raise ModelError(f"`{name}[{k}]` must be an undefined function of one symbol, such as y1(t); got {f!r}")
+        t = f.args[0] if t is None else t
+        if f.args[0] != t:
+            raise ModelError(f"`{name}[{k}]` = {f} is not a function of {t}: every output and input must depend on the same t")
+    names = [f.func.__name__ for f in items]
+    for k, fname in enumerate(names):
+        if fname in names[:k]:
+            raise ModelError(f"`{name}` lists {fname} twice (entries {names.index(fname)} and {k}); each function once")
+    return items, t
+
+
+def check_harmonic_names(expr: sp.Expr) -> None:
+    """Refuse a symbol named ``Omega``, ``Q0`` or ``Q0_<j>``: the forcing frequency and amplitudes."""
+    for sym in sorted(expr.free_symbols, key=str):
+        if sym.name in ("Omega", "Q0") or sym.name.startswith("Q0_"):
+            raise ModelError(
+                f"parameter name {sym.name!r} is reserved: `Omega` is the forcing frequency and "
+                f"`Q0`, `Q0_1`, ... the forcing amplitudes of the harmonic outputs; rename the parameter"
+            )
+
+
+def check_param_list(params: object, used: set, t: sp.Symbol) -> tuple[sp.Symbol, ...]:
+    """The parameters: the symbols ``used`` sorted by name, or ``params`` checked against them."""
+    if params is None:
+        return tuple(sorted(used, key=lambda s: s.name))
+    if isinstance(params, (str, sp.Basic)) or not isinstance(params, Iterable):
+        raise ModelError(f"`params` must be a sequence of sympy Symbols, e.g. [k, a]; got {params!r}")
+    params = tuple(params)
+    for p in params:
+        if not isinstance(p, sp.Symbol):
+            raise ModelError(f"`params` must be sympy Symbols; got {p!r}")
+        if p == t:
+            raise ModelError(f"`params` must not contain the time variable {t}")
+        if p not in used:
+            raise ModelError(
+                f"unknown parameter {p}: it does not appear in the equations "
+                f"(their symbols are {sorted(used, key=str) or 'none'})"
+            )
+    missing = used - set(params)
+    if missing:
+        raise ModelError(
+            f"symbol(s) {', '.join(sorted(map(str, missing)))} appear in the equations but "
+            f"not in `params`; list them or substitute values"
+        )
+    return params
+
+
+def offending_subexpression(term: sp.Expr, gens: Sequence[sp.Symbol]) -> sp.Expr:
+    """The smallest sub-expression of ``term`` that makes it non-polynomial in ``gens``."""
+    gens_set = set(gens)
+    for node in sp.preorder_traversal(term):
+        if isinstance(node, sp.Pow) and node.base.free_symbols & gens_set:
+            if not (node.exp.is_Integer and node.exp >= 0):
+                return node
+        elif isinstance(node, sp.Function) and node.free_symbols & gens_set:
+            return node
+    return term
+
+
+def taylor_expand(expr: sp.Expr, gens: Sequence[sp.Symbol], degree: int,
+                  readable: Callable[[sp.Expr], sp.Expr], where: str = "") -> sp.Expr:
+    """Expand each non-polynomial term of ``expr`` about ``gens = 0`` to total ``degree``.
+
+    Polynomial terms are kept whole. ``readable`` turns placeholders back into the user's
+    functions for the message; ``where`` (e.g. "`equations[1]`: ") prefixes it.
+    """
+    eps = sp.Dummy("eps")
+    gens_set = set(gens)
+    out = []
+    for term in sp.Add.make_args(sp.expand(expr)):
+        if not term.free_symbols & gens_set or term.is_polynomial(*gens):
+            out.append(term)
+            continue
+        scaled = term.xreplace({g: eps * g for g in gens})
+        series = sp.expand(sp.series(scaled, eps, 0, degree + 1).removeO().subs(eps, 1))
+        if series == 0:
+            raise ModelError(
+                f"{where}`taylor={degree}` drops the term {readable(term)} entirely: its "
+                f"expansion has no terms of degree <= {degree}. Raise `taylor`"
+            )
+        out.append(series)
+    return sp.Add(*out)
