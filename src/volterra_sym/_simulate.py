@@ -82,6 +82,7 @@ import numpy as np
 import sympy as sp
 
 from ._model import S, PolynomialODE
+from ._system import PolynomialSystem
 from ._steady import METHODS, PAPER_SETTINGS, check_finite, check_options, check_positive, steady_response
 from ._validation import check_real
 from .errors import SimulationError
@@ -276,29 +277,41 @@ def first_order_system(
 
 # ------------------------------------------------------------- entry points
 def simulate_ode(
-    ode: PolynomialODE,
+    ode: PolynomialODE | PolynomialSystem,
     values: Mapping[sp.Symbol | str, float],
     Omega: float,
-    Q0: float,
+    Q0: float | Sequence[float] | Mapping[object, float],
     *,
     method: str = "converged",
     harmonics: int = 3,
     decay_rate: float | None = None,
     **options,
-) -> SimulationResult:
-    """Steady response of a polynomial ODE to ``u = Q0 sin(Omega t)``.
+) -> "SimulationResult | SystemSimulationResult":
+    """Steady response of a polynomial ODE (or system) to ``u = Q0 sin(Omega t)``.
 
     Parameters
     ----------
     ode, values
-        The ODE and a real value for each parameter.
+        The ODE and a real value for each parameter. A
+        :class:`~volterra_sym._system.PolynomialSystem` is simulated by
+        :func:`~volterra_sym._simulate_system.simulate_polynomial_system` and gives a
+        :class:`~volterra_sym._simulate_system.SystemSimulationResult` (``c`` per output).
     Omega, Q0 : float
-        Forcing frequency (> 0) and amplitude.
+        Forcing frequency (> 0) and amplitude (for a system: also one per input, or a
+        mapping ``{input: Q0_j}``).
     method, harmonics, **options
         As in :func:`simulate_system` (``rtol``, ``atol``, ``periodic_tol``, ``x0``, ...).
     decay_rate : float, optional
-        Override the transient decay rate (default: from the roots of ``L(s)``).
+        Override the transient decay rate (default: from the roots of ``L(s)``, ``det L(s)``
+        for a system).
     """
+    from ._simulate_system import simulate_polynomial_system  # the system code imports this module
+
+    if isinstance(ode, PolynomialSystem):
+        return simulate_polynomial_system(ode, values, Omega, Q0, method=method, harmonics=harmonics,
+                                          decay_rate=decay_rate, **options)
+    if not isinstance(ode, PolynomialODE):
+        raise SimulationError(f"`ode` must be a PolynomialODE; got {type(ode).__name__} (or a PolynomialSystem)")
     system = first_order_system(ode, values, Q0, Omega)
     rate = system.decay_rate if decay_rate is None else decay_rate
     if decay_rate is None and not rate > 0:

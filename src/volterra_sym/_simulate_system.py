@@ -37,13 +37,14 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 import numpy as np
 import sympy as sp
 
+from ._model import S
 from ._simulate import _decay_rate_of, _float_values, _forcing_derivative
 from ._steady import check_finite, check_options, check_positive, steady_response
 from ._validation import is_integer
 from .errors import SimulationError
 
 __all__ = ["SystemSimulationResult", "SystemFirstOrder", "system_first_order", "simulate_polynomial_system",
-           "input_amplitudes"]
+           "input_amplitudes", "model_equations", "compile_equations"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,8 +142,8 @@ def _highest_orders(equations, outputs, t) -> tuple[int, ...]:
                 orders[der.expr] = max(orders[der.expr], _derivative_order(der, t))
     for f, n in orders.items():
         if n == 0:
-            raise SimulationError(f"the output {f} appears in no derivative: its equation is algebraic, and "
-                                  f"simulation needs every output in the first-order state (a derivative of each)")
+            raise SimulationError(f"the output {f} appears in no derivative (an algebraic output): simulation "
+                                  f"needs every output in the first-order state, a derivative of each")
     return tuple(orders[f] for f in outputs)
 
 
@@ -248,8 +249,23 @@ class SystemFirstOrder:
         return (_rebuild, (self.system, self.args, self.n_state, self.decay_rate, self.output_states))
 
 
+def model_equations(system) -> tuple[sp.Expr, ...]:
+    """The polynomial model as equations ``L(D) y + N - B(D) u = 0`` (after any Taylor expansion)."""
+    def operator(poly: sp.Expr, f: sp.Expr) -> sp.Expr:
+        terms = sp.Poly(poly, S).terms() if poly != 0 else []
+        return sp.Add(*(c * (f.diff(system.t, d) if d else f) for (d,), c in terms))
+
+    out = []
+    for i in range(system.p):
+        linear = sp.Add(*(operator(system.L[i, k], y) for k, y in enumerate(system.outputs)))
+        forcing = sp.Add(*(operator(system.B[i, j], u) for j, u in enumerate(system.inputs)))
+        nonlinear = sp.Add(*(m.expr(system.outputs, system.inputs, system.t) for m in system.monomials[i]))
+        out.append(linear + nonlinear - forcing)
+    return tuple(out)
+
+
 def _compiled_of(system) -> _Compiled:
-    return compile_equations(tuple(system.equations), tuple(system.outputs), tuple(system.inputs),
+    return compile_equations(model_equations(system), tuple(system.outputs), tuple(system.inputs),
                              system.t, tuple(system.params))
 
 
@@ -356,7 +372,8 @@ def simulate_polynomial_system(
                               f"stable, so there is no transient time to wait for; pass `decay_rate=` explicitly")
     check_options(options)
     st = steady_response(first.fun, first.n_state, Omega, decay_rate=rate, method=method, harmonics=harmonics,
-                         args=first.args, outputs=first.output_states, **options)
+                         args=first.args, outputs=first.output_states, restart_clock=True,
+                         **options)
     c = None if st.c is None else np.array(st.c)
     q = len(system.inputs)
     return SystemSimulationResult(st.method, float(Omega), first.args[:q], np.array(st.amplitude, dtype=float), c,

@@ -81,11 +81,20 @@ def steady_response(
     samples_per_period: int = 128,
     fourier_periods: int = 2,
     blowup: float = 1e8,
+    restart_clock: bool = False,
 ) -> Steady:
     """Steady periodic response of ``x' = rhs(t, x, *args)`` at the state components ``outputs``.
 
     The arguments are those of :func:`volterra_sym._simulate.simulate_system`, plus
-    ``outputs``: the indices of the state components projected onto ``c(m)``.
+    ``outputs``, the indices of the state components projected onto ``c(m)``, and
+    ``restart_clock``: after the transient, integrate every period (and the Fourier
+    window) from ``t = 0`` instead of ``t = n T``, which is exact for a ``T``-periodic
+    ``rhs`` and removes the rounding of ``Omega t`` at large ``t``. That rounding (about
+    ``Omega ulp(n T)`` per period) sets a floor on the periodicity estimate ``delta / (1 -
+    exp(-lambda T))``: ~3e-10 for a lightly damped system (``lambda T ~ 0.05``) after
+    1000 periods, above ``periodic_tol = 1e-11`` at any ``rtol``; with the restart the
+    floor is ~1e-13. The single-equation entry points keep the absolute clock (their
+    numbers are unchanged); systems restart it.
     """
     if method not in METHODS:
         raise SimulationError(f"`method` must be one of {sorted(METHODS)}; got {method!r}")
@@ -117,7 +126,7 @@ def steady_response(
     if method == "paper":
         return _paper(run, x, T, decay_rate, max_periods, outputs)
     return _converged(run, x, T, decay_rate, harmonics, periodic_tol, max_periods,
-                      samples_per_period, fourier_periods, outputs)
+                      samples_per_period, fourier_periods, outputs, bool(restart_clock))
 
 
 # ------------------------------------------------------------------ engine
@@ -164,14 +173,15 @@ def _failed(method, reason, periods, periodicity, nfev, n_out, harmonics=None) -
     return Steady(method, False, reason, periods, 0, periodicity, nfev, c, nans, nans)
 
 
-def _converged(run, x, T, rate, harmonics, tol, max_periods, K, P, outputs) -> Steady:
+def _converged(run, x, T, rate, harmonics, tol, max_periods, K, P, outputs, restart) -> Steady:
     settle = -math.expm1(-rate * T)  # 1 - exp(-lambda T): the transient's decay per period
     n_tr = int(min(max(_MIN_TRANSIENT_PERIODS, math.ceil(math.log(1 / tol) / (rate * T))), max_periods - 1))
     periods, change, prev = n_tr, math.nan, None
     try:
         x = run(x, 0.0, n_tr * T).y[:, -1]
         while True:
-            sol = run(x, periods * T, (periods + 1) * T)
+            start = 0.0 if restart else periods * T
+            sol = run(x, start, start + T)
             periods += 1
             scale = np.max(np.abs(sol.y), axis=1)
             change = _relative_change(x, sol.y[:, -1], scale, run.atol) / settle
@@ -187,7 +197,7 @@ def _converged(run, x, T, rate, harmonics, tol, max_periods, K, P, outputs) -> S
                     f"still changes by {change:.3g} (relative, > periodic_tol = {tol:.3g}) per period; "
                     f"{kind}, or a transient slower than decay_rate = {rate:.3g} (raise `max_periods`)")
             prev, x = x, sol.y[:, -1]
-        t0 = periods * T
+        t0 = 0.0 if restart else periods * T
         t = t0 + np.arange(P * K) * (T / K)
         sol = run(x, t0, t0 + P * T, dense=True)
         periods += P
