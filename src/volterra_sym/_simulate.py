@@ -9,7 +9,11 @@ Three ways in, one engine: :func:`simulate_ode` (a
 :class:`~volterra_sym._model.PolynomialODE` at given values, made first order by
 :func:`first_order_system`), :func:`simulate_second_order` (``y'' + r(y, y') =
 Q0 sin(Omega t)`` for any callable ``r``: the compliant joint's exact torque, no Taylor
-approximation) and :func:`simulate_system` (any first-order ``f(t, x)``).
+approximation) and :func:`simulate_system` (any first-order ``f(t, x)``). The engine
+is :func:`volterra_sym._steady.steady_response`; :func:`simulate_ode` hands a
+:class:`~volterra_sym._system.PolynomialSystem` to
+:mod:`volterra_sym._simulate_system` (vector state, ``c(m)`` per output, the same
+methods).
 
 Two methods
 -----------
