@@ -83,6 +83,19 @@ def test_one_equation_system_is_the_ode():
         assert sys_res.harmonic(2, output="y") == sys_res.c[0, 2]
 
 
+def test_first_order_right_hand_side_of_the_polynomial_model():
+    """Mixed orders, a non-unit mass, a Taylor-expanded term and parameters named like internal symbols."""
+    h0, m0 = sp.symbols("h0 m0")
+    eqs = [2 * D(y1, 2) + h0 * D(y1) + sp.sin(y1) + m0 * (y1 - y2) - u, D(y2) + y2 - y1**2]
+    sysm = PolynomialSystem(eqs, [y1, y2], [u], taylor=3)
+    f = system_first_order(sysm, {h0: 0.3, m0: 0.7}, 0.5, 2.0)
+    tt, (x0, x1, x2) = 0.4, (0.2, -0.1, 0.3)
+    uu = 0.5 * math.sin(2.0 * tt)
+    expect = [x1, (uu - 0.3 * x1 - (x0 - x0**3 / 6) - 0.7 * (x0 - x2)) / 2, x0**2 - x2]
+    assert_allclose(f(tt, [x0, x1, x2]), expect, rtol=1e-14, atol=1e-16)
+    assert f.output_states == (0, 2) and f.n_state == 3
+
+
 # ------------------------------------------- nonlinear: perturbation check
 def _perturbation(values: dict, Omega: float, Q0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """c(1) to first order, c(0) and c(2) to second order, by linear solves of the two_dof equations.

@@ -186,22 +186,24 @@ def compile_equations(equations: tuple, outputs: tuple, inputs: tuple, t: sp.Sym
     the inverse mass matrix (row-major), ``x`` ordered as the module docstring says.
     """
     orders = _highest_orders(equations, outputs, t)
-    states = [sp.symbols(f"x{i}_0:{n}", real=True) for i, n in enumerate(orders)]
-    highest = sp.symbols(f"h0:{len(outputs)}", real=True)
-    Q0s = sp.symbols(f"Q0_0:{len(inputs)}", real=True)
-    w, tt = sp.Dummy("Omega"), sp.Dummy("t")
+    # named (not Dummy) symbols: the same code in every process; the prefix keeps them apart from parameters
+    states = [sp.symbols(f"_vs_x{i}_0:{n}", real=True) for i, n in enumerate(orders)]
+    highest = sp.symbols(f"_vs_h0:{len(outputs)}", real=True)
+    Q0s = sp.symbols(f"_vs_Q0_0:{len(inputs)}", real=True)
+    w, tt = sp.Symbol("_vs_Omega", real=True), sp.Symbol("_vs_t", real=True)
     subs = _state_substitution(equations, outputs, inputs, t, orders, states, highest, Q0s, w, tt)
     known = {*params, *highest, *Q0s, w, tt, *(x for row in states for x in row)}
     for i, eq in enumerate(equations):
-        left = eq.xreplace(subs).free_symbols - known
-        if left or eq.xreplace(subs).atoms(sp.core.function.AppliedUndef):
+        sub = eq.xreplace(subs)
+        left = sub.free_symbols - known
+        if left or sub.atoms(sp.core.function.AppliedUndef):
             raise SimulationError(f"equation {i} ({eq} = 0) contains {sorted(map(str, left)) or 'a function'} that "
                                   f"is neither a parameter, an output nor an input; list it in `params`")
     mass = sp.Matrix([_mass_row(eq, i, subs, highest, frozenset(params)) for i, eq in enumerate(equations)])
     zero = dict.fromkeys(highest, 0)
     residual = [sp.expand(eq.xreplace(subs)).xreplace(zero) for eq in equations]
     p = len(outputs)
-    minv = sp.symbols(f"m0:{p * p}", real=True)
+    minv = sp.symbols(f"_vs_m0:{p * p}", real=True)
     exprs = []
     for i in range(p):
         exprs.extend(states[i][1:])
