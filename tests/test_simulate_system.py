@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 import pickle
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
 
@@ -16,7 +15,7 @@ from numpy.testing import assert_allclose
 
 from volterra_sym._simulate import SimulationError, simulate_ode
 from volterra_sym._simulate_system import SystemSimulationResult, input_amplitudes, system_first_order
-from volterra_sym._sweep import sweep
+from volterra_sym._sweep import grid, sweep
 from volterra_sym._system import PolynomialSystem
 
 from conftest import D, b, c, g, input_nonlinearity, k, t, u, y, zeta
@@ -171,16 +170,16 @@ def test_paper_method_per_output(system):
 
 
 def test_sweep_serial_equals_processes(system):
-    """A sweep of system simulations gives the same numbers in this process and in worker processes."""
-    fn = partial(simulate_ode, system, LIN, Q0=0.2, harmonics=1)
-    omegas = [0.8, 1.4]
-    serial = sweep(fn, omegas, executor="serial", progress=False)
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        procs = sweep(fn, omegas, executor=pool, progress=False)
+    """A sweep over a grid of system simulations gives the same numbers here and in worker processes."""
+    fn = partial(simulate_ode, system, LIN, harmonics=1)
+    points = grid(Q0=[0.1, 0.2], Omega=[0.8, 1.4])
+    serial = sweep(fn, points, executor="serial", unpack=True, progress=False)
+    procs = sweep(fn, points, max_workers=2, chunksize=1, unpack=True, progress=False)
     assert not serial.failures and not procs.failures
     for r, q in zip(serial.results, procs.results):
-        assert np.array_equal(r.c, q.c) and np.array_equal(r.amplitude, q.amplitude)
-    assert serial.array("amplitude").shape == (2, 2)
+        assert r.ok and np.array_equal(r.c, q.c) and np.array_equal(r.amplitude, q.amplitude)
+    amp = serial.array("amplitude", shape=(2, 2, 2))  # Q0 x Omega x output
+    assert_allclose(amp[1], 2 * amp[0], rtol=1e-8)  # linear: amplitude proportional to Q0
 
 
 # ------------------------------------------------------------ bad input
