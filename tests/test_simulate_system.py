@@ -14,7 +14,11 @@ import sympy as sp
 from numpy.testing import assert_allclose
 
 from volterra_sym._simulate import SimulationError, simulate_ode
-from volterra_sym._simulate_system import SystemSimulationResult, input_amplitudes, system_first_order
+from volterra_sym._simulate_system import (
+    SystemSimulationResult,
+    input_amplitudes,
+    system_first_order,
+)
 from volterra_sym._sweep import grid, sweep
 from volterra_sym._system import PolynomialSystem
 
@@ -22,7 +26,8 @@ from conftest import D, b, c, g, input_nonlinearity, k, t, u, y, zeta
 
 DATA = Path(__file__).resolve().parent / "data"
 sys.path.insert(0, str(DATA))
-from make_two_dof_reference import PARAMS as REF_PARAMS, two_dof  # noqa: E402
+from make_two_dof_reference import PARAMS as REF_PARAMS
+from make_two_dof_reference import two_dof
 
 y1, y2 = sp.Function("y1")(t), sp.Function("y2")(t)
 u1, u2 = sp.Function("u1")(t), sp.Function("u2")(t)

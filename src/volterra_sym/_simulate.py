@@ -80,16 +80,26 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
 
-from ._model import S, PolynomialODE
+from ._model import PolynomialODE, S
+from ._steady import (
+    METHODS,
+    PAPER_SETTINGS,
+    check_finite,
+    check_options,
+    check_positive,
+    steady_response,
+)
 from ._system import PolynomialSystem
-from ._steady import METHODS, PAPER_SETTINGS, check_finite, check_options, check_positive, steady_response
 from ._validation import check_real
 from .errors import SimulationError
+
+if TYPE_CHECKING:
+    from ._simulate_system import SystemSimulationResult
 
 __all__ = [
     "SimulationError",
@@ -309,7 +319,8 @@ def simulate_ode(
         Override the transient decay rate (default: from the roots of ``L(s)``, ``det L(s)``
         for a system).
     """
-    from ._simulate_system import simulate_polynomial_system  # the system code imports this module
+    # imported here: the system code imports this module
+    from ._simulate_system import simulate_polynomial_system
 
     if isinstance(ode, PolynomialSystem):
         return simulate_polynomial_system(ode, values, Omega, Q0, method=method, harmonics=harmonics,

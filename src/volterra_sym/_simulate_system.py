@@ -29,7 +29,6 @@ same transient rule and periodicity test (:mod:`volterra_sym._simulate`,
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any, Callable, Mapping, NamedTuple, Sequence

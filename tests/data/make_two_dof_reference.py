@@ -52,7 +52,7 @@ def two_dof() -> PolynomialSystem:
     t = sp.Symbol("t")
     y1, y2, u = (sp.Function(n)(t) for n in ("y1", "y2", "u"))
     k1, k2, c1, c2, a, b = sp.symbols("k1 k2 c1 c2 a b")
-    D = lambda f: f.diff(t)  # noqa: E731
+    D = lambda f: f.diff(t)
     return PolynomialSystem(
         [D(D(y1)) + (c1 + c2) * D(y1) - c2 * D(y2) + (k1 + k2) * y1 - k2 * y2 + b * y1**2 + a * (y1 - y2) ** 3 - u,
          D(D(y2)) + c2 * (D(y2) - D(y1)) + k2 * (y2 - y1) + a * (y2 - y1) ** 3],
