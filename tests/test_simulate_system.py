@@ -16,7 +16,9 @@ from numpy.testing import assert_allclose
 from volterra_sym._simulate import SimulationError, simulate_ode
 from volterra_sym._simulate_system import (
     SystemSimulationResult,
+    compile_equations,
     input_amplitudes,
+    model_equations,
     system_first_order,
 )
 from volterra_sym._sweep import grid, sweep
@@ -98,6 +100,15 @@ def test_first_order_right_hand_side_of_the_polynomial_model():
     expect = [x1, (uu - 0.3 * x1 - (x0 - x0**3 / 6) - 0.7 * (x0 - x2)) / 2, x0**2 - x2]
     assert_allclose(f(tt, [x0, x1, x2]), expect, rtol=1e-14, atol=1e-16)
     assert f.output_states == (0, 2) and f.n_state == 3
+    compiled = compile_equations(model_equations(sysm), sysm.outputs, sysm.inputs, sysm.t, sysm.params)
+    assert compiled.orders == sysm.highest_orders and compiled.mass == sp.Matrix(sysm.mass_matrix)
+
+
+def test_decay_rate_is_the_slowest_eigenvalue_of_the_state_matrix(system):
+    """min(-Re) over the roots of det L equals that over the eigenvalues of the linear first-order system."""
+    f = system_first_order(system, LIN, 0.0, 1.0)  # unforced and linear: f(0, x) = A x
+    A = np.array([f(0.0, e) for e in np.eye(4)]).T
+    assert f.decay_rate == pytest.approx(np.min(-np.linalg.eigvals(A).real), rel=1e-10)
 
 
 # ------------------------------------------- nonlinear: perturbation check
