@@ -13,13 +13,13 @@ from __future__ import annotations
 import itertools
 import math
 
+import conftest
 import numpy as np
 import pytest
 import sympy as sp
 from numpy.testing import assert_allclose
-
-import conftest
 from test_system_model import coupled_inputs, two_dof
+
 from volterra_sym import kernel, kernel_value
 from volterra_sym._model import s_symbols
 from volterra_sym._system import PolynomialSystem
@@ -57,7 +57,7 @@ def _series_value(expr, system, J, svals, G, A, const):
             out = new
         return out
     func, order = (expr.expr, int(expr.derivative_count)) if isinstance(expr, sp.Derivative) else (expr, 0)
-    mask_sum = lambda mask: sum(svals[r] for r in range(len(J)) if mask >> r & 1)  # noqa: E731
+    mask_sum = lambda mask: sum(svals[r] for r in range(len(J)) if mask >> r & 1)
     if func in system.outputs:
         k = system.outputs.index(func)
         return {mask: mask_sum(mask) ** order * g[k] for mask, g in G.items() if mask & ~A == 0}
@@ -75,7 +75,7 @@ def probe(system, J, svals, values, const=complex, solve=np.linalg.solve):
     G = {}
     for size in range(1, n + 1):
         for A in (sum(1 << r for r in c) for c in itertools.combinations(range(n), size)):
-            def residual(g):
+            def residual(g, A=A):
                 G[A] = g
                 return [_series_value(e, system, J, svals, G, A, const).get(A, 0) for e in eqs]
             zero = [const(0)] * p
@@ -110,16 +110,16 @@ def test_kernels_equal_textbook_probing_numerically(make, values, tuples):
         want = probe(system, J, s, values)
         for i in range(system.p):
             got = system_kernel_value(system, n, s, values, output=i, inputs=J) * math.factorial(n)
-            assert_allclose(got, want[i], rtol=1e-10, atol=1e-14 * abs(want[i]) + 1e-300)
+            assert_allclose(got, want[i], rtol=1e-10, atol=0)
 
 
 @pytest.mark.parametrize("make, values", [(two_dof, TWO_DOF), (coupled_inputs, COUPLED)], ids=["two_dof", "coupled_inputs"])
 def test_symmetric_kernels_equal_exact_sympy_probing(make, values):
     system = make()
     exact = {sp.Symbol(k): sp.nsimplify(v) for k, v in values.items()}
-    for J in [(0,), (0, 0), (0, system.q - 1), (system.q - 1, 0, 0)]:
+    for J in [(0,), (0, 0), (0, system.q - 1), (system.q - 1, 0, 0), (system.q - 1, 0, 0, system.q - 1)]:
         n = len(J)
-        s = [sp.Rational(1, 3), sp.Rational(7, 5), sp.Rational(2, 7)][:n]  # real s > 0: no poles, exact rationals
+        s = [sp.Rational(1, 3), sp.Rational(7, 5), sp.Rational(2, 7), sp.Rational(3, 2)][:n]  # real s > 0: no poles, exact rationals
         want = probe(system, J, s, exact, const=sp.sympify, solve=_sympy_solve)
         for i in range(system.p):
             sym = system_kernel(system, n, output=i, inputs=J, symmetric=True)
@@ -172,7 +172,7 @@ def test_single_equation_gives_polynomial_ode_kernels(name):
 def test_relations_print_and_expand_to_the_kernels():
     system = coupled_inputs()
     rel = system_kernel_relation(system, 2, output="y2", inputs=("u1", "u2"))
-    H1 = lambda out, inp, arg: system_kernel_function(1, out, (inp,))(arg)  # noqa: E731
+    H1 = lambda out, inp, arg: system_kernel_function(1, out, (inp,))(arg)
     s1, s2 = s_symbols(2)
     assert rel.lhs == system_kernel_function(2, "y2", ("u1", "u2"))(s1, s2)
     assert rel.rhs.has(H1("y1", "u1", s1) * H1("y2", "u2", s2)) and rel.rhs.has(H1("y2", "u1", s1))

@@ -13,7 +13,7 @@ t = sp.Symbol("t")
 s = sp.Symbol("s")
 y1, y2, u, u1, u2 = (sp.Function(name)(t) for name in ("y1", "y2", "u", "u1", "u2"))
 k1, k2, c1, c2, a, b, g = sp.symbols("k1 k2 c1 c2 a b g")
-D = lambda f, n=1: f.diff(t, n)  # noqa: E731
+D = lambda f, n=1: f.diff(t, n)
 
 
 def two_dof_equations() -> list[sp.Expr]:
@@ -135,7 +135,10 @@ def test_summary_repr_and_latex():
     tex = sp.latex(sys)
     assert tex.startswith(r"\begin{aligned} \ddot{y_{1}} + \left(c_{1} + c_{2}\right) \dot{y_{1}}")
     assert r"&= u \\ \ddot{y_{2}}" in tex and tex.endswith(r"&= 0 \end{aligned}")
-    assert r"b \dot{y_{2}} y_{1}" in sp.latex(coupled_inputs()) or r"b y_{1} \dot{y_{2}}" in sp.latex(coupled_inputs())
+    coupled = coupled_inputs()
+    assert r"+ b y_{1} \dot{y_{2}} + a y_{1}^{3} &= u_{1}" in sp.latex(coupled)
+    assert r"+ g y_{2} u_{2} &= c_{2} \dot{u_{2}} + u_{2}" in sp.latex(coupled)
+    assert "  y2' + k2*y2 - y1 + g*u2*y2 = c2*u2' + u2" in coupled.summary().splitlines()
 
 
 F = sp.Function("F")

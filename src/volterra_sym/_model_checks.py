@@ -11,7 +11,7 @@ unstable or marginal equilibrium).
 from __future__ import annotations
 
 import numbers
-from typing import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 import sympy as sp

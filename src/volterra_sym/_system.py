@@ -16,15 +16,15 @@ equation is the case ``p = q = 1`` but stays a :class:`~volterra_sym.PolynomialO
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Mapping, Sequence
 
 import sympy as sp
 from sympy.core.function import AppliedUndef
 from sympy.printing.defaults import Printable
 
-from ._model import S, PolynomialODE
+from ._model import PolynomialODE, S
 from ._model_checks import (
     as_expression,
     as_value,
@@ -40,7 +40,7 @@ from ._stability import is_stable
 from ._validation import check_positive_int
 from .errors import ModelError, NonPolynomialError
 
-__all__ = ["SystemMonomial", "PolynomialSystem"]
+__all__ = ["PolynomialSystem", "SystemMonomial"]
 
 
 @dataclass(frozen=True)
@@ -382,7 +382,7 @@ class PolynomialSystem(Printable):
         """``values`` keyed by parameter symbol (keys may be symbols or names), as PolynomialODE's."""
         return PolynomialODE.parameter_values(self, values, complete=complete)
 
-    def substitute(self, values: Mapping[sp.Symbol | str, object]) -> "PolynomialSystem":
+    def substitute(self, values: Mapping[sp.Symbol | str, object]) -> PolynomialSystem:
         """A new system with some parameters replaced by values or expressions (checked again)."""
         subs = {sym: as_value(val, sym) for sym, val in self.parameter_values(values).items()}
         return PolynomialSystem([e.subs(subs) for e in self.equations], self.outputs, self.inputs, taylor=self.taylor)

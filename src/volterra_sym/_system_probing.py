@@ -31,14 +31,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from functools import lru_cache
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from functools import cache, lru_cache
 
 import sympy as sp
 from sympy.printing.defaults import Printable
 
 from ._model import S, s_symbols
-from ._probing import compositions, check_order
+from ._probing import check_order, compositions
 from ._program import Program
 from ._system import PolynomialSystem
 from ._validation import is_integer
@@ -46,11 +46,12 @@ from .errors import ModelError, OrderError
 
 __all__ = [
     "SystemKernelRelation",
+    "check_channels",
     "check_system",
-    "system_kernel_function",
-    "system_kernel_relation",
-    "system_kernel_program",
     "system_kernel",
+    "system_kernel_function",
+    "system_kernel_program",
+    "system_kernel_relation",
     "system_kernel_value",
 ]
 
@@ -74,7 +75,7 @@ def _channel(value: object, names: tuple[str, ...], argument: str, kind: str) ->
                      f"{', '.join(names)}; got {value!r}")
 
 
-def channels(system: PolynomialSystem, n: int, output: object, inputs: object) -> tuple[int, tuple[int, ...]]:
+def check_channels(system: PolynomialSystem, n: int, output: object, inputs: object) -> tuple[int, tuple[int, ...]]:
     """``(output index, input-channel tuple)`` checked against ``system`` and the order ``n``."""
     i = _channel(output, system.output_names, "output", "output")
     if inputs is None:
@@ -89,7 +90,7 @@ def channels(system: PolynomialSystem, n: int, output: object, inputs: object) -
     return i, tuple(_channel(j, system.input_names, "inputs", "input") for j in inputs)
 
 
-@lru_cache(maxsize=None)
+@cache
 def system_kernel_function(n: int, output: str, inputs: tuple[str, ...]) -> sp.Function:
     """The unevaluated kernel ``H_n^{output;inputs}`` used in relations, e.g. ``H_2^{y1;u,u}``."""
     return sp.Function(f"H_{n}^{{{output};{','.join(inputs)}}}")
@@ -161,7 +162,7 @@ def system_kernel_relation(system: PolynomialSystem, n: int, output: int | str =
     """
     system = check_system(system)
     n = check_order(n)
-    i, J = channels(system, n, output, inputs)
+    i, J = check_channels(system, n, output, inputs)
     svars = s_symbols(n)
     residuals = sp.zeros(system.p, 1)
     lower: dict = {}
@@ -198,7 +199,7 @@ def system_kernel_program(system: PolynomialSystem, n: int, inputs: Sequence[int
     """
     system = check_system(system)
     n = check_order(n)
-    _, J = channels(system, n, 0, inputs)
+    _, J = check_channels(system, n, 0, inputs)
     svars = tuple(svars) if svars is not None else s_symbols(n)
     prog = Program(inputs=(*svars, *system.params))
     K: dict[tuple[int, int], list[sp.Expr]] = {}
@@ -273,7 +274,7 @@ def system_kernel(system: PolynomialSystem, n: int, output: int | str = 0,
     """
     system = check_system(system)
     n = check_order(n)
-    i, J = channels(system, n, output, inputs)
+    i, J = check_channels(system, n, output, inputs)
     if not symmetric:
         return _kernels_cached(system, n, J)[i]
     if n > 7:
@@ -303,7 +304,7 @@ def system_kernel_value(system: PolynomialSystem, n: int, s: Sequence[complex],
     """
     system = check_system(system)
     n = check_order(n)
-    i, J = channels(system, n, output, inputs)
+    i, J = check_channels(system, n, output, inputs)
     if isinstance(s, (str, bytes)) or not isinstance(s, Sequence) or len(s) != n:
         raise OrderError(f"`s` must hold {n} frequencies for H_{n}; got {s!r}")
     env = {sym: complex(val) for sym, val in system.parameter_values(values, complete=True).items()}
