@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from numpy.testing import assert_allclose
-from test_system_model import coupled_inputs, two_dof
+from test_system_model import D, coupled_inputs, g, two_dof, u, y1, y2
 
 from volterra_sym import kernel, kernel_value
 from volterra_sym._model import s_symbols
@@ -192,9 +192,14 @@ def test_relations_print_and_expand_to_the_kernels():
 
 
 def test_odd_system_has_zero_even_relations():
+    s1, s2 = s_symbols(2)
     odd = two_dof().substitute({"b": 0})
     rel = system_kernel_relation(odd, 2, output=1)
-    assert rel.rhs == 0 and rel.note.startswith("zero")
+    assert rel.rhs == 0 and rel.note.startswith("zero: the system is odd")
+    assert not system_kernel_relation(odd, 5, output=0).rhs.has(system_kernel_function(2, "y1", ("u", "u")))
+    square = PolynomialSystem([D(y1) + y1 + g * u**2, D(y2) + y2 - y1], [y1, y2], [u])
+    assert system_kernel_relation(square, 3).note == "zero: no term produces this order and input tuple"
+    assert sp.cancel(system_kernel(square, 2, output=1) + g / ((s1 + s2 + 1) ** 2)) == 0
     assert system_kernel(odd, 4, output=0) == 0
     assert len(repr(system_kernel_relation(two_dof(), 5, output=0))) <= 240
 

@@ -68,6 +68,9 @@ def test_two_dof_monomials():
     assert all(m.u_factors == () for row in (first, second) for m in row)
     assert first[2].factors == (("y", 0, 0), ("y", 0, 0), ("y", 1, 0)) and first[2].degree == 3
     assert two_dof().degrees == (2, 3) and not two_dof().is_odd
+    assert two_dof().nonzero_orders == frozenset(range(1, 65))
+    odd = two_dof().substitute({"b": 0})
+    assert odd.is_odd and odd.nonzero_orders == frozenset(range(1, 65, 2))
 
 
 def test_derivative_and_input_nonlinearities():
@@ -79,6 +82,8 @@ def test_derivative_and_input_nonlinearities():
     assert second == (SystemMonomial(g, ((1, 0),), ((1, 0),)),)
     assert second[0].factors == (("y", 1, 0), ("u", 1, 0))
     assert sys.has_input_nonlinearity and sys.highest_orders == (2, 1)
+    only_input_square = PolynomialSystem([D(y1) + y1 + g * u**2, D(y2) + y2 - y1], [y1, y2], [u])
+    assert only_input_square.nonzero_orders == {2}
     assert second[0].expr(sys.outputs, sys.inputs, t) == g * u2 * y2
 
 

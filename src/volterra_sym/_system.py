@@ -374,6 +374,24 @@ class PolynomialSystem(Printable):
         return all(m.degree % 2 == 1 for row in self.monomials for m in row)
 
     @cached_property
+    def nonzero_orders(self) -> frozenset[int]:
+        """Orders up to 64 at which some kernel may be non-zero (structural: a superset of the true ones).
+
+        ``L(s)^-1`` couples every output, so one set serves all outputs and input tuples.
+        """
+        alive: set[int] = {1} if any(e != 0 for e in self.B) else set()
+        monos = [m for row in self.monomials for m in row]
+        for n in range(2, 65):
+            for m in monos:
+                reach = {0}
+                for _ in m.y_factors:
+                    reach = {r + k for r in reach for k in alive if r + k <= n - len(m.u_factors)}
+                if n - len(m.u_factors) in reach:
+                    alive.add(n)
+                    break
+        return frozenset(alive)
+
+    @cached_property
     def has_input_nonlinearity(self) -> bool:
         """Whether some nonlinear monomial contains an input."""
         return any(m.u_factors for row in self.monomials for m in row)

@@ -166,12 +166,13 @@ def system_kernel_relation(system: PolynomialSystem, n: int, output: int | str =
     svars = s_symbols(n)
     residuals = sp.zeros(system.p, 1)
     lower: dict = {}
+    alive = system.nonzero_orders if n <= 64 else None  # structurally zero lower kernels are left out
     if n == 1:
         residuals = sp.Matrix(system.B.col(J[0]).subs(S, svars[0]))
     for k, row in enumerate(system.monomials):
         for mono in row:
             ny = len(mono.y_factors)
-            for comp in compositions(n - len(mono.u_factors), ny):
+            for comp in compositions(n - len(mono.u_factors), ny, alive):
                 sizes = (*comp, *([1] * len(mono.u_factors)))
                 term, start = mono.coeff, 0
                 for (kind, ch, d), size in zip(mono.factors, sizes):
@@ -184,7 +185,10 @@ def system_kernel_relation(system: PolynomialSystem, n: int, output: int | str =
                         lower[type(f)] = (ch, Jb)
                         term *= sp.Add(*block) ** d * f
                 residuals[k] -= term
-    note = "" if any(r != 0 for r in residuals) else "zero: no term produces this order and input tuple"
+    note = ""
+    if all(r == 0 for r in residuals):
+        note = ("zero: the system is odd in (y, u), so every even-order kernel vanishes" if system.is_odd and n % 2 == 0
+                else "zero: no term produces this order and input tuple")
     return SystemKernelRelation(system, n, i, J, residuals, lower, note)
 
 
