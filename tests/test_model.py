@@ -72,6 +72,15 @@ def test_taylor_option_expands_explicitly():
     assert coeffs == {3: -k / 6, 5: k / 120}
 
 
+def test_substitute_keeps_the_taylor_degree():
+    """A model built with ``taylor=N`` stays expandable after substitution (it used to re-parse without it)."""
+    ode = PolynomialODE(D(y, 2) + zeta * D(y) + k * sp.sin(y) - u, y, u, taylor=3)
+    sub = ode.substitute({"k": 2})
+    assert sub.taylor == 3
+    assert {m.degree: m.coeff for m in sub.monomials} == {3: sp.Rational(-1, 3)}
+    assert sp.expand(sub.L - (s**2 + zeta * s + 2)) == 0
+
+
 def test_substitute():
     ode = duffing().substitute({"a": 0})
     assert ode.monomials == ()

@@ -168,6 +168,7 @@ class PolynomialODE(Printable):
         self.equation: sp.Expr = sp.expand(as_expression(equation, y, u))
         if taylor is not None:
             taylor = check_positive_int(taylor, "taylor", error=ModelError, what="a positive integer degree")
+        self.taylor: int | None = taylor
         self._parse(taylor)
         self.params: tuple[sp.Symbol, ...] = self._check_params(params)
 
@@ -476,7 +477,7 @@ class PolynomialODE(Printable):
     def _substituted(self, values: Mapping[sp.Symbol | str, object]) -> "PolynomialODE":
         """:meth:`substitute` without the stability check (equilibria linearise any point)."""
         subs = {sym: as_value(val, sym) for sym, val in self.parameter_values(values).items()}
-        return PolynomialODE._unchecked(self.equation.subs(subs), self.y, self.u,
+        return PolynomialODE._unchecked(self.equation.subs(subs), self.y, self.u, taylor=self.taylor,
                                         equilibrium=self.equilibrium.subs(subs))
 
     # ----------------------------------------------------------------- display
