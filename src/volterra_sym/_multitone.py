@@ -23,21 +23,24 @@ names), so its numbers are bit-identical.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Mapping
 
 import numpy as np
 import sympy as sp
+from sympy.printing.defaults import Printable
 
 from ._convolution import Convolution, Harmonic
 from ._model import S, Monomial, PolynomialODE
 from ._probing import _param_env, check_ode, check_order
 from ._program import Program
 from ._progress import progress_iter
-from ._symbols import inverse_symbol
+from ._symbols import inverse_symbol, meaning
 from ._validation import check_positive_int
 from .errors import ModelError, OrderError, VolterraError
 
-__all__ = ["tone_symbols", "tone_lines", "tone_frequency", "multitone_program", "multitone_value"]
+__all__ = ["tone_symbols", "tone_lines", "tone_frequency", "multitone_program", "multitone_value",
+           "multitone_lines", "MultitoneSeries", "multitone_series"]
 
 #: The most tones the engine takes (the harmonics of order n grow like n^(K-1) per order).
 MAX_TONES = 6
@@ -218,3 +221,105 @@ def multitone_value(
     shift = np.exp(1j * sum(mk * p for mk, p in zip(m, ph))) if any(m) and phases is not None else 1.0
     res = {n: out.get((n, m), 0j) * shift for n in range(1, order + 1)}
     return res if per_order else sum(res.values())
+
+
+@lru_cache(maxsize=16)
+def _cached_program(ode: PolynomialODE, K: int, order: int) -> Program:
+    return multitone_program(ode, K, order, conjugate=True, progress=False)
+
+
+def multitone_lines(
+    ode: PolynomialODE,
+    Omegas,
+    Qs,
+    values: Mapping[sp.Symbol | str, float],
+    *,
+    order: int,
+    phases=None,
+) -> dict[tuple[int, tuple[int, ...]], object]:
+    """Every numeric ``c_n(m)``, ``n <= order``, of a multi-tone input: ``(n, m) -> value``.
+
+    One evaluation of the (cached, conjugate-symmetric) program for all lines; the
+    structurally zero ones are left out. Arguments as for :func:`multitone_value`;
+    the parameter values must be real.
+    """
+    ode = check_ode(ode)
+    order = check_order(order, "order")
+    K = _check_tones(len(Omegas) if np.ndim(Omegas) or isinstance(Omegas, (list, tuple)) else 0)
+    om = _per_tone(Omegas, "Omegas", K)
+    qs = _per_tone(Qs, "Qs", K)
+    ph = _per_tone([0.0] * K if phases is None else phases, "phases", K)
+    prog = _cached_program(ode, K, order)
+    omegas, amps = tone_symbols(K)
+    env = {k: np.asarray(v, dtype=complex) for k, v in _param_env(ode, values, scalar=False).items()}
+    env.update({s: v.astype(complex) for s, v in zip(omegas, om)})
+    env.update({s: v.astype(complex) for s, v in zip(amps, qs)})
+    keys = [key for key, e in prog.outputs.items() if e != 0]
+    out = prog.pruned(keys).evaluate(env, complex)
+    return {(n, m): v * np.exp(1j * sum(mk * p for mk, p in zip(m, ph))) for (n, m), v in out.items()}
+
+
+#: Highest order :meth:`MultitoneSeries.contribution` expands (the expanded terms grow like (2K)^n).
+MAX_EXPANDED_ORDER = 5
+
+
+class MultitoneSeries(Printable):
+    """All contributions ``c_n(m)`` of a ``K``-tone input up to some order, as sympy expressions.
+
+    Create with :func:`multitone_series`. Forms of a contribution (at zero phase;
+    multiply by ``exp(j m.phi)`` for phases):
+
+    * ``"nested"``: the unexpanded nested form straight from the recursion, explicit in
+      ``Omega1..OmegaK``, ``Q1..QK`` and the parameters;
+    * ``"expanded"``: an expanded polynomial in ``Q_k``, the parameters, the
+      frequencies and the symbols ``Gt_m = 1/L(j m.Omega)`` (:attr:`inverses` gives
+      their values), for ``n <= MAX_EXPANDED_ORDER``.
+    """
+
+    def __init__(self, ode: PolynomialODE, tones: int, order: int) -> None:
+        self.ode = check_ode(ode)
+        self.order = check_order(order, "order")
+        self.tones = _check_tones(tones)
+        self.program = multitone_program(self.ode, self.tones, self.order, progress=False)
+
+    def __repr__(self) -> str:
+        return (f"MultitoneSeries({self.tones} tones, order={self.order}, {len(self.program.outputs)} lines, "
+                f"{len(self.program.assignments)} recursion steps; {self.ode.equation_str()})")
+
+    def _sympystr(self, printer) -> str:
+        return repr(self)
+
+    @property
+    def inverses(self) -> dict[sp.Symbol, sp.Expr]:
+        """``Gt_m -> 1/L(j m.Omega)`` for every inverse symbol of the program."""
+        return {sym: e for sym, e in self.program.assignments if meaning(sym) is not None}
+
+    def contribution(self, n: int, m, form: str = "nested") -> sp.Expr:
+        """The closed-form contribution ``c_n(m)`` (0 off the lines of order ``n``)."""
+        check_order(n, "n", self.order)
+        m = _harmonic(m, self.tones)
+        if form not in ("nested", "expanded"):
+            raise OrderError(f"`form` must be 'nested' or 'expanded'; got {form!r}")
+        if (n, m) not in self.program.outputs:
+            return sp.Integer(0)
+        prog = self.program.pruned([(n, m)])
+        if form == "nested":
+            return prog.expressions()[(n, m)]
+        if n > MAX_EXPANDED_ORDER:
+            raise OrderError(f"`n` = {n}: the expanded form is limited to n <= {MAX_EXPANDED_ORDER}; "
+                             f"use form='nested'")
+        env: dict[sp.Symbol, sp.Expr] = {}
+        for sym, expr in prog.assignments:
+            if meaning(sym) is None:  # keep Gt_m as symbols
+                env[sym] = sp.expand(expr.xreplace(env))
+        return sp.expand(sp.sympify(prog.outputs[(n, m)]).xreplace(env))
+
+    def total(self, m, order: int | None = None, form: str = "nested") -> sp.Expr:
+        """``c(m)`` truncated at ``order`` (default: the series order); no equilibrium included."""
+        order = self.order if order is None else check_order(order, "order", self.order)
+        return sp.Add(*(self.contribution(n, m, form) for n in range(1, order + 1)))
+
+
+def multitone_series(ode: PolynomialODE, tones: int, order: int) -> MultitoneSeries:
+    """Contributions ``c_n(m)`` of ``ode`` for ``u = sum_k Q_k sin(Omega_k t)``, ``n <= order``."""
+    return MultitoneSeries(ode, tones, order)

@@ -1,0 +1,295 @@
+"""Line spectra of the output for any finite line input: the recursion in numbers.
+
+Conventions
+-----------
+* The input is a finite sum of lines ``u(t) = sum_l U(l) e^{j w(l) t}`` over a set of
+  *harmonics* ``l`` closed under negation, ``U(-l) = conj(U(l))`` (a real input). A
+  harmonic is an integer ``r`` (the line at ``r Omega`` of a periodic input of
+  fundamental ``Omega``: ``w(r) = r Omega``) or a multi-index (``K`` tones:
+  ``w(m) = m.Omega``).
+* The output of order ``n`` has lines only at the ``n``-fold sums of input harmonics
+  (:func:`output_frequencies`, Lang & Billings 2005); its coefficient there is
+  ``c_n(m) = sum_{l_1 + .. + l_n = m} H_n(j w(l_1), .., j w(l_n)) prod_i U(l_i)``.
+* A periodic input ``u = sum_{r=1..R} A_r sin(r Omega t + phi_r)`` has the lines
+  ``U(+r) = -j A_r/2 e^{j phi_r}`` (:func:`sine_lines`); its output is periodic with
+  coefficients ``c(M)`` at ``M Omega``. Seen as ``R`` tones ``Omega_r = r Omega``, the
+  multi-indices ``m`` with ``sum_r r m_r = M`` all fall on ``M Omega``: the line there
+  is the **sum** of their coefficients (:func:`periodic_response`, ``method="tones"``).
+
+:func:`line_spectrum` runs the one recursion (:class:`~volterra_sym._convolution.Convolution`)
+on numbers, on any line set; :func:`brute_force_lines` is the plain sum over all
+``(#lines)^n`` tuples of the symmetrised kernels (the test oracle).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+import sympy as sp
+
+from ._convolution import Convolution, Harmonic, _add, _neg
+from ._model import S, Monomial, PolynomialODE, s_symbols
+from ._multitone import multitone_lines
+from ._probing import _param_env, check_ode, check_order, kernel_program
+from ._validation import check_int, is_integer
+from .errors import OrderError, VolterraError
+
+__all__ = ["sine_lines", "line_spectrum", "periodic_response", "output_frequencies", "brute_force_lines"]
+
+#: The largest number of input lines :func:`brute_force_lines` takes at ``n = 5`` (``(#lines)^n`` tuples).
+_MAX_TUPLES = 200_000
+
+
+def _closed_lines(lines: Mapping, name: str) -> dict:
+    """``lines`` (keyed by the positive harmonics, or by all) completed with ``U(-l) = conj(U(l))``."""
+    if not isinstance(lines, Mapping) or not lines:
+        raise VolterraError(f"`{name}` must be a non-empty mapping harmonic -> complex amplitude; got {lines!r:.60}")
+    out: dict = {}
+    for m, v in lines.items():
+        m = _harmonic_key(m, name)
+        if m == 0 or m == (0,) * len(m if isinstance(m, tuple) else ()):
+            raise VolterraError(f"`{name}` has a line at harmonic 0; the input must have zero mean (give lines l != 0)")
+        out[m] = v
+        out.setdefault(_neg(m), np.conj(v))
+    return out
+
+
+def _harmonic_key(m: object, name: str) -> Harmonic:
+    if is_integer(m):
+        return int(m)
+    if isinstance(m, tuple) and m and all(is_integer(x) for x in m):
+        return tuple(int(x) for x in m)
+    raise OrderError(f"`{name}` must be keyed by integer harmonics or tuples of integers; got {m!r}")
+
+
+def sine_lines(amplitudes: Sequence[float], phases: Sequence[float] | None = None) -> dict[int, complex]:
+    """``U(r) = -j A_r/2 e^{j phi_r}``, ``r = 1..R``, of ``u = sum_r A_r sin(r Omega t + phi_r)``."""
+    A = [float(a) for a in np.atleast_1d(np.asarray(amplitudes, dtype=float))]
+    ph = [0.0] * len(A) if phases is None else [float(p) for p in np.atleast_1d(np.asarray(phases, dtype=float))]
+    if len(ph) != len(A):
+        raise VolterraError(f"`phases` must hold one phase per amplitude ({len(A)}); got {len(ph)}")
+    return {r: -0.5j * a * np.exp(1j * p) for r, (a, p) in enumerate(zip(A, ph), start=1)}
+
+
+class _NumericAlgebra:
+    """The recursion's values as complex numbers or numpy arrays; structural zeros are the int ``0``."""
+
+    zero = 0
+
+    def __init__(self, ode: PolynomialODE, env: dict, frequency, U: dict) -> None:
+        self.env, self.frequency, self.U = env, frequency, U
+        params = list(env)
+        args = [env[p] for p in params]
+        L, B = (sp.lambdify([S, *params], e, "numpy") for e in (ode.L, ode.B))
+        self._L = lambda s: L(s, *args)
+        self._B = lambda s: B(s, *args)
+        self._coeff: dict[int, complex] = {}
+        self._inverse: dict = {}
+
+    def s(self, m: Harmonic):
+        return 1j * self.frequency(m)
+
+    def is_zero(self, value) -> bool:
+        return isinstance(value, int) and value == 0
+
+    def solve(self, m: Harmonic, sums: list) -> list:
+        if m not in self._inverse:
+            self._inverse[m] = 1 / self._L(self.s(m))
+        return [self._inverse[m] * sums[0]]
+
+    def drive(self, i: int, m: Harmonic):
+        return self._B(self.s(m)) * self.U[m] if m in self.U else 0
+
+    def input(self, j: int, m: Harmonic, d: int):
+        return self.s(m) ** d * self.U[m] if d else self.U[m]
+
+    def derivative(self, m: Harmonic, d: int, value):
+        return self.s(m) ** d * value
+
+    def coefficient(self, index: int, mono: Monomial):
+        if index not in self._coeff:
+            params = list(self.env)
+            self._coeff[index] = complex(sp.lambdify(params, mono.coeff, "numpy")(*(self.env[p] for p in params)))
+        return self._coeff[index]
+
+    def total(self, terms: list):
+        out = terms[0]
+        for t in terms[1:]:
+            out = out + t
+        return out
+
+    def name(self, label: str, value):
+        return value
+
+    def conjugate(self, value):
+        return np.conj(value)
+
+
+def line_spectrum(
+    ode: PolynomialODE,
+    Omega,
+    lines: Mapping[Harmonic, complex],
+    values: Mapping[sp.Symbol | str, float],
+    *,
+    order: int,
+) -> dict[tuple[int, Harmonic], complex]:
+    """Every ``c_n(m)``, ``n <= order``, of the output for the line input ``lines`` (the recursion).
+
+    Parameters
+    ----------
+    Omega : float or sequence of float
+        The fundamental (integer harmonics: ``w(r) = r Omega``) or one frequency per
+        tone (multi-indices: ``w(m) = m.Omega``).
+    lines : mapping
+        Harmonic -> complex amplitude ``U(l)`` of ``e^{j w(l) t}``; the negative lines
+        default to the conjugates (a real input).
+    values : mapping
+        Real parameter values by symbol or name.
+
+    Returns
+    -------
+    dict
+        ``(n, m) -> c_n(m)`` for every ``m`` of :func:`output_frequencies` (the
+        structurally zero lines are left out).
+    """
+    ode = check_ode(ode)
+    order = check_order(order, "order")
+    U = _closed_lines(lines, "lines")
+    multi = isinstance(next(iter(U)), tuple)
+    Om = np.atleast_1d(np.asarray(Omega, dtype=float)) if multi else float(Omega)
+    if multi and any(len(m) != len(Om) for m in U):
+        raise VolterraError(f"`Omega` must hold one frequency per tone ({len(next(iter(U)))}); got {Omega!r}")
+    frequency = (lambda m: float(np.dot(m, Om))) if multi else (lambda m: m * Om)
+    env = _param_env(ode, values)
+    if any(v.imag for v in env.values()):
+        raise VolterraError("`values` must be real (the negative lines are the conjugates of the positive ones)")
+    conv = Convolution(ode, _NumericAlgebra(ode, env, frequency, U), conjugate=True, lines=sorted(U))
+    for _ in range(order):
+        conv.advance()
+    return {key: complex(v) for key, v in conv.Y.items() if not (isinstance(v, int) and v == 0)}
+
+
+def output_frequencies(lines, n: int, ode: PolynomialODE | None = None) -> list[Harmonic]:
+    """The harmonics at which order ``n`` can produce output (Lang & Billings 2005).
+
+    For a line input they are the ``n``-fold sums of the input harmonics (both signs):
+    for one tone ``-n, -n+2, .., n``; for ``K`` tones the multi-indices with
+    ``sum_k |m_k| <= n`` of the parity of ``n``; for a periodic input with harmonics
+    ``1..R`` every integer in ``[-nR, nR]``. With ``ode``, orders whose kernel is
+    structurally zero (every even order of an odd system) give no harmonic.
+
+    Parameters
+    ----------
+    lines : iterable of harmonics
+        The input harmonics (integers or tuples); the negatives are added.
+    n : int
+        The order.
+    """
+    n = check_order(n, "n")
+    keys = [_harmonic_key(m, "lines") for m in lines] if not isinstance(lines, (str, bytes)) else None
+    if not keys:
+        raise VolterraError(f"`lines` must be a non-empty iterable of integer harmonics or tuples; got {lines!r:.60}")
+    if ode is not None and n not in check_ode(ode).nonzero_orders:
+        return []
+    base = sorted(set(keys) | {_neg(m) for m in keys})
+    level = set(base)
+    for _ in range(n - 1):
+        level = {_add(a, b) for a in level for b in base}
+    return sorted(level)
+
+
+def _sum_lines(c: dict, order: int, M: int, per_order: bool):
+    by_order = {n: sum((v for (k, m), v in c.items() if k == n and m == M), 0j) for n in range(1, order + 1)}
+    return by_order if per_order else sum(by_order.values())
+
+
+def periodic_response(
+    ode: PolynomialODE,
+    Omega: float,
+    amplitudes: Sequence[float],
+    phases: Sequence[float] | None,
+    values: Mapping[sp.Symbol | str, float],
+    *,
+    order: int,
+    harmonics: int,
+    method: str = "lines",
+    per_order: bool = False,
+):
+    """Output coefficients ``c(M)``, ``M = 0..harmonics``, for ``u = sum_r A_r sin(r Omega t + phi_r)``.
+
+    ``method="lines"`` runs the recursion on the lines ``+-1..+-R``
+    (:func:`line_spectrum`); ``method="tones"`` runs the ``R``-tone recursion
+    (:func:`~volterra_sym._multitone.multitone_lines` with ``Omega_r = r Omega``) and
+    sums the coefficients of the multi-indices that coincide at ``M Omega``. Returns a
+    complex array of ``harmonics + 1`` entries (``c(0)`` includes the equilibrium
+    ``ode.equilibrium``), or with ``per_order=True`` a dict ``n -> array`` (without it).
+    """
+    ode = check_ode(ode)
+    order = check_order(order, "order")
+    harmonics = check_int(harmonics, "harmonics", minimum=0, what="a non-negative integer (highest harmonic)")
+    U = sine_lines(amplitudes, phases)
+    R = len(U)
+    if method == "lines":
+        c = line_spectrum(ode, Omega, U, values, order=order)
+        fold = {key: v for key, v in c.items()}
+    elif method == "tones":
+        raw = multitone_lines(ode, [r * Omega for r in range(1, R + 1)], list(amplitudes), values,
+                              order=order, phases=None if phases is None else list(phases))
+        fold = {}
+        for (n, m), v in raw.items():  # multi-indices at the same frequency add
+            key = (n, sum(r * mr for r, mr in enumerate(m, start=1)))
+            fold[key] = fold.get(key, 0j) + v
+    else:
+        raise VolterraError(f"`method` must be 'lines' or 'tones'; got {method!r}")
+    rows = [_sum_lines(fold, order, M, True) for M in range(harmonics + 1)]
+    per = {n: np.array([row[n] for row in rows]) for n in range(1, order + 1)}
+    if per_order:
+        return per
+    total = sum(per.values())
+    y0 = sp.sympify(getattr(ode, "equilibrium", 0))
+    if y0 != 0:
+        env = _param_env(ode, values)
+        total[0] += complex(y0.xreplace(env))
+    return total
+
+
+def brute_force_lines(
+    ode: PolynomialODE,
+    n: int,
+    lines: Mapping[Harmonic, tuple[float, complex]],
+    values: Mapping[sp.Symbol | str, float],
+) -> dict[Harmonic, complex]:
+    """``c_n(m)`` by the plain sum over all ``(#lines)^n`` tuples of the symmetrised kernel (test oracle).
+
+    ``lines`` maps every harmonic ``l`` (both signs) to ``(w(l), U(l))``. The symmetric
+    kernel at a tuple is the mean of the block kernel over the ``n!`` orders of its
+    arguments (:func:`~volterra_sym._probing.symmetrize`, numerically); the block kernel
+    is evaluated once on every tuple, vectorised.
+    """
+    ode = check_ode(ode)
+    n = check_order(n, "n", 6)
+    keys = list(lines)
+    P = len(keys)
+    if P**n > _MAX_TUPLES:
+        raise OrderError(f"`n` = {n} with {P} lines needs {P**n} tuples (at most {_MAX_TUPLES}); lower either")
+    idx = np.array(list(itertools.product(range(P), repeat=n)), dtype=np.int64)
+    w = np.array([lines[k][0] for k in keys], dtype=float)
+    U = np.array([lines[k][1] for k in keys], dtype=complex)
+    env = {**_param_env(ode, values), **{s: 1j * w[idx[:, i]] for i, s in enumerate(s_symbols(n))}}
+    block = np.broadcast_to(kernel_program(ode, n).evaluate(env, complex)[n], (len(idx),))
+    weights = P ** np.arange(n - 1, -1, -1)
+    sym = np.zeros(len(idx), dtype=complex)
+    for perm in itertools.permutations(range(n)):
+        sym += block[idx[:, list(perm)] @ weights]
+    sym /= math.factorial(n)
+    terms = sym * np.prod(U[idx], axis=1)
+    out: dict[Harmonic, complex] = {}
+    for row, value in zip(idx, terms):
+        m = keys[row[0]]
+        for i in row[1:]:
+            m = _add(m, keys[i])
+        out[m] = out.get(m, 0j) + value
+    return out
