@@ -24,7 +24,8 @@ from volterra_sym import harmonic_value, kernel, symmetrize
 from volterra_sym._model import S, PolynomialODE, s_symbols
 from volterra_sym._multitone import (MAX_TONES, multitone_lines, multitone_program, multitone_series,
                                      multitone_value, tone_frequency, tone_lines, tone_symbols)
-from volterra_sym._spectrum import brute_force_lines
+from volterra_sym._simulate import simulate_system
+from volterra_sym._spectrum import brute_force_lines, line_spectrum, output_frequencies, periodic_response, sine_lines
 from volterra_sym._symbols import inverse_symbol
 from volterra_sym.codegen import load_derivation
 from volterra_sym.errors import ModelError, OrderError, VolterraError
@@ -197,3 +198,118 @@ def test_errors_name_the_argument():
     bad = PolynomialODE(D(y, 2) + Omega1 * D(y) + y + a * y**3 - u, y, u)
     with pytest.raises(ModelError, match="'Omega1' is reserved for the 2-tone forcing"):
         multitone_program(bad, 2, 1)
+
+
+# ----------------------------------------------------------------- periodic (commensurate) inputs
+def helmholtz_duffing() -> PolynomialODE:
+    return PolynomialODE(D(y, 2) + zeta * D(y) + k * y + b * y**2 + a * y**3 - u, y, u)
+
+
+HD_VALUES = {"zeta": 0.4, "k": 1.0, "b": 0.5, "a": 0.8}
+FIN = {"Omega": 0.8, "amplitudes": [0.06, 0.03, 0.02], "phases": [0.0, 0.7, -1.2]}
+
+
+def _fin_rhs(t, x, A, ph, Om):
+    uu = sum(Ar * np.sin(r * Om * t + p) for r, (Ar, p) in enumerate(zip(A, ph), start=1))
+    return [x[1], uu - 0.4 * x[1] - x[0] - 0.5 * x[0] ** 2 - 0.8 * x[0] ** 3]
+
+
+def test_periodic_response_as_summed_tones_equals_the_recursion_on_harmonic_lines():
+    ode = helmholtz_duffing()
+    kw = dict(order=5, harmonics=12, per_order=True)
+    lines = periodic_response(ode, FIN["Omega"], FIN["amplitudes"], FIN["phases"], HD_VALUES, **kw)
+    tones = periodic_response(ode, FIN["Omega"], FIN["amplitudes"], FIN["phases"], HD_VALUES, method="tones", **kw)
+    for n in range(1, 6):
+        scale = np.max(np.abs(lines[n]))
+        assert scale > 0
+        assert_allclose(tones[n], lines[n], rtol=1e-12, atol=1e-13 * scale)
+    # at order 3 the line at 3 Omega sums the 3-tone lines (3,0,0), (0,0,1) and (-1,2,0)
+    raw = multitone_lines(ode, [0.8, 1.6, 2.4], FIN["amplitudes"], HD_VALUES, order=3, phases=FIN["phases"])
+    at3 = [v for (n, mm), v in raw.items() if n == 3 and mm[0] + 2 * mm[1] + 3 * mm[2] == 3]
+    assert len(at3) == 3
+    assert_allclose(sum(at3), lines[3][3], rtol=1e-12)
+
+
+def test_periodic_response_recursion_equals_brute_force_on_the_lines():
+    ode = mixed()
+    values = random_values(ode, np.random.default_rng(5))
+    U = sine_lines([0.3, 0.2, 0.1], [0.1, 0.5, -0.3])
+    table = {r: (r * 0.9, U[r]) for r in U} | {-r: (-r * 0.9, np.conj(U[r])) for r in U}
+    rec = line_spectrum(ode, 0.9, U, values, order=4)
+    for n in range(1, 5):
+        brute = brute_force_lines(ode, n, table, values)
+        scale = max(abs(v) for v in brute.values())
+        for M, want in brute.items():
+            assert_allclose(rec.get((n, M), 0j), want, rtol=1e-12, atol=1e-13 * scale)
+
+
+def test_periodic_response_matches_a_converged_simulation_and_the_truncation_falls_like_A8():
+    ode = helmholtz_duffing()
+    errors = {}
+    for s in (1.0, 0.5):
+        A = [s * x for x in FIN["amplitudes"]]
+        sim = simulate_system(_fin_rhs, 2, FIN["Omega"], decay_rate=0.2, harmonics=8,
+                              args=(A, FIN["phases"], FIN["Omega"]), samples_per_period=128)
+        assert sim.ok
+        c9 = periodic_response(ode, FIN["Omega"], A, FIN["phases"], HD_VALUES, order=9, harmonics=8)
+        c7 = periodic_response(ode, FIN["Omega"], A, FIN["phases"], HD_VALUES, order=7, harmonics=8)
+        errors[s] = np.max(np.abs(c7 - sim.c))
+        if s == 0.5:
+            assert_allclose(c9, sim.c, rtol=0, atol=1e-11)  # |c(1)| ~ 3e-2
+    # the first omitted order of c7 is 8 (the quadratic term feeds every order): error ~ A^8
+    assert 2**7 < errors[1.0] / errors[0.5] < 2**9
+
+
+@pytest.mark.parametrize("R", [1, 2, 3])
+def test_output_frequencies_are_the_support_of_the_computed_lines(R):
+    ode = helmholtz_duffing()
+    U = sine_lines([0.3] * R)
+    c = line_spectrum(ode, 0.7, U, HD_VALUES, order=5)
+    for n in range(1, 6):
+        support = sorted(M for (nn, M), v in c.items() if nn == n and abs(v) > 0)
+        # one tone: -n, -n+2, .., n; harmonics 1..R: every integer of [-nR, nR] (but 0 at order 1)
+        want = [M for M in range(-R * n, R * n + 1) if ((M - n) % 2 == 0 if R == 1 else (n > 1 or M != 0))]
+        assert support == output_frequencies(range(1, R + 1), n, ode) == want
+
+
+def test_output_frequencies_of_an_odd_system_keep_the_parity():
+    ode = load_derivation(DERIVATIONS / "duffing.py").ode  # odd: y'' + zeta y' + k y + a y^3 = u
+    vals = {"k": 1.0, "zeta": 0.3, "a": 0.5}
+    # a fin forcing with harmonics 1 and 3 only: every order is odd, every output harmonic odd
+    c = line_spectrum(ode, 0.6, {1: 0.2j, 3: 0.05}, vals, order=7)
+    for n in range(1, 8):
+        support = sorted(M for (nn, M), v in c.items() if nn == n and abs(v) > 0)
+        assert support == output_frequencies([1, 3], n, ode)
+        assert all(M % 2 for M in support) and (support == []) == (n % 2 == 0)
+    # two tones: order n reaches the multi-indices with |m|_1 <= n of n's parity, none at even n
+    rec = multitone_lines(ode, [0.6, 1.7], [0.3, 0.2], vals, order=5)
+    for n in range(1, 6):
+        support = sorted(mm for (nn, mm), v in rec.items() if nn == n and abs(v) > 0)
+        want = output_frequencies(tone_lines(2), n, ode)
+        assert support == want
+        assert want == ([] if n % 2 == 0 else sorted(mm for mm in itertools.product(range(-n, n + 1), repeat=2)
+                                                     if sum(map(abs, mm)) <= n and (n - sum(map(abs, mm))) % 2 == 0))
+
+
+def test_spectrum_errors_name_the_argument():
+    ode = helmholtz_duffing()
+    with pytest.raises(VolterraError, match="`lines` must be a non-empty mapping"):
+        line_spectrum(ode, 1.0, {}, HD_VALUES, order=2)
+    with pytest.raises(VolterraError, match="`lines` has a line at harmonic 0"):
+        line_spectrum(ode, 1.0, {0: 1.0}, HD_VALUES, order=2)
+    with pytest.raises(OrderError, match="`lines` must be keyed by integer harmonics"):
+        line_spectrum(ode, 1.0, {1.5: 1.0}, HD_VALUES, order=2)
+    with pytest.raises(VolterraError, match="`Omega` must hold one frequency per tone"):
+        line_spectrum(ode, 1.0, {(1, 0): 1.0, (0, 1): 1.0}, HD_VALUES, order=2)
+    with pytest.raises(VolterraError, match="`phases` must hold one phase per amplitude"):
+        periodic_response(ode, 1.0, [0.1, 0.2], [0.0], HD_VALUES, order=2, harmonics=2)
+    with pytest.raises(VolterraError, match="`method` must be 'lines' or 'tones'"):
+        periodic_response(ode, 1.0, [0.1], None, HD_VALUES, order=2, harmonics=2, method="fft")
+    with pytest.raises(OrderError, match="`harmonics` must be a non-negative integer"):
+        periodic_response(ode, 1.0, [0.1], None, HD_VALUES, order=2, harmonics=-1)
+    with pytest.raises(VolterraError, match="`lines` must be a non-empty iterable"):
+        output_frequencies([], 2)
+    with pytest.raises(OrderError, match="`n` must be a positive integer order"):
+        output_frequencies([1], 0)
+    with pytest.raises(OrderError, match="`n` = 5 with 12 lines needs"):
+        brute_force_lines(ode, 5, {r: (r, 1.0) for r in range(-6, 7) if r}, HD_VALUES)

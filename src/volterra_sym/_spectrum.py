@@ -201,11 +201,6 @@ def output_frequencies(lines, n: int, ode: PolynomialODE | None = None) -> list[
     return sorted(level)
 
 
-def _sum_lines(c: dict, order: int, M: int, per_order: bool):
-    by_order = {n: sum((v for (k, m), v in c.items() if k == n and m == M), 0j) for n in range(1, order + 1)}
-    return by_order if per_order else sum(by_order.values())
-
-
 def periodic_response(
     ode: PolynomialODE,
     Omega: float,
@@ -233,8 +228,7 @@ def periodic_response(
     U = sine_lines(amplitudes, phases)
     R = len(U)
     if method == "lines":
-        c = line_spectrum(ode, Omega, U, values, order=order)
-        fold = {key: v for key, v in c.items()}
+        fold = line_spectrum(ode, Omega, U, values, order=order)
     elif method == "tones":
         raw = multitone_lines(ode, [r * Omega for r in range(1, R + 1)], list(amplitudes), values,
                               order=order, phases=None if phases is None else list(phases))
@@ -244,8 +238,11 @@ def periodic_response(
             fold[key] = fold.get(key, 0j) + v
     else:
         raise VolterraError(f"`method` must be 'lines' or 'tones'; got {method!r}")
-    rows = [_sum_lines(fold, order, M, True) for M in range(harmonics + 1)]
-    per = {n: np.array([row[n] for row in rows]) for n in range(1, order + 1)}
+    per = {n: np.zeros(harmonics + 1, dtype=complex) for n in range(1, order + 1)}
+    for n in per:  # only the lines order n can reach (the others are structurally zero)
+        for M in output_frequencies(range(1, R + 1), n, ode):
+            if 0 <= M <= harmonics:
+                per[n][M] = fold.get((n, M), 0j)
     if per_order:
         return per
     total = sum(per.values())
