@@ -17,8 +17,9 @@ import sympy as sp
 from numpy.testing import assert_allclose
 
 from volterra_sym._model import PolynomialODE
-from volterra_sym._nofrf import NOFRF, input_power_spectrum, nofrf
-from volterra_sym._spectrum import brute_force_lines, periodic_response, sine_lines
+from volterra_sym._nofrf import NOFRF, band_lines, input_power_spectrum, nofrf
+from volterra_sym._spectrum import (brute_force_lines, output_frequencies, output_frequency_bands, periodic_response,
+                                    sine_lines)
 from volterra_sym.errors import OrderError, VolterraError
 
 from conftest import D, a, b, c, duffing, g, k, m, quadratic_cubic, u, y, zeta
@@ -124,3 +125,75 @@ def test_errors_name_the_argument():
     with pytest.raises(OrderError, match="`order` = 3 exceeds the maximum 2"):
         result.output(1, order=3)
     assert isinstance(result, NOFRF)
+
+
+# --------------------------------------------------- a band-limited continuous spectrum on a grid
+BAND, TAU = (0.5, 1.5), 0.7
+
+
+def _density(w):
+    """``U(jw) = sin^2(pi (w - a)/(b - a)) e^{-j w tau}`` on the band (zero with its slope at the edges)."""
+    w = np.asarray(w, dtype=float)
+    a_, b_ = BAND
+    return np.where((w >= a_) & (w <= b_), np.sin(np.pi * (w - a_) / (b_ - a_)) ** 2 * np.exp(-1j * w * TAU), 0)
+
+
+def _continuous_G2(ode, values, w):
+    """``G_2(jw)`` of the continuous spectrum: the ratio of the two convolution integrals, by quadrature."""
+    from scipy.integrate import quad
+
+    from volterra_sym import kernel
+    from volterra_sym._model import s_symbols
+
+    s1, s2 = s_symbols(2)
+    block = sp.lambdify((s1, s2), kernel(ode, 2).subs({sp.Symbol(n): v for n, v in values.items()}))
+    H2 = lambda x, z: (block(1j * x, 1j * z) + block(1j * z, 1j * x)) / 2  # noqa: E731
+    U = lambda x: _density(x) if x > 0 else np.conj(_density(-x))  # noqa: E731
+    def integral(f, lo, hi):
+        return sum(unit * quad(lambda x: part(f(x)), lo, hi, epsabs=1e-15, epsrel=1e-13)[0]
+                   for unit, part in ((1, np.real), (1j, np.imag)))
+
+    a_, b_ = BAND
+    num = den = 0j
+    for lo, hi in [(max(a_, w - b_), min(b_, w - a_)), (max(a_, w + a_), min(b_, w + b_)),
+                   (max(-b_, w - b_), min(-a_, w - a_)), (max(-b_, w + a_), min(-a_, w + b_))]:
+        if hi > lo:  # the pieces of the line x + z = w with |x| and |z| in the band
+            num += integral(lambda x: H2(x, w - x) * U(x) * U(w - x), lo, hi)
+            den += integral(lambda x: U(x) * U(w - x), lo, hi)
+    return num / den
+
+
+@pytest.mark.parametrize("w", [0.0, 0.5, 2.0])
+def test_a_sampled_band_spectrum_converges_to_the_continuous_nofrf(w):
+    from conftest import helmholtz
+
+    ode, values = helmholtz(), {"zeta": 0.4, "k": 1.0, "b": 0.6}
+    ref = _continuous_G2(ode, values, w)
+    errors = []
+    for dw in (0.05, 0.025, 0.0125):
+        G = nofrf(ode, dw, band_lines(_density, BAND, dw), values, order=2).G[2]
+        errors.append(abs(G[round(w / dw)] - ref) / abs(ref))
+    # the discretisation error of the input falls like dw^4 (dw^6 on these sum-band lines, measured)
+    assert errors[0] / errors[1] > 14 and errors[1] / errors[2] > 14
+    assert errors[2] < 5e-7
+
+
+def test_band_lines_and_output_frequency_bands():
+    lines = band_lines(_density, BAND, 0.1)
+    assert sorted(lines) == list(range(5, 16)) and abs(lines[5]) < 1e-30  # the edges: U = 0
+    assert_allclose(lines[10], _density(1.0) * 0.1 / (2 * np.pi), rtol=1e-14)
+    # Lang & Billings: the order-n output bands hold exactly the grid lines order n reaches
+    grid = band_lines(lambda x: np.ones_like(x), BAND, 0.1)
+    for n in range(1, 5):
+        bands = output_frequency_bands(BAND, n)
+        reach = [M for M in output_frequencies(grid, n) if M >= 0]
+        inside = [M for M in range(0, 16 * n) if any(lo - 1e-9 <= M * 0.1 <= hi + 1e-9 for lo, hi in bands)]
+        assert reach == inside, n
+    assert output_frequency_bands((1.0, 1.2), 2) == [(0.0, 0.19999999999999996), (2.0, 2.4)]
+    assert output_frequency_bands((1.0, 3.0), 2) == [(0.0, 6.0)]
+    with pytest.raises(VolterraError, match="`band` must be a pair"):
+        output_frequency_bands((2.0, 1.0), 2)
+    with pytest.raises(VolterraError, match="`band` must be a pair"):
+        band_lines(_density, (0.5,), 0.1)
+    with pytest.raises(VolterraError, match="must be multiples of `spacing`"):
+        band_lines(_density, BAND, 0.3)

@@ -35,8 +35,9 @@ from ._convolution import Harmonic, _add
 from ._model import PolynomialODE
 from ._probing import check_ode, check_order
 from ._spectrum import _closed_lines, line_spectrum
+from .errors import VolterraError
 
-__all__ = ["input_power_spectrum", "NOFRF", "nofrf"]
+__all__ = ["input_power_spectrum", "band_lines", "NOFRF", "nofrf"]
 
 #: ``U_n(m)`` counts as zero (no NOFRF there) below this fraction of ``max_m |U_n(m)|``.
 ZERO_FRACTION = 1e-13
@@ -59,6 +60,34 @@ def input_power_spectrum(lines: Mapping[Harmonic, complex], n: int) -> dict[Harm
                 nxt[key] = nxt.get(key, 0j) + va * vb
         power = nxt
     return power
+
+
+def band_lines(density, band: tuple[float, float], spacing: float) -> dict[int, complex]:
+    """Lines sampling a band-limited continuous input spectrum on a grid: ``r -> U(j r dw) dw/(2 pi)``.
+
+    ``u(t) = (1/2 pi) int U(jw) e^{jwt} dw`` with ``U`` supported on ``a <= |w| <= b``
+    (``density(w)`` gives ``U(jw)`` for ``w > 0``; ``U(-jw) = conj U(jw)``) is replaced by
+    the periodic input of period ``2 pi/dw`` whose lines are those samples (a Riemann
+    sum of the inversion integral). ``a`` and ``b`` must lie on the grid. The NOFRFs of
+    the lines are ratios of the same Riemann sums of ``Y_n`` and ``U_n``, so they tend to
+    the continuous ``G_n(jw)`` as ``dw -> 0`` (at ``w`` on the grid); for a density that
+    vanishes with its first derivative at the band edges the error falls like ``dw^4``
+    (Euler-Maclaurin; measured in ``tests/test_nofrf.py``).
+    """
+    try:
+        lo, hi, dw = float(band[0]), float(band[1]), float(spacing)
+    except (TypeError, ValueError, IndexError):
+        raise VolterraError(f"`band` must be a pair (a, b), 0 < a < b, and `spacing` a positive number; "
+                            f"got {band!r}, {spacing!r}") from None
+    if not (0 < lo < hi and dw > 0):
+        raise VolterraError(f"`band` must be a pair (a, b), 0 < a < b, and `spacing` a positive number; "
+                            f"got {band!r}, {spacing!r}")
+    r0, r1 = lo / dw, hi / dw
+    if abs(r0 - round(r0)) > 1e-9 * r1 or abs(r1 - round(r1)) > 1e-9 * r1:
+        raise VolterraError(f"the band edges {band!r} must be multiples of `spacing` = {dw!r}")
+    rs = np.arange(round(r0), round(r1) + 1)
+    values = np.asarray(density(rs * dw), dtype=complex) * dw / (2 * np.pi)
+    return {int(r): complex(v) for r, v in zip(rs, values)}
 
 
 class NOFRF:

@@ -37,7 +37,8 @@ from ._probing import _param_env, check_ode, check_order, kernel_program
 from ._validation import check_int, is_integer
 from .errors import OrderError, VolterraError
 
-__all__ = ["sine_lines", "line_spectrum", "periodic_response", "output_frequencies", "brute_force_lines"]
+__all__ = ["sine_lines", "line_spectrum", "periodic_response", "output_frequencies", "output_frequency_bands",
+           "brute_force_lines"]
 
 #: The largest number of input lines :func:`brute_force_lines` takes at ``n = 5`` (``(#lines)^n`` tuples).
 _MAX_TUPLES = 200_000
@@ -199,6 +200,36 @@ def output_frequencies(lines, n: int, ode: PolynomialODE | None = None) -> list[
     for _ in range(n - 1):
         level = {_add(a, b) for a in level for b in base}
     return sorted(level)
+
+
+def output_frequency_bands(band: tuple[float, float], n: int) -> list[tuple[float, float]]:
+    """The frequency intervals (``>= 0``) where order ``n`` can produce output for an input in ``band``.
+
+    For an input spectrum confined to ``a <= |w| <= b`` (Lang & Billings 2005), order
+    ``n`` sums ``n - i`` positive and ``i`` negative input frequencies: the union over
+    ``i = 0..n`` of ``[(n - i) a - i b, (n - i) b - i a]`` (a set symmetric about 0),
+    here its part at ``w >= 0``, merged where intervals overlap.
+    """
+    n = check_order(n, "n")
+    try:
+        lo, hi = (float(x) for x in band)
+    except (TypeError, ValueError):
+        raise VolterraError(f"`band` must be a pair (a, b) of frequencies with 0 <= a < b; got {band!r}") from None
+    if not 0 <= lo < hi:
+        raise VolterraError(f"`band` must be a pair (a, b) of frequencies with 0 <= a < b; got {band!r}")
+    pieces = []
+    for i in range(n + 1):
+        left, right = (n - i) * lo - i * hi, (n - i) * hi - i * lo
+        if right >= 0:  # the set is symmetric: its part at w >= 0 is all of it
+            pieces.append((max(left, 0.0), right))
+    pieces.sort()
+    merged = [pieces[0]]
+    for left, right in pieces[1:]:
+        if left <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], right))
+        else:
+            merged.append((left, right))
+    return merged
 
 
 def periodic_response(
