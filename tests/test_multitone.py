@@ -301,6 +301,12 @@ def test_spectrum_errors_name_the_argument():
         line_spectrum(ode, 1.0, {1.5: 1.0}, HD_VALUES, order=2)
     with pytest.raises(VolterraError, match="`Omega` must hold one frequency per tone"):
         line_spectrum(ode, 1.0, {(1, 0): 1.0, (0, 1): 1.0}, HD_VALUES, order=2)
+    with pytest.raises(OrderError, match="`lines` mixes harmonics of different kinds"):
+        line_spectrum(ode, 1.0, {1: 1.0, (0, 1): 1.0}, HD_VALUES, order=2)
+    with pytest.raises(VolterraError, match=r"`amplitudes\[1\]` must be a finite real number"):
+        sine_lines([0.1, 0.2j])
+    with pytest.raises(VolterraError, match="`values` must be real"):
+        line_spectrum(ode, 1.0, {1: 1.0}, {**HD_VALUES, "b": 0.5j}, order=2)
     with pytest.raises(VolterraError, match="`phases` must hold one phase per amplitude"):
         periodic_response(ode, 1.0, [0.1, 0.2], [0.0], HD_VALUES, order=2, harmonics=2)
     with pytest.raises(VolterraError, match="`method` must be 'lines' or 'tones'"):

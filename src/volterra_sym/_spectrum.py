@@ -34,7 +34,7 @@ from ._convolution import Convolution, Harmonic, _add, _neg
 from ._model import S, Monomial, PolynomialODE, s_symbols
 from ._multitone import multitone_lines
 from ._probing import _param_env, check_ode, check_order, kernel_program
-from ._validation import check_int, is_integer
+from ._validation import check_int, check_real, is_integer
 from .errors import OrderError, VolterraError
 
 __all__ = ["sine_lines", "line_spectrum", "periodic_response", "output_frequencies", "output_frequency_bands",
@@ -51,10 +51,14 @@ def _closed_lines(lines: Mapping, name: str) -> dict:
     out: dict = {}
     for m, v in lines.items():
         m = _harmonic_key(m, name)
-        if m == 0 or m == (0,) * len(m if isinstance(m, tuple) else ()):
+        if not (any(m) if isinstance(m, tuple) else m):
             raise VolterraError(f"`{name}` has a line at harmonic 0; the input must have zero mean (give lines l != 0)")
         out[m] = v
         out.setdefault(_neg(m), np.conj(v))
+    kinds = {len(m) if isinstance(m, tuple) else None for m in out}
+    if len(kinds) > 1:
+        raise OrderError(f"`{name}` mixes harmonics of different kinds {sorted(map(str, kinds))}: key every line "
+                         f"by an integer (one fundamental) or every line by a tuple of one length (tones)")
     return out
 
 
@@ -68,8 +72,9 @@ def _harmonic_key(m: object, name: str) -> Harmonic:
 
 def sine_lines(amplitudes: Sequence[float], phases: Sequence[float] | None = None) -> dict[int, complex]:
     """``U(r) = -j A_r/2 e^{j phi_r}``, ``r = 1..R``, of ``u = sum_r A_r sin(r Omega t + phi_r)``."""
-    A = [float(a) for a in np.atleast_1d(np.asarray(amplitudes, dtype=float))]
-    ph = [0.0] * len(A) if phases is None else [float(p) for p in np.atleast_1d(np.asarray(phases, dtype=float))]
+    A = [check_real(a, f"amplitudes[{i}]") for i, a in enumerate(np.atleast_1d(amplitudes))]
+    ph = [0.0] * len(A) if phases is None else [check_real(p, f"phases[{i}]")
+                                                  for i, p in enumerate(np.atleast_1d(phases))]
     if len(ph) != len(A):
         raise VolterraError(f"`phases` must hold one phase per amplitude ({len(A)}); got {len(ph)}")
     return {r: -0.5j * a * np.exp(1j * p) for r, (a, p) in enumerate(zip(A, ph), start=1)}
@@ -102,7 +107,7 @@ class _NumericAlgebra:
         return [self._inverse[m] * sums[0]]
 
     def drive(self, i: int, m: Harmonic):
-        return self._B(self.s(m)) * self.U[m] if m in self.U else 0
+        return self._B(self.s(m)) * self.U[m]
 
     def input(self, j: int, m: Harmonic, d: int):
         return self.s(m) ** d * self.U[m] if d else self.U[m]
