@@ -14,9 +14,12 @@ Conventions
   is written at zero phase and evaluators multiply by ``e^{j m.phi}``.
 * For *commensurate* tones (``Omega_k`` integer multiples of one fundamental) distinct
   multi-indices can share a frequency: the line at that frequency is the **sum** of
-  their coefficients (the tones are then one periodic input).
+  their coefficients (the tones are then one periodic input:
+  :func:`~volterra_sym._spectrum.periodic_response` gives the summed line spectrum).
 
-With ``K = 1`` the recursion performs exactly the operations of the single-tone
+Entry points: :func:`multitone_program` (the straight-line program, shared with code
+generation), :func:`multitone_value` (one line, interpreted), :func:`multitone_lines`
+(every line at once) and :func:`multitone_series` (closed forms). With ``K = 1`` the recursion performs exactly the operations of the single-tone
 :func:`~volterra_sym._harmonics.harmonic_program` (same harmonics, same order, same
 names), so its numbers are bit-identical.
 """
