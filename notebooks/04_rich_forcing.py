@@ -40,13 +40,12 @@ from functools import partial
 import matplotlib.pyplot as plt
 import numpy as np
 
+from paper import joint
+from paper.duffing_model import DUFFING, duffing_params
 from volterra_sym._multitone import multitone_lines
 from volterra_sym._nofrf import nofrf
 from volterra_sym._simulate import simulate_system
 from volterra_sym._spectrum import output_frequencies, periodic_response, sine_lines
-
-from paper import joint
-from paper.duffing_model import DUFFING, duffing_params
 
 # %% [markdown]
 # ## 1. The joint and the forcing
@@ -125,7 +124,7 @@ plt.show()
 # %%
 result = nofrf(DUFFING, Omega, lines, values, order=7)
 check = max(abs(result.output(m) - sum(per[n][m] for n in range(1, 8))) for m in range(HARMONICS + 1))
-H1 = lambda w: 1 / (values["k"] - w**2 + 1j * values["zeta"] * w)  # noqa: E731
+H1 = lambda w: 1 / (values["k"] - w**2 + 1j * values["zeta"] * w)
 print(f"sum_n G_n U_n vs the output spectrum: max difference {check:.1e}; "
       f"G_1 vs H_1: {max(abs(result.G[1][r] - H1(r * Omega)) for r in (1, 2, 3)):.1e}")
 

@@ -18,19 +18,32 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import D, a, b, c, g, k, m, quadratic_cubic, u, y, zeta
 from numpy.testing import assert_allclose
 
 from volterra_sym import harmonic_value, kernel, symmetrize
-from volterra_sym._model import S, PolynomialODE, s_symbols
-from volterra_sym._multitone import (MAX_TONES, multitone_lines, multitone_program, multitone_series,
-                                     multitone_value, tone_frequency, tone_lines, tone_symbols)
+from volterra_sym._model import PolynomialODE, S, s_symbols
+from volterra_sym._multitone import (
+    MAX_TONES,
+    multitone_lines,
+    multitone_program,
+    multitone_series,
+    multitone_value,
+    tone_frequency,
+    tone_lines,
+    tone_symbols,
+)
 from volterra_sym._simulate import simulate_system
-from volterra_sym._spectrum import brute_force_lines, line_spectrum, output_frequencies, periodic_response, sine_lines
+from volterra_sym._spectrum import (
+    brute_force_lines,
+    line_spectrum,
+    output_frequencies,
+    periodic_response,
+    sine_lines,
+)
 from volterra_sym._symbols import inverse_symbol
 from volterra_sym.codegen import load_derivation
 from volterra_sym.errors import ModelError, OrderError, VolterraError
-
-from conftest import D, a, b, c, g, k, m, quadratic_cubic, t, u, y, zeta
 
 DERIVATIONS = Path(__file__).resolve().parents[1] / "derivations"
 
@@ -99,7 +112,7 @@ def test_one_tone_is_bit_identical_to_the_single_tone_engine(filename):
     values = {p.name: 1.0 + rng.uniform(-0.2, 0.2) for p in ode.params}
     Omega = np.linspace(0.3, 2.0, 5)
     Q = 0.5
-    for mm in range(0, 8):
+    for mm in range(8):
         single = harmonic_value(ode, Omega, Q, values, m=mm, order=7, per_order=True)
         multi = multitone_value(ode, [Omega], [Q], values, m=(mm,), order=7, per_order=True)
         for n in range(1, 8):
@@ -216,7 +229,7 @@ def _fin_rhs(t, x, A, ph, Om):
 
 def test_periodic_response_as_summed_tones_equals_the_recursion_on_harmonic_lines():
     ode = helmholtz_duffing()
-    kw = dict(order=5, harmonics=12, per_order=True)
+    kw = {"order": 5, "harmonics": 12, "per_order": True}
     lines = periodic_response(ode, FIN["Omega"], FIN["amplitudes"], FIN["phases"], HD_VALUES, **kw)
     tones = periodic_response(ode, FIN["Omega"], FIN["amplitudes"], FIN["phases"], HD_VALUES, method="tones", **kw)
     for n in range(1, 6):

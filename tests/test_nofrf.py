@@ -14,15 +14,19 @@ import itertools
 import numpy as np
 import pytest
 import sympy as sp
+from conftest import D, a, b, c, duffing, g, k, m, quadratic_cubic, u, y, zeta
 from numpy.testing import assert_allclose
 
 from volterra_sym._model import PolynomialODE
 from volterra_sym._nofrf import NOFRF, band_lines, input_power_spectrum, nofrf
-from volterra_sym._spectrum import (brute_force_lines, output_frequencies, output_frequency_bands, periodic_response,
-                                    sine_lines)
+from volterra_sym._spectrum import (
+    brute_force_lines,
+    output_frequencies,
+    output_frequency_bands,
+    periodic_response,
+    sine_lines,
+)
 from volterra_sym.errors import OrderError, VolterraError
-
-from conftest import D, a, b, c, duffing, g, k, m, quadratic_cubic, u, y, zeta
 
 VALUES = {"m": 1.0, "c": 0.35, "k": 1.2, "b": 0.4, "a": -0.3, "g": 0.25, "zeta": 0.4}
 
@@ -147,11 +151,12 @@ def _continuous_G2(ode, values, w):
 
     s1, s2 = s_symbols(2)
     block = sp.lambdify((s1, s2), kernel(ode, 2).subs({sp.Symbol(n): v for n, v in values.items()}))
-    H2 = lambda x, z: (block(1j * x, 1j * z) + block(1j * z, 1j * x)) / 2  # noqa: E731
-    U = lambda x: _density(x) if x > 0 else np.conj(_density(-x))  # noqa: E731
+    H2 = lambda x, z: (block(1j * x, 1j * z) + block(1j * z, 1j * x)) / 2
+    U = lambda x: _density(x) if x > 0 else np.conj(_density(-x))
     def integral(f, lo, hi):
-        return sum(unit * quad(lambda x: part(f(x)), lo, hi, epsabs=1e-15, epsrel=1e-13)[0]
-                   for unit, part in ((1, np.real), (1j, np.imag)))
+        re_, im_ = (quad(lambda x, part=part: part(f(x)), lo, hi, epsabs=1e-15, epsrel=1e-13)[0]
+                    for part in (np.real, np.imag))
+        return re_ + 1j * im_
 
     a_, b_ = BAND
     num = den = 0j
@@ -187,7 +192,7 @@ def test_band_lines_and_output_frequency_bands():
     for n in range(1, 5):
         bands = output_frequency_bands(BAND, n)
         reach = [M for M in output_frequencies(grid, n) if M >= 0]
-        inside = [M for M in range(0, 16 * n) if any(lo - 1e-9 <= M * 0.1 <= hi + 1e-9 for lo, hi in bands)]
+        inside = [M for M in range(16 * n) if any(lo - 1e-9 <= M * 0.1 <= hi + 1e-9 for lo, hi in bands)]
         assert reach == inside, n
     assert output_frequency_bands((1.0, 1.2), 2) == [(0.0, 0.19999999999999996), (2.0, 2.4)]
     assert output_frequency_bands((1.0, 3.0), 2) == [(0.0, 6.0)]

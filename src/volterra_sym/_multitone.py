@@ -26,15 +26,15 @@ names), so its numbers are bit-identical.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import lru_cache
-from typing import Mapping
 
 import numpy as np
 import sympy as sp
 from sympy.printing.defaults import Printable
 
 from ._convolution import Convolution, Harmonic
-from ._model import S, Monomial, PolynomialODE
+from ._model import Monomial, PolynomialODE, S
 from ._probing import _param_env, check_ode, check_order
 from ._program import Program
 from ._progress import progress_iter
@@ -42,8 +42,16 @@ from ._symbols import inverse_symbol, meaning
 from ._validation import check_positive_int
 from .errors import ModelError, OrderError, VolterraError
 
-__all__ = ["tone_symbols", "tone_lines", "tone_frequency", "multitone_program", "multitone_value",
-           "multitone_lines", "MultitoneSeries", "multitone_series"]
+__all__ = [
+    "MultitoneSeries",
+    "multitone_lines",
+    "multitone_program",
+    "multitone_series",
+    "multitone_value",
+    "tone_frequency",
+    "tone_lines",
+    "tone_symbols",
+]
 
 #: The most tones the engine takes (the harmonics of order n grow like n^(K-1) per order).
 MAX_TONES = 6

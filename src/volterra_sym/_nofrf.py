@@ -26,7 +26,7 @@ is the input's, not the method's).
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 import sympy as sp
@@ -37,7 +37,7 @@ from ._probing import check_ode, check_order
 from ._spectrum import _closed_lines, line_spectrum
 from .errors import VolterraError
 
-__all__ = ["input_power_spectrum", "band_lines", "NOFRF", "nofrf"]
+__all__ = ["NOFRF", "band_lines", "input_power_spectrum", "nofrf"]
 
 #: ``U_n(m)`` counts as zero (no NOFRF there) below this fraction of ``max_m |U_n(m)|``.
 ZERO_FRACTION = 1e-13

@@ -25,20 +25,26 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import sympy as sp
 
 from ._convolution import Convolution, Harmonic, _add, _neg
-from ._model import S, Monomial, PolynomialODE, s_symbols
+from ._model import Monomial, PolynomialODE, S, s_symbols
 from ._multitone import multitone_lines
 from ._probing import _param_env, check_ode, check_order, kernel_program
 from ._validation import check_int, check_real, is_integer
 from .errors import OrderError, VolterraError
 
-__all__ = ["sine_lines", "line_spectrum", "periodic_response", "output_frequencies", "output_frequency_bands",
-           "brute_force_lines"]
+__all__ = [
+    "brute_force_lines",
+    "line_spectrum",
+    "output_frequencies",
+    "output_frequency_bands",
+    "periodic_response",
+    "sine_lines",
+]
 
 #: The largest number of input lines :func:`brute_force_lines` takes at ``n = 5`` (``(#lines)^n`` tuples).
 _MAX_TUPLES = 200_000
@@ -275,10 +281,10 @@ def periodic_response(
     else:
         raise VolterraError(f"`method` must be 'lines' or 'tones'; got {method!r}")
     per = {n: np.zeros(harmonics + 1, dtype=complex) for n in range(1, order + 1)}
-    for n in per:  # only the lines order n can reach (the others are structurally zero)
+    for n, row in per.items():  # only the lines order n can reach (the others are structurally zero)
         for M in output_frequencies(range(1, R + 1), n, ode):
             if 0 <= M <= harmonics:
-                per[n][M] = fold.get((n, M), 0j)
+                row[M] = fold.get((n, M), 0j)
     if per_order:
         return per
     total = sum(per.values())
