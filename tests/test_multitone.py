@@ -326,6 +326,11 @@ def test_spectrum_errors_name_the_argument():
         periodic_response(ode, 1.0, [0.1], None, HD_VALUES, order=2, harmonics=2, method="fft")
     with pytest.raises(OrderError, match="`harmonics` must be a non-negative integer"):
         periodic_response(ode, 1.0, [0.1], None, HD_VALUES, order=2, harmonics=-1)
+    # input frequencies in rad/s: the n-fold sums of +-1.0, +-2.7
+    assert output_frequencies([1.0, 2.7], 2) == [-5.4, -3.7, -2.0, -1.7, 0.0, 1.7, 2.0, 3.7, 5.4]
+    assert output_frequencies([1.0, 2.7], 2, load_derivation(DERIVATIONS / "duffing.py").ode) == []
+    with pytest.raises(VolterraError, match="`lines` must be a finite real number"):
+        output_frequencies([1.0, 2j], 2)
     with pytest.raises(VolterraError, match="`lines` must be a non-empty iterable"):
         output_frequencies([], 2)
     with pytest.raises(OrderError, match="`n` must be a positive integer order"):

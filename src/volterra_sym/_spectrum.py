@@ -184,32 +184,44 @@ def line_spectrum(
     return {key: complex(v) for key, v in conv.Y.items() if not (isinstance(v, int) and v == 0)}
 
 
-def output_frequencies(lines, n: int, ode: PolynomialODE | None = None) -> list[Harmonic]:
-    """The harmonics at which order ``n`` can produce output (Lang & Billings 2005).
+def output_frequencies(lines, n: int, ode: PolynomialODE | None = None) -> list:
+    """The harmonics (or frequencies) at which order ``n`` can produce output (Lang & Billings 2005).
 
-    For a line input they are the ``n``-fold sums of the input harmonics (both signs):
+    For a line input they are the ``n``-fold sums of the input lines (both signs):
     for one tone ``-n, -n+2, .., n``; for ``K`` tones the multi-indices with
     ``sum_k |m_k| <= n`` of the parity of ``n``; for a periodic input with harmonics
     ``1..R`` every integer in ``[-nR, nR]``. With ``ode``, orders whose kernel is
-    structurally zero (every even order of an odd system) give no harmonic.
+    structurally zero (every even order of an odd system) give none.
 
     Parameters
     ----------
-    lines : iterable of harmonics
-        The input harmonics (integers or tuples); the negatives are added.
+    lines : iterable
+        The input harmonics (integers or tuples of integers: exact), or the input
+        frequencies in rad/s (real numbers: sums equal to 12 significant digits are one
+        frequency); the negatives are added.
     n : int
         The order.
+    ode : PolynomialODE, optional
+        Skip the orders whose kernel is structurally zero.
     """
     n = check_order(n, "n")
-    keys = [_harmonic_key(m, "lines") for m in lines] if not isinstance(lines, (str, bytes)) else None
-    if not keys:
-        raise VolterraError(f"`lines` must be a non-empty iterable of integer harmonics or tuples; got {lines!r:.60}")
+    items = list(lines) if not isinstance(lines, (str, bytes)) and hasattr(lines, "__iter__") else []
+    if not items:
+        raise VolterraError(f"`lines` must be a non-empty iterable of integer harmonics, tuples of them or "
+                            f"frequencies; got {lines!r:.60}")
+    if all(is_integer(x) or isinstance(x, tuple) for x in items):
+        keys = [_harmonic_key(m, "lines") for m in items]
+        add, neg, key = _add, _neg, (lambda x: x)
+    else:
+        keys = [check_real(x, "lines") for x in items]
+        digits = 12 - int(np.floor(np.log10(max(abs(x) for x in keys) * n or 1.0)))
+        add, neg, key = (lambda a, b: a + b), (lambda a: -a), (lambda x: round(x, digits) + 0.0)
     if ode is not None and n not in check_ode(ode).nonzero_orders:
         return []
-    base = sorted(set(keys) | {_neg(m) for m in keys})
+    base = sorted({key(m) for m in keys} | {key(neg(m)) for m in keys})
     level = set(base)
     for _ in range(n - 1):
-        level = {_add(a, b) for a in level for b in base}
+        level = {key(add(a, b)) for a in level for b in base}
     return sorted(level)
 
 
