@@ -39,7 +39,7 @@ import sympy as sp
 
 from ._model import Monomial, PolynomialODE
 
-__all__ = ["OMEGA", "Q0", "input_coeff", "Algebra", "Convolution", "Harmonic", "mname", "is_negative",
+__all__ = ["OMEGA", "Q0", "input_coeff", "Algebra", "Convolution", "Harmonic", "mname", "is_negative", "add_harmonics", "negate_harmonic",
            "factors_of", "equations_of"]
 
 #: Forcing frequency (rad/s) and amplitude symbols used by every harmonic expression.
@@ -55,11 +55,13 @@ def input_coeff(k: int) -> sp.Expr:
     return -sp.I * Q0 / 2 if k == 1 else sp.I * Q0 / 2
 
 
-def _add(a: Harmonic, b: Harmonic) -> Harmonic:
+def add_harmonics(a: Harmonic, b: Harmonic) -> Harmonic:
+    """``a + b`` for integer harmonics or multi-indices."""
     return a + b if isinstance(a, int) else tuple(x + y for x, y in zip(a, b))
 
 
-def _neg(a: Harmonic) -> Harmonic:
+def negate_harmonic(a: Harmonic) -> Harmonic:
+    """``-a`` for an integer harmonic or a multi-index."""
     return -a if isinstance(a, int) else tuple(-x for x in a)
 
 
@@ -166,10 +168,10 @@ class Convolution:
         """The harmonics of order ``n``; with ``conjugate`` the positive ones first."""
         while n not in self._sets:
             k = max(self._sets)
-            self._sets[k + 1] = sorted({_add(a, b) for a in self._sets[k] for b in self._sets[1]})
+            self._sets[k + 1] = sorted({add_harmonics(a, b) for a in self._sets[k] for b in self._sets[1]})
         ms = list(self._sets[n])
         if self.conjugate:  # negative harmonics read their positive partners: do those first
-            ms.sort(key=lambda m: (is_negative(m), _neg(m) if is_negative(m) else m))
+            ms.sort(key=lambda m: (is_negative(m), negate_harmonic(m) if is_negative(m) else m))
         return ms
 
     def advance(self) -> int:
@@ -197,14 +199,14 @@ class Convolution:
                 fr = self.F[factors[r - 1]]
                 for m in self.harmonics_of(n):
                     if self.conjugate and is_negative(m):
-                        pos = table.get((n, _neg(m)))
+                        pos = table.get((n, negate_harmonic(m)))
                         table[(n, m)] = alg.conjugate(pos) if pos is not None and not alg.is_zero(pos) else alg.zero
                         continue
                     terms = [
                         v1 * v2
                         for (n1, m1), v1 in prev.items()
                         if n1 < n
-                        and (v2 := fr.get((n - n1, _add(m, _neg(m1))))) is not None
+                        and (v2 := fr.get((n - n1, add_harmonics(m, negate_harmonic(m1))))) is not None
                         and not alg.is_zero(v2)
                         and not alg.is_zero(v1)
                     ]
@@ -219,7 +221,7 @@ class Convolution:
         for m in self.harmonics_of(n):
             if self.conjugate and is_negative(m):
                 for Y in self.outputs:
-                    pos = Y[(n, _neg(m))]
+                    pos = Y[(n, negate_harmonic(m))]
                     Y[(n, m)] = alg.conjugate(pos) if not alg.is_zero(pos) else alg.zero
                 continue
             sums = [alg.drive(i, m) if n == 1 else alg.zero for i in range(len(self.outputs))]

@@ -31,7 +31,7 @@ from collections.abc import Mapping
 import numpy as np
 import sympy as sp
 
-from ._convolution import Harmonic, _add
+from ._convolution import Harmonic, add_harmonics
 from ._model import PolynomialODE
 from ._probing import check_ode, check_order
 from ._spectrum import _closed_lines, line_spectrum
@@ -56,7 +56,7 @@ def input_power_spectrum(lines: Mapping[Harmonic, complex], n: int) -> dict[Harm
         nxt: dict[Harmonic, complex] = {}
         for a, va in power.items():
             for b, vb in U.items():
-                key = _add(a, b)
+                key = add_harmonics(a, b)
                 nxt[key] = nxt.get(key, 0j) + va * vb
         power = nxt
     return power

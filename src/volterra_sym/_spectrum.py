@@ -30,7 +30,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from ._convolution import Convolution, Harmonic, _add, _neg
+from ._convolution import Convolution, Harmonic, add_harmonics, negate_harmonic
 from ._model import Monomial, PolynomialODE, S, s_symbols
 from ._multitone import multitone_lines
 from ._probing import _param_env, check_ode, check_order, kernel_program
@@ -60,7 +60,7 @@ def _closed_lines(lines: Mapping, name: str) -> dict:
         if not (any(m) if isinstance(m, tuple) else m):
             raise VolterraError(f"`{name}` has a line at harmonic 0; the input must have zero mean (give lines l != 0)")
         out[m] = v
-        out.setdefault(_neg(m), np.conj(v))
+        out.setdefault(negate_harmonic(m), np.conj(v))
     kinds = {len(m) if isinstance(m, tuple) else None for m in out}
     if len(kinds) > 1:
         raise OrderError(f"`{name}` mixes harmonics of different kinds {sorted(map(str, kinds))}: key every line "
@@ -211,7 +211,7 @@ def output_frequencies(lines, n: int, ode: PolynomialODE | None = None) -> list:
                             f"frequencies; got {lines!r:.60}")
     if all(is_integer(x) or isinstance(x, tuple) for x in items):
         keys = [_harmonic_key(m, "lines") for m in items]
-        add, neg, key = _add, _neg, (lambda x: x)
+        add, neg, key = add_harmonics, negate_harmonic, (lambda x: x)
     else:
         keys = [check_real(x, "lines") for x in items]
         digits = 12 - int(np.floor(np.log10(max(abs(x) for x in keys) * n or 1.0)))
@@ -341,6 +341,6 @@ def brute_force_lines(
     for row, value in zip(idx, terms):
         m = keys[row[0]]
         for i in row[1:]:
-            m = _add(m, keys[i])
+            m = add_harmonics(m, keys[i])
         out[m] = out.get(m, 0j) + value
     return out
