@@ -42,10 +42,7 @@ import numpy as np
 
 from paper import joint
 from paper.duffing_model import DUFFING, duffing_params
-from volterra_sym._multitone import multitone_lines
-from volterra_sym._nofrf import nofrf
-from volterra_sym._simulate import simulate_system
-from volterra_sym._spectrum import output_frequencies, periodic_response, sine_lines
+from volterra_sym import multitone_lines, nofrf, output_frequencies, periodic_response, simulate_system, sine_lines
 
 # %% [markdown]
 # ## 1. The joint and the forcing

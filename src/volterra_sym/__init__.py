@@ -9,6 +9,11 @@ with ``_`` are internal. The path through the package:
 * :func:`kernel_relation`, :func:`kernel` -- harmonic probing (``_probing``);
 * :func:`harmonic_series`, :func:`harmonic_value` -- closed-form harmonic outputs
   ``c_n(m)`` for ``u = Q0 sin(Omega t)`` (``_harmonics``);
+* :class:`PolynomialSystem`, :func:`system_kernel` -- systems of ``p`` coupled
+  equations in ``q`` inputs (``_system``, ``_system_probing``);
+* :func:`multitone_value`, :func:`periodic_response`, :func:`nofrf`,
+  :func:`output_frequencies` -- multi-tone and periodic inputs, NOFRFs and the output
+  frequency range (``_multitone``, ``_spectrum``, ``_nofrf``);
 * :class:`Derivation` and :mod:`volterra_sym.codegen` -- ``generated/`` modules;
 * :class:`HarmonicBalance`, :func:`simulate_ode`, :func:`sweep`,
   :func:`evaluate_chunked` -- references to check the series against and tools to
@@ -32,7 +37,13 @@ from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, har
 from ._mhb import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
 from ._model import Monomial, PolynomialODE, s_symbols
 from ._probing import H, KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
-from ._simulate import SimulationResult, simulate_ode, simulate_second_order
+from ._multitone import MultitoneSeries, multitone_lines, multitone_program, multitone_series, multitone_value
+from ._nofrf import NOFRF, band_lines, input_power_spectrum, nofrf
+from ._simulate import SimulationResult, simulate_ode, simulate_second_order, simulate_system
+from ._simulate_system import SystemSimulationResult
+from ._spectrum import line_spectrum, output_frequencies, output_frequency_bands, periodic_response, sine_lines
+from ._system import PolynomialSystem, SystemMonomial
+from ._system_probing import SystemKernelRelation, system_kernel, system_kernel_relation, system_kernel_value
 from ._sweep import SweepResult, grid, sweep
 
 __version__ = "0.1.0"
@@ -72,7 +83,29 @@ __all__ = [
     "line_of_maxima",
     "simulate_ode",
     "simulate_second_order",
+    "simulate_system",
     "SimulationResult",
+    "SystemSimulationResult",
+    "PolynomialSystem",
+    "SystemMonomial",
+    "SystemKernelRelation",
+    "system_kernel",
+    "system_kernel_relation",
+    "system_kernel_value",
+    "MultitoneSeries",
+    "multitone_lines",
+    "multitone_program",
+    "multitone_series",
+    "multitone_value",
+    "periodic_response",
+    "line_spectrum",
+    "sine_lines",
+    "output_frequencies",
+    "output_frequency_bands",
+    "NOFRF",
+    "nofrf",
+    "input_power_spectrum",
+    "band_lines",
     "sweep",
     "grid",
     "OMEGA",
