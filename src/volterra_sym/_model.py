@@ -27,8 +27,11 @@ from ._model_checks import (
     as_value,
     check_constant,
     check_functions,
+    check_param_list,
     check_reserved_names,
     is_complex,
+    offending_subexpression,
+    taylor_expand,
 )
 from ._stability import is_stable
 from ._validation import check_positive_int
@@ -206,7 +209,7 @@ class PolynomialODE(Printable):
         gens = [*self._ysyms.values(), *self._usyms.values()]
         self._check_nodes(expr)
         if taylor is not None:
-            expr = self._taylor(expr, gens, taylor)
+            expr = taylor_expand(expr, gens, taylor, self._readable)
         lin_y: dict[int, sp.Expr] = {}
         lin_u: dict[int, sp.Expr] = {}
         monos: dict[tuple[tuple[int, ...], tuple[int, ...]], sp.Expr] = {}
@@ -266,7 +269,7 @@ class PolynomialODE(Printable):
         except sp.PolynomialError:
             p = None
         if p is None or any(g in c.free_symbols for c in p.coeffs() for g in gens):
-            bad = self._offending(term, gens)
+            bad = offending_subexpression(term, gens)
             raise NonPolynomialError(
                 f"only polynomial nonlinearities are supported; got {self._readable(bad)} "
                 f"in the term {self._readable(term)}. Pass `taylor=N` to expand it to "
@@ -324,61 +327,10 @@ class PolynomialODE(Printable):
         listed = ", ".join(sp.sstr(sp.N(y0, 6)) for y0 in stable)
         return f": pass `about=y0` to PolynomialODE with y0 one of the stable equilibria {listed}"
 
-    def _taylor(self, expr: sp.Expr, gens: list[sp.Symbol], degree: int) -> sp.Expr:
-        """Expand each non-polynomial term to total degree ``degree``; keep polynomial terms whole."""
-        eps = sp.Dummy("eps")
-        gens_set = set(gens)
-        out = []
-        for term in sp.Add.make_args(sp.expand(expr)):
-            if not term.free_symbols & gens_set or term.is_polynomial(*gens):
-                out.append(term)
-                continue
-            scaled = term.xreplace({g: eps * g for g in gens})
-            series = sp.expand(sp.series(scaled, eps, 0, degree + 1).removeO().subs(eps, 1))
-            if series == 0:
-                raise ModelError(
-                    f"`taylor={degree}` drops the term {self._readable(term)} entirely: its "
-                    f"expansion has no terms of degree <= {degree}. Raise `taylor`"
-                )
-            out.append(series)
-        return sp.Add(*out)
-
-    def _offending(self, term: sp.Expr, gens: list[sp.Symbol]) -> sp.Expr:
-        """The smallest sub-expression that makes ``term`` non-polynomial."""
-        gens_set = set(gens)
-        for node in sp.preorder_traversal(term):
-            if isinstance(node, sp.Pow) and node.base.free_symbols & gens_set:
-                if not (node.exp.is_Integer and node.exp >= 0):
-                    return node
-            elif isinstance(node, sp.Function) and node.free_symbols & gens_set:
-                return node
-        return term
-
     def _check_params(self, params: Sequence[sp.Symbol] | None) -> tuple[sp.Symbol, ...]:
         coeffs = [*self.lin_coefficients(), *(m.coeff for m in self.monomials)]
         used = set().union(*(sp.sympify(c).free_symbols for c in coeffs)) if coeffs else set()
-        if params is None:
-            return tuple(sorted(used, key=lambda s: s.name))
-        if isinstance(params, (str, sp.Basic)) or not isinstance(params, Iterable):
-            raise ModelError(f"`params` must be a sequence of sympy Symbols, e.g. [k, a]; got {params!r}")
-        params = tuple(params)
-        for p in params:
-            if not isinstance(p, sp.Symbol):
-                raise ModelError(f"`params` must be sympy Symbols; got {p!r}")
-            if p == self.t:
-                raise ModelError(f"`params` must not contain the time variable {self.t}")
-            if p not in used:
-                raise ModelError(
-                    f"unknown parameter {p}: it does not appear in the equation "
-                    f"(its symbols are {sorted(used, key=str) or 'none'})"
-                )
-        missing = used - set(params)
-        if missing:
-            raise ModelError(
-                f"symbol(s) {', '.join(sorted(map(str, missing)))} appear in the equation but "
-                f"not in `params`; list them or substitute values"
-            )
-        return params
+        return check_param_list(params, used, self.t, single=True)
 
     def parameter_values(self, values: Mapping[sp.Symbol | str, object], *, complete: bool = False) -> dict[sp.Symbol, object]:
         """``values`` keyed by parameter symbol (keys may be symbols or their names).

@@ -163,8 +163,12 @@ def check_harmonic_names(expr: sp.Expr) -> None:
             )
 
 
-def check_param_list(params: object, used: set, t: sp.Symbol) -> tuple[sp.Symbol, ...]:
-    """The parameters: the symbols ``used`` sorted by name, or ``params`` checked against them."""
+def check_param_list(params: object, used: set, t: sp.Symbol, *, single: bool = False) -> tuple[sp.Symbol, ...]:
+    """The parameters: the symbols ``used`` sorted by name, or ``params`` checked against them.
+
+    ``single``: the messages speak of "the equation" (one ODE) instead of "the equations".
+    """
+    where, its = ("the equation", "its") if single else ("the equations", "their")
     if params is None:
         return tuple(sorted(used, key=lambda s: s.name))
     if isinstance(params, (str, sp.Basic)) or not isinstance(params, Iterable):
@@ -177,13 +181,13 @@ def check_param_list(params: object, used: set, t: sp.Symbol) -> tuple[sp.Symbol
             raise ModelError(f"`params` must not contain the time variable {t}")
         if p not in used:
             raise ModelError(
-                f"unknown parameter {p}: it does not appear in the equations "
-                f"(their symbols are {sorted(used, key=str) or 'none'})"
+                f"unknown parameter {p}: it does not appear in {where} "
+                f"({its} symbols are {sorted(used, key=str) or 'none'})"
             )
     missing = used - set(params)
     if missing:
         raise ModelError(
-            f"symbol(s) {', '.join(sorted(map(str, missing)))} appear in the equations but "
+            f"symbol(s) {', '.join(sorted(map(str, missing)))} appear in {where} but "
             f"not in `params`; list them or substitute values"
         )
     return params
