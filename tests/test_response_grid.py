@@ -6,7 +6,6 @@ array, and complete ones (``solutions_at`` works on a curve that travelled from 
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 import sympy as sp
 from numpy.testing import assert_allclose, assert_array_equal

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
+from paper import joint
+
 from .curves import H_MAP, MAP_STEP
 from .simulations import FORCINGS, SWEEP
 
 __all__ = ["markdown"]
-
-_NAMES = {"table": "the Table's forcing", "strong": "ten times the Table's forcing"}
 
 
 def _rel(a: float, b: float) -> float:
@@ -28,7 +28,7 @@ def _zone(mp: dict) -> str:
     jump = np.nanmax(np.where(bi, mp["max_stable"] - mp["min_stable"], np.nan))
     shb = mp["shb_bistable"]
     both = int((bi & shb).sum())
-    return (f"two stable solutions coexist for F from {fF.min():.3f} to {fF.max():.3f} N and Omega/2pi from "
+    return (f"two stable solutions coexist for F up to {fF.max():.3f} N and Omega/2pi from "
             f"{ff.min():.2f} to {ff.max():.2f} Hz ({int(bi.sum())} of {bi.size} map points; "
             f"{len(mp['folds'])} folds on {len({f[0] for f in mp['folds']})} curves); the largest gap between "
             f"the two stable amplitudes is {jump:.3f} rad. Eq. Amplitude finds {int(shb.sum())} bistable points, "
@@ -57,11 +57,30 @@ def _check_summary(rows: list[dict], tol: float) -> dict:
     unstable = [r for r in duff if r["start"] == "unstable"]
     left = all(_rel(r["sim"], r["mhb_start"]) > 1e-3 and r["to_nearest_stable"] < tol for r in unstable)
     conv = [r for r in duff if r["start"] == "rest" and r["rho"] < 0.5]
-    exact_bi = [r for r in rows if r["model"] == "exact" and r["n_stable"] >= 2 and r["start"] == "stable"]
-    return {"stable_max": max(on_stable) if on_stable else float("nan"), "n_stable": len(on_stable),
+    exact_bi: dict[tuple, list[float]] = {}
+    for r in rows:
+        if r["model"] == "exact" and r["n_stable"] >= 2 and r["start"] != "unstable":
+            exact_bi.setdefault((r["F"], r["f_hz"]), []).append(r["sim"])
+    upper = [r["mhb_start"] for r in duff if r["n_stable"] >= 2 and r["start"] == "stable"]
+    return {"exact_bi": {k: (min(v), max(v)) for k, v in exact_bi.items()}, "upper": max(upper, default=float("nan")),
+            "stable_max": max(on_stable) if on_stable else float("nan"), "n_stable": len(on_stable),
             "unstable_left": left, "n_unstable": len(unstable),
-            "v21_max": max((_rel(r["v21"], r["sim"]) for r in conv), default=float("nan")),
-            "exact_bi": sorted({round(r["sim"], 6) for r in exact_bi})}
+            "v21_max": max((_rel(r["v21"], r["sim"]) for r in conv), default=float("nan"))}
+
+
+def _exact_text(s: dict) -> str:
+    """What the exact torque does at the Duffing model's bistable check points."""
+    parts = [f"{F:g} N, {fz:g} Hz: {lo:.6f}-{hi:.6f} rad" for (F, fz), (lo, hi) in s["exact_bi"].items()]
+    one = all(hi - lo < 1e-6 * hi for lo, hi in s["exact_bi"].values())
+    F0 = min(F for F, _ in s["exact_bi"])
+    A = s["upper"]
+    soft = 1 - float(joint.torque(A, F0) / joint.taylor_torque(A, F0, 3))
+    verdict = ("ends at one amplitude: the joint is not bistable there" if one else
+               "does not end at one amplitude: the joint is bistable there too")
+    return (f" At the Duffing model's bistable check points every exact-torque simulation, from rest or from "
+            f"either stable balance solution, {verdict} ({'; '.join(parts)}). At the resonant branch's "
+            f"{A:.3f} rad (Taylor radius {joint.taylor_radius():.3f} rad) the exact torque is {soft:.1%} below "
+            f"its cubic truncation at F = {F0:g} N: the exact joint is softer than the Duffing model there.")
 
 
 def _hysteresis(f: np.ndarray, up: np.ndarray, down: np.ndarray) -> str:
@@ -75,13 +94,15 @@ def _sweep_text(sweeps: dict, curve) -> str:
     step = float(np.min(np.diff(f)))
     folds = sorted(w / (2 * np.pi) for w, _ in curve.folds)
     eu = sweeps["exact|up"]
+    p = FORCINGS[SWEEP["forcing"]]
     return (f"the Duffing model's sweeps differ (bistable) at {_hysteresis(f, sweeps['duffing|up'], sweeps['duffing|down'])}"
             f", its balance folds are at {', '.join(f'{x:.3f}' for x in folds)} Hz (agreement within the "
             f"{step:g} Hz step), and its largest amplitude is {np.nanmax(curve.amplitude):.4f} rad. The exact torque's "
             f"sweeps differ at {_hysteresis(f, eu, sweeps['exact|down'])}: the joint is bistable too, but in a narrower "
             f"zone at lower frequency, with a larger resonant amplitude ({eu.max():.4f} rad at {f[np.argmax(eu)]:.2f} Hz): "
-            "beyond the cubic term the torque softens, so the backbone bends less and the damping-limited peak "
-            "Q0/(zeta Omega) is reached at a lower Omega.")
+            "beyond the cubic term the torque softens, so the backbone bends less and the peak, limited by the damping "
+            f"to about Q0/(zeta Omega) = {p.Q0 / (p.zeta * 2 * np.pi * f[np.argmax(eu)]):.4f} rad there, is reached "
+            "at a lower Omega.")
 
 
 def _validity_lines(maps: dict, tol: dict) -> list[str]:
@@ -123,8 +144,7 @@ def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, figs: dict
         f"(rho >= 1, {div.mean():.0%} of the map) the balance gives the response; Eq. Amplitude is off there by up "
         f"to {shb_div:.1%}. The balance itself converges slowly in H at low frequency and low tension: the change "
         f"from H = 21 to 23 reaches {vt['dH'][worst]:.1e} at F = {vt['F'][worst[0]]:.3f} N, "
-        f"{vt['f_hz'][worst[1]]:.2f} Hz, the corner where the series diverges (a quasi-static response through a "
-        "cubic with a small linear stiffness is nearly singular in time, so both expansions converge slowly).",
+        f"{vt['f_hz'][worst[1]]:.2f} Hz, in the corner where the series diverges.",
         "",
         f"**Ten times the forcing.** {_zone(st)[0].upper() + _zone(st)[1:]}.",
         "",
@@ -140,10 +160,7 @@ def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, figs: dict
         f"them to {s['stable_max']:.1e} (tolerance {tol['branch']:.0e}); the {s['n_unstable']} started on unstable "
         f"ones {'leave them for a stable one' if s['unstable_left'] else 'do NOT all leave them'}. Where the series "
         f"converges well (rho < 0.5) its order-21 amplitude equals the Duffing simulation to {s['v21_max']:.1e}. "
-        "The exact torque is another matter at the strong forcing: every exact-torque simulation started on "
-        f"either stable solution of a bistable point ends at the same amplitude ({', '.join(map(str, s['exact_bi']))} "
-        "rad): the joint is not bistable there. At 0.2-0.25 rad the amplitude is close to the Taylor radius "
-        "0.313 rad and the exact torque's moment arm shrinks (softening), which the cubic model misses.",
+        + _exact_text(s),
         "",
         f"**Sweeps** at F = {SWEEP['F']} N, ten times the forcing, each simulation started from the last state "
         "(up from rest at the lowest frequency, down from rest at the highest): " + _sweep_text(sweeps, sweep_curve),

@@ -138,7 +138,7 @@ def load_cache(path: Path = CACHE) -> dict:
     want = [(f, m, F, fz) for f, F, fz in CHECK_POINTS for m in MODELS] + \
         [(f, m, F, fz) for f, hz in GRID_HZ.items() for m in MODELS for F in GRID_F for fz in hz]
     have = sorted({(str(s[0]), str(s[1]), float(n[0]), float(n[1])) for s, n in zip(d["spec"], d["num"])})
-    if sorted(set((f, m, float(F), float(fz)) for f, m, F, fz in want)) != have or \
+    if sorted({(f, m, float(F), float(fz)) for f, m, F, fz in want}) != have or \
             not np.array_equal(d["sweep_f_hz"], np.array(SWEEP["f_hz"])):
         raise SimulationError(f"the simulation cache {path} is for other points: run "
                               "`python -m paper.balance_map.simulations` to remake it")

@@ -29,7 +29,7 @@ from paper import duffing_model as dm
 
 from . import figures as FIG
 from .report import markdown
-from .curves import H_MAP, branch_map, trace_tension
+from .curves import branch_map, trace_tension
 from .simulations import CHECK_POINTS, F_RANGE_HZ, FORCINGS, GRID_F, GRID_HZ, SWEEP, load_cache
 
 __all__ = ["SETTINGS", "DH_TOL", "SHB_TOL", "SIM_TOL", "BRANCH_TOL", "forcing_map", "check_table", "run_study"]
@@ -143,7 +143,7 @@ def check_table(cache: dict) -> list[dict]:
                     "dH": float(np.nanmax(c.probe_dH[0])), "rho": rho,
                     "v21": float(dm.volterra_amplitude(F, W, 21, p)),
                     "shb": float(dm.hb_amplitude(F, W, p, branch="max-stable")),
-                    "n_stable": int(len(stable_amps))})
+                    "n_stable": len(stable_amps)})
     return rows
 
 
