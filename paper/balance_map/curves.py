@@ -17,6 +17,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from volterra_sym import frequency_response, harmonic_balance
 from volterra_sym.errors import SimulationError
@@ -27,8 +28,8 @@ __all__ = ["H_MAP", "MAP_STEP", "MAX_SOLUTIONS", "TensionCurve", "trace_tension"
 
 #: Highest harmonic of the maps; the convergence test compares with ``H_MAP + 2``.
 H_MAP = 21
-#: Largest continuation step of the map curves (in ``(c, Omega)``): the maps interpolate linearly along
-#: the curve (about 1e-3 relative, measured by the study); solutions at probes are Newton-polished.
+#: Largest continuation step of the map curves (in ``(c, Omega)``): the maps interpolate along the curve by
+#: cubic splines (the study measures the error at the probes); solutions at probes are Newton-polished.
 MAP_STEP = 0.25
 #: At most this many coexisting solutions are kept at a probe (three for a Duffing oscillator).
 MAX_SOLUTIONS = 3
@@ -107,21 +108,41 @@ def trace_tension(F: float, probe_hz: tuple[float, ...] = (), *, params: joint.J
                         curve.status, W, amp, stable, c, dH, state)
 
 
+def _segments(curve: TensionCurve, W: np.ndarray):
+    """Each segment's amplitude at each ``W`` it spans, by a cubic spline in chord length along the curve.
+
+    Returns ``(inside, amplitude, stable)``, shape ``(n_segments, len(W))``. The spline's
+    ``Omega(t) = W`` is solved by Newton from the linear interpolant, kept inside the segment.
+    """
+    lam, A, st = curve.Omega, curve.amplitude, curve.stable
+    keep = np.r_[True, np.hypot(np.diff(lam), np.diff(A)) > 0]  # a refined fold may repeat a point
+    lam, A, st = lam[keep], A[keep], st[keep]
+    t = np.r_[0.0, np.cumsum(np.hypot(np.diff(lam) / np.ptp(lam), np.diff(A) / max(np.ptp(A), 1e-300)))]
+    Om_t, A_t = CubicSpline(t, lam), CubicSpline(t, A)
+    lo, hi = np.minimum(lam[:-1], lam[1:]), np.maximum(lam[:-1], lam[1:])
+    inside = (W >= lo[:, None]) & ((W < hi[:, None]) | ((W == hi[:, None]) & (hi[:, None] == lam.max())))
+    inside &= (hi > lo)[:, None]
+    seg, col = np.nonzero(inside)
+    tau = t[seg] + (W[col] - lam[seg]) / (lam[seg + 1] - lam[seg]) * (t[seg + 1] - t[seg])
+    for _ in range(6):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = (Om_t(tau) - W[col]) / Om_t(tau, 1)
+        tau = np.clip(tau - np.where(np.isfinite(step), step, 0.0), t[seg], t[seg + 1])
+    amp = np.full(inside.shape, np.nan)
+    amp[seg, col] = A_t(tau)
+    w = (tau - t[seg]) / (t[seg + 1] - t[seg])
+    stable = np.zeros(inside.shape, dtype=bool)
+    stable[seg, col] = np.where(w < 0.5, st[seg], st[seg + 1])
+    return inside, amp, stable
+
+
 def branch_map(curve: TensionCurve, Omega: np.ndarray) -> dict[str, np.ndarray]:
-    """The curve's solutions at each ``Omega`` (linear interpolation along the curve's segments).
+    """The curve's solutions at each ``Omega`` (cubic-spline interpolation along the curve's segments).
 
     Returns ``max_stable``, ``min_stable``, ``unstable`` (largest unstable amplitude; nan if
     none), ``n_stable`` and ``n_solutions``, each shaped like ``Omega``.
     """
-    lam, A, st = curve.Omega, curve.amplitude, curve.stable
-    lo, hi = np.minimum(lam[:-1], lam[1:]), np.maximum(lam[:-1], lam[1:])
-    W = np.asarray(Omega, dtype=float)[None, :]
-    inside = (W >= lo[:, None]) & ((W < hi[:, None]) | ((W == hi[:, None]) & (hi[:, None] == lam.max())))
-    inside &= (hi > lo)[:, None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        w = (W - lam[:-1, None]) / (lam[1:] - lam[:-1])[:, None]
-    a = np.where(inside, A[:-1, None] + w * (A[1:] - A[:-1])[:, None], np.nan)
-    s = np.where(w < 0.5, st[:-1, None], st[1:, None]) & inside
+    inside, a, s = _segments(curve, np.asarray(Omega, dtype=float))
     u = inside & ~s
     with warnings.catch_warnings():  # all-nan columns: no stable (or unstable) solution at that Omega
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -131,4 +152,3 @@ def branch_map(curve: TensionCurve, Omega: np.ndarray) -> dict[str, np.ndarray]:
     out["n_stable"] = s.sum(axis=0)
     out["n_solutions"] = inside.sum(axis=0)
     return out
-

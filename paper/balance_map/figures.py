@@ -63,7 +63,9 @@ def fig_branch_maps(path: Path, maps: dict) -> Path:
         row[0].legend(fontsize=7, loc="upper left", framealpha=0.8)
         with np.errstate(divide="ignore", invalid="ignore"):
             L = np.log10(np.abs(mp["shb_max"] / A - 1))
-        m = row[1].pcolormesh(mp["f_hz"], mp["F"], L.T, shading="auto", cmap="magma", vmin=-8, vmax=0)
+        floor = np.floor(np.log10(mp["validity"]["interp_err"]))  # below it: the maps' interpolation, not physics
+        m = row[1].pcolormesh(mp["f_hz"], mp["F"], np.maximum(L, floor).T, shading="auto", cmap="magma",
+                              vmin=floor, vmax=0)
         fig.colorbar(m, ax=row[1], label=r"$\log_{10}|A_{HB} - A_{MHB}| / A_{MHB}$ (largest stable)")
         if np.any(mp["shb_bistable"]):
             row[1].contour(mp["f_hz"], mp["F"], mp["shb_bistable"].T.astype(float), levels=[0.5], colors="c",
@@ -74,7 +76,7 @@ def fig_branch_maps(path: Path, maps: dict) -> Path:
                            colors="orange", linewidths=1.0, linestyles="--")
             row[1].plot([], [], "--", color="orange", label="bistable by the balance, H = 21")
             row[1].legend(fontsize=7, loc="upper left", framealpha=0.8)
-        row[1].set_title("Single-harmonic balance (Eq. Amplitude) vs multi-harmonic", fontsize=8.5)
+        row[1].set_title(f"Eq. Amplitude vs multi-harmonic balance (floor 1e{floor:.0f}: interpolation)", fontsize=8.5)
         for ax in row:
             _axes_labels(ax)
             ax.set_ylim(mp["F"][0], mp["F"][-1])

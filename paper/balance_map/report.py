@@ -177,7 +177,8 @@ def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, figs: dict
         "",
         f"![validity]({Path(figs['validity']).name})",
         "",
-        f"The maps interpolate linearly between continuation points (step {MAP_STEP} in `(c, Omega)`): at the "
+        f"The maps interpolate between continuation points (cubic splines in chord length; largest step {MAP_STEP} "
+        "in `(c, Omega)`): at the "
         f"probes they are within {max(vt['interp_err'], vs['interp_err']):.1e} (relative) of the Newton-polished "
         "solutions.",
         "",
