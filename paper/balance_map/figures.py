@@ -21,12 +21,11 @@ from .simulations import FORCINGS, SWEEP  # noqa: E402
 
 __all__ = ["fig_branch_maps", "fig_sweep", "fig_validity"]
 
-DPI = 130
+DPI = 110
 _TITLES = {"table": "Table's forcing ($Q_0 I$ = 1e-4 N m)", "strong": "10 x the Table's forcing ($Q_0 I$ = 1e-3 N m)"}
 
 
 def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
@@ -52,7 +51,8 @@ def _zones(ax, mp: dict) -> None:
 
 def fig_branch_maps(path: Path, maps: dict) -> Path:
     """Per forcing: the largest stable balance amplitude, and single-harmonic balance's error on it."""
-    fig, axes = plt.subplots(len(maps), 2, figsize=(11.5, 4.1 * len(maps)), squeeze=False)
+    fig, axes = plt.subplots(len(maps), 2, figsize=(11.5, 4.1 * len(maps)), squeeze=False,
+                             layout="constrained")
     for row, (name, mp) in zip(axes, maps.items()):
         A = mp["max_stable"]
         m = row[0].pcolormesh(mp["f_hz"], mp["F"], A.T, shading="auto", cmap="viridis",
@@ -86,7 +86,7 @@ def fig_branch_maps(path: Path, maps: dict) -> Path:
 def fig_sweep(path: Path, curve, f_hz: np.ndarray, sweeps: dict, maps: dict) -> Path:
     """The bistable cut: the balance curve with stability, Eq. Amplitude, and simulated sweeps up and down."""
     p = FORCINGS[SWEEP["forcing"]]
-    fig, ax = plt.subplots(figsize=(7.2, 4.6))
+    fig, ax = plt.subplots(figsize=(7.2, 4.6), layout="constrained")
     f = curve.Omega / (2 * np.pi)
     stable = curve.stable.astype(bool)
     for mask, ls, label in ((stable, "-", "balance H = 21, stable"), (~stable, "--", "balance H = 21, unstable")):
@@ -128,7 +128,8 @@ def _panel(fig, ax, v: dict, value: np.ndarray, tol: float, title: str, label: s
 
 def fig_validity(path: Path, maps: dict, tol: dict) -> Path:
     """Each method's validity on the 8 x 8 grid, side by side (blue: valid, red with x: not)."""
-    fig, axes = plt.subplots(len(maps), 4, figsize=(19, 3.9 * len(maps)), squeeze=False)
+    fig, axes = plt.subplots(len(maps), 4, figsize=(19, 3.9 * len(maps)), squeeze=False,
+                             layout="constrained")
     for row, (name, mp) in zip(axes, maps.items()):
         v = mp["validity"]
         _panel(fig, row[0], v, v["rho"], 1.0, "Volterra series: rho < 1", r"$\log_{10}\rho$", span=2)

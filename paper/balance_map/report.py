@@ -62,7 +62,9 @@ def _check_summary(rows: list[dict], tol: float) -> dict:
         if r["model"] == "exact" and r["n_stable"] >= 2 and r["start"] != "unstable":
             exact_bi.setdefault((r["F"], r["f_hz"]), []).append(r["sim"])
     upper = [r["mhb_start"] for r in duff if r["n_stable"] >= 2 and r["start"] == "stable"]
-    return {"exact_bi": {k: (min(v), max(v)) for k, v in exact_bi.items()}, "upper": max(upper, default=float("nan")),
+    lower = [(r["rho"], _rel(r["v21"], r["mhb_start"])) for r in duff
+             if r["n_stable"] >= 2 and r["label"] == "stable 0" and r["rho"] < 1]
+    return {"series_lower": lower, "exact_bi": {k: (min(v), max(v)) for k, v in exact_bi.items()}, "upper": max(upper, default=float("nan")),
             "stable_max": max(on_stable) if on_stable else float("nan"), "n_stable": len(on_stable),
             "unstable_left": left, "n_unstable": len(unstable),
             "v21_max": max((_rel(r["v21"], r["sim"]) for r in conv), default=float("nan"))}
@@ -77,7 +79,7 @@ def _exact_text(s: dict) -> str:
     soft = 1 - float(joint.torque(A, F0) / joint.taylor_torque(A, F0, 3))
     verdict = ("ends at one amplitude: the joint is not bistable there" if one else
                "does not end at one amplitude: the joint is bistable there too")
-    return (f" At the Duffing model's bistable check points every exact-torque simulation, from rest or from "
+    return (f"At the Duffing model's bistable check points every exact-torque simulation, from rest or from "
             f"either stable balance solution, {verdict} ({'; '.join(parts)}). At the resonant branch's "
             f"{A:.3f} rad (Taylor radius {joint.taylor_radius():.3f} rad) the exact torque is {soft:.1%} below "
             f"its cubic truncation at F = {F0:g} N: the exact joint is softer than the Duffing model there.")
@@ -160,6 +162,9 @@ def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, figs: dict
         f"them to {s['stable_max']:.1e} (tolerance {tol['branch']:.0e}); the {s['n_unstable']} started on unstable "
         f"ones {'leave them for a stable one' if s['unstable_left'] else 'do NOT all leave them'}. Where the series "
         f"converges well (rho < 0.5) its order-21 amplitude equals the Duffing simulation to {s['v21_max']:.1e}. "
+        + "".join(f"At a bistable check point with rho = {rho:.2f} < 1 the series tends to the small-amplitude "
+                  f"solution only (order 21 within {d:.1e} of it; truncation about rho^22 = {rho**22:.0e}): rho < 1 "
+                  "does not mean the solution is unique. " for rho, d in s["series_lower"])
         + _exact_text(s),
         "",
         f"**Sweeps** at F = {SWEEP['F']} N, ten times the forcing, each simulation started from the last state "
