@@ -139,3 +139,19 @@ def test_missing_or_stale_cache_is_a_clear_error(tmp_path):
 def test_unknown_model_is_refused():
     with pytest.raises(VolterraError, match="`model` must be 'exact' or 'duffing'"):
         S.simulate(("table", "cubic", 0.1, 1.0, 0.0, 0.0))
+
+
+@pytest.mark.slow
+def test_quick_study_writes_the_section(tmp_path):
+    """The whole section at the quick sizes: figures, and the verdicts the checks above prove."""
+    from paper.balance_map.study import run_study
+
+    res = run_study(tmp_path, quick=True, executor="serial")
+    for path in res["figures"].values():
+        data = open(path, "rb").read()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+    md = res["markdown"]
+    assert md.startswith("## Beyond the paper: the amplitude map by multi-harmonic balance")
+    assert "No curve has a fold" in md and "ends at one amplitude: the joint is not bistable there" in md
+    assert "leave them for a stable one" in md
+    assert not (res["maps"]["table"]["n_stable"] >= 2).any() and (res["maps"]["strong"]["n_stable"] >= 2).any()
