@@ -96,7 +96,7 @@ def fig_sweep(path: Path, curve, f_hz: np.ndarray, sweeps: dict, maps: dict) -> 
     W = 2 * np.pi * np.linspace(f_hz.min(), f_hz.max(), 600)
     sol = dm.hb_solution(SWEEP["F"], W, p)
     for j in range(sol.amplitude.shape[-1]):
-        ax.plot(W / (2 * np.pi), sol.amplitude[:, j], color="C7", lw=0.8, alpha=0.8,
+        ax.plot(W / (2 * np.pi), sol.amplitude[:, j], ".", color="C7", ms=1.5,
                 label="Eq. Amplitude (every root)" if j == 0 else None)
     marks = {"duffing|up": ("C0", "^", "Duffing model, sweep up"), "duffing|down": ("C0", "v", "Duffing model, sweep down"),
              "exact|up": ("C3", "^", "exact torque, sweep up"), "exact|down": ("C3", "v", "exact torque, sweep down")}
@@ -106,7 +106,7 @@ def fig_sweep(path: Path, curve, f_hz: np.ndarray, sweeps: dict, maps: dict) -> 
     ax.set_xlabel(r"forcing frequency $\Omega/2\pi$ (Hz)")
     ax.set_ylabel("first-harmonic amplitude (rad)")
     ax.set_title(f"F = {SWEEP['F']} N, {_TITLES[SWEEP['forcing']]}: simulations from the last state", fontsize=8.5)
-    ax.legend(fontsize=6.5, loc="upper left")
+    ax.legend(fontsize=6.5, loc="lower left")
     return _save(fig, path)
 
 
