@@ -155,3 +155,35 @@ def test_quick_study_writes_the_section(tmp_path):
     assert "No curve has a fold" in md and "ends at one amplitude: the joint is not bistable there" in md
     assert "leave them for a stable one" in md
     assert not (res["maps"]["table"]["n_stable"] >= 2).any() and (res["maps"]["strong"]["n_stable"] >= 2).any()
+
+
+@pytest.fixture(scope="module")
+def exact_fit_curve():
+    from paper.balance_map.exact_fit import fit_curve
+
+    return fit_curve(S.SWEEP["F"], STRONG, (1.5, max(S.SWEEP["f_hz"])))
+
+
+def test_fitted_exact_torque_balance_matches_the_exact_torque_simulations(cache, exact_fit_curve):
+    """The balance of the fitted torque: folds where the exact-torque sweeps are bistable, amplitudes equal."""
+    curve, fit, peak = exact_fit_curve
+    assert fit.max_rel_error < 5e-5 and peak < fit.theta_max
+    f = cache["sweep_f_hz"]
+    sw = dict(zip(cache["sweep_keys"], cache["sweep_amp"]))
+    differ = f[np.abs(sw["exact|up"] - sw["exact|down"]) > 1e-3]
+    lo, hi = sorted(b.value / (2 * np.pi) for b in curve.folds)
+    step = np.min(np.diff(f))
+    assert lo - step <= differ.min() and differ.max() <= hi + step and differ.size >= 2
+    # away from the folds: one solution, equal to the exact-torque simulations from every start
+    (only,) = curve.solutions_at(2 * np.pi * 2.9)
+    ends = [_cached(cache, "strong", "exact", 0.002, 2.9, label)[0][0] for label in ("rest", "stable 2")]
+    assert_allclose(ends, only.amplitude, rtol=1e-4, atol=0)
+
+
+def test_torque_fit_arguments_are_checked():
+    from paper.balance_map.exact_fit import fit_ode, torque_fit
+
+    with pytest.raises(VolterraError, match="`degree` must be an odd integer >= 3"):
+        fit_ode(4)
+    with pytest.raises(VolterraError, match=r"`theta_max` must lie in \(0, pi\)"):
+        torque_fit(0.01, TABLE, theta_max=4.0)

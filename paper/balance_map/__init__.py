@@ -9,7 +9,9 @@ method is mapped side by side. Modules, one idea each:
 
 ``curves``       one multi-harmonic-balance curve per tension, and the curves on a frequency grid.
 ``simulations``  the cached exact-torque and Duffing simulations (``paper/data/balance_map_sims.npz``).
+``exact_fit``    the exact torque itself by the balance, through a fitted odd polynomial (degree 13).
 ``figures``      the section's figures.
+``report``       the section's markdown, every number computed at run time.
 ``study``        :func:`run_study`, the section "Beyond the paper: the amplitude map by multi-harmonic
                  balance" of ``make paper``.
 """

@@ -83,16 +83,22 @@ def fig_branch_maps(path: Path, maps: dict) -> Path:
     return _save(fig, path)
 
 
-def fig_sweep(path: Path, curve, f_hz: np.ndarray, sweeps: dict, maps: dict) -> Path:
-    """The bistable cut: the balance curve with stability, Eq. Amplitude, and simulated sweeps up and down."""
+def _branches(ax, f: np.ndarray, amp: np.ndarray, stable: np.ndarray, color: str, what: str) -> None:
+    for mask, ls, kind in ((stable, "-", "stable"), (~stable, "--", "unstable")):
+        ax.plot(np.where(mask, f, np.nan), np.where(mask, amp, np.nan), ls, color=color, lw=1.3,
+                label=f"{what}, {kind}")
+
+
+def fig_sweep(path: Path, curve, f_hz: np.ndarray, sweeps: dict, exact) -> Path:
+    """The bistable cut: the balance curves (Duffing model; fitted exact torque), Eq. Amplitude, sweeps."""
     p = FORCINGS[SWEEP["forcing"]]
     fig, ax = plt.subplots(figsize=(7.2, 4.6), layout="constrained")
-    f = curve.Omega / (2 * np.pi)
-    stable = curve.stable.astype(bool)
-    for mask, ls, label in ((stable, "-", "balance H = 21, stable"), (~stable, "--", "balance H = 21, unstable")):
-        ax.plot(np.where(mask, f, np.nan), np.where(mask, curve.amplitude, np.nan), "k" + ls, lw=1.4, label=label)
-    if len(curve.folds):
-        ax.plot(curve.folds[:, 0] / (2 * np.pi), curve.folds[:, 1], "ks", mfc="none", ms=7, label="folds")
+    _branches(ax, curve.Omega / (2 * np.pi), curve.amplitude, curve.stable.astype(bool), "k", "Duffing balance H = 21")
+    _branches(ax, exact.values / (2 * np.pi), exact.amplitude, exact.stable, "C3",
+              "exact torque (fit) balance H = 15")
+    folds = [(w / (2 * np.pi), a) for w, a in curve.folds] + [(b.value / (2 * np.pi), b.amplitude) for b in exact.folds]
+    if folds:
+        ax.plot(*np.array(folds).T, "ks", mfc="none", ms=7, label="folds")
     W = 2 * np.pi * np.linspace(f_hz.min(), f_hz.max(), 600)
     sol = dm.hb_solution(SWEEP["F"], W, p)
     for j in range(sol.amplitude.shape[-1]):

@@ -107,6 +107,25 @@ def _sweep_text(sweeps: dict, curve) -> str:
             "at a lower Omega.")
 
 
+def _exact_fit_text(exact, sweeps: dict) -> str:
+    """The fitted exact torque's balance curve against the exact-torque sweeps."""
+    curve, fit, peak = exact
+    f = np.array(SWEEP["f_hz"])
+    eu, ed = sweeps["exact|up"], sweeps["exact|down"]
+    h = f[np.abs(eu - ed) > 1e-3]
+    folds = sorted(b.value / (2 * np.pi) for b in curve.folds)
+    fold_txt = ", ".join(f"{x:.4f}" for x in folds) if folds else "none"
+    inside = (curve.values >= 2 * np.pi * f.min()) & (curve.values <= 2 * np.pi * f.max())
+    return (f"**The exact torque by balance.** Eq. Torque fitted by an odd polynomial of degree {len(fit.coefficients) * 2 - 1} "
+            f"(least squares on Chebyshev nodes of |theta| <= {fit.theta_max:g} rad: largest error {fit.max_rel_error:.1e} "
+            f"of the torque's range; `paper.balance_map.exact_fit`) and solved by the balance with H = {curve.H}: folds at "
+            f"{fold_txt} Hz, where the exact-torque sweeps are bistable at "
+            f"{f'{h.min():.2f}-{h.max():.2f} Hz' if h.size else 'no frequency'} (0.01 Hz steps); largest amplitude "
+            f"{np.max(curve.amplitude[inside]):.5f} rad (sweeps: {max(eu.max(), ed.max()):.5f} rad); the response stays "
+            f"within |theta(t)| <= {peak:.3f} rad, inside the fitted range. So the joint itself is bistable, at this "
+            "tension, only in this narrow band; the Duffing model's zone is an artefact of its cubic truncation.")
+
+
 def _validity_lines(maps: dict, tol: dict) -> list[str]:
     lines = ["| forcing | Volterra (rho < 1) | Eq. Amplitude | balance H = 21 converged | exact torque agrees |",
              "|---|---|---|---|---|"]
@@ -119,7 +138,7 @@ def _validity_lines(maps: dict, tol: dict) -> list[str]:
     return lines
 
 
-def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, figs: dict, elapsed: float,
+def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, exact, figs: dict, elapsed: float,
              sim_elapsed: float, tol: dict) -> str:
     """The section, with the figures linked by file name (they sit next to the report)."""
     s = _check_summary(rows, tol["sim"])
@@ -169,6 +188,8 @@ def markdown(maps: dict, rows: list[dict], sweeps: dict, sweep_curve, figs: dict
         "",
         f"**Sweeps** at F = {SWEEP['F']} N, ten times the forcing, each simulation started from the last state "
         "(up from rest at the lowest frequency, down from rest at the highest): " + _sweep_text(sweeps, sweep_curve),
+        "",
+        _exact_fit_text(exact, sweeps),
         "",
         f"![sweeps]({Path(figs['sweep']).name})",
         "",

@@ -30,6 +30,7 @@ from paper import duffing_model as dm
 from . import figures as FIG
 from .report import markdown
 from .curves import branch_map, trace_tension
+from .exact_fit import fit_curve
 from .simulations import CHECK_POINTS, F_RANGE_HZ, FORCINGS, GRID_F, GRID_HZ, SWEEP, load_cache
 
 __all__ = ["SETTINGS", "DH_TOL", "SHB_TOL", "SIM_TOL", "BRANCH_TOL", "forcing_map", "check_table", "run_study"]
@@ -41,6 +42,7 @@ SHB_TOL = 1e-2  #: single-harmonic balance valid: stable amplitudes within this 
 SIM_TOL = 1e-2  #: exact-torque simulation agrees: within this (relative) of a stable balance amplitude
 BRANCH_TOL = 1e-6  #: a Duffing simulation started on a stable balance solution stays within this (relative)
 F_BOUNDS = (2e-3, 0.3)
+EXACT_FROM_HZ = 1.5  #: the fitted exact torque's curve starts here (Newton from the linear response converges)
 
 
 def _stack(maps: list[dict], key: str) -> np.ndarray:
@@ -175,15 +177,16 @@ def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
     rows = check_table(cache)
     sweeps = {str(k): a for k, a in zip(cache["sweep_keys"], cache["sweep_amp"])}
     sweep_curve = next(c for c in maps[SWEEP["forcing"]]["curves"] if np.isclose(c.F, SWEEP["F"], rtol=1e-12))
+    exact = fit_curve(SWEEP["F"], FORCINGS[SWEEP["forcing"]], (EXACT_FROM_HZ, max(SWEEP["f_hz"])))
     figs = {
         "maps": FIG.fig_branch_maps(out / "balance_map.png", maps),
-        "sweep": FIG.fig_sweep(out / "balance_sweep.png", sweep_curve, np.array(cache["sweep_f_hz"]), sweeps, maps),
+        "sweep": FIG.fig_sweep(out / "balance_sweep.png", sweep_curve, np.array(cache["sweep_f_hz"]), sweeps, exact[0]),
         "validity": FIG.fig_validity(out / "balance_validity.png", maps,
                                      {"dH": DH_TOL, "shb": SHB_TOL, "sim": SIM_TOL}),
     }
     elapsed = time.perf_counter() - start
-    md = markdown(maps, rows, sweeps, sweep_curve, figs, elapsed, float(cache["elapsed"]),
+    md = markdown(maps, rows, sweeps, sweep_curve, exact, figs, elapsed, float(cache["elapsed"]),
                   {"dH": DH_TOL, "shb": SHB_TOL, "sim": SIM_TOL, "branch": BRANCH_TOL})
     (out / "balance_map.md").write_text(md, encoding="utf-8")
     return {"markdown": md, "figures": {k: str(v) for k, v in figs.items()}, "maps": maps, "checks": rows,
-            "sweeps": sweeps, "elapsed_s": elapsed}
+            "sweeps": sweeps, "exact_fit": exact, "elapsed_s": elapsed}
