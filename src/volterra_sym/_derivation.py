@@ -23,6 +23,7 @@ from sympy.parsing.sympy_parser import parse_expr
 from .errors import CodegenError
 from ._harmonics import OMEGA, Q0
 from ._model import PolynomialODE
+from ._system import PolynomialSystem
 from ._validation import check_int_tuple, is_integer
 
 __all__ = ["Derivation", "FORCING", "BACKEND_FOLDERS"]
@@ -137,8 +138,14 @@ _TOO_HIGH = (
 
 def _check_fields(der: "Derivation") -> None:
     """Type checks of the plain fields of ``der`` (CodegenError naming the field)."""
-    if not isinstance(der.ode, PolynomialODE):
-        raise CodegenError(f"`ode` must be a PolynomialODE; got {type(der.ode).__name__}")
+    # --- systems (issue 12): a PolynomialSystem with one input is generated too
+    if isinstance(der.ode, PolynomialSystem):
+        if der.ode.q != 1:
+            raise CodegenError(f"`ode` is a system with {der.ode.q} inputs {der.ode.input_names}: generated "
+                               f"modules take one forcing u = Q0 sin(Omega t); use system_harmonic_value")
+    # --- end systems
+    elif not isinstance(der.ode, PolynomialODE):
+        raise CodegenError(f"`ode` must be a PolynomialODE or a PolynomialSystem; got {type(der.ode).__name__}")
     if not is_integer(der.orders) or not 1 <= der.orders <= MAX_ORDERS:
         raise CodegenError(f"`orders` must be an integer from 1 to {MAX_ORDERS}; got {der.orders!r}"
                            + (_TOO_HIGH if is_integer(der.orders) and der.orders > MAX_ORDERS else ""))
@@ -173,8 +180,10 @@ class Derivation:
         ``volterra_sym.generated.<name>``. A Python identifier that is not a keyword,
         a back-end sub-folder (``numba``), a standard-library module or a dependency
         (``sys``, ``math``, ``numpy``, ...).
-    ode : PolynomialODE
+    ode : PolynomialODE or PolynomialSystem
         The system ``L(D) y + nonlinear terms = B(D) u``, forced by ``u = Q0 sin(Omega t)``.
+        A :class:`~volterra_sym._system.PolynomialSystem` (one input) generates a system
+        module (:mod:`volterra_sym.codegen._system_context`): every function takes ``output=``.
     params : sequence of str, optional
         Order of the ODE's parameters in the generated signatures, by name (default
         :attr:`PolynomialODE.params`). Must list every parameter exactly once. No
@@ -233,7 +242,7 @@ class Derivation:
     """
 
     name: str
-    ode: PolynomialODE
+    ode: PolynomialODE | PolynomialSystem
     params: Sequence[str] | None = None
     orders: int = 7
     harmonics: Sequence[int] = (1,)
@@ -378,6 +387,11 @@ class Derivation:
 
     def __repr__(self) -> str:
         return (
-            f"Derivation({self.name!r}: {self.ode.equation_str()}; orders={self.orders}, "
+            f"Derivation({self.name!r}: {_equation_text(self.ode)}; orders={self.orders}, "
             f"harmonics={self.harmonics}, arguments={tuple(n for n, _ in self.public)})"
         )
+
+
+def _equation_text(model: PolynomialODE | PolynomialSystem) -> str:
+    """The model's equation(s) in one line (a system's joined by ``; ``)."""
+    return "; ".join(model.equation_strs()) if isinstance(model, PolynomialSystem) else model.equation_str()

@@ -46,7 +46,7 @@ from ._model import S
 from ._probing import _param_env, check_order
 from ._program import Program
 from ._progress import progress_iter
-from ._symbols import inverse_symbol
+from ._symbols import inverse_symbol, register
 from ._system import PolynomialSystem, SystemMonomial
 from ._validation import check_int
 from .errors import ModelError, OrderError, VolterraError
@@ -57,6 +57,7 @@ __all__ = [
     "system_harmonic_value",
     "system_brute_force_value",
     "output_index",
+    "SOLVER_KINDS",
     "h1_symbol",
     "inverse_entry",
     "SystemHarmonicSeries",
@@ -97,6 +98,14 @@ def output_index(system: PolynomialSystem, output: object, name: str = "output")
                      f"(or None for all outputs); got {output!r}")
 
 
+#: Kinds of the registered symbols a system program assigns once per harmonic (order-independent).
+SOLVER_KINDS = ("inverse", "determinant", "determinant inverse", "adjugate")
+
+
+def _symbol(name: str, kind: str, index) -> sp.Symbol:
+    return register(sp.Symbol(name, complex=True), kind, index)
+
+
 class _SystemProgramAlgebra:
     """The recursion's values for a system as sympy expressions, every entry a program assignment.
 
@@ -128,16 +137,19 @@ class _SystemProgramAlgebra:
             elif self.sys.p == 1:
                 self._solvers[m] = (self.prog.assign(inverse_symbol(m), 1 / self.sys.L[0, 0].subs(S, s_m)), [[1]])
             else:
-                det = self.prog.assign(f"Det_{mname(m)}", sp.expand(self.sys.determinant.subs(S, s_m)))
-                inv = self.prog.assign(f"DetInv_{mname(m)}", 1 / det)
-                adj = [[self.prog.assign(f"Adj{i}{k}_{mname(m)}", sp.expand(self.sys.adjugate[i, k].subs(S, s_m)))
+                det = self.prog.assign(_symbol(f"Det_{mname(m)}", "determinant", m),
+                                       sp.expand(self.sys.determinant.subs(S, s_m)))
+                inv = self.prog.assign(_symbol(f"DetInv_{mname(m)}", "determinant inverse", m), 1 / det)
+                adj = [[self.prog.assign(_symbol(f"Adj{i}{k}_{mname(m)}", "adjugate", (i, k, m)),
+                                         sp.expand(self.sys.adjugate[i, k].subs(S, s_m)))
                         for k in range(self.sys.p)] for i in range(self.sys.p)]
                 self._solvers[m] = (inv, adj)
         return self._solvers[m]
 
     def solve(self, m: int, sums: list) -> list:
         inv, adj = self._solver(m)
-        return [inv * sp.Add(*(a * v for a, v in zip(row, sums))) for row in adj]
+        # (inv * a) per entry: the products are the L^{-1} entries, order-independent
+        return [sp.Add(*(inv * a * v for a, v in zip(row, sums))) for row in adj]
 
     def drive(self, i: int, m: int) -> sp.Expr:
         return sp.Add(*(self.sys.B[i, j].subs(S, sp.I * m * OMEGA) * self.line(j, m) for j in range(self.sys.q)))

@@ -27,6 +27,7 @@ from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
 from .._symbols import inverse_index, register
+from .._system import PolynomialSystem
 from ._cost import harmonic_blocks
 from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator
 from ._explicit import explicit_contributions
@@ -268,6 +269,12 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
     ``root`` is the directory the header's derivation path is relative to. Extras
     (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen._emit.render_module`.
     """
+    # --- systems (issue 12): a PolynomialSystem derivation has its own context
+    if isinstance(der.ode, PolynomialSystem):
+        from ._system_context import build_system_context
+
+        return build_system_context(der, root)
+    # --- end systems
     real = [n for n, _ in der.public]
     harm, supported, nonzero = _harmonics(der, real)
     kernels = tuple(_kernel(der, n, real)

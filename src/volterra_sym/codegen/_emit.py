@@ -26,6 +26,7 @@ from ..errors import CodegenError
 from ._context import ModuleContext, build_context
 from ._printer import StrictNumPyPrinter
 from ._straight import straight_line
+from ._system_context import SystemModuleContext
 
 __all__ = ["CodegenConfig", "NUMPY", "NUMBA", "render_module", "write_module", "write_atomic", "compile_module",
            "TEMPLATES", "template_environment", "build_context"]
@@ -171,7 +172,10 @@ def render_module(
     env = template_environment(extra_dirs)
     data = {**context.template_dict(), "config": config}
     data.update(_extras(der, env, data, extra_dirs))
-    text = env.get_template(config.template).render(data)
+    # --- systems (issue 12): a system context names its own top-level templates
+    template = context.template_for(config.backend) if isinstance(context, SystemModuleContext) else config.template
+    # --- end systems
+    text = env.get_template(template).render(data)
     text = re.sub(r"\n{4,}", "\n\n\n", text)  # at most two blank lines between sections
     try:
         ast.parse(text)

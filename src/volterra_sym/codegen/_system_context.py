@@ -1,0 +1,212 @@
+"""The template context of a generated module for a system of polynomial ODEs (issue 12).
+
+A :class:`~volterra_sym._derivation.Derivation` whose ``ode`` is a
+:class:`~volterra_sym._system.PolynomialSystem` (one input) becomes a
+:class:`SystemModuleContext`: a :class:`~volterra_sym.codegen._context.ModuleContext`
+(same header, arguments, documentation, runtime) whose harmonic bodies return **every
+output at once**. Each body ``_c{m}`` is one straight-line program over the orders, from
+:func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic the
+closed-form ``det L(j m Omega)`` (its reciprocal through the real-arithmetic ``_inverse``)
+and adjugate entries, then the convolution of every order, all outputs sharing every table.
+
+The public functions (``templates/system_harmonics.py.jinja``) take ``output=``: an
+output index (from 0), an output name, or ``None`` (the default) for every output
+stacked on a leading axis of length ``p``. Stability is the Routh-Hurwitz conditions
+of ``det L(s)`` (:mod:`volterra_sym._stability`). A system module has no kernel
+evaluators (``KERNELS`` is empty; kernels per output and input tuple are
+:func:`volterra_sym._system_probing.system_kernel`).
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import textwrap
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .._derivation import Derivation
+from .._indicator import convergence_ratio
+from .._model import S
+from .._progress import progress_iter
+from .._stability import hurwitz_conditions
+from .._symbols import meaning
+from .._system_harmonics import SOLVER_KINDS, system_harmonic_program
+from ..errors import CodegenError
+from ._context import ModuleContext, _arguments, _signature, _source_label
+from ._cost import block_size
+from ._explicit_path import fix_denominator
+from ._printer import StrictNumPyPrinter
+from ._straight import Line, straight_line
+
+__all__ = ["SystemStage", "SystemHarmonic", "SystemModuleContext", "build_system_context"]
+
+
+@dataclass(frozen=True)
+class SystemStage:
+    """Order ``n`` of a system body: statements, then per output the printed ``c_{i,n}(m)`` ("" if zero).
+
+    ``before`` is the list returned when the truncation stops before this order.
+    """
+
+    n: int
+    lines: tuple[Line, ...]
+    values: tuple[str, ...]
+    first: tuple[bool, ...]
+    before: str
+    ops: int
+
+
+@dataclass(frozen=True)
+class SystemHarmonic:
+    """The bodies ``_c{m}`` (every output) and ``_c{m}_orders`` of harmonic ``m``."""
+
+    m: int
+    orders: tuple[int, ...]
+    stages: tuple[SystemStage, ...]
+    result: str
+    blocks: tuple[int, ...]
+    blocks_orders: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class SystemModuleContext(ModuleContext):
+    """A :class:`ModuleContext` for a system: ``p`` outputs, bodies returning all of them."""
+
+    p: int
+    output_names: tuple[str, ...]
+    equations: tuple[str, ...]
+    determinant: str
+    #: for each harmonic, per output, the orders whose contribution is not identically zero
+    output_orders: dict
+    system_harm: tuple[SystemHarmonic, ...]
+
+    def template_for(self, backend: str) -> str:
+        """The top-level template of ``backend`` ("numpy" or "numba") for a system module."""
+        return "system_module.py.jinja" if backend == "numpy" else "system_numba_module.py.jinja"
+
+
+def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
+    """The program on private names; ``DetInv_m = 1/det L`` as the real-arithmetic ``_inverse``.
+
+    ``Det_m`` itself is folded into its reciprocal (no complex division); the solver
+    symbols (``G_m``, ``DetInv_m``, ``Adj_m``) are returned as order-independent.
+    """
+    rename = {s: sp.Symbol("_" + s.name) for s, _ in prog.assignments}
+    dets, asg, invariant = {}, [], set()
+    for s, e in prog.assignments:
+        kind = getattr(meaning(s), "kind", None)
+        e = sp.sympify(e).xreplace(values)
+        if kind == "determinant":
+            dets[s] = e
+            continue
+        if kind in ("inverse", "determinant inverse"):
+            e = fix_denominator(e.xreplace(dets))
+        if kind in SOLVER_KINDS:
+            invariant.add(rename[s])
+        asg.append((rename[s], e.xreplace(rename)))
+    return asg, rename, invariant
+
+
+def _harmonic(prog, m: int, p: int, orders: tuple, top: int, ctx: tuple) -> SystemHarmonic:
+    asg, rename, invariant, real, zero = ctx
+    keys = [(i, n, m) for n in orders for i in range(p)]
+    outputs = {k: sp.sympify(prog.outputs.get(k, 0)).xreplace(rename) for k in keys}
+    stages_in, done, defined = [], set(), {s for s, _ in asg}
+    for n in orders:
+        pp = prog.pruned([k for k in keys if k[1] <= n and outputs[k] != 0])
+        targets = [rename[s] for s, _ in pp.assignments if rename[s] not in done and rename[s] in defined]
+        done |= set(targets)
+        stages_in.append((n, targets, [outputs[(i, n, m)] for i in range(p) if outputs[(i, n, m)] != 0]))
+    printed = straight_line(asg, stages_in, real=real, invariant=invariant)
+    stages, seen = [], [False] * p
+    for n, st in zip(orders, printed):
+        it = iter(st.values)
+        values = tuple(next(it) if outputs[(i, n, m)] != 0 else "" for i in range(p))
+        before = "[" + ", ".join(f"_acc{i}" if seen[i] else zero for i in range(p)) + "]"
+        first = tuple(bool(v) and not seen[i] for i, v in enumerate(values))
+        seen = [s or bool(v) for s, v in zip(seen, values)]
+        stages.append(SystemStage(n, tuple(st.lines), values, first, before, st.ops))
+    result = "[" + ", ".join(f"_acc{i}" if seen[i] else zero for i in range(p)) + "]"
+    lines = [[ln for st in stages if st.n <= k for ln in st.lines] for k in range(1, top + 1)]
+    blocks = tuple(block_size(body, rows=p) for body in lines)
+    rows = tuple(block_size(body, rows=p * k) for k, body in enumerate(lines, 1))
+    return SystemHarmonic(m, orders, tuple(stages), result, blocks, rows)
+
+
+def _stability(der: Derivation, real: list[str]) -> tuple[tuple[str, ...], tuple[str, ...], bool]:
+    """Routh-Hurwitz conditions of ``det L(s)`` in the public arguments (printed, readable, never)."""
+    values = der.internal_values()
+    printer = StrictNumPyPrinter(real=real)
+    printed, text, never = [], [], False
+    for cond in hurwitz_conditions(der.ode.determinant, S):
+        expr = sp.sympify(cond).xreplace(values)
+        if expr.is_number:
+            never = never or not bool(expr > 0)
+            continue
+        printed.append(printer.doprint(expr))
+        text.append(f"{sp.sstr(expr)} > 0")
+    return tuple(printed), tuple(text), never
+
+
+def _harmonics(der: Derivation, real: list[str], zero: str) -> tuple[tuple, tuple, dict, dict]:
+    system, N = der.ode, der.orders
+    prog = system_harmonic_program(system, N, conjugate=True)
+    asg, rename, invariant = _solver_assignments(prog, der.internal_values())
+    invariant |= {der.symbol(n) for n, _ in der.public}
+    top = max(der.harmonics)
+    per_output = {m: tuple(tuple(n for n in range(1, N + 1) if prog.outputs.get((i, n, m), 0) != 0)
+                           for i in range(system.p)) for m in range(top + 1)}
+    nonzero = {m: tuple(sorted(set().union(*per_output[m]))) for m in per_output}
+    supported = tuple(m for m in range(top + 1) if m in der.harmonics or not nonzero[m])
+    ctx = (asg, rename, invariant, real, zero)
+    harm = tuple(_harmonic(prog, m, system.p, nonzero[m], N, ctx)
+                 for m in progress_iter(supported, desc=f"{der.name}: harmonics", unit="harmonic"))
+    return harm, supported, {m: nonzero[m] for m in supported}, {m: per_output[m] for m in supported}
+
+
+def _common(der: Derivation, root: str | os.PathLike | None, equation: str) -> dict:
+    """The fields a system module shares with a single-equation one (names, arguments, docs)."""
+    description = textwrap.wrap(" ".join(der.description.split()), 88) if der.description else []
+    return dict(
+        name=der.name,
+        title=f"{der.name}: generated Volterra-series evaluators for the system {equation}.",
+        source_file=_source_label(der, root),
+        equation=equation,
+        description=tuple(description),
+        source=tuple(textwrap.wrap("Source: " + " ".join(der.source.split()), 88) if der.source.strip() else []),
+        max_order=der.orders,
+        argument_names=tuple(n for n, _ in der.public),
+        kernel_argument_names=tuple(n for n, _ in der.kernel_arguments),
+        public=_arguments(der, der.public),
+        kernel_arguments=_arguments(der, der.kernel_arguments),
+        signature=_signature(der.public),
+        call=", ".join(n for n, _ in der.public),
+        kernel_call=", ".join(n for n, _ in der.kernel_arguments),
+        indicator_source=inspect.getsource(convergence_ratio),
+        derivation=der,
+    )
+
+
+def build_system_context(der: Derivation, root: str | os.PathLike | None = None) -> SystemModuleContext:
+    """The typed template context of a system derivation (see the module docstring)."""
+    system = der.ode
+    if any(m.u_factors for row in system.monomials for m in row):
+        raise CodegenError(f"derivation {der.name!r}: generated system modules do not take nonlinear input "
+                           f"terms yet; use system_harmonic_value")
+    real = [n for n, _ in der.public]
+    zero = "(" + " + ".join(real) + ") * 0j"
+    harm, supported, nonzero, per_output = _harmonics(der, real, zero)
+    stability, stability_text, never = _stability(der, real)
+    equations = system.equation_strs()
+    common = _common(der, root, "; ".join(equations))
+    terminates = {m: not nonzero[m] or not any(system.monomials) for m in supported}
+    base = dict(common, linear_operator=sp.sstr(system.L.tolist()), supported_m=supported,
+                zero_m=tuple(m for m in supported if not nonzero[m]), nonzero_orders=nonzero, kernels=(), harm=(),
+                stability=stability, stability_text=stability_text, always_unstable=never, equilibrium="",
+                series_terminates=terminates)
+    return SystemModuleContext(
+        **base, p=system.p, output_names=system.output_names, equations=equations,
+        determinant=sp.sstr(sp.collect(system.determinant, S)), output_orders=per_output, system_harm=harm)
+
