@@ -79,14 +79,6 @@ def amplitude_symbols(system: PolynomialSystem) -> tuple[sp.Symbol, ...]:
     return tuple(sp.Symbol(f"Q0_{j + 1}", real=True) for j in range(system.q))
 
 
-def _check_names(system: PolynomialSystem) -> None:
-    reserved = {"Omega", "Q0", *(s.name for s in amplitude_symbols(system))}
-    for p in system.params:
-        if p.name in reserved:
-            raise ModelError(f"parameter name {p.name!r} is reserved for the forcing u_j = Q0_j sin(Omega t) "
-                             f"({', '.join(sorted(reserved))}); rename it")
-
-
 def output_index(system: PolynomialSystem, output: object, name: str = "output") -> int:
     """``output`` (an index from 0 or an output name) as an index, or an :class:`OrderError` naming ``name``."""
     if isinstance(output, str):
@@ -199,13 +191,12 @@ def system_harmonic_program(
     Raises
     ------
     ModelError
-        ``system`` is not a PolynomialSystem, or a parameter takes a forcing name.
+        ``system`` is not a PolynomialSystem (forcing names are refused by the model itself).
     OrderError
         ``order`` is not a positive integer.
     """
     system = _check_system(system)
     order = check_order(order, "order")
-    _check_names(system)
     prog = Program(inputs=(OMEGA, *amplitude_symbols(system), *system.params))
     conv = Convolution(system, _SystemProgramAlgebra(system, prog, conjugate), conjugate=conjugate,
                        share=system.p > 1)
