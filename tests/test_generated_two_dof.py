@@ -267,3 +267,36 @@ def test_truncation_error_falls_like_Q0_to_the_N_plus_2(reference, m, orders):
                   if not near[j] and (err[i, :, j] > floor[0, j]).all()]
         assert len(slopes) >= 4, (N, len(slopes))
         np.testing.assert_allclose(slopes, N + 2, atol=0.2)
+
+
+def test_system_derivations_that_cannot_be_generated_say_why():
+    from volterra_sym.errors import CodegenError
+
+    t = sp.Symbol("t")
+    y1, y2, u1, u2 = (sp.Function(n)(t) for n in ("y1", "y2", "u1", "u2"))
+    two_inputs = PolynomialSystem([y1.diff(t) + y1 - y2 - u1, y2.diff(t) + 2 * y2 + y1 ** 2 - u2], [y1, y2], [u1, u2])
+    with pytest.raises(CodegenError, match=r"`ode` is a system with 2 inputs \('u1', 'u2'\)"):
+        Derivation(name="two_inputs", ode=two_inputs)
+    input_term = PolynomialSystem([y1.diff(t) + y1 - y2 - u1 + y1 * u1, y2.diff(t) + 2 * y2 + y1 ** 2], [y1, y2], [u1])
+    with pytest.raises(CodegenError, match="do not take nonlinear input terms yet"):
+        compile_module(Derivation(name="input_term", ode=input_term, orders=2))
+    assert "two_dof" in repr(DER) and "; y2''" in repr(DER)
+
+
+def test_coupling_outputs_is_the_same_system_with_one_power_chain():
+    from volterra_sym.codegen._system_context import coupling_outputs
+
+    aug = coupling_outputs(SYSTEM)
+    assert aug.p == 3 and aug.output_names[:2] == ("y1", "y2")
+    assert sp.expand(aug.determinant - SYSTEM.determinant) == 0
+    assert sum(map(len, aug.monomials)) == 3  # b*y1**2, a*z**3, -a*z**3 (was 9 expanded monomials)
+    g = _grid(10, seed=4)
+    for m in (0, 1, 2, 3):
+        ref = system_harmonic_value(SYSTEM, g["Omega"], g["Q0"], _values(g), m=m, order=7)
+        got = system_harmonic_value(aug, g["Omega"], g["Q0"], _values(g), m=m, order=7)
+        np.testing.assert_allclose(got[:2], ref, rtol=1e-12, atol=1e-15)
+    t = sp.Symbol("t")
+    y1, y2, u = (sp.Function(n)(t) for n in ("y1", "y2", "u"))
+    plain = PolynomialSystem([y1.diff(t, 2) + y1.diff(t) + 2 * y1 - y2 + y1 * y2 - u, y2.diff(t) + y2 - y1 + y2 ** 3],
+                             [y1, y2], [u])
+    assert coupling_outputs(plain) is plain

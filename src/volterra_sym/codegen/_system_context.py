@@ -32,6 +32,7 @@ from .._model import S
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
 from .._symbols import meaning
+from .._system import PolynomialSystem
 from .._system_harmonics import SOLVER_KINDS, system_harmonic_program
 from ..errors import CodegenError
 from ._context import ModuleContext, _arguments, _signature, _source_label
@@ -150,9 +151,54 @@ def _stability(der: Derivation, real: list[str]) -> tuple[tuple[str, ...], tuple
     return tuple(printed), tuple(text), never
 
 
+def _power_of_linear_form(poly: sp.Expr, ys: list) -> tuple[sp.Expr, sp.Expr, int] | None:
+    """``(c, l, d)`` when the homogeneous ``poly`` is ``c * l**d`` with ``l`` a linear form in two or more outputs."""
+    coeff, factors = sp.factor_list(poly, *ys)
+    if len(factors) != 1 or factors[0][1] < 2:
+        return None
+    form, d = factors[0]
+    if sp.Poly(form, *ys).total_degree() != 1 or len(form.free_symbols & set(ys)) < 2:
+        return None
+    lead = sp.Poly(form, *ys).coeffs()[0]
+    return (coeff * lead ** d, sp.expand(form / lead), d) if lead.is_number else None
+
+
+def coupling_outputs(system: PolynomialSystem) -> PolynomialSystem:
+    """``system`` with each power of a linear form in the outputs (``a*(y1 - y2)**3``) made one auxiliary output.
+
+    A term ``c * (w . y)**d`` of an equation (the whole degree-``d`` part of that equation, no
+    derivatives or inputs) becomes ``c * z**d`` with the new output ``z`` and the equation
+    ``z - w . y = 0``: the same system (``det L`` unchanged), whose recursion keeps one power
+    chain of ``z`` instead of one table per expanded monomial (two_dof: 7 product tables become 3).
+    The auxiliary outputs come after the original ones; returns ``system`` itself when none is found.
+    """
+    ys = [sp.Dummy(f"y{k}") for k in range(system.p)]
+    forms: list[sp.Expr] = []
+    equations = list(system.equations)
+    for i, row in enumerate(system.monomials):
+        for d in sorted({m.degree for m in row}):
+            monos = [m for m in row if m.degree == d]
+            if any(m.u_factors or any(e for _, e in m.y_factors) for m in monos):
+                continue
+            found = _power_of_linear_form(sp.Add(*(m.coeff * sp.Mul(*(ys[k] for k, _ in m.y_factors)) for m in monos)), ys)
+            if found is None:
+                continue
+            coeff, form, d = found
+            if form not in forms:
+                forms.append(form)
+            z = sp.Function(f"_coupling{forms.index(form)}")(system.t)
+            equations[i] += coeff * z ** d - sp.Add(*(m.expr(system.outputs, system.inputs, system.t) for m in monos))
+    if not forms:
+        return system
+    back = dict(zip(ys, system.outputs))
+    zs = [sp.Function(f"_coupling{k}")(system.t) for k in range(len(forms))]
+    equations += [z - form.xreplace(back) for z, form in zip(zs, forms)]
+    return PolynomialSystem(equations, [*system.outputs, *zs], system.inputs, params=system.params)
+
+
 def _harmonics(der: Derivation, real: list[str], zero: str) -> tuple[tuple, tuple, dict, dict]:
     system, N = der.ode, der.orders
-    prog = system_harmonic_program(system, N, conjugate=True)
+    prog = system_harmonic_program(coupling_outputs(system), N, conjugate=True)
     asg, rename, invariant = _solver_assignments(prog, der.internal_values())
     invariant |= {der.symbol(n) for n, _ in der.public}
     top = max(der.harmonics)
