@@ -42,7 +42,7 @@ from sympy.printing.defaults import Printable
 
 from ._convolution import OMEGA, Q0, Convolution, Harmonic, mname
 from ._harmonics import _real_array
-from ._model import S
+from ._model import S, s_symbols
 from ._probing import _param_env, check_order
 from ._program import Program
 from ._progress import progress_iter
@@ -324,7 +324,7 @@ def system_brute_force_value(
     Om = float(_real_array(Omega, "Omega", "a forcing frequency in rad/s"))
     amps = [float(a) for a in _amplitudes(system, Q0)]
     env = {k: complex(v) for k, v in _param_env(system, values).items()}
-    svars = sp.symbols(f"s1:{n + 1}")
+    svars = s_symbols(n)
     forced = [j for j, a in enumerate(amps) if a != 0.0]
     total = np.zeros(system.p, complex)
     for J in itertools.product(forced, repeat=n):
