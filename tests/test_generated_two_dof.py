@@ -206,7 +206,8 @@ def test_regeneration_is_byte_identical_under_another_hash_seed(tmp_path):
     (tmp_path / "derivations" / "two_dof.py").write_bytes((ROOT / "derivations" / "two_dof.py").read_bytes())
     env = {**os.environ, "PYTHONHASHSEED": "4321", "PYTHONPATH": str(ROOT / "src")}
     run = subprocess.run([sys.executable, "-m", "volterra_sym", "derive", "derivations", "--out", "generated",
-                          "--no-progress"], env=env, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+                          "--no-progress"], check=False, env=env, cwd=tmp_path, capture_output=True, text=True,
+                         timeout=600)
     assert run.returncode == 0, run.stderr
     for sub in ("", "numba"):
         assert (tmp_path / "generated" / sub / "two_dof.py").read_bytes() == \
