@@ -8,6 +8,10 @@ output at once**. Each body ``_c{m}`` is one straight-line program over the orde
 :func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic the
 closed-form ``det L(j m Omega)`` (its reciprocal through the real-arithmetic ``_inverse``)
 and adjugate entries, then the convolution of every order, all outputs sharing every table.
+The bodies run the recursion on :func:`coupling_outputs` of the system: a power of a linear
+form of the outputs (``a*(y1 - y2)**3``) is one auxiliary output with one power chain instead
+of one product table per expanded monomial (the same numbers, half the operations on
+two_dof); only the original outputs are returned.
 
 The public functions (``templates/system_harmonics.py.jinja``) take ``output=``: an
 output index (from 0), an output name, or ``None`` (the default) for every output
@@ -41,7 +45,7 @@ from ._explicit_path import fix_denominator
 from ._printer import StrictNumPyPrinter
 from ._straight import Line, straight_line
 
-__all__ = ["SystemStage", "SystemHarmonic", "SystemModuleContext", "build_system_context"]
+__all__ = ["SystemStage", "SystemHarmonic", "SystemModuleContext", "build_system_context", "coupling_outputs"]
 
 
 @dataclass(frozen=True)
