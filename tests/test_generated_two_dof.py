@@ -301,3 +301,25 @@ def test_coupling_outputs_is_the_same_system_with_one_power_chain():
     plain = PolynomialSystem([y1.diff(t, 2) + y1.diff(t) + 2 * y1 - y2 + y1 * y2 - u, y2.diff(t) + y2 - y1 + y2 ** 3],
                              [y1, y2], [u])
     assert coupling_outputs(plain) is plain
+
+
+def test_an_output_without_linear_drive_starts_at_a_higher_order():
+    """y2 is driven by y1**2 only: c_2(1) starts at order 3, c_2(0) at order 2 (zeros below, in every body)."""
+    t = sp.Symbol("t")
+    y1, y2, u = (sp.Function(n)(t) for n in ("y1", "y2", "u"))
+    k, c, b = sp.symbols("k c b")
+    system = PolynomialSystem([y1.diff(t, 2) + c * y1.diff(t) + k * y1 + b * y1 ** 2 - u, y2.diff(t) + y2 + y1 ** 2],
+                              [y1, y2], [u])
+    npm = compile_module(Derivation(name="driven", ode=system, orders=5, harmonics=(0, 1, 2, 3)))
+    assert npm.OUTPUT_ORDERS[1] == ((1, 3, 5), (3, 5)) and npm.OUTPUT_ORDERS[3] == ((3, 5), (3, 5))
+    Om = np.linspace(0.4, 2.0, 6)
+    vals = {"k": 1.2, "c": 0.3, "b": 0.5}
+    for m in (0, 1, 2, 3):
+        ref = system_harmonic_value(system, Om, 0.2, vals, m=m, order=5, per_order=True)
+        got = npm.harmonic_orders(Om, 0.5, 0.3, 1.2, 0.2, m=m)
+        for n in range(1, 6):
+            np.testing.assert_allclose(got[:, n - 1], ref[n], rtol=1e-12, atol=1e-300)
+        for order in range(1, 6):
+            np.testing.assert_allclose(npm.harmonic(Om, 0.5, 0.3, 1.2, 0.2, m=m, order=order),
+                                       sum(ref[n] for n in range(1, order + 1)), rtol=1e-12, atol=1e-300)
+    assert np.all(npm.harmonic(Om, 0.5, 0.3, 1.2, 0.2, order=2, output="y2") == 0)
