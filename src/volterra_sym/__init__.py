@@ -43,6 +43,13 @@ from ._simulate import SimulationResult, simulate_ode, simulate_second_order, si
 from ._simulate_system import SystemSimulationResult
 from ._spectrum import line_spectrum, output_frequencies, output_frequency_bands, periodic_response, sine_lines
 from ._system import PolynomialSystem, SystemMonomial
+from ._system_harmonics import (
+    SystemHarmonicSeries,
+    system_brute_force_value,
+    system_harmonic_program,
+    system_harmonic_series,
+    system_harmonic_value,
+)
 from ._system_probing import SystemKernelRelation, system_kernel, system_kernel_relation, system_kernel_value
 from ._sweep import SweepResult, grid, sweep
 
@@ -92,6 +99,11 @@ __all__ = [
     "system_kernel",
     "system_kernel_relation",
     "system_kernel_value",
+    "SystemHarmonicSeries",
+    "system_brute_force_value",
+    "system_harmonic_program",
+    "system_harmonic_series",
+    "system_harmonic_value",
     "MultitoneSeries",
     "multitone_lines",
     "multitone_program",
