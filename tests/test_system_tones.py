@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from volterra_sym import PolynomialODE, multitone_value, periodic_response, system_kernel_value
+from volterra_sym import PolynomialODE, multitone_lines, periodic_response, system_kernel_value
 from volterra_sym._system import PolynomialSystem
 from volterra_sym._system_harmonics import system_harmonic_value
-from volterra_sym._system_tones import system_multitone_value, system_periodic_response
+from volterra_sym._system_tones import system_multitone_lines, system_multitone_value, system_periodic_response
 from volterra_sym.errors import ModelError, OrderError, VolterraError
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -89,10 +89,15 @@ def test_single_equation_system_equals_multitone_value():
     vals = {"k": 1.0, "zeta": 0.2, "a": 0.5, "b": 0.3}
     Om1, Om2 = np.linspace(0.4, 1.6, 5), np.full(5, 1.3)  # (multitone_value needs equal shapes)
     tones = [("u", Om1, 0.2, 0.3), ("u", Om2, 0.15, -0.7)]
-    for m in [(1, 0), (0, 1), (2, -1), (1, 1), (0, 0), (3, 0), (-1, 2)]:
-        ref = multitone_value(ode, [Om1, Om2], [0.2, 0.15], vals, m=m, order=7, phases=[0.3, -0.7])
-        got = system_multitone_value(system, tones, vals, m=m, order=7, output=0)
-        np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-15)
+    ref = multitone_lines(ode, [Om1, Om2], [0.2, 0.15], vals, order=7, phases=[0.3, -0.7])
+    got = system_multitone_lines(system, tones, vals, order=7)
+    assert set(ref) <= {(n, m) for _, n, m in got}  # (the program also drops lines that cancel, e.g. (y y')(0))
+    for (_, n, m), value in got.items():
+        np.testing.assert_allclose(value, ref.get((n, m), 0), rtol=1e-12, atol=1e-15)
+    for m in [(2, -1), (0, 0)]:
+        total = sum(ref[(n, m)] for n in range(1, 8) if (n, m) in ref)
+        np.testing.assert_allclose(system_multitone_value(system, tones, vals, m=m, order=7, output=0), total,
+                                   rtol=1e-12, atol=1e-15)
     ref = periodic_response(ode, 0.9, [0.2, 0.1, 0.05], [0.0, 0.4, 1.0], vals, order=6, harmonics=7)
     got = system_periodic_response(system, 0.9, [0.2, 0.1, 0.05], [0.0, 0.4, 1.0], vals, order=6, harmonics=7,
                                    output="y")
@@ -104,11 +109,16 @@ def test_single_equation_system_equals_multitone_value():
     (TWO_INPUT, TWO_INPUT_VALUES, [(0, 0.8, 0.3, 0.4), (1, 1.7, 0.5, 0.0)]),
 ], ids=["two_dof", "two_input"])
 def test_recursion_equals_brute_force_over_tone_tuples(system, values, tones):
+    lines = system_multitone_lines(system, tones, values, order=4)
     for n in range(1, 5):
         ref = brute_force(system, tones, values, n)
+        assert {m for _, order, m in lines if order == n} == set(ref)
         for m, value in ref.items():
-            got = system_multitone_value(system, tones, values, m=m, order=n, per_order=True)[n]
+            got = np.array([lines[(i, n, m)] for i in range(system.p)])
             np.testing.assert_allclose(got, value, rtol=1e-11, atol=1e-14 * max(1.0, np.max(abs(value))))
+    got = system_multitone_value(system, tones, values, m=(2, -1), order=4, per_order=True)
+    np.testing.assert_allclose(got[3], np.array([lines[(i, 3, (2, -1))] for i in range(system.p)]), rtol=1e-14)
+    assert np.all(got[2] == 0) and np.all(got[4] == 0)  # (2, -1) has the parity of odd orders only
 
 
 def test_more_than_three_outputs_solve_numerically():
@@ -134,11 +144,34 @@ def test_periodic_input_equals_its_tones_summed_where_they_coincide():
                                    harmonics=4)
     tones = [("u1", Om, A[0], phA[0]), ("u1", 2 * Om, A[1], phA[1]), ("u2", Om, B[0])]
     ref = np.zeros((2, 2, 5), complex)
-    for m in itertools.product(range(-5, 6), repeat=3):
+    for (i, n, m), value in system_multitone_lines(TWO_INPUT, tones, TWO_INPUT_VALUES, order=5).items():
         M = m[0] + 2 * m[1] + m[2]
-        if 0 <= M <= 4 and sum(map(abs, m)) <= 5:
-            ref[..., M] += system_multitone_value(TWO_INPUT, tones, TWO_INPUT_VALUES, m=m, order=5)
+        if 0 <= M <= 4:
+            ref[i, :, M] += value
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-15)
     per = system_periodic_response(TWO_INPUT, Om, {"u1": A, 1: B}, None, TWO_INPUT_VALUES, order=3, harmonics=8,
                                    per_order=True, output=0)
     assert np.all(per[2][..., 5:] == 0) and np.all(per[2][..., 4] != 0)  # order 2 reaches M <= 2 * 2
+
+
+def test_two_tones_agree_with_a_converged_simulation_line_by_line():
+    """two_dof under Omega2/Omega1 = 11/7 (tests/data/make_two_dof_two_tone_reference.py): each line
+    (m1, m2) is the harmonic 7 m1 + 11 m2 of the common fundamental; the truncation error falls by more
+    than 3x per two orders (about 50x from order 5 on) and order 9 agrees to 5e-7."""
+    ref = np.load(DATA / "two_dof_two_tone_reference.npz")
+    vals = {name: float(ref[name]) for name in TWO_DOF_VALUES}
+    w0 = float(ref["w0"])
+    assert np.all(ref["periodicity"] < 1e-11)
+    tones = [("u", 7 * w0, float(ref["Q1"])), ("u", 11 * w0, float(ref["Q2"]))]
+    lines = system_multitone_lines(TWO_DOF, tones, vals, order=9)
+    checked = [(1, 0), (0, 1), (2, 0), (1, 1), (1, -1), (2, -1), (-1, 2), (0, 0), (3, 0)]
+    errors = np.zeros((4, len(checked), 2))
+    for r, order in enumerate((3, 5, 7, 9)):
+        for q, m in enumerate(checked):
+            M = 7 * m[0] + 11 * m[1]
+            sim = ref["c"][:, abs(M)] if M >= 0 else np.conj(ref["c"][:, -M])
+            series = np.array([sum(v for (i, n, mm), v in lines.items() if i == out and mm == m and n <= order)
+                               for out in (0, 1)])
+            errors[r, q] = abs(series - sim) / abs(sim)
+    assert np.all(errors[1:] < errors[:-1] / 3) and np.all(errors[-1] < errors[1] / 300)
+    assert np.all(errors[-1] < 5e-7)

@@ -49,7 +49,8 @@ from ._system_probing import _channel, check_system
 from ._validation import check_int
 from .errors import OrderError, VolterraError
 
-__all__ = ["MAX_CLOSED_FORM", "system_line_spectrum", "system_multitone_value", "system_periodic_response"]
+__all__ = ["MAX_CLOSED_FORM", "system_line_spectrum", "system_multitone_lines", "system_multitone_value",
+           "system_periodic_response"]
 
 #: The largest number of outputs solved by the closed-form adjugate/determinant (beyond: numpy.linalg.solve).
 MAX_CLOSED_FORM = 3
@@ -232,6 +233,43 @@ def _pick(per: dict, rows: list[int], output: object, per_order: bool):
     return pick([sum(per[n][r] for n in per) for r in range(len(rows))])
 
 
+def _tone_run(system: PolynomialSystem, tones: object, values: Mapping, order: int):
+    """The recursion for ``tones``: ``(per-output tables, the lines, the broadcast shape)``."""
+    parsed = _tones(system, tones)
+    K = len(parsed)
+    unit = [tuple(int(i == k) for i in range(K)) for k in range(K)]
+    U = {(j, unit[k]): -0.5j * Q * np.exp(1j * phi) for k, (j, _, Q, phi) in enumerate(parsed)}
+    omegas = [Om for _, Om, _, _ in parsed]
+    frequency = lambda h: sum(hk * w for hk, w in zip(h, omegas) if hk)  # noqa: E731
+    lines = tone_lines(K)
+    outputs = system_line_spectrum(system, lines, frequency, U, values, order=order)
+    shape = np.broadcast_shapes(*(a.shape for tone in parsed for a in tone[1:]),
+                                *(np.shape(v) for v in _real_env(system, values).values()))
+    return outputs, lines, shape
+
+
+def system_multitone_lines(
+    system: PolynomialSystem,
+    tones: Sequence[tuple],
+    values: Mapping[sp.Symbol | str, float],
+    *,
+    order: int,
+) -> dict[tuple[int, int, tuple[int, ...]], np.ndarray]:
+    """Every nonzero-able ``c_{i,n}(m)``, ``n <= order``, of a multi-tone input: ``(i, n, m) -> value``.
+
+    One run of the recursion for all lines; the keys are those of
+    :func:`~volterra_sym._spectrum.output_frequencies` at the orders of
+    :attr:`PolynomialSystem.nonzero_orders` (every other contribution is exactly zero).
+    Arguments as for :func:`system_multitone_value`.
+    """
+    system = check_system(system)
+    order = check_order(order, "order")
+    outputs, lines, shape = _tone_run(system, tones, values, order)
+    zero = np.zeros(shape, complex)[()]
+    return {(i, n, m): table.get((n, m), 0) + zero for i, table in enumerate(outputs)
+            for n in range(1, order + 1) if n in system.nonzero_orders for m in output_frequencies(lines, n)}
+
+
 def system_multitone_value(
     system: PolynomialSystem,
     tones: Sequence[tuple],
@@ -272,25 +310,16 @@ def system_multitone_value(
     """
     system = check_system(system)
     order = check_order(order, "order")
-    parsed = _tones(system, tones)
-    K = len(parsed)
+    K = len(_tones(system, tones))
     m = _harmonic(m, K)
     rows = list(range(system.p)) if output is None else [output_index(system, output)]
     lines = tone_lines(K)
-    unit = [tuple(int(i == k) for i in range(K)) for k in range(K)]
-    U = {(j, unit[k]): -0.5j * Q * np.exp(1j * phi) for k, (j, _, Q, phi) in enumerate(parsed)}
-    omegas = [Om for _, Om, _, _ in parsed]
-    frequency = lambda h: sum(hk * w for hk, w in zip(h, omegas) if hk)  # noqa: E731
-    orders = [n for n in range(1, order + 1)
-              if n in system.nonzero_orders and m in output_frequencies(lines, n)]
-    outputs = system_line_spectrum(system, lines, frequency, U, values, order=max(orders, default=0) or 1)
-    shape = np.broadcast_shapes(*(a.shape for tone in parsed for a in tone[1:]),
-                                *(np.shape(v) for v in _real_env(system, values).values()))
+    orders = [n for n in range(1, order + 1) if n in system.nonzero_orders and m in output_frequencies(lines, n)]
+    outputs, _, shape = _tone_run(system, tones, values, max(orders, default=1))
     zero = np.zeros(shape, complex)[()]
     per = {n: [(outputs[i].get((n, m), 0) if n in orders else 0) + zero for i in rows]
            for n in range(1, order + 1)}
     return _pick(per, rows, output, per_order)
-
 
 def _per_input(system: PolynomialSystem, value: object, name: str) -> dict[int, list]:
     """Per-harmonic values by input: a mapping ``{input: sequence}``, or one sequence for a one-input system."""
