@@ -17,17 +17,26 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from volterra_sym import PolynomialODE, multitone_lines, periodic_response, system_kernel_value
+from volterra_sym import (
+    PolynomialODE,
+    multitone_lines,
+    periodic_response,
+    system_kernel_value,
+)
 from volterra_sym._system import PolynomialSystem
 from volterra_sym._system_harmonics import system_harmonic_value
-from volterra_sym._system_tones import system_multitone_lines, system_multitone_value, system_periodic_response
+from volterra_sym._system_tones import (
+    system_multitone_lines,
+    system_multitone_value,
+    system_periodic_response,
+)
 from volterra_sym.errors import ModelError, OrderError, VolterraError
 
 DATA = Path(__file__).resolve().parent / "data"
 t = sp.Symbol("t")
 y, y1, y2, y3, y4, u, u1, u2 = (sp.Function(n)(t) for n in ("y", "y1", "y2", "y3", "y4", "u", "u1", "u2"))
 k1, k2, c1, c2, a, b, k, zeta, g = sp.symbols("k1 k2 c1 c2 a b k zeta g")
-D = lambda f: f.diff(t)  # noqa: E731
+D = lambda f: f.diff(t)
 
 TWO_DOF = PolynomialSystem(
     [D(D(y1)) + (c1 + c2) * D(y1) - c2 * D(y2) + (k1 + k2) * y1 - k2 * y2 + b * y1**2 + a * (y1 - y2) ** 3 - u,
@@ -175,3 +184,57 @@ def test_two_tones_agree_with_a_converged_simulation_line_by_line():
             errors[r, q] = abs(series - sim) / abs(sim)
     assert np.all(errors[1:] < errors[:-1] / 3) and np.all(errors[-1] < errors[1] / 300)
     assert np.all(errors[-1] < 5e-7)
+
+
+def test_errors_name_their_argument():
+    tone = [("u", 0.7, 0.1)]
+    with pytest.raises(ModelError, match="`system` must be a PolynomialSystem"):
+        system_multitone_value(PolynomialODE(D(D(y)) + D(y) + y + y**3 - u, y, u), tone, {}, m=1, order=3)
+    with pytest.raises(OrderError, match="`order`"):
+        system_multitone_value(TWO_DOF, tone, TWO_DOF_VALUES, m=1, order=0)
+    with pytest.raises(VolterraError, match="`tones` must be a non-empty sequence"):
+        system_multitone_lines(TWO_DOF, [], TWO_DOF_VALUES, order=2)
+    with pytest.raises(OrderError, match="`tones` holds 7 tones; at most 6"):
+        system_multitone_lines(TWO_DOF, tone * 7, TWO_DOF_VALUES, order=2)
+    with pytest.raises(VolterraError, match=r"`tones\[1\]` must be \(input, Omega_k, Q_k\)"):
+        system_multitone_lines(TWO_DOF, [tone[0], (0, 1.0)], TWO_DOF_VALUES, order=2)
+    with pytest.raises(OrderError, match=r"`tones\[0\]\[0\]` must be an input index 0..0 or one of the names u"):
+        system_multitone_lines(TWO_DOF, [("v", 0.7, 0.1)], TWO_DOF_VALUES, order=2)
+    with pytest.raises(VolterraError, match=r"`tones\[0\]\[1\]` must be real \(a frequency in rad/s\)"):
+        system_multitone_lines(TWO_DOF, [("u", 0.7j, 0.1)], TWO_DOF_VALUES, order=2)
+    with pytest.raises(VolterraError, match=r"`tones\[0\]\[3\]` must be real \(a phase in rad\)"):
+        system_multitone_lines(TWO_DOF, [("u", 0.7, 0.1, "x")], TWO_DOF_VALUES, order=2)
+    with pytest.raises(OrderError, match="`m` must be a tuple of 2 integers"):
+        system_multitone_value(TWO_DOF, tone * 2, TWO_DOF_VALUES, m=(1,), order=2)
+    with pytest.raises(OrderError, match="`output` must be an output index 0..1 or a name in"):
+        system_multitone_value(TWO_DOF, tone, TWO_DOF_VALUES, m=1, order=2, output="y3")
+    with pytest.raises(VolterraError, match=r"`values\['a'\]` must be real"):
+        system_multitone_value(TWO_DOF, tone, {**TWO_DOF_VALUES, "a": 0.3 + 0.1j}, m=1, order=2)
+    with pytest.raises(ModelError, match="unknown parameter .zeta."):
+        system_multitone_value(TWO_DOF, tone, {**TWO_DOF_VALUES, "zeta": 1.0}, m=1, order=2)
+
+
+def test_periodic_errors_name_their_argument():
+    call = lambda system, amps, phases=None, **kw: system_periodic_response(
+        system, kw.pop("Omega", 0.7), amps, phases, kw.pop("values", TWO_INPUT_VALUES), order=2,
+        harmonics=kw.pop("harmonics", 2), **kw)
+    with pytest.raises(ModelError, match="`system` must be a PolynomialSystem"):
+        call("two_dof", [0.1])
+    with pytest.raises(OrderError, match="`harmonics` must be a non-negative integer"):
+        call(TWO_INPUT, {"u1": [0.1]}, harmonics=-1)
+    with pytest.raises(VolterraError, match="`Omega` must be real"):
+        call(TWO_INPUT, {"u1": [0.1]}, Omega=1j)
+    with pytest.raises(VolterraError, match=r"`amplitudes` must be a mapping \{input: sequence of harmonics"):
+        call(TWO_INPUT, [0.1, 0.2])
+    with pytest.raises(VolterraError, match="`amplitudes` must give a non-empty sequence .* for input u2"):
+        call(TWO_INPUT, {"u2": []})
+    with pytest.raises(OrderError, match=r"`amplitudes\['u3'\]` must be an input index"):
+        call(TWO_INPUT, {"u3": [0.1]})
+    with pytest.raises(VolterraError, match=r"`amplitudes\[u1\]\[1\]` must be real"):
+        call(TWO_INPUT, {"u1": [0.1, 0.2j]})
+    with pytest.raises(VolterraError, match="`phases` must hold one phase per amplitude of input u1 \\(2\\); got 1"):
+        call(TWO_INPUT, {"u1": [0.1, 0.2]}, {"u1": [0.0]})
+    with pytest.raises(VolterraError, match="`phases` must hold one phase per amplitude of input u2 \\(0\\)"):
+        call(TWO_INPUT, {"u1": [0.1]}, {"u2": [0.0]})
+    with pytest.raises(OrderError, match="`output`"):
+        call(TWO_INPUT, {"u1": [0.1]}, output=2)

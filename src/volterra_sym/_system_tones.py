@@ -240,7 +240,7 @@ def _tone_run(system: PolynomialSystem, tones: object, values: Mapping, order: i
     unit = [tuple(int(i == k) for i in range(K)) for k in range(K)]
     U = {(j, unit[k]): -0.5j * Q * np.exp(1j * phi) for k, (j, _, Q, phi) in enumerate(parsed)}
     omegas = [Om for _, Om, _, _ in parsed]
-    frequency = lambda h: sum(hk * w for hk, w in zip(h, omegas) if hk)  # noqa: E731
+    frequency = lambda h: sum(hk * w for hk, w in zip(h, omegas) if hk)
     lines = tone_lines(K)
     outputs = system_line_spectrum(system, lines, frequency, U, values, order=order)
     shape = np.broadcast_shapes(*(a.shape for tone in parsed for a in tone[1:]),
