@@ -28,6 +28,14 @@ as the system program does), for ``p > 3`` by :func:`numpy.linalg.solve` on the 
 ``p x p`` matrices (the symbolic adjugate of a large ``L`` costs more than it saves).
 Parameters and frequencies must be real: the negative harmonics are the conjugates of
 the positive ones.
+
+Entry points: :func:`system_multitone_value` (one line ``m``), :func:`system_multitone_lines`
+(every line of every order in one run) and :func:`system_periodic_response` (the summed
+line spectrum of periodic inputs). One tone on one input reproduces
+:func:`~volterra_sym._system_harmonics.system_harmonic_value` (to rounding: the
+closed forms are evaluated in another order); a ``p = 1`` system reproduces
+:func:`~volterra_sym._multitone.multitone_value` and
+:func:`~volterra_sym._spectrum.periodic_response`.
 """
 
 from __future__ import annotations
@@ -37,7 +45,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from ._convolution import Convolution, Harmonic
+from ._convolution import Convolution, Harmonic, negate_harmonic
 from ._harmonics import _real_array
 from ._model import S
 from ._multitone import MAX_TONES, _harmonic, tone_lines
@@ -49,8 +57,7 @@ from ._system_probing import _channel, check_system
 from ._validation import check_int
 from .errors import OrderError, VolterraError
 
-__all__ = ["MAX_CLOSED_FORM", "system_line_spectrum", "system_multitone_lines", "system_multitone_value",
-           "system_periodic_response"]
+__all__ = ["MAX_CLOSED_FORM", "system_multitone_lines", "system_multitone_value", "system_periodic_response"]
 
 #: The largest number of outputs solved by the closed-form adjugate/determinant (beyond: numpy.linalg.solve).
 MAX_CLOSED_FORM = 3
@@ -167,36 +174,16 @@ def _real_env(system: PolynomialSystem, values: Mapping) -> dict:
     return {p: _real_array(v, f"values[{p.name!r}]", "a parameter value") for p, v in env.items()}
 
 
-def system_line_spectrum(system: PolynomialSystem, lines: Sequence[Harmonic], frequency, U: Mapping,
-                         values: Mapping[sp.Symbol | str, float], *, order: int) -> list[dict]:
-    """Every ``c_{i,n}(m)``, ``n <= order``, for a line input: per output ``i`` a dict ``(n, m) -> value``.
+def _line_tables(system: PolynomialSystem, lines: list, frequency, U: dict, env: dict, order: int) -> list[dict]:
+    """The recursion's tables ``(n, m) -> c_{i,n}(m)`` per output ``i`` for a line input, ``n <= order``.
 
-    Parameters
-    ----------
-    system : PolynomialSystem
-    lines : sequence of harmonics
-        The order-1 harmonics, closed under negation (integers or equal-length tuples).
-    frequency : callable
-        Harmonic -> its angular frequency (real scalar or array).
-    U : mapping
-        ``(input index, harmonic) -> U_j(harmonic)`` for the positive harmonics of
-        every forced line (the negative ones are the conjugates); lines left out are zero.
-    values : mapping
-        Real parameter values by symbol or name (arrays broadcast).
-    order : int
-        Highest order.
-
-    Returns
-    -------
-    list of dict
-        Structurally zero entries are the integer ``0``.
+    ``lines``: the order-1 harmonics (closed under negation); ``frequency``: harmonic ->
+    angular frequency; ``U``: ``(input j, positive harmonic) -> U_j`` (the negative lines
+    are the conjugates, lines left out are zero); ``env``: :func:`_real_env`. Structurally
+    zero entries are the integer ``0``.
     """
-    system = check_system(system)
-    order = check_order(order, "order")
-    env = _real_env(system, values)
     full = dict(U)
-    for (j, m), v in U.items():
-        full[(j, tuple(-x for x in m) if isinstance(m, tuple) else -m)] = np.conj(v)
+    full.update({(j, negate_harmonic(m)): np.conj(v) for (j, m), v in U.items()})
     conv = Convolution(system, _SystemToneAlgebra(system, env, frequency, full), conjugate=True,
                        share=system.p > 1, lines=lines)
     for _ in range(order):
@@ -242,9 +229,9 @@ def _tone_run(system: PolynomialSystem, tones: object, values: Mapping, order: i
     omegas = [Om for _, Om, _, _ in parsed]
     frequency = lambda h: sum(hk * w for hk, w in zip(h, omegas) if hk)
     lines = tone_lines(K)
-    outputs = system_line_spectrum(system, lines, frequency, U, values, order=order)
-    shape = np.broadcast_shapes(*(a.shape for tone in parsed for a in tone[1:]),
-                                *(np.shape(v) for v in _real_env(system, values).values()))
+    env = _real_env(system, values)
+    outputs = _line_tables(system, lines, frequency, U, env, order)
+    shape = np.broadcast_shapes(*(a.shape for tone in parsed for a in tone[1:]), *(v.shape for v in env.values()))
     return outputs, lines, shape
 
 
@@ -397,9 +384,9 @@ def system_periodic_response(
          for j, seq in amps.items() for r, A in enumerate(seq, start=1)}
     R = max(len(seq) for seq in amps.values())
     lines = [r for r in range(-R, R + 1) if r]
-    outputs = system_line_spectrum(system, lines, lambda r: r * Om, U, values, order=order)
-    shape = np.broadcast_shapes(Om.shape, *(np.shape(v) for v in U.values()),
-                                *(np.shape(v) for v in _real_env(system, values).values()))
+    env = _real_env(system, values)
+    outputs = _line_tables(system, lines, lambda r: r * Om, U, env, order)
+    shape = np.broadcast_shapes(Om.shape, *(np.shape(v) for v in U.values()), *(v.shape for v in env.values()))
     per = {}
     for n in range(1, order + 1):
         reach = set(output_frequencies(range(1, R + 1), n)) if n in system.nonzero_orders else set()
