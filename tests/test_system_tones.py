@@ -20,6 +20,7 @@ import sympy as sp
 from volterra_sym import (
     PolynomialODE,
     multitone_lines,
+    multitone_value,
     periodic_response,
     system_kernel_value,
 )
@@ -107,6 +108,10 @@ def test_single_equation_system_equals_multitone_value():
         total = sum(ref[(n, m)] for n in range(1, 8) if (n, m) in ref)
         np.testing.assert_allclose(system_multitone_value(system, tones, vals, m=m, order=7, output=0), total,
                                    rtol=1e-12, atol=1e-15)
+    one = multitone_value(ode, [Om1, Om2], [0.2, 0.15], vals, m=(1, -2), order=5, phases=[0.3, -0.7], per_order=True)
+    got = system_multitone_value(system, tones, vals, m=(1, -2), order=5, output="y", per_order=True)
+    for n in range(1, 6):
+        np.testing.assert_allclose(got[n], one[n], rtol=1e-12, atol=1e-15)
     ref = periodic_response(ode, 0.9, [0.2, 0.1, 0.05], [0.0, 0.4, 1.0], vals, order=6, harmonics=7)
     got = system_periodic_response(system, 0.9, [0.2, 0.1, 0.05], [0.0, 0.4, 1.0], vals, order=6, harmonics=7,
                                    output="y")
