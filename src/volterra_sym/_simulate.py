@@ -9,7 +9,11 @@ Three ways in, one engine: :func:`simulate_ode` (a
 :class:`~volterra_sym._model.PolynomialODE` at given values, made first order by
 :func:`first_order_system`), :func:`simulate_second_order` (``y'' + r(y, y') =
 Q0 sin(Omega t)`` for any callable ``r``: the compliant joint's exact torque, no Taylor
-approximation) and :func:`simulate_system` (any first-order ``f(t, x)``).
+approximation) and :func:`simulate_system` (any first-order ``f(t, x)``). The engine
+is :func:`volterra_sym._steady.steady_response`; :func:`simulate_ode` hands a
+:class:`~volterra_sym._system.PolynomialSystem` to
+:mod:`volterra_sym._simulate_system` (vector state, ``c(m)`` per output, the same
+methods).
 
 Two methods
 -----------
@@ -76,16 +80,26 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
 
-from ._model import S, PolynomialODE
+from ._model import PolynomialODE, S
+from ._steady import (
+    METHODS,
+    PAPER_SETTINGS,
+    check_finite,
+    check_options,
+    check_positive,
+    steady_response,
+)
 from ._system import PolynomialSystem
-from ._steady import METHODS, PAPER_SETTINGS, check_finite, check_options, check_positive, steady_response
 from ._validation import check_real
 from .errors import SimulationError
+
+if TYPE_CHECKING:
+    from ._simulate_system import SystemSimulationResult
 
 __all__ = [
     "SimulationError",
@@ -305,7 +319,8 @@ def simulate_ode(
         Override the transient decay rate (default: from the roots of ``L(s)``, ``det L(s)``
         for a system).
     """
-    from ._simulate_system import simulate_polynomial_system  # the system code imports this module
+    # imported here: the system code imports this module
+    from ._simulate_system import simulate_polynomial_system
 
     if isinstance(ode, PolynomialSystem):
         return simulate_polynomial_system(ode, values, Omega, Q0, method=method, harmonics=harmonics,
