@@ -1,0 +1,124 @@
+"""The chain's Volterra series on grids, from the library's system harmonic program.
+
+For the forcing ``Gamma = Q0 sin(Omega t)`` on the distal link, joint ``i``'s steady angle is
+``theta_i(t) = sum_m c_i(m) exp(j m Omega t)`` with ``c_i(1) = sum_n c_{i,n}(1)`` over the odd
+orders ``n`` (the chain is odd in the angles: even orders vanish). :func:`orders` interprets
+:func:`volterra_sym._system_harmonics.system_harmonic_program` of the Duffing-like chain
+(:func:`paper.chain.model.duffing_system`) once per ``(n, order)`` on numpy arrays that
+broadcast over the tensions and ``Omega``; :func:`amplitude` and :func:`convergence` follow the
+single joint's rules (:mod:`paper.duffing_model`): ``2 |c_i(1)|`` truncated at ``order``, and
+:func:`volterra_sym.convergence_ratio` of ``|c_{i,n}(1)|`` over the orders
+:data:`paper.joint.CONVERGENCE_ORDERS`. :func:`taylor_orders` does the same for the chain's
+Taylor model of any degree (:func:`paper.chain.model.taylor_system`), whose series truncated at
+that degree agrees with the exact torque to the next order.
+
+This is the numeric path for any number of joints; the two-joint chain is also generated
+(``volterra_sym.generated.joint_chain``, :mod:`derivations.joint_chain`).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Sequence
+
+import numpy as np
+
+from volterra_sym import OMEGA, Q0, convergence_ratio
+from volterra_sym._system_harmonics import system_harmonic_program
+from volterra_sym._validation import check_positive_int
+from volterra_sym.errors import ModelError, OrderError
+
+from paper import joint
+from paper.chain import model
+
+__all__ = ["DEFAULT_ORDER", "program", "orders", "amplitude", "convergence", "taylor_orders"]
+
+#: Truncation order of the maps: the paper's Eq. OutputFT for one joint.
+DEFAULT_ORDER = joint.DEFAULT_ORDER
+
+
+def _odd_order(order: object) -> int:
+    order = check_positive_int(order, "order", error=OrderError, what="a positive odd order")
+    if order % 2 == 0:
+        raise OrderError(f"`order` must be odd (the chain is odd in the angles: c_n(1) = 0 at even n); got {order}")
+    return order
+
+
+@lru_cache(maxsize=16)
+def _program(system, order: int):
+    p = getattr(system, "p", 1)
+    keys = [(i, n, 1) for i in range(p) for n in range(1, order + 1, 2)]
+    return system_harmonic_program(system, order, progress=False).pruned(keys)
+
+
+def _chain(n: object) -> int:
+    n = model.check_joints(n)
+    if n < 2:
+        raise ModelError(f"`n` must be >= 2 joints here: one joint is the paper's Duffing equation "
+                         f"(paper.duffing_model, generated compliant_joint); got {n}")
+    return n
+
+
+def program(n: int, order: int):
+    """The pruned program of ``c_{i,k}(1)``, odd ``k <= order``, of the ``n``-joint Duffing-like chain (``n >= 2``)."""
+    return _program(model.duffing_system(_chain(n)), _odd_order(order))
+
+
+def _evaluate(prog, env: dict, p: int, order: int, shape: tuple) -> dict[int, np.ndarray]:
+    out = prog.evaluate({k: np.asarray(v) + 0j for k, v in env.items()}, complex)
+    zero = np.zeros(shape, complex)
+    return {k: np.stack([out.get((i, k, 1), zero) + zero for i in range(p)]) for k in range(1, order + 1, 2)}
+
+
+def _broadcast(F: Sequence, Omega) -> tuple[list[np.ndarray], np.ndarray]:
+    arrays = np.broadcast_arrays(*(np.asarray(f, dtype=float) for f in F), np.asarray(Omega, dtype=float))
+    return list(arrays[:-1]), arrays[-1]
+
+
+def orders(F: Sequence, Omega, order: int = DEFAULT_ORDER, params: joint.JointParameters = joint.TABLE,
+           Q0_value: float | None = None) -> dict[int, np.ndarray]:
+    """``k -> c_{:,k}(1)``, odd ``k <= order``: shape ``(n, *broadcast)``, joint ``i`` in row ``i``.
+
+    ``F`` holds one tension array per joint (N), ``Omega`` in rad/s; ``Q0_value`` is the
+    specific forcing (rad/s^2, default the Table's ``Q0 I / I``).
+    """
+    Fs, Om = _broadcast(F, Omega)
+    n = _chain(len(Fs))
+    order = _odd_order(order)
+    ks, As = model.duffing_symbols(n)
+    env = {OMEGA: Om, Q0: params.Q0 if Q0_value is None else Q0_value, model.ZETA: params.zeta}
+    for i, Fi in enumerate(Fs):
+        env[ks[i]], env[As[i]] = joint.duffing_coefficients(Fi, params)
+    return _evaluate(program(n, order), env, n, order, Om.shape)
+
+
+def amplitude(F: Sequence, Omega, order: int = DEFAULT_ORDER, params: joint.JointParameters = joint.TABLE,
+              Q0_value: float | None = None) -> np.ndarray:
+    """``2 |c_i(1)|`` (rad) per joint, the series truncated at ``order``: shape ``(n, *broadcast)``."""
+    return 2 * np.abs(sum(orders(F, Omega, order, params, Q0_value).values()))
+
+
+def convergence(F: Sequence, Omega, params: joint.JointParameters = joint.TABLE,
+                conv_orders: tuple[int, int] = joint.CONVERGENCE_ORDERS) -> np.ndarray:
+    """Convergence indicator ``rho`` per joint (< 1: the series converges), shape ``(n, *broadcast)``."""
+    lo, hi = conv_orders
+    c = orders(F, Omega, hi, params)
+    rows = np.stack([np.abs(c[k]) if k in c else np.zeros_like(c[1], dtype=float) for k in range(1, hi + 1)])
+    return np.stack([convergence_ratio(rows[:, i], tuple(range(lo, hi + 1, 2))) for i in range(rows.shape[1])])
+
+
+def taylor_orders(F: Sequence[float], Omega: float, degree: int, Q0_values: Sequence[float],
+                  params: joint.JointParameters = joint.TABLE) -> dict[int, np.ndarray]:
+    """``k -> c_{:,k}(1)`` of the degree-``degree`` Taylor model of the exact chain, for each ``Q0``.
+
+    Returns arrays of shape ``(n, len(Q0_values))``. Truncated at ``k <= degree``, the series
+    matches the exact torque's to order ``degree + 2`` in ``Q0``.
+    """
+    n = _chain(len(F))
+    degree = _odd_order(degree)
+    system = model.taylor_system(n, degree)
+    Qs = np.asarray(Q0_values, dtype=float)
+    env = {OMEGA: np.full(Qs.shape, float(Omega)), Q0: Qs, model.ZETA: params.zeta, joint.I_SYM: params.I,
+           joint.K: params.K, joint.EPS: params.eps, joint.RD: params.rd}
+    env.update({Fs: float(f) for Fs, f in zip(model.tensions(n), F)})
+    return _evaluate(_program(system, degree), env, n, degree, Qs.shape)
