@@ -24,6 +24,7 @@ import numpy as np
 from volterra_sym import sweep
 
 from paper import checks, duffing_model, figures, joint
+from paper.chain.study import run_study as run_chain_study
 from paper.controller.study import run_study as run_controller_study
 
 #: Grids of the full run and of ``--quick``.
@@ -391,9 +392,14 @@ def main(argv: list[str] | None = None) -> int:
         out, quick=args.quick, executor="serial" if args.serial else None))
     with open(out / "report.md", "a", encoding="utf-8") as fh:
         fh.write("\n" + ctl["markdown"].rstrip("\n") + "\n")
+    # beyond the paper: the chain of joints its conclusion names as the next step (paper.chain)
+    chain = timed("chain of joints study (beyond the paper)", lambda: run_chain_study(
+        out, quick=args.quick, executor="serial" if args.serial else None))
+    with open(out / "report.md", "a", encoding="utf-8") as fh:
+        fh.write("\n" + chain["markdown"].rstrip("\n") + "\n")
     elapsed = time.time() - t0
-    print(f"wrote {len(figs) + len(ctl['figures'])} figures, {len(entries)} checks and the controller study "
-          f"to {out} in {elapsed:.1f} s")
+    print(f"wrote {len(figs) + len(ctl['figures']) + len(chain['figures'])} figures, {len(entries)} checks, the "
+          f"controller and the chain studies to {out} in {elapsed:.1f} s")
     return 0
 
 

@@ -34,6 +34,9 @@ Per unit inertia (the paper's Eq. DuffingO for one joint),
 and its Taylor form (:func:`duffing_system`) replaces ``tau/I`` by ``k_i theta_i + a_i
 theta_i**3`` with ``k_i = kappa(F_i)/I``, ``a_i = alpha(F_i)/I`` of :mod:`paper.joint`. One joint
 gives back the paper's Duffing equation exactly (``M = [1]``, ``C = [1]``, ``b = [1]``).
+:func:`taylor_system` is the library's expansion of the exact equations (``taylor=N``);
+:func:`polynomial_system` is the same model written in the coefficients of any degree ``N``
+(:func:`polynomial_substitutions` gives them), which the tests prove equal to it.
 """
 
 from __future__ import annotations
@@ -49,9 +52,10 @@ from volterra_sym.errors import ModelError
 
 from paper import joint
 
-__all__ = ["T", "GAMMA", "ZETA", "ROD", "angles", "tensions", "duffing_symbols", "absolute_mass_matrix",
-           "angle_map", "mass_matrix", "damping_matrix", "forcing_vector", "exact_equations", "taylor_system",
-           "duffing_equations", "duffing_system", "duffing_substitutions", "check_joints"]
+__all__ = ["T", "GAMMA", "ZETA", "ROD", "angles", "tensions", "coefficient_symbols", "duffing_symbols",
+           "absolute_mass_matrix", "angle_map", "mass_matrix", "damping_matrix", "forcing_vector", "exact_equations",
+           "taylor_system", "polynomial_equations", "polynomial_system", "duffing_system", "polynomial_substitutions",
+           "duffing_substitutions", "check_joints"]
 
 T = sp.Symbol("t")
 #: The forcing per unit inertia, ``Gamma(t) = Q0 sin(Omega t)`` (rad/s^2): the model's input.
@@ -79,10 +83,21 @@ def tensions(n: int) -> tuple[sp.Symbol, ...]:
     return tuple(sp.Symbol(f"F{i + 1}", positive=True) for i in range(check_joints(n)))
 
 
+def coefficient_symbols(n: int, degree: int = 3) -> dict[int, tuple[sp.Symbol, ...]]:
+    """``k -> (g_k1, .., g_kn)``, odd ``k <= degree``: the Taylor coefficient of ``theta_i**k`` in ``tau_i / I``.
+
+    Degree 1 and 3 carry the paper's names, ``k_i = kappa(F_i)/I`` and ``a_i = alpha(F_i)/I``;
+    higher degrees are ``g5_i``, ``g7_i``, ...
+    """
+    n = check_joints(n)
+    names = {1: "k", 3: "a"}
+    return {k: tuple(sp.Symbol(f"{names.get(k, f'g{k}_')}{i + 1}") for i in range(n)) for k in range(1, degree + 1, 2)}
+
+
 def duffing_symbols(n: int) -> tuple[tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
     """``(k_1..k_n), (a_1..a_n)``: the linear and cubic stiffness per unit inertia of each joint."""
-    n = check_joints(n)
-    return (tuple(sp.Symbol(f"k{i + 1}") for i in range(n)), tuple(sp.Symbol(f"a{i + 1}") for i in range(n)))
+    g = coefficient_symbols(n, 3)
+    return g[1], g[3]
 
 
 def angle_map(n: int) -> sp.Matrix:
@@ -154,30 +169,54 @@ def taylor_system(n: int, order: int = 3) -> PolynomialSystem | PolynomialODE:
     return PolynomialSystem(eqs, th, [GAMMA], taylor=order)
 
 
-def duffing_equations(n: int) -> list[sp.Expr]:
-    """``M~ theta'' + zeta C theta' + k_i theta_i + a_i theta_i**3 - b Gamma``, each ``= 0``."""
+def _odd_degree(degree: object) -> int:
+    degree = check_positive_int(degree, "degree", error=ModelError, what="a positive odd Taylor degree")
+    if degree % 2 == 0:
+        raise ModelError(f"`degree` must be odd (the torque is odd in theta: its even coefficients vanish); got {degree}")
+    return degree
+
+
+def polynomial_equations(n: int, degree: int = 3) -> list[sp.Expr]:
+    """``M~ theta'' + zeta C theta' + sum_k g_ki theta_i**k - b Gamma`` (odd ``k <= degree``), each ``= 0``."""
     th = angles(n)
-    k, a = duffing_symbols(n)
-    return [lin + k[i] * th[i] + a[i] * th[i] ** 3 for i, lin in enumerate(_linear_part(n))]
+    g = coefficient_symbols(n, _odd_degree(degree))
+    return [lin + sp.Add(*(g[k][i] * th[i] ** k for k in g)) for i, lin in enumerate(_linear_part(n))]
 
 
 @lru_cache(maxsize=None)
-def duffing_system(n: int) -> PolynomialSystem | PolynomialODE:
-    """The Duffing-like chain in ``k_i, a_i, zeta`` (one joint: a PolynomialODE, the paper's Eq. DuffingO)."""
-    eqs, th = duffing_equations(n), angles(n)
-    k, a = duffing_symbols(n)
-    params = (*k, *a, ZETA)
+def polynomial_system(n: int, degree: int = 3) -> PolynomialSystem | PolynomialODE:
+    """The chain with a degree-``degree`` odd polynomial torque, in the coefficients :func:`coefficient_symbols`.
+
+    One joint stays a :class:`~volterra_sym.PolynomialODE` (``degree = 3``: the paper's Eq. DuffingO).
+    """
+    eqs, th = polynomial_equations(n, degree), angles(n)
+    g = coefficient_symbols(n, degree)
+    params = (*(s for k in g for s in g[k]), ZETA)
     if n == 1:
         return PolynomialODE(eqs[0], th[0], GAMMA, params=params)
     return PolynomialSystem(eqs, th, [GAMMA], params=params)
 
 
-def duffing_substitutions(n: int) -> dict[sp.Symbol, sp.Expr]:
-    """``k_i -> kappa(F_i)/I``, ``a_i -> alpha(F_i)/I`` in ``F_i, r, d, K, I`` (:func:`paper.joint.duffing_substitutions`)."""
-    per_joint = joint.duffing_substitutions()
-    k, a = duffing_symbols(n)
+def duffing_system(n: int) -> PolynomialSystem | PolynomialODE:
+    """The Duffing-like chain in ``k_i, a_i, zeta``: :func:`polynomial_system` of degree 3."""
+    return polynomial_system(n, 3)
+
+
+def polynomial_substitutions(n: int, degree: int = 3, *, geometric: bool = False) -> dict[sp.Symbol, sp.Expr]:
+    """``g_ki -> c_k(F_i) / I``: the Taylor coefficients of :func:`paper.joint.taylor_coefficients` per joint.
+
+    In ``F_i, epsilon, rd, K, I`` (the symbols of :func:`exact_equations`), or with
+    ``geometric=True`` in ``F_i, r, d, K, I`` (``epsilon = d - r``, ``rd = r d``).
+    """
+    coeffs = joint.taylor_coefficients(_odd_degree(degree))
+    geo = {joint.EPS: joint.D - joint.R, joint.RD: joint.R * joint.D} if geometric else {}
     out: dict[sp.Symbol, sp.Expr] = {}
-    for i, Fi in enumerate(tensions(n)):
-        out[k[i]] = per_joint["k"].subs(joint.F, Fi)
-        out[a[i]] = per_joint["a"].subs(joint.F, Fi)
+    for k, syms in coefficient_symbols(n, degree).items():
+        per_unit = coeffs[k].subs(geo) / joint.I_SYM
+        out.update({s: sp.factor(per_unit.subs(joint.F, Fi)) for s, Fi in zip(syms, tensions(n))})
     return out
+
+
+def duffing_substitutions(n: int) -> dict[sp.Symbol, sp.Expr]:
+    """``k_i -> kappa(F_i)/I``, ``a_i -> alpha(F_i)/I`` in ``F_i, r, d, K, I`` (as :func:`paper.joint.duffing_substitutions`)."""
+    return polynomial_substitutions(n, 3, geometric=True)

@@ -8,9 +8,9 @@ orders ``n`` (the chain is odd in the angles: even orders vanish). :func:`orders
 broadcast over the tensions and ``Omega``; :func:`amplitude` and :func:`convergence` follow the
 single joint's rules (:mod:`paper.duffing_model`): ``2 |c_i(1)|`` truncated at ``order``, and
 :func:`volterra_sym.convergence_ratio` of ``|c_{i,n}(1)|`` over the orders
-:data:`paper.joint.CONVERGENCE_ORDERS`. :func:`taylor_orders` does the same for the chain's
-Taylor model of any degree (:func:`paper.chain.model.taylor_system`), whose series truncated at
-that degree agrees with the exact torque to the next order.
+:data:`paper.joint.CONVERGENCE_ORDERS`. :func:`taylor_orders` does the same for the chain with
+the exact torque's Taylor polynomial of any degree (:func:`paper.chain.model.polynomial_system`),
+whose series truncated at that degree agrees with the exact torque to the next order.
 
 This is the numeric path for any number of joints; the two-joint chain is also generated
 (``volterra_sym.generated.joint_chain``, :mod:`derivations.joint_chain`).
@@ -31,7 +31,8 @@ from volterra_sym.errors import ModelError, OrderError
 from paper import joint
 from paper.chain import model
 
-__all__ = ["DEFAULT_ORDER", "program", "orders", "amplitude", "convergence", "taylor_orders"]
+__all__ = ["DEFAULT_ORDER", "program", "orders", "amplitude", "convergence", "amplitude_and_convergence",
+           "taylor_orders"]
 
 #: Truncation order of the maps: the paper's Eq. OutputFT for one joint.
 DEFAULT_ORDER = joint.DEFAULT_ORDER
@@ -98,27 +99,42 @@ def amplitude(F: Sequence, Omega, order: int = DEFAULT_ORDER, params: joint.Join
     return 2 * np.abs(sum(orders(F, Omega, order, params, Q0_value).values()))
 
 
+def _rho(c: dict[int, np.ndarray], conv_orders: tuple[int, int]) -> np.ndarray:
+    lo, hi = conv_orders
+    rows = np.stack([np.abs(c[k]) if k in c else np.zeros(c[1].shape) for k in range(1, hi + 1)])
+    return np.stack([convergence_ratio(rows[:, i], tuple(range(lo, hi + 1, 2))) for i in range(rows.shape[1])])
+
+
 def convergence(F: Sequence, Omega, params: joint.JointParameters = joint.TABLE,
                 conv_orders: tuple[int, int] = joint.CONVERGENCE_ORDERS) -> np.ndarray:
     """Convergence indicator ``rho`` per joint (< 1: the series converges), shape ``(n, *broadcast)``."""
-    lo, hi = conv_orders
-    c = orders(F, Omega, hi, params)
-    rows = np.stack([np.abs(c[k]) if k in c else np.zeros_like(c[1], dtype=float) for k in range(1, hi + 1)])
-    return np.stack([convergence_ratio(rows[:, i], tuple(range(lo, hi + 1, 2))) for i in range(rows.shape[1])])
+    return _rho(orders(F, Omega, conv_orders[1], params), conv_orders)
+
+
+def amplitude_and_convergence(F: Sequence, Omega, order: int = DEFAULT_ORDER,
+                              params: joint.JointParameters = joint.TABLE,
+                              conv_orders: tuple[int, int] = joint.CONVERGENCE_ORDERS) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`amplitude` at ``order`` and :func:`convergence`, from one evaluation of the series."""
+    order = _odd_order(order)
+    c = orders(F, Omega, max(order, conv_orders[1]), params)
+    return 2 * np.abs(sum(v for k, v in c.items() if k <= order)), _rho(c, conv_orders)
 
 
 def taylor_orders(F: Sequence[float], Omega: float, degree: int, Q0_values: Sequence[float],
                   params: joint.JointParameters = joint.TABLE) -> dict[int, np.ndarray]:
-    """``k -> c_{:,k}(1)`` of the degree-``degree`` Taylor model of the exact chain, for each ``Q0``.
+    """``k -> c_{:,k}(1)`` of the chain with the exact torque's Taylor polynomial of degree ``degree``, per ``Q0``.
 
-    Returns arrays of shape ``(n, len(Q0_values))``. Truncated at ``k <= degree``, the series
-    matches the exact torque's to order ``degree + 2`` in ``Q0``.
+    The model is :func:`paper.chain.model.polynomial_system` at the coefficients
+    :func:`paper.chain.model.polynomial_substitutions` (the same as the library's
+    ``taylor=degree`` expansion, :func:`paper.chain.model.taylor_system`). Returns arrays of
+    shape ``(n, len(Q0_values))``; truncated at ``k <= degree`` the series matches the exact
+    torque's to order ``degree + 2`` in ``Q0``.
     """
     n = _chain(len(F))
     degree = _odd_order(degree)
-    system = model.taylor_system(n, degree)
+    numbers = {joint.I_SYM: params.I, joint.K: params.K, joint.EPS: params.eps, joint.RD: params.rd,
+               **{Fs: float(f) for Fs, f in zip(model.tensions(n), F)}}
     Qs = np.asarray(Q0_values, dtype=float)
-    env = {OMEGA: np.full(Qs.shape, float(Omega)), Q0: Qs, model.ZETA: params.zeta, joint.I_SYM: params.I,
-           joint.K: params.K, joint.EPS: params.eps, joint.RD: params.rd}
-    env.update({Fs: float(f) for Fs, f in zip(model.tensions(n), F)})
-    return _evaluate(_program(system, degree), env, n, degree, Qs.shape)
+    env = {OMEGA: np.full(Qs.shape, float(Omega)), Q0: Qs, model.ZETA: params.zeta}
+    env.update({g: float(expr.subs(numbers)) for g, expr in model.polynomial_substitutions(n, degree).items()})
+    return _evaluate(_program(model.polynomial_system(n, degree), degree), env, n, degree, Qs.shape)
