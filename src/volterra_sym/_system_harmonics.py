@@ -46,7 +46,7 @@ from ._model import S
 from ._probing import _param_env, check_order
 from ._program import Program
 from ._progress import progress_iter
-from ._symbols import inverse_symbol
+from ._symbols import inverse_symbol, register
 from ._system import PolynomialSystem, SystemMonomial
 from ._validation import check_int
 from .errors import ModelError, OrderError, VolterraError
@@ -57,6 +57,7 @@ __all__ = [
     "system_harmonic_value",
     "system_brute_force_value",
     "output_index",
+    "SOLVER_KINDS",
     "h1_symbol",
     "inverse_entry",
     "SystemHarmonicSeries",
@@ -78,14 +79,6 @@ def amplitude_symbols(system: PolynomialSystem) -> tuple[sp.Symbol, ...]:
     return tuple(sp.Symbol(f"Q0_{j + 1}", real=True) for j in range(system.q))
 
 
-def _check_names(system: PolynomialSystem) -> None:
-    reserved = {"Omega", "Q0", *(s.name for s in amplitude_symbols(system))}
-    for p in system.params:
-        if p.name in reserved:
-            raise ModelError(f"parameter name {p.name!r} is reserved for the forcing u_j = Q0_j sin(Omega t) "
-                             f"({', '.join(sorted(reserved))}); rename it")
-
-
 def output_index(system: PolynomialSystem, output: object, name: str = "output") -> int:
     """``output`` (an index from 0 or an output name) as an index, or an :class:`OrderError` naming ``name``."""
     if isinstance(output, str):
@@ -95,6 +88,14 @@ def output_index(system: PolynomialSystem, output: object, name: str = "output")
         return int(output)
     raise OrderError(f"`{name}` must be an output index 0..{system.p - 1} or a name in {system.output_names} "
                      f"(or None for all outputs); got {output!r}")
+
+
+#: Kinds of the registered symbols a system program assigns once per harmonic (order-independent).
+SOLVER_KINDS = ("inverse", "determinant", "determinant inverse", "adjugate")
+
+
+def _symbol(name: str, kind: str, index) -> sp.Symbol:
+    return register(sp.Symbol(name, complex=True), kind, index)
 
 
 class _SystemProgramAlgebra:
@@ -128,16 +129,19 @@ class _SystemProgramAlgebra:
             elif self.sys.p == 1:
                 self._solvers[m] = (self.prog.assign(inverse_symbol(m), 1 / self.sys.L[0, 0].subs(S, s_m)), [[1]])
             else:
-                det = self.prog.assign(f"Det_{mname(m)}", sp.expand(self.sys.determinant.subs(S, s_m)))
-                inv = self.prog.assign(f"DetInv_{mname(m)}", 1 / det)
-                adj = [[self.prog.assign(f"Adj{i}{k}_{mname(m)}", sp.expand(self.sys.adjugate[i, k].subs(S, s_m)))
+                det = self.prog.assign(_symbol(f"Det_{mname(m)}", "determinant", m),
+                                       sp.expand(self.sys.determinant.subs(S, s_m)))
+                inv = self.prog.assign(_symbol(f"DetInv_{mname(m)}", "determinant inverse", m), 1 / det)
+                adj = [[self.prog.assign(_symbol(f"Adj{i}{k}_{mname(m)}", "adjugate", (i, k, m)),
+                                         sp.expand(self.sys.adjugate[i, k].subs(S, s_m)))
                         for k in range(self.sys.p)] for i in range(self.sys.p)]
                 self._solvers[m] = (inv, adj)
         return self._solvers[m]
 
     def solve(self, m: int, sums: list) -> list:
         inv, adj = self._solver(m)
-        return [inv * sp.Add(*(a * v for a, v in zip(row, sums))) for row in adj]
+        # (inv * a) per entry: the products are the L^{-1} entries, order-independent
+        return [sp.Add(*(inv * a * v for a, v in zip(row, sums))) for row in adj]
 
     def drive(self, i: int, m: int) -> sp.Expr:
         return sp.Add(*(self.sys.B[i, j].subs(S, sp.I * m * OMEGA) * self.line(j, m) for j in range(self.sys.q)))
@@ -187,13 +191,12 @@ def system_harmonic_program(
     Raises
     ------
     ModelError
-        ``system`` is not a PolynomialSystem, or a parameter takes a forcing name.
+        ``system`` is not a PolynomialSystem (forcing names are refused by the model itself).
     OrderError
         ``order`` is not a positive integer.
     """
     system = _check_system(system)
     order = check_order(order, "order")
-    _check_names(system)
     prog = Program(inputs=(OMEGA, *amplitude_symbols(system), *system.params))
     conv = Convolution(system, _SystemProgramAlgebra(system, prog, conjugate), conjugate=conjugate,
                        share=system.p > 1)
