@@ -208,10 +208,12 @@ def polynomial_substitutions(n: int, degree: int = 3, *, geometric: bool = False
     In ``F_i, epsilon, rd, K, I`` (the symbols of :func:`exact_equations`), or with
     ``geometric=True`` in ``F_i, r, d, K, I`` (``epsilon = d - r``, ``rd = r d``).
     """
-    coeffs = joint.taylor_coefficients(_odd_degree(degree))
+    # a Taylor coefficient does not depend on the truncation: the paper's order-7 series (cached, computed by
+    # `make paper` anyway) serves every degree up to 7
+    coeffs = joint.taylor_coefficients(max(_odd_degree(degree), joint.DEFAULT_ORDER))
     geo = {joint.EPS: joint.D - joint.R, joint.RD: joint.R * joint.D} if geometric else {}
     out: dict[sp.Symbol, sp.Expr] = {}
-    for k, syms in coefficient_symbols(n, degree).items():
+    for k, syms in coefficient_symbols(n, degree).items():  # odd k <= degree
         per_unit = coeffs[k].subs(geo) / joint.I_SYM
         out.update({s: sp.factor(per_unit.subs(joint.F, Fi)) for s, Fi in zip(syms, tensions(n))})
     return out

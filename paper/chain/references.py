@@ -6,7 +6,7 @@ Each *group* is a fixed list of points ``(F, Omega, Q0)`` (:func:`groups`), simu
 :func:`paper.chain.exact.simulate_point` (converged steady state, DOP853) and stored in
 :data:`CACHE` as ``<group>_F``, ``<group>_Omega``, ``<group>_Q0``, ``<group>_c`` (complex
 ``c_j(0..3)`` per joint) and ``<group>_ok``. :func:`load` returns a group from the cache when
-its points are the ones :func:`groups` defines now (``rtol = 1e-9``), else simulates it (the
+its points are the ones :func:`groups` defines now (:data:`MATCH_RTOL`), else simulates it (the
 study then says so, and ``tests/test_joint_chain.py`` fails until the cache is rebuilt).
 
 The groups:
@@ -44,6 +44,10 @@ __all__ = ["CACHE", "BOUNDS", "MAP_HZ", "LINE_HZ", "LINE_STEP", "SCALING_POINT",
            "distal_objective", "line_points", "groups", "load", "simulate_group", "main"]
 
 CACHE = Path(__file__).resolve().parents[1] / "data" / "chain_reference.npz"
+#: A cached point is current when it matches the point asked for to this relative tolerance: the line of
+#: maxima's tensions are deterministic to the maximiser's step (1e-7 in log F), not to the last bit, and
+#: the group returned holds the cached points (the checks evaluate the series exactly there).
+MATCH_RTOL = 1e-5
 #: The tension box of the maps and the line of maxima (N): the paper's range.
 BOUNDS = (2e-3, 0.3)
 #: Frequency of the ``(F_1, F_2)`` map (Hz): the paper's upper cut.
@@ -140,10 +144,10 @@ def load(name: str, executor=None) -> Group:
     if CACHE.exists():
         with np.load(CACHE) as data:
             if f"{name}_F" in data and all(
-                data[f"{name}_{k}"].shape == v.shape and np.allclose(data[f"{name}_{k}"], v, rtol=1e-9, atol=0)
+                data[f"{name}_{k}"].shape == v.shape and np.allclose(data[f"{name}_{k}"], v, rtol=MATCH_RTOL, atol=0)
                 for k, v in (("F", F), ("Omega", Om), ("Q0", Q))
             ):
-                return Group(F, Om, Q, data[f"{name}_c"], data[f"{name}_ok"], True)
+                return Group(*(data[f"{name}_{k}"] for k in ("F", "Omega", "Q0", "c", "ok")), True)
     return simulate_group(name, points, executor)
 
 

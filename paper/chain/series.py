@@ -12,8 +12,10 @@ single joint's rules (:mod:`paper.duffing_model`): ``2 |c_i(1)|`` truncated at `
 the exact torque's Taylor polynomial of any degree (:func:`paper.chain.model.polynomial_system`),
 whose series truncated at that degree agrees with the exact torque to the next order.
 
-This is the numeric path for any number of joints; the two-joint chain is also generated
-(``volterra_sym.generated.joint_chain``, :mod:`derivations.joint_chain`).
+The program is the numeric path for any number of joints; the two-joint chain is generated
+(``volterra_sym.generated.joint_chain`` from ``derivations/joint_chain.py``, orders to 21) and
+:func:`orders` evaluates that module for it (``generated=False``: the program; the two agree to
+rounding, ``tests/test_joint_chain.py``).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from volterra_sym import OMEGA, Q0, convergence_ratio
 from volterra_sym._system_harmonics import system_harmonic_program
 from volterra_sym._validation import check_positive_int
 from volterra_sym.errors import ModelError, OrderError
+from volterra_sym.generated import joint_chain
 
 from paper import joint
 from paper.chain import model
@@ -76,18 +79,30 @@ def _broadcast(F: Sequence, Omega) -> tuple[list[np.ndarray], np.ndarray]:
     return list(arrays[:-1]), arrays[-1]
 
 
+def _generated_orders(Fs: list[np.ndarray], Om: np.ndarray, order: int, params: joint.JointParameters,
+                      Q0_value: float) -> dict[int, np.ndarray]:
+    c = joint_chain.harmonic_orders(Om, Fs[0], Fs[1], params.r, params.d, params.K, params.I, params.zeta_I, Q0_value,
+                                    order=order)
+    return {k: c[:, k - 1] for k in range(1, order + 1, 2)}
+
+
 def orders(F: Sequence, Omega, order: int = DEFAULT_ORDER, params: joint.JointParameters = joint.TABLE,
-           Q0_value: float | None = None) -> dict[int, np.ndarray]:
+           Q0_value: float | None = None, *, generated: bool = True) -> dict[int, np.ndarray]:
     """``k -> c_{:,k}(1)``, odd ``k <= order``: shape ``(n, *broadcast)``, joint ``i`` in row ``i``.
 
     ``F`` holds one tension array per joint (N), ``Omega`` in rad/s; ``Q0_value`` is the
-    specific forcing (rad/s^2, default the Table's ``Q0 I / I``).
+    specific forcing (rad/s^2, default the Table's ``Q0 I / I``). Two joints evaluate the
+    generated module ``volterra_sym.generated.joint_chain`` (``generated=False``: the program,
+    as for any other number of joints).
     """
     Fs, Om = _broadcast(F, Omega)
     n = _chain(len(Fs))
     order = _odd_order(order)
+    Q0_value = params.Q0 if Q0_value is None else Q0_value
+    if n == 2 and generated:
+        return _generated_orders(Fs, Om, order, params, Q0_value)
     ks, As = model.duffing_symbols(n)
-    env = {OMEGA: Om, Q0: params.Q0 if Q0_value is None else Q0_value, model.ZETA: params.zeta}
+    env = {OMEGA: Om, Q0: Q0_value, model.ZETA: params.zeta}
     for i, Fi in enumerate(Fs):
         env[ks[i]], env[As[i]] = joint.duffing_coefficients(Fi, params)
     return _evaluate(program(n, order), env, n, order, Om.shape)
