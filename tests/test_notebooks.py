@@ -30,7 +30,8 @@ NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 #: Time budget of one notebook, kernel start included (seconds).
 BUDGET = 90.0
 #: Figures each notebook must draw (image/png outputs), and the smallest PNG accepted (bytes).
-EXPECTED_FIGURES = {"01_new_oscillator.py": 4, "02_compliant_joint.py": 5, "03_tension_controller.py": 2}
+EXPECTED_FIGURES = {"01_new_oscillator.py": 4, "02_compliant_joint.py": 5, "03_tension_controller.py": 2,
+                    "05_joint_chain.py": 4}
 MIN_PNG_BYTES = 8_000
 
 
