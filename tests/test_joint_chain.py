@@ -91,6 +91,41 @@ def test_exact_rhs_solves_the_exact_equations():
         assert abs(float(e.subs(values))) < 1e-9 * max(1.0, abs(acc[i]))
 
 
+def test_full_inertia_is_lagranges_equations():
+    """inertia="full": the accelerations solve Lagrange's equations of the rods' exact kinetic energy (sympy)."""
+    t, s, l = model.T, *sp.symbols("s l", positive=True)
+    q = [sp.Function(f"q{i}")(t) for i in range(2)]
+    phi = [q[0], q[0] + q[1]]
+    ke = 0
+    for j in range(2):  # a point at s along rod j, rods of mass 3/l**2 (inertia 1 about the proximal end)
+        x = sum(l * sp.cos(phi[i]) for i in range(j)) + s * sp.cos(phi[j])
+        y = sum(l * sp.sin(phi[i]) for i in range(j)) + s * sp.sin(phi[j])
+        ke += sp.integrate(sp.expand(3 / l**3 * (x.diff(t) ** 2 + y.diff(t) ** 2) / 2), (s, 0, l))
+    lagrange = [sp.diff(ke, qi.diff(t)).diff(t) - sp.diff(ke, qi) for qi in q]
+    rng = np.random.default_rng(3)
+    th, rate = rng.normal(0, 0.4, 2), rng.normal(0, 2.0, 2)
+    F, Om, Q0, time = (0.07, 0.02), 5.0, 2.0, 0.3
+    out = exact.ExactChain(F, Om, Q0, (1, 0), inertia="full")(time, [th[1], rate[1], th[0], rate[0]])
+    acc = (out[3], out[1])
+    p = joint.TABLE
+    for i, eq in enumerate(lagrange):
+        val = eq.subs({q[k].diff(t, 2): acc[k] for k in range(2)}).subs({q[k].diff(t): rate[k] for k in range(2)})
+        val = float(val.subs({q[k]: th[k] for k in range(2)}))
+        damping = p.zeta * float(sum(model.damping_matrix(2)[i, k] * rate[k] for k in range(2)))
+        residual = val + damping + float(joint.torque(th[i], F[i])) / p.I - Q0 * np.sin(Om * time)
+        assert abs(residual) < 1e-10
+    with pytest.raises(SimulationError, match="`inertia`"):
+        exact.ExactChain(F, Om, Q0, (0, 1), inertia="large")
+
+
+def test_small_angle_inertia_costs_little_at_the_tables_forcing():
+    """The study's claim: the full inertia changes the map points' amplitudes by < 1e-3."""
+    res = checks.inertia_check(references.load("inertia"), [references.load("map"), references.load("equal")])
+    assert 0 < res["max"] < 1e-3
+    with pytest.raises(VolterraError, match="`full`"):
+        checks.inertia_check(references.load("inertia"), [references.load("map")])
+
+
 def test_generated_module_equals_the_program():
     """volterra_sym.generated.joint_chain and the library's system program give the same c_{i,n}(1)."""
     F1, F2 = np.geomspace(3e-3, 0.3, 7)[:, None], np.geomspace(3e-3, 0.3, 6)[None, :]

@@ -10,17 +10,22 @@ Three checks, each on a group of cached simulations (:mod:`paper.chain.reference
   exact chain's distal amplitude (its neighbours ``F_j (1 +- 10 %)`` lower)? A parabola in
   ``log F_2`` through the three exact values estimates where the exact maximum in ``F_2`` is;
 * :func:`scaling_check` -- the degree-``N`` Taylor chain's series truncated at order ``N`` differs
-  from the exact chain by ``O(Q0**(N + 2))``: the local slopes of ``log error`` vs ``log Q0``.
+  from the exact chain by ``O(Q0**(N + 2))``: the local slopes of ``log error`` vs ``log Q0``;
+* :func:`inertia_check` -- what the model's small-angle inertia costs: the exact chain with the
+  rods' full inertia against the small-angle one, at the same points.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from volterra_sym.errors import VolterraError
+
 from paper.chain import series
 from paper.chain.references import Group
 
-__all__ = ["AGREE_RHO", "AGREE_TOL", "CHECKED", "SCALING_DEGREES", "exact_checks", "line_checks", "scaling_check"]
+__all__ = ["AGREE_RHO", "AGREE_TOL", "CHECKED", "SCALING_DEGREES", "exact_checks", "line_checks", "scaling_check",
+           "inertia_check"]
 
 #: The series is claimed to agree with the exact chain where ``rho < AGREE_RHO`` ...
 AGREE_RHO = 0.75
@@ -108,3 +113,15 @@ def scaling_check(g: Group) -> dict:
         errors[N] = err
         slopes[N] = (np.log(err[:, 1:] / err[:, :-1]) / np.log(g.Q0[1:] / g.Q0[:-1])).tolist()
     return {"Q0": g.Q0, "errors": errors, "slopes": slopes}
+
+
+def inertia_check(full: Group, small: list[Group]) -> dict:
+    """Relative amplitude change per joint from the small-angle to the full inertia (``small`` in the order of ``full``)."""
+    amp = np.concatenate([g.amplitude for g in small])
+    F = np.concatenate([g.F for g in small])
+    if amp.shape != full.amplitude.shape or not np.allclose(F, full.F, rtol=1e-12, atol=0):
+        raise VolterraError("`full` must hold the points of the `small` groups, in their order; rebuild the cache "
+                            "with `python -m paper.chain.references`")
+    rel = np.abs(full.amplitude / amp - 1)
+    return {"rel": rel.tolist(), "max": float(rel.max()), "median": float(np.median(rel)),
+            "max_amplitude": float(full.amplitude.max())}

@@ -24,7 +24,7 @@ from volterra_sym.errors import SimulationError
 from paper import joint
 from paper.chain import model
 
-__all__ = ["numeric_matrices", "decay_rate", "ExactChain", "ChainResponse", "simulate_point", "HARMONICS"]
+__all__ = ["numeric_matrices", "decay_rate", "INERTIA", "ExactChain", "ChainResponse", "simulate_point", "HARMONICS"]
 
 #: Harmonics ``c(0..HARMONICS)`` kept per joint.
 HARMONICS = 3
@@ -47,12 +47,25 @@ def decay_rate(F: Sequence[float], params: joint.JointParameters = joint.TABLE) 
     return float(np.min(-np.linalg.eigvals(A).real))
 
 
+#: The inertia models of :class:`ExactChain`.
+INERTIA = ("small-angle", "full")
+
+
 @dataclass(frozen=True)
 class ExactChain:
     """``x' = f(t, x)`` of the exact-torque chain at tensions ``F`` and forcing ``Q0 sin(Omega t)``.
 
     The state is ``(theta_j, theta_j', ...)`` for the joints in the order ``joints`` (a
     permutation of ``0..n-1``): the first joint listed is the simulation's output.
+
+    ``inertia="small-angle"`` is the model of :func:`paper.chain.model.exact_equations` (the mass
+    matrix of the straight chain). ``inertia="full"`` keeps the rods' whole kinetic energy:
+    with ``A`` the straight-chain mass matrix in the absolute angles ``phi``
+    (:func:`paper.chain.model.absolute_mass_matrix`), ``M_ik(phi) = A_ik cos(phi_i - phi_k)`` and
+    the centripetal torques ``h_i = sum_k A_ik sin(phi_i - phi_k) phi_k'**2`` (Lagrange's
+    equations of ``T = 1/2 phi'^T M(phi) phi'``), so the joints obey
+    ``T^T (M(phi) T theta'' + h) + zeta C theta' + tau/I = b Gamma``: the terms the Taylor model
+    neglects, to measure what neglecting them costs.
     """
 
     F: tuple[float, ...]
@@ -60,24 +73,48 @@ class ExactChain:
     Q0: float
     joints: tuple[int, ...]
     params: joint.JointParameters = joint.TABLE
+    inertia: str = "small-angle"
 
     def __post_init__(self) -> None:
         n = len(self.F)
         if sorted(self.joints) != list(range(n)):
             raise SimulationError(f"`joints` must be a permutation of 0..{n - 1}; got {self.joints!r}")
+        if self.inertia not in INERTIA:
+            raise SimulationError(f"`inertia` must be one of {INERTIA}; got {self.inertia!r}")
         Minv, D, b = numeric_matrices(n, self.params)
         object.__setattr__(self, "_rows", tuple((tuple(Minv[i]), tuple(D[i]), float(b[i])) for i in range(n)))
+        A = np.array(model.absolute_mass_matrix(n).tolist(), dtype=float)
+        Tm = np.array(model.angle_map(n).tolist(), dtype=float)
+        C = self.params.zeta * np.array(model.damping_matrix(n).tolist(), dtype=float)
+        b_raw = np.array(model.forcing_vector(n).tolist(), dtype=float)[:, 0]
+        object.__setattr__(self, "_full", (A, Tm, C, b_raw))
+
+    def _torques(self, theta: list[float]) -> list[float]:
+        p = self.params
+        out = []
+        for th, f in zip(theta, self.F):
+            length = math.sqrt(p.eps**2 + 4 * p.rd * math.sin(th / 2) ** 2)
+            out.append((p.K * (length - p.eps) + f) / length * p.rd * math.sin(th) / p.I)
+        return out
+
+    def _full_accelerations(self, theta, rate, tau, gamma) -> np.ndarray:
+        A, Tm, C, b = self._full
+        phi, phidot = np.cumsum(theta), np.cumsum(rate)
+        diff = phi[:, None] - phi[None, :]
+        h = (A * np.sin(diff)) @ phidot**2
+        M = Tm.T @ (A * np.cos(diff)) @ Tm
+        return np.linalg.solve(M, b * gamma - C @ np.asarray(rate) - np.asarray(tau) - Tm.T @ h)
 
     def __call__(self, t: float, x: Sequence[float]) -> list[float]:
-        p, n = self.params, len(self.F)
+        n = len(self.F)
         theta, rate = [0.0] * n, [0.0] * n
         for slot, j in enumerate(self.joints):
             theta[j], rate[j] = x[2 * slot], x[2 * slot + 1]
-        tau = []
-        for th, f in zip(theta, self.F):
-            length = math.sqrt(p.eps**2 + 4 * p.rd * math.sin(th / 2) ** 2)
-            tau.append((p.K * (length - p.eps) + f) / length * p.rd * math.sin(th) / p.I)
+        tau = self._torques(theta)
         gamma = self.Q0 * math.sin(self.Omega * t)
+        if self.inertia == "full":
+            acc = self._full_accelerations(theta, rate, tau, gamma)
+            return [v for j in self.joints for v in (rate[j], float(acc[j]))]
         out = []
         for j in self.joints:
             minv, d, b = self._rows[j]
@@ -107,11 +144,12 @@ class ChainResponse:
 
 
 def simulate_point(point: tuple[tuple[float, ...], float, float], params: joint.JointParameters = joint.TABLE,
-                   **options) -> ChainResponse:
+                   inertia: str = "small-angle", **options) -> ChainResponse:
     """Converged steady state of the exact chain at ``point = (F, Omega, Q0)`` (``F``: one tension per joint).
 
-    Module level, so a sweep can ship it: ``sweep(simulate_point, points)``. ``options`` go to
-    :func:`volterra_sym._simulate.simulate_system` (``rtol``, ``periodic_tol``, ...).
+    Module level, so a sweep can ship it: ``sweep(simulate_point, points)``. ``inertia`` as in
+    :class:`ExactChain`; ``options`` go to :func:`volterra_sym._simulate.simulate_system`
+    (``rtol``, ``periodic_tol``, ...).
     """
     F, Omega, Q0 = point
     F = tuple(float(f) for f in F)
@@ -122,7 +160,7 @@ def simulate_point(point: tuple[tuple[float, ...], float, float], params: joint.
     reasons = []
     for j in range(n):
         order = (j, *(i for i in range(n) if i != j))
-        rhs = ExactChain(F, float(Omega), float(Q0), order, params)
+        rhs = ExactChain(F, float(Omega), float(Q0), order, params, inertia)
         res = simulate_system(rhs, 2 * n, float(Omega), decay_rate=rate, harmonics=HARMONICS, Q0=float(Q0),
                               **options)
         if res.ok:

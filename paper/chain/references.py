@@ -22,7 +22,10 @@ The groups:
     one point at ``Q0 (1/8, 1/4, 1/2, 1)`` times the Table's, simulated at ``rtol = 1e-12``: the
     truncation error of the degree-``N`` series must fall like ``Q0**(N + 2)``;
 ``three``
-    the three-joint chain at a few points (the notebook's check).
+    the three-joint chain at a few points (the notebook's check);
+``inertia``
+    the points of ``map`` and ``equal`` with the rods' full inertia (``inertia="full"`` of
+    :class:`paper.chain.exact.ExactChain`): what the small-angle inertia of the model costs.
 """
 
 from __future__ import annotations
@@ -119,6 +122,7 @@ def groups() -> dict[str, list[tuple[tuple[float, ...], float, float]]]:
         "equal": [((F, F), 2 * np.pi * f, Q0) for F, f in _EQUAL],
         "scaling": [(F_s, Om_s, s * Q0) for s in SCALING_FACTORS],
         "three": [(F, 2 * np.pi * f, Q0) for F, f in _THREE],
+        "inertia": [(F, 2 * np.pi * MAP_HZ, Q0) for F in _MAP_F] + [((F, F), 2 * np.pi * f, Q0) for F, f in _EQUAL],
     }
 
 
@@ -129,7 +133,7 @@ def _arrays(points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def simulate_group(name: str, points, executor=None) -> Group:
     """Simulate ``points`` now (``executor`` as in :func:`volterra_sym.sweep`)."""
-    options = SCALING_TOL if name == "scaling" else {}
+    options = SCALING_TOL if name == "scaling" else {"inertia": "full"} if name == "inertia" else {}
     res = sweep(partial(exact.simulate_point, **options), list(points), executor=executor, progress=False,
                 chunksize=1, desc=f"chain {name}")
     res.raise_failures()

@@ -27,7 +27,7 @@ import numpy as np
 from paper import joint
 from paper.chain import figures as FIG
 from paper.chain import model, references, series
-from paper.chain.checks import AGREE_RHO, AGREE_TOL, CHECKED, exact_checks, line_checks, scaling_check
+from paper.chain.checks import AGREE_RHO, AGREE_TOL, CHECKED, exact_checks, inertia_check, line_checks, scaling_check
 from paper.chain.maxima import line_of_maxima
 
 __all__ = ["SETTINGS", "FREQ_RANGE", "run_study", "markdown", "main"]
@@ -92,10 +92,11 @@ def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     maps = _maps(cfg["map"])
     ln = _line(cfg["line"])
-    groups = {name: references.load(name, executor) for name in ("map", "equal", "line", "scaling")}
+    groups = {name: references.load(name, executor) for name in ("map", "equal", "line", "scaling", "inertia")}
     checks = exact_checks(groups)
     lc = line_checks(groups["line"])
     sc = scaling_check(groups["scaling"])
+    inertia = inertia_check(groups["inertia"], [groups["map"], groups["equal"]])
     F, f_hz = maps["F"], maps["f_hz"]
     gm, ge = groups["map"], groups["equal"]
     figs = {
@@ -119,7 +120,7 @@ def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
                  "F2_over_linear": ln["F2_over_linear"], "F1_max_over_optimum": ln["F1_max_over_optimum"]},
         "checks": checks, "line_checks": {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in lc.items()},
         "scaling": {"Q0": sc["Q0"].tolist(), "slopes": sc["slopes"], "errors": {str(N): e.tolist() for N, e in sc["errors"].items()}},
-        "cached": {name: g.cached for name, g in groups.items()},
+        "inertia": inertia, "cached": {name: g.cached for name, g in groups.items()},
     }
     numbers["elapsed_s"] = time.perf_counter() - start
     md = markdown(numbers, figs)
@@ -195,6 +196,7 @@ def _line_text(numbers: dict) -> list[str]:
 def markdown(numbers: dict, figs: dict) -> str:
     """The section, with the figures linked by file name (they sit next to ``chain.md``)."""
     s, sc, fm, em = numbers["checks"]["summary"], numbers["scaling"], numbers["fixed_map"], numbers["equal_map"]
+    inertia = numbers["inertia"]
     M = model.mass_matrix(2).tolist()
     slopes = "; ".join(f"N = {N}: {min(min(r[:2]) for r in sl):.2f} to {max(max(r[:2]) for r in sl):.2f} "
                        f"(expected {int(N) + 2})" for N, sl in sc["slopes"].items())
@@ -251,6 +253,14 @@ def markdown(numbers: dict, figs: dict) -> str:
         f"`log error` vs `log Q0` at the two smallest steps, both joints: {slopes}.",
         "",
         f"![truncation error]({Path(figs['scaling']).name})",
+        "",
+        "**The small-angle inertia.** The same exact-torque chain with the rods' whole kinetic energy "
+        "(`M_ik = A_ik cos(phi_i - phi_k)` and the centripetal torques, `paper/chain/exact.py`, `inertia=\"full\"`) "
+        f"at the {len(inertia['rel'])} map points: the amplitudes change by at most {inertia['max']:.1e} "
+        f"(median {inertia['median']:.1e}; amplitudes up to {inertia['max_amplitude']:.3f} rad), "
+        f"{'below' if inertia['max'] < s['max_rel21_trusted'] else 'of the order of'} the cubic torque's own error "
+        f"({s['max_rel21_trusted']:.1e}, above): at the Table's forcing the small-angle chain is as good a model as "
+        "its Taylor expansion.",
         "",
         f"Study run time: {numbers['elapsed_s']:.1f} s.",
         "",
