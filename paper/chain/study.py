@@ -193,19 +193,10 @@ def _line_text(numbers: dict) -> list[str]:
     return out + [""]
 
 
-def markdown(numbers: dict, figs: dict) -> str:
-    """The section, with the figures linked by file name (they sit next to ``chain.md``)."""
-    s, sc, fm, em = numbers["checks"]["summary"], numbers["scaling"], numbers["fixed_map"], numbers["equal_map"]
-    inertia = numbers["inertia"]
+def _model_text() -> str:
+    """The paragraph stating the chain's model."""
     M = model.mass_matrix(2).tolist()
-    slopes = "; ".join(f"N = {N}: {min(min(r[:2]) for r in sl):.2f} to {max(max(r[:2]) for r in sl):.2f} "
-                       f"(expected {int(N) + 2})" for N, sl in sc["slopes"].items())
-    cache = "all simulations read from `paper/data/chain_reference.npz`" if all(numbers["cached"].values()) else (
-        "STALE CACHE: groups " + ", ".join(k for k, v in numbers["cached"].items() if not v)
-        + " were simulated now; rebuild it with `python -m paper.chain.references`")
-    md = [
-        "## Beyond the paper: a chain of compliant joints",
-        "",
+    return (
         "*Not in the paper.* Its conclusion names the next step, \"a chain of joints, as in the robotic fish\". "
         "Two of the paper's joints in series (`paper/chain/`, issue 12): link 1 hinged to a fixed base by joint 1, "
         "link 2 to link 1 by joint 2, each joint the paper's spring (same `r, d, K`) with its own tension `F_i`; "
@@ -217,26 +208,19 @@ def markdown(numbers: dict, figs: dict) -> str:
         "`m l c sin(theta_2) (...)'^2`, cubic like the spring's nonlinearity. The Duffing-like model is the "
         "library's Taylor expansion of the exact torque to degree 3 (`PolynomialSystem(..., taylor=3)`): "
         "`tau/I -> k(F_i) theta_i + a(F_i) theta_i^3`, the paper's coefficients per joint; its Volterra series is "
-        "the library's system recursion (`L(j m Omega)^-1` by adjugate and determinant).",
-        "",
-        f"**Maps.** Order-7 amplitudes of both joints (log colours; red: `rho = 1`, hatched: the series diverges). "
-        f"At {numbers['map_hz']:g} Hz over `(F_1, F_2)` the series diverges on "
-        f"{fm['diverged_fraction'][1]:.0%} of the box (low tensions); where it converges the largest amplitudes are "
-        f"{fm['max_amplitude'][0]:.3f} rad (proximal) and {fm['max_amplitude'][1]:.3f} rad (distal). Two ridges: the "
-        "chain's low mode (both joints swing together, high `F_1`) and its high mode (the distal joint against the "
-        "heavy proximal link, low `F_2`).",
-        "",
-        f"![map over tensions]({Path(figs['fixed']).name})",
-        "",
-        f"With equal tensions over `(F, Omega)` the series diverges on {em['diverged_fraction'][1]:.0%} of the map, "
-        "the low-frequency, low-tension corner as for one joint in the paper's Fig. ORF but larger: the "
-        "proximal link carries the distal one, so its joint is forced harder.",
-        "",
-        f"![map over tension and frequency]({Path(figs['equal']).name})",
-        "",
-        *_line_text(numbers),
-        f"![line of maxima]({Path(figs['line']).name})",
-        "",
+        "the library's system recursion (`L(j m Omega)^-1` by adjugate and determinant)."
+    )
+
+
+def _checks_text(numbers: dict, figs: dict) -> list[str]:
+    """The paragraphs of the checks against the exact chain: agreement, truncation scaling, inertia."""
+    s, sc, inertia = numbers["checks"]["summary"], numbers["scaling"], numbers["inertia"]
+    slopes = "; ".join(f"N = {N}: {min(min(r[:2]) for r in sl):.2f} to {max(max(r[:2]) for r in sl):.2f} "
+                       f"(expected {int(N) + 2})" for N, sl in sc["slopes"].items())
+    cache = "all simulations read from `paper/data/chain_reference.npz`" if all(numbers["cached"].values()) else (
+        "STALE CACHE: groups " + ", ".join(k for k, v in numbers["cached"].items() if not v)
+        + " were simulated now; rebuild it with `python -m paper.chain.references`")
+    return [
         f"**Against the exact-torque chain** ({cache}; converged steady states, DOP853 at `rtol = 1e-10`). "
         f"Claim: the order-7 amplitudes agree with the exact chain within {AGREE_TOL:.0%} wherever `rho < {AGREE_RHO}`: "
         f"{'holds' if s['agrees'] else 'FAILS'} -- largest relative difference {s['max_rel7_trusted']:.1e} over "
@@ -262,6 +246,36 @@ def markdown(numbers: dict, figs: dict) -> str:
         f"({s['max_rel21_trusted']:.1e}, above): at the Table's forcing the small-angle chain is as good a model as "
         "its Taylor expansion.",
         "",
+    ]
+
+
+def markdown(numbers: dict, figs: dict) -> str:
+    """The section, with the figures linked by file name (they sit next to ``chain.md``)."""
+    fm, em = numbers["fixed_map"], numbers["equal_map"]
+    md = [
+        "## Beyond the paper: a chain of compliant joints",
+        "",
+        _model_text(),
+        "",
+        f"**Maps.** Order-7 amplitudes of both joints (log colours; red: `rho = 1`, hatched: the series diverges). "
+        f"At {numbers['map_hz']:g} Hz over `(F_1, F_2)` the series diverges on "
+        f"{fm['diverged_fraction'][1]:.0%} of the box (low tensions); where it converges the largest amplitudes are "
+        f"{fm['max_amplitude'][0]:.3f} rad (proximal) and {fm['max_amplitude'][1]:.3f} rad (distal). Two ridges: the "
+        "chain's low mode (both joints swing together, high `F_1`) and its high mode (the distal joint against the "
+        "heavy proximal link, low `F_2`).",
+        "",
+        f"![map over tensions]({Path(figs['fixed']).name})",
+        "",
+        f"With equal tensions over `(F, Omega)` the series diverges on {em['diverged_fraction'][1]:.0%} of the map, "
+        "the low-frequency, low-tension corner as for one joint in the paper's Fig. ORF but larger: the "
+        "proximal link carries the distal one, so its joint is forced harder.",
+        "",
+        f"![map over tension and frequency]({Path(figs['equal']).name})",
+        "",
+        *_line_text(numbers),
+        f"![line of maxima]({Path(figs['line']).name})",
+        "",
+        *_checks_text(numbers, figs),
         f"Study run time: {numbers['elapsed_s']:.1f} s.",
         "",
     ]
