@@ -135,6 +135,19 @@ def test_generated_module_equals_the_program():
         assert_allclose(gen[n], prog[n], rtol=1e-10, atol=0)
 
 
+def test_generated_outputs_per_joint():
+    """output= picks a joint by index or name; the default stacks both; an unstable chain gives nan."""
+    from volterra_sym.generated import joint_chain
+
+    both = joint_chain.amplitude(MAP_OMEGA, 0.05, [0.01, 0.02], order=7)
+    assert both.shape == (2, 2) and joint_chain.OUTPUTS == ("theta1", "theta2")
+    assert_allclose(joint_chain.amplitude(MAP_OMEGA, 0.05, [0.01, 0.02], order=7, output="theta2"), both[1], rtol=0)
+    assert_allclose(joint_chain.amplitude(MAP_OMEGA, 0.05, [0.01, 0.02], order=7, output=0), both[0], rtol=0)
+    assert np.all(np.isnan(joint_chain.amplitude(MAP_OMEGA, -0.05, 0.02)))  # k1 < 0: no series about rest
+    with pytest.raises(joint_chain.ArgumentError, match="`output`"):
+        joint_chain.amplitude(MAP_OMEGA, 0.05, 0.02, output="theta3")
+
+
 def test_series_agrees_with_the_exact_chain():
     """Order-7 amplitudes within AGREE_TOL of converged exact-torque simulations wherever rho < AGREE_RHO."""
     groups = {name: references.load(name) for name in (*checks.CHECKED, "three")}
