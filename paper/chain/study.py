@@ -68,6 +68,13 @@ def _line(n_line: int) -> dict:
             "F1_max_over_optimum": flat.tolist(), "good": good}
 
 
+def _order21_shift(f_hz: np.ndarray, F: np.ndarray) -> list[float]:
+    """``F_2*`` of the order-21 series' line of maxima over the order-7 one's, at the check frequencies."""
+    line = line_of_maxima(lambda F1, F2, W: series.amplitude((F1, F2), W, 21)[1], 2 * np.pi * np.asarray(f_hz),
+                          references.BOUNDS)
+    return (line.F[:, 1] / np.asarray(F)[:, 1]).tolist()
+
+
 def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
     """Run the chain study; write figures, ``chain.json`` and ``chain.md``.
 
@@ -95,6 +102,7 @@ def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
     groups = {name: references.load(name, executor) for name in ("map", "equal", "line", "scaling", "inertia")}
     checks = exact_checks(groups)
     lc = line_checks(groups["line"])
+    lc["F2_order21_over_series"] = _order21_shift(lc["f_hz"], lc["F"])
     sc = scaling_check(groups["scaling"])
     inertia = inertia_check(groups["inertia"], [groups["map"], groups["equal"]])
     F, f_hz = maps["F"], maps["f_hz"]
@@ -182,14 +190,15 @@ def _line_text(numbers: dict) -> list[str]:
         nbs = "; ".join(f"{k}: {v:+.1e}" for k, v in nb.items())
         out.append(f"| {f:.2f} | {_fmt_F(F)} | {rho:.2f} | {sim[1]:.5f} | {ser[1]:.5f} | {'yes' if is_max else 'no'} | "
                    f"{nbs} | {r:.3f} |")
-    for f, rho, is_max, nb, r in zip(lc["f_hz"], lc["rho"], lc["exact_is_max"], lc["neighbour_rel"],
-                                     lc["F2_exact_over_series"]):
+    for f, rho, is_max, nb, r, r21 in zip(lc["f_hz"], lc["rho"], lc["exact_is_max"], lc["neighbour_rel"],
+                                          lc["F2_exact_over_series"], lc["F2_order21_over_series"]):
         if rho < 1 and not is_max:
             spread = max(abs(v) for v in nb.values())
             out += ["", f"At {f:.2f} Hz (`rho = {rho:.2f}`) the exact chain's maximum is not at the series' maximiser: "
                     f"a parabola in `log F_2` through the three exact amplitudes puts it at {r:.3f} `F_2*`. The maximum "
                     f"is flat (the exact amplitude changes by at most {spread:.1e} over the neighbours), so the "
-                    "order-7 truncation error, a few 1e-4 there (table below), is enough to move it."]
+                    "order-7 truncation error, a few 1e-4 there (table below), is enough to move it: the order-21 "
+                    f"series, converged there, puts its maximum at {r21:.3f} `F_2*`."]
     return out + [""]
 
 
