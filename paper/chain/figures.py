@@ -92,7 +92,7 @@ def fig_scaling(path: Path, Q0: np.ndarray, errors: dict[int, np.ndarray]) -> Pa
     for i, (N, err) in enumerate(sorted(errors.items())):
         for j, ls in enumerate(("--", "-")):
             ax.loglog(Q0, err[j], "o" + ls, color=f"C{i}", ms=4, label=f"N = {N}, {JOINT_NAMES[j]}")
-        ref = err[1, -1] * (Q0 / Q0[-1]) ** (N + 2)
+        ref = err[1, 0] * (Q0 / Q0[0]) ** (N + 2)  # through the smallest forcing: the asymptotic regime
         ax.loglog(Q0, ref, ":", color="0.4", lw=1)
     ax.set(xlabel="$Q_0$ (rad/s$^2$)", ylabel="$|c_N(1) - c_{exact}(1)|$ (rad)",
            title="degree-N Taylor chain, series to order N (dotted: $Q_0^{N+2}$)")
