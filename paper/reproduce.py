@@ -25,6 +25,7 @@ from volterra_sym import sweep
 
 from paper import checks, duffing_model, figures, joint
 from paper.balance_map.study import run_study as run_balance_map
+from paper.chain.study import run_study as run_chain_study
 from paper.controller.study import run_study as run_controller_study
 
 #: Grids of the full run and of ``--quick``.
@@ -392,14 +393,19 @@ def main(argv: list[str] | None = None) -> int:
         out, quick=args.quick, executor="serial" if args.serial else None))
     with open(out / "report.md", "a", encoding="utf-8") as fh:
         fh.write("\n" + ctl["markdown"].rstrip("\n") + "\n")
-    # beyond the paper: the amplitude map completed by multi-harmonic balance (paper.balance_map)
-    bmap = timed("balance map (beyond the paper)", lambda: run_balance_map(
-        out, quick=args.quick, executor="serial" if args.serial else None))
-    with open(out / "report.md", "a", encoding="utf-8") as fh:
-        fh.write("\n" + bmap["markdown"].rstrip("\n") + "\n")
+    # beyond the paper: the amplitude map completed by multi-harmonic balance (paper.balance_map) and the
+    # chain of joints its conclusion names as the next step (paper.chain)
+    studies = {"balance map (beyond the paper)": run_balance_map,
+               "chain of joints study (beyond the paper)": run_chain_study}
+    nfig = len(figs) + len(ctl["figures"])
+    for name, study in studies.items():
+        res = timed(name, lambda study=study: study(out, quick=args.quick, executor="serial" if args.serial else None))
+        with open(out / "report.md", "a", encoding="utf-8") as fh:
+            fh.write("\n" + res["markdown"].rstrip("\n") + "\n")
+        nfig += len(res["figures"])
     elapsed = time.time() - t0
-    print(f"wrote {len(figs) + len(ctl['figures']) + len(bmap['figures'])} figures, {len(entries)} checks, the "
-          f"controller study and the balance map to {out} in {elapsed:.1f} s")
+    print(f"wrote {nfig} figures, {len(entries)} checks, the controller study, the balance map and the chain of "
+          f"joints to {out} in {elapsed:.1f} s")
     return 0
 
 
