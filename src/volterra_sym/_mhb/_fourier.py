@@ -34,7 +34,7 @@ from ..errors import ModelError, OrderError, VolterraError
 from .._model import S, PolynomialODE
 from .._validation import check_positive_int
 
-__all__ = ["BalanceSystem", "Evaluation", "balance_system", "real_jacobian", "MAX_H"]
+__all__ = ["BalanceSystem", "Evaluation", "balance_system", "coefficient_exprs", "real_jacobian", "MAX_H"]
 
 #: Largest number of harmonics accepted.
 MAX_H = 200
@@ -85,12 +85,8 @@ class BalanceSystem:
                                  f"Q0 sin(Omega t)); rename it")
         self.order = int(ode.order)
         self.odd = bool(ode.is_odd)
-        Lp = sp.Poly(ode.L, S)
-        Bp = sp.Poly(ode.B, S) if ode.B != 0 else sp.Poly(0, S)
-        self.nL, self.nB = self.order + 1, Bp.degree() + 1 if ode.B != 0 else 0
-        exprs = [Lp.coeff_monomial(S**i) for i in range(self.nL)]
-        exprs += [Bp.coeff_monomial(S**i) for i in range(self.nB)]
-        exprs += [mono.coeff for mono in ode.monomials]
+        exprs = coefficient_exprs(ode)
+        self.nL, self.nB = self.order + 1, len(exprs) - self.order - 1 - len(ode.monomials)
         self.terms = tuple(_Term(tuple((d, mono.y_orders.count(d)) for d in sorted(set(mono.y_orders))),
                                  mono.u_orders) for mono in ode.monomials)
         syms = list(ode.params)
@@ -137,6 +133,20 @@ class BalanceSystem:
         """Two-sided ``Y(m)``, ``m = -H..H``."""
         c = self.to_complex(x)
         return np.concatenate([np.conj(c[:0:-1]), c])
+
+    # ---------------------------------------------- flat arrays (_kernel)
+    @property
+    def structure(self) -> tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(nL, nB, y_ptr, y_ord, u_ptr, u_ord)``: the monomials as flat arrays (:mod:`._kernel`)."""
+        y = [[d for d, r in t.y_groups for _ in range(r)] for t in self.terms]
+        u = [sorted(t.u_orders) for t in self.terms]
+        ptr = lambda rows: np.cumsum([0, *map(len, rows)]).astype(np.int64)  # noqa: E731
+        flat = lambda rows: np.array([v for row in rows for v in row], dtype=np.int64)  # noqa: E731
+        return self.nL, self.nB, ptr(y), flat(y), ptr(u), flat(u)
+
+    def theta(self, coeffs: np.ndarray, Omega: float, Q0: float) -> np.ndarray:
+        """``[coefficients..., Omega, Q0]``: the coefficient vector of :mod:`._kernel`."""
+        return np.append(np.asarray(coeffs, dtype=float), [Omega, Q0])
 
     # ------------------------------------------------------ coefficients
     def coefficients(self, values: Mapping[str, float]) -> np.ndarray:
@@ -246,6 +256,20 @@ class BalanceSystem:
             raise VolterraError(f"`parameter` must be 'Omega', 'Q0' or one of the ODE's parameters "
                                 f"{list(self.names)}; got {param!r}")
         return param
+
+
+def coefficient_exprs(ode: PolynomialODE) -> list[sp.Expr]:
+    """The balance coefficients ``[l_0 .. l_n, b_0 .. b_{nB-1}, c_1 .. c_J]`` of ``ode`` (sympy, in its parameters).
+
+    ``L(s) = sum_i l_i s^i``, ``B(s) = sum_i b_i s^i`` (none when ``B = 0``), ``c_j`` the coefficient of
+    monomial ``j`` of :attr:`PolynomialODE.monomials`.
+    """
+    Lp = sp.Poly(ode.L, S)
+    exprs = [Lp.coeff_monomial(S**i) for i in range(int(ode.order) + 1)]
+    if ode.B != 0:
+        Bp = sp.Poly(ode.B, S)
+        exprs += [Bp.coeff_monomial(S**i) for i in range(Bp.degree() + 1)]
+    return exprs + [mono.coeff for mono in ode.monomials]
 
 
 def _convolve_all(arrays: list[np.ndarray]) -> np.ndarray:

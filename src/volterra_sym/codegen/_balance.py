@@ -1,0 +1,186 @@
+"""Generated multi-harmonic balance evaluators: the companion module ``<name>_balance.py``.
+
+Why a companion module and not more functions in ``generated/<name>.py``: the balance
+evaluators share nothing with the series bodies (no kernels, no harmonic programs), they take
+an extra argument (the real Fourier unknowns ``x``) and the number of harmonics ``H`` at run
+time, and the series module is large (order 21 for the joint); a separate module keeps both
+readable and lets a user copy only the balance. Both are written by the same ``make derive``
+pass from the same derivation, with the same header, so stale-module detection covers them.
+
+What is derived (exactly, from the structure :mod:`volterra_sym._mhb._fourier` uses): the
+polynomial nonlinearities become finite Fourier convolutions, so the only system-specific data
+are the monomials' derivative orders (:attr:`~volterra_sym._mhb._fourier.BalanceSystem.structure`,
+printed as constant arrays) and the coefficient vector ``theta = [l_0.., b_0.., c_1.., Omega, Q0]``
+as an expression of the derivation's public arguments (printed with CSE, with its gradient, each
+block with its ``Total ops``). The convolution kernels work for any ``H`` and are copied verbatim
+from :mod:`volterra_sym._mhb._kernel` (numpy) and :mod:`volterra_sym._mhb._loops` (numba, under
+``numba.njit``): the generated module and the library's solver run the same code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import os
+import textwrap
+import types
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .._derivation import Derivation
+from .._harmonics import OMEGA, Q0
+from .._model import PolynomialODE
+from .._mhb import _kernel, _loops
+from .._mhb._fourier import MAX_H, BalanceSystem, coefficient_exprs
+from ..errors import CodegenError
+from ._context import Argument, _arguments, _signature, _source_label
+from ._emit import template_environment
+from ._output import load_source
+from ._straight import Line, straight_line
+
+__all__ = ["BalanceContext", "SUFFIX", "balance_name", "build_balance_context", "render_balance_module",
+           "balance_texts", "compile_balance_module"]
+
+#: The companion module of derivation ``name`` is ``<name>` + SUFFIX``.
+SUFFIX = "_balance"
+
+_NUMPY_KERNELS = ("kernel_spectrum", "_centred", "kernel_products", "real_rows", "real_jacobian_rows",
+                  "kernel_evaluate", "kernel_hill", "_binomial")
+
+
+def balance_name(der: Derivation) -> str:
+    """The companion module's name: ``<der.name>_balance``."""
+    return der.name + SUFFIX
+
+
+@dataclass(frozen=True)
+class BalanceContext:
+    """What ``templates/balance_module.py.jinja`` reads (one per derivation, both back ends)."""
+
+    name: str
+    module: str
+    source_file: str
+    equation: str
+    description: tuple[str, ...]
+    public: tuple[Argument, ...]
+    argument_names: tuple[str, ...]
+    signature: str
+    call: str
+    structure: tuple
+    theta_names: tuple[str, ...]
+    odd: bool
+    order: int
+    hill_ok: bool
+    max_h: int
+    coeff_lines: tuple[Line, ...]
+    coeff_values: tuple[str, ...]
+    coeff_ops: int
+    grad_lines: tuple[Line, ...]
+    grad_values: tuple[tuple[str, ...], ...]
+    grad_ops: int
+    numpy_source: str
+    numba_source: str
+
+
+def _theta_names(ode: PolynomialODE, nL: int, nB: int) -> tuple[str, ...]:
+    mono = [sp.sstr(m.expr(ode.y, ode.u, ode.t) / m.coeff).replace("(t)", "") for m in ode.monomials]
+    return (*(f"l{i}" for i in range(nL)), *(f"b{i}" for i in range(nB)), *(f"c[{m}]" for m in mono),
+            "Omega", "Q0")
+
+
+def _block(exprs: list[sp.Expr], real: list[str]):
+    """CSE'd lines, printed values and total operation count of ``exprs``."""
+    stage = straight_line([], [("balance", [], exprs)], real=real)[0]
+    return tuple(stage.lines), tuple(stage.values), stage.ops
+
+
+def _sources(names: tuple[str, ...], module: types.ModuleType, decorator: str = "") -> str:
+    parts = [textwrap.dedent(inspect.getsource(getattr(module, n))).strip("\n") for n in names]
+    return "\n\n\n".join(decorator + p for p in parts)
+
+
+def build_balance_context(der: Derivation, root: str | os.PathLike | None = None) -> BalanceContext:
+    """The template context of ``der``'s balance module (``der.ode`` a single :class:`PolynomialODE`)."""
+    ode = der.ode
+    system = BalanceSystem(ode, 1)
+    values = der.internal_values()
+    theta = [sp.sympify(e).xreplace(values) for e in coefficient_exprs(ode)] + [values[OMEGA], values[Q0]]
+    real = [n for n, _ in der.public]
+    grad = [sp.diff(e, der.symbol(n)) for n in real for e in theta]
+    coeff_lines, coeff_values, coeff_ops = _block(theta, real)
+    grad_lines, grad_flat, grad_ops = _block(grad, real)
+    nt = len(theta)
+    nL, nB, *arrays = system.structure
+    hill_ok = all(max(m.y_orders, default=0) < system.order for m in ode.monomials)
+    return BalanceContext(
+        name=der.name,
+        module=balance_name(der),
+        source_file=_source_label(der, root),
+        equation=ode.equation_str(),
+        description=tuple(textwrap.wrap(" ".join(der.description.split()), 88)) if der.description else (),
+        public=_arguments(der, der.public),
+        argument_names=tuple(real),
+        signature=_signature(der.public),
+        call=", ".join(real),
+        structure=(nL, nB, *(tuple(int(v) for v in a) for a in arrays)),
+        theta_names=_theta_names(ode, nL, nB),
+        odd=bool(ode.is_odd),
+        order=system.order,
+        hill_ok=hill_ok,
+        max_h=MAX_H,
+        coeff_lines=coeff_lines,
+        coeff_values=coeff_values,
+        coeff_ops=coeff_ops,
+        grad_lines=grad_lines,
+        grad_values=tuple(grad_flat[i * nt:(i + 1) * nt] for i in range(len(real))),
+        grad_ops=grad_ops,
+        numpy_source=_sources(_NUMPY_KERNELS, _kernel),
+        numba_source=_sources(_loops.LOOP_FUNCTIONS, _loops, "@_nb.njit(cache=False)\n"),
+    )
+
+
+def render_balance_module(der: Derivation, *, root: str | os.PathLike | None = None, backend: str = "numpy",
+                          context: BalanceContext | None = None) -> str:
+    """The source text of ``der``'s balance module for ``backend`` (``"numpy"`` or ``"numba"``).
+
+    Raises
+    ------
+    CodegenError
+        ``der`` is not a Derivation of a single polynomial ODE, or ``backend`` is unknown.
+    """
+    if not isinstance(der, Derivation) or not isinstance(der.ode, PolynomialODE):
+        raise CodegenError(f"`der` must be a Derivation of a single PolynomialODE; got {der!r}")
+    if backend not in ("numpy", "numba"):
+        raise CodegenError(f"`backend` must be 'numpy' or 'numba'; got {backend!r}")
+    context = build_balance_context(der, root) if context is None else context
+    data = {f.name: getattr(context, f.name) for f in dataclasses.fields(context)}
+    text = template_environment().get_template("balance_module.py.jinja").render(data, numba=backend == "numba")
+    return text
+
+
+def balance_texts(der: Derivation, root: str | os.PathLike | None) -> dict[tuple[str, str], str]:
+    """``{(sub-folder, module name): text}`` of both back ends; empty when ``der.ode`` is not a single ODE."""
+    if not isinstance(der.ode, PolynomialODE):
+        return {}
+    context = build_balance_context(der, root)
+    return {(sub, context.module): render_balance_module(der, root=root, backend=sub or "numpy", context=context)
+            for sub in ("", "numba")}
+
+
+def compile_balance_module(obj: Derivation | PolynomialODE, *, backend: str = "numpy",
+                           name: str = "oscillator") -> types.ModuleType:
+    """``der``'s balance module compiled in memory (no file): the text of ``generated/<name>_balance.py``.
+
+    ``obj`` is a :class:`Derivation` or a :class:`PolynomialODE` (then a derivation named ``name``
+    with the default arguments ``Omega, *params, Q0``).
+    """
+    if isinstance(obj, PolynomialODE):
+        obj = Derivation(name=name, ode=obj, orders=1)
+    if not isinstance(obj, Derivation):
+        raise CodegenError(f"`obj` must be a Derivation or a PolynomialODE; got {type(obj).__name__}")
+    text = render_balance_module(obj, backend=backend)
+    module = balance_name(obj)
+    return load_source(text, module, f"<volterra_sym.generated {module} ({backend}, in memory)>",
+                       f"in-memory balance module for {obj.name}")
+
