@@ -276,7 +276,7 @@ def test_repr_is_readable(curves):
     (dict(Q0=float("nan")), VolterraError, "`Q0` must be a finite real"),
     (dict(odd="yes"), VolterraError, "`odd` must be True, False or None"),
     (dict(start=[0, 1, 2, 3, 4]), VolterraError, "`start` must be at most H \\+ 1 = 4"),
-    (dict(start=["x"]), VolterraError, "`start` must be complex numbers"),
+    (dict(start=["x"]), VolterraError, "`start` must be 'linear', 'series' or complex numbers"),
     (dict(ode="y''"), ModelError, "`ode` must be a PolynomialODE"),
 ])
 def test_bad_arguments_name_the_argument(kwargs, error, match):
@@ -336,3 +336,67 @@ def test_symmetry_breaking_is_found_both_ways_and_confirmed_by_simulation():
                         state_at_zero(S, x, Om) * (1 + 1e-6), t_eval=tt, method="DOP853", rtol=1e-10, atol=1e-12)
         c0 = abs(np.mean(sol.y[0]))
         assert c0 > 0.1 if not stable else c0 < 1e-9  # it leaves for an asymmetric orbit, or stays symmetric
+
+
+# ------------------------------------------- starts and evaluators (issue 14 items 1-2)
+def test_series_start_needs_fewer_newton_iterations_and_gives_the_same_solution():
+    """Where the Volterra series converges (convergence ratio < 1) it is a closer start than the linear response."""
+    for Om in (0.5, 2.5):  # ratios 0.76 and 0.04: 4 iterations instead of 5, 1 or 2 instead of 3 or 4
+        lin = harmonic_balance(duffing(), DUFF, Om, 0.3, H=9, start="linear")
+        ser = harmonic_balance(duffing(), DUFF, Om, 0.3, H=9, start="series")
+        assert ser.start.startswith("Volterra series (order 9, convergence ratio 0.") and lin.start == "linear response"
+        assert ser.iterations < lin.iterations, (Om, ser.iterations, lin.iterations)
+        assert_allclose(ser.coefficients, lin.coefficients, rtol=0, atol=1e-12)
+    fr = frequency_response(duffing(), DUFF, (0.6, 0.8), 0.3, H=9, start="series")
+    assert fr.start.startswith("Volterra series") and fr.start.endswith("Newton iterations")
+
+
+def test_series_start_falls_back_to_the_linear_response_where_the_series_diverges():
+    p = harmonic_balance(duffing(), DUFF, 1.0, 0.3, H=9, start="series")
+    assert p.start.startswith("linear response (the Volterra series does not converge here: convergence ratio ")
+    assert_allclose(p.coefficients, harmonic_balance(duffing(), DUFF, 1.0, 0.3, H=9).coefficients, atol=1e-12)
+
+
+def test_every_evaluator_gives_the_same_solution_and_curve():
+    from volterra_sym.generated.balance import duffing as duffing_balance
+
+    ref = harmonic_balance(quadratic_cubic(), QC, 1.3, 0.1, H=6, evaluator="numpy")
+    for ev in ("auto", "numba"):
+        p = harmonic_balance(quadratic_cubic(), QC, 1.3, 0.1, H=6, evaluator=ev)
+        assert_allclose(p.coefficients, ref.coefficients, rtol=0, atol=1e-13)
+        assert_allclose(p.exponents, ref.exponents, rtol=1e-10)
+    curves = [frequency_response(duffing(), DUFF, (1.0, 2.2), 0.3, H=5, evaluator=ev)
+              for ev in ("numpy", "numba", duffing_balance)]
+    assert [c.evaluator for c in curves] == ["numpy", "numba", "volterra_sym.generated.balance.duffing"]
+    regular = np.setdiff1d(np.arange(len(curves[0])), [f.index for f in curves[0].folds])  # an exponent ~ 0 at a fold
+    for c in curves[1:]:
+        assert len(c) == len(curves[0]) and c.stable[regular].tolist() == curves[0].stable[regular].tolist()
+        assert_allclose(c.coefficients, curves[0].coefficients, rtol=0, atol=1e-10)
+        assert_allclose([f.value for f in c.folds], [f.value for f in curves[0].folds], rtol=1e-10)
+
+
+def test_bad_evaluator_and_start():
+    import volterra_sym.generated.balance.nonlinear_damping as other
+    import volterra_sym.generated.duffing as series_module
+
+    with pytest.raises(VolterraError, match="`evaluator` must be one of \\('auto', 'numba', 'numpy'\\)"):
+        harmonic_balance(duffing(), DUFF, 1.5, 0.3, evaluator="fortran")
+    with pytest.raises(VolterraError, match="whose monomials differ from those of"):
+        harmonic_balance(duffing(), DUFF, 1.5, 0.3, evaluator=other)
+    with pytest.raises(VolterraError, match="is not a generated balance module"):
+        harmonic_balance(duffing(), DUFF, 1.5, 0.3, evaluator=series_module)
+    with pytest.raises(VolterraError, match="`start` must be 'linear' or 'series'; got 'volterra'"):
+        harmonic_balance(duffing(), DUFF, 1.5, 0.3, start="volterra")
+    with pytest.raises(VolterraError, match="`start` must be 'linear' or 'series'"):
+        frequency_response(duffing(), DUFF, (1.0, 2.0), 0.3, start=[0.1])
+
+
+def test_without_numba_auto_uses_numpy_and_numba_is_refused(monkeypatch):
+    from volterra_sym._mhb import _loops
+    from volterra_sym.errors import MissingDependencyError
+
+    monkeypatch.setitem(_loops._COMPILED, "kernels", None)  # what compiled() records when numba is missing
+    fr = frequency_response(duffing(), DUFF, (1.0, 1.2), 0.3, H=3)
+    assert fr.evaluator == "numpy"
+    with pytest.raises(MissingDependencyError, match="`evaluator='numba'` needs numba"):
+        harmonic_balance(duffing(), DUFF, 1.5, 0.3, evaluator="numba")

@@ -30,8 +30,8 @@ __all__ = ["Derivation", "FORCING", "BACKEND_FOLDERS"]
 #: Names of the forcing ``u = Q0 sin(Omega t)``: always arguments of ``harmonic(...)``.
 FORCING = ("Omega", "Q0")
 
-#: Sub-folders of the output folder holding other back ends' modules (``generated/numba``).
-BACKEND_FOLDERS = ("numba",)
+#: Sub-folders of the output folder holding other modules (``generated/numba``, ``generated/balance``).
+BACKEND_FOLDERS = ("numba", "balance")
 
 #: Names generated code uses itself.
 _RESERVED = {"m", "order", "np", "numpy", "s"}

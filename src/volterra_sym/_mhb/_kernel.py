@@ -2,7 +2,7 @@
 
 Standalone: these functions use numpy only and no other name of the package, so that the
 code generator copies them verbatim into every generated balance module
-(``generated/<name>_balance.py``, :mod:`volterra_sym.codegen._balance`); the library's solver
+(``generated/balance/<name>.py``, :mod:`volterra_sym.codegen._balance`); the library's solver
 runs the same functions (or their compiled twins of :mod:`._loops`). The numbers are those of
 :class:`~._fourier.BalanceSystem` (its own, independent implementation), in flat arrays:
 

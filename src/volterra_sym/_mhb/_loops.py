@@ -3,7 +3,7 @@
 Same arguments, layout and numbers as :mod:`._kernel` (the structure and ``theta`` arrays are
 described there); written with loops and 1-d slices only, so that numba compiles them into one
 pass without temporary arrays per factor. Standalone (numpy only, no other name of the package):
-the code generator copies these functions verbatim into ``generated/numba/<name>_balance.py``
+the code generator copies these functions verbatim into ``generated/numba/balance/<name>.py``
 under ``numba.njit``; the library compiles them itself when numba is installed
 (:func:`compiled`), and they also run, slowly, as plain Python.
 """
@@ -234,7 +234,7 @@ def compiled():
         except ImportError:
             _COMPILED["kernels"] = None
         else:
-            space = {"np": np}
+            space = {"np": np, "__name__": __name__}
             for name in LOOP_FUNCTIONS:
                 fn = globals()[name]
                 space[name] = numba.njit(cache=True)(types.FunctionType(fn.__code__, space, name))

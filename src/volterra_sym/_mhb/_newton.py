@@ -1,20 +1,30 @@
-"""Newton's method for the balance equations, started from the linear response.
+"""Newton's method for the balance equations, started from the linear response or the Volterra series.
 
 The balance residual is a polynomial in the real Fourier coefficients, with the exact
 Jacobian of :mod:`._fourier`; Newton therefore converges quadratically near a regular
 solution. A step that does not reduce the residual is halved (at most :data:`BACKTRACK`
 times): far from a solution the first full steps of a hardening oscillator overshoot.
+
+Starts: :func:`linear_guess` (the first harmonic of the linear response) and :func:`series_guess`
+(every harmonic ``c(0..H)`` of the Volterra series truncated at :data:`SERIES_ORDER`, with the
+ratio-test indicator of :func:`volterra_sym.convergence_ratio` on ``c(1)`` saying whether it converges).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
 
+from .._harmonics import OMEGA, Q0 as Q0_SYMBOL, harmonic_program
+from .._indicator import convergence_ratio
 from ._fourier import BalanceSystem
 
-__all__ = ["newton", "linear_guess", "BACKTRACK"]
+__all__ = ["newton", "linear_guess", "series_guess", "BACKTRACK", "SERIES_ORDER"]
+
+#: Order of the Volterra series used by :func:`series_guess`.
+SERIES_ORDER = 9
 
 #: Halvings of a Newton step that increases the residual.
 BACKTRACK = 8
@@ -54,3 +64,27 @@ def linear_guess(system: BalanceSystem, Omega: float, Q0: float, coeffs: np.ndar
     c = np.zeros(system.H + 1, dtype=complex)
     c[1] = -0.5j * Q0 * Bv[0] / Lv[0]
     return system.to_real(c)
+
+
+def series_guess(system: BalanceSystem, values: dict[str, float], Omega: float, Q0: float, *,
+                 order: int = SERIES_ORDER) -> tuple[np.ndarray, float]:
+    """The Volterra series ``c(0..min(H, order))`` truncated at ``order`` (real layout) and its convergence ratio.
+
+    The ratio is :func:`volterra_sym.convergence_ratio` of the orders of ``c(1)``: ``< 1`` where the
+    series converges (``inf`` when it cannot be estimated, e.g. a linear ODE: the series is then exact).
+    The coefficients are the deviation ``y`` of ``system.ode`` itself (no equilibrium added).
+    """
+    ode = system.ode
+    prog = harmonic_program(ode, order)
+    top = min(system.H, order)
+    keys = [(n, m) for (n, m), e in sorted(prog.outputs.items()) if 0 <= m <= top and e != 0]
+    env = {p: np.asarray(complex(values[p.name])) for p in ode.params}
+    env[OMEGA], env[Q0_SYMBOL] = np.asarray(complex(Omega)), np.asarray(complex(Q0))
+    out = prog.pruned(keys).evaluate(env, complex) if keys else {}
+    c = np.zeros(system.H + 1, dtype=complex)
+    for (n, m) in keys:
+        c[m] += complex(out[(n, m)])
+    first = [n for n, m in keys if m == 1]
+    per_order = np.array([complex(out.get((n, 1), 0.0)) for n in range(1, order + 1)])
+    ratio = float(convergence_ratio(per_order, tuple(first))) if len(first) > 1 else math.inf
+    return system.to_real(c), ratio

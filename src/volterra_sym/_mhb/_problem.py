@@ -1,28 +1,69 @@
 """One balance problem: an ODE with numeric values, a forcing, and the parameter being varied.
 
 :class:`BalanceProblem` validates the user's arguments once (every error names its argument)
-and turns :class:`~._fourier.BalanceSystem` into the functions the solvers need: the residual on
-the unknowns that are kept (all harmonics ``0..H``, or the odd ones), with its Jacobian and its
-derivative in the continuation parameter, and the stability of a solution.
+and gives the solvers what they need: the residual on the unknowns that are kept (all harmonics
+``0..H``, or the odd ones), with its Jacobian and its derivative in the continuation parameter,
+and the stability of a solution. The numbers come from the convolution kernels that the
+generated balance modules contain (:mod:`._kernel`, or :mod:`._loops` compiled by numba, or a
+generated module itself, :func:`kernels`) at the coefficient vector ``theta`` of
+:meth:`~._fourier.BalanceSystem.theta`; ``d R / d lambda = (d R / d theta) (d theta / d lambda)``.
 """
 
 from __future__ import annotations
 
 import math
+import types
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 import sympy as sp
 
-from ..errors import ModelError, VolterraError
+from ..errors import MissingDependencyError, ModelError, VolterraError
 from .._model import PolynomialODE
 from .._validation import check_positive_int, check_real
 from ._fourier import MAX_H, BalanceSystem, balance_system
+from ._kernel import kernel_evaluate, kernel_hill
+from ._loops import compiled
 from ._newton import linear_guess, newton
-from ._stability import hill_exponents, hill_matrices
+from ._stability import check_hill, hill_exponents
 
-__all__ = ["BalanceProblem", "Analysis", "real_number"]
+__all__ = ["BalanceProblem", "Analysis", "real_number", "kernels", "EVALUATORS"]
+
+#: Named evaluators: numba when installed ("auto"), or either back end by name.
+EVALUATORS = ("auto", "numba", "numpy")
+
+Kernels = tuple[Callable, Callable]
+
+
+def kernels(evaluator: object, system: BalanceSystem) -> tuple[Kernels, str]:
+    """``((evaluate, hill), name)``: the kernel functions of ``evaluator`` for ``system``.
+
+    ``evaluator`` is one of :data:`EVALUATORS` or a generated balance module
+    (``generated/balance/<name>.py`` or its numba twin ``generated/numba/balance/<name>.py``) whose ``STRUCTURE`` is ``system``'s.
+    """
+    if isinstance(evaluator, types.ModuleType):
+        if not all(hasattr(evaluator, n) for n in ("STRUCTURE", "evaluate_theta", "hill_theta")):
+            raise VolterraError(f"`evaluator` module {evaluator.__name__!r} is not a generated balance module "
+                                f"(generated/balance/<name>.py); give one of those or one of {EVALUATORS}")
+        mine = [np.asarray(a).tolist() for a in system.structure]
+        if [np.asarray(a).tolist() for a in evaluator.STRUCTURE] != mine:
+            raise VolterraError(f"`evaluator` {evaluator.__name__!r} was generated for {evaluator.EQUATION!r}, "
+                                f"whose monomials differ from those of {system.ode.equation_str()!r}")
+
+        def evaluate(x, theta, H, structure, jacobian, dtheta):
+            return evaluator.evaluate_theta(x, theta, H=H, jacobian=jacobian, dtheta=dtheta)
+
+        return (evaluate, lambda x, theta, H, structure: evaluator.hill_theta(x, theta, H=H)), evaluator.__name__
+    if evaluator not in EVALUATORS:
+        raise VolterraError(f"`evaluator` must be one of {EVALUATORS} or a generated balance module; got {evaluator!r}")
+    fast = compiled() if evaluator != "numpy" else None
+    if fast is not None:
+        return fast, "numba"
+    if evaluator == "numba":
+        raise MissingDependencyError("`evaluator='numba'` needs numba: pip install 'volterra-sym[numba]' "
+                                     "(or use evaluator='numpy')")
+    return (kernel_evaluate, kernel_hill), "numpy"
 
 
 def real_number(value: object, name: str, *, positive: bool = False) -> float:
@@ -60,7 +101,7 @@ class BalanceProblem:
     """The balance equations of ``ode`` at ``values``, ``Omega``, ``Q0``, varied in ``parameter``."""
 
     def __init__(self, ode: PolynomialODE, values: Mapping, Omega: float, Q0: float, H: int, *,
-                 parameter: str = "Omega", odd: bool | None = None) -> None:
+                 parameter: str = "Omega", odd: bool | None = None, evaluator: object = "auto") -> None:
         if not isinstance(ode, PolynomialODE):
             raise ModelError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
         self.system: BalanceSystem = balance_system(ode, check_positive_int(H, "H", maximum=MAX_H))
@@ -76,15 +117,32 @@ class BalanceProblem:
             raise VolterraError("`odd=True` needs every term odd in (y, u) (`ode.is_odd`): an even term "
                                 "creates even harmonics, so the odd ones alone cannot balance it")
         self.odd = odd
+        (self._evaluate, self._hill), self.evaluator = kernels(evaluator, self.system)
+        self.structure = self.system.structure
         self.idx = self.system.indices(odd)
         self.even = np.setdiff1d(np.arange(self.system.size), self.idx) if odd else None
         self._kept = np.ix_(self.idx, self.idx)
         self._even_block = np.ix_(self.even, self.even) if odd else None
         self._fixed = self.system.coefficients(self.values)  # the coefficients unless a parameter varies
+        nt = len(self._fixed) + 2
+        self._unit = np.zeros(nt)
+        if self.parameter in ("Omega", "Q0"):
+            self._unit[nt - 2 if self.parameter == "Omega" else nt - 1] = 1.0
 
     def coefficients(self, values: dict[str, float]) -> np.ndarray:
         """Numeric coefficients at ``values`` (cached when the continuation is in Omega or Q0)."""
         return self.system.coefficients(values) if self.parameter in self.system.names else self._fixed
+
+    def theta(self, lam: float) -> np.ndarray:
+        """The kernels' coefficient vector ``[coefficients, Omega, Q0]`` at ``lam``."""
+        Omega, Q0, values = self.at(lam)
+        return self.system.theta(self.coefficients(values), Omega, Q0)
+
+    def dtheta(self, lam: float) -> np.ndarray:
+        """``d theta / d lambda``."""
+        if self.parameter in ("Omega", "Q0"):
+            return self._unit
+        return np.append(self.system.coefficient_gradient(self.at(lam)[2], self.parameter), [0.0, 0.0])
 
     # ------------------------------------------------------------ points
     def at(self, lam: float) -> tuple[float, float, dict[str, float]]:
@@ -114,33 +172,32 @@ class BalanceProblem:
 
     def fun(self, xr: np.ndarray, lam: float):
         """``(R, J_x, dR/dlam)`` on the kept unknowns."""
-        Omega, Q0, values = self.at(lam)
-        if not Omega > 0:
+        theta = self.theta(lam)
+        if not theta[-2] > 0:
             return np.full(len(xr), np.nan), np.eye(len(xr)), np.zeros(len(xr))
-        S = self.system
-        grad = S.coefficient_gradient(values, self.parameter) if self.parameter in S.names else None
-        ev = S.evaluate(self.full(xr), Omega, Q0, self.coefficients(values), param=self.parameter, grad=grad)
+        R, J, D = self._evaluate(self.full(xr), theta, self.system.H, self.structure, True, True)
         i = self.idx
-        return ev.residual[i], ev.jacobian[self._kept], ev.dparam[i]
+        return R[i], J[self._kept], D[i] @ self.dtheta(lam)
 
     def solve(self, lam: float, x0: np.ndarray | None = None) -> tuple[np.ndarray, int, bool]:
         """Newton at fixed ``lam`` from ``x0`` (kept unknowns) or from the linear response."""
         Omega, Q0, values = self.at(lam)
         if x0 is None:
             x0 = linear_guess(self.system, Omega, Q0, self.coefficients(values))[self.idx]
+        theta, H, i = self.theta(lam), self.system.H, self.idx
 
         def f(xr):
-            R, J, _ = self.fun(xr, lam)
-            return R, J
+            R, J, _ = self._evaluate(self.full(xr), theta, H, self.structure, True, False)
+            return R[i], J[self._kept]
         return newton(f, x0)
 
     def analyse(self, xr: np.ndarray, lam: float) -> Analysis:
         """Hill exponents, multipliers and stability of the solution ``xr`` at ``lam``."""
-        Omega, Q0, values = self.at(lam)
-        S, x = self.system, self.full(xr)
-        coeffs = self.coefficients(values)
-        A = hill_matrices(S, x, Omega, Q0, coeffs)
-        ex, _ = hill_exponents(S, x, Omega, Q0, coeffs, parity=self.odd, matrices=A)
+        S, x, theta = self.system, self.full(xr), self.theta(lam)
+        Omega = theta[-2]
+        check_hill(S)
+        A = list(self._hill(x, theta, S.H, self.structure))
+        ex, _ = hill_exponents(S, x, Omega, theta[-1], theta[:-2], parity=self.odd, matrices=A)
         sign = math.nan
         if self.even is not None:  # A[0] is the balance Jacobian over every harmonic
             sign = float(np.linalg.slogdet(A[0][self._even_block])[0])
@@ -148,7 +205,5 @@ class BalanceProblem:
 
     def residual_norm(self, xr: np.ndarray, lam: float) -> float:
         """Largest residual component over every harmonic ``0..H`` (also the ones not kept)."""
-        Omega, Q0, values = self.at(lam)
-        S = self.system
-        return float(np.max(np.abs(S.evaluate(self.full(xr), Omega, Q0, self.coefficients(values),
-                                              jacobian=False).residual)))
+        R = self._evaluate(self.full(xr), self.theta(lam), self.system.H, self.structure, False, False)[0]
+        return float(np.max(np.abs(R)))

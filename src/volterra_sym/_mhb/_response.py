@@ -18,6 +18,7 @@ import numpy as np
 from ..errors import SimulationError, VolterraError
 from .._model import PolynomialODE
 from ._continuation import continuation
+from ._newton import SERIES_ORDER, series_guess
 from ._problem import BalanceProblem, real_number
 
 __all__ = ["BalancePoint", "Bifurcation", "FrequencyResponse", "harmonic_balance", "frequency_response",
@@ -35,6 +36,8 @@ class BalancePoint:
     exponents: np.ndarray  #: Floquet exponents (Hill)
     multipliers: np.ndarray  #: Floquet multipliers ``exp(exponents 2 pi / Omega)``
     residual: float  #: largest balance residual over harmonics ``0..H``
+    iterations: int = 0  #: Newton iterations from the start
+    start: str = ""  #: where Newton started (the series, the linear response, or the given ``start``)
 
     @property
     def amplitude(self) -> float:
@@ -79,6 +82,10 @@ class FrequencyResponse:
         Saddle-node folds; branch points (and symmetry-breaking points of an odd solution).
     H, odd, status
         Harmonics kept, whether only odd ones were solved for, why the continuation stopped.
+    start : str
+        How the first point was found (Newton from the Volterra series or the linear response).
+    evaluator : str
+        The kernels that computed the curve (``"numba"``, ``"numpy"`` or a generated module's name).
     """
 
     parameter: str
@@ -93,6 +100,8 @@ class FrequencyResponse:
     H: int
     odd: bool
     status: str
+    start: str
+    evaluator: str
     _problem: BalanceProblem = field(compare=False)
 
     def __len__(self) -> int:
@@ -123,15 +132,39 @@ class FrequencyResponse:
         return "\n".join(lines)
 
 
-def _point(pb: BalanceProblem, xr: np.ndarray, lam: float) -> BalancePoint:
+def _point(pb: BalanceProblem, xr: np.ndarray, lam: float, iterations: int = 0, start: str = "") -> BalancePoint:
     Omega, Q0, _ = pb.at(lam)
     an = pb.analyse(xr, lam)
     return BalancePoint(Omega, Q0, pb.system.to_complex(pb.full(xr)), an.stable, an.exponents, an.multipliers,
-                        pb.residual_norm(xr, lam))
+                        pb.residual_norm(xr, lam), iterations, start)
+
+
+def _solve_from(pb: BalanceProblem, lam: float, start: object) -> tuple[np.ndarray, int, bool, str]:
+    """Newton at ``lam`` from ``start`` (``"linear"`` or ``"series"``): ``(x, iterations, converged, how)``.
+
+    ``"series"`` starts from the Volterra series where its convergence ratio is below 1, else (and when
+    Newton fails from it) from the linear response; ``how`` says which, and why.
+    """
+    if start not in ("linear", "series"):
+        raise VolterraError(f"`start` must be 'linear' or 'series'; got {start!r}")
+    how = "linear response"
+    if start == "series":
+        Omega, Q0, values = pb.at(lam)
+        x0, ratio = series_guess(pb.system, values, Omega, Q0)
+        if ratio < 1:
+            xr, its, ok = pb.solve(lam, x0[pb.idx])
+            if ok:
+                return xr, its, ok, f"Volterra series (order {SERIES_ORDER}, convergence ratio {ratio:.3g})"
+            how = f"linear response (Newton failed from the Volterra series, convergence ratio {ratio:.3g})"
+        else:
+            how = f"linear response (the Volterra series does not converge here: convergence ratio {ratio:.3g})"
+    xr, its, ok = pb.solve(lam)
+    return xr, its, ok, how
 
 
 def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: float, *, H: int = 9,
-                     start: Sequence[complex] | None = None, odd: bool | None = None) -> BalancePoint:
+                     start: str | Sequence[complex] = "linear", odd: bool | None = None,
+                     evaluator: object = "auto") -> BalancePoint:
     """The periodic solution with harmonics ``0..H`` at one forcing point.
 
     Parameters
@@ -144,41 +177,49 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
         Forcing ``u = Q0 sin(Omega t)``, ``Omega > 0``.
     H : int
         Highest harmonic (default 9).
-    start : sequence of complex, optional
-        Initial ``c(0), c(1), ...`` (shorter is zero-padded); default the linear response.
-        Several solutions may coexist: the one found depends on the start (all of them:
-        :meth:`FrequencyResponse.solutions_at`).
+    start : {"linear", "series"} or sequence of complex, optional
+        Where Newton starts: the linear response (default, also ``None``); ``"series"``: the Volterra series
+        (order 9, every harmonic) where it converges, else the linear response
+        (:attr:`BalancePoint.start` says which and why); or initial ``c(0), c(1), ...``
+        (shorter is zero-padded). Several solutions may coexist: the one found depends on
+        the start (all of them: :meth:`FrequencyResponse.solutions_at`).
     odd : bool, optional
         Solve for the odd harmonics only; default: when every term is odd (detected).
+    evaluator : {"auto", "numba", "numpy"} or module
+        The convolution kernels: numba when installed (``"auto"``; compiled once, cached on
+        disk), numpy, or a generated balance module (``generated/balance/<name>.py``, numpy or
+        numba) of this ODE's monomials.
 
     Raises
     ------
     SimulationError
         Newton did not converge from the start.
     """
-    pb = BalanceProblem(ode, values, Omega, Q0, H, odd=odd)
-    x0 = None
-    if start is not None:
+    pb = BalanceProblem(ode, values, Omega, Q0, H, odd=odd, evaluator=evaluator)
+    if start is None or isinstance(start, str):
+        start = "linear" if start is None else start
+        xr, its, ok, how = _solve_from(pb, pb.Omega, start)
+    else:
         c = np.zeros(pb.system.H + 1, dtype=complex)
         try:
             s = np.atleast_1d(np.asarray(start, dtype=complex))
         except (TypeError, ValueError):
-            raise VolterraError(f"`start` must be complex numbers c(0), c(1), ...; got {start!r}") from None
+            raise VolterraError(f"`start` must be 'linear', 'series' or complex numbers c(0), c(1), ...; "
+                                f"got {start!r}") from None
         if s.ndim != 1 or len(s) > pb.system.H + 1 or not np.all(np.isfinite(s)):
             raise VolterraError(f"`start` must be at most H + 1 = {pb.system.H + 1} finite complex numbers")
         c[:len(s)] = s
-        x0 = pb.system.to_real(c)[pb.idx]
-    xr, its, ok = pb.solve(pb.Omega, x0)
+        (xr, its, ok), how = pb.solve(pb.Omega, pb.system.to_real(c)[pb.idx]), "given `start`"
     if not ok:
-        raise SimulationError(f"Newton did not converge at Omega = {pb.Omega:g} from the "
-                              f"{'given `start`' if start is not None else 'linear response'} ({its} iterations); "
+        raise SimulationError(f"Newton did not converge at Omega = {pb.Omega:g} from the {how} ({its} iterations); "
                               f"give another `start` or follow the curve with frequency_response")
-    return _point(pb, xr, pb.Omega)
+    return _point(pb, xr, pb.Omega, its, how)
 
 
 def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[float, float], Q0: float, *,
                        H: int = 9, step: float | None = None, max_step: float = 0.1, min_step: float = 1e-6,
-                       max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
+                       max_points: int = 5000, odd: bool | None = None, start: str = "linear",
+                       evaluator: object = "auto") -> FrequencyResponse:
     """The response curve over ``Omega`` in ``Omega_range``: every branch met, folds, stability.
 
     Starts at ``Omega_range[0]`` from the linear response (Newton) and follows the curve by
@@ -205,6 +246,10 @@ def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[f
         Largest number of continuation points.
     odd : bool, optional
         Solve for the odd harmonics only (default: when every term is odd).
+    start : {"linear", "series"}
+        Newton's start at the first point, as in :func:`harmonic_balance`.
+    evaluator : {"auto", "numba", "numpy"} or module
+        The convolution kernels, as in :func:`harmonic_balance`.
 
     Returns
     -------
@@ -219,13 +264,14 @@ def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[f
         Newton does not converge at the start of the range.
     """
     bounds = _bounds(Omega_range, "Omega_range", positive=True)
-    return _trace(BalanceProblem(ode, values, bounds[0], Q0, H, parameter="Omega", odd=odd), bounds,
-                  step, max_step, min_step, max_points)
+    return _trace(BalanceProblem(ode, values, bounds[0], Q0, H, parameter="Omega", odd=odd, evaluator=evaluator),
+                  bounds, step, max_step, min_step, max_points, start)
 
 
 def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, bounds: tuple[float, float], *,
                        Omega: float, Q0: float, H: int = 9, step: float | None = None, max_step: float = 0.1,
-                       min_step: float = 1e-6, max_points: int = 5000, odd: bool | None = None) -> FrequencyResponse:
+                       min_step: float = 1e-6, max_points: int = 5000, odd: bool | None = None,
+                       start: str = "linear", evaluator: object = "auto") -> FrequencyResponse:
     """The response curve in ``parameter`` (``"Q0"`` or a parameter name) over ``bounds``.
 
     As :func:`frequency_response`, with ``Omega`` fixed and ``parameter`` continued from
@@ -239,12 +285,12 @@ def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, boun
         With ``parameter`` naming what varies and ``values`` its values along the curve.
     """
     lo_hi = _bounds(bounds, "bounds", positive=False)
-    pb = BalanceProblem(ode, values, Omega, Q0, H, parameter=parameter, odd=odd)
+    pb = BalanceProblem(ode, values, Omega, Q0, H, parameter=parameter, odd=odd, evaluator=evaluator)
     if parameter == "Omega":
         raise VolterraError("`parameter` 'Omega': use frequency_response for a frequency curve")
     pb = BalanceProblem(ode, {**pb.values, **({parameter: lo_hi[0]} if parameter != "Q0" else {})}, Omega,
-                        lo_hi[0] if parameter == "Q0" else Q0, H, parameter=parameter, odd=odd)
-    return _trace(pb, lo_hi, step, max_step, min_step, max_points)
+                        lo_hi[0] if parameter == "Q0" else Q0, H, parameter=parameter, odd=odd, evaluator=evaluator)
+    return _trace(pb, lo_hi, step, max_step, min_step, max_points, start)
 
 
 def _bounds(rng: object, name: str, *, positive: bool) -> tuple[float, float]:
@@ -274,7 +320,7 @@ def _merge(curve) -> tuple[np.ndarray, list[int], list[tuple[int, np.ndarray]]]:
     return np.array(rows), fold_rows, others
 
 
-def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> FrequencyResponse:
+def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points, start) -> FrequencyResponse:
     if step is None:
         step = real_number(max_step, "max_step", positive=True) / 5
     step, max_step, min_step = (real_number(v, n, positive=True) for v, n in
@@ -283,9 +329,9 @@ def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> 
         raise VolterraError(f"steps must satisfy `min_step` <= `step` <= `max_step`; got {min_step}, {step}, {max_step}")
     if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 2:
         raise VolterraError(f"`max_points` must be an integer >= 2; got {max_points!r}")
-    xr, its, ok = pb.solve(bounds[0])
+    xr, its, ok, how = _solve_from(pb, bounds[0], start)
     if not ok:
-        raise SimulationError(f"Newton did not converge from the linear response at the start "
+        raise SimulationError(f"Newton did not converge from the {how} at the start "
                               f"{pb.parameter} = {bounds[0]:g}; start the range where the response is small")
     curve = continuation(pb.fun, np.append(xr, bounds[0]), bounds, step=step, min_step=min_step,
                          max_step=max_step, max_points=int(max_points))
@@ -303,4 +349,5 @@ def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points) -> 
     return FrequencyResponse(pb.parameter, Z[:, -1], coeffs, amp,
                              np.array([a.stable for a in analyses]), np.array([a.exponents for a in analyses]),
                              np.array([a.multipliers for a in analyses]), folds,
-                             tuple(sorted(branch, key=lambda b: b.index)), pb.system.H, pb.odd, curve.status, pb)
+                             tuple(sorted(branch, key=lambda b: b.index)), pb.system.H, pb.odd, curve.status,
+                             f"{how}, {its} Newton iterations", pb.evaluator, pb)

@@ -38,10 +38,10 @@ from ..errors import ModelError, SimulationError
 from .._model import S, PolynomialODE
 from ._fourier import BalanceSystem, real_jacobian
 
-__all__ = ["hill_matrices", "hill_exponents", "select_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
+__all__ = ["check_hill", "hill_matrices", "hill_exponents", "select_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
 
 
-def _check_hill(system: BalanceSystem) -> None:
+def check_hill(system: BalanceSystem) -> None:
     for mono in system.ode.monomials:
         if max(mono.y_orders, default=0) >= system.order:
             term = mono.expr(system.ode.y, system.ode.u, system.ode.t)
@@ -57,7 +57,7 @@ def hill_matrices(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float,
     Built on the two-sided harmonics ``-H..H`` and mapped to the real layout of
     :mod:`._fourier` (the operators are real, so the matrices are); ``A_0`` is the balance Jacobian.
     """
-    _check_hill(system)
+    check_hill(system)
     n, H, jm = system.order, system.H, 1j * system.m * Omega
     ops = system.operators(system.spectrum(x), Omega, Q0, coeffs)
     A = []
@@ -172,7 +172,7 @@ def floquet_multipliers(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: 
     over one period from :func:`state_at_zero`. Returns the ``n`` multipliers sorted by decreasing
     modulus.
     """
-    _check_hill(system)
+    check_hill(system)
     f, Jf, n = _variational(system.ode)
     theta = tuple(float(values[name]) for name in system.names)
 

@@ -1,11 +1,13 @@
-"""Generated multi-harmonic balance evaluators: the companion module ``<name>_balance.py``.
+"""Generated multi-harmonic balance evaluators: ``generated/balance/<name>.py`` (and ``numba/balance/``).
 
-Why a companion module and not more functions in ``generated/<name>.py``: the balance
-evaluators share nothing with the series bodies (no kernels, no harmonic programs), they take
-an extra argument (the real Fourier unknowns ``x``) and the number of harmonics ``H`` at run
-time, and the series module is large (order 21 for the joint); a separate module keeps both
-readable and lets a user copy only the balance. Both are written by the same ``make derive``
-pass from the same derivation, with the same header, so stale-module detection covers them.
+Why a module of its own, in a sub-folder, and not more functions in ``generated/<name>.py``:
+the balance evaluators share nothing with the series bodies (no kernels, no harmonic
+programs), they take another argument (the real Fourier unknowns ``x``) and the number of
+harmonics ``H`` at run time, and the series module is large (order 21 for the joint); a
+separate module keeps both readable and lets a user copy only the balance. The sub-folder keeps
+the output folder's contract (one module per derivation and back end, named after it) and its
+importable name, ``volterra_sym.generated.balance.<name>``. Both are written by the same ``make
+derive`` pass from the same derivation, with the same header, so stale modules are found the same way.
 
 What is derived (exactly, from the structure :mod:`volterra_sym._mhb._fourier` uses): the
 polynomial nonlinearities become finite Fourier convolutions, so the only system-specific data
@@ -39,19 +41,14 @@ from ._emit import template_environment
 from ._output import load_source
 from ._straight import Line, straight_line
 
-__all__ = ["BalanceContext", "SUFFIX", "balance_name", "build_balance_context", "render_balance_module",
-           "balance_texts", "compile_balance_module"]
+__all__ = ["BalanceContext", "BALANCE_FOLDERS", "build_balance_context", "render_balance_module", "balance_texts",
+           "compile_balance_module"]
 
-#: The companion module of derivation ``name`` is ``<name>` + SUFFIX``.
-SUFFIX = "_balance"
+#: Sub-folders of the output folder with the balance modules: numpy, numba.
+BALANCE_FOLDERS = ("balance", "numba/balance")
 
 _NUMPY_KERNELS = ("kernel_spectrum", "_centred", "kernel_products", "real_rows", "real_jacobian_rows",
                   "kernel_evaluate", "kernel_hill", "_binomial")
-
-
-def balance_name(der: Derivation) -> str:
-    """The companion module's name: ``<der.name>_balance``."""
-    return der.name + SUFFIX
 
 
 @dataclass(frozen=True)
@@ -115,7 +112,7 @@ def build_balance_context(der: Derivation, root: str | os.PathLike | None = None
     hill_ok = all(max(m.y_orders, default=0) < system.order for m in ode.monomials)
     return BalanceContext(
         name=der.name,
-        module=balance_name(der),
+        module=f"balance.{der.name}",
         source_file=_source_label(der, root),
         equation=ode.equation_str(),
         description=tuple(textwrap.wrap(" ".join(der.description.split()), 88)) if der.description else (),
@@ -159,18 +156,18 @@ def render_balance_module(der: Derivation, *, root: str | os.PathLike | None = N
     return text
 
 
-def balance_texts(der: Derivation, root: str | os.PathLike | None) -> dict[tuple[str, str], str]:
-    """``{(sub-folder, module name): text}`` of both back ends; empty when ``der.ode`` is not a single ODE."""
+def balance_texts(der: Derivation, root: str | os.PathLike | None) -> dict[str, str]:
+    """``{sub-folder: text}`` of both back ends (:data:`BALANCE_FOLDERS`); empty unless ``der.ode`` is one ODE."""
     if not isinstance(der.ode, PolynomialODE):
         return {}
     context = build_balance_context(der, root)
-    return {(sub, context.module): render_balance_module(der, root=root, backend=sub or "numpy", context=context)
-            for sub in ("", "numba")}
+    return {sub: render_balance_module(der, root=root, backend=backend, context=context)
+            for sub, backend in zip(BALANCE_FOLDERS, ("numpy", "numba"))}
 
 
 def compile_balance_module(obj: Derivation | PolynomialODE, *, backend: str = "numpy",
                            name: str = "oscillator") -> types.ModuleType:
-    """``der``'s balance module compiled in memory (no file): the text of ``generated/<name>_balance.py``.
+    """``der``'s balance module compiled in memory (no file): the text of ``generated/balance/<name>.py``.
 
     ``obj`` is a :class:`Derivation` or a :class:`PolynomialODE` (then a derivation named ``name``
     with the default arguments ``Omega, *params, Q0``).
@@ -180,7 +177,6 @@ def compile_balance_module(obj: Derivation | PolynomialODE, *, backend: str = "n
     if not isinstance(obj, Derivation):
         raise CodegenError(f"`obj` must be a Derivation or a PolynomialODE; got {type(obj).__name__}")
     text = render_balance_module(obj, backend=backend)
-    module = balance_name(obj)
-    return load_source(text, module, f"<volterra_sym.generated {module} ({backend}, in memory)>",
+    return load_source(text, f"balance.{obj.name}", f"<volterra_sym.generated.balance {obj.name} ({backend}, in memory)>",
                        f"in-memory balance module for {obj.name}")
 

@@ -8,7 +8,9 @@ files not starting with ``_``, in sorted order) through four steps:
    included, is reported with the file's path;
 2. **render** -- every back end's text: ``<out>/<name>.py`` (numpy,
    :func:`~volterra_sym.codegen._emit.render_module`) and ``<out>/numba/<name>.py``
-   (:func:`~volterra_sym.codegen._numba_backend.render_numba_module`);
+   (:func:`~volterra_sym.codegen._numba_backend.render_numba_module`), and the
+   multi-harmonic balance modules ``<out>/balance/<name>.py`` and
+   ``<out>/numba/balance/<name>.py`` (:mod:`~volterra_sym.codegen._balance`);
 3. **verify** -- each text is compiled and executed in a throwaway module object (the
    numba one only compiled when numba is not installed): a module that does not import
    is never written;
@@ -40,7 +42,7 @@ from typing import IO, Callable, Iterable, Sequence
 
 from .._derivation import Derivation
 from ..errors import CodegenError, VolterraError
-from ._balance import SUFFIX as BALANCE_SUFFIX, balance_texts
+from ._balance import BALANCE_FOLDERS, balance_texts
 from ._context import build_context
 from ._emit import render_module, write_atomic
 from ._numba_backend import render_numba_module
@@ -120,23 +122,22 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
 
 
-def _render(der: Derivation, root: Path) -> dict[tuple[str, str], str]:
-    """Every module text for ``der`` keyed by (sub-folder, module name): each back end's module
-    (sub-folder "" for numpy), from one context, and its companion balance modules."""
+def _render(der: Derivation, root: Path) -> dict[str, str]:
+    """Every module text for ``der``, keyed by sub-folder ("" for numpy): each back end's, from one
+    context, and the balance modules (sub-folders :data:`BALANCE_FOLDERS`)."""
     context = build_context(der, root=root)
-    texts = {(sub, der.name): render(der, root=root, context=context) for sub, render in _BACKENDS}
-    return {**texts, **balance_texts(der, root)}
+    return {**{sub: render(der, root=root, context=context) for sub, render in _BACKENDS}, **balance_texts(der, root)}
 
 
-def _verify(der: Derivation, texts: dict[tuple[str, str], str]) -> None:
+def _verify(der: Derivation, texts: dict[str, str]) -> None:
     """Compile and execute each text in a throwaway module; CodegenError if one fails."""
     numba_installed = importlib.util.find_spec("numba") is not None
-    for (sub, stem), text in texts.items():
+    for sub, text in texts.items():
         backend = sub or "numpy"
-        filename = f"<generated {backend} module {stem} (import check)>"
+        filename = f"<generated {backend} module {der.name} (import check)>"
         try:
             code = compile(text, filename, "exec")
-            if sub != "numba" or numba_installed:
+            if not sub.startswith("numba") or numba_installed:
                 exec(code, types.ModuleType(der.name).__dict__)
         except KeyboardInterrupt:
             raise
@@ -144,7 +145,7 @@ def _verify(der: Derivation, texts: dict[tuple[str, str], str]) -> None:
             lines = [fr.lineno for fr in traceback.extract_tb(exc.__traceback__) if fr.filename == filename]
             where = f" at line {lines[-1]}" if lines else ""
             raise CodegenError(
-                f"the generated {backend} module {stem!r} of {der.path} does not import{where} "
+                f"the generated {backend} module {der.name!r} of {der.path} does not import{where} "
                 f"({_describe(exc)}); nothing was written for it"
             ) from None
 
@@ -154,14 +155,14 @@ def _target(out: Path, sub: str, name: str) -> Path:
     return (out / sub if sub else out) / f"{name}.py"
 
 
-def _write_all(der: Derivation, out: Path, texts: dict[tuple[str, str], str]) -> Path:
+def _write_all(der: Derivation, out: Path, texts: dict[str, str]) -> Path:
     """Write every module of ``der`` or none; return the numpy module's path."""
     done: list[tuple[Path, bytes | None]] = []
     try:
-        for (sub, stem), text in texts.items():
-            target = _target(out, sub, stem)
+        for sub, text in texts.items():
+            target = _target(out, sub, der.name)
             old = target.read_bytes() if target.is_file() else None
-            write_atomic(target.parent, stem, text)
+            write_atomic(target.parent, der.name, text)
             done.append((target, old))
     except BaseException as exc:
         left = _roll_back(done)
@@ -202,7 +203,7 @@ def _source_of(module: Path, root: Path) -> tuple[Path, str] | None:
     return (root / label).resolve(), label
 
 
-def _stale(out: Path, given: Sequence[Path], produced: set[str], loaded: dict[Path, str]) -> list[tuple[Path, str]]:
+def _stale(out: Path, given: Sequence[Path], produced: dict[str, Path], loaded: dict[Path, str]) -> list[tuple[Path, str]]:
     """Modules in ``out`` (and its back-end folders) that this run is responsible for and
     that no derivation generates any more, each with the reason.
 
@@ -215,7 +216,7 @@ def _stale(out: Path, given: Sequence[Path], produced: set[str], loaded: dict[Pa
     folders = [p.resolve() for p in given if p.is_dir()]
     files = {p.resolve() for p in given if not p.is_dir()}
     stale = []
-    for folder in (out / sub if sub else out for sub, _ in _BACKENDS):
+    for folder in (out / sub if sub else out for sub in (*(sub for sub, _ in _BACKENDS), *BALANCE_FOLDERS)):
         for module in sorted(folder.glob("*.py")) if folder.is_dir() else ():
             source = _source_of(module, root)
             if module.stem in produced or source is None:
@@ -227,18 +228,18 @@ def _stale(out: Path, given: Sequence[Path], produced: set[str], loaded: dict[Pa
                 stale.append((module, f"its derivation {label} no longer exists"))
             elif path.name.startswith("_"):
                 stale.append((module, f"{label} is no longer a derivation file (leading _)"))
-            elif path in loaded and module.stem not in (loaded[path], loaded[path] + BALANCE_SUFFIX):
+            elif path in loaded and loaded[path] != module.stem:
                 stale.append((module, f"{label} now generates {loaded[path]!r}"))
     return stale
 
 
-def _compare(out: Path, outputs: dict[str, dict[tuple[str, str], str]], stale: list[tuple[Path, str]],
-             stdout: IO[str]) -> bool:
+def _compare(out: Path, outputs: dict[str, dict[str, str]], stale: list[tuple[Path, str]], stdout: IO[str]) -> bool:
     """Print a unified diff of each rendered text against ``out``; whether anything differs."""
     differs = False
-    for sub, _ in _BACKENDS:
-        for (_, stem), new in sorted(item for texts in outputs.values() for item in texts.items() if item[0][0] == sub):
-            target = _target(out, sub, stem)
+    for sub in (*(sub for sub, _ in _BACKENDS), *BALANCE_FOLDERS):
+        for name in sorted(name for name in outputs if sub in outputs[name]):
+            new = outputs[name][sub]
+            target = _target(out, sub, name)
             old = target.read_text(encoding="utf-8") if target.exists() else ""
             if new != old:
                 differs = True
@@ -270,19 +271,14 @@ def _remove(stale: list[tuple[Path, str]], stdout: IO[str], stderr: IO[str]) -> 
     return removed
 
 
-def _derive_one(f: Path, root: Path, produced: dict[str, Path], loaded: dict[Path, str]) -> tuple[Derivation, dict]:
-    """Load, render and verify one derivation file (recording the names of its modules)."""
+def _derive_one(f: Path, root: Path, produced: dict[str, Path], loaded: dict[Path, str]) -> tuple[Derivation, dict[str, str]]:
+    """Load, render and verify one derivation file (recording its name)."""
     der = _execute(f)
     loaded[f.resolve()] = der.name
     if der.name in produced:
         raise CodegenError(f"derivation name {der.name!r} is already used by {produced[der.name]}")
     produced[der.name] = f
     texts = _render(der, root)
-    for stem in sorted({stem for _, stem in texts} - {der.name}):
-        if stem in produced:
-            raise CodegenError(f"derivation {der.name!r} would write the module {stem!r}, already written for "
-                               f"{produced[stem]}; rename the derivation")
-        produced[stem] = f
     _verify(der, texts)
     return der, texts
 
@@ -338,7 +334,7 @@ def derive(
     failed = 0
     produced: dict[str, Path] = {}
     loaded: dict[Path, str] = {}
-    outputs: dict[str, dict[tuple[str, str], str]] = {}
+    outputs: dict[str, dict[str, str]] = {}
     for f in files:
         t0 = time.perf_counter()
         try:
@@ -352,7 +348,7 @@ def derive(
         except BaseException as exc:  # report (SystemExit included) and go on with the other files
             failed += 1
             print(f"{f}: {_describe(exc)}", file=stderr)
-    stale = _stale(out, given, set(produced), loaded)
+    stale = _stale(out, given, produced, loaded)
     if check:
         current = not _compare(out, outputs, stale, stdout)
         if not current:
