@@ -58,7 +58,10 @@ class Curve:
 
 def _bordered(fun: Problem, z: np.ndarray, t: np.ndarray):
     R, Jx, Jl = fun(z[:-1], z[-1])
-    return R, np.vstack([np.column_stack([Jx, Jl]), t[None, :]])
+    n = len(R)
+    M = np.empty((n + 1, n + 1))
+    M[:n, :n], M[:n, n], M[n] = Jx, Jl, t
+    return R, M
 
 
 def _tangent(fun: Problem, z: np.ndarray, t_prev: np.ndarray, M: np.ndarray | None = None) -> tuple[np.ndarray, float]:
@@ -95,7 +98,7 @@ def _correct(fun: Problem, z_pred: np.ndarray, t: np.ndarray, tol: float, max_it
         except np.linalg.LinAlgError:
             return None, it, None
         z = z + dz
-        step, bound = np.linalg.norm(dz, np.inf), tol * (1 + np.linalg.norm(z, np.inf))
+        step, bound = np.abs(dz).max(), tol * (1 + np.abs(z).max())
         if step <= bound or (it > 1 and step < 1e-3 * prev and step**3 <= bound * prev**2):
             return z, it, M
         prev = step

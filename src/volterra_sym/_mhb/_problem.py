@@ -126,8 +126,11 @@ class BalanceProblem:
         self._fixed = self.system.coefficients(self.values)  # the coefficients unless a parameter varies
         nt = len(self._fixed) + 2
         self._unit = np.zeros(nt)
-        if self.parameter in ("Omega", "Q0"):
-            self._unit[nt - 2 if self.parameter == "Omega" else nt - 1] = 1.0
+        #: the entry of theta that is the continuation parameter (Omega, Q0), else None
+        self._column = {"Omega": nt - 2, "Q0": nt - 1}.get(self.parameter)
+        if self._column is not None:
+            self._unit[self._column] = 1.0
+        self._base = self.system.theta(self._fixed, self.Omega, self.Q0)
 
     def coefficients(self, values: dict[str, float]) -> np.ndarray:
         """Numeric coefficients at ``values`` (cached when the continuation is in Omega or Q0)."""
@@ -135,6 +138,10 @@ class BalanceProblem:
 
     def theta(self, lam: float) -> np.ndarray:
         """The kernels' coefficient vector ``[coefficients, Omega, Q0]`` at ``lam``."""
+        if self._column is not None:
+            theta = self._base.copy()
+            theta[self._column] = lam
+            return theta
         Omega, Q0, values = self.at(lam)
         return self.system.theta(self.coefficients(values), Omega, Q0)
 
@@ -166,6 +173,8 @@ class BalanceProblem:
 
     def full(self, xr: np.ndarray) -> np.ndarray:
         """The real layout of every harmonic from the kept unknowns."""
+        if not self.odd:
+            return np.ascontiguousarray(xr, dtype=float)
         x = np.zeros(self.system.size)
         x[self.idx] = xr
         return x
@@ -177,7 +186,8 @@ class BalanceProblem:
             return np.full(len(xr), np.nan), np.eye(len(xr)), np.zeros(len(xr))
         R, J, D = self._evaluate(self.full(xr), theta, self.system.H, self.structure, True, True)
         i = self.idx
-        return R[i], J[self._kept], D[i] @ self.dtheta(lam)
+        dR = D[i, self._column] if self._column is not None else D[i] @ self.dtheta(lam)
+        return R[i], J[self._kept], dR
 
     def solve(self, lam: float, x0: np.ndarray | None = None) -> tuple[np.ndarray, int, bool]:
         """Newton at fixed ``lam`` from ``x0`` (kept unknowns) or from the linear response."""
