@@ -1,9 +1,12 @@
 """Multi-harmonic balance: exact Fourier-convolution residuals, continuation and Hill stability.
 
-Modules, one idea each: :mod:`._fourier` (the exact residual and Jacobian of a polynomial ODE),
-:mod:`._newton` (Newton from the linear response), :mod:`._continuation` (pseudo-arclength
-continuation, folds and branch points), :mod:`._stability` (Hill's method and the Floquet
-cross-check), :mod:`._problem` (one validated problem), :mod:`._response` (entry points and results).
+Modules, one idea each: :mod:`._fourier` (the exact residual and Jacobian of a polynomial ODE, the
+reference implementation and the source of the structure arrays), :mod:`._kernel` and :mod:`._loops`
+(the same numbers from flat arrays for any ``H``, numpy and numba: the code the generated balance
+modules ``generated/balance/<name>.py`` contain and the solver runs), :mod:`._newton` (Newton from
+the linear response or the Volterra series), :mod:`._continuation` (pseudo-arclength continuation,
+folds and branch points), :mod:`._stability` (Hill's method and the Floquet cross-check),
+:mod:`._problem` (one validated problem and its evaluator), :mod:`._response` (entry points and results).
 """
 
 from ._fourier import BalanceSystem, balance_system

@@ -1,10 +1,11 @@
 """Public entry points: one balance solution, and whole response curves with stability.
 
-:func:`harmonic_balance` solves at one point (Newton from the linear response or a given
-start); :func:`frequency_response` follows the response over a frequency range and
+:func:`harmonic_balance` solves at one point (Newton from the linear response, the Volterra
+series where it converges, or a given start); :func:`frequency_response` follows the response over a frequency range and
 :func:`parameter_response` over any parameter (``Q0`` or a parameter of the ODE), by
 pseudo-arclength continuation (:mod:`._continuation`), every point classified by Hill's method
-(:mod:`._stability`). Conventions: ``u = Q0 sin(Omega t)``, ``y = sum_m c(m) e^{j m Omega t}``,
+(:mod:`._stability`). The numbers come from the generated kernels (``evaluator``: numba when
+installed, numpy, or a generated balance module, :func:`._problem.kernels`). Conventions: ``u = Q0 sin(Omega t)``, ``y = sum_m c(m) e^{j m Omega t}``,
 the amplitude of the first harmonic is ``2 |c(1)|``.
 """
 
