@@ -227,6 +227,7 @@ def test_in_memory_module_for_an_ode_matches_the_library():
     (lambda m, x: m.balance_jacobian(x, 1.2, 1.0, np.inf, 1.0, 0.3, H=3), r"`zeta` must be finite"),
     (lambda m, x: m.balance_derivative(x, 1.2, 1.0, 0.1, 1.0, 0.3, H=3, wrt="b"), r"`wrt` must be one of"),
     (lambda m, x: m.evaluate_theta(x, [1.0, 2.0], H=3), r"`theta` must have shape \(7,\)"),
+    (lambda m, x: m.balance_derivative(x, 0.0, 1.0, 0.1, 1.0, 0.3, H=3, wrt="k"), r"Omega = theta\[-2\] must be > 0"),
     (lambda m, x: m.balance_coefficients(1.2, 1.0, 0.1, True, 0.3), r"`a` must be a real number"),
 ])
 def test_bad_arguments_name_the_argument(call, match):

@@ -384,6 +384,8 @@ def evaluate_theta(x, theta, *, H, jacobian=True, dtheta=True):
     H = _harmonics(H)
     x = _vector("x", x, 2 * H + 1, "the real Fourier unknowns of harmonics 0..H")
     theta = _vector("theta", theta, 8, "the coefficients THETA_NAMES")
+    if dtheta and not theta[-2] > 0:
+        raise ArgumentError(f"the forcing frequency Omega = theta[-2] must be > 0 for dR/dtheta; got {theta[-2]}")
     return loop_evaluate(x, theta, H, STRUCTURE, bool(jacobian), bool(dtheta))
 
 
