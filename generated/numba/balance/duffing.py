@@ -278,13 +278,9 @@ def loop_real_rows(R, H, out):
 
 
 @_nb.njit(cache=False)
-def loop_evaluate(x, theta, H, structure, jacobian, dtheta):
-    """``(R, J, D)`` of :func:`._kernel.kernel_evaluate`, by loops."""
-    nL, nB, y_ptr, y_ord, u_ptr, u_ord = structure
-    N, J, nt = 2 * H + 1, len(y_ptr) - 1, len(theta)
-    Omega, Q0 = theta[-2], theta[-1]
-    Y, s, unit = loop_setup(x, theta, H)
-    P, G = loop_products(Y, s, unit, theta, H, structure, jacobian)
+def loop_linear(s, theta, nL, nB):
+    """``L(s)``, ``B(s)``, ``s L'(s)`` and ``s B'(s)`` at each ``s``."""
+    N = len(s)
     Lv = np.zeros(N, dtype=np.complex128)
     Bv = np.zeros(N, dtype=np.complex128)
     dL = np.zeros(N, dtype=np.complex128)
@@ -296,10 +292,57 @@ def loop_evaluate(x, theta, H, structure, jacobian, dtheta):
         for i in range(nB):
             Bv[m] += theta[nL + i] * s[m] ** i
             dB[m] += theta[nL + i] * i * s[m] ** i
+    return Lv, Bv, dL, dB
+
+
+@_nb.njit(cache=False)
+def loop_dtheta(Y, s, unit, P, Bv, dL, dB, theta, H, structure):
+    """``dR/dtheta`` of :func:`._kernel.kernel_evaluate` (real layout), shape ``(2H + 1, len(theta))``."""
+    nL, nB, y_ptr, y_ord, u_ptr, u_ord = structure
+    N, nt = 2 * H + 1, len(theta)
+    Q0 = theta[-1]
+    Dr = np.empty((N, nt))
+    col = np.empty(N)
+    Dom = dL * Y - Q0 * dB * unit
+    DQ = -Bv * unit
+    for i in range(nL):
+        loop_real_rows(s**i * Y, H, col)
+        Dr[:, i] = col
+    for i in range(nB):
+        loop_real_rows(-Q0 * s**i * unit, H, col)
+        Dr[:, nL + i] = col
+    for j in range(len(y_ptr) - 1):
+        nu = u_ptr[j + 1] - u_ptr[j]
+        deg = 0
+        for k in range(y_ptr[j], y_ptr[j + 1]):
+            deg += y_ord[k]
+        for k in range(u_ptr[j], u_ptr[j + 1]):
+            deg += u_ord[k]
+        c = theta[nL + nB + j]
+        loop_real_rows(Q0**nu * P[j], H, col)
+        Dr[:, nL + nB + j] = col
+        Dom += (c * Q0**nu * deg) * P[j]
+        if nu > 0:
+            DQ += (c * nu * Q0 ** (nu - 1)) * P[j]
+    loop_real_rows(Dom / theta[-2], H, col)
+    Dr[:, nt - 2] = col
+    loop_real_rows(DQ, H, col)
+    Dr[:, nt - 1] = col
+    return Dr
+
+
+@_nb.njit(cache=False)
+def loop_evaluate(x, theta, H, structure, jacobian, dtheta):
+    """``(R, J, D)`` of :func:`._kernel.kernel_evaluate`, by loops."""
+    nL, nB, y_ptr, y_ord, u_ptr, u_ord = structure
+    N, J = 2 * H + 1, len(y_ptr) - 1
+    Q0 = theta[-1]
+    Y, s, unit = loop_setup(x, theta, H)
+    P, G = loop_products(Y, s, unit, theta, H, structure, jacobian)
+    Lv, Bv, dL, dB = loop_linear(s, theta, nL, nB)
     R = Lv * Y - Q0 * Bv * unit
     for j in range(J):
-        nu = u_ptr[j + 1] - u_ptr[j]
-        R += theta[nL + nB + j] * Q0**nu * P[j]
+        R += theta[nL + nB + j] * Q0 ** (u_ptr[j + 1] - u_ptr[j]) * P[j]
     Rr = np.empty(N)
     loop_real_rows(R, H, Rr)
     Jr = np.empty((N if jacobian else 0, N))
@@ -313,35 +356,9 @@ def loop_evaluate(x, theta, H, structure, jacobian, dtheta):
                 for m in range(N):
                     Jc[m, n] += G[d, m, n] * sd
         loop_real_jacobian(Jc, H, Jr)
-    Dr = np.empty((N if dtheta else 0, nt))
     if dtheta:
-        col = np.empty(N)
-        Dom = dL * Y - Q0 * dB * unit
-        DQ = -Bv * unit
-        for i in range(nL):
-            loop_real_rows(s**i * Y, H, col)
-            Dr[:, i] = col
-        for i in range(nB):
-            loop_real_rows(-Q0 * s**i * unit, H, col)
-            Dr[:, nL + i] = col
-        for j in range(J):
-            nu = u_ptr[j + 1] - u_ptr[j]
-            deg = 0
-            for k in range(y_ptr[j], y_ptr[j + 1]):
-                deg += y_ord[k]
-            for k in range(u_ptr[j], u_ptr[j + 1]):
-                deg += u_ord[k]
-            c = theta[nL + nB + j]
-            loop_real_rows(Q0**nu * P[j], H, col)
-            Dr[:, nL + nB + j] = col
-            Dom += (c * Q0**nu * deg) * P[j]
-            if nu > 0:
-                DQ += (c * nu * Q0 ** (nu - 1)) * P[j]
-        loop_real_rows(Dom / Omega, H, col)
-        Dr[:, nt - 2] = col
-        loop_real_rows(DQ, H, col)
-        Dr[:, nt - 1] = col
-    return Rr, Jr, Dr
+        return Rr, Jr, loop_dtheta(Y, s, unit, P, Bv, dL, dB, theta, H, structure)
+    return Rr, Jr, np.empty((0, len(theta)))
 
 
 @_nb.njit(cache=False)
