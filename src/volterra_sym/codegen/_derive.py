@@ -8,7 +8,9 @@ files not starting with ``_``, in sorted order) through four steps:
    included, is reported with the file's path;
 2. **render** -- every back end's text: ``<out>/<name>.py`` (numpy,
    :func:`~volterra_sym.codegen._emit.render_module`) and ``<out>/numba/<name>.py``
-   (:func:`~volterra_sym.codegen._numba_backend.render_numba_module`);
+   (:func:`~volterra_sym.codegen._numba_backend.render_numba_module`), and the
+   multi-harmonic balance modules ``<out>/balance/<name>.py`` and
+   ``<out>/numba/balance/<name>.py`` (:mod:`~volterra_sym.codegen._balance`);
 3. **verify** -- each text is compiled and executed in a throwaway module object (the
    numba one only compiled when numba is not installed): a module that does not import
    is never written;
@@ -40,6 +42,7 @@ from typing import IO, Callable, Iterable, Sequence
 
 from .._derivation import Derivation
 from ..errors import CodegenError, VolterraError
+from ._balance import BALANCE_FOLDERS, balance_texts
 from ._context import build_context
 from ._emit import render_module, write_atomic
 from ._numba_backend import render_numba_module
@@ -120,9 +123,10 @@ def _describe(exc: BaseException) -> str:
 
 
 def _render(der: Derivation, root: Path) -> dict[str, str]:
-    """Every back end's module text for ``der``, keyed by sub-folder ("" for numpy), from one context."""
+    """Every module text for ``der``, keyed by sub-folder ("" for numpy): each back end's, from one
+    context, and the balance modules (sub-folders :data:`BALANCE_FOLDERS`)."""
     context = build_context(der, root=root)
-    return {sub: render(der, root=root, context=context) for sub, render in _BACKENDS}
+    return {**{sub: render(der, root=root, context=context) for sub, render in _BACKENDS}, **balance_texts(der, root)}
 
 
 def _verify(der: Derivation, texts: dict[str, str]) -> None:
@@ -133,7 +137,7 @@ def _verify(der: Derivation, texts: dict[str, str]) -> None:
         filename = f"<generated {backend} module {der.name} (import check)>"
         try:
             code = compile(text, filename, "exec")
-            if sub != "numba" or numba_installed:
+            if not sub.startswith("numba") or numba_installed:
                 exec(code, types.ModuleType(der.name).__dict__)
         except KeyboardInterrupt:
             raise
@@ -212,7 +216,7 @@ def _stale(out: Path, given: Sequence[Path], produced: dict[str, Path], loaded: 
     folders = [p.resolve() for p in given if p.is_dir()]
     files = {p.resolve() for p in given if not p.is_dir()}
     stale = []
-    for folder in (out / sub if sub else out for sub, _ in _BACKENDS):
+    for folder in (out / sub if sub else out for sub in (*(sub for sub, _ in _BACKENDS), *BALANCE_FOLDERS)):
         for module in sorted(folder.glob("*.py")) if folder.is_dir() else ():
             source = _source_of(module, root)
             if module.stem in produced or source is None:
@@ -232,8 +236,8 @@ def _stale(out: Path, given: Sequence[Path], produced: dict[str, Path], loaded: 
 def _compare(out: Path, outputs: dict[str, dict[str, str]], stale: list[tuple[Path, str]], stdout: IO[str]) -> bool:
     """Print a unified diff of each rendered text against ``out``; whether anything differs."""
     differs = False
-    for sub, _ in _BACKENDS:
-        for name in sorted(outputs):
+    for sub in (*(sub for sub, _ in _BACKENDS), *BALANCE_FOLDERS):
+        for name in sorted(name for name in outputs if sub in outputs[name]):
             new = outputs[name][sub]
             target = _target(out, sub, name)
             old = target.read_text(encoding="utf-8") if target.exists() else ""
