@@ -10,7 +10,7 @@ the harmonics 0..3 of both outputs.
 import sympy as sp
 
 from volterra_sym import Derivation
-from volterra_sym._system import PolynomialSystem
+from volterra_sym import PolynomialSystem
 
 t = sp.Symbol("t")
 y1, y2, u = (sp.Function(n)(t) for n in ("y1", "y2", "u"))

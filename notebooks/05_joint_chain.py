@@ -39,7 +39,6 @@ from matplotlib.colors import LogNorm
 
 sys.path.insert(0, str(Path.cwd().parent))  # the repository root, where paper/ lives
 
-from volterra_sym._simulate_system import model_equations
 from volterra_sym.generated import joint_chain
 
 from paper import joint
@@ -72,9 +71,9 @@ for n in (2, 3):
 # %%
 chain2 = model.duffing_system(2)
 print(chain2.summary())
-taylor = model_equations(model.taylor_system(2, 3))
+taylor = model.taylor_system(2, 3).polynomial_equations
 subs = model.polynomial_substitutions(2, 3)
-assert all(sp.simplify(a - b.subs(subs)) == 0 for a, b in zip(taylor, model_equations(chain2)))
+assert all(sp.simplify(a - b.subs(subs)) == 0 for a, b in zip(taylor, chain2.polynomial_equations))
 print("taylor=3 expansion of the exact chain == Duffing-like chain at the paper's k(F), a(F)")
 
 # %% [markdown]

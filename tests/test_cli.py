@@ -288,7 +288,7 @@ def test_other_derivations_in_out_are_left_alone(project, capsys):
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(Path, "unlink", unlink)
         assert derive([b], out, stdout=stream) == 0
-    assert sorted(order) == [("before.py", True), ("before.py", True), ("other.py", True), ("other.py", True)]
+    assert sorted(order) == [("before.py", True)] * 4 + [("other.py", True)] * 4  # numpy, numba and both balance modules
     assert f"removing {out / 'numba' / 'other.py'}: no derivation generates it" in stream.getvalue()
     assert {p.stem for p in out.glob("*.py")} == {"good", "after"} == {p.stem for p in (out / "numba").glob("*.py")}
 

@@ -15,7 +15,6 @@ import sympy as sp
 from numpy.testing import assert_allclose
 
 from volterra_sym import PolynomialODE
-from volterra_sym._simulate_system import model_equations
 from volterra_sym.errors import ModelError, OrderError, SimulationError, VolterraError
 
 from paper import duffing_model, joint
@@ -45,8 +44,8 @@ def test_mass_matrix_is_the_rods_kinetic_energy():
 def test_taylor_model_equals_the_exact_torque_expansion():
     """The library's ``taylor=3`` expansion of the exact chain is the Duffing-like chain at the paper's k(F), a(F)."""
     subs = model.polynomial_substitutions(2, 3)
-    taylor = model_equations(model.taylor_system(2, 3))
-    duffing = [e.subs(subs) for e in model_equations(model.duffing_system(2))]
+    taylor = model.taylor_system(2, 3).polynomial_equations
+    duffing = [e.subs(subs) for e in model.duffing_system(2).polynomial_equations]
     assert [sp.simplify(a - b) for a, b in zip(taylor, duffing)] == [0, 0]
     # the derivation's substitutions (in r, d) are the same coefficients
     geo = {joint.EPS: joint.D - joint.R, joint.RD: joint.R * joint.D}

@@ -101,7 +101,9 @@ def test_recursion_equals_brute_force_over_all_tone_tuples(name, K):
 
 
 def _derivation_cases():
-    return sorted(p.name for p in DERIVATIONS.glob("*.py") if not p.name.startswith("_"))
+    """The single-equation derivations (systems have their own multi-tone path, tests/test_system_tones.py)."""
+    names = sorted(p.name for p in DERIVATIONS.glob("*.py") if not p.name.startswith("_"))
+    return [n for n in names if isinstance(load_derivation(DERIVATIONS / n).ode, PolynomialODE)]
 
 
 @pytest.mark.parametrize("filename", _derivation_cases())

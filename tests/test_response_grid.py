@@ -11,7 +11,7 @@ import sympy as sp
 from numpy.testing import assert_allclose, assert_array_equal
 
 import volterra_sym as vs
-from volterra_sym._mhb._grid import response_grid
+from volterra_sym import response_grid
 from volterra_sym.errors import VolterraError
 
 t = sp.Symbol("t")

@@ -4,7 +4,7 @@
 :func:`paper.chain.model.exact_equations` at numbers (the same small-angle inertia and fluid
 damping; only the torque is exact), in scalar ``math`` so that the integrator's many small
 calls stay cheap, and picklable so that :func:`volterra_sym.sweep` ships it to worker
-processes. :func:`simulate_point` runs :func:`volterra_sym._simulate.simulate_system` (the
+processes. :func:`simulate_point` runs :func:`volterra_sym.simulate_system` (the
 library's converged steady state: DOP853 at ``rtol = 1e-10``, the first harmonics by
 projection over whole periods) once per joint, with that joint's angle first in the state
 (the entry point reports the state's first component).
@@ -18,7 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
-from volterra_sym._simulate import simulate_system
+from volterra_sym import simulate_system
 from volterra_sym.errors import SimulationError
 
 from paper import joint
@@ -148,7 +148,7 @@ def simulate_point(point: tuple[tuple[float, ...], float, float], params: joint.
     """Converged steady state of the exact chain at ``point = (F, Omega, Q0)`` (``F``: one tension per joint).
 
     Module level, so a sweep can ship it: ``sweep(simulate_point, points)``. ``inertia`` as in
-    :class:`ExactChain`; ``options`` go to :func:`volterra_sym._simulate.simulate_system`
+    :class:`ExactChain`; ``options`` go to :func:`volterra_sym.simulate_system`
     (``rtol``, ``periodic_tol``, ...).
     """
     F, Omega, Q0 = point

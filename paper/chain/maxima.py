@@ -19,8 +19,9 @@ from typing import Callable
 
 import numpy as np
 
-from volterra_sym._validation import check_positive_int
 from volterra_sym.errors import VolterraError
+
+from paper.chain.model import check_positive_int
 
 __all__ = ["LineOfMaxima", "line_of_maxima"]
 

@@ -45,12 +45,18 @@ from functools import lru_cache
 
 import sympy as sp
 
-from volterra_sym import PolynomialODE
-from volterra_sym._system import PolynomialSystem
-from volterra_sym._validation import check_positive_int
-from volterra_sym.errors import ModelError
+from volterra_sym import PolynomialODE, PolynomialSystem
+from volterra_sym.errors import ModelError, VolterraError
 
 from paper import joint
+
+
+def check_positive_int(value: object, name: str, *, error: type[VolterraError] = VolterraError,
+                       what: str = "a positive integer") -> int:
+    """``value`` as an ``int >= 1``, or ``error`` naming ``name`` (the chain's argument checks)."""
+    if isinstance(value, bool) or not hasattr(value, "__index__") or int(value.__index__()) < 1:
+        raise error(f"`{name}` must be {what}; got {value!r}")
+    return int(value.__index__())
 
 __all__ = ["T", "GAMMA", "ZETA", "ROD", "angles", "tensions", "coefficient_symbols", "duffing_symbols",
            "absolute_mass_matrix", "angle_map", "mass_matrix", "damping_matrix", "forcing_vector", "exact_equations",

@@ -25,14 +25,13 @@ from typing import Sequence
 
 import numpy as np
 
-from volterra_sym import OMEGA, Q0, convergence_ratio
-from volterra_sym._system_harmonics import system_harmonic_program
-from volterra_sym._validation import check_positive_int
+from volterra_sym import OMEGA, Q0, convergence_ratio, system_harmonic_program
 from volterra_sym.errors import ModelError, OrderError
 from volterra_sym.generated import joint_chain
 
 from paper import joint
 from paper.chain import model
+from paper.chain.model import check_positive_int
 
 __all__ = ["DEFAULT_ORDER", "program", "orders", "amplitude", "convergence", "amplitude_and_convergence",
            "taylor_orders"]

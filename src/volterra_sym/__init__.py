@@ -34,7 +34,15 @@ from ._progress import set_progress
 from .errors import CodegenError, ModelError, NonPolynomialError, OrderError, VolterraError
 from ._indicator import convergence_ratio
 from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
-from ._mhb import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
+from ._mhb import (
+    BalancePoint,
+    Bifurcation,
+    FrequencyResponse,
+    frequency_response,
+    harmonic_balance,
+    parameter_response,
+    response_grid,
+)
 from ._model import Monomial, PolynomialODE, s_symbols
 from ._probing import H, KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
 from ._multitone import MultitoneSeries, multitone_lines, multitone_program, multitone_series, multitone_value
@@ -50,6 +58,7 @@ from ._system_harmonics import (
     system_harmonic_series,
     system_harmonic_value,
 )
+from ._system_tones import system_multitone_lines, system_multitone_value, system_periodic_response
 from ._system_probing import SystemKernelRelation, system_kernel, system_kernel_relation, system_kernel_value
 from ._sweep import SweepResult, grid, sweep
 
@@ -62,6 +71,7 @@ __all__ = [
     "harmonic_balance",
     "frequency_response",
     "parameter_response",
+    "response_grid",
     "FrequencyResponse",
     "BalancePoint",
     "Bifurcation",
@@ -104,6 +114,9 @@ __all__ = [
     "system_harmonic_program",
     "system_harmonic_series",
     "system_harmonic_value",
+    "system_multitone_lines",
+    "system_multitone_value",
+    "system_periodic_response",
     "MultitoneSeries",
     "multitone_lines",
     "multitone_program",

@@ -48,7 +48,7 @@ from ._probing import H, _param_env, check_ode, check_order, kernel
 from ._program import Program
 from ._progress import progress_iter
 from ._symbols import inverse_symbol
-from ._validation import check_int
+from ._validation import check_int, real_array
 
 __all__ = [
     "OMEGA",
@@ -153,15 +153,6 @@ def harmonic_program(
     return prog
 
 
-def _real_array(value: object, name: str, what: str) -> np.ndarray:
-    """``value`` as a float array, or a :class:`VolterraError` naming ``name``."""
-    arr = np.asarray(value)
-    if arr.dtype.kind not in "biuf":
-        kind = "complex" if arr.dtype.kind == "c" else type(value).__name__
-        raise VolterraError(f"`{name}` must be real ({what}); got a {kind} value {value!r:.60}")
-    return arr.astype(float)
-
-
 def equilibrium(ode: PolynomialODE) -> sp.Expr:
     """The equilibrium the series is taken about (``ode.equilibrium``, 0 when it has none)."""
     return sp.sympify(getattr(ode, "equilibrium", 0))
@@ -196,8 +187,8 @@ def harmonic_value(
     ode = check_ode(ode)
     order = check_order(order, "order")
     m = check_int(m, "m", what="an integer harmonic")
-    Om = _real_array(Omega, "Omega", "a forcing frequency in rad/s")
-    q0 = _real_array(Q0_value, "Q0_value", "a forcing amplitude")
+    Om = real_array(Omega, "Omega", "a forcing frequency in rad/s")
+    q0 = real_array(Q0_value, "Q0_value", "a forcing amplitude")
     prog = harmonic_program(ode, order)
     params = _param_env(ode, values, scalar=False)
     env = {k: np.asarray(v, dtype=complex) for k, v in params.items()}

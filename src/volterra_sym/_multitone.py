@@ -183,13 +183,21 @@ def _real(value: object, name: str) -> np.ndarray:
     return arr.astype(float)
 
 
+def _tone_count(value: object) -> int:
+    """How many per-tone entries ``value`` has (a list/tuple may mix arrays and scalars); 0 for a scalar."""
+    if isinstance(value, (list, tuple)):
+        return len(value)
+    return len(value) if np.ndim(value) else 0  # type: ignore[arg-type]
+
+
 def _per_tone(value: object, name: str, K: int) -> list[np.ndarray]:
-    if np.ndim(value) == 0 or len(value) != K:  # type: ignore[arg-type]
+    if _tone_count(value) != K:
         raise VolterraError(f"`{name}` must be a sequence of {K} values, one per tone; got {value!r:.60}")
     return [_real(v, f"{name}[{k}]") for k, v in enumerate(value)]  # type: ignore[arg-type]
 
 
-def _harmonic(m: object, K: int) -> tuple[int, ...]:
+def check_multi_index(m: object, K: int) -> tuple[int, ...]:
+    """``m`` as a tuple of ``K`` integers (an integer when ``K = 1``), or an :class:`OrderError` naming `m`."""
     if isinstance(m, (int, np.integer)) and K == 1:
         return (int(m),)
     if not isinstance(m, tuple) or len(m) != K or not all(isinstance(x, (int, np.integer)) for x in m):
@@ -217,8 +225,8 @@ def multitone_value(
     """
     ode = check_ode(ode)
     order = check_order(order, "order")
-    K = _check_tones(len(Omegas) if np.ndim(Omegas) or isinstance(Omegas, (list, tuple)) else 0)
-    m = _harmonic(m, K)
+    K = _check_tones(_tone_count(Omegas))
+    m = check_multi_index(m, K)
     om = _per_tone(Omegas, "Omegas", K)
     qs = _per_tone(Qs, "Qs", K)
     ph = _per_tone([0.0] * K if phases is None else phases, "phases", K)
@@ -256,7 +264,7 @@ def multitone_lines(
     """
     ode = check_ode(ode)
     order = check_order(order, "order")
-    K = _check_tones(len(Omegas) if np.ndim(Omegas) or isinstance(Omegas, (list, tuple)) else 0)
+    K = _check_tones(_tone_count(Omegas))
     om = _per_tone(Omegas, "Omegas", K)
     qs = _per_tone(Qs, "Qs", K)
     ph = _per_tone([0.0] * K if phases is None else phases, "phases", K)
@@ -308,7 +316,7 @@ class MultitoneSeries(Printable):
     def contribution(self, n: int, m, form: str = "nested") -> sp.Expr:
         """The closed-form contribution ``c_n(m)`` (0 off the lines of order ``n``)."""
         check_order(n, "n", self.order)
-        m = _harmonic(m, self.tones)
+        m = check_multi_index(m, self.tones)
         if form not in ("nested", "expanded"):
             raise OrderError(f"`form` must be 'nested' or 'expanded'; got {form!r}")
         if (n, m) not in self.program.outputs:

@@ -251,18 +251,8 @@ class SystemFirstOrder:
 
 
 def model_equations(system) -> tuple[sp.Expr, ...]:
-    """The polynomial model as equations ``L(D) y + N - B(D) u = 0`` (after any Taylor expansion)."""
-    def operator(poly: sp.Expr, f: sp.Expr) -> sp.Expr:
-        terms = sp.Poly(poly, S).terms() if poly != 0 else []
-        return sp.Add(*(c * (f.diff(system.t, d) if d else f) for (d,), c in terms))
-
-    out = []
-    for i in range(system.p):
-        linear = sp.Add(*(operator(system.L[i, k], y) for k, y in enumerate(system.outputs)))
-        forcing = sp.Add(*(operator(system.B[i, j], u) for j, u in enumerate(system.inputs)))
-        nonlinear = sp.Add(*(m.expr(system.outputs, system.inputs, system.t) for m in system.monomials[i]))
-        out.append(linear + nonlinear - forcing)
-    return tuple(out)
+    """The polynomial model as equations ``L(D) y + N - B(D) u = 0`` (:attr:`PolynomialSystem.polynomial_equations`)."""
+    return system.polynomial_equations
 
 
 def _compiled_of(system) -> _Compiled:

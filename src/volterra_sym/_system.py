@@ -396,6 +396,24 @@ class PolynomialSystem(Printable):
         """Whether some nonlinear monomial contains an input."""
         return any(m.u_factors for row in self.monomials for m in row)
 
+    @cached_property
+    def polynomial_equations(self) -> tuple[sp.Expr, ...]:
+        """The model as polynomial equations ``L(D) y + N(y, u) - B(D) u = 0``, one per output.
+
+        After any Taylor expansion (``taylor=N``): what the engine and the simulations use.
+        """
+        def operator(poly: sp.Expr, f: sp.Expr) -> sp.Expr:
+            terms = sp.Poly(poly, S).terms() if poly != 0 else []
+            return sp.Add(*(c * (f.diff(self.t, d) if d else f) for (d,), c in terms))
+
+        out = []
+        for i in range(self.p):
+            linear = sp.Add(*(operator(self.L[i, k], y) for k, y in enumerate(self.outputs)))
+            forcing = sp.Add(*(operator(self.B[i, j], u) for j, u in enumerate(self.inputs)))
+            nonlinear = sp.Add(*(m.expr(self.outputs, self.inputs, self.t) for m in self.monomials[i]))
+            out.append(linear + nonlinear - forcing)
+        return tuple(out)
+
     def parameter_values(self, values: Mapping[sp.Symbol | str, object], *, complete: bool = False) -> dict[sp.Symbol, object]:
         """``values`` keyed by parameter symbol (keys may be symbols or names), as PolynomialODE's."""
         return PolynomialODE.parameter_values(self, values, complete=complete)

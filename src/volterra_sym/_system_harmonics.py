@@ -41,14 +41,13 @@ import sympy as sp
 from sympy.printing.defaults import Printable
 
 from ._convolution import OMEGA, Q0, Convolution, Harmonic, mname
-from ._harmonics import _real_array
 from ._model import S, s_symbols
 from ._probing import _param_env, check_order
 from ._program import Program
 from ._progress import progress_iter
 from ._symbols import inverse_symbol, register
 from ._system import PolynomialSystem, SystemMonomial
-from ._validation import check_int
+from ._validation import check_int, real_array
 from .errors import ModelError, OrderError, VolterraError
 
 __all__ = [
@@ -221,17 +220,17 @@ def _amplitudes(system: PolynomialSystem, value: object) -> list[np.ndarray]:
             else:
                 raise VolterraError(f"`Q0` has the key {key!r}: keys must be input names {system.input_names} "
                                     f"or indices 0..{q - 1} (missing inputs are unforced)")
-            out[j] = _real_array(v, f"Q0[{key!r}]", "a forcing amplitude")
+            out[j] = real_array(v, f"Q0[{key!r}]", "a forcing amplitude")
         return out
     if isinstance(value, (list, tuple)):
         if len(value) != q:
             raise VolterraError(f"`Q0` has {len(value)} entries but the system has {q} inputs "
                                 f"{system.input_names}: give one amplitude per input (0: unforced)")
-        return [_real_array(v, f"Q0[{j}]", "a forcing amplitude") for j, v in enumerate(value)]
+        return [real_array(v, f"Q0[{j}]", "a forcing amplitude") for j, v in enumerate(value)]
     if q > 1:
         raise VolterraError(f"`Q0` must give one amplitude per input {system.input_names} (a sequence or a "
                             f"mapping by name, 0 = unforced); got the single value {value!r:.60}")
-    return [_real_array(value, "Q0", "a forcing amplitude")]
+    return [real_array(value, "Q0", "a forcing amplitude")]
 
 
 def _outputs_of(system: PolynomialSystem, output: object) -> list[int]:
@@ -282,7 +281,7 @@ def system_harmonic_value(
     order = check_order(order, "order")
     m = check_int(m, "m", what="an integer harmonic")
     rows = _outputs_of(system, output)
-    Om = _real_array(Omega, "Omega", "a forcing frequency in rad/s")
+    Om = real_array(Omega, "Omega", "a forcing frequency in rad/s")
     amps = _amplitudes(system, Q0)
     prog = system_harmonic_program(system, order)
     env = {k: np.asarray(v, dtype=complex) for k, v in _param_env(system, values, scalar=False).items()}
@@ -321,7 +320,7 @@ def system_brute_force_value(
     system = _check_system(system)
     n = check_order(n, "n", 7)
     m = check_int(m, "m", what="an integer harmonic")
-    Om = float(_real_array(Omega, "Omega", "a forcing frequency in rad/s"))
+    Om = float(real_array(Omega, "Omega", "a forcing frequency in rad/s"))
     amps = [float(a) for a in _amplitudes(system, Q0)]
     env = {k: complex(v) for k, v in _param_env(system, values).items()}
     svars = s_symbols(n)

@@ -46,6 +46,7 @@ from .errors import ModelError, OrderError
 
 __all__ = [
     "SystemKernelRelation",
+    "channel_index",
     "check_channels",
     "check_system",
     "system_kernel",
@@ -65,7 +66,7 @@ def check_system(system: object, name: str = "system") -> PolynomialSystem:
     return system
 
 
-def _channel(value: object, names: tuple[str, ...], argument: str, kind: str) -> int:
+def channel_index(value: object, names: tuple[str, ...], argument: str, kind: str) -> int:
     """An output/input given by index (from 0) or by function name, as an index."""
     if isinstance(value, str) and value in names:
         return names.index(value)
@@ -77,7 +78,7 @@ def _channel(value: object, names: tuple[str, ...], argument: str, kind: str) ->
 
 def check_channels(system: PolynomialSystem, n: int, output: object, inputs: object) -> tuple[int, tuple[int, ...]]:
     """``(output index, input-channel tuple)`` checked against ``system`` and the order ``n``."""
-    i = _channel(output, system.output_names, "output", "output")
+    i = channel_index(output, system.output_names, "output", "output")
     if inputs is None:
         if system.q > 1:
             raise OrderError(f"`inputs` must name the {n} input channels of H_{n} (the system has "
@@ -87,7 +88,7 @@ def check_channels(system: PolynomialSystem, n: int, output: object, inputs: obj
         raise OrderError(f"`inputs` must be a sequence of {n} input channels, e.g. {(0,) * n}; got {inputs!r}")
     if len(inputs) != n:
         raise OrderError(f"`inputs` must hold {n} input channels for H_{n}; got {len(inputs)}")
-    return i, tuple(_channel(j, system.input_names, "inputs", "input") for j in inputs)
+    return i, tuple(channel_index(j, system.input_names, "inputs", "input") for j in inputs)
 
 
 @cache

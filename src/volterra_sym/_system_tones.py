@@ -46,15 +46,14 @@ import numpy as np
 import sympy as sp
 
 from ._convolution import Convolution, Harmonic, negate_harmonic
-from ._harmonics import _real_array
 from ._model import S
-from ._multitone import MAX_TONES, _harmonic, tone_lines
+from ._multitone import MAX_TONES, check_multi_index, tone_lines
 from ._probing import _param_env, check_order
 from ._spectrum import output_frequencies
 from ._system import PolynomialSystem, SystemMonomial
 from ._system_harmonics import output_index
-from ._system_probing import _channel, check_system
-from ._validation import check_int
+from ._system_probing import channel_index, check_system
+from ._validation import check_int, real_array
 from .errors import OrderError, VolterraError
 
 __all__ = ["MAX_CLOSED_FORM", "system_multitone_lines", "system_multitone_value", "system_periodic_response"]
@@ -171,7 +170,7 @@ class _SystemToneAlgebra:
 def _real_env(system: PolynomialSystem, values: Mapping) -> dict:
     """Every parameter as a real float array (the conjugate symmetry needs real parameters)."""
     env = _param_env(system, values, scalar=False)
-    return {p: _real_array(v, f"values[{p.name!r}]", "a parameter value") for p, v in env.items()}
+    return {p: real_array(v, f"values[{p.name!r}]", "a parameter value") for p, v in env.items()}
 
 
 def _line_tables(system: PolynomialSystem, lines: list, frequency, U: dict, env: dict, order: int) -> list[dict]:
@@ -204,10 +203,10 @@ def _tones(system: PolynomialSystem, tones: object) -> list[tuple[int, np.ndarra
         if not isinstance(tone, (tuple, list)) or len(tone) not in (3, 4):
             raise VolterraError(f"`tones[{k}]` must be (input, Omega_k, Q_k) or (input, Omega_k, Q_k, phi_k); "
                                 f"got {tone!r:.60}")
-        j = _channel(tone[0], system.input_names, f"tones[{k}][0]", "input")
-        Om, Q = (_real_array(v, f"tones[{k}][{r}]", what) for r, v, what in
+        j = channel_index(tone[0], system.input_names, f"tones[{k}][0]", "input")
+        Om, Q = (real_array(v, f"tones[{k}][{r}]", what) for r, v, what in
                  ((1, tone[1], "a frequency in rad/s"), (2, tone[2], "an amplitude")))
-        phi = _real_array(tone[3] if len(tone) == 4 else 0.0, f"tones[{k}][3]", "a phase in rad")
+        phi = real_array(tone[3] if len(tone) == 4 else 0.0, f"tones[{k}][3]", "a phase in rad")
         out.append((j, Om, Q, phi))
     return out
 
@@ -298,7 +297,7 @@ def system_multitone_value(
     system = check_system(system)
     order = check_order(order, "order")
     K = len(_tones(system, tones))
-    m = _harmonic(m, K)
+    m = check_multi_index(m, K)
     rows = list(range(system.p)) if output is None else [output_index(system, output)]
     lines = tone_lines(K)
     orders = [n for n in range(1, order + 1) if n in system.nonzero_orders and m in output_frequencies(lines, n)]
@@ -311,7 +310,7 @@ def system_multitone_value(
 def _per_input(system: PolynomialSystem, value: object, name: str) -> dict[int, list]:
     """Per-harmonic values by input: a mapping ``{input: sequence}``, or one sequence for a one-input system."""
     if isinstance(value, Mapping):
-        items = [(_channel(key, system.input_names, f"{name}[{key!r}]", "input"), v) for key, v in value.items()]
+        items = [(channel_index(key, system.input_names, f"{name}[{key!r}]", "input"), v) for key, v in value.items()]
     elif system.q == 1:
         items = [(0, value)]
     else:
@@ -323,7 +322,7 @@ def _per_input(system: PolynomialSystem, value: object, name: str) -> dict[int, 
         if isinstance(seq, (str, bytes)) or not isinstance(seq, (Sequence, np.ndarray)) or len(seq) == 0:
             raise VolterraError(f"`{name}` must give a non-empty sequence (harmonics 1..R) for input "
                                 f"{system.input_names[j]}; got {seq!r:.60}")
-        out[j] = [_real_array(v, f"{name}[{system.input_names[j]}][{r}]", "a real number")
+        out[j] = [real_array(v, f"{name}[{system.input_names[j]}][{r}]", "a real number")
                   for r, v in enumerate(seq)]
     return out
 
@@ -373,7 +372,7 @@ def system_periodic_response(
     order = check_order(order, "order")
     harmonics = check_int(harmonics, "harmonics", minimum=0, what="a non-negative integer (highest harmonic)")
     rows = list(range(system.p)) if output is None else [output_index(system, output)]
-    Om = _real_array(Omega, "Omega", "a fundamental frequency in rad/s")
+    Om = real_array(Omega, "Omega", "a fundamental frequency in rad/s")
     amps = _per_input(system, amplitudes, "amplitudes")
     phis = {} if phases is None else _per_input(system, phases, "phases")
     for j, seq in phis.items():

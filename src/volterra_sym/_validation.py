@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import OrderError, VolterraError
 
-__all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple", "check_real"]
+__all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple", "check_real", "real_array"]
 
 
 def is_integer(value: object) -> bool:
@@ -88,3 +88,12 @@ def check_real(value: object, name: str, *, positive: bool = False,
     if positive and not z.real > 0:
         raise error(f"`{name}` must be > 0; got {z.real!r}")
     return z.real
+
+
+def real_array(value: object, name: str, what: str) -> np.ndarray:
+    """``value`` as a float array, or a :class:`VolterraError` naming ``name``."""
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "biuf":
+        kind = "complex" if arr.dtype.kind == "c" else type(value).__name__
+        raise VolterraError(f"`{name}` must be real ({what}); got a {kind} value {value!r:.60}")
+    return arr.astype(float)

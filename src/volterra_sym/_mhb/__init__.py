@@ -10,8 +10,10 @@ folds and branch points), :mod:`._stability` (Hill's method and the Floquet cros
 """
 
 from ._fourier import BalanceSystem, balance_system
+from ._grid import CurveJob, response_grid
 from ._response import BalancePoint, Bifurcation, FrequencyResponse, frequency_response, harmonic_balance, parameter_response
 from ._stability import floquet_multipliers, hill_exponents
 
 __all__ = ["BalanceSystem", "balance_system", "BalancePoint", "Bifurcation", "FrequencyResponse",
-           "harmonic_balance", "frequency_response", "parameter_response", "floquet_multipliers", "hill_exponents"]
+           "harmonic_balance", "frequency_response", "parameter_response", "floquet_multipliers", "hill_exponents",
+           "CurveJob", "response_grid"]

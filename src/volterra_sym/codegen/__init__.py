@@ -39,6 +39,7 @@ from ._emit import NUMBA, NUMPY, TEMPLATES, CodegenConfig, render_module, templa
 from ._numba_backend import compile_numba_module, render_numba_module, write_numba_module
 from ._printer import StrictNumPyPrinter
 from ._derive import derive, load_derivation
+from ._balance import BALANCE_FOLDERS, compile_balance_module, render_balance_module
 
 __all__ = [
     "StrictNumPyPrinter",
@@ -58,4 +59,7 @@ __all__ = [
     "TEMPLATES",
     "derive",
     "load_derivation",
+    "BALANCE_FOLDERS",
+    "compile_balance_module",
+    "render_balance_module",
 ]
