@@ -23,6 +23,7 @@ from sympy.parsing.sympy_parser import parse_expr
 from .errors import CodegenError
 from ._harmonics import OMEGA, Q0
 from ._model import PolynomialODE
+from ._multitone import MAX_TONES, tone_symbols
 from ._validation import check_int_tuple, is_integer
 
 __all__ = ["Derivation", "FORCING", "BACKEND_FOLDERS"]
@@ -135,6 +136,59 @@ _TOO_HIGH = (
 )
 
 
+# --- multi-tone forcing (issue 13)
+def _forcing_text(K: int) -> str:
+    """The forcing of a ``K``-tone derivation, as text for messages."""
+    if K == 1:
+        return "u = Q0 sin(Omega t)"
+    return " + ".join(f"Q{k} sin(Omega{k} t + phi{k})" for k in range(1, K + 1)).join(("u = ", ""))
+
+
+def _check_tones(value: object) -> int:
+    """``tones`` as an int from 1 to ``MAX_TONES``, or a CodegenError."""
+    if not is_integer(value) or not 1 <= value <= MAX_TONES:
+        raise CodegenError(f"`tones` must be an integer from 1 to {MAX_TONES} (the number of sinusoids "
+                           f"in the forcing); got {value!r}")
+    return int(value)
+
+
+def _tone_harmonics(der: "Derivation") -> tuple[tuple[int, ...], ...]:
+    """The lines ``m = (m_1..m_K)`` of a multi-tone derivation, in the given order, or a CodegenError."""
+    K, raw = der.tones, der.harmonics
+    example = ", ".join(str(tuple(int(i == k) for i in range(K))) for k in range(K))
+    if isinstance(raw, (str, Mapping)) or not isinstance(raw, Sequence) or not raw:
+        raise CodegenError(f"`harmonics` of a {K}-tone derivation must be a non-empty sequence of "
+                           f"{K}-tuples of integers, e.g. ({example}); got {raw!r}")
+    out: list[tuple[int, ...]] = []
+    for m in raw:
+        if not isinstance(m, tuple) or len(m) != K or not all(is_integer(x) for x in m):
+            raise CodegenError(f"`harmonics` entry {m!r} must be a tuple of {K} integers (one harmonic "
+                               f"index per tone), e.g. {example.split(', (')[0]}")
+        m = tuple(int(x) for x in m)
+        if sum(map(abs, m)) > der.orders:
+            raise CodegenError(f"`harmonics` entry {m} first appears at order {sum(map(abs, m))} but "
+                               f"`orders` = {der.orders}: raise `orders` or drop the line")
+        neg = tuple(-x for x in m)
+        if m in out or neg in out:
+            raise CodegenError(f"`harmonics` lists the line {m} twice (c(-m) = conj(c(m)): give one of m, -m)")
+        out.append(m)
+    if not any(map(any, out)):
+        raise CodegenError(f"`harmonics` must list a line other than {(0,) * K} (the static offset alone)")
+    return tuple(out)
+
+
+def _tone_names(der: "Derivation") -> None:
+    """Names a multi-tone module reserves (phases ``phi1..phiK``) and fields it does not take."""
+    if der.extras:
+        raise CodegenError(f"`extras` are not supported with `tones` = {der.tones}; generate without them")
+    taken = {"Omega", "Q0", *(f"phi{k}" for k in range(1, der.tones + 1))}
+    clash = sorted({p.name for p in der.ode.params} & taken) or sorted({n for n, _ in der.public} & taken)
+    if clash:
+        raise CodegenError(f"`{clash[0]}` is reserved in a {der.tones}-tone module (forcing "
+                           f"{_forcing_text(der.tones)}, phases as keywords); rename it")
+# ---
+
+
 def _check_fields(der: "Derivation") -> None:
     """Type checks of the plain fields of ``der`` (CodegenError naming the field)."""
     if not isinstance(der.ode, PolynomialODE):
@@ -244,18 +298,26 @@ class Derivation:
     extras: Sequence[tuple[str, Mapping[str, Any]]] = ()
     argument_docs: Mapping[str, str] = field(default_factory=dict)
     path: str | None = None
+    # --- multi-tone forcing (issue 13): u = sum_k Q_k sin(Omega_k t + phi_k), codegen/_tone_context.py
+    tones: int = 1
+    # ---
 
     def __post_init__(self) -> None:
         _module_name_ok(self.name)
         _check_fields(self)
         object.__setattr__(self, "orders", int(self.orders))
-        hs = _harmonics(self.harmonics)
-        if max(hs) > self.orders:
+        # --- multi-tone forcing (issue 13)
+        object.__setattr__(self, "tones", _check_tones(self.tones))
+        hs = _tone_harmonics(self) if self.tones > 1 else _harmonics(self.harmonics)
+        # ---
+        if self.tones == 1 and max(hs) > self.orders:
             raise CodegenError(
                 f"`harmonics` {hs} asks for m = {max(hs)} but `orders` = {self.orders}: harmonic m first "
                 f"appears at order m, so raise `orders` or drop the harmonic"
             )
         object.__setattr__(self, "harmonics", hs)
+        if self.tones > 1:  # multi-tone forcing (issue 13)
+            _tone_names(self)
         self.param_names  # validate now
         names = [n for n, _ in self.public]  # validates arguments and substitutions
         unknown = sorted(set(self.argument_docs) - set(names))
@@ -267,11 +329,12 @@ class Derivation:
     def param_names(self) -> tuple[str, ...]:
         """The ODE parameter names in generated-signature order."""
         names = [p.name for p in self.ode.params]
-        forcing = [n for n in names if n in FORCING]
+        forcing = [n for n in names if n in self.forcing_names]
         if forcing:
+            reserved = ", ".join(f"`{n}`" for n in self.forcing_names[:-1]) + f" and `{self.forcing_names[-1]}`"
             raise CodegenError(
-                f"the ODE has a parameter named `{forcing[0]}`, but `Omega` and `Q0` are reserved for the "
-                f"forcing u = Q0 sin(Omega t); rename the parameter (e.g. `{forcing[0]}_0`)"
+                f"the ODE has a parameter named `{forcing[0]}`, but {reserved} are reserved for the "
+                f"forcing {_forcing_text(self.tones)}; rename the parameter (e.g. `{forcing[0]}_0`)"
             )
         if self.params is None:
             return tuple(names)
@@ -284,7 +347,9 @@ class Derivation:
 
     def _arguments(self) -> list[tuple[str, float | None]]:
         """``arguments`` (or its default) as checked ``(name, default or None)`` pairs."""
-        raw = self.arguments if self.arguments is not None else ("Omega", *self.param_names, "Q0")
+        half = len(self.forcing_names) // 2
+        raw = self.arguments if self.arguments is not None else (
+            *self.forcing_names[:half], *self.param_names, *self.forcing_names[half:])
         if isinstance(raw, str) or not isinstance(raw, Sequence):
             raise CodegenError(f"`arguments` must be a sequence of names or (name, default); got {raw!r}")
         out: list[tuple[str, float | None]] = []
@@ -311,7 +376,7 @@ class Derivation:
         out = self._arguments()
         names = [n for n, _ in out]
         subs = self.substitution_map
-        internal = [*self.param_names, *FORCING]
+        internal = [*self.param_names, *self.forcing_names]
         for nm in internal:
             if nm not in names and nm not in subs:
                 raise CodegenError(
@@ -332,7 +397,7 @@ class Derivation:
     @property
     def substitution_map(self) -> dict[str, sp.Expr]:
         """``substitutions`` with every value parsed as a sympy expression and every key checked."""
-        internal = {*self.param_names, *FORCING}
+        internal = {*self.param_names, *self.forcing_names}
         names = sorted({*internal, *(n for n, _ in self._arguments())})
         out = {}
         for key in sorted(self.substitutions):
@@ -353,7 +418,7 @@ class Derivation:
         pub = {n: self.symbol(n) for n, _ in self.public}
         subs = self.substitution_map
         out: dict[sp.Symbol, sp.Expr] = {}
-        internal = [(p, p.name) for p in self.ode.params] + [(OMEGA, "Omega"), (Q0, "Q0")]
+        internal = [(p, p.name) for p in self.ode.params] + list(zip(self.forcing_symbols, self.forcing_names))
         for sym, nm in internal:
             if nm in subs:
                 expr = subs[nm]
@@ -366,6 +431,21 @@ class Derivation:
             else:
                 out[sym] = pub[nm]
         return out
+
+    # --- multi-tone forcing (issue 13)
+    @property
+    def forcing_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The forcing's frequency then amplitude symbols: ``Omega, Q0`` or ``Omega1..OmegaK, Q1..QK``."""
+        if self.tones == 1:
+            return (OMEGA, Q0)
+        omegas, amps = tone_symbols(self.tones)
+        return (*omegas, *amps)
+
+    @property
+    def forcing_names(self) -> tuple[str, ...]:
+        """The names of :attr:`forcing_symbols` (always arguments of the generated functions)."""
+        return tuple(s.name for s in self.forcing_symbols)
+    # ---
 
     @property
     def kernel_arguments(self) -> tuple[tuple[str, float | None], ...]:

@@ -268,6 +268,11 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
     ``root`` is the directory the header's derivation path is relative to. Extras
     (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen._emit.render_module`.
     """
+    # --- multi-tone derivations (issue 13): their own context, codegen/_tone_context.py
+    if der.tones > 1:
+        from ._tone_context import build_tone_context
+        return build_tone_context(der, root)  # type: ignore[return-value]
+    # ---
     real = [n for n, _ in der.public]
     harm, supported, nonzero = _harmonics(der, real)
     kernels = tuple(_kernel(der, n, real)

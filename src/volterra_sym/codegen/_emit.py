@@ -163,6 +163,11 @@ def render_module(
     config = NUMPY if config is None else config
     if not isinstance(config, CodegenConfig):
         raise CodegenError(f"`config` must be a CodegenConfig; got {type(config).__name__}")
+    # --- multi-tone derivations (issue 13): their own context and template, codegen/_tone_context.py
+    if der.tones > 1:
+        from ._tone_context import render_tone_module
+        return render_tone_module(der, root=root, config=config, context=context)  # type: ignore[arg-type]
+    # ---
     if context is None:
         context = build_context(der, root)
     elif not isinstance(context, ModuleContext) or context.derivation is not der:

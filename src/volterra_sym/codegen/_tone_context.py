@@ -1,0 +1,238 @@
+"""The template context and rendering of a multi-tone generated module (issue 13).
+
+A :class:`~volterra_sym._derivation.Derivation` with ``tones = K > 1`` is forced by
+``u(t) = sum_k Q_k sin(Omega_k t + phi_k)``; its module evaluates the output lines
+``c(m)``, ``m = (m_1..m_K)``, at the frequencies ``m.Omega = sum_k m_k Omega_k`` (the
+intermodulation products). :func:`build_tone_context` runs the engine's
+:func:`~volterra_sym._multitone.multitone_program` once (zero phase, negative lines
+as conjugates), cuts it into one straight-line body per line listed in
+``harmonics`` (stages by order, as for one tone), and gathers the kernels, the
+Routh-Hurwitz conditions and the documentation from
+:mod:`~volterra_sym.codegen._context`. :func:`render_tone_module` renders it with
+``templates/tone_module.py.jinja`` (numpy or numba, by the
+:class:`~volterra_sym.codegen._emit.CodegenConfig`).
+
+Phases are not arguments of the bodies: every term of ``c_n(m)`` carries
+``exp(j m.phi)``, so the public functions multiply the zero-phase value by it.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import inspect
+import os
+import re
+import textwrap
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .._convolution import is_negative, mname
+from .._derivation import Derivation
+from .._indicator import convergence_ratio
+from .._multitone import multitone_program
+from .._progress import progress_iter
+from .._symbols import meaning, register
+from ..errors import CodegenError
+from ._context import Argument, KernelContext, _arguments, _equilibrium, _kernel, _signature, _source_label, _stability
+from ._cost import harmonic_blocks
+from ._explicit_path import StageContext, fix_denominator
+from ._straight import straight_line
+
+__all__ = ["ToneLine", "ToneModuleContext", "build_tone_context", "render_tone_module", "line_name", "TONE_TEMPLATE"]
+
+#: The top-level template of a multi-tone module (both back ends).
+TONE_TEMPLATE = "tone_module.py.jinja"
+
+#: The public functions of a multi-tone module (besides the kernels).
+_BUILTIN = ("harmonic", "harmonic_orders", "amplitude", "intermod", "convergence", "stable")
+
+
+def line_name(m: tuple[int, ...]) -> str:
+    """The intermodulation product of line ``m`` by name: ``(2, -1)`` is ``"2*Omega1-Omega2"``.
+
+    Terms in tone order, coefficient ``1`` omitted, no spaces; ``(0, ..., 0)`` is ``"0"``.
+    """
+    text = ""
+    for k, mk in enumerate(m, start=1):
+        if mk:
+            sign = "-" if mk < 0 else ("+" if text else "")
+            text += f"{sign}{'' if abs(mk) == 1 else f'{abs(mk)}*'}Omega{k}"
+    return text or "0"
+
+
+@dataclass(frozen=True)
+class ToneLine:
+    """One generated line: ``index`` as the derivation lists it, its bodies ``_c{m}`` / ``_c{m}_orders``.
+
+    ``body`` is the line the bodies compute (``index``, or ``-index`` when that is the
+    non-negative one: the first nonzero entry positive); ``conjugate`` says whether the
+    public value is the conjugate of the body's.
+    """
+
+    index: tuple[int, ...]
+    body: tuple[int, ...]
+    conjugate: bool
+    m: str
+    name: str
+    orders: tuple[int, ...]
+    stages: tuple[StageContext, ...]
+    explicit: None = None
+    blocks: tuple[int, ...] = ()
+    blocks_orders: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class ToneModuleContext:
+    """Everything the templates of a multi-tone module read (one per derivation, any back end)."""
+
+    name: str
+    title: str
+    source_file: str
+    equation: str
+    forcing: str
+    linear_operator: str
+    description: tuple[str, ...]
+    source: tuple[str, ...]
+    tones: int
+    max_order: int
+    #: the lines as the derivation lists them (``HARMONICS``); their bodies in ``harm``
+    supported_m: tuple[tuple[int, ...], ...]
+    harm: tuple[ToneLine, ...]
+    nonzero_orders: dict
+    series_terminates: dict
+    argument_names: tuple[str, ...]
+    kernel_argument_names: tuple[str, ...]
+    public: tuple[Argument, ...]
+    kernel_arguments: tuple[Argument, ...]
+    signature: str
+    call: str
+    kernel_call: str
+    phases: tuple[str, ...]
+    kernels: tuple[KernelContext, ...]
+    stability: tuple[str, ...]
+    stability_text: tuple[str, ...]
+    always_unstable: bool
+    equilibrium: str
+    indicator_source: str
+    exports: tuple[str, ...]
+    derivation: Derivation
+
+    def template_dict(self) -> dict:
+        """The fields as a mapping (the top-level names the templates read)."""
+        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+
+
+def _renamed(prog, values: dict) -> tuple[list, dict, set]:
+    """The program's assignments on private names; ``1/L(j m.Omega)`` as ``ComplexInverse``."""
+    rename, inverses = {}, set()
+    for s, _ in prog.assignments:
+        rename[s] = sp.Symbol("_" + s.name)
+        info = meaning(s)
+        if info is not None and info.kind == "tone inverse":
+            inverses.add(register(rename[s], "tone inverse", info.index))
+    asg = []
+    for s, e in prog.assignments:
+        e = sp.sympify(e).xreplace(values).xreplace(rename)
+        asg.append((rename[s], fix_denominator(e) if rename[s] in inverses else e))
+    return asg, rename, inverses
+
+
+def _line(prog, index, asg, rename, outputs, invariant, real, top) -> ToneLine:
+    """The staged bodies of line ``index`` (one stage per nonzero order)."""
+    body = tuple(-x for x in index) if is_negative(index) else index
+    orders = tuple(n for n in range(1, top + 1) if outputs.get((n, body), 0) != 0)
+    stages_in, done = [], set()
+    for n in orders:
+        pp = prog.pruned([(q, body) for q in orders if q <= n])
+        targets = [rename[s] for s, _ in pp.assignments if rename[s] not in done]
+        done |= set(targets)
+        stages_in.append((n, targets, [outputs[(n, body)]]))
+    stages = straight_line(asg, stages_in, real=real, invariant=invariant) if stages_in else []
+    line = ToneLine(index, body, body != index, mname(body), line_name(index), orders,
+                    tuple(StageContext.of(st) for st in stages))
+    blocks, rows = harmonic_blocks(line, top)
+    return dataclasses.replace(line, blocks=blocks, blocks_orders=rows)
+
+
+def _lines(der: Derivation, real: list[str]) -> tuple[ToneLine, ...]:
+    prog = multitone_program(der.ode, der.tones, der.orders, conjugate=True, progress=False)
+    asg, rename, inverses = _renamed(prog, der.internal_values())
+    outputs = {k: sp.sympify(v).xreplace(rename) for k, v in prog.outputs.items()}
+    invariant = {der.symbol(n) for n, _ in der.public} | inverses
+    return tuple(_line(prog, m, asg, rename, outputs, invariant, real, der.orders)
+                 for m in progress_iter(der.harmonics, desc=f"{der.name}: lines", unit="line"))
+
+
+def _terminates(der: Derivation, m: tuple[int, ...]) -> bool:
+    """Whether every structurally nonzero order of ``c(m)`` is ``<= der.orders``."""
+    p = sum(map(abs, m))
+    return max((n for n in der.ode.nonzero_orders if n >= p and (n - p) % 2 == 0), default=0) <= der.orders
+
+
+def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -> ToneModuleContext:
+    """The typed template context of a multi-tone derivation (``der.tones > 1``)."""
+    if not isinstance(der, Derivation) or der.tones < 2:
+        raise CodegenError("`der` must be a Derivation with `tones` >= 2 (one tone: build_context)")
+    real = [n for n, _ in der.public]
+    harm = _lines(der, real)
+    kernels = tuple(_kernel(der, n, real)
+                    for n in progress_iter(range(1, der.orders + 1), desc=f"{der.name}: kernels", unit="order"))
+    stability, stability_text, never = _stability(der, real)
+    K = der.tones
+    description = textwrap.wrap(" ".join(der.description.split()), 88) if der.description else []
+    return ToneModuleContext(
+        name=der.name,
+        title=f"{der.name}: generated {K}-tone Volterra-series evaluators for {der.ode.equation_str()}.",
+        source_file=_source_label(der, root),
+        equation=der.ode.equation_str(),
+        forcing=" + ".join(f"Q{k} sin(Omega{k} t + phi{k})" for k in range(1, K + 1)),
+        linear_operator=sp.sstr(der.ode.L),
+        description=tuple(description),
+        source=tuple(textwrap.wrap("Source: " + " ".join(der.source.split()), 88) if der.source.strip() else []),
+        tones=K,
+        max_order=der.orders,
+        supported_m=tuple(h.index for h in harm),
+        harm=harm,
+        nonzero_orders={h.index: h.orders for h in harm},
+        series_terminates={h.index: _terminates(der, h.index) for h in harm},
+        argument_names=tuple(n for n, _ in der.public),
+        kernel_argument_names=tuple(n for n, _ in der.kernel_arguments),
+        public=_arguments(der, der.public),
+        kernel_arguments=_arguments(der, der.kernel_arguments),
+        signature=_signature(der.public),
+        call=", ".join(n for n, _ in der.public),
+        kernel_call=", ".join(n for n, _ in der.kernel_arguments),
+        phases=tuple(f"phi{k}" for k in range(1, K + 1)),
+        kernels=kernels,
+        stability=stability,
+        stability_text=stability_text,
+        always_unstable=never,
+        equilibrium=_equilibrium(der, real),
+        indicator_source=inspect.getsource(convergence_ratio),
+        exports=(*(f"H{k.n}" for k in kernels), "KERNELS", *_BUILTIN, "ArgumentError"),
+        derivation=der,
+    )
+
+
+def render_tone_module(der: Derivation, *, root=None, config=None, context: ToneModuleContext | None = None) -> str:
+    """The source text of the multi-tone module of ``der`` for the back end ``config``.
+
+    Called by :func:`~volterra_sym.codegen._emit.render_module` for ``der.tones > 1``.
+    """
+    from ._emit import NUMPY, template_environment
+
+    config = NUMPY if config is None else config
+    if context is None:
+        context = build_tone_context(der, root)
+    elif not isinstance(context, ToneModuleContext) or context.derivation is not der:
+        raise CodegenError("`context` must be the ToneModuleContext that build_context made for this `der`")
+    data = {**context.template_dict(), "config": config, "overridden": ()}
+    text = template_environment().get_template(TONE_TEMPLATE).render(data)
+    text = re.sub(r"\n{4,}", "\n\n\n", text)  # at most two blank lines between sections
+    try:
+        ast.parse(text)
+    except SyntaxError as exc:  # pragma: no cover - a template bug, never user input
+        raise CodegenError(f"generated code for {der.name!r} does not parse: {exc}") from exc
+    return text
