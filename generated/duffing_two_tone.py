@@ -1553,7 +1553,7 @@ def _where_stable(r, values, fill=np.nan):
 
 def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, 0) truncated at ``order``; nonzero orders (1, 3, 5, 7)."""
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -1562,7 +1562,7 @@ def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_1_1_0
     if order < 3:
         return _c
-    # order 3. Ops: 127
+    # order 3. Ops: 127. Total ops (order <= 3): 143
     _tmp3 = Omega2**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega2*zeta
@@ -1631,7 +1631,7 @@ def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_3_1_0
     if order < 5:
         return _c
-    # order 5. Ops: 451
+    # order 5. Ops: 451. Total ops (order <= 5): 594
     _tmp29 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp29
     _P1_2_2_0_2 = _tmp29
@@ -1868,7 +1868,7 @@ def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_1_0
     if order < 7:
         return _c
-    # order 7. Ops: 1342
+    # order 7. Ops: 1342. Total ops (order <= 7): 1936
     _tmp72 = _Y_2_0_2*_tmp24
     _P0_2_3_0_3 = _tmp72
     _P1_2_3_0_3 = _tmp72
@@ -2653,7 +2653,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c_n(1, 0) for n = 1..order, as a list."""
     _zero = (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
     _c = [_zero] * order
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -2662,7 +2662,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[0] = _Y_1_1_0
     if order < 3:
         return _c
-    # order 3. Ops: 127
+    # order 3. Ops: 127. Total ops (order <= 3): 143
     _tmp3 = Omega2**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega2*zeta
@@ -2731,7 +2731,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_1_0
     if order < 5:
         return _c
-    # order 5. Ops: 451
+    # order 5. Ops: 451. Total ops (order <= 5): 594
     _tmp29 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp29
     _P1_2_2_0_2 = _tmp29
@@ -2968,7 +2968,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_1_0
     if order < 7:
         return _c
-    # order 7. Ops: 1342
+    # order 7. Ops: 1342. Total ops (order <= 7): 1936
     _tmp72 = _Y_2_0_2*_tmp24
     _P0_2_3_0_3 = _tmp72
     _P1_2_3_0_3 = _tmp72
@@ -3751,7 +3751,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
 
 def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 1) truncated at ``order``; nonzero orders (1, 3, 5, 7)."""
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -3760,7 +3760,7 @@ def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_1_0_1
     if order < 3:
         return _c
-    # order 3. Ops: 131
+    # order 3. Ops: 131. Total ops (order <= 3): 147
     _tmp3 = Omega1**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega1*zeta
@@ -3830,7 +3830,7 @@ def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_3_0_1
     if order < 5:
         return _c
-    # order 5. Ops: 459
+    # order 5. Ops: 459. Total ops (order <= 5): 606
     _tmp31 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp31
     _P1_2_2_2_0 = _tmp31
@@ -4072,7 +4072,7 @@ def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_0_1
     if order < 7:
         return _c
-    # order 7. Ops: 1350
+    # order 7. Ops: 1350. Total ops (order <= 7): 1956
     _tmp78 = _Y_2_2_0*_tmp7
     _P0_2_3_3_0 = _tmp78
     _P1_2_3_3_0 = _tmp78
@@ -4866,7 +4866,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c_n(0, 1) for n = 1..order, as a list."""
     _zero = (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
     _c = [_zero] * order
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -4875,7 +4875,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[0] = _Y_1_0_1
     if order < 3:
         return _c
-    # order 3. Ops: 131
+    # order 3. Ops: 131. Total ops (order <= 3): 147
     _tmp3 = Omega1**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega1*zeta
@@ -4945,7 +4945,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_0_1
     if order < 5:
         return _c
-    # order 5. Ops: 459
+    # order 5. Ops: 459. Total ops (order <= 5): 606
     _tmp31 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp31
     _P1_2_2_2_0 = _tmp31
@@ -5187,7 +5187,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_0_1
     if order < 7:
         return _c
-    # order 7. Ops: 1350
+    # order 7. Ops: 1350. Total ops (order <= 7): 1956
     _tmp78 = _Y_2_2_0*_tmp7
     _P0_2_3_3_0 = _tmp78
     _P1_2_3_3_0 = _tmp78
@@ -5981,7 +5981,7 @@ def _c2_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(2, 0) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -6000,7 +6000,7 @@ def _c2_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 218
+    # order 4. Ops: 218. Total ops (order <= 4): 254
     _tmp8 = Omega2**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega2*zeta
@@ -6115,7 +6115,7 @@ def _c2_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_2_0
     if order < 6:
         return _c
-    # order 6. Ops: 773
+    # order 6. Ops: 773. Total ops (order <= 6): 1027
     _tmp40 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp40
     _P1_2_2_0_2 = _tmp40
@@ -6579,7 +6579,7 @@ def _c2_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -6598,7 +6598,7 @@ def _c2_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 218
+    # order 4. Ops: 218. Total ops (order <= 4): 254
     _tmp8 = Omega2**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega2*zeta
@@ -6713,7 +6713,7 @@ def _c2_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_2_0
     if order < 6:
         return _c
-    # order 6. Ops: 773
+    # order 6. Ops: 773. Total ops (order <= 6): 1027
     _tmp40 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp40
     _P1_2_2_0_2 = _tmp40
@@ -7175,7 +7175,7 @@ def _c0_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 2) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -7193,7 +7193,7 @@ def _c0_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_0_2
     if order < 4:
         return _c
-    # order 4. Ops: 230
+    # order 4. Ops: 230. Total ops (order <= 4): 266
     _tmp8 = Omega1**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega1*zeta
@@ -7315,7 +7315,7 @@ def _c0_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_0_2
     if order < 6:
         return _c
-    # order 6. Ops: 797
+    # order 6. Ops: 797. Total ops (order <= 6): 1063
     _tmp46 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp46
     _P1_2_2_2_0 = _tmp46
@@ -7810,7 +7810,7 @@ def _c0_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -7828,7 +7828,7 @@ def _c0_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_0_2
     if order < 4:
         return _c
-    # order 4. Ops: 230
+    # order 4. Ops: 230. Total ops (order <= 4): 266
     _tmp8 = Omega1**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega1*zeta
@@ -7950,7 +7950,7 @@ def _c0_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_0_2
     if order < 6:
         return _c
-    # order 6. Ops: 797
+    # order 6. Ops: 797. Total ops (order <= 6): 1063
     _tmp46 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp46
     _P1_2_2_2_0 = _tmp46
@@ -8443,7 +8443,7 @@ def _c1_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, 1) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 55
+    # order 2. Ops: 55. Total ops (order <= 2): 55
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -8467,7 +8467,7 @@ def _c1_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_1_1
     if order < 4:
         return _c
-    # order 4. Ops: 235
+    # order 4. Ops: 235. Total ops (order <= 4): 290
     _tmp12 = np.conjugate(_Y_1_1_0)
     _tmp13 = np.conjugate(_Y_1_0_1)
     _tmp14 = 2*_tmp13
@@ -8596,7 +8596,7 @@ def _c1_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_1_1
     if order < 6:
         return _c
-    # order 6. Ops: 795
+    # order 6. Ops: 795. Total ops (order <= 6): 1085
     _tmp46 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp46
     _tmp47 = np.conjugate(_Y_2_0_2)
@@ -9077,7 +9077,7 @@ def _c1_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 55
+    # order 2. Ops: 55. Total ops (order <= 2): 55
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -9101,7 +9101,7 @@ def _c1_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_1_1
     if order < 4:
         return _c
-    # order 4. Ops: 235
+    # order 4. Ops: 235. Total ops (order <= 4): 290
     _tmp12 = np.conjugate(_Y_1_1_0)
     _tmp13 = np.conjugate(_Y_1_0_1)
     _tmp14 = 2*_tmp13
@@ -9230,7 +9230,7 @@ def _c1_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_1_1
     if order < 6:
         return _c
-    # order 6. Ops: 795
+    # order 6. Ops: 795. Total ops (order <= 6): 1085
     _tmp46 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp46
     _tmp47 = np.conjugate(_Y_2_0_2)
@@ -9709,7 +9709,7 @@ def _c1_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, -1) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 56
+    # order 2. Ops: 56. Total ops (order <= 2): 56
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -9734,7 +9734,7 @@ def _c1_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_1_m1
     if order < 4:
         return _c
-    # order 4. Ops: 244
+    # order 4. Ops: 244. Total ops (order <= 4): 300
     _tmp13 = np.conjugate(_Y_1_1_0)
     _tmp14 = 2*_Y_1_1_0
     _tmp15 = _Y_1_0_1*_tmp7
@@ -9868,7 +9868,7 @@ def _c1_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_1_m1
     if order < 6:
         return _c
-    # order 6. Ops: 806
+    # order 6. Ops: 806. Total ops (order <= 6): 1106
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_0_2*_tmp14
@@ -10367,7 +10367,7 @@ def _c1_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 56
+    # order 2. Ops: 56. Total ops (order <= 2): 56
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -10392,7 +10392,7 @@ def _c1_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_1_m1
     if order < 4:
         return _c
-    # order 4. Ops: 244
+    # order 4. Ops: 244. Total ops (order <= 4): 300
     _tmp13 = np.conjugate(_Y_1_1_0)
     _tmp14 = 2*_Y_1_1_0
     _tmp15 = _Y_1_0_1*_tmp7
@@ -10526,7 +10526,7 @@ def _c1_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_1_m1
     if order < 6:
         return _c
-    # order 6. Ops: 806
+    # order 6. Ops: 806. Total ops (order <= 6): 1106
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_0_2*_tmp14
@@ -11023,7 +11023,7 @@ def _c0_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 0) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 51
+    # order 2. Ops: 51. Total ops (order <= 2): 51
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -11048,7 +11048,7 @@ def _c0_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_0_0
     if order < 4:
         return _c
-    # order 4. Ops: 219
+    # order 4. Ops: 219. Total ops (order <= 4): 270
     _tmp12 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp12
     _tmp13 = _Y_1_1_0*_tmp9
@@ -11169,7 +11169,7 @@ def _c0_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_0_0
     if order < 6:
         return _c
-    # order 6. Ops: 648
+    # order 6. Ops: 648. Total ops (order <= 6): 918
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_1_m1*_tmp9
@@ -11580,7 +11580,7 @@ def _c0_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 51
+    # order 2. Ops: 51. Total ops (order <= 2): 51
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -11605,7 +11605,7 @@ def _c0_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_0_0
     if order < 4:
         return _c
-    # order 4. Ops: 219
+    # order 4. Ops: 219. Total ops (order <= 4): 270
     _tmp12 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp12
     _tmp13 = _Y_1_1_0*_tmp9
@@ -11726,7 +11726,7 @@ def _c0_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_0_0
     if order < 6:
         return _c
-    # order 6. Ops: 648
+    # order 6. Ops: 648. Total ops (order <= 6): 918
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_1_m1*_tmp9
@@ -12135,7 +12135,7 @@ def _c3_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(3, 0) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -12169,7 +12169,7 @@ def _c3_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_3_0
     if order < 5:
         return _c
-    # order 5. Ops: 326
+    # order 5. Ops: 326. Total ops (order <= 5): 391
     _tmp15 = Omega2**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega2*zeta
@@ -12337,7 +12337,7 @@ def _c3_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_3_0
     if order < 7:
         return _c
-    # order 7. Ops: 1173
+    # order 7. Ops: 1173. Total ops (order <= 7): 1564
     _tmp50 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp50
     _P1_2_2_0_2 = _tmp50
@@ -13019,7 +13019,7 @@ def _c3_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -13053,7 +13053,7 @@ def _c3_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_3_0
     if order < 5:
         return _c
-    # order 5. Ops: 326
+    # order 5. Ops: 326. Total ops (order <= 5): 391
     _tmp15 = Omega2**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega2*zeta
@@ -13221,7 +13221,7 @@ def _c3_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_3_0
     if order < 7:
         return _c
-    # order 7. Ops: 1173
+    # order 7. Ops: 1173. Total ops (order <= 7): 1564
     _tmp50 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp50
     _P1_2_2_0_2 = _tmp50
@@ -13901,7 +13901,7 @@ def _c0_3(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 3) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -13934,7 +13934,7 @@ def _c0_3(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_0_3
     if order < 5:
         return _c
-    # order 5. Ops: 348
+    # order 5. Ops: 348. Total ops (order <= 5): 413
     _tmp15 = Omega1**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega1*zeta
@@ -14114,7 +14114,7 @@ def _c0_3(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_0_3
     if order < 7:
         return _c
-    # order 7. Ops: 1210
+    # order 7. Ops: 1210. Total ops (order <= 7): 1623
     _tmp61 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp61
     _P1_2_2_2_0 = _tmp61
@@ -14839,7 +14839,7 @@ def _c0_3_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -14872,7 +14872,7 @@ def _c0_3_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_0_3
     if order < 5:
         return _c
-    # order 5. Ops: 348
+    # order 5. Ops: 348. Total ops (order <= 5): 413
     _tmp15 = Omega1**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega1*zeta
@@ -15052,7 +15052,7 @@ def _c0_3_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_0_3
     if order < 7:
         return _c
-    # order 7. Ops: 1210
+    # order 7. Ops: 1210. Total ops (order <= 7): 1623
     _tmp61 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp61
     _P1_2_2_2_0 = _tmp61
@@ -15775,7 +15775,7 @@ def _c2_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(2, 1) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -15825,7 +15825,7 @@ def _c2_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_2_1
     if order < 5:
         return _c
-    # order 5. Ops: 396
+    # order 5. Ops: 396. Total ops (order <= 5): 505
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -16036,7 +16036,7 @@ def _c2_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_2_1
     if order < 7:
         return _c
-    # order 7. Ops: 1322
+    # order 7. Ops: 1322. Total ops (order <= 7): 1827
     _tmp62 = _Y_2_0_2*_tmp17
     _P0_2_3_0_3 = _tmp62
     _tmp63 = np.conjugate(_Y_2_0_2)
@@ -16805,7 +16805,7 @@ def _c2_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -16855,7 +16855,7 @@ def _c2_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_2_1
     if order < 5:
         return _c
-    # order 5. Ops: 396
+    # order 5. Ops: 396. Total ops (order <= 5): 505
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -17066,7 +17066,7 @@ def _c2_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_2_1
     if order < 7:
         return _c
-    # order 7. Ops: 1322
+    # order 7. Ops: 1322. Total ops (order <= 7): 1827
     _tmp62 = _Y_2_0_2*_tmp17
     _P0_2_3_0_3 = _tmp62
     _tmp63 = np.conjugate(_Y_2_0_2)
@@ -17833,7 +17833,7 @@ def _c2_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(2, -1) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -17884,7 +17884,7 @@ def _c2_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_2_m1
     if order < 5:
         return _c
-    # order 5. Ops: 405
+    # order 5. Ops: 405. Total ops (order <= 5): 514
     _tmp24 = np.conjugate(_Y_1_1_0)
     _tmp25 = _Y_1_0_1*_tmp7
     _tmp25 += _tmp18*_tmp24
@@ -18100,7 +18100,7 @@ def _c2_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_2_m1
     if order < 7:
         return _c
-    # order 7. Ops: 1333
+    # order 7. Ops: 1333. Total ops (order <= 7): 1847
     _tmp68 = _Y_2_0_2*_tmp34
     _P0_2_3_0_3 = _tmp68
     _tmp69 = _Y_2_0_2*_tmp18
@@ -18887,7 +18887,7 @@ def _c2_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -18938,7 +18938,7 @@ def _c2_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_2_m1
     if order < 5:
         return _c
-    # order 5. Ops: 405
+    # order 5. Ops: 405. Total ops (order <= 5): 514
     _tmp24 = np.conjugate(_Y_1_1_0)
     _tmp25 = _Y_1_0_1*_tmp7
     _tmp25 += _tmp18*_tmp24
@@ -19154,7 +19154,7 @@ def _c2_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_2_m1
     if order < 7:
         return _c
-    # order 7. Ops: 1333
+    # order 7. Ops: 1333. Total ops (order <= 7): 1847
     _tmp68 = _Y_2_0_2*_tmp34
     _P0_2_3_0_3 = _tmp68
     _tmp69 = _Y_2_0_2*_tmp18
@@ -19939,7 +19939,7 @@ def _c1_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, 2) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -19990,7 +19990,7 @@ def _c1_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_1_2
     if order < 5:
         return _c
-    # order 5. Ops: 404
+    # order 5. Ops: 404. Total ops (order <= 5): 513
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -20204,7 +20204,7 @@ def _c1_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_1_2
     if order < 7:
         return _c
-    # order 7. Ops: 1338
+    # order 7. Ops: 1338. Total ops (order <= 7): 1851
     _tmp66 = _Y_2_1_m1*_tmp7
     _tmp66 += _Y_2_2_0*_tmp25
     _P0_2_3_2_m1 = _tmp66
@@ -20992,7 +20992,7 @@ def _c1_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -21043,7 +21043,7 @@ def _c1_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_1_2
     if order < 5:
         return _c
-    # order 5. Ops: 404
+    # order 5. Ops: 404. Total ops (order <= 5): 513
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -21257,7 +21257,7 @@ def _c1_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_1_2
     if order < 7:
         return _c
-    # order 7. Ops: 1338
+    # order 7. Ops: 1338. Total ops (order <= 7): 1851
     _tmp66 = _Y_2_1_m1*_tmp7
     _tmp66 += _Y_2_2_0*_tmp25
     _P0_2_3_2_m1 = _tmp66
@@ -22043,7 +22043,7 @@ def _c1_m2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, -2) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 113
+    # order 3. Ops: 113. Total ops (order <= 3): 113
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -22097,7 +22097,7 @@ def _c1_m2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_1_m2
     if order < 5:
         return _c
-    # order 5. Ops: 419
+    # order 5. Ops: 419. Total ops (order <= 5): 532
     _tmp26 = np.conjugate(_Y_1_1_0)
     _tmp27 = _Y_1_0_1*_tmp8
     _tmp27 += _tmp18*_tmp26
@@ -22319,7 +22319,7 @@ def _c1_m2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_1_m2
     if order < 7:
         return _c
-    # order 7. Ops: 1347
+    # order 7. Ops: 1347. Total ops (order <= 7): 1879
     _tmp77 = _Y_2_1_1*_tmp18
     _tmp77 += _Y_2_2_0*_tmp36
     _P0_2_3_2_1 = _tmp77
@@ -23124,7 +23124,7 @@ def _c1_m2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 113
+    # order 3. Ops: 113. Total ops (order <= 3): 113
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -23178,7 +23178,7 @@ def _c1_m2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_1_m2
     if order < 5:
         return _c
-    # order 5. Ops: 419
+    # order 5. Ops: 419. Total ops (order <= 5): 532
     _tmp26 = np.conjugate(_Y_1_1_0)
     _tmp27 = _Y_1_0_1*_tmp8
     _tmp27 += _tmp18*_tmp26
@@ -23400,7 +23400,7 @@ def _c1_m2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_1_m2
     if order < 7:
         return _c
-    # order 7. Ops: 1347
+    # order 7. Ops: 1347. Total ops (order <= 7): 1879
     _tmp77 = _Y_2_1_1*_tmp18
     _tmp77 += _Y_2_2_0*_tmp36
     _P0_2_3_2_1 = _tmp77

@@ -1424,7 +1424,7 @@ def _where_stable(r, values, fill=np.nan):
 
 def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, 0) truncated at ``order``; nonzero orders (1, 3, 5, 7)."""
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -1433,7 +1433,7 @@ def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_1_1_0
     if order < 3:
         return _c
-    # order 3. Ops: 127
+    # order 3. Ops: 127. Total ops (order <= 3): 143
     _tmp3 = Omega2**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega2*zeta
@@ -1491,7 +1491,7 @@ def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_3_1_0
     if order < 5:
         return _c
-    # order 5. Ops: 451
+    # order 5. Ops: 451. Total ops (order <= 5): 594
     _tmp29 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp29
     _P1_2_2_0_2 = _tmp29
@@ -1700,7 +1700,7 @@ def _c1_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_1_0
     if order < 7:
         return _c
-    # order 7. Ops: 1342
+    # order 7. Ops: 1342. Total ops (order <= 7): 1936
     _tmp72 = _Y_2_0_2*_tmp24
     _P0_2_3_0_3 = _tmp72
     _P1_2_3_0_3 = _tmp72
@@ -2349,7 +2349,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c_n(1, 0) for n = 1..order, as a list."""
     _zero = (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
     _c = [_zero] * order
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -2358,7 +2358,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[0] = _Y_1_1_0
     if order < 3:
         return _c
-    # order 3. Ops: 127
+    # order 3. Ops: 127. Total ops (order <= 3): 143
     _tmp3 = Omega2**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega2*zeta
@@ -2416,7 +2416,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_1_0
     if order < 5:
         return _c
-    # order 5. Ops: 451
+    # order 5. Ops: 451. Total ops (order <= 5): 594
     _tmp29 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp29
     _P1_2_2_0_2 = _tmp29
@@ -2625,7 +2625,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_1_0
     if order < 7:
         return _c
-    # order 7. Ops: 1342
+    # order 7. Ops: 1342. Total ops (order <= 7): 1936
     _tmp72 = _Y_2_0_2*_tmp24
     _P0_2_3_0_3 = _tmp72
     _P1_2_3_0_3 = _tmp72
@@ -3272,7 +3272,7 @@ def _c1_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
 
 def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 1) truncated at ``order``; nonzero orders (1, 3, 5, 7)."""
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -3281,7 +3281,7 @@ def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_1_0_1
     if order < 3:
         return _c
-    # order 3. Ops: 131
+    # order 3. Ops: 131. Total ops (order <= 3): 147
     _tmp3 = Omega1**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega1*zeta
@@ -3341,7 +3341,7 @@ def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_3_0_1
     if order < 5:
         return _c
-    # order 5. Ops: 459
+    # order 5. Ops: 459. Total ops (order <= 5): 606
     _tmp31 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp31
     _P1_2_2_2_0 = _tmp31
@@ -3554,7 +3554,7 @@ def _c0_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_0_1
     if order < 7:
         return _c
-    # order 7. Ops: 1350
+    # order 7. Ops: 1350. Total ops (order <= 7): 1956
     _tmp78 = _Y_2_2_0*_tmp7
     _P0_2_3_3_0 = _tmp78
     _P1_2_3_3_0 = _tmp78
@@ -4205,7 +4205,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c_n(0, 1) for n = 1..order, as a list."""
     _zero = (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
     _c = [_zero] * order
-    # order 1. Ops: 16
+    # order 1. Ops: 16. Total ops (order <= 1): 16
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -4214,7 +4214,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[0] = _Y_1_0_1
     if order < 3:
         return _c
-    # order 3. Ops: 131
+    # order 3. Ops: 131. Total ops (order <= 3): 147
     _tmp3 = Omega1**2
     _tmp4 = _tmp3 - k
     _tmp5 = Omega1*zeta
@@ -4274,7 +4274,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_0_1
     if order < 5:
         return _c
-    # order 5. Ops: 459
+    # order 5. Ops: 459. Total ops (order <= 5): 606
     _tmp31 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp31
     _P1_2_2_2_0 = _tmp31
@@ -4487,7 +4487,7 @@ def _c0_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_0_1
     if order < 7:
         return _c
-    # order 7. Ops: 1350
+    # order 7. Ops: 1350. Total ops (order <= 7): 1956
     _tmp78 = _Y_2_2_0*_tmp7
     _P0_2_3_3_0 = _tmp78
     _P1_2_3_3_0 = _tmp78
@@ -5138,7 +5138,7 @@ def _c2_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(2, 0) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -5155,7 +5155,7 @@ def _c2_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 218
+    # order 4. Ops: 218. Total ops (order <= 4): 254
     _tmp8 = Omega2**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega2*zeta
@@ -5251,7 +5251,7 @@ def _c2_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_2_0
     if order < 6:
         return _c
-    # order 6. Ops: 773
+    # order 6. Ops: 773. Total ops (order <= 6): 1027
     _tmp40 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp40
     _P1_2_2_0_2 = _tmp40
@@ -5620,7 +5620,7 @@ def _c2_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -5637,7 +5637,7 @@ def _c2_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 218
+    # order 4. Ops: 218. Total ops (order <= 4): 254
     _tmp8 = Omega2**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega2*zeta
@@ -5733,7 +5733,7 @@ def _c2_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_2_0
     if order < 6:
         return _c
-    # order 6. Ops: 773
+    # order 6. Ops: 773. Total ops (order <= 6): 1027
     _tmp40 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp40
     _P1_2_2_0_2 = _tmp40
@@ -6100,7 +6100,7 @@ def _c0_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 2) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -6117,7 +6117,7 @@ def _c0_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_0_2
     if order < 4:
         return _c
-    # order 4. Ops: 230
+    # order 4. Ops: 230. Total ops (order <= 4): 266
     _tmp8 = Omega1**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega1*zeta
@@ -6219,7 +6219,7 @@ def _c0_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_0_2
     if order < 6:
         return _c
-    # order 6. Ops: 797
+    # order 6. Ops: 797. Total ops (order <= 6): 1063
     _tmp46 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp46
     _P1_2_2_2_0 = _tmp46
@@ -6600,7 +6600,7 @@ def _c0_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 36
+    # order 2. Ops: 36. Total ops (order <= 2): 36
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -6617,7 +6617,7 @@ def _c0_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_0_2
     if order < 4:
         return _c
-    # order 4. Ops: 230
+    # order 4. Ops: 230. Total ops (order <= 4): 266
     _tmp8 = Omega1**2
     _tmp9 = _tmp8 - k
     _tmp10 = Omega1*zeta
@@ -6719,7 +6719,7 @@ def _c0_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_0_2
     if order < 6:
         return _c
-    # order 6. Ops: 797
+    # order 6. Ops: 797. Total ops (order <= 6): 1063
     _tmp46 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp46
     _P1_2_2_2_0 = _tmp46
@@ -7098,7 +7098,7 @@ def _c1_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, 1) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 55
+    # order 2. Ops: 55. Total ops (order <= 2): 55
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -7121,7 +7121,7 @@ def _c1_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_1_1
     if order < 4:
         return _c
-    # order 4. Ops: 235
+    # order 4. Ops: 235. Total ops (order <= 4): 290
     _tmp12 = np.conjugate(_Y_1_1_0)
     _tmp13 = np.conjugate(_Y_1_0_1)
     _tmp14 = 2*_tmp13
@@ -7229,7 +7229,7 @@ def _c1_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_1_1
     if order < 6:
         return _c
-    # order 6. Ops: 795
+    # order 6. Ops: 795. Total ops (order <= 6): 1085
     _tmp46 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp46
     _tmp47 = np.conjugate(_Y_2_0_2)
@@ -7611,7 +7611,7 @@ def _c1_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 55
+    # order 2. Ops: 55. Total ops (order <= 2): 55
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -7634,7 +7634,7 @@ def _c1_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_1_1
     if order < 4:
         return _c
-    # order 4. Ops: 235
+    # order 4. Ops: 235. Total ops (order <= 4): 290
     _tmp12 = np.conjugate(_Y_1_1_0)
     _tmp13 = np.conjugate(_Y_1_0_1)
     _tmp14 = 2*_tmp13
@@ -7742,7 +7742,7 @@ def _c1_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_1_1
     if order < 6:
         return _c
-    # order 6. Ops: 795
+    # order 6. Ops: 795. Total ops (order <= 6): 1085
     _tmp46 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp46
     _tmp47 = np.conjugate(_Y_2_0_2)
@@ -8122,7 +8122,7 @@ def _c1_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, -1) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 56
+    # order 2. Ops: 56. Total ops (order <= 2): 56
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -8146,7 +8146,7 @@ def _c1_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_1_m1
     if order < 4:
         return _c
-    # order 4. Ops: 244
+    # order 4. Ops: 244. Total ops (order <= 4): 300
     _tmp13 = np.conjugate(_Y_1_1_0)
     _tmp14 = 2*_Y_1_1_0
     _tmp15 = _Y_1_0_1*_tmp7
@@ -8259,7 +8259,7 @@ def _c1_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_1_m1
     if order < 6:
         return _c
-    # order 6. Ops: 806
+    # order 6. Ops: 806. Total ops (order <= 6): 1106
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_0_2*_tmp14
@@ -8647,7 +8647,7 @@ def _c1_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 56
+    # order 2. Ops: 56. Total ops (order <= 2): 56
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -8671,7 +8671,7 @@ def _c1_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_1_m1
     if order < 4:
         return _c
-    # order 4. Ops: 244
+    # order 4. Ops: 244. Total ops (order <= 4): 300
     _tmp13 = np.conjugate(_Y_1_1_0)
     _tmp14 = 2*_Y_1_1_0
     _tmp15 = _Y_1_0_1*_tmp7
@@ -8784,7 +8784,7 @@ def _c1_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_1_m1
     if order < 6:
         return _c
-    # order 6. Ops: 806
+    # order 6. Ops: 806. Total ops (order <= 6): 1106
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_0_2*_tmp14
@@ -9170,7 +9170,7 @@ def _c0_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 0) truncated at ``order``; nonzero orders (2, 4, 6)."""
     if order < 2:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 2. Ops: 51
+    # order 2. Ops: 51. Total ops (order <= 2): 51
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -9194,7 +9194,7 @@ def _c0_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_2_0_0
     if order < 4:
         return _c
-    # order 4. Ops: 219
+    # order 4. Ops: 219. Total ops (order <= 4): 270
     _tmp12 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp12
     _tmp13 = _Y_1_1_0*_tmp9
@@ -9298,7 +9298,7 @@ def _c0_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_4_0_0
     if order < 6:
         return _c
-    # order 6. Ops: 648
+    # order 6. Ops: 648. Total ops (order <= 6): 918
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_1_m1*_tmp9
@@ -9611,7 +9611,7 @@ def _c0_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 2:
         return _c
-    # order 2. Ops: 51
+    # order 2. Ops: 51. Total ops (order <= 2): 51
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -9635,7 +9635,7 @@ def _c0_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[1] = _Y_2_0_0
     if order < 4:
         return _c
-    # order 4. Ops: 219
+    # order 4. Ops: 219. Total ops (order <= 4): 270
     _tmp12 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp12
     _tmp13 = _Y_1_1_0*_tmp9
@@ -9739,7 +9739,7 @@ def _c0_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[3] = _Y_4_0_0
     if order < 6:
         return _c
-    # order 6. Ops: 648
+    # order 6. Ops: 648. Total ops (order <= 6): 918
     _tmp52 = _Y_2_0_2*_tmp29
     _P0_2_3_0_3 = _tmp52
     _tmp53 = _Y_2_1_m1*_tmp9
@@ -10050,7 +10050,7 @@ def _c3_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(3, 0) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -10079,7 +10079,7 @@ def _c3_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_3_0
     if order < 5:
         return _c
-    # order 5. Ops: 326
+    # order 5. Ops: 326. Total ops (order <= 5): 391
     _tmp15 = Omega2**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega2*zeta
@@ -10222,7 +10222,7 @@ def _c3_0(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_3_0
     if order < 7:
         return _c
-    # order 7. Ops: 1173
+    # order 7. Ops: 1173. Total ops (order <= 7): 1564
     _tmp50 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp50
     _P1_2_2_0_2 = _tmp50
@@ -10783,7 +10783,7 @@ def _c3_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega1**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega1*zeta
@@ -10812,7 +10812,7 @@ def _c3_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_3_0
     if order < 5:
         return _c
-    # order 5. Ops: 326
+    # order 5. Ops: 326. Total ops (order <= 5): 391
     _tmp15 = Omega2**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega2*zeta
@@ -10955,7 +10955,7 @@ def _c3_0_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_3_0
     if order < 7:
         return _c
-    # order 7. Ops: 1173
+    # order 7. Ops: 1173. Total ops (order <= 7): 1564
     _tmp50 = _Y_1_0_1**2
     _P0_2_2_0_2 = _tmp50
     _P1_2_2_0_2 = _tmp50
@@ -11514,7 +11514,7 @@ def _c0_3(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(0, 3) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -11543,7 +11543,7 @@ def _c0_3(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_0_3
     if order < 5:
         return _c
-    # order 5. Ops: 348
+    # order 5. Ops: 348. Total ops (order <= 5): 413
     _tmp15 = Omega1**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega1*zeta
@@ -11697,7 +11697,7 @@ def _c0_3(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_0_3
     if order < 7:
         return _c
-    # order 7. Ops: 1210
+    # order 7. Ops: 1210. Total ops (order <= 7): 1623
     _tmp61 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp61
     _P1_2_2_2_0 = _tmp61
@@ -12275,7 +12275,7 @@ def _c0_3_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 65
+    # order 3. Ops: 65. Total ops (order <= 3): 65
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -12304,7 +12304,7 @@ def _c0_3_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_0_3
     if order < 5:
         return _c
-    # order 5. Ops: 348
+    # order 5. Ops: 348. Total ops (order <= 5): 413
     _tmp15 = Omega1**2
     _tmp16 = _tmp15 - k
     _tmp17 = Omega1*zeta
@@ -12458,7 +12458,7 @@ def _c0_3_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_0_3
     if order < 7:
         return _c
-    # order 7. Ops: 1210
+    # order 7. Ops: 1210. Total ops (order <= 7): 1623
     _tmp61 = _Y_1_1_0**2
     _P0_2_2_2_0 = _tmp61
     _P1_2_2_2_0 = _tmp61
@@ -13034,7 +13034,7 @@ def _c2_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(2, 1) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -13079,7 +13079,7 @@ def _c2_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_2_1
     if order < 5:
         return _c
-    # order 5. Ops: 396
+    # order 5. Ops: 396. Total ops (order <= 5): 505
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -13259,7 +13259,7 @@ def _c2_1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_2_1
     if order < 7:
         return _c
-    # order 7. Ops: 1322
+    # order 7. Ops: 1322. Total ops (order <= 7): 1827
     _tmp62 = _Y_2_0_2*_tmp17
     _P0_2_3_0_3 = _tmp62
     _tmp63 = np.conjugate(_Y_2_0_2)
@@ -13896,7 +13896,7 @@ def _c2_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -13941,7 +13941,7 @@ def _c2_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_2_1
     if order < 5:
         return _c
-    # order 5. Ops: 396
+    # order 5. Ops: 396. Total ops (order <= 5): 505
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -14121,7 +14121,7 @@ def _c2_1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_2_1
     if order < 7:
         return _c
-    # order 7. Ops: 1322
+    # order 7. Ops: 1322. Total ops (order <= 7): 1827
     _tmp62 = _Y_2_0_2*_tmp17
     _P0_2_3_0_3 = _tmp62
     _tmp63 = np.conjugate(_Y_2_0_2)
@@ -14756,7 +14756,7 @@ def _c2_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(2, -1) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -14802,7 +14802,7 @@ def _c2_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_2_m1
     if order < 5:
         return _c
-    # order 5. Ops: 405
+    # order 5. Ops: 405. Total ops (order <= 5): 514
     _tmp24 = np.conjugate(_Y_1_1_0)
     _tmp25 = _Y_1_0_1*_tmp7
     _tmp25 += _tmp18*_tmp24
@@ -14987,7 +14987,7 @@ def _c2_m1(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_2_m1
     if order < 7:
         return _c
-    # order 7. Ops: 1333
+    # order 7. Ops: 1333. Total ops (order <= 7): 1847
     _tmp68 = _Y_2_0_2*_tmp34
     _P0_2_3_0_3 = _tmp68
     _tmp69 = _Y_2_0_2*_tmp18
@@ -15630,7 +15630,7 @@ def _c2_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -15676,7 +15676,7 @@ def _c2_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_2_m1
     if order < 5:
         return _c
-    # order 5. Ops: 405
+    # order 5. Ops: 405. Total ops (order <= 5): 514
     _tmp24 = np.conjugate(_Y_1_1_0)
     _tmp25 = _Y_1_0_1*_tmp7
     _tmp25 += _tmp18*_tmp24
@@ -15861,7 +15861,7 @@ def _c2_m1_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_2_m1
     if order < 7:
         return _c
-    # order 7. Ops: 1333
+    # order 7. Ops: 1333. Total ops (order <= 7): 1847
     _tmp68 = _Y_2_0_2*_tmp34
     _P0_2_3_0_3 = _tmp68
     _tmp69 = _Y_2_0_2*_tmp18
@@ -16502,7 +16502,7 @@ def _c1_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, 2) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -16547,7 +16547,7 @@ def _c1_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_1_2
     if order < 5:
         return _c
-    # order 5. Ops: 404
+    # order 5. Ops: 404. Total ops (order <= 5): 513
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -16731,7 +16731,7 @@ def _c1_2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_1_2
     if order < 7:
         return _c
-    # order 7. Ops: 1338
+    # order 7. Ops: 1338. Total ops (order <= 7): 1851
     _tmp66 = _Y_2_1_m1*_tmp7
     _tmp66 += _Y_2_2_0*_tmp25
     _P0_2_3_2_m1 = _tmp66
@@ -17376,7 +17376,7 @@ def _c1_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 109
+    # order 3. Ops: 109. Total ops (order <= 3): 109
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -17421,7 +17421,7 @@ def _c1_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_1_2
     if order < 5:
         return _c
-    # order 5. Ops: 404
+    # order 5. Ops: 404. Total ops (order <= 5): 513
     _tmp23 = np.conjugate(_Y_1_1_0)
     _tmp24 = np.conjugate(_Y_1_0_1)
     _tmp25 = 2*_tmp24
@@ -17605,7 +17605,7 @@ def _c1_2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_1_2
     if order < 7:
         return _c
-    # order 7. Ops: 1338
+    # order 7. Ops: 1338. Total ops (order <= 7): 1851
     _tmp66 = _Y_2_1_m1*_tmp7
     _tmp66 += _Y_2_2_0*_tmp25
     _P0_2_3_2_m1 = _tmp66
@@ -18248,7 +18248,7 @@ def _c1_m2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     """c(1, -2) truncated at ``order``; nonzero orders (3, 5, 7)."""
     if order < 3:
         return (Omega1 + Omega2 + k + zeta + a + b + Q1 + Q2) * 0j
-    # order 3. Ops: 113
+    # order 3. Ops: 113. Total ops (order <= 3): 113
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -18296,7 +18296,7 @@ def _c1_m2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _Y_3_1_m2
     if order < 5:
         return _c
-    # order 5. Ops: 419
+    # order 5. Ops: 419. Total ops (order <= 5): 532
     _tmp26 = np.conjugate(_Y_1_1_0)
     _tmp27 = _Y_1_0_1*_tmp8
     _tmp27 += _tmp18*_tmp26
@@ -18488,7 +18488,7 @@ def _c1_m2(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = _c + _Y_5_1_m2
     if order < 7:
         return _c
-    # order 7. Ops: 1347
+    # order 7. Ops: 1347. Total ops (order <= 7): 1879
     _tmp77 = _Y_2_1_1*_tmp18
     _tmp77 += _Y_2_2_0*_tmp36
     _P0_2_3_2_1 = _tmp77
@@ -19136,7 +19136,7 @@ def _c1_m2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c = [_zero] * order
     if order < 3:
         return _c
-    # order 3. Ops: 113
+    # order 3. Ops: 113. Total ops (order <= 3): 113
     _tmp0 = Omega2**2
     _tmp1 = _tmp0 - k
     _tmp2 = Omega2*zeta
@@ -19184,7 +19184,7 @@ def _c1_m2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[2] = _Y_3_1_m2
     if order < 5:
         return _c
-    # order 5. Ops: 419
+    # order 5. Ops: 419. Total ops (order <= 5): 532
     _tmp26 = np.conjugate(_Y_1_1_0)
     _tmp27 = _Y_1_0_1*_tmp8
     _tmp27 += _tmp18*_tmp26
@@ -19376,7 +19376,7 @@ def _c1_m2_orders(order, Omega1, Omega2, k, zeta, a, b, Q1, Q2):
     _c[4] = _Y_5_1_m2
     if order < 7:
         return _c
-    # order 7. Ops: 1347
+    # order 7. Ops: 1347. Total ops (order <= 7): 1879
     _tmp77 = _Y_2_1_1*_tmp18
     _tmp77 += _Y_2_2_0*_tmp36
     _P0_2_3_2_1 = _tmp77
