@@ -87,12 +87,16 @@ def test_intermod_table_and_output_frequency_range():
     args = _args(om1, om2, q1, q2)
     full = mod.intermod(*args)
     assert list(full) == [n for n, m in mod.LINES.items() if any(m)]  # every line but the offset, in order
-    for name, amp in full.items():
-        np.testing.assert_array_equal(amp, mod.amplitude(*args, m=mod.LINES[name]))
+    for name, amp in full.items():  # one body for every line: the same numbers to rounding
+        np.testing.assert_allclose(amp, mod.amplitude(*args, m=mod.LINES[name]), rtol=1e-12)
     assert list(mod.intermod(*args, order=1)) == ["Omega1", "Omega2"]
     second = mod.intermod(*args, order=2)
     assert set(second) == {"Omega1", "Omega2", "2*Omega1", "2*Omega2", "Omega1+Omega2", "Omega1-Omega2"}
-    np.testing.assert_array_equal(second["Omega1+Omega2"], mod.amplitude(*args, m=(1, 1), order=2))
+    np.testing.assert_allclose(second["Omega1+Omega2"], mod.amplitude(*args, m=(1, 1), order=2), rtol=1e-12)
+    for order in (3, 6):
+        for name, amp in mod.intermod(*args, order=order).items():
+            np.testing.assert_allclose(amp, mod.amplitude(*args, m=mod.LINES[name], order=order), rtol=1e-12)
+    assert isinstance(mod.intermod(*(float(x[0]) if np.ndim(x) else x for x in args))["Omega1"], np.float64)
     # outside the output frequency range of the truncation a line is exactly zero
     assert not np.any(mod.harmonic_orders(*args, m=(2, -1))[:2]) and np.all(mod.harmonic_orders(*args, m=(2, -1))[2])
     assert not np.any(mod.harmonic_orders(*args, m=(1, 1))[[0, 2, 4, 6]])

@@ -36,9 +36,9 @@ from .._progress import progress_iter
 from .._symbols import meaning, register
 from ..errors import CodegenError
 from ._context import Argument, KernelContext, _arguments, _equilibrium, _kernel, _signature, _source_label, _stability
-from ._cost import harmonic_blocks
+from ._cost import block_size, harmonic_blocks
 from ._explicit_path import StageContext, fix_denominator
-from ._straight import straight_line
+from ._straight import Line, straight_line
 
 __all__ = ["ToneLine", "ToneModuleContext", "build_tone_context", "render_tone_module", "line_name", "TONE_TEMPLATE"]
 
@@ -84,6 +84,19 @@ class ToneLine:
 
 
 @dataclass(frozen=True)
+class LinesStage:
+    """Order ``n`` of the body computing every line at once: statements, and per line its ``c_n``.
+
+    ``values`` holds ``(position in harm, printed c_n(m), whether it is the line's first order)``.
+    """
+
+    n: int
+    lines: tuple[Line, ...]
+    values: tuple[tuple[int, str, bool], ...]
+    ops: int
+
+
+@dataclass(frozen=True)
 class ToneModuleContext:
     """Everything the templates of a multi-tone module read (one per derivation, any back end)."""
 
@@ -100,6 +113,9 @@ class ToneModuleContext:
     #: the lines as the derivation lists them (``HARMONICS``); their bodies in ``harm``
     supported_m: tuple[tuple[int, ...], ...]
     harm: tuple[ToneLine, ...]
+    #: one body for every line (``intermod``: the lines share the lower orders), by order
+    every_line: tuple[LinesStage, ...]
+    every_line_blocks: tuple[int, ...]
     nonzero_orders: dict
     series_terminates: dict
     argument_names: tuple[str, ...]
@@ -156,13 +172,37 @@ def _line(prog, index, asg, rename, outputs, invariant, real, top) -> ToneLine:
     return dataclasses.replace(line, blocks=blocks, blocks_orders=rows)
 
 
-def _lines(der: Derivation, real: list[str]) -> tuple[ToneLine, ...]:
+def _every_line(prog, harm, asg, rename, outputs, invariant, real, top) -> tuple[tuple[LinesStage, ...], tuple]:
+    """The body computing every line, staged by order, and its block sizes by truncation order."""
+    stages_in, done, keys = [], set(), []
+    for n in range(1, top + 1):
+        here = [i for i, h in enumerate(harm) if n in h.orders]
+        if not here:
+            continue
+        keys += [(n, harm[i].body) for i in here]
+        targets = [rename[s] for s, _ in prog.pruned(keys).assignments if rename[s] not in done]
+        done |= set(targets)
+        stages_in.append((n, targets, [outputs[(n, harm[i].body)] for i in here], here))
+    stages = straight_line(asg, [st[:3] for st in stages_in], real=real, invariant=invariant)
+    out, seen = [], set()
+    for (n, _, _, here), st in zip(stages_in, stages):
+        out.append(LinesStage(n, tuple(st.lines), tuple((i, v, i not in seen) for i, v in zip(here, st.values)),
+                              st.ops))
+        seen |= set(here)
+    blocks = tuple(block_size([ln for st in out if st.n <= N for ln in st.lines], rows=len(harm))
+                   for N in range(1, top + 1))
+    return tuple(out), blocks
+
+
+def _lines(der: Derivation, real: list[str]) -> tuple[tuple[ToneLine, ...], tuple[LinesStage, ...], tuple]:
+    """The per-line bodies and the every-line body of ``der``."""
     prog = multitone_program(der.ode, der.tones, der.orders, conjugate=True, progress=False)
     asg, rename, inverses = _renamed(prog, der.internal_values())
     outputs = {k: sp.sympify(v).xreplace(rename) for k, v in prog.outputs.items()}
     invariant = {der.symbol(n) for n, _ in der.public} | inverses
-    return tuple(_line(prog, m, asg, rename, outputs, invariant, real, der.orders)
+    harm = tuple(_line(prog, m, asg, rename, outputs, invariant, real, der.orders)
                  for m in progress_iter(der.harmonics, desc=f"{der.name}: lines", unit="line"))
+    return (harm, *_every_line(prog, harm, asg, rename, outputs, invariant, real, der.orders))
 
 
 def _terminates(der: Derivation, m: tuple[int, ...]) -> bool:
@@ -176,7 +216,7 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
     if not isinstance(der, Derivation) or der.tones < 2:
         raise CodegenError("`der` must be a Derivation with `tones` >= 2 (one tone: build_context)")
     real = [n for n, _ in der.public]
-    harm = _lines(der, real)
+    harm, every_line, every_line_blocks = _lines(der, real)
     kernels = tuple(_kernel(der, n, real)
                     for n in progress_iter(range(1, der.orders + 1), desc=f"{der.name}: kernels", unit="order"))
     stability, stability_text, never = _stability(der, real)
@@ -195,6 +235,8 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
         max_order=der.orders,
         supported_m=tuple(h.index for h in harm),
         harm=harm,
+        every_line=every_line,
+        every_line_blocks=every_line_blocks,
         nonzero_orders={h.index: h.orders for h in harm},
         series_terminates={h.index: _terminates(der, h.index) for h in harm},
         argument_names=tuple(n for n, _ in der.public),
