@@ -279,6 +279,15 @@ class Derivation:
         docstrings, e.g. ``{"F": "cable tension (N)"}``.
     path : str, optional
         The derivation file (set by the loader; used in the generated header).
+    tones : int, default 1
+        Number of sinusoids in the forcing (1 to 6). With ``tones = K > 1`` the input is
+        ``u = sum_k Q_k sin(Omega_k t + phi_k)``: the forcing arguments are
+        ``Omega1..OmegaK`` and ``Q1..QK`` (default ``arguments``: ``Omega1..OmegaK, *params,
+        Q1..QK``), ``harmonics`` lists lines ``m = (m_1, ..., m_K)`` (tuples of integers,
+        one of ``m``/``-m`` each, ``|m_1| + ... + |m_K| <= orders``), ``extras`` are not taken,
+        and the module (:mod:`volterra_sym.codegen._tone_context`) has ``harmonic``,
+        ``harmonic_orders``, ``amplitude``, ``intermod``, ``convergence`` and ``stable``
+        with ``m=(m1, ..., mK)`` and the phases as keywords ``phi1..phiK``.
 
     Raises
     ------
