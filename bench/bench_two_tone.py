@@ -31,14 +31,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import interleaved, machine_line  # noqa: E402
+from _common import interleaved, machine_line
 
-from volterra_sym import set_progress  # noqa: E402
-from volterra_sym.codegen._context import build_context  # noqa: E402
-from volterra_sym.codegen._derive import load_derivation  # noqa: E402
-from volterra_sym.codegen._emit import render_module  # noqa: E402
-from volterra_sym.codegen._numba_backend import numba_available, render_numba_module  # noqa: E402
-from volterra_sym.generated import duffing_two_tone as mod  # noqa: E402
+from volterra_sym import set_progress
+from volterra_sym.codegen._context import build_context
+from volterra_sym.codegen._derive import load_derivation
+from volterra_sym.codegen._emit import render_module
+from volterra_sym.codegen._numba_backend import numba_available, render_numba_module
+from volterra_sym.generated import duffing_two_tone as mod
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = {"k": 1.0, "zeta": 0.2, "a": 0.3, "b": 0.2}

@@ -216,7 +216,7 @@ def test_small_in_memory_module_and_one_tone_unchanged():
     assert list(m3.intermod(*args)) == ["Omega1", "2*Omega1-Omega2"]
     assert DER.forcing_names == ("Omega1", "Omega2", "Q1", "Q2")
     one = Derivation(name="one", ode=DER.ode, orders=3)
-    assert one.forcing_names == ("Omega", "Q0") and [n for n, _ in one.public][0] == "Omega"
+    assert one.forcing_names == ("Omega", "Q0") and next(n for n, _ in one.public) == "Omega"
 
 
 # ---------------------------------------------------------------------- back ends and generation

@@ -25,6 +25,7 @@ import os
 import re
 import textwrap
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import sympy as sp
 
@@ -35,12 +36,24 @@ from .._multitone import multitone_program
 from .._progress import progress_iter
 from .._symbols import meaning, register
 from ..errors import CodegenError
-from ._context import Argument, KernelContext, _arguments, _equilibrium, _kernel, _signature, _source_label, _stability
+from ._context import (
+    Argument,
+    KernelContext,
+    _arguments,
+    _equilibrium,
+    _kernel,
+    _signature,
+    _source_label,
+    _stability,
+)
 from ._cost import block_size, harmonic_blocks
 from ._explicit_path import StageContext, fix_denominator
 from ._straight import Line, straight_line
 
-__all__ = ["ToneLine", "ToneModuleContext", "build_tone_context", "render_tone_module", "line_name", "TONE_TEMPLATE"]
+if TYPE_CHECKING:
+    from ._emit import CodegenConfig
+
+__all__ = ["TONE_TEMPLATE", "ToneLine", "ToneModuleContext", "build_tone_context", "line_name", "render_tone_module"]
 
 #: The top-level template of a multi-tone module (both back ends).
 TONE_TEMPLATE = "tone_module.py.jinja"
@@ -258,7 +271,13 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
     )
 
 
-def render_tone_module(der: Derivation, *, root=None, config=None, context: ToneModuleContext | None = None) -> str:
+def render_tone_module(
+    der: Derivation,
+    *,
+    root: str | os.PathLike | None = None,
+    config: CodegenConfig | None = None,
+    context: ToneModuleContext | None = None,
+) -> str:
     """The source text of the multi-tone module of ``der`` for the back end ``config``.
 
     Called by :func:`~volterra_sym.codegen._emit.render_module` for ``der.tones > 1``.
