@@ -281,6 +281,9 @@ def test_system_derivations_that_cannot_be_generated_say_why():
     input_term = PolynomialSystem([y1.diff(t) + y1 - y2 - u1 + y1 * u1, y2.diff(t) + 2 * y2 + y1 ** 2], [y1, y2], [u1])
     with pytest.raises(CodegenError, match="do not take nonlinear input terms yet"):
         compile_module(Derivation(name="input_term", ode=input_term, orders=2))
+    one_input = PolynomialSystem([y1.diff(t) + y1 - y2 - u1, y2.diff(t) + 2 * y2 + y1 ** 2], [y1, y2], [u1])
+    with pytest.raises(CodegenError, match=r"`tones` = 2 with a system `ode`.*system_multitone_value"):
+        Derivation(name="tones", ode=one_input, tones=2, harmonics=((1, 0),))
     assert "two_dof" in repr(DER) and "; y2''" in repr(DER)
 
 
