@@ -47,7 +47,7 @@ docs: $(VENV)/.stamp-docs
 
 ## bench: benchmarks (ratios measured in one run; never timed tests)
 bench: $(STAMP)
-	PYTHONPATH=. $(BIN)/python bench/run_all.py
+	PYTHONPATH=. $(BIN)/python -m bench.run_all
 
 clean:
 	rm -rf build .pytest_cache

@@ -1,6 +1,6 @@
 """Benchmark 3 (issue 6): harmonic balance on a grid, vectorised vs a per-point numpy.roots loop.
 
-Run: ``.venv/bin/python bench/bench_balance.py [--points 1000000] [--loop-points 20000]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_balance [--points 1000000] [--loop-points 20000]``.
 
 * Vectorised: :meth:`HarmonicBalance.roots` on the whole grid (coefficients, Blinn's
   closed-form cubic in ``A^2``, slow-flow stability, plus phases and eigenvalues).

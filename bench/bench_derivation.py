@@ -1,6 +1,6 @@
 """Benchmark 1 (issue 6): derivation cost against order, and the brute-force tuple sum.
 
-Run: ``.venv/bin/python bench/bench_derivation.py [--max-order 21] [--brute-cap 60]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_derivation [--max-order 21] [--brute-cap 60]``.
 
 For the Duffing oscillator ``y'' + zeta y' + k y + a y^3 = u`` and odd orders
 ``N = 3, 5, ..., --max-order``, each measured with sympy's cache cleared first:
@@ -33,19 +33,17 @@ import dataclasses
 import itertools
 import math
 import multiprocessing as mp
-import sys
 import time
 from pathlib import Path
 
 import sympy as sp
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_line  # noqa: E402
+from bench._common import machine_line
 
-from volterra_sym import PolynomialODE, brute_force_contribution, harmonic_program  # noqa: E402
-from volterra_sym.codegen._derive import load_derivation  # noqa: E402
-from volterra_sym.codegen._emit import render_module  # noqa: E402
-from volterra_sym._derivation import Derivation  # noqa: E402
+from volterra_sym import PolynomialODE, brute_force_contribution, harmonic_program
+from volterra_sym.codegen._derive import load_derivation
+from volterra_sym.codegen._emit import render_module
+from volterra_sym._derivation import Derivation
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_SECONDS = 10.0

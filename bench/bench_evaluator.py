@@ -14,7 +14,7 @@ times, with the best of ``--repeat`` runs each:
 It prints the times and the ratios (targets: generated >= 10x faster than the
 transcription and within 5x of the bare ``H1`` pass) and checks that the generated
 values agree with ``lambdify``. Run with ``make bench`` or
-``.venv/bin/python bench/bench_evaluator.py``.
+``PYTHONPATH=. .venv/bin/python -m bench.bench_evaluator``.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Benchmark 5 (issue 6): peak memory against grid size, and a 10^8-point map in bounded memory.
 
-Run: ``.venv/bin/python bench/bench_memory.py [--big 10000] [--budget 67108864]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_memory [--big 10000] [--budget 67108864]``.
 
 2. Direct calls on ``n x n`` maps ``(Omega, a)`` (inputs ``n + n`` values, broadcast by
    the evaluator) of ``duffing.amplitude`` (order 7), ``harmonic_orders`` and the numba
@@ -19,18 +19,16 @@ from __future__ import annotations
 
 import argparse
 import resource
-import sys
 import time
 import tracemalloc
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_line, mib, peak_memory  # noqa: E402
+from bench._common import machine_line, mib, peak_memory
 
-from volterra_sym._chunked import evaluate_chunked  # noqa: E402
-from volterra_sym.generated import duffing  # noqa: E402
+from volterra_sym._chunked import evaluate_chunked
+from volterra_sym.generated import duffing
 
 try:
     from volterra_sym.generated.numba import duffing as duffing_nb

@@ -1,6 +1,6 @@
 """Benchmark (issue 14): multi-harmonic balance curves vs tracing them by simulation; cost vs H.
 
-Run: ``.venv/bin/python bench/bench_mhb.py [--sim-points 6] [--repeat 5]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_mhb [--sim-points 6] [--repeat 5]``.
 
 * MHB: :func:`volterra_sym.frequency_response` on the hardening Duffing ``k = 1, zeta = 0.1,
   a = 1, Q0 = 0.3``, ``Omega`` in ``[0.5, 3]``, ``H = 9``, ``max_step`` set so the curve has about
@@ -25,18 +25,15 @@ Every ratio is between numbers measured in this run.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_line  # noqa: E402
+from bench._common import machine_line
 
-from volterra_sym import PolynomialODE, frequency_response  # noqa: E402
-from volterra_sym._simulate import simulate_ode  # noqa: E402
+from volterra_sym import PolynomialODE, frequency_response
+from volterra_sym._simulate import simulate_ode
 
 VALUES = dict(zeta=0.1, k=1.0, a=1.0)
 Q0, RANGE, H, MAX_STEP = 0.3, (0.5, 3.0), 9, 0.012

@@ -1,6 +1,6 @@
 """Benchmark 4 (issue 6): the paper's simulation method against the generated evaluators.
 
-Run: ``.venv/bin/python bench/bench_simulation.py [--sample 12] [--map 200]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_simulation [--sample 12] [--map 200]``.
 
 The alternative users have today is the paper's method: integrate the compliant
 joint (RK45, ``rtol = atol = 1e-6``, the transient discarded) and take the mean
@@ -23,17 +23,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_line, mib, peak_memory, timed  # noqa: E402
+from bench._common import machine_line, mib, peak_memory, timed
 
-from paper import joint  # noqa: E402
-from volterra_sym.generated import compliant_joint as cj  # noqa: E402
+from paper import joint
+from volterra_sym.generated import compliant_joint as cj
 
 try:
     from volterra_sym.generated.numba import compliant_joint as cj_nb

@@ -1,6 +1,6 @@
 """Benchmark: speed of the symbolic side (issue 10), against baselines measured in the same run.
 
-Run: ``.venv/bin/python bench/bench_symbolic.py [--orders 7 11] [--total-order 11] [--baseline-order 9]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_symbolic [--orders 7 11] [--total-order 11] [--baseline-order 9]``.
 
 Measured, each with sympy's cache cleared first:
 
@@ -20,22 +20,20 @@ Measured, each with sympy's cache cleared first:
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import sympy as sp
 from sympy.polys.rings import ring
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import machine_line  # noqa: E402
+from bench._common import machine_line
 
-from volterra_sym import OMEGA, Q0, harmonic_program, harmonic_series, set_progress  # noqa: E402
-from volterra_sym._program import interpret  # noqa: E402
-from volterra_sym._symbols import inverse_index  # noqa: E402
-from volterra_sym._expansion import Poly  # noqa: E402
-from volterra_sym.codegen import compile_module  # noqa: E402
-from volterra_sym.codegen._derive import load_derivation  # noqa: E402
+from volterra_sym import OMEGA, Q0, harmonic_program, harmonic_series, set_progress
+from volterra_sym._program import interpret
+from volterra_sym._symbols import inverse_index
+from volterra_sym._expansion import Poly
+from volterra_sym.codegen import compile_module
+from volterra_sym.codegen._derive import load_derivation
 
 ROOT = Path(__file__).resolve().parents[1]
 OSCILLATORS = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")

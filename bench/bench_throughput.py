@@ -1,6 +1,6 @@
 """Benchmark 2 (issue 6): evaluator throughput at 10^6 and 10^7 points, orders 7 and 15.
 
-Run: ``.venv/bin/python bench/bench_throughput.py [--points 1000000 10000000] [--orders 7 15]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_throughput [--points 1000000 10000000] [--orders 7 15]``.
 
 The Duffing first harmonic ``c(1)`` truncated at ``order`` on random points
 ``(Omega, k, zeta, a, Q0)`` (the ranges of ``bench/bench_evaluator.py``), timed as the
@@ -25,16 +25,13 @@ Peak memory (tracemalloc) of each case is printed for every grid size.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import interleaved, machine_line, mib, peak_memory  # noqa: E402
+from bench._common import interleaved, machine_line, mib, peak_memory
 
-from volterra_sym.generated import duffing  # noqa: E402
+from volterra_sym.generated import duffing
 
 try:
     import numba as nb

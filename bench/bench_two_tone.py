@@ -18,20 +18,18 @@ One run, with ratios against baselines measured in the same run:
   rendering of both back ends for ``derivations/duffing_two_tone.py``, wall and CPU
   time (the CPU time is the machine-independent part on a shared machine). Target < 30 s.
 
-Run with ``PYTHONPATH=src python bench/bench_two_tone.py``.
+Run with ``PYTHONPATH=. .venv/bin/python -m bench.bench_two_tone``.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import interleaved, machine_line
+from bench._common import interleaved, machine_line
 
 from volterra_sym import set_progress
 from volterra_sym.codegen._context import build_context

@@ -1,6 +1,6 @@
 """``make bench``: every benchmark in ``bench/``, in one run, within a 10-minute budget.
 
-Run: ``.venv/bin/python bench/run_all.py [--budget 570] [--out build/bench/results.md] [--only NAME ...]``.
+Run: ``PYTHONPATH=. .venv/bin/python -m bench.run_all [--budget 570] [--out build/bench/results.md] [--only NAME ...]``.
 
 Each benchmark runs in its own subprocess (fresh memory high-water mark, no shared
 caches), its output is streamed to stdout and collected, with the machine it ran
@@ -32,10 +32,10 @@ import sys
 import time
 from pathlib import Path
 
+from bench._common import machine
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
-from _common import machine  # noqa: E402
 
 #: (script, arguments, its own time limit in seconds)
 BENCHMARKS = [
@@ -55,7 +55,7 @@ def run(script: str, args: list[str], timeout: float) -> tuple[str, float, str]:
     path = HERE / script
     if not path.exists():
         return "", 0.0, "missing"
-    cmd = [sys.executable, str(path), *args]
+    cmd = [sys.executable, "-m", f"bench.{path.stem}", *args]  # from the project root: bench is a package
     env = dict(os.environ, PYTHONUNBUFFERED="1", VOLTERRA_SYM_PROGRESS="0")
     t0 = time.perf_counter()
     lines: list[str] = []
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
     head = [
         "# volterra_sym benchmarks",
         "",
-        f"Run {started} with `make bench` (`{Path(sys.executable).name} bench/run_all.py`).",
+        f"Run {started} with `make bench` (`{Path(sys.executable).name} -m bench.run_all`).",
         "",
         "Machine:",
         "",

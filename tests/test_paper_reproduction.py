@@ -40,6 +40,9 @@ EXPECTED = {
     "simulation method": "agrees",
 }
 FIGURES = ("error_angle.png", "torque.png", "amplitude_map.png", "hb_vs_volterra.png", "cuts.png", "validity.png")
+#: The sections beyond the paper: the balance map (paper.balance_map) and the chain of joints (paper.chain).
+EXTENSION_FIGURES = ("balance_map.png", "balance_sweep.png", "balance_validity.png", "chain_map_tensions.png",
+                     "chain_map_equal.png", "chain_line_of_maxima.png", "chain_truncation.png")
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +71,10 @@ def test_figures_and_report_are_written(quick_run):
         assert f"### {e['item']}: {e['verdict']}" in report
     for name in FIGURES:
         assert f"]({name})" in report
+    for name in EXTENSION_FIGURES:
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
+        assert f"]({name})" in report, name
 
 
 def test_output_ft_order7_correction_is_proven_by_simulation(quick_run):
