@@ -639,7 +639,7 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(0) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 78
+    # order 2. Ops: 76
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -664,539 +664,499 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp17 = -_tmp2 + _tmp16
     _Adj00_1 = _tmp17
     del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = np.conjugate(_Y0_1_1)
-    _tmp21 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp20*_tmp21
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
+    _tmp19 = np.conjugate(_Y0_1_1)
+    _tmp20 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp19*_tmp20
     _DetInv_0 = 1/k1/k2
-    _tmp22 = _DetInv_0*k2
-    _tmp23 = -_tmp22*b
-    _tmp24 = _tmp23*_P0_2_2_0
-    del _P0_2_2_0, _tmp23
-    _Y0_2_0 = _tmp24
-    _Y1_2_0 = _tmp24
-    del _tmp24
+    _tmp21 = -_DetInv_0*b*k2
+    _tmp22 = _tmp21*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp22
+    _Y1_2_0 = _tmp22
+    del _tmp22
     _acc0 = _Y0_2_0
     _acc1 = _Y1_2_0
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 145
+    # order 4. Ops: 131
     _Adj01_1 = _tmp16
     del _tmp16
     _Adj20_1 = -_tmp2
-    _tmp25 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp25
-    del _tmp19
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
     _P0_2_2_2 = _Y0_1_1**2
     del _Y0_1_1
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
+    _tmp23 = np.conjugate(_Y2_1_1)
+    _tmp24 = 2*_tmp23
+    _P1_2_2_0 = _Y2_1_1*_tmp24
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp28 = k1 + k2
-    _Adj11_0 = _tmp28
-    del _tmp28
-    _tmp29 = 4*_tmp2
-    _tmp30 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp29*_tmp6 - 16*_tmp8
-    _tmp31 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp30, 8*_tmp10 + _tmp31 - 2*_tmp1 - 2*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 2*_tmp15
-    _tmp33 = k2 + _tmp32
-    del _tmp32
-    _Adj00_2 = -_tmp29 + _tmp33
-    _Adj20_2 = -_tmp29
-    _tmp34 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp35 = (-b)*_tmp34
-    _Y0_2_2 = _P0_2_2_2*_tmp35
-    del _tmp35
-    _tmp36 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp37 = (-b)*_tmp36
-    _Y2_2_2 = _P0_2_2_2*_tmp37
-    del _P0_2_2_2, _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp21
-    _P0_2_3_1 += _tmp20*_tmp38
-    _P1_2_3_1 = _Y2_2_2*_tmp27
+    _tmp25 = k1 + k2
+    _Adj11_0 = _tmp25
+    del _tmp25
+    _tmp26 = 4*_tmp2
+    _tmp27 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp26*_tmp6 - 16*_tmp8
+    _tmp28 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp27, 8*_tmp10 + _tmp28 - 2*_tmp1 - 2*_tmp14)
+    del _tmp27, _tmp28
+    _tmp29 = 2*_tmp15
+    _tmp30 = k2 + _tmp29
+    del _tmp29
+    _Adj00_2 = -_tmp26 + _tmp30
+    _Adj20_2 = -_tmp26
+    _tmp31 = b*_DetInv_2
+    _tmp32 = -_Adj00_2*_tmp31
+    _Y0_2_2 = _P0_2_2_2*_tmp32
+    _tmp33 = (-_Adj20_2)*_tmp31
+    del _tmp31
+    _Y2_2_2 = _P0_2_2_2*_tmp33
+    del _P0_2_2_2
+    _tmp34 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp20
+    _P0_2_3_1 += _tmp19*_tmp34
+    _P1_2_3_1 = _Y2_2_2*_tmp24
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
-    del _tmp18
-    _tmp43 = a*_DetInv_1
-    del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
+    _P1_3_3_1 += _P1_2_2_2*_tmp23
+    _tmp35 = a*_DetInv_1
+    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = np.conjugate(_Y0_3_1)
-    _tmp46 = np.conjugate(_Y0_2_2)
-    _tmp47 = 2*_tmp20
-    del _tmp20
+    _tmp37 = b*_DetInv_1
+    del _DetInv_1
+    _tmp38 = -_Adj00_1*_tmp37
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp38
+    _Y0_3_1 += _P1_3_3_1*_tmp36
+    _tmp39 = np.conjugate(_Y0_3_1)
+    _tmp40 = np.conjugate(_Y0_2_2)
+    _tmp41 = 2*_tmp19
+    del _tmp19
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp47
-    _P0_2_4_0 += _tmp21*_tmp45
-    _P0_2_4_0 += _tmp38*_tmp46
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _tmp49 = np.conjugate(_P1_2_3_1)
-    _tmp50 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp48
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp49
-    _P1_3_4_0 += _Y2_2_2*_tmp50
-    _tmp51 = _tmp22
-    _tmp52 = _tmp51*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _P0_2_4_0 += _Y0_3_1*_tmp41
+    _P0_2_4_0 += _tmp20*_tmp39
+    _P0_2_4_0 += _tmp34*_tmp40
+    _tmp42 = np.conjugate(_Y2_2_2)
+    _tmp43 = np.conjugate(_P1_2_3_1)
+    _tmp44 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp42
+    _P1_3_4_0 += _P1_2_3_1*_tmp23
+    _P1_3_4_0 += _Y2_1_1*_tmp43
+    _P1_3_4_0 += _Y2_2_2*_tmp44
+    _tmp45 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _tmp53 = _tmp22*a
-    del _tmp22
-    _Y0_4_0 = _tmp53*_P1_3_4_0
-    _Y0_4_0 += _tmp52
-    _tmp54 = _DetInv_0*a
+    _Y0_4_0 = _tmp45
+    _tmp46 = _DetInv_0*a
     del _DetInv_0
-    _tmp55 = _Adj11_0*_tmp54
+    _tmp47 = _tmp46*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp55*_P1_3_4_0
-    _Y1_4_0 += _tmp52
-    del _tmp52
+    _Y1_4_0 = _tmp47*_P1_3_4_0
+    _Y1_4_0 += _tmp45
+    del _tmp45
     _acc0 = _acc0 + _Y0_4_0
     _acc1 = _acc1 + _Y1_4_0
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 258
-    _tmp56 = _tmp13*1.0j
+    # order 6. Ops: 250
+    _tmp48 = _tmp13*1.0j
     del _tmp13
-    _tmp57 = k1 + _tmp56
-    _Adj21_1 = _tmp2 - _tmp57
-    del _tmp57
-    _Adj01_2 = _tmp33
-    del _tmp33
-    _tmp58 = 2*_tmp56
-    _tmp58 += -_tmp29
-    del _tmp29
-    _Adj21_2 = -k1 - _tmp58
-    del _tmp58
-    _P0_2_3_3 = _Y0_2_2*_tmp21
-    _tmp59 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp59
+    _tmp49 = k1 + _tmp48
+    _Adj21_1 = _tmp2 - _tmp49
+    del _tmp49
+    _Adj01_2 = _tmp30
+    del _tmp30
+    _tmp50 = 2*_tmp48
+    _tmp50 += -_tmp26
+    del _tmp26
+    _Adj21_2 = -k1 - _tmp50
+    del _tmp50
+    _P0_2_3_3 = _Y0_2_2*_tmp20
+    _tmp51 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp51
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp60 = _tmp25
-    del _tmp25
-    _tmp61 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp61
+    _tmp52 = _tmp35*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp35
+    _tmp53 = (-_Adj20_1)*_tmp37
+    del _Adj20_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp53
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp52
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp60
-    del _tmp41
-    _tmp62 = 9*_tmp2
-    _tmp63 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp6*_tmp62 - 81*_tmp8
-    _tmp64 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp63, 27*_tmp10 + _tmp64 - 3*_tmp1 - 3*_tmp14)
-    del _tmp63, _tmp64
-    _tmp65 = 3*_tmp15
-    _tmp66 = k2 + _tmp65
-    del _tmp65
-    _Adj00_3 = -_tmp62 + _tmp66
-    _Adj01_3 = _tmp66
-    del _tmp66
-    _Adj20_3 = -_tmp62
-    _tmp67 = 3*_tmp56
-    _tmp67 += -_tmp62
-    del _tmp62
-    _Adj21_3 = -k1 - _tmp67
-    del _tmp67
-    _tmp68 = _tmp39*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp68 += _tmp40*_P1_3_3_3
-    _tmp69 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp70 = a*_DetInv_3
-    _tmp71 = _Adj01_3*_tmp70
+    _tmp54 = 9*_tmp2
+    _tmp55 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp54*_tmp6 - 81*_tmp8
+    _tmp56 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp55, 27*_tmp10 + _tmp56 - 3*_tmp1 - 3*_tmp14)
+    del _tmp55, _tmp56
+    _tmp57 = 3*_tmp15
+    _tmp58 = k2 + _tmp57
+    del _tmp57
+    _Adj00_3 = -_tmp54 + _tmp58
+    _Adj01_3 = _tmp58
+    del _tmp58
+    _Adj20_3 = -_tmp54
+    _tmp59 = 3*_tmp48
+    _tmp59 += -_tmp54
+    del _tmp54
+    _Adj21_3 = -k1 - _tmp59
+    del _tmp59
+    _tmp60 = a*_DetInv_3
+    _tmp61 = _tmp60*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp71
-    _Y0_3_3 += _tmp68*_tmp69
-    _tmp72 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp73 = _Adj21_3*_tmp70
-    del _Adj21_3, _tmp70
-    _Y2_3_3 = _P1_3_3_3*_tmp73
+    _tmp62 = b*_DetInv_3
+    del _DetInv_3
+    _tmp63 = -_Adj00_3*_tmp62
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp63
+    _Y0_3_3 += _P1_3_3_3*_tmp61
+    _tmp64 = _tmp60*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp60
+    _tmp65 = (-_Adj20_3)*_tmp62
+    del _Adj20_3, _tmp62
+    _Y2_3_3 = _P0_2_3_3*_tmp65
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp64
     del _P1_3_3_3
-    _Y2_3_3 += _tmp68*_tmp72
-    del _tmp68
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp21
-    _P0_2_4_2 += _Y0_3_3*_tmp47
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp48*_tmp75
-    _P1_2_4_0 += _tmp59*_tmp74
-    _P1_2_4_2 = _Y2_3_1*_tmp59
-    _P1_2_4_2 += _Y2_3_3*_tmp27
+    _P0_2_4_2 = _Y0_2_0*_tmp34
+    _P0_2_4_2 += _Y0_3_1*_tmp20
+    _P0_2_4_2 += _Y0_3_3*_tmp41
+    _tmp66 = np.conjugate(_Y2_3_1)
+    _tmp67 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp24
+    _P1_2_4_0 += _tmp42*_tmp67
+    _P1_2_4_0 += _tmp51*_tmp66
+    _P1_2_4_2 = _Y2_3_1*_tmp51
+    _P1_2_4_2 += _Y2_3_3*_tmp24
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp76 = -_tmp54*k1
-    del _tmp54
-    _Y2_4_0 = _tmp76*_P1_3_4_0
-    del _P1_3_4_0
-    _tmp77 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp77 += _tmp40*_P1_3_4_2
-    _tmp78 = _tmp34
-    del _tmp34
-    _tmp79 = a*_DetInv_2
-    del _DetInv_2
-    _tmp80 = _Adj01_2*_tmp79
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp80
-    _Y0_4_2 += _tmp77*_tmp78
-    _tmp81 = _tmp36
-    del _tmp36
-    _tmp82 = _Adj21_2*_tmp79
-    del _Adj21_2, _tmp79
-    _Y2_4_2 = _P1_3_4_2*_tmp82
-    del _P1_3_4_2
-    _Y2_4_2 += _tmp77*_tmp81
-    del _tmp77
-    _tmp83 = 2*_Y0_2_0
-    _tmp84 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp83
-    _P0_2_5_1 += _Y0_4_0*_tmp21
-    _P0_2_5_1 += _Y0_4_2*_tmp47
-    _P0_2_5_1 += _tmp38*_tmp45
-    _P0_2_5_1 += _tmp46*_tmp84
-    _tmp85 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp59
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp48*_tmp85
-    _P1_2_5_1 += _tmp74*_tmp75
-    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
-    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp49
-    _P1_3_5_1 += _Y2_3_3*_tmp50
-    _tmp86 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp86 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp86
-    _tmp87 = np.conjugate(_Y0_5_1)
-    _tmp88 = np.conjugate(_Y0_4_2)
-    _tmp89 = 2*_Y0_3_1
-    _tmp90 = np.conjugate(_Y0_3_3)
-    _tmp91 = 2*_tmp46
+    _P1_3_4_2 += _P1_2_3_3*_tmp23
+    _tmp68 = -_tmp46*k1
     del _tmp46
-    _P0_2_6_0 = _Y0_4_0*_tmp83
-    _P0_2_6_0 += _Y0_4_2*_tmp91
-    _P0_2_6_0 += _Y0_5_1*_tmp47
-    _P0_2_6_0 += _tmp21*_tmp87
-    _P0_2_6_0 += _tmp38*_tmp88
-    _P0_2_6_0 += _tmp45*_tmp89
-    _P0_2_6_0 += _tmp84*_tmp90
-    _tmp92 = np.conjugate(_Y2_4_2)
-    _tmp93 = np.conjugate(_Y2_3_3)
-    _tmp94 = np.conjugate(_P1_2_5_1)
-    _tmp95 = np.conjugate(_P1_2_4_2)
-    _tmp96 = np.conjugate(_P1_2_3_3)
+    _Y2_4_0 = _tmp68*_P1_3_4_0
+    del _P1_3_4_0
+    _tmp69 = a*_DetInv_2
+    del _DetInv_2
+    _tmp70 = _tmp69*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp32
+    _Y0_4_2 += _P1_3_4_2*_tmp70
+    _tmp71 = _tmp69*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp69
+    _Y2_4_2 = _P0_2_4_2*_tmp33
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp71
+    del _P1_3_4_2
+    _tmp72 = 2*_Y0_2_0
+    _tmp73 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp72
+    _P0_2_5_1 += _Y0_4_0*_tmp20
+    _P0_2_5_1 += _Y0_4_2*_tmp41
+    _P0_2_5_1 += _tmp34*_tmp39
+    _P0_2_5_1 += _tmp40*_tmp73
+    _tmp74 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp51
+    _P1_2_5_1 += _Y2_4_2*_tmp24
+    _P1_2_5_1 += _tmp42*_tmp74
+    _P1_2_5_1 += _tmp66*_tmp67
+    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
+    _P1_3_5_1 += _P1_2_2_2*_tmp66
+    _P1_3_5_1 += _P1_2_3_3*_tmp42
+    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
+    _P1_3_5_1 += _P1_2_4_2*_tmp23
+    _P1_3_5_1 += _Y2_2_2*_tmp43
+    _P1_3_5_1 += _Y2_3_3*_tmp44
+    _Y0_5_1 = _P0_2_5_1*_tmp38
+    _Y0_5_1 += _P1_3_5_1*_tmp36
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _tmp77 = 2*_Y0_3_1
+    _tmp78 = np.conjugate(_Y0_3_3)
+    _tmp79 = 2*_tmp40
+    del _tmp40
+    _P0_2_6_0 = _Y0_4_0*_tmp72
+    _P0_2_6_0 += _Y0_4_2*_tmp79
+    _P0_2_6_0 += _Y0_5_1*_tmp41
+    _P0_2_6_0 += _tmp20*_tmp75
+    _P0_2_6_0 += _tmp34*_tmp76
+    _P0_2_6_0 += _tmp39*_tmp77
+    _P0_2_6_0 += _tmp73*_tmp78
+    _tmp80 = np.conjugate(_Y2_4_2)
+    _tmp81 = np.conjugate(_Y2_3_3)
+    _tmp82 = np.conjugate(_P1_2_5_1)
+    _tmp83 = np.conjugate(_P1_2_4_2)
+    _tmp84 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp92
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp93
-    _P1_3_6_0 += _P1_2_4_2*_tmp48
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp94
-    _P1_3_6_0 += _Y2_2_2*_tmp95
-    _P1_3_6_0 += _Y2_3_1*_tmp49
-    _P1_3_6_0 += _Y2_3_3*_tmp96
-    _P1_3_6_0 += _Y2_4_2*_tmp50
-    _tmp97 = _tmp51*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_0 += _P1_2_2_2*_tmp80
+    _P1_3_6_0 += _P1_2_3_1*_tmp66
+    _P1_3_6_0 += _P1_2_3_3*_tmp81
+    _P1_3_6_0 += _P1_2_4_2*_tmp42
+    _P1_3_6_0 += _P1_2_5_1*_tmp23
+    _P1_3_6_0 += _Y2_1_1*_tmp82
+    _P1_3_6_0 += _Y2_2_2*_tmp83
+    _P1_3_6_0 += _Y2_3_1*_tmp43
+    _P1_3_6_0 += _Y2_3_3*_tmp84
+    _P1_3_6_0 += _Y2_4_2*_tmp44
+    _tmp85 = _tmp21*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp53*_P1_3_6_0
-    _Y0_6_0 += _tmp97
-    _Y1_6_0 = _tmp55*_P1_3_6_0
-    _Y1_6_0 += _tmp97
-    del _tmp97
+    _Y0_6_0 = _tmp85
+    _Y1_6_0 = _tmp47*_P1_3_6_0
+    _Y1_6_0 += _tmp85
+    del _tmp85
     _acc0 = _acc0 + _Y0_6_0
     _acc1 = _acc1 + _Y1_6_0
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 376
+    # order 8. Ops: 361
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp21
+    _P0_2_4_4 += _Y0_3_3*_tmp20
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp59
+    _P1_2_4_4 += _Y2_3_3*_tmp51
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp98 = 16*_tmp2
+    _tmp86 = 16*_tmp2
     del _tmp2
-    _tmp99 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp98 - 256*_tmp8
+    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp100 = 128*_tmp11
+    _tmp88 = 128*_tmp11
     del _tmp11
-    _DetInv_4 = _inverse(-_tmp99, 64*_tmp10 + _tmp100 - 4*_tmp1 - 4*_tmp14)
-    del _tmp1, _tmp10, _tmp100, _tmp14, _tmp99
-    _tmp101 = 4*_tmp15
+    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
+    del _tmp1, _tmp10, _tmp14, _tmp87, _tmp88
+    _tmp89 = 4*_tmp15
     del _tmp15
-    _tmp102 = k2 + _tmp101
-    del _tmp101
-    _Adj00_4 = -_tmp98 + _tmp102
-    _Adj01_4 = _tmp102
-    del _tmp102
-    _Adj20_4 = -_tmp98
-    _tmp103 = 4*_tmp56
-    del _tmp56
-    _tmp103 += -_tmp98
-    del _tmp98
-    _Adj21_4 = -k1 - _tmp103
-    del _tmp103
-    _tmp104 = _tmp39*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp104 += _tmp40*_P1_3_4_4
-    _tmp105 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp106 = a*_DetInv_4
-    _tmp107 = _Adj01_4*_tmp106
+    _tmp90 = k2 + _tmp89
+    del _tmp89
+    _Adj00_4 = -_tmp86 + _tmp90
+    _Adj01_4 = _tmp90
+    del _tmp90
+    _Adj20_4 = -_tmp86
+    _tmp91 = 4*_tmp48
+    del _tmp48
+    _tmp91 += -_tmp86
+    del _tmp86
+    _Adj21_4 = -k1 - _tmp91
+    del _tmp91
+    _tmp92 = a*_DetInv_4
+    _tmp93 = _tmp92*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp107
-    del _tmp107
-    _Y0_4_4 += _tmp104*_tmp105
-    del _tmp105
-    _tmp108 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp109 = _Adj21_4*_tmp106
-    del _Adj21_4, _tmp106
-    _Y2_4_4 = _P1_3_4_4*_tmp109
-    del _P1_3_4_4, _tmp109
-    _Y2_4_4 += _tmp104*_tmp108
-    del _tmp104, _tmp108
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp83
+    _tmp94 = b*_DetInv_4
+    del _DetInv_4
+    _tmp95 = -_Adj00_4*_tmp94
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp95
+    del _tmp95
+    _Y0_4_4 += _P1_3_4_4*_tmp93
+    del _tmp93
+    _tmp96 = _tmp92*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp92
+    _tmp97 = (-_Adj20_4)*_tmp94
+    del _Adj20_4, _tmp94
+    _Y2_4_4 = _P0_2_4_4*_tmp97
+    del _P0_2_4_4, _tmp97
+    _Y2_4_4 += _P1_3_4_4*_tmp96
+    del _P1_3_4_4, _tmp96
+    _P0_2_5_3 = _Y0_3_1*_tmp34
+    _P0_2_5_3 += _Y0_3_3*_tmp72
     del _Y0_3_3
-    _P0_2_5_3 += _Y0_4_2*_tmp21
-    _P0_2_5_3 += _Y0_4_4*_tmp47
-    _P1_2_5_3 = _Y2_3_1*_tmp75
-    _P1_2_5_3 += _Y2_4_2*_tmp59
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _P0_2_5_3 += _Y0_4_2*_tmp20
+    _P0_2_5_3 += _Y0_4_4*_tmp41
+    _P1_2_5_3 = _Y2_3_1*_tmp67
+    _P1_2_5_3 += _Y2_4_2*_tmp51
+    _P1_2_5_3 += _Y2_4_4*_tmp24
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp61
-    del _P1_3_5_1, _tmp61
-    _Y2_5_1 += _tmp60*_tmp86
-    del _tmp60, _tmp86
-    _tmp110 = _tmp39*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp110 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp71
-    del _tmp71
-    _Y0_5_3 += _tmp110*_tmp69
-    del _tmp69
-    _Y2_5_3 = _P1_3_5_3*_tmp73
-    del _P1_3_5_3, _tmp73
-    _Y2_5_3 += _tmp110*_tmp72
-    del _tmp110, _tmp72
+    _P1_3_5_3 += _P1_2_4_4*_tmp23
+    _Y2_5_1 = _P0_2_5_1*_tmp53
+    del _P0_2_5_1, _tmp53
+    _Y2_5_1 += _P1_3_5_1*_tmp52
+    del _P1_3_5_1, _tmp52
+    _Y0_5_3 = _P0_2_5_3*_tmp63
+    del _tmp63
+    _Y0_5_3 += _P1_3_5_3*_tmp61
+    del _tmp61
+    _Y2_5_3 = _P0_2_5_3*_tmp65
+    del _P0_2_5_3, _tmp65
+    _Y2_5_3 += _P1_3_5_3*_tmp64
+    del _P1_3_5_3, _tmp64
     _P0_2_6_2 = _Y0_3_1**2
     del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp83
-    _P0_2_6_2 += _Y0_4_4*_tmp91
-    _P0_2_6_2 += _Y0_5_1*_tmp21
-    _P0_2_6_2 += _Y0_5_3*_tmp47
-    _P0_2_6_2 += _tmp45*_tmp84
-    _tmp111 = np.conjugate(_Y2_5_1)
-    _tmp112 = 2*_Y2_3_1
-    _tmp113 = 2*_tmp48
-    _P1_2_6_0 = _Y2_4_2*_tmp113
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp111*_tmp59
-    _P1_2_6_0 += _tmp112*_tmp74
-    _P1_2_6_0 += _tmp75*_tmp92
-    _P1_2_6_0 += _tmp85*_tmp93
+    _P0_2_6_2 += _Y0_4_0*_tmp34
+    _P0_2_6_2 += _Y0_4_2*_tmp72
+    _P0_2_6_2 += _Y0_4_4*_tmp79
+    _P0_2_6_2 += _Y0_5_1*_tmp20
+    _P0_2_6_2 += _Y0_5_3*_tmp41
+    _P0_2_6_2 += _tmp39*_tmp73
+    _tmp98 = np.conjugate(_Y2_5_1)
+    _tmp99 = 2*_Y2_3_1
+    _tmp100 = 2*_tmp42
+    _P1_2_6_0 = _Y2_4_2*_tmp100
+    _P1_2_6_0 += _Y2_5_1*_tmp24
+    _P1_2_6_0 += _tmp51*_tmp98
+    _P1_2_6_0 += _tmp66*_tmp99
+    _P1_2_6_0 += _tmp67*_tmp80
+    _P1_2_6_0 += _tmp74*_tmp81
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp75
-    _P1_2_6_2 += _Y2_4_4*_tmp113
-    _P1_2_6_2 += _Y2_5_1*_tmp59
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp74*_tmp85
+    _P1_2_6_2 += _Y2_4_0*_tmp67
+    _P1_2_6_2 += _Y2_4_4*_tmp100
+    _P1_2_6_2 += _Y2_5_1*_tmp51
+    _P1_2_6_2 += _Y2_5_3*_tmp24
+    _P1_2_6_2 += _tmp66*_tmp74
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp66
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp42
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp49
-    _P1_3_6_2 += _Y2_4_4*_tmp50
-    _Y2_6_0 = _tmp76*_P1_3_6_0
-    del _P1_3_6_0, _tmp76
-    _tmp114 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp114 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp80
-    del _tmp80
-    _Y0_6_2 += _tmp114*_tmp78
-    del _tmp78
-    _Y2_6_2 = _P1_3_6_2*_tmp82
-    del _P1_3_6_2, _tmp82
-    _Y2_6_2 += _tmp114*_tmp81
-    del _tmp114, _tmp81
-    _tmp115 = 2*_tmp45
-    del _tmp45
-    _tmp116 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp89
-    _P0_2_7_1 += _Y0_4_2*_tmp115
-    _P0_2_7_1 += _Y0_5_1*_tmp83
-    _P0_2_7_1 += _Y0_5_3*_tmp91
-    _P0_2_7_1 += _Y0_6_0*_tmp21
-    _P0_2_7_1 += _Y0_6_2*_tmp47
-    _P0_2_7_1 += _tmp116*_tmp90
-    _P0_2_7_1 += _tmp38*_tmp87
-    _P0_2_7_1 += _tmp84*_tmp88
-    _tmp117 = 2*_tmp74
-    _tmp118 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp112
-    del _tmp112
-    _P1_2_7_1 += _Y2_4_2*_tmp117
-    del _tmp117
-    _P1_2_7_1 += _Y2_5_3*_tmp113
-    del _tmp113
-    _P1_2_7_1 += _Y2_6_0*_tmp59
-    del _tmp59
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    del _tmp27
-    _P1_2_7_1 += _tmp111*_tmp75
-    del _tmp75
-    _P1_2_7_1 += _tmp118*_tmp93
-    del _tmp118
-    _P1_2_7_1 += _tmp85*_tmp92
-    del _tmp85
+    _P1_3_6_2 += _P1_2_5_3*_tmp23
+    _P1_3_6_2 += _Y2_3_3*_tmp43
+    _P1_3_6_2 += _Y2_4_4*_tmp44
+    _Y2_6_0 = _tmp68*_P1_3_6_0
+    del _P1_3_6_0, _tmp68
+    _Y0_6_2 = _P0_2_6_2*_tmp32
+    del _tmp32
+    _Y0_6_2 += _P1_3_6_2*_tmp70
+    del _tmp70
+    _Y2_6_2 = _P0_2_6_2*_tmp33
+    del _P0_2_6_2, _tmp33
+    _Y2_6_2 += _P1_3_6_2*_tmp71
+    del _P1_3_6_2, _tmp71
+    _tmp101 = 2*_tmp39
+    del _tmp39
+    _tmp102 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp77
+    _P0_2_7_1 += _Y0_4_2*_tmp101
+    _P0_2_7_1 += _Y0_5_1*_tmp72
+    _P0_2_7_1 += _Y0_5_3*_tmp79
+    _P0_2_7_1 += _Y0_6_0*_tmp20
+    _P0_2_7_1 += _Y0_6_2*_tmp41
+    _P0_2_7_1 += _tmp102*_tmp78
+    _P0_2_7_1 += _tmp34*_tmp75
+    _P0_2_7_1 += _tmp73*_tmp76
+    _tmp103 = 2*_tmp66
+    _tmp104 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp99
+    del _tmp99
+    _P1_2_7_1 += _Y2_4_2*_tmp103
+    del _tmp103
+    _P1_2_7_1 += _Y2_5_3*_tmp100
+    del _tmp100
+    _P1_2_7_1 += _Y2_6_0*_tmp51
+    del _tmp51
+    _P1_2_7_1 += _Y2_6_2*_tmp24
+    del _tmp24
+    _P1_2_7_1 += _tmp104*_tmp81
+    del _tmp104
+    _P1_2_7_1 += _tmp67*_tmp98
+    del _tmp67
+    _P1_2_7_1 += _tmp74*_tmp80
+    del _tmp74
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp111
+    _P1_3_7_1 += _P1_2_2_2*_tmp98
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp92
+    _P1_3_7_1 += _P1_2_3_3*_tmp80
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp93
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_4_2*_tmp66
+    _P1_3_7_1 += _P1_2_4_4*_tmp81
+    _P1_3_7_1 += _P1_2_5_3*_tmp42
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp94
-    _P1_3_7_1 += _Y2_3_3*_tmp95
-    _P1_3_7_1 += _Y2_4_2*_tmp49
-    _P1_3_7_1 += _Y2_4_4*_tmp96
-    _P1_3_7_1 += _Y2_5_3*_tmp50
-    _tmp119 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp119 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    del _P1_3_7_1, _tmp44
-    _Y0_7_1 += _tmp119*_tmp42
-    del _tmp119, _tmp42
-    _tmp120 = np.conjugate(_Y0_7_1)
-    _tmp121 = np.conjugate(_Y0_6_2)
-    _tmp122 = np.conjugate(_Y0_5_3)
-    _tmp123 = 2*_Y0_4_2
+    _P1_3_7_1 += _P1_2_6_2*_tmp23
+    _P1_3_7_1 += _Y2_2_2*_tmp82
+    _P1_3_7_1 += _Y2_3_3*_tmp83
+    _P1_3_7_1 += _Y2_4_2*_tmp43
+    _P1_3_7_1 += _Y2_4_4*_tmp84
+    _P1_3_7_1 += _Y2_5_3*_tmp44
+    _Y0_7_1 = _P0_2_7_1*_tmp38
+    del _P0_2_7_1, _tmp38
+    _Y0_7_1 += _P1_3_7_1*_tmp36
+    del _P1_3_7_1, _tmp36
+    _tmp105 = np.conjugate(_Y0_7_1)
+    _tmp106 = np.conjugate(_Y0_6_2)
+    _tmp107 = np.conjugate(_Y0_5_3)
+    _tmp108 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp124 = np.conjugate(_Y0_4_4)
+    _tmp109 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp125 = 2*_tmp90
-    del _tmp90
+    _tmp110 = 2*_tmp78
+    del _tmp78
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp115
-    del _Y0_5_1, _tmp115
-    _P0_2_8_0 += _Y0_5_3*_tmp125
-    del _Y0_5_3, _tmp125
-    _P0_2_8_0 += _Y0_6_0*_tmp83
-    del _tmp83
-    _P0_2_8_0 += _Y0_6_2*_tmp91
-    del _Y0_6_2, _tmp91
-    _P0_2_8_0 += _Y0_7_1*_tmp47
-    del _Y0_7_1, _tmp47
-    _P0_2_8_0 += _tmp116*_tmp124
-    del _tmp116, _tmp124
-    _P0_2_8_0 += _tmp120*_tmp21
-    del _tmp120, _tmp21
-    _P0_2_8_0 += _tmp121*_tmp38
-    del _tmp121, _tmp38
-    _P0_2_8_0 += _tmp122*_tmp84
-    del _tmp122, _tmp84
-    _P0_2_8_0 += _tmp123*_tmp88
-    del _tmp123, _tmp88
-    _P0_2_8_0 += _tmp87*_tmp89
-    del _tmp87, _tmp89
-    _tmp126 = np.conjugate(_Y2_6_2)
-    _tmp127 = np.conjugate(_Y2_5_3)
-    _tmp128 = np.conjugate(_Y2_4_4)
-    _tmp129 = np.conjugate(_P1_2_7_1)
-    _tmp130 = np.conjugate(_P1_2_6_2)
-    _tmp131 = np.conjugate(_P1_2_5_3)
-    _tmp132 = np.conjugate(_P1_2_4_4)
+    _P0_2_8_0 += _Y0_5_1*_tmp101
+    del _Y0_5_1, _tmp101
+    _P0_2_8_0 += _Y0_5_3*_tmp110
+    del _Y0_5_3, _tmp110
+    _P0_2_8_0 += _Y0_6_0*_tmp72
+    del _tmp72
+    _P0_2_8_0 += _Y0_6_2*_tmp79
+    del _Y0_6_2, _tmp79
+    _P0_2_8_0 += _Y0_7_1*_tmp41
+    del _Y0_7_1, _tmp41
+    _P0_2_8_0 += _tmp102*_tmp109
+    del _tmp102, _tmp109
+    _P0_2_8_0 += _tmp105*_tmp20
+    del _tmp105, _tmp20
+    _P0_2_8_0 += _tmp106*_tmp34
+    del _tmp106, _tmp34
+    _P0_2_8_0 += _tmp107*_tmp73
+    del _tmp107, _tmp73
+    _P0_2_8_0 += _tmp108*_tmp76
+    del _tmp108, _tmp76
+    _P0_2_8_0 += _tmp75*_tmp77
+    del _tmp75, _tmp77
+    _tmp111 = np.conjugate(_Y2_6_2)
+    _tmp112 = np.conjugate(_Y2_5_3)
+    _tmp113 = np.conjugate(_Y2_4_4)
+    _tmp114 = np.conjugate(_P1_2_7_1)
+    _tmp115 = np.conjugate(_P1_2_6_2)
+    _tmp116 = np.conjugate(_P1_2_5_3)
+    _tmp117 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp126
-    del _P1_2_2_2, _tmp126
-    _P1_3_8_0 += _P1_2_3_1*_tmp111
-    del _P1_2_3_1, _tmp111
-    _P1_3_8_0 += _P1_2_3_3*_tmp127
-    del _P1_2_3_3, _tmp127
+    _P1_3_8_0 += _P1_2_2_2*_tmp111
+    del _P1_2_2_2, _tmp111
+    _P1_3_8_0 += _P1_2_3_1*_tmp98
+    del _P1_2_3_1, _tmp98
+    _P1_3_8_0 += _P1_2_3_3*_tmp112
+    del _P1_2_3_3, _tmp112
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp92
-    del _P1_2_4_2, _tmp92
-    _P1_3_8_0 += _P1_2_4_4*_tmp128
-    del _P1_2_4_4, _tmp128
-    _P1_3_8_0 += _P1_2_5_1*_tmp74
-    del _P1_2_5_1, _tmp74
-    _P1_3_8_0 += _P1_2_5_3*_tmp93
-    del _P1_2_5_3, _tmp93
-    _P1_3_8_0 += _P1_2_6_2*_tmp48
-    del _P1_2_6_2, _tmp48
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    del _P1_2_7_1, _tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp129
-    del _Y2_1_1, _tmp129
-    _P1_3_8_0 += _Y2_2_2*_tmp130
-    del _Y2_2_2, _tmp130
-    _P1_3_8_0 += _Y2_3_1*_tmp94
-    del _Y2_3_1, _tmp94
-    _P1_3_8_0 += _Y2_3_3*_tmp131
-    del _Y2_3_3, _tmp131
-    _P1_3_8_0 += _Y2_4_2*_tmp95
-    del _Y2_4_2, _tmp95
-    _P1_3_8_0 += _Y2_4_4*_tmp132
-    del _Y2_4_4, _tmp132
-    _P1_3_8_0 += _Y2_5_1*_tmp49
-    del _Y2_5_1, _tmp49
-    _P1_3_8_0 += _Y2_5_3*_tmp96
-    del _Y2_5_3, _tmp96
-    _P1_3_8_0 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _tmp133 = _tmp51*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp39, _tmp40, _tmp51
-    _Y0_8_0 = _tmp53*_P1_3_8_0
-    del _tmp53
-    _Y0_8_0 += _tmp133
-    _Y1_8_0 = _tmp55*_P1_3_8_0
-    del _P1_3_8_0, _tmp55
-    _Y1_8_0 += _tmp133
-    del _tmp133
+    _P1_3_8_0 += _P1_2_4_2*_tmp80
+    del _P1_2_4_2, _tmp80
+    _P1_3_8_0 += _P1_2_4_4*_tmp113
+    del _P1_2_4_4, _tmp113
+    _P1_3_8_0 += _P1_2_5_1*_tmp66
+    del _P1_2_5_1, _tmp66
+    _P1_3_8_0 += _P1_2_5_3*_tmp81
+    del _P1_2_5_3, _tmp81
+    _P1_3_8_0 += _P1_2_6_2*_tmp42
+    del _P1_2_6_2, _tmp42
+    _P1_3_8_0 += _P1_2_7_1*_tmp23
+    del _P1_2_7_1, _tmp23
+    _P1_3_8_0 += _Y2_1_1*_tmp114
+    del _Y2_1_1, _tmp114
+    _P1_3_8_0 += _Y2_2_2*_tmp115
+    del _Y2_2_2, _tmp115
+    _P1_3_8_0 += _Y2_3_1*_tmp82
+    del _Y2_3_1, _tmp82
+    _P1_3_8_0 += _Y2_3_3*_tmp116
+    del _Y2_3_3, _tmp116
+    _P1_3_8_0 += _Y2_4_2*_tmp83
+    del _Y2_4_2, _tmp83
+    _P1_3_8_0 += _Y2_4_4*_tmp117
+    del _Y2_4_4, _tmp117
+    _P1_3_8_0 += _Y2_5_1*_tmp43
+    del _Y2_5_1, _tmp43
+    _P1_3_8_0 += _Y2_5_3*_tmp84
+    del _Y2_5_3, _tmp84
+    _P1_3_8_0 += _Y2_6_2*_tmp44
+    del _Y2_6_2, _tmp44
+    _tmp118 = _tmp21*_P0_2_8_0
+    del _P0_2_8_0, _tmp21
+    _Y0_8_0 = _tmp118
+    _Y1_8_0 = _tmp47*_P1_3_8_0
+    del _P1_3_8_0, _tmp47
+    _Y1_8_0 += _tmp118
+    del _tmp118
     _acc0 = _acc0 + _Y0_8_0
     _acc1 = _acc1 + _Y1_8_0
     return [_acc0, _acc1]
@@ -1206,7 +1166,7 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 78
+    # order 2. Ops: 76
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -1231,539 +1191,499 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp17 = -_tmp2 + _tmp16
     _Adj00_1 = _tmp17
     del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = np.conjugate(_Y0_1_1)
-    _tmp21 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp20*_tmp21
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
+    _tmp19 = np.conjugate(_Y0_1_1)
+    _tmp20 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp19*_tmp20
     _DetInv_0 = 1/k1/k2
-    _tmp22 = _DetInv_0*k2
-    _tmp23 = -_tmp22*b
-    _tmp24 = _tmp23*_P0_2_2_0
-    del _P0_2_2_0, _tmp23
-    _Y0_2_0 = _tmp24
-    _Y1_2_0 = _tmp24
-    del _tmp24
+    _tmp21 = -_DetInv_0*b*k2
+    _tmp22 = _tmp21*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp22
+    _Y1_2_0 = _tmp22
+    del _tmp22
     _c[0 * order + 1] = _Y0_2_0
     _c[1 * order + 1] = _Y1_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 145
+    # order 4. Ops: 131
     _Adj01_1 = _tmp16
     del _tmp16
     _Adj20_1 = -_tmp2
-    _tmp25 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp25
-    del _tmp19
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
     _P0_2_2_2 = _Y0_1_1**2
     del _Y0_1_1
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
+    _tmp23 = np.conjugate(_Y2_1_1)
+    _tmp24 = 2*_tmp23
+    _P1_2_2_0 = _Y2_1_1*_tmp24
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp28 = k1 + k2
-    _Adj11_0 = _tmp28
-    del _tmp28
-    _tmp29 = 4*_tmp2
-    _tmp30 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp29*_tmp6 - 16*_tmp8
-    _tmp31 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp30, 8*_tmp10 + _tmp31 - 2*_tmp1 - 2*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 2*_tmp15
-    _tmp33 = k2 + _tmp32
-    del _tmp32
-    _Adj00_2 = -_tmp29 + _tmp33
-    _Adj20_2 = -_tmp29
-    _tmp34 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp35 = (-b)*_tmp34
-    _Y0_2_2 = _P0_2_2_2*_tmp35
-    del _tmp35
-    _tmp36 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp37 = (-b)*_tmp36
-    _Y2_2_2 = _P0_2_2_2*_tmp37
-    del _P0_2_2_2, _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp21
-    _P0_2_3_1 += _tmp20*_tmp38
-    _P1_2_3_1 = _Y2_2_2*_tmp27
+    _tmp25 = k1 + k2
+    _Adj11_0 = _tmp25
+    del _tmp25
+    _tmp26 = 4*_tmp2
+    _tmp27 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp26*_tmp6 - 16*_tmp8
+    _tmp28 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp27, 8*_tmp10 + _tmp28 - 2*_tmp1 - 2*_tmp14)
+    del _tmp27, _tmp28
+    _tmp29 = 2*_tmp15
+    _tmp30 = k2 + _tmp29
+    del _tmp29
+    _Adj00_2 = -_tmp26 + _tmp30
+    _Adj20_2 = -_tmp26
+    _tmp31 = b*_DetInv_2
+    _tmp32 = -_Adj00_2*_tmp31
+    _Y0_2_2 = _P0_2_2_2*_tmp32
+    _tmp33 = (-_Adj20_2)*_tmp31
+    del _tmp31
+    _Y2_2_2 = _P0_2_2_2*_tmp33
+    del _P0_2_2_2
+    _tmp34 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp20
+    _P0_2_3_1 += _tmp19*_tmp34
+    _P1_2_3_1 = _Y2_2_2*_tmp24
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
-    del _tmp18
-    _tmp43 = a*_DetInv_1
-    del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
+    _P1_3_3_1 += _P1_2_2_2*_tmp23
+    _tmp35 = a*_DetInv_1
+    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = np.conjugate(_Y0_3_1)
-    _tmp46 = np.conjugate(_Y0_2_2)
-    _tmp47 = 2*_tmp20
-    del _tmp20
+    _tmp37 = b*_DetInv_1
+    del _DetInv_1
+    _tmp38 = -_Adj00_1*_tmp37
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp38
+    _Y0_3_1 += _P1_3_3_1*_tmp36
+    _tmp39 = np.conjugate(_Y0_3_1)
+    _tmp40 = np.conjugate(_Y0_2_2)
+    _tmp41 = 2*_tmp19
+    del _tmp19
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp47
-    _P0_2_4_0 += _tmp21*_tmp45
-    _P0_2_4_0 += _tmp38*_tmp46
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _tmp49 = np.conjugate(_P1_2_3_1)
-    _tmp50 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp48
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp49
-    _P1_3_4_0 += _Y2_2_2*_tmp50
-    _tmp51 = _tmp22
-    _tmp52 = _tmp51*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _P0_2_4_0 += _Y0_3_1*_tmp41
+    _P0_2_4_0 += _tmp20*_tmp39
+    _P0_2_4_0 += _tmp34*_tmp40
+    _tmp42 = np.conjugate(_Y2_2_2)
+    _tmp43 = np.conjugate(_P1_2_3_1)
+    _tmp44 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp42
+    _P1_3_4_0 += _P1_2_3_1*_tmp23
+    _P1_3_4_0 += _Y2_1_1*_tmp43
+    _P1_3_4_0 += _Y2_2_2*_tmp44
+    _tmp45 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _tmp53 = _tmp22*a
-    del _tmp22
-    _Y0_4_0 = _tmp53*_P1_3_4_0
-    _Y0_4_0 += _tmp52
-    _tmp54 = _DetInv_0*a
+    _Y0_4_0 = _tmp45
+    _tmp46 = _DetInv_0*a
     del _DetInv_0
-    _tmp55 = _Adj11_0*_tmp54
+    _tmp47 = _tmp46*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp55*_P1_3_4_0
-    _Y1_4_0 += _tmp52
-    del _tmp52
+    _Y1_4_0 = _tmp47*_P1_3_4_0
+    _Y1_4_0 += _tmp45
+    del _tmp45
     _c[0 * order + 3] = _Y0_4_0
     _c[1 * order + 3] = _Y1_4_0
     if order < 6:
         return _c
-    # order 6. Ops: 258
-    _tmp56 = _tmp13*1.0j
+    # order 6. Ops: 250
+    _tmp48 = _tmp13*1.0j
     del _tmp13
-    _tmp57 = k1 + _tmp56
-    _Adj21_1 = _tmp2 - _tmp57
-    del _tmp57
-    _Adj01_2 = _tmp33
-    del _tmp33
-    _tmp58 = 2*_tmp56
-    _tmp58 += -_tmp29
-    del _tmp29
-    _Adj21_2 = -k1 - _tmp58
-    del _tmp58
-    _P0_2_3_3 = _Y0_2_2*_tmp21
-    _tmp59 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp59
+    _tmp49 = k1 + _tmp48
+    _Adj21_1 = _tmp2 - _tmp49
+    del _tmp49
+    _Adj01_2 = _tmp30
+    del _tmp30
+    _tmp50 = 2*_tmp48
+    _tmp50 += -_tmp26
+    del _tmp26
+    _Adj21_2 = -k1 - _tmp50
+    del _tmp50
+    _P0_2_3_3 = _Y0_2_2*_tmp20
+    _tmp51 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp51
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp60 = _tmp25
-    del _tmp25
-    _tmp61 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp61
+    _tmp52 = _tmp35*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp35
+    _tmp53 = (-_Adj20_1)*_tmp37
+    del _Adj20_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp53
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp52
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp60
-    del _tmp41
-    _tmp62 = 9*_tmp2
-    _tmp63 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp6*_tmp62 - 81*_tmp8
-    _tmp64 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp63, 27*_tmp10 + _tmp64 - 3*_tmp1 - 3*_tmp14)
-    del _tmp63, _tmp64
-    _tmp65 = 3*_tmp15
-    _tmp66 = k2 + _tmp65
-    del _tmp65
-    _Adj00_3 = -_tmp62 + _tmp66
-    _Adj01_3 = _tmp66
-    del _tmp66
-    _Adj20_3 = -_tmp62
-    _tmp67 = 3*_tmp56
-    _tmp67 += -_tmp62
-    del _tmp62
-    _Adj21_3 = -k1 - _tmp67
-    del _tmp67
-    _tmp68 = _tmp39*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp68 += _tmp40*_P1_3_3_3
-    _tmp69 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp70 = a*_DetInv_3
-    _tmp71 = _Adj01_3*_tmp70
+    _tmp54 = 9*_tmp2
+    _tmp55 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp54*_tmp6 - 81*_tmp8
+    _tmp56 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp55, 27*_tmp10 + _tmp56 - 3*_tmp1 - 3*_tmp14)
+    del _tmp55, _tmp56
+    _tmp57 = 3*_tmp15
+    _tmp58 = k2 + _tmp57
+    del _tmp57
+    _Adj00_3 = -_tmp54 + _tmp58
+    _Adj01_3 = _tmp58
+    del _tmp58
+    _Adj20_3 = -_tmp54
+    _tmp59 = 3*_tmp48
+    _tmp59 += -_tmp54
+    del _tmp54
+    _Adj21_3 = -k1 - _tmp59
+    del _tmp59
+    _tmp60 = a*_DetInv_3
+    _tmp61 = _tmp60*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp71
-    _Y0_3_3 += _tmp68*_tmp69
-    _tmp72 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp73 = _Adj21_3*_tmp70
-    del _Adj21_3, _tmp70
-    _Y2_3_3 = _P1_3_3_3*_tmp73
+    _tmp62 = b*_DetInv_3
+    del _DetInv_3
+    _tmp63 = -_Adj00_3*_tmp62
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp63
+    _Y0_3_3 += _P1_3_3_3*_tmp61
+    _tmp64 = _tmp60*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp60
+    _tmp65 = (-_Adj20_3)*_tmp62
+    del _Adj20_3, _tmp62
+    _Y2_3_3 = _P0_2_3_3*_tmp65
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp64
     del _P1_3_3_3
-    _Y2_3_3 += _tmp68*_tmp72
-    del _tmp68
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp21
-    _P0_2_4_2 += _Y0_3_3*_tmp47
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp48*_tmp75
-    _P1_2_4_0 += _tmp59*_tmp74
-    _P1_2_4_2 = _Y2_3_1*_tmp59
-    _P1_2_4_2 += _Y2_3_3*_tmp27
+    _P0_2_4_2 = _Y0_2_0*_tmp34
+    _P0_2_4_2 += _Y0_3_1*_tmp20
+    _P0_2_4_2 += _Y0_3_3*_tmp41
+    _tmp66 = np.conjugate(_Y2_3_1)
+    _tmp67 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp24
+    _P1_2_4_0 += _tmp42*_tmp67
+    _P1_2_4_0 += _tmp51*_tmp66
+    _P1_2_4_2 = _Y2_3_1*_tmp51
+    _P1_2_4_2 += _Y2_3_3*_tmp24
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp76 = -_tmp54*k1
-    del _tmp54
-    _Y2_4_0 = _tmp76*_P1_3_4_0
-    del _P1_3_4_0
-    _tmp77 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp77 += _tmp40*_P1_3_4_2
-    _tmp78 = _tmp34
-    del _tmp34
-    _tmp79 = a*_DetInv_2
-    del _DetInv_2
-    _tmp80 = _Adj01_2*_tmp79
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp80
-    _Y0_4_2 += _tmp77*_tmp78
-    _tmp81 = _tmp36
-    del _tmp36
-    _tmp82 = _Adj21_2*_tmp79
-    del _Adj21_2, _tmp79
-    _Y2_4_2 = _P1_3_4_2*_tmp82
-    del _P1_3_4_2
-    _Y2_4_2 += _tmp77*_tmp81
-    del _tmp77
-    _tmp83 = 2*_Y0_2_0
-    _tmp84 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp83
-    _P0_2_5_1 += _Y0_4_0*_tmp21
-    _P0_2_5_1 += _Y0_4_2*_tmp47
-    _P0_2_5_1 += _tmp38*_tmp45
-    _P0_2_5_1 += _tmp46*_tmp84
-    _tmp85 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp59
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp48*_tmp85
-    _P1_2_5_1 += _tmp74*_tmp75
-    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
-    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp49
-    _P1_3_5_1 += _Y2_3_3*_tmp50
-    _tmp86 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp86 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp86
-    _tmp87 = np.conjugate(_Y0_5_1)
-    _tmp88 = np.conjugate(_Y0_4_2)
-    _tmp89 = 2*_Y0_3_1
-    _tmp90 = np.conjugate(_Y0_3_3)
-    _tmp91 = 2*_tmp46
+    _P1_3_4_2 += _P1_2_3_3*_tmp23
+    _tmp68 = -_tmp46*k1
     del _tmp46
-    _P0_2_6_0 = _Y0_4_0*_tmp83
-    _P0_2_6_0 += _Y0_4_2*_tmp91
-    _P0_2_6_0 += _Y0_5_1*_tmp47
-    _P0_2_6_0 += _tmp21*_tmp87
-    _P0_2_6_0 += _tmp38*_tmp88
-    _P0_2_6_0 += _tmp45*_tmp89
-    _P0_2_6_0 += _tmp84*_tmp90
-    _tmp92 = np.conjugate(_Y2_4_2)
-    _tmp93 = np.conjugate(_Y2_3_3)
-    _tmp94 = np.conjugate(_P1_2_5_1)
-    _tmp95 = np.conjugate(_P1_2_4_2)
-    _tmp96 = np.conjugate(_P1_2_3_3)
+    _Y2_4_0 = _tmp68*_P1_3_4_0
+    del _P1_3_4_0
+    _tmp69 = a*_DetInv_2
+    del _DetInv_2
+    _tmp70 = _tmp69*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp32
+    _Y0_4_2 += _P1_3_4_2*_tmp70
+    _tmp71 = _tmp69*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp69
+    _Y2_4_2 = _P0_2_4_2*_tmp33
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp71
+    del _P1_3_4_2
+    _tmp72 = 2*_Y0_2_0
+    _tmp73 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp72
+    _P0_2_5_1 += _Y0_4_0*_tmp20
+    _P0_2_5_1 += _Y0_4_2*_tmp41
+    _P0_2_5_1 += _tmp34*_tmp39
+    _P0_2_5_1 += _tmp40*_tmp73
+    _tmp74 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp51
+    _P1_2_5_1 += _Y2_4_2*_tmp24
+    _P1_2_5_1 += _tmp42*_tmp74
+    _P1_2_5_1 += _tmp66*_tmp67
+    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
+    _P1_3_5_1 += _P1_2_2_2*_tmp66
+    _P1_3_5_1 += _P1_2_3_3*_tmp42
+    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
+    _P1_3_5_1 += _P1_2_4_2*_tmp23
+    _P1_3_5_1 += _Y2_2_2*_tmp43
+    _P1_3_5_1 += _Y2_3_3*_tmp44
+    _Y0_5_1 = _P0_2_5_1*_tmp38
+    _Y0_5_1 += _P1_3_5_1*_tmp36
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _tmp77 = 2*_Y0_3_1
+    _tmp78 = np.conjugate(_Y0_3_3)
+    _tmp79 = 2*_tmp40
+    del _tmp40
+    _P0_2_6_0 = _Y0_4_0*_tmp72
+    _P0_2_6_0 += _Y0_4_2*_tmp79
+    _P0_2_6_0 += _Y0_5_1*_tmp41
+    _P0_2_6_0 += _tmp20*_tmp75
+    _P0_2_6_0 += _tmp34*_tmp76
+    _P0_2_6_0 += _tmp39*_tmp77
+    _P0_2_6_0 += _tmp73*_tmp78
+    _tmp80 = np.conjugate(_Y2_4_2)
+    _tmp81 = np.conjugate(_Y2_3_3)
+    _tmp82 = np.conjugate(_P1_2_5_1)
+    _tmp83 = np.conjugate(_P1_2_4_2)
+    _tmp84 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp92
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp93
-    _P1_3_6_0 += _P1_2_4_2*_tmp48
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp94
-    _P1_3_6_0 += _Y2_2_2*_tmp95
-    _P1_3_6_0 += _Y2_3_1*_tmp49
-    _P1_3_6_0 += _Y2_3_3*_tmp96
-    _P1_3_6_0 += _Y2_4_2*_tmp50
-    _tmp97 = _tmp51*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_0 += _P1_2_2_2*_tmp80
+    _P1_3_6_0 += _P1_2_3_1*_tmp66
+    _P1_3_6_0 += _P1_2_3_3*_tmp81
+    _P1_3_6_0 += _P1_2_4_2*_tmp42
+    _P1_3_6_0 += _P1_2_5_1*_tmp23
+    _P1_3_6_0 += _Y2_1_1*_tmp82
+    _P1_3_6_0 += _Y2_2_2*_tmp83
+    _P1_3_6_0 += _Y2_3_1*_tmp43
+    _P1_3_6_0 += _Y2_3_3*_tmp84
+    _P1_3_6_0 += _Y2_4_2*_tmp44
+    _tmp85 = _tmp21*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp53*_P1_3_6_0
-    _Y0_6_0 += _tmp97
-    _Y1_6_0 = _tmp55*_P1_3_6_0
-    _Y1_6_0 += _tmp97
-    del _tmp97
+    _Y0_6_0 = _tmp85
+    _Y1_6_0 = _tmp47*_P1_3_6_0
+    _Y1_6_0 += _tmp85
+    del _tmp85
     _c[0 * order + 5] = _Y0_6_0
     _c[1 * order + 5] = _Y1_6_0
     if order < 8:
         return _c
-    # order 8. Ops: 376
+    # order 8. Ops: 361
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp21
+    _P0_2_4_4 += _Y0_3_3*_tmp20
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp59
+    _P1_2_4_4 += _Y2_3_3*_tmp51
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp98 = 16*_tmp2
+    _tmp86 = 16*_tmp2
     del _tmp2
-    _tmp99 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp98 - 256*_tmp8
+    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp100 = 128*_tmp11
+    _tmp88 = 128*_tmp11
     del _tmp11
-    _DetInv_4 = _inverse(-_tmp99, 64*_tmp10 + _tmp100 - 4*_tmp1 - 4*_tmp14)
-    del _tmp1, _tmp10, _tmp100, _tmp14, _tmp99
-    _tmp101 = 4*_tmp15
+    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
+    del _tmp1, _tmp10, _tmp14, _tmp87, _tmp88
+    _tmp89 = 4*_tmp15
     del _tmp15
-    _tmp102 = k2 + _tmp101
-    del _tmp101
-    _Adj00_4 = -_tmp98 + _tmp102
-    _Adj01_4 = _tmp102
-    del _tmp102
-    _Adj20_4 = -_tmp98
-    _tmp103 = 4*_tmp56
-    del _tmp56
-    _tmp103 += -_tmp98
-    del _tmp98
-    _Adj21_4 = -k1 - _tmp103
-    del _tmp103
-    _tmp104 = _tmp39*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp104 += _tmp40*_P1_3_4_4
-    _tmp105 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp106 = a*_DetInv_4
-    _tmp107 = _Adj01_4*_tmp106
+    _tmp90 = k2 + _tmp89
+    del _tmp89
+    _Adj00_4 = -_tmp86 + _tmp90
+    _Adj01_4 = _tmp90
+    del _tmp90
+    _Adj20_4 = -_tmp86
+    _tmp91 = 4*_tmp48
+    del _tmp48
+    _tmp91 += -_tmp86
+    del _tmp86
+    _Adj21_4 = -k1 - _tmp91
+    del _tmp91
+    _tmp92 = a*_DetInv_4
+    _tmp93 = _tmp92*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp107
-    del _tmp107
-    _Y0_4_4 += _tmp104*_tmp105
-    del _tmp105
-    _tmp108 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp109 = _Adj21_4*_tmp106
-    del _Adj21_4, _tmp106
-    _Y2_4_4 = _P1_3_4_4*_tmp109
-    del _P1_3_4_4, _tmp109
-    _Y2_4_4 += _tmp104*_tmp108
-    del _tmp104, _tmp108
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp83
+    _tmp94 = b*_DetInv_4
+    del _DetInv_4
+    _tmp95 = -_Adj00_4*_tmp94
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp95
+    del _tmp95
+    _Y0_4_4 += _P1_3_4_4*_tmp93
+    del _tmp93
+    _tmp96 = _tmp92*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp92
+    _tmp97 = (-_Adj20_4)*_tmp94
+    del _Adj20_4, _tmp94
+    _Y2_4_4 = _P0_2_4_4*_tmp97
+    del _P0_2_4_4, _tmp97
+    _Y2_4_4 += _P1_3_4_4*_tmp96
+    del _P1_3_4_4, _tmp96
+    _P0_2_5_3 = _Y0_3_1*_tmp34
+    _P0_2_5_3 += _Y0_3_3*_tmp72
     del _Y0_3_3
-    _P0_2_5_3 += _Y0_4_2*_tmp21
-    _P0_2_5_3 += _Y0_4_4*_tmp47
-    _P1_2_5_3 = _Y2_3_1*_tmp75
-    _P1_2_5_3 += _Y2_4_2*_tmp59
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _P0_2_5_3 += _Y0_4_2*_tmp20
+    _P0_2_5_3 += _Y0_4_4*_tmp41
+    _P1_2_5_3 = _Y2_3_1*_tmp67
+    _P1_2_5_3 += _Y2_4_2*_tmp51
+    _P1_2_5_3 += _Y2_4_4*_tmp24
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp61
-    del _P1_3_5_1, _tmp61
-    _Y2_5_1 += _tmp60*_tmp86
-    del _tmp60, _tmp86
-    _tmp110 = _tmp39*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp110 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp71
-    del _tmp71
-    _Y0_5_3 += _tmp110*_tmp69
-    del _tmp69
-    _Y2_5_3 = _P1_3_5_3*_tmp73
-    del _P1_3_5_3, _tmp73
-    _Y2_5_3 += _tmp110*_tmp72
-    del _tmp110, _tmp72
+    _P1_3_5_3 += _P1_2_4_4*_tmp23
+    _Y2_5_1 = _P0_2_5_1*_tmp53
+    del _P0_2_5_1, _tmp53
+    _Y2_5_1 += _P1_3_5_1*_tmp52
+    del _P1_3_5_1, _tmp52
+    _Y0_5_3 = _P0_2_5_3*_tmp63
+    del _tmp63
+    _Y0_5_3 += _P1_3_5_3*_tmp61
+    del _tmp61
+    _Y2_5_3 = _P0_2_5_3*_tmp65
+    del _P0_2_5_3, _tmp65
+    _Y2_5_3 += _P1_3_5_3*_tmp64
+    del _P1_3_5_3, _tmp64
     _P0_2_6_2 = _Y0_3_1**2
     del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp83
-    _P0_2_6_2 += _Y0_4_4*_tmp91
-    _P0_2_6_2 += _Y0_5_1*_tmp21
-    _P0_2_6_2 += _Y0_5_3*_tmp47
-    _P0_2_6_2 += _tmp45*_tmp84
-    _tmp111 = np.conjugate(_Y2_5_1)
-    _tmp112 = 2*_Y2_3_1
-    _tmp113 = 2*_tmp48
-    _P1_2_6_0 = _Y2_4_2*_tmp113
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp111*_tmp59
-    _P1_2_6_0 += _tmp112*_tmp74
-    _P1_2_6_0 += _tmp75*_tmp92
-    _P1_2_6_0 += _tmp85*_tmp93
+    _P0_2_6_2 += _Y0_4_0*_tmp34
+    _P0_2_6_2 += _Y0_4_2*_tmp72
+    _P0_2_6_2 += _Y0_4_4*_tmp79
+    _P0_2_6_2 += _Y0_5_1*_tmp20
+    _P0_2_6_2 += _Y0_5_3*_tmp41
+    _P0_2_6_2 += _tmp39*_tmp73
+    _tmp98 = np.conjugate(_Y2_5_1)
+    _tmp99 = 2*_Y2_3_1
+    _tmp100 = 2*_tmp42
+    _P1_2_6_0 = _Y2_4_2*_tmp100
+    _P1_2_6_0 += _Y2_5_1*_tmp24
+    _P1_2_6_0 += _tmp51*_tmp98
+    _P1_2_6_0 += _tmp66*_tmp99
+    _P1_2_6_0 += _tmp67*_tmp80
+    _P1_2_6_0 += _tmp74*_tmp81
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp75
-    _P1_2_6_2 += _Y2_4_4*_tmp113
-    _P1_2_6_2 += _Y2_5_1*_tmp59
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp74*_tmp85
+    _P1_2_6_2 += _Y2_4_0*_tmp67
+    _P1_2_6_2 += _Y2_4_4*_tmp100
+    _P1_2_6_2 += _Y2_5_1*_tmp51
+    _P1_2_6_2 += _Y2_5_3*_tmp24
+    _P1_2_6_2 += _tmp66*_tmp74
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp66
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp42
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp49
-    _P1_3_6_2 += _Y2_4_4*_tmp50
-    _Y2_6_0 = _tmp76*_P1_3_6_0
-    del _P1_3_6_0, _tmp76
-    _tmp114 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp114 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp80
-    del _tmp80
-    _Y0_6_2 += _tmp114*_tmp78
-    del _tmp78
-    _Y2_6_2 = _P1_3_6_2*_tmp82
-    del _P1_3_6_2, _tmp82
-    _Y2_6_2 += _tmp114*_tmp81
-    del _tmp114, _tmp81
-    _tmp115 = 2*_tmp45
-    del _tmp45
-    _tmp116 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp89
-    _P0_2_7_1 += _Y0_4_2*_tmp115
-    _P0_2_7_1 += _Y0_5_1*_tmp83
-    _P0_2_7_1 += _Y0_5_3*_tmp91
-    _P0_2_7_1 += _Y0_6_0*_tmp21
-    _P0_2_7_1 += _Y0_6_2*_tmp47
-    _P0_2_7_1 += _tmp116*_tmp90
-    _P0_2_7_1 += _tmp38*_tmp87
-    _P0_2_7_1 += _tmp84*_tmp88
-    _tmp117 = 2*_tmp74
-    _tmp118 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp112
-    del _tmp112
-    _P1_2_7_1 += _Y2_4_2*_tmp117
-    del _tmp117
-    _P1_2_7_1 += _Y2_5_3*_tmp113
-    del _tmp113
-    _P1_2_7_1 += _Y2_6_0*_tmp59
-    del _tmp59
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    del _tmp27
-    _P1_2_7_1 += _tmp111*_tmp75
-    del _tmp75
-    _P1_2_7_1 += _tmp118*_tmp93
-    del _tmp118
-    _P1_2_7_1 += _tmp85*_tmp92
-    del _tmp85
+    _P1_3_6_2 += _P1_2_5_3*_tmp23
+    _P1_3_6_2 += _Y2_3_3*_tmp43
+    _P1_3_6_2 += _Y2_4_4*_tmp44
+    _Y2_6_0 = _tmp68*_P1_3_6_0
+    del _P1_3_6_0, _tmp68
+    _Y0_6_2 = _P0_2_6_2*_tmp32
+    del _tmp32
+    _Y0_6_2 += _P1_3_6_2*_tmp70
+    del _tmp70
+    _Y2_6_2 = _P0_2_6_2*_tmp33
+    del _P0_2_6_2, _tmp33
+    _Y2_6_2 += _P1_3_6_2*_tmp71
+    del _P1_3_6_2, _tmp71
+    _tmp101 = 2*_tmp39
+    del _tmp39
+    _tmp102 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp77
+    _P0_2_7_1 += _Y0_4_2*_tmp101
+    _P0_2_7_1 += _Y0_5_1*_tmp72
+    _P0_2_7_1 += _Y0_5_3*_tmp79
+    _P0_2_7_1 += _Y0_6_0*_tmp20
+    _P0_2_7_1 += _Y0_6_2*_tmp41
+    _P0_2_7_1 += _tmp102*_tmp78
+    _P0_2_7_1 += _tmp34*_tmp75
+    _P0_2_7_1 += _tmp73*_tmp76
+    _tmp103 = 2*_tmp66
+    _tmp104 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp99
+    del _tmp99
+    _P1_2_7_1 += _Y2_4_2*_tmp103
+    del _tmp103
+    _P1_2_7_1 += _Y2_5_3*_tmp100
+    del _tmp100
+    _P1_2_7_1 += _Y2_6_0*_tmp51
+    del _tmp51
+    _P1_2_7_1 += _Y2_6_2*_tmp24
+    del _tmp24
+    _P1_2_7_1 += _tmp104*_tmp81
+    del _tmp104
+    _P1_2_7_1 += _tmp67*_tmp98
+    del _tmp67
+    _P1_2_7_1 += _tmp74*_tmp80
+    del _tmp74
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp111
+    _P1_3_7_1 += _P1_2_2_2*_tmp98
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp92
+    _P1_3_7_1 += _P1_2_3_3*_tmp80
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp93
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_4_2*_tmp66
+    _P1_3_7_1 += _P1_2_4_4*_tmp81
+    _P1_3_7_1 += _P1_2_5_3*_tmp42
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp94
-    _P1_3_7_1 += _Y2_3_3*_tmp95
-    _P1_3_7_1 += _Y2_4_2*_tmp49
-    _P1_3_7_1 += _Y2_4_4*_tmp96
-    _P1_3_7_1 += _Y2_5_3*_tmp50
-    _tmp119 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp119 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    del _P1_3_7_1, _tmp44
-    _Y0_7_1 += _tmp119*_tmp42
-    del _tmp119, _tmp42
-    _tmp120 = np.conjugate(_Y0_7_1)
-    _tmp121 = np.conjugate(_Y0_6_2)
-    _tmp122 = np.conjugate(_Y0_5_3)
-    _tmp123 = 2*_Y0_4_2
+    _P1_3_7_1 += _P1_2_6_2*_tmp23
+    _P1_3_7_1 += _Y2_2_2*_tmp82
+    _P1_3_7_1 += _Y2_3_3*_tmp83
+    _P1_3_7_1 += _Y2_4_2*_tmp43
+    _P1_3_7_1 += _Y2_4_4*_tmp84
+    _P1_3_7_1 += _Y2_5_3*_tmp44
+    _Y0_7_1 = _P0_2_7_1*_tmp38
+    del _P0_2_7_1, _tmp38
+    _Y0_7_1 += _P1_3_7_1*_tmp36
+    del _P1_3_7_1, _tmp36
+    _tmp105 = np.conjugate(_Y0_7_1)
+    _tmp106 = np.conjugate(_Y0_6_2)
+    _tmp107 = np.conjugate(_Y0_5_3)
+    _tmp108 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp124 = np.conjugate(_Y0_4_4)
+    _tmp109 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp125 = 2*_tmp90
-    del _tmp90
+    _tmp110 = 2*_tmp78
+    del _tmp78
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp115
-    del _Y0_5_1, _tmp115
-    _P0_2_8_0 += _Y0_5_3*_tmp125
-    del _Y0_5_3, _tmp125
-    _P0_2_8_0 += _Y0_6_0*_tmp83
-    del _tmp83
-    _P0_2_8_0 += _Y0_6_2*_tmp91
-    del _Y0_6_2, _tmp91
-    _P0_2_8_0 += _Y0_7_1*_tmp47
-    del _Y0_7_1, _tmp47
-    _P0_2_8_0 += _tmp116*_tmp124
-    del _tmp116, _tmp124
-    _P0_2_8_0 += _tmp120*_tmp21
-    del _tmp120, _tmp21
-    _P0_2_8_0 += _tmp121*_tmp38
-    del _tmp121, _tmp38
-    _P0_2_8_0 += _tmp122*_tmp84
-    del _tmp122, _tmp84
-    _P0_2_8_0 += _tmp123*_tmp88
-    del _tmp123, _tmp88
-    _P0_2_8_0 += _tmp87*_tmp89
-    del _tmp87, _tmp89
-    _tmp126 = np.conjugate(_Y2_6_2)
-    _tmp127 = np.conjugate(_Y2_5_3)
-    _tmp128 = np.conjugate(_Y2_4_4)
-    _tmp129 = np.conjugate(_P1_2_7_1)
-    _tmp130 = np.conjugate(_P1_2_6_2)
-    _tmp131 = np.conjugate(_P1_2_5_3)
-    _tmp132 = np.conjugate(_P1_2_4_4)
+    _P0_2_8_0 += _Y0_5_1*_tmp101
+    del _Y0_5_1, _tmp101
+    _P0_2_8_0 += _Y0_5_3*_tmp110
+    del _Y0_5_3, _tmp110
+    _P0_2_8_0 += _Y0_6_0*_tmp72
+    del _tmp72
+    _P0_2_8_0 += _Y0_6_2*_tmp79
+    del _Y0_6_2, _tmp79
+    _P0_2_8_0 += _Y0_7_1*_tmp41
+    del _Y0_7_1, _tmp41
+    _P0_2_8_0 += _tmp102*_tmp109
+    del _tmp102, _tmp109
+    _P0_2_8_0 += _tmp105*_tmp20
+    del _tmp105, _tmp20
+    _P0_2_8_0 += _tmp106*_tmp34
+    del _tmp106, _tmp34
+    _P0_2_8_0 += _tmp107*_tmp73
+    del _tmp107, _tmp73
+    _P0_2_8_0 += _tmp108*_tmp76
+    del _tmp108, _tmp76
+    _P0_2_8_0 += _tmp75*_tmp77
+    del _tmp75, _tmp77
+    _tmp111 = np.conjugate(_Y2_6_2)
+    _tmp112 = np.conjugate(_Y2_5_3)
+    _tmp113 = np.conjugate(_Y2_4_4)
+    _tmp114 = np.conjugate(_P1_2_7_1)
+    _tmp115 = np.conjugate(_P1_2_6_2)
+    _tmp116 = np.conjugate(_P1_2_5_3)
+    _tmp117 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp126
-    del _P1_2_2_2, _tmp126
-    _P1_3_8_0 += _P1_2_3_1*_tmp111
-    del _P1_2_3_1, _tmp111
-    _P1_3_8_0 += _P1_2_3_3*_tmp127
-    del _P1_2_3_3, _tmp127
+    _P1_3_8_0 += _P1_2_2_2*_tmp111
+    del _P1_2_2_2, _tmp111
+    _P1_3_8_0 += _P1_2_3_1*_tmp98
+    del _P1_2_3_1, _tmp98
+    _P1_3_8_0 += _P1_2_3_3*_tmp112
+    del _P1_2_3_3, _tmp112
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp92
-    del _P1_2_4_2, _tmp92
-    _P1_3_8_0 += _P1_2_4_4*_tmp128
-    del _P1_2_4_4, _tmp128
-    _P1_3_8_0 += _P1_2_5_1*_tmp74
-    del _P1_2_5_1, _tmp74
-    _P1_3_8_0 += _P1_2_5_3*_tmp93
-    del _P1_2_5_3, _tmp93
-    _P1_3_8_0 += _P1_2_6_2*_tmp48
-    del _P1_2_6_2, _tmp48
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    del _P1_2_7_1, _tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp129
-    del _Y2_1_1, _tmp129
-    _P1_3_8_0 += _Y2_2_2*_tmp130
-    del _Y2_2_2, _tmp130
-    _P1_3_8_0 += _Y2_3_1*_tmp94
-    del _Y2_3_1, _tmp94
-    _P1_3_8_0 += _Y2_3_3*_tmp131
-    del _Y2_3_3, _tmp131
-    _P1_3_8_0 += _Y2_4_2*_tmp95
-    del _Y2_4_2, _tmp95
-    _P1_3_8_0 += _Y2_4_4*_tmp132
-    del _Y2_4_4, _tmp132
-    _P1_3_8_0 += _Y2_5_1*_tmp49
-    del _Y2_5_1, _tmp49
-    _P1_3_8_0 += _Y2_5_3*_tmp96
-    del _Y2_5_3, _tmp96
-    _P1_3_8_0 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _tmp133 = _tmp51*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp39, _tmp40, _tmp51
-    _Y0_8_0 = _tmp53*_P1_3_8_0
-    del _tmp53
-    _Y0_8_0 += _tmp133
-    _Y1_8_0 = _tmp55*_P1_3_8_0
-    del _P1_3_8_0, _tmp55
-    _Y1_8_0 += _tmp133
-    del _tmp133
+    _P1_3_8_0 += _P1_2_4_2*_tmp80
+    del _P1_2_4_2, _tmp80
+    _P1_3_8_0 += _P1_2_4_4*_tmp113
+    del _P1_2_4_4, _tmp113
+    _P1_3_8_0 += _P1_2_5_1*_tmp66
+    del _P1_2_5_1, _tmp66
+    _P1_3_8_0 += _P1_2_5_3*_tmp81
+    del _P1_2_5_3, _tmp81
+    _P1_3_8_0 += _P1_2_6_2*_tmp42
+    del _P1_2_6_2, _tmp42
+    _P1_3_8_0 += _P1_2_7_1*_tmp23
+    del _P1_2_7_1, _tmp23
+    _P1_3_8_0 += _Y2_1_1*_tmp114
+    del _Y2_1_1, _tmp114
+    _P1_3_8_0 += _Y2_2_2*_tmp115
+    del _Y2_2_2, _tmp115
+    _P1_3_8_0 += _Y2_3_1*_tmp82
+    del _Y2_3_1, _tmp82
+    _P1_3_8_0 += _Y2_3_3*_tmp116
+    del _Y2_3_3, _tmp116
+    _P1_3_8_0 += _Y2_4_2*_tmp83
+    del _Y2_4_2, _tmp83
+    _P1_3_8_0 += _Y2_4_4*_tmp117
+    del _Y2_4_4, _tmp117
+    _P1_3_8_0 += _Y2_5_1*_tmp43
+    del _Y2_5_1, _tmp43
+    _P1_3_8_0 += _Y2_5_3*_tmp84
+    del _Y2_5_3, _tmp84
+    _P1_3_8_0 += _Y2_6_2*_tmp44
+    del _Y2_6_2, _tmp44
+    _tmp118 = _tmp21*_P0_2_8_0
+    del _P0_2_8_0, _tmp21
+    _Y0_8_0 = _tmp118
+    _Y1_8_0 = _tmp47*_P1_3_8_0
+    del _P1_3_8_0, _tmp47
+    _Y1_8_0 += _tmp118
+    del _tmp118
     _c[0 * order + 7] = _Y0_8_0
     _c[1 * order + 7] = _Y1_8_0
     return _c
@@ -1771,7 +1691,7 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
 
 def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(1) of every output, truncated at ``order``, as a list; nonzero orders (1, 3, 5, 7, 9)."""
-    # order 1. Ops: 67
+    # order 1. Ops: 64
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -1796,777 +1716,722 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp17 = -_tmp2 + _tmp16
     _Adj00_1 = _tmp17
     _Adj10_1 = _tmp16
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj10_1*_DetInv_1
-    del _Adj10_1
-    _Y1_1_1 = -_tmp19*_tmp20
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
+    _Y1_1_1 = -_Adj10_1*_tmp18
     _acc0 = _Y0_1_1
     _acc1 = _Y1_1_1
     if order < 3:
         return [_acc0, _acc1]
-    # order 3. Ops: 114
+    # order 3. Ops: 111
     _Adj01_1 = _tmp16
     del _tmp16
-    _tmp21 = _tmp13*1.0j
+    _tmp19 = _tmp13*1.0j
     del _tmp13
-    _tmp22 = k1 + _tmp21
-    _Adj11_1 = _tmp17 + _tmp22
+    _tmp20 = k1 + _tmp19
+    _Adj11_1 = _tmp17 + _tmp20
     del _tmp17
     _Adj20_1 = -_tmp2
-    _tmp23 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp23
-    del _tmp19
-    _tmp24 = np.conjugate(_Y0_1_1)
-    _tmp25 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp24*_tmp25
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
+    _tmp21 = np.conjugate(_Y0_1_1)
+    _tmp22 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp21*_tmp22
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
+    _tmp23 = np.conjugate(_Y2_1_1)
+    _tmp24 = 2*_tmp23
+    _P1_2_2_0 = _Y2_1_1*_tmp24
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp28 = _DetInv_0*k2
-    _tmp29 = -_tmp28*b
-    _tmp30 = _tmp29*_P0_2_2_0
-    del _P0_2_2_0, _tmp29
-    _Y0_2_0 = _tmp30
+    _tmp25 = -_DetInv_0*b*k2
+    _tmp26 = _tmp25*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp26
+    del _tmp26
+    _tmp27 = 4*_tmp2
+    _tmp28 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp27*_tmp6 - 16*_tmp8
+    _tmp29 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp28, 8*_tmp10 + _tmp29 - 2*_tmp1 - 2*_tmp14)
+    del _tmp28, _tmp29
+    _tmp30 = 2*_tmp15
+    _tmp31 = k2 + _tmp30
     del _tmp30
-    _tmp31 = 4*_tmp2
-    _tmp32 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp31*_tmp6 - 16*_tmp8
-    _tmp33 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp32, 8*_tmp10 + _tmp33 - 2*_tmp1 - 2*_tmp14)
-    del _tmp32, _tmp33
-    _tmp34 = 2*_tmp15
-    _tmp35 = k2 + _tmp34
-    del _tmp34
-    _Adj00_2 = -_tmp31 + _tmp35
-    _tmp36 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp37 = (-b)*_tmp36
-    _Y0_2_2 = _P0_2_2_2*_tmp37
-    del _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp25
-    _P0_2_3_1 += _tmp24*_tmp38
+    _Adj00_2 = -_tmp27 + _tmp31
+    _tmp32 = b*_DetInv_2
+    _tmp33 = -_Adj00_2*_tmp32
+    _Y0_2_2 = _P0_2_2_2*_tmp33
+    _tmp34 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp22
+    _P0_2_3_1 += _tmp21*_tmp34
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
-    del _tmp18
-    _tmp43 = a*_DetInv_1
-    del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
+    _P1_3_3_1 += _P1_2_2_2*_tmp23
+    _tmp35 = a*_DetInv_1
+    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = _tmp20
-    del _tmp20
-    _tmp46 = _Adj11_1*_tmp43
+    _tmp37 = b*_DetInv_1
+    del _DetInv_1
+    _tmp38 = -_Adj00_1*_tmp37
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp38
+    _Y0_3_1 += _P1_3_3_1*_tmp36
+    _tmp39 = _tmp35*(_Adj11_1 - _Adj10_1)
     del _Adj11_1
-    _Y1_3_1 = _P1_3_3_1*_tmp46
-    _Y1_3_1 += _tmp41*_tmp45
+    _tmp40 = -_Adj10_1*_tmp37
+    del _Adj10_1
+    _Y1_3_1 = _P0_2_3_1*_tmp40
+    _Y1_3_1 += _P1_3_3_1*_tmp39
     _acc0 = _acc0 + _Y0_3_1
     _acc1 = _acc1 + _Y1_3_1
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 212
-    _Adj21_1 = _tmp2 - _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp35
-    del _tmp35
-    _Adj20_2 = -_tmp31
-    _tmp47 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp48 = (-b)*_tmp47
-    _Y2_2_2 = _P0_2_2_2*_tmp48
-    del _P0_2_2_2, _tmp48
-    _P0_2_3_3 = _Y0_2_2*_tmp25
-    _P1_2_3_1 = _Y2_2_2*_tmp27
-    _tmp49 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp49
+    # order 5. Ops: 199
+    _Adj21_1 = _tmp2 - _tmp20
+    del _tmp20
+    _Adj01_2 = _tmp31
+    del _tmp31
+    _Adj20_2 = -_tmp27
+    _tmp41 = (-_Adj20_2)*_tmp32
+    del _tmp32
+    _Y2_2_2 = _P0_2_2_2*_tmp41
+    del _P0_2_2_2
+    _P0_2_3_3 = _Y0_2_2*_tmp22
+    _P1_2_3_1 = _Y2_2_2*_tmp24
+    _tmp42 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp42
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp50 = _tmp23
-    del _tmp23
-    _tmp51 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp51
+    _tmp43 = _tmp35*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp35
+    _tmp44 = (-_Adj20_1)*_tmp37
+    del _Adj20_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp44
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp43
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp50
-    del _tmp41
-    _tmp52 = 9*_tmp2
-    _tmp53 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp52*_tmp6 - 81*_tmp8
-    _tmp54 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp53, 27*_tmp10 + _tmp54 - 3*_tmp1 - 3*_tmp14)
-    del _tmp53, _tmp54
-    _tmp55 = 3*_tmp15
-    _tmp56 = k2 + _tmp55
-    del _tmp55
-    _Adj00_3 = -_tmp52 + _tmp56
-    _Adj01_3 = _tmp56
-    del _tmp56
-    _Adj20_3 = -_tmp52
-    _tmp57 = 3*_tmp21
-    _tmp57 += -_tmp52
-    del _tmp52
-    _Adj21_3 = -k1 - _tmp57
-    del _tmp57
-    _tmp58 = _tmp39*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp58 += _tmp40*_P1_3_3_3
-    _tmp59 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp60 = a*_DetInv_3
-    _tmp61 = _Adj01_3*_tmp60
+    _tmp45 = 9*_tmp2
+    _tmp46 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp45*_tmp6 - 81*_tmp8
+    _tmp47 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp46, 27*_tmp10 + _tmp47 - 3*_tmp1 - 3*_tmp14)
+    del _tmp46, _tmp47
+    _tmp48 = 3*_tmp15
+    _tmp49 = k2 + _tmp48
+    del _tmp48
+    _Adj00_3 = -_tmp45 + _tmp49
+    _Adj01_3 = _tmp49
+    del _tmp49
+    _Adj20_3 = -_tmp45
+    _tmp50 = 3*_tmp19
+    _tmp50 += -_tmp45
+    del _tmp45
+    _Adj21_3 = -k1 - _tmp50
+    del _tmp50
+    _tmp51 = a*_DetInv_3
+    _tmp52 = _tmp51*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp61
-    _Y0_3_3 += _tmp58*_tmp59
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp60
-    del _Adj21_3, _tmp60
-    _Y2_3_3 = _P1_3_3_3*_tmp63
+    _tmp53 = b*_DetInv_3
+    del _DetInv_3
+    _tmp54 = -_Adj00_3*_tmp53
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp54
+    _Y0_3_3 += _P1_3_3_3*_tmp52
+    _tmp55 = _tmp51*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp51
+    _tmp56 = (-_Adj20_3)*_tmp53
+    del _Adj20_3, _tmp53
+    _Y2_3_3 = _P0_2_3_3*_tmp56
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp55
     del _P1_3_3_3
-    _Y2_3_3 += _tmp58*_tmp62
-    del _tmp58
-    _tmp64 = np.conjugate(_Y0_3_1)
-    _tmp65 = np.conjugate(_Y0_2_2)
-    _tmp66 = 2*_tmp24
-    del _tmp24
+    _tmp57 = np.conjugate(_Y0_3_1)
+    _tmp58 = np.conjugate(_Y0_2_2)
+    _tmp59 = 2*_tmp21
+    del _tmp21
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp66
-    _P0_2_4_0 += _tmp25*_tmp64
-    _P0_2_4_0 += _tmp38*_tmp65
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp25
-    _P0_2_4_2 += _Y0_3_3*_tmp66
-    _tmp67 = np.conjugate(_Y2_3_1)
-    _tmp68 = np.conjugate(_Y2_2_2)
-    _tmp69 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp49*_tmp67
-    _P1_2_4_0 += _tmp68*_tmp69
-    _P1_2_4_2 = _Y2_3_1*_tmp49
-    _P1_2_4_2 += _Y2_3_3*_tmp27
-    _tmp70 = np.conjugate(_P1_2_3_1)
-    _tmp71 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp68
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp70
-    _P1_3_4_0 += _Y2_2_2*_tmp71
+    _P0_2_4_0 += _Y0_3_1*_tmp59
+    _P0_2_4_0 += _tmp22*_tmp57
+    _P0_2_4_0 += _tmp34*_tmp58
+    _P0_2_4_2 = _Y0_2_0*_tmp34
+    _P0_2_4_2 += _Y0_3_1*_tmp22
+    _P0_2_4_2 += _Y0_3_3*_tmp59
+    _tmp60 = np.conjugate(_Y2_3_1)
+    _tmp61 = np.conjugate(_Y2_2_2)
+    _tmp62 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp24
+    _P1_2_4_0 += _tmp42*_tmp60
+    _P1_2_4_0 += _tmp61*_tmp62
+    _P1_2_4_2 = _Y2_3_1*_tmp42
+    _P1_2_4_2 += _Y2_3_3*_tmp24
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp61
+    _P1_3_4_0 += _P1_2_3_1*_tmp23
+    _P1_3_4_0 += _Y2_1_1*_tmp63
+    _P1_3_4_0 += _Y2_2_2*_tmp64
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp72 = _tmp28
-    _tmp73 = _tmp72*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _P1_3_4_2 += _P1_2_3_3*_tmp23
+    _tmp65 = _tmp25*_P0_2_4_0
     del _P0_2_4_0
-    _tmp74 = _tmp28*a
-    del _tmp28
-    _Y0_4_0 = _tmp74*_P1_3_4_0
-    _Y0_4_0 += _tmp73
-    del _tmp73
-    _tmp75 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp75 += _tmp40*_P1_3_4_2
-    _tmp76 = _tmp36
-    del _tmp36
-    _tmp77 = a*_DetInv_2
+    _Y0_4_0 = _tmp65
+    del _tmp65
+    _tmp66 = a*_DetInv_2
     del _DetInv_2
-    _tmp78 = _Adj01_2*_tmp77
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp78
-    _Y0_4_2 += _tmp75*_tmp76
-    _tmp79 = 2*_Y0_2_0
+    _tmp67 = _tmp66*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp33
+    _Y0_4_2 += _P1_3_4_2*_tmp67
+    _tmp68 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp80 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp79
-    _P0_2_5_1 += _Y0_4_0*_tmp25
-    _P0_2_5_1 += _Y0_4_2*_tmp66
-    _P0_2_5_1 += _tmp38*_tmp64
-    _P0_2_5_1 += _tmp65*_tmp80
+    _tmp69 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp68
+    _P0_2_5_1 += _Y0_4_0*_tmp22
+    _P0_2_5_1 += _Y0_4_2*_tmp59
+    _P0_2_5_1 += _tmp34*_tmp57
+    _P0_2_5_1 += _tmp58*_tmp69
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp67
-    _P1_3_5_1 += _P1_2_3_3*_tmp68
+    _P1_3_5_1 += _P1_2_2_2*_tmp60
+    _P1_3_5_1 += _P1_2_3_3*_tmp61
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp70
-    _P1_3_5_1 += _Y2_3_3*_tmp71
-    _tmp81 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp81 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp81
-    _Y1_5_1 = _P1_3_5_1*_tmp46
-    _Y1_5_1 += _tmp45*_tmp81
+    _P1_3_5_1 += _P1_2_4_2*_tmp23
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _Y0_5_1 = _P0_2_5_1*_tmp38
+    _Y0_5_1 += _P1_3_5_1*_tmp36
+    _Y1_5_1 = _P0_2_5_1*_tmp40
+    _Y1_5_1 += _P1_3_5_1*_tmp39
     _acc0 = _acc0 + _Y0_5_1
     _acc1 = _acc1 + _Y1_5_1
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 348
-    _tmp82 = 2*_tmp21
-    _tmp82 += -_tmp31
-    del _tmp31
-    _Adj21_2 = -k1 - _tmp82
-    del _tmp82
+    # order 7. Ops: 333
+    _tmp70 = 2*_tmp19
+    _tmp70 += -_tmp27
+    del _tmp27
+    _Adj21_2 = -k1 - _tmp70
+    del _tmp70
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp25
+    _P0_2_4_4 += _Y0_3_3*_tmp22
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp49
+    _P1_2_4_4 += _Y2_3_3*_tmp42
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp83 = _DetInv_0*a
+    _tmp71 = _DetInv_0*a
     del _DetInv_0
-    _tmp84 = -_tmp83*k1
-    del _tmp83
-    _Y2_4_0 = _tmp84*_P1_3_4_0
+    _tmp72 = -_tmp71*k1
+    del _tmp71
+    _Y2_4_0 = _tmp72*_P1_3_4_0
     del _P1_3_4_0
-    _tmp85 = _tmp47
-    del _tmp47
-    _tmp86 = _Adj21_2*_tmp77
-    del _Adj21_2, _tmp77
-    _Y2_4_2 = _P1_3_4_2*_tmp86
+    _tmp73 = _tmp66*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp66
+    _Y2_4_2 = _P0_2_4_2*_tmp41
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp73
     del _P1_3_4_2
-    _Y2_4_2 += _tmp75*_tmp85
-    del _tmp75
-    _tmp87 = 16*_tmp2
-    _tmp88 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp87 - 256*_tmp8
-    _tmp89 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp88, 64*_tmp10 + _tmp89 - 4*_tmp1 - 4*_tmp14)
-    del _tmp88, _tmp89
-    _tmp90 = 4*_tmp15
-    _tmp91 = k2 + _tmp90
-    del _tmp90
-    _Adj00_4 = -_tmp87 + _tmp91
-    _Adj01_4 = _tmp91
-    del _tmp91
-    _Adj20_4 = -_tmp87
-    _tmp92 = 4*_tmp21
-    _tmp92 += -_tmp87
-    del _tmp87
-    _Adj21_4 = -k1 - _tmp92
-    del _tmp92
-    _tmp93 = _tmp39*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp93 += _tmp40*_P1_3_4_4
-    _tmp94 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp95 = a*_DetInv_4
-    _tmp96 = _Adj01_4*_tmp95
+    _tmp74 = 16*_tmp2
+    _tmp75 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp74 - 256*_tmp8
+    _tmp76 = 128*_tmp11
+    _DetInv_4 = _inverse(-_tmp75, 64*_tmp10 + _tmp76 - 4*_tmp1 - 4*_tmp14)
+    del _tmp75, _tmp76
+    _tmp77 = 4*_tmp15
+    _tmp78 = k2 + _tmp77
+    del _tmp77
+    _Adj00_4 = -_tmp74 + _tmp78
+    _Adj01_4 = _tmp78
+    del _tmp78
+    _Adj20_4 = -_tmp74
+    _tmp79 = 4*_tmp19
+    _tmp79 += -_tmp74
+    del _tmp74
+    _Adj21_4 = -k1 - _tmp79
+    del _tmp79
+    _tmp80 = a*_DetInv_4
+    _tmp81 = _tmp80*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp96
-    _Y0_4_4 += _tmp93*_tmp94
-    _tmp97 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp98 = _Adj21_4*_tmp95
-    del _Adj21_4, _tmp95
-    _Y2_4_4 = _P1_3_4_4*_tmp98
+    _tmp82 = b*_DetInv_4
+    del _DetInv_4
+    _tmp83 = -_Adj00_4*_tmp82
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp83
+    _Y0_4_4 += _P1_3_4_4*_tmp81
+    _tmp84 = _tmp80*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp80
+    _tmp85 = (-_Adj20_4)*_tmp82
+    del _Adj20_4, _tmp82
+    _Y2_4_4 = _P0_2_4_4*_tmp85
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp84
     del _P1_3_4_4
-    _Y2_4_4 += _tmp93*_tmp97
-    del _tmp93
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp79
-    _P0_2_5_3 += _Y0_4_2*_tmp25
-    _P0_2_5_3 += _Y0_4_4*_tmp66
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp49
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp67*_tmp69
-    _P1_2_5_1 += _tmp68*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp69
-    _P1_2_5_3 += _Y2_4_2*_tmp49
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _P0_2_5_3 = _Y0_3_1*_tmp34
+    _P0_2_5_3 += _Y0_3_3*_tmp68
+    _P0_2_5_3 += _Y0_4_2*_tmp22
+    _P0_2_5_3 += _Y0_4_4*_tmp59
+    _tmp86 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp42
+    _P1_2_5_1 += _Y2_4_2*_tmp24
+    _P1_2_5_1 += _tmp60*_tmp62
+    _P1_2_5_1 += _tmp61*_tmp86
+    _P1_2_5_3 = _Y2_3_1*_tmp62
+    _P1_2_5_3 += _Y2_4_2*_tmp42
+    _P1_2_5_3 += _Y2_4_4*_tmp24
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp51
+    _P1_3_5_3 += _P1_2_4_4*_tmp23
+    _Y2_5_1 = _P0_2_5_1*_tmp44
+    del _P0_2_5_1
+    _Y2_5_1 += _P1_3_5_1*_tmp43
     del _P1_3_5_1
-    _Y2_5_1 += _tmp50*_tmp81
-    del _tmp81
-    _tmp100 = _tmp39*_P0_2_5_3
+    _Y0_5_3 = _P0_2_5_3*_tmp54
+    _Y0_5_3 += _P1_3_5_3*_tmp52
+    _Y2_5_3 = _P0_2_5_3*_tmp56
     del _P0_2_5_3
-    _tmp100 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp61
-    _Y0_5_3 += _tmp100*_tmp59
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 += _P1_3_5_3*_tmp55
     del _P1_3_5_3
-    _Y2_5_3 += _tmp100*_tmp62
-    del _tmp100
-    _tmp101 = np.conjugate(_Y0_5_1)
-    _tmp102 = np.conjugate(_Y0_4_2)
-    _tmp103 = 2*_Y0_3_1
-    _tmp104 = np.conjugate(_Y0_3_3)
-    _tmp105 = 2*_tmp65
-    del _tmp65
-    _P0_2_6_0 = _Y0_4_0*_tmp79
-    _P0_2_6_0 += _Y0_4_2*_tmp105
-    _P0_2_6_0 += _Y0_5_1*_tmp66
-    _P0_2_6_0 += _tmp101*_tmp25
-    _P0_2_6_0 += _tmp102*_tmp38
-    _P0_2_6_0 += _tmp103*_tmp64
-    _P0_2_6_0 += _tmp104*_tmp80
+    _tmp87 = np.conjugate(_Y0_5_1)
+    _tmp88 = np.conjugate(_Y0_4_2)
+    _tmp89 = 2*_Y0_3_1
+    _tmp90 = np.conjugate(_Y0_3_3)
+    _tmp91 = 2*_tmp58
+    del _tmp58
+    _P0_2_6_0 = _Y0_4_0*_tmp68
+    _P0_2_6_0 += _Y0_4_2*_tmp91
+    _P0_2_6_0 += _Y0_5_1*_tmp59
+    _P0_2_6_0 += _tmp22*_tmp87
+    _P0_2_6_0 += _tmp34*_tmp88
+    _P0_2_6_0 += _tmp57*_tmp89
+    _P0_2_6_0 += _tmp69*_tmp90
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp79
-    _P0_2_6_2 += _Y0_4_4*_tmp105
-    _P0_2_6_2 += _Y0_5_1*_tmp25
-    _P0_2_6_2 += _Y0_5_3*_tmp66
-    _P0_2_6_2 += _tmp64*_tmp80
-    _tmp106 = np.conjugate(_Y2_5_1)
-    _tmp107 = np.conjugate(_Y2_4_2)
-    _tmp108 = 2*_Y2_3_1
-    _tmp109 = np.conjugate(_Y2_3_3)
-    _tmp110 = 2*_tmp68
-    _P1_2_6_0 = _Y2_4_2*_tmp110
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp106*_tmp49
-    _P1_2_6_0 += _tmp107*_tmp69
-    _P1_2_6_0 += _tmp108*_tmp67
-    _P1_2_6_0 += _tmp109*_tmp99
+    _P0_2_6_2 += _Y0_4_0*_tmp34
+    _P0_2_6_2 += _Y0_4_2*_tmp68
+    _P0_2_6_2 += _Y0_4_4*_tmp91
+    _P0_2_6_2 += _Y0_5_1*_tmp22
+    _P0_2_6_2 += _Y0_5_3*_tmp59
+    _P0_2_6_2 += _tmp57*_tmp69
+    _tmp92 = np.conjugate(_Y2_5_1)
+    _tmp93 = np.conjugate(_Y2_4_2)
+    _tmp94 = 2*_Y2_3_1
+    _tmp95 = np.conjugate(_Y2_3_3)
+    _tmp96 = 2*_tmp61
+    _P1_2_6_0 = _Y2_4_2*_tmp96
+    _P1_2_6_0 += _Y2_5_1*_tmp24
+    _P1_2_6_0 += _tmp42*_tmp92
+    _P1_2_6_0 += _tmp60*_tmp94
+    _P1_2_6_0 += _tmp62*_tmp93
+    _P1_2_6_0 += _tmp86*_tmp95
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp69
-    _P1_2_6_2 += _Y2_4_4*_tmp110
-    _P1_2_6_2 += _Y2_5_1*_tmp49
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp67*_tmp99
-    _tmp111 = np.conjugate(_P1_2_5_1)
-    _tmp112 = np.conjugate(_P1_2_4_2)
-    _tmp113 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp62
+    _P1_2_6_2 += _Y2_4_4*_tmp96
+    _P1_2_6_2 += _Y2_5_1*_tmp42
+    _P1_2_6_2 += _Y2_5_3*_tmp24
+    _P1_2_6_2 += _tmp60*_tmp86
+    _tmp97 = np.conjugate(_P1_2_5_1)
+    _tmp98 = np.conjugate(_P1_2_4_2)
+    _tmp99 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp107
-    _P1_3_6_0 += _P1_2_3_1*_tmp67
-    _P1_3_6_0 += _P1_2_3_3*_tmp109
-    _P1_3_6_0 += _P1_2_4_2*_tmp68
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp111
-    _P1_3_6_0 += _Y2_2_2*_tmp112
-    _P1_3_6_0 += _Y2_3_1*_tmp70
-    _P1_3_6_0 += _Y2_3_3*_tmp113
-    _P1_3_6_0 += _Y2_4_2*_tmp71
+    _P1_3_6_0 += _P1_2_2_2*_tmp93
+    _P1_3_6_0 += _P1_2_3_1*_tmp60
+    _P1_3_6_0 += _P1_2_3_3*_tmp95
+    _P1_3_6_0 += _P1_2_4_2*_tmp61
+    _P1_3_6_0 += _P1_2_5_1*_tmp23
+    _P1_3_6_0 += _Y2_1_1*_tmp97
+    _P1_3_6_0 += _Y2_2_2*_tmp98
+    _P1_3_6_0 += _Y2_3_1*_tmp63
+    _P1_3_6_0 += _Y2_3_3*_tmp99
+    _P1_3_6_0 += _Y2_4_2*_tmp64
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp67
+    _P1_3_6_2 += _P1_2_3_3*_tmp60
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp68
+    _P1_3_6_2 += _P1_2_4_4*_tmp61
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp70
-    _P1_3_6_2 += _Y2_4_4*_tmp71
-    _tmp114 = _tmp72*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_2 += _P1_2_5_3*_tmp23
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _tmp100 = _tmp25*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp74*_P1_3_6_0
-    _Y0_6_0 += _tmp114
-    del _tmp114
-    _tmp115 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp78
-    _Y0_6_2 += _tmp115*_tmp76
-    _tmp116 = 2*_tmp64
-    del _tmp64
-    _tmp117 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp103
-    _P0_2_7_1 += _Y0_4_2*_tmp116
-    _P0_2_7_1 += _Y0_5_1*_tmp79
-    _P0_2_7_1 += _Y0_5_3*_tmp105
-    _P0_2_7_1 += _Y0_6_0*_tmp25
-    _P0_2_7_1 += _Y0_6_2*_tmp66
-    _P0_2_7_1 += _tmp101*_tmp38
-    _P0_2_7_1 += _tmp102*_tmp80
-    _P0_2_7_1 += _tmp104*_tmp117
+    _Y0_6_0 = _tmp100
+    del _tmp100
+    _Y0_6_2 = _P0_2_6_2*_tmp33
+    _Y0_6_2 += _P1_3_6_2*_tmp67
+    _tmp101 = 2*_tmp57
+    del _tmp57
+    _tmp102 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp89
+    _P0_2_7_1 += _Y0_4_2*_tmp101
+    _P0_2_7_1 += _Y0_5_1*_tmp68
+    _P0_2_7_1 += _Y0_5_3*_tmp91
+    _P0_2_7_1 += _Y0_6_0*_tmp22
+    _P0_2_7_1 += _Y0_6_2*_tmp59
+    _P0_2_7_1 += _tmp102*_tmp90
+    _P0_2_7_1 += _tmp34*_tmp87
+    _P0_2_7_1 += _tmp69*_tmp88
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp106
+    _P1_3_7_1 += _P1_2_2_2*_tmp92
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp107
+    _P1_3_7_1 += _P1_2_3_3*_tmp93
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp67
-    _P1_3_7_1 += _P1_2_4_4*_tmp109
-    _P1_3_7_1 += _P1_2_5_3*_tmp68
+    _P1_3_7_1 += _P1_2_4_2*_tmp60
+    _P1_3_7_1 += _P1_2_4_4*_tmp95
+    _P1_3_7_1 += _P1_2_5_3*_tmp61
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp111
-    _P1_3_7_1 += _Y2_3_3*_tmp112
-    _P1_3_7_1 += _Y2_4_2*_tmp70
-    _P1_3_7_1 += _Y2_4_4*_tmp113
-    _P1_3_7_1 += _Y2_5_3*_tmp71
-    _tmp118 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp118 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    _Y0_7_1 += _tmp118*_tmp42
-    _Y1_7_1 = _P1_3_7_1*_tmp46
-    _Y1_7_1 += _tmp118*_tmp45
+    _P1_3_7_1 += _P1_2_6_2*_tmp23
+    _P1_3_7_1 += _Y2_2_2*_tmp97
+    _P1_3_7_1 += _Y2_3_3*_tmp98
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp99
+    _P1_3_7_1 += _Y2_5_3*_tmp64
+    _Y0_7_1 = _P0_2_7_1*_tmp38
+    _Y0_7_1 += _P1_3_7_1*_tmp36
+    _Y1_7_1 = _P0_2_7_1*_tmp40
+    _Y1_7_1 += _P1_3_7_1*_tmp39
     _acc0 = _acc0 + _Y0_7_1
     _acc1 = _acc1 + _Y1_7_1
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 530
-    _P0_2_5_5 = _Y0_3_3*_tmp38
+    # order 9. Ops: 511
+    _P0_2_5_5 = _Y0_3_3*_tmp34
     del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp25
-    _P1_2_5_5 = _Y2_3_3*_tmp69
-    _P1_2_5_5 += _Y2_4_4*_tmp49
+    _P0_2_5_5 += _Y0_4_4*_tmp22
+    _P1_2_5_5 = _Y2_3_3*_tmp62
+    _P1_2_5_5 += _Y2_4_4*_tmp42
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp119 = 25*_tmp2
+    _tmp103 = 25*_tmp2
     del _tmp2
-    _tmp120 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp119*_tmp6 - 625*_tmp8
+    _tmp104 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp103*_tmp6 - 625*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp121 = 250*_tmp11
+    _tmp105 = 250*_tmp11
     del _tmp11
-    _DetInv_5 = _inverse(-_tmp120, 125*_tmp10 + _tmp121 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp120, _tmp121, _tmp14
-    _tmp122 = 5*_tmp15
+    _DetInv_5 = _inverse(-_tmp104, 125*_tmp10 + _tmp105 - 5*_tmp1 - 5*_tmp14)
+    del _tmp1, _tmp10, _tmp104, _tmp105, _tmp14
+    _tmp106 = 5*_tmp15
     del _tmp15
-    _tmp123 = k2 + _tmp122
-    del _tmp122
-    _Adj00_5 = -_tmp119 + _tmp123
-    _Adj01_5 = _tmp123
-    del _tmp123
-    _Adj20_5 = -_tmp119
-    _tmp124 = 5*_tmp21
-    del _tmp21
-    _tmp124 += -_tmp119
-    del _tmp119
-    _Adj21_5 = -k1 - _tmp124
-    del _tmp124
-    _tmp125 = _tmp39*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp125 += _tmp40*_P1_3_5_5
-    _tmp126 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp127 = a*_DetInv_5
-    _tmp128 = _Adj01_5*_tmp127
+    _tmp107 = k2 + _tmp106
+    del _tmp106
+    _Adj00_5 = -_tmp103 + _tmp107
+    _Adj01_5 = _tmp107
+    del _tmp107
+    _Adj20_5 = -_tmp103
+    _tmp108 = 5*_tmp19
+    del _tmp19
+    _tmp108 += -_tmp103
+    del _tmp103
+    _Adj21_5 = -k1 - _tmp108
+    del _tmp108
+    _tmp109 = a*_DetInv_5
+    _tmp110 = _tmp109*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp128
-    del _tmp128
-    _Y0_5_5 += _tmp125*_tmp126
-    del _tmp126
-    _tmp129 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp130 = _Adj21_5*_tmp127
-    del _Adj21_5, _tmp127
-    _Y2_5_5 = _P1_3_5_5*_tmp130
-    del _P1_3_5_5, _tmp130
-    _Y2_5_5 += _tmp125*_tmp129
-    del _tmp125, _tmp129
-    _P0_2_6_4 = _Y0_3_1*_tmp80
-    _P0_2_6_4 += _Y0_4_2*_tmp38
-    _P0_2_6_4 += _Y0_4_4*_tmp79
-    _P0_2_6_4 += _Y0_5_3*_tmp25
-    _P0_2_6_4 += _Y0_5_5*_tmp66
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp69
-    _P1_2_6_4 += _Y2_5_3*_tmp49
-    _P1_2_6_4 += _Y2_5_5*_tmp27
+    _tmp111 = b*_DetInv_5
+    del _DetInv_5
+    _tmp112 = -_Adj00_5*_tmp111
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp112
+    del _tmp112
+    _Y0_5_5 += _P1_3_5_5*_tmp110
+    del _tmp110
+    _tmp113 = _tmp109*(-_Adj20_5 + _Adj21_5)
+    del _Adj21_5, _tmp109
+    _tmp114 = (-_Adj20_5)*_tmp111
+    del _Adj20_5, _tmp111
+    _Y2_5_5 = _P0_2_5_5*_tmp114
+    del _P0_2_5_5, _tmp114
+    _Y2_5_5 += _P1_3_5_5*_tmp113
+    del _P1_3_5_5, _tmp113
+    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_4 += _Y0_4_2*_tmp34
+    _P0_2_6_4 += _Y0_4_4*_tmp68
+    _P0_2_6_4 += _Y0_5_3*_tmp22
+    _P0_2_6_4 += _Y0_5_5*_tmp59
+    _P1_2_6_4 = _Y2_3_1*_tmp86
+    _P1_2_6_4 += _Y2_4_2*_tmp62
+    _P1_2_6_4 += _Y2_5_3*_tmp42
+    _P1_2_6_4 += _Y2_5_5*_tmp24
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp26
-    _Y2_6_0 = _tmp84*_P1_3_6_0
-    del _P1_3_6_0, _tmp84
-    _Y2_6_2 = _P1_3_6_2*_tmp86
-    del _P1_3_6_2, _tmp86
-    _Y2_6_2 += _tmp115*_tmp85
-    del _tmp115, _tmp85
-    _tmp131 = _tmp39*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp131 += _tmp40*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp96
-    del _tmp96
-    _Y0_6_4 += _tmp131*_tmp94
-    del _tmp94
-    _Y2_6_4 = _P1_3_6_4*_tmp98
-    del _P1_3_6_4, _tmp98
-    _Y2_6_4 += _tmp131*_tmp97
-    del _tmp131, _tmp97
-    _P0_2_7_3 = _Y0_4_0*_tmp80
-    _P0_2_7_3 += _Y0_4_2*_tmp103
-    _P0_2_7_3 += _Y0_4_4*_tmp116
-    _P0_2_7_3 += _Y0_5_1*_tmp38
-    _P0_2_7_3 += _Y0_5_3*_tmp79
-    _P0_2_7_3 += _Y0_5_5*_tmp105
-    _P0_2_7_3 += _Y0_6_2*_tmp25
-    _P0_2_7_3 += _Y0_6_4*_tmp66
-    _tmp132 = 2*_tmp67
-    _tmp133 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp108
-    _P1_2_7_1 += _Y2_4_2*_tmp132
-    _P1_2_7_1 += _Y2_5_3*_tmp110
-    _P1_2_7_1 += _Y2_6_0*_tmp49
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    _P1_2_7_1 += _tmp106*_tmp69
-    _P1_2_7_1 += _tmp107*_tmp99
-    _P1_2_7_1 += _tmp109*_tmp133
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp108
-    _P1_2_7_3 += _Y2_4_4*_tmp132
-    _P1_2_7_3 += _Y2_5_1*_tmp69
-    _P1_2_7_3 += _Y2_5_5*_tmp110
-    _P1_2_7_3 += _Y2_6_2*_tmp49
-    _P1_2_7_3 += _Y2_6_4*_tmp27
+    _P1_3_6_4 += _P1_2_5_5*_tmp23
+    _Y2_6_0 = _tmp72*_P1_3_6_0
+    del _P1_3_6_0, _tmp72
+    _Y2_6_2 = _P0_2_6_2*_tmp41
+    del _P0_2_6_2, _tmp41
+    _Y2_6_2 += _P1_3_6_2*_tmp73
+    del _P1_3_6_2, _tmp73
+    _Y0_6_4 = _P0_2_6_4*_tmp83
+    del _tmp83
+    _Y0_6_4 += _P1_3_6_4*_tmp81
+    del _tmp81
+    _Y2_6_4 = _P0_2_6_4*_tmp85
+    del _P0_2_6_4, _tmp85
+    _Y2_6_4 += _P1_3_6_4*_tmp84
+    del _P1_3_6_4, _tmp84
+    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_3 += _Y0_4_2*_tmp89
+    _P0_2_7_3 += _Y0_4_4*_tmp101
+    _P0_2_7_3 += _Y0_5_1*_tmp34
+    _P0_2_7_3 += _Y0_5_3*_tmp68
+    _P0_2_7_3 += _Y0_5_5*_tmp91
+    _P0_2_7_3 += _Y0_6_2*_tmp22
+    _P0_2_7_3 += _Y0_6_4*_tmp59
+    _tmp115 = 2*_tmp60
+    _tmp116 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp94
+    _P1_2_7_1 += _Y2_4_2*_tmp115
+    _P1_2_7_1 += _Y2_5_3*_tmp96
+    _P1_2_7_1 += _Y2_6_0*_tmp42
+    _P1_2_7_1 += _Y2_6_2*_tmp24
+    _P1_2_7_1 += _tmp116*_tmp95
+    _P1_2_7_1 += _tmp62*_tmp92
+    _P1_2_7_1 += _tmp86*_tmp93
+    _P1_2_7_3 = _Y2_4_0*_tmp86
+    _P1_2_7_3 += _Y2_4_2*_tmp94
+    _P1_2_7_3 += _Y2_4_4*_tmp115
+    _P1_2_7_3 += _Y2_5_1*_tmp62
+    _P1_2_7_3 += _Y2_5_5*_tmp96
+    _P1_2_7_3 += _Y2_6_2*_tmp42
+    _P1_2_7_3 += _Y2_6_4*_tmp24
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp67
+    _P1_3_7_3 += _P1_2_4_4*_tmp60
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp68
+    _P1_3_7_3 += _P1_2_5_5*_tmp61
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp26
-    _P1_3_7_3 += _Y2_4_4*_tmp70
-    _P1_3_7_3 += _Y2_5_5*_tmp71
-    _Y2_7_1 = _P1_3_7_1*_tmp51
-    del _P1_3_7_1, _tmp51
-    _Y2_7_1 += _tmp118*_tmp50
-    del _tmp118, _tmp50
-    _tmp134 = _tmp39*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp134 += _tmp40*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp61
-    del _tmp61
-    _Y0_7_3 += _tmp134*_tmp59
-    del _tmp59
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp134*_tmp62
-    del _tmp134, _tmp62
-    _tmp135 = np.conjugate(_Y0_7_1)
-    _tmp136 = np.conjugate(_Y0_6_2)
-    _tmp137 = np.conjugate(_Y0_5_3)
-    _tmp138 = 2*_Y0_4_2
+    _P1_3_7_3 += _P1_2_6_4*_tmp23
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y2_7_1 = _P0_2_7_1*_tmp44
+    del _P0_2_7_1, _tmp44
+    _Y2_7_1 += _P1_3_7_1*_tmp43
+    del _P1_3_7_1, _tmp43
+    _Y0_7_3 = _P0_2_7_3*_tmp54
+    del _tmp54
+    _Y0_7_3 += _P1_3_7_3*_tmp52
+    del _tmp52
+    _Y2_7_3 = _P0_2_7_3*_tmp56
+    del _P0_2_7_3, _tmp56
+    _Y2_7_3 += _P1_3_7_3*_tmp55
+    del _P1_3_7_3, _tmp55
+    _tmp117 = np.conjugate(_Y0_7_1)
+    _tmp118 = np.conjugate(_Y0_6_2)
+    _tmp119 = np.conjugate(_Y0_5_3)
+    _tmp120 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp139 = np.conjugate(_Y0_4_4)
+    _tmp121 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp140 = 2*_tmp104
-    del _tmp104
+    _tmp122 = 2*_tmp90
+    del _tmp90
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp116
-    _P0_2_8_0 += _Y0_5_3*_tmp140
-    _P0_2_8_0 += _Y0_6_0*_tmp79
-    _P0_2_8_0 += _Y0_6_2*_tmp105
-    _P0_2_8_0 += _Y0_7_1*_tmp66
-    _P0_2_8_0 += _tmp101*_tmp103
-    _P0_2_8_0 += _tmp102*_tmp138
-    _P0_2_8_0 += _tmp117*_tmp139
-    _P0_2_8_0 += _tmp135*_tmp25
-    _P0_2_8_0 += _tmp136*_tmp38
-    _P0_2_8_0 += _tmp137*_tmp80
-    _P0_2_8_2 = _Y0_4_0*_tmp138
-    _P0_2_8_2 += _Y0_5_1*_tmp103
-    _P0_2_8_2 += _Y0_5_3*_tmp116
-    _P0_2_8_2 += _Y0_5_5*_tmp140
-    _P0_2_8_2 += _Y0_6_0*_tmp38
-    _P0_2_8_2 += _Y0_6_2*_tmp79
-    _P0_2_8_2 += _Y0_6_4*_tmp105
-    _P0_2_8_2 += _Y0_7_1*_tmp25
-    _P0_2_8_2 += _Y0_7_3*_tmp66
-    _P0_2_8_2 += _tmp101*_tmp80
-    _P0_2_8_2 += _tmp102*_tmp117
-    _tmp141 = np.conjugate(_Y2_7_1)
-    _tmp142 = np.conjugate(_Y2_6_2)
-    _tmp143 = np.conjugate(_Y2_5_3)
-    _tmp144 = 2*_Y2_4_2
-    _tmp145 = np.conjugate(_Y2_4_4)
-    _tmp146 = 2*_tmp109
+    _P0_2_8_0 += _Y0_5_1*_tmp101
+    _P0_2_8_0 += _Y0_5_3*_tmp122
+    _P0_2_8_0 += _Y0_6_0*_tmp68
+    _P0_2_8_0 += _Y0_6_2*_tmp91
+    _P0_2_8_0 += _Y0_7_1*_tmp59
+    _P0_2_8_0 += _tmp102*_tmp121
+    _P0_2_8_0 += _tmp117*_tmp22
+    _P0_2_8_0 += _tmp118*_tmp34
+    _P0_2_8_0 += _tmp119*_tmp69
+    _P0_2_8_0 += _tmp120*_tmp88
+    _P0_2_8_0 += _tmp87*_tmp89
+    _P0_2_8_2 = _Y0_4_0*_tmp120
+    _P0_2_8_2 += _Y0_5_1*_tmp89
+    _P0_2_8_2 += _Y0_5_3*_tmp101
+    _P0_2_8_2 += _Y0_5_5*_tmp122
+    _P0_2_8_2 += _Y0_6_0*_tmp34
+    _P0_2_8_2 += _Y0_6_2*_tmp68
+    _P0_2_8_2 += _Y0_6_4*_tmp91
+    _P0_2_8_2 += _Y0_7_1*_tmp22
+    _P0_2_8_2 += _Y0_7_3*_tmp59
+    _P0_2_8_2 += _tmp102*_tmp88
+    _P0_2_8_2 += _tmp69*_tmp87
+    _tmp123 = np.conjugate(_Y2_7_1)
+    _tmp124 = np.conjugate(_Y2_6_2)
+    _tmp125 = np.conjugate(_Y2_5_3)
+    _tmp126 = 2*_Y2_4_2
+    _tmp127 = np.conjugate(_Y2_4_4)
+    _tmp128 = 2*_tmp95
     _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp132
-    _P1_2_8_0 += _Y2_5_3*_tmp146
-    _P1_2_8_0 += _Y2_6_2*_tmp110
-    _P1_2_8_0 += _Y2_7_1*_tmp27
-    _P1_2_8_0 += _tmp106*_tmp108
-    _P1_2_8_0 += _tmp107*_tmp144
-    _P1_2_8_0 += _tmp133*_tmp145
-    _P1_2_8_0 += _tmp141*_tmp49
-    _P1_2_8_0 += _tmp142*_tmp69
-    _P1_2_8_0 += _tmp143*_tmp99
-    _P1_2_8_2 = _Y2_4_0*_tmp144
-    del _tmp144
-    _P1_2_8_2 += _Y2_5_1*_tmp108
-    del _tmp108
-    _P1_2_8_2 += _Y2_5_3*_tmp132
-    del _tmp132
-    _P1_2_8_2 += _Y2_5_5*_tmp146
-    del _tmp146
-    _P1_2_8_2 += _Y2_6_0*_tmp69
-    del _tmp69
-    _P1_2_8_2 += _Y2_6_4*_tmp110
-    del _tmp110
-    _P1_2_8_2 += _Y2_7_1*_tmp49
-    del _tmp49
-    _P1_2_8_2 += _Y2_7_3*_tmp27
-    del _tmp27
-    _P1_2_8_2 += _tmp106*_tmp99
-    del _tmp99
-    _P1_2_8_2 += _tmp107*_tmp133
-    del _tmp133
-    _tmp147 = np.conjugate(_P1_2_7_1)
-    _tmp148 = np.conjugate(_P1_2_6_2)
-    _tmp149 = np.conjugate(_P1_2_5_3)
-    _tmp150 = np.conjugate(_P1_2_4_4)
+    _P1_2_8_0 += _Y2_5_1*_tmp115
+    _P1_2_8_0 += _Y2_5_3*_tmp128
+    _P1_2_8_0 += _Y2_6_2*_tmp96
+    _P1_2_8_0 += _Y2_7_1*_tmp24
+    _P1_2_8_0 += _tmp116*_tmp127
+    _P1_2_8_0 += _tmp123*_tmp42
+    _P1_2_8_0 += _tmp124*_tmp62
+    _P1_2_8_0 += _tmp125*_tmp86
+    _P1_2_8_0 += _tmp126*_tmp93
+    _P1_2_8_0 += _tmp92*_tmp94
+    _P1_2_8_2 = _Y2_4_0*_tmp126
+    del _tmp126
+    _P1_2_8_2 += _Y2_5_1*_tmp94
+    del _tmp94
+    _P1_2_8_2 += _Y2_5_3*_tmp115
+    del _tmp115
+    _P1_2_8_2 += _Y2_5_5*_tmp128
+    del _tmp128
+    _P1_2_8_2 += _Y2_6_0*_tmp62
+    del _tmp62
+    _P1_2_8_2 += _Y2_6_4*_tmp96
+    del _tmp96
+    _P1_2_8_2 += _Y2_7_1*_tmp42
+    del _tmp42
+    _P1_2_8_2 += _Y2_7_3*_tmp24
+    del _tmp24
+    _P1_2_8_2 += _tmp116*_tmp93
+    del _tmp116
+    _P1_2_8_2 += _tmp86*_tmp92
+    del _tmp86
+    _tmp129 = np.conjugate(_P1_2_7_1)
+    _tmp130 = np.conjugate(_P1_2_6_2)
+    _tmp131 = np.conjugate(_P1_2_5_3)
+    _tmp132 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp142
-    _P1_3_8_0 += _P1_2_3_1*_tmp106
-    _P1_3_8_0 += _P1_2_3_3*_tmp143
+    _P1_3_8_0 += _P1_2_2_2*_tmp124
+    _P1_3_8_0 += _P1_2_3_1*_tmp92
+    _P1_3_8_0 += _P1_2_3_3*_tmp125
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp107
-    _P1_3_8_0 += _P1_2_4_4*_tmp145
-    _P1_3_8_0 += _P1_2_5_1*_tmp67
-    _P1_3_8_0 += _P1_2_5_3*_tmp109
-    _P1_3_8_0 += _P1_2_6_2*_tmp68
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp147
-    _P1_3_8_0 += _Y2_2_2*_tmp148
-    _P1_3_8_0 += _Y2_3_1*_tmp111
-    _P1_3_8_0 += _Y2_3_3*_tmp149
-    _P1_3_8_0 += _Y2_4_2*_tmp112
-    _P1_3_8_0 += _Y2_4_4*_tmp150
-    _P1_3_8_0 += _Y2_5_1*_tmp70
-    _P1_3_8_0 += _Y2_5_3*_tmp113
-    _P1_3_8_0 += _Y2_6_2*_tmp71
+    _P1_3_8_0 += _P1_2_4_2*_tmp93
+    _P1_3_8_0 += _P1_2_4_4*_tmp127
+    _P1_3_8_0 += _P1_2_5_1*_tmp60
+    _P1_3_8_0 += _P1_2_5_3*_tmp95
+    _P1_3_8_0 += _P1_2_6_2*_tmp61
+    _P1_3_8_0 += _P1_2_7_1*_tmp23
+    _P1_3_8_0 += _Y2_1_1*_tmp129
+    _P1_3_8_0 += _Y2_2_2*_tmp130
+    _P1_3_8_0 += _Y2_3_1*_tmp97
+    _P1_3_8_0 += _Y2_3_3*_tmp131
+    _P1_3_8_0 += _Y2_4_2*_tmp98
+    _P1_3_8_0 += _Y2_4_4*_tmp132
+    _P1_3_8_0 += _Y2_5_1*_tmp63
+    _P1_3_8_0 += _Y2_5_3*_tmp99
+    _P1_3_8_0 += _Y2_6_2*_tmp64
+    del _P1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp106
+    _P1_3_8_2 += _P1_2_3_3*_tmp92
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp107
+    _P1_3_8_2 += _P1_2_4_4*_tmp93
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp67
-    _P1_3_8_2 += _P1_2_5_5*_tmp109
+    _P1_3_8_2 += _P1_2_5_3*_tmp60
+    _P1_3_8_2 += _P1_2_5_5*_tmp95
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp68
+    _P1_3_8_2 += _P1_2_6_4*_tmp61
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp26
-    _P1_3_8_2 += _Y2_3_3*_tmp111
-    _P1_3_8_2 += _Y2_4_4*_tmp112
-    _P1_3_8_2 += _Y2_5_3*_tmp70
-    _P1_3_8_2 += _Y2_5_5*_tmp113
-    _P1_3_8_2 += _Y2_6_4*_tmp71
-    _tmp151 = _tmp72*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp72
-    _Y0_8_0 = _tmp74*_P1_3_8_0
-    del _P1_3_8_0, _tmp74
-    _Y0_8_0 += _tmp151
-    del _tmp151
-    _tmp152 = _tmp39*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp40*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp78
-    del _P1_3_8_2, _tmp78
-    _Y0_8_2 += _tmp152*_tmp76
-    del _tmp152, _tmp76
-    _tmp153 = 2*_Y0_4_0
+    _P1_3_8_2 += _P1_2_7_3*_tmp23
+    _P1_3_8_2 += _Y2_3_3*_tmp97
+    _P1_3_8_2 += _Y2_4_4*_tmp98
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp99
+    _P1_3_8_2 += _Y2_6_4*_tmp64
+    _tmp133 = _tmp25*_P0_2_8_0
+    del _P0_2_8_0, _tmp25
+    _Y0_8_0 = _tmp133
+    del _tmp133
+    _Y0_8_2 = _P0_2_8_2*_tmp33
+    del _P0_2_8_2, _tmp33
+    _Y0_8_2 += _P1_3_8_2*_tmp67
+    del _P1_3_8_2, _tmp67
+    _tmp134 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp154 = 2*_tmp102
-    del _tmp102
-    _P0_2_9_1 = _Y0_5_1*_tmp153
-    del _tmp153
-    _P0_2_9_1 += _Y0_5_3*_tmp154
-    del _Y0_5_3, _tmp154
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp139
-    del _Y0_5_5, _tmp139
-    _P0_2_9_1 += _Y0_6_0*_tmp103
-    del _Y0_6_0, _tmp103
-    _P0_2_9_1 += _Y0_6_2*_tmp116
-    del _Y0_6_2, _tmp116
-    _P0_2_9_1 += _Y0_6_4*_tmp140
-    del _Y0_6_4, _tmp140
-    _P0_2_9_1 += _Y0_7_1*_tmp79
-    del _tmp79
-    _P0_2_9_1 += _Y0_7_3*_tmp105
-    del _Y0_7_3, _tmp105
-    _P0_2_9_1 += _Y0_8_0*_tmp25
-    del _Y0_8_0, _tmp25
-    _P0_2_9_1 += _Y0_8_2*_tmp66
-    del _Y0_8_2, _tmp66
-    _P0_2_9_1 += _tmp101*_tmp138
-    del _tmp101, _tmp138
-    _P0_2_9_1 += _tmp117*_tmp137
-    del _tmp117, _tmp137
-    _P0_2_9_1 += _tmp135*_tmp38
-    del _tmp135, _tmp38
-    _P0_2_9_1 += _tmp136*_tmp80
-    del _tmp136, _tmp80
+    _tmp135 = 2*_tmp88
+    del _tmp88
+    _P0_2_9_1 = _Y0_5_1*_tmp134
+    del _tmp134
+    _P0_2_9_1 += _Y0_5_3*_tmp135
+    del _Y0_5_3, _tmp135
+    _P0_2_9_1 += 2*_Y0_5_5*_tmp121
+    del _Y0_5_5, _tmp121
+    _P0_2_9_1 += _Y0_6_0*_tmp89
+    del _Y0_6_0, _tmp89
+    _P0_2_9_1 += _Y0_6_2*_tmp101
+    del _Y0_6_2, _tmp101
+    _P0_2_9_1 += _Y0_6_4*_tmp122
+    del _Y0_6_4, _tmp122
+    _P0_2_9_1 += _Y0_7_1*_tmp68
+    del _tmp68
+    _P0_2_9_1 += _Y0_7_3*_tmp91
+    del _Y0_7_3, _tmp91
+    _P0_2_9_1 += _Y0_8_0*_tmp22
+    del _Y0_8_0, _tmp22
+    _P0_2_9_1 += _Y0_8_2*_tmp59
+    del _Y0_8_2, _tmp59
+    _P0_2_9_1 += _tmp102*_tmp119
+    del _tmp102, _tmp119
+    _P0_2_9_1 += _tmp117*_tmp34
+    del _tmp117, _tmp34
+    _P0_2_9_1 += _tmp118*_tmp69
+    del _tmp118, _tmp69
+    _P0_2_9_1 += _tmp120*_tmp87
+    del _tmp120, _tmp87
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp141
-    del _P1_2_2_2, _tmp141
+    _P1_3_9_1 += _P1_2_2_2*_tmp123
+    del _P1_2_2_2, _tmp123
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp142
-    del _P1_2_3_3, _tmp142
+    _P1_3_9_1 += _P1_2_3_3*_tmp124
+    del _P1_2_3_3, _tmp124
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp106
-    del _P1_2_4_2, _tmp106
-    _P1_3_9_1 += _P1_2_4_4*_tmp143
-    del _P1_2_4_4, _tmp143
+    _P1_3_9_1 += _P1_2_4_2*_tmp92
+    del _P1_2_4_2, _tmp92
+    _P1_3_9_1 += _P1_2_4_4*_tmp125
+    del _P1_2_4_4, _tmp125
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp107
-    del _P1_2_5_3, _tmp107
-    _P1_3_9_1 += _P1_2_5_5*_tmp145
-    del _P1_2_5_5, _tmp145
+    _P1_3_9_1 += _P1_2_5_3*_tmp93
+    del _P1_2_5_3, _tmp93
+    _P1_3_9_1 += _P1_2_5_5*_tmp127
+    del _P1_2_5_5, _tmp127
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp67
-    del _P1_2_6_2, _tmp67
-    _P1_3_9_1 += _P1_2_6_4*_tmp109
-    del _P1_2_6_4, _tmp109
-    _P1_3_9_1 += _P1_2_7_3*_tmp68
-    del _P1_2_7_3, _tmp68
+    _P1_3_9_1 += _P1_2_6_2*_tmp60
+    del _P1_2_6_2, _tmp60
+    _P1_3_9_1 += _P1_2_6_4*_tmp95
+    del _P1_2_6_4, _tmp95
+    _P1_3_9_1 += _P1_2_7_3*_tmp61
+    del _P1_2_7_3, _tmp61
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp26
-    del _P1_2_8_2, _tmp26
-    _P1_3_9_1 += _Y2_2_2*_tmp147
-    del _Y2_2_2, _tmp147
-    _P1_3_9_1 += _Y2_3_3*_tmp148
-    del _Y2_3_3, _tmp148
-    _P1_3_9_1 += _Y2_4_2*_tmp111
-    del _Y2_4_2, _tmp111
-    _P1_3_9_1 += _Y2_4_4*_tmp149
-    del _Y2_4_4, _tmp149
-    _P1_3_9_1 += _Y2_5_3*_tmp112
-    del _Y2_5_3, _tmp112
-    _P1_3_9_1 += _Y2_5_5*_tmp150
-    del _Y2_5_5, _tmp150
-    _P1_3_9_1 += _Y2_6_2*_tmp70
-    del _Y2_6_2, _tmp70
-    _P1_3_9_1 += _Y2_6_4*_tmp113
-    del _Y2_6_4, _tmp113
-    _P1_3_9_1 += _Y2_7_3*_tmp71
-    del _Y2_7_3, _tmp71
-    _tmp155 = _tmp39*_P0_2_9_1
-    del _P0_2_9_1, _tmp39
-    _tmp155 += _tmp40*_P1_3_9_1
-    del _tmp40
-    _Y0_9_1 = _P1_3_9_1*_tmp44
-    del _tmp44
-    _Y0_9_1 += _tmp155*_tmp42
-    del _tmp42
-    _Y1_9_1 = _P1_3_9_1*_tmp46
-    del _P1_3_9_1, _tmp46
-    _Y1_9_1 += _tmp155*_tmp45
-    del _tmp155, _tmp45
+    _P1_3_9_1 += _P1_2_8_2*_tmp23
+    del _P1_2_8_2, _tmp23
+    _P1_3_9_1 += _Y2_2_2*_tmp129
+    del _Y2_2_2, _tmp129
+    _P1_3_9_1 += _Y2_3_3*_tmp130
+    del _Y2_3_3, _tmp130
+    _P1_3_9_1 += _Y2_4_2*_tmp97
+    del _Y2_4_2, _tmp97
+    _P1_3_9_1 += _Y2_4_4*_tmp131
+    del _Y2_4_4, _tmp131
+    _P1_3_9_1 += _Y2_5_3*_tmp98
+    del _Y2_5_3, _tmp98
+    _P1_3_9_1 += _Y2_5_5*_tmp132
+    del _Y2_5_5, _tmp132
+    _P1_3_9_1 += _Y2_6_2*_tmp63
+    del _Y2_6_2, _tmp63
+    _P1_3_9_1 += _Y2_6_4*_tmp99
+    del _Y2_6_4, _tmp99
+    _P1_3_9_1 += _Y2_7_3*_tmp64
+    del _Y2_7_3, _tmp64
+    _Y0_9_1 = _P0_2_9_1*_tmp38
+    del _tmp38
+    _Y0_9_1 += _P1_3_9_1*_tmp36
+    del _tmp36
+    _Y1_9_1 = _P0_2_9_1*_tmp40
+    del _P0_2_9_1, _tmp40
+    _Y1_9_1 += _P1_3_9_1*_tmp39
+    del _P1_3_9_1, _tmp39
     _acc0 = _acc0 + _Y0_9_1
     _acc1 = _acc1 + _Y1_9_1
     return [_acc0, _acc1]
@@ -2576,7 +2441,7 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 1. Ops: 67
+    # order 1. Ops: 64
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -2601,777 +2466,722 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp17 = -_tmp2 + _tmp16
     _Adj00_1 = _tmp17
     _Adj10_1 = _tmp16
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj10_1*_DetInv_1
-    del _Adj10_1
-    _Y1_1_1 = -_tmp19*_tmp20
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
+    _Y1_1_1 = -_Adj10_1*_tmp18
     _c[0 * order + 0] = _Y0_1_1
     _c[1 * order + 0] = _Y1_1_1
     if order < 3:
         return _c
-    # order 3. Ops: 114
+    # order 3. Ops: 111
     _Adj01_1 = _tmp16
     del _tmp16
-    _tmp21 = _tmp13*1.0j
+    _tmp19 = _tmp13*1.0j
     del _tmp13
-    _tmp22 = k1 + _tmp21
-    _Adj11_1 = _tmp17 + _tmp22
+    _tmp20 = k1 + _tmp19
+    _Adj11_1 = _tmp17 + _tmp20
     del _tmp17
     _Adj20_1 = -_tmp2
-    _tmp23 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp23
-    del _tmp19
-    _tmp24 = np.conjugate(_Y0_1_1)
-    _tmp25 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp24*_tmp25
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
+    _tmp21 = np.conjugate(_Y0_1_1)
+    _tmp22 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp21*_tmp22
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
+    _tmp23 = np.conjugate(_Y2_1_1)
+    _tmp24 = 2*_tmp23
+    _P1_2_2_0 = _Y2_1_1*_tmp24
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp28 = _DetInv_0*k2
-    _tmp29 = -_tmp28*b
-    _tmp30 = _tmp29*_P0_2_2_0
-    del _P0_2_2_0, _tmp29
-    _Y0_2_0 = _tmp30
+    _tmp25 = -_DetInv_0*b*k2
+    _tmp26 = _tmp25*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp26
+    del _tmp26
+    _tmp27 = 4*_tmp2
+    _tmp28 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp27*_tmp6 - 16*_tmp8
+    _tmp29 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp28, 8*_tmp10 + _tmp29 - 2*_tmp1 - 2*_tmp14)
+    del _tmp28, _tmp29
+    _tmp30 = 2*_tmp15
+    _tmp31 = k2 + _tmp30
     del _tmp30
-    _tmp31 = 4*_tmp2
-    _tmp32 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp31*_tmp6 - 16*_tmp8
-    _tmp33 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp32, 8*_tmp10 + _tmp33 - 2*_tmp1 - 2*_tmp14)
-    del _tmp32, _tmp33
-    _tmp34 = 2*_tmp15
-    _tmp35 = k2 + _tmp34
-    del _tmp34
-    _Adj00_2 = -_tmp31 + _tmp35
-    _tmp36 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp37 = (-b)*_tmp36
-    _Y0_2_2 = _P0_2_2_2*_tmp37
-    del _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp25
-    _P0_2_3_1 += _tmp24*_tmp38
+    _Adj00_2 = -_tmp27 + _tmp31
+    _tmp32 = b*_DetInv_2
+    _tmp33 = -_Adj00_2*_tmp32
+    _Y0_2_2 = _P0_2_2_2*_tmp33
+    _tmp34 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp22
+    _P0_2_3_1 += _tmp21*_tmp34
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
-    del _tmp18
-    _tmp43 = a*_DetInv_1
-    del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
+    _P1_3_3_1 += _P1_2_2_2*_tmp23
+    _tmp35 = a*_DetInv_1
+    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = _tmp20
-    del _tmp20
-    _tmp46 = _Adj11_1*_tmp43
+    _tmp37 = b*_DetInv_1
+    del _DetInv_1
+    _tmp38 = -_Adj00_1*_tmp37
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp38
+    _Y0_3_1 += _P1_3_3_1*_tmp36
+    _tmp39 = _tmp35*(_Adj11_1 - _Adj10_1)
     del _Adj11_1
-    _Y1_3_1 = _P1_3_3_1*_tmp46
-    _Y1_3_1 += _tmp41*_tmp45
+    _tmp40 = -_Adj10_1*_tmp37
+    del _Adj10_1
+    _Y1_3_1 = _P0_2_3_1*_tmp40
+    _Y1_3_1 += _P1_3_3_1*_tmp39
     _c[0 * order + 2] = _Y0_3_1
     _c[1 * order + 2] = _Y1_3_1
     if order < 5:
         return _c
-    # order 5. Ops: 212
-    _Adj21_1 = _tmp2 - _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp35
-    del _tmp35
-    _Adj20_2 = -_tmp31
-    _tmp47 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp48 = (-b)*_tmp47
-    _Y2_2_2 = _P0_2_2_2*_tmp48
-    del _P0_2_2_2, _tmp48
-    _P0_2_3_3 = _Y0_2_2*_tmp25
-    _P1_2_3_1 = _Y2_2_2*_tmp27
-    _tmp49 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp49
+    # order 5. Ops: 199
+    _Adj21_1 = _tmp2 - _tmp20
+    del _tmp20
+    _Adj01_2 = _tmp31
+    del _tmp31
+    _Adj20_2 = -_tmp27
+    _tmp41 = (-_Adj20_2)*_tmp32
+    del _tmp32
+    _Y2_2_2 = _P0_2_2_2*_tmp41
+    del _P0_2_2_2
+    _P0_2_3_3 = _Y0_2_2*_tmp22
+    _P1_2_3_1 = _Y2_2_2*_tmp24
+    _tmp42 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp42
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp50 = _tmp23
-    del _tmp23
-    _tmp51 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp51
+    _tmp43 = _tmp35*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp35
+    _tmp44 = (-_Adj20_1)*_tmp37
+    del _Adj20_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp44
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp43
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp50
-    del _tmp41
-    _tmp52 = 9*_tmp2
-    _tmp53 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp52*_tmp6 - 81*_tmp8
-    _tmp54 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp53, 27*_tmp10 + _tmp54 - 3*_tmp1 - 3*_tmp14)
-    del _tmp53, _tmp54
-    _tmp55 = 3*_tmp15
-    _tmp56 = k2 + _tmp55
-    del _tmp55
-    _Adj00_3 = -_tmp52 + _tmp56
-    _Adj01_3 = _tmp56
-    del _tmp56
-    _Adj20_3 = -_tmp52
-    _tmp57 = 3*_tmp21
-    _tmp57 += -_tmp52
-    del _tmp52
-    _Adj21_3 = -k1 - _tmp57
-    del _tmp57
-    _tmp58 = _tmp39*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp58 += _tmp40*_P1_3_3_3
-    _tmp59 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp60 = a*_DetInv_3
-    _tmp61 = _Adj01_3*_tmp60
+    _tmp45 = 9*_tmp2
+    _tmp46 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp45*_tmp6 - 81*_tmp8
+    _tmp47 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp46, 27*_tmp10 + _tmp47 - 3*_tmp1 - 3*_tmp14)
+    del _tmp46, _tmp47
+    _tmp48 = 3*_tmp15
+    _tmp49 = k2 + _tmp48
+    del _tmp48
+    _Adj00_3 = -_tmp45 + _tmp49
+    _Adj01_3 = _tmp49
+    del _tmp49
+    _Adj20_3 = -_tmp45
+    _tmp50 = 3*_tmp19
+    _tmp50 += -_tmp45
+    del _tmp45
+    _Adj21_3 = -k1 - _tmp50
+    del _tmp50
+    _tmp51 = a*_DetInv_3
+    _tmp52 = _tmp51*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp61
-    _Y0_3_3 += _tmp58*_tmp59
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp60
-    del _Adj21_3, _tmp60
-    _Y2_3_3 = _P1_3_3_3*_tmp63
+    _tmp53 = b*_DetInv_3
+    del _DetInv_3
+    _tmp54 = -_Adj00_3*_tmp53
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp54
+    _Y0_3_3 += _P1_3_3_3*_tmp52
+    _tmp55 = _tmp51*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp51
+    _tmp56 = (-_Adj20_3)*_tmp53
+    del _Adj20_3, _tmp53
+    _Y2_3_3 = _P0_2_3_3*_tmp56
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp55
     del _P1_3_3_3
-    _Y2_3_3 += _tmp58*_tmp62
-    del _tmp58
-    _tmp64 = np.conjugate(_Y0_3_1)
-    _tmp65 = np.conjugate(_Y0_2_2)
-    _tmp66 = 2*_tmp24
-    del _tmp24
+    _tmp57 = np.conjugate(_Y0_3_1)
+    _tmp58 = np.conjugate(_Y0_2_2)
+    _tmp59 = 2*_tmp21
+    del _tmp21
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp66
-    _P0_2_4_0 += _tmp25*_tmp64
-    _P0_2_4_0 += _tmp38*_tmp65
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp25
-    _P0_2_4_2 += _Y0_3_3*_tmp66
-    _tmp67 = np.conjugate(_Y2_3_1)
-    _tmp68 = np.conjugate(_Y2_2_2)
-    _tmp69 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp49*_tmp67
-    _P1_2_4_0 += _tmp68*_tmp69
-    _P1_2_4_2 = _Y2_3_1*_tmp49
-    _P1_2_4_2 += _Y2_3_3*_tmp27
-    _tmp70 = np.conjugate(_P1_2_3_1)
-    _tmp71 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp68
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp70
-    _P1_3_4_0 += _Y2_2_2*_tmp71
+    _P0_2_4_0 += _Y0_3_1*_tmp59
+    _P0_2_4_0 += _tmp22*_tmp57
+    _P0_2_4_0 += _tmp34*_tmp58
+    _P0_2_4_2 = _Y0_2_0*_tmp34
+    _P0_2_4_2 += _Y0_3_1*_tmp22
+    _P0_2_4_2 += _Y0_3_3*_tmp59
+    _tmp60 = np.conjugate(_Y2_3_1)
+    _tmp61 = np.conjugate(_Y2_2_2)
+    _tmp62 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp24
+    _P1_2_4_0 += _tmp42*_tmp60
+    _P1_2_4_0 += _tmp61*_tmp62
+    _P1_2_4_2 = _Y2_3_1*_tmp42
+    _P1_2_4_2 += _Y2_3_3*_tmp24
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp61
+    _P1_3_4_0 += _P1_2_3_1*_tmp23
+    _P1_3_4_0 += _Y2_1_1*_tmp63
+    _P1_3_4_0 += _Y2_2_2*_tmp64
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp72 = _tmp28
-    _tmp73 = _tmp72*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _P1_3_4_2 += _P1_2_3_3*_tmp23
+    _tmp65 = _tmp25*_P0_2_4_0
     del _P0_2_4_0
-    _tmp74 = _tmp28*a
-    del _tmp28
-    _Y0_4_0 = _tmp74*_P1_3_4_0
-    _Y0_4_0 += _tmp73
-    del _tmp73
-    _tmp75 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp75 += _tmp40*_P1_3_4_2
-    _tmp76 = _tmp36
-    del _tmp36
-    _tmp77 = a*_DetInv_2
+    _Y0_4_0 = _tmp65
+    del _tmp65
+    _tmp66 = a*_DetInv_2
     del _DetInv_2
-    _tmp78 = _Adj01_2*_tmp77
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp78
-    _Y0_4_2 += _tmp75*_tmp76
-    _tmp79 = 2*_Y0_2_0
+    _tmp67 = _tmp66*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp33
+    _Y0_4_2 += _P1_3_4_2*_tmp67
+    _tmp68 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp80 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp79
-    _P0_2_5_1 += _Y0_4_0*_tmp25
-    _P0_2_5_1 += _Y0_4_2*_tmp66
-    _P0_2_5_1 += _tmp38*_tmp64
-    _P0_2_5_1 += _tmp65*_tmp80
+    _tmp69 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp68
+    _P0_2_5_1 += _Y0_4_0*_tmp22
+    _P0_2_5_1 += _Y0_4_2*_tmp59
+    _P0_2_5_1 += _tmp34*_tmp57
+    _P0_2_5_1 += _tmp58*_tmp69
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp67
-    _P1_3_5_1 += _P1_2_3_3*_tmp68
+    _P1_3_5_1 += _P1_2_2_2*_tmp60
+    _P1_3_5_1 += _P1_2_3_3*_tmp61
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp70
-    _P1_3_5_1 += _Y2_3_3*_tmp71
-    _tmp81 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp81 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp81
-    _Y1_5_1 = _P1_3_5_1*_tmp46
-    _Y1_5_1 += _tmp45*_tmp81
+    _P1_3_5_1 += _P1_2_4_2*_tmp23
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _Y0_5_1 = _P0_2_5_1*_tmp38
+    _Y0_5_1 += _P1_3_5_1*_tmp36
+    _Y1_5_1 = _P0_2_5_1*_tmp40
+    _Y1_5_1 += _P1_3_5_1*_tmp39
     _c[0 * order + 4] = _Y0_5_1
     _c[1 * order + 4] = _Y1_5_1
     if order < 7:
         return _c
-    # order 7. Ops: 348
-    _tmp82 = 2*_tmp21
-    _tmp82 += -_tmp31
-    del _tmp31
-    _Adj21_2 = -k1 - _tmp82
-    del _tmp82
+    # order 7. Ops: 333
+    _tmp70 = 2*_tmp19
+    _tmp70 += -_tmp27
+    del _tmp27
+    _Adj21_2 = -k1 - _tmp70
+    del _tmp70
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp25
+    _P0_2_4_4 += _Y0_3_3*_tmp22
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp49
+    _P1_2_4_4 += _Y2_3_3*_tmp42
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp83 = _DetInv_0*a
+    _tmp71 = _DetInv_0*a
     del _DetInv_0
-    _tmp84 = -_tmp83*k1
-    del _tmp83
-    _Y2_4_0 = _tmp84*_P1_3_4_0
+    _tmp72 = -_tmp71*k1
+    del _tmp71
+    _Y2_4_0 = _tmp72*_P1_3_4_0
     del _P1_3_4_0
-    _tmp85 = _tmp47
-    del _tmp47
-    _tmp86 = _Adj21_2*_tmp77
-    del _Adj21_2, _tmp77
-    _Y2_4_2 = _P1_3_4_2*_tmp86
+    _tmp73 = _tmp66*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp66
+    _Y2_4_2 = _P0_2_4_2*_tmp41
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp73
     del _P1_3_4_2
-    _Y2_4_2 += _tmp75*_tmp85
-    del _tmp75
-    _tmp87 = 16*_tmp2
-    _tmp88 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp87 - 256*_tmp8
-    _tmp89 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp88, 64*_tmp10 + _tmp89 - 4*_tmp1 - 4*_tmp14)
-    del _tmp88, _tmp89
-    _tmp90 = 4*_tmp15
-    _tmp91 = k2 + _tmp90
-    del _tmp90
-    _Adj00_4 = -_tmp87 + _tmp91
-    _Adj01_4 = _tmp91
-    del _tmp91
-    _Adj20_4 = -_tmp87
-    _tmp92 = 4*_tmp21
-    _tmp92 += -_tmp87
-    del _tmp87
-    _Adj21_4 = -k1 - _tmp92
-    del _tmp92
-    _tmp93 = _tmp39*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp93 += _tmp40*_P1_3_4_4
-    _tmp94 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp95 = a*_DetInv_4
-    _tmp96 = _Adj01_4*_tmp95
+    _tmp74 = 16*_tmp2
+    _tmp75 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp74 - 256*_tmp8
+    _tmp76 = 128*_tmp11
+    _DetInv_4 = _inverse(-_tmp75, 64*_tmp10 + _tmp76 - 4*_tmp1 - 4*_tmp14)
+    del _tmp75, _tmp76
+    _tmp77 = 4*_tmp15
+    _tmp78 = k2 + _tmp77
+    del _tmp77
+    _Adj00_4 = -_tmp74 + _tmp78
+    _Adj01_4 = _tmp78
+    del _tmp78
+    _Adj20_4 = -_tmp74
+    _tmp79 = 4*_tmp19
+    _tmp79 += -_tmp74
+    del _tmp74
+    _Adj21_4 = -k1 - _tmp79
+    del _tmp79
+    _tmp80 = a*_DetInv_4
+    _tmp81 = _tmp80*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp96
-    _Y0_4_4 += _tmp93*_tmp94
-    _tmp97 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp98 = _Adj21_4*_tmp95
-    del _Adj21_4, _tmp95
-    _Y2_4_4 = _P1_3_4_4*_tmp98
+    _tmp82 = b*_DetInv_4
+    del _DetInv_4
+    _tmp83 = -_Adj00_4*_tmp82
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp83
+    _Y0_4_4 += _P1_3_4_4*_tmp81
+    _tmp84 = _tmp80*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp80
+    _tmp85 = (-_Adj20_4)*_tmp82
+    del _Adj20_4, _tmp82
+    _Y2_4_4 = _P0_2_4_4*_tmp85
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp84
     del _P1_3_4_4
-    _Y2_4_4 += _tmp93*_tmp97
-    del _tmp93
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp79
-    _P0_2_5_3 += _Y0_4_2*_tmp25
-    _P0_2_5_3 += _Y0_4_4*_tmp66
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp49
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp67*_tmp69
-    _P1_2_5_1 += _tmp68*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp69
-    _P1_2_5_3 += _Y2_4_2*_tmp49
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _P0_2_5_3 = _Y0_3_1*_tmp34
+    _P0_2_5_3 += _Y0_3_3*_tmp68
+    _P0_2_5_3 += _Y0_4_2*_tmp22
+    _P0_2_5_3 += _Y0_4_4*_tmp59
+    _tmp86 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp42
+    _P1_2_5_1 += _Y2_4_2*_tmp24
+    _P1_2_5_1 += _tmp60*_tmp62
+    _P1_2_5_1 += _tmp61*_tmp86
+    _P1_2_5_3 = _Y2_3_1*_tmp62
+    _P1_2_5_3 += _Y2_4_2*_tmp42
+    _P1_2_5_3 += _Y2_4_4*_tmp24
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp51
+    _P1_3_5_3 += _P1_2_4_4*_tmp23
+    _Y2_5_1 = _P0_2_5_1*_tmp44
+    del _P0_2_5_1
+    _Y2_5_1 += _P1_3_5_1*_tmp43
     del _P1_3_5_1
-    _Y2_5_1 += _tmp50*_tmp81
-    del _tmp81
-    _tmp100 = _tmp39*_P0_2_5_3
+    _Y0_5_3 = _P0_2_5_3*_tmp54
+    _Y0_5_3 += _P1_3_5_3*_tmp52
+    _Y2_5_3 = _P0_2_5_3*_tmp56
     del _P0_2_5_3
-    _tmp100 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp61
-    _Y0_5_3 += _tmp100*_tmp59
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 += _P1_3_5_3*_tmp55
     del _P1_3_5_3
-    _Y2_5_3 += _tmp100*_tmp62
-    del _tmp100
-    _tmp101 = np.conjugate(_Y0_5_1)
-    _tmp102 = np.conjugate(_Y0_4_2)
-    _tmp103 = 2*_Y0_3_1
-    _tmp104 = np.conjugate(_Y0_3_3)
-    _tmp105 = 2*_tmp65
-    del _tmp65
-    _P0_2_6_0 = _Y0_4_0*_tmp79
-    _P0_2_6_0 += _Y0_4_2*_tmp105
-    _P0_2_6_0 += _Y0_5_1*_tmp66
-    _P0_2_6_0 += _tmp101*_tmp25
-    _P0_2_6_0 += _tmp102*_tmp38
-    _P0_2_6_0 += _tmp103*_tmp64
-    _P0_2_6_0 += _tmp104*_tmp80
+    _tmp87 = np.conjugate(_Y0_5_1)
+    _tmp88 = np.conjugate(_Y0_4_2)
+    _tmp89 = 2*_Y0_3_1
+    _tmp90 = np.conjugate(_Y0_3_3)
+    _tmp91 = 2*_tmp58
+    del _tmp58
+    _P0_2_6_0 = _Y0_4_0*_tmp68
+    _P0_2_6_0 += _Y0_4_2*_tmp91
+    _P0_2_6_0 += _Y0_5_1*_tmp59
+    _P0_2_6_0 += _tmp22*_tmp87
+    _P0_2_6_0 += _tmp34*_tmp88
+    _P0_2_6_0 += _tmp57*_tmp89
+    _P0_2_6_0 += _tmp69*_tmp90
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp79
-    _P0_2_6_2 += _Y0_4_4*_tmp105
-    _P0_2_6_2 += _Y0_5_1*_tmp25
-    _P0_2_6_2 += _Y0_5_3*_tmp66
-    _P0_2_6_2 += _tmp64*_tmp80
-    _tmp106 = np.conjugate(_Y2_5_1)
-    _tmp107 = np.conjugate(_Y2_4_2)
-    _tmp108 = 2*_Y2_3_1
-    _tmp109 = np.conjugate(_Y2_3_3)
-    _tmp110 = 2*_tmp68
-    _P1_2_6_0 = _Y2_4_2*_tmp110
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp106*_tmp49
-    _P1_2_6_0 += _tmp107*_tmp69
-    _P1_2_6_0 += _tmp108*_tmp67
-    _P1_2_6_0 += _tmp109*_tmp99
+    _P0_2_6_2 += _Y0_4_0*_tmp34
+    _P0_2_6_2 += _Y0_4_2*_tmp68
+    _P0_2_6_2 += _Y0_4_4*_tmp91
+    _P0_2_6_2 += _Y0_5_1*_tmp22
+    _P0_2_6_2 += _Y0_5_3*_tmp59
+    _P0_2_6_2 += _tmp57*_tmp69
+    _tmp92 = np.conjugate(_Y2_5_1)
+    _tmp93 = np.conjugate(_Y2_4_2)
+    _tmp94 = 2*_Y2_3_1
+    _tmp95 = np.conjugate(_Y2_3_3)
+    _tmp96 = 2*_tmp61
+    _P1_2_6_0 = _Y2_4_2*_tmp96
+    _P1_2_6_0 += _Y2_5_1*_tmp24
+    _P1_2_6_0 += _tmp42*_tmp92
+    _P1_2_6_0 += _tmp60*_tmp94
+    _P1_2_6_0 += _tmp62*_tmp93
+    _P1_2_6_0 += _tmp86*_tmp95
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp69
-    _P1_2_6_2 += _Y2_4_4*_tmp110
-    _P1_2_6_2 += _Y2_5_1*_tmp49
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp67*_tmp99
-    _tmp111 = np.conjugate(_P1_2_5_1)
-    _tmp112 = np.conjugate(_P1_2_4_2)
-    _tmp113 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp62
+    _P1_2_6_2 += _Y2_4_4*_tmp96
+    _P1_2_6_2 += _Y2_5_1*_tmp42
+    _P1_2_6_2 += _Y2_5_3*_tmp24
+    _P1_2_6_2 += _tmp60*_tmp86
+    _tmp97 = np.conjugate(_P1_2_5_1)
+    _tmp98 = np.conjugate(_P1_2_4_2)
+    _tmp99 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp107
-    _P1_3_6_0 += _P1_2_3_1*_tmp67
-    _P1_3_6_0 += _P1_2_3_3*_tmp109
-    _P1_3_6_0 += _P1_2_4_2*_tmp68
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp111
-    _P1_3_6_0 += _Y2_2_2*_tmp112
-    _P1_3_6_0 += _Y2_3_1*_tmp70
-    _P1_3_6_0 += _Y2_3_3*_tmp113
-    _P1_3_6_0 += _Y2_4_2*_tmp71
+    _P1_3_6_0 += _P1_2_2_2*_tmp93
+    _P1_3_6_0 += _P1_2_3_1*_tmp60
+    _P1_3_6_0 += _P1_2_3_3*_tmp95
+    _P1_3_6_0 += _P1_2_4_2*_tmp61
+    _P1_3_6_0 += _P1_2_5_1*_tmp23
+    _P1_3_6_0 += _Y2_1_1*_tmp97
+    _P1_3_6_0 += _Y2_2_2*_tmp98
+    _P1_3_6_0 += _Y2_3_1*_tmp63
+    _P1_3_6_0 += _Y2_3_3*_tmp99
+    _P1_3_6_0 += _Y2_4_2*_tmp64
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp67
+    _P1_3_6_2 += _P1_2_3_3*_tmp60
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp68
+    _P1_3_6_2 += _P1_2_4_4*_tmp61
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp70
-    _P1_3_6_2 += _Y2_4_4*_tmp71
-    _tmp114 = _tmp72*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_2 += _P1_2_5_3*_tmp23
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _tmp100 = _tmp25*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp74*_P1_3_6_0
-    _Y0_6_0 += _tmp114
-    del _tmp114
-    _tmp115 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp78
-    _Y0_6_2 += _tmp115*_tmp76
-    _tmp116 = 2*_tmp64
-    del _tmp64
-    _tmp117 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp103
-    _P0_2_7_1 += _Y0_4_2*_tmp116
-    _P0_2_7_1 += _Y0_5_1*_tmp79
-    _P0_2_7_1 += _Y0_5_3*_tmp105
-    _P0_2_7_1 += _Y0_6_0*_tmp25
-    _P0_2_7_1 += _Y0_6_2*_tmp66
-    _P0_2_7_1 += _tmp101*_tmp38
-    _P0_2_7_1 += _tmp102*_tmp80
-    _P0_2_7_1 += _tmp104*_tmp117
+    _Y0_6_0 = _tmp100
+    del _tmp100
+    _Y0_6_2 = _P0_2_6_2*_tmp33
+    _Y0_6_2 += _P1_3_6_2*_tmp67
+    _tmp101 = 2*_tmp57
+    del _tmp57
+    _tmp102 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp89
+    _P0_2_7_1 += _Y0_4_2*_tmp101
+    _P0_2_7_1 += _Y0_5_1*_tmp68
+    _P0_2_7_1 += _Y0_5_3*_tmp91
+    _P0_2_7_1 += _Y0_6_0*_tmp22
+    _P0_2_7_1 += _Y0_6_2*_tmp59
+    _P0_2_7_1 += _tmp102*_tmp90
+    _P0_2_7_1 += _tmp34*_tmp87
+    _P0_2_7_1 += _tmp69*_tmp88
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp106
+    _P1_3_7_1 += _P1_2_2_2*_tmp92
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp107
+    _P1_3_7_1 += _P1_2_3_3*_tmp93
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp67
-    _P1_3_7_1 += _P1_2_4_4*_tmp109
-    _P1_3_7_1 += _P1_2_5_3*_tmp68
+    _P1_3_7_1 += _P1_2_4_2*_tmp60
+    _P1_3_7_1 += _P1_2_4_4*_tmp95
+    _P1_3_7_1 += _P1_2_5_3*_tmp61
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp111
-    _P1_3_7_1 += _Y2_3_3*_tmp112
-    _P1_3_7_1 += _Y2_4_2*_tmp70
-    _P1_3_7_1 += _Y2_4_4*_tmp113
-    _P1_3_7_1 += _Y2_5_3*_tmp71
-    _tmp118 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp118 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    _Y0_7_1 += _tmp118*_tmp42
-    _Y1_7_1 = _P1_3_7_1*_tmp46
-    _Y1_7_1 += _tmp118*_tmp45
+    _P1_3_7_1 += _P1_2_6_2*_tmp23
+    _P1_3_7_1 += _Y2_2_2*_tmp97
+    _P1_3_7_1 += _Y2_3_3*_tmp98
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp99
+    _P1_3_7_1 += _Y2_5_3*_tmp64
+    _Y0_7_1 = _P0_2_7_1*_tmp38
+    _Y0_7_1 += _P1_3_7_1*_tmp36
+    _Y1_7_1 = _P0_2_7_1*_tmp40
+    _Y1_7_1 += _P1_3_7_1*_tmp39
     _c[0 * order + 6] = _Y0_7_1
     _c[1 * order + 6] = _Y1_7_1
     if order < 9:
         return _c
-    # order 9. Ops: 530
-    _P0_2_5_5 = _Y0_3_3*_tmp38
+    # order 9. Ops: 511
+    _P0_2_5_5 = _Y0_3_3*_tmp34
     del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp25
-    _P1_2_5_5 = _Y2_3_3*_tmp69
-    _P1_2_5_5 += _Y2_4_4*_tmp49
+    _P0_2_5_5 += _Y0_4_4*_tmp22
+    _P1_2_5_5 = _Y2_3_3*_tmp62
+    _P1_2_5_5 += _Y2_4_4*_tmp42
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp119 = 25*_tmp2
+    _tmp103 = 25*_tmp2
     del _tmp2
-    _tmp120 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp119*_tmp6 - 625*_tmp8
+    _tmp104 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp103*_tmp6 - 625*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp121 = 250*_tmp11
+    _tmp105 = 250*_tmp11
     del _tmp11
-    _DetInv_5 = _inverse(-_tmp120, 125*_tmp10 + _tmp121 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp120, _tmp121, _tmp14
-    _tmp122 = 5*_tmp15
+    _DetInv_5 = _inverse(-_tmp104, 125*_tmp10 + _tmp105 - 5*_tmp1 - 5*_tmp14)
+    del _tmp1, _tmp10, _tmp104, _tmp105, _tmp14
+    _tmp106 = 5*_tmp15
     del _tmp15
-    _tmp123 = k2 + _tmp122
-    del _tmp122
-    _Adj00_5 = -_tmp119 + _tmp123
-    _Adj01_5 = _tmp123
-    del _tmp123
-    _Adj20_5 = -_tmp119
-    _tmp124 = 5*_tmp21
-    del _tmp21
-    _tmp124 += -_tmp119
-    del _tmp119
-    _Adj21_5 = -k1 - _tmp124
-    del _tmp124
-    _tmp125 = _tmp39*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp125 += _tmp40*_P1_3_5_5
-    _tmp126 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp127 = a*_DetInv_5
-    _tmp128 = _Adj01_5*_tmp127
+    _tmp107 = k2 + _tmp106
+    del _tmp106
+    _Adj00_5 = -_tmp103 + _tmp107
+    _Adj01_5 = _tmp107
+    del _tmp107
+    _Adj20_5 = -_tmp103
+    _tmp108 = 5*_tmp19
+    del _tmp19
+    _tmp108 += -_tmp103
+    del _tmp103
+    _Adj21_5 = -k1 - _tmp108
+    del _tmp108
+    _tmp109 = a*_DetInv_5
+    _tmp110 = _tmp109*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp128
-    del _tmp128
-    _Y0_5_5 += _tmp125*_tmp126
-    del _tmp126
-    _tmp129 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp130 = _Adj21_5*_tmp127
-    del _Adj21_5, _tmp127
-    _Y2_5_5 = _P1_3_5_5*_tmp130
-    del _P1_3_5_5, _tmp130
-    _Y2_5_5 += _tmp125*_tmp129
-    del _tmp125, _tmp129
-    _P0_2_6_4 = _Y0_3_1*_tmp80
-    _P0_2_6_4 += _Y0_4_2*_tmp38
-    _P0_2_6_4 += _Y0_4_4*_tmp79
-    _P0_2_6_4 += _Y0_5_3*_tmp25
-    _P0_2_6_4 += _Y0_5_5*_tmp66
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp69
-    _P1_2_6_4 += _Y2_5_3*_tmp49
-    _P1_2_6_4 += _Y2_5_5*_tmp27
+    _tmp111 = b*_DetInv_5
+    del _DetInv_5
+    _tmp112 = -_Adj00_5*_tmp111
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp112
+    del _tmp112
+    _Y0_5_5 += _P1_3_5_5*_tmp110
+    del _tmp110
+    _tmp113 = _tmp109*(-_Adj20_5 + _Adj21_5)
+    del _Adj21_5, _tmp109
+    _tmp114 = (-_Adj20_5)*_tmp111
+    del _Adj20_5, _tmp111
+    _Y2_5_5 = _P0_2_5_5*_tmp114
+    del _P0_2_5_5, _tmp114
+    _Y2_5_5 += _P1_3_5_5*_tmp113
+    del _P1_3_5_5, _tmp113
+    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_4 += _Y0_4_2*_tmp34
+    _P0_2_6_4 += _Y0_4_4*_tmp68
+    _P0_2_6_4 += _Y0_5_3*_tmp22
+    _P0_2_6_4 += _Y0_5_5*_tmp59
+    _P1_2_6_4 = _Y2_3_1*_tmp86
+    _P1_2_6_4 += _Y2_4_2*_tmp62
+    _P1_2_6_4 += _Y2_5_3*_tmp42
+    _P1_2_6_4 += _Y2_5_5*_tmp24
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp26
-    _Y2_6_0 = _tmp84*_P1_3_6_0
-    del _P1_3_6_0, _tmp84
-    _Y2_6_2 = _P1_3_6_2*_tmp86
-    del _P1_3_6_2, _tmp86
-    _Y2_6_2 += _tmp115*_tmp85
-    del _tmp115, _tmp85
-    _tmp131 = _tmp39*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp131 += _tmp40*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp96
-    del _tmp96
-    _Y0_6_4 += _tmp131*_tmp94
-    del _tmp94
-    _Y2_6_4 = _P1_3_6_4*_tmp98
-    del _P1_3_6_4, _tmp98
-    _Y2_6_4 += _tmp131*_tmp97
-    del _tmp131, _tmp97
-    _P0_2_7_3 = _Y0_4_0*_tmp80
-    _P0_2_7_3 += _Y0_4_2*_tmp103
-    _P0_2_7_3 += _Y0_4_4*_tmp116
-    _P0_2_7_3 += _Y0_5_1*_tmp38
-    _P0_2_7_3 += _Y0_5_3*_tmp79
-    _P0_2_7_3 += _Y0_5_5*_tmp105
-    _P0_2_7_3 += _Y0_6_2*_tmp25
-    _P0_2_7_3 += _Y0_6_4*_tmp66
-    _tmp132 = 2*_tmp67
-    _tmp133 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp108
-    _P1_2_7_1 += _Y2_4_2*_tmp132
-    _P1_2_7_1 += _Y2_5_3*_tmp110
-    _P1_2_7_1 += _Y2_6_0*_tmp49
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    _P1_2_7_1 += _tmp106*_tmp69
-    _P1_2_7_1 += _tmp107*_tmp99
-    _P1_2_7_1 += _tmp109*_tmp133
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp108
-    _P1_2_7_3 += _Y2_4_4*_tmp132
-    _P1_2_7_3 += _Y2_5_1*_tmp69
-    _P1_2_7_3 += _Y2_5_5*_tmp110
-    _P1_2_7_3 += _Y2_6_2*_tmp49
-    _P1_2_7_3 += _Y2_6_4*_tmp27
+    _P1_3_6_4 += _P1_2_5_5*_tmp23
+    _Y2_6_0 = _tmp72*_P1_3_6_0
+    del _P1_3_6_0, _tmp72
+    _Y2_6_2 = _P0_2_6_2*_tmp41
+    del _P0_2_6_2, _tmp41
+    _Y2_6_2 += _P1_3_6_2*_tmp73
+    del _P1_3_6_2, _tmp73
+    _Y0_6_4 = _P0_2_6_4*_tmp83
+    del _tmp83
+    _Y0_6_4 += _P1_3_6_4*_tmp81
+    del _tmp81
+    _Y2_6_4 = _P0_2_6_4*_tmp85
+    del _P0_2_6_4, _tmp85
+    _Y2_6_4 += _P1_3_6_4*_tmp84
+    del _P1_3_6_4, _tmp84
+    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_3 += _Y0_4_2*_tmp89
+    _P0_2_7_3 += _Y0_4_4*_tmp101
+    _P0_2_7_3 += _Y0_5_1*_tmp34
+    _P0_2_7_3 += _Y0_5_3*_tmp68
+    _P0_2_7_3 += _Y0_5_5*_tmp91
+    _P0_2_7_3 += _Y0_6_2*_tmp22
+    _P0_2_7_3 += _Y0_6_4*_tmp59
+    _tmp115 = 2*_tmp60
+    _tmp116 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp94
+    _P1_2_7_1 += _Y2_4_2*_tmp115
+    _P1_2_7_1 += _Y2_5_3*_tmp96
+    _P1_2_7_1 += _Y2_6_0*_tmp42
+    _P1_2_7_1 += _Y2_6_2*_tmp24
+    _P1_2_7_1 += _tmp116*_tmp95
+    _P1_2_7_1 += _tmp62*_tmp92
+    _P1_2_7_1 += _tmp86*_tmp93
+    _P1_2_7_3 = _Y2_4_0*_tmp86
+    _P1_2_7_3 += _Y2_4_2*_tmp94
+    _P1_2_7_3 += _Y2_4_4*_tmp115
+    _P1_2_7_3 += _Y2_5_1*_tmp62
+    _P1_2_7_3 += _Y2_5_5*_tmp96
+    _P1_2_7_3 += _Y2_6_2*_tmp42
+    _P1_2_7_3 += _Y2_6_4*_tmp24
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp67
+    _P1_3_7_3 += _P1_2_4_4*_tmp60
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp68
+    _P1_3_7_3 += _P1_2_5_5*_tmp61
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp26
-    _P1_3_7_3 += _Y2_4_4*_tmp70
-    _P1_3_7_3 += _Y2_5_5*_tmp71
-    _Y2_7_1 = _P1_3_7_1*_tmp51
-    del _P1_3_7_1, _tmp51
-    _Y2_7_1 += _tmp118*_tmp50
-    del _tmp118, _tmp50
-    _tmp134 = _tmp39*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp134 += _tmp40*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp61
-    del _tmp61
-    _Y0_7_3 += _tmp134*_tmp59
-    del _tmp59
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp134*_tmp62
-    del _tmp134, _tmp62
-    _tmp135 = np.conjugate(_Y0_7_1)
-    _tmp136 = np.conjugate(_Y0_6_2)
-    _tmp137 = np.conjugate(_Y0_5_3)
-    _tmp138 = 2*_Y0_4_2
+    _P1_3_7_3 += _P1_2_6_4*_tmp23
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y2_7_1 = _P0_2_7_1*_tmp44
+    del _P0_2_7_1, _tmp44
+    _Y2_7_1 += _P1_3_7_1*_tmp43
+    del _P1_3_7_1, _tmp43
+    _Y0_7_3 = _P0_2_7_3*_tmp54
+    del _tmp54
+    _Y0_7_3 += _P1_3_7_3*_tmp52
+    del _tmp52
+    _Y2_7_3 = _P0_2_7_3*_tmp56
+    del _P0_2_7_3, _tmp56
+    _Y2_7_3 += _P1_3_7_3*_tmp55
+    del _P1_3_7_3, _tmp55
+    _tmp117 = np.conjugate(_Y0_7_1)
+    _tmp118 = np.conjugate(_Y0_6_2)
+    _tmp119 = np.conjugate(_Y0_5_3)
+    _tmp120 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp139 = np.conjugate(_Y0_4_4)
+    _tmp121 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp140 = 2*_tmp104
-    del _tmp104
+    _tmp122 = 2*_tmp90
+    del _tmp90
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp116
-    _P0_2_8_0 += _Y0_5_3*_tmp140
-    _P0_2_8_0 += _Y0_6_0*_tmp79
-    _P0_2_8_0 += _Y0_6_2*_tmp105
-    _P0_2_8_0 += _Y0_7_1*_tmp66
-    _P0_2_8_0 += _tmp101*_tmp103
-    _P0_2_8_0 += _tmp102*_tmp138
-    _P0_2_8_0 += _tmp117*_tmp139
-    _P0_2_8_0 += _tmp135*_tmp25
-    _P0_2_8_0 += _tmp136*_tmp38
-    _P0_2_8_0 += _tmp137*_tmp80
-    _P0_2_8_2 = _Y0_4_0*_tmp138
-    _P0_2_8_2 += _Y0_5_1*_tmp103
-    _P0_2_8_2 += _Y0_5_3*_tmp116
-    _P0_2_8_2 += _Y0_5_5*_tmp140
-    _P0_2_8_2 += _Y0_6_0*_tmp38
-    _P0_2_8_2 += _Y0_6_2*_tmp79
-    _P0_2_8_2 += _Y0_6_4*_tmp105
-    _P0_2_8_2 += _Y0_7_1*_tmp25
-    _P0_2_8_2 += _Y0_7_3*_tmp66
-    _P0_2_8_2 += _tmp101*_tmp80
-    _P0_2_8_2 += _tmp102*_tmp117
-    _tmp141 = np.conjugate(_Y2_7_1)
-    _tmp142 = np.conjugate(_Y2_6_2)
-    _tmp143 = np.conjugate(_Y2_5_3)
-    _tmp144 = 2*_Y2_4_2
-    _tmp145 = np.conjugate(_Y2_4_4)
-    _tmp146 = 2*_tmp109
+    _P0_2_8_0 += _Y0_5_1*_tmp101
+    _P0_2_8_0 += _Y0_5_3*_tmp122
+    _P0_2_8_0 += _Y0_6_0*_tmp68
+    _P0_2_8_0 += _Y0_6_2*_tmp91
+    _P0_2_8_0 += _Y0_7_1*_tmp59
+    _P0_2_8_0 += _tmp102*_tmp121
+    _P0_2_8_0 += _tmp117*_tmp22
+    _P0_2_8_0 += _tmp118*_tmp34
+    _P0_2_8_0 += _tmp119*_tmp69
+    _P0_2_8_0 += _tmp120*_tmp88
+    _P0_2_8_0 += _tmp87*_tmp89
+    _P0_2_8_2 = _Y0_4_0*_tmp120
+    _P0_2_8_2 += _Y0_5_1*_tmp89
+    _P0_2_8_2 += _Y0_5_3*_tmp101
+    _P0_2_8_2 += _Y0_5_5*_tmp122
+    _P0_2_8_2 += _Y0_6_0*_tmp34
+    _P0_2_8_2 += _Y0_6_2*_tmp68
+    _P0_2_8_2 += _Y0_6_4*_tmp91
+    _P0_2_8_2 += _Y0_7_1*_tmp22
+    _P0_2_8_2 += _Y0_7_3*_tmp59
+    _P0_2_8_2 += _tmp102*_tmp88
+    _P0_2_8_2 += _tmp69*_tmp87
+    _tmp123 = np.conjugate(_Y2_7_1)
+    _tmp124 = np.conjugate(_Y2_6_2)
+    _tmp125 = np.conjugate(_Y2_5_3)
+    _tmp126 = 2*_Y2_4_2
+    _tmp127 = np.conjugate(_Y2_4_4)
+    _tmp128 = 2*_tmp95
     _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp132
-    _P1_2_8_0 += _Y2_5_3*_tmp146
-    _P1_2_8_0 += _Y2_6_2*_tmp110
-    _P1_2_8_0 += _Y2_7_1*_tmp27
-    _P1_2_8_0 += _tmp106*_tmp108
-    _P1_2_8_0 += _tmp107*_tmp144
-    _P1_2_8_0 += _tmp133*_tmp145
-    _P1_2_8_0 += _tmp141*_tmp49
-    _P1_2_8_0 += _tmp142*_tmp69
-    _P1_2_8_0 += _tmp143*_tmp99
-    _P1_2_8_2 = _Y2_4_0*_tmp144
-    del _tmp144
-    _P1_2_8_2 += _Y2_5_1*_tmp108
-    del _tmp108
-    _P1_2_8_2 += _Y2_5_3*_tmp132
-    del _tmp132
-    _P1_2_8_2 += _Y2_5_5*_tmp146
-    del _tmp146
-    _P1_2_8_2 += _Y2_6_0*_tmp69
-    del _tmp69
-    _P1_2_8_2 += _Y2_6_4*_tmp110
-    del _tmp110
-    _P1_2_8_2 += _Y2_7_1*_tmp49
-    del _tmp49
-    _P1_2_8_2 += _Y2_7_3*_tmp27
-    del _tmp27
-    _P1_2_8_2 += _tmp106*_tmp99
-    del _tmp99
-    _P1_2_8_2 += _tmp107*_tmp133
-    del _tmp133
-    _tmp147 = np.conjugate(_P1_2_7_1)
-    _tmp148 = np.conjugate(_P1_2_6_2)
-    _tmp149 = np.conjugate(_P1_2_5_3)
-    _tmp150 = np.conjugate(_P1_2_4_4)
+    _P1_2_8_0 += _Y2_5_1*_tmp115
+    _P1_2_8_0 += _Y2_5_3*_tmp128
+    _P1_2_8_0 += _Y2_6_2*_tmp96
+    _P1_2_8_0 += _Y2_7_1*_tmp24
+    _P1_2_8_0 += _tmp116*_tmp127
+    _P1_2_8_0 += _tmp123*_tmp42
+    _P1_2_8_0 += _tmp124*_tmp62
+    _P1_2_8_0 += _tmp125*_tmp86
+    _P1_2_8_0 += _tmp126*_tmp93
+    _P1_2_8_0 += _tmp92*_tmp94
+    _P1_2_8_2 = _Y2_4_0*_tmp126
+    del _tmp126
+    _P1_2_8_2 += _Y2_5_1*_tmp94
+    del _tmp94
+    _P1_2_8_2 += _Y2_5_3*_tmp115
+    del _tmp115
+    _P1_2_8_2 += _Y2_5_5*_tmp128
+    del _tmp128
+    _P1_2_8_2 += _Y2_6_0*_tmp62
+    del _tmp62
+    _P1_2_8_2 += _Y2_6_4*_tmp96
+    del _tmp96
+    _P1_2_8_2 += _Y2_7_1*_tmp42
+    del _tmp42
+    _P1_2_8_2 += _Y2_7_3*_tmp24
+    del _tmp24
+    _P1_2_8_2 += _tmp116*_tmp93
+    del _tmp116
+    _P1_2_8_2 += _tmp86*_tmp92
+    del _tmp86
+    _tmp129 = np.conjugate(_P1_2_7_1)
+    _tmp130 = np.conjugate(_P1_2_6_2)
+    _tmp131 = np.conjugate(_P1_2_5_3)
+    _tmp132 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp142
-    _P1_3_8_0 += _P1_2_3_1*_tmp106
-    _P1_3_8_0 += _P1_2_3_3*_tmp143
+    _P1_3_8_0 += _P1_2_2_2*_tmp124
+    _P1_3_8_0 += _P1_2_3_1*_tmp92
+    _P1_3_8_0 += _P1_2_3_3*_tmp125
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp107
-    _P1_3_8_0 += _P1_2_4_4*_tmp145
-    _P1_3_8_0 += _P1_2_5_1*_tmp67
-    _P1_3_8_0 += _P1_2_5_3*_tmp109
-    _P1_3_8_0 += _P1_2_6_2*_tmp68
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp147
-    _P1_3_8_0 += _Y2_2_2*_tmp148
-    _P1_3_8_0 += _Y2_3_1*_tmp111
-    _P1_3_8_0 += _Y2_3_3*_tmp149
-    _P1_3_8_0 += _Y2_4_2*_tmp112
-    _P1_3_8_0 += _Y2_4_4*_tmp150
-    _P1_3_8_0 += _Y2_5_1*_tmp70
-    _P1_3_8_0 += _Y2_5_3*_tmp113
-    _P1_3_8_0 += _Y2_6_2*_tmp71
+    _P1_3_8_0 += _P1_2_4_2*_tmp93
+    _P1_3_8_0 += _P1_2_4_4*_tmp127
+    _P1_3_8_0 += _P1_2_5_1*_tmp60
+    _P1_3_8_0 += _P1_2_5_3*_tmp95
+    _P1_3_8_0 += _P1_2_6_2*_tmp61
+    _P1_3_8_0 += _P1_2_7_1*_tmp23
+    _P1_3_8_0 += _Y2_1_1*_tmp129
+    _P1_3_8_0 += _Y2_2_2*_tmp130
+    _P1_3_8_0 += _Y2_3_1*_tmp97
+    _P1_3_8_0 += _Y2_3_3*_tmp131
+    _P1_3_8_0 += _Y2_4_2*_tmp98
+    _P1_3_8_0 += _Y2_4_4*_tmp132
+    _P1_3_8_0 += _Y2_5_1*_tmp63
+    _P1_3_8_0 += _Y2_5_3*_tmp99
+    _P1_3_8_0 += _Y2_6_2*_tmp64
+    del _P1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp106
+    _P1_3_8_2 += _P1_2_3_3*_tmp92
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp107
+    _P1_3_8_2 += _P1_2_4_4*_tmp93
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp67
-    _P1_3_8_2 += _P1_2_5_5*_tmp109
+    _P1_3_8_2 += _P1_2_5_3*_tmp60
+    _P1_3_8_2 += _P1_2_5_5*_tmp95
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp68
+    _P1_3_8_2 += _P1_2_6_4*_tmp61
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp26
-    _P1_3_8_2 += _Y2_3_3*_tmp111
-    _P1_3_8_2 += _Y2_4_4*_tmp112
-    _P1_3_8_2 += _Y2_5_3*_tmp70
-    _P1_3_8_2 += _Y2_5_5*_tmp113
-    _P1_3_8_2 += _Y2_6_4*_tmp71
-    _tmp151 = _tmp72*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp72
-    _Y0_8_0 = _tmp74*_P1_3_8_0
-    del _P1_3_8_0, _tmp74
-    _Y0_8_0 += _tmp151
-    del _tmp151
-    _tmp152 = _tmp39*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp40*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp78
-    del _P1_3_8_2, _tmp78
-    _Y0_8_2 += _tmp152*_tmp76
-    del _tmp152, _tmp76
-    _tmp153 = 2*_Y0_4_0
+    _P1_3_8_2 += _P1_2_7_3*_tmp23
+    _P1_3_8_2 += _Y2_3_3*_tmp97
+    _P1_3_8_2 += _Y2_4_4*_tmp98
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp99
+    _P1_3_8_2 += _Y2_6_4*_tmp64
+    _tmp133 = _tmp25*_P0_2_8_0
+    del _P0_2_8_0, _tmp25
+    _Y0_8_0 = _tmp133
+    del _tmp133
+    _Y0_8_2 = _P0_2_8_2*_tmp33
+    del _P0_2_8_2, _tmp33
+    _Y0_8_2 += _P1_3_8_2*_tmp67
+    del _P1_3_8_2, _tmp67
+    _tmp134 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp154 = 2*_tmp102
-    del _tmp102
-    _P0_2_9_1 = _Y0_5_1*_tmp153
-    del _tmp153
-    _P0_2_9_1 += _Y0_5_3*_tmp154
-    del _Y0_5_3, _tmp154
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp139
-    del _Y0_5_5, _tmp139
-    _P0_2_9_1 += _Y0_6_0*_tmp103
-    del _Y0_6_0, _tmp103
-    _P0_2_9_1 += _Y0_6_2*_tmp116
-    del _Y0_6_2, _tmp116
-    _P0_2_9_1 += _Y0_6_4*_tmp140
-    del _Y0_6_4, _tmp140
-    _P0_2_9_1 += _Y0_7_1*_tmp79
-    del _tmp79
-    _P0_2_9_1 += _Y0_7_3*_tmp105
-    del _Y0_7_3, _tmp105
-    _P0_2_9_1 += _Y0_8_0*_tmp25
-    del _Y0_8_0, _tmp25
-    _P0_2_9_1 += _Y0_8_2*_tmp66
-    del _Y0_8_2, _tmp66
-    _P0_2_9_1 += _tmp101*_tmp138
-    del _tmp101, _tmp138
-    _P0_2_9_1 += _tmp117*_tmp137
-    del _tmp117, _tmp137
-    _P0_2_9_1 += _tmp135*_tmp38
-    del _tmp135, _tmp38
-    _P0_2_9_1 += _tmp136*_tmp80
-    del _tmp136, _tmp80
+    _tmp135 = 2*_tmp88
+    del _tmp88
+    _P0_2_9_1 = _Y0_5_1*_tmp134
+    del _tmp134
+    _P0_2_9_1 += _Y0_5_3*_tmp135
+    del _Y0_5_3, _tmp135
+    _P0_2_9_1 += 2*_Y0_5_5*_tmp121
+    del _Y0_5_5, _tmp121
+    _P0_2_9_1 += _Y0_6_0*_tmp89
+    del _Y0_6_0, _tmp89
+    _P0_2_9_1 += _Y0_6_2*_tmp101
+    del _Y0_6_2, _tmp101
+    _P0_2_9_1 += _Y0_6_4*_tmp122
+    del _Y0_6_4, _tmp122
+    _P0_2_9_1 += _Y0_7_1*_tmp68
+    del _tmp68
+    _P0_2_9_1 += _Y0_7_3*_tmp91
+    del _Y0_7_3, _tmp91
+    _P0_2_9_1 += _Y0_8_0*_tmp22
+    del _Y0_8_0, _tmp22
+    _P0_2_9_1 += _Y0_8_2*_tmp59
+    del _Y0_8_2, _tmp59
+    _P0_2_9_1 += _tmp102*_tmp119
+    del _tmp102, _tmp119
+    _P0_2_9_1 += _tmp117*_tmp34
+    del _tmp117, _tmp34
+    _P0_2_9_1 += _tmp118*_tmp69
+    del _tmp118, _tmp69
+    _P0_2_9_1 += _tmp120*_tmp87
+    del _tmp120, _tmp87
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp141
-    del _P1_2_2_2, _tmp141
+    _P1_3_9_1 += _P1_2_2_2*_tmp123
+    del _P1_2_2_2, _tmp123
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp142
-    del _P1_2_3_3, _tmp142
+    _P1_3_9_1 += _P1_2_3_3*_tmp124
+    del _P1_2_3_3, _tmp124
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp106
-    del _P1_2_4_2, _tmp106
-    _P1_3_9_1 += _P1_2_4_4*_tmp143
-    del _P1_2_4_4, _tmp143
+    _P1_3_9_1 += _P1_2_4_2*_tmp92
+    del _P1_2_4_2, _tmp92
+    _P1_3_9_1 += _P1_2_4_4*_tmp125
+    del _P1_2_4_4, _tmp125
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp107
-    del _P1_2_5_3, _tmp107
-    _P1_3_9_1 += _P1_2_5_5*_tmp145
-    del _P1_2_5_5, _tmp145
+    _P1_3_9_1 += _P1_2_5_3*_tmp93
+    del _P1_2_5_3, _tmp93
+    _P1_3_9_1 += _P1_2_5_5*_tmp127
+    del _P1_2_5_5, _tmp127
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp67
-    del _P1_2_6_2, _tmp67
-    _P1_3_9_1 += _P1_2_6_4*_tmp109
-    del _P1_2_6_4, _tmp109
-    _P1_3_9_1 += _P1_2_7_3*_tmp68
-    del _P1_2_7_3, _tmp68
+    _P1_3_9_1 += _P1_2_6_2*_tmp60
+    del _P1_2_6_2, _tmp60
+    _P1_3_9_1 += _P1_2_6_4*_tmp95
+    del _P1_2_6_4, _tmp95
+    _P1_3_9_1 += _P1_2_7_3*_tmp61
+    del _P1_2_7_3, _tmp61
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp26
-    del _P1_2_8_2, _tmp26
-    _P1_3_9_1 += _Y2_2_2*_tmp147
-    del _Y2_2_2, _tmp147
-    _P1_3_9_1 += _Y2_3_3*_tmp148
-    del _Y2_3_3, _tmp148
-    _P1_3_9_1 += _Y2_4_2*_tmp111
-    del _Y2_4_2, _tmp111
-    _P1_3_9_1 += _Y2_4_4*_tmp149
-    del _Y2_4_4, _tmp149
-    _P1_3_9_1 += _Y2_5_3*_tmp112
-    del _Y2_5_3, _tmp112
-    _P1_3_9_1 += _Y2_5_5*_tmp150
-    del _Y2_5_5, _tmp150
-    _P1_3_9_1 += _Y2_6_2*_tmp70
-    del _Y2_6_2, _tmp70
-    _P1_3_9_1 += _Y2_6_4*_tmp113
-    del _Y2_6_4, _tmp113
-    _P1_3_9_1 += _Y2_7_3*_tmp71
-    del _Y2_7_3, _tmp71
-    _tmp155 = _tmp39*_P0_2_9_1
-    del _P0_2_9_1, _tmp39
-    _tmp155 += _tmp40*_P1_3_9_1
-    del _tmp40
-    _Y0_9_1 = _P1_3_9_1*_tmp44
-    del _tmp44
-    _Y0_9_1 += _tmp155*_tmp42
-    del _tmp42
-    _Y1_9_1 = _P1_3_9_1*_tmp46
-    del _P1_3_9_1, _tmp46
-    _Y1_9_1 += _tmp155*_tmp45
-    del _tmp155, _tmp45
+    _P1_3_9_1 += _P1_2_8_2*_tmp23
+    del _P1_2_8_2, _tmp23
+    _P1_3_9_1 += _Y2_2_2*_tmp129
+    del _Y2_2_2, _tmp129
+    _P1_3_9_1 += _Y2_3_3*_tmp130
+    del _Y2_3_3, _tmp130
+    _P1_3_9_1 += _Y2_4_2*_tmp97
+    del _Y2_4_2, _tmp97
+    _P1_3_9_1 += _Y2_4_4*_tmp131
+    del _Y2_4_4, _tmp131
+    _P1_3_9_1 += _Y2_5_3*_tmp98
+    del _Y2_5_3, _tmp98
+    _P1_3_9_1 += _Y2_5_5*_tmp132
+    del _Y2_5_5, _tmp132
+    _P1_3_9_1 += _Y2_6_2*_tmp63
+    del _Y2_6_2, _tmp63
+    _P1_3_9_1 += _Y2_6_4*_tmp99
+    del _Y2_6_4, _tmp99
+    _P1_3_9_1 += _Y2_7_3*_tmp64
+    del _Y2_7_3, _tmp64
+    _Y0_9_1 = _P0_2_9_1*_tmp38
+    del _tmp38
+    _Y0_9_1 += _P1_3_9_1*_tmp36
+    del _tmp36
+    _Y1_9_1 = _P0_2_9_1*_tmp40
+    del _P0_2_9_1, _tmp40
+    _Y1_9_1 += _P1_3_9_1*_tmp39
+    del _P1_3_9_1, _tmp39
     _c[0 * order + 8] = _Y0_9_1
     _c[1 * order + 8] = _Y1_9_1
     return _c
@@ -3381,7 +3191,7 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(2) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 109
+    # order 2. Ops: 106
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -3406,634 +3216,579 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp17 = -_tmp2 + _tmp16
     _Adj00_1 = _tmp17
     del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp20 = 4*_tmp2
-    _tmp21 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp20*_tmp6 - 16*_tmp8
-    _tmp22 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp21, 8*_tmp10 + _tmp22 - 2*_tmp1 - 2*_tmp14)
-    del _tmp21, _tmp22
-    _tmp23 = 2*_tmp15
-    _tmp24 = k2 + _tmp23
-    _Adj00_2 = -_tmp20 + _tmp24
-    _Adj10_2 = _tmp24
-    _tmp25 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp26 = (-b)*_tmp25
-    _Y0_2_2 = _P0_2_2_2*_tmp26
-    del _tmp26
-    _tmp27 = _Adj10_2*_DetInv_2
-    del _Adj10_2
-    _tmp28 = (-b)*_tmp27
-    _Y1_2_2 = _P0_2_2_2*_tmp28
-    del _tmp28
+    _tmp19 = 4*_tmp2
+    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
+    _tmp21 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
+    del _tmp20, _tmp21
+    _tmp22 = 2*_tmp15
+    _tmp23 = k2 + _tmp22
+    _Adj00_2 = -_tmp19 + _tmp23
+    _Adj10_2 = _tmp23
+    _tmp24 = b*_DetInv_2
+    _tmp25 = -_Adj00_2*_tmp24
+    _Y0_2_2 = _P0_2_2_2*_tmp25
+    _tmp26 = -_Adj10_2*_tmp24
+    _Y1_2_2 = _P0_2_2_2*_tmp26
     _acc0 = _Y0_2_2
     _acc1 = _Y1_2_2
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 172
+    # order 4. Ops: 160
     _Adj01_1 = _tmp16
     del _tmp16
     _Adj20_1 = -_tmp2
-    _tmp29 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp29
-    del _tmp19
-    _tmp30 = np.conjugate(_Y0_1_1)
-    _tmp31 = 2*_Y0_1_1
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
+    _tmp27 = np.conjugate(_Y0_1_1)
+    _tmp28 = 2*_Y0_1_1
     del _Y0_1_1
-    _P0_2_2_0 = _tmp30*_tmp31
-    _tmp32 = np.conjugate(_Y2_1_1)
-    _tmp33 = 2*_tmp32
-    _P1_2_2_0 = _Y2_1_1*_tmp33
+    _P0_2_2_0 = _tmp27*_tmp28
+    _tmp29 = np.conjugate(_Y2_1_1)
+    _tmp30 = 2*_tmp29
+    _P1_2_2_0 = _Y2_1_1*_tmp30
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp34 = _DetInv_0*k2
-    _tmp35 = -_tmp34*b
-    _tmp36 = _tmp35*_P0_2_2_0
-    del _P0_2_2_0, _tmp35
-    _Y0_2_0 = _tmp36
-    del _tmp36
-    _Adj01_2 = _tmp24
-    del _tmp24
-    _tmp37 = k1 + k2
-    _tmp38 = _tmp13*1.0j
+    _tmp31 = -_DetInv_0*b*k2
+    _tmp32 = _tmp31*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp32
+    del _tmp32
+    _Adj01_2 = _tmp23
+    del _tmp23
+    _tmp33 = k1 + k2
+    _tmp34 = _tmp13*1.0j
     del _tmp13
-    _tmp39 = 2*_tmp38
-    _tmp39 += -_tmp20
-    _Adj11_2 = _tmp37 + _tmp23 + _tmp39
-    del _tmp23, _tmp37
-    _Adj20_2 = -_tmp20
-    del _tmp20
-    _tmp40 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp41 = (-b)*_tmp40
-    _Y2_2_2 = _P0_2_2_2*_tmp41
-    del _P0_2_2_2, _tmp41
-    _tmp42 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp31
-    _P0_2_3_1 += _tmp30*_tmp42
-    _P0_2_3_3 = _Y0_2_2*_tmp31
-    _P1_2_3_1 = _Y2_2_2*_tmp33
-    _tmp43 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp43
+    _tmp35 = 2*_tmp34
+    _tmp35 += -_tmp19
+    _Adj11_2 = _tmp33 + _tmp22 + _tmp35
+    del _tmp22, _tmp33
+    _Adj20_2 = -_tmp19
+    del _tmp19
+    _tmp36 = (-_Adj20_2)*_tmp24
+    del _tmp24
+    _Y2_2_2 = _P0_2_2_2*_tmp36
+    del _P0_2_2_2
+    _tmp37 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp28
+    _P0_2_3_1 += _tmp27*_tmp37
+    _P0_2_3_3 = _Y0_2_2*_tmp28
+    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _tmp38 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp38
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp32
+    _P1_3_3_1 += _P1_2_2_2*_tmp29
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp44 = -b
-    _tmp45 = -a
-    _tmp46 = _tmp44*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp46 += _tmp45*_P1_3_3_1
-    _tmp47 = _tmp18
-    del _tmp18
-    _tmp48 = a*_DetInv_1
-    del _DetInv_1
-    _tmp49 = _Adj01_1*_tmp48
+    _tmp39 = a*_DetInv_1
+    _tmp40 = _tmp39*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp49
-    _Y0_3_1 += _tmp46*_tmp47
-    _tmp50 = 9*_tmp2
-    _tmp51 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp50*_tmp6 - 81*_tmp8
-    _tmp52 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp51, 27*_tmp10 + _tmp52 - 3*_tmp1 - 3*_tmp14)
-    del _tmp51, _tmp52
-    _tmp53 = 3*_tmp15
-    _tmp54 = k2 + _tmp53
-    del _tmp53
-    _Adj00_3 = -_tmp50 + _tmp54
-    _Adj01_3 = _tmp54
-    del _tmp54
-    _tmp55 = _tmp44*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp55 += _tmp45*_P1_3_3_3
-    _tmp56 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp57 = a*_DetInv_3
-    _tmp58 = _Adj01_3*_tmp57
+    _tmp41 = b*_DetInv_1
+    del _DetInv_1
+    _tmp42 = -_Adj00_1*_tmp41
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp42
+    _Y0_3_1 += _P1_3_3_1*_tmp40
+    _tmp43 = 9*_tmp2
+    _tmp44 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp43*_tmp6 - 81*_tmp8
+    _tmp45 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp44, 27*_tmp10 + _tmp45 - 3*_tmp1 - 3*_tmp14)
+    del _tmp44, _tmp45
+    _tmp46 = 3*_tmp15
+    _tmp47 = k2 + _tmp46
+    del _tmp46
+    _Adj00_3 = -_tmp43 + _tmp47
+    _Adj01_3 = _tmp47
+    del _tmp47
+    _tmp48 = a*_DetInv_3
+    _tmp49 = _tmp48*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp58
-    _Y0_3_3 += _tmp55*_tmp56
-    _tmp59 = 2*_tmp30
-    del _tmp30
-    _P0_2_4_2 = _Y0_2_0*_tmp42
-    _P0_2_4_2 += _Y0_3_1*_tmp31
-    _P0_2_4_2 += _Y0_3_3*_tmp59
+    _tmp50 = b*_DetInv_3
+    del _DetInv_3
+    _tmp51 = -_Adj00_3*_tmp50
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp51
+    _Y0_3_3 += _P1_3_3_3*_tmp49
+    _tmp52 = 2*_tmp27
+    del _tmp27
+    _P0_2_4_2 = _Y0_2_0*_tmp37
+    _P0_2_4_2 += _Y0_3_1*_tmp28
+    _P0_2_4_2 += _Y0_3_3*_tmp52
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp32
-    _tmp60 = _tmp44*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp60 += _tmp45*_P1_3_4_2
-    _tmp61 = _tmp25
-    del _tmp25
-    _tmp62 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp29
+    _tmp53 = a*_DetInv_2
     del _DetInv_2
-    _tmp63 = _Adj01_2*_tmp62
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp63
-    _Y0_4_2 += _tmp60*_tmp61
-    _tmp64 = _tmp27
-    del _tmp27
-    _tmp65 = _Adj11_2*_tmp62
-    del _Adj11_2
-    _Y1_4_2 = _P1_3_4_2*_tmp65
-    _Y1_4_2 += _tmp60*_tmp64
+    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp25
+    _Y0_4_2 += _P1_3_4_2*_tmp54
+    _tmp55 = _tmp53*(_Adj11_2 - _Adj10_2)
+    del _Adj10_2, _Adj11_2
+    _Y1_4_2 = _P0_2_4_2*_tmp26
+    _Y1_4_2 += _P1_3_4_2*_tmp55
     _acc0 = _acc0 + _Y0_4_2
     _acc1 = _acc1 + _Y1_4_2
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 299
-    _tmp66 = k1 + _tmp38
-    _Adj21_1 = _tmp2 - _tmp66
-    del _tmp66
-    _Adj21_2 = -k1 - _tmp39
-    del _tmp39
-    _tmp67 = _tmp29
-    del _tmp29
-    _tmp68 = _Adj21_1*_tmp48
-    del _Adj21_1, _tmp48
-    _Y2_3_1 = _P1_3_3_1*_tmp68
+    # order 6. Ops: 286
+    _tmp56 = k1 + _tmp34
+    _Adj21_1 = _tmp2 - _tmp56
+    del _tmp56
+    _Adj21_2 = -k1 - _tmp35
+    del _tmp35
+    _tmp57 = _tmp39*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp39
+    _tmp58 = (-_Adj20_1)*_tmp41
+    del _Adj20_1, _tmp41
+    _Y2_3_1 = _P0_2_3_1*_tmp58
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp57
     del _P1_3_3_1
-    _Y2_3_1 += _tmp46*_tmp67
-    del _tmp46
-    _Adj20_3 = -_tmp50
-    _tmp69 = 3*_tmp38
-    _tmp69 += -_tmp50
-    del _tmp50
-    _Adj21_3 = -k1 - _tmp69
-    del _tmp69
-    _tmp70 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp71 = _Adj21_3*_tmp57
-    del _Adj21_3, _tmp57
-    _Y2_3_3 = _P1_3_3_3*_tmp71
+    _Adj20_3 = -_tmp43
+    _tmp59 = 3*_tmp34
+    _tmp59 += -_tmp43
+    del _tmp43
+    _Adj21_3 = -k1 - _tmp59
+    del _tmp59
+    _tmp60 = _tmp48*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp48
+    _tmp61 = (-_Adj20_3)*_tmp50
+    del _Adj20_3, _tmp50
+    _Y2_3_3 = _P0_2_3_3*_tmp61
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp60
     del _P1_3_3_3
-    _Y2_3_3 += _tmp55*_tmp70
-    del _tmp55
-    _tmp72 = np.conjugate(_Y0_3_1)
-    _tmp73 = np.conjugate(_Y0_2_2)
+    _tmp62 = np.conjugate(_Y0_3_1)
+    _tmp63 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp59
-    _P0_2_4_0 += _tmp31*_tmp72
-    _P0_2_4_0 += _tmp42*_tmp73
+    _P0_2_4_0 += _Y0_3_1*_tmp52
+    _P0_2_4_0 += _tmp28*_tmp62
+    _P0_2_4_0 += _tmp37*_tmp63
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp31
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = np.conjugate(_Y2_2_2)
-    _tmp76 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp33
-    _P1_2_4_0 += _tmp43*_tmp74
-    _P1_2_4_0 += _tmp75*_tmp76
-    _P1_2_4_2 = _Y2_3_1*_tmp43
-    _P1_2_4_2 += _Y2_3_3*_tmp33
+    _P0_2_4_4 += _Y0_3_3*_tmp28
+    _tmp64 = np.conjugate(_Y2_3_1)
+    _tmp65 = np.conjugate(_Y2_2_2)
+    _tmp66 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp30
+    _P1_2_4_0 += _tmp38*_tmp64
+    _P1_2_4_0 += _tmp65*_tmp66
+    _P1_2_4_2 = _Y2_3_1*_tmp38
+    _P1_2_4_2 += _Y2_3_3*_tmp30
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp43
-    _tmp77 = np.conjugate(_P1_2_3_1)
-    _tmp78 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp75
-    _P1_3_4_0 += _P1_2_3_1*_tmp32
-    _P1_3_4_0 += _Y2_1_1*_tmp77
-    _P1_3_4_0 += _Y2_2_2*_tmp78
+    _P1_2_4_4 += _Y2_3_3*_tmp38
+    _tmp67 = np.conjugate(_P1_2_3_1)
+    _tmp68 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp65
+    _P1_3_4_0 += _P1_2_3_1*_tmp29
+    _P1_3_4_0 += _Y2_1_1*_tmp67
+    _P1_3_4_0 += _Y2_2_2*_tmp68
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp79 = _tmp34
-    _tmp80 = _tmp79*(_tmp44*_P0_2_4_0 + _tmp45*_P1_3_4_0)
+    _tmp69 = _tmp31*_P0_2_4_0
     del _P0_2_4_0
-    _tmp81 = _tmp34*a
-    del _tmp34
-    _Y0_4_0 = _tmp81*_P1_3_4_0
-    _Y0_4_0 += _tmp80
-    del _tmp80
-    _tmp82 = _DetInv_0*a
+    _Y0_4_0 = _tmp69
+    del _tmp69
+    _tmp70 = _DetInv_0*a
     del _DetInv_0
-    _tmp83 = -_tmp82*k1
-    del _tmp82
-    _Y2_4_0 = _tmp83*_P1_3_4_0
+    _tmp71 = -_tmp70*k1
+    del _tmp70
+    _Y2_4_0 = _tmp71*_P1_3_4_0
     del _P1_3_4_0
-    _tmp84 = _tmp40
-    del _tmp40
-    _tmp85 = _Adj21_2*_tmp62
-    del _Adj21_2, _tmp62
-    _Y2_4_2 = _P1_3_4_2*_tmp85
+    _tmp72 = _tmp53*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp53
+    _Y2_4_2 = _P0_2_4_2*_tmp36
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp72
     del _P1_3_4_2
-    _Y2_4_2 += _tmp60*_tmp84
-    del _tmp60
-    _tmp86 = 16*_tmp2
-    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
-    _tmp88 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
-    del _tmp87, _tmp88
-    _tmp89 = 4*_tmp15
-    _tmp90 = k2 + _tmp89
-    del _tmp89
-    _Adj00_4 = -_tmp86 + _tmp90
-    _Adj01_4 = _tmp90
-    del _tmp90
-    _Adj20_4 = -_tmp86
-    _tmp91 = 4*_tmp38
-    _tmp91 += -_tmp86
-    del _tmp86
-    _Adj21_4 = -k1 - _tmp91
-    del _tmp91
-    _tmp92 = _tmp44*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp92 += _tmp45*_P1_3_4_4
-    _tmp93 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp94 = a*_DetInv_4
-    _tmp95 = _Adj01_4*_tmp94
+    _tmp73 = 16*_tmp2
+    _tmp74 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp73 - 256*_tmp8
+    _tmp75 = 128*_tmp11
+    _DetInv_4 = _inverse(-_tmp74, 64*_tmp10 + _tmp75 - 4*_tmp1 - 4*_tmp14)
+    del _tmp74, _tmp75
+    _tmp76 = 4*_tmp15
+    _tmp77 = k2 + _tmp76
+    del _tmp76
+    _Adj00_4 = -_tmp73 + _tmp77
+    _Adj01_4 = _tmp77
+    del _tmp77
+    _Adj20_4 = -_tmp73
+    _tmp78 = 4*_tmp34
+    _tmp78 += -_tmp73
+    del _tmp73
+    _Adj21_4 = -k1 - _tmp78
+    del _tmp78
+    _tmp79 = a*_DetInv_4
+    _tmp80 = _tmp79*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp95
-    _Y0_4_4 += _tmp92*_tmp93
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp94
-    del _Adj21_4, _tmp94
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _tmp81 = b*_DetInv_4
+    del _DetInv_4
+    _tmp82 = -_Adj00_4*_tmp81
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp82
+    _Y0_4_4 += _P1_3_4_4*_tmp80
+    _tmp83 = _tmp79*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp79
+    _tmp84 = (-_Adj20_4)*_tmp81
+    del _Adj20_4, _tmp81
+    _Y2_4_4 = _P0_2_4_4*_tmp84
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp83
     del _P1_3_4_4
-    _Y2_4_4 += _tmp92*_tmp96
-    del _tmp92
-    _tmp98 = 2*_Y0_2_0
+    _tmp85 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp99 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp98
-    _P0_2_5_1 += _Y0_4_0*_tmp31
-    _P0_2_5_1 += _Y0_4_2*_tmp59
-    _P0_2_5_1 += _tmp42*_tmp72
-    _P0_2_5_1 += _tmp73*_tmp99
-    _P0_2_5_3 = _Y0_3_1*_tmp42
-    _P0_2_5_3 += _Y0_3_3*_tmp98
-    _P0_2_5_3 += _Y0_4_2*_tmp31
-    _P0_2_5_3 += _Y0_4_4*_tmp59
-    _tmp100 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp43
-    _P1_2_5_1 += _Y2_4_2*_tmp33
-    _P1_2_5_1 += _tmp100*_tmp75
-    _P1_2_5_1 += _tmp74*_tmp76
-    _P1_2_5_3 = _Y2_3_1*_tmp76
-    _P1_2_5_3 += _Y2_4_2*_tmp43
-    _P1_2_5_3 += _Y2_4_4*_tmp33
+    _tmp86 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp85
+    _P0_2_5_1 += _Y0_4_0*_tmp28
+    _P0_2_5_1 += _Y0_4_2*_tmp52
+    _P0_2_5_1 += _tmp37*_tmp62
+    _P0_2_5_1 += _tmp63*_tmp86
+    _P0_2_5_3 = _Y0_3_1*_tmp37
+    _P0_2_5_3 += _Y0_3_3*_tmp85
+    _P0_2_5_3 += _Y0_4_2*_tmp28
+    _P0_2_5_3 += _Y0_4_4*_tmp52
+    _tmp87 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp38
+    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_1 += _tmp64*_tmp66
+    _P1_2_5_1 += _tmp65*_tmp87
+    _P1_2_5_3 = _Y2_3_1*_tmp66
+    _P1_2_5_3 += _Y2_4_2*_tmp38
+    _P1_2_5_3 += _Y2_4_4*_tmp30
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_2_2*_tmp64
+    _P1_3_5_1 += _P1_2_3_3*_tmp65
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp32
-    _P1_3_5_1 += _Y2_2_2*_tmp77
-    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_1 += _P1_2_4_2*_tmp29
+    _P1_3_5_1 += _Y2_2_2*_tmp67
+    _P1_3_5_1 += _Y2_3_3*_tmp68
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp32
-    _tmp101 = _tmp44*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp101 += _tmp45*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp49
-    _Y0_5_1 += _tmp101*_tmp47
-    _tmp102 = _tmp44*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp102 += _tmp45*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp58
-    _Y0_5_3 += _tmp102*_tmp56
-    _tmp103 = 2*_tmp73
-    del _tmp73
+    _P1_3_5_3 += _P1_2_4_4*_tmp29
+    _Y0_5_1 = _P0_2_5_1*_tmp42
+    _Y0_5_1 += _P1_3_5_1*_tmp40
+    _Y0_5_3 = _P0_2_5_3*_tmp51
+    _Y0_5_3 += _P1_3_5_3*_tmp49
+    _tmp88 = 2*_tmp63
+    del _tmp63
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp42
-    _P0_2_6_2 += _Y0_4_2*_tmp98
-    _P0_2_6_2 += _Y0_4_4*_tmp103
-    _P0_2_6_2 += _Y0_5_1*_tmp31
-    _P0_2_6_2 += _Y0_5_3*_tmp59
-    _P0_2_6_2 += _tmp72*_tmp99
+    _P0_2_6_2 += _Y0_4_0*_tmp37
+    _P0_2_6_2 += _Y0_4_2*_tmp85
+    _P0_2_6_2 += _Y0_4_4*_tmp88
+    _P0_2_6_2 += _Y0_5_1*_tmp28
+    _P0_2_6_2 += _Y0_5_3*_tmp52
+    _P0_2_6_2 += _tmp62*_tmp86
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp64
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp75
+    _P1_3_6_2 += _P1_2_4_4*_tmp65
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp32
-    _P1_3_6_2 += _Y2_3_3*_tmp77
-    _P1_3_6_2 += _Y2_4_4*_tmp78
-    _tmp104 = _tmp44*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp104 += _tmp45*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp63
-    _Y0_6_2 += _tmp104*_tmp61
-    _Y1_6_2 = _P1_3_6_2*_tmp65
-    _Y1_6_2 += _tmp104*_tmp64
+    _P1_3_6_2 += _P1_2_5_3*_tmp29
+    _P1_3_6_2 += _Y2_3_3*_tmp67
+    _P1_3_6_2 += _Y2_4_4*_tmp68
+    _Y0_6_2 = _P0_2_6_2*_tmp25
+    _Y0_6_2 += _P1_3_6_2*_tmp54
+    _Y1_6_2 = _P0_2_6_2*_tmp26
+    _Y1_6_2 += _P1_3_6_2*_tmp55
     _acc0 = _acc0 + _Y0_6_2
     _acc1 = _acc1 + _Y1_6_2
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 449
-    _P0_2_5_5 = _Y0_3_3*_tmp42
-    _P0_2_5_5 += _Y0_4_4*_tmp31
-    _P1_2_5_5 = _Y2_3_3*_tmp76
-    _P1_2_5_5 += _Y2_4_4*_tmp43
+    # order 8. Ops: 430
+    _P0_2_5_5 = _Y0_3_3*_tmp37
+    _P0_2_5_5 += _Y0_4_4*_tmp28
+    _P1_2_5_5 = _Y2_3_3*_tmp66
+    _P1_2_5_5 += _Y2_4_4*_tmp38
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P1_3_5_1*_tmp68
-    del _P1_3_5_1, _tmp68
-    _Y2_5_1 += _tmp101*_tmp67
-    del _tmp101, _tmp67
-    _Y2_5_3 = _P1_3_5_3*_tmp71
-    del _P1_3_5_3, _tmp71
-    _Y2_5_3 += _tmp102*_tmp70
-    del _tmp102, _tmp70
-    _tmp105 = 25*_tmp2
+    _Y2_5_1 = _P0_2_5_1*_tmp58
+    del _P0_2_5_1, _tmp58
+    _Y2_5_1 += _P1_3_5_1*_tmp57
+    del _P1_3_5_1, _tmp57
+    _Y2_5_3 = _P0_2_5_3*_tmp61
+    del _P0_2_5_3, _tmp61
+    _Y2_5_3 += _P1_3_5_3*_tmp60
+    del _P1_3_5_3, _tmp60
+    _tmp89 = 25*_tmp2
     del _tmp2
-    _tmp106 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp105*_tmp6 - 625*_tmp8
+    _tmp90 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp89 - 625*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp107 = 250*_tmp11
+    _tmp91 = 250*_tmp11
     del _tmp11
-    _DetInv_5 = _inverse(-_tmp106, 125*_tmp10 + _tmp107 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp106, _tmp107, _tmp14
-    _tmp108 = 5*_tmp15
+    _DetInv_5 = _inverse(-_tmp90, 125*_tmp10 + _tmp91 - 5*_tmp1 - 5*_tmp14)
+    del _tmp1, _tmp10, _tmp14, _tmp90, _tmp91
+    _tmp92 = 5*_tmp15
     del _tmp15
-    _tmp109 = k2 + _tmp108
-    del _tmp108
-    _Adj00_5 = -_tmp105 + _tmp109
-    _Adj01_5 = _tmp109
-    del _tmp109
-    _Adj20_5 = -_tmp105
-    _tmp110 = 5*_tmp38
-    del _tmp38
-    _tmp110 += -_tmp105
-    del _tmp105
-    _Adj21_5 = -k1 - _tmp110
-    del _tmp110
-    _tmp111 = _tmp44*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp111 += _tmp45*_P1_3_5_5
-    _tmp112 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp113 = a*_DetInv_5
-    _tmp114 = _Adj01_5*_tmp113
+    _tmp93 = k2 + _tmp92
+    del _tmp92
+    _Adj00_5 = -_tmp89 + _tmp93
+    _Adj01_5 = _tmp93
+    del _tmp93
+    _Adj20_5 = -_tmp89
+    _tmp94 = 5*_tmp34
+    del _tmp34
+    _tmp94 += -_tmp89
+    del _tmp89
+    _Adj21_5 = -k1 - _tmp94
+    del _tmp94
+    _tmp95 = a*_DetInv_5
+    _tmp96 = _tmp95*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp114
-    del _tmp114
-    _Y0_5_5 += _tmp111*_tmp112
-    del _tmp112
-    _tmp115 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp116 = _Adj21_5*_tmp113
-    del _Adj21_5, _tmp113
-    _Y2_5_5 = _P1_3_5_5*_tmp116
-    del _P1_3_5_5, _tmp116
-    _Y2_5_5 += _tmp111*_tmp115
-    del _tmp111, _tmp115
-    _tmp117 = np.conjugate(_Y0_5_1)
-    _tmp118 = np.conjugate(_Y0_4_2)
-    _tmp119 = 2*_Y0_3_1
-    _tmp120 = np.conjugate(_Y0_3_3)
+    _tmp97 = b*_DetInv_5
+    del _DetInv_5
+    _tmp98 = -_Adj00_5*_tmp97
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp98
+    del _tmp98
+    _Y0_5_5 += _P1_3_5_5*_tmp96
+    del _tmp96
+    _tmp99 = _tmp95*(-_Adj20_5 + _Adj21_5)
+    del _Adj21_5, _tmp95
+    _tmp100 = (-_Adj20_5)*_tmp97
+    del _Adj20_5, _tmp97
+    _Y2_5_5 = _P0_2_5_5*_tmp100
+    del _P0_2_5_5, _tmp100
+    _Y2_5_5 += _P1_3_5_5*_tmp99
+    del _P1_3_5_5, _tmp99
+    _tmp101 = np.conjugate(_Y0_5_1)
+    _tmp102 = np.conjugate(_Y0_4_2)
+    _tmp103 = 2*_Y0_3_1
+    _tmp104 = np.conjugate(_Y0_3_3)
     del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp98
-    _P0_2_6_0 += _Y0_4_2*_tmp103
-    _P0_2_6_0 += _Y0_5_1*_tmp59
-    _P0_2_6_0 += _tmp117*_tmp31
-    _P0_2_6_0 += _tmp118*_tmp42
-    _P0_2_6_0 += _tmp119*_tmp72
-    _P0_2_6_0 += _tmp120*_tmp99
-    _P0_2_6_4 = _Y0_3_1*_tmp99
+    _P0_2_6_0 = _Y0_4_0*_tmp85
+    _P0_2_6_0 += _Y0_4_2*_tmp88
+    _P0_2_6_0 += _Y0_5_1*_tmp52
+    _P0_2_6_0 += _tmp101*_tmp28
+    _P0_2_6_0 += _tmp102*_tmp37
+    _P0_2_6_0 += _tmp103*_tmp62
+    _P0_2_6_0 += _tmp104*_tmp86
+    _P0_2_6_4 = _Y0_3_1*_tmp86
     del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp42
-    _P0_2_6_4 += _Y0_4_4*_tmp98
-    _P0_2_6_4 += _Y0_5_3*_tmp31
-    _P0_2_6_4 += _Y0_5_5*_tmp59
-    _tmp121 = np.conjugate(_Y2_5_1)
-    _tmp122 = np.conjugate(_Y2_4_2)
-    _tmp123 = 2*_Y2_3_1
-    _tmp124 = np.conjugate(_Y2_3_3)
-    _tmp125 = 2*_tmp75
-    _P1_2_6_0 = _Y2_4_2*_tmp125
-    _P1_2_6_0 += _Y2_5_1*_tmp33
-    _P1_2_6_0 += _tmp100*_tmp124
-    _P1_2_6_0 += _tmp121*_tmp43
-    _P1_2_6_0 += _tmp122*_tmp76
-    _P1_2_6_0 += _tmp123*_tmp74
+    _P0_2_6_4 += _Y0_4_2*_tmp37
+    _P0_2_6_4 += _Y0_4_4*_tmp85
+    _P0_2_6_4 += _Y0_5_3*_tmp28
+    _P0_2_6_4 += _Y0_5_5*_tmp52
+    _tmp105 = np.conjugate(_Y2_5_1)
+    _tmp106 = np.conjugate(_Y2_4_2)
+    _tmp107 = 2*_Y2_3_1
+    _tmp108 = np.conjugate(_Y2_3_3)
+    _tmp109 = 2*_tmp65
+    _P1_2_6_0 = _Y2_4_2*_tmp109
+    _P1_2_6_0 += _Y2_5_1*_tmp30
+    _P1_2_6_0 += _tmp105*_tmp38
+    _P1_2_6_0 += _tmp106*_tmp66
+    _P1_2_6_0 += _tmp107*_tmp64
+    _P1_2_6_0 += _tmp108*_tmp87
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp76
-    _P1_2_6_2 += _Y2_4_4*_tmp125
-    _P1_2_6_2 += _Y2_5_1*_tmp43
-    _P1_2_6_2 += _Y2_5_3*_tmp33
-    _P1_2_6_2 += _tmp100*_tmp74
-    _P1_2_6_4 = _Y2_3_1*_tmp100
-    _P1_2_6_4 += _Y2_4_2*_tmp76
-    _P1_2_6_4 += _Y2_5_3*_tmp43
-    _P1_2_6_4 += _Y2_5_5*_tmp33
-    _tmp126 = np.conjugate(_P1_2_5_1)
-    _tmp127 = np.conjugate(_P1_2_4_2)
-    _tmp128 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp66
+    _P1_2_6_2 += _Y2_4_4*_tmp109
+    _P1_2_6_2 += _Y2_5_1*_tmp38
+    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_2 += _tmp64*_tmp87
+    _P1_2_6_4 = _Y2_3_1*_tmp87
+    _P1_2_6_4 += _Y2_4_2*_tmp66
+    _P1_2_6_4 += _Y2_5_3*_tmp38
+    _P1_2_6_4 += _Y2_5_5*_tmp30
+    _tmp110 = np.conjugate(_P1_2_5_1)
+    _tmp111 = np.conjugate(_P1_2_4_2)
+    _tmp112 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp122
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp124
-    _P1_3_6_0 += _P1_2_4_2*_tmp75
-    _P1_3_6_0 += _P1_2_5_1*_tmp32
-    _P1_3_6_0 += _Y2_1_1*_tmp126
-    _P1_3_6_0 += _Y2_2_2*_tmp127
-    _P1_3_6_0 += _Y2_3_1*_tmp77
-    _P1_3_6_0 += _Y2_3_3*_tmp128
-    _P1_3_6_0 += _Y2_4_2*_tmp78
+    _P1_3_6_0 += _P1_2_2_2*_tmp106
+    _P1_3_6_0 += _P1_2_3_1*_tmp64
+    _P1_3_6_0 += _P1_2_3_3*_tmp108
+    _P1_3_6_0 += _P1_2_4_2*_tmp65
+    _P1_3_6_0 += _P1_2_5_1*_tmp29
+    _P1_3_6_0 += _Y2_1_1*_tmp110
+    _P1_3_6_0 += _Y2_2_2*_tmp111
+    _P1_3_6_0 += _Y2_3_1*_tmp67
+    _P1_3_6_0 += _Y2_3_3*_tmp112
+    _P1_3_6_0 += _Y2_4_2*_tmp68
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp32
-    _tmp129 = _tmp79*(_tmp44*_P0_2_6_0 + _tmp45*_P1_3_6_0)
-    del _P0_2_6_0, _tmp79
-    _Y0_6_0 = _tmp81*_P1_3_6_0
-    del _tmp81
-    _Y0_6_0 += _tmp129
-    del _tmp129
-    _Y2_6_0 = _tmp83*_P1_3_6_0
-    del _P1_3_6_0, _tmp83
-    _Y2_6_2 = _P1_3_6_2*_tmp85
-    del _P1_3_6_2, _tmp85
-    _Y2_6_2 += _tmp104*_tmp84
-    del _tmp104, _tmp84
-    _tmp130 = _tmp44*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp130 += _tmp45*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp95
-    del _tmp95
-    _Y0_6_4 += _tmp130*_tmp93
-    del _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp130*_tmp96
-    del _tmp130, _tmp96
-    _tmp131 = 2*_tmp72
-    del _tmp72
-    _tmp132 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp119
-    _P0_2_7_1 += _Y0_4_2*_tmp131
-    _P0_2_7_1 += _Y0_5_1*_tmp98
-    _P0_2_7_1 += _Y0_5_3*_tmp103
-    _P0_2_7_1 += _Y0_6_0*_tmp31
-    _P0_2_7_1 += _Y0_6_2*_tmp59
-    _P0_2_7_1 += _tmp117*_tmp42
-    _P0_2_7_1 += _tmp118*_tmp99
-    _P0_2_7_1 += _tmp120*_tmp132
-    _P0_2_7_3 = _Y0_4_0*_tmp99
-    _P0_2_7_3 += _Y0_4_2*_tmp119
-    _P0_2_7_3 += _Y0_4_4*_tmp131
+    _P1_3_6_4 += _P1_2_5_5*_tmp29
+    _tmp113 = _tmp31*_P0_2_6_0
+    del _P0_2_6_0, _tmp31
+    _Y0_6_0 = _tmp113
+    del _tmp113
+    _Y2_6_0 = _tmp71*_P1_3_6_0
+    del _P1_3_6_0, _tmp71
+    _Y2_6_2 = _P0_2_6_2*_tmp36
+    del _P0_2_6_2, _tmp36
+    _Y2_6_2 += _P1_3_6_2*_tmp72
+    del _P1_3_6_2, _tmp72
+    _Y0_6_4 = _P0_2_6_4*_tmp82
+    del _tmp82
+    _Y0_6_4 += _P1_3_6_4*_tmp80
+    del _tmp80
+    _Y2_6_4 = _P0_2_6_4*_tmp84
+    del _P0_2_6_4, _tmp84
+    _Y2_6_4 += _P1_3_6_4*_tmp83
+    del _P1_3_6_4, _tmp83
+    _tmp114 = 2*_tmp62
+    del _tmp62
+    _tmp115 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp103
+    _P0_2_7_1 += _Y0_4_2*_tmp114
+    _P0_2_7_1 += _Y0_5_1*_tmp85
+    _P0_2_7_1 += _Y0_5_3*_tmp88
+    _P0_2_7_1 += _Y0_6_0*_tmp28
+    _P0_2_7_1 += _Y0_6_2*_tmp52
+    _P0_2_7_1 += _tmp101*_tmp37
+    _P0_2_7_1 += _tmp102*_tmp86
+    _P0_2_7_1 += _tmp104*_tmp115
+    _P0_2_7_3 = _Y0_4_0*_tmp86
+    _P0_2_7_3 += _Y0_4_2*_tmp103
+    _P0_2_7_3 += _Y0_4_4*_tmp114
     del _Y0_4_4
-    _P0_2_7_3 += _Y0_5_1*_tmp42
-    _P0_2_7_3 += _Y0_5_3*_tmp98
-    _P0_2_7_3 += _Y0_5_5*_tmp103
-    _P0_2_7_3 += _Y0_6_2*_tmp31
-    _P0_2_7_3 += _Y0_6_4*_tmp59
-    _tmp133 = 2*_tmp74
-    _tmp134 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp123
-    _P1_2_7_1 += _Y2_4_2*_tmp133
-    _P1_2_7_1 += _Y2_5_3*_tmp125
-    _P1_2_7_1 += _Y2_6_0*_tmp43
-    _P1_2_7_1 += _Y2_6_2*_tmp33
-    _P1_2_7_1 += _tmp100*_tmp122
-    _P1_2_7_1 += _tmp121*_tmp76
-    _P1_2_7_1 += _tmp124*_tmp134
-    del _tmp134
-    _P1_2_7_3 = _Y2_4_0*_tmp100
-    del _tmp100
-    _P1_2_7_3 += _Y2_4_2*_tmp123
-    del _tmp123
-    _P1_2_7_3 += _Y2_4_4*_tmp133
-    del _tmp133
-    _P1_2_7_3 += _Y2_5_1*_tmp76
-    del _tmp76
-    _P1_2_7_3 += _Y2_5_5*_tmp125
-    del _tmp125
-    _P1_2_7_3 += _Y2_6_2*_tmp43
-    del _tmp43
-    _P1_2_7_3 += _Y2_6_4*_tmp33
-    del _tmp33
+    _P0_2_7_3 += _Y0_5_1*_tmp37
+    _P0_2_7_3 += _Y0_5_3*_tmp85
+    _P0_2_7_3 += _Y0_5_5*_tmp88
+    _P0_2_7_3 += _Y0_6_2*_tmp28
+    _P0_2_7_3 += _Y0_6_4*_tmp52
+    _tmp116 = 2*_tmp64
+    _tmp117 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp107
+    _P1_2_7_1 += _Y2_4_2*_tmp116
+    _P1_2_7_1 += _Y2_5_3*_tmp109
+    _P1_2_7_1 += _Y2_6_0*_tmp38
+    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_1 += _tmp105*_tmp66
+    _P1_2_7_1 += _tmp106*_tmp87
+    _P1_2_7_1 += _tmp108*_tmp117
+    del _tmp117
+    _P1_2_7_3 = _Y2_4_0*_tmp87
+    del _tmp87
+    _P1_2_7_3 += _Y2_4_2*_tmp107
+    del _tmp107
+    _P1_2_7_3 += _Y2_4_4*_tmp116
+    del _tmp116
+    _P1_2_7_3 += _Y2_5_1*_tmp66
+    del _tmp66
+    _P1_2_7_3 += _Y2_5_5*_tmp109
+    del _tmp109
+    _P1_2_7_3 += _Y2_6_2*_tmp38
+    del _tmp38
+    _P1_2_7_3 += _Y2_6_4*_tmp30
+    del _tmp30
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp121
+    _P1_3_7_1 += _P1_2_2_2*_tmp105
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp122
+    _P1_3_7_1 += _P1_2_3_3*_tmp106
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp124
-    _P1_3_7_1 += _P1_2_5_3*_tmp75
+    _P1_3_7_1 += _P1_2_4_2*_tmp64
+    _P1_3_7_1 += _P1_2_4_4*_tmp108
+    _P1_3_7_1 += _P1_2_5_3*_tmp65
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp32
-    _P1_3_7_1 += _Y2_2_2*_tmp126
-    _P1_3_7_1 += _Y2_3_3*_tmp127
-    _P1_3_7_1 += _Y2_4_2*_tmp77
-    _P1_3_7_1 += _Y2_4_4*_tmp128
-    _P1_3_7_1 += _Y2_5_3*_tmp78
+    _P1_3_7_1 += _P1_2_6_2*_tmp29
+    _P1_3_7_1 += _Y2_2_2*_tmp110
+    _P1_3_7_1 += _Y2_3_3*_tmp111
+    _P1_3_7_1 += _Y2_4_2*_tmp67
+    _P1_3_7_1 += _Y2_4_4*_tmp112
+    _P1_3_7_1 += _Y2_5_3*_tmp68
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp74
+    _P1_3_7_3 += _P1_2_4_4*_tmp64
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp75
+    _P1_3_7_3 += _P1_2_5_5*_tmp65
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp32
-    _P1_3_7_3 += _Y2_4_4*_tmp77
-    _P1_3_7_3 += _Y2_5_5*_tmp78
-    _tmp135 = _tmp44*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp135 += _tmp45*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp49
-    del _P1_3_7_1, _tmp49
-    _Y0_7_1 += _tmp135*_tmp47
-    del _tmp135, _tmp47
-    _tmp136 = _tmp44*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp136 += _tmp45*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp58
-    del _P1_3_7_3, _tmp58
-    _Y0_7_3 += _tmp136*_tmp56
-    del _tmp136, _tmp56
-    _tmp137 = 2*_Y0_4_2
-    _tmp138 = 2*_tmp120
-    del _tmp120
-    _P0_2_8_2 = _Y0_4_0*_tmp137
-    del _Y0_4_0, _tmp137
-    _P0_2_8_2 += _Y0_5_1*_tmp119
-    del _Y0_5_1, _tmp119
-    _P0_2_8_2 += _Y0_5_3*_tmp131
-    del _Y0_5_3, _tmp131
-    _P0_2_8_2 += _Y0_5_5*_tmp138
-    del _Y0_5_5, _tmp138
-    _P0_2_8_2 += _Y0_6_0*_tmp42
-    del _Y0_6_0, _tmp42
-    _P0_2_8_2 += _Y0_6_2*_tmp98
-    del _tmp98
-    _P0_2_8_2 += _Y0_6_4*_tmp103
-    del _Y0_6_4, _tmp103
-    _P0_2_8_2 += _Y0_7_1*_tmp31
-    del _Y0_7_1, _tmp31
-    _P0_2_8_2 += _Y0_7_3*_tmp59
-    del _Y0_7_3, _tmp59
-    _P0_2_8_2 += _tmp117*_tmp99
-    del _tmp117, _tmp99
-    _P0_2_8_2 += _tmp118*_tmp132
-    del _tmp118, _tmp132
+    _P1_3_7_3 += _P1_2_6_4*_tmp29
+    _P1_3_7_3 += _Y2_4_4*_tmp67
+    _P1_3_7_3 += _Y2_5_5*_tmp68
+    _Y0_7_1 = _P0_2_7_1*_tmp42
+    del _P0_2_7_1, _tmp42
+    _Y0_7_1 += _P1_3_7_1*_tmp40
+    del _P1_3_7_1, _tmp40
+    _Y0_7_3 = _P0_2_7_3*_tmp51
+    del _P0_2_7_3, _tmp51
+    _Y0_7_3 += _P1_3_7_3*_tmp49
+    del _P1_3_7_3, _tmp49
+    _tmp118 = 2*_Y0_4_2
+    _tmp119 = 2*_tmp104
+    del _tmp104
+    _P0_2_8_2 = _Y0_4_0*_tmp118
+    del _Y0_4_0, _tmp118
+    _P0_2_8_2 += _Y0_5_1*_tmp103
+    del _Y0_5_1, _tmp103
+    _P0_2_8_2 += _Y0_5_3*_tmp114
+    del _Y0_5_3, _tmp114
+    _P0_2_8_2 += _Y0_5_5*_tmp119
+    del _Y0_5_5, _tmp119
+    _P0_2_8_2 += _Y0_6_0*_tmp37
+    del _Y0_6_0, _tmp37
+    _P0_2_8_2 += _Y0_6_2*_tmp85
+    del _tmp85
+    _P0_2_8_2 += _Y0_6_4*_tmp88
+    del _Y0_6_4, _tmp88
+    _P0_2_8_2 += _Y0_7_1*_tmp28
+    del _Y0_7_1, _tmp28
+    _P0_2_8_2 += _Y0_7_3*_tmp52
+    del _Y0_7_3, _tmp52
+    _P0_2_8_2 += _tmp101*_tmp86
+    del _tmp101, _tmp86
+    _P0_2_8_2 += _tmp102*_tmp115
+    del _tmp102, _tmp115
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp121
-    del _P1_2_3_3, _tmp121
+    _P1_3_8_2 += _P1_2_3_3*_tmp105
+    del _P1_2_3_3, _tmp105
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp122
-    del _P1_2_4_4, _tmp122
+    _P1_3_8_2 += _P1_2_4_4*_tmp106
+    del _P1_2_4_4, _tmp106
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp74
-    del _P1_2_5_3, _tmp74
-    _P1_3_8_2 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_8_2 += _P1_2_5_3*_tmp64
+    del _P1_2_5_3, _tmp64
+    _P1_3_8_2 += _P1_2_5_5*_tmp108
+    del _P1_2_5_5, _tmp108
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp75
-    del _P1_2_6_4, _tmp75
+    _P1_3_8_2 += _P1_2_6_4*_tmp65
+    del _P1_2_6_4, _tmp65
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp32
-    del _P1_2_7_3, _tmp32
-    _P1_3_8_2 += _Y2_3_3*_tmp126
-    del _Y2_3_3, _tmp126
-    _P1_3_8_2 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_8_2 += _Y2_5_3*_tmp77
-    del _Y2_5_3, _tmp77
-    _P1_3_8_2 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_8_2 += _Y2_6_4*_tmp78
-    del _Y2_6_4, _tmp78
-    _tmp139 = _tmp44*_P0_2_8_2
-    del _P0_2_8_2, _tmp44
-    _tmp139 += _tmp45*_P1_3_8_2
-    del _tmp45
-    _Y0_8_2 = _P1_3_8_2*_tmp63
-    del _tmp63
-    _Y0_8_2 += _tmp139*_tmp61
-    del _tmp61
-    _Y1_8_2 = _P1_3_8_2*_tmp65
-    del _P1_3_8_2, _tmp65
-    _Y1_8_2 += _tmp139*_tmp64
-    del _tmp139, _tmp64
+    _P1_3_8_2 += _P1_2_7_3*_tmp29
+    del _P1_2_7_3, _tmp29
+    _P1_3_8_2 += _Y2_3_3*_tmp110
+    del _Y2_3_3, _tmp110
+    _P1_3_8_2 += _Y2_4_4*_tmp111
+    del _Y2_4_4, _tmp111
+    _P1_3_8_2 += _Y2_5_3*_tmp67
+    del _Y2_5_3, _tmp67
+    _P1_3_8_2 += _Y2_5_5*_tmp112
+    del _Y2_5_5, _tmp112
+    _P1_3_8_2 += _Y2_6_4*_tmp68
+    del _Y2_6_4, _tmp68
+    _Y0_8_2 = _P0_2_8_2*_tmp25
+    del _tmp25
+    _Y0_8_2 += _P1_3_8_2*_tmp54
+    del _tmp54
+    _Y1_8_2 = _P0_2_8_2*_tmp26
+    del _P0_2_8_2, _tmp26
+    _Y1_8_2 += _P1_3_8_2*_tmp55
+    del _P1_3_8_2, _tmp55
     _acc0 = _acc0 + _Y0_8_2
     _acc1 = _acc1 + _Y1_8_2
     return [_acc0, _acc1]
@@ -4043,7 +3798,7 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 109
+    # order 2. Ops: 106
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -4068,308 +3823,947 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp17 = -_tmp2 + _tmp16
     _Adj00_1 = _tmp17
     del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp20 = 4*_tmp2
-    _tmp21 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp20*_tmp6 - 16*_tmp8
-    _tmp22 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp21, 8*_tmp10 + _tmp22 - 2*_tmp1 - 2*_tmp14)
-    del _tmp21, _tmp22
-    _tmp23 = 2*_tmp15
-    _tmp24 = k2 + _tmp23
-    _Adj00_2 = -_tmp20 + _tmp24
-    _Adj10_2 = _tmp24
-    _tmp25 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp26 = (-b)*_tmp25
-    _Y0_2_2 = _P0_2_2_2*_tmp26
-    del _tmp26
-    _tmp27 = _Adj10_2*_DetInv_2
-    del _Adj10_2
-    _tmp28 = (-b)*_tmp27
-    _Y1_2_2 = _P0_2_2_2*_tmp28
-    del _tmp28
+    _tmp19 = 4*_tmp2
+    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
+    _tmp21 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
+    del _tmp20, _tmp21
+    _tmp22 = 2*_tmp15
+    _tmp23 = k2 + _tmp22
+    _Adj00_2 = -_tmp19 + _tmp23
+    _Adj10_2 = _tmp23
+    _tmp24 = b*_DetInv_2
+    _tmp25 = -_Adj00_2*_tmp24
+    _Y0_2_2 = _P0_2_2_2*_tmp25
+    _tmp26 = -_Adj10_2*_tmp24
+    _Y1_2_2 = _P0_2_2_2*_tmp26
     _c[0 * order + 1] = _Y0_2_2
     _c[1 * order + 1] = _Y1_2_2
     if order < 4:
         return _c
-    # order 4. Ops: 172
+    # order 4. Ops: 160
     _Adj01_1 = _tmp16
     del _tmp16
     _Adj20_1 = -_tmp2
-    _tmp29 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp29
-    del _tmp19
-    _tmp30 = np.conjugate(_Y0_1_1)
-    _tmp31 = 2*_Y0_1_1
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
+    _tmp27 = np.conjugate(_Y0_1_1)
+    _tmp28 = 2*_Y0_1_1
     del _Y0_1_1
-    _P0_2_2_0 = _tmp30*_tmp31
-    _tmp32 = np.conjugate(_Y2_1_1)
-    _tmp33 = 2*_tmp32
-    _P1_2_2_0 = _Y2_1_1*_tmp33
+    _P0_2_2_0 = _tmp27*_tmp28
+    _tmp29 = np.conjugate(_Y2_1_1)
+    _tmp30 = 2*_tmp29
+    _P1_2_2_0 = _Y2_1_1*_tmp30
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp34 = _DetInv_0*k2
-    _tmp35 = -_tmp34*b
-    _tmp36 = _tmp35*_P0_2_2_0
-    del _P0_2_2_0, _tmp35
-    _Y0_2_0 = _tmp36
-    del _tmp36
-    _Adj01_2 = _tmp24
-    del _tmp24
-    _tmp37 = k1 + k2
-    _tmp38 = _tmp13*1.0j
+    _tmp31 = -_DetInv_0*b*k2
+    _tmp32 = _tmp31*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp32
+    del _tmp32
+    _Adj01_2 = _tmp23
+    del _tmp23
+    _tmp33 = k1 + k2
+    _tmp34 = _tmp13*1.0j
     del _tmp13
-    _tmp39 = 2*_tmp38
-    _tmp39 += -_tmp20
-    _Adj11_2 = _tmp37 + _tmp23 + _tmp39
-    del _tmp23, _tmp37
-    _Adj20_2 = -_tmp20
-    del _tmp20
-    _tmp40 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp41 = (-b)*_tmp40
-    _Y2_2_2 = _P0_2_2_2*_tmp41
-    del _P0_2_2_2, _tmp41
-    _tmp42 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp31
-    _P0_2_3_1 += _tmp30*_tmp42
-    _P0_2_3_3 = _Y0_2_2*_tmp31
-    _P1_2_3_1 = _Y2_2_2*_tmp33
-    _tmp43 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp43
+    _tmp35 = 2*_tmp34
+    _tmp35 += -_tmp19
+    _Adj11_2 = _tmp33 + _tmp22 + _tmp35
+    del _tmp22, _tmp33
+    _Adj20_2 = -_tmp19
+    del _tmp19
+    _tmp36 = (-_Adj20_2)*_tmp24
+    del _tmp24
+    _Y2_2_2 = _P0_2_2_2*_tmp36
+    del _P0_2_2_2
+    _tmp37 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp28
+    _P0_2_3_1 += _tmp27*_tmp37
+    _P0_2_3_3 = _Y0_2_2*_tmp28
+    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _tmp38 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp38
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp32
+    _P1_3_3_1 += _P1_2_2_2*_tmp29
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp44 = -b
-    _tmp45 = -a
-    _tmp46 = _tmp44*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp46 += _tmp45*_P1_3_3_1
-    _tmp47 = _tmp18
-    del _tmp18
-    _tmp48 = a*_DetInv_1
-    del _DetInv_1
-    _tmp49 = _Adj01_1*_tmp48
+    _tmp39 = a*_DetInv_1
+    _tmp40 = _tmp39*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp49
-    _Y0_3_1 += _tmp46*_tmp47
-    _tmp50 = 9*_tmp2
-    _tmp51 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp50*_tmp6 - 81*_tmp8
-    _tmp52 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp51, 27*_tmp10 + _tmp52 - 3*_tmp1 - 3*_tmp14)
-    del _tmp51, _tmp52
-    _tmp53 = 3*_tmp15
-    _tmp54 = k2 + _tmp53
-    del _tmp53
-    _Adj00_3 = -_tmp50 + _tmp54
-    _Adj01_3 = _tmp54
-    del _tmp54
-    _tmp55 = _tmp44*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp55 += _tmp45*_P1_3_3_3
-    _tmp56 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp57 = a*_DetInv_3
-    _tmp58 = _Adj01_3*_tmp57
+    _tmp41 = b*_DetInv_1
+    del _DetInv_1
+    _tmp42 = -_Adj00_1*_tmp41
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp42
+    _Y0_3_1 += _P1_3_3_1*_tmp40
+    _tmp43 = 9*_tmp2
+    _tmp44 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp43*_tmp6 - 81*_tmp8
+    _tmp45 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp44, 27*_tmp10 + _tmp45 - 3*_tmp1 - 3*_tmp14)
+    del _tmp44, _tmp45
+    _tmp46 = 3*_tmp15
+    _tmp47 = k2 + _tmp46
+    del _tmp46
+    _Adj00_3 = -_tmp43 + _tmp47
+    _Adj01_3 = _tmp47
+    del _tmp47
+    _tmp48 = a*_DetInv_3
+    _tmp49 = _tmp48*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp58
-    _Y0_3_3 += _tmp55*_tmp56
-    _tmp59 = 2*_tmp30
-    del _tmp30
-    _P0_2_4_2 = _Y0_2_0*_tmp42
-    _P0_2_4_2 += _Y0_3_1*_tmp31
-    _P0_2_4_2 += _Y0_3_3*_tmp59
+    _tmp50 = b*_DetInv_3
+    del _DetInv_3
+    _tmp51 = -_Adj00_3*_tmp50
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp51
+    _Y0_3_3 += _P1_3_3_3*_tmp49
+    _tmp52 = 2*_tmp27
+    del _tmp27
+    _P0_2_4_2 = _Y0_2_0*_tmp37
+    _P0_2_4_2 += _Y0_3_1*_tmp28
+    _P0_2_4_2 += _Y0_3_3*_tmp52
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp32
-    _tmp60 = _tmp44*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp60 += _tmp45*_P1_3_4_2
-    _tmp61 = _tmp25
-    del _tmp25
-    _tmp62 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp29
+    _tmp53 = a*_DetInv_2
     del _DetInv_2
-    _tmp63 = _Adj01_2*_tmp62
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp63
-    _Y0_4_2 += _tmp60*_tmp61
-    _tmp64 = _tmp27
-    del _tmp27
-    _tmp65 = _Adj11_2*_tmp62
-    del _Adj11_2
-    _Y1_4_2 = _P1_3_4_2*_tmp65
-    _Y1_4_2 += _tmp60*_tmp64
+    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp25
+    _Y0_4_2 += _P1_3_4_2*_tmp54
+    _tmp55 = _tmp53*(_Adj11_2 - _Adj10_2)
+    del _Adj10_2, _Adj11_2
+    _Y1_4_2 = _P0_2_4_2*_tmp26
+    _Y1_4_2 += _P1_3_4_2*_tmp55
     _c[0 * order + 3] = _Y0_4_2
     _c[1 * order + 3] = _Y1_4_2
     if order < 6:
         return _c
-    # order 6. Ops: 299
-    _tmp66 = k1 + _tmp38
-    _Adj21_1 = _tmp2 - _tmp66
-    del _tmp66
-    _Adj21_2 = -k1 - _tmp39
-    del _tmp39
-    _tmp67 = _tmp29
-    del _tmp29
-    _tmp68 = _Adj21_1*_tmp48
-    del _Adj21_1, _tmp48
-    _Y2_3_1 = _P1_3_3_1*_tmp68
+    # order 6. Ops: 286
+    _tmp56 = k1 + _tmp34
+    _Adj21_1 = _tmp2 - _tmp56
+    del _tmp56
+    _Adj21_2 = -k1 - _tmp35
+    del _tmp35
+    _tmp57 = _tmp39*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp39
+    _tmp58 = (-_Adj20_1)*_tmp41
+    del _Adj20_1, _tmp41
+    _Y2_3_1 = _P0_2_3_1*_tmp58
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp57
     del _P1_3_3_1
-    _Y2_3_1 += _tmp46*_tmp67
-    del _tmp46
-    _Adj20_3 = -_tmp50
-    _tmp69 = 3*_tmp38
-    _tmp69 += -_tmp50
-    del _tmp50
-    _Adj21_3 = -k1 - _tmp69
-    del _tmp69
-    _tmp70 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp71 = _Adj21_3*_tmp57
-    del _Adj21_3, _tmp57
-    _Y2_3_3 = _P1_3_3_3*_tmp71
+    _Adj20_3 = -_tmp43
+    _tmp59 = 3*_tmp34
+    _tmp59 += -_tmp43
+    del _tmp43
+    _Adj21_3 = -k1 - _tmp59
+    del _tmp59
+    _tmp60 = _tmp48*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp48
+    _tmp61 = (-_Adj20_3)*_tmp50
+    del _Adj20_3, _tmp50
+    _Y2_3_3 = _P0_2_3_3*_tmp61
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp60
     del _P1_3_3_3
-    _Y2_3_3 += _tmp55*_tmp70
-    del _tmp55
-    _tmp72 = np.conjugate(_Y0_3_1)
-    _tmp73 = np.conjugate(_Y0_2_2)
+    _tmp62 = np.conjugate(_Y0_3_1)
+    _tmp63 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp59
-    _P0_2_4_0 += _tmp31*_tmp72
-    _P0_2_4_0 += _tmp42*_tmp73
+    _P0_2_4_0 += _Y0_3_1*_tmp52
+    _P0_2_4_0 += _tmp28*_tmp62
+    _P0_2_4_0 += _tmp37*_tmp63
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp31
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = np.conjugate(_Y2_2_2)
-    _tmp76 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp33
-    _P1_2_4_0 += _tmp43*_tmp74
-    _P1_2_4_0 += _tmp75*_tmp76
-    _P1_2_4_2 = _Y2_3_1*_tmp43
-    _P1_2_4_2 += _Y2_3_3*_tmp33
+    _P0_2_4_4 += _Y0_3_3*_tmp28
+    _tmp64 = np.conjugate(_Y2_3_1)
+    _tmp65 = np.conjugate(_Y2_2_2)
+    _tmp66 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp30
+    _P1_2_4_0 += _tmp38*_tmp64
+    _P1_2_4_0 += _tmp65*_tmp66
+    _P1_2_4_2 = _Y2_3_1*_tmp38
+    _P1_2_4_2 += _Y2_3_3*_tmp30
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp43
-    _tmp77 = np.conjugate(_P1_2_3_1)
-    _tmp78 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp75
-    _P1_3_4_0 += _P1_2_3_1*_tmp32
-    _P1_3_4_0 += _Y2_1_1*_tmp77
-    _P1_3_4_0 += _Y2_2_2*_tmp78
+    _P1_2_4_4 += _Y2_3_3*_tmp38
+    _tmp67 = np.conjugate(_P1_2_3_1)
+    _tmp68 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp65
+    _P1_3_4_0 += _P1_2_3_1*_tmp29
+    _P1_3_4_0 += _Y2_1_1*_tmp67
+    _P1_3_4_0 += _Y2_2_2*_tmp68
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp79 = _tmp34
-    _tmp80 = _tmp79*(_tmp44*_P0_2_4_0 + _tmp45*_P1_3_4_0)
+    _tmp69 = _tmp31*_P0_2_4_0
     del _P0_2_4_0
-    _tmp81 = _tmp34*a
-    del _tmp34
-    _Y0_4_0 = _tmp81*_P1_3_4_0
-    _Y0_4_0 += _tmp80
-    del _tmp80
-    _tmp82 = _DetInv_0*a
+    _Y0_4_0 = _tmp69
+    del _tmp69
+    _tmp70 = _DetInv_0*a
     del _DetInv_0
-    _tmp83 = -_tmp82*k1
-    del _tmp82
-    _Y2_4_0 = _tmp83*_P1_3_4_0
+    _tmp71 = -_tmp70*k1
+    del _tmp70
+    _Y2_4_0 = _tmp71*_P1_3_4_0
     del _P1_3_4_0
-    _tmp84 = _tmp40
-    del _tmp40
-    _tmp85 = _Adj21_2*_tmp62
-    del _Adj21_2, _tmp62
-    _Y2_4_2 = _P1_3_4_2*_tmp85
+    _tmp72 = _tmp53*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp53
+    _Y2_4_2 = _P0_2_4_2*_tmp36
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp72
     del _P1_3_4_2
-    _Y2_4_2 += _tmp60*_tmp84
-    del _tmp60
-    _tmp86 = 16*_tmp2
-    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
-    _tmp88 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
-    del _tmp87, _tmp88
-    _tmp89 = 4*_tmp15
-    _tmp90 = k2 + _tmp89
-    del _tmp89
-    _Adj00_4 = -_tmp86 + _tmp90
-    _Adj01_4 = _tmp90
-    del _tmp90
-    _Adj20_4 = -_tmp86
-    _tmp91 = 4*_tmp38
-    _tmp91 += -_tmp86
-    del _tmp86
-    _Adj21_4 = -k1 - _tmp91
-    del _tmp91
-    _tmp92 = _tmp44*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp92 += _tmp45*_P1_3_4_4
-    _tmp93 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp94 = a*_DetInv_4
-    _tmp95 = _Adj01_4*_tmp94
+    _tmp73 = 16*_tmp2
+    _tmp74 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp73 - 256*_tmp8
+    _tmp75 = 128*_tmp11
+    _DetInv_4 = _inverse(-_tmp74, 64*_tmp10 + _tmp75 - 4*_tmp1 - 4*_tmp14)
+    del _tmp74, _tmp75
+    _tmp76 = 4*_tmp15
+    _tmp77 = k2 + _tmp76
+    del _tmp76
+    _Adj00_4 = -_tmp73 + _tmp77
+    _Adj01_4 = _tmp77
+    del _tmp77
+    _Adj20_4 = -_tmp73
+    _tmp78 = 4*_tmp34
+    _tmp78 += -_tmp73
+    del _tmp73
+    _Adj21_4 = -k1 - _tmp78
+    del _tmp78
+    _tmp79 = a*_DetInv_4
+    _tmp80 = _tmp79*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp95
-    _Y0_4_4 += _tmp92*_tmp93
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp94
-    del _Adj21_4, _tmp94
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _tmp81 = b*_DetInv_4
+    del _DetInv_4
+    _tmp82 = -_Adj00_4*_tmp81
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp82
+    _Y0_4_4 += _P1_3_4_4*_tmp80
+    _tmp83 = _tmp79*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp79
+    _tmp84 = (-_Adj20_4)*_tmp81
+    del _Adj20_4, _tmp81
+    _Y2_4_4 = _P0_2_4_4*_tmp84
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp83
     del _P1_3_4_4
-    _Y2_4_4 += _tmp92*_tmp96
-    del _tmp92
-    _tmp98 = 2*_Y0_2_0
+    _tmp85 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp99 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp98
-    _P0_2_5_1 += _Y0_4_0*_tmp31
-    _P0_2_5_1 += _Y0_4_2*_tmp59
-    _P0_2_5_1 += _tmp42*_tmp72
-    _P0_2_5_1 += _tmp73*_tmp99
-    _P0_2_5_3 = _Y0_3_1*_tmp42
-    _P0_2_5_3 += _Y0_3_3*_tmp98
-    _P0_2_5_3 += _Y0_4_2*_tmp31
-    _P0_2_5_3 += _Y0_4_4*_tmp59
-    _tmp100 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp43
-    _P1_2_5_1 += _Y2_4_2*_tmp33
-    _P1_2_5_1 += _tmp100*_tmp75
-    _P1_2_5_1 += _tmp74*_tmp76
-    _P1_2_5_3 = _Y2_3_1*_tmp76
-    _P1_2_5_3 += _Y2_4_2*_tmp43
-    _P1_2_5_3 += _Y2_4_4*_tmp33
+    _tmp86 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp85
+    _P0_2_5_1 += _Y0_4_0*_tmp28
+    _P0_2_5_1 += _Y0_4_2*_tmp52
+    _P0_2_5_1 += _tmp37*_tmp62
+    _P0_2_5_1 += _tmp63*_tmp86
+    _P0_2_5_3 = _Y0_3_1*_tmp37
+    _P0_2_5_3 += _Y0_3_3*_tmp85
+    _P0_2_5_3 += _Y0_4_2*_tmp28
+    _P0_2_5_3 += _Y0_4_4*_tmp52
+    _tmp87 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp38
+    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_1 += _tmp64*_tmp66
+    _P1_2_5_1 += _tmp65*_tmp87
+    _P1_2_5_3 = _Y2_3_1*_tmp66
+    _P1_2_5_3 += _Y2_4_2*_tmp38
+    _P1_2_5_3 += _Y2_4_4*_tmp30
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_2_2*_tmp64
+    _P1_3_5_1 += _P1_2_3_3*_tmp65
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp32
-    _P1_3_5_1 += _Y2_2_2*_tmp77
-    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_1 += _P1_2_4_2*_tmp29
+    _P1_3_5_1 += _Y2_2_2*_tmp67
+    _P1_3_5_1 += _Y2_3_3*_tmp68
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp32
-    _tmp101 = _tmp44*_P0_2_5_1
+    _P1_3_5_3 += _P1_2_4_4*_tmp29
+    _Y0_5_1 = _P0_2_5_1*_tmp42
+    _Y0_5_1 += _P1_3_5_1*_tmp40
+    _Y0_5_3 = _P0_2_5_3*_tmp51
+    _Y0_5_3 += _P1_3_5_3*_tmp49
+    _tmp88 = 2*_tmp63
+    del _tmp63
+    _P0_2_6_2 = _Y0_3_1**2
+    _P0_2_6_2 += _Y0_4_0*_tmp37
+    _P0_2_6_2 += _Y0_4_2*_tmp85
+    _P0_2_6_2 += _Y0_4_4*_tmp88
+    _P0_2_6_2 += _Y0_5_1*_tmp28
+    _P0_2_6_2 += _Y0_5_3*_tmp52
+    _P0_2_6_2 += _tmp62*_tmp86
+    _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
+    _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
+    _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
+    _P1_3_6_2 += _P1_2_3_3*_tmp64
+    _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
+    _P1_3_6_2 += _P1_2_4_4*_tmp65
+    _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
+    _P1_3_6_2 += _P1_2_5_3*_tmp29
+    _P1_3_6_2 += _Y2_3_3*_tmp67
+    _P1_3_6_2 += _Y2_4_4*_tmp68
+    _Y0_6_2 = _P0_2_6_2*_tmp25
+    _Y0_6_2 += _P1_3_6_2*_tmp54
+    _Y1_6_2 = _P0_2_6_2*_tmp26
+    _Y1_6_2 += _P1_3_6_2*_tmp55
+    _c[0 * order + 5] = _Y0_6_2
+    _c[1 * order + 5] = _Y1_6_2
+    if order < 8:
+        return _c
+    # order 8. Ops: 430
+    _P0_2_5_5 = _Y0_3_3*_tmp37
+    _P0_2_5_5 += _Y0_4_4*_tmp28
+    _P1_2_5_5 = _Y2_3_3*_tmp66
+    _P1_2_5_5 += _Y2_4_4*_tmp38
+    _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
+    _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
+    _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
+    _Y2_5_1 = _P0_2_5_1*_tmp58
+    del _P0_2_5_1, _tmp58
+    _Y2_5_1 += _P1_3_5_1*_tmp57
+    del _P1_3_5_1, _tmp57
+    _Y2_5_3 = _P0_2_5_3*_tmp61
+    del _P0_2_5_3, _tmp61
+    _Y2_5_3 += _P1_3_5_3*_tmp60
+    del _P1_3_5_3, _tmp60
+    _tmp89 = 25*_tmp2
+    del _tmp2
+    _tmp90 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp89 - 625*_tmp8
+    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
+    _tmp91 = 250*_tmp11
+    del _tmp11
+    _DetInv_5 = _inverse(-_tmp90, 125*_tmp10 + _tmp91 - 5*_tmp1 - 5*_tmp14)
+    del _tmp1, _tmp10, _tmp14, _tmp90, _tmp91
+    _tmp92 = 5*_tmp15
+    del _tmp15
+    _tmp93 = k2 + _tmp92
+    del _tmp92
+    _Adj00_5 = -_tmp89 + _tmp93
+    _Adj01_5 = _tmp93
+    del _tmp93
+    _Adj20_5 = -_tmp89
+    _tmp94 = 5*_tmp34
+    del _tmp34
+    _tmp94 += -_tmp89
+    del _tmp89
+    _Adj21_5 = -k1 - _tmp94
+    del _tmp94
+    _tmp95 = a*_DetInv_5
+    _tmp96 = _tmp95*(_Adj01_5 - _Adj00_5)
+    del _Adj01_5
+    _tmp97 = b*_DetInv_5
+    del _DetInv_5
+    _tmp98 = -_Adj00_5*_tmp97
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp98
+    del _tmp98
+    _Y0_5_5 += _P1_3_5_5*_tmp96
+    del _tmp96
+    _tmp99 = _tmp95*(-_Adj20_5 + _Adj21_5)
+    del _Adj21_5, _tmp95
+    _tmp100 = (-_Adj20_5)*_tmp97
+    del _Adj20_5, _tmp97
+    _Y2_5_5 = _P0_2_5_5*_tmp100
+    del _P0_2_5_5, _tmp100
+    _Y2_5_5 += _P1_3_5_5*_tmp99
+    del _P1_3_5_5, _tmp99
+    _tmp101 = np.conjugate(_Y0_5_1)
+    _tmp102 = np.conjugate(_Y0_4_2)
+    _tmp103 = 2*_Y0_3_1
+    _tmp104 = np.conjugate(_Y0_3_3)
+    del _Y0_3_3
+    _P0_2_6_0 = _Y0_4_0*_tmp85
+    _P0_2_6_0 += _Y0_4_2*_tmp88
+    _P0_2_6_0 += _Y0_5_1*_tmp52
+    _P0_2_6_0 += _tmp101*_tmp28
+    _P0_2_6_0 += _tmp102*_tmp37
+    _P0_2_6_0 += _tmp103*_tmp62
+    _P0_2_6_0 += _tmp104*_tmp86
+    _P0_2_6_4 = _Y0_3_1*_tmp86
+    del _Y0_3_1
+    _P0_2_6_4 += _Y0_4_2*_tmp37
+    _P0_2_6_4 += _Y0_4_4*_tmp85
+    _P0_2_6_4 += _Y0_5_3*_tmp28
+    _P0_2_6_4 += _Y0_5_5*_tmp52
+    _tmp105 = np.conjugate(_Y2_5_1)
+    _tmp106 = np.conjugate(_Y2_4_2)
+    _tmp107 = 2*_Y2_3_1
+    _tmp108 = np.conjugate(_Y2_3_3)
+    _tmp109 = 2*_tmp65
+    _P1_2_6_0 = _Y2_4_2*_tmp109
+    _P1_2_6_0 += _Y2_5_1*_tmp30
+    _P1_2_6_0 += _tmp105*_tmp38
+    _P1_2_6_0 += _tmp106*_tmp66
+    _P1_2_6_0 += _tmp107*_tmp64
+    _P1_2_6_0 += _tmp108*_tmp87
+    _P1_2_6_2 = _Y2_3_1**2
+    _P1_2_6_2 += _Y2_4_0*_tmp66
+    _P1_2_6_2 += _Y2_4_4*_tmp109
+    _P1_2_6_2 += _Y2_5_1*_tmp38
+    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_2 += _tmp64*_tmp87
+    _P1_2_6_4 = _Y2_3_1*_tmp87
+    _P1_2_6_4 += _Y2_4_2*_tmp66
+    _P1_2_6_4 += _Y2_5_3*_tmp38
+    _P1_2_6_4 += _Y2_5_5*_tmp30
+    _tmp110 = np.conjugate(_P1_2_5_1)
+    _tmp111 = np.conjugate(_P1_2_4_2)
+    _tmp112 = np.conjugate(_P1_2_3_3)
+    _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
+    _P1_3_6_0 += _P1_2_2_2*_tmp106
+    _P1_3_6_0 += _P1_2_3_1*_tmp64
+    _P1_3_6_0 += _P1_2_3_3*_tmp108
+    _P1_3_6_0 += _P1_2_4_2*_tmp65
+    _P1_3_6_0 += _P1_2_5_1*_tmp29
+    _P1_3_6_0 += _Y2_1_1*_tmp110
+    _P1_3_6_0 += _Y2_2_2*_tmp111
+    _P1_3_6_0 += _Y2_3_1*_tmp67
+    _P1_3_6_0 += _Y2_3_3*_tmp112
+    _P1_3_6_0 += _Y2_4_2*_tmp68
+    _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
+    _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
+    _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
+    _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
+    _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
+    _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
+    _P1_3_6_4 += _P1_2_5_5*_tmp29
+    _tmp113 = _tmp31*_P0_2_6_0
+    del _P0_2_6_0, _tmp31
+    _Y0_6_0 = _tmp113
+    del _tmp113
+    _Y2_6_0 = _tmp71*_P1_3_6_0
+    del _P1_3_6_0, _tmp71
+    _Y2_6_2 = _P0_2_6_2*_tmp36
+    del _P0_2_6_2, _tmp36
+    _Y2_6_2 += _P1_3_6_2*_tmp72
+    del _P1_3_6_2, _tmp72
+    _Y0_6_4 = _P0_2_6_4*_tmp82
+    del _tmp82
+    _Y0_6_4 += _P1_3_6_4*_tmp80
+    del _tmp80
+    _Y2_6_4 = _P0_2_6_4*_tmp84
+    del _P0_2_6_4, _tmp84
+    _Y2_6_4 += _P1_3_6_4*_tmp83
+    del _P1_3_6_4, _tmp83
+    _tmp114 = 2*_tmp62
+    del _tmp62
+    _tmp115 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp103
+    _P0_2_7_1 += _Y0_4_2*_tmp114
+    _P0_2_7_1 += _Y0_5_1*_tmp85
+    _P0_2_7_1 += _Y0_5_3*_tmp88
+    _P0_2_7_1 += _Y0_6_0*_tmp28
+    _P0_2_7_1 += _Y0_6_2*_tmp52
+    _P0_2_7_1 += _tmp101*_tmp37
+    _P0_2_7_1 += _tmp102*_tmp86
+    _P0_2_7_1 += _tmp104*_tmp115
+    _P0_2_7_3 = _Y0_4_0*_tmp86
+    _P0_2_7_3 += _Y0_4_2*_tmp103
+    _P0_2_7_3 += _Y0_4_4*_tmp114
+    del _Y0_4_4
+    _P0_2_7_3 += _Y0_5_1*_tmp37
+    _P0_2_7_3 += _Y0_5_3*_tmp85
+    _P0_2_7_3 += _Y0_5_5*_tmp88
+    _P0_2_7_3 += _Y0_6_2*_tmp28
+    _P0_2_7_3 += _Y0_6_4*_tmp52
+    _tmp116 = 2*_tmp64
+    _tmp117 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp107
+    _P1_2_7_1 += _Y2_4_2*_tmp116
+    _P1_2_7_1 += _Y2_5_3*_tmp109
+    _P1_2_7_1 += _Y2_6_0*_tmp38
+    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_1 += _tmp105*_tmp66
+    _P1_2_7_1 += _tmp106*_tmp87
+    _P1_2_7_1 += _tmp108*_tmp117
+    del _tmp117
+    _P1_2_7_3 = _Y2_4_0*_tmp87
+    del _tmp87
+    _P1_2_7_3 += _Y2_4_2*_tmp107
+    del _tmp107
+    _P1_2_7_3 += _Y2_4_4*_tmp116
+    del _tmp116
+    _P1_2_7_3 += _Y2_5_1*_tmp66
+    del _tmp66
+    _P1_2_7_3 += _Y2_5_5*_tmp109
+    del _tmp109
+    _P1_2_7_3 += _Y2_6_2*_tmp38
+    del _tmp38
+    _P1_2_7_3 += _Y2_6_4*_tmp30
+    del _tmp30
+    _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp105
+    _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
+    _P1_3_7_1 += _P1_2_3_3*_tmp106
+    _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp64
+    _P1_3_7_1 += _P1_2_4_4*_tmp108
+    _P1_3_7_1 += _P1_2_5_3*_tmp65
+    _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
+    _P1_3_7_1 += _P1_2_6_2*_tmp29
+    _P1_3_7_1 += _Y2_2_2*_tmp110
+    _P1_3_7_1 += _Y2_3_3*_tmp111
+    _P1_3_7_1 += _Y2_4_2*_tmp67
+    _P1_3_7_1 += _Y2_4_4*_tmp112
+    _P1_3_7_1 += _Y2_5_3*_tmp68
+    _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
+    _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
+    _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
+    _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
+    _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
+    _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
+    _P1_3_7_3 += _P1_2_4_4*_tmp64
+    _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
+    _P1_3_7_3 += _P1_2_5_5*_tmp65
+    _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
+    del _P1_2_6_2
+    _P1_3_7_3 += _P1_2_6_4*_tmp29
+    _P1_3_7_3 += _Y2_4_4*_tmp67
+    _P1_3_7_3 += _Y2_5_5*_tmp68
+    _Y0_7_1 = _P0_2_7_1*_tmp42
+    del _P0_2_7_1, _tmp42
+    _Y0_7_1 += _P1_3_7_1*_tmp40
+    del _P1_3_7_1, _tmp40
+    _Y0_7_3 = _P0_2_7_3*_tmp51
+    del _P0_2_7_3, _tmp51
+    _Y0_7_3 += _P1_3_7_3*_tmp49
+    del _P1_3_7_3, _tmp49
+    _tmp118 = 2*_Y0_4_2
+    _tmp119 = 2*_tmp104
+    del _tmp104
+    _P0_2_8_2 = _Y0_4_0*_tmp118
+    del _Y0_4_0, _tmp118
+    _P0_2_8_2 += _Y0_5_1*_tmp103
+    del _Y0_5_1, _tmp103
+    _P0_2_8_2 += _Y0_5_3*_tmp114
+    del _Y0_5_3, _tmp114
+    _P0_2_8_2 += _Y0_5_5*_tmp119
+    del _Y0_5_5, _tmp119
+    _P0_2_8_2 += _Y0_6_0*_tmp37
+    del _Y0_6_0, _tmp37
+    _P0_2_8_2 += _Y0_6_2*_tmp85
+    del _tmp85
+    _P0_2_8_2 += _Y0_6_4*_tmp88
+    del _Y0_6_4, _tmp88
+    _P0_2_8_2 += _Y0_7_1*_tmp28
+    del _Y0_7_1, _tmp28
+    _P0_2_8_2 += _Y0_7_3*_tmp52
+    del _Y0_7_3, _tmp52
+    _P0_2_8_2 += _tmp101*_tmp86
+    del _tmp101, _tmp86
+    _P0_2_8_2 += _tmp102*_tmp115
+    del _tmp102, _tmp115
+    _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
+    del _P1_2_2_0, _Y2_6_2
+    _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
+    del _P1_2_2_2, _Y2_6_0
+    _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
+    del _P1_2_3_1, _Y2_5_1
+    _P1_3_8_2 += _P1_2_3_3*_tmp105
+    del _P1_2_3_3, _tmp105
+    _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
+    del _P1_2_4_0, _Y2_4_2
+    _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
+    del _P1_2_4_2, _Y2_4_0
+    _P1_3_8_2 += _P1_2_4_4*_tmp106
+    del _P1_2_4_4, _tmp106
+    _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
+    del _P1_2_5_1, _Y2_3_1
+    _P1_3_8_2 += _P1_2_5_3*_tmp64
+    del _P1_2_5_3, _tmp64
+    _P1_3_8_2 += _P1_2_5_5*_tmp108
+    del _P1_2_5_5, _tmp108
+    _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
+    del _P1_2_6_0, _Y2_2_2
+    _P1_3_8_2 += _P1_2_6_4*_tmp65
+    del _P1_2_6_4, _tmp65
+    _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
+    del _P1_2_7_1, _Y2_1_1
+    _P1_3_8_2 += _P1_2_7_3*_tmp29
+    del _P1_2_7_3, _tmp29
+    _P1_3_8_2 += _Y2_3_3*_tmp110
+    del _Y2_3_3, _tmp110
+    _P1_3_8_2 += _Y2_4_4*_tmp111
+    del _Y2_4_4, _tmp111
+    _P1_3_8_2 += _Y2_5_3*_tmp67
+    del _Y2_5_3, _tmp67
+    _P1_3_8_2 += _Y2_5_5*_tmp112
+    del _Y2_5_5, _tmp112
+    _P1_3_8_2 += _Y2_6_4*_tmp68
+    del _Y2_6_4, _tmp68
+    _Y0_8_2 = _P0_2_8_2*_tmp25
+    del _tmp25
+    _Y0_8_2 += _P1_3_8_2*_tmp54
+    del _tmp54
+    _Y1_8_2 = _P0_2_8_2*_tmp26
+    del _P0_2_8_2, _tmp26
+    _Y1_8_2 += _P1_3_8_2*_tmp55
+    del _P1_3_8_2, _tmp55
+    _c[0 * order + 7] = _Y0_8_2
+    _c[1 * order + 7] = _Y1_8_2
+    return _c
+
+
+def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
+    """c_i(3) of every output, truncated at ``order``, as a list; nonzero orders (3, 5, 7, 9)."""
+    if order < 3:
+        return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
+    # order 3. Ops: 181
+    _tmp0 = Omega*c2
+    _tmp1 = _tmp0*k1
+    _tmp2 = Omega**2
+    _tmp3 = _tmp2*k1
+    _tmp4 = -k1*k2
+    _tmp5 = _tmp2*k2
+    _tmp6 = c1*c2
+    _tmp7 = Omega*_tmp2
+    _tmp8 = Omega*_tmp7
+    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
+    _tmp10 = _tmp7*c1
+    _tmp11 = _tmp7*c2
+    del _tmp7
+    _tmp12 = 2*_tmp11
+    _tmp13 = Omega*c1
+    _tmp14 = _tmp13*k2
+    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
+    del _tmp12, _tmp9
+    _tmp15 = _tmp0*1.0j
+    del _tmp0
+    _tmp16 = k2 + _tmp15
+    _tmp17 = -_tmp2 + _tmp16
+    _Adj00_1 = _tmp17
+    del _tmp17
+    _Adj20_1 = -_tmp2
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
+    _P0_2_2_2 = _Y0_1_1**2
+    _P1_2_2_2 = _Y2_1_1**2
+    _tmp19 = 4*_tmp2
+    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
+    _tmp21 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
+    del _tmp20, _tmp21
+    _tmp22 = 2*_tmp15
+    _tmp23 = k2 + _tmp22
+    del _tmp22
+    _Adj00_2 = -_tmp19 + _tmp23
+    _tmp24 = b*_DetInv_2
+    _tmp25 = -_Adj00_2*_tmp24
+    _Y0_2_2 = _P0_2_2_2*_tmp25
+    _tmp26 = 2*_Y0_1_1
+    _P0_2_3_3 = _Y0_2_2*_tmp26
+    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
+    _tmp27 = 9*_tmp2
+    _tmp28 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp27*_tmp6 - 81*_tmp8
+    _tmp29 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp28, 27*_tmp10 + _tmp29 - 3*_tmp1 - 3*_tmp14)
+    del _tmp28, _tmp29
+    _tmp30 = 3*_tmp15
+    _tmp31 = k2 + _tmp30
+    _Adj00_3 = -_tmp27 + _tmp31
+    _Adj01_3 = _tmp31
+    _Adj10_3 = _tmp31
+    del _tmp31
+    _tmp32 = k1 + k2
+    _tmp33 = _tmp13*1.0j
+    del _tmp13
+    _tmp34 = 3*_tmp33
+    _tmp34 += -_tmp27
+    _Adj11_3 = _tmp32 + _tmp30 + _tmp34
+    del _tmp30, _tmp32
+    _tmp35 = a*_DetInv_3
+    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
+    del _Adj01_3
+    _tmp37 = b*_DetInv_3
+    del _DetInv_3
+    _tmp38 = -_Adj00_3*_tmp37
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp36
+    _tmp39 = _tmp35*(_Adj11_3 - _Adj10_3)
+    del _Adj11_3
+    _tmp40 = -_Adj10_3*_tmp37
+    del _Adj10_3
+    _Y1_3_3 = _P0_2_3_3*_tmp40
+    _Y1_3_3 += _P1_3_3_3*_tmp39
+    _acc0 = _Y0_3_3
+    _acc1 = _Y1_3_3
+    if order < 5:
+        return [_acc0, _acc1]
+    # order 5. Ops: 202
+    _Adj01_1 = _tmp16
+    del _tmp16
+    _tmp41 = k1 + _tmp33
+    _Adj21_1 = _tmp2 - _tmp41
+    del _tmp41
+    _tmp42 = np.conjugate(_Y0_1_1)
+    del _Y0_1_1
+    _P0_2_2_0 = _tmp26*_tmp42
+    _tmp43 = np.conjugate(_Y2_1_1)
+    _tmp44 = 2*_tmp43
+    _P1_2_2_0 = _Y2_1_1*_tmp44
+    _DetInv_0 = 1/k1/k2
+    _tmp45 = -_DetInv_0*b*k2
+    _tmp46 = _tmp45*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp46
+    del _tmp46
+    _Adj01_2 = _tmp23
+    del _tmp23
+    _Adj20_2 = -_tmp19
+    _tmp47 = (-_Adj20_2)*_tmp24
+    del _tmp24
+    _Y2_2_2 = _P0_2_2_2*_tmp47
+    del _P0_2_2_2
+    _tmp48 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp26
+    _P0_2_3_1 += _tmp42*_tmp48
+    _P1_2_3_1 = _Y2_2_2*_tmp44
+    _tmp49 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp49
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp43
+    _tmp50 = a*_DetInv_1
+    _tmp51 = _tmp50*(_Adj01_1 - _Adj00_1)
+    del _Adj01_1
+    _tmp52 = b*_DetInv_1
+    del _DetInv_1
+    _tmp53 = -_Adj00_1*_tmp52
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp53
+    _Y0_3_1 += _P1_3_3_1*_tmp51
+    _tmp54 = _tmp50*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp50
+    _tmp55 = (-_Adj20_1)*_tmp52
+    del _Adj20_1, _tmp52
+    _Y2_3_1 = _P0_2_3_1*_tmp55
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp54
+    del _P1_3_3_1
+    _Adj20_3 = -_tmp27
+    del _tmp27
+    _Adj21_3 = -k1 - _tmp34
+    del _tmp34
+    _tmp56 = _tmp35*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp35
+    _tmp57 = (-_Adj20_3)*_tmp37
+    del _Adj20_3, _tmp37
+    _Y2_3_3 = _P0_2_3_3*_tmp57
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp56
+    del _P1_3_3_3
+    _tmp58 = 2*_tmp42
+    del _tmp42
+    _P0_2_4_2 = _Y0_2_0*_tmp48
+    _P0_2_4_2 += _Y0_3_1*_tmp26
+    _P0_2_4_2 += _Y0_3_3*_tmp58
+    _P0_2_4_4 = _Y0_2_2**2
+    _P0_2_4_4 += _Y0_3_3*_tmp26
+    _P1_2_4_2 = _Y2_3_1*_tmp49
+    _P1_2_4_2 += _Y2_3_3*_tmp44
+    _P1_2_4_4 = _Y2_2_2**2
+    _P1_2_4_4 += _Y2_3_3*_tmp49
+    _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
+    _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
+    _P1_3_4_2 += _P1_2_3_3*_tmp43
+    _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
+    _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
+    _tmp59 = a*_DetInv_2
+    del _DetInv_2
+    _tmp60 = _tmp59*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp25
+    _Y0_4_2 += _P1_3_4_2*_tmp60
+    _tmp61 = 16*_tmp2
+    _tmp62 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp61 - 256*_tmp8
+    _tmp63 = 128*_tmp11
+    _DetInv_4 = _inverse(-_tmp62, 64*_tmp10 + _tmp63 - 4*_tmp1 - 4*_tmp14)
+    del _tmp62, _tmp63
+    _tmp64 = 4*_tmp15
+    _tmp65 = k2 + _tmp64
+    del _tmp64
+    _Adj00_4 = -_tmp61 + _tmp65
+    _Adj01_4 = _tmp65
+    del _tmp65
+    _tmp66 = a*_DetInv_4
+    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    del _Adj01_4
+    _tmp68 = b*_DetInv_4
+    del _DetInv_4
+    _tmp69 = -_Adj00_4*_tmp68
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp69
+    _Y0_4_4 += _P1_3_4_4*_tmp67
+    _tmp70 = 2*_Y0_2_0
+    _P0_2_5_3 = _Y0_3_1*_tmp48
+    _P0_2_5_3 += _Y0_3_3*_tmp70
+    _P0_2_5_3 += _Y0_4_2*_tmp26
+    _P0_2_5_3 += _Y0_4_4*_tmp58
+    _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
+    _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
+    _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
+    _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
+    _P1_3_5_3 += _P1_2_4_4*_tmp43
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp36
+    _Y1_5_3 = _P0_2_5_3*_tmp40
+    _Y1_5_3 += _P1_3_5_3*_tmp39
+    _acc0 = _acc0 + _Y0_5_3
+    _acc1 = _acc1 + _Y1_5_3
+    if order < 7:
+        return [_acc0, _acc1]
+    # order 7. Ops: 358
+    _tmp71 = 2*_tmp33
+    _tmp71 += -_tmp19
+    del _tmp19
+    _Adj21_2 = -k1 - _tmp71
+    del _tmp71
+    _tmp72 = np.conjugate(_Y0_3_1)
+    _tmp73 = np.conjugate(_Y0_2_2)
+    del _Y0_2_2
+    _P0_2_4_0 = _Y0_2_0**2
+    del _Y0_2_0
+    _P0_2_4_0 += _Y0_3_1*_tmp58
+    _P0_2_4_0 += _tmp26*_tmp72
+    _P0_2_4_0 += _tmp48*_tmp73
+    _tmp74 = np.conjugate(_Y2_3_1)
+    _tmp75 = np.conjugate(_Y2_2_2)
+    _tmp76 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp44
+    _P1_2_4_0 += _tmp49*_tmp74
+    _P1_2_4_0 += _tmp75*_tmp76
+    _tmp77 = np.conjugate(_P1_2_3_1)
+    _tmp78 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp75
+    _P1_3_4_0 += _P1_2_3_1*_tmp43
+    _P1_3_4_0 += _Y2_1_1*_tmp77
+    _P1_3_4_0 += _Y2_2_2*_tmp78
+    _tmp79 = _tmp45*_P0_2_4_0
+    del _P0_2_4_0
+    _Y0_4_0 = _tmp79
+    del _tmp79
+    _tmp80 = _DetInv_0*a
+    del _DetInv_0
+    _tmp81 = -_tmp80*k1
+    del _tmp80
+    _Y2_4_0 = _tmp81*_P1_3_4_0
+    del _P1_3_4_0
+    _tmp82 = _tmp59*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp59
+    _Y2_4_2 = _P0_2_4_2*_tmp47
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp82
+    del _P1_3_4_2
+    _Adj20_4 = -_tmp61
+    _tmp83 = 4*_tmp33
+    _tmp83 += -_tmp61
+    del _tmp61
+    _Adj21_4 = -k1 - _tmp83
+    del _tmp83
+    _tmp84 = _tmp66*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp66
+    _tmp85 = (-_Adj20_4)*_tmp68
+    del _Adj20_4, _tmp68
+    _Y2_4_4 = _P0_2_4_4*_tmp85
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp84
+    del _P1_3_4_4
+    _tmp86 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp70
+    _P0_2_5_1 += _Y0_4_0*_tmp26
+    _P0_2_5_1 += _Y0_4_2*_tmp58
+    _P0_2_5_1 += _tmp48*_tmp72
+    _P0_2_5_1 += _tmp73*_tmp86
+    _P0_2_5_5 = _Y0_3_3*_tmp48
+    _P0_2_5_5 += _Y0_4_4*_tmp26
+    _tmp87 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp49
+    _P1_2_5_1 += _Y2_4_2*_tmp44
+    _P1_2_5_1 += _tmp74*_tmp76
+    _P1_2_5_1 += _tmp75*_tmp87
+    _P1_2_5_3 = _Y2_3_1*_tmp76
+    _P1_2_5_3 += _Y2_4_2*_tmp49
+    _P1_2_5_3 += _Y2_4_4*_tmp44
+    _P1_2_5_5 = _Y2_3_3*_tmp76
+    _P1_2_5_5 += _Y2_4_4*_tmp49
+    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
+    _P1_3_5_1 += _P1_2_2_2*_tmp74
+    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
+    _P1_3_5_1 += _P1_2_4_2*_tmp43
+    _P1_3_5_1 += _Y2_2_2*_tmp77
+    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
+    _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
+    _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
+    _Y0_5_1 = _P0_2_5_1*_tmp53
+    _Y0_5_1 += _P1_3_5_1*_tmp51
+    _Y2_5_1 = _P0_2_5_1*_tmp55
     del _P0_2_5_1
-    _tmp101 += _tmp45*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp49
-    _Y0_5_1 += _tmp101*_tmp47
-    _tmp102 = _tmp44*_P0_2_5_3
+    _Y2_5_1 += _P1_3_5_1*_tmp54
+    del _P1_3_5_1
+    _Y2_5_3 = _P0_2_5_3*_tmp57
     del _P0_2_5_3
-    _tmp102 += _tmp45*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp58
-    _Y0_5_3 += _tmp102*_tmp56
-    _tmp103 = 2*_tmp73
+    _Y2_5_3 += _P1_3_5_3*_tmp56
+    del _P1_3_5_3
+    _tmp88 = 25*_tmp2
+    _tmp89 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp88 - 625*_tmp8
+    _tmp90 = 250*_tmp11
+    _DetInv_5 = _inverse(-_tmp89, 125*_tmp10 + _tmp90 - 5*_tmp1 - 5*_tmp14)
+    del _tmp89, _tmp90
+    _tmp91 = 5*_tmp15
+    _tmp92 = k2 + _tmp91
+    del _tmp91
+    _Adj00_5 = -_tmp88 + _tmp92
+    _Adj01_5 = _tmp92
+    del _tmp92
+    _Adj20_5 = -_tmp88
+    _tmp93 = 5*_tmp33
+    _tmp93 += -_tmp88
+    del _tmp88
+    _Adj21_5 = -k1 - _tmp93
+    del _tmp93
+    _tmp94 = a*_DetInv_5
+    _tmp95 = _tmp94*(_Adj01_5 - _Adj00_5)
+    del _Adj01_5
+    _tmp96 = b*_DetInv_5
+    del _DetInv_5
+    _tmp97 = -_Adj00_5*_tmp96
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp97
+    _Y0_5_5 += _P1_3_5_5*_tmp95
+    _tmp98 = _tmp94*(-_Adj20_5 + _Adj21_5)
+    del _Adj21_5, _tmp94
+    _tmp99 = (-_Adj20_5)*_tmp96
+    del _Adj20_5, _tmp96
+    _Y2_5_5 = _P0_2_5_5*_tmp99
+    del _P0_2_5_5
+    _Y2_5_5 += _P1_3_5_5*_tmp98
+    del _P1_3_5_5
+    _tmp100 = 2*_tmp73
     del _tmp73
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp42
-    _P0_2_6_2 += _Y0_4_2*_tmp98
-    _P0_2_6_2 += _Y0_4_4*_tmp103
-    _P0_2_6_2 += _Y0_5_1*_tmp31
-    _P0_2_6_2 += _Y0_5_3*_tmp59
-    _P0_2_6_2 += _tmp72*_tmp99
+    _P0_2_6_2 += _Y0_4_0*_tmp48
+    _P0_2_6_2 += _Y0_4_2*_tmp70
+    _P0_2_6_2 += _Y0_4_4*_tmp100
+    _P0_2_6_2 += _Y0_5_1*_tmp26
+    _P0_2_6_2 += _Y0_5_3*_tmp58
+    _P0_2_6_2 += _tmp72*_tmp86
+    _P0_2_6_4 = _Y0_3_1*_tmp86
+    _P0_2_6_4 += _Y0_4_2*_tmp48
+    _P0_2_6_4 += _Y0_4_4*_tmp70
+    _P0_2_6_4 += _Y0_5_3*_tmp26
+    _P0_2_6_4 += _Y0_5_5*_tmp58
+    _tmp101 = 2*_tmp75
+    _P1_2_6_2 = _Y2_3_1**2
+    _P1_2_6_2 += _Y2_4_0*_tmp76
+    _P1_2_6_2 += _Y2_4_4*_tmp101
+    _P1_2_6_2 += _Y2_5_1*_tmp49
+    _P1_2_6_2 += _Y2_5_3*_tmp44
+    _P1_2_6_2 += _tmp74*_tmp87
+    _P1_2_6_4 = _Y2_3_1*_tmp87
+    _P1_2_6_4 += _Y2_4_2*_tmp76
+    _P1_2_6_4 += _Y2_5_3*_tmp49
+    _P1_2_6_4 += _Y2_5_5*_tmp44
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
@@ -4377,222 +4771,31 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
     _P1_3_6_2 += _P1_2_4_4*_tmp75
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp32
+    _P1_3_6_2 += _P1_2_5_3*_tmp43
     _P1_3_6_2 += _Y2_3_3*_tmp77
     _P1_3_6_2 += _Y2_4_4*_tmp78
-    _tmp104 = _tmp44*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp104 += _tmp45*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp63
-    _Y0_6_2 += _tmp104*_tmp61
-    _Y1_6_2 = _P1_3_6_2*_tmp65
-    _Y1_6_2 += _tmp104*_tmp64
-    _c[0 * order + 5] = _Y0_6_2
-    _c[1 * order + 5] = _Y1_6_2
-    if order < 8:
-        return _c
-    # order 8. Ops: 449
-    _P0_2_5_5 = _Y0_3_3*_tmp42
-    _P0_2_5_5 += _Y0_4_4*_tmp31
-    _P1_2_5_5 = _Y2_3_3*_tmp76
-    _P1_2_5_5 += _Y2_4_4*_tmp43
-    _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
-    _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
-    _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P1_3_5_1*_tmp68
-    del _P1_3_5_1, _tmp68
-    _Y2_5_1 += _tmp101*_tmp67
-    del _tmp101, _tmp67
-    _Y2_5_3 = _P1_3_5_3*_tmp71
-    del _P1_3_5_3, _tmp71
-    _Y2_5_3 += _tmp102*_tmp70
-    del _tmp102, _tmp70
-    _tmp105 = 25*_tmp2
-    del _tmp2
-    _tmp106 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp105*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp107 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp106, 125*_tmp10 + _tmp107 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp106, _tmp107, _tmp14
-    _tmp108 = 5*_tmp15
-    del _tmp15
-    _tmp109 = k2 + _tmp108
-    del _tmp108
-    _Adj00_5 = -_tmp105 + _tmp109
-    _Adj01_5 = _tmp109
-    del _tmp109
-    _Adj20_5 = -_tmp105
-    _tmp110 = 5*_tmp38
-    del _tmp38
-    _tmp110 += -_tmp105
-    del _tmp105
-    _Adj21_5 = -k1 - _tmp110
-    del _tmp110
-    _tmp111 = _tmp44*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp111 += _tmp45*_P1_3_5_5
-    _tmp112 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp113 = a*_DetInv_5
-    _tmp114 = _Adj01_5*_tmp113
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp114
-    del _tmp114
-    _Y0_5_5 += _tmp111*_tmp112
-    del _tmp112
-    _tmp115 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp116 = _Adj21_5*_tmp113
-    del _Adj21_5, _tmp113
-    _Y2_5_5 = _P1_3_5_5*_tmp116
-    del _P1_3_5_5, _tmp116
-    _Y2_5_5 += _tmp111*_tmp115
-    del _tmp111, _tmp115
-    _tmp117 = np.conjugate(_Y0_5_1)
-    _tmp118 = np.conjugate(_Y0_4_2)
-    _tmp119 = 2*_Y0_3_1
-    _tmp120 = np.conjugate(_Y0_3_3)
-    del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp98
-    _P0_2_6_0 += _Y0_4_2*_tmp103
-    _P0_2_6_0 += _Y0_5_1*_tmp59
-    _P0_2_6_0 += _tmp117*_tmp31
-    _P0_2_6_0 += _tmp118*_tmp42
-    _P0_2_6_0 += _tmp119*_tmp72
-    _P0_2_6_0 += _tmp120*_tmp99
-    _P0_2_6_4 = _Y0_3_1*_tmp99
-    del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp42
-    _P0_2_6_4 += _Y0_4_4*_tmp98
-    _P0_2_6_4 += _Y0_5_3*_tmp31
-    _P0_2_6_4 += _Y0_5_5*_tmp59
-    _tmp121 = np.conjugate(_Y2_5_1)
-    _tmp122 = np.conjugate(_Y2_4_2)
-    _tmp123 = 2*_Y2_3_1
-    _tmp124 = np.conjugate(_Y2_3_3)
-    _tmp125 = 2*_tmp75
-    _P1_2_6_0 = _Y2_4_2*_tmp125
-    _P1_2_6_0 += _Y2_5_1*_tmp33
-    _P1_2_6_0 += _tmp100*_tmp124
-    _P1_2_6_0 += _tmp121*_tmp43
-    _P1_2_6_0 += _tmp122*_tmp76
-    _P1_2_6_0 += _tmp123*_tmp74
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp76
-    _P1_2_6_2 += _Y2_4_4*_tmp125
-    _P1_2_6_2 += _Y2_5_1*_tmp43
-    _P1_2_6_2 += _Y2_5_3*_tmp33
-    _P1_2_6_2 += _tmp100*_tmp74
-    _P1_2_6_4 = _Y2_3_1*_tmp100
-    _P1_2_6_4 += _Y2_4_2*_tmp76
-    _P1_2_6_4 += _Y2_5_3*_tmp43
-    _P1_2_6_4 += _Y2_5_5*_tmp33
-    _tmp126 = np.conjugate(_P1_2_5_1)
-    _tmp127 = np.conjugate(_P1_2_4_2)
-    _tmp128 = np.conjugate(_P1_2_3_3)
-    _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp122
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp124
-    _P1_3_6_0 += _P1_2_4_2*_tmp75
-    _P1_3_6_0 += _P1_2_5_1*_tmp32
-    _P1_3_6_0 += _Y2_1_1*_tmp126
-    _P1_3_6_0 += _Y2_2_2*_tmp127
-    _P1_3_6_0 += _Y2_3_1*_tmp77
-    _P1_3_6_0 += _Y2_3_3*_tmp128
-    _P1_3_6_0 += _Y2_4_2*_tmp78
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp32
-    _tmp129 = _tmp79*(_tmp44*_P0_2_6_0 + _tmp45*_P1_3_6_0)
-    del _P0_2_6_0, _tmp79
-    _Y0_6_0 = _tmp81*_P1_3_6_0
-    del _tmp81
-    _Y0_6_0 += _tmp129
-    del _tmp129
-    _Y2_6_0 = _tmp83*_P1_3_6_0
-    del _P1_3_6_0, _tmp83
-    _Y2_6_2 = _P1_3_6_2*_tmp85
-    del _P1_3_6_2, _tmp85
-    _Y2_6_2 += _tmp104*_tmp84
-    del _tmp104, _tmp84
-    _tmp130 = _tmp44*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp130 += _tmp45*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp95
-    del _tmp95
-    _Y0_6_4 += _tmp130*_tmp93
-    del _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp130*_tmp96
-    del _tmp130, _tmp96
-    _tmp131 = 2*_tmp72
-    del _tmp72
-    _tmp132 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp119
-    _P0_2_7_1 += _Y0_4_2*_tmp131
-    _P0_2_7_1 += _Y0_5_1*_tmp98
-    _P0_2_7_1 += _Y0_5_3*_tmp103
-    _P0_2_7_1 += _Y0_6_0*_tmp31
-    _P0_2_7_1 += _Y0_6_2*_tmp59
-    _P0_2_7_1 += _tmp117*_tmp42
-    _P0_2_7_1 += _tmp118*_tmp99
-    _P0_2_7_1 += _tmp120*_tmp132
-    _P0_2_7_3 = _Y0_4_0*_tmp99
-    _P0_2_7_3 += _Y0_4_2*_tmp119
-    _P0_2_7_3 += _Y0_4_4*_tmp131
-    del _Y0_4_4
-    _P0_2_7_3 += _Y0_5_1*_tmp42
-    _P0_2_7_3 += _Y0_5_3*_tmp98
-    _P0_2_7_3 += _Y0_5_5*_tmp103
-    _P0_2_7_3 += _Y0_6_2*_tmp31
-    _P0_2_7_3 += _Y0_6_4*_tmp59
-    _tmp133 = 2*_tmp74
-    _tmp134 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp123
-    _P1_2_7_1 += _Y2_4_2*_tmp133
-    _P1_2_7_1 += _Y2_5_3*_tmp125
-    _P1_2_7_1 += _Y2_6_0*_tmp43
-    _P1_2_7_1 += _Y2_6_2*_tmp33
-    _P1_2_7_1 += _tmp100*_tmp122
-    _P1_2_7_1 += _tmp121*_tmp76
-    _P1_2_7_1 += _tmp124*_tmp134
-    del _tmp134
-    _P1_2_7_3 = _Y2_4_0*_tmp100
-    del _tmp100
-    _P1_2_7_3 += _Y2_4_2*_tmp123
-    del _tmp123
-    _P1_2_7_3 += _Y2_4_4*_tmp133
-    del _tmp133
-    _P1_2_7_3 += _Y2_5_1*_tmp76
-    del _tmp76
-    _P1_2_7_3 += _Y2_5_5*_tmp125
-    del _tmp125
-    _P1_2_7_3 += _Y2_6_2*_tmp43
-    del _tmp43
-    _P1_2_7_3 += _Y2_6_4*_tmp33
-    del _tmp33
-    _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp121
-    _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp122
-    _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp124
-    _P1_3_7_1 += _P1_2_5_3*_tmp75
-    _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp32
-    _P1_3_7_1 += _Y2_2_2*_tmp126
-    _P1_3_7_1 += _Y2_3_3*_tmp127
-    _P1_3_7_1 += _Y2_4_2*_tmp77
-    _P1_3_7_1 += _Y2_4_4*_tmp128
-    _P1_3_7_1 += _Y2_5_3*_tmp78
+    _P1_3_6_4 += _P1_2_5_5*_tmp43
+    _Y0_6_2 = _P0_2_6_2*_tmp25
+    _Y0_6_2 += _P1_3_6_2*_tmp60
+    _Y0_6_4 = _P0_2_6_4*_tmp69
+    _Y0_6_4 += _P1_3_6_4*_tmp67
+    _tmp102 = 2*_Y0_3_1
+    del _Y0_3_1
+    _tmp103 = 2*_tmp72
+    _P0_2_7_3 = _Y0_4_0*_tmp86
+    _P0_2_7_3 += _Y0_4_2*_tmp102
+    _P0_2_7_3 += _Y0_4_4*_tmp103
+    _P0_2_7_3 += _Y0_5_1*_tmp48
+    _P0_2_7_3 += _Y0_5_3*_tmp70
+    _P0_2_7_3 += _Y0_5_5*_tmp100
+    _P0_2_7_3 += _Y0_6_2*_tmp26
+    _P0_2_7_3 += _Y0_6_4*_tmp58
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -4603,719 +4806,172 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
     _P1_3_7_3 += _P1_2_5_5*_tmp75
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp32
+    _P1_3_7_3 += _P1_2_6_4*_tmp43
     _P1_3_7_3 += _Y2_4_4*_tmp77
     _P1_3_7_3 += _Y2_5_5*_tmp78
-    _tmp135 = _tmp44*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp135 += _tmp45*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp49
-    del _P1_3_7_1, _tmp49
-    _Y0_7_1 += _tmp135*_tmp47
-    del _tmp135, _tmp47
-    _tmp136 = _tmp44*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp136 += _tmp45*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp58
-    del _P1_3_7_3, _tmp58
-    _Y0_7_3 += _tmp136*_tmp56
-    del _tmp136, _tmp56
-    _tmp137 = 2*_Y0_4_2
-    _tmp138 = 2*_tmp120
-    del _tmp120
-    _P0_2_8_2 = _Y0_4_0*_tmp137
-    del _Y0_4_0, _tmp137
-    _P0_2_8_2 += _Y0_5_1*_tmp119
-    del _Y0_5_1, _tmp119
-    _P0_2_8_2 += _Y0_5_3*_tmp131
-    del _Y0_5_3, _tmp131
-    _P0_2_8_2 += _Y0_5_5*_tmp138
-    del _Y0_5_5, _tmp138
-    _P0_2_8_2 += _Y0_6_0*_tmp42
-    del _Y0_6_0, _tmp42
-    _P0_2_8_2 += _Y0_6_2*_tmp98
-    del _tmp98
-    _P0_2_8_2 += _Y0_6_4*_tmp103
-    del _Y0_6_4, _tmp103
-    _P0_2_8_2 += _Y0_7_1*_tmp31
-    del _Y0_7_1, _tmp31
-    _P0_2_8_2 += _Y0_7_3*_tmp59
-    del _Y0_7_3, _tmp59
-    _P0_2_8_2 += _tmp117*_tmp99
-    del _tmp117, _tmp99
-    _P0_2_8_2 += _tmp118*_tmp132
-    del _tmp118, _tmp132
-    _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
-    del _P1_2_2_0, _Y2_6_2
-    _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
-    del _P1_2_2_2, _Y2_6_0
-    _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp121
-    del _P1_2_3_3, _tmp121
-    _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
-    del _P1_2_4_0, _Y2_4_2
-    _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp122
-    del _P1_2_4_4, _tmp122
-    _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp74
-    del _P1_2_5_3, _tmp74
-    _P1_3_8_2 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
-    _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp75
-    del _P1_2_6_4, _tmp75
-    _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp32
-    del _P1_2_7_3, _tmp32
-    _P1_3_8_2 += _Y2_3_3*_tmp126
-    del _Y2_3_3, _tmp126
-    _P1_3_8_2 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_8_2 += _Y2_5_3*_tmp77
-    del _Y2_5_3, _tmp77
-    _P1_3_8_2 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_8_2 += _Y2_6_4*_tmp78
-    del _Y2_6_4, _tmp78
-    _tmp139 = _tmp44*_P0_2_8_2
-    del _P0_2_8_2, _tmp44
-    _tmp139 += _tmp45*_P1_3_8_2
-    del _tmp45
-    _Y0_8_2 = _P1_3_8_2*_tmp63
-    del _tmp63
-    _Y0_8_2 += _tmp139*_tmp61
-    del _tmp61
-    _Y1_8_2 = _P1_3_8_2*_tmp65
-    del _P1_3_8_2, _tmp65
-    _Y1_8_2 += _tmp139*_tmp64
-    del _tmp139, _tmp64
-    _c[0 * order + 7] = _Y0_8_2
-    _c[1 * order + 7] = _Y1_8_2
-    return _c
-
-
-def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
-    """c_i(3) of every output, truncated at ``order``, as a list; nonzero orders (3, 5, 7, 9)."""
-    if order < 3:
-        return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 3. Ops: 186
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
-    del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp20
-    del _tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp21 = 4*_tmp2
-    _tmp22 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp21*_tmp6 - 16*_tmp8
-    _tmp23 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp22, 8*_tmp10 + _tmp23 - 2*_tmp1 - 2*_tmp14)
-    del _tmp22, _tmp23
-    _tmp24 = 2*_tmp15
-    _tmp25 = k2 + _tmp24
-    del _tmp24
-    _Adj00_2 = -_tmp21 + _tmp25
-    _tmp26 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp27 = (-b)*_tmp26
-    _Y0_2_2 = _P0_2_2_2*_tmp27
-    del _tmp27
-    _tmp28 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp28
-    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp29 = 9*_tmp2
-    _tmp30 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp29*_tmp6 - 81*_tmp8
-    _tmp31 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp30, 27*_tmp10 + _tmp31 - 3*_tmp1 - 3*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 3*_tmp15
-    _tmp33 = k2 + _tmp32
-    _Adj00_3 = -_tmp29 + _tmp33
-    _Adj01_3 = _tmp33
-    _Adj10_3 = _tmp33
-    del _tmp33
-    _tmp34 = k1 + k2
-    _tmp35 = _tmp13*1.0j
-    del _tmp13
-    _tmp36 = 3*_tmp35
-    _tmp36 += -_tmp29
-    _Adj11_3 = _tmp34 + _tmp32 + _tmp36
-    del _tmp32, _tmp34
-    _tmp37 = -b
-    _tmp38 = -a
-    _tmp39 = _tmp37*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp39 += _tmp38*_P1_3_3_3
-    _tmp40 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp41 = a*_DetInv_3
-    _tmp42 = _Adj01_3*_tmp41
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp42
-    _Y0_3_3 += _tmp39*_tmp40
-    _tmp43 = _Adj10_3*_DetInv_3
-    del _Adj10_3
-    _tmp44 = _Adj11_3*_tmp41
-    del _Adj11_3
-    _Y1_3_3 = _P1_3_3_3*_tmp44
-    _Y1_3_3 += _tmp39*_tmp43
-    _acc0 = _Y0_3_3
-    _acc1 = _Y1_3_3
-    if order < 5:
-        return [_acc0, _acc1]
-    # order 5. Ops: 207
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp45 = k1 + _tmp35
-    _Adj21_1 = _tmp2 - _tmp45
-    del _tmp45
-    _tmp46 = np.conjugate(_Y0_1_1)
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp28*_tmp46
-    _tmp47 = np.conjugate(_Y2_1_1)
-    _tmp48 = 2*_tmp47
-    _P1_2_2_0 = _Y2_1_1*_tmp48
-    _DetInv_0 = 1/k1/k2
-    _tmp49 = _DetInv_0*k2
-    _tmp50 = -_tmp49*b
-    _tmp51 = _tmp50*_P0_2_2_0
-    del _P0_2_2_0, _tmp50
-    _Y0_2_0 = _tmp51
-    del _tmp51
-    _Adj01_2 = _tmp25
-    del _tmp25
-    _Adj20_2 = -_tmp21
-    _tmp52 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp53 = (-b)*_tmp52
-    _Y2_2_2 = _P0_2_2_2*_tmp53
-    del _P0_2_2_2, _tmp53
-    _tmp54 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp28
-    _P0_2_3_1 += _tmp46*_tmp54
-    _P1_2_3_1 = _Y2_2_2*_tmp48
-    _tmp55 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp55
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp47
-    _tmp56 = _tmp37*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp56 += _tmp38*_P1_3_3_1
-    _tmp57 = _tmp18
-    del _tmp18
-    _tmp58 = a*_DetInv_1
-    del _DetInv_1
-    _tmp59 = _Adj01_1*_tmp58
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp59
-    _Y0_3_1 += _tmp56*_tmp57
-    _tmp60 = _tmp20
-    del _tmp20
-    _tmp61 = _Adj21_1*_tmp58
-    del _Adj21_1, _tmp58
-    _Y2_3_1 = _P1_3_3_1*_tmp61
-    del _P1_3_3_1
-    _Y2_3_1 += _tmp56*_tmp60
-    del _tmp56
-    _Adj20_3 = -_tmp29
-    del _tmp29
-    _Adj21_3 = -k1 - _tmp36
-    del _tmp36
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp41
-    del _Adj21_3, _tmp41
-    _Y2_3_3 = _P1_3_3_3*_tmp63
-    del _P1_3_3_3
-    _Y2_3_3 += _tmp39*_tmp62
-    del _tmp39
-    _tmp64 = 2*_tmp46
-    del _tmp46
-    _P0_2_4_2 = _Y0_2_0*_tmp54
-    _P0_2_4_2 += _Y0_3_1*_tmp28
-    _P0_2_4_2 += _Y0_3_3*_tmp64
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp28
-    _P1_2_4_2 = _Y2_3_1*_tmp55
-    _P1_2_4_2 += _Y2_3_3*_tmp48
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp55
-    _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
-    _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp47
-    _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
-    _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp65 = _tmp37*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp65 += _tmp38*_P1_3_4_2
-    _tmp66 = _tmp26
-    del _tmp26
-    _tmp67 = a*_DetInv_2
-    del _DetInv_2
-    _tmp68 = _Adj01_2*_tmp67
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp68
-    _Y0_4_2 += _tmp65*_tmp66
-    _tmp69 = 16*_tmp2
-    _tmp70 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp69 - 256*_tmp8
-    _tmp71 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp70, 64*_tmp10 + _tmp71 - 4*_tmp1 - 4*_tmp14)
-    del _tmp70, _tmp71
-    _tmp72 = 4*_tmp15
-    _tmp73 = k2 + _tmp72
-    del _tmp72
-    _Adj00_4 = -_tmp69 + _tmp73
-    _Adj01_4 = _tmp73
-    del _tmp73
-    _tmp74 = _tmp37*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp74 += _tmp38*_P1_3_4_4
-    _tmp75 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp76 = a*_DetInv_4
-    _tmp77 = _Adj01_4*_tmp76
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp77
-    _Y0_4_4 += _tmp74*_tmp75
-    _tmp78 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp54
-    _P0_2_5_3 += _Y0_3_3*_tmp78
-    _P0_2_5_3 += _Y0_4_2*_tmp28
-    _P0_2_5_3 += _Y0_4_4*_tmp64
-    _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
-    _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
-    _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
-    _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp47
-    _tmp79 = _tmp37*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp79 += _tmp38*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp42
-    _Y0_5_3 += _tmp40*_tmp79
-    _Y1_5_3 = _P1_3_5_3*_tmp44
-    _Y1_5_3 += _tmp43*_tmp79
-    _acc0 = _acc0 + _Y0_5_3
-    _acc1 = _acc1 + _Y1_5_3
-    if order < 7:
-        return [_acc0, _acc1]
-    # order 7. Ops: 378
-    _tmp80 = 2*_tmp35
-    _tmp80 += -_tmp21
-    del _tmp21
-    _Adj21_2 = -k1 - _tmp80
-    del _tmp80
-    _tmp81 = np.conjugate(_Y0_3_1)
-    _tmp82 = np.conjugate(_Y0_2_2)
-    del _Y0_2_2
-    _P0_2_4_0 = _Y0_2_0**2
-    del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp64
-    _P0_2_4_0 += _tmp28*_tmp81
-    _P0_2_4_0 += _tmp54*_tmp82
-    _tmp83 = np.conjugate(_Y2_3_1)
-    _tmp84 = np.conjugate(_Y2_2_2)
-    _tmp85 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp48
-    _P1_2_4_0 += _tmp55*_tmp83
-    _P1_2_4_0 += _tmp84*_tmp85
-    _tmp86 = np.conjugate(_P1_2_3_1)
-    _tmp87 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp84
-    _P1_3_4_0 += _P1_2_3_1*_tmp47
-    _P1_3_4_0 += _Y2_1_1*_tmp86
-    _P1_3_4_0 += _Y2_2_2*_tmp87
-    _tmp88 = _tmp49
-    _tmp89 = _tmp88*(_tmp37*_P0_2_4_0 + _tmp38*_P1_3_4_0)
-    del _P0_2_4_0
-    _tmp90 = _tmp49*a
-    del _tmp49
-    _Y0_4_0 = _tmp90*_P1_3_4_0
-    _Y0_4_0 += _tmp89
-    del _tmp89
-    _tmp91 = _DetInv_0*a
-    del _DetInv_0
-    _tmp92 = -_tmp91*k1
-    del _tmp91
-    _Y2_4_0 = _tmp92*_P1_3_4_0
-    del _P1_3_4_0
-    _tmp93 = _tmp52
-    del _tmp52
-    _tmp94 = _Adj21_2*_tmp67
-    del _Adj21_2, _tmp67
-    _Y2_4_2 = _P1_3_4_2*_tmp94
-    del _P1_3_4_2
-    _Y2_4_2 += _tmp65*_tmp93
-    del _tmp65
-    _Adj20_4 = -_tmp69
-    _tmp95 = 4*_tmp35
-    _tmp95 += -_tmp69
-    del _tmp69
-    _Adj21_4 = -k1 - _tmp95
-    del _tmp95
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp76
-    del _Adj21_4, _tmp76
-    _Y2_4_4 = _P1_3_4_4*_tmp97
-    del _P1_3_4_4
-    _Y2_4_4 += _tmp74*_tmp96
-    del _tmp74
-    _tmp98 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp78
-    _P0_2_5_1 += _Y0_4_0*_tmp28
-    _P0_2_5_1 += _Y0_4_2*_tmp64
-    _P0_2_5_1 += _tmp54*_tmp81
-    _P0_2_5_1 += _tmp82*_tmp98
-    _P0_2_5_5 = _Y0_3_3*_tmp54
-    _P0_2_5_5 += _Y0_4_4*_tmp28
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp55
-    _P1_2_5_1 += _Y2_4_2*_tmp48
-    _P1_2_5_1 += _tmp83*_tmp85
-    _P1_2_5_1 += _tmp84*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp85
-    _P1_2_5_3 += _Y2_4_2*_tmp55
-    _P1_2_5_3 += _Y2_4_4*_tmp48
-    _P1_2_5_5 = _Y2_3_3*_tmp85
-    _P1_2_5_5 += _Y2_4_4*_tmp55
-    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp83
-    _P1_3_5_1 += _P1_2_3_3*_tmp84
-    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp47
-    _P1_3_5_1 += _Y2_2_2*_tmp86
-    _P1_3_5_1 += _Y2_3_3*_tmp87
-    _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
-    _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
-    _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp100 = _tmp37*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp100 += _tmp38*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp59
-    _Y0_5_1 += _tmp100*_tmp57
-    _Y2_5_1 = _P1_3_5_1*_tmp61
-    del _P1_3_5_1
-    _Y2_5_1 += _tmp100*_tmp60
-    del _tmp100
-    _Y2_5_3 = _P1_3_5_3*_tmp63
-    del _P1_3_5_3
-    _Y2_5_3 += _tmp62*_tmp79
-    del _tmp79
-    _tmp101 = 25*_tmp2
-    _tmp102 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp101*_tmp6 - 625*_tmp8
-    _tmp103 = 250*_tmp11
-    _DetInv_5 = _inverse(-_tmp102, 125*_tmp10 + _tmp103 - 5*_tmp1 - 5*_tmp14)
-    del _tmp102, _tmp103
-    _tmp104 = 5*_tmp15
-    _tmp105 = k2 + _tmp104
-    del _tmp104
-    _Adj00_5 = -_tmp101 + _tmp105
-    _Adj01_5 = _tmp105
-    del _tmp105
-    _Adj20_5 = -_tmp101
-    _tmp106 = 5*_tmp35
-    _tmp106 += -_tmp101
-    del _tmp101
-    _Adj21_5 = -k1 - _tmp106
-    del _tmp106
-    _tmp107 = _tmp37*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp107 += _tmp38*_P1_3_5_5
-    _tmp108 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp109 = a*_DetInv_5
-    _tmp110 = _Adj01_5*_tmp109
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp110
-    _Y0_5_5 += _tmp107*_tmp108
-    _tmp111 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp112 = _Adj21_5*_tmp109
-    del _Adj21_5, _tmp109
-    _Y2_5_5 = _P1_3_5_5*_tmp112
-    del _P1_3_5_5
-    _Y2_5_5 += _tmp107*_tmp111
-    del _tmp107
-    _tmp113 = 2*_tmp82
-    del _tmp82
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp54
-    _P0_2_6_2 += _Y0_4_2*_tmp78
-    _P0_2_6_2 += _Y0_4_4*_tmp113
-    _P0_2_6_2 += _Y0_5_1*_tmp28
-    _P0_2_6_2 += _Y0_5_3*_tmp64
-    _P0_2_6_2 += _tmp81*_tmp98
-    _P0_2_6_4 = _Y0_3_1*_tmp98
-    _P0_2_6_4 += _Y0_4_2*_tmp54
-    _P0_2_6_4 += _Y0_4_4*_tmp78
-    _P0_2_6_4 += _Y0_5_3*_tmp28
-    _P0_2_6_4 += _Y0_5_5*_tmp64
-    _tmp114 = 2*_tmp84
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp85
-    _P1_2_6_2 += _Y2_4_4*_tmp114
-    _P1_2_6_2 += _Y2_5_1*_tmp55
-    _P1_2_6_2 += _Y2_5_3*_tmp48
-    _P1_2_6_2 += _tmp83*_tmp99
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp85
-    _P1_2_6_4 += _Y2_5_3*_tmp55
-    _P1_2_6_4 += _Y2_5_5*_tmp48
-    _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
-    _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
-    _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp83
-    _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp84
-    _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp47
-    _P1_3_6_2 += _Y2_3_3*_tmp86
-    _P1_3_6_2 += _Y2_4_4*_tmp87
-    _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
-    _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
-    _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
-    _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
-    _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
-    _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp47
-    _tmp115 = _tmp37*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp38*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp68
-    _Y0_6_2 += _tmp115*_tmp66
-    _tmp116 = _tmp37*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp116 += _tmp38*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp77
-    _Y0_6_4 += _tmp116*_tmp75
-    _tmp117 = 2*_tmp81
-    _tmp118 = 2*_Y0_3_1
-    del _Y0_3_1
-    _P0_2_7_3 = _Y0_4_0*_tmp98
-    _P0_2_7_3 += _Y0_4_2*_tmp118
-    _P0_2_7_3 += _Y0_4_4*_tmp117
-    _P0_2_7_3 += _Y0_5_1*_tmp54
-    _P0_2_7_3 += _Y0_5_3*_tmp78
-    _P0_2_7_3 += _Y0_5_5*_tmp113
-    _P0_2_7_3 += _Y0_6_2*_tmp28
-    _P0_2_7_3 += _Y0_6_4*_tmp64
-    _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
-    _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
-    _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
-    _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
-    _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
-    _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp83
-    _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp84
-    _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp47
-    _P1_3_7_3 += _Y2_4_4*_tmp86
-    _P1_3_7_3 += _Y2_5_5*_tmp87
-    _tmp119 = _tmp37*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp119 += _tmp38*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp42
-    _Y0_7_3 += _tmp119*_tmp40
-    _Y1_7_3 = _P1_3_7_3*_tmp44
-    _Y1_7_3 += _tmp119*_tmp43
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp36
+    _Y1_7_3 = _P0_2_7_3*_tmp40
+    _Y1_7_3 += _P1_3_7_3*_tmp39
     _acc0 = _acc0 + _Y0_7_3
     _acc1 = _acc1 + _Y1_7_3
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 585
-    _tmp120 = np.conjugate(_Y0_5_1)
-    _tmp121 = np.conjugate(_Y0_4_2)
-    _tmp122 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp78
-    _P0_2_6_0 += _Y0_4_2*_tmp113
-    _P0_2_6_0 += _Y0_5_1*_tmp64
-    _P0_2_6_0 += _tmp118*_tmp81
-    del _tmp81
-    _P0_2_6_0 += _tmp120*_tmp28
-    _P0_2_6_0 += _tmp121*_tmp54
-    _P0_2_6_0 += _tmp122*_tmp98
+    # order 9. Ops: 562
+    _tmp104 = np.conjugate(_Y0_5_1)
+    _tmp105 = np.conjugate(_Y0_4_2)
+    _tmp106 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_4_0*_tmp70
+    _P0_2_6_0 += _Y0_4_2*_tmp100
+    _P0_2_6_0 += _Y0_5_1*_tmp58
+    _P0_2_6_0 += _tmp102*_tmp72
+    del _tmp72
+    _P0_2_6_0 += _tmp104*_tmp26
+    _P0_2_6_0 += _tmp105*_tmp48
+    _P0_2_6_0 += _tmp106*_tmp86
     _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp54
-    _P0_2_6_6 += _Y0_5_5*_tmp28
-    _tmp123 = np.conjugate(_Y2_5_1)
-    _tmp124 = np.conjugate(_Y2_4_2)
-    _tmp125 = 2*_Y2_3_1
-    _tmp126 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp114
-    _P1_2_6_0 += _Y2_5_1*_tmp48
-    _P1_2_6_0 += _tmp123*_tmp55
-    _P1_2_6_0 += _tmp124*_tmp85
-    _P1_2_6_0 += _tmp125*_tmp83
-    _P1_2_6_0 += _tmp126*_tmp99
+    _P0_2_6_6 += _Y0_4_4*_tmp48
+    _P0_2_6_6 += _Y0_5_5*_tmp26
+    _tmp107 = np.conjugate(_Y2_5_1)
+    _tmp108 = np.conjugate(_Y2_4_2)
+    _tmp109 = 2*_Y2_3_1
+    _tmp110 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_4_2*_tmp101
+    _P1_2_6_0 += _Y2_5_1*_tmp44
+    _P1_2_6_0 += _tmp107*_tmp49
+    _P1_2_6_0 += _tmp108*_tmp76
+    _P1_2_6_0 += _tmp109*_tmp74
+    _P1_2_6_0 += _tmp110*_tmp87
     _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp85
-    _P1_2_6_6 += _Y2_5_5*_tmp55
-    _tmp127 = np.conjugate(_P1_2_5_1)
-    _tmp128 = np.conjugate(_P1_2_4_2)
-    _tmp129 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_6 += _Y2_4_4*_tmp76
+    _P1_2_6_6 += _Y2_5_5*_tmp49
+    _tmp111 = np.conjugate(_P1_2_5_1)
+    _tmp112 = np.conjugate(_P1_2_4_2)
+    _tmp113 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp124
-    _P1_3_6_0 += _P1_2_3_1*_tmp83
-    _P1_3_6_0 += _P1_2_3_3*_tmp126
-    _P1_3_6_0 += _P1_2_4_2*_tmp84
-    _P1_3_6_0 += _P1_2_5_1*_tmp47
-    _P1_3_6_0 += _Y2_1_1*_tmp127
-    _P1_3_6_0 += _Y2_2_2*_tmp128
-    _P1_3_6_0 += _Y2_3_1*_tmp86
-    _P1_3_6_0 += _Y2_3_3*_tmp129
-    _P1_3_6_0 += _Y2_4_2*_tmp87
+    _P1_3_6_0 += _P1_2_2_2*_tmp108
+    _P1_3_6_0 += _P1_2_3_1*_tmp74
+    _P1_3_6_0 += _P1_2_3_3*_tmp110
+    _P1_3_6_0 += _P1_2_4_2*_tmp75
+    _P1_3_6_0 += _P1_2_5_1*_tmp43
+    _P1_3_6_0 += _Y2_1_1*_tmp111
+    _P1_3_6_0 += _Y2_2_2*_tmp112
+    _P1_3_6_0 += _Y2_3_1*_tmp77
+    _P1_3_6_0 += _Y2_3_3*_tmp113
+    _P1_3_6_0 += _Y2_4_2*_tmp78
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp130 = _tmp88*(_tmp37*_P0_2_6_0 + _tmp38*_P1_3_6_0)
-    del _P0_2_6_0, _tmp88
-    _Y0_6_0 = _tmp90*_P1_3_6_0
-    del _tmp90
-    _Y0_6_0 += _tmp130
-    del _tmp130
-    _Y2_6_0 = _tmp92*_P1_3_6_0
-    del _P1_3_6_0, _tmp92
-    _Y2_6_2 = _P1_3_6_2*_tmp94
-    del _P1_3_6_2, _tmp94
-    _Y2_6_2 += _tmp115*_tmp93
-    del _tmp115, _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp116*_tmp96
-    del _tmp116, _tmp96
-    _tmp131 = 36*_tmp2
+    _tmp114 = _tmp45*_P0_2_6_0
+    del _P0_2_6_0, _tmp45
+    _Y0_6_0 = _tmp114
+    del _tmp114
+    _Y2_6_0 = _tmp81*_P1_3_6_0
+    del _P1_3_6_0, _tmp81
+    _Y2_6_2 = _P0_2_6_2*_tmp47
+    del _P0_2_6_2, _tmp47
+    _Y2_6_2 += _P1_3_6_2*_tmp82
+    del _P1_3_6_2, _tmp82
+    _Y2_6_4 = _P0_2_6_4*_tmp85
+    del _P0_2_6_4, _tmp85
+    _Y2_6_4 += _P1_3_6_4*_tmp84
+    del _P1_3_6_4, _tmp84
+    _tmp115 = 36*_tmp2
     del _tmp2
-    _tmp132 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp131*_tmp6 - 1296*_tmp8
+    _tmp116 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp115*_tmp6 - 1296*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp133 = 432*_tmp11
+    _tmp117 = 432*_tmp11
     del _tmp11
-    _DetInv_6 = _inverse(-_tmp132, 216*_tmp10 + _tmp133 - 6*_tmp1 - 6*_tmp14)
-    del _tmp1, _tmp10, _tmp132, _tmp133, _tmp14
-    _tmp134 = 6*_tmp15
+    _DetInv_6 = _inverse(-_tmp116, 216*_tmp10 + _tmp117 - 6*_tmp1 - 6*_tmp14)
+    del _tmp1, _tmp10, _tmp116, _tmp117, _tmp14
+    _tmp118 = 6*_tmp15
     del _tmp15
-    _tmp135 = k2 + _tmp134
-    del _tmp134
-    _Adj00_6 = -_tmp131 + _tmp135
-    _Adj01_6 = _tmp135
-    del _tmp135
-    _Adj20_6 = -_tmp131
-    _tmp136 = 6*_tmp35
-    del _tmp35
-    _tmp136 += -_tmp131
-    del _tmp131
-    _Adj21_6 = -k1 - _tmp136
-    del _tmp136
-    _tmp137 = _tmp37*_P0_2_6_6
-    del _P0_2_6_6
-    _tmp137 += _tmp38*_P1_3_6_6
-    _tmp138 = _Adj00_6*_DetInv_6
-    del _Adj00_6
-    _tmp139 = a*_DetInv_6
-    _tmp140 = _Adj01_6*_tmp139
+    _tmp119 = k2 + _tmp118
+    del _tmp118
+    _Adj00_6 = -_tmp115 + _tmp119
+    _Adj01_6 = _tmp119
+    del _tmp119
+    _Adj20_6 = -_tmp115
+    _tmp120 = 6*_tmp33
+    del _tmp33
+    _tmp120 += -_tmp115
+    del _tmp115
+    _Adj21_6 = -k1 - _tmp120
+    del _tmp120
+    _tmp121 = a*_DetInv_6
+    _tmp122 = _tmp121*(_Adj01_6 - _Adj00_6)
     del _Adj01_6
-    _Y0_6_6 = _P1_3_6_6*_tmp140
-    del _tmp140
-    _Y0_6_6 += _tmp137*_tmp138
-    del _tmp138
-    _tmp141 = _Adj20_6*_DetInv_6
-    del _Adj20_6, _DetInv_6
-    _tmp142 = _Adj21_6*_tmp139
-    del _Adj21_6, _tmp139
-    _Y2_6_6 = _P1_3_6_6*_tmp142
-    del _P1_3_6_6, _tmp142
-    _Y2_6_6 += _tmp137*_tmp141
-    del _tmp137, _tmp141
-    _tmp143 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp118
-    _P0_2_7_1 += _Y0_4_2*_tmp117
-    _P0_2_7_1 += _Y0_5_1*_tmp78
-    _P0_2_7_1 += _Y0_5_3*_tmp113
-    _P0_2_7_1 += _Y0_6_0*_tmp28
-    _P0_2_7_1 += _Y0_6_2*_tmp64
-    _P0_2_7_1 += _tmp120*_tmp54
-    _P0_2_7_1 += _tmp121*_tmp98
-    _P0_2_7_1 += _tmp122*_tmp143
-    _P0_2_7_5 = _Y0_4_2*_tmp98
-    _P0_2_7_5 += _Y0_4_4*_tmp118
+    _tmp123 = b*_DetInv_6
+    del _DetInv_6
+    _tmp124 = -_Adj00_6*_tmp123
+    del _Adj00_6
+    _Y0_6_6 = _P0_2_6_6*_tmp124
+    del _tmp124
+    _Y0_6_6 += _P1_3_6_6*_tmp122
+    del _tmp122
+    _tmp125 = _tmp121*(-_Adj20_6 + _Adj21_6)
+    del _Adj21_6, _tmp121
+    _tmp126 = (-_Adj20_6)*_tmp123
+    del _Adj20_6, _tmp123
+    _Y2_6_6 = _P0_2_6_6*_tmp126
+    del _P0_2_6_6, _tmp126
+    _Y2_6_6 += _P1_3_6_6*_tmp125
+    del _P1_3_6_6, _tmp125
+    _tmp127 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp102
+    _P0_2_7_1 += _Y0_4_2*_tmp103
+    _P0_2_7_1 += _Y0_5_1*_tmp70
+    _P0_2_7_1 += _Y0_5_3*_tmp100
+    _P0_2_7_1 += _Y0_6_0*_tmp26
+    _P0_2_7_1 += _Y0_6_2*_tmp58
+    _P0_2_7_1 += _tmp104*_tmp48
+    _P0_2_7_1 += _tmp105*_tmp86
+    _P0_2_7_1 += _tmp106*_tmp127
+    _P0_2_7_5 = _Y0_4_2*_tmp86
+    _P0_2_7_5 += _Y0_4_4*_tmp102
     del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp54
-    _P0_2_7_5 += _Y0_5_5*_tmp78
-    _P0_2_7_5 += _Y0_6_4*_tmp28
-    _P0_2_7_5 += _Y0_6_6*_tmp64
-    _tmp144 = 2*_tmp83
-    _tmp145 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp125
-    _P1_2_7_1 += _Y2_4_2*_tmp144
-    _P1_2_7_1 += _Y2_5_3*_tmp114
-    _P1_2_7_1 += _Y2_6_0*_tmp55
-    _P1_2_7_1 += _Y2_6_2*_tmp48
-    _P1_2_7_1 += _tmp123*_tmp85
-    _P1_2_7_1 += _tmp124*_tmp99
-    _P1_2_7_1 += _tmp126*_tmp145
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp125
-    _P1_2_7_3 += _Y2_4_4*_tmp144
-    _P1_2_7_3 += _Y2_5_1*_tmp85
-    _P1_2_7_3 += _Y2_5_5*_tmp114
-    _P1_2_7_3 += _Y2_6_2*_tmp55
-    _P1_2_7_3 += _Y2_6_4*_tmp48
-    _P1_2_7_5 = _Y2_4_2*_tmp99
-    _P1_2_7_5 += _Y2_4_4*_tmp125
-    _P1_2_7_5 += _Y2_5_3*_tmp85
-    _P1_2_7_5 += _Y2_6_4*_tmp55
-    _P1_2_7_5 += _Y2_6_6*_tmp48
+    _P0_2_7_5 += _Y0_5_3*_tmp48
+    _P0_2_7_5 += _Y0_5_5*_tmp70
+    _P0_2_7_5 += _Y0_6_4*_tmp26
+    _P0_2_7_5 += _Y0_6_6*_tmp58
+    _tmp128 = 2*_tmp74
+    _tmp129 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp109
+    _P1_2_7_1 += _Y2_4_2*_tmp128
+    _P1_2_7_1 += _Y2_5_3*_tmp101
+    _P1_2_7_1 += _Y2_6_0*_tmp49
+    _P1_2_7_1 += _Y2_6_2*_tmp44
+    _P1_2_7_1 += _tmp107*_tmp76
+    _P1_2_7_1 += _tmp108*_tmp87
+    _P1_2_7_1 += _tmp110*_tmp129
+    _P1_2_7_3 = _Y2_4_0*_tmp87
+    _P1_2_7_3 += _Y2_4_2*_tmp109
+    _P1_2_7_3 += _Y2_4_4*_tmp128
+    _P1_2_7_3 += _Y2_5_1*_tmp76
+    _P1_2_7_3 += _Y2_5_5*_tmp101
+    _P1_2_7_3 += _Y2_6_2*_tmp49
+    _P1_2_7_3 += _Y2_6_4*_tmp44
+    _P1_2_7_5 = _Y2_4_2*_tmp87
+    _P1_2_7_5 += _Y2_4_4*_tmp109
+    _P1_2_7_5 += _Y2_5_3*_tmp76
+    _P1_2_7_5 += _Y2_6_4*_tmp49
+    _P1_2_7_5 += _Y2_6_6*_tmp44
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp123
+    _P1_3_7_1 += _P1_2_2_2*_tmp107
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp124
+    _P1_3_7_1 += _P1_2_3_3*_tmp108
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp83
-    _P1_3_7_1 += _P1_2_4_4*_tmp126
-    _P1_3_7_1 += _P1_2_5_3*_tmp84
+    _P1_3_7_1 += _P1_2_4_2*_tmp74
+    _P1_3_7_1 += _P1_2_4_4*_tmp110
+    _P1_3_7_1 += _P1_2_5_3*_tmp75
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp47
-    _P1_3_7_1 += _Y2_2_2*_tmp127
-    _P1_3_7_1 += _Y2_3_3*_tmp128
-    _P1_3_7_1 += _Y2_4_2*_tmp86
-    _P1_3_7_1 += _Y2_4_4*_tmp129
-    _P1_3_7_1 += _Y2_5_3*_tmp87
+    _P1_3_7_1 += _P1_2_6_2*_tmp43
+    _P1_3_7_1 += _Y2_2_2*_tmp111
+    _P1_3_7_1 += _Y2_3_3*_tmp112
+    _P1_3_7_1 += _Y2_4_2*_tmp77
+    _P1_3_7_1 += _Y2_4_4*_tmp113
+    _P1_3_7_1 += _Y2_5_3*_tmp78
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -5324,108 +4980,102 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp47
-    _tmp146 = _tmp37*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp146 += _tmp38*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp59
-    del _tmp59
-    _Y0_7_1 += _tmp146*_tmp57
-    del _tmp57
-    _Y2_7_1 = _P1_3_7_1*_tmp61
-    del _P1_3_7_1, _tmp61
-    _Y2_7_1 += _tmp146*_tmp60
-    del _tmp146, _tmp60
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp119*_tmp62
-    del _tmp119, _tmp62
-    _tmp147 = _tmp37*_P0_2_7_5
-    del _P0_2_7_5
-    _tmp147 += _tmp38*_P1_3_7_5
-    _Y0_7_5 = _P1_3_7_5*_tmp110
-    del _tmp110
-    _Y0_7_5 += _tmp108*_tmp147
-    del _tmp108
-    _Y2_7_5 = _P1_3_7_5*_tmp112
-    del _P1_3_7_5, _tmp112
-    _Y2_7_5 += _tmp111*_tmp147
-    del _tmp111, _tmp147
-    _tmp148 = 2*_Y0_4_2
-    _tmp149 = 2*_tmp122
-    del _tmp122
-    _P0_2_8_2 = _Y0_4_0*_tmp148
-    _P0_2_8_2 += _Y0_5_1*_tmp118
-    _P0_2_8_2 += _Y0_5_3*_tmp117
-    _P0_2_8_2 += _Y0_5_5*_tmp149
-    _P0_2_8_2 += _Y0_6_0*_tmp54
-    _P0_2_8_2 += _Y0_6_2*_tmp78
-    _P0_2_8_2 += _Y0_6_4*_tmp113
-    _P0_2_8_2 += _Y0_7_1*_tmp28
-    _P0_2_8_2 += _Y0_7_3*_tmp64
-    _P0_2_8_2 += _tmp120*_tmp98
-    _P0_2_8_2 += _tmp121*_tmp143
+    _P1_3_7_5 += _P1_2_6_6*_tmp43
+    _Y0_7_1 = _P0_2_7_1*_tmp53
+    del _tmp53
+    _Y0_7_1 += _P1_3_7_1*_tmp51
+    del _tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp55
+    del _P0_2_7_1, _tmp55
+    _Y2_7_1 += _P1_3_7_1*_tmp54
+    del _P1_3_7_1, _tmp54
+    _Y2_7_3 = _P0_2_7_3*_tmp57
+    del _P0_2_7_3, _tmp57
+    _Y2_7_3 += _P1_3_7_3*_tmp56
+    del _P1_3_7_3, _tmp56
+    _Y0_7_5 = _P0_2_7_5*_tmp97
+    del _tmp97
+    _Y0_7_5 += _P1_3_7_5*_tmp95
+    del _tmp95
+    _Y2_7_5 = _P0_2_7_5*_tmp99
+    del _P0_2_7_5, _tmp99
+    _Y2_7_5 += _P1_3_7_5*_tmp98
+    del _P1_3_7_5, _tmp98
+    _tmp130 = 2*_Y0_4_2
+    _tmp131 = 2*_tmp106
+    del _tmp106
+    _P0_2_8_2 = _Y0_4_0*_tmp130
+    _P0_2_8_2 += _Y0_5_1*_tmp102
+    _P0_2_8_2 += _Y0_5_3*_tmp103
+    _P0_2_8_2 += _Y0_5_5*_tmp131
+    _P0_2_8_2 += _Y0_6_0*_tmp48
+    _P0_2_8_2 += _Y0_6_2*_tmp70
+    _P0_2_8_2 += _Y0_6_4*_tmp100
+    _P0_2_8_2 += _Y0_7_1*_tmp26
+    _P0_2_8_2 += _Y0_7_3*_tmp58
+    _P0_2_8_2 += _tmp104*_tmp86
+    _P0_2_8_2 += _tmp105*_tmp127
     _P0_2_8_4 = _Y0_4_2**2
     del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp143
-    _P0_2_8_4 += _Y0_5_1*_tmp98
-    _P0_2_8_4 += _Y0_5_3*_tmp118
-    _P0_2_8_4 += _Y0_5_5*_tmp117
-    _P0_2_8_4 += _Y0_6_2*_tmp54
-    _P0_2_8_4 += _Y0_6_4*_tmp78
-    _P0_2_8_4 += _Y0_6_6*_tmp113
-    _P0_2_8_4 += _Y0_7_3*_tmp28
-    _P0_2_8_4 += _Y0_7_5*_tmp64
-    _tmp150 = 2*_Y2_4_2
-    _tmp151 = 2*_tmp126
-    _P1_2_8_2 = _Y2_4_0*_tmp150
-    del _tmp150
-    _P1_2_8_2 += _Y2_5_1*_tmp125
-    _P1_2_8_2 += _Y2_5_3*_tmp144
-    _P1_2_8_2 += _Y2_5_5*_tmp151
-    del _tmp151
-    _P1_2_8_2 += _Y2_6_0*_tmp85
-    _P1_2_8_2 += _Y2_6_4*_tmp114
-    _P1_2_8_2 += _Y2_7_1*_tmp55
-    _P1_2_8_2 += _Y2_7_3*_tmp48
-    _P1_2_8_2 += _tmp123*_tmp99
-    _P1_2_8_2 += _tmp124*_tmp145
+    _P0_2_8_4 += _Y0_4_0*_tmp127
+    _P0_2_8_4 += _Y0_5_1*_tmp86
+    _P0_2_8_4 += _Y0_5_3*_tmp102
+    _P0_2_8_4 += _Y0_5_5*_tmp103
+    _P0_2_8_4 += _Y0_6_2*_tmp48
+    _P0_2_8_4 += _Y0_6_4*_tmp70
+    _P0_2_8_4 += _Y0_6_6*_tmp100
+    _P0_2_8_4 += _Y0_7_3*_tmp26
+    _P0_2_8_4 += _Y0_7_5*_tmp58
+    _tmp132 = 2*_Y2_4_2
+    _tmp133 = 2*_tmp110
+    _P1_2_8_2 = _Y2_4_0*_tmp132
+    del _tmp132
+    _P1_2_8_2 += _Y2_5_1*_tmp109
+    _P1_2_8_2 += _Y2_5_3*_tmp128
+    _P1_2_8_2 += _Y2_5_5*_tmp133
+    del _tmp133
+    _P1_2_8_2 += _Y2_6_0*_tmp76
+    _P1_2_8_2 += _Y2_6_4*_tmp101
+    _P1_2_8_2 += _Y2_7_1*_tmp49
+    _P1_2_8_2 += _Y2_7_3*_tmp44
+    _P1_2_8_2 += _tmp107*_tmp87
+    _P1_2_8_2 += _tmp108*_tmp129
     _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp145
-    del _tmp145
-    _P1_2_8_4 += _Y2_5_1*_tmp99
-    del _tmp99
-    _P1_2_8_4 += _Y2_5_3*_tmp125
-    del _tmp125
-    _P1_2_8_4 += _Y2_5_5*_tmp144
-    del _tmp144
-    _P1_2_8_4 += _Y2_6_2*_tmp85
-    del _tmp85
-    _P1_2_8_4 += _Y2_6_6*_tmp114
-    del _tmp114
-    _P1_2_8_4 += _Y2_7_3*_tmp55
-    del _tmp55
-    _P1_2_8_4 += _Y2_7_5*_tmp48
-    del _tmp48
+    _P1_2_8_4 += _Y2_4_0*_tmp129
+    del _tmp129
+    _P1_2_8_4 += _Y2_5_1*_tmp87
+    del _tmp87
+    _P1_2_8_4 += _Y2_5_3*_tmp109
+    del _tmp109
+    _P1_2_8_4 += _Y2_5_5*_tmp128
+    del _tmp128
+    _P1_2_8_4 += _Y2_6_2*_tmp76
+    del _tmp76
+    _P1_2_8_4 += _Y2_6_6*_tmp101
+    del _tmp101
+    _P1_2_8_4 += _Y2_7_3*_tmp49
+    del _tmp49
+    _P1_2_8_4 += _Y2_7_5*_tmp44
+    del _tmp44
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp123
+    _P1_3_8_2 += _P1_2_3_3*_tmp107
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp124
+    _P1_3_8_2 += _P1_2_4_4*_tmp108
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp83
-    _P1_3_8_2 += _P1_2_5_5*_tmp126
+    _P1_3_8_2 += _P1_2_5_3*_tmp74
+    _P1_3_8_2 += _P1_2_5_5*_tmp110
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp84
+    _P1_3_8_2 += _P1_2_6_4*_tmp75
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp47
-    _P1_3_8_2 += _Y2_3_3*_tmp127
-    _P1_3_8_2 += _Y2_4_4*_tmp128
-    _P1_3_8_2 += _Y2_5_3*_tmp86
-    _P1_3_8_2 += _Y2_5_5*_tmp129
-    _P1_3_8_2 += _Y2_6_4*_tmp87
+    _P1_3_8_2 += _P1_2_7_3*_tmp43
+    _P1_3_8_2 += _Y2_3_3*_tmp111
+    _P1_3_8_2 += _Y2_4_4*_tmp112
+    _P1_3_8_2 += _Y2_5_3*_tmp77
+    _P1_3_8_2 += _Y2_5_5*_tmp113
+    _P1_3_8_2 += _Y2_6_4*_tmp78
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5435,58 +5085,52 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp83
+    _P1_3_8_4 += _P1_2_5_5*_tmp74
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp84
+    _P1_3_8_4 += _P1_2_6_6*_tmp75
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp47
-    _P1_3_8_4 += _Y2_5_5*_tmp86
-    _P1_3_8_4 += _Y2_6_6*_tmp87
-    _tmp152 = _tmp37*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp38*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp68
-    del _P1_3_8_2, _tmp68
-    _Y0_8_2 += _tmp152*_tmp66
-    del _tmp152, _tmp66
-    _tmp153 = _tmp37*_P0_2_8_4
-    del _P0_2_8_4
-    _tmp153 += _tmp38*_P1_3_8_4
-    _Y0_8_4 = _P1_3_8_4*_tmp77
-    del _P1_3_8_4, _tmp77
-    _Y0_8_4 += _tmp153*_tmp75
-    del _tmp153, _tmp75
-    _tmp154 = 2*_Y0_4_0
+    _P1_3_8_4 += _P1_2_7_5*_tmp43
+    _P1_3_8_4 += _Y2_5_5*_tmp77
+    _P1_3_8_4 += _Y2_6_6*_tmp78
+    _Y0_8_2 = _P0_2_8_2*_tmp25
+    del _P0_2_8_2, _tmp25
+    _Y0_8_2 += _P1_3_8_2*_tmp60
+    del _P1_3_8_2, _tmp60
+    _Y0_8_4 = _P0_2_8_4*_tmp69
+    del _P0_2_8_4, _tmp69
+    _Y0_8_4 += _P1_3_8_4*_tmp67
+    del _P1_3_8_4, _tmp67
+    _tmp134 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp155 = 2*_tmp121
-    del _tmp121
-    _P0_2_9_3 = _Y0_5_1*_tmp148
-    del _Y0_5_1, _tmp148
-    _P0_2_9_3 += _Y0_5_3*_tmp154
-    del _tmp154
-    _P0_2_9_3 += _Y0_5_5*_tmp155
-    del _Y0_5_5, _tmp155
-    _P0_2_9_3 += _Y0_6_0*_tmp98
-    del _Y0_6_0, _tmp98
-    _P0_2_9_3 += _Y0_6_2*_tmp118
-    del _Y0_6_2, _tmp118
-    _P0_2_9_3 += _Y0_6_4*_tmp117
-    del _Y0_6_4, _tmp117
-    _P0_2_9_3 += _Y0_6_6*_tmp149
-    del _Y0_6_6, _tmp149
-    _P0_2_9_3 += _Y0_7_1*_tmp54
-    del _Y0_7_1, _tmp54
-    _P0_2_9_3 += _Y0_7_3*_tmp78
-    del _tmp78
-    _P0_2_9_3 += _Y0_7_5*_tmp113
-    del _Y0_7_5, _tmp113
-    _P0_2_9_3 += _Y0_8_2*_tmp28
-    del _Y0_8_2, _tmp28
-    _P0_2_9_3 += _Y0_8_4*_tmp64
-    del _Y0_8_4, _tmp64
-    _P0_2_9_3 += _tmp120*_tmp143
-    del _tmp120, _tmp143
+    _tmp135 = 2*_tmp105
+    del _tmp105
+    _P0_2_9_3 = _Y0_5_1*_tmp130
+    del _Y0_5_1, _tmp130
+    _P0_2_9_3 += _Y0_5_3*_tmp134
+    del _tmp134
+    _P0_2_9_3 += _Y0_5_5*_tmp135
+    del _Y0_5_5, _tmp135
+    _P0_2_9_3 += _Y0_6_0*_tmp86
+    del _Y0_6_0, _tmp86
+    _P0_2_9_3 += _Y0_6_2*_tmp102
+    del _Y0_6_2, _tmp102
+    _P0_2_9_3 += _Y0_6_4*_tmp103
+    del _Y0_6_4, _tmp103
+    _P0_2_9_3 += _Y0_6_6*_tmp131
+    del _Y0_6_6, _tmp131
+    _P0_2_9_3 += _Y0_7_1*_tmp48
+    del _Y0_7_1, _tmp48
+    _P0_2_9_3 += _Y0_7_3*_tmp70
+    del _tmp70
+    _P0_2_9_3 += _Y0_7_5*_tmp100
+    del _Y0_7_5, _tmp100
+    _P0_2_9_3 += _Y0_8_2*_tmp26
+    del _Y0_8_2, _tmp26
+    _P0_2_9_3 += _Y0_8_4*_tmp58
+    del _Y0_8_4, _tmp58
+    _P0_2_9_3 += _tmp104*_tmp127
+    del _tmp104, _tmp127
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5499,52 +5143,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp123
-    del _P1_2_4_4, _tmp123
+    _P1_3_9_3 += _P1_2_4_4*_tmp107
+    del _P1_2_4_4, _tmp107
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_9_3 += _P1_2_5_5*_tmp108
+    del _P1_2_5_5, _tmp108
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp83
-    del _P1_2_6_4, _tmp83
-    _P1_3_9_3 += _P1_2_6_6*_tmp126
-    del _P1_2_6_6, _tmp126
+    _P1_3_9_3 += _P1_2_6_4*_tmp74
+    del _P1_2_6_4, _tmp74
+    _P1_3_9_3 += _P1_2_6_6*_tmp110
+    del _P1_2_6_6, _tmp110
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp84
-    del _P1_2_7_5, _tmp84
+    _P1_3_9_3 += _P1_2_7_5*_tmp75
+    del _P1_2_7_5, _tmp75
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp47
-    del _P1_2_8_4, _tmp47
-    _P1_3_9_3 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_9_3 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_9_3 += _Y2_6_4*_tmp86
-    del _Y2_6_4, _tmp86
-    _P1_3_9_3 += _Y2_6_6*_tmp129
-    del _Y2_6_6, _tmp129
-    _P1_3_9_3 += _Y2_7_5*_tmp87
-    del _Y2_7_5, _tmp87
-    _tmp156 = _tmp37*_P0_2_9_3
-    del _P0_2_9_3, _tmp37
-    _tmp156 += _tmp38*_P1_3_9_3
+    _P1_3_9_3 += _P1_2_8_4*_tmp43
+    del _P1_2_8_4, _tmp43
+    _P1_3_9_3 += _Y2_4_4*_tmp111
+    del _Y2_4_4, _tmp111
+    _P1_3_9_3 += _Y2_5_5*_tmp112
+    del _Y2_5_5, _tmp112
+    _P1_3_9_3 += _Y2_6_4*_tmp77
+    del _Y2_6_4, _tmp77
+    _P1_3_9_3 += _Y2_6_6*_tmp113
+    del _Y2_6_6, _tmp113
+    _P1_3_9_3 += _Y2_7_5*_tmp78
+    del _Y2_7_5, _tmp78
+    _Y0_9_3 = _P0_2_9_3*_tmp38
     del _tmp38
-    _Y0_9_3 = _P1_3_9_3*_tmp42
-    del _tmp42
-    _Y0_9_3 += _tmp156*_tmp40
-    del _tmp40
-    _Y1_9_3 = _P1_3_9_3*_tmp44
-    del _P1_3_9_3, _tmp44
-    _Y1_9_3 += _tmp156*_tmp43
-    del _tmp156, _tmp43
+    _Y0_9_3 += _P1_3_9_3*_tmp36
+    del _tmp36
+    _Y1_9_3 = _P0_2_9_3*_tmp40
+    del _P0_2_9_3, _tmp40
+    _Y1_9_3 += _P1_3_9_3*_tmp39
+    del _P1_3_9_3, _tmp39
     _acc0 = _acc0 + _Y0_9_3
     _acc1 = _acc1 + _Y1_9_3
     return [_acc0, _acc1]
@@ -5554,7 +5194,7 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 3. Ops: 186
+    # order 3. Ops: 181
     _tmp0 = Omega*c2
     _tmp1 = _tmp0*k1
     _tmp2 = Omega**2
@@ -5580,591 +5220,547 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Adj00_1 = _tmp17
     del _tmp17
     _Adj20_1 = -_tmp2
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp20
-    del _tmp19
+    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp18
+    _Y2_1_1 = (-_Adj20_1)*_tmp18
+    del _tmp18
     _P0_2_2_2 = _Y0_1_1**2
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp21 = 4*_tmp2
-    _tmp22 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp21*_tmp6 - 16*_tmp8
-    _tmp23 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp22, 8*_tmp10 + _tmp23 - 2*_tmp1 - 2*_tmp14)
-    del _tmp22, _tmp23
-    _tmp24 = 2*_tmp15
-    _tmp25 = k2 + _tmp24
-    del _tmp24
-    _Adj00_2 = -_tmp21 + _tmp25
-    _tmp26 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp27 = (-b)*_tmp26
-    _Y0_2_2 = _P0_2_2_2*_tmp27
-    del _tmp27
-    _tmp28 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp28
+    _tmp19 = 4*_tmp2
+    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
+    _tmp21 = 16*_tmp11
+    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
+    del _tmp20, _tmp21
+    _tmp22 = 2*_tmp15
+    _tmp23 = k2 + _tmp22
+    del _tmp22
+    _Adj00_2 = -_tmp19 + _tmp23
+    _tmp24 = b*_DetInv_2
+    _tmp25 = -_Adj00_2*_tmp24
+    _Y0_2_2 = _P0_2_2_2*_tmp25
+    _tmp26 = 2*_Y0_1_1
+    _P0_2_3_3 = _Y0_2_2*_tmp26
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp29 = 9*_tmp2
-    _tmp30 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp29*_tmp6 - 81*_tmp8
-    _tmp31 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp30, 27*_tmp10 + _tmp31 - 3*_tmp1 - 3*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 3*_tmp15
-    _tmp33 = k2 + _tmp32
-    _Adj00_3 = -_tmp29 + _tmp33
-    _Adj01_3 = _tmp33
-    _Adj10_3 = _tmp33
-    del _tmp33
-    _tmp34 = k1 + k2
-    _tmp35 = _tmp13*1.0j
+    _tmp27 = 9*_tmp2
+    _tmp28 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp27*_tmp6 - 81*_tmp8
+    _tmp29 = 54*_tmp11
+    _DetInv_3 = _inverse(-_tmp28, 27*_tmp10 + _tmp29 - 3*_tmp1 - 3*_tmp14)
+    del _tmp28, _tmp29
+    _tmp30 = 3*_tmp15
+    _tmp31 = k2 + _tmp30
+    _Adj00_3 = -_tmp27 + _tmp31
+    _Adj01_3 = _tmp31
+    _Adj10_3 = _tmp31
+    del _tmp31
+    _tmp32 = k1 + k2
+    _tmp33 = _tmp13*1.0j
     del _tmp13
-    _tmp36 = 3*_tmp35
-    _tmp36 += -_tmp29
-    _Adj11_3 = _tmp34 + _tmp32 + _tmp36
-    del _tmp32, _tmp34
-    _tmp37 = -b
-    _tmp38 = -a
-    _tmp39 = _tmp37*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp39 += _tmp38*_P1_3_3_3
-    _tmp40 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp41 = a*_DetInv_3
-    _tmp42 = _Adj01_3*_tmp41
+    _tmp34 = 3*_tmp33
+    _tmp34 += -_tmp27
+    _Adj11_3 = _tmp32 + _tmp30 + _tmp34
+    del _tmp30, _tmp32
+    _tmp35 = a*_DetInv_3
+    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp42
-    _Y0_3_3 += _tmp39*_tmp40
-    _tmp43 = _Adj10_3*_DetInv_3
-    del _Adj10_3
-    _tmp44 = _Adj11_3*_tmp41
+    _tmp37 = b*_DetInv_3
+    del _DetInv_3
+    _tmp38 = -_Adj00_3*_tmp37
+    del _Adj00_3
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp36
+    _tmp39 = _tmp35*(_Adj11_3 - _Adj10_3)
     del _Adj11_3
-    _Y1_3_3 = _P1_3_3_3*_tmp44
-    _Y1_3_3 += _tmp39*_tmp43
+    _tmp40 = -_Adj10_3*_tmp37
+    del _Adj10_3
+    _Y1_3_3 = _P0_2_3_3*_tmp40
+    _Y1_3_3 += _P1_3_3_3*_tmp39
     _c[0 * order + 2] = _Y0_3_3
     _c[1 * order + 2] = _Y1_3_3
     if order < 5:
         return _c
-    # order 5. Ops: 207
+    # order 5. Ops: 202
     _Adj01_1 = _tmp16
     del _tmp16
-    _tmp45 = k1 + _tmp35
-    _Adj21_1 = _tmp2 - _tmp45
-    del _tmp45
-    _tmp46 = np.conjugate(_Y0_1_1)
+    _tmp41 = k1 + _tmp33
+    _Adj21_1 = _tmp2 - _tmp41
+    del _tmp41
+    _tmp42 = np.conjugate(_Y0_1_1)
     del _Y0_1_1
-    _P0_2_2_0 = _tmp28*_tmp46
-    _tmp47 = np.conjugate(_Y2_1_1)
-    _tmp48 = 2*_tmp47
-    _P1_2_2_0 = _Y2_1_1*_tmp48
+    _P0_2_2_0 = _tmp26*_tmp42
+    _tmp43 = np.conjugate(_Y2_1_1)
+    _tmp44 = 2*_tmp43
+    _P1_2_2_0 = _Y2_1_1*_tmp44
     _DetInv_0 = 1/k1/k2
-    _tmp49 = _DetInv_0*k2
-    _tmp50 = -_tmp49*b
-    _tmp51 = _tmp50*_P0_2_2_0
-    del _P0_2_2_0, _tmp50
-    _Y0_2_0 = _tmp51
-    del _tmp51
-    _Adj01_2 = _tmp25
-    del _tmp25
-    _Adj20_2 = -_tmp21
-    _tmp52 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp53 = (-b)*_tmp52
-    _Y2_2_2 = _P0_2_2_2*_tmp53
-    del _P0_2_2_2, _tmp53
-    _tmp54 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp28
-    _P0_2_3_1 += _tmp46*_tmp54
-    _P1_2_3_1 = _Y2_2_2*_tmp48
-    _tmp55 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp55
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp47
-    _tmp56 = _tmp37*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp56 += _tmp38*_P1_3_3_1
-    _tmp57 = _tmp18
-    del _tmp18
-    _tmp58 = a*_DetInv_1
-    del _DetInv_1
-    _tmp59 = _Adj01_1*_tmp58
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp59
-    _Y0_3_1 += _tmp56*_tmp57
-    _tmp60 = _tmp20
-    del _tmp20
-    _tmp61 = _Adj21_1*_tmp58
-    del _Adj21_1, _tmp58
-    _Y2_3_1 = _P1_3_3_1*_tmp61
-    del _P1_3_3_1
-    _Y2_3_1 += _tmp56*_tmp60
-    del _tmp56
-    _Adj20_3 = -_tmp29
-    del _tmp29
-    _Adj21_3 = -k1 - _tmp36
-    del _tmp36
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp41
-    del _Adj21_3, _tmp41
-    _Y2_3_3 = _P1_3_3_3*_tmp63
-    del _P1_3_3_3
-    _Y2_3_3 += _tmp39*_tmp62
-    del _tmp39
-    _tmp64 = 2*_tmp46
+    _tmp45 = -_DetInv_0*b*k2
+    _tmp46 = _tmp45*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp46
     del _tmp46
-    _P0_2_4_2 = _Y0_2_0*_tmp54
-    _P0_2_4_2 += _Y0_3_1*_tmp28
-    _P0_2_4_2 += _Y0_3_3*_tmp64
+    _Adj01_2 = _tmp23
+    del _tmp23
+    _Adj20_2 = -_tmp19
+    _tmp47 = (-_Adj20_2)*_tmp24
+    del _tmp24
+    _Y2_2_2 = _P0_2_2_2*_tmp47
+    del _P0_2_2_2
+    _tmp48 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp26
+    _P0_2_3_1 += _tmp42*_tmp48
+    _P1_2_3_1 = _Y2_2_2*_tmp44
+    _tmp49 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp49
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp43
+    _tmp50 = a*_DetInv_1
+    _tmp51 = _tmp50*(_Adj01_1 - _Adj00_1)
+    del _Adj01_1
+    _tmp52 = b*_DetInv_1
+    del _DetInv_1
+    _tmp53 = -_Adj00_1*_tmp52
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp53
+    _Y0_3_1 += _P1_3_3_1*_tmp51
+    _tmp54 = _tmp50*(-_Adj20_1 + _Adj21_1)
+    del _Adj21_1, _tmp50
+    _tmp55 = (-_Adj20_1)*_tmp52
+    del _Adj20_1, _tmp52
+    _Y2_3_1 = _P0_2_3_1*_tmp55
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp54
+    del _P1_3_3_1
+    _Adj20_3 = -_tmp27
+    del _tmp27
+    _Adj21_3 = -k1 - _tmp34
+    del _tmp34
+    _tmp56 = _tmp35*(-_Adj20_3 + _Adj21_3)
+    del _Adj21_3, _tmp35
+    _tmp57 = (-_Adj20_3)*_tmp37
+    del _Adj20_3, _tmp37
+    _Y2_3_3 = _P0_2_3_3*_tmp57
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp56
+    del _P1_3_3_3
+    _tmp58 = 2*_tmp42
+    del _tmp42
+    _P0_2_4_2 = _Y0_2_0*_tmp48
+    _P0_2_4_2 += _Y0_3_1*_tmp26
+    _P0_2_4_2 += _Y0_3_3*_tmp58
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp28
-    _P1_2_4_2 = _Y2_3_1*_tmp55
-    _P1_2_4_2 += _Y2_3_3*_tmp48
+    _P0_2_4_4 += _Y0_3_3*_tmp26
+    _P1_2_4_2 = _Y2_3_1*_tmp49
+    _P1_2_4_2 += _Y2_3_3*_tmp44
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp55
+    _P1_2_4_4 += _Y2_3_3*_tmp49
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp47
+    _P1_3_4_2 += _P1_2_3_3*_tmp43
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp65 = _tmp37*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp65 += _tmp38*_P1_3_4_2
-    _tmp66 = _tmp26
-    del _tmp26
-    _tmp67 = a*_DetInv_2
+    _tmp59 = a*_DetInv_2
     del _DetInv_2
-    _tmp68 = _Adj01_2*_tmp67
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp68
-    _Y0_4_2 += _tmp65*_tmp66
-    _tmp69 = 16*_tmp2
-    _tmp70 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp69 - 256*_tmp8
-    _tmp71 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp70, 64*_tmp10 + _tmp71 - 4*_tmp1 - 4*_tmp14)
-    del _tmp70, _tmp71
-    _tmp72 = 4*_tmp15
-    _tmp73 = k2 + _tmp72
-    del _tmp72
-    _Adj00_4 = -_tmp69 + _tmp73
-    _Adj01_4 = _tmp73
-    del _tmp73
-    _tmp74 = _tmp37*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp74 += _tmp38*_P1_3_4_4
-    _tmp75 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp76 = a*_DetInv_4
-    _tmp77 = _Adj01_4*_tmp76
+    _tmp60 = _tmp59*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp25
+    _Y0_4_2 += _P1_3_4_2*_tmp60
+    _tmp61 = 16*_tmp2
+    _tmp62 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp61 - 256*_tmp8
+    _tmp63 = 128*_tmp11
+    _DetInv_4 = _inverse(-_tmp62, 64*_tmp10 + _tmp63 - 4*_tmp1 - 4*_tmp14)
+    del _tmp62, _tmp63
+    _tmp64 = 4*_tmp15
+    _tmp65 = k2 + _tmp64
+    del _tmp64
+    _Adj00_4 = -_tmp61 + _tmp65
+    _Adj01_4 = _tmp65
+    del _tmp65
+    _tmp66 = a*_DetInv_4
+    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp77
-    _Y0_4_4 += _tmp74*_tmp75
-    _tmp78 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp54
-    _P0_2_5_3 += _Y0_3_3*_tmp78
-    _P0_2_5_3 += _Y0_4_2*_tmp28
-    _P0_2_5_3 += _Y0_4_4*_tmp64
+    _tmp68 = b*_DetInv_4
+    del _DetInv_4
+    _tmp69 = -_Adj00_4*_tmp68
+    del _Adj00_4
+    _Y0_4_4 = _P0_2_4_4*_tmp69
+    _Y0_4_4 += _P1_3_4_4*_tmp67
+    _tmp70 = 2*_Y0_2_0
+    _P0_2_5_3 = _Y0_3_1*_tmp48
+    _P0_2_5_3 += _Y0_3_3*_tmp70
+    _P0_2_5_3 += _Y0_4_2*_tmp26
+    _P0_2_5_3 += _Y0_4_4*_tmp58
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp47
-    _tmp79 = _tmp37*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp79 += _tmp38*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp42
-    _Y0_5_3 += _tmp40*_tmp79
-    _Y1_5_3 = _P1_3_5_3*_tmp44
-    _Y1_5_3 += _tmp43*_tmp79
+    _P1_3_5_3 += _P1_2_4_4*_tmp43
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp36
+    _Y1_5_3 = _P0_2_5_3*_tmp40
+    _Y1_5_3 += _P1_3_5_3*_tmp39
     _c[0 * order + 4] = _Y0_5_3
     _c[1 * order + 4] = _Y1_5_3
     if order < 7:
         return _c
-    # order 7. Ops: 378
-    _tmp80 = 2*_tmp35
-    _tmp80 += -_tmp21
-    del _tmp21
-    _Adj21_2 = -k1 - _tmp80
-    del _tmp80
-    _tmp81 = np.conjugate(_Y0_3_1)
-    _tmp82 = np.conjugate(_Y0_2_2)
+    # order 7. Ops: 358
+    _tmp71 = 2*_tmp33
+    _tmp71 += -_tmp19
+    del _tmp19
+    _Adj21_2 = -k1 - _tmp71
+    del _tmp71
+    _tmp72 = np.conjugate(_Y0_3_1)
+    _tmp73 = np.conjugate(_Y0_2_2)
     del _Y0_2_2
     _P0_2_4_0 = _Y0_2_0**2
     del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp64
-    _P0_2_4_0 += _tmp28*_tmp81
-    _P0_2_4_0 += _tmp54*_tmp82
-    _tmp83 = np.conjugate(_Y2_3_1)
-    _tmp84 = np.conjugate(_Y2_2_2)
-    _tmp85 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp48
-    _P1_2_4_0 += _tmp55*_tmp83
-    _P1_2_4_0 += _tmp84*_tmp85
-    _tmp86 = np.conjugate(_P1_2_3_1)
-    _tmp87 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp84
-    _P1_3_4_0 += _P1_2_3_1*_tmp47
-    _P1_3_4_0 += _Y2_1_1*_tmp86
-    _P1_3_4_0 += _Y2_2_2*_tmp87
-    _tmp88 = _tmp49
-    _tmp89 = _tmp88*(_tmp37*_P0_2_4_0 + _tmp38*_P1_3_4_0)
+    _P0_2_4_0 += _Y0_3_1*_tmp58
+    _P0_2_4_0 += _tmp26*_tmp72
+    _P0_2_4_0 += _tmp48*_tmp73
+    _tmp74 = np.conjugate(_Y2_3_1)
+    _tmp75 = np.conjugate(_Y2_2_2)
+    _tmp76 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp44
+    _P1_2_4_0 += _tmp49*_tmp74
+    _P1_2_4_0 += _tmp75*_tmp76
+    _tmp77 = np.conjugate(_P1_2_3_1)
+    _tmp78 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp75
+    _P1_3_4_0 += _P1_2_3_1*_tmp43
+    _P1_3_4_0 += _Y2_1_1*_tmp77
+    _P1_3_4_0 += _Y2_2_2*_tmp78
+    _tmp79 = _tmp45*_P0_2_4_0
     del _P0_2_4_0
-    _tmp90 = _tmp49*a
-    del _tmp49
-    _Y0_4_0 = _tmp90*_P1_3_4_0
-    _Y0_4_0 += _tmp89
-    del _tmp89
-    _tmp91 = _DetInv_0*a
+    _Y0_4_0 = _tmp79
+    del _tmp79
+    _tmp80 = _DetInv_0*a
     del _DetInv_0
-    _tmp92 = -_tmp91*k1
-    del _tmp91
-    _Y2_4_0 = _tmp92*_P1_3_4_0
+    _tmp81 = -_tmp80*k1
+    del _tmp80
+    _Y2_4_0 = _tmp81*_P1_3_4_0
     del _P1_3_4_0
-    _tmp93 = _tmp52
-    del _tmp52
-    _tmp94 = _Adj21_2*_tmp67
-    del _Adj21_2, _tmp67
-    _Y2_4_2 = _P1_3_4_2*_tmp94
+    _tmp82 = _tmp59*(-_Adj20_2 + _Adj21_2)
+    del _Adj20_2, _Adj21_2, _tmp59
+    _Y2_4_2 = _P0_2_4_2*_tmp47
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp82
     del _P1_3_4_2
-    _Y2_4_2 += _tmp65*_tmp93
-    del _tmp65
-    _Adj20_4 = -_tmp69
-    _tmp95 = 4*_tmp35
-    _tmp95 += -_tmp69
-    del _tmp69
-    _Adj21_4 = -k1 - _tmp95
-    del _tmp95
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp76
-    del _Adj21_4, _tmp76
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _Adj20_4 = -_tmp61
+    _tmp83 = 4*_tmp33
+    _tmp83 += -_tmp61
+    del _tmp61
+    _Adj21_4 = -k1 - _tmp83
+    del _tmp83
+    _tmp84 = _tmp66*(-_Adj20_4 + _Adj21_4)
+    del _Adj21_4, _tmp66
+    _tmp85 = (-_Adj20_4)*_tmp68
+    del _Adj20_4, _tmp68
+    _Y2_4_4 = _P0_2_4_4*_tmp85
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp84
     del _P1_3_4_4
-    _Y2_4_4 += _tmp74*_tmp96
-    del _tmp74
-    _tmp98 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp78
-    _P0_2_5_1 += _Y0_4_0*_tmp28
-    _P0_2_5_1 += _Y0_4_2*_tmp64
-    _P0_2_5_1 += _tmp54*_tmp81
-    _P0_2_5_1 += _tmp82*_tmp98
-    _P0_2_5_5 = _Y0_3_3*_tmp54
-    _P0_2_5_5 += _Y0_4_4*_tmp28
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp55
-    _P1_2_5_1 += _Y2_4_2*_tmp48
-    _P1_2_5_1 += _tmp83*_tmp85
-    _P1_2_5_1 += _tmp84*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp85
-    _P1_2_5_3 += _Y2_4_2*_tmp55
-    _P1_2_5_3 += _Y2_4_4*_tmp48
-    _P1_2_5_5 = _Y2_3_3*_tmp85
-    _P1_2_5_5 += _Y2_4_4*_tmp55
+    _tmp86 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp70
+    _P0_2_5_1 += _Y0_4_0*_tmp26
+    _P0_2_5_1 += _Y0_4_2*_tmp58
+    _P0_2_5_1 += _tmp48*_tmp72
+    _P0_2_5_1 += _tmp73*_tmp86
+    _P0_2_5_5 = _Y0_3_3*_tmp48
+    _P0_2_5_5 += _Y0_4_4*_tmp26
+    _tmp87 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp49
+    _P1_2_5_1 += _Y2_4_2*_tmp44
+    _P1_2_5_1 += _tmp74*_tmp76
+    _P1_2_5_1 += _tmp75*_tmp87
+    _P1_2_5_3 = _Y2_3_1*_tmp76
+    _P1_2_5_3 += _Y2_4_2*_tmp49
+    _P1_2_5_3 += _Y2_4_4*_tmp44
+    _P1_2_5_5 = _Y2_3_3*_tmp76
+    _P1_2_5_5 += _Y2_4_4*_tmp49
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp83
-    _P1_3_5_1 += _P1_2_3_3*_tmp84
+    _P1_3_5_1 += _P1_2_2_2*_tmp74
+    _P1_3_5_1 += _P1_2_3_3*_tmp75
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp47
-    _P1_3_5_1 += _Y2_2_2*_tmp86
-    _P1_3_5_1 += _Y2_3_3*_tmp87
+    _P1_3_5_1 += _P1_2_4_2*_tmp43
+    _P1_3_5_1 += _Y2_2_2*_tmp77
+    _P1_3_5_1 += _Y2_3_3*_tmp78
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp100 = _tmp37*_P0_2_5_1
+    _Y0_5_1 = _P0_2_5_1*_tmp53
+    _Y0_5_1 += _P1_3_5_1*_tmp51
+    _Y2_5_1 = _P0_2_5_1*_tmp55
     del _P0_2_5_1
-    _tmp100 += _tmp38*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp59
-    _Y0_5_1 += _tmp100*_tmp57
-    _Y2_5_1 = _P1_3_5_1*_tmp61
+    _Y2_5_1 += _P1_3_5_1*_tmp54
     del _P1_3_5_1
-    _Y2_5_1 += _tmp100*_tmp60
-    del _tmp100
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 = _P0_2_5_3*_tmp57
+    del _P0_2_5_3
+    _Y2_5_3 += _P1_3_5_3*_tmp56
     del _P1_3_5_3
-    _Y2_5_3 += _tmp62*_tmp79
-    del _tmp79
-    _tmp101 = 25*_tmp2
-    _tmp102 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp101*_tmp6 - 625*_tmp8
-    _tmp103 = 250*_tmp11
-    _DetInv_5 = _inverse(-_tmp102, 125*_tmp10 + _tmp103 - 5*_tmp1 - 5*_tmp14)
-    del _tmp102, _tmp103
-    _tmp104 = 5*_tmp15
-    _tmp105 = k2 + _tmp104
-    del _tmp104
-    _Adj00_5 = -_tmp101 + _tmp105
-    _Adj01_5 = _tmp105
-    del _tmp105
-    _Adj20_5 = -_tmp101
-    _tmp106 = 5*_tmp35
-    _tmp106 += -_tmp101
-    del _tmp101
-    _Adj21_5 = -k1 - _tmp106
-    del _tmp106
-    _tmp107 = _tmp37*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp107 += _tmp38*_P1_3_5_5
-    _tmp108 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp109 = a*_DetInv_5
-    _tmp110 = _Adj01_5*_tmp109
+    _tmp88 = 25*_tmp2
+    _tmp89 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp88 - 625*_tmp8
+    _tmp90 = 250*_tmp11
+    _DetInv_5 = _inverse(-_tmp89, 125*_tmp10 + _tmp90 - 5*_tmp1 - 5*_tmp14)
+    del _tmp89, _tmp90
+    _tmp91 = 5*_tmp15
+    _tmp92 = k2 + _tmp91
+    del _tmp91
+    _Adj00_5 = -_tmp88 + _tmp92
+    _Adj01_5 = _tmp92
+    del _tmp92
+    _Adj20_5 = -_tmp88
+    _tmp93 = 5*_tmp33
+    _tmp93 += -_tmp88
+    del _tmp88
+    _Adj21_5 = -k1 - _tmp93
+    del _tmp93
+    _tmp94 = a*_DetInv_5
+    _tmp95 = _tmp94*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp110
-    _Y0_5_5 += _tmp107*_tmp108
-    _tmp111 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp112 = _Adj21_5*_tmp109
-    del _Adj21_5, _tmp109
-    _Y2_5_5 = _P1_3_5_5*_tmp112
+    _tmp96 = b*_DetInv_5
+    del _DetInv_5
+    _tmp97 = -_Adj00_5*_tmp96
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp97
+    _Y0_5_5 += _P1_3_5_5*_tmp95
+    _tmp98 = _tmp94*(-_Adj20_5 + _Adj21_5)
+    del _Adj21_5, _tmp94
+    _tmp99 = (-_Adj20_5)*_tmp96
+    del _Adj20_5, _tmp96
+    _Y2_5_5 = _P0_2_5_5*_tmp99
+    del _P0_2_5_5
+    _Y2_5_5 += _P1_3_5_5*_tmp98
     del _P1_3_5_5
-    _Y2_5_5 += _tmp107*_tmp111
-    del _tmp107
-    _tmp113 = 2*_tmp82
-    del _tmp82
+    _tmp100 = 2*_tmp73
+    del _tmp73
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp54
-    _P0_2_6_2 += _Y0_4_2*_tmp78
-    _P0_2_6_2 += _Y0_4_4*_tmp113
-    _P0_2_6_2 += _Y0_5_1*_tmp28
-    _P0_2_6_2 += _Y0_5_3*_tmp64
-    _P0_2_6_2 += _tmp81*_tmp98
-    _P0_2_6_4 = _Y0_3_1*_tmp98
-    _P0_2_6_4 += _Y0_4_2*_tmp54
-    _P0_2_6_4 += _Y0_4_4*_tmp78
-    _P0_2_6_4 += _Y0_5_3*_tmp28
-    _P0_2_6_4 += _Y0_5_5*_tmp64
-    _tmp114 = 2*_tmp84
+    _P0_2_6_2 += _Y0_4_0*_tmp48
+    _P0_2_6_2 += _Y0_4_2*_tmp70
+    _P0_2_6_2 += _Y0_4_4*_tmp100
+    _P0_2_6_2 += _Y0_5_1*_tmp26
+    _P0_2_6_2 += _Y0_5_3*_tmp58
+    _P0_2_6_2 += _tmp72*_tmp86
+    _P0_2_6_4 = _Y0_3_1*_tmp86
+    _P0_2_6_4 += _Y0_4_2*_tmp48
+    _P0_2_6_4 += _Y0_4_4*_tmp70
+    _P0_2_6_4 += _Y0_5_3*_tmp26
+    _P0_2_6_4 += _Y0_5_5*_tmp58
+    _tmp101 = 2*_tmp75
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp85
-    _P1_2_6_2 += _Y2_4_4*_tmp114
-    _P1_2_6_2 += _Y2_5_1*_tmp55
-    _P1_2_6_2 += _Y2_5_3*_tmp48
-    _P1_2_6_2 += _tmp83*_tmp99
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp85
-    _P1_2_6_4 += _Y2_5_3*_tmp55
-    _P1_2_6_4 += _Y2_5_5*_tmp48
+    _P1_2_6_2 += _Y2_4_0*_tmp76
+    _P1_2_6_2 += _Y2_4_4*_tmp101
+    _P1_2_6_2 += _Y2_5_1*_tmp49
+    _P1_2_6_2 += _Y2_5_3*_tmp44
+    _P1_2_6_2 += _tmp74*_tmp87
+    _P1_2_6_4 = _Y2_3_1*_tmp87
+    _P1_2_6_4 += _Y2_4_2*_tmp76
+    _P1_2_6_4 += _Y2_5_3*_tmp49
+    _P1_2_6_4 += _Y2_5_5*_tmp44
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp83
+    _P1_3_6_2 += _P1_2_3_3*_tmp74
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp84
+    _P1_3_6_2 += _P1_2_4_4*_tmp75
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp47
-    _P1_3_6_2 += _Y2_3_3*_tmp86
-    _P1_3_6_2 += _Y2_4_4*_tmp87
+    _P1_3_6_2 += _P1_2_5_3*_tmp43
+    _P1_3_6_2 += _Y2_3_3*_tmp77
+    _P1_3_6_2 += _Y2_4_4*_tmp78
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp47
-    _tmp115 = _tmp37*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp38*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp68
-    _Y0_6_2 += _tmp115*_tmp66
-    _tmp116 = _tmp37*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp116 += _tmp38*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp77
-    _Y0_6_4 += _tmp116*_tmp75
-    _tmp117 = 2*_tmp81
-    _tmp118 = 2*_Y0_3_1
+    _P1_3_6_4 += _P1_2_5_5*_tmp43
+    _Y0_6_2 = _P0_2_6_2*_tmp25
+    _Y0_6_2 += _P1_3_6_2*_tmp60
+    _Y0_6_4 = _P0_2_6_4*_tmp69
+    _Y0_6_4 += _P1_3_6_4*_tmp67
+    _tmp102 = 2*_Y0_3_1
     del _Y0_3_1
-    _P0_2_7_3 = _Y0_4_0*_tmp98
-    _P0_2_7_3 += _Y0_4_2*_tmp118
-    _P0_2_7_3 += _Y0_4_4*_tmp117
-    _P0_2_7_3 += _Y0_5_1*_tmp54
-    _P0_2_7_3 += _Y0_5_3*_tmp78
-    _P0_2_7_3 += _Y0_5_5*_tmp113
-    _P0_2_7_3 += _Y0_6_2*_tmp28
-    _P0_2_7_3 += _Y0_6_4*_tmp64
+    _tmp103 = 2*_tmp72
+    _P0_2_7_3 = _Y0_4_0*_tmp86
+    _P0_2_7_3 += _Y0_4_2*_tmp102
+    _P0_2_7_3 += _Y0_4_4*_tmp103
+    _P0_2_7_3 += _Y0_5_1*_tmp48
+    _P0_2_7_3 += _Y0_5_3*_tmp70
+    _P0_2_7_3 += _Y0_5_5*_tmp100
+    _P0_2_7_3 += _Y0_6_2*_tmp26
+    _P0_2_7_3 += _Y0_6_4*_tmp58
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp83
+    _P1_3_7_3 += _P1_2_4_4*_tmp74
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp84
+    _P1_3_7_3 += _P1_2_5_5*_tmp75
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp47
-    _P1_3_7_3 += _Y2_4_4*_tmp86
-    _P1_3_7_3 += _Y2_5_5*_tmp87
-    _tmp119 = _tmp37*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp119 += _tmp38*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp42
-    _Y0_7_3 += _tmp119*_tmp40
-    _Y1_7_3 = _P1_3_7_3*_tmp44
-    _Y1_7_3 += _tmp119*_tmp43
+    _P1_3_7_3 += _P1_2_6_4*_tmp43
+    _P1_3_7_3 += _Y2_4_4*_tmp77
+    _P1_3_7_3 += _Y2_5_5*_tmp78
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp36
+    _Y1_7_3 = _P0_2_7_3*_tmp40
+    _Y1_7_3 += _P1_3_7_3*_tmp39
     _c[0 * order + 6] = _Y0_7_3
     _c[1 * order + 6] = _Y1_7_3
     if order < 9:
         return _c
-    # order 9. Ops: 585
-    _tmp120 = np.conjugate(_Y0_5_1)
-    _tmp121 = np.conjugate(_Y0_4_2)
-    _tmp122 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp78
-    _P0_2_6_0 += _Y0_4_2*_tmp113
-    _P0_2_6_0 += _Y0_5_1*_tmp64
-    _P0_2_6_0 += _tmp118*_tmp81
-    del _tmp81
-    _P0_2_6_0 += _tmp120*_tmp28
-    _P0_2_6_0 += _tmp121*_tmp54
-    _P0_2_6_0 += _tmp122*_tmp98
+    # order 9. Ops: 562
+    _tmp104 = np.conjugate(_Y0_5_1)
+    _tmp105 = np.conjugate(_Y0_4_2)
+    _tmp106 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_4_0*_tmp70
+    _P0_2_6_0 += _Y0_4_2*_tmp100
+    _P0_2_6_0 += _Y0_5_1*_tmp58
+    _P0_2_6_0 += _tmp102*_tmp72
+    del _tmp72
+    _P0_2_6_0 += _tmp104*_tmp26
+    _P0_2_6_0 += _tmp105*_tmp48
+    _P0_2_6_0 += _tmp106*_tmp86
     _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp54
-    _P0_2_6_6 += _Y0_5_5*_tmp28
-    _tmp123 = np.conjugate(_Y2_5_1)
-    _tmp124 = np.conjugate(_Y2_4_2)
-    _tmp125 = 2*_Y2_3_1
-    _tmp126 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp114
-    _P1_2_6_0 += _Y2_5_1*_tmp48
-    _P1_2_6_0 += _tmp123*_tmp55
-    _P1_2_6_0 += _tmp124*_tmp85
-    _P1_2_6_0 += _tmp125*_tmp83
-    _P1_2_6_0 += _tmp126*_tmp99
+    _P0_2_6_6 += _Y0_4_4*_tmp48
+    _P0_2_6_6 += _Y0_5_5*_tmp26
+    _tmp107 = np.conjugate(_Y2_5_1)
+    _tmp108 = np.conjugate(_Y2_4_2)
+    _tmp109 = 2*_Y2_3_1
+    _tmp110 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_4_2*_tmp101
+    _P1_2_6_0 += _Y2_5_1*_tmp44
+    _P1_2_6_0 += _tmp107*_tmp49
+    _P1_2_6_0 += _tmp108*_tmp76
+    _P1_2_6_0 += _tmp109*_tmp74
+    _P1_2_6_0 += _tmp110*_tmp87
     _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp85
-    _P1_2_6_6 += _Y2_5_5*_tmp55
-    _tmp127 = np.conjugate(_P1_2_5_1)
-    _tmp128 = np.conjugate(_P1_2_4_2)
-    _tmp129 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_6 += _Y2_4_4*_tmp76
+    _P1_2_6_6 += _Y2_5_5*_tmp49
+    _tmp111 = np.conjugate(_P1_2_5_1)
+    _tmp112 = np.conjugate(_P1_2_4_2)
+    _tmp113 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp124
-    _P1_3_6_0 += _P1_2_3_1*_tmp83
-    _P1_3_6_0 += _P1_2_3_3*_tmp126
-    _P1_3_6_0 += _P1_2_4_2*_tmp84
-    _P1_3_6_0 += _P1_2_5_1*_tmp47
-    _P1_3_6_0 += _Y2_1_1*_tmp127
-    _P1_3_6_0 += _Y2_2_2*_tmp128
-    _P1_3_6_0 += _Y2_3_1*_tmp86
-    _P1_3_6_0 += _Y2_3_3*_tmp129
-    _P1_3_6_0 += _Y2_4_2*_tmp87
+    _P1_3_6_0 += _P1_2_2_2*_tmp108
+    _P1_3_6_0 += _P1_2_3_1*_tmp74
+    _P1_3_6_0 += _P1_2_3_3*_tmp110
+    _P1_3_6_0 += _P1_2_4_2*_tmp75
+    _P1_3_6_0 += _P1_2_5_1*_tmp43
+    _P1_3_6_0 += _Y2_1_1*_tmp111
+    _P1_3_6_0 += _Y2_2_2*_tmp112
+    _P1_3_6_0 += _Y2_3_1*_tmp77
+    _P1_3_6_0 += _Y2_3_3*_tmp113
+    _P1_3_6_0 += _Y2_4_2*_tmp78
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp130 = _tmp88*(_tmp37*_P0_2_6_0 + _tmp38*_P1_3_6_0)
-    del _P0_2_6_0, _tmp88
-    _Y0_6_0 = _tmp90*_P1_3_6_0
-    del _tmp90
-    _Y0_6_0 += _tmp130
-    del _tmp130
-    _Y2_6_0 = _tmp92*_P1_3_6_0
-    del _P1_3_6_0, _tmp92
-    _Y2_6_2 = _P1_3_6_2*_tmp94
-    del _P1_3_6_2, _tmp94
-    _Y2_6_2 += _tmp115*_tmp93
-    del _tmp115, _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp116*_tmp96
-    del _tmp116, _tmp96
-    _tmp131 = 36*_tmp2
+    _tmp114 = _tmp45*_P0_2_6_0
+    del _P0_2_6_0, _tmp45
+    _Y0_6_0 = _tmp114
+    del _tmp114
+    _Y2_6_0 = _tmp81*_P1_3_6_0
+    del _P1_3_6_0, _tmp81
+    _Y2_6_2 = _P0_2_6_2*_tmp47
+    del _P0_2_6_2, _tmp47
+    _Y2_6_2 += _P1_3_6_2*_tmp82
+    del _P1_3_6_2, _tmp82
+    _Y2_6_4 = _P0_2_6_4*_tmp85
+    del _P0_2_6_4, _tmp85
+    _Y2_6_4 += _P1_3_6_4*_tmp84
+    del _P1_3_6_4, _tmp84
+    _tmp115 = 36*_tmp2
     del _tmp2
-    _tmp132 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp131*_tmp6 - 1296*_tmp8
+    _tmp116 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp115*_tmp6 - 1296*_tmp8
     del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp133 = 432*_tmp11
+    _tmp117 = 432*_tmp11
     del _tmp11
-    _DetInv_6 = _inverse(-_tmp132, 216*_tmp10 + _tmp133 - 6*_tmp1 - 6*_tmp14)
-    del _tmp1, _tmp10, _tmp132, _tmp133, _tmp14
-    _tmp134 = 6*_tmp15
+    _DetInv_6 = _inverse(-_tmp116, 216*_tmp10 + _tmp117 - 6*_tmp1 - 6*_tmp14)
+    del _tmp1, _tmp10, _tmp116, _tmp117, _tmp14
+    _tmp118 = 6*_tmp15
     del _tmp15
-    _tmp135 = k2 + _tmp134
-    del _tmp134
-    _Adj00_6 = -_tmp131 + _tmp135
-    _Adj01_6 = _tmp135
-    del _tmp135
-    _Adj20_6 = -_tmp131
-    _tmp136 = 6*_tmp35
-    del _tmp35
-    _tmp136 += -_tmp131
-    del _tmp131
-    _Adj21_6 = -k1 - _tmp136
-    del _tmp136
-    _tmp137 = _tmp37*_P0_2_6_6
-    del _P0_2_6_6
-    _tmp137 += _tmp38*_P1_3_6_6
-    _tmp138 = _Adj00_6*_DetInv_6
-    del _Adj00_6
-    _tmp139 = a*_DetInv_6
-    _tmp140 = _Adj01_6*_tmp139
+    _tmp119 = k2 + _tmp118
+    del _tmp118
+    _Adj00_6 = -_tmp115 + _tmp119
+    _Adj01_6 = _tmp119
+    del _tmp119
+    _Adj20_6 = -_tmp115
+    _tmp120 = 6*_tmp33
+    del _tmp33
+    _tmp120 += -_tmp115
+    del _tmp115
+    _Adj21_6 = -k1 - _tmp120
+    del _tmp120
+    _tmp121 = a*_DetInv_6
+    _tmp122 = _tmp121*(_Adj01_6 - _Adj00_6)
     del _Adj01_6
-    _Y0_6_6 = _P1_3_6_6*_tmp140
-    del _tmp140
-    _Y0_6_6 += _tmp137*_tmp138
-    del _tmp138
-    _tmp141 = _Adj20_6*_DetInv_6
-    del _Adj20_6, _DetInv_6
-    _tmp142 = _Adj21_6*_tmp139
-    del _Adj21_6, _tmp139
-    _Y2_6_6 = _P1_3_6_6*_tmp142
-    del _P1_3_6_6, _tmp142
-    _Y2_6_6 += _tmp137*_tmp141
-    del _tmp137, _tmp141
-    _tmp143 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp118
-    _P0_2_7_1 += _Y0_4_2*_tmp117
-    _P0_2_7_1 += _Y0_5_1*_tmp78
-    _P0_2_7_1 += _Y0_5_3*_tmp113
-    _P0_2_7_1 += _Y0_6_0*_tmp28
-    _P0_2_7_1 += _Y0_6_2*_tmp64
-    _P0_2_7_1 += _tmp120*_tmp54
-    _P0_2_7_1 += _tmp121*_tmp98
-    _P0_2_7_1 += _tmp122*_tmp143
-    _P0_2_7_5 = _Y0_4_2*_tmp98
-    _P0_2_7_5 += _Y0_4_4*_tmp118
+    _tmp123 = b*_DetInv_6
+    del _DetInv_6
+    _tmp124 = -_Adj00_6*_tmp123
+    del _Adj00_6
+    _Y0_6_6 = _P0_2_6_6*_tmp124
+    del _tmp124
+    _Y0_6_6 += _P1_3_6_6*_tmp122
+    del _tmp122
+    _tmp125 = _tmp121*(-_Adj20_6 + _Adj21_6)
+    del _Adj21_6, _tmp121
+    _tmp126 = (-_Adj20_6)*_tmp123
+    del _Adj20_6, _tmp123
+    _Y2_6_6 = _P0_2_6_6*_tmp126
+    del _P0_2_6_6, _tmp126
+    _Y2_6_6 += _P1_3_6_6*_tmp125
+    del _P1_3_6_6, _tmp125
+    _tmp127 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp102
+    _P0_2_7_1 += _Y0_4_2*_tmp103
+    _P0_2_7_1 += _Y0_5_1*_tmp70
+    _P0_2_7_1 += _Y0_5_3*_tmp100
+    _P0_2_7_1 += _Y0_6_0*_tmp26
+    _P0_2_7_1 += _Y0_6_2*_tmp58
+    _P0_2_7_1 += _tmp104*_tmp48
+    _P0_2_7_1 += _tmp105*_tmp86
+    _P0_2_7_1 += _tmp106*_tmp127
+    _P0_2_7_5 = _Y0_4_2*_tmp86
+    _P0_2_7_5 += _Y0_4_4*_tmp102
     del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp54
-    _P0_2_7_5 += _Y0_5_5*_tmp78
-    _P0_2_7_5 += _Y0_6_4*_tmp28
-    _P0_2_7_5 += _Y0_6_6*_tmp64
-    _tmp144 = 2*_tmp83
-    _tmp145 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp125
-    _P1_2_7_1 += _Y2_4_2*_tmp144
-    _P1_2_7_1 += _Y2_5_3*_tmp114
-    _P1_2_7_1 += _Y2_6_0*_tmp55
-    _P1_2_7_1 += _Y2_6_2*_tmp48
-    _P1_2_7_1 += _tmp123*_tmp85
-    _P1_2_7_1 += _tmp124*_tmp99
-    _P1_2_7_1 += _tmp126*_tmp145
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp125
-    _P1_2_7_3 += _Y2_4_4*_tmp144
-    _P1_2_7_3 += _Y2_5_1*_tmp85
-    _P1_2_7_3 += _Y2_5_5*_tmp114
-    _P1_2_7_3 += _Y2_6_2*_tmp55
-    _P1_2_7_3 += _Y2_6_4*_tmp48
-    _P1_2_7_5 = _Y2_4_2*_tmp99
-    _P1_2_7_5 += _Y2_4_4*_tmp125
-    _P1_2_7_5 += _Y2_5_3*_tmp85
-    _P1_2_7_5 += _Y2_6_4*_tmp55
-    _P1_2_7_5 += _Y2_6_6*_tmp48
+    _P0_2_7_5 += _Y0_5_3*_tmp48
+    _P0_2_7_5 += _Y0_5_5*_tmp70
+    _P0_2_7_5 += _Y0_6_4*_tmp26
+    _P0_2_7_5 += _Y0_6_6*_tmp58
+    _tmp128 = 2*_tmp74
+    _tmp129 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp109
+    _P1_2_7_1 += _Y2_4_2*_tmp128
+    _P1_2_7_1 += _Y2_5_3*_tmp101
+    _P1_2_7_1 += _Y2_6_0*_tmp49
+    _P1_2_7_1 += _Y2_6_2*_tmp44
+    _P1_2_7_1 += _tmp107*_tmp76
+    _P1_2_7_1 += _tmp108*_tmp87
+    _P1_2_7_1 += _tmp110*_tmp129
+    _P1_2_7_3 = _Y2_4_0*_tmp87
+    _P1_2_7_3 += _Y2_4_2*_tmp109
+    _P1_2_7_3 += _Y2_4_4*_tmp128
+    _P1_2_7_3 += _Y2_5_1*_tmp76
+    _P1_2_7_3 += _Y2_5_5*_tmp101
+    _P1_2_7_3 += _Y2_6_2*_tmp49
+    _P1_2_7_3 += _Y2_6_4*_tmp44
+    _P1_2_7_5 = _Y2_4_2*_tmp87
+    _P1_2_7_5 += _Y2_4_4*_tmp109
+    _P1_2_7_5 += _Y2_5_3*_tmp76
+    _P1_2_7_5 += _Y2_6_4*_tmp49
+    _P1_2_7_5 += _Y2_6_6*_tmp44
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp123
+    _P1_3_7_1 += _P1_2_2_2*_tmp107
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp124
+    _P1_3_7_1 += _P1_2_3_3*_tmp108
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp83
-    _P1_3_7_1 += _P1_2_4_4*_tmp126
-    _P1_3_7_1 += _P1_2_5_3*_tmp84
+    _P1_3_7_1 += _P1_2_4_2*_tmp74
+    _P1_3_7_1 += _P1_2_4_4*_tmp110
+    _P1_3_7_1 += _P1_2_5_3*_tmp75
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp47
-    _P1_3_7_1 += _Y2_2_2*_tmp127
-    _P1_3_7_1 += _Y2_3_3*_tmp128
-    _P1_3_7_1 += _Y2_4_2*_tmp86
-    _P1_3_7_1 += _Y2_4_4*_tmp129
-    _P1_3_7_1 += _Y2_5_3*_tmp87
+    _P1_3_7_1 += _P1_2_6_2*_tmp43
+    _P1_3_7_1 += _Y2_2_2*_tmp111
+    _P1_3_7_1 += _Y2_3_3*_tmp112
+    _P1_3_7_1 += _Y2_4_2*_tmp77
+    _P1_3_7_1 += _Y2_4_4*_tmp113
+    _P1_3_7_1 += _Y2_5_3*_tmp78
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -6173,108 +5769,102 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp47
-    _tmp146 = _tmp37*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp146 += _tmp38*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp59
-    del _tmp59
-    _Y0_7_1 += _tmp146*_tmp57
-    del _tmp57
-    _Y2_7_1 = _P1_3_7_1*_tmp61
-    del _P1_3_7_1, _tmp61
-    _Y2_7_1 += _tmp146*_tmp60
-    del _tmp146, _tmp60
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp119*_tmp62
-    del _tmp119, _tmp62
-    _tmp147 = _tmp37*_P0_2_7_5
-    del _P0_2_7_5
-    _tmp147 += _tmp38*_P1_3_7_5
-    _Y0_7_5 = _P1_3_7_5*_tmp110
-    del _tmp110
-    _Y0_7_5 += _tmp108*_tmp147
-    del _tmp108
-    _Y2_7_5 = _P1_3_7_5*_tmp112
-    del _P1_3_7_5, _tmp112
-    _Y2_7_5 += _tmp111*_tmp147
-    del _tmp111, _tmp147
-    _tmp148 = 2*_Y0_4_2
-    _tmp149 = 2*_tmp122
-    del _tmp122
-    _P0_2_8_2 = _Y0_4_0*_tmp148
-    _P0_2_8_2 += _Y0_5_1*_tmp118
-    _P0_2_8_2 += _Y0_5_3*_tmp117
-    _P0_2_8_2 += _Y0_5_5*_tmp149
-    _P0_2_8_2 += _Y0_6_0*_tmp54
-    _P0_2_8_2 += _Y0_6_2*_tmp78
-    _P0_2_8_2 += _Y0_6_4*_tmp113
-    _P0_2_8_2 += _Y0_7_1*_tmp28
-    _P0_2_8_2 += _Y0_7_3*_tmp64
-    _P0_2_8_2 += _tmp120*_tmp98
-    _P0_2_8_2 += _tmp121*_tmp143
+    _P1_3_7_5 += _P1_2_6_6*_tmp43
+    _Y0_7_1 = _P0_2_7_1*_tmp53
+    del _tmp53
+    _Y0_7_1 += _P1_3_7_1*_tmp51
+    del _tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp55
+    del _P0_2_7_1, _tmp55
+    _Y2_7_1 += _P1_3_7_1*_tmp54
+    del _P1_3_7_1, _tmp54
+    _Y2_7_3 = _P0_2_7_3*_tmp57
+    del _P0_2_7_3, _tmp57
+    _Y2_7_3 += _P1_3_7_3*_tmp56
+    del _P1_3_7_3, _tmp56
+    _Y0_7_5 = _P0_2_7_5*_tmp97
+    del _tmp97
+    _Y0_7_5 += _P1_3_7_5*_tmp95
+    del _tmp95
+    _Y2_7_5 = _P0_2_7_5*_tmp99
+    del _P0_2_7_5, _tmp99
+    _Y2_7_5 += _P1_3_7_5*_tmp98
+    del _P1_3_7_5, _tmp98
+    _tmp130 = 2*_Y0_4_2
+    _tmp131 = 2*_tmp106
+    del _tmp106
+    _P0_2_8_2 = _Y0_4_0*_tmp130
+    _P0_2_8_2 += _Y0_5_1*_tmp102
+    _P0_2_8_2 += _Y0_5_3*_tmp103
+    _P0_2_8_2 += _Y0_5_5*_tmp131
+    _P0_2_8_2 += _Y0_6_0*_tmp48
+    _P0_2_8_2 += _Y0_6_2*_tmp70
+    _P0_2_8_2 += _Y0_6_4*_tmp100
+    _P0_2_8_2 += _Y0_7_1*_tmp26
+    _P0_2_8_2 += _Y0_7_3*_tmp58
+    _P0_2_8_2 += _tmp104*_tmp86
+    _P0_2_8_2 += _tmp105*_tmp127
     _P0_2_8_4 = _Y0_4_2**2
     del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp143
-    _P0_2_8_4 += _Y0_5_1*_tmp98
-    _P0_2_8_4 += _Y0_5_3*_tmp118
-    _P0_2_8_4 += _Y0_5_5*_tmp117
-    _P0_2_8_4 += _Y0_6_2*_tmp54
-    _P0_2_8_4 += _Y0_6_4*_tmp78
-    _P0_2_8_4 += _Y0_6_6*_tmp113
-    _P0_2_8_4 += _Y0_7_3*_tmp28
-    _P0_2_8_4 += _Y0_7_5*_tmp64
-    _tmp150 = 2*_Y2_4_2
-    _tmp151 = 2*_tmp126
-    _P1_2_8_2 = _Y2_4_0*_tmp150
-    del _tmp150
-    _P1_2_8_2 += _Y2_5_1*_tmp125
-    _P1_2_8_2 += _Y2_5_3*_tmp144
-    _P1_2_8_2 += _Y2_5_5*_tmp151
-    del _tmp151
-    _P1_2_8_2 += _Y2_6_0*_tmp85
-    _P1_2_8_2 += _Y2_6_4*_tmp114
-    _P1_2_8_2 += _Y2_7_1*_tmp55
-    _P1_2_8_2 += _Y2_7_3*_tmp48
-    _P1_2_8_2 += _tmp123*_tmp99
-    _P1_2_8_2 += _tmp124*_tmp145
+    _P0_2_8_4 += _Y0_4_0*_tmp127
+    _P0_2_8_4 += _Y0_5_1*_tmp86
+    _P0_2_8_4 += _Y0_5_3*_tmp102
+    _P0_2_8_4 += _Y0_5_5*_tmp103
+    _P0_2_8_4 += _Y0_6_2*_tmp48
+    _P0_2_8_4 += _Y0_6_4*_tmp70
+    _P0_2_8_4 += _Y0_6_6*_tmp100
+    _P0_2_8_4 += _Y0_7_3*_tmp26
+    _P0_2_8_4 += _Y0_7_5*_tmp58
+    _tmp132 = 2*_Y2_4_2
+    _tmp133 = 2*_tmp110
+    _P1_2_8_2 = _Y2_4_0*_tmp132
+    del _tmp132
+    _P1_2_8_2 += _Y2_5_1*_tmp109
+    _P1_2_8_2 += _Y2_5_3*_tmp128
+    _P1_2_8_2 += _Y2_5_5*_tmp133
+    del _tmp133
+    _P1_2_8_2 += _Y2_6_0*_tmp76
+    _P1_2_8_2 += _Y2_6_4*_tmp101
+    _P1_2_8_2 += _Y2_7_1*_tmp49
+    _P1_2_8_2 += _Y2_7_3*_tmp44
+    _P1_2_8_2 += _tmp107*_tmp87
+    _P1_2_8_2 += _tmp108*_tmp129
     _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp145
-    del _tmp145
-    _P1_2_8_4 += _Y2_5_1*_tmp99
-    del _tmp99
-    _P1_2_8_4 += _Y2_5_3*_tmp125
-    del _tmp125
-    _P1_2_8_4 += _Y2_5_5*_tmp144
-    del _tmp144
-    _P1_2_8_4 += _Y2_6_2*_tmp85
-    del _tmp85
-    _P1_2_8_4 += _Y2_6_6*_tmp114
-    del _tmp114
-    _P1_2_8_4 += _Y2_7_3*_tmp55
-    del _tmp55
-    _P1_2_8_4 += _Y2_7_5*_tmp48
-    del _tmp48
+    _P1_2_8_4 += _Y2_4_0*_tmp129
+    del _tmp129
+    _P1_2_8_4 += _Y2_5_1*_tmp87
+    del _tmp87
+    _P1_2_8_4 += _Y2_5_3*_tmp109
+    del _tmp109
+    _P1_2_8_4 += _Y2_5_5*_tmp128
+    del _tmp128
+    _P1_2_8_4 += _Y2_6_2*_tmp76
+    del _tmp76
+    _P1_2_8_4 += _Y2_6_6*_tmp101
+    del _tmp101
+    _P1_2_8_4 += _Y2_7_3*_tmp49
+    del _tmp49
+    _P1_2_8_4 += _Y2_7_5*_tmp44
+    del _tmp44
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp123
+    _P1_3_8_2 += _P1_2_3_3*_tmp107
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp124
+    _P1_3_8_2 += _P1_2_4_4*_tmp108
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp83
-    _P1_3_8_2 += _P1_2_5_5*_tmp126
+    _P1_3_8_2 += _P1_2_5_3*_tmp74
+    _P1_3_8_2 += _P1_2_5_5*_tmp110
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp84
+    _P1_3_8_2 += _P1_2_6_4*_tmp75
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp47
-    _P1_3_8_2 += _Y2_3_3*_tmp127
-    _P1_3_8_2 += _Y2_4_4*_tmp128
-    _P1_3_8_2 += _Y2_5_3*_tmp86
-    _P1_3_8_2 += _Y2_5_5*_tmp129
-    _P1_3_8_2 += _Y2_6_4*_tmp87
+    _P1_3_8_2 += _P1_2_7_3*_tmp43
+    _P1_3_8_2 += _Y2_3_3*_tmp111
+    _P1_3_8_2 += _Y2_4_4*_tmp112
+    _P1_3_8_2 += _Y2_5_3*_tmp77
+    _P1_3_8_2 += _Y2_5_5*_tmp113
+    _P1_3_8_2 += _Y2_6_4*_tmp78
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -6284,58 +5874,52 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp83
+    _P1_3_8_4 += _P1_2_5_5*_tmp74
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp84
+    _P1_3_8_4 += _P1_2_6_6*_tmp75
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp47
-    _P1_3_8_4 += _Y2_5_5*_tmp86
-    _P1_3_8_4 += _Y2_6_6*_tmp87
-    _tmp152 = _tmp37*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp38*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp68
-    del _P1_3_8_2, _tmp68
-    _Y0_8_2 += _tmp152*_tmp66
-    del _tmp152, _tmp66
-    _tmp153 = _tmp37*_P0_2_8_4
-    del _P0_2_8_4
-    _tmp153 += _tmp38*_P1_3_8_4
-    _Y0_8_4 = _P1_3_8_4*_tmp77
-    del _P1_3_8_4, _tmp77
-    _Y0_8_4 += _tmp153*_tmp75
-    del _tmp153, _tmp75
-    _tmp154 = 2*_Y0_4_0
+    _P1_3_8_4 += _P1_2_7_5*_tmp43
+    _P1_3_8_4 += _Y2_5_5*_tmp77
+    _P1_3_8_4 += _Y2_6_6*_tmp78
+    _Y0_8_2 = _P0_2_8_2*_tmp25
+    del _P0_2_8_2, _tmp25
+    _Y0_8_2 += _P1_3_8_2*_tmp60
+    del _P1_3_8_2, _tmp60
+    _Y0_8_4 = _P0_2_8_4*_tmp69
+    del _P0_2_8_4, _tmp69
+    _Y0_8_4 += _P1_3_8_4*_tmp67
+    del _P1_3_8_4, _tmp67
+    _tmp134 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp155 = 2*_tmp121
-    del _tmp121
-    _P0_2_9_3 = _Y0_5_1*_tmp148
-    del _Y0_5_1, _tmp148
-    _P0_2_9_3 += _Y0_5_3*_tmp154
-    del _tmp154
-    _P0_2_9_3 += _Y0_5_5*_tmp155
-    del _Y0_5_5, _tmp155
-    _P0_2_9_3 += _Y0_6_0*_tmp98
-    del _Y0_6_0, _tmp98
-    _P0_2_9_3 += _Y0_6_2*_tmp118
-    del _Y0_6_2, _tmp118
-    _P0_2_9_3 += _Y0_6_4*_tmp117
-    del _Y0_6_4, _tmp117
-    _P0_2_9_3 += _Y0_6_6*_tmp149
-    del _Y0_6_6, _tmp149
-    _P0_2_9_3 += _Y0_7_1*_tmp54
-    del _Y0_7_1, _tmp54
-    _P0_2_9_3 += _Y0_7_3*_tmp78
-    del _tmp78
-    _P0_2_9_3 += _Y0_7_5*_tmp113
-    del _Y0_7_5, _tmp113
-    _P0_2_9_3 += _Y0_8_2*_tmp28
-    del _Y0_8_2, _tmp28
-    _P0_2_9_3 += _Y0_8_4*_tmp64
-    del _Y0_8_4, _tmp64
-    _P0_2_9_3 += _tmp120*_tmp143
-    del _tmp120, _tmp143
+    _tmp135 = 2*_tmp105
+    del _tmp105
+    _P0_2_9_3 = _Y0_5_1*_tmp130
+    del _Y0_5_1, _tmp130
+    _P0_2_9_3 += _Y0_5_3*_tmp134
+    del _tmp134
+    _P0_2_9_3 += _Y0_5_5*_tmp135
+    del _Y0_5_5, _tmp135
+    _P0_2_9_3 += _Y0_6_0*_tmp86
+    del _Y0_6_0, _tmp86
+    _P0_2_9_3 += _Y0_6_2*_tmp102
+    del _Y0_6_2, _tmp102
+    _P0_2_9_3 += _Y0_6_4*_tmp103
+    del _Y0_6_4, _tmp103
+    _P0_2_9_3 += _Y0_6_6*_tmp131
+    del _Y0_6_6, _tmp131
+    _P0_2_9_3 += _Y0_7_1*_tmp48
+    del _Y0_7_1, _tmp48
+    _P0_2_9_3 += _Y0_7_3*_tmp70
+    del _tmp70
+    _P0_2_9_3 += _Y0_7_5*_tmp100
+    del _Y0_7_5, _tmp100
+    _P0_2_9_3 += _Y0_8_2*_tmp26
+    del _Y0_8_2, _tmp26
+    _P0_2_9_3 += _Y0_8_4*_tmp58
+    del _Y0_8_4, _tmp58
+    _P0_2_9_3 += _tmp104*_tmp127
+    del _tmp104, _tmp127
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -6348,52 +5932,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp123
-    del _P1_2_4_4, _tmp123
+    _P1_3_9_3 += _P1_2_4_4*_tmp107
+    del _P1_2_4_4, _tmp107
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_9_3 += _P1_2_5_5*_tmp108
+    del _P1_2_5_5, _tmp108
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp83
-    del _P1_2_6_4, _tmp83
-    _P1_3_9_3 += _P1_2_6_6*_tmp126
-    del _P1_2_6_6, _tmp126
+    _P1_3_9_3 += _P1_2_6_4*_tmp74
+    del _P1_2_6_4, _tmp74
+    _P1_3_9_3 += _P1_2_6_6*_tmp110
+    del _P1_2_6_6, _tmp110
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp84
-    del _P1_2_7_5, _tmp84
+    _P1_3_9_3 += _P1_2_7_5*_tmp75
+    del _P1_2_7_5, _tmp75
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp47
-    del _P1_2_8_4, _tmp47
-    _P1_3_9_3 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_9_3 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_9_3 += _Y2_6_4*_tmp86
-    del _Y2_6_4, _tmp86
-    _P1_3_9_3 += _Y2_6_6*_tmp129
-    del _Y2_6_6, _tmp129
-    _P1_3_9_3 += _Y2_7_5*_tmp87
-    del _Y2_7_5, _tmp87
-    _tmp156 = _tmp37*_P0_2_9_3
-    del _P0_2_9_3, _tmp37
-    _tmp156 += _tmp38*_P1_3_9_3
+    _P1_3_9_3 += _P1_2_8_4*_tmp43
+    del _P1_2_8_4, _tmp43
+    _P1_3_9_3 += _Y2_4_4*_tmp111
+    del _Y2_4_4, _tmp111
+    _P1_3_9_3 += _Y2_5_5*_tmp112
+    del _Y2_5_5, _tmp112
+    _P1_3_9_3 += _Y2_6_4*_tmp77
+    del _Y2_6_4, _tmp77
+    _P1_3_9_3 += _Y2_6_6*_tmp113
+    del _Y2_6_6, _tmp113
+    _P1_3_9_3 += _Y2_7_5*_tmp78
+    del _Y2_7_5, _tmp78
+    _Y0_9_3 = _P0_2_9_3*_tmp38
     del _tmp38
-    _Y0_9_3 = _P1_3_9_3*_tmp42
-    del _tmp42
-    _Y0_9_3 += _tmp156*_tmp40
-    del _tmp40
-    _Y1_9_3 = _P1_3_9_3*_tmp44
-    del _P1_3_9_3, _tmp44
-    _Y1_9_3 += _tmp156*_tmp43
-    del _tmp156, _tmp43
+    _Y0_9_3 += _P1_3_9_3*_tmp36
+    del _tmp36
+    _Y1_9_3 = _P0_2_9_3*_tmp40
+    del _P0_2_9_3, _tmp40
+    _Y1_9_3 += _P1_3_9_3*_tmp39
+    del _P1_3_9_3, _tmp39
     _c[0 * order + 8] = _Y0_9_3
     _c[1 * order + 8] = _Y1_9_3
     return _c

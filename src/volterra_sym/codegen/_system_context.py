@@ -111,7 +111,27 @@ def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
         if kind in SOLVER_KINDS:
             invariant.add(rename[s])
         asg.append((rename[s], e.xreplace(rename)))
-    return asg, rename, invariant
+    solver = {rename[s] for s, _ in prog.assignments if getattr(meaning(s), "kind", None) in SOLVER_KINDS}
+    return [(s, _collect_solve(e, solver)) for s, e in asg], rename, invariant
+
+
+def _collect_solve(expr: sp.Expr, solver: set) -> sp.Expr:
+    """A solve ``Adj L(j k Omega) r / det`` as ``sum_j M_j P_j``: one order-independent coefficient per table.
+
+    ``r`` is linear in the product tables ``P_j`` (its entries ``-b*P0 - a*P1``, ``a*P1``); collected, each
+    output costs one complex product per table, the parameters folded into the coefficients ``M_j``
+    (on two_dof a coefficient can vanish: ``Y0_n_0`` needs no ``P1``). Other assignments are returned as is.
+    """
+    free = expr.free_symbols
+    if not free & solver:
+        return expr
+    tables = sorted((s for s in free if s.name.startswith("_P")), key=lambda x: x.name)
+    if not tables:
+        return expr
+    parts = sp.collect(sp.expand(expr), tables, evaluate=False)
+    if any(k not in tables for k in parts):
+        return expr
+    return sp.Add(*(k * sp.factor_terms(parts[k]) for k in tables if k in parts))
 
 
 def _harmonic(prog, m: int, p: int, orders: tuple, top: int, ctx: tuple) -> SystemHarmonic:
