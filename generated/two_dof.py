@@ -639,524 +639,512 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(0) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 76
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 57
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
-    _tmp19 = np.conjugate(_Y0_1_1)
-    _tmp20 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp19*_tmp20
+    _Adj00_1 += k2
+    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp8
+    _tmp9 = np.conjugate(_Y0_1_1)
+    _tmp10 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp10*_tmp9
     _DetInv_0 = 1/k1/k2
-    _tmp21 = -_DetInv_0*b*k2
-    _tmp22 = _tmp21*_P0_2_2_0
+    _tmp11 = -_DetInv_0*b*k2
+    _tmp12 = _tmp11*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp22
-    _Y1_2_0 = _tmp22
-    del _tmp22
+    _Y0_2_0 = _tmp12
+    _Y1_2_0 = _tmp12
+    del _tmp12
     _acc0 = _Y0_2_0
     _acc1 = _Y1_2_0
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 131
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = -_tmp2
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
+    # order 4. Ops: 122
+    _tmp13 = c2*_s_1
+    _tmp13 += k2
+    _Adj01_1 = _tmp13
+    del _tmp13
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp8
+    del _tmp8
     _P0_2_2_2 = _Y0_1_1**2
     del _Y0_1_1
-    _tmp23 = np.conjugate(_Y2_1_1)
-    _tmp24 = 2*_tmp23
-    _P1_2_2_0 = _Y2_1_1*_tmp24
+    _tmp14 = np.conjugate(_Y2_1_1)
+    _tmp15 = 2*_tmp14
+    _P1_2_2_0 = _Y2_1_1*_tmp15
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp25 = k1 + k2
-    _Adj11_0 = _tmp25
-    del _tmp25
-    _tmp26 = 4*_tmp2
-    _tmp27 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp26*_tmp6 - 16*_tmp8
-    _tmp28 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp27, 8*_tmp10 + _tmp28 - 2*_tmp1 - 2*_tmp14)
-    del _tmp27, _tmp28
-    _tmp29 = 2*_tmp15
-    _tmp30 = k2 + _tmp29
-    del _tmp29
-    _Adj00_2 = -_tmp26 + _tmp30
-    _Adj20_2 = -_tmp26
-    _tmp31 = b*_DetInv_2
-    _tmp32 = -_Adj00_2*_tmp31
-    _Y0_2_2 = _P0_2_2_2*_tmp32
-    _tmp33 = (-_Adj20_2)*_tmp31
-    del _tmp31
-    _Y2_2_2 = _P0_2_2_2*_tmp33
-    del _P0_2_2_2
-    _tmp34 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp20
-    _P0_2_3_1 += _tmp19*_tmp34
-    _P1_2_3_1 = _Y2_2_2*_tmp24
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp23
-    _tmp35 = a*_DetInv_1
-    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp37 = b*_DetInv_1
-    del _DetInv_1
-    _tmp38 = -_Adj00_1*_tmp37
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp38
-    _Y0_3_1 += _P1_3_3_1*_tmp36
-    _tmp39 = np.conjugate(_Y0_3_1)
-    _tmp40 = np.conjugate(_Y0_2_2)
-    _tmp41 = 2*_tmp19
+    _tmp16 = k1 + k2
+    _Adj11_0 = _tmp16
+    del _tmp16
+    _s_2 = 2*_tmp1
+    _tmp17 = c1 + _s_2
+    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
+    _tmp18 += _tmp5
+    _DetInv_2 = 1/_tmp18
+    del _tmp18
+    _tmp19 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp19
     del _tmp19
+    _Adj00_2 += k2
+    _Adj20_2 = _s_2**2
+    _tmp20 = b*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _tmp22 = -_Adj20_2*_tmp20
+    del _tmp20
+    _Y2_2_2 = _P0_2_2_2*_tmp22
+    del _P0_2_2_2
+    _tmp23 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp10
+    _P0_2_3_1 += _tmp23*_tmp9
+    _P1_2_3_1 = _Y2_2_2*_tmp15
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp14
+    _tmp24 = a*_DetInv_1
+    _tmp25 = _tmp24*(_Adj01_1 - _Adj00_1)
+    del _Adj01_1
+    _tmp26 = b*_DetInv_1
+    del _DetInv_1
+    _tmp27 = -_Adj00_1*_tmp26
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp27
+    _Y0_3_1 += _P1_3_3_1*_tmp25
+    _tmp28 = np.conjugate(_Y0_3_1)
+    _tmp29 = np.conjugate(_Y0_2_2)
+    _tmp30 = 2*_tmp9
+    del _tmp9
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp41
-    _P0_2_4_0 += _tmp20*_tmp39
-    _P0_2_4_0 += _tmp34*_tmp40
-    _tmp42 = np.conjugate(_Y2_2_2)
-    _tmp43 = np.conjugate(_P1_2_3_1)
-    _tmp44 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp42
-    _P1_3_4_0 += _P1_2_3_1*_tmp23
-    _P1_3_4_0 += _Y2_1_1*_tmp43
-    _P1_3_4_0 += _Y2_2_2*_tmp44
-    _tmp45 = _tmp21*_P0_2_4_0
+    _P0_2_4_0 += _Y0_3_1*_tmp30
+    _P0_2_4_0 += _tmp10*_tmp28
+    _P0_2_4_0 += _tmp23*_tmp29
+    _tmp31 = np.conjugate(_Y2_2_2)
+    _tmp32 = np.conjugate(_P1_2_3_1)
+    _tmp33 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp31
+    _P1_3_4_0 += _P1_2_3_1*_tmp14
+    _P1_3_4_0 += _Y2_1_1*_tmp32
+    _P1_3_4_0 += _Y2_2_2*_tmp33
+    _tmp34 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp45
-    _tmp46 = _DetInv_0*a
+    _Y0_4_0 = _tmp34
+    _tmp35 = _DetInv_0*a
     del _DetInv_0
-    _tmp47 = _tmp46*(_Adj11_0 - k2)
+    _tmp36 = _tmp35*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp47*_P1_3_4_0
-    _Y1_4_0 += _tmp45
-    del _tmp45
+    _Y1_4_0 = _tmp36*_P1_3_4_0
+    _Y1_4_0 += _tmp34
+    del _tmp34
     _acc0 = _acc0 + _Y0_4_0
     _acc1 = _acc1 + _Y1_4_0
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 250
-    _tmp48 = _tmp13*1.0j
-    del _tmp13
-    _tmp49 = k1 + _tmp48
-    _Adj21_1 = _tmp2 - _tmp49
-    del _tmp49
-    _Adj01_2 = _tmp30
-    del _tmp30
-    _tmp50 = 2*_tmp48
-    _tmp50 += -_tmp26
-    del _tmp26
-    _Adj21_2 = -k1 - _tmp50
-    del _tmp50
-    _P0_2_3_3 = _Y0_2_2*_tmp20
-    _tmp51 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp51
+    # order 6. Ops: 236
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp37 = c2*_s_2
+    _tmp37 += k2
+    _Adj01_2 = _tmp37
+    del _tmp37
+    _Adj21_2 = -k1 - _s_2*_tmp17
+    del _s_2, _tmp17
+    _P0_2_3_3 = _Y0_2_2*_tmp10
+    _tmp38 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp38
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp52 = _tmp35*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp35
-    _tmp53 = (-_Adj20_1)*_tmp37
-    del _Adj20_1, _tmp37
-    _Y2_3_1 = _P0_2_3_1*_tmp53
+    _tmp39 = _tmp24*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp24
+    _tmp40 = -_Adj20_1*_tmp26
+    del _Adj20_1, _tmp26
+    _Y2_3_1 = _P0_2_3_1*_tmp40
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp52
+    _Y2_3_1 += _P1_3_3_1*_tmp39
     del _P1_3_3_1
-    _tmp54 = 9*_tmp2
-    _tmp55 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp54*_tmp6 - 81*_tmp8
-    _tmp56 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp55, 27*_tmp10 + _tmp56 - 3*_tmp1 - 3*_tmp14)
-    del _tmp55, _tmp56
-    _tmp57 = 3*_tmp15
-    _tmp58 = k2 + _tmp57
-    del _tmp57
-    _Adj00_3 = -_tmp54 + _tmp58
-    _Adj01_3 = _tmp58
-    del _tmp58
-    _Adj20_3 = -_tmp54
-    _tmp59 = 3*_tmp48
-    _tmp59 += -_tmp54
-    del _tmp54
-    _Adj21_3 = -k1 - _tmp59
-    del _tmp59
-    _tmp60 = a*_DetInv_3
-    _tmp61 = _tmp60*(_Adj01_3 - _Adj00_3)
+    _s_3 = 3*_tmp1
+    _tmp41 = c1 + _s_3
+    _tmp42 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp41)))
+    _tmp42 += _tmp5
+    _DetInv_3 = 1/_tmp42
+    del _tmp42
+    _tmp43 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp43
+    del _tmp43
+    _Adj00_3 += k2
+    _tmp44 = c2*_s_3
+    _tmp44 += k2
+    _Adj01_3 = _tmp44
+    del _tmp44
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp41
+    del _s_3, _tmp41
+    _tmp45 = a*_DetInv_3
+    _tmp46 = _tmp45*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp62 = b*_DetInv_3
+    _tmp47 = b*_DetInv_3
     del _DetInv_3
-    _tmp63 = -_Adj00_3*_tmp62
+    _tmp48 = -_Adj00_3*_tmp47
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp63
-    _Y0_3_3 += _P1_3_3_3*_tmp61
-    _tmp64 = _tmp60*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp60
-    _tmp65 = (-_Adj20_3)*_tmp62
-    del _Adj20_3, _tmp62
-    _Y2_3_3 = _P0_2_3_3*_tmp65
+    _Y0_3_3 = _P0_2_3_3*_tmp48
+    _Y0_3_3 += _P1_3_3_3*_tmp46
+    _tmp49 = _tmp45*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp45
+    _tmp50 = -_Adj20_3*_tmp47
+    del _Adj20_3, _tmp47
+    _Y2_3_3 = _P0_2_3_3*_tmp50
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp64
+    _Y2_3_3 += _P1_3_3_3*_tmp49
     del _P1_3_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp34
-    _P0_2_4_2 += _Y0_3_1*_tmp20
-    _P0_2_4_2 += _Y0_3_3*_tmp41
-    _tmp66 = np.conjugate(_Y2_3_1)
-    _tmp67 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp24
-    _P1_2_4_0 += _tmp42*_tmp67
-    _P1_2_4_0 += _tmp51*_tmp66
-    _P1_2_4_2 = _Y2_3_1*_tmp51
-    _P1_2_4_2 += _Y2_3_3*_tmp24
+    _P0_2_4_2 = _Y0_2_0*_tmp23
+    _P0_2_4_2 += _Y0_3_1*_tmp10
+    _P0_2_4_2 += _Y0_3_3*_tmp30
+    _tmp51 = np.conjugate(_Y2_3_1)
+    _tmp52 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp15
+    _P1_2_4_0 += _tmp31*_tmp52
+    _P1_2_4_0 += _tmp38*_tmp51
+    _P1_2_4_2 = _Y2_3_1*_tmp38
+    _P1_2_4_2 += _Y2_3_3*_tmp15
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp23
-    _tmp68 = -_tmp46*k1
-    del _tmp46
-    _Y2_4_0 = _tmp68*_P1_3_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp14
+    _tmp53 = -_tmp35*k1
+    del _tmp35
+    _Y2_4_0 = _tmp53*_P1_3_4_0
     del _P1_3_4_0
-    _tmp69 = a*_DetInv_2
+    _tmp54 = a*_DetInv_2
     del _DetInv_2
-    _tmp70 = _tmp69*(_Adj01_2 - _Adj00_2)
+    _tmp55 = _tmp54*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp32
-    _Y0_4_2 += _P1_3_4_2*_tmp70
-    _tmp71 = _tmp69*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp69
-    _Y2_4_2 = _P0_2_4_2*_tmp33
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp55
+    _tmp56 = _tmp54*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp54
+    _Y2_4_2 = _P0_2_4_2*_tmp22
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp71
+    _Y2_4_2 += _P1_3_4_2*_tmp56
     del _P1_3_4_2
-    _tmp72 = 2*_Y0_2_0
-    _tmp73 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp72
-    _P0_2_5_1 += _Y0_4_0*_tmp20
-    _P0_2_5_1 += _Y0_4_2*_tmp41
-    _P0_2_5_1 += _tmp34*_tmp39
-    _P0_2_5_1 += _tmp40*_tmp73
-    _tmp74 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp51
-    _P1_2_5_1 += _Y2_4_2*_tmp24
-    _P1_2_5_1 += _tmp42*_tmp74
-    _P1_2_5_1 += _tmp66*_tmp67
+    _tmp57 = 2*_Y0_2_0
+    _tmp58 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp57
+    _P0_2_5_1 += _Y0_4_0*_tmp10
+    _P0_2_5_1 += _Y0_4_2*_tmp30
+    _P0_2_5_1 += _tmp23*_tmp28
+    _P0_2_5_1 += _tmp29*_tmp58
+    _tmp59 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp38
+    _P1_2_5_1 += _Y2_4_2*_tmp15
+    _P1_2_5_1 += _tmp31*_tmp59
+    _P1_2_5_1 += _tmp51*_tmp52
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp66
-    _P1_3_5_1 += _P1_2_3_3*_tmp42
+    _P1_3_5_1 += _P1_2_2_2*_tmp51
+    _P1_3_5_1 += _P1_2_3_3*_tmp31
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp23
-    _P1_3_5_1 += _Y2_2_2*_tmp43
-    _P1_3_5_1 += _Y2_3_3*_tmp44
-    _Y0_5_1 = _P0_2_5_1*_tmp38
-    _Y0_5_1 += _P1_3_5_1*_tmp36
-    _tmp75 = np.conjugate(_Y0_5_1)
-    _tmp76 = np.conjugate(_Y0_4_2)
-    _tmp77 = 2*_Y0_3_1
-    _tmp78 = np.conjugate(_Y0_3_3)
-    _tmp79 = 2*_tmp40
-    del _tmp40
-    _P0_2_6_0 = _Y0_4_0*_tmp72
-    _P0_2_6_0 += _Y0_4_2*_tmp79
-    _P0_2_6_0 += _Y0_5_1*_tmp41
-    _P0_2_6_0 += _tmp20*_tmp75
-    _P0_2_6_0 += _tmp34*_tmp76
-    _P0_2_6_0 += _tmp39*_tmp77
-    _P0_2_6_0 += _tmp73*_tmp78
-    _tmp80 = np.conjugate(_Y2_4_2)
-    _tmp81 = np.conjugate(_Y2_3_3)
-    _tmp82 = np.conjugate(_P1_2_5_1)
-    _tmp83 = np.conjugate(_P1_2_4_2)
-    _tmp84 = np.conjugate(_P1_2_3_3)
+    _P1_3_5_1 += _P1_2_4_2*_tmp14
+    _P1_3_5_1 += _Y2_2_2*_tmp32
+    _P1_3_5_1 += _Y2_3_3*_tmp33
+    _Y0_5_1 = _P0_2_5_1*_tmp27
+    _Y0_5_1 += _P1_3_5_1*_tmp25
+    _tmp60 = np.conjugate(_Y0_5_1)
+    _tmp61 = np.conjugate(_Y0_4_2)
+    _tmp62 = 2*_Y0_3_1
+    _tmp63 = np.conjugate(_Y0_3_3)
+    _tmp64 = 2*_tmp29
+    del _tmp29
+    _P0_2_6_0 = _Y0_4_0*_tmp57
+    _P0_2_6_0 += _Y0_4_2*_tmp64
+    _P0_2_6_0 += _Y0_5_1*_tmp30
+    _P0_2_6_0 += _tmp10*_tmp60
+    _P0_2_6_0 += _tmp23*_tmp61
+    _P0_2_6_0 += _tmp28*_tmp62
+    _P0_2_6_0 += _tmp58*_tmp63
+    _tmp65 = np.conjugate(_Y2_4_2)
+    _tmp66 = np.conjugate(_Y2_3_3)
+    _tmp67 = np.conjugate(_P1_2_5_1)
+    _tmp68 = np.conjugate(_P1_2_4_2)
+    _tmp69 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp80
-    _P1_3_6_0 += _P1_2_3_1*_tmp66
-    _P1_3_6_0 += _P1_2_3_3*_tmp81
-    _P1_3_6_0 += _P1_2_4_2*_tmp42
-    _P1_3_6_0 += _P1_2_5_1*_tmp23
-    _P1_3_6_0 += _Y2_1_1*_tmp82
-    _P1_3_6_0 += _Y2_2_2*_tmp83
-    _P1_3_6_0 += _Y2_3_1*_tmp43
-    _P1_3_6_0 += _Y2_3_3*_tmp84
-    _P1_3_6_0 += _Y2_4_2*_tmp44
-    _tmp85 = _tmp21*_P0_2_6_0
+    _P1_3_6_0 += _P1_2_2_2*_tmp65
+    _P1_3_6_0 += _P1_2_3_1*_tmp51
+    _P1_3_6_0 += _P1_2_3_3*_tmp66
+    _P1_3_6_0 += _P1_2_4_2*_tmp31
+    _P1_3_6_0 += _P1_2_5_1*_tmp14
+    _P1_3_6_0 += _Y2_1_1*_tmp67
+    _P1_3_6_0 += _Y2_2_2*_tmp68
+    _P1_3_6_0 += _Y2_3_1*_tmp32
+    _P1_3_6_0 += _Y2_3_3*_tmp69
+    _P1_3_6_0 += _Y2_4_2*_tmp33
+    _tmp70 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp85
-    _Y1_6_0 = _tmp47*_P1_3_6_0
-    _Y1_6_0 += _tmp85
-    del _tmp85
+    _Y0_6_0 = _tmp70
+    _Y1_6_0 = _tmp36*_P1_3_6_0
+    _Y1_6_0 += _tmp70
+    del _tmp70
     _acc0 = _acc0 + _Y0_6_0
     _acc1 = _acc1 + _Y1_6_0
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 361
+    # order 8. Ops: 349
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp20
+    _P0_2_4_4 += _Y0_3_3*_tmp10
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp51
+    _P1_2_4_4 += _Y2_3_3*_tmp38
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp86 = 16*_tmp2
-    del _tmp2
-    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp88 = 128*_tmp11
-    del _tmp11
-    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
-    del _tmp1, _tmp10, _tmp14, _tmp87, _tmp88
-    _tmp89 = 4*_tmp15
-    del _tmp15
-    _tmp90 = k2 + _tmp89
-    del _tmp89
-    _Adj00_4 = -_tmp86 + _tmp90
-    _Adj01_4 = _tmp90
-    del _tmp90
-    _Adj20_4 = -_tmp86
-    _tmp91 = 4*_tmp48
-    del _tmp48
-    _tmp91 += -_tmp86
-    del _tmp86
-    _Adj21_4 = -k1 - _tmp91
-    del _tmp91
-    _tmp92 = a*_DetInv_4
-    _tmp93 = _tmp92*(_Adj01_4 - _Adj00_4)
+    _s_4 = 4*_tmp1
+    del _tmp1
+    _tmp71 = c1 + _s_4
+    _tmp72 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp71)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp72 += _tmp5
+    del _tmp5
+    _DetInv_4 = 1/_tmp72
+    del _tmp72
+    _tmp73 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp73
+    del _tmp73
+    _Adj00_4 += k2
+    _tmp74 = c2*_s_4
+    _tmp74 += k2
+    _Adj01_4 = _tmp74
+    del _tmp74
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp71
+    del _s_4, _tmp71
+    _tmp75 = a*_DetInv_4
+    _tmp76 = _tmp75*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp94 = b*_DetInv_4
+    _tmp77 = b*_DetInv_4
     del _DetInv_4
-    _tmp95 = -_Adj00_4*_tmp94
+    _tmp78 = -_Adj00_4*_tmp77
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp95
-    del _tmp95
-    _Y0_4_4 += _P1_3_4_4*_tmp93
-    del _tmp93
-    _tmp96 = _tmp92*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp92
-    _tmp97 = (-_Adj20_4)*_tmp94
-    del _Adj20_4, _tmp94
-    _Y2_4_4 = _P0_2_4_4*_tmp97
-    del _P0_2_4_4, _tmp97
-    _Y2_4_4 += _P1_3_4_4*_tmp96
-    del _P1_3_4_4, _tmp96
-    _P0_2_5_3 = _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_3_3*_tmp72
+    _Y0_4_4 = _P0_2_4_4*_tmp78
+    del _tmp78
+    _Y0_4_4 += _P1_3_4_4*_tmp76
+    del _tmp76
+    _tmp79 = _tmp75*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp75
+    _tmp80 = -_Adj20_4*_tmp77
+    del _Adj20_4, _tmp77
+    _Y2_4_4 = _P0_2_4_4*_tmp80
+    del _P0_2_4_4, _tmp80
+    _Y2_4_4 += _P1_3_4_4*_tmp79
+    del _P1_3_4_4, _tmp79
+    _P0_2_5_3 = _Y0_3_1*_tmp23
+    _P0_2_5_3 += _Y0_3_3*_tmp57
     del _Y0_3_3
-    _P0_2_5_3 += _Y0_4_2*_tmp20
-    _P0_2_5_3 += _Y0_4_4*_tmp41
-    _P1_2_5_3 = _Y2_3_1*_tmp67
-    _P1_2_5_3 += _Y2_4_2*_tmp51
-    _P1_2_5_3 += _Y2_4_4*_tmp24
+    _P0_2_5_3 += _Y0_4_2*_tmp10
+    _P0_2_5_3 += _Y0_4_4*_tmp30
+    _P1_2_5_3 = _Y2_3_1*_tmp52
+    _P1_2_5_3 += _Y2_4_2*_tmp38
+    _P1_2_5_3 += _Y2_4_4*_tmp15
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp23
-    _Y2_5_1 = _P0_2_5_1*_tmp53
-    del _P0_2_5_1, _tmp53
-    _Y2_5_1 += _P1_3_5_1*_tmp52
-    del _P1_3_5_1, _tmp52
-    _Y0_5_3 = _P0_2_5_3*_tmp63
-    del _tmp63
-    _Y0_5_3 += _P1_3_5_3*_tmp61
-    del _tmp61
-    _Y2_5_3 = _P0_2_5_3*_tmp65
-    del _P0_2_5_3, _tmp65
-    _Y2_5_3 += _P1_3_5_3*_tmp64
-    del _P1_3_5_3, _tmp64
+    _P1_3_5_3 += _P1_2_4_4*_tmp14
+    _Y2_5_1 = _P0_2_5_1*_tmp40
+    del _P0_2_5_1, _tmp40
+    _Y2_5_1 += _P1_3_5_1*_tmp39
+    del _P1_3_5_1, _tmp39
+    _Y0_5_3 = _P0_2_5_3*_tmp48
+    del _tmp48
+    _Y0_5_3 += _P1_3_5_3*_tmp46
+    del _tmp46
+    _Y2_5_3 = _P0_2_5_3*_tmp50
+    del _P0_2_5_3, _tmp50
+    _Y2_5_3 += _P1_3_5_3*_tmp49
+    del _P1_3_5_3, _tmp49
     _P0_2_6_2 = _Y0_3_1**2
     del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp72
-    _P0_2_6_2 += _Y0_4_4*_tmp79
-    _P0_2_6_2 += _Y0_5_1*_tmp20
-    _P0_2_6_2 += _Y0_5_3*_tmp41
-    _P0_2_6_2 += _tmp39*_tmp73
-    _tmp98 = np.conjugate(_Y2_5_1)
-    _tmp99 = 2*_Y2_3_1
-    _tmp100 = 2*_tmp42
-    _P1_2_6_0 = _Y2_4_2*_tmp100
-    _P1_2_6_0 += _Y2_5_1*_tmp24
-    _P1_2_6_0 += _tmp51*_tmp98
-    _P1_2_6_0 += _tmp66*_tmp99
-    _P1_2_6_0 += _tmp67*_tmp80
-    _P1_2_6_0 += _tmp74*_tmp81
+    _P0_2_6_2 += _Y0_4_0*_tmp23
+    _P0_2_6_2 += _Y0_4_2*_tmp57
+    _P0_2_6_2 += _Y0_4_4*_tmp64
+    _P0_2_6_2 += _Y0_5_1*_tmp10
+    _P0_2_6_2 += _Y0_5_3*_tmp30
+    _P0_2_6_2 += _tmp28*_tmp58
+    _tmp81 = np.conjugate(_Y2_5_1)
+    _tmp82 = 2*_Y2_3_1
+    _tmp83 = 2*_tmp31
+    _P1_2_6_0 = _Y2_4_2*_tmp83
+    _P1_2_6_0 += _Y2_5_1*_tmp15
+    _P1_2_6_0 += _tmp38*_tmp81
+    _P1_2_6_0 += _tmp51*_tmp82
+    _P1_2_6_0 += _tmp52*_tmp65
+    _P1_2_6_0 += _tmp59*_tmp66
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp67
-    _P1_2_6_2 += _Y2_4_4*_tmp100
-    _P1_2_6_2 += _Y2_5_1*_tmp51
-    _P1_2_6_2 += _Y2_5_3*_tmp24
-    _P1_2_6_2 += _tmp66*_tmp74
+    _P1_2_6_2 += _Y2_4_0*_tmp52
+    _P1_2_6_2 += _Y2_4_4*_tmp83
+    _P1_2_6_2 += _Y2_5_1*_tmp38
+    _P1_2_6_2 += _Y2_5_3*_tmp15
+    _P1_2_6_2 += _tmp51*_tmp59
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp66
+    _P1_3_6_2 += _P1_2_3_3*_tmp51
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp42
+    _P1_3_6_2 += _P1_2_4_4*_tmp31
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp23
-    _P1_3_6_2 += _Y2_3_3*_tmp43
-    _P1_3_6_2 += _Y2_4_4*_tmp44
-    _Y2_6_0 = _tmp68*_P1_3_6_0
-    del _P1_3_6_0, _tmp68
-    _Y0_6_2 = _P0_2_6_2*_tmp32
-    del _tmp32
-    _Y0_6_2 += _P1_3_6_2*_tmp70
-    del _tmp70
-    _Y2_6_2 = _P0_2_6_2*_tmp33
-    del _P0_2_6_2, _tmp33
-    _Y2_6_2 += _P1_3_6_2*_tmp71
-    del _P1_3_6_2, _tmp71
-    _tmp101 = 2*_tmp39
-    del _tmp39
-    _tmp102 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp77
-    _P0_2_7_1 += _Y0_4_2*_tmp101
-    _P0_2_7_1 += _Y0_5_1*_tmp72
-    _P0_2_7_1 += _Y0_5_3*_tmp79
-    _P0_2_7_1 += _Y0_6_0*_tmp20
-    _P0_2_7_1 += _Y0_6_2*_tmp41
-    _P0_2_7_1 += _tmp102*_tmp78
-    _P0_2_7_1 += _tmp34*_tmp75
-    _P0_2_7_1 += _tmp73*_tmp76
-    _tmp103 = 2*_tmp66
-    _tmp104 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp99
-    del _tmp99
-    _P1_2_7_1 += _Y2_4_2*_tmp103
-    del _tmp103
-    _P1_2_7_1 += _Y2_5_3*_tmp100
-    del _tmp100
-    _P1_2_7_1 += _Y2_6_0*_tmp51
-    del _tmp51
-    _P1_2_7_1 += _Y2_6_2*_tmp24
-    del _tmp24
-    _P1_2_7_1 += _tmp104*_tmp81
-    del _tmp104
-    _P1_2_7_1 += _tmp67*_tmp98
-    del _tmp67
-    _P1_2_7_1 += _tmp74*_tmp80
-    del _tmp74
+    _P1_3_6_2 += _P1_2_5_3*_tmp14
+    _P1_3_6_2 += _Y2_3_3*_tmp32
+    _P1_3_6_2 += _Y2_4_4*_tmp33
+    _Y2_6_0 = _tmp53*_P1_3_6_0
+    del _P1_3_6_0, _tmp53
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    del _tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp55
+    del _tmp55
+    _Y2_6_2 = _P0_2_6_2*_tmp22
+    del _P0_2_6_2, _tmp22
+    _Y2_6_2 += _P1_3_6_2*_tmp56
+    del _P1_3_6_2, _tmp56
+    _tmp84 = 2*_tmp28
+    del _tmp28
+    _tmp85 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp62
+    _P0_2_7_1 += _Y0_4_2*_tmp84
+    _P0_2_7_1 += _Y0_5_1*_tmp57
+    _P0_2_7_1 += _Y0_5_3*_tmp64
+    _P0_2_7_1 += _Y0_6_0*_tmp10
+    _P0_2_7_1 += _Y0_6_2*_tmp30
+    _P0_2_7_1 += _tmp23*_tmp60
+    _P0_2_7_1 += _tmp58*_tmp61
+    _P0_2_7_1 += _tmp63*_tmp85
+    _tmp86 = 2*_tmp51
+    _tmp87 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp82
+    del _tmp82
+    _P1_2_7_1 += _Y2_4_2*_tmp86
+    del _tmp86
+    _P1_2_7_1 += _Y2_5_3*_tmp83
+    del _tmp83
+    _P1_2_7_1 += _Y2_6_0*_tmp38
+    del _tmp38
+    _P1_2_7_1 += _Y2_6_2*_tmp15
+    del _tmp15
+    _P1_2_7_1 += _tmp52*_tmp81
+    del _tmp52
+    _P1_2_7_1 += _tmp59*_tmp65
+    del _tmp59
+    _P1_2_7_1 += _tmp66*_tmp87
+    del _tmp87
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp98
+    _P1_3_7_1 += _P1_2_2_2*_tmp81
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp80
+    _P1_3_7_1 += _P1_2_3_3*_tmp65
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp66
-    _P1_3_7_1 += _P1_2_4_4*_tmp81
-    _P1_3_7_1 += _P1_2_5_3*_tmp42
+    _P1_3_7_1 += _P1_2_4_2*_tmp51
+    _P1_3_7_1 += _P1_2_4_4*_tmp66
+    _P1_3_7_1 += _P1_2_5_3*_tmp31
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0
-    _P1_3_7_1 += _P1_2_6_2*_tmp23
-    _P1_3_7_1 += _Y2_2_2*_tmp82
-    _P1_3_7_1 += _Y2_3_3*_tmp83
-    _P1_3_7_1 += _Y2_4_2*_tmp43
-    _P1_3_7_1 += _Y2_4_4*_tmp84
-    _P1_3_7_1 += _Y2_5_3*_tmp44
-    _Y0_7_1 = _P0_2_7_1*_tmp38
-    del _P0_2_7_1, _tmp38
-    _Y0_7_1 += _P1_3_7_1*_tmp36
-    del _P1_3_7_1, _tmp36
-    _tmp105 = np.conjugate(_Y0_7_1)
-    _tmp106 = np.conjugate(_Y0_6_2)
-    _tmp107 = np.conjugate(_Y0_5_3)
-    _tmp108 = 2*_Y0_4_2
+    _P1_3_7_1 += _P1_2_6_2*_tmp14
+    _P1_3_7_1 += _Y2_2_2*_tmp67
+    _P1_3_7_1 += _Y2_3_3*_tmp68
+    _P1_3_7_1 += _Y2_4_2*_tmp32
+    _P1_3_7_1 += _Y2_4_4*_tmp69
+    _P1_3_7_1 += _Y2_5_3*_tmp33
+    _Y0_7_1 = _P0_2_7_1*_tmp27
+    del _P0_2_7_1, _tmp27
+    _Y0_7_1 += _P1_3_7_1*_tmp25
+    del _P1_3_7_1, _tmp25
+    _tmp88 = np.conjugate(_Y0_7_1)
+    _tmp89 = np.conjugate(_Y0_6_2)
+    _tmp90 = np.conjugate(_Y0_5_3)
+    _tmp91 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp109 = np.conjugate(_Y0_4_4)
+    _tmp92 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp110 = 2*_tmp78
-    del _tmp78
+    _tmp93 = 2*_tmp63
+    del _tmp63
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp101
-    del _Y0_5_1, _tmp101
-    _P0_2_8_0 += _Y0_5_3*_tmp110
-    del _Y0_5_3, _tmp110
-    _P0_2_8_0 += _Y0_6_0*_tmp72
-    del _tmp72
-    _P0_2_8_0 += _Y0_6_2*_tmp79
-    del _Y0_6_2, _tmp79
-    _P0_2_8_0 += _Y0_7_1*_tmp41
-    del _Y0_7_1, _tmp41
-    _P0_2_8_0 += _tmp102*_tmp109
-    del _tmp102, _tmp109
-    _P0_2_8_0 += _tmp105*_tmp20
-    del _tmp105, _tmp20
-    _P0_2_8_0 += _tmp106*_tmp34
-    del _tmp106, _tmp34
-    _P0_2_8_0 += _tmp107*_tmp73
-    del _tmp107, _tmp73
-    _P0_2_8_0 += _tmp108*_tmp76
-    del _tmp108, _tmp76
-    _P0_2_8_0 += _tmp75*_tmp77
-    del _tmp75, _tmp77
-    _tmp111 = np.conjugate(_Y2_6_2)
-    _tmp112 = np.conjugate(_Y2_5_3)
-    _tmp113 = np.conjugate(_Y2_4_4)
-    _tmp114 = np.conjugate(_P1_2_7_1)
-    _tmp115 = np.conjugate(_P1_2_6_2)
-    _tmp116 = np.conjugate(_P1_2_5_3)
-    _tmp117 = np.conjugate(_P1_2_4_4)
+    _P0_2_8_0 += _Y0_5_1*_tmp84
+    del _Y0_5_1, _tmp84
+    _P0_2_8_0 += _Y0_5_3*_tmp93
+    del _Y0_5_3, _tmp93
+    _P0_2_8_0 += _Y0_6_0*_tmp57
+    del _tmp57
+    _P0_2_8_0 += _Y0_6_2*_tmp64
+    del _Y0_6_2, _tmp64
+    _P0_2_8_0 += _Y0_7_1*_tmp30
+    del _Y0_7_1, _tmp30
+    _P0_2_8_0 += _tmp10*_tmp88
+    del _tmp10, _tmp88
+    _P0_2_8_0 += _tmp23*_tmp89
+    del _tmp23, _tmp89
+    _P0_2_8_0 += _tmp58*_tmp90
+    del _tmp58, _tmp90
+    _P0_2_8_0 += _tmp60*_tmp62
+    del _tmp60, _tmp62
+    _P0_2_8_0 += _tmp61*_tmp91
+    del _tmp61, _tmp91
+    _P0_2_8_0 += _tmp85*_tmp92
+    del _tmp85, _tmp92
+    _tmp94 = np.conjugate(_Y2_6_2)
+    _tmp95 = np.conjugate(_Y2_5_3)
+    _tmp96 = np.conjugate(_Y2_4_4)
+    _tmp97 = np.conjugate(_P1_2_7_1)
+    _tmp98 = np.conjugate(_P1_2_6_2)
+    _tmp99 = np.conjugate(_P1_2_5_3)
+    _tmp100 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp111
-    del _P1_2_2_2, _tmp111
-    _P1_3_8_0 += _P1_2_3_1*_tmp98
-    del _P1_2_3_1, _tmp98
-    _P1_3_8_0 += _P1_2_3_3*_tmp112
-    del _P1_2_3_3, _tmp112
+    _P1_3_8_0 += _P1_2_2_2*_tmp94
+    del _P1_2_2_2, _tmp94
+    _P1_3_8_0 += _P1_2_3_1*_tmp81
+    del _P1_2_3_1, _tmp81
+    _P1_3_8_0 += _P1_2_3_3*_tmp95
+    del _P1_2_3_3, _tmp95
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp80
-    del _P1_2_4_2, _tmp80
-    _P1_3_8_0 += _P1_2_4_4*_tmp113
-    del _P1_2_4_4, _tmp113
-    _P1_3_8_0 += _P1_2_5_1*_tmp66
-    del _P1_2_5_1, _tmp66
-    _P1_3_8_0 += _P1_2_5_3*_tmp81
-    del _P1_2_5_3, _tmp81
-    _P1_3_8_0 += _P1_2_6_2*_tmp42
-    del _P1_2_6_2, _tmp42
-    _P1_3_8_0 += _P1_2_7_1*_tmp23
-    del _P1_2_7_1, _tmp23
-    _P1_3_8_0 += _Y2_1_1*_tmp114
-    del _Y2_1_1, _tmp114
-    _P1_3_8_0 += _Y2_2_2*_tmp115
-    del _Y2_2_2, _tmp115
-    _P1_3_8_0 += _Y2_3_1*_tmp82
-    del _Y2_3_1, _tmp82
-    _P1_3_8_0 += _Y2_3_3*_tmp116
-    del _Y2_3_3, _tmp116
-    _P1_3_8_0 += _Y2_4_2*_tmp83
-    del _Y2_4_2, _tmp83
-    _P1_3_8_0 += _Y2_4_4*_tmp117
-    del _Y2_4_4, _tmp117
-    _P1_3_8_0 += _Y2_5_1*_tmp43
-    del _Y2_5_1, _tmp43
-    _P1_3_8_0 += _Y2_5_3*_tmp84
-    del _Y2_5_3, _tmp84
-    _P1_3_8_0 += _Y2_6_2*_tmp44
-    del _Y2_6_2, _tmp44
-    _tmp118 = _tmp21*_P0_2_8_0
-    del _P0_2_8_0, _tmp21
-    _Y0_8_0 = _tmp118
-    _Y1_8_0 = _tmp47*_P1_3_8_0
-    del _P1_3_8_0, _tmp47
-    _Y1_8_0 += _tmp118
-    del _tmp118
+    _P1_3_8_0 += _P1_2_4_2*_tmp65
+    del _P1_2_4_2, _tmp65
+    _P1_3_8_0 += _P1_2_4_4*_tmp96
+    del _P1_2_4_4, _tmp96
+    _P1_3_8_0 += _P1_2_5_1*_tmp51
+    del _P1_2_5_1, _tmp51
+    _P1_3_8_0 += _P1_2_5_3*_tmp66
+    del _P1_2_5_3, _tmp66
+    _P1_3_8_0 += _P1_2_6_2*_tmp31
+    del _P1_2_6_2, _tmp31
+    _P1_3_8_0 += _P1_2_7_1*_tmp14
+    del _P1_2_7_1, _tmp14
+    _P1_3_8_0 += _Y2_1_1*_tmp97
+    del _Y2_1_1, _tmp97
+    _P1_3_8_0 += _Y2_2_2*_tmp98
+    del _Y2_2_2, _tmp98
+    _P1_3_8_0 += _Y2_3_1*_tmp67
+    del _Y2_3_1, _tmp67
+    _P1_3_8_0 += _Y2_3_3*_tmp99
+    del _Y2_3_3, _tmp99
+    _P1_3_8_0 += _Y2_4_2*_tmp68
+    del _Y2_4_2, _tmp68
+    _P1_3_8_0 += _Y2_4_4*_tmp100
+    del _Y2_4_4, _tmp100
+    _P1_3_8_0 += _Y2_5_1*_tmp32
+    del _Y2_5_1, _tmp32
+    _P1_3_8_0 += _Y2_5_3*_tmp69
+    del _Y2_5_3, _tmp69
+    _P1_3_8_0 += _Y2_6_2*_tmp33
+    del _Y2_6_2, _tmp33
+    _tmp101 = _tmp11*_P0_2_8_0
+    del _P0_2_8_0, _tmp11
+    _Y0_8_0 = _tmp101
+    _Y1_8_0 = _tmp36*_P1_3_8_0
+    del _P1_3_8_0, _tmp36
+    _Y1_8_0 += _tmp101
+    del _tmp101
     _acc0 = _acc0 + _Y0_8_0
     _acc1 = _acc1 + _Y1_8_0
     return [_acc0, _acc1]
@@ -1166,524 +1154,512 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 76
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 57
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
-    _tmp19 = np.conjugate(_Y0_1_1)
-    _tmp20 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp19*_tmp20
+    _Adj00_1 += k2
+    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp8
+    _tmp9 = np.conjugate(_Y0_1_1)
+    _tmp10 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp10*_tmp9
     _DetInv_0 = 1/k1/k2
-    _tmp21 = -_DetInv_0*b*k2
-    _tmp22 = _tmp21*_P0_2_2_0
+    _tmp11 = -_DetInv_0*b*k2
+    _tmp12 = _tmp11*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp22
-    _Y1_2_0 = _tmp22
-    del _tmp22
+    _Y0_2_0 = _tmp12
+    _Y1_2_0 = _tmp12
+    del _tmp12
     _c[0 * order + 1] = _Y0_2_0
     _c[1 * order + 1] = _Y1_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 131
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = -_tmp2
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
+    # order 4. Ops: 122
+    _tmp13 = c2*_s_1
+    _tmp13 += k2
+    _Adj01_1 = _tmp13
+    del _tmp13
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp8
+    del _tmp8
     _P0_2_2_2 = _Y0_1_1**2
     del _Y0_1_1
-    _tmp23 = np.conjugate(_Y2_1_1)
-    _tmp24 = 2*_tmp23
-    _P1_2_2_0 = _Y2_1_1*_tmp24
+    _tmp14 = np.conjugate(_Y2_1_1)
+    _tmp15 = 2*_tmp14
+    _P1_2_2_0 = _Y2_1_1*_tmp15
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp25 = k1 + k2
-    _Adj11_0 = _tmp25
-    del _tmp25
-    _tmp26 = 4*_tmp2
-    _tmp27 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp26*_tmp6 - 16*_tmp8
-    _tmp28 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp27, 8*_tmp10 + _tmp28 - 2*_tmp1 - 2*_tmp14)
-    del _tmp27, _tmp28
-    _tmp29 = 2*_tmp15
-    _tmp30 = k2 + _tmp29
-    del _tmp29
-    _Adj00_2 = -_tmp26 + _tmp30
-    _Adj20_2 = -_tmp26
-    _tmp31 = b*_DetInv_2
-    _tmp32 = -_Adj00_2*_tmp31
-    _Y0_2_2 = _P0_2_2_2*_tmp32
-    _tmp33 = (-_Adj20_2)*_tmp31
-    del _tmp31
-    _Y2_2_2 = _P0_2_2_2*_tmp33
-    del _P0_2_2_2
-    _tmp34 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp20
-    _P0_2_3_1 += _tmp19*_tmp34
-    _P1_2_3_1 = _Y2_2_2*_tmp24
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp23
-    _tmp35 = a*_DetInv_1
-    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp37 = b*_DetInv_1
-    del _DetInv_1
-    _tmp38 = -_Adj00_1*_tmp37
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp38
-    _Y0_3_1 += _P1_3_3_1*_tmp36
-    _tmp39 = np.conjugate(_Y0_3_1)
-    _tmp40 = np.conjugate(_Y0_2_2)
-    _tmp41 = 2*_tmp19
+    _tmp16 = k1 + k2
+    _Adj11_0 = _tmp16
+    del _tmp16
+    _s_2 = 2*_tmp1
+    _tmp17 = c1 + _s_2
+    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
+    _tmp18 += _tmp5
+    _DetInv_2 = 1/_tmp18
+    del _tmp18
+    _tmp19 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp19
     del _tmp19
+    _Adj00_2 += k2
+    _Adj20_2 = _s_2**2
+    _tmp20 = b*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _tmp22 = -_Adj20_2*_tmp20
+    del _tmp20
+    _Y2_2_2 = _P0_2_2_2*_tmp22
+    del _P0_2_2_2
+    _tmp23 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp10
+    _P0_2_3_1 += _tmp23*_tmp9
+    _P1_2_3_1 = _Y2_2_2*_tmp15
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp14
+    _tmp24 = a*_DetInv_1
+    _tmp25 = _tmp24*(_Adj01_1 - _Adj00_1)
+    del _Adj01_1
+    _tmp26 = b*_DetInv_1
+    del _DetInv_1
+    _tmp27 = -_Adj00_1*_tmp26
+    del _Adj00_1
+    _Y0_3_1 = _P0_2_3_1*_tmp27
+    _Y0_3_1 += _P1_3_3_1*_tmp25
+    _tmp28 = np.conjugate(_Y0_3_1)
+    _tmp29 = np.conjugate(_Y0_2_2)
+    _tmp30 = 2*_tmp9
+    del _tmp9
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp41
-    _P0_2_4_0 += _tmp20*_tmp39
-    _P0_2_4_0 += _tmp34*_tmp40
-    _tmp42 = np.conjugate(_Y2_2_2)
-    _tmp43 = np.conjugate(_P1_2_3_1)
-    _tmp44 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp42
-    _P1_3_4_0 += _P1_2_3_1*_tmp23
-    _P1_3_4_0 += _Y2_1_1*_tmp43
-    _P1_3_4_0 += _Y2_2_2*_tmp44
-    _tmp45 = _tmp21*_P0_2_4_0
+    _P0_2_4_0 += _Y0_3_1*_tmp30
+    _P0_2_4_0 += _tmp10*_tmp28
+    _P0_2_4_0 += _tmp23*_tmp29
+    _tmp31 = np.conjugate(_Y2_2_2)
+    _tmp32 = np.conjugate(_P1_2_3_1)
+    _tmp33 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp31
+    _P1_3_4_0 += _P1_2_3_1*_tmp14
+    _P1_3_4_0 += _Y2_1_1*_tmp32
+    _P1_3_4_0 += _Y2_2_2*_tmp33
+    _tmp34 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp45
-    _tmp46 = _DetInv_0*a
+    _Y0_4_0 = _tmp34
+    _tmp35 = _DetInv_0*a
     del _DetInv_0
-    _tmp47 = _tmp46*(_Adj11_0 - k2)
+    _tmp36 = _tmp35*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp47*_P1_3_4_0
-    _Y1_4_0 += _tmp45
-    del _tmp45
+    _Y1_4_0 = _tmp36*_P1_3_4_0
+    _Y1_4_0 += _tmp34
+    del _tmp34
     _c[0 * order + 3] = _Y0_4_0
     _c[1 * order + 3] = _Y1_4_0
     if order < 6:
         return _c
-    # order 6. Ops: 250
-    _tmp48 = _tmp13*1.0j
-    del _tmp13
-    _tmp49 = k1 + _tmp48
-    _Adj21_1 = _tmp2 - _tmp49
-    del _tmp49
-    _Adj01_2 = _tmp30
-    del _tmp30
-    _tmp50 = 2*_tmp48
-    _tmp50 += -_tmp26
-    del _tmp26
-    _Adj21_2 = -k1 - _tmp50
-    del _tmp50
-    _P0_2_3_3 = _Y0_2_2*_tmp20
-    _tmp51 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp51
+    # order 6. Ops: 236
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp37 = c2*_s_2
+    _tmp37 += k2
+    _Adj01_2 = _tmp37
+    del _tmp37
+    _Adj21_2 = -k1 - _s_2*_tmp17
+    del _s_2, _tmp17
+    _P0_2_3_3 = _Y0_2_2*_tmp10
+    _tmp38 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp38
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp52 = _tmp35*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp35
-    _tmp53 = (-_Adj20_1)*_tmp37
-    del _Adj20_1, _tmp37
-    _Y2_3_1 = _P0_2_3_1*_tmp53
+    _tmp39 = _tmp24*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp24
+    _tmp40 = -_Adj20_1*_tmp26
+    del _Adj20_1, _tmp26
+    _Y2_3_1 = _P0_2_3_1*_tmp40
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp52
+    _Y2_3_1 += _P1_3_3_1*_tmp39
     del _P1_3_3_1
-    _tmp54 = 9*_tmp2
-    _tmp55 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp54*_tmp6 - 81*_tmp8
-    _tmp56 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp55, 27*_tmp10 + _tmp56 - 3*_tmp1 - 3*_tmp14)
-    del _tmp55, _tmp56
-    _tmp57 = 3*_tmp15
-    _tmp58 = k2 + _tmp57
-    del _tmp57
-    _Adj00_3 = -_tmp54 + _tmp58
-    _Adj01_3 = _tmp58
-    del _tmp58
-    _Adj20_3 = -_tmp54
-    _tmp59 = 3*_tmp48
-    _tmp59 += -_tmp54
-    del _tmp54
-    _Adj21_3 = -k1 - _tmp59
-    del _tmp59
-    _tmp60 = a*_DetInv_3
-    _tmp61 = _tmp60*(_Adj01_3 - _Adj00_3)
+    _s_3 = 3*_tmp1
+    _tmp41 = c1 + _s_3
+    _tmp42 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp41)))
+    _tmp42 += _tmp5
+    _DetInv_3 = 1/_tmp42
+    del _tmp42
+    _tmp43 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp43
+    del _tmp43
+    _Adj00_3 += k2
+    _tmp44 = c2*_s_3
+    _tmp44 += k2
+    _Adj01_3 = _tmp44
+    del _tmp44
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp41
+    del _s_3, _tmp41
+    _tmp45 = a*_DetInv_3
+    _tmp46 = _tmp45*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp62 = b*_DetInv_3
+    _tmp47 = b*_DetInv_3
     del _DetInv_3
-    _tmp63 = -_Adj00_3*_tmp62
+    _tmp48 = -_Adj00_3*_tmp47
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp63
-    _Y0_3_3 += _P1_3_3_3*_tmp61
-    _tmp64 = _tmp60*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp60
-    _tmp65 = (-_Adj20_3)*_tmp62
-    del _Adj20_3, _tmp62
-    _Y2_3_3 = _P0_2_3_3*_tmp65
+    _Y0_3_3 = _P0_2_3_3*_tmp48
+    _Y0_3_3 += _P1_3_3_3*_tmp46
+    _tmp49 = _tmp45*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp45
+    _tmp50 = -_Adj20_3*_tmp47
+    del _Adj20_3, _tmp47
+    _Y2_3_3 = _P0_2_3_3*_tmp50
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp64
+    _Y2_3_3 += _P1_3_3_3*_tmp49
     del _P1_3_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp34
-    _P0_2_4_2 += _Y0_3_1*_tmp20
-    _P0_2_4_2 += _Y0_3_3*_tmp41
-    _tmp66 = np.conjugate(_Y2_3_1)
-    _tmp67 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp24
-    _P1_2_4_0 += _tmp42*_tmp67
-    _P1_2_4_0 += _tmp51*_tmp66
-    _P1_2_4_2 = _Y2_3_1*_tmp51
-    _P1_2_4_2 += _Y2_3_3*_tmp24
+    _P0_2_4_2 = _Y0_2_0*_tmp23
+    _P0_2_4_2 += _Y0_3_1*_tmp10
+    _P0_2_4_2 += _Y0_3_3*_tmp30
+    _tmp51 = np.conjugate(_Y2_3_1)
+    _tmp52 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp15
+    _P1_2_4_0 += _tmp31*_tmp52
+    _P1_2_4_0 += _tmp38*_tmp51
+    _P1_2_4_2 = _Y2_3_1*_tmp38
+    _P1_2_4_2 += _Y2_3_3*_tmp15
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp23
-    _tmp68 = -_tmp46*k1
-    del _tmp46
-    _Y2_4_0 = _tmp68*_P1_3_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp14
+    _tmp53 = -_tmp35*k1
+    del _tmp35
+    _Y2_4_0 = _tmp53*_P1_3_4_0
     del _P1_3_4_0
-    _tmp69 = a*_DetInv_2
+    _tmp54 = a*_DetInv_2
     del _DetInv_2
-    _tmp70 = _tmp69*(_Adj01_2 - _Adj00_2)
+    _tmp55 = _tmp54*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp32
-    _Y0_4_2 += _P1_3_4_2*_tmp70
-    _tmp71 = _tmp69*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp69
-    _Y2_4_2 = _P0_2_4_2*_tmp33
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp55
+    _tmp56 = _tmp54*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp54
+    _Y2_4_2 = _P0_2_4_2*_tmp22
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp71
+    _Y2_4_2 += _P1_3_4_2*_tmp56
     del _P1_3_4_2
-    _tmp72 = 2*_Y0_2_0
-    _tmp73 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp72
-    _P0_2_5_1 += _Y0_4_0*_tmp20
-    _P0_2_5_1 += _Y0_4_2*_tmp41
-    _P0_2_5_1 += _tmp34*_tmp39
-    _P0_2_5_1 += _tmp40*_tmp73
-    _tmp74 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp51
-    _P1_2_5_1 += _Y2_4_2*_tmp24
-    _P1_2_5_1 += _tmp42*_tmp74
-    _P1_2_5_1 += _tmp66*_tmp67
+    _tmp57 = 2*_Y0_2_0
+    _tmp58 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp57
+    _P0_2_5_1 += _Y0_4_0*_tmp10
+    _P0_2_5_1 += _Y0_4_2*_tmp30
+    _P0_2_5_1 += _tmp23*_tmp28
+    _P0_2_5_1 += _tmp29*_tmp58
+    _tmp59 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp38
+    _P1_2_5_1 += _Y2_4_2*_tmp15
+    _P1_2_5_1 += _tmp31*_tmp59
+    _P1_2_5_1 += _tmp51*_tmp52
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp66
-    _P1_3_5_1 += _P1_2_3_3*_tmp42
+    _P1_3_5_1 += _P1_2_2_2*_tmp51
+    _P1_3_5_1 += _P1_2_3_3*_tmp31
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp23
-    _P1_3_5_1 += _Y2_2_2*_tmp43
-    _P1_3_5_1 += _Y2_3_3*_tmp44
-    _Y0_5_1 = _P0_2_5_1*_tmp38
-    _Y0_5_1 += _P1_3_5_1*_tmp36
-    _tmp75 = np.conjugate(_Y0_5_1)
-    _tmp76 = np.conjugate(_Y0_4_2)
-    _tmp77 = 2*_Y0_3_1
-    _tmp78 = np.conjugate(_Y0_3_3)
-    _tmp79 = 2*_tmp40
-    del _tmp40
-    _P0_2_6_0 = _Y0_4_0*_tmp72
-    _P0_2_6_0 += _Y0_4_2*_tmp79
-    _P0_2_6_0 += _Y0_5_1*_tmp41
-    _P0_2_6_0 += _tmp20*_tmp75
-    _P0_2_6_0 += _tmp34*_tmp76
-    _P0_2_6_0 += _tmp39*_tmp77
-    _P0_2_6_0 += _tmp73*_tmp78
-    _tmp80 = np.conjugate(_Y2_4_2)
-    _tmp81 = np.conjugate(_Y2_3_3)
-    _tmp82 = np.conjugate(_P1_2_5_1)
-    _tmp83 = np.conjugate(_P1_2_4_2)
-    _tmp84 = np.conjugate(_P1_2_3_3)
+    _P1_3_5_1 += _P1_2_4_2*_tmp14
+    _P1_3_5_1 += _Y2_2_2*_tmp32
+    _P1_3_5_1 += _Y2_3_3*_tmp33
+    _Y0_5_1 = _P0_2_5_1*_tmp27
+    _Y0_5_1 += _P1_3_5_1*_tmp25
+    _tmp60 = np.conjugate(_Y0_5_1)
+    _tmp61 = np.conjugate(_Y0_4_2)
+    _tmp62 = 2*_Y0_3_1
+    _tmp63 = np.conjugate(_Y0_3_3)
+    _tmp64 = 2*_tmp29
+    del _tmp29
+    _P0_2_6_0 = _Y0_4_0*_tmp57
+    _P0_2_6_0 += _Y0_4_2*_tmp64
+    _P0_2_6_0 += _Y0_5_1*_tmp30
+    _P0_2_6_0 += _tmp10*_tmp60
+    _P0_2_6_0 += _tmp23*_tmp61
+    _P0_2_6_0 += _tmp28*_tmp62
+    _P0_2_6_0 += _tmp58*_tmp63
+    _tmp65 = np.conjugate(_Y2_4_2)
+    _tmp66 = np.conjugate(_Y2_3_3)
+    _tmp67 = np.conjugate(_P1_2_5_1)
+    _tmp68 = np.conjugate(_P1_2_4_2)
+    _tmp69 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp80
-    _P1_3_6_0 += _P1_2_3_1*_tmp66
-    _P1_3_6_0 += _P1_2_3_3*_tmp81
-    _P1_3_6_0 += _P1_2_4_2*_tmp42
-    _P1_3_6_0 += _P1_2_5_1*_tmp23
-    _P1_3_6_0 += _Y2_1_1*_tmp82
-    _P1_3_6_0 += _Y2_2_2*_tmp83
-    _P1_3_6_0 += _Y2_3_1*_tmp43
-    _P1_3_6_0 += _Y2_3_3*_tmp84
-    _P1_3_6_0 += _Y2_4_2*_tmp44
-    _tmp85 = _tmp21*_P0_2_6_0
+    _P1_3_6_0 += _P1_2_2_2*_tmp65
+    _P1_3_6_0 += _P1_2_3_1*_tmp51
+    _P1_3_6_0 += _P1_2_3_3*_tmp66
+    _P1_3_6_0 += _P1_2_4_2*_tmp31
+    _P1_3_6_0 += _P1_2_5_1*_tmp14
+    _P1_3_6_0 += _Y2_1_1*_tmp67
+    _P1_3_6_0 += _Y2_2_2*_tmp68
+    _P1_3_6_0 += _Y2_3_1*_tmp32
+    _P1_3_6_0 += _Y2_3_3*_tmp69
+    _P1_3_6_0 += _Y2_4_2*_tmp33
+    _tmp70 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp85
-    _Y1_6_0 = _tmp47*_P1_3_6_0
-    _Y1_6_0 += _tmp85
-    del _tmp85
+    _Y0_6_0 = _tmp70
+    _Y1_6_0 = _tmp36*_P1_3_6_0
+    _Y1_6_0 += _tmp70
+    del _tmp70
     _c[0 * order + 5] = _Y0_6_0
     _c[1 * order + 5] = _Y1_6_0
     if order < 8:
         return _c
-    # order 8. Ops: 361
+    # order 8. Ops: 349
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp20
+    _P0_2_4_4 += _Y0_3_3*_tmp10
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp51
+    _P1_2_4_4 += _Y2_3_3*_tmp38
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp86 = 16*_tmp2
-    del _tmp2
-    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp88 = 128*_tmp11
-    del _tmp11
-    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
-    del _tmp1, _tmp10, _tmp14, _tmp87, _tmp88
-    _tmp89 = 4*_tmp15
-    del _tmp15
-    _tmp90 = k2 + _tmp89
-    del _tmp89
-    _Adj00_4 = -_tmp86 + _tmp90
-    _Adj01_4 = _tmp90
-    del _tmp90
-    _Adj20_4 = -_tmp86
-    _tmp91 = 4*_tmp48
-    del _tmp48
-    _tmp91 += -_tmp86
-    del _tmp86
-    _Adj21_4 = -k1 - _tmp91
-    del _tmp91
-    _tmp92 = a*_DetInv_4
-    _tmp93 = _tmp92*(_Adj01_4 - _Adj00_4)
+    _s_4 = 4*_tmp1
+    del _tmp1
+    _tmp71 = c1 + _s_4
+    _tmp72 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp71)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp72 += _tmp5
+    del _tmp5
+    _DetInv_4 = 1/_tmp72
+    del _tmp72
+    _tmp73 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp73
+    del _tmp73
+    _Adj00_4 += k2
+    _tmp74 = c2*_s_4
+    _tmp74 += k2
+    _Adj01_4 = _tmp74
+    del _tmp74
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp71
+    del _s_4, _tmp71
+    _tmp75 = a*_DetInv_4
+    _tmp76 = _tmp75*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp94 = b*_DetInv_4
+    _tmp77 = b*_DetInv_4
     del _DetInv_4
-    _tmp95 = -_Adj00_4*_tmp94
+    _tmp78 = -_Adj00_4*_tmp77
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp95
-    del _tmp95
-    _Y0_4_4 += _P1_3_4_4*_tmp93
-    del _tmp93
-    _tmp96 = _tmp92*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp92
-    _tmp97 = (-_Adj20_4)*_tmp94
-    del _Adj20_4, _tmp94
-    _Y2_4_4 = _P0_2_4_4*_tmp97
-    del _P0_2_4_4, _tmp97
-    _Y2_4_4 += _P1_3_4_4*_tmp96
-    del _P1_3_4_4, _tmp96
-    _P0_2_5_3 = _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_3_3*_tmp72
+    _Y0_4_4 = _P0_2_4_4*_tmp78
+    del _tmp78
+    _Y0_4_4 += _P1_3_4_4*_tmp76
+    del _tmp76
+    _tmp79 = _tmp75*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp75
+    _tmp80 = -_Adj20_4*_tmp77
+    del _Adj20_4, _tmp77
+    _Y2_4_4 = _P0_2_4_4*_tmp80
+    del _P0_2_4_4, _tmp80
+    _Y2_4_4 += _P1_3_4_4*_tmp79
+    del _P1_3_4_4, _tmp79
+    _P0_2_5_3 = _Y0_3_1*_tmp23
+    _P0_2_5_3 += _Y0_3_3*_tmp57
     del _Y0_3_3
-    _P0_2_5_3 += _Y0_4_2*_tmp20
-    _P0_2_5_3 += _Y0_4_4*_tmp41
-    _P1_2_5_3 = _Y2_3_1*_tmp67
-    _P1_2_5_3 += _Y2_4_2*_tmp51
-    _P1_2_5_3 += _Y2_4_4*_tmp24
+    _P0_2_5_3 += _Y0_4_2*_tmp10
+    _P0_2_5_3 += _Y0_4_4*_tmp30
+    _P1_2_5_3 = _Y2_3_1*_tmp52
+    _P1_2_5_3 += _Y2_4_2*_tmp38
+    _P1_2_5_3 += _Y2_4_4*_tmp15
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp23
-    _Y2_5_1 = _P0_2_5_1*_tmp53
-    del _P0_2_5_1, _tmp53
-    _Y2_5_1 += _P1_3_5_1*_tmp52
-    del _P1_3_5_1, _tmp52
-    _Y0_5_3 = _P0_2_5_3*_tmp63
-    del _tmp63
-    _Y0_5_3 += _P1_3_5_3*_tmp61
-    del _tmp61
-    _Y2_5_3 = _P0_2_5_3*_tmp65
-    del _P0_2_5_3, _tmp65
-    _Y2_5_3 += _P1_3_5_3*_tmp64
-    del _P1_3_5_3, _tmp64
+    _P1_3_5_3 += _P1_2_4_4*_tmp14
+    _Y2_5_1 = _P0_2_5_1*_tmp40
+    del _P0_2_5_1, _tmp40
+    _Y2_5_1 += _P1_3_5_1*_tmp39
+    del _P1_3_5_1, _tmp39
+    _Y0_5_3 = _P0_2_5_3*_tmp48
+    del _tmp48
+    _Y0_5_3 += _P1_3_5_3*_tmp46
+    del _tmp46
+    _Y2_5_3 = _P0_2_5_3*_tmp50
+    del _P0_2_5_3, _tmp50
+    _Y2_5_3 += _P1_3_5_3*_tmp49
+    del _P1_3_5_3, _tmp49
     _P0_2_6_2 = _Y0_3_1**2
     del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp72
-    _P0_2_6_2 += _Y0_4_4*_tmp79
-    _P0_2_6_2 += _Y0_5_1*_tmp20
-    _P0_2_6_2 += _Y0_5_3*_tmp41
-    _P0_2_6_2 += _tmp39*_tmp73
-    _tmp98 = np.conjugate(_Y2_5_1)
-    _tmp99 = 2*_Y2_3_1
-    _tmp100 = 2*_tmp42
-    _P1_2_6_0 = _Y2_4_2*_tmp100
-    _P1_2_6_0 += _Y2_5_1*_tmp24
-    _P1_2_6_0 += _tmp51*_tmp98
-    _P1_2_6_0 += _tmp66*_tmp99
-    _P1_2_6_0 += _tmp67*_tmp80
-    _P1_2_6_0 += _tmp74*_tmp81
+    _P0_2_6_2 += _Y0_4_0*_tmp23
+    _P0_2_6_2 += _Y0_4_2*_tmp57
+    _P0_2_6_2 += _Y0_4_4*_tmp64
+    _P0_2_6_2 += _Y0_5_1*_tmp10
+    _P0_2_6_2 += _Y0_5_3*_tmp30
+    _P0_2_6_2 += _tmp28*_tmp58
+    _tmp81 = np.conjugate(_Y2_5_1)
+    _tmp82 = 2*_Y2_3_1
+    _tmp83 = 2*_tmp31
+    _P1_2_6_0 = _Y2_4_2*_tmp83
+    _P1_2_6_0 += _Y2_5_1*_tmp15
+    _P1_2_6_0 += _tmp38*_tmp81
+    _P1_2_6_0 += _tmp51*_tmp82
+    _P1_2_6_0 += _tmp52*_tmp65
+    _P1_2_6_0 += _tmp59*_tmp66
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp67
-    _P1_2_6_2 += _Y2_4_4*_tmp100
-    _P1_2_6_2 += _Y2_5_1*_tmp51
-    _P1_2_6_2 += _Y2_5_3*_tmp24
-    _P1_2_6_2 += _tmp66*_tmp74
+    _P1_2_6_2 += _Y2_4_0*_tmp52
+    _P1_2_6_2 += _Y2_4_4*_tmp83
+    _P1_2_6_2 += _Y2_5_1*_tmp38
+    _P1_2_6_2 += _Y2_5_3*_tmp15
+    _P1_2_6_2 += _tmp51*_tmp59
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp66
+    _P1_3_6_2 += _P1_2_3_3*_tmp51
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp42
+    _P1_3_6_2 += _P1_2_4_4*_tmp31
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp23
-    _P1_3_6_2 += _Y2_3_3*_tmp43
-    _P1_3_6_2 += _Y2_4_4*_tmp44
-    _Y2_6_0 = _tmp68*_P1_3_6_0
-    del _P1_3_6_0, _tmp68
-    _Y0_6_2 = _P0_2_6_2*_tmp32
-    del _tmp32
-    _Y0_6_2 += _P1_3_6_2*_tmp70
-    del _tmp70
-    _Y2_6_2 = _P0_2_6_2*_tmp33
-    del _P0_2_6_2, _tmp33
-    _Y2_6_2 += _P1_3_6_2*_tmp71
-    del _P1_3_6_2, _tmp71
-    _tmp101 = 2*_tmp39
-    del _tmp39
-    _tmp102 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp77
-    _P0_2_7_1 += _Y0_4_2*_tmp101
-    _P0_2_7_1 += _Y0_5_1*_tmp72
-    _P0_2_7_1 += _Y0_5_3*_tmp79
-    _P0_2_7_1 += _Y0_6_0*_tmp20
-    _P0_2_7_1 += _Y0_6_2*_tmp41
-    _P0_2_7_1 += _tmp102*_tmp78
-    _P0_2_7_1 += _tmp34*_tmp75
-    _P0_2_7_1 += _tmp73*_tmp76
-    _tmp103 = 2*_tmp66
-    _tmp104 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp99
-    del _tmp99
-    _P1_2_7_1 += _Y2_4_2*_tmp103
-    del _tmp103
-    _P1_2_7_1 += _Y2_5_3*_tmp100
-    del _tmp100
-    _P1_2_7_1 += _Y2_6_0*_tmp51
-    del _tmp51
-    _P1_2_7_1 += _Y2_6_2*_tmp24
-    del _tmp24
-    _P1_2_7_1 += _tmp104*_tmp81
-    del _tmp104
-    _P1_2_7_1 += _tmp67*_tmp98
-    del _tmp67
-    _P1_2_7_1 += _tmp74*_tmp80
-    del _tmp74
+    _P1_3_6_2 += _P1_2_5_3*_tmp14
+    _P1_3_6_2 += _Y2_3_3*_tmp32
+    _P1_3_6_2 += _Y2_4_4*_tmp33
+    _Y2_6_0 = _tmp53*_P1_3_6_0
+    del _P1_3_6_0, _tmp53
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    del _tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp55
+    del _tmp55
+    _Y2_6_2 = _P0_2_6_2*_tmp22
+    del _P0_2_6_2, _tmp22
+    _Y2_6_2 += _P1_3_6_2*_tmp56
+    del _P1_3_6_2, _tmp56
+    _tmp84 = 2*_tmp28
+    del _tmp28
+    _tmp85 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp62
+    _P0_2_7_1 += _Y0_4_2*_tmp84
+    _P0_2_7_1 += _Y0_5_1*_tmp57
+    _P0_2_7_1 += _Y0_5_3*_tmp64
+    _P0_2_7_1 += _Y0_6_0*_tmp10
+    _P0_2_7_1 += _Y0_6_2*_tmp30
+    _P0_2_7_1 += _tmp23*_tmp60
+    _P0_2_7_1 += _tmp58*_tmp61
+    _P0_2_7_1 += _tmp63*_tmp85
+    _tmp86 = 2*_tmp51
+    _tmp87 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp82
+    del _tmp82
+    _P1_2_7_1 += _Y2_4_2*_tmp86
+    del _tmp86
+    _P1_2_7_1 += _Y2_5_3*_tmp83
+    del _tmp83
+    _P1_2_7_1 += _Y2_6_0*_tmp38
+    del _tmp38
+    _P1_2_7_1 += _Y2_6_2*_tmp15
+    del _tmp15
+    _P1_2_7_1 += _tmp52*_tmp81
+    del _tmp52
+    _P1_2_7_1 += _tmp59*_tmp65
+    del _tmp59
+    _P1_2_7_1 += _tmp66*_tmp87
+    del _tmp87
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp98
+    _P1_3_7_1 += _P1_2_2_2*_tmp81
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp80
+    _P1_3_7_1 += _P1_2_3_3*_tmp65
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp66
-    _P1_3_7_1 += _P1_2_4_4*_tmp81
-    _P1_3_7_1 += _P1_2_5_3*_tmp42
+    _P1_3_7_1 += _P1_2_4_2*_tmp51
+    _P1_3_7_1 += _P1_2_4_4*_tmp66
+    _P1_3_7_1 += _P1_2_5_3*_tmp31
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0
-    _P1_3_7_1 += _P1_2_6_2*_tmp23
-    _P1_3_7_1 += _Y2_2_2*_tmp82
-    _P1_3_7_1 += _Y2_3_3*_tmp83
-    _P1_3_7_1 += _Y2_4_2*_tmp43
-    _P1_3_7_1 += _Y2_4_4*_tmp84
-    _P1_3_7_1 += _Y2_5_3*_tmp44
-    _Y0_7_1 = _P0_2_7_1*_tmp38
-    del _P0_2_7_1, _tmp38
-    _Y0_7_1 += _P1_3_7_1*_tmp36
-    del _P1_3_7_1, _tmp36
-    _tmp105 = np.conjugate(_Y0_7_1)
-    _tmp106 = np.conjugate(_Y0_6_2)
-    _tmp107 = np.conjugate(_Y0_5_3)
-    _tmp108 = 2*_Y0_4_2
+    _P1_3_7_1 += _P1_2_6_2*_tmp14
+    _P1_3_7_1 += _Y2_2_2*_tmp67
+    _P1_3_7_1 += _Y2_3_3*_tmp68
+    _P1_3_7_1 += _Y2_4_2*_tmp32
+    _P1_3_7_1 += _Y2_4_4*_tmp69
+    _P1_3_7_1 += _Y2_5_3*_tmp33
+    _Y0_7_1 = _P0_2_7_1*_tmp27
+    del _P0_2_7_1, _tmp27
+    _Y0_7_1 += _P1_3_7_1*_tmp25
+    del _P1_3_7_1, _tmp25
+    _tmp88 = np.conjugate(_Y0_7_1)
+    _tmp89 = np.conjugate(_Y0_6_2)
+    _tmp90 = np.conjugate(_Y0_5_3)
+    _tmp91 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp109 = np.conjugate(_Y0_4_4)
+    _tmp92 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp110 = 2*_tmp78
-    del _tmp78
+    _tmp93 = 2*_tmp63
+    del _tmp63
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp101
-    del _Y0_5_1, _tmp101
-    _P0_2_8_0 += _Y0_5_3*_tmp110
-    del _Y0_5_3, _tmp110
-    _P0_2_8_0 += _Y0_6_0*_tmp72
-    del _tmp72
-    _P0_2_8_0 += _Y0_6_2*_tmp79
-    del _Y0_6_2, _tmp79
-    _P0_2_8_0 += _Y0_7_1*_tmp41
-    del _Y0_7_1, _tmp41
-    _P0_2_8_0 += _tmp102*_tmp109
-    del _tmp102, _tmp109
-    _P0_2_8_0 += _tmp105*_tmp20
-    del _tmp105, _tmp20
-    _P0_2_8_0 += _tmp106*_tmp34
-    del _tmp106, _tmp34
-    _P0_2_8_0 += _tmp107*_tmp73
-    del _tmp107, _tmp73
-    _P0_2_8_0 += _tmp108*_tmp76
-    del _tmp108, _tmp76
-    _P0_2_8_0 += _tmp75*_tmp77
-    del _tmp75, _tmp77
-    _tmp111 = np.conjugate(_Y2_6_2)
-    _tmp112 = np.conjugate(_Y2_5_3)
-    _tmp113 = np.conjugate(_Y2_4_4)
-    _tmp114 = np.conjugate(_P1_2_7_1)
-    _tmp115 = np.conjugate(_P1_2_6_2)
-    _tmp116 = np.conjugate(_P1_2_5_3)
-    _tmp117 = np.conjugate(_P1_2_4_4)
+    _P0_2_8_0 += _Y0_5_1*_tmp84
+    del _Y0_5_1, _tmp84
+    _P0_2_8_0 += _Y0_5_3*_tmp93
+    del _Y0_5_3, _tmp93
+    _P0_2_8_0 += _Y0_6_0*_tmp57
+    del _tmp57
+    _P0_2_8_0 += _Y0_6_2*_tmp64
+    del _Y0_6_2, _tmp64
+    _P0_2_8_0 += _Y0_7_1*_tmp30
+    del _Y0_7_1, _tmp30
+    _P0_2_8_0 += _tmp10*_tmp88
+    del _tmp10, _tmp88
+    _P0_2_8_0 += _tmp23*_tmp89
+    del _tmp23, _tmp89
+    _P0_2_8_0 += _tmp58*_tmp90
+    del _tmp58, _tmp90
+    _P0_2_8_0 += _tmp60*_tmp62
+    del _tmp60, _tmp62
+    _P0_2_8_0 += _tmp61*_tmp91
+    del _tmp61, _tmp91
+    _P0_2_8_0 += _tmp85*_tmp92
+    del _tmp85, _tmp92
+    _tmp94 = np.conjugate(_Y2_6_2)
+    _tmp95 = np.conjugate(_Y2_5_3)
+    _tmp96 = np.conjugate(_Y2_4_4)
+    _tmp97 = np.conjugate(_P1_2_7_1)
+    _tmp98 = np.conjugate(_P1_2_6_2)
+    _tmp99 = np.conjugate(_P1_2_5_3)
+    _tmp100 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp111
-    del _P1_2_2_2, _tmp111
-    _P1_3_8_0 += _P1_2_3_1*_tmp98
-    del _P1_2_3_1, _tmp98
-    _P1_3_8_0 += _P1_2_3_3*_tmp112
-    del _P1_2_3_3, _tmp112
+    _P1_3_8_0 += _P1_2_2_2*_tmp94
+    del _P1_2_2_2, _tmp94
+    _P1_3_8_0 += _P1_2_3_1*_tmp81
+    del _P1_2_3_1, _tmp81
+    _P1_3_8_0 += _P1_2_3_3*_tmp95
+    del _P1_2_3_3, _tmp95
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp80
-    del _P1_2_4_2, _tmp80
-    _P1_3_8_0 += _P1_2_4_4*_tmp113
-    del _P1_2_4_4, _tmp113
-    _P1_3_8_0 += _P1_2_5_1*_tmp66
-    del _P1_2_5_1, _tmp66
-    _P1_3_8_0 += _P1_2_5_3*_tmp81
-    del _P1_2_5_3, _tmp81
-    _P1_3_8_0 += _P1_2_6_2*_tmp42
-    del _P1_2_6_2, _tmp42
-    _P1_3_8_0 += _P1_2_7_1*_tmp23
-    del _P1_2_7_1, _tmp23
-    _P1_3_8_0 += _Y2_1_1*_tmp114
-    del _Y2_1_1, _tmp114
-    _P1_3_8_0 += _Y2_2_2*_tmp115
-    del _Y2_2_2, _tmp115
-    _P1_3_8_0 += _Y2_3_1*_tmp82
-    del _Y2_3_1, _tmp82
-    _P1_3_8_0 += _Y2_3_3*_tmp116
-    del _Y2_3_3, _tmp116
-    _P1_3_8_0 += _Y2_4_2*_tmp83
-    del _Y2_4_2, _tmp83
-    _P1_3_8_0 += _Y2_4_4*_tmp117
-    del _Y2_4_4, _tmp117
-    _P1_3_8_0 += _Y2_5_1*_tmp43
-    del _Y2_5_1, _tmp43
-    _P1_3_8_0 += _Y2_5_3*_tmp84
-    del _Y2_5_3, _tmp84
-    _P1_3_8_0 += _Y2_6_2*_tmp44
-    del _Y2_6_2, _tmp44
-    _tmp118 = _tmp21*_P0_2_8_0
-    del _P0_2_8_0, _tmp21
-    _Y0_8_0 = _tmp118
-    _Y1_8_0 = _tmp47*_P1_3_8_0
-    del _P1_3_8_0, _tmp47
-    _Y1_8_0 += _tmp118
-    del _tmp118
+    _P1_3_8_0 += _P1_2_4_2*_tmp65
+    del _P1_2_4_2, _tmp65
+    _P1_3_8_0 += _P1_2_4_4*_tmp96
+    del _P1_2_4_4, _tmp96
+    _P1_3_8_0 += _P1_2_5_1*_tmp51
+    del _P1_2_5_1, _tmp51
+    _P1_3_8_0 += _P1_2_5_3*_tmp66
+    del _P1_2_5_3, _tmp66
+    _P1_3_8_0 += _P1_2_6_2*_tmp31
+    del _P1_2_6_2, _tmp31
+    _P1_3_8_0 += _P1_2_7_1*_tmp14
+    del _P1_2_7_1, _tmp14
+    _P1_3_8_0 += _Y2_1_1*_tmp97
+    del _Y2_1_1, _tmp97
+    _P1_3_8_0 += _Y2_2_2*_tmp98
+    del _Y2_2_2, _tmp98
+    _P1_3_8_0 += _Y2_3_1*_tmp67
+    del _Y2_3_1, _tmp67
+    _P1_3_8_0 += _Y2_3_3*_tmp99
+    del _Y2_3_3, _tmp99
+    _P1_3_8_0 += _Y2_4_2*_tmp68
+    del _Y2_4_2, _tmp68
+    _P1_3_8_0 += _Y2_4_4*_tmp100
+    del _Y2_4_4, _tmp100
+    _P1_3_8_0 += _Y2_5_1*_tmp32
+    del _Y2_5_1, _tmp32
+    _P1_3_8_0 += _Y2_5_3*_tmp69
+    del _Y2_5_3, _tmp69
+    _P1_3_8_0 += _Y2_6_2*_tmp33
+    del _Y2_6_2, _tmp33
+    _tmp101 = _tmp11*_P0_2_8_0
+    del _P0_2_8_0, _tmp11
+    _Y0_8_0 = _tmp101
+    _Y1_8_0 = _tmp36*_P1_3_8_0
+    del _P1_3_8_0, _tmp36
+    _Y1_8_0 += _tmp101
+    del _tmp101
     _c[0 * order + 7] = _Y0_8_0
     _c[1 * order + 7] = _Y1_8_0
     return _c
@@ -1691,747 +1667,738 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
 
 def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(1) of every output, truncated at ``order``, as a list; nonzero orders (1, 3, 5, 7, 9)."""
-    # order 1. Ops: 64
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
-    del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    _Adj10_1 = _tmp16
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
-    _Y1_1_1 = -_Adj10_1*_tmp18
+    # order 1. Ops: 48
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
+    _Adj00_1 += k2
+    _tmp8 = c2*_s_1
+    _tmp8 += k2
+    _Adj10_1 = _tmp8
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _Y1_1_1 = -_Adj10_1*_tmp9
     _acc0 = _Y0_1_1
     _acc1 = _Y1_1_1
     if order < 3:
         return [_acc0, _acc1]
-    # order 3. Ops: 111
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp19 = _tmp13*1.0j
-    del _tmp13
-    _tmp20 = k1 + _tmp19
-    _Adj11_1 = _tmp17 + _tmp20
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
-    _tmp21 = np.conjugate(_Y0_1_1)
-    _tmp22 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp21*_tmp22
+    # order 3. Ops: 99
+    _Adj01_1 = _tmp8
+    del _tmp8
+    _tmp10 = k1 + k2
+    _Adj11_1 = _s_1*(c1 + _tmp7)
+    del _tmp7
+    _Adj11_1 += _tmp10
+    del _tmp10
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _tmp11 = np.conjugate(_Y0_1_1)
+    _tmp12 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp11*_tmp12
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp23 = np.conjugate(_Y2_1_1)
-    _tmp24 = 2*_tmp23
-    _P1_2_2_0 = _Y2_1_1*_tmp24
+    _tmp13 = np.conjugate(_Y2_1_1)
+    _tmp14 = 2*_tmp13
+    _P1_2_2_0 = _Y2_1_1*_tmp14
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp25 = -_DetInv_0*b*k2
-    _tmp26 = _tmp25*_P0_2_2_0
+    _tmp15 = -_DetInv_0*b*k2
+    _tmp16 = _tmp15*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp26
-    del _tmp26
-    _tmp27 = 4*_tmp2
-    _tmp28 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp27*_tmp6 - 16*_tmp8
-    _tmp29 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp28, 8*_tmp10 + _tmp29 - 2*_tmp1 - 2*_tmp14)
-    del _tmp28, _tmp29
-    _tmp30 = 2*_tmp15
-    _tmp31 = k2 + _tmp30
-    del _tmp30
-    _Adj00_2 = -_tmp27 + _tmp31
-    _tmp32 = b*_DetInv_2
-    _tmp33 = -_Adj00_2*_tmp32
-    _Y0_2_2 = _P0_2_2_2*_tmp33
-    _tmp34 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp22
-    _P0_2_3_1 += _tmp21*_tmp34
+    _Y0_2_0 = _tmp16
+    del _tmp16
+    _s_2 = 2*_tmp1
+    _tmp17 = c1 + _s_2
+    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
+    _tmp18 += _tmp5
+    _DetInv_2 = 1/_tmp18
+    del _tmp18
+    _tmp19 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp19
+    del _tmp19
+    _Adj00_2 += k2
+    _tmp20 = b*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _tmp22 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp12
+    _P0_2_3_1 += _tmp11*_tmp22
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp23
-    _tmp35 = a*_DetInv_1
-    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
+    _P1_3_3_1 += _P1_2_2_2*_tmp13
+    _tmp23 = a*_DetInv_1
+    _tmp24 = _tmp23*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _tmp37 = b*_DetInv_1
+    _tmp25 = b*_DetInv_1
     del _DetInv_1
-    _tmp38 = -_Adj00_1*_tmp37
+    _tmp26 = -_Adj00_1*_tmp25
     del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp38
-    _Y0_3_1 += _P1_3_3_1*_tmp36
-    _tmp39 = _tmp35*(_Adj11_1 - _Adj10_1)
+    _Y0_3_1 = _P0_2_3_1*_tmp26
+    _Y0_3_1 += _P1_3_3_1*_tmp24
+    _tmp27 = _tmp23*(_Adj11_1 - _Adj10_1)
     del _Adj11_1
-    _tmp40 = -_Adj10_1*_tmp37
+    _tmp28 = -_Adj10_1*_tmp25
     del _Adj10_1
-    _Y1_3_1 = _P0_2_3_1*_tmp40
-    _Y1_3_1 += _P1_3_3_1*_tmp39
+    _Y1_3_1 = _P0_2_3_1*_tmp28
+    _Y1_3_1 += _P1_3_3_1*_tmp27
     _acc0 = _acc0 + _Y0_3_1
     _acc1 = _acc1 + _Y1_3_1
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 199
-    _Adj21_1 = _tmp2 - _tmp20
+    # order 5. Ops: 192
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp29 = c2*_s_2
+    _tmp29 += k2
+    _Adj01_2 = _tmp29
+    del _tmp29
+    _Adj20_2 = _s_2**2
+    _tmp30 = -_Adj20_2*_tmp20
     del _tmp20
-    _Adj01_2 = _tmp31
-    del _tmp31
-    _Adj20_2 = -_tmp27
-    _tmp41 = (-_Adj20_2)*_tmp32
-    del _tmp32
-    _Y2_2_2 = _P0_2_2_2*_tmp41
+    _Y2_2_2 = _P0_2_2_2*_tmp30
     del _P0_2_2_2
-    _P0_2_3_3 = _Y0_2_2*_tmp22
-    _P1_2_3_1 = _Y2_2_2*_tmp24
-    _tmp42 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp42
+    _P0_2_3_3 = _Y0_2_2*_tmp12
+    _P1_2_3_1 = _Y2_2_2*_tmp14
+    _tmp31 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp31
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp43 = _tmp35*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp35
-    _tmp44 = (-_Adj20_1)*_tmp37
-    del _Adj20_1, _tmp37
-    _Y2_3_1 = _P0_2_3_1*_tmp44
+    _tmp32 = _tmp23*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp23
+    _tmp33 = -_Adj20_1*_tmp25
+    del _Adj20_1, _tmp25
+    _Y2_3_1 = _P0_2_3_1*_tmp33
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp43
+    _Y2_3_1 += _P1_3_3_1*_tmp32
     del _P1_3_3_1
-    _tmp45 = 9*_tmp2
-    _tmp46 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp45*_tmp6 - 81*_tmp8
-    _tmp47 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp46, 27*_tmp10 + _tmp47 - 3*_tmp1 - 3*_tmp14)
-    del _tmp46, _tmp47
-    _tmp48 = 3*_tmp15
-    _tmp49 = k2 + _tmp48
-    del _tmp48
-    _Adj00_3 = -_tmp45 + _tmp49
-    _Adj01_3 = _tmp49
-    del _tmp49
-    _Adj20_3 = -_tmp45
-    _tmp50 = 3*_tmp19
-    _tmp50 += -_tmp45
-    del _tmp45
-    _Adj21_3 = -k1 - _tmp50
-    del _tmp50
-    _tmp51 = a*_DetInv_3
-    _tmp52 = _tmp51*(_Adj01_3 - _Adj00_3)
+    _s_3 = 3*_tmp1
+    _tmp34 = c1 + _s_3
+    _tmp35 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp34)))
+    _tmp35 += _tmp5
+    _DetInv_3 = 1/_tmp35
+    del _tmp35
+    _tmp36 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp36
+    del _tmp36
+    _Adj00_3 += k2
+    _tmp37 = c2*_s_3
+    _tmp37 += k2
+    _Adj01_3 = _tmp37
+    del _tmp37
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp34
+    del _s_3, _tmp34
+    _tmp38 = a*_DetInv_3
+    _tmp39 = _tmp38*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp53 = b*_DetInv_3
+    _tmp40 = b*_DetInv_3
     del _DetInv_3
-    _tmp54 = -_Adj00_3*_tmp53
+    _tmp41 = -_Adj00_3*_tmp40
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp54
-    _Y0_3_3 += _P1_3_3_3*_tmp52
-    _tmp55 = _tmp51*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp51
-    _tmp56 = (-_Adj20_3)*_tmp53
-    del _Adj20_3, _tmp53
-    _Y2_3_3 = _P0_2_3_3*_tmp56
+    _Y0_3_3 = _P0_2_3_3*_tmp41
+    _Y0_3_3 += _P1_3_3_3*_tmp39
+    _tmp42 = _tmp38*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp38
+    _tmp43 = -_Adj20_3*_tmp40
+    del _Adj20_3, _tmp40
+    _Y2_3_3 = _P0_2_3_3*_tmp43
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp55
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp57 = np.conjugate(_Y0_3_1)
-    _tmp58 = np.conjugate(_Y0_2_2)
-    _tmp59 = 2*_tmp21
-    del _tmp21
+    _tmp44 = np.conjugate(_Y0_3_1)
+    _tmp45 = np.conjugate(_Y0_2_2)
+    _tmp46 = 2*_tmp11
+    del _tmp11
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp59
-    _P0_2_4_0 += _tmp22*_tmp57
-    _P0_2_4_0 += _tmp34*_tmp58
-    _P0_2_4_2 = _Y0_2_0*_tmp34
-    _P0_2_4_2 += _Y0_3_1*_tmp22
-    _P0_2_4_2 += _Y0_3_3*_tmp59
-    _tmp60 = np.conjugate(_Y2_3_1)
-    _tmp61 = np.conjugate(_Y2_2_2)
-    _tmp62 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp24
-    _P1_2_4_0 += _tmp42*_tmp60
-    _P1_2_4_0 += _tmp61*_tmp62
-    _P1_2_4_2 = _Y2_3_1*_tmp42
-    _P1_2_4_2 += _Y2_3_3*_tmp24
-    _tmp63 = np.conjugate(_P1_2_3_1)
-    _tmp64 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp61
-    _P1_3_4_0 += _P1_2_3_1*_tmp23
-    _P1_3_4_0 += _Y2_1_1*_tmp63
-    _P1_3_4_0 += _Y2_2_2*_tmp64
+    _P0_2_4_0 += _Y0_3_1*_tmp46
+    _P0_2_4_0 += _tmp12*_tmp44
+    _P0_2_4_0 += _tmp22*_tmp45
+    _P0_2_4_2 = _Y0_2_0*_tmp22
+    _P0_2_4_2 += _Y0_3_1*_tmp12
+    _P0_2_4_2 += _Y0_3_3*_tmp46
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _tmp48 = np.conjugate(_Y2_2_2)
+    _tmp49 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp14
+    _P1_2_4_0 += _tmp31*_tmp47
+    _P1_2_4_0 += _tmp48*_tmp49
+    _P1_2_4_2 = _Y2_3_1*_tmp31
+    _P1_2_4_2 += _Y2_3_3*_tmp14
+    _tmp50 = np.conjugate(_P1_2_3_1)
+    _tmp51 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp48
+    _P1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 += _Y2_1_1*_tmp50
+    _P1_3_4_0 += _Y2_2_2*_tmp51
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp23
-    _tmp65 = _tmp25*_P0_2_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp13
+    _tmp52 = _tmp15*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp65
-    del _tmp65
-    _tmp66 = a*_DetInv_2
+    _Y0_4_0 = _tmp52
+    del _tmp52
+    _tmp53 = a*_DetInv_2
     del _DetInv_2
-    _tmp67 = _tmp66*(_Adj01_2 - _Adj00_2)
+    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp33
-    _Y0_4_2 += _P1_3_4_2*_tmp67
-    _tmp68 = 2*_Y0_2_0
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp54
+    _tmp55 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp69 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp68
-    _P0_2_5_1 += _Y0_4_0*_tmp22
-    _P0_2_5_1 += _Y0_4_2*_tmp59
-    _P0_2_5_1 += _tmp34*_tmp57
-    _P0_2_5_1 += _tmp58*_tmp69
+    _tmp56 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _P0_2_5_1 += _Y0_4_0*_tmp12
+    _P0_2_5_1 += _Y0_4_2*_tmp46
+    _P0_2_5_1 += _tmp22*_tmp44
+    _P0_2_5_1 += _tmp45*_tmp56
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp60
-    _P1_3_5_1 += _P1_2_3_3*_tmp61
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp23
-    _P1_3_5_1 += _Y2_2_2*_tmp63
-    _P1_3_5_1 += _Y2_3_3*_tmp64
-    _Y0_5_1 = _P0_2_5_1*_tmp38
-    _Y0_5_1 += _P1_3_5_1*_tmp36
-    _Y1_5_1 = _P0_2_5_1*_tmp40
-    _Y1_5_1 += _P1_3_5_1*_tmp39
+    _P1_3_5_1 += _P1_2_4_2*_tmp13
+    _P1_3_5_1 += _Y2_2_2*_tmp50
+    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _Y0_5_1 = _P0_2_5_1*_tmp26
+    _Y0_5_1 += _P1_3_5_1*_tmp24
+    _Y1_5_1 = _P0_2_5_1*_tmp28
+    _Y1_5_1 += _P1_3_5_1*_tmp27
     _acc0 = _acc0 + _Y0_5_1
     _acc1 = _acc1 + _Y1_5_1
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 333
-    _tmp70 = 2*_tmp19
-    _tmp70 += -_tmp27
-    del _tmp27
-    _Adj21_2 = -k1 - _tmp70
-    del _tmp70
+    # order 7. Ops: 318
+    _Adj21_2 = -k1 - _s_2*_tmp17
+    del _s_2, _tmp17
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp22
+    _P0_2_4_4 += _Y0_3_3*_tmp12
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp42
+    _P1_2_4_4 += _Y2_3_3*_tmp31
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp71 = _DetInv_0*a
+    _tmp57 = _DetInv_0*a
     del _DetInv_0
-    _tmp72 = -_tmp71*k1
-    del _tmp71
-    _Y2_4_0 = _tmp72*_P1_3_4_0
+    _tmp58 = -_tmp57*k1
+    del _tmp57
+    _Y2_4_0 = _tmp58*_P1_3_4_0
     del _P1_3_4_0
-    _tmp73 = _tmp66*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp66
-    _Y2_4_2 = _P0_2_4_2*_tmp41
+    _tmp59 = _tmp53*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp53
+    _Y2_4_2 = _P0_2_4_2*_tmp30
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp73
+    _Y2_4_2 += _P1_3_4_2*_tmp59
     del _P1_3_4_2
-    _tmp74 = 16*_tmp2
-    _tmp75 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp74 - 256*_tmp8
-    _tmp76 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp75, 64*_tmp10 + _tmp76 - 4*_tmp1 - 4*_tmp14)
-    del _tmp75, _tmp76
-    _tmp77 = 4*_tmp15
-    _tmp78 = k2 + _tmp77
-    del _tmp77
-    _Adj00_4 = -_tmp74 + _tmp78
-    _Adj01_4 = _tmp78
-    del _tmp78
-    _Adj20_4 = -_tmp74
-    _tmp79 = 4*_tmp19
-    _tmp79 += -_tmp74
-    del _tmp74
-    _Adj21_4 = -k1 - _tmp79
-    del _tmp79
-    _tmp80 = a*_DetInv_4
-    _tmp81 = _tmp80*(_Adj01_4 - _Adj00_4)
+    _s_4 = 4*_tmp1
+    _tmp60 = c1 + _s_4
+    _tmp61 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp60)))
+    _tmp61 += _tmp5
+    _DetInv_4 = 1/_tmp61
+    del _tmp61
+    _tmp62 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp62
+    del _tmp62
+    _Adj00_4 += k2
+    _tmp63 = c2*_s_4
+    _tmp63 += k2
+    _Adj01_4 = _tmp63
+    del _tmp63
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp60
+    del _s_4, _tmp60
+    _tmp64 = a*_DetInv_4
+    _tmp65 = _tmp64*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp82 = b*_DetInv_4
+    _tmp66 = b*_DetInv_4
     del _DetInv_4
-    _tmp83 = -_Adj00_4*_tmp82
+    _tmp67 = -_Adj00_4*_tmp66
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp83
-    _Y0_4_4 += _P1_3_4_4*_tmp81
-    _tmp84 = _tmp80*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp80
-    _tmp85 = (-_Adj20_4)*_tmp82
-    del _Adj20_4, _tmp82
-    _Y2_4_4 = _P0_2_4_4*_tmp85
+    _Y0_4_4 = _P0_2_4_4*_tmp67
+    _Y0_4_4 += _P1_3_4_4*_tmp65
+    _tmp68 = _tmp64*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp64
+    _tmp69 = -_Adj20_4*_tmp66
+    del _Adj20_4, _tmp66
+    _Y2_4_4 = _P0_2_4_4*_tmp69
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp84
+    _Y2_4_4 += _P1_3_4_4*_tmp68
     del _P1_3_4_4
-    _P0_2_5_3 = _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_3_3*_tmp68
-    _P0_2_5_3 += _Y0_4_2*_tmp22
-    _P0_2_5_3 += _Y0_4_4*_tmp59
-    _tmp86 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp42
-    _P1_2_5_1 += _Y2_4_2*_tmp24
-    _P1_2_5_1 += _tmp60*_tmp62
-    _P1_2_5_1 += _tmp61*_tmp86
-    _P1_2_5_3 = _Y2_3_1*_tmp62
-    _P1_2_5_3 += _Y2_4_2*_tmp42
-    _P1_2_5_3 += _Y2_4_4*_tmp24
+    _P0_2_5_3 = _Y0_3_1*_tmp22
+    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _P0_2_5_3 += _Y0_4_2*_tmp12
+    _P0_2_5_3 += _Y0_4_4*_tmp46
+    _tmp70 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp31
+    _P1_2_5_1 += _Y2_4_2*_tmp14
+    _P1_2_5_1 += _tmp47*_tmp49
+    _P1_2_5_1 += _tmp48*_tmp70
+    _P1_2_5_3 = _Y2_3_1*_tmp49
+    _P1_2_5_3 += _Y2_4_2*_tmp31
+    _P1_2_5_3 += _Y2_4_4*_tmp14
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp23
-    _Y2_5_1 = _P0_2_5_1*_tmp44
+    _P1_3_5_3 += _P1_2_4_4*_tmp13
+    _Y2_5_1 = _P0_2_5_1*_tmp33
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp43
+    _Y2_5_1 += _P1_3_5_1*_tmp32
     del _P1_3_5_1
-    _Y0_5_3 = _P0_2_5_3*_tmp54
-    _Y0_5_3 += _P1_3_5_3*_tmp52
-    _Y2_5_3 = _P0_2_5_3*_tmp56
+    _Y0_5_3 = _P0_2_5_3*_tmp41
+    _Y0_5_3 += _P1_3_5_3*_tmp39
+    _Y2_5_3 = _P0_2_5_3*_tmp43
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp55
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _tmp87 = np.conjugate(_Y0_5_1)
-    _tmp88 = np.conjugate(_Y0_4_2)
-    _tmp89 = 2*_Y0_3_1
-    _tmp90 = np.conjugate(_Y0_3_3)
-    _tmp91 = 2*_tmp58
-    del _tmp58
-    _P0_2_6_0 = _Y0_4_0*_tmp68
-    _P0_2_6_0 += _Y0_4_2*_tmp91
-    _P0_2_6_0 += _Y0_5_1*_tmp59
-    _P0_2_6_0 += _tmp22*_tmp87
-    _P0_2_6_0 += _tmp34*_tmp88
-    _P0_2_6_0 += _tmp57*_tmp89
-    _P0_2_6_0 += _tmp69*_tmp90
+    _tmp71 = np.conjugate(_Y0_5_1)
+    _tmp72 = np.conjugate(_Y0_4_2)
+    _tmp73 = 2*_Y0_3_1
+    _tmp74 = np.conjugate(_Y0_3_3)
+    _tmp75 = 2*_tmp45
+    del _tmp45
+    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P0_2_6_0 += _Y0_4_2*_tmp75
+    _P0_2_6_0 += _Y0_5_1*_tmp46
+    _P0_2_6_0 += _tmp12*_tmp71
+    _P0_2_6_0 += _tmp22*_tmp72
+    _P0_2_6_0 += _tmp44*_tmp73
+    _P0_2_6_0 += _tmp56*_tmp74
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp68
-    _P0_2_6_2 += _Y0_4_4*_tmp91
-    _P0_2_6_2 += _Y0_5_1*_tmp22
-    _P0_2_6_2 += _Y0_5_3*_tmp59
-    _P0_2_6_2 += _tmp57*_tmp69
-    _tmp92 = np.conjugate(_Y2_5_1)
-    _tmp93 = np.conjugate(_Y2_4_2)
-    _tmp94 = 2*_Y2_3_1
-    _tmp95 = np.conjugate(_Y2_3_3)
-    _tmp96 = 2*_tmp61
-    _P1_2_6_0 = _Y2_4_2*_tmp96
-    _P1_2_6_0 += _Y2_5_1*_tmp24
-    _P1_2_6_0 += _tmp42*_tmp92
-    _P1_2_6_0 += _tmp60*_tmp94
-    _P1_2_6_0 += _tmp62*_tmp93
-    _P1_2_6_0 += _tmp86*_tmp95
+    _P0_2_6_2 += _Y0_4_0*_tmp22
+    _P0_2_6_2 += _Y0_4_2*_tmp55
+    _P0_2_6_2 += _Y0_4_4*_tmp75
+    _P0_2_6_2 += _Y0_5_1*_tmp12
+    _P0_2_6_2 += _Y0_5_3*_tmp46
+    _P0_2_6_2 += _tmp44*_tmp56
+    _tmp76 = np.conjugate(_Y2_5_1)
+    _tmp77 = np.conjugate(_Y2_4_2)
+    _tmp78 = 2*_Y2_3_1
+    _tmp79 = np.conjugate(_Y2_3_3)
+    _tmp80 = 2*_tmp48
+    _P1_2_6_0 = _Y2_4_2*_tmp80
+    _P1_2_6_0 += _Y2_5_1*_tmp14
+    _P1_2_6_0 += _tmp31*_tmp76
+    _P1_2_6_0 += _tmp47*_tmp78
+    _P1_2_6_0 += _tmp49*_tmp77
+    _P1_2_6_0 += _tmp70*_tmp79
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp62
-    _P1_2_6_2 += _Y2_4_4*_tmp96
-    _P1_2_6_2 += _Y2_5_1*_tmp42
-    _P1_2_6_2 += _Y2_5_3*_tmp24
-    _P1_2_6_2 += _tmp60*_tmp86
-    _tmp97 = np.conjugate(_P1_2_5_1)
-    _tmp98 = np.conjugate(_P1_2_4_2)
-    _tmp99 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp49
+    _P1_2_6_2 += _Y2_4_4*_tmp80
+    _P1_2_6_2 += _Y2_5_1*_tmp31
+    _P1_2_6_2 += _Y2_5_3*_tmp14
+    _P1_2_6_2 += _tmp47*_tmp70
+    _tmp81 = np.conjugate(_P1_2_5_1)
+    _tmp82 = np.conjugate(_P1_2_4_2)
+    _tmp83 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp93
-    _P1_3_6_0 += _P1_2_3_1*_tmp60
-    _P1_3_6_0 += _P1_2_3_3*_tmp95
-    _P1_3_6_0 += _P1_2_4_2*_tmp61
-    _P1_3_6_0 += _P1_2_5_1*_tmp23
-    _P1_3_6_0 += _Y2_1_1*_tmp97
-    _P1_3_6_0 += _Y2_2_2*_tmp98
-    _P1_3_6_0 += _Y2_3_1*_tmp63
-    _P1_3_6_0 += _Y2_3_3*_tmp99
-    _P1_3_6_0 += _Y2_4_2*_tmp64
+    _P1_3_6_0 += _P1_2_2_2*_tmp77
+    _P1_3_6_0 += _P1_2_3_1*_tmp47
+    _P1_3_6_0 += _P1_2_3_3*_tmp79
+    _P1_3_6_0 += _P1_2_4_2*_tmp48
+    _P1_3_6_0 += _P1_2_5_1*_tmp13
+    _P1_3_6_0 += _Y2_1_1*_tmp81
+    _P1_3_6_0 += _Y2_2_2*_tmp82
+    _P1_3_6_0 += _Y2_3_1*_tmp50
+    _P1_3_6_0 += _Y2_3_3*_tmp83
+    _P1_3_6_0 += _Y2_4_2*_tmp51
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp60
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp61
+    _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp23
-    _P1_3_6_2 += _Y2_3_3*_tmp63
-    _P1_3_6_2 += _Y2_4_4*_tmp64
-    _tmp100 = _tmp25*_P0_2_6_0
+    _P1_3_6_2 += _P1_2_5_3*_tmp13
+    _P1_3_6_2 += _Y2_3_3*_tmp50
+    _P1_3_6_2 += _Y2_4_4*_tmp51
+    _tmp84 = _tmp15*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp100
-    del _tmp100
-    _Y0_6_2 = _P0_2_6_2*_tmp33
-    _Y0_6_2 += _P1_3_6_2*_tmp67
-    _tmp101 = 2*_tmp57
-    del _tmp57
-    _tmp102 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp89
-    _P0_2_7_1 += _Y0_4_2*_tmp101
-    _P0_2_7_1 += _Y0_5_1*_tmp68
-    _P0_2_7_1 += _Y0_5_3*_tmp91
-    _P0_2_7_1 += _Y0_6_0*_tmp22
-    _P0_2_7_1 += _Y0_6_2*_tmp59
-    _P0_2_7_1 += _tmp102*_tmp90
-    _P0_2_7_1 += _tmp34*_tmp87
-    _P0_2_7_1 += _tmp69*_tmp88
+    _Y0_6_0 = _tmp84
+    del _tmp84
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp54
+    _tmp85 = 2*_tmp44
+    del _tmp44
+    _tmp86 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp73
+    _P0_2_7_1 += _Y0_4_2*_tmp85
+    _P0_2_7_1 += _Y0_5_1*_tmp55
+    _P0_2_7_1 += _Y0_5_3*_tmp75
+    _P0_2_7_1 += _Y0_6_0*_tmp12
+    _P0_2_7_1 += _Y0_6_2*_tmp46
+    _P0_2_7_1 += _tmp22*_tmp71
+    _P0_2_7_1 += _tmp56*_tmp72
+    _P0_2_7_1 += _tmp74*_tmp86
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp92
+    _P1_3_7_1 += _P1_2_2_2*_tmp76
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp93
+    _P1_3_7_1 += _P1_2_3_3*_tmp77
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp60
-    _P1_3_7_1 += _P1_2_4_4*_tmp95
-    _P1_3_7_1 += _P1_2_5_3*_tmp61
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp79
+    _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp23
-    _P1_3_7_1 += _Y2_2_2*_tmp97
-    _P1_3_7_1 += _Y2_3_3*_tmp98
-    _P1_3_7_1 += _Y2_4_2*_tmp63
-    _P1_3_7_1 += _Y2_4_4*_tmp99
-    _P1_3_7_1 += _Y2_5_3*_tmp64
-    _Y0_7_1 = _P0_2_7_1*_tmp38
-    _Y0_7_1 += _P1_3_7_1*_tmp36
-    _Y1_7_1 = _P0_2_7_1*_tmp40
-    _Y1_7_1 += _P1_3_7_1*_tmp39
+    _P1_3_7_1 += _P1_2_6_2*_tmp13
+    _P1_3_7_1 += _Y2_2_2*_tmp81
+    _P1_3_7_1 += _Y2_3_3*_tmp82
+    _P1_3_7_1 += _Y2_4_2*_tmp50
+    _P1_3_7_1 += _Y2_4_4*_tmp83
+    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _Y0_7_1 = _P0_2_7_1*_tmp26
+    _Y0_7_1 += _P1_3_7_1*_tmp24
+    _Y1_7_1 = _P0_2_7_1*_tmp28
+    _Y1_7_1 += _P1_3_7_1*_tmp27
     _acc0 = _acc0 + _Y0_7_1
     _acc1 = _acc1 + _Y1_7_1
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 511
-    _P0_2_5_5 = _Y0_3_3*_tmp34
+    # order 9. Ops: 499
+    _P0_2_5_5 = _Y0_3_3*_tmp22
     del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp22
-    _P1_2_5_5 = _Y2_3_3*_tmp62
-    _P1_2_5_5 += _Y2_4_4*_tmp42
+    _P0_2_5_5 += _Y0_4_4*_tmp12
+    _P1_2_5_5 = _Y2_3_3*_tmp49
+    _P1_2_5_5 += _Y2_4_4*_tmp31
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp103 = 25*_tmp2
-    del _tmp2
-    _tmp104 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp103*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp105 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp104, 125*_tmp10 + _tmp105 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp104, _tmp105, _tmp14
-    _tmp106 = 5*_tmp15
-    del _tmp15
-    _tmp107 = k2 + _tmp106
-    del _tmp106
-    _Adj00_5 = -_tmp103 + _tmp107
-    _Adj01_5 = _tmp107
-    del _tmp107
-    _Adj20_5 = -_tmp103
-    _tmp108 = 5*_tmp19
-    del _tmp19
-    _tmp108 += -_tmp103
-    del _tmp103
-    _Adj21_5 = -k1 - _tmp108
-    del _tmp108
-    _tmp109 = a*_DetInv_5
-    _tmp110 = _tmp109*(_Adj01_5 - _Adj00_5)
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp87 = c1 + _s_5
+    _tmp88 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp87)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp88 += _tmp5
+    del _tmp5
+    _DetInv_5 = 1/_tmp88
+    del _tmp88
+    _tmp89 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp89
+    del _tmp89
+    _Adj00_5 += k2
+    _tmp90 = c2*_s_5
+    _tmp90 += k2
+    _Adj01_5 = _tmp90
+    del _tmp90
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp87
+    del _s_5, _tmp87
+    _tmp91 = a*_DetInv_5
+    _tmp92 = _tmp91*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _tmp111 = b*_DetInv_5
+    _tmp93 = b*_DetInv_5
     del _DetInv_5
-    _tmp112 = -_Adj00_5*_tmp111
+    _tmp94 = -_Adj00_5*_tmp93
     del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp112
-    del _tmp112
-    _Y0_5_5 += _P1_3_5_5*_tmp110
-    del _tmp110
-    _tmp113 = _tmp109*(-_Adj20_5 + _Adj21_5)
-    del _Adj21_5, _tmp109
-    _tmp114 = (-_Adj20_5)*_tmp111
-    del _Adj20_5, _tmp111
-    _Y2_5_5 = _P0_2_5_5*_tmp114
-    del _P0_2_5_5, _tmp114
-    _Y2_5_5 += _P1_3_5_5*_tmp113
-    del _P1_3_5_5, _tmp113
-    _P0_2_6_4 = _Y0_3_1*_tmp69
-    _P0_2_6_4 += _Y0_4_2*_tmp34
-    _P0_2_6_4 += _Y0_4_4*_tmp68
-    _P0_2_6_4 += _Y0_5_3*_tmp22
-    _P0_2_6_4 += _Y0_5_5*_tmp59
-    _P1_2_6_4 = _Y2_3_1*_tmp86
-    _P1_2_6_4 += _Y2_4_2*_tmp62
-    _P1_2_6_4 += _Y2_5_3*_tmp42
-    _P1_2_6_4 += _Y2_5_5*_tmp24
+    _Y0_5_5 = _P0_2_5_5*_tmp94
+    del _tmp94
+    _Y0_5_5 += _P1_3_5_5*_tmp92
+    del _tmp92
+    _tmp95 = _tmp91*(_Adj21_5 - _Adj20_5)
+    del _Adj21_5, _tmp91
+    _tmp96 = -_Adj20_5*_tmp93
+    del _Adj20_5, _tmp93
+    _Y2_5_5 = _P0_2_5_5*_tmp96
+    del _P0_2_5_5, _tmp96
+    _Y2_5_5 += _P1_3_5_5*_tmp95
+    del _P1_3_5_5, _tmp95
+    _P0_2_6_4 = _Y0_3_1*_tmp56
+    _P0_2_6_4 += _Y0_4_2*_tmp22
+    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_5_3*_tmp12
+    _P0_2_6_4 += _Y0_5_5*_tmp46
+    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_4 += _Y2_4_2*_tmp49
+    _P1_2_6_4 += _Y2_5_3*_tmp31
+    _P1_2_6_4 += _Y2_5_5*_tmp14
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp23
-    _Y2_6_0 = _tmp72*_P1_3_6_0
-    del _P1_3_6_0, _tmp72
-    _Y2_6_2 = _P0_2_6_2*_tmp41
-    del _P0_2_6_2, _tmp41
-    _Y2_6_2 += _P1_3_6_2*_tmp73
-    del _P1_3_6_2, _tmp73
-    _Y0_6_4 = _P0_2_6_4*_tmp83
-    del _tmp83
-    _Y0_6_4 += _P1_3_6_4*_tmp81
-    del _tmp81
-    _Y2_6_4 = _P0_2_6_4*_tmp85
-    del _P0_2_6_4, _tmp85
-    _Y2_6_4 += _P1_3_6_4*_tmp84
-    del _P1_3_6_4, _tmp84
-    _P0_2_7_3 = _Y0_4_0*_tmp69
-    _P0_2_7_3 += _Y0_4_2*_tmp89
-    _P0_2_7_3 += _Y0_4_4*_tmp101
-    _P0_2_7_3 += _Y0_5_1*_tmp34
-    _P0_2_7_3 += _Y0_5_3*_tmp68
-    _P0_2_7_3 += _Y0_5_5*_tmp91
-    _P0_2_7_3 += _Y0_6_2*_tmp22
-    _P0_2_7_3 += _Y0_6_4*_tmp59
-    _tmp115 = 2*_tmp60
-    _tmp116 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp94
-    _P1_2_7_1 += _Y2_4_2*_tmp115
-    _P1_2_7_1 += _Y2_5_3*_tmp96
-    _P1_2_7_1 += _Y2_6_0*_tmp42
-    _P1_2_7_1 += _Y2_6_2*_tmp24
-    _P1_2_7_1 += _tmp116*_tmp95
-    _P1_2_7_1 += _tmp62*_tmp92
-    _P1_2_7_1 += _tmp86*_tmp93
-    _P1_2_7_3 = _Y2_4_0*_tmp86
-    _P1_2_7_3 += _Y2_4_2*_tmp94
-    _P1_2_7_3 += _Y2_4_4*_tmp115
-    _P1_2_7_3 += _Y2_5_1*_tmp62
-    _P1_2_7_3 += _Y2_5_5*_tmp96
-    _P1_2_7_3 += _Y2_6_2*_tmp42
-    _P1_2_7_3 += _Y2_6_4*_tmp24
+    _P1_3_6_4 += _P1_2_5_5*_tmp13
+    _Y2_6_0 = _tmp58*_P1_3_6_0
+    del _P1_3_6_0, _tmp58
+    _Y2_6_2 = _P0_2_6_2*_tmp30
+    del _P0_2_6_2, _tmp30
+    _Y2_6_2 += _P1_3_6_2*_tmp59
+    del _P1_3_6_2, _tmp59
+    _Y0_6_4 = _P0_2_6_4*_tmp67
+    del _tmp67
+    _Y0_6_4 += _P1_3_6_4*_tmp65
+    del _tmp65
+    _Y2_6_4 = _P0_2_6_4*_tmp69
+    del _P0_2_6_4, _tmp69
+    _Y2_6_4 += _P1_3_6_4*_tmp68
+    del _P1_3_6_4, _tmp68
+    _P0_2_7_3 = _Y0_4_0*_tmp56
+    _P0_2_7_3 += _Y0_4_2*_tmp73
+    _P0_2_7_3 += _Y0_4_4*_tmp85
+    _P0_2_7_3 += _Y0_5_1*_tmp22
+    _P0_2_7_3 += _Y0_5_3*_tmp55
+    _P0_2_7_3 += _Y0_5_5*_tmp75
+    _P0_2_7_3 += _Y0_6_2*_tmp12
+    _P0_2_7_3 += _Y0_6_4*_tmp46
+    _tmp97 = 2*_tmp47
+    _tmp98 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp78
+    _P1_2_7_1 += _Y2_4_2*_tmp97
+    _P1_2_7_1 += _Y2_5_3*_tmp80
+    _P1_2_7_1 += _Y2_6_0*_tmp31
+    _P1_2_7_1 += _Y2_6_2*_tmp14
+    _P1_2_7_1 += _tmp49*_tmp76
+    _P1_2_7_1 += _tmp70*_tmp77
+    _P1_2_7_1 += _tmp79*_tmp98
+    _P1_2_7_3 = _Y2_4_0*_tmp70
+    _P1_2_7_3 += _Y2_4_2*_tmp78
+    _P1_2_7_3 += _Y2_4_4*_tmp97
+    _P1_2_7_3 += _Y2_5_1*_tmp49
+    _P1_2_7_3 += _Y2_5_5*_tmp80
+    _P1_2_7_3 += _Y2_6_2*_tmp31
+    _P1_2_7_3 += _Y2_6_4*_tmp14
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp60
+    _P1_3_7_3 += _P1_2_4_4*_tmp47
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp61
+    _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp23
-    _P1_3_7_3 += _Y2_4_4*_tmp63
-    _P1_3_7_3 += _Y2_5_5*_tmp64
-    _Y2_7_1 = _P0_2_7_1*_tmp44
-    del _P0_2_7_1, _tmp44
-    _Y2_7_1 += _P1_3_7_1*_tmp43
-    del _P1_3_7_1, _tmp43
-    _Y0_7_3 = _P0_2_7_3*_tmp54
-    del _tmp54
-    _Y0_7_3 += _P1_3_7_3*_tmp52
-    del _tmp52
-    _Y2_7_3 = _P0_2_7_3*_tmp56
-    del _P0_2_7_3, _tmp56
-    _Y2_7_3 += _P1_3_7_3*_tmp55
-    del _P1_3_7_3, _tmp55
-    _tmp117 = np.conjugate(_Y0_7_1)
-    _tmp118 = np.conjugate(_Y0_6_2)
-    _tmp119 = np.conjugate(_Y0_5_3)
-    _tmp120 = 2*_Y0_4_2
+    _P1_3_7_3 += _P1_2_6_4*_tmp13
+    _P1_3_7_3 += _Y2_4_4*_tmp50
+    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp33
+    del _P0_2_7_1, _tmp33
+    _Y2_7_1 += _P1_3_7_1*_tmp32
+    del _P1_3_7_1, _tmp32
+    _Y0_7_3 = _P0_2_7_3*_tmp41
+    del _tmp41
+    _Y0_7_3 += _P1_3_7_3*_tmp39
+    del _tmp39
+    _Y2_7_3 = _P0_2_7_3*_tmp43
+    del _P0_2_7_3, _tmp43
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _tmp99 = np.conjugate(_Y0_7_1)
+    _tmp100 = np.conjugate(_Y0_6_2)
+    _tmp101 = np.conjugate(_Y0_5_3)
+    _tmp102 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp121 = np.conjugate(_Y0_4_4)
+    _tmp103 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp122 = 2*_tmp90
-    del _tmp90
+    _tmp104 = 2*_tmp74
+    del _tmp74
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp101
-    _P0_2_8_0 += _Y0_5_3*_tmp122
-    _P0_2_8_0 += _Y0_6_0*_tmp68
-    _P0_2_8_0 += _Y0_6_2*_tmp91
-    _P0_2_8_0 += _Y0_7_1*_tmp59
-    _P0_2_8_0 += _tmp102*_tmp121
-    _P0_2_8_0 += _tmp117*_tmp22
-    _P0_2_8_0 += _tmp118*_tmp34
-    _P0_2_8_0 += _tmp119*_tmp69
-    _P0_2_8_0 += _tmp120*_tmp88
-    _P0_2_8_0 += _tmp87*_tmp89
-    _P0_2_8_2 = _Y0_4_0*_tmp120
-    _P0_2_8_2 += _Y0_5_1*_tmp89
-    _P0_2_8_2 += _Y0_5_3*_tmp101
-    _P0_2_8_2 += _Y0_5_5*_tmp122
-    _P0_2_8_2 += _Y0_6_0*_tmp34
-    _P0_2_8_2 += _Y0_6_2*_tmp68
-    _P0_2_8_2 += _Y0_6_4*_tmp91
-    _P0_2_8_2 += _Y0_7_1*_tmp22
-    _P0_2_8_2 += _Y0_7_3*_tmp59
-    _P0_2_8_2 += _tmp102*_tmp88
-    _P0_2_8_2 += _tmp69*_tmp87
-    _tmp123 = np.conjugate(_Y2_7_1)
-    _tmp124 = np.conjugate(_Y2_6_2)
-    _tmp125 = np.conjugate(_Y2_5_3)
-    _tmp126 = 2*_Y2_4_2
-    _tmp127 = np.conjugate(_Y2_4_4)
-    _tmp128 = 2*_tmp95
+    _P0_2_8_0 += _Y0_5_1*_tmp85
+    _P0_2_8_0 += _Y0_5_3*_tmp104
+    _P0_2_8_0 += _Y0_6_0*_tmp55
+    _P0_2_8_0 += _Y0_6_2*_tmp75
+    _P0_2_8_0 += _Y0_7_1*_tmp46
+    _P0_2_8_0 += _tmp100*_tmp22
+    _P0_2_8_0 += _tmp101*_tmp56
+    _P0_2_8_0 += _tmp102*_tmp72
+    _P0_2_8_0 += _tmp103*_tmp86
+    _P0_2_8_0 += _tmp12*_tmp99
+    _P0_2_8_0 += _tmp71*_tmp73
+    _P0_2_8_2 = _Y0_4_0*_tmp102
+    _P0_2_8_2 += _Y0_5_1*_tmp73
+    _P0_2_8_2 += _Y0_5_3*_tmp85
+    _P0_2_8_2 += _Y0_5_5*_tmp104
+    _P0_2_8_2 += _Y0_6_0*_tmp22
+    _P0_2_8_2 += _Y0_6_2*_tmp55
+    _P0_2_8_2 += _Y0_6_4*_tmp75
+    _P0_2_8_2 += _Y0_7_1*_tmp12
+    _P0_2_8_2 += _Y0_7_3*_tmp46
+    _P0_2_8_2 += _tmp56*_tmp71
+    _P0_2_8_2 += _tmp72*_tmp86
+    _tmp105 = np.conjugate(_Y2_7_1)
+    _tmp106 = np.conjugate(_Y2_6_2)
+    _tmp107 = np.conjugate(_Y2_5_3)
+    _tmp108 = 2*_Y2_4_2
+    _tmp109 = np.conjugate(_Y2_4_4)
+    _tmp110 = 2*_tmp79
     _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp115
-    _P1_2_8_0 += _Y2_5_3*_tmp128
-    _P1_2_8_0 += _Y2_6_2*_tmp96
-    _P1_2_8_0 += _Y2_7_1*_tmp24
-    _P1_2_8_0 += _tmp116*_tmp127
-    _P1_2_8_0 += _tmp123*_tmp42
-    _P1_2_8_0 += _tmp124*_tmp62
-    _P1_2_8_0 += _tmp125*_tmp86
-    _P1_2_8_0 += _tmp126*_tmp93
-    _P1_2_8_0 += _tmp92*_tmp94
-    _P1_2_8_2 = _Y2_4_0*_tmp126
-    del _tmp126
-    _P1_2_8_2 += _Y2_5_1*_tmp94
-    del _tmp94
-    _P1_2_8_2 += _Y2_5_3*_tmp115
-    del _tmp115
-    _P1_2_8_2 += _Y2_5_5*_tmp128
-    del _tmp128
-    _P1_2_8_2 += _Y2_6_0*_tmp62
-    del _tmp62
-    _P1_2_8_2 += _Y2_6_4*_tmp96
-    del _tmp96
-    _P1_2_8_2 += _Y2_7_1*_tmp42
-    del _tmp42
-    _P1_2_8_2 += _Y2_7_3*_tmp24
-    del _tmp24
-    _P1_2_8_2 += _tmp116*_tmp93
-    del _tmp116
-    _P1_2_8_2 += _tmp86*_tmp92
-    del _tmp86
-    _tmp129 = np.conjugate(_P1_2_7_1)
-    _tmp130 = np.conjugate(_P1_2_6_2)
-    _tmp131 = np.conjugate(_P1_2_5_3)
-    _tmp132 = np.conjugate(_P1_2_4_4)
+    _P1_2_8_0 += _Y2_5_1*_tmp97
+    _P1_2_8_0 += _Y2_5_3*_tmp110
+    _P1_2_8_0 += _Y2_6_2*_tmp80
+    _P1_2_8_0 += _Y2_7_1*_tmp14
+    _P1_2_8_0 += _tmp105*_tmp31
+    _P1_2_8_0 += _tmp106*_tmp49
+    _P1_2_8_0 += _tmp107*_tmp70
+    _P1_2_8_0 += _tmp108*_tmp77
+    _P1_2_8_0 += _tmp109*_tmp98
+    _P1_2_8_0 += _tmp76*_tmp78
+    _P1_2_8_2 = _Y2_4_0*_tmp108
+    del _tmp108
+    _P1_2_8_2 += _Y2_5_1*_tmp78
+    del _tmp78
+    _P1_2_8_2 += _Y2_5_3*_tmp97
+    del _tmp97
+    _P1_2_8_2 += _Y2_5_5*_tmp110
+    del _tmp110
+    _P1_2_8_2 += _Y2_6_0*_tmp49
+    del _tmp49
+    _P1_2_8_2 += _Y2_6_4*_tmp80
+    del _tmp80
+    _P1_2_8_2 += _Y2_7_1*_tmp31
+    del _tmp31
+    _P1_2_8_2 += _Y2_7_3*_tmp14
+    del _tmp14
+    _P1_2_8_2 += _tmp70*_tmp76
+    del _tmp70
+    _P1_2_8_2 += _tmp77*_tmp98
+    del _tmp98
+    _tmp111 = np.conjugate(_P1_2_7_1)
+    _tmp112 = np.conjugate(_P1_2_6_2)
+    _tmp113 = np.conjugate(_P1_2_5_3)
+    _tmp114 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp124
-    _P1_3_8_0 += _P1_2_3_1*_tmp92
-    _P1_3_8_0 += _P1_2_3_3*_tmp125
+    _P1_3_8_0 += _P1_2_2_2*_tmp106
+    _P1_3_8_0 += _P1_2_3_1*_tmp76
+    _P1_3_8_0 += _P1_2_3_3*_tmp107
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp93
-    _P1_3_8_0 += _P1_2_4_4*_tmp127
-    _P1_3_8_0 += _P1_2_5_1*_tmp60
-    _P1_3_8_0 += _P1_2_5_3*_tmp95
-    _P1_3_8_0 += _P1_2_6_2*_tmp61
-    _P1_3_8_0 += _P1_2_7_1*_tmp23
-    _P1_3_8_0 += _Y2_1_1*_tmp129
-    _P1_3_8_0 += _Y2_2_2*_tmp130
-    _P1_3_8_0 += _Y2_3_1*_tmp97
-    _P1_3_8_0 += _Y2_3_3*_tmp131
-    _P1_3_8_0 += _Y2_4_2*_tmp98
-    _P1_3_8_0 += _Y2_4_4*_tmp132
-    _P1_3_8_0 += _Y2_5_1*_tmp63
-    _P1_3_8_0 += _Y2_5_3*_tmp99
-    _P1_3_8_0 += _Y2_6_2*_tmp64
+    _P1_3_8_0 += _P1_2_4_2*_tmp77
+    _P1_3_8_0 += _P1_2_4_4*_tmp109
+    _P1_3_8_0 += _P1_2_5_1*_tmp47
+    _P1_3_8_0 += _P1_2_5_3*_tmp79
+    _P1_3_8_0 += _P1_2_6_2*_tmp48
+    _P1_3_8_0 += _P1_2_7_1*_tmp13
+    _P1_3_8_0 += _Y2_1_1*_tmp111
+    _P1_3_8_0 += _Y2_2_2*_tmp112
+    _P1_3_8_0 += _Y2_3_1*_tmp81
+    _P1_3_8_0 += _Y2_3_3*_tmp113
+    _P1_3_8_0 += _Y2_4_2*_tmp82
+    _P1_3_8_0 += _Y2_4_4*_tmp114
+    _P1_3_8_0 += _Y2_5_1*_tmp50
+    _P1_3_8_0 += _Y2_5_3*_tmp83
+    _P1_3_8_0 += _Y2_6_2*_tmp51
     del _P1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp92
+    _P1_3_8_2 += _P1_2_3_3*_tmp76
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp93
+    _P1_3_8_2 += _P1_2_4_4*_tmp77
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp60
-    _P1_3_8_2 += _P1_2_5_5*_tmp95
+    _P1_3_8_2 += _P1_2_5_3*_tmp47
+    _P1_3_8_2 += _P1_2_5_5*_tmp79
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp61
+    _P1_3_8_2 += _P1_2_6_4*_tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp23
-    _P1_3_8_2 += _Y2_3_3*_tmp97
-    _P1_3_8_2 += _Y2_4_4*_tmp98
-    _P1_3_8_2 += _Y2_5_3*_tmp63
-    _P1_3_8_2 += _Y2_5_5*_tmp99
-    _P1_3_8_2 += _Y2_6_4*_tmp64
-    _tmp133 = _tmp25*_P0_2_8_0
-    del _P0_2_8_0, _tmp25
-    _Y0_8_0 = _tmp133
-    del _tmp133
-    _Y0_8_2 = _P0_2_8_2*_tmp33
-    del _P0_2_8_2, _tmp33
-    _Y0_8_2 += _P1_3_8_2*_tmp67
-    del _P1_3_8_2, _tmp67
-    _tmp134 = 2*_Y0_4_0
+    _P1_3_8_2 += _P1_2_7_3*_tmp13
+    _P1_3_8_2 += _Y2_3_3*_tmp81
+    _P1_3_8_2 += _Y2_4_4*_tmp82
+    _P1_3_8_2 += _Y2_5_3*_tmp50
+    _P1_3_8_2 += _Y2_5_5*_tmp83
+    _P1_3_8_2 += _Y2_6_4*_tmp51
+    _tmp115 = _tmp15*_P0_2_8_0
+    del _P0_2_8_0, _tmp15
+    _Y0_8_0 = _tmp115
+    del _tmp115
+    _Y0_8_2 = _P0_2_8_2*_tmp21
+    del _P0_2_8_2, _tmp21
+    _Y0_8_2 += _P1_3_8_2*_tmp54
+    del _P1_3_8_2, _tmp54
+    _tmp116 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp135 = 2*_tmp88
-    del _tmp88
-    _P0_2_9_1 = _Y0_5_1*_tmp134
-    del _tmp134
-    _P0_2_9_1 += _Y0_5_3*_tmp135
-    del _Y0_5_3, _tmp135
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp121
-    del _Y0_5_5, _tmp121
-    _P0_2_9_1 += _Y0_6_0*_tmp89
-    del _Y0_6_0, _tmp89
-    _P0_2_9_1 += _Y0_6_2*_tmp101
-    del _Y0_6_2, _tmp101
-    _P0_2_9_1 += _Y0_6_4*_tmp122
-    del _Y0_6_4, _tmp122
-    _P0_2_9_1 += _Y0_7_1*_tmp68
-    del _tmp68
-    _P0_2_9_1 += _Y0_7_3*_tmp91
-    del _Y0_7_3, _tmp91
-    _P0_2_9_1 += _Y0_8_0*_tmp22
-    del _Y0_8_0, _tmp22
-    _P0_2_9_1 += _Y0_8_2*_tmp59
-    del _Y0_8_2, _tmp59
-    _P0_2_9_1 += _tmp102*_tmp119
-    del _tmp102, _tmp119
-    _P0_2_9_1 += _tmp117*_tmp34
-    del _tmp117, _tmp34
-    _P0_2_9_1 += _tmp118*_tmp69
-    del _tmp118, _tmp69
-    _P0_2_9_1 += _tmp120*_tmp87
-    del _tmp120, _tmp87
+    _tmp117 = 2*_tmp72
+    del _tmp72
+    _P0_2_9_1 = _Y0_5_1*_tmp116
+    del _tmp116
+    _P0_2_9_1 += _Y0_5_3*_tmp117
+    del _Y0_5_3, _tmp117
+    _P0_2_9_1 += 2*_Y0_5_5*_tmp103
+    del _Y0_5_5, _tmp103
+    _P0_2_9_1 += _Y0_6_0*_tmp73
+    del _Y0_6_0, _tmp73
+    _P0_2_9_1 += _Y0_6_2*_tmp85
+    del _Y0_6_2, _tmp85
+    _P0_2_9_1 += _Y0_6_4*_tmp104
+    del _Y0_6_4, _tmp104
+    _P0_2_9_1 += _Y0_7_1*_tmp55
+    del _tmp55
+    _P0_2_9_1 += _Y0_7_3*_tmp75
+    del _Y0_7_3, _tmp75
+    _P0_2_9_1 += _Y0_8_0*_tmp12
+    del _Y0_8_0, _tmp12
+    _P0_2_9_1 += _Y0_8_2*_tmp46
+    del _Y0_8_2, _tmp46
+    _P0_2_9_1 += _tmp100*_tmp56
+    del _tmp100, _tmp56
+    _P0_2_9_1 += _tmp101*_tmp86
+    del _tmp101, _tmp86
+    _P0_2_9_1 += _tmp102*_tmp71
+    del _tmp102, _tmp71
+    _P0_2_9_1 += _tmp22*_tmp99
+    del _tmp22, _tmp99
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp123
-    del _P1_2_2_2, _tmp123
+    _P1_3_9_1 += _P1_2_2_2*_tmp105
+    del _P1_2_2_2, _tmp105
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp124
-    del _P1_2_3_3, _tmp124
+    _P1_3_9_1 += _P1_2_3_3*_tmp106
+    del _P1_2_3_3, _tmp106
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp92
-    del _P1_2_4_2, _tmp92
-    _P1_3_9_1 += _P1_2_4_4*_tmp125
-    del _P1_2_4_4, _tmp125
+    _P1_3_9_1 += _P1_2_4_2*_tmp76
+    del _P1_2_4_2, _tmp76
+    _P1_3_9_1 += _P1_2_4_4*_tmp107
+    del _P1_2_4_4, _tmp107
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp93
-    del _P1_2_5_3, _tmp93
-    _P1_3_9_1 += _P1_2_5_5*_tmp127
-    del _P1_2_5_5, _tmp127
+    _P1_3_9_1 += _P1_2_5_3*_tmp77
+    del _P1_2_5_3, _tmp77
+    _P1_3_9_1 += _P1_2_5_5*_tmp109
+    del _P1_2_5_5, _tmp109
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp60
-    del _P1_2_6_2, _tmp60
-    _P1_3_9_1 += _P1_2_6_4*_tmp95
-    del _P1_2_6_4, _tmp95
-    _P1_3_9_1 += _P1_2_7_3*_tmp61
-    del _P1_2_7_3, _tmp61
+    _P1_3_9_1 += _P1_2_6_2*_tmp47
+    del _P1_2_6_2, _tmp47
+    _P1_3_9_1 += _P1_2_6_4*_tmp79
+    del _P1_2_6_4, _tmp79
+    _P1_3_9_1 += _P1_2_7_3*_tmp48
+    del _P1_2_7_3, _tmp48
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp23
-    del _P1_2_8_2, _tmp23
-    _P1_3_9_1 += _Y2_2_2*_tmp129
-    del _Y2_2_2, _tmp129
-    _P1_3_9_1 += _Y2_3_3*_tmp130
-    del _Y2_3_3, _tmp130
-    _P1_3_9_1 += _Y2_4_2*_tmp97
-    del _Y2_4_2, _tmp97
-    _P1_3_9_1 += _Y2_4_4*_tmp131
-    del _Y2_4_4, _tmp131
-    _P1_3_9_1 += _Y2_5_3*_tmp98
-    del _Y2_5_3, _tmp98
-    _P1_3_9_1 += _Y2_5_5*_tmp132
-    del _Y2_5_5, _tmp132
-    _P1_3_9_1 += _Y2_6_2*_tmp63
-    del _Y2_6_2, _tmp63
-    _P1_3_9_1 += _Y2_6_4*_tmp99
-    del _Y2_6_4, _tmp99
-    _P1_3_9_1 += _Y2_7_3*_tmp64
-    del _Y2_7_3, _tmp64
-    _Y0_9_1 = _P0_2_9_1*_tmp38
-    del _tmp38
-    _Y0_9_1 += _P1_3_9_1*_tmp36
-    del _tmp36
-    _Y1_9_1 = _P0_2_9_1*_tmp40
-    del _P0_2_9_1, _tmp40
-    _Y1_9_1 += _P1_3_9_1*_tmp39
-    del _P1_3_9_1, _tmp39
+    _P1_3_9_1 += _P1_2_8_2*_tmp13
+    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _Y2_2_2*_tmp111
+    del _Y2_2_2, _tmp111
+    _P1_3_9_1 += _Y2_3_3*_tmp112
+    del _Y2_3_3, _tmp112
+    _P1_3_9_1 += _Y2_4_2*_tmp81
+    del _Y2_4_2, _tmp81
+    _P1_3_9_1 += _Y2_4_4*_tmp113
+    del _Y2_4_4, _tmp113
+    _P1_3_9_1 += _Y2_5_3*_tmp82
+    del _Y2_5_3, _tmp82
+    _P1_3_9_1 += _Y2_5_5*_tmp114
+    del _Y2_5_5, _tmp114
+    _P1_3_9_1 += _Y2_6_2*_tmp50
+    del _Y2_6_2, _tmp50
+    _P1_3_9_1 += _Y2_6_4*_tmp83
+    del _Y2_6_4, _tmp83
+    _P1_3_9_1 += _Y2_7_3*_tmp51
+    del _Y2_7_3, _tmp51
+    _Y0_9_1 = _P0_2_9_1*_tmp26
+    del _tmp26
+    _Y0_9_1 += _P1_3_9_1*_tmp24
+    del _tmp24
+    _Y1_9_1 = _P0_2_9_1*_tmp28
+    del _P0_2_9_1, _tmp28
+    _Y1_9_1 += _P1_3_9_1*_tmp27
+    del _P1_3_9_1, _tmp27
     _acc0 = _acc0 + _Y0_9_1
     _acc1 = _acc1 + _Y1_9_1
     return [_acc0, _acc1]
@@ -2441,747 +2408,738 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 1. Ops: 64
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
-    del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    _Adj10_1 = _tmp16
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
-    _Y1_1_1 = -_Adj10_1*_tmp18
+    # order 1. Ops: 48
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
+    _Adj00_1 += k2
+    _tmp8 = c2*_s_1
+    _tmp8 += k2
+    _Adj10_1 = _tmp8
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _Y1_1_1 = -_Adj10_1*_tmp9
     _c[0 * order + 0] = _Y0_1_1
     _c[1 * order + 0] = _Y1_1_1
     if order < 3:
         return _c
-    # order 3. Ops: 111
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp19 = _tmp13*1.0j
-    del _tmp13
-    _tmp20 = k1 + _tmp19
-    _Adj11_1 = _tmp17 + _tmp20
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
-    _tmp21 = np.conjugate(_Y0_1_1)
-    _tmp22 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp21*_tmp22
+    # order 3. Ops: 99
+    _Adj01_1 = _tmp8
+    del _tmp8
+    _tmp10 = k1 + k2
+    _Adj11_1 = _s_1*(c1 + _tmp7)
+    del _tmp7
+    _Adj11_1 += _tmp10
+    del _tmp10
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _tmp11 = np.conjugate(_Y0_1_1)
+    _tmp12 = 2*_Y0_1_1
+    _P0_2_2_0 = _tmp11*_tmp12
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp23 = np.conjugate(_Y2_1_1)
-    _tmp24 = 2*_tmp23
-    _P1_2_2_0 = _Y2_1_1*_tmp24
+    _tmp13 = np.conjugate(_Y2_1_1)
+    _tmp14 = 2*_tmp13
+    _P1_2_2_0 = _Y2_1_1*_tmp14
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp25 = -_DetInv_0*b*k2
-    _tmp26 = _tmp25*_P0_2_2_0
+    _tmp15 = -_DetInv_0*b*k2
+    _tmp16 = _tmp15*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp26
-    del _tmp26
-    _tmp27 = 4*_tmp2
-    _tmp28 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp27*_tmp6 - 16*_tmp8
-    _tmp29 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp28, 8*_tmp10 + _tmp29 - 2*_tmp1 - 2*_tmp14)
-    del _tmp28, _tmp29
-    _tmp30 = 2*_tmp15
-    _tmp31 = k2 + _tmp30
-    del _tmp30
-    _Adj00_2 = -_tmp27 + _tmp31
-    _tmp32 = b*_DetInv_2
-    _tmp33 = -_Adj00_2*_tmp32
-    _Y0_2_2 = _P0_2_2_2*_tmp33
-    _tmp34 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp22
-    _P0_2_3_1 += _tmp21*_tmp34
+    _Y0_2_0 = _tmp16
+    del _tmp16
+    _s_2 = 2*_tmp1
+    _tmp17 = c1 + _s_2
+    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
+    _tmp18 += _tmp5
+    _DetInv_2 = 1/_tmp18
+    del _tmp18
+    _tmp19 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp19
+    del _tmp19
+    _Adj00_2 += k2
+    _tmp20 = b*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _tmp22 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp12
+    _P0_2_3_1 += _tmp11*_tmp22
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp23
-    _tmp35 = a*_DetInv_1
-    _tmp36 = _tmp35*(_Adj01_1 - _Adj00_1)
+    _P1_3_3_1 += _P1_2_2_2*_tmp13
+    _tmp23 = a*_DetInv_1
+    _tmp24 = _tmp23*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _tmp37 = b*_DetInv_1
+    _tmp25 = b*_DetInv_1
     del _DetInv_1
-    _tmp38 = -_Adj00_1*_tmp37
+    _tmp26 = -_Adj00_1*_tmp25
     del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp38
-    _Y0_3_1 += _P1_3_3_1*_tmp36
-    _tmp39 = _tmp35*(_Adj11_1 - _Adj10_1)
+    _Y0_3_1 = _P0_2_3_1*_tmp26
+    _Y0_3_1 += _P1_3_3_1*_tmp24
+    _tmp27 = _tmp23*(_Adj11_1 - _Adj10_1)
     del _Adj11_1
-    _tmp40 = -_Adj10_1*_tmp37
+    _tmp28 = -_Adj10_1*_tmp25
     del _Adj10_1
-    _Y1_3_1 = _P0_2_3_1*_tmp40
-    _Y1_3_1 += _P1_3_3_1*_tmp39
+    _Y1_3_1 = _P0_2_3_1*_tmp28
+    _Y1_3_1 += _P1_3_3_1*_tmp27
     _c[0 * order + 2] = _Y0_3_1
     _c[1 * order + 2] = _Y1_3_1
     if order < 5:
         return _c
-    # order 5. Ops: 199
-    _Adj21_1 = _tmp2 - _tmp20
+    # order 5. Ops: 192
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp29 = c2*_s_2
+    _tmp29 += k2
+    _Adj01_2 = _tmp29
+    del _tmp29
+    _Adj20_2 = _s_2**2
+    _tmp30 = -_Adj20_2*_tmp20
     del _tmp20
-    _Adj01_2 = _tmp31
-    del _tmp31
-    _Adj20_2 = -_tmp27
-    _tmp41 = (-_Adj20_2)*_tmp32
-    del _tmp32
-    _Y2_2_2 = _P0_2_2_2*_tmp41
+    _Y2_2_2 = _P0_2_2_2*_tmp30
     del _P0_2_2_2
-    _P0_2_3_3 = _Y0_2_2*_tmp22
-    _P1_2_3_1 = _Y2_2_2*_tmp24
-    _tmp42 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp42
+    _P0_2_3_3 = _Y0_2_2*_tmp12
+    _P1_2_3_1 = _Y2_2_2*_tmp14
+    _tmp31 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp31
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp43 = _tmp35*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp35
-    _tmp44 = (-_Adj20_1)*_tmp37
-    del _Adj20_1, _tmp37
-    _Y2_3_1 = _P0_2_3_1*_tmp44
+    _tmp32 = _tmp23*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp23
+    _tmp33 = -_Adj20_1*_tmp25
+    del _Adj20_1, _tmp25
+    _Y2_3_1 = _P0_2_3_1*_tmp33
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp43
+    _Y2_3_1 += _P1_3_3_1*_tmp32
     del _P1_3_3_1
-    _tmp45 = 9*_tmp2
-    _tmp46 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp45*_tmp6 - 81*_tmp8
-    _tmp47 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp46, 27*_tmp10 + _tmp47 - 3*_tmp1 - 3*_tmp14)
-    del _tmp46, _tmp47
-    _tmp48 = 3*_tmp15
-    _tmp49 = k2 + _tmp48
-    del _tmp48
-    _Adj00_3 = -_tmp45 + _tmp49
-    _Adj01_3 = _tmp49
-    del _tmp49
-    _Adj20_3 = -_tmp45
-    _tmp50 = 3*_tmp19
-    _tmp50 += -_tmp45
-    del _tmp45
-    _Adj21_3 = -k1 - _tmp50
-    del _tmp50
-    _tmp51 = a*_DetInv_3
-    _tmp52 = _tmp51*(_Adj01_3 - _Adj00_3)
+    _s_3 = 3*_tmp1
+    _tmp34 = c1 + _s_3
+    _tmp35 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp34)))
+    _tmp35 += _tmp5
+    _DetInv_3 = 1/_tmp35
+    del _tmp35
+    _tmp36 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp36
+    del _tmp36
+    _Adj00_3 += k2
+    _tmp37 = c2*_s_3
+    _tmp37 += k2
+    _Adj01_3 = _tmp37
+    del _tmp37
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp34
+    del _s_3, _tmp34
+    _tmp38 = a*_DetInv_3
+    _tmp39 = _tmp38*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp53 = b*_DetInv_3
+    _tmp40 = b*_DetInv_3
     del _DetInv_3
-    _tmp54 = -_Adj00_3*_tmp53
+    _tmp41 = -_Adj00_3*_tmp40
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp54
-    _Y0_3_3 += _P1_3_3_3*_tmp52
-    _tmp55 = _tmp51*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp51
-    _tmp56 = (-_Adj20_3)*_tmp53
-    del _Adj20_3, _tmp53
-    _Y2_3_3 = _P0_2_3_3*_tmp56
+    _Y0_3_3 = _P0_2_3_3*_tmp41
+    _Y0_3_3 += _P1_3_3_3*_tmp39
+    _tmp42 = _tmp38*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp38
+    _tmp43 = -_Adj20_3*_tmp40
+    del _Adj20_3, _tmp40
+    _Y2_3_3 = _P0_2_3_3*_tmp43
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp55
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp57 = np.conjugate(_Y0_3_1)
-    _tmp58 = np.conjugate(_Y0_2_2)
-    _tmp59 = 2*_tmp21
-    del _tmp21
+    _tmp44 = np.conjugate(_Y0_3_1)
+    _tmp45 = np.conjugate(_Y0_2_2)
+    _tmp46 = 2*_tmp11
+    del _tmp11
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp59
-    _P0_2_4_0 += _tmp22*_tmp57
-    _P0_2_4_0 += _tmp34*_tmp58
-    _P0_2_4_2 = _Y0_2_0*_tmp34
-    _P0_2_4_2 += _Y0_3_1*_tmp22
-    _P0_2_4_2 += _Y0_3_3*_tmp59
-    _tmp60 = np.conjugate(_Y2_3_1)
-    _tmp61 = np.conjugate(_Y2_2_2)
-    _tmp62 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp24
-    _P1_2_4_0 += _tmp42*_tmp60
-    _P1_2_4_0 += _tmp61*_tmp62
-    _P1_2_4_2 = _Y2_3_1*_tmp42
-    _P1_2_4_2 += _Y2_3_3*_tmp24
-    _tmp63 = np.conjugate(_P1_2_3_1)
-    _tmp64 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp61
-    _P1_3_4_0 += _P1_2_3_1*_tmp23
-    _P1_3_4_0 += _Y2_1_1*_tmp63
-    _P1_3_4_0 += _Y2_2_2*_tmp64
+    _P0_2_4_0 += _Y0_3_1*_tmp46
+    _P0_2_4_0 += _tmp12*_tmp44
+    _P0_2_4_0 += _tmp22*_tmp45
+    _P0_2_4_2 = _Y0_2_0*_tmp22
+    _P0_2_4_2 += _Y0_3_1*_tmp12
+    _P0_2_4_2 += _Y0_3_3*_tmp46
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _tmp48 = np.conjugate(_Y2_2_2)
+    _tmp49 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp14
+    _P1_2_4_0 += _tmp31*_tmp47
+    _P1_2_4_0 += _tmp48*_tmp49
+    _P1_2_4_2 = _Y2_3_1*_tmp31
+    _P1_2_4_2 += _Y2_3_3*_tmp14
+    _tmp50 = np.conjugate(_P1_2_3_1)
+    _tmp51 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp48
+    _P1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 += _Y2_1_1*_tmp50
+    _P1_3_4_0 += _Y2_2_2*_tmp51
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp23
-    _tmp65 = _tmp25*_P0_2_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp13
+    _tmp52 = _tmp15*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp65
-    del _tmp65
-    _tmp66 = a*_DetInv_2
+    _Y0_4_0 = _tmp52
+    del _tmp52
+    _tmp53 = a*_DetInv_2
     del _DetInv_2
-    _tmp67 = _tmp66*(_Adj01_2 - _Adj00_2)
+    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp33
-    _Y0_4_2 += _P1_3_4_2*_tmp67
-    _tmp68 = 2*_Y0_2_0
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp54
+    _tmp55 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp69 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp68
-    _P0_2_5_1 += _Y0_4_0*_tmp22
-    _P0_2_5_1 += _Y0_4_2*_tmp59
-    _P0_2_5_1 += _tmp34*_tmp57
-    _P0_2_5_1 += _tmp58*_tmp69
+    _tmp56 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _P0_2_5_1 += _Y0_4_0*_tmp12
+    _P0_2_5_1 += _Y0_4_2*_tmp46
+    _P0_2_5_1 += _tmp22*_tmp44
+    _P0_2_5_1 += _tmp45*_tmp56
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp60
-    _P1_3_5_1 += _P1_2_3_3*_tmp61
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp23
-    _P1_3_5_1 += _Y2_2_2*_tmp63
-    _P1_3_5_1 += _Y2_3_3*_tmp64
-    _Y0_5_1 = _P0_2_5_1*_tmp38
-    _Y0_5_1 += _P1_3_5_1*_tmp36
-    _Y1_5_1 = _P0_2_5_1*_tmp40
-    _Y1_5_1 += _P1_3_5_1*_tmp39
+    _P1_3_5_1 += _P1_2_4_2*_tmp13
+    _P1_3_5_1 += _Y2_2_2*_tmp50
+    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _Y0_5_1 = _P0_2_5_1*_tmp26
+    _Y0_5_1 += _P1_3_5_1*_tmp24
+    _Y1_5_1 = _P0_2_5_1*_tmp28
+    _Y1_5_1 += _P1_3_5_1*_tmp27
     _c[0 * order + 4] = _Y0_5_1
     _c[1 * order + 4] = _Y1_5_1
     if order < 7:
         return _c
-    # order 7. Ops: 333
-    _tmp70 = 2*_tmp19
-    _tmp70 += -_tmp27
-    del _tmp27
-    _Adj21_2 = -k1 - _tmp70
-    del _tmp70
+    # order 7. Ops: 318
+    _Adj21_2 = -k1 - _s_2*_tmp17
+    del _s_2, _tmp17
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp22
+    _P0_2_4_4 += _Y0_3_3*_tmp12
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp42
+    _P1_2_4_4 += _Y2_3_3*_tmp31
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp71 = _DetInv_0*a
+    _tmp57 = _DetInv_0*a
     del _DetInv_0
-    _tmp72 = -_tmp71*k1
-    del _tmp71
-    _Y2_4_0 = _tmp72*_P1_3_4_0
+    _tmp58 = -_tmp57*k1
+    del _tmp57
+    _Y2_4_0 = _tmp58*_P1_3_4_0
     del _P1_3_4_0
-    _tmp73 = _tmp66*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp66
-    _Y2_4_2 = _P0_2_4_2*_tmp41
+    _tmp59 = _tmp53*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp53
+    _Y2_4_2 = _P0_2_4_2*_tmp30
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp73
+    _Y2_4_2 += _P1_3_4_2*_tmp59
     del _P1_3_4_2
-    _tmp74 = 16*_tmp2
-    _tmp75 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp74 - 256*_tmp8
-    _tmp76 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp75, 64*_tmp10 + _tmp76 - 4*_tmp1 - 4*_tmp14)
-    del _tmp75, _tmp76
-    _tmp77 = 4*_tmp15
-    _tmp78 = k2 + _tmp77
-    del _tmp77
-    _Adj00_4 = -_tmp74 + _tmp78
-    _Adj01_4 = _tmp78
-    del _tmp78
-    _Adj20_4 = -_tmp74
-    _tmp79 = 4*_tmp19
-    _tmp79 += -_tmp74
-    del _tmp74
-    _Adj21_4 = -k1 - _tmp79
-    del _tmp79
-    _tmp80 = a*_DetInv_4
-    _tmp81 = _tmp80*(_Adj01_4 - _Adj00_4)
+    _s_4 = 4*_tmp1
+    _tmp60 = c1 + _s_4
+    _tmp61 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp60)))
+    _tmp61 += _tmp5
+    _DetInv_4 = 1/_tmp61
+    del _tmp61
+    _tmp62 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp62
+    del _tmp62
+    _Adj00_4 += k2
+    _tmp63 = c2*_s_4
+    _tmp63 += k2
+    _Adj01_4 = _tmp63
+    del _tmp63
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp60
+    del _s_4, _tmp60
+    _tmp64 = a*_DetInv_4
+    _tmp65 = _tmp64*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp82 = b*_DetInv_4
+    _tmp66 = b*_DetInv_4
     del _DetInv_4
-    _tmp83 = -_Adj00_4*_tmp82
+    _tmp67 = -_Adj00_4*_tmp66
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp83
-    _Y0_4_4 += _P1_3_4_4*_tmp81
-    _tmp84 = _tmp80*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp80
-    _tmp85 = (-_Adj20_4)*_tmp82
-    del _Adj20_4, _tmp82
-    _Y2_4_4 = _P0_2_4_4*_tmp85
+    _Y0_4_4 = _P0_2_4_4*_tmp67
+    _Y0_4_4 += _P1_3_4_4*_tmp65
+    _tmp68 = _tmp64*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp64
+    _tmp69 = -_Adj20_4*_tmp66
+    del _Adj20_4, _tmp66
+    _Y2_4_4 = _P0_2_4_4*_tmp69
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp84
+    _Y2_4_4 += _P1_3_4_4*_tmp68
     del _P1_3_4_4
-    _P0_2_5_3 = _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_3_3*_tmp68
-    _P0_2_5_3 += _Y0_4_2*_tmp22
-    _P0_2_5_3 += _Y0_4_4*_tmp59
-    _tmp86 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp42
-    _P1_2_5_1 += _Y2_4_2*_tmp24
-    _P1_2_5_1 += _tmp60*_tmp62
-    _P1_2_5_1 += _tmp61*_tmp86
-    _P1_2_5_3 = _Y2_3_1*_tmp62
-    _P1_2_5_3 += _Y2_4_2*_tmp42
-    _P1_2_5_3 += _Y2_4_4*_tmp24
+    _P0_2_5_3 = _Y0_3_1*_tmp22
+    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _P0_2_5_3 += _Y0_4_2*_tmp12
+    _P0_2_5_3 += _Y0_4_4*_tmp46
+    _tmp70 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp31
+    _P1_2_5_1 += _Y2_4_2*_tmp14
+    _P1_2_5_1 += _tmp47*_tmp49
+    _P1_2_5_1 += _tmp48*_tmp70
+    _P1_2_5_3 = _Y2_3_1*_tmp49
+    _P1_2_5_3 += _Y2_4_2*_tmp31
+    _P1_2_5_3 += _Y2_4_4*_tmp14
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp23
-    _Y2_5_1 = _P0_2_5_1*_tmp44
+    _P1_3_5_3 += _P1_2_4_4*_tmp13
+    _Y2_5_1 = _P0_2_5_1*_tmp33
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp43
+    _Y2_5_1 += _P1_3_5_1*_tmp32
     del _P1_3_5_1
-    _Y0_5_3 = _P0_2_5_3*_tmp54
-    _Y0_5_3 += _P1_3_5_3*_tmp52
-    _Y2_5_3 = _P0_2_5_3*_tmp56
+    _Y0_5_3 = _P0_2_5_3*_tmp41
+    _Y0_5_3 += _P1_3_5_3*_tmp39
+    _Y2_5_3 = _P0_2_5_3*_tmp43
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp55
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _tmp87 = np.conjugate(_Y0_5_1)
-    _tmp88 = np.conjugate(_Y0_4_2)
-    _tmp89 = 2*_Y0_3_1
-    _tmp90 = np.conjugate(_Y0_3_3)
-    _tmp91 = 2*_tmp58
-    del _tmp58
-    _P0_2_6_0 = _Y0_4_0*_tmp68
-    _P0_2_6_0 += _Y0_4_2*_tmp91
-    _P0_2_6_0 += _Y0_5_1*_tmp59
-    _P0_2_6_0 += _tmp22*_tmp87
-    _P0_2_6_0 += _tmp34*_tmp88
-    _P0_2_6_0 += _tmp57*_tmp89
-    _P0_2_6_0 += _tmp69*_tmp90
+    _tmp71 = np.conjugate(_Y0_5_1)
+    _tmp72 = np.conjugate(_Y0_4_2)
+    _tmp73 = 2*_Y0_3_1
+    _tmp74 = np.conjugate(_Y0_3_3)
+    _tmp75 = 2*_tmp45
+    del _tmp45
+    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P0_2_6_0 += _Y0_4_2*_tmp75
+    _P0_2_6_0 += _Y0_5_1*_tmp46
+    _P0_2_6_0 += _tmp12*_tmp71
+    _P0_2_6_0 += _tmp22*_tmp72
+    _P0_2_6_0 += _tmp44*_tmp73
+    _P0_2_6_0 += _tmp56*_tmp74
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp68
-    _P0_2_6_2 += _Y0_4_4*_tmp91
-    _P0_2_6_2 += _Y0_5_1*_tmp22
-    _P0_2_6_2 += _Y0_5_3*_tmp59
-    _P0_2_6_2 += _tmp57*_tmp69
-    _tmp92 = np.conjugate(_Y2_5_1)
-    _tmp93 = np.conjugate(_Y2_4_2)
-    _tmp94 = 2*_Y2_3_1
-    _tmp95 = np.conjugate(_Y2_3_3)
-    _tmp96 = 2*_tmp61
-    _P1_2_6_0 = _Y2_4_2*_tmp96
-    _P1_2_6_0 += _Y2_5_1*_tmp24
-    _P1_2_6_0 += _tmp42*_tmp92
-    _P1_2_6_0 += _tmp60*_tmp94
-    _P1_2_6_0 += _tmp62*_tmp93
-    _P1_2_6_0 += _tmp86*_tmp95
+    _P0_2_6_2 += _Y0_4_0*_tmp22
+    _P0_2_6_2 += _Y0_4_2*_tmp55
+    _P0_2_6_2 += _Y0_4_4*_tmp75
+    _P0_2_6_2 += _Y0_5_1*_tmp12
+    _P0_2_6_2 += _Y0_5_3*_tmp46
+    _P0_2_6_2 += _tmp44*_tmp56
+    _tmp76 = np.conjugate(_Y2_5_1)
+    _tmp77 = np.conjugate(_Y2_4_2)
+    _tmp78 = 2*_Y2_3_1
+    _tmp79 = np.conjugate(_Y2_3_3)
+    _tmp80 = 2*_tmp48
+    _P1_2_6_0 = _Y2_4_2*_tmp80
+    _P1_2_6_0 += _Y2_5_1*_tmp14
+    _P1_2_6_0 += _tmp31*_tmp76
+    _P1_2_6_0 += _tmp47*_tmp78
+    _P1_2_6_0 += _tmp49*_tmp77
+    _P1_2_6_0 += _tmp70*_tmp79
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp62
-    _P1_2_6_2 += _Y2_4_4*_tmp96
-    _P1_2_6_2 += _Y2_5_1*_tmp42
-    _P1_2_6_2 += _Y2_5_3*_tmp24
-    _P1_2_6_2 += _tmp60*_tmp86
-    _tmp97 = np.conjugate(_P1_2_5_1)
-    _tmp98 = np.conjugate(_P1_2_4_2)
-    _tmp99 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp49
+    _P1_2_6_2 += _Y2_4_4*_tmp80
+    _P1_2_6_2 += _Y2_5_1*_tmp31
+    _P1_2_6_2 += _Y2_5_3*_tmp14
+    _P1_2_6_2 += _tmp47*_tmp70
+    _tmp81 = np.conjugate(_P1_2_5_1)
+    _tmp82 = np.conjugate(_P1_2_4_2)
+    _tmp83 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp93
-    _P1_3_6_0 += _P1_2_3_1*_tmp60
-    _P1_3_6_0 += _P1_2_3_3*_tmp95
-    _P1_3_6_0 += _P1_2_4_2*_tmp61
-    _P1_3_6_0 += _P1_2_5_1*_tmp23
-    _P1_3_6_0 += _Y2_1_1*_tmp97
-    _P1_3_6_0 += _Y2_2_2*_tmp98
-    _P1_3_6_0 += _Y2_3_1*_tmp63
-    _P1_3_6_0 += _Y2_3_3*_tmp99
-    _P1_3_6_0 += _Y2_4_2*_tmp64
+    _P1_3_6_0 += _P1_2_2_2*_tmp77
+    _P1_3_6_0 += _P1_2_3_1*_tmp47
+    _P1_3_6_0 += _P1_2_3_3*_tmp79
+    _P1_3_6_0 += _P1_2_4_2*_tmp48
+    _P1_3_6_0 += _P1_2_5_1*_tmp13
+    _P1_3_6_0 += _Y2_1_1*_tmp81
+    _P1_3_6_0 += _Y2_2_2*_tmp82
+    _P1_3_6_0 += _Y2_3_1*_tmp50
+    _P1_3_6_0 += _Y2_3_3*_tmp83
+    _P1_3_6_0 += _Y2_4_2*_tmp51
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp60
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp61
+    _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp23
-    _P1_3_6_2 += _Y2_3_3*_tmp63
-    _P1_3_6_2 += _Y2_4_4*_tmp64
-    _tmp100 = _tmp25*_P0_2_6_0
+    _P1_3_6_2 += _P1_2_5_3*_tmp13
+    _P1_3_6_2 += _Y2_3_3*_tmp50
+    _P1_3_6_2 += _Y2_4_4*_tmp51
+    _tmp84 = _tmp15*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp100
-    del _tmp100
-    _Y0_6_2 = _P0_2_6_2*_tmp33
-    _Y0_6_2 += _P1_3_6_2*_tmp67
-    _tmp101 = 2*_tmp57
-    del _tmp57
-    _tmp102 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp89
-    _P0_2_7_1 += _Y0_4_2*_tmp101
-    _P0_2_7_1 += _Y0_5_1*_tmp68
-    _P0_2_7_1 += _Y0_5_3*_tmp91
-    _P0_2_7_1 += _Y0_6_0*_tmp22
-    _P0_2_7_1 += _Y0_6_2*_tmp59
-    _P0_2_7_1 += _tmp102*_tmp90
-    _P0_2_7_1 += _tmp34*_tmp87
-    _P0_2_7_1 += _tmp69*_tmp88
+    _Y0_6_0 = _tmp84
+    del _tmp84
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp54
+    _tmp85 = 2*_tmp44
+    del _tmp44
+    _tmp86 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp73
+    _P0_2_7_1 += _Y0_4_2*_tmp85
+    _P0_2_7_1 += _Y0_5_1*_tmp55
+    _P0_2_7_1 += _Y0_5_3*_tmp75
+    _P0_2_7_1 += _Y0_6_0*_tmp12
+    _P0_2_7_1 += _Y0_6_2*_tmp46
+    _P0_2_7_1 += _tmp22*_tmp71
+    _P0_2_7_1 += _tmp56*_tmp72
+    _P0_2_7_1 += _tmp74*_tmp86
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp92
+    _P1_3_7_1 += _P1_2_2_2*_tmp76
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp93
+    _P1_3_7_1 += _P1_2_3_3*_tmp77
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp60
-    _P1_3_7_1 += _P1_2_4_4*_tmp95
-    _P1_3_7_1 += _P1_2_5_3*_tmp61
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp79
+    _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp23
-    _P1_3_7_1 += _Y2_2_2*_tmp97
-    _P1_3_7_1 += _Y2_3_3*_tmp98
-    _P1_3_7_1 += _Y2_4_2*_tmp63
-    _P1_3_7_1 += _Y2_4_4*_tmp99
-    _P1_3_7_1 += _Y2_5_3*_tmp64
-    _Y0_7_1 = _P0_2_7_1*_tmp38
-    _Y0_7_1 += _P1_3_7_1*_tmp36
-    _Y1_7_1 = _P0_2_7_1*_tmp40
-    _Y1_7_1 += _P1_3_7_1*_tmp39
+    _P1_3_7_1 += _P1_2_6_2*_tmp13
+    _P1_3_7_1 += _Y2_2_2*_tmp81
+    _P1_3_7_1 += _Y2_3_3*_tmp82
+    _P1_3_7_1 += _Y2_4_2*_tmp50
+    _P1_3_7_1 += _Y2_4_4*_tmp83
+    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _Y0_7_1 = _P0_2_7_1*_tmp26
+    _Y0_7_1 += _P1_3_7_1*_tmp24
+    _Y1_7_1 = _P0_2_7_1*_tmp28
+    _Y1_7_1 += _P1_3_7_1*_tmp27
     _c[0 * order + 6] = _Y0_7_1
     _c[1 * order + 6] = _Y1_7_1
     if order < 9:
         return _c
-    # order 9. Ops: 511
-    _P0_2_5_5 = _Y0_3_3*_tmp34
+    # order 9. Ops: 499
+    _P0_2_5_5 = _Y0_3_3*_tmp22
     del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp22
-    _P1_2_5_5 = _Y2_3_3*_tmp62
-    _P1_2_5_5 += _Y2_4_4*_tmp42
+    _P0_2_5_5 += _Y0_4_4*_tmp12
+    _P1_2_5_5 = _Y2_3_3*_tmp49
+    _P1_2_5_5 += _Y2_4_4*_tmp31
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp103 = 25*_tmp2
-    del _tmp2
-    _tmp104 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp103*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp105 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp104, 125*_tmp10 + _tmp105 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp104, _tmp105, _tmp14
-    _tmp106 = 5*_tmp15
-    del _tmp15
-    _tmp107 = k2 + _tmp106
-    del _tmp106
-    _Adj00_5 = -_tmp103 + _tmp107
-    _Adj01_5 = _tmp107
-    del _tmp107
-    _Adj20_5 = -_tmp103
-    _tmp108 = 5*_tmp19
-    del _tmp19
-    _tmp108 += -_tmp103
-    del _tmp103
-    _Adj21_5 = -k1 - _tmp108
-    del _tmp108
-    _tmp109 = a*_DetInv_5
-    _tmp110 = _tmp109*(_Adj01_5 - _Adj00_5)
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp87 = c1 + _s_5
+    _tmp88 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp87)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp88 += _tmp5
+    del _tmp5
+    _DetInv_5 = 1/_tmp88
+    del _tmp88
+    _tmp89 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp89
+    del _tmp89
+    _Adj00_5 += k2
+    _tmp90 = c2*_s_5
+    _tmp90 += k2
+    _Adj01_5 = _tmp90
+    del _tmp90
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp87
+    del _s_5, _tmp87
+    _tmp91 = a*_DetInv_5
+    _tmp92 = _tmp91*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _tmp111 = b*_DetInv_5
+    _tmp93 = b*_DetInv_5
     del _DetInv_5
-    _tmp112 = -_Adj00_5*_tmp111
+    _tmp94 = -_Adj00_5*_tmp93
     del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp112
-    del _tmp112
-    _Y0_5_5 += _P1_3_5_5*_tmp110
-    del _tmp110
-    _tmp113 = _tmp109*(-_Adj20_5 + _Adj21_5)
-    del _Adj21_5, _tmp109
-    _tmp114 = (-_Adj20_5)*_tmp111
-    del _Adj20_5, _tmp111
-    _Y2_5_5 = _P0_2_5_5*_tmp114
-    del _P0_2_5_5, _tmp114
-    _Y2_5_5 += _P1_3_5_5*_tmp113
-    del _P1_3_5_5, _tmp113
-    _P0_2_6_4 = _Y0_3_1*_tmp69
-    _P0_2_6_4 += _Y0_4_2*_tmp34
-    _P0_2_6_4 += _Y0_4_4*_tmp68
-    _P0_2_6_4 += _Y0_5_3*_tmp22
-    _P0_2_6_4 += _Y0_5_5*_tmp59
-    _P1_2_6_4 = _Y2_3_1*_tmp86
-    _P1_2_6_4 += _Y2_4_2*_tmp62
-    _P1_2_6_4 += _Y2_5_3*_tmp42
-    _P1_2_6_4 += _Y2_5_5*_tmp24
+    _Y0_5_5 = _P0_2_5_5*_tmp94
+    del _tmp94
+    _Y0_5_5 += _P1_3_5_5*_tmp92
+    del _tmp92
+    _tmp95 = _tmp91*(_Adj21_5 - _Adj20_5)
+    del _Adj21_5, _tmp91
+    _tmp96 = -_Adj20_5*_tmp93
+    del _Adj20_5, _tmp93
+    _Y2_5_5 = _P0_2_5_5*_tmp96
+    del _P0_2_5_5, _tmp96
+    _Y2_5_5 += _P1_3_5_5*_tmp95
+    del _P1_3_5_5, _tmp95
+    _P0_2_6_4 = _Y0_3_1*_tmp56
+    _P0_2_6_4 += _Y0_4_2*_tmp22
+    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_5_3*_tmp12
+    _P0_2_6_4 += _Y0_5_5*_tmp46
+    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_4 += _Y2_4_2*_tmp49
+    _P1_2_6_4 += _Y2_5_3*_tmp31
+    _P1_2_6_4 += _Y2_5_5*_tmp14
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp23
-    _Y2_6_0 = _tmp72*_P1_3_6_0
-    del _P1_3_6_0, _tmp72
-    _Y2_6_2 = _P0_2_6_2*_tmp41
-    del _P0_2_6_2, _tmp41
-    _Y2_6_2 += _P1_3_6_2*_tmp73
-    del _P1_3_6_2, _tmp73
-    _Y0_6_4 = _P0_2_6_4*_tmp83
-    del _tmp83
-    _Y0_6_4 += _P1_3_6_4*_tmp81
-    del _tmp81
-    _Y2_6_4 = _P0_2_6_4*_tmp85
-    del _P0_2_6_4, _tmp85
-    _Y2_6_4 += _P1_3_6_4*_tmp84
-    del _P1_3_6_4, _tmp84
-    _P0_2_7_3 = _Y0_4_0*_tmp69
-    _P0_2_7_3 += _Y0_4_2*_tmp89
-    _P0_2_7_3 += _Y0_4_4*_tmp101
-    _P0_2_7_3 += _Y0_5_1*_tmp34
-    _P0_2_7_3 += _Y0_5_3*_tmp68
-    _P0_2_7_3 += _Y0_5_5*_tmp91
-    _P0_2_7_3 += _Y0_6_2*_tmp22
-    _P0_2_7_3 += _Y0_6_4*_tmp59
-    _tmp115 = 2*_tmp60
-    _tmp116 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp94
-    _P1_2_7_1 += _Y2_4_2*_tmp115
-    _P1_2_7_1 += _Y2_5_3*_tmp96
-    _P1_2_7_1 += _Y2_6_0*_tmp42
-    _P1_2_7_1 += _Y2_6_2*_tmp24
-    _P1_2_7_1 += _tmp116*_tmp95
-    _P1_2_7_1 += _tmp62*_tmp92
-    _P1_2_7_1 += _tmp86*_tmp93
-    _P1_2_7_3 = _Y2_4_0*_tmp86
-    _P1_2_7_3 += _Y2_4_2*_tmp94
-    _P1_2_7_3 += _Y2_4_4*_tmp115
-    _P1_2_7_3 += _Y2_5_1*_tmp62
-    _P1_2_7_3 += _Y2_5_5*_tmp96
-    _P1_2_7_3 += _Y2_6_2*_tmp42
-    _P1_2_7_3 += _Y2_6_4*_tmp24
+    _P1_3_6_4 += _P1_2_5_5*_tmp13
+    _Y2_6_0 = _tmp58*_P1_3_6_0
+    del _P1_3_6_0, _tmp58
+    _Y2_6_2 = _P0_2_6_2*_tmp30
+    del _P0_2_6_2, _tmp30
+    _Y2_6_2 += _P1_3_6_2*_tmp59
+    del _P1_3_6_2, _tmp59
+    _Y0_6_4 = _P0_2_6_4*_tmp67
+    del _tmp67
+    _Y0_6_4 += _P1_3_6_4*_tmp65
+    del _tmp65
+    _Y2_6_4 = _P0_2_6_4*_tmp69
+    del _P0_2_6_4, _tmp69
+    _Y2_6_4 += _P1_3_6_4*_tmp68
+    del _P1_3_6_4, _tmp68
+    _P0_2_7_3 = _Y0_4_0*_tmp56
+    _P0_2_7_3 += _Y0_4_2*_tmp73
+    _P0_2_7_3 += _Y0_4_4*_tmp85
+    _P0_2_7_3 += _Y0_5_1*_tmp22
+    _P0_2_7_3 += _Y0_5_3*_tmp55
+    _P0_2_7_3 += _Y0_5_5*_tmp75
+    _P0_2_7_3 += _Y0_6_2*_tmp12
+    _P0_2_7_3 += _Y0_6_4*_tmp46
+    _tmp97 = 2*_tmp47
+    _tmp98 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp78
+    _P1_2_7_1 += _Y2_4_2*_tmp97
+    _P1_2_7_1 += _Y2_5_3*_tmp80
+    _P1_2_7_1 += _Y2_6_0*_tmp31
+    _P1_2_7_1 += _Y2_6_2*_tmp14
+    _P1_2_7_1 += _tmp49*_tmp76
+    _P1_2_7_1 += _tmp70*_tmp77
+    _P1_2_7_1 += _tmp79*_tmp98
+    _P1_2_7_3 = _Y2_4_0*_tmp70
+    _P1_2_7_3 += _Y2_4_2*_tmp78
+    _P1_2_7_3 += _Y2_4_4*_tmp97
+    _P1_2_7_3 += _Y2_5_1*_tmp49
+    _P1_2_7_3 += _Y2_5_5*_tmp80
+    _P1_2_7_3 += _Y2_6_2*_tmp31
+    _P1_2_7_3 += _Y2_6_4*_tmp14
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp60
+    _P1_3_7_3 += _P1_2_4_4*_tmp47
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp61
+    _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp23
-    _P1_3_7_3 += _Y2_4_4*_tmp63
-    _P1_3_7_3 += _Y2_5_5*_tmp64
-    _Y2_7_1 = _P0_2_7_1*_tmp44
-    del _P0_2_7_1, _tmp44
-    _Y2_7_1 += _P1_3_7_1*_tmp43
-    del _P1_3_7_1, _tmp43
-    _Y0_7_3 = _P0_2_7_3*_tmp54
-    del _tmp54
-    _Y0_7_3 += _P1_3_7_3*_tmp52
-    del _tmp52
-    _Y2_7_3 = _P0_2_7_3*_tmp56
-    del _P0_2_7_3, _tmp56
-    _Y2_7_3 += _P1_3_7_3*_tmp55
-    del _P1_3_7_3, _tmp55
-    _tmp117 = np.conjugate(_Y0_7_1)
-    _tmp118 = np.conjugate(_Y0_6_2)
-    _tmp119 = np.conjugate(_Y0_5_3)
-    _tmp120 = 2*_Y0_4_2
+    _P1_3_7_3 += _P1_2_6_4*_tmp13
+    _P1_3_7_3 += _Y2_4_4*_tmp50
+    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp33
+    del _P0_2_7_1, _tmp33
+    _Y2_7_1 += _P1_3_7_1*_tmp32
+    del _P1_3_7_1, _tmp32
+    _Y0_7_3 = _P0_2_7_3*_tmp41
+    del _tmp41
+    _Y0_7_3 += _P1_3_7_3*_tmp39
+    del _tmp39
+    _Y2_7_3 = _P0_2_7_3*_tmp43
+    del _P0_2_7_3, _tmp43
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _tmp99 = np.conjugate(_Y0_7_1)
+    _tmp100 = np.conjugate(_Y0_6_2)
+    _tmp101 = np.conjugate(_Y0_5_3)
+    _tmp102 = 2*_Y0_4_2
     del _Y0_4_2
-    _tmp121 = np.conjugate(_Y0_4_4)
+    _tmp103 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp122 = 2*_tmp90
-    del _tmp90
+    _tmp104 = 2*_tmp74
+    del _tmp74
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp101
-    _P0_2_8_0 += _Y0_5_3*_tmp122
-    _P0_2_8_0 += _Y0_6_0*_tmp68
-    _P0_2_8_0 += _Y0_6_2*_tmp91
-    _P0_2_8_0 += _Y0_7_1*_tmp59
-    _P0_2_8_0 += _tmp102*_tmp121
-    _P0_2_8_0 += _tmp117*_tmp22
-    _P0_2_8_0 += _tmp118*_tmp34
-    _P0_2_8_0 += _tmp119*_tmp69
-    _P0_2_8_0 += _tmp120*_tmp88
-    _P0_2_8_0 += _tmp87*_tmp89
-    _P0_2_8_2 = _Y0_4_0*_tmp120
-    _P0_2_8_2 += _Y0_5_1*_tmp89
-    _P0_2_8_2 += _Y0_5_3*_tmp101
-    _P0_2_8_2 += _Y0_5_5*_tmp122
-    _P0_2_8_2 += _Y0_6_0*_tmp34
-    _P0_2_8_2 += _Y0_6_2*_tmp68
-    _P0_2_8_2 += _Y0_6_4*_tmp91
-    _P0_2_8_2 += _Y0_7_1*_tmp22
-    _P0_2_8_2 += _Y0_7_3*_tmp59
-    _P0_2_8_2 += _tmp102*_tmp88
-    _P0_2_8_2 += _tmp69*_tmp87
-    _tmp123 = np.conjugate(_Y2_7_1)
-    _tmp124 = np.conjugate(_Y2_6_2)
-    _tmp125 = np.conjugate(_Y2_5_3)
-    _tmp126 = 2*_Y2_4_2
-    _tmp127 = np.conjugate(_Y2_4_4)
-    _tmp128 = 2*_tmp95
+    _P0_2_8_0 += _Y0_5_1*_tmp85
+    _P0_2_8_0 += _Y0_5_3*_tmp104
+    _P0_2_8_0 += _Y0_6_0*_tmp55
+    _P0_2_8_0 += _Y0_6_2*_tmp75
+    _P0_2_8_0 += _Y0_7_1*_tmp46
+    _P0_2_8_0 += _tmp100*_tmp22
+    _P0_2_8_0 += _tmp101*_tmp56
+    _P0_2_8_0 += _tmp102*_tmp72
+    _P0_2_8_0 += _tmp103*_tmp86
+    _P0_2_8_0 += _tmp12*_tmp99
+    _P0_2_8_0 += _tmp71*_tmp73
+    _P0_2_8_2 = _Y0_4_0*_tmp102
+    _P0_2_8_2 += _Y0_5_1*_tmp73
+    _P0_2_8_2 += _Y0_5_3*_tmp85
+    _P0_2_8_2 += _Y0_5_5*_tmp104
+    _P0_2_8_2 += _Y0_6_0*_tmp22
+    _P0_2_8_2 += _Y0_6_2*_tmp55
+    _P0_2_8_2 += _Y0_6_4*_tmp75
+    _P0_2_8_2 += _Y0_7_1*_tmp12
+    _P0_2_8_2 += _Y0_7_3*_tmp46
+    _P0_2_8_2 += _tmp56*_tmp71
+    _P0_2_8_2 += _tmp72*_tmp86
+    _tmp105 = np.conjugate(_Y2_7_1)
+    _tmp106 = np.conjugate(_Y2_6_2)
+    _tmp107 = np.conjugate(_Y2_5_3)
+    _tmp108 = 2*_Y2_4_2
+    _tmp109 = np.conjugate(_Y2_4_4)
+    _tmp110 = 2*_tmp79
     _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp115
-    _P1_2_8_0 += _Y2_5_3*_tmp128
-    _P1_2_8_0 += _Y2_6_2*_tmp96
-    _P1_2_8_0 += _Y2_7_1*_tmp24
-    _P1_2_8_0 += _tmp116*_tmp127
-    _P1_2_8_0 += _tmp123*_tmp42
-    _P1_2_8_0 += _tmp124*_tmp62
-    _P1_2_8_0 += _tmp125*_tmp86
-    _P1_2_8_0 += _tmp126*_tmp93
-    _P1_2_8_0 += _tmp92*_tmp94
-    _P1_2_8_2 = _Y2_4_0*_tmp126
-    del _tmp126
-    _P1_2_8_2 += _Y2_5_1*_tmp94
-    del _tmp94
-    _P1_2_8_2 += _Y2_5_3*_tmp115
-    del _tmp115
-    _P1_2_8_2 += _Y2_5_5*_tmp128
-    del _tmp128
-    _P1_2_8_2 += _Y2_6_0*_tmp62
-    del _tmp62
-    _P1_2_8_2 += _Y2_6_4*_tmp96
-    del _tmp96
-    _P1_2_8_2 += _Y2_7_1*_tmp42
-    del _tmp42
-    _P1_2_8_2 += _Y2_7_3*_tmp24
-    del _tmp24
-    _P1_2_8_2 += _tmp116*_tmp93
-    del _tmp116
-    _P1_2_8_2 += _tmp86*_tmp92
-    del _tmp86
-    _tmp129 = np.conjugate(_P1_2_7_1)
-    _tmp130 = np.conjugate(_P1_2_6_2)
-    _tmp131 = np.conjugate(_P1_2_5_3)
-    _tmp132 = np.conjugate(_P1_2_4_4)
+    _P1_2_8_0 += _Y2_5_1*_tmp97
+    _P1_2_8_0 += _Y2_5_3*_tmp110
+    _P1_2_8_0 += _Y2_6_2*_tmp80
+    _P1_2_8_0 += _Y2_7_1*_tmp14
+    _P1_2_8_0 += _tmp105*_tmp31
+    _P1_2_8_0 += _tmp106*_tmp49
+    _P1_2_8_0 += _tmp107*_tmp70
+    _P1_2_8_0 += _tmp108*_tmp77
+    _P1_2_8_0 += _tmp109*_tmp98
+    _P1_2_8_0 += _tmp76*_tmp78
+    _P1_2_8_2 = _Y2_4_0*_tmp108
+    del _tmp108
+    _P1_2_8_2 += _Y2_5_1*_tmp78
+    del _tmp78
+    _P1_2_8_2 += _Y2_5_3*_tmp97
+    del _tmp97
+    _P1_2_8_2 += _Y2_5_5*_tmp110
+    del _tmp110
+    _P1_2_8_2 += _Y2_6_0*_tmp49
+    del _tmp49
+    _P1_2_8_2 += _Y2_6_4*_tmp80
+    del _tmp80
+    _P1_2_8_2 += _Y2_7_1*_tmp31
+    del _tmp31
+    _P1_2_8_2 += _Y2_7_3*_tmp14
+    del _tmp14
+    _P1_2_8_2 += _tmp70*_tmp76
+    del _tmp70
+    _P1_2_8_2 += _tmp77*_tmp98
+    del _tmp98
+    _tmp111 = np.conjugate(_P1_2_7_1)
+    _tmp112 = np.conjugate(_P1_2_6_2)
+    _tmp113 = np.conjugate(_P1_2_5_3)
+    _tmp114 = np.conjugate(_P1_2_4_4)
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp124
-    _P1_3_8_0 += _P1_2_3_1*_tmp92
-    _P1_3_8_0 += _P1_2_3_3*_tmp125
+    _P1_3_8_0 += _P1_2_2_2*_tmp106
+    _P1_3_8_0 += _P1_2_3_1*_tmp76
+    _P1_3_8_0 += _P1_2_3_3*_tmp107
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp93
-    _P1_3_8_0 += _P1_2_4_4*_tmp127
-    _P1_3_8_0 += _P1_2_5_1*_tmp60
-    _P1_3_8_0 += _P1_2_5_3*_tmp95
-    _P1_3_8_0 += _P1_2_6_2*_tmp61
-    _P1_3_8_0 += _P1_2_7_1*_tmp23
-    _P1_3_8_0 += _Y2_1_1*_tmp129
-    _P1_3_8_0 += _Y2_2_2*_tmp130
-    _P1_3_8_0 += _Y2_3_1*_tmp97
-    _P1_3_8_0 += _Y2_3_3*_tmp131
-    _P1_3_8_0 += _Y2_4_2*_tmp98
-    _P1_3_8_0 += _Y2_4_4*_tmp132
-    _P1_3_8_0 += _Y2_5_1*_tmp63
-    _P1_3_8_0 += _Y2_5_3*_tmp99
-    _P1_3_8_0 += _Y2_6_2*_tmp64
+    _P1_3_8_0 += _P1_2_4_2*_tmp77
+    _P1_3_8_0 += _P1_2_4_4*_tmp109
+    _P1_3_8_0 += _P1_2_5_1*_tmp47
+    _P1_3_8_0 += _P1_2_5_3*_tmp79
+    _P1_3_8_0 += _P1_2_6_2*_tmp48
+    _P1_3_8_0 += _P1_2_7_1*_tmp13
+    _P1_3_8_0 += _Y2_1_1*_tmp111
+    _P1_3_8_0 += _Y2_2_2*_tmp112
+    _P1_3_8_0 += _Y2_3_1*_tmp81
+    _P1_3_8_0 += _Y2_3_3*_tmp113
+    _P1_3_8_0 += _Y2_4_2*_tmp82
+    _P1_3_8_0 += _Y2_4_4*_tmp114
+    _P1_3_8_0 += _Y2_5_1*_tmp50
+    _P1_3_8_0 += _Y2_5_3*_tmp83
+    _P1_3_8_0 += _Y2_6_2*_tmp51
     del _P1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp92
+    _P1_3_8_2 += _P1_2_3_3*_tmp76
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp93
+    _P1_3_8_2 += _P1_2_4_4*_tmp77
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp60
-    _P1_3_8_2 += _P1_2_5_5*_tmp95
+    _P1_3_8_2 += _P1_2_5_3*_tmp47
+    _P1_3_8_2 += _P1_2_5_5*_tmp79
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp61
+    _P1_3_8_2 += _P1_2_6_4*_tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp23
-    _P1_3_8_2 += _Y2_3_3*_tmp97
-    _P1_3_8_2 += _Y2_4_4*_tmp98
-    _P1_3_8_2 += _Y2_5_3*_tmp63
-    _P1_3_8_2 += _Y2_5_5*_tmp99
-    _P1_3_8_2 += _Y2_6_4*_tmp64
-    _tmp133 = _tmp25*_P0_2_8_0
-    del _P0_2_8_0, _tmp25
-    _Y0_8_0 = _tmp133
-    del _tmp133
-    _Y0_8_2 = _P0_2_8_2*_tmp33
-    del _P0_2_8_2, _tmp33
-    _Y0_8_2 += _P1_3_8_2*_tmp67
-    del _P1_3_8_2, _tmp67
-    _tmp134 = 2*_Y0_4_0
+    _P1_3_8_2 += _P1_2_7_3*_tmp13
+    _P1_3_8_2 += _Y2_3_3*_tmp81
+    _P1_3_8_2 += _Y2_4_4*_tmp82
+    _P1_3_8_2 += _Y2_5_3*_tmp50
+    _P1_3_8_2 += _Y2_5_5*_tmp83
+    _P1_3_8_2 += _Y2_6_4*_tmp51
+    _tmp115 = _tmp15*_P0_2_8_0
+    del _P0_2_8_0, _tmp15
+    _Y0_8_0 = _tmp115
+    del _tmp115
+    _Y0_8_2 = _P0_2_8_2*_tmp21
+    del _P0_2_8_2, _tmp21
+    _Y0_8_2 += _P1_3_8_2*_tmp54
+    del _P1_3_8_2, _tmp54
+    _tmp116 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp135 = 2*_tmp88
-    del _tmp88
-    _P0_2_9_1 = _Y0_5_1*_tmp134
-    del _tmp134
-    _P0_2_9_1 += _Y0_5_3*_tmp135
-    del _Y0_5_3, _tmp135
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp121
-    del _Y0_5_5, _tmp121
-    _P0_2_9_1 += _Y0_6_0*_tmp89
-    del _Y0_6_0, _tmp89
-    _P0_2_9_1 += _Y0_6_2*_tmp101
-    del _Y0_6_2, _tmp101
-    _P0_2_9_1 += _Y0_6_4*_tmp122
-    del _Y0_6_4, _tmp122
-    _P0_2_9_1 += _Y0_7_1*_tmp68
-    del _tmp68
-    _P0_2_9_1 += _Y0_7_3*_tmp91
-    del _Y0_7_3, _tmp91
-    _P0_2_9_1 += _Y0_8_0*_tmp22
-    del _Y0_8_0, _tmp22
-    _P0_2_9_1 += _Y0_8_2*_tmp59
-    del _Y0_8_2, _tmp59
-    _P0_2_9_1 += _tmp102*_tmp119
-    del _tmp102, _tmp119
-    _P0_2_9_1 += _tmp117*_tmp34
-    del _tmp117, _tmp34
-    _P0_2_9_1 += _tmp118*_tmp69
-    del _tmp118, _tmp69
-    _P0_2_9_1 += _tmp120*_tmp87
-    del _tmp120, _tmp87
+    _tmp117 = 2*_tmp72
+    del _tmp72
+    _P0_2_9_1 = _Y0_5_1*_tmp116
+    del _tmp116
+    _P0_2_9_1 += _Y0_5_3*_tmp117
+    del _Y0_5_3, _tmp117
+    _P0_2_9_1 += 2*_Y0_5_5*_tmp103
+    del _Y0_5_5, _tmp103
+    _P0_2_9_1 += _Y0_6_0*_tmp73
+    del _Y0_6_0, _tmp73
+    _P0_2_9_1 += _Y0_6_2*_tmp85
+    del _Y0_6_2, _tmp85
+    _P0_2_9_1 += _Y0_6_4*_tmp104
+    del _Y0_6_4, _tmp104
+    _P0_2_9_1 += _Y0_7_1*_tmp55
+    del _tmp55
+    _P0_2_9_1 += _Y0_7_3*_tmp75
+    del _Y0_7_3, _tmp75
+    _P0_2_9_1 += _Y0_8_0*_tmp12
+    del _Y0_8_0, _tmp12
+    _P0_2_9_1 += _Y0_8_2*_tmp46
+    del _Y0_8_2, _tmp46
+    _P0_2_9_1 += _tmp100*_tmp56
+    del _tmp100, _tmp56
+    _P0_2_9_1 += _tmp101*_tmp86
+    del _tmp101, _tmp86
+    _P0_2_9_1 += _tmp102*_tmp71
+    del _tmp102, _tmp71
+    _P0_2_9_1 += _tmp22*_tmp99
+    del _tmp22, _tmp99
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp123
-    del _P1_2_2_2, _tmp123
+    _P1_3_9_1 += _P1_2_2_2*_tmp105
+    del _P1_2_2_2, _tmp105
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp124
-    del _P1_2_3_3, _tmp124
+    _P1_3_9_1 += _P1_2_3_3*_tmp106
+    del _P1_2_3_3, _tmp106
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp92
-    del _P1_2_4_2, _tmp92
-    _P1_3_9_1 += _P1_2_4_4*_tmp125
-    del _P1_2_4_4, _tmp125
+    _P1_3_9_1 += _P1_2_4_2*_tmp76
+    del _P1_2_4_2, _tmp76
+    _P1_3_9_1 += _P1_2_4_4*_tmp107
+    del _P1_2_4_4, _tmp107
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp93
-    del _P1_2_5_3, _tmp93
-    _P1_3_9_1 += _P1_2_5_5*_tmp127
-    del _P1_2_5_5, _tmp127
+    _P1_3_9_1 += _P1_2_5_3*_tmp77
+    del _P1_2_5_3, _tmp77
+    _P1_3_9_1 += _P1_2_5_5*_tmp109
+    del _P1_2_5_5, _tmp109
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp60
-    del _P1_2_6_2, _tmp60
-    _P1_3_9_1 += _P1_2_6_4*_tmp95
-    del _P1_2_6_4, _tmp95
-    _P1_3_9_1 += _P1_2_7_3*_tmp61
-    del _P1_2_7_3, _tmp61
+    _P1_3_9_1 += _P1_2_6_2*_tmp47
+    del _P1_2_6_2, _tmp47
+    _P1_3_9_1 += _P1_2_6_4*_tmp79
+    del _P1_2_6_4, _tmp79
+    _P1_3_9_1 += _P1_2_7_3*_tmp48
+    del _P1_2_7_3, _tmp48
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp23
-    del _P1_2_8_2, _tmp23
-    _P1_3_9_1 += _Y2_2_2*_tmp129
-    del _Y2_2_2, _tmp129
-    _P1_3_9_1 += _Y2_3_3*_tmp130
-    del _Y2_3_3, _tmp130
-    _P1_3_9_1 += _Y2_4_2*_tmp97
-    del _Y2_4_2, _tmp97
-    _P1_3_9_1 += _Y2_4_4*_tmp131
-    del _Y2_4_4, _tmp131
-    _P1_3_9_1 += _Y2_5_3*_tmp98
-    del _Y2_5_3, _tmp98
-    _P1_3_9_1 += _Y2_5_5*_tmp132
-    del _Y2_5_5, _tmp132
-    _P1_3_9_1 += _Y2_6_2*_tmp63
-    del _Y2_6_2, _tmp63
-    _P1_3_9_1 += _Y2_6_4*_tmp99
-    del _Y2_6_4, _tmp99
-    _P1_3_9_1 += _Y2_7_3*_tmp64
-    del _Y2_7_3, _tmp64
-    _Y0_9_1 = _P0_2_9_1*_tmp38
-    del _tmp38
-    _Y0_9_1 += _P1_3_9_1*_tmp36
-    del _tmp36
-    _Y1_9_1 = _P0_2_9_1*_tmp40
-    del _P0_2_9_1, _tmp40
-    _Y1_9_1 += _P1_3_9_1*_tmp39
-    del _P1_3_9_1, _tmp39
+    _P1_3_9_1 += _P1_2_8_2*_tmp13
+    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _Y2_2_2*_tmp111
+    del _Y2_2_2, _tmp111
+    _P1_3_9_1 += _Y2_3_3*_tmp112
+    del _Y2_3_3, _tmp112
+    _P1_3_9_1 += _Y2_4_2*_tmp81
+    del _Y2_4_2, _tmp81
+    _P1_3_9_1 += _Y2_4_4*_tmp113
+    del _Y2_4_4, _tmp113
+    _P1_3_9_1 += _Y2_5_3*_tmp82
+    del _Y2_5_3, _tmp82
+    _P1_3_9_1 += _Y2_5_5*_tmp114
+    del _Y2_5_5, _tmp114
+    _P1_3_9_1 += _Y2_6_2*_tmp50
+    del _Y2_6_2, _tmp50
+    _P1_3_9_1 += _Y2_6_4*_tmp83
+    del _Y2_6_4, _tmp83
+    _P1_3_9_1 += _Y2_7_3*_tmp51
+    del _Y2_7_3, _tmp51
+    _Y0_9_1 = _P0_2_9_1*_tmp26
+    del _tmp26
+    _Y0_9_1 += _P1_3_9_1*_tmp24
+    del _tmp24
+    _Y1_9_1 = _P0_2_9_1*_tmp28
+    del _P0_2_9_1, _tmp28
+    _Y1_9_1 += _P1_3_9_1*_tmp27
+    del _P1_3_9_1, _tmp27
     _c[0 * order + 8] = _Y0_9_1
     _c[1 * order + 8] = _Y1_9_1
     return _c
@@ -3191,604 +3149,594 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(2) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 106
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 78
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
+    _Adj00_1 += k2
+    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp8
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp19 = 4*_tmp2
-    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
-    _tmp21 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
-    del _tmp20, _tmp21
-    _tmp22 = 2*_tmp15
-    _tmp23 = k2 + _tmp22
-    _Adj00_2 = -_tmp19 + _tmp23
-    _Adj10_2 = _tmp23
-    _tmp24 = b*_DetInv_2
-    _tmp25 = -_Adj00_2*_tmp24
-    _Y0_2_2 = _P0_2_2_2*_tmp25
-    _tmp26 = -_Adj10_2*_tmp24
-    _Y1_2_2 = _P0_2_2_2*_tmp26
+    _s_2 = 2*_tmp1
+    _tmp9 = c1 + _s_2
+    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
+    _tmp10 += _tmp5
+    _DetInv_2 = 1/_tmp10
+    del _tmp10
+    _tmp11 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp11
+    _Adj00_2 += k2
+    _tmp12 = c2*_s_2
+    _tmp12 += k2
+    _Adj10_2 = _tmp12
+    _tmp13 = b*_DetInv_2
+    _tmp14 = -_Adj00_2*_tmp13
+    _Y0_2_2 = _P0_2_2_2*_tmp14
+    _tmp15 = -_Adj10_2*_tmp13
+    _Y1_2_2 = _P0_2_2_2*_tmp15
     _acc0 = _Y0_2_2
     _acc1 = _Y1_2_2
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 160
+    # order 4. Ops: 149
+    _tmp16 = c2*_s_1
+    _tmp16 += k2
     _Adj01_1 = _tmp16
     del _tmp16
-    _Adj20_1 = -_tmp2
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
-    _tmp27 = np.conjugate(_Y0_1_1)
-    _tmp28 = 2*_Y0_1_1
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp8
+    del _tmp8
+    _tmp17 = np.conjugate(_Y0_1_1)
+    _tmp18 = 2*_Y0_1_1
     del _Y0_1_1
-    _P0_2_2_0 = _tmp27*_tmp28
-    _tmp29 = np.conjugate(_Y2_1_1)
-    _tmp30 = 2*_tmp29
-    _P1_2_2_0 = _Y2_1_1*_tmp30
+    _P0_2_2_0 = _tmp17*_tmp18
+    _tmp19 = np.conjugate(_Y2_1_1)
+    _tmp20 = 2*_tmp19
+    _P1_2_2_0 = _Y2_1_1*_tmp20
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp31 = -_DetInv_0*b*k2
-    _tmp32 = _tmp31*_P0_2_2_0
+    _tmp21 = -_DetInv_0*b*k2
+    _tmp22 = _tmp21*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp32
-    del _tmp32
-    _Adj01_2 = _tmp23
+    _Y0_2_0 = _tmp22
+    del _tmp22
+    _Adj01_2 = _tmp12
+    del _tmp12
+    _tmp23 = k1 + k2
+    _Adj11_2 = _s_2*(c1 + _tmp11)
+    del _tmp11
+    _Adj11_2 += _tmp23
     del _tmp23
-    _tmp33 = k1 + k2
-    _tmp34 = _tmp13*1.0j
+    _Adj20_2 = _s_2**2
+    _tmp24 = -_Adj20_2*_tmp13
     del _tmp13
-    _tmp35 = 2*_tmp34
-    _tmp35 += -_tmp19
-    _Adj11_2 = _tmp33 + _tmp22 + _tmp35
-    del _tmp22, _tmp33
-    _Adj20_2 = -_tmp19
-    del _tmp19
-    _tmp36 = (-_Adj20_2)*_tmp24
-    del _tmp24
-    _Y2_2_2 = _P0_2_2_2*_tmp36
+    _Y2_2_2 = _P0_2_2_2*_tmp24
     del _P0_2_2_2
-    _tmp37 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp28
-    _P0_2_3_1 += _tmp27*_tmp37
-    _P0_2_3_3 = _Y0_2_2*_tmp28
-    _P1_2_3_1 = _Y2_2_2*_tmp30
-    _tmp38 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp38
+    _tmp25 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp18
+    _P0_2_3_1 += _tmp17*_tmp25
+    _P0_2_3_3 = _Y0_2_2*_tmp18
+    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _tmp26 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp26
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp29
+    _P1_3_3_1 += _P1_2_2_2*_tmp19
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp39 = a*_DetInv_1
-    _tmp40 = _tmp39*(_Adj01_1 - _Adj00_1)
+    _tmp27 = a*_DetInv_1
+    _tmp28 = _tmp27*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _tmp41 = b*_DetInv_1
+    _tmp29 = b*_DetInv_1
     del _DetInv_1
-    _tmp42 = -_Adj00_1*_tmp41
+    _tmp30 = -_Adj00_1*_tmp29
     del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp42
-    _Y0_3_1 += _P1_3_3_1*_tmp40
-    _tmp43 = 9*_tmp2
-    _tmp44 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp43*_tmp6 - 81*_tmp8
-    _tmp45 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp44, 27*_tmp10 + _tmp45 - 3*_tmp1 - 3*_tmp14)
-    del _tmp44, _tmp45
-    _tmp46 = 3*_tmp15
-    _tmp47 = k2 + _tmp46
-    del _tmp46
-    _Adj00_3 = -_tmp43 + _tmp47
-    _Adj01_3 = _tmp47
-    del _tmp47
-    _tmp48 = a*_DetInv_3
-    _tmp49 = _tmp48*(_Adj01_3 - _Adj00_3)
+    _Y0_3_1 = _P0_2_3_1*_tmp30
+    _Y0_3_1 += _P1_3_3_1*_tmp28
+    _s_3 = 3*_tmp1
+    _tmp31 = c1 + _s_3
+    _tmp32 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp31)))
+    _tmp32 += _tmp5
+    _DetInv_3 = 1/_tmp32
+    del _tmp32
+    _tmp33 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp33
+    del _tmp33
+    _Adj00_3 += k2
+    _tmp34 = c2*_s_3
+    _tmp34 += k2
+    _Adj01_3 = _tmp34
+    del _tmp34
+    _tmp35 = a*_DetInv_3
+    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp50 = b*_DetInv_3
+    _tmp37 = b*_DetInv_3
     del _DetInv_3
-    _tmp51 = -_Adj00_3*_tmp50
+    _tmp38 = -_Adj00_3*_tmp37
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp51
-    _Y0_3_3 += _P1_3_3_3*_tmp49
-    _tmp52 = 2*_tmp27
-    del _tmp27
-    _P0_2_4_2 = _Y0_2_0*_tmp37
-    _P0_2_4_2 += _Y0_3_1*_tmp28
-    _P0_2_4_2 += _Y0_3_3*_tmp52
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp36
+    _tmp39 = 2*_tmp17
+    del _tmp17
+    _P0_2_4_2 = _Y0_2_0*_tmp25
+    _P0_2_4_2 += _Y0_3_1*_tmp18
+    _P0_2_4_2 += _Y0_3_3*_tmp39
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp29
-    _tmp53 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp19
+    _tmp40 = a*_DetInv_2
     del _DetInv_2
-    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
+    _tmp41 = _tmp40*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp25
-    _Y0_4_2 += _P1_3_4_2*_tmp54
-    _tmp55 = _tmp53*(_Adj11_2 - _Adj10_2)
+    _Y0_4_2 = _P0_2_4_2*_tmp14
+    _Y0_4_2 += _P1_3_4_2*_tmp41
+    _tmp42 = _tmp40*(_Adj11_2 - _Adj10_2)
     del _Adj10_2, _Adj11_2
-    _Y1_4_2 = _P0_2_4_2*_tmp26
-    _Y1_4_2 += _P1_3_4_2*_tmp55
+    _Y1_4_2 = _P0_2_4_2*_tmp15
+    _Y1_4_2 += _P1_3_4_2*_tmp42
     _acc0 = _acc0 + _Y0_4_2
     _acc1 = _acc1 + _Y1_4_2
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 286
-    _tmp56 = k1 + _tmp34
-    _Adj21_1 = _tmp2 - _tmp56
-    del _tmp56
-    _Adj21_2 = -k1 - _tmp35
-    del _tmp35
-    _tmp57 = _tmp39*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp39
-    _tmp58 = (-_Adj20_1)*_tmp41
-    del _Adj20_1, _tmp41
-    _Y2_3_1 = _P0_2_3_1*_tmp58
+    # order 6. Ops: 272
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _Adj21_2 = -k1 - _s_2*_tmp9
+    del _s_2, _tmp9
+    _tmp43 = _tmp27*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp27
+    _tmp44 = -_Adj20_1*_tmp29
+    del _Adj20_1, _tmp29
+    _Y2_3_1 = _P0_2_3_1*_tmp44
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp57
+    _Y2_3_1 += _P1_3_3_1*_tmp43
     del _P1_3_3_1
-    _Adj20_3 = -_tmp43
-    _tmp59 = 3*_tmp34
-    _tmp59 += -_tmp43
-    del _tmp43
-    _Adj21_3 = -k1 - _tmp59
-    del _tmp59
-    _tmp60 = _tmp48*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp48
-    _tmp61 = (-_Adj20_3)*_tmp50
-    del _Adj20_3, _tmp50
-    _Y2_3_3 = _P0_2_3_3*_tmp61
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp31
+    del _s_3, _tmp31
+    _tmp45 = _tmp35*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp35
+    _tmp46 = -_Adj20_3*_tmp37
+    del _Adj20_3, _tmp37
+    _Y2_3_3 = _P0_2_3_3*_tmp46
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp60
+    _Y2_3_3 += _P1_3_3_3*_tmp45
     del _P1_3_3_3
-    _tmp62 = np.conjugate(_Y0_3_1)
-    _tmp63 = np.conjugate(_Y0_2_2)
+    _tmp47 = np.conjugate(_Y0_3_1)
+    _tmp48 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp52
-    _P0_2_4_0 += _tmp28*_tmp62
-    _P0_2_4_0 += _tmp37*_tmp63
+    _P0_2_4_0 += _Y0_3_1*_tmp39
+    _P0_2_4_0 += _tmp18*_tmp47
+    _P0_2_4_0 += _tmp25*_tmp48
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp28
-    _tmp64 = np.conjugate(_Y2_3_1)
-    _tmp65 = np.conjugate(_Y2_2_2)
-    _tmp66 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp30
-    _P1_2_4_0 += _tmp38*_tmp64
-    _P1_2_4_0 += _tmp65*_tmp66
-    _P1_2_4_2 = _Y2_3_1*_tmp38
-    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P0_2_4_4 += _Y0_3_3*_tmp18
+    _tmp49 = np.conjugate(_Y2_3_1)
+    _tmp50 = np.conjugate(_Y2_2_2)
+    _tmp51 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp20
+    _P1_2_4_0 += _tmp26*_tmp49
+    _P1_2_4_0 += _tmp50*_tmp51
+    _P1_2_4_2 = _Y2_3_1*_tmp26
+    _P1_2_4_2 += _Y2_3_3*_tmp20
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp38
-    _tmp67 = np.conjugate(_P1_2_3_1)
-    _tmp68 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp65
-    _P1_3_4_0 += _P1_2_3_1*_tmp29
-    _P1_3_4_0 += _Y2_1_1*_tmp67
-    _P1_3_4_0 += _Y2_2_2*_tmp68
+    _P1_2_4_4 += _Y2_3_3*_tmp26
+    _tmp52 = np.conjugate(_P1_2_3_1)
+    _tmp53 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp50
+    _P1_3_4_0 += _P1_2_3_1*_tmp19
+    _P1_3_4_0 += _Y2_1_1*_tmp52
+    _P1_3_4_0 += _Y2_2_2*_tmp53
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp69 = _tmp31*_P0_2_4_0
+    _tmp54 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp69
-    del _tmp69
-    _tmp70 = _DetInv_0*a
+    _Y0_4_0 = _tmp54
+    del _tmp54
+    _tmp55 = _DetInv_0*a
     del _DetInv_0
-    _tmp71 = -_tmp70*k1
-    del _tmp70
-    _Y2_4_0 = _tmp71*_P1_3_4_0
+    _tmp56 = -_tmp55*k1
+    del _tmp55
+    _Y2_4_0 = _tmp56*_P1_3_4_0
     del _P1_3_4_0
-    _tmp72 = _tmp53*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp53
-    _Y2_4_2 = _P0_2_4_2*_tmp36
+    _tmp57 = _tmp40*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp40
+    _Y2_4_2 = _P0_2_4_2*_tmp24
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp72
+    _Y2_4_2 += _P1_3_4_2*_tmp57
     del _P1_3_4_2
-    _tmp73 = 16*_tmp2
-    _tmp74 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp73 - 256*_tmp8
-    _tmp75 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp74, 64*_tmp10 + _tmp75 - 4*_tmp1 - 4*_tmp14)
-    del _tmp74, _tmp75
-    _tmp76 = 4*_tmp15
-    _tmp77 = k2 + _tmp76
-    del _tmp76
-    _Adj00_4 = -_tmp73 + _tmp77
-    _Adj01_4 = _tmp77
-    del _tmp77
-    _Adj20_4 = -_tmp73
-    _tmp78 = 4*_tmp34
-    _tmp78 += -_tmp73
-    del _tmp73
-    _Adj21_4 = -k1 - _tmp78
-    del _tmp78
-    _tmp79 = a*_DetInv_4
-    _tmp80 = _tmp79*(_Adj01_4 - _Adj00_4)
+    _s_4 = 4*_tmp1
+    _tmp58 = c1 + _s_4
+    _tmp59 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp58)))
+    _tmp59 += _tmp5
+    _DetInv_4 = 1/_tmp59
+    del _tmp59
+    _tmp60 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp60
+    del _tmp60
+    _Adj00_4 += k2
+    _tmp61 = c2*_s_4
+    _tmp61 += k2
+    _Adj01_4 = _tmp61
+    del _tmp61
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp58
+    del _s_4, _tmp58
+    _tmp62 = a*_DetInv_4
+    _tmp63 = _tmp62*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp81 = b*_DetInv_4
+    _tmp64 = b*_DetInv_4
     del _DetInv_4
-    _tmp82 = -_Adj00_4*_tmp81
+    _tmp65 = -_Adj00_4*_tmp64
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp82
-    _Y0_4_4 += _P1_3_4_4*_tmp80
-    _tmp83 = _tmp79*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp79
-    _tmp84 = (-_Adj20_4)*_tmp81
-    del _Adj20_4, _tmp81
-    _Y2_4_4 = _P0_2_4_4*_tmp84
+    _Y0_4_4 = _P0_2_4_4*_tmp65
+    _Y0_4_4 += _P1_3_4_4*_tmp63
+    _tmp66 = _tmp62*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp62
+    _tmp67 = -_Adj20_4*_tmp64
+    del _Adj20_4, _tmp64
+    _Y2_4_4 = _P0_2_4_4*_tmp67
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp83
+    _Y2_4_4 += _P1_3_4_4*_tmp66
     del _P1_3_4_4
-    _tmp85 = 2*_Y0_2_0
+    _tmp68 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp86 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp85
-    _P0_2_5_1 += _Y0_4_0*_tmp28
-    _P0_2_5_1 += _Y0_4_2*_tmp52
-    _P0_2_5_1 += _tmp37*_tmp62
-    _P0_2_5_1 += _tmp63*_tmp86
-    _P0_2_5_3 = _Y0_3_1*_tmp37
-    _P0_2_5_3 += _Y0_3_3*_tmp85
-    _P0_2_5_3 += _Y0_4_2*_tmp28
-    _P0_2_5_3 += _Y0_4_4*_tmp52
-    _tmp87 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp38
-    _P1_2_5_1 += _Y2_4_2*_tmp30
-    _P1_2_5_1 += _tmp64*_tmp66
-    _P1_2_5_1 += _tmp65*_tmp87
-    _P1_2_5_3 = _Y2_3_1*_tmp66
-    _P1_2_5_3 += _Y2_4_2*_tmp38
-    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _tmp69 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp68
+    _P0_2_5_1 += _Y0_4_0*_tmp18
+    _P0_2_5_1 += _Y0_4_2*_tmp39
+    _P0_2_5_1 += _tmp25*_tmp47
+    _P0_2_5_1 += _tmp48*_tmp69
+    _P0_2_5_3 = _Y0_3_1*_tmp25
+    _P0_2_5_3 += _Y0_3_3*_tmp68
+    _P0_2_5_3 += _Y0_4_2*_tmp18
+    _P0_2_5_3 += _Y0_4_4*_tmp39
+    _tmp70 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp26
+    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_1 += _tmp49*_tmp51
+    _P1_2_5_1 += _tmp50*_tmp70
+    _P1_2_5_3 = _Y2_3_1*_tmp51
+    _P1_2_5_3 += _Y2_4_2*_tmp26
+    _P1_2_5_3 += _Y2_4_4*_tmp20
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp64
-    _P1_3_5_1 += _P1_2_3_3*_tmp65
+    _P1_3_5_1 += _P1_2_2_2*_tmp49
+    _P1_3_5_1 += _P1_2_3_3*_tmp50
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp29
-    _P1_3_5_1 += _Y2_2_2*_tmp67
-    _P1_3_5_1 += _Y2_3_3*_tmp68
+    _P1_3_5_1 += _P1_2_4_2*_tmp19
+    _P1_3_5_1 += _Y2_2_2*_tmp52
+    _P1_3_5_1 += _Y2_3_3*_tmp53
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp29
-    _Y0_5_1 = _P0_2_5_1*_tmp42
-    _Y0_5_1 += _P1_3_5_1*_tmp40
-    _Y0_5_3 = _P0_2_5_3*_tmp51
-    _Y0_5_3 += _P1_3_5_3*_tmp49
-    _tmp88 = 2*_tmp63
-    del _tmp63
+    _P1_3_5_3 += _P1_2_4_4*_tmp19
+    _Y0_5_1 = _P0_2_5_1*_tmp30
+    _Y0_5_1 += _P1_3_5_1*_tmp28
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp36
+    _tmp71 = 2*_tmp48
+    del _tmp48
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp37
-    _P0_2_6_2 += _Y0_4_2*_tmp85
-    _P0_2_6_2 += _Y0_4_4*_tmp88
-    _P0_2_6_2 += _Y0_5_1*_tmp28
-    _P0_2_6_2 += _Y0_5_3*_tmp52
-    _P0_2_6_2 += _tmp62*_tmp86
+    _P0_2_6_2 += _Y0_4_0*_tmp25
+    _P0_2_6_2 += _Y0_4_2*_tmp68
+    _P0_2_6_2 += _Y0_4_4*_tmp71
+    _P0_2_6_2 += _Y0_5_1*_tmp18
+    _P0_2_6_2 += _Y0_5_3*_tmp39
+    _P0_2_6_2 += _tmp47*_tmp69
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp64
+    _P1_3_6_2 += _P1_2_3_3*_tmp49
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp65
+    _P1_3_6_2 += _P1_2_4_4*_tmp50
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp29
-    _P1_3_6_2 += _Y2_3_3*_tmp67
-    _P1_3_6_2 += _Y2_4_4*_tmp68
-    _Y0_6_2 = _P0_2_6_2*_tmp25
-    _Y0_6_2 += _P1_3_6_2*_tmp54
-    _Y1_6_2 = _P0_2_6_2*_tmp26
-    _Y1_6_2 += _P1_3_6_2*_tmp55
+    _P1_3_6_2 += _P1_2_5_3*_tmp19
+    _P1_3_6_2 += _Y2_3_3*_tmp52
+    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _Y0_6_2 = _P0_2_6_2*_tmp14
+    _Y0_6_2 += _P1_3_6_2*_tmp41
+    _Y1_6_2 = _P0_2_6_2*_tmp15
+    _Y1_6_2 += _P1_3_6_2*_tmp42
     _acc0 = _acc0 + _Y0_6_2
     _acc1 = _acc1 + _Y1_6_2
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 430
-    _P0_2_5_5 = _Y0_3_3*_tmp37
-    _P0_2_5_5 += _Y0_4_4*_tmp28
-    _P1_2_5_5 = _Y2_3_3*_tmp66
-    _P1_2_5_5 += _Y2_4_4*_tmp38
+    # order 8. Ops: 418
+    _P0_2_5_5 = _Y0_3_3*_tmp25
+    _P0_2_5_5 += _Y0_4_4*_tmp18
+    _P1_2_5_5 = _Y2_3_3*_tmp51
+    _P1_2_5_5 += _Y2_4_4*_tmp26
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P0_2_5_1*_tmp58
-    del _P0_2_5_1, _tmp58
-    _Y2_5_1 += _P1_3_5_1*_tmp57
-    del _P1_3_5_1, _tmp57
-    _Y2_5_3 = _P0_2_5_3*_tmp61
-    del _P0_2_5_3, _tmp61
-    _Y2_5_3 += _P1_3_5_3*_tmp60
-    del _P1_3_5_3, _tmp60
-    _tmp89 = 25*_tmp2
-    del _tmp2
-    _tmp90 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp89 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp91 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp90, 125*_tmp10 + _tmp91 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp14, _tmp90, _tmp91
-    _tmp92 = 5*_tmp15
-    del _tmp15
-    _tmp93 = k2 + _tmp92
-    del _tmp92
-    _Adj00_5 = -_tmp89 + _tmp93
-    _Adj01_5 = _tmp93
-    del _tmp93
-    _Adj20_5 = -_tmp89
-    _tmp94 = 5*_tmp34
-    del _tmp34
-    _tmp94 += -_tmp89
-    del _tmp89
-    _Adj21_5 = -k1 - _tmp94
-    del _tmp94
-    _tmp95 = a*_DetInv_5
-    _tmp96 = _tmp95*(_Adj01_5 - _Adj00_5)
+    _Y2_5_1 = _P0_2_5_1*_tmp44
+    del _P0_2_5_1, _tmp44
+    _Y2_5_1 += _P1_3_5_1*_tmp43
+    del _P1_3_5_1, _tmp43
+    _Y2_5_3 = _P0_2_5_3*_tmp46
+    del _P0_2_5_3, _tmp46
+    _Y2_5_3 += _P1_3_5_3*_tmp45
+    del _P1_3_5_3, _tmp45
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp72 = c1 + _s_5
+    _tmp73 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp72)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp73 += _tmp5
+    del _tmp5
+    _DetInv_5 = 1/_tmp73
+    del _tmp73
+    _tmp74 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp74
+    del _tmp74
+    _Adj00_5 += k2
+    _tmp75 = c2*_s_5
+    _tmp75 += k2
+    _Adj01_5 = _tmp75
+    del _tmp75
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp72
+    del _s_5, _tmp72
+    _tmp76 = a*_DetInv_5
+    _tmp77 = _tmp76*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _tmp97 = b*_DetInv_5
+    _tmp78 = b*_DetInv_5
     del _DetInv_5
-    _tmp98 = -_Adj00_5*_tmp97
+    _tmp79 = -_Adj00_5*_tmp78
     del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp98
-    del _tmp98
-    _Y0_5_5 += _P1_3_5_5*_tmp96
-    del _tmp96
-    _tmp99 = _tmp95*(-_Adj20_5 + _Adj21_5)
-    del _Adj21_5, _tmp95
-    _tmp100 = (-_Adj20_5)*_tmp97
-    del _Adj20_5, _tmp97
-    _Y2_5_5 = _P0_2_5_5*_tmp100
-    del _P0_2_5_5, _tmp100
-    _Y2_5_5 += _P1_3_5_5*_tmp99
-    del _P1_3_5_5, _tmp99
-    _tmp101 = np.conjugate(_Y0_5_1)
-    _tmp102 = np.conjugate(_Y0_4_2)
-    _tmp103 = 2*_Y0_3_1
-    _tmp104 = np.conjugate(_Y0_3_3)
+    _Y0_5_5 = _P0_2_5_5*_tmp79
+    del _tmp79
+    _Y0_5_5 += _P1_3_5_5*_tmp77
+    del _tmp77
+    _tmp80 = _tmp76*(_Adj21_5 - _Adj20_5)
+    del _Adj21_5, _tmp76
+    _tmp81 = -_Adj20_5*_tmp78
+    del _Adj20_5, _tmp78
+    _Y2_5_5 = _P0_2_5_5*_tmp81
+    del _P0_2_5_5, _tmp81
+    _Y2_5_5 += _P1_3_5_5*_tmp80
+    del _P1_3_5_5, _tmp80
+    _tmp82 = np.conjugate(_Y0_5_1)
+    _tmp83 = np.conjugate(_Y0_4_2)
+    _tmp84 = 2*_Y0_3_1
+    _tmp85 = np.conjugate(_Y0_3_3)
     del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp85
-    _P0_2_6_0 += _Y0_4_2*_tmp88
-    _P0_2_6_0 += _Y0_5_1*_tmp52
-    _P0_2_6_0 += _tmp101*_tmp28
-    _P0_2_6_0 += _tmp102*_tmp37
-    _P0_2_6_0 += _tmp103*_tmp62
-    _P0_2_6_0 += _tmp104*_tmp86
-    _P0_2_6_4 = _Y0_3_1*_tmp86
+    _P0_2_6_0 = _Y0_4_0*_tmp68
+    _P0_2_6_0 += _Y0_4_2*_tmp71
+    _P0_2_6_0 += _Y0_5_1*_tmp39
+    _P0_2_6_0 += _tmp18*_tmp82
+    _P0_2_6_0 += _tmp25*_tmp83
+    _P0_2_6_0 += _tmp47*_tmp84
+    _P0_2_6_0 += _tmp69*_tmp85
+    _P0_2_6_4 = _Y0_3_1*_tmp69
     del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp37
-    _P0_2_6_4 += _Y0_4_4*_tmp85
-    _P0_2_6_4 += _Y0_5_3*_tmp28
-    _P0_2_6_4 += _Y0_5_5*_tmp52
-    _tmp105 = np.conjugate(_Y2_5_1)
-    _tmp106 = np.conjugate(_Y2_4_2)
-    _tmp107 = 2*_Y2_3_1
-    _tmp108 = np.conjugate(_Y2_3_3)
-    _tmp109 = 2*_tmp65
-    _P1_2_6_0 = _Y2_4_2*_tmp109
-    _P1_2_6_0 += _Y2_5_1*_tmp30
-    _P1_2_6_0 += _tmp105*_tmp38
-    _P1_2_6_0 += _tmp106*_tmp66
-    _P1_2_6_0 += _tmp107*_tmp64
-    _P1_2_6_0 += _tmp108*_tmp87
+    _P0_2_6_4 += _Y0_4_2*_tmp25
+    _P0_2_6_4 += _Y0_4_4*_tmp68
+    _P0_2_6_4 += _Y0_5_3*_tmp18
+    _P0_2_6_4 += _Y0_5_5*_tmp39
+    _tmp86 = np.conjugate(_Y2_5_1)
+    _tmp87 = np.conjugate(_Y2_4_2)
+    _tmp88 = 2*_Y2_3_1
+    _tmp89 = np.conjugate(_Y2_3_3)
+    _tmp90 = 2*_tmp50
+    _P1_2_6_0 = _Y2_4_2*_tmp90
+    _P1_2_6_0 += _Y2_5_1*_tmp20
+    _P1_2_6_0 += _tmp26*_tmp86
+    _P1_2_6_0 += _tmp49*_tmp88
+    _P1_2_6_0 += _tmp51*_tmp87
+    _P1_2_6_0 += _tmp70*_tmp89
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp66
-    _P1_2_6_2 += _Y2_4_4*_tmp109
-    _P1_2_6_2 += _Y2_5_1*_tmp38
-    _P1_2_6_2 += _Y2_5_3*_tmp30
-    _P1_2_6_2 += _tmp64*_tmp87
-    _P1_2_6_4 = _Y2_3_1*_tmp87
-    _P1_2_6_4 += _Y2_4_2*_tmp66
-    _P1_2_6_4 += _Y2_5_3*_tmp38
-    _P1_2_6_4 += _Y2_5_5*_tmp30
-    _tmp110 = np.conjugate(_P1_2_5_1)
-    _tmp111 = np.conjugate(_P1_2_4_2)
-    _tmp112 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp51
+    _P1_2_6_2 += _Y2_4_4*_tmp90
+    _P1_2_6_2 += _Y2_5_1*_tmp26
+    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_2 += _tmp49*_tmp70
+    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_4 += _Y2_4_2*_tmp51
+    _P1_2_6_4 += _Y2_5_3*_tmp26
+    _P1_2_6_4 += _Y2_5_5*_tmp20
+    _tmp91 = np.conjugate(_P1_2_5_1)
+    _tmp92 = np.conjugate(_P1_2_4_2)
+    _tmp93 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp106
-    _P1_3_6_0 += _P1_2_3_1*_tmp64
-    _P1_3_6_0 += _P1_2_3_3*_tmp108
-    _P1_3_6_0 += _P1_2_4_2*_tmp65
-    _P1_3_6_0 += _P1_2_5_1*_tmp29
-    _P1_3_6_0 += _Y2_1_1*_tmp110
-    _P1_3_6_0 += _Y2_2_2*_tmp111
-    _P1_3_6_0 += _Y2_3_1*_tmp67
-    _P1_3_6_0 += _Y2_3_3*_tmp112
-    _P1_3_6_0 += _Y2_4_2*_tmp68
+    _P1_3_6_0 += _P1_2_2_2*_tmp87
+    _P1_3_6_0 += _P1_2_3_1*_tmp49
+    _P1_3_6_0 += _P1_2_3_3*_tmp89
+    _P1_3_6_0 += _P1_2_4_2*_tmp50
+    _P1_3_6_0 += _P1_2_5_1*_tmp19
+    _P1_3_6_0 += _Y2_1_1*_tmp91
+    _P1_3_6_0 += _Y2_2_2*_tmp92
+    _P1_3_6_0 += _Y2_3_1*_tmp52
+    _P1_3_6_0 += _Y2_3_3*_tmp93
+    _P1_3_6_0 += _Y2_4_2*_tmp53
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp29
-    _tmp113 = _tmp31*_P0_2_6_0
-    del _P0_2_6_0, _tmp31
-    _Y0_6_0 = _tmp113
-    del _tmp113
-    _Y2_6_0 = _tmp71*_P1_3_6_0
-    del _P1_3_6_0, _tmp71
-    _Y2_6_2 = _P0_2_6_2*_tmp36
-    del _P0_2_6_2, _tmp36
-    _Y2_6_2 += _P1_3_6_2*_tmp72
-    del _P1_3_6_2, _tmp72
-    _Y0_6_4 = _P0_2_6_4*_tmp82
-    del _tmp82
-    _Y0_6_4 += _P1_3_6_4*_tmp80
-    del _tmp80
-    _Y2_6_4 = _P0_2_6_4*_tmp84
-    del _P0_2_6_4, _tmp84
-    _Y2_6_4 += _P1_3_6_4*_tmp83
-    del _P1_3_6_4, _tmp83
-    _tmp114 = 2*_tmp62
-    del _tmp62
-    _tmp115 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp103
-    _P0_2_7_1 += _Y0_4_2*_tmp114
-    _P0_2_7_1 += _Y0_5_1*_tmp85
-    _P0_2_7_1 += _Y0_5_3*_tmp88
-    _P0_2_7_1 += _Y0_6_0*_tmp28
-    _P0_2_7_1 += _Y0_6_2*_tmp52
-    _P0_2_7_1 += _tmp101*_tmp37
-    _P0_2_7_1 += _tmp102*_tmp86
-    _P0_2_7_1 += _tmp104*_tmp115
-    _P0_2_7_3 = _Y0_4_0*_tmp86
-    _P0_2_7_3 += _Y0_4_2*_tmp103
-    _P0_2_7_3 += _Y0_4_4*_tmp114
+    _P1_3_6_4 += _P1_2_5_5*_tmp19
+    _tmp94 = _tmp21*_P0_2_6_0
+    del _P0_2_6_0, _tmp21
+    _Y0_6_0 = _tmp94
+    del _tmp94
+    _Y2_6_0 = _tmp56*_P1_3_6_0
+    del _P1_3_6_0, _tmp56
+    _Y2_6_2 = _P0_2_6_2*_tmp24
+    del _P0_2_6_2, _tmp24
+    _Y2_6_2 += _P1_3_6_2*_tmp57
+    del _P1_3_6_2, _tmp57
+    _Y0_6_4 = _P0_2_6_4*_tmp65
+    del _tmp65
+    _Y0_6_4 += _P1_3_6_4*_tmp63
+    del _tmp63
+    _Y2_6_4 = _P0_2_6_4*_tmp67
+    del _P0_2_6_4, _tmp67
+    _Y2_6_4 += _P1_3_6_4*_tmp66
+    del _P1_3_6_4, _tmp66
+    _tmp95 = 2*_tmp47
+    del _tmp47
+    _tmp96 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp84
+    _P0_2_7_1 += _Y0_4_2*_tmp95
+    _P0_2_7_1 += _Y0_5_1*_tmp68
+    _P0_2_7_1 += _Y0_5_3*_tmp71
+    _P0_2_7_1 += _Y0_6_0*_tmp18
+    _P0_2_7_1 += _Y0_6_2*_tmp39
+    _P0_2_7_1 += _tmp25*_tmp82
+    _P0_2_7_1 += _tmp69*_tmp83
+    _P0_2_7_1 += _tmp85*_tmp96
+    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_3 += _Y0_4_2*_tmp84
+    _P0_2_7_3 += _Y0_4_4*_tmp95
     del _Y0_4_4
-    _P0_2_7_3 += _Y0_5_1*_tmp37
-    _P0_2_7_3 += _Y0_5_3*_tmp85
-    _P0_2_7_3 += _Y0_5_5*_tmp88
-    _P0_2_7_3 += _Y0_6_2*_tmp28
-    _P0_2_7_3 += _Y0_6_4*_tmp52
-    _tmp116 = 2*_tmp64
-    _tmp117 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp107
-    _P1_2_7_1 += _Y2_4_2*_tmp116
-    _P1_2_7_1 += _Y2_5_3*_tmp109
-    _P1_2_7_1 += _Y2_6_0*_tmp38
-    _P1_2_7_1 += _Y2_6_2*_tmp30
-    _P1_2_7_1 += _tmp105*_tmp66
-    _P1_2_7_1 += _tmp106*_tmp87
-    _P1_2_7_1 += _tmp108*_tmp117
-    del _tmp117
-    _P1_2_7_3 = _Y2_4_0*_tmp87
-    del _tmp87
-    _P1_2_7_3 += _Y2_4_2*_tmp107
-    del _tmp107
-    _P1_2_7_3 += _Y2_4_4*_tmp116
-    del _tmp116
-    _P1_2_7_3 += _Y2_5_1*_tmp66
-    del _tmp66
-    _P1_2_7_3 += _Y2_5_5*_tmp109
-    del _tmp109
-    _P1_2_7_3 += _Y2_6_2*_tmp38
-    del _tmp38
-    _P1_2_7_3 += _Y2_6_4*_tmp30
-    del _tmp30
+    _P0_2_7_3 += _Y0_5_1*_tmp25
+    _P0_2_7_3 += _Y0_5_3*_tmp68
+    _P0_2_7_3 += _Y0_5_5*_tmp71
+    _P0_2_7_3 += _Y0_6_2*_tmp18
+    _P0_2_7_3 += _Y0_6_4*_tmp39
+    _tmp97 = 2*_tmp49
+    _tmp98 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp88
+    _P1_2_7_1 += _Y2_4_2*_tmp97
+    _P1_2_7_1 += _Y2_5_3*_tmp90
+    _P1_2_7_1 += _Y2_6_0*_tmp26
+    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_1 += _tmp51*_tmp86
+    _P1_2_7_1 += _tmp70*_tmp87
+    _P1_2_7_1 += _tmp89*_tmp98
+    del _tmp98
+    _P1_2_7_3 = _Y2_4_0*_tmp70
+    del _tmp70
+    _P1_2_7_3 += _Y2_4_2*_tmp88
+    del _tmp88
+    _P1_2_7_3 += _Y2_4_4*_tmp97
+    del _tmp97
+    _P1_2_7_3 += _Y2_5_1*_tmp51
+    del _tmp51
+    _P1_2_7_3 += _Y2_5_5*_tmp90
+    del _tmp90
+    _P1_2_7_3 += _Y2_6_2*_tmp26
+    del _tmp26
+    _P1_2_7_3 += _Y2_6_4*_tmp20
+    del _tmp20
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp105
+    _P1_3_7_1 += _P1_2_2_2*_tmp86
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp106
+    _P1_3_7_1 += _P1_2_3_3*_tmp87
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp64
-    _P1_3_7_1 += _P1_2_4_4*_tmp108
-    _P1_3_7_1 += _P1_2_5_3*_tmp65
+    _P1_3_7_1 += _P1_2_4_2*_tmp49
+    _P1_3_7_1 += _P1_2_4_4*_tmp89
+    _P1_3_7_1 += _P1_2_5_3*_tmp50
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp29
-    _P1_3_7_1 += _Y2_2_2*_tmp110
-    _P1_3_7_1 += _Y2_3_3*_tmp111
-    _P1_3_7_1 += _Y2_4_2*_tmp67
-    _P1_3_7_1 += _Y2_4_4*_tmp112
-    _P1_3_7_1 += _Y2_5_3*_tmp68
+    _P1_3_7_1 += _P1_2_6_2*_tmp19
+    _P1_3_7_1 += _Y2_2_2*_tmp91
+    _P1_3_7_1 += _Y2_3_3*_tmp92
+    _P1_3_7_1 += _Y2_4_2*_tmp52
+    _P1_3_7_1 += _Y2_4_4*_tmp93
+    _P1_3_7_1 += _Y2_5_3*_tmp53
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp64
+    _P1_3_7_3 += _P1_2_4_4*_tmp49
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp65
+    _P1_3_7_3 += _P1_2_5_5*_tmp50
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp29
-    _P1_3_7_3 += _Y2_4_4*_tmp67
-    _P1_3_7_3 += _Y2_5_5*_tmp68
-    _Y0_7_1 = _P0_2_7_1*_tmp42
-    del _P0_2_7_1, _tmp42
-    _Y0_7_1 += _P1_3_7_1*_tmp40
-    del _P1_3_7_1, _tmp40
-    _Y0_7_3 = _P0_2_7_3*_tmp51
-    del _P0_2_7_3, _tmp51
-    _Y0_7_3 += _P1_3_7_3*_tmp49
-    del _P1_3_7_3, _tmp49
-    _tmp118 = 2*_Y0_4_2
-    _tmp119 = 2*_tmp104
-    del _tmp104
-    _P0_2_8_2 = _Y0_4_0*_tmp118
-    del _Y0_4_0, _tmp118
-    _P0_2_8_2 += _Y0_5_1*_tmp103
-    del _Y0_5_1, _tmp103
-    _P0_2_8_2 += _Y0_5_3*_tmp114
-    del _Y0_5_3, _tmp114
-    _P0_2_8_2 += _Y0_5_5*_tmp119
-    del _Y0_5_5, _tmp119
-    _P0_2_8_2 += _Y0_6_0*_tmp37
-    del _Y0_6_0, _tmp37
-    _P0_2_8_2 += _Y0_6_2*_tmp85
+    _P1_3_7_3 += _P1_2_6_4*_tmp19
+    _P1_3_7_3 += _Y2_4_4*_tmp52
+    _P1_3_7_3 += _Y2_5_5*_tmp53
+    _Y0_7_1 = _P0_2_7_1*_tmp30
+    del _P0_2_7_1, _tmp30
+    _Y0_7_1 += _P1_3_7_1*_tmp28
+    del _P1_3_7_1, _tmp28
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    del _P0_2_7_3, _tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp36
+    del _P1_3_7_3, _tmp36
+    _tmp99 = 2*_Y0_4_2
+    _tmp100 = 2*_tmp85
     del _tmp85
-    _P0_2_8_2 += _Y0_6_4*_tmp88
-    del _Y0_6_4, _tmp88
-    _P0_2_8_2 += _Y0_7_1*_tmp28
-    del _Y0_7_1, _tmp28
-    _P0_2_8_2 += _Y0_7_3*_tmp52
-    del _Y0_7_3, _tmp52
-    _P0_2_8_2 += _tmp101*_tmp86
-    del _tmp101, _tmp86
-    _P0_2_8_2 += _tmp102*_tmp115
-    del _tmp102, _tmp115
+    _P0_2_8_2 = _Y0_4_0*_tmp99
+    del _Y0_4_0, _tmp99
+    _P0_2_8_2 += _Y0_5_1*_tmp84
+    del _Y0_5_1, _tmp84
+    _P0_2_8_2 += _Y0_5_3*_tmp95
+    del _Y0_5_3, _tmp95
+    _P0_2_8_2 += _Y0_5_5*_tmp100
+    del _Y0_5_5, _tmp100
+    _P0_2_8_2 += _Y0_6_0*_tmp25
+    del _Y0_6_0, _tmp25
+    _P0_2_8_2 += _Y0_6_2*_tmp68
+    del _tmp68
+    _P0_2_8_2 += _Y0_6_4*_tmp71
+    del _Y0_6_4, _tmp71
+    _P0_2_8_2 += _Y0_7_1*_tmp18
+    del _Y0_7_1, _tmp18
+    _P0_2_8_2 += _Y0_7_3*_tmp39
+    del _Y0_7_3, _tmp39
+    _P0_2_8_2 += _tmp69*_tmp82
+    del _tmp69, _tmp82
+    _P0_2_8_2 += _tmp83*_tmp96
+    del _tmp83, _tmp96
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp105
-    del _P1_2_3_3, _tmp105
+    _P1_3_8_2 += _P1_2_3_3*_tmp86
+    del _P1_2_3_3, _tmp86
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp106
-    del _P1_2_4_4, _tmp106
+    _P1_3_8_2 += _P1_2_4_4*_tmp87
+    del _P1_2_4_4, _tmp87
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp64
-    del _P1_2_5_3, _tmp64
-    _P1_3_8_2 += _P1_2_5_5*_tmp108
-    del _P1_2_5_5, _tmp108
+    _P1_3_8_2 += _P1_2_5_3*_tmp49
+    del _P1_2_5_3, _tmp49
+    _P1_3_8_2 += _P1_2_5_5*_tmp89
+    del _P1_2_5_5, _tmp89
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp65
-    del _P1_2_6_4, _tmp65
+    _P1_3_8_2 += _P1_2_6_4*_tmp50
+    del _P1_2_6_4, _tmp50
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp29
-    del _P1_2_7_3, _tmp29
-    _P1_3_8_2 += _Y2_3_3*_tmp110
-    del _Y2_3_3, _tmp110
-    _P1_3_8_2 += _Y2_4_4*_tmp111
-    del _Y2_4_4, _tmp111
-    _P1_3_8_2 += _Y2_5_3*_tmp67
-    del _Y2_5_3, _tmp67
-    _P1_3_8_2 += _Y2_5_5*_tmp112
-    del _Y2_5_5, _tmp112
-    _P1_3_8_2 += _Y2_6_4*_tmp68
-    del _Y2_6_4, _tmp68
-    _Y0_8_2 = _P0_2_8_2*_tmp25
-    del _tmp25
-    _Y0_8_2 += _P1_3_8_2*_tmp54
-    del _tmp54
-    _Y1_8_2 = _P0_2_8_2*_tmp26
-    del _P0_2_8_2, _tmp26
-    _Y1_8_2 += _P1_3_8_2*_tmp55
-    del _P1_3_8_2, _tmp55
+    _P1_3_8_2 += _P1_2_7_3*_tmp19
+    del _P1_2_7_3, _tmp19
+    _P1_3_8_2 += _Y2_3_3*_tmp91
+    del _Y2_3_3, _tmp91
+    _P1_3_8_2 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_8_2 += _Y2_5_3*_tmp52
+    del _Y2_5_3, _tmp52
+    _P1_3_8_2 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_8_2 += _Y2_6_4*_tmp53
+    del _Y2_6_4, _tmp53
+    _Y0_8_2 = _P0_2_8_2*_tmp14
+    del _tmp14
+    _Y0_8_2 += _P1_3_8_2*_tmp41
+    del _tmp41
+    _Y1_8_2 = _P0_2_8_2*_tmp15
+    del _P0_2_8_2, _tmp15
+    _Y1_8_2 += _P1_3_8_2*_tmp42
+    del _P1_3_8_2, _tmp42
     _acc0 = _acc0 + _Y0_8_2
     _acc1 = _acc1 + _Y1_8_2
     return [_acc0, _acc1]
@@ -3798,604 +3746,594 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 106
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 78
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
+    _Adj00_1 += k2
+    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp8
     _P0_2_2_2 = _Y0_1_1**2
-    _tmp19 = 4*_tmp2
-    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
-    _tmp21 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
-    del _tmp20, _tmp21
-    _tmp22 = 2*_tmp15
-    _tmp23 = k2 + _tmp22
-    _Adj00_2 = -_tmp19 + _tmp23
-    _Adj10_2 = _tmp23
-    _tmp24 = b*_DetInv_2
-    _tmp25 = -_Adj00_2*_tmp24
-    _Y0_2_2 = _P0_2_2_2*_tmp25
-    _tmp26 = -_Adj10_2*_tmp24
-    _Y1_2_2 = _P0_2_2_2*_tmp26
+    _s_2 = 2*_tmp1
+    _tmp9 = c1 + _s_2
+    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
+    _tmp10 += _tmp5
+    _DetInv_2 = 1/_tmp10
+    del _tmp10
+    _tmp11 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp11
+    _Adj00_2 += k2
+    _tmp12 = c2*_s_2
+    _tmp12 += k2
+    _Adj10_2 = _tmp12
+    _tmp13 = b*_DetInv_2
+    _tmp14 = -_Adj00_2*_tmp13
+    _Y0_2_2 = _P0_2_2_2*_tmp14
+    _tmp15 = -_Adj10_2*_tmp13
+    _Y1_2_2 = _P0_2_2_2*_tmp15
     _c[0 * order + 1] = _Y0_2_2
     _c[1 * order + 1] = _Y1_2_2
     if order < 4:
         return _c
-    # order 4. Ops: 160
+    # order 4. Ops: 149
+    _tmp16 = c2*_s_1
+    _tmp16 += k2
     _Adj01_1 = _tmp16
     del _tmp16
-    _Adj20_1 = -_tmp2
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
-    _tmp27 = np.conjugate(_Y0_1_1)
-    _tmp28 = 2*_Y0_1_1
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp8
+    del _tmp8
+    _tmp17 = np.conjugate(_Y0_1_1)
+    _tmp18 = 2*_Y0_1_1
     del _Y0_1_1
-    _P0_2_2_0 = _tmp27*_tmp28
-    _tmp29 = np.conjugate(_Y2_1_1)
-    _tmp30 = 2*_tmp29
-    _P1_2_2_0 = _Y2_1_1*_tmp30
+    _P0_2_2_0 = _tmp17*_tmp18
+    _tmp19 = np.conjugate(_Y2_1_1)
+    _tmp20 = 2*_tmp19
+    _P1_2_2_0 = _Y2_1_1*_tmp20
     _P1_2_2_2 = _Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp31 = -_DetInv_0*b*k2
-    _tmp32 = _tmp31*_P0_2_2_0
+    _tmp21 = -_DetInv_0*b*k2
+    _tmp22 = _tmp21*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp32
-    del _tmp32
-    _Adj01_2 = _tmp23
+    _Y0_2_0 = _tmp22
+    del _tmp22
+    _Adj01_2 = _tmp12
+    del _tmp12
+    _tmp23 = k1 + k2
+    _Adj11_2 = _s_2*(c1 + _tmp11)
+    del _tmp11
+    _Adj11_2 += _tmp23
     del _tmp23
-    _tmp33 = k1 + k2
-    _tmp34 = _tmp13*1.0j
+    _Adj20_2 = _s_2**2
+    _tmp24 = -_Adj20_2*_tmp13
     del _tmp13
-    _tmp35 = 2*_tmp34
-    _tmp35 += -_tmp19
-    _Adj11_2 = _tmp33 + _tmp22 + _tmp35
-    del _tmp22, _tmp33
-    _Adj20_2 = -_tmp19
-    del _tmp19
-    _tmp36 = (-_Adj20_2)*_tmp24
-    del _tmp24
-    _Y2_2_2 = _P0_2_2_2*_tmp36
+    _Y2_2_2 = _P0_2_2_2*_tmp24
     del _P0_2_2_2
-    _tmp37 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp28
-    _P0_2_3_1 += _tmp27*_tmp37
-    _P0_2_3_3 = _Y0_2_2*_tmp28
-    _P1_2_3_1 = _Y2_2_2*_tmp30
-    _tmp38 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp38
+    _tmp25 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp18
+    _P0_2_3_1 += _tmp17*_tmp25
+    _P0_2_3_3 = _Y0_2_2*_tmp18
+    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _tmp26 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp26
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp29
+    _P1_3_3_1 += _P1_2_2_2*_tmp19
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp39 = a*_DetInv_1
-    _tmp40 = _tmp39*(_Adj01_1 - _Adj00_1)
+    _tmp27 = a*_DetInv_1
+    _tmp28 = _tmp27*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _tmp41 = b*_DetInv_1
+    _tmp29 = b*_DetInv_1
     del _DetInv_1
-    _tmp42 = -_Adj00_1*_tmp41
+    _tmp30 = -_Adj00_1*_tmp29
     del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp42
-    _Y0_3_1 += _P1_3_3_1*_tmp40
-    _tmp43 = 9*_tmp2
-    _tmp44 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp43*_tmp6 - 81*_tmp8
-    _tmp45 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp44, 27*_tmp10 + _tmp45 - 3*_tmp1 - 3*_tmp14)
-    del _tmp44, _tmp45
-    _tmp46 = 3*_tmp15
-    _tmp47 = k2 + _tmp46
-    del _tmp46
-    _Adj00_3 = -_tmp43 + _tmp47
-    _Adj01_3 = _tmp47
-    del _tmp47
-    _tmp48 = a*_DetInv_3
-    _tmp49 = _tmp48*(_Adj01_3 - _Adj00_3)
+    _Y0_3_1 = _P0_2_3_1*_tmp30
+    _Y0_3_1 += _P1_3_3_1*_tmp28
+    _s_3 = 3*_tmp1
+    _tmp31 = c1 + _s_3
+    _tmp32 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp31)))
+    _tmp32 += _tmp5
+    _DetInv_3 = 1/_tmp32
+    del _tmp32
+    _tmp33 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp33
+    del _tmp33
+    _Adj00_3 += k2
+    _tmp34 = c2*_s_3
+    _tmp34 += k2
+    _Adj01_3 = _tmp34
+    del _tmp34
+    _tmp35 = a*_DetInv_3
+    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp50 = b*_DetInv_3
+    _tmp37 = b*_DetInv_3
     del _DetInv_3
-    _tmp51 = -_Adj00_3*_tmp50
+    _tmp38 = -_Adj00_3*_tmp37
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp51
-    _Y0_3_3 += _P1_3_3_3*_tmp49
-    _tmp52 = 2*_tmp27
-    del _tmp27
-    _P0_2_4_2 = _Y0_2_0*_tmp37
-    _P0_2_4_2 += _Y0_3_1*_tmp28
-    _P0_2_4_2 += _Y0_3_3*_tmp52
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp36
+    _tmp39 = 2*_tmp17
+    del _tmp17
+    _P0_2_4_2 = _Y0_2_0*_tmp25
+    _P0_2_4_2 += _Y0_3_1*_tmp18
+    _P0_2_4_2 += _Y0_3_3*_tmp39
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp29
-    _tmp53 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp19
+    _tmp40 = a*_DetInv_2
     del _DetInv_2
-    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
+    _tmp41 = _tmp40*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp25
-    _Y0_4_2 += _P1_3_4_2*_tmp54
-    _tmp55 = _tmp53*(_Adj11_2 - _Adj10_2)
+    _Y0_4_2 = _P0_2_4_2*_tmp14
+    _Y0_4_2 += _P1_3_4_2*_tmp41
+    _tmp42 = _tmp40*(_Adj11_2 - _Adj10_2)
     del _Adj10_2, _Adj11_2
-    _Y1_4_2 = _P0_2_4_2*_tmp26
-    _Y1_4_2 += _P1_3_4_2*_tmp55
+    _Y1_4_2 = _P0_2_4_2*_tmp15
+    _Y1_4_2 += _P1_3_4_2*_tmp42
     _c[0 * order + 3] = _Y0_4_2
     _c[1 * order + 3] = _Y1_4_2
     if order < 6:
         return _c
-    # order 6. Ops: 286
-    _tmp56 = k1 + _tmp34
-    _Adj21_1 = _tmp2 - _tmp56
-    del _tmp56
-    _Adj21_2 = -k1 - _tmp35
-    del _tmp35
-    _tmp57 = _tmp39*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp39
-    _tmp58 = (-_Adj20_1)*_tmp41
-    del _Adj20_1, _tmp41
-    _Y2_3_1 = _P0_2_3_1*_tmp58
+    # order 6. Ops: 272
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _Adj21_2 = -k1 - _s_2*_tmp9
+    del _s_2, _tmp9
+    _tmp43 = _tmp27*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp27
+    _tmp44 = -_Adj20_1*_tmp29
+    del _Adj20_1, _tmp29
+    _Y2_3_1 = _P0_2_3_1*_tmp44
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp57
+    _Y2_3_1 += _P1_3_3_1*_tmp43
     del _P1_3_3_1
-    _Adj20_3 = -_tmp43
-    _tmp59 = 3*_tmp34
-    _tmp59 += -_tmp43
-    del _tmp43
-    _Adj21_3 = -k1 - _tmp59
-    del _tmp59
-    _tmp60 = _tmp48*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp48
-    _tmp61 = (-_Adj20_3)*_tmp50
-    del _Adj20_3, _tmp50
-    _Y2_3_3 = _P0_2_3_3*_tmp61
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp31
+    del _s_3, _tmp31
+    _tmp45 = _tmp35*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp35
+    _tmp46 = -_Adj20_3*_tmp37
+    del _Adj20_3, _tmp37
+    _Y2_3_3 = _P0_2_3_3*_tmp46
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp60
+    _Y2_3_3 += _P1_3_3_3*_tmp45
     del _P1_3_3_3
-    _tmp62 = np.conjugate(_Y0_3_1)
-    _tmp63 = np.conjugate(_Y0_2_2)
+    _tmp47 = np.conjugate(_Y0_3_1)
+    _tmp48 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp52
-    _P0_2_4_0 += _tmp28*_tmp62
-    _P0_2_4_0 += _tmp37*_tmp63
+    _P0_2_4_0 += _Y0_3_1*_tmp39
+    _P0_2_4_0 += _tmp18*_tmp47
+    _P0_2_4_0 += _tmp25*_tmp48
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp28
-    _tmp64 = np.conjugate(_Y2_3_1)
-    _tmp65 = np.conjugate(_Y2_2_2)
-    _tmp66 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp30
-    _P1_2_4_0 += _tmp38*_tmp64
-    _P1_2_4_0 += _tmp65*_tmp66
-    _P1_2_4_2 = _Y2_3_1*_tmp38
-    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P0_2_4_4 += _Y0_3_3*_tmp18
+    _tmp49 = np.conjugate(_Y2_3_1)
+    _tmp50 = np.conjugate(_Y2_2_2)
+    _tmp51 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp20
+    _P1_2_4_0 += _tmp26*_tmp49
+    _P1_2_4_0 += _tmp50*_tmp51
+    _P1_2_4_2 = _Y2_3_1*_tmp26
+    _P1_2_4_2 += _Y2_3_3*_tmp20
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp38
-    _tmp67 = np.conjugate(_P1_2_3_1)
-    _tmp68 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp65
-    _P1_3_4_0 += _P1_2_3_1*_tmp29
-    _P1_3_4_0 += _Y2_1_1*_tmp67
-    _P1_3_4_0 += _Y2_2_2*_tmp68
+    _P1_2_4_4 += _Y2_3_3*_tmp26
+    _tmp52 = np.conjugate(_P1_2_3_1)
+    _tmp53 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp50
+    _P1_3_4_0 += _P1_2_3_1*_tmp19
+    _P1_3_4_0 += _Y2_1_1*_tmp52
+    _P1_3_4_0 += _Y2_2_2*_tmp53
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp69 = _tmp31*_P0_2_4_0
+    _tmp54 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp69
-    del _tmp69
-    _tmp70 = _DetInv_0*a
+    _Y0_4_0 = _tmp54
+    del _tmp54
+    _tmp55 = _DetInv_0*a
     del _DetInv_0
-    _tmp71 = -_tmp70*k1
-    del _tmp70
-    _Y2_4_0 = _tmp71*_P1_3_4_0
+    _tmp56 = -_tmp55*k1
+    del _tmp55
+    _Y2_4_0 = _tmp56*_P1_3_4_0
     del _P1_3_4_0
-    _tmp72 = _tmp53*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp53
-    _Y2_4_2 = _P0_2_4_2*_tmp36
+    _tmp57 = _tmp40*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp40
+    _Y2_4_2 = _P0_2_4_2*_tmp24
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp72
+    _Y2_4_2 += _P1_3_4_2*_tmp57
     del _P1_3_4_2
-    _tmp73 = 16*_tmp2
-    _tmp74 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp73 - 256*_tmp8
-    _tmp75 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp74, 64*_tmp10 + _tmp75 - 4*_tmp1 - 4*_tmp14)
-    del _tmp74, _tmp75
-    _tmp76 = 4*_tmp15
-    _tmp77 = k2 + _tmp76
-    del _tmp76
-    _Adj00_4 = -_tmp73 + _tmp77
-    _Adj01_4 = _tmp77
-    del _tmp77
-    _Adj20_4 = -_tmp73
-    _tmp78 = 4*_tmp34
-    _tmp78 += -_tmp73
-    del _tmp73
-    _Adj21_4 = -k1 - _tmp78
-    del _tmp78
-    _tmp79 = a*_DetInv_4
-    _tmp80 = _tmp79*(_Adj01_4 - _Adj00_4)
+    _s_4 = 4*_tmp1
+    _tmp58 = c1 + _s_4
+    _tmp59 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp58)))
+    _tmp59 += _tmp5
+    _DetInv_4 = 1/_tmp59
+    del _tmp59
+    _tmp60 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp60
+    del _tmp60
+    _Adj00_4 += k2
+    _tmp61 = c2*_s_4
+    _tmp61 += k2
+    _Adj01_4 = _tmp61
+    del _tmp61
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp58
+    del _s_4, _tmp58
+    _tmp62 = a*_DetInv_4
+    _tmp63 = _tmp62*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp81 = b*_DetInv_4
+    _tmp64 = b*_DetInv_4
     del _DetInv_4
-    _tmp82 = -_Adj00_4*_tmp81
+    _tmp65 = -_Adj00_4*_tmp64
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp82
-    _Y0_4_4 += _P1_3_4_4*_tmp80
-    _tmp83 = _tmp79*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp79
-    _tmp84 = (-_Adj20_4)*_tmp81
-    del _Adj20_4, _tmp81
-    _Y2_4_4 = _P0_2_4_4*_tmp84
+    _Y0_4_4 = _P0_2_4_4*_tmp65
+    _Y0_4_4 += _P1_3_4_4*_tmp63
+    _tmp66 = _tmp62*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp62
+    _tmp67 = -_Adj20_4*_tmp64
+    del _Adj20_4, _tmp64
+    _Y2_4_4 = _P0_2_4_4*_tmp67
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp83
+    _Y2_4_4 += _P1_3_4_4*_tmp66
     del _P1_3_4_4
-    _tmp85 = 2*_Y0_2_0
+    _tmp68 = 2*_Y0_2_0
     del _Y0_2_0
-    _tmp86 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp85
-    _P0_2_5_1 += _Y0_4_0*_tmp28
-    _P0_2_5_1 += _Y0_4_2*_tmp52
-    _P0_2_5_1 += _tmp37*_tmp62
-    _P0_2_5_1 += _tmp63*_tmp86
-    _P0_2_5_3 = _Y0_3_1*_tmp37
-    _P0_2_5_3 += _Y0_3_3*_tmp85
-    _P0_2_5_3 += _Y0_4_2*_tmp28
-    _P0_2_5_3 += _Y0_4_4*_tmp52
-    _tmp87 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp38
-    _P1_2_5_1 += _Y2_4_2*_tmp30
-    _P1_2_5_1 += _tmp64*_tmp66
-    _P1_2_5_1 += _tmp65*_tmp87
-    _P1_2_5_3 = _Y2_3_1*_tmp66
-    _P1_2_5_3 += _Y2_4_2*_tmp38
-    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _tmp69 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp68
+    _P0_2_5_1 += _Y0_4_0*_tmp18
+    _P0_2_5_1 += _Y0_4_2*_tmp39
+    _P0_2_5_1 += _tmp25*_tmp47
+    _P0_2_5_1 += _tmp48*_tmp69
+    _P0_2_5_3 = _Y0_3_1*_tmp25
+    _P0_2_5_3 += _Y0_3_3*_tmp68
+    _P0_2_5_3 += _Y0_4_2*_tmp18
+    _P0_2_5_3 += _Y0_4_4*_tmp39
+    _tmp70 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp26
+    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_1 += _tmp49*_tmp51
+    _P1_2_5_1 += _tmp50*_tmp70
+    _P1_2_5_3 = _Y2_3_1*_tmp51
+    _P1_2_5_3 += _Y2_4_2*_tmp26
+    _P1_2_5_3 += _Y2_4_4*_tmp20
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp64
-    _P1_3_5_1 += _P1_2_3_3*_tmp65
+    _P1_3_5_1 += _P1_2_2_2*_tmp49
+    _P1_3_5_1 += _P1_2_3_3*_tmp50
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp29
-    _P1_3_5_1 += _Y2_2_2*_tmp67
-    _P1_3_5_1 += _Y2_3_3*_tmp68
+    _P1_3_5_1 += _P1_2_4_2*_tmp19
+    _P1_3_5_1 += _Y2_2_2*_tmp52
+    _P1_3_5_1 += _Y2_3_3*_tmp53
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp29
-    _Y0_5_1 = _P0_2_5_1*_tmp42
-    _Y0_5_1 += _P1_3_5_1*_tmp40
-    _Y0_5_3 = _P0_2_5_3*_tmp51
-    _Y0_5_3 += _P1_3_5_3*_tmp49
-    _tmp88 = 2*_tmp63
-    del _tmp63
+    _P1_3_5_3 += _P1_2_4_4*_tmp19
+    _Y0_5_1 = _P0_2_5_1*_tmp30
+    _Y0_5_1 += _P1_3_5_1*_tmp28
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp36
+    _tmp71 = 2*_tmp48
+    del _tmp48
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp37
-    _P0_2_6_2 += _Y0_4_2*_tmp85
-    _P0_2_6_2 += _Y0_4_4*_tmp88
-    _P0_2_6_2 += _Y0_5_1*_tmp28
-    _P0_2_6_2 += _Y0_5_3*_tmp52
-    _P0_2_6_2 += _tmp62*_tmp86
+    _P0_2_6_2 += _Y0_4_0*_tmp25
+    _P0_2_6_2 += _Y0_4_2*_tmp68
+    _P0_2_6_2 += _Y0_4_4*_tmp71
+    _P0_2_6_2 += _Y0_5_1*_tmp18
+    _P0_2_6_2 += _Y0_5_3*_tmp39
+    _P0_2_6_2 += _tmp47*_tmp69
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp64
+    _P1_3_6_2 += _P1_2_3_3*_tmp49
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp65
+    _P1_3_6_2 += _P1_2_4_4*_tmp50
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp29
-    _P1_3_6_2 += _Y2_3_3*_tmp67
-    _P1_3_6_2 += _Y2_4_4*_tmp68
-    _Y0_6_2 = _P0_2_6_2*_tmp25
-    _Y0_6_2 += _P1_3_6_2*_tmp54
-    _Y1_6_2 = _P0_2_6_2*_tmp26
-    _Y1_6_2 += _P1_3_6_2*_tmp55
+    _P1_3_6_2 += _P1_2_5_3*_tmp19
+    _P1_3_6_2 += _Y2_3_3*_tmp52
+    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _Y0_6_2 = _P0_2_6_2*_tmp14
+    _Y0_6_2 += _P1_3_6_2*_tmp41
+    _Y1_6_2 = _P0_2_6_2*_tmp15
+    _Y1_6_2 += _P1_3_6_2*_tmp42
     _c[0 * order + 5] = _Y0_6_2
     _c[1 * order + 5] = _Y1_6_2
     if order < 8:
         return _c
-    # order 8. Ops: 430
-    _P0_2_5_5 = _Y0_3_3*_tmp37
-    _P0_2_5_5 += _Y0_4_4*_tmp28
-    _P1_2_5_5 = _Y2_3_3*_tmp66
-    _P1_2_5_5 += _Y2_4_4*_tmp38
+    # order 8. Ops: 418
+    _P0_2_5_5 = _Y0_3_3*_tmp25
+    _P0_2_5_5 += _Y0_4_4*_tmp18
+    _P1_2_5_5 = _Y2_3_3*_tmp51
+    _P1_2_5_5 += _Y2_4_4*_tmp26
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P0_2_5_1*_tmp58
-    del _P0_2_5_1, _tmp58
-    _Y2_5_1 += _P1_3_5_1*_tmp57
-    del _P1_3_5_1, _tmp57
-    _Y2_5_3 = _P0_2_5_3*_tmp61
-    del _P0_2_5_3, _tmp61
-    _Y2_5_3 += _P1_3_5_3*_tmp60
-    del _P1_3_5_3, _tmp60
-    _tmp89 = 25*_tmp2
-    del _tmp2
-    _tmp90 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp89 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp91 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp90, 125*_tmp10 + _tmp91 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp14, _tmp90, _tmp91
-    _tmp92 = 5*_tmp15
-    del _tmp15
-    _tmp93 = k2 + _tmp92
-    del _tmp92
-    _Adj00_5 = -_tmp89 + _tmp93
-    _Adj01_5 = _tmp93
-    del _tmp93
-    _Adj20_5 = -_tmp89
-    _tmp94 = 5*_tmp34
-    del _tmp34
-    _tmp94 += -_tmp89
-    del _tmp89
-    _Adj21_5 = -k1 - _tmp94
-    del _tmp94
-    _tmp95 = a*_DetInv_5
-    _tmp96 = _tmp95*(_Adj01_5 - _Adj00_5)
+    _Y2_5_1 = _P0_2_5_1*_tmp44
+    del _P0_2_5_1, _tmp44
+    _Y2_5_1 += _P1_3_5_1*_tmp43
+    del _P1_3_5_1, _tmp43
+    _Y2_5_3 = _P0_2_5_3*_tmp46
+    del _P0_2_5_3, _tmp46
+    _Y2_5_3 += _P1_3_5_3*_tmp45
+    del _P1_3_5_3, _tmp45
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp72 = c1 + _s_5
+    _tmp73 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp72)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp73 += _tmp5
+    del _tmp5
+    _DetInv_5 = 1/_tmp73
+    del _tmp73
+    _tmp74 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp74
+    del _tmp74
+    _Adj00_5 += k2
+    _tmp75 = c2*_s_5
+    _tmp75 += k2
+    _Adj01_5 = _tmp75
+    del _tmp75
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp72
+    del _s_5, _tmp72
+    _tmp76 = a*_DetInv_5
+    _tmp77 = _tmp76*(_Adj01_5 - _Adj00_5)
     del _Adj01_5
-    _tmp97 = b*_DetInv_5
+    _tmp78 = b*_DetInv_5
     del _DetInv_5
-    _tmp98 = -_Adj00_5*_tmp97
+    _tmp79 = -_Adj00_5*_tmp78
     del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp98
-    del _tmp98
-    _Y0_5_5 += _P1_3_5_5*_tmp96
-    del _tmp96
-    _tmp99 = _tmp95*(-_Adj20_5 + _Adj21_5)
-    del _Adj21_5, _tmp95
-    _tmp100 = (-_Adj20_5)*_tmp97
-    del _Adj20_5, _tmp97
-    _Y2_5_5 = _P0_2_5_5*_tmp100
-    del _P0_2_5_5, _tmp100
-    _Y2_5_5 += _P1_3_5_5*_tmp99
-    del _P1_3_5_5, _tmp99
-    _tmp101 = np.conjugate(_Y0_5_1)
-    _tmp102 = np.conjugate(_Y0_4_2)
-    _tmp103 = 2*_Y0_3_1
-    _tmp104 = np.conjugate(_Y0_3_3)
+    _Y0_5_5 = _P0_2_5_5*_tmp79
+    del _tmp79
+    _Y0_5_5 += _P1_3_5_5*_tmp77
+    del _tmp77
+    _tmp80 = _tmp76*(_Adj21_5 - _Adj20_5)
+    del _Adj21_5, _tmp76
+    _tmp81 = -_Adj20_5*_tmp78
+    del _Adj20_5, _tmp78
+    _Y2_5_5 = _P0_2_5_5*_tmp81
+    del _P0_2_5_5, _tmp81
+    _Y2_5_5 += _P1_3_5_5*_tmp80
+    del _P1_3_5_5, _tmp80
+    _tmp82 = np.conjugate(_Y0_5_1)
+    _tmp83 = np.conjugate(_Y0_4_2)
+    _tmp84 = 2*_Y0_3_1
+    _tmp85 = np.conjugate(_Y0_3_3)
     del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp85
-    _P0_2_6_0 += _Y0_4_2*_tmp88
-    _P0_2_6_0 += _Y0_5_1*_tmp52
-    _P0_2_6_0 += _tmp101*_tmp28
-    _P0_2_6_0 += _tmp102*_tmp37
-    _P0_2_6_0 += _tmp103*_tmp62
-    _P0_2_6_0 += _tmp104*_tmp86
-    _P0_2_6_4 = _Y0_3_1*_tmp86
+    _P0_2_6_0 = _Y0_4_0*_tmp68
+    _P0_2_6_0 += _Y0_4_2*_tmp71
+    _P0_2_6_0 += _Y0_5_1*_tmp39
+    _P0_2_6_0 += _tmp18*_tmp82
+    _P0_2_6_0 += _tmp25*_tmp83
+    _P0_2_6_0 += _tmp47*_tmp84
+    _P0_2_6_0 += _tmp69*_tmp85
+    _P0_2_6_4 = _Y0_3_1*_tmp69
     del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp37
-    _P0_2_6_4 += _Y0_4_4*_tmp85
-    _P0_2_6_4 += _Y0_5_3*_tmp28
-    _P0_2_6_4 += _Y0_5_5*_tmp52
-    _tmp105 = np.conjugate(_Y2_5_1)
-    _tmp106 = np.conjugate(_Y2_4_2)
-    _tmp107 = 2*_Y2_3_1
-    _tmp108 = np.conjugate(_Y2_3_3)
-    _tmp109 = 2*_tmp65
-    _P1_2_6_0 = _Y2_4_2*_tmp109
-    _P1_2_6_0 += _Y2_5_1*_tmp30
-    _P1_2_6_0 += _tmp105*_tmp38
-    _P1_2_6_0 += _tmp106*_tmp66
-    _P1_2_6_0 += _tmp107*_tmp64
-    _P1_2_6_0 += _tmp108*_tmp87
+    _P0_2_6_4 += _Y0_4_2*_tmp25
+    _P0_2_6_4 += _Y0_4_4*_tmp68
+    _P0_2_6_4 += _Y0_5_3*_tmp18
+    _P0_2_6_4 += _Y0_5_5*_tmp39
+    _tmp86 = np.conjugate(_Y2_5_1)
+    _tmp87 = np.conjugate(_Y2_4_2)
+    _tmp88 = 2*_Y2_3_1
+    _tmp89 = np.conjugate(_Y2_3_3)
+    _tmp90 = 2*_tmp50
+    _P1_2_6_0 = _Y2_4_2*_tmp90
+    _P1_2_6_0 += _Y2_5_1*_tmp20
+    _P1_2_6_0 += _tmp26*_tmp86
+    _P1_2_6_0 += _tmp49*_tmp88
+    _P1_2_6_0 += _tmp51*_tmp87
+    _P1_2_6_0 += _tmp70*_tmp89
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp66
-    _P1_2_6_2 += _Y2_4_4*_tmp109
-    _P1_2_6_2 += _Y2_5_1*_tmp38
-    _P1_2_6_2 += _Y2_5_3*_tmp30
-    _P1_2_6_2 += _tmp64*_tmp87
-    _P1_2_6_4 = _Y2_3_1*_tmp87
-    _P1_2_6_4 += _Y2_4_2*_tmp66
-    _P1_2_6_4 += _Y2_5_3*_tmp38
-    _P1_2_6_4 += _Y2_5_5*_tmp30
-    _tmp110 = np.conjugate(_P1_2_5_1)
-    _tmp111 = np.conjugate(_P1_2_4_2)
-    _tmp112 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _Y2_4_0*_tmp51
+    _P1_2_6_2 += _Y2_4_4*_tmp90
+    _P1_2_6_2 += _Y2_5_1*_tmp26
+    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_2 += _tmp49*_tmp70
+    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_4 += _Y2_4_2*_tmp51
+    _P1_2_6_4 += _Y2_5_3*_tmp26
+    _P1_2_6_4 += _Y2_5_5*_tmp20
+    _tmp91 = np.conjugate(_P1_2_5_1)
+    _tmp92 = np.conjugate(_P1_2_4_2)
+    _tmp93 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp106
-    _P1_3_6_0 += _P1_2_3_1*_tmp64
-    _P1_3_6_0 += _P1_2_3_3*_tmp108
-    _P1_3_6_0 += _P1_2_4_2*_tmp65
-    _P1_3_6_0 += _P1_2_5_1*_tmp29
-    _P1_3_6_0 += _Y2_1_1*_tmp110
-    _P1_3_6_0 += _Y2_2_2*_tmp111
-    _P1_3_6_0 += _Y2_3_1*_tmp67
-    _P1_3_6_0 += _Y2_3_3*_tmp112
-    _P1_3_6_0 += _Y2_4_2*_tmp68
+    _P1_3_6_0 += _P1_2_2_2*_tmp87
+    _P1_3_6_0 += _P1_2_3_1*_tmp49
+    _P1_3_6_0 += _P1_2_3_3*_tmp89
+    _P1_3_6_0 += _P1_2_4_2*_tmp50
+    _P1_3_6_0 += _P1_2_5_1*_tmp19
+    _P1_3_6_0 += _Y2_1_1*_tmp91
+    _P1_3_6_0 += _Y2_2_2*_tmp92
+    _P1_3_6_0 += _Y2_3_1*_tmp52
+    _P1_3_6_0 += _Y2_3_3*_tmp93
+    _P1_3_6_0 += _Y2_4_2*_tmp53
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp29
-    _tmp113 = _tmp31*_P0_2_6_0
-    del _P0_2_6_0, _tmp31
-    _Y0_6_0 = _tmp113
-    del _tmp113
-    _Y2_6_0 = _tmp71*_P1_3_6_0
-    del _P1_3_6_0, _tmp71
-    _Y2_6_2 = _P0_2_6_2*_tmp36
-    del _P0_2_6_2, _tmp36
-    _Y2_6_2 += _P1_3_6_2*_tmp72
-    del _P1_3_6_2, _tmp72
-    _Y0_6_4 = _P0_2_6_4*_tmp82
-    del _tmp82
-    _Y0_6_4 += _P1_3_6_4*_tmp80
-    del _tmp80
-    _Y2_6_4 = _P0_2_6_4*_tmp84
-    del _P0_2_6_4, _tmp84
-    _Y2_6_4 += _P1_3_6_4*_tmp83
-    del _P1_3_6_4, _tmp83
-    _tmp114 = 2*_tmp62
-    del _tmp62
-    _tmp115 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp103
-    _P0_2_7_1 += _Y0_4_2*_tmp114
-    _P0_2_7_1 += _Y0_5_1*_tmp85
-    _P0_2_7_1 += _Y0_5_3*_tmp88
-    _P0_2_7_1 += _Y0_6_0*_tmp28
-    _P0_2_7_1 += _Y0_6_2*_tmp52
-    _P0_2_7_1 += _tmp101*_tmp37
-    _P0_2_7_1 += _tmp102*_tmp86
-    _P0_2_7_1 += _tmp104*_tmp115
-    _P0_2_7_3 = _Y0_4_0*_tmp86
-    _P0_2_7_3 += _Y0_4_2*_tmp103
-    _P0_2_7_3 += _Y0_4_4*_tmp114
+    _P1_3_6_4 += _P1_2_5_5*_tmp19
+    _tmp94 = _tmp21*_P0_2_6_0
+    del _P0_2_6_0, _tmp21
+    _Y0_6_0 = _tmp94
+    del _tmp94
+    _Y2_6_0 = _tmp56*_P1_3_6_0
+    del _P1_3_6_0, _tmp56
+    _Y2_6_2 = _P0_2_6_2*_tmp24
+    del _P0_2_6_2, _tmp24
+    _Y2_6_2 += _P1_3_6_2*_tmp57
+    del _P1_3_6_2, _tmp57
+    _Y0_6_4 = _P0_2_6_4*_tmp65
+    del _tmp65
+    _Y0_6_4 += _P1_3_6_4*_tmp63
+    del _tmp63
+    _Y2_6_4 = _P0_2_6_4*_tmp67
+    del _P0_2_6_4, _tmp67
+    _Y2_6_4 += _P1_3_6_4*_tmp66
+    del _P1_3_6_4, _tmp66
+    _tmp95 = 2*_tmp47
+    del _tmp47
+    _tmp96 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp84
+    _P0_2_7_1 += _Y0_4_2*_tmp95
+    _P0_2_7_1 += _Y0_5_1*_tmp68
+    _P0_2_7_1 += _Y0_5_3*_tmp71
+    _P0_2_7_1 += _Y0_6_0*_tmp18
+    _P0_2_7_1 += _Y0_6_2*_tmp39
+    _P0_2_7_1 += _tmp25*_tmp82
+    _P0_2_7_1 += _tmp69*_tmp83
+    _P0_2_7_1 += _tmp85*_tmp96
+    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_3 += _Y0_4_2*_tmp84
+    _P0_2_7_3 += _Y0_4_4*_tmp95
     del _Y0_4_4
-    _P0_2_7_3 += _Y0_5_1*_tmp37
-    _P0_2_7_3 += _Y0_5_3*_tmp85
-    _P0_2_7_3 += _Y0_5_5*_tmp88
-    _P0_2_7_3 += _Y0_6_2*_tmp28
-    _P0_2_7_3 += _Y0_6_4*_tmp52
-    _tmp116 = 2*_tmp64
-    _tmp117 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp107
-    _P1_2_7_1 += _Y2_4_2*_tmp116
-    _P1_2_7_1 += _Y2_5_3*_tmp109
-    _P1_2_7_1 += _Y2_6_0*_tmp38
-    _P1_2_7_1 += _Y2_6_2*_tmp30
-    _P1_2_7_1 += _tmp105*_tmp66
-    _P1_2_7_1 += _tmp106*_tmp87
-    _P1_2_7_1 += _tmp108*_tmp117
-    del _tmp117
-    _P1_2_7_3 = _Y2_4_0*_tmp87
-    del _tmp87
-    _P1_2_7_3 += _Y2_4_2*_tmp107
-    del _tmp107
-    _P1_2_7_3 += _Y2_4_4*_tmp116
-    del _tmp116
-    _P1_2_7_3 += _Y2_5_1*_tmp66
-    del _tmp66
-    _P1_2_7_3 += _Y2_5_5*_tmp109
-    del _tmp109
-    _P1_2_7_3 += _Y2_6_2*_tmp38
-    del _tmp38
-    _P1_2_7_3 += _Y2_6_4*_tmp30
-    del _tmp30
+    _P0_2_7_3 += _Y0_5_1*_tmp25
+    _P0_2_7_3 += _Y0_5_3*_tmp68
+    _P0_2_7_3 += _Y0_5_5*_tmp71
+    _P0_2_7_3 += _Y0_6_2*_tmp18
+    _P0_2_7_3 += _Y0_6_4*_tmp39
+    _tmp97 = 2*_tmp49
+    _tmp98 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp88
+    _P1_2_7_1 += _Y2_4_2*_tmp97
+    _P1_2_7_1 += _Y2_5_3*_tmp90
+    _P1_2_7_1 += _Y2_6_0*_tmp26
+    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_1 += _tmp51*_tmp86
+    _P1_2_7_1 += _tmp70*_tmp87
+    _P1_2_7_1 += _tmp89*_tmp98
+    del _tmp98
+    _P1_2_7_3 = _Y2_4_0*_tmp70
+    del _tmp70
+    _P1_2_7_3 += _Y2_4_2*_tmp88
+    del _tmp88
+    _P1_2_7_3 += _Y2_4_4*_tmp97
+    del _tmp97
+    _P1_2_7_3 += _Y2_5_1*_tmp51
+    del _tmp51
+    _P1_2_7_3 += _Y2_5_5*_tmp90
+    del _tmp90
+    _P1_2_7_3 += _Y2_6_2*_tmp26
+    del _tmp26
+    _P1_2_7_3 += _Y2_6_4*_tmp20
+    del _tmp20
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp105
+    _P1_3_7_1 += _P1_2_2_2*_tmp86
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp106
+    _P1_3_7_1 += _P1_2_3_3*_tmp87
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp64
-    _P1_3_7_1 += _P1_2_4_4*_tmp108
-    _P1_3_7_1 += _P1_2_5_3*_tmp65
+    _P1_3_7_1 += _P1_2_4_2*_tmp49
+    _P1_3_7_1 += _P1_2_4_4*_tmp89
+    _P1_3_7_1 += _P1_2_5_3*_tmp50
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp29
-    _P1_3_7_1 += _Y2_2_2*_tmp110
-    _P1_3_7_1 += _Y2_3_3*_tmp111
-    _P1_3_7_1 += _Y2_4_2*_tmp67
-    _P1_3_7_1 += _Y2_4_4*_tmp112
-    _P1_3_7_1 += _Y2_5_3*_tmp68
+    _P1_3_7_1 += _P1_2_6_2*_tmp19
+    _P1_3_7_1 += _Y2_2_2*_tmp91
+    _P1_3_7_1 += _Y2_3_3*_tmp92
+    _P1_3_7_1 += _Y2_4_2*_tmp52
+    _P1_3_7_1 += _Y2_4_4*_tmp93
+    _P1_3_7_1 += _Y2_5_3*_tmp53
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp64
+    _P1_3_7_3 += _P1_2_4_4*_tmp49
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp65
+    _P1_3_7_3 += _P1_2_5_5*_tmp50
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp29
-    _P1_3_7_3 += _Y2_4_4*_tmp67
-    _P1_3_7_3 += _Y2_5_5*_tmp68
-    _Y0_7_1 = _P0_2_7_1*_tmp42
-    del _P0_2_7_1, _tmp42
-    _Y0_7_1 += _P1_3_7_1*_tmp40
-    del _P1_3_7_1, _tmp40
-    _Y0_7_3 = _P0_2_7_3*_tmp51
-    del _P0_2_7_3, _tmp51
-    _Y0_7_3 += _P1_3_7_3*_tmp49
-    del _P1_3_7_3, _tmp49
-    _tmp118 = 2*_Y0_4_2
-    _tmp119 = 2*_tmp104
-    del _tmp104
-    _P0_2_8_2 = _Y0_4_0*_tmp118
-    del _Y0_4_0, _tmp118
-    _P0_2_8_2 += _Y0_5_1*_tmp103
-    del _Y0_5_1, _tmp103
-    _P0_2_8_2 += _Y0_5_3*_tmp114
-    del _Y0_5_3, _tmp114
-    _P0_2_8_2 += _Y0_5_5*_tmp119
-    del _Y0_5_5, _tmp119
-    _P0_2_8_2 += _Y0_6_0*_tmp37
-    del _Y0_6_0, _tmp37
-    _P0_2_8_2 += _Y0_6_2*_tmp85
+    _P1_3_7_3 += _P1_2_6_4*_tmp19
+    _P1_3_7_3 += _Y2_4_4*_tmp52
+    _P1_3_7_3 += _Y2_5_5*_tmp53
+    _Y0_7_1 = _P0_2_7_1*_tmp30
+    del _P0_2_7_1, _tmp30
+    _Y0_7_1 += _P1_3_7_1*_tmp28
+    del _P1_3_7_1, _tmp28
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    del _P0_2_7_3, _tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp36
+    del _P1_3_7_3, _tmp36
+    _tmp99 = 2*_Y0_4_2
+    _tmp100 = 2*_tmp85
     del _tmp85
-    _P0_2_8_2 += _Y0_6_4*_tmp88
-    del _Y0_6_4, _tmp88
-    _P0_2_8_2 += _Y0_7_1*_tmp28
-    del _Y0_7_1, _tmp28
-    _P0_2_8_2 += _Y0_7_3*_tmp52
-    del _Y0_7_3, _tmp52
-    _P0_2_8_2 += _tmp101*_tmp86
-    del _tmp101, _tmp86
-    _P0_2_8_2 += _tmp102*_tmp115
-    del _tmp102, _tmp115
+    _P0_2_8_2 = _Y0_4_0*_tmp99
+    del _Y0_4_0, _tmp99
+    _P0_2_8_2 += _Y0_5_1*_tmp84
+    del _Y0_5_1, _tmp84
+    _P0_2_8_2 += _Y0_5_3*_tmp95
+    del _Y0_5_3, _tmp95
+    _P0_2_8_2 += _Y0_5_5*_tmp100
+    del _Y0_5_5, _tmp100
+    _P0_2_8_2 += _Y0_6_0*_tmp25
+    del _Y0_6_0, _tmp25
+    _P0_2_8_2 += _Y0_6_2*_tmp68
+    del _tmp68
+    _P0_2_8_2 += _Y0_6_4*_tmp71
+    del _Y0_6_4, _tmp71
+    _P0_2_8_2 += _Y0_7_1*_tmp18
+    del _Y0_7_1, _tmp18
+    _P0_2_8_2 += _Y0_7_3*_tmp39
+    del _Y0_7_3, _tmp39
+    _P0_2_8_2 += _tmp69*_tmp82
+    del _tmp69, _tmp82
+    _P0_2_8_2 += _tmp83*_tmp96
+    del _tmp83, _tmp96
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp105
-    del _P1_2_3_3, _tmp105
+    _P1_3_8_2 += _P1_2_3_3*_tmp86
+    del _P1_2_3_3, _tmp86
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp106
-    del _P1_2_4_4, _tmp106
+    _P1_3_8_2 += _P1_2_4_4*_tmp87
+    del _P1_2_4_4, _tmp87
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp64
-    del _P1_2_5_3, _tmp64
-    _P1_3_8_2 += _P1_2_5_5*_tmp108
-    del _P1_2_5_5, _tmp108
+    _P1_3_8_2 += _P1_2_5_3*_tmp49
+    del _P1_2_5_3, _tmp49
+    _P1_3_8_2 += _P1_2_5_5*_tmp89
+    del _P1_2_5_5, _tmp89
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp65
-    del _P1_2_6_4, _tmp65
+    _P1_3_8_2 += _P1_2_6_4*_tmp50
+    del _P1_2_6_4, _tmp50
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp29
-    del _P1_2_7_3, _tmp29
-    _P1_3_8_2 += _Y2_3_3*_tmp110
-    del _Y2_3_3, _tmp110
-    _P1_3_8_2 += _Y2_4_4*_tmp111
-    del _Y2_4_4, _tmp111
-    _P1_3_8_2 += _Y2_5_3*_tmp67
-    del _Y2_5_3, _tmp67
-    _P1_3_8_2 += _Y2_5_5*_tmp112
-    del _Y2_5_5, _tmp112
-    _P1_3_8_2 += _Y2_6_4*_tmp68
-    del _Y2_6_4, _tmp68
-    _Y0_8_2 = _P0_2_8_2*_tmp25
-    del _tmp25
-    _Y0_8_2 += _P1_3_8_2*_tmp54
-    del _tmp54
-    _Y1_8_2 = _P0_2_8_2*_tmp26
-    del _P0_2_8_2, _tmp26
-    _Y1_8_2 += _P1_3_8_2*_tmp55
-    del _P1_3_8_2, _tmp55
+    _P1_3_8_2 += _P1_2_7_3*_tmp19
+    del _P1_2_7_3, _tmp19
+    _P1_3_8_2 += _Y2_3_3*_tmp91
+    del _Y2_3_3, _tmp91
+    _P1_3_8_2 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_8_2 += _Y2_5_3*_tmp52
+    del _Y2_5_3, _tmp52
+    _P1_3_8_2 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_8_2 += _Y2_6_4*_tmp53
+    del _Y2_6_4, _tmp53
+    _Y0_8_2 = _P0_2_8_2*_tmp14
+    del _tmp14
+    _Y0_8_2 += _P1_3_8_2*_tmp41
+    del _tmp41
+    _Y1_8_2 = _P0_2_8_2*_tmp15
+    del _P0_2_8_2, _tmp15
+    _Y1_8_2 += _P1_3_8_2*_tmp42
+    del _P1_3_8_2, _tmp42
     _c[0 * order + 7] = _Y0_8_2
     _c[1 * order + 7] = _Y1_8_2
     return _c
@@ -4405,573 +4343,563 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(3) of every output, truncated at ``order``, as a list; nonzero orders (3, 5, 7, 9)."""
     if order < 3:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 3. Ops: 181
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 3. Ops: 136
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
+    _Adj00_1 += k2
+    _Adj20_1 = _s_1**2
+    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp8
+    _Y2_1_1 = -_Adj20_1*_tmp8
+    del _tmp8
     _P0_2_2_2 = _Y0_1_1**2
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp19 = 4*_tmp2
-    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
-    _tmp21 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
-    del _tmp20, _tmp21
-    _tmp22 = 2*_tmp15
-    _tmp23 = k2 + _tmp22
-    del _tmp22
-    _Adj00_2 = -_tmp19 + _tmp23
-    _tmp24 = b*_DetInv_2
-    _tmp25 = -_Adj00_2*_tmp24
-    _Y0_2_2 = _P0_2_2_2*_tmp25
-    _tmp26 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp26
+    _s_2 = 2*_tmp1
+    _tmp9 = c1 + _s_2
+    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
+    _tmp10 += _tmp5
+    _DetInv_2 = 1/_tmp10
+    del _tmp10
+    _tmp11 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp11
+    del _tmp11
+    _Adj00_2 += k2
+    _tmp12 = b*_DetInv_2
+    _tmp13 = -_Adj00_2*_tmp12
+    _Y0_2_2 = _P0_2_2_2*_tmp13
+    _tmp14 = 2*_Y0_1_1
+    _P0_2_3_3 = _Y0_2_2*_tmp14
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp27 = 9*_tmp2
-    _tmp28 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp27*_tmp6 - 81*_tmp8
-    _tmp29 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp28, 27*_tmp10 + _tmp29 - 3*_tmp1 - 3*_tmp14)
-    del _tmp28, _tmp29
-    _tmp30 = 3*_tmp15
-    _tmp31 = k2 + _tmp30
-    _Adj00_3 = -_tmp27 + _tmp31
-    _Adj01_3 = _tmp31
-    _Adj10_3 = _tmp31
-    del _tmp31
-    _tmp32 = k1 + k2
-    _tmp33 = _tmp13*1.0j
-    del _tmp13
-    _tmp34 = 3*_tmp33
-    _tmp34 += -_tmp27
-    _Adj11_3 = _tmp32 + _tmp30 + _tmp34
-    del _tmp30, _tmp32
-    _tmp35 = a*_DetInv_3
-    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
+    _s_3 = 3*_tmp1
+    _tmp15 = c1 + _s_3
+    _tmp16 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp15)))
+    _tmp16 += _tmp5
+    _DetInv_3 = 1/_tmp16
+    del _tmp16
+    _tmp17 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp17
+    _Adj00_3 += k2
+    _tmp18 = c2*_s_3
+    _tmp18 += k2
+    _Adj01_3 = _tmp18
+    _Adj10_3 = _tmp18
+    del _tmp18
+    _tmp19 = k1 + k2
+    _Adj11_3 = _s_3*(c1 + _tmp17)
+    del _tmp17
+    _Adj11_3 += _tmp19
+    del _tmp19
+    _tmp20 = a*_DetInv_3
+    _tmp21 = _tmp20*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp37 = b*_DetInv_3
+    _tmp22 = b*_DetInv_3
     del _DetInv_3
-    _tmp38 = -_Adj00_3*_tmp37
+    _tmp23 = -_Adj00_3*_tmp22
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp38
-    _Y0_3_3 += _P1_3_3_3*_tmp36
-    _tmp39 = _tmp35*(_Adj11_3 - _Adj10_3)
+    _Y0_3_3 = _P0_2_3_3*_tmp23
+    _Y0_3_3 += _P1_3_3_3*_tmp21
+    _tmp24 = _tmp20*(_Adj11_3 - _Adj10_3)
     del _Adj11_3
-    _tmp40 = -_Adj10_3*_tmp37
+    _tmp25 = -_Adj10_3*_tmp22
     del _Adj10_3
-    _Y1_3_3 = _P0_2_3_3*_tmp40
-    _Y1_3_3 += _P1_3_3_3*_tmp39
+    _Y1_3_3 = _P0_2_3_3*_tmp25
+    _Y1_3_3 += _P1_3_3_3*_tmp24
     _acc0 = _Y0_3_3
     _acc1 = _Y1_3_3
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 202
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp41 = k1 + _tmp33
-    _Adj21_1 = _tmp2 - _tmp41
-    del _tmp41
-    _tmp42 = np.conjugate(_Y0_1_1)
+    # order 5. Ops: 200
+    _tmp26 = c2*_s_1
+    _tmp26 += k2
+    _Adj01_1 = _tmp26
+    del _tmp26
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp27 = np.conjugate(_Y0_1_1)
     del _Y0_1_1
-    _P0_2_2_0 = _tmp26*_tmp42
-    _tmp43 = np.conjugate(_Y2_1_1)
-    _tmp44 = 2*_tmp43
-    _P1_2_2_0 = _Y2_1_1*_tmp44
+    _P0_2_2_0 = _tmp14*_tmp27
+    _tmp28 = np.conjugate(_Y2_1_1)
+    _tmp29 = 2*_tmp28
+    _P1_2_2_0 = _Y2_1_1*_tmp29
     _DetInv_0 = 1/k1/k2
-    _tmp45 = -_DetInv_0*b*k2
-    _tmp46 = _tmp45*_P0_2_2_0
+    _tmp30 = -_DetInv_0*b*k2
+    _tmp31 = _tmp30*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp46
-    del _tmp46
-    _Adj01_2 = _tmp23
-    del _tmp23
-    _Adj20_2 = -_tmp19
-    _tmp47 = (-_Adj20_2)*_tmp24
-    del _tmp24
-    _Y2_2_2 = _P0_2_2_2*_tmp47
+    _Y0_2_0 = _tmp31
+    del _tmp31
+    _tmp32 = c2*_s_2
+    _tmp32 += k2
+    _Adj01_2 = _tmp32
+    del _tmp32
+    _Adj20_2 = _s_2**2
+    _tmp33 = -_Adj20_2*_tmp12
+    del _tmp12
+    _Y2_2_2 = _P0_2_2_2*_tmp33
     del _P0_2_2_2
-    _tmp48 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp26
-    _P0_2_3_1 += _tmp42*_tmp48
-    _P1_2_3_1 = _Y2_2_2*_tmp44
-    _tmp49 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp49
+    _tmp34 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp14
+    _P0_2_3_1 += _tmp27*_tmp34
+    _P1_2_3_1 = _Y2_2_2*_tmp29
+    _tmp35 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp35
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp43
-    _tmp50 = a*_DetInv_1
-    _tmp51 = _tmp50*(_Adj01_1 - _Adj00_1)
+    _P1_3_3_1 += _P1_2_2_2*_tmp28
+    _tmp36 = a*_DetInv_1
+    _tmp37 = _tmp36*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _tmp52 = b*_DetInv_1
+    _tmp38 = b*_DetInv_1
     del _DetInv_1
-    _tmp53 = -_Adj00_1*_tmp52
+    _tmp39 = -_Adj00_1*_tmp38
     del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp53
-    _Y0_3_1 += _P1_3_3_1*_tmp51
-    _tmp54 = _tmp50*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp50
-    _tmp55 = (-_Adj20_1)*_tmp52
-    del _Adj20_1, _tmp52
-    _Y2_3_1 = _P0_2_3_1*_tmp55
+    _Y0_3_1 = _P0_2_3_1*_tmp39
+    _Y0_3_1 += _P1_3_3_1*_tmp37
+    _tmp40 = _tmp36*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp36
+    _tmp41 = -_Adj20_1*_tmp38
+    del _Adj20_1, _tmp38
+    _Y2_3_1 = _P0_2_3_1*_tmp41
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp54
+    _Y2_3_1 += _P1_3_3_1*_tmp40
     del _P1_3_3_1
-    _Adj20_3 = -_tmp27
-    del _tmp27
-    _Adj21_3 = -k1 - _tmp34
-    del _tmp34
-    _tmp56 = _tmp35*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp35
-    _tmp57 = (-_Adj20_3)*_tmp37
-    del _Adj20_3, _tmp37
-    _Y2_3_3 = _P0_2_3_3*_tmp57
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp15
+    del _s_3, _tmp15
+    _tmp42 = _tmp20*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp20
+    _tmp43 = -_Adj20_3*_tmp22
+    del _Adj20_3, _tmp22
+    _Y2_3_3 = _P0_2_3_3*_tmp43
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp56
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp58 = 2*_tmp42
-    del _tmp42
-    _P0_2_4_2 = _Y0_2_0*_tmp48
-    _P0_2_4_2 += _Y0_3_1*_tmp26
-    _P0_2_4_2 += _Y0_3_3*_tmp58
+    _tmp44 = 2*_tmp27
+    del _tmp27
+    _P0_2_4_2 = _Y0_2_0*_tmp34
+    _P0_2_4_2 += _Y0_3_1*_tmp14
+    _P0_2_4_2 += _Y0_3_3*_tmp44
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp26
-    _P1_2_4_2 = _Y2_3_1*_tmp49
-    _P1_2_4_2 += _Y2_3_3*_tmp44
+    _P0_2_4_4 += _Y0_3_3*_tmp14
+    _P1_2_4_2 = _Y2_3_1*_tmp35
+    _P1_2_4_2 += _Y2_3_3*_tmp29
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp49
+    _P1_2_4_4 += _Y2_3_3*_tmp35
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp43
+    _P1_3_4_2 += _P1_2_3_3*_tmp28
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp59 = a*_DetInv_2
+    _tmp45 = a*_DetInv_2
     del _DetInv_2
-    _tmp60 = _tmp59*(_Adj01_2 - _Adj00_2)
+    _tmp46 = _tmp45*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp25
-    _Y0_4_2 += _P1_3_4_2*_tmp60
-    _tmp61 = 16*_tmp2
-    _tmp62 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp61 - 256*_tmp8
-    _tmp63 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp62, 64*_tmp10 + _tmp63 - 4*_tmp1 - 4*_tmp14)
-    del _tmp62, _tmp63
-    _tmp64 = 4*_tmp15
-    _tmp65 = k2 + _tmp64
-    del _tmp64
-    _Adj00_4 = -_tmp61 + _tmp65
-    _Adj01_4 = _tmp65
-    del _tmp65
-    _tmp66 = a*_DetInv_4
-    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    _Y0_4_2 = _P0_2_4_2*_tmp13
+    _Y0_4_2 += _P1_3_4_2*_tmp46
+    _s_4 = 4*_tmp1
+    _tmp47 = c1 + _s_4
+    _tmp48 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp47)))
+    _tmp48 += _tmp5
+    _DetInv_4 = 1/_tmp48
+    del _tmp48
+    _tmp49 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp49
+    del _tmp49
+    _Adj00_4 += k2
+    _tmp50 = c2*_s_4
+    _tmp50 += k2
+    _Adj01_4 = _tmp50
+    del _tmp50
+    _tmp51 = a*_DetInv_4
+    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp68 = b*_DetInv_4
+    _tmp53 = b*_DetInv_4
     del _DetInv_4
-    _tmp69 = -_Adj00_4*_tmp68
+    _tmp54 = -_Adj00_4*_tmp53
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp69
-    _Y0_4_4 += _P1_3_4_4*_tmp67
-    _tmp70 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp48
-    _P0_2_5_3 += _Y0_3_3*_tmp70
-    _P0_2_5_3 += _Y0_4_2*_tmp26
-    _P0_2_5_3 += _Y0_4_4*_tmp58
+    _Y0_4_4 = _P0_2_4_4*_tmp54
+    _Y0_4_4 += _P1_3_4_4*_tmp52
+    _tmp55 = 2*_Y0_2_0
+    _P0_2_5_3 = _Y0_3_1*_tmp34
+    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _P0_2_5_3 += _Y0_4_2*_tmp14
+    _P0_2_5_3 += _Y0_4_4*_tmp44
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp43
-    _Y0_5_3 = _P0_2_5_3*_tmp38
-    _Y0_5_3 += _P1_3_5_3*_tmp36
-    _Y1_5_3 = _P0_2_5_3*_tmp40
-    _Y1_5_3 += _P1_3_5_3*_tmp39
+    _P1_3_5_3 += _P1_2_4_4*_tmp28
+    _Y0_5_3 = _P0_2_5_3*_tmp23
+    _Y0_5_3 += _P1_3_5_3*_tmp21
+    _Y1_5_3 = _P0_2_5_3*_tmp25
+    _Y1_5_3 += _P1_3_5_3*_tmp24
     _acc0 = _acc0 + _Y0_5_3
     _acc1 = _acc1 + _Y1_5_3
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 358
-    _tmp71 = 2*_tmp33
-    _tmp71 += -_tmp19
-    del _tmp19
-    _Adj21_2 = -k1 - _tmp71
-    del _tmp71
-    _tmp72 = np.conjugate(_Y0_3_1)
-    _tmp73 = np.conjugate(_Y0_2_2)
+    # order 7. Ops: 340
+    _Adj21_2 = -k1 - _s_2*_tmp9
+    del _s_2, _tmp9
+    _tmp56 = np.conjugate(_Y0_3_1)
+    _tmp57 = np.conjugate(_Y0_2_2)
     del _Y0_2_2
     _P0_2_4_0 = _Y0_2_0**2
     del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp58
-    _P0_2_4_0 += _tmp26*_tmp72
-    _P0_2_4_0 += _tmp48*_tmp73
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = np.conjugate(_Y2_2_2)
-    _tmp76 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp44
-    _P1_2_4_0 += _tmp49*_tmp74
-    _P1_2_4_0 += _tmp75*_tmp76
-    _tmp77 = np.conjugate(_P1_2_3_1)
-    _tmp78 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp75
-    _P1_3_4_0 += _P1_2_3_1*_tmp43
-    _P1_3_4_0 += _Y2_1_1*_tmp77
-    _P1_3_4_0 += _Y2_2_2*_tmp78
-    _tmp79 = _tmp45*_P0_2_4_0
+    _P0_2_4_0 += _Y0_3_1*_tmp44
+    _P0_2_4_0 += _tmp14*_tmp56
+    _P0_2_4_0 += _tmp34*_tmp57
+    _tmp58 = np.conjugate(_Y2_3_1)
+    _tmp59 = np.conjugate(_Y2_2_2)
+    _tmp60 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp29
+    _P1_2_4_0 += _tmp35*_tmp58
+    _P1_2_4_0 += _tmp59*_tmp60
+    _tmp61 = np.conjugate(_P1_2_3_1)
+    _tmp62 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp59
+    _P1_3_4_0 += _P1_2_3_1*_tmp28
+    _P1_3_4_0 += _Y2_1_1*_tmp61
+    _P1_3_4_0 += _Y2_2_2*_tmp62
+    _tmp63 = _tmp30*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp79
-    del _tmp79
-    _tmp80 = _DetInv_0*a
+    _Y0_4_0 = _tmp63
+    del _tmp63
+    _tmp64 = _DetInv_0*a
     del _DetInv_0
-    _tmp81 = -_tmp80*k1
-    del _tmp80
-    _Y2_4_0 = _tmp81*_P1_3_4_0
+    _tmp65 = -_tmp64*k1
+    del _tmp64
+    _Y2_4_0 = _tmp65*_P1_3_4_0
     del _P1_3_4_0
-    _tmp82 = _tmp59*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp59
-    _Y2_4_2 = _P0_2_4_2*_tmp47
+    _tmp66 = _tmp45*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp45
+    _Y2_4_2 = _P0_2_4_2*_tmp33
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp82
+    _Y2_4_2 += _P1_3_4_2*_tmp66
     del _P1_3_4_2
-    _Adj20_4 = -_tmp61
-    _tmp83 = 4*_tmp33
-    _tmp83 += -_tmp61
-    del _tmp61
-    _Adj21_4 = -k1 - _tmp83
-    del _tmp83
-    _tmp84 = _tmp66*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp66
-    _tmp85 = (-_Adj20_4)*_tmp68
-    del _Adj20_4, _tmp68
-    _Y2_4_4 = _P0_2_4_4*_tmp85
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp47
+    del _s_4, _tmp47
+    _tmp67 = _tmp51*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp51
+    _tmp68 = -_Adj20_4*_tmp53
+    del _Adj20_4, _tmp53
+    _Y2_4_4 = _P0_2_4_4*_tmp68
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp84
+    _Y2_4_4 += _P1_3_4_4*_tmp67
     del _P1_3_4_4
-    _tmp86 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp70
-    _P0_2_5_1 += _Y0_4_0*_tmp26
-    _P0_2_5_1 += _Y0_4_2*_tmp58
-    _P0_2_5_1 += _tmp48*_tmp72
-    _P0_2_5_1 += _tmp73*_tmp86
-    _P0_2_5_5 = _Y0_3_3*_tmp48
-    _P0_2_5_5 += _Y0_4_4*_tmp26
-    _tmp87 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp49
-    _P1_2_5_1 += _Y2_4_2*_tmp44
-    _P1_2_5_1 += _tmp74*_tmp76
-    _P1_2_5_1 += _tmp75*_tmp87
-    _P1_2_5_3 = _Y2_3_1*_tmp76
-    _P1_2_5_3 += _Y2_4_2*_tmp49
-    _P1_2_5_3 += _Y2_4_4*_tmp44
-    _P1_2_5_5 = _Y2_3_3*_tmp76
-    _P1_2_5_5 += _Y2_4_4*_tmp49
+    _tmp69 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _P0_2_5_1 += _Y0_4_0*_tmp14
+    _P0_2_5_1 += _Y0_4_2*_tmp44
+    _P0_2_5_1 += _tmp34*_tmp56
+    _P0_2_5_1 += _tmp57*_tmp69
+    _P0_2_5_5 = _Y0_3_3*_tmp34
+    _P0_2_5_5 += _Y0_4_4*_tmp14
+    _tmp70 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp35
+    _P1_2_5_1 += _Y2_4_2*_tmp29
+    _P1_2_5_1 += _tmp58*_tmp60
+    _P1_2_5_1 += _tmp59*_tmp70
+    _P1_2_5_3 = _Y2_3_1*_tmp60
+    _P1_2_5_3 += _Y2_4_2*_tmp35
+    _P1_2_5_3 += _Y2_4_4*_tmp29
+    _P1_2_5_5 = _Y2_3_3*_tmp60
+    _P1_2_5_5 += _Y2_4_4*_tmp35
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_2_2*_tmp58
+    _P1_3_5_1 += _P1_2_3_3*_tmp59
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp43
-    _P1_3_5_1 += _Y2_2_2*_tmp77
-    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_1 += _P1_2_4_2*_tmp28
+    _P1_3_5_1 += _Y2_2_2*_tmp61
+    _P1_3_5_1 += _Y2_3_3*_tmp62
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y0_5_1 = _P0_2_5_1*_tmp53
-    _Y0_5_1 += _P1_3_5_1*_tmp51
-    _Y2_5_1 = _P0_2_5_1*_tmp55
+    _Y0_5_1 = _P0_2_5_1*_tmp39
+    _Y0_5_1 += _P1_3_5_1*_tmp37
+    _Y2_5_1 = _P0_2_5_1*_tmp41
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp54
+    _Y2_5_1 += _P1_3_5_1*_tmp40
     del _P1_3_5_1
-    _Y2_5_3 = _P0_2_5_3*_tmp57
+    _Y2_5_3 = _P0_2_5_3*_tmp43
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp56
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _tmp88 = 25*_tmp2
-    _tmp89 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp88 - 625*_tmp8
-    _tmp90 = 250*_tmp11
-    _DetInv_5 = _inverse(-_tmp89, 125*_tmp10 + _tmp90 - 5*_tmp1 - 5*_tmp14)
-    del _tmp89, _tmp90
-    _tmp91 = 5*_tmp15
-    _tmp92 = k2 + _tmp91
-    del _tmp91
-    _Adj00_5 = -_tmp88 + _tmp92
-    _Adj01_5 = _tmp92
-    del _tmp92
-    _Adj20_5 = -_tmp88
-    _tmp93 = 5*_tmp33
-    _tmp93 += -_tmp88
-    del _tmp88
-    _Adj21_5 = -k1 - _tmp93
-    del _tmp93
-    _tmp94 = a*_DetInv_5
-    _tmp95 = _tmp94*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp96 = b*_DetInv_5
-    del _DetInv_5
-    _tmp97 = -_Adj00_5*_tmp96
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp97
-    _Y0_5_5 += _P1_3_5_5*_tmp95
-    _tmp98 = _tmp94*(-_Adj20_5 + _Adj21_5)
-    del _Adj21_5, _tmp94
-    _tmp99 = (-_Adj20_5)*_tmp96
-    del _Adj20_5, _tmp96
-    _Y2_5_5 = _P0_2_5_5*_tmp99
-    del _P0_2_5_5
-    _Y2_5_5 += _P1_3_5_5*_tmp98
-    del _P1_3_5_5
-    _tmp100 = 2*_tmp73
+    _s_5 = 5*_tmp1
+    _tmp71 = c1 + _s_5
+    _tmp72 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp71)))
+    _tmp72 += _tmp5
+    _DetInv_5 = 1/_tmp72
+    del _tmp72
+    _tmp73 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp73
     del _tmp73
+    _Adj00_5 += k2
+    _tmp74 = c2*_s_5
+    _tmp74 += k2
+    _Adj01_5 = _tmp74
+    del _tmp74
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp71
+    del _s_5, _tmp71
+    _tmp75 = a*_DetInv_5
+    _tmp76 = _tmp75*(_Adj01_5 - _Adj00_5)
+    del _Adj01_5
+    _tmp77 = b*_DetInv_5
+    del _DetInv_5
+    _tmp78 = -_Adj00_5*_tmp77
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp78
+    _Y0_5_5 += _P1_3_5_5*_tmp76
+    _tmp79 = _tmp75*(_Adj21_5 - _Adj20_5)
+    del _Adj21_5, _tmp75
+    _tmp80 = -_Adj20_5*_tmp77
+    del _Adj20_5, _tmp77
+    _Y2_5_5 = _P0_2_5_5*_tmp80
+    del _P0_2_5_5
+    _Y2_5_5 += _P1_3_5_5*_tmp79
+    del _P1_3_5_5
+    _tmp81 = 2*_tmp57
+    del _tmp57
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp48
-    _P0_2_6_2 += _Y0_4_2*_tmp70
-    _P0_2_6_2 += _Y0_4_4*_tmp100
-    _P0_2_6_2 += _Y0_5_1*_tmp26
-    _P0_2_6_2 += _Y0_5_3*_tmp58
-    _P0_2_6_2 += _tmp72*_tmp86
-    _P0_2_6_4 = _Y0_3_1*_tmp86
-    _P0_2_6_4 += _Y0_4_2*_tmp48
-    _P0_2_6_4 += _Y0_4_4*_tmp70
-    _P0_2_6_4 += _Y0_5_3*_tmp26
-    _P0_2_6_4 += _Y0_5_5*_tmp58
-    _tmp101 = 2*_tmp75
+    _P0_2_6_2 += _Y0_4_0*_tmp34
+    _P0_2_6_2 += _Y0_4_2*_tmp55
+    _P0_2_6_2 += _Y0_4_4*_tmp81
+    _P0_2_6_2 += _Y0_5_1*_tmp14
+    _P0_2_6_2 += _Y0_5_3*_tmp44
+    _P0_2_6_2 += _tmp56*_tmp69
+    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_4 += _Y0_4_2*_tmp34
+    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_5_3*_tmp14
+    _P0_2_6_4 += _Y0_5_5*_tmp44
+    _tmp82 = 2*_tmp59
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp76
-    _P1_2_6_2 += _Y2_4_4*_tmp101
-    _P1_2_6_2 += _Y2_5_1*_tmp49
-    _P1_2_6_2 += _Y2_5_3*_tmp44
-    _P1_2_6_2 += _tmp74*_tmp87
-    _P1_2_6_4 = _Y2_3_1*_tmp87
-    _P1_2_6_4 += _Y2_4_2*_tmp76
-    _P1_2_6_4 += _Y2_5_3*_tmp49
-    _P1_2_6_4 += _Y2_5_5*_tmp44
+    _P1_2_6_2 += _Y2_4_0*_tmp60
+    _P1_2_6_2 += _Y2_4_4*_tmp82
+    _P1_2_6_2 += _Y2_5_1*_tmp35
+    _P1_2_6_2 += _Y2_5_3*_tmp29
+    _P1_2_6_2 += _tmp58*_tmp70
+    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_4 += _Y2_4_2*_tmp60
+    _P1_2_6_4 += _Y2_5_3*_tmp35
+    _P1_2_6_4 += _Y2_5_5*_tmp29
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp58
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp75
+    _P1_3_6_2 += _P1_2_4_4*_tmp59
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp43
-    _P1_3_6_2 += _Y2_3_3*_tmp77
-    _P1_3_6_2 += _Y2_4_4*_tmp78
+    _P1_3_6_2 += _P1_2_5_3*_tmp28
+    _P1_3_6_2 += _Y2_3_3*_tmp61
+    _P1_3_6_2 += _Y2_4_4*_tmp62
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp43
-    _Y0_6_2 = _P0_2_6_2*_tmp25
-    _Y0_6_2 += _P1_3_6_2*_tmp60
-    _Y0_6_4 = _P0_2_6_4*_tmp69
-    _Y0_6_4 += _P1_3_6_4*_tmp67
-    _tmp102 = 2*_Y0_3_1
+    _P1_3_6_4 += _P1_2_5_5*_tmp28
+    _Y0_6_2 = _P0_2_6_2*_tmp13
+    _Y0_6_2 += _P1_3_6_2*_tmp46
+    _Y0_6_4 = _P0_2_6_4*_tmp54
+    _Y0_6_4 += _P1_3_6_4*_tmp52
+    _tmp83 = 2*_Y0_3_1
     del _Y0_3_1
-    _tmp103 = 2*_tmp72
-    _P0_2_7_3 = _Y0_4_0*_tmp86
-    _P0_2_7_3 += _Y0_4_2*_tmp102
-    _P0_2_7_3 += _Y0_4_4*_tmp103
-    _P0_2_7_3 += _Y0_5_1*_tmp48
-    _P0_2_7_3 += _Y0_5_3*_tmp70
-    _P0_2_7_3 += _Y0_5_5*_tmp100
-    _P0_2_7_3 += _Y0_6_2*_tmp26
-    _P0_2_7_3 += _Y0_6_4*_tmp58
+    _tmp84 = 2*_tmp56
+    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_3 += _Y0_4_2*_tmp83
+    _P0_2_7_3 += _Y0_4_4*_tmp84
+    _P0_2_7_3 += _Y0_5_1*_tmp34
+    _P0_2_7_3 += _Y0_5_3*_tmp55
+    _P0_2_7_3 += _Y0_5_5*_tmp81
+    _P0_2_7_3 += _Y0_6_2*_tmp14
+    _P0_2_7_3 += _Y0_6_4*_tmp44
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp74
+    _P1_3_7_3 += _P1_2_4_4*_tmp58
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp75
+    _P1_3_7_3 += _P1_2_5_5*_tmp59
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp43
-    _P1_3_7_3 += _Y2_4_4*_tmp77
-    _P1_3_7_3 += _Y2_5_5*_tmp78
-    _Y0_7_3 = _P0_2_7_3*_tmp38
-    _Y0_7_3 += _P1_3_7_3*_tmp36
-    _Y1_7_3 = _P0_2_7_3*_tmp40
-    _Y1_7_3 += _P1_3_7_3*_tmp39
+    _P1_3_7_3 += _P1_2_6_4*_tmp28
+    _P1_3_7_3 += _Y2_4_4*_tmp61
+    _P1_3_7_3 += _Y2_5_5*_tmp62
+    _Y0_7_3 = _P0_2_7_3*_tmp23
+    _Y0_7_3 += _P1_3_7_3*_tmp21
+    _Y1_7_3 = _P0_2_7_3*_tmp25
+    _Y1_7_3 += _P1_3_7_3*_tmp24
     _acc0 = _acc0 + _Y0_7_3
     _acc1 = _acc1 + _Y1_7_3
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 562
-    _tmp104 = np.conjugate(_Y0_5_1)
-    _tmp105 = np.conjugate(_Y0_4_2)
-    _tmp106 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp70
-    _P0_2_6_0 += _Y0_4_2*_tmp100
-    _P0_2_6_0 += _Y0_5_1*_tmp58
-    _P0_2_6_0 += _tmp102*_tmp72
-    del _tmp72
-    _P0_2_6_0 += _tmp104*_tmp26
-    _P0_2_6_0 += _tmp105*_tmp48
-    _P0_2_6_0 += _tmp106*_tmp86
+    # order 9. Ops: 550
+    _tmp85 = np.conjugate(_Y0_5_1)
+    _tmp86 = np.conjugate(_Y0_4_2)
+    _tmp87 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P0_2_6_0 += _Y0_4_2*_tmp81
+    _P0_2_6_0 += _Y0_5_1*_tmp44
+    _P0_2_6_0 += _tmp14*_tmp85
+    _P0_2_6_0 += _tmp34*_tmp86
+    _P0_2_6_0 += _tmp56*_tmp83
+    del _tmp56
+    _P0_2_6_0 += _tmp69*_tmp87
     _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp48
-    _P0_2_6_6 += _Y0_5_5*_tmp26
-    _tmp107 = np.conjugate(_Y2_5_1)
-    _tmp108 = np.conjugate(_Y2_4_2)
-    _tmp109 = 2*_Y2_3_1
-    _tmp110 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp101
-    _P1_2_6_0 += _Y2_5_1*_tmp44
-    _P1_2_6_0 += _tmp107*_tmp49
-    _P1_2_6_0 += _tmp108*_tmp76
-    _P1_2_6_0 += _tmp109*_tmp74
-    _P1_2_6_0 += _tmp110*_tmp87
+    _P0_2_6_6 += _Y0_4_4*_tmp34
+    _P0_2_6_6 += _Y0_5_5*_tmp14
+    _tmp88 = np.conjugate(_Y2_5_1)
+    _tmp89 = np.conjugate(_Y2_4_2)
+    _tmp90 = 2*_Y2_3_1
+    _tmp91 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_4_2*_tmp82
+    _P1_2_6_0 += _Y2_5_1*_tmp29
+    _P1_2_6_0 += _tmp35*_tmp88
+    _P1_2_6_0 += _tmp58*_tmp90
+    _P1_2_6_0 += _tmp60*_tmp89
+    _P1_2_6_0 += _tmp70*_tmp91
     _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp76
-    _P1_2_6_6 += _Y2_5_5*_tmp49
-    _tmp111 = np.conjugate(_P1_2_5_1)
-    _tmp112 = np.conjugate(_P1_2_4_2)
-    _tmp113 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_6 += _Y2_4_4*_tmp60
+    _P1_2_6_6 += _Y2_5_5*_tmp35
+    _tmp92 = np.conjugate(_P1_2_5_1)
+    _tmp93 = np.conjugate(_P1_2_4_2)
+    _tmp94 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp108
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp110
-    _P1_3_6_0 += _P1_2_4_2*_tmp75
-    _P1_3_6_0 += _P1_2_5_1*_tmp43
-    _P1_3_6_0 += _Y2_1_1*_tmp111
-    _P1_3_6_0 += _Y2_2_2*_tmp112
-    _P1_3_6_0 += _Y2_3_1*_tmp77
-    _P1_3_6_0 += _Y2_3_3*_tmp113
-    _P1_3_6_0 += _Y2_4_2*_tmp78
+    _P1_3_6_0 += _P1_2_2_2*_tmp89
+    _P1_3_6_0 += _P1_2_3_1*_tmp58
+    _P1_3_6_0 += _P1_2_3_3*_tmp91
+    _P1_3_6_0 += _P1_2_4_2*_tmp59
+    _P1_3_6_0 += _P1_2_5_1*_tmp28
+    _P1_3_6_0 += _Y2_1_1*_tmp92
+    _P1_3_6_0 += _Y2_2_2*_tmp93
+    _P1_3_6_0 += _Y2_3_1*_tmp61
+    _P1_3_6_0 += _Y2_3_3*_tmp94
+    _P1_3_6_0 += _Y2_4_2*_tmp62
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp114 = _tmp45*_P0_2_6_0
-    del _P0_2_6_0, _tmp45
-    _Y0_6_0 = _tmp114
-    del _tmp114
-    _Y2_6_0 = _tmp81*_P1_3_6_0
-    del _P1_3_6_0, _tmp81
-    _Y2_6_2 = _P0_2_6_2*_tmp47
-    del _P0_2_6_2, _tmp47
-    _Y2_6_2 += _P1_3_6_2*_tmp82
-    del _P1_3_6_2, _tmp82
-    _Y2_6_4 = _P0_2_6_4*_tmp85
-    del _P0_2_6_4, _tmp85
-    _Y2_6_4 += _P1_3_6_4*_tmp84
-    del _P1_3_6_4, _tmp84
-    _tmp115 = 36*_tmp2
-    del _tmp2
-    _tmp116 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp115*_tmp6 - 1296*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp117 = 432*_tmp11
-    del _tmp11
-    _DetInv_6 = _inverse(-_tmp116, 216*_tmp10 + _tmp117 - 6*_tmp1 - 6*_tmp14)
-    del _tmp1, _tmp10, _tmp116, _tmp117, _tmp14
-    _tmp118 = 6*_tmp15
-    del _tmp15
-    _tmp119 = k2 + _tmp118
-    del _tmp118
-    _Adj00_6 = -_tmp115 + _tmp119
-    _Adj01_6 = _tmp119
-    del _tmp119
-    _Adj20_6 = -_tmp115
-    _tmp120 = 6*_tmp33
-    del _tmp33
-    _tmp120 += -_tmp115
-    del _tmp115
-    _Adj21_6 = -k1 - _tmp120
-    del _tmp120
-    _tmp121 = a*_DetInv_6
-    _tmp122 = _tmp121*(_Adj01_6 - _Adj00_6)
+    _tmp95 = _tmp30*_P0_2_6_0
+    del _P0_2_6_0, _tmp30
+    _Y0_6_0 = _tmp95
+    del _tmp95
+    _Y2_6_0 = _tmp65*_P1_3_6_0
+    del _P1_3_6_0, _tmp65
+    _Y2_6_2 = _P0_2_6_2*_tmp33
+    del _P0_2_6_2, _tmp33
+    _Y2_6_2 += _P1_3_6_2*_tmp66
+    del _P1_3_6_2, _tmp66
+    _Y2_6_4 = _P0_2_6_4*_tmp68
+    del _P0_2_6_4, _tmp68
+    _Y2_6_4 += _P1_3_6_4*_tmp67
+    del _P1_3_6_4, _tmp67
+    _s_6 = 6*_tmp1
+    del _tmp1
+    _tmp96 = c1 + _s_6
+    _tmp97 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp96)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp97 += _tmp5
+    del _tmp5
+    _DetInv_6 = 1/_tmp97
+    del _tmp97
+    _tmp98 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp98
+    del _tmp98
+    _Adj00_6 += k2
+    _tmp99 = c2*_s_6
+    _tmp99 += k2
+    _Adj01_6 = _tmp99
+    del _tmp99
+    _Adj20_6 = _s_6**2
+    _Adj21_6 = -k1 - _s_6*_tmp96
+    del _s_6, _tmp96
+    _tmp100 = a*_DetInv_6
+    _tmp101 = _tmp100*(_Adj01_6 - _Adj00_6)
     del _Adj01_6
-    _tmp123 = b*_DetInv_6
+    _tmp102 = b*_DetInv_6
     del _DetInv_6
-    _tmp124 = -_Adj00_6*_tmp123
+    _tmp103 = -_Adj00_6*_tmp102
     del _Adj00_6
-    _Y0_6_6 = _P0_2_6_6*_tmp124
-    del _tmp124
-    _Y0_6_6 += _P1_3_6_6*_tmp122
-    del _tmp122
-    _tmp125 = _tmp121*(-_Adj20_6 + _Adj21_6)
-    del _Adj21_6, _tmp121
-    _tmp126 = (-_Adj20_6)*_tmp123
-    del _Adj20_6, _tmp123
-    _Y2_6_6 = _P0_2_6_6*_tmp126
-    del _P0_2_6_6, _tmp126
-    _Y2_6_6 += _P1_3_6_6*_tmp125
-    del _P1_3_6_6, _tmp125
-    _tmp127 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp102
-    _P0_2_7_1 += _Y0_4_2*_tmp103
-    _P0_2_7_1 += _Y0_5_1*_tmp70
-    _P0_2_7_1 += _Y0_5_3*_tmp100
-    _P0_2_7_1 += _Y0_6_0*_tmp26
-    _P0_2_7_1 += _Y0_6_2*_tmp58
-    _P0_2_7_1 += _tmp104*_tmp48
-    _P0_2_7_1 += _tmp105*_tmp86
-    _P0_2_7_1 += _tmp106*_tmp127
-    _P0_2_7_5 = _Y0_4_2*_tmp86
-    _P0_2_7_5 += _Y0_4_4*_tmp102
+    _Y0_6_6 = _P0_2_6_6*_tmp103
+    del _tmp103
+    _Y0_6_6 += _P1_3_6_6*_tmp101
+    del _tmp101
+    _tmp104 = _tmp100*(_Adj21_6 - _Adj20_6)
+    del _Adj21_6, _tmp100
+    _tmp105 = -_Adj20_6*_tmp102
+    del _Adj20_6, _tmp102
+    _Y2_6_6 = _P0_2_6_6*_tmp105
+    del _P0_2_6_6, _tmp105
+    _Y2_6_6 += _P1_3_6_6*_tmp104
+    del _P1_3_6_6, _tmp104
+    _tmp106 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp83
+    _P0_2_7_1 += _Y0_4_2*_tmp84
+    _P0_2_7_1 += _Y0_5_1*_tmp55
+    _P0_2_7_1 += _Y0_5_3*_tmp81
+    _P0_2_7_1 += _Y0_6_0*_tmp14
+    _P0_2_7_1 += _Y0_6_2*_tmp44
+    _P0_2_7_1 += _tmp106*_tmp87
+    _P0_2_7_1 += _tmp34*_tmp85
+    _P0_2_7_1 += _tmp69*_tmp86
+    _P0_2_7_5 = _Y0_4_2*_tmp69
+    _P0_2_7_5 += _Y0_4_4*_tmp83
     del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp48
-    _P0_2_7_5 += _Y0_5_5*_tmp70
-    _P0_2_7_5 += _Y0_6_4*_tmp26
-    _P0_2_7_5 += _Y0_6_6*_tmp58
-    _tmp128 = 2*_tmp74
-    _tmp129 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp109
-    _P1_2_7_1 += _Y2_4_2*_tmp128
-    _P1_2_7_1 += _Y2_5_3*_tmp101
-    _P1_2_7_1 += _Y2_6_0*_tmp49
-    _P1_2_7_1 += _Y2_6_2*_tmp44
-    _P1_2_7_1 += _tmp107*_tmp76
-    _P1_2_7_1 += _tmp108*_tmp87
-    _P1_2_7_1 += _tmp110*_tmp129
-    _P1_2_7_3 = _Y2_4_0*_tmp87
-    _P1_2_7_3 += _Y2_4_2*_tmp109
-    _P1_2_7_3 += _Y2_4_4*_tmp128
-    _P1_2_7_3 += _Y2_5_1*_tmp76
-    _P1_2_7_3 += _Y2_5_5*_tmp101
-    _P1_2_7_3 += _Y2_6_2*_tmp49
-    _P1_2_7_3 += _Y2_6_4*_tmp44
-    _P1_2_7_5 = _Y2_4_2*_tmp87
-    _P1_2_7_5 += _Y2_4_4*_tmp109
-    _P1_2_7_5 += _Y2_5_3*_tmp76
-    _P1_2_7_5 += _Y2_6_4*_tmp49
-    _P1_2_7_5 += _Y2_6_6*_tmp44
+    _P0_2_7_5 += _Y0_5_3*_tmp34
+    _P0_2_7_5 += _Y0_5_5*_tmp55
+    _P0_2_7_5 += _Y0_6_4*_tmp14
+    _P0_2_7_5 += _Y0_6_6*_tmp44
+    _tmp107 = 2*_tmp58
+    _tmp108 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp90
+    _P1_2_7_1 += _Y2_4_2*_tmp107
+    _P1_2_7_1 += _Y2_5_3*_tmp82
+    _P1_2_7_1 += _Y2_6_0*_tmp35
+    _P1_2_7_1 += _Y2_6_2*_tmp29
+    _P1_2_7_1 += _tmp108*_tmp91
+    _P1_2_7_1 += _tmp60*_tmp88
+    _P1_2_7_1 += _tmp70*_tmp89
+    _P1_2_7_3 = _Y2_4_0*_tmp70
+    _P1_2_7_3 += _Y2_4_2*_tmp90
+    _P1_2_7_3 += _Y2_4_4*_tmp107
+    _P1_2_7_3 += _Y2_5_1*_tmp60
+    _P1_2_7_3 += _Y2_5_5*_tmp82
+    _P1_2_7_3 += _Y2_6_2*_tmp35
+    _P1_2_7_3 += _Y2_6_4*_tmp29
+    _P1_2_7_5 = _Y2_4_2*_tmp70
+    _P1_2_7_5 += _Y2_4_4*_tmp90
+    _P1_2_7_5 += _Y2_5_3*_tmp60
+    _P1_2_7_5 += _Y2_6_4*_tmp35
+    _P1_2_7_5 += _Y2_6_6*_tmp29
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp107
+    _P1_3_7_1 += _P1_2_2_2*_tmp88
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp108
+    _P1_3_7_1 += _P1_2_3_3*_tmp89
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp110
-    _P1_3_7_1 += _P1_2_5_3*_tmp75
+    _P1_3_7_1 += _P1_2_4_2*_tmp58
+    _P1_3_7_1 += _P1_2_4_4*_tmp91
+    _P1_3_7_1 += _P1_2_5_3*_tmp59
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp43
-    _P1_3_7_1 += _Y2_2_2*_tmp111
-    _P1_3_7_1 += _Y2_3_3*_tmp112
-    _P1_3_7_1 += _Y2_4_2*_tmp77
-    _P1_3_7_1 += _Y2_4_4*_tmp113
-    _P1_3_7_1 += _Y2_5_3*_tmp78
+    _P1_3_7_1 += _P1_2_6_2*_tmp28
+    _P1_3_7_1 += _Y2_2_2*_tmp92
+    _P1_3_7_1 += _Y2_3_3*_tmp93
+    _P1_3_7_1 += _Y2_4_2*_tmp61
+    _P1_3_7_1 += _Y2_4_4*_tmp94
+    _P1_3_7_1 += _Y2_5_3*_tmp62
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -4980,102 +4908,102 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp43
-    _Y0_7_1 = _P0_2_7_1*_tmp53
-    del _tmp53
-    _Y0_7_1 += _P1_3_7_1*_tmp51
-    del _tmp51
-    _Y2_7_1 = _P0_2_7_1*_tmp55
-    del _P0_2_7_1, _tmp55
-    _Y2_7_1 += _P1_3_7_1*_tmp54
-    del _P1_3_7_1, _tmp54
-    _Y2_7_3 = _P0_2_7_3*_tmp57
-    del _P0_2_7_3, _tmp57
-    _Y2_7_3 += _P1_3_7_3*_tmp56
-    del _P1_3_7_3, _tmp56
-    _Y0_7_5 = _P0_2_7_5*_tmp97
-    del _tmp97
-    _Y0_7_5 += _P1_3_7_5*_tmp95
-    del _tmp95
-    _Y2_7_5 = _P0_2_7_5*_tmp99
-    del _P0_2_7_5, _tmp99
-    _Y2_7_5 += _P1_3_7_5*_tmp98
-    del _P1_3_7_5, _tmp98
-    _tmp130 = 2*_Y0_4_2
-    _tmp131 = 2*_tmp106
-    del _tmp106
-    _P0_2_8_2 = _Y0_4_0*_tmp130
-    _P0_2_8_2 += _Y0_5_1*_tmp102
-    _P0_2_8_2 += _Y0_5_3*_tmp103
-    _P0_2_8_2 += _Y0_5_5*_tmp131
-    _P0_2_8_2 += _Y0_6_0*_tmp48
-    _P0_2_8_2 += _Y0_6_2*_tmp70
-    _P0_2_8_2 += _Y0_6_4*_tmp100
-    _P0_2_8_2 += _Y0_7_1*_tmp26
-    _P0_2_8_2 += _Y0_7_3*_tmp58
-    _P0_2_8_2 += _tmp104*_tmp86
-    _P0_2_8_2 += _tmp105*_tmp127
+    _P1_3_7_5 += _P1_2_6_6*_tmp28
+    _Y0_7_1 = _P0_2_7_1*_tmp39
+    del _tmp39
+    _Y0_7_1 += _P1_3_7_1*_tmp37
+    del _tmp37
+    _Y2_7_1 = _P0_2_7_1*_tmp41
+    del _P0_2_7_1, _tmp41
+    _Y2_7_1 += _P1_3_7_1*_tmp40
+    del _P1_3_7_1, _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp43
+    del _P0_2_7_3, _tmp43
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _Y0_7_5 = _P0_2_7_5*_tmp78
+    del _tmp78
+    _Y0_7_5 += _P1_3_7_5*_tmp76
+    del _tmp76
+    _Y2_7_5 = _P0_2_7_5*_tmp80
+    del _P0_2_7_5, _tmp80
+    _Y2_7_5 += _P1_3_7_5*_tmp79
+    del _P1_3_7_5, _tmp79
+    _tmp109 = 2*_Y0_4_2
+    _tmp110 = 2*_tmp87
+    del _tmp87
+    _P0_2_8_2 = _Y0_4_0*_tmp109
+    _P0_2_8_2 += _Y0_5_1*_tmp83
+    _P0_2_8_2 += _Y0_5_3*_tmp84
+    _P0_2_8_2 += _Y0_5_5*_tmp110
+    _P0_2_8_2 += _Y0_6_0*_tmp34
+    _P0_2_8_2 += _Y0_6_2*_tmp55
+    _P0_2_8_2 += _Y0_6_4*_tmp81
+    _P0_2_8_2 += _Y0_7_1*_tmp14
+    _P0_2_8_2 += _Y0_7_3*_tmp44
+    _P0_2_8_2 += _tmp106*_tmp86
+    _P0_2_8_2 += _tmp69*_tmp85
     _P0_2_8_4 = _Y0_4_2**2
     del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp127
-    _P0_2_8_4 += _Y0_5_1*_tmp86
-    _P0_2_8_4 += _Y0_5_3*_tmp102
-    _P0_2_8_4 += _Y0_5_5*_tmp103
-    _P0_2_8_4 += _Y0_6_2*_tmp48
-    _P0_2_8_4 += _Y0_6_4*_tmp70
-    _P0_2_8_4 += _Y0_6_6*_tmp100
-    _P0_2_8_4 += _Y0_7_3*_tmp26
-    _P0_2_8_4 += _Y0_7_5*_tmp58
-    _tmp132 = 2*_Y2_4_2
-    _tmp133 = 2*_tmp110
-    _P1_2_8_2 = _Y2_4_0*_tmp132
-    del _tmp132
-    _P1_2_8_2 += _Y2_5_1*_tmp109
-    _P1_2_8_2 += _Y2_5_3*_tmp128
-    _P1_2_8_2 += _Y2_5_5*_tmp133
-    del _tmp133
-    _P1_2_8_2 += _Y2_6_0*_tmp76
-    _P1_2_8_2 += _Y2_6_4*_tmp101
-    _P1_2_8_2 += _Y2_7_1*_tmp49
-    _P1_2_8_2 += _Y2_7_3*_tmp44
-    _P1_2_8_2 += _tmp107*_tmp87
-    _P1_2_8_2 += _tmp108*_tmp129
+    _P0_2_8_4 += _Y0_4_0*_tmp106
+    _P0_2_8_4 += _Y0_5_1*_tmp69
+    _P0_2_8_4 += _Y0_5_3*_tmp83
+    _P0_2_8_4 += _Y0_5_5*_tmp84
+    _P0_2_8_4 += _Y0_6_2*_tmp34
+    _P0_2_8_4 += _Y0_6_4*_tmp55
+    _P0_2_8_4 += _Y0_6_6*_tmp81
+    _P0_2_8_4 += _Y0_7_3*_tmp14
+    _P0_2_8_4 += _Y0_7_5*_tmp44
+    _tmp111 = 2*_Y2_4_2
+    _tmp112 = 2*_tmp91
+    _P1_2_8_2 = _Y2_4_0*_tmp111
+    del _tmp111
+    _P1_2_8_2 += _Y2_5_1*_tmp90
+    _P1_2_8_2 += _Y2_5_3*_tmp107
+    _P1_2_8_2 += _Y2_5_5*_tmp112
+    del _tmp112
+    _P1_2_8_2 += _Y2_6_0*_tmp60
+    _P1_2_8_2 += _Y2_6_4*_tmp82
+    _P1_2_8_2 += _Y2_7_1*_tmp35
+    _P1_2_8_2 += _Y2_7_3*_tmp29
+    _P1_2_8_2 += _tmp108*_tmp89
+    _P1_2_8_2 += _tmp70*_tmp88
     _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp129
-    del _tmp129
-    _P1_2_8_4 += _Y2_5_1*_tmp87
-    del _tmp87
-    _P1_2_8_4 += _Y2_5_3*_tmp109
-    del _tmp109
-    _P1_2_8_4 += _Y2_5_5*_tmp128
-    del _tmp128
-    _P1_2_8_4 += _Y2_6_2*_tmp76
-    del _tmp76
-    _P1_2_8_4 += _Y2_6_6*_tmp101
-    del _tmp101
-    _P1_2_8_4 += _Y2_7_3*_tmp49
-    del _tmp49
-    _P1_2_8_4 += _Y2_7_5*_tmp44
-    del _tmp44
+    _P1_2_8_4 += _Y2_4_0*_tmp108
+    del _tmp108
+    _P1_2_8_4 += _Y2_5_1*_tmp70
+    del _tmp70
+    _P1_2_8_4 += _Y2_5_3*_tmp90
+    del _tmp90
+    _P1_2_8_4 += _Y2_5_5*_tmp107
+    del _tmp107
+    _P1_2_8_4 += _Y2_6_2*_tmp60
+    del _tmp60
+    _P1_2_8_4 += _Y2_6_6*_tmp82
+    del _tmp82
+    _P1_2_8_4 += _Y2_7_3*_tmp35
+    del _tmp35
+    _P1_2_8_4 += _Y2_7_5*_tmp29
+    del _tmp29
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp107
+    _P1_3_8_2 += _P1_2_3_3*_tmp88
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp108
+    _P1_3_8_2 += _P1_2_4_4*_tmp89
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp74
-    _P1_3_8_2 += _P1_2_5_5*_tmp110
+    _P1_3_8_2 += _P1_2_5_3*_tmp58
+    _P1_3_8_2 += _P1_2_5_5*_tmp91
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp75
+    _P1_3_8_2 += _P1_2_6_4*_tmp59
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp43
-    _P1_3_8_2 += _Y2_3_3*_tmp111
-    _P1_3_8_2 += _Y2_4_4*_tmp112
-    _P1_3_8_2 += _Y2_5_3*_tmp77
-    _P1_3_8_2 += _Y2_5_5*_tmp113
-    _P1_3_8_2 += _Y2_6_4*_tmp78
+    _P1_3_8_2 += _P1_2_7_3*_tmp28
+    _P1_3_8_2 += _Y2_3_3*_tmp92
+    _P1_3_8_2 += _Y2_4_4*_tmp93
+    _P1_3_8_2 += _Y2_5_3*_tmp61
+    _P1_3_8_2 += _Y2_5_5*_tmp94
+    _P1_3_8_2 += _Y2_6_4*_tmp62
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5085,52 +5013,52 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp74
+    _P1_3_8_4 += _P1_2_5_5*_tmp58
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp75
+    _P1_3_8_4 += _P1_2_6_6*_tmp59
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp43
-    _P1_3_8_4 += _Y2_5_5*_tmp77
-    _P1_3_8_4 += _Y2_6_6*_tmp78
-    _Y0_8_2 = _P0_2_8_2*_tmp25
-    del _P0_2_8_2, _tmp25
-    _Y0_8_2 += _P1_3_8_2*_tmp60
-    del _P1_3_8_2, _tmp60
-    _Y0_8_4 = _P0_2_8_4*_tmp69
-    del _P0_2_8_4, _tmp69
-    _Y0_8_4 += _P1_3_8_4*_tmp67
-    del _P1_3_8_4, _tmp67
-    _tmp134 = 2*_Y0_4_0
+    _P1_3_8_4 += _P1_2_7_5*_tmp28
+    _P1_3_8_4 += _Y2_5_5*_tmp61
+    _P1_3_8_4 += _Y2_6_6*_tmp62
+    _Y0_8_2 = _P0_2_8_2*_tmp13
+    del _P0_2_8_2, _tmp13
+    _Y0_8_2 += _P1_3_8_2*_tmp46
+    del _P1_3_8_2, _tmp46
+    _Y0_8_4 = _P0_2_8_4*_tmp54
+    del _P0_2_8_4, _tmp54
+    _Y0_8_4 += _P1_3_8_4*_tmp52
+    del _P1_3_8_4, _tmp52
+    _tmp113 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp135 = 2*_tmp105
-    del _tmp105
-    _P0_2_9_3 = _Y0_5_1*_tmp130
-    del _Y0_5_1, _tmp130
-    _P0_2_9_3 += _Y0_5_3*_tmp134
-    del _tmp134
-    _P0_2_9_3 += _Y0_5_5*_tmp135
-    del _Y0_5_5, _tmp135
-    _P0_2_9_3 += _Y0_6_0*_tmp86
-    del _Y0_6_0, _tmp86
-    _P0_2_9_3 += _Y0_6_2*_tmp102
-    del _Y0_6_2, _tmp102
-    _P0_2_9_3 += _Y0_6_4*_tmp103
-    del _Y0_6_4, _tmp103
-    _P0_2_9_3 += _Y0_6_6*_tmp131
-    del _Y0_6_6, _tmp131
-    _P0_2_9_3 += _Y0_7_1*_tmp48
-    del _Y0_7_1, _tmp48
-    _P0_2_9_3 += _Y0_7_3*_tmp70
-    del _tmp70
-    _P0_2_9_3 += _Y0_7_5*_tmp100
-    del _Y0_7_5, _tmp100
-    _P0_2_9_3 += _Y0_8_2*_tmp26
-    del _Y0_8_2, _tmp26
-    _P0_2_9_3 += _Y0_8_4*_tmp58
-    del _Y0_8_4, _tmp58
-    _P0_2_9_3 += _tmp104*_tmp127
-    del _tmp104, _tmp127
+    _tmp114 = 2*_tmp86
+    del _tmp86
+    _P0_2_9_3 = _Y0_5_1*_tmp109
+    del _Y0_5_1, _tmp109
+    _P0_2_9_3 += _Y0_5_3*_tmp113
+    del _tmp113
+    _P0_2_9_3 += _Y0_5_5*_tmp114
+    del _Y0_5_5, _tmp114
+    _P0_2_9_3 += _Y0_6_0*_tmp69
+    del _Y0_6_0, _tmp69
+    _P0_2_9_3 += _Y0_6_2*_tmp83
+    del _Y0_6_2, _tmp83
+    _P0_2_9_3 += _Y0_6_4*_tmp84
+    del _Y0_6_4, _tmp84
+    _P0_2_9_3 += _Y0_6_6*_tmp110
+    del _Y0_6_6, _tmp110
+    _P0_2_9_3 += _Y0_7_1*_tmp34
+    del _Y0_7_1, _tmp34
+    _P0_2_9_3 += _Y0_7_3*_tmp55
+    del _tmp55
+    _P0_2_9_3 += _Y0_7_5*_tmp81
+    del _Y0_7_5, _tmp81
+    _P0_2_9_3 += _Y0_8_2*_tmp14
+    del _Y0_8_2, _tmp14
+    _P0_2_9_3 += _Y0_8_4*_tmp44
+    del _Y0_8_4, _tmp44
+    _P0_2_9_3 += _tmp106*_tmp85
+    del _tmp106, _tmp85
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5143,48 +5071,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp107
-    del _P1_2_4_4, _tmp107
+    _P1_3_9_3 += _P1_2_4_4*_tmp88
+    del _P1_2_4_4, _tmp88
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp108
-    del _P1_2_5_5, _tmp108
+    _P1_3_9_3 += _P1_2_5_5*_tmp89
+    del _P1_2_5_5, _tmp89
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp74
-    del _P1_2_6_4, _tmp74
-    _P1_3_9_3 += _P1_2_6_6*_tmp110
-    del _P1_2_6_6, _tmp110
+    _P1_3_9_3 += _P1_2_6_4*_tmp58
+    del _P1_2_6_4, _tmp58
+    _P1_3_9_3 += _P1_2_6_6*_tmp91
+    del _P1_2_6_6, _tmp91
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp75
-    del _P1_2_7_5, _tmp75
+    _P1_3_9_3 += _P1_2_7_5*_tmp59
+    del _P1_2_7_5, _tmp59
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp43
-    del _P1_2_8_4, _tmp43
-    _P1_3_9_3 += _Y2_4_4*_tmp111
-    del _Y2_4_4, _tmp111
-    _P1_3_9_3 += _Y2_5_5*_tmp112
-    del _Y2_5_5, _tmp112
-    _P1_3_9_3 += _Y2_6_4*_tmp77
-    del _Y2_6_4, _tmp77
-    _P1_3_9_3 += _Y2_6_6*_tmp113
-    del _Y2_6_6, _tmp113
-    _P1_3_9_3 += _Y2_7_5*_tmp78
-    del _Y2_7_5, _tmp78
-    _Y0_9_3 = _P0_2_9_3*_tmp38
-    del _tmp38
-    _Y0_9_3 += _P1_3_9_3*_tmp36
-    del _tmp36
-    _Y1_9_3 = _P0_2_9_3*_tmp40
-    del _P0_2_9_3, _tmp40
-    _Y1_9_3 += _P1_3_9_3*_tmp39
-    del _P1_3_9_3, _tmp39
+    _P1_3_9_3 += _P1_2_8_4*_tmp28
+    del _P1_2_8_4, _tmp28
+    _P1_3_9_3 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_9_3 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_9_3 += _Y2_6_4*_tmp61
+    del _Y2_6_4, _tmp61
+    _P1_3_9_3 += _Y2_6_6*_tmp94
+    del _Y2_6_6, _tmp94
+    _P1_3_9_3 += _Y2_7_5*_tmp62
+    del _Y2_7_5, _tmp62
+    _Y0_9_3 = _P0_2_9_3*_tmp23
+    del _tmp23
+    _Y0_9_3 += _P1_3_9_3*_tmp21
+    del _tmp21
+    _Y1_9_3 = _P0_2_9_3*_tmp25
+    del _P0_2_9_3, _tmp25
+    _Y1_9_3 += _P1_3_9_3*_tmp24
+    del _P1_3_9_3, _tmp24
     _acc0 = _acc0 + _Y0_9_3
     _acc1 = _acc1 + _Y1_9_3
     return [_acc0, _acc1]
@@ -5194,573 +5122,563 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 3. Ops: 181
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 3. Ops: 136
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = k1 + 2*k2 + c1*c2
+    _tmp4 = c1*k2 + c2*k1
+    _tmp5 = k1*k2
+    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
+    _tmp6 += _tmp5
+    _DetInv_1 = 1/_tmp6
+    del _tmp6
+    _tmp7 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp18 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp18
-    _Y2_1_1 = (-_Adj20_1)*_tmp18
-    del _tmp18
+    _Adj00_1 += k2
+    _Adj20_1 = _s_1**2
+    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp8
+    _Y2_1_1 = -_Adj20_1*_tmp8
+    del _tmp8
     _P0_2_2_2 = _Y0_1_1**2
     _P1_2_2_2 = _Y2_1_1**2
-    _tmp19 = 4*_tmp2
-    _tmp20 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp19*_tmp6 - 16*_tmp8
-    _tmp21 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp20, 8*_tmp10 + _tmp21 - 2*_tmp1 - 2*_tmp14)
-    del _tmp20, _tmp21
-    _tmp22 = 2*_tmp15
-    _tmp23 = k2 + _tmp22
-    del _tmp22
-    _Adj00_2 = -_tmp19 + _tmp23
-    _tmp24 = b*_DetInv_2
-    _tmp25 = -_Adj00_2*_tmp24
-    _Y0_2_2 = _P0_2_2_2*_tmp25
-    _tmp26 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp26
+    _s_2 = 2*_tmp1
+    _tmp9 = c1 + _s_2
+    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
+    _tmp10 += _tmp5
+    _DetInv_2 = 1/_tmp10
+    del _tmp10
+    _tmp11 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp11
+    del _tmp11
+    _Adj00_2 += k2
+    _tmp12 = b*_DetInv_2
+    _tmp13 = -_Adj00_2*_tmp12
+    _Y0_2_2 = _P0_2_2_2*_tmp13
+    _tmp14 = 2*_Y0_1_1
+    _P0_2_3_3 = _Y0_2_2*_tmp14
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp27 = 9*_tmp2
-    _tmp28 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp27*_tmp6 - 81*_tmp8
-    _tmp29 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp28, 27*_tmp10 + _tmp29 - 3*_tmp1 - 3*_tmp14)
-    del _tmp28, _tmp29
-    _tmp30 = 3*_tmp15
-    _tmp31 = k2 + _tmp30
-    _Adj00_3 = -_tmp27 + _tmp31
-    _Adj01_3 = _tmp31
-    _Adj10_3 = _tmp31
-    del _tmp31
-    _tmp32 = k1 + k2
-    _tmp33 = _tmp13*1.0j
-    del _tmp13
-    _tmp34 = 3*_tmp33
-    _tmp34 += -_tmp27
-    _Adj11_3 = _tmp32 + _tmp30 + _tmp34
-    del _tmp30, _tmp32
-    _tmp35 = a*_DetInv_3
-    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
+    _s_3 = 3*_tmp1
+    _tmp15 = c1 + _s_3
+    _tmp16 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp15)))
+    _tmp16 += _tmp5
+    _DetInv_3 = 1/_tmp16
+    del _tmp16
+    _tmp17 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp17
+    _Adj00_3 += k2
+    _tmp18 = c2*_s_3
+    _tmp18 += k2
+    _Adj01_3 = _tmp18
+    _Adj10_3 = _tmp18
+    del _tmp18
+    _tmp19 = k1 + k2
+    _Adj11_3 = _s_3*(c1 + _tmp17)
+    del _tmp17
+    _Adj11_3 += _tmp19
+    del _tmp19
+    _tmp20 = a*_DetInv_3
+    _tmp21 = _tmp20*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp37 = b*_DetInv_3
+    _tmp22 = b*_DetInv_3
     del _DetInv_3
-    _tmp38 = -_Adj00_3*_tmp37
+    _tmp23 = -_Adj00_3*_tmp22
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp38
-    _Y0_3_3 += _P1_3_3_3*_tmp36
-    _tmp39 = _tmp35*(_Adj11_3 - _Adj10_3)
+    _Y0_3_3 = _P0_2_3_3*_tmp23
+    _Y0_3_3 += _P1_3_3_3*_tmp21
+    _tmp24 = _tmp20*(_Adj11_3 - _Adj10_3)
     del _Adj11_3
-    _tmp40 = -_Adj10_3*_tmp37
+    _tmp25 = -_Adj10_3*_tmp22
     del _Adj10_3
-    _Y1_3_3 = _P0_2_3_3*_tmp40
-    _Y1_3_3 += _P1_3_3_3*_tmp39
+    _Y1_3_3 = _P0_2_3_3*_tmp25
+    _Y1_3_3 += _P1_3_3_3*_tmp24
     _c[0 * order + 2] = _Y0_3_3
     _c[1 * order + 2] = _Y1_3_3
     if order < 5:
         return _c
-    # order 5. Ops: 202
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp41 = k1 + _tmp33
-    _Adj21_1 = _tmp2 - _tmp41
-    del _tmp41
-    _tmp42 = np.conjugate(_Y0_1_1)
+    # order 5. Ops: 200
+    _tmp26 = c2*_s_1
+    _tmp26 += k2
+    _Adj01_1 = _tmp26
+    del _tmp26
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp27 = np.conjugate(_Y0_1_1)
     del _Y0_1_1
-    _P0_2_2_0 = _tmp26*_tmp42
-    _tmp43 = np.conjugate(_Y2_1_1)
-    _tmp44 = 2*_tmp43
-    _P1_2_2_0 = _Y2_1_1*_tmp44
+    _P0_2_2_0 = _tmp14*_tmp27
+    _tmp28 = np.conjugate(_Y2_1_1)
+    _tmp29 = 2*_tmp28
+    _P1_2_2_0 = _Y2_1_1*_tmp29
     _DetInv_0 = 1/k1/k2
-    _tmp45 = -_DetInv_0*b*k2
-    _tmp46 = _tmp45*_P0_2_2_0
+    _tmp30 = -_DetInv_0*b*k2
+    _tmp31 = _tmp30*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp46
-    del _tmp46
-    _Adj01_2 = _tmp23
-    del _tmp23
-    _Adj20_2 = -_tmp19
-    _tmp47 = (-_Adj20_2)*_tmp24
-    del _tmp24
-    _Y2_2_2 = _P0_2_2_2*_tmp47
+    _Y0_2_0 = _tmp31
+    del _tmp31
+    _tmp32 = c2*_s_2
+    _tmp32 += k2
+    _Adj01_2 = _tmp32
+    del _tmp32
+    _Adj20_2 = _s_2**2
+    _tmp33 = -_Adj20_2*_tmp12
+    del _tmp12
+    _Y2_2_2 = _P0_2_2_2*_tmp33
     del _P0_2_2_2
-    _tmp48 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp26
-    _P0_2_3_1 += _tmp42*_tmp48
-    _P1_2_3_1 = _Y2_2_2*_tmp44
-    _tmp49 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp49
+    _tmp34 = 2*_Y0_2_2
+    _P0_2_3_1 = _Y0_2_0*_tmp14
+    _P0_2_3_1 += _tmp27*_tmp34
+    _P1_2_3_1 = _Y2_2_2*_tmp29
+    _tmp35 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp35
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp43
-    _tmp50 = a*_DetInv_1
-    _tmp51 = _tmp50*(_Adj01_1 - _Adj00_1)
+    _P1_3_3_1 += _P1_2_2_2*_tmp28
+    _tmp36 = a*_DetInv_1
+    _tmp37 = _tmp36*(_Adj01_1 - _Adj00_1)
     del _Adj01_1
-    _tmp52 = b*_DetInv_1
+    _tmp38 = b*_DetInv_1
     del _DetInv_1
-    _tmp53 = -_Adj00_1*_tmp52
+    _tmp39 = -_Adj00_1*_tmp38
     del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp53
-    _Y0_3_1 += _P1_3_3_1*_tmp51
-    _tmp54 = _tmp50*(-_Adj20_1 + _Adj21_1)
-    del _Adj21_1, _tmp50
-    _tmp55 = (-_Adj20_1)*_tmp52
-    del _Adj20_1, _tmp52
-    _Y2_3_1 = _P0_2_3_1*_tmp55
+    _Y0_3_1 = _P0_2_3_1*_tmp39
+    _Y0_3_1 += _P1_3_3_1*_tmp37
+    _tmp40 = _tmp36*(_Adj21_1 - _Adj20_1)
+    del _Adj21_1, _tmp36
+    _tmp41 = -_Adj20_1*_tmp38
+    del _Adj20_1, _tmp38
+    _Y2_3_1 = _P0_2_3_1*_tmp41
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp54
+    _Y2_3_1 += _P1_3_3_1*_tmp40
     del _P1_3_3_1
-    _Adj20_3 = -_tmp27
-    del _tmp27
-    _Adj21_3 = -k1 - _tmp34
-    del _tmp34
-    _tmp56 = _tmp35*(-_Adj20_3 + _Adj21_3)
-    del _Adj21_3, _tmp35
-    _tmp57 = (-_Adj20_3)*_tmp37
-    del _Adj20_3, _tmp37
-    _Y2_3_3 = _P0_2_3_3*_tmp57
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp15
+    del _s_3, _tmp15
+    _tmp42 = _tmp20*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp20
+    _tmp43 = -_Adj20_3*_tmp22
+    del _Adj20_3, _tmp22
+    _Y2_3_3 = _P0_2_3_3*_tmp43
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp56
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp58 = 2*_tmp42
-    del _tmp42
-    _P0_2_4_2 = _Y0_2_0*_tmp48
-    _P0_2_4_2 += _Y0_3_1*_tmp26
-    _P0_2_4_2 += _Y0_3_3*_tmp58
+    _tmp44 = 2*_tmp27
+    del _tmp27
+    _P0_2_4_2 = _Y0_2_0*_tmp34
+    _P0_2_4_2 += _Y0_3_1*_tmp14
+    _P0_2_4_2 += _Y0_3_3*_tmp44
     _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp26
-    _P1_2_4_2 = _Y2_3_1*_tmp49
-    _P1_2_4_2 += _Y2_3_3*_tmp44
+    _P0_2_4_4 += _Y0_3_3*_tmp14
+    _P1_2_4_2 = _Y2_3_1*_tmp35
+    _P1_2_4_2 += _Y2_3_3*_tmp29
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp49
+    _P1_2_4_4 += _Y2_3_3*_tmp35
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp43
+    _P1_3_4_2 += _P1_2_3_3*_tmp28
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp59 = a*_DetInv_2
+    _tmp45 = a*_DetInv_2
     del _DetInv_2
-    _tmp60 = _tmp59*(_Adj01_2 - _Adj00_2)
+    _tmp46 = _tmp45*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp25
-    _Y0_4_2 += _P1_3_4_2*_tmp60
-    _tmp61 = 16*_tmp2
-    _tmp62 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp61 - 256*_tmp8
-    _tmp63 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp62, 64*_tmp10 + _tmp63 - 4*_tmp1 - 4*_tmp14)
-    del _tmp62, _tmp63
-    _tmp64 = 4*_tmp15
-    _tmp65 = k2 + _tmp64
-    del _tmp64
-    _Adj00_4 = -_tmp61 + _tmp65
-    _Adj01_4 = _tmp65
-    del _tmp65
-    _tmp66 = a*_DetInv_4
-    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    _Y0_4_2 = _P0_2_4_2*_tmp13
+    _Y0_4_2 += _P1_3_4_2*_tmp46
+    _s_4 = 4*_tmp1
+    _tmp47 = c1 + _s_4
+    _tmp48 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp47)))
+    _tmp48 += _tmp5
+    _DetInv_4 = 1/_tmp48
+    del _tmp48
+    _tmp49 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp49
+    del _tmp49
+    _Adj00_4 += k2
+    _tmp50 = c2*_s_4
+    _tmp50 += k2
+    _Adj01_4 = _tmp50
+    del _tmp50
+    _tmp51 = a*_DetInv_4
+    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp68 = b*_DetInv_4
+    _tmp53 = b*_DetInv_4
     del _DetInv_4
-    _tmp69 = -_Adj00_4*_tmp68
+    _tmp54 = -_Adj00_4*_tmp53
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp69
-    _Y0_4_4 += _P1_3_4_4*_tmp67
-    _tmp70 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp48
-    _P0_2_5_3 += _Y0_3_3*_tmp70
-    _P0_2_5_3 += _Y0_4_2*_tmp26
-    _P0_2_5_3 += _Y0_4_4*_tmp58
+    _Y0_4_4 = _P0_2_4_4*_tmp54
+    _Y0_4_4 += _P1_3_4_4*_tmp52
+    _tmp55 = 2*_Y0_2_0
+    _P0_2_5_3 = _Y0_3_1*_tmp34
+    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _P0_2_5_3 += _Y0_4_2*_tmp14
+    _P0_2_5_3 += _Y0_4_4*_tmp44
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp43
-    _Y0_5_3 = _P0_2_5_3*_tmp38
-    _Y0_5_3 += _P1_3_5_3*_tmp36
-    _Y1_5_3 = _P0_2_5_3*_tmp40
-    _Y1_5_3 += _P1_3_5_3*_tmp39
+    _P1_3_5_3 += _P1_2_4_4*_tmp28
+    _Y0_5_3 = _P0_2_5_3*_tmp23
+    _Y0_5_3 += _P1_3_5_3*_tmp21
+    _Y1_5_3 = _P0_2_5_3*_tmp25
+    _Y1_5_3 += _P1_3_5_3*_tmp24
     _c[0 * order + 4] = _Y0_5_3
     _c[1 * order + 4] = _Y1_5_3
     if order < 7:
         return _c
-    # order 7. Ops: 358
-    _tmp71 = 2*_tmp33
-    _tmp71 += -_tmp19
-    del _tmp19
-    _Adj21_2 = -k1 - _tmp71
-    del _tmp71
-    _tmp72 = np.conjugate(_Y0_3_1)
-    _tmp73 = np.conjugate(_Y0_2_2)
+    # order 7. Ops: 340
+    _Adj21_2 = -k1 - _s_2*_tmp9
+    del _s_2, _tmp9
+    _tmp56 = np.conjugate(_Y0_3_1)
+    _tmp57 = np.conjugate(_Y0_2_2)
     del _Y0_2_2
     _P0_2_4_0 = _Y0_2_0**2
     del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp58
-    _P0_2_4_0 += _tmp26*_tmp72
-    _P0_2_4_0 += _tmp48*_tmp73
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = np.conjugate(_Y2_2_2)
-    _tmp76 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp44
-    _P1_2_4_0 += _tmp49*_tmp74
-    _P1_2_4_0 += _tmp75*_tmp76
-    _tmp77 = np.conjugate(_P1_2_3_1)
-    _tmp78 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp75
-    _P1_3_4_0 += _P1_2_3_1*_tmp43
-    _P1_3_4_0 += _Y2_1_1*_tmp77
-    _P1_3_4_0 += _Y2_2_2*_tmp78
-    _tmp79 = _tmp45*_P0_2_4_0
+    _P0_2_4_0 += _Y0_3_1*_tmp44
+    _P0_2_4_0 += _tmp14*_tmp56
+    _P0_2_4_0 += _tmp34*_tmp57
+    _tmp58 = np.conjugate(_Y2_3_1)
+    _tmp59 = np.conjugate(_Y2_2_2)
+    _tmp60 = 2*_Y2_2_2
+    _P1_2_4_0 = _Y2_3_1*_tmp29
+    _P1_2_4_0 += _tmp35*_tmp58
+    _P1_2_4_0 += _tmp59*_tmp60
+    _tmp61 = np.conjugate(_P1_2_3_1)
+    _tmp62 = np.conjugate(_P1_2_2_2)
+    _P1_3_4_0 = _P1_2_2_2*_tmp59
+    _P1_3_4_0 += _P1_2_3_1*_tmp28
+    _P1_3_4_0 += _Y2_1_1*_tmp61
+    _P1_3_4_0 += _Y2_2_2*_tmp62
+    _tmp63 = _tmp30*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp79
-    del _tmp79
-    _tmp80 = _DetInv_0*a
+    _Y0_4_0 = _tmp63
+    del _tmp63
+    _tmp64 = _DetInv_0*a
     del _DetInv_0
-    _tmp81 = -_tmp80*k1
-    del _tmp80
-    _Y2_4_0 = _tmp81*_P1_3_4_0
+    _tmp65 = -_tmp64*k1
+    del _tmp64
+    _Y2_4_0 = _tmp65*_P1_3_4_0
     del _P1_3_4_0
-    _tmp82 = _tmp59*(-_Adj20_2 + _Adj21_2)
-    del _Adj20_2, _Adj21_2, _tmp59
-    _Y2_4_2 = _P0_2_4_2*_tmp47
+    _tmp66 = _tmp45*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp45
+    _Y2_4_2 = _P0_2_4_2*_tmp33
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp82
+    _Y2_4_2 += _P1_3_4_2*_tmp66
     del _P1_3_4_2
-    _Adj20_4 = -_tmp61
-    _tmp83 = 4*_tmp33
-    _tmp83 += -_tmp61
-    del _tmp61
-    _Adj21_4 = -k1 - _tmp83
-    del _tmp83
-    _tmp84 = _tmp66*(-_Adj20_4 + _Adj21_4)
-    del _Adj21_4, _tmp66
-    _tmp85 = (-_Adj20_4)*_tmp68
-    del _Adj20_4, _tmp68
-    _Y2_4_4 = _P0_2_4_4*_tmp85
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp47
+    del _s_4, _tmp47
+    _tmp67 = _tmp51*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp51
+    _tmp68 = -_Adj20_4*_tmp53
+    del _Adj20_4, _tmp53
+    _Y2_4_4 = _P0_2_4_4*_tmp68
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp84
+    _Y2_4_4 += _P1_3_4_4*_tmp67
     del _P1_3_4_4
-    _tmp86 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp70
-    _P0_2_5_1 += _Y0_4_0*_tmp26
-    _P0_2_5_1 += _Y0_4_2*_tmp58
-    _P0_2_5_1 += _tmp48*_tmp72
-    _P0_2_5_1 += _tmp73*_tmp86
-    _P0_2_5_5 = _Y0_3_3*_tmp48
-    _P0_2_5_5 += _Y0_4_4*_tmp26
-    _tmp87 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp49
-    _P1_2_5_1 += _Y2_4_2*_tmp44
-    _P1_2_5_1 += _tmp74*_tmp76
-    _P1_2_5_1 += _tmp75*_tmp87
-    _P1_2_5_3 = _Y2_3_1*_tmp76
-    _P1_2_5_3 += _Y2_4_2*_tmp49
-    _P1_2_5_3 += _Y2_4_4*_tmp44
-    _P1_2_5_5 = _Y2_3_3*_tmp76
-    _P1_2_5_5 += _Y2_4_4*_tmp49
+    _tmp69 = 2*_Y0_3_3
+    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _P0_2_5_1 += _Y0_4_0*_tmp14
+    _P0_2_5_1 += _Y0_4_2*_tmp44
+    _P0_2_5_1 += _tmp34*_tmp56
+    _P0_2_5_1 += _tmp57*_tmp69
+    _P0_2_5_5 = _Y0_3_3*_tmp34
+    _P0_2_5_5 += _Y0_4_4*_tmp14
+    _tmp70 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp35
+    _P1_2_5_1 += _Y2_4_2*_tmp29
+    _P1_2_5_1 += _tmp58*_tmp60
+    _P1_2_5_1 += _tmp59*_tmp70
+    _P1_2_5_3 = _Y2_3_1*_tmp60
+    _P1_2_5_3 += _Y2_4_2*_tmp35
+    _P1_2_5_3 += _Y2_4_4*_tmp29
+    _P1_2_5_5 = _Y2_3_3*_tmp60
+    _P1_2_5_5 += _Y2_4_4*_tmp35
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_2_2*_tmp58
+    _P1_3_5_1 += _P1_2_3_3*_tmp59
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp43
-    _P1_3_5_1 += _Y2_2_2*_tmp77
-    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_1 += _P1_2_4_2*_tmp28
+    _P1_3_5_1 += _Y2_2_2*_tmp61
+    _P1_3_5_1 += _Y2_3_3*_tmp62
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y0_5_1 = _P0_2_5_1*_tmp53
-    _Y0_5_1 += _P1_3_5_1*_tmp51
-    _Y2_5_1 = _P0_2_5_1*_tmp55
+    _Y0_5_1 = _P0_2_5_1*_tmp39
+    _Y0_5_1 += _P1_3_5_1*_tmp37
+    _Y2_5_1 = _P0_2_5_1*_tmp41
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp54
+    _Y2_5_1 += _P1_3_5_1*_tmp40
     del _P1_3_5_1
-    _Y2_5_3 = _P0_2_5_3*_tmp57
+    _Y2_5_3 = _P0_2_5_3*_tmp43
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp56
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _tmp88 = 25*_tmp2
-    _tmp89 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp6*_tmp88 - 625*_tmp8
-    _tmp90 = 250*_tmp11
-    _DetInv_5 = _inverse(-_tmp89, 125*_tmp10 + _tmp90 - 5*_tmp1 - 5*_tmp14)
-    del _tmp89, _tmp90
-    _tmp91 = 5*_tmp15
-    _tmp92 = k2 + _tmp91
-    del _tmp91
-    _Adj00_5 = -_tmp88 + _tmp92
-    _Adj01_5 = _tmp92
-    del _tmp92
-    _Adj20_5 = -_tmp88
-    _tmp93 = 5*_tmp33
-    _tmp93 += -_tmp88
-    del _tmp88
-    _Adj21_5 = -k1 - _tmp93
-    del _tmp93
-    _tmp94 = a*_DetInv_5
-    _tmp95 = _tmp94*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp96 = b*_DetInv_5
-    del _DetInv_5
-    _tmp97 = -_Adj00_5*_tmp96
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp97
-    _Y0_5_5 += _P1_3_5_5*_tmp95
-    _tmp98 = _tmp94*(-_Adj20_5 + _Adj21_5)
-    del _Adj21_5, _tmp94
-    _tmp99 = (-_Adj20_5)*_tmp96
-    del _Adj20_5, _tmp96
-    _Y2_5_5 = _P0_2_5_5*_tmp99
-    del _P0_2_5_5
-    _Y2_5_5 += _P1_3_5_5*_tmp98
-    del _P1_3_5_5
-    _tmp100 = 2*_tmp73
+    _s_5 = 5*_tmp1
+    _tmp71 = c1 + _s_5
+    _tmp72 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp71)))
+    _tmp72 += _tmp5
+    _DetInv_5 = 1/_tmp72
+    del _tmp72
+    _tmp73 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp73
     del _tmp73
+    _Adj00_5 += k2
+    _tmp74 = c2*_s_5
+    _tmp74 += k2
+    _Adj01_5 = _tmp74
+    del _tmp74
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp71
+    del _s_5, _tmp71
+    _tmp75 = a*_DetInv_5
+    _tmp76 = _tmp75*(_Adj01_5 - _Adj00_5)
+    del _Adj01_5
+    _tmp77 = b*_DetInv_5
+    del _DetInv_5
+    _tmp78 = -_Adj00_5*_tmp77
+    del _Adj00_5
+    _Y0_5_5 = _P0_2_5_5*_tmp78
+    _Y0_5_5 += _P1_3_5_5*_tmp76
+    _tmp79 = _tmp75*(_Adj21_5 - _Adj20_5)
+    del _Adj21_5, _tmp75
+    _tmp80 = -_Adj20_5*_tmp77
+    del _Adj20_5, _tmp77
+    _Y2_5_5 = _P0_2_5_5*_tmp80
+    del _P0_2_5_5
+    _Y2_5_5 += _P1_3_5_5*_tmp79
+    del _P1_3_5_5
+    _tmp81 = 2*_tmp57
+    del _tmp57
     _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp48
-    _P0_2_6_2 += _Y0_4_2*_tmp70
-    _P0_2_6_2 += _Y0_4_4*_tmp100
-    _P0_2_6_2 += _Y0_5_1*_tmp26
-    _P0_2_6_2 += _Y0_5_3*_tmp58
-    _P0_2_6_2 += _tmp72*_tmp86
-    _P0_2_6_4 = _Y0_3_1*_tmp86
-    _P0_2_6_4 += _Y0_4_2*_tmp48
-    _P0_2_6_4 += _Y0_4_4*_tmp70
-    _P0_2_6_4 += _Y0_5_3*_tmp26
-    _P0_2_6_4 += _Y0_5_5*_tmp58
-    _tmp101 = 2*_tmp75
+    _P0_2_6_2 += _Y0_4_0*_tmp34
+    _P0_2_6_2 += _Y0_4_2*_tmp55
+    _P0_2_6_2 += _Y0_4_4*_tmp81
+    _P0_2_6_2 += _Y0_5_1*_tmp14
+    _P0_2_6_2 += _Y0_5_3*_tmp44
+    _P0_2_6_2 += _tmp56*_tmp69
+    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_4 += _Y0_4_2*_tmp34
+    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_5_3*_tmp14
+    _P0_2_6_4 += _Y0_5_5*_tmp44
+    _tmp82 = 2*_tmp59
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp76
-    _P1_2_6_2 += _Y2_4_4*_tmp101
-    _P1_2_6_2 += _Y2_5_1*_tmp49
-    _P1_2_6_2 += _Y2_5_3*_tmp44
-    _P1_2_6_2 += _tmp74*_tmp87
-    _P1_2_6_4 = _Y2_3_1*_tmp87
-    _P1_2_6_4 += _Y2_4_2*_tmp76
-    _P1_2_6_4 += _Y2_5_3*_tmp49
-    _P1_2_6_4 += _Y2_5_5*_tmp44
+    _P1_2_6_2 += _Y2_4_0*_tmp60
+    _P1_2_6_2 += _Y2_4_4*_tmp82
+    _P1_2_6_2 += _Y2_5_1*_tmp35
+    _P1_2_6_2 += _Y2_5_3*_tmp29
+    _P1_2_6_2 += _tmp58*_tmp70
+    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_4 += _Y2_4_2*_tmp60
+    _P1_2_6_4 += _Y2_5_3*_tmp35
+    _P1_2_6_4 += _Y2_5_5*_tmp29
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp58
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp75
+    _P1_3_6_2 += _P1_2_4_4*_tmp59
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp43
-    _P1_3_6_2 += _Y2_3_3*_tmp77
-    _P1_3_6_2 += _Y2_4_4*_tmp78
+    _P1_3_6_2 += _P1_2_5_3*_tmp28
+    _P1_3_6_2 += _Y2_3_3*_tmp61
+    _P1_3_6_2 += _Y2_4_4*_tmp62
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp43
-    _Y0_6_2 = _P0_2_6_2*_tmp25
-    _Y0_6_2 += _P1_3_6_2*_tmp60
-    _Y0_6_4 = _P0_2_6_4*_tmp69
-    _Y0_6_4 += _P1_3_6_4*_tmp67
-    _tmp102 = 2*_Y0_3_1
+    _P1_3_6_4 += _P1_2_5_5*_tmp28
+    _Y0_6_2 = _P0_2_6_2*_tmp13
+    _Y0_6_2 += _P1_3_6_2*_tmp46
+    _Y0_6_4 = _P0_2_6_4*_tmp54
+    _Y0_6_4 += _P1_3_6_4*_tmp52
+    _tmp83 = 2*_Y0_3_1
     del _Y0_3_1
-    _tmp103 = 2*_tmp72
-    _P0_2_7_3 = _Y0_4_0*_tmp86
-    _P0_2_7_3 += _Y0_4_2*_tmp102
-    _P0_2_7_3 += _Y0_4_4*_tmp103
-    _P0_2_7_3 += _Y0_5_1*_tmp48
-    _P0_2_7_3 += _Y0_5_3*_tmp70
-    _P0_2_7_3 += _Y0_5_5*_tmp100
-    _P0_2_7_3 += _Y0_6_2*_tmp26
-    _P0_2_7_3 += _Y0_6_4*_tmp58
+    _tmp84 = 2*_tmp56
+    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_3 += _Y0_4_2*_tmp83
+    _P0_2_7_3 += _Y0_4_4*_tmp84
+    _P0_2_7_3 += _Y0_5_1*_tmp34
+    _P0_2_7_3 += _Y0_5_3*_tmp55
+    _P0_2_7_3 += _Y0_5_5*_tmp81
+    _P0_2_7_3 += _Y0_6_2*_tmp14
+    _P0_2_7_3 += _Y0_6_4*_tmp44
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp74
+    _P1_3_7_3 += _P1_2_4_4*_tmp58
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp75
+    _P1_3_7_3 += _P1_2_5_5*_tmp59
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp43
-    _P1_3_7_3 += _Y2_4_4*_tmp77
-    _P1_3_7_3 += _Y2_5_5*_tmp78
-    _Y0_7_3 = _P0_2_7_3*_tmp38
-    _Y0_7_3 += _P1_3_7_3*_tmp36
-    _Y1_7_3 = _P0_2_7_3*_tmp40
-    _Y1_7_3 += _P1_3_7_3*_tmp39
+    _P1_3_7_3 += _P1_2_6_4*_tmp28
+    _P1_3_7_3 += _Y2_4_4*_tmp61
+    _P1_3_7_3 += _Y2_5_5*_tmp62
+    _Y0_7_3 = _P0_2_7_3*_tmp23
+    _Y0_7_3 += _P1_3_7_3*_tmp21
+    _Y1_7_3 = _P0_2_7_3*_tmp25
+    _Y1_7_3 += _P1_3_7_3*_tmp24
     _c[0 * order + 6] = _Y0_7_3
     _c[1 * order + 6] = _Y1_7_3
     if order < 9:
         return _c
-    # order 9. Ops: 562
-    _tmp104 = np.conjugate(_Y0_5_1)
-    _tmp105 = np.conjugate(_Y0_4_2)
-    _tmp106 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp70
-    _P0_2_6_0 += _Y0_4_2*_tmp100
-    _P0_2_6_0 += _Y0_5_1*_tmp58
-    _P0_2_6_0 += _tmp102*_tmp72
-    del _tmp72
-    _P0_2_6_0 += _tmp104*_tmp26
-    _P0_2_6_0 += _tmp105*_tmp48
-    _P0_2_6_0 += _tmp106*_tmp86
+    # order 9. Ops: 550
+    _tmp85 = np.conjugate(_Y0_5_1)
+    _tmp86 = np.conjugate(_Y0_4_2)
+    _tmp87 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P0_2_6_0 += _Y0_4_2*_tmp81
+    _P0_2_6_0 += _Y0_5_1*_tmp44
+    _P0_2_6_0 += _tmp14*_tmp85
+    _P0_2_6_0 += _tmp34*_tmp86
+    _P0_2_6_0 += _tmp56*_tmp83
+    del _tmp56
+    _P0_2_6_0 += _tmp69*_tmp87
     _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp48
-    _P0_2_6_6 += _Y0_5_5*_tmp26
-    _tmp107 = np.conjugate(_Y2_5_1)
-    _tmp108 = np.conjugate(_Y2_4_2)
-    _tmp109 = 2*_Y2_3_1
-    _tmp110 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp101
-    _P1_2_6_0 += _Y2_5_1*_tmp44
-    _P1_2_6_0 += _tmp107*_tmp49
-    _P1_2_6_0 += _tmp108*_tmp76
-    _P1_2_6_0 += _tmp109*_tmp74
-    _P1_2_6_0 += _tmp110*_tmp87
+    _P0_2_6_6 += _Y0_4_4*_tmp34
+    _P0_2_6_6 += _Y0_5_5*_tmp14
+    _tmp88 = np.conjugate(_Y2_5_1)
+    _tmp89 = np.conjugate(_Y2_4_2)
+    _tmp90 = 2*_Y2_3_1
+    _tmp91 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_4_2*_tmp82
+    _P1_2_6_0 += _Y2_5_1*_tmp29
+    _P1_2_6_0 += _tmp35*_tmp88
+    _P1_2_6_0 += _tmp58*_tmp90
+    _P1_2_6_0 += _tmp60*_tmp89
+    _P1_2_6_0 += _tmp70*_tmp91
     _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp76
-    _P1_2_6_6 += _Y2_5_5*_tmp49
-    _tmp111 = np.conjugate(_P1_2_5_1)
-    _tmp112 = np.conjugate(_P1_2_4_2)
-    _tmp113 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_6 += _Y2_4_4*_tmp60
+    _P1_2_6_6 += _Y2_5_5*_tmp35
+    _tmp92 = np.conjugate(_P1_2_5_1)
+    _tmp93 = np.conjugate(_P1_2_4_2)
+    _tmp94 = np.conjugate(_P1_2_3_3)
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp108
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp110
-    _P1_3_6_0 += _P1_2_4_2*_tmp75
-    _P1_3_6_0 += _P1_2_5_1*_tmp43
-    _P1_3_6_0 += _Y2_1_1*_tmp111
-    _P1_3_6_0 += _Y2_2_2*_tmp112
-    _P1_3_6_0 += _Y2_3_1*_tmp77
-    _P1_3_6_0 += _Y2_3_3*_tmp113
-    _P1_3_6_0 += _Y2_4_2*_tmp78
+    _P1_3_6_0 += _P1_2_2_2*_tmp89
+    _P1_3_6_0 += _P1_2_3_1*_tmp58
+    _P1_3_6_0 += _P1_2_3_3*_tmp91
+    _P1_3_6_0 += _P1_2_4_2*_tmp59
+    _P1_3_6_0 += _P1_2_5_1*_tmp28
+    _P1_3_6_0 += _Y2_1_1*_tmp92
+    _P1_3_6_0 += _Y2_2_2*_tmp93
+    _P1_3_6_0 += _Y2_3_1*_tmp61
+    _P1_3_6_0 += _Y2_3_3*_tmp94
+    _P1_3_6_0 += _Y2_4_2*_tmp62
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp114 = _tmp45*_P0_2_6_0
-    del _P0_2_6_0, _tmp45
-    _Y0_6_0 = _tmp114
-    del _tmp114
-    _Y2_6_0 = _tmp81*_P1_3_6_0
-    del _P1_3_6_0, _tmp81
-    _Y2_6_2 = _P0_2_6_2*_tmp47
-    del _P0_2_6_2, _tmp47
-    _Y2_6_2 += _P1_3_6_2*_tmp82
-    del _P1_3_6_2, _tmp82
-    _Y2_6_4 = _P0_2_6_4*_tmp85
-    del _P0_2_6_4, _tmp85
-    _Y2_6_4 += _P1_3_6_4*_tmp84
-    del _P1_3_6_4, _tmp84
-    _tmp115 = 36*_tmp2
-    del _tmp2
-    _tmp116 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp115*_tmp6 - 1296*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp117 = 432*_tmp11
-    del _tmp11
-    _DetInv_6 = _inverse(-_tmp116, 216*_tmp10 + _tmp117 - 6*_tmp1 - 6*_tmp14)
-    del _tmp1, _tmp10, _tmp116, _tmp117, _tmp14
-    _tmp118 = 6*_tmp15
-    del _tmp15
-    _tmp119 = k2 + _tmp118
-    del _tmp118
-    _Adj00_6 = -_tmp115 + _tmp119
-    _Adj01_6 = _tmp119
-    del _tmp119
-    _Adj20_6 = -_tmp115
-    _tmp120 = 6*_tmp33
-    del _tmp33
-    _tmp120 += -_tmp115
-    del _tmp115
-    _Adj21_6 = -k1 - _tmp120
-    del _tmp120
-    _tmp121 = a*_DetInv_6
-    _tmp122 = _tmp121*(_Adj01_6 - _Adj00_6)
+    _tmp95 = _tmp30*_P0_2_6_0
+    del _P0_2_6_0, _tmp30
+    _Y0_6_0 = _tmp95
+    del _tmp95
+    _Y2_6_0 = _tmp65*_P1_3_6_0
+    del _P1_3_6_0, _tmp65
+    _Y2_6_2 = _P0_2_6_2*_tmp33
+    del _P0_2_6_2, _tmp33
+    _Y2_6_2 += _P1_3_6_2*_tmp66
+    del _P1_3_6_2, _tmp66
+    _Y2_6_4 = _P0_2_6_4*_tmp68
+    del _P0_2_6_4, _tmp68
+    _Y2_6_4 += _P1_3_6_4*_tmp67
+    del _P1_3_6_4, _tmp67
+    _s_6 = 6*_tmp1
+    del _tmp1
+    _tmp96 = c1 + _s_6
+    _tmp97 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp96)))
+    del _tmp0, _tmp3, _tmp4
+    _tmp97 += _tmp5
+    del _tmp5
+    _DetInv_6 = 1/_tmp97
+    del _tmp97
+    _tmp98 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp98
+    del _tmp98
+    _Adj00_6 += k2
+    _tmp99 = c2*_s_6
+    _tmp99 += k2
+    _Adj01_6 = _tmp99
+    del _tmp99
+    _Adj20_6 = _s_6**2
+    _Adj21_6 = -k1 - _s_6*_tmp96
+    del _s_6, _tmp96
+    _tmp100 = a*_DetInv_6
+    _tmp101 = _tmp100*(_Adj01_6 - _Adj00_6)
     del _Adj01_6
-    _tmp123 = b*_DetInv_6
+    _tmp102 = b*_DetInv_6
     del _DetInv_6
-    _tmp124 = -_Adj00_6*_tmp123
+    _tmp103 = -_Adj00_6*_tmp102
     del _Adj00_6
-    _Y0_6_6 = _P0_2_6_6*_tmp124
-    del _tmp124
-    _Y0_6_6 += _P1_3_6_6*_tmp122
-    del _tmp122
-    _tmp125 = _tmp121*(-_Adj20_6 + _Adj21_6)
-    del _Adj21_6, _tmp121
-    _tmp126 = (-_Adj20_6)*_tmp123
-    del _Adj20_6, _tmp123
-    _Y2_6_6 = _P0_2_6_6*_tmp126
-    del _P0_2_6_6, _tmp126
-    _Y2_6_6 += _P1_3_6_6*_tmp125
-    del _P1_3_6_6, _tmp125
-    _tmp127 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp102
-    _P0_2_7_1 += _Y0_4_2*_tmp103
-    _P0_2_7_1 += _Y0_5_1*_tmp70
-    _P0_2_7_1 += _Y0_5_3*_tmp100
-    _P0_2_7_1 += _Y0_6_0*_tmp26
-    _P0_2_7_1 += _Y0_6_2*_tmp58
-    _P0_2_7_1 += _tmp104*_tmp48
-    _P0_2_7_1 += _tmp105*_tmp86
-    _P0_2_7_1 += _tmp106*_tmp127
-    _P0_2_7_5 = _Y0_4_2*_tmp86
-    _P0_2_7_5 += _Y0_4_4*_tmp102
+    _Y0_6_6 = _P0_2_6_6*_tmp103
+    del _tmp103
+    _Y0_6_6 += _P1_3_6_6*_tmp101
+    del _tmp101
+    _tmp104 = _tmp100*(_Adj21_6 - _Adj20_6)
+    del _Adj21_6, _tmp100
+    _tmp105 = -_Adj20_6*_tmp102
+    del _Adj20_6, _tmp102
+    _Y2_6_6 = _P0_2_6_6*_tmp105
+    del _P0_2_6_6, _tmp105
+    _Y2_6_6 += _P1_3_6_6*_tmp104
+    del _P1_3_6_6, _tmp104
+    _tmp106 = 2*_Y0_4_4
+    _P0_2_7_1 = _Y0_4_0*_tmp83
+    _P0_2_7_1 += _Y0_4_2*_tmp84
+    _P0_2_7_1 += _Y0_5_1*_tmp55
+    _P0_2_7_1 += _Y0_5_3*_tmp81
+    _P0_2_7_1 += _Y0_6_0*_tmp14
+    _P0_2_7_1 += _Y0_6_2*_tmp44
+    _P0_2_7_1 += _tmp106*_tmp87
+    _P0_2_7_1 += _tmp34*_tmp85
+    _P0_2_7_1 += _tmp69*_tmp86
+    _P0_2_7_5 = _Y0_4_2*_tmp69
+    _P0_2_7_5 += _Y0_4_4*_tmp83
     del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp48
-    _P0_2_7_5 += _Y0_5_5*_tmp70
-    _P0_2_7_5 += _Y0_6_4*_tmp26
-    _P0_2_7_5 += _Y0_6_6*_tmp58
-    _tmp128 = 2*_tmp74
-    _tmp129 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp109
-    _P1_2_7_1 += _Y2_4_2*_tmp128
-    _P1_2_7_1 += _Y2_5_3*_tmp101
-    _P1_2_7_1 += _Y2_6_0*_tmp49
-    _P1_2_7_1 += _Y2_6_2*_tmp44
-    _P1_2_7_1 += _tmp107*_tmp76
-    _P1_2_7_1 += _tmp108*_tmp87
-    _P1_2_7_1 += _tmp110*_tmp129
-    _P1_2_7_3 = _Y2_4_0*_tmp87
-    _P1_2_7_3 += _Y2_4_2*_tmp109
-    _P1_2_7_3 += _Y2_4_4*_tmp128
-    _P1_2_7_3 += _Y2_5_1*_tmp76
-    _P1_2_7_3 += _Y2_5_5*_tmp101
-    _P1_2_7_3 += _Y2_6_2*_tmp49
-    _P1_2_7_3 += _Y2_6_4*_tmp44
-    _P1_2_7_5 = _Y2_4_2*_tmp87
-    _P1_2_7_5 += _Y2_4_4*_tmp109
-    _P1_2_7_5 += _Y2_5_3*_tmp76
-    _P1_2_7_5 += _Y2_6_4*_tmp49
-    _P1_2_7_5 += _Y2_6_6*_tmp44
+    _P0_2_7_5 += _Y0_5_3*_tmp34
+    _P0_2_7_5 += _Y0_5_5*_tmp55
+    _P0_2_7_5 += _Y0_6_4*_tmp14
+    _P0_2_7_5 += _Y0_6_6*_tmp44
+    _tmp107 = 2*_tmp58
+    _tmp108 = 2*_Y2_4_4
+    _P1_2_7_1 = _Y2_4_0*_tmp90
+    _P1_2_7_1 += _Y2_4_2*_tmp107
+    _P1_2_7_1 += _Y2_5_3*_tmp82
+    _P1_2_7_1 += _Y2_6_0*_tmp35
+    _P1_2_7_1 += _Y2_6_2*_tmp29
+    _P1_2_7_1 += _tmp108*_tmp91
+    _P1_2_7_1 += _tmp60*_tmp88
+    _P1_2_7_1 += _tmp70*_tmp89
+    _P1_2_7_3 = _Y2_4_0*_tmp70
+    _P1_2_7_3 += _Y2_4_2*_tmp90
+    _P1_2_7_3 += _Y2_4_4*_tmp107
+    _P1_2_7_3 += _Y2_5_1*_tmp60
+    _P1_2_7_3 += _Y2_5_5*_tmp82
+    _P1_2_7_3 += _Y2_6_2*_tmp35
+    _P1_2_7_3 += _Y2_6_4*_tmp29
+    _P1_2_7_5 = _Y2_4_2*_tmp70
+    _P1_2_7_5 += _Y2_4_4*_tmp90
+    _P1_2_7_5 += _Y2_5_3*_tmp60
+    _P1_2_7_5 += _Y2_6_4*_tmp35
+    _P1_2_7_5 += _Y2_6_6*_tmp29
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp107
+    _P1_3_7_1 += _P1_2_2_2*_tmp88
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp108
+    _P1_3_7_1 += _P1_2_3_3*_tmp89
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp110
-    _P1_3_7_1 += _P1_2_5_3*_tmp75
+    _P1_3_7_1 += _P1_2_4_2*_tmp58
+    _P1_3_7_1 += _P1_2_4_4*_tmp91
+    _P1_3_7_1 += _P1_2_5_3*_tmp59
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp43
-    _P1_3_7_1 += _Y2_2_2*_tmp111
-    _P1_3_7_1 += _Y2_3_3*_tmp112
-    _P1_3_7_1 += _Y2_4_2*_tmp77
-    _P1_3_7_1 += _Y2_4_4*_tmp113
-    _P1_3_7_1 += _Y2_5_3*_tmp78
+    _P1_3_7_1 += _P1_2_6_2*_tmp28
+    _P1_3_7_1 += _Y2_2_2*_tmp92
+    _P1_3_7_1 += _Y2_3_3*_tmp93
+    _P1_3_7_1 += _Y2_4_2*_tmp61
+    _P1_3_7_1 += _Y2_4_4*_tmp94
+    _P1_3_7_1 += _Y2_5_3*_tmp62
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -5769,102 +5687,102 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp43
-    _Y0_7_1 = _P0_2_7_1*_tmp53
-    del _tmp53
-    _Y0_7_1 += _P1_3_7_1*_tmp51
-    del _tmp51
-    _Y2_7_1 = _P0_2_7_1*_tmp55
-    del _P0_2_7_1, _tmp55
-    _Y2_7_1 += _P1_3_7_1*_tmp54
-    del _P1_3_7_1, _tmp54
-    _Y2_7_3 = _P0_2_7_3*_tmp57
-    del _P0_2_7_3, _tmp57
-    _Y2_7_3 += _P1_3_7_3*_tmp56
-    del _P1_3_7_3, _tmp56
-    _Y0_7_5 = _P0_2_7_5*_tmp97
-    del _tmp97
-    _Y0_7_5 += _P1_3_7_5*_tmp95
-    del _tmp95
-    _Y2_7_5 = _P0_2_7_5*_tmp99
-    del _P0_2_7_5, _tmp99
-    _Y2_7_5 += _P1_3_7_5*_tmp98
-    del _P1_3_7_5, _tmp98
-    _tmp130 = 2*_Y0_4_2
-    _tmp131 = 2*_tmp106
-    del _tmp106
-    _P0_2_8_2 = _Y0_4_0*_tmp130
-    _P0_2_8_2 += _Y0_5_1*_tmp102
-    _P0_2_8_2 += _Y0_5_3*_tmp103
-    _P0_2_8_2 += _Y0_5_5*_tmp131
-    _P0_2_8_2 += _Y0_6_0*_tmp48
-    _P0_2_8_2 += _Y0_6_2*_tmp70
-    _P0_2_8_2 += _Y0_6_4*_tmp100
-    _P0_2_8_2 += _Y0_7_1*_tmp26
-    _P0_2_8_2 += _Y0_7_3*_tmp58
-    _P0_2_8_2 += _tmp104*_tmp86
-    _P0_2_8_2 += _tmp105*_tmp127
+    _P1_3_7_5 += _P1_2_6_6*_tmp28
+    _Y0_7_1 = _P0_2_7_1*_tmp39
+    del _tmp39
+    _Y0_7_1 += _P1_3_7_1*_tmp37
+    del _tmp37
+    _Y2_7_1 = _P0_2_7_1*_tmp41
+    del _P0_2_7_1, _tmp41
+    _Y2_7_1 += _P1_3_7_1*_tmp40
+    del _P1_3_7_1, _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp43
+    del _P0_2_7_3, _tmp43
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _Y0_7_5 = _P0_2_7_5*_tmp78
+    del _tmp78
+    _Y0_7_5 += _P1_3_7_5*_tmp76
+    del _tmp76
+    _Y2_7_5 = _P0_2_7_5*_tmp80
+    del _P0_2_7_5, _tmp80
+    _Y2_7_5 += _P1_3_7_5*_tmp79
+    del _P1_3_7_5, _tmp79
+    _tmp109 = 2*_Y0_4_2
+    _tmp110 = 2*_tmp87
+    del _tmp87
+    _P0_2_8_2 = _Y0_4_0*_tmp109
+    _P0_2_8_2 += _Y0_5_1*_tmp83
+    _P0_2_8_2 += _Y0_5_3*_tmp84
+    _P0_2_8_2 += _Y0_5_5*_tmp110
+    _P0_2_8_2 += _Y0_6_0*_tmp34
+    _P0_2_8_2 += _Y0_6_2*_tmp55
+    _P0_2_8_2 += _Y0_6_4*_tmp81
+    _P0_2_8_2 += _Y0_7_1*_tmp14
+    _P0_2_8_2 += _Y0_7_3*_tmp44
+    _P0_2_8_2 += _tmp106*_tmp86
+    _P0_2_8_2 += _tmp69*_tmp85
     _P0_2_8_4 = _Y0_4_2**2
     del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp127
-    _P0_2_8_4 += _Y0_5_1*_tmp86
-    _P0_2_8_4 += _Y0_5_3*_tmp102
-    _P0_2_8_4 += _Y0_5_5*_tmp103
-    _P0_2_8_4 += _Y0_6_2*_tmp48
-    _P0_2_8_4 += _Y0_6_4*_tmp70
-    _P0_2_8_4 += _Y0_6_6*_tmp100
-    _P0_2_8_4 += _Y0_7_3*_tmp26
-    _P0_2_8_4 += _Y0_7_5*_tmp58
-    _tmp132 = 2*_Y2_4_2
-    _tmp133 = 2*_tmp110
-    _P1_2_8_2 = _Y2_4_0*_tmp132
-    del _tmp132
-    _P1_2_8_2 += _Y2_5_1*_tmp109
-    _P1_2_8_2 += _Y2_5_3*_tmp128
-    _P1_2_8_2 += _Y2_5_5*_tmp133
-    del _tmp133
-    _P1_2_8_2 += _Y2_6_0*_tmp76
-    _P1_2_8_2 += _Y2_6_4*_tmp101
-    _P1_2_8_2 += _Y2_7_1*_tmp49
-    _P1_2_8_2 += _Y2_7_3*_tmp44
-    _P1_2_8_2 += _tmp107*_tmp87
-    _P1_2_8_2 += _tmp108*_tmp129
+    _P0_2_8_4 += _Y0_4_0*_tmp106
+    _P0_2_8_4 += _Y0_5_1*_tmp69
+    _P0_2_8_4 += _Y0_5_3*_tmp83
+    _P0_2_8_4 += _Y0_5_5*_tmp84
+    _P0_2_8_4 += _Y0_6_2*_tmp34
+    _P0_2_8_4 += _Y0_6_4*_tmp55
+    _P0_2_8_4 += _Y0_6_6*_tmp81
+    _P0_2_8_4 += _Y0_7_3*_tmp14
+    _P0_2_8_4 += _Y0_7_5*_tmp44
+    _tmp111 = 2*_Y2_4_2
+    _tmp112 = 2*_tmp91
+    _P1_2_8_2 = _Y2_4_0*_tmp111
+    del _tmp111
+    _P1_2_8_2 += _Y2_5_1*_tmp90
+    _P1_2_8_2 += _Y2_5_3*_tmp107
+    _P1_2_8_2 += _Y2_5_5*_tmp112
+    del _tmp112
+    _P1_2_8_2 += _Y2_6_0*_tmp60
+    _P1_2_8_2 += _Y2_6_4*_tmp82
+    _P1_2_8_2 += _Y2_7_1*_tmp35
+    _P1_2_8_2 += _Y2_7_3*_tmp29
+    _P1_2_8_2 += _tmp108*_tmp89
+    _P1_2_8_2 += _tmp70*_tmp88
     _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp129
-    del _tmp129
-    _P1_2_8_4 += _Y2_5_1*_tmp87
-    del _tmp87
-    _P1_2_8_4 += _Y2_5_3*_tmp109
-    del _tmp109
-    _P1_2_8_4 += _Y2_5_5*_tmp128
-    del _tmp128
-    _P1_2_8_4 += _Y2_6_2*_tmp76
-    del _tmp76
-    _P1_2_8_4 += _Y2_6_6*_tmp101
-    del _tmp101
-    _P1_2_8_4 += _Y2_7_3*_tmp49
-    del _tmp49
-    _P1_2_8_4 += _Y2_7_5*_tmp44
-    del _tmp44
+    _P1_2_8_4 += _Y2_4_0*_tmp108
+    del _tmp108
+    _P1_2_8_4 += _Y2_5_1*_tmp70
+    del _tmp70
+    _P1_2_8_4 += _Y2_5_3*_tmp90
+    del _tmp90
+    _P1_2_8_4 += _Y2_5_5*_tmp107
+    del _tmp107
+    _P1_2_8_4 += _Y2_6_2*_tmp60
+    del _tmp60
+    _P1_2_8_4 += _Y2_6_6*_tmp82
+    del _tmp82
+    _P1_2_8_4 += _Y2_7_3*_tmp35
+    del _tmp35
+    _P1_2_8_4 += _Y2_7_5*_tmp29
+    del _tmp29
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp107
+    _P1_3_8_2 += _P1_2_3_3*_tmp88
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp108
+    _P1_3_8_2 += _P1_2_4_4*_tmp89
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp74
-    _P1_3_8_2 += _P1_2_5_5*_tmp110
+    _P1_3_8_2 += _P1_2_5_3*_tmp58
+    _P1_3_8_2 += _P1_2_5_5*_tmp91
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp75
+    _P1_3_8_2 += _P1_2_6_4*_tmp59
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp43
-    _P1_3_8_2 += _Y2_3_3*_tmp111
-    _P1_3_8_2 += _Y2_4_4*_tmp112
-    _P1_3_8_2 += _Y2_5_3*_tmp77
-    _P1_3_8_2 += _Y2_5_5*_tmp113
-    _P1_3_8_2 += _Y2_6_4*_tmp78
+    _P1_3_8_2 += _P1_2_7_3*_tmp28
+    _P1_3_8_2 += _Y2_3_3*_tmp92
+    _P1_3_8_2 += _Y2_4_4*_tmp93
+    _P1_3_8_2 += _Y2_5_3*_tmp61
+    _P1_3_8_2 += _Y2_5_5*_tmp94
+    _P1_3_8_2 += _Y2_6_4*_tmp62
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5874,52 +5792,52 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp74
+    _P1_3_8_4 += _P1_2_5_5*_tmp58
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp75
+    _P1_3_8_4 += _P1_2_6_6*_tmp59
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp43
-    _P1_3_8_4 += _Y2_5_5*_tmp77
-    _P1_3_8_4 += _Y2_6_6*_tmp78
-    _Y0_8_2 = _P0_2_8_2*_tmp25
-    del _P0_2_8_2, _tmp25
-    _Y0_8_2 += _P1_3_8_2*_tmp60
-    del _P1_3_8_2, _tmp60
-    _Y0_8_4 = _P0_2_8_4*_tmp69
-    del _P0_2_8_4, _tmp69
-    _Y0_8_4 += _P1_3_8_4*_tmp67
-    del _P1_3_8_4, _tmp67
-    _tmp134 = 2*_Y0_4_0
+    _P1_3_8_4 += _P1_2_7_5*_tmp28
+    _P1_3_8_4 += _Y2_5_5*_tmp61
+    _P1_3_8_4 += _Y2_6_6*_tmp62
+    _Y0_8_2 = _P0_2_8_2*_tmp13
+    del _P0_2_8_2, _tmp13
+    _Y0_8_2 += _P1_3_8_2*_tmp46
+    del _P1_3_8_2, _tmp46
+    _Y0_8_4 = _P0_2_8_4*_tmp54
+    del _P0_2_8_4, _tmp54
+    _Y0_8_4 += _P1_3_8_4*_tmp52
+    del _P1_3_8_4, _tmp52
+    _tmp113 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp135 = 2*_tmp105
-    del _tmp105
-    _P0_2_9_3 = _Y0_5_1*_tmp130
-    del _Y0_5_1, _tmp130
-    _P0_2_9_3 += _Y0_5_3*_tmp134
-    del _tmp134
-    _P0_2_9_3 += _Y0_5_5*_tmp135
-    del _Y0_5_5, _tmp135
-    _P0_2_9_3 += _Y0_6_0*_tmp86
-    del _Y0_6_0, _tmp86
-    _P0_2_9_3 += _Y0_6_2*_tmp102
-    del _Y0_6_2, _tmp102
-    _P0_2_9_3 += _Y0_6_4*_tmp103
-    del _Y0_6_4, _tmp103
-    _P0_2_9_3 += _Y0_6_6*_tmp131
-    del _Y0_6_6, _tmp131
-    _P0_2_9_3 += _Y0_7_1*_tmp48
-    del _Y0_7_1, _tmp48
-    _P0_2_9_3 += _Y0_7_3*_tmp70
-    del _tmp70
-    _P0_2_9_3 += _Y0_7_5*_tmp100
-    del _Y0_7_5, _tmp100
-    _P0_2_9_3 += _Y0_8_2*_tmp26
-    del _Y0_8_2, _tmp26
-    _P0_2_9_3 += _Y0_8_4*_tmp58
-    del _Y0_8_4, _tmp58
-    _P0_2_9_3 += _tmp104*_tmp127
-    del _tmp104, _tmp127
+    _tmp114 = 2*_tmp86
+    del _tmp86
+    _P0_2_9_3 = _Y0_5_1*_tmp109
+    del _Y0_5_1, _tmp109
+    _P0_2_9_3 += _Y0_5_3*_tmp113
+    del _tmp113
+    _P0_2_9_3 += _Y0_5_5*_tmp114
+    del _Y0_5_5, _tmp114
+    _P0_2_9_3 += _Y0_6_0*_tmp69
+    del _Y0_6_0, _tmp69
+    _P0_2_9_3 += _Y0_6_2*_tmp83
+    del _Y0_6_2, _tmp83
+    _P0_2_9_3 += _Y0_6_4*_tmp84
+    del _Y0_6_4, _tmp84
+    _P0_2_9_3 += _Y0_6_6*_tmp110
+    del _Y0_6_6, _tmp110
+    _P0_2_9_3 += _Y0_7_1*_tmp34
+    del _Y0_7_1, _tmp34
+    _P0_2_9_3 += _Y0_7_3*_tmp55
+    del _tmp55
+    _P0_2_9_3 += _Y0_7_5*_tmp81
+    del _Y0_7_5, _tmp81
+    _P0_2_9_3 += _Y0_8_2*_tmp14
+    del _Y0_8_2, _tmp14
+    _P0_2_9_3 += _Y0_8_4*_tmp44
+    del _Y0_8_4, _tmp44
+    _P0_2_9_3 += _tmp106*_tmp85
+    del _tmp106, _tmp85
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5932,48 +5850,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp107
-    del _P1_2_4_4, _tmp107
+    _P1_3_9_3 += _P1_2_4_4*_tmp88
+    del _P1_2_4_4, _tmp88
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp108
-    del _P1_2_5_5, _tmp108
+    _P1_3_9_3 += _P1_2_5_5*_tmp89
+    del _P1_2_5_5, _tmp89
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp74
-    del _P1_2_6_4, _tmp74
-    _P1_3_9_3 += _P1_2_6_6*_tmp110
-    del _P1_2_6_6, _tmp110
+    _P1_3_9_3 += _P1_2_6_4*_tmp58
+    del _P1_2_6_4, _tmp58
+    _P1_3_9_3 += _P1_2_6_6*_tmp91
+    del _P1_2_6_6, _tmp91
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp75
-    del _P1_2_7_5, _tmp75
+    _P1_3_9_3 += _P1_2_7_5*_tmp59
+    del _P1_2_7_5, _tmp59
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp43
-    del _P1_2_8_4, _tmp43
-    _P1_3_9_3 += _Y2_4_4*_tmp111
-    del _Y2_4_4, _tmp111
-    _P1_3_9_3 += _Y2_5_5*_tmp112
-    del _Y2_5_5, _tmp112
-    _P1_3_9_3 += _Y2_6_4*_tmp77
-    del _Y2_6_4, _tmp77
-    _P1_3_9_3 += _Y2_6_6*_tmp113
-    del _Y2_6_6, _tmp113
-    _P1_3_9_3 += _Y2_7_5*_tmp78
-    del _Y2_7_5, _tmp78
-    _Y0_9_3 = _P0_2_9_3*_tmp38
-    del _tmp38
-    _Y0_9_3 += _P1_3_9_3*_tmp36
-    del _tmp36
-    _Y1_9_3 = _P0_2_9_3*_tmp40
-    del _P0_2_9_3, _tmp40
-    _Y1_9_3 += _P1_3_9_3*_tmp39
-    del _P1_3_9_3, _tmp39
+    _P1_3_9_3 += _P1_2_8_4*_tmp28
+    del _P1_2_8_4, _tmp28
+    _P1_3_9_3 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_9_3 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_9_3 += _Y2_6_4*_tmp61
+    del _Y2_6_4, _tmp61
+    _P1_3_9_3 += _Y2_6_6*_tmp94
+    del _Y2_6_6, _tmp94
+    _P1_3_9_3 += _Y2_7_5*_tmp62
+    del _Y2_7_5, _tmp62
+    _Y0_9_3 = _P0_2_9_3*_tmp23
+    del _tmp23
+    _Y0_9_3 += _P1_3_9_3*_tmp21
+    del _tmp21
+    _Y1_9_3 = _P0_2_9_3*_tmp25
+    del _P0_2_9_3, _tmp25
+    _Y1_9_3 += _P1_3_9_3*_tmp24
+    del _P1_3_9_3, _tmp24
     _c[0 * order + 8] = _Y0_9_3
     _c[1 * order + 8] = _Y1_9_3
     return _c
@@ -5996,10 +5914,10 @@ _HARMONIC_ORDERS = {
 # points per block of each harmonic body, by truncation order 1..MAX_ORDER: the largest
 # power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
 _BLOCKS.update({
-    _c0: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c0_orders: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c0: (8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c0_orders: (8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c1: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c1_orders: (4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c1_orders: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c2: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c2_orders: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c3: (8192, 8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048),

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from .._convolution import OMEGA
 from .._derivation import Derivation
 from .._indicator import convergence_ratio
 from .._model import S
@@ -93,26 +94,58 @@ class SystemModuleContext(ModuleContext):
 
 
 def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
-    """The program on private names; ``DetInv_m = 1/det L`` as the real-arithmetic ``_inverse``.
+    """The program on private names, the solver entries as polynomials in ``s_m = j m Omega``.
 
-    ``Det_m`` itself is folded into its reciprocal (no complex division); the solver
-    symbols (``G_m``, ``DetInv_m``, ``Adj_m``) are returned as order-independent.
+    ``det L(s_m)`` and the adjugate entries are printed in Horner form in the complex
+    ``_s_m`` (assigned once per harmonic; their real coefficients, functions of the
+    parameters only, are shared by every harmonic), ``DetInv_m`` as the reciprocal of the
+    determinant's Horner form: a third of the array operations of their expanded real and
+    imaginary parts. ``Det_m`` itself is folded into ``DetInv_m``; the static harmonic
+    (real) keeps its closed form. The solver symbols (``G_m``, ``DetInv_m``, ``Adj_m``, ``s_m``)
+    are returned as order-independent.
     """
     rename = {s: sp.Symbol("_" + s.name) for s, _ in prog.assignments}
-    dets, asg, invariant = {}, [], set()
+    dets, asg, invariant, frequencies = {}, [], set(), {}
     for s, e in prog.assignments:
         kind = getattr(meaning(s), "kind", None)
         e = sp.sympify(e).xreplace(values)
+        if kind in ("determinant", "adjugate"):
+            e = _horner_in_frequency(e, _harmonic_of(s), asg, frequencies, invariant)
         if kind == "determinant":
             dets[s] = e
             continue
-        if kind in ("inverse", "determinant inverse"):
-            e = fix_denominator(e.xreplace(dets))
+        if kind == "inverse":
+            e = fix_denominator(e)
+        elif kind == "determinant inverse":
+            e = e.xreplace(dets) if _harmonic_of(s) else fix_denominator(e.xreplace(dets))
         if kind in SOLVER_KINDS:
             invariant.add(rename[s])
         asg.append((rename[s], e.xreplace(rename)))
     solver = {rename[s] for s, _ in prog.assignments if getattr(meaning(s), "kind", None) in SOLVER_KINDS}
     return [(s, _collect_solve(e, solver)) for s, e in asg], rename, invariant
+
+
+def _harmonic_of(symbol: sp.Symbol) -> int:
+    index = meaning(symbol).index
+    return index[-1] if isinstance(index, tuple) else index
+
+
+def _horner_in_frequency(expr: sp.Expr, m: int, asg: list, frequencies: dict, invariant: set) -> sp.Expr:
+    """``expr`` (a polynomial in ``Omega`` at harmonic ``m != 0``) in Horner form in ``_s_m = j m Omega``.
+
+    ``_s_m`` is appended to ``asg`` (and ``invariant``) the first time; ``m = 0`` is returned unchanged.
+    """
+    if m == 0 or OMEGA not in expr.free_symbols:
+        return expr
+    if m not in frequencies:
+        frequencies[m] = sp.Symbol(f"_s_{m}" if m > 0 else f"_s_m{-m}")
+        asg.append((frequencies[m], sp.I * m * OMEGA))
+        invariant.add(frequencies[m])
+    s = frequencies[m]
+    poly = sp.Poly(sp.expand(expr.xreplace({OMEGA: s / (sp.I * m)})), s)
+    if any(c.has(sp.I) for c in poly.coeffs()):
+        return expr
+    return sp.horner(poly.as_expr(), wrt=s)
 
 
 def _collect_solve(expr: sp.Expr, solver: set) -> sp.Expr:
