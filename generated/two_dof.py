@@ -671,7 +671,7 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _Y1_2_0
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 122
+    # order 4. Ops: 116
     _tmp13 = c2*_s_1
     _tmp13 += k2
     _Adj01_1 = _tmp13
@@ -722,429 +722,424 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y0_3_1 = _P0_2_3_1*_tmp27
     _Y0_3_1 += _P1_3_3_1*_tmp25
     _tmp28 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp10*_tmp28
     _tmp29 = np.conjugate(_Y0_2_2)
-    _tmp30 = 2*_tmp9
-    del _tmp9
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp30
-    _P0_2_4_0 += _tmp10*_tmp28
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp23*_tmp29
-    _tmp31 = np.conjugate(_Y2_2_2)
-    _tmp32 = np.conjugate(_P1_2_3_1)
-    _tmp33 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp31
-    _P1_3_4_0 += _P1_2_3_1*_tmp14
-    _P1_3_4_0 += _Y2_1_1*_tmp32
-    _P1_3_4_0 += _Y2_2_2*_tmp33
-    _tmp34 = _tmp11*_P0_2_4_0
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp30 = np.conjugate(_Y2_2_2)
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp30
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp31 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp34
-    _tmp35 = _DetInv_0*a
+    _Y0_4_0 = _tmp31
+    _tmp32 = _DetInv_0*a
     del _DetInv_0
-    _tmp36 = _tmp35*(_Adj11_0 - k2)
+    _tmp33 = _tmp32*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp36*_P1_3_4_0
-    _Y1_4_0 += _tmp34
-    del _tmp34
+    _Y1_4_0 = _tmp33*_P1_3_4_0
+    _Y1_4_0 += _tmp31
+    del _tmp31
     _acc0 = _acc0 + _Y0_4_0
     _acc1 = _acc1 + _Y1_4_0
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 236
+    # order 6. Ops: 227
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
-    _tmp37 = c2*_s_2
-    _tmp37 += k2
-    _Adj01_2 = _tmp37
-    del _tmp37
+    _tmp34 = c2*_s_2
+    _tmp34 += k2
+    _Adj01_2 = _tmp34
+    del _tmp34
     _Adj21_2 = -k1 - _s_2*_tmp17
     del _s_2, _tmp17
     _P0_2_3_3 = _Y0_2_2*_tmp10
-    _tmp38 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp38
+    _tmp35 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp35
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp39 = _tmp24*(_Adj21_1 - _Adj20_1)
+    _tmp36 = _tmp24*(_Adj21_1 - _Adj20_1)
     del _Adj21_1, _tmp24
-    _tmp40 = -_Adj20_1*_tmp26
+    _tmp37 = -_Adj20_1*_tmp26
     del _Adj20_1, _tmp26
-    _Y2_3_1 = _P0_2_3_1*_tmp40
+    _Y2_3_1 = _P0_2_3_1*_tmp37
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp39
+    _Y2_3_1 += _P1_3_3_1*_tmp36
     del _P1_3_3_1
     _s_3 = 3*_tmp1
-    _tmp41 = c1 + _s_3
-    _tmp42 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp41)))
-    _tmp42 += _tmp5
-    _DetInv_3 = 1/_tmp42
-    del _tmp42
-    _tmp43 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp43
-    del _tmp43
+    _tmp38 = c1 + _s_3
+    _tmp39 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp38)))
+    _tmp39 += _tmp5
+    _DetInv_3 = 1/_tmp39
+    del _tmp39
+    _tmp40 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp40
+    del _tmp40
     _Adj00_3 += k2
-    _tmp44 = c2*_s_3
-    _tmp44 += k2
-    _Adj01_3 = _tmp44
-    del _tmp44
+    _tmp41 = c2*_s_3
+    _tmp41 += k2
+    _Adj01_3 = _tmp41
+    del _tmp41
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp41
-    del _s_3, _tmp41
-    _tmp45 = a*_DetInv_3
-    _tmp46 = _tmp45*(_Adj01_3 - _Adj00_3)
+    _Adj21_3 = -k1 - _s_3*_tmp38
+    del _s_3, _tmp38
+    _tmp42 = a*_DetInv_3
+    _tmp43 = _tmp42*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp47 = b*_DetInv_3
+    _tmp44 = b*_DetInv_3
     del _DetInv_3
-    _tmp48 = -_Adj00_3*_tmp47
+    _tmp45 = -_Adj00_3*_tmp44
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp48
-    _Y0_3_3 += _P1_3_3_3*_tmp46
-    _tmp49 = _tmp45*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp45
-    _tmp50 = -_Adj20_3*_tmp47
-    del _Adj20_3, _tmp47
-    _Y2_3_3 = _P0_2_3_3*_tmp50
+    _Y0_3_3 = _P0_2_3_3*_tmp45
+    _Y0_3_3 += _P1_3_3_3*_tmp43
+    _tmp46 = _tmp42*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp42
+    _tmp47 = -_Adj20_3*_tmp44
+    del _Adj20_3, _tmp44
+    _Y2_3_3 = _P0_2_3_3*_tmp47
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp49
+    _Y2_3_3 += _P1_3_3_3*_tmp46
     del _P1_3_3_3
+    _tmp48 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp23
     _P0_2_4_2 += _Y0_3_1*_tmp10
-    _P0_2_4_2 += _Y0_3_3*_tmp30
-    _tmp51 = np.conjugate(_Y2_3_1)
-    _tmp52 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp15
-    _P1_2_4_0 += _tmp31*_tmp52
-    _P1_2_4_0 += _tmp38*_tmp51
-    _P1_2_4_2 = _Y2_3_1*_tmp38
+    _P0_2_4_2 += _tmp48*_tmp9
+    _tmp49 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp35*_tmp49
+    _tmp50 = 2*_Y2_2_2
+    _P1_2_4_0 = _tmp30*_tmp50
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_3_1*_tmp35
     _P1_2_4_2 += _Y2_3_3*_tmp15
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp14
-    _tmp53 = -_tmp35*k1
-    del _tmp35
-    _Y2_4_0 = _tmp53*_P1_3_4_0
+    _tmp51 = -_tmp32*k1
+    del _tmp32
+    _Y2_4_0 = _tmp51*_P1_3_4_0
     del _P1_3_4_0
-    _tmp54 = a*_DetInv_2
+    _tmp52 = a*_DetInv_2
     del _DetInv_2
-    _tmp55 = _tmp54*(_Adj01_2 - _Adj00_2)
+    _tmp53 = _tmp52*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp55
-    _tmp56 = _tmp54*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp54
+    _Y0_4_2 += _P1_3_4_2*_tmp53
+    _tmp54 = _tmp52*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp52
     _Y2_4_2 = _P0_2_4_2*_tmp22
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp56
+    _Y2_4_2 += _P1_3_4_2*_tmp54
     del _P1_3_4_2
-    _tmp57 = 2*_Y0_2_0
-    _tmp58 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp57
+    _tmp55 = 2*_Y0_2_0
+    _tmp56 = 2*_tmp9
+    del _tmp9
+    _P0_2_5_1 = _Y0_3_1*_tmp55
     _P0_2_5_1 += _Y0_4_0*_tmp10
-    _P0_2_5_1 += _Y0_4_2*_tmp30
+    _P0_2_5_1 += _Y0_4_2*_tmp56
     _P0_2_5_1 += _tmp23*_tmp28
-    _P0_2_5_1 += _tmp29*_tmp58
-    _tmp59 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp38
+    _P0_2_5_1 += _tmp29*_tmp48
+    _tmp57 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp35
     _P1_2_5_1 += _Y2_4_2*_tmp15
-    _P1_2_5_1 += _tmp31*_tmp59
-    _P1_2_5_1 += _tmp51*_tmp52
+    _P1_2_5_1 += _tmp30*_tmp57
+    _P1_2_5_1 += _tmp49*_tmp50
+    _tmp58 = np.conjugate(_P1_2_3_1)
+    _tmp59 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp51
-    _P1_3_5_1 += _P1_2_3_3*_tmp31
+    _P1_3_5_1 += _P1_2_2_2*_tmp49
+    _P1_3_5_1 += _P1_2_3_3*_tmp30
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp14
-    _P1_3_5_1 += _Y2_2_2*_tmp32
-    _P1_3_5_1 += _Y2_3_3*_tmp33
+    _P1_3_5_1 += _Y2_2_2*_tmp58
+    _P1_3_5_1 += _Y2_3_3*_tmp59
     _Y0_5_1 = _P0_2_5_1*_tmp27
     _Y0_5_1 += _P1_3_5_1*_tmp25
     _tmp60 = np.conjugate(_Y0_5_1)
     _tmp61 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp10*_tmp60
+    _Ph0_2_6_0 += _tmp23*_tmp61
     _tmp62 = 2*_Y0_3_1
     _tmp63 = np.conjugate(_Y0_3_3)
-    _tmp64 = 2*_tmp29
-    del _tmp29
-    _P0_2_6_0 = _Y0_4_0*_tmp57
-    _P0_2_6_0 += _Y0_4_2*_tmp64
-    _P0_2_6_0 += _Y0_5_1*_tmp30
-    _P0_2_6_0 += _tmp10*_tmp60
-    _P0_2_6_0 += _tmp23*_tmp61
+    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P0_2_6_0 += _Ph0_2_6_0
     _P0_2_6_0 += _tmp28*_tmp62
-    _P0_2_6_0 += _tmp58*_tmp63
-    _tmp65 = np.conjugate(_Y2_4_2)
-    _tmp66 = np.conjugate(_Y2_3_3)
-    _tmp67 = np.conjugate(_P1_2_5_1)
-    _tmp68 = np.conjugate(_P1_2_4_2)
-    _tmp69 = np.conjugate(_P1_2_3_3)
+    _P0_2_6_0 += _tmp48*_tmp63
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp64 = np.conjugate(_Y2_4_2)
+    _tmp65 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp64
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp65
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp30
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp65
-    _P1_3_6_0 += _P1_2_3_1*_tmp51
-    _P1_3_6_0 += _P1_2_3_3*_tmp66
-    _P1_3_6_0 += _P1_2_4_2*_tmp31
-    _P1_3_6_0 += _P1_2_5_1*_tmp14
-    _P1_3_6_0 += _Y2_1_1*_tmp67
-    _P1_3_6_0 += _Y2_2_2*_tmp68
-    _P1_3_6_0 += _Y2_3_1*_tmp32
-    _P1_3_6_0 += _Y2_3_3*_tmp69
-    _P1_3_6_0 += _Y2_4_2*_tmp33
-    _tmp70 = _tmp11*_P0_2_6_0
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
+    _tmp66 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp70
-    _Y1_6_0 = _tmp36*_P1_3_6_0
-    _Y1_6_0 += _tmp70
-    del _tmp70
+    _Y0_6_0 = _tmp66
+    _Y1_6_0 = _tmp33*_P1_3_6_0
+    _Y1_6_0 += _tmp66
+    del _tmp66
     _acc0 = _acc0 + _Y0_6_0
     _acc1 = _acc1 + _Y1_6_0
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 349
+    # order 8. Ops: 324
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
     _P0_2_4_4 += _Y0_3_3*_tmp10
+    del _Y0_3_3
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp38
+    _P1_2_4_4 += _Y2_3_3*_tmp35
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
     _s_4 = 4*_tmp1
     del _tmp1
-    _tmp71 = c1 + _s_4
-    _tmp72 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp71)))
+    _tmp67 = c1 + _s_4
+    _tmp68 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp67)))
     del _tmp0, _tmp3, _tmp4
-    _tmp72 += _tmp5
+    _tmp68 += _tmp5
     del _tmp5
-    _DetInv_4 = 1/_tmp72
-    del _tmp72
-    _tmp73 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp73
-    del _tmp73
+    _DetInv_4 = 1/_tmp68
+    del _tmp68
+    _tmp69 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp69
+    del _tmp69
     _Adj00_4 += k2
-    _tmp74 = c2*_s_4
-    _tmp74 += k2
-    _Adj01_4 = _tmp74
-    del _tmp74
+    _tmp70 = c2*_s_4
+    _tmp70 += k2
+    _Adj01_4 = _tmp70
+    del _tmp70
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp71
-    del _s_4, _tmp71
-    _tmp75 = a*_DetInv_4
-    _tmp76 = _tmp75*(_Adj01_4 - _Adj00_4)
+    _Adj21_4 = -k1 - _s_4*_tmp67
+    del _s_4, _tmp67
+    _tmp71 = a*_DetInv_4
+    _tmp72 = _tmp71*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp77 = b*_DetInv_4
+    _tmp73 = b*_DetInv_4
     del _DetInv_4
-    _tmp78 = -_Adj00_4*_tmp77
+    _tmp74 = -_Adj00_4*_tmp73
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp78
-    del _tmp78
-    _Y0_4_4 += _P1_3_4_4*_tmp76
-    del _tmp76
-    _tmp79 = _tmp75*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp75
-    _tmp80 = -_Adj20_4*_tmp77
-    del _Adj20_4, _tmp77
-    _Y2_4_4 = _P0_2_4_4*_tmp80
-    del _P0_2_4_4, _tmp80
-    _Y2_4_4 += _P1_3_4_4*_tmp79
-    del _P1_3_4_4, _tmp79
-    _P0_2_5_3 = _Y0_3_1*_tmp23
-    _P0_2_5_3 += _Y0_3_3*_tmp57
-    del _Y0_3_3
+    _Y0_4_4 = _P0_2_4_4*_tmp74
+    del _tmp74
+    _Y0_4_4 += _P1_3_4_4*_tmp72
+    del _tmp72
+    _tmp75 = _tmp71*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp71
+    _tmp76 = -_Adj20_4*_tmp73
+    del _Adj20_4, _tmp73
+    _Y2_4_4 = _P0_2_4_4*_tmp76
+    del _P0_2_4_4, _tmp76
+    _Y2_4_4 += _P1_3_4_4*_tmp75
+    del _P1_3_4_4, _tmp75
+    _P0_2_5_3 = _Y0_2_0*_tmp48
+    _P0_2_5_3 += _Y0_3_1*_tmp23
     _P0_2_5_3 += _Y0_4_2*_tmp10
-    _P0_2_5_3 += _Y0_4_4*_tmp30
-    _P1_2_5_3 = _Y2_3_1*_tmp52
-    _P1_2_5_3 += _Y2_4_2*_tmp38
+    _P0_2_5_3 += _Y0_4_4*_tmp56
+    _P1_2_5_3 = _Y2_3_1*_tmp50
+    _P1_2_5_3 += _Y2_4_2*_tmp35
     _P1_2_5_3 += _Y2_4_4*_tmp15
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp14
-    _Y2_5_1 = _P0_2_5_1*_tmp40
-    del _P0_2_5_1, _tmp40
-    _Y2_5_1 += _P1_3_5_1*_tmp39
-    del _P1_3_5_1, _tmp39
-    _Y0_5_3 = _P0_2_5_3*_tmp48
-    del _tmp48
-    _Y0_5_3 += _P1_3_5_3*_tmp46
-    del _tmp46
-    _Y2_5_3 = _P0_2_5_3*_tmp50
-    del _P0_2_5_3, _tmp50
-    _Y2_5_3 += _P1_3_5_3*_tmp49
-    del _P1_3_5_3, _tmp49
+    _Y2_5_1 = _P0_2_5_1*_tmp37
+    del _P0_2_5_1, _tmp37
+    _Y2_5_1 += _P1_3_5_1*_tmp36
+    del _P1_3_5_1, _tmp36
+    _Y0_5_3 = _P0_2_5_3*_tmp45
+    del _tmp45
+    _Y0_5_3 += _P1_3_5_3*_tmp43
+    del _tmp43
+    _Y2_5_3 = _P0_2_5_3*_tmp47
+    del _P0_2_5_3, _tmp47
+    _Y2_5_3 += _P1_3_5_3*_tmp46
+    del _P1_3_5_3, _tmp46
+    _tmp77 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     del _Y0_3_1
     _P0_2_6_2 += _Y0_4_0*_tmp23
-    _P0_2_6_2 += _Y0_4_2*_tmp57
-    _P0_2_6_2 += _Y0_4_4*_tmp64
+    _P0_2_6_2 += _Y0_4_2*_tmp55
     _P0_2_6_2 += _Y0_5_1*_tmp10
-    _P0_2_6_2 += _Y0_5_3*_tmp30
-    _P0_2_6_2 += _tmp28*_tmp58
-    _tmp81 = np.conjugate(_Y2_5_1)
-    _tmp82 = 2*_Y2_3_1
-    _tmp83 = 2*_tmp31
-    _P1_2_6_0 = _Y2_4_2*_tmp83
-    _P1_2_6_0 += _Y2_5_1*_tmp15
-    _P1_2_6_0 += _tmp38*_tmp81
-    _P1_2_6_0 += _tmp51*_tmp82
-    _P1_2_6_0 += _tmp52*_tmp65
-    _P1_2_6_0 += _tmp59*_tmp66
+    _P0_2_6_2 += _Y0_5_3*_tmp56
+    _P0_2_6_2 += _tmp28*_tmp48
+    _P0_2_6_2 += _tmp29*_tmp77
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _tmp35*_tmp78
+    _Ph1_2_6_0 += _tmp50*_tmp64
+    _tmp79 = 2*_Y2_3_1
+    _P1_2_6_0 = _tmp49*_tmp79
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _tmp57*_tmp65
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _tmp80 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp52
-    _P1_2_6_2 += _Y2_4_4*_tmp83
-    _P1_2_6_2 += _Y2_5_1*_tmp38
+    _P1_2_6_2 += _Y2_4_0*_tmp50
+    _P1_2_6_2 += _Y2_5_1*_tmp35
     _P1_2_6_2 += _Y2_5_3*_tmp15
-    _P1_2_6_2 += _tmp51*_tmp59
+    _P1_2_6_2 += _tmp30*_tmp80
+    _P1_2_6_2 += _tmp49*_tmp57
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp51
+    _P1_3_6_2 += _P1_2_3_3*_tmp49
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp31
+    _P1_3_6_2 += _P1_2_4_4*_tmp30
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp14
-    _P1_3_6_2 += _Y2_3_3*_tmp32
-    _P1_3_6_2 += _Y2_4_4*_tmp33
-    _Y2_6_0 = _tmp53*_P1_3_6_0
-    del _P1_3_6_0, _tmp53
+    _P1_3_6_2 += _Y2_3_3*_tmp58
+    _P1_3_6_2 += _Y2_4_4*_tmp59
+    _Y2_6_0 = _tmp51*_P1_3_6_0
+    del _P1_3_6_0, _tmp51
     _Y0_6_2 = _P0_2_6_2*_tmp21
     del _tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp55
-    del _tmp55
+    _Y0_6_2 += _P1_3_6_2*_tmp53
+    del _tmp53
     _Y2_6_2 = _P0_2_6_2*_tmp22
     del _P0_2_6_2, _tmp22
-    _Y2_6_2 += _P1_3_6_2*_tmp56
-    del _P1_3_6_2, _tmp56
-    _tmp84 = 2*_tmp28
-    del _tmp28
-    _tmp85 = 2*_Y0_4_4
+    _Y2_6_2 += _P1_3_6_2*_tmp54
+    del _P1_3_6_2, _tmp54
+    _tmp81 = 2*_Y0_4_2
+    del _Y0_4_2
+    _tmp82 = 2*_tmp29
+    del _tmp29
     _P0_2_7_1 = _Y0_4_0*_tmp62
-    _P0_2_7_1 += _Y0_4_2*_tmp84
-    _P0_2_7_1 += _Y0_5_1*_tmp57
-    _P0_2_7_1 += _Y0_5_3*_tmp64
-    _P0_2_7_1 += _Y0_6_0*_tmp10
-    _P0_2_7_1 += _Y0_6_2*_tmp30
-    _P0_2_7_1 += _tmp23*_tmp60
-    _P0_2_7_1 += _tmp58*_tmp61
-    _P0_2_7_1 += _tmp63*_tmp85
-    _tmp86 = 2*_tmp51
-    _tmp87 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp82
+    _P0_2_7_1 += _Y0_5_1*_tmp55
+    del _Y0_5_1
+    _P0_2_7_1 += _Y0_5_3*_tmp82
     del _tmp82
-    _P1_2_7_1 += _Y2_4_2*_tmp86
-    del _tmp86
-    _P1_2_7_1 += _Y2_5_3*_tmp83
-    del _tmp83
-    _P1_2_7_1 += _Y2_6_0*_tmp38
-    del _tmp38
+    _P0_2_7_1 += _Y0_6_0*_tmp10
+    _P0_2_7_1 += _Y0_6_2*_tmp56
+    del _tmp56
+    _P0_2_7_1 += _tmp23*_tmp60
+    _P0_2_7_1 += _tmp28*_tmp81
+    del _tmp28
+    _P0_2_7_1 += _tmp48*_tmp61
+    _P0_2_7_1 += _tmp63*_tmp77
+    del _tmp63
+    _tmp83 = 2*_Y2_4_2
+    _tmp84 = 2*_tmp30
+    _P1_2_7_1 = _Y2_4_0*_tmp79
+    del _tmp79
+    _P1_2_7_1 += _Y2_5_3*_tmp84
+    del _tmp84
+    _P1_2_7_1 += _Y2_6_0*_tmp35
+    del _tmp35
     _P1_2_7_1 += _Y2_6_2*_tmp15
     del _tmp15
-    _P1_2_7_1 += _tmp52*_tmp81
-    del _tmp52
-    _P1_2_7_1 += _tmp59*_tmp65
-    del _tmp59
-    _P1_2_7_1 += _tmp66*_tmp87
-    del _tmp87
+    _P1_2_7_1 += _tmp49*_tmp83
+    del _tmp83
+    _P1_2_7_1 += _tmp50*_tmp78
+    del _tmp50
+    _P1_2_7_1 += _tmp57*_tmp64
+    del _tmp57
+    _P1_2_7_1 += _tmp65*_tmp80
+    del _tmp80
+    _tmp85 = np.conjugate(_P1_2_5_1)
+    _tmp86 = np.conjugate(_P1_2_4_2)
+    _tmp87 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp81
+    del _Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp65
+    _P1_3_7_1 += _P1_2_3_3*_tmp64
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp51
-    _P1_3_7_1 += _P1_2_4_4*_tmp66
-    _P1_3_7_1 += _P1_2_5_3*_tmp31
+    del _Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp49
+    _P1_3_7_1 += _P1_2_4_4*_tmp65
+    _P1_3_7_1 += _P1_2_5_3*_tmp30
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    del _P1_2_6_0
+    del _P1_2_6_0, _Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp14
-    _P1_3_7_1 += _Y2_2_2*_tmp67
-    _P1_3_7_1 += _Y2_3_3*_tmp68
-    _P1_3_7_1 += _Y2_4_2*_tmp32
-    _P1_3_7_1 += _Y2_4_4*_tmp69
-    _P1_3_7_1 += _Y2_5_3*_tmp33
+    _P1_3_7_1 += _Y2_2_2*_tmp85
+    del _Y2_2_2, _tmp85
+    _P1_3_7_1 += _Y2_3_3*_tmp86
+    del _Y2_3_3, _tmp86
+    _P1_3_7_1 += _Y2_4_2*_tmp58
+    del _Y2_4_2, _tmp58
+    _P1_3_7_1 += _Y2_4_4*_tmp87
+    del _tmp87
+    _P1_3_7_1 += _Y2_5_3*_tmp59
+    del _tmp59
     _Y0_7_1 = _P0_2_7_1*_tmp27
     del _P0_2_7_1, _tmp27
     _Y0_7_1 += _P1_3_7_1*_tmp25
     del _P1_3_7_1, _tmp25
     _tmp88 = np.conjugate(_Y0_7_1)
+    del _Y0_7_1
     _tmp89 = np.conjugate(_Y0_6_2)
+    del _Y0_6_2
     _tmp90 = np.conjugate(_Y0_5_3)
-    _tmp91 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp92 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _tmp93 = 2*_tmp63
-    del _tmp63
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp84
-    del _Y0_5_1, _tmp84
-    _P0_2_8_0 += _Y0_5_3*_tmp93
-    del _Y0_5_3, _tmp93
-    _P0_2_8_0 += _Y0_6_0*_tmp57
-    del _tmp57
-    _P0_2_8_0 += _Y0_6_2*_tmp64
-    del _Y0_6_2, _tmp64
-    _P0_2_8_0 += _Y0_7_1*_tmp30
-    del _Y0_7_1, _tmp30
-    _P0_2_8_0 += _tmp10*_tmp88
+    del _Y0_5_3
+    _Ph0_2_8_0 = _tmp10*_tmp88
     del _tmp10, _tmp88
-    _P0_2_8_0 += _tmp23*_tmp89
+    _Ph0_2_8_0 += _tmp23*_tmp89
     del _tmp23, _tmp89
-    _P0_2_8_0 += _tmp58*_tmp90
-    del _tmp58, _tmp90
-    _P0_2_8_0 += _tmp60*_tmp62
+    _Ph0_2_8_0 += _tmp48*_tmp90
+    del _tmp48, _tmp90
+    _Ph0_2_8_0 += _tmp60*_tmp62
     del _tmp60, _tmp62
-    _P0_2_8_0 += _tmp61*_tmp91
-    del _tmp61, _tmp91
-    _P0_2_8_0 += _tmp85*_tmp92
-    del _tmp85, _tmp92
-    _tmp94 = np.conjugate(_Y2_6_2)
-    _tmp95 = np.conjugate(_Y2_5_3)
-    _tmp96 = np.conjugate(_Y2_4_4)
-    _tmp97 = np.conjugate(_P1_2_7_1)
-    _tmp98 = np.conjugate(_P1_2_6_2)
-    _tmp99 = np.conjugate(_P1_2_5_3)
-    _tmp100 = np.conjugate(_P1_2_4_4)
+    _tmp91 = np.conjugate(_Y0_4_4)
+    del _Y0_4_4
+    _P0_2_8_0 = _Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_6_0*_tmp55
+    del _tmp55
+    _P0_2_8_0 += _tmp61*_tmp81
+    del _tmp61, _tmp81
+    _P0_2_8_0 += _tmp77*_tmp91
+    del _tmp77, _tmp91
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp92 = np.conjugate(_Y2_6_2)
+    del _Y2_6_2
+    _tmp93 = np.conjugate(_Y2_5_3)
+    del _Y2_5_3
+    _tmp94 = np.conjugate(_Y2_4_4)
+    del _Y2_4_4
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp92
+    del _P1_2_2_2, _tmp92
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp78
+    del _P1_2_3_1, _tmp78
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp93
+    del _P1_2_3_3, _tmp93
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp64
+    del _P1_2_4_2, _tmp64
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp94
+    del _P1_2_4_4, _tmp94
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp49
+    del _P1_2_5_1, _tmp49
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp65
+    del _P1_2_5_3, _tmp65
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp30
+    del _P1_2_6_2, _tmp30
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp14
+    del _P1_2_7_1, _tmp14
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp94
-    del _P1_2_2_2, _tmp94
-    _P1_3_8_0 += _P1_2_3_1*_tmp81
-    del _P1_2_3_1, _tmp81
-    _P1_3_8_0 += _P1_2_3_3*_tmp95
-    del _P1_2_3_3, _tmp95
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp65
-    del _P1_2_4_2, _tmp65
-    _P1_3_8_0 += _P1_2_4_4*_tmp96
-    del _P1_2_4_4, _tmp96
-    _P1_3_8_0 += _P1_2_5_1*_tmp51
-    del _P1_2_5_1, _tmp51
-    _P1_3_8_0 += _P1_2_5_3*_tmp66
-    del _P1_2_5_3, _tmp66
-    _P1_3_8_0 += _P1_2_6_2*_tmp31
-    del _P1_2_6_2, _tmp31
-    _P1_3_8_0 += _P1_2_7_1*_tmp14
-    del _P1_2_7_1, _tmp14
-    _P1_3_8_0 += _Y2_1_1*_tmp97
-    del _Y2_1_1, _tmp97
-    _P1_3_8_0 += _Y2_2_2*_tmp98
-    del _Y2_2_2, _tmp98
-    _P1_3_8_0 += _Y2_3_1*_tmp67
-    del _Y2_3_1, _tmp67
-    _P1_3_8_0 += _Y2_3_3*_tmp99
-    del _Y2_3_3, _tmp99
-    _P1_3_8_0 += _Y2_4_2*_tmp68
-    del _Y2_4_2, _tmp68
-    _P1_3_8_0 += _Y2_4_4*_tmp100
-    del _Y2_4_4, _tmp100
-    _P1_3_8_0 += _Y2_5_1*_tmp32
-    del _Y2_5_1, _tmp32
-    _P1_3_8_0 += _Y2_5_3*_tmp69
-    del _Y2_5_3, _tmp69
-    _P1_3_8_0 += _Y2_6_2*_tmp33
-    del _Y2_6_2, _tmp33
-    _tmp101 = _tmp11*_P0_2_8_0
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _Ph1_3_8_0
+    _tmp95 = _tmp11*_P0_2_8_0
     del _P0_2_8_0, _tmp11
-    _Y0_8_0 = _tmp101
-    _Y1_8_0 = _tmp36*_P1_3_8_0
-    del _P1_3_8_0, _tmp36
-    _Y1_8_0 += _tmp101
-    del _tmp101
+    _Y0_8_0 = _tmp95
+    _Y1_8_0 = _tmp33*_P1_3_8_0
+    del _P1_3_8_0, _tmp33
+    _Y1_8_0 += _tmp95
+    del _tmp95
     _acc0 = _acc0 + _Y0_8_0
     _acc1 = _acc1 + _Y1_8_0
     return [_acc0, _acc1]
@@ -1186,7 +1181,7 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 1] = _Y1_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 122
+    # order 4. Ops: 116
     _tmp13 = c2*_s_1
     _tmp13 += k2
     _Adj01_1 = _tmp13
@@ -1237,429 +1232,424 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y0_3_1 = _P0_2_3_1*_tmp27
     _Y0_3_1 += _P1_3_3_1*_tmp25
     _tmp28 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp10*_tmp28
     _tmp29 = np.conjugate(_Y0_2_2)
-    _tmp30 = 2*_tmp9
-    del _tmp9
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp30
-    _P0_2_4_0 += _tmp10*_tmp28
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp23*_tmp29
-    _tmp31 = np.conjugate(_Y2_2_2)
-    _tmp32 = np.conjugate(_P1_2_3_1)
-    _tmp33 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp31
-    _P1_3_4_0 += _P1_2_3_1*_tmp14
-    _P1_3_4_0 += _Y2_1_1*_tmp32
-    _P1_3_4_0 += _Y2_2_2*_tmp33
-    _tmp34 = _tmp11*_P0_2_4_0
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp30 = np.conjugate(_Y2_2_2)
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp30
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp31 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp34
-    _tmp35 = _DetInv_0*a
+    _Y0_4_0 = _tmp31
+    _tmp32 = _DetInv_0*a
     del _DetInv_0
-    _tmp36 = _tmp35*(_Adj11_0 - k2)
+    _tmp33 = _tmp32*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp36*_P1_3_4_0
-    _Y1_4_0 += _tmp34
-    del _tmp34
+    _Y1_4_0 = _tmp33*_P1_3_4_0
+    _Y1_4_0 += _tmp31
+    del _tmp31
     _c[0 * order + 3] = _Y0_4_0
     _c[1 * order + 3] = _Y1_4_0
     if order < 6:
         return _c
-    # order 6. Ops: 236
+    # order 6. Ops: 227
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
-    _tmp37 = c2*_s_2
-    _tmp37 += k2
-    _Adj01_2 = _tmp37
-    del _tmp37
+    _tmp34 = c2*_s_2
+    _tmp34 += k2
+    _Adj01_2 = _tmp34
+    del _tmp34
     _Adj21_2 = -k1 - _s_2*_tmp17
     del _s_2, _tmp17
     _P0_2_3_3 = _Y0_2_2*_tmp10
-    _tmp38 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp38
+    _tmp35 = 2*_Y2_1_1
+    _P1_2_3_3 = _Y2_2_2*_tmp35
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp39 = _tmp24*(_Adj21_1 - _Adj20_1)
+    _tmp36 = _tmp24*(_Adj21_1 - _Adj20_1)
     del _Adj21_1, _tmp24
-    _tmp40 = -_Adj20_1*_tmp26
+    _tmp37 = -_Adj20_1*_tmp26
     del _Adj20_1, _tmp26
-    _Y2_3_1 = _P0_2_3_1*_tmp40
+    _Y2_3_1 = _P0_2_3_1*_tmp37
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp39
+    _Y2_3_1 += _P1_3_3_1*_tmp36
     del _P1_3_3_1
     _s_3 = 3*_tmp1
-    _tmp41 = c1 + _s_3
-    _tmp42 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp41)))
-    _tmp42 += _tmp5
-    _DetInv_3 = 1/_tmp42
-    del _tmp42
-    _tmp43 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp43
-    del _tmp43
+    _tmp38 = c1 + _s_3
+    _tmp39 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp38)))
+    _tmp39 += _tmp5
+    _DetInv_3 = 1/_tmp39
+    del _tmp39
+    _tmp40 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp40
+    del _tmp40
     _Adj00_3 += k2
-    _tmp44 = c2*_s_3
-    _tmp44 += k2
-    _Adj01_3 = _tmp44
-    del _tmp44
+    _tmp41 = c2*_s_3
+    _tmp41 += k2
+    _Adj01_3 = _tmp41
+    del _tmp41
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp41
-    del _s_3, _tmp41
-    _tmp45 = a*_DetInv_3
-    _tmp46 = _tmp45*(_Adj01_3 - _Adj00_3)
+    _Adj21_3 = -k1 - _s_3*_tmp38
+    del _s_3, _tmp38
+    _tmp42 = a*_DetInv_3
+    _tmp43 = _tmp42*(_Adj01_3 - _Adj00_3)
     del _Adj01_3
-    _tmp47 = b*_DetInv_3
+    _tmp44 = b*_DetInv_3
     del _DetInv_3
-    _tmp48 = -_Adj00_3*_tmp47
+    _tmp45 = -_Adj00_3*_tmp44
     del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp48
-    _Y0_3_3 += _P1_3_3_3*_tmp46
-    _tmp49 = _tmp45*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp45
-    _tmp50 = -_Adj20_3*_tmp47
-    del _Adj20_3, _tmp47
-    _Y2_3_3 = _P0_2_3_3*_tmp50
+    _Y0_3_3 = _P0_2_3_3*_tmp45
+    _Y0_3_3 += _P1_3_3_3*_tmp43
+    _tmp46 = _tmp42*(_Adj21_3 - _Adj20_3)
+    del _Adj21_3, _tmp42
+    _tmp47 = -_Adj20_3*_tmp44
+    del _Adj20_3, _tmp44
+    _Y2_3_3 = _P0_2_3_3*_tmp47
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp49
+    _Y2_3_3 += _P1_3_3_3*_tmp46
     del _P1_3_3_3
+    _tmp48 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp23
     _P0_2_4_2 += _Y0_3_1*_tmp10
-    _P0_2_4_2 += _Y0_3_3*_tmp30
-    _tmp51 = np.conjugate(_Y2_3_1)
-    _tmp52 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp15
-    _P1_2_4_0 += _tmp31*_tmp52
-    _P1_2_4_0 += _tmp38*_tmp51
-    _P1_2_4_2 = _Y2_3_1*_tmp38
+    _P0_2_4_2 += _tmp48*_tmp9
+    _tmp49 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp35*_tmp49
+    _tmp50 = 2*_Y2_2_2
+    _P1_2_4_0 = _tmp30*_tmp50
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_3_1*_tmp35
     _P1_2_4_2 += _Y2_3_3*_tmp15
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp14
-    _tmp53 = -_tmp35*k1
-    del _tmp35
-    _Y2_4_0 = _tmp53*_P1_3_4_0
+    _tmp51 = -_tmp32*k1
+    del _tmp32
+    _Y2_4_0 = _tmp51*_P1_3_4_0
     del _P1_3_4_0
-    _tmp54 = a*_DetInv_2
+    _tmp52 = a*_DetInv_2
     del _DetInv_2
-    _tmp55 = _tmp54*(_Adj01_2 - _Adj00_2)
+    _tmp53 = _tmp52*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp55
-    _tmp56 = _tmp54*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp54
+    _Y0_4_2 += _P1_3_4_2*_tmp53
+    _tmp54 = _tmp52*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp52
     _Y2_4_2 = _P0_2_4_2*_tmp22
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp56
+    _Y2_4_2 += _P1_3_4_2*_tmp54
     del _P1_3_4_2
-    _tmp57 = 2*_Y0_2_0
-    _tmp58 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp57
+    _tmp55 = 2*_Y0_2_0
+    _tmp56 = 2*_tmp9
+    del _tmp9
+    _P0_2_5_1 = _Y0_3_1*_tmp55
     _P0_2_5_1 += _Y0_4_0*_tmp10
-    _P0_2_5_1 += _Y0_4_2*_tmp30
+    _P0_2_5_1 += _Y0_4_2*_tmp56
     _P0_2_5_1 += _tmp23*_tmp28
-    _P0_2_5_1 += _tmp29*_tmp58
-    _tmp59 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp38
+    _P0_2_5_1 += _tmp29*_tmp48
+    _tmp57 = 2*_Y2_3_3
+    _P1_2_5_1 = _Y2_4_0*_tmp35
     _P1_2_5_1 += _Y2_4_2*_tmp15
-    _P1_2_5_1 += _tmp31*_tmp59
-    _P1_2_5_1 += _tmp51*_tmp52
+    _P1_2_5_1 += _tmp30*_tmp57
+    _P1_2_5_1 += _tmp49*_tmp50
+    _tmp58 = np.conjugate(_P1_2_3_1)
+    _tmp59 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp51
-    _P1_3_5_1 += _P1_2_3_3*_tmp31
+    _P1_3_5_1 += _P1_2_2_2*_tmp49
+    _P1_3_5_1 += _P1_2_3_3*_tmp30
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp14
-    _P1_3_5_1 += _Y2_2_2*_tmp32
-    _P1_3_5_1 += _Y2_3_3*_tmp33
+    _P1_3_5_1 += _Y2_2_2*_tmp58
+    _P1_3_5_1 += _Y2_3_3*_tmp59
     _Y0_5_1 = _P0_2_5_1*_tmp27
     _Y0_5_1 += _P1_3_5_1*_tmp25
     _tmp60 = np.conjugate(_Y0_5_1)
     _tmp61 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp10*_tmp60
+    _Ph0_2_6_0 += _tmp23*_tmp61
     _tmp62 = 2*_Y0_3_1
     _tmp63 = np.conjugate(_Y0_3_3)
-    _tmp64 = 2*_tmp29
-    del _tmp29
-    _P0_2_6_0 = _Y0_4_0*_tmp57
-    _P0_2_6_0 += _Y0_4_2*_tmp64
-    _P0_2_6_0 += _Y0_5_1*_tmp30
-    _P0_2_6_0 += _tmp10*_tmp60
-    _P0_2_6_0 += _tmp23*_tmp61
+    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P0_2_6_0 += _Ph0_2_6_0
     _P0_2_6_0 += _tmp28*_tmp62
-    _P0_2_6_0 += _tmp58*_tmp63
-    _tmp65 = np.conjugate(_Y2_4_2)
-    _tmp66 = np.conjugate(_Y2_3_3)
-    _tmp67 = np.conjugate(_P1_2_5_1)
-    _tmp68 = np.conjugate(_P1_2_4_2)
-    _tmp69 = np.conjugate(_P1_2_3_3)
+    _P0_2_6_0 += _tmp48*_tmp63
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp64 = np.conjugate(_Y2_4_2)
+    _tmp65 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp64
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp65
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp30
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp65
-    _P1_3_6_0 += _P1_2_3_1*_tmp51
-    _P1_3_6_0 += _P1_2_3_3*_tmp66
-    _P1_3_6_0 += _P1_2_4_2*_tmp31
-    _P1_3_6_0 += _P1_2_5_1*_tmp14
-    _P1_3_6_0 += _Y2_1_1*_tmp67
-    _P1_3_6_0 += _Y2_2_2*_tmp68
-    _P1_3_6_0 += _Y2_3_1*_tmp32
-    _P1_3_6_0 += _Y2_3_3*_tmp69
-    _P1_3_6_0 += _Y2_4_2*_tmp33
-    _tmp70 = _tmp11*_P0_2_6_0
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
+    _tmp66 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp70
-    _Y1_6_0 = _tmp36*_P1_3_6_0
-    _Y1_6_0 += _tmp70
-    del _tmp70
+    _Y0_6_0 = _tmp66
+    _Y1_6_0 = _tmp33*_P1_3_6_0
+    _Y1_6_0 += _tmp66
+    del _tmp66
     _c[0 * order + 5] = _Y0_6_0
     _c[1 * order + 5] = _Y1_6_0
     if order < 8:
         return _c
-    # order 8. Ops: 349
+    # order 8. Ops: 324
     _P0_2_4_4 = _Y0_2_2**2
     del _Y0_2_2
     _P0_2_4_4 += _Y0_3_3*_tmp10
+    del _Y0_3_3
     _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp38
+    _P1_2_4_4 += _Y2_3_3*_tmp35
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
     _s_4 = 4*_tmp1
     del _tmp1
-    _tmp71 = c1 + _s_4
-    _tmp72 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp71)))
+    _tmp67 = c1 + _s_4
+    _tmp68 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp67)))
     del _tmp0, _tmp3, _tmp4
-    _tmp72 += _tmp5
+    _tmp68 += _tmp5
     del _tmp5
-    _DetInv_4 = 1/_tmp72
-    del _tmp72
-    _tmp73 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp73
-    del _tmp73
+    _DetInv_4 = 1/_tmp68
+    del _tmp68
+    _tmp69 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp69
+    del _tmp69
     _Adj00_4 += k2
-    _tmp74 = c2*_s_4
-    _tmp74 += k2
-    _Adj01_4 = _tmp74
-    del _tmp74
+    _tmp70 = c2*_s_4
+    _tmp70 += k2
+    _Adj01_4 = _tmp70
+    del _tmp70
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp71
-    del _s_4, _tmp71
-    _tmp75 = a*_DetInv_4
-    _tmp76 = _tmp75*(_Adj01_4 - _Adj00_4)
+    _Adj21_4 = -k1 - _s_4*_tmp67
+    del _s_4, _tmp67
+    _tmp71 = a*_DetInv_4
+    _tmp72 = _tmp71*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp77 = b*_DetInv_4
+    _tmp73 = b*_DetInv_4
     del _DetInv_4
-    _tmp78 = -_Adj00_4*_tmp77
+    _tmp74 = -_Adj00_4*_tmp73
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp78
-    del _tmp78
-    _Y0_4_4 += _P1_3_4_4*_tmp76
-    del _tmp76
-    _tmp79 = _tmp75*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp75
-    _tmp80 = -_Adj20_4*_tmp77
-    del _Adj20_4, _tmp77
-    _Y2_4_4 = _P0_2_4_4*_tmp80
-    del _P0_2_4_4, _tmp80
-    _Y2_4_4 += _P1_3_4_4*_tmp79
-    del _P1_3_4_4, _tmp79
-    _P0_2_5_3 = _Y0_3_1*_tmp23
-    _P0_2_5_3 += _Y0_3_3*_tmp57
-    del _Y0_3_3
+    _Y0_4_4 = _P0_2_4_4*_tmp74
+    del _tmp74
+    _Y0_4_4 += _P1_3_4_4*_tmp72
+    del _tmp72
+    _tmp75 = _tmp71*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp71
+    _tmp76 = -_Adj20_4*_tmp73
+    del _Adj20_4, _tmp73
+    _Y2_4_4 = _P0_2_4_4*_tmp76
+    del _P0_2_4_4, _tmp76
+    _Y2_4_4 += _P1_3_4_4*_tmp75
+    del _P1_3_4_4, _tmp75
+    _P0_2_5_3 = _Y0_2_0*_tmp48
+    _P0_2_5_3 += _Y0_3_1*_tmp23
     _P0_2_5_3 += _Y0_4_2*_tmp10
-    _P0_2_5_3 += _Y0_4_4*_tmp30
-    _P1_2_5_3 = _Y2_3_1*_tmp52
-    _P1_2_5_3 += _Y2_4_2*_tmp38
+    _P0_2_5_3 += _Y0_4_4*_tmp56
+    _P1_2_5_3 = _Y2_3_1*_tmp50
+    _P1_2_5_3 += _Y2_4_2*_tmp35
     _P1_2_5_3 += _Y2_4_4*_tmp15
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp14
-    _Y2_5_1 = _P0_2_5_1*_tmp40
-    del _P0_2_5_1, _tmp40
-    _Y2_5_1 += _P1_3_5_1*_tmp39
-    del _P1_3_5_1, _tmp39
-    _Y0_5_3 = _P0_2_5_3*_tmp48
-    del _tmp48
-    _Y0_5_3 += _P1_3_5_3*_tmp46
-    del _tmp46
-    _Y2_5_3 = _P0_2_5_3*_tmp50
-    del _P0_2_5_3, _tmp50
-    _Y2_5_3 += _P1_3_5_3*_tmp49
-    del _P1_3_5_3, _tmp49
+    _Y2_5_1 = _P0_2_5_1*_tmp37
+    del _P0_2_5_1, _tmp37
+    _Y2_5_1 += _P1_3_5_1*_tmp36
+    del _P1_3_5_1, _tmp36
+    _Y0_5_3 = _P0_2_5_3*_tmp45
+    del _tmp45
+    _Y0_5_3 += _P1_3_5_3*_tmp43
+    del _tmp43
+    _Y2_5_3 = _P0_2_5_3*_tmp47
+    del _P0_2_5_3, _tmp47
+    _Y2_5_3 += _P1_3_5_3*_tmp46
+    del _P1_3_5_3, _tmp46
+    _tmp77 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     del _Y0_3_1
     _P0_2_6_2 += _Y0_4_0*_tmp23
-    _P0_2_6_2 += _Y0_4_2*_tmp57
-    _P0_2_6_2 += _Y0_4_4*_tmp64
+    _P0_2_6_2 += _Y0_4_2*_tmp55
     _P0_2_6_2 += _Y0_5_1*_tmp10
-    _P0_2_6_2 += _Y0_5_3*_tmp30
-    _P0_2_6_2 += _tmp28*_tmp58
-    _tmp81 = np.conjugate(_Y2_5_1)
-    _tmp82 = 2*_Y2_3_1
-    _tmp83 = 2*_tmp31
-    _P1_2_6_0 = _Y2_4_2*_tmp83
-    _P1_2_6_0 += _Y2_5_1*_tmp15
-    _P1_2_6_0 += _tmp38*_tmp81
-    _P1_2_6_0 += _tmp51*_tmp82
-    _P1_2_6_0 += _tmp52*_tmp65
-    _P1_2_6_0 += _tmp59*_tmp66
+    _P0_2_6_2 += _Y0_5_3*_tmp56
+    _P0_2_6_2 += _tmp28*_tmp48
+    _P0_2_6_2 += _tmp29*_tmp77
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _tmp35*_tmp78
+    _Ph1_2_6_0 += _tmp50*_tmp64
+    _tmp79 = 2*_Y2_3_1
+    _P1_2_6_0 = _tmp49*_tmp79
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _tmp57*_tmp65
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _tmp80 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp52
-    _P1_2_6_2 += _Y2_4_4*_tmp83
-    _P1_2_6_2 += _Y2_5_1*_tmp38
+    _P1_2_6_2 += _Y2_4_0*_tmp50
+    _P1_2_6_2 += _Y2_5_1*_tmp35
     _P1_2_6_2 += _Y2_5_3*_tmp15
-    _P1_2_6_2 += _tmp51*_tmp59
+    _P1_2_6_2 += _tmp30*_tmp80
+    _P1_2_6_2 += _tmp49*_tmp57
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp51
+    _P1_3_6_2 += _P1_2_3_3*_tmp49
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp31
+    _P1_3_6_2 += _P1_2_4_4*_tmp30
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp14
-    _P1_3_6_2 += _Y2_3_3*_tmp32
-    _P1_3_6_2 += _Y2_4_4*_tmp33
-    _Y2_6_0 = _tmp53*_P1_3_6_0
-    del _P1_3_6_0, _tmp53
+    _P1_3_6_2 += _Y2_3_3*_tmp58
+    _P1_3_6_2 += _Y2_4_4*_tmp59
+    _Y2_6_0 = _tmp51*_P1_3_6_0
+    del _P1_3_6_0, _tmp51
     _Y0_6_2 = _P0_2_6_2*_tmp21
     del _tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp55
-    del _tmp55
+    _Y0_6_2 += _P1_3_6_2*_tmp53
+    del _tmp53
     _Y2_6_2 = _P0_2_6_2*_tmp22
     del _P0_2_6_2, _tmp22
-    _Y2_6_2 += _P1_3_6_2*_tmp56
-    del _P1_3_6_2, _tmp56
-    _tmp84 = 2*_tmp28
-    del _tmp28
-    _tmp85 = 2*_Y0_4_4
+    _Y2_6_2 += _P1_3_6_2*_tmp54
+    del _P1_3_6_2, _tmp54
+    _tmp81 = 2*_Y0_4_2
+    del _Y0_4_2
+    _tmp82 = 2*_tmp29
+    del _tmp29
     _P0_2_7_1 = _Y0_4_0*_tmp62
-    _P0_2_7_1 += _Y0_4_2*_tmp84
-    _P0_2_7_1 += _Y0_5_1*_tmp57
-    _P0_2_7_1 += _Y0_5_3*_tmp64
-    _P0_2_7_1 += _Y0_6_0*_tmp10
-    _P0_2_7_1 += _Y0_6_2*_tmp30
-    _P0_2_7_1 += _tmp23*_tmp60
-    _P0_2_7_1 += _tmp58*_tmp61
-    _P0_2_7_1 += _tmp63*_tmp85
-    _tmp86 = 2*_tmp51
-    _tmp87 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp82
+    _P0_2_7_1 += _Y0_5_1*_tmp55
+    del _Y0_5_1
+    _P0_2_7_1 += _Y0_5_3*_tmp82
     del _tmp82
-    _P1_2_7_1 += _Y2_4_2*_tmp86
-    del _tmp86
-    _P1_2_7_1 += _Y2_5_3*_tmp83
-    del _tmp83
-    _P1_2_7_1 += _Y2_6_0*_tmp38
-    del _tmp38
+    _P0_2_7_1 += _Y0_6_0*_tmp10
+    _P0_2_7_1 += _Y0_6_2*_tmp56
+    del _tmp56
+    _P0_2_7_1 += _tmp23*_tmp60
+    _P0_2_7_1 += _tmp28*_tmp81
+    del _tmp28
+    _P0_2_7_1 += _tmp48*_tmp61
+    _P0_2_7_1 += _tmp63*_tmp77
+    del _tmp63
+    _tmp83 = 2*_Y2_4_2
+    _tmp84 = 2*_tmp30
+    _P1_2_7_1 = _Y2_4_0*_tmp79
+    del _tmp79
+    _P1_2_7_1 += _Y2_5_3*_tmp84
+    del _tmp84
+    _P1_2_7_1 += _Y2_6_0*_tmp35
+    del _tmp35
     _P1_2_7_1 += _Y2_6_2*_tmp15
     del _tmp15
-    _P1_2_7_1 += _tmp52*_tmp81
-    del _tmp52
-    _P1_2_7_1 += _tmp59*_tmp65
-    del _tmp59
-    _P1_2_7_1 += _tmp66*_tmp87
-    del _tmp87
+    _P1_2_7_1 += _tmp49*_tmp83
+    del _tmp83
+    _P1_2_7_1 += _tmp50*_tmp78
+    del _tmp50
+    _P1_2_7_1 += _tmp57*_tmp64
+    del _tmp57
+    _P1_2_7_1 += _tmp65*_tmp80
+    del _tmp80
+    _tmp85 = np.conjugate(_P1_2_5_1)
+    _tmp86 = np.conjugate(_P1_2_4_2)
+    _tmp87 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp81
+    del _Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp65
+    _P1_3_7_1 += _P1_2_3_3*_tmp64
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp51
-    _P1_3_7_1 += _P1_2_4_4*_tmp66
-    _P1_3_7_1 += _P1_2_5_3*_tmp31
+    del _Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp49
+    _P1_3_7_1 += _P1_2_4_4*_tmp65
+    _P1_3_7_1 += _P1_2_5_3*_tmp30
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    del _P1_2_6_0
+    del _P1_2_6_0, _Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp14
-    _P1_3_7_1 += _Y2_2_2*_tmp67
-    _P1_3_7_1 += _Y2_3_3*_tmp68
-    _P1_3_7_1 += _Y2_4_2*_tmp32
-    _P1_3_7_1 += _Y2_4_4*_tmp69
-    _P1_3_7_1 += _Y2_5_3*_tmp33
+    _P1_3_7_1 += _Y2_2_2*_tmp85
+    del _Y2_2_2, _tmp85
+    _P1_3_7_1 += _Y2_3_3*_tmp86
+    del _Y2_3_3, _tmp86
+    _P1_3_7_1 += _Y2_4_2*_tmp58
+    del _Y2_4_2, _tmp58
+    _P1_3_7_1 += _Y2_4_4*_tmp87
+    del _tmp87
+    _P1_3_7_1 += _Y2_5_3*_tmp59
+    del _tmp59
     _Y0_7_1 = _P0_2_7_1*_tmp27
     del _P0_2_7_1, _tmp27
     _Y0_7_1 += _P1_3_7_1*_tmp25
     del _P1_3_7_1, _tmp25
     _tmp88 = np.conjugate(_Y0_7_1)
+    del _Y0_7_1
     _tmp89 = np.conjugate(_Y0_6_2)
+    del _Y0_6_2
     _tmp90 = np.conjugate(_Y0_5_3)
-    _tmp91 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp92 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _tmp93 = 2*_tmp63
-    del _tmp63
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp84
-    del _Y0_5_1, _tmp84
-    _P0_2_8_0 += _Y0_5_3*_tmp93
-    del _Y0_5_3, _tmp93
-    _P0_2_8_0 += _Y0_6_0*_tmp57
-    del _tmp57
-    _P0_2_8_0 += _Y0_6_2*_tmp64
-    del _Y0_6_2, _tmp64
-    _P0_2_8_0 += _Y0_7_1*_tmp30
-    del _Y0_7_1, _tmp30
-    _P0_2_8_0 += _tmp10*_tmp88
+    del _Y0_5_3
+    _Ph0_2_8_0 = _tmp10*_tmp88
     del _tmp10, _tmp88
-    _P0_2_8_0 += _tmp23*_tmp89
+    _Ph0_2_8_0 += _tmp23*_tmp89
     del _tmp23, _tmp89
-    _P0_2_8_0 += _tmp58*_tmp90
-    del _tmp58, _tmp90
-    _P0_2_8_0 += _tmp60*_tmp62
+    _Ph0_2_8_0 += _tmp48*_tmp90
+    del _tmp48, _tmp90
+    _Ph0_2_8_0 += _tmp60*_tmp62
     del _tmp60, _tmp62
-    _P0_2_8_0 += _tmp61*_tmp91
-    del _tmp61, _tmp91
-    _P0_2_8_0 += _tmp85*_tmp92
-    del _tmp85, _tmp92
-    _tmp94 = np.conjugate(_Y2_6_2)
-    _tmp95 = np.conjugate(_Y2_5_3)
-    _tmp96 = np.conjugate(_Y2_4_4)
-    _tmp97 = np.conjugate(_P1_2_7_1)
-    _tmp98 = np.conjugate(_P1_2_6_2)
-    _tmp99 = np.conjugate(_P1_2_5_3)
-    _tmp100 = np.conjugate(_P1_2_4_4)
+    _tmp91 = np.conjugate(_Y0_4_4)
+    del _Y0_4_4
+    _P0_2_8_0 = _Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_6_0*_tmp55
+    del _tmp55
+    _P0_2_8_0 += _tmp61*_tmp81
+    del _tmp61, _tmp81
+    _P0_2_8_0 += _tmp77*_tmp91
+    del _tmp77, _tmp91
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp92 = np.conjugate(_Y2_6_2)
+    del _Y2_6_2
+    _tmp93 = np.conjugate(_Y2_5_3)
+    del _Y2_5_3
+    _tmp94 = np.conjugate(_Y2_4_4)
+    del _Y2_4_4
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp92
+    del _P1_2_2_2, _tmp92
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp78
+    del _P1_2_3_1, _tmp78
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp93
+    del _P1_2_3_3, _tmp93
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp64
+    del _P1_2_4_2, _tmp64
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp94
+    del _P1_2_4_4, _tmp94
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp49
+    del _P1_2_5_1, _tmp49
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp65
+    del _P1_2_5_3, _tmp65
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp30
+    del _P1_2_6_2, _tmp30
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp14
+    del _P1_2_7_1, _tmp14
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp94
-    del _P1_2_2_2, _tmp94
-    _P1_3_8_0 += _P1_2_3_1*_tmp81
-    del _P1_2_3_1, _tmp81
-    _P1_3_8_0 += _P1_2_3_3*_tmp95
-    del _P1_2_3_3, _tmp95
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp65
-    del _P1_2_4_2, _tmp65
-    _P1_3_8_0 += _P1_2_4_4*_tmp96
-    del _P1_2_4_4, _tmp96
-    _P1_3_8_0 += _P1_2_5_1*_tmp51
-    del _P1_2_5_1, _tmp51
-    _P1_3_8_0 += _P1_2_5_3*_tmp66
-    del _P1_2_5_3, _tmp66
-    _P1_3_8_0 += _P1_2_6_2*_tmp31
-    del _P1_2_6_2, _tmp31
-    _P1_3_8_0 += _P1_2_7_1*_tmp14
-    del _P1_2_7_1, _tmp14
-    _P1_3_8_0 += _Y2_1_1*_tmp97
-    del _Y2_1_1, _tmp97
-    _P1_3_8_0 += _Y2_2_2*_tmp98
-    del _Y2_2_2, _tmp98
-    _P1_3_8_0 += _Y2_3_1*_tmp67
-    del _Y2_3_1, _tmp67
-    _P1_3_8_0 += _Y2_3_3*_tmp99
-    del _Y2_3_3, _tmp99
-    _P1_3_8_0 += _Y2_4_2*_tmp68
-    del _Y2_4_2, _tmp68
-    _P1_3_8_0 += _Y2_4_4*_tmp100
-    del _Y2_4_4, _tmp100
-    _P1_3_8_0 += _Y2_5_1*_tmp32
-    del _Y2_5_1, _tmp32
-    _P1_3_8_0 += _Y2_5_3*_tmp69
-    del _Y2_5_3, _tmp69
-    _P1_3_8_0 += _Y2_6_2*_tmp33
-    del _Y2_6_2, _tmp33
-    _tmp101 = _tmp11*_P0_2_8_0
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _Ph1_3_8_0
+    _tmp95 = _tmp11*_P0_2_8_0
     del _P0_2_8_0, _tmp11
-    _Y0_8_0 = _tmp101
-    _Y1_8_0 = _tmp36*_P1_3_8_0
-    del _P1_3_8_0, _tmp36
-    _Y1_8_0 += _tmp101
-    del _tmp101
+    _Y0_8_0 = _tmp95
+    _Y1_8_0 = _tmp33*_P1_3_8_0
+    del _P1_3_8_0, _tmp33
+    _Y1_8_0 += _tmp95
+    del _tmp95
     _c[0 * order + 7] = _Y0_8_0
     _c[1 * order + 7] = _Y1_8_0
     return _c
@@ -1754,7 +1744,7 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_3_1
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 192
+    # order 5. Ops: 193
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _tmp29 = c2*_s_2
@@ -1814,58 +1804,62 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
     _tmp44 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp12*_tmp44
     _tmp45 = np.conjugate(_Y0_2_2)
-    _tmp46 = 2*_tmp11
-    del _tmp11
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp46
-    _P0_2_4_0 += _tmp12*_tmp44
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp22*_tmp45
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp46 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp22
     _P0_2_4_2 += _Y0_3_1*_tmp12
-    _P0_2_4_2 += _Y0_3_3*_tmp46
+    _P0_2_4_2 += _tmp11*_tmp46
     _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp31*_tmp47
     _tmp48 = np.conjugate(_Y2_2_2)
     _tmp49 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp14
-    _P1_2_4_0 += _tmp31*_tmp47
-    _P1_2_4_0 += _tmp48*_tmp49
+    _P1_2_4_0 = _tmp48*_tmp49
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_3_1*_tmp31
     _P1_2_4_2 += _Y2_3_3*_tmp14
-    _tmp50 = np.conjugate(_P1_2_3_1)
-    _tmp51 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp48
-    _P1_3_4_0 += _P1_2_3_1*_tmp13
-    _P1_3_4_0 += _Y2_1_1*_tmp50
-    _P1_3_4_0 += _Y2_2_2*_tmp51
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp13
-    _tmp52 = _tmp15*_P0_2_4_0
+    _tmp50 = _tmp15*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp52
-    del _tmp52
-    _tmp53 = a*_DetInv_2
+    _Y0_4_0 = _tmp50
+    del _tmp50
+    _tmp51 = a*_DetInv_2
     del _DetInv_2
-    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
+    _tmp52 = _tmp51*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp54
-    _tmp55 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp56 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _Y0_4_2 += _P1_3_4_2*_tmp52
+    _tmp53 = 2*_Y0_2_0
+    _tmp54 = 2*_tmp11
+    del _tmp11
+    _P0_2_5_1 = _Y0_3_1*_tmp53
     _P0_2_5_1 += _Y0_4_0*_tmp12
-    _P0_2_5_1 += _Y0_4_2*_tmp46
+    _P0_2_5_1 += _Y0_4_2*_tmp54
     _P0_2_5_1 += _tmp22*_tmp44
-    _P0_2_5_1 += _tmp45*_tmp56
+    _P0_2_5_1 += _tmp45*_tmp46
+    _tmp55 = np.conjugate(_P1_2_3_1)
+    _tmp56 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
     _P1_3_5_1 += _P1_2_2_2*_tmp47
     _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp13
-    _P1_3_5_1 += _Y2_2_2*_tmp50
-    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _P1_3_5_1 += _Y2_2_2*_tmp55
+    _P1_3_5_1 += _Y2_3_3*_tmp56
     _Y0_5_1 = _P0_2_5_1*_tmp26
     _Y0_5_1 += _P1_3_5_1*_tmp24
     _Y1_5_1 = _P0_2_5_1*_tmp28
@@ -1874,7 +1868,7 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_5_1
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 318
+    # order 7. Ops: 309
     _Adj21_2 = -k1 - _s_2*_tmp17
     del _s_2, _tmp17
     _P0_2_4_4 = _Y0_2_2**2
@@ -1890,8 +1884,8 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _tmp57
     _Y2_4_0 = _tmp58*_P1_3_4_0
     del _P1_3_4_0
-    _tmp59 = _tmp53*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp53
+    _tmp59 = _tmp51*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp51
     _Y2_4_2 = _P0_2_4_2*_tmp30
     del _P0_2_4_2
     _Y2_4_2 += _P1_3_4_2*_tmp59
@@ -1930,10 +1924,11 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_4_4
     _Y2_4_4 += _P1_3_4_4*_tmp68
     del _P1_3_4_4
-    _P0_2_5_3 = _Y0_3_1*_tmp22
-    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _P0_2_5_3 = _Y0_2_0*_tmp46
+    del _Y0_2_0
+    _P0_2_5_3 += _Y0_3_1*_tmp22
     _P0_2_5_3 += _Y0_4_2*_tmp12
-    _P0_2_5_3 += _Y0_4_4*_tmp46
+    _P0_2_5_3 += _Y0_4_4*_tmp54
     _tmp70 = 2*_Y2_3_3
     _P1_2_5_1 = _Y2_4_0*_tmp31
     _P1_2_5_1 += _Y2_4_2*_tmp14
@@ -1959,55 +1954,51 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_3_5_3
     _tmp71 = np.conjugate(_Y0_5_1)
     _tmp72 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp12*_tmp71
+    _Ph0_2_6_0 += _tmp22*_tmp72
     _tmp73 = 2*_Y0_3_1
     _tmp74 = np.conjugate(_Y0_3_3)
-    _tmp75 = 2*_tmp45
-    del _tmp45
-    _P0_2_6_0 = _Y0_4_0*_tmp55
-    _P0_2_6_0 += _Y0_4_2*_tmp75
-    _P0_2_6_0 += _Y0_5_1*_tmp46
-    _P0_2_6_0 += _tmp12*_tmp71
-    _P0_2_6_0 += _tmp22*_tmp72
+    _P0_2_6_0 = _Y0_4_0*_tmp53
+    _P0_2_6_0 += _Ph0_2_6_0
     _P0_2_6_0 += _tmp44*_tmp73
-    _P0_2_6_0 += _tmp56*_tmp74
+    _P0_2_6_0 += _tmp46*_tmp74
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp75 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     _P0_2_6_2 += _Y0_4_0*_tmp22
-    _P0_2_6_2 += _Y0_4_2*_tmp55
-    _P0_2_6_2 += _Y0_4_4*_tmp75
+    _P0_2_6_2 += _Y0_4_2*_tmp53
     _P0_2_6_2 += _Y0_5_1*_tmp12
-    _P0_2_6_2 += _Y0_5_3*_tmp46
-    _P0_2_6_2 += _tmp44*_tmp56
+    _P0_2_6_2 += _Y0_5_3*_tmp54
+    _P0_2_6_2 += _tmp44*_tmp46
+    _P0_2_6_2 += _tmp45*_tmp75
     _tmp76 = np.conjugate(_Y2_5_1)
     _tmp77 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _tmp31*_tmp76
+    _Ph1_2_6_0 += _tmp49*_tmp77
     _tmp78 = 2*_Y2_3_1
     _tmp79 = np.conjugate(_Y2_3_3)
-    _tmp80 = 2*_tmp48
-    _P1_2_6_0 = _Y2_4_2*_tmp80
-    _P1_2_6_0 += _Y2_5_1*_tmp14
-    _P1_2_6_0 += _tmp31*_tmp76
-    _P1_2_6_0 += _tmp47*_tmp78
-    _P1_2_6_0 += _tmp49*_tmp77
+    _P1_2_6_0 = _tmp47*_tmp78
+    _P1_2_6_0 += _Ph1_2_6_0
     _P1_2_6_0 += _tmp70*_tmp79
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _tmp80 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
     _P1_2_6_2 += _Y2_4_0*_tmp49
-    _P1_2_6_2 += _Y2_4_4*_tmp80
     _P1_2_6_2 += _Y2_5_1*_tmp31
     _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_2_6_2 += _tmp47*_tmp70
-    _tmp81 = np.conjugate(_P1_2_5_1)
-    _tmp82 = np.conjugate(_P1_2_4_2)
-    _tmp83 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _tmp48*_tmp80
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp77
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp79
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp77
-    _P1_3_6_0 += _P1_2_3_1*_tmp47
-    _P1_3_6_0 += _P1_2_3_3*_tmp79
-    _P1_3_6_0 += _P1_2_4_2*_tmp48
-    _P1_3_6_0 += _P1_2_5_1*_tmp13
-    _P1_3_6_0 += _Y2_1_1*_tmp81
-    _P1_3_6_0 += _Y2_2_2*_tmp82
-    _P1_3_6_0 += _Y2_3_1*_tmp50
-    _P1_3_6_0 += _Y2_3_3*_tmp83
-    _P1_3_6_0 += _Y2_4_2*_tmp51
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
@@ -2016,26 +2007,29 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp13
-    _P1_3_6_2 += _Y2_3_3*_tmp50
-    _P1_3_6_2 += _Y2_4_4*_tmp51
-    _tmp84 = _tmp15*_P0_2_6_0
+    _P1_3_6_2 += _Y2_3_3*_tmp55
+    _P1_3_6_2 += _Y2_4_4*_tmp56
+    _tmp81 = _tmp15*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp84
-    del _tmp84
+    _Y0_6_0 = _tmp81
+    del _tmp81
     _Y0_6_2 = _P0_2_6_2*_tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp54
-    _tmp85 = 2*_tmp44
-    del _tmp44
-    _tmp86 = 2*_Y0_4_4
+    _Y0_6_2 += _P1_3_6_2*_tmp52
+    _tmp82 = 2*_Y0_4_2
+    _tmp83 = 2*_tmp45
+    del _tmp45
     _P0_2_7_1 = _Y0_4_0*_tmp73
-    _P0_2_7_1 += _Y0_4_2*_tmp85
-    _P0_2_7_1 += _Y0_5_1*_tmp55
-    _P0_2_7_1 += _Y0_5_3*_tmp75
+    _P0_2_7_1 += _Y0_5_1*_tmp53
+    _P0_2_7_1 += _Y0_5_3*_tmp83
     _P0_2_7_1 += _Y0_6_0*_tmp12
-    _P0_2_7_1 += _Y0_6_2*_tmp46
+    _P0_2_7_1 += _Y0_6_2*_tmp54
     _P0_2_7_1 += _tmp22*_tmp71
-    _P0_2_7_1 += _tmp56*_tmp72
-    _P0_2_7_1 += _tmp74*_tmp86
+    _P0_2_7_1 += _tmp44*_tmp82
+    _P0_2_7_1 += _tmp46*_tmp72
+    _P0_2_7_1 += _tmp74*_tmp75
+    _tmp84 = np.conjugate(_P1_2_5_1)
+    _tmp85 = np.conjugate(_P1_2_4_2)
+    _tmp86 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     _P1_3_7_1 += _P1_2_2_2*_tmp76
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
@@ -2046,11 +2040,11 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp13
-    _P1_3_7_1 += _Y2_2_2*_tmp81
-    _P1_3_7_1 += _Y2_3_3*_tmp82
-    _P1_3_7_1 += _Y2_4_2*_tmp50
-    _P1_3_7_1 += _Y2_4_4*_tmp83
-    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _P1_3_7_1 += _Y2_2_2*_tmp84
+    _P1_3_7_1 += _Y2_3_3*_tmp85
+    _P1_3_7_1 += _Y2_4_2*_tmp55
+    _P1_3_7_1 += _Y2_4_4*_tmp86
+    _P1_3_7_1 += _Y2_5_3*_tmp56
     _Y0_7_1 = _P0_2_7_1*_tmp26
     _Y0_7_1 += _P1_3_7_1*_tmp24
     _Y1_7_1 = _P0_2_7_1*_tmp28
@@ -2059,7 +2053,7 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_7_1
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 499
+    # order 9. Ops: 470
     _P0_2_5_5 = _Y0_3_3*_tmp22
     del _Y0_3_3
     _P0_2_5_5 += _Y0_4_4*_tmp12
@@ -2107,11 +2101,11 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_5_5, _tmp96
     _Y2_5_5 += _P1_3_5_5*_tmp95
     del _P1_3_5_5, _tmp95
-    _P0_2_6_4 = _Y0_3_1*_tmp56
+    _P0_2_6_4 = _Y0_3_1*_tmp46
     _P0_2_6_4 += _Y0_4_2*_tmp22
-    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_4_4*_tmp53
     _P0_2_6_4 += _Y0_5_3*_tmp12
-    _P0_2_6_4 += _Y0_5_5*_tmp46
+    _P0_2_6_4 += _Y0_5_5*_tmp54
     _P1_2_6_4 = _Y2_3_1*_tmp70
     _P1_2_6_4 += _Y2_4_2*_tmp49
     _P1_2_6_4 += _Y2_5_3*_tmp31
@@ -2137,31 +2131,32 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_6_4, _tmp69
     _Y2_6_4 += _P1_3_6_4*_tmp68
     del _P1_3_6_4, _tmp68
-    _P0_2_7_3 = _Y0_4_0*_tmp56
+    _P0_2_7_3 = _Y0_4_0*_tmp46
     _P0_2_7_3 += _Y0_4_2*_tmp73
-    _P0_2_7_3 += _Y0_4_4*_tmp85
+    del _Y0_4_2
     _P0_2_7_3 += _Y0_5_1*_tmp22
-    _P0_2_7_3 += _Y0_5_3*_tmp55
-    _P0_2_7_3 += _Y0_5_5*_tmp75
+    _P0_2_7_3 += _Y0_5_3*_tmp53
+    _P0_2_7_3 += _Y0_5_5*_tmp83
     _P0_2_7_3 += _Y0_6_2*_tmp12
-    _P0_2_7_3 += _Y0_6_4*_tmp46
-    _tmp97 = 2*_tmp47
-    _tmp98 = 2*_Y2_4_4
+    _P0_2_7_3 += _Y0_6_4*_tmp54
+    _P0_2_7_3 += _tmp44*_tmp75
+    _tmp97 = 2*_Y2_4_2
+    _tmp98 = 2*_tmp48
     _P1_2_7_1 = _Y2_4_0*_tmp78
-    _P1_2_7_1 += _Y2_4_2*_tmp97
-    _P1_2_7_1 += _Y2_5_3*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp98
     _P1_2_7_1 += _Y2_6_0*_tmp31
     _P1_2_7_1 += _Y2_6_2*_tmp14
+    _P1_2_7_1 += _tmp47*_tmp97
     _P1_2_7_1 += _tmp49*_tmp76
     _P1_2_7_1 += _tmp70*_tmp77
-    _P1_2_7_1 += _tmp79*_tmp98
+    _P1_2_7_1 += _tmp79*_tmp80
     _P1_2_7_3 = _Y2_4_0*_tmp70
     _P1_2_7_3 += _Y2_4_2*_tmp78
-    _P1_2_7_3 += _Y2_4_4*_tmp97
     _P1_2_7_3 += _Y2_5_1*_tmp49
-    _P1_2_7_3 += _Y2_5_5*_tmp80
+    _P1_2_7_3 += _Y2_5_5*_tmp98
     _P1_2_7_3 += _Y2_6_2*_tmp31
     _P1_2_7_3 += _Y2_6_4*_tmp14
+    _P1_2_7_3 += _tmp47*_tmp80
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -2173,8 +2168,8 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     _P1_3_7_3 += _P1_2_6_4*_tmp13
-    _P1_3_7_3 += _Y2_4_4*_tmp50
-    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _P1_3_7_3 += _Y2_4_4*_tmp55
+    _P1_3_7_3 += _Y2_5_5*_tmp56
     _Y2_7_1 = _P0_2_7_1*_tmp33
     del _P0_2_7_1, _tmp33
     _Y2_7_1 += _P1_3_7_1*_tmp32
@@ -2190,97 +2185,84 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp99 = np.conjugate(_Y0_7_1)
     _tmp100 = np.conjugate(_Y0_6_2)
     _tmp101 = np.conjugate(_Y0_5_3)
-    _tmp102 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp103 = np.conjugate(_Y0_4_4)
+    _Ph0_2_8_0 = _tmp100*_tmp22
+    _Ph0_2_8_0 += _tmp101*_tmp46
+    _Ph0_2_8_0 += _tmp12*_tmp99
+    _Ph0_2_8_0 += _tmp71*_tmp73
+    _tmp102 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp104 = 2*_tmp74
-    del _tmp74
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp85
-    _P0_2_8_0 += _Y0_5_3*_tmp104
-    _P0_2_8_0 += _Y0_6_0*_tmp55
-    _P0_2_8_0 += _Y0_6_2*_tmp75
-    _P0_2_8_0 += _Y0_7_1*_tmp46
-    _P0_2_8_0 += _tmp100*_tmp22
-    _P0_2_8_0 += _tmp101*_tmp56
-    _P0_2_8_0 += _tmp102*_tmp72
-    _P0_2_8_0 += _tmp103*_tmp86
-    _P0_2_8_0 += _tmp12*_tmp99
-    _P0_2_8_0 += _tmp71*_tmp73
-    _P0_2_8_2 = _Y0_4_0*_tmp102
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_6_0*_tmp53
+    _P0_2_8_0 += _tmp102*_tmp75
+    _P0_2_8_0 += _tmp72*_tmp82
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp103 = 2*_tmp44
+    del _tmp44
+    _tmp104 = 2*_Y0_5_5
+    del _Y0_5_5
+    _P0_2_8_2 = _Y0_4_0*_tmp82
     _P0_2_8_2 += _Y0_5_1*_tmp73
-    _P0_2_8_2 += _Y0_5_3*_tmp85
-    _P0_2_8_2 += _Y0_5_5*_tmp104
+    _P0_2_8_2 += _Y0_5_3*_tmp103
     _P0_2_8_2 += _Y0_6_0*_tmp22
-    _P0_2_8_2 += _Y0_6_2*_tmp55
-    _P0_2_8_2 += _Y0_6_4*_tmp75
+    _P0_2_8_2 += _Y0_6_2*_tmp53
+    _P0_2_8_2 += _Y0_6_4*_tmp83
     _P0_2_8_2 += _Y0_7_1*_tmp12
-    _P0_2_8_2 += _Y0_7_3*_tmp46
-    _P0_2_8_2 += _tmp56*_tmp71
-    _P0_2_8_2 += _tmp72*_tmp86
+    _P0_2_8_2 += _Y0_7_3*_tmp54
+    _P0_2_8_2 += _tmp104*_tmp74
+    _P0_2_8_2 += _tmp46*_tmp71
+    _P0_2_8_2 += _tmp72*_tmp75
     _tmp105 = np.conjugate(_Y2_7_1)
     _tmp106 = np.conjugate(_Y2_6_2)
     _tmp107 = np.conjugate(_Y2_5_3)
-    _tmp108 = 2*_Y2_4_2
-    _tmp109 = np.conjugate(_Y2_4_4)
-    _tmp110 = 2*_tmp79
+    _Ph1_2_8_0 = _tmp105*_tmp31
+    _Ph1_2_8_0 += _tmp106*_tmp49
+    _Ph1_2_8_0 += _tmp107*_tmp70
+    _Ph1_2_8_0 += _tmp76*_tmp78
+    _tmp108 = np.conjugate(_Y2_4_4)
     _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp97
-    _P1_2_8_0 += _Y2_5_3*_tmp110
-    _P1_2_8_0 += _Y2_6_2*_tmp80
-    _P1_2_8_0 += _Y2_7_1*_tmp14
-    _P1_2_8_0 += _tmp105*_tmp31
-    _P1_2_8_0 += _tmp106*_tmp49
-    _P1_2_8_0 += _tmp107*_tmp70
-    _P1_2_8_0 += _tmp108*_tmp77
-    _P1_2_8_0 += _tmp109*_tmp98
-    _P1_2_8_0 += _tmp76*_tmp78
-    _P1_2_8_2 = _Y2_4_0*_tmp108
-    del _tmp108
+    _P1_2_8_0 += _Ph1_2_8_0
+    _P1_2_8_0 += _tmp108*_tmp80
+    _P1_2_8_0 += _tmp77*_tmp97
+    _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
+    del _Ph1_2_8_0
+    _tmp109 = 2*_tmp47
+    _tmp110 = 2*_Y2_5_5
+    _P1_2_8_2 = _Y2_4_0*_tmp97
+    del _tmp97
     _P1_2_8_2 += _Y2_5_1*_tmp78
     del _tmp78
-    _P1_2_8_2 += _Y2_5_3*_tmp97
-    del _tmp97
-    _P1_2_8_2 += _Y2_5_5*_tmp110
-    del _tmp110
+    _P1_2_8_2 += _Y2_5_3*_tmp109
+    del _tmp109
     _P1_2_8_2 += _Y2_6_0*_tmp49
     del _tmp49
-    _P1_2_8_2 += _Y2_6_4*_tmp80
-    del _tmp80
+    _P1_2_8_2 += _Y2_6_4*_tmp98
+    del _tmp98
     _P1_2_8_2 += _Y2_7_1*_tmp31
     del _tmp31
     _P1_2_8_2 += _Y2_7_3*_tmp14
     del _tmp14
+    _P1_2_8_2 += _tmp110*_tmp79
+    del _tmp110
     _P1_2_8_2 += _tmp70*_tmp76
     del _tmp70
-    _P1_2_8_2 += _tmp77*_tmp98
-    del _tmp98
-    _tmp111 = np.conjugate(_P1_2_7_1)
-    _tmp112 = np.conjugate(_P1_2_6_2)
-    _tmp113 = np.conjugate(_P1_2_5_3)
-    _tmp114 = np.conjugate(_P1_2_4_4)
+    _P1_2_8_2 += _tmp77*_tmp80
+    del _tmp80
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp106
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp76
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp107
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp77
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp108
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp79
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp48
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp106
-    _P1_3_8_0 += _P1_2_3_1*_tmp76
-    _P1_3_8_0 += _P1_2_3_3*_tmp107
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp77
-    _P1_3_8_0 += _P1_2_4_4*_tmp109
-    _P1_3_8_0 += _P1_2_5_1*_tmp47
-    _P1_3_8_0 += _P1_2_5_3*_tmp79
-    _P1_3_8_0 += _P1_2_6_2*_tmp48
-    _P1_3_8_0 += _P1_2_7_1*_tmp13
-    _P1_3_8_0 += _Y2_1_1*_tmp111
-    _P1_3_8_0 += _Y2_2_2*_tmp112
-    _P1_3_8_0 += _Y2_3_1*_tmp81
-    _P1_3_8_0 += _Y2_3_3*_tmp113
-    _P1_3_8_0 += _Y2_4_2*_tmp82
-    _P1_3_8_0 += _Y2_4_4*_tmp114
-    _P1_3_8_0 += _Y2_5_1*_tmp50
-    _P1_3_8_0 += _Y2_5_3*_tmp83
-    _P1_3_8_0 += _Y2_6_2*_tmp51
-    del _P1_3_8_0
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _P1_3_8_0, _Ph1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
@@ -2294,53 +2276,52 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     _P1_3_8_2 += _P1_2_6_4*_tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    del _P1_2_7_1
     _P1_3_8_2 += _P1_2_7_3*_tmp13
-    _P1_3_8_2 += _Y2_3_3*_tmp81
-    _P1_3_8_2 += _Y2_4_4*_tmp82
-    _P1_3_8_2 += _Y2_5_3*_tmp50
-    _P1_3_8_2 += _Y2_5_5*_tmp83
-    _P1_3_8_2 += _Y2_6_4*_tmp51
-    _tmp115 = _tmp15*_P0_2_8_0
+    _P1_3_8_2 += _Y2_3_3*_tmp84
+    _P1_3_8_2 += _Y2_4_4*_tmp85
+    _P1_3_8_2 += _Y2_5_3*_tmp55
+    _P1_3_8_2 += _Y2_5_5*_tmp86
+    _P1_3_8_2 += _Y2_6_4*_tmp56
+    _tmp111 = _tmp15*_P0_2_8_0
     del _P0_2_8_0, _tmp15
-    _Y0_8_0 = _tmp115
-    del _tmp115
+    _Y0_8_0 = _tmp111
+    del _tmp111
     _Y0_8_2 = _P0_2_8_2*_tmp21
     del _P0_2_8_2, _tmp21
-    _Y0_8_2 += _P1_3_8_2*_tmp54
-    del _P1_3_8_2, _tmp54
-    _tmp116 = 2*_Y0_4_0
+    _Y0_8_2 += _P1_3_8_2*_tmp52
+    del _P1_3_8_2, _tmp52
+    _tmp112 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp117 = 2*_tmp72
-    del _tmp72
-    _P0_2_9_1 = _Y0_5_1*_tmp116
-    del _tmp116
-    _P0_2_9_1 += _Y0_5_3*_tmp117
-    del _Y0_5_3, _tmp117
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp103
-    del _Y0_5_5, _tmp103
+    _tmp113 = 2*_tmp74
+    del _tmp74
+    _P0_2_9_1 = _Y0_5_1*_tmp112
+    del _tmp112
+    _P0_2_9_1 += 2*_Y0_5_3*_tmp72
+    del _Y0_5_3, _tmp72
     _P0_2_9_1 += _Y0_6_0*_tmp73
     del _Y0_6_0, _tmp73
-    _P0_2_9_1 += _Y0_6_2*_tmp85
-    del _Y0_6_2, _tmp85
-    _P0_2_9_1 += _Y0_6_4*_tmp104
-    del _Y0_6_4, _tmp104
-    _P0_2_9_1 += _Y0_7_1*_tmp55
-    del _tmp55
-    _P0_2_9_1 += _Y0_7_3*_tmp75
-    del _Y0_7_3, _tmp75
+    _P0_2_9_1 += _Y0_6_2*_tmp103
+    del _Y0_6_2, _tmp103
+    _P0_2_9_1 += _Y0_6_4*_tmp113
+    del _Y0_6_4, _tmp113
+    _P0_2_9_1 += _Y0_7_1*_tmp53
+    del _tmp53
+    _P0_2_9_1 += _Y0_7_3*_tmp83
+    del _Y0_7_3, _tmp83
     _P0_2_9_1 += _Y0_8_0*_tmp12
     del _Y0_8_0, _tmp12
-    _P0_2_9_1 += _Y0_8_2*_tmp46
-    del _Y0_8_2, _tmp46
-    _P0_2_9_1 += _tmp100*_tmp56
-    del _tmp100, _tmp56
-    _P0_2_9_1 += _tmp101*_tmp86
-    del _tmp101, _tmp86
-    _P0_2_9_1 += _tmp102*_tmp71
-    del _tmp102, _tmp71
+    _P0_2_9_1 += _Y0_8_2*_tmp54
+    del _Y0_8_2, _tmp54
+    _P0_2_9_1 += _tmp100*_tmp46
+    del _tmp100, _tmp46
+    _P0_2_9_1 += _tmp101*_tmp75
+    del _tmp101, _tmp75
+    _P0_2_9_1 += _tmp102*_tmp104
+    del _tmp102, _tmp104
     _P0_2_9_1 += _tmp22*_tmp99
     del _tmp22, _tmp99
+    _P0_2_9_1 += _tmp71*_tmp82
+    del _tmp71, _tmp82
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
     _P1_3_9_1 += _P1_2_2_2*_tmp105
@@ -2354,17 +2335,17 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_9_1 += _P1_2_4_2*_tmp76
     del _P1_2_4_2, _tmp76
     _P1_3_9_1 += _P1_2_4_4*_tmp107
-    del _P1_2_4_4, _tmp107
+    del _tmp107
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
     _P1_3_9_1 += _P1_2_5_3*_tmp77
-    del _P1_2_5_3, _tmp77
-    _P1_3_9_1 += _P1_2_5_5*_tmp109
-    del _P1_2_5_5, _tmp109
+    del _tmp77
+    _P1_3_9_1 += _P1_2_5_5*_tmp108
+    del _P1_2_5_5, _tmp108
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
     _P1_3_9_1 += _P1_2_6_2*_tmp47
-    del _P1_2_6_2, _tmp47
+    del _tmp47
     _P1_3_9_1 += _P1_2_6_4*_tmp79
     del _P1_2_6_4, _tmp79
     _P1_3_9_1 += _P1_2_7_3*_tmp48
@@ -2373,24 +2354,24 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_8_0, _Y2_1_1
     _P1_3_9_1 += _P1_2_8_2*_tmp13
     del _P1_2_8_2, _tmp13
-    _P1_3_9_1 += _Y2_2_2*_tmp111
-    del _Y2_2_2, _tmp111
-    _P1_3_9_1 += _Y2_3_3*_tmp112
-    del _Y2_3_3, _tmp112
-    _P1_3_9_1 += _Y2_4_2*_tmp81
-    del _Y2_4_2, _tmp81
-    _P1_3_9_1 += _Y2_4_4*_tmp113
-    del _Y2_4_4, _tmp113
-    _P1_3_9_1 += _Y2_5_3*_tmp82
-    del _Y2_5_3, _tmp82
-    _P1_3_9_1 += _Y2_5_5*_tmp114
-    del _Y2_5_5, _tmp114
-    _P1_3_9_1 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _P1_3_9_1 += _Y2_6_4*_tmp83
-    del _Y2_6_4, _tmp83
-    _P1_3_9_1 += _Y2_7_3*_tmp51
-    del _Y2_7_3, _tmp51
+    _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
+    del _P1_2_7_1, _Y2_2_2
+    _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
+    del _P1_2_6_2, _Y2_3_3
+    _P1_3_9_1 += _Y2_4_2*_tmp84
+    del _Y2_4_2, _tmp84
+    _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
+    del _P1_2_5_3, _Y2_4_4
+    _P1_3_9_1 += _Y2_5_3*_tmp85
+    del _Y2_5_3, _tmp85
+    _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
+    del _P1_2_4_4, _Y2_5_5
+    _P1_3_9_1 += _Y2_6_2*_tmp55
+    del _Y2_6_2, _tmp55
+    _P1_3_9_1 += _Y2_6_4*_tmp86
+    del _Y2_6_4, _tmp86
+    _P1_3_9_1 += _Y2_7_3*_tmp56
+    del _Y2_7_3, _tmp56
     _Y0_9_1 = _P0_2_9_1*_tmp26
     del _tmp26
     _Y0_9_1 += _P1_3_9_1*_tmp24
@@ -2495,7 +2476,7 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 2] = _Y1_3_1
     if order < 5:
         return _c
-    # order 5. Ops: 192
+    # order 5. Ops: 193
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _tmp29 = c2*_s_2
@@ -2555,58 +2536,62 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
     _tmp44 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp12*_tmp44
     _tmp45 = np.conjugate(_Y0_2_2)
-    _tmp46 = 2*_tmp11
-    del _tmp11
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp46
-    _P0_2_4_0 += _tmp12*_tmp44
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp22*_tmp45
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp46 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp22
     _P0_2_4_2 += _Y0_3_1*_tmp12
-    _P0_2_4_2 += _Y0_3_3*_tmp46
+    _P0_2_4_2 += _tmp11*_tmp46
     _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp31*_tmp47
     _tmp48 = np.conjugate(_Y2_2_2)
     _tmp49 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp14
-    _P1_2_4_0 += _tmp31*_tmp47
-    _P1_2_4_0 += _tmp48*_tmp49
+    _P1_2_4_0 = _tmp48*_tmp49
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_3_1*_tmp31
     _P1_2_4_2 += _Y2_3_3*_tmp14
-    _tmp50 = np.conjugate(_P1_2_3_1)
-    _tmp51 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp48
-    _P1_3_4_0 += _P1_2_3_1*_tmp13
-    _P1_3_4_0 += _Y2_1_1*_tmp50
-    _P1_3_4_0 += _Y2_2_2*_tmp51
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp13
-    _tmp52 = _tmp15*_P0_2_4_0
+    _tmp50 = _tmp15*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp52
-    del _tmp52
-    _tmp53 = a*_DetInv_2
+    _Y0_4_0 = _tmp50
+    del _tmp50
+    _tmp51 = a*_DetInv_2
     del _DetInv_2
-    _tmp54 = _tmp53*(_Adj01_2 - _Adj00_2)
+    _tmp52 = _tmp51*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp54
-    _tmp55 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp56 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _Y0_4_2 += _P1_3_4_2*_tmp52
+    _tmp53 = 2*_Y0_2_0
+    _tmp54 = 2*_tmp11
+    del _tmp11
+    _P0_2_5_1 = _Y0_3_1*_tmp53
     _P0_2_5_1 += _Y0_4_0*_tmp12
-    _P0_2_5_1 += _Y0_4_2*_tmp46
+    _P0_2_5_1 += _Y0_4_2*_tmp54
     _P0_2_5_1 += _tmp22*_tmp44
-    _P0_2_5_1 += _tmp45*_tmp56
+    _P0_2_5_1 += _tmp45*_tmp46
+    _tmp55 = np.conjugate(_P1_2_3_1)
+    _tmp56 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
     _P1_3_5_1 += _P1_2_2_2*_tmp47
     _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp13
-    _P1_3_5_1 += _Y2_2_2*_tmp50
-    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _P1_3_5_1 += _Y2_2_2*_tmp55
+    _P1_3_5_1 += _Y2_3_3*_tmp56
     _Y0_5_1 = _P0_2_5_1*_tmp26
     _Y0_5_1 += _P1_3_5_1*_tmp24
     _Y1_5_1 = _P0_2_5_1*_tmp28
@@ -2615,7 +2600,7 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 4] = _Y1_5_1
     if order < 7:
         return _c
-    # order 7. Ops: 318
+    # order 7. Ops: 309
     _Adj21_2 = -k1 - _s_2*_tmp17
     del _s_2, _tmp17
     _P0_2_4_4 = _Y0_2_2**2
@@ -2631,8 +2616,8 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _tmp57
     _Y2_4_0 = _tmp58*_P1_3_4_0
     del _P1_3_4_0
-    _tmp59 = _tmp53*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp53
+    _tmp59 = _tmp51*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp51
     _Y2_4_2 = _P0_2_4_2*_tmp30
     del _P0_2_4_2
     _Y2_4_2 += _P1_3_4_2*_tmp59
@@ -2671,10 +2656,11 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_4_4
     _Y2_4_4 += _P1_3_4_4*_tmp68
     del _P1_3_4_4
-    _P0_2_5_3 = _Y0_3_1*_tmp22
-    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _P0_2_5_3 = _Y0_2_0*_tmp46
+    del _Y0_2_0
+    _P0_2_5_3 += _Y0_3_1*_tmp22
     _P0_2_5_3 += _Y0_4_2*_tmp12
-    _P0_2_5_3 += _Y0_4_4*_tmp46
+    _P0_2_5_3 += _Y0_4_4*_tmp54
     _tmp70 = 2*_Y2_3_3
     _P1_2_5_1 = _Y2_4_0*_tmp31
     _P1_2_5_1 += _Y2_4_2*_tmp14
@@ -2700,55 +2686,51 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_3_5_3
     _tmp71 = np.conjugate(_Y0_5_1)
     _tmp72 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp12*_tmp71
+    _Ph0_2_6_0 += _tmp22*_tmp72
     _tmp73 = 2*_Y0_3_1
     _tmp74 = np.conjugate(_Y0_3_3)
-    _tmp75 = 2*_tmp45
-    del _tmp45
-    _P0_2_6_0 = _Y0_4_0*_tmp55
-    _P0_2_6_0 += _Y0_4_2*_tmp75
-    _P0_2_6_0 += _Y0_5_1*_tmp46
-    _P0_2_6_0 += _tmp12*_tmp71
-    _P0_2_6_0 += _tmp22*_tmp72
+    _P0_2_6_0 = _Y0_4_0*_tmp53
+    _P0_2_6_0 += _Ph0_2_6_0
     _P0_2_6_0 += _tmp44*_tmp73
-    _P0_2_6_0 += _tmp56*_tmp74
+    _P0_2_6_0 += _tmp46*_tmp74
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp75 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     _P0_2_6_2 += _Y0_4_0*_tmp22
-    _P0_2_6_2 += _Y0_4_2*_tmp55
-    _P0_2_6_2 += _Y0_4_4*_tmp75
+    _P0_2_6_2 += _Y0_4_2*_tmp53
     _P0_2_6_2 += _Y0_5_1*_tmp12
-    _P0_2_6_2 += _Y0_5_3*_tmp46
-    _P0_2_6_2 += _tmp44*_tmp56
+    _P0_2_6_2 += _Y0_5_3*_tmp54
+    _P0_2_6_2 += _tmp44*_tmp46
+    _P0_2_6_2 += _tmp45*_tmp75
     _tmp76 = np.conjugate(_Y2_5_1)
     _tmp77 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _tmp31*_tmp76
+    _Ph1_2_6_0 += _tmp49*_tmp77
     _tmp78 = 2*_Y2_3_1
     _tmp79 = np.conjugate(_Y2_3_3)
-    _tmp80 = 2*_tmp48
-    _P1_2_6_0 = _Y2_4_2*_tmp80
-    _P1_2_6_0 += _Y2_5_1*_tmp14
-    _P1_2_6_0 += _tmp31*_tmp76
-    _P1_2_6_0 += _tmp47*_tmp78
-    _P1_2_6_0 += _tmp49*_tmp77
+    _P1_2_6_0 = _tmp47*_tmp78
+    _P1_2_6_0 += _Ph1_2_6_0
     _P1_2_6_0 += _tmp70*_tmp79
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _tmp80 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
     _P1_2_6_2 += _Y2_4_0*_tmp49
-    _P1_2_6_2 += _Y2_4_4*_tmp80
     _P1_2_6_2 += _Y2_5_1*_tmp31
     _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_2_6_2 += _tmp47*_tmp70
-    _tmp81 = np.conjugate(_P1_2_5_1)
-    _tmp82 = np.conjugate(_P1_2_4_2)
-    _tmp83 = np.conjugate(_P1_2_3_3)
+    _P1_2_6_2 += _tmp48*_tmp80
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp77
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp79
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp77
-    _P1_3_6_0 += _P1_2_3_1*_tmp47
-    _P1_3_6_0 += _P1_2_3_3*_tmp79
-    _P1_3_6_0 += _P1_2_4_2*_tmp48
-    _P1_3_6_0 += _P1_2_5_1*_tmp13
-    _P1_3_6_0 += _Y2_1_1*_tmp81
-    _P1_3_6_0 += _Y2_2_2*_tmp82
-    _P1_3_6_0 += _Y2_3_1*_tmp50
-    _P1_3_6_0 += _Y2_3_3*_tmp83
-    _P1_3_6_0 += _Y2_4_2*_tmp51
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
@@ -2757,26 +2739,29 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp13
-    _P1_3_6_2 += _Y2_3_3*_tmp50
-    _P1_3_6_2 += _Y2_4_4*_tmp51
-    _tmp84 = _tmp15*_P0_2_6_0
+    _P1_3_6_2 += _Y2_3_3*_tmp55
+    _P1_3_6_2 += _Y2_4_4*_tmp56
+    _tmp81 = _tmp15*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp84
-    del _tmp84
+    _Y0_6_0 = _tmp81
+    del _tmp81
     _Y0_6_2 = _P0_2_6_2*_tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp54
-    _tmp85 = 2*_tmp44
-    del _tmp44
-    _tmp86 = 2*_Y0_4_4
+    _Y0_6_2 += _P1_3_6_2*_tmp52
+    _tmp82 = 2*_Y0_4_2
+    _tmp83 = 2*_tmp45
+    del _tmp45
     _P0_2_7_1 = _Y0_4_0*_tmp73
-    _P0_2_7_1 += _Y0_4_2*_tmp85
-    _P0_2_7_1 += _Y0_5_1*_tmp55
-    _P0_2_7_1 += _Y0_5_3*_tmp75
+    _P0_2_7_1 += _Y0_5_1*_tmp53
+    _P0_2_7_1 += _Y0_5_3*_tmp83
     _P0_2_7_1 += _Y0_6_0*_tmp12
-    _P0_2_7_1 += _Y0_6_2*_tmp46
+    _P0_2_7_1 += _Y0_6_2*_tmp54
     _P0_2_7_1 += _tmp22*_tmp71
-    _P0_2_7_1 += _tmp56*_tmp72
-    _P0_2_7_1 += _tmp74*_tmp86
+    _P0_2_7_1 += _tmp44*_tmp82
+    _P0_2_7_1 += _tmp46*_tmp72
+    _P0_2_7_1 += _tmp74*_tmp75
+    _tmp84 = np.conjugate(_P1_2_5_1)
+    _tmp85 = np.conjugate(_P1_2_4_2)
+    _tmp86 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     _P1_3_7_1 += _P1_2_2_2*_tmp76
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
@@ -2787,11 +2772,11 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp13
-    _P1_3_7_1 += _Y2_2_2*_tmp81
-    _P1_3_7_1 += _Y2_3_3*_tmp82
-    _P1_3_7_1 += _Y2_4_2*_tmp50
-    _P1_3_7_1 += _Y2_4_4*_tmp83
-    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _P1_3_7_1 += _Y2_2_2*_tmp84
+    _P1_3_7_1 += _Y2_3_3*_tmp85
+    _P1_3_7_1 += _Y2_4_2*_tmp55
+    _P1_3_7_1 += _Y2_4_4*_tmp86
+    _P1_3_7_1 += _Y2_5_3*_tmp56
     _Y0_7_1 = _P0_2_7_1*_tmp26
     _Y0_7_1 += _P1_3_7_1*_tmp24
     _Y1_7_1 = _P0_2_7_1*_tmp28
@@ -2800,7 +2785,7 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 6] = _Y1_7_1
     if order < 9:
         return _c
-    # order 9. Ops: 499
+    # order 9. Ops: 470
     _P0_2_5_5 = _Y0_3_3*_tmp22
     del _Y0_3_3
     _P0_2_5_5 += _Y0_4_4*_tmp12
@@ -2848,11 +2833,11 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_5_5, _tmp96
     _Y2_5_5 += _P1_3_5_5*_tmp95
     del _P1_3_5_5, _tmp95
-    _P0_2_6_4 = _Y0_3_1*_tmp56
+    _P0_2_6_4 = _Y0_3_1*_tmp46
     _P0_2_6_4 += _Y0_4_2*_tmp22
-    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_4_4*_tmp53
     _P0_2_6_4 += _Y0_5_3*_tmp12
-    _P0_2_6_4 += _Y0_5_5*_tmp46
+    _P0_2_6_4 += _Y0_5_5*_tmp54
     _P1_2_6_4 = _Y2_3_1*_tmp70
     _P1_2_6_4 += _Y2_4_2*_tmp49
     _P1_2_6_4 += _Y2_5_3*_tmp31
@@ -2878,31 +2863,32 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_6_4, _tmp69
     _Y2_6_4 += _P1_3_6_4*_tmp68
     del _P1_3_6_4, _tmp68
-    _P0_2_7_3 = _Y0_4_0*_tmp56
+    _P0_2_7_3 = _Y0_4_0*_tmp46
     _P0_2_7_3 += _Y0_4_2*_tmp73
-    _P0_2_7_3 += _Y0_4_4*_tmp85
+    del _Y0_4_2
     _P0_2_7_3 += _Y0_5_1*_tmp22
-    _P0_2_7_3 += _Y0_5_3*_tmp55
-    _P0_2_7_3 += _Y0_5_5*_tmp75
+    _P0_2_7_3 += _Y0_5_3*_tmp53
+    _P0_2_7_3 += _Y0_5_5*_tmp83
     _P0_2_7_3 += _Y0_6_2*_tmp12
-    _P0_2_7_3 += _Y0_6_4*_tmp46
-    _tmp97 = 2*_tmp47
-    _tmp98 = 2*_Y2_4_4
+    _P0_2_7_3 += _Y0_6_4*_tmp54
+    _P0_2_7_3 += _tmp44*_tmp75
+    _tmp97 = 2*_Y2_4_2
+    _tmp98 = 2*_tmp48
     _P1_2_7_1 = _Y2_4_0*_tmp78
-    _P1_2_7_1 += _Y2_4_2*_tmp97
-    _P1_2_7_1 += _Y2_5_3*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp98
     _P1_2_7_1 += _Y2_6_0*_tmp31
     _P1_2_7_1 += _Y2_6_2*_tmp14
+    _P1_2_7_1 += _tmp47*_tmp97
     _P1_2_7_1 += _tmp49*_tmp76
     _P1_2_7_1 += _tmp70*_tmp77
-    _P1_2_7_1 += _tmp79*_tmp98
+    _P1_2_7_1 += _tmp79*_tmp80
     _P1_2_7_3 = _Y2_4_0*_tmp70
     _P1_2_7_3 += _Y2_4_2*_tmp78
-    _P1_2_7_3 += _Y2_4_4*_tmp97
     _P1_2_7_3 += _Y2_5_1*_tmp49
-    _P1_2_7_3 += _Y2_5_5*_tmp80
+    _P1_2_7_3 += _Y2_5_5*_tmp98
     _P1_2_7_3 += _Y2_6_2*_tmp31
     _P1_2_7_3 += _Y2_6_4*_tmp14
+    _P1_2_7_3 += _tmp47*_tmp80
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -2914,8 +2900,8 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     _P1_3_7_3 += _P1_2_6_4*_tmp13
-    _P1_3_7_3 += _Y2_4_4*_tmp50
-    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _P1_3_7_3 += _Y2_4_4*_tmp55
+    _P1_3_7_3 += _Y2_5_5*_tmp56
     _Y2_7_1 = _P0_2_7_1*_tmp33
     del _P0_2_7_1, _tmp33
     _Y2_7_1 += _P1_3_7_1*_tmp32
@@ -2931,97 +2917,84 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp99 = np.conjugate(_Y0_7_1)
     _tmp100 = np.conjugate(_Y0_6_2)
     _tmp101 = np.conjugate(_Y0_5_3)
-    _tmp102 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp103 = np.conjugate(_Y0_4_4)
+    _Ph0_2_8_0 = _tmp100*_tmp22
+    _Ph0_2_8_0 += _tmp101*_tmp46
+    _Ph0_2_8_0 += _tmp12*_tmp99
+    _Ph0_2_8_0 += _tmp71*_tmp73
+    _tmp102 = np.conjugate(_Y0_4_4)
     del _Y0_4_4
-    _tmp104 = 2*_tmp74
-    del _tmp74
     _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp85
-    _P0_2_8_0 += _Y0_5_3*_tmp104
-    _P0_2_8_0 += _Y0_6_0*_tmp55
-    _P0_2_8_0 += _Y0_6_2*_tmp75
-    _P0_2_8_0 += _Y0_7_1*_tmp46
-    _P0_2_8_0 += _tmp100*_tmp22
-    _P0_2_8_0 += _tmp101*_tmp56
-    _P0_2_8_0 += _tmp102*_tmp72
-    _P0_2_8_0 += _tmp103*_tmp86
-    _P0_2_8_0 += _tmp12*_tmp99
-    _P0_2_8_0 += _tmp71*_tmp73
-    _P0_2_8_2 = _Y0_4_0*_tmp102
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_6_0*_tmp53
+    _P0_2_8_0 += _tmp102*_tmp75
+    _P0_2_8_0 += _tmp72*_tmp82
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp103 = 2*_tmp44
+    del _tmp44
+    _tmp104 = 2*_Y0_5_5
+    del _Y0_5_5
+    _P0_2_8_2 = _Y0_4_0*_tmp82
     _P0_2_8_2 += _Y0_5_1*_tmp73
-    _P0_2_8_2 += _Y0_5_3*_tmp85
-    _P0_2_8_2 += _Y0_5_5*_tmp104
+    _P0_2_8_2 += _Y0_5_3*_tmp103
     _P0_2_8_2 += _Y0_6_0*_tmp22
-    _P0_2_8_2 += _Y0_6_2*_tmp55
-    _P0_2_8_2 += _Y0_6_4*_tmp75
+    _P0_2_8_2 += _Y0_6_2*_tmp53
+    _P0_2_8_2 += _Y0_6_4*_tmp83
     _P0_2_8_2 += _Y0_7_1*_tmp12
-    _P0_2_8_2 += _Y0_7_3*_tmp46
-    _P0_2_8_2 += _tmp56*_tmp71
-    _P0_2_8_2 += _tmp72*_tmp86
+    _P0_2_8_2 += _Y0_7_3*_tmp54
+    _P0_2_8_2 += _tmp104*_tmp74
+    _P0_2_8_2 += _tmp46*_tmp71
+    _P0_2_8_2 += _tmp72*_tmp75
     _tmp105 = np.conjugate(_Y2_7_1)
     _tmp106 = np.conjugate(_Y2_6_2)
     _tmp107 = np.conjugate(_Y2_5_3)
-    _tmp108 = 2*_Y2_4_2
-    _tmp109 = np.conjugate(_Y2_4_4)
-    _tmp110 = 2*_tmp79
+    _Ph1_2_8_0 = _tmp105*_tmp31
+    _Ph1_2_8_0 += _tmp106*_tmp49
+    _Ph1_2_8_0 += _tmp107*_tmp70
+    _Ph1_2_8_0 += _tmp76*_tmp78
+    _tmp108 = np.conjugate(_Y2_4_4)
     _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp97
-    _P1_2_8_0 += _Y2_5_3*_tmp110
-    _P1_2_8_0 += _Y2_6_2*_tmp80
-    _P1_2_8_0 += _Y2_7_1*_tmp14
-    _P1_2_8_0 += _tmp105*_tmp31
-    _P1_2_8_0 += _tmp106*_tmp49
-    _P1_2_8_0 += _tmp107*_tmp70
-    _P1_2_8_0 += _tmp108*_tmp77
-    _P1_2_8_0 += _tmp109*_tmp98
-    _P1_2_8_0 += _tmp76*_tmp78
-    _P1_2_8_2 = _Y2_4_0*_tmp108
-    del _tmp108
+    _P1_2_8_0 += _Ph1_2_8_0
+    _P1_2_8_0 += _tmp108*_tmp80
+    _P1_2_8_0 += _tmp77*_tmp97
+    _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
+    del _Ph1_2_8_0
+    _tmp109 = 2*_tmp47
+    _tmp110 = 2*_Y2_5_5
+    _P1_2_8_2 = _Y2_4_0*_tmp97
+    del _tmp97
     _P1_2_8_2 += _Y2_5_1*_tmp78
     del _tmp78
-    _P1_2_8_2 += _Y2_5_3*_tmp97
-    del _tmp97
-    _P1_2_8_2 += _Y2_5_5*_tmp110
-    del _tmp110
+    _P1_2_8_2 += _Y2_5_3*_tmp109
+    del _tmp109
     _P1_2_8_2 += _Y2_6_0*_tmp49
     del _tmp49
-    _P1_2_8_2 += _Y2_6_4*_tmp80
-    del _tmp80
+    _P1_2_8_2 += _Y2_6_4*_tmp98
+    del _tmp98
     _P1_2_8_2 += _Y2_7_1*_tmp31
     del _tmp31
     _P1_2_8_2 += _Y2_7_3*_tmp14
     del _tmp14
+    _P1_2_8_2 += _tmp110*_tmp79
+    del _tmp110
     _P1_2_8_2 += _tmp70*_tmp76
     del _tmp70
-    _P1_2_8_2 += _tmp77*_tmp98
-    del _tmp98
-    _tmp111 = np.conjugate(_P1_2_7_1)
-    _tmp112 = np.conjugate(_P1_2_6_2)
-    _tmp113 = np.conjugate(_P1_2_5_3)
-    _tmp114 = np.conjugate(_P1_2_4_4)
+    _P1_2_8_2 += _tmp77*_tmp80
+    del _tmp80
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp106
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp76
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp107
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp77
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp108
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp79
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp48
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp106
-    _P1_3_8_0 += _P1_2_3_1*_tmp76
-    _P1_3_8_0 += _P1_2_3_3*_tmp107
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp77
-    _P1_3_8_0 += _P1_2_4_4*_tmp109
-    _P1_3_8_0 += _P1_2_5_1*_tmp47
-    _P1_3_8_0 += _P1_2_5_3*_tmp79
-    _P1_3_8_0 += _P1_2_6_2*_tmp48
-    _P1_3_8_0 += _P1_2_7_1*_tmp13
-    _P1_3_8_0 += _Y2_1_1*_tmp111
-    _P1_3_8_0 += _Y2_2_2*_tmp112
-    _P1_3_8_0 += _Y2_3_1*_tmp81
-    _P1_3_8_0 += _Y2_3_3*_tmp113
-    _P1_3_8_0 += _Y2_4_2*_tmp82
-    _P1_3_8_0 += _Y2_4_4*_tmp114
-    _P1_3_8_0 += _Y2_5_1*_tmp50
-    _P1_3_8_0 += _Y2_5_3*_tmp83
-    _P1_3_8_0 += _Y2_6_2*_tmp51
-    del _P1_3_8_0
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _P1_3_8_0, _Ph1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
@@ -3035,53 +3008,52 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     _P1_3_8_2 += _P1_2_6_4*_tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    del _P1_2_7_1
     _P1_3_8_2 += _P1_2_7_3*_tmp13
-    _P1_3_8_2 += _Y2_3_3*_tmp81
-    _P1_3_8_2 += _Y2_4_4*_tmp82
-    _P1_3_8_2 += _Y2_5_3*_tmp50
-    _P1_3_8_2 += _Y2_5_5*_tmp83
-    _P1_3_8_2 += _Y2_6_4*_tmp51
-    _tmp115 = _tmp15*_P0_2_8_0
+    _P1_3_8_2 += _Y2_3_3*_tmp84
+    _P1_3_8_2 += _Y2_4_4*_tmp85
+    _P1_3_8_2 += _Y2_5_3*_tmp55
+    _P1_3_8_2 += _Y2_5_5*_tmp86
+    _P1_3_8_2 += _Y2_6_4*_tmp56
+    _tmp111 = _tmp15*_P0_2_8_0
     del _P0_2_8_0, _tmp15
-    _Y0_8_0 = _tmp115
-    del _tmp115
+    _Y0_8_0 = _tmp111
+    del _tmp111
     _Y0_8_2 = _P0_2_8_2*_tmp21
     del _P0_2_8_2, _tmp21
-    _Y0_8_2 += _P1_3_8_2*_tmp54
-    del _P1_3_8_2, _tmp54
-    _tmp116 = 2*_Y0_4_0
+    _Y0_8_2 += _P1_3_8_2*_tmp52
+    del _P1_3_8_2, _tmp52
+    _tmp112 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp117 = 2*_tmp72
-    del _tmp72
-    _P0_2_9_1 = _Y0_5_1*_tmp116
-    del _tmp116
-    _P0_2_9_1 += _Y0_5_3*_tmp117
-    del _Y0_5_3, _tmp117
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp103
-    del _Y0_5_5, _tmp103
+    _tmp113 = 2*_tmp74
+    del _tmp74
+    _P0_2_9_1 = _Y0_5_1*_tmp112
+    del _tmp112
+    _P0_2_9_1 += 2*_Y0_5_3*_tmp72
+    del _Y0_5_3, _tmp72
     _P0_2_9_1 += _Y0_6_0*_tmp73
     del _Y0_6_0, _tmp73
-    _P0_2_9_1 += _Y0_6_2*_tmp85
-    del _Y0_6_2, _tmp85
-    _P0_2_9_1 += _Y0_6_4*_tmp104
-    del _Y0_6_4, _tmp104
-    _P0_2_9_1 += _Y0_7_1*_tmp55
-    del _tmp55
-    _P0_2_9_1 += _Y0_7_3*_tmp75
-    del _Y0_7_3, _tmp75
+    _P0_2_9_1 += _Y0_6_2*_tmp103
+    del _Y0_6_2, _tmp103
+    _P0_2_9_1 += _Y0_6_4*_tmp113
+    del _Y0_6_4, _tmp113
+    _P0_2_9_1 += _Y0_7_1*_tmp53
+    del _tmp53
+    _P0_2_9_1 += _Y0_7_3*_tmp83
+    del _Y0_7_3, _tmp83
     _P0_2_9_1 += _Y0_8_0*_tmp12
     del _Y0_8_0, _tmp12
-    _P0_2_9_1 += _Y0_8_2*_tmp46
-    del _Y0_8_2, _tmp46
-    _P0_2_9_1 += _tmp100*_tmp56
-    del _tmp100, _tmp56
-    _P0_2_9_1 += _tmp101*_tmp86
-    del _tmp101, _tmp86
-    _P0_2_9_1 += _tmp102*_tmp71
-    del _tmp102, _tmp71
+    _P0_2_9_1 += _Y0_8_2*_tmp54
+    del _Y0_8_2, _tmp54
+    _P0_2_9_1 += _tmp100*_tmp46
+    del _tmp100, _tmp46
+    _P0_2_9_1 += _tmp101*_tmp75
+    del _tmp101, _tmp75
+    _P0_2_9_1 += _tmp102*_tmp104
+    del _tmp102, _tmp104
     _P0_2_9_1 += _tmp22*_tmp99
     del _tmp22, _tmp99
+    _P0_2_9_1 += _tmp71*_tmp82
+    del _tmp71, _tmp82
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
     _P1_3_9_1 += _P1_2_2_2*_tmp105
@@ -3095,17 +3067,17 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_9_1 += _P1_2_4_2*_tmp76
     del _P1_2_4_2, _tmp76
     _P1_3_9_1 += _P1_2_4_4*_tmp107
-    del _P1_2_4_4, _tmp107
+    del _tmp107
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
     _P1_3_9_1 += _P1_2_5_3*_tmp77
-    del _P1_2_5_3, _tmp77
-    _P1_3_9_1 += _P1_2_5_5*_tmp109
-    del _P1_2_5_5, _tmp109
+    del _tmp77
+    _P1_3_9_1 += _P1_2_5_5*_tmp108
+    del _P1_2_5_5, _tmp108
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
     _P1_3_9_1 += _P1_2_6_2*_tmp47
-    del _P1_2_6_2, _tmp47
+    del _tmp47
     _P1_3_9_1 += _P1_2_6_4*_tmp79
     del _P1_2_6_4, _tmp79
     _P1_3_9_1 += _P1_2_7_3*_tmp48
@@ -3114,24 +3086,24 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_8_0, _Y2_1_1
     _P1_3_9_1 += _P1_2_8_2*_tmp13
     del _P1_2_8_2, _tmp13
-    _P1_3_9_1 += _Y2_2_2*_tmp111
-    del _Y2_2_2, _tmp111
-    _P1_3_9_1 += _Y2_3_3*_tmp112
-    del _Y2_3_3, _tmp112
-    _P1_3_9_1 += _Y2_4_2*_tmp81
-    del _Y2_4_2, _tmp81
-    _P1_3_9_1 += _Y2_4_4*_tmp113
-    del _Y2_4_4, _tmp113
-    _P1_3_9_1 += _Y2_5_3*_tmp82
-    del _Y2_5_3, _tmp82
-    _P1_3_9_1 += _Y2_5_5*_tmp114
-    del _Y2_5_5, _tmp114
-    _P1_3_9_1 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _P1_3_9_1 += _Y2_6_4*_tmp83
-    del _Y2_6_4, _tmp83
-    _P1_3_9_1 += _Y2_7_3*_tmp51
-    del _Y2_7_3, _tmp51
+    _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
+    del _P1_2_7_1, _Y2_2_2
+    _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
+    del _P1_2_6_2, _Y2_3_3
+    _P1_3_9_1 += _Y2_4_2*_tmp84
+    del _Y2_4_2, _tmp84
+    _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
+    del _P1_2_5_3, _Y2_4_4
+    _P1_3_9_1 += _Y2_5_3*_tmp85
+    del _Y2_5_3, _tmp85
+    _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
+    del _P1_2_4_4, _Y2_5_5
+    _P1_3_9_1 += _Y2_6_2*_tmp55
+    del _Y2_6_2, _tmp55
+    _P1_3_9_1 += _Y2_6_4*_tmp86
+    del _Y2_6_4, _tmp86
+    _P1_3_9_1 += _Y2_7_3*_tmp56
+    del _Y2_7_3, _tmp56
     _Y0_9_1 = _P0_2_9_1*_tmp26
     del _tmp26
     _Y0_9_1 += _P1_3_9_1*_tmp24
@@ -3265,11 +3237,10 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Adj00_3
     _Y0_3_3 = _P0_2_3_3*_tmp38
     _Y0_3_3 += _P1_3_3_3*_tmp36
-    _tmp39 = 2*_tmp17
-    del _tmp17
+    _tmp39 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp25
     _P0_2_4_2 += _Y0_3_1*_tmp18
-    _P0_2_4_2 += _Y0_3_3*_tmp39
+    _P0_2_4_2 += _tmp17*_tmp39
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp19
@@ -3287,7 +3258,7 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_4_2
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 272
+    # order 6. Ops: 273
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _Adj21_2 = -k1 - _s_2*_tmp9
@@ -3312,108 +3283,114 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y2_3_3 += _P1_3_3_3*_tmp45
     del _P1_3_3_3
     _tmp47 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp18*_tmp47
     _tmp48 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp39
-    _P0_2_4_0 += _tmp18*_tmp47
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp25*_tmp48
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
     _P0_2_4_4 = _Y0_2_2**2
     _P0_2_4_4 += _Y0_3_3*_tmp18
     _tmp49 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp26*_tmp49
     _tmp50 = np.conjugate(_Y2_2_2)
     _tmp51 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp20
-    _P1_2_4_0 += _tmp26*_tmp49
-    _P1_2_4_0 += _tmp50*_tmp51
+    _P1_2_4_0 = _tmp50*_tmp51
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_3_1*_tmp26
     _P1_2_4_2 += _Y2_3_3*_tmp20
     _P1_2_4_4 = _Y2_2_2**2
     _P1_2_4_4 += _Y2_3_3*_tmp26
-    _tmp52 = np.conjugate(_P1_2_3_1)
-    _tmp53 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp50
-    _P1_3_4_0 += _P1_2_3_1*_tmp19
-    _P1_3_4_0 += _Y2_1_1*_tmp52
-    _P1_3_4_0 += _Y2_2_2*_tmp53
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp50
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp19
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp54 = _tmp21*_P0_2_4_0
+    _tmp52 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp54
-    del _tmp54
-    _tmp55 = _DetInv_0*a
+    _Y0_4_0 = _tmp52
+    del _tmp52
+    _tmp53 = _DetInv_0*a
     del _DetInv_0
-    _tmp56 = -_tmp55*k1
-    del _tmp55
-    _Y2_4_0 = _tmp56*_P1_3_4_0
+    _tmp54 = -_tmp53*k1
+    del _tmp53
+    _Y2_4_0 = _tmp54*_P1_3_4_0
     del _P1_3_4_0
-    _tmp57 = _tmp40*(_Adj21_2 - _Adj20_2)
+    _tmp55 = _tmp40*(_Adj21_2 - _Adj20_2)
     del _Adj20_2, _Adj21_2, _tmp40
     _Y2_4_2 = _P0_2_4_2*_tmp24
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp57
+    _Y2_4_2 += _P1_3_4_2*_tmp55
     del _P1_3_4_2
     _s_4 = 4*_tmp1
-    _tmp58 = c1 + _s_4
-    _tmp59 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp58)))
-    _tmp59 += _tmp5
-    _DetInv_4 = 1/_tmp59
-    del _tmp59
-    _tmp60 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp60
-    del _tmp60
+    _tmp56 = c1 + _s_4
+    _tmp57 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp56)))
+    _tmp57 += _tmp5
+    _DetInv_4 = 1/_tmp57
+    del _tmp57
+    _tmp58 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp58
+    del _tmp58
     _Adj00_4 += k2
-    _tmp61 = c2*_s_4
-    _tmp61 += k2
-    _Adj01_4 = _tmp61
-    del _tmp61
+    _tmp59 = c2*_s_4
+    _tmp59 += k2
+    _Adj01_4 = _tmp59
+    del _tmp59
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp58
-    del _s_4, _tmp58
-    _tmp62 = a*_DetInv_4
-    _tmp63 = _tmp62*(_Adj01_4 - _Adj00_4)
+    _Adj21_4 = -k1 - _s_4*_tmp56
+    del _s_4, _tmp56
+    _tmp60 = a*_DetInv_4
+    _tmp61 = _tmp60*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp64 = b*_DetInv_4
+    _tmp62 = b*_DetInv_4
     del _DetInv_4
-    _tmp65 = -_Adj00_4*_tmp64
+    _tmp63 = -_Adj00_4*_tmp62
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp65
-    _Y0_4_4 += _P1_3_4_4*_tmp63
-    _tmp66 = _tmp62*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp62
-    _tmp67 = -_Adj20_4*_tmp64
-    del _Adj20_4, _tmp64
-    _Y2_4_4 = _P0_2_4_4*_tmp67
+    _Y0_4_4 = _P0_2_4_4*_tmp63
+    _Y0_4_4 += _P1_3_4_4*_tmp61
+    _tmp64 = _tmp60*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp60
+    _tmp65 = -_Adj20_4*_tmp62
+    del _Adj20_4, _tmp62
+    _Y2_4_4 = _P0_2_4_4*_tmp65
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp66
+    _Y2_4_4 += _P1_3_4_4*_tmp64
     del _P1_3_4_4
-    _tmp68 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp69 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp68
+    _tmp66 = 2*_Y0_2_0
+    _tmp67 = 2*_tmp17
+    del _tmp17
+    _P0_2_5_1 = _Y0_3_1*_tmp66
     _P0_2_5_1 += _Y0_4_0*_tmp18
-    _P0_2_5_1 += _Y0_4_2*_tmp39
+    _P0_2_5_1 += _Y0_4_2*_tmp67
     _P0_2_5_1 += _tmp25*_tmp47
-    _P0_2_5_1 += _tmp48*_tmp69
-    _P0_2_5_3 = _Y0_3_1*_tmp25
-    _P0_2_5_3 += _Y0_3_3*_tmp68
+    _P0_2_5_1 += _tmp39*_tmp48
+    _P0_2_5_3 = _Y0_2_0*_tmp39
+    del _Y0_2_0
+    _P0_2_5_3 += _Y0_3_1*_tmp25
     _P0_2_5_3 += _Y0_4_2*_tmp18
-    _P0_2_5_3 += _Y0_4_4*_tmp39
-    _tmp70 = 2*_Y2_3_3
+    _P0_2_5_3 += _Y0_4_4*_tmp67
+    _tmp68 = 2*_Y2_3_3
     _P1_2_5_1 = _Y2_4_0*_tmp26
     _P1_2_5_1 += _Y2_4_2*_tmp20
     _P1_2_5_1 += _tmp49*_tmp51
-    _P1_2_5_1 += _tmp50*_tmp70
+    _P1_2_5_1 += _tmp50*_tmp68
     _P1_2_5_3 = _Y2_3_1*_tmp51
     _P1_2_5_3 += _Y2_4_2*_tmp26
     _P1_2_5_3 += _Y2_4_4*_tmp20
+    _tmp69 = np.conjugate(_P1_2_3_1)
+    _tmp70 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
     _P1_3_5_1 += _P1_2_2_2*_tmp49
     _P1_3_5_1 += _P1_2_3_3*_tmp50
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp19
-    _P1_3_5_1 += _Y2_2_2*_tmp52
-    _P1_3_5_1 += _Y2_3_3*_tmp53
+    _P1_3_5_1 += _Y2_2_2*_tmp69
+    _P1_3_5_1 += _Y2_3_3*_tmp70
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
@@ -3423,15 +3400,14 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y0_5_1 += _P1_3_5_1*_tmp28
     _Y0_5_3 = _P0_2_5_3*_tmp38
     _Y0_5_3 += _P1_3_5_3*_tmp36
-    _tmp71 = 2*_tmp48
-    del _tmp48
+    _tmp71 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     _P0_2_6_2 += _Y0_4_0*_tmp25
-    _P0_2_6_2 += _Y0_4_2*_tmp68
-    _P0_2_6_2 += _Y0_4_4*_tmp71
+    _P0_2_6_2 += _Y0_4_2*_tmp66
     _P0_2_6_2 += _Y0_5_1*_tmp18
-    _P0_2_6_2 += _Y0_5_3*_tmp39
-    _P0_2_6_2 += _tmp47*_tmp69
+    _P0_2_6_2 += _Y0_5_3*_tmp67
+    _P0_2_6_2 += _tmp39*_tmp47
+    _P0_2_6_2 += _tmp48*_tmp71
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
@@ -3440,8 +3416,8 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_4*_tmp50
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp19
-    _P1_3_6_2 += _Y2_3_3*_tmp52
-    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _P1_3_6_2 += _Y2_3_3*_tmp69
+    _P1_3_6_2 += _Y2_4_4*_tmp70
     _Y0_6_2 = _P0_2_6_2*_tmp14
     _Y0_6_2 += _P1_3_6_2*_tmp41
     _Y1_6_2 = _P0_2_6_2*_tmp15
@@ -3450,7 +3426,7 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_6_2
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 418
+    # order 8. Ops: 409
     _P0_2_5_5 = _Y0_3_3*_tmp25
     _P0_2_5_5 += _Y0_4_4*_tmp18
     _P1_2_5_5 = _Y2_3_3*_tmp51
@@ -3507,57 +3483,55 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_3_5_5, _tmp80
     _tmp82 = np.conjugate(_Y0_5_1)
     _tmp83 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp18*_tmp82
+    _Ph0_2_6_0 += _tmp25*_tmp83
     _tmp84 = 2*_Y0_3_1
     _tmp85 = np.conjugate(_Y0_3_3)
     del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp68
-    _P0_2_6_0 += _Y0_4_2*_tmp71
-    _P0_2_6_0 += _Y0_5_1*_tmp39
-    _P0_2_6_0 += _tmp18*_tmp82
-    _P0_2_6_0 += _tmp25*_tmp83
+    _P0_2_6_0 = _Y0_4_0*_tmp66
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _tmp39*_tmp85
     _P0_2_6_0 += _tmp47*_tmp84
-    _P0_2_6_0 += _tmp69*_tmp85
-    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_4 = _Y0_3_1*_tmp39
     del _Y0_3_1
     _P0_2_6_4 += _Y0_4_2*_tmp25
-    _P0_2_6_4 += _Y0_4_4*_tmp68
+    _P0_2_6_4 += _Y0_4_4*_tmp66
+    del _Y0_4_4
     _P0_2_6_4 += _Y0_5_3*_tmp18
-    _P0_2_6_4 += _Y0_5_5*_tmp39
+    _P0_2_6_4 += _Y0_5_5*_tmp67
     _tmp86 = np.conjugate(_Y2_5_1)
     _tmp87 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _tmp26*_tmp86
+    _Ph1_2_6_0 += _tmp51*_tmp87
     _tmp88 = 2*_Y2_3_1
     _tmp89 = np.conjugate(_Y2_3_3)
-    _tmp90 = 2*_tmp50
-    _P1_2_6_0 = _Y2_4_2*_tmp90
-    _P1_2_6_0 += _Y2_5_1*_tmp20
-    _P1_2_6_0 += _tmp26*_tmp86
-    _P1_2_6_0 += _tmp49*_tmp88
-    _P1_2_6_0 += _tmp51*_tmp87
-    _P1_2_6_0 += _tmp70*_tmp89
+    _P1_2_6_0 = _tmp49*_tmp88
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _tmp68*_tmp89
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _tmp90 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
     _P1_2_6_2 += _Y2_4_0*_tmp51
-    _P1_2_6_2 += _Y2_4_4*_tmp90
     _P1_2_6_2 += _Y2_5_1*_tmp26
     _P1_2_6_2 += _Y2_5_3*_tmp20
-    _P1_2_6_2 += _tmp49*_tmp70
-    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_2 += _tmp49*_tmp68
+    _P1_2_6_2 += _tmp50*_tmp90
+    _P1_2_6_4 = _Y2_3_1*_tmp68
     _P1_2_6_4 += _Y2_4_2*_tmp51
     _P1_2_6_4 += _Y2_5_3*_tmp26
     _P1_2_6_4 += _Y2_5_5*_tmp20
-    _tmp91 = np.conjugate(_P1_2_5_1)
-    _tmp92 = np.conjugate(_P1_2_4_2)
-    _tmp93 = np.conjugate(_P1_2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp87
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp89
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp50
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp19
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp87
-    _P1_3_6_0 += _P1_2_3_1*_tmp49
-    _P1_3_6_0 += _P1_2_3_3*_tmp89
-    _P1_3_6_0 += _P1_2_4_2*_tmp50
-    _P1_3_6_0 += _P1_2_5_1*_tmp19
-    _P1_3_6_0 += _Y2_1_1*_tmp91
-    _P1_3_6_0 += _Y2_2_2*_tmp92
-    _P1_3_6_0 += _Y2_3_1*_tmp52
-    _P1_3_6_0 += _Y2_3_3*_tmp93
-    _P1_3_6_0 += _Y2_4_2*_tmp53
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
@@ -3565,70 +3539,72 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
     _P1_3_6_4 += _P1_2_5_5*_tmp19
-    _tmp94 = _tmp21*_P0_2_6_0
+    _tmp91 = _tmp21*_P0_2_6_0
     del _P0_2_6_0, _tmp21
-    _Y0_6_0 = _tmp94
-    del _tmp94
-    _Y2_6_0 = _tmp56*_P1_3_6_0
-    del _P1_3_6_0, _tmp56
+    _Y0_6_0 = _tmp91
+    del _tmp91
+    _Y2_6_0 = _tmp54*_P1_3_6_0
+    del _P1_3_6_0, _tmp54
     _Y2_6_2 = _P0_2_6_2*_tmp24
     del _P0_2_6_2, _tmp24
-    _Y2_6_2 += _P1_3_6_2*_tmp57
-    del _P1_3_6_2, _tmp57
-    _Y0_6_4 = _P0_2_6_4*_tmp65
-    del _tmp65
-    _Y0_6_4 += _P1_3_6_4*_tmp63
+    _Y2_6_2 += _P1_3_6_2*_tmp55
+    del _P1_3_6_2, _tmp55
+    _Y0_6_4 = _P0_2_6_4*_tmp63
     del _tmp63
-    _Y2_6_4 = _P0_2_6_4*_tmp67
-    del _P0_2_6_4, _tmp67
-    _Y2_6_4 += _P1_3_6_4*_tmp66
-    del _P1_3_6_4, _tmp66
-    _tmp95 = 2*_tmp47
-    del _tmp47
-    _tmp96 = 2*_Y0_4_4
+    _Y0_6_4 += _P1_3_6_4*_tmp61
+    del _tmp61
+    _Y2_6_4 = _P0_2_6_4*_tmp65
+    del _P0_2_6_4, _tmp65
+    _Y2_6_4 += _P1_3_6_4*_tmp64
+    del _P1_3_6_4, _tmp64
+    _tmp92 = 2*_Y0_4_2
+    _tmp93 = 2*_tmp48
+    del _tmp48
     _P0_2_7_1 = _Y0_4_0*_tmp84
-    _P0_2_7_1 += _Y0_4_2*_tmp95
-    _P0_2_7_1 += _Y0_5_1*_tmp68
-    _P0_2_7_1 += _Y0_5_3*_tmp71
+    _P0_2_7_1 += _Y0_5_1*_tmp66
+    _P0_2_7_1 += _Y0_5_3*_tmp93
     _P0_2_7_1 += _Y0_6_0*_tmp18
-    _P0_2_7_1 += _Y0_6_2*_tmp39
+    _P0_2_7_1 += _Y0_6_2*_tmp67
     _P0_2_7_1 += _tmp25*_tmp82
-    _P0_2_7_1 += _tmp69*_tmp83
-    _P0_2_7_1 += _tmp85*_tmp96
-    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_1 += _tmp39*_tmp83
+    _P0_2_7_1 += _tmp47*_tmp92
+    _P0_2_7_1 += _tmp71*_tmp85
+    _P0_2_7_3 = _Y0_4_0*_tmp39
     _P0_2_7_3 += _Y0_4_2*_tmp84
-    _P0_2_7_3 += _Y0_4_4*_tmp95
-    del _Y0_4_4
     _P0_2_7_3 += _Y0_5_1*_tmp25
-    _P0_2_7_3 += _Y0_5_3*_tmp68
-    _P0_2_7_3 += _Y0_5_5*_tmp71
+    _P0_2_7_3 += _Y0_5_3*_tmp66
+    _P0_2_7_3 += _Y0_5_5*_tmp93
     _P0_2_7_3 += _Y0_6_2*_tmp18
-    _P0_2_7_3 += _Y0_6_4*_tmp39
-    _tmp97 = 2*_tmp49
-    _tmp98 = 2*_Y2_4_4
+    _P0_2_7_3 += _Y0_6_4*_tmp67
+    _P0_2_7_3 += _tmp47*_tmp71
+    _tmp94 = 2*_Y2_4_2
+    _tmp95 = 2*_tmp50
     _P1_2_7_1 = _Y2_4_0*_tmp88
-    _P1_2_7_1 += _Y2_4_2*_tmp97
-    _P1_2_7_1 += _Y2_5_3*_tmp90
+    _P1_2_7_1 += _Y2_5_3*_tmp95
     _P1_2_7_1 += _Y2_6_0*_tmp26
     _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_1 += _tmp49*_tmp94
+    del _tmp94
     _P1_2_7_1 += _tmp51*_tmp86
-    _P1_2_7_1 += _tmp70*_tmp87
-    _P1_2_7_1 += _tmp89*_tmp98
-    del _tmp98
-    _P1_2_7_3 = _Y2_4_0*_tmp70
-    del _tmp70
+    _P1_2_7_1 += _tmp68*_tmp87
+    _P1_2_7_1 += _tmp89*_tmp90
+    _P1_2_7_3 = _Y2_4_0*_tmp68
+    del _tmp68
     _P1_2_7_3 += _Y2_4_2*_tmp88
     del _tmp88
-    _P1_2_7_3 += _Y2_4_4*_tmp97
-    del _tmp97
     _P1_2_7_3 += _Y2_5_1*_tmp51
     del _tmp51
-    _P1_2_7_3 += _Y2_5_5*_tmp90
-    del _tmp90
+    _P1_2_7_3 += _Y2_5_5*_tmp95
+    del _tmp95
     _P1_2_7_3 += _Y2_6_2*_tmp26
     del _tmp26
     _P1_2_7_3 += _Y2_6_4*_tmp20
     del _tmp20
+    _P1_2_7_3 += _tmp49*_tmp90
+    del _tmp90
+    _tmp96 = np.conjugate(_P1_2_5_1)
+    _tmp97 = np.conjugate(_P1_2_4_2)
+    _tmp98 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     _P1_3_7_1 += _P1_2_2_2*_tmp86
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
@@ -3639,11 +3615,11 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_1 += _P1_2_5_3*_tmp50
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp19
-    _P1_3_7_1 += _Y2_2_2*_tmp91
-    _P1_3_7_1 += _Y2_3_3*_tmp92
-    _P1_3_7_1 += _Y2_4_2*_tmp52
-    _P1_3_7_1 += _Y2_4_4*_tmp93
-    _P1_3_7_1 += _Y2_5_3*_tmp53
+    _P1_3_7_1 += _Y2_2_2*_tmp96
+    _P1_3_7_1 += _Y2_3_3*_tmp97
+    _P1_3_7_1 += _Y2_4_2*_tmp69
+    _P1_3_7_1 += _Y2_4_4*_tmp98
+    _P1_3_7_1 += _Y2_5_3*_tmp70
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -3656,8 +3632,8 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
     _P1_3_7_3 += _P1_2_6_4*_tmp19
-    _P1_3_7_3 += _Y2_4_4*_tmp52
-    _P1_3_7_3 += _Y2_5_5*_tmp53
+    _P1_3_7_3 += _Y2_4_4*_tmp69
+    _P1_3_7_3 += _Y2_5_5*_tmp70
     _Y0_7_1 = _P0_2_7_1*_tmp30
     del _P0_2_7_1, _tmp30
     _Y0_7_1 += _P1_3_7_1*_tmp28
@@ -3666,31 +3642,32 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_7_3, _tmp38
     _Y0_7_3 += _P1_3_7_3*_tmp36
     del _P1_3_7_3, _tmp36
-    _tmp99 = 2*_Y0_4_2
-    _tmp100 = 2*_tmp85
-    del _tmp85
-    _P0_2_8_2 = _Y0_4_0*_tmp99
-    del _Y0_4_0, _tmp99
+    _tmp99 = 2*_tmp47
+    del _tmp47
+    _tmp100 = 2*_Y0_5_5
+    del _Y0_5_5
+    _P0_2_8_2 = _Y0_4_0*_tmp92
+    del _Y0_4_0, _tmp92
     _P0_2_8_2 += _Y0_5_1*_tmp84
     del _Y0_5_1, _tmp84
-    _P0_2_8_2 += _Y0_5_3*_tmp95
-    del _Y0_5_3, _tmp95
-    _P0_2_8_2 += _Y0_5_5*_tmp100
-    del _Y0_5_5, _tmp100
+    _P0_2_8_2 += _Y0_5_3*_tmp99
+    del _Y0_5_3, _tmp99
     _P0_2_8_2 += _Y0_6_0*_tmp25
     del _Y0_6_0, _tmp25
-    _P0_2_8_2 += _Y0_6_2*_tmp68
-    del _tmp68
-    _P0_2_8_2 += _Y0_6_4*_tmp71
-    del _Y0_6_4, _tmp71
+    _P0_2_8_2 += _Y0_6_2*_tmp66
+    del _tmp66
+    _P0_2_8_2 += _Y0_6_4*_tmp93
+    del _Y0_6_4, _tmp93
     _P0_2_8_2 += _Y0_7_1*_tmp18
     del _Y0_7_1, _tmp18
-    _P0_2_8_2 += _Y0_7_3*_tmp39
-    del _Y0_7_3, _tmp39
-    _P0_2_8_2 += _tmp69*_tmp82
-    del _tmp69, _tmp82
-    _P0_2_8_2 += _tmp83*_tmp96
-    del _tmp83, _tmp96
+    _P0_2_8_2 += _Y0_7_3*_tmp67
+    del _Y0_7_3, _tmp67
+    _P0_2_8_2 += _tmp100*_tmp85
+    del _tmp100, _tmp85
+    _P0_2_8_2 += _tmp39*_tmp82
+    del _tmp39, _tmp82
+    _P0_2_8_2 += _tmp71*_tmp83
+    del _tmp71, _tmp83
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
@@ -3719,16 +3696,16 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_7_1, _Y2_1_1
     _P1_3_8_2 += _P1_2_7_3*_tmp19
     del _P1_2_7_3, _tmp19
-    _P1_3_8_2 += _Y2_3_3*_tmp91
-    del _Y2_3_3, _tmp91
-    _P1_3_8_2 += _Y2_4_4*_tmp92
-    del _Y2_4_4, _tmp92
-    _P1_3_8_2 += _Y2_5_3*_tmp52
-    del _Y2_5_3, _tmp52
-    _P1_3_8_2 += _Y2_5_5*_tmp93
-    del _Y2_5_5, _tmp93
-    _P1_3_8_2 += _Y2_6_4*_tmp53
-    del _Y2_6_4, _tmp53
+    _P1_3_8_2 += _Y2_3_3*_tmp96
+    del _Y2_3_3, _tmp96
+    _P1_3_8_2 += _Y2_4_4*_tmp97
+    del _Y2_4_4, _tmp97
+    _P1_3_8_2 += _Y2_5_3*_tmp69
+    del _Y2_5_3, _tmp69
+    _P1_3_8_2 += _Y2_5_5*_tmp98
+    del _Y2_5_5, _tmp98
+    _P1_3_8_2 += _Y2_6_4*_tmp70
+    del _Y2_6_4, _tmp70
     _Y0_8_2 = _P0_2_8_2*_tmp14
     del _tmp14
     _Y0_8_2 += _P1_3_8_2*_tmp41
@@ -3862,11 +3839,10 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Adj00_3
     _Y0_3_3 = _P0_2_3_3*_tmp38
     _Y0_3_3 += _P1_3_3_3*_tmp36
-    _tmp39 = 2*_tmp17
-    del _tmp17
+    _tmp39 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp25
     _P0_2_4_2 += _Y0_3_1*_tmp18
-    _P0_2_4_2 += _Y0_3_3*_tmp39
+    _P0_2_4_2 += _tmp17*_tmp39
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp19
@@ -3884,7 +3860,7 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 3] = _Y1_4_2
     if order < 6:
         return _c
-    # order 6. Ops: 272
+    # order 6. Ops: 273
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _Adj21_2 = -k1 - _s_2*_tmp9
@@ -3909,108 +3885,114 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y2_3_3 += _P1_3_3_3*_tmp45
     del _P1_3_3_3
     _tmp47 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp18*_tmp47
     _tmp48 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp39
-    _P0_2_4_0 += _tmp18*_tmp47
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp25*_tmp48
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
     _P0_2_4_4 = _Y0_2_2**2
     _P0_2_4_4 += _Y0_3_3*_tmp18
     _tmp49 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp26*_tmp49
     _tmp50 = np.conjugate(_Y2_2_2)
     _tmp51 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp20
-    _P1_2_4_0 += _tmp26*_tmp49
-    _P1_2_4_0 += _tmp50*_tmp51
+    _P1_2_4_0 = _tmp50*_tmp51
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_3_1*_tmp26
     _P1_2_4_2 += _Y2_3_3*_tmp20
     _P1_2_4_4 = _Y2_2_2**2
     _P1_2_4_4 += _Y2_3_3*_tmp26
-    _tmp52 = np.conjugate(_P1_2_3_1)
-    _tmp53 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp50
-    _P1_3_4_0 += _P1_2_3_1*_tmp19
-    _P1_3_4_0 += _Y2_1_1*_tmp52
-    _P1_3_4_0 += _Y2_2_2*_tmp53
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp50
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp19
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp54 = _tmp21*_P0_2_4_0
+    _tmp52 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp54
-    del _tmp54
-    _tmp55 = _DetInv_0*a
+    _Y0_4_0 = _tmp52
+    del _tmp52
+    _tmp53 = _DetInv_0*a
     del _DetInv_0
-    _tmp56 = -_tmp55*k1
-    del _tmp55
-    _Y2_4_0 = _tmp56*_P1_3_4_0
+    _tmp54 = -_tmp53*k1
+    del _tmp53
+    _Y2_4_0 = _tmp54*_P1_3_4_0
     del _P1_3_4_0
-    _tmp57 = _tmp40*(_Adj21_2 - _Adj20_2)
+    _tmp55 = _tmp40*(_Adj21_2 - _Adj20_2)
     del _Adj20_2, _Adj21_2, _tmp40
     _Y2_4_2 = _P0_2_4_2*_tmp24
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp57
+    _Y2_4_2 += _P1_3_4_2*_tmp55
     del _P1_3_4_2
     _s_4 = 4*_tmp1
-    _tmp58 = c1 + _s_4
-    _tmp59 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp58)))
-    _tmp59 += _tmp5
-    _DetInv_4 = 1/_tmp59
-    del _tmp59
-    _tmp60 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp60
-    del _tmp60
+    _tmp56 = c1 + _s_4
+    _tmp57 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp56)))
+    _tmp57 += _tmp5
+    _DetInv_4 = 1/_tmp57
+    del _tmp57
+    _tmp58 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp58
+    del _tmp58
     _Adj00_4 += k2
-    _tmp61 = c2*_s_4
-    _tmp61 += k2
-    _Adj01_4 = _tmp61
-    del _tmp61
+    _tmp59 = c2*_s_4
+    _tmp59 += k2
+    _Adj01_4 = _tmp59
+    del _tmp59
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp58
-    del _s_4, _tmp58
-    _tmp62 = a*_DetInv_4
-    _tmp63 = _tmp62*(_Adj01_4 - _Adj00_4)
+    _Adj21_4 = -k1 - _s_4*_tmp56
+    del _s_4, _tmp56
+    _tmp60 = a*_DetInv_4
+    _tmp61 = _tmp60*(_Adj01_4 - _Adj00_4)
     del _Adj01_4
-    _tmp64 = b*_DetInv_4
+    _tmp62 = b*_DetInv_4
     del _DetInv_4
-    _tmp65 = -_Adj00_4*_tmp64
+    _tmp63 = -_Adj00_4*_tmp62
     del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp65
-    _Y0_4_4 += _P1_3_4_4*_tmp63
-    _tmp66 = _tmp62*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp62
-    _tmp67 = -_Adj20_4*_tmp64
-    del _Adj20_4, _tmp64
-    _Y2_4_4 = _P0_2_4_4*_tmp67
+    _Y0_4_4 = _P0_2_4_4*_tmp63
+    _Y0_4_4 += _P1_3_4_4*_tmp61
+    _tmp64 = _tmp60*(_Adj21_4 - _Adj20_4)
+    del _Adj21_4, _tmp60
+    _tmp65 = -_Adj20_4*_tmp62
+    del _Adj20_4, _tmp62
+    _Y2_4_4 = _P0_2_4_4*_tmp65
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp66
+    _Y2_4_4 += _P1_3_4_4*_tmp64
     del _P1_3_4_4
-    _tmp68 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp69 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp68
+    _tmp66 = 2*_Y0_2_0
+    _tmp67 = 2*_tmp17
+    del _tmp17
+    _P0_2_5_1 = _Y0_3_1*_tmp66
     _P0_2_5_1 += _Y0_4_0*_tmp18
-    _P0_2_5_1 += _Y0_4_2*_tmp39
+    _P0_2_5_1 += _Y0_4_2*_tmp67
     _P0_2_5_1 += _tmp25*_tmp47
-    _P0_2_5_1 += _tmp48*_tmp69
-    _P0_2_5_3 = _Y0_3_1*_tmp25
-    _P0_2_5_3 += _Y0_3_3*_tmp68
+    _P0_2_5_1 += _tmp39*_tmp48
+    _P0_2_5_3 = _Y0_2_0*_tmp39
+    del _Y0_2_0
+    _P0_2_5_3 += _Y0_3_1*_tmp25
     _P0_2_5_3 += _Y0_4_2*_tmp18
-    _P0_2_5_3 += _Y0_4_4*_tmp39
-    _tmp70 = 2*_Y2_3_3
+    _P0_2_5_3 += _Y0_4_4*_tmp67
+    _tmp68 = 2*_Y2_3_3
     _P1_2_5_1 = _Y2_4_0*_tmp26
     _P1_2_5_1 += _Y2_4_2*_tmp20
     _P1_2_5_1 += _tmp49*_tmp51
-    _P1_2_5_1 += _tmp50*_tmp70
+    _P1_2_5_1 += _tmp50*_tmp68
     _P1_2_5_3 = _Y2_3_1*_tmp51
     _P1_2_5_3 += _Y2_4_2*_tmp26
     _P1_2_5_3 += _Y2_4_4*_tmp20
+    _tmp69 = np.conjugate(_P1_2_3_1)
+    _tmp70 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
     _P1_3_5_1 += _P1_2_2_2*_tmp49
     _P1_3_5_1 += _P1_2_3_3*_tmp50
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp19
-    _P1_3_5_1 += _Y2_2_2*_tmp52
-    _P1_3_5_1 += _Y2_3_3*_tmp53
+    _P1_3_5_1 += _Y2_2_2*_tmp69
+    _P1_3_5_1 += _Y2_3_3*_tmp70
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
@@ -4020,15 +4002,14 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y0_5_1 += _P1_3_5_1*_tmp28
     _Y0_5_3 = _P0_2_5_3*_tmp38
     _Y0_5_3 += _P1_3_5_3*_tmp36
-    _tmp71 = 2*_tmp48
-    del _tmp48
+    _tmp71 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     _P0_2_6_2 += _Y0_4_0*_tmp25
-    _P0_2_6_2 += _Y0_4_2*_tmp68
-    _P0_2_6_2 += _Y0_4_4*_tmp71
+    _P0_2_6_2 += _Y0_4_2*_tmp66
     _P0_2_6_2 += _Y0_5_1*_tmp18
-    _P0_2_6_2 += _Y0_5_3*_tmp39
-    _P0_2_6_2 += _tmp47*_tmp69
+    _P0_2_6_2 += _Y0_5_3*_tmp67
+    _P0_2_6_2 += _tmp39*_tmp47
+    _P0_2_6_2 += _tmp48*_tmp71
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
@@ -4037,8 +4018,8 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_4*_tmp50
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp19
-    _P1_3_6_2 += _Y2_3_3*_tmp52
-    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _P1_3_6_2 += _Y2_3_3*_tmp69
+    _P1_3_6_2 += _Y2_4_4*_tmp70
     _Y0_6_2 = _P0_2_6_2*_tmp14
     _Y0_6_2 += _P1_3_6_2*_tmp41
     _Y1_6_2 = _P0_2_6_2*_tmp15
@@ -4047,7 +4028,7 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 5] = _Y1_6_2
     if order < 8:
         return _c
-    # order 8. Ops: 418
+    # order 8. Ops: 409
     _P0_2_5_5 = _Y0_3_3*_tmp25
     _P0_2_5_5 += _Y0_4_4*_tmp18
     _P1_2_5_5 = _Y2_3_3*_tmp51
@@ -4104,57 +4085,55 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_3_5_5, _tmp80
     _tmp82 = np.conjugate(_Y0_5_1)
     _tmp83 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp18*_tmp82
+    _Ph0_2_6_0 += _tmp25*_tmp83
     _tmp84 = 2*_Y0_3_1
     _tmp85 = np.conjugate(_Y0_3_3)
     del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp68
-    _P0_2_6_0 += _Y0_4_2*_tmp71
-    _P0_2_6_0 += _Y0_5_1*_tmp39
-    _P0_2_6_0 += _tmp18*_tmp82
-    _P0_2_6_0 += _tmp25*_tmp83
+    _P0_2_6_0 = _Y0_4_0*_tmp66
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _tmp39*_tmp85
     _P0_2_6_0 += _tmp47*_tmp84
-    _P0_2_6_0 += _tmp69*_tmp85
-    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_4 = _Y0_3_1*_tmp39
     del _Y0_3_1
     _P0_2_6_4 += _Y0_4_2*_tmp25
-    _P0_2_6_4 += _Y0_4_4*_tmp68
+    _P0_2_6_4 += _Y0_4_4*_tmp66
+    del _Y0_4_4
     _P0_2_6_4 += _Y0_5_3*_tmp18
-    _P0_2_6_4 += _Y0_5_5*_tmp39
+    _P0_2_6_4 += _Y0_5_5*_tmp67
     _tmp86 = np.conjugate(_Y2_5_1)
     _tmp87 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _tmp26*_tmp86
+    _Ph1_2_6_0 += _tmp51*_tmp87
     _tmp88 = 2*_Y2_3_1
     _tmp89 = np.conjugate(_Y2_3_3)
-    _tmp90 = 2*_tmp50
-    _P1_2_6_0 = _Y2_4_2*_tmp90
-    _P1_2_6_0 += _Y2_5_1*_tmp20
-    _P1_2_6_0 += _tmp26*_tmp86
-    _P1_2_6_0 += _tmp49*_tmp88
-    _P1_2_6_0 += _tmp51*_tmp87
-    _P1_2_6_0 += _tmp70*_tmp89
+    _P1_2_6_0 = _tmp49*_tmp88
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _tmp68*_tmp89
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _tmp90 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
     _P1_2_6_2 += _Y2_4_0*_tmp51
-    _P1_2_6_2 += _Y2_4_4*_tmp90
     _P1_2_6_2 += _Y2_5_1*_tmp26
     _P1_2_6_2 += _Y2_5_3*_tmp20
-    _P1_2_6_2 += _tmp49*_tmp70
-    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_2 += _tmp49*_tmp68
+    _P1_2_6_2 += _tmp50*_tmp90
+    _P1_2_6_4 = _Y2_3_1*_tmp68
     _P1_2_6_4 += _Y2_4_2*_tmp51
     _P1_2_6_4 += _Y2_5_3*_tmp26
     _P1_2_6_4 += _Y2_5_5*_tmp20
-    _tmp91 = np.conjugate(_P1_2_5_1)
-    _tmp92 = np.conjugate(_P1_2_4_2)
-    _tmp93 = np.conjugate(_P1_2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp87
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp89
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp50
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp19
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp87
-    _P1_3_6_0 += _P1_2_3_1*_tmp49
-    _P1_3_6_0 += _P1_2_3_3*_tmp89
-    _P1_3_6_0 += _P1_2_4_2*_tmp50
-    _P1_3_6_0 += _P1_2_5_1*_tmp19
-    _P1_3_6_0 += _Y2_1_1*_tmp91
-    _P1_3_6_0 += _Y2_2_2*_tmp92
-    _P1_3_6_0 += _Y2_3_1*_tmp52
-    _P1_3_6_0 += _Y2_3_3*_tmp93
-    _P1_3_6_0 += _Y2_4_2*_tmp53
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
@@ -4162,70 +4141,72 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
     _P1_3_6_4 += _P1_2_5_5*_tmp19
-    _tmp94 = _tmp21*_P0_2_6_0
+    _tmp91 = _tmp21*_P0_2_6_0
     del _P0_2_6_0, _tmp21
-    _Y0_6_0 = _tmp94
-    del _tmp94
-    _Y2_6_0 = _tmp56*_P1_3_6_0
-    del _P1_3_6_0, _tmp56
+    _Y0_6_0 = _tmp91
+    del _tmp91
+    _Y2_6_0 = _tmp54*_P1_3_6_0
+    del _P1_3_6_0, _tmp54
     _Y2_6_2 = _P0_2_6_2*_tmp24
     del _P0_2_6_2, _tmp24
-    _Y2_6_2 += _P1_3_6_2*_tmp57
-    del _P1_3_6_2, _tmp57
-    _Y0_6_4 = _P0_2_6_4*_tmp65
-    del _tmp65
-    _Y0_6_4 += _P1_3_6_4*_tmp63
+    _Y2_6_2 += _P1_3_6_2*_tmp55
+    del _P1_3_6_2, _tmp55
+    _Y0_6_4 = _P0_2_6_4*_tmp63
     del _tmp63
-    _Y2_6_4 = _P0_2_6_4*_tmp67
-    del _P0_2_6_4, _tmp67
-    _Y2_6_4 += _P1_3_6_4*_tmp66
-    del _P1_3_6_4, _tmp66
-    _tmp95 = 2*_tmp47
-    del _tmp47
-    _tmp96 = 2*_Y0_4_4
+    _Y0_6_4 += _P1_3_6_4*_tmp61
+    del _tmp61
+    _Y2_6_4 = _P0_2_6_4*_tmp65
+    del _P0_2_6_4, _tmp65
+    _Y2_6_4 += _P1_3_6_4*_tmp64
+    del _P1_3_6_4, _tmp64
+    _tmp92 = 2*_Y0_4_2
+    _tmp93 = 2*_tmp48
+    del _tmp48
     _P0_2_7_1 = _Y0_4_0*_tmp84
-    _P0_2_7_1 += _Y0_4_2*_tmp95
-    _P0_2_7_1 += _Y0_5_1*_tmp68
-    _P0_2_7_1 += _Y0_5_3*_tmp71
+    _P0_2_7_1 += _Y0_5_1*_tmp66
+    _P0_2_7_1 += _Y0_5_3*_tmp93
     _P0_2_7_1 += _Y0_6_0*_tmp18
-    _P0_2_7_1 += _Y0_6_2*_tmp39
+    _P0_2_7_1 += _Y0_6_2*_tmp67
     _P0_2_7_1 += _tmp25*_tmp82
-    _P0_2_7_1 += _tmp69*_tmp83
-    _P0_2_7_1 += _tmp85*_tmp96
-    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _P0_2_7_1 += _tmp39*_tmp83
+    _P0_2_7_1 += _tmp47*_tmp92
+    _P0_2_7_1 += _tmp71*_tmp85
+    _P0_2_7_3 = _Y0_4_0*_tmp39
     _P0_2_7_3 += _Y0_4_2*_tmp84
-    _P0_2_7_3 += _Y0_4_4*_tmp95
-    del _Y0_4_4
     _P0_2_7_3 += _Y0_5_1*_tmp25
-    _P0_2_7_3 += _Y0_5_3*_tmp68
-    _P0_2_7_3 += _Y0_5_5*_tmp71
+    _P0_2_7_3 += _Y0_5_3*_tmp66
+    _P0_2_7_3 += _Y0_5_5*_tmp93
     _P0_2_7_3 += _Y0_6_2*_tmp18
-    _P0_2_7_3 += _Y0_6_4*_tmp39
-    _tmp97 = 2*_tmp49
-    _tmp98 = 2*_Y2_4_4
+    _P0_2_7_3 += _Y0_6_4*_tmp67
+    _P0_2_7_3 += _tmp47*_tmp71
+    _tmp94 = 2*_Y2_4_2
+    _tmp95 = 2*_tmp50
     _P1_2_7_1 = _Y2_4_0*_tmp88
-    _P1_2_7_1 += _Y2_4_2*_tmp97
-    _P1_2_7_1 += _Y2_5_3*_tmp90
+    _P1_2_7_1 += _Y2_5_3*_tmp95
     _P1_2_7_1 += _Y2_6_0*_tmp26
     _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_1 += _tmp49*_tmp94
+    del _tmp94
     _P1_2_7_1 += _tmp51*_tmp86
-    _P1_2_7_1 += _tmp70*_tmp87
-    _P1_2_7_1 += _tmp89*_tmp98
-    del _tmp98
-    _P1_2_7_3 = _Y2_4_0*_tmp70
-    del _tmp70
+    _P1_2_7_1 += _tmp68*_tmp87
+    _P1_2_7_1 += _tmp89*_tmp90
+    _P1_2_7_3 = _Y2_4_0*_tmp68
+    del _tmp68
     _P1_2_7_3 += _Y2_4_2*_tmp88
     del _tmp88
-    _P1_2_7_3 += _Y2_4_4*_tmp97
-    del _tmp97
     _P1_2_7_3 += _Y2_5_1*_tmp51
     del _tmp51
-    _P1_2_7_3 += _Y2_5_5*_tmp90
-    del _tmp90
+    _P1_2_7_3 += _Y2_5_5*_tmp95
+    del _tmp95
     _P1_2_7_3 += _Y2_6_2*_tmp26
     del _tmp26
     _P1_2_7_3 += _Y2_6_4*_tmp20
     del _tmp20
+    _P1_2_7_3 += _tmp49*_tmp90
+    del _tmp90
+    _tmp96 = np.conjugate(_P1_2_5_1)
+    _tmp97 = np.conjugate(_P1_2_4_2)
+    _tmp98 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     _P1_3_7_1 += _P1_2_2_2*_tmp86
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
@@ -4236,11 +4217,11 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_1 += _P1_2_5_3*_tmp50
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp19
-    _P1_3_7_1 += _Y2_2_2*_tmp91
-    _P1_3_7_1 += _Y2_3_3*_tmp92
-    _P1_3_7_1 += _Y2_4_2*_tmp52
-    _P1_3_7_1 += _Y2_4_4*_tmp93
-    _P1_3_7_1 += _Y2_5_3*_tmp53
+    _P1_3_7_1 += _Y2_2_2*_tmp96
+    _P1_3_7_1 += _Y2_3_3*_tmp97
+    _P1_3_7_1 += _Y2_4_2*_tmp69
+    _P1_3_7_1 += _Y2_4_4*_tmp98
+    _P1_3_7_1 += _Y2_5_3*_tmp70
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -4253,8 +4234,8 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
     _P1_3_7_3 += _P1_2_6_4*_tmp19
-    _P1_3_7_3 += _Y2_4_4*_tmp52
-    _P1_3_7_3 += _Y2_5_5*_tmp53
+    _P1_3_7_3 += _Y2_4_4*_tmp69
+    _P1_3_7_3 += _Y2_5_5*_tmp70
     _Y0_7_1 = _P0_2_7_1*_tmp30
     del _P0_2_7_1, _tmp30
     _Y0_7_1 += _P1_3_7_1*_tmp28
@@ -4263,31 +4244,32 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_7_3, _tmp38
     _Y0_7_3 += _P1_3_7_3*_tmp36
     del _P1_3_7_3, _tmp36
-    _tmp99 = 2*_Y0_4_2
-    _tmp100 = 2*_tmp85
-    del _tmp85
-    _P0_2_8_2 = _Y0_4_0*_tmp99
-    del _Y0_4_0, _tmp99
+    _tmp99 = 2*_tmp47
+    del _tmp47
+    _tmp100 = 2*_Y0_5_5
+    del _Y0_5_5
+    _P0_2_8_2 = _Y0_4_0*_tmp92
+    del _Y0_4_0, _tmp92
     _P0_2_8_2 += _Y0_5_1*_tmp84
     del _Y0_5_1, _tmp84
-    _P0_2_8_2 += _Y0_5_3*_tmp95
-    del _Y0_5_3, _tmp95
-    _P0_2_8_2 += _Y0_5_5*_tmp100
-    del _Y0_5_5, _tmp100
+    _P0_2_8_2 += _Y0_5_3*_tmp99
+    del _Y0_5_3, _tmp99
     _P0_2_8_2 += _Y0_6_0*_tmp25
     del _Y0_6_0, _tmp25
-    _P0_2_8_2 += _Y0_6_2*_tmp68
-    del _tmp68
-    _P0_2_8_2 += _Y0_6_4*_tmp71
-    del _Y0_6_4, _tmp71
+    _P0_2_8_2 += _Y0_6_2*_tmp66
+    del _tmp66
+    _P0_2_8_2 += _Y0_6_4*_tmp93
+    del _Y0_6_4, _tmp93
     _P0_2_8_2 += _Y0_7_1*_tmp18
     del _Y0_7_1, _tmp18
-    _P0_2_8_2 += _Y0_7_3*_tmp39
-    del _Y0_7_3, _tmp39
-    _P0_2_8_2 += _tmp69*_tmp82
-    del _tmp69, _tmp82
-    _P0_2_8_2 += _tmp83*_tmp96
-    del _tmp83, _tmp96
+    _P0_2_8_2 += _Y0_7_3*_tmp67
+    del _Y0_7_3, _tmp67
+    _P0_2_8_2 += _tmp100*_tmp85
+    del _tmp100, _tmp85
+    _P0_2_8_2 += _tmp39*_tmp82
+    del _tmp39, _tmp82
+    _P0_2_8_2 += _tmp71*_tmp83
+    del _tmp71, _tmp83
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
@@ -4316,16 +4298,16 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_7_1, _Y2_1_1
     _P1_3_8_2 += _P1_2_7_3*_tmp19
     del _P1_2_7_3, _tmp19
-    _P1_3_8_2 += _Y2_3_3*_tmp91
-    del _Y2_3_3, _tmp91
-    _P1_3_8_2 += _Y2_4_4*_tmp92
-    del _Y2_4_4, _tmp92
-    _P1_3_8_2 += _Y2_5_3*_tmp52
-    del _Y2_5_3, _tmp52
-    _P1_3_8_2 += _Y2_5_5*_tmp93
-    del _Y2_5_5, _tmp93
-    _P1_3_8_2 += _Y2_6_4*_tmp53
-    del _Y2_6_4, _tmp53
+    _P1_3_8_2 += _Y2_3_3*_tmp96
+    del _Y2_3_3, _tmp96
+    _P1_3_8_2 += _Y2_4_4*_tmp97
+    del _Y2_4_4, _tmp97
+    _P1_3_8_2 += _Y2_5_3*_tmp69
+    del _Y2_5_3, _tmp69
+    _P1_3_8_2 += _Y2_5_5*_tmp98
+    del _Y2_5_5, _tmp98
+    _P1_3_8_2 += _Y2_6_4*_tmp70
+    del _Y2_6_4, _tmp70
     _Y0_8_2 = _P0_2_8_2*_tmp14
     del _tmp14
     _Y0_8_2 += _P1_3_8_2*_tmp41
@@ -4484,11 +4466,10 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp44 = 2*_tmp27
-    del _tmp27
+    _tmp44 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp34
     _P0_2_4_2 += _Y0_3_1*_tmp14
-    _P0_2_4_2 += _Y0_3_3*_tmp44
+    _P0_2_4_2 += _tmp27*_tmp44
     _P0_2_4_4 = _Y0_2_2**2
     _P0_2_4_4 += _Y0_3_3*_tmp14
     _P1_2_4_2 = _Y2_3_1*_tmp35
@@ -4529,11 +4510,12 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Adj00_4
     _Y0_4_4 = _P0_2_4_4*_tmp54
     _Y0_4_4 += _P1_3_4_4*_tmp52
-    _tmp55 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _tmp55 = 2*_tmp27
+    del _tmp27
+    _P0_2_5_3 = _Y0_2_0*_tmp44
+    _P0_2_5_3 += _Y0_3_1*_tmp34
     _P0_2_5_3 += _Y0_4_2*_tmp14
-    _P0_2_5_3 += _Y0_4_4*_tmp44
+    _P0_2_5_3 += _Y0_4_4*_tmp55
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
@@ -4547,81 +4529,86 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_5_3
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 340
+    # order 7. Ops: 341
     _Adj21_2 = -k1 - _s_2*_tmp9
     del _s_2, _tmp9
     _tmp56 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp14*_tmp56
     _tmp57 = np.conjugate(_Y0_2_2)
     del _Y0_2_2
     _P0_2_4_0 = _Y0_2_0**2
-    del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp44
-    _P0_2_4_0 += _tmp14*_tmp56
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp34*_tmp57
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
     _tmp58 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp35*_tmp58
     _tmp59 = np.conjugate(_Y2_2_2)
     _tmp60 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp29
-    _P1_2_4_0 += _tmp35*_tmp58
-    _P1_2_4_0 += _tmp59*_tmp60
-    _tmp61 = np.conjugate(_P1_2_3_1)
-    _tmp62 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp59
-    _P1_3_4_0 += _P1_2_3_1*_tmp28
-    _P1_3_4_0 += _Y2_1_1*_tmp61
-    _P1_3_4_0 += _Y2_2_2*_tmp62
-    _tmp63 = _tmp30*_P0_2_4_0
+    _P1_2_4_0 = _tmp59*_tmp60
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp59
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp28
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp61 = _tmp30*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp63
-    del _tmp63
-    _tmp64 = _DetInv_0*a
+    _Y0_4_0 = _tmp61
+    del _tmp61
+    _tmp62 = _DetInv_0*a
     del _DetInv_0
-    _tmp65 = -_tmp64*k1
-    del _tmp64
-    _Y2_4_0 = _tmp65*_P1_3_4_0
+    _tmp63 = -_tmp62*k1
+    del _tmp62
+    _Y2_4_0 = _tmp63*_P1_3_4_0
     del _P1_3_4_0
-    _tmp66 = _tmp45*(_Adj21_2 - _Adj20_2)
+    _tmp64 = _tmp45*(_Adj21_2 - _Adj20_2)
     del _Adj20_2, _Adj21_2, _tmp45
     _Y2_4_2 = _P0_2_4_2*_tmp33
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp66
+    _Y2_4_2 += _P1_3_4_2*_tmp64
     del _P1_3_4_2
     _Adj20_4 = _s_4**2
     _Adj21_4 = -k1 - _s_4*_tmp47
     del _s_4, _tmp47
-    _tmp67 = _tmp51*(_Adj21_4 - _Adj20_4)
+    _tmp65 = _tmp51*(_Adj21_4 - _Adj20_4)
     del _Adj21_4, _tmp51
-    _tmp68 = -_Adj20_4*_tmp53
+    _tmp66 = -_Adj20_4*_tmp53
     del _Adj20_4, _tmp53
-    _Y2_4_4 = _P0_2_4_4*_tmp68
+    _Y2_4_4 = _P0_2_4_4*_tmp66
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp67
+    _Y2_4_4 += _P1_3_4_4*_tmp65
     del _P1_3_4_4
-    _tmp69 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _tmp67 = 2*_Y0_2_0
+    del _Y0_2_0
+    _P0_2_5_1 = _Y0_3_1*_tmp67
     _P0_2_5_1 += _Y0_4_0*_tmp14
-    _P0_2_5_1 += _Y0_4_2*_tmp44
+    _P0_2_5_1 += _Y0_4_2*_tmp55
     _P0_2_5_1 += _tmp34*_tmp56
-    _P0_2_5_1 += _tmp57*_tmp69
+    _P0_2_5_1 += _tmp44*_tmp57
     _P0_2_5_5 = _Y0_3_3*_tmp34
     _P0_2_5_5 += _Y0_4_4*_tmp14
-    _tmp70 = 2*_Y2_3_3
+    _tmp68 = 2*_Y2_3_3
     _P1_2_5_1 = _Y2_4_0*_tmp35
     _P1_2_5_1 += _Y2_4_2*_tmp29
     _P1_2_5_1 += _tmp58*_tmp60
-    _P1_2_5_1 += _tmp59*_tmp70
+    _P1_2_5_1 += _tmp59*_tmp68
     _P1_2_5_3 = _Y2_3_1*_tmp60
     _P1_2_5_3 += _Y2_4_2*_tmp35
     _P1_2_5_3 += _Y2_4_4*_tmp29
     _P1_2_5_5 = _Y2_3_3*_tmp60
     _P1_2_5_5 += _Y2_4_4*_tmp35
+    _tmp69 = np.conjugate(_P1_2_3_1)
+    _tmp70 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
     _P1_3_5_1 += _P1_2_2_2*_tmp58
     _P1_3_5_1 += _P1_2_3_3*_tmp59
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp28
-    _P1_3_5_1 += _Y2_2_2*_tmp61
-    _P1_3_5_1 += _Y2_3_3*_tmp62
+    _P1_3_5_1 += _Y2_2_2*_tmp69
+    _P1_3_5_1 += _Y2_3_3*_tmp70
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
@@ -4669,28 +4656,27 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_5_5
     _Y2_5_5 += _P1_3_5_5*_tmp79
     del _P1_3_5_5
-    _tmp81 = 2*_tmp57
-    del _tmp57
+    _tmp81 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp55
-    _P0_2_6_2 += _Y0_4_4*_tmp81
+    _P0_2_6_2 += _Y0_4_2*_tmp67
     _P0_2_6_2 += _Y0_5_1*_tmp14
-    _P0_2_6_2 += _Y0_5_3*_tmp44
-    _P0_2_6_2 += _tmp56*_tmp69
-    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_2 += _Y0_5_3*_tmp55
+    _P0_2_6_2 += _tmp44*_tmp56
+    _P0_2_6_2 += _tmp57*_tmp81
+    _P0_2_6_4 = _Y0_3_1*_tmp44
     _P0_2_6_4 += _Y0_4_2*_tmp34
-    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_4_4*_tmp67
     _P0_2_6_4 += _Y0_5_3*_tmp14
-    _P0_2_6_4 += _Y0_5_5*_tmp44
-    _tmp82 = 2*_tmp59
+    _P0_2_6_4 += _Y0_5_5*_tmp55
+    _tmp82 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
     _P1_2_6_2 += _Y2_4_0*_tmp60
-    _P1_2_6_2 += _Y2_4_4*_tmp82
     _P1_2_6_2 += _Y2_5_1*_tmp35
     _P1_2_6_2 += _Y2_5_3*_tmp29
-    _P1_2_6_2 += _tmp58*_tmp70
-    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_2 += _tmp58*_tmp68
+    _P1_2_6_2 += _tmp59*_tmp82
+    _P1_2_6_4 = _Y2_3_1*_tmp68
     _P1_2_6_4 += _Y2_4_2*_tmp60
     _P1_2_6_4 += _Y2_5_3*_tmp35
     _P1_2_6_4 += _Y2_5_5*_tmp29
@@ -4702,8 +4688,8 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_4*_tmp59
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp28
-    _P1_3_6_2 += _Y2_3_3*_tmp61
-    _P1_3_6_2 += _Y2_4_4*_tmp62
+    _P1_3_6_2 += _Y2_3_3*_tmp69
+    _P1_3_6_2 += _Y2_4_4*_tmp70
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
@@ -4717,15 +4703,16 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y0_6_4 += _P1_3_6_4*_tmp52
     _tmp83 = 2*_Y0_3_1
     del _Y0_3_1
-    _tmp84 = 2*_tmp56
-    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _tmp84 = 2*_tmp57
+    del _tmp57
+    _P0_2_7_3 = _Y0_4_0*_tmp44
     _P0_2_7_3 += _Y0_4_2*_tmp83
-    _P0_2_7_3 += _Y0_4_4*_tmp84
     _P0_2_7_3 += _Y0_5_1*_tmp34
-    _P0_2_7_3 += _Y0_5_3*_tmp55
-    _P0_2_7_3 += _Y0_5_5*_tmp81
+    _P0_2_7_3 += _Y0_5_3*_tmp67
+    _P0_2_7_3 += _Y0_5_5*_tmp84
     _P0_2_7_3 += _Y0_6_2*_tmp14
-    _P0_2_7_3 += _Y0_6_4*_tmp44
+    _P0_2_7_3 += _Y0_6_4*_tmp55
+    _P0_2_7_3 += _tmp56*_tmp81
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -4737,8 +4724,8 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_5_5*_tmp59
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     _P1_3_7_3 += _P1_2_6_4*_tmp28
-    _P1_3_7_3 += _Y2_4_4*_tmp61
-    _P1_3_7_3 += _Y2_5_5*_tmp62
+    _P1_3_7_3 += _Y2_4_4*_tmp69
+    _P1_3_7_3 += _Y2_5_5*_tmp70
     _Y0_7_3 = _P0_2_7_3*_tmp23
     _Y0_7_3 += _P1_3_7_3*_tmp21
     _Y1_7_3 = _P0_2_7_3*_tmp25
@@ -4747,144 +4734,143 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_7_3
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 550
+    # order 9. Ops: 541
     _tmp85 = np.conjugate(_Y0_5_1)
     _tmp86 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp14*_tmp85
+    _Ph0_2_6_0 += _tmp34*_tmp86
     _tmp87 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp55
-    _P0_2_6_0 += _Y0_4_2*_tmp81
-    _P0_2_6_0 += _Y0_5_1*_tmp44
-    _P0_2_6_0 += _tmp14*_tmp85
-    _P0_2_6_0 += _tmp34*_tmp86
+    _P0_2_6_0 = _Y0_4_0*_tmp67
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _tmp44*_tmp87
     _P0_2_6_0 += _tmp56*_tmp83
-    del _tmp56
-    _P0_2_6_0 += _tmp69*_tmp87
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
     _P0_2_6_6 = _Y0_3_3**2
     _P0_2_6_6 += _Y0_4_4*_tmp34
     _P0_2_6_6 += _Y0_5_5*_tmp14
     _tmp88 = np.conjugate(_Y2_5_1)
     _tmp89 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _tmp35*_tmp88
+    _Ph1_2_6_0 += _tmp60*_tmp89
     _tmp90 = 2*_Y2_3_1
     _tmp91 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp82
-    _P1_2_6_0 += _Y2_5_1*_tmp29
-    _P1_2_6_0 += _tmp35*_tmp88
-    _P1_2_6_0 += _tmp58*_tmp90
-    _P1_2_6_0 += _tmp60*_tmp89
-    _P1_2_6_0 += _tmp70*_tmp91
+    _P1_2_6_0 = _tmp58*_tmp90
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _tmp68*_tmp91
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
     _P1_2_6_6 = _Y2_3_3**2
     _P1_2_6_6 += _Y2_4_4*_tmp60
     _P1_2_6_6 += _Y2_5_5*_tmp35
-    _tmp92 = np.conjugate(_P1_2_5_1)
-    _tmp93 = np.conjugate(_P1_2_4_2)
-    _tmp94 = np.conjugate(_P1_2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp89
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp58
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp91
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp59
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp28
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp89
-    _P1_3_6_0 += _P1_2_3_1*_tmp58
-    _P1_3_6_0 += _P1_2_3_3*_tmp91
-    _P1_3_6_0 += _P1_2_4_2*_tmp59
-    _P1_3_6_0 += _P1_2_5_1*_tmp28
-    _P1_3_6_0 += _Y2_1_1*_tmp92
-    _P1_3_6_0 += _Y2_2_2*_tmp93
-    _P1_3_6_0 += _Y2_3_1*_tmp61
-    _P1_3_6_0 += _Y2_3_3*_tmp94
-    _P1_3_6_0 += _Y2_4_2*_tmp62
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp95 = _tmp30*_P0_2_6_0
+    _tmp92 = _tmp30*_P0_2_6_0
     del _P0_2_6_0, _tmp30
-    _Y0_6_0 = _tmp95
-    del _tmp95
-    _Y2_6_0 = _tmp65*_P1_3_6_0
-    del _P1_3_6_0, _tmp65
+    _Y0_6_0 = _tmp92
+    del _tmp92
+    _Y2_6_0 = _tmp63*_P1_3_6_0
+    del _P1_3_6_0, _tmp63
     _Y2_6_2 = _P0_2_6_2*_tmp33
     del _P0_2_6_2, _tmp33
-    _Y2_6_2 += _P1_3_6_2*_tmp66
-    del _P1_3_6_2, _tmp66
-    _Y2_6_4 = _P0_2_6_4*_tmp68
-    del _P0_2_6_4, _tmp68
-    _Y2_6_4 += _P1_3_6_4*_tmp67
-    del _P1_3_6_4, _tmp67
+    _Y2_6_2 += _P1_3_6_2*_tmp64
+    del _P1_3_6_2, _tmp64
+    _Y2_6_4 = _P0_2_6_4*_tmp66
+    del _P0_2_6_4, _tmp66
+    _Y2_6_4 += _P1_3_6_4*_tmp65
+    del _P1_3_6_4, _tmp65
     _s_6 = 6*_tmp1
     del _tmp1
-    _tmp96 = c1 + _s_6
-    _tmp97 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp96)))
+    _tmp93 = c1 + _s_6
+    _tmp94 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp93)))
     del _tmp0, _tmp3, _tmp4
-    _tmp97 += _tmp5
+    _tmp94 += _tmp5
     del _tmp5
-    _DetInv_6 = 1/_tmp97
-    del _tmp97
-    _tmp98 = c2 + _s_6
-    _Adj00_6 = _s_6*_tmp98
-    del _tmp98
+    _DetInv_6 = 1/_tmp94
+    del _tmp94
+    _tmp95 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp95
+    del _tmp95
     _Adj00_6 += k2
-    _tmp99 = c2*_s_6
-    _tmp99 += k2
-    _Adj01_6 = _tmp99
-    del _tmp99
+    _tmp96 = c2*_s_6
+    _tmp96 += k2
+    _Adj01_6 = _tmp96
+    del _tmp96
     _Adj20_6 = _s_6**2
-    _Adj21_6 = -k1 - _s_6*_tmp96
-    del _s_6, _tmp96
-    _tmp100 = a*_DetInv_6
-    _tmp101 = _tmp100*(_Adj01_6 - _Adj00_6)
+    _Adj21_6 = -k1 - _s_6*_tmp93
+    del _s_6, _tmp93
+    _tmp97 = a*_DetInv_6
+    _tmp98 = _tmp97*(_Adj01_6 - _Adj00_6)
     del _Adj01_6
-    _tmp102 = b*_DetInv_6
+    _tmp99 = b*_DetInv_6
     del _DetInv_6
-    _tmp103 = -_Adj00_6*_tmp102
+    _tmp100 = -_Adj00_6*_tmp99
     del _Adj00_6
-    _Y0_6_6 = _P0_2_6_6*_tmp103
-    del _tmp103
-    _Y0_6_6 += _P1_3_6_6*_tmp101
-    del _tmp101
-    _tmp104 = _tmp100*(_Adj21_6 - _Adj20_6)
-    del _Adj21_6, _tmp100
-    _tmp105 = -_Adj20_6*_tmp102
-    del _Adj20_6, _tmp102
-    _Y2_6_6 = _P0_2_6_6*_tmp105
-    del _P0_2_6_6, _tmp105
-    _Y2_6_6 += _P1_3_6_6*_tmp104
-    del _P1_3_6_6, _tmp104
-    _tmp106 = 2*_Y0_4_4
+    _Y0_6_6 = _P0_2_6_6*_tmp100
+    del _tmp100
+    _Y0_6_6 += _P1_3_6_6*_tmp98
+    del _tmp98
+    _tmp101 = _tmp97*(_Adj21_6 - _Adj20_6)
+    del _Adj21_6, _tmp97
+    _tmp102 = -_Adj20_6*_tmp99
+    del _Adj20_6, _tmp99
+    _Y2_6_6 = _P0_2_6_6*_tmp102
+    del _P0_2_6_6, _tmp102
+    _Y2_6_6 += _P1_3_6_6*_tmp101
+    del _P1_3_6_6, _tmp101
+    _tmp103 = 2*_Y0_4_2
     _P0_2_7_1 = _Y0_4_0*_tmp83
-    _P0_2_7_1 += _Y0_4_2*_tmp84
-    _P0_2_7_1 += _Y0_5_1*_tmp55
-    _P0_2_7_1 += _Y0_5_3*_tmp81
+    _P0_2_7_1 += _Y0_5_1*_tmp67
+    _P0_2_7_1 += _Y0_5_3*_tmp84
     _P0_2_7_1 += _Y0_6_0*_tmp14
-    _P0_2_7_1 += _Y0_6_2*_tmp44
-    _P0_2_7_1 += _tmp106*_tmp87
+    _P0_2_7_1 += _Y0_6_2*_tmp55
+    _P0_2_7_1 += _tmp103*_tmp56
     _P0_2_7_1 += _tmp34*_tmp85
-    _P0_2_7_1 += _tmp69*_tmp86
-    _P0_2_7_5 = _Y0_4_2*_tmp69
+    _P0_2_7_1 += _tmp44*_tmp86
+    _P0_2_7_1 += _tmp81*_tmp87
+    _P0_2_7_5 = _Y0_4_2*_tmp44
     _P0_2_7_5 += _Y0_4_4*_tmp83
     del _Y0_4_4
     _P0_2_7_5 += _Y0_5_3*_tmp34
-    _P0_2_7_5 += _Y0_5_5*_tmp55
+    _P0_2_7_5 += _Y0_5_5*_tmp67
     _P0_2_7_5 += _Y0_6_4*_tmp14
-    _P0_2_7_5 += _Y0_6_6*_tmp44
-    _tmp107 = 2*_tmp58
-    _tmp108 = 2*_Y2_4_4
+    _P0_2_7_5 += _Y0_6_6*_tmp55
+    _tmp104 = 2*_Y2_4_2
+    _tmp105 = 2*_tmp59
     _P1_2_7_1 = _Y2_4_0*_tmp90
-    _P1_2_7_1 += _Y2_4_2*_tmp107
-    _P1_2_7_1 += _Y2_5_3*_tmp82
+    _P1_2_7_1 += _Y2_5_3*_tmp105
     _P1_2_7_1 += _Y2_6_0*_tmp35
     _P1_2_7_1 += _Y2_6_2*_tmp29
-    _P1_2_7_1 += _tmp108*_tmp91
+    _P1_2_7_1 += _tmp104*_tmp58
     _P1_2_7_1 += _tmp60*_tmp88
-    _P1_2_7_1 += _tmp70*_tmp89
-    _P1_2_7_3 = _Y2_4_0*_tmp70
+    _P1_2_7_1 += _tmp68*_tmp89
+    _P1_2_7_1 += _tmp82*_tmp91
+    _P1_2_7_3 = _Y2_4_0*_tmp68
     _P1_2_7_3 += _Y2_4_2*_tmp90
-    _P1_2_7_3 += _Y2_4_4*_tmp107
     _P1_2_7_3 += _Y2_5_1*_tmp60
-    _P1_2_7_3 += _Y2_5_5*_tmp82
+    _P1_2_7_3 += _Y2_5_5*_tmp105
     _P1_2_7_3 += _Y2_6_2*_tmp35
     _P1_2_7_3 += _Y2_6_4*_tmp29
-    _P1_2_7_5 = _Y2_4_2*_tmp70
+    _P1_2_7_3 += _tmp58*_tmp82
+    _P1_2_7_5 = _Y2_4_2*_tmp68
     _P1_2_7_5 += _Y2_4_4*_tmp90
     _P1_2_7_5 += _Y2_5_3*_tmp60
     _P1_2_7_5 += _Y2_6_4*_tmp35
     _P1_2_7_5 += _Y2_6_6*_tmp29
+    _tmp106 = np.conjugate(_P1_2_5_1)
+    _tmp107 = np.conjugate(_P1_2_4_2)
+    _tmp108 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     _P1_3_7_1 += _P1_2_2_2*_tmp88
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
@@ -4895,11 +4881,11 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_1 += _P1_2_5_3*_tmp59
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp28
-    _P1_3_7_1 += _Y2_2_2*_tmp92
-    _P1_3_7_1 += _Y2_3_3*_tmp93
-    _P1_3_7_1 += _Y2_4_2*_tmp61
-    _P1_3_7_1 += _Y2_4_4*_tmp94
-    _P1_3_7_1 += _Y2_5_3*_tmp62
+    _P1_3_7_1 += _Y2_2_2*_tmp106
+    _P1_3_7_1 += _Y2_3_3*_tmp107
+    _P1_3_7_1 += _Y2_4_2*_tmp69
+    _P1_3_7_1 += _Y2_4_4*_tmp108
+    _P1_3_7_1 += _Y2_5_3*_tmp70
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -4929,58 +4915,59 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_7_5, _tmp80
     _Y2_7_5 += _P1_3_7_5*_tmp79
     del _P1_3_7_5, _tmp79
-    _tmp109 = 2*_Y0_4_2
-    _tmp110 = 2*_tmp87
-    del _tmp87
-    _P0_2_8_2 = _Y0_4_0*_tmp109
+    _tmp109 = 2*_tmp56
+    del _tmp56
+    _tmp110 = 2*_Y0_5_5
+    _P0_2_8_2 = _Y0_4_0*_tmp103
     _P0_2_8_2 += _Y0_5_1*_tmp83
-    _P0_2_8_2 += _Y0_5_3*_tmp84
-    _P0_2_8_2 += _Y0_5_5*_tmp110
+    _P0_2_8_2 += _Y0_5_3*_tmp109
     _P0_2_8_2 += _Y0_6_0*_tmp34
-    _P0_2_8_2 += _Y0_6_2*_tmp55
-    _P0_2_8_2 += _Y0_6_4*_tmp81
+    _P0_2_8_2 += _Y0_6_2*_tmp67
+    _P0_2_8_2 += _Y0_6_4*_tmp84
     _P0_2_8_2 += _Y0_7_1*_tmp14
-    _P0_2_8_2 += _Y0_7_3*_tmp44
-    _P0_2_8_2 += _tmp106*_tmp86
-    _P0_2_8_2 += _tmp69*_tmp85
+    _P0_2_8_2 += _Y0_7_3*_tmp55
+    _P0_2_8_2 += _tmp110*_tmp87
+    _P0_2_8_2 += _tmp44*_tmp85
+    _P0_2_8_2 += _tmp81*_tmp86
     _P0_2_8_4 = _Y0_4_2**2
     del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp106
-    _P0_2_8_4 += _Y0_5_1*_tmp69
+    _P0_2_8_4 += _Y0_4_0*_tmp81
+    _P0_2_8_4 += _Y0_5_1*_tmp44
     _P0_2_8_4 += _Y0_5_3*_tmp83
-    _P0_2_8_4 += _Y0_5_5*_tmp84
+    _P0_2_8_4 += _Y0_5_5*_tmp109
+    del _Y0_5_5
     _P0_2_8_4 += _Y0_6_2*_tmp34
-    _P0_2_8_4 += _Y0_6_4*_tmp55
-    _P0_2_8_4 += _Y0_6_6*_tmp81
+    _P0_2_8_4 += _Y0_6_4*_tmp67
+    _P0_2_8_4 += _Y0_6_6*_tmp84
     _P0_2_8_4 += _Y0_7_3*_tmp14
-    _P0_2_8_4 += _Y0_7_5*_tmp44
-    _tmp111 = 2*_Y2_4_2
-    _tmp112 = 2*_tmp91
-    _P1_2_8_2 = _Y2_4_0*_tmp111
-    del _tmp111
+    _P0_2_8_4 += _Y0_7_5*_tmp55
+    _tmp111 = 2*_tmp58
+    _tmp112 = 2*_Y2_5_5
+    _P1_2_8_2 = _Y2_4_0*_tmp104
+    del _tmp104
     _P1_2_8_2 += _Y2_5_1*_tmp90
-    _P1_2_8_2 += _Y2_5_3*_tmp107
-    _P1_2_8_2 += _Y2_5_5*_tmp112
-    del _tmp112
+    _P1_2_8_2 += _Y2_5_3*_tmp111
     _P1_2_8_2 += _Y2_6_0*_tmp60
-    _P1_2_8_2 += _Y2_6_4*_tmp82
+    _P1_2_8_2 += _Y2_6_4*_tmp105
     _P1_2_8_2 += _Y2_7_1*_tmp35
     _P1_2_8_2 += _Y2_7_3*_tmp29
-    _P1_2_8_2 += _tmp108*_tmp89
-    _P1_2_8_2 += _tmp70*_tmp88
+    _P1_2_8_2 += _tmp112*_tmp91
+    del _tmp112
+    _P1_2_8_2 += _tmp68*_tmp88
+    _P1_2_8_2 += _tmp82*_tmp89
     _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp108
-    del _tmp108
-    _P1_2_8_4 += _Y2_5_1*_tmp70
-    del _tmp70
+    _P1_2_8_4 += _Y2_4_0*_tmp82
+    del _tmp82
+    _P1_2_8_4 += _Y2_5_1*_tmp68
+    del _tmp68
     _P1_2_8_4 += _Y2_5_3*_tmp90
     del _tmp90
-    _P1_2_8_4 += _Y2_5_5*_tmp107
-    del _tmp107
+    _P1_2_8_4 += _Y2_5_5*_tmp111
+    del _tmp111
     _P1_2_8_4 += _Y2_6_2*_tmp60
     del _tmp60
-    _P1_2_8_4 += _Y2_6_6*_tmp82
-    del _tmp82
+    _P1_2_8_4 += _Y2_6_6*_tmp105
+    del _tmp105
     _P1_2_8_4 += _Y2_7_3*_tmp35
     del _tmp35
     _P1_2_8_4 += _Y2_7_5*_tmp29
@@ -4999,11 +4986,11 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 += _P1_2_6_4*_tmp59
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     _P1_3_8_2 += _P1_2_7_3*_tmp28
-    _P1_3_8_2 += _Y2_3_3*_tmp92
-    _P1_3_8_2 += _Y2_4_4*_tmp93
-    _P1_3_8_2 += _Y2_5_3*_tmp61
-    _P1_3_8_2 += _Y2_5_5*_tmp94
-    _P1_3_8_2 += _Y2_6_4*_tmp62
+    _P1_3_8_2 += _Y2_3_3*_tmp106
+    _P1_3_8_2 += _Y2_4_4*_tmp107
+    _P1_3_8_2 += _Y2_5_3*_tmp69
+    _P1_3_8_2 += _Y2_5_5*_tmp108
+    _P1_3_8_2 += _Y2_6_4*_tmp70
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5019,8 +5006,8 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
     _P1_3_8_4 += _P1_2_7_5*_tmp28
-    _P1_3_8_4 += _Y2_5_5*_tmp61
-    _P1_3_8_4 += _Y2_6_6*_tmp62
+    _P1_3_8_4 += _Y2_5_5*_tmp69
+    _P1_3_8_4 += _Y2_6_6*_tmp70
     _Y0_8_2 = _P0_2_8_2*_tmp13
     del _P0_2_8_2, _tmp13
     _Y0_8_2 += _P1_3_8_2*_tmp46
@@ -5031,34 +5018,34 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_3_8_4, _tmp52
     _tmp113 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp114 = 2*_tmp86
-    del _tmp86
-    _P0_2_9_3 = _Y0_5_1*_tmp109
-    del _Y0_5_1, _tmp109
+    _tmp114 = 2*_tmp87
+    del _tmp87
+    _P0_2_9_3 = _Y0_5_1*_tmp103
+    del _Y0_5_1, _tmp103
     _P0_2_9_3 += _Y0_5_3*_tmp113
     del _tmp113
-    _P0_2_9_3 += _Y0_5_5*_tmp114
-    del _Y0_5_5, _tmp114
-    _P0_2_9_3 += _Y0_6_0*_tmp69
-    del _Y0_6_0, _tmp69
+    _P0_2_9_3 += _Y0_6_0*_tmp44
+    del _Y0_6_0, _tmp44
     _P0_2_9_3 += _Y0_6_2*_tmp83
     del _Y0_6_2, _tmp83
-    _P0_2_9_3 += _Y0_6_4*_tmp84
-    del _Y0_6_4, _tmp84
-    _P0_2_9_3 += _Y0_6_6*_tmp110
-    del _Y0_6_6, _tmp110
+    _P0_2_9_3 += _Y0_6_4*_tmp109
+    del _Y0_6_4, _tmp109
+    _P0_2_9_3 += _Y0_6_6*_tmp114
+    del _Y0_6_6, _tmp114
     _P0_2_9_3 += _Y0_7_1*_tmp34
     del _Y0_7_1, _tmp34
-    _P0_2_9_3 += _Y0_7_3*_tmp55
-    del _tmp55
-    _P0_2_9_3 += _Y0_7_5*_tmp81
-    del _Y0_7_5, _tmp81
+    _P0_2_9_3 += _Y0_7_3*_tmp67
+    del _tmp67
+    _P0_2_9_3 += _Y0_7_5*_tmp84
+    del _Y0_7_5, _tmp84
     _P0_2_9_3 += _Y0_8_2*_tmp14
     del _Y0_8_2, _tmp14
-    _P0_2_9_3 += _Y0_8_4*_tmp44
-    del _Y0_8_4, _tmp44
-    _P0_2_9_3 += _tmp106*_tmp85
-    del _tmp106, _tmp85
+    _P0_2_9_3 += _Y0_8_4*_tmp55
+    del _Y0_8_4, _tmp55
+    _P0_2_9_3 += _tmp110*_tmp86
+    del _tmp110, _tmp86
+    _P0_2_9_3 += _tmp81*_tmp85
+    del _tmp81, _tmp85
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5095,16 +5082,16 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_8_2, _Y2_1_1
     _P1_3_9_3 += _P1_2_8_4*_tmp28
     del _P1_2_8_4, _tmp28
-    _P1_3_9_3 += _Y2_4_4*_tmp92
-    del _Y2_4_4, _tmp92
-    _P1_3_9_3 += _Y2_5_5*_tmp93
-    del _Y2_5_5, _tmp93
-    _P1_3_9_3 += _Y2_6_4*_tmp61
-    del _Y2_6_4, _tmp61
-    _P1_3_9_3 += _Y2_6_6*_tmp94
-    del _Y2_6_6, _tmp94
-    _P1_3_9_3 += _Y2_7_5*_tmp62
-    del _Y2_7_5, _tmp62
+    _P1_3_9_3 += _Y2_4_4*_tmp106
+    del _Y2_4_4, _tmp106
+    _P1_3_9_3 += _Y2_5_5*_tmp107
+    del _Y2_5_5, _tmp107
+    _P1_3_9_3 += _Y2_6_4*_tmp69
+    del _Y2_6_4, _tmp69
+    _P1_3_9_3 += _Y2_6_6*_tmp108
+    del _Y2_6_6, _tmp108
+    _P1_3_9_3 += _Y2_7_5*_tmp70
+    del _Y2_7_5, _tmp70
     _Y0_9_3 = _P0_2_9_3*_tmp23
     del _tmp23
     _Y0_9_3 += _P1_3_9_3*_tmp21
@@ -5263,11 +5250,10 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp44 = 2*_tmp27
-    del _tmp27
+    _tmp44 = 2*_Y0_3_3
     _P0_2_4_2 = _Y0_2_0*_tmp34
     _P0_2_4_2 += _Y0_3_1*_tmp14
-    _P0_2_4_2 += _Y0_3_3*_tmp44
+    _P0_2_4_2 += _tmp27*_tmp44
     _P0_2_4_4 = _Y0_2_2**2
     _P0_2_4_4 += _Y0_3_3*_tmp14
     _P1_2_4_2 = _Y2_3_1*_tmp35
@@ -5308,11 +5294,12 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Adj00_4
     _Y0_4_4 = _P0_2_4_4*_tmp54
     _Y0_4_4 += _P1_3_4_4*_tmp52
-    _tmp55 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_3_3*_tmp55
+    _tmp55 = 2*_tmp27
+    del _tmp27
+    _P0_2_5_3 = _Y0_2_0*_tmp44
+    _P0_2_5_3 += _Y0_3_1*_tmp34
     _P0_2_5_3 += _Y0_4_2*_tmp14
-    _P0_2_5_3 += _Y0_4_4*_tmp44
+    _P0_2_5_3 += _Y0_4_4*_tmp55
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
@@ -5326,81 +5313,86 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 4] = _Y1_5_3
     if order < 7:
         return _c
-    # order 7. Ops: 340
+    # order 7. Ops: 341
     _Adj21_2 = -k1 - _s_2*_tmp9
     del _s_2, _tmp9
     _tmp56 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _tmp14*_tmp56
     _tmp57 = np.conjugate(_Y0_2_2)
     del _Y0_2_2
     _P0_2_4_0 = _Y0_2_0**2
-    del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp44
-    _P0_2_4_0 += _tmp14*_tmp56
+    _P0_2_4_0 += _Ph0_2_4_0
     _P0_2_4_0 += _tmp34*_tmp57
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
     _tmp58 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _tmp35*_tmp58
     _tmp59 = np.conjugate(_Y2_2_2)
     _tmp60 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp29
-    _P1_2_4_0 += _tmp35*_tmp58
-    _P1_2_4_0 += _tmp59*_tmp60
-    _tmp61 = np.conjugate(_P1_2_3_1)
-    _tmp62 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp59
-    _P1_3_4_0 += _P1_2_3_1*_tmp28
-    _P1_3_4_0 += _Y2_1_1*_tmp61
-    _P1_3_4_0 += _Y2_2_2*_tmp62
-    _tmp63 = _tmp30*_P0_2_4_0
+    _P1_2_4_0 = _tmp59*_tmp60
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp59
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp28
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp61 = _tmp30*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp63
-    del _tmp63
-    _tmp64 = _DetInv_0*a
+    _Y0_4_0 = _tmp61
+    del _tmp61
+    _tmp62 = _DetInv_0*a
     del _DetInv_0
-    _tmp65 = -_tmp64*k1
-    del _tmp64
-    _Y2_4_0 = _tmp65*_P1_3_4_0
+    _tmp63 = -_tmp62*k1
+    del _tmp62
+    _Y2_4_0 = _tmp63*_P1_3_4_0
     del _P1_3_4_0
-    _tmp66 = _tmp45*(_Adj21_2 - _Adj20_2)
+    _tmp64 = _tmp45*(_Adj21_2 - _Adj20_2)
     del _Adj20_2, _Adj21_2, _tmp45
     _Y2_4_2 = _P0_2_4_2*_tmp33
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp66
+    _Y2_4_2 += _P1_3_4_2*_tmp64
     del _P1_3_4_2
     _Adj20_4 = _s_4**2
     _Adj21_4 = -k1 - _s_4*_tmp47
     del _s_4, _tmp47
-    _tmp67 = _tmp51*(_Adj21_4 - _Adj20_4)
+    _tmp65 = _tmp51*(_Adj21_4 - _Adj20_4)
     del _Adj21_4, _tmp51
-    _tmp68 = -_Adj20_4*_tmp53
+    _tmp66 = -_Adj20_4*_tmp53
     del _Adj20_4, _tmp53
-    _Y2_4_4 = _P0_2_4_4*_tmp68
+    _Y2_4_4 = _P0_2_4_4*_tmp66
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp67
+    _Y2_4_4 += _P1_3_4_4*_tmp65
     del _P1_3_4_4
-    _tmp69 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp55
+    _tmp67 = 2*_Y0_2_0
+    del _Y0_2_0
+    _P0_2_5_1 = _Y0_3_1*_tmp67
     _P0_2_5_1 += _Y0_4_0*_tmp14
-    _P0_2_5_1 += _Y0_4_2*_tmp44
+    _P0_2_5_1 += _Y0_4_2*_tmp55
     _P0_2_5_1 += _tmp34*_tmp56
-    _P0_2_5_1 += _tmp57*_tmp69
+    _P0_2_5_1 += _tmp44*_tmp57
     _P0_2_5_5 = _Y0_3_3*_tmp34
     _P0_2_5_5 += _Y0_4_4*_tmp14
-    _tmp70 = 2*_Y2_3_3
+    _tmp68 = 2*_Y2_3_3
     _P1_2_5_1 = _Y2_4_0*_tmp35
     _P1_2_5_1 += _Y2_4_2*_tmp29
     _P1_2_5_1 += _tmp58*_tmp60
-    _P1_2_5_1 += _tmp59*_tmp70
+    _P1_2_5_1 += _tmp59*_tmp68
     _P1_2_5_3 = _Y2_3_1*_tmp60
     _P1_2_5_3 += _Y2_4_2*_tmp35
     _P1_2_5_3 += _Y2_4_4*_tmp29
     _P1_2_5_5 = _Y2_3_3*_tmp60
     _P1_2_5_5 += _Y2_4_4*_tmp35
+    _tmp69 = np.conjugate(_P1_2_3_1)
+    _tmp70 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
     _P1_3_5_1 += _P1_2_2_2*_tmp58
     _P1_3_5_1 += _P1_2_3_3*_tmp59
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp28
-    _P1_3_5_1 += _Y2_2_2*_tmp61
-    _P1_3_5_1 += _Y2_3_3*_tmp62
+    _P1_3_5_1 += _Y2_2_2*_tmp69
+    _P1_3_5_1 += _Y2_3_3*_tmp70
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
@@ -5448,28 +5440,27 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_5_5
     _Y2_5_5 += _P1_3_5_5*_tmp79
     del _P1_3_5_5
-    _tmp81 = 2*_tmp57
-    del _tmp57
+    _tmp81 = 2*_Y0_4_4
     _P0_2_6_2 = _Y0_3_1**2
     _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp55
-    _P0_2_6_2 += _Y0_4_4*_tmp81
+    _P0_2_6_2 += _Y0_4_2*_tmp67
     _P0_2_6_2 += _Y0_5_1*_tmp14
-    _P0_2_6_2 += _Y0_5_3*_tmp44
-    _P0_2_6_2 += _tmp56*_tmp69
-    _P0_2_6_4 = _Y0_3_1*_tmp69
+    _P0_2_6_2 += _Y0_5_3*_tmp55
+    _P0_2_6_2 += _tmp44*_tmp56
+    _P0_2_6_2 += _tmp57*_tmp81
+    _P0_2_6_4 = _Y0_3_1*_tmp44
     _P0_2_6_4 += _Y0_4_2*_tmp34
-    _P0_2_6_4 += _Y0_4_4*_tmp55
+    _P0_2_6_4 += _Y0_4_4*_tmp67
     _P0_2_6_4 += _Y0_5_3*_tmp14
-    _P0_2_6_4 += _Y0_5_5*_tmp44
-    _tmp82 = 2*_tmp59
+    _P0_2_6_4 += _Y0_5_5*_tmp55
+    _tmp82 = 2*_Y2_4_4
     _P1_2_6_2 = _Y2_3_1**2
     _P1_2_6_2 += _Y2_4_0*_tmp60
-    _P1_2_6_2 += _Y2_4_4*_tmp82
     _P1_2_6_2 += _Y2_5_1*_tmp35
     _P1_2_6_2 += _Y2_5_3*_tmp29
-    _P1_2_6_2 += _tmp58*_tmp70
-    _P1_2_6_4 = _Y2_3_1*_tmp70
+    _P1_2_6_2 += _tmp58*_tmp68
+    _P1_2_6_2 += _tmp59*_tmp82
+    _P1_2_6_4 = _Y2_3_1*_tmp68
     _P1_2_6_4 += _Y2_4_2*_tmp60
     _P1_2_6_4 += _Y2_5_3*_tmp35
     _P1_2_6_4 += _Y2_5_5*_tmp29
@@ -5481,8 +5472,8 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 += _P1_2_4_4*_tmp59
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp28
-    _P1_3_6_2 += _Y2_3_3*_tmp61
-    _P1_3_6_2 += _Y2_4_4*_tmp62
+    _P1_3_6_2 += _Y2_3_3*_tmp69
+    _P1_3_6_2 += _Y2_4_4*_tmp70
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
@@ -5496,15 +5487,16 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _Y0_6_4 += _P1_3_6_4*_tmp52
     _tmp83 = 2*_Y0_3_1
     del _Y0_3_1
-    _tmp84 = 2*_tmp56
-    _P0_2_7_3 = _Y0_4_0*_tmp69
+    _tmp84 = 2*_tmp57
+    del _tmp57
+    _P0_2_7_3 = _Y0_4_0*_tmp44
     _P0_2_7_3 += _Y0_4_2*_tmp83
-    _P0_2_7_3 += _Y0_4_4*_tmp84
     _P0_2_7_3 += _Y0_5_1*_tmp34
-    _P0_2_7_3 += _Y0_5_3*_tmp55
-    _P0_2_7_3 += _Y0_5_5*_tmp81
+    _P0_2_7_3 += _Y0_5_3*_tmp67
+    _P0_2_7_3 += _Y0_5_5*_tmp84
     _P0_2_7_3 += _Y0_6_2*_tmp14
-    _P0_2_7_3 += _Y0_6_4*_tmp44
+    _P0_2_7_3 += _Y0_6_4*_tmp55
+    _P0_2_7_3 += _tmp56*_tmp81
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -5516,8 +5508,8 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_5_5*_tmp59
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     _P1_3_7_3 += _P1_2_6_4*_tmp28
-    _P1_3_7_3 += _Y2_4_4*_tmp61
-    _P1_3_7_3 += _Y2_5_5*_tmp62
+    _P1_3_7_3 += _Y2_4_4*_tmp69
+    _P1_3_7_3 += _Y2_5_5*_tmp70
     _Y0_7_3 = _P0_2_7_3*_tmp23
     _Y0_7_3 += _P1_3_7_3*_tmp21
     _Y1_7_3 = _P0_2_7_3*_tmp25
@@ -5526,144 +5518,143 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 6] = _Y1_7_3
     if order < 9:
         return _c
-    # order 9. Ops: 550
+    # order 9. Ops: 541
     _tmp85 = np.conjugate(_Y0_5_1)
     _tmp86 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _tmp14*_tmp85
+    _Ph0_2_6_0 += _tmp34*_tmp86
     _tmp87 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp55
-    _P0_2_6_0 += _Y0_4_2*_tmp81
-    _P0_2_6_0 += _Y0_5_1*_tmp44
-    _P0_2_6_0 += _tmp14*_tmp85
-    _P0_2_6_0 += _tmp34*_tmp86
+    _P0_2_6_0 = _Y0_4_0*_tmp67
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _tmp44*_tmp87
     _P0_2_6_0 += _tmp56*_tmp83
-    del _tmp56
-    _P0_2_6_0 += _tmp69*_tmp87
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
     _P0_2_6_6 = _Y0_3_3**2
     _P0_2_6_6 += _Y0_4_4*_tmp34
     _P0_2_6_6 += _Y0_5_5*_tmp14
     _tmp88 = np.conjugate(_Y2_5_1)
     _tmp89 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _tmp35*_tmp88
+    _Ph1_2_6_0 += _tmp60*_tmp89
     _tmp90 = 2*_Y2_3_1
     _tmp91 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp82
-    _P1_2_6_0 += _Y2_5_1*_tmp29
-    _P1_2_6_0 += _tmp35*_tmp88
-    _P1_2_6_0 += _tmp58*_tmp90
-    _P1_2_6_0 += _tmp60*_tmp89
-    _P1_2_6_0 += _tmp70*_tmp91
+    _P1_2_6_0 = _tmp58*_tmp90
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _tmp68*_tmp91
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
     _P1_2_6_6 = _Y2_3_3**2
     _P1_2_6_6 += _Y2_4_4*_tmp60
     _P1_2_6_6 += _Y2_5_5*_tmp35
-    _tmp92 = np.conjugate(_P1_2_5_1)
-    _tmp93 = np.conjugate(_P1_2_4_2)
-    _tmp94 = np.conjugate(_P1_2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp89
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp58
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp91
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp59
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp28
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp89
-    _P1_3_6_0 += _P1_2_3_1*_tmp58
-    _P1_3_6_0 += _P1_2_3_3*_tmp91
-    _P1_3_6_0 += _P1_2_4_2*_tmp59
-    _P1_3_6_0 += _P1_2_5_1*_tmp28
-    _P1_3_6_0 += _Y2_1_1*_tmp92
-    _P1_3_6_0 += _Y2_2_2*_tmp93
-    _P1_3_6_0 += _Y2_3_1*_tmp61
-    _P1_3_6_0 += _Y2_3_3*_tmp94
-    _P1_3_6_0 += _Y2_4_2*_tmp62
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp95 = _tmp30*_P0_2_6_0
+    _tmp92 = _tmp30*_P0_2_6_0
     del _P0_2_6_0, _tmp30
-    _Y0_6_0 = _tmp95
-    del _tmp95
-    _Y2_6_0 = _tmp65*_P1_3_6_0
-    del _P1_3_6_0, _tmp65
+    _Y0_6_0 = _tmp92
+    del _tmp92
+    _Y2_6_0 = _tmp63*_P1_3_6_0
+    del _P1_3_6_0, _tmp63
     _Y2_6_2 = _P0_2_6_2*_tmp33
     del _P0_2_6_2, _tmp33
-    _Y2_6_2 += _P1_3_6_2*_tmp66
-    del _P1_3_6_2, _tmp66
-    _Y2_6_4 = _P0_2_6_4*_tmp68
-    del _P0_2_6_4, _tmp68
-    _Y2_6_4 += _P1_3_6_4*_tmp67
-    del _P1_3_6_4, _tmp67
+    _Y2_6_2 += _P1_3_6_2*_tmp64
+    del _P1_3_6_2, _tmp64
+    _Y2_6_4 = _P0_2_6_4*_tmp66
+    del _P0_2_6_4, _tmp66
+    _Y2_6_4 += _P1_3_6_4*_tmp65
+    del _P1_3_6_4, _tmp65
     _s_6 = 6*_tmp1
     del _tmp1
-    _tmp96 = c1 + _s_6
-    _tmp97 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp96)))
+    _tmp93 = c1 + _s_6
+    _tmp94 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp93)))
     del _tmp0, _tmp3, _tmp4
-    _tmp97 += _tmp5
+    _tmp94 += _tmp5
     del _tmp5
-    _DetInv_6 = 1/_tmp97
-    del _tmp97
-    _tmp98 = c2 + _s_6
-    _Adj00_6 = _s_6*_tmp98
-    del _tmp98
+    _DetInv_6 = 1/_tmp94
+    del _tmp94
+    _tmp95 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp95
+    del _tmp95
     _Adj00_6 += k2
-    _tmp99 = c2*_s_6
-    _tmp99 += k2
-    _Adj01_6 = _tmp99
-    del _tmp99
+    _tmp96 = c2*_s_6
+    _tmp96 += k2
+    _Adj01_6 = _tmp96
+    del _tmp96
     _Adj20_6 = _s_6**2
-    _Adj21_6 = -k1 - _s_6*_tmp96
-    del _s_6, _tmp96
-    _tmp100 = a*_DetInv_6
-    _tmp101 = _tmp100*(_Adj01_6 - _Adj00_6)
+    _Adj21_6 = -k1 - _s_6*_tmp93
+    del _s_6, _tmp93
+    _tmp97 = a*_DetInv_6
+    _tmp98 = _tmp97*(_Adj01_6 - _Adj00_6)
     del _Adj01_6
-    _tmp102 = b*_DetInv_6
+    _tmp99 = b*_DetInv_6
     del _DetInv_6
-    _tmp103 = -_Adj00_6*_tmp102
+    _tmp100 = -_Adj00_6*_tmp99
     del _Adj00_6
-    _Y0_6_6 = _P0_2_6_6*_tmp103
-    del _tmp103
-    _Y0_6_6 += _P1_3_6_6*_tmp101
-    del _tmp101
-    _tmp104 = _tmp100*(_Adj21_6 - _Adj20_6)
-    del _Adj21_6, _tmp100
-    _tmp105 = -_Adj20_6*_tmp102
-    del _Adj20_6, _tmp102
-    _Y2_6_6 = _P0_2_6_6*_tmp105
-    del _P0_2_6_6, _tmp105
-    _Y2_6_6 += _P1_3_6_6*_tmp104
-    del _P1_3_6_6, _tmp104
-    _tmp106 = 2*_Y0_4_4
+    _Y0_6_6 = _P0_2_6_6*_tmp100
+    del _tmp100
+    _Y0_6_6 += _P1_3_6_6*_tmp98
+    del _tmp98
+    _tmp101 = _tmp97*(_Adj21_6 - _Adj20_6)
+    del _Adj21_6, _tmp97
+    _tmp102 = -_Adj20_6*_tmp99
+    del _Adj20_6, _tmp99
+    _Y2_6_6 = _P0_2_6_6*_tmp102
+    del _P0_2_6_6, _tmp102
+    _Y2_6_6 += _P1_3_6_6*_tmp101
+    del _P1_3_6_6, _tmp101
+    _tmp103 = 2*_Y0_4_2
     _P0_2_7_1 = _Y0_4_0*_tmp83
-    _P0_2_7_1 += _Y0_4_2*_tmp84
-    _P0_2_7_1 += _Y0_5_1*_tmp55
-    _P0_2_7_1 += _Y0_5_3*_tmp81
+    _P0_2_7_1 += _Y0_5_1*_tmp67
+    _P0_2_7_1 += _Y0_5_3*_tmp84
     _P0_2_7_1 += _Y0_6_0*_tmp14
-    _P0_2_7_1 += _Y0_6_2*_tmp44
-    _P0_2_7_1 += _tmp106*_tmp87
+    _P0_2_7_1 += _Y0_6_2*_tmp55
+    _P0_2_7_1 += _tmp103*_tmp56
     _P0_2_7_1 += _tmp34*_tmp85
-    _P0_2_7_1 += _tmp69*_tmp86
-    _P0_2_7_5 = _Y0_4_2*_tmp69
+    _P0_2_7_1 += _tmp44*_tmp86
+    _P0_2_7_1 += _tmp81*_tmp87
+    _P0_2_7_5 = _Y0_4_2*_tmp44
     _P0_2_7_5 += _Y0_4_4*_tmp83
     del _Y0_4_4
     _P0_2_7_5 += _Y0_5_3*_tmp34
-    _P0_2_7_5 += _Y0_5_5*_tmp55
+    _P0_2_7_5 += _Y0_5_5*_tmp67
     _P0_2_7_5 += _Y0_6_4*_tmp14
-    _P0_2_7_5 += _Y0_6_6*_tmp44
-    _tmp107 = 2*_tmp58
-    _tmp108 = 2*_Y2_4_4
+    _P0_2_7_5 += _Y0_6_6*_tmp55
+    _tmp104 = 2*_Y2_4_2
+    _tmp105 = 2*_tmp59
     _P1_2_7_1 = _Y2_4_0*_tmp90
-    _P1_2_7_1 += _Y2_4_2*_tmp107
-    _P1_2_7_1 += _Y2_5_3*_tmp82
+    _P1_2_7_1 += _Y2_5_3*_tmp105
     _P1_2_7_1 += _Y2_6_0*_tmp35
     _P1_2_7_1 += _Y2_6_2*_tmp29
-    _P1_2_7_1 += _tmp108*_tmp91
+    _P1_2_7_1 += _tmp104*_tmp58
     _P1_2_7_1 += _tmp60*_tmp88
-    _P1_2_7_1 += _tmp70*_tmp89
-    _P1_2_7_3 = _Y2_4_0*_tmp70
+    _P1_2_7_1 += _tmp68*_tmp89
+    _P1_2_7_1 += _tmp82*_tmp91
+    _P1_2_7_3 = _Y2_4_0*_tmp68
     _P1_2_7_3 += _Y2_4_2*_tmp90
-    _P1_2_7_3 += _Y2_4_4*_tmp107
     _P1_2_7_3 += _Y2_5_1*_tmp60
-    _P1_2_7_3 += _Y2_5_5*_tmp82
+    _P1_2_7_3 += _Y2_5_5*_tmp105
     _P1_2_7_3 += _Y2_6_2*_tmp35
     _P1_2_7_3 += _Y2_6_4*_tmp29
-    _P1_2_7_5 = _Y2_4_2*_tmp70
+    _P1_2_7_3 += _tmp58*_tmp82
+    _P1_2_7_5 = _Y2_4_2*_tmp68
     _P1_2_7_5 += _Y2_4_4*_tmp90
     _P1_2_7_5 += _Y2_5_3*_tmp60
     _P1_2_7_5 += _Y2_6_4*_tmp35
     _P1_2_7_5 += _Y2_6_6*_tmp29
+    _tmp106 = np.conjugate(_P1_2_5_1)
+    _tmp107 = np.conjugate(_P1_2_4_2)
+    _tmp108 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     _P1_3_7_1 += _P1_2_2_2*_tmp88
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
@@ -5674,11 +5665,11 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_1 += _P1_2_5_3*_tmp59
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp28
-    _P1_3_7_1 += _Y2_2_2*_tmp92
-    _P1_3_7_1 += _Y2_3_3*_tmp93
-    _P1_3_7_1 += _Y2_4_2*_tmp61
-    _P1_3_7_1 += _Y2_4_4*_tmp94
-    _P1_3_7_1 += _Y2_5_3*_tmp62
+    _P1_3_7_1 += _Y2_2_2*_tmp106
+    _P1_3_7_1 += _Y2_3_3*_tmp107
+    _P1_3_7_1 += _Y2_4_2*_tmp69
+    _P1_3_7_1 += _Y2_4_4*_tmp108
+    _P1_3_7_1 += _Y2_5_3*_tmp70
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -5708,58 +5699,59 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P0_2_7_5, _tmp80
     _Y2_7_5 += _P1_3_7_5*_tmp79
     del _P1_3_7_5, _tmp79
-    _tmp109 = 2*_Y0_4_2
-    _tmp110 = 2*_tmp87
-    del _tmp87
-    _P0_2_8_2 = _Y0_4_0*_tmp109
+    _tmp109 = 2*_tmp56
+    del _tmp56
+    _tmp110 = 2*_Y0_5_5
+    _P0_2_8_2 = _Y0_4_0*_tmp103
     _P0_2_8_2 += _Y0_5_1*_tmp83
-    _P0_2_8_2 += _Y0_5_3*_tmp84
-    _P0_2_8_2 += _Y0_5_5*_tmp110
+    _P0_2_8_2 += _Y0_5_3*_tmp109
     _P0_2_8_2 += _Y0_6_0*_tmp34
-    _P0_2_8_2 += _Y0_6_2*_tmp55
-    _P0_2_8_2 += _Y0_6_4*_tmp81
+    _P0_2_8_2 += _Y0_6_2*_tmp67
+    _P0_2_8_2 += _Y0_6_4*_tmp84
     _P0_2_8_2 += _Y0_7_1*_tmp14
-    _P0_2_8_2 += _Y0_7_3*_tmp44
-    _P0_2_8_2 += _tmp106*_tmp86
-    _P0_2_8_2 += _tmp69*_tmp85
+    _P0_2_8_2 += _Y0_7_3*_tmp55
+    _P0_2_8_2 += _tmp110*_tmp87
+    _P0_2_8_2 += _tmp44*_tmp85
+    _P0_2_8_2 += _tmp81*_tmp86
     _P0_2_8_4 = _Y0_4_2**2
     del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp106
-    _P0_2_8_4 += _Y0_5_1*_tmp69
+    _P0_2_8_4 += _Y0_4_0*_tmp81
+    _P0_2_8_4 += _Y0_5_1*_tmp44
     _P0_2_8_4 += _Y0_5_3*_tmp83
-    _P0_2_8_4 += _Y0_5_5*_tmp84
+    _P0_2_8_4 += _Y0_5_5*_tmp109
+    del _Y0_5_5
     _P0_2_8_4 += _Y0_6_2*_tmp34
-    _P0_2_8_4 += _Y0_6_4*_tmp55
-    _P0_2_8_4 += _Y0_6_6*_tmp81
+    _P0_2_8_4 += _Y0_6_4*_tmp67
+    _P0_2_8_4 += _Y0_6_6*_tmp84
     _P0_2_8_4 += _Y0_7_3*_tmp14
-    _P0_2_8_4 += _Y0_7_5*_tmp44
-    _tmp111 = 2*_Y2_4_2
-    _tmp112 = 2*_tmp91
-    _P1_2_8_2 = _Y2_4_0*_tmp111
-    del _tmp111
+    _P0_2_8_4 += _Y0_7_5*_tmp55
+    _tmp111 = 2*_tmp58
+    _tmp112 = 2*_Y2_5_5
+    _P1_2_8_2 = _Y2_4_0*_tmp104
+    del _tmp104
     _P1_2_8_2 += _Y2_5_1*_tmp90
-    _P1_2_8_2 += _Y2_5_3*_tmp107
-    _P1_2_8_2 += _Y2_5_5*_tmp112
-    del _tmp112
+    _P1_2_8_2 += _Y2_5_3*_tmp111
     _P1_2_8_2 += _Y2_6_0*_tmp60
-    _P1_2_8_2 += _Y2_6_4*_tmp82
+    _P1_2_8_2 += _Y2_6_4*_tmp105
     _P1_2_8_2 += _Y2_7_1*_tmp35
     _P1_2_8_2 += _Y2_7_3*_tmp29
-    _P1_2_8_2 += _tmp108*_tmp89
-    _P1_2_8_2 += _tmp70*_tmp88
+    _P1_2_8_2 += _tmp112*_tmp91
+    del _tmp112
+    _P1_2_8_2 += _tmp68*_tmp88
+    _P1_2_8_2 += _tmp82*_tmp89
     _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp108
-    del _tmp108
-    _P1_2_8_4 += _Y2_5_1*_tmp70
-    del _tmp70
+    _P1_2_8_4 += _Y2_4_0*_tmp82
+    del _tmp82
+    _P1_2_8_4 += _Y2_5_1*_tmp68
+    del _tmp68
     _P1_2_8_4 += _Y2_5_3*_tmp90
     del _tmp90
-    _P1_2_8_4 += _Y2_5_5*_tmp107
-    del _tmp107
+    _P1_2_8_4 += _Y2_5_5*_tmp111
+    del _tmp111
     _P1_2_8_4 += _Y2_6_2*_tmp60
     del _tmp60
-    _P1_2_8_4 += _Y2_6_6*_tmp82
-    del _tmp82
+    _P1_2_8_4 += _Y2_6_6*_tmp105
+    del _tmp105
     _P1_2_8_4 += _Y2_7_3*_tmp35
     del _tmp35
     _P1_2_8_4 += _Y2_7_5*_tmp29
@@ -5778,11 +5770,11 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 += _P1_2_6_4*_tmp59
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     _P1_3_8_2 += _P1_2_7_3*_tmp28
-    _P1_3_8_2 += _Y2_3_3*_tmp92
-    _P1_3_8_2 += _Y2_4_4*_tmp93
-    _P1_3_8_2 += _Y2_5_3*_tmp61
-    _P1_3_8_2 += _Y2_5_5*_tmp94
-    _P1_3_8_2 += _Y2_6_4*_tmp62
+    _P1_3_8_2 += _Y2_3_3*_tmp106
+    _P1_3_8_2 += _Y2_4_4*_tmp107
+    _P1_3_8_2 += _Y2_5_3*_tmp69
+    _P1_3_8_2 += _Y2_5_5*_tmp108
+    _P1_3_8_2 += _Y2_6_4*_tmp70
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5798,8 +5790,8 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
     _P1_3_8_4 += _P1_2_7_5*_tmp28
-    _P1_3_8_4 += _Y2_5_5*_tmp61
-    _P1_3_8_4 += _Y2_6_6*_tmp62
+    _P1_3_8_4 += _Y2_5_5*_tmp69
+    _P1_3_8_4 += _Y2_6_6*_tmp70
     _Y0_8_2 = _P0_2_8_2*_tmp13
     del _P0_2_8_2, _tmp13
     _Y0_8_2 += _P1_3_8_2*_tmp46
@@ -5810,34 +5802,34 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_3_8_4, _tmp52
     _tmp113 = 2*_Y0_4_0
     del _Y0_4_0
-    _tmp114 = 2*_tmp86
-    del _tmp86
-    _P0_2_9_3 = _Y0_5_1*_tmp109
-    del _Y0_5_1, _tmp109
+    _tmp114 = 2*_tmp87
+    del _tmp87
+    _P0_2_9_3 = _Y0_5_1*_tmp103
+    del _Y0_5_1, _tmp103
     _P0_2_9_3 += _Y0_5_3*_tmp113
     del _tmp113
-    _P0_2_9_3 += _Y0_5_5*_tmp114
-    del _Y0_5_5, _tmp114
-    _P0_2_9_3 += _Y0_6_0*_tmp69
-    del _Y0_6_0, _tmp69
+    _P0_2_9_3 += _Y0_6_0*_tmp44
+    del _Y0_6_0, _tmp44
     _P0_2_9_3 += _Y0_6_2*_tmp83
     del _Y0_6_2, _tmp83
-    _P0_2_9_3 += _Y0_6_4*_tmp84
-    del _Y0_6_4, _tmp84
-    _P0_2_9_3 += _Y0_6_6*_tmp110
-    del _Y0_6_6, _tmp110
+    _P0_2_9_3 += _Y0_6_4*_tmp109
+    del _Y0_6_4, _tmp109
+    _P0_2_9_3 += _Y0_6_6*_tmp114
+    del _Y0_6_6, _tmp114
     _P0_2_9_3 += _Y0_7_1*_tmp34
     del _Y0_7_1, _tmp34
-    _P0_2_9_3 += _Y0_7_3*_tmp55
-    del _tmp55
-    _P0_2_9_3 += _Y0_7_5*_tmp81
-    del _Y0_7_5, _tmp81
+    _P0_2_9_3 += _Y0_7_3*_tmp67
+    del _tmp67
+    _P0_2_9_3 += _Y0_7_5*_tmp84
+    del _Y0_7_5, _tmp84
     _P0_2_9_3 += _Y0_8_2*_tmp14
     del _Y0_8_2, _tmp14
-    _P0_2_9_3 += _Y0_8_4*_tmp44
-    del _Y0_8_4, _tmp44
-    _P0_2_9_3 += _tmp106*_tmp85
-    del _tmp106, _tmp85
+    _P0_2_9_3 += _Y0_8_4*_tmp55
+    del _Y0_8_4, _tmp55
+    _P0_2_9_3 += _tmp110*_tmp86
+    del _tmp110, _tmp86
+    _P0_2_9_3 += _tmp81*_tmp85
+    del _tmp81, _tmp85
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5874,16 +5866,16 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_8_2, _Y2_1_1
     _P1_3_9_3 += _P1_2_8_4*_tmp28
     del _P1_2_8_4, _tmp28
-    _P1_3_9_3 += _Y2_4_4*_tmp92
-    del _Y2_4_4, _tmp92
-    _P1_3_9_3 += _Y2_5_5*_tmp93
-    del _Y2_5_5, _tmp93
-    _P1_3_9_3 += _Y2_6_4*_tmp61
-    del _Y2_6_4, _tmp61
-    _P1_3_9_3 += _Y2_6_6*_tmp94
-    del _Y2_6_6, _tmp94
-    _P1_3_9_3 += _Y2_7_5*_tmp62
-    del _Y2_7_5, _tmp62
+    _P1_3_9_3 += _Y2_4_4*_tmp106
+    del _Y2_4_4, _tmp106
+    _P1_3_9_3 += _Y2_5_5*_tmp107
+    del _Y2_5_5, _tmp107
+    _P1_3_9_3 += _Y2_6_4*_tmp69
+    del _Y2_6_4, _tmp69
+    _P1_3_9_3 += _Y2_6_6*_tmp108
+    del _Y2_6_6, _tmp108
+    _P1_3_9_3 += _Y2_7_5*_tmp70
+    del _Y2_7_5, _tmp70
     _Y0_9_3 = _P0_2_9_3*_tmp23
     del _tmp23
     _Y0_9_3 += _P1_3_9_3*_tmp21

@@ -122,7 +122,29 @@ def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
             invariant.add(rename[s])
         asg.append((rename[s], e.xreplace(rename)))
     solver = {rename[s] for s, _ in prog.assignments if getattr(meaning(s), "kind", None) in SOLVER_KINDS}
-    return [(s, _collect_solve(e, solver)) for s, e in asg], rename, invariant
+    return [b for s, e in asg for b in _static_table(s, _collect_solve(e, solver))], rename, invariant
+
+
+def _static_table(sym: sp.Symbol, expr: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """A product table at harmonic 0 (``_P..._0``, real) as ``H + conj(H) + U``, each conjugate pair once.
+
+    Its terms come in conjugate pairs ``t + conj(t)`` (``Y_{a,i} conj(Y_{b,i})`` and its mirror)
+    besides the self-conjugate ones ``U``; ``H`` sums one term of each pair, halving the products.
+    Returns ``[(H, sum), (sym, H + conj(H) + U)]``, or ``[(sym, expr)]`` without pairs.
+    """
+    if not (sym.name.startswith("_P") and sym.name.endswith("_0")) or not isinstance(expr, sp.Add):
+        return [(sym, expr)]
+    rest, half = list(expr.args), []
+    for t in expr.args:
+        mirror = sp.conjugate(t)
+        if t in rest and mirror != t and mirror in rest:
+            rest.remove(t)
+            rest.remove(mirror)
+            half.append(t)
+    if not half:
+        return [(sym, expr)]
+    h = sp.Symbol(sym.name.replace("_P", "_Ph", 1))
+    return [(h, sp.Add(*half)), (sym, h + sp.conjugate(h) + sp.Add(*rest))]
 
 
 def _harmonic_of(symbol: sp.Symbol) -> int:
