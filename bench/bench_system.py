@@ -10,6 +10,9 @@ One run measures and prints, with the ratios against baselines timed in the same
 * ``numba`` -- ``generated/numba/two_dof.py``'s ``harmonic`` against a plain ``numba.njit(parallel=True)``
   loop calling the same compiled scalar body (``_s_c1``) (target: within 1.5x).
 
+Each ratio is printed for the best and for the median of the interleaved repeats; a target is
+met when both are within it.
+
 The numba body of c(1) compiles in about a minute the first time (not timed). Run with
 ``.venv/bin/python bench/bench_system.py`` (``--points``, ``--repeat``, ``--no-numba``).
 """
@@ -102,20 +105,22 @@ def main(argv=None) -> dict:
     p = _points(args.points, args.seed)
     t = interleaved({"generated": lambda: two_dof.harmonic(*p, m=1, order=7), "bare H1": lambda: bare_h1(*p[:5])},
                     args.repeat)
-    print(f"{args.points} random points, c(1) of both outputs at order 7, best of {args.repeat} (interleaved)")
+    print(f"{args.points} random points, c(1) of both outputs at order 7, best and median of {args.repeat} (interleaved)")
     for name, (best, median) in t.items():
         print(f"  {name:12s} {best * 1e3:8.1f} ms (median {median * 1e3:.1f} ms)")
-    ratio = t["generated"][0] / t["bare H1"][0]
-    print(f"  generated / bare H1   = {ratio:6.2f}   (target <= {TARGET_BARE}: {'met' if ratio <= TARGET_BARE else 'NOT met'})")
-    out = {"derive": wall, "bare": ratio}
+    ratio, median = t["generated"][0] / t["bare H1"][0], t["generated"][1] / t["bare H1"][1]
+    print(f"  generated / bare H1   = {ratio:6.2f} best, {median:6.2f} median   "
+          f"(target <= {TARGET_BARE}: {'met' if max(ratio, median) <= TARGET_BARE else 'NOT met'})")
+    out = {"derive": wall, "bare": ratio, "bare median": median}
     if not args.no_numba and numba_available():
         tn = numba_cases(p, args.repeat)
         for name, (best, median) in tn.items():
             print(f"  {name:12s} {best * 1e3:8.1f} ms (median {median * 1e3:.1f} ms)")
-        r3 = tn["numba"][0] / tn["plain loop"][0]
-        print(f"  numba / plain loop    = {r3:6.2f}   (target <= {TARGET_COMPILED}: {'met' if r3 <= TARGET_COMPILED else 'NOT met'})")
+        r3, m3 = tn["numba"][0] / tn["plain loop"][0], tn["numba"][1] / tn["plain loop"][1]
+        print(f"  numba / plain loop    = {r3:6.2f} best, {m3:6.2f} median   "
+              f"(target <= {TARGET_COMPILED}: {'met' if max(r3, m3) <= TARGET_COMPILED else 'NOT met'})")
         print(f"  numba / bare H1 (numpy) = {tn['numba'][0] / t['bare H1'][0]:6.2f}")
-        out["compiled"] = r3
+        out["compiled"], out["compiled median"] = r3, m3
     return out
 
 

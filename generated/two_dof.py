@@ -596,10 +596,14 @@ def stable(k1, k2, c1, c2, a, b):
 def _stable(k1, k2, c1, c2, a, b):
     # Routh-Hurwitz conditions of det L(s), each > 0 (nan compares False)
     _ok = (k1 + k2 + c1 + c2 + a + b) * 0.0 == 0.0
-    _ok = _ok & np.greater(c1 + 2*c2, 0.0)
-    _ok = _ok & np.greater(2*c1*c2**2 + c1*k1 + c1*k2 + c1**2*c2 + c2*k1 + 4*c2*k2, 0.0)
-    _ok = _ok & np.greater(c1**2*k2**2 + c2**2*k1**2 + c1*c2*k1**2 + 4*c1*c2*k2**2 + 2*c1*(c2*c2*c2)*k1 + c1**2*c2**2*k1 + 2*c1**2*c2**2*k2 + (c1*c1*c1)*c2*k2 - 2*c1*c2*k1*k2, 0.0)
-    _ok = _ok & np.greater(k1*k2, 0.0)
+    _h0 = k1*k2
+    _h1 = c1*k2 + c2*k1
+    _h2 = k1 + 2*k2 + c1*c2
+    _h3 = c1 + 2*c2
+    _ok = _ok & np.greater(_h3, 0.0)
+    _ok = _ok & np.greater(_h2*_h3 - _h1, 0.0)
+    _ok = _ok & np.greater(_h1*_h2*_h3 - _h1**2 - _h0*_h3**2, 0.0)
+    _ok = _ok & np.greater(_h0, 0.0)
     return _ok
 
 

@@ -84,6 +84,8 @@ class SystemModuleContext(ModuleContext):
     output_names: tuple[str, ...]
     equations: tuple[str, ...]
     determinant: str
+    #: assignments of the normalised coefficients of ``det L(s)`` the printed ``stability`` conditions use
+    stability_lines: tuple[str, ...]
     #: for each harmonic, per output, the orders whose contribution is not identically zero
     output_orders: dict
     system_harm: tuple[SystemHarmonic, ...]
@@ -215,19 +217,33 @@ def _harmonic(prog, m: int, p: int, orders: tuple, top: int, ctx: tuple) -> Syst
     return SystemHarmonic(m, orders, tuple(stages), result, blocks, rows)
 
 
-def _stability(der: Derivation, real: list[str]) -> tuple[tuple[str, ...], tuple[str, ...], bool]:
-    """Routh-Hurwitz conditions of ``det L(s)`` in the public arguments (printed, readable, never)."""
+def _stability(der: Derivation, real: list[str]) -> tuple[tuple[str, ...], tuple[str, ...], bool, tuple[str, ...]]:
+    """Routh-Hurwitz conditions of ``det L(s)`` in the public arguments (printed, readable, never, lines).
+
+    With a numeric leading coefficient the printed conditions are the Hurwitz minors in the
+    normalised coefficients ``_h{i}`` of ``s**i`` (``lines`` assigns them): the same polynomials
+    as the expanded conditions in the text, a third of their array operations.
+    """
     values = der.internal_values()
-    printer = StrictNumPyPrinter(real=real)
+    conditions = [sp.sympify(c).xreplace(values) for c in hurwitz_conditions(der.ode.determinant, S)]
+    coeffs = sp.Poly(sp.expand(der.ode.determinant), S).all_coeffs()[::-1]
+    lines, printed_forms = [], conditions
+    if coeffs[-1].is_number:
+        normed = [sp.expand(c / coeffs[-1]).xreplace(values) for c in coeffs]
+        names = [f"_h{i}" for i in range(len(normed))]
+        generic = [c if c.is_number else sp.Symbol(n) for c, n in zip(normed, names)]
+        printed_forms = hurwitz_conditions(sp.Add(*(c * S**i for i, c in enumerate(generic))), S)
+        printer = StrictNumPyPrinter(real=real)
+        lines = [f"{n} = {printer.doprint(c)}" for c, n in zip(normed, names) if not c.is_number]
+    printer = StrictNumPyPrinter(real=[*real, *(f"_h{i}" for i in range(len(coeffs)))])
     printed, text, never = [], [], False
-    for cond in hurwitz_conditions(der.ode.determinant, S):
-        expr = sp.sympify(cond).xreplace(values)
+    for expr, form in zip(conditions, printed_forms):
         if expr.is_number:
             never = never or not bool(expr > 0)
             continue
-        printed.append(printer.doprint(expr))
+        printed.append(printer.doprint(form))
         text.append(f"{sp.sstr(expr)} > 0")
-    return tuple(printed), tuple(text), never
+    return tuple(printed), tuple(text), never, tuple(lines)
 
 
 def _power_of_linear_form(poly: sp.Expr, ys: list) -> tuple[sp.Expr, sp.Expr, int] | None:
@@ -323,7 +339,7 @@ def build_system_context(der: Derivation, root: str | os.PathLike | None = None)
     real = [n for n, _ in der.public]
     zero = "(" + " + ".join(real) + ") * 0j"
     harm, supported, nonzero, per_output = _harmonics(der, real, zero)
-    stability, stability_text, never = _stability(der, real)
+    stability, stability_text, never, stability_lines = _stability(der, real)
     equations = system.equation_strs()
     common = _common(der, root, "; ".join(equations))
     terminates = {m: not nonzero[m] or not any(system.monomials) for m in supported}
@@ -333,5 +349,6 @@ def build_system_context(der: Derivation, root: str | os.PathLike | None = None)
                 series_terminates=terminates)
     return SystemModuleContext(
         **base, p=system.p, output_names=system.output_names, equations=equations,
+        stability_lines=stability_lines,
         determinant=sp.sstr(sp.collect(system.determinant, S)), output_orders=per_output, system_harm=harm)
 
