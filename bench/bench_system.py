@@ -10,8 +10,8 @@ One run measures and prints, with the ratios against baselines timed in the same
 * ``numba`` -- ``generated/numba/two_dof.py``'s ``harmonic`` against a plain ``numba.njit(parallel=True)``
   loop calling the same compiled scalar body (``_s_c1``) (target: within 1.5x).
 
-Each ratio is printed for the best and for the median of the interleaved repeats; a target is
-met when both are within it.
+Each ratio is printed for the best and for the median of the interleaved repeats (and, for
+numpy, the median CPU time); a target is met when all of them are within it.
 
 The numba body of c(1) compiles in about a minute the first time (not timed). Run with
 ``.venv/bin/python bench/bench_system.py`` (``--points``, ``--repeat``, ``--no-numba``).
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import statistics
 import time
 from pathlib import Path
 
@@ -45,6 +46,20 @@ def bare_h1(Omega, k1, k2, c1, c2):
     l11 = s * s + c2 * s + k2
     r = 1.0 / (l00 * l11 - l01 * l01)
     return l11 * r, -l01 * r
+
+
+def interleaved_cpu(cases: dict, repeat: int) -> dict[str, tuple[float, float, float]]:
+    """(wall min, wall median, CPU median) of each case, run in turn: CPU time is what other
+    processes on a shared machine disturb least (a loaded machine stretches wall time unevenly)."""
+    wall: dict[str, list[float]] = {k: [] for k in cases}
+    cpu: dict[str, list[float]] = {k: [] for k in cases}
+    for _ in range(repeat):
+        for name, fn in cases.items():
+            w0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            wall[name].append(time.perf_counter() - w0)
+            cpu[name].append(time.process_time() - c0)
+    return {k: (min(wall[k]), statistics.median(wall[k]), statistics.median(cpu[k])) for k in cases}
 
 
 def derive_time() -> tuple[float, float]:
@@ -103,15 +118,16 @@ def main(argv=None) -> dict:
     print(f"two_dof, order 9, derived and generated (numpy + numba texts): {wall:.1f} s wall, {cpu:.1f} s CPU "
           f"(target < {TARGET_DERIVE:.0f} s: {'met' if wall < TARGET_DERIVE else 'NOT met'})")
     p = _points(args.points, args.seed)
-    t = interleaved({"generated": lambda: two_dof.harmonic(*p, m=1, order=7), "bare H1": lambda: bare_h1(*p[:5])},
-                    args.repeat)
+    t = interleaved_cpu({"generated": lambda: two_dof.harmonic(*p, m=1, order=7), "bare H1": lambda: bare_h1(*p[:5])},
+                        args.repeat)
     print(f"{args.points} random points, c(1) of both outputs at order 7, best and median of {args.repeat} (interleaved)")
-    for name, (best, median) in t.items():
-        print(f"  {name:12s} {best * 1e3:8.1f} ms (median {median * 1e3:.1f} ms)")
-    ratio, median = t["generated"][0] / t["bare H1"][0], t["generated"][1] / t["bare H1"][1]
-    print(f"  generated / bare H1   = {ratio:6.2f} best, {median:6.2f} median   "
-          f"(target <= {TARGET_BARE}: {'met' if max(ratio, median) <= TARGET_BARE else 'NOT met'})")
-    out = {"derive": wall, "bare": ratio, "bare median": median}
+    for name, (best, median, cpu) in t.items():
+        print(f"  {name:12s} {best * 1e3:8.1f} ms (median {median * 1e3:.1f} ms, CPU median {cpu * 1e3:.1f} ms)")
+    ratio, median, cpu = (t["generated"][k] / t["bare H1"][k] for k in range(3))
+    worst = max(ratio, median, cpu)
+    print(f"  generated / bare H1   = {ratio:6.2f} best, {median:6.2f} median, {cpu:6.2f} CPU median   "
+          f"(target <= {TARGET_BARE}: {'met' if worst <= TARGET_BARE else 'NOT met'})")
+    out = {"derive": wall, "bare": ratio, "bare median": median, "bare cpu": cpu}
     if not args.no_numba and numba_available():
         tn = numba_cases(p, args.repeat)
         for name, (best, median) in tn.items():
