@@ -643,29 +643,30 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(0) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 57
+    # order 2. Ops: 56
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
     _Adj00_1 += k2
-    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp8
-    _tmp9 = np.conjugate(_Y0_1_1)
-    _tmp10 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp10*_tmp9
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _tmp10 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp10
     _DetInv_0 = 1/k1/k2
-    _tmp11 = -_DetInv_0*b*k2
+    _tmp11 = -_DetInv_0*_tmp3*b
+    del _tmp3
     _tmp12 = _tmp11*_P0_2_2_0
     del _P0_2_2_0
     _Y0_2_0 = _tmp12
@@ -675,62 +676,60 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _Y1_2_0
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 116
+    # order 4. Ops: 119
     _tmp13 = c2*_s_1
     _tmp13 += k2
     _Adj01_1 = _tmp13
     del _tmp13
     _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp8
-    del _tmp8
-    _P0_2_2_2 = _Y0_1_1**2
-    del _Y0_1_1
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
     _tmp14 = np.conjugate(_Y2_1_1)
-    _tmp15 = 2*_tmp14
-    _P1_2_2_0 = _Y2_1_1*_tmp15
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp16 = k1 + k2
-    _Adj11_0 = _tmp16
-    del _tmp16
+    _P1_2_2_0 = _Y2_1_1*_tmp14
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _tmp15 = k1 + k2
+    _Adj11_0 = _tmp15
+    del _tmp15
     _s_2 = 2*_tmp1
-    _tmp17 = c1 + _s_2
-    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
-    _tmp18 += _tmp5
-    _DetInv_2 = 1/_tmp18
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp19 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp19
-    del _tmp19
     _Adj00_2 += k2
     _Adj20_2 = _s_2**2
-    _tmp20 = b*_DetInv_2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
     _tmp21 = -_Adj00_2*_tmp20
     _Y0_2_2 = _P0_2_2_2*_tmp21
     _tmp22 = -_Adj20_2*_tmp20
     del _tmp20
     _Y2_2_2 = _P0_2_2_2*_tmp22
     del _P0_2_2_2
-    _tmp23 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp10
-    _P0_2_3_1 += _tmp23*_tmp9
-    _P1_2_3_1 = _Y2_2_2*_tmp15
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp10
+    _P1_2_3_1 = _Y2_2_2*_tmp14
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
     _P1_3_3_1 += _P1_2_2_2*_tmp14
-    _tmp24 = a*_DetInv_1
-    _tmp25 = _tmp24*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp26 = b*_DetInv_1
+    _tmp23 = _tmp19*_DetInv_1
+    _tmp24 = -_Adj00_1*_tmp23
+    _tmp25 = 2*a
+    _tmp26 = _tmp25*_DetInv_1
     del _DetInv_1
-    _tmp27 = -_Adj00_1*_tmp26
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp27
-    _Y0_3_1 += _P1_3_3_1*_tmp25
+    _tmp27 = _tmp26*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp24
+    _Y0_3_1 += _P1_3_3_1*_tmp27
     _tmp28 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp10*_tmp28
+    _Ph0_2_4_0 = _Y0_1_1*_tmp28
     _tmp29 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp23*_tmp29
+    _P0_2_4_0 += _Y0_2_2*_tmp29
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
     _tmp30 = np.conjugate(_Y2_2_2)
@@ -742,7 +741,7 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp31 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
     _Y0_4_0 = _tmp31
-    _tmp32 = _DetInv_0*a
+    _tmp32 = _DetInv_0*_tmp25
     del _DetInv_0
     _tmp33 = _tmp32*(_Adj11_0 - k2)
     del _Adj11_0
@@ -753,379 +752,348 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _acc1 + _Y1_4_0
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 227
+    # order 6. Ops: 213
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _tmp34 = c2*_s_2
     _tmp34 += k2
     _Adj01_2 = _tmp34
     del _tmp34
-    _Adj21_2 = -k1 - _s_2*_tmp17
-    del _s_2, _tmp17
-    _P0_2_3_3 = _Y0_2_2*_tmp10
-    _tmp35 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp35
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp36 = _tmp24*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp24
-    _tmp37 = -_Adj20_1*_tmp26
-    del _Adj20_1, _tmp26
-    _Y2_3_1 = _P0_2_3_1*_tmp37
+    _tmp35 = -_Adj20_1*_tmp23
+    del _tmp23
+    _tmp36 = _tmp26*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp26
+    _Y2_3_1 = _P0_2_3_1*_tmp35
     del _P0_2_3_1
     _Y2_3_1 += _P1_3_3_1*_tmp36
     del _P1_3_3_1
     _s_3 = 3*_tmp1
-    _tmp38 = c1 + _s_3
-    _tmp39 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp38)))
-    _tmp39 += _tmp5
-    _DetInv_3 = 1/_tmp39
+    _tmp37 = c1 + _s_3
+    _tmp38 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp37)))
+    _tmp38 += _tmp6
+    _DetInv_3 = 1/_tmp38
+    del _tmp38
+    _tmp39 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp39
     del _tmp39
-    _tmp40 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp40
-    del _tmp40
     _Adj00_3 += k2
-    _tmp41 = c2*_s_3
-    _tmp41 += k2
-    _Adj01_3 = _tmp41
-    del _tmp41
+    _tmp40 = c2*_s_3
+    _tmp40 += k2
+    _Adj01_3 = _tmp40
+    del _tmp40
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp38
-    del _s_3, _tmp38
-    _tmp42 = a*_DetInv_3
-    _tmp43 = _tmp42*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp44 = b*_DetInv_3
+    _Adj21_3 = -k1 - _s_3*_tmp37
+    del _s_3, _tmp37
+    _tmp41 = _tmp19*_DetInv_3
+    _tmp42 = -_Adj00_3*_tmp41
+    _tmp43 = _tmp25*_DetInv_3
     del _DetInv_3
-    _tmp45 = -_Adj00_3*_tmp44
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp45
-    _Y0_3_3 += _P1_3_3_3*_tmp43
-    _tmp46 = _tmp42*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp42
-    _tmp47 = -_Adj20_3*_tmp44
-    del _Adj20_3, _tmp44
-    _Y2_3_3 = _P0_2_3_3*_tmp47
+    _tmp44 = _tmp43*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp42
+    _Y0_3_3 += _P1_3_3_3*_tmp44
+    _tmp45 = -_Adj20_3*_tmp41
+    del _tmp41
+    _tmp46 = _tmp43*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp43
+    _Y2_3_3 = _P0_2_3_3*_tmp45
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp46
     del _P1_3_3_3
-    _tmp48 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp23
-    _P0_2_4_2 += _Y0_3_1*_tmp10
-    _P0_2_4_2 += _tmp48*_tmp9
-    _tmp49 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp35*_tmp49
-    _tmp50 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp30*_tmp50
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _P1_2_4_0 = _Y2_2_2*_tmp30
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_3_1*_tmp35
-    _P1_2_4_2 += _Y2_3_3*_tmp15
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp14
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp14
-    _tmp51 = -_tmp32*k1
+    _tmp48 = -_tmp32*k1
     del _tmp32
-    _Y2_4_0 = _tmp51*_P1_3_4_0
+    _Y2_4_0 = _tmp48*_P1_3_4_0
     del _P1_3_4_0
-    _tmp52 = a*_DetInv_2
+    _tmp49 = _tmp25*_DetInv_2
     del _DetInv_2
-    _tmp53 = _tmp52*(_Adj01_2 - _Adj00_2)
+    _tmp50 = _tmp49*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp53
-    _tmp54 = _tmp52*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp52
+    _Y0_4_2 += _P1_3_4_2*_tmp50
+    _tmp51 = _tmp49*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp49
     _Y2_4_2 = _P0_2_4_2*_tmp22
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp54
+    _Y2_4_2 += _P1_3_4_2*_tmp51
     del _P1_3_4_2
-    _tmp55 = 2*_Y0_2_0
-    _tmp56 = 2*_tmp9
-    del _tmp9
-    _P0_2_5_1 = _Y0_3_1*_tmp55
-    _P0_2_5_1 += _Y0_4_0*_tmp10
-    _P0_2_5_1 += _Y0_4_2*_tmp56
-    _P0_2_5_1 += _tmp23*_tmp28
-    _P0_2_5_1 += _tmp29*_tmp48
-    _tmp57 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp35
-    _P1_2_5_1 += _Y2_4_2*_tmp15
-    _P1_2_5_1 += _tmp30*_tmp57
-    _P1_2_5_1 += _tmp49*_tmp50
-    _tmp58 = np.conjugate(_P1_2_3_1)
-    _tmp59 = np.conjugate(_P1_2_2_2)
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp28
+    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp30
+    _P1_2_5_1 += _Y2_4_2*_tmp14
+    _tmp52 = np.conjugate(_P1_2_3_1)
+    _tmp53 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp49
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
     _P1_3_5_1 += _P1_2_3_3*_tmp30
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp14
-    _P1_3_5_1 += _Y2_2_2*_tmp58
-    _P1_3_5_1 += _Y2_3_3*_tmp59
-    _Y0_5_1 = _P0_2_5_1*_tmp27
-    _Y0_5_1 += _P1_3_5_1*_tmp25
-    _tmp60 = np.conjugate(_Y0_5_1)
-    _tmp61 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp10*_tmp60
-    _Ph0_2_6_0 += _tmp23*_tmp61
-    _tmp62 = 2*_Y0_3_1
-    _tmp63 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P1_3_5_1 += _Y2_2_2*_tmp52
+    _P1_3_5_1 += _Y2_3_3*_tmp53
+    _Y0_5_1 = _P0_2_5_1*_tmp24
+    _Y0_5_1 += _P1_3_5_1*_tmp27
+    _tmp54 = np.conjugate(_Y0_5_1)
+    _tmp55 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp54
+    _Ph0_2_6_0 += _Y0_2_2*_tmp55
+    _tmp56 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp28*_tmp62
-    _P0_2_6_0 += _tmp48*_tmp63
+    _P0_2_6_0 += _Y0_3_1*_tmp28
+    _P0_2_6_0 += _Y0_3_3*_tmp56
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _tmp64 = np.conjugate(_Y2_4_2)
-    _tmp65 = np.conjugate(_Y2_3_3)
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp64
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp65
+    _tmp57 = np.conjugate(_Y2_4_2)
+    _tmp58 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp57
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp58
     _Ph1_3_6_0 += _P1_2_4_2*_tmp30
     _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
     del _Ph1_3_6_0
-    _tmp66 = _tmp11*_P0_2_6_0
+    _tmp59 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp66
+    _Y0_6_0 = _tmp59
     _Y1_6_0 = _tmp33*_P1_3_6_0
-    _Y1_6_0 += _tmp66
-    del _tmp66
+    _Y1_6_0 += _tmp59
+    del _tmp59
     _acc0 = _acc0 + _Y0_6_0
     _acc1 = _acc1 + _Y1_6_0
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 324
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp10
-    del _Y0_3_3
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp35
+    # order 8. Ops: 315
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
     _s_4 = 4*_tmp1
     del _tmp1
-    _tmp67 = c1 + _s_4
-    _tmp68 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp67)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp68 += _tmp5
-    del _tmp5
-    _DetInv_4 = 1/_tmp68
-    del _tmp68
-    _tmp69 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp69
-    del _tmp69
+    _tmp60 = c1 + _s_4
+    _tmp61 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp60)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp61 += _tmp6
+    del _tmp6
+    _DetInv_4 = 1/_tmp61
+    del _tmp61
+    _tmp62 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp62
+    del _tmp62
     _Adj00_4 += k2
-    _tmp70 = c2*_s_4
-    _tmp70 += k2
-    _Adj01_4 = _tmp70
-    del _tmp70
+    _tmp63 = c2*_s_4
+    _tmp63 += k2
+    _Adj01_4 = _tmp63
+    del _tmp63
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp67
-    del _s_4, _tmp67
-    _tmp71 = a*_DetInv_4
-    _tmp72 = _tmp71*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp73 = b*_DetInv_4
-    del _DetInv_4
-    _tmp74 = -_Adj00_4*_tmp73
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp74
-    del _tmp74
-    _Y0_4_4 += _P1_3_4_4*_tmp72
-    del _tmp72
-    _tmp75 = _tmp71*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp71
-    _tmp76 = -_Adj20_4*_tmp73
-    del _Adj20_4, _tmp73
-    _Y2_4_4 = _P0_2_4_4*_tmp76
-    del _P0_2_4_4, _tmp76
-    _Y2_4_4 += _P1_3_4_4*_tmp75
-    del _P1_3_4_4, _tmp75
-    _P0_2_5_3 = _Y0_2_0*_tmp48
-    _P0_2_5_3 += _Y0_3_1*_tmp23
-    _P0_2_5_3 += _Y0_4_2*_tmp10
-    _P0_2_5_3 += _Y0_4_4*_tmp56
-    _P1_2_5_3 = _Y2_3_1*_tmp50
-    _P1_2_5_3 += _Y2_4_2*_tmp35
-    _P1_2_5_3 += _Y2_4_4*_tmp15
+    _Adj21_4 = -k1 - _s_4*_tmp60
+    del _s_4, _tmp60
+    _tmp64 = _tmp19*_DetInv_4
+    del _tmp19
+    _tmp65 = -_Adj00_4*_tmp64
+    _tmp66 = _tmp25*_DetInv_4
+    del _DetInv_4, _tmp25
+    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp65
+    del _tmp65
+    _Y0_4_4 += _P1_3_4_4*_tmp67
+    del _tmp67
+    _tmp68 = -_Adj20_4*_tmp64
+    del _tmp64
+    _tmp69 = _tmp66*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp66
+    _Y2_4_4 = _P0_2_4_4*_tmp68
+    del _P0_2_4_4, _tmp68
+    _Y2_4_4 += _P1_3_4_4*_tmp69
+    del _P1_3_4_4, _tmp69
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp10
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp14
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp14
-    _Y2_5_1 = _P0_2_5_1*_tmp37
-    del _P0_2_5_1, _tmp37
+    _Y2_5_1 = _P0_2_5_1*_tmp35
+    del _P0_2_5_1, _tmp35
     _Y2_5_1 += _P1_3_5_1*_tmp36
     del _P1_3_5_1, _tmp36
-    _Y0_5_3 = _P0_2_5_3*_tmp45
-    del _tmp45
-    _Y0_5_3 += _P1_3_5_3*_tmp43
-    del _tmp43
-    _Y2_5_3 = _P0_2_5_3*_tmp47
-    del _P0_2_5_3, _tmp47
+    _Y0_5_3 = _P0_2_5_3*_tmp42
+    del _tmp42
+    _Y0_5_3 += _P1_3_5_3*_tmp44
+    del _tmp44
+    _Y2_5_3 = _P0_2_5_3*_tmp45
+    del _P0_2_5_3, _tmp45
     _Y2_5_3 += _P1_3_5_3*_tmp46
     del _P1_3_5_3, _tmp46
-    _tmp77 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp23
-    _P0_2_6_2 += _Y0_4_2*_tmp55
-    _P0_2_6_2 += _Y0_5_1*_tmp10
-    _P0_2_6_2 += _Y0_5_3*_tmp56
-    _P0_2_6_2 += _tmp28*_tmp48
-    _P0_2_6_2 += _tmp29*_tmp77
-    _tmp78 = np.conjugate(_Y2_5_1)
-    _Ph1_2_6_0 = _tmp35*_tmp78
-    _Ph1_2_6_0 += _tmp50*_tmp64
-    _tmp79 = 2*_Y2_3_1
-    _P1_2_6_0 = _tmp49*_tmp79
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp28
+    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp70 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp70
+    _Ph1_2_6_0 += _Y2_2_2*_tmp57
+    _P1_2_6_0 = _Y2_3_1*_tmp47
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp57*_tmp65
+    _P1_2_6_0 += _Y2_3_3*_tmp58
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _tmp80 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp50
-    _P1_2_6_2 += _Y2_5_1*_tmp35
-    _P1_2_6_2 += _Y2_5_3*_tmp15
-    _P1_2_6_2 += _tmp30*_tmp80
-    _P1_2_6_2 += _tmp49*_tmp57
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp30
+    _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp49
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
     _P1_3_6_2 += _P1_2_4_4*_tmp30
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp14
-    _P1_3_6_2 += _Y2_3_3*_tmp58
-    _P1_3_6_2 += _Y2_4_4*_tmp59
-    _Y2_6_0 = _tmp51*_P1_3_6_0
-    del _P1_3_6_0, _tmp51
+    _P1_3_6_2 += _Y2_3_3*_tmp52
+    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _Y2_6_0 = _tmp48*_P1_3_6_0
+    del _P1_3_6_0, _tmp48
     _Y0_6_2 = _P0_2_6_2*_tmp21
     del _tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp53
-    del _tmp53
+    _Y0_6_2 += _P1_3_6_2*_tmp50
+    del _tmp50
     _Y2_6_2 = _P0_2_6_2*_tmp22
     del _P0_2_6_2, _tmp22
-    _Y2_6_2 += _P1_3_6_2*_tmp54
-    del _P1_3_6_2, _tmp54
-    _tmp81 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp82 = 2*_tmp29
-    del _tmp29
-    _P0_2_7_1 = _Y0_4_0*_tmp62
-    _P0_2_7_1 += _Y0_5_1*_tmp55
+    _Y2_6_2 += _P1_3_6_2*_tmp51
+    del _P1_3_6_2, _tmp51
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
     del _Y0_5_1
-    _P0_2_7_1 += _Y0_5_3*_tmp82
-    del _tmp82
-    _P0_2_7_1 += _Y0_6_0*_tmp10
-    _P0_2_7_1 += _Y0_6_2*_tmp56
-    del _tmp56
-    _P0_2_7_1 += _tmp23*_tmp60
-    _P0_2_7_1 += _tmp28*_tmp81
+    _P0_2_7_1 += _Y0_2_2*_tmp54
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp55
+    _P0_2_7_1 += _Y0_4_2*_tmp28
     del _tmp28
-    _P0_2_7_1 += _tmp48*_tmp61
-    _P0_2_7_1 += _tmp63*_tmp77
-    del _tmp63
-    _tmp83 = 2*_Y2_4_2
-    _tmp84 = 2*_tmp30
-    _P1_2_7_1 = _Y2_4_0*_tmp79
-    del _tmp79
-    _P1_2_7_1 += _Y2_5_3*_tmp84
-    del _tmp84
-    _P1_2_7_1 += _Y2_6_0*_tmp35
-    del _tmp35
-    _P1_2_7_1 += _Y2_6_2*_tmp15
-    del _tmp15
-    _P1_2_7_1 += _tmp49*_tmp83
-    del _tmp83
-    _P1_2_7_1 += _tmp50*_tmp78
-    del _tmp50
-    _P1_2_7_1 += _tmp57*_tmp64
-    del _tmp57
-    _P1_2_7_1 += _tmp65*_tmp80
-    del _tmp80
-    _tmp85 = np.conjugate(_P1_2_5_1)
-    _tmp86 = np.conjugate(_P1_2_4_2)
-    _tmp87 = np.conjugate(_P1_2_3_3)
+    _P0_2_7_1 += _Y0_4_4*_tmp56
+    del _tmp56
+    _P0_2_7_1 += _Y0_5_3*_tmp29
+    del _tmp29
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    del _tmp10
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp70
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp57
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp58
+    _P1_2_7_1 += _Y2_5_3*_tmp30
+    _P1_2_7_1 += _Y2_6_2*_tmp14
+    _tmp71 = np.conjugate(_P1_2_5_1)
+    _tmp72 = np.conjugate(_P1_2_4_2)
+    _tmp73 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     del _Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_2_2*_tmp70
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp64
+    _P1_3_7_1 += _P1_2_3_3*_tmp57
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
     del _Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp49
-    _P1_3_7_1 += _P1_2_4_4*_tmp65
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp58
     _P1_3_7_1 += _P1_2_5_3*_tmp30
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0, _Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp14
-    _P1_3_7_1 += _Y2_2_2*_tmp85
-    del _Y2_2_2, _tmp85
-    _P1_3_7_1 += _Y2_3_3*_tmp86
-    del _Y2_3_3, _tmp86
-    _P1_3_7_1 += _Y2_4_2*_tmp58
-    del _Y2_4_2, _tmp58
-    _P1_3_7_1 += _Y2_4_4*_tmp87
-    del _tmp87
-    _P1_3_7_1 += _Y2_5_3*_tmp59
-    del _tmp59
-    _Y0_7_1 = _P0_2_7_1*_tmp27
-    del _P0_2_7_1, _tmp27
-    _Y0_7_1 += _P1_3_7_1*_tmp25
-    del _P1_3_7_1, _tmp25
-    _tmp88 = np.conjugate(_Y0_7_1)
+    _P1_3_7_1 += _Y2_2_2*_tmp71
+    del _Y2_2_2, _tmp71
+    _P1_3_7_1 += _Y2_3_3*_tmp72
+    del _Y2_3_3, _tmp72
+    _P1_3_7_1 += _Y2_4_2*_tmp52
+    del _Y2_4_2, _tmp52
+    _P1_3_7_1 += _Y2_4_4*_tmp73
+    del _tmp73
+    _P1_3_7_1 += _Y2_5_3*_tmp53
+    del _tmp53
+    _Y0_7_1 = _P0_2_7_1*_tmp24
+    del _P0_2_7_1, _tmp24
+    _Y0_7_1 += _P1_3_7_1*_tmp27
+    del _P1_3_7_1, _tmp27
+    _tmp74 = np.conjugate(_Y0_7_1)
     del _Y0_7_1
-    _tmp89 = np.conjugate(_Y0_6_2)
+    _tmp75 = np.conjugate(_Y0_6_2)
     del _Y0_6_2
-    _tmp90 = np.conjugate(_Y0_5_3)
+    _tmp76 = np.conjugate(_Y0_5_3)
     del _Y0_5_3
-    _Ph0_2_8_0 = _tmp10*_tmp88
-    del _tmp10, _tmp88
-    _Ph0_2_8_0 += _tmp23*_tmp89
-    del _tmp23, _tmp89
-    _Ph0_2_8_0 += _tmp48*_tmp90
-    del _tmp48, _tmp90
-    _Ph0_2_8_0 += _tmp60*_tmp62
-    del _tmp60, _tmp62
-    _tmp91 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _P0_2_8_0 = _Y0_4_0**2
+    _Ph0_2_8_0 = _Y0_1_1*_tmp74
+    del _Y0_1_1, _tmp74
+    _Ph0_2_8_0 += _Y0_2_2*_tmp75
+    del _Y0_2_2, _tmp75
+    _Ph0_2_8_0 += _Y0_3_1*_tmp54
+    del _Y0_3_1, _tmp54
+    _Ph0_2_8_0 += _Y0_3_3*_tmp76
+    del _Y0_3_3, _tmp76
+    _tmp77 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
     _P0_2_8_0 += _Ph0_2_8_0
-    _P0_2_8_0 += _Y0_6_0*_tmp55
-    del _tmp55
-    _P0_2_8_0 += _tmp61*_tmp81
-    del _tmp61, _tmp81
-    _P0_2_8_0 += _tmp77*_tmp91
-    del _tmp77, _tmp91
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp55
+    del _Y0_4_2, _tmp55
+    _P0_2_8_0 += _Y0_4_4*_tmp77
+    del _Y0_4_4, _tmp77
     _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
     del _Ph0_2_8_0
-    _tmp92 = np.conjugate(_Y2_6_2)
+    _tmp78 = np.conjugate(_Y2_6_2)
     del _Y2_6_2
-    _tmp93 = np.conjugate(_Y2_5_3)
+    _tmp79 = np.conjugate(_Y2_5_3)
     del _Y2_5_3
-    _tmp94 = np.conjugate(_Y2_4_4)
+    _tmp80 = np.conjugate(_Y2_4_4)
     del _Y2_4_4
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp92
-    del _P1_2_2_2, _tmp92
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp78
-    del _P1_2_3_1, _tmp78
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp93
-    del _P1_2_3_3, _tmp93
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp64
-    del _P1_2_4_2, _tmp64
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp94
-    del _P1_2_4_4, _tmp94
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp49
-    del _P1_2_5_1, _tmp49
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp65
-    del _P1_2_5_3, _tmp65
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp78
+    del _P1_2_2_2, _tmp78
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp70
+    del _P1_2_3_1, _tmp70
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp79
+    del _P1_2_3_3, _tmp79
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp57
+    del _P1_2_4_2, _tmp57
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp80
+    del _P1_2_4_4, _tmp80
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
+    del _P1_2_5_1, _tmp47
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp58
+    del _P1_2_5_3, _tmp58
     _Ph1_3_8_0 += _P1_2_6_2*_tmp30
     del _P1_2_6_2, _tmp30
     _Ph1_3_8_0 += _P1_2_7_1*_tmp14
@@ -1137,13 +1105,13 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_4_0
     _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
     del _Ph1_3_8_0
-    _tmp95 = _tmp11*_P0_2_8_0
+    _tmp81 = _tmp11*_P0_2_8_0
     del _P0_2_8_0, _tmp11
-    _Y0_8_0 = _tmp95
+    _Y0_8_0 = _tmp81
     _Y1_8_0 = _tmp33*_P1_3_8_0
     del _P1_3_8_0, _tmp33
-    _Y1_8_0 += _tmp95
-    del _tmp95
+    _Y1_8_0 += _tmp81
+    del _tmp81
     _acc0 = _acc0 + _Y0_8_0
     _acc1 = _acc1 + _Y1_8_0
     return [_acc0, _acc1]
@@ -1153,29 +1121,30 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 57
+    # order 2. Ops: 56
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
     _Adj00_1 += k2
-    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp8
-    _tmp9 = np.conjugate(_Y0_1_1)
-    _tmp10 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp10*_tmp9
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _tmp10 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp10
     _DetInv_0 = 1/k1/k2
-    _tmp11 = -_DetInv_0*b*k2
+    _tmp11 = -_DetInv_0*_tmp3*b
+    del _tmp3
     _tmp12 = _tmp11*_P0_2_2_0
     del _P0_2_2_0
     _Y0_2_0 = _tmp12
@@ -1185,62 +1154,60 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 1] = _Y1_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 116
+    # order 4. Ops: 119
     _tmp13 = c2*_s_1
     _tmp13 += k2
     _Adj01_1 = _tmp13
     del _tmp13
     _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp8
-    del _tmp8
-    _P0_2_2_2 = _Y0_1_1**2
-    del _Y0_1_1
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
     _tmp14 = np.conjugate(_Y2_1_1)
-    _tmp15 = 2*_tmp14
-    _P1_2_2_0 = _Y2_1_1*_tmp15
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp16 = k1 + k2
-    _Adj11_0 = _tmp16
-    del _tmp16
+    _P1_2_2_0 = _Y2_1_1*_tmp14
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _tmp15 = k1 + k2
+    _Adj11_0 = _tmp15
+    del _tmp15
     _s_2 = 2*_tmp1
-    _tmp17 = c1 + _s_2
-    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
-    _tmp18 += _tmp5
-    _DetInv_2 = 1/_tmp18
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp19 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp19
-    del _tmp19
     _Adj00_2 += k2
     _Adj20_2 = _s_2**2
-    _tmp20 = b*_DetInv_2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
     _tmp21 = -_Adj00_2*_tmp20
     _Y0_2_2 = _P0_2_2_2*_tmp21
     _tmp22 = -_Adj20_2*_tmp20
     del _tmp20
     _Y2_2_2 = _P0_2_2_2*_tmp22
     del _P0_2_2_2
-    _tmp23 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp10
-    _P0_2_3_1 += _tmp23*_tmp9
-    _P1_2_3_1 = _Y2_2_2*_tmp15
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp10
+    _P1_2_3_1 = _Y2_2_2*_tmp14
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
     _P1_3_3_1 += _P1_2_2_2*_tmp14
-    _tmp24 = a*_DetInv_1
-    _tmp25 = _tmp24*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp26 = b*_DetInv_1
+    _tmp23 = _tmp19*_DetInv_1
+    _tmp24 = -_Adj00_1*_tmp23
+    _tmp25 = 2*a
+    _tmp26 = _tmp25*_DetInv_1
     del _DetInv_1
-    _tmp27 = -_Adj00_1*_tmp26
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp27
-    _Y0_3_1 += _P1_3_3_1*_tmp25
+    _tmp27 = _tmp26*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp24
+    _Y0_3_1 += _P1_3_3_1*_tmp27
     _tmp28 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp10*_tmp28
+    _Ph0_2_4_0 = _Y0_1_1*_tmp28
     _tmp29 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp23*_tmp29
+    _P0_2_4_0 += _Y0_2_2*_tmp29
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
     _tmp30 = np.conjugate(_Y2_2_2)
@@ -1252,7 +1219,7 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _tmp31 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
     _Y0_4_0 = _tmp31
-    _tmp32 = _DetInv_0*a
+    _tmp32 = _DetInv_0*_tmp25
     del _DetInv_0
     _tmp33 = _tmp32*(_Adj11_0 - k2)
     del _Adj11_0
@@ -1263,379 +1230,348 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 3] = _Y1_4_0
     if order < 6:
         return _c
-    # order 6. Ops: 227
+    # order 6. Ops: 213
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _tmp34 = c2*_s_2
     _tmp34 += k2
     _Adj01_2 = _tmp34
     del _tmp34
-    _Adj21_2 = -k1 - _s_2*_tmp17
-    del _s_2, _tmp17
-    _P0_2_3_3 = _Y0_2_2*_tmp10
-    _tmp35 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp35
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp36 = _tmp24*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp24
-    _tmp37 = -_Adj20_1*_tmp26
-    del _Adj20_1, _tmp26
-    _Y2_3_1 = _P0_2_3_1*_tmp37
+    _tmp35 = -_Adj20_1*_tmp23
+    del _tmp23
+    _tmp36 = _tmp26*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp26
+    _Y2_3_1 = _P0_2_3_1*_tmp35
     del _P0_2_3_1
     _Y2_3_1 += _P1_3_3_1*_tmp36
     del _P1_3_3_1
     _s_3 = 3*_tmp1
-    _tmp38 = c1 + _s_3
-    _tmp39 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp38)))
-    _tmp39 += _tmp5
-    _DetInv_3 = 1/_tmp39
+    _tmp37 = c1 + _s_3
+    _tmp38 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp37)))
+    _tmp38 += _tmp6
+    _DetInv_3 = 1/_tmp38
+    del _tmp38
+    _tmp39 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp39
     del _tmp39
-    _tmp40 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp40
-    del _tmp40
     _Adj00_3 += k2
-    _tmp41 = c2*_s_3
-    _tmp41 += k2
-    _Adj01_3 = _tmp41
-    del _tmp41
+    _tmp40 = c2*_s_3
+    _tmp40 += k2
+    _Adj01_3 = _tmp40
+    del _tmp40
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp38
-    del _s_3, _tmp38
-    _tmp42 = a*_DetInv_3
-    _tmp43 = _tmp42*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp44 = b*_DetInv_3
+    _Adj21_3 = -k1 - _s_3*_tmp37
+    del _s_3, _tmp37
+    _tmp41 = _tmp19*_DetInv_3
+    _tmp42 = -_Adj00_3*_tmp41
+    _tmp43 = _tmp25*_DetInv_3
     del _DetInv_3
-    _tmp45 = -_Adj00_3*_tmp44
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp45
-    _Y0_3_3 += _P1_3_3_3*_tmp43
-    _tmp46 = _tmp42*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp42
-    _tmp47 = -_Adj20_3*_tmp44
-    del _Adj20_3, _tmp44
-    _Y2_3_3 = _P0_2_3_3*_tmp47
+    _tmp44 = _tmp43*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp42
+    _Y0_3_3 += _P1_3_3_3*_tmp44
+    _tmp45 = -_Adj20_3*_tmp41
+    del _tmp41
+    _tmp46 = _tmp43*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp43
+    _Y2_3_3 = _P0_2_3_3*_tmp45
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp46
     del _P1_3_3_3
-    _tmp48 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp23
-    _P0_2_4_2 += _Y0_3_1*_tmp10
-    _P0_2_4_2 += _tmp48*_tmp9
-    _tmp49 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp35*_tmp49
-    _tmp50 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp30*_tmp50
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _P1_2_4_0 = _Y2_2_2*_tmp30
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_3_1*_tmp35
-    _P1_2_4_2 += _Y2_3_3*_tmp15
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp14
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp14
-    _tmp51 = -_tmp32*k1
+    _tmp48 = -_tmp32*k1
     del _tmp32
-    _Y2_4_0 = _tmp51*_P1_3_4_0
+    _Y2_4_0 = _tmp48*_P1_3_4_0
     del _P1_3_4_0
-    _tmp52 = a*_DetInv_2
+    _tmp49 = _tmp25*_DetInv_2
     del _DetInv_2
-    _tmp53 = _tmp52*(_Adj01_2 - _Adj00_2)
+    _tmp50 = _tmp49*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp53
-    _tmp54 = _tmp52*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp52
+    _Y0_4_2 += _P1_3_4_2*_tmp50
+    _tmp51 = _tmp49*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp49
     _Y2_4_2 = _P0_2_4_2*_tmp22
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp54
+    _Y2_4_2 += _P1_3_4_2*_tmp51
     del _P1_3_4_2
-    _tmp55 = 2*_Y0_2_0
-    _tmp56 = 2*_tmp9
-    del _tmp9
-    _P0_2_5_1 = _Y0_3_1*_tmp55
-    _P0_2_5_1 += _Y0_4_0*_tmp10
-    _P0_2_5_1 += _Y0_4_2*_tmp56
-    _P0_2_5_1 += _tmp23*_tmp28
-    _P0_2_5_1 += _tmp29*_tmp48
-    _tmp57 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp35
-    _P1_2_5_1 += _Y2_4_2*_tmp15
-    _P1_2_5_1 += _tmp30*_tmp57
-    _P1_2_5_1 += _tmp49*_tmp50
-    _tmp58 = np.conjugate(_P1_2_3_1)
-    _tmp59 = np.conjugate(_P1_2_2_2)
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp28
+    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp30
+    _P1_2_5_1 += _Y2_4_2*_tmp14
+    _tmp52 = np.conjugate(_P1_2_3_1)
+    _tmp53 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp49
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
     _P1_3_5_1 += _P1_2_3_3*_tmp30
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp14
-    _P1_3_5_1 += _Y2_2_2*_tmp58
-    _P1_3_5_1 += _Y2_3_3*_tmp59
-    _Y0_5_1 = _P0_2_5_1*_tmp27
-    _Y0_5_1 += _P1_3_5_1*_tmp25
-    _tmp60 = np.conjugate(_Y0_5_1)
-    _tmp61 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp10*_tmp60
-    _Ph0_2_6_0 += _tmp23*_tmp61
-    _tmp62 = 2*_Y0_3_1
-    _tmp63 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp55
+    _P1_3_5_1 += _Y2_2_2*_tmp52
+    _P1_3_5_1 += _Y2_3_3*_tmp53
+    _Y0_5_1 = _P0_2_5_1*_tmp24
+    _Y0_5_1 += _P1_3_5_1*_tmp27
+    _tmp54 = np.conjugate(_Y0_5_1)
+    _tmp55 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp54
+    _Ph0_2_6_0 += _Y0_2_2*_tmp55
+    _tmp56 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp28*_tmp62
-    _P0_2_6_0 += _tmp48*_tmp63
+    _P0_2_6_0 += _Y0_3_1*_tmp28
+    _P0_2_6_0 += _Y0_3_3*_tmp56
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _tmp64 = np.conjugate(_Y2_4_2)
-    _tmp65 = np.conjugate(_Y2_3_3)
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp64
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp65
+    _tmp57 = np.conjugate(_Y2_4_2)
+    _tmp58 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp57
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp58
     _Ph1_3_6_0 += _P1_2_4_2*_tmp30
     _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
     del _Ph1_3_6_0
-    _tmp66 = _tmp11*_P0_2_6_0
+    _tmp59 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp66
+    _Y0_6_0 = _tmp59
     _Y1_6_0 = _tmp33*_P1_3_6_0
-    _Y1_6_0 += _tmp66
-    del _tmp66
+    _Y1_6_0 += _tmp59
+    del _tmp59
     _c[0 * order + 5] = _Y0_6_0
     _c[1 * order + 5] = _Y1_6_0
     if order < 8:
         return _c
-    # order 8. Ops: 324
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp10
-    del _Y0_3_3
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp35
+    # order 8. Ops: 315
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
     _s_4 = 4*_tmp1
     del _tmp1
-    _tmp67 = c1 + _s_4
-    _tmp68 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp67)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp68 += _tmp5
-    del _tmp5
-    _DetInv_4 = 1/_tmp68
-    del _tmp68
-    _tmp69 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp69
-    del _tmp69
+    _tmp60 = c1 + _s_4
+    _tmp61 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp60)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp61 += _tmp6
+    del _tmp6
+    _DetInv_4 = 1/_tmp61
+    del _tmp61
+    _tmp62 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp62
+    del _tmp62
     _Adj00_4 += k2
-    _tmp70 = c2*_s_4
-    _tmp70 += k2
-    _Adj01_4 = _tmp70
-    del _tmp70
+    _tmp63 = c2*_s_4
+    _tmp63 += k2
+    _Adj01_4 = _tmp63
+    del _tmp63
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp67
-    del _s_4, _tmp67
-    _tmp71 = a*_DetInv_4
-    _tmp72 = _tmp71*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp73 = b*_DetInv_4
-    del _DetInv_4
-    _tmp74 = -_Adj00_4*_tmp73
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp74
-    del _tmp74
-    _Y0_4_4 += _P1_3_4_4*_tmp72
-    del _tmp72
-    _tmp75 = _tmp71*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp71
-    _tmp76 = -_Adj20_4*_tmp73
-    del _Adj20_4, _tmp73
-    _Y2_4_4 = _P0_2_4_4*_tmp76
-    del _P0_2_4_4, _tmp76
-    _Y2_4_4 += _P1_3_4_4*_tmp75
-    del _P1_3_4_4, _tmp75
-    _P0_2_5_3 = _Y0_2_0*_tmp48
-    _P0_2_5_3 += _Y0_3_1*_tmp23
-    _P0_2_5_3 += _Y0_4_2*_tmp10
-    _P0_2_5_3 += _Y0_4_4*_tmp56
-    _P1_2_5_3 = _Y2_3_1*_tmp50
-    _P1_2_5_3 += _Y2_4_2*_tmp35
-    _P1_2_5_3 += _Y2_4_4*_tmp15
+    _Adj21_4 = -k1 - _s_4*_tmp60
+    del _s_4, _tmp60
+    _tmp64 = _tmp19*_DetInv_4
+    del _tmp19
+    _tmp65 = -_Adj00_4*_tmp64
+    _tmp66 = _tmp25*_DetInv_4
+    del _DetInv_4, _tmp25
+    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp65
+    del _tmp65
+    _Y0_4_4 += _P1_3_4_4*_tmp67
+    del _tmp67
+    _tmp68 = -_Adj20_4*_tmp64
+    del _tmp64
+    _tmp69 = _tmp66*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp66
+    _Y2_4_4 = _P0_2_4_4*_tmp68
+    del _P0_2_4_4, _tmp68
+    _Y2_4_4 += _P1_3_4_4*_tmp69
+    del _P1_3_4_4, _tmp69
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp10
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp14
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp14
-    _Y2_5_1 = _P0_2_5_1*_tmp37
-    del _P0_2_5_1, _tmp37
+    _Y2_5_1 = _P0_2_5_1*_tmp35
+    del _P0_2_5_1, _tmp35
     _Y2_5_1 += _P1_3_5_1*_tmp36
     del _P1_3_5_1, _tmp36
-    _Y0_5_3 = _P0_2_5_3*_tmp45
-    del _tmp45
-    _Y0_5_3 += _P1_3_5_3*_tmp43
-    del _tmp43
-    _Y2_5_3 = _P0_2_5_3*_tmp47
-    del _P0_2_5_3, _tmp47
+    _Y0_5_3 = _P0_2_5_3*_tmp42
+    del _tmp42
+    _Y0_5_3 += _P1_3_5_3*_tmp44
+    del _tmp44
+    _Y2_5_3 = _P0_2_5_3*_tmp45
+    del _P0_2_5_3, _tmp45
     _Y2_5_3 += _P1_3_5_3*_tmp46
     del _P1_3_5_3, _tmp46
-    _tmp77 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp23
-    _P0_2_6_2 += _Y0_4_2*_tmp55
-    _P0_2_6_2 += _Y0_5_1*_tmp10
-    _P0_2_6_2 += _Y0_5_3*_tmp56
-    _P0_2_6_2 += _tmp28*_tmp48
-    _P0_2_6_2 += _tmp29*_tmp77
-    _tmp78 = np.conjugate(_Y2_5_1)
-    _Ph1_2_6_0 = _tmp35*_tmp78
-    _Ph1_2_6_0 += _tmp50*_tmp64
-    _tmp79 = 2*_Y2_3_1
-    _P1_2_6_0 = _tmp49*_tmp79
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp28
+    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp70 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp70
+    _Ph1_2_6_0 += _Y2_2_2*_tmp57
+    _P1_2_6_0 = _Y2_3_1*_tmp47
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp57*_tmp65
+    _P1_2_6_0 += _Y2_3_3*_tmp58
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _tmp80 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp50
-    _P1_2_6_2 += _Y2_5_1*_tmp35
-    _P1_2_6_2 += _Y2_5_3*_tmp15
-    _P1_2_6_2 += _tmp30*_tmp80
-    _P1_2_6_2 += _tmp49*_tmp57
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp30
+    _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp49
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
     _P1_3_6_2 += _P1_2_4_4*_tmp30
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp14
-    _P1_3_6_2 += _Y2_3_3*_tmp58
-    _P1_3_6_2 += _Y2_4_4*_tmp59
-    _Y2_6_0 = _tmp51*_P1_3_6_0
-    del _P1_3_6_0, _tmp51
+    _P1_3_6_2 += _Y2_3_3*_tmp52
+    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _Y2_6_0 = _tmp48*_P1_3_6_0
+    del _P1_3_6_0, _tmp48
     _Y0_6_2 = _P0_2_6_2*_tmp21
     del _tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp53
-    del _tmp53
+    _Y0_6_2 += _P1_3_6_2*_tmp50
+    del _tmp50
     _Y2_6_2 = _P0_2_6_2*_tmp22
     del _P0_2_6_2, _tmp22
-    _Y2_6_2 += _P1_3_6_2*_tmp54
-    del _P1_3_6_2, _tmp54
-    _tmp81 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp82 = 2*_tmp29
-    del _tmp29
-    _P0_2_7_1 = _Y0_4_0*_tmp62
-    _P0_2_7_1 += _Y0_5_1*_tmp55
+    _Y2_6_2 += _P1_3_6_2*_tmp51
+    del _P1_3_6_2, _tmp51
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
     del _Y0_5_1
-    _P0_2_7_1 += _Y0_5_3*_tmp82
-    del _tmp82
-    _P0_2_7_1 += _Y0_6_0*_tmp10
-    _P0_2_7_1 += _Y0_6_2*_tmp56
-    del _tmp56
-    _P0_2_7_1 += _tmp23*_tmp60
-    _P0_2_7_1 += _tmp28*_tmp81
+    _P0_2_7_1 += _Y0_2_2*_tmp54
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp55
+    _P0_2_7_1 += _Y0_4_2*_tmp28
     del _tmp28
-    _P0_2_7_1 += _tmp48*_tmp61
-    _P0_2_7_1 += _tmp63*_tmp77
-    del _tmp63
-    _tmp83 = 2*_Y2_4_2
-    _tmp84 = 2*_tmp30
-    _P1_2_7_1 = _Y2_4_0*_tmp79
-    del _tmp79
-    _P1_2_7_1 += _Y2_5_3*_tmp84
-    del _tmp84
-    _P1_2_7_1 += _Y2_6_0*_tmp35
-    del _tmp35
-    _P1_2_7_1 += _Y2_6_2*_tmp15
-    del _tmp15
-    _P1_2_7_1 += _tmp49*_tmp83
-    del _tmp83
-    _P1_2_7_1 += _tmp50*_tmp78
-    del _tmp50
-    _P1_2_7_1 += _tmp57*_tmp64
-    del _tmp57
-    _P1_2_7_1 += _tmp65*_tmp80
-    del _tmp80
-    _tmp85 = np.conjugate(_P1_2_5_1)
-    _tmp86 = np.conjugate(_P1_2_4_2)
-    _tmp87 = np.conjugate(_P1_2_3_3)
+    _P0_2_7_1 += _Y0_4_4*_tmp56
+    del _tmp56
+    _P0_2_7_1 += _Y0_5_3*_tmp29
+    del _tmp29
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    del _tmp10
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp70
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp57
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp58
+    _P1_2_7_1 += _Y2_5_3*_tmp30
+    _P1_2_7_1 += _Y2_6_2*_tmp14
+    _tmp71 = np.conjugate(_P1_2_5_1)
+    _tmp72 = np.conjugate(_P1_2_4_2)
+    _tmp73 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     del _Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_2_2*_tmp70
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp64
+    _P1_3_7_1 += _P1_2_3_3*_tmp57
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
     del _Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp49
-    _P1_3_7_1 += _P1_2_4_4*_tmp65
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp58
     _P1_3_7_1 += _P1_2_5_3*_tmp30
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0, _Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp14
-    _P1_3_7_1 += _Y2_2_2*_tmp85
-    del _Y2_2_2, _tmp85
-    _P1_3_7_1 += _Y2_3_3*_tmp86
-    del _Y2_3_3, _tmp86
-    _P1_3_7_1 += _Y2_4_2*_tmp58
-    del _Y2_4_2, _tmp58
-    _P1_3_7_1 += _Y2_4_4*_tmp87
-    del _tmp87
-    _P1_3_7_1 += _Y2_5_3*_tmp59
-    del _tmp59
-    _Y0_7_1 = _P0_2_7_1*_tmp27
-    del _P0_2_7_1, _tmp27
-    _Y0_7_1 += _P1_3_7_1*_tmp25
-    del _P1_3_7_1, _tmp25
-    _tmp88 = np.conjugate(_Y0_7_1)
+    _P1_3_7_1 += _Y2_2_2*_tmp71
+    del _Y2_2_2, _tmp71
+    _P1_3_7_1 += _Y2_3_3*_tmp72
+    del _Y2_3_3, _tmp72
+    _P1_3_7_1 += _Y2_4_2*_tmp52
+    del _Y2_4_2, _tmp52
+    _P1_3_7_1 += _Y2_4_4*_tmp73
+    del _tmp73
+    _P1_3_7_1 += _Y2_5_3*_tmp53
+    del _tmp53
+    _Y0_7_1 = _P0_2_7_1*_tmp24
+    del _P0_2_7_1, _tmp24
+    _Y0_7_1 += _P1_3_7_1*_tmp27
+    del _P1_3_7_1, _tmp27
+    _tmp74 = np.conjugate(_Y0_7_1)
     del _Y0_7_1
-    _tmp89 = np.conjugate(_Y0_6_2)
+    _tmp75 = np.conjugate(_Y0_6_2)
     del _Y0_6_2
-    _tmp90 = np.conjugate(_Y0_5_3)
+    _tmp76 = np.conjugate(_Y0_5_3)
     del _Y0_5_3
-    _Ph0_2_8_0 = _tmp10*_tmp88
-    del _tmp10, _tmp88
-    _Ph0_2_8_0 += _tmp23*_tmp89
-    del _tmp23, _tmp89
-    _Ph0_2_8_0 += _tmp48*_tmp90
-    del _tmp48, _tmp90
-    _Ph0_2_8_0 += _tmp60*_tmp62
-    del _tmp60, _tmp62
-    _tmp91 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _P0_2_8_0 = _Y0_4_0**2
+    _Ph0_2_8_0 = _Y0_1_1*_tmp74
+    del _Y0_1_1, _tmp74
+    _Ph0_2_8_0 += _Y0_2_2*_tmp75
+    del _Y0_2_2, _tmp75
+    _Ph0_2_8_0 += _Y0_3_1*_tmp54
+    del _Y0_3_1, _tmp54
+    _Ph0_2_8_0 += _Y0_3_3*_tmp76
+    del _Y0_3_3, _tmp76
+    _tmp77 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
     _P0_2_8_0 += _Ph0_2_8_0
-    _P0_2_8_0 += _Y0_6_0*_tmp55
-    del _tmp55
-    _P0_2_8_0 += _tmp61*_tmp81
-    del _tmp61, _tmp81
-    _P0_2_8_0 += _tmp77*_tmp91
-    del _tmp77, _tmp91
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp55
+    del _Y0_4_2, _tmp55
+    _P0_2_8_0 += _Y0_4_4*_tmp77
+    del _Y0_4_4, _tmp77
     _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
     del _Ph0_2_8_0
-    _tmp92 = np.conjugate(_Y2_6_2)
+    _tmp78 = np.conjugate(_Y2_6_2)
     del _Y2_6_2
-    _tmp93 = np.conjugate(_Y2_5_3)
+    _tmp79 = np.conjugate(_Y2_5_3)
     del _Y2_5_3
-    _tmp94 = np.conjugate(_Y2_4_4)
+    _tmp80 = np.conjugate(_Y2_4_4)
     del _Y2_4_4
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp92
-    del _P1_2_2_2, _tmp92
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp78
-    del _P1_2_3_1, _tmp78
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp93
-    del _P1_2_3_3, _tmp93
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp64
-    del _P1_2_4_2, _tmp64
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp94
-    del _P1_2_4_4, _tmp94
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp49
-    del _P1_2_5_1, _tmp49
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp65
-    del _P1_2_5_3, _tmp65
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp78
+    del _P1_2_2_2, _tmp78
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp70
+    del _P1_2_3_1, _tmp70
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp79
+    del _P1_2_3_3, _tmp79
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp57
+    del _P1_2_4_2, _tmp57
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp80
+    del _P1_2_4_4, _tmp80
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
+    del _P1_2_5_1, _tmp47
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp58
+    del _P1_2_5_3, _tmp58
     _Ph1_3_8_0 += _P1_2_6_2*_tmp30
     del _P1_2_6_2, _tmp30
     _Ph1_3_8_0 += _P1_2_7_1*_tmp14
@@ -1647,13 +1583,13 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_4_0
     _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
     del _Ph1_3_8_0
-    _tmp95 = _tmp11*_P0_2_8_0
+    _tmp81 = _tmp11*_P0_2_8_0
     del _P0_2_8_0, _tmp11
-    _Y0_8_0 = _tmp95
+    _Y0_8_0 = _tmp81
     _Y1_8_0 = _tmp33*_P1_3_8_0
     del _P1_3_8_0, _tmp33
-    _Y1_8_0 += _tmp95
-    del _tmp95
+    _Y1_8_0 += _tmp81
+    del _tmp81
     _c[0 * order + 7] = _Y0_8_0
     _c[1 * order + 7] = _Y1_8_0
     return _c
@@ -1661,94 +1597,93 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
 
 def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(1) of every output, truncated at ``order``, as a list; nonzero orders (1, 3, 5, 7, 9)."""
-    # order 1. Ops: 48
+    # order 1. Ops: 49
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
+    del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
     _Adj00_1 += k2
-    _tmp8 = c2*_s_1
-    _tmp8 += k2
-    _Adj10_1 = _tmp8
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
-    _Y1_1_1 = -_Adj10_1*_tmp9
+    _tmp9 = c2*_s_1
+    _tmp9 += k2
+    _Adj10_1 = _tmp9
+    _tmp10 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp10
+    _Y1_1_1 = -_Adj10_1*_tmp10
     _acc0 = _Y0_1_1
     _acc1 = _Y1_1_1
     if order < 3:
         return [_acc0, _acc1]
     # order 3. Ops: 99
-    _Adj01_1 = _tmp8
-    del _tmp8
-    _tmp10 = k1 + k2
-    _Adj11_1 = _s_1*(c1 + _tmp7)
-    del _tmp7
-    _Adj11_1 += _tmp10
-    del _tmp10
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp9
+    _Adj01_1 = _tmp9
     del _tmp9
-    _tmp11 = np.conjugate(_Y0_1_1)
-    _tmp12 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp11*_tmp12
-    _P0_2_2_2 = _Y0_1_1**2
+    _tmp11 = k1 + k2
+    _Adj11_1 = _s_1*(c1 + _tmp8)
+    del _tmp8
+    _Adj11_1 += _tmp11
+    del _tmp11
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp10
+    del _tmp10
+    _tmp12 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp12
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
     _tmp13 = np.conjugate(_Y2_1_1)
-    _tmp14 = 2*_tmp13
-    _P1_2_2_0 = _Y2_1_1*_tmp14
-    _P1_2_2_2 = _Y2_1_1**2
+    _P1_2_2_0 = _Y2_1_1*_tmp13
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp15 = -_DetInv_0*b*k2
-    _tmp16 = _tmp15*_P0_2_2_0
+    _tmp14 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp15 = _tmp14*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp16
-    del _tmp16
+    _Y0_2_0 = _tmp15
+    del _tmp15
     _s_2 = 2*_tmp1
-    _tmp17 = c1 + _s_2
-    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
-    _tmp18 += _tmp5
-    _DetInv_2 = 1/_tmp18
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp19 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp19
-    del _tmp19
     _Adj00_2 += k2
-    _tmp20 = b*_DetInv_2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
     _tmp21 = -_Adj00_2*_tmp20
     _Y0_2_2 = _P0_2_2_2*_tmp21
-    _tmp22 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp12
-    _P0_2_3_1 += _tmp11*_tmp22
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp12
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
     _P1_3_3_1 += _P1_2_2_2*_tmp13
-    _tmp23 = a*_DetInv_1
-    _tmp24 = _tmp23*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp25 = b*_DetInv_1
+    _tmp22 = _tmp19*_DetInv_1
+    _tmp23 = -_Adj00_1*_tmp22
+    _tmp24 = 2*a
+    _tmp25 = _tmp24*_DetInv_1
     del _DetInv_1
-    _tmp26 = -_Adj00_1*_tmp25
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp26
-    _Y0_3_1 += _P1_3_3_1*_tmp24
-    _tmp27 = _tmp23*(_Adj11_1 - _Adj10_1)
-    del _Adj11_1
-    _tmp28 = -_Adj10_1*_tmp25
-    del _Adj10_1
-    _Y1_3_1 = _P0_2_3_1*_tmp28
-    _Y1_3_1 += _P1_3_3_1*_tmp27
+    _tmp26 = _tmp25*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp23
+    _Y0_3_1 += _P1_3_3_1*_tmp26
+    _tmp27 = -_Adj10_1*_tmp22
+    _tmp28 = _tmp25*(_Adj11_1 - _Adj10_1)
+    del _Adj10_1, _Adj11_1
+    _Y1_3_1 = _P0_2_3_1*_tmp27
+    _Y1_3_1 += _P1_3_3_1*_tmp28
     _acc0 = _acc0 + _Y0_3_1
     _acc1 = _acc1 + _Y1_3_1
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 193
+    # order 5. Ops: 184
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _tmp29 = c2*_s_2
@@ -1760,76 +1695,72 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _tmp20
     _Y2_2_2 = _P0_2_2_2*_tmp30
     del _P0_2_2_2
-    _P0_2_3_3 = _Y0_2_2*_tmp12
-    _P1_2_3_1 = _Y2_2_2*_tmp14
-    _tmp31 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp31
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp13
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp32 = _tmp23*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp23
-    _tmp33 = -_Adj20_1*_tmp25
-    del _Adj20_1, _tmp25
-    _Y2_3_1 = _P0_2_3_1*_tmp33
+    _tmp31 = -_Adj20_1*_tmp22
+    del _tmp22
+    _tmp32 = _tmp25*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp25
+    _Y2_3_1 = _P0_2_3_1*_tmp31
     del _P0_2_3_1
     _Y2_3_1 += _P1_3_3_1*_tmp32
     del _P1_3_3_1
     _s_3 = 3*_tmp1
-    _tmp34 = c1 + _s_3
-    _tmp35 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp34)))
-    _tmp35 += _tmp5
-    _DetInv_3 = 1/_tmp35
+    _tmp33 = c1 + _s_3
+    _tmp34 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp33)))
+    _tmp34 += _tmp6
+    _DetInv_3 = 1/_tmp34
+    del _tmp34
+    _tmp35 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp35
     del _tmp35
-    _tmp36 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp36
-    del _tmp36
     _Adj00_3 += k2
-    _tmp37 = c2*_s_3
-    _tmp37 += k2
-    _Adj01_3 = _tmp37
-    del _tmp37
+    _tmp36 = c2*_s_3
+    _tmp36 += k2
+    _Adj01_3 = _tmp36
+    del _tmp36
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp34
-    del _s_3, _tmp34
-    _tmp38 = a*_DetInv_3
-    _tmp39 = _tmp38*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp40 = b*_DetInv_3
+    _Adj21_3 = -k1 - _s_3*_tmp33
+    del _s_3, _tmp33
+    _tmp37 = _tmp19*_DetInv_3
+    _tmp38 = -_Adj00_3*_tmp37
+    _tmp39 = _tmp24*_DetInv_3
     del _DetInv_3
-    _tmp41 = -_Adj00_3*_tmp40
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp41
-    _Y0_3_3 += _P1_3_3_3*_tmp39
-    _tmp42 = _tmp38*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp38
-    _tmp43 = -_Adj20_3*_tmp40
-    del _Adj20_3, _tmp40
-    _Y2_3_3 = _P0_2_3_3*_tmp43
+    _tmp40 = _tmp39*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp40
+    _tmp41 = -_Adj20_3*_tmp37
+    del _tmp37
+    _tmp42 = _tmp39*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp39
+    _Y2_3_3 = _P0_2_3_3*_tmp41
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp44 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp12*_tmp44
-    _tmp45 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
+    _tmp43 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp43
+    _tmp44 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp22*_tmp45
+    _P0_2_4_0 += _Y0_2_2*_tmp44
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp46 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp22
-    _P0_2_4_2 += _Y0_3_1*_tmp12
-    _P0_2_4_2 += _tmp11*_tmp46
-    _tmp47 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp31*_tmp47
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _tmp49 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp48*_tmp49
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp12
+    _tmp45 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp46
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_3_1*_tmp31
-    _P1_2_4_2 += _Y2_3_3*_tmp14
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp13
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp46
     _Ph1_3_4_0 += _P1_2_3_1*_tmp13
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
@@ -1837,167 +1768,156 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp13
-    _tmp50 = _tmp15*_P0_2_4_0
+    _tmp47 = _tmp14*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp50
-    del _tmp50
-    _tmp51 = a*_DetInv_2
+    _Y0_4_0 = _tmp47
+    del _tmp47
+    _tmp48 = _tmp24*_DetInv_2
     del _DetInv_2
-    _tmp52 = _tmp51*(_Adj01_2 - _Adj00_2)
+    _tmp49 = _tmp48*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp52
-    _tmp53 = 2*_Y0_2_0
-    _tmp54 = 2*_tmp11
-    del _tmp11
-    _P0_2_5_1 = _Y0_3_1*_tmp53
-    _P0_2_5_1 += _Y0_4_0*_tmp12
-    _P0_2_5_1 += _Y0_4_2*_tmp54
-    _P0_2_5_1 += _tmp22*_tmp44
-    _P0_2_5_1 += _tmp45*_tmp46
-    _tmp55 = np.conjugate(_P1_2_3_1)
-    _tmp56 = np.conjugate(_P1_2_2_2)
+    _Y0_4_2 += _P1_3_4_2*_tmp49
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp43
+    _P0_2_5_1 += _Y0_3_3*_tmp44
+    _P0_2_5_1 += _Y0_4_2*_tmp12
+    _tmp50 = np.conjugate(_P1_2_3_1)
+    _tmp51 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp47
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_2_2*_tmp45
+    _P1_3_5_1 += _P1_2_3_3*_tmp46
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp13
-    _P1_3_5_1 += _Y2_2_2*_tmp55
-    _P1_3_5_1 += _Y2_3_3*_tmp56
-    _Y0_5_1 = _P0_2_5_1*_tmp26
-    _Y0_5_1 += _P1_3_5_1*_tmp24
-    _Y1_5_1 = _P0_2_5_1*_tmp28
-    _Y1_5_1 += _P1_3_5_1*_tmp27
+    _P1_3_5_1 += _Y2_2_2*_tmp50
+    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _Y0_5_1 = _P0_2_5_1*_tmp23
+    _Y0_5_1 += _P1_3_5_1*_tmp26
+    _Y1_5_1 = _P0_2_5_1*_tmp27
+    _Y1_5_1 += _P1_3_5_1*_tmp28
     _acc0 = _acc0 + _Y0_5_1
     _acc1 = _acc1 + _Y1_5_1
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 309
-    _Adj21_2 = -k1 - _s_2*_tmp17
-    del _s_2, _tmp17
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp12
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp31
+    # order 7. Ops: 299
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp57 = _DetInv_0*a
+    _tmp52 = _DetInv_0*_tmp24
     del _DetInv_0
-    _tmp58 = -_tmp57*k1
-    del _tmp57
-    _Y2_4_0 = _tmp58*_P1_3_4_0
+    _tmp53 = -_tmp52*k1
+    del _tmp52
+    _Y2_4_0 = _tmp53*_P1_3_4_0
     del _P1_3_4_0
-    _tmp59 = _tmp51*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp51
+    _tmp54 = _tmp48*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp48
     _Y2_4_2 = _P0_2_4_2*_tmp30
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp59
+    _Y2_4_2 += _P1_3_4_2*_tmp54
     del _P1_3_4_2
     _s_4 = 4*_tmp1
-    _tmp60 = c1 + _s_4
-    _tmp61 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp60)))
-    _tmp61 += _tmp5
-    _DetInv_4 = 1/_tmp61
-    del _tmp61
-    _tmp62 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp62
-    del _tmp62
+    _tmp55 = c1 + _s_4
+    _tmp56 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp55)))
+    _tmp56 += _tmp6
+    _DetInv_4 = 1/_tmp56
+    del _tmp56
+    _tmp57 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp57
+    del _tmp57
     _Adj00_4 += k2
-    _tmp63 = c2*_s_4
-    _tmp63 += k2
-    _Adj01_4 = _tmp63
-    del _tmp63
+    _tmp58 = c2*_s_4
+    _tmp58 += k2
+    _Adj01_4 = _tmp58
+    del _tmp58
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp60
-    del _s_4, _tmp60
-    _tmp64 = a*_DetInv_4
-    _tmp65 = _tmp64*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp66 = b*_DetInv_4
+    _Adj21_4 = -k1 - _s_4*_tmp55
+    del _s_4, _tmp55
+    _tmp59 = _tmp19*_DetInv_4
+    _tmp60 = -_Adj00_4*_tmp59
+    _tmp61 = _tmp24*_DetInv_4
     del _DetInv_4
-    _tmp67 = -_Adj00_4*_tmp66
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp67
-    _Y0_4_4 += _P1_3_4_4*_tmp65
-    _tmp68 = _tmp64*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp64
-    _tmp69 = -_Adj20_4*_tmp66
-    del _Adj20_4, _tmp66
-    _Y2_4_4 = _P0_2_4_4*_tmp69
+    _tmp62 = _tmp61*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp60
+    _Y0_4_4 += _P1_3_4_4*_tmp62
+    _tmp63 = -_Adj20_4*_tmp59
+    del _tmp59
+    _tmp64 = _tmp61*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp61
+    _Y2_4_4 = _P0_2_4_4*_tmp63
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp68
+    _Y2_4_4 += _P1_3_4_4*_tmp64
     del _P1_3_4_4
-    _P0_2_5_3 = _Y0_2_0*_tmp46
-    del _Y0_2_0
-    _P0_2_5_3 += _Y0_3_1*_tmp22
-    _P0_2_5_3 += _Y0_4_2*_tmp12
-    _P0_2_5_3 += _Y0_4_4*_tmp54
-    _tmp70 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp31
-    _P1_2_5_1 += _Y2_4_2*_tmp14
-    _P1_2_5_1 += _tmp47*_tmp49
-    _P1_2_5_1 += _tmp48*_tmp70
-    _P1_2_5_3 = _Y2_3_1*_tmp49
-    _P1_2_5_3 += _Y2_4_2*_tmp31
-    _P1_2_5_3 += _Y2_4_4*_tmp14
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp12
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp45
+    _P1_2_5_1 += _Y2_3_3*_tmp46
+    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp13
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp13
-    _Y2_5_1 = _P0_2_5_1*_tmp33
+    _Y2_5_1 = _P0_2_5_1*_tmp31
     del _P0_2_5_1
     _Y2_5_1 += _P1_3_5_1*_tmp32
     del _P1_3_5_1
-    _Y0_5_3 = _P0_2_5_3*_tmp41
-    _Y0_5_3 += _P1_3_5_3*_tmp39
-    _Y2_5_3 = _P0_2_5_3*_tmp43
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp40
+    _Y2_5_3 = _P0_2_5_3*_tmp41
     del _P0_2_5_3
     _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _tmp71 = np.conjugate(_Y0_5_1)
-    _tmp72 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp12*_tmp71
-    _Ph0_2_6_0 += _tmp22*_tmp72
-    _tmp73 = 2*_Y0_3_1
-    _tmp74 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp53
+    _tmp65 = np.conjugate(_Y0_5_1)
+    _tmp66 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp65
+    _Ph0_2_6_0 += _Y0_2_2*_tmp66
+    _tmp67 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp44*_tmp73
-    _P0_2_6_0 += _tmp46*_tmp74
+    _P0_2_6_0 += _Y0_3_1*_tmp43
+    _P0_2_6_0 += _Y0_3_3*_tmp67
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _tmp75 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp22
-    _P0_2_6_2 += _Y0_4_2*_tmp53
-    _P0_2_6_2 += _Y0_5_1*_tmp12
-    _P0_2_6_2 += _Y0_5_3*_tmp54
-    _P0_2_6_2 += _tmp44*_tmp46
-    _P0_2_6_2 += _tmp45*_tmp75
-    _tmp76 = np.conjugate(_Y2_5_1)
-    _tmp77 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _tmp31*_tmp76
-    _Ph1_2_6_0 += _tmp49*_tmp77
-    _tmp78 = 2*_Y2_3_1
-    _tmp79 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _tmp47*_tmp78
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp43
+    _P0_2_6_2 += _Y0_4_4*_tmp44
+    _P0_2_6_2 += _Y0_5_3*_tmp12
+    _tmp68 = np.conjugate(_Y2_5_1)
+    _tmp69 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp68
+    _Ph1_2_6_0 += _Y2_2_2*_tmp69
+    _tmp70 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp45
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp70*_tmp79
+    _P1_2_6_0 += _Y2_3_3*_tmp70
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _tmp80 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp49
-    _P1_2_6_2 += _Y2_5_1*_tmp31
-    _P1_2_6_2 += _Y2_5_3*_tmp14
-    _P1_2_6_2 += _tmp47*_tmp70
-    _P1_2_6_2 += _tmp48*_tmp80
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp77
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp79
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp45
+    _P1_2_6_2 += _Y2_4_4*_tmp46
+    _P1_2_6_2 += _Y2_5_3*_tmp13
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp69
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp45
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp70
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp46
     _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
@@ -2006,114 +1926,110 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp47
+    _P1_3_6_2 += _P1_2_3_3*_tmp45
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp46
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp13
-    _P1_3_6_2 += _Y2_3_3*_tmp55
-    _P1_3_6_2 += _Y2_4_4*_tmp56
-    _tmp81 = _tmp15*_P0_2_6_0
+    _P1_3_6_2 += _Y2_3_3*_tmp50
+    _P1_3_6_2 += _Y2_4_4*_tmp51
+    _tmp71 = _tmp14*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp81
-    del _tmp81
+    _Y0_6_0 = _tmp71
+    del _tmp71
     _Y0_6_2 = _P0_2_6_2*_tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp52
-    _tmp82 = 2*_Y0_4_2
-    _tmp83 = 2*_tmp45
-    del _tmp45
-    _P0_2_7_1 = _Y0_4_0*_tmp73
-    _P0_2_7_1 += _Y0_5_1*_tmp53
-    _P0_2_7_1 += _Y0_5_3*_tmp83
-    _P0_2_7_1 += _Y0_6_0*_tmp12
-    _P0_2_7_1 += _Y0_6_2*_tmp54
-    _P0_2_7_1 += _tmp22*_tmp71
-    _P0_2_7_1 += _tmp44*_tmp82
-    _P0_2_7_1 += _tmp46*_tmp72
-    _P0_2_7_1 += _tmp74*_tmp75
-    _tmp84 = np.conjugate(_P1_2_5_1)
-    _tmp85 = np.conjugate(_P1_2_4_2)
-    _tmp86 = np.conjugate(_P1_2_3_3)
+    _Y0_6_2 += _P1_3_6_2*_tmp49
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp65
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp66
+    _P0_2_7_1 += _Y0_4_2*_tmp43
+    _P0_2_7_1 += _Y0_4_4*_tmp67
+    _P0_2_7_1 += _Y0_5_3*_tmp44
+    _P0_2_7_1 += _Y0_6_2*_tmp12
+    _tmp72 = np.conjugate(_P1_2_5_1)
+    _tmp73 = np.conjugate(_P1_2_4_2)
+    _tmp74 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp76
+    _P1_3_7_1 += _P1_2_2_2*_tmp68
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp77
+    _P1_3_7_1 += _P1_2_3_3*_tmp69
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp47
-    _P1_3_7_1 += _P1_2_4_4*_tmp79
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_4_2*_tmp45
+    _P1_3_7_1 += _P1_2_4_4*_tmp70
+    _P1_3_7_1 += _P1_2_5_3*_tmp46
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp13
-    _P1_3_7_1 += _Y2_2_2*_tmp84
-    _P1_3_7_1 += _Y2_3_3*_tmp85
-    _P1_3_7_1 += _Y2_4_2*_tmp55
-    _P1_3_7_1 += _Y2_4_4*_tmp86
-    _P1_3_7_1 += _Y2_5_3*_tmp56
-    _Y0_7_1 = _P0_2_7_1*_tmp26
-    _Y0_7_1 += _P1_3_7_1*_tmp24
-    _Y1_7_1 = _P0_2_7_1*_tmp28
-    _Y1_7_1 += _P1_3_7_1*_tmp27
+    _P1_3_7_1 += _Y2_2_2*_tmp72
+    _P1_3_7_1 += _Y2_3_3*_tmp73
+    _P1_3_7_1 += _Y2_4_2*_tmp50
+    _P1_3_7_1 += _Y2_4_4*_tmp74
+    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _Y0_7_1 = _P0_2_7_1*_tmp23
+    _Y0_7_1 += _P1_3_7_1*_tmp26
+    _Y1_7_1 = _P0_2_7_1*_tmp27
+    _Y1_7_1 += _P1_3_7_1*_tmp28
     _acc0 = _acc0 + _Y0_7_1
     _acc1 = _acc1 + _Y1_7_1
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 470
-    _P0_2_5_5 = _Y0_3_3*_tmp22
-    del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp12
-    _P1_2_5_5 = _Y2_3_3*_tmp49
-    _P1_2_5_5 += _Y2_4_4*_tmp31
+    # order 9. Ops: 455
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
     _s_5 = 5*_tmp1
     del _tmp1
-    _tmp87 = c1 + _s_5
-    _tmp88 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp87)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp88 += _tmp5
-    del _tmp5
-    _DetInv_5 = 1/_tmp88
-    del _tmp88
-    _tmp89 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp89
-    del _tmp89
+    _tmp75 = c1 + _s_5
+    _tmp76 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp75)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp76 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp76
+    del _tmp76
+    _tmp77 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp77
+    del _tmp77
     _Adj00_5 += k2
-    _tmp90 = c2*_s_5
-    _tmp90 += k2
-    _Adj01_5 = _tmp90
-    del _tmp90
+    _tmp78 = c2*_s_5
+    _tmp78 += k2
+    _Adj01_5 = _tmp78
+    del _tmp78
     _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp87
-    del _s_5, _tmp87
-    _tmp91 = a*_DetInv_5
-    _tmp92 = _tmp91*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp93 = b*_DetInv_5
-    del _DetInv_5
-    _tmp94 = -_Adj00_5*_tmp93
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp94
-    del _tmp94
-    _Y0_5_5 += _P1_3_5_5*_tmp92
-    del _tmp92
-    _tmp95 = _tmp91*(_Adj21_5 - _Adj20_5)
-    del _Adj21_5, _tmp91
-    _tmp96 = -_Adj20_5*_tmp93
-    del _Adj20_5, _tmp93
-    _Y2_5_5 = _P0_2_5_5*_tmp96
-    del _P0_2_5_5, _tmp96
-    _Y2_5_5 += _P1_3_5_5*_tmp95
-    del _P1_3_5_5, _tmp95
-    _P0_2_6_4 = _Y0_3_1*_tmp46
-    _P0_2_6_4 += _Y0_4_2*_tmp22
-    _P0_2_6_4 += _Y0_4_4*_tmp53
-    _P0_2_6_4 += _Y0_5_3*_tmp12
-    _P0_2_6_4 += _Y0_5_5*_tmp54
-    _P1_2_6_4 = _Y2_3_1*_tmp70
-    _P1_2_6_4 += _Y2_4_2*_tmp49
-    _P1_2_6_4 += _Y2_5_3*_tmp31
-    _P1_2_6_4 += _Y2_5_5*_tmp14
+    _Adj21_5 = -k1 - _s_5*_tmp75
+    del _s_5, _tmp75
+    _tmp79 = _tmp19*_DetInv_5
+    del _tmp19
+    _tmp80 = -_Adj00_5*_tmp79
+    _tmp81 = _tmp24*_DetInv_5
+    del _DetInv_5, _tmp24
+    _tmp82 = _tmp81*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp80
+    del _tmp80
+    _Y0_5_5 += _P1_3_5_5*_tmp82
+    del _tmp82
+    _tmp83 = -_Adj20_5*_tmp79
+    del _tmp79
+    _tmp84 = _tmp81*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp81
+    _Y2_5_5 = _P0_2_5_5*_tmp83
+    del _P0_2_5_5, _tmp83
+    _Y2_5_5 += _P1_3_5_5*_tmp84
+    del _P1_3_5_5, _tmp84
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp12
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp13
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
@@ -2121,146 +2037,126 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
     _P1_3_6_4 += _P1_2_5_5*_tmp13
-    _Y2_6_0 = _tmp58*_P1_3_6_0
-    del _P1_3_6_0, _tmp58
+    _Y2_6_0 = _tmp53*_P1_3_6_0
+    del _P1_3_6_0, _tmp53
     _Y2_6_2 = _P0_2_6_2*_tmp30
     del _P0_2_6_2, _tmp30
-    _Y2_6_2 += _P1_3_6_2*_tmp59
-    del _P1_3_6_2, _tmp59
-    _Y0_6_4 = _P0_2_6_4*_tmp67
-    del _tmp67
-    _Y0_6_4 += _P1_3_6_4*_tmp65
-    del _tmp65
-    _Y2_6_4 = _P0_2_6_4*_tmp69
-    del _P0_2_6_4, _tmp69
-    _Y2_6_4 += _P1_3_6_4*_tmp68
-    del _P1_3_6_4, _tmp68
-    _P0_2_7_3 = _Y0_4_0*_tmp46
-    _P0_2_7_3 += _Y0_4_2*_tmp73
-    del _Y0_4_2
-    _P0_2_7_3 += _Y0_5_1*_tmp22
-    _P0_2_7_3 += _Y0_5_3*_tmp53
-    _P0_2_7_3 += _Y0_5_5*_tmp83
-    _P0_2_7_3 += _Y0_6_2*_tmp12
-    _P0_2_7_3 += _Y0_6_4*_tmp54
-    _P0_2_7_3 += _tmp44*_tmp75
-    _tmp97 = 2*_Y2_4_2
-    _tmp98 = 2*_tmp48
-    _P1_2_7_1 = _Y2_4_0*_tmp78
-    _P1_2_7_1 += _Y2_5_3*_tmp98
-    _P1_2_7_1 += _Y2_6_0*_tmp31
-    _P1_2_7_1 += _Y2_6_2*_tmp14
-    _P1_2_7_1 += _tmp47*_tmp97
-    _P1_2_7_1 += _tmp49*_tmp76
-    _P1_2_7_1 += _tmp70*_tmp77
-    _P1_2_7_1 += _tmp79*_tmp80
-    _P1_2_7_3 = _Y2_4_0*_tmp70
-    _P1_2_7_3 += _Y2_4_2*_tmp78
-    _P1_2_7_3 += _Y2_5_1*_tmp49
-    _P1_2_7_3 += _Y2_5_5*_tmp98
-    _P1_2_7_3 += _Y2_6_2*_tmp31
-    _P1_2_7_3 += _Y2_6_4*_tmp14
-    _P1_2_7_3 += _tmp47*_tmp80
+    _Y2_6_2 += _P1_3_6_2*_tmp54
+    del _P1_3_6_2, _tmp54
+    _Y0_6_4 = _P0_2_6_4*_tmp60
+    del _tmp60
+    _Y0_6_4 += _P1_3_6_4*_tmp62
+    del _tmp62
+    _Y2_6_4 = _P0_2_6_4*_tmp63
+    del _P0_2_6_4, _tmp63
+    _Y2_6_4 += _P1_3_6_4*_tmp64
+    del _P1_3_6_4, _tmp64
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp43
+    _P0_2_7_3 += _Y0_5_5*_tmp44
+    _P0_2_7_3 += _Y0_6_4*_tmp12
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp68
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp69
+    _P1_2_7_1 += _Y2_4_2*_tmp45
+    _P1_2_7_1 += _Y2_4_4*_tmp70
+    _P1_2_7_1 += _Y2_5_3*_tmp46
+    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp45
+    _P1_2_7_3 += _Y2_5_5*_tmp46
+    _P1_2_7_3 += _Y2_6_4*_tmp13
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp47
+    _P1_3_7_3 += _P1_2_4_4*_tmp45
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp48
+    _P1_3_7_3 += _P1_2_5_5*_tmp46
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     _P1_3_7_3 += _P1_2_6_4*_tmp13
-    _P1_3_7_3 += _Y2_4_4*_tmp55
-    _P1_3_7_3 += _Y2_5_5*_tmp56
-    _Y2_7_1 = _P0_2_7_1*_tmp33
-    del _P0_2_7_1, _tmp33
+    _P1_3_7_3 += _Y2_4_4*_tmp50
+    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp31
+    del _P0_2_7_1, _tmp31
     _Y2_7_1 += _P1_3_7_1*_tmp32
     del _P1_3_7_1, _tmp32
-    _Y0_7_3 = _P0_2_7_3*_tmp41
-    del _tmp41
-    _Y0_7_3 += _P1_3_7_3*_tmp39
-    del _tmp39
-    _Y2_7_3 = _P0_2_7_3*_tmp43
-    del _P0_2_7_3, _tmp43
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    del _tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp40
+    del _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
     _Y2_7_3 += _P1_3_7_3*_tmp42
     del _P1_3_7_3, _tmp42
-    _tmp99 = np.conjugate(_Y0_7_1)
-    _tmp100 = np.conjugate(_Y0_6_2)
-    _tmp101 = np.conjugate(_Y0_5_3)
-    _Ph0_2_8_0 = _tmp100*_tmp22
-    _Ph0_2_8_0 += _tmp101*_tmp46
-    _Ph0_2_8_0 += _tmp12*_tmp99
-    _Ph0_2_8_0 += _tmp71*_tmp73
-    _tmp102 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _P0_2_8_0 = _Y0_4_0**2
+    _tmp85 = np.conjugate(_Y0_7_1)
+    _tmp86 = np.conjugate(_Y0_6_2)
+    _tmp87 = np.conjugate(_Y0_5_3)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp85
+    _Ph0_2_8_0 += _Y0_2_2*_tmp86
+    _Ph0_2_8_0 += _Y0_3_1*_tmp65
+    _Ph0_2_8_0 += _Y0_3_3*_tmp87
+    _tmp88 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
     _P0_2_8_0 += _Ph0_2_8_0
-    _P0_2_8_0 += _Y0_6_0*_tmp53
-    _P0_2_8_0 += _tmp102*_tmp75
-    _P0_2_8_0 += _tmp72*_tmp82
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp66
+    _P0_2_8_0 += _Y0_4_4*_tmp88
     _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
     del _Ph0_2_8_0
-    _tmp103 = 2*_tmp44
-    del _tmp44
-    _tmp104 = 2*_Y0_5_5
-    del _Y0_5_5
-    _P0_2_8_2 = _Y0_4_0*_tmp82
-    _P0_2_8_2 += _Y0_5_1*_tmp73
-    _P0_2_8_2 += _Y0_5_3*_tmp103
-    _P0_2_8_2 += _Y0_6_0*_tmp22
-    _P0_2_8_2 += _Y0_6_2*_tmp53
-    _P0_2_8_2 += _Y0_6_4*_tmp83
-    _P0_2_8_2 += _Y0_7_1*_tmp12
-    _P0_2_8_2 += _Y0_7_3*_tmp54
-    _P0_2_8_2 += _tmp104*_tmp74
-    _P0_2_8_2 += _tmp46*_tmp71
-    _P0_2_8_2 += _tmp72*_tmp75
-    _tmp105 = np.conjugate(_Y2_7_1)
-    _tmp106 = np.conjugate(_Y2_6_2)
-    _tmp107 = np.conjugate(_Y2_5_3)
-    _Ph1_2_8_0 = _tmp105*_tmp31
-    _Ph1_2_8_0 += _tmp106*_tmp49
-    _Ph1_2_8_0 += _tmp107*_tmp70
-    _Ph1_2_8_0 += _tmp76*_tmp78
-    _tmp108 = np.conjugate(_Y2_4_4)
-    _P1_2_8_0 = _Y2_4_0**2
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp65
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp66
+    _P0_2_8_2 += _Y0_5_3*_tmp43
+    _P0_2_8_2 += _Y0_5_5*_tmp67
+    _P0_2_8_2 += _Y0_6_4*_tmp44
+    _P0_2_8_2 += _Y0_7_3*_tmp12
+    _tmp89 = np.conjugate(_Y2_7_1)
+    _tmp90 = np.conjugate(_Y2_6_2)
+    _tmp91 = np.conjugate(_Y2_5_3)
+    _Ph1_2_8_0 = _Y2_1_1*_tmp89
+    _Ph1_2_8_0 += _Y2_2_2*_tmp90
+    _Ph1_2_8_0 += _Y2_3_1*_tmp68
+    _Ph1_2_8_0 += _Y2_3_3*_tmp91
+    _tmp92 = np.conjugate(_Y2_4_4)
+    _P1_2_8_0 = 0.5*_Y2_4_0**2
     _P1_2_8_0 += _Ph1_2_8_0
-    _P1_2_8_0 += _tmp108*_tmp80
-    _P1_2_8_0 += _tmp77*_tmp97
+    _P1_2_8_0 += _Y2_4_2*_tmp69
+    _P1_2_8_0 += _Y2_4_4*_tmp92
     _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
     del _Ph1_2_8_0
-    _tmp109 = 2*_tmp47
-    _tmp110 = 2*_Y2_5_5
-    _P1_2_8_2 = _Y2_4_0*_tmp97
-    del _tmp97
-    _P1_2_8_2 += _Y2_5_1*_tmp78
-    del _tmp78
-    _P1_2_8_2 += _Y2_5_3*_tmp109
-    del _tmp109
-    _P1_2_8_2 += _Y2_6_0*_tmp49
-    del _tmp49
-    _P1_2_8_2 += _Y2_6_4*_tmp98
-    del _tmp98
-    _P1_2_8_2 += _Y2_7_1*_tmp31
-    del _tmp31
-    _P1_2_8_2 += _Y2_7_3*_tmp14
-    del _tmp14
-    _P1_2_8_2 += _tmp110*_tmp79
-    del _tmp110
-    _P1_2_8_2 += _tmp70*_tmp76
-    del _tmp70
-    _P1_2_8_2 += _tmp77*_tmp80
-    del _tmp80
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp106
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp76
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp107
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp77
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp108
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp79
-    _Ph1_3_8_0 += _P1_2_6_2*_tmp48
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp68
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp69
+    _P1_2_8_2 += _Y2_5_3*_tmp45
+    _P1_2_8_2 += _Y2_5_5*_tmp70
+    _P1_2_8_2 += _Y2_6_4*_tmp46
+    _P1_2_8_2 += _Y2_7_3*_tmp13
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp90
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp68
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp91
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp69
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp92
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp45
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp70
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp46
     _Ph1_3_8_0 += _P1_2_7_1*_tmp13
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     _P1_3_8_0 += _Ph1_3_8_0
@@ -2270,90 +2166,86 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp76
+    _P1_3_8_2 += _P1_2_3_3*_tmp68
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp77
+    _P1_3_8_2 += _P1_2_4_4*_tmp69
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp47
-    _P1_3_8_2 += _P1_2_5_5*_tmp79
+    _P1_3_8_2 += _P1_2_5_3*_tmp45
+    _P1_3_8_2 += _P1_2_5_5*_tmp70
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp48
+    _P1_3_8_2 += _P1_2_6_4*_tmp46
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     _P1_3_8_2 += _P1_2_7_3*_tmp13
-    _P1_3_8_2 += _Y2_3_3*_tmp84
-    _P1_3_8_2 += _Y2_4_4*_tmp85
-    _P1_3_8_2 += _Y2_5_3*_tmp55
-    _P1_3_8_2 += _Y2_5_5*_tmp86
-    _P1_3_8_2 += _Y2_6_4*_tmp56
-    _tmp111 = _tmp15*_P0_2_8_0
-    del _P0_2_8_0, _tmp15
-    _Y0_8_0 = _tmp111
-    del _tmp111
+    _P1_3_8_2 += _Y2_3_3*_tmp72
+    _P1_3_8_2 += _Y2_4_4*_tmp73
+    _P1_3_8_2 += _Y2_5_3*_tmp50
+    _P1_3_8_2 += _Y2_5_5*_tmp74
+    _P1_3_8_2 += _Y2_6_4*_tmp51
+    _tmp93 = _tmp14*_P0_2_8_0
+    del _P0_2_8_0, _tmp14
+    _Y0_8_0 = _tmp93
+    del _tmp93
     _Y0_8_2 = _P0_2_8_2*_tmp21
     del _P0_2_8_2, _tmp21
-    _Y0_8_2 += _P1_3_8_2*_tmp52
-    del _P1_3_8_2, _tmp52
-    _tmp112 = 2*_Y0_4_0
+    _Y0_8_2 += _P1_3_8_2*_tmp49
+    del _P1_3_8_2, _tmp49
+    _P0_2_9_1 = _Y0_1_1*_Y0_8_0
+    del _Y0_8_0
+    _P0_2_9_1 += _Y0_2_0*_Y0_7_1
+    del _Y0_2_0
+    _P0_2_9_1 += _Y0_2_2*_tmp85
+    del _Y0_2_2, _tmp85
+    _P0_2_9_1 += _Y0_3_1*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_1 += _Y0_3_3*_tmp86
+    del _Y0_3_3, _tmp86
+    _P0_2_9_1 += _Y0_4_0*_Y0_5_1
     del _Y0_4_0
-    _tmp113 = 2*_tmp74
-    del _tmp74
-    _P0_2_9_1 = _Y0_5_1*_tmp112
-    del _tmp112
-    _P0_2_9_1 += 2*_Y0_5_3*_tmp72
-    del _Y0_5_3, _tmp72
-    _P0_2_9_1 += _Y0_6_0*_tmp73
-    del _Y0_6_0, _tmp73
-    _P0_2_9_1 += _Y0_6_2*_tmp103
-    del _Y0_6_2, _tmp103
-    _P0_2_9_1 += _Y0_6_4*_tmp113
-    del _Y0_6_4, _tmp113
-    _P0_2_9_1 += _Y0_7_1*_tmp53
-    del _tmp53
-    _P0_2_9_1 += _Y0_7_3*_tmp83
-    del _Y0_7_3, _tmp83
-    _P0_2_9_1 += _Y0_8_0*_tmp12
-    del _Y0_8_0, _tmp12
-    _P0_2_9_1 += _Y0_8_2*_tmp54
-    del _Y0_8_2, _tmp54
-    _P0_2_9_1 += _tmp100*_tmp46
-    del _tmp100, _tmp46
-    _P0_2_9_1 += _tmp101*_tmp75
-    del _tmp101, _tmp75
-    _P0_2_9_1 += _tmp102*_tmp104
-    del _tmp102, _tmp104
-    _P0_2_9_1 += _tmp22*_tmp99
-    del _tmp22, _tmp99
-    _P0_2_9_1 += _tmp71*_tmp82
-    del _tmp71, _tmp82
+    _P0_2_9_1 += _Y0_4_2*_tmp65
+    del _Y0_4_2, _tmp65
+    _P0_2_9_1 += _Y0_4_4*_tmp87
+    del _Y0_4_4, _tmp87
+    _P0_2_9_1 += _Y0_5_3*_tmp66
+    del _Y0_5_3, _tmp66
+    _P0_2_9_1 += _Y0_5_5*_tmp88
+    del _Y0_5_5, _tmp88
+    _P0_2_9_1 += _Y0_6_2*_tmp43
+    del _Y0_6_2, _tmp43
+    _P0_2_9_1 += _Y0_6_4*_tmp67
+    del _Y0_6_4, _tmp67
+    _P0_2_9_1 += _Y0_7_3*_tmp44
+    del _Y0_7_3, _tmp44
+    _P0_2_9_1 += _Y0_8_2*_tmp12
+    del _Y0_8_2, _tmp12
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp105
-    del _P1_2_2_2, _tmp105
+    _P1_3_9_1 += _P1_2_2_2*_tmp89
+    del _P1_2_2_2, _tmp89
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp106
-    del _P1_2_3_3, _tmp106
+    _P1_3_9_1 += _P1_2_3_3*_tmp90
+    del _P1_2_3_3, _tmp90
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp76
-    del _P1_2_4_2, _tmp76
-    _P1_3_9_1 += _P1_2_4_4*_tmp107
-    del _tmp107
+    _P1_3_9_1 += _P1_2_4_2*_tmp68
+    del _P1_2_4_2, _tmp68
+    _P1_3_9_1 += _P1_2_4_4*_tmp91
+    del _tmp91
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp77
-    del _tmp77
-    _P1_3_9_1 += _P1_2_5_5*_tmp108
-    del _P1_2_5_5, _tmp108
+    _P1_3_9_1 += _P1_2_5_3*_tmp69
+    del _tmp69
+    _P1_3_9_1 += _P1_2_5_5*_tmp92
+    del _P1_2_5_5, _tmp92
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp47
-    del _tmp47
-    _P1_3_9_1 += _P1_2_6_4*_tmp79
-    del _P1_2_6_4, _tmp79
-    _P1_3_9_1 += _P1_2_7_3*_tmp48
-    del _P1_2_7_3, _tmp48
+    _P1_3_9_1 += _P1_2_6_2*_tmp45
+    del _tmp45
+    _P1_3_9_1 += _P1_2_6_4*_tmp70
+    del _P1_2_6_4, _tmp70
+    _P1_3_9_1 += _P1_2_7_3*_tmp46
+    del _P1_2_7_3, _tmp46
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
     _P1_3_9_1 += _P1_2_8_2*_tmp13
@@ -2362,28 +2254,28 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_7_1, _Y2_2_2
     _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
     del _P1_2_6_2, _Y2_3_3
-    _P1_3_9_1 += _Y2_4_2*_tmp84
-    del _Y2_4_2, _tmp84
+    _P1_3_9_1 += _Y2_4_2*_tmp72
+    del _Y2_4_2, _tmp72
     _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
     del _P1_2_5_3, _Y2_4_4
-    _P1_3_9_1 += _Y2_5_3*_tmp85
-    del _Y2_5_3, _tmp85
+    _P1_3_9_1 += _Y2_5_3*_tmp73
+    del _Y2_5_3, _tmp73
     _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
     del _P1_2_4_4, _Y2_5_5
-    _P1_3_9_1 += _Y2_6_2*_tmp55
-    del _Y2_6_2, _tmp55
-    _P1_3_9_1 += _Y2_6_4*_tmp86
-    del _Y2_6_4, _tmp86
-    _P1_3_9_1 += _Y2_7_3*_tmp56
-    del _Y2_7_3, _tmp56
-    _Y0_9_1 = _P0_2_9_1*_tmp26
+    _P1_3_9_1 += _Y2_6_2*_tmp50
+    del _Y2_6_2, _tmp50
+    _P1_3_9_1 += _Y2_6_4*_tmp74
+    del _Y2_6_4, _tmp74
+    _P1_3_9_1 += _Y2_7_3*_tmp51
+    del _Y2_7_3, _tmp51
+    _Y0_9_1 = _P0_2_9_1*_tmp23
+    del _tmp23
+    _Y0_9_1 += _P1_3_9_1*_tmp26
     del _tmp26
-    _Y0_9_1 += _P1_3_9_1*_tmp24
-    del _tmp24
-    _Y1_9_1 = _P0_2_9_1*_tmp28
-    del _P0_2_9_1, _tmp28
-    _Y1_9_1 += _P1_3_9_1*_tmp27
-    del _P1_3_9_1, _tmp27
+    _Y1_9_1 = _P0_2_9_1*_tmp27
+    del _P0_2_9_1, _tmp27
+    _Y1_9_1 += _P1_3_9_1*_tmp28
+    del _P1_3_9_1, _tmp28
     _acc0 = _acc0 + _Y0_9_1
     _acc1 = _acc1 + _Y1_9_1
     return [_acc0, _acc1]
@@ -2393,94 +2285,93 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 1. Ops: 48
+    # order 1. Ops: 49
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
+    del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
     _Adj00_1 += k2
-    _tmp8 = c2*_s_1
-    _tmp8 += k2
-    _Adj10_1 = _tmp8
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
-    _Y1_1_1 = -_Adj10_1*_tmp9
+    _tmp9 = c2*_s_1
+    _tmp9 += k2
+    _Adj10_1 = _tmp9
+    _tmp10 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp10
+    _Y1_1_1 = -_Adj10_1*_tmp10
     _c[0 * order + 0] = _Y0_1_1
     _c[1 * order + 0] = _Y1_1_1
     if order < 3:
         return _c
     # order 3. Ops: 99
-    _Adj01_1 = _tmp8
-    del _tmp8
-    _tmp10 = k1 + k2
-    _Adj11_1 = _s_1*(c1 + _tmp7)
-    del _tmp7
-    _Adj11_1 += _tmp10
-    del _tmp10
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp9
+    _Adj01_1 = _tmp9
     del _tmp9
-    _tmp11 = np.conjugate(_Y0_1_1)
-    _tmp12 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp11*_tmp12
-    _P0_2_2_2 = _Y0_1_1**2
+    _tmp11 = k1 + k2
+    _Adj11_1 = _s_1*(c1 + _tmp8)
+    del _tmp8
+    _Adj11_1 += _tmp11
+    del _tmp11
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp10
+    del _tmp10
+    _tmp12 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp12
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
     _tmp13 = np.conjugate(_Y2_1_1)
-    _tmp14 = 2*_tmp13
-    _P1_2_2_0 = _Y2_1_1*_tmp14
-    _P1_2_2_2 = _Y2_1_1**2
+    _P1_2_2_0 = _Y2_1_1*_tmp13
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp15 = -_DetInv_0*b*k2
-    _tmp16 = _tmp15*_P0_2_2_0
+    _tmp14 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp15 = _tmp14*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp16
-    del _tmp16
+    _Y0_2_0 = _tmp15
+    del _tmp15
     _s_2 = 2*_tmp1
-    _tmp17 = c1 + _s_2
-    _tmp18 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp17)))
-    _tmp18 += _tmp5
-    _DetInv_2 = 1/_tmp18
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp19 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp19
-    del _tmp19
     _Adj00_2 += k2
-    _tmp20 = b*_DetInv_2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
     _tmp21 = -_Adj00_2*_tmp20
     _Y0_2_2 = _P0_2_2_2*_tmp21
-    _tmp22 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp12
-    _P0_2_3_1 += _tmp11*_tmp22
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp12
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
     _P1_3_3_1 += _P1_2_2_2*_tmp13
-    _tmp23 = a*_DetInv_1
-    _tmp24 = _tmp23*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp25 = b*_DetInv_1
+    _tmp22 = _tmp19*_DetInv_1
+    _tmp23 = -_Adj00_1*_tmp22
+    _tmp24 = 2*a
+    _tmp25 = _tmp24*_DetInv_1
     del _DetInv_1
-    _tmp26 = -_Adj00_1*_tmp25
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp26
-    _Y0_3_1 += _P1_3_3_1*_tmp24
-    _tmp27 = _tmp23*(_Adj11_1 - _Adj10_1)
-    del _Adj11_1
-    _tmp28 = -_Adj10_1*_tmp25
-    del _Adj10_1
-    _Y1_3_1 = _P0_2_3_1*_tmp28
-    _Y1_3_1 += _P1_3_3_1*_tmp27
+    _tmp26 = _tmp25*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp23
+    _Y0_3_1 += _P1_3_3_1*_tmp26
+    _tmp27 = -_Adj10_1*_tmp22
+    _tmp28 = _tmp25*(_Adj11_1 - _Adj10_1)
+    del _Adj10_1, _Adj11_1
+    _Y1_3_1 = _P0_2_3_1*_tmp27
+    _Y1_3_1 += _P1_3_3_1*_tmp28
     _c[0 * order + 2] = _Y0_3_1
     _c[1 * order + 2] = _Y1_3_1
     if order < 5:
         return _c
-    # order 5. Ops: 193
+    # order 5. Ops: 184
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
     _tmp29 = c2*_s_2
@@ -2492,76 +2383,72 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _tmp20
     _Y2_2_2 = _P0_2_2_2*_tmp30
     del _P0_2_2_2
-    _P0_2_3_3 = _Y0_2_2*_tmp12
-    _P1_2_3_1 = _Y2_2_2*_tmp14
-    _tmp31 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp31
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp13
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp32 = _tmp23*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp23
-    _tmp33 = -_Adj20_1*_tmp25
-    del _Adj20_1, _tmp25
-    _Y2_3_1 = _P0_2_3_1*_tmp33
+    _tmp31 = -_Adj20_1*_tmp22
+    del _tmp22
+    _tmp32 = _tmp25*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp25
+    _Y2_3_1 = _P0_2_3_1*_tmp31
     del _P0_2_3_1
     _Y2_3_1 += _P1_3_3_1*_tmp32
     del _P1_3_3_1
     _s_3 = 3*_tmp1
-    _tmp34 = c1 + _s_3
-    _tmp35 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp34)))
-    _tmp35 += _tmp5
-    _DetInv_3 = 1/_tmp35
+    _tmp33 = c1 + _s_3
+    _tmp34 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp33)))
+    _tmp34 += _tmp6
+    _DetInv_3 = 1/_tmp34
+    del _tmp34
+    _tmp35 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp35
     del _tmp35
-    _tmp36 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp36
-    del _tmp36
     _Adj00_3 += k2
-    _tmp37 = c2*_s_3
-    _tmp37 += k2
-    _Adj01_3 = _tmp37
-    del _tmp37
+    _tmp36 = c2*_s_3
+    _tmp36 += k2
+    _Adj01_3 = _tmp36
+    del _tmp36
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp34
-    del _s_3, _tmp34
-    _tmp38 = a*_DetInv_3
-    _tmp39 = _tmp38*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp40 = b*_DetInv_3
+    _Adj21_3 = -k1 - _s_3*_tmp33
+    del _s_3, _tmp33
+    _tmp37 = _tmp19*_DetInv_3
+    _tmp38 = -_Adj00_3*_tmp37
+    _tmp39 = _tmp24*_DetInv_3
     del _DetInv_3
-    _tmp41 = -_Adj00_3*_tmp40
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp41
-    _Y0_3_3 += _P1_3_3_3*_tmp39
-    _tmp42 = _tmp38*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp38
-    _tmp43 = -_Adj20_3*_tmp40
-    del _Adj20_3, _tmp40
-    _Y2_3_3 = _P0_2_3_3*_tmp43
+    _tmp40 = _tmp39*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp40
+    _tmp41 = -_Adj20_3*_tmp37
+    del _tmp37
+    _tmp42 = _tmp39*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp39
+    _Y2_3_3 = _P0_2_3_3*_tmp41
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp44 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp12*_tmp44
-    _tmp45 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
+    _tmp43 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp43
+    _tmp44 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp22*_tmp45
+    _P0_2_4_0 += _Y0_2_2*_tmp44
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp46 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp22
-    _P0_2_4_2 += _Y0_3_1*_tmp12
-    _P0_2_4_2 += _tmp11*_tmp46
-    _tmp47 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp31*_tmp47
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _tmp49 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp48*_tmp49
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp12
+    _tmp45 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp46
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_3_1*_tmp31
-    _P1_2_4_2 += _Y2_3_3*_tmp14
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp13
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp46
     _Ph1_3_4_0 += _P1_2_3_1*_tmp13
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
@@ -2569,167 +2456,156 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp13
-    _tmp50 = _tmp15*_P0_2_4_0
+    _tmp47 = _tmp14*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp50
-    del _tmp50
-    _tmp51 = a*_DetInv_2
+    _Y0_4_0 = _tmp47
+    del _tmp47
+    _tmp48 = _tmp24*_DetInv_2
     del _DetInv_2
-    _tmp52 = _tmp51*(_Adj01_2 - _Adj00_2)
+    _tmp49 = _tmp48*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
     _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp52
-    _tmp53 = 2*_Y0_2_0
-    _tmp54 = 2*_tmp11
-    del _tmp11
-    _P0_2_5_1 = _Y0_3_1*_tmp53
-    _P0_2_5_1 += _Y0_4_0*_tmp12
-    _P0_2_5_1 += _Y0_4_2*_tmp54
-    _P0_2_5_1 += _tmp22*_tmp44
-    _P0_2_5_1 += _tmp45*_tmp46
-    _tmp55 = np.conjugate(_P1_2_3_1)
-    _tmp56 = np.conjugate(_P1_2_2_2)
+    _Y0_4_2 += _P1_3_4_2*_tmp49
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp43
+    _P0_2_5_1 += _Y0_3_3*_tmp44
+    _P0_2_5_1 += _Y0_4_2*_tmp12
+    _tmp50 = np.conjugate(_P1_2_3_1)
+    _tmp51 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp47
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_2_2*_tmp45
+    _P1_3_5_1 += _P1_2_3_3*_tmp46
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp13
-    _P1_3_5_1 += _Y2_2_2*_tmp55
-    _P1_3_5_1 += _Y2_3_3*_tmp56
-    _Y0_5_1 = _P0_2_5_1*_tmp26
-    _Y0_5_1 += _P1_3_5_1*_tmp24
-    _Y1_5_1 = _P0_2_5_1*_tmp28
-    _Y1_5_1 += _P1_3_5_1*_tmp27
+    _P1_3_5_1 += _Y2_2_2*_tmp50
+    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _Y0_5_1 = _P0_2_5_1*_tmp23
+    _Y0_5_1 += _P1_3_5_1*_tmp26
+    _Y1_5_1 = _P0_2_5_1*_tmp27
+    _Y1_5_1 += _P1_3_5_1*_tmp28
     _c[0 * order + 4] = _Y0_5_1
     _c[1 * order + 4] = _Y1_5_1
     if order < 7:
         return _c
-    # order 7. Ops: 309
-    _Adj21_2 = -k1 - _s_2*_tmp17
-    del _s_2, _tmp17
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp12
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp31
+    # order 7. Ops: 299
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp57 = _DetInv_0*a
+    _tmp52 = _DetInv_0*_tmp24
     del _DetInv_0
-    _tmp58 = -_tmp57*k1
-    del _tmp57
-    _Y2_4_0 = _tmp58*_P1_3_4_0
+    _tmp53 = -_tmp52*k1
+    del _tmp52
+    _Y2_4_0 = _tmp53*_P1_3_4_0
     del _P1_3_4_0
-    _tmp59 = _tmp51*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp51
+    _tmp54 = _tmp48*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp48
     _Y2_4_2 = _P0_2_4_2*_tmp30
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp59
+    _Y2_4_2 += _P1_3_4_2*_tmp54
     del _P1_3_4_2
     _s_4 = 4*_tmp1
-    _tmp60 = c1 + _s_4
-    _tmp61 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp60)))
-    _tmp61 += _tmp5
-    _DetInv_4 = 1/_tmp61
-    del _tmp61
-    _tmp62 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp62
-    del _tmp62
+    _tmp55 = c1 + _s_4
+    _tmp56 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp55)))
+    _tmp56 += _tmp6
+    _DetInv_4 = 1/_tmp56
+    del _tmp56
+    _tmp57 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp57
+    del _tmp57
     _Adj00_4 += k2
-    _tmp63 = c2*_s_4
-    _tmp63 += k2
-    _Adj01_4 = _tmp63
-    del _tmp63
+    _tmp58 = c2*_s_4
+    _tmp58 += k2
+    _Adj01_4 = _tmp58
+    del _tmp58
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp60
-    del _s_4, _tmp60
-    _tmp64 = a*_DetInv_4
-    _tmp65 = _tmp64*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp66 = b*_DetInv_4
+    _Adj21_4 = -k1 - _s_4*_tmp55
+    del _s_4, _tmp55
+    _tmp59 = _tmp19*_DetInv_4
+    _tmp60 = -_Adj00_4*_tmp59
+    _tmp61 = _tmp24*_DetInv_4
     del _DetInv_4
-    _tmp67 = -_Adj00_4*_tmp66
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp67
-    _Y0_4_4 += _P1_3_4_4*_tmp65
-    _tmp68 = _tmp64*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp64
-    _tmp69 = -_Adj20_4*_tmp66
-    del _Adj20_4, _tmp66
-    _Y2_4_4 = _P0_2_4_4*_tmp69
+    _tmp62 = _tmp61*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp60
+    _Y0_4_4 += _P1_3_4_4*_tmp62
+    _tmp63 = -_Adj20_4*_tmp59
+    del _tmp59
+    _tmp64 = _tmp61*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp61
+    _Y2_4_4 = _P0_2_4_4*_tmp63
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp68
+    _Y2_4_4 += _P1_3_4_4*_tmp64
     del _P1_3_4_4
-    _P0_2_5_3 = _Y0_2_0*_tmp46
-    del _Y0_2_0
-    _P0_2_5_3 += _Y0_3_1*_tmp22
-    _P0_2_5_3 += _Y0_4_2*_tmp12
-    _P0_2_5_3 += _Y0_4_4*_tmp54
-    _tmp70 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp31
-    _P1_2_5_1 += _Y2_4_2*_tmp14
-    _P1_2_5_1 += _tmp47*_tmp49
-    _P1_2_5_1 += _tmp48*_tmp70
-    _P1_2_5_3 = _Y2_3_1*_tmp49
-    _P1_2_5_3 += _Y2_4_2*_tmp31
-    _P1_2_5_3 += _Y2_4_4*_tmp14
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp12
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp45
+    _P1_2_5_1 += _Y2_3_3*_tmp46
+    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp13
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp13
-    _Y2_5_1 = _P0_2_5_1*_tmp33
+    _Y2_5_1 = _P0_2_5_1*_tmp31
     del _P0_2_5_1
     _Y2_5_1 += _P1_3_5_1*_tmp32
     del _P1_3_5_1
-    _Y0_5_3 = _P0_2_5_3*_tmp41
-    _Y0_5_3 += _P1_3_5_3*_tmp39
-    _Y2_5_3 = _P0_2_5_3*_tmp43
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp40
+    _Y2_5_3 = _P0_2_5_3*_tmp41
     del _P0_2_5_3
     _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _tmp71 = np.conjugate(_Y0_5_1)
-    _tmp72 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp12*_tmp71
-    _Ph0_2_6_0 += _tmp22*_tmp72
-    _tmp73 = 2*_Y0_3_1
-    _tmp74 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp53
+    _tmp65 = np.conjugate(_Y0_5_1)
+    _tmp66 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp65
+    _Ph0_2_6_0 += _Y0_2_2*_tmp66
+    _tmp67 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp44*_tmp73
-    _P0_2_6_0 += _tmp46*_tmp74
+    _P0_2_6_0 += _Y0_3_1*_tmp43
+    _P0_2_6_0 += _Y0_3_3*_tmp67
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _tmp75 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp22
-    _P0_2_6_2 += _Y0_4_2*_tmp53
-    _P0_2_6_2 += _Y0_5_1*_tmp12
-    _P0_2_6_2 += _Y0_5_3*_tmp54
-    _P0_2_6_2 += _tmp44*_tmp46
-    _P0_2_6_2 += _tmp45*_tmp75
-    _tmp76 = np.conjugate(_Y2_5_1)
-    _tmp77 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _tmp31*_tmp76
-    _Ph1_2_6_0 += _tmp49*_tmp77
-    _tmp78 = 2*_Y2_3_1
-    _tmp79 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _tmp47*_tmp78
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp43
+    _P0_2_6_2 += _Y0_4_4*_tmp44
+    _P0_2_6_2 += _Y0_5_3*_tmp12
+    _tmp68 = np.conjugate(_Y2_5_1)
+    _tmp69 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp68
+    _Ph1_2_6_0 += _Y2_2_2*_tmp69
+    _tmp70 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp45
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp70*_tmp79
+    _P1_2_6_0 += _Y2_3_3*_tmp70
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _tmp80 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp49
-    _P1_2_6_2 += _Y2_5_1*_tmp31
-    _P1_2_6_2 += _Y2_5_3*_tmp14
-    _P1_2_6_2 += _tmp47*_tmp70
-    _P1_2_6_2 += _tmp48*_tmp80
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp77
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp79
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp45
+    _P1_2_6_2 += _Y2_4_4*_tmp46
+    _P1_2_6_2 += _Y2_5_3*_tmp13
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp69
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp45
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp70
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp46
     _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
@@ -2738,114 +2614,110 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp47
+    _P1_3_6_2 += _P1_2_3_3*_tmp45
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp46
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
     _P1_3_6_2 += _P1_2_5_3*_tmp13
-    _P1_3_6_2 += _Y2_3_3*_tmp55
-    _P1_3_6_2 += _Y2_4_4*_tmp56
-    _tmp81 = _tmp15*_P0_2_6_0
+    _P1_3_6_2 += _Y2_3_3*_tmp50
+    _P1_3_6_2 += _Y2_4_4*_tmp51
+    _tmp71 = _tmp14*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp81
-    del _tmp81
+    _Y0_6_0 = _tmp71
+    del _tmp71
     _Y0_6_2 = _P0_2_6_2*_tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp52
-    _tmp82 = 2*_Y0_4_2
-    _tmp83 = 2*_tmp45
-    del _tmp45
-    _P0_2_7_1 = _Y0_4_0*_tmp73
-    _P0_2_7_1 += _Y0_5_1*_tmp53
-    _P0_2_7_1 += _Y0_5_3*_tmp83
-    _P0_2_7_1 += _Y0_6_0*_tmp12
-    _P0_2_7_1 += _Y0_6_2*_tmp54
-    _P0_2_7_1 += _tmp22*_tmp71
-    _P0_2_7_1 += _tmp44*_tmp82
-    _P0_2_7_1 += _tmp46*_tmp72
-    _P0_2_7_1 += _tmp74*_tmp75
-    _tmp84 = np.conjugate(_P1_2_5_1)
-    _tmp85 = np.conjugate(_P1_2_4_2)
-    _tmp86 = np.conjugate(_P1_2_3_3)
+    _Y0_6_2 += _P1_3_6_2*_tmp49
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp65
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp66
+    _P0_2_7_1 += _Y0_4_2*_tmp43
+    _P0_2_7_1 += _Y0_4_4*_tmp67
+    _P0_2_7_1 += _Y0_5_3*_tmp44
+    _P0_2_7_1 += _Y0_6_2*_tmp12
+    _tmp72 = np.conjugate(_P1_2_5_1)
+    _tmp73 = np.conjugate(_P1_2_4_2)
+    _tmp74 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp76
+    _P1_3_7_1 += _P1_2_2_2*_tmp68
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp77
+    _P1_3_7_1 += _P1_2_3_3*_tmp69
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp47
-    _P1_3_7_1 += _P1_2_4_4*_tmp79
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_4_2*_tmp45
+    _P1_3_7_1 += _P1_2_4_4*_tmp70
+    _P1_3_7_1 += _P1_2_5_3*_tmp46
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     _P1_3_7_1 += _P1_2_6_2*_tmp13
-    _P1_3_7_1 += _Y2_2_2*_tmp84
-    _P1_3_7_1 += _Y2_3_3*_tmp85
-    _P1_3_7_1 += _Y2_4_2*_tmp55
-    _P1_3_7_1 += _Y2_4_4*_tmp86
-    _P1_3_7_1 += _Y2_5_3*_tmp56
-    _Y0_7_1 = _P0_2_7_1*_tmp26
-    _Y0_7_1 += _P1_3_7_1*_tmp24
-    _Y1_7_1 = _P0_2_7_1*_tmp28
-    _Y1_7_1 += _P1_3_7_1*_tmp27
+    _P1_3_7_1 += _Y2_2_2*_tmp72
+    _P1_3_7_1 += _Y2_3_3*_tmp73
+    _P1_3_7_1 += _Y2_4_2*_tmp50
+    _P1_3_7_1 += _Y2_4_4*_tmp74
+    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _Y0_7_1 = _P0_2_7_1*_tmp23
+    _Y0_7_1 += _P1_3_7_1*_tmp26
+    _Y1_7_1 = _P0_2_7_1*_tmp27
+    _Y1_7_1 += _P1_3_7_1*_tmp28
     _c[0 * order + 6] = _Y0_7_1
     _c[1 * order + 6] = _Y1_7_1
     if order < 9:
         return _c
-    # order 9. Ops: 470
-    _P0_2_5_5 = _Y0_3_3*_tmp22
-    del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp12
-    _P1_2_5_5 = _Y2_3_3*_tmp49
-    _P1_2_5_5 += _Y2_4_4*_tmp31
+    # order 9. Ops: 455
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
     _s_5 = 5*_tmp1
     del _tmp1
-    _tmp87 = c1 + _s_5
-    _tmp88 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp87)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp88 += _tmp5
-    del _tmp5
-    _DetInv_5 = 1/_tmp88
-    del _tmp88
-    _tmp89 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp89
-    del _tmp89
+    _tmp75 = c1 + _s_5
+    _tmp76 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp75)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp76 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp76
+    del _tmp76
+    _tmp77 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp77
+    del _tmp77
     _Adj00_5 += k2
-    _tmp90 = c2*_s_5
-    _tmp90 += k2
-    _Adj01_5 = _tmp90
-    del _tmp90
+    _tmp78 = c2*_s_5
+    _tmp78 += k2
+    _Adj01_5 = _tmp78
+    del _tmp78
     _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp87
-    del _s_5, _tmp87
-    _tmp91 = a*_DetInv_5
-    _tmp92 = _tmp91*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp93 = b*_DetInv_5
-    del _DetInv_5
-    _tmp94 = -_Adj00_5*_tmp93
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp94
-    del _tmp94
-    _Y0_5_5 += _P1_3_5_5*_tmp92
-    del _tmp92
-    _tmp95 = _tmp91*(_Adj21_5 - _Adj20_5)
-    del _Adj21_5, _tmp91
-    _tmp96 = -_Adj20_5*_tmp93
-    del _Adj20_5, _tmp93
-    _Y2_5_5 = _P0_2_5_5*_tmp96
-    del _P0_2_5_5, _tmp96
-    _Y2_5_5 += _P1_3_5_5*_tmp95
-    del _P1_3_5_5, _tmp95
-    _P0_2_6_4 = _Y0_3_1*_tmp46
-    _P0_2_6_4 += _Y0_4_2*_tmp22
-    _P0_2_6_4 += _Y0_4_4*_tmp53
-    _P0_2_6_4 += _Y0_5_3*_tmp12
-    _P0_2_6_4 += _Y0_5_5*_tmp54
-    _P1_2_6_4 = _Y2_3_1*_tmp70
-    _P1_2_6_4 += _Y2_4_2*_tmp49
-    _P1_2_6_4 += _Y2_5_3*_tmp31
-    _P1_2_6_4 += _Y2_5_5*_tmp14
+    _Adj21_5 = -k1 - _s_5*_tmp75
+    del _s_5, _tmp75
+    _tmp79 = _tmp19*_DetInv_5
+    del _tmp19
+    _tmp80 = -_Adj00_5*_tmp79
+    _tmp81 = _tmp24*_DetInv_5
+    del _DetInv_5, _tmp24
+    _tmp82 = _tmp81*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp80
+    del _tmp80
+    _Y0_5_5 += _P1_3_5_5*_tmp82
+    del _tmp82
+    _tmp83 = -_Adj20_5*_tmp79
+    del _tmp79
+    _tmp84 = _tmp81*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp81
+    _Y2_5_5 = _P0_2_5_5*_tmp83
+    del _P0_2_5_5, _tmp83
+    _Y2_5_5 += _P1_3_5_5*_tmp84
+    del _P1_3_5_5, _tmp84
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp12
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp13
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
@@ -2853,46 +2725,722 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
     _P1_3_6_4 += _P1_2_5_5*_tmp13
-    _Y2_6_0 = _tmp58*_P1_3_6_0
-    del _P1_3_6_0, _tmp58
+    _Y2_6_0 = _tmp53*_P1_3_6_0
+    del _P1_3_6_0, _tmp53
     _Y2_6_2 = _P0_2_6_2*_tmp30
     del _P0_2_6_2, _tmp30
-    _Y2_6_2 += _P1_3_6_2*_tmp59
-    del _P1_3_6_2, _tmp59
-    _Y0_6_4 = _P0_2_6_4*_tmp67
+    _Y2_6_2 += _P1_3_6_2*_tmp54
+    del _P1_3_6_2, _tmp54
+    _Y0_6_4 = _P0_2_6_4*_tmp60
+    del _tmp60
+    _Y0_6_4 += _P1_3_6_4*_tmp62
+    del _tmp62
+    _Y2_6_4 = _P0_2_6_4*_tmp63
+    del _P0_2_6_4, _tmp63
+    _Y2_6_4 += _P1_3_6_4*_tmp64
+    del _P1_3_6_4, _tmp64
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp43
+    _P0_2_7_3 += _Y0_5_5*_tmp44
+    _P0_2_7_3 += _Y0_6_4*_tmp12
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp68
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp69
+    _P1_2_7_1 += _Y2_4_2*_tmp45
+    _P1_2_7_1 += _Y2_4_4*_tmp70
+    _P1_2_7_1 += _Y2_5_3*_tmp46
+    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp45
+    _P1_2_7_3 += _Y2_5_5*_tmp46
+    _P1_2_7_3 += _Y2_6_4*_tmp13
+    _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
+    _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
+    _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
+    _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
+    _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
+    _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
+    _P1_3_7_3 += _P1_2_4_4*_tmp45
+    _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
+    _P1_3_7_3 += _P1_2_5_5*_tmp46
+    _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
+    _P1_3_7_3 += _P1_2_6_4*_tmp13
+    _P1_3_7_3 += _Y2_4_4*_tmp50
+    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp31
+    del _P0_2_7_1, _tmp31
+    _Y2_7_1 += _P1_3_7_1*_tmp32
+    del _P1_3_7_1, _tmp32
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    del _tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp40
+    del _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _tmp85 = np.conjugate(_Y0_7_1)
+    _tmp86 = np.conjugate(_Y0_6_2)
+    _tmp87 = np.conjugate(_Y0_5_3)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp85
+    _Ph0_2_8_0 += _Y0_2_2*_tmp86
+    _Ph0_2_8_0 += _Y0_3_1*_tmp65
+    _Ph0_2_8_0 += _Y0_3_3*_tmp87
+    _tmp88 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp66
+    _P0_2_8_0 += _Y0_4_4*_tmp88
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp65
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp66
+    _P0_2_8_2 += _Y0_5_3*_tmp43
+    _P0_2_8_2 += _Y0_5_5*_tmp67
+    _P0_2_8_2 += _Y0_6_4*_tmp44
+    _P0_2_8_2 += _Y0_7_3*_tmp12
+    _tmp89 = np.conjugate(_Y2_7_1)
+    _tmp90 = np.conjugate(_Y2_6_2)
+    _tmp91 = np.conjugate(_Y2_5_3)
+    _Ph1_2_8_0 = _Y2_1_1*_tmp89
+    _Ph1_2_8_0 += _Y2_2_2*_tmp90
+    _Ph1_2_8_0 += _Y2_3_1*_tmp68
+    _Ph1_2_8_0 += _Y2_3_3*_tmp91
+    _tmp92 = np.conjugate(_Y2_4_4)
+    _P1_2_8_0 = 0.5*_Y2_4_0**2
+    _P1_2_8_0 += _Ph1_2_8_0
+    _P1_2_8_0 += _Y2_4_2*_tmp69
+    _P1_2_8_0 += _Y2_4_4*_tmp92
+    _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
+    del _Ph1_2_8_0
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp68
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp69
+    _P1_2_8_2 += _Y2_5_3*_tmp45
+    _P1_2_8_2 += _Y2_5_5*_tmp70
+    _P1_2_8_2 += _Y2_6_4*_tmp46
+    _P1_2_8_2 += _Y2_7_3*_tmp13
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp90
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp68
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp91
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp69
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp92
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp45
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp70
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp46
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
+    _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
+    _P1_3_8_0 += _Ph1_3_8_0
+    _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _P1_3_8_0, _Ph1_3_8_0
+    _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
+    _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
+    _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
+    _P1_3_8_2 += _P1_2_3_3*_tmp68
+    _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
+    _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
+    _P1_3_8_2 += _P1_2_4_4*_tmp69
+    _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
+    _P1_3_8_2 += _P1_2_5_3*_tmp45
+    _P1_3_8_2 += _P1_2_5_5*_tmp70
+    _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
+    _P1_3_8_2 += _P1_2_6_4*_tmp46
+    _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
+    _P1_3_8_2 += _P1_2_7_3*_tmp13
+    _P1_3_8_2 += _Y2_3_3*_tmp72
+    _P1_3_8_2 += _Y2_4_4*_tmp73
+    _P1_3_8_2 += _Y2_5_3*_tmp50
+    _P1_3_8_2 += _Y2_5_5*_tmp74
+    _P1_3_8_2 += _Y2_6_4*_tmp51
+    _tmp93 = _tmp14*_P0_2_8_0
+    del _P0_2_8_0, _tmp14
+    _Y0_8_0 = _tmp93
+    del _tmp93
+    _Y0_8_2 = _P0_2_8_2*_tmp21
+    del _P0_2_8_2, _tmp21
+    _Y0_8_2 += _P1_3_8_2*_tmp49
+    del _P1_3_8_2, _tmp49
+    _P0_2_9_1 = _Y0_1_1*_Y0_8_0
+    del _Y0_8_0
+    _P0_2_9_1 += _Y0_2_0*_Y0_7_1
+    del _Y0_2_0
+    _P0_2_9_1 += _Y0_2_2*_tmp85
+    del _Y0_2_2, _tmp85
+    _P0_2_9_1 += _Y0_3_1*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_1 += _Y0_3_3*_tmp86
+    del _Y0_3_3, _tmp86
+    _P0_2_9_1 += _Y0_4_0*_Y0_5_1
+    del _Y0_4_0
+    _P0_2_9_1 += _Y0_4_2*_tmp65
+    del _Y0_4_2, _tmp65
+    _P0_2_9_1 += _Y0_4_4*_tmp87
+    del _Y0_4_4, _tmp87
+    _P0_2_9_1 += _Y0_5_3*_tmp66
+    del _Y0_5_3, _tmp66
+    _P0_2_9_1 += _Y0_5_5*_tmp88
+    del _Y0_5_5, _tmp88
+    _P0_2_9_1 += _Y0_6_2*_tmp43
+    del _Y0_6_2, _tmp43
+    _P0_2_9_1 += _Y0_6_4*_tmp67
+    del _Y0_6_4, _tmp67
+    _P0_2_9_1 += _Y0_7_3*_tmp44
+    del _Y0_7_3, _tmp44
+    _P0_2_9_1 += _Y0_8_2*_tmp12
+    del _Y0_8_2, _tmp12
+    _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
+    del _P1_2_2_0, _Y2_7_1
+    _P1_3_9_1 += _P1_2_2_2*_tmp89
+    del _P1_2_2_2, _tmp89
+    _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
+    del _P1_2_3_1, _Y2_6_0
+    _P1_3_9_1 += _P1_2_3_3*_tmp90
+    del _P1_2_3_3, _tmp90
+    _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
+    del _P1_2_4_0, _Y2_5_1
+    _P1_3_9_1 += _P1_2_4_2*_tmp68
+    del _P1_2_4_2, _tmp68
+    _P1_3_9_1 += _P1_2_4_4*_tmp91
+    del _tmp91
+    _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
+    del _P1_2_5_1, _Y2_4_0
+    _P1_3_9_1 += _P1_2_5_3*_tmp69
+    del _tmp69
+    _P1_3_9_1 += _P1_2_5_5*_tmp92
+    del _P1_2_5_5, _tmp92
+    _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
+    del _P1_2_6_0, _Y2_3_1
+    _P1_3_9_1 += _P1_2_6_2*_tmp45
+    del _tmp45
+    _P1_3_9_1 += _P1_2_6_4*_tmp70
+    del _P1_2_6_4, _tmp70
+    _P1_3_9_1 += _P1_2_7_3*_tmp46
+    del _P1_2_7_3, _tmp46
+    _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
+    del _P1_2_8_0, _Y2_1_1
+    _P1_3_9_1 += _P1_2_8_2*_tmp13
+    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
+    del _P1_2_7_1, _Y2_2_2
+    _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
+    del _P1_2_6_2, _Y2_3_3
+    _P1_3_9_1 += _Y2_4_2*_tmp72
+    del _Y2_4_2, _tmp72
+    _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
+    del _P1_2_5_3, _Y2_4_4
+    _P1_3_9_1 += _Y2_5_3*_tmp73
+    del _Y2_5_3, _tmp73
+    _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
+    del _P1_2_4_4, _Y2_5_5
+    _P1_3_9_1 += _Y2_6_2*_tmp50
+    del _Y2_6_2, _tmp50
+    _P1_3_9_1 += _Y2_6_4*_tmp74
+    del _Y2_6_4, _tmp74
+    _P1_3_9_1 += _Y2_7_3*_tmp51
+    del _Y2_7_3, _tmp51
+    _Y0_9_1 = _P0_2_9_1*_tmp23
+    del _tmp23
+    _Y0_9_1 += _P1_3_9_1*_tmp26
+    del _tmp26
+    _Y1_9_1 = _P0_2_9_1*_tmp27
+    del _P0_2_9_1, _tmp27
+    _Y1_9_1 += _P1_3_9_1*_tmp28
+    del _P1_3_9_1, _tmp28
+    _c[0 * order + 8] = _Y0_9_1
+    _c[1 * order + 8] = _Y1_9_1
+    return _c
+
+
+def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
+    """c_i(2) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
+    if order < 2:
+        return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
+    # order 2. Ops: 82
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
+    del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _s_2 = 2*_tmp1
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
+    del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    _Adj00_2 += k2
+    _tmp13 = c2*_s_2
+    _tmp13 += k2
+    _Adj10_2 = _tmp13
+    _tmp14 = 2*b
+    _tmp15 = _tmp14*_DetInv_2
+    _tmp16 = -_Adj00_2*_tmp15
+    _Y0_2_2 = _P0_2_2_2*_tmp16
+    _tmp17 = -_Adj10_2*_tmp15
+    _Y1_2_2 = _P0_2_2_2*_tmp17
+    _acc0 = _Y0_2_2
+    _acc1 = _Y1_2_2
+    if order < 4:
+        return [_acc0, _acc1]
+    # order 4. Ops: 142
+    _tmp18 = c2*_s_1
+    _tmp18 += k2
+    _Adj01_1 = _tmp18
+    del _tmp18
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _tmp19 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp19
+    _tmp20 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp20
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _DetInv_0 = 1/k1/k2
+    _tmp21 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp22 = _tmp21*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp22
+    del _tmp22
+    _Adj01_2 = _tmp13
+    del _tmp13
+    _tmp23 = k1 + k2
+    _Adj11_2 = _s_2*(c1 + _tmp12)
+    del _tmp12
+    _Adj11_2 += _tmp23
+    del _tmp23
+    _Adj20_2 = _s_2**2
+    _tmp24 = -_Adj20_2*_tmp15
+    del _tmp15
+    _Y2_2_2 = _P0_2_2_2*_tmp24
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp19
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp20
+    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
+    _tmp25 = _tmp14*_DetInv_1
+    _tmp26 = -_Adj00_1*_tmp25
+    _tmp27 = 2*a
+    _tmp28 = _tmp27*_DetInv_1
+    del _DetInv_1
+    _tmp29 = _tmp28*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp26
+    _Y0_3_1 += _P1_3_3_1*_tmp29
+    _s_3 = 3*_tmp1
+    _tmp30 = c1 + _s_3
+    _tmp31 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp30)))
+    _tmp31 += _tmp6
+    _DetInv_3 = 1/_tmp31
+    del _tmp31
+    _tmp32 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp32
+    del _tmp32
+    _Adj00_3 += k2
+    _tmp33 = c2*_s_3
+    _tmp33 += k2
+    _Adj01_3 = _tmp33
+    del _tmp33
+    _tmp34 = _tmp14*_DetInv_3
+    _tmp35 = -_Adj00_3*_tmp34
+    _tmp36 = _tmp27*_DetInv_3
+    del _DetInv_3
+    _tmp37 = _tmp36*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp35
+    _Y0_3_3 += _P1_3_3_3*_tmp37
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp19
+    _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
+    _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
+    _P1_3_4_2 += _P1_2_3_3*_tmp20
+    _tmp38 = _tmp27*_DetInv_2
+    del _DetInv_2
+    _tmp39 = _tmp38*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp16
+    _Y0_4_2 += _P1_3_4_2*_tmp39
+    _tmp40 = _tmp38*(_Adj11_2 - _Adj10_2)
+    del _Adj10_2, _Adj11_2
+    _Y1_4_2 = _P0_2_4_2*_tmp17
+    _Y1_4_2 += _P1_3_4_2*_tmp40
+    _acc0 = _acc0 + _Y0_4_2
+    _acc1 = _acc1 + _Y1_4_2
+    if order < 6:
+        return [_acc0, _acc1]
+    # order 6. Ops: 267
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp41 = -_Adj20_1*_tmp25
+    del _tmp25
+    _tmp42 = _tmp28*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp28
+    _Y2_3_1 = _P0_2_3_1*_tmp41
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp42
+    del _P1_3_3_1
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp30
+    del _s_3, _tmp30
+    _tmp43 = -_Adj20_3*_tmp34
+    del _tmp34
+    _tmp44 = _tmp36*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp36
+    _Y2_3_3 = _P0_2_3_3*_tmp43
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp44
+    del _P1_3_3_3
+    _tmp45 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp46
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _tmp48 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp48
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp20
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp20
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
+    _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
+    _tmp49 = _tmp21*_P0_2_4_0
+    del _P0_2_4_0
+    _Y0_4_0 = _tmp49
+    del _tmp49
+    _tmp50 = _DetInv_0*_tmp27
+    del _DetInv_0
+    _tmp51 = -_tmp50*k1
+    del _tmp50
+    _Y2_4_0 = _tmp51*_P1_3_4_0
+    del _P1_3_4_0
+    _tmp52 = _tmp38*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp38
+    _Y2_4_2 = _P0_2_4_2*_tmp24
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp52
+    del _P1_3_4_2
+    _s_4 = 4*_tmp1
+    _tmp53 = c1 + _s_4
+    _tmp54 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp53)))
+    _tmp54 += _tmp6
+    _DetInv_4 = 1/_tmp54
+    del _tmp54
+    _tmp55 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp55
+    del _tmp55
+    _Adj00_4 += k2
+    _tmp56 = c2*_s_4
+    _tmp56 += k2
+    _Adj01_4 = _tmp56
+    del _tmp56
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp53
+    del _s_4, _tmp53
+    _tmp57 = _tmp14*_DetInv_4
+    _tmp58 = -_Adj00_4*_tmp57
+    _tmp59 = _tmp27*_DetInv_4
+    del _DetInv_4
+    _tmp60 = _tmp59*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp58
+    _Y0_4_4 += _P1_3_4_4*_tmp60
+    _tmp61 = -_Adj20_4*_tmp57
+    del _tmp57
+    _tmp62 = _tmp59*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp59
+    _Y2_4_4 = _P0_2_4_4*_tmp61
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp62
+    del _P1_3_4_4
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp45
+    _P0_2_5_1 += _Y0_3_3*_tmp46
+    _P0_2_5_1 += _Y0_4_2*_tmp19
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp19
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp48
+    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp20
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
+    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
+    _P1_3_5_1 += _P1_2_4_2*_tmp20
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
+    _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
+    _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
+    _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
+    _P1_3_5_3 += _P1_2_4_4*_tmp20
+    _Y0_5_1 = _P0_2_5_1*_tmp26
+    _Y0_5_1 += _P1_3_5_1*_tmp29
+    _Y0_5_3 = _P0_2_5_3*_tmp35
+    _Y0_5_3 += _P1_3_5_3*_tmp37
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp45
+    _P0_2_6_2 += _Y0_4_4*_tmp46
+    _P0_2_6_2 += _Y0_5_3*_tmp19
+    _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
+    _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
+    _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
+    _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
+    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
+    _P1_3_6_2 += _P1_2_5_3*_tmp20
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _Y0_6_2 = _P0_2_6_2*_tmp16
+    _Y0_6_2 += _P1_3_6_2*_tmp39
+    _Y1_6_2 = _P0_2_6_2*_tmp17
+    _Y1_6_2 += _P1_3_6_2*_tmp40
+    _acc0 = _acc0 + _Y0_6_2
+    _acc1 = _acc1 + _Y1_6_2
+    if order < 8:
+        return [_acc0, _acc1]
+    # order 8. Ops: 392
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
+    _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
+    _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
+    _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
+    _Y2_5_1 = _P0_2_5_1*_tmp41
+    del _P0_2_5_1, _tmp41
+    _Y2_5_1 += _P1_3_5_1*_tmp42
+    del _P1_3_5_1, _tmp42
+    _Y2_5_3 = _P0_2_5_3*_tmp43
+    del _P0_2_5_3, _tmp43
+    _Y2_5_3 += _P1_3_5_3*_tmp44
+    del _P1_3_5_3, _tmp44
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp66 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
     del _tmp67
-    _Y0_6_4 += _P1_3_6_4*_tmp65
-    del _tmp65
-    _Y2_6_4 = _P0_2_6_4*_tmp69
-    del _P0_2_6_4, _tmp69
-    _Y2_6_4 += _P1_3_6_4*_tmp68
-    del _P1_3_6_4, _tmp68
-    _P0_2_7_3 = _Y0_4_0*_tmp46
-    _P0_2_7_3 += _Y0_4_2*_tmp73
-    del _Y0_4_2
-    _P0_2_7_3 += _Y0_5_1*_tmp22
-    _P0_2_7_3 += _Y0_5_3*_tmp53
-    _P0_2_7_3 += _Y0_5_5*_tmp83
-    _P0_2_7_3 += _Y0_6_2*_tmp12
-    _P0_2_7_3 += _Y0_6_4*_tmp54
-    _P0_2_7_3 += _tmp44*_tmp75
-    _tmp97 = 2*_Y2_4_2
-    _tmp98 = 2*_tmp48
-    _P1_2_7_1 = _Y2_4_0*_tmp78
-    _P1_2_7_1 += _Y2_5_3*_tmp98
-    _P1_2_7_1 += _Y2_6_0*_tmp31
-    _P1_2_7_1 += _Y2_6_2*_tmp14
-    _P1_2_7_1 += _tmp47*_tmp97
-    _P1_2_7_1 += _tmp49*_tmp76
-    _P1_2_7_1 += _tmp70*_tmp77
-    _P1_2_7_1 += _tmp79*_tmp80
-    _P1_2_7_3 = _Y2_4_0*_tmp70
-    _P1_2_7_3 += _Y2_4_2*_tmp78
-    _P1_2_7_3 += _Y2_5_1*_tmp49
-    _P1_2_7_3 += _Y2_5_5*_tmp98
-    _P1_2_7_3 += _Y2_6_2*_tmp31
-    _P1_2_7_3 += _Y2_6_4*_tmp14
-    _P1_2_7_3 += _tmp47*_tmp80
+    _Adj00_5 += k2
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp14*_DetInv_5
+    del _tmp14
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp27*_DetInv_5
+    del _DetInv_5, _tmp27
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    del _tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    del _tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
+    del _P0_2_5_5, _tmp73
+    _Y2_5_5 += _P1_3_5_5*_tmp74
+    del _P1_3_5_5, _tmp74
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp45
+    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp19
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp48
+    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp20
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp20
+    _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
+    _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
+    _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
+    _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
+    _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
+    _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
+    _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
+    _P1_3_6_4 += _P1_2_5_5*_tmp20
+    _tmp81 = _tmp21*_P0_2_6_0
+    del _P0_2_6_0, _tmp21
+    _Y0_6_0 = _tmp81
+    del _tmp81
+    _Y2_6_0 = _tmp51*_P1_3_6_0
+    del _P1_3_6_0, _tmp51
+    _Y2_6_2 = _P0_2_6_2*_tmp24
+    del _P0_2_6_2, _tmp24
+    _Y2_6_2 += _P1_3_6_2*_tmp52
+    del _P1_3_6_2, _tmp52
+    _Y0_6_4 = _P0_2_6_4*_tmp58
+    del _tmp58
+    _Y0_6_4 += _P1_3_6_4*_tmp60
+    del _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp45
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp46
+    _P0_2_7_1 += _Y0_6_2*_tmp19
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp45
+    _P0_2_7_3 += _Y0_5_5*_tmp46
+    _P0_2_7_3 += _Y0_6_4*_tmp19
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp48
+    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp47
+    _P1_2_7_3 += _Y2_5_5*_tmp48
+    _P1_2_7_3 += _Y2_6_4*_tmp20
+    _tmp82 = np.conjugate(_P1_2_5_1)
+    _tmp83 = np.conjugate(_P1_2_4_2)
+    _tmp84 = np.conjugate(_P1_2_3_3)
+    _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
+    _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
+    _P1_3_7_1 += _P1_2_6_2*_tmp20
+    _P1_3_7_1 += _Y2_2_2*_tmp82
+    _P1_3_7_1 += _Y2_3_3*_tmp83
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp84
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
@@ -2903,821 +3451,86 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
     _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp13
-    _P1_3_7_3 += _Y2_4_4*_tmp55
-    _P1_3_7_3 += _Y2_5_5*_tmp56
-    _Y2_7_1 = _P0_2_7_1*_tmp33
-    del _P0_2_7_1, _tmp33
-    _Y2_7_1 += _P1_3_7_1*_tmp32
-    del _P1_3_7_1, _tmp32
-    _Y0_7_3 = _P0_2_7_3*_tmp41
-    del _tmp41
-    _Y0_7_3 += _P1_3_7_3*_tmp39
-    del _tmp39
-    _Y2_7_3 = _P0_2_7_3*_tmp43
-    del _P0_2_7_3, _tmp43
-    _Y2_7_3 += _P1_3_7_3*_tmp42
-    del _P1_3_7_3, _tmp42
-    _tmp99 = np.conjugate(_Y0_7_1)
-    _tmp100 = np.conjugate(_Y0_6_2)
-    _tmp101 = np.conjugate(_Y0_5_3)
-    _Ph0_2_8_0 = _tmp100*_tmp22
-    _Ph0_2_8_0 += _tmp101*_tmp46
-    _Ph0_2_8_0 += _tmp12*_tmp99
-    _Ph0_2_8_0 += _tmp71*_tmp73
-    _tmp102 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Ph0_2_8_0
-    _P0_2_8_0 += _Y0_6_0*_tmp53
-    _P0_2_8_0 += _tmp102*_tmp75
-    _P0_2_8_0 += _tmp72*_tmp82
-    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
-    del _Ph0_2_8_0
-    _tmp103 = 2*_tmp44
-    del _tmp44
-    _tmp104 = 2*_Y0_5_5
-    del _Y0_5_5
-    _P0_2_8_2 = _Y0_4_0*_tmp82
-    _P0_2_8_2 += _Y0_5_1*_tmp73
-    _P0_2_8_2 += _Y0_5_3*_tmp103
-    _P0_2_8_2 += _Y0_6_0*_tmp22
-    _P0_2_8_2 += _Y0_6_2*_tmp53
-    _P0_2_8_2 += _Y0_6_4*_tmp83
-    _P0_2_8_2 += _Y0_7_1*_tmp12
-    _P0_2_8_2 += _Y0_7_3*_tmp54
-    _P0_2_8_2 += _tmp104*_tmp74
-    _P0_2_8_2 += _tmp46*_tmp71
-    _P0_2_8_2 += _tmp72*_tmp75
-    _tmp105 = np.conjugate(_Y2_7_1)
-    _tmp106 = np.conjugate(_Y2_6_2)
-    _tmp107 = np.conjugate(_Y2_5_3)
-    _Ph1_2_8_0 = _tmp105*_tmp31
-    _Ph1_2_8_0 += _tmp106*_tmp49
-    _Ph1_2_8_0 += _tmp107*_tmp70
-    _Ph1_2_8_0 += _tmp76*_tmp78
-    _tmp108 = np.conjugate(_Y2_4_4)
-    _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Ph1_2_8_0
-    _P1_2_8_0 += _tmp108*_tmp80
-    _P1_2_8_0 += _tmp77*_tmp97
-    _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
-    del _Ph1_2_8_0
-    _tmp109 = 2*_tmp47
-    _tmp110 = 2*_Y2_5_5
-    _P1_2_8_2 = _Y2_4_0*_tmp97
-    del _tmp97
-    _P1_2_8_2 += _Y2_5_1*_tmp78
-    del _tmp78
-    _P1_2_8_2 += _Y2_5_3*_tmp109
-    del _tmp109
-    _P1_2_8_2 += _Y2_6_0*_tmp49
-    del _tmp49
-    _P1_2_8_2 += _Y2_6_4*_tmp98
-    del _tmp98
-    _P1_2_8_2 += _Y2_7_1*_tmp31
-    del _tmp31
-    _P1_2_8_2 += _Y2_7_3*_tmp14
-    del _tmp14
-    _P1_2_8_2 += _tmp110*_tmp79
-    del _tmp110
-    _P1_2_8_2 += _tmp70*_tmp76
-    del _tmp70
-    _P1_2_8_2 += _tmp77*_tmp80
-    del _tmp80
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp106
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp76
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp107
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp77
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp108
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp79
-    _Ph1_3_8_0 += _P1_2_6_2*_tmp48
-    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
-    _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _Ph1_3_8_0
-    _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
-    del _P1_3_8_0, _Ph1_3_8_0
-    _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
-    _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
-    _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp76
-    _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
-    _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp77
-    _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp47
-    _P1_3_8_2 += _P1_2_5_5*_tmp79
-    _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp48
-    _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp13
-    _P1_3_8_2 += _Y2_3_3*_tmp84
-    _P1_3_8_2 += _Y2_4_4*_tmp85
-    _P1_3_8_2 += _Y2_5_3*_tmp55
-    _P1_3_8_2 += _Y2_5_5*_tmp86
-    _P1_3_8_2 += _Y2_6_4*_tmp56
-    _tmp111 = _tmp15*_P0_2_8_0
-    del _P0_2_8_0, _tmp15
-    _Y0_8_0 = _tmp111
-    del _tmp111
-    _Y0_8_2 = _P0_2_8_2*_tmp21
-    del _P0_2_8_2, _tmp21
-    _Y0_8_2 += _P1_3_8_2*_tmp52
-    del _P1_3_8_2, _tmp52
-    _tmp112 = 2*_Y0_4_0
-    del _Y0_4_0
-    _tmp113 = 2*_tmp74
-    del _tmp74
-    _P0_2_9_1 = _Y0_5_1*_tmp112
-    del _tmp112
-    _P0_2_9_1 += 2*_Y0_5_3*_tmp72
-    del _Y0_5_3, _tmp72
-    _P0_2_9_1 += _Y0_6_0*_tmp73
-    del _Y0_6_0, _tmp73
-    _P0_2_9_1 += _Y0_6_2*_tmp103
-    del _Y0_6_2, _tmp103
-    _P0_2_9_1 += _Y0_6_4*_tmp113
-    del _Y0_6_4, _tmp113
-    _P0_2_9_1 += _Y0_7_1*_tmp53
-    del _tmp53
-    _P0_2_9_1 += _Y0_7_3*_tmp83
-    del _Y0_7_3, _tmp83
-    _P0_2_9_1 += _Y0_8_0*_tmp12
-    del _Y0_8_0, _tmp12
-    _P0_2_9_1 += _Y0_8_2*_tmp54
-    del _Y0_8_2, _tmp54
-    _P0_2_9_1 += _tmp100*_tmp46
-    del _tmp100, _tmp46
-    _P0_2_9_1 += _tmp101*_tmp75
-    del _tmp101, _tmp75
-    _P0_2_9_1 += _tmp102*_tmp104
-    del _tmp102, _tmp104
-    _P0_2_9_1 += _tmp22*_tmp99
-    del _tmp22, _tmp99
-    _P0_2_9_1 += _tmp71*_tmp82
-    del _tmp71, _tmp82
-    _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
-    del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp105
-    del _P1_2_2_2, _tmp105
-    _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
-    del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp106
-    del _P1_2_3_3, _tmp106
-    _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
-    del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp76
-    del _P1_2_4_2, _tmp76
-    _P1_3_9_1 += _P1_2_4_4*_tmp107
-    del _tmp107
-    _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
-    del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp77
-    del _tmp77
-    _P1_3_9_1 += _P1_2_5_5*_tmp108
-    del _P1_2_5_5, _tmp108
-    _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
-    del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp47
-    del _tmp47
-    _P1_3_9_1 += _P1_2_6_4*_tmp79
-    del _P1_2_6_4, _tmp79
-    _P1_3_9_1 += _P1_2_7_3*_tmp48
-    del _P1_2_7_3, _tmp48
-    _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
-    del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp13
-    del _P1_2_8_2, _tmp13
-    _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
-    del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
-    del _P1_2_6_2, _Y2_3_3
-    _P1_3_9_1 += _Y2_4_2*_tmp84
-    del _Y2_4_2, _tmp84
-    _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
-    del _P1_2_5_3, _Y2_4_4
-    _P1_3_9_1 += _Y2_5_3*_tmp85
-    del _Y2_5_3, _tmp85
-    _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
-    del _P1_2_4_4, _Y2_5_5
-    _P1_3_9_1 += _Y2_6_2*_tmp55
-    del _Y2_6_2, _tmp55
-    _P1_3_9_1 += _Y2_6_4*_tmp86
-    del _Y2_6_4, _tmp86
-    _P1_3_9_1 += _Y2_7_3*_tmp56
-    del _Y2_7_3, _tmp56
-    _Y0_9_1 = _P0_2_9_1*_tmp26
-    del _tmp26
-    _Y0_9_1 += _P1_3_9_1*_tmp24
-    del _tmp24
-    _Y1_9_1 = _P0_2_9_1*_tmp28
-    del _P0_2_9_1, _tmp28
-    _Y1_9_1 += _P1_3_9_1*_tmp27
-    del _P1_3_9_1, _tmp27
-    _c[0 * order + 8] = _Y0_9_1
-    _c[1 * order + 8] = _Y1_9_1
-    return _c
-
-
-def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
-    """c_i(2) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
-    if order < 2:
-        return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 78
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
-    del _tmp7
-    _Adj00_1 += k2
-    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp8
-    _P0_2_2_2 = _Y0_1_1**2
-    _s_2 = 2*_tmp1
-    _tmp9 = c1 + _s_2
-    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
-    _tmp10 += _tmp5
-    _DetInv_2 = 1/_tmp10
-    del _tmp10
-    _tmp11 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp11
-    _Adj00_2 += k2
-    _tmp12 = c2*_s_2
-    _tmp12 += k2
-    _Adj10_2 = _tmp12
-    _tmp13 = b*_DetInv_2
-    _tmp14 = -_Adj00_2*_tmp13
-    _Y0_2_2 = _P0_2_2_2*_tmp14
-    _tmp15 = -_Adj10_2*_tmp13
-    _Y1_2_2 = _P0_2_2_2*_tmp15
-    _acc0 = _Y0_2_2
-    _acc1 = _Y1_2_2
-    if order < 4:
-        return [_acc0, _acc1]
-    # order 4. Ops: 149
-    _tmp16 = c2*_s_1
-    _tmp16 += k2
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp8
-    del _tmp8
-    _tmp17 = np.conjugate(_Y0_1_1)
-    _tmp18 = 2*_Y0_1_1
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp17*_tmp18
-    _tmp19 = np.conjugate(_Y2_1_1)
-    _tmp20 = 2*_tmp19
-    _P1_2_2_0 = _Y2_1_1*_tmp20
-    _P1_2_2_2 = _Y2_1_1**2
-    _DetInv_0 = 1/k1/k2
-    _tmp21 = -_DetInv_0*b*k2
-    _tmp22 = _tmp21*_P0_2_2_0
-    del _P0_2_2_0
-    _Y0_2_0 = _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp12
-    del _tmp12
-    _tmp23 = k1 + k2
-    _Adj11_2 = _s_2*(c1 + _tmp11)
-    del _tmp11
-    _Adj11_2 += _tmp23
-    del _tmp23
-    _Adj20_2 = _s_2**2
-    _tmp24 = -_Adj20_2*_tmp13
-    del _tmp13
-    _Y2_2_2 = _P0_2_2_2*_tmp24
-    del _P0_2_2_2
-    _tmp25 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp18
-    _P0_2_3_1 += _tmp17*_tmp25
-    _P0_2_3_3 = _Y0_2_2*_tmp18
-    _P1_2_3_1 = _Y2_2_2*_tmp20
-    _tmp26 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp26
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp19
-    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp27 = a*_DetInv_1
-    _tmp28 = _tmp27*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp29 = b*_DetInv_1
-    del _DetInv_1
-    _tmp30 = -_Adj00_1*_tmp29
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp30
-    _Y0_3_1 += _P1_3_3_1*_tmp28
-    _s_3 = 3*_tmp1
-    _tmp31 = c1 + _s_3
-    _tmp32 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp31)))
-    _tmp32 += _tmp5
-    _DetInv_3 = 1/_tmp32
-    del _tmp32
-    _tmp33 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp33
-    del _tmp33
-    _Adj00_3 += k2
-    _tmp34 = c2*_s_3
-    _tmp34 += k2
-    _Adj01_3 = _tmp34
-    del _tmp34
-    _tmp35 = a*_DetInv_3
-    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp37 = b*_DetInv_3
-    del _DetInv_3
-    _tmp38 = -_Adj00_3*_tmp37
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp38
-    _Y0_3_3 += _P1_3_3_3*_tmp36
-    _tmp39 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp25
-    _P0_2_4_2 += _Y0_3_1*_tmp18
-    _P0_2_4_2 += _tmp17*_tmp39
-    _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
-    _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp19
-    _tmp40 = a*_DetInv_2
-    del _DetInv_2
-    _tmp41 = _tmp40*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp14
-    _Y0_4_2 += _P1_3_4_2*_tmp41
-    _tmp42 = _tmp40*(_Adj11_2 - _Adj10_2)
-    del _Adj10_2, _Adj11_2
-    _Y1_4_2 = _P0_2_4_2*_tmp15
-    _Y1_4_2 += _P1_3_4_2*_tmp42
-    _acc0 = _acc0 + _Y0_4_2
-    _acc1 = _acc1 + _Y1_4_2
-    if order < 6:
-        return [_acc0, _acc1]
-    # order 6. Ops: 273
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _Adj21_2 = -k1 - _s_2*_tmp9
-    del _s_2, _tmp9
-    _tmp43 = _tmp27*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp27
-    _tmp44 = -_Adj20_1*_tmp29
-    del _Adj20_1, _tmp29
-    _Y2_3_1 = _P0_2_3_1*_tmp44
-    del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp43
-    del _P1_3_3_1
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp31
-    del _s_3, _tmp31
-    _tmp45 = _tmp35*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp35
-    _tmp46 = -_Adj20_3*_tmp37
-    del _Adj20_3, _tmp37
-    _Y2_3_3 = _P0_2_3_3*_tmp46
-    del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp45
-    del _P1_3_3_3
-    _tmp47 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp18*_tmp47
-    _tmp48 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp25*_tmp48
-    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
-    del _Ph0_2_4_0
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp18
-    _tmp49 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp26*_tmp49
-    _tmp50 = np.conjugate(_Y2_2_2)
-    _tmp51 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp50*_tmp51
-    _P1_2_4_0 += _Ph1_2_4_0
-    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
-    del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_3_1*_tmp26
-    _P1_2_4_2 += _Y2_3_3*_tmp20
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp26
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp50
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp19
-    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
-    _P1_3_4_0 += _Ph1_3_4_0
-    del _Ph1_3_4_0
-    _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
-    _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp52 = _tmp21*_P0_2_4_0
-    del _P0_2_4_0
-    _Y0_4_0 = _tmp52
-    del _tmp52
-    _tmp53 = _DetInv_0*a
-    del _DetInv_0
-    _tmp54 = -_tmp53*k1
-    del _tmp53
-    _Y2_4_0 = _tmp54*_P1_3_4_0
-    del _P1_3_4_0
-    _tmp55 = _tmp40*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp40
-    _Y2_4_2 = _P0_2_4_2*_tmp24
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp55
-    del _P1_3_4_2
-    _s_4 = 4*_tmp1
-    _tmp56 = c1 + _s_4
-    _tmp57 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp56)))
-    _tmp57 += _tmp5
-    _DetInv_4 = 1/_tmp57
-    del _tmp57
-    _tmp58 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp58
-    del _tmp58
-    _Adj00_4 += k2
-    _tmp59 = c2*_s_4
-    _tmp59 += k2
-    _Adj01_4 = _tmp59
-    del _tmp59
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp56
-    del _s_4, _tmp56
-    _tmp60 = a*_DetInv_4
-    _tmp61 = _tmp60*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp62 = b*_DetInv_4
-    del _DetInv_4
-    _tmp63 = -_Adj00_4*_tmp62
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp63
-    _Y0_4_4 += _P1_3_4_4*_tmp61
-    _tmp64 = _tmp60*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp60
-    _tmp65 = -_Adj20_4*_tmp62
-    del _Adj20_4, _tmp62
-    _Y2_4_4 = _P0_2_4_4*_tmp65
-    del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp64
-    del _P1_3_4_4
-    _tmp66 = 2*_Y0_2_0
-    _tmp67 = 2*_tmp17
-    del _tmp17
-    _P0_2_5_1 = _Y0_3_1*_tmp66
-    _P0_2_5_1 += _Y0_4_0*_tmp18
-    _P0_2_5_1 += _Y0_4_2*_tmp67
-    _P0_2_5_1 += _tmp25*_tmp47
-    _P0_2_5_1 += _tmp39*_tmp48
-    _P0_2_5_3 = _Y0_2_0*_tmp39
-    del _Y0_2_0
-    _P0_2_5_3 += _Y0_3_1*_tmp25
-    _P0_2_5_3 += _Y0_4_2*_tmp18
-    _P0_2_5_3 += _Y0_4_4*_tmp67
-    _tmp68 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp26
-    _P1_2_5_1 += _Y2_4_2*_tmp20
-    _P1_2_5_1 += _tmp49*_tmp51
-    _P1_2_5_1 += _tmp50*_tmp68
-    _P1_2_5_3 = _Y2_3_1*_tmp51
-    _P1_2_5_3 += _Y2_4_2*_tmp26
-    _P1_2_5_3 += _Y2_4_4*_tmp20
-    _tmp69 = np.conjugate(_P1_2_3_1)
-    _tmp70 = np.conjugate(_P1_2_2_2)
-    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp49
-    _P1_3_5_1 += _P1_2_3_3*_tmp50
-    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp19
-    _P1_3_5_1 += _Y2_2_2*_tmp69
-    _P1_3_5_1 += _Y2_3_3*_tmp70
-    _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
-    _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
-    _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
-    _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp19
-    _Y0_5_1 = _P0_2_5_1*_tmp30
-    _Y0_5_1 += _P1_3_5_1*_tmp28
-    _Y0_5_3 = _P0_2_5_3*_tmp38
-    _Y0_5_3 += _P1_3_5_3*_tmp36
-    _tmp71 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp25
-    _P0_2_6_2 += _Y0_4_2*_tmp66
-    _P0_2_6_2 += _Y0_5_1*_tmp18
-    _P0_2_6_2 += _Y0_5_3*_tmp67
-    _P0_2_6_2 += _tmp39*_tmp47
-    _P0_2_6_2 += _tmp48*_tmp71
-    _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
-    _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
-    _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp49
-    _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp50
-    _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp19
-    _P1_3_6_2 += _Y2_3_3*_tmp69
-    _P1_3_6_2 += _Y2_4_4*_tmp70
-    _Y0_6_2 = _P0_2_6_2*_tmp14
-    _Y0_6_2 += _P1_3_6_2*_tmp41
-    _Y1_6_2 = _P0_2_6_2*_tmp15
-    _Y1_6_2 += _P1_3_6_2*_tmp42
-    _acc0 = _acc0 + _Y0_6_2
-    _acc1 = _acc1 + _Y1_6_2
-    if order < 8:
-        return [_acc0, _acc1]
-    # order 8. Ops: 409
-    _P0_2_5_5 = _Y0_3_3*_tmp25
-    _P0_2_5_5 += _Y0_4_4*_tmp18
-    _P1_2_5_5 = _Y2_3_3*_tmp51
-    _P1_2_5_5 += _Y2_4_4*_tmp26
-    _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
-    _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
-    _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P0_2_5_1*_tmp44
-    del _P0_2_5_1, _tmp44
-    _Y2_5_1 += _P1_3_5_1*_tmp43
-    del _P1_3_5_1, _tmp43
-    _Y2_5_3 = _P0_2_5_3*_tmp46
-    del _P0_2_5_3, _tmp46
-    _Y2_5_3 += _P1_3_5_3*_tmp45
-    del _P1_3_5_3, _tmp45
-    _s_5 = 5*_tmp1
-    del _tmp1
-    _tmp72 = c1 + _s_5
-    _tmp73 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp72)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp73 += _tmp5
-    del _tmp5
-    _DetInv_5 = 1/_tmp73
-    del _tmp73
-    _tmp74 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp74
-    del _tmp74
-    _Adj00_5 += k2
-    _tmp75 = c2*_s_5
-    _tmp75 += k2
-    _Adj01_5 = _tmp75
-    del _tmp75
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp72
-    del _s_5, _tmp72
-    _tmp76 = a*_DetInv_5
-    _tmp77 = _tmp76*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp78 = b*_DetInv_5
-    del _DetInv_5
-    _tmp79 = -_Adj00_5*_tmp78
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp79
-    del _tmp79
-    _Y0_5_5 += _P1_3_5_5*_tmp77
-    del _tmp77
-    _tmp80 = _tmp76*(_Adj21_5 - _Adj20_5)
-    del _Adj21_5, _tmp76
-    _tmp81 = -_Adj20_5*_tmp78
-    del _Adj20_5, _tmp78
-    _Y2_5_5 = _P0_2_5_5*_tmp81
-    del _P0_2_5_5, _tmp81
-    _Y2_5_5 += _P1_3_5_5*_tmp80
-    del _P1_3_5_5, _tmp80
-    _tmp82 = np.conjugate(_Y0_5_1)
-    _tmp83 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp18*_tmp82
-    _Ph0_2_6_0 += _tmp25*_tmp83
-    _tmp84 = 2*_Y0_3_1
-    _tmp85 = np.conjugate(_Y0_3_3)
-    del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp66
-    _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp39*_tmp85
-    _P0_2_6_0 += _tmp47*_tmp84
-    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
-    del _Ph0_2_6_0
-    _P0_2_6_4 = _Y0_3_1*_tmp39
-    del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp25
-    _P0_2_6_4 += _Y0_4_4*_tmp66
-    del _Y0_4_4
-    _P0_2_6_4 += _Y0_5_3*_tmp18
-    _P0_2_6_4 += _Y0_5_5*_tmp67
-    _tmp86 = np.conjugate(_Y2_5_1)
-    _tmp87 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _tmp26*_tmp86
-    _Ph1_2_6_0 += _tmp51*_tmp87
-    _tmp88 = 2*_Y2_3_1
-    _tmp89 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _tmp49*_tmp88
-    _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp68*_tmp89
-    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
-    del _Ph1_2_6_0
-    _tmp90 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp51
-    _P1_2_6_2 += _Y2_5_1*_tmp26
-    _P1_2_6_2 += _Y2_5_3*_tmp20
-    _P1_2_6_2 += _tmp49*_tmp68
-    _P1_2_6_2 += _tmp50*_tmp90
-    _P1_2_6_4 = _Y2_3_1*_tmp68
-    _P1_2_6_4 += _Y2_4_2*_tmp51
-    _P1_2_6_4 += _Y2_5_3*_tmp26
-    _P1_2_6_4 += _Y2_5_5*_tmp20
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp87
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp89
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp50
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp19
-    _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _Ph1_3_6_0
-    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
-    del _Ph1_3_6_0
-    _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
-    _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
-    _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
-    _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
-    _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
-    _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp19
-    _tmp91 = _tmp21*_P0_2_6_0
-    del _P0_2_6_0, _tmp21
-    _Y0_6_0 = _tmp91
-    del _tmp91
-    _Y2_6_0 = _tmp54*_P1_3_6_0
-    del _P1_3_6_0, _tmp54
-    _Y2_6_2 = _P0_2_6_2*_tmp24
-    del _P0_2_6_2, _tmp24
-    _Y2_6_2 += _P1_3_6_2*_tmp55
-    del _P1_3_6_2, _tmp55
-    _Y0_6_4 = _P0_2_6_4*_tmp63
-    del _tmp63
-    _Y0_6_4 += _P1_3_6_4*_tmp61
-    del _tmp61
-    _Y2_6_4 = _P0_2_6_4*_tmp65
-    del _P0_2_6_4, _tmp65
-    _Y2_6_4 += _P1_3_6_4*_tmp64
-    del _P1_3_6_4, _tmp64
-    _tmp92 = 2*_Y0_4_2
-    _tmp93 = 2*_tmp48
-    del _tmp48
-    _P0_2_7_1 = _Y0_4_0*_tmp84
-    _P0_2_7_1 += _Y0_5_1*_tmp66
-    _P0_2_7_1 += _Y0_5_3*_tmp93
-    _P0_2_7_1 += _Y0_6_0*_tmp18
-    _P0_2_7_1 += _Y0_6_2*_tmp67
-    _P0_2_7_1 += _tmp25*_tmp82
-    _P0_2_7_1 += _tmp39*_tmp83
-    _P0_2_7_1 += _tmp47*_tmp92
-    _P0_2_7_1 += _tmp71*_tmp85
-    _P0_2_7_3 = _Y0_4_0*_tmp39
-    _P0_2_7_3 += _Y0_4_2*_tmp84
-    _P0_2_7_3 += _Y0_5_1*_tmp25
-    _P0_2_7_3 += _Y0_5_3*_tmp66
-    _P0_2_7_3 += _Y0_5_5*_tmp93
-    _P0_2_7_3 += _Y0_6_2*_tmp18
-    _P0_2_7_3 += _Y0_6_4*_tmp67
-    _P0_2_7_3 += _tmp47*_tmp71
-    _tmp94 = 2*_Y2_4_2
-    _tmp95 = 2*_tmp50
-    _P1_2_7_1 = _Y2_4_0*_tmp88
-    _P1_2_7_1 += _Y2_5_3*_tmp95
-    _P1_2_7_1 += _Y2_6_0*_tmp26
-    _P1_2_7_1 += _Y2_6_2*_tmp20
-    _P1_2_7_1 += _tmp49*_tmp94
-    del _tmp94
-    _P1_2_7_1 += _tmp51*_tmp86
-    _P1_2_7_1 += _tmp68*_tmp87
-    _P1_2_7_1 += _tmp89*_tmp90
-    _P1_2_7_3 = _Y2_4_0*_tmp68
-    del _tmp68
-    _P1_2_7_3 += _Y2_4_2*_tmp88
-    del _tmp88
-    _P1_2_7_3 += _Y2_5_1*_tmp51
-    del _tmp51
-    _P1_2_7_3 += _Y2_5_5*_tmp95
-    del _tmp95
-    _P1_2_7_3 += _Y2_6_2*_tmp26
-    del _tmp26
-    _P1_2_7_3 += _Y2_6_4*_tmp20
-    del _tmp20
-    _P1_2_7_3 += _tmp49*_tmp90
-    del _tmp90
-    _tmp96 = np.conjugate(_P1_2_5_1)
-    _tmp97 = np.conjugate(_P1_2_4_2)
-    _tmp98 = np.conjugate(_P1_2_3_3)
-    _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp86
-    _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp87
-    _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp49
-    _P1_3_7_1 += _P1_2_4_4*_tmp89
-    _P1_3_7_1 += _P1_2_5_3*_tmp50
-    _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp19
-    _P1_3_7_1 += _Y2_2_2*_tmp96
-    _P1_3_7_1 += _Y2_3_3*_tmp97
-    _P1_3_7_1 += _Y2_4_2*_tmp69
-    _P1_3_7_1 += _Y2_4_4*_tmp98
-    _P1_3_7_1 += _Y2_5_3*_tmp70
-    _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
-    _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
-    _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
-    _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
-    _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
-    _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp49
-    _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp50
-    _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp19
-    _P1_3_7_3 += _Y2_4_4*_tmp69
-    _P1_3_7_3 += _Y2_5_5*_tmp70
-    _Y0_7_1 = _P0_2_7_1*_tmp30
-    del _P0_2_7_1, _tmp30
-    _Y0_7_1 += _P1_3_7_1*_tmp28
-    del _P1_3_7_1, _tmp28
-    _Y0_7_3 = _P0_2_7_3*_tmp38
-    del _P0_2_7_3, _tmp38
-    _Y0_7_3 += _P1_3_7_3*_tmp36
-    del _P1_3_7_3, _tmp36
-    _tmp99 = 2*_tmp47
-    del _tmp47
-    _tmp100 = 2*_Y0_5_5
-    del _Y0_5_5
-    _P0_2_8_2 = _Y0_4_0*_tmp92
-    del _Y0_4_0, _tmp92
-    _P0_2_8_2 += _Y0_5_1*_tmp84
-    del _Y0_5_1, _tmp84
-    _P0_2_8_2 += _Y0_5_3*_tmp99
-    del _Y0_5_3, _tmp99
-    _P0_2_8_2 += _Y0_6_0*_tmp25
-    del _Y0_6_0, _tmp25
-    _P0_2_8_2 += _Y0_6_2*_tmp66
-    del _tmp66
-    _P0_2_8_2 += _Y0_6_4*_tmp93
-    del _Y0_6_4, _tmp93
-    _P0_2_8_2 += _Y0_7_1*_tmp18
-    del _Y0_7_1, _tmp18
-    _P0_2_8_2 += _Y0_7_3*_tmp67
-    del _Y0_7_3, _tmp67
-    _P0_2_8_2 += _tmp100*_tmp85
-    del _tmp100, _tmp85
-    _P0_2_8_2 += _tmp39*_tmp82
-    del _tmp39, _tmp82
-    _P0_2_8_2 += _tmp71*_tmp83
-    del _tmp71, _tmp83
+    _P1_3_7_3 += _P1_2_6_4*_tmp20
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_1 = _P0_2_7_1*_tmp26
+    del _P0_2_7_1, _tmp26
+    _Y0_7_1 += _P1_3_7_1*_tmp29
+    del _P1_3_7_1, _tmp29
+    _Y0_7_3 = _P0_2_7_3*_tmp35
+    del _P0_2_7_3, _tmp35
+    _Y0_7_3 += _P1_3_7_3*_tmp37
+    del _P1_3_7_3, _tmp37
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    del _Y0_1_1, _Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    del _Y0_2_0
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    del _Y0_3_1, _Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    del _Y0_3_3, _tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    del _Y0_4_0
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    del _Y0_4_4, _tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp45
+    del _Y0_5_3, _tmp45
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    del _Y0_5_5, _tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp46
+    del _Y0_6_4, _tmp46
+    _P0_2_8_2 += _Y0_7_3*_tmp19
+    del _Y0_7_3, _tmp19
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp86
-    del _P1_2_3_3, _tmp86
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
+    del _P1_2_3_3, _tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp87
-    del _P1_2_4_4, _tmp87
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
+    del _P1_2_4_4, _tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp49
-    del _P1_2_5_3, _tmp49
-    _P1_3_8_2 += _P1_2_5_5*_tmp89
-    del _P1_2_5_5, _tmp89
+    _P1_3_8_2 += _P1_2_5_3*_tmp47
+    del _P1_2_5_3, _tmp47
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
+    del _P1_2_5_5, _tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp50
-    del _P1_2_6_4, _tmp50
+    _P1_3_8_2 += _P1_2_6_4*_tmp48
+    del _P1_2_6_4, _tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp19
-    del _P1_2_7_3, _tmp19
-    _P1_3_8_2 += _Y2_3_3*_tmp96
-    del _Y2_3_3, _tmp96
-    _P1_3_8_2 += _Y2_4_4*_tmp97
-    del _Y2_4_4, _tmp97
-    _P1_3_8_2 += _Y2_5_3*_tmp69
-    del _Y2_5_3, _tmp69
-    _P1_3_8_2 += _Y2_5_5*_tmp98
-    del _Y2_5_5, _tmp98
-    _P1_3_8_2 += _Y2_6_4*_tmp70
-    del _Y2_6_4, _tmp70
-    _Y0_8_2 = _P0_2_8_2*_tmp14
-    del _tmp14
-    _Y0_8_2 += _P1_3_8_2*_tmp41
-    del _tmp41
-    _Y1_8_2 = _P0_2_8_2*_tmp15
-    del _P0_2_8_2, _tmp15
-    _Y1_8_2 += _P1_3_8_2*_tmp42
-    del _P1_3_8_2, _tmp42
+    _P1_3_8_2 += _P1_2_7_3*_tmp20
+    del _P1_2_7_3, _tmp20
+    _P1_3_8_2 += _Y2_3_3*_tmp82
+    del _Y2_3_3, _tmp82
+    _P1_3_8_2 += _Y2_4_4*_tmp83
+    del _Y2_4_4, _tmp83
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    del _Y2_5_3, _tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp84
+    del _Y2_5_5, _tmp84
+    _P1_3_8_2 += _Y2_6_4*_tmp64
+    del _Y2_6_4, _tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp16
+    del _tmp16
+    _Y0_8_2 += _P1_3_8_2*_tmp39
+    del _tmp39
+    _Y1_8_2 = _P0_2_8_2*_tmp17
+    del _P0_2_8_2, _tmp17
+    _Y1_8_2 += _P1_3_8_2*_tmp40
+    del _P1_3_8_2, _tmp40
     _acc0 = _acc0 + _Y0_8_2
     _acc1 = _acc1 + _Y1_8_2
     return [_acc0, _acc1]
@@ -3727,413 +3540,395 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 78
+    # order 2. Ops: 82
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
     _Adj00_1 += k2
-    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp8
-    _P0_2_2_2 = _Y0_1_1**2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
     _s_2 = 2*_tmp1
-    _tmp9 = c1 + _s_2
-    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
-    _tmp10 += _tmp5
-    _DetInv_2 = 1/_tmp10
-    del _tmp10
-    _tmp11 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp11
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
+    del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
     _Adj00_2 += k2
-    _tmp12 = c2*_s_2
-    _tmp12 += k2
-    _Adj10_2 = _tmp12
-    _tmp13 = b*_DetInv_2
-    _tmp14 = -_Adj00_2*_tmp13
-    _Y0_2_2 = _P0_2_2_2*_tmp14
-    _tmp15 = -_Adj10_2*_tmp13
-    _Y1_2_2 = _P0_2_2_2*_tmp15
+    _tmp13 = c2*_s_2
+    _tmp13 += k2
+    _Adj10_2 = _tmp13
+    _tmp14 = 2*b
+    _tmp15 = _tmp14*_DetInv_2
+    _tmp16 = -_Adj00_2*_tmp15
+    _Y0_2_2 = _P0_2_2_2*_tmp16
+    _tmp17 = -_Adj10_2*_tmp15
+    _Y1_2_2 = _P0_2_2_2*_tmp17
     _c[0 * order + 1] = _Y0_2_2
     _c[1 * order + 1] = _Y1_2_2
     if order < 4:
         return _c
-    # order 4. Ops: 149
-    _tmp16 = c2*_s_1
-    _tmp16 += k2
-    _Adj01_1 = _tmp16
-    del _tmp16
+    # order 4. Ops: 142
+    _tmp18 = c2*_s_1
+    _tmp18 += k2
+    _Adj01_1 = _tmp18
+    del _tmp18
     _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp8
-    del _tmp8
-    _tmp17 = np.conjugate(_Y0_1_1)
-    _tmp18 = 2*_Y0_1_1
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp17*_tmp18
-    _tmp19 = np.conjugate(_Y2_1_1)
-    _tmp20 = 2*_tmp19
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _tmp19 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp19
+    _tmp20 = np.conjugate(_Y2_1_1)
     _P1_2_2_0 = _Y2_1_1*_tmp20
-    _P1_2_2_2 = _Y2_1_1**2
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp21 = -_DetInv_0*b*k2
+    _tmp21 = -_DetInv_0*_tmp3*b
+    del _tmp3
     _tmp22 = _tmp21*_P0_2_2_0
     del _P0_2_2_0
     _Y0_2_0 = _tmp22
     del _tmp22
-    _Adj01_2 = _tmp12
-    del _tmp12
+    _Adj01_2 = _tmp13
+    del _tmp13
     _tmp23 = k1 + k2
-    _Adj11_2 = _s_2*(c1 + _tmp11)
-    del _tmp11
+    _Adj11_2 = _s_2*(c1 + _tmp12)
+    del _tmp12
     _Adj11_2 += _tmp23
     del _tmp23
     _Adj20_2 = _s_2**2
-    _tmp24 = -_Adj20_2*_tmp13
-    del _tmp13
+    _tmp24 = -_Adj20_2*_tmp15
+    del _tmp15
     _Y2_2_2 = _P0_2_2_2*_tmp24
     del _P0_2_2_2
-    _tmp25 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp18
-    _P0_2_3_1 += _tmp17*_tmp25
-    _P0_2_3_3 = _Y0_2_2*_tmp18
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp19
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_2_3_1 = _Y2_2_2*_tmp20
-    _tmp26 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp26
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp19
+    _P1_3_3_1 += _P1_2_2_2*_tmp20
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp27 = a*_DetInv_1
-    _tmp28 = _tmp27*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp29 = b*_DetInv_1
+    _tmp25 = _tmp14*_DetInv_1
+    _tmp26 = -_Adj00_1*_tmp25
+    _tmp27 = 2*a
+    _tmp28 = _tmp27*_DetInv_1
     del _DetInv_1
-    _tmp30 = -_Adj00_1*_tmp29
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp30
-    _Y0_3_1 += _P1_3_3_1*_tmp28
+    _tmp29 = _tmp28*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp26
+    _Y0_3_1 += _P1_3_3_1*_tmp29
     _s_3 = 3*_tmp1
-    _tmp31 = c1 + _s_3
-    _tmp32 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp31)))
-    _tmp32 += _tmp5
-    _DetInv_3 = 1/_tmp32
+    _tmp30 = c1 + _s_3
+    _tmp31 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp30)))
+    _tmp31 += _tmp6
+    _DetInv_3 = 1/_tmp31
+    del _tmp31
+    _tmp32 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp32
     del _tmp32
-    _tmp33 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp33
-    del _tmp33
     _Adj00_3 += k2
-    _tmp34 = c2*_s_3
-    _tmp34 += k2
-    _Adj01_3 = _tmp34
-    del _tmp34
-    _tmp35 = a*_DetInv_3
-    _tmp36 = _tmp35*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp37 = b*_DetInv_3
+    _tmp33 = c2*_s_3
+    _tmp33 += k2
+    _Adj01_3 = _tmp33
+    del _tmp33
+    _tmp34 = _tmp14*_DetInv_3
+    _tmp35 = -_Adj00_3*_tmp34
+    _tmp36 = _tmp27*_DetInv_3
     del _DetInv_3
-    _tmp38 = -_Adj00_3*_tmp37
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp38
-    _Y0_3_3 += _P1_3_3_3*_tmp36
-    _tmp39 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp25
-    _P0_2_4_2 += _Y0_3_1*_tmp18
-    _P0_2_4_2 += _tmp17*_tmp39
+    _tmp37 = _tmp36*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp35
+    _Y0_3_3 += _P1_3_3_3*_tmp37
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp19
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp19
-    _tmp40 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp20
+    _tmp38 = _tmp27*_DetInv_2
     del _DetInv_2
-    _tmp41 = _tmp40*(_Adj01_2 - _Adj00_2)
+    _tmp39 = _tmp38*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp14
-    _Y0_4_2 += _P1_3_4_2*_tmp41
-    _tmp42 = _tmp40*(_Adj11_2 - _Adj10_2)
+    _Y0_4_2 = _P0_2_4_2*_tmp16
+    _Y0_4_2 += _P1_3_4_2*_tmp39
+    _tmp40 = _tmp38*(_Adj11_2 - _Adj10_2)
     del _Adj10_2, _Adj11_2
-    _Y1_4_2 = _P0_2_4_2*_tmp15
-    _Y1_4_2 += _P1_3_4_2*_tmp42
+    _Y1_4_2 = _P0_2_4_2*_tmp17
+    _Y1_4_2 += _P1_3_4_2*_tmp40
     _c[0 * order + 3] = _Y0_4_2
     _c[1 * order + 3] = _Y1_4_2
     if order < 6:
         return _c
-    # order 6. Ops: 273
+    # order 6. Ops: 267
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
-    _Adj21_2 = -k1 - _s_2*_tmp9
-    del _s_2, _tmp9
-    _tmp43 = _tmp27*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp27
-    _tmp44 = -_Adj20_1*_tmp29
-    del _Adj20_1, _tmp29
-    _Y2_3_1 = _P0_2_3_1*_tmp44
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp41 = -_Adj20_1*_tmp25
+    del _tmp25
+    _tmp42 = _tmp28*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp28
+    _Y2_3_1 = _P0_2_3_1*_tmp41
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp43
+    _Y2_3_1 += _P1_3_3_1*_tmp42
     del _P1_3_3_1
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp31
-    del _s_3, _tmp31
-    _tmp45 = _tmp35*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp35
-    _tmp46 = -_Adj20_3*_tmp37
-    del _Adj20_3, _tmp37
-    _Y2_3_3 = _P0_2_3_3*_tmp46
+    _Adj21_3 = -k1 - _s_3*_tmp30
+    del _s_3, _tmp30
+    _tmp43 = -_Adj20_3*_tmp34
+    del _tmp34
+    _tmp44 = _tmp36*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp36
+    _Y2_3_3 = _P0_2_3_3*_tmp43
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp45
+    _Y2_3_3 += _P1_3_3_3*_tmp44
     del _P1_3_3_3
-    _tmp47 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp18*_tmp47
-    _tmp48 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
+    _tmp45 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp25*_tmp48
+    _P0_2_4_0 += _Y0_2_2*_tmp46
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp18
-    _tmp49 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp26*_tmp49
-    _tmp50 = np.conjugate(_Y2_2_2)
-    _tmp51 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp50*_tmp51
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _tmp48 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp48
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_3_1*_tmp26
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
     _P1_2_4_2 += _Y2_3_3*_tmp20
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp26
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp50
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp19
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp20
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp52 = _tmp21*_P0_2_4_0
+    _tmp49 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp52
-    del _tmp52
-    _tmp53 = _DetInv_0*a
+    _Y0_4_0 = _tmp49
+    del _tmp49
+    _tmp50 = _DetInv_0*_tmp27
     del _DetInv_0
-    _tmp54 = -_tmp53*k1
-    del _tmp53
-    _Y2_4_0 = _tmp54*_P1_3_4_0
+    _tmp51 = -_tmp50*k1
+    del _tmp50
+    _Y2_4_0 = _tmp51*_P1_3_4_0
     del _P1_3_4_0
-    _tmp55 = _tmp40*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp40
+    _tmp52 = _tmp38*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp38
     _Y2_4_2 = _P0_2_4_2*_tmp24
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp55
+    _Y2_4_2 += _P1_3_4_2*_tmp52
     del _P1_3_4_2
     _s_4 = 4*_tmp1
-    _tmp56 = c1 + _s_4
-    _tmp57 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp56)))
-    _tmp57 += _tmp5
-    _DetInv_4 = 1/_tmp57
-    del _tmp57
-    _tmp58 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp58
-    del _tmp58
+    _tmp53 = c1 + _s_4
+    _tmp54 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp53)))
+    _tmp54 += _tmp6
+    _DetInv_4 = 1/_tmp54
+    del _tmp54
+    _tmp55 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp55
+    del _tmp55
     _Adj00_4 += k2
-    _tmp59 = c2*_s_4
-    _tmp59 += k2
-    _Adj01_4 = _tmp59
-    del _tmp59
+    _tmp56 = c2*_s_4
+    _tmp56 += k2
+    _Adj01_4 = _tmp56
+    del _tmp56
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp56
-    del _s_4, _tmp56
-    _tmp60 = a*_DetInv_4
-    _tmp61 = _tmp60*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp62 = b*_DetInv_4
+    _Adj21_4 = -k1 - _s_4*_tmp53
+    del _s_4, _tmp53
+    _tmp57 = _tmp14*_DetInv_4
+    _tmp58 = -_Adj00_4*_tmp57
+    _tmp59 = _tmp27*_DetInv_4
     del _DetInv_4
-    _tmp63 = -_Adj00_4*_tmp62
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp63
-    _Y0_4_4 += _P1_3_4_4*_tmp61
-    _tmp64 = _tmp60*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp60
-    _tmp65 = -_Adj20_4*_tmp62
-    del _Adj20_4, _tmp62
-    _Y2_4_4 = _P0_2_4_4*_tmp65
+    _tmp60 = _tmp59*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp58
+    _Y0_4_4 += _P1_3_4_4*_tmp60
+    _tmp61 = -_Adj20_4*_tmp57
+    del _tmp57
+    _tmp62 = _tmp59*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp59
+    _Y2_4_4 = _P0_2_4_4*_tmp61
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp64
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _tmp66 = 2*_Y0_2_0
-    _tmp67 = 2*_tmp17
-    del _tmp17
-    _P0_2_5_1 = _Y0_3_1*_tmp66
-    _P0_2_5_1 += _Y0_4_0*_tmp18
-    _P0_2_5_1 += _Y0_4_2*_tmp67
-    _P0_2_5_1 += _tmp25*_tmp47
-    _P0_2_5_1 += _tmp39*_tmp48
-    _P0_2_5_3 = _Y0_2_0*_tmp39
-    del _Y0_2_0
-    _P0_2_5_3 += _Y0_3_1*_tmp25
-    _P0_2_5_3 += _Y0_4_2*_tmp18
-    _P0_2_5_3 += _Y0_4_4*_tmp67
-    _tmp68 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp26
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp45
+    _P0_2_5_1 += _Y0_3_3*_tmp46
+    _P0_2_5_1 += _Y0_4_2*_tmp19
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp19
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp48
     _P1_2_5_1 += _Y2_4_2*_tmp20
-    _P1_2_5_1 += _tmp49*_tmp51
-    _P1_2_5_1 += _tmp50*_tmp68
-    _P1_2_5_3 = _Y2_3_1*_tmp51
-    _P1_2_5_3 += _Y2_4_2*_tmp26
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
     _P1_2_5_3 += _Y2_4_4*_tmp20
-    _tmp69 = np.conjugate(_P1_2_3_1)
-    _tmp70 = np.conjugate(_P1_2_2_2)
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp49
-    _P1_3_5_1 += _P1_2_3_3*_tmp50
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp19
-    _P1_3_5_1 += _Y2_2_2*_tmp69
-    _P1_3_5_1 += _Y2_3_3*_tmp70
+    _P1_3_5_1 += _P1_2_4_2*_tmp20
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp19
-    _Y0_5_1 = _P0_2_5_1*_tmp30
-    _Y0_5_1 += _P1_3_5_1*_tmp28
-    _Y0_5_3 = _P0_2_5_3*_tmp38
-    _Y0_5_3 += _P1_3_5_3*_tmp36
-    _tmp71 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp25
-    _P0_2_6_2 += _Y0_4_2*_tmp66
-    _P0_2_6_2 += _Y0_5_1*_tmp18
-    _P0_2_6_2 += _Y0_5_3*_tmp67
-    _P0_2_6_2 += _tmp39*_tmp47
-    _P0_2_6_2 += _tmp48*_tmp71
+    _P1_3_5_3 += _P1_2_4_4*_tmp20
+    _Y0_5_1 = _P0_2_5_1*_tmp26
+    _Y0_5_1 += _P1_3_5_1*_tmp29
+    _Y0_5_3 = _P0_2_5_3*_tmp35
+    _Y0_5_3 += _P1_3_5_3*_tmp37
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp45
+    _P0_2_6_2 += _Y0_4_4*_tmp46
+    _P0_2_6_2 += _Y0_5_3*_tmp19
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp49
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp50
+    _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp19
-    _P1_3_6_2 += _Y2_3_3*_tmp69
-    _P1_3_6_2 += _Y2_4_4*_tmp70
-    _Y0_6_2 = _P0_2_6_2*_tmp14
-    _Y0_6_2 += _P1_3_6_2*_tmp41
-    _Y1_6_2 = _P0_2_6_2*_tmp15
-    _Y1_6_2 += _P1_3_6_2*_tmp42
+    _P1_3_6_2 += _P1_2_5_3*_tmp20
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _Y0_6_2 = _P0_2_6_2*_tmp16
+    _Y0_6_2 += _P1_3_6_2*_tmp39
+    _Y1_6_2 = _P0_2_6_2*_tmp17
+    _Y1_6_2 += _P1_3_6_2*_tmp40
     _c[0 * order + 5] = _Y0_6_2
     _c[1 * order + 5] = _Y1_6_2
     if order < 8:
         return _c
-    # order 8. Ops: 409
-    _P0_2_5_5 = _Y0_3_3*_tmp25
-    _P0_2_5_5 += _Y0_4_4*_tmp18
-    _P1_2_5_5 = _Y2_3_3*_tmp51
-    _P1_2_5_5 += _Y2_4_4*_tmp26
+    # order 8. Ops: 392
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P0_2_5_1*_tmp44
-    del _P0_2_5_1, _tmp44
-    _Y2_5_1 += _P1_3_5_1*_tmp43
-    del _P1_3_5_1, _tmp43
-    _Y2_5_3 = _P0_2_5_3*_tmp46
-    del _P0_2_5_3, _tmp46
-    _Y2_5_3 += _P1_3_5_3*_tmp45
-    del _P1_3_5_3, _tmp45
+    _Y2_5_1 = _P0_2_5_1*_tmp41
+    del _P0_2_5_1, _tmp41
+    _Y2_5_1 += _P1_3_5_1*_tmp42
+    del _P1_3_5_1, _tmp42
+    _Y2_5_3 = _P0_2_5_3*_tmp43
+    del _P0_2_5_3, _tmp43
+    _Y2_5_3 += _P1_3_5_3*_tmp44
+    del _P1_3_5_3, _tmp44
     _s_5 = 5*_tmp1
     del _tmp1
-    _tmp72 = c1 + _s_5
-    _tmp73 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp72)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp73 += _tmp5
-    del _tmp5
-    _DetInv_5 = 1/_tmp73
-    del _tmp73
-    _tmp74 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp74
-    del _tmp74
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp66 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
     _Adj00_5 += k2
-    _tmp75 = c2*_s_5
-    _tmp75 += k2
-    _Adj01_5 = _tmp75
-    del _tmp75
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
     _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp72
-    del _s_5, _tmp72
-    _tmp76 = a*_DetInv_5
-    _tmp77 = _tmp76*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp78 = b*_DetInv_5
-    del _DetInv_5
-    _tmp79 = -_Adj00_5*_tmp78
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp79
-    del _tmp79
-    _Y0_5_5 += _P1_3_5_5*_tmp77
-    del _tmp77
-    _tmp80 = _tmp76*(_Adj21_5 - _Adj20_5)
-    del _Adj21_5, _tmp76
-    _tmp81 = -_Adj20_5*_tmp78
-    del _Adj20_5, _tmp78
-    _Y2_5_5 = _P0_2_5_5*_tmp81
-    del _P0_2_5_5, _tmp81
-    _Y2_5_5 += _P1_3_5_5*_tmp80
-    del _P1_3_5_5, _tmp80
-    _tmp82 = np.conjugate(_Y0_5_1)
-    _tmp83 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp18*_tmp82
-    _Ph0_2_6_0 += _tmp25*_tmp83
-    _tmp84 = 2*_Y0_3_1
-    _tmp85 = np.conjugate(_Y0_3_3)
-    del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp66
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp14*_DetInv_5
+    del _tmp14
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp27*_DetInv_5
+    del _DetInv_5, _tmp27
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    del _tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    del _tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
+    del _P0_2_5_5, _tmp73
+    _Y2_5_5 += _P1_3_5_5*_tmp74
+    del _P1_3_5_5, _tmp74
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp39*_tmp85
-    _P0_2_6_0 += _tmp47*_tmp84
+    _P0_2_6_0 += _Y0_3_1*_tmp45
+    _P0_2_6_0 += _Y0_3_3*_tmp77
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _P0_2_6_4 = _Y0_3_1*_tmp39
-    del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp25
-    _P0_2_6_4 += _Y0_4_4*_tmp66
-    del _Y0_4_4
-    _P0_2_6_4 += _Y0_5_3*_tmp18
-    _P0_2_6_4 += _Y0_5_5*_tmp67
-    _tmp86 = np.conjugate(_Y2_5_1)
-    _tmp87 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _tmp26*_tmp86
-    _Ph1_2_6_0 += _tmp51*_tmp87
-    _tmp88 = 2*_Y2_3_1
-    _tmp89 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _tmp49*_tmp88
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp19
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp47
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp68*_tmp89
+    _P1_2_6_0 += _Y2_3_3*_tmp80
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _tmp90 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp51
-    _P1_2_6_2 += _Y2_5_1*_tmp26
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp48
     _P1_2_6_2 += _Y2_5_3*_tmp20
-    _P1_2_6_2 += _tmp49*_tmp68
-    _P1_2_6_2 += _tmp50*_tmp90
-    _P1_2_6_4 = _Y2_3_1*_tmp68
-    _P1_2_6_4 += _Y2_4_2*_tmp51
-    _P1_2_6_4 += _Y2_5_3*_tmp26
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
     _P1_2_6_4 += _Y2_5_5*_tmp20
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp87
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp49
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp89
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp50
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp19
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp20
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -4144,182 +3939,165 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp19
-    _tmp91 = _tmp21*_P0_2_6_0
+    _P1_3_6_4 += _P1_2_5_5*_tmp20
+    _tmp81 = _tmp21*_P0_2_6_0
     del _P0_2_6_0, _tmp21
-    _Y0_6_0 = _tmp91
-    del _tmp91
-    _Y2_6_0 = _tmp54*_P1_3_6_0
-    del _P1_3_6_0, _tmp54
+    _Y0_6_0 = _tmp81
+    del _tmp81
+    _Y2_6_0 = _tmp51*_P1_3_6_0
+    del _P1_3_6_0, _tmp51
     _Y2_6_2 = _P0_2_6_2*_tmp24
     del _P0_2_6_2, _tmp24
-    _Y2_6_2 += _P1_3_6_2*_tmp55
-    del _P1_3_6_2, _tmp55
-    _Y0_6_4 = _P0_2_6_4*_tmp63
-    del _tmp63
-    _Y0_6_4 += _P1_3_6_4*_tmp61
-    del _tmp61
-    _Y2_6_4 = _P0_2_6_4*_tmp65
-    del _P0_2_6_4, _tmp65
-    _Y2_6_4 += _P1_3_6_4*_tmp64
-    del _P1_3_6_4, _tmp64
-    _tmp92 = 2*_Y0_4_2
-    _tmp93 = 2*_tmp48
-    del _tmp48
-    _P0_2_7_1 = _Y0_4_0*_tmp84
-    _P0_2_7_1 += _Y0_5_1*_tmp66
-    _P0_2_7_1 += _Y0_5_3*_tmp93
-    _P0_2_7_1 += _Y0_6_0*_tmp18
-    _P0_2_7_1 += _Y0_6_2*_tmp67
-    _P0_2_7_1 += _tmp25*_tmp82
-    _P0_2_7_1 += _tmp39*_tmp83
-    _P0_2_7_1 += _tmp47*_tmp92
-    _P0_2_7_1 += _tmp71*_tmp85
-    _P0_2_7_3 = _Y0_4_0*_tmp39
-    _P0_2_7_3 += _Y0_4_2*_tmp84
-    _P0_2_7_3 += _Y0_5_1*_tmp25
-    _P0_2_7_3 += _Y0_5_3*_tmp66
-    _P0_2_7_3 += _Y0_5_5*_tmp93
-    _P0_2_7_3 += _Y0_6_2*_tmp18
-    _P0_2_7_3 += _Y0_6_4*_tmp67
-    _P0_2_7_3 += _tmp47*_tmp71
-    _tmp94 = 2*_Y2_4_2
-    _tmp95 = 2*_tmp50
-    _P1_2_7_1 = _Y2_4_0*_tmp88
-    _P1_2_7_1 += _Y2_5_3*_tmp95
-    _P1_2_7_1 += _Y2_6_0*_tmp26
+    _Y2_6_2 += _P1_3_6_2*_tmp52
+    del _P1_3_6_2, _tmp52
+    _Y0_6_4 = _P0_2_6_4*_tmp58
+    del _tmp58
+    _Y0_6_4 += _P1_3_6_4*_tmp60
+    del _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp45
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp46
+    _P0_2_7_1 += _Y0_6_2*_tmp19
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp45
+    _P0_2_7_3 += _Y0_5_5*_tmp46
+    _P0_2_7_3 += _Y0_6_4*_tmp19
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp48
     _P1_2_7_1 += _Y2_6_2*_tmp20
-    _P1_2_7_1 += _tmp49*_tmp94
-    del _tmp94
-    _P1_2_7_1 += _tmp51*_tmp86
-    _P1_2_7_1 += _tmp68*_tmp87
-    _P1_2_7_1 += _tmp89*_tmp90
-    _P1_2_7_3 = _Y2_4_0*_tmp68
-    del _tmp68
-    _P1_2_7_3 += _Y2_4_2*_tmp88
-    del _tmp88
-    _P1_2_7_3 += _Y2_5_1*_tmp51
-    del _tmp51
-    _P1_2_7_3 += _Y2_5_5*_tmp95
-    del _tmp95
-    _P1_2_7_3 += _Y2_6_2*_tmp26
-    del _tmp26
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp47
+    _P1_2_7_3 += _Y2_5_5*_tmp48
     _P1_2_7_3 += _Y2_6_4*_tmp20
-    del _tmp20
-    _P1_2_7_3 += _tmp49*_tmp90
-    del _tmp90
-    _tmp96 = np.conjugate(_P1_2_5_1)
-    _tmp97 = np.conjugate(_P1_2_4_2)
-    _tmp98 = np.conjugate(_P1_2_3_3)
+    _tmp82 = np.conjugate(_P1_2_5_1)
+    _tmp83 = np.conjugate(_P1_2_4_2)
+    _tmp84 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp86
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp87
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp49
-    _P1_3_7_1 += _P1_2_4_4*_tmp89
-    _P1_3_7_1 += _P1_2_5_3*_tmp50
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp19
-    _P1_3_7_1 += _Y2_2_2*_tmp96
-    _P1_3_7_1 += _Y2_3_3*_tmp97
-    _P1_3_7_1 += _Y2_4_2*_tmp69
-    _P1_3_7_1 += _Y2_4_4*_tmp98
-    _P1_3_7_1 += _Y2_5_3*_tmp70
+    _P1_3_7_1 += _P1_2_6_2*_tmp20
+    _P1_3_7_1 += _Y2_2_2*_tmp82
+    _P1_3_7_1 += _Y2_3_3*_tmp83
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp84
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp49
+    _P1_3_7_3 += _P1_2_4_4*_tmp47
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp50
+    _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp19
-    _P1_3_7_3 += _Y2_4_4*_tmp69
-    _P1_3_7_3 += _Y2_5_5*_tmp70
-    _Y0_7_1 = _P0_2_7_1*_tmp30
-    del _P0_2_7_1, _tmp30
-    _Y0_7_1 += _P1_3_7_1*_tmp28
-    del _P1_3_7_1, _tmp28
-    _Y0_7_3 = _P0_2_7_3*_tmp38
-    del _P0_2_7_3, _tmp38
-    _Y0_7_3 += _P1_3_7_3*_tmp36
-    del _P1_3_7_3, _tmp36
-    _tmp99 = 2*_tmp47
-    del _tmp47
-    _tmp100 = 2*_Y0_5_5
-    del _Y0_5_5
-    _P0_2_8_2 = _Y0_4_0*_tmp92
-    del _Y0_4_0, _tmp92
-    _P0_2_8_2 += _Y0_5_1*_tmp84
-    del _Y0_5_1, _tmp84
-    _P0_2_8_2 += _Y0_5_3*_tmp99
-    del _Y0_5_3, _tmp99
-    _P0_2_8_2 += _Y0_6_0*_tmp25
-    del _Y0_6_0, _tmp25
-    _P0_2_8_2 += _Y0_6_2*_tmp66
-    del _tmp66
-    _P0_2_8_2 += _Y0_6_4*_tmp93
-    del _Y0_6_4, _tmp93
-    _P0_2_8_2 += _Y0_7_1*_tmp18
-    del _Y0_7_1, _tmp18
-    _P0_2_8_2 += _Y0_7_3*_tmp67
-    del _Y0_7_3, _tmp67
-    _P0_2_8_2 += _tmp100*_tmp85
-    del _tmp100, _tmp85
-    _P0_2_8_2 += _tmp39*_tmp82
-    del _tmp39, _tmp82
-    _P0_2_8_2 += _tmp71*_tmp83
-    del _tmp71, _tmp83
+    _P1_3_7_3 += _P1_2_6_4*_tmp20
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_1 = _P0_2_7_1*_tmp26
+    del _P0_2_7_1, _tmp26
+    _Y0_7_1 += _P1_3_7_1*_tmp29
+    del _P1_3_7_1, _tmp29
+    _Y0_7_3 = _P0_2_7_3*_tmp35
+    del _P0_2_7_3, _tmp35
+    _Y0_7_3 += _P1_3_7_3*_tmp37
+    del _P1_3_7_3, _tmp37
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    del _Y0_1_1, _Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    del _Y0_2_0
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    del _Y0_3_1, _Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    del _Y0_3_3, _tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    del _Y0_4_0
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    del _Y0_4_4, _tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp45
+    del _Y0_5_3, _tmp45
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    del _Y0_5_5, _tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp46
+    del _Y0_6_4, _tmp46
+    _P0_2_8_2 += _Y0_7_3*_tmp19
+    del _Y0_7_3, _tmp19
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp86
-    del _P1_2_3_3, _tmp86
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
+    del _P1_2_3_3, _tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp87
-    del _P1_2_4_4, _tmp87
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
+    del _P1_2_4_4, _tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp49
-    del _P1_2_5_3, _tmp49
-    _P1_3_8_2 += _P1_2_5_5*_tmp89
-    del _P1_2_5_5, _tmp89
+    _P1_3_8_2 += _P1_2_5_3*_tmp47
+    del _P1_2_5_3, _tmp47
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
+    del _P1_2_5_5, _tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp50
-    del _P1_2_6_4, _tmp50
+    _P1_3_8_2 += _P1_2_6_4*_tmp48
+    del _P1_2_6_4, _tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp19
-    del _P1_2_7_3, _tmp19
-    _P1_3_8_2 += _Y2_3_3*_tmp96
-    del _Y2_3_3, _tmp96
-    _P1_3_8_2 += _Y2_4_4*_tmp97
-    del _Y2_4_4, _tmp97
-    _P1_3_8_2 += _Y2_5_3*_tmp69
-    del _Y2_5_3, _tmp69
-    _P1_3_8_2 += _Y2_5_5*_tmp98
-    del _Y2_5_5, _tmp98
-    _P1_3_8_2 += _Y2_6_4*_tmp70
-    del _Y2_6_4, _tmp70
-    _Y0_8_2 = _P0_2_8_2*_tmp14
-    del _tmp14
-    _Y0_8_2 += _P1_3_8_2*_tmp41
-    del _tmp41
-    _Y1_8_2 = _P0_2_8_2*_tmp15
-    del _P0_2_8_2, _tmp15
-    _Y1_8_2 += _P1_3_8_2*_tmp42
-    del _P1_3_8_2, _tmp42
+    _P1_3_8_2 += _P1_2_7_3*_tmp20
+    del _P1_2_7_3, _tmp20
+    _P1_3_8_2 += _Y2_3_3*_tmp82
+    del _Y2_3_3, _tmp82
+    _P1_3_8_2 += _Y2_4_4*_tmp83
+    del _Y2_4_4, _tmp83
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    del _Y2_5_3, _tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp84
+    del _Y2_5_5, _tmp84
+    _P1_3_8_2 += _Y2_6_4*_tmp64
+    del _Y2_6_4, _tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp16
+    del _tmp16
+    _Y0_8_2 += _P1_3_8_2*_tmp39
+    del _tmp39
+    _Y1_8_2 = _P0_2_8_2*_tmp17
+    del _P0_2_8_2, _tmp17
+    _Y1_8_2 += _P1_3_8_2*_tmp40
+    del _P1_3_8_2, _tmp40
     _c[0 * order + 7] = _Y0_8_2
     _c[1 * order + 7] = _Y1_8_2
     return _c
@@ -4329,449 +4107,428 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(3) of every output, truncated at ``order``, as a list; nonzero orders (3, 5, 7, 9)."""
     if order < 3:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 3. Ops: 136
+    # order 3. Ops: 141
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
     _Adj00_1 += k2
     _Adj20_1 = _s_1**2
-    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp8
-    _Y2_1_1 = -_Adj20_1*_tmp8
-    del _tmp8
-    _P0_2_2_2 = _Y0_1_1**2
-    _P1_2_2_2 = _Y2_1_1**2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _s_2 = 2*_tmp1
-    _tmp9 = c1 + _s_2
-    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
-    _tmp10 += _tmp5
-    _DetInv_2 = 1/_tmp10
-    del _tmp10
-    _tmp11 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp11
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
     del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    del _tmp12
     _Adj00_2 += k2
-    _tmp12 = b*_DetInv_2
-    _tmp13 = -_Adj00_2*_tmp12
-    _Y0_2_2 = _P0_2_2_2*_tmp13
-    _tmp14 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp14
+    _tmp13 = 2*b
+    _tmp14 = _tmp13*_DetInv_2
+    _tmp15 = -_Adj00_2*_tmp14
+    _Y0_2_2 = _P0_2_2_2*_tmp15
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
     _s_3 = 3*_tmp1
-    _tmp15 = c1 + _s_3
-    _tmp16 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp15)))
-    _tmp16 += _tmp5
-    _DetInv_3 = 1/_tmp16
-    del _tmp16
-    _tmp17 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp17
-    _Adj00_3 += k2
-    _tmp18 = c2*_s_3
-    _tmp18 += k2
-    _Adj01_3 = _tmp18
-    _Adj10_3 = _tmp18
-    del _tmp18
-    _tmp19 = k1 + k2
-    _Adj11_3 = _s_3*(c1 + _tmp17)
+    _tmp16 = c1 + _s_3
+    _tmp17 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_3 = 1/_tmp17
     del _tmp17
-    _Adj11_3 += _tmp19
+    _tmp18 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp18
+    _Adj00_3 += k2
+    _tmp19 = c2*_s_3
+    _tmp19 += k2
+    _Adj01_3 = _tmp19
+    _Adj10_3 = _tmp19
     del _tmp19
-    _tmp20 = a*_DetInv_3
-    _tmp21 = _tmp20*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp22 = b*_DetInv_3
+    _tmp20 = k1 + k2
+    _Adj11_3 = _s_3*(c1 + _tmp18)
+    del _tmp18
+    _Adj11_3 += _tmp20
+    del _tmp20
+    _tmp21 = _tmp13*_DetInv_3
+    _tmp22 = -_Adj00_3*_tmp21
+    _tmp23 = 2*a
+    _tmp24 = _tmp23*_DetInv_3
     del _DetInv_3
-    _tmp23 = -_Adj00_3*_tmp22
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp23
-    _Y0_3_3 += _P1_3_3_3*_tmp21
-    _tmp24 = _tmp20*(_Adj11_3 - _Adj10_3)
-    del _Adj11_3
-    _tmp25 = -_Adj10_3*_tmp22
-    del _Adj10_3
-    _Y1_3_3 = _P0_2_3_3*_tmp25
-    _Y1_3_3 += _P1_3_3_3*_tmp24
+    _tmp25 = _tmp24*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp22
+    _Y0_3_3 += _P1_3_3_3*_tmp25
+    _tmp26 = -_Adj10_3*_tmp21
+    _tmp27 = _tmp24*(_Adj11_3 - _Adj10_3)
+    del _Adj10_3, _Adj11_3
+    _Y1_3_3 = _P0_2_3_3*_tmp26
+    _Y1_3_3 += _P1_3_3_3*_tmp27
     _acc0 = _Y0_3_3
     _acc1 = _Y1_3_3
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 200
-    _tmp26 = c2*_s_1
-    _tmp26 += k2
-    _Adj01_1 = _tmp26
-    del _tmp26
+    # order 5. Ops: 192
+    _tmp28 = c2*_s_1
+    _tmp28 += k2
+    _Adj01_1 = _tmp28
+    del _tmp28
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
-    _tmp27 = np.conjugate(_Y0_1_1)
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp14*_tmp27
-    _tmp28 = np.conjugate(_Y2_1_1)
-    _tmp29 = 2*_tmp28
-    _P1_2_2_0 = _Y2_1_1*_tmp29
+    _tmp29 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp29
+    _tmp30 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp30
     _DetInv_0 = 1/k1/k2
-    _tmp30 = -_DetInv_0*b*k2
-    _tmp31 = _tmp30*_P0_2_2_0
+    _tmp31 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp32 = _tmp31*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp31
-    del _tmp31
-    _tmp32 = c2*_s_2
-    _tmp32 += k2
-    _Adj01_2 = _tmp32
+    _Y0_2_0 = _tmp32
     del _tmp32
+    _tmp33 = c2*_s_2
+    _tmp33 += k2
+    _Adj01_2 = _tmp33
+    del _tmp33
     _Adj20_2 = _s_2**2
-    _tmp33 = -_Adj20_2*_tmp12
-    del _tmp12
-    _Y2_2_2 = _P0_2_2_2*_tmp33
+    _tmp34 = -_Adj20_2*_tmp14
+    del _tmp14
+    _Y2_2_2 = _P0_2_2_2*_tmp34
     del _P0_2_2_2
-    _tmp34 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp14
-    _P0_2_3_1 += _tmp27*_tmp34
-    _P1_2_3_1 = _Y2_2_2*_tmp29
-    _tmp35 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp35
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp29
+    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp28
-    _tmp36 = a*_DetInv_1
-    _tmp37 = _tmp36*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp38 = b*_DetInv_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp30
+    _tmp35 = _tmp13*_DetInv_1
+    _tmp36 = -_Adj00_1*_tmp35
+    _tmp37 = _tmp23*_DetInv_1
     del _DetInv_1
-    _tmp39 = -_Adj00_1*_tmp38
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp39
-    _Y0_3_1 += _P1_3_3_1*_tmp37
-    _tmp40 = _tmp36*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp36
-    _tmp41 = -_Adj20_1*_tmp38
-    del _Adj20_1, _tmp38
-    _Y2_3_1 = _P0_2_3_1*_tmp41
+    _tmp38 = _tmp37*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp36
+    _Y0_3_1 += _P1_3_3_1*_tmp38
+    _tmp39 = -_Adj20_1*_tmp35
+    del _tmp35
+    _tmp40 = _tmp37*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp39
     del _P0_2_3_1
     _Y2_3_1 += _P1_3_3_1*_tmp40
     del _P1_3_3_1
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp15
-    del _s_3, _tmp15
-    _tmp42 = _tmp20*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp20
-    _tmp43 = -_Adj20_3*_tmp22
-    del _Adj20_3, _tmp22
-    _Y2_3_3 = _P0_2_3_3*_tmp43
+    _Adj21_3 = -k1 - _s_3*_tmp16
+    del _s_3, _tmp16
+    _tmp41 = -_Adj20_3*_tmp21
+    del _tmp21
+    _tmp42 = _tmp24*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp24
+    _Y2_3_3 = _P0_2_3_3*_tmp41
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp44 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp34
-    _P0_2_4_2 += _Y0_3_1*_tmp14
-    _P0_2_4_2 += _tmp27*_tmp44
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp14
-    _P1_2_4_2 = _Y2_3_1*_tmp35
-    _P1_2_4_2 += _Y2_3_3*_tmp29
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp35
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp29
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp28
+    _P1_3_4_2 += _P1_2_3_3*_tmp30
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp45 = a*_DetInv_2
+    _tmp43 = _tmp23*_DetInv_2
     del _DetInv_2
-    _tmp46 = _tmp45*(_Adj01_2 - _Adj00_2)
+    _tmp44 = _tmp43*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp13
-    _Y0_4_2 += _P1_3_4_2*_tmp46
+    _Y0_4_2 = _P0_2_4_2*_tmp15
+    _Y0_4_2 += _P1_3_4_2*_tmp44
     _s_4 = 4*_tmp1
-    _tmp47 = c1 + _s_4
-    _tmp48 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp47)))
-    _tmp48 += _tmp5
-    _DetInv_4 = 1/_tmp48
-    del _tmp48
-    _tmp49 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp49
-    del _tmp49
+    _tmp45 = c1 + _s_4
+    _tmp46 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp45)))
+    _tmp46 += _tmp6
+    _DetInv_4 = 1/_tmp46
+    del _tmp46
+    _tmp47 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp47
+    del _tmp47
     _Adj00_4 += k2
-    _tmp50 = c2*_s_4
-    _tmp50 += k2
-    _Adj01_4 = _tmp50
-    del _tmp50
-    _tmp51 = a*_DetInv_4
-    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp53 = b*_DetInv_4
+    _tmp48 = c2*_s_4
+    _tmp48 += k2
+    _Adj01_4 = _tmp48
+    del _tmp48
+    _tmp49 = _tmp13*_DetInv_4
+    _tmp50 = -_Adj00_4*_tmp49
+    _tmp51 = _tmp23*_DetInv_4
     del _DetInv_4
-    _tmp54 = -_Adj00_4*_tmp53
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp54
+    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp50
     _Y0_4_4 += _P1_3_4_4*_tmp52
-    _tmp55 = 2*_tmp27
-    del _tmp27
-    _P0_2_5_3 = _Y0_2_0*_tmp44
-    _P0_2_5_3 += _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_4_2*_tmp14
-    _P0_2_5_3 += _Y0_4_4*_tmp55
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp29
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp28
-    _Y0_5_3 = _P0_2_5_3*_tmp23
-    _Y0_5_3 += _P1_3_5_3*_tmp21
-    _Y1_5_3 = _P0_2_5_3*_tmp25
-    _Y1_5_3 += _P1_3_5_3*_tmp24
+    _P1_3_5_3 += _P1_2_4_4*_tmp30
+    _Y0_5_3 = _P0_2_5_3*_tmp22
+    _Y0_5_3 += _P1_3_5_3*_tmp25
+    _Y1_5_3 = _P0_2_5_3*_tmp26
+    _Y1_5_3 += _P1_3_5_3*_tmp27
     _acc0 = _acc0 + _Y0_5_3
     _acc1 = _acc1 + _Y1_5_3
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 341
-    _Adj21_2 = -k1 - _s_2*_tmp9
-    del _s_2, _tmp9
-    _tmp56 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp14*_tmp56
-    _tmp57 = np.conjugate(_Y0_2_2)
-    del _Y0_2_2
-    _P0_2_4_0 = _Y0_2_0**2
+    # order 7. Ops: 330
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp53 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp53
+    _tmp54 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp34*_tmp57
+    _P0_2_4_0 += _Y0_2_2*_tmp54
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp58 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp35*_tmp58
-    _tmp59 = np.conjugate(_Y2_2_2)
-    _tmp60 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp59*_tmp60
+    _tmp55 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp55
+    _tmp56 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp56
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp59
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp28
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp56
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp30
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
-    _tmp61 = _tmp30*_P0_2_4_0
+    _tmp57 = _tmp31*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp61
-    del _tmp61
-    _tmp62 = _DetInv_0*a
+    _Y0_4_0 = _tmp57
+    del _tmp57
+    _tmp58 = _DetInv_0*_tmp23
     del _DetInv_0
-    _tmp63 = -_tmp62*k1
-    del _tmp62
-    _Y2_4_0 = _tmp63*_P1_3_4_0
+    _tmp59 = -_tmp58*k1
+    del _tmp58
+    _Y2_4_0 = _tmp59*_P1_3_4_0
     del _P1_3_4_0
-    _tmp64 = _tmp45*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp45
-    _Y2_4_2 = _P0_2_4_2*_tmp33
+    _tmp60 = _tmp43*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp43
+    _Y2_4_2 = _P0_2_4_2*_tmp34
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp64
+    _Y2_4_2 += _P1_3_4_2*_tmp60
     del _P1_3_4_2
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp47
-    del _s_4, _tmp47
-    _tmp65 = _tmp51*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp51
-    _tmp66 = -_Adj20_4*_tmp53
-    del _Adj20_4, _tmp53
-    _Y2_4_4 = _P0_2_4_4*_tmp66
+    _Adj21_4 = -k1 - _s_4*_tmp45
+    del _s_4, _tmp45
+    _tmp61 = -_Adj20_4*_tmp49
+    del _tmp49
+    _tmp62 = _tmp51*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp51
+    _Y2_4_4 = _P0_2_4_4*_tmp61
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp65
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _tmp67 = 2*_Y0_2_0
-    del _Y0_2_0
-    _P0_2_5_1 = _Y0_3_1*_tmp67
-    _P0_2_5_1 += _Y0_4_0*_tmp14
-    _P0_2_5_1 += _Y0_4_2*_tmp55
-    _P0_2_5_1 += _tmp34*_tmp56
-    _P0_2_5_1 += _tmp44*_tmp57
-    _P0_2_5_5 = _Y0_3_3*_tmp34
-    _P0_2_5_5 += _Y0_4_4*_tmp14
-    _tmp68 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp35
-    _P1_2_5_1 += _Y2_4_2*_tmp29
-    _P1_2_5_1 += _tmp58*_tmp60
-    _P1_2_5_1 += _tmp59*_tmp68
-    _P1_2_5_3 = _Y2_3_1*_tmp60
-    _P1_2_5_3 += _Y2_4_2*_tmp35
-    _P1_2_5_3 += _Y2_4_4*_tmp29
-    _P1_2_5_5 = _Y2_3_3*_tmp60
-    _P1_2_5_5 += _Y2_4_4*_tmp35
-    _tmp69 = np.conjugate(_P1_2_3_1)
-    _tmp70 = np.conjugate(_P1_2_2_2)
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp53
+    _P0_2_5_1 += _Y0_3_3*_tmp54
+    _P0_2_5_1 += _Y0_4_2*_tmp29
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp55
+    _P1_2_5_1 += _Y2_3_3*_tmp56
+    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp58
-    _P1_3_5_1 += _P1_2_3_3*_tmp59
+    _P1_3_5_1 += _P1_2_2_2*_tmp55
+    _P1_3_5_1 += _P1_2_3_3*_tmp56
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp28
-    _P1_3_5_1 += _Y2_2_2*_tmp69
-    _P1_3_5_1 += _Y2_3_3*_tmp70
+    _P1_3_5_1 += _P1_2_4_2*_tmp30
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y0_5_1 = _P0_2_5_1*_tmp39
-    _Y0_5_1 += _P1_3_5_1*_tmp37
-    _Y2_5_1 = _P0_2_5_1*_tmp41
+    _Y0_5_1 = _P0_2_5_1*_tmp36
+    _Y0_5_1 += _P1_3_5_1*_tmp38
+    _Y2_5_1 = _P0_2_5_1*_tmp39
     del _P0_2_5_1
     _Y2_5_1 += _P1_3_5_1*_tmp40
     del _P1_3_5_1
-    _Y2_5_3 = _P0_2_5_3*_tmp43
+    _Y2_5_3 = _P0_2_5_3*_tmp41
     del _P0_2_5_3
     _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
     _s_5 = 5*_tmp1
-    _tmp71 = c1 + _s_5
-    _tmp72 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp71)))
-    _tmp72 += _tmp5
-    _DetInv_5 = 1/_tmp72
-    del _tmp72
-    _tmp73 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp73
-    del _tmp73
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    _tmp66 += _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
     _Adj00_5 += k2
-    _tmp74 = c2*_s_5
-    _tmp74 += k2
-    _Adj01_5 = _tmp74
-    del _tmp74
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
     _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp71
-    del _s_5, _tmp71
-    _tmp75 = a*_DetInv_5
-    _tmp76 = _tmp75*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp77 = b*_DetInv_5
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp13*_DetInv_5
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp23*_DetInv_5
     del _DetInv_5
-    _tmp78 = -_Adj00_5*_tmp77
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp78
-    _Y0_5_5 += _P1_3_5_5*_tmp76
-    _tmp79 = _tmp75*(_Adj21_5 - _Adj20_5)
-    del _Adj21_5, _tmp75
-    _tmp80 = -_Adj20_5*_tmp77
-    del _Adj20_5, _tmp77
-    _Y2_5_5 = _P0_2_5_5*_tmp80
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
     del _P0_2_5_5
-    _Y2_5_5 += _P1_3_5_5*_tmp79
+    _Y2_5_5 += _P1_3_5_5*_tmp74
     del _P1_3_5_5
-    _tmp81 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp67
-    _P0_2_6_2 += _Y0_5_1*_tmp14
-    _P0_2_6_2 += _Y0_5_3*_tmp55
-    _P0_2_6_2 += _tmp44*_tmp56
-    _P0_2_6_2 += _tmp57*_tmp81
-    _P0_2_6_4 = _Y0_3_1*_tmp44
-    _P0_2_6_4 += _Y0_4_2*_tmp34
-    _P0_2_6_4 += _Y0_4_4*_tmp67
-    _P0_2_6_4 += _Y0_5_3*_tmp14
-    _P0_2_6_4 += _Y0_5_5*_tmp55
-    _tmp82 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp60
-    _P1_2_6_2 += _Y2_5_1*_tmp35
-    _P1_2_6_2 += _Y2_5_3*_tmp29
-    _P1_2_6_2 += _tmp58*_tmp68
-    _P1_2_6_2 += _tmp59*_tmp82
-    _P1_2_6_4 = _Y2_3_1*_tmp68
-    _P1_2_6_4 += _Y2_4_2*_tmp60
-    _P1_2_6_4 += _Y2_5_3*_tmp35
-    _P1_2_6_4 += _Y2_5_5*_tmp29
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp53
+    _P0_2_6_2 += _Y0_4_4*_tmp54
+    _P0_2_6_2 += _Y0_5_3*_tmp29
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp29
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp55
+    _P1_2_6_2 += _Y2_4_4*_tmp56
+    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp30
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp58
+    _P1_3_6_2 += _P1_2_3_3*_tmp55
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp59
+    _P1_3_6_2 += _P1_2_4_4*_tmp56
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp28
-    _P1_3_6_2 += _Y2_3_3*_tmp69
-    _P1_3_6_2 += _Y2_4_4*_tmp70
+    _P1_3_6_2 += _P1_2_5_3*_tmp30
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp28
-    _Y0_6_2 = _P0_2_6_2*_tmp13
-    _Y0_6_2 += _P1_3_6_2*_tmp46
-    _Y0_6_4 = _P0_2_6_4*_tmp54
+    _P1_3_6_4 += _P1_2_5_5*_tmp30
+    _Y0_6_2 = _P0_2_6_2*_tmp15
+    _Y0_6_2 += _P1_3_6_2*_tmp44
+    _Y0_6_4 = _P0_2_6_4*_tmp50
     _Y0_6_4 += _P1_3_6_4*_tmp52
-    _tmp83 = 2*_Y0_3_1
-    del _Y0_3_1
-    _tmp84 = 2*_tmp57
-    del _tmp57
-    _P0_2_7_3 = _Y0_4_0*_tmp44
-    _P0_2_7_3 += _Y0_4_2*_tmp83
-    _P0_2_7_3 += _Y0_5_1*_tmp34
-    _P0_2_7_3 += _Y0_5_3*_tmp67
-    _P0_2_7_3 += _Y0_5_5*_tmp84
-    _P0_2_7_3 += _Y0_6_2*_tmp14
-    _P0_2_7_3 += _Y0_6_4*_tmp55
-    _P0_2_7_3 += _tmp56*_tmp81
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp53
+    _P0_2_7_3 += _Y0_5_5*_tmp54
+    _P0_2_7_3 += _Y0_6_4*_tmp29
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp58
+    _P1_3_7_3 += _P1_2_4_4*_tmp55
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp59
+    _P1_3_7_3 += _P1_2_5_5*_tmp56
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp28
-    _P1_3_7_3 += _Y2_4_4*_tmp69
-    _P1_3_7_3 += _Y2_5_5*_tmp70
-    _Y0_7_3 = _P0_2_7_3*_tmp23
-    _Y0_7_3 += _P1_3_7_3*_tmp21
-    _Y1_7_3 = _P0_2_7_3*_tmp25
-    _Y1_7_3 += _P1_3_7_3*_tmp24
+    _P1_3_7_3 += _P1_2_6_4*_tmp30
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_3 = _P0_2_7_3*_tmp22
+    _Y0_7_3 += _P1_3_7_3*_tmp25
+    _Y1_7_3 = _P0_2_7_3*_tmp26
+    _Y1_7_3 += _P1_3_7_3*_tmp27
     _acc0 = _acc0 + _Y0_7_3
     _acc1 = _acc1 + _Y1_7_3
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 541
-    _tmp85 = np.conjugate(_Y0_5_1)
-    _tmp86 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp14*_tmp85
-    _Ph0_2_6_0 += _tmp34*_tmp86
-    _tmp87 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp67
+    # order 9. Ops: 525
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp44*_tmp87
-    _P0_2_6_0 += _tmp56*_tmp83
+    _P0_2_6_0 += _Y0_3_1*_tmp53
+    _P0_2_6_0 += _Y0_3_3*_tmp77
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp34
-    _P0_2_6_6 += _Y0_5_5*_tmp14
-    _tmp88 = np.conjugate(_Y2_5_1)
-    _tmp89 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _tmp35*_tmp88
-    _Ph1_2_6_0 += _tmp60*_tmp89
-    _tmp90 = 2*_Y2_3_1
-    _tmp91 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _tmp58*_tmp90
+    _P0_2_6_6 = 0.5*_Y0_3_3**2
+    _P0_2_6_6 += _Y0_1_1*_Y0_5_5
+    _P0_2_6_6 += _Y0_2_2*_Y0_4_4
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp55
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp68*_tmp91
+    _P1_2_6_0 += _Y2_3_3*_tmp80
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp60
-    _P1_2_6_6 += _Y2_5_5*_tmp35
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp89
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp58
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp91
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp59
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp28
+    _P1_2_6_6 = 0.5*_Y2_3_3**2
+    _P1_2_6_6 += _Y2_1_1*_Y2_5_5
+    _P1_2_6_6 += _Y2_2_2*_Y2_4_4
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp55
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp56
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp30
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -4780,116 +4537,112 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp92 = _tmp30*_P0_2_6_0
-    del _P0_2_6_0, _tmp30
-    _Y0_6_0 = _tmp92
-    del _tmp92
-    _Y2_6_0 = _tmp63*_P1_3_6_0
-    del _P1_3_6_0, _tmp63
-    _Y2_6_2 = _P0_2_6_2*_tmp33
-    del _P0_2_6_2, _tmp33
-    _Y2_6_2 += _P1_3_6_2*_tmp64
-    del _P1_3_6_2, _tmp64
-    _Y2_6_4 = _P0_2_6_4*_tmp66
-    del _P0_2_6_4, _tmp66
-    _Y2_6_4 += _P1_3_6_4*_tmp65
-    del _P1_3_6_4, _tmp65
+    _tmp81 = _tmp31*_P0_2_6_0
+    del _P0_2_6_0, _tmp31
+    _Y0_6_0 = _tmp81
+    del _tmp81
+    _Y2_6_0 = _tmp59*_P1_3_6_0
+    del _P1_3_6_0, _tmp59
+    _Y2_6_2 = _P0_2_6_2*_tmp34
+    del _P0_2_6_2, _tmp34
+    _Y2_6_2 += _P1_3_6_2*_tmp60
+    del _P1_3_6_2, _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
     _s_6 = 6*_tmp1
     del _tmp1
-    _tmp93 = c1 + _s_6
-    _tmp94 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp93)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp94 += _tmp5
-    del _tmp5
-    _DetInv_6 = 1/_tmp94
-    del _tmp94
-    _tmp95 = c2 + _s_6
-    _Adj00_6 = _s_6*_tmp95
-    del _tmp95
+    _tmp82 = c1 + _s_6
+    _tmp83 = _s_6*(_tmp5 + _s_6*(_tmp4 + _s_6*(_tmp0 + _tmp82)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp83 += _tmp6
+    del _tmp6
+    _DetInv_6 = 1/_tmp83
+    del _tmp83
+    _tmp84 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp84
+    del _tmp84
     _Adj00_6 += k2
-    _tmp96 = c2*_s_6
-    _tmp96 += k2
-    _Adj01_6 = _tmp96
-    del _tmp96
+    _tmp85 = c2*_s_6
+    _tmp85 += k2
+    _Adj01_6 = _tmp85
+    del _tmp85
     _Adj20_6 = _s_6**2
-    _Adj21_6 = -k1 - _s_6*_tmp93
-    del _s_6, _tmp93
-    _tmp97 = a*_DetInv_6
-    _tmp98 = _tmp97*(_Adj01_6 - _Adj00_6)
-    del _Adj01_6
-    _tmp99 = b*_DetInv_6
-    del _DetInv_6
-    _tmp100 = -_Adj00_6*_tmp99
-    del _Adj00_6
-    _Y0_6_6 = _P0_2_6_6*_tmp100
-    del _tmp100
-    _Y0_6_6 += _P1_3_6_6*_tmp98
-    del _tmp98
-    _tmp101 = _tmp97*(_Adj21_6 - _Adj20_6)
-    del _Adj21_6, _tmp97
-    _tmp102 = -_Adj20_6*_tmp99
-    del _Adj20_6, _tmp99
-    _Y2_6_6 = _P0_2_6_6*_tmp102
-    del _P0_2_6_6, _tmp102
-    _Y2_6_6 += _P1_3_6_6*_tmp101
-    del _P1_3_6_6, _tmp101
-    _tmp103 = 2*_Y0_4_2
-    _P0_2_7_1 = _Y0_4_0*_tmp83
-    _P0_2_7_1 += _Y0_5_1*_tmp67
-    _P0_2_7_1 += _Y0_5_3*_tmp84
-    _P0_2_7_1 += _Y0_6_0*_tmp14
-    _P0_2_7_1 += _Y0_6_2*_tmp55
-    _P0_2_7_1 += _tmp103*_tmp56
-    _P0_2_7_1 += _tmp34*_tmp85
-    _P0_2_7_1 += _tmp44*_tmp86
-    _P0_2_7_1 += _tmp81*_tmp87
-    _P0_2_7_5 = _Y0_4_2*_tmp44
-    _P0_2_7_5 += _Y0_4_4*_tmp83
-    del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp34
-    _P0_2_7_5 += _Y0_5_5*_tmp67
-    _P0_2_7_5 += _Y0_6_4*_tmp14
-    _P0_2_7_5 += _Y0_6_6*_tmp55
-    _tmp104 = 2*_Y2_4_2
-    _tmp105 = 2*_tmp59
-    _P1_2_7_1 = _Y2_4_0*_tmp90
-    _P1_2_7_1 += _Y2_5_3*_tmp105
-    _P1_2_7_1 += _Y2_6_0*_tmp35
-    _P1_2_7_1 += _Y2_6_2*_tmp29
-    _P1_2_7_1 += _tmp104*_tmp58
-    _P1_2_7_1 += _tmp60*_tmp88
-    _P1_2_7_1 += _tmp68*_tmp89
-    _P1_2_7_1 += _tmp82*_tmp91
-    _P1_2_7_3 = _Y2_4_0*_tmp68
-    _P1_2_7_3 += _Y2_4_2*_tmp90
-    _P1_2_7_3 += _Y2_5_1*_tmp60
-    _P1_2_7_3 += _Y2_5_5*_tmp105
-    _P1_2_7_3 += _Y2_6_2*_tmp35
-    _P1_2_7_3 += _Y2_6_4*_tmp29
-    _P1_2_7_3 += _tmp58*_tmp82
-    _P1_2_7_5 = _Y2_4_2*_tmp68
-    _P1_2_7_5 += _Y2_4_4*_tmp90
-    _P1_2_7_5 += _Y2_5_3*_tmp60
-    _P1_2_7_5 += _Y2_6_4*_tmp35
-    _P1_2_7_5 += _Y2_6_6*_tmp29
-    _tmp106 = np.conjugate(_P1_2_5_1)
-    _tmp107 = np.conjugate(_P1_2_4_2)
-    _tmp108 = np.conjugate(_P1_2_3_3)
+    _Adj21_6 = -k1 - _s_6*_tmp82
+    del _s_6, _tmp82
+    _tmp86 = _tmp13*_DetInv_6
+    del _tmp13
+    _tmp87 = -_Adj00_6*_tmp86
+    _tmp88 = _tmp23*_DetInv_6
+    del _DetInv_6, _tmp23
+    _tmp89 = _tmp88*(_Adj01_6 - _Adj00_6)
+    del _Adj00_6, _Adj01_6
+    _Y0_6_6 = _P0_2_6_6*_tmp87
+    del _tmp87
+    _Y0_6_6 += _P1_3_6_6*_tmp89
+    del _tmp89
+    _tmp90 = -_Adj20_6*_tmp86
+    del _tmp86
+    _tmp91 = _tmp88*(_Adj21_6 - _Adj20_6)
+    del _Adj20_6, _Adj21_6, _tmp88
+    _Y2_6_6 = _P0_2_6_6*_tmp90
+    del _P0_2_6_6, _tmp90
+    _Y2_6_6 += _P1_3_6_6*_tmp91
+    del _P1_3_6_6, _tmp91
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp53
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp54
+    _P0_2_7_1 += _Y0_6_2*_tmp29
+    _P0_2_7_5 = _Y0_1_1*_Y0_6_4
+    _P0_2_7_5 += _Y0_2_0*_Y0_5_5
+    _P0_2_7_5 += _Y0_2_2*_Y0_5_3
+    _P0_2_7_5 += _Y0_3_1*_Y0_4_4
+    _P0_2_7_5 += _Y0_3_3*_Y0_4_2
+    _P0_2_7_5 += _Y0_6_6*_tmp29
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp55
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp56
+    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp55
+    _P1_2_7_3 += _Y2_5_5*_tmp56
+    _P1_2_7_3 += _Y2_6_4*_tmp30
+    _P1_2_7_5 = _Y2_1_1*_Y2_6_4
+    _P1_2_7_5 += _Y2_2_2*_Y2_5_3
+    _P1_2_7_5 += _Y2_3_1*_Y2_4_4
+    _P1_2_7_5 += _Y2_3_3*_Y2_4_2
+    _P1_2_7_5 += _Y2_6_6*_tmp30
+    _tmp92 = np.conjugate(_P1_2_5_1)
+    _tmp93 = np.conjugate(_P1_2_4_2)
+    _tmp94 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp88
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp89
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp58
-    _P1_3_7_1 += _P1_2_4_4*_tmp91
-    _P1_3_7_1 += _P1_2_5_3*_tmp59
+    _P1_3_7_1 += _P1_2_4_2*_tmp55
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp56
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp28
-    _P1_3_7_1 += _Y2_2_2*_tmp106
-    _P1_3_7_1 += _Y2_3_3*_tmp107
-    _P1_3_7_1 += _Y2_4_2*_tmp69
-    _P1_3_7_1 += _Y2_4_4*_tmp108
-    _P1_3_7_1 += _Y2_5_3*_tmp70
+    _P1_3_7_1 += _P1_2_6_2*_tmp30
+    _P1_3_7_1 += _Y2_2_2*_tmp92
+    _P1_3_7_1 += _Y2_3_3*_tmp93
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp94
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -4898,103 +4651,86 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp28
-    _Y0_7_1 = _P0_2_7_1*_tmp39
-    del _tmp39
-    _Y0_7_1 += _P1_3_7_1*_tmp37
-    del _tmp37
-    _Y2_7_1 = _P0_2_7_1*_tmp41
-    del _P0_2_7_1, _tmp41
+    _P1_3_7_5 += _P1_2_6_6*_tmp30
+    _Y0_7_1 = _P0_2_7_1*_tmp36
+    del _tmp36
+    _Y0_7_1 += _P1_3_7_1*_tmp38
+    del _tmp38
+    _Y2_7_1 = _P0_2_7_1*_tmp39
+    del _P0_2_7_1, _tmp39
     _Y2_7_1 += _P1_3_7_1*_tmp40
     del _P1_3_7_1, _tmp40
-    _Y2_7_3 = _P0_2_7_3*_tmp43
-    del _P0_2_7_3, _tmp43
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
     _Y2_7_3 += _P1_3_7_3*_tmp42
     del _P1_3_7_3, _tmp42
-    _Y0_7_5 = _P0_2_7_5*_tmp78
-    del _tmp78
-    _Y0_7_5 += _P1_3_7_5*_tmp76
-    del _tmp76
-    _Y2_7_5 = _P0_2_7_5*_tmp80
-    del _P0_2_7_5, _tmp80
-    _Y2_7_5 += _P1_3_7_5*_tmp79
-    del _P1_3_7_5, _tmp79
-    _tmp109 = 2*_tmp56
-    del _tmp56
-    _tmp110 = 2*_Y0_5_5
-    _P0_2_8_2 = _Y0_4_0*_tmp103
-    _P0_2_8_2 += _Y0_5_1*_tmp83
-    _P0_2_8_2 += _Y0_5_3*_tmp109
-    _P0_2_8_2 += _Y0_6_0*_tmp34
-    _P0_2_8_2 += _Y0_6_2*_tmp67
-    _P0_2_8_2 += _Y0_6_4*_tmp84
-    _P0_2_8_2 += _Y0_7_1*_tmp14
-    _P0_2_8_2 += _Y0_7_3*_tmp55
-    _P0_2_8_2 += _tmp110*_tmp87
-    _P0_2_8_2 += _tmp44*_tmp85
-    _P0_2_8_2 += _tmp81*_tmp86
-    _P0_2_8_4 = _Y0_4_2**2
-    del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp81
-    _P0_2_8_4 += _Y0_5_1*_tmp44
-    _P0_2_8_4 += _Y0_5_3*_tmp83
-    _P0_2_8_4 += _Y0_5_5*_tmp109
-    del _Y0_5_5
-    _P0_2_8_4 += _Y0_6_2*_tmp34
-    _P0_2_8_4 += _Y0_6_4*_tmp67
-    _P0_2_8_4 += _Y0_6_6*_tmp84
-    _P0_2_8_4 += _Y0_7_3*_tmp14
-    _P0_2_8_4 += _Y0_7_5*_tmp55
-    _tmp111 = 2*_tmp58
-    _tmp112 = 2*_Y2_5_5
-    _P1_2_8_2 = _Y2_4_0*_tmp104
-    del _tmp104
-    _P1_2_8_2 += _Y2_5_1*_tmp90
-    _P1_2_8_2 += _Y2_5_3*_tmp111
-    _P1_2_8_2 += _Y2_6_0*_tmp60
-    _P1_2_8_2 += _Y2_6_4*_tmp105
-    _P1_2_8_2 += _Y2_7_1*_tmp35
-    _P1_2_8_2 += _Y2_7_3*_tmp29
-    _P1_2_8_2 += _tmp112*_tmp91
-    del _tmp112
-    _P1_2_8_2 += _tmp68*_tmp88
-    _P1_2_8_2 += _tmp82*_tmp89
-    _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp82
-    del _tmp82
-    _P1_2_8_4 += _Y2_5_1*_tmp68
-    del _tmp68
-    _P1_2_8_4 += _Y2_5_3*_tmp90
-    del _tmp90
-    _P1_2_8_4 += _Y2_5_5*_tmp111
-    del _tmp111
-    _P1_2_8_4 += _Y2_6_2*_tmp60
-    del _tmp60
-    _P1_2_8_4 += _Y2_6_6*_tmp105
-    del _tmp105
-    _P1_2_8_4 += _Y2_7_3*_tmp35
-    del _tmp35
-    _P1_2_8_4 += _Y2_7_5*_tmp29
-    del _tmp29
+    _Y0_7_5 = _P0_2_7_5*_tmp70
+    del _tmp70
+    _Y0_7_5 += _P1_3_7_5*_tmp72
+    del _tmp72
+    _Y2_7_5 = _P0_2_7_5*_tmp73
+    del _P0_2_7_5, _tmp73
+    _Y2_7_5 += _P1_3_7_5*_tmp74
+    del _P1_3_7_5, _tmp74
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp53
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp54
+    _P0_2_8_2 += _Y0_7_3*_tmp29
+    _P0_2_8_4 = 0.5*_Y0_4_2**2
+    _P0_2_8_4 += _Y0_1_1*_Y0_7_3
+    _P0_2_8_4 += _Y0_2_0*_Y0_6_4
+    _P0_2_8_4 += _Y0_2_2*_Y0_6_2
+    _P0_2_8_4 += _Y0_3_1*_Y0_5_3
+    _P0_2_8_4 += _Y0_3_3*_Y0_5_1
+    _P0_2_8_4 += _Y0_4_0*_Y0_4_4
+    _P0_2_8_4 += _Y0_5_5*_tmp53
+    _P0_2_8_4 += _Y0_6_6*_tmp54
+    _P0_2_8_4 += _Y0_7_5*_tmp29
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp78
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp79
+    _P1_2_8_2 += _Y2_5_3*_tmp55
+    _P1_2_8_2 += _Y2_5_5*_tmp80
+    _P1_2_8_2 += _Y2_6_4*_tmp56
+    _P1_2_8_2 += _Y2_7_3*_tmp30
+    _P1_2_8_4 = 0.5*_Y2_4_2**2
+    _P1_2_8_4 += _Y2_1_1*_Y2_7_3
+    _P1_2_8_4 += _Y2_2_2*_Y2_6_2
+    _P1_2_8_4 += _Y2_3_1*_Y2_5_3
+    _P1_2_8_4 += _Y2_3_3*_Y2_5_1
+    _P1_2_8_4 += _Y2_4_0*_Y2_4_4
+    _P1_2_8_4 += _Y2_5_5*_tmp55
+    _P1_2_8_4 += _Y2_6_6*_tmp56
+    _P1_2_8_4 += _Y2_7_5*_tmp30
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp88
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp89
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp58
-    _P1_3_8_2 += _P1_2_5_5*_tmp91
+    _P1_3_8_2 += _P1_2_5_3*_tmp55
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp59
+    _P1_3_8_2 += _P1_2_6_4*_tmp56
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp28
-    _P1_3_8_2 += _Y2_3_3*_tmp106
-    _P1_3_8_2 += _Y2_4_4*_tmp107
-    _P1_3_8_2 += _Y2_5_3*_tmp69
-    _P1_3_8_2 += _Y2_5_5*_tmp108
-    _P1_3_8_2 += _Y2_6_4*_tmp70
+    _P1_3_8_2 += _P1_2_7_3*_tmp30
+    _P1_3_8_2 += _Y2_3_3*_tmp92
+    _P1_3_8_2 += _Y2_4_4*_tmp93
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp94
+    _P1_3_8_2 += _Y2_6_4*_tmp64
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5004,52 +4740,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp58
+    _P1_3_8_4 += _P1_2_5_5*_tmp55
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp59
+    _P1_3_8_4 += _P1_2_6_6*_tmp56
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp28
-    _P1_3_8_4 += _Y2_5_5*_tmp69
-    _P1_3_8_4 += _Y2_6_6*_tmp70
-    _Y0_8_2 = _P0_2_8_2*_tmp13
-    del _P0_2_8_2, _tmp13
-    _Y0_8_2 += _P1_3_8_2*_tmp46
-    del _P1_3_8_2, _tmp46
-    _Y0_8_4 = _P0_2_8_4*_tmp54
-    del _P0_2_8_4, _tmp54
+    _P1_3_8_4 += _P1_2_7_5*_tmp30
+    _P1_3_8_4 += _Y2_5_5*_tmp63
+    _P1_3_8_4 += _Y2_6_6*_tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp15
+    del _P0_2_8_2, _tmp15
+    _Y0_8_2 += _P1_3_8_2*_tmp44
+    del _P1_3_8_2, _tmp44
+    _Y0_8_4 = _P0_2_8_4*_tmp50
+    del _P0_2_8_4, _tmp50
     _Y0_8_4 += _P1_3_8_4*_tmp52
     del _P1_3_8_4, _tmp52
-    _tmp113 = 2*_Y0_4_0
+    _P0_2_9_3 = _Y0_1_1*_Y0_8_2
+    del _Y0_1_1, _Y0_8_2
+    _P0_2_9_3 += _Y0_2_0*_Y0_7_3
+    del _Y0_2_0
+    _P0_2_9_3 += _Y0_2_2*_Y0_7_1
+    del _Y0_2_2, _Y0_7_1
+    _P0_2_9_3 += _Y0_3_1*_Y0_6_2
+    del _Y0_3_1, _Y0_6_2
+    _P0_2_9_3 += _Y0_3_3*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_3 += _Y0_4_0*_Y0_5_3
     del _Y0_4_0
-    _tmp114 = 2*_tmp87
-    del _tmp87
-    _P0_2_9_3 = _Y0_5_1*_tmp103
-    del _Y0_5_1, _tmp103
-    _P0_2_9_3 += _Y0_5_3*_tmp113
-    del _tmp113
-    _P0_2_9_3 += _Y0_6_0*_tmp44
-    del _Y0_6_0, _tmp44
-    _P0_2_9_3 += _Y0_6_2*_tmp83
-    del _Y0_6_2, _tmp83
-    _P0_2_9_3 += _Y0_6_4*_tmp109
-    del _Y0_6_4, _tmp109
-    _P0_2_9_3 += _Y0_6_6*_tmp114
-    del _Y0_6_6, _tmp114
-    _P0_2_9_3 += _Y0_7_1*_tmp34
-    del _Y0_7_1, _tmp34
-    _P0_2_9_3 += _Y0_7_3*_tmp67
-    del _tmp67
-    _P0_2_9_3 += _Y0_7_5*_tmp84
-    del _Y0_7_5, _tmp84
-    _P0_2_9_3 += _Y0_8_2*_tmp14
-    del _Y0_8_2, _tmp14
-    _P0_2_9_3 += _Y0_8_4*_tmp55
-    del _Y0_8_4, _tmp55
-    _P0_2_9_3 += _tmp110*_tmp86
-    del _tmp110, _tmp86
-    _P0_2_9_3 += _tmp81*_tmp85
-    del _tmp81, _tmp85
+    _P0_2_9_3 += _Y0_4_2*_Y0_5_1
+    del _Y0_4_2, _Y0_5_1
+    _P0_2_9_3 += _Y0_4_4*_tmp75
+    del _Y0_4_4, _tmp75
+    _P0_2_9_3 += _Y0_5_5*_tmp76
+    del _Y0_5_5, _tmp76
+    _P0_2_9_3 += _Y0_6_4*_tmp53
+    del _Y0_6_4, _tmp53
+    _P0_2_9_3 += _Y0_6_6*_tmp77
+    del _Y0_6_6, _tmp77
+    _P0_2_9_3 += _Y0_7_5*_tmp54
+    del _Y0_7_5, _tmp54
+    _P0_2_9_3 += _Y0_8_4*_tmp29
+    del _Y0_8_4, _tmp29
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5062,48 +4794,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp88
-    del _P1_2_4_4, _tmp88
+    _P1_3_9_3 += _P1_2_4_4*_tmp78
+    del _P1_2_4_4, _tmp78
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp89
-    del _P1_2_5_5, _tmp89
+    _P1_3_9_3 += _P1_2_5_5*_tmp79
+    del _P1_2_5_5, _tmp79
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp58
-    del _P1_2_6_4, _tmp58
-    _P1_3_9_3 += _P1_2_6_6*_tmp91
-    del _P1_2_6_6, _tmp91
+    _P1_3_9_3 += _P1_2_6_4*_tmp55
+    del _P1_2_6_4, _tmp55
+    _P1_3_9_3 += _P1_2_6_6*_tmp80
+    del _P1_2_6_6, _tmp80
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp59
-    del _P1_2_7_5, _tmp59
+    _P1_3_9_3 += _P1_2_7_5*_tmp56
+    del _P1_2_7_5, _tmp56
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp28
-    del _P1_2_8_4, _tmp28
-    _P1_3_9_3 += _Y2_4_4*_tmp106
-    del _Y2_4_4, _tmp106
-    _P1_3_9_3 += _Y2_5_5*_tmp107
-    del _Y2_5_5, _tmp107
-    _P1_3_9_3 += _Y2_6_4*_tmp69
-    del _Y2_6_4, _tmp69
-    _P1_3_9_3 += _Y2_6_6*_tmp108
-    del _Y2_6_6, _tmp108
-    _P1_3_9_3 += _Y2_7_5*_tmp70
-    del _Y2_7_5, _tmp70
-    _Y0_9_3 = _P0_2_9_3*_tmp23
-    del _tmp23
-    _Y0_9_3 += _P1_3_9_3*_tmp21
-    del _tmp21
-    _Y1_9_3 = _P0_2_9_3*_tmp25
-    del _P0_2_9_3, _tmp25
-    _Y1_9_3 += _P1_3_9_3*_tmp24
-    del _P1_3_9_3, _tmp24
+    _P1_3_9_3 += _P1_2_8_4*_tmp30
+    del _P1_2_8_4, _tmp30
+    _P1_3_9_3 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_9_3 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_9_3 += _Y2_6_4*_tmp63
+    del _Y2_6_4, _tmp63
+    _P1_3_9_3 += _Y2_6_6*_tmp94
+    del _Y2_6_6, _tmp94
+    _P1_3_9_3 += _Y2_7_5*_tmp64
+    del _Y2_7_5, _tmp64
+    _Y0_9_3 = _P0_2_9_3*_tmp22
+    del _tmp22
+    _Y0_9_3 += _P1_3_9_3*_tmp25
+    del _tmp25
+    _Y1_9_3 = _P0_2_9_3*_tmp26
+    del _P0_2_9_3, _tmp26
+    _Y1_9_3 += _P1_3_9_3*_tmp27
+    del _P1_3_9_3, _tmp27
     _acc0 = _acc0 + _Y0_9_3
     _acc1 = _acc1 + _Y1_9_3
     return [_acc0, _acc1]
@@ -5113,449 +4845,428 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 3. Ops: 136
+    # order 3. Ops: 141
     _tmp0 = 2*c2
     _tmp1 = Omega*1.0j
     _s_1 = _tmp1
     _tmp2 = c1 + _s_1
-    _tmp3 = k1 + 2*k2 + c1*c2
-    _tmp4 = c1*k2 + c2*k1
-    _tmp5 = k1*k2
-    _tmp6 = _s_1*(_tmp4 + _s_1*(_tmp3 + _s_1*(_tmp0 + _tmp2)))
-    _tmp6 += _tmp5
-    _DetInv_1 = 1/_tmp6
-    del _tmp6
-    _tmp7 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp7
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
     _Adj00_1 += k2
     _Adj20_1 = _s_1**2
-    _tmp8 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp8
-    _Y2_1_1 = -_Adj20_1*_tmp8
-    del _tmp8
-    _P0_2_2_2 = _Y0_1_1**2
-    _P1_2_2_2 = _Y2_1_1**2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _s_2 = 2*_tmp1
-    _tmp9 = c1 + _s_2
-    _tmp10 = _s_2*(_tmp4 + _s_2*(_tmp3 + _s_2*(_tmp0 + _tmp9)))
-    _tmp10 += _tmp5
-    _DetInv_2 = 1/_tmp10
-    del _tmp10
-    _tmp11 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp11
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
     del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    del _tmp12
     _Adj00_2 += k2
-    _tmp12 = b*_DetInv_2
-    _tmp13 = -_Adj00_2*_tmp12
-    _Y0_2_2 = _P0_2_2_2*_tmp13
-    _tmp14 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp14
+    _tmp13 = 2*b
+    _tmp14 = _tmp13*_DetInv_2
+    _tmp15 = -_Adj00_2*_tmp14
+    _Y0_2_2 = _P0_2_2_2*_tmp15
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
     _s_3 = 3*_tmp1
-    _tmp15 = c1 + _s_3
-    _tmp16 = _s_3*(_tmp4 + _s_3*(_tmp3 + _s_3*(_tmp0 + _tmp15)))
-    _tmp16 += _tmp5
-    _DetInv_3 = 1/_tmp16
-    del _tmp16
-    _tmp17 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp17
-    _Adj00_3 += k2
-    _tmp18 = c2*_s_3
-    _tmp18 += k2
-    _Adj01_3 = _tmp18
-    _Adj10_3 = _tmp18
-    del _tmp18
-    _tmp19 = k1 + k2
-    _Adj11_3 = _s_3*(c1 + _tmp17)
+    _tmp16 = c1 + _s_3
+    _tmp17 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_3 = 1/_tmp17
     del _tmp17
-    _Adj11_3 += _tmp19
+    _tmp18 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp18
+    _Adj00_3 += k2
+    _tmp19 = c2*_s_3
+    _tmp19 += k2
+    _Adj01_3 = _tmp19
+    _Adj10_3 = _tmp19
     del _tmp19
-    _tmp20 = a*_DetInv_3
-    _tmp21 = _tmp20*(_Adj01_3 - _Adj00_3)
-    del _Adj01_3
-    _tmp22 = b*_DetInv_3
+    _tmp20 = k1 + k2
+    _Adj11_3 = _s_3*(c1 + _tmp18)
+    del _tmp18
+    _Adj11_3 += _tmp20
+    del _tmp20
+    _tmp21 = _tmp13*_DetInv_3
+    _tmp22 = -_Adj00_3*_tmp21
+    _tmp23 = 2*a
+    _tmp24 = _tmp23*_DetInv_3
     del _DetInv_3
-    _tmp23 = -_Adj00_3*_tmp22
-    del _Adj00_3
-    _Y0_3_3 = _P0_2_3_3*_tmp23
-    _Y0_3_3 += _P1_3_3_3*_tmp21
-    _tmp24 = _tmp20*(_Adj11_3 - _Adj10_3)
-    del _Adj11_3
-    _tmp25 = -_Adj10_3*_tmp22
-    del _Adj10_3
-    _Y1_3_3 = _P0_2_3_3*_tmp25
-    _Y1_3_3 += _P1_3_3_3*_tmp24
+    _tmp25 = _tmp24*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp22
+    _Y0_3_3 += _P1_3_3_3*_tmp25
+    _tmp26 = -_Adj10_3*_tmp21
+    _tmp27 = _tmp24*(_Adj11_3 - _Adj10_3)
+    del _Adj10_3, _Adj11_3
+    _Y1_3_3 = _P0_2_3_3*_tmp26
+    _Y1_3_3 += _P1_3_3_3*_tmp27
     _c[0 * order + 2] = _Y0_3_3
     _c[1 * order + 2] = _Y1_3_3
     if order < 5:
         return _c
-    # order 5. Ops: 200
-    _tmp26 = c2*_s_1
-    _tmp26 += k2
-    _Adj01_1 = _tmp26
-    del _tmp26
+    # order 5. Ops: 192
+    _tmp28 = c2*_s_1
+    _tmp28 += k2
+    _Adj01_1 = _tmp28
+    del _tmp28
     _Adj21_1 = -k1 - _s_1*_tmp2
     del _s_1, _tmp2
-    _tmp27 = np.conjugate(_Y0_1_1)
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp14*_tmp27
-    _tmp28 = np.conjugate(_Y2_1_1)
-    _tmp29 = 2*_tmp28
-    _P1_2_2_0 = _Y2_1_1*_tmp29
+    _tmp29 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp29
+    _tmp30 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp30
     _DetInv_0 = 1/k1/k2
-    _tmp30 = -_DetInv_0*b*k2
-    _tmp31 = _tmp30*_P0_2_2_0
+    _tmp31 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp32 = _tmp31*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp31
-    del _tmp31
-    _tmp32 = c2*_s_2
-    _tmp32 += k2
-    _Adj01_2 = _tmp32
+    _Y0_2_0 = _tmp32
     del _tmp32
+    _tmp33 = c2*_s_2
+    _tmp33 += k2
+    _Adj01_2 = _tmp33
+    del _tmp33
     _Adj20_2 = _s_2**2
-    _tmp33 = -_Adj20_2*_tmp12
-    del _tmp12
-    _Y2_2_2 = _P0_2_2_2*_tmp33
+    _tmp34 = -_Adj20_2*_tmp14
+    del _tmp14
+    _Y2_2_2 = _P0_2_2_2*_tmp34
     del _P0_2_2_2
-    _tmp34 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp14
-    _P0_2_3_1 += _tmp27*_tmp34
-    _P1_2_3_1 = _Y2_2_2*_tmp29
-    _tmp35 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp35
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp29
+    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp28
-    _tmp36 = a*_DetInv_1
-    _tmp37 = _tmp36*(_Adj01_1 - _Adj00_1)
-    del _Adj01_1
-    _tmp38 = b*_DetInv_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp30
+    _tmp35 = _tmp13*_DetInv_1
+    _tmp36 = -_Adj00_1*_tmp35
+    _tmp37 = _tmp23*_DetInv_1
     del _DetInv_1
-    _tmp39 = -_Adj00_1*_tmp38
-    del _Adj00_1
-    _Y0_3_1 = _P0_2_3_1*_tmp39
-    _Y0_3_1 += _P1_3_3_1*_tmp37
-    _tmp40 = _tmp36*(_Adj21_1 - _Adj20_1)
-    del _Adj21_1, _tmp36
-    _tmp41 = -_Adj20_1*_tmp38
-    del _Adj20_1, _tmp38
-    _Y2_3_1 = _P0_2_3_1*_tmp41
+    _tmp38 = _tmp37*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp36
+    _Y0_3_1 += _P1_3_3_1*_tmp38
+    _tmp39 = -_Adj20_1*_tmp35
+    del _tmp35
+    _tmp40 = _tmp37*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp39
     del _P0_2_3_1
     _Y2_3_1 += _P1_3_3_1*_tmp40
     del _P1_3_3_1
     _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp15
-    del _s_3, _tmp15
-    _tmp42 = _tmp20*(_Adj21_3 - _Adj20_3)
-    del _Adj21_3, _tmp20
-    _tmp43 = -_Adj20_3*_tmp22
-    del _Adj20_3, _tmp22
-    _Y2_3_3 = _P0_2_3_3*_tmp43
+    _Adj21_3 = -k1 - _s_3*_tmp16
+    del _s_3, _tmp16
+    _tmp41 = -_Adj20_3*_tmp21
+    del _tmp21
+    _tmp42 = _tmp24*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp24
+    _Y2_3_3 = _P0_2_3_3*_tmp41
     del _P0_2_3_3
     _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _tmp44 = 2*_Y0_3_3
-    _P0_2_4_2 = _Y0_2_0*_tmp34
-    _P0_2_4_2 += _Y0_3_1*_tmp14
-    _P0_2_4_2 += _tmp27*_tmp44
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp14
-    _P1_2_4_2 = _Y2_3_1*_tmp35
-    _P1_2_4_2 += _Y2_3_3*_tmp29
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp35
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp29
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp28
+    _P1_3_4_2 += _P1_2_3_3*_tmp30
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp45 = a*_DetInv_2
+    _tmp43 = _tmp23*_DetInv_2
     del _DetInv_2
-    _tmp46 = _tmp45*(_Adj01_2 - _Adj00_2)
+    _tmp44 = _tmp43*(_Adj01_2 - _Adj00_2)
     del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp13
-    _Y0_4_2 += _P1_3_4_2*_tmp46
+    _Y0_4_2 = _P0_2_4_2*_tmp15
+    _Y0_4_2 += _P1_3_4_2*_tmp44
     _s_4 = 4*_tmp1
-    _tmp47 = c1 + _s_4
-    _tmp48 = _s_4*(_tmp4 + _s_4*(_tmp3 + _s_4*(_tmp0 + _tmp47)))
-    _tmp48 += _tmp5
-    _DetInv_4 = 1/_tmp48
-    del _tmp48
-    _tmp49 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp49
-    del _tmp49
+    _tmp45 = c1 + _s_4
+    _tmp46 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp45)))
+    _tmp46 += _tmp6
+    _DetInv_4 = 1/_tmp46
+    del _tmp46
+    _tmp47 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp47
+    del _tmp47
     _Adj00_4 += k2
-    _tmp50 = c2*_s_4
-    _tmp50 += k2
-    _Adj01_4 = _tmp50
-    del _tmp50
-    _tmp51 = a*_DetInv_4
-    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
-    del _Adj01_4
-    _tmp53 = b*_DetInv_4
+    _tmp48 = c2*_s_4
+    _tmp48 += k2
+    _Adj01_4 = _tmp48
+    del _tmp48
+    _tmp49 = _tmp13*_DetInv_4
+    _tmp50 = -_Adj00_4*_tmp49
+    _tmp51 = _tmp23*_DetInv_4
     del _DetInv_4
-    _tmp54 = -_Adj00_4*_tmp53
-    del _Adj00_4
-    _Y0_4_4 = _P0_2_4_4*_tmp54
+    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp50
     _Y0_4_4 += _P1_3_4_4*_tmp52
-    _tmp55 = 2*_tmp27
-    del _tmp27
-    _P0_2_5_3 = _Y0_2_0*_tmp44
-    _P0_2_5_3 += _Y0_3_1*_tmp34
-    _P0_2_5_3 += _Y0_4_2*_tmp14
-    _P0_2_5_3 += _Y0_4_4*_tmp55
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp29
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp28
-    _Y0_5_3 = _P0_2_5_3*_tmp23
-    _Y0_5_3 += _P1_3_5_3*_tmp21
-    _Y1_5_3 = _P0_2_5_3*_tmp25
-    _Y1_5_3 += _P1_3_5_3*_tmp24
+    _P1_3_5_3 += _P1_2_4_4*_tmp30
+    _Y0_5_3 = _P0_2_5_3*_tmp22
+    _Y0_5_3 += _P1_3_5_3*_tmp25
+    _Y1_5_3 = _P0_2_5_3*_tmp26
+    _Y1_5_3 += _P1_3_5_3*_tmp27
     _c[0 * order + 4] = _Y0_5_3
     _c[1 * order + 4] = _Y1_5_3
     if order < 7:
         return _c
-    # order 7. Ops: 341
-    _Adj21_2 = -k1 - _s_2*_tmp9
-    del _s_2, _tmp9
-    _tmp56 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _tmp14*_tmp56
-    _tmp57 = np.conjugate(_Y0_2_2)
-    del _Y0_2_2
-    _P0_2_4_0 = _Y0_2_0**2
+    # order 7. Ops: 330
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp53 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp53
+    _tmp54 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _tmp34*_tmp57
+    _P0_2_4_0 += _Y0_2_2*_tmp54
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp58 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _tmp35*_tmp58
-    _tmp59 = np.conjugate(_Y2_2_2)
-    _tmp60 = 2*_Y2_2_2
-    _P1_2_4_0 = _tmp59*_tmp60
+    _tmp55 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp55
+    _tmp56 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp56
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp59
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp28
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp56
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp30
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
-    _tmp61 = _tmp30*_P0_2_4_0
+    _tmp57 = _tmp31*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp61
-    del _tmp61
-    _tmp62 = _DetInv_0*a
+    _Y0_4_0 = _tmp57
+    del _tmp57
+    _tmp58 = _DetInv_0*_tmp23
     del _DetInv_0
-    _tmp63 = -_tmp62*k1
-    del _tmp62
-    _Y2_4_0 = _tmp63*_P1_3_4_0
+    _tmp59 = -_tmp58*k1
+    del _tmp58
+    _Y2_4_0 = _tmp59*_P1_3_4_0
     del _P1_3_4_0
-    _tmp64 = _tmp45*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp45
-    _Y2_4_2 = _P0_2_4_2*_tmp33
+    _tmp60 = _tmp43*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp43
+    _Y2_4_2 = _P0_2_4_2*_tmp34
     del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp64
+    _Y2_4_2 += _P1_3_4_2*_tmp60
     del _P1_3_4_2
     _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp47
-    del _s_4, _tmp47
-    _tmp65 = _tmp51*(_Adj21_4 - _Adj20_4)
-    del _Adj21_4, _tmp51
-    _tmp66 = -_Adj20_4*_tmp53
-    del _Adj20_4, _tmp53
-    _Y2_4_4 = _P0_2_4_4*_tmp66
+    _Adj21_4 = -k1 - _s_4*_tmp45
+    del _s_4, _tmp45
+    _tmp61 = -_Adj20_4*_tmp49
+    del _tmp49
+    _tmp62 = _tmp51*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp51
+    _Y2_4_4 = _P0_2_4_4*_tmp61
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp65
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _tmp67 = 2*_Y0_2_0
-    del _Y0_2_0
-    _P0_2_5_1 = _Y0_3_1*_tmp67
-    _P0_2_5_1 += _Y0_4_0*_tmp14
-    _P0_2_5_1 += _Y0_4_2*_tmp55
-    _P0_2_5_1 += _tmp34*_tmp56
-    _P0_2_5_1 += _tmp44*_tmp57
-    _P0_2_5_5 = _Y0_3_3*_tmp34
-    _P0_2_5_5 += _Y0_4_4*_tmp14
-    _tmp68 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp35
-    _P1_2_5_1 += _Y2_4_2*_tmp29
-    _P1_2_5_1 += _tmp58*_tmp60
-    _P1_2_5_1 += _tmp59*_tmp68
-    _P1_2_5_3 = _Y2_3_1*_tmp60
-    _P1_2_5_3 += _Y2_4_2*_tmp35
-    _P1_2_5_3 += _Y2_4_4*_tmp29
-    _P1_2_5_5 = _Y2_3_3*_tmp60
-    _P1_2_5_5 += _Y2_4_4*_tmp35
-    _tmp69 = np.conjugate(_P1_2_3_1)
-    _tmp70 = np.conjugate(_P1_2_2_2)
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp53
+    _P0_2_5_1 += _Y0_3_3*_tmp54
+    _P0_2_5_1 += _Y0_4_2*_tmp29
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp55
+    _P1_2_5_1 += _Y2_3_3*_tmp56
+    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp58
-    _P1_3_5_1 += _P1_2_3_3*_tmp59
+    _P1_3_5_1 += _P1_2_2_2*_tmp55
+    _P1_3_5_1 += _P1_2_3_3*_tmp56
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp28
-    _P1_3_5_1 += _Y2_2_2*_tmp69
-    _P1_3_5_1 += _Y2_3_3*_tmp70
+    _P1_3_5_1 += _P1_2_4_2*_tmp30
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y0_5_1 = _P0_2_5_1*_tmp39
-    _Y0_5_1 += _P1_3_5_1*_tmp37
-    _Y2_5_1 = _P0_2_5_1*_tmp41
+    _Y0_5_1 = _P0_2_5_1*_tmp36
+    _Y0_5_1 += _P1_3_5_1*_tmp38
+    _Y2_5_1 = _P0_2_5_1*_tmp39
     del _P0_2_5_1
     _Y2_5_1 += _P1_3_5_1*_tmp40
     del _P1_3_5_1
-    _Y2_5_3 = _P0_2_5_3*_tmp43
+    _Y2_5_3 = _P0_2_5_3*_tmp41
     del _P0_2_5_3
     _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
     _s_5 = 5*_tmp1
-    _tmp71 = c1 + _s_5
-    _tmp72 = _s_5*(_tmp4 + _s_5*(_tmp3 + _s_5*(_tmp0 + _tmp71)))
-    _tmp72 += _tmp5
-    _DetInv_5 = 1/_tmp72
-    del _tmp72
-    _tmp73 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp73
-    del _tmp73
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    _tmp66 += _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
     _Adj00_5 += k2
-    _tmp74 = c2*_s_5
-    _tmp74 += k2
-    _Adj01_5 = _tmp74
-    del _tmp74
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
     _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp71
-    del _s_5, _tmp71
-    _tmp75 = a*_DetInv_5
-    _tmp76 = _tmp75*(_Adj01_5 - _Adj00_5)
-    del _Adj01_5
-    _tmp77 = b*_DetInv_5
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp13*_DetInv_5
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp23*_DetInv_5
     del _DetInv_5
-    _tmp78 = -_Adj00_5*_tmp77
-    del _Adj00_5
-    _Y0_5_5 = _P0_2_5_5*_tmp78
-    _Y0_5_5 += _P1_3_5_5*_tmp76
-    _tmp79 = _tmp75*(_Adj21_5 - _Adj20_5)
-    del _Adj21_5, _tmp75
-    _tmp80 = -_Adj20_5*_tmp77
-    del _Adj20_5, _tmp77
-    _Y2_5_5 = _P0_2_5_5*_tmp80
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
     del _P0_2_5_5
-    _Y2_5_5 += _P1_3_5_5*_tmp79
+    _Y2_5_5 += _P1_3_5_5*_tmp74
     del _P1_3_5_5
-    _tmp81 = 2*_Y0_4_4
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp34
-    _P0_2_6_2 += _Y0_4_2*_tmp67
-    _P0_2_6_2 += _Y0_5_1*_tmp14
-    _P0_2_6_2 += _Y0_5_3*_tmp55
-    _P0_2_6_2 += _tmp44*_tmp56
-    _P0_2_6_2 += _tmp57*_tmp81
-    _P0_2_6_4 = _Y0_3_1*_tmp44
-    _P0_2_6_4 += _Y0_4_2*_tmp34
-    _P0_2_6_4 += _Y0_4_4*_tmp67
-    _P0_2_6_4 += _Y0_5_3*_tmp14
-    _P0_2_6_4 += _Y0_5_5*_tmp55
-    _tmp82 = 2*_Y2_4_4
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp60
-    _P1_2_6_2 += _Y2_5_1*_tmp35
-    _P1_2_6_2 += _Y2_5_3*_tmp29
-    _P1_2_6_2 += _tmp58*_tmp68
-    _P1_2_6_2 += _tmp59*_tmp82
-    _P1_2_6_4 = _Y2_3_1*_tmp68
-    _P1_2_6_4 += _Y2_4_2*_tmp60
-    _P1_2_6_4 += _Y2_5_3*_tmp35
-    _P1_2_6_4 += _Y2_5_5*_tmp29
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp53
+    _P0_2_6_2 += _Y0_4_4*_tmp54
+    _P0_2_6_2 += _Y0_5_3*_tmp29
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp29
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp55
+    _P1_2_6_2 += _Y2_4_4*_tmp56
+    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp30
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp58
+    _P1_3_6_2 += _P1_2_3_3*_tmp55
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp59
+    _P1_3_6_2 += _P1_2_4_4*_tmp56
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp28
-    _P1_3_6_2 += _Y2_3_3*_tmp69
-    _P1_3_6_2 += _Y2_4_4*_tmp70
+    _P1_3_6_2 += _P1_2_5_3*_tmp30
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp28
-    _Y0_6_2 = _P0_2_6_2*_tmp13
-    _Y0_6_2 += _P1_3_6_2*_tmp46
-    _Y0_6_4 = _P0_2_6_4*_tmp54
+    _P1_3_6_4 += _P1_2_5_5*_tmp30
+    _Y0_6_2 = _P0_2_6_2*_tmp15
+    _Y0_6_2 += _P1_3_6_2*_tmp44
+    _Y0_6_4 = _P0_2_6_4*_tmp50
     _Y0_6_4 += _P1_3_6_4*_tmp52
-    _tmp83 = 2*_Y0_3_1
-    del _Y0_3_1
-    _tmp84 = 2*_tmp57
-    del _tmp57
-    _P0_2_7_3 = _Y0_4_0*_tmp44
-    _P0_2_7_3 += _Y0_4_2*_tmp83
-    _P0_2_7_3 += _Y0_5_1*_tmp34
-    _P0_2_7_3 += _Y0_5_3*_tmp67
-    _P0_2_7_3 += _Y0_5_5*_tmp84
-    _P0_2_7_3 += _Y0_6_2*_tmp14
-    _P0_2_7_3 += _Y0_6_4*_tmp55
-    _P0_2_7_3 += _tmp56*_tmp81
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp53
+    _P0_2_7_3 += _Y0_5_5*_tmp54
+    _P0_2_7_3 += _Y0_6_4*_tmp29
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp58
+    _P1_3_7_3 += _P1_2_4_4*_tmp55
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp59
+    _P1_3_7_3 += _P1_2_5_5*_tmp56
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp28
-    _P1_3_7_3 += _Y2_4_4*_tmp69
-    _P1_3_7_3 += _Y2_5_5*_tmp70
-    _Y0_7_3 = _P0_2_7_3*_tmp23
-    _Y0_7_3 += _P1_3_7_3*_tmp21
-    _Y1_7_3 = _P0_2_7_3*_tmp25
-    _Y1_7_3 += _P1_3_7_3*_tmp24
+    _P1_3_7_3 += _P1_2_6_4*_tmp30
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_3 = _P0_2_7_3*_tmp22
+    _Y0_7_3 += _P1_3_7_3*_tmp25
+    _Y1_7_3 = _P0_2_7_3*_tmp26
+    _Y1_7_3 += _P1_3_7_3*_tmp27
     _c[0 * order + 6] = _Y0_7_3
     _c[1 * order + 6] = _Y1_7_3
     if order < 9:
         return _c
-    # order 9. Ops: 541
-    _tmp85 = np.conjugate(_Y0_5_1)
-    _tmp86 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _tmp14*_tmp85
-    _Ph0_2_6_0 += _tmp34*_tmp86
-    _tmp87 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp67
+    # order 9. Ops: 525
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _tmp44*_tmp87
-    _P0_2_6_0 += _tmp56*_tmp83
+    _P0_2_6_0 += _Y0_3_1*_tmp53
+    _P0_2_6_0 += _Y0_3_3*_tmp77
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp34
-    _P0_2_6_6 += _Y0_5_5*_tmp14
-    _tmp88 = np.conjugate(_Y2_5_1)
-    _tmp89 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _tmp35*_tmp88
-    _Ph1_2_6_0 += _tmp60*_tmp89
-    _tmp90 = 2*_Y2_3_1
-    _tmp91 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _tmp58*_tmp90
+    _P0_2_6_6 = 0.5*_Y0_3_3**2
+    _P0_2_6_6 += _Y0_1_1*_Y0_5_5
+    _P0_2_6_6 += _Y0_2_2*_Y0_4_4
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp55
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _tmp68*_tmp91
+    _P1_2_6_0 += _Y2_3_3*_tmp80
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
-    _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp60
-    _P1_2_6_6 += _Y2_5_5*_tmp35
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp89
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp58
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp91
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp59
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp28
+    _P1_2_6_6 = 0.5*_Y2_3_3**2
+    _P1_2_6_6 += _Y2_1_1*_Y2_5_5
+    _P1_2_6_6 += _Y2_2_2*_Y2_4_4
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp55
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp56
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp30
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -5564,116 +5275,112 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp92 = _tmp30*_P0_2_6_0
-    del _P0_2_6_0, _tmp30
-    _Y0_6_0 = _tmp92
-    del _tmp92
-    _Y2_6_0 = _tmp63*_P1_3_6_0
-    del _P1_3_6_0, _tmp63
-    _Y2_6_2 = _P0_2_6_2*_tmp33
-    del _P0_2_6_2, _tmp33
-    _Y2_6_2 += _P1_3_6_2*_tmp64
-    del _P1_3_6_2, _tmp64
-    _Y2_6_4 = _P0_2_6_4*_tmp66
-    del _P0_2_6_4, _tmp66
-    _Y2_6_4 += _P1_3_6_4*_tmp65
-    del _P1_3_6_4, _tmp65
+    _tmp81 = _tmp31*_P0_2_6_0
+    del _P0_2_6_0, _tmp31
+    _Y0_6_0 = _tmp81
+    del _tmp81
+    _Y2_6_0 = _tmp59*_P1_3_6_0
+    del _P1_3_6_0, _tmp59
+    _Y2_6_2 = _P0_2_6_2*_tmp34
+    del _P0_2_6_2, _tmp34
+    _Y2_6_2 += _P1_3_6_2*_tmp60
+    del _P1_3_6_2, _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
     _s_6 = 6*_tmp1
     del _tmp1
-    _tmp93 = c1 + _s_6
-    _tmp94 = _s_6*(_tmp4 + _s_6*(_tmp3 + _s_6*(_tmp0 + _tmp93)))
-    del _tmp0, _tmp3, _tmp4
-    _tmp94 += _tmp5
-    del _tmp5
-    _DetInv_6 = 1/_tmp94
-    del _tmp94
-    _tmp95 = c2 + _s_6
-    _Adj00_6 = _s_6*_tmp95
-    del _tmp95
+    _tmp82 = c1 + _s_6
+    _tmp83 = _s_6*(_tmp5 + _s_6*(_tmp4 + _s_6*(_tmp0 + _tmp82)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp83 += _tmp6
+    del _tmp6
+    _DetInv_6 = 1/_tmp83
+    del _tmp83
+    _tmp84 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp84
+    del _tmp84
     _Adj00_6 += k2
-    _tmp96 = c2*_s_6
-    _tmp96 += k2
-    _Adj01_6 = _tmp96
-    del _tmp96
+    _tmp85 = c2*_s_6
+    _tmp85 += k2
+    _Adj01_6 = _tmp85
+    del _tmp85
     _Adj20_6 = _s_6**2
-    _Adj21_6 = -k1 - _s_6*_tmp93
-    del _s_6, _tmp93
-    _tmp97 = a*_DetInv_6
-    _tmp98 = _tmp97*(_Adj01_6 - _Adj00_6)
-    del _Adj01_6
-    _tmp99 = b*_DetInv_6
-    del _DetInv_6
-    _tmp100 = -_Adj00_6*_tmp99
-    del _Adj00_6
-    _Y0_6_6 = _P0_2_6_6*_tmp100
-    del _tmp100
-    _Y0_6_6 += _P1_3_6_6*_tmp98
-    del _tmp98
-    _tmp101 = _tmp97*(_Adj21_6 - _Adj20_6)
-    del _Adj21_6, _tmp97
-    _tmp102 = -_Adj20_6*_tmp99
-    del _Adj20_6, _tmp99
-    _Y2_6_6 = _P0_2_6_6*_tmp102
-    del _P0_2_6_6, _tmp102
-    _Y2_6_6 += _P1_3_6_6*_tmp101
-    del _P1_3_6_6, _tmp101
-    _tmp103 = 2*_Y0_4_2
-    _P0_2_7_1 = _Y0_4_0*_tmp83
-    _P0_2_7_1 += _Y0_5_1*_tmp67
-    _P0_2_7_1 += _Y0_5_3*_tmp84
-    _P0_2_7_1 += _Y0_6_0*_tmp14
-    _P0_2_7_1 += _Y0_6_2*_tmp55
-    _P0_2_7_1 += _tmp103*_tmp56
-    _P0_2_7_1 += _tmp34*_tmp85
-    _P0_2_7_1 += _tmp44*_tmp86
-    _P0_2_7_1 += _tmp81*_tmp87
-    _P0_2_7_5 = _Y0_4_2*_tmp44
-    _P0_2_7_5 += _Y0_4_4*_tmp83
-    del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp34
-    _P0_2_7_5 += _Y0_5_5*_tmp67
-    _P0_2_7_5 += _Y0_6_4*_tmp14
-    _P0_2_7_5 += _Y0_6_6*_tmp55
-    _tmp104 = 2*_Y2_4_2
-    _tmp105 = 2*_tmp59
-    _P1_2_7_1 = _Y2_4_0*_tmp90
-    _P1_2_7_1 += _Y2_5_3*_tmp105
-    _P1_2_7_1 += _Y2_6_0*_tmp35
-    _P1_2_7_1 += _Y2_6_2*_tmp29
-    _P1_2_7_1 += _tmp104*_tmp58
-    _P1_2_7_1 += _tmp60*_tmp88
-    _P1_2_7_1 += _tmp68*_tmp89
-    _P1_2_7_1 += _tmp82*_tmp91
-    _P1_2_7_3 = _Y2_4_0*_tmp68
-    _P1_2_7_3 += _Y2_4_2*_tmp90
-    _P1_2_7_3 += _Y2_5_1*_tmp60
-    _P1_2_7_3 += _Y2_5_5*_tmp105
-    _P1_2_7_3 += _Y2_6_2*_tmp35
-    _P1_2_7_3 += _Y2_6_4*_tmp29
-    _P1_2_7_3 += _tmp58*_tmp82
-    _P1_2_7_5 = _Y2_4_2*_tmp68
-    _P1_2_7_5 += _Y2_4_4*_tmp90
-    _P1_2_7_5 += _Y2_5_3*_tmp60
-    _P1_2_7_5 += _Y2_6_4*_tmp35
-    _P1_2_7_5 += _Y2_6_6*_tmp29
-    _tmp106 = np.conjugate(_P1_2_5_1)
-    _tmp107 = np.conjugate(_P1_2_4_2)
-    _tmp108 = np.conjugate(_P1_2_3_3)
+    _Adj21_6 = -k1 - _s_6*_tmp82
+    del _s_6, _tmp82
+    _tmp86 = _tmp13*_DetInv_6
+    del _tmp13
+    _tmp87 = -_Adj00_6*_tmp86
+    _tmp88 = _tmp23*_DetInv_6
+    del _DetInv_6, _tmp23
+    _tmp89 = _tmp88*(_Adj01_6 - _Adj00_6)
+    del _Adj00_6, _Adj01_6
+    _Y0_6_6 = _P0_2_6_6*_tmp87
+    del _tmp87
+    _Y0_6_6 += _P1_3_6_6*_tmp89
+    del _tmp89
+    _tmp90 = -_Adj20_6*_tmp86
+    del _tmp86
+    _tmp91 = _tmp88*(_Adj21_6 - _Adj20_6)
+    del _Adj20_6, _Adj21_6, _tmp88
+    _Y2_6_6 = _P0_2_6_6*_tmp90
+    del _P0_2_6_6, _tmp90
+    _Y2_6_6 += _P1_3_6_6*_tmp91
+    del _P1_3_6_6, _tmp91
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp53
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp54
+    _P0_2_7_1 += _Y0_6_2*_tmp29
+    _P0_2_7_5 = _Y0_1_1*_Y0_6_4
+    _P0_2_7_5 += _Y0_2_0*_Y0_5_5
+    _P0_2_7_5 += _Y0_2_2*_Y0_5_3
+    _P0_2_7_5 += _Y0_3_1*_Y0_4_4
+    _P0_2_7_5 += _Y0_3_3*_Y0_4_2
+    _P0_2_7_5 += _Y0_6_6*_tmp29
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp55
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp56
+    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp55
+    _P1_2_7_3 += _Y2_5_5*_tmp56
+    _P1_2_7_3 += _Y2_6_4*_tmp30
+    _P1_2_7_5 = _Y2_1_1*_Y2_6_4
+    _P1_2_7_5 += _Y2_2_2*_Y2_5_3
+    _P1_2_7_5 += _Y2_3_1*_Y2_4_4
+    _P1_2_7_5 += _Y2_3_3*_Y2_4_2
+    _P1_2_7_5 += _Y2_6_6*_tmp30
+    _tmp92 = np.conjugate(_P1_2_5_1)
+    _tmp93 = np.conjugate(_P1_2_4_2)
+    _tmp94 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp88
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp89
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp58
-    _P1_3_7_1 += _P1_2_4_4*_tmp91
-    _P1_3_7_1 += _P1_2_5_3*_tmp59
+    _P1_3_7_1 += _P1_2_4_2*_tmp55
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp56
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp28
-    _P1_3_7_1 += _Y2_2_2*_tmp106
-    _P1_3_7_1 += _Y2_3_3*_tmp107
-    _P1_3_7_1 += _Y2_4_2*_tmp69
-    _P1_3_7_1 += _Y2_4_4*_tmp108
-    _P1_3_7_1 += _Y2_5_3*_tmp70
+    _P1_3_7_1 += _P1_2_6_2*_tmp30
+    _P1_3_7_1 += _Y2_2_2*_tmp92
+    _P1_3_7_1 += _Y2_3_3*_tmp93
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp94
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -5682,103 +5389,86 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp28
-    _Y0_7_1 = _P0_2_7_1*_tmp39
-    del _tmp39
-    _Y0_7_1 += _P1_3_7_1*_tmp37
-    del _tmp37
-    _Y2_7_1 = _P0_2_7_1*_tmp41
-    del _P0_2_7_1, _tmp41
+    _P1_3_7_5 += _P1_2_6_6*_tmp30
+    _Y0_7_1 = _P0_2_7_1*_tmp36
+    del _tmp36
+    _Y0_7_1 += _P1_3_7_1*_tmp38
+    del _tmp38
+    _Y2_7_1 = _P0_2_7_1*_tmp39
+    del _P0_2_7_1, _tmp39
     _Y2_7_1 += _P1_3_7_1*_tmp40
     del _P1_3_7_1, _tmp40
-    _Y2_7_3 = _P0_2_7_3*_tmp43
-    del _P0_2_7_3, _tmp43
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
     _Y2_7_3 += _P1_3_7_3*_tmp42
     del _P1_3_7_3, _tmp42
-    _Y0_7_5 = _P0_2_7_5*_tmp78
-    del _tmp78
-    _Y0_7_5 += _P1_3_7_5*_tmp76
-    del _tmp76
-    _Y2_7_5 = _P0_2_7_5*_tmp80
-    del _P0_2_7_5, _tmp80
-    _Y2_7_5 += _P1_3_7_5*_tmp79
-    del _P1_3_7_5, _tmp79
-    _tmp109 = 2*_tmp56
-    del _tmp56
-    _tmp110 = 2*_Y0_5_5
-    _P0_2_8_2 = _Y0_4_0*_tmp103
-    _P0_2_8_2 += _Y0_5_1*_tmp83
-    _P0_2_8_2 += _Y0_5_3*_tmp109
-    _P0_2_8_2 += _Y0_6_0*_tmp34
-    _P0_2_8_2 += _Y0_6_2*_tmp67
-    _P0_2_8_2 += _Y0_6_4*_tmp84
-    _P0_2_8_2 += _Y0_7_1*_tmp14
-    _P0_2_8_2 += _Y0_7_3*_tmp55
-    _P0_2_8_2 += _tmp110*_tmp87
-    _P0_2_8_2 += _tmp44*_tmp85
-    _P0_2_8_2 += _tmp81*_tmp86
-    _P0_2_8_4 = _Y0_4_2**2
-    del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp81
-    _P0_2_8_4 += _Y0_5_1*_tmp44
-    _P0_2_8_4 += _Y0_5_3*_tmp83
-    _P0_2_8_4 += _Y0_5_5*_tmp109
-    del _Y0_5_5
-    _P0_2_8_4 += _Y0_6_2*_tmp34
-    _P0_2_8_4 += _Y0_6_4*_tmp67
-    _P0_2_8_4 += _Y0_6_6*_tmp84
-    _P0_2_8_4 += _Y0_7_3*_tmp14
-    _P0_2_8_4 += _Y0_7_5*_tmp55
-    _tmp111 = 2*_tmp58
-    _tmp112 = 2*_Y2_5_5
-    _P1_2_8_2 = _Y2_4_0*_tmp104
-    del _tmp104
-    _P1_2_8_2 += _Y2_5_1*_tmp90
-    _P1_2_8_2 += _Y2_5_3*_tmp111
-    _P1_2_8_2 += _Y2_6_0*_tmp60
-    _P1_2_8_2 += _Y2_6_4*_tmp105
-    _P1_2_8_2 += _Y2_7_1*_tmp35
-    _P1_2_8_2 += _Y2_7_3*_tmp29
-    _P1_2_8_2 += _tmp112*_tmp91
-    del _tmp112
-    _P1_2_8_2 += _tmp68*_tmp88
-    _P1_2_8_2 += _tmp82*_tmp89
-    _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp82
-    del _tmp82
-    _P1_2_8_4 += _Y2_5_1*_tmp68
-    del _tmp68
-    _P1_2_8_4 += _Y2_5_3*_tmp90
-    del _tmp90
-    _P1_2_8_4 += _Y2_5_5*_tmp111
-    del _tmp111
-    _P1_2_8_4 += _Y2_6_2*_tmp60
-    del _tmp60
-    _P1_2_8_4 += _Y2_6_6*_tmp105
-    del _tmp105
-    _P1_2_8_4 += _Y2_7_3*_tmp35
-    del _tmp35
-    _P1_2_8_4 += _Y2_7_5*_tmp29
-    del _tmp29
+    _Y0_7_5 = _P0_2_7_5*_tmp70
+    del _tmp70
+    _Y0_7_5 += _P1_3_7_5*_tmp72
+    del _tmp72
+    _Y2_7_5 = _P0_2_7_5*_tmp73
+    del _P0_2_7_5, _tmp73
+    _Y2_7_5 += _P1_3_7_5*_tmp74
+    del _P1_3_7_5, _tmp74
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp53
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp54
+    _P0_2_8_2 += _Y0_7_3*_tmp29
+    _P0_2_8_4 = 0.5*_Y0_4_2**2
+    _P0_2_8_4 += _Y0_1_1*_Y0_7_3
+    _P0_2_8_4 += _Y0_2_0*_Y0_6_4
+    _P0_2_8_4 += _Y0_2_2*_Y0_6_2
+    _P0_2_8_4 += _Y0_3_1*_Y0_5_3
+    _P0_2_8_4 += _Y0_3_3*_Y0_5_1
+    _P0_2_8_4 += _Y0_4_0*_Y0_4_4
+    _P0_2_8_4 += _Y0_5_5*_tmp53
+    _P0_2_8_4 += _Y0_6_6*_tmp54
+    _P0_2_8_4 += _Y0_7_5*_tmp29
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp78
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp79
+    _P1_2_8_2 += _Y2_5_3*_tmp55
+    _P1_2_8_2 += _Y2_5_5*_tmp80
+    _P1_2_8_2 += _Y2_6_4*_tmp56
+    _P1_2_8_2 += _Y2_7_3*_tmp30
+    _P1_2_8_4 = 0.5*_Y2_4_2**2
+    _P1_2_8_4 += _Y2_1_1*_Y2_7_3
+    _P1_2_8_4 += _Y2_2_2*_Y2_6_2
+    _P1_2_8_4 += _Y2_3_1*_Y2_5_3
+    _P1_2_8_4 += _Y2_3_3*_Y2_5_1
+    _P1_2_8_4 += _Y2_4_0*_Y2_4_4
+    _P1_2_8_4 += _Y2_5_5*_tmp55
+    _P1_2_8_4 += _Y2_6_6*_tmp56
+    _P1_2_8_4 += _Y2_7_5*_tmp30
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp88
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp89
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp58
-    _P1_3_8_2 += _P1_2_5_5*_tmp91
+    _P1_3_8_2 += _P1_2_5_3*_tmp55
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp59
+    _P1_3_8_2 += _P1_2_6_4*_tmp56
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp28
-    _P1_3_8_2 += _Y2_3_3*_tmp106
-    _P1_3_8_2 += _Y2_4_4*_tmp107
-    _P1_3_8_2 += _Y2_5_3*_tmp69
-    _P1_3_8_2 += _Y2_5_5*_tmp108
-    _P1_3_8_2 += _Y2_6_4*_tmp70
+    _P1_3_8_2 += _P1_2_7_3*_tmp30
+    _P1_3_8_2 += _Y2_3_3*_tmp92
+    _P1_3_8_2 += _Y2_4_4*_tmp93
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp94
+    _P1_3_8_2 += _Y2_6_4*_tmp64
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5788,52 +5478,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp58
+    _P1_3_8_4 += _P1_2_5_5*_tmp55
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp59
+    _P1_3_8_4 += _P1_2_6_6*_tmp56
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp28
-    _P1_3_8_4 += _Y2_5_5*_tmp69
-    _P1_3_8_4 += _Y2_6_6*_tmp70
-    _Y0_8_2 = _P0_2_8_2*_tmp13
-    del _P0_2_8_2, _tmp13
-    _Y0_8_2 += _P1_3_8_2*_tmp46
-    del _P1_3_8_2, _tmp46
-    _Y0_8_4 = _P0_2_8_4*_tmp54
-    del _P0_2_8_4, _tmp54
+    _P1_3_8_4 += _P1_2_7_5*_tmp30
+    _P1_3_8_4 += _Y2_5_5*_tmp63
+    _P1_3_8_4 += _Y2_6_6*_tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp15
+    del _P0_2_8_2, _tmp15
+    _Y0_8_2 += _P1_3_8_2*_tmp44
+    del _P1_3_8_2, _tmp44
+    _Y0_8_4 = _P0_2_8_4*_tmp50
+    del _P0_2_8_4, _tmp50
     _Y0_8_4 += _P1_3_8_4*_tmp52
     del _P1_3_8_4, _tmp52
-    _tmp113 = 2*_Y0_4_0
+    _P0_2_9_3 = _Y0_1_1*_Y0_8_2
+    del _Y0_1_1, _Y0_8_2
+    _P0_2_9_3 += _Y0_2_0*_Y0_7_3
+    del _Y0_2_0
+    _P0_2_9_3 += _Y0_2_2*_Y0_7_1
+    del _Y0_2_2, _Y0_7_1
+    _P0_2_9_3 += _Y0_3_1*_Y0_6_2
+    del _Y0_3_1, _Y0_6_2
+    _P0_2_9_3 += _Y0_3_3*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_3 += _Y0_4_0*_Y0_5_3
     del _Y0_4_0
-    _tmp114 = 2*_tmp87
-    del _tmp87
-    _P0_2_9_3 = _Y0_5_1*_tmp103
-    del _Y0_5_1, _tmp103
-    _P0_2_9_3 += _Y0_5_3*_tmp113
-    del _tmp113
-    _P0_2_9_3 += _Y0_6_0*_tmp44
-    del _Y0_6_0, _tmp44
-    _P0_2_9_3 += _Y0_6_2*_tmp83
-    del _Y0_6_2, _tmp83
-    _P0_2_9_3 += _Y0_6_4*_tmp109
-    del _Y0_6_4, _tmp109
-    _P0_2_9_3 += _Y0_6_6*_tmp114
-    del _Y0_6_6, _tmp114
-    _P0_2_9_3 += _Y0_7_1*_tmp34
-    del _Y0_7_1, _tmp34
-    _P0_2_9_3 += _Y0_7_3*_tmp67
-    del _tmp67
-    _P0_2_9_3 += _Y0_7_5*_tmp84
-    del _Y0_7_5, _tmp84
-    _P0_2_9_3 += _Y0_8_2*_tmp14
-    del _Y0_8_2, _tmp14
-    _P0_2_9_3 += _Y0_8_4*_tmp55
-    del _Y0_8_4, _tmp55
-    _P0_2_9_3 += _tmp110*_tmp86
-    del _tmp110, _tmp86
-    _P0_2_9_3 += _tmp81*_tmp85
-    del _tmp81, _tmp85
+    _P0_2_9_3 += _Y0_4_2*_Y0_5_1
+    del _Y0_4_2, _Y0_5_1
+    _P0_2_9_3 += _Y0_4_4*_tmp75
+    del _Y0_4_4, _tmp75
+    _P0_2_9_3 += _Y0_5_5*_tmp76
+    del _Y0_5_5, _tmp76
+    _P0_2_9_3 += _Y0_6_4*_tmp53
+    del _Y0_6_4, _tmp53
+    _P0_2_9_3 += _Y0_6_6*_tmp77
+    del _Y0_6_6, _tmp77
+    _P0_2_9_3 += _Y0_7_5*_tmp54
+    del _Y0_7_5, _tmp54
+    _P0_2_9_3 += _Y0_8_4*_tmp29
+    del _Y0_8_4, _tmp29
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5846,48 +5532,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp88
-    del _P1_2_4_4, _tmp88
+    _P1_3_9_3 += _P1_2_4_4*_tmp78
+    del _P1_2_4_4, _tmp78
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp89
-    del _P1_2_5_5, _tmp89
+    _P1_3_9_3 += _P1_2_5_5*_tmp79
+    del _P1_2_5_5, _tmp79
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp58
-    del _P1_2_6_4, _tmp58
-    _P1_3_9_3 += _P1_2_6_6*_tmp91
-    del _P1_2_6_6, _tmp91
+    _P1_3_9_3 += _P1_2_6_4*_tmp55
+    del _P1_2_6_4, _tmp55
+    _P1_3_9_3 += _P1_2_6_6*_tmp80
+    del _P1_2_6_6, _tmp80
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp59
-    del _P1_2_7_5, _tmp59
+    _P1_3_9_3 += _P1_2_7_5*_tmp56
+    del _P1_2_7_5, _tmp56
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp28
-    del _P1_2_8_4, _tmp28
-    _P1_3_9_3 += _Y2_4_4*_tmp106
-    del _Y2_4_4, _tmp106
-    _P1_3_9_3 += _Y2_5_5*_tmp107
-    del _Y2_5_5, _tmp107
-    _P1_3_9_3 += _Y2_6_4*_tmp69
-    del _Y2_6_4, _tmp69
-    _P1_3_9_3 += _Y2_6_6*_tmp108
-    del _Y2_6_6, _tmp108
-    _P1_3_9_3 += _Y2_7_5*_tmp70
-    del _Y2_7_5, _tmp70
-    _Y0_9_3 = _P0_2_9_3*_tmp23
-    del _tmp23
-    _Y0_9_3 += _P1_3_9_3*_tmp21
-    del _tmp21
-    _Y1_9_3 = _P0_2_9_3*_tmp25
-    del _P0_2_9_3, _tmp25
-    _Y1_9_3 += _P1_3_9_3*_tmp24
-    del _P1_3_9_3, _tmp24
+    _P1_3_9_3 += _P1_2_8_4*_tmp30
+    del _P1_2_8_4, _tmp30
+    _P1_3_9_3 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_9_3 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_9_3 += _Y2_6_4*_tmp63
+    del _Y2_6_4, _tmp63
+    _P1_3_9_3 += _Y2_6_6*_tmp94
+    del _Y2_6_6, _tmp94
+    _P1_3_9_3 += _Y2_7_5*_tmp64
+    del _Y2_7_5, _tmp64
+    _Y0_9_3 = _P0_2_9_3*_tmp22
+    del _tmp22
+    _Y0_9_3 += _P1_3_9_3*_tmp25
+    del _tmp25
+    _Y1_9_3 = _P0_2_9_3*_tmp26
+    del _P0_2_9_3, _tmp26
+    _Y1_9_3 += _P1_3_9_3*_tmp27
+    del _P1_3_9_3, _tmp27
     _c[0 * order + 8] = _Y0_9_3
     _c[1 * order + 8] = _Y1_9_3
     return _c

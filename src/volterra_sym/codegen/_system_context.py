@@ -124,7 +124,20 @@ def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
             invariant.add(rename[s])
         asg.append((rename[s], e.xreplace(rename)))
     solver = {rename[s] for s, _ in prog.assignments if getattr(meaning(s), "kind", None) in SOLVER_KINDS}
+    asg = _half_tables(asg)
     return [b for s, e in asg for b in _static_table(s, _collect_solve(e, solver))], rename, invariant
+
+
+def _half_tables(asg: list) -> list:
+    """Every product table ``_P...`` holds half its value; its consumers (the solves) take twice it.
+
+    A square's table ``sum 2*Y_a*Y_b + Y_c**2`` then needs no doubled factors (``2*Y_a``), the
+    factor 2 folded into the order-independent solve coefficients; a higher power's table
+    (``P_3 = sum P_2*Y``) keeps its form.
+    """
+    tables = {s for s, _ in asg if s.name.startswith("_P")}
+    twice = {s: 2 * s for s in tables}
+    return [(s, sp.expand(e.xreplace(twice) / 2) if s in tables else e.xreplace(twice)) for s, e in asg]
 
 
 def _static_table(sym: sp.Symbol, expr: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
