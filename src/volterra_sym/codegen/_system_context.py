@@ -5,9 +5,13 @@ A :class:`~volterra_sym._derivation.Derivation` whose ``ode`` is a
 :class:`SystemModuleContext`: a :class:`~volterra_sym.codegen._context.ModuleContext`
 (same header, arguments, documentation, runtime) whose harmonic bodies return **every
 output at once**. Each body ``_c{m}`` is one straight-line program over the orders, from
-:func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic the
-closed-form ``det L(j m Omega)`` (its reciprocal through the real-arithmetic ``_inverse``)
-and adjugate entries, then the convolution of every order, all outputs sharing every table.
+:func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic
+``1/det L(s_m)`` and the adjugate entries in Horner form in ``s_m = j m Omega``, then the
+convolution of every order, all outputs sharing every table. The program is rewritten for
+fewer array operations, the same numbers (:func:`_solver_assignments`): each solve is
+collected over its product tables (parameters folded into order-independent coefficients),
+the tables hold half their value (no doubled factors) and a static table sums each
+conjugate pair once.
 The bodies run the recursion on :func:`coupling_outputs` of the system: a power of a linear
 form of the outputs (``a*(y1 - y2)**3``) is one auxiliary output with one power chain instead
 of one product table per expanded monomial (the same numbers, half the operations on
@@ -16,7 +20,8 @@ two_dof); only the original outputs are returned.
 The public functions (``templates/system_harmonics.py.jinja``) take ``output=``: an
 output index (from 0), an output name, or ``None`` (the default) for every output
 stacked on a leading axis of length ``p``. Stability is the Routh-Hurwitz conditions
-of ``det L(s)`` (:mod:`volterra_sym._stability`). A system module has no kernel
+of ``det L(s)`` (:mod:`volterra_sym._stability`), printed as Hurwitz minors of its
+normalised coefficients. A system module has no kernel
 evaluators (``KERNELS`` is empty; kernels per output and input tuple are
 :func:`volterra_sym._system_probing.system_kernel`).
 """
@@ -179,7 +184,10 @@ def _horner_in_frequency(expr: sp.Expr, m: int, asg: list, frequencies: dict, in
         asg.append((frequencies[m], sp.I * m * OMEGA))
         invariant.add(frequencies[m])
     s = frequencies[m]
-    poly = sp.Poly(sp.expand(expr.xreplace({OMEGA: s / (sp.I * m)})), s)
+    try:
+        poly = sp.Poly(sp.expand(expr.xreplace({OMEGA: s / (sp.I * m)})), s)
+    except sp.PolynomialError:
+        return expr
     if any(c.has(sp.I) for c in poly.coeffs()):
         return expr
     return sp.horner(poly.as_expr(), wrt=s)
