@@ -596,10 +596,14 @@ def stable(k1, k2, c1, c2, a, b):
 def _stable(k1, k2, c1, c2, a, b):
     # Routh-Hurwitz conditions of det L(s), each > 0 (nan compares False)
     _ok = (k1 + k2 + c1 + c2 + a + b) * 0.0 == 0.0
-    _ok = _ok & np.greater(c1 + 2*c2, 0.0)
-    _ok = _ok & np.greater(2*c1*c2**2 + c1*k1 + c1*k2 + c1**2*c2 + c2*k1 + 4*c2*k2, 0.0)
-    _ok = _ok & np.greater(c1**2*k2**2 + c2**2*k1**2 + c1*c2*k1**2 + 4*c1*c2*k2**2 + 2*c1*(c2*c2*c2)*k1 + c1**2*c2**2*k1 + 2*c1**2*c2**2*k2 + (c1*c1*c1)*c2*k2 - 2*c1*c2*k1*k2, 0.0)
-    _ok = _ok & np.greater(k1*k2, 0.0)
+    _h0 = k1*k2
+    _h1 = c1*k2 + c2*k1
+    _h2 = k1 + 2*k2 + c1*c2
+    _h3 = c1 + 2*c2
+    _ok = _ok & np.greater(_h3, 0.0)
+    _ok = _ok & np.greater(_h2*_h3 - _h1, 0.0)
+    _ok = _ok & np.greater(_h1*_h2*_h3 - _h1**2 - _h0*_h3**2, 0.0)
+    _ok = _ok & np.greater(_h0, 0.0)
     return _ok
 
 
@@ -639,564 +643,475 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(0) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 78
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 56
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = np.conjugate(_Y0_1_1)
-    _tmp21 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp20*_tmp21
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _tmp10 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp10
     _DetInv_0 = 1/k1/k2
-    _tmp22 = _DetInv_0*k2
-    _tmp23 = -_tmp22*b
-    _tmp24 = _tmp23*_P0_2_2_0
-    del _P0_2_2_0, _tmp23
-    _Y0_2_0 = _tmp24
-    _Y1_2_0 = _tmp24
-    del _tmp24
+    _tmp11 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp12 = _tmp11*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp12
+    _Y1_2_0 = _tmp12
+    del _tmp12
     _acc0 = _Y0_2_0
     _acc1 = _Y1_2_0
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 145
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = -_tmp2
-    _tmp25 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp25
-    del _tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    del _Y0_1_1
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp28 = k1 + k2
-    _Adj11_0 = _tmp28
-    del _tmp28
-    _tmp29 = 4*_tmp2
-    _tmp30 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp29*_tmp6 - 16*_tmp8
-    _tmp31 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp30, 8*_tmp10 + _tmp31 - 2*_tmp1 - 2*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 2*_tmp15
-    _tmp33 = k2 + _tmp32
-    del _tmp32
-    _Adj00_2 = -_tmp29 + _tmp33
-    _Adj20_2 = -_tmp29
-    _tmp34 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp35 = (-b)*_tmp34
-    _Y0_2_2 = _P0_2_2_2*_tmp35
-    del _tmp35
-    _tmp36 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp37 = (-b)*_tmp36
-    _Y2_2_2 = _P0_2_2_2*_tmp37
-    del _P0_2_2_2, _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp21
-    _P0_2_3_1 += _tmp20*_tmp38
-    _P1_2_3_1 = _Y2_2_2*_tmp27
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
+    # order 4. Ops: 119
+    _tmp13 = c2*_s_1
+    _tmp13 += k2
+    _Adj01_1 = _tmp13
+    del _tmp13
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _tmp14 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp14
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _tmp15 = k1 + k2
+    _Adj11_0 = _tmp15
+    del _tmp15
+    _s_2 = 2*_tmp1
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp43 = a*_DetInv_1
-    del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = np.conjugate(_Y0_3_1)
-    _tmp46 = np.conjugate(_Y0_2_2)
-    _tmp47 = 2*_tmp20
+    _Adj00_2 += k2
+    _Adj20_2 = _s_2**2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _tmp22 = -_Adj20_2*_tmp20
     del _tmp20
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp47
-    _P0_2_4_0 += _tmp21*_tmp45
-    _P0_2_4_0 += _tmp38*_tmp46
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _tmp49 = np.conjugate(_P1_2_3_1)
-    _tmp50 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp48
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp49
-    _P1_3_4_0 += _Y2_2_2*_tmp50
-    _tmp51 = _tmp22
-    _tmp52 = _tmp51*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _Y2_2_2 = _P0_2_2_2*_tmp22
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp10
+    _P1_2_3_1 = _Y2_2_2*_tmp14
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp14
+    _tmp23 = _tmp19*_DetInv_1
+    _tmp24 = -_Adj00_1*_tmp23
+    _tmp25 = 2*a
+    _tmp26 = _tmp25*_DetInv_1
+    del _DetInv_1
+    _tmp27 = _tmp26*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp24
+    _Y0_3_1 += _P1_3_3_1*_tmp27
+    _tmp28 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp28
+    _tmp29 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp29
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp30 = np.conjugate(_Y2_2_2)
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp30
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp31 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _tmp53 = _tmp22*a
-    del _tmp22
-    _Y0_4_0 = _tmp53*_P1_3_4_0
-    _Y0_4_0 += _tmp52
-    _tmp54 = _DetInv_0*a
+    _Y0_4_0 = _tmp31
+    _tmp32 = _DetInv_0*_tmp25
     del _DetInv_0
-    _tmp55 = _Adj11_0*_tmp54
+    _tmp33 = _tmp32*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp55*_P1_3_4_0
-    _Y1_4_0 += _tmp52
-    del _tmp52
+    _Y1_4_0 = _tmp33*_P1_3_4_0
+    _Y1_4_0 += _tmp31
+    del _tmp31
     _acc0 = _acc0 + _Y0_4_0
     _acc1 = _acc1 + _Y1_4_0
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 258
-    _tmp56 = _tmp13*1.0j
-    del _tmp13
-    _tmp57 = k1 + _tmp56
-    _Adj21_1 = _tmp2 - _tmp57
-    del _tmp57
-    _Adj01_2 = _tmp33
-    del _tmp33
-    _tmp58 = 2*_tmp56
-    _tmp58 += -_tmp29
-    del _tmp29
-    _Adj21_2 = -k1 - _tmp58
-    del _tmp58
-    _P0_2_3_3 = _Y0_2_2*_tmp21
-    _tmp59 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp59
+    # order 6. Ops: 213
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp34 = c2*_s_2
+    _tmp34 += k2
+    _Adj01_2 = _tmp34
+    del _tmp34
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp60 = _tmp25
-    del _tmp25
-    _tmp61 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp61
+    _tmp35 = -_Adj20_1*_tmp23
+    del _tmp23
+    _tmp36 = _tmp26*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp26
+    _Y2_3_1 = _P0_2_3_1*_tmp35
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp36
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp60
+    _s_3 = 3*_tmp1
+    _tmp37 = c1 + _s_3
+    _tmp38 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp37)))
+    _tmp38 += _tmp6
+    _DetInv_3 = 1/_tmp38
+    del _tmp38
+    _tmp39 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp39
+    del _tmp39
+    _Adj00_3 += k2
+    _tmp40 = c2*_s_3
+    _tmp40 += k2
+    _Adj01_3 = _tmp40
+    del _tmp40
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp37
+    del _s_3, _tmp37
+    _tmp41 = _tmp19*_DetInv_3
+    _tmp42 = -_Adj00_3*_tmp41
+    _tmp43 = _tmp25*_DetInv_3
+    del _DetInv_3
+    _tmp44 = _tmp43*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp42
+    _Y0_3_3 += _P1_3_3_3*_tmp44
+    _tmp45 = -_Adj20_3*_tmp41
     del _tmp41
-    _tmp62 = 9*_tmp2
-    _tmp63 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp6*_tmp62 - 81*_tmp8
-    _tmp64 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp63, 27*_tmp10 + _tmp64 - 3*_tmp1 - 3*_tmp14)
-    del _tmp63, _tmp64
-    _tmp65 = 3*_tmp15
-    _tmp66 = k2 + _tmp65
-    del _tmp65
-    _Adj00_3 = -_tmp62 + _tmp66
-    _Adj01_3 = _tmp66
-    del _tmp66
-    _Adj20_3 = -_tmp62
-    _tmp67 = 3*_tmp56
-    _tmp67 += -_tmp62
-    del _tmp62
-    _Adj21_3 = -k1 - _tmp67
-    del _tmp67
-    _tmp68 = _tmp39*_P0_2_3_3
+    _tmp46 = _tmp43*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp43
+    _Y2_3_3 = _P0_2_3_3*_tmp45
     del _P0_2_3_3
-    _tmp68 += _tmp40*_P1_3_3_3
-    _tmp69 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp70 = a*_DetInv_3
-    _tmp71 = _Adj01_3*_tmp70
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp71
-    _Y0_3_3 += _tmp68*_tmp69
-    _tmp72 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp73 = _Adj21_3*_tmp70
-    del _Adj21_3, _tmp70
-    _Y2_3_3 = _P1_3_3_3*_tmp73
+    _Y2_3_3 += _P1_3_3_3*_tmp46
     del _P1_3_3_3
-    _Y2_3_3 += _tmp68*_tmp72
-    del _tmp68
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp21
-    _P0_2_4_2 += _Y0_3_3*_tmp47
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp48*_tmp75
-    _P1_2_4_0 += _tmp59*_tmp74
-    _P1_2_4_2 = _Y2_3_1*_tmp59
-    _P1_2_4_2 += _Y2_3_3*_tmp27
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _P1_2_4_0 = _Y2_2_2*_tmp30
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp14
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp76 = -_tmp54*k1
-    del _tmp54
-    _Y2_4_0 = _tmp76*_P1_3_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp14
+    _tmp48 = -_tmp32*k1
+    del _tmp32
+    _Y2_4_0 = _tmp48*_P1_3_4_0
     del _P1_3_4_0
-    _tmp77 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp77 += _tmp40*_P1_3_4_2
-    _tmp78 = _tmp34
-    del _tmp34
-    _tmp79 = a*_DetInv_2
+    _tmp49 = _tmp25*_DetInv_2
     del _DetInv_2
-    _tmp80 = _Adj01_2*_tmp79
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp80
-    _Y0_4_2 += _tmp77*_tmp78
-    _tmp81 = _tmp36
-    del _tmp36
-    _tmp82 = _Adj21_2*_tmp79
-    del _Adj21_2, _tmp79
-    _Y2_4_2 = _P1_3_4_2*_tmp82
+    _tmp50 = _tmp49*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp50
+    _tmp51 = _tmp49*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp49
+    _Y2_4_2 = _P0_2_4_2*_tmp22
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp51
     del _P1_3_4_2
-    _Y2_4_2 += _tmp77*_tmp81
-    del _tmp77
-    _tmp83 = 2*_Y0_2_0
-    _tmp84 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp83
-    _P0_2_5_1 += _Y0_4_0*_tmp21
-    _P0_2_5_1 += _Y0_4_2*_tmp47
-    _P0_2_5_1 += _tmp38*_tmp45
-    _P0_2_5_1 += _tmp46*_tmp84
-    _tmp85 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp59
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp48*_tmp85
-    _P1_2_5_1 += _tmp74*_tmp75
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp28
+    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp30
+    _P1_2_5_1 += _Y2_4_2*_tmp14
+    _tmp52 = np.conjugate(_P1_2_3_1)
+    _tmp53 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp30
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp49
-    _P1_3_5_1 += _Y2_3_3*_tmp50
-    _tmp86 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp86 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp86
-    _tmp87 = np.conjugate(_Y0_5_1)
-    _tmp88 = np.conjugate(_Y0_4_2)
-    _tmp89 = 2*_Y0_3_1
-    _tmp90 = np.conjugate(_Y0_3_3)
-    _tmp91 = 2*_tmp46
-    del _tmp46
-    _P0_2_6_0 = _Y0_4_0*_tmp83
-    _P0_2_6_0 += _Y0_4_2*_tmp91
-    _P0_2_6_0 += _Y0_5_1*_tmp47
-    _P0_2_6_0 += _tmp21*_tmp87
-    _P0_2_6_0 += _tmp38*_tmp88
-    _P0_2_6_0 += _tmp45*_tmp89
-    _P0_2_6_0 += _tmp84*_tmp90
-    _tmp92 = np.conjugate(_Y2_4_2)
-    _tmp93 = np.conjugate(_Y2_3_3)
-    _tmp94 = np.conjugate(_P1_2_5_1)
-    _tmp95 = np.conjugate(_P1_2_4_2)
-    _tmp96 = np.conjugate(_P1_2_3_3)
+    _P1_3_5_1 += _P1_2_4_2*_tmp14
+    _P1_3_5_1 += _Y2_2_2*_tmp52
+    _P1_3_5_1 += _Y2_3_3*_tmp53
+    _Y0_5_1 = _P0_2_5_1*_tmp24
+    _Y0_5_1 += _P1_3_5_1*_tmp27
+    _tmp54 = np.conjugate(_Y0_5_1)
+    _tmp55 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp54
+    _Ph0_2_6_0 += _Y0_2_2*_tmp55
+    _tmp56 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp28
+    _P0_2_6_0 += _Y0_3_3*_tmp56
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp57 = np.conjugate(_Y2_4_2)
+    _tmp58 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp57
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp58
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp30
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp92
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp93
-    _P1_3_6_0 += _P1_2_4_2*_tmp48
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp94
-    _P1_3_6_0 += _Y2_2_2*_tmp95
-    _P1_3_6_0 += _Y2_3_1*_tmp49
-    _P1_3_6_0 += _Y2_3_3*_tmp96
-    _P1_3_6_0 += _Y2_4_2*_tmp50
-    _tmp97 = _tmp51*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
+    _tmp59 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp53*_P1_3_6_0
-    _Y0_6_0 += _tmp97
-    _Y1_6_0 = _tmp55*_P1_3_6_0
-    _Y1_6_0 += _tmp97
-    del _tmp97
+    _Y0_6_0 = _tmp59
+    _Y1_6_0 = _tmp33*_P1_3_6_0
+    _Y1_6_0 += _tmp59
+    del _tmp59
     _acc0 = _acc0 + _Y0_6_0
     _acc1 = _acc1 + _Y1_6_0
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 376
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp21
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp59
+    # order 8. Ops: 315
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp98 = 16*_tmp2
-    del _tmp2
-    _tmp99 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp98 - 256*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp100 = 128*_tmp11
-    del _tmp11
-    _DetInv_4 = _inverse(-_tmp99, 64*_tmp10 + _tmp100 - 4*_tmp1 - 4*_tmp14)
-    del _tmp1, _tmp10, _tmp100, _tmp14, _tmp99
-    _tmp101 = 4*_tmp15
-    del _tmp15
-    _tmp102 = k2 + _tmp101
-    del _tmp101
-    _Adj00_4 = -_tmp98 + _tmp102
-    _Adj01_4 = _tmp102
-    del _tmp102
-    _Adj20_4 = -_tmp98
-    _tmp103 = 4*_tmp56
-    del _tmp56
-    _tmp103 += -_tmp98
-    del _tmp98
-    _Adj21_4 = -k1 - _tmp103
-    del _tmp103
-    _tmp104 = _tmp39*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp104 += _tmp40*_P1_3_4_4
-    _tmp105 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp106 = a*_DetInv_4
-    _tmp107 = _Adj01_4*_tmp106
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp107
-    del _tmp107
-    _Y0_4_4 += _tmp104*_tmp105
-    del _tmp105
-    _tmp108 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp109 = _Adj21_4*_tmp106
-    del _Adj21_4, _tmp106
-    _Y2_4_4 = _P1_3_4_4*_tmp109
-    del _P1_3_4_4, _tmp109
-    _Y2_4_4 += _tmp104*_tmp108
-    del _tmp104, _tmp108
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp83
-    del _Y0_3_3
-    _P0_2_5_3 += _Y0_4_2*_tmp21
-    _P0_2_5_3 += _Y0_4_4*_tmp47
-    _P1_2_5_3 = _Y2_3_1*_tmp75
-    _P1_2_5_3 += _Y2_4_2*_tmp59
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _s_4 = 4*_tmp1
+    del _tmp1
+    _tmp60 = c1 + _s_4
+    _tmp61 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp60)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp61 += _tmp6
+    del _tmp6
+    _DetInv_4 = 1/_tmp61
+    del _tmp61
+    _tmp62 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp62
+    del _tmp62
+    _Adj00_4 += k2
+    _tmp63 = c2*_s_4
+    _tmp63 += k2
+    _Adj01_4 = _tmp63
+    del _tmp63
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp60
+    del _s_4, _tmp60
+    _tmp64 = _tmp19*_DetInv_4
+    del _tmp19
+    _tmp65 = -_Adj00_4*_tmp64
+    _tmp66 = _tmp25*_DetInv_4
+    del _DetInv_4, _tmp25
+    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp65
+    del _tmp65
+    _Y0_4_4 += _P1_3_4_4*_tmp67
+    del _tmp67
+    _tmp68 = -_Adj20_4*_tmp64
+    del _tmp64
+    _tmp69 = _tmp66*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp66
+    _Y2_4_4 = _P0_2_4_4*_tmp68
+    del _P0_2_4_4, _tmp68
+    _Y2_4_4 += _P1_3_4_4*_tmp69
+    del _P1_3_4_4, _tmp69
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp10
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp14
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp61
-    del _P1_3_5_1, _tmp61
-    _Y2_5_1 += _tmp60*_tmp86
-    del _tmp60, _tmp86
-    _tmp110 = _tmp39*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp110 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp71
-    del _tmp71
-    _Y0_5_3 += _tmp110*_tmp69
-    del _tmp69
-    _Y2_5_3 = _P1_3_5_3*_tmp73
-    del _P1_3_5_3, _tmp73
-    _Y2_5_3 += _tmp110*_tmp72
-    del _tmp110, _tmp72
-    _P0_2_6_2 = _Y0_3_1**2
-    del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp83
-    _P0_2_6_2 += _Y0_4_4*_tmp91
-    _P0_2_6_2 += _Y0_5_1*_tmp21
-    _P0_2_6_2 += _Y0_5_3*_tmp47
-    _P0_2_6_2 += _tmp45*_tmp84
-    _tmp111 = np.conjugate(_Y2_5_1)
-    _tmp112 = 2*_Y2_3_1
-    _tmp113 = 2*_tmp48
-    _P1_2_6_0 = _Y2_4_2*_tmp113
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp111*_tmp59
-    _P1_2_6_0 += _tmp112*_tmp74
-    _P1_2_6_0 += _tmp75*_tmp92
-    _P1_2_6_0 += _tmp85*_tmp93
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp75
-    _P1_2_6_2 += _Y2_4_4*_tmp113
-    _P1_2_6_2 += _Y2_5_1*_tmp59
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp74*_tmp85
+    _P1_3_5_3 += _P1_2_4_4*_tmp14
+    _Y2_5_1 = _P0_2_5_1*_tmp35
+    del _P0_2_5_1, _tmp35
+    _Y2_5_1 += _P1_3_5_1*_tmp36
+    del _P1_3_5_1, _tmp36
+    _Y0_5_3 = _P0_2_5_3*_tmp42
+    del _tmp42
+    _Y0_5_3 += _P1_3_5_3*_tmp44
+    del _tmp44
+    _Y2_5_3 = _P0_2_5_3*_tmp45
+    del _P0_2_5_3, _tmp45
+    _Y2_5_3 += _P1_3_5_3*_tmp46
+    del _P1_3_5_3, _tmp46
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp28
+    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp70 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp70
+    _Ph1_2_6_0 += _Y2_2_2*_tmp57
+    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp58
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp30
+    _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp30
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp49
-    _P1_3_6_2 += _Y2_4_4*_tmp50
-    _Y2_6_0 = _tmp76*_P1_3_6_0
-    del _P1_3_6_0, _tmp76
-    _tmp114 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp114 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp80
-    del _tmp80
-    _Y0_6_2 += _tmp114*_tmp78
-    del _tmp78
-    _Y2_6_2 = _P1_3_6_2*_tmp82
-    del _P1_3_6_2, _tmp82
-    _Y2_6_2 += _tmp114*_tmp81
-    del _tmp114, _tmp81
-    _tmp115 = 2*_tmp45
-    del _tmp45
-    _tmp116 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp89
-    _P0_2_7_1 += _Y0_4_2*_tmp115
-    _P0_2_7_1 += _Y0_5_1*_tmp83
-    _P0_2_7_1 += _Y0_5_3*_tmp91
-    _P0_2_7_1 += _Y0_6_0*_tmp21
-    _P0_2_7_1 += _Y0_6_2*_tmp47
-    _P0_2_7_1 += _tmp116*_tmp90
-    _P0_2_7_1 += _tmp38*_tmp87
-    _P0_2_7_1 += _tmp84*_tmp88
-    _tmp117 = 2*_tmp74
-    _tmp118 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp112
-    del _tmp112
-    _P1_2_7_1 += _Y2_4_2*_tmp117
-    del _tmp117
-    _P1_2_7_1 += _Y2_5_3*_tmp113
-    del _tmp113
-    _P1_2_7_1 += _Y2_6_0*_tmp59
-    del _tmp59
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    del _tmp27
-    _P1_2_7_1 += _tmp111*_tmp75
-    del _tmp75
-    _P1_2_7_1 += _tmp118*_tmp93
-    del _tmp118
-    _P1_2_7_1 += _tmp85*_tmp92
-    del _tmp85
+    _P1_3_6_2 += _P1_2_5_3*_tmp14
+    _P1_3_6_2 += _Y2_3_3*_tmp52
+    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _Y2_6_0 = _tmp48*_P1_3_6_0
+    del _P1_3_6_0, _tmp48
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    del _tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp50
+    del _tmp50
+    _Y2_6_2 = _P0_2_6_2*_tmp22
+    del _P0_2_6_2, _tmp22
+    _Y2_6_2 += _P1_3_6_2*_tmp51
+    del _P1_3_6_2, _tmp51
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    del _Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp54
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp55
+    _P0_2_7_1 += _Y0_4_2*_tmp28
+    del _tmp28
+    _P0_2_7_1 += _Y0_4_4*_tmp56
+    del _tmp56
+    _P0_2_7_1 += _Y0_5_3*_tmp29
+    del _tmp29
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    del _tmp10
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp70
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp57
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp58
+    _P1_2_7_1 += _Y2_5_3*_tmp30
+    _P1_2_7_1 += _Y2_6_2*_tmp14
+    _tmp71 = np.conjugate(_P1_2_5_1)
+    _tmp72 = np.conjugate(_P1_2_4_2)
+    _tmp73 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp111
+    del _Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp70
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp92
+    _P1_3_7_1 += _P1_2_3_3*_tmp57
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp93
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    del _Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp58
+    _P1_3_7_1 += _P1_2_5_3*_tmp30
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    del _P1_2_6_0
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp94
-    _P1_3_7_1 += _Y2_3_3*_tmp95
-    _P1_3_7_1 += _Y2_4_2*_tmp49
-    _P1_3_7_1 += _Y2_4_4*_tmp96
-    _P1_3_7_1 += _Y2_5_3*_tmp50
-    _tmp119 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp119 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    del _P1_3_7_1, _tmp44
-    _Y0_7_1 += _tmp119*_tmp42
-    del _tmp119, _tmp42
-    _tmp120 = np.conjugate(_Y0_7_1)
-    _tmp121 = np.conjugate(_Y0_6_2)
-    _tmp122 = np.conjugate(_Y0_5_3)
-    _tmp123 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp124 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _tmp125 = 2*_tmp90
-    del _tmp90
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp115
-    del _Y0_5_1, _tmp115
-    _P0_2_8_0 += _Y0_5_3*_tmp125
-    del _Y0_5_3, _tmp125
-    _P0_2_8_0 += _Y0_6_0*_tmp83
-    del _tmp83
-    _P0_2_8_0 += _Y0_6_2*_tmp91
-    del _Y0_6_2, _tmp91
-    _P0_2_8_0 += _Y0_7_1*_tmp47
-    del _Y0_7_1, _tmp47
-    _P0_2_8_0 += _tmp116*_tmp124
-    del _tmp116, _tmp124
-    _P0_2_8_0 += _tmp120*_tmp21
-    del _tmp120, _tmp21
-    _P0_2_8_0 += _tmp121*_tmp38
-    del _tmp121, _tmp38
-    _P0_2_8_0 += _tmp122*_tmp84
-    del _tmp122, _tmp84
-    _P0_2_8_0 += _tmp123*_tmp88
-    del _tmp123, _tmp88
-    _P0_2_8_0 += _tmp87*_tmp89
-    del _tmp87, _tmp89
-    _tmp126 = np.conjugate(_Y2_6_2)
-    _tmp127 = np.conjugate(_Y2_5_3)
-    _tmp128 = np.conjugate(_Y2_4_4)
-    _tmp129 = np.conjugate(_P1_2_7_1)
-    _tmp130 = np.conjugate(_P1_2_6_2)
-    _tmp131 = np.conjugate(_P1_2_5_3)
-    _tmp132 = np.conjugate(_P1_2_4_4)
+    del _P1_2_6_0, _Y2_1_1
+    _P1_3_7_1 += _P1_2_6_2*_tmp14
+    _P1_3_7_1 += _Y2_2_2*_tmp71
+    del _Y2_2_2, _tmp71
+    _P1_3_7_1 += _Y2_3_3*_tmp72
+    del _Y2_3_3, _tmp72
+    _P1_3_7_1 += _Y2_4_2*_tmp52
+    del _Y2_4_2, _tmp52
+    _P1_3_7_1 += _Y2_4_4*_tmp73
+    del _tmp73
+    _P1_3_7_1 += _Y2_5_3*_tmp53
+    del _tmp53
+    _Y0_7_1 = _P0_2_7_1*_tmp24
+    del _P0_2_7_1, _tmp24
+    _Y0_7_1 += _P1_3_7_1*_tmp27
+    del _P1_3_7_1, _tmp27
+    _tmp74 = np.conjugate(_Y0_7_1)
+    del _Y0_7_1
+    _tmp75 = np.conjugate(_Y0_6_2)
+    del _Y0_6_2
+    _tmp76 = np.conjugate(_Y0_5_3)
+    del _Y0_5_3
+    _Ph0_2_8_0 = _Y0_1_1*_tmp74
+    del _Y0_1_1, _tmp74
+    _Ph0_2_8_0 += _Y0_2_2*_tmp75
+    del _Y0_2_2, _tmp75
+    _Ph0_2_8_0 += _Y0_3_1*_tmp54
+    del _Y0_3_1, _tmp54
+    _Ph0_2_8_0 += _Y0_3_3*_tmp76
+    del _Y0_3_3, _tmp76
+    _tmp77 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp55
+    del _Y0_4_2, _tmp55
+    _P0_2_8_0 += _Y0_4_4*_tmp77
+    del _Y0_4_4, _tmp77
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp78 = np.conjugate(_Y2_6_2)
+    del _Y2_6_2
+    _tmp79 = np.conjugate(_Y2_5_3)
+    del _Y2_5_3
+    _tmp80 = np.conjugate(_Y2_4_4)
+    del _Y2_4_4
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp78
+    del _P1_2_2_2, _tmp78
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp70
+    del _P1_2_3_1, _tmp70
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp79
+    del _P1_2_3_3, _tmp79
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp57
+    del _P1_2_4_2, _tmp57
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp80
+    del _P1_2_4_4, _tmp80
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
+    del _P1_2_5_1, _tmp47
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp58
+    del _P1_2_5_3, _tmp58
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp30
+    del _P1_2_6_2, _tmp30
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp14
+    del _P1_2_7_1, _tmp14
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp126
-    del _P1_2_2_2, _tmp126
-    _P1_3_8_0 += _P1_2_3_1*_tmp111
-    del _P1_2_3_1, _tmp111
-    _P1_3_8_0 += _P1_2_3_3*_tmp127
-    del _P1_2_3_3, _tmp127
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp92
-    del _P1_2_4_2, _tmp92
-    _P1_3_8_0 += _P1_2_4_4*_tmp128
-    del _P1_2_4_4, _tmp128
-    _P1_3_8_0 += _P1_2_5_1*_tmp74
-    del _P1_2_5_1, _tmp74
-    _P1_3_8_0 += _P1_2_5_3*_tmp93
-    del _P1_2_5_3, _tmp93
-    _P1_3_8_0 += _P1_2_6_2*_tmp48
-    del _P1_2_6_2, _tmp48
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    del _P1_2_7_1, _tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp129
-    del _Y2_1_1, _tmp129
-    _P1_3_8_0 += _Y2_2_2*_tmp130
-    del _Y2_2_2, _tmp130
-    _P1_3_8_0 += _Y2_3_1*_tmp94
-    del _Y2_3_1, _tmp94
-    _P1_3_8_0 += _Y2_3_3*_tmp131
-    del _Y2_3_3, _tmp131
-    _P1_3_8_0 += _Y2_4_2*_tmp95
-    del _Y2_4_2, _tmp95
-    _P1_3_8_0 += _Y2_4_4*_tmp132
-    del _Y2_4_4, _tmp132
-    _P1_3_8_0 += _Y2_5_1*_tmp49
-    del _Y2_5_1, _tmp49
-    _P1_3_8_0 += _Y2_5_3*_tmp96
-    del _Y2_5_3, _tmp96
-    _P1_3_8_0 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _tmp133 = _tmp51*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp39, _tmp40, _tmp51
-    _Y0_8_0 = _tmp53*_P1_3_8_0
-    del _tmp53
-    _Y0_8_0 += _tmp133
-    _Y1_8_0 = _tmp55*_P1_3_8_0
-    del _P1_3_8_0, _tmp55
-    _Y1_8_0 += _tmp133
-    del _tmp133
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _Ph1_3_8_0
+    _tmp81 = _tmp11*_P0_2_8_0
+    del _P0_2_8_0, _tmp11
+    _Y0_8_0 = _tmp81
+    _Y1_8_0 = _tmp33*_P1_3_8_0
+    del _P1_3_8_0, _tmp33
+    _Y1_8_0 += _tmp81
+    del _tmp81
     _acc0 = _acc0 + _Y0_8_0
     _acc1 = _acc1 + _Y1_8_0
     return [_acc0, _acc1]
@@ -1206,564 +1121,475 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 78
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 56
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = np.conjugate(_Y0_1_1)
-    _tmp21 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp20*_tmp21
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _tmp10 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp10
     _DetInv_0 = 1/k1/k2
-    _tmp22 = _DetInv_0*k2
-    _tmp23 = -_tmp22*b
-    _tmp24 = _tmp23*_P0_2_2_0
-    del _P0_2_2_0, _tmp23
-    _Y0_2_0 = _tmp24
-    _Y1_2_0 = _tmp24
-    del _tmp24
+    _tmp11 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp12 = _tmp11*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp12
+    _Y1_2_0 = _tmp12
+    del _tmp12
     _c[0 * order + 1] = _Y0_2_0
     _c[1 * order + 1] = _Y1_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 145
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = -_tmp2
-    _tmp25 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp25
-    del _tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    del _Y0_1_1
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp28 = k1 + k2
-    _Adj11_0 = _tmp28
-    del _tmp28
-    _tmp29 = 4*_tmp2
-    _tmp30 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp29*_tmp6 - 16*_tmp8
-    _tmp31 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp30, 8*_tmp10 + _tmp31 - 2*_tmp1 - 2*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 2*_tmp15
-    _tmp33 = k2 + _tmp32
-    del _tmp32
-    _Adj00_2 = -_tmp29 + _tmp33
-    _Adj20_2 = -_tmp29
-    _tmp34 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp35 = (-b)*_tmp34
-    _Y0_2_2 = _P0_2_2_2*_tmp35
-    del _tmp35
-    _tmp36 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp37 = (-b)*_tmp36
-    _Y2_2_2 = _P0_2_2_2*_tmp37
-    del _P0_2_2_2, _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp21
-    _P0_2_3_1 += _tmp20*_tmp38
-    _P1_2_3_1 = _Y2_2_2*_tmp27
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
+    # order 4. Ops: 119
+    _tmp13 = c2*_s_1
+    _tmp13 += k2
+    _Adj01_1 = _tmp13
+    del _tmp13
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _tmp14 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp14
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _tmp15 = k1 + k2
+    _Adj11_0 = _tmp15
+    del _tmp15
+    _s_2 = 2*_tmp1
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp43 = a*_DetInv_1
-    del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = np.conjugate(_Y0_3_1)
-    _tmp46 = np.conjugate(_Y0_2_2)
-    _tmp47 = 2*_tmp20
+    _Adj00_2 += k2
+    _Adj20_2 = _s_2**2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _tmp22 = -_Adj20_2*_tmp20
     del _tmp20
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp47
-    _P0_2_4_0 += _tmp21*_tmp45
-    _P0_2_4_0 += _tmp38*_tmp46
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _tmp49 = np.conjugate(_P1_2_3_1)
-    _tmp50 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp48
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp49
-    _P1_3_4_0 += _Y2_2_2*_tmp50
-    _tmp51 = _tmp22
-    _tmp52 = _tmp51*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _Y2_2_2 = _P0_2_2_2*_tmp22
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp10
+    _P1_2_3_1 = _Y2_2_2*_tmp14
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp14
+    _tmp23 = _tmp19*_DetInv_1
+    _tmp24 = -_Adj00_1*_tmp23
+    _tmp25 = 2*a
+    _tmp26 = _tmp25*_DetInv_1
+    del _DetInv_1
+    _tmp27 = _tmp26*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp24
+    _Y0_3_1 += _P1_3_3_1*_tmp27
+    _tmp28 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp28
+    _tmp29 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp29
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp30 = np.conjugate(_Y2_2_2)
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp30
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp31 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _tmp53 = _tmp22*a
-    del _tmp22
-    _Y0_4_0 = _tmp53*_P1_3_4_0
-    _Y0_4_0 += _tmp52
-    _tmp54 = _DetInv_0*a
+    _Y0_4_0 = _tmp31
+    _tmp32 = _DetInv_0*_tmp25
     del _DetInv_0
-    _tmp55 = _Adj11_0*_tmp54
+    _tmp33 = _tmp32*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp55*_P1_3_4_0
-    _Y1_4_0 += _tmp52
-    del _tmp52
+    _Y1_4_0 = _tmp33*_P1_3_4_0
+    _Y1_4_0 += _tmp31
+    del _tmp31
     _c[0 * order + 3] = _Y0_4_0
     _c[1 * order + 3] = _Y1_4_0
     if order < 6:
         return _c
-    # order 6. Ops: 258
-    _tmp56 = _tmp13*1.0j
-    del _tmp13
-    _tmp57 = k1 + _tmp56
-    _Adj21_1 = _tmp2 - _tmp57
-    del _tmp57
-    _Adj01_2 = _tmp33
-    del _tmp33
-    _tmp58 = 2*_tmp56
-    _tmp58 += -_tmp29
-    del _tmp29
-    _Adj21_2 = -k1 - _tmp58
-    del _tmp58
-    _P0_2_3_3 = _Y0_2_2*_tmp21
-    _tmp59 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp59
+    # order 6. Ops: 213
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp34 = c2*_s_2
+    _tmp34 += k2
+    _Adj01_2 = _tmp34
+    del _tmp34
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp60 = _tmp25
-    del _tmp25
-    _tmp61 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp61
+    _tmp35 = -_Adj20_1*_tmp23
+    del _tmp23
+    _tmp36 = _tmp26*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp26
+    _Y2_3_1 = _P0_2_3_1*_tmp35
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp36
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp60
+    _s_3 = 3*_tmp1
+    _tmp37 = c1 + _s_3
+    _tmp38 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp37)))
+    _tmp38 += _tmp6
+    _DetInv_3 = 1/_tmp38
+    del _tmp38
+    _tmp39 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp39
+    del _tmp39
+    _Adj00_3 += k2
+    _tmp40 = c2*_s_3
+    _tmp40 += k2
+    _Adj01_3 = _tmp40
+    del _tmp40
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp37
+    del _s_3, _tmp37
+    _tmp41 = _tmp19*_DetInv_3
+    _tmp42 = -_Adj00_3*_tmp41
+    _tmp43 = _tmp25*_DetInv_3
+    del _DetInv_3
+    _tmp44 = _tmp43*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp42
+    _Y0_3_3 += _P1_3_3_3*_tmp44
+    _tmp45 = -_Adj20_3*_tmp41
     del _tmp41
-    _tmp62 = 9*_tmp2
-    _tmp63 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp6*_tmp62 - 81*_tmp8
-    _tmp64 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp63, 27*_tmp10 + _tmp64 - 3*_tmp1 - 3*_tmp14)
-    del _tmp63, _tmp64
-    _tmp65 = 3*_tmp15
-    _tmp66 = k2 + _tmp65
-    del _tmp65
-    _Adj00_3 = -_tmp62 + _tmp66
-    _Adj01_3 = _tmp66
-    del _tmp66
-    _Adj20_3 = -_tmp62
-    _tmp67 = 3*_tmp56
-    _tmp67 += -_tmp62
-    del _tmp62
-    _Adj21_3 = -k1 - _tmp67
-    del _tmp67
-    _tmp68 = _tmp39*_P0_2_3_3
+    _tmp46 = _tmp43*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp43
+    _Y2_3_3 = _P0_2_3_3*_tmp45
     del _P0_2_3_3
-    _tmp68 += _tmp40*_P1_3_3_3
-    _tmp69 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp70 = a*_DetInv_3
-    _tmp71 = _Adj01_3*_tmp70
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp71
-    _Y0_3_3 += _tmp68*_tmp69
-    _tmp72 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp73 = _Adj21_3*_tmp70
-    del _Adj21_3, _tmp70
-    _Y2_3_3 = _P1_3_3_3*_tmp73
+    _Y2_3_3 += _P1_3_3_3*_tmp46
     del _P1_3_3_3
-    _Y2_3_3 += _tmp68*_tmp72
-    del _tmp68
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp21
-    _P0_2_4_2 += _Y0_3_3*_tmp47
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp48*_tmp75
-    _P1_2_4_0 += _tmp59*_tmp74
-    _P1_2_4_2 = _Y2_3_1*_tmp59
-    _P1_2_4_2 += _Y2_3_3*_tmp27
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _P1_2_4_0 = _Y2_2_2*_tmp30
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp14
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp76 = -_tmp54*k1
-    del _tmp54
-    _Y2_4_0 = _tmp76*_P1_3_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp14
+    _tmp48 = -_tmp32*k1
+    del _tmp32
+    _Y2_4_0 = _tmp48*_P1_3_4_0
     del _P1_3_4_0
-    _tmp77 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp77 += _tmp40*_P1_3_4_2
-    _tmp78 = _tmp34
-    del _tmp34
-    _tmp79 = a*_DetInv_2
+    _tmp49 = _tmp25*_DetInv_2
     del _DetInv_2
-    _tmp80 = _Adj01_2*_tmp79
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp80
-    _Y0_4_2 += _tmp77*_tmp78
-    _tmp81 = _tmp36
-    del _tmp36
-    _tmp82 = _Adj21_2*_tmp79
-    del _Adj21_2, _tmp79
-    _Y2_4_2 = _P1_3_4_2*_tmp82
+    _tmp50 = _tmp49*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp50
+    _tmp51 = _tmp49*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp49
+    _Y2_4_2 = _P0_2_4_2*_tmp22
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp51
     del _P1_3_4_2
-    _Y2_4_2 += _tmp77*_tmp81
-    del _tmp77
-    _tmp83 = 2*_Y0_2_0
-    _tmp84 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp83
-    _P0_2_5_1 += _Y0_4_0*_tmp21
-    _P0_2_5_1 += _Y0_4_2*_tmp47
-    _P0_2_5_1 += _tmp38*_tmp45
-    _P0_2_5_1 += _tmp46*_tmp84
-    _tmp85 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp59
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp48*_tmp85
-    _P1_2_5_1 += _tmp74*_tmp75
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp28
+    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp30
+    _P1_2_5_1 += _Y2_4_2*_tmp14
+    _tmp52 = np.conjugate(_P1_2_3_1)
+    _tmp53 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp30
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp49
-    _P1_3_5_1 += _Y2_3_3*_tmp50
-    _tmp86 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp86 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp86
-    _tmp87 = np.conjugate(_Y0_5_1)
-    _tmp88 = np.conjugate(_Y0_4_2)
-    _tmp89 = 2*_Y0_3_1
-    _tmp90 = np.conjugate(_Y0_3_3)
-    _tmp91 = 2*_tmp46
-    del _tmp46
-    _P0_2_6_0 = _Y0_4_0*_tmp83
-    _P0_2_6_0 += _Y0_4_2*_tmp91
-    _P0_2_6_0 += _Y0_5_1*_tmp47
-    _P0_2_6_0 += _tmp21*_tmp87
-    _P0_2_6_0 += _tmp38*_tmp88
-    _P0_2_6_0 += _tmp45*_tmp89
-    _P0_2_6_0 += _tmp84*_tmp90
-    _tmp92 = np.conjugate(_Y2_4_2)
-    _tmp93 = np.conjugate(_Y2_3_3)
-    _tmp94 = np.conjugate(_P1_2_5_1)
-    _tmp95 = np.conjugate(_P1_2_4_2)
-    _tmp96 = np.conjugate(_P1_2_3_3)
+    _P1_3_5_1 += _P1_2_4_2*_tmp14
+    _P1_3_5_1 += _Y2_2_2*_tmp52
+    _P1_3_5_1 += _Y2_3_3*_tmp53
+    _Y0_5_1 = _P0_2_5_1*_tmp24
+    _Y0_5_1 += _P1_3_5_1*_tmp27
+    _tmp54 = np.conjugate(_Y0_5_1)
+    _tmp55 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp54
+    _Ph0_2_6_0 += _Y0_2_2*_tmp55
+    _tmp56 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp28
+    _P0_2_6_0 += _Y0_3_3*_tmp56
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp57 = np.conjugate(_Y2_4_2)
+    _tmp58 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp57
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp58
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp30
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp92
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp93
-    _P1_3_6_0 += _P1_2_4_2*_tmp48
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp94
-    _P1_3_6_0 += _Y2_2_2*_tmp95
-    _P1_3_6_0 += _Y2_3_1*_tmp49
-    _P1_3_6_0 += _Y2_3_3*_tmp96
-    _P1_3_6_0 += _Y2_4_2*_tmp50
-    _tmp97 = _tmp51*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
+    _tmp59 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp53*_P1_3_6_0
-    _Y0_6_0 += _tmp97
-    _Y1_6_0 = _tmp55*_P1_3_6_0
-    _Y1_6_0 += _tmp97
-    del _tmp97
+    _Y0_6_0 = _tmp59
+    _Y1_6_0 = _tmp33*_P1_3_6_0
+    _Y1_6_0 += _tmp59
+    del _tmp59
     _c[0 * order + 5] = _Y0_6_0
     _c[1 * order + 5] = _Y1_6_0
     if order < 8:
         return _c
-    # order 8. Ops: 376
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp21
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp59
+    # order 8. Ops: 315
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp98 = 16*_tmp2
-    del _tmp2
-    _tmp99 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp98 - 256*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp100 = 128*_tmp11
-    del _tmp11
-    _DetInv_4 = _inverse(-_tmp99, 64*_tmp10 + _tmp100 - 4*_tmp1 - 4*_tmp14)
-    del _tmp1, _tmp10, _tmp100, _tmp14, _tmp99
-    _tmp101 = 4*_tmp15
-    del _tmp15
-    _tmp102 = k2 + _tmp101
-    del _tmp101
-    _Adj00_4 = -_tmp98 + _tmp102
-    _Adj01_4 = _tmp102
-    del _tmp102
-    _Adj20_4 = -_tmp98
-    _tmp103 = 4*_tmp56
-    del _tmp56
-    _tmp103 += -_tmp98
-    del _tmp98
-    _Adj21_4 = -k1 - _tmp103
-    del _tmp103
-    _tmp104 = _tmp39*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp104 += _tmp40*_P1_3_4_4
-    _tmp105 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp106 = a*_DetInv_4
-    _tmp107 = _Adj01_4*_tmp106
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp107
-    del _tmp107
-    _Y0_4_4 += _tmp104*_tmp105
-    del _tmp105
-    _tmp108 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp109 = _Adj21_4*_tmp106
-    del _Adj21_4, _tmp106
-    _Y2_4_4 = _P1_3_4_4*_tmp109
-    del _P1_3_4_4, _tmp109
-    _Y2_4_4 += _tmp104*_tmp108
-    del _tmp104, _tmp108
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp83
-    del _Y0_3_3
-    _P0_2_5_3 += _Y0_4_2*_tmp21
-    _P0_2_5_3 += _Y0_4_4*_tmp47
-    _P1_2_5_3 = _Y2_3_1*_tmp75
-    _P1_2_5_3 += _Y2_4_2*_tmp59
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _s_4 = 4*_tmp1
+    del _tmp1
+    _tmp60 = c1 + _s_4
+    _tmp61 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp60)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp61 += _tmp6
+    del _tmp6
+    _DetInv_4 = 1/_tmp61
+    del _tmp61
+    _tmp62 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp62
+    del _tmp62
+    _Adj00_4 += k2
+    _tmp63 = c2*_s_4
+    _tmp63 += k2
+    _Adj01_4 = _tmp63
+    del _tmp63
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp60
+    del _s_4, _tmp60
+    _tmp64 = _tmp19*_DetInv_4
+    del _tmp19
+    _tmp65 = -_Adj00_4*_tmp64
+    _tmp66 = _tmp25*_DetInv_4
+    del _DetInv_4, _tmp25
+    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp65
+    del _tmp65
+    _Y0_4_4 += _P1_3_4_4*_tmp67
+    del _tmp67
+    _tmp68 = -_Adj20_4*_tmp64
+    del _tmp64
+    _tmp69 = _tmp66*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp66
+    _Y2_4_4 = _P0_2_4_4*_tmp68
+    del _P0_2_4_4, _tmp68
+    _Y2_4_4 += _P1_3_4_4*_tmp69
+    del _P1_3_4_4, _tmp69
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp10
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp14
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp61
-    del _P1_3_5_1, _tmp61
-    _Y2_5_1 += _tmp60*_tmp86
-    del _tmp60, _tmp86
-    _tmp110 = _tmp39*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp110 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp71
-    del _tmp71
-    _Y0_5_3 += _tmp110*_tmp69
-    del _tmp69
-    _Y2_5_3 = _P1_3_5_3*_tmp73
-    del _P1_3_5_3, _tmp73
-    _Y2_5_3 += _tmp110*_tmp72
-    del _tmp110, _tmp72
-    _P0_2_6_2 = _Y0_3_1**2
-    del _Y0_3_1
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp83
-    _P0_2_6_2 += _Y0_4_4*_tmp91
-    _P0_2_6_2 += _Y0_5_1*_tmp21
-    _P0_2_6_2 += _Y0_5_3*_tmp47
-    _P0_2_6_2 += _tmp45*_tmp84
-    _tmp111 = np.conjugate(_Y2_5_1)
-    _tmp112 = 2*_Y2_3_1
-    _tmp113 = 2*_tmp48
-    _P1_2_6_0 = _Y2_4_2*_tmp113
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp111*_tmp59
-    _P1_2_6_0 += _tmp112*_tmp74
-    _P1_2_6_0 += _tmp75*_tmp92
-    _P1_2_6_0 += _tmp85*_tmp93
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp75
-    _P1_2_6_2 += _Y2_4_4*_tmp113
-    _P1_2_6_2 += _Y2_5_1*_tmp59
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp74*_tmp85
+    _P1_3_5_3 += _P1_2_4_4*_tmp14
+    _Y2_5_1 = _P0_2_5_1*_tmp35
+    del _P0_2_5_1, _tmp35
+    _Y2_5_1 += _P1_3_5_1*_tmp36
+    del _P1_3_5_1, _tmp36
+    _Y0_5_3 = _P0_2_5_3*_tmp42
+    del _tmp42
+    _Y0_5_3 += _P1_3_5_3*_tmp44
+    del _tmp44
+    _Y2_5_3 = _P0_2_5_3*_tmp45
+    del _P0_2_5_3, _tmp45
+    _Y2_5_3 += _P1_3_5_3*_tmp46
+    del _P1_3_5_3, _tmp46
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp28
+    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp70 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp70
+    _Ph1_2_6_0 += _Y2_2_2*_tmp57
+    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp58
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp30
+    _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp30
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp49
-    _P1_3_6_2 += _Y2_4_4*_tmp50
-    _Y2_6_0 = _tmp76*_P1_3_6_0
-    del _P1_3_6_0, _tmp76
-    _tmp114 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp114 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp80
-    del _tmp80
-    _Y0_6_2 += _tmp114*_tmp78
-    del _tmp78
-    _Y2_6_2 = _P1_3_6_2*_tmp82
-    del _P1_3_6_2, _tmp82
-    _Y2_6_2 += _tmp114*_tmp81
-    del _tmp114, _tmp81
-    _tmp115 = 2*_tmp45
-    del _tmp45
-    _tmp116 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp89
-    _P0_2_7_1 += _Y0_4_2*_tmp115
-    _P0_2_7_1 += _Y0_5_1*_tmp83
-    _P0_2_7_1 += _Y0_5_3*_tmp91
-    _P0_2_7_1 += _Y0_6_0*_tmp21
-    _P0_2_7_1 += _Y0_6_2*_tmp47
-    _P0_2_7_1 += _tmp116*_tmp90
-    _P0_2_7_1 += _tmp38*_tmp87
-    _P0_2_7_1 += _tmp84*_tmp88
-    _tmp117 = 2*_tmp74
-    _tmp118 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp112
-    del _tmp112
-    _P1_2_7_1 += _Y2_4_2*_tmp117
-    del _tmp117
-    _P1_2_7_1 += _Y2_5_3*_tmp113
-    del _tmp113
-    _P1_2_7_1 += _Y2_6_0*_tmp59
-    del _tmp59
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    del _tmp27
-    _P1_2_7_1 += _tmp111*_tmp75
-    del _tmp75
-    _P1_2_7_1 += _tmp118*_tmp93
-    del _tmp118
-    _P1_2_7_1 += _tmp85*_tmp92
-    del _tmp85
+    _P1_3_6_2 += _P1_2_5_3*_tmp14
+    _P1_3_6_2 += _Y2_3_3*_tmp52
+    _P1_3_6_2 += _Y2_4_4*_tmp53
+    _Y2_6_0 = _tmp48*_P1_3_6_0
+    del _P1_3_6_0, _tmp48
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    del _tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp50
+    del _tmp50
+    _Y2_6_2 = _P0_2_6_2*_tmp22
+    del _P0_2_6_2, _tmp22
+    _Y2_6_2 += _P1_3_6_2*_tmp51
+    del _P1_3_6_2, _tmp51
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    del _Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp54
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp55
+    _P0_2_7_1 += _Y0_4_2*_tmp28
+    del _tmp28
+    _P0_2_7_1 += _Y0_4_4*_tmp56
+    del _tmp56
+    _P0_2_7_1 += _Y0_5_3*_tmp29
+    del _tmp29
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    del _tmp10
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp70
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp57
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp58
+    _P1_2_7_1 += _Y2_5_3*_tmp30
+    _P1_2_7_1 += _Y2_6_2*_tmp14
+    _tmp71 = np.conjugate(_P1_2_5_1)
+    _tmp72 = np.conjugate(_P1_2_4_2)
+    _tmp73 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp111
+    del _Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp70
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp92
+    _P1_3_7_1 += _P1_2_3_3*_tmp57
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp93
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    del _Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp58
+    _P1_3_7_1 += _P1_2_5_3*_tmp30
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    del _P1_2_6_0
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp94
-    _P1_3_7_1 += _Y2_3_3*_tmp95
-    _P1_3_7_1 += _Y2_4_2*_tmp49
-    _P1_3_7_1 += _Y2_4_4*_tmp96
-    _P1_3_7_1 += _Y2_5_3*_tmp50
-    _tmp119 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp119 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    del _P1_3_7_1, _tmp44
-    _Y0_7_1 += _tmp119*_tmp42
-    del _tmp119, _tmp42
-    _tmp120 = np.conjugate(_Y0_7_1)
-    _tmp121 = np.conjugate(_Y0_6_2)
-    _tmp122 = np.conjugate(_Y0_5_3)
-    _tmp123 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp124 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _tmp125 = 2*_tmp90
-    del _tmp90
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp115
-    del _Y0_5_1, _tmp115
-    _P0_2_8_0 += _Y0_5_3*_tmp125
-    del _Y0_5_3, _tmp125
-    _P0_2_8_0 += _Y0_6_0*_tmp83
-    del _tmp83
-    _P0_2_8_0 += _Y0_6_2*_tmp91
-    del _Y0_6_2, _tmp91
-    _P0_2_8_0 += _Y0_7_1*_tmp47
-    del _Y0_7_1, _tmp47
-    _P0_2_8_0 += _tmp116*_tmp124
-    del _tmp116, _tmp124
-    _P0_2_8_0 += _tmp120*_tmp21
-    del _tmp120, _tmp21
-    _P0_2_8_0 += _tmp121*_tmp38
-    del _tmp121, _tmp38
-    _P0_2_8_0 += _tmp122*_tmp84
-    del _tmp122, _tmp84
-    _P0_2_8_0 += _tmp123*_tmp88
-    del _tmp123, _tmp88
-    _P0_2_8_0 += _tmp87*_tmp89
-    del _tmp87, _tmp89
-    _tmp126 = np.conjugate(_Y2_6_2)
-    _tmp127 = np.conjugate(_Y2_5_3)
-    _tmp128 = np.conjugate(_Y2_4_4)
-    _tmp129 = np.conjugate(_P1_2_7_1)
-    _tmp130 = np.conjugate(_P1_2_6_2)
-    _tmp131 = np.conjugate(_P1_2_5_3)
-    _tmp132 = np.conjugate(_P1_2_4_4)
+    del _P1_2_6_0, _Y2_1_1
+    _P1_3_7_1 += _P1_2_6_2*_tmp14
+    _P1_3_7_1 += _Y2_2_2*_tmp71
+    del _Y2_2_2, _tmp71
+    _P1_3_7_1 += _Y2_3_3*_tmp72
+    del _Y2_3_3, _tmp72
+    _P1_3_7_1 += _Y2_4_2*_tmp52
+    del _Y2_4_2, _tmp52
+    _P1_3_7_1 += _Y2_4_4*_tmp73
+    del _tmp73
+    _P1_3_7_1 += _Y2_5_3*_tmp53
+    del _tmp53
+    _Y0_7_1 = _P0_2_7_1*_tmp24
+    del _P0_2_7_1, _tmp24
+    _Y0_7_1 += _P1_3_7_1*_tmp27
+    del _P1_3_7_1, _tmp27
+    _tmp74 = np.conjugate(_Y0_7_1)
+    del _Y0_7_1
+    _tmp75 = np.conjugate(_Y0_6_2)
+    del _Y0_6_2
+    _tmp76 = np.conjugate(_Y0_5_3)
+    del _Y0_5_3
+    _Ph0_2_8_0 = _Y0_1_1*_tmp74
+    del _Y0_1_1, _tmp74
+    _Ph0_2_8_0 += _Y0_2_2*_tmp75
+    del _Y0_2_2, _tmp75
+    _Ph0_2_8_0 += _Y0_3_1*_tmp54
+    del _Y0_3_1, _tmp54
+    _Ph0_2_8_0 += _Y0_3_3*_tmp76
+    del _Y0_3_3, _tmp76
+    _tmp77 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp55
+    del _Y0_4_2, _tmp55
+    _P0_2_8_0 += _Y0_4_4*_tmp77
+    del _Y0_4_4, _tmp77
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp78 = np.conjugate(_Y2_6_2)
+    del _Y2_6_2
+    _tmp79 = np.conjugate(_Y2_5_3)
+    del _Y2_5_3
+    _tmp80 = np.conjugate(_Y2_4_4)
+    del _Y2_4_4
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp78
+    del _P1_2_2_2, _tmp78
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp70
+    del _P1_2_3_1, _tmp70
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp79
+    del _P1_2_3_3, _tmp79
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp57
+    del _P1_2_4_2, _tmp57
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp80
+    del _P1_2_4_4, _tmp80
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
+    del _P1_2_5_1, _tmp47
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp58
+    del _P1_2_5_3, _tmp58
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp30
+    del _P1_2_6_2, _tmp30
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp14
+    del _P1_2_7_1, _tmp14
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp126
-    del _P1_2_2_2, _tmp126
-    _P1_3_8_0 += _P1_2_3_1*_tmp111
-    del _P1_2_3_1, _tmp111
-    _P1_3_8_0 += _P1_2_3_3*_tmp127
-    del _P1_2_3_3, _tmp127
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
     del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp92
-    del _P1_2_4_2, _tmp92
-    _P1_3_8_0 += _P1_2_4_4*_tmp128
-    del _P1_2_4_4, _tmp128
-    _P1_3_8_0 += _P1_2_5_1*_tmp74
-    del _P1_2_5_1, _tmp74
-    _P1_3_8_0 += _P1_2_5_3*_tmp93
-    del _P1_2_5_3, _tmp93
-    _P1_3_8_0 += _P1_2_6_2*_tmp48
-    del _P1_2_6_2, _tmp48
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    del _P1_2_7_1, _tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp129
-    del _Y2_1_1, _tmp129
-    _P1_3_8_0 += _Y2_2_2*_tmp130
-    del _Y2_2_2, _tmp130
-    _P1_3_8_0 += _Y2_3_1*_tmp94
-    del _Y2_3_1, _tmp94
-    _P1_3_8_0 += _Y2_3_3*_tmp131
-    del _Y2_3_3, _tmp131
-    _P1_3_8_0 += _Y2_4_2*_tmp95
-    del _Y2_4_2, _tmp95
-    _P1_3_8_0 += _Y2_4_4*_tmp132
-    del _Y2_4_4, _tmp132
-    _P1_3_8_0 += _Y2_5_1*_tmp49
-    del _Y2_5_1, _tmp49
-    _P1_3_8_0 += _Y2_5_3*_tmp96
-    del _Y2_5_3, _tmp96
-    _P1_3_8_0 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _tmp133 = _tmp51*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp39, _tmp40, _tmp51
-    _Y0_8_0 = _tmp53*_P1_3_8_0
-    del _tmp53
-    _Y0_8_0 += _tmp133
-    _Y1_8_0 = _tmp55*_P1_3_8_0
-    del _P1_3_8_0, _tmp55
-    _Y1_8_0 += _tmp133
-    del _tmp133
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _Ph1_3_8_0
+    _tmp81 = _tmp11*_P0_2_8_0
+    del _P0_2_8_0, _tmp11
+    _Y0_8_0 = _tmp81
+    _Y1_8_0 = _tmp33*_P1_3_8_0
+    del _P1_3_8_0, _tmp33
+    _Y1_8_0 += _tmp81
+    del _tmp81
     _c[0 * order + 7] = _Y0_8_0
     _c[1 * order + 7] = _Y1_8_0
     return _c
@@ -1771,802 +1597,685 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
 
 def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(1) of every output, truncated at ``order``, as a list; nonzero orders (1, 3, 5, 7, 9)."""
-    # order 1. Ops: 67
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 1. Ops: 49
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    _Adj10_1 = _tmp16
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj10_1*_DetInv_1
-    del _Adj10_1
-    _Y1_1_1 = -_tmp19*_tmp20
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    _Adj00_1 += k2
+    _tmp9 = c2*_s_1
+    _tmp9 += k2
+    _Adj10_1 = _tmp9
+    _tmp10 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp10
+    _Y1_1_1 = -_Adj10_1*_tmp10
     _acc0 = _Y0_1_1
     _acc1 = _Y1_1_1
     if order < 3:
         return [_acc0, _acc1]
-    # order 3. Ops: 114
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp21 = _tmp13*1.0j
-    del _tmp13
-    _tmp22 = k1 + _tmp21
-    _Adj11_1 = _tmp17 + _tmp22
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp23 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp23
-    del _tmp19
-    _tmp24 = np.conjugate(_Y0_1_1)
-    _tmp25 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp24*_tmp25
-    _P0_2_2_2 = _Y0_1_1**2
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
-    _P1_2_2_2 = _Y2_1_1**2
+    # order 3. Ops: 99
+    _Adj01_1 = _tmp9
+    del _tmp9
+    _tmp11 = k1 + k2
+    _Adj11_1 = _s_1*(c1 + _tmp8)
+    del _tmp8
+    _Adj11_1 += _tmp11
+    del _tmp11
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp10
+    del _tmp10
+    _tmp12 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp12
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _tmp13 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp13
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp28 = _DetInv_0*k2
-    _tmp29 = -_tmp28*b
-    _tmp30 = _tmp29*_P0_2_2_0
-    del _P0_2_2_0, _tmp29
-    _Y0_2_0 = _tmp30
-    del _tmp30
-    _tmp31 = 4*_tmp2
-    _tmp32 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp31*_tmp6 - 16*_tmp8
-    _tmp33 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp32, 8*_tmp10 + _tmp33 - 2*_tmp1 - 2*_tmp14)
-    del _tmp32, _tmp33
-    _tmp34 = 2*_tmp15
-    _tmp35 = k2 + _tmp34
-    del _tmp34
-    _Adj00_2 = -_tmp31 + _tmp35
-    _tmp36 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp37 = (-b)*_tmp36
-    _Y0_2_2 = _P0_2_2_2*_tmp37
-    del _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp25
-    _P0_2_3_1 += _tmp24*_tmp38
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
+    _tmp14 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp15 = _tmp14*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp15
+    del _tmp15
+    _s_2 = 2*_tmp1
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp43 = a*_DetInv_1
+    _Adj00_2 += k2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp12
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp13
+    _tmp22 = _tmp19*_DetInv_1
+    _tmp23 = -_Adj00_1*_tmp22
+    _tmp24 = 2*a
+    _tmp25 = _tmp24*_DetInv_1
     del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = _tmp20
-    del _tmp20
-    _tmp46 = _Adj11_1*_tmp43
-    del _Adj11_1
-    _Y1_3_1 = _P1_3_3_1*_tmp46
-    _Y1_3_1 += _tmp41*_tmp45
+    _tmp26 = _tmp25*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp23
+    _Y0_3_1 += _P1_3_3_1*_tmp26
+    _tmp27 = -_Adj10_1*_tmp22
+    _tmp28 = _tmp25*(_Adj11_1 - _Adj10_1)
+    del _Adj10_1, _Adj11_1
+    _Y1_3_1 = _P0_2_3_1*_tmp27
+    _Y1_3_1 += _P1_3_3_1*_tmp28
     _acc0 = _acc0 + _Y0_3_1
     _acc1 = _acc1 + _Y1_3_1
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 212
-    _Adj21_1 = _tmp2 - _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp35
-    del _tmp35
-    _Adj20_2 = -_tmp31
-    _tmp47 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp48 = (-b)*_tmp47
-    _Y2_2_2 = _P0_2_2_2*_tmp48
-    del _P0_2_2_2, _tmp48
-    _P0_2_3_3 = _Y0_2_2*_tmp25
-    _P1_2_3_1 = _Y2_2_2*_tmp27
-    _tmp49 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp49
+    # order 5. Ops: 184
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp29 = c2*_s_2
+    _tmp29 += k2
+    _Adj01_2 = _tmp29
+    del _tmp29
+    _Adj20_2 = _s_2**2
+    _tmp30 = -_Adj20_2*_tmp20
+    del _tmp20
+    _Y2_2_2 = _P0_2_2_2*_tmp30
+    del _P0_2_2_2
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp13
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp50 = _tmp23
-    del _tmp23
-    _tmp51 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp51
+    _tmp31 = -_Adj20_1*_tmp22
+    del _tmp22
+    _tmp32 = _tmp25*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp25
+    _Y2_3_1 = _P0_2_3_1*_tmp31
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp32
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp50
-    del _tmp41
-    _tmp52 = 9*_tmp2
-    _tmp53 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp52*_tmp6 - 81*_tmp8
-    _tmp54 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp53, 27*_tmp10 + _tmp54 - 3*_tmp1 - 3*_tmp14)
-    del _tmp53, _tmp54
-    _tmp55 = 3*_tmp15
-    _tmp56 = k2 + _tmp55
-    del _tmp55
-    _Adj00_3 = -_tmp52 + _tmp56
-    _Adj01_3 = _tmp56
-    del _tmp56
-    _Adj20_3 = -_tmp52
-    _tmp57 = 3*_tmp21
-    _tmp57 += -_tmp52
-    del _tmp52
-    _Adj21_3 = -k1 - _tmp57
-    del _tmp57
-    _tmp58 = _tmp39*_P0_2_3_3
+    _s_3 = 3*_tmp1
+    _tmp33 = c1 + _s_3
+    _tmp34 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp33)))
+    _tmp34 += _tmp6
+    _DetInv_3 = 1/_tmp34
+    del _tmp34
+    _tmp35 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp35
+    del _tmp35
+    _Adj00_3 += k2
+    _tmp36 = c2*_s_3
+    _tmp36 += k2
+    _Adj01_3 = _tmp36
+    del _tmp36
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp33
+    del _s_3, _tmp33
+    _tmp37 = _tmp19*_DetInv_3
+    _tmp38 = -_Adj00_3*_tmp37
+    _tmp39 = _tmp24*_DetInv_3
+    del _DetInv_3
+    _tmp40 = _tmp39*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp40
+    _tmp41 = -_Adj20_3*_tmp37
+    del _tmp37
+    _tmp42 = _tmp39*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp39
+    _Y2_3_3 = _P0_2_3_3*_tmp41
     del _P0_2_3_3
-    _tmp58 += _tmp40*_P1_3_3_3
-    _tmp59 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp60 = a*_DetInv_3
-    _tmp61 = _Adj01_3*_tmp60
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp61
-    _Y0_3_3 += _tmp58*_tmp59
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp60
-    del _Adj21_3, _tmp60
-    _Y2_3_3 = _P1_3_3_3*_tmp63
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _Y2_3_3 += _tmp58*_tmp62
-    del _tmp58
-    _tmp64 = np.conjugate(_Y0_3_1)
-    _tmp65 = np.conjugate(_Y0_2_2)
-    _tmp66 = 2*_tmp24
-    del _tmp24
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp66
-    _P0_2_4_0 += _tmp25*_tmp64
-    _P0_2_4_0 += _tmp38*_tmp65
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp25
-    _P0_2_4_2 += _Y0_3_3*_tmp66
-    _tmp67 = np.conjugate(_Y2_3_1)
-    _tmp68 = np.conjugate(_Y2_2_2)
-    _tmp69 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp49*_tmp67
-    _P1_2_4_0 += _tmp68*_tmp69
-    _P1_2_4_2 = _Y2_3_1*_tmp49
-    _P1_2_4_2 += _Y2_3_3*_tmp27
-    _tmp70 = np.conjugate(_P1_2_3_1)
-    _tmp71 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp68
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp70
-    _P1_3_4_0 += _Y2_2_2*_tmp71
+    _tmp43 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp43
+    _tmp44 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp44
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp12
+    _tmp45 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp46
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp13
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp46
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp72 = _tmp28
-    _tmp73 = _tmp72*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _P1_3_4_2 += _P1_2_3_3*_tmp13
+    _tmp47 = _tmp14*_P0_2_4_0
     del _P0_2_4_0
-    _tmp74 = _tmp28*a
-    del _tmp28
-    _Y0_4_0 = _tmp74*_P1_3_4_0
-    _Y0_4_0 += _tmp73
-    del _tmp73
-    _tmp75 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp75 += _tmp40*_P1_3_4_2
-    _tmp76 = _tmp36
-    del _tmp36
-    _tmp77 = a*_DetInv_2
+    _Y0_4_0 = _tmp47
+    del _tmp47
+    _tmp48 = _tmp24*_DetInv_2
     del _DetInv_2
-    _tmp78 = _Adj01_2*_tmp77
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp78
-    _Y0_4_2 += _tmp75*_tmp76
-    _tmp79 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp80 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp79
-    _P0_2_5_1 += _Y0_4_0*_tmp25
-    _P0_2_5_1 += _Y0_4_2*_tmp66
-    _P0_2_5_1 += _tmp38*_tmp64
-    _P0_2_5_1 += _tmp65*_tmp80
+    _tmp49 = _tmp48*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp49
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp43
+    _P0_2_5_1 += _Y0_3_3*_tmp44
+    _P0_2_5_1 += _Y0_4_2*_tmp12
+    _tmp50 = np.conjugate(_P1_2_3_1)
+    _tmp51 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp67
-    _P1_3_5_1 += _P1_2_3_3*_tmp68
+    _P1_3_5_1 += _P1_2_2_2*_tmp45
+    _P1_3_5_1 += _P1_2_3_3*_tmp46
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp70
-    _P1_3_5_1 += _Y2_3_3*_tmp71
-    _tmp81 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp81 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp81
-    _Y1_5_1 = _P1_3_5_1*_tmp46
-    _Y1_5_1 += _tmp45*_tmp81
+    _P1_3_5_1 += _P1_2_4_2*_tmp13
+    _P1_3_5_1 += _Y2_2_2*_tmp50
+    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _Y0_5_1 = _P0_2_5_1*_tmp23
+    _Y0_5_1 += _P1_3_5_1*_tmp26
+    _Y1_5_1 = _P0_2_5_1*_tmp27
+    _Y1_5_1 += _P1_3_5_1*_tmp28
     _acc0 = _acc0 + _Y0_5_1
     _acc1 = _acc1 + _Y1_5_1
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 348
-    _tmp82 = 2*_tmp21
-    _tmp82 += -_tmp31
-    del _tmp31
-    _Adj21_2 = -k1 - _tmp82
-    del _tmp82
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp25
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp49
+    # order 7. Ops: 299
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp83 = _DetInv_0*a
+    _tmp52 = _DetInv_0*_tmp24
     del _DetInv_0
-    _tmp84 = -_tmp83*k1
-    del _tmp83
-    _Y2_4_0 = _tmp84*_P1_3_4_0
+    _tmp53 = -_tmp52*k1
+    del _tmp52
+    _Y2_4_0 = _tmp53*_P1_3_4_0
     del _P1_3_4_0
-    _tmp85 = _tmp47
-    del _tmp47
-    _tmp86 = _Adj21_2*_tmp77
-    del _Adj21_2, _tmp77
-    _Y2_4_2 = _P1_3_4_2*_tmp86
+    _tmp54 = _tmp48*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp48
+    _Y2_4_2 = _P0_2_4_2*_tmp30
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp54
     del _P1_3_4_2
-    _Y2_4_2 += _tmp75*_tmp85
-    del _tmp75
-    _tmp87 = 16*_tmp2
-    _tmp88 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp87 - 256*_tmp8
-    _tmp89 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp88, 64*_tmp10 + _tmp89 - 4*_tmp1 - 4*_tmp14)
-    del _tmp88, _tmp89
-    _tmp90 = 4*_tmp15
-    _tmp91 = k2 + _tmp90
-    del _tmp90
-    _Adj00_4 = -_tmp87 + _tmp91
-    _Adj01_4 = _tmp91
-    del _tmp91
-    _Adj20_4 = -_tmp87
-    _tmp92 = 4*_tmp21
-    _tmp92 += -_tmp87
-    del _tmp87
-    _Adj21_4 = -k1 - _tmp92
-    del _tmp92
-    _tmp93 = _tmp39*_P0_2_4_4
+    _s_4 = 4*_tmp1
+    _tmp55 = c1 + _s_4
+    _tmp56 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp55)))
+    _tmp56 += _tmp6
+    _DetInv_4 = 1/_tmp56
+    del _tmp56
+    _tmp57 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp57
+    del _tmp57
+    _Adj00_4 += k2
+    _tmp58 = c2*_s_4
+    _tmp58 += k2
+    _Adj01_4 = _tmp58
+    del _tmp58
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp55
+    del _s_4, _tmp55
+    _tmp59 = _tmp19*_DetInv_4
+    _tmp60 = -_Adj00_4*_tmp59
+    _tmp61 = _tmp24*_DetInv_4
+    del _DetInv_4
+    _tmp62 = _tmp61*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp60
+    _Y0_4_4 += _P1_3_4_4*_tmp62
+    _tmp63 = -_Adj20_4*_tmp59
+    del _tmp59
+    _tmp64 = _tmp61*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp61
+    _Y2_4_4 = _P0_2_4_4*_tmp63
     del _P0_2_4_4
-    _tmp93 += _tmp40*_P1_3_4_4
-    _tmp94 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp95 = a*_DetInv_4
-    _tmp96 = _Adj01_4*_tmp95
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp96
-    _Y0_4_4 += _tmp93*_tmp94
-    _tmp97 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp98 = _Adj21_4*_tmp95
-    del _Adj21_4, _tmp95
-    _Y2_4_4 = _P1_3_4_4*_tmp98
+    _Y2_4_4 += _P1_3_4_4*_tmp64
     del _P1_3_4_4
-    _Y2_4_4 += _tmp93*_tmp97
-    del _tmp93
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp79
-    _P0_2_5_3 += _Y0_4_2*_tmp25
-    _P0_2_5_3 += _Y0_4_4*_tmp66
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp49
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp67*_tmp69
-    _P1_2_5_1 += _tmp68*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp69
-    _P1_2_5_3 += _Y2_4_2*_tmp49
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp12
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp45
+    _P1_2_5_1 += _Y2_3_3*_tmp46
+    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp13
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp51
+    _P1_3_5_3 += _P1_2_4_4*_tmp13
+    _Y2_5_1 = _P0_2_5_1*_tmp31
+    del _P0_2_5_1
+    _Y2_5_1 += _P1_3_5_1*_tmp32
     del _P1_3_5_1
-    _Y2_5_1 += _tmp50*_tmp81
-    del _tmp81
-    _tmp100 = _tmp39*_P0_2_5_3
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp40
+    _Y2_5_3 = _P0_2_5_3*_tmp41
     del _P0_2_5_3
-    _tmp100 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp61
-    _Y0_5_3 += _tmp100*_tmp59
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _Y2_5_3 += _tmp100*_tmp62
-    del _tmp100
-    _tmp101 = np.conjugate(_Y0_5_1)
-    _tmp102 = np.conjugate(_Y0_4_2)
-    _tmp103 = 2*_Y0_3_1
-    _tmp104 = np.conjugate(_Y0_3_3)
-    _tmp105 = 2*_tmp65
-    del _tmp65
-    _P0_2_6_0 = _Y0_4_0*_tmp79
-    _P0_2_6_0 += _Y0_4_2*_tmp105
-    _P0_2_6_0 += _Y0_5_1*_tmp66
-    _P0_2_6_0 += _tmp101*_tmp25
-    _P0_2_6_0 += _tmp102*_tmp38
-    _P0_2_6_0 += _tmp103*_tmp64
-    _P0_2_6_0 += _tmp104*_tmp80
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp79
-    _P0_2_6_2 += _Y0_4_4*_tmp105
-    _P0_2_6_2 += _Y0_5_1*_tmp25
-    _P0_2_6_2 += _Y0_5_3*_tmp66
-    _P0_2_6_2 += _tmp64*_tmp80
-    _tmp106 = np.conjugate(_Y2_5_1)
-    _tmp107 = np.conjugate(_Y2_4_2)
-    _tmp108 = 2*_Y2_3_1
-    _tmp109 = np.conjugate(_Y2_3_3)
-    _tmp110 = 2*_tmp68
-    _P1_2_6_0 = _Y2_4_2*_tmp110
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp106*_tmp49
-    _P1_2_6_0 += _tmp107*_tmp69
-    _P1_2_6_0 += _tmp108*_tmp67
-    _P1_2_6_0 += _tmp109*_tmp99
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp69
-    _P1_2_6_2 += _Y2_4_4*_tmp110
-    _P1_2_6_2 += _Y2_5_1*_tmp49
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp67*_tmp99
-    _tmp111 = np.conjugate(_P1_2_5_1)
-    _tmp112 = np.conjugate(_P1_2_4_2)
-    _tmp113 = np.conjugate(_P1_2_3_3)
+    _tmp65 = np.conjugate(_Y0_5_1)
+    _tmp66 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp65
+    _Ph0_2_6_0 += _Y0_2_2*_tmp66
+    _tmp67 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp43
+    _P0_2_6_0 += _Y0_3_3*_tmp67
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp43
+    _P0_2_6_2 += _Y0_4_4*_tmp44
+    _P0_2_6_2 += _Y0_5_3*_tmp12
+    _tmp68 = np.conjugate(_Y2_5_1)
+    _tmp69 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp68
+    _Ph1_2_6_0 += _Y2_2_2*_tmp69
+    _tmp70 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp45
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp70
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp45
+    _P1_2_6_2 += _Y2_4_4*_tmp46
+    _P1_2_6_2 += _Y2_5_3*_tmp13
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp69
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp45
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp70
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp46
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp107
-    _P1_3_6_0 += _P1_2_3_1*_tmp67
-    _P1_3_6_0 += _P1_2_3_3*_tmp109
-    _P1_3_6_0 += _P1_2_4_2*_tmp68
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp111
-    _P1_3_6_0 += _Y2_2_2*_tmp112
-    _P1_3_6_0 += _Y2_3_1*_tmp70
-    _P1_3_6_0 += _Y2_3_3*_tmp113
-    _P1_3_6_0 += _Y2_4_2*_tmp71
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp67
+    _P1_3_6_2 += _P1_2_3_3*_tmp45
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp68
+    _P1_3_6_2 += _P1_2_4_4*_tmp46
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp70
-    _P1_3_6_2 += _Y2_4_4*_tmp71
-    _tmp114 = _tmp72*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_2 += _P1_2_5_3*_tmp13
+    _P1_3_6_2 += _Y2_3_3*_tmp50
+    _P1_3_6_2 += _Y2_4_4*_tmp51
+    _tmp71 = _tmp14*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp74*_P1_3_6_0
-    _Y0_6_0 += _tmp114
-    del _tmp114
-    _tmp115 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp78
-    _Y0_6_2 += _tmp115*_tmp76
-    _tmp116 = 2*_tmp64
-    del _tmp64
-    _tmp117 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp103
-    _P0_2_7_1 += _Y0_4_2*_tmp116
-    _P0_2_7_1 += _Y0_5_1*_tmp79
-    _P0_2_7_1 += _Y0_5_3*_tmp105
-    _P0_2_7_1 += _Y0_6_0*_tmp25
-    _P0_2_7_1 += _Y0_6_2*_tmp66
-    _P0_2_7_1 += _tmp101*_tmp38
-    _P0_2_7_1 += _tmp102*_tmp80
-    _P0_2_7_1 += _tmp104*_tmp117
+    _Y0_6_0 = _tmp71
+    del _tmp71
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp49
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp65
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp66
+    _P0_2_7_1 += _Y0_4_2*_tmp43
+    _P0_2_7_1 += _Y0_4_4*_tmp67
+    _P0_2_7_1 += _Y0_5_3*_tmp44
+    _P0_2_7_1 += _Y0_6_2*_tmp12
+    _tmp72 = np.conjugate(_P1_2_5_1)
+    _tmp73 = np.conjugate(_P1_2_4_2)
+    _tmp74 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp106
+    _P1_3_7_1 += _P1_2_2_2*_tmp68
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp107
+    _P1_3_7_1 += _P1_2_3_3*_tmp69
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp67
-    _P1_3_7_1 += _P1_2_4_4*_tmp109
-    _P1_3_7_1 += _P1_2_5_3*_tmp68
+    _P1_3_7_1 += _P1_2_4_2*_tmp45
+    _P1_3_7_1 += _P1_2_4_4*_tmp70
+    _P1_3_7_1 += _P1_2_5_3*_tmp46
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp111
-    _P1_3_7_1 += _Y2_3_3*_tmp112
-    _P1_3_7_1 += _Y2_4_2*_tmp70
-    _P1_3_7_1 += _Y2_4_4*_tmp113
-    _P1_3_7_1 += _Y2_5_3*_tmp71
-    _tmp118 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp118 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    _Y0_7_1 += _tmp118*_tmp42
-    _Y1_7_1 = _P1_3_7_1*_tmp46
-    _Y1_7_1 += _tmp118*_tmp45
+    _P1_3_7_1 += _P1_2_6_2*_tmp13
+    _P1_3_7_1 += _Y2_2_2*_tmp72
+    _P1_3_7_1 += _Y2_3_3*_tmp73
+    _P1_3_7_1 += _Y2_4_2*_tmp50
+    _P1_3_7_1 += _Y2_4_4*_tmp74
+    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _Y0_7_1 = _P0_2_7_1*_tmp23
+    _Y0_7_1 += _P1_3_7_1*_tmp26
+    _Y1_7_1 = _P0_2_7_1*_tmp27
+    _Y1_7_1 += _P1_3_7_1*_tmp28
     _acc0 = _acc0 + _Y0_7_1
     _acc1 = _acc1 + _Y1_7_1
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 530
-    _P0_2_5_5 = _Y0_3_3*_tmp38
-    del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp25
-    _P1_2_5_5 = _Y2_3_3*_tmp69
-    _P1_2_5_5 += _Y2_4_4*_tmp49
+    # order 9. Ops: 455
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp119 = 25*_tmp2
-    del _tmp2
-    _tmp120 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp119*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp121 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp120, 125*_tmp10 + _tmp121 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp120, _tmp121, _tmp14
-    _tmp122 = 5*_tmp15
-    del _tmp15
-    _tmp123 = k2 + _tmp122
-    del _tmp122
-    _Adj00_5 = -_tmp119 + _tmp123
-    _Adj01_5 = _tmp123
-    del _tmp123
-    _Adj20_5 = -_tmp119
-    _tmp124 = 5*_tmp21
-    del _tmp21
-    _tmp124 += -_tmp119
-    del _tmp119
-    _Adj21_5 = -k1 - _tmp124
-    del _tmp124
-    _tmp125 = _tmp39*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp125 += _tmp40*_P1_3_5_5
-    _tmp126 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp127 = a*_DetInv_5
-    _tmp128 = _Adj01_5*_tmp127
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp128
-    del _tmp128
-    _Y0_5_5 += _tmp125*_tmp126
-    del _tmp126
-    _tmp129 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp130 = _Adj21_5*_tmp127
-    del _Adj21_5, _tmp127
-    _Y2_5_5 = _P1_3_5_5*_tmp130
-    del _P1_3_5_5, _tmp130
-    _Y2_5_5 += _tmp125*_tmp129
-    del _tmp125, _tmp129
-    _P0_2_6_4 = _Y0_3_1*_tmp80
-    _P0_2_6_4 += _Y0_4_2*_tmp38
-    _P0_2_6_4 += _Y0_4_4*_tmp79
-    _P0_2_6_4 += _Y0_5_3*_tmp25
-    _P0_2_6_4 += _Y0_5_5*_tmp66
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp69
-    _P1_2_6_4 += _Y2_5_3*_tmp49
-    _P1_2_6_4 += _Y2_5_5*_tmp27
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp75 = c1 + _s_5
+    _tmp76 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp75)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp76 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp76
+    del _tmp76
+    _tmp77 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp77
+    del _tmp77
+    _Adj00_5 += k2
+    _tmp78 = c2*_s_5
+    _tmp78 += k2
+    _Adj01_5 = _tmp78
+    del _tmp78
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp75
+    del _s_5, _tmp75
+    _tmp79 = _tmp19*_DetInv_5
+    del _tmp19
+    _tmp80 = -_Adj00_5*_tmp79
+    _tmp81 = _tmp24*_DetInv_5
+    del _DetInv_5, _tmp24
+    _tmp82 = _tmp81*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp80
+    del _tmp80
+    _Y0_5_5 += _P1_3_5_5*_tmp82
+    del _tmp82
+    _tmp83 = -_Adj20_5*_tmp79
+    del _tmp79
+    _tmp84 = _tmp81*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp81
+    _Y2_5_5 = _P0_2_5_5*_tmp83
+    del _P0_2_5_5, _tmp83
+    _Y2_5_5 += _P1_3_5_5*_tmp84
+    del _P1_3_5_5, _tmp84
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp12
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp13
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp26
-    _Y2_6_0 = _tmp84*_P1_3_6_0
-    del _P1_3_6_0, _tmp84
-    _Y2_6_2 = _P1_3_6_2*_tmp86
-    del _P1_3_6_2, _tmp86
-    _Y2_6_2 += _tmp115*_tmp85
-    del _tmp115, _tmp85
-    _tmp131 = _tmp39*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp131 += _tmp40*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp96
-    del _tmp96
-    _Y0_6_4 += _tmp131*_tmp94
-    del _tmp94
-    _Y2_6_4 = _P1_3_6_4*_tmp98
-    del _P1_3_6_4, _tmp98
-    _Y2_6_4 += _tmp131*_tmp97
-    del _tmp131, _tmp97
-    _P0_2_7_3 = _Y0_4_0*_tmp80
-    _P0_2_7_3 += _Y0_4_2*_tmp103
-    _P0_2_7_3 += _Y0_4_4*_tmp116
-    _P0_2_7_3 += _Y0_5_1*_tmp38
-    _P0_2_7_3 += _Y0_5_3*_tmp79
-    _P0_2_7_3 += _Y0_5_5*_tmp105
-    _P0_2_7_3 += _Y0_6_2*_tmp25
-    _P0_2_7_3 += _Y0_6_4*_tmp66
-    _tmp132 = 2*_tmp67
-    _tmp133 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp108
-    _P1_2_7_1 += _Y2_4_2*_tmp132
-    _P1_2_7_1 += _Y2_5_3*_tmp110
-    _P1_2_7_1 += _Y2_6_0*_tmp49
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    _P1_2_7_1 += _tmp106*_tmp69
-    _P1_2_7_1 += _tmp107*_tmp99
-    _P1_2_7_1 += _tmp109*_tmp133
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp108
-    _P1_2_7_3 += _Y2_4_4*_tmp132
-    _P1_2_7_3 += _Y2_5_1*_tmp69
-    _P1_2_7_3 += _Y2_5_5*_tmp110
-    _P1_2_7_3 += _Y2_6_2*_tmp49
-    _P1_2_7_3 += _Y2_6_4*_tmp27
+    _P1_3_6_4 += _P1_2_5_5*_tmp13
+    _Y2_6_0 = _tmp53*_P1_3_6_0
+    del _P1_3_6_0, _tmp53
+    _Y2_6_2 = _P0_2_6_2*_tmp30
+    del _P0_2_6_2, _tmp30
+    _Y2_6_2 += _P1_3_6_2*_tmp54
+    del _P1_3_6_2, _tmp54
+    _Y0_6_4 = _P0_2_6_4*_tmp60
+    del _tmp60
+    _Y0_6_4 += _P1_3_6_4*_tmp62
+    del _tmp62
+    _Y2_6_4 = _P0_2_6_4*_tmp63
+    del _P0_2_6_4, _tmp63
+    _Y2_6_4 += _P1_3_6_4*_tmp64
+    del _P1_3_6_4, _tmp64
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp43
+    _P0_2_7_3 += _Y0_5_5*_tmp44
+    _P0_2_7_3 += _Y0_6_4*_tmp12
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp68
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp69
+    _P1_2_7_1 += _Y2_4_2*_tmp45
+    _P1_2_7_1 += _Y2_4_4*_tmp70
+    _P1_2_7_1 += _Y2_5_3*_tmp46
+    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp45
+    _P1_2_7_3 += _Y2_5_5*_tmp46
+    _P1_2_7_3 += _Y2_6_4*_tmp13
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp67
+    _P1_3_7_3 += _P1_2_4_4*_tmp45
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp68
+    _P1_3_7_3 += _P1_2_5_5*_tmp46
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp26
-    _P1_3_7_3 += _Y2_4_4*_tmp70
-    _P1_3_7_3 += _Y2_5_5*_tmp71
-    _Y2_7_1 = _P1_3_7_1*_tmp51
-    del _P1_3_7_1, _tmp51
-    _Y2_7_1 += _tmp118*_tmp50
-    del _tmp118, _tmp50
-    _tmp134 = _tmp39*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp134 += _tmp40*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp61
-    del _tmp61
-    _Y0_7_3 += _tmp134*_tmp59
-    del _tmp59
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp134*_tmp62
-    del _tmp134, _tmp62
-    _tmp135 = np.conjugate(_Y0_7_1)
-    _tmp136 = np.conjugate(_Y0_6_2)
-    _tmp137 = np.conjugate(_Y0_5_3)
-    _tmp138 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp139 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _tmp140 = 2*_tmp104
-    del _tmp104
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp116
-    _P0_2_8_0 += _Y0_5_3*_tmp140
-    _P0_2_8_0 += _Y0_6_0*_tmp79
-    _P0_2_8_0 += _Y0_6_2*_tmp105
-    _P0_2_8_0 += _Y0_7_1*_tmp66
-    _P0_2_8_0 += _tmp101*_tmp103
-    _P0_2_8_0 += _tmp102*_tmp138
-    _P0_2_8_0 += _tmp117*_tmp139
-    _P0_2_8_0 += _tmp135*_tmp25
-    _P0_2_8_0 += _tmp136*_tmp38
-    _P0_2_8_0 += _tmp137*_tmp80
-    _P0_2_8_2 = _Y0_4_0*_tmp138
-    _P0_2_8_2 += _Y0_5_1*_tmp103
-    _P0_2_8_2 += _Y0_5_3*_tmp116
-    _P0_2_8_2 += _Y0_5_5*_tmp140
-    _P0_2_8_2 += _Y0_6_0*_tmp38
-    _P0_2_8_2 += _Y0_6_2*_tmp79
-    _P0_2_8_2 += _Y0_6_4*_tmp105
-    _P0_2_8_2 += _Y0_7_1*_tmp25
-    _P0_2_8_2 += _Y0_7_3*_tmp66
-    _P0_2_8_2 += _tmp101*_tmp80
-    _P0_2_8_2 += _tmp102*_tmp117
-    _tmp141 = np.conjugate(_Y2_7_1)
-    _tmp142 = np.conjugate(_Y2_6_2)
-    _tmp143 = np.conjugate(_Y2_5_3)
-    _tmp144 = 2*_Y2_4_2
-    _tmp145 = np.conjugate(_Y2_4_4)
-    _tmp146 = 2*_tmp109
-    _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp132
-    _P1_2_8_0 += _Y2_5_3*_tmp146
-    _P1_2_8_0 += _Y2_6_2*_tmp110
-    _P1_2_8_0 += _Y2_7_1*_tmp27
-    _P1_2_8_0 += _tmp106*_tmp108
-    _P1_2_8_0 += _tmp107*_tmp144
-    _P1_2_8_0 += _tmp133*_tmp145
-    _P1_2_8_0 += _tmp141*_tmp49
-    _P1_2_8_0 += _tmp142*_tmp69
-    _P1_2_8_0 += _tmp143*_tmp99
-    _P1_2_8_2 = _Y2_4_0*_tmp144
-    del _tmp144
-    _P1_2_8_2 += _Y2_5_1*_tmp108
-    del _tmp108
-    _P1_2_8_2 += _Y2_5_3*_tmp132
-    del _tmp132
-    _P1_2_8_2 += _Y2_5_5*_tmp146
-    del _tmp146
-    _P1_2_8_2 += _Y2_6_0*_tmp69
-    del _tmp69
-    _P1_2_8_2 += _Y2_6_4*_tmp110
-    del _tmp110
-    _P1_2_8_2 += _Y2_7_1*_tmp49
-    del _tmp49
-    _P1_2_8_2 += _Y2_7_3*_tmp27
-    del _tmp27
-    _P1_2_8_2 += _tmp106*_tmp99
-    del _tmp99
-    _P1_2_8_2 += _tmp107*_tmp133
-    del _tmp133
-    _tmp147 = np.conjugate(_P1_2_7_1)
-    _tmp148 = np.conjugate(_P1_2_6_2)
-    _tmp149 = np.conjugate(_P1_2_5_3)
-    _tmp150 = np.conjugate(_P1_2_4_4)
+    _P1_3_7_3 += _P1_2_6_4*_tmp13
+    _P1_3_7_3 += _Y2_4_4*_tmp50
+    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp31
+    del _P0_2_7_1, _tmp31
+    _Y2_7_1 += _P1_3_7_1*_tmp32
+    del _P1_3_7_1, _tmp32
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    del _tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp40
+    del _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _tmp85 = np.conjugate(_Y0_7_1)
+    _tmp86 = np.conjugate(_Y0_6_2)
+    _tmp87 = np.conjugate(_Y0_5_3)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp85
+    _Ph0_2_8_0 += _Y0_2_2*_tmp86
+    _Ph0_2_8_0 += _Y0_3_1*_tmp65
+    _Ph0_2_8_0 += _Y0_3_3*_tmp87
+    _tmp88 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp66
+    _P0_2_8_0 += _Y0_4_4*_tmp88
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp65
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp66
+    _P0_2_8_2 += _Y0_5_3*_tmp43
+    _P0_2_8_2 += _Y0_5_5*_tmp67
+    _P0_2_8_2 += _Y0_6_4*_tmp44
+    _P0_2_8_2 += _Y0_7_3*_tmp12
+    _tmp89 = np.conjugate(_Y2_7_1)
+    _tmp90 = np.conjugate(_Y2_6_2)
+    _tmp91 = np.conjugate(_Y2_5_3)
+    _Ph1_2_8_0 = _Y2_1_1*_tmp89
+    _Ph1_2_8_0 += _Y2_2_2*_tmp90
+    _Ph1_2_8_0 += _Y2_3_1*_tmp68
+    _Ph1_2_8_0 += _Y2_3_3*_tmp91
+    _tmp92 = np.conjugate(_Y2_4_4)
+    _P1_2_8_0 = 0.5*_Y2_4_0**2
+    _P1_2_8_0 += _Ph1_2_8_0
+    _P1_2_8_0 += _Y2_4_2*_tmp69
+    _P1_2_8_0 += _Y2_4_4*_tmp92
+    _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
+    del _Ph1_2_8_0
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp68
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp69
+    _P1_2_8_2 += _Y2_5_3*_tmp45
+    _P1_2_8_2 += _Y2_5_5*_tmp70
+    _P1_2_8_2 += _Y2_6_4*_tmp46
+    _P1_2_8_2 += _Y2_7_3*_tmp13
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp90
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp68
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp91
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp69
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp92
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp45
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp70
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp46
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp142
-    _P1_3_8_0 += _P1_2_3_1*_tmp106
-    _P1_3_8_0 += _P1_2_3_3*_tmp143
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp107
-    _P1_3_8_0 += _P1_2_4_4*_tmp145
-    _P1_3_8_0 += _P1_2_5_1*_tmp67
-    _P1_3_8_0 += _P1_2_5_3*_tmp109
-    _P1_3_8_0 += _P1_2_6_2*_tmp68
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp147
-    _P1_3_8_0 += _Y2_2_2*_tmp148
-    _P1_3_8_0 += _Y2_3_1*_tmp111
-    _P1_3_8_0 += _Y2_3_3*_tmp149
-    _P1_3_8_0 += _Y2_4_2*_tmp112
-    _P1_3_8_0 += _Y2_4_4*_tmp150
-    _P1_3_8_0 += _Y2_5_1*_tmp70
-    _P1_3_8_0 += _Y2_5_3*_tmp113
-    _P1_3_8_0 += _Y2_6_2*_tmp71
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _P1_3_8_0, _Ph1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp106
+    _P1_3_8_2 += _P1_2_3_3*_tmp68
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp107
+    _P1_3_8_2 += _P1_2_4_4*_tmp69
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp67
-    _P1_3_8_2 += _P1_2_5_5*_tmp109
+    _P1_3_8_2 += _P1_2_5_3*_tmp45
+    _P1_3_8_2 += _P1_2_5_5*_tmp70
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp68
+    _P1_3_8_2 += _P1_2_6_4*_tmp46
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    del _P1_2_7_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp26
-    _P1_3_8_2 += _Y2_3_3*_tmp111
-    _P1_3_8_2 += _Y2_4_4*_tmp112
-    _P1_3_8_2 += _Y2_5_3*_tmp70
-    _P1_3_8_2 += _Y2_5_5*_tmp113
-    _P1_3_8_2 += _Y2_6_4*_tmp71
-    _tmp151 = _tmp72*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp72
-    _Y0_8_0 = _tmp74*_P1_3_8_0
-    del _P1_3_8_0, _tmp74
-    _Y0_8_0 += _tmp151
-    del _tmp151
-    _tmp152 = _tmp39*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp40*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp78
-    del _P1_3_8_2, _tmp78
-    _Y0_8_2 += _tmp152*_tmp76
-    del _tmp152, _tmp76
-    _tmp153 = 2*_Y0_4_0
+    _P1_3_8_2 += _P1_2_7_3*_tmp13
+    _P1_3_8_2 += _Y2_3_3*_tmp72
+    _P1_3_8_2 += _Y2_4_4*_tmp73
+    _P1_3_8_2 += _Y2_5_3*_tmp50
+    _P1_3_8_2 += _Y2_5_5*_tmp74
+    _P1_3_8_2 += _Y2_6_4*_tmp51
+    _tmp93 = _tmp14*_P0_2_8_0
+    del _P0_2_8_0, _tmp14
+    _Y0_8_0 = _tmp93
+    del _tmp93
+    _Y0_8_2 = _P0_2_8_2*_tmp21
+    del _P0_2_8_2, _tmp21
+    _Y0_8_2 += _P1_3_8_2*_tmp49
+    del _P1_3_8_2, _tmp49
+    _P0_2_9_1 = _Y0_1_1*_Y0_8_0
+    del _Y0_8_0
+    _P0_2_9_1 += _Y0_2_0*_Y0_7_1
+    del _Y0_2_0
+    _P0_2_9_1 += _Y0_2_2*_tmp85
+    del _Y0_2_2, _tmp85
+    _P0_2_9_1 += _Y0_3_1*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_1 += _Y0_3_3*_tmp86
+    del _Y0_3_3, _tmp86
+    _P0_2_9_1 += _Y0_4_0*_Y0_5_1
     del _Y0_4_0
-    _tmp154 = 2*_tmp102
-    del _tmp102
-    _P0_2_9_1 = _Y0_5_1*_tmp153
-    del _tmp153
-    _P0_2_9_1 += _Y0_5_3*_tmp154
-    del _Y0_5_3, _tmp154
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp139
-    del _Y0_5_5, _tmp139
-    _P0_2_9_1 += _Y0_6_0*_tmp103
-    del _Y0_6_0, _tmp103
-    _P0_2_9_1 += _Y0_6_2*_tmp116
-    del _Y0_6_2, _tmp116
-    _P0_2_9_1 += _Y0_6_4*_tmp140
-    del _Y0_6_4, _tmp140
-    _P0_2_9_1 += _Y0_7_1*_tmp79
-    del _tmp79
-    _P0_2_9_1 += _Y0_7_3*_tmp105
-    del _Y0_7_3, _tmp105
-    _P0_2_9_1 += _Y0_8_0*_tmp25
-    del _Y0_8_0, _tmp25
-    _P0_2_9_1 += _Y0_8_2*_tmp66
-    del _Y0_8_2, _tmp66
-    _P0_2_9_1 += _tmp101*_tmp138
-    del _tmp101, _tmp138
-    _P0_2_9_1 += _tmp117*_tmp137
-    del _tmp117, _tmp137
-    _P0_2_9_1 += _tmp135*_tmp38
-    del _tmp135, _tmp38
-    _P0_2_9_1 += _tmp136*_tmp80
-    del _tmp136, _tmp80
+    _P0_2_9_1 += _Y0_4_2*_tmp65
+    del _Y0_4_2, _tmp65
+    _P0_2_9_1 += _Y0_4_4*_tmp87
+    del _Y0_4_4, _tmp87
+    _P0_2_9_1 += _Y0_5_3*_tmp66
+    del _Y0_5_3, _tmp66
+    _P0_2_9_1 += _Y0_5_5*_tmp88
+    del _Y0_5_5, _tmp88
+    _P0_2_9_1 += _Y0_6_2*_tmp43
+    del _Y0_6_2, _tmp43
+    _P0_2_9_1 += _Y0_6_4*_tmp67
+    del _Y0_6_4, _tmp67
+    _P0_2_9_1 += _Y0_7_3*_tmp44
+    del _Y0_7_3, _tmp44
+    _P0_2_9_1 += _Y0_8_2*_tmp12
+    del _Y0_8_2, _tmp12
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp141
-    del _P1_2_2_2, _tmp141
+    _P1_3_9_1 += _P1_2_2_2*_tmp89
+    del _P1_2_2_2, _tmp89
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp142
-    del _P1_2_3_3, _tmp142
+    _P1_3_9_1 += _P1_2_3_3*_tmp90
+    del _P1_2_3_3, _tmp90
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp106
-    del _P1_2_4_2, _tmp106
-    _P1_3_9_1 += _P1_2_4_4*_tmp143
-    del _P1_2_4_4, _tmp143
+    _P1_3_9_1 += _P1_2_4_2*_tmp68
+    del _P1_2_4_2, _tmp68
+    _P1_3_9_1 += _P1_2_4_4*_tmp91
+    del _tmp91
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp107
-    del _P1_2_5_3, _tmp107
-    _P1_3_9_1 += _P1_2_5_5*_tmp145
-    del _P1_2_5_5, _tmp145
+    _P1_3_9_1 += _P1_2_5_3*_tmp69
+    del _tmp69
+    _P1_3_9_1 += _P1_2_5_5*_tmp92
+    del _P1_2_5_5, _tmp92
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp67
-    del _P1_2_6_2, _tmp67
-    _P1_3_9_1 += _P1_2_6_4*_tmp109
-    del _P1_2_6_4, _tmp109
-    _P1_3_9_1 += _P1_2_7_3*_tmp68
-    del _P1_2_7_3, _tmp68
+    _P1_3_9_1 += _P1_2_6_2*_tmp45
+    del _tmp45
+    _P1_3_9_1 += _P1_2_6_4*_tmp70
+    del _P1_2_6_4, _tmp70
+    _P1_3_9_1 += _P1_2_7_3*_tmp46
+    del _P1_2_7_3, _tmp46
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp26
-    del _P1_2_8_2, _tmp26
-    _P1_3_9_1 += _Y2_2_2*_tmp147
-    del _Y2_2_2, _tmp147
-    _P1_3_9_1 += _Y2_3_3*_tmp148
-    del _Y2_3_3, _tmp148
-    _P1_3_9_1 += _Y2_4_2*_tmp111
-    del _Y2_4_2, _tmp111
-    _P1_3_9_1 += _Y2_4_4*_tmp149
-    del _Y2_4_4, _tmp149
-    _P1_3_9_1 += _Y2_5_3*_tmp112
-    del _Y2_5_3, _tmp112
-    _P1_3_9_1 += _Y2_5_5*_tmp150
-    del _Y2_5_5, _tmp150
-    _P1_3_9_1 += _Y2_6_2*_tmp70
-    del _Y2_6_2, _tmp70
-    _P1_3_9_1 += _Y2_6_4*_tmp113
-    del _Y2_6_4, _tmp113
-    _P1_3_9_1 += _Y2_7_3*_tmp71
-    del _Y2_7_3, _tmp71
-    _tmp155 = _tmp39*_P0_2_9_1
-    del _P0_2_9_1, _tmp39
-    _tmp155 += _tmp40*_P1_3_9_1
-    del _tmp40
-    _Y0_9_1 = _P1_3_9_1*_tmp44
-    del _tmp44
-    _Y0_9_1 += _tmp155*_tmp42
-    del _tmp42
-    _Y1_9_1 = _P1_3_9_1*_tmp46
-    del _P1_3_9_1, _tmp46
-    _Y1_9_1 += _tmp155*_tmp45
-    del _tmp155, _tmp45
+    _P1_3_9_1 += _P1_2_8_2*_tmp13
+    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
+    del _P1_2_7_1, _Y2_2_2
+    _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
+    del _P1_2_6_2, _Y2_3_3
+    _P1_3_9_1 += _Y2_4_2*_tmp72
+    del _Y2_4_2, _tmp72
+    _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
+    del _P1_2_5_3, _Y2_4_4
+    _P1_3_9_1 += _Y2_5_3*_tmp73
+    del _Y2_5_3, _tmp73
+    _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
+    del _P1_2_4_4, _Y2_5_5
+    _P1_3_9_1 += _Y2_6_2*_tmp50
+    del _Y2_6_2, _tmp50
+    _P1_3_9_1 += _Y2_6_4*_tmp74
+    del _Y2_6_4, _tmp74
+    _P1_3_9_1 += _Y2_7_3*_tmp51
+    del _Y2_7_3, _tmp51
+    _Y0_9_1 = _P0_2_9_1*_tmp23
+    del _tmp23
+    _Y0_9_1 += _P1_3_9_1*_tmp26
+    del _tmp26
+    _Y1_9_1 = _P0_2_9_1*_tmp27
+    del _P0_2_9_1, _tmp27
+    _Y1_9_1 += _P1_3_9_1*_tmp28
+    del _P1_3_9_1, _tmp28
     _acc0 = _acc0 + _Y0_9_1
     _acc1 = _acc1 + _Y1_9_1
     return [_acc0, _acc1]
@@ -2576,802 +2285,685 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 1. Ops: 67
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 1. Ops: 49
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    _Adj10_1 = _tmp16
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj10_1*_DetInv_1
-    del _Adj10_1
-    _Y1_1_1 = -_tmp19*_tmp20
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    _Adj00_1 += k2
+    _tmp9 = c2*_s_1
+    _tmp9 += k2
+    _Adj10_1 = _tmp9
+    _tmp10 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp10
+    _Y1_1_1 = -_Adj10_1*_tmp10
     _c[0 * order + 0] = _Y0_1_1
     _c[1 * order + 0] = _Y1_1_1
     if order < 3:
         return _c
-    # order 3. Ops: 114
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp21 = _tmp13*1.0j
-    del _tmp13
-    _tmp22 = k1 + _tmp21
-    _Adj11_1 = _tmp17 + _tmp22
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp23 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp23
-    del _tmp19
-    _tmp24 = np.conjugate(_Y0_1_1)
-    _tmp25 = 2*_Y0_1_1
-    _P0_2_2_0 = _tmp24*_tmp25
-    _P0_2_2_2 = _Y0_1_1**2
-    _tmp26 = np.conjugate(_Y2_1_1)
-    _tmp27 = 2*_tmp26
-    _P1_2_2_0 = _Y2_1_1*_tmp27
-    _P1_2_2_2 = _Y2_1_1**2
+    # order 3. Ops: 99
+    _Adj01_1 = _tmp9
+    del _tmp9
+    _tmp11 = k1 + k2
+    _Adj11_1 = _s_1*(c1 + _tmp8)
+    del _tmp8
+    _Adj11_1 += _tmp11
+    del _tmp11
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp10
+    del _tmp10
+    _tmp12 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp12
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _tmp13 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp13
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp28 = _DetInv_0*k2
-    _tmp29 = -_tmp28*b
-    _tmp30 = _tmp29*_P0_2_2_0
-    del _P0_2_2_0, _tmp29
-    _Y0_2_0 = _tmp30
-    del _tmp30
-    _tmp31 = 4*_tmp2
-    _tmp32 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp31*_tmp6 - 16*_tmp8
-    _tmp33 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp32, 8*_tmp10 + _tmp33 - 2*_tmp1 - 2*_tmp14)
-    del _tmp32, _tmp33
-    _tmp34 = 2*_tmp15
-    _tmp35 = k2 + _tmp34
-    del _tmp34
-    _Adj00_2 = -_tmp31 + _tmp35
-    _tmp36 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp37 = (-b)*_tmp36
-    _Y0_2_2 = _P0_2_2_2*_tmp37
-    del _tmp37
-    _tmp38 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp25
-    _P0_2_3_1 += _tmp24*_tmp38
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp26
-    _tmp39 = -b
-    _tmp40 = -a
-    _tmp41 = _tmp39*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp41 += _tmp40*_P1_3_3_1
-    _tmp42 = _tmp18
+    _tmp14 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp15 = _tmp14*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp15
+    del _tmp15
+    _s_2 = 2*_tmp1
+    _tmp16 = c1 + _s_2
+    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_2 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp18
     del _tmp18
-    _tmp43 = a*_DetInv_1
+    _Adj00_2 += k2
+    _tmp19 = 2*b
+    _tmp20 = _tmp19*_DetInv_2
+    _tmp21 = -_Adj00_2*_tmp20
+    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp12
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp13
+    _tmp22 = _tmp19*_DetInv_1
+    _tmp23 = -_Adj00_1*_tmp22
+    _tmp24 = 2*a
+    _tmp25 = _tmp24*_DetInv_1
     del _DetInv_1
-    _tmp44 = _Adj01_1*_tmp43
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp44
-    _Y0_3_1 += _tmp41*_tmp42
-    _tmp45 = _tmp20
-    del _tmp20
-    _tmp46 = _Adj11_1*_tmp43
-    del _Adj11_1
-    _Y1_3_1 = _P1_3_3_1*_tmp46
-    _Y1_3_1 += _tmp41*_tmp45
+    _tmp26 = _tmp25*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp23
+    _Y0_3_1 += _P1_3_3_1*_tmp26
+    _tmp27 = -_Adj10_1*_tmp22
+    _tmp28 = _tmp25*(_Adj11_1 - _Adj10_1)
+    del _Adj10_1, _Adj11_1
+    _Y1_3_1 = _P0_2_3_1*_tmp27
+    _Y1_3_1 += _P1_3_3_1*_tmp28
     _c[0 * order + 2] = _Y0_3_1
     _c[1 * order + 2] = _Y1_3_1
     if order < 5:
         return _c
-    # order 5. Ops: 212
-    _Adj21_1 = _tmp2 - _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp35
-    del _tmp35
-    _Adj20_2 = -_tmp31
-    _tmp47 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp48 = (-b)*_tmp47
-    _Y2_2_2 = _P0_2_2_2*_tmp48
-    del _P0_2_2_2, _tmp48
-    _P0_2_3_3 = _Y0_2_2*_tmp25
-    _P1_2_3_1 = _Y2_2_2*_tmp27
-    _tmp49 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp49
+    # order 5. Ops: 184
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp29 = c2*_s_2
+    _tmp29 += k2
+    _Adj01_2 = _tmp29
+    del _tmp29
+    _Adj20_2 = _s_2**2
+    _tmp30 = -_Adj20_2*_tmp20
+    del _tmp20
+    _Y2_2_2 = _P0_2_2_2*_tmp30
+    del _P0_2_2_2
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp13
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp50 = _tmp23
-    del _tmp23
-    _tmp51 = _Adj21_1*_tmp43
-    del _Adj21_1, _tmp43
-    _Y2_3_1 = _P1_3_3_1*_tmp51
+    _tmp31 = -_Adj20_1*_tmp22
+    del _tmp22
+    _tmp32 = _tmp25*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp25
+    _Y2_3_1 = _P0_2_3_1*_tmp31
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp32
     del _P1_3_3_1
-    _Y2_3_1 += _tmp41*_tmp50
-    del _tmp41
-    _tmp52 = 9*_tmp2
-    _tmp53 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp52*_tmp6 - 81*_tmp8
-    _tmp54 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp53, 27*_tmp10 + _tmp54 - 3*_tmp1 - 3*_tmp14)
-    del _tmp53, _tmp54
-    _tmp55 = 3*_tmp15
-    _tmp56 = k2 + _tmp55
-    del _tmp55
-    _Adj00_3 = -_tmp52 + _tmp56
-    _Adj01_3 = _tmp56
-    del _tmp56
-    _Adj20_3 = -_tmp52
-    _tmp57 = 3*_tmp21
-    _tmp57 += -_tmp52
-    del _tmp52
-    _Adj21_3 = -k1 - _tmp57
-    del _tmp57
-    _tmp58 = _tmp39*_P0_2_3_3
+    _s_3 = 3*_tmp1
+    _tmp33 = c1 + _s_3
+    _tmp34 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp33)))
+    _tmp34 += _tmp6
+    _DetInv_3 = 1/_tmp34
+    del _tmp34
+    _tmp35 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp35
+    del _tmp35
+    _Adj00_3 += k2
+    _tmp36 = c2*_s_3
+    _tmp36 += k2
+    _Adj01_3 = _tmp36
+    del _tmp36
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp33
+    del _s_3, _tmp33
+    _tmp37 = _tmp19*_DetInv_3
+    _tmp38 = -_Adj00_3*_tmp37
+    _tmp39 = _tmp24*_DetInv_3
+    del _DetInv_3
+    _tmp40 = _tmp39*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp38
+    _Y0_3_3 += _P1_3_3_3*_tmp40
+    _tmp41 = -_Adj20_3*_tmp37
+    del _tmp37
+    _tmp42 = _tmp39*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp39
+    _Y2_3_3 = _P0_2_3_3*_tmp41
     del _P0_2_3_3
-    _tmp58 += _tmp40*_P1_3_3_3
-    _tmp59 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp60 = a*_DetInv_3
-    _tmp61 = _Adj01_3*_tmp60
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp61
-    _Y0_3_3 += _tmp58*_tmp59
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp60
-    del _Adj21_3, _tmp60
-    _Y2_3_3 = _P1_3_3_3*_tmp63
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _Y2_3_3 += _tmp58*_tmp62
-    del _tmp58
-    _tmp64 = np.conjugate(_Y0_3_1)
-    _tmp65 = np.conjugate(_Y0_2_2)
-    _tmp66 = 2*_tmp24
-    del _tmp24
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp66
-    _P0_2_4_0 += _tmp25*_tmp64
-    _P0_2_4_0 += _tmp38*_tmp65
-    _P0_2_4_2 = _Y0_2_0*_tmp38
-    _P0_2_4_2 += _Y0_3_1*_tmp25
-    _P0_2_4_2 += _Y0_3_3*_tmp66
-    _tmp67 = np.conjugate(_Y2_3_1)
-    _tmp68 = np.conjugate(_Y2_2_2)
-    _tmp69 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp27
-    _P1_2_4_0 += _tmp49*_tmp67
-    _P1_2_4_0 += _tmp68*_tmp69
-    _P1_2_4_2 = _Y2_3_1*_tmp49
-    _P1_2_4_2 += _Y2_3_3*_tmp27
-    _tmp70 = np.conjugate(_P1_2_3_1)
-    _tmp71 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp68
-    _P1_3_4_0 += _P1_2_3_1*_tmp26
-    _P1_3_4_0 += _Y2_1_1*_tmp70
-    _P1_3_4_0 += _Y2_2_2*_tmp71
+    _tmp43 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp43
+    _tmp44 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp44
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp12
+    _tmp45 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp46
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp13
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp46
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp26
-    _tmp72 = _tmp28
-    _tmp73 = _tmp72*(_tmp39*_P0_2_4_0 + _tmp40*_P1_3_4_0)
+    _P1_3_4_2 += _P1_2_3_3*_tmp13
+    _tmp47 = _tmp14*_P0_2_4_0
     del _P0_2_4_0
-    _tmp74 = _tmp28*a
-    del _tmp28
-    _Y0_4_0 = _tmp74*_P1_3_4_0
-    _Y0_4_0 += _tmp73
-    del _tmp73
-    _tmp75 = _tmp39*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp75 += _tmp40*_P1_3_4_2
-    _tmp76 = _tmp36
-    del _tmp36
-    _tmp77 = a*_DetInv_2
+    _Y0_4_0 = _tmp47
+    del _tmp47
+    _tmp48 = _tmp24*_DetInv_2
     del _DetInv_2
-    _tmp78 = _Adj01_2*_tmp77
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp78
-    _Y0_4_2 += _tmp75*_tmp76
-    _tmp79 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp80 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp79
-    _P0_2_5_1 += _Y0_4_0*_tmp25
-    _P0_2_5_1 += _Y0_4_2*_tmp66
-    _P0_2_5_1 += _tmp38*_tmp64
-    _P0_2_5_1 += _tmp65*_tmp80
+    _tmp49 = _tmp48*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp21
+    _Y0_4_2 += _P1_3_4_2*_tmp49
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp43
+    _P0_2_5_1 += _Y0_3_3*_tmp44
+    _P0_2_5_1 += _Y0_4_2*_tmp12
+    _tmp50 = np.conjugate(_P1_2_3_1)
+    _tmp51 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp67
-    _P1_3_5_1 += _P1_2_3_3*_tmp68
+    _P1_3_5_1 += _P1_2_2_2*_tmp45
+    _P1_3_5_1 += _P1_2_3_3*_tmp46
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp26
-    _P1_3_5_1 += _Y2_2_2*_tmp70
-    _P1_3_5_1 += _Y2_3_3*_tmp71
-    _tmp81 = _tmp39*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp81 += _tmp40*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp44
-    _Y0_5_1 += _tmp42*_tmp81
-    _Y1_5_1 = _P1_3_5_1*_tmp46
-    _Y1_5_1 += _tmp45*_tmp81
+    _P1_3_5_1 += _P1_2_4_2*_tmp13
+    _P1_3_5_1 += _Y2_2_2*_tmp50
+    _P1_3_5_1 += _Y2_3_3*_tmp51
+    _Y0_5_1 = _P0_2_5_1*_tmp23
+    _Y0_5_1 += _P1_3_5_1*_tmp26
+    _Y1_5_1 = _P0_2_5_1*_tmp27
+    _Y1_5_1 += _P1_3_5_1*_tmp28
     _c[0 * order + 4] = _Y0_5_1
     _c[1 * order + 4] = _Y1_5_1
     if order < 7:
         return _c
-    # order 7. Ops: 348
-    _tmp82 = 2*_tmp21
-    _tmp82 += -_tmp31
-    del _tmp31
-    _Adj21_2 = -k1 - _tmp82
-    del _tmp82
-    _P0_2_4_4 = _Y0_2_2**2
-    del _Y0_2_2
-    _P0_2_4_4 += _Y0_3_3*_tmp25
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp49
+    # order 7. Ops: 299
+    _Adj21_2 = -k1 - _s_2*_tmp16
+    del _s_2, _tmp16
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp83 = _DetInv_0*a
+    _tmp52 = _DetInv_0*_tmp24
     del _DetInv_0
-    _tmp84 = -_tmp83*k1
-    del _tmp83
-    _Y2_4_0 = _tmp84*_P1_3_4_0
+    _tmp53 = -_tmp52*k1
+    del _tmp52
+    _Y2_4_0 = _tmp53*_P1_3_4_0
     del _P1_3_4_0
-    _tmp85 = _tmp47
-    del _tmp47
-    _tmp86 = _Adj21_2*_tmp77
-    del _Adj21_2, _tmp77
-    _Y2_4_2 = _P1_3_4_2*_tmp86
+    _tmp54 = _tmp48*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp48
+    _Y2_4_2 = _P0_2_4_2*_tmp30
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp54
     del _P1_3_4_2
-    _Y2_4_2 += _tmp75*_tmp85
-    del _tmp75
-    _tmp87 = 16*_tmp2
-    _tmp88 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp87 - 256*_tmp8
-    _tmp89 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp88, 64*_tmp10 + _tmp89 - 4*_tmp1 - 4*_tmp14)
-    del _tmp88, _tmp89
-    _tmp90 = 4*_tmp15
-    _tmp91 = k2 + _tmp90
-    del _tmp90
-    _Adj00_4 = -_tmp87 + _tmp91
-    _Adj01_4 = _tmp91
-    del _tmp91
-    _Adj20_4 = -_tmp87
-    _tmp92 = 4*_tmp21
-    _tmp92 += -_tmp87
-    del _tmp87
-    _Adj21_4 = -k1 - _tmp92
-    del _tmp92
-    _tmp93 = _tmp39*_P0_2_4_4
+    _s_4 = 4*_tmp1
+    _tmp55 = c1 + _s_4
+    _tmp56 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp55)))
+    _tmp56 += _tmp6
+    _DetInv_4 = 1/_tmp56
+    del _tmp56
+    _tmp57 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp57
+    del _tmp57
+    _Adj00_4 += k2
+    _tmp58 = c2*_s_4
+    _tmp58 += k2
+    _Adj01_4 = _tmp58
+    del _tmp58
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp55
+    del _s_4, _tmp55
+    _tmp59 = _tmp19*_DetInv_4
+    _tmp60 = -_Adj00_4*_tmp59
+    _tmp61 = _tmp24*_DetInv_4
+    del _DetInv_4
+    _tmp62 = _tmp61*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp60
+    _Y0_4_4 += _P1_3_4_4*_tmp62
+    _tmp63 = -_Adj20_4*_tmp59
+    del _tmp59
+    _tmp64 = _tmp61*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp61
+    _Y2_4_4 = _P0_2_4_4*_tmp63
     del _P0_2_4_4
-    _tmp93 += _tmp40*_P1_3_4_4
-    _tmp94 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp95 = a*_DetInv_4
-    _tmp96 = _Adj01_4*_tmp95
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp96
-    _Y0_4_4 += _tmp93*_tmp94
-    _tmp97 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp98 = _Adj21_4*_tmp95
-    del _Adj21_4, _tmp95
-    _Y2_4_4 = _P1_3_4_4*_tmp98
+    _Y2_4_4 += _P1_3_4_4*_tmp64
     del _P1_3_4_4
-    _Y2_4_4 += _tmp93*_tmp97
-    del _tmp93
-    _P0_2_5_3 = _Y0_3_1*_tmp38
-    _P0_2_5_3 += _Y0_3_3*_tmp79
-    _P0_2_5_3 += _Y0_4_2*_tmp25
-    _P0_2_5_3 += _Y0_4_4*_tmp66
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp49
-    _P1_2_5_1 += _Y2_4_2*_tmp27
-    _P1_2_5_1 += _tmp67*_tmp69
-    _P1_2_5_1 += _tmp68*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp69
-    _P1_2_5_3 += _Y2_4_2*_tmp49
-    _P1_2_5_3 += _Y2_4_4*_tmp27
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp12
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp45
+    _P1_2_5_1 += _Y2_3_3*_tmp46
+    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp13
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp26
-    _Y2_5_1 = _P1_3_5_1*_tmp51
+    _P1_3_5_3 += _P1_2_4_4*_tmp13
+    _Y2_5_1 = _P0_2_5_1*_tmp31
+    del _P0_2_5_1
+    _Y2_5_1 += _P1_3_5_1*_tmp32
     del _P1_3_5_1
-    _Y2_5_1 += _tmp50*_tmp81
-    del _tmp81
-    _tmp100 = _tmp39*_P0_2_5_3
+    _Y0_5_3 = _P0_2_5_3*_tmp38
+    _Y0_5_3 += _P1_3_5_3*_tmp40
+    _Y2_5_3 = _P0_2_5_3*_tmp41
     del _P0_2_5_3
-    _tmp100 += _tmp40*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp61
-    _Y0_5_3 += _tmp100*_tmp59
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _Y2_5_3 += _tmp100*_tmp62
-    del _tmp100
-    _tmp101 = np.conjugate(_Y0_5_1)
-    _tmp102 = np.conjugate(_Y0_4_2)
-    _tmp103 = 2*_Y0_3_1
-    _tmp104 = np.conjugate(_Y0_3_3)
-    _tmp105 = 2*_tmp65
-    del _tmp65
-    _P0_2_6_0 = _Y0_4_0*_tmp79
-    _P0_2_6_0 += _Y0_4_2*_tmp105
-    _P0_2_6_0 += _Y0_5_1*_tmp66
-    _P0_2_6_0 += _tmp101*_tmp25
-    _P0_2_6_0 += _tmp102*_tmp38
-    _P0_2_6_0 += _tmp103*_tmp64
-    _P0_2_6_0 += _tmp104*_tmp80
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp38
-    _P0_2_6_2 += _Y0_4_2*_tmp79
-    _P0_2_6_2 += _Y0_4_4*_tmp105
-    _P0_2_6_2 += _Y0_5_1*_tmp25
-    _P0_2_6_2 += _Y0_5_3*_tmp66
-    _P0_2_6_2 += _tmp64*_tmp80
-    _tmp106 = np.conjugate(_Y2_5_1)
-    _tmp107 = np.conjugate(_Y2_4_2)
-    _tmp108 = 2*_Y2_3_1
-    _tmp109 = np.conjugate(_Y2_3_3)
-    _tmp110 = 2*_tmp68
-    _P1_2_6_0 = _Y2_4_2*_tmp110
-    _P1_2_6_0 += _Y2_5_1*_tmp27
-    _P1_2_6_0 += _tmp106*_tmp49
-    _P1_2_6_0 += _tmp107*_tmp69
-    _P1_2_6_0 += _tmp108*_tmp67
-    _P1_2_6_0 += _tmp109*_tmp99
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp69
-    _P1_2_6_2 += _Y2_4_4*_tmp110
-    _P1_2_6_2 += _Y2_5_1*_tmp49
-    _P1_2_6_2 += _Y2_5_3*_tmp27
-    _P1_2_6_2 += _tmp67*_tmp99
-    _tmp111 = np.conjugate(_P1_2_5_1)
-    _tmp112 = np.conjugate(_P1_2_4_2)
-    _tmp113 = np.conjugate(_P1_2_3_3)
+    _tmp65 = np.conjugate(_Y0_5_1)
+    _tmp66 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp65
+    _Ph0_2_6_0 += _Y0_2_2*_tmp66
+    _tmp67 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp43
+    _P0_2_6_0 += _Y0_3_3*_tmp67
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp43
+    _P0_2_6_2 += _Y0_4_4*_tmp44
+    _P0_2_6_2 += _Y0_5_3*_tmp12
+    _tmp68 = np.conjugate(_Y2_5_1)
+    _tmp69 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp68
+    _Ph1_2_6_0 += _Y2_2_2*_tmp69
+    _tmp70 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp45
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp70
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp45
+    _P1_2_6_2 += _Y2_4_4*_tmp46
+    _P1_2_6_2 += _Y2_5_3*_tmp13
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp69
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp45
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp70
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp46
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp107
-    _P1_3_6_0 += _P1_2_3_1*_tmp67
-    _P1_3_6_0 += _P1_2_3_3*_tmp109
-    _P1_3_6_0 += _P1_2_4_2*_tmp68
-    _P1_3_6_0 += _P1_2_5_1*_tmp26
-    _P1_3_6_0 += _Y2_1_1*_tmp111
-    _P1_3_6_0 += _Y2_2_2*_tmp112
-    _P1_3_6_0 += _Y2_3_1*_tmp70
-    _P1_3_6_0 += _Y2_3_3*_tmp113
-    _P1_3_6_0 += _Y2_4_2*_tmp71
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp67
+    _P1_3_6_2 += _P1_2_3_3*_tmp45
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp68
+    _P1_3_6_2 += _P1_2_4_4*_tmp46
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp26
-    _P1_3_6_2 += _Y2_3_3*_tmp70
-    _P1_3_6_2 += _Y2_4_4*_tmp71
-    _tmp114 = _tmp72*(_tmp39*_P0_2_6_0 + _tmp40*_P1_3_6_0)
+    _P1_3_6_2 += _P1_2_5_3*_tmp13
+    _P1_3_6_2 += _Y2_3_3*_tmp50
+    _P1_3_6_2 += _Y2_4_4*_tmp51
+    _tmp71 = _tmp14*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp74*_P1_3_6_0
-    _Y0_6_0 += _tmp114
-    del _tmp114
-    _tmp115 = _tmp39*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp40*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp78
-    _Y0_6_2 += _tmp115*_tmp76
-    _tmp116 = 2*_tmp64
-    del _tmp64
-    _tmp117 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp103
-    _P0_2_7_1 += _Y0_4_2*_tmp116
-    _P0_2_7_1 += _Y0_5_1*_tmp79
-    _P0_2_7_1 += _Y0_5_3*_tmp105
-    _P0_2_7_1 += _Y0_6_0*_tmp25
-    _P0_2_7_1 += _Y0_6_2*_tmp66
-    _P0_2_7_1 += _tmp101*_tmp38
-    _P0_2_7_1 += _tmp102*_tmp80
-    _P0_2_7_1 += _tmp104*_tmp117
+    _Y0_6_0 = _tmp71
+    del _tmp71
+    _Y0_6_2 = _P0_2_6_2*_tmp21
+    _Y0_6_2 += _P1_3_6_2*_tmp49
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp65
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp66
+    _P0_2_7_1 += _Y0_4_2*_tmp43
+    _P0_2_7_1 += _Y0_4_4*_tmp67
+    _P0_2_7_1 += _Y0_5_3*_tmp44
+    _P0_2_7_1 += _Y0_6_2*_tmp12
+    _tmp72 = np.conjugate(_P1_2_5_1)
+    _tmp73 = np.conjugate(_P1_2_4_2)
+    _tmp74 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp106
+    _P1_3_7_1 += _P1_2_2_2*_tmp68
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp107
+    _P1_3_7_1 += _P1_2_3_3*_tmp69
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp67
-    _P1_3_7_1 += _P1_2_4_4*_tmp109
-    _P1_3_7_1 += _P1_2_5_3*_tmp68
+    _P1_3_7_1 += _P1_2_4_2*_tmp45
+    _P1_3_7_1 += _P1_2_4_4*_tmp70
+    _P1_3_7_1 += _P1_2_5_3*_tmp46
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp26
-    _P1_3_7_1 += _Y2_2_2*_tmp111
-    _P1_3_7_1 += _Y2_3_3*_tmp112
-    _P1_3_7_1 += _Y2_4_2*_tmp70
-    _P1_3_7_1 += _Y2_4_4*_tmp113
-    _P1_3_7_1 += _Y2_5_3*_tmp71
-    _tmp118 = _tmp39*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp118 += _tmp40*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp44
-    _Y0_7_1 += _tmp118*_tmp42
-    _Y1_7_1 = _P1_3_7_1*_tmp46
-    _Y1_7_1 += _tmp118*_tmp45
+    _P1_3_7_1 += _P1_2_6_2*_tmp13
+    _P1_3_7_1 += _Y2_2_2*_tmp72
+    _P1_3_7_1 += _Y2_3_3*_tmp73
+    _P1_3_7_1 += _Y2_4_2*_tmp50
+    _P1_3_7_1 += _Y2_4_4*_tmp74
+    _P1_3_7_1 += _Y2_5_3*_tmp51
+    _Y0_7_1 = _P0_2_7_1*_tmp23
+    _Y0_7_1 += _P1_3_7_1*_tmp26
+    _Y1_7_1 = _P0_2_7_1*_tmp27
+    _Y1_7_1 += _P1_3_7_1*_tmp28
     _c[0 * order + 6] = _Y0_7_1
     _c[1 * order + 6] = _Y1_7_1
     if order < 9:
         return _c
-    # order 9. Ops: 530
-    _P0_2_5_5 = _Y0_3_3*_tmp38
-    del _Y0_3_3
-    _P0_2_5_5 += _Y0_4_4*_tmp25
-    _P1_2_5_5 = _Y2_3_3*_tmp69
-    _P1_2_5_5 += _Y2_4_4*_tmp49
+    # order 9. Ops: 455
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp119 = 25*_tmp2
-    del _tmp2
-    _tmp120 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp119*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp121 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp120, 125*_tmp10 + _tmp121 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp120, _tmp121, _tmp14
-    _tmp122 = 5*_tmp15
-    del _tmp15
-    _tmp123 = k2 + _tmp122
-    del _tmp122
-    _Adj00_5 = -_tmp119 + _tmp123
-    _Adj01_5 = _tmp123
-    del _tmp123
-    _Adj20_5 = -_tmp119
-    _tmp124 = 5*_tmp21
-    del _tmp21
-    _tmp124 += -_tmp119
-    del _tmp119
-    _Adj21_5 = -k1 - _tmp124
-    del _tmp124
-    _tmp125 = _tmp39*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp125 += _tmp40*_P1_3_5_5
-    _tmp126 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp127 = a*_DetInv_5
-    _tmp128 = _Adj01_5*_tmp127
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp128
-    del _tmp128
-    _Y0_5_5 += _tmp125*_tmp126
-    del _tmp126
-    _tmp129 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp130 = _Adj21_5*_tmp127
-    del _Adj21_5, _tmp127
-    _Y2_5_5 = _P1_3_5_5*_tmp130
-    del _P1_3_5_5, _tmp130
-    _Y2_5_5 += _tmp125*_tmp129
-    del _tmp125, _tmp129
-    _P0_2_6_4 = _Y0_3_1*_tmp80
-    _P0_2_6_4 += _Y0_4_2*_tmp38
-    _P0_2_6_4 += _Y0_4_4*_tmp79
-    _P0_2_6_4 += _Y0_5_3*_tmp25
-    _P0_2_6_4 += _Y0_5_5*_tmp66
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp69
-    _P1_2_6_4 += _Y2_5_3*_tmp49
-    _P1_2_6_4 += _Y2_5_5*_tmp27
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp75 = c1 + _s_5
+    _tmp76 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp75)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp76 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp76
+    del _tmp76
+    _tmp77 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp77
+    del _tmp77
+    _Adj00_5 += k2
+    _tmp78 = c2*_s_5
+    _tmp78 += k2
+    _Adj01_5 = _tmp78
+    del _tmp78
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp75
+    del _s_5, _tmp75
+    _tmp79 = _tmp19*_DetInv_5
+    del _tmp19
+    _tmp80 = -_Adj00_5*_tmp79
+    _tmp81 = _tmp24*_DetInv_5
+    del _DetInv_5, _tmp24
+    _tmp82 = _tmp81*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp80
+    del _tmp80
+    _Y0_5_5 += _P1_3_5_5*_tmp82
+    del _tmp82
+    _tmp83 = -_Adj20_5*_tmp79
+    del _tmp79
+    _tmp84 = _tmp81*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp81
+    _Y2_5_5 = _P0_2_5_5*_tmp83
+    del _P0_2_5_5, _tmp83
+    _Y2_5_5 += _P1_3_5_5*_tmp84
+    del _P1_3_5_5, _tmp84
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp12
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp13
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp26
-    _Y2_6_0 = _tmp84*_P1_3_6_0
-    del _P1_3_6_0, _tmp84
-    _Y2_6_2 = _P1_3_6_2*_tmp86
-    del _P1_3_6_2, _tmp86
-    _Y2_6_2 += _tmp115*_tmp85
-    del _tmp115, _tmp85
-    _tmp131 = _tmp39*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp131 += _tmp40*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp96
-    del _tmp96
-    _Y0_6_4 += _tmp131*_tmp94
-    del _tmp94
-    _Y2_6_4 = _P1_3_6_4*_tmp98
-    del _P1_3_6_4, _tmp98
-    _Y2_6_4 += _tmp131*_tmp97
-    del _tmp131, _tmp97
-    _P0_2_7_3 = _Y0_4_0*_tmp80
-    _P0_2_7_3 += _Y0_4_2*_tmp103
-    _P0_2_7_3 += _Y0_4_4*_tmp116
-    _P0_2_7_3 += _Y0_5_1*_tmp38
-    _P0_2_7_3 += _Y0_5_3*_tmp79
-    _P0_2_7_3 += _Y0_5_5*_tmp105
-    _P0_2_7_3 += _Y0_6_2*_tmp25
-    _P0_2_7_3 += _Y0_6_4*_tmp66
-    _tmp132 = 2*_tmp67
-    _tmp133 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp108
-    _P1_2_7_1 += _Y2_4_2*_tmp132
-    _P1_2_7_1 += _Y2_5_3*_tmp110
-    _P1_2_7_1 += _Y2_6_0*_tmp49
-    _P1_2_7_1 += _Y2_6_2*_tmp27
-    _P1_2_7_1 += _tmp106*_tmp69
-    _P1_2_7_1 += _tmp107*_tmp99
-    _P1_2_7_1 += _tmp109*_tmp133
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp108
-    _P1_2_7_3 += _Y2_4_4*_tmp132
-    _P1_2_7_3 += _Y2_5_1*_tmp69
-    _P1_2_7_3 += _Y2_5_5*_tmp110
-    _P1_2_7_3 += _Y2_6_2*_tmp49
-    _P1_2_7_3 += _Y2_6_4*_tmp27
+    _P1_3_6_4 += _P1_2_5_5*_tmp13
+    _Y2_6_0 = _tmp53*_P1_3_6_0
+    del _P1_3_6_0, _tmp53
+    _Y2_6_2 = _P0_2_6_2*_tmp30
+    del _P0_2_6_2, _tmp30
+    _Y2_6_2 += _P1_3_6_2*_tmp54
+    del _P1_3_6_2, _tmp54
+    _Y0_6_4 = _P0_2_6_4*_tmp60
+    del _tmp60
+    _Y0_6_4 += _P1_3_6_4*_tmp62
+    del _tmp62
+    _Y2_6_4 = _P0_2_6_4*_tmp63
+    del _P0_2_6_4, _tmp63
+    _Y2_6_4 += _P1_3_6_4*_tmp64
+    del _P1_3_6_4, _tmp64
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp43
+    _P0_2_7_3 += _Y0_5_5*_tmp44
+    _P0_2_7_3 += _Y0_6_4*_tmp12
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp68
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp69
+    _P1_2_7_1 += _Y2_4_2*_tmp45
+    _P1_2_7_1 += _Y2_4_4*_tmp70
+    _P1_2_7_1 += _Y2_5_3*_tmp46
+    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp45
+    _P1_2_7_3 += _Y2_5_5*_tmp46
+    _P1_2_7_3 += _Y2_6_4*_tmp13
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp67
+    _P1_3_7_3 += _P1_2_4_4*_tmp45
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp68
+    _P1_3_7_3 += _P1_2_5_5*_tmp46
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp26
-    _P1_3_7_3 += _Y2_4_4*_tmp70
-    _P1_3_7_3 += _Y2_5_5*_tmp71
-    _Y2_7_1 = _P1_3_7_1*_tmp51
-    del _P1_3_7_1, _tmp51
-    _Y2_7_1 += _tmp118*_tmp50
-    del _tmp118, _tmp50
-    _tmp134 = _tmp39*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp134 += _tmp40*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp61
-    del _tmp61
-    _Y0_7_3 += _tmp134*_tmp59
-    del _tmp59
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp134*_tmp62
-    del _tmp134, _tmp62
-    _tmp135 = np.conjugate(_Y0_7_1)
-    _tmp136 = np.conjugate(_Y0_6_2)
-    _tmp137 = np.conjugate(_Y0_5_3)
-    _tmp138 = 2*_Y0_4_2
-    del _Y0_4_2
-    _tmp139 = np.conjugate(_Y0_4_4)
-    del _Y0_4_4
-    _tmp140 = 2*_tmp104
-    del _tmp104
-    _P0_2_8_0 = _Y0_4_0**2
-    _P0_2_8_0 += _Y0_5_1*_tmp116
-    _P0_2_8_0 += _Y0_5_3*_tmp140
-    _P0_2_8_0 += _Y0_6_0*_tmp79
-    _P0_2_8_0 += _Y0_6_2*_tmp105
-    _P0_2_8_0 += _Y0_7_1*_tmp66
-    _P0_2_8_0 += _tmp101*_tmp103
-    _P0_2_8_0 += _tmp102*_tmp138
-    _P0_2_8_0 += _tmp117*_tmp139
-    _P0_2_8_0 += _tmp135*_tmp25
-    _P0_2_8_0 += _tmp136*_tmp38
-    _P0_2_8_0 += _tmp137*_tmp80
-    _P0_2_8_2 = _Y0_4_0*_tmp138
-    _P0_2_8_2 += _Y0_5_1*_tmp103
-    _P0_2_8_2 += _Y0_5_3*_tmp116
-    _P0_2_8_2 += _Y0_5_5*_tmp140
-    _P0_2_8_2 += _Y0_6_0*_tmp38
-    _P0_2_8_2 += _Y0_6_2*_tmp79
-    _P0_2_8_2 += _Y0_6_4*_tmp105
-    _P0_2_8_2 += _Y0_7_1*_tmp25
-    _P0_2_8_2 += _Y0_7_3*_tmp66
-    _P0_2_8_2 += _tmp101*_tmp80
-    _P0_2_8_2 += _tmp102*_tmp117
-    _tmp141 = np.conjugate(_Y2_7_1)
-    _tmp142 = np.conjugate(_Y2_6_2)
-    _tmp143 = np.conjugate(_Y2_5_3)
-    _tmp144 = 2*_Y2_4_2
-    _tmp145 = np.conjugate(_Y2_4_4)
-    _tmp146 = 2*_tmp109
-    _P1_2_8_0 = _Y2_4_0**2
-    _P1_2_8_0 += _Y2_5_1*_tmp132
-    _P1_2_8_0 += _Y2_5_3*_tmp146
-    _P1_2_8_0 += _Y2_6_2*_tmp110
-    _P1_2_8_0 += _Y2_7_1*_tmp27
-    _P1_2_8_0 += _tmp106*_tmp108
-    _P1_2_8_0 += _tmp107*_tmp144
-    _P1_2_8_0 += _tmp133*_tmp145
-    _P1_2_8_0 += _tmp141*_tmp49
-    _P1_2_8_0 += _tmp142*_tmp69
-    _P1_2_8_0 += _tmp143*_tmp99
-    _P1_2_8_2 = _Y2_4_0*_tmp144
-    del _tmp144
-    _P1_2_8_2 += _Y2_5_1*_tmp108
-    del _tmp108
-    _P1_2_8_2 += _Y2_5_3*_tmp132
-    del _tmp132
-    _P1_2_8_2 += _Y2_5_5*_tmp146
-    del _tmp146
-    _P1_2_8_2 += _Y2_6_0*_tmp69
-    del _tmp69
-    _P1_2_8_2 += _Y2_6_4*_tmp110
-    del _tmp110
-    _P1_2_8_2 += _Y2_7_1*_tmp49
-    del _tmp49
-    _P1_2_8_2 += _Y2_7_3*_tmp27
-    del _tmp27
-    _P1_2_8_2 += _tmp106*_tmp99
-    del _tmp99
-    _P1_2_8_2 += _tmp107*_tmp133
-    del _tmp133
-    _tmp147 = np.conjugate(_P1_2_7_1)
-    _tmp148 = np.conjugate(_P1_2_6_2)
-    _tmp149 = np.conjugate(_P1_2_5_3)
-    _tmp150 = np.conjugate(_P1_2_4_4)
+    _P1_3_7_3 += _P1_2_6_4*_tmp13
+    _P1_3_7_3 += _Y2_4_4*_tmp50
+    _P1_3_7_3 += _Y2_5_5*_tmp51
+    _Y2_7_1 = _P0_2_7_1*_tmp31
+    del _P0_2_7_1, _tmp31
+    _Y2_7_1 += _P1_3_7_1*_tmp32
+    del _P1_3_7_1, _tmp32
+    _Y0_7_3 = _P0_2_7_3*_tmp38
+    del _tmp38
+    _Y0_7_3 += _P1_3_7_3*_tmp40
+    del _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _tmp85 = np.conjugate(_Y0_7_1)
+    _tmp86 = np.conjugate(_Y0_6_2)
+    _tmp87 = np.conjugate(_Y0_5_3)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp85
+    _Ph0_2_8_0 += _Y0_2_2*_tmp86
+    _Ph0_2_8_0 += _Y0_3_1*_tmp65
+    _Ph0_2_8_0 += _Y0_3_3*_tmp87
+    _tmp88 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp66
+    _P0_2_8_0 += _Y0_4_4*_tmp88
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp65
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp66
+    _P0_2_8_2 += _Y0_5_3*_tmp43
+    _P0_2_8_2 += _Y0_5_5*_tmp67
+    _P0_2_8_2 += _Y0_6_4*_tmp44
+    _P0_2_8_2 += _Y0_7_3*_tmp12
+    _tmp89 = np.conjugate(_Y2_7_1)
+    _tmp90 = np.conjugate(_Y2_6_2)
+    _tmp91 = np.conjugate(_Y2_5_3)
+    _Ph1_2_8_0 = _Y2_1_1*_tmp89
+    _Ph1_2_8_0 += _Y2_2_2*_tmp90
+    _Ph1_2_8_0 += _Y2_3_1*_tmp68
+    _Ph1_2_8_0 += _Y2_3_3*_tmp91
+    _tmp92 = np.conjugate(_Y2_4_4)
+    _P1_2_8_0 = 0.5*_Y2_4_0**2
+    _P1_2_8_0 += _Ph1_2_8_0
+    _P1_2_8_0 += _Y2_4_2*_tmp69
+    _P1_2_8_0 += _Y2_4_4*_tmp92
+    _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
+    del _Ph1_2_8_0
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp68
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp69
+    _P1_2_8_2 += _Y2_5_3*_tmp45
+    _P1_2_8_2 += _Y2_5_5*_tmp70
+    _P1_2_8_2 += _Y2_6_4*_tmp46
+    _P1_2_8_2 += _Y2_7_3*_tmp13
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp90
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp68
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp91
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp69
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp92
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp45
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp70
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp46
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    _P1_3_8_0 += _P1_2_2_2*_tmp142
-    _P1_3_8_0 += _P1_2_3_1*_tmp106
-    _P1_3_8_0 += _P1_2_3_3*_tmp143
+    _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    _P1_3_8_0 += _P1_2_4_2*_tmp107
-    _P1_3_8_0 += _P1_2_4_4*_tmp145
-    _P1_3_8_0 += _P1_2_5_1*_tmp67
-    _P1_3_8_0 += _P1_2_5_3*_tmp109
-    _P1_3_8_0 += _P1_2_6_2*_tmp68
-    _P1_3_8_0 += _P1_2_7_1*_tmp26
-    _P1_3_8_0 += _Y2_1_1*_tmp147
-    _P1_3_8_0 += _Y2_2_2*_tmp148
-    _P1_3_8_0 += _Y2_3_1*_tmp111
-    _P1_3_8_0 += _Y2_3_3*_tmp149
-    _P1_3_8_0 += _Y2_4_2*_tmp112
-    _P1_3_8_0 += _Y2_4_4*_tmp150
-    _P1_3_8_0 += _Y2_5_1*_tmp70
-    _P1_3_8_0 += _Y2_5_3*_tmp113
-    _P1_3_8_0 += _Y2_6_2*_tmp71
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _P1_3_8_0, _Ph1_3_8_0
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp106
+    _P1_3_8_2 += _P1_2_3_3*_tmp68
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp107
+    _P1_3_8_2 += _P1_2_4_4*_tmp69
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp67
-    _P1_3_8_2 += _P1_2_5_5*_tmp109
+    _P1_3_8_2 += _P1_2_5_3*_tmp45
+    _P1_3_8_2 += _P1_2_5_5*_tmp70
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp68
+    _P1_3_8_2 += _P1_2_6_4*_tmp46
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    del _P1_2_7_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp26
-    _P1_3_8_2 += _Y2_3_3*_tmp111
-    _P1_3_8_2 += _Y2_4_4*_tmp112
-    _P1_3_8_2 += _Y2_5_3*_tmp70
-    _P1_3_8_2 += _Y2_5_5*_tmp113
-    _P1_3_8_2 += _Y2_6_4*_tmp71
-    _tmp151 = _tmp72*(_tmp39*_P0_2_8_0 + _tmp40*_P1_3_8_0)
-    del _P0_2_8_0, _tmp72
-    _Y0_8_0 = _tmp74*_P1_3_8_0
-    del _P1_3_8_0, _tmp74
-    _Y0_8_0 += _tmp151
-    del _tmp151
-    _tmp152 = _tmp39*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp40*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp78
-    del _P1_3_8_2, _tmp78
-    _Y0_8_2 += _tmp152*_tmp76
-    del _tmp152, _tmp76
-    _tmp153 = 2*_Y0_4_0
+    _P1_3_8_2 += _P1_2_7_3*_tmp13
+    _P1_3_8_2 += _Y2_3_3*_tmp72
+    _P1_3_8_2 += _Y2_4_4*_tmp73
+    _P1_3_8_2 += _Y2_5_3*_tmp50
+    _P1_3_8_2 += _Y2_5_5*_tmp74
+    _P1_3_8_2 += _Y2_6_4*_tmp51
+    _tmp93 = _tmp14*_P0_2_8_0
+    del _P0_2_8_0, _tmp14
+    _Y0_8_0 = _tmp93
+    del _tmp93
+    _Y0_8_2 = _P0_2_8_2*_tmp21
+    del _P0_2_8_2, _tmp21
+    _Y0_8_2 += _P1_3_8_2*_tmp49
+    del _P1_3_8_2, _tmp49
+    _P0_2_9_1 = _Y0_1_1*_Y0_8_0
+    del _Y0_8_0
+    _P0_2_9_1 += _Y0_2_0*_Y0_7_1
+    del _Y0_2_0
+    _P0_2_9_1 += _Y0_2_2*_tmp85
+    del _Y0_2_2, _tmp85
+    _P0_2_9_1 += _Y0_3_1*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_1 += _Y0_3_3*_tmp86
+    del _Y0_3_3, _tmp86
+    _P0_2_9_1 += _Y0_4_0*_Y0_5_1
     del _Y0_4_0
-    _tmp154 = 2*_tmp102
-    del _tmp102
-    _P0_2_9_1 = _Y0_5_1*_tmp153
-    del _tmp153
-    _P0_2_9_1 += _Y0_5_3*_tmp154
-    del _Y0_5_3, _tmp154
-    _P0_2_9_1 += 2*_Y0_5_5*_tmp139
-    del _Y0_5_5, _tmp139
-    _P0_2_9_1 += _Y0_6_0*_tmp103
-    del _Y0_6_0, _tmp103
-    _P0_2_9_1 += _Y0_6_2*_tmp116
-    del _Y0_6_2, _tmp116
-    _P0_2_9_1 += _Y0_6_4*_tmp140
-    del _Y0_6_4, _tmp140
-    _P0_2_9_1 += _Y0_7_1*_tmp79
-    del _tmp79
-    _P0_2_9_1 += _Y0_7_3*_tmp105
-    del _Y0_7_3, _tmp105
-    _P0_2_9_1 += _Y0_8_0*_tmp25
-    del _Y0_8_0, _tmp25
-    _P0_2_9_1 += _Y0_8_2*_tmp66
-    del _Y0_8_2, _tmp66
-    _P0_2_9_1 += _tmp101*_tmp138
-    del _tmp101, _tmp138
-    _P0_2_9_1 += _tmp117*_tmp137
-    del _tmp117, _tmp137
-    _P0_2_9_1 += _tmp135*_tmp38
-    del _tmp135, _tmp38
-    _P0_2_9_1 += _tmp136*_tmp80
-    del _tmp136, _tmp80
+    _P0_2_9_1 += _Y0_4_2*_tmp65
+    del _Y0_4_2, _tmp65
+    _P0_2_9_1 += _Y0_4_4*_tmp87
+    del _Y0_4_4, _tmp87
+    _P0_2_9_1 += _Y0_5_3*_tmp66
+    del _Y0_5_3, _tmp66
+    _P0_2_9_1 += _Y0_5_5*_tmp88
+    del _Y0_5_5, _tmp88
+    _P0_2_9_1 += _Y0_6_2*_tmp43
+    del _Y0_6_2, _tmp43
+    _P0_2_9_1 += _Y0_6_4*_tmp67
+    del _Y0_6_4, _tmp67
+    _P0_2_9_1 += _Y0_7_3*_tmp44
+    del _Y0_7_3, _tmp44
+    _P0_2_9_1 += _Y0_8_2*_tmp12
+    del _Y0_8_2, _tmp12
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp141
-    del _P1_2_2_2, _tmp141
+    _P1_3_9_1 += _P1_2_2_2*_tmp89
+    del _P1_2_2_2, _tmp89
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp142
-    del _P1_2_3_3, _tmp142
+    _P1_3_9_1 += _P1_2_3_3*_tmp90
+    del _P1_2_3_3, _tmp90
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp106
-    del _P1_2_4_2, _tmp106
-    _P1_3_9_1 += _P1_2_4_4*_tmp143
-    del _P1_2_4_4, _tmp143
+    _P1_3_9_1 += _P1_2_4_2*_tmp68
+    del _P1_2_4_2, _tmp68
+    _P1_3_9_1 += _P1_2_4_4*_tmp91
+    del _tmp91
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp107
-    del _P1_2_5_3, _tmp107
-    _P1_3_9_1 += _P1_2_5_5*_tmp145
-    del _P1_2_5_5, _tmp145
+    _P1_3_9_1 += _P1_2_5_3*_tmp69
+    del _tmp69
+    _P1_3_9_1 += _P1_2_5_5*_tmp92
+    del _P1_2_5_5, _tmp92
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp67
-    del _P1_2_6_2, _tmp67
-    _P1_3_9_1 += _P1_2_6_4*_tmp109
-    del _P1_2_6_4, _tmp109
-    _P1_3_9_1 += _P1_2_7_3*_tmp68
-    del _P1_2_7_3, _tmp68
+    _P1_3_9_1 += _P1_2_6_2*_tmp45
+    del _tmp45
+    _P1_3_9_1 += _P1_2_6_4*_tmp70
+    del _P1_2_6_4, _tmp70
+    _P1_3_9_1 += _P1_2_7_3*_tmp46
+    del _P1_2_7_3, _tmp46
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp26
-    del _P1_2_8_2, _tmp26
-    _P1_3_9_1 += _Y2_2_2*_tmp147
-    del _Y2_2_2, _tmp147
-    _P1_3_9_1 += _Y2_3_3*_tmp148
-    del _Y2_3_3, _tmp148
-    _P1_3_9_1 += _Y2_4_2*_tmp111
-    del _Y2_4_2, _tmp111
-    _P1_3_9_1 += _Y2_4_4*_tmp149
-    del _Y2_4_4, _tmp149
-    _P1_3_9_1 += _Y2_5_3*_tmp112
-    del _Y2_5_3, _tmp112
-    _P1_3_9_1 += _Y2_5_5*_tmp150
-    del _Y2_5_5, _tmp150
-    _P1_3_9_1 += _Y2_6_2*_tmp70
-    del _Y2_6_2, _tmp70
-    _P1_3_9_1 += _Y2_6_4*_tmp113
-    del _Y2_6_4, _tmp113
-    _P1_3_9_1 += _Y2_7_3*_tmp71
-    del _Y2_7_3, _tmp71
-    _tmp155 = _tmp39*_P0_2_9_1
-    del _P0_2_9_1, _tmp39
-    _tmp155 += _tmp40*_P1_3_9_1
-    del _tmp40
-    _Y0_9_1 = _P1_3_9_1*_tmp44
-    del _tmp44
-    _Y0_9_1 += _tmp155*_tmp42
-    del _tmp42
-    _Y1_9_1 = _P1_3_9_1*_tmp46
-    del _P1_3_9_1, _tmp46
-    _Y1_9_1 += _tmp155*_tmp45
-    del _tmp155, _tmp45
+    _P1_3_9_1 += _P1_2_8_2*_tmp13
+    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
+    del _P1_2_7_1, _Y2_2_2
+    _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
+    del _P1_2_6_2, _Y2_3_3
+    _P1_3_9_1 += _Y2_4_2*_tmp72
+    del _Y2_4_2, _tmp72
+    _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
+    del _P1_2_5_3, _Y2_4_4
+    _P1_3_9_1 += _Y2_5_3*_tmp73
+    del _Y2_5_3, _tmp73
+    _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
+    del _P1_2_4_4, _Y2_5_5
+    _P1_3_9_1 += _Y2_6_2*_tmp50
+    del _Y2_6_2, _tmp50
+    _P1_3_9_1 += _Y2_6_4*_tmp74
+    del _Y2_6_4, _tmp74
+    _P1_3_9_1 += _Y2_7_3*_tmp51
+    del _Y2_7_3, _tmp51
+    _Y0_9_1 = _P0_2_9_1*_tmp23
+    del _tmp23
+    _Y0_9_1 += _P1_3_9_1*_tmp26
+    del _tmp26
+    _Y1_9_1 = _P0_2_9_1*_tmp27
+    del _P0_2_9_1, _tmp27
+    _Y1_9_1 += _P1_3_9_1*_tmp28
+    del _P1_3_9_1, _tmp28
     _c[0 * order + 8] = _Y0_9_1
     _c[1 * order + 8] = _Y1_9_1
     return _c
@@ -3381,659 +2973,564 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(2) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 109
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 82
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    _tmp20 = 4*_tmp2
-    _tmp21 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp20*_tmp6 - 16*_tmp8
-    _tmp22 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp21, 8*_tmp10 + _tmp22 - 2*_tmp1 - 2*_tmp14)
-    del _tmp21, _tmp22
-    _tmp23 = 2*_tmp15
-    _tmp24 = k2 + _tmp23
-    _Adj00_2 = -_tmp20 + _tmp24
-    _Adj10_2 = _tmp24
-    _tmp25 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp26 = (-b)*_tmp25
-    _Y0_2_2 = _P0_2_2_2*_tmp26
-    del _tmp26
-    _tmp27 = _Adj10_2*_DetInv_2
-    del _Adj10_2
-    _tmp28 = (-b)*_tmp27
-    _Y1_2_2 = _P0_2_2_2*_tmp28
-    del _tmp28
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _s_2 = 2*_tmp1
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
+    del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    _Adj00_2 += k2
+    _tmp13 = c2*_s_2
+    _tmp13 += k2
+    _Adj10_2 = _tmp13
+    _tmp14 = 2*b
+    _tmp15 = _tmp14*_DetInv_2
+    _tmp16 = -_Adj00_2*_tmp15
+    _Y0_2_2 = _P0_2_2_2*_tmp16
+    _tmp17 = -_Adj10_2*_tmp15
+    _Y1_2_2 = _P0_2_2_2*_tmp17
     _acc0 = _Y0_2_2
     _acc1 = _Y1_2_2
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 172
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = -_tmp2
-    _tmp29 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp29
-    del _tmp19
-    _tmp30 = np.conjugate(_Y0_1_1)
-    _tmp31 = 2*_Y0_1_1
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp30*_tmp31
-    _tmp32 = np.conjugate(_Y2_1_1)
-    _tmp33 = 2*_tmp32
-    _P1_2_2_0 = _Y2_1_1*_tmp33
-    _P1_2_2_2 = _Y2_1_1**2
-    _DetInv_0 = 1/k1/k2
-    _tmp34 = _DetInv_0*k2
-    _tmp35 = -_tmp34*b
-    _tmp36 = _tmp35*_P0_2_2_0
-    del _P0_2_2_0, _tmp35
-    _Y0_2_0 = _tmp36
-    del _tmp36
-    _Adj01_2 = _tmp24
-    del _tmp24
-    _tmp37 = k1 + k2
-    _tmp38 = _tmp13*1.0j
-    del _tmp13
-    _tmp39 = 2*_tmp38
-    _tmp39 += -_tmp20
-    _Adj11_2 = _tmp37 + _tmp23 + _tmp39
-    del _tmp23, _tmp37
-    _Adj20_2 = -_tmp20
-    del _tmp20
-    _tmp40 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp41 = (-b)*_tmp40
-    _Y2_2_2 = _P0_2_2_2*_tmp41
-    del _P0_2_2_2, _tmp41
-    _tmp42 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp31
-    _P0_2_3_1 += _tmp30*_tmp42
-    _P0_2_3_3 = _Y0_2_2*_tmp31
-    _P1_2_3_1 = _Y2_2_2*_tmp33
-    _tmp43 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp43
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp32
-    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp44 = -b
-    _tmp45 = -a
-    _tmp46 = _tmp44*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp46 += _tmp45*_P1_3_3_1
-    _tmp47 = _tmp18
+    # order 4. Ops: 142
+    _tmp18 = c2*_s_1
+    _tmp18 += k2
+    _Adj01_1 = _tmp18
     del _tmp18
-    _tmp48 = a*_DetInv_1
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _tmp19 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp19
+    _tmp20 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp20
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _DetInv_0 = 1/k1/k2
+    _tmp21 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp22 = _tmp21*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp22
+    del _tmp22
+    _Adj01_2 = _tmp13
+    del _tmp13
+    _tmp23 = k1 + k2
+    _Adj11_2 = _s_2*(c1 + _tmp12)
+    del _tmp12
+    _Adj11_2 += _tmp23
+    del _tmp23
+    _Adj20_2 = _s_2**2
+    _tmp24 = -_Adj20_2*_tmp15
+    del _tmp15
+    _Y2_2_2 = _P0_2_2_2*_tmp24
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp19
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp20
+    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
+    _tmp25 = _tmp14*_DetInv_1
+    _tmp26 = -_Adj00_1*_tmp25
+    _tmp27 = 2*a
+    _tmp28 = _tmp27*_DetInv_1
     del _DetInv_1
-    _tmp49 = _Adj01_1*_tmp48
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp49
-    _Y0_3_1 += _tmp46*_tmp47
-    _tmp50 = 9*_tmp2
-    _tmp51 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp50*_tmp6 - 81*_tmp8
-    _tmp52 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp51, 27*_tmp10 + _tmp52 - 3*_tmp1 - 3*_tmp14)
-    del _tmp51, _tmp52
-    _tmp53 = 3*_tmp15
-    _tmp54 = k2 + _tmp53
-    del _tmp53
-    _Adj00_3 = -_tmp50 + _tmp54
-    _Adj01_3 = _tmp54
-    del _tmp54
-    _tmp55 = _tmp44*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp55 += _tmp45*_P1_3_3_3
-    _tmp56 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp57 = a*_DetInv_3
-    _tmp58 = _Adj01_3*_tmp57
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp58
-    _Y0_3_3 += _tmp55*_tmp56
-    _tmp59 = 2*_tmp30
-    del _tmp30
-    _P0_2_4_2 = _Y0_2_0*_tmp42
-    _P0_2_4_2 += _Y0_3_1*_tmp31
-    _P0_2_4_2 += _Y0_3_3*_tmp59
+    _tmp29 = _tmp28*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp26
+    _Y0_3_1 += _P1_3_3_1*_tmp29
+    _s_3 = 3*_tmp1
+    _tmp30 = c1 + _s_3
+    _tmp31 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp30)))
+    _tmp31 += _tmp6
+    _DetInv_3 = 1/_tmp31
+    del _tmp31
+    _tmp32 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp32
+    del _tmp32
+    _Adj00_3 += k2
+    _tmp33 = c2*_s_3
+    _tmp33 += k2
+    _Adj01_3 = _tmp33
+    del _tmp33
+    _tmp34 = _tmp14*_DetInv_3
+    _tmp35 = -_Adj00_3*_tmp34
+    _tmp36 = _tmp27*_DetInv_3
+    del _DetInv_3
+    _tmp37 = _tmp36*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp35
+    _Y0_3_3 += _P1_3_3_3*_tmp37
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp19
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp32
-    _tmp60 = _tmp44*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp60 += _tmp45*_P1_3_4_2
-    _tmp61 = _tmp25
-    del _tmp25
-    _tmp62 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp20
+    _tmp38 = _tmp27*_DetInv_2
     del _DetInv_2
-    _tmp63 = _Adj01_2*_tmp62
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp63
-    _Y0_4_2 += _tmp60*_tmp61
-    _tmp64 = _tmp27
-    del _tmp27
-    _tmp65 = _Adj11_2*_tmp62
-    del _Adj11_2
-    _Y1_4_2 = _P1_3_4_2*_tmp65
-    _Y1_4_2 += _tmp60*_tmp64
+    _tmp39 = _tmp38*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp16
+    _Y0_4_2 += _P1_3_4_2*_tmp39
+    _tmp40 = _tmp38*(_Adj11_2 - _Adj10_2)
+    del _Adj10_2, _Adj11_2
+    _Y1_4_2 = _P0_2_4_2*_tmp17
+    _Y1_4_2 += _P1_3_4_2*_tmp40
     _acc0 = _acc0 + _Y0_4_2
     _acc1 = _acc1 + _Y1_4_2
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 299
-    _tmp66 = k1 + _tmp38
-    _Adj21_1 = _tmp2 - _tmp66
-    del _tmp66
-    _Adj21_2 = -k1 - _tmp39
-    del _tmp39
-    _tmp67 = _tmp29
-    del _tmp29
-    _tmp68 = _Adj21_1*_tmp48
-    del _Adj21_1, _tmp48
-    _Y2_3_1 = _P1_3_3_1*_tmp68
+    # order 6. Ops: 267
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp41 = -_Adj20_1*_tmp25
+    del _tmp25
+    _tmp42 = _tmp28*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp28
+    _Y2_3_1 = _P0_2_3_1*_tmp41
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp42
     del _P1_3_3_1
-    _Y2_3_1 += _tmp46*_tmp67
-    del _tmp46
-    _Adj20_3 = -_tmp50
-    _tmp69 = 3*_tmp38
-    _tmp69 += -_tmp50
-    del _tmp50
-    _Adj21_3 = -k1 - _tmp69
-    del _tmp69
-    _tmp70 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp71 = _Adj21_3*_tmp57
-    del _Adj21_3, _tmp57
-    _Y2_3_3 = _P1_3_3_3*_tmp71
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp30
+    del _s_3, _tmp30
+    _tmp43 = -_Adj20_3*_tmp34
+    del _tmp34
+    _tmp44 = _tmp36*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp36
+    _Y2_3_3 = _P0_2_3_3*_tmp43
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp44
     del _P1_3_3_3
-    _Y2_3_3 += _tmp55*_tmp70
-    del _tmp55
-    _tmp72 = np.conjugate(_Y0_3_1)
-    _tmp73 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp59
-    _P0_2_4_0 += _tmp31*_tmp72
-    _P0_2_4_0 += _tmp42*_tmp73
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp31
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = np.conjugate(_Y2_2_2)
-    _tmp76 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp33
-    _P1_2_4_0 += _tmp43*_tmp74
-    _P1_2_4_0 += _tmp75*_tmp76
-    _P1_2_4_2 = _Y2_3_1*_tmp43
-    _P1_2_4_2 += _Y2_3_3*_tmp33
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp43
-    _tmp77 = np.conjugate(_P1_2_3_1)
-    _tmp78 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp75
-    _P1_3_4_0 += _P1_2_3_1*_tmp32
-    _P1_3_4_0 += _Y2_1_1*_tmp77
-    _P1_3_4_0 += _Y2_2_2*_tmp78
+    _tmp45 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp46
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _tmp48 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp48
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp20
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp20
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp79 = _tmp34
-    _tmp80 = _tmp79*(_tmp44*_P0_2_4_0 + _tmp45*_P1_3_4_0)
+    _tmp49 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _tmp81 = _tmp34*a
-    del _tmp34
-    _Y0_4_0 = _tmp81*_P1_3_4_0
-    _Y0_4_0 += _tmp80
-    del _tmp80
-    _tmp82 = _DetInv_0*a
+    _Y0_4_0 = _tmp49
+    del _tmp49
+    _tmp50 = _DetInv_0*_tmp27
     del _DetInv_0
-    _tmp83 = -_tmp82*k1
-    del _tmp82
-    _Y2_4_0 = _tmp83*_P1_3_4_0
+    _tmp51 = -_tmp50*k1
+    del _tmp50
+    _Y2_4_0 = _tmp51*_P1_3_4_0
     del _P1_3_4_0
-    _tmp84 = _tmp40
-    del _tmp40
-    _tmp85 = _Adj21_2*_tmp62
-    del _Adj21_2, _tmp62
-    _Y2_4_2 = _P1_3_4_2*_tmp85
+    _tmp52 = _tmp38*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp38
+    _Y2_4_2 = _P0_2_4_2*_tmp24
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp52
     del _P1_3_4_2
-    _Y2_4_2 += _tmp60*_tmp84
-    del _tmp60
-    _tmp86 = 16*_tmp2
-    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
-    _tmp88 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
-    del _tmp87, _tmp88
-    _tmp89 = 4*_tmp15
-    _tmp90 = k2 + _tmp89
-    del _tmp89
-    _Adj00_4 = -_tmp86 + _tmp90
-    _Adj01_4 = _tmp90
-    del _tmp90
-    _Adj20_4 = -_tmp86
-    _tmp91 = 4*_tmp38
-    _tmp91 += -_tmp86
-    del _tmp86
-    _Adj21_4 = -k1 - _tmp91
-    del _tmp91
-    _tmp92 = _tmp44*_P0_2_4_4
+    _s_4 = 4*_tmp1
+    _tmp53 = c1 + _s_4
+    _tmp54 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp53)))
+    _tmp54 += _tmp6
+    _DetInv_4 = 1/_tmp54
+    del _tmp54
+    _tmp55 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp55
+    del _tmp55
+    _Adj00_4 += k2
+    _tmp56 = c2*_s_4
+    _tmp56 += k2
+    _Adj01_4 = _tmp56
+    del _tmp56
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp53
+    del _s_4, _tmp53
+    _tmp57 = _tmp14*_DetInv_4
+    _tmp58 = -_Adj00_4*_tmp57
+    _tmp59 = _tmp27*_DetInv_4
+    del _DetInv_4
+    _tmp60 = _tmp59*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp58
+    _Y0_4_4 += _P1_3_4_4*_tmp60
+    _tmp61 = -_Adj20_4*_tmp57
+    del _tmp57
+    _tmp62 = _tmp59*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp59
+    _Y2_4_4 = _P0_2_4_4*_tmp61
     del _P0_2_4_4
-    _tmp92 += _tmp45*_P1_3_4_4
-    _tmp93 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp94 = a*_DetInv_4
-    _tmp95 = _Adj01_4*_tmp94
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp95
-    _Y0_4_4 += _tmp92*_tmp93
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp94
-    del _Adj21_4, _tmp94
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _Y2_4_4 += _tmp92*_tmp96
-    del _tmp92
-    _tmp98 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp99 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp98
-    _P0_2_5_1 += _Y0_4_0*_tmp31
-    _P0_2_5_1 += _Y0_4_2*_tmp59
-    _P0_2_5_1 += _tmp42*_tmp72
-    _P0_2_5_1 += _tmp73*_tmp99
-    _P0_2_5_3 = _Y0_3_1*_tmp42
-    _P0_2_5_3 += _Y0_3_3*_tmp98
-    _P0_2_5_3 += _Y0_4_2*_tmp31
-    _P0_2_5_3 += _Y0_4_4*_tmp59
-    _tmp100 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp43
-    _P1_2_5_1 += _Y2_4_2*_tmp33
-    _P1_2_5_1 += _tmp100*_tmp75
-    _P1_2_5_1 += _tmp74*_tmp76
-    _P1_2_5_3 = _Y2_3_1*_tmp76
-    _P1_2_5_3 += _Y2_4_2*_tmp43
-    _P1_2_5_3 += _Y2_4_4*_tmp33
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp45
+    _P0_2_5_1 += _Y0_3_3*_tmp46
+    _P0_2_5_1 += _Y0_4_2*_tmp19
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp19
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp48
+    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp20
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp32
-    _P1_3_5_1 += _Y2_2_2*_tmp77
-    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_1 += _P1_2_4_2*_tmp20
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp32
-    _tmp101 = _tmp44*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp101 += _tmp45*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp49
-    _Y0_5_1 += _tmp101*_tmp47
-    _tmp102 = _tmp44*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp102 += _tmp45*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp58
-    _Y0_5_3 += _tmp102*_tmp56
-    _tmp103 = 2*_tmp73
-    del _tmp73
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp42
-    _P0_2_6_2 += _Y0_4_2*_tmp98
-    _P0_2_6_2 += _Y0_4_4*_tmp103
-    _P0_2_6_2 += _Y0_5_1*_tmp31
-    _P0_2_6_2 += _Y0_5_3*_tmp59
-    _P0_2_6_2 += _tmp72*_tmp99
+    _P1_3_5_3 += _P1_2_4_4*_tmp20
+    _Y0_5_1 = _P0_2_5_1*_tmp26
+    _Y0_5_1 += _P1_3_5_1*_tmp29
+    _Y0_5_3 = _P0_2_5_3*_tmp35
+    _Y0_5_3 += _P1_3_5_3*_tmp37
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp45
+    _P0_2_6_2 += _Y0_4_4*_tmp46
+    _P0_2_6_2 += _Y0_5_3*_tmp19
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp75
+    _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp32
-    _P1_3_6_2 += _Y2_3_3*_tmp77
-    _P1_3_6_2 += _Y2_4_4*_tmp78
-    _tmp104 = _tmp44*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp104 += _tmp45*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp63
-    _Y0_6_2 += _tmp104*_tmp61
-    _Y1_6_2 = _P1_3_6_2*_tmp65
-    _Y1_6_2 += _tmp104*_tmp64
+    _P1_3_6_2 += _P1_2_5_3*_tmp20
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _Y0_6_2 = _P0_2_6_2*_tmp16
+    _Y0_6_2 += _P1_3_6_2*_tmp39
+    _Y1_6_2 = _P0_2_6_2*_tmp17
+    _Y1_6_2 += _P1_3_6_2*_tmp40
     _acc0 = _acc0 + _Y0_6_2
     _acc1 = _acc1 + _Y1_6_2
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 449
-    _P0_2_5_5 = _Y0_3_3*_tmp42
-    _P0_2_5_5 += _Y0_4_4*_tmp31
-    _P1_2_5_5 = _Y2_3_3*_tmp76
-    _P1_2_5_5 += _Y2_4_4*_tmp43
+    # order 8. Ops: 392
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P1_3_5_1*_tmp68
-    del _P1_3_5_1, _tmp68
-    _Y2_5_1 += _tmp101*_tmp67
-    del _tmp101, _tmp67
-    _Y2_5_3 = _P1_3_5_3*_tmp71
-    del _P1_3_5_3, _tmp71
-    _Y2_5_3 += _tmp102*_tmp70
-    del _tmp102, _tmp70
-    _tmp105 = 25*_tmp2
-    del _tmp2
-    _tmp106 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp105*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp107 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp106, 125*_tmp10 + _tmp107 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp106, _tmp107, _tmp14
-    _tmp108 = 5*_tmp15
-    del _tmp15
-    _tmp109 = k2 + _tmp108
-    del _tmp108
-    _Adj00_5 = -_tmp105 + _tmp109
-    _Adj01_5 = _tmp109
-    del _tmp109
-    _Adj20_5 = -_tmp105
-    _tmp110 = 5*_tmp38
-    del _tmp38
-    _tmp110 += -_tmp105
-    del _tmp105
-    _Adj21_5 = -k1 - _tmp110
-    del _tmp110
-    _tmp111 = _tmp44*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp111 += _tmp45*_P1_3_5_5
-    _tmp112 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp113 = a*_DetInv_5
-    _tmp114 = _Adj01_5*_tmp113
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp114
-    del _tmp114
-    _Y0_5_5 += _tmp111*_tmp112
-    del _tmp112
-    _tmp115 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp116 = _Adj21_5*_tmp113
-    del _Adj21_5, _tmp113
-    _Y2_5_5 = _P1_3_5_5*_tmp116
-    del _P1_3_5_5, _tmp116
-    _Y2_5_5 += _tmp111*_tmp115
-    del _tmp111, _tmp115
-    _tmp117 = np.conjugate(_Y0_5_1)
-    _tmp118 = np.conjugate(_Y0_4_2)
-    _tmp119 = 2*_Y0_3_1
-    _tmp120 = np.conjugate(_Y0_3_3)
-    del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp98
-    _P0_2_6_0 += _Y0_4_2*_tmp103
-    _P0_2_6_0 += _Y0_5_1*_tmp59
-    _P0_2_6_0 += _tmp117*_tmp31
-    _P0_2_6_0 += _tmp118*_tmp42
-    _P0_2_6_0 += _tmp119*_tmp72
-    _P0_2_6_0 += _tmp120*_tmp99
-    _P0_2_6_4 = _Y0_3_1*_tmp99
-    del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp42
-    _P0_2_6_4 += _Y0_4_4*_tmp98
-    _P0_2_6_4 += _Y0_5_3*_tmp31
-    _P0_2_6_4 += _Y0_5_5*_tmp59
-    _tmp121 = np.conjugate(_Y2_5_1)
-    _tmp122 = np.conjugate(_Y2_4_2)
-    _tmp123 = 2*_Y2_3_1
-    _tmp124 = np.conjugate(_Y2_3_3)
-    _tmp125 = 2*_tmp75
-    _P1_2_6_0 = _Y2_4_2*_tmp125
-    _P1_2_6_0 += _Y2_5_1*_tmp33
-    _P1_2_6_0 += _tmp100*_tmp124
-    _P1_2_6_0 += _tmp121*_tmp43
-    _P1_2_6_0 += _tmp122*_tmp76
-    _P1_2_6_0 += _tmp123*_tmp74
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp76
-    _P1_2_6_2 += _Y2_4_4*_tmp125
-    _P1_2_6_2 += _Y2_5_1*_tmp43
-    _P1_2_6_2 += _Y2_5_3*_tmp33
-    _P1_2_6_2 += _tmp100*_tmp74
-    _P1_2_6_4 = _Y2_3_1*_tmp100
-    _P1_2_6_4 += _Y2_4_2*_tmp76
-    _P1_2_6_4 += _Y2_5_3*_tmp43
-    _P1_2_6_4 += _Y2_5_5*_tmp33
-    _tmp126 = np.conjugate(_P1_2_5_1)
-    _tmp127 = np.conjugate(_P1_2_4_2)
-    _tmp128 = np.conjugate(_P1_2_3_3)
+    _Y2_5_1 = _P0_2_5_1*_tmp41
+    del _P0_2_5_1, _tmp41
+    _Y2_5_1 += _P1_3_5_1*_tmp42
+    del _P1_3_5_1, _tmp42
+    _Y2_5_3 = _P0_2_5_3*_tmp43
+    del _P0_2_5_3, _tmp43
+    _Y2_5_3 += _P1_3_5_3*_tmp44
+    del _P1_3_5_3, _tmp44
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp66 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
+    _Adj00_5 += k2
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp14*_DetInv_5
+    del _tmp14
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp27*_DetInv_5
+    del _DetInv_5, _tmp27
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    del _tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    del _tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
+    del _P0_2_5_5, _tmp73
+    _Y2_5_5 += _P1_3_5_5*_tmp74
+    del _P1_3_5_5, _tmp74
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp45
+    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp19
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp48
+    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp20
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp20
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp122
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp124
-    _P1_3_6_0 += _P1_2_4_2*_tmp75
-    _P1_3_6_0 += _P1_2_5_1*_tmp32
-    _P1_3_6_0 += _Y2_1_1*_tmp126
-    _P1_3_6_0 += _Y2_2_2*_tmp127
-    _P1_3_6_0 += _Y2_3_1*_tmp77
-    _P1_3_6_0 += _Y2_3_3*_tmp128
-    _P1_3_6_0 += _Y2_4_2*_tmp78
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp32
-    _tmp129 = _tmp79*(_tmp44*_P0_2_6_0 + _tmp45*_P1_3_6_0)
-    del _P0_2_6_0, _tmp79
-    _Y0_6_0 = _tmp81*_P1_3_6_0
+    _P1_3_6_4 += _P1_2_5_5*_tmp20
+    _tmp81 = _tmp21*_P0_2_6_0
+    del _P0_2_6_0, _tmp21
+    _Y0_6_0 = _tmp81
     del _tmp81
-    _Y0_6_0 += _tmp129
-    del _tmp129
-    _Y2_6_0 = _tmp83*_P1_3_6_0
-    del _P1_3_6_0, _tmp83
-    _Y2_6_2 = _P1_3_6_2*_tmp85
-    del _P1_3_6_2, _tmp85
-    _Y2_6_2 += _tmp104*_tmp84
-    del _tmp104, _tmp84
-    _tmp130 = _tmp44*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp130 += _tmp45*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp95
-    del _tmp95
-    _Y0_6_4 += _tmp130*_tmp93
-    del _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp130*_tmp96
-    del _tmp130, _tmp96
-    _tmp131 = 2*_tmp72
-    del _tmp72
-    _tmp132 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp119
-    _P0_2_7_1 += _Y0_4_2*_tmp131
-    _P0_2_7_1 += _Y0_5_1*_tmp98
-    _P0_2_7_1 += _Y0_5_3*_tmp103
-    _P0_2_7_1 += _Y0_6_0*_tmp31
-    _P0_2_7_1 += _Y0_6_2*_tmp59
-    _P0_2_7_1 += _tmp117*_tmp42
-    _P0_2_7_1 += _tmp118*_tmp99
-    _P0_2_7_1 += _tmp120*_tmp132
-    _P0_2_7_3 = _Y0_4_0*_tmp99
-    _P0_2_7_3 += _Y0_4_2*_tmp119
-    _P0_2_7_3 += _Y0_4_4*_tmp131
-    del _Y0_4_4
-    _P0_2_7_3 += _Y0_5_1*_tmp42
-    _P0_2_7_3 += _Y0_5_3*_tmp98
-    _P0_2_7_3 += _Y0_5_5*_tmp103
-    _P0_2_7_3 += _Y0_6_2*_tmp31
-    _P0_2_7_3 += _Y0_6_4*_tmp59
-    _tmp133 = 2*_tmp74
-    _tmp134 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp123
-    _P1_2_7_1 += _Y2_4_2*_tmp133
-    _P1_2_7_1 += _Y2_5_3*_tmp125
-    _P1_2_7_1 += _Y2_6_0*_tmp43
-    _P1_2_7_1 += _Y2_6_2*_tmp33
-    _P1_2_7_1 += _tmp100*_tmp122
-    _P1_2_7_1 += _tmp121*_tmp76
-    _P1_2_7_1 += _tmp124*_tmp134
-    del _tmp134
-    _P1_2_7_3 = _Y2_4_0*_tmp100
-    del _tmp100
-    _P1_2_7_3 += _Y2_4_2*_tmp123
-    del _tmp123
-    _P1_2_7_3 += _Y2_4_4*_tmp133
-    del _tmp133
-    _P1_2_7_3 += _Y2_5_1*_tmp76
-    del _tmp76
-    _P1_2_7_3 += _Y2_5_5*_tmp125
-    del _tmp125
-    _P1_2_7_3 += _Y2_6_2*_tmp43
-    del _tmp43
-    _P1_2_7_3 += _Y2_6_4*_tmp33
-    del _tmp33
+    _Y2_6_0 = _tmp51*_P1_3_6_0
+    del _P1_3_6_0, _tmp51
+    _Y2_6_2 = _P0_2_6_2*_tmp24
+    del _P0_2_6_2, _tmp24
+    _Y2_6_2 += _P1_3_6_2*_tmp52
+    del _P1_3_6_2, _tmp52
+    _Y0_6_4 = _P0_2_6_4*_tmp58
+    del _tmp58
+    _Y0_6_4 += _P1_3_6_4*_tmp60
+    del _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp45
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp46
+    _P0_2_7_1 += _Y0_6_2*_tmp19
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp45
+    _P0_2_7_3 += _Y0_5_5*_tmp46
+    _P0_2_7_3 += _Y0_6_4*_tmp19
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp48
+    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp47
+    _P1_2_7_3 += _Y2_5_5*_tmp48
+    _P1_2_7_3 += _Y2_6_4*_tmp20
+    _tmp82 = np.conjugate(_P1_2_5_1)
+    _tmp83 = np.conjugate(_P1_2_4_2)
+    _tmp84 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp121
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp122
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp124
-    _P1_3_7_1 += _P1_2_5_3*_tmp75
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp32
-    _P1_3_7_1 += _Y2_2_2*_tmp126
-    _P1_3_7_1 += _Y2_3_3*_tmp127
-    _P1_3_7_1 += _Y2_4_2*_tmp77
-    _P1_3_7_1 += _Y2_4_4*_tmp128
-    _P1_3_7_1 += _Y2_5_3*_tmp78
+    _P1_3_7_1 += _P1_2_6_2*_tmp20
+    _P1_3_7_1 += _Y2_2_2*_tmp82
+    _P1_3_7_1 += _Y2_3_3*_tmp83
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp84
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp74
+    _P1_3_7_3 += _P1_2_4_4*_tmp47
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp75
+    _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp32
-    _P1_3_7_3 += _Y2_4_4*_tmp77
-    _P1_3_7_3 += _Y2_5_5*_tmp78
-    _tmp135 = _tmp44*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp135 += _tmp45*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp49
-    del _P1_3_7_1, _tmp49
-    _Y0_7_1 += _tmp135*_tmp47
-    del _tmp135, _tmp47
-    _tmp136 = _tmp44*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp136 += _tmp45*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp58
-    del _P1_3_7_3, _tmp58
-    _Y0_7_3 += _tmp136*_tmp56
-    del _tmp136, _tmp56
-    _tmp137 = 2*_Y0_4_2
-    _tmp138 = 2*_tmp120
-    del _tmp120
-    _P0_2_8_2 = _Y0_4_0*_tmp137
-    del _Y0_4_0, _tmp137
-    _P0_2_8_2 += _Y0_5_1*_tmp119
-    del _Y0_5_1, _tmp119
-    _P0_2_8_2 += _Y0_5_3*_tmp131
-    del _Y0_5_3, _tmp131
-    _P0_2_8_2 += _Y0_5_5*_tmp138
-    del _Y0_5_5, _tmp138
-    _P0_2_8_2 += _Y0_6_0*_tmp42
-    del _Y0_6_0, _tmp42
-    _P0_2_8_2 += _Y0_6_2*_tmp98
-    del _tmp98
-    _P0_2_8_2 += _Y0_6_4*_tmp103
-    del _Y0_6_4, _tmp103
-    _P0_2_8_2 += _Y0_7_1*_tmp31
-    del _Y0_7_1, _tmp31
-    _P0_2_8_2 += _Y0_7_3*_tmp59
-    del _Y0_7_3, _tmp59
-    _P0_2_8_2 += _tmp117*_tmp99
-    del _tmp117, _tmp99
-    _P0_2_8_2 += _tmp118*_tmp132
-    del _tmp118, _tmp132
+    _P1_3_7_3 += _P1_2_6_4*_tmp20
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_1 = _P0_2_7_1*_tmp26
+    del _P0_2_7_1, _tmp26
+    _Y0_7_1 += _P1_3_7_1*_tmp29
+    del _P1_3_7_1, _tmp29
+    _Y0_7_3 = _P0_2_7_3*_tmp35
+    del _P0_2_7_3, _tmp35
+    _Y0_7_3 += _P1_3_7_3*_tmp37
+    del _P1_3_7_3, _tmp37
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    del _Y0_1_1, _Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    del _Y0_2_0
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    del _Y0_3_1, _Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    del _Y0_3_3, _tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    del _Y0_4_0
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    del _Y0_4_4, _tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp45
+    del _Y0_5_3, _tmp45
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    del _Y0_5_5, _tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp46
+    del _Y0_6_4, _tmp46
+    _P0_2_8_2 += _Y0_7_3*_tmp19
+    del _Y0_7_3, _tmp19
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp121
-    del _P1_2_3_3, _tmp121
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
+    del _P1_2_3_3, _tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp122
-    del _P1_2_4_4, _tmp122
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
+    del _P1_2_4_4, _tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp74
-    del _P1_2_5_3, _tmp74
-    _P1_3_8_2 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_8_2 += _P1_2_5_3*_tmp47
+    del _P1_2_5_3, _tmp47
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
+    del _P1_2_5_5, _tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp75
-    del _P1_2_6_4, _tmp75
+    _P1_3_8_2 += _P1_2_6_4*_tmp48
+    del _P1_2_6_4, _tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp32
-    del _P1_2_7_3, _tmp32
-    _P1_3_8_2 += _Y2_3_3*_tmp126
-    del _Y2_3_3, _tmp126
-    _P1_3_8_2 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_8_2 += _Y2_5_3*_tmp77
-    del _Y2_5_3, _tmp77
-    _P1_3_8_2 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_8_2 += _Y2_6_4*_tmp78
-    del _Y2_6_4, _tmp78
-    _tmp139 = _tmp44*_P0_2_8_2
-    del _P0_2_8_2, _tmp44
-    _tmp139 += _tmp45*_P1_3_8_2
-    del _tmp45
-    _Y0_8_2 = _P1_3_8_2*_tmp63
-    del _tmp63
-    _Y0_8_2 += _tmp139*_tmp61
-    del _tmp61
-    _Y1_8_2 = _P1_3_8_2*_tmp65
-    del _P1_3_8_2, _tmp65
-    _Y1_8_2 += _tmp139*_tmp64
-    del _tmp139, _tmp64
+    _P1_3_8_2 += _P1_2_7_3*_tmp20
+    del _P1_2_7_3, _tmp20
+    _P1_3_8_2 += _Y2_3_3*_tmp82
+    del _Y2_3_3, _tmp82
+    _P1_3_8_2 += _Y2_4_4*_tmp83
+    del _Y2_4_4, _tmp83
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    del _Y2_5_3, _tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp84
+    del _Y2_5_5, _tmp84
+    _P1_3_8_2 += _Y2_6_4*_tmp64
+    del _Y2_6_4, _tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp16
+    del _tmp16
+    _Y0_8_2 += _P1_3_8_2*_tmp39
+    del _tmp39
+    _Y1_8_2 = _P0_2_8_2*_tmp17
+    del _P0_2_8_2, _tmp17
+    _Y1_8_2 += _P1_3_8_2*_tmp40
+    del _P1_3_8_2, _tmp40
     _acc0 = _acc0 + _Y0_8_2
     _acc1 = _acc1 + _Y1_8_2
     return [_acc0, _acc1]
@@ -4043,659 +3540,564 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 109
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 2. Ops: 82
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    _tmp20 = 4*_tmp2
-    _tmp21 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp20*_tmp6 - 16*_tmp8
-    _tmp22 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp21, 8*_tmp10 + _tmp22 - 2*_tmp1 - 2*_tmp14)
-    del _tmp21, _tmp22
-    _tmp23 = 2*_tmp15
-    _tmp24 = k2 + _tmp23
-    _Adj00_2 = -_tmp20 + _tmp24
-    _Adj10_2 = _tmp24
-    _tmp25 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp26 = (-b)*_tmp25
-    _Y0_2_2 = _P0_2_2_2*_tmp26
-    del _tmp26
-    _tmp27 = _Adj10_2*_DetInv_2
-    del _Adj10_2
-    _tmp28 = (-b)*_tmp27
-    _Y1_2_2 = _P0_2_2_2*_tmp28
-    del _tmp28
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _s_2 = 2*_tmp1
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
+    del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    _Adj00_2 += k2
+    _tmp13 = c2*_s_2
+    _tmp13 += k2
+    _Adj10_2 = _tmp13
+    _tmp14 = 2*b
+    _tmp15 = _tmp14*_DetInv_2
+    _tmp16 = -_Adj00_2*_tmp15
+    _Y0_2_2 = _P0_2_2_2*_tmp16
+    _tmp17 = -_Adj10_2*_tmp15
+    _Y1_2_2 = _P0_2_2_2*_tmp17
     _c[0 * order + 1] = _Y0_2_2
     _c[1 * order + 1] = _Y1_2_2
     if order < 4:
         return _c
-    # order 4. Ops: 172
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _Adj20_1 = -_tmp2
-    _tmp29 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp29
-    del _tmp19
-    _tmp30 = np.conjugate(_Y0_1_1)
-    _tmp31 = 2*_Y0_1_1
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp30*_tmp31
-    _tmp32 = np.conjugate(_Y2_1_1)
-    _tmp33 = 2*_tmp32
-    _P1_2_2_0 = _Y2_1_1*_tmp33
-    _P1_2_2_2 = _Y2_1_1**2
-    _DetInv_0 = 1/k1/k2
-    _tmp34 = _DetInv_0*k2
-    _tmp35 = -_tmp34*b
-    _tmp36 = _tmp35*_P0_2_2_0
-    del _P0_2_2_0, _tmp35
-    _Y0_2_0 = _tmp36
-    del _tmp36
-    _Adj01_2 = _tmp24
-    del _tmp24
-    _tmp37 = k1 + k2
-    _tmp38 = _tmp13*1.0j
-    del _tmp13
-    _tmp39 = 2*_tmp38
-    _tmp39 += -_tmp20
-    _Adj11_2 = _tmp37 + _tmp23 + _tmp39
-    del _tmp23, _tmp37
-    _Adj20_2 = -_tmp20
-    del _tmp20
-    _tmp40 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp41 = (-b)*_tmp40
-    _Y2_2_2 = _P0_2_2_2*_tmp41
-    del _P0_2_2_2, _tmp41
-    _tmp42 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp31
-    _P0_2_3_1 += _tmp30*_tmp42
-    _P0_2_3_3 = _Y0_2_2*_tmp31
-    _P1_2_3_1 = _Y2_2_2*_tmp33
-    _tmp43 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp43
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp32
-    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp44 = -b
-    _tmp45 = -a
-    _tmp46 = _tmp44*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp46 += _tmp45*_P1_3_3_1
-    _tmp47 = _tmp18
+    # order 4. Ops: 142
+    _tmp18 = c2*_s_1
+    _tmp18 += k2
+    _Adj01_1 = _tmp18
     del _tmp18
-    _tmp48 = a*_DetInv_1
+    _Adj20_1 = _s_1**2
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _tmp19 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp19
+    _tmp20 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp20
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _DetInv_0 = 1/k1/k2
+    _tmp21 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp22 = _tmp21*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp22
+    del _tmp22
+    _Adj01_2 = _tmp13
+    del _tmp13
+    _tmp23 = k1 + k2
+    _Adj11_2 = _s_2*(c1 + _tmp12)
+    del _tmp12
+    _Adj11_2 += _tmp23
+    del _tmp23
+    _Adj20_2 = _s_2**2
+    _tmp24 = -_Adj20_2*_tmp15
+    del _tmp15
+    _Y2_2_2 = _P0_2_2_2*_tmp24
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp19
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp20
+    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
+    _tmp25 = _tmp14*_DetInv_1
+    _tmp26 = -_Adj00_1*_tmp25
+    _tmp27 = 2*a
+    _tmp28 = _tmp27*_DetInv_1
     del _DetInv_1
-    _tmp49 = _Adj01_1*_tmp48
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp49
-    _Y0_3_1 += _tmp46*_tmp47
-    _tmp50 = 9*_tmp2
-    _tmp51 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp50*_tmp6 - 81*_tmp8
-    _tmp52 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp51, 27*_tmp10 + _tmp52 - 3*_tmp1 - 3*_tmp14)
-    del _tmp51, _tmp52
-    _tmp53 = 3*_tmp15
-    _tmp54 = k2 + _tmp53
-    del _tmp53
-    _Adj00_3 = -_tmp50 + _tmp54
-    _Adj01_3 = _tmp54
-    del _tmp54
-    _tmp55 = _tmp44*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp55 += _tmp45*_P1_3_3_3
-    _tmp56 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp57 = a*_DetInv_3
-    _tmp58 = _Adj01_3*_tmp57
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp58
-    _Y0_3_3 += _tmp55*_tmp56
-    _tmp59 = 2*_tmp30
-    del _tmp30
-    _P0_2_4_2 = _Y0_2_0*_tmp42
-    _P0_2_4_2 += _Y0_3_1*_tmp31
-    _P0_2_4_2 += _Y0_3_3*_tmp59
+    _tmp29 = _tmp28*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp26
+    _Y0_3_1 += _P1_3_3_1*_tmp29
+    _s_3 = 3*_tmp1
+    _tmp30 = c1 + _s_3
+    _tmp31 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp30)))
+    _tmp31 += _tmp6
+    _DetInv_3 = 1/_tmp31
+    del _tmp31
+    _tmp32 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp32
+    del _tmp32
+    _Adj00_3 += k2
+    _tmp33 = c2*_s_3
+    _tmp33 += k2
+    _Adj01_3 = _tmp33
+    del _tmp33
+    _tmp34 = _tmp14*_DetInv_3
+    _tmp35 = -_Adj00_3*_tmp34
+    _tmp36 = _tmp27*_DetInv_3
+    del _DetInv_3
+    _tmp37 = _tmp36*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp35
+    _Y0_3_3 += _P1_3_3_3*_tmp37
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp19
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp32
-    _tmp60 = _tmp44*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp60 += _tmp45*_P1_3_4_2
-    _tmp61 = _tmp25
-    del _tmp25
-    _tmp62 = a*_DetInv_2
+    _P1_3_4_2 += _P1_2_3_3*_tmp20
+    _tmp38 = _tmp27*_DetInv_2
     del _DetInv_2
-    _tmp63 = _Adj01_2*_tmp62
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp63
-    _Y0_4_2 += _tmp60*_tmp61
-    _tmp64 = _tmp27
-    del _tmp27
-    _tmp65 = _Adj11_2*_tmp62
-    del _Adj11_2
-    _Y1_4_2 = _P1_3_4_2*_tmp65
-    _Y1_4_2 += _tmp60*_tmp64
+    _tmp39 = _tmp38*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp16
+    _Y0_4_2 += _P1_3_4_2*_tmp39
+    _tmp40 = _tmp38*(_Adj11_2 - _Adj10_2)
+    del _Adj10_2, _Adj11_2
+    _Y1_4_2 = _P0_2_4_2*_tmp17
+    _Y1_4_2 += _P1_3_4_2*_tmp40
     _c[0 * order + 3] = _Y0_4_2
     _c[1 * order + 3] = _Y1_4_2
     if order < 6:
         return _c
-    # order 6. Ops: 299
-    _tmp66 = k1 + _tmp38
-    _Adj21_1 = _tmp2 - _tmp66
-    del _tmp66
-    _Adj21_2 = -k1 - _tmp39
-    del _tmp39
-    _tmp67 = _tmp29
-    del _tmp29
-    _tmp68 = _Adj21_1*_tmp48
-    del _Adj21_1, _tmp48
-    _Y2_3_1 = _P1_3_3_1*_tmp68
+    # order 6. Ops: 267
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp41 = -_Adj20_1*_tmp25
+    del _tmp25
+    _tmp42 = _tmp28*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp28
+    _Y2_3_1 = _P0_2_3_1*_tmp41
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp42
     del _P1_3_3_1
-    _Y2_3_1 += _tmp46*_tmp67
-    del _tmp46
-    _Adj20_3 = -_tmp50
-    _tmp69 = 3*_tmp38
-    _tmp69 += -_tmp50
-    del _tmp50
-    _Adj21_3 = -k1 - _tmp69
-    del _tmp69
-    _tmp70 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp71 = _Adj21_3*_tmp57
-    del _Adj21_3, _tmp57
-    _Y2_3_3 = _P1_3_3_3*_tmp71
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp30
+    del _s_3, _tmp30
+    _tmp43 = -_Adj20_3*_tmp34
+    del _tmp34
+    _tmp44 = _tmp36*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp36
+    _Y2_3_3 = _P0_2_3_3*_tmp43
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp44
     del _P1_3_3_3
-    _Y2_3_3 += _tmp55*_tmp70
-    del _tmp55
-    _tmp72 = np.conjugate(_Y0_3_1)
-    _tmp73 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = _Y0_2_0**2
-    _P0_2_4_0 += _Y0_3_1*_tmp59
-    _P0_2_4_0 += _tmp31*_tmp72
-    _P0_2_4_0 += _tmp42*_tmp73
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp31
-    _tmp74 = np.conjugate(_Y2_3_1)
-    _tmp75 = np.conjugate(_Y2_2_2)
-    _tmp76 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp33
-    _P1_2_4_0 += _tmp43*_tmp74
-    _P1_2_4_0 += _tmp75*_tmp76
-    _P1_2_4_2 = _Y2_3_1*_tmp43
-    _P1_2_4_2 += _Y2_3_3*_tmp33
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp43
-    _tmp77 = np.conjugate(_P1_2_3_1)
-    _tmp78 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp75
-    _P1_3_4_0 += _P1_2_3_1*_tmp32
-    _P1_3_4_0 += _Y2_1_1*_tmp77
-    _P1_3_4_0 += _Y2_2_2*_tmp78
+    _tmp45 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp45
+    _tmp46 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp46
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _tmp47 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp47
+    _tmp48 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp48
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp20
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp20
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp79 = _tmp34
-    _tmp80 = _tmp79*(_tmp44*_P0_2_4_0 + _tmp45*_P1_3_4_0)
+    _tmp49 = _tmp21*_P0_2_4_0
     del _P0_2_4_0
-    _tmp81 = _tmp34*a
-    del _tmp34
-    _Y0_4_0 = _tmp81*_P1_3_4_0
-    _Y0_4_0 += _tmp80
-    del _tmp80
-    _tmp82 = _DetInv_0*a
+    _Y0_4_0 = _tmp49
+    del _tmp49
+    _tmp50 = _DetInv_0*_tmp27
     del _DetInv_0
-    _tmp83 = -_tmp82*k1
-    del _tmp82
-    _Y2_4_0 = _tmp83*_P1_3_4_0
+    _tmp51 = -_tmp50*k1
+    del _tmp50
+    _Y2_4_0 = _tmp51*_P1_3_4_0
     del _P1_3_4_0
-    _tmp84 = _tmp40
-    del _tmp40
-    _tmp85 = _Adj21_2*_tmp62
-    del _Adj21_2, _tmp62
-    _Y2_4_2 = _P1_3_4_2*_tmp85
+    _tmp52 = _tmp38*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp38
+    _Y2_4_2 = _P0_2_4_2*_tmp24
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp52
     del _P1_3_4_2
-    _Y2_4_2 += _tmp60*_tmp84
-    del _tmp60
-    _tmp86 = 16*_tmp2
-    _tmp87 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp86 - 256*_tmp8
-    _tmp88 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp87, 64*_tmp10 + _tmp88 - 4*_tmp1 - 4*_tmp14)
-    del _tmp87, _tmp88
-    _tmp89 = 4*_tmp15
-    _tmp90 = k2 + _tmp89
-    del _tmp89
-    _Adj00_4 = -_tmp86 + _tmp90
-    _Adj01_4 = _tmp90
-    del _tmp90
-    _Adj20_4 = -_tmp86
-    _tmp91 = 4*_tmp38
-    _tmp91 += -_tmp86
-    del _tmp86
-    _Adj21_4 = -k1 - _tmp91
-    del _tmp91
-    _tmp92 = _tmp44*_P0_2_4_4
+    _s_4 = 4*_tmp1
+    _tmp53 = c1 + _s_4
+    _tmp54 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp53)))
+    _tmp54 += _tmp6
+    _DetInv_4 = 1/_tmp54
+    del _tmp54
+    _tmp55 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp55
+    del _tmp55
+    _Adj00_4 += k2
+    _tmp56 = c2*_s_4
+    _tmp56 += k2
+    _Adj01_4 = _tmp56
+    del _tmp56
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp53
+    del _s_4, _tmp53
+    _tmp57 = _tmp14*_DetInv_4
+    _tmp58 = -_Adj00_4*_tmp57
+    _tmp59 = _tmp27*_DetInv_4
+    del _DetInv_4
+    _tmp60 = _tmp59*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp58
+    _Y0_4_4 += _P1_3_4_4*_tmp60
+    _tmp61 = -_Adj20_4*_tmp57
+    del _tmp57
+    _tmp62 = _tmp59*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp59
+    _Y2_4_4 = _P0_2_4_4*_tmp61
     del _P0_2_4_4
-    _tmp92 += _tmp45*_P1_3_4_4
-    _tmp93 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp94 = a*_DetInv_4
-    _tmp95 = _Adj01_4*_tmp94
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp95
-    _Y0_4_4 += _tmp92*_tmp93
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp94
-    del _Adj21_4, _tmp94
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _Y2_4_4 += _tmp92*_tmp96
-    del _tmp92
-    _tmp98 = 2*_Y0_2_0
-    del _Y0_2_0
-    _tmp99 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp98
-    _P0_2_5_1 += _Y0_4_0*_tmp31
-    _P0_2_5_1 += _Y0_4_2*_tmp59
-    _P0_2_5_1 += _tmp42*_tmp72
-    _P0_2_5_1 += _tmp73*_tmp99
-    _P0_2_5_3 = _Y0_3_1*_tmp42
-    _P0_2_5_3 += _Y0_3_3*_tmp98
-    _P0_2_5_3 += _Y0_4_2*_tmp31
-    _P0_2_5_3 += _Y0_4_4*_tmp59
-    _tmp100 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp43
-    _P1_2_5_1 += _Y2_4_2*_tmp33
-    _P1_2_5_1 += _tmp100*_tmp75
-    _P1_2_5_1 += _tmp74*_tmp76
-    _P1_2_5_3 = _Y2_3_1*_tmp76
-    _P1_2_5_3 += _Y2_4_2*_tmp43
-    _P1_2_5_3 += _Y2_4_4*_tmp33
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp45
+    _P0_2_5_1 += _Y0_3_3*_tmp46
+    _P0_2_5_1 += _Y0_4_2*_tmp19
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp19
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp47
+    _P1_2_5_1 += _Y2_3_3*_tmp48
+    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp20
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp74
-    _P1_3_5_1 += _P1_2_3_3*_tmp75
+    _P1_3_5_1 += _P1_2_2_2*_tmp47
+    _P1_3_5_1 += _P1_2_3_3*_tmp48
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp32
-    _P1_3_5_1 += _Y2_2_2*_tmp77
-    _P1_3_5_1 += _Y2_3_3*_tmp78
+    _P1_3_5_1 += _P1_2_4_2*_tmp20
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp32
-    _tmp101 = _tmp44*_P0_2_5_1
-    del _P0_2_5_1
-    _tmp101 += _tmp45*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp49
-    _Y0_5_1 += _tmp101*_tmp47
-    _tmp102 = _tmp44*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp102 += _tmp45*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp58
-    _Y0_5_3 += _tmp102*_tmp56
-    _tmp103 = 2*_tmp73
-    del _tmp73
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp42
-    _P0_2_6_2 += _Y0_4_2*_tmp98
-    _P0_2_6_2 += _Y0_4_4*_tmp103
-    _P0_2_6_2 += _Y0_5_1*_tmp31
-    _P0_2_6_2 += _Y0_5_3*_tmp59
-    _P0_2_6_2 += _tmp72*_tmp99
+    _P1_3_5_3 += _P1_2_4_4*_tmp20
+    _Y0_5_1 = _P0_2_5_1*_tmp26
+    _Y0_5_1 += _P1_3_5_1*_tmp29
+    _Y0_5_3 = _P0_2_5_3*_tmp35
+    _Y0_5_3 += _P1_3_5_3*_tmp37
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp45
+    _P0_2_6_2 += _Y0_4_4*_tmp46
+    _P0_2_6_2 += _Y0_5_3*_tmp19
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp74
+    _P1_3_6_2 += _P1_2_3_3*_tmp47
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp75
+    _P1_3_6_2 += _P1_2_4_4*_tmp48
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp32
-    _P1_3_6_2 += _Y2_3_3*_tmp77
-    _P1_3_6_2 += _Y2_4_4*_tmp78
-    _tmp104 = _tmp44*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp104 += _tmp45*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp63
-    _Y0_6_2 += _tmp104*_tmp61
-    _Y1_6_2 = _P1_3_6_2*_tmp65
-    _Y1_6_2 += _tmp104*_tmp64
+    _P1_3_6_2 += _P1_2_5_3*_tmp20
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _Y0_6_2 = _P0_2_6_2*_tmp16
+    _Y0_6_2 += _P1_3_6_2*_tmp39
+    _Y1_6_2 = _P0_2_6_2*_tmp17
+    _Y1_6_2 += _P1_3_6_2*_tmp40
     _c[0 * order + 5] = _Y0_6_2
     _c[1 * order + 5] = _Y1_6_2
     if order < 8:
         return _c
-    # order 8. Ops: 449
-    _P0_2_5_5 = _Y0_3_3*_tmp42
-    _P0_2_5_5 += _Y0_4_4*_tmp31
-    _P1_2_5_5 = _Y2_3_3*_tmp76
-    _P1_2_5_5 += _Y2_4_4*_tmp43
+    # order 8. Ops: 392
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P1_3_5_1*_tmp68
-    del _P1_3_5_1, _tmp68
-    _Y2_5_1 += _tmp101*_tmp67
-    del _tmp101, _tmp67
-    _Y2_5_3 = _P1_3_5_3*_tmp71
-    del _P1_3_5_3, _tmp71
-    _Y2_5_3 += _tmp102*_tmp70
-    del _tmp102, _tmp70
-    _tmp105 = 25*_tmp2
-    del _tmp2
-    _tmp106 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp105*_tmp6 - 625*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp107 = 250*_tmp11
-    del _tmp11
-    _DetInv_5 = _inverse(-_tmp106, 125*_tmp10 + _tmp107 - 5*_tmp1 - 5*_tmp14)
-    del _tmp1, _tmp10, _tmp106, _tmp107, _tmp14
-    _tmp108 = 5*_tmp15
-    del _tmp15
-    _tmp109 = k2 + _tmp108
-    del _tmp108
-    _Adj00_5 = -_tmp105 + _tmp109
-    _Adj01_5 = _tmp109
-    del _tmp109
-    _Adj20_5 = -_tmp105
-    _tmp110 = 5*_tmp38
-    del _tmp38
-    _tmp110 += -_tmp105
-    del _tmp105
-    _Adj21_5 = -k1 - _tmp110
-    del _tmp110
-    _tmp111 = _tmp44*_P0_2_5_5
-    del _P0_2_5_5
-    _tmp111 += _tmp45*_P1_3_5_5
-    _tmp112 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp113 = a*_DetInv_5
-    _tmp114 = _Adj01_5*_tmp113
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp114
-    del _tmp114
-    _Y0_5_5 += _tmp111*_tmp112
-    del _tmp112
-    _tmp115 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp116 = _Adj21_5*_tmp113
-    del _Adj21_5, _tmp113
-    _Y2_5_5 = _P1_3_5_5*_tmp116
-    del _P1_3_5_5, _tmp116
-    _Y2_5_5 += _tmp111*_tmp115
-    del _tmp111, _tmp115
-    _tmp117 = np.conjugate(_Y0_5_1)
-    _tmp118 = np.conjugate(_Y0_4_2)
-    _tmp119 = 2*_Y0_3_1
-    _tmp120 = np.conjugate(_Y0_3_3)
-    del _Y0_3_3
-    _P0_2_6_0 = _Y0_4_0*_tmp98
-    _P0_2_6_0 += _Y0_4_2*_tmp103
-    _P0_2_6_0 += _Y0_5_1*_tmp59
-    _P0_2_6_0 += _tmp117*_tmp31
-    _P0_2_6_0 += _tmp118*_tmp42
-    _P0_2_6_0 += _tmp119*_tmp72
-    _P0_2_6_0 += _tmp120*_tmp99
-    _P0_2_6_4 = _Y0_3_1*_tmp99
-    del _Y0_3_1
-    _P0_2_6_4 += _Y0_4_2*_tmp42
-    _P0_2_6_4 += _Y0_4_4*_tmp98
-    _P0_2_6_4 += _Y0_5_3*_tmp31
-    _P0_2_6_4 += _Y0_5_5*_tmp59
-    _tmp121 = np.conjugate(_Y2_5_1)
-    _tmp122 = np.conjugate(_Y2_4_2)
-    _tmp123 = 2*_Y2_3_1
-    _tmp124 = np.conjugate(_Y2_3_3)
-    _tmp125 = 2*_tmp75
-    _P1_2_6_0 = _Y2_4_2*_tmp125
-    _P1_2_6_0 += _Y2_5_1*_tmp33
-    _P1_2_6_0 += _tmp100*_tmp124
-    _P1_2_6_0 += _tmp121*_tmp43
-    _P1_2_6_0 += _tmp122*_tmp76
-    _P1_2_6_0 += _tmp123*_tmp74
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp76
-    _P1_2_6_2 += _Y2_4_4*_tmp125
-    _P1_2_6_2 += _Y2_5_1*_tmp43
-    _P1_2_6_2 += _Y2_5_3*_tmp33
-    _P1_2_6_2 += _tmp100*_tmp74
-    _P1_2_6_4 = _Y2_3_1*_tmp100
-    _P1_2_6_4 += _Y2_4_2*_tmp76
-    _P1_2_6_4 += _Y2_5_3*_tmp43
-    _P1_2_6_4 += _Y2_5_5*_tmp33
-    _tmp126 = np.conjugate(_P1_2_5_1)
-    _tmp127 = np.conjugate(_P1_2_4_2)
-    _tmp128 = np.conjugate(_P1_2_3_3)
+    _Y2_5_1 = _P0_2_5_1*_tmp41
+    del _P0_2_5_1, _tmp41
+    _Y2_5_1 += _P1_3_5_1*_tmp42
+    del _P1_3_5_1, _tmp42
+    _Y2_5_3 = _P0_2_5_3*_tmp43
+    del _P0_2_5_3, _tmp43
+    _Y2_5_3 += _P1_3_5_3*_tmp44
+    del _P1_3_5_3, _tmp44
+    _s_5 = 5*_tmp1
+    del _tmp1
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp66 += _tmp6
+    del _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
+    _Adj00_5 += k2
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp14*_DetInv_5
+    del _tmp14
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp27*_DetInv_5
+    del _DetInv_5, _tmp27
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    del _tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    del _tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
+    del _P0_2_5_5, _tmp73
+    _Y2_5_5 += _P1_3_5_5*_tmp74
+    del _P1_3_5_5, _tmp74
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp45
+    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp19
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp47
+    _P1_2_6_2 += _Y2_4_4*_tmp48
+    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp20
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp20
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp122
-    _P1_3_6_0 += _P1_2_3_1*_tmp74
-    _P1_3_6_0 += _P1_2_3_3*_tmp124
-    _P1_3_6_0 += _P1_2_4_2*_tmp75
-    _P1_3_6_0 += _P1_2_5_1*_tmp32
-    _P1_3_6_0 += _Y2_1_1*_tmp126
-    _P1_3_6_0 += _Y2_2_2*_tmp127
-    _P1_3_6_0 += _Y2_3_1*_tmp77
-    _P1_3_6_0 += _Y2_3_3*_tmp128
-    _P1_3_6_0 += _Y2_4_2*_tmp78
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp32
-    _tmp129 = _tmp79*(_tmp44*_P0_2_6_0 + _tmp45*_P1_3_6_0)
-    del _P0_2_6_0, _tmp79
-    _Y0_6_0 = _tmp81*_P1_3_6_0
+    _P1_3_6_4 += _P1_2_5_5*_tmp20
+    _tmp81 = _tmp21*_P0_2_6_0
+    del _P0_2_6_0, _tmp21
+    _Y0_6_0 = _tmp81
     del _tmp81
-    _Y0_6_0 += _tmp129
-    del _tmp129
-    _Y2_6_0 = _tmp83*_P1_3_6_0
-    del _P1_3_6_0, _tmp83
-    _Y2_6_2 = _P1_3_6_2*_tmp85
-    del _P1_3_6_2, _tmp85
-    _Y2_6_2 += _tmp104*_tmp84
-    del _tmp104, _tmp84
-    _tmp130 = _tmp44*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp130 += _tmp45*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp95
-    del _tmp95
-    _Y0_6_4 += _tmp130*_tmp93
-    del _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp130*_tmp96
-    del _tmp130, _tmp96
-    _tmp131 = 2*_tmp72
-    del _tmp72
-    _tmp132 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp119
-    _P0_2_7_1 += _Y0_4_2*_tmp131
-    _P0_2_7_1 += _Y0_5_1*_tmp98
-    _P0_2_7_1 += _Y0_5_3*_tmp103
-    _P0_2_7_1 += _Y0_6_0*_tmp31
-    _P0_2_7_1 += _Y0_6_2*_tmp59
-    _P0_2_7_1 += _tmp117*_tmp42
-    _P0_2_7_1 += _tmp118*_tmp99
-    _P0_2_7_1 += _tmp120*_tmp132
-    _P0_2_7_3 = _Y0_4_0*_tmp99
-    _P0_2_7_3 += _Y0_4_2*_tmp119
-    _P0_2_7_3 += _Y0_4_4*_tmp131
-    del _Y0_4_4
-    _P0_2_7_3 += _Y0_5_1*_tmp42
-    _P0_2_7_3 += _Y0_5_3*_tmp98
-    _P0_2_7_3 += _Y0_5_5*_tmp103
-    _P0_2_7_3 += _Y0_6_2*_tmp31
-    _P0_2_7_3 += _Y0_6_4*_tmp59
-    _tmp133 = 2*_tmp74
-    _tmp134 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp123
-    _P1_2_7_1 += _Y2_4_2*_tmp133
-    _P1_2_7_1 += _Y2_5_3*_tmp125
-    _P1_2_7_1 += _Y2_6_0*_tmp43
-    _P1_2_7_1 += _Y2_6_2*_tmp33
-    _P1_2_7_1 += _tmp100*_tmp122
-    _P1_2_7_1 += _tmp121*_tmp76
-    _P1_2_7_1 += _tmp124*_tmp134
-    del _tmp134
-    _P1_2_7_3 = _Y2_4_0*_tmp100
-    del _tmp100
-    _P1_2_7_3 += _Y2_4_2*_tmp123
-    del _tmp123
-    _P1_2_7_3 += _Y2_4_4*_tmp133
-    del _tmp133
-    _P1_2_7_3 += _Y2_5_1*_tmp76
-    del _tmp76
-    _P1_2_7_3 += _Y2_5_5*_tmp125
-    del _tmp125
-    _P1_2_7_3 += _Y2_6_2*_tmp43
-    del _tmp43
-    _P1_2_7_3 += _Y2_6_4*_tmp33
-    del _tmp33
+    _Y2_6_0 = _tmp51*_P1_3_6_0
+    del _P1_3_6_0, _tmp51
+    _Y2_6_2 = _P0_2_6_2*_tmp24
+    del _P0_2_6_2, _tmp24
+    _Y2_6_2 += _P1_3_6_2*_tmp52
+    del _P1_3_6_2, _tmp52
+    _Y0_6_4 = _P0_2_6_4*_tmp58
+    del _tmp58
+    _Y0_6_4 += _P1_3_6_4*_tmp60
+    del _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp45
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp46
+    _P0_2_7_1 += _Y0_6_2*_tmp19
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp45
+    _P0_2_7_3 += _Y0_5_5*_tmp46
+    _P0_2_7_3 += _Y0_6_4*_tmp19
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp47
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp48
+    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp47
+    _P1_2_7_3 += _Y2_5_5*_tmp48
+    _P1_2_7_3 += _Y2_6_4*_tmp20
+    _tmp82 = np.conjugate(_P1_2_5_1)
+    _tmp83 = np.conjugate(_P1_2_4_2)
+    _tmp84 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp121
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp122
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp74
-    _P1_3_7_1 += _P1_2_4_4*_tmp124
-    _P1_3_7_1 += _P1_2_5_3*_tmp75
+    _P1_3_7_1 += _P1_2_4_2*_tmp47
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp48
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp32
-    _P1_3_7_1 += _Y2_2_2*_tmp126
-    _P1_3_7_1 += _Y2_3_3*_tmp127
-    _P1_3_7_1 += _Y2_4_2*_tmp77
-    _P1_3_7_1 += _Y2_4_4*_tmp128
-    _P1_3_7_1 += _Y2_5_3*_tmp78
+    _P1_3_7_1 += _P1_2_6_2*_tmp20
+    _P1_3_7_1 += _Y2_2_2*_tmp82
+    _P1_3_7_1 += _Y2_3_3*_tmp83
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp84
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp74
+    _P1_3_7_3 += _P1_2_4_4*_tmp47
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp75
+    _P1_3_7_3 += _P1_2_5_5*_tmp48
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp32
-    _P1_3_7_3 += _Y2_4_4*_tmp77
-    _P1_3_7_3 += _Y2_5_5*_tmp78
-    _tmp135 = _tmp44*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp135 += _tmp45*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp49
-    del _P1_3_7_1, _tmp49
-    _Y0_7_1 += _tmp135*_tmp47
-    del _tmp135, _tmp47
-    _tmp136 = _tmp44*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp136 += _tmp45*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp58
-    del _P1_3_7_3, _tmp58
-    _Y0_7_3 += _tmp136*_tmp56
-    del _tmp136, _tmp56
-    _tmp137 = 2*_Y0_4_2
-    _tmp138 = 2*_tmp120
-    del _tmp120
-    _P0_2_8_2 = _Y0_4_0*_tmp137
-    del _Y0_4_0, _tmp137
-    _P0_2_8_2 += _Y0_5_1*_tmp119
-    del _Y0_5_1, _tmp119
-    _P0_2_8_2 += _Y0_5_3*_tmp131
-    del _Y0_5_3, _tmp131
-    _P0_2_8_2 += _Y0_5_5*_tmp138
-    del _Y0_5_5, _tmp138
-    _P0_2_8_2 += _Y0_6_0*_tmp42
-    del _Y0_6_0, _tmp42
-    _P0_2_8_2 += _Y0_6_2*_tmp98
-    del _tmp98
-    _P0_2_8_2 += _Y0_6_4*_tmp103
-    del _Y0_6_4, _tmp103
-    _P0_2_8_2 += _Y0_7_1*_tmp31
-    del _Y0_7_1, _tmp31
-    _P0_2_8_2 += _Y0_7_3*_tmp59
-    del _Y0_7_3, _tmp59
-    _P0_2_8_2 += _tmp117*_tmp99
-    del _tmp117, _tmp99
-    _P0_2_8_2 += _tmp118*_tmp132
-    del _tmp118, _tmp132
+    _P1_3_7_3 += _P1_2_6_4*_tmp20
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_1 = _P0_2_7_1*_tmp26
+    del _P0_2_7_1, _tmp26
+    _Y0_7_1 += _P1_3_7_1*_tmp29
+    del _P1_3_7_1, _tmp29
+    _Y0_7_3 = _P0_2_7_3*_tmp35
+    del _P0_2_7_3, _tmp35
+    _Y0_7_3 += _P1_3_7_3*_tmp37
+    del _P1_3_7_3, _tmp37
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    del _Y0_1_1, _Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    del _Y0_2_0
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    del _Y0_3_1, _Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    del _Y0_3_3, _tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    del _Y0_4_0
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    del _Y0_4_4, _tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp45
+    del _Y0_5_3, _tmp45
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    del _Y0_5_5, _tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp46
+    del _Y0_6_4, _tmp46
+    _P0_2_8_2 += _Y0_7_3*_tmp19
+    del _Y0_7_3, _tmp19
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp121
-    del _P1_2_3_3, _tmp121
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
+    del _P1_2_3_3, _tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp122
-    del _P1_2_4_4, _tmp122
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
+    del _P1_2_4_4, _tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp74
-    del _P1_2_5_3, _tmp74
-    _P1_3_8_2 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_8_2 += _P1_2_5_3*_tmp47
+    del _P1_2_5_3, _tmp47
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
+    del _P1_2_5_5, _tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp75
-    del _P1_2_6_4, _tmp75
+    _P1_3_8_2 += _P1_2_6_4*_tmp48
+    del _P1_2_6_4, _tmp48
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp32
-    del _P1_2_7_3, _tmp32
-    _P1_3_8_2 += _Y2_3_3*_tmp126
-    del _Y2_3_3, _tmp126
-    _P1_3_8_2 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_8_2 += _Y2_5_3*_tmp77
-    del _Y2_5_3, _tmp77
-    _P1_3_8_2 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_8_2 += _Y2_6_4*_tmp78
-    del _Y2_6_4, _tmp78
-    _tmp139 = _tmp44*_P0_2_8_2
-    del _P0_2_8_2, _tmp44
-    _tmp139 += _tmp45*_P1_3_8_2
-    del _tmp45
-    _Y0_8_2 = _P1_3_8_2*_tmp63
-    del _tmp63
-    _Y0_8_2 += _tmp139*_tmp61
-    del _tmp61
-    _Y1_8_2 = _P1_3_8_2*_tmp65
-    del _P1_3_8_2, _tmp65
-    _Y1_8_2 += _tmp139*_tmp64
-    del _tmp139, _tmp64
+    _P1_3_8_2 += _P1_2_7_3*_tmp20
+    del _P1_2_7_3, _tmp20
+    _P1_3_8_2 += _Y2_3_3*_tmp82
+    del _Y2_3_3, _tmp82
+    _P1_3_8_2 += _Y2_4_4*_tmp83
+    del _Y2_4_4, _tmp83
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    del _Y2_5_3, _tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp84
+    del _Y2_5_5, _tmp84
+    _P1_3_8_2 += _Y2_6_4*_tmp64
+    del _Y2_6_4, _tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp16
+    del _tmp16
+    _Y0_8_2 += _P1_3_8_2*_tmp39
+    del _tmp39
+    _Y1_8_2 = _P0_2_8_2*_tmp17
+    del _P0_2_8_2, _tmp17
+    _Y1_8_2 += _P1_3_8_2*_tmp40
+    del _P1_3_8_2, _tmp40
     _c[0 * order + 7] = _Y0_8_2
     _c[1 * order + 7] = _Y1_8_2
     return _c
@@ -4705,617 +4107,542 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(3) of every output, truncated at ``order``, as a list; nonzero orders (3, 5, 7, 9)."""
     if order < 3:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 3. Ops: 186
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 3. Ops: 141
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp20
-    del _tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp21 = 4*_tmp2
-    _tmp22 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp21*_tmp6 - 16*_tmp8
-    _tmp23 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp22, 8*_tmp10 + _tmp23 - 2*_tmp1 - 2*_tmp14)
-    del _tmp22, _tmp23
-    _tmp24 = 2*_tmp15
-    _tmp25 = k2 + _tmp24
-    del _tmp24
-    _Adj00_2 = -_tmp21 + _tmp25
-    _tmp26 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp27 = (-b)*_tmp26
-    _Y0_2_2 = _P0_2_2_2*_tmp27
-    del _tmp27
-    _tmp28 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp28
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _Adj20_1 = _s_1**2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _s_2 = 2*_tmp1
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
+    del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    del _tmp12
+    _Adj00_2 += k2
+    _tmp13 = 2*b
+    _tmp14 = _tmp13*_DetInv_2
+    _tmp15 = -_Adj00_2*_tmp14
+    _Y0_2_2 = _P0_2_2_2*_tmp15
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp29 = 9*_tmp2
-    _tmp30 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp29*_tmp6 - 81*_tmp8
-    _tmp31 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp30, 27*_tmp10 + _tmp31 - 3*_tmp1 - 3*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 3*_tmp15
-    _tmp33 = k2 + _tmp32
-    _Adj00_3 = -_tmp29 + _tmp33
-    _Adj01_3 = _tmp33
-    _Adj10_3 = _tmp33
-    del _tmp33
-    _tmp34 = k1 + k2
-    _tmp35 = _tmp13*1.0j
-    del _tmp13
-    _tmp36 = 3*_tmp35
-    _tmp36 += -_tmp29
-    _Adj11_3 = _tmp34 + _tmp32 + _tmp36
-    del _tmp32, _tmp34
-    _tmp37 = -b
-    _tmp38 = -a
-    _tmp39 = _tmp37*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp39 += _tmp38*_P1_3_3_3
-    _tmp40 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp41 = a*_DetInv_3
-    _tmp42 = _Adj01_3*_tmp41
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp42
-    _Y0_3_3 += _tmp39*_tmp40
-    _tmp43 = _Adj10_3*_DetInv_3
-    del _Adj10_3
-    _tmp44 = _Adj11_3*_tmp41
-    del _Adj11_3
-    _Y1_3_3 = _P1_3_3_3*_tmp44
-    _Y1_3_3 += _tmp39*_tmp43
+    _s_3 = 3*_tmp1
+    _tmp16 = c1 + _s_3
+    _tmp17 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_3 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp18
+    _Adj00_3 += k2
+    _tmp19 = c2*_s_3
+    _tmp19 += k2
+    _Adj01_3 = _tmp19
+    _Adj10_3 = _tmp19
+    del _tmp19
+    _tmp20 = k1 + k2
+    _Adj11_3 = _s_3*(c1 + _tmp18)
+    del _tmp18
+    _Adj11_3 += _tmp20
+    del _tmp20
+    _tmp21 = _tmp13*_DetInv_3
+    _tmp22 = -_Adj00_3*_tmp21
+    _tmp23 = 2*a
+    _tmp24 = _tmp23*_DetInv_3
+    del _DetInv_3
+    _tmp25 = _tmp24*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp22
+    _Y0_3_3 += _P1_3_3_3*_tmp25
+    _tmp26 = -_Adj10_3*_tmp21
+    _tmp27 = _tmp24*(_Adj11_3 - _Adj10_3)
+    del _Adj10_3, _Adj11_3
+    _Y1_3_3 = _P0_2_3_3*_tmp26
+    _Y1_3_3 += _P1_3_3_3*_tmp27
     _acc0 = _Y0_3_3
     _acc1 = _Y1_3_3
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 207
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp45 = k1 + _tmp35
-    _Adj21_1 = _tmp2 - _tmp45
-    del _tmp45
-    _tmp46 = np.conjugate(_Y0_1_1)
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp28*_tmp46
-    _tmp47 = np.conjugate(_Y2_1_1)
-    _tmp48 = 2*_tmp47
-    _P1_2_2_0 = _Y2_1_1*_tmp48
+    # order 5. Ops: 192
+    _tmp28 = c2*_s_1
+    _tmp28 += k2
+    _Adj01_1 = _tmp28
+    del _tmp28
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp29 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp29
+    _tmp30 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp30
     _DetInv_0 = 1/k1/k2
-    _tmp49 = _DetInv_0*k2
-    _tmp50 = -_tmp49*b
-    _tmp51 = _tmp50*_P0_2_2_0
-    del _P0_2_2_0, _tmp50
-    _Y0_2_0 = _tmp51
-    del _tmp51
-    _Adj01_2 = _tmp25
-    del _tmp25
-    _Adj20_2 = -_tmp21
-    _tmp52 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp53 = (-b)*_tmp52
-    _Y2_2_2 = _P0_2_2_2*_tmp53
-    del _P0_2_2_2, _tmp53
-    _tmp54 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp28
-    _P0_2_3_1 += _tmp46*_tmp54
-    _P1_2_3_1 = _Y2_2_2*_tmp48
-    _tmp55 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp55
+    _tmp31 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp32 = _tmp31*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp32
+    del _tmp32
+    _tmp33 = c2*_s_2
+    _tmp33 += k2
+    _Adj01_2 = _tmp33
+    del _tmp33
+    _Adj20_2 = _s_2**2
+    _tmp34 = -_Adj20_2*_tmp14
+    del _tmp14
+    _Y2_2_2 = _P0_2_2_2*_tmp34
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp29
+    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp47
-    _tmp56 = _tmp37*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp56 += _tmp38*_P1_3_3_1
-    _tmp57 = _tmp18
-    del _tmp18
-    _tmp58 = a*_DetInv_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp30
+    _tmp35 = _tmp13*_DetInv_1
+    _tmp36 = -_Adj00_1*_tmp35
+    _tmp37 = _tmp23*_DetInv_1
     del _DetInv_1
-    _tmp59 = _Adj01_1*_tmp58
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp59
-    _Y0_3_1 += _tmp56*_tmp57
-    _tmp60 = _tmp20
-    del _tmp20
-    _tmp61 = _Adj21_1*_tmp58
-    del _Adj21_1, _tmp58
-    _Y2_3_1 = _P1_3_3_1*_tmp61
+    _tmp38 = _tmp37*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp36
+    _Y0_3_1 += _P1_3_3_1*_tmp38
+    _tmp39 = -_Adj20_1*_tmp35
+    del _tmp35
+    _tmp40 = _tmp37*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp39
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp40
     del _P1_3_3_1
-    _Y2_3_1 += _tmp56*_tmp60
-    del _tmp56
-    _Adj20_3 = -_tmp29
-    del _tmp29
-    _Adj21_3 = -k1 - _tmp36
-    del _tmp36
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp41
-    del _Adj21_3, _tmp41
-    _Y2_3_3 = _P1_3_3_3*_tmp63
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp16
+    del _s_3, _tmp16
+    _tmp41 = -_Adj20_3*_tmp21
+    del _tmp21
+    _tmp42 = _tmp24*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp24
+    _Y2_3_3 = _P0_2_3_3*_tmp41
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _Y2_3_3 += _tmp39*_tmp62
-    del _tmp39
-    _tmp64 = 2*_tmp46
-    del _tmp46
-    _P0_2_4_2 = _Y0_2_0*_tmp54
-    _P0_2_4_2 += _Y0_3_1*_tmp28
-    _P0_2_4_2 += _Y0_3_3*_tmp64
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp28
-    _P1_2_4_2 = _Y2_3_1*_tmp55
-    _P1_2_4_2 += _Y2_3_3*_tmp48
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp55
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp29
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp47
+    _P1_3_4_2 += _P1_2_3_3*_tmp30
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp65 = _tmp37*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp65 += _tmp38*_P1_3_4_2
-    _tmp66 = _tmp26
-    del _tmp26
-    _tmp67 = a*_DetInv_2
+    _tmp43 = _tmp23*_DetInv_2
     del _DetInv_2
-    _tmp68 = _Adj01_2*_tmp67
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp68
-    _Y0_4_2 += _tmp65*_tmp66
-    _tmp69 = 16*_tmp2
-    _tmp70 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp69 - 256*_tmp8
-    _tmp71 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp70, 64*_tmp10 + _tmp71 - 4*_tmp1 - 4*_tmp14)
-    del _tmp70, _tmp71
-    _tmp72 = 4*_tmp15
-    _tmp73 = k2 + _tmp72
-    del _tmp72
-    _Adj00_4 = -_tmp69 + _tmp73
-    _Adj01_4 = _tmp73
-    del _tmp73
-    _tmp74 = _tmp37*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp74 += _tmp38*_P1_3_4_4
-    _tmp75 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp76 = a*_DetInv_4
-    _tmp77 = _Adj01_4*_tmp76
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp77
-    _Y0_4_4 += _tmp74*_tmp75
-    _tmp78 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp54
-    _P0_2_5_3 += _Y0_3_3*_tmp78
-    _P0_2_5_3 += _Y0_4_2*_tmp28
-    _P0_2_5_3 += _Y0_4_4*_tmp64
+    _tmp44 = _tmp43*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp15
+    _Y0_4_2 += _P1_3_4_2*_tmp44
+    _s_4 = 4*_tmp1
+    _tmp45 = c1 + _s_4
+    _tmp46 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp45)))
+    _tmp46 += _tmp6
+    _DetInv_4 = 1/_tmp46
+    del _tmp46
+    _tmp47 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp47
+    del _tmp47
+    _Adj00_4 += k2
+    _tmp48 = c2*_s_4
+    _tmp48 += k2
+    _Adj01_4 = _tmp48
+    del _tmp48
+    _tmp49 = _tmp13*_DetInv_4
+    _tmp50 = -_Adj00_4*_tmp49
+    _tmp51 = _tmp23*_DetInv_4
+    del _DetInv_4
+    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp50
+    _Y0_4_4 += _P1_3_4_4*_tmp52
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp29
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp47
-    _tmp79 = _tmp37*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp79 += _tmp38*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp42
-    _Y0_5_3 += _tmp40*_tmp79
-    _Y1_5_3 = _P1_3_5_3*_tmp44
-    _Y1_5_3 += _tmp43*_tmp79
+    _P1_3_5_3 += _P1_2_4_4*_tmp30
+    _Y0_5_3 = _P0_2_5_3*_tmp22
+    _Y0_5_3 += _P1_3_5_3*_tmp25
+    _Y1_5_3 = _P0_2_5_3*_tmp26
+    _Y1_5_3 += _P1_3_5_3*_tmp27
     _acc0 = _acc0 + _Y0_5_3
     _acc1 = _acc1 + _Y1_5_3
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 378
-    _tmp80 = 2*_tmp35
-    _tmp80 += -_tmp21
-    del _tmp21
-    _Adj21_2 = -k1 - _tmp80
-    del _tmp80
-    _tmp81 = np.conjugate(_Y0_3_1)
-    _tmp82 = np.conjugate(_Y0_2_2)
-    del _Y0_2_2
-    _P0_2_4_0 = _Y0_2_0**2
-    del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp64
-    _P0_2_4_0 += _tmp28*_tmp81
-    _P0_2_4_0 += _tmp54*_tmp82
-    _tmp83 = np.conjugate(_Y2_3_1)
-    _tmp84 = np.conjugate(_Y2_2_2)
-    _tmp85 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp48
-    _P1_2_4_0 += _tmp55*_tmp83
-    _P1_2_4_0 += _tmp84*_tmp85
-    _tmp86 = np.conjugate(_P1_2_3_1)
-    _tmp87 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp84
-    _P1_3_4_0 += _P1_2_3_1*_tmp47
-    _P1_3_4_0 += _Y2_1_1*_tmp86
-    _P1_3_4_0 += _Y2_2_2*_tmp87
-    _tmp88 = _tmp49
-    _tmp89 = _tmp88*(_tmp37*_P0_2_4_0 + _tmp38*_P1_3_4_0)
+    # order 7. Ops: 330
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp53 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp53
+    _tmp54 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp54
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp55 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp55
+    _tmp56 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp56
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp56
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp30
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp57 = _tmp31*_P0_2_4_0
     del _P0_2_4_0
-    _tmp90 = _tmp49*a
-    del _tmp49
-    _Y0_4_0 = _tmp90*_P1_3_4_0
-    _Y0_4_0 += _tmp89
-    del _tmp89
-    _tmp91 = _DetInv_0*a
+    _Y0_4_0 = _tmp57
+    del _tmp57
+    _tmp58 = _DetInv_0*_tmp23
     del _DetInv_0
-    _tmp92 = -_tmp91*k1
-    del _tmp91
-    _Y2_4_0 = _tmp92*_P1_3_4_0
+    _tmp59 = -_tmp58*k1
+    del _tmp58
+    _Y2_4_0 = _tmp59*_P1_3_4_0
     del _P1_3_4_0
-    _tmp93 = _tmp52
-    del _tmp52
-    _tmp94 = _Adj21_2*_tmp67
-    del _Adj21_2, _tmp67
-    _Y2_4_2 = _P1_3_4_2*_tmp94
+    _tmp60 = _tmp43*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp43
+    _Y2_4_2 = _P0_2_4_2*_tmp34
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp60
     del _P1_3_4_2
-    _Y2_4_2 += _tmp65*_tmp93
-    del _tmp65
-    _Adj20_4 = -_tmp69
-    _tmp95 = 4*_tmp35
-    _tmp95 += -_tmp69
-    del _tmp69
-    _Adj21_4 = -k1 - _tmp95
-    del _tmp95
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp76
-    del _Adj21_4, _tmp76
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp45
+    del _s_4, _tmp45
+    _tmp61 = -_Adj20_4*_tmp49
+    del _tmp49
+    _tmp62 = _tmp51*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp51
+    _Y2_4_4 = _P0_2_4_4*_tmp61
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _Y2_4_4 += _tmp74*_tmp96
-    del _tmp74
-    _tmp98 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp78
-    _P0_2_5_1 += _Y0_4_0*_tmp28
-    _P0_2_5_1 += _Y0_4_2*_tmp64
-    _P0_2_5_1 += _tmp54*_tmp81
-    _P0_2_5_1 += _tmp82*_tmp98
-    _P0_2_5_5 = _Y0_3_3*_tmp54
-    _P0_2_5_5 += _Y0_4_4*_tmp28
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp55
-    _P1_2_5_1 += _Y2_4_2*_tmp48
-    _P1_2_5_1 += _tmp83*_tmp85
-    _P1_2_5_1 += _tmp84*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp85
-    _P1_2_5_3 += _Y2_4_2*_tmp55
-    _P1_2_5_3 += _Y2_4_4*_tmp48
-    _P1_2_5_5 = _Y2_3_3*_tmp85
-    _P1_2_5_5 += _Y2_4_4*_tmp55
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp53
+    _P0_2_5_1 += _Y0_3_3*_tmp54
+    _P0_2_5_1 += _Y0_4_2*_tmp29
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp55
+    _P1_2_5_1 += _Y2_3_3*_tmp56
+    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp83
-    _P1_3_5_1 += _P1_2_3_3*_tmp84
+    _P1_3_5_1 += _P1_2_2_2*_tmp55
+    _P1_3_5_1 += _P1_2_3_3*_tmp56
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp47
-    _P1_3_5_1 += _Y2_2_2*_tmp86
-    _P1_3_5_1 += _Y2_3_3*_tmp87
+    _P1_3_5_1 += _P1_2_4_2*_tmp30
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp100 = _tmp37*_P0_2_5_1
+    _Y0_5_1 = _P0_2_5_1*_tmp36
+    _Y0_5_1 += _P1_3_5_1*_tmp38
+    _Y2_5_1 = _P0_2_5_1*_tmp39
     del _P0_2_5_1
-    _tmp100 += _tmp38*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp59
-    _Y0_5_1 += _tmp100*_tmp57
-    _Y2_5_1 = _P1_3_5_1*_tmp61
+    _Y2_5_1 += _P1_3_5_1*_tmp40
     del _P1_3_5_1
-    _Y2_5_1 += _tmp100*_tmp60
-    del _tmp100
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 = _P0_2_5_3*_tmp41
+    del _P0_2_5_3
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _Y2_5_3 += _tmp62*_tmp79
-    del _tmp79
-    _tmp101 = 25*_tmp2
-    _tmp102 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp101*_tmp6 - 625*_tmp8
-    _tmp103 = 250*_tmp11
-    _DetInv_5 = _inverse(-_tmp102, 125*_tmp10 + _tmp103 - 5*_tmp1 - 5*_tmp14)
-    del _tmp102, _tmp103
-    _tmp104 = 5*_tmp15
-    _tmp105 = k2 + _tmp104
-    del _tmp104
-    _Adj00_5 = -_tmp101 + _tmp105
-    _Adj01_5 = _tmp105
-    del _tmp105
-    _Adj20_5 = -_tmp101
-    _tmp106 = 5*_tmp35
-    _tmp106 += -_tmp101
-    del _tmp101
-    _Adj21_5 = -k1 - _tmp106
-    del _tmp106
-    _tmp107 = _tmp37*_P0_2_5_5
+    _s_5 = 5*_tmp1
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    _tmp66 += _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
+    _Adj00_5 += k2
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp13*_DetInv_5
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp23*_DetInv_5
+    del _DetInv_5
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
     del _P0_2_5_5
-    _tmp107 += _tmp38*_P1_3_5_5
-    _tmp108 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp109 = a*_DetInv_5
-    _tmp110 = _Adj01_5*_tmp109
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp110
-    _Y0_5_5 += _tmp107*_tmp108
-    _tmp111 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp112 = _Adj21_5*_tmp109
-    del _Adj21_5, _tmp109
-    _Y2_5_5 = _P1_3_5_5*_tmp112
+    _Y2_5_5 += _P1_3_5_5*_tmp74
     del _P1_3_5_5
-    _Y2_5_5 += _tmp107*_tmp111
-    del _tmp107
-    _tmp113 = 2*_tmp82
-    del _tmp82
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp54
-    _P0_2_6_2 += _Y0_4_2*_tmp78
-    _P0_2_6_2 += _Y0_4_4*_tmp113
-    _P0_2_6_2 += _Y0_5_1*_tmp28
-    _P0_2_6_2 += _Y0_5_3*_tmp64
-    _P0_2_6_2 += _tmp81*_tmp98
-    _P0_2_6_4 = _Y0_3_1*_tmp98
-    _P0_2_6_4 += _Y0_4_2*_tmp54
-    _P0_2_6_4 += _Y0_4_4*_tmp78
-    _P0_2_6_4 += _Y0_5_3*_tmp28
-    _P0_2_6_4 += _Y0_5_5*_tmp64
-    _tmp114 = 2*_tmp84
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp85
-    _P1_2_6_2 += _Y2_4_4*_tmp114
-    _P1_2_6_2 += _Y2_5_1*_tmp55
-    _P1_2_6_2 += _Y2_5_3*_tmp48
-    _P1_2_6_2 += _tmp83*_tmp99
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp85
-    _P1_2_6_4 += _Y2_5_3*_tmp55
-    _P1_2_6_4 += _Y2_5_5*_tmp48
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp53
+    _P0_2_6_2 += _Y0_4_4*_tmp54
+    _P0_2_6_2 += _Y0_5_3*_tmp29
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp29
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp55
+    _P1_2_6_2 += _Y2_4_4*_tmp56
+    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp30
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp83
+    _P1_3_6_2 += _P1_2_3_3*_tmp55
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp84
+    _P1_3_6_2 += _P1_2_4_4*_tmp56
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp47
-    _P1_3_6_2 += _Y2_3_3*_tmp86
-    _P1_3_6_2 += _Y2_4_4*_tmp87
+    _P1_3_6_2 += _P1_2_5_3*_tmp30
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp47
-    _tmp115 = _tmp37*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp38*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp68
-    _Y0_6_2 += _tmp115*_tmp66
-    _tmp116 = _tmp37*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp116 += _tmp38*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp77
-    _Y0_6_4 += _tmp116*_tmp75
-    _tmp117 = 2*_tmp81
-    _tmp118 = 2*_Y0_3_1
-    del _Y0_3_1
-    _P0_2_7_3 = _Y0_4_0*_tmp98
-    _P0_2_7_3 += _Y0_4_2*_tmp118
-    _P0_2_7_3 += _Y0_4_4*_tmp117
-    _P0_2_7_3 += _Y0_5_1*_tmp54
-    _P0_2_7_3 += _Y0_5_3*_tmp78
-    _P0_2_7_3 += _Y0_5_5*_tmp113
-    _P0_2_7_3 += _Y0_6_2*_tmp28
-    _P0_2_7_3 += _Y0_6_4*_tmp64
+    _P1_3_6_4 += _P1_2_5_5*_tmp30
+    _Y0_6_2 = _P0_2_6_2*_tmp15
+    _Y0_6_2 += _P1_3_6_2*_tmp44
+    _Y0_6_4 = _P0_2_6_4*_tmp50
+    _Y0_6_4 += _P1_3_6_4*_tmp52
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp53
+    _P0_2_7_3 += _Y0_5_5*_tmp54
+    _P0_2_7_3 += _Y0_6_4*_tmp29
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp83
+    _P1_3_7_3 += _P1_2_4_4*_tmp55
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp84
+    _P1_3_7_3 += _P1_2_5_5*_tmp56
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp47
-    _P1_3_7_3 += _Y2_4_4*_tmp86
-    _P1_3_7_3 += _Y2_5_5*_tmp87
-    _tmp119 = _tmp37*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp119 += _tmp38*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp42
-    _Y0_7_3 += _tmp119*_tmp40
-    _Y1_7_3 = _P1_3_7_3*_tmp44
-    _Y1_7_3 += _tmp119*_tmp43
+    _P1_3_7_3 += _P1_2_6_4*_tmp30
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_3 = _P0_2_7_3*_tmp22
+    _Y0_7_3 += _P1_3_7_3*_tmp25
+    _Y1_7_3 = _P0_2_7_3*_tmp26
+    _Y1_7_3 += _P1_3_7_3*_tmp27
     _acc0 = _acc0 + _Y0_7_3
     _acc1 = _acc1 + _Y1_7_3
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 585
-    _tmp120 = np.conjugate(_Y0_5_1)
-    _tmp121 = np.conjugate(_Y0_4_2)
-    _tmp122 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp78
-    _P0_2_6_0 += _Y0_4_2*_tmp113
-    _P0_2_6_0 += _Y0_5_1*_tmp64
-    _P0_2_6_0 += _tmp118*_tmp81
-    del _tmp81
-    _P0_2_6_0 += _tmp120*_tmp28
-    _P0_2_6_0 += _tmp121*_tmp54
-    _P0_2_6_0 += _tmp122*_tmp98
-    _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp54
-    _P0_2_6_6 += _Y0_5_5*_tmp28
-    _tmp123 = np.conjugate(_Y2_5_1)
-    _tmp124 = np.conjugate(_Y2_4_2)
-    _tmp125 = 2*_Y2_3_1
-    _tmp126 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp114
-    _P1_2_6_0 += _Y2_5_1*_tmp48
-    _P1_2_6_0 += _tmp123*_tmp55
-    _P1_2_6_0 += _tmp124*_tmp85
-    _P1_2_6_0 += _tmp125*_tmp83
-    _P1_2_6_0 += _tmp126*_tmp99
-    _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp85
-    _P1_2_6_6 += _Y2_5_5*_tmp55
-    _tmp127 = np.conjugate(_P1_2_5_1)
-    _tmp128 = np.conjugate(_P1_2_4_2)
-    _tmp129 = np.conjugate(_P1_2_3_3)
+    # order 9. Ops: 525
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp53
+    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_6 = 0.5*_Y0_3_3**2
+    _P0_2_6_6 += _Y0_1_1*_Y0_5_5
+    _P0_2_6_6 += _Y0_2_2*_Y0_4_4
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp55
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_6 = 0.5*_Y2_3_3**2
+    _P1_2_6_6 += _Y2_1_1*_Y2_5_5
+    _P1_2_6_6 += _Y2_2_2*_Y2_4_4
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp55
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp56
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp30
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp124
-    _P1_3_6_0 += _P1_2_3_1*_tmp83
-    _P1_3_6_0 += _P1_2_3_3*_tmp126
-    _P1_3_6_0 += _P1_2_4_2*_tmp84
-    _P1_3_6_0 += _P1_2_5_1*_tmp47
-    _P1_3_6_0 += _Y2_1_1*_tmp127
-    _P1_3_6_0 += _Y2_2_2*_tmp128
-    _P1_3_6_0 += _Y2_3_1*_tmp86
-    _P1_3_6_0 += _Y2_3_3*_tmp129
-    _P1_3_6_0 += _Y2_4_2*_tmp87
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp130 = _tmp88*(_tmp37*_P0_2_6_0 + _tmp38*_P1_3_6_0)
-    del _P0_2_6_0, _tmp88
-    _Y0_6_0 = _tmp90*_P1_3_6_0
-    del _tmp90
-    _Y0_6_0 += _tmp130
-    del _tmp130
-    _Y2_6_0 = _tmp92*_P1_3_6_0
-    del _P1_3_6_0, _tmp92
-    _Y2_6_2 = _P1_3_6_2*_tmp94
-    del _P1_3_6_2, _tmp94
-    _Y2_6_2 += _tmp115*_tmp93
-    del _tmp115, _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp116*_tmp96
-    del _tmp116, _tmp96
-    _tmp131 = 36*_tmp2
-    del _tmp2
-    _tmp132 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp131*_tmp6 - 1296*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp133 = 432*_tmp11
-    del _tmp11
-    _DetInv_6 = _inverse(-_tmp132, 216*_tmp10 + _tmp133 - 6*_tmp1 - 6*_tmp14)
-    del _tmp1, _tmp10, _tmp132, _tmp133, _tmp14
-    _tmp134 = 6*_tmp15
-    del _tmp15
-    _tmp135 = k2 + _tmp134
-    del _tmp134
-    _Adj00_6 = -_tmp131 + _tmp135
-    _Adj01_6 = _tmp135
-    del _tmp135
-    _Adj20_6 = -_tmp131
-    _tmp136 = 6*_tmp35
-    del _tmp35
-    _tmp136 += -_tmp131
-    del _tmp131
-    _Adj21_6 = -k1 - _tmp136
-    del _tmp136
-    _tmp137 = _tmp37*_P0_2_6_6
-    del _P0_2_6_6
-    _tmp137 += _tmp38*_P1_3_6_6
-    _tmp138 = _Adj00_6*_DetInv_6
-    del _Adj00_6
-    _tmp139 = a*_DetInv_6
-    _tmp140 = _Adj01_6*_tmp139
-    del _Adj01_6
-    _Y0_6_6 = _P1_3_6_6*_tmp140
-    del _tmp140
-    _Y0_6_6 += _tmp137*_tmp138
-    del _tmp138
-    _tmp141 = _Adj20_6*_DetInv_6
-    del _Adj20_6, _DetInv_6
-    _tmp142 = _Adj21_6*_tmp139
-    del _Adj21_6, _tmp139
-    _Y2_6_6 = _P1_3_6_6*_tmp142
-    del _P1_3_6_6, _tmp142
-    _Y2_6_6 += _tmp137*_tmp141
-    del _tmp137, _tmp141
-    _tmp143 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp118
-    _P0_2_7_1 += _Y0_4_2*_tmp117
-    _P0_2_7_1 += _Y0_5_1*_tmp78
-    _P0_2_7_1 += _Y0_5_3*_tmp113
-    _P0_2_7_1 += _Y0_6_0*_tmp28
-    _P0_2_7_1 += _Y0_6_2*_tmp64
-    _P0_2_7_1 += _tmp120*_tmp54
-    _P0_2_7_1 += _tmp121*_tmp98
-    _P0_2_7_1 += _tmp122*_tmp143
-    _P0_2_7_5 = _Y0_4_2*_tmp98
-    _P0_2_7_5 += _Y0_4_4*_tmp118
-    del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp54
-    _P0_2_7_5 += _Y0_5_5*_tmp78
-    _P0_2_7_5 += _Y0_6_4*_tmp28
-    _P0_2_7_5 += _Y0_6_6*_tmp64
-    _tmp144 = 2*_tmp83
-    _tmp145 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp125
-    _P1_2_7_1 += _Y2_4_2*_tmp144
-    _P1_2_7_1 += _Y2_5_3*_tmp114
-    _P1_2_7_1 += _Y2_6_0*_tmp55
-    _P1_2_7_1 += _Y2_6_2*_tmp48
-    _P1_2_7_1 += _tmp123*_tmp85
-    _P1_2_7_1 += _tmp124*_tmp99
-    _P1_2_7_1 += _tmp126*_tmp145
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp125
-    _P1_2_7_3 += _Y2_4_4*_tmp144
-    _P1_2_7_3 += _Y2_5_1*_tmp85
-    _P1_2_7_3 += _Y2_5_5*_tmp114
-    _P1_2_7_3 += _Y2_6_2*_tmp55
-    _P1_2_7_3 += _Y2_6_4*_tmp48
-    _P1_2_7_5 = _Y2_4_2*_tmp99
-    _P1_2_7_5 += _Y2_4_4*_tmp125
-    _P1_2_7_5 += _Y2_5_3*_tmp85
-    _P1_2_7_5 += _Y2_6_4*_tmp55
-    _P1_2_7_5 += _Y2_6_6*_tmp48
+    _tmp81 = _tmp31*_P0_2_6_0
+    del _P0_2_6_0, _tmp31
+    _Y0_6_0 = _tmp81
+    del _tmp81
+    _Y2_6_0 = _tmp59*_P1_3_6_0
+    del _P1_3_6_0, _tmp59
+    _Y2_6_2 = _P0_2_6_2*_tmp34
+    del _P0_2_6_2, _tmp34
+    _Y2_6_2 += _P1_3_6_2*_tmp60
+    del _P1_3_6_2, _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
+    _s_6 = 6*_tmp1
+    del _tmp1
+    _tmp82 = c1 + _s_6
+    _tmp83 = _s_6*(_tmp5 + _s_6*(_tmp4 + _s_6*(_tmp0 + _tmp82)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp83 += _tmp6
+    del _tmp6
+    _DetInv_6 = 1/_tmp83
+    del _tmp83
+    _tmp84 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp84
+    del _tmp84
+    _Adj00_6 += k2
+    _tmp85 = c2*_s_6
+    _tmp85 += k2
+    _Adj01_6 = _tmp85
+    del _tmp85
+    _Adj20_6 = _s_6**2
+    _Adj21_6 = -k1 - _s_6*_tmp82
+    del _s_6, _tmp82
+    _tmp86 = _tmp13*_DetInv_6
+    del _tmp13
+    _tmp87 = -_Adj00_6*_tmp86
+    _tmp88 = _tmp23*_DetInv_6
+    del _DetInv_6, _tmp23
+    _tmp89 = _tmp88*(_Adj01_6 - _Adj00_6)
+    del _Adj00_6, _Adj01_6
+    _Y0_6_6 = _P0_2_6_6*_tmp87
+    del _tmp87
+    _Y0_6_6 += _P1_3_6_6*_tmp89
+    del _tmp89
+    _tmp90 = -_Adj20_6*_tmp86
+    del _tmp86
+    _tmp91 = _tmp88*(_Adj21_6 - _Adj20_6)
+    del _Adj20_6, _Adj21_6, _tmp88
+    _Y2_6_6 = _P0_2_6_6*_tmp90
+    del _P0_2_6_6, _tmp90
+    _Y2_6_6 += _P1_3_6_6*_tmp91
+    del _P1_3_6_6, _tmp91
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp53
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp54
+    _P0_2_7_1 += _Y0_6_2*_tmp29
+    _P0_2_7_5 = _Y0_1_1*_Y0_6_4
+    _P0_2_7_5 += _Y0_2_0*_Y0_5_5
+    _P0_2_7_5 += _Y0_2_2*_Y0_5_3
+    _P0_2_7_5 += _Y0_3_1*_Y0_4_4
+    _P0_2_7_5 += _Y0_3_3*_Y0_4_2
+    _P0_2_7_5 += _Y0_6_6*_tmp29
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp55
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp56
+    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp55
+    _P1_2_7_3 += _Y2_5_5*_tmp56
+    _P1_2_7_3 += _Y2_6_4*_tmp30
+    _P1_2_7_5 = _Y2_1_1*_Y2_6_4
+    _P1_2_7_5 += _Y2_2_2*_Y2_5_3
+    _P1_2_7_5 += _Y2_3_1*_Y2_4_4
+    _P1_2_7_5 += _Y2_3_3*_Y2_4_2
+    _P1_2_7_5 += _Y2_6_6*_tmp30
+    _tmp92 = np.conjugate(_P1_2_5_1)
+    _tmp93 = np.conjugate(_P1_2_4_2)
+    _tmp94 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp123
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp124
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp83
-    _P1_3_7_1 += _P1_2_4_4*_tmp126
-    _P1_3_7_1 += _P1_2_5_3*_tmp84
+    _P1_3_7_1 += _P1_2_4_2*_tmp55
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp56
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp47
-    _P1_3_7_1 += _Y2_2_2*_tmp127
-    _P1_3_7_1 += _Y2_3_3*_tmp128
-    _P1_3_7_1 += _Y2_4_2*_tmp86
-    _P1_3_7_1 += _Y2_4_4*_tmp129
-    _P1_3_7_1 += _Y2_5_3*_tmp87
+    _P1_3_7_1 += _P1_2_6_2*_tmp30
+    _P1_3_7_1 += _Y2_2_2*_tmp92
+    _P1_3_7_1 += _Y2_3_3*_tmp93
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp94
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -5324,108 +4651,86 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp47
-    _tmp146 = _tmp37*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp146 += _tmp38*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp59
-    del _tmp59
-    _Y0_7_1 += _tmp146*_tmp57
-    del _tmp57
-    _Y2_7_1 = _P1_3_7_1*_tmp61
-    del _P1_3_7_1, _tmp61
-    _Y2_7_1 += _tmp146*_tmp60
-    del _tmp146, _tmp60
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp119*_tmp62
-    del _tmp119, _tmp62
-    _tmp147 = _tmp37*_P0_2_7_5
-    del _P0_2_7_5
-    _tmp147 += _tmp38*_P1_3_7_5
-    _Y0_7_5 = _P1_3_7_5*_tmp110
-    del _tmp110
-    _Y0_7_5 += _tmp108*_tmp147
-    del _tmp108
-    _Y2_7_5 = _P1_3_7_5*_tmp112
-    del _P1_3_7_5, _tmp112
-    _Y2_7_5 += _tmp111*_tmp147
-    del _tmp111, _tmp147
-    _tmp148 = 2*_Y0_4_2
-    _tmp149 = 2*_tmp122
-    del _tmp122
-    _P0_2_8_2 = _Y0_4_0*_tmp148
-    _P0_2_8_2 += _Y0_5_1*_tmp118
-    _P0_2_8_2 += _Y0_5_3*_tmp117
-    _P0_2_8_2 += _Y0_5_5*_tmp149
-    _P0_2_8_2 += _Y0_6_0*_tmp54
-    _P0_2_8_2 += _Y0_6_2*_tmp78
-    _P0_2_8_2 += _Y0_6_4*_tmp113
-    _P0_2_8_2 += _Y0_7_1*_tmp28
-    _P0_2_8_2 += _Y0_7_3*_tmp64
-    _P0_2_8_2 += _tmp120*_tmp98
-    _P0_2_8_2 += _tmp121*_tmp143
-    _P0_2_8_4 = _Y0_4_2**2
-    del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp143
-    _P0_2_8_4 += _Y0_5_1*_tmp98
-    _P0_2_8_4 += _Y0_5_3*_tmp118
-    _P0_2_8_4 += _Y0_5_5*_tmp117
-    _P0_2_8_4 += _Y0_6_2*_tmp54
-    _P0_2_8_4 += _Y0_6_4*_tmp78
-    _P0_2_8_4 += _Y0_6_6*_tmp113
-    _P0_2_8_4 += _Y0_7_3*_tmp28
-    _P0_2_8_4 += _Y0_7_5*_tmp64
-    _tmp150 = 2*_Y2_4_2
-    _tmp151 = 2*_tmp126
-    _P1_2_8_2 = _Y2_4_0*_tmp150
-    del _tmp150
-    _P1_2_8_2 += _Y2_5_1*_tmp125
-    _P1_2_8_2 += _Y2_5_3*_tmp144
-    _P1_2_8_2 += _Y2_5_5*_tmp151
-    del _tmp151
-    _P1_2_8_2 += _Y2_6_0*_tmp85
-    _P1_2_8_2 += _Y2_6_4*_tmp114
-    _P1_2_8_2 += _Y2_7_1*_tmp55
-    _P1_2_8_2 += _Y2_7_3*_tmp48
-    _P1_2_8_2 += _tmp123*_tmp99
-    _P1_2_8_2 += _tmp124*_tmp145
-    _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp145
-    del _tmp145
-    _P1_2_8_4 += _Y2_5_1*_tmp99
-    del _tmp99
-    _P1_2_8_4 += _Y2_5_3*_tmp125
-    del _tmp125
-    _P1_2_8_4 += _Y2_5_5*_tmp144
-    del _tmp144
-    _P1_2_8_4 += _Y2_6_2*_tmp85
-    del _tmp85
-    _P1_2_8_4 += _Y2_6_6*_tmp114
-    del _tmp114
-    _P1_2_8_4 += _Y2_7_3*_tmp55
-    del _tmp55
-    _P1_2_8_4 += _Y2_7_5*_tmp48
-    del _tmp48
+    _P1_3_7_5 += _P1_2_6_6*_tmp30
+    _Y0_7_1 = _P0_2_7_1*_tmp36
+    del _tmp36
+    _Y0_7_1 += _P1_3_7_1*_tmp38
+    del _tmp38
+    _Y2_7_1 = _P0_2_7_1*_tmp39
+    del _P0_2_7_1, _tmp39
+    _Y2_7_1 += _P1_3_7_1*_tmp40
+    del _P1_3_7_1, _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _Y0_7_5 = _P0_2_7_5*_tmp70
+    del _tmp70
+    _Y0_7_5 += _P1_3_7_5*_tmp72
+    del _tmp72
+    _Y2_7_5 = _P0_2_7_5*_tmp73
+    del _P0_2_7_5, _tmp73
+    _Y2_7_5 += _P1_3_7_5*_tmp74
+    del _P1_3_7_5, _tmp74
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp53
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp54
+    _P0_2_8_2 += _Y0_7_3*_tmp29
+    _P0_2_8_4 = 0.5*_Y0_4_2**2
+    _P0_2_8_4 += _Y0_1_1*_Y0_7_3
+    _P0_2_8_4 += _Y0_2_0*_Y0_6_4
+    _P0_2_8_4 += _Y0_2_2*_Y0_6_2
+    _P0_2_8_4 += _Y0_3_1*_Y0_5_3
+    _P0_2_8_4 += _Y0_3_3*_Y0_5_1
+    _P0_2_8_4 += _Y0_4_0*_Y0_4_4
+    _P0_2_8_4 += _Y0_5_5*_tmp53
+    _P0_2_8_4 += _Y0_6_6*_tmp54
+    _P0_2_8_4 += _Y0_7_5*_tmp29
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp78
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp79
+    _P1_2_8_2 += _Y2_5_3*_tmp55
+    _P1_2_8_2 += _Y2_5_5*_tmp80
+    _P1_2_8_2 += _Y2_6_4*_tmp56
+    _P1_2_8_2 += _Y2_7_3*_tmp30
+    _P1_2_8_4 = 0.5*_Y2_4_2**2
+    _P1_2_8_4 += _Y2_1_1*_Y2_7_3
+    _P1_2_8_4 += _Y2_2_2*_Y2_6_2
+    _P1_2_8_4 += _Y2_3_1*_Y2_5_3
+    _P1_2_8_4 += _Y2_3_3*_Y2_5_1
+    _P1_2_8_4 += _Y2_4_0*_Y2_4_4
+    _P1_2_8_4 += _Y2_5_5*_tmp55
+    _P1_2_8_4 += _Y2_6_6*_tmp56
+    _P1_2_8_4 += _Y2_7_5*_tmp30
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp123
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp124
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp83
-    _P1_3_8_2 += _P1_2_5_5*_tmp126
+    _P1_3_8_2 += _P1_2_5_3*_tmp55
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp84
+    _P1_3_8_2 += _P1_2_6_4*_tmp56
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp47
-    _P1_3_8_2 += _Y2_3_3*_tmp127
-    _P1_3_8_2 += _Y2_4_4*_tmp128
-    _P1_3_8_2 += _Y2_5_3*_tmp86
-    _P1_3_8_2 += _Y2_5_5*_tmp129
-    _P1_3_8_2 += _Y2_6_4*_tmp87
+    _P1_3_8_2 += _P1_2_7_3*_tmp30
+    _P1_3_8_2 += _Y2_3_3*_tmp92
+    _P1_3_8_2 += _Y2_4_4*_tmp93
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp94
+    _P1_3_8_2 += _Y2_6_4*_tmp64
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5435,58 +4740,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp83
+    _P1_3_8_4 += _P1_2_5_5*_tmp55
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp84
+    _P1_3_8_4 += _P1_2_6_6*_tmp56
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp47
-    _P1_3_8_4 += _Y2_5_5*_tmp86
-    _P1_3_8_4 += _Y2_6_6*_tmp87
-    _tmp152 = _tmp37*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp38*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp68
-    del _P1_3_8_2, _tmp68
-    _Y0_8_2 += _tmp152*_tmp66
-    del _tmp152, _tmp66
-    _tmp153 = _tmp37*_P0_2_8_4
-    del _P0_2_8_4
-    _tmp153 += _tmp38*_P1_3_8_4
-    _Y0_8_4 = _P1_3_8_4*_tmp77
-    del _P1_3_8_4, _tmp77
-    _Y0_8_4 += _tmp153*_tmp75
-    del _tmp153, _tmp75
-    _tmp154 = 2*_Y0_4_0
+    _P1_3_8_4 += _P1_2_7_5*_tmp30
+    _P1_3_8_4 += _Y2_5_5*_tmp63
+    _P1_3_8_4 += _Y2_6_6*_tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp15
+    del _P0_2_8_2, _tmp15
+    _Y0_8_2 += _P1_3_8_2*_tmp44
+    del _P1_3_8_2, _tmp44
+    _Y0_8_4 = _P0_2_8_4*_tmp50
+    del _P0_2_8_4, _tmp50
+    _Y0_8_4 += _P1_3_8_4*_tmp52
+    del _P1_3_8_4, _tmp52
+    _P0_2_9_3 = _Y0_1_1*_Y0_8_2
+    del _Y0_1_1, _Y0_8_2
+    _P0_2_9_3 += _Y0_2_0*_Y0_7_3
+    del _Y0_2_0
+    _P0_2_9_3 += _Y0_2_2*_Y0_7_1
+    del _Y0_2_2, _Y0_7_1
+    _P0_2_9_3 += _Y0_3_1*_Y0_6_2
+    del _Y0_3_1, _Y0_6_2
+    _P0_2_9_3 += _Y0_3_3*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_3 += _Y0_4_0*_Y0_5_3
     del _Y0_4_0
-    _tmp155 = 2*_tmp121
-    del _tmp121
-    _P0_2_9_3 = _Y0_5_1*_tmp148
-    del _Y0_5_1, _tmp148
-    _P0_2_9_3 += _Y0_5_3*_tmp154
-    del _tmp154
-    _P0_2_9_3 += _Y0_5_5*_tmp155
-    del _Y0_5_5, _tmp155
-    _P0_2_9_3 += _Y0_6_0*_tmp98
-    del _Y0_6_0, _tmp98
-    _P0_2_9_3 += _Y0_6_2*_tmp118
-    del _Y0_6_2, _tmp118
-    _P0_2_9_3 += _Y0_6_4*_tmp117
-    del _Y0_6_4, _tmp117
-    _P0_2_9_3 += _Y0_6_6*_tmp149
-    del _Y0_6_6, _tmp149
-    _P0_2_9_3 += _Y0_7_1*_tmp54
-    del _Y0_7_1, _tmp54
-    _P0_2_9_3 += _Y0_7_3*_tmp78
-    del _tmp78
-    _P0_2_9_3 += _Y0_7_5*_tmp113
-    del _Y0_7_5, _tmp113
-    _P0_2_9_3 += _Y0_8_2*_tmp28
-    del _Y0_8_2, _tmp28
-    _P0_2_9_3 += _Y0_8_4*_tmp64
-    del _Y0_8_4, _tmp64
-    _P0_2_9_3 += _tmp120*_tmp143
-    del _tmp120, _tmp143
+    _P0_2_9_3 += _Y0_4_2*_Y0_5_1
+    del _Y0_4_2, _Y0_5_1
+    _P0_2_9_3 += _Y0_4_4*_tmp75
+    del _Y0_4_4, _tmp75
+    _P0_2_9_3 += _Y0_5_5*_tmp76
+    del _Y0_5_5, _tmp76
+    _P0_2_9_3 += _Y0_6_4*_tmp53
+    del _Y0_6_4, _tmp53
+    _P0_2_9_3 += _Y0_6_6*_tmp77
+    del _Y0_6_6, _tmp77
+    _P0_2_9_3 += _Y0_7_5*_tmp54
+    del _Y0_7_5, _tmp54
+    _P0_2_9_3 += _Y0_8_4*_tmp29
+    del _Y0_8_4, _tmp29
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5499,52 +4794,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp123
-    del _P1_2_4_4, _tmp123
+    _P1_3_9_3 += _P1_2_4_4*_tmp78
+    del _P1_2_4_4, _tmp78
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_9_3 += _P1_2_5_5*_tmp79
+    del _P1_2_5_5, _tmp79
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp83
-    del _P1_2_6_4, _tmp83
-    _P1_3_9_3 += _P1_2_6_6*_tmp126
-    del _P1_2_6_6, _tmp126
+    _P1_3_9_3 += _P1_2_6_4*_tmp55
+    del _P1_2_6_4, _tmp55
+    _P1_3_9_3 += _P1_2_6_6*_tmp80
+    del _P1_2_6_6, _tmp80
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp84
-    del _P1_2_7_5, _tmp84
+    _P1_3_9_3 += _P1_2_7_5*_tmp56
+    del _P1_2_7_5, _tmp56
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp47
-    del _P1_2_8_4, _tmp47
-    _P1_3_9_3 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_9_3 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_9_3 += _Y2_6_4*_tmp86
-    del _Y2_6_4, _tmp86
-    _P1_3_9_3 += _Y2_6_6*_tmp129
-    del _Y2_6_6, _tmp129
-    _P1_3_9_3 += _Y2_7_5*_tmp87
-    del _Y2_7_5, _tmp87
-    _tmp156 = _tmp37*_P0_2_9_3
-    del _P0_2_9_3, _tmp37
-    _tmp156 += _tmp38*_P1_3_9_3
-    del _tmp38
-    _Y0_9_3 = _P1_3_9_3*_tmp42
-    del _tmp42
-    _Y0_9_3 += _tmp156*_tmp40
-    del _tmp40
-    _Y1_9_3 = _P1_3_9_3*_tmp44
-    del _P1_3_9_3, _tmp44
-    _Y1_9_3 += _tmp156*_tmp43
-    del _tmp156, _tmp43
+    _P1_3_9_3 += _P1_2_8_4*_tmp30
+    del _P1_2_8_4, _tmp30
+    _P1_3_9_3 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_9_3 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_9_3 += _Y2_6_4*_tmp63
+    del _Y2_6_4, _tmp63
+    _P1_3_9_3 += _Y2_6_6*_tmp94
+    del _Y2_6_6, _tmp94
+    _P1_3_9_3 += _Y2_7_5*_tmp64
+    del _Y2_7_5, _tmp64
+    _Y0_9_3 = _P0_2_9_3*_tmp22
+    del _tmp22
+    _Y0_9_3 += _P1_3_9_3*_tmp25
+    del _tmp25
+    _Y1_9_3 = _P0_2_9_3*_tmp26
+    del _P0_2_9_3, _tmp26
+    _Y1_9_3 += _P1_3_9_3*_tmp27
+    del _P1_3_9_3, _tmp27
     _acc0 = _acc0 + _Y0_9_3
     _acc1 = _acc1 + _Y1_9_3
     return [_acc0, _acc1]
@@ -5554,617 +4845,542 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 3. Ops: 186
-    _tmp0 = Omega*c2
-    _tmp1 = _tmp0*k1
-    _tmp2 = Omega**2
-    _tmp3 = _tmp2*k1
-    _tmp4 = -k1*k2
-    _tmp5 = _tmp2*k2
-    _tmp6 = c1*c2
-    _tmp7 = Omega*_tmp2
-    _tmp8 = Omega*_tmp7
-    _tmp9 = _tmp3 + _tmp4 + 2*_tmp5 + _tmp2*_tmp6 - _tmp8
-    _tmp10 = _tmp7*c1
-    _tmp11 = _tmp7*c2
+    # order 3. Ops: 141
+    _tmp0 = 2*c2
+    _tmp1 = Omega*1.0j
+    _s_1 = _tmp1
+    _tmp2 = c1 + _s_1
+    _tmp3 = 2*k2
+    _tmp4 = _tmp3 + k1 + c1*c2
+    _tmp5 = c1*k2 + c2*k1
+    _tmp6 = k1*k2
+    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
+    _tmp7 += _tmp6
+    _DetInv_1 = 1/_tmp7
     del _tmp7
-    _tmp12 = 2*_tmp11
-    _tmp13 = Omega*c1
-    _tmp14 = _tmp13*k2
-    _DetInv_1 = _inverse(-_tmp9, _tmp10 + _tmp12 - _tmp1 - _tmp14)
-    del _tmp12, _tmp9
-    _tmp15 = _tmp0*1.0j
-    del _tmp0
-    _tmp16 = k2 + _tmp15
-    _tmp17 = -_tmp2 + _tmp16
-    _Adj00_1 = _tmp17
-    del _tmp17
-    _Adj20_1 = -_tmp2
-    _tmp18 = _Adj00_1*_DetInv_1
-    del _Adj00_1
-    _tmp19 = 0.5*Q0*1.0j
-    _Y0_1_1 = -_tmp18*_tmp19
-    _tmp20 = _Adj20_1*_DetInv_1
-    del _Adj20_1
-    _Y2_1_1 = -_tmp19*_tmp20
-    del _tmp19
-    _P0_2_2_2 = _Y0_1_1**2
-    _P1_2_2_2 = _Y2_1_1**2
-    _tmp21 = 4*_tmp2
-    _tmp22 = 4*_tmp3 + _tmp4 + 8*_tmp5 + _tmp21*_tmp6 - 16*_tmp8
-    _tmp23 = 16*_tmp11
-    _DetInv_2 = _inverse(-_tmp22, 8*_tmp10 + _tmp23 - 2*_tmp1 - 2*_tmp14)
-    del _tmp22, _tmp23
-    _tmp24 = 2*_tmp15
-    _tmp25 = k2 + _tmp24
-    del _tmp24
-    _Adj00_2 = -_tmp21 + _tmp25
-    _tmp26 = _Adj00_2*_DetInv_2
-    del _Adj00_2
-    _tmp27 = (-b)*_tmp26
-    _Y0_2_2 = _P0_2_2_2*_tmp27
-    del _tmp27
-    _tmp28 = 2*_Y0_1_1
-    _P0_2_3_3 = _Y0_2_2*_tmp28
+    _tmp8 = c2 + _s_1
+    _Adj00_1 = _s_1*_tmp8
+    del _tmp8
+    _Adj00_1 += k2
+    _Adj20_1 = _s_1**2
+    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
+    _Y0_1_1 = -_Adj00_1*_tmp9
+    _Y2_1_1 = -_Adj20_1*_tmp9
+    del _tmp9
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _s_2 = 2*_tmp1
+    _tmp10 = c1 + _s_2
+    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
+    _tmp11 += _tmp6
+    _DetInv_2 = 1/_tmp11
+    del _tmp11
+    _tmp12 = c2 + _s_2
+    _Adj00_2 = _s_2*_tmp12
+    del _tmp12
+    _Adj00_2 += k2
+    _tmp13 = 2*b
+    _tmp14 = _tmp13*_DetInv_2
+    _tmp15 = -_Adj00_2*_tmp14
+    _Y0_2_2 = _P0_2_2_2*_tmp15
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp29 = 9*_tmp2
-    _tmp30 = 9*_tmp3 + _tmp4 + 18*_tmp5 + _tmp29*_tmp6 - 81*_tmp8
-    _tmp31 = 54*_tmp11
-    _DetInv_3 = _inverse(-_tmp30, 27*_tmp10 + _tmp31 - 3*_tmp1 - 3*_tmp14)
-    del _tmp30, _tmp31
-    _tmp32 = 3*_tmp15
-    _tmp33 = k2 + _tmp32
-    _Adj00_3 = -_tmp29 + _tmp33
-    _Adj01_3 = _tmp33
-    _Adj10_3 = _tmp33
-    del _tmp33
-    _tmp34 = k1 + k2
-    _tmp35 = _tmp13*1.0j
-    del _tmp13
-    _tmp36 = 3*_tmp35
-    _tmp36 += -_tmp29
-    _Adj11_3 = _tmp34 + _tmp32 + _tmp36
-    del _tmp32, _tmp34
-    _tmp37 = -b
-    _tmp38 = -a
-    _tmp39 = _tmp37*_P0_2_3_3
-    del _P0_2_3_3
-    _tmp39 += _tmp38*_P1_3_3_3
-    _tmp40 = _Adj00_3*_DetInv_3
-    del _Adj00_3
-    _tmp41 = a*_DetInv_3
-    _tmp42 = _Adj01_3*_tmp41
-    del _Adj01_3
-    _Y0_3_3 = _P1_3_3_3*_tmp42
-    _Y0_3_3 += _tmp39*_tmp40
-    _tmp43 = _Adj10_3*_DetInv_3
-    del _Adj10_3
-    _tmp44 = _Adj11_3*_tmp41
-    del _Adj11_3
-    _Y1_3_3 = _P1_3_3_3*_tmp44
-    _Y1_3_3 += _tmp39*_tmp43
+    _s_3 = 3*_tmp1
+    _tmp16 = c1 + _s_3
+    _tmp17 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp16)))
+    _tmp17 += _tmp6
+    _DetInv_3 = 1/_tmp17
+    del _tmp17
+    _tmp18 = c2 + _s_3
+    _Adj00_3 = _s_3*_tmp18
+    _Adj00_3 += k2
+    _tmp19 = c2*_s_3
+    _tmp19 += k2
+    _Adj01_3 = _tmp19
+    _Adj10_3 = _tmp19
+    del _tmp19
+    _tmp20 = k1 + k2
+    _Adj11_3 = _s_3*(c1 + _tmp18)
+    del _tmp18
+    _Adj11_3 += _tmp20
+    del _tmp20
+    _tmp21 = _tmp13*_DetInv_3
+    _tmp22 = -_Adj00_3*_tmp21
+    _tmp23 = 2*a
+    _tmp24 = _tmp23*_DetInv_3
+    del _DetInv_3
+    _tmp25 = _tmp24*(_Adj01_3 - _Adj00_3)
+    del _Adj00_3, _Adj01_3
+    _Y0_3_3 = _P0_2_3_3*_tmp22
+    _Y0_3_3 += _P1_3_3_3*_tmp25
+    _tmp26 = -_Adj10_3*_tmp21
+    _tmp27 = _tmp24*(_Adj11_3 - _Adj10_3)
+    del _Adj10_3, _Adj11_3
+    _Y1_3_3 = _P0_2_3_3*_tmp26
+    _Y1_3_3 += _P1_3_3_3*_tmp27
     _c[0 * order + 2] = _Y0_3_3
     _c[1 * order + 2] = _Y1_3_3
     if order < 5:
         return _c
-    # order 5. Ops: 207
-    _Adj01_1 = _tmp16
-    del _tmp16
-    _tmp45 = k1 + _tmp35
-    _Adj21_1 = _tmp2 - _tmp45
-    del _tmp45
-    _tmp46 = np.conjugate(_Y0_1_1)
-    del _Y0_1_1
-    _P0_2_2_0 = _tmp28*_tmp46
-    _tmp47 = np.conjugate(_Y2_1_1)
-    _tmp48 = 2*_tmp47
-    _P1_2_2_0 = _Y2_1_1*_tmp48
+    # order 5. Ops: 192
+    _tmp28 = c2*_s_1
+    _tmp28 += k2
+    _Adj01_1 = _tmp28
+    del _tmp28
+    _Adj21_1 = -k1 - _s_1*_tmp2
+    del _s_1, _tmp2
+    _tmp29 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp29
+    _tmp30 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp30
     _DetInv_0 = 1/k1/k2
-    _tmp49 = _DetInv_0*k2
-    _tmp50 = -_tmp49*b
-    _tmp51 = _tmp50*_P0_2_2_0
-    del _P0_2_2_0, _tmp50
-    _Y0_2_0 = _tmp51
-    del _tmp51
-    _Adj01_2 = _tmp25
-    del _tmp25
-    _Adj20_2 = -_tmp21
-    _tmp52 = _Adj20_2*_DetInv_2
-    del _Adj20_2
-    _tmp53 = (-b)*_tmp52
-    _Y2_2_2 = _P0_2_2_2*_tmp53
-    del _P0_2_2_2, _tmp53
-    _tmp54 = 2*_Y0_2_2
-    _P0_2_3_1 = _Y0_2_0*_tmp28
-    _P0_2_3_1 += _tmp46*_tmp54
-    _P1_2_3_1 = _Y2_2_2*_tmp48
-    _tmp55 = 2*_Y2_1_1
-    _P1_2_3_3 = _Y2_2_2*_tmp55
+    _tmp31 = -_DetInv_0*_tmp3*b
+    del _tmp3
+    _tmp32 = _tmp31*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp32
+    del _tmp32
+    _tmp33 = c2*_s_2
+    _tmp33 += k2
+    _Adj01_2 = _tmp33
+    del _tmp33
+    _Adj20_2 = _s_2**2
+    _tmp34 = -_Adj20_2*_tmp14
+    del _tmp14
+    _Y2_2_2 = _P0_2_2_2*_tmp34
+    del _P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp29
+    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp47
-    _tmp56 = _tmp37*_P0_2_3_1
-    del _P0_2_3_1
-    _tmp56 += _tmp38*_P1_3_3_1
-    _tmp57 = _tmp18
-    del _tmp18
-    _tmp58 = a*_DetInv_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp30
+    _tmp35 = _tmp13*_DetInv_1
+    _tmp36 = -_Adj00_1*_tmp35
+    _tmp37 = _tmp23*_DetInv_1
     del _DetInv_1
-    _tmp59 = _Adj01_1*_tmp58
-    del _Adj01_1
-    _Y0_3_1 = _P1_3_3_1*_tmp59
-    _Y0_3_1 += _tmp56*_tmp57
-    _tmp60 = _tmp20
-    del _tmp20
-    _tmp61 = _Adj21_1*_tmp58
-    del _Adj21_1, _tmp58
-    _Y2_3_1 = _P1_3_3_1*_tmp61
+    _tmp38 = _tmp37*(_Adj01_1 - _Adj00_1)
+    del _Adj00_1, _Adj01_1
+    _Y0_3_1 = _P0_2_3_1*_tmp36
+    _Y0_3_1 += _P1_3_3_1*_tmp38
+    _tmp39 = -_Adj20_1*_tmp35
+    del _tmp35
+    _tmp40 = _tmp37*(_Adj21_1 - _Adj20_1)
+    del _Adj20_1, _Adj21_1, _tmp37
+    _Y2_3_1 = _P0_2_3_1*_tmp39
+    del _P0_2_3_1
+    _Y2_3_1 += _P1_3_3_1*_tmp40
     del _P1_3_3_1
-    _Y2_3_1 += _tmp56*_tmp60
-    del _tmp56
-    _Adj20_3 = -_tmp29
-    del _tmp29
-    _Adj21_3 = -k1 - _tmp36
-    del _tmp36
-    _tmp62 = _Adj20_3*_DetInv_3
-    del _Adj20_3, _DetInv_3
-    _tmp63 = _Adj21_3*_tmp41
-    del _Adj21_3, _tmp41
-    _Y2_3_3 = _P1_3_3_3*_tmp63
+    _Adj20_3 = _s_3**2
+    _Adj21_3 = -k1 - _s_3*_tmp16
+    del _s_3, _tmp16
+    _tmp41 = -_Adj20_3*_tmp21
+    del _tmp21
+    _tmp42 = _tmp24*(_Adj21_3 - _Adj20_3)
+    del _Adj20_3, _Adj21_3, _tmp24
+    _Y2_3_3 = _P0_2_3_3*_tmp41
+    del _P0_2_3_3
+    _Y2_3_3 += _P1_3_3_3*_tmp42
     del _P1_3_3_3
-    _Y2_3_3 += _tmp39*_tmp62
-    del _tmp39
-    _tmp64 = 2*_tmp46
-    del _tmp46
-    _P0_2_4_2 = _Y0_2_0*_tmp54
-    _P0_2_4_2 += _Y0_3_1*_tmp28
-    _P0_2_4_2 += _Y0_3_3*_tmp64
-    _P0_2_4_4 = _Y0_2_2**2
-    _P0_2_4_4 += _Y0_3_3*_tmp28
-    _P1_2_4_2 = _Y2_3_1*_tmp55
-    _P1_2_4_2 += _Y2_3_3*_tmp48
-    _P1_2_4_4 = _Y2_2_2**2
-    _P1_2_4_4 += _Y2_3_3*_tmp55
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp29
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp47
+    _P1_3_4_2 += _P1_2_3_3*_tmp30
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp65 = _tmp37*_P0_2_4_2
-    del _P0_2_4_2
-    _tmp65 += _tmp38*_P1_3_4_2
-    _tmp66 = _tmp26
-    del _tmp26
-    _tmp67 = a*_DetInv_2
+    _tmp43 = _tmp23*_DetInv_2
     del _DetInv_2
-    _tmp68 = _Adj01_2*_tmp67
-    del _Adj01_2
-    _Y0_4_2 = _P1_3_4_2*_tmp68
-    _Y0_4_2 += _tmp65*_tmp66
-    _tmp69 = 16*_tmp2
-    _tmp70 = 16*_tmp3 + _tmp4 + 32*_tmp5 + _tmp6*_tmp69 - 256*_tmp8
-    _tmp71 = 128*_tmp11
-    _DetInv_4 = _inverse(-_tmp70, 64*_tmp10 + _tmp71 - 4*_tmp1 - 4*_tmp14)
-    del _tmp70, _tmp71
-    _tmp72 = 4*_tmp15
-    _tmp73 = k2 + _tmp72
-    del _tmp72
-    _Adj00_4 = -_tmp69 + _tmp73
-    _Adj01_4 = _tmp73
-    del _tmp73
-    _tmp74 = _tmp37*_P0_2_4_4
-    del _P0_2_4_4
-    _tmp74 += _tmp38*_P1_3_4_4
-    _tmp75 = _Adj00_4*_DetInv_4
-    del _Adj00_4
-    _tmp76 = a*_DetInv_4
-    _tmp77 = _Adj01_4*_tmp76
-    del _Adj01_4
-    _Y0_4_4 = _P1_3_4_4*_tmp77
-    _Y0_4_4 += _tmp74*_tmp75
-    _tmp78 = 2*_Y0_2_0
-    _P0_2_5_3 = _Y0_3_1*_tmp54
-    _P0_2_5_3 += _Y0_3_3*_tmp78
-    _P0_2_5_3 += _Y0_4_2*_tmp28
-    _P0_2_5_3 += _Y0_4_4*_tmp64
+    _tmp44 = _tmp43*(_Adj01_2 - _Adj00_2)
+    del _Adj00_2, _Adj01_2
+    _Y0_4_2 = _P0_2_4_2*_tmp15
+    _Y0_4_2 += _P1_3_4_2*_tmp44
+    _s_4 = 4*_tmp1
+    _tmp45 = c1 + _s_4
+    _tmp46 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp45)))
+    _tmp46 += _tmp6
+    _DetInv_4 = 1/_tmp46
+    del _tmp46
+    _tmp47 = c2 + _s_4
+    _Adj00_4 = _s_4*_tmp47
+    del _tmp47
+    _Adj00_4 += k2
+    _tmp48 = c2*_s_4
+    _tmp48 += k2
+    _Adj01_4 = _tmp48
+    del _tmp48
+    _tmp49 = _tmp13*_DetInv_4
+    _tmp50 = -_Adj00_4*_tmp49
+    _tmp51 = _tmp23*_DetInv_4
+    del _DetInv_4
+    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
+    del _Adj00_4, _Adj01_4
+    _Y0_4_4 = _P0_2_4_4*_tmp50
+    _Y0_4_4 += _P1_3_4_4*_tmp52
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp29
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp47
-    _tmp79 = _tmp37*_P0_2_5_3
-    del _P0_2_5_3
-    _tmp79 += _tmp38*_P1_3_5_3
-    _Y0_5_3 = _P1_3_5_3*_tmp42
-    _Y0_5_3 += _tmp40*_tmp79
-    _Y1_5_3 = _P1_3_5_3*_tmp44
-    _Y1_5_3 += _tmp43*_tmp79
+    _P1_3_5_3 += _P1_2_4_4*_tmp30
+    _Y0_5_3 = _P0_2_5_3*_tmp22
+    _Y0_5_3 += _P1_3_5_3*_tmp25
+    _Y1_5_3 = _P0_2_5_3*_tmp26
+    _Y1_5_3 += _P1_3_5_3*_tmp27
     _c[0 * order + 4] = _Y0_5_3
     _c[1 * order + 4] = _Y1_5_3
     if order < 7:
         return _c
-    # order 7. Ops: 378
-    _tmp80 = 2*_tmp35
-    _tmp80 += -_tmp21
-    del _tmp21
-    _Adj21_2 = -k1 - _tmp80
-    del _tmp80
-    _tmp81 = np.conjugate(_Y0_3_1)
-    _tmp82 = np.conjugate(_Y0_2_2)
-    del _Y0_2_2
-    _P0_2_4_0 = _Y0_2_0**2
-    del _Y0_2_0
-    _P0_2_4_0 += _Y0_3_1*_tmp64
-    _P0_2_4_0 += _tmp28*_tmp81
-    _P0_2_4_0 += _tmp54*_tmp82
-    _tmp83 = np.conjugate(_Y2_3_1)
-    _tmp84 = np.conjugate(_Y2_2_2)
-    _tmp85 = 2*_Y2_2_2
-    _P1_2_4_0 = _Y2_3_1*_tmp48
-    _P1_2_4_0 += _tmp55*_tmp83
-    _P1_2_4_0 += _tmp84*_tmp85
-    _tmp86 = np.conjugate(_P1_2_3_1)
-    _tmp87 = np.conjugate(_P1_2_2_2)
-    _P1_3_4_0 = _P1_2_2_2*_tmp84
-    _P1_3_4_0 += _P1_2_3_1*_tmp47
-    _P1_3_4_0 += _Y2_1_1*_tmp86
-    _P1_3_4_0 += _Y2_2_2*_tmp87
-    _tmp88 = _tmp49
-    _tmp89 = _tmp88*(_tmp37*_P0_2_4_0 + _tmp38*_P1_3_4_0)
+    # order 7. Ops: 330
+    _Adj21_2 = -k1 - _s_2*_tmp10
+    del _s_2, _tmp10
+    _tmp53 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp53
+    _tmp54 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp54
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _tmp55 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp55
+    _tmp56 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp56
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp56
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp30
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp57 = _tmp31*_P0_2_4_0
     del _P0_2_4_0
-    _tmp90 = _tmp49*a
-    del _tmp49
-    _Y0_4_0 = _tmp90*_P1_3_4_0
-    _Y0_4_0 += _tmp89
-    del _tmp89
-    _tmp91 = _DetInv_0*a
+    _Y0_4_0 = _tmp57
+    del _tmp57
+    _tmp58 = _DetInv_0*_tmp23
     del _DetInv_0
-    _tmp92 = -_tmp91*k1
-    del _tmp91
-    _Y2_4_0 = _tmp92*_P1_3_4_0
+    _tmp59 = -_tmp58*k1
+    del _tmp58
+    _Y2_4_0 = _tmp59*_P1_3_4_0
     del _P1_3_4_0
-    _tmp93 = _tmp52
-    del _tmp52
-    _tmp94 = _Adj21_2*_tmp67
-    del _Adj21_2, _tmp67
-    _Y2_4_2 = _P1_3_4_2*_tmp94
+    _tmp60 = _tmp43*(_Adj21_2 - _Adj20_2)
+    del _Adj20_2, _Adj21_2, _tmp43
+    _Y2_4_2 = _P0_2_4_2*_tmp34
+    del _P0_2_4_2
+    _Y2_4_2 += _P1_3_4_2*_tmp60
     del _P1_3_4_2
-    _Y2_4_2 += _tmp65*_tmp93
-    del _tmp65
-    _Adj20_4 = -_tmp69
-    _tmp95 = 4*_tmp35
-    _tmp95 += -_tmp69
-    del _tmp69
-    _Adj21_4 = -k1 - _tmp95
-    del _tmp95
-    _tmp96 = _Adj20_4*_DetInv_4
-    del _Adj20_4, _DetInv_4
-    _tmp97 = _Adj21_4*_tmp76
-    del _Adj21_4, _tmp76
-    _Y2_4_4 = _P1_3_4_4*_tmp97
+    _Adj20_4 = _s_4**2
+    _Adj21_4 = -k1 - _s_4*_tmp45
+    del _s_4, _tmp45
+    _tmp61 = -_Adj20_4*_tmp49
+    del _tmp49
+    _tmp62 = _tmp51*(_Adj21_4 - _Adj20_4)
+    del _Adj20_4, _Adj21_4, _tmp51
+    _Y2_4_4 = _P0_2_4_4*_tmp61
+    del _P0_2_4_4
+    _Y2_4_4 += _P1_3_4_4*_tmp62
     del _P1_3_4_4
-    _Y2_4_4 += _tmp74*_tmp96
-    del _tmp74
-    _tmp98 = 2*_Y0_3_3
-    _P0_2_5_1 = _Y0_3_1*_tmp78
-    _P0_2_5_1 += _Y0_4_0*_tmp28
-    _P0_2_5_1 += _Y0_4_2*_tmp64
-    _P0_2_5_1 += _tmp54*_tmp81
-    _P0_2_5_1 += _tmp82*_tmp98
-    _P0_2_5_5 = _Y0_3_3*_tmp54
-    _P0_2_5_5 += _Y0_4_4*_tmp28
-    _tmp99 = 2*_Y2_3_3
-    _P1_2_5_1 = _Y2_4_0*_tmp55
-    _P1_2_5_1 += _Y2_4_2*_tmp48
-    _P1_2_5_1 += _tmp83*_tmp85
-    _P1_2_5_1 += _tmp84*_tmp99
-    _P1_2_5_3 = _Y2_3_1*_tmp85
-    _P1_2_5_3 += _Y2_4_2*_tmp55
-    _P1_2_5_3 += _Y2_4_4*_tmp48
-    _P1_2_5_5 = _Y2_3_3*_tmp85
-    _P1_2_5_5 += _Y2_4_4*_tmp55
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp53
+    _P0_2_5_1 += _Y0_3_3*_tmp54
+    _P0_2_5_1 += _Y0_4_2*_tmp29
+    _P0_2_5_5 = _Y0_1_1*_Y0_4_4
+    _P0_2_5_5 += _Y0_2_2*_Y0_3_3
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp55
+    _P1_2_5_1 += _Y2_3_3*_tmp56
+    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _P1_2_5_5 = _Y2_1_1*_Y2_4_4
+    _P1_2_5_5 += _Y2_2_2*_Y2_3_3
+    _tmp63 = np.conjugate(_P1_2_3_1)
+    _tmp64 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp83
-    _P1_3_5_1 += _P1_2_3_3*_tmp84
+    _P1_3_5_1 += _P1_2_2_2*_tmp55
+    _P1_3_5_1 += _P1_2_3_3*_tmp56
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp47
-    _P1_3_5_1 += _Y2_2_2*_tmp86
-    _P1_3_5_1 += _Y2_3_3*_tmp87
+    _P1_3_5_1 += _P1_2_4_2*_tmp30
+    _P1_3_5_1 += _Y2_2_2*_tmp63
+    _P1_3_5_1 += _Y2_3_3*_tmp64
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _tmp100 = _tmp37*_P0_2_5_1
+    _Y0_5_1 = _P0_2_5_1*_tmp36
+    _Y0_5_1 += _P1_3_5_1*_tmp38
+    _Y2_5_1 = _P0_2_5_1*_tmp39
     del _P0_2_5_1
-    _tmp100 += _tmp38*_P1_3_5_1
-    _Y0_5_1 = _P1_3_5_1*_tmp59
-    _Y0_5_1 += _tmp100*_tmp57
-    _Y2_5_1 = _P1_3_5_1*_tmp61
+    _Y2_5_1 += _P1_3_5_1*_tmp40
     del _P1_3_5_1
-    _Y2_5_1 += _tmp100*_tmp60
-    del _tmp100
-    _Y2_5_3 = _P1_3_5_3*_tmp63
+    _Y2_5_3 = _P0_2_5_3*_tmp41
+    del _P0_2_5_3
+    _Y2_5_3 += _P1_3_5_3*_tmp42
     del _P1_3_5_3
-    _Y2_5_3 += _tmp62*_tmp79
-    del _tmp79
-    _tmp101 = 25*_tmp2
-    _tmp102 = 25*_tmp3 + _tmp4 + 50*_tmp5 + _tmp101*_tmp6 - 625*_tmp8
-    _tmp103 = 250*_tmp11
-    _DetInv_5 = _inverse(-_tmp102, 125*_tmp10 + _tmp103 - 5*_tmp1 - 5*_tmp14)
-    del _tmp102, _tmp103
-    _tmp104 = 5*_tmp15
-    _tmp105 = k2 + _tmp104
-    del _tmp104
-    _Adj00_5 = -_tmp101 + _tmp105
-    _Adj01_5 = _tmp105
-    del _tmp105
-    _Adj20_5 = -_tmp101
-    _tmp106 = 5*_tmp35
-    _tmp106 += -_tmp101
-    del _tmp101
-    _Adj21_5 = -k1 - _tmp106
-    del _tmp106
-    _tmp107 = _tmp37*_P0_2_5_5
+    _s_5 = 5*_tmp1
+    _tmp65 = c1 + _s_5
+    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
+    _tmp66 += _tmp6
+    _DetInv_5 = 1/_tmp66
+    del _tmp66
+    _tmp67 = c2 + _s_5
+    _Adj00_5 = _s_5*_tmp67
+    del _tmp67
+    _Adj00_5 += k2
+    _tmp68 = c2*_s_5
+    _tmp68 += k2
+    _Adj01_5 = _tmp68
+    del _tmp68
+    _Adj20_5 = _s_5**2
+    _Adj21_5 = -k1 - _s_5*_tmp65
+    del _s_5, _tmp65
+    _tmp69 = _tmp13*_DetInv_5
+    _tmp70 = -_Adj00_5*_tmp69
+    _tmp71 = _tmp23*_DetInv_5
+    del _DetInv_5
+    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
+    del _Adj00_5, _Adj01_5
+    _Y0_5_5 = _P0_2_5_5*_tmp70
+    _Y0_5_5 += _P1_3_5_5*_tmp72
+    _tmp73 = -_Adj20_5*_tmp69
+    del _tmp69
+    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
+    del _Adj20_5, _Adj21_5, _tmp71
+    _Y2_5_5 = _P0_2_5_5*_tmp73
     del _P0_2_5_5
-    _tmp107 += _tmp38*_P1_3_5_5
-    _tmp108 = _Adj00_5*_DetInv_5
-    del _Adj00_5
-    _tmp109 = a*_DetInv_5
-    _tmp110 = _Adj01_5*_tmp109
-    del _Adj01_5
-    _Y0_5_5 = _P1_3_5_5*_tmp110
-    _Y0_5_5 += _tmp107*_tmp108
-    _tmp111 = _Adj20_5*_DetInv_5
-    del _Adj20_5, _DetInv_5
-    _tmp112 = _Adj21_5*_tmp109
-    del _Adj21_5, _tmp109
-    _Y2_5_5 = _P1_3_5_5*_tmp112
+    _Y2_5_5 += _P1_3_5_5*_tmp74
     del _P1_3_5_5
-    _Y2_5_5 += _tmp107*_tmp111
-    del _tmp107
-    _tmp113 = 2*_tmp82
-    del _tmp82
-    _P0_2_6_2 = _Y0_3_1**2
-    _P0_2_6_2 += _Y0_4_0*_tmp54
-    _P0_2_6_2 += _Y0_4_2*_tmp78
-    _P0_2_6_2 += _Y0_4_4*_tmp113
-    _P0_2_6_2 += _Y0_5_1*_tmp28
-    _P0_2_6_2 += _Y0_5_3*_tmp64
-    _P0_2_6_2 += _tmp81*_tmp98
-    _P0_2_6_4 = _Y0_3_1*_tmp98
-    _P0_2_6_4 += _Y0_4_2*_tmp54
-    _P0_2_6_4 += _Y0_4_4*_tmp78
-    _P0_2_6_4 += _Y0_5_3*_tmp28
-    _P0_2_6_4 += _Y0_5_5*_tmp64
-    _tmp114 = 2*_tmp84
-    _P1_2_6_2 = _Y2_3_1**2
-    _P1_2_6_2 += _Y2_4_0*_tmp85
-    _P1_2_6_2 += _Y2_4_4*_tmp114
-    _P1_2_6_2 += _Y2_5_1*_tmp55
-    _P1_2_6_2 += _Y2_5_3*_tmp48
-    _P1_2_6_2 += _tmp83*_tmp99
-    _P1_2_6_4 = _Y2_3_1*_tmp99
-    _P1_2_6_4 += _Y2_4_2*_tmp85
-    _P1_2_6_4 += _Y2_5_3*_tmp55
-    _P1_2_6_4 += _Y2_5_5*_tmp48
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp53
+    _P0_2_6_2 += _Y0_4_4*_tmp54
+    _P0_2_6_2 += _Y0_5_3*_tmp29
+    _P0_2_6_4 = _Y0_1_1*_Y0_5_3
+    _P0_2_6_4 += _Y0_2_0*_Y0_4_4
+    _P0_2_6_4 += _Y0_2_2*_Y0_4_2
+    _P0_2_6_4 += _Y0_3_1*_Y0_3_3
+    _P0_2_6_4 += _Y0_5_5*_tmp29
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp55
+    _P1_2_6_2 += _Y2_4_4*_tmp56
+    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_4 = _Y2_1_1*_Y2_5_3
+    _P1_2_6_4 += _Y2_2_2*_Y2_4_2
+    _P1_2_6_4 += _Y2_3_1*_Y2_3_3
+    _P1_2_6_4 += _Y2_5_5*_tmp30
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp83
+    _P1_3_6_2 += _P1_2_3_3*_tmp55
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp84
+    _P1_3_6_2 += _P1_2_4_4*_tmp56
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp47
-    _P1_3_6_2 += _Y2_3_3*_tmp86
-    _P1_3_6_2 += _Y2_4_4*_tmp87
+    _P1_3_6_2 += _P1_2_5_3*_tmp30
+    _P1_3_6_2 += _Y2_3_3*_tmp63
+    _P1_3_6_2 += _Y2_4_4*_tmp64
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp47
-    _tmp115 = _tmp37*_P0_2_6_2
-    del _P0_2_6_2
-    _tmp115 += _tmp38*_P1_3_6_2
-    _Y0_6_2 = _P1_3_6_2*_tmp68
-    _Y0_6_2 += _tmp115*_tmp66
-    _tmp116 = _tmp37*_P0_2_6_4
-    del _P0_2_6_4
-    _tmp116 += _tmp38*_P1_3_6_4
-    _Y0_6_4 = _P1_3_6_4*_tmp77
-    _Y0_6_4 += _tmp116*_tmp75
-    _tmp117 = 2*_tmp81
-    _tmp118 = 2*_Y0_3_1
-    del _Y0_3_1
-    _P0_2_7_3 = _Y0_4_0*_tmp98
-    _P0_2_7_3 += _Y0_4_2*_tmp118
-    _P0_2_7_3 += _Y0_4_4*_tmp117
-    _P0_2_7_3 += _Y0_5_1*_tmp54
-    _P0_2_7_3 += _Y0_5_3*_tmp78
-    _P0_2_7_3 += _Y0_5_5*_tmp113
-    _P0_2_7_3 += _Y0_6_2*_tmp28
-    _P0_2_7_3 += _Y0_6_4*_tmp64
+    _P1_3_6_4 += _P1_2_5_5*_tmp30
+    _Y0_6_2 = _P0_2_6_2*_tmp15
+    _Y0_6_2 += _P1_3_6_2*_tmp44
+    _Y0_6_4 = _P0_2_6_4*_tmp50
+    _Y0_6_4 += _P1_3_6_4*_tmp52
+    _P0_2_7_3 = _Y0_1_1*_Y0_6_2
+    _P0_2_7_3 += _Y0_2_0*_Y0_5_3
+    _P0_2_7_3 += _Y0_2_2*_Y0_5_1
+    _P0_2_7_3 += _Y0_3_1*_Y0_4_2
+    _P0_2_7_3 += _Y0_3_3*_Y0_4_0
+    _P0_2_7_3 += _Y0_4_4*_tmp53
+    _P0_2_7_3 += _Y0_5_5*_tmp54
+    _P0_2_7_3 += _Y0_6_4*_tmp29
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp83
+    _P1_3_7_3 += _P1_2_4_4*_tmp55
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp84
+    _P1_3_7_3 += _P1_2_5_5*_tmp56
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp47
-    _P1_3_7_3 += _Y2_4_4*_tmp86
-    _P1_3_7_3 += _Y2_5_5*_tmp87
-    _tmp119 = _tmp37*_P0_2_7_3
-    del _P0_2_7_3
-    _tmp119 += _tmp38*_P1_3_7_3
-    _Y0_7_3 = _P1_3_7_3*_tmp42
-    _Y0_7_3 += _tmp119*_tmp40
-    _Y1_7_3 = _P1_3_7_3*_tmp44
-    _Y1_7_3 += _tmp119*_tmp43
+    _P1_3_7_3 += _P1_2_6_4*_tmp30
+    _P1_3_7_3 += _Y2_4_4*_tmp63
+    _P1_3_7_3 += _Y2_5_5*_tmp64
+    _Y0_7_3 = _P0_2_7_3*_tmp22
+    _Y0_7_3 += _P1_3_7_3*_tmp25
+    _Y1_7_3 = _P0_2_7_3*_tmp26
+    _Y1_7_3 += _P1_3_7_3*_tmp27
     _c[0 * order + 6] = _Y0_7_3
     _c[1 * order + 6] = _Y1_7_3
     if order < 9:
         return _c
-    # order 9. Ops: 585
-    _tmp120 = np.conjugate(_Y0_5_1)
-    _tmp121 = np.conjugate(_Y0_4_2)
-    _tmp122 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_4_0*_tmp78
-    _P0_2_6_0 += _Y0_4_2*_tmp113
-    _P0_2_6_0 += _Y0_5_1*_tmp64
-    _P0_2_6_0 += _tmp118*_tmp81
-    del _tmp81
-    _P0_2_6_0 += _tmp120*_tmp28
-    _P0_2_6_0 += _tmp121*_tmp54
-    _P0_2_6_0 += _tmp122*_tmp98
-    _P0_2_6_6 = _Y0_3_3**2
-    _P0_2_6_6 += _Y0_4_4*_tmp54
-    _P0_2_6_6 += _Y0_5_5*_tmp28
-    _tmp123 = np.conjugate(_Y2_5_1)
-    _tmp124 = np.conjugate(_Y2_4_2)
-    _tmp125 = 2*_Y2_3_1
-    _tmp126 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_4_2*_tmp114
-    _P1_2_6_0 += _Y2_5_1*_tmp48
-    _P1_2_6_0 += _tmp123*_tmp55
-    _P1_2_6_0 += _tmp124*_tmp85
-    _P1_2_6_0 += _tmp125*_tmp83
-    _P1_2_6_0 += _tmp126*_tmp99
-    _P1_2_6_6 = _Y2_3_3**2
-    _P1_2_6_6 += _Y2_4_4*_tmp85
-    _P1_2_6_6 += _Y2_5_5*_tmp55
-    _tmp127 = np.conjugate(_P1_2_5_1)
-    _tmp128 = np.conjugate(_P1_2_4_2)
-    _tmp129 = np.conjugate(_P1_2_3_3)
+    # order 9. Ops: 525
+    _tmp75 = np.conjugate(_Y0_5_1)
+    _tmp76 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp75
+    _Ph0_2_6_0 += _Y0_2_2*_tmp76
+    _tmp77 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp53
+    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _P0_2_6_6 = 0.5*_Y0_3_3**2
+    _P0_2_6_6 += _Y0_1_1*_Y0_5_5
+    _P0_2_6_6 += _Y0_2_2*_Y0_4_4
+    _tmp78 = np.conjugate(_Y2_5_1)
+    _tmp79 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp78
+    _Ph1_2_6_0 += _Y2_2_2*_tmp79
+    _tmp80 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp55
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_6 = 0.5*_Y2_3_3**2
+    _P1_2_6_6 += _Y2_1_1*_Y2_5_5
+    _P1_2_6_6 += _Y2_2_2*_Y2_4_4
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp55
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp56
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp30
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _P1_2_2_2*_tmp124
-    _P1_3_6_0 += _P1_2_3_1*_tmp83
-    _P1_3_6_0 += _P1_2_3_3*_tmp126
-    _P1_3_6_0 += _P1_2_4_2*_tmp84
-    _P1_3_6_0 += _P1_2_5_1*_tmp47
-    _P1_3_6_0 += _Y2_1_1*_tmp127
-    _P1_3_6_0 += _Y2_2_2*_tmp128
-    _P1_3_6_0 += _Y2_3_1*_tmp86
-    _P1_3_6_0 += _Y2_3_3*_tmp129
-    _P1_3_6_0 += _Y2_4_2*_tmp87
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
     _P1_3_6_6 = _P1_2_2_2*_Y2_4_4
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp130 = _tmp88*(_tmp37*_P0_2_6_0 + _tmp38*_P1_3_6_0)
-    del _P0_2_6_0, _tmp88
-    _Y0_6_0 = _tmp90*_P1_3_6_0
-    del _tmp90
-    _Y0_6_0 += _tmp130
-    del _tmp130
-    _Y2_6_0 = _tmp92*_P1_3_6_0
-    del _P1_3_6_0, _tmp92
-    _Y2_6_2 = _P1_3_6_2*_tmp94
-    del _P1_3_6_2, _tmp94
-    _Y2_6_2 += _tmp115*_tmp93
-    del _tmp115, _tmp93
-    _Y2_6_4 = _P1_3_6_4*_tmp97
-    del _P1_3_6_4, _tmp97
-    _Y2_6_4 += _tmp116*_tmp96
-    del _tmp116, _tmp96
-    _tmp131 = 36*_tmp2
-    del _tmp2
-    _tmp132 = 36*_tmp3 + _tmp4 + 72*_tmp5 + _tmp131*_tmp6 - 1296*_tmp8
-    del _tmp3, _tmp4, _tmp5, _tmp6, _tmp8
-    _tmp133 = 432*_tmp11
-    del _tmp11
-    _DetInv_6 = _inverse(-_tmp132, 216*_tmp10 + _tmp133 - 6*_tmp1 - 6*_tmp14)
-    del _tmp1, _tmp10, _tmp132, _tmp133, _tmp14
-    _tmp134 = 6*_tmp15
-    del _tmp15
-    _tmp135 = k2 + _tmp134
-    del _tmp134
-    _Adj00_6 = -_tmp131 + _tmp135
-    _Adj01_6 = _tmp135
-    del _tmp135
-    _Adj20_6 = -_tmp131
-    _tmp136 = 6*_tmp35
-    del _tmp35
-    _tmp136 += -_tmp131
-    del _tmp131
-    _Adj21_6 = -k1 - _tmp136
-    del _tmp136
-    _tmp137 = _tmp37*_P0_2_6_6
-    del _P0_2_6_6
-    _tmp137 += _tmp38*_P1_3_6_6
-    _tmp138 = _Adj00_6*_DetInv_6
-    del _Adj00_6
-    _tmp139 = a*_DetInv_6
-    _tmp140 = _Adj01_6*_tmp139
-    del _Adj01_6
-    _Y0_6_6 = _P1_3_6_6*_tmp140
-    del _tmp140
-    _Y0_6_6 += _tmp137*_tmp138
-    del _tmp138
-    _tmp141 = _Adj20_6*_DetInv_6
-    del _Adj20_6, _DetInv_6
-    _tmp142 = _Adj21_6*_tmp139
-    del _Adj21_6, _tmp139
-    _Y2_6_6 = _P1_3_6_6*_tmp142
-    del _P1_3_6_6, _tmp142
-    _Y2_6_6 += _tmp137*_tmp141
-    del _tmp137, _tmp141
-    _tmp143 = 2*_Y0_4_4
-    _P0_2_7_1 = _Y0_4_0*_tmp118
-    _P0_2_7_1 += _Y0_4_2*_tmp117
-    _P0_2_7_1 += _Y0_5_1*_tmp78
-    _P0_2_7_1 += _Y0_5_3*_tmp113
-    _P0_2_7_1 += _Y0_6_0*_tmp28
-    _P0_2_7_1 += _Y0_6_2*_tmp64
-    _P0_2_7_1 += _tmp120*_tmp54
-    _P0_2_7_1 += _tmp121*_tmp98
-    _P0_2_7_1 += _tmp122*_tmp143
-    _P0_2_7_5 = _Y0_4_2*_tmp98
-    _P0_2_7_5 += _Y0_4_4*_tmp118
-    del _Y0_4_4
-    _P0_2_7_5 += _Y0_5_3*_tmp54
-    _P0_2_7_5 += _Y0_5_5*_tmp78
-    _P0_2_7_5 += _Y0_6_4*_tmp28
-    _P0_2_7_5 += _Y0_6_6*_tmp64
-    _tmp144 = 2*_tmp83
-    _tmp145 = 2*_Y2_4_4
-    _P1_2_7_1 = _Y2_4_0*_tmp125
-    _P1_2_7_1 += _Y2_4_2*_tmp144
-    _P1_2_7_1 += _Y2_5_3*_tmp114
-    _P1_2_7_1 += _Y2_6_0*_tmp55
-    _P1_2_7_1 += _Y2_6_2*_tmp48
-    _P1_2_7_1 += _tmp123*_tmp85
-    _P1_2_7_1 += _tmp124*_tmp99
-    _P1_2_7_1 += _tmp126*_tmp145
-    _P1_2_7_3 = _Y2_4_0*_tmp99
-    _P1_2_7_3 += _Y2_4_2*_tmp125
-    _P1_2_7_3 += _Y2_4_4*_tmp144
-    _P1_2_7_3 += _Y2_5_1*_tmp85
-    _P1_2_7_3 += _Y2_5_5*_tmp114
-    _P1_2_7_3 += _Y2_6_2*_tmp55
-    _P1_2_7_3 += _Y2_6_4*_tmp48
-    _P1_2_7_5 = _Y2_4_2*_tmp99
-    _P1_2_7_5 += _Y2_4_4*_tmp125
-    _P1_2_7_5 += _Y2_5_3*_tmp85
-    _P1_2_7_5 += _Y2_6_4*_tmp55
-    _P1_2_7_5 += _Y2_6_6*_tmp48
+    _tmp81 = _tmp31*_P0_2_6_0
+    del _P0_2_6_0, _tmp31
+    _Y0_6_0 = _tmp81
+    del _tmp81
+    _Y2_6_0 = _tmp59*_P1_3_6_0
+    del _P1_3_6_0, _tmp59
+    _Y2_6_2 = _P0_2_6_2*_tmp34
+    del _P0_2_6_2, _tmp34
+    _Y2_6_2 += _P1_3_6_2*_tmp60
+    del _P1_3_6_2, _tmp60
+    _Y2_6_4 = _P0_2_6_4*_tmp61
+    del _P0_2_6_4, _tmp61
+    _Y2_6_4 += _P1_3_6_4*_tmp62
+    del _P1_3_6_4, _tmp62
+    _s_6 = 6*_tmp1
+    del _tmp1
+    _tmp82 = c1 + _s_6
+    _tmp83 = _s_6*(_tmp5 + _s_6*(_tmp4 + _s_6*(_tmp0 + _tmp82)))
+    del _tmp0, _tmp4, _tmp5
+    _tmp83 += _tmp6
+    del _tmp6
+    _DetInv_6 = 1/_tmp83
+    del _tmp83
+    _tmp84 = c2 + _s_6
+    _Adj00_6 = _s_6*_tmp84
+    del _tmp84
+    _Adj00_6 += k2
+    _tmp85 = c2*_s_6
+    _tmp85 += k2
+    _Adj01_6 = _tmp85
+    del _tmp85
+    _Adj20_6 = _s_6**2
+    _Adj21_6 = -k1 - _s_6*_tmp82
+    del _s_6, _tmp82
+    _tmp86 = _tmp13*_DetInv_6
+    del _tmp13
+    _tmp87 = -_Adj00_6*_tmp86
+    _tmp88 = _tmp23*_DetInv_6
+    del _DetInv_6, _tmp23
+    _tmp89 = _tmp88*(_Adj01_6 - _Adj00_6)
+    del _Adj00_6, _Adj01_6
+    _Y0_6_6 = _P0_2_6_6*_tmp87
+    del _tmp87
+    _Y0_6_6 += _P1_3_6_6*_tmp89
+    del _tmp89
+    _tmp90 = -_Adj20_6*_tmp86
+    del _tmp86
+    _tmp91 = _tmp88*(_Adj21_6 - _Adj20_6)
+    del _Adj20_6, _Adj21_6, _tmp88
+    _Y2_6_6 = _P0_2_6_6*_tmp90
+    del _P0_2_6_6, _tmp90
+    _Y2_6_6 += _P1_3_6_6*_tmp91
+    del _P1_3_6_6, _tmp91
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp76
+    _P0_2_7_1 += _Y0_4_2*_tmp53
+    _P0_2_7_1 += _Y0_4_4*_tmp77
+    _P0_2_7_1 += _Y0_5_3*_tmp54
+    _P0_2_7_1 += _Y0_6_2*_tmp29
+    _P0_2_7_5 = _Y0_1_1*_Y0_6_4
+    _P0_2_7_5 += _Y0_2_0*_Y0_5_5
+    _P0_2_7_5 += _Y0_2_2*_Y0_5_3
+    _P0_2_7_5 += _Y0_3_1*_Y0_4_4
+    _P0_2_7_5 += _Y0_3_3*_Y0_4_2
+    _P0_2_7_5 += _Y0_6_6*_tmp29
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp79
+    _P1_2_7_1 += _Y2_4_2*_tmp55
+    _P1_2_7_1 += _Y2_4_4*_tmp80
+    _P1_2_7_1 += _Y2_5_3*_tmp56
+    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_3 = _Y2_1_1*_Y2_6_2
+    _P1_2_7_3 += _Y2_2_2*_Y2_5_1
+    _P1_2_7_3 += _Y2_3_1*_Y2_4_2
+    _P1_2_7_3 += _Y2_3_3*_Y2_4_0
+    _P1_2_7_3 += _Y2_4_4*_tmp55
+    _P1_2_7_3 += _Y2_5_5*_tmp56
+    _P1_2_7_3 += _Y2_6_4*_tmp30
+    _P1_2_7_5 = _Y2_1_1*_Y2_6_4
+    _P1_2_7_5 += _Y2_2_2*_Y2_5_3
+    _P1_2_7_5 += _Y2_3_1*_Y2_4_4
+    _P1_2_7_5 += _Y2_3_3*_Y2_4_2
+    _P1_2_7_5 += _Y2_6_6*_tmp30
+    _tmp92 = np.conjugate(_P1_2_5_1)
+    _tmp93 = np.conjugate(_P1_2_4_2)
+    _tmp94 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp123
+    _P1_3_7_1 += _P1_2_2_2*_tmp78
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp124
+    _P1_3_7_1 += _P1_2_3_3*_tmp79
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp83
-    _P1_3_7_1 += _P1_2_4_4*_tmp126
-    _P1_3_7_1 += _P1_2_5_3*_tmp84
+    _P1_3_7_1 += _P1_2_4_2*_tmp55
+    _P1_3_7_1 += _P1_2_4_4*_tmp80
+    _P1_3_7_1 += _P1_2_5_3*_tmp56
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp47
-    _P1_3_7_1 += _Y2_2_2*_tmp127
-    _P1_3_7_1 += _Y2_3_3*_tmp128
-    _P1_3_7_1 += _Y2_4_2*_tmp86
-    _P1_3_7_1 += _Y2_4_4*_tmp129
-    _P1_3_7_1 += _Y2_5_3*_tmp87
+    _P1_3_7_1 += _P1_2_6_2*_tmp30
+    _P1_3_7_1 += _Y2_2_2*_tmp92
+    _P1_3_7_1 += _Y2_3_3*_tmp93
+    _P1_3_7_1 += _Y2_4_2*_tmp63
+    _P1_3_7_1 += _Y2_4_4*_tmp94
+    _P1_3_7_1 += _Y2_5_3*_tmp64
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -6173,108 +5389,86 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp47
-    _tmp146 = _tmp37*_P0_2_7_1
-    del _P0_2_7_1
-    _tmp146 += _tmp38*_P1_3_7_1
-    _Y0_7_1 = _P1_3_7_1*_tmp59
-    del _tmp59
-    _Y0_7_1 += _tmp146*_tmp57
-    del _tmp57
-    _Y2_7_1 = _P1_3_7_1*_tmp61
-    del _P1_3_7_1, _tmp61
-    _Y2_7_1 += _tmp146*_tmp60
-    del _tmp146, _tmp60
-    _Y2_7_3 = _P1_3_7_3*_tmp63
-    del _P1_3_7_3, _tmp63
-    _Y2_7_3 += _tmp119*_tmp62
-    del _tmp119, _tmp62
-    _tmp147 = _tmp37*_P0_2_7_5
-    del _P0_2_7_5
-    _tmp147 += _tmp38*_P1_3_7_5
-    _Y0_7_5 = _P1_3_7_5*_tmp110
-    del _tmp110
-    _Y0_7_5 += _tmp108*_tmp147
-    del _tmp108
-    _Y2_7_5 = _P1_3_7_5*_tmp112
-    del _P1_3_7_5, _tmp112
-    _Y2_7_5 += _tmp111*_tmp147
-    del _tmp111, _tmp147
-    _tmp148 = 2*_Y0_4_2
-    _tmp149 = 2*_tmp122
-    del _tmp122
-    _P0_2_8_2 = _Y0_4_0*_tmp148
-    _P0_2_8_2 += _Y0_5_1*_tmp118
-    _P0_2_8_2 += _Y0_5_3*_tmp117
-    _P0_2_8_2 += _Y0_5_5*_tmp149
-    _P0_2_8_2 += _Y0_6_0*_tmp54
-    _P0_2_8_2 += _Y0_6_2*_tmp78
-    _P0_2_8_2 += _Y0_6_4*_tmp113
-    _P0_2_8_2 += _Y0_7_1*_tmp28
-    _P0_2_8_2 += _Y0_7_3*_tmp64
-    _P0_2_8_2 += _tmp120*_tmp98
-    _P0_2_8_2 += _tmp121*_tmp143
-    _P0_2_8_4 = _Y0_4_2**2
-    del _Y0_4_2
-    _P0_2_8_4 += _Y0_4_0*_tmp143
-    _P0_2_8_4 += _Y0_5_1*_tmp98
-    _P0_2_8_4 += _Y0_5_3*_tmp118
-    _P0_2_8_4 += _Y0_5_5*_tmp117
-    _P0_2_8_4 += _Y0_6_2*_tmp54
-    _P0_2_8_4 += _Y0_6_4*_tmp78
-    _P0_2_8_4 += _Y0_6_6*_tmp113
-    _P0_2_8_4 += _Y0_7_3*_tmp28
-    _P0_2_8_4 += _Y0_7_5*_tmp64
-    _tmp150 = 2*_Y2_4_2
-    _tmp151 = 2*_tmp126
-    _P1_2_8_2 = _Y2_4_0*_tmp150
-    del _tmp150
-    _P1_2_8_2 += _Y2_5_1*_tmp125
-    _P1_2_8_2 += _Y2_5_3*_tmp144
-    _P1_2_8_2 += _Y2_5_5*_tmp151
-    del _tmp151
-    _P1_2_8_2 += _Y2_6_0*_tmp85
-    _P1_2_8_2 += _Y2_6_4*_tmp114
-    _P1_2_8_2 += _Y2_7_1*_tmp55
-    _P1_2_8_2 += _Y2_7_3*_tmp48
-    _P1_2_8_2 += _tmp123*_tmp99
-    _P1_2_8_2 += _tmp124*_tmp145
-    _P1_2_8_4 = _Y2_4_2**2
-    _P1_2_8_4 += _Y2_4_0*_tmp145
-    del _tmp145
-    _P1_2_8_4 += _Y2_5_1*_tmp99
-    del _tmp99
-    _P1_2_8_4 += _Y2_5_3*_tmp125
-    del _tmp125
-    _P1_2_8_4 += _Y2_5_5*_tmp144
-    del _tmp144
-    _P1_2_8_4 += _Y2_6_2*_tmp85
-    del _tmp85
-    _P1_2_8_4 += _Y2_6_6*_tmp114
-    del _tmp114
-    _P1_2_8_4 += _Y2_7_3*_tmp55
-    del _tmp55
-    _P1_2_8_4 += _Y2_7_5*_tmp48
-    del _tmp48
+    _P1_3_7_5 += _P1_2_6_6*_tmp30
+    _Y0_7_1 = _P0_2_7_1*_tmp36
+    del _tmp36
+    _Y0_7_1 += _P1_3_7_1*_tmp38
+    del _tmp38
+    _Y2_7_1 = _P0_2_7_1*_tmp39
+    del _P0_2_7_1, _tmp39
+    _Y2_7_1 += _P1_3_7_1*_tmp40
+    del _P1_3_7_1, _tmp40
+    _Y2_7_3 = _P0_2_7_3*_tmp41
+    del _P0_2_7_3, _tmp41
+    _Y2_7_3 += _P1_3_7_3*_tmp42
+    del _P1_3_7_3, _tmp42
+    _Y0_7_5 = _P0_2_7_5*_tmp70
+    del _tmp70
+    _Y0_7_5 += _P1_3_7_5*_tmp72
+    del _tmp72
+    _Y2_7_5 = _P0_2_7_5*_tmp73
+    del _P0_2_7_5, _tmp73
+    _Y2_7_5 += _P1_3_7_5*_tmp74
+    del _P1_3_7_5, _tmp74
+    _P0_2_8_2 = _Y0_1_1*_Y0_7_1
+    _P0_2_8_2 += _Y0_2_0*_Y0_6_2
+    _P0_2_8_2 += _Y0_2_2*_Y0_6_0
+    _P0_2_8_2 += _Y0_3_1*_Y0_5_1
+    _P0_2_8_2 += _Y0_3_3*_tmp75
+    _P0_2_8_2 += _Y0_4_0*_Y0_4_2
+    _P0_2_8_2 += _Y0_4_4*_tmp76
+    _P0_2_8_2 += _Y0_5_3*_tmp53
+    _P0_2_8_2 += _Y0_5_5*_tmp77
+    _P0_2_8_2 += _Y0_6_4*_tmp54
+    _P0_2_8_2 += _Y0_7_3*_tmp29
+    _P0_2_8_4 = 0.5*_Y0_4_2**2
+    _P0_2_8_4 += _Y0_1_1*_Y0_7_3
+    _P0_2_8_4 += _Y0_2_0*_Y0_6_4
+    _P0_2_8_4 += _Y0_2_2*_Y0_6_2
+    _P0_2_8_4 += _Y0_3_1*_Y0_5_3
+    _P0_2_8_4 += _Y0_3_3*_Y0_5_1
+    _P0_2_8_4 += _Y0_4_0*_Y0_4_4
+    _P0_2_8_4 += _Y0_5_5*_tmp53
+    _P0_2_8_4 += _Y0_6_6*_tmp54
+    _P0_2_8_4 += _Y0_7_5*_tmp29
+    _P1_2_8_2 = _Y2_1_1*_Y2_7_1
+    _P1_2_8_2 += _Y2_2_2*_Y2_6_0
+    _P1_2_8_2 += _Y2_3_1*_Y2_5_1
+    _P1_2_8_2 += _Y2_3_3*_tmp78
+    _P1_2_8_2 += _Y2_4_0*_Y2_4_2
+    _P1_2_8_2 += _Y2_4_4*_tmp79
+    _P1_2_8_2 += _Y2_5_3*_tmp55
+    _P1_2_8_2 += _Y2_5_5*_tmp80
+    _P1_2_8_2 += _Y2_6_4*_tmp56
+    _P1_2_8_2 += _Y2_7_3*_tmp30
+    _P1_2_8_4 = 0.5*_Y2_4_2**2
+    _P1_2_8_4 += _Y2_1_1*_Y2_7_3
+    _P1_2_8_4 += _Y2_2_2*_Y2_6_2
+    _P1_2_8_4 += _Y2_3_1*_Y2_5_3
+    _P1_2_8_4 += _Y2_3_3*_Y2_5_1
+    _P1_2_8_4 += _Y2_4_0*_Y2_4_4
+    _P1_2_8_4 += _Y2_5_5*_tmp55
+    _P1_2_8_4 += _Y2_6_6*_tmp56
+    _P1_2_8_4 += _Y2_7_5*_tmp30
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp123
+    _P1_3_8_2 += _P1_2_3_3*_tmp78
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp124
+    _P1_3_8_2 += _P1_2_4_4*_tmp79
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp83
-    _P1_3_8_2 += _P1_2_5_5*_tmp126
+    _P1_3_8_2 += _P1_2_5_3*_tmp55
+    _P1_3_8_2 += _P1_2_5_5*_tmp80
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp84
+    _P1_3_8_2 += _P1_2_6_4*_tmp56
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp47
-    _P1_3_8_2 += _Y2_3_3*_tmp127
-    _P1_3_8_2 += _Y2_4_4*_tmp128
-    _P1_3_8_2 += _Y2_5_3*_tmp86
-    _P1_3_8_2 += _Y2_5_5*_tmp129
-    _P1_3_8_2 += _Y2_6_4*_tmp87
+    _P1_3_8_2 += _P1_2_7_3*_tmp30
+    _P1_3_8_2 += _Y2_3_3*_tmp92
+    _P1_3_8_2 += _Y2_4_4*_tmp93
+    _P1_3_8_2 += _Y2_5_3*_tmp63
+    _P1_3_8_2 += _Y2_5_5*_tmp94
+    _P1_3_8_2 += _Y2_6_4*_tmp64
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -6284,58 +5478,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp83
+    _P1_3_8_4 += _P1_2_5_5*_tmp55
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp84
+    _P1_3_8_4 += _P1_2_6_6*_tmp56
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp47
-    _P1_3_8_4 += _Y2_5_5*_tmp86
-    _P1_3_8_4 += _Y2_6_6*_tmp87
-    _tmp152 = _tmp37*_P0_2_8_2
-    del _P0_2_8_2
-    _tmp152 += _tmp38*_P1_3_8_2
-    _Y0_8_2 = _P1_3_8_2*_tmp68
-    del _P1_3_8_2, _tmp68
-    _Y0_8_2 += _tmp152*_tmp66
-    del _tmp152, _tmp66
-    _tmp153 = _tmp37*_P0_2_8_4
-    del _P0_2_8_4
-    _tmp153 += _tmp38*_P1_3_8_4
-    _Y0_8_4 = _P1_3_8_4*_tmp77
-    del _P1_3_8_4, _tmp77
-    _Y0_8_4 += _tmp153*_tmp75
-    del _tmp153, _tmp75
-    _tmp154 = 2*_Y0_4_0
+    _P1_3_8_4 += _P1_2_7_5*_tmp30
+    _P1_3_8_4 += _Y2_5_5*_tmp63
+    _P1_3_8_4 += _Y2_6_6*_tmp64
+    _Y0_8_2 = _P0_2_8_2*_tmp15
+    del _P0_2_8_2, _tmp15
+    _Y0_8_2 += _P1_3_8_2*_tmp44
+    del _P1_3_8_2, _tmp44
+    _Y0_8_4 = _P0_2_8_4*_tmp50
+    del _P0_2_8_4, _tmp50
+    _Y0_8_4 += _P1_3_8_4*_tmp52
+    del _P1_3_8_4, _tmp52
+    _P0_2_9_3 = _Y0_1_1*_Y0_8_2
+    del _Y0_1_1, _Y0_8_2
+    _P0_2_9_3 += _Y0_2_0*_Y0_7_3
+    del _Y0_2_0
+    _P0_2_9_3 += _Y0_2_2*_Y0_7_1
+    del _Y0_2_2, _Y0_7_1
+    _P0_2_9_3 += _Y0_3_1*_Y0_6_2
+    del _Y0_3_1, _Y0_6_2
+    _P0_2_9_3 += _Y0_3_3*_Y0_6_0
+    del _Y0_6_0
+    _P0_2_9_3 += _Y0_4_0*_Y0_5_3
     del _Y0_4_0
-    _tmp155 = 2*_tmp121
-    del _tmp121
-    _P0_2_9_3 = _Y0_5_1*_tmp148
-    del _Y0_5_1, _tmp148
-    _P0_2_9_3 += _Y0_5_3*_tmp154
-    del _tmp154
-    _P0_2_9_3 += _Y0_5_5*_tmp155
-    del _Y0_5_5, _tmp155
-    _P0_2_9_3 += _Y0_6_0*_tmp98
-    del _Y0_6_0, _tmp98
-    _P0_2_9_3 += _Y0_6_2*_tmp118
-    del _Y0_6_2, _tmp118
-    _P0_2_9_3 += _Y0_6_4*_tmp117
-    del _Y0_6_4, _tmp117
-    _P0_2_9_3 += _Y0_6_6*_tmp149
-    del _Y0_6_6, _tmp149
-    _P0_2_9_3 += _Y0_7_1*_tmp54
-    del _Y0_7_1, _tmp54
-    _P0_2_9_3 += _Y0_7_3*_tmp78
-    del _tmp78
-    _P0_2_9_3 += _Y0_7_5*_tmp113
-    del _Y0_7_5, _tmp113
-    _P0_2_9_3 += _Y0_8_2*_tmp28
-    del _Y0_8_2, _tmp28
-    _P0_2_9_3 += _Y0_8_4*_tmp64
-    del _Y0_8_4, _tmp64
-    _P0_2_9_3 += _tmp120*_tmp143
-    del _tmp120, _tmp143
+    _P0_2_9_3 += _Y0_4_2*_Y0_5_1
+    del _Y0_4_2, _Y0_5_1
+    _P0_2_9_3 += _Y0_4_4*_tmp75
+    del _Y0_4_4, _tmp75
+    _P0_2_9_3 += _Y0_5_5*_tmp76
+    del _Y0_5_5, _tmp76
+    _P0_2_9_3 += _Y0_6_4*_tmp53
+    del _Y0_6_4, _tmp53
+    _P0_2_9_3 += _Y0_6_6*_tmp77
+    del _Y0_6_6, _tmp77
+    _P0_2_9_3 += _Y0_7_5*_tmp54
+    del _Y0_7_5, _tmp54
+    _P0_2_9_3 += _Y0_8_4*_tmp29
+    del _Y0_8_4, _tmp29
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -6348,52 +5532,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp123
-    del _P1_2_4_4, _tmp123
+    _P1_3_9_3 += _P1_2_4_4*_tmp78
+    del _P1_2_4_4, _tmp78
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp124
-    del _P1_2_5_5, _tmp124
+    _P1_3_9_3 += _P1_2_5_5*_tmp79
+    del _P1_2_5_5, _tmp79
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp83
-    del _P1_2_6_4, _tmp83
-    _P1_3_9_3 += _P1_2_6_6*_tmp126
-    del _P1_2_6_6, _tmp126
+    _P1_3_9_3 += _P1_2_6_4*_tmp55
+    del _P1_2_6_4, _tmp55
+    _P1_3_9_3 += _P1_2_6_6*_tmp80
+    del _P1_2_6_6, _tmp80
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp84
-    del _P1_2_7_5, _tmp84
+    _P1_3_9_3 += _P1_2_7_5*_tmp56
+    del _P1_2_7_5, _tmp56
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp47
-    del _P1_2_8_4, _tmp47
-    _P1_3_9_3 += _Y2_4_4*_tmp127
-    del _Y2_4_4, _tmp127
-    _P1_3_9_3 += _Y2_5_5*_tmp128
-    del _Y2_5_5, _tmp128
-    _P1_3_9_3 += _Y2_6_4*_tmp86
-    del _Y2_6_4, _tmp86
-    _P1_3_9_3 += _Y2_6_6*_tmp129
-    del _Y2_6_6, _tmp129
-    _P1_3_9_3 += _Y2_7_5*_tmp87
-    del _Y2_7_5, _tmp87
-    _tmp156 = _tmp37*_P0_2_9_3
-    del _P0_2_9_3, _tmp37
-    _tmp156 += _tmp38*_P1_3_9_3
-    del _tmp38
-    _Y0_9_3 = _P1_3_9_3*_tmp42
-    del _tmp42
-    _Y0_9_3 += _tmp156*_tmp40
-    del _tmp40
-    _Y1_9_3 = _P1_3_9_3*_tmp44
-    del _P1_3_9_3, _tmp44
-    _Y1_9_3 += _tmp156*_tmp43
-    del _tmp156, _tmp43
+    _P1_3_9_3 += _P1_2_8_4*_tmp30
+    del _P1_2_8_4, _tmp30
+    _P1_3_9_3 += _Y2_4_4*_tmp92
+    del _Y2_4_4, _tmp92
+    _P1_3_9_3 += _Y2_5_5*_tmp93
+    del _Y2_5_5, _tmp93
+    _P1_3_9_3 += _Y2_6_4*_tmp63
+    del _Y2_6_4, _tmp63
+    _P1_3_9_3 += _Y2_6_6*_tmp94
+    del _Y2_6_6, _tmp94
+    _P1_3_9_3 += _Y2_7_5*_tmp64
+    del _Y2_7_5, _tmp64
+    _Y0_9_3 = _P0_2_9_3*_tmp22
+    del _tmp22
+    _Y0_9_3 += _P1_3_9_3*_tmp25
+    del _tmp25
+    _Y1_9_3 = _P0_2_9_3*_tmp26
+    del _P0_2_9_3, _tmp26
+    _Y1_9_3 += _P1_3_9_3*_tmp27
+    del _P1_3_9_3, _tmp27
     _c[0 * order + 8] = _Y0_9_3
     _c[1 * order + 8] = _Y1_9_3
     return _c
@@ -6416,10 +5596,10 @@ _HARMONIC_ORDERS = {
 # points per block of each harmonic body, by truncation order 1..MAX_ORDER: the largest
 # power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
 _BLOCKS.update({
-    _c0: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c0_orders: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c0: (8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c0_orders: (8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c1: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c1_orders: (4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c1_orders: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c2: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c2_orders: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c3: (8192, 8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048),

@@ -5,9 +5,13 @@ A :class:`~volterra_sym._derivation.Derivation` whose ``ode`` is a
 :class:`SystemModuleContext`: a :class:`~volterra_sym.codegen._context.ModuleContext`
 (same header, arguments, documentation, runtime) whose harmonic bodies return **every
 output at once**. Each body ``_c{m}`` is one straight-line program over the orders, from
-:func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic the
-closed-form ``det L(j m Omega)`` (its reciprocal through the real-arithmetic ``_inverse``)
-and adjugate entries, then the convolution of every order, all outputs sharing every table.
+:func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic
+``1/det L(s_m)`` and the adjugate entries in Horner form in ``s_m = j m Omega``, then the
+convolution of every order, all outputs sharing every table. The program is rewritten for
+fewer array operations, the same numbers (:func:`_solver_assignments`): each solve is
+collected over its product tables (parameters folded into order-independent coefficients),
+the tables hold half their value (no doubled factors) and a static table sums each
+conjugate pair once.
 The bodies run the recursion on :func:`coupling_outputs` of the system: a power of a linear
 form of the outputs (``a*(y1 - y2)**3``) is one auxiliary output with one power chain instead
 of one product table per expanded monomial (the same numbers, half the operations on
@@ -16,7 +20,8 @@ two_dof); only the original outputs are returned.
 The public functions (``templates/system_harmonics.py.jinja``) take ``output=``: an
 output index (from 0), an output name, or ``None`` (the default) for every output
 stacked on a leading axis of length ``p``. Stability is the Routh-Hurwitz conditions
-of ``det L(s)`` (:mod:`volterra_sym._stability`). A system module has no kernel
+of ``det L(s)`` (:mod:`volterra_sym._stability`), printed as Hurwitz minors of its
+normalised coefficients. A system module has no kernel
 evaluators (``KERNELS`` is empty; kernels per output and input tuple are
 :func:`volterra_sym._system_probing.system_kernel`).
 """
@@ -30,6 +35,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from .._convolution import OMEGA
 from .._derivation import Derivation
 from .._indicator import convergence_ratio
 from .._model import S
@@ -83,6 +89,8 @@ class SystemModuleContext(ModuleContext):
     output_names: tuple[str, ...]
     equations: tuple[str, ...]
     determinant: str
+    #: assignments of the normalised coefficients of ``det L(s)`` the printed ``stability`` conditions use
+    stability_lines: tuple[str, ...]
     #: for each harmonic, per output, the orders whose contribution is not identically zero
     output_orders: dict
     system_harm: tuple[SystemHarmonic, ...]
@@ -93,25 +101,115 @@ class SystemModuleContext(ModuleContext):
 
 
 def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
-    """The program on private names; ``DetInv_m = 1/det L`` as the real-arithmetic ``_inverse``.
+    """The program on private names, the solver entries as polynomials in ``s_m = j m Omega``.
 
-    ``Det_m`` itself is folded into its reciprocal (no complex division); the solver
-    symbols (``G_m``, ``DetInv_m``, ``Adj_m``) are returned as order-independent.
+    ``det L(s_m)`` and the adjugate entries are printed in Horner form in the complex
+    ``_s_m`` (assigned once per harmonic; their real coefficients, functions of the
+    parameters only, are shared by every harmonic), ``DetInv_m`` as the reciprocal of the
+    determinant's Horner form: a third of the array operations of their expanded real and
+    imaginary parts. ``Det_m`` itself is folded into ``DetInv_m``; the static harmonic
+    (real) keeps its closed form. The solver symbols (``G_m``, ``DetInv_m``, ``Adj_m``, ``s_m``)
+    are returned as order-independent.
     """
     rename = {s: sp.Symbol("_" + s.name) for s, _ in prog.assignments}
-    dets, asg, invariant = {}, [], set()
+    dets, asg, invariant, frequencies = {}, [], set(), {}
     for s, e in prog.assignments:
         kind = getattr(meaning(s), "kind", None)
         e = sp.sympify(e).xreplace(values)
+        if kind in ("determinant", "adjugate"):
+            e = _horner_in_frequency(e, _harmonic_of(s), asg, frequencies, invariant)
         if kind == "determinant":
             dets[s] = e
             continue
-        if kind in ("inverse", "determinant inverse"):
-            e = fix_denominator(e.xreplace(dets))
+        if kind == "inverse":
+            e = fix_denominator(e)
+        elif kind == "determinant inverse":
+            e = e.xreplace(dets) if _harmonic_of(s) else fix_denominator(e.xreplace(dets))
         if kind in SOLVER_KINDS:
             invariant.add(rename[s])
         asg.append((rename[s], e.xreplace(rename)))
-    return asg, rename, invariant
+    solver = {rename[s] for s, _ in prog.assignments if getattr(meaning(s), "kind", None) in SOLVER_KINDS}
+    asg = _half_tables(asg)
+    return [b for s, e in asg for b in _static_table(s, _collect_solve(e, solver))], rename, invariant
+
+
+def _half_tables(asg: list) -> list:
+    """Every product table ``_P...`` holds half its value; its consumers (the solves) take twice it.
+
+    A square's table ``sum 2*Y_a*Y_b + Y_c**2`` then needs no doubled factors (``2*Y_a``), the
+    factor 2 folded into the order-independent solve coefficients; a higher power's table
+    (``P_3 = sum P_2*Y``) keeps its form.
+    """
+    tables = {s for s, _ in asg if s.name.startswith("_P")}
+    twice = {s: 2 * s for s in tables}
+    return [(s, sp.expand(e.xreplace(twice) / 2) if s in tables else e.xreplace(twice)) for s, e in asg]
+
+
+def _static_table(sym: sp.Symbol, expr: sp.Expr) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """A product table at harmonic 0 (``_P..._0``, real) as ``H + conj(H) + U``, each conjugate pair once.
+
+    Its terms come in conjugate pairs ``t + conj(t)`` (``Y_{a,i} conj(Y_{b,i})`` and its mirror)
+    besides the self-conjugate ones ``U``; ``H`` sums one term of each pair, halving the products.
+    Returns ``[(H, sum), (sym, H + conj(H) + U)]``, or ``[(sym, expr)]`` without pairs.
+    """
+    if not (sym.name.startswith("_P") and sym.name.endswith("_0")) or not isinstance(expr, sp.Add):
+        return [(sym, expr)]
+    rest, half = list(expr.args), []
+    for t in expr.args:
+        mirror = sp.conjugate(t)
+        if t in rest and mirror != t and mirror in rest:
+            rest.remove(t)
+            rest.remove(mirror)
+            half.append(t)
+    if not half:
+        return [(sym, expr)]
+    h = sp.Symbol(sym.name.replace("_P", "_Ph", 1))
+    return [(h, sp.Add(*half)), (sym, h + sp.conjugate(h) + sp.Add(*rest))]
+
+
+def _harmonic_of(symbol: sp.Symbol) -> int:
+    index = meaning(symbol).index
+    return index[-1] if isinstance(index, tuple) else index
+
+
+def _horner_in_frequency(expr: sp.Expr, m: int, asg: list, frequencies: dict, invariant: set) -> sp.Expr:
+    """``expr`` (a polynomial in ``Omega`` at harmonic ``m != 0``) in Horner form in ``_s_m = j m Omega``.
+
+    ``_s_m`` is appended to ``asg`` (and ``invariant``) the first time; ``m = 0`` is returned unchanged.
+    """
+    if m == 0 or OMEGA not in expr.free_symbols:
+        return expr
+    if m not in frequencies:
+        frequencies[m] = sp.Symbol(f"_s_{m}" if m > 0 else f"_s_m{-m}")
+        asg.append((frequencies[m], sp.I * m * OMEGA))
+        invariant.add(frequencies[m])
+    s = frequencies[m]
+    try:
+        poly = sp.Poly(sp.expand(expr.xreplace({OMEGA: s / (sp.I * m)})), s)
+    except sp.PolynomialError:
+        return expr
+    if any(c.has(sp.I) for c in poly.coeffs()):
+        return expr
+    return sp.horner(poly.as_expr(), wrt=s)
+
+
+def _collect_solve(expr: sp.Expr, solver: set) -> sp.Expr:
+    """A solve ``Adj L(j k Omega) r / det`` as ``sum_j M_j P_j``: one order-independent coefficient per table.
+
+    ``r`` is linear in the product tables ``P_j`` (its entries ``-b*P0 - a*P1``, ``a*P1``); collected, each
+    output costs one complex product per table, the parameters folded into the coefficients ``M_j``
+    (on two_dof a coefficient can vanish: ``Y0_n_0`` needs no ``P1``). Other assignments are returned as is.
+    """
+    free = expr.free_symbols
+    if not free & solver:
+        return expr
+    tables = sorted((s for s in free if s.name.startswith("_P")), key=lambda x: x.name)
+    if not tables:
+        return expr
+    parts = sp.collect(sp.expand(expr), tables, evaluate=False)
+    if any(k not in tables for k in parts):
+        return expr
+    return sp.Add(*(k * sp.factor_terms(parts[k]) for k in tables if k in parts))
 
 
 def _harmonic(prog, m: int, p: int, orders: tuple, top: int, ctx: tuple) -> SystemHarmonic:
@@ -140,19 +238,33 @@ def _harmonic(prog, m: int, p: int, orders: tuple, top: int, ctx: tuple) -> Syst
     return SystemHarmonic(m, orders, tuple(stages), result, blocks, rows)
 
 
-def _stability(der: Derivation, real: list[str]) -> tuple[tuple[str, ...], tuple[str, ...], bool]:
-    """Routh-Hurwitz conditions of ``det L(s)`` in the public arguments (printed, readable, never)."""
+def _stability(der: Derivation, real: list[str]) -> tuple[tuple[str, ...], tuple[str, ...], bool, tuple[str, ...]]:
+    """Routh-Hurwitz conditions of ``det L(s)`` in the public arguments (printed, readable, never, lines).
+
+    With a numeric leading coefficient the printed conditions are the Hurwitz minors in the
+    normalised coefficients ``_h{i}`` of ``s**i`` (``lines`` assigns them): the same polynomials
+    as the expanded conditions in the text, a third of their array operations.
+    """
     values = der.internal_values()
-    printer = StrictNumPyPrinter(real=real)
+    conditions = [sp.sympify(c).xreplace(values) for c in hurwitz_conditions(der.ode.determinant, S)]
+    coeffs = sp.Poly(sp.expand(der.ode.determinant), S).all_coeffs()[::-1]
+    lines, printed_forms = [], conditions
+    if coeffs[-1].is_number:
+        normed = [sp.expand(c / coeffs[-1]).xreplace(values) for c in coeffs]
+        names = [f"_h{i}" for i in range(len(normed))]
+        generic = [c if c.is_number else sp.Symbol(n) for c, n in zip(normed, names)]
+        printed_forms = hurwitz_conditions(sp.Add(*(c * S**i for i, c in enumerate(generic))), S)
+        printer = StrictNumPyPrinter(real=real)
+        lines = [f"{n} = {printer.doprint(c)}" for c, n in zip(normed, names) if not c.is_number]
+    printer = StrictNumPyPrinter(real=[*real, *(f"_h{i}" for i in range(len(coeffs)))])
     printed, text, never = [], [], False
-    for cond in hurwitz_conditions(der.ode.determinant, S):
-        expr = sp.sympify(cond).xreplace(values)
+    for expr, form in zip(conditions, printed_forms):
         if expr.is_number:
             never = never or not bool(expr > 0)
             continue
-        printed.append(printer.doprint(expr))
+        printed.append(printer.doprint(form))
         text.append(f"{sp.sstr(expr)} > 0")
-    return tuple(printed), tuple(text), never
+    return tuple(printed), tuple(text), never, tuple(lines)
 
 
 def _power_of_linear_form(poly: sp.Expr, ys: list) -> tuple[sp.Expr, sp.Expr, int] | None:
@@ -248,7 +360,7 @@ def build_system_context(der: Derivation, root: str | os.PathLike | None = None)
     real = [n for n, _ in der.public]
     zero = "(" + " + ".join(real) + ") * 0j"
     harm, supported, nonzero, per_output = _harmonics(der, real, zero)
-    stability, stability_text, never = _stability(der, real)
+    stability, stability_text, never, stability_lines = _stability(der, real)
     equations = system.equation_strs()
     common = _common(der, root, "; ".join(equations))
     terminates = {m: not nonzero[m] or not any(system.monomials) for m in supported}
@@ -258,5 +370,6 @@ def build_system_context(der: Derivation, root: str | os.PathLike | None = None)
                 series_terminates=terminates)
     return SystemModuleContext(
         **base, p=system.p, output_names=system.output_names, equations=equations,
+        stability_lines=stability_lines,
         determinant=sp.sstr(sp.collect(system.determinant, S)), output_orders=per_output, system_harm=harm)
 
