@@ -14,7 +14,7 @@ Each ratio is printed for the best and for the median of the interleaved repeats
 numpy, the median CPU time); a target is met when all of them are within it.
 
 The numba body of c(1) compiles in about a minute the first time (not timed). Run with
-``.venv/bin/python bench/bench_system.py`` (``--points``, ``--repeat``, ``--no-numba``).
+``PYTHONPATH=. .venv/bin/python -m bench.bench_system`` (``--points``, ``--repeat``, ``--no-numba``).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from _common import interleaved, machine_line
+from bench._common import interleaved, machine_line
 from volterra_sym.codegen._context import build_context
 from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import render_module

@@ -18,7 +18,10 @@ benchmark                   what (issue)                                        
 ``bench_simulation.py``     paper simulation vs evaluators, 200x200 map (6.4)   16 simulated points
 ``bench_memory.py``         peak memory vs grid size; 10^8 points chunked (6.5) defaults (64 MiB budget)
 ``bench_symbolic.py``       compile_module / HarmonicSeries.total speed (10)     defaults
-``bench_mhb.py``            multi-harmonic balance curve vs simulation (14)      defaults
+``bench_mhb.py``            MHB curve (numba/numpy/generated) vs simulated      defaults
+                            sweeps; cost vs H (14)
+``bench_system.py``         two_dof: derivation, c(1) vs bare 2x2 solve (12)    defaults
+``bench_two_tone.py``       two-tone module vs bare H1 pass; derivation (13)    defaults
 ==========================  ==================================================  =========
 """
 
@@ -47,6 +50,8 @@ BENCHMARKS = [
     ("bench_memory.py", [], 150),
     ("bench_symbolic.py", [], 240),
     ("bench_mhb.py", [], 150),
+    ("bench_system.py", [], 240),
+    ("bench_two_tone.py", [], 300),
 ]
 
 
