@@ -41,7 +41,7 @@ from ._emit import template_environment
 from ._output import load_source
 from ._straight import Line, straight_line
 
-__all__ = ["BalanceContext", "BALANCE_FOLDERS", "build_balance_context", "render_balance_module", "balance_texts",
+__all__ = ["BalanceContext", "BALANCE_FOLDERS", "has_balance_module", "build_balance_context", "render_balance_module", "balance_texts",
            "compile_balance_module"]
 
 #: Sub-folders of the output folder with the balance modules: numpy, numba.
@@ -156,9 +156,18 @@ def render_balance_module(der: Derivation, *, root: str | os.PathLike | None = N
     return text
 
 
+def has_balance_module(der: Derivation) -> bool:
+    """Whether ``der`` gets balance modules: one ODE forced by one tone ``u = Q0 sin(Omega t)``.
+
+    Systems and multi-tone derivations have none (their balance runs in the library:
+    :func:`volterra_sym.frequency_response` takes systems; several tones have no periodic balance).
+    """
+    return isinstance(der.ode, PolynomialODE) and der.tones == 1
+
+
 def balance_texts(der: Derivation, root: str | os.PathLike | None) -> dict[str, str]:
-    """``{sub-folder: text}`` of both back ends (:data:`BALANCE_FOLDERS`); empty unless ``der.ode`` is one ODE."""
-    if not isinstance(der.ode, PolynomialODE):
+    """``{sub-folder: text}`` of both back ends (:data:`BALANCE_FOLDERS`); empty unless :func:`has_balance_module`."""
+    if not has_balance_module(der):
         return {}
     context = build_balance_context(der, root)
     return {sub: render_balance_module(der, root=root, backend=backend, context=context)
