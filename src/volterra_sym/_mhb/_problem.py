@@ -25,7 +25,7 @@ from .._validation import check_positive_int, check_real
 from ._fourier import MAX_H, BalanceSystem, balance_system
 from ._kernel import kernel_evaluate, kernel_hill
 from ._loops import compiled
-from ._newton import linear_guess, newton
+from ._newton import linear_guess, newton, series_guess
 from ._stability import check_hill, hill_exponents
 
 __all__ = ["BalanceProblem", "Analysis", "real_number", "kernels", "EVALUATORS"]
@@ -102,9 +102,7 @@ class BalanceProblem:
 
     def __init__(self, ode: PolynomialODE, values: Mapping, Omega: float, Q0: float, H: int, *,
                  parameter: str = "Omega", odd: bool | None = None, evaluator: object = "auto") -> None:
-        if not isinstance(ode, PolynomialODE):
-            raise ModelError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
-        self.system: BalanceSystem = balance_system(ode, check_positive_int(H, "H", maximum=MAX_H))
+        self.system = self._balance_system(ode, check_positive_int(H, "H", maximum=MAX_H))
         self.values = _values(ode, values)
         self.Omega = real_number(Omega, "Omega", positive=True)
         self.Q0 = real_number(Q0, "Q0")
@@ -117,7 +115,7 @@ class BalanceProblem:
             raise VolterraError("`odd=True` needs every term odd in (y, u) (`ode.is_odd`): an even term "
                                 "creates even harmonics, so the odd ones alone cannot balance it")
         self.odd = odd
-        (self._evaluate, self._hill), self.evaluator = kernels(evaluator, self.system)
+        (self._evaluate, self._hill), self.evaluator = self._kernels(evaluator)
         self.structure = self.system.structure
         self.idx = self.system.indices(odd)
         self.even = np.setdiff1d(np.arange(self.system.size), self.idx) if odd else None
@@ -131,6 +129,25 @@ class BalanceProblem:
         if self._column is not None:
             self._unit[self._column] = 1.0
         self._base = self.system.theta(self._fixed, self.Omega, self.Q0)
+
+    # -- hooks: :class:`._system.SystemBalanceProblem` overrides these four for a PolynomialSystem
+    def _balance_system(self, ode: PolynomialODE, H: int) -> BalanceSystem:
+        if not isinstance(ode, PolynomialODE):
+            raise ModelError(f"`ode` must be a PolynomialODE or PolynomialSystem; got {type(ode).__name__}")
+        return balance_system(ode, H)
+
+    def _kernels(self, evaluator: object) -> tuple[Kernels, str]:
+        return kernels(evaluator, self.system)
+
+    def guess(self, Omega: float, Q0: float, values: dict[str, float]) -> np.ndarray:
+        """The linear response (real layout of every harmonic), Newton's default start."""
+        return linear_guess(self.system, Omega, Q0, self.coefficients(values))
+
+    def series_guess(self, lam: float) -> tuple[np.ndarray, float]:
+        """The Volterra series at ``lam`` (real layout) and its convergence ratio (:func:`._newton.series_guess`)."""
+        Omega, Q0, values = self.at(lam)
+        return series_guess(self.system, values, Omega, Q0)
+    # -- end of hooks
 
     def coefficients(self, values: dict[str, float]) -> np.ndarray:
         """Numeric coefficients at ``values`` (cached when the continuation is in Omega or Q0)."""
@@ -193,7 +210,7 @@ class BalanceProblem:
         """Newton at fixed ``lam`` from ``x0`` (kept unknowns) or from the linear response."""
         Omega, Q0, values = self.at(lam)
         if x0 is None:
-            x0 = linear_guess(self.system, Omega, Q0, self.coefficients(values))[self.idx]
+            x0 = self.guess(Omega, Q0, values)[self.idx]
         theta, H, i = self.theta(lam), self.system.H, self.idx
 
         def f(xr):

@@ -6,7 +6,9 @@ series where it converges, or a given start); :func:`frequency_response` follows
 pseudo-arclength continuation (:mod:`._continuation`), every point classified by Hill's method
 (:mod:`._stability`). The numbers come from the generated kernels (``evaluator``: numba when
 installed, numpy, or a generated balance module, :func:`._problem.kernels`). Conventions: ``u = Q0 sin(Omega t)``, ``y = sum_m c(m) e^{j m Omega t}``,
-the amplitude of the first harmonic is ``2 |c(1)|``.
+the amplitude of the first harmonic is ``2 |c(1)|``. A one-input :class:`PolynomialSystem` is
+accepted wherever an ODE is (:mod:`._system`): coefficients gain an output axis (``(p, H + 1)`` per point),
+amplitudes are one per output, and ``evaluator='auto'`` is numpy.
 """
 
 from __future__ import annotations
@@ -18,9 +20,11 @@ import numpy as np
 
 from ..errors import SimulationError, VolterraError
 from .._model import PolynomialODE
+from .._system import PolynomialSystem
 from ._continuation import continuation
-from ._newton import SERIES_ORDER, series_guess
+from ._newton import SERIES_ORDER
 from ._problem import BalanceProblem, real_number
+from ._system import SystemBalanceProblem
 
 __all__ = ["BalancePoint", "Bifurcation", "FrequencyResponse", "harmonic_balance", "frequency_response",
            "parameter_response"]
@@ -32,7 +36,7 @@ class BalancePoint:
 
     Omega: float
     Q0: float
-    coefficients: np.ndarray  #: complex ``c(0), ..., c(H)``
+    coefficients: np.ndarray  #: complex ``c(0), ..., c(H)``; a system: shape ``(p, H + 1)``, row ``k`` output ``k``
     stable: bool
     exponents: np.ndarray  #: Floquet exponents (Hill)
     multipliers: np.ndarray  #: Floquet multipliers ``exp(exponents 2 pi / Omega)``
@@ -41,13 +45,13 @@ class BalancePoint:
     start: str = ""  #: where Newton started (the series, the linear response, or the given ``start``)
 
     @property
-    def amplitude(self) -> float:
-        """``2 |c(1)|``."""
-        return 2 * abs(self.coefficients[1])
+    def amplitude(self) -> float | np.ndarray:
+        """``2 |c(1)|`` (a system: one per output, shape ``(p,)``)."""
+        return _amplitude(self.coefficients)
 
     def __repr__(self) -> str:
-        return (f"BalancePoint(Omega={self.Omega:.6g}, Q0={self.Q0:.6g}, amplitude={self.amplitude:.10g}, "
-                f"{'stable' if self.stable else 'unstable'}, H={len(self.coefficients) - 1}, "
+        return (f"BalancePoint(Omega={self.Omega:.6g}, Q0={self.Q0:.6g}, amplitude={_fmt(self.amplitude)}, "
+                f"{'stable' if self.stable else 'unstable'}, H={self.coefficients.shape[-1] - 1}, "
                 f"residual={self.residual:.1e})")
 
 
@@ -57,7 +61,7 @@ class Bifurcation:
 
     kind: str  #: ``"fold"``, ``"branch point"`` or ``"symmetry-breaking"``
     value: float  #: the continuation parameter there
-    amplitude: float  #: ``2 |c(1)|`` there
+    amplitude: float  #: ``2 |c(1)|`` there (a system: an array, one per output)
     index: int  #: a fold is the curve point with this index; any other: the point just before it
 
 
@@ -72,9 +76,9 @@ class FrequencyResponse:
     values : numpy.ndarray
         Its value at each point, shape ``(n,)`` (not monotonic past a fold).
     coefficients : numpy.ndarray
-        Complex ``c(0..H)``, shape ``(n, H + 1)``.
+        Complex ``c(0..H)``, shape ``(n, H + 1)``; a system: ``(n, p, H + 1)`` (axis 1: the outputs).
     amplitude : numpy.ndarray
-        ``2 |c(1)|``, shape ``(n,)``.
+        ``2 |c(1)|``, shape ``(n,)``; a system: ``(n, p)``.
     stable : numpy.ndarray of bool
         Hill's verdict at each point.
     exponents, multipliers : numpy.ndarray
@@ -129,8 +133,28 @@ class FrequencyResponse:
                  f"{' (odd harmonics)' if self.odd else ''}, {int(np.sum(~self.stable))} unstable points; "
                  f"{self.status})"]
         for b in (*self.folds, *self.branch_points):
-            lines.append(f"  {b.kind} at {self.parameter} = {b.value:.10g}, amplitude {b.amplitude:.10g}")
+            lines.append(f"  {b.kind} at {self.parameter} = {b.value:.10g}, amplitude {_fmt(b.amplitude)}")
         return "\n".join(lines)
+
+
+# -- system hook: a PolynomialSystem gets the system problem (:mod:`._system`); amplitudes per output
+def _problem(model, values, Omega, Q0, H, **kw) -> BalanceProblem:
+    cls = SystemBalanceProblem if isinstance(model, PolynomialSystem) else BalanceProblem
+    return cls(model, values, Omega, Q0, H, **kw)
+
+
+def _amplitude(c: np.ndarray):
+    """``2 |c(1)|`` along the last axis: a float for one equation, an array for a system or a curve."""
+    return _scalar(2 * np.abs(c[..., 1]))
+
+
+def _scalar(a: np.ndarray):
+    return float(a) if np.ndim(a) == 0 else a
+
+
+def _fmt(a) -> str:
+    return f"{a:.10g}" if np.ndim(a) == 0 else "[" + ", ".join(f"{v:.10g}" for v in np.ravel(a)) + "]"
+# -- end of system hook
 
 
 def _point(pb: BalanceProblem, xr: np.ndarray, lam: float, iterations: int = 0, start: str = "") -> BalancePoint:
@@ -150,8 +174,7 @@ def _solve_from(pb: BalanceProblem, lam: float, start: object) -> tuple[np.ndarr
         raise VolterraError(f"`start` must be 'linear' or 'series'; got {start!r}")
     how = "linear response"
     if start == "series":
-        Omega, Q0, values = pb.at(lam)
-        x0, ratio = series_guess(pb.system, values, Omega, Q0)
+        x0, ratio = pb.series_guess(lam)
         if ratio < 1:
             xr, its, ok = pb.solve(lam, x0[pb.idx])
             if ok:
@@ -170,8 +193,9 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
 
     Parameters
     ----------
-    ode : PolynomialODE
-        Any single polynomial ODE of the engine.
+    ode : PolynomialODE or PolynomialSystem
+        Any single polynomial ODE of the engine, or a system with one input (unknowns: every
+        output's coefficients, :mod:`._system`; numpy kernels).
     values : mapping
         Parameter name (or symbol) -> real value, for every parameter.
     Omega, Q0 : float
@@ -196,20 +220,22 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
     SimulationError
         Newton did not converge from the start.
     """
-    pb = BalanceProblem(ode, values, Omega, Q0, H, odd=odd, evaluator=evaluator)
+    pb = _problem(ode, values, Omega, Q0, H, odd=odd, evaluator=evaluator)
     if start is None or isinstance(start, str):
         start = "linear" if start is None else start
         xr, its, ok, how = _solve_from(pb, pb.Omega, start)
     else:
-        c = np.zeros(pb.system.H + 1, dtype=complex)
+        c = pb.system.to_complex(np.zeros(pb.system.size))  # (H + 1,), a system (p, H + 1)
         try:
             s = np.atleast_1d(np.asarray(start, dtype=complex))
         except (TypeError, ValueError):
             raise VolterraError(f"`start` must be 'linear', 'series' or complex numbers c(0), c(1), ...; "
                                 f"got {start!r}") from None
-        if s.ndim != 1 or len(s) > pb.system.H + 1 or not np.all(np.isfinite(s)):
-            raise VolterraError(f"`start` must be at most H + 1 = {pb.system.H + 1} finite complex numbers")
-        c[:len(s)] = s
+        if (s.ndim != c.ndim or s.shape[:-1] != c.shape[:-1] or s.shape[-1] > pb.system.H + 1
+                or not np.all(np.isfinite(s))):
+            rows = f"{c.shape[0]} rows (one per output) of " if c.ndim == 2 else ""
+            raise VolterraError(f"`start` must be {rows}at most H + 1 = {pb.system.H + 1} finite complex numbers")
+        c[..., :s.shape[-1]] = s
         (xr, its, ok), how = pb.solve(pb.Omega, pb.system.to_real(c)[pb.idx]), "given `start`"
     if not ok:
         raise SimulationError(f"Newton did not converge at Omega = {pb.Omega:g} from the {how} ({its} iterations); "
@@ -229,8 +255,9 @@ def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[f
 
     Parameters
     ----------
-    ode : PolynomialODE
-        Any single polynomial ODE of the engine (nonlinear terms with derivatives of order
+    ode : PolynomialODE or PolynomialSystem
+        Any single polynomial ODE of the engine, or a system with one input (unknowns: every
+        output's coefficients, :mod:`._system`; numpy kernels) (nonlinear terms with derivatives of order
         below that of ``L(s)``, for Hill's method).
     values : mapping
         Parameter name (or symbol) -> real value, for every parameter.
@@ -265,7 +292,7 @@ def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[f
         Newton does not converge at the start of the range.
     """
     bounds = _bounds(Omega_range, "Omega_range", positive=True)
-    return _trace(BalanceProblem(ode, values, bounds[0], Q0, H, parameter="Omega", odd=odd, evaluator=evaluator),
+    return _trace(_problem(ode, values, bounds[0], Q0, H, parameter="Omega", odd=odd, evaluator=evaluator),
                   bounds, step, max_step, min_step, max_points, start)
 
 
@@ -286,10 +313,10 @@ def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, boun
         With ``parameter`` naming what varies and ``values`` its values along the curve.
     """
     lo_hi = _bounds(bounds, "bounds", positive=False)
-    pb = BalanceProblem(ode, values, Omega, Q0, H, parameter=parameter, odd=odd, evaluator=evaluator)
+    pb = _problem(ode, values, Omega, Q0, H, parameter=parameter, odd=odd, evaluator=evaluator)
     if parameter == "Omega":
         raise VolterraError("`parameter` 'Omega': use frequency_response for a frequency curve")
-    pb = BalanceProblem(ode, {**pb.values, **({parameter: lo_hi[0]} if parameter != "Q0" else {})}, Omega,
+    pb = _problem(ode, {**pb.values, **({parameter: lo_hi[0]} if parameter != "Q0" else {})}, Omega,
                         lo_hi[0] if parameter == "Q0" else Q0, H, parameter=parameter, odd=odd, evaluator=evaluator)
     return _trace(pb, lo_hi, step, max_step, min_step, max_points, start)
 
@@ -339,14 +366,14 @@ def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points, sta
     Z, fold_rows, others = _merge(curve)
     analyses = [pb.analyse(z[:-1], z[-1]) for z in Z]
     coeffs = pb.system.to_complex(np.array([pb.full(z[:-1]) for z in Z]))
-    amp = 2 * np.abs(coeffs[:, 1])
-    folds = tuple(Bifurcation("fold", float(Z[i, -1]), float(amp[i]), i) for i in fold_rows)
-    branch = [Bifurcation("branch point", float(z[-1]), 2 * abs(pb.system.to_complex(pb.full(z[:-1]))[1]), i)
+    amp = _amplitude(coeffs)
+    folds = tuple(Bifurcation("fold", float(Z[i, -1]), _amplitude(coeffs[i]), i) for i in fold_rows)
+    branch = [Bifurcation("branch point", float(z[-1]), _amplitude(pb.system.to_complex(pb.full(z[:-1]))), i)
               for i, z in others]
     signs = np.array([an.even_sign for an in analyses])
     for i in np.flatnonzero(signs[:-1] * signs[1:] < 0):  # an even-harmonic perturbation turns critical
         branch.append(Bifurcation("symmetry-breaking", float(0.5 * (Z[i, -1] + Z[i + 1, -1])),
-                                  float(0.5 * (amp[i] + amp[i + 1])), int(i)))
+                                  _scalar(0.5 * (amp[i] + amp[i + 1])), int(i)))
     return FrequencyResponse(pb.parameter, Z[:, -1], coeffs, amp,
                              np.array([a.stable for a in analyses]), np.array([a.exponents for a in analyses]),
                              np.array([a.multipliers for a in analyses]), folds,
