@@ -113,7 +113,7 @@ class FrequencyResponse:
         return len(self.values)
 
     def solutions_at(self, value: float) -> list[BalancePoint]:
-        """Every solution on the curve at ``parameter = value`` (Newton-polished), by amplitude."""
+        """Every solution on the curve at ``parameter = value`` (Newton-polished), by amplitude (a system: output 0's first)."""
         v = real_number(value, "value")
         pb, lam = self._problem, self.values
         out = []
@@ -125,7 +125,7 @@ class FrequencyResponse:
             xr, _, ok = pb.solve(v, x0)
             if ok and not any(np.allclose(xr, pb.system.to_real(p.coefficients)[pb.idx], atol=1e-8) for p in out):
                 out.append(_point(pb, xr, v))
-        return sorted(out, key=lambda p: p.amplitude)
+        return sorted(out, key=lambda p: tuple(np.atleast_1d(p.amplitude)))
 
     def __repr__(self) -> str:
         lo, hi = np.min(self.values), np.max(self.values)
