@@ -23,7 +23,7 @@ from volterra_sym._system_harmonics import system_harmonic_value
 t = sp.Symbol("t")
 y1, y2, y, u, v = (sp.Function(n)(t) for n in ("y1", "y2", "y", "u", "v"))
 k1, k2, c1, c2, a, b, zeta = sp.symbols("k1 k2 c1 c2 a b zeta")
-VALUES = dict(k1=1.0, k2=1.5, c1=0.1, c2=0.05, a=0.5, b=0.3)
+VALUES = {"k1": 1.0, "k2": 1.5, "c1": 0.1, "c2": 0.05, "a": 0.5, "b": 0.3}
 
 
 def D(f, n=1):
@@ -81,7 +81,7 @@ def test_jacobian_and_parameter_derivatives_are_exact():
     pb = SystemBalanceProblem(SYSTEM, VALUES, 0.9, 0.4, 4)
     rng = np.random.default_rng(1)
     x, theta = 0.3 * rng.standard_normal(pb.system.size), pb.theta(0.9)
-    R, J, Dt = pb.system.evaluate(x, theta, 4, None, True, True)
+    _, J, Dt = pb.system.evaluate(x, theta, 4, None, True, True)
     h = 1e-6
     Jfd = np.array([(pb.system.evaluate(x + h * e, theta, 4, None, False, False)[0]
                      - pb.system.evaluate(x - h * e, theta, 4, None, False, False)[0]) / (2 * h)
@@ -150,3 +150,6 @@ def test_errors():
                                  D(y1, 2) + D(y1) + 2 * y1 + D(y2) + 3 * y2], [y1, y2], [u])
     with pytest.raises(ModelError, match=r"mass matrix .* is singular"):
         harmonic_balance(singular, {}, 1.0, 0.1)
+    implicit = PolynomialSystem([D(y1, 2) + D(y1) + y1 + 0.1 * y1 * D(y1, 2) - u, D(y2) + y2 - y1], [y1, y2], [u])
+    with pytest.raises(ModelError, match=r"equation 0 holds the highest derivative \(order 2\) of y1"):
+        harmonic_balance(implicit, {}, 1.0, 0.1)

@@ -206,7 +206,7 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
         Where Newton starts: the linear response (default, also ``None``); ``"series"``: the Volterra series
         (order 9, every harmonic) where it converges, else the linear response
         (:attr:`BalancePoint.start` says which and why); or initial ``c(0), c(1), ...``
-        (shorter is zero-padded). Several solutions may coexist: the one found depends on
+        (shorter is zero-padded; a system: one row per output). Several solutions may coexist: the one found depends on
         the start (all of them: :meth:`FrequencyResponse.solutions_at`).
     odd : bool, optional
         Solve for the odd harmonics only; default: when every term is odd (detected).

@@ -36,11 +36,11 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from ..errors import ModelError, SimulationError, VolterraError
 from .._indicator import convergence_ratio
 from .._model import S
 from .._system import PolynomialSystem
 from .._validation import check_positive_int
+from ..errors import ModelError, SimulationError, VolterraError
 from ._fourier import MAX_H
 from ._kernel import _centred, kernel_spectrum, real_jacobian_rows, real_rows
 from ._newton import SERIES_ORDER
@@ -267,8 +267,10 @@ class SystemBalance:
             for mono in row:
                 for k, d in mono.y_factors:
                     if d >= self.orders[k]:
-                        return (f"the term {mono.coeff}*... of equation {i} holds the highest derivative "
-                                f"D^{d} {self.ode.output_names[k]}: Hill's method does not apply")
+                        term = mono.expr(self.ode.outputs, self.ode.inputs, self.ode.t)
+                        return (f"the term {term} of equation {i} holds the highest derivative (order {d}) "
+                                f"of {self.ode.output_names[k]}: the linearised system cannot be solved for "
+                                f"it, so Hill's method does not apply")
         return ""
 
     def mass(self, theta: np.ndarray) -> np.ndarray:
