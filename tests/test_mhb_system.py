@@ -130,6 +130,18 @@ def test_hill_exponents_match_floquet_multipliers(curve):
         assert np.min(np.abs(mu - hill)) < 1e-6
 
 
+def test_odd_system_hill_on_the_odd_block_matches_floquet():
+    vals = {**VALUES, "b": 0.0}  # every term odd: the odd harmonics of both outputs are solved for
+    pt = harmonic_balance(SYSTEM, vals, 1.4, 0.6, H=13)
+    assert_allclose(pt.coefficients[:, ::2], 0, rtol=0, atol=0)
+    pb = SystemBalanceProblem(SYSTEM, vals, 1.4, 0.6, 13, odd=False)
+    x = pb.system.to_real(pt.coefficients)
+    full = pb.system.exponents(pb.system.hill(x, pb.theta(1.4), 13, None), pb.theta(1.4), False)
+    mu = system_floquet_multipliers(pb.system, x, 1.4, 0.6, vals)
+    for hill in (*pt.multipliers, *np.exp(full * 2 * np.pi / 1.4)):
+        assert np.min(np.abs(mu - hill)) < 1e-6
+
+
 def test_parameter_response_in_a_system_parameter():
     curve = parameter_response(SYSTEM, VALUES, "k2", (1.0, 2.0), Omega=0.9, Q0=0.2, H=6)
     end = harmonic_balance(SYSTEM, {**VALUES, "k2": 2.0}, 0.9, 0.2, H=6)

@@ -38,7 +38,7 @@ class BalancePoint:
     Q0: float
     coefficients: np.ndarray  #: complex ``c(0), ..., c(H)``; a system: shape ``(p, H + 1)``, row ``k`` output ``k``
     stable: bool
-    exponents: np.ndarray  #: Floquet exponents (Hill)
+    exponents: np.ndarray  #: Floquet exponents (Hill; a system: of its first-order form, ``sum highest_orders``)
     multipliers: np.ndarray  #: Floquet multipliers ``exp(exponents 2 pi / Omega)``
     residual: float  #: largest balance residual over harmonics ``0..H``
     iterations: int = 0  #: Newton iterations from the start
@@ -82,7 +82,7 @@ class FrequencyResponse:
     stable : numpy.ndarray of bool
         Hill's verdict at each point.
     exponents, multipliers : numpy.ndarray
-        Floquet exponents and multipliers, shape ``(n, order of L)``.
+        Floquet exponents and multipliers, shape ``(n, order of L)``; a system: ``(n, sum of highest_orders)``.
     folds, branch_points : tuple of Bifurcation
         Saddle-node folds; branch points (and symmetry-breaking points of an odd solution).
     H, odd, status
