@@ -113,7 +113,10 @@ class FrequencyResponse:
         return len(self.values)
 
     def solutions_at(self, value: float) -> list[BalancePoint]:
-        """Every solution on the curve at ``parameter = value`` (Newton-polished), by amplitude (a system: output 0's first)."""
+        """Every solution on the curve at ``parameter = value`` (Newton-polished), by amplitude.
+
+        A system's points are sorted by the amplitude of output 0, then of output 1, ...
+        """
         v = real_number(value, "value")
         pb, lam = self._problem, self.values
         out = []
@@ -186,7 +189,7 @@ def _solve_from(pb: BalanceProblem, lam: float, start: object) -> tuple[np.ndarr
     return xr, its, ok, how
 
 
-def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: float, *, H: int = 9,
+def harmonic_balance(ode: PolynomialODE | PolynomialSystem, values: Mapping, Omega: float, Q0: float, *, H: int = 9,
                      start: str | Sequence[complex] = "linear", odd: bool | None = None,
                      evaluator: object = "auto") -> BalancePoint:
     """The periodic solution with harmonics ``0..H`` at one forcing point.
@@ -243,7 +246,8 @@ def harmonic_balance(ode: PolynomialODE, values: Mapping, Omega: float, Q0: floa
     return _point(pb, xr, pb.Omega, its, how)
 
 
-def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[float, float], Q0: float, *,
+def frequency_response(ode: PolynomialODE | PolynomialSystem, values: Mapping, Omega_range: tuple[float, float],
+                       Q0: float, *,
                        H: int = 9, step: float | None = None, max_step: float = 0.1, min_step: float = 1e-6,
                        max_points: int = 5000, odd: bool | None = None, start: str = "linear",
                        evaluator: object = "auto") -> FrequencyResponse:
@@ -296,7 +300,8 @@ def frequency_response(ode: PolynomialODE, values: Mapping, Omega_range: tuple[f
                   bounds, step, max_step, min_step, max_points, start)
 
 
-def parameter_response(ode: PolynomialODE, values: Mapping, parameter: str, bounds: tuple[float, float], *,
+def parameter_response(ode: PolynomialODE | PolynomialSystem, values: Mapping, parameter: str,
+                       bounds: tuple[float, float], *,
                        Omega: float, Q0: float, H: int = 9, step: float | None = None, max_step: float = 0.1,
                        min_step: float = 1e-6, max_points: int = 5000, odd: bool | None = None,
                        start: str = "linear", evaluator: object = "auto") -> FrequencyResponse:

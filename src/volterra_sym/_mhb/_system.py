@@ -330,7 +330,10 @@ class SystemBalance:
 
 
 class SystemBalanceProblem(BalanceProblem):
-    """:class:`~._problem.BalanceProblem` of a :class:`PolynomialSystem` (numpy kernels, Hill of the first-order form)."""
+    """:class:`~._problem.BalanceProblem` of a :class:`PolynomialSystem`.
+
+    Numpy kernels (``evaluator='auto'`` is numpy), Hill's method of the first-order form.
+    """
 
     def _balance_system(self, ode, H):
         return SystemBalance(ode, H)
