@@ -6,7 +6,9 @@ reference implementation and the source of the structure arrays), :mod:`._kernel
 modules ``generated/balance/<name>.py`` contain and the solver runs), :mod:`._newton` (Newton from
 the linear response or the Volterra series), :mod:`._continuation` (pseudo-arclength continuation,
 folds and branch points), :mod:`._stability` (Hill's method and the Floquet cross-check),
-:mod:`._problem` (one validated problem and its evaluator), :mod:`._response` (entry points and results).
+:mod:`._problem` (one validated problem and its evaluator), :mod:`._system` (systems with one input: the
+residual per equation over every output's coefficients), :mod:`._response` (entry points and results),
+:mod:`._grid` (curves over a parameter grid through the sweep executors).
 """
 
 from ._fourier import BalanceSystem, balance_system
