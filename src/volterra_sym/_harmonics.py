@@ -40,12 +40,12 @@ import numpy as np
 import sympy as sp
 from sympy.printing.defaults import Printable
 
-from .errors import ModelError, OrderError, VolterraError
+from .errors import ModelError, OrderError
 from ._convolution import OMEGA, Q0, Convolution, input_coeff
 from ._expansion import Expansion, Poly
-from ._model import S, Monomial, PolynomialODE
+from ._model import S, PolynomialODE
 from ._probing import H, _param_env, check_ode, check_order, kernel
-from ._program import Program
+from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
 from ._symbols import inverse_symbol
 from ._validation import check_int, real_array
@@ -79,17 +79,12 @@ def _check_symbols(ode: PolynomialODE) -> None:
             )
 
 
-class _ProgramAlgebra:
+class _ProgramAlgebra(ProgramAlgebra):
     """The recursion's values as sympy expressions, every table entry a named program assignment."""
-
-    zero = sp.Integer(0)
 
     def __init__(self, ode: PolynomialODE, prog: Program, conjugate: bool) -> None:
         self.ode, self.prog, self.conj = ode, prog, conjugate
         self._inverse: dict[int, sp.Expr] = {}
-
-    def is_zero(self, value: sp.Expr) -> bool:
-        return value == 0
 
     def inverse(self, m: int) -> sp.Expr:
         if m not in self._inverse:
@@ -105,23 +100,11 @@ class _ProgramAlgebra:
     def drive(self, i: int, m: int) -> sp.Expr:
         return self.ode.B.subs(S, sp.I * m * OMEGA) * input_coeff(m)
 
-    def input(self, j: int, m: int, d: int) -> sp.Expr:
-        return (sp.I * m * OMEGA) ** d * input_coeff(m) if d else input_coeff(m)
+    def frequency(self, m: int) -> sp.Expr:
+        return m * OMEGA
 
-    def derivative(self, m: int, d: int, value: sp.Expr) -> sp.Expr:
-        return (sp.I * m * OMEGA) ** d * value
-
-    def coefficient(self, index: int, mono: Monomial) -> sp.Expr:
-        return mono.coeff
-
-    def total(self, terms: list) -> sp.Expr:
-        return sp.Add(*terms)
-
-    def name(self, label: str, value: sp.Expr) -> sp.Expr:
-        return self.prog.assign(label, value)
-
-    def conjugate(self, value: sp.Expr) -> sp.Expr:
-        return sp.conjugate(value)
+    def line(self, j: int, m: int) -> sp.Expr:
+        return input_coeff(m)
 
 
 def harmonic_program(

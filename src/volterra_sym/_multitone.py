@@ -34,9 +34,9 @@ import sympy as sp
 from sympy.printing.defaults import Printable
 
 from ._convolution import Convolution, Harmonic
-from ._model import Monomial, PolynomialODE, S
+from ._model import PolynomialODE, S
 from ._probing import _param_env, check_ode, check_order
-from ._program import Program
+from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
 from ._symbols import inverse_symbol, meaning
 from ._validation import check_positive_int
@@ -85,10 +85,8 @@ def _check_tones(tones: object) -> int:
     return K
 
 
-class _ToneAlgebra:
+class _ToneAlgebra(ProgramAlgebra):
     """The recursion's values for ``K`` tones as sympy expressions, every entry a program assignment."""
-
-    zero = sp.Integer(0)
 
     def __init__(self, ode: PolynomialODE, prog: Program, K: int, conjugate: bool) -> None:
         self.ode, self.prog, self.conj = ode, prog, conjugate
@@ -98,13 +96,10 @@ class _ToneAlgebra:
     def frequency(self, m: tuple) -> sp.Expr:
         return tone_frequency(m, self.omegas)
 
-    def line(self, m: tuple) -> sp.Expr:
+    def line(self, j: int, m: tuple) -> sp.Expr:
         """``U(m)`` at zero phase: ``-+j Q_k/2`` at ``m = +-e_k``."""
         k = next(i for i, x in enumerate(m) if x)
         return -m[k] * sp.I * self.amps[k] / 2
-
-    def is_zero(self, value: sp.Expr) -> bool:
-        return value == 0
 
     def inverse(self, m: tuple) -> sp.Expr:
         if m not in self._inverse:
@@ -120,25 +115,7 @@ class _ToneAlgebra:
         return [self.inverse(m) * sums[0]]
 
     def drive(self, i: int, m: tuple) -> sp.Expr:
-        return self.ode.B.subs(S, sp.I * self.frequency(m)) * self.line(m)
-
-    def input(self, j: int, m: tuple, d: int) -> sp.Expr:
-        return (sp.I * self.frequency(m)) ** d * self.line(m) if d else self.line(m)
-
-    def derivative(self, m: tuple, d: int, value: sp.Expr) -> sp.Expr:
-        return (sp.I * self.frequency(m)) ** d * value
-
-    def coefficient(self, index: int, mono: Monomial) -> sp.Expr:
-        return mono.coeff
-
-    def total(self, terms: list) -> sp.Expr:
-        return sp.Add(*terms)
-
-    def name(self, label: str, value: sp.Expr) -> sp.Expr:
-        return self.prog.assign(label, value)
-
-    def conjugate(self, value: sp.Expr) -> sp.Expr:
-        return sp.conjugate(value)
+        return self.ode.B.subs(S, sp.I * self.frequency(m)) * self.line(0, m)
 
 
 def _check_names(ode: PolynomialODE, K: int) -> None:

@@ -21,7 +21,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import sympy as sp
 
-__all__ = ["Program", "interpret"]
+__all__ = ["Program", "ProgramAlgebra", "interpret"]
 
 
 @dataclass
@@ -94,6 +94,45 @@ class Program:
             f"Program({len(self.inputs)} inputs, {len(self.assignments)} assignments, "
             f"{len(self.outputs)} outputs)"
         )
+
+
+class ProgramAlgebra:
+    """Base of the harmonic recursion's sympy algebras: every table entry an assignment of ``prog``.
+
+    A subclass sets ``prog`` and defines ``frequency(m)`` (the real frequency of harmonic ``m``),
+    ``line(j, m)`` (``U_j(m)``, the input line of channel ``j``), ``solve`` and ``drive``
+    (:class:`volterra_sym._convolution.Algebra`); the rest is the same for every model and input.
+    """
+
+    zero = sp.Integer(0)
+    prog: Program
+
+    def frequency(self, m: Any) -> sp.Expr:  # pragma: no cover - every subclass defines it
+        raise NotImplementedError
+
+    def line(self, j: int, m: Any) -> sp.Expr:  # pragma: no cover - every subclass defines it
+        raise NotImplementedError
+
+    def is_zero(self, value: sp.Expr) -> bool:
+        return value == 0
+
+    def input(self, j: int, m: Any, d: int) -> sp.Expr:
+        return (sp.I * self.frequency(m)) ** d * self.line(j, m) if d else self.line(j, m)
+
+    def derivative(self, m: Any, d: int, value: sp.Expr) -> sp.Expr:
+        return (sp.I * self.frequency(m)) ** d * value
+
+    def coefficient(self, index: int, mono: Any) -> sp.Expr:
+        return mono.coeff
+
+    def total(self, terms: list) -> sp.Expr:
+        return sp.Add(*terms)
+
+    def name(self, label: str, value: sp.Expr) -> sp.Expr:
+        return self.prog.assign(label, value)
+
+    def conjugate(self, value: sp.Expr) -> sp.Expr:
+        return sp.conjugate(value)
 
 
 def interpret(expr: sp.Expr, env: Mapping[sp.Symbol, Any], const: Callable[[sp.Expr], Any], cache: dict | None = None) -> Any:

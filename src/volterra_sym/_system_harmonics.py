@@ -43,7 +43,7 @@ from sympy.printing.defaults import Printable
 from ._convolution import OMEGA, Q0, Convolution, Harmonic, mname
 from ._model import S, s_symbols
 from ._probing import _param_env, check_order
-from ._program import Program
+from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
 from ._symbols import inverse_symbol, register
 from ._system import PolynomialSystem, SystemMonomial
@@ -97,22 +97,17 @@ def _symbol(name: str, kind: str, index) -> sp.Symbol:
     return register(sp.Symbol(name, complex=True), kind, index)
 
 
-class _SystemProgramAlgebra:
+class _SystemProgramAlgebra(ProgramAlgebra):
     """The recursion's values for a system as sympy expressions, every entry a program assignment.
 
     ``solve`` applies ``adj L(j m Omega) / det L(j m Omega)`` (``p > 1``) or ``G_m = 1/L``
     (``p = 1``, as :class:`~volterra_sym._harmonics._ProgramAlgebra`).
     """
 
-    zero = sp.Integer(0)
-
     def __init__(self, system: PolynomialSystem, prog: Program, conjugate: bool) -> None:
         self.sys, self.prog, self.conj = system, prog, conjugate
         self.amps = amplitude_symbols(system)
         self._solvers: dict[Harmonic, tuple] = {}
-
-    def is_zero(self, value: sp.Expr) -> bool:
-        return value == 0
 
     def line(self, j: int, m: int) -> sp.Expr:
         """``U_j(m)``: ``-j Q0_j/2`` at ``m = +1``, ``+j Q0_j/2`` at ``m = -1``."""
@@ -145,23 +140,8 @@ class _SystemProgramAlgebra:
     def drive(self, i: int, m: int) -> sp.Expr:
         return sp.Add(*(self.sys.B[i, j].subs(S, sp.I * m * OMEGA) * self.line(j, m) for j in range(self.sys.q)))
 
-    def input(self, j: int, m: int, d: int) -> sp.Expr:
-        return (sp.I * m * OMEGA) ** d * self.line(j, m) if d else self.line(j, m)
-
-    def derivative(self, m: int, d: int, value: sp.Expr) -> sp.Expr:
-        return (sp.I * m * OMEGA) ** d * value
-
-    def coefficient(self, index: int, mono: SystemMonomial) -> sp.Expr:
-        return mono.coeff
-
-    def total(self, terms: list) -> sp.Expr:
-        return sp.Add(*terms)
-
-    def name(self, label: str, value: sp.Expr) -> sp.Expr:
-        return self.prog.assign(label, value)
-
-    def conjugate(self, value: sp.Expr) -> sp.Expr:
-        return sp.conjugate(value)
+    def frequency(self, m: int) -> sp.Expr:
+        return m * OMEGA
 
 
 def system_harmonic_program(
