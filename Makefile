@@ -25,7 +25,7 @@ check-generated: $(STAMP)
 
 ## test: generated/ is current, then the test suite (slow checks excluded)
 test: $(STAMP) check-generated
-	$(BIN)/python -m pytest -m "not slow" -q
+	$(BIN)/python -m pytest -m "not slow" -q -n 2 --dist loadfile
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -q

@@ -138,7 +138,10 @@ def test_atomic_write_leaves_old_file_on_failure(project, monkeypatch):
 
 
 def test_makefile_command_runs_from_project_root():
-    r = subprocess.run([sys.executable, "-m", "volterra_sym", "derive", "derivations", "--out", "generated", "--check"],
+    """The Makefile's command line works from the project root (one derivation: `make test` runs
+    `make check-generated` over all of them before the suite)."""
+    r = subprocess.run([sys.executable, "-m", "volterra_sym", "derive", "derivations/duffing.py", "--out", "generated",
+                        "--check"],
                        cwd=ROOT, capture_output=True, text=True, env={**os.environ})
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
 

@@ -19,8 +19,10 @@ ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable
 
 
+@pytest.mark.slow
 def test_checked_in_modules_are_current(capsys):
-    """Every derivation renders to exactly the checked-in bytes (what `make check-generated` checks)."""
+    """Every derivation renders to exactly the checked-in bytes: what `make check-generated` checks, which
+    `make test` runs before the suite (so the suite itself leaves it to `make test-slow`)."""
     for f in derivation_files([ROOT / "derivations"]):
         der = load_derivation(f)
         target = ROOT / "generated" / f"{der.name}.py"
