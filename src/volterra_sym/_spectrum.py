@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
@@ -38,6 +38,7 @@ from ._validation import check_int, check_real, is_integer
 from .errors import OrderError, VolterraError
 
 __all__ = [
+    "NumericAlgebra",
     "brute_force_lines",
     "line_spectrum",
     "output_frequencies",
@@ -86,10 +87,38 @@ def sine_lines(amplitudes: Sequence[float], phases: Sequence[float] | None = Non
     return {r: -0.5j * a * np.exp(1j * p) for r, (a, p) in enumerate(zip(A, ph), start=1)}
 
 
-class _NumericAlgebra:
-    """The recursion's values as complex numbers or numpy arrays; structural zeros are the int ``0``."""
+class NumericAlgebra:
+    """Base of the recursion's numeric algebras: complex numbers or numpy arrays, structural zeros the int ``0``.
+
+    A subclass sets ``frequency`` (harmonic -> real angular frequency) and defines ``solve``, ``drive``,
+    ``input`` and ``coefficient`` (:class:`volterra_sym._convolution.Algebra`).
+    """
 
     zero = 0
+    frequency: Callable
+
+    def s(self, m: Harmonic):
+        """``j`` times the frequency of harmonic ``m``."""
+        return 1j * self.frequency(m)
+
+    def is_zero(self, value) -> bool:
+        return isinstance(value, int) and value == 0
+
+    def total(self, terms: list):
+        out = terms[0]
+        for t in terms[1:]:
+            out = out + t
+        return out
+
+    def name(self, label: str, value):
+        return value
+
+    def conjugate(self, value):
+        return np.conj(value)
+
+
+class _NumericAlgebra(NumericAlgebra):
+    """One equation's values: ``1/L(j w)`` per harmonic, the input lines ``U``."""
 
     def __init__(self, ode: PolynomialODE, env: dict, frequency, U: dict) -> None:
         self.env, self.frequency, self.U = env, frequency, U
@@ -100,12 +129,6 @@ class _NumericAlgebra:
         self._B = lambda s: B(s, *args)
         self._coeff: dict[int, complex] = {}
         self._inverse: dict = {}
-
-    def s(self, m: Harmonic):
-        return 1j * self.frequency(m)
-
-    def is_zero(self, value) -> bool:
-        return isinstance(value, int) and value == 0
 
     def solve(self, m: Harmonic, sums: list) -> list:
         if m not in self._inverse:
@@ -127,17 +150,6 @@ class _NumericAlgebra:
             self._coeff[index] = complex(sp.lambdify(params, mono.coeff, "numpy")(*(self.env[p] for p in params)))
         return self._coeff[index]
 
-    def total(self, terms: list):
-        out = terms[0]
-        for t in terms[1:]:
-            out = out + t
-        return out
-
-    def name(self, label: str, value):
-        return value
-
-    def conjugate(self, value):
-        return np.conj(value)
 
 
 def line_spectrum(

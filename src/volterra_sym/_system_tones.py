@@ -49,7 +49,7 @@ from ._convolution import Convolution, Harmonic, negate_harmonic
 from ._model import S
 from ._multitone import MAX_TONES, check_multi_index, tone_lines
 from ._probing import _param_env, check_order
-from ._spectrum import output_frequencies
+from ._spectrum import NumericAlgebra, output_frequencies
 from ._system import PolynomialSystem, SystemMonomial
 from ._system_harmonics import output_index
 from ._system_probing import channel_index, check_system
@@ -62,7 +62,7 @@ __all__ = ["MAX_CLOSED_FORM", "system_multitone_lines", "system_multitone_value"
 MAX_CLOSED_FORM = 3
 
 
-class _SystemToneAlgebra:
+class _SystemToneAlgebra(NumericAlgebra):
     """The recursion's values for a system as complex arrays; structural zeros are the int ``0``.
 
     Parameters
@@ -75,8 +75,6 @@ class _SystemToneAlgebra:
     U : dict
         ``(input j, harmonic) -> U_j(harmonic)`` for the nonzero lines (absent: zero).
     """
-
-    zero = 0
 
     def __init__(self, system: PolynomialSystem, env: dict, frequency, U: dict) -> None:
         self.sys, self.frequency, self.U = system, frequency, U
@@ -98,12 +96,6 @@ class _SystemToneAlgebra:
         """Per entry: a numeric function of ``s``, or None where the entry is structurally zero."""
         return [[None if matrix[i, k] == 0 else self._numeric(matrix[i, k]) for k in range(matrix.shape[1])]
                 for i in range(matrix.shape[0])]
-
-    def s(self, m: Harmonic):
-        return 1j * self.frequency(m)
-
-    def is_zero(self, value) -> bool:
-        return isinstance(value, int) and value == 0
 
     def _solver(self, m: Harmonic) -> tuple:
         """``(1/det, adjugate entries)`` (closed form) or the stacked matrices ``L(j w)`` at ``m``, once."""
@@ -153,18 +145,6 @@ class _SystemToneAlgebra:
         if index not in self._coeff:
             self._coeff[index] = sp.lambdify(self.params, mono.coeff, "numpy")(*self.args)
         return self._coeff[index]
-
-    def total(self, terms: list):
-        out = terms[0]
-        for t in terms[1:]:
-            out = out + t
-        return out
-
-    def name(self, label: str, value):
-        return value
-
-    def conjugate(self, value):
-        return np.conj(value)
 
 
 def _real_env(system: PolynomialSystem, values: Mapping) -> dict:
