@@ -137,7 +137,7 @@ _TOO_HIGH = (
 )
 
 
-# --- multi-tone forcing (issue 13)
+# Multi-tone forcing
 def _forcing_text(K: int) -> str:
     """The forcing of a ``K``-tone derivation, as text for messages."""
     if K == 1:
@@ -187,17 +187,15 @@ def _tone_names(der: "Derivation") -> None:
     if clash:
         raise CodegenError(f"`{clash[0]}` is reserved in a {der.tones}-tone module (forcing "
                            f"{_forcing_text(der.tones)}, phases as keywords); rename it")
-# ---
 
 
 def _check_fields(der: "Derivation") -> None:
     """Type checks of the plain fields of ``der`` (CodegenError naming the field)."""
-    # --- systems (issue 12): a PolynomialSystem with one input is generated too
+    # Systems: a PolynomialSystem with one input is generated too
     if isinstance(der.ode, PolynomialSystem):
         if der.ode.q != 1:
             raise CodegenError(f"`ode` is a system with {der.ode.q} inputs {der.ode.input_names}: generated "
                                f"modules take one forcing u = Q0 sin(Omega t); use system_harmonic_value")
-    # --- end systems
     elif not isinstance(der.ode, PolynomialODE):
         raise CodegenError(f"`ode` must be a PolynomialODE or a PolynomialSystem; got {type(der.ode).__name__}")
     if not is_integer(der.orders) or not 1 <= der.orders <= MAX_ORDERS:
@@ -316,15 +314,14 @@ class Derivation:
     extras: Sequence[tuple[str, Mapping[str, Any]]] = ()
     argument_docs: Mapping[str, str] = field(default_factory=dict)
     path: str | None = None
-    # --- multi-tone forcing (issue 13): u = sum_k Q_k sin(Omega_k t + phi_k), codegen/_tone_context.py
+    # Multi-tone forcing: u = sum_k Q_k sin(Omega_k t + phi_k), codegen/_tone_context.py
     tones: int = 1
-    # ---
 
     def __post_init__(self) -> None:
         _module_name_ok(self.name)
         _check_fields(self)
         object.__setattr__(self, "orders", int(self.orders))
-        # --- multi-tone forcing (issue 13)
+        # Multi-tone forcing
         object.__setattr__(self, "tones", _check_tones(self.tones))
         if self.tones > 1 and isinstance(self.ode, PolynomialSystem):
             raise CodegenError(
@@ -332,14 +329,13 @@ class Derivation:
                 "evaluate a system under several tones with volterra_sym.system_multitone_value"
             )
         hs = _tone_harmonics(self) if self.tones > 1 else _harmonics(self.harmonics)
-        # ---
         if self.tones == 1 and max(hs) > self.orders:
             raise CodegenError(
                 f"`harmonics` {hs} asks for m = {max(hs)} but `orders` = {self.orders}: harmonic m first "
                 f"appears at order m, so raise `orders` or drop the harmonic"
             )
         object.__setattr__(self, "harmonics", hs)
-        if self.tones > 1:  # multi-tone forcing (issue 13)
+        if self.tones > 1:
             _tone_names(self)
         self.param_names  # validate now
         names = [n for n, _ in self.public]  # validates arguments and substitutions
@@ -455,7 +451,7 @@ class Derivation:
                 out[sym] = pub[nm]
         return out
 
-    # --- multi-tone forcing (issue 13)
+    # Multi-tone forcing
     @property
     def forcing_symbols(self) -> tuple[sp.Symbol, ...]:
         """The forcing's frequency then amplitude symbols: ``Omega, Q0`` or ``Omega1..OmegaK, Q1..QK``."""
@@ -468,7 +464,6 @@ class Derivation:
     def forcing_names(self) -> tuple[str, ...]:
         """The names of :attr:`forcing_symbols` (always arguments of the generated functions)."""
         return tuple(s.name for s in self.forcing_symbols)
-    # ---
 
     @property
     def kernel_arguments(self) -> tuple[tuple[str, float | None], ...]:

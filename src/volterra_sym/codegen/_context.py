@@ -269,7 +269,7 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
     ``root`` is the directory the header's derivation path is relative to. Extras
     (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen._emit.render_module`.
     """
-    # --- systems (issue 12) and multi-tone forcing (issue 13): their own contexts
+    # Systems and multi-tone forcing: their own contexts
     if isinstance(der.ode, PolynomialSystem):
         from ._system_context import build_system_context
 
@@ -278,7 +278,6 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
         from ._tone_context import build_tone_context
 
         return build_tone_context(der, root)  # type: ignore[return-value]
-    # --- end systems and multi-tone
     real = [n for n, _ in der.public]
     harm, supported, nonzero = _harmonics(der, real)
     kernels = tuple(_kernel(der, n, real)

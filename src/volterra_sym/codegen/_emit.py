@@ -164,11 +164,10 @@ def render_module(
     config = NUMPY if config is None else config
     if not isinstance(config, CodegenConfig):
         raise CodegenError(f"`config` must be a CodegenConfig; got {type(config).__name__}")
-    # --- multi-tone derivations (issue 13): their own context and template, codegen/_tone_context.py
+    # Multi-tone derivations: their own context and template, codegen/_tone_context.py
     if der.tones > 1:
         from ._tone_context import render_tone_module
         return render_tone_module(der, root=root, config=config, context=context)  # type: ignore[arg-type]
-    # ---
     if context is None:
         context = build_context(der, root)
     elif not isinstance(context, ModuleContext) or context.derivation is not der:
@@ -177,9 +176,8 @@ def render_module(
     env = template_environment(extra_dirs)
     data = {**context.template_dict(), "config": config}
     data.update(_extras(der, env, data, extra_dirs))
-    # --- systems (issue 12): a system context names its own top-level templates
+    # Systems: a system context names its own top-level templates
     template = context.template_for(config.backend) if isinstance(context, SystemModuleContext) else config.template
-    # --- end systems
     text = env.get_template(template).render(data)
     text = re.sub(r"\n{4,}", "\n\n\n", text)  # at most two blank lines between sections
     try:
