@@ -100,3 +100,21 @@ def test_bad_arguments(kwargs, match):
 def test_bad_ode():
     with pytest.raises(VolterraError, match="`ode` must be a PolynomialODE"):
         response_grid("y'' + y", [{"zeta": 0.1}], RANGE, 0.3, executor="serial")
+
+
+def test_system_grid_equals_loop_and_solutions_at_works():
+    """A one-input system's curves through the grid equal frequency_response point by point."""
+    t = sp.Symbol("t")
+    y1, y2, u = (sp.Function(n)(t) for n in ("y1", "y2", "u"))
+    system = vs.PolynomialSystem([y1.diff(t, 2) + 0.1 * y1.diff(t) + 2 * y1 - y2 + sp.Symbol("a") * y1**3 - u,
+                                  y2.diff(t, 2) + 0.1 * y2.diff(t) + y2 - y1], [y1, y2], [u])
+    points = [{"a": 0.2}, {"a": 0.5}]
+    res = response_grid(system, points, (0.4, 1.2), 0.05, H=5, executor="serial")
+    res.raise_failures()
+    for point, curve in zip(points, res.results):
+        direct = vs.frequency_response(system, point, (0.4, 1.2), 0.05, H=5)
+        assert_array_equal(curve.values, direct.values)
+        assert_allclose(curve.coefficients, direct.coefficients, rtol=1e-13, atol=1e-15)
+        assert curve.coefficients.shape[1:] == (2, 6)  # (points, outputs, harmonics 0..H)
+        sols = curve.solutions_at(0.8)
+        assert sols and sols[0].coefficients.shape == (2, 6)

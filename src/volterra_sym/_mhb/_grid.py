@@ -21,9 +21,9 @@ import sympy as sp
 
 from ..errors import SweepError, VolterraError
 from .._model import PolynomialODE
+from .._system import PolynomialSystem
 from .._sweep import SweepResult, grid, sweep
-from ._problem import BalanceProblem
-from ._response import FrequencyResponse, frequency_response
+from ._response import FrequencyResponse, _problem, frequency_response
 
 __all__ = ["CurveJob", "response_grid"]
 
@@ -43,7 +43,7 @@ class CurveJob:
     merged over :attr:`values`.
     """
 
-    ode: PolynomialODE
+    ode: PolynomialODE | PolynomialSystem
     Omega_range: tuple[float, float]
     Q0: float | None
     values: Mapping[str, float]
@@ -64,8 +64,8 @@ class CurveJob:
     def attach(self, curve: FrequencyResponse, point: Mapping) -> FrequencyResponse:
         """``curve`` with the balance problem of ``point`` built here (``solutions_at`` works)."""
         values, Q0 = self.merged(point)
-        problem = BalanceProblem(self.ode, values, self.Omega_range[0], Q0, self.H, parameter="Omega",
-                                 odd=self.options.get("odd"))
+        problem = _problem(self.ode, values, self.Omega_range[0], Q0, self.H, parameter="Omega",
+                           odd=self.options.get("odd"))
         return dataclasses.replace(curve, _problem=problem)
 
 
@@ -86,7 +86,7 @@ def _points(values_grid: object) -> list[dict]:
     return [dict(p) for p in values_grid]
 
 
-def response_grid(ode: PolynomialODE, values_grid: Sequence[Mapping] | Mapping[str, Sequence],
+def response_grid(ode: PolynomialODE | PolynomialSystem, values_grid: Sequence[Mapping] | Mapping[str, Sequence],
                   Omega_range: tuple[float, float], Q0: float | None = None, *, values: Mapping | None = None,
                   H: int = 9, executor: Any = None, progress: bool | None = False, chunksize: int = 1,
                   max_workers: int | None = None, **options) -> SweepResult:
@@ -94,8 +94,9 @@ def response_grid(ode: PolynomialODE, values_grid: Sequence[Mapping] | Mapping[s
 
     Parameters
     ----------
-    ode : PolynomialODE
-        Any single polynomial ODE of the engine.
+    ode : PolynomialODE or PolynomialSystem
+        Any single polynomial ODE of the engine, or a system with one input (as
+        :func:`volterra_sym.frequency_response` takes it).
     values_grid : list of mappings, or mapping name -> sequence
         The grid: points ``{"Q0": 0.3, "zeta": 0.1}`` (e.g. from :func:`volterra_sym.grid`), or
         axes ``{"Q0": [0.3, 0.5], "zeta": [0.05, 0.1]}`` whose Cartesian product (C order, the
@@ -133,8 +134,8 @@ def response_grid(ode: PolynomialODE, values_grid: Sequence[Mapping] | Mapping[s
                             f"response_grid passes {', '.join(CURVE_OPTIONS)} to frequency_response")
     if values is not None and not isinstance(values, Mapping):
         raise VolterraError(f"`values` must be a mapping parameter name -> number; got {type(values).__name__}")
-    if not isinstance(ode, PolynomialODE):
-        raise VolterraError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
+    if not isinstance(ode, (PolynomialODE, PolynomialSystem)):
+        raise VolterraError(f"`ode` must be a PolynomialODE or a PolynomialSystem (one input); got {type(ode).__name__}")
     points = _points(values_grid)
     lacking = [i for i, p in enumerate(points) if Q0 is None and "Q0" not in {_name(key) for key in p}]
     if lacking:
