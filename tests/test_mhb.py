@@ -400,3 +400,16 @@ def test_without_numba_auto_uses_numpy_and_numba_is_refused(monkeypatch):
     assert fr.evaluator == "numpy"
     with pytest.raises(MissingDependencyError, match="`evaluator='numba'` needs numba"):
         harmonic_balance(duffing(), DUFF, 1.5, 0.3, evaluator="numba")
+
+
+def test_two_negative_real_multipliers_are_not_reported_as_one_conjugate_pair():
+    """Liouville: the multipliers' product is exp(-zeta T) exactly. Near Omega = 0.495 (quadratic + cubic,
+    Q0 = 2) both multipliers are real negative; the truncated Hill spectrum's edge copies used to be taken
+    for a conjugate pair (product 0.193 instead of 0.281)."""
+    vals = {"k": 1.0, "zeta": 0.1, "a": 1.0, "b": 0.5}
+    curve = frequency_response(quadratic_cubic(), vals, (0.4, 0.7), 2.0, H=15, evaluator="numpy")
+    product = np.abs(np.prod(curve.multipliers, axis=1))
+    assert_allclose(product, np.exp(-0.1 * 2 * np.pi / curve.values), rtol=1e-6)
+    edge = np.flatnonzero(np.all(curve.multipliers.real < 0, axis=1) & (np.abs(curve.multipliers.imag) < 1e-4).all(axis=1))
+    assert edge.size  # the case is on the curve
+    assert all(abs(curve.multipliers[i, 0] - curve.multipliers[i, 1]) > 0.05 for i in edge)  # two distinct ones

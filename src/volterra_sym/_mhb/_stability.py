@@ -90,7 +90,8 @@ def select_exponents(spectrum: np.ndarray, n: int, Omega: float) -> np.ndarray:
 
     The copies ``lambda + j k Omega`` of one exponent have the same multiplier; when two of them tie
     for the smallest ``|Im|`` (``Im lambda = Omega/2``: a negative real multiplier), the second copy
-    is skipped so that each family is counted once.
+    is skipped so that each family is counted once; at that edge the conjugate of a picked exponent is
+    that copy too (the truncated spectrum's copies are off by its truncation error, conjugates are not).
     """
     tol = 1e-7 * (1 + np.abs(spectrum))
     picked: list[complex] = []
@@ -99,6 +100,12 @@ def select_exponents(spectrum: np.ndarray, n: int, Omega: float) -> np.ndarray:
         shift = [(lam.imag - p.imag) / Omega for p in picked]
         if any(abs(lam.real - p.real) < tol[i] and abs(k) > 0.5 and abs(k - round(k)) < 1e-6
                for p, k in zip(picked, shift)):
+            continue
+        # at the edge (Im lambda ~ Omega/2: a multiplier near the negative real axis) the truncated
+        # spectrum's copy lambda - j Omega is off by the truncation error, but the conjugate of a picked
+        # exponent is exact (a real Hill matrix): it is that copy, never another family (two real negative
+        # multipliers would otherwise be reported as one conjugate pair)
+        if any(abs(lam - np.conj(p)) < tol[i] and abs(abs(p.imag) - Omega / 2) < 1e-3 * Omega for p in picked):
             continue
         picked.append(lam)
         if len(picked) == n:
