@@ -190,13 +190,10 @@ def _horner_in_frequency(expr: sp.Expr, m: int, asg: list, frequencies: dict, in
         return expr
     if any(c.has(sp.I) for c in poly.coeffs()):
         return expr
-    try:
-        return sp.horner(poly.as_expr(), wrt=s)
-    except sp.PolynomialError:  # coefficients rational in the parameters: Horner in s alone
-        out = sp.Integer(0)
-        for c in poly.all_coeffs():
-            out = out * s + c
-        return out
+    out = sp.Integer(0)  # Horner in s alone: the coefficients (rational in the parameters) stay whole
+    for c in poly.all_coeffs():
+        out = out * s + c
+    return out
 
 
 def _collect_solve(expr: sp.Expr, solver: set) -> sp.Expr:
