@@ -39,6 +39,7 @@ from ._progress import progress_iter
 from ._validation import check_positive_int
 
 __all__ = [
+    "Relation",
     "KernelRelation",
     "kernel_relation",
     "kernel",
@@ -95,32 +96,20 @@ def _factor_list(mono) -> list[tuple[str, int]]:
     return [("y", d) for d in mono.y_orders] + [("u", e) for e in mono.u_orders]
 
 
-class KernelRelation(Printable):
-    """The recursive relation ``H_n(s_1..s_n) = rhs`` for one order, in block form.
+class Relation(Printable):
+    """A printable kernel relation ``lhs = rhs`` (with an optional ``note``): the shared display.
 
-    ``rhs`` contains unevaluated lower kernels ``H_k(...)`` (sympy functions ``H_k``)
-    applied to consecutive argument blocks, times ``1/L(s_1+...+s_n)``, written
-    ``H_1(s_1+...+s_n)/B`` when the input operator ``B`` is a constant.
+    Subclasses set ``lhs``, ``rhs`` and ``note``; ``repr`` is bounded (``str`` gives the whole relation).
     """
 
-    def __init__(self, ode: PolynomialODE, n: int, rhs: sp.Expr, note: str = "") -> None:
-        self.ode, self.n, self.rhs, self.note = ode, n, rhs, note
-        self.args_s = s_symbols(n)
-        self.lhs = H(n)(*self.args_s)
+    lhs: sp.Expr
+    rhs: sp.Expr
+    note: str = ""
 
     @property
     def eq(self) -> sp.Eq:
-        """The relation as ``sympy.Eq(H_n(s1..sn), rhs)``."""
+        """The relation as ``sympy.Eq(lhs, rhs)``."""
         return sp.Eq(self.lhs, self.rhs, evaluate=False)
-
-    def explicit(self) -> sp.Expr:
-        """The right-hand side with every lower kernel replaced by its explicit block form."""
-        reps = {}
-        for f in self.rhs.atoms(sp.Function):
-            k = _KERNEL_ORDER.get(f.func)
-            if k is not None:
-                reps[f] = kernel(self.ode, k).xreplace(dict(zip(s_symbols(k), f.args)))
-        return self.rhs.xreplace(reps)
 
     def _latex(self, printer) -> str:
         return printer._print(self.eq)
@@ -135,6 +124,29 @@ class KernelRelation(Printable):
             return text
         terms = len(sp.Add.make_args(sp.expand(sp.numer(sp.together(self.rhs)))))
         return f"{text[: _REPR_WIDTH - 40]} ... [{terms} terms; str() shows all]"
+
+
+class KernelRelation(Relation):
+    """The recursive relation ``H_n(s_1..s_n) = rhs`` for one order, in block form.
+
+    ``rhs`` contains unevaluated lower kernels ``H_k(...)`` (sympy functions ``H_k``)
+    applied to consecutive argument blocks, times ``1/L(s_1+...+s_n)``, written
+    ``H_1(s_1+...+s_n)/B`` when the input operator ``B`` is a constant.
+    """
+
+    def __init__(self, ode: PolynomialODE, n: int, rhs: sp.Expr, note: str = "") -> None:
+        self.ode, self.n, self.rhs, self.note = ode, n, rhs, note
+        self.args_s = s_symbols(n)
+        self.lhs = H(n)(*self.args_s)
+
+    def explicit(self) -> sp.Expr:
+        """The right-hand side with every lower kernel replaced by its explicit block form."""
+        reps = {}
+        for f in self.rhs.atoms(sp.Function):
+            k = _KERNEL_ORDER.get(f.func)
+            if k is not None:
+                reps[f] = kernel(self.ode, k).xreplace(dict(zip(s_symbols(k), f.args)))
+        return self.rhs.xreplace(reps)
 
 
 #: Longest plain ``repr`` of a :class:`KernelRelation` (``str`` gives the whole relation).

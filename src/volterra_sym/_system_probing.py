@@ -35,10 +35,9 @@ from collections.abc import Mapping, Sequence
 from functools import cache, lru_cache
 
 import sympy as sp
-from sympy.printing.defaults import Printable
 
 from ._model import S, s_symbols
-from ._probing import check_order, compositions
+from ._probing import Relation, check_order, compositions
 from ._program import Program
 from ._system import PolynomialSystem
 from ._validation import is_integer
@@ -102,7 +101,7 @@ def _applied(system: PolynomialSystem, k: int, J: tuple[int, ...], block: Sequen
     return system_kernel_function(len(J), system.output_names[k], names)(*block)
 
 
-class SystemKernelRelation(Printable):
+class SystemKernelRelation(Relation):
     """The probing relation ``H^{(i)}_J(s_1..s_n) = rhs`` of one output and input tuple (block form).
 
     ``rhs`` holds unevaluated lower kernels (:func:`system_kernel_function`) on consecutive
@@ -121,11 +120,6 @@ class SystemKernelRelation(Printable):
         adj = system.adjugate.row(output).subs(S, sigma)
         self.rhs: sp.Expr = sp.Add(*(a * r for a, r in zip(adj, self.residuals))) / system.determinant.subs(S, sigma)
 
-    @property
-    def eq(self) -> sp.Eq:
-        """The relation as ``sympy.Eq(H_n^{y_i;J}(s1..sn), rhs)``."""
-        return sp.Eq(self.lhs, self.rhs, evaluate=False)
-
     def explicit(self) -> sp.Expr:
         """The right-hand side with every lower kernel replaced by its explicit block form."""
         reps = {}
@@ -135,16 +129,6 @@ class SystemKernelRelation(Printable):
                 reps[f] = system_kernel(self.system, len(J), output=k, inputs=J).xreplace(dict(zip(s_symbols(len(J)), f.args)))
         return self.rhs.xreplace(reps)
 
-    def _latex(self, printer) -> str:
-        return printer._print(self.eq)
-
-    def _sympystr(self, printer) -> str:
-        text = f"{printer._print(self.lhs)} = {printer._print(self.rhs)}"
-        return text + (f"   [{self.note}]" if self.note else "")
-
-    def __repr__(self) -> str:
-        text = sp.sstr(self)
-        return text if len(text) <= 240 else f"{text[:200]} ... [str() shows all]"
 
 
 def system_kernel_relation(system: PolynomialSystem, n: int, output: int | str = 0,
