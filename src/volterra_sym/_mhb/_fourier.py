@@ -115,19 +115,11 @@ class BalanceSystem:
 
     def to_complex(self, x: np.ndarray) -> np.ndarray:
         """``c(0), ..., c(H)`` from the real layout (last axis)."""
-        x = np.asarray(x, dtype=float)
-        c = np.empty(x.shape[:-1] + (self.H + 1,), dtype=complex)
-        c[..., 0] = x[..., 0]
-        c[..., 1:] = x[..., 1::2] + 1j * x[..., 2::2]
-        return c
+        return real_to_complex(x)
 
     def to_real(self, c: np.ndarray) -> np.ndarray:
         """The real layout of ``c(0), ..., c(H)`` (``Im c(0)`` is dropped: it is zero for a real output)."""
-        c = np.asarray(c, dtype=complex)
-        x = np.empty(c.shape[:-1] + (self.size,))
-        x[..., 0] = c[..., 0].real
-        x[..., 1::2], x[..., 2::2] = c[..., 1:].real, c[..., 1:].imag
-        return x
+        return complex_to_real(c)
 
     def spectrum(self, x: np.ndarray) -> np.ndarray:
         """Two-sided ``Y(m)``, ``m = -H..H``."""
@@ -270,6 +262,24 @@ def coefficient_exprs(ode: PolynomialODE) -> list[sp.Expr]:
         Bp = sp.Poly(ode.B, S)
         exprs += [Bp.coeff_monomial(S**i) for i in range(Bp.degree() + 1)]
     return exprs + [mono.coeff for mono in ode.monomials]
+
+
+def real_to_complex(x: np.ndarray) -> np.ndarray:
+    """``c(0..H)`` from the real layout ``[Re c0, Re c1, Im c1, ...]`` on the last axis (length ``2H + 1``)."""
+    x = np.asarray(x, dtype=float)
+    c = np.empty(x.shape[:-1] + ((x.shape[-1] + 1) // 2,), dtype=complex)
+    c[..., 0] = x[..., 0]
+    c[..., 1:] = x[..., 1::2] + 1j * x[..., 2::2]
+    return c
+
+
+def complex_to_real(c: np.ndarray) -> np.ndarray:
+    """The real layout of ``c(0..H)`` on the last axis (``Im c(0)`` dropped: zero for a real output)."""
+    c = np.asarray(c, dtype=complex)
+    x = np.empty(c.shape[:-1] + (2 * c.shape[-1] - 1,))
+    x[..., 0] = c[..., 0].real
+    x[..., 1::2], x[..., 2::2] = c[..., 1:].real, c[..., 1:].imag
+    return x
 
 
 def _convolve_all(arrays: list[np.ndarray]) -> np.ndarray:

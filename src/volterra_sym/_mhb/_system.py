@@ -41,7 +41,7 @@ from .._model import S
 from .._system import PolynomialSystem
 from .._validation import check_positive_int
 from ..errors import ModelError, SimulationError, VolterraError
-from ._fourier import MAX_H
+from ._fourier import MAX_H, complex_to_real, real_to_complex
 from ._kernel import _centred, kernel_spectrum, real_jacobian_rows, real_rows
 from ._newton import SERIES_ORDER
 from ._problem import Analysis, BalanceProblem
@@ -118,19 +118,12 @@ class SystemBalance:
 
     def to_complex(self, x: np.ndarray) -> np.ndarray:
         """``c_k(0..H)`` from the real layout (last axis): shape ``(..., p, H + 1)``."""
-        x = np.asarray(x, dtype=float).reshape(np.shape(x)[:-1] + (self.p, 2 * self.H + 1))
-        c = np.empty(x.shape[:-1] + (self.H + 1,), dtype=complex)
-        c[..., 0] = x[..., 0]
-        c[..., 1:] = x[..., 1::2] + 1j * x[..., 2::2]
-        return c
+        return real_to_complex(np.asarray(x, dtype=float).reshape(np.shape(x)[:-1] + (self.p, 2 * self.H + 1)))
 
     def to_real(self, c: np.ndarray) -> np.ndarray:
         """The real layout of ``c`` of shape ``(..., p, H + 1)``."""
-        c = np.asarray(c, dtype=complex)
-        x = np.empty(c.shape[:-1] + (2 * self.H + 1,))
-        x[..., 0] = c[..., 0].real
-        x[..., 1::2], x[..., 2::2] = c[..., 1:].real, c[..., 1:].imag
-        return x.reshape(c.shape[:-2] + (self.size,))
+        x = complex_to_real(c)
+        return x.reshape(x.shape[:-2] + (self.size,))
 
     # ------------------------------------------------------ coefficients
     def coefficients(self, values) -> np.ndarray:
