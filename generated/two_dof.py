@@ -643,30 +643,31 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(0) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 56
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
-    del _tmp8
-    _Adj00_1 += k2
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
+    # order 2. Ops: 64
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y0_1_1 = _M0
+    del _M0
     _tmp10 = np.conjugate(_Y0_1_1)
     _P0_2_2_0 = _Y0_1_1*_tmp10
     _DetInv_0 = 1/k1/k2
-    _tmp11 = -_DetInv_0*_tmp3*b
-    del _tmp3
+    _tmp11 = -_DetInv_0*_tmp4*b
+    del _tmp4
     _tmp12 = _tmp11*_P0_2_2_0
     del _P0_2_2_0
     _Y0_2_0 = _tmp12
@@ -676,428 +677,391 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _acc1 = _Y1_2_0
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 119
-    _tmp13 = c2*_s_1
-    _tmp13 += k2
-    _Adj01_1 = _tmp13
-    del _tmp13
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp9
-    del _tmp9
+    # order 4. Ops: 117
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
+    del _tmp8
+    _Y2_1_1 = _M2
+    del _M2
     _P0_2_2_2 = 0.5*_Y0_1_1**2
-    _tmp14 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp14
+    _tmp13 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp13
     _P1_2_2_2 = 0.5*_Y2_1_1**2
-    _tmp15 = k1 + k2
-    _Adj11_0 = _tmp15
+    _Adj11_0 = k1 + k2
+    _w_2 = 2*Omega
+    _tmp14 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp14 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp14*(_tmp14 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp15 = -_w_2*c2
+    _tmp16 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp14 - k2, _tmp15, _tmp16)
     del _tmp15
-    _s_2 = 2*_tmp1
-    _tmp16 = c1 + _s_2
-    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
-    _tmp17 += _tmp6
-    _DetInv_2 = 1/_tmp17
-    del _tmp17
-    _tmp18 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp18
-    del _tmp18
-    _Adj00_2 += k2
-    _Adj20_2 = _s_2**2
-    _tmp19 = 2*b
-    _tmp20 = _tmp19*_DetInv_2
-    _tmp21 = -_Adj00_2*_tmp20
-    _Y0_2_2 = _P0_2_2_2*_tmp21
-    _tmp22 = -_Adj20_2*_tmp20
-    del _tmp20
-    _Y2_2_2 = _P0_2_2_2*_tmp22
+    _Y0_2_2 = _M3*_P0_2_2_2
+    _tmp17 = _tmp14*_Dinv_2
+    _M5 = _tmp16*_tmp17
+    _Y2_2_2 = _M5*_P0_2_2_2
     del _P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
     _P0_2_3_1 += _Y0_2_2*_tmp10
-    _P1_2_3_1 = _Y2_2_2*_tmp14
+    _P1_2_3_1 = _Y2_2_2*_tmp13
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp14
-    _tmp23 = _tmp19*_DetInv_1
-    _tmp24 = -_Adj00_1*_tmp23
-    _tmp25 = 2*a
-    _tmp26 = _tmp25*_DetInv_1
-    del _DetInv_1
-    _tmp27 = _tmp26*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp24
-    _Y0_3_1 += _P1_3_3_1*_tmp27
-    _tmp28 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp28
-    _tmp29 = np.conjugate(_Y0_2_2)
+    _P1_3_3_1 += _P1_2_2_2*_tmp13
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp16)
+    del _tmp6
+    _tmp18 = 2*a
+    _tmp19 = _tmp0*_Dinv_1
+    _M7 = _tmp18*_tmp19
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _tmp20 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp20
+    _tmp21 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp29
+    _P0_2_4_0 += _Y0_2_2*_tmp21
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp30 = np.conjugate(_Y2_2_2)
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp30
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
+    _tmp22 = np.conjugate(_Y2_2_2)
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp22
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
-    _tmp31 = _tmp11*_P0_2_4_0
+    _tmp23 = _tmp11*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp31
-    _tmp32 = _DetInv_0*_tmp25
+    _Y0_4_0 = _tmp23
+    _tmp24 = _DetInv_0*_tmp18
     del _DetInv_0
-    _tmp33 = _tmp32*(_Adj11_0 - k2)
+    _tmp25 = _tmp24*(_Adj11_0 - k2)
     del _Adj11_0
-    _Y1_4_0 = _tmp33*_P1_3_4_0
-    _Y1_4_0 += _tmp31
-    del _tmp31
+    _Y1_4_0 = _tmp25*_P1_3_4_0
+    _Y1_4_0 += _tmp23
+    del _tmp23
     _acc0 = _acc0 + _Y0_4_0
     _acc1 = _acc1 + _Y1_4_0
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 213
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _tmp34 = c2*_s_2
-    _tmp34 += k2
-    _Adj01_2 = _tmp34
-    del _tmp34
-    _Adj21_2 = -k1 - _s_2*_tmp16
-    del _s_2, _tmp16
+    # order 6. Ops: 207
     _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp35 = -_Adj20_1*_tmp23
-    del _tmp23
-    _tmp36 = _tmp26*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp26
-    _Y2_3_1 = _P0_2_3_1*_tmp35
+    _M10 = _tmp16*_tmp19
+    del _tmp19
+    _tmp26 = Omega*c1
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp26, _tmp18)
+    del _Dinv_1, _tmp0, _tmp26
+    _Y2_3_1 = _M10*_P0_2_3_1
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp36
+    _Y2_3_1 += _M11*_P1_3_3_1
     del _P1_3_3_1
-    _s_3 = 3*_tmp1
-    _tmp37 = c1 + _s_3
-    _tmp38 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp37)))
-    _tmp38 += _tmp6
-    _DetInv_3 = 1/_tmp38
-    del _tmp38
-    _tmp39 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp39
-    del _tmp39
-    _Adj00_3 += k2
-    _tmp40 = c2*_s_3
-    _tmp40 += k2
-    _Adj01_3 = _tmp40
-    del _tmp40
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp37
-    del _s_3, _tmp37
-    _tmp41 = _tmp19*_DetInv_3
-    _tmp42 = -_Adj00_3*_tmp41
-    _tmp43 = _tmp25*_DetInv_3
-    del _DetInv_3
-    _tmp44 = _tmp43*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp42
-    _Y0_3_3 += _P1_3_3_3*_tmp44
-    _tmp45 = -_Adj20_3*_tmp41
-    del _tmp41
-    _tmp46 = _tmp43*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp43
-    _Y2_3_3 = _P0_2_3_3*_tmp45
+    _w_3 = 3*Omega
+    _tmp27 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp27 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp27*(_tmp27 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp28 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp27 - k2, _tmp28, _tmp16)
+    del _tmp28
+    _tmp29 = _tmp27*_Dinv_3
+    _M13 = _tmp18*_tmp29
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
+    _M16 = _tmp16*_tmp29
+    del _tmp29
+    _tmp30 = _w_3*c1
+    del _w_3
+    _M17 = _Dinv_3*_inverse(2*_tmp27 - k1, -_tmp30, _tmp18)
+    del _Dinv_3, _tmp27, _tmp30
+    _Y2_3_3 = _M16*_P0_2_3_3
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp46
+    _Y2_3_3 += _M17*_P1_3_3_3
     del _P1_3_3_3
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
     _P0_2_4_2 += _Y0_3_3*_tmp10
-    _tmp47 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp47
-    _P1_2_4_0 = _Y2_2_2*_tmp30
+    _tmp31 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp31
+    _P1_2_4_0 = _Y2_2_2*_tmp22
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp14
+    _P1_2_4_2 += _Y2_3_3*_tmp13
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp14
-    _tmp48 = -_tmp32*k1
-    del _tmp32
-    _Y2_4_0 = _tmp48*_P1_3_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp13
+    _tmp32 = -_tmp24*k1
+    del _tmp24
+    _Y2_4_0 = _tmp32*_P1_3_4_0
     del _P1_3_4_0
-    _tmp49 = _tmp25*_DetInv_2
-    del _DetInv_2
-    _tmp50 = _tmp49*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp50
-    _tmp51 = _tmp49*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp49
-    _Y2_4_2 = _P0_2_4_2*_tmp22
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp51
+    _M18 = _tmp18*_tmp17
+    del _tmp17
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _tmp33 = _w_2*c1
+    del _w_2
+    _M20 = _Dinv_2*_inverse(2*_tmp14 - k1, -_tmp33, _tmp18)
+    del _Dinv_2, _tmp14, _tmp33
+    _Y2_4_2 = _M20*_P1_3_4_2
     del _P1_3_4_2
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp28
-    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_2_2*_tmp20
+    _P0_2_5_1 += _Y0_3_3*_tmp21
     _P0_2_5_1 += _Y0_4_2*_tmp10
     _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp47
-    _P1_2_5_1 += _Y2_3_3*_tmp30
-    _P1_2_5_1 += _Y2_4_2*_tmp14
-    _tmp52 = np.conjugate(_P1_2_3_1)
-    _tmp53 = np.conjugate(_P1_2_2_2)
+    _P1_2_5_1 += _Y2_2_2*_tmp31
+    _P1_2_5_1 += _Y2_3_3*_tmp22
+    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _tmp34 = np.conjugate(_P1_2_3_1)
+    _tmp35 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp47
-    _P1_3_5_1 += _P1_2_3_3*_tmp30
+    _P1_3_5_1 += _P1_2_2_2*_tmp31
+    _P1_3_5_1 += _P1_2_3_3*_tmp22
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp14
-    _P1_3_5_1 += _Y2_2_2*_tmp52
-    _P1_3_5_1 += _Y2_3_3*_tmp53
-    _Y0_5_1 = _P0_2_5_1*_tmp24
-    _Y0_5_1 += _P1_3_5_1*_tmp27
-    _tmp54 = np.conjugate(_Y0_5_1)
-    _tmp55 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp54
-    _Ph0_2_6_0 += _Y0_2_2*_tmp55
-    _tmp56 = np.conjugate(_Y0_3_3)
+    _P1_3_5_1 += _P1_2_4_2*_tmp13
+    _P1_3_5_1 += _Y2_2_2*_tmp34
+    _P1_3_5_1 += _Y2_3_3*_tmp35
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _tmp36 = np.conjugate(_Y0_5_1)
+    _tmp37 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp36
+    _Ph0_2_6_0 += _Y0_2_2*_tmp37
+    _tmp38 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp28
-    _P0_2_6_0 += _Y0_3_3*_tmp56
+    _P0_2_6_0 += _Y0_3_1*_tmp20
+    _P0_2_6_0 += _Y0_3_3*_tmp38
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
-    _tmp57 = np.conjugate(_Y2_4_2)
-    _tmp58 = np.conjugate(_Y2_3_3)
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp57
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp58
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp30
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
+    _tmp39 = np.conjugate(_Y2_4_2)
+    _tmp40 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp39
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp31
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp40
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp22
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
     del _Ph1_3_6_0
-    _tmp59 = _tmp11*_P0_2_6_0
+    _tmp41 = _tmp11*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp59
-    _Y1_6_0 = _tmp33*_P1_3_6_0
-    _Y1_6_0 += _tmp59
-    del _tmp59
+    _Y0_6_0 = _tmp41
+    _Y1_6_0 = _tmp25*_P1_3_6_0
+    _Y1_6_0 += _tmp41
+    del _tmp41
     _acc0 = _acc0 + _Y0_6_0
     _acc1 = _acc1 + _Y1_6_0
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 315
+    # order 8. Ops: 313
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _s_4 = 4*_tmp1
-    del _tmp1
-    _tmp60 = c1 + _s_4
-    _tmp61 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp60)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp61 += _tmp6
-    del _tmp6
-    _DetInv_4 = 1/_tmp61
-    del _tmp61
-    _tmp62 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp62
-    del _tmp62
-    _Adj00_4 += k2
-    _tmp63 = c2*_s_4
-    _tmp63 += k2
-    _Adj01_4 = _tmp63
-    del _tmp63
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp60
-    del _s_4, _tmp60
-    _tmp64 = _tmp19*_DetInv_4
-    del _tmp19
-    _tmp65 = -_Adj00_4*_tmp64
-    _tmp66 = _tmp25*_DetInv_4
-    del _DetInv_4, _tmp25
-    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp65
-    del _tmp65
-    _Y0_4_4 += _P1_3_4_4*_tmp67
-    del _tmp67
-    _tmp68 = -_Adj20_4*_tmp64
-    del _tmp64
-    _tmp69 = _tmp66*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp66
-    _Y2_4_4 = _P0_2_4_4*_tmp68
-    del _P0_2_4_4, _tmp68
-    _Y2_4_4 += _P1_3_4_4*_tmp69
-    del _P1_3_4_4, _tmp69
+    _w_4 = 4*Omega
+    _tmp42 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp42 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_4 = _tmp3 + _tmp42*(_tmp42 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp43 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp42 - k2, _tmp43, _tmp16)
+    del _tmp43
+    _tmp44 = _tmp42*_Dinv_4
+    _M22 = _tmp18*_tmp44
+    _Y0_4_4 = _M21*_P0_2_4_4
+    del _M21
+    _Y0_4_4 += _M22*_P1_3_4_4
+    del _M22
+    _M25 = _tmp16*_tmp44
+    del _tmp16, _tmp44
+    _tmp45 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp42 - k1, -_tmp45, _tmp18)
+    del _Dinv_4, _tmp18, _tmp42, _tmp45
+    _Y2_4_4 = _M25*_P0_2_4_4
+    del _M25, _P0_2_4_4
+    _Y2_4_4 += _M26*_P1_3_4_4
+    del _M26, _P1_3_4_4
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
     _P0_2_5_3 += _Y0_4_4*_tmp10
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp14
+    _P1_2_5_3 += _Y2_4_4*_tmp13
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp14
-    _Y2_5_1 = _P0_2_5_1*_tmp35
-    del _P0_2_5_1, _tmp35
-    _Y2_5_1 += _P1_3_5_1*_tmp36
-    del _P1_3_5_1, _tmp36
-    _Y0_5_3 = _P0_2_5_3*_tmp42
-    del _tmp42
-    _Y0_5_3 += _P1_3_5_3*_tmp44
-    del _tmp44
-    _Y2_5_3 = _P0_2_5_3*_tmp45
-    del _P0_2_5_3, _tmp45
-    _Y2_5_3 += _P1_3_5_3*_tmp46
-    del _P1_3_5_3, _tmp46
+    _P1_3_5_3 += _P1_2_4_4*_tmp13
+    _Y2_5_1 = _M10*_P0_2_5_1
+    del _M10, _P0_2_5_1
+    _Y2_5_1 += _M11*_P1_3_5_1
+    del _M11, _P1_3_5_1
+    _Y0_5_3 = _M12*_P0_2_5_3
+    del _M12
+    _Y0_5_3 += _M13*_P1_3_5_3
+    del _M13
+    _Y2_5_3 = _M16*_P0_2_5_3
+    del _M16, _P0_2_5_3
+    _Y2_5_3 += _M17*_P1_3_5_3
+    del _M17, _P1_3_5_3
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp28
-    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_3_3*_tmp20
+    _P0_2_6_2 += _Y0_4_4*_tmp21
     _P0_2_6_2 += _Y0_5_3*_tmp10
-    _tmp70 = np.conjugate(_Y2_5_1)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp70
-    _Ph1_2_6_0 += _Y2_2_2*_tmp57
-    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _tmp46 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp46
+    _Ph1_2_6_0 += _Y2_2_2*_tmp39
+    _P1_2_6_0 = _Y2_3_1*_tmp31
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp58
+    _P1_2_6_0 += _Y2_3_3*_tmp40
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp47
-    _P1_2_6_2 += _Y2_4_4*_tmp30
-    _P1_2_6_2 += _Y2_5_3*_tmp14
+    _P1_2_6_2 += _Y2_3_3*_tmp31
+    _P1_2_6_2 += _Y2_4_4*_tmp22
+    _P1_2_6_2 += _Y2_5_3*_tmp13
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp47
+    _P1_3_6_2 += _P1_2_3_3*_tmp31
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp30
+    _P1_3_6_2 += _P1_2_4_4*_tmp22
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp14
-    _P1_3_6_2 += _Y2_3_3*_tmp52
-    _P1_3_6_2 += _Y2_4_4*_tmp53
-    _Y2_6_0 = _tmp48*_P1_3_6_0
-    del _P1_3_6_0, _tmp48
-    _Y0_6_2 = _P0_2_6_2*_tmp21
-    del _tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp50
-    del _tmp50
-    _Y2_6_2 = _P0_2_6_2*_tmp22
-    del _P0_2_6_2, _tmp22
-    _Y2_6_2 += _P1_3_6_2*_tmp51
-    del _P1_3_6_2, _tmp51
+    _P1_3_6_2 += _P1_2_5_3*_tmp13
+    _P1_3_6_2 += _Y2_3_3*_tmp34
+    _P1_3_6_2 += _Y2_4_4*_tmp35
+    _Y2_6_0 = _tmp32*_P1_3_6_0
+    del _P1_3_6_0, _tmp32
+    _Y0_6_2 = _M18*_P1_3_6_2
+    del _M18
+    _Y0_6_2 += _M3*_P0_2_6_2
+    del _M3
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
     del _Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp54
+    _P0_2_7_1 += _Y0_2_2*_tmp36
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp55
-    _P0_2_7_1 += _Y0_4_2*_tmp28
-    del _tmp28
-    _P0_2_7_1 += _Y0_4_4*_tmp56
-    del _tmp56
-    _P0_2_7_1 += _Y0_5_3*_tmp29
-    del _tmp29
+    _P0_2_7_1 += _Y0_3_3*_tmp37
+    _P0_2_7_1 += _Y0_4_2*_tmp20
+    del _tmp20
+    _P0_2_7_1 += _Y0_4_4*_tmp38
+    del _tmp38
+    _P0_2_7_1 += _Y0_5_3*_tmp21
+    del _tmp21
     _P0_2_7_1 += _Y0_6_2*_tmp10
     del _tmp10
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp70
+    _P1_2_7_1 += _Y2_2_2*_tmp46
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp57
-    _P1_2_7_1 += _Y2_4_2*_tmp47
-    _P1_2_7_1 += _Y2_4_4*_tmp58
-    _P1_2_7_1 += _Y2_5_3*_tmp30
-    _P1_2_7_1 += _Y2_6_2*_tmp14
-    _tmp71 = np.conjugate(_P1_2_5_1)
-    _tmp72 = np.conjugate(_P1_2_4_2)
-    _tmp73 = np.conjugate(_P1_2_3_3)
+    _P1_2_7_1 += _Y2_3_3*_tmp39
+    _P1_2_7_1 += _Y2_4_2*_tmp31
+    _P1_2_7_1 += _Y2_4_4*_tmp40
+    _P1_2_7_1 += _Y2_5_3*_tmp22
+    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _tmp47 = np.conjugate(_P1_2_5_1)
+    _tmp48 = np.conjugate(_P1_2_4_2)
+    _tmp49 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
     del _Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp70
+    _P1_3_7_1 += _P1_2_2_2*_tmp46
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp57
+    _P1_3_7_1 += _P1_2_3_3*_tmp39
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
     del _Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp47
-    _P1_3_7_1 += _P1_2_4_4*_tmp58
-    _P1_3_7_1 += _P1_2_5_3*_tmp30
+    _P1_3_7_1 += _P1_2_4_2*_tmp31
+    _P1_3_7_1 += _P1_2_4_4*_tmp40
+    _P1_3_7_1 += _P1_2_5_3*_tmp22
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
     del _P1_2_6_0, _Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp14
-    _P1_3_7_1 += _Y2_2_2*_tmp71
-    del _Y2_2_2, _tmp71
-    _P1_3_7_1 += _Y2_3_3*_tmp72
-    del _Y2_3_3, _tmp72
-    _P1_3_7_1 += _Y2_4_2*_tmp52
-    del _Y2_4_2, _tmp52
-    _P1_3_7_1 += _Y2_4_4*_tmp73
-    del _tmp73
-    _P1_3_7_1 += _Y2_5_3*_tmp53
-    del _tmp53
-    _Y0_7_1 = _P0_2_7_1*_tmp24
-    del _P0_2_7_1, _tmp24
-    _Y0_7_1 += _P1_3_7_1*_tmp27
-    del _P1_3_7_1, _tmp27
-    _tmp74 = np.conjugate(_Y0_7_1)
+    _P1_3_7_1 += _P1_2_6_2*_tmp13
+    _P1_3_7_1 += _Y2_2_2*_tmp47
+    del _Y2_2_2, _tmp47
+    _P1_3_7_1 += _Y2_3_3*_tmp48
+    del _Y2_3_3, _tmp48
+    _P1_3_7_1 += _Y2_4_2*_tmp34
+    del _Y2_4_2, _tmp34
+    _P1_3_7_1 += _Y2_4_4*_tmp49
+    del _tmp49
+    _P1_3_7_1 += _Y2_5_3*_tmp35
+    del _tmp35
+    _Y0_7_1 = _M6*_P0_2_7_1
+    del _M6, _P0_2_7_1
+    _Y0_7_1 += _M7*_P1_3_7_1
+    del _M7, _P1_3_7_1
+    _tmp50 = np.conjugate(_Y0_7_1)
     del _Y0_7_1
-    _tmp75 = np.conjugate(_Y0_6_2)
+    _tmp51 = np.conjugate(_Y0_6_2)
     del _Y0_6_2
-    _tmp76 = np.conjugate(_Y0_5_3)
+    _tmp52 = np.conjugate(_Y0_5_3)
     del _Y0_5_3
-    _Ph0_2_8_0 = _Y0_1_1*_tmp74
-    del _Y0_1_1, _tmp74
-    _Ph0_2_8_0 += _Y0_2_2*_tmp75
-    del _Y0_2_2, _tmp75
-    _Ph0_2_8_0 += _Y0_3_1*_tmp54
-    del _Y0_3_1, _tmp54
-    _Ph0_2_8_0 += _Y0_3_3*_tmp76
-    del _Y0_3_3, _tmp76
-    _tmp77 = np.conjugate(_Y0_4_4)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp50
+    del _Y0_1_1, _tmp50
+    _Ph0_2_8_0 += _Y0_2_2*_tmp51
+    del _Y0_2_2, _tmp51
+    _Ph0_2_8_0 += _Y0_3_1*_tmp36
+    del _Y0_3_1, _tmp36
+    _Ph0_2_8_0 += _Y0_3_3*_tmp52
+    del _Y0_3_3, _tmp52
+    _tmp53 = np.conjugate(_Y0_4_4)
     _P0_2_8_0 = 0.5*_Y0_4_0**2
     _P0_2_8_0 += _Ph0_2_8_0
     _P0_2_8_0 += _Y0_2_0*_Y0_6_0
-    _P0_2_8_0 += _Y0_4_2*_tmp55
-    del _Y0_4_2, _tmp55
-    _P0_2_8_0 += _Y0_4_4*_tmp77
-    del _Y0_4_4, _tmp77
+    _P0_2_8_0 += _Y0_4_2*_tmp37
+    del _Y0_4_2, _tmp37
+    _P0_2_8_0 += _Y0_4_4*_tmp53
+    del _Y0_4_4, _tmp53
     _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
     del _Ph0_2_8_0
-    _tmp78 = np.conjugate(_Y2_6_2)
+    _tmp54 = np.conjugate(_Y2_6_2)
     del _Y2_6_2
-    _tmp79 = np.conjugate(_Y2_5_3)
+    _tmp55 = np.conjugate(_Y2_5_3)
     del _Y2_5_3
-    _tmp80 = np.conjugate(_Y2_4_4)
+    _tmp56 = np.conjugate(_Y2_4_4)
     del _Y2_4_4
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp78
-    del _P1_2_2_2, _tmp78
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp70
-    del _P1_2_3_1, _tmp70
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp79
-    del _P1_2_3_3, _tmp79
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp57
-    del _P1_2_4_2, _tmp57
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp80
-    del _P1_2_4_4, _tmp80
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
-    del _P1_2_5_1, _tmp47
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp58
-    del _P1_2_5_3, _tmp58
-    _Ph1_3_8_0 += _P1_2_6_2*_tmp30
-    del _P1_2_6_2, _tmp30
-    _Ph1_3_8_0 += _P1_2_7_1*_tmp14
-    del _P1_2_7_1, _tmp14
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp54
+    del _P1_2_2_2, _tmp54
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp46
+    del _P1_2_3_1, _tmp46
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp55
+    del _P1_2_3_3, _tmp55
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp39
+    del _P1_2_4_2, _tmp39
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp56
+    del _P1_2_4_4, _tmp56
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp31
+    del _P1_2_5_1, _tmp31
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp40
+    del _P1_2_5_3, _tmp40
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp22
+    del _P1_2_6_2, _tmp22
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
+    del _P1_2_7_1, _tmp13
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     del _P1_2_2_0, _Y2_6_0
     _P1_3_8_0 += _Ph1_3_8_0
@@ -1105,13 +1069,13 @@ def _c0(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_4_0
     _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
     del _Ph1_3_8_0
-    _tmp81 = _tmp11*_P0_2_8_0
+    _tmp57 = _tmp11*_P0_2_8_0
     del _P0_2_8_0, _tmp11
-    _Y0_8_0 = _tmp81
-    _Y1_8_0 = _tmp33*_P1_3_8_0
-    del _P1_3_8_0, _tmp33
-    _Y1_8_0 += _tmp81
-    del _tmp81
+    _Y0_8_0 = _tmp57
+    _Y1_8_0 = _tmp25*_P1_3_8_0
+    del _P1_3_8_0, _tmp25
+    _Y1_8_0 += _tmp57
+    del _tmp57
     _acc0 = _acc0 + _Y0_8_0
     _acc1 = _acc1 + _Y1_8_0
     return [_acc0, _acc1]
@@ -1121,30 +1085,31 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 56
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
-    del _tmp8
-    _Adj00_1 += k2
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
+    # order 2. Ops: 64
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y0_1_1 = _M0
+    del _M0
     _tmp10 = np.conjugate(_Y0_1_1)
     _P0_2_2_0 = _Y0_1_1*_tmp10
     _DetInv_0 = 1/k1/k2
-    _tmp11 = -_DetInv_0*_tmp3*b
-    del _tmp3
+    _tmp11 = -_DetInv_0*_tmp4*b
+    del _tmp4
     _tmp12 = _tmp11*_P0_2_2_0
     del _P0_2_2_0
     _Y0_2_0 = _tmp12
@@ -1154,714 +1119,230 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _c[1 * order + 1] = _Y1_2_0
     if order < 4:
         return _c
-    # order 4. Ops: 119
-    _tmp13 = c2*_s_1
-    _tmp13 += k2
-    _Adj01_1 = _tmp13
-    del _tmp13
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp9
-    del _tmp9
-    _P0_2_2_2 = 0.5*_Y0_1_1**2
-    _tmp14 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp14
-    _P1_2_2_2 = 0.5*_Y2_1_1**2
-    _tmp15 = k1 + k2
-    _Adj11_0 = _tmp15
-    del _tmp15
-    _s_2 = 2*_tmp1
-    _tmp16 = c1 + _s_2
-    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
-    _tmp17 += _tmp6
-    _DetInv_2 = 1/_tmp17
-    del _tmp17
-    _tmp18 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp18
-    del _tmp18
-    _Adj00_2 += k2
-    _Adj20_2 = _s_2**2
-    _tmp19 = 2*b
-    _tmp20 = _tmp19*_DetInv_2
-    _tmp21 = -_Adj00_2*_tmp20
-    _Y0_2_2 = _P0_2_2_2*_tmp21
-    _tmp22 = -_Adj20_2*_tmp20
-    del _tmp20
-    _Y2_2_2 = _P0_2_2_2*_tmp22
-    del _P0_2_2_2
-    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp10
-    _P1_2_3_1 = _Y2_2_2*_tmp14
-    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp14
-    _tmp23 = _tmp19*_DetInv_1
-    _tmp24 = -_Adj00_1*_tmp23
-    _tmp25 = 2*a
-    _tmp26 = _tmp25*_DetInv_1
-    del _DetInv_1
-    _tmp27 = _tmp26*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp24
-    _Y0_3_1 += _P1_3_3_1*_tmp27
-    _tmp28 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp28
-    _tmp29 = np.conjugate(_Y0_2_2)
-    _P0_2_4_0 = 0.5*_Y0_2_0**2
-    _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp29
-    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
-    del _Ph0_2_4_0
-    _tmp30 = np.conjugate(_Y2_2_2)
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp30
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
-    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
-    _P1_3_4_0 += _Ph1_3_4_0
-    del _Ph1_3_4_0
-    _tmp31 = _tmp11*_P0_2_4_0
-    del _P0_2_4_0
-    _Y0_4_0 = _tmp31
-    _tmp32 = _DetInv_0*_tmp25
-    del _DetInv_0
-    _tmp33 = _tmp32*(_Adj11_0 - k2)
-    del _Adj11_0
-    _Y1_4_0 = _tmp33*_P1_3_4_0
-    _Y1_4_0 += _tmp31
-    del _tmp31
-    _c[0 * order + 3] = _Y0_4_0
-    _c[1 * order + 3] = _Y1_4_0
-    if order < 6:
-        return _c
-    # order 6. Ops: 213
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _tmp34 = c2*_s_2
-    _tmp34 += k2
-    _Adj01_2 = _tmp34
-    del _tmp34
-    _Adj21_2 = -k1 - _s_2*_tmp16
-    del _s_2, _tmp16
-    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
-    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
-    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp35 = -_Adj20_1*_tmp23
-    del _tmp23
-    _tmp36 = _tmp26*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp26
-    _Y2_3_1 = _P0_2_3_1*_tmp35
-    del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp36
-    del _P1_3_3_1
-    _s_3 = 3*_tmp1
-    _tmp37 = c1 + _s_3
-    _tmp38 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp37)))
-    _tmp38 += _tmp6
-    _DetInv_3 = 1/_tmp38
-    del _tmp38
-    _tmp39 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp39
-    del _tmp39
-    _Adj00_3 += k2
-    _tmp40 = c2*_s_3
-    _tmp40 += k2
-    _Adj01_3 = _tmp40
-    del _tmp40
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp37
-    del _s_3, _tmp37
-    _tmp41 = _tmp19*_DetInv_3
-    _tmp42 = -_Adj00_3*_tmp41
-    _tmp43 = _tmp25*_DetInv_3
-    del _DetInv_3
-    _tmp44 = _tmp43*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp42
-    _Y0_3_3 += _P1_3_3_3*_tmp44
-    _tmp45 = -_Adj20_3*_tmp41
-    del _tmp41
-    _tmp46 = _tmp43*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp43
-    _Y2_3_3 = _P0_2_3_3*_tmp45
-    del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp46
-    del _P1_3_3_3
-    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
-    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp10
-    _tmp47 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp47
-    _P1_2_4_0 = _Y2_2_2*_tmp30
-    _P1_2_4_0 += _Ph1_2_4_0
-    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
-    del _Ph1_2_4_0
-    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp14
-    _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
-    _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp14
-    _tmp48 = -_tmp32*k1
-    del _tmp32
-    _Y2_4_0 = _tmp48*_P1_3_4_0
-    del _P1_3_4_0
-    _tmp49 = _tmp25*_DetInv_2
-    del _DetInv_2
-    _tmp50 = _tmp49*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp50
-    _tmp51 = _tmp49*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp49
-    _Y2_4_2 = _P0_2_4_2*_tmp22
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp51
-    del _P1_3_4_2
-    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
-    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp28
-    _P0_2_5_1 += _Y0_3_3*_tmp29
-    _P0_2_5_1 += _Y0_4_2*_tmp10
-    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp47
-    _P1_2_5_1 += _Y2_3_3*_tmp30
-    _P1_2_5_1 += _Y2_4_2*_tmp14
-    _tmp52 = np.conjugate(_P1_2_3_1)
-    _tmp53 = np.conjugate(_P1_2_2_2)
-    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp47
-    _P1_3_5_1 += _P1_2_3_3*_tmp30
-    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp14
-    _P1_3_5_1 += _Y2_2_2*_tmp52
-    _P1_3_5_1 += _Y2_3_3*_tmp53
-    _Y0_5_1 = _P0_2_5_1*_tmp24
-    _Y0_5_1 += _P1_3_5_1*_tmp27
-    _tmp54 = np.conjugate(_Y0_5_1)
-    _tmp55 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp54
-    _Ph0_2_6_0 += _Y0_2_2*_tmp55
-    _tmp56 = np.conjugate(_Y0_3_3)
-    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
-    _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp28
-    _P0_2_6_0 += _Y0_3_3*_tmp56
-    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
-    del _Ph0_2_6_0
-    _tmp57 = np.conjugate(_Y2_4_2)
-    _tmp58 = np.conjugate(_Y2_3_3)
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp57
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp58
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp30
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
-    _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
-    _P1_3_6_0 += _Ph1_3_6_0
-    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
-    del _Ph1_3_6_0
-    _tmp59 = _tmp11*_P0_2_6_0
-    del _P0_2_6_0
-    _Y0_6_0 = _tmp59
-    _Y1_6_0 = _tmp33*_P1_3_6_0
-    _Y1_6_0 += _tmp59
-    del _tmp59
-    _c[0 * order + 5] = _Y0_6_0
-    _c[1 * order + 5] = _Y1_6_0
-    if order < 8:
-        return _c
-    # order 8. Ops: 315
-    _P0_2_4_4 = 0.5*_Y0_2_2**2
-    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
-    _P1_2_4_4 = 0.5*_Y2_2_2**2
-    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
-    _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
-    _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _s_4 = 4*_tmp1
-    del _tmp1
-    _tmp60 = c1 + _s_4
-    _tmp61 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp60)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp61 += _tmp6
-    del _tmp6
-    _DetInv_4 = 1/_tmp61
-    del _tmp61
-    _tmp62 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp62
-    del _tmp62
-    _Adj00_4 += k2
-    _tmp63 = c2*_s_4
-    _tmp63 += k2
-    _Adj01_4 = _tmp63
-    del _tmp63
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp60
-    del _s_4, _tmp60
-    _tmp64 = _tmp19*_DetInv_4
-    del _tmp19
-    _tmp65 = -_Adj00_4*_tmp64
-    _tmp66 = _tmp25*_DetInv_4
-    del _DetInv_4, _tmp25
-    _tmp67 = _tmp66*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp65
-    del _tmp65
-    _Y0_4_4 += _P1_3_4_4*_tmp67
-    del _tmp67
-    _tmp68 = -_Adj20_4*_tmp64
-    del _tmp64
-    _tmp69 = _tmp66*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp66
-    _Y2_4_4 = _P0_2_4_4*_tmp68
-    del _P0_2_4_4, _tmp68
-    _Y2_4_4 += _P1_3_4_4*_tmp69
-    del _P1_3_4_4, _tmp69
-    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
-    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
-    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp10
-    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
-    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp14
-    _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
-    _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
-    _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
-    _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp14
-    _Y2_5_1 = _P0_2_5_1*_tmp35
-    del _P0_2_5_1, _tmp35
-    _Y2_5_1 += _P1_3_5_1*_tmp36
-    del _P1_3_5_1, _tmp36
-    _Y0_5_3 = _P0_2_5_3*_tmp42
-    del _tmp42
-    _Y0_5_3 += _P1_3_5_3*_tmp44
-    del _tmp44
-    _Y2_5_3 = _P0_2_5_3*_tmp45
-    del _P0_2_5_3, _tmp45
-    _Y2_5_3 += _P1_3_5_3*_tmp46
-    del _P1_3_5_3, _tmp46
-    _P0_2_6_2 = 0.5*_Y0_3_1**2
-    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
-    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
-    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp28
-    _P0_2_6_2 += _Y0_4_4*_tmp29
-    _P0_2_6_2 += _Y0_5_3*_tmp10
-    _tmp70 = np.conjugate(_Y2_5_1)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp70
-    _Ph1_2_6_0 += _Y2_2_2*_tmp57
-    _P1_2_6_0 = _Y2_3_1*_tmp47
-    _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp58
-    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
-    del _Ph1_2_6_0
-    _P1_2_6_2 = 0.5*_Y2_3_1**2
-    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
-    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp47
-    _P1_2_6_2 += _Y2_4_4*_tmp30
-    _P1_2_6_2 += _Y2_5_3*_tmp14
-    _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
-    _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
-    _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp47
-    _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp30
-    _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp14
-    _P1_3_6_2 += _Y2_3_3*_tmp52
-    _P1_3_6_2 += _Y2_4_4*_tmp53
-    _Y2_6_0 = _tmp48*_P1_3_6_0
-    del _P1_3_6_0, _tmp48
-    _Y0_6_2 = _P0_2_6_2*_tmp21
-    del _tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp50
-    del _tmp50
-    _Y2_6_2 = _P0_2_6_2*_tmp22
-    del _P0_2_6_2, _tmp22
-    _Y2_6_2 += _P1_3_6_2*_tmp51
-    del _P1_3_6_2, _tmp51
-    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
-    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    del _Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp54
-    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp55
-    _P0_2_7_1 += _Y0_4_2*_tmp28
-    del _tmp28
-    _P0_2_7_1 += _Y0_4_4*_tmp56
-    del _tmp56
-    _P0_2_7_1 += _Y0_5_3*_tmp29
-    del _tmp29
-    _P0_2_7_1 += _Y0_6_2*_tmp10
-    del _tmp10
-    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp70
-    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp57
-    _P1_2_7_1 += _Y2_4_2*_tmp47
-    _P1_2_7_1 += _Y2_4_4*_tmp58
-    _P1_2_7_1 += _Y2_5_3*_tmp30
-    _P1_2_7_1 += _Y2_6_2*_tmp14
-    _tmp71 = np.conjugate(_P1_2_5_1)
-    _tmp72 = np.conjugate(_P1_2_4_2)
-    _tmp73 = np.conjugate(_P1_2_3_3)
-    _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    del _Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp70
-    _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp57
-    _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    del _Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp47
-    _P1_3_7_1 += _P1_2_4_4*_tmp58
-    _P1_3_7_1 += _P1_2_5_3*_tmp30
-    _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    del _P1_2_6_0, _Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp14
-    _P1_3_7_1 += _Y2_2_2*_tmp71
-    del _Y2_2_2, _tmp71
-    _P1_3_7_1 += _Y2_3_3*_tmp72
-    del _Y2_3_3, _tmp72
-    _P1_3_7_1 += _Y2_4_2*_tmp52
-    del _Y2_4_2, _tmp52
-    _P1_3_7_1 += _Y2_4_4*_tmp73
-    del _tmp73
-    _P1_3_7_1 += _Y2_5_3*_tmp53
-    del _tmp53
-    _Y0_7_1 = _P0_2_7_1*_tmp24
-    del _P0_2_7_1, _tmp24
-    _Y0_7_1 += _P1_3_7_1*_tmp27
-    del _P1_3_7_1, _tmp27
-    _tmp74 = np.conjugate(_Y0_7_1)
-    del _Y0_7_1
-    _tmp75 = np.conjugate(_Y0_6_2)
-    del _Y0_6_2
-    _tmp76 = np.conjugate(_Y0_5_3)
-    del _Y0_5_3
-    _Ph0_2_8_0 = _Y0_1_1*_tmp74
-    del _Y0_1_1, _tmp74
-    _Ph0_2_8_0 += _Y0_2_2*_tmp75
-    del _Y0_2_2, _tmp75
-    _Ph0_2_8_0 += _Y0_3_1*_tmp54
-    del _Y0_3_1, _tmp54
-    _Ph0_2_8_0 += _Y0_3_3*_tmp76
-    del _Y0_3_3, _tmp76
-    _tmp77 = np.conjugate(_Y0_4_4)
-    _P0_2_8_0 = 0.5*_Y0_4_0**2
-    _P0_2_8_0 += _Ph0_2_8_0
-    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
-    _P0_2_8_0 += _Y0_4_2*_tmp55
-    del _Y0_4_2, _tmp55
-    _P0_2_8_0 += _Y0_4_4*_tmp77
-    del _Y0_4_4, _tmp77
-    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
-    del _Ph0_2_8_0
-    _tmp78 = np.conjugate(_Y2_6_2)
-    del _Y2_6_2
-    _tmp79 = np.conjugate(_Y2_5_3)
-    del _Y2_5_3
-    _tmp80 = np.conjugate(_Y2_4_4)
-    del _Y2_4_4
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp78
-    del _P1_2_2_2, _tmp78
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp70
-    del _P1_2_3_1, _tmp70
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp79
-    del _P1_2_3_3, _tmp79
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp57
-    del _P1_2_4_2, _tmp57
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp80
-    del _P1_2_4_4, _tmp80
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp47
-    del _P1_2_5_1, _tmp47
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp58
-    del _P1_2_5_3, _tmp58
-    _Ph1_3_8_0 += _P1_2_6_2*_tmp30
-    del _P1_2_6_2, _tmp30
-    _Ph1_3_8_0 += _P1_2_7_1*_tmp14
-    del _P1_2_7_1, _tmp14
-    _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
-    del _P1_2_2_0, _Y2_6_0
-    _P1_3_8_0 += _Ph1_3_8_0
-    _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
-    del _P1_2_4_0, _Y2_4_0
-    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
-    del _Ph1_3_8_0
-    _tmp81 = _tmp11*_P0_2_8_0
-    del _P0_2_8_0, _tmp11
-    _Y0_8_0 = _tmp81
-    _Y1_8_0 = _tmp33*_P1_3_8_0
-    del _P1_3_8_0, _tmp33
-    _Y1_8_0 += _tmp81
-    del _tmp81
-    _c[0 * order + 7] = _Y0_8_0
-    _c[1 * order + 7] = _Y1_8_0
-    return _c
-
-
-def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
-    """c_i(1) of every output, truncated at ``order``, as a list; nonzero orders (1, 3, 5, 7, 9)."""
-    # order 1. Ops: 49
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
-    _Adj00_1 += k2
-    _tmp9 = c2*_s_1
-    _tmp9 += k2
-    _Adj10_1 = _tmp9
-    _tmp10 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp10
-    _Y1_1_1 = -_Adj10_1*_tmp10
-    _acc0 = _Y0_1_1
-    _acc1 = _Y1_1_1
-    if order < 3:
-        return [_acc0, _acc1]
-    # order 3. Ops: 99
-    _Adj01_1 = _tmp9
-    del _tmp9
-    _tmp11 = k1 + k2
-    _Adj11_1 = _s_1*(c1 + _tmp8)
+    # order 4. Ops: 117
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
     del _tmp8
-    _Adj11_1 += _tmp11
-    del _tmp11
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp10
-    del _tmp10
-    _tmp12 = np.conjugate(_Y0_1_1)
-    _P0_2_2_0 = _Y0_1_1*_tmp12
+    _Y2_1_1 = _M2
+    del _M2
     _P0_2_2_2 = 0.5*_Y0_1_1**2
     _tmp13 = np.conjugate(_Y2_1_1)
     _P1_2_2_0 = _Y2_1_1*_tmp13
     _P1_2_2_2 = 0.5*_Y2_1_1**2
-    _DetInv_0 = 1/k1/k2
-    _tmp14 = -_DetInv_0*_tmp3*b
-    del _tmp3
-    _tmp15 = _tmp14*_P0_2_2_0
-    del _P0_2_2_0
-    _Y0_2_0 = _tmp15
+    _Adj11_0 = k1 + k2
+    _w_2 = 2*Omega
+    _tmp14 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp14 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp14*(_tmp14 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp15 = -_w_2*c2
+    _tmp16 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp14 - k2, _tmp15, _tmp16)
     del _tmp15
-    _s_2 = 2*_tmp1
-    _tmp16 = c1 + _s_2
-    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
-    _tmp17 += _tmp6
-    _DetInv_2 = 1/_tmp17
-    del _tmp17
-    _tmp18 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp18
-    del _tmp18
-    _Adj00_2 += k2
-    _tmp19 = 2*b
-    _tmp20 = _tmp19*_DetInv_2
-    _tmp21 = -_Adj00_2*_tmp20
-    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _Y0_2_2 = _M3*_P0_2_2_2
+    _tmp17 = _tmp14*_Dinv_2
+    _M5 = _tmp16*_tmp17
+    _Y2_2_2 = _M5*_P0_2_2_2
+    del _P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp12
+    _P0_2_3_1 += _Y0_2_2*_tmp10
+    _P1_2_3_1 = _Y2_2_2*_tmp13
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
     _P1_3_3_1 += _P1_2_2_2*_tmp13
-    _tmp22 = _tmp19*_DetInv_1
-    _tmp23 = -_Adj00_1*_tmp22
-    _tmp24 = 2*a
-    _tmp25 = _tmp24*_DetInv_1
-    del _DetInv_1
-    _tmp26 = _tmp25*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp23
-    _Y0_3_1 += _P1_3_3_1*_tmp26
-    _tmp27 = -_Adj10_1*_tmp22
-    _tmp28 = _tmp25*(_Adj11_1 - _Adj10_1)
-    del _Adj10_1, _Adj11_1
-    _Y1_3_1 = _P0_2_3_1*_tmp27
-    _Y1_3_1 += _P1_3_3_1*_tmp28
-    _acc0 = _acc0 + _Y0_3_1
-    _acc1 = _acc1 + _Y1_3_1
-    if order < 5:
-        return [_acc0, _acc1]
-    # order 5. Ops: 184
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _tmp29 = c2*_s_2
-    _tmp29 += k2
-    _Adj01_2 = _tmp29
-    del _tmp29
-    _Adj20_2 = _s_2**2
-    _tmp30 = -_Adj20_2*_tmp20
-    del _tmp20
-    _Y2_2_2 = _P0_2_2_2*_tmp30
-    del _P0_2_2_2
-    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
-    _P1_2_3_1 = _Y2_2_2*_tmp13
-    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
-    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp31 = -_Adj20_1*_tmp22
-    del _tmp22
-    _tmp32 = _tmp25*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp25
-    _Y2_3_1 = _P0_2_3_1*_tmp31
-    del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp32
-    del _P1_3_3_1
-    _s_3 = 3*_tmp1
-    _tmp33 = c1 + _s_3
-    _tmp34 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp33)))
-    _tmp34 += _tmp6
-    _DetInv_3 = 1/_tmp34
-    del _tmp34
-    _tmp35 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp35
-    del _tmp35
-    _Adj00_3 += k2
-    _tmp36 = c2*_s_3
-    _tmp36 += k2
-    _Adj01_3 = _tmp36
-    del _tmp36
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp33
-    del _s_3, _tmp33
-    _tmp37 = _tmp19*_DetInv_3
-    _tmp38 = -_Adj00_3*_tmp37
-    _tmp39 = _tmp24*_DetInv_3
-    del _DetInv_3
-    _tmp40 = _tmp39*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp38
-    _Y0_3_3 += _P1_3_3_3*_tmp40
-    _tmp41 = -_Adj20_3*_tmp37
-    del _tmp37
-    _tmp42 = _tmp39*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp39
-    _Y2_3_3 = _P0_2_3_3*_tmp41
-    del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp42
-    del _P1_3_3_3
-    _tmp43 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp43
-    _tmp44 = np.conjugate(_Y0_2_2)
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp16)
+    del _tmp6
+    _tmp18 = 2*a
+    _tmp19 = _tmp0*_Dinv_1
+    _M7 = _tmp18*_tmp19
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _tmp20 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp20
+    _tmp21 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp44
+    _P0_2_4_0 += _Y0_2_2*_tmp21
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
+    _tmp22 = np.conjugate(_Y2_2_2)
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp22
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _tmp23 = _tmp11*_P0_2_4_0
+    del _P0_2_4_0
+    _Y0_4_0 = _tmp23
+    _tmp24 = _DetInv_0*_tmp18
+    del _DetInv_0
+    _tmp25 = _tmp24*(_Adj11_0 - k2)
+    del _Adj11_0
+    _Y1_4_0 = _tmp25*_P1_3_4_0
+    _Y1_4_0 += _tmp23
+    del _tmp23
+    _c[0 * order + 3] = _Y0_4_0
+    _c[1 * order + 3] = _Y1_4_0
+    if order < 6:
+        return _c
+    # order 6. Ops: 207
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
+    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
+    _M10 = _tmp16*_tmp19
+    del _tmp19
+    _tmp26 = Omega*c1
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp26, _tmp18)
+    del _Dinv_1, _tmp0, _tmp26
+    _Y2_3_1 = _M10*_P0_2_3_1
+    del _P0_2_3_1
+    _Y2_3_1 += _M11*_P1_3_3_1
+    del _P1_3_3_1
+    _w_3 = 3*Omega
+    _tmp27 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp27 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp27*(_tmp27 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp28 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp27 - k2, _tmp28, _tmp16)
+    del _tmp28
+    _tmp29 = _tmp27*_Dinv_3
+    _M13 = _tmp18*_tmp29
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
+    _M16 = _tmp16*_tmp29
+    del _tmp29
+    _tmp30 = _w_3*c1
+    del _w_3
+    _M17 = _Dinv_3*_inverse(2*_tmp27 - k1, -_tmp30, _tmp18)
+    del _Dinv_3, _tmp27, _tmp30
+    _Y2_3_3 = _M16*_P0_2_3_3
+    del _P0_2_3_3
+    _Y2_3_3 += _M17*_P1_3_3_3
+    del _P1_3_3_3
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp12
-    _tmp45 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp45
-    _tmp46 = np.conjugate(_Y2_2_2)
-    _P1_2_4_0 = _Y2_2_2*_tmp46
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp31 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp31
+    _P1_2_4_0 = _Y2_2_2*_tmp22
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
     _P1_2_4_2 += _Y2_3_3*_tmp13
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp46
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
-    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
-    _P1_3_4_0 += _Ph1_3_4_0
-    del _Ph1_3_4_0
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
     _P1_3_4_2 += _P1_2_3_3*_tmp13
-    _tmp47 = _tmp14*_P0_2_4_0
-    del _P0_2_4_0
-    _Y0_4_0 = _tmp47
-    del _tmp47
-    _tmp48 = _tmp24*_DetInv_2
-    del _DetInv_2
-    _tmp49 = _tmp48*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp49
+    _tmp32 = -_tmp24*k1
+    del _tmp24
+    _Y2_4_0 = _tmp32*_P1_3_4_0
+    del _P1_3_4_0
+    _M18 = _tmp18*_tmp17
+    del _tmp17
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _tmp33 = _w_2*c1
+    del _w_2
+    _M20 = _Dinv_2*_inverse(2*_tmp14 - k1, -_tmp33, _tmp18)
+    del _Dinv_2, _tmp14, _tmp33
+    _Y2_4_2 = _M20*_P1_3_4_2
+    del _P1_3_4_2
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp43
-    _P0_2_5_1 += _Y0_3_3*_tmp44
-    _P0_2_5_1 += _Y0_4_2*_tmp12
-    _tmp50 = np.conjugate(_P1_2_3_1)
-    _tmp51 = np.conjugate(_P1_2_2_2)
+    _P0_2_5_1 += _Y0_2_2*_tmp20
+    _P0_2_5_1 += _Y0_3_3*_tmp21
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp31
+    _P1_2_5_1 += _Y2_3_3*_tmp22
+    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _tmp34 = np.conjugate(_P1_2_3_1)
+    _tmp35 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp45
-    _P1_3_5_1 += _P1_2_3_3*_tmp46
+    _P1_3_5_1 += _P1_2_2_2*_tmp31
+    _P1_3_5_1 += _P1_2_3_3*_tmp22
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
     _P1_3_5_1 += _P1_2_4_2*_tmp13
-    _P1_3_5_1 += _Y2_2_2*_tmp50
-    _P1_3_5_1 += _Y2_3_3*_tmp51
-    _Y0_5_1 = _P0_2_5_1*_tmp23
-    _Y0_5_1 += _P1_3_5_1*_tmp26
-    _Y1_5_1 = _P0_2_5_1*_tmp27
-    _Y1_5_1 += _P1_3_5_1*_tmp28
-    _acc0 = _acc0 + _Y0_5_1
-    _acc1 = _acc1 + _Y1_5_1
-    if order < 7:
-        return [_acc0, _acc1]
-    # order 7. Ops: 299
-    _Adj21_2 = -k1 - _s_2*_tmp16
-    del _s_2, _tmp16
+    _P1_3_5_1 += _Y2_2_2*_tmp34
+    _P1_3_5_1 += _Y2_3_3*_tmp35
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _tmp36 = np.conjugate(_Y0_5_1)
+    _tmp37 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp36
+    _Ph0_2_6_0 += _Y0_2_2*_tmp37
+    _tmp38 = np.conjugate(_Y0_3_3)
+    _P0_2_6_0 = _Y0_2_0*_Y0_4_0
+    _P0_2_6_0 += _Ph0_2_6_0
+    _P0_2_6_0 += _Y0_3_1*_tmp20
+    _P0_2_6_0 += _Y0_3_3*_tmp38
+    _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
+    del _Ph0_2_6_0
+    _tmp39 = np.conjugate(_Y2_4_2)
+    _tmp40 = np.conjugate(_Y2_3_3)
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp39
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp31
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp40
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp22
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
+    _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
+    _P1_3_6_0 += _Ph1_3_6_0
+    _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
+    del _Ph1_3_6_0
+    _tmp41 = _tmp11*_P0_2_6_0
+    del _P0_2_6_0
+    _Y0_6_0 = _tmp41
+    _Y1_6_0 = _tmp25*_P1_3_6_0
+    _Y1_6_0 += _tmp41
+    del _tmp41
+    _c[0 * order + 5] = _Y0_6_0
+    _c[1 * order + 5] = _Y1_6_0
+    if order < 8:
+        return _c
+    # order 8. Ops: 313
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp52 = _DetInv_0*_tmp24
-    del _DetInv_0
-    _tmp53 = -_tmp52*k1
-    del _tmp52
-    _Y2_4_0 = _tmp53*_P1_3_4_0
-    del _P1_3_4_0
-    _tmp54 = _tmp48*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp48
-    _Y2_4_2 = _P0_2_4_2*_tmp30
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp54
-    del _P1_3_4_2
-    _s_4 = 4*_tmp1
-    _tmp55 = c1 + _s_4
-    _tmp56 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp55)))
-    _tmp56 += _tmp6
-    _DetInv_4 = 1/_tmp56
-    del _tmp56
-    _tmp57 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp57
-    del _tmp57
-    _Adj00_4 += k2
-    _tmp58 = c2*_s_4
-    _tmp58 += k2
-    _Adj01_4 = _tmp58
-    del _tmp58
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp55
-    del _s_4, _tmp55
-    _tmp59 = _tmp19*_DetInv_4
-    _tmp60 = -_Adj00_4*_tmp59
-    _tmp61 = _tmp24*_DetInv_4
-    del _DetInv_4
-    _tmp62 = _tmp61*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp60
-    _Y0_4_4 += _P1_3_4_4*_tmp62
-    _tmp63 = -_Adj20_4*_tmp59
-    del _tmp59
-    _tmp64 = _tmp61*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp61
-    _Y2_4_4 = _P0_2_4_4*_tmp63
-    del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp64
-    del _P1_3_4_4
+    _w_4 = 4*Omega
+    _tmp42 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp42 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_4 = _tmp3 + _tmp42*(_tmp42 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp43 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp42 - k2, _tmp43, _tmp16)
+    del _tmp43
+    _tmp44 = _tmp42*_Dinv_4
+    _M22 = _tmp18*_tmp44
+    _Y0_4_4 = _M21*_P0_2_4_4
+    del _M21
+    _Y0_4_4 += _M22*_P1_3_4_4
+    del _M22
+    _M25 = _tmp16*_tmp44
+    del _tmp16, _tmp44
+    _tmp45 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp42 - k1, -_tmp45, _tmp18)
+    del _Dinv_4, _tmp18, _tmp42, _tmp45
+    _Y2_4_4 = _M25*_P0_2_4_4
+    del _M25, _P0_2_4_4
+    _Y2_4_4 += _M26*_P1_3_4_4
+    del _M26, _P1_3_4_4
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp12
-    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp45
-    _P1_2_5_1 += _Y2_3_3*_tmp46
-    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _P0_2_5_3 += _Y0_4_4*_tmp10
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
     _P1_2_5_3 += _Y2_4_4*_tmp13
@@ -1870,55 +1351,466 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
     _P1_3_5_3 += _P1_2_4_4*_tmp13
-    _Y2_5_1 = _P0_2_5_1*_tmp31
+    _Y2_5_1 = _M10*_P0_2_5_1
+    del _M10, _P0_2_5_1
+    _Y2_5_1 += _M11*_P1_3_5_1
+    del _M11, _P1_3_5_1
+    _Y0_5_3 = _M12*_P0_2_5_3
+    del _M12
+    _Y0_5_3 += _M13*_P1_3_5_3
+    del _M13
+    _Y2_5_3 = _M16*_P0_2_5_3
+    del _M16, _P0_2_5_3
+    _Y2_5_3 += _M17*_P1_3_5_3
+    del _M17, _P1_3_5_3
+    _P0_2_6_2 = 0.5*_Y0_3_1**2
+    _P0_2_6_2 += _Y0_1_1*_Y0_5_1
+    _P0_2_6_2 += _Y0_2_0*_Y0_4_2
+    _P0_2_6_2 += _Y0_2_2*_Y0_4_0
+    _P0_2_6_2 += _Y0_3_3*_tmp20
+    _P0_2_6_2 += _Y0_4_4*_tmp21
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp46 = np.conjugate(_Y2_5_1)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp46
+    _Ph1_2_6_0 += _Y2_2_2*_tmp39
+    _P1_2_6_0 = _Y2_3_1*_tmp31
+    _P1_2_6_0 += _Ph1_2_6_0
+    _P1_2_6_0 += _Y2_3_3*_tmp40
+    _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
+    del _Ph1_2_6_0
+    _P1_2_6_2 = 0.5*_Y2_3_1**2
+    _P1_2_6_2 += _Y2_1_1*_Y2_5_1
+    _P1_2_6_2 += _Y2_2_2*_Y2_4_0
+    _P1_2_6_2 += _Y2_3_3*_tmp31
+    _P1_2_6_2 += _Y2_4_4*_tmp22
+    _P1_2_6_2 += _Y2_5_3*_tmp13
+    _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
+    _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
+    _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
+    _P1_3_6_2 += _P1_2_3_3*_tmp31
+    _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
+    _P1_3_6_2 += _P1_2_4_4*_tmp22
+    _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
+    _P1_3_6_2 += _P1_2_5_3*_tmp13
+    _P1_3_6_2 += _Y2_3_3*_tmp34
+    _P1_3_6_2 += _Y2_4_4*_tmp35
+    _Y2_6_0 = _tmp32*_P1_3_6_0
+    del _P1_3_6_0, _tmp32
+    _Y0_6_2 = _M18*_P1_3_6_2
+    del _M18
+    _Y0_6_2 += _M3*_P0_2_6_2
+    del _M3
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _P0_2_7_1 = _Y0_1_1*_Y0_6_0
+    _P0_2_7_1 += _Y0_2_0*_Y0_5_1
+    del _Y0_5_1
+    _P0_2_7_1 += _Y0_2_2*_tmp36
+    _P0_2_7_1 += _Y0_3_1*_Y0_4_0
+    _P0_2_7_1 += _Y0_3_3*_tmp37
+    _P0_2_7_1 += _Y0_4_2*_tmp20
+    del _tmp20
+    _P0_2_7_1 += _Y0_4_4*_tmp38
+    del _tmp38
+    _P0_2_7_1 += _Y0_5_3*_tmp21
+    del _tmp21
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    del _tmp10
+    _P1_2_7_1 = _Y2_1_1*_Y2_6_0
+    _P1_2_7_1 += _Y2_2_2*_tmp46
+    _P1_2_7_1 += _Y2_3_1*_Y2_4_0
+    _P1_2_7_1 += _Y2_3_3*_tmp39
+    _P1_2_7_1 += _Y2_4_2*_tmp31
+    _P1_2_7_1 += _Y2_4_4*_tmp40
+    _P1_2_7_1 += _Y2_5_3*_tmp22
+    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _tmp47 = np.conjugate(_P1_2_5_1)
+    _tmp48 = np.conjugate(_P1_2_4_2)
+    _tmp49 = np.conjugate(_P1_2_3_3)
+    _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
+    del _Y2_5_1
+    _P1_3_7_1 += _P1_2_2_2*_tmp46
+    _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
+    _P1_3_7_1 += _P1_2_3_3*_tmp39
+    _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
+    del _Y2_3_1
+    _P1_3_7_1 += _P1_2_4_2*_tmp31
+    _P1_3_7_1 += _P1_2_4_4*_tmp40
+    _P1_3_7_1 += _P1_2_5_3*_tmp22
+    _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
+    del _P1_2_6_0, _Y2_1_1
+    _P1_3_7_1 += _P1_2_6_2*_tmp13
+    _P1_3_7_1 += _Y2_2_2*_tmp47
+    del _Y2_2_2, _tmp47
+    _P1_3_7_1 += _Y2_3_3*_tmp48
+    del _Y2_3_3, _tmp48
+    _P1_3_7_1 += _Y2_4_2*_tmp34
+    del _Y2_4_2, _tmp34
+    _P1_3_7_1 += _Y2_4_4*_tmp49
+    del _tmp49
+    _P1_3_7_1 += _Y2_5_3*_tmp35
+    del _tmp35
+    _Y0_7_1 = _M6*_P0_2_7_1
+    del _M6, _P0_2_7_1
+    _Y0_7_1 += _M7*_P1_3_7_1
+    del _M7, _P1_3_7_1
+    _tmp50 = np.conjugate(_Y0_7_1)
+    del _Y0_7_1
+    _tmp51 = np.conjugate(_Y0_6_2)
+    del _Y0_6_2
+    _tmp52 = np.conjugate(_Y0_5_3)
+    del _Y0_5_3
+    _Ph0_2_8_0 = _Y0_1_1*_tmp50
+    del _Y0_1_1, _tmp50
+    _Ph0_2_8_0 += _Y0_2_2*_tmp51
+    del _Y0_2_2, _tmp51
+    _Ph0_2_8_0 += _Y0_3_1*_tmp36
+    del _Y0_3_1, _tmp36
+    _Ph0_2_8_0 += _Y0_3_3*_tmp52
+    del _Y0_3_3, _tmp52
+    _tmp53 = np.conjugate(_Y0_4_4)
+    _P0_2_8_0 = 0.5*_Y0_4_0**2
+    _P0_2_8_0 += _Ph0_2_8_0
+    _P0_2_8_0 += _Y0_2_0*_Y0_6_0
+    _P0_2_8_0 += _Y0_4_2*_tmp37
+    del _Y0_4_2, _tmp37
+    _P0_2_8_0 += _Y0_4_4*_tmp53
+    del _Y0_4_4, _tmp53
+    _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
+    del _Ph0_2_8_0
+    _tmp54 = np.conjugate(_Y2_6_2)
+    del _Y2_6_2
+    _tmp55 = np.conjugate(_Y2_5_3)
+    del _Y2_5_3
+    _tmp56 = np.conjugate(_Y2_4_4)
+    del _Y2_4_4
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp54
+    del _P1_2_2_2, _tmp54
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp46
+    del _P1_2_3_1, _tmp46
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp55
+    del _P1_2_3_3, _tmp55
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp39
+    del _P1_2_4_2, _tmp39
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp56
+    del _P1_2_4_4, _tmp56
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp31
+    del _P1_2_5_1, _tmp31
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp40
+    del _P1_2_5_3, _tmp40
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp22
+    del _P1_2_6_2, _tmp22
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
+    del _P1_2_7_1, _tmp13
+    _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
+    del _P1_2_2_0, _Y2_6_0
+    _P1_3_8_0 += _Ph1_3_8_0
+    _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
+    del _P1_2_4_0, _Y2_4_0
+    _P1_3_8_0 += np.conjugate(_Ph1_3_8_0)
+    del _Ph1_3_8_0
+    _tmp57 = _tmp11*_P0_2_8_0
+    del _P0_2_8_0, _tmp11
+    _Y0_8_0 = _tmp57
+    _Y1_8_0 = _tmp25*_P1_3_8_0
+    del _P1_3_8_0, _tmp25
+    _Y1_8_0 += _tmp57
+    del _tmp57
+    _c[0 * order + 7] = _Y0_8_0
+    _c[1 * order + 7] = _Y1_8_0
+    return _c
+
+
+def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
+    """c_i(1) of every output, truncated at ``order``, as a list; nonzero orders (1, 3, 5, 7, 9)."""
+    # order 1. Ops: 55
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    _Y0_1_1 = _M0
+    del _M0
+    _M1 = _Dinv_1*_inverse(_tmp7, _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y1_1_1 = _M1
+    del _M1
+    _acc0 = _Y0_1_1
+    _acc1 = _Y1_1_1
+    if order < 3:
+        return [_acc0, _acc1]
+    # order 3. Ops: 103
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
+    del _tmp8
+    _Y2_1_1 = _M2
+    del _M2
+    _tmp10 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp10
+    _P0_2_2_2 = 0.5*_Y0_1_1**2
+    _tmp11 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp11
+    _P1_2_2_2 = 0.5*_Y2_1_1**2
+    _DetInv_0 = 1/k1/k2
+    _tmp12 = -_DetInv_0*_tmp4*b
+    del _tmp4
+    _tmp13 = _tmp12*_P0_2_2_0
+    del _P0_2_2_0
+    _Y0_2_0 = _tmp13
+    del _tmp13
+    _w_2 = 2*Omega
+    _tmp14 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp14 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp14*(_tmp14 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp15 = -_w_2*c2
+    _tmp16 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp14 - k2, _tmp15, _tmp16)
+    del _tmp15
+    _Y0_2_2 = _M3*_P0_2_2_2
+    _P0_2_3_1 = _Y0_1_1*_Y0_2_0
+    _P0_2_3_1 += _Y0_2_2*_tmp10
+    _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
+    _P1_3_3_1 += _P1_2_2_2*_tmp11
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp16)
+    _tmp17 = 2*a
+    _tmp18 = _tmp0*_Dinv_1
+    _M7 = _tmp17*_tmp18
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _M8 = _Dinv_1*_inverse(-k2, -_tmp6, _tmp16)
+    del _tmp6
+    _tmp19 = Omega*c1
+    _M9 = _Dinv_1*_inverse(k1 - _tmp0, _tmp19, _tmp17)
+    _Y1_3_1 = _M8*_P0_2_3_1
+    _Y1_3_1 += _M9*_P1_3_3_1
+    _acc0 = _acc0 + _Y0_3_1
+    _acc1 = _acc1 + _Y1_3_1
+    if order < 5:
+        return [_acc0, _acc1]
+    # order 5. Ops: 173
+    _tmp20 = _tmp14*_Dinv_2
+    _M5 = _tmp16*_tmp20
+    _Y2_2_2 = _M5*_P0_2_2_2
+    del _P0_2_2_2
+    _P0_2_3_3 = _Y0_1_1*_Y0_2_2
+    _P1_2_3_1 = _Y2_2_2*_tmp11
+    _P1_2_3_3 = _Y2_1_1*_Y2_2_2
+    _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
+    _M10 = _tmp16*_tmp18
+    del _tmp18
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp19, _tmp17)
+    del _Dinv_1, _tmp0, _tmp19
+    _Y2_3_1 = _M10*_P0_2_3_1
+    del _P0_2_3_1
+    _Y2_3_1 += _M11*_P1_3_3_1
+    del _P1_3_3_1
+    _w_3 = 3*Omega
+    _tmp21 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp21 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp21*(_tmp21 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp22 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp21 - k2, _tmp22, _tmp16)
+    del _tmp22
+    _tmp23 = _tmp21*_Dinv_3
+    _M13 = _tmp17*_tmp23
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
+    _M16 = _tmp16*_tmp23
+    del _tmp23
+    _tmp24 = _w_3*c1
+    del _w_3
+    _M17 = _Dinv_3*_inverse(2*_tmp21 - k1, -_tmp24, _tmp17)
+    del _Dinv_3, _tmp21, _tmp24
+    _Y2_3_3 = _M16*_P0_2_3_3
+    del _P0_2_3_3
+    _Y2_3_3 += _M17*_P1_3_3_3
+    del _P1_3_3_3
+    _tmp25 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp25
+    _tmp26 = np.conjugate(_Y0_2_2)
+    _P0_2_4_0 = 0.5*_Y0_2_0**2
+    _P0_2_4_0 += _Ph0_2_4_0
+    _P0_2_4_0 += _Y0_2_2*_tmp26
+    _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
+    del _Ph0_2_4_0
+    _P0_2_4_2 = _Y0_1_1*_Y0_3_1
+    _P0_2_4_2 += _Y0_2_0*_Y0_2_2
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp27 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp27
+    _tmp28 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp28
+    _P1_2_4_0 += _Ph1_2_4_0
+    _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
+    del _Ph1_2_4_0
+    _P1_2_4_2 = _Y2_1_1*_Y2_3_1
+    _P1_2_4_2 += _Y2_3_3*_tmp11
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp28
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp11
+    _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
+    _P1_3_4_0 += _Ph1_3_4_0
+    del _Ph1_3_4_0
+    _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
+    _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
+    _P1_3_4_2 += _P1_2_3_3*_tmp11
+    _tmp29 = _tmp12*_P0_2_4_0
+    del _P0_2_4_0
+    _Y0_4_0 = _tmp29
+    del _tmp29
+    _M18 = _tmp17*_tmp20
+    del _tmp20
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _P0_2_5_1 = _Y0_1_1*_Y0_4_0
+    _P0_2_5_1 += _Y0_2_0*_Y0_3_1
+    _P0_2_5_1 += _Y0_2_2*_tmp25
+    _P0_2_5_1 += _Y0_3_3*_tmp26
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _tmp30 = np.conjugate(_P1_2_3_1)
+    _tmp31 = np.conjugate(_P1_2_2_2)
+    _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
+    _P1_3_5_1 += _P1_2_2_2*_tmp27
+    _P1_3_5_1 += _P1_2_3_3*_tmp28
+    _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
+    _P1_3_5_1 += _P1_2_4_2*_tmp11
+    _P1_3_5_1 += _Y2_2_2*_tmp30
+    _P1_3_5_1 += _Y2_3_3*_tmp31
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _Y1_5_1 = _M8*_P0_2_5_1
+    _Y1_5_1 += _M9*_P1_3_5_1
+    _acc0 = _acc0 + _Y0_5_1
+    _acc1 = _acc1 + _Y1_5_1
+    if order < 7:
+        return [_acc0, _acc1]
+    # order 7. Ops: 299
+    _P0_2_4_4 = 0.5*_Y0_2_2**2
+    _P0_2_4_4 += _Y0_1_1*_Y0_3_3
+    _P1_2_4_4 = 0.5*_Y2_2_2**2
+    _P1_2_4_4 += _Y2_1_1*_Y2_3_3
+    _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
+    _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
+    _tmp32 = _DetInv_0*_tmp17
+    del _DetInv_0
+    _tmp33 = -_tmp32*k1
+    del _tmp32
+    _Y2_4_0 = _tmp33*_P1_3_4_0
+    del _P1_3_4_0
+    _tmp34 = _w_2*c1
+    del _w_2
+    _M20 = _Dinv_2*_inverse(2*_tmp14 - k1, -_tmp34, _tmp17)
+    del _Dinv_2, _tmp14, _tmp34
+    _Y2_4_2 = _M20*_P1_3_4_2
+    del _P1_3_4_2
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
+    _w_4 = 4*Omega
+    _tmp35 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp35 - _tmp2)
+    _Dre_4 = _tmp3 + _tmp35*(_tmp35 - _tmp5)
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp36 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp35 - k2, _tmp36, _tmp16)
+    del _tmp36
+    _tmp37 = _tmp35*_Dinv_4
+    _M22 = _tmp17*_tmp37
+    _Y0_4_4 = _M21*_P0_2_4_4
+    _Y0_4_4 += _M22*_P1_3_4_4
+    _M25 = _tmp16*_tmp37
+    del _tmp37
+    _tmp38 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp35 - k1, -_tmp38, _tmp17)
+    del _Dinv_4, _tmp35, _tmp38
+    _Y2_4_4 = _M25*_P0_2_4_4
+    del _P0_2_4_4
+    _Y2_4_4 += _M26*_P1_3_4_4
+    del _P1_3_4_4
+    _P0_2_5_3 = _Y0_1_1*_Y0_4_2
+    _P0_2_5_3 += _Y0_2_0*_Y0_3_3
+    _P0_2_5_3 += _Y0_2_2*_Y0_3_1
+    _P0_2_5_3 += _Y0_4_4*_tmp10
+    _P1_2_5_1 = _Y2_1_1*_Y2_4_0
+    _P1_2_5_1 += _Y2_2_2*_tmp27
+    _P1_2_5_1 += _Y2_3_3*_tmp28
+    _P1_2_5_1 += _Y2_4_2*_tmp11
+    _P1_2_5_3 = _Y2_1_1*_Y2_4_2
+    _P1_2_5_3 += _Y2_2_2*_Y2_3_1
+    _P1_2_5_3 += _Y2_4_4*_tmp11
+    _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
+    _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
+    _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
+    _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
+    _P1_3_5_3 += _P1_2_4_4*_tmp11
+    _Y2_5_1 = _M10*_P0_2_5_1
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp32
+    _Y2_5_1 += _M11*_P1_3_5_1
     del _P1_3_5_1
-    _Y0_5_3 = _P0_2_5_3*_tmp38
-    _Y0_5_3 += _P1_3_5_3*_tmp40
-    _Y2_5_3 = _P0_2_5_3*_tmp41
+    _Y0_5_3 = _M12*_P0_2_5_3
+    _Y0_5_3 += _M13*_P1_3_5_3
+    _Y2_5_3 = _M16*_P0_2_5_3
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp42
+    _Y2_5_3 += _M17*_P1_3_5_3
     del _P1_3_5_3
-    _tmp65 = np.conjugate(_Y0_5_1)
-    _tmp66 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp65
-    _Ph0_2_6_0 += _Y0_2_2*_tmp66
-    _tmp67 = np.conjugate(_Y0_3_3)
+    _tmp39 = np.conjugate(_Y0_5_1)
+    _tmp40 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp39
+    _Ph0_2_6_0 += _Y0_2_2*_tmp40
+    _tmp41 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp43
-    _P0_2_6_0 += _Y0_3_3*_tmp67
+    _P0_2_6_0 += _Y0_3_1*_tmp25
+    _P0_2_6_0 += _Y0_3_3*_tmp41
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp43
-    _P0_2_6_2 += _Y0_4_4*_tmp44
-    _P0_2_6_2 += _Y0_5_3*_tmp12
-    _tmp68 = np.conjugate(_Y2_5_1)
-    _tmp69 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp68
-    _Ph1_2_6_0 += _Y2_2_2*_tmp69
-    _tmp70 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_3_1*_tmp45
+    _P0_2_6_2 += _Y0_3_3*_tmp25
+    _P0_2_6_2 += _Y0_4_4*_tmp26
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp42 = np.conjugate(_Y2_5_1)
+    _tmp43 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp42
+    _Ph1_2_6_0 += _Y2_2_2*_tmp43
+    _tmp44 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp27
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp70
+    _P1_2_6_0 += _Y2_3_3*_tmp44
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp45
-    _P1_2_6_2 += _Y2_4_4*_tmp46
-    _P1_2_6_2 += _Y2_5_3*_tmp13
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp69
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp45
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp70
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp46
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
+    _P1_2_6_2 += _Y2_3_3*_tmp27
+    _P1_2_6_2 += _Y2_4_4*_tmp28
+    _P1_2_6_2 += _Y2_5_3*_tmp11
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp43
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp27
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp44
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp28
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp11
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -1926,55 +1818,55 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp45
+    _P1_3_6_2 += _P1_2_3_3*_tmp27
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp46
+    _P1_3_6_2 += _P1_2_4_4*_tmp28
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp13
-    _P1_3_6_2 += _Y2_3_3*_tmp50
-    _P1_3_6_2 += _Y2_4_4*_tmp51
-    _tmp71 = _tmp14*_P0_2_6_0
+    _P1_3_6_2 += _P1_2_5_3*_tmp11
+    _P1_3_6_2 += _Y2_3_3*_tmp30
+    _P1_3_6_2 += _Y2_4_4*_tmp31
+    _tmp45 = _tmp12*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp71
-    del _tmp71
-    _Y0_6_2 = _P0_2_6_2*_tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp49
+    _Y0_6_0 = _tmp45
+    del _tmp45
+    _Y0_6_2 = _M18*_P1_3_6_2
+    _Y0_6_2 += _M3*_P0_2_6_2
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp65
+    _P0_2_7_1 += _Y0_2_2*_tmp39
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp66
-    _P0_2_7_1 += _Y0_4_2*_tmp43
-    _P0_2_7_1 += _Y0_4_4*_tmp67
-    _P0_2_7_1 += _Y0_5_3*_tmp44
-    _P0_2_7_1 += _Y0_6_2*_tmp12
-    _tmp72 = np.conjugate(_P1_2_5_1)
-    _tmp73 = np.conjugate(_P1_2_4_2)
-    _tmp74 = np.conjugate(_P1_2_3_3)
+    _P0_2_7_1 += _Y0_3_3*_tmp40
+    _P0_2_7_1 += _Y0_4_2*_tmp25
+    _P0_2_7_1 += _Y0_4_4*_tmp41
+    _P0_2_7_1 += _Y0_5_3*_tmp26
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    _tmp46 = np.conjugate(_P1_2_5_1)
+    _tmp47 = np.conjugate(_P1_2_4_2)
+    _tmp48 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp68
+    _P1_3_7_1 += _P1_2_2_2*_tmp42
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp69
+    _P1_3_7_1 += _P1_2_3_3*_tmp43
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp45
-    _P1_3_7_1 += _P1_2_4_4*_tmp70
-    _P1_3_7_1 += _P1_2_5_3*_tmp46
+    _P1_3_7_1 += _P1_2_4_2*_tmp27
+    _P1_3_7_1 += _P1_2_4_4*_tmp44
+    _P1_3_7_1 += _P1_2_5_3*_tmp28
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp13
-    _P1_3_7_1 += _Y2_2_2*_tmp72
-    _P1_3_7_1 += _Y2_3_3*_tmp73
-    _P1_3_7_1 += _Y2_4_2*_tmp50
-    _P1_3_7_1 += _Y2_4_4*_tmp74
-    _P1_3_7_1 += _Y2_5_3*_tmp51
-    _Y0_7_1 = _P0_2_7_1*_tmp23
-    _Y0_7_1 += _P1_3_7_1*_tmp26
-    _Y1_7_1 = _P0_2_7_1*_tmp27
-    _Y1_7_1 += _P1_3_7_1*_tmp28
+    _P1_3_7_1 += _P1_2_6_2*_tmp11
+    _P1_3_7_1 += _Y2_2_2*_tmp46
+    _P1_3_7_1 += _Y2_3_3*_tmp47
+    _P1_3_7_1 += _Y2_4_2*_tmp30
+    _P1_3_7_1 += _Y2_4_4*_tmp48
+    _P1_3_7_1 += _Y2_5_3*_tmp31
+    _Y0_7_1 = _M6*_P0_2_7_1
+    _Y0_7_1 += _M7*_P1_3_7_1
+    _Y1_7_1 = _M8*_P0_2_7_1
+    _Y1_7_1 += _M9*_P1_3_7_1
     _acc0 = _acc0 + _Y0_7_1
     _acc1 = _acc1 + _Y1_7_1
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 455
+    # order 9. Ops: 453
     _P0_2_5_5 = _Y0_1_1*_Y0_4_4
     _P0_2_5_5 += _Y0_2_2*_Y0_3_3
     _P1_2_5_5 = _Y2_1_1*_Y2_4_4
@@ -1982,182 +1874,171 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _s_5 = 5*_tmp1
-    del _tmp1
-    _tmp75 = c1 + _s_5
-    _tmp76 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp75)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp76 += _tmp6
-    del _tmp6
-    _DetInv_5 = 1/_tmp76
-    del _tmp76
-    _tmp77 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp77
-    del _tmp77
-    _Adj00_5 += k2
-    _tmp78 = c2*_s_5
-    _tmp78 += k2
-    _Adj01_5 = _tmp78
-    del _tmp78
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp75
-    del _s_5, _tmp75
-    _tmp79 = _tmp19*_DetInv_5
-    del _tmp19
-    _tmp80 = -_Adj00_5*_tmp79
-    _tmp81 = _tmp24*_DetInv_5
-    del _DetInv_5, _tmp24
-    _tmp82 = _tmp81*(_Adj01_5 - _Adj00_5)
-    del _Adj00_5, _Adj01_5
-    _Y0_5_5 = _P0_2_5_5*_tmp80
-    del _tmp80
-    _Y0_5_5 += _P1_3_5_5*_tmp82
-    del _tmp82
-    _tmp83 = -_Adj20_5*_tmp79
-    del _tmp79
-    _tmp84 = _tmp81*(_Adj21_5 - _Adj20_5)
-    del _Adj20_5, _Adj21_5, _tmp81
-    _Y2_5_5 = _P0_2_5_5*_tmp83
-    del _P0_2_5_5, _tmp83
-    _Y2_5_5 += _P1_3_5_5*_tmp84
-    del _P1_3_5_5, _tmp84
+    _w_5 = 5*Omega
+    _tmp49 = _w_5**2
+    _Dni_5 = _w_5*(_tmp1*_tmp49 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_5 = _tmp3 + _tmp49*(_tmp49 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_5 = 1/(_Dni_5**2 + _Dre_5**2)
+    _Dinv_5 = _inverse(_Dre_5, _Dni_5, _Rd_5)
+    del _Dni_5, _Dre_5, _Rd_5
+    _tmp50 = -_w_5*c2
+    _M27 = _Dinv_5*_inverse(_tmp49 - k2, _tmp50, _tmp16)
+    del _tmp50
+    _tmp51 = _tmp49*_Dinv_5
+    _M28 = _tmp17*_tmp51
+    _Y0_5_5 = _M27*_P0_2_5_5
+    del _M27
+    _Y0_5_5 += _M28*_P1_3_5_5
+    del _M28
+    _M31 = _tmp16*_tmp51
+    del _tmp16, _tmp51
+    _tmp52 = _w_5*c1
+    del _w_5
+    _M32 = _Dinv_5*_inverse(2*_tmp49 - k1, -_tmp52, _tmp17)
+    del _Dinv_5, _tmp17, _tmp49, _tmp52
+    _Y2_5_5 = _M31*_P0_2_5_5
+    del _M31, _P0_2_5_5
+    _Y2_5_5 += _M32*_P1_3_5_5
+    del _M32, _P1_3_5_5
     _P0_2_6_4 = _Y0_1_1*_Y0_5_3
     _P0_2_6_4 += _Y0_2_0*_Y0_4_4
     _P0_2_6_4 += _Y0_2_2*_Y0_4_2
     _P0_2_6_4 += _Y0_3_1*_Y0_3_3
-    _P0_2_6_4 += _Y0_5_5*_tmp12
+    _P0_2_6_4 += _Y0_5_5*_tmp10
     _P1_2_6_4 = _Y2_1_1*_Y2_5_3
     _P1_2_6_4 += _Y2_2_2*_Y2_4_2
     _P1_2_6_4 += _Y2_3_1*_Y2_3_3
-    _P1_2_6_4 += _Y2_5_5*_tmp13
+    _P1_2_6_4 += _Y2_5_5*_tmp11
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp13
-    _Y2_6_0 = _tmp53*_P1_3_6_0
-    del _P1_3_6_0, _tmp53
-    _Y2_6_2 = _P0_2_6_2*_tmp30
-    del _P0_2_6_2, _tmp30
-    _Y2_6_2 += _P1_3_6_2*_tmp54
-    del _P1_3_6_2, _tmp54
-    _Y0_6_4 = _P0_2_6_4*_tmp60
-    del _tmp60
-    _Y0_6_4 += _P1_3_6_4*_tmp62
-    del _tmp62
-    _Y2_6_4 = _P0_2_6_4*_tmp63
-    del _P0_2_6_4, _tmp63
-    _Y2_6_4 += _P1_3_6_4*_tmp64
-    del _P1_3_6_4, _tmp64
+    _P1_3_6_4 += _P1_2_5_5*_tmp11
+    _Y2_6_0 = _tmp33*_P1_3_6_0
+    del _P1_3_6_0, _tmp33
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _Y0_6_4 = _M21*_P0_2_6_4
+    del _M21
+    _Y0_6_4 += _M22*_P1_3_6_4
+    del _M22
+    _Y2_6_4 = _M25*_P0_2_6_4
+    del _M25, _P0_2_6_4
+    _Y2_6_4 += _M26*_P1_3_6_4
+    del _M26, _P1_3_6_4
     _P0_2_7_3 = _Y0_1_1*_Y0_6_2
     _P0_2_7_3 += _Y0_2_0*_Y0_5_3
     _P0_2_7_3 += _Y0_2_2*_Y0_5_1
     _P0_2_7_3 += _Y0_3_1*_Y0_4_2
     _P0_2_7_3 += _Y0_3_3*_Y0_4_0
-    _P0_2_7_3 += _Y0_4_4*_tmp43
-    _P0_2_7_3 += _Y0_5_5*_tmp44
-    _P0_2_7_3 += _Y0_6_4*_tmp12
+    _P0_2_7_3 += _Y0_4_4*_tmp25
+    _P0_2_7_3 += _Y0_5_5*_tmp26
+    _P0_2_7_3 += _Y0_6_4*_tmp10
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp68
+    _P1_2_7_1 += _Y2_2_2*_tmp42
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp69
-    _P1_2_7_1 += _Y2_4_2*_tmp45
-    _P1_2_7_1 += _Y2_4_4*_tmp70
-    _P1_2_7_1 += _Y2_5_3*_tmp46
-    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _P1_2_7_1 += _Y2_3_3*_tmp43
+    _P1_2_7_1 += _Y2_4_2*_tmp27
+    _P1_2_7_1 += _Y2_4_4*_tmp44
+    _P1_2_7_1 += _Y2_5_3*_tmp28
+    _P1_2_7_1 += _Y2_6_2*_tmp11
     _P1_2_7_3 = _Y2_1_1*_Y2_6_2
     _P1_2_7_3 += _Y2_2_2*_Y2_5_1
     _P1_2_7_3 += _Y2_3_1*_Y2_4_2
     _P1_2_7_3 += _Y2_3_3*_Y2_4_0
-    _P1_2_7_3 += _Y2_4_4*_tmp45
-    _P1_2_7_3 += _Y2_5_5*_tmp46
-    _P1_2_7_3 += _Y2_6_4*_tmp13
+    _P1_2_7_3 += _Y2_4_4*_tmp27
+    _P1_2_7_3 += _Y2_5_5*_tmp28
+    _P1_2_7_3 += _Y2_6_4*_tmp11
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp45
+    _P1_3_7_3 += _P1_2_4_4*_tmp27
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp46
+    _P1_3_7_3 += _P1_2_5_5*_tmp28
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp13
-    _P1_3_7_3 += _Y2_4_4*_tmp50
-    _P1_3_7_3 += _Y2_5_5*_tmp51
-    _Y2_7_1 = _P0_2_7_1*_tmp31
-    del _P0_2_7_1, _tmp31
-    _Y2_7_1 += _P1_3_7_1*_tmp32
-    del _P1_3_7_1, _tmp32
-    _Y0_7_3 = _P0_2_7_3*_tmp38
-    del _tmp38
-    _Y0_7_3 += _P1_3_7_3*_tmp40
-    del _tmp40
-    _Y2_7_3 = _P0_2_7_3*_tmp41
-    del _P0_2_7_3, _tmp41
-    _Y2_7_3 += _P1_3_7_3*_tmp42
-    del _P1_3_7_3, _tmp42
-    _tmp85 = np.conjugate(_Y0_7_1)
-    _tmp86 = np.conjugate(_Y0_6_2)
-    _tmp87 = np.conjugate(_Y0_5_3)
-    _Ph0_2_8_0 = _Y0_1_1*_tmp85
-    _Ph0_2_8_0 += _Y0_2_2*_tmp86
-    _Ph0_2_8_0 += _Y0_3_1*_tmp65
-    _Ph0_2_8_0 += _Y0_3_3*_tmp87
-    _tmp88 = np.conjugate(_Y0_4_4)
+    _P1_3_7_3 += _P1_2_6_4*_tmp11
+    _P1_3_7_3 += _Y2_4_4*_tmp30
+    _P1_3_7_3 += _Y2_5_5*_tmp31
+    _Y2_7_1 = _M10*_P0_2_7_1
+    del _M10, _P0_2_7_1
+    _Y2_7_1 += _M11*_P1_3_7_1
+    del _M11, _P1_3_7_1
+    _Y0_7_3 = _M12*_P0_2_7_3
+    del _M12
+    _Y0_7_3 += _M13*_P1_3_7_3
+    del _M13
+    _Y2_7_3 = _M16*_P0_2_7_3
+    del _M16, _P0_2_7_3
+    _Y2_7_3 += _M17*_P1_3_7_3
+    del _M17, _P1_3_7_3
+    _tmp53 = np.conjugate(_Y0_7_1)
+    _tmp54 = np.conjugate(_Y0_6_2)
+    _tmp55 = np.conjugate(_Y0_5_3)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp53
+    _Ph0_2_8_0 += _Y0_2_2*_tmp54
+    _Ph0_2_8_0 += _Y0_3_1*_tmp39
+    _Ph0_2_8_0 += _Y0_3_3*_tmp55
+    _tmp56 = np.conjugate(_Y0_4_4)
     _P0_2_8_0 = 0.5*_Y0_4_0**2
     _P0_2_8_0 += _Ph0_2_8_0
     _P0_2_8_0 += _Y0_2_0*_Y0_6_0
-    _P0_2_8_0 += _Y0_4_2*_tmp66
-    _P0_2_8_0 += _Y0_4_4*_tmp88
+    _P0_2_8_0 += _Y0_4_2*_tmp40
+    _P0_2_8_0 += _Y0_4_4*_tmp56
     _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
     del _Ph0_2_8_0
     _P0_2_8_2 = _Y0_1_1*_Y0_7_1
     _P0_2_8_2 += _Y0_2_0*_Y0_6_2
     _P0_2_8_2 += _Y0_2_2*_Y0_6_0
     _P0_2_8_2 += _Y0_3_1*_Y0_5_1
-    _P0_2_8_2 += _Y0_3_3*_tmp65
+    _P0_2_8_2 += _Y0_3_3*_tmp39
     _P0_2_8_2 += _Y0_4_0*_Y0_4_2
-    _P0_2_8_2 += _Y0_4_4*_tmp66
-    _P0_2_8_2 += _Y0_5_3*_tmp43
-    _P0_2_8_2 += _Y0_5_5*_tmp67
-    _P0_2_8_2 += _Y0_6_4*_tmp44
-    _P0_2_8_2 += _Y0_7_3*_tmp12
-    _tmp89 = np.conjugate(_Y2_7_1)
-    _tmp90 = np.conjugate(_Y2_6_2)
-    _tmp91 = np.conjugate(_Y2_5_3)
-    _Ph1_2_8_0 = _Y2_1_1*_tmp89
-    _Ph1_2_8_0 += _Y2_2_2*_tmp90
-    _Ph1_2_8_0 += _Y2_3_1*_tmp68
-    _Ph1_2_8_0 += _Y2_3_3*_tmp91
-    _tmp92 = np.conjugate(_Y2_4_4)
+    _P0_2_8_2 += _Y0_4_4*_tmp40
+    _P0_2_8_2 += _Y0_5_3*_tmp25
+    _P0_2_8_2 += _Y0_5_5*_tmp41
+    _P0_2_8_2 += _Y0_6_4*_tmp26
+    _P0_2_8_2 += _Y0_7_3*_tmp10
+    _tmp57 = np.conjugate(_Y2_7_1)
+    _tmp58 = np.conjugate(_Y2_6_2)
+    _tmp59 = np.conjugate(_Y2_5_3)
+    _Ph1_2_8_0 = _Y2_1_1*_tmp57
+    _Ph1_2_8_0 += _Y2_2_2*_tmp58
+    _Ph1_2_8_0 += _Y2_3_1*_tmp42
+    _Ph1_2_8_0 += _Y2_3_3*_tmp59
+    _tmp60 = np.conjugate(_Y2_4_4)
     _P1_2_8_0 = 0.5*_Y2_4_0**2
     _P1_2_8_0 += _Ph1_2_8_0
-    _P1_2_8_0 += _Y2_4_2*_tmp69
-    _P1_2_8_0 += _Y2_4_4*_tmp92
+    _P1_2_8_0 += _Y2_4_2*_tmp43
+    _P1_2_8_0 += _Y2_4_4*_tmp60
     _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
     del _Ph1_2_8_0
     _P1_2_8_2 = _Y2_1_1*_Y2_7_1
     _P1_2_8_2 += _Y2_2_2*_Y2_6_0
     _P1_2_8_2 += _Y2_3_1*_Y2_5_1
-    _P1_2_8_2 += _Y2_3_3*_tmp68
+    _P1_2_8_2 += _Y2_3_3*_tmp42
     _P1_2_8_2 += _Y2_4_0*_Y2_4_2
-    _P1_2_8_2 += _Y2_4_4*_tmp69
-    _P1_2_8_2 += _Y2_5_3*_tmp45
-    _P1_2_8_2 += _Y2_5_5*_tmp70
-    _P1_2_8_2 += _Y2_6_4*_tmp46
-    _P1_2_8_2 += _Y2_7_3*_tmp13
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp90
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp68
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp91
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp69
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp92
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp45
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp70
-    _Ph1_3_8_0 += _P1_2_6_2*_tmp46
-    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
+    _P1_2_8_2 += _Y2_4_4*_tmp43
+    _P1_2_8_2 += _Y2_5_3*_tmp27
+    _P1_2_8_2 += _Y2_5_5*_tmp44
+    _P1_2_8_2 += _Y2_6_4*_tmp28
+    _P1_2_8_2 += _Y2_7_3*_tmp11
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp58
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp42
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp59
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp43
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp60
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp27
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp44
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp28
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp11
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
@@ -2166,116 +2047,116 @@ def _c1(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp68
+    _P1_3_8_2 += _P1_2_3_3*_tmp42
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp69
+    _P1_3_8_2 += _P1_2_4_4*_tmp43
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp45
-    _P1_3_8_2 += _P1_2_5_5*_tmp70
+    _P1_3_8_2 += _P1_2_5_3*_tmp27
+    _P1_3_8_2 += _P1_2_5_5*_tmp44
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp46
+    _P1_3_8_2 += _P1_2_6_4*_tmp28
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp13
-    _P1_3_8_2 += _Y2_3_3*_tmp72
-    _P1_3_8_2 += _Y2_4_4*_tmp73
-    _P1_3_8_2 += _Y2_5_3*_tmp50
-    _P1_3_8_2 += _Y2_5_5*_tmp74
-    _P1_3_8_2 += _Y2_6_4*_tmp51
-    _tmp93 = _tmp14*_P0_2_8_0
-    del _P0_2_8_0, _tmp14
-    _Y0_8_0 = _tmp93
-    del _tmp93
-    _Y0_8_2 = _P0_2_8_2*_tmp21
-    del _P0_2_8_2, _tmp21
-    _Y0_8_2 += _P1_3_8_2*_tmp49
-    del _P1_3_8_2, _tmp49
+    _P1_3_8_2 += _P1_2_7_3*_tmp11
+    _P1_3_8_2 += _Y2_3_3*_tmp46
+    _P1_3_8_2 += _Y2_4_4*_tmp47
+    _P1_3_8_2 += _Y2_5_3*_tmp30
+    _P1_3_8_2 += _Y2_5_5*_tmp48
+    _P1_3_8_2 += _Y2_6_4*_tmp31
+    _tmp61 = _tmp12*_P0_2_8_0
+    del _P0_2_8_0, _tmp12
+    _Y0_8_0 = _tmp61
+    del _tmp61
+    _Y0_8_2 = _M18*_P1_3_8_2
+    del _M18, _P1_3_8_2
+    _Y0_8_2 += _M3*_P0_2_8_2
+    del _M3, _P0_2_8_2
     _P0_2_9_1 = _Y0_1_1*_Y0_8_0
     del _Y0_8_0
     _P0_2_9_1 += _Y0_2_0*_Y0_7_1
     del _Y0_2_0
-    _P0_2_9_1 += _Y0_2_2*_tmp85
-    del _Y0_2_2, _tmp85
+    _P0_2_9_1 += _Y0_2_2*_tmp53
+    del _Y0_2_2, _tmp53
     _P0_2_9_1 += _Y0_3_1*_Y0_6_0
     del _Y0_6_0
-    _P0_2_9_1 += _Y0_3_3*_tmp86
-    del _Y0_3_3, _tmp86
+    _P0_2_9_1 += _Y0_3_3*_tmp54
+    del _Y0_3_3, _tmp54
     _P0_2_9_1 += _Y0_4_0*_Y0_5_1
     del _Y0_4_0
-    _P0_2_9_1 += _Y0_4_2*_tmp65
-    del _Y0_4_2, _tmp65
-    _P0_2_9_1 += _Y0_4_4*_tmp87
-    del _Y0_4_4, _tmp87
-    _P0_2_9_1 += _Y0_5_3*_tmp66
-    del _Y0_5_3, _tmp66
-    _P0_2_9_1 += _Y0_5_5*_tmp88
-    del _Y0_5_5, _tmp88
-    _P0_2_9_1 += _Y0_6_2*_tmp43
-    del _Y0_6_2, _tmp43
-    _P0_2_9_1 += _Y0_6_4*_tmp67
-    del _Y0_6_4, _tmp67
-    _P0_2_9_1 += _Y0_7_3*_tmp44
-    del _Y0_7_3, _tmp44
-    _P0_2_9_1 += _Y0_8_2*_tmp12
-    del _Y0_8_2, _tmp12
+    _P0_2_9_1 += _Y0_4_2*_tmp39
+    del _Y0_4_2, _tmp39
+    _P0_2_9_1 += _Y0_4_4*_tmp55
+    del _Y0_4_4, _tmp55
+    _P0_2_9_1 += _Y0_5_3*_tmp40
+    del _Y0_5_3, _tmp40
+    _P0_2_9_1 += _Y0_5_5*_tmp56
+    del _Y0_5_5, _tmp56
+    _P0_2_9_1 += _Y0_6_2*_tmp25
+    del _Y0_6_2, _tmp25
+    _P0_2_9_1 += _Y0_6_4*_tmp41
+    del _Y0_6_4, _tmp41
+    _P0_2_9_1 += _Y0_7_3*_tmp26
+    del _Y0_7_3, _tmp26
+    _P0_2_9_1 += _Y0_8_2*_tmp10
+    del _Y0_8_2, _tmp10
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp89
-    del _P1_2_2_2, _tmp89
+    _P1_3_9_1 += _P1_2_2_2*_tmp57
+    del _P1_2_2_2, _tmp57
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp90
-    del _P1_2_3_3, _tmp90
+    _P1_3_9_1 += _P1_2_3_3*_tmp58
+    del _P1_2_3_3, _tmp58
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp68
-    del _P1_2_4_2, _tmp68
-    _P1_3_9_1 += _P1_2_4_4*_tmp91
-    del _tmp91
+    _P1_3_9_1 += _P1_2_4_2*_tmp42
+    del _P1_2_4_2, _tmp42
+    _P1_3_9_1 += _P1_2_4_4*_tmp59
+    del _tmp59
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp69
-    del _tmp69
-    _P1_3_9_1 += _P1_2_5_5*_tmp92
-    del _P1_2_5_5, _tmp92
+    _P1_3_9_1 += _P1_2_5_3*_tmp43
+    del _tmp43
+    _P1_3_9_1 += _P1_2_5_5*_tmp60
+    del _P1_2_5_5, _tmp60
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp45
-    del _tmp45
-    _P1_3_9_1 += _P1_2_6_4*_tmp70
-    del _P1_2_6_4, _tmp70
-    _P1_3_9_1 += _P1_2_7_3*_tmp46
-    del _P1_2_7_3, _tmp46
+    _P1_3_9_1 += _P1_2_6_2*_tmp27
+    del _tmp27
+    _P1_3_9_1 += _P1_2_6_4*_tmp44
+    del _P1_2_6_4, _tmp44
+    _P1_3_9_1 += _P1_2_7_3*_tmp28
+    del _P1_2_7_3, _tmp28
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp13
-    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _P1_2_8_2*_tmp11
+    del _P1_2_8_2, _tmp11
     _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
     del _P1_2_7_1, _Y2_2_2
     _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
     del _P1_2_6_2, _Y2_3_3
-    _P1_3_9_1 += _Y2_4_2*_tmp72
-    del _Y2_4_2, _tmp72
+    _P1_3_9_1 += _Y2_4_2*_tmp46
+    del _Y2_4_2, _tmp46
     _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
     del _P1_2_5_3, _Y2_4_4
-    _P1_3_9_1 += _Y2_5_3*_tmp73
-    del _Y2_5_3, _tmp73
+    _P1_3_9_1 += _Y2_5_3*_tmp47
+    del _Y2_5_3, _tmp47
     _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
     del _P1_2_4_4, _Y2_5_5
-    _P1_3_9_1 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _P1_3_9_1 += _Y2_6_4*_tmp74
-    del _Y2_6_4, _tmp74
-    _P1_3_9_1 += _Y2_7_3*_tmp51
-    del _Y2_7_3, _tmp51
-    _Y0_9_1 = _P0_2_9_1*_tmp23
-    del _tmp23
-    _Y0_9_1 += _P1_3_9_1*_tmp26
-    del _tmp26
-    _Y1_9_1 = _P0_2_9_1*_tmp27
-    del _P0_2_9_1, _tmp27
-    _Y1_9_1 += _P1_3_9_1*_tmp28
-    del _P1_3_9_1, _tmp28
+    _P1_3_9_1 += _Y2_6_2*_tmp30
+    del _Y2_6_2, _tmp30
+    _P1_3_9_1 += _Y2_6_4*_tmp48
+    del _Y2_6_4, _tmp48
+    _P1_3_9_1 += _Y2_7_3*_tmp31
+    del _Y2_7_3, _tmp31
+    _Y0_9_1 = _M6*_P0_2_9_1
+    del _M6
+    _Y0_9_1 += _M7*_P1_3_9_1
+    del _M7
+    _Y1_9_1 = _M8*_P0_2_9_1
+    del _M8, _P0_2_9_1
+    _Y1_9_1 += _M9*_P1_3_9_1
+    del _M9, _P1_3_9_1
     _acc0 = _acc0 + _Y0_9_1
     _acc1 = _acc1 + _Y1_9_1
     return [_acc0, _acc1]
@@ -2285,328 +2166,292 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 1. Ops: 49
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
-    _Adj00_1 += k2
-    _tmp9 = c2*_s_1
-    _tmp9 += k2
-    _Adj10_1 = _tmp9
-    _tmp10 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp10
-    _Y1_1_1 = -_Adj10_1*_tmp10
+    # order 1. Ops: 55
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    _Y0_1_1 = _M0
+    del _M0
+    _M1 = _Dinv_1*_inverse(_tmp7, _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y1_1_1 = _M1
+    del _M1
     _c[0 * order + 0] = _Y0_1_1
     _c[1 * order + 0] = _Y1_1_1
     if order < 3:
         return _c
-    # order 3. Ops: 99
-    _Adj01_1 = _tmp9
-    del _tmp9
-    _tmp11 = k1 + k2
-    _Adj11_1 = _s_1*(c1 + _tmp8)
+    # order 3. Ops: 103
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
     del _tmp8
-    _Adj11_1 += _tmp11
-    del _tmp11
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp10
-    del _tmp10
-    _tmp12 = np.conjugate(_Y0_1_1)
-    _P0_2_2_0 = _Y0_1_1*_tmp12
+    _Y2_1_1 = _M2
+    del _M2
+    _tmp10 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp10
     _P0_2_2_2 = 0.5*_Y0_1_1**2
-    _tmp13 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp13
+    _tmp11 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp11
     _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp14 = -_DetInv_0*_tmp3*b
-    del _tmp3
-    _tmp15 = _tmp14*_P0_2_2_0
+    _tmp12 = -_DetInv_0*_tmp4*b
+    del _tmp4
+    _tmp13 = _tmp12*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp15
+    _Y0_2_0 = _tmp13
+    del _tmp13
+    _w_2 = 2*Omega
+    _tmp14 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp14 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp14*(_tmp14 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp15 = -_w_2*c2
+    _tmp16 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp14 - k2, _tmp15, _tmp16)
     del _tmp15
-    _s_2 = 2*_tmp1
-    _tmp16 = c1 + _s_2
-    _tmp17 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp16)))
-    _tmp17 += _tmp6
-    _DetInv_2 = 1/_tmp17
-    del _tmp17
-    _tmp18 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp18
-    del _tmp18
-    _Adj00_2 += k2
-    _tmp19 = 2*b
-    _tmp20 = _tmp19*_DetInv_2
-    _tmp21 = -_Adj00_2*_tmp20
-    _Y0_2_2 = _P0_2_2_2*_tmp21
+    _Y0_2_2 = _M3*_P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp12
+    _P0_2_3_1 += _Y0_2_2*_tmp10
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp13
-    _tmp22 = _tmp19*_DetInv_1
-    _tmp23 = -_Adj00_1*_tmp22
-    _tmp24 = 2*a
-    _tmp25 = _tmp24*_DetInv_1
-    del _DetInv_1
-    _tmp26 = _tmp25*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp23
-    _Y0_3_1 += _P1_3_3_1*_tmp26
-    _tmp27 = -_Adj10_1*_tmp22
-    _tmp28 = _tmp25*(_Adj11_1 - _Adj10_1)
-    del _Adj10_1, _Adj11_1
-    _Y1_3_1 = _P0_2_3_1*_tmp27
-    _Y1_3_1 += _P1_3_3_1*_tmp28
+    _P1_3_3_1 += _P1_2_2_2*_tmp11
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp16)
+    _tmp17 = 2*a
+    _tmp18 = _tmp0*_Dinv_1
+    _M7 = _tmp17*_tmp18
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _M8 = _Dinv_1*_inverse(-k2, -_tmp6, _tmp16)
+    del _tmp6
+    _tmp19 = Omega*c1
+    _M9 = _Dinv_1*_inverse(k1 - _tmp0, _tmp19, _tmp17)
+    _Y1_3_1 = _M8*_P0_2_3_1
+    _Y1_3_1 += _M9*_P1_3_3_1
     _c[0 * order + 2] = _Y0_3_1
     _c[1 * order + 2] = _Y1_3_1
     if order < 5:
         return _c
-    # order 5. Ops: 184
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _tmp29 = c2*_s_2
-    _tmp29 += k2
-    _Adj01_2 = _tmp29
-    del _tmp29
-    _Adj20_2 = _s_2**2
-    _tmp30 = -_Adj20_2*_tmp20
-    del _tmp20
-    _Y2_2_2 = _P0_2_2_2*_tmp30
+    # order 5. Ops: 173
+    _tmp20 = _tmp14*_Dinv_2
+    _M5 = _tmp16*_tmp20
+    _Y2_2_2 = _M5*_P0_2_2_2
     del _P0_2_2_2
     _P0_2_3_3 = _Y0_1_1*_Y0_2_2
-    _P1_2_3_1 = _Y2_2_2*_tmp13
+    _P1_2_3_1 = _Y2_2_2*_tmp11
     _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp31 = -_Adj20_1*_tmp22
-    del _tmp22
-    _tmp32 = _tmp25*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp25
-    _Y2_3_1 = _P0_2_3_1*_tmp31
+    _M10 = _tmp16*_tmp18
+    del _tmp18
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp19, _tmp17)
+    del _Dinv_1, _tmp0, _tmp19
+    _Y2_3_1 = _M10*_P0_2_3_1
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp32
+    _Y2_3_1 += _M11*_P1_3_3_1
     del _P1_3_3_1
-    _s_3 = 3*_tmp1
-    _tmp33 = c1 + _s_3
-    _tmp34 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp33)))
-    _tmp34 += _tmp6
-    _DetInv_3 = 1/_tmp34
-    del _tmp34
-    _tmp35 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp35
-    del _tmp35
-    _Adj00_3 += k2
-    _tmp36 = c2*_s_3
-    _tmp36 += k2
-    _Adj01_3 = _tmp36
-    del _tmp36
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp33
-    del _s_3, _tmp33
-    _tmp37 = _tmp19*_DetInv_3
-    _tmp38 = -_Adj00_3*_tmp37
-    _tmp39 = _tmp24*_DetInv_3
-    del _DetInv_3
-    _tmp40 = _tmp39*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp38
-    _Y0_3_3 += _P1_3_3_3*_tmp40
-    _tmp41 = -_Adj20_3*_tmp37
-    del _tmp37
-    _tmp42 = _tmp39*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp39
-    _Y2_3_3 = _P0_2_3_3*_tmp41
+    _w_3 = 3*Omega
+    _tmp21 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp21 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp21*(_tmp21 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp22 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp21 - k2, _tmp22, _tmp16)
+    del _tmp22
+    _tmp23 = _tmp21*_Dinv_3
+    _M13 = _tmp17*_tmp23
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
+    _M16 = _tmp16*_tmp23
+    del _tmp23
+    _tmp24 = _w_3*c1
+    del _w_3
+    _M17 = _Dinv_3*_inverse(2*_tmp21 - k1, -_tmp24, _tmp17)
+    del _Dinv_3, _tmp21, _tmp24
+    _Y2_3_3 = _M16*_P0_2_3_3
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp42
+    _Y2_3_3 += _M17*_P1_3_3_3
     del _P1_3_3_3
-    _tmp43 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp43
-    _tmp44 = np.conjugate(_Y0_2_2)
+    _tmp25 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp25
+    _tmp26 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp44
+    _P0_2_4_0 += _Y0_2_2*_tmp26
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp12
-    _tmp45 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp45
-    _tmp46 = np.conjugate(_Y2_2_2)
-    _P1_2_4_0 = _Y2_2_2*_tmp46
+    _P0_2_4_2 += _Y0_3_3*_tmp10
+    _tmp27 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp27
+    _tmp28 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp28
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp13
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp46
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp13
+    _P1_2_4_2 += _Y2_3_3*_tmp11
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp28
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp11
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp13
-    _tmp47 = _tmp14*_P0_2_4_0
+    _P1_3_4_2 += _P1_2_3_3*_tmp11
+    _tmp29 = _tmp12*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp47
-    del _tmp47
-    _tmp48 = _tmp24*_DetInv_2
-    del _DetInv_2
-    _tmp49 = _tmp48*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp21
-    _Y0_4_2 += _P1_3_4_2*_tmp49
+    _Y0_4_0 = _tmp29
+    del _tmp29
+    _M18 = _tmp17*_tmp20
+    del _tmp20
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp43
-    _P0_2_5_1 += _Y0_3_3*_tmp44
-    _P0_2_5_1 += _Y0_4_2*_tmp12
-    _tmp50 = np.conjugate(_P1_2_3_1)
-    _tmp51 = np.conjugate(_P1_2_2_2)
+    _P0_2_5_1 += _Y0_2_2*_tmp25
+    _P0_2_5_1 += _Y0_3_3*_tmp26
+    _P0_2_5_1 += _Y0_4_2*_tmp10
+    _tmp30 = np.conjugate(_P1_2_3_1)
+    _tmp31 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp45
-    _P1_3_5_1 += _P1_2_3_3*_tmp46
+    _P1_3_5_1 += _P1_2_2_2*_tmp27
+    _P1_3_5_1 += _P1_2_3_3*_tmp28
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp13
-    _P1_3_5_1 += _Y2_2_2*_tmp50
-    _P1_3_5_1 += _Y2_3_3*_tmp51
-    _Y0_5_1 = _P0_2_5_1*_tmp23
-    _Y0_5_1 += _P1_3_5_1*_tmp26
-    _Y1_5_1 = _P0_2_5_1*_tmp27
-    _Y1_5_1 += _P1_3_5_1*_tmp28
+    _P1_3_5_1 += _P1_2_4_2*_tmp11
+    _P1_3_5_1 += _Y2_2_2*_tmp30
+    _P1_3_5_1 += _Y2_3_3*_tmp31
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _Y1_5_1 = _M8*_P0_2_5_1
+    _Y1_5_1 += _M9*_P1_3_5_1
     _c[0 * order + 4] = _Y0_5_1
     _c[1 * order + 4] = _Y1_5_1
     if order < 7:
         return _c
     # order 7. Ops: 299
-    _Adj21_2 = -k1 - _s_2*_tmp16
-    del _s_2, _tmp16
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp52 = _DetInv_0*_tmp24
+    _tmp32 = _DetInv_0*_tmp17
     del _DetInv_0
-    _tmp53 = -_tmp52*k1
-    del _tmp52
-    _Y2_4_0 = _tmp53*_P1_3_4_0
+    _tmp33 = -_tmp32*k1
+    del _tmp32
+    _Y2_4_0 = _tmp33*_P1_3_4_0
     del _P1_3_4_0
-    _tmp54 = _tmp48*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp48
-    _Y2_4_2 = _P0_2_4_2*_tmp30
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp54
+    _tmp34 = _w_2*c1
+    del _w_2
+    _M20 = _Dinv_2*_inverse(2*_tmp14 - k1, -_tmp34, _tmp17)
+    del _Dinv_2, _tmp14, _tmp34
+    _Y2_4_2 = _M20*_P1_3_4_2
     del _P1_3_4_2
-    _s_4 = 4*_tmp1
-    _tmp55 = c1 + _s_4
-    _tmp56 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp55)))
-    _tmp56 += _tmp6
-    _DetInv_4 = 1/_tmp56
-    del _tmp56
-    _tmp57 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp57
-    del _tmp57
-    _Adj00_4 += k2
-    _tmp58 = c2*_s_4
-    _tmp58 += k2
-    _Adj01_4 = _tmp58
-    del _tmp58
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp55
-    del _s_4, _tmp55
-    _tmp59 = _tmp19*_DetInv_4
-    _tmp60 = -_Adj00_4*_tmp59
-    _tmp61 = _tmp24*_DetInv_4
-    del _DetInv_4
-    _tmp62 = _tmp61*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp60
-    _Y0_4_4 += _P1_3_4_4*_tmp62
-    _tmp63 = -_Adj20_4*_tmp59
-    del _tmp59
-    _tmp64 = _tmp61*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp61
-    _Y2_4_4 = _P0_2_4_4*_tmp63
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
+    _w_4 = 4*Omega
+    _tmp35 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp35 - _tmp2)
+    _Dre_4 = _tmp3 + _tmp35*(_tmp35 - _tmp5)
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp36 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp35 - k2, _tmp36, _tmp16)
+    del _tmp36
+    _tmp37 = _tmp35*_Dinv_4
+    _M22 = _tmp17*_tmp37
+    _Y0_4_4 = _M21*_P0_2_4_4
+    _Y0_4_4 += _M22*_P1_3_4_4
+    _M25 = _tmp16*_tmp37
+    del _tmp37
+    _tmp38 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp35 - k1, -_tmp38, _tmp17)
+    del _Dinv_4, _tmp35, _tmp38
+    _Y2_4_4 = _M25*_P0_2_4_4
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp64
+    _Y2_4_4 += _M26*_P1_3_4_4
     del _P1_3_4_4
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp12
+    _P0_2_5_3 += _Y0_4_4*_tmp10
     _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp45
-    _P1_2_5_1 += _Y2_3_3*_tmp46
-    _P1_2_5_1 += _Y2_4_2*_tmp13
+    _P1_2_5_1 += _Y2_2_2*_tmp27
+    _P1_2_5_1 += _Y2_3_3*_tmp28
+    _P1_2_5_1 += _Y2_4_2*_tmp11
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp13
+    _P1_2_5_3 += _Y2_4_4*_tmp11
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp13
-    _Y2_5_1 = _P0_2_5_1*_tmp31
+    _P1_3_5_3 += _P1_2_4_4*_tmp11
+    _Y2_5_1 = _M10*_P0_2_5_1
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp32
+    _Y2_5_1 += _M11*_P1_3_5_1
     del _P1_3_5_1
-    _Y0_5_3 = _P0_2_5_3*_tmp38
-    _Y0_5_3 += _P1_3_5_3*_tmp40
-    _Y2_5_3 = _P0_2_5_3*_tmp41
+    _Y0_5_3 = _M12*_P0_2_5_3
+    _Y0_5_3 += _M13*_P1_3_5_3
+    _Y2_5_3 = _M16*_P0_2_5_3
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp42
+    _Y2_5_3 += _M17*_P1_3_5_3
     del _P1_3_5_3
-    _tmp65 = np.conjugate(_Y0_5_1)
-    _tmp66 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp65
-    _Ph0_2_6_0 += _Y0_2_2*_tmp66
-    _tmp67 = np.conjugate(_Y0_3_3)
+    _tmp39 = np.conjugate(_Y0_5_1)
+    _tmp40 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp39
+    _Ph0_2_6_0 += _Y0_2_2*_tmp40
+    _tmp41 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp43
-    _P0_2_6_0 += _Y0_3_3*_tmp67
+    _P0_2_6_0 += _Y0_3_1*_tmp25
+    _P0_2_6_0 += _Y0_3_3*_tmp41
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp43
-    _P0_2_6_2 += _Y0_4_4*_tmp44
-    _P0_2_6_2 += _Y0_5_3*_tmp12
-    _tmp68 = np.conjugate(_Y2_5_1)
-    _tmp69 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp68
-    _Ph1_2_6_0 += _Y2_2_2*_tmp69
-    _tmp70 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_3_1*_tmp45
+    _P0_2_6_2 += _Y0_3_3*_tmp25
+    _P0_2_6_2 += _Y0_4_4*_tmp26
+    _P0_2_6_2 += _Y0_5_3*_tmp10
+    _tmp42 = np.conjugate(_Y2_5_1)
+    _tmp43 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp42
+    _Ph1_2_6_0 += _Y2_2_2*_tmp43
+    _tmp44 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp27
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp70
+    _P1_2_6_0 += _Y2_3_3*_tmp44
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp45
-    _P1_2_6_2 += _Y2_4_4*_tmp46
-    _P1_2_6_2 += _Y2_5_3*_tmp13
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp69
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp45
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp70
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp46
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp13
+    _P1_2_6_2 += _Y2_3_3*_tmp27
+    _P1_2_6_2 += _Y2_4_4*_tmp28
+    _P1_2_6_2 += _Y2_5_3*_tmp11
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp43
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp27
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp44
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp28
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp11
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -2614,55 +2459,55 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp45
+    _P1_3_6_2 += _P1_2_3_3*_tmp27
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp46
+    _P1_3_6_2 += _P1_2_4_4*_tmp28
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp13
-    _P1_3_6_2 += _Y2_3_3*_tmp50
-    _P1_3_6_2 += _Y2_4_4*_tmp51
-    _tmp71 = _tmp14*_P0_2_6_0
+    _P1_3_6_2 += _P1_2_5_3*_tmp11
+    _P1_3_6_2 += _Y2_3_3*_tmp30
+    _P1_3_6_2 += _Y2_4_4*_tmp31
+    _tmp45 = _tmp12*_P0_2_6_0
     del _P0_2_6_0
-    _Y0_6_0 = _tmp71
-    del _tmp71
-    _Y0_6_2 = _P0_2_6_2*_tmp21
-    _Y0_6_2 += _P1_3_6_2*_tmp49
+    _Y0_6_0 = _tmp45
+    del _tmp45
+    _Y0_6_2 = _M18*_P1_3_6_2
+    _Y0_6_2 += _M3*_P0_2_6_2
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp65
+    _P0_2_7_1 += _Y0_2_2*_tmp39
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp66
-    _P0_2_7_1 += _Y0_4_2*_tmp43
-    _P0_2_7_1 += _Y0_4_4*_tmp67
-    _P0_2_7_1 += _Y0_5_3*_tmp44
-    _P0_2_7_1 += _Y0_6_2*_tmp12
-    _tmp72 = np.conjugate(_P1_2_5_1)
-    _tmp73 = np.conjugate(_P1_2_4_2)
-    _tmp74 = np.conjugate(_P1_2_3_3)
+    _P0_2_7_1 += _Y0_3_3*_tmp40
+    _P0_2_7_1 += _Y0_4_2*_tmp25
+    _P0_2_7_1 += _Y0_4_4*_tmp41
+    _P0_2_7_1 += _Y0_5_3*_tmp26
+    _P0_2_7_1 += _Y0_6_2*_tmp10
+    _tmp46 = np.conjugate(_P1_2_5_1)
+    _tmp47 = np.conjugate(_P1_2_4_2)
+    _tmp48 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp68
+    _P1_3_7_1 += _P1_2_2_2*_tmp42
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp69
+    _P1_3_7_1 += _P1_2_3_3*_tmp43
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp45
-    _P1_3_7_1 += _P1_2_4_4*_tmp70
-    _P1_3_7_1 += _P1_2_5_3*_tmp46
+    _P1_3_7_1 += _P1_2_4_2*_tmp27
+    _P1_3_7_1 += _P1_2_4_4*_tmp44
+    _P1_3_7_1 += _P1_2_5_3*_tmp28
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp13
-    _P1_3_7_1 += _Y2_2_2*_tmp72
-    _P1_3_7_1 += _Y2_3_3*_tmp73
-    _P1_3_7_1 += _Y2_4_2*_tmp50
-    _P1_3_7_1 += _Y2_4_4*_tmp74
-    _P1_3_7_1 += _Y2_5_3*_tmp51
-    _Y0_7_1 = _P0_2_7_1*_tmp23
-    _Y0_7_1 += _P1_3_7_1*_tmp26
-    _Y1_7_1 = _P0_2_7_1*_tmp27
-    _Y1_7_1 += _P1_3_7_1*_tmp28
+    _P1_3_7_1 += _P1_2_6_2*_tmp11
+    _P1_3_7_1 += _Y2_2_2*_tmp46
+    _P1_3_7_1 += _Y2_3_3*_tmp47
+    _P1_3_7_1 += _Y2_4_2*_tmp30
+    _P1_3_7_1 += _Y2_4_4*_tmp48
+    _P1_3_7_1 += _Y2_5_3*_tmp31
+    _Y0_7_1 = _M6*_P0_2_7_1
+    _Y0_7_1 += _M7*_P1_3_7_1
+    _Y1_7_1 = _M8*_P0_2_7_1
+    _Y1_7_1 += _M9*_P1_3_7_1
     _c[0 * order + 6] = _Y0_7_1
     _c[1 * order + 6] = _Y1_7_1
     if order < 9:
         return _c
-    # order 9. Ops: 455
+    # order 9. Ops: 453
     _P0_2_5_5 = _Y0_1_1*_Y0_4_4
     _P0_2_5_5 += _Y0_2_2*_Y0_3_3
     _P1_2_5_5 = _Y2_1_1*_Y2_4_4
@@ -2670,182 +2515,171 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _s_5 = 5*_tmp1
-    del _tmp1
-    _tmp75 = c1 + _s_5
-    _tmp76 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp75)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp76 += _tmp6
-    del _tmp6
-    _DetInv_5 = 1/_tmp76
-    del _tmp76
-    _tmp77 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp77
-    del _tmp77
-    _Adj00_5 += k2
-    _tmp78 = c2*_s_5
-    _tmp78 += k2
-    _Adj01_5 = _tmp78
-    del _tmp78
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp75
-    del _s_5, _tmp75
-    _tmp79 = _tmp19*_DetInv_5
-    del _tmp19
-    _tmp80 = -_Adj00_5*_tmp79
-    _tmp81 = _tmp24*_DetInv_5
-    del _DetInv_5, _tmp24
-    _tmp82 = _tmp81*(_Adj01_5 - _Adj00_5)
-    del _Adj00_5, _Adj01_5
-    _Y0_5_5 = _P0_2_5_5*_tmp80
-    del _tmp80
-    _Y0_5_5 += _P1_3_5_5*_tmp82
-    del _tmp82
-    _tmp83 = -_Adj20_5*_tmp79
-    del _tmp79
-    _tmp84 = _tmp81*(_Adj21_5 - _Adj20_5)
-    del _Adj20_5, _Adj21_5, _tmp81
-    _Y2_5_5 = _P0_2_5_5*_tmp83
-    del _P0_2_5_5, _tmp83
-    _Y2_5_5 += _P1_3_5_5*_tmp84
-    del _P1_3_5_5, _tmp84
+    _w_5 = 5*Omega
+    _tmp49 = _w_5**2
+    _Dni_5 = _w_5*(_tmp1*_tmp49 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_5 = _tmp3 + _tmp49*(_tmp49 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_5 = 1/(_Dni_5**2 + _Dre_5**2)
+    _Dinv_5 = _inverse(_Dre_5, _Dni_5, _Rd_5)
+    del _Dni_5, _Dre_5, _Rd_5
+    _tmp50 = -_w_5*c2
+    _M27 = _Dinv_5*_inverse(_tmp49 - k2, _tmp50, _tmp16)
+    del _tmp50
+    _tmp51 = _tmp49*_Dinv_5
+    _M28 = _tmp17*_tmp51
+    _Y0_5_5 = _M27*_P0_2_5_5
+    del _M27
+    _Y0_5_5 += _M28*_P1_3_5_5
+    del _M28
+    _M31 = _tmp16*_tmp51
+    del _tmp16, _tmp51
+    _tmp52 = _w_5*c1
+    del _w_5
+    _M32 = _Dinv_5*_inverse(2*_tmp49 - k1, -_tmp52, _tmp17)
+    del _Dinv_5, _tmp17, _tmp49, _tmp52
+    _Y2_5_5 = _M31*_P0_2_5_5
+    del _M31, _P0_2_5_5
+    _Y2_5_5 += _M32*_P1_3_5_5
+    del _M32, _P1_3_5_5
     _P0_2_6_4 = _Y0_1_1*_Y0_5_3
     _P0_2_6_4 += _Y0_2_0*_Y0_4_4
     _P0_2_6_4 += _Y0_2_2*_Y0_4_2
     _P0_2_6_4 += _Y0_3_1*_Y0_3_3
-    _P0_2_6_4 += _Y0_5_5*_tmp12
+    _P0_2_6_4 += _Y0_5_5*_tmp10
     _P1_2_6_4 = _Y2_1_1*_Y2_5_3
     _P1_2_6_4 += _Y2_2_2*_Y2_4_2
     _P1_2_6_4 += _Y2_3_1*_Y2_3_3
-    _P1_2_6_4 += _Y2_5_5*_tmp13
+    _P1_2_6_4 += _Y2_5_5*_tmp11
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp13
-    _Y2_6_0 = _tmp53*_P1_3_6_0
-    del _P1_3_6_0, _tmp53
-    _Y2_6_2 = _P0_2_6_2*_tmp30
-    del _P0_2_6_2, _tmp30
-    _Y2_6_2 += _P1_3_6_2*_tmp54
-    del _P1_3_6_2, _tmp54
-    _Y0_6_4 = _P0_2_6_4*_tmp60
-    del _tmp60
-    _Y0_6_4 += _P1_3_6_4*_tmp62
-    del _tmp62
-    _Y2_6_4 = _P0_2_6_4*_tmp63
-    del _P0_2_6_4, _tmp63
-    _Y2_6_4 += _P1_3_6_4*_tmp64
-    del _P1_3_6_4, _tmp64
+    _P1_3_6_4 += _P1_2_5_5*_tmp11
+    _Y2_6_0 = _tmp33*_P1_3_6_0
+    del _P1_3_6_0, _tmp33
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _Y0_6_4 = _M21*_P0_2_6_4
+    del _M21
+    _Y0_6_4 += _M22*_P1_3_6_4
+    del _M22
+    _Y2_6_4 = _M25*_P0_2_6_4
+    del _M25, _P0_2_6_4
+    _Y2_6_4 += _M26*_P1_3_6_4
+    del _M26, _P1_3_6_4
     _P0_2_7_3 = _Y0_1_1*_Y0_6_2
     _P0_2_7_3 += _Y0_2_0*_Y0_5_3
     _P0_2_7_3 += _Y0_2_2*_Y0_5_1
     _P0_2_7_3 += _Y0_3_1*_Y0_4_2
     _P0_2_7_3 += _Y0_3_3*_Y0_4_0
-    _P0_2_7_3 += _Y0_4_4*_tmp43
-    _P0_2_7_3 += _Y0_5_5*_tmp44
-    _P0_2_7_3 += _Y0_6_4*_tmp12
+    _P0_2_7_3 += _Y0_4_4*_tmp25
+    _P0_2_7_3 += _Y0_5_5*_tmp26
+    _P0_2_7_3 += _Y0_6_4*_tmp10
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp68
+    _P1_2_7_1 += _Y2_2_2*_tmp42
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp69
-    _P1_2_7_1 += _Y2_4_2*_tmp45
-    _P1_2_7_1 += _Y2_4_4*_tmp70
-    _P1_2_7_1 += _Y2_5_3*_tmp46
-    _P1_2_7_1 += _Y2_6_2*_tmp13
+    _P1_2_7_1 += _Y2_3_3*_tmp43
+    _P1_2_7_1 += _Y2_4_2*_tmp27
+    _P1_2_7_1 += _Y2_4_4*_tmp44
+    _P1_2_7_1 += _Y2_5_3*_tmp28
+    _P1_2_7_1 += _Y2_6_2*_tmp11
     _P1_2_7_3 = _Y2_1_1*_Y2_6_2
     _P1_2_7_3 += _Y2_2_2*_Y2_5_1
     _P1_2_7_3 += _Y2_3_1*_Y2_4_2
     _P1_2_7_3 += _Y2_3_3*_Y2_4_0
-    _P1_2_7_3 += _Y2_4_4*_tmp45
-    _P1_2_7_3 += _Y2_5_5*_tmp46
-    _P1_2_7_3 += _Y2_6_4*_tmp13
+    _P1_2_7_3 += _Y2_4_4*_tmp27
+    _P1_2_7_3 += _Y2_5_5*_tmp28
+    _P1_2_7_3 += _Y2_6_4*_tmp11
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp45
+    _P1_3_7_3 += _P1_2_4_4*_tmp27
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp46
+    _P1_3_7_3 += _P1_2_5_5*_tmp28
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp13
-    _P1_3_7_3 += _Y2_4_4*_tmp50
-    _P1_3_7_3 += _Y2_5_5*_tmp51
-    _Y2_7_1 = _P0_2_7_1*_tmp31
-    del _P0_2_7_1, _tmp31
-    _Y2_7_1 += _P1_3_7_1*_tmp32
-    del _P1_3_7_1, _tmp32
-    _Y0_7_3 = _P0_2_7_3*_tmp38
-    del _tmp38
-    _Y0_7_3 += _P1_3_7_3*_tmp40
-    del _tmp40
-    _Y2_7_3 = _P0_2_7_3*_tmp41
-    del _P0_2_7_3, _tmp41
-    _Y2_7_3 += _P1_3_7_3*_tmp42
-    del _P1_3_7_3, _tmp42
-    _tmp85 = np.conjugate(_Y0_7_1)
-    _tmp86 = np.conjugate(_Y0_6_2)
-    _tmp87 = np.conjugate(_Y0_5_3)
-    _Ph0_2_8_0 = _Y0_1_1*_tmp85
-    _Ph0_2_8_0 += _Y0_2_2*_tmp86
-    _Ph0_2_8_0 += _Y0_3_1*_tmp65
-    _Ph0_2_8_0 += _Y0_3_3*_tmp87
-    _tmp88 = np.conjugate(_Y0_4_4)
+    _P1_3_7_3 += _P1_2_6_4*_tmp11
+    _P1_3_7_3 += _Y2_4_4*_tmp30
+    _P1_3_7_3 += _Y2_5_5*_tmp31
+    _Y2_7_1 = _M10*_P0_2_7_1
+    del _M10, _P0_2_7_1
+    _Y2_7_1 += _M11*_P1_3_7_1
+    del _M11, _P1_3_7_1
+    _Y0_7_3 = _M12*_P0_2_7_3
+    del _M12
+    _Y0_7_3 += _M13*_P1_3_7_3
+    del _M13
+    _Y2_7_3 = _M16*_P0_2_7_3
+    del _M16, _P0_2_7_3
+    _Y2_7_3 += _M17*_P1_3_7_3
+    del _M17, _P1_3_7_3
+    _tmp53 = np.conjugate(_Y0_7_1)
+    _tmp54 = np.conjugate(_Y0_6_2)
+    _tmp55 = np.conjugate(_Y0_5_3)
+    _Ph0_2_8_0 = _Y0_1_1*_tmp53
+    _Ph0_2_8_0 += _Y0_2_2*_tmp54
+    _Ph0_2_8_0 += _Y0_3_1*_tmp39
+    _Ph0_2_8_0 += _Y0_3_3*_tmp55
+    _tmp56 = np.conjugate(_Y0_4_4)
     _P0_2_8_0 = 0.5*_Y0_4_0**2
     _P0_2_8_0 += _Ph0_2_8_0
     _P0_2_8_0 += _Y0_2_0*_Y0_6_0
-    _P0_2_8_0 += _Y0_4_2*_tmp66
-    _P0_2_8_0 += _Y0_4_4*_tmp88
+    _P0_2_8_0 += _Y0_4_2*_tmp40
+    _P0_2_8_0 += _Y0_4_4*_tmp56
     _P0_2_8_0 += np.conjugate(_Ph0_2_8_0)
     del _Ph0_2_8_0
     _P0_2_8_2 = _Y0_1_1*_Y0_7_1
     _P0_2_8_2 += _Y0_2_0*_Y0_6_2
     _P0_2_8_2 += _Y0_2_2*_Y0_6_0
     _P0_2_8_2 += _Y0_3_1*_Y0_5_1
-    _P0_2_8_2 += _Y0_3_3*_tmp65
+    _P0_2_8_2 += _Y0_3_3*_tmp39
     _P0_2_8_2 += _Y0_4_0*_Y0_4_2
-    _P0_2_8_2 += _Y0_4_4*_tmp66
-    _P0_2_8_2 += _Y0_5_3*_tmp43
-    _P0_2_8_2 += _Y0_5_5*_tmp67
-    _P0_2_8_2 += _Y0_6_4*_tmp44
-    _P0_2_8_2 += _Y0_7_3*_tmp12
-    _tmp89 = np.conjugate(_Y2_7_1)
-    _tmp90 = np.conjugate(_Y2_6_2)
-    _tmp91 = np.conjugate(_Y2_5_3)
-    _Ph1_2_8_0 = _Y2_1_1*_tmp89
-    _Ph1_2_8_0 += _Y2_2_2*_tmp90
-    _Ph1_2_8_0 += _Y2_3_1*_tmp68
-    _Ph1_2_8_0 += _Y2_3_3*_tmp91
-    _tmp92 = np.conjugate(_Y2_4_4)
+    _P0_2_8_2 += _Y0_4_4*_tmp40
+    _P0_2_8_2 += _Y0_5_3*_tmp25
+    _P0_2_8_2 += _Y0_5_5*_tmp41
+    _P0_2_8_2 += _Y0_6_4*_tmp26
+    _P0_2_8_2 += _Y0_7_3*_tmp10
+    _tmp57 = np.conjugate(_Y2_7_1)
+    _tmp58 = np.conjugate(_Y2_6_2)
+    _tmp59 = np.conjugate(_Y2_5_3)
+    _Ph1_2_8_0 = _Y2_1_1*_tmp57
+    _Ph1_2_8_0 += _Y2_2_2*_tmp58
+    _Ph1_2_8_0 += _Y2_3_1*_tmp42
+    _Ph1_2_8_0 += _Y2_3_3*_tmp59
+    _tmp60 = np.conjugate(_Y2_4_4)
     _P1_2_8_0 = 0.5*_Y2_4_0**2
     _P1_2_8_0 += _Ph1_2_8_0
-    _P1_2_8_0 += _Y2_4_2*_tmp69
-    _P1_2_8_0 += _Y2_4_4*_tmp92
+    _P1_2_8_0 += _Y2_4_2*_tmp43
+    _P1_2_8_0 += _Y2_4_4*_tmp60
     _P1_2_8_0 += np.conjugate(_Ph1_2_8_0)
     del _Ph1_2_8_0
     _P1_2_8_2 = _Y2_1_1*_Y2_7_1
     _P1_2_8_2 += _Y2_2_2*_Y2_6_0
     _P1_2_8_2 += _Y2_3_1*_Y2_5_1
-    _P1_2_8_2 += _Y2_3_3*_tmp68
+    _P1_2_8_2 += _Y2_3_3*_tmp42
     _P1_2_8_2 += _Y2_4_0*_Y2_4_2
-    _P1_2_8_2 += _Y2_4_4*_tmp69
-    _P1_2_8_2 += _Y2_5_3*_tmp45
-    _P1_2_8_2 += _Y2_5_5*_tmp70
-    _P1_2_8_2 += _Y2_6_4*_tmp46
-    _P1_2_8_2 += _Y2_7_3*_tmp13
-    _Ph1_3_8_0 = _P1_2_2_2*_tmp90
-    _Ph1_3_8_0 += _P1_2_3_1*_tmp68
-    _Ph1_3_8_0 += _P1_2_3_3*_tmp91
-    _Ph1_3_8_0 += _P1_2_4_2*_tmp69
-    _Ph1_3_8_0 += _P1_2_4_4*_tmp92
-    _Ph1_3_8_0 += _P1_2_5_1*_tmp45
-    _Ph1_3_8_0 += _P1_2_5_3*_tmp70
-    _Ph1_3_8_0 += _P1_2_6_2*_tmp46
-    _Ph1_3_8_0 += _P1_2_7_1*_tmp13
+    _P1_2_8_2 += _Y2_4_4*_tmp43
+    _P1_2_8_2 += _Y2_5_3*_tmp27
+    _P1_2_8_2 += _Y2_5_5*_tmp44
+    _P1_2_8_2 += _Y2_6_4*_tmp28
+    _P1_2_8_2 += _Y2_7_3*_tmp11
+    _Ph1_3_8_0 = _P1_2_2_2*_tmp58
+    _Ph1_3_8_0 += _P1_2_3_1*_tmp42
+    _Ph1_3_8_0 += _P1_2_3_3*_tmp59
+    _Ph1_3_8_0 += _P1_2_4_2*_tmp43
+    _Ph1_3_8_0 += _P1_2_4_4*_tmp60
+    _Ph1_3_8_0 += _P1_2_5_1*_tmp27
+    _Ph1_3_8_0 += _P1_2_5_3*_tmp44
+    _Ph1_3_8_0 += _P1_2_6_2*_tmp28
+    _Ph1_3_8_0 += _P1_2_7_1*_tmp11
     _P1_3_8_0 = _P1_2_2_0*_Y2_6_0
     _P1_3_8_0 += _Ph1_3_8_0
     _P1_3_8_0 += _P1_2_4_0*_Y2_4_0
@@ -2854,116 +2688,116 @@ def _c1_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp68
+    _P1_3_8_2 += _P1_2_3_3*_tmp42
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp69
+    _P1_3_8_2 += _P1_2_4_4*_tmp43
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp45
-    _P1_3_8_2 += _P1_2_5_5*_tmp70
+    _P1_3_8_2 += _P1_2_5_3*_tmp27
+    _P1_3_8_2 += _P1_2_5_5*_tmp44
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp46
+    _P1_3_8_2 += _P1_2_6_4*_tmp28
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp13
-    _P1_3_8_2 += _Y2_3_3*_tmp72
-    _P1_3_8_2 += _Y2_4_4*_tmp73
-    _P1_3_8_2 += _Y2_5_3*_tmp50
-    _P1_3_8_2 += _Y2_5_5*_tmp74
-    _P1_3_8_2 += _Y2_6_4*_tmp51
-    _tmp93 = _tmp14*_P0_2_8_0
-    del _P0_2_8_0, _tmp14
-    _Y0_8_0 = _tmp93
-    del _tmp93
-    _Y0_8_2 = _P0_2_8_2*_tmp21
-    del _P0_2_8_2, _tmp21
-    _Y0_8_2 += _P1_3_8_2*_tmp49
-    del _P1_3_8_2, _tmp49
+    _P1_3_8_2 += _P1_2_7_3*_tmp11
+    _P1_3_8_2 += _Y2_3_3*_tmp46
+    _P1_3_8_2 += _Y2_4_4*_tmp47
+    _P1_3_8_2 += _Y2_5_3*_tmp30
+    _P1_3_8_2 += _Y2_5_5*_tmp48
+    _P1_3_8_2 += _Y2_6_4*_tmp31
+    _tmp61 = _tmp12*_P0_2_8_0
+    del _P0_2_8_0, _tmp12
+    _Y0_8_0 = _tmp61
+    del _tmp61
+    _Y0_8_2 = _M18*_P1_3_8_2
+    del _M18, _P1_3_8_2
+    _Y0_8_2 += _M3*_P0_2_8_2
+    del _M3, _P0_2_8_2
     _P0_2_9_1 = _Y0_1_1*_Y0_8_0
     del _Y0_8_0
     _P0_2_9_1 += _Y0_2_0*_Y0_7_1
     del _Y0_2_0
-    _P0_2_9_1 += _Y0_2_2*_tmp85
-    del _Y0_2_2, _tmp85
+    _P0_2_9_1 += _Y0_2_2*_tmp53
+    del _Y0_2_2, _tmp53
     _P0_2_9_1 += _Y0_3_1*_Y0_6_0
     del _Y0_6_0
-    _P0_2_9_1 += _Y0_3_3*_tmp86
-    del _Y0_3_3, _tmp86
+    _P0_2_9_1 += _Y0_3_3*_tmp54
+    del _Y0_3_3, _tmp54
     _P0_2_9_1 += _Y0_4_0*_Y0_5_1
     del _Y0_4_0
-    _P0_2_9_1 += _Y0_4_2*_tmp65
-    del _Y0_4_2, _tmp65
-    _P0_2_9_1 += _Y0_4_4*_tmp87
-    del _Y0_4_4, _tmp87
-    _P0_2_9_1 += _Y0_5_3*_tmp66
-    del _Y0_5_3, _tmp66
-    _P0_2_9_1 += _Y0_5_5*_tmp88
-    del _Y0_5_5, _tmp88
-    _P0_2_9_1 += _Y0_6_2*_tmp43
-    del _Y0_6_2, _tmp43
-    _P0_2_9_1 += _Y0_6_4*_tmp67
-    del _Y0_6_4, _tmp67
-    _P0_2_9_1 += _Y0_7_3*_tmp44
-    del _Y0_7_3, _tmp44
-    _P0_2_9_1 += _Y0_8_2*_tmp12
-    del _Y0_8_2, _tmp12
+    _P0_2_9_1 += _Y0_4_2*_tmp39
+    del _Y0_4_2, _tmp39
+    _P0_2_9_1 += _Y0_4_4*_tmp55
+    del _Y0_4_4, _tmp55
+    _P0_2_9_1 += _Y0_5_3*_tmp40
+    del _Y0_5_3, _tmp40
+    _P0_2_9_1 += _Y0_5_5*_tmp56
+    del _Y0_5_5, _tmp56
+    _P0_2_9_1 += _Y0_6_2*_tmp25
+    del _Y0_6_2, _tmp25
+    _P0_2_9_1 += _Y0_6_4*_tmp41
+    del _Y0_6_4, _tmp41
+    _P0_2_9_1 += _Y0_7_3*_tmp26
+    del _Y0_7_3, _tmp26
+    _P0_2_9_1 += _Y0_8_2*_tmp10
+    del _Y0_8_2, _tmp10
     _P1_3_9_1 = _P1_2_2_0*_Y2_7_1
     del _P1_2_2_0, _Y2_7_1
-    _P1_3_9_1 += _P1_2_2_2*_tmp89
-    del _P1_2_2_2, _tmp89
+    _P1_3_9_1 += _P1_2_2_2*_tmp57
+    del _P1_2_2_2, _tmp57
     _P1_3_9_1 += _P1_2_3_1*_Y2_6_0
     del _P1_2_3_1, _Y2_6_0
-    _P1_3_9_1 += _P1_2_3_3*_tmp90
-    del _P1_2_3_3, _tmp90
+    _P1_3_9_1 += _P1_2_3_3*_tmp58
+    del _P1_2_3_3, _tmp58
     _P1_3_9_1 += _P1_2_4_0*_Y2_5_1
     del _P1_2_4_0, _Y2_5_1
-    _P1_3_9_1 += _P1_2_4_2*_tmp68
-    del _P1_2_4_2, _tmp68
-    _P1_3_9_1 += _P1_2_4_4*_tmp91
-    del _tmp91
+    _P1_3_9_1 += _P1_2_4_2*_tmp42
+    del _P1_2_4_2, _tmp42
+    _P1_3_9_1 += _P1_2_4_4*_tmp59
+    del _tmp59
     _P1_3_9_1 += _P1_2_5_1*_Y2_4_0
     del _P1_2_5_1, _Y2_4_0
-    _P1_3_9_1 += _P1_2_5_3*_tmp69
-    del _tmp69
-    _P1_3_9_1 += _P1_2_5_5*_tmp92
-    del _P1_2_5_5, _tmp92
+    _P1_3_9_1 += _P1_2_5_3*_tmp43
+    del _tmp43
+    _P1_3_9_1 += _P1_2_5_5*_tmp60
+    del _P1_2_5_5, _tmp60
     _P1_3_9_1 += _P1_2_6_0*_Y2_3_1
     del _P1_2_6_0, _Y2_3_1
-    _P1_3_9_1 += _P1_2_6_2*_tmp45
-    del _tmp45
-    _P1_3_9_1 += _P1_2_6_4*_tmp70
-    del _P1_2_6_4, _tmp70
-    _P1_3_9_1 += _P1_2_7_3*_tmp46
-    del _P1_2_7_3, _tmp46
+    _P1_3_9_1 += _P1_2_6_2*_tmp27
+    del _tmp27
+    _P1_3_9_1 += _P1_2_6_4*_tmp44
+    del _P1_2_6_4, _tmp44
+    _P1_3_9_1 += _P1_2_7_3*_tmp28
+    del _P1_2_7_3, _tmp28
     _P1_3_9_1 += _P1_2_8_0*_Y2_1_1
     del _P1_2_8_0, _Y2_1_1
-    _P1_3_9_1 += _P1_2_8_2*_tmp13
-    del _P1_2_8_2, _tmp13
+    _P1_3_9_1 += _P1_2_8_2*_tmp11
+    del _P1_2_8_2, _tmp11
     _P1_3_9_1 += _Y2_2_2*np.conjugate(_P1_2_7_1)
     del _P1_2_7_1, _Y2_2_2
     _P1_3_9_1 += _Y2_3_3*np.conjugate(_P1_2_6_2)
     del _P1_2_6_2, _Y2_3_3
-    _P1_3_9_1 += _Y2_4_2*_tmp72
-    del _Y2_4_2, _tmp72
+    _P1_3_9_1 += _Y2_4_2*_tmp46
+    del _Y2_4_2, _tmp46
     _P1_3_9_1 += _Y2_4_4*np.conjugate(_P1_2_5_3)
     del _P1_2_5_3, _Y2_4_4
-    _P1_3_9_1 += _Y2_5_3*_tmp73
-    del _Y2_5_3, _tmp73
+    _P1_3_9_1 += _Y2_5_3*_tmp47
+    del _Y2_5_3, _tmp47
     _P1_3_9_1 += _Y2_5_5*np.conjugate(_P1_2_4_4)
     del _P1_2_4_4, _Y2_5_5
-    _P1_3_9_1 += _Y2_6_2*_tmp50
-    del _Y2_6_2, _tmp50
-    _P1_3_9_1 += _Y2_6_4*_tmp74
-    del _Y2_6_4, _tmp74
-    _P1_3_9_1 += _Y2_7_3*_tmp51
-    del _Y2_7_3, _tmp51
-    _Y0_9_1 = _P0_2_9_1*_tmp23
-    del _tmp23
-    _Y0_9_1 += _P1_3_9_1*_tmp26
-    del _tmp26
-    _Y1_9_1 = _P0_2_9_1*_tmp27
-    del _P0_2_9_1, _tmp27
-    _Y1_9_1 += _P1_3_9_1*_tmp28
-    del _P1_3_9_1, _tmp28
+    _P1_3_9_1 += _Y2_6_2*_tmp30
+    del _Y2_6_2, _tmp30
+    _P1_3_9_1 += _Y2_6_4*_tmp48
+    del _Y2_6_4, _tmp48
+    _P1_3_9_1 += _Y2_7_3*_tmp31
+    del _Y2_7_3, _tmp31
+    _Y0_9_1 = _M6*_P0_2_9_1
+    del _M6
+    _Y0_9_1 += _M7*_P1_3_9_1
+    del _M7
+    _Y1_9_1 = _M8*_P0_2_9_1
+    del _M8, _P0_2_9_1
+    _Y1_9_1 += _M9*_P1_3_9_1
+    del _M9, _P1_3_9_1
     _c[0 * order + 8] = _Y0_9_1
     _c[1 * order + 8] = _Y1_9_1
     return _c
@@ -2973,300 +2807,262 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(2) of every output, truncated at ``order``, as a list; nonzero orders (2, 4, 6, 8)."""
     if order < 2:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 2. Ops: 82
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
-    del _tmp8
-    _Adj00_1 += k2
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
+    # order 2. Ops: 92
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y0_1_1 = _M0
+    del _M0
     _P0_2_2_2 = 0.5*_Y0_1_1**2
-    _s_2 = 2*_tmp1
-    _tmp10 = c1 + _s_2
-    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
-    _tmp11 += _tmp6
-    _DetInv_2 = 1/_tmp11
+    _w_2 = 2*Omega
+    _tmp10 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp10 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp10*(_tmp10 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp11 = -_w_2*c2
+    _tmp12 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp10 - k2, _tmp11, _tmp12)
+    _Y0_2_2 = _M3*_P0_2_2_2
+    _M4 = _Dinv_2*_inverse(-k2, _tmp11, _tmp12)
     del _tmp11
-    _tmp12 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp12
-    _Adj00_2 += k2
-    _tmp13 = c2*_s_2
-    _tmp13 += k2
-    _Adj10_2 = _tmp13
-    _tmp14 = 2*b
-    _tmp15 = _tmp14*_DetInv_2
-    _tmp16 = -_Adj00_2*_tmp15
-    _Y0_2_2 = _P0_2_2_2*_tmp16
-    _tmp17 = -_Adj10_2*_tmp15
-    _Y1_2_2 = _P0_2_2_2*_tmp17
+    _Y1_2_2 = _M4*_P0_2_2_2
     _acc0 = _Y0_2_2
     _acc1 = _Y1_2_2
     if order < 4:
         return [_acc0, _acc1]
-    # order 4. Ops: 142
-    _tmp18 = c2*_s_1
-    _tmp18 += k2
-    _Adj01_1 = _tmp18
-    del _tmp18
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp9
-    del _tmp9
-    _tmp19 = np.conjugate(_Y0_1_1)
-    _P0_2_2_0 = _Y0_1_1*_tmp19
-    _tmp20 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp20
+    # order 4. Ops: 130
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
+    del _tmp8
+    _Y2_1_1 = _M2
+    del _M2
+    _tmp13 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp13
+    _tmp14 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp14
     _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp21 = -_DetInv_0*_tmp3*b
-    del _tmp3
-    _tmp22 = _tmp21*_P0_2_2_0
+    _tmp15 = -_DetInv_0*_tmp4*b
+    del _tmp4
+    _tmp16 = _tmp15*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp13
-    del _tmp13
-    _tmp23 = k1 + k2
-    _Adj11_2 = _s_2*(c1 + _tmp12)
-    del _tmp12
-    _Adj11_2 += _tmp23
-    del _tmp23
-    _Adj20_2 = _s_2**2
-    _tmp24 = -_Adj20_2*_tmp15
-    del _tmp15
-    _Y2_2_2 = _P0_2_2_2*_tmp24
+    _Y0_2_0 = _tmp16
+    del _tmp16
+    _tmp17 = _tmp10*_Dinv_2
+    _M5 = _tmp12*_tmp17
+    _Y2_2_2 = _M5*_P0_2_2_2
     del _P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp19
+    _P0_2_3_1 += _Y0_2_2*_tmp13
     _P0_2_3_3 = _Y0_1_1*_Y0_2_2
-    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _P1_2_3_1 = _Y2_2_2*_tmp14
     _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp20
+    _P1_3_3_1 += _P1_2_2_2*_tmp14
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp25 = _tmp14*_DetInv_1
-    _tmp26 = -_Adj00_1*_tmp25
-    _tmp27 = 2*a
-    _tmp28 = _tmp27*_DetInv_1
-    del _DetInv_1
-    _tmp29 = _tmp28*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp26
-    _Y0_3_1 += _P1_3_3_1*_tmp29
-    _s_3 = 3*_tmp1
-    _tmp30 = c1 + _s_3
-    _tmp31 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp30)))
-    _tmp31 += _tmp6
-    _DetInv_3 = 1/_tmp31
-    del _tmp31
-    _tmp32 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp32
-    del _tmp32
-    _Adj00_3 += k2
-    _tmp33 = c2*_s_3
-    _tmp33 += k2
-    _Adj01_3 = _tmp33
-    del _tmp33
-    _tmp34 = _tmp14*_DetInv_3
-    _tmp35 = -_Adj00_3*_tmp34
-    _tmp36 = _tmp27*_DetInv_3
-    del _DetInv_3
-    _tmp37 = _tmp36*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp35
-    _Y0_3_3 += _P1_3_3_3*_tmp37
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp12)
+    del _tmp6
+    _tmp18 = 2*a
+    _tmp19 = _tmp0*_Dinv_1
+    _M7 = _tmp18*_tmp19
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _w_3 = 3*Omega
+    _tmp20 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp20 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp20*(_tmp20 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp21 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp20 - k2, _tmp21, _tmp12)
+    del _tmp21
+    _tmp22 = _tmp20*_Dinv_3
+    _M13 = _tmp18*_tmp22
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp19
+    _P0_2_4_2 += _Y0_3_3*_tmp13
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp20
-    _tmp38 = _tmp27*_DetInv_2
-    del _DetInv_2
-    _tmp39 = _tmp38*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp16
-    _Y0_4_2 += _P1_3_4_2*_tmp39
-    _tmp40 = _tmp38*(_Adj11_2 - _Adj10_2)
-    del _Adj10_2, _Adj11_2
-    _Y1_4_2 = _P0_2_4_2*_tmp17
-    _Y1_4_2 += _P1_3_4_2*_tmp40
+    _P1_3_4_2 += _P1_2_3_3*_tmp14
+    _M18 = _tmp18*_tmp17
+    del _tmp17
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _tmp23 = _w_2*c1
+    del _w_2
+    _M19 = _Dinv_2*_inverse(k1 - _tmp10, _tmp23, _tmp18)
+    _Y1_4_2 = _M19*_P1_3_4_2
+    _Y1_4_2 += _M4*_P0_2_4_2
     _acc0 = _acc0 + _Y0_4_2
     _acc1 = _acc1 + _Y1_4_2
     if order < 6:
         return [_acc0, _acc1]
-    # order 6. Ops: 267
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _Adj21_2 = -k1 - _s_2*_tmp10
-    del _s_2, _tmp10
-    _tmp41 = -_Adj20_1*_tmp25
-    del _tmp25
-    _tmp42 = _tmp28*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp28
-    _Y2_3_1 = _P0_2_3_1*_tmp41
+    # order 6. Ops: 265
+    _M10 = _tmp12*_tmp19
+    del _tmp19
+    _tmp24 = Omega*c1
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp24, _tmp18)
+    del _Dinv_1, _tmp0, _tmp24
+    _Y2_3_1 = _M10*_P0_2_3_1
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp42
+    _Y2_3_1 += _M11*_P1_3_3_1
     del _P1_3_3_1
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp30
-    del _s_3, _tmp30
-    _tmp43 = -_Adj20_3*_tmp34
-    del _tmp34
-    _tmp44 = _tmp36*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp36
-    _Y2_3_3 = _P0_2_3_3*_tmp43
+    _M16 = _tmp12*_tmp22
+    del _tmp22
+    _tmp25 = _w_3*c1
+    del _w_3
+    _M17 = _Dinv_3*_inverse(2*_tmp20 - k1, -_tmp25, _tmp18)
+    del _Dinv_3, _tmp20, _tmp25
+    _Y2_3_3 = _M16*_P0_2_3_3
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp44
+    _Y2_3_3 += _M17*_P1_3_3_3
     del _P1_3_3_3
-    _tmp45 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp45
-    _tmp46 = np.conjugate(_Y0_2_2)
+    _tmp26 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp26
+    _tmp27 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp46
+    _P0_2_4_0 += _Y0_2_2*_tmp27
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
-    _tmp47 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp47
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _P1_2_4_0 = _Y2_2_2*_tmp48
+    _tmp28 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp28
+    _tmp29 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp29
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp20
+    _P1_2_4_2 += _Y2_3_3*_tmp14
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp20
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp29
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp49 = _tmp21*_P0_2_4_0
+    _tmp30 = _tmp15*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp49
-    del _tmp49
-    _tmp50 = _DetInv_0*_tmp27
+    _Y0_4_0 = _tmp30
+    del _tmp30
+    _tmp31 = _DetInv_0*_tmp18
     del _DetInv_0
-    _tmp51 = -_tmp50*k1
-    del _tmp50
-    _Y2_4_0 = _tmp51*_P1_3_4_0
+    _tmp32 = -_tmp31*k1
+    del _tmp31
+    _Y2_4_0 = _tmp32*_P1_3_4_0
     del _P1_3_4_0
-    _tmp52 = _tmp38*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp38
-    _Y2_4_2 = _P0_2_4_2*_tmp24
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp52
+    _M20 = _Dinv_2*_inverse(2*_tmp10 - k1, -_tmp23, _tmp18)
+    del _Dinv_2, _tmp10, _tmp23
+    _Y2_4_2 = _M20*_P1_3_4_2
     del _P1_3_4_2
-    _s_4 = 4*_tmp1
-    _tmp53 = c1 + _s_4
-    _tmp54 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp53)))
-    _tmp54 += _tmp6
-    _DetInv_4 = 1/_tmp54
-    del _tmp54
-    _tmp55 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp55
-    del _tmp55
-    _Adj00_4 += k2
-    _tmp56 = c2*_s_4
-    _tmp56 += k2
-    _Adj01_4 = _tmp56
-    del _tmp56
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp53
-    del _s_4, _tmp53
-    _tmp57 = _tmp14*_DetInv_4
-    _tmp58 = -_Adj00_4*_tmp57
-    _tmp59 = _tmp27*_DetInv_4
-    del _DetInv_4
-    _tmp60 = _tmp59*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp58
-    _Y0_4_4 += _P1_3_4_4*_tmp60
-    _tmp61 = -_Adj20_4*_tmp57
-    del _tmp57
-    _tmp62 = _tmp59*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp59
-    _Y2_4_4 = _P0_2_4_4*_tmp61
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
+    _w_4 = 4*Omega
+    _tmp33 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp33 - _tmp2)
+    _Dre_4 = _tmp3 + _tmp33*(_tmp33 - _tmp5)
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp34 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp33 - k2, _tmp34, _tmp12)
+    del _tmp34
+    _tmp35 = _tmp33*_Dinv_4
+    _M22 = _tmp18*_tmp35
+    _Y0_4_4 = _M21*_P0_2_4_4
+    _Y0_4_4 += _M22*_P1_3_4_4
+    _M25 = _tmp12*_tmp35
+    del _tmp35
+    _tmp36 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp33 - k1, -_tmp36, _tmp18)
+    del _Dinv_4, _tmp33, _tmp36
+    _Y2_4_4 = _M25*_P0_2_4_4
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp62
+    _Y2_4_4 += _M26*_P1_3_4_4
     del _P1_3_4_4
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp45
-    _P0_2_5_1 += _Y0_3_3*_tmp46
-    _P0_2_5_1 += _Y0_4_2*_tmp19
+    _P0_2_5_1 += _Y0_2_2*_tmp26
+    _P0_2_5_1 += _Y0_3_3*_tmp27
+    _P0_2_5_1 += _Y0_4_2*_tmp13
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp19
+    _P0_2_5_3 += _Y0_4_4*_tmp13
     _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp47
-    _P1_2_5_1 += _Y2_3_3*_tmp48
-    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_1 += _Y2_2_2*_tmp28
+    _P1_2_5_1 += _Y2_3_3*_tmp29
+    _P1_2_5_1 += _Y2_4_2*_tmp14
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp20
-    _tmp63 = np.conjugate(_P1_2_3_1)
-    _tmp64 = np.conjugate(_P1_2_2_2)
+    _P1_2_5_3 += _Y2_4_4*_tmp14
+    _tmp37 = np.conjugate(_P1_2_3_1)
+    _tmp38 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp47
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_2_2*_tmp28
+    _P1_3_5_1 += _P1_2_3_3*_tmp29
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp20
-    _P1_3_5_1 += _Y2_2_2*_tmp63
-    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _P1_3_5_1 += _P1_2_4_2*_tmp14
+    _P1_3_5_1 += _Y2_2_2*_tmp37
+    _P1_3_5_1 += _Y2_3_3*_tmp38
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp20
-    _Y0_5_1 = _P0_2_5_1*_tmp26
-    _Y0_5_1 += _P1_3_5_1*_tmp29
-    _Y0_5_3 = _P0_2_5_3*_tmp35
-    _Y0_5_3 += _P1_3_5_3*_tmp37
+    _P1_3_5_3 += _P1_2_4_4*_tmp14
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _Y0_5_3 = _M12*_P0_2_5_3
+    _Y0_5_3 += _M13*_P1_3_5_3
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp45
-    _P0_2_6_2 += _Y0_4_4*_tmp46
-    _P0_2_6_2 += _Y0_5_3*_tmp19
+    _P0_2_6_2 += _Y0_3_3*_tmp26
+    _P0_2_6_2 += _Y0_4_4*_tmp27
+    _P0_2_6_2 += _Y0_5_3*_tmp13
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp47
+    _P1_3_6_2 += _P1_2_3_3*_tmp28
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp29
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp20
-    _P1_3_6_2 += _Y2_3_3*_tmp63
-    _P1_3_6_2 += _Y2_4_4*_tmp64
-    _Y0_6_2 = _P0_2_6_2*_tmp16
-    _Y0_6_2 += _P1_3_6_2*_tmp39
-    _Y1_6_2 = _P0_2_6_2*_tmp17
-    _Y1_6_2 += _P1_3_6_2*_tmp40
+    _P1_3_6_2 += _P1_2_5_3*_tmp14
+    _P1_3_6_2 += _Y2_3_3*_tmp37
+    _P1_3_6_2 += _Y2_4_4*_tmp38
+    _Y0_6_2 = _M18*_P1_3_6_2
+    _Y0_6_2 += _M3*_P0_2_6_2
+    _Y1_6_2 = _M19*_P1_3_6_2
+    _Y1_6_2 += _M4*_P0_2_6_2
     _acc0 = _acc0 + _Y0_6_2
     _acc1 = _acc1 + _Y1_6_2
     if order < 8:
         return [_acc0, _acc1]
-    # order 8. Ops: 392
+    # order 8. Ops: 390
     _P0_2_5_5 = _Y0_1_1*_Y0_4_4
     _P0_2_5_5 += _Y0_2_2*_Y0_3_3
     _P1_2_5_5 = _Y2_1_1*_Y2_4_4
@@ -3274,94 +3070,83 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P0_2_5_1*_tmp41
-    del _P0_2_5_1, _tmp41
-    _Y2_5_1 += _P1_3_5_1*_tmp42
-    del _P1_3_5_1, _tmp42
-    _Y2_5_3 = _P0_2_5_3*_tmp43
-    del _P0_2_5_3, _tmp43
-    _Y2_5_3 += _P1_3_5_3*_tmp44
-    del _P1_3_5_3, _tmp44
-    _s_5 = 5*_tmp1
-    del _tmp1
-    _tmp65 = c1 + _s_5
-    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp66 += _tmp6
-    del _tmp6
-    _DetInv_5 = 1/_tmp66
-    del _tmp66
-    _tmp67 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp67
-    del _tmp67
-    _Adj00_5 += k2
-    _tmp68 = c2*_s_5
-    _tmp68 += k2
-    _Adj01_5 = _tmp68
-    del _tmp68
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp65
-    del _s_5, _tmp65
-    _tmp69 = _tmp14*_DetInv_5
-    del _tmp14
-    _tmp70 = -_Adj00_5*_tmp69
-    _tmp71 = _tmp27*_DetInv_5
-    del _DetInv_5, _tmp27
-    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
-    del _Adj00_5, _Adj01_5
-    _Y0_5_5 = _P0_2_5_5*_tmp70
-    del _tmp70
-    _Y0_5_5 += _P1_3_5_5*_tmp72
-    del _tmp72
-    _tmp73 = -_Adj20_5*_tmp69
-    del _tmp69
-    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
-    del _Adj20_5, _Adj21_5, _tmp71
-    _Y2_5_5 = _P0_2_5_5*_tmp73
-    del _P0_2_5_5, _tmp73
-    _Y2_5_5 += _P1_3_5_5*_tmp74
-    del _P1_3_5_5, _tmp74
-    _tmp75 = np.conjugate(_Y0_5_1)
-    _tmp76 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp75
-    _Ph0_2_6_0 += _Y0_2_2*_tmp76
-    _tmp77 = np.conjugate(_Y0_3_3)
+    _Y2_5_1 = _M10*_P0_2_5_1
+    del _M10, _P0_2_5_1
+    _Y2_5_1 += _M11*_P1_3_5_1
+    del _M11, _P1_3_5_1
+    _Y2_5_3 = _M16*_P0_2_5_3
+    del _M16, _P0_2_5_3
+    _Y2_5_3 += _M17*_P1_3_5_3
+    del _M17, _P1_3_5_3
+    _w_5 = 5*Omega
+    _tmp39 = _w_5**2
+    _Dni_5 = _w_5*(_tmp1*_tmp39 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_5 = _tmp3 + _tmp39*(_tmp39 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_5 = 1/(_Dni_5**2 + _Dre_5**2)
+    _Dinv_5 = _inverse(_Dre_5, _Dni_5, _Rd_5)
+    del _Dni_5, _Dre_5, _Rd_5
+    _tmp40 = -_w_5*c2
+    _M27 = _Dinv_5*_inverse(_tmp39 - k2, _tmp40, _tmp12)
+    del _tmp40
+    _tmp41 = _tmp39*_Dinv_5
+    _M28 = _tmp18*_tmp41
+    _Y0_5_5 = _M27*_P0_2_5_5
+    del _M27
+    _Y0_5_5 += _M28*_P1_3_5_5
+    del _M28
+    _M31 = _tmp12*_tmp41
+    del _tmp12, _tmp41
+    _tmp42 = _w_5*c1
+    del _w_5
+    _M32 = _Dinv_5*_inverse(2*_tmp39 - k1, -_tmp42, _tmp18)
+    del _Dinv_5, _tmp18, _tmp39, _tmp42
+    _Y2_5_5 = _M31*_P0_2_5_5
+    del _M31, _P0_2_5_5
+    _Y2_5_5 += _M32*_P1_3_5_5
+    del _M32, _P1_3_5_5
+    _tmp43 = np.conjugate(_Y0_5_1)
+    _tmp44 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp43
+    _Ph0_2_6_0 += _Y0_2_2*_tmp44
+    _tmp45 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp45
-    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += _Y0_3_1*_tmp26
+    _P0_2_6_0 += _Y0_3_3*_tmp45
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
     _P0_2_6_4 = _Y0_1_1*_Y0_5_3
     _P0_2_6_4 += _Y0_2_0*_Y0_4_4
     _P0_2_6_4 += _Y0_2_2*_Y0_4_2
     _P0_2_6_4 += _Y0_3_1*_Y0_3_3
-    _P0_2_6_4 += _Y0_5_5*_tmp19
-    _tmp78 = np.conjugate(_Y2_5_1)
-    _tmp79 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp78
-    _Ph1_2_6_0 += _Y2_2_2*_tmp79
-    _tmp80 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P0_2_6_4 += _Y0_5_5*_tmp13
+    _tmp46 = np.conjugate(_Y2_5_1)
+    _tmp47 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp46
+    _Ph1_2_6_0 += _Y2_2_2*_tmp47
+    _tmp48 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp28
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += _Y2_3_3*_tmp48
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp47
-    _P1_2_6_2 += _Y2_4_4*_tmp48
-    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_2 += _Y2_3_3*_tmp28
+    _P1_2_6_2 += _Y2_4_4*_tmp29
+    _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_2_6_4 = _Y2_1_1*_Y2_5_3
     _P1_2_6_4 += _Y2_2_2*_Y2_4_2
     _P1_2_6_4 += _Y2_3_1*_Y2_3_3
-    _P1_2_6_4 += _Y2_5_5*_tmp20
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp20
+    _P1_2_6_4 += _Y2_5_5*_tmp14
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp28
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp48
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp29
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -3372,97 +3157,97 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp20
-    _tmp81 = _tmp21*_P0_2_6_0
-    del _P0_2_6_0, _tmp21
-    _Y0_6_0 = _tmp81
-    del _tmp81
-    _Y2_6_0 = _tmp51*_P1_3_6_0
-    del _P1_3_6_0, _tmp51
-    _Y2_6_2 = _P0_2_6_2*_tmp24
-    del _P0_2_6_2, _tmp24
-    _Y2_6_2 += _P1_3_6_2*_tmp52
-    del _P1_3_6_2, _tmp52
-    _Y0_6_4 = _P0_2_6_4*_tmp58
-    del _tmp58
-    _Y0_6_4 += _P1_3_6_4*_tmp60
-    del _tmp60
-    _Y2_6_4 = _P0_2_6_4*_tmp61
-    del _P0_2_6_4, _tmp61
-    _Y2_6_4 += _P1_3_6_4*_tmp62
-    del _P1_3_6_4, _tmp62
+    _P1_3_6_4 += _P1_2_5_5*_tmp14
+    _tmp49 = _tmp15*_P0_2_6_0
+    del _P0_2_6_0, _tmp15
+    _Y0_6_0 = _tmp49
+    del _tmp49
+    _Y2_6_0 = _tmp32*_P1_3_6_0
+    del _P1_3_6_0, _tmp32
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _Y0_6_4 = _M21*_P0_2_6_4
+    del _M21
+    _Y0_6_4 += _M22*_P1_3_6_4
+    del _M22
+    _Y2_6_4 = _M25*_P0_2_6_4
+    del _M25, _P0_2_6_4
+    _Y2_6_4 += _M26*_P1_3_6_4
+    del _M26, _P1_3_6_4
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_2_2*_tmp43
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp76
-    _P0_2_7_1 += _Y0_4_2*_tmp45
-    _P0_2_7_1 += _Y0_4_4*_tmp77
-    _P0_2_7_1 += _Y0_5_3*_tmp46
-    _P0_2_7_1 += _Y0_6_2*_tmp19
+    _P0_2_7_1 += _Y0_3_3*_tmp44
+    _P0_2_7_1 += _Y0_4_2*_tmp26
+    _P0_2_7_1 += _Y0_4_4*_tmp45
+    _P0_2_7_1 += _Y0_5_3*_tmp27
+    _P0_2_7_1 += _Y0_6_2*_tmp13
     _P0_2_7_3 = _Y0_1_1*_Y0_6_2
     _P0_2_7_3 += _Y0_2_0*_Y0_5_3
     _P0_2_7_3 += _Y0_2_2*_Y0_5_1
     _P0_2_7_3 += _Y0_3_1*_Y0_4_2
     _P0_2_7_3 += _Y0_3_3*_Y0_4_0
-    _P0_2_7_3 += _Y0_4_4*_tmp45
-    _P0_2_7_3 += _Y0_5_5*_tmp46
-    _P0_2_7_3 += _Y0_6_4*_tmp19
+    _P0_2_7_3 += _Y0_4_4*_tmp26
+    _P0_2_7_3 += _Y0_5_5*_tmp27
+    _P0_2_7_3 += _Y0_6_4*_tmp13
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_2_2*_tmp46
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp79
-    _P1_2_7_1 += _Y2_4_2*_tmp47
-    _P1_2_7_1 += _Y2_4_4*_tmp80
-    _P1_2_7_1 += _Y2_5_3*_tmp48
-    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_1 += _Y2_3_3*_tmp47
+    _P1_2_7_1 += _Y2_4_2*_tmp28
+    _P1_2_7_1 += _Y2_4_4*_tmp48
+    _P1_2_7_1 += _Y2_5_3*_tmp29
+    _P1_2_7_1 += _Y2_6_2*_tmp14
     _P1_2_7_3 = _Y2_1_1*_Y2_6_2
     _P1_2_7_3 += _Y2_2_2*_Y2_5_1
     _P1_2_7_3 += _Y2_3_1*_Y2_4_2
     _P1_2_7_3 += _Y2_3_3*_Y2_4_0
-    _P1_2_7_3 += _Y2_4_4*_tmp47
-    _P1_2_7_3 += _Y2_5_5*_tmp48
-    _P1_2_7_3 += _Y2_6_4*_tmp20
-    _tmp82 = np.conjugate(_P1_2_5_1)
-    _tmp83 = np.conjugate(_P1_2_4_2)
-    _tmp84 = np.conjugate(_P1_2_3_3)
+    _P1_2_7_3 += _Y2_4_4*_tmp28
+    _P1_2_7_3 += _Y2_5_5*_tmp29
+    _P1_2_7_3 += _Y2_6_4*_tmp14
+    _tmp50 = np.conjugate(_P1_2_5_1)
+    _tmp51 = np.conjugate(_P1_2_4_2)
+    _tmp52 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_2_2*_tmp46
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp79
+    _P1_3_7_1 += _P1_2_3_3*_tmp47
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp47
-    _P1_3_7_1 += _P1_2_4_4*_tmp80
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_4_2*_tmp28
+    _P1_3_7_1 += _P1_2_4_4*_tmp48
+    _P1_3_7_1 += _P1_2_5_3*_tmp29
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp20
-    _P1_3_7_1 += _Y2_2_2*_tmp82
-    _P1_3_7_1 += _Y2_3_3*_tmp83
-    _P1_3_7_1 += _Y2_4_2*_tmp63
-    _P1_3_7_1 += _Y2_4_4*_tmp84
-    _P1_3_7_1 += _Y2_5_3*_tmp64
+    _P1_3_7_1 += _P1_2_6_2*_tmp14
+    _P1_3_7_1 += _Y2_2_2*_tmp50
+    _P1_3_7_1 += _Y2_3_3*_tmp51
+    _P1_3_7_1 += _Y2_4_2*_tmp37
+    _P1_3_7_1 += _Y2_4_4*_tmp52
+    _P1_3_7_1 += _Y2_5_3*_tmp38
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp47
+    _P1_3_7_3 += _P1_2_4_4*_tmp28
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp48
+    _P1_3_7_3 += _P1_2_5_5*_tmp29
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp20
-    _P1_3_7_3 += _Y2_4_4*_tmp63
-    _P1_3_7_3 += _Y2_5_5*_tmp64
-    _Y0_7_1 = _P0_2_7_1*_tmp26
-    del _P0_2_7_1, _tmp26
-    _Y0_7_1 += _P1_3_7_1*_tmp29
-    del _P1_3_7_1, _tmp29
-    _Y0_7_3 = _P0_2_7_3*_tmp35
-    del _P0_2_7_3, _tmp35
-    _Y0_7_3 += _P1_3_7_3*_tmp37
-    del _P1_3_7_3, _tmp37
+    _P1_3_7_3 += _P1_2_6_4*_tmp14
+    _P1_3_7_3 += _Y2_4_4*_tmp37
+    _P1_3_7_3 += _Y2_5_5*_tmp38
+    _Y0_7_1 = _M6*_P0_2_7_1
+    del _M6, _P0_2_7_1
+    _Y0_7_1 += _M7*_P1_3_7_1
+    del _M7, _P1_3_7_1
+    _Y0_7_3 = _M12*_P0_2_7_3
+    del _M12, _P0_2_7_3
+    _Y0_7_3 += _M13*_P1_3_7_3
+    del _M13, _P1_3_7_3
     _P0_2_8_2 = _Y0_1_1*_Y0_7_1
     del _Y0_1_1, _Y0_7_1
     _P0_2_8_2 += _Y0_2_0*_Y0_6_2
@@ -3471,66 +3256,66 @@ def _c2(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Y0_6_0
     _P0_2_8_2 += _Y0_3_1*_Y0_5_1
     del _Y0_3_1, _Y0_5_1
-    _P0_2_8_2 += _Y0_3_3*_tmp75
-    del _Y0_3_3, _tmp75
+    _P0_2_8_2 += _Y0_3_3*_tmp43
+    del _Y0_3_3, _tmp43
     _P0_2_8_2 += _Y0_4_0*_Y0_4_2
     del _Y0_4_0
-    _P0_2_8_2 += _Y0_4_4*_tmp76
-    del _Y0_4_4, _tmp76
-    _P0_2_8_2 += _Y0_5_3*_tmp45
-    del _Y0_5_3, _tmp45
-    _P0_2_8_2 += _Y0_5_5*_tmp77
-    del _Y0_5_5, _tmp77
-    _P0_2_8_2 += _Y0_6_4*_tmp46
-    del _Y0_6_4, _tmp46
-    _P0_2_8_2 += _Y0_7_3*_tmp19
-    del _Y0_7_3, _tmp19
+    _P0_2_8_2 += _Y0_4_4*_tmp44
+    del _Y0_4_4, _tmp44
+    _P0_2_8_2 += _Y0_5_3*_tmp26
+    del _Y0_5_3, _tmp26
+    _P0_2_8_2 += _Y0_5_5*_tmp45
+    del _Y0_5_5, _tmp45
+    _P0_2_8_2 += _Y0_6_4*_tmp27
+    del _Y0_6_4, _tmp27
+    _P0_2_8_2 += _Y0_7_3*_tmp13
+    del _Y0_7_3, _tmp13
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp78
-    del _P1_2_3_3, _tmp78
+    _P1_3_8_2 += _P1_2_3_3*_tmp46
+    del _P1_2_3_3, _tmp46
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp79
-    del _P1_2_4_4, _tmp79
+    _P1_3_8_2 += _P1_2_4_4*_tmp47
+    del _P1_2_4_4, _tmp47
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp47
-    del _P1_2_5_3, _tmp47
-    _P1_3_8_2 += _P1_2_5_5*_tmp80
-    del _P1_2_5_5, _tmp80
+    _P1_3_8_2 += _P1_2_5_3*_tmp28
+    del _P1_2_5_3, _tmp28
+    _P1_3_8_2 += _P1_2_5_5*_tmp48
+    del _P1_2_5_5, _tmp48
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp48
-    del _P1_2_6_4, _tmp48
+    _P1_3_8_2 += _P1_2_6_4*_tmp29
+    del _P1_2_6_4, _tmp29
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp20
-    del _P1_2_7_3, _tmp20
-    _P1_3_8_2 += _Y2_3_3*_tmp82
-    del _Y2_3_3, _tmp82
-    _P1_3_8_2 += _Y2_4_4*_tmp83
-    del _Y2_4_4, _tmp83
-    _P1_3_8_2 += _Y2_5_3*_tmp63
-    del _Y2_5_3, _tmp63
-    _P1_3_8_2 += _Y2_5_5*_tmp84
-    del _Y2_5_5, _tmp84
-    _P1_3_8_2 += _Y2_6_4*_tmp64
-    del _Y2_6_4, _tmp64
-    _Y0_8_2 = _P0_2_8_2*_tmp16
-    del _tmp16
-    _Y0_8_2 += _P1_3_8_2*_tmp39
-    del _tmp39
-    _Y1_8_2 = _P0_2_8_2*_tmp17
-    del _P0_2_8_2, _tmp17
-    _Y1_8_2 += _P1_3_8_2*_tmp40
-    del _P1_3_8_2, _tmp40
+    _P1_3_8_2 += _P1_2_7_3*_tmp14
+    del _P1_2_7_3, _tmp14
+    _P1_3_8_2 += _Y2_3_3*_tmp50
+    del _Y2_3_3, _tmp50
+    _P1_3_8_2 += _Y2_4_4*_tmp51
+    del _Y2_4_4, _tmp51
+    _P1_3_8_2 += _Y2_5_3*_tmp37
+    del _Y2_5_3, _tmp37
+    _P1_3_8_2 += _Y2_5_5*_tmp52
+    del _Y2_5_5, _tmp52
+    _P1_3_8_2 += _Y2_6_4*_tmp38
+    del _Y2_6_4, _tmp38
+    _Y0_8_2 = _M18*_P1_3_8_2
+    del _M18
+    _Y0_8_2 += _M3*_P0_2_8_2
+    del _M3
+    _Y1_8_2 = _M19*_P1_3_8_2
+    del _M19, _P1_3_8_2
+    _Y1_8_2 += _M4*_P0_2_8_2
+    del _M4, _P0_2_8_2
     _acc0 = _acc0 + _Y0_8_2
     _acc1 = _acc1 + _Y1_8_2
     return [_acc0, _acc1]
@@ -3540,300 +3325,262 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 2. Ops: 82
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
-    del _tmp8
-    _Adj00_1 += k2
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
+    # order 2. Ops: 92
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y0_1_1 = _M0
+    del _M0
     _P0_2_2_2 = 0.5*_Y0_1_1**2
-    _s_2 = 2*_tmp1
-    _tmp10 = c1 + _s_2
-    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
-    _tmp11 += _tmp6
-    _DetInv_2 = 1/_tmp11
+    _w_2 = 2*Omega
+    _tmp10 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp10 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp10*(_tmp10 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp11 = -_w_2*c2
+    _tmp12 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp10 - k2, _tmp11, _tmp12)
+    _Y0_2_2 = _M3*_P0_2_2_2
+    _M4 = _Dinv_2*_inverse(-k2, _tmp11, _tmp12)
     del _tmp11
-    _tmp12 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp12
-    _Adj00_2 += k2
-    _tmp13 = c2*_s_2
-    _tmp13 += k2
-    _Adj10_2 = _tmp13
-    _tmp14 = 2*b
-    _tmp15 = _tmp14*_DetInv_2
-    _tmp16 = -_Adj00_2*_tmp15
-    _Y0_2_2 = _P0_2_2_2*_tmp16
-    _tmp17 = -_Adj10_2*_tmp15
-    _Y1_2_2 = _P0_2_2_2*_tmp17
+    _Y1_2_2 = _M4*_P0_2_2_2
     _c[0 * order + 1] = _Y0_2_2
     _c[1 * order + 1] = _Y1_2_2
     if order < 4:
         return _c
-    # order 4. Ops: 142
-    _tmp18 = c2*_s_1
-    _tmp18 += k2
-    _Adj01_1 = _tmp18
-    del _tmp18
-    _Adj20_1 = _s_1**2
-    _Y2_1_1 = -_Adj20_1*_tmp9
-    del _tmp9
-    _tmp19 = np.conjugate(_Y0_1_1)
-    _P0_2_2_0 = _Y0_1_1*_tmp19
-    _tmp20 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp20
+    # order 4. Ops: 130
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
+    del _tmp8
+    _Y2_1_1 = _M2
+    del _M2
+    _tmp13 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp13
+    _tmp14 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp14
     _P1_2_2_2 = 0.5*_Y2_1_1**2
     _DetInv_0 = 1/k1/k2
-    _tmp21 = -_DetInv_0*_tmp3*b
-    del _tmp3
-    _tmp22 = _tmp21*_P0_2_2_0
+    _tmp15 = -_DetInv_0*_tmp4*b
+    del _tmp4
+    _tmp16 = _tmp15*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp22
-    del _tmp22
-    _Adj01_2 = _tmp13
-    del _tmp13
-    _tmp23 = k1 + k2
-    _Adj11_2 = _s_2*(c1 + _tmp12)
-    del _tmp12
-    _Adj11_2 += _tmp23
-    del _tmp23
-    _Adj20_2 = _s_2**2
-    _tmp24 = -_Adj20_2*_tmp15
-    del _tmp15
-    _Y2_2_2 = _P0_2_2_2*_tmp24
+    _Y0_2_0 = _tmp16
+    del _tmp16
+    _tmp17 = _tmp10*_Dinv_2
+    _M5 = _tmp12*_tmp17
+    _Y2_2_2 = _M5*_P0_2_2_2
     del _P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp19
+    _P0_2_3_1 += _Y0_2_2*_tmp13
     _P0_2_3_3 = _Y0_1_1*_Y0_2_2
-    _P1_2_3_1 = _Y2_2_2*_tmp20
+    _P1_2_3_1 = _Y2_2_2*_tmp14
     _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp20
+    _P1_3_3_1 += _P1_2_2_2*_tmp14
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _tmp25 = _tmp14*_DetInv_1
-    _tmp26 = -_Adj00_1*_tmp25
-    _tmp27 = 2*a
-    _tmp28 = _tmp27*_DetInv_1
-    del _DetInv_1
-    _tmp29 = _tmp28*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp26
-    _Y0_3_1 += _P1_3_3_1*_tmp29
-    _s_3 = 3*_tmp1
-    _tmp30 = c1 + _s_3
-    _tmp31 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp30)))
-    _tmp31 += _tmp6
-    _DetInv_3 = 1/_tmp31
-    del _tmp31
-    _tmp32 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp32
-    del _tmp32
-    _Adj00_3 += k2
-    _tmp33 = c2*_s_3
-    _tmp33 += k2
-    _Adj01_3 = _tmp33
-    del _tmp33
-    _tmp34 = _tmp14*_DetInv_3
-    _tmp35 = -_Adj00_3*_tmp34
-    _tmp36 = _tmp27*_DetInv_3
-    del _DetInv_3
-    _tmp37 = _tmp36*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp35
-    _Y0_3_3 += _P1_3_3_3*_tmp37
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp12)
+    del _tmp6
+    _tmp18 = 2*a
+    _tmp19 = _tmp0*_Dinv_1
+    _M7 = _tmp18*_tmp19
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _w_3 = 3*Omega
+    _tmp20 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp20 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp20*(_tmp20 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp21 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp20 - k2, _tmp21, _tmp12)
+    del _tmp21
+    _tmp22 = _tmp20*_Dinv_3
+    _M13 = _tmp18*_tmp22
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp19
+    _P0_2_4_2 += _Y0_3_3*_tmp13
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp20
-    _tmp38 = _tmp27*_DetInv_2
-    del _DetInv_2
-    _tmp39 = _tmp38*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp16
-    _Y0_4_2 += _P1_3_4_2*_tmp39
-    _tmp40 = _tmp38*(_Adj11_2 - _Adj10_2)
-    del _Adj10_2, _Adj11_2
-    _Y1_4_2 = _P0_2_4_2*_tmp17
-    _Y1_4_2 += _P1_3_4_2*_tmp40
+    _P1_3_4_2 += _P1_2_3_3*_tmp14
+    _M18 = _tmp18*_tmp17
+    del _tmp17
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _tmp23 = _w_2*c1
+    del _w_2
+    _M19 = _Dinv_2*_inverse(k1 - _tmp10, _tmp23, _tmp18)
+    _Y1_4_2 = _M19*_P1_3_4_2
+    _Y1_4_2 += _M4*_P0_2_4_2
     _c[0 * order + 3] = _Y0_4_2
     _c[1 * order + 3] = _Y1_4_2
     if order < 6:
         return _c
-    # order 6. Ops: 267
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _Adj21_2 = -k1 - _s_2*_tmp10
-    del _s_2, _tmp10
-    _tmp41 = -_Adj20_1*_tmp25
-    del _tmp25
-    _tmp42 = _tmp28*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp28
-    _Y2_3_1 = _P0_2_3_1*_tmp41
+    # order 6. Ops: 265
+    _M10 = _tmp12*_tmp19
+    del _tmp19
+    _tmp24 = Omega*c1
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp24, _tmp18)
+    del _Dinv_1, _tmp0, _tmp24
+    _Y2_3_1 = _M10*_P0_2_3_1
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp42
+    _Y2_3_1 += _M11*_P1_3_3_1
     del _P1_3_3_1
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp30
-    del _s_3, _tmp30
-    _tmp43 = -_Adj20_3*_tmp34
-    del _tmp34
-    _tmp44 = _tmp36*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp36
-    _Y2_3_3 = _P0_2_3_3*_tmp43
+    _M16 = _tmp12*_tmp22
+    del _tmp22
+    _tmp25 = _w_3*c1
+    del _w_3
+    _M17 = _Dinv_3*_inverse(2*_tmp20 - k1, -_tmp25, _tmp18)
+    del _Dinv_3, _tmp20, _tmp25
+    _Y2_3_3 = _M16*_P0_2_3_3
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp44
+    _Y2_3_3 += _M17*_P1_3_3_3
     del _P1_3_3_3
-    _tmp45 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp45
-    _tmp46 = np.conjugate(_Y0_2_2)
+    _tmp26 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp26
+    _tmp27 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp46
+    _P0_2_4_0 += _Y0_2_2*_tmp27
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
-    _tmp47 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp47
-    _tmp48 = np.conjugate(_Y2_2_2)
-    _P1_2_4_0 = _Y2_2_2*_tmp48
+    _tmp28 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp28
+    _tmp29 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp29
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp20
+    _P1_2_4_2 += _Y2_3_3*_tmp14
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp48
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp20
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp29
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp14
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp49 = _tmp21*_P0_2_4_0
+    _tmp30 = _tmp15*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp49
-    del _tmp49
-    _tmp50 = _DetInv_0*_tmp27
+    _Y0_4_0 = _tmp30
+    del _tmp30
+    _tmp31 = _DetInv_0*_tmp18
     del _DetInv_0
-    _tmp51 = -_tmp50*k1
-    del _tmp50
-    _Y2_4_0 = _tmp51*_P1_3_4_0
+    _tmp32 = -_tmp31*k1
+    del _tmp31
+    _Y2_4_0 = _tmp32*_P1_3_4_0
     del _P1_3_4_0
-    _tmp52 = _tmp38*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp38
-    _Y2_4_2 = _P0_2_4_2*_tmp24
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp52
+    _M20 = _Dinv_2*_inverse(2*_tmp10 - k1, -_tmp23, _tmp18)
+    del _Dinv_2, _tmp10, _tmp23
+    _Y2_4_2 = _M20*_P1_3_4_2
     del _P1_3_4_2
-    _s_4 = 4*_tmp1
-    _tmp53 = c1 + _s_4
-    _tmp54 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp53)))
-    _tmp54 += _tmp6
-    _DetInv_4 = 1/_tmp54
-    del _tmp54
-    _tmp55 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp55
-    del _tmp55
-    _Adj00_4 += k2
-    _tmp56 = c2*_s_4
-    _tmp56 += k2
-    _Adj01_4 = _tmp56
-    del _tmp56
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp53
-    del _s_4, _tmp53
-    _tmp57 = _tmp14*_DetInv_4
-    _tmp58 = -_Adj00_4*_tmp57
-    _tmp59 = _tmp27*_DetInv_4
-    del _DetInv_4
-    _tmp60 = _tmp59*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp58
-    _Y0_4_4 += _P1_3_4_4*_tmp60
-    _tmp61 = -_Adj20_4*_tmp57
-    del _tmp57
-    _tmp62 = _tmp59*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp59
-    _Y2_4_4 = _P0_2_4_4*_tmp61
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
+    _w_4 = 4*Omega
+    _tmp33 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp33 - _tmp2)
+    _Dre_4 = _tmp3 + _tmp33*(_tmp33 - _tmp5)
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp34 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp33 - k2, _tmp34, _tmp12)
+    del _tmp34
+    _tmp35 = _tmp33*_Dinv_4
+    _M22 = _tmp18*_tmp35
+    _Y0_4_4 = _M21*_P0_2_4_4
+    _Y0_4_4 += _M22*_P1_3_4_4
+    _M25 = _tmp12*_tmp35
+    del _tmp35
+    _tmp36 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp33 - k1, -_tmp36, _tmp18)
+    del _Dinv_4, _tmp33, _tmp36
+    _Y2_4_4 = _M25*_P0_2_4_4
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp62
+    _Y2_4_4 += _M26*_P1_3_4_4
     del _P1_3_4_4
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp45
-    _P0_2_5_1 += _Y0_3_3*_tmp46
-    _P0_2_5_1 += _Y0_4_2*_tmp19
+    _P0_2_5_1 += _Y0_2_2*_tmp26
+    _P0_2_5_1 += _Y0_3_3*_tmp27
+    _P0_2_5_1 += _Y0_4_2*_tmp13
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp19
+    _P0_2_5_3 += _Y0_4_4*_tmp13
     _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp47
-    _P1_2_5_1 += _Y2_3_3*_tmp48
-    _P1_2_5_1 += _Y2_4_2*_tmp20
+    _P1_2_5_1 += _Y2_2_2*_tmp28
+    _P1_2_5_1 += _Y2_3_3*_tmp29
+    _P1_2_5_1 += _Y2_4_2*_tmp14
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp20
-    _tmp63 = np.conjugate(_P1_2_3_1)
-    _tmp64 = np.conjugate(_P1_2_2_2)
+    _P1_2_5_3 += _Y2_4_4*_tmp14
+    _tmp37 = np.conjugate(_P1_2_3_1)
+    _tmp38 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp47
-    _P1_3_5_1 += _P1_2_3_3*_tmp48
+    _P1_3_5_1 += _P1_2_2_2*_tmp28
+    _P1_3_5_1 += _P1_2_3_3*_tmp29
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp20
-    _P1_3_5_1 += _Y2_2_2*_tmp63
-    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _P1_3_5_1 += _P1_2_4_2*_tmp14
+    _P1_3_5_1 += _Y2_2_2*_tmp37
+    _P1_3_5_1 += _Y2_3_3*_tmp38
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp20
-    _Y0_5_1 = _P0_2_5_1*_tmp26
-    _Y0_5_1 += _P1_3_5_1*_tmp29
-    _Y0_5_3 = _P0_2_5_3*_tmp35
-    _Y0_5_3 += _P1_3_5_3*_tmp37
+    _P1_3_5_3 += _P1_2_4_4*_tmp14
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _Y0_5_3 = _M12*_P0_2_5_3
+    _Y0_5_3 += _M13*_P1_3_5_3
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp45
-    _P0_2_6_2 += _Y0_4_4*_tmp46
-    _P0_2_6_2 += _Y0_5_3*_tmp19
+    _P0_2_6_2 += _Y0_3_3*_tmp26
+    _P0_2_6_2 += _Y0_4_4*_tmp27
+    _P0_2_6_2 += _Y0_5_3*_tmp13
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp47
+    _P1_3_6_2 += _P1_2_3_3*_tmp28
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp48
+    _P1_3_6_2 += _P1_2_4_4*_tmp29
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp20
-    _P1_3_6_2 += _Y2_3_3*_tmp63
-    _P1_3_6_2 += _Y2_4_4*_tmp64
-    _Y0_6_2 = _P0_2_6_2*_tmp16
-    _Y0_6_2 += _P1_3_6_2*_tmp39
-    _Y1_6_2 = _P0_2_6_2*_tmp17
-    _Y1_6_2 += _P1_3_6_2*_tmp40
+    _P1_3_6_2 += _P1_2_5_3*_tmp14
+    _P1_3_6_2 += _Y2_3_3*_tmp37
+    _P1_3_6_2 += _Y2_4_4*_tmp38
+    _Y0_6_2 = _M18*_P1_3_6_2
+    _Y0_6_2 += _M3*_P0_2_6_2
+    _Y1_6_2 = _M19*_P1_3_6_2
+    _Y1_6_2 += _M4*_P0_2_6_2
     _c[0 * order + 5] = _Y0_6_2
     _c[1 * order + 5] = _Y1_6_2
     if order < 8:
         return _c
-    # order 8. Ops: 392
+    # order 8. Ops: 390
     _P0_2_5_5 = _Y0_1_1*_Y0_4_4
     _P0_2_5_5 += _Y0_2_2*_Y0_3_3
     _P1_2_5_5 = _Y2_1_1*_Y2_4_4
@@ -3841,94 +3588,83 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y2_5_1 = _P0_2_5_1*_tmp41
-    del _P0_2_5_1, _tmp41
-    _Y2_5_1 += _P1_3_5_1*_tmp42
-    del _P1_3_5_1, _tmp42
-    _Y2_5_3 = _P0_2_5_3*_tmp43
-    del _P0_2_5_3, _tmp43
-    _Y2_5_3 += _P1_3_5_3*_tmp44
-    del _P1_3_5_3, _tmp44
-    _s_5 = 5*_tmp1
-    del _tmp1
-    _tmp65 = c1 + _s_5
-    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp66 += _tmp6
-    del _tmp6
-    _DetInv_5 = 1/_tmp66
-    del _tmp66
-    _tmp67 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp67
-    del _tmp67
-    _Adj00_5 += k2
-    _tmp68 = c2*_s_5
-    _tmp68 += k2
-    _Adj01_5 = _tmp68
-    del _tmp68
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp65
-    del _s_5, _tmp65
-    _tmp69 = _tmp14*_DetInv_5
-    del _tmp14
-    _tmp70 = -_Adj00_5*_tmp69
-    _tmp71 = _tmp27*_DetInv_5
-    del _DetInv_5, _tmp27
-    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
-    del _Adj00_5, _Adj01_5
-    _Y0_5_5 = _P0_2_5_5*_tmp70
-    del _tmp70
-    _Y0_5_5 += _P1_3_5_5*_tmp72
-    del _tmp72
-    _tmp73 = -_Adj20_5*_tmp69
-    del _tmp69
-    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
-    del _Adj20_5, _Adj21_5, _tmp71
-    _Y2_5_5 = _P0_2_5_5*_tmp73
-    del _P0_2_5_5, _tmp73
-    _Y2_5_5 += _P1_3_5_5*_tmp74
-    del _P1_3_5_5, _tmp74
-    _tmp75 = np.conjugate(_Y0_5_1)
-    _tmp76 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp75
-    _Ph0_2_6_0 += _Y0_2_2*_tmp76
-    _tmp77 = np.conjugate(_Y0_3_3)
+    _Y2_5_1 = _M10*_P0_2_5_1
+    del _M10, _P0_2_5_1
+    _Y2_5_1 += _M11*_P1_3_5_1
+    del _M11, _P1_3_5_1
+    _Y2_5_3 = _M16*_P0_2_5_3
+    del _M16, _P0_2_5_3
+    _Y2_5_3 += _M17*_P1_3_5_3
+    del _M17, _P1_3_5_3
+    _w_5 = 5*Omega
+    _tmp39 = _w_5**2
+    _Dni_5 = _w_5*(_tmp1*_tmp39 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_5 = _tmp3 + _tmp39*(_tmp39 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_5 = 1/(_Dni_5**2 + _Dre_5**2)
+    _Dinv_5 = _inverse(_Dre_5, _Dni_5, _Rd_5)
+    del _Dni_5, _Dre_5, _Rd_5
+    _tmp40 = -_w_5*c2
+    _M27 = _Dinv_5*_inverse(_tmp39 - k2, _tmp40, _tmp12)
+    del _tmp40
+    _tmp41 = _tmp39*_Dinv_5
+    _M28 = _tmp18*_tmp41
+    _Y0_5_5 = _M27*_P0_2_5_5
+    del _M27
+    _Y0_5_5 += _M28*_P1_3_5_5
+    del _M28
+    _M31 = _tmp12*_tmp41
+    del _tmp12, _tmp41
+    _tmp42 = _w_5*c1
+    del _w_5
+    _M32 = _Dinv_5*_inverse(2*_tmp39 - k1, -_tmp42, _tmp18)
+    del _Dinv_5, _tmp18, _tmp39, _tmp42
+    _Y2_5_5 = _M31*_P0_2_5_5
+    del _M31, _P0_2_5_5
+    _Y2_5_5 += _M32*_P1_3_5_5
+    del _M32, _P1_3_5_5
+    _tmp43 = np.conjugate(_Y0_5_1)
+    _tmp44 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp43
+    _Ph0_2_6_0 += _Y0_2_2*_tmp44
+    _tmp45 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp45
-    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += _Y0_3_1*_tmp26
+    _P0_2_6_0 += _Y0_3_3*_tmp45
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
     _P0_2_6_4 = _Y0_1_1*_Y0_5_3
     _P0_2_6_4 += _Y0_2_0*_Y0_4_4
     _P0_2_6_4 += _Y0_2_2*_Y0_4_2
     _P0_2_6_4 += _Y0_3_1*_Y0_3_3
-    _P0_2_6_4 += _Y0_5_5*_tmp19
-    _tmp78 = np.conjugate(_Y2_5_1)
-    _tmp79 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp78
-    _Ph1_2_6_0 += _Y2_2_2*_tmp79
-    _tmp80 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_3_1*_tmp47
+    _P0_2_6_4 += _Y0_5_5*_tmp13
+    _tmp46 = np.conjugate(_Y2_5_1)
+    _tmp47 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp46
+    _Ph1_2_6_0 += _Y2_2_2*_tmp47
+    _tmp48 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp28
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += _Y2_3_3*_tmp48
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp47
-    _P1_2_6_2 += _Y2_4_4*_tmp48
-    _P1_2_6_2 += _Y2_5_3*_tmp20
+    _P1_2_6_2 += _Y2_3_3*_tmp28
+    _P1_2_6_2 += _Y2_4_4*_tmp29
+    _P1_2_6_2 += _Y2_5_3*_tmp14
     _P1_2_6_4 = _Y2_1_1*_Y2_5_3
     _P1_2_6_4 += _Y2_2_2*_Y2_4_2
     _P1_2_6_4 += _Y2_3_1*_Y2_3_3
-    _P1_2_6_4 += _Y2_5_5*_tmp20
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp47
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp48
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp20
+    _P1_2_6_4 += _Y2_5_5*_tmp14
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp28
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp48
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp29
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp14
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -3939,97 +3675,97 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp20
-    _tmp81 = _tmp21*_P0_2_6_0
-    del _P0_2_6_0, _tmp21
-    _Y0_6_0 = _tmp81
-    del _tmp81
-    _Y2_6_0 = _tmp51*_P1_3_6_0
-    del _P1_3_6_0, _tmp51
-    _Y2_6_2 = _P0_2_6_2*_tmp24
-    del _P0_2_6_2, _tmp24
-    _Y2_6_2 += _P1_3_6_2*_tmp52
-    del _P1_3_6_2, _tmp52
-    _Y0_6_4 = _P0_2_6_4*_tmp58
-    del _tmp58
-    _Y0_6_4 += _P1_3_6_4*_tmp60
-    del _tmp60
-    _Y2_6_4 = _P0_2_6_4*_tmp61
-    del _P0_2_6_4, _tmp61
-    _Y2_6_4 += _P1_3_6_4*_tmp62
-    del _P1_3_6_4, _tmp62
+    _P1_3_6_4 += _P1_2_5_5*_tmp14
+    _tmp49 = _tmp15*_P0_2_6_0
+    del _P0_2_6_0, _tmp15
+    _Y0_6_0 = _tmp49
+    del _tmp49
+    _Y2_6_0 = _tmp32*_P1_3_6_0
+    del _P1_3_6_0, _tmp32
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _Y0_6_4 = _M21*_P0_2_6_4
+    del _M21
+    _Y0_6_4 += _M22*_P1_3_6_4
+    del _M22
+    _Y2_6_4 = _M25*_P0_2_6_4
+    del _M25, _P0_2_6_4
+    _Y2_6_4 += _M26*_P1_3_6_4
+    del _M26, _P1_3_6_4
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_2_2*_tmp43
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp76
-    _P0_2_7_1 += _Y0_4_2*_tmp45
-    _P0_2_7_1 += _Y0_4_4*_tmp77
-    _P0_2_7_1 += _Y0_5_3*_tmp46
-    _P0_2_7_1 += _Y0_6_2*_tmp19
+    _P0_2_7_1 += _Y0_3_3*_tmp44
+    _P0_2_7_1 += _Y0_4_2*_tmp26
+    _P0_2_7_1 += _Y0_4_4*_tmp45
+    _P0_2_7_1 += _Y0_5_3*_tmp27
+    _P0_2_7_1 += _Y0_6_2*_tmp13
     _P0_2_7_3 = _Y0_1_1*_Y0_6_2
     _P0_2_7_3 += _Y0_2_0*_Y0_5_3
     _P0_2_7_3 += _Y0_2_2*_Y0_5_1
     _P0_2_7_3 += _Y0_3_1*_Y0_4_2
     _P0_2_7_3 += _Y0_3_3*_Y0_4_0
-    _P0_2_7_3 += _Y0_4_4*_tmp45
-    _P0_2_7_3 += _Y0_5_5*_tmp46
-    _P0_2_7_3 += _Y0_6_4*_tmp19
+    _P0_2_7_3 += _Y0_4_4*_tmp26
+    _P0_2_7_3 += _Y0_5_5*_tmp27
+    _P0_2_7_3 += _Y0_6_4*_tmp13
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_2_2*_tmp46
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp79
-    _P1_2_7_1 += _Y2_4_2*_tmp47
-    _P1_2_7_1 += _Y2_4_4*_tmp80
-    _P1_2_7_1 += _Y2_5_3*_tmp48
-    _P1_2_7_1 += _Y2_6_2*_tmp20
+    _P1_2_7_1 += _Y2_3_3*_tmp47
+    _P1_2_7_1 += _Y2_4_2*_tmp28
+    _P1_2_7_1 += _Y2_4_4*_tmp48
+    _P1_2_7_1 += _Y2_5_3*_tmp29
+    _P1_2_7_1 += _Y2_6_2*_tmp14
     _P1_2_7_3 = _Y2_1_1*_Y2_6_2
     _P1_2_7_3 += _Y2_2_2*_Y2_5_1
     _P1_2_7_3 += _Y2_3_1*_Y2_4_2
     _P1_2_7_3 += _Y2_3_3*_Y2_4_0
-    _P1_2_7_3 += _Y2_4_4*_tmp47
-    _P1_2_7_3 += _Y2_5_5*_tmp48
-    _P1_2_7_3 += _Y2_6_4*_tmp20
-    _tmp82 = np.conjugate(_P1_2_5_1)
-    _tmp83 = np.conjugate(_P1_2_4_2)
-    _tmp84 = np.conjugate(_P1_2_3_3)
+    _P1_2_7_3 += _Y2_4_4*_tmp28
+    _P1_2_7_3 += _Y2_5_5*_tmp29
+    _P1_2_7_3 += _Y2_6_4*_tmp14
+    _tmp50 = np.conjugate(_P1_2_5_1)
+    _tmp51 = np.conjugate(_P1_2_4_2)
+    _tmp52 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_2_2*_tmp46
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp79
+    _P1_3_7_1 += _P1_2_3_3*_tmp47
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp47
-    _P1_3_7_1 += _P1_2_4_4*_tmp80
-    _P1_3_7_1 += _P1_2_5_3*_tmp48
+    _P1_3_7_1 += _P1_2_4_2*_tmp28
+    _P1_3_7_1 += _P1_2_4_4*_tmp48
+    _P1_3_7_1 += _P1_2_5_3*_tmp29
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp20
-    _P1_3_7_1 += _Y2_2_2*_tmp82
-    _P1_3_7_1 += _Y2_3_3*_tmp83
-    _P1_3_7_1 += _Y2_4_2*_tmp63
-    _P1_3_7_1 += _Y2_4_4*_tmp84
-    _P1_3_7_1 += _Y2_5_3*_tmp64
+    _P1_3_7_1 += _P1_2_6_2*_tmp14
+    _P1_3_7_1 += _Y2_2_2*_tmp50
+    _P1_3_7_1 += _Y2_3_3*_tmp51
+    _P1_3_7_1 += _Y2_4_2*_tmp37
+    _P1_3_7_1 += _Y2_4_4*_tmp52
+    _P1_3_7_1 += _Y2_5_3*_tmp38
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp47
+    _P1_3_7_3 += _P1_2_4_4*_tmp28
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp48
+    _P1_3_7_3 += _P1_2_5_5*_tmp29
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
     del _P1_2_6_2
-    _P1_3_7_3 += _P1_2_6_4*_tmp20
-    _P1_3_7_3 += _Y2_4_4*_tmp63
-    _P1_3_7_3 += _Y2_5_5*_tmp64
-    _Y0_7_1 = _P0_2_7_1*_tmp26
-    del _P0_2_7_1, _tmp26
-    _Y0_7_1 += _P1_3_7_1*_tmp29
-    del _P1_3_7_1, _tmp29
-    _Y0_7_3 = _P0_2_7_3*_tmp35
-    del _P0_2_7_3, _tmp35
-    _Y0_7_3 += _P1_3_7_3*_tmp37
-    del _P1_3_7_3, _tmp37
+    _P1_3_7_3 += _P1_2_6_4*_tmp14
+    _P1_3_7_3 += _Y2_4_4*_tmp37
+    _P1_3_7_3 += _Y2_5_5*_tmp38
+    _Y0_7_1 = _M6*_P0_2_7_1
+    del _M6, _P0_2_7_1
+    _Y0_7_1 += _M7*_P1_3_7_1
+    del _M7, _P1_3_7_1
+    _Y0_7_3 = _M12*_P0_2_7_3
+    del _M12, _P0_2_7_3
+    _Y0_7_3 += _M13*_P1_3_7_3
+    del _M13, _P1_3_7_3
     _P0_2_8_2 = _Y0_1_1*_Y0_7_1
     del _Y0_1_1, _Y0_7_1
     _P0_2_8_2 += _Y0_2_0*_Y0_6_2
@@ -4038,66 +3774,66 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Y0_6_0
     _P0_2_8_2 += _Y0_3_1*_Y0_5_1
     del _Y0_3_1, _Y0_5_1
-    _P0_2_8_2 += _Y0_3_3*_tmp75
-    del _Y0_3_3, _tmp75
+    _P0_2_8_2 += _Y0_3_3*_tmp43
+    del _Y0_3_3, _tmp43
     _P0_2_8_2 += _Y0_4_0*_Y0_4_2
     del _Y0_4_0
-    _P0_2_8_2 += _Y0_4_4*_tmp76
-    del _Y0_4_4, _tmp76
-    _P0_2_8_2 += _Y0_5_3*_tmp45
-    del _Y0_5_3, _tmp45
-    _P0_2_8_2 += _Y0_5_5*_tmp77
-    del _Y0_5_5, _tmp77
-    _P0_2_8_2 += _Y0_6_4*_tmp46
-    del _Y0_6_4, _tmp46
-    _P0_2_8_2 += _Y0_7_3*_tmp19
-    del _Y0_7_3, _tmp19
+    _P0_2_8_2 += _Y0_4_4*_tmp44
+    del _Y0_4_4, _tmp44
+    _P0_2_8_2 += _Y0_5_3*_tmp26
+    del _Y0_5_3, _tmp26
+    _P0_2_8_2 += _Y0_5_5*_tmp45
+    del _Y0_5_5, _tmp45
+    _P0_2_8_2 += _Y0_6_4*_tmp27
+    del _Y0_6_4, _tmp27
+    _P0_2_8_2 += _Y0_7_3*_tmp13
+    del _Y0_7_3, _tmp13
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     del _P1_2_2_0, _Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     del _P1_2_2_2, _Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
     del _P1_2_3_1, _Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp78
-    del _P1_2_3_3, _tmp78
+    _P1_3_8_2 += _P1_2_3_3*_tmp46
+    del _P1_2_3_3, _tmp46
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     del _P1_2_4_0, _Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
     del _P1_2_4_2, _Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp79
-    del _P1_2_4_4, _tmp79
+    _P1_3_8_2 += _P1_2_4_4*_tmp47
+    del _P1_2_4_4, _tmp47
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
     del _P1_2_5_1, _Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp47
-    del _P1_2_5_3, _tmp47
-    _P1_3_8_2 += _P1_2_5_5*_tmp80
-    del _P1_2_5_5, _tmp80
+    _P1_3_8_2 += _P1_2_5_3*_tmp28
+    del _P1_2_5_3, _tmp28
+    _P1_3_8_2 += _P1_2_5_5*_tmp48
+    del _P1_2_5_5, _tmp48
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
     del _P1_2_6_0, _Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp48
-    del _P1_2_6_4, _tmp48
+    _P1_3_8_2 += _P1_2_6_4*_tmp29
+    del _P1_2_6_4, _tmp29
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
     del _P1_2_7_1, _Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp20
-    del _P1_2_7_3, _tmp20
-    _P1_3_8_2 += _Y2_3_3*_tmp82
-    del _Y2_3_3, _tmp82
-    _P1_3_8_2 += _Y2_4_4*_tmp83
-    del _Y2_4_4, _tmp83
-    _P1_3_8_2 += _Y2_5_3*_tmp63
-    del _Y2_5_3, _tmp63
-    _P1_3_8_2 += _Y2_5_5*_tmp84
-    del _Y2_5_5, _tmp84
-    _P1_3_8_2 += _Y2_6_4*_tmp64
-    del _Y2_6_4, _tmp64
-    _Y0_8_2 = _P0_2_8_2*_tmp16
-    del _tmp16
-    _Y0_8_2 += _P1_3_8_2*_tmp39
-    del _tmp39
-    _Y1_8_2 = _P0_2_8_2*_tmp17
-    del _P0_2_8_2, _tmp17
-    _Y1_8_2 += _P1_3_8_2*_tmp40
-    del _P1_3_8_2, _tmp40
+    _P1_3_8_2 += _P1_2_7_3*_tmp14
+    del _P1_2_7_3, _tmp14
+    _P1_3_8_2 += _Y2_3_3*_tmp50
+    del _Y2_3_3, _tmp50
+    _P1_3_8_2 += _Y2_4_4*_tmp51
+    del _Y2_4_4, _tmp51
+    _P1_3_8_2 += _Y2_5_3*_tmp37
+    del _Y2_5_3, _tmp37
+    _P1_3_8_2 += _Y2_5_5*_tmp52
+    del _Y2_5_5, _tmp52
+    _P1_3_8_2 += _Y2_6_4*_tmp38
+    del _Y2_6_4, _tmp38
+    _Y0_8_2 = _M18*_P1_3_8_2
+    del _M18
+    _Y0_8_2 += _M3*_P0_2_8_2
+    del _M3
+    _Y1_8_2 = _M19*_P1_3_8_2
+    del _M19, _P1_3_8_2
+    _Y1_8_2 += _M4*_P0_2_8_2
+    del _M4, _P0_2_8_2
     _c[0 * order + 7] = _Y0_8_2
     _c[1 * order + 7] = _Y1_8_2
     return _c
@@ -4107,428 +3843,381 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_i(3) of every output, truncated at ``order``, as a list; nonzero orders (3, 5, 7, 9)."""
     if order < 3:
         return [(Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j, (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j]
-    # order 3. Ops: 141
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
+    # order 3. Ops: 151
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y0_1_1 = _M0
+    del _M0
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
     del _tmp8
-    _Adj00_1 += k2
-    _Adj20_1 = _s_1**2
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
-    _Y2_1_1 = -_Adj20_1*_tmp9
-    del _tmp9
+    _Y2_1_1 = _M2
+    del _M2
     _P0_2_2_2 = 0.5*_Y0_1_1**2
     _P1_2_2_2 = 0.5*_Y2_1_1**2
-    _s_2 = 2*_tmp1
-    _tmp10 = c1 + _s_2
-    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
-    _tmp11 += _tmp6
-    _DetInv_2 = 1/_tmp11
+    _w_2 = 2*Omega
+    _tmp10 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp10 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp10*(_tmp10 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp11 = -_w_2*c2
+    _tmp12 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp10 - k2, _tmp11, _tmp12)
     del _tmp11
-    _tmp12 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp12
-    del _tmp12
-    _Adj00_2 += k2
-    _tmp13 = 2*b
-    _tmp14 = _tmp13*_DetInv_2
-    _tmp15 = -_Adj00_2*_tmp14
-    _Y0_2_2 = _P0_2_2_2*_tmp15
+    _Y0_2_2 = _M3*_P0_2_2_2
     _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _s_3 = 3*_tmp1
-    _tmp16 = c1 + _s_3
-    _tmp17 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp16)))
-    _tmp17 += _tmp6
-    _DetInv_3 = 1/_tmp17
-    del _tmp17
-    _tmp18 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp18
-    _Adj00_3 += k2
-    _tmp19 = c2*_s_3
-    _tmp19 += k2
-    _Adj01_3 = _tmp19
-    _Adj10_3 = _tmp19
-    del _tmp19
-    _tmp20 = k1 + k2
-    _Adj11_3 = _s_3*(c1 + _tmp18)
-    del _tmp18
-    _Adj11_3 += _tmp20
-    del _tmp20
-    _tmp21 = _tmp13*_DetInv_3
-    _tmp22 = -_Adj00_3*_tmp21
-    _tmp23 = 2*a
-    _tmp24 = _tmp23*_DetInv_3
-    del _DetInv_3
-    _tmp25 = _tmp24*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp22
-    _Y0_3_3 += _P1_3_3_3*_tmp25
-    _tmp26 = -_Adj10_3*_tmp21
-    _tmp27 = _tmp24*(_Adj11_3 - _Adj10_3)
-    del _Adj10_3, _Adj11_3
-    _Y1_3_3 = _P0_2_3_3*_tmp26
-    _Y1_3_3 += _P1_3_3_3*_tmp27
+    _w_3 = 3*Omega
+    _tmp13 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp13 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp13*(_tmp13 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp14 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp13 - k2, _tmp14, _tmp12)
+    _tmp15 = 2*a
+    _tmp16 = _tmp13*_Dinv_3
+    _M13 = _tmp15*_tmp16
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
+    _M14 = _Dinv_3*_inverse(-k2, _tmp14, _tmp12)
+    del _tmp14
+    _tmp17 = _w_3*c1
+    del _w_3
+    _M15 = _Dinv_3*_inverse(k1 - _tmp13, _tmp17, _tmp15)
+    _Y1_3_3 = _M14*_P0_2_3_3
+    _Y1_3_3 += _M15*_P1_3_3_3
     _acc0 = _Y0_3_3
     _acc1 = _Y1_3_3
     if order < 5:
         return [_acc0, _acc1]
-    # order 5. Ops: 192
-    _tmp28 = c2*_s_1
-    _tmp28 += k2
-    _Adj01_1 = _tmp28
-    del _tmp28
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _tmp29 = np.conjugate(_Y0_1_1)
-    _P0_2_2_0 = _Y0_1_1*_tmp29
-    _tmp30 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp30
+    # order 5. Ops: 177
+    _tmp18 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp18
+    _tmp19 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp19
     _DetInv_0 = 1/k1/k2
-    _tmp31 = -_DetInv_0*_tmp3*b
-    del _tmp3
-    _tmp32 = _tmp31*_P0_2_2_0
+    _tmp20 = -_DetInv_0*_tmp4*b
+    del _tmp4
+    _tmp21 = _tmp20*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp32
-    del _tmp32
-    _tmp33 = c2*_s_2
-    _tmp33 += k2
-    _Adj01_2 = _tmp33
-    del _tmp33
-    _Adj20_2 = _s_2**2
-    _tmp34 = -_Adj20_2*_tmp14
-    del _tmp14
-    _Y2_2_2 = _P0_2_2_2*_tmp34
+    _Y0_2_0 = _tmp21
+    del _tmp21
+    _tmp22 = _tmp10*_Dinv_2
+    _M5 = _tmp12*_tmp22
+    _Y2_2_2 = _M5*_P0_2_2_2
     del _P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp29
-    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _P0_2_3_1 += _Y0_2_2*_tmp18
+    _P1_2_3_1 = _Y2_2_2*_tmp19
     _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp30
-    _tmp35 = _tmp13*_DetInv_1
-    _tmp36 = -_Adj00_1*_tmp35
-    _tmp37 = _tmp23*_DetInv_1
-    del _DetInv_1
-    _tmp38 = _tmp37*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp36
-    _Y0_3_1 += _P1_3_3_1*_tmp38
-    _tmp39 = -_Adj20_1*_tmp35
-    del _tmp35
-    _tmp40 = _tmp37*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp37
-    _Y2_3_1 = _P0_2_3_1*_tmp39
+    _P1_3_3_1 += _P1_2_2_2*_tmp19
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp12)
+    del _tmp6
+    _tmp23 = _tmp0*_Dinv_1
+    _M7 = _tmp15*_tmp23
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _M10 = _tmp12*_tmp23
+    del _tmp23
+    _tmp24 = Omega*c1
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp24, _tmp15)
+    del _Dinv_1, _tmp0, _tmp24
+    _Y2_3_1 = _M10*_P0_2_3_1
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp40
+    _Y2_3_1 += _M11*_P1_3_3_1
     del _P1_3_3_1
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp16
-    del _s_3, _tmp16
-    _tmp41 = -_Adj20_3*_tmp21
-    del _tmp21
-    _tmp42 = _tmp24*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp24
-    _Y2_3_3 = _P0_2_3_3*_tmp41
+    _M16 = _tmp12*_tmp16
+    del _tmp16
+    _M17 = _Dinv_3*_inverse(2*_tmp13 - k1, -_tmp17, _tmp15)
+    del _Dinv_3, _tmp13, _tmp17
+    _Y2_3_3 = _M16*_P0_2_3_3
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp42
+    _Y2_3_3 += _M17*_P1_3_3_3
     del _P1_3_3_3
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp29
+    _P0_2_4_2 += _Y0_3_3*_tmp18
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P1_2_4_2 += _Y2_3_3*_tmp19
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp30
+    _P1_3_4_2 += _P1_2_3_3*_tmp19
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp43 = _tmp23*_DetInv_2
-    del _DetInv_2
-    _tmp44 = _tmp43*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp15
-    _Y0_4_2 += _P1_3_4_2*_tmp44
-    _s_4 = 4*_tmp1
-    _tmp45 = c1 + _s_4
-    _tmp46 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp45)))
-    _tmp46 += _tmp6
-    _DetInv_4 = 1/_tmp46
-    del _tmp46
-    _tmp47 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp47
-    del _tmp47
-    _Adj00_4 += k2
-    _tmp48 = c2*_s_4
-    _tmp48 += k2
-    _Adj01_4 = _tmp48
-    del _tmp48
-    _tmp49 = _tmp13*_DetInv_4
-    _tmp50 = -_Adj00_4*_tmp49
-    _tmp51 = _tmp23*_DetInv_4
-    del _DetInv_4
-    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp50
-    _Y0_4_4 += _P1_3_4_4*_tmp52
+    _M18 = _tmp15*_tmp22
+    del _tmp22
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _w_4 = 4*Omega
+    _tmp25 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp25 - _tmp2)
+    _Dre_4 = _tmp3 + _tmp25*(_tmp25 - _tmp5)
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp26 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp25 - k2, _tmp26, _tmp12)
+    del _tmp26
+    _tmp27 = _tmp25*_Dinv_4
+    _M22 = _tmp15*_tmp27
+    _Y0_4_4 = _M21*_P0_2_4_4
+    _Y0_4_4 += _M22*_P1_3_4_4
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp29
+    _P0_2_5_3 += _Y0_4_4*_tmp18
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp30
-    _Y0_5_3 = _P0_2_5_3*_tmp22
-    _Y0_5_3 += _P1_3_5_3*_tmp25
-    _Y1_5_3 = _P0_2_5_3*_tmp26
-    _Y1_5_3 += _P1_3_5_3*_tmp27
+    _P1_3_5_3 += _P1_2_4_4*_tmp19
+    _Y0_5_3 = _M12*_P0_2_5_3
+    _Y0_5_3 += _M13*_P1_3_5_3
+    _Y1_5_3 = _M14*_P0_2_5_3
+    _Y1_5_3 += _M15*_P1_3_5_3
     _acc0 = _acc0 + _Y0_5_3
     _acc1 = _acc1 + _Y1_5_3
     if order < 7:
         return [_acc0, _acc1]
-    # order 7. Ops: 330
-    _Adj21_2 = -k1 - _s_2*_tmp10
-    del _s_2, _tmp10
-    _tmp53 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp53
-    _tmp54 = np.conjugate(_Y0_2_2)
+    # order 7. Ops: 329
+    _tmp28 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp28
+    _tmp29 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp54
+    _P0_2_4_0 += _Y0_2_2*_tmp29
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp55 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp55
-    _tmp56 = np.conjugate(_Y2_2_2)
-    _P1_2_4_0 = _Y2_2_2*_tmp56
+    _tmp30 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp30
+    _tmp31 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp31
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp56
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp30
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp31
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp19
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
-    _tmp57 = _tmp31*_P0_2_4_0
+    _tmp32 = _tmp20*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp57
-    del _tmp57
-    _tmp58 = _DetInv_0*_tmp23
+    _Y0_4_0 = _tmp32
+    del _tmp32
+    _tmp33 = _DetInv_0*_tmp15
     del _DetInv_0
-    _tmp59 = -_tmp58*k1
-    del _tmp58
-    _Y2_4_0 = _tmp59*_P1_3_4_0
+    _tmp34 = -_tmp33*k1
+    del _tmp33
+    _Y2_4_0 = _tmp34*_P1_3_4_0
     del _P1_3_4_0
-    _tmp60 = _tmp43*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp43
-    _Y2_4_2 = _P0_2_4_2*_tmp34
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp60
+    _tmp35 = _w_2*c1
+    del _w_2
+    _M20 = _Dinv_2*_inverse(2*_tmp10 - k1, -_tmp35, _tmp15)
+    del _Dinv_2, _tmp10, _tmp35
+    _Y2_4_2 = _M20*_P1_3_4_2
     del _P1_3_4_2
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp45
-    del _s_4, _tmp45
-    _tmp61 = -_Adj20_4*_tmp49
-    del _tmp49
-    _tmp62 = _tmp51*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp51
-    _Y2_4_4 = _P0_2_4_4*_tmp61
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
+    _M25 = _tmp12*_tmp27
+    del _tmp27
+    _tmp36 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp25 - k1, -_tmp36, _tmp15)
+    del _Dinv_4, _tmp25, _tmp36
+    _Y2_4_4 = _M25*_P0_2_4_4
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp62
+    _Y2_4_4 += _M26*_P1_3_4_4
     del _P1_3_4_4
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp53
-    _P0_2_5_1 += _Y0_3_3*_tmp54
-    _P0_2_5_1 += _Y0_4_2*_tmp29
+    _P0_2_5_1 += _Y0_2_2*_tmp28
+    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_4_2*_tmp18
     _P0_2_5_5 = _Y0_1_1*_Y0_4_4
     _P0_2_5_5 += _Y0_2_2*_Y0_3_3
     _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp55
-    _P1_2_5_1 += _Y2_3_3*_tmp56
-    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_1 += _Y2_2_2*_tmp30
+    _P1_2_5_1 += _Y2_3_3*_tmp31
+    _P1_2_5_1 += _Y2_4_2*_tmp19
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _P1_2_5_3 += _Y2_4_4*_tmp19
     _P1_2_5_5 = _Y2_1_1*_Y2_4_4
     _P1_2_5_5 += _Y2_2_2*_Y2_3_3
-    _tmp63 = np.conjugate(_P1_2_3_1)
-    _tmp64 = np.conjugate(_P1_2_2_2)
+    _tmp37 = np.conjugate(_P1_2_3_1)
+    _tmp38 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp55
-    _P1_3_5_1 += _P1_2_3_3*_tmp56
+    _P1_3_5_1 += _P1_2_2_2*_tmp30
+    _P1_3_5_1 += _P1_2_3_3*_tmp31
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp30
-    _P1_3_5_1 += _Y2_2_2*_tmp63
-    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _P1_3_5_1 += _P1_2_4_2*_tmp19
+    _P1_3_5_1 += _Y2_2_2*_tmp37
+    _P1_3_5_1 += _Y2_3_3*_tmp38
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y0_5_1 = _P0_2_5_1*_tmp36
-    _Y0_5_1 += _P1_3_5_1*_tmp38
-    _Y2_5_1 = _P0_2_5_1*_tmp39
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _Y2_5_1 = _M10*_P0_2_5_1
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp40
+    _Y2_5_1 += _M11*_P1_3_5_1
     del _P1_3_5_1
-    _Y2_5_3 = _P0_2_5_3*_tmp41
+    _Y2_5_3 = _M16*_P0_2_5_3
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp42
+    _Y2_5_3 += _M17*_P1_3_5_3
     del _P1_3_5_3
-    _s_5 = 5*_tmp1
-    _tmp65 = c1 + _s_5
-    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
-    _tmp66 += _tmp6
-    _DetInv_5 = 1/_tmp66
-    del _tmp66
-    _tmp67 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp67
-    del _tmp67
-    _Adj00_5 += k2
-    _tmp68 = c2*_s_5
-    _tmp68 += k2
-    _Adj01_5 = _tmp68
-    del _tmp68
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp65
-    del _s_5, _tmp65
-    _tmp69 = _tmp13*_DetInv_5
-    _tmp70 = -_Adj00_5*_tmp69
-    _tmp71 = _tmp23*_DetInv_5
-    del _DetInv_5
-    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
-    del _Adj00_5, _Adj01_5
-    _Y0_5_5 = _P0_2_5_5*_tmp70
-    _Y0_5_5 += _P1_3_5_5*_tmp72
-    _tmp73 = -_Adj20_5*_tmp69
-    del _tmp69
-    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
-    del _Adj20_5, _Adj21_5, _tmp71
-    _Y2_5_5 = _P0_2_5_5*_tmp73
+    _w_5 = 5*Omega
+    _tmp39 = _w_5**2
+    _Dni_5 = _w_5*(_tmp1*_tmp39 - _tmp2)
+    _Dre_5 = _tmp3 + _tmp39*(_tmp39 - _tmp5)
+    _Rd_5 = 1/(_Dni_5**2 + _Dre_5**2)
+    _Dinv_5 = _inverse(_Dre_5, _Dni_5, _Rd_5)
+    del _Dni_5, _Dre_5, _Rd_5
+    _tmp40 = -_w_5*c2
+    _M27 = _Dinv_5*_inverse(_tmp39 - k2, _tmp40, _tmp12)
+    del _tmp40
+    _tmp41 = _tmp39*_Dinv_5
+    _M28 = _tmp15*_tmp41
+    _Y0_5_5 = _M27*_P0_2_5_5
+    _Y0_5_5 += _M28*_P1_3_5_5
+    _M31 = _tmp12*_tmp41
+    del _tmp41
+    _tmp42 = _w_5*c1
+    del _w_5
+    _M32 = _Dinv_5*_inverse(2*_tmp39 - k1, -_tmp42, _tmp15)
+    del _Dinv_5, _tmp39, _tmp42
+    _Y2_5_5 = _M31*_P0_2_5_5
     del _P0_2_5_5
-    _Y2_5_5 += _P1_3_5_5*_tmp74
+    _Y2_5_5 += _M32*_P1_3_5_5
     del _P1_3_5_5
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp53
-    _P0_2_6_2 += _Y0_4_4*_tmp54
-    _P0_2_6_2 += _Y0_5_3*_tmp29
+    _P0_2_6_2 += _Y0_3_3*_tmp28
+    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_5_3*_tmp18
     _P0_2_6_4 = _Y0_1_1*_Y0_5_3
     _P0_2_6_4 += _Y0_2_0*_Y0_4_4
     _P0_2_6_4 += _Y0_2_2*_Y0_4_2
     _P0_2_6_4 += _Y0_3_1*_Y0_3_3
-    _P0_2_6_4 += _Y0_5_5*_tmp29
+    _P0_2_6_4 += _Y0_5_5*_tmp18
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp55
-    _P1_2_6_2 += _Y2_4_4*_tmp56
-    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_2 += _Y2_3_3*_tmp30
+    _P1_2_6_2 += _Y2_4_4*_tmp31
+    _P1_2_6_2 += _Y2_5_3*_tmp19
     _P1_2_6_4 = _Y2_1_1*_Y2_5_3
     _P1_2_6_4 += _Y2_2_2*_Y2_4_2
     _P1_2_6_4 += _Y2_3_1*_Y2_3_3
-    _P1_2_6_4 += _Y2_5_5*_tmp30
+    _P1_2_6_4 += _Y2_5_5*_tmp19
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp55
+    _P1_3_6_2 += _P1_2_3_3*_tmp30
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp56
+    _P1_3_6_2 += _P1_2_4_4*_tmp31
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp30
-    _P1_3_6_2 += _Y2_3_3*_tmp63
-    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _P1_3_6_2 += _P1_2_5_3*_tmp19
+    _P1_3_6_2 += _Y2_3_3*_tmp37
+    _P1_3_6_2 += _Y2_4_4*_tmp38
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp30
-    _Y0_6_2 = _P0_2_6_2*_tmp15
-    _Y0_6_2 += _P1_3_6_2*_tmp44
-    _Y0_6_4 = _P0_2_6_4*_tmp50
-    _Y0_6_4 += _P1_3_6_4*_tmp52
+    _P1_3_6_4 += _P1_2_5_5*_tmp19
+    _Y0_6_2 = _M18*_P1_3_6_2
+    _Y0_6_2 += _M3*_P0_2_6_2
+    _Y0_6_4 = _M21*_P0_2_6_4
+    _Y0_6_4 += _M22*_P1_3_6_4
     _P0_2_7_3 = _Y0_1_1*_Y0_6_2
     _P0_2_7_3 += _Y0_2_0*_Y0_5_3
     _P0_2_7_3 += _Y0_2_2*_Y0_5_1
     _P0_2_7_3 += _Y0_3_1*_Y0_4_2
     _P0_2_7_3 += _Y0_3_3*_Y0_4_0
-    _P0_2_7_3 += _Y0_4_4*_tmp53
-    _P0_2_7_3 += _Y0_5_5*_tmp54
-    _P0_2_7_3 += _Y0_6_4*_tmp29
+    _P0_2_7_3 += _Y0_4_4*_tmp28
+    _P0_2_7_3 += _Y0_5_5*_tmp29
+    _P0_2_7_3 += _Y0_6_4*_tmp18
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp55
+    _P1_3_7_3 += _P1_2_4_4*_tmp30
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp56
+    _P1_3_7_3 += _P1_2_5_5*_tmp31
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp30
-    _P1_3_7_3 += _Y2_4_4*_tmp63
-    _P1_3_7_3 += _Y2_5_5*_tmp64
-    _Y0_7_3 = _P0_2_7_3*_tmp22
-    _Y0_7_3 += _P1_3_7_3*_tmp25
-    _Y1_7_3 = _P0_2_7_3*_tmp26
-    _Y1_7_3 += _P1_3_7_3*_tmp27
+    _P1_3_7_3 += _P1_2_6_4*_tmp19
+    _P1_3_7_3 += _Y2_4_4*_tmp37
+    _P1_3_7_3 += _Y2_5_5*_tmp38
+    _Y0_7_3 = _M12*_P0_2_7_3
+    _Y0_7_3 += _M13*_P1_3_7_3
+    _Y1_7_3 = _M14*_P0_2_7_3
+    _Y1_7_3 += _M15*_P1_3_7_3
     _acc0 = _acc0 + _Y0_7_3
     _acc1 = _acc1 + _Y1_7_3
     if order < 9:
         return [_acc0, _acc1]
-    # order 9. Ops: 525
-    _tmp75 = np.conjugate(_Y0_5_1)
-    _tmp76 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp75
-    _Ph0_2_6_0 += _Y0_2_2*_tmp76
-    _tmp77 = np.conjugate(_Y0_3_3)
+    # order 9. Ops: 523
+    _tmp43 = np.conjugate(_Y0_5_1)
+    _tmp44 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp43
+    _Ph0_2_6_0 += _Y0_2_2*_tmp44
+    _tmp45 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp53
-    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += _Y0_3_1*_tmp28
+    _P0_2_6_0 += _Y0_3_3*_tmp45
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
     _P0_2_6_6 = 0.5*_Y0_3_3**2
     _P0_2_6_6 += _Y0_1_1*_Y0_5_5
     _P0_2_6_6 += _Y0_2_2*_Y0_4_4
-    _tmp78 = np.conjugate(_Y2_5_1)
-    _tmp79 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp78
-    _Ph1_2_6_0 += _Y2_2_2*_tmp79
-    _tmp80 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_3_1*_tmp55
+    _tmp46 = np.conjugate(_Y2_5_1)
+    _tmp47 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp46
+    _Ph1_2_6_0 += _Y2_2_2*_tmp47
+    _tmp48 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp30
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += _Y2_3_3*_tmp48
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_6 = 0.5*_Y2_3_3**2
     _P1_2_6_6 += _Y2_1_1*_Y2_5_5
     _P1_2_6_6 += _Y2_2_2*_Y2_4_4
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp55
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp56
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp30
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp30
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp48
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp31
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp19
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -4537,112 +4226,101 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp81 = _tmp31*_P0_2_6_0
-    del _P0_2_6_0, _tmp31
-    _Y0_6_0 = _tmp81
-    del _tmp81
-    _Y2_6_0 = _tmp59*_P1_3_6_0
-    del _P1_3_6_0, _tmp59
-    _Y2_6_2 = _P0_2_6_2*_tmp34
-    del _P0_2_6_2, _tmp34
-    _Y2_6_2 += _P1_3_6_2*_tmp60
-    del _P1_3_6_2, _tmp60
-    _Y2_6_4 = _P0_2_6_4*_tmp61
-    del _P0_2_6_4, _tmp61
-    _Y2_6_4 += _P1_3_6_4*_tmp62
-    del _P1_3_6_4, _tmp62
-    _s_6 = 6*_tmp1
-    del _tmp1
-    _tmp82 = c1 + _s_6
-    _tmp83 = _s_6*(_tmp5 + _s_6*(_tmp4 + _s_6*(_tmp0 + _tmp82)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp83 += _tmp6
-    del _tmp6
-    _DetInv_6 = 1/_tmp83
-    del _tmp83
-    _tmp84 = c2 + _s_6
-    _Adj00_6 = _s_6*_tmp84
-    del _tmp84
-    _Adj00_6 += k2
-    _tmp85 = c2*_s_6
-    _tmp85 += k2
-    _Adj01_6 = _tmp85
-    del _tmp85
-    _Adj20_6 = _s_6**2
-    _Adj21_6 = -k1 - _s_6*_tmp82
-    del _s_6, _tmp82
-    _tmp86 = _tmp13*_DetInv_6
-    del _tmp13
-    _tmp87 = -_Adj00_6*_tmp86
-    _tmp88 = _tmp23*_DetInv_6
-    del _DetInv_6, _tmp23
-    _tmp89 = _tmp88*(_Adj01_6 - _Adj00_6)
-    del _Adj00_6, _Adj01_6
-    _Y0_6_6 = _P0_2_6_6*_tmp87
-    del _tmp87
-    _Y0_6_6 += _P1_3_6_6*_tmp89
-    del _tmp89
-    _tmp90 = -_Adj20_6*_tmp86
-    del _tmp86
-    _tmp91 = _tmp88*(_Adj21_6 - _Adj20_6)
-    del _Adj20_6, _Adj21_6, _tmp88
-    _Y2_6_6 = _P0_2_6_6*_tmp90
-    del _P0_2_6_6, _tmp90
-    _Y2_6_6 += _P1_3_6_6*_tmp91
-    del _P1_3_6_6, _tmp91
+    _tmp49 = _tmp20*_P0_2_6_0
+    del _P0_2_6_0, _tmp20
+    _Y0_6_0 = _tmp49
+    del _tmp49
+    _Y2_6_0 = _tmp34*_P1_3_6_0
+    del _P1_3_6_0, _tmp34
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _Y2_6_4 = _M25*_P0_2_6_4
+    del _M25, _P0_2_6_4
+    _Y2_6_4 += _M26*_P1_3_6_4
+    del _M26, _P1_3_6_4
+    _w_6 = 6*Omega
+    _tmp50 = _w_6**2
+    _Dni_6 = _w_6*(_tmp1*_tmp50 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_6 = _tmp3 + _tmp50*(_tmp50 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_6 = 1/(_Dni_6**2 + _Dre_6**2)
+    _Dinv_6 = _inverse(_Dre_6, _Dni_6, _Rd_6)
+    del _Dni_6, _Dre_6, _Rd_6
+    _tmp51 = -_w_6*c2
+    _M33 = _Dinv_6*_inverse(_tmp50 - k2, _tmp51, _tmp12)
+    del _tmp51
+    _tmp52 = _tmp50*_Dinv_6
+    _M34 = _tmp15*_tmp52
+    _Y0_6_6 = _M33*_P0_2_6_6
+    del _M33
+    _Y0_6_6 += _M34*_P1_3_6_6
+    del _M34
+    _M37 = _tmp12*_tmp52
+    del _tmp12, _tmp52
+    _tmp53 = _w_6*c1
+    del _w_6
+    _M38 = _Dinv_6*_inverse(2*_tmp50 - k1, -_tmp53, _tmp15)
+    del _Dinv_6, _tmp15, _tmp50, _tmp53
+    _Y2_6_6 = _M37*_P0_2_6_6
+    del _M37, _P0_2_6_6
+    _Y2_6_6 += _M38*_P1_3_6_6
+    del _M38, _P1_3_6_6
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_2_2*_tmp43
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp76
-    _P0_2_7_1 += _Y0_4_2*_tmp53
-    _P0_2_7_1 += _Y0_4_4*_tmp77
-    _P0_2_7_1 += _Y0_5_3*_tmp54
-    _P0_2_7_1 += _Y0_6_2*_tmp29
+    _P0_2_7_1 += _Y0_3_3*_tmp44
+    _P0_2_7_1 += _Y0_4_2*_tmp28
+    _P0_2_7_1 += _Y0_4_4*_tmp45
+    _P0_2_7_1 += _Y0_5_3*_tmp29
+    _P0_2_7_1 += _Y0_6_2*_tmp18
     _P0_2_7_5 = _Y0_1_1*_Y0_6_4
     _P0_2_7_5 += _Y0_2_0*_Y0_5_5
     _P0_2_7_5 += _Y0_2_2*_Y0_5_3
     _P0_2_7_5 += _Y0_3_1*_Y0_4_4
     _P0_2_7_5 += _Y0_3_3*_Y0_4_2
-    _P0_2_7_5 += _Y0_6_6*_tmp29
+    _P0_2_7_5 += _Y0_6_6*_tmp18
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_2_2*_tmp46
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp79
-    _P1_2_7_1 += _Y2_4_2*_tmp55
-    _P1_2_7_1 += _Y2_4_4*_tmp80
-    _P1_2_7_1 += _Y2_5_3*_tmp56
-    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_1 += _Y2_3_3*_tmp47
+    _P1_2_7_1 += _Y2_4_2*_tmp30
+    _P1_2_7_1 += _Y2_4_4*_tmp48
+    _P1_2_7_1 += _Y2_5_3*_tmp31
+    _P1_2_7_1 += _Y2_6_2*_tmp19
     _P1_2_7_3 = _Y2_1_1*_Y2_6_2
     _P1_2_7_3 += _Y2_2_2*_Y2_5_1
     _P1_2_7_3 += _Y2_3_1*_Y2_4_2
     _P1_2_7_3 += _Y2_3_3*_Y2_4_0
-    _P1_2_7_3 += _Y2_4_4*_tmp55
-    _P1_2_7_3 += _Y2_5_5*_tmp56
-    _P1_2_7_3 += _Y2_6_4*_tmp30
+    _P1_2_7_3 += _Y2_4_4*_tmp30
+    _P1_2_7_3 += _Y2_5_5*_tmp31
+    _P1_2_7_3 += _Y2_6_4*_tmp19
     _P1_2_7_5 = _Y2_1_1*_Y2_6_4
     _P1_2_7_5 += _Y2_2_2*_Y2_5_3
     _P1_2_7_5 += _Y2_3_1*_Y2_4_4
     _P1_2_7_5 += _Y2_3_3*_Y2_4_2
-    _P1_2_7_5 += _Y2_6_6*_tmp30
-    _tmp92 = np.conjugate(_P1_2_5_1)
-    _tmp93 = np.conjugate(_P1_2_4_2)
-    _tmp94 = np.conjugate(_P1_2_3_3)
+    _P1_2_7_5 += _Y2_6_6*_tmp19
+    _tmp54 = np.conjugate(_P1_2_5_1)
+    _tmp55 = np.conjugate(_P1_2_4_2)
+    _tmp56 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_2_2*_tmp46
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp79
+    _P1_3_7_1 += _P1_2_3_3*_tmp47
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp55
-    _P1_3_7_1 += _P1_2_4_4*_tmp80
-    _P1_3_7_1 += _P1_2_5_3*_tmp56
+    _P1_3_7_1 += _P1_2_4_2*_tmp30
+    _P1_3_7_1 += _P1_2_4_4*_tmp48
+    _P1_3_7_1 += _P1_2_5_3*_tmp31
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp30
-    _P1_3_7_1 += _Y2_2_2*_tmp92
-    _P1_3_7_1 += _Y2_3_3*_tmp93
-    _P1_3_7_1 += _Y2_4_2*_tmp63
-    _P1_3_7_1 += _Y2_4_4*_tmp94
-    _P1_3_7_1 += _Y2_5_3*_tmp64
+    _P1_3_7_1 += _P1_2_6_2*_tmp19
+    _P1_3_7_1 += _Y2_2_2*_tmp54
+    _P1_3_7_1 += _Y2_3_3*_tmp55
+    _P1_3_7_1 += _Y2_4_2*_tmp37
+    _P1_3_7_1 += _Y2_4_4*_tmp56
+    _P1_3_7_1 += _Y2_5_3*_tmp38
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -4651,38 +4329,38 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp30
-    _Y0_7_1 = _P0_2_7_1*_tmp36
-    del _tmp36
-    _Y0_7_1 += _P1_3_7_1*_tmp38
-    del _tmp38
-    _Y2_7_1 = _P0_2_7_1*_tmp39
-    del _P0_2_7_1, _tmp39
-    _Y2_7_1 += _P1_3_7_1*_tmp40
-    del _P1_3_7_1, _tmp40
-    _Y2_7_3 = _P0_2_7_3*_tmp41
-    del _P0_2_7_3, _tmp41
-    _Y2_7_3 += _P1_3_7_3*_tmp42
-    del _P1_3_7_3, _tmp42
-    _Y0_7_5 = _P0_2_7_5*_tmp70
-    del _tmp70
-    _Y0_7_5 += _P1_3_7_5*_tmp72
-    del _tmp72
-    _Y2_7_5 = _P0_2_7_5*_tmp73
-    del _P0_2_7_5, _tmp73
-    _Y2_7_5 += _P1_3_7_5*_tmp74
-    del _P1_3_7_5, _tmp74
+    _P1_3_7_5 += _P1_2_6_6*_tmp19
+    _Y0_7_1 = _M6*_P0_2_7_1
+    del _M6
+    _Y0_7_1 += _M7*_P1_3_7_1
+    del _M7
+    _Y2_7_1 = _M10*_P0_2_7_1
+    del _M10, _P0_2_7_1
+    _Y2_7_1 += _M11*_P1_3_7_1
+    del _M11, _P1_3_7_1
+    _Y2_7_3 = _M16*_P0_2_7_3
+    del _M16, _P0_2_7_3
+    _Y2_7_3 += _M17*_P1_3_7_3
+    del _M17, _P1_3_7_3
+    _Y0_7_5 = _M27*_P0_2_7_5
+    del _M27
+    _Y0_7_5 += _M28*_P1_3_7_5
+    del _M28
+    _Y2_7_5 = _M31*_P0_2_7_5
+    del _M31, _P0_2_7_5
+    _Y2_7_5 += _M32*_P1_3_7_5
+    del _M32, _P1_3_7_5
     _P0_2_8_2 = _Y0_1_1*_Y0_7_1
     _P0_2_8_2 += _Y0_2_0*_Y0_6_2
     _P0_2_8_2 += _Y0_2_2*_Y0_6_0
     _P0_2_8_2 += _Y0_3_1*_Y0_5_1
-    _P0_2_8_2 += _Y0_3_3*_tmp75
+    _P0_2_8_2 += _Y0_3_3*_tmp43
     _P0_2_8_2 += _Y0_4_0*_Y0_4_2
-    _P0_2_8_2 += _Y0_4_4*_tmp76
-    _P0_2_8_2 += _Y0_5_3*_tmp53
-    _P0_2_8_2 += _Y0_5_5*_tmp77
-    _P0_2_8_2 += _Y0_6_4*_tmp54
-    _P0_2_8_2 += _Y0_7_3*_tmp29
+    _P0_2_8_2 += _Y0_4_4*_tmp44
+    _P0_2_8_2 += _Y0_5_3*_tmp28
+    _P0_2_8_2 += _Y0_5_5*_tmp45
+    _P0_2_8_2 += _Y0_6_4*_tmp29
+    _P0_2_8_2 += _Y0_7_3*_tmp18
     _P0_2_8_4 = 0.5*_Y0_4_2**2
     _P0_2_8_4 += _Y0_1_1*_Y0_7_3
     _P0_2_8_4 += _Y0_2_0*_Y0_6_4
@@ -4690,47 +4368,47 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P0_2_8_4 += _Y0_3_1*_Y0_5_3
     _P0_2_8_4 += _Y0_3_3*_Y0_5_1
     _P0_2_8_4 += _Y0_4_0*_Y0_4_4
-    _P0_2_8_4 += _Y0_5_5*_tmp53
-    _P0_2_8_4 += _Y0_6_6*_tmp54
-    _P0_2_8_4 += _Y0_7_5*_tmp29
+    _P0_2_8_4 += _Y0_5_5*_tmp28
+    _P0_2_8_4 += _Y0_6_6*_tmp29
+    _P0_2_8_4 += _Y0_7_5*_tmp18
     _P1_2_8_2 = _Y2_1_1*_Y2_7_1
     _P1_2_8_2 += _Y2_2_2*_Y2_6_0
     _P1_2_8_2 += _Y2_3_1*_Y2_5_1
-    _P1_2_8_2 += _Y2_3_3*_tmp78
+    _P1_2_8_2 += _Y2_3_3*_tmp46
     _P1_2_8_2 += _Y2_4_0*_Y2_4_2
-    _P1_2_8_2 += _Y2_4_4*_tmp79
-    _P1_2_8_2 += _Y2_5_3*_tmp55
-    _P1_2_8_2 += _Y2_5_5*_tmp80
-    _P1_2_8_2 += _Y2_6_4*_tmp56
-    _P1_2_8_2 += _Y2_7_3*_tmp30
+    _P1_2_8_2 += _Y2_4_4*_tmp47
+    _P1_2_8_2 += _Y2_5_3*_tmp30
+    _P1_2_8_2 += _Y2_5_5*_tmp48
+    _P1_2_8_2 += _Y2_6_4*_tmp31
+    _P1_2_8_2 += _Y2_7_3*_tmp19
     _P1_2_8_4 = 0.5*_Y2_4_2**2
     _P1_2_8_4 += _Y2_1_1*_Y2_7_3
     _P1_2_8_4 += _Y2_2_2*_Y2_6_2
     _P1_2_8_4 += _Y2_3_1*_Y2_5_3
     _P1_2_8_4 += _Y2_3_3*_Y2_5_1
     _P1_2_8_4 += _Y2_4_0*_Y2_4_4
-    _P1_2_8_4 += _Y2_5_5*_tmp55
-    _P1_2_8_4 += _Y2_6_6*_tmp56
-    _P1_2_8_4 += _Y2_7_5*_tmp30
+    _P1_2_8_4 += _Y2_5_5*_tmp30
+    _P1_2_8_4 += _Y2_6_6*_tmp31
+    _P1_2_8_4 += _Y2_7_5*_tmp19
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp78
+    _P1_3_8_2 += _P1_2_3_3*_tmp46
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp79
+    _P1_3_8_2 += _P1_2_4_4*_tmp47
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp55
-    _P1_3_8_2 += _P1_2_5_5*_tmp80
+    _P1_3_8_2 += _P1_2_5_3*_tmp30
+    _P1_3_8_2 += _P1_2_5_5*_tmp48
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp56
+    _P1_3_8_2 += _P1_2_6_4*_tmp31
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp30
-    _P1_3_8_2 += _Y2_3_3*_tmp92
-    _P1_3_8_2 += _Y2_4_4*_tmp93
-    _P1_3_8_2 += _Y2_5_3*_tmp63
-    _P1_3_8_2 += _Y2_5_5*_tmp94
-    _P1_3_8_2 += _Y2_6_4*_tmp64
+    _P1_3_8_2 += _P1_2_7_3*_tmp19
+    _P1_3_8_2 += _Y2_3_3*_tmp54
+    _P1_3_8_2 += _Y2_4_4*_tmp55
+    _P1_3_8_2 += _Y2_5_3*_tmp37
+    _P1_3_8_2 += _Y2_5_5*_tmp56
+    _P1_3_8_2 += _Y2_6_4*_tmp38
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -4740,22 +4418,22 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp55
+    _P1_3_8_4 += _P1_2_5_5*_tmp30
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp56
+    _P1_3_8_4 += _P1_2_6_6*_tmp31
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp30
-    _P1_3_8_4 += _Y2_5_5*_tmp63
-    _P1_3_8_4 += _Y2_6_6*_tmp64
-    _Y0_8_2 = _P0_2_8_2*_tmp15
-    del _P0_2_8_2, _tmp15
-    _Y0_8_2 += _P1_3_8_2*_tmp44
-    del _P1_3_8_2, _tmp44
-    _Y0_8_4 = _P0_2_8_4*_tmp50
-    del _P0_2_8_4, _tmp50
-    _Y0_8_4 += _P1_3_8_4*_tmp52
-    del _P1_3_8_4, _tmp52
+    _P1_3_8_4 += _P1_2_7_5*_tmp19
+    _P1_3_8_4 += _Y2_5_5*_tmp37
+    _P1_3_8_4 += _Y2_6_6*_tmp38
+    _Y0_8_2 = _M18*_P1_3_8_2
+    del _M18, _P1_3_8_2
+    _Y0_8_2 += _M3*_P0_2_8_2
+    del _M3, _P0_2_8_2
+    _Y0_8_4 = _M21*_P0_2_8_4
+    del _M21, _P0_2_8_4
+    _Y0_8_4 += _M22*_P1_3_8_4
+    del _M22, _P1_3_8_4
     _P0_2_9_3 = _Y0_1_1*_Y0_8_2
     del _Y0_1_1, _Y0_8_2
     _P0_2_9_3 += _Y0_2_0*_Y0_7_3
@@ -4770,18 +4448,18 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Y0_4_0
     _P0_2_9_3 += _Y0_4_2*_Y0_5_1
     del _Y0_4_2, _Y0_5_1
-    _P0_2_9_3 += _Y0_4_4*_tmp75
-    del _Y0_4_4, _tmp75
-    _P0_2_9_3 += _Y0_5_5*_tmp76
-    del _Y0_5_5, _tmp76
-    _P0_2_9_3 += _Y0_6_4*_tmp53
-    del _Y0_6_4, _tmp53
-    _P0_2_9_3 += _Y0_6_6*_tmp77
-    del _Y0_6_6, _tmp77
-    _P0_2_9_3 += _Y0_7_5*_tmp54
-    del _Y0_7_5, _tmp54
-    _P0_2_9_3 += _Y0_8_4*_tmp29
-    del _Y0_8_4, _tmp29
+    _P0_2_9_3 += _Y0_4_4*_tmp43
+    del _Y0_4_4, _tmp43
+    _P0_2_9_3 += _Y0_5_5*_tmp44
+    del _Y0_5_5, _tmp44
+    _P0_2_9_3 += _Y0_6_4*_tmp28
+    del _Y0_6_4, _tmp28
+    _P0_2_9_3 += _Y0_6_6*_tmp45
+    del _Y0_6_6, _tmp45
+    _P0_2_9_3 += _Y0_7_5*_tmp29
+    del _Y0_7_5, _tmp29
+    _P0_2_9_3 += _Y0_8_4*_tmp18
+    del _Y0_8_4, _tmp18
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -4794,48 +4472,48 @@ def _c3(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp78
-    del _P1_2_4_4, _tmp78
+    _P1_3_9_3 += _P1_2_4_4*_tmp46
+    del _P1_2_4_4, _tmp46
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp79
-    del _P1_2_5_5, _tmp79
+    _P1_3_9_3 += _P1_2_5_5*_tmp47
+    del _P1_2_5_5, _tmp47
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp55
-    del _P1_2_6_4, _tmp55
-    _P1_3_9_3 += _P1_2_6_6*_tmp80
-    del _P1_2_6_6, _tmp80
+    _P1_3_9_3 += _P1_2_6_4*_tmp30
+    del _P1_2_6_4, _tmp30
+    _P1_3_9_3 += _P1_2_6_6*_tmp48
+    del _P1_2_6_6, _tmp48
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp56
-    del _P1_2_7_5, _tmp56
+    _P1_3_9_3 += _P1_2_7_5*_tmp31
+    del _P1_2_7_5, _tmp31
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp30
-    del _P1_2_8_4, _tmp30
-    _P1_3_9_3 += _Y2_4_4*_tmp92
-    del _Y2_4_4, _tmp92
-    _P1_3_9_3 += _Y2_5_5*_tmp93
-    del _Y2_5_5, _tmp93
-    _P1_3_9_3 += _Y2_6_4*_tmp63
-    del _Y2_6_4, _tmp63
-    _P1_3_9_3 += _Y2_6_6*_tmp94
-    del _Y2_6_6, _tmp94
-    _P1_3_9_3 += _Y2_7_5*_tmp64
-    del _Y2_7_5, _tmp64
-    _Y0_9_3 = _P0_2_9_3*_tmp22
-    del _tmp22
-    _Y0_9_3 += _P1_3_9_3*_tmp25
-    del _tmp25
-    _Y1_9_3 = _P0_2_9_3*_tmp26
-    del _P0_2_9_3, _tmp26
-    _Y1_9_3 += _P1_3_9_3*_tmp27
-    del _P1_3_9_3, _tmp27
+    _P1_3_9_3 += _P1_2_8_4*_tmp19
+    del _P1_2_8_4, _tmp19
+    _P1_3_9_3 += _Y2_4_4*_tmp54
+    del _Y2_4_4, _tmp54
+    _P1_3_9_3 += _Y2_5_5*_tmp55
+    del _Y2_5_5, _tmp55
+    _P1_3_9_3 += _Y2_6_4*_tmp37
+    del _Y2_6_4, _tmp37
+    _P1_3_9_3 += _Y2_6_6*_tmp56
+    del _Y2_6_6, _tmp56
+    _P1_3_9_3 += _Y2_7_5*_tmp38
+    del _Y2_7_5, _tmp38
+    _Y0_9_3 = _M12*_P0_2_9_3
+    del _M12
+    _Y0_9_3 += _M13*_P1_3_9_3
+    del _M13
+    _Y1_9_3 = _M14*_P0_2_9_3
+    del _M14, _P0_2_9_3
+    _Y1_9_3 += _M15*_P1_3_9_3
+    del _M15, _P1_3_9_3
     _acc0 = _acc0 + _Y0_9_3
     _acc1 = _acc1 + _Y1_9_3
     return [_acc0, _acc1]
@@ -4845,428 +4523,381 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
-    # order 3. Ops: 141
-    _tmp0 = 2*c2
-    _tmp1 = Omega*1.0j
-    _s_1 = _tmp1
-    _tmp2 = c1 + _s_1
-    _tmp3 = 2*k2
-    _tmp4 = _tmp3 + k1 + c1*c2
-    _tmp5 = c1*k2 + c2*k1
-    _tmp6 = k1*k2
-    _tmp7 = _s_1*(_tmp5 + _s_1*(_tmp4 + _s_1*(_tmp0 + _tmp2)))
-    _tmp7 += _tmp6
-    _DetInv_1 = 1/_tmp7
-    del _tmp7
-    _tmp8 = c2 + _s_1
-    _Adj00_1 = _s_1*_tmp8
+    # order 3. Ops: 151
+    _tmp0 = Omega**2
+    _tmp1 = c1 + 2*c2
+    _tmp2 = c1*k2 + c2*k1
+    _Dni_1 = Omega*(_tmp0*_tmp1 - _tmp2)
+    _tmp3 = k1*k2
+    _tmp4 = 2*k2
+    _tmp5 = _tmp4 + k1 + c1*c2
+    _Dre_1 = _tmp3 + _tmp0*(_tmp0 - _tmp5)
+    _Rd_1 = 1/(_Dni_1**2 + _Dre_1**2)
+    _Dinv_1 = _inverse(_Dre_1, _Dni_1, _Rd_1)
+    del _Dni_1, _Dre_1, _Rd_1
+    _tmp6 = Omega*c2
+    _tmp7 = 0.5*_tmp6
+    _tmp8 = 0.5*_tmp0
+    _tmp9 = -0.5*k2
+    _M0 = _Dinv_1*_inverse(_tmp7, _tmp8 + _tmp9, Q0)
+    del _tmp7, _tmp9
+    _Y0_1_1 = _M0
+    del _M0
+    _M2 = (Q0*_tmp8)*_Dinv_1*1.0j
     del _tmp8
-    _Adj00_1 += k2
-    _Adj20_1 = _s_1**2
-    _tmp9 = (0.5*Q0)*_DetInv_1*1.0j
-    _Y0_1_1 = -_Adj00_1*_tmp9
-    _Y2_1_1 = -_Adj20_1*_tmp9
-    del _tmp9
+    _Y2_1_1 = _M2
+    del _M2
     _P0_2_2_2 = 0.5*_Y0_1_1**2
     _P1_2_2_2 = 0.5*_Y2_1_1**2
-    _s_2 = 2*_tmp1
-    _tmp10 = c1 + _s_2
-    _tmp11 = _s_2*(_tmp5 + _s_2*(_tmp4 + _s_2*(_tmp0 + _tmp10)))
-    _tmp11 += _tmp6
-    _DetInv_2 = 1/_tmp11
+    _w_2 = 2*Omega
+    _tmp10 = _w_2**2
+    _Dni_2 = _w_2*(_tmp1*_tmp10 - _tmp2)
+    _Dre_2 = _tmp3 + _tmp10*(_tmp10 - _tmp5)
+    _Rd_2 = 1/(_Dni_2**2 + _Dre_2**2)
+    _Dinv_2 = _inverse(_Dre_2, _Dni_2, _Rd_2)
+    del _Dni_2, _Dre_2, _Rd_2
+    _tmp11 = -_w_2*c2
+    _tmp12 = 2*b
+    _M3 = _Dinv_2*_inverse(_tmp10 - k2, _tmp11, _tmp12)
     del _tmp11
-    _tmp12 = c2 + _s_2
-    _Adj00_2 = _s_2*_tmp12
-    del _tmp12
-    _Adj00_2 += k2
-    _tmp13 = 2*b
-    _tmp14 = _tmp13*_DetInv_2
-    _tmp15 = -_Adj00_2*_tmp14
-    _Y0_2_2 = _P0_2_2_2*_tmp15
+    _Y0_2_2 = _M3*_P0_2_2_2
     _P0_2_3_3 = _Y0_1_1*_Y0_2_2
     _P1_3_3_3 = _P1_2_2_2*_Y2_1_1
-    _s_3 = 3*_tmp1
-    _tmp16 = c1 + _s_3
-    _tmp17 = _s_3*(_tmp5 + _s_3*(_tmp4 + _s_3*(_tmp0 + _tmp16)))
-    _tmp17 += _tmp6
-    _DetInv_3 = 1/_tmp17
-    del _tmp17
-    _tmp18 = c2 + _s_3
-    _Adj00_3 = _s_3*_tmp18
-    _Adj00_3 += k2
-    _tmp19 = c2*_s_3
-    _tmp19 += k2
-    _Adj01_3 = _tmp19
-    _Adj10_3 = _tmp19
-    del _tmp19
-    _tmp20 = k1 + k2
-    _Adj11_3 = _s_3*(c1 + _tmp18)
-    del _tmp18
-    _Adj11_3 += _tmp20
-    del _tmp20
-    _tmp21 = _tmp13*_DetInv_3
-    _tmp22 = -_Adj00_3*_tmp21
-    _tmp23 = 2*a
-    _tmp24 = _tmp23*_DetInv_3
-    del _DetInv_3
-    _tmp25 = _tmp24*(_Adj01_3 - _Adj00_3)
-    del _Adj00_3, _Adj01_3
-    _Y0_3_3 = _P0_2_3_3*_tmp22
-    _Y0_3_3 += _P1_3_3_3*_tmp25
-    _tmp26 = -_Adj10_3*_tmp21
-    _tmp27 = _tmp24*(_Adj11_3 - _Adj10_3)
-    del _Adj10_3, _Adj11_3
-    _Y1_3_3 = _P0_2_3_3*_tmp26
-    _Y1_3_3 += _P1_3_3_3*_tmp27
+    _w_3 = 3*Omega
+    _tmp13 = _w_3**2
+    _Dni_3 = _w_3*(_tmp1*_tmp13 - _tmp2)
+    _Dre_3 = _tmp3 + _tmp13*(_tmp13 - _tmp5)
+    _Rd_3 = 1/(_Dni_3**2 + _Dre_3**2)
+    _Dinv_3 = _inverse(_Dre_3, _Dni_3, _Rd_3)
+    del _Dni_3, _Dre_3, _Rd_3
+    _tmp14 = -_w_3*c2
+    _M12 = _Dinv_3*_inverse(_tmp13 - k2, _tmp14, _tmp12)
+    _tmp15 = 2*a
+    _tmp16 = _tmp13*_Dinv_3
+    _M13 = _tmp15*_tmp16
+    _Y0_3_3 = _M12*_P0_2_3_3
+    _Y0_3_3 += _M13*_P1_3_3_3
+    _M14 = _Dinv_3*_inverse(-k2, _tmp14, _tmp12)
+    del _tmp14
+    _tmp17 = _w_3*c1
+    del _w_3
+    _M15 = _Dinv_3*_inverse(k1 - _tmp13, _tmp17, _tmp15)
+    _Y1_3_3 = _M14*_P0_2_3_3
+    _Y1_3_3 += _M15*_P1_3_3_3
     _c[0 * order + 2] = _Y0_3_3
     _c[1 * order + 2] = _Y1_3_3
     if order < 5:
         return _c
-    # order 5. Ops: 192
-    _tmp28 = c2*_s_1
-    _tmp28 += k2
-    _Adj01_1 = _tmp28
-    del _tmp28
-    _Adj21_1 = -k1 - _s_1*_tmp2
-    del _s_1, _tmp2
-    _tmp29 = np.conjugate(_Y0_1_1)
-    _P0_2_2_0 = _Y0_1_1*_tmp29
-    _tmp30 = np.conjugate(_Y2_1_1)
-    _P1_2_2_0 = _Y2_1_1*_tmp30
+    # order 5. Ops: 177
+    _tmp18 = np.conjugate(_Y0_1_1)
+    _P0_2_2_0 = _Y0_1_1*_tmp18
+    _tmp19 = np.conjugate(_Y2_1_1)
+    _P1_2_2_0 = _Y2_1_1*_tmp19
     _DetInv_0 = 1/k1/k2
-    _tmp31 = -_DetInv_0*_tmp3*b
-    del _tmp3
-    _tmp32 = _tmp31*_P0_2_2_0
+    _tmp20 = -_DetInv_0*_tmp4*b
+    del _tmp4
+    _tmp21 = _tmp20*_P0_2_2_0
     del _P0_2_2_0
-    _Y0_2_0 = _tmp32
-    del _tmp32
-    _tmp33 = c2*_s_2
-    _tmp33 += k2
-    _Adj01_2 = _tmp33
-    del _tmp33
-    _Adj20_2 = _s_2**2
-    _tmp34 = -_Adj20_2*_tmp14
-    del _tmp14
-    _Y2_2_2 = _P0_2_2_2*_tmp34
+    _Y0_2_0 = _tmp21
+    del _tmp21
+    _tmp22 = _tmp10*_Dinv_2
+    _M5 = _tmp12*_tmp22
+    _Y2_2_2 = _M5*_P0_2_2_2
     del _P0_2_2_2
     _P0_2_3_1 = _Y0_1_1*_Y0_2_0
-    _P0_2_3_1 += _Y0_2_2*_tmp29
-    _P1_2_3_1 = _Y2_2_2*_tmp30
+    _P0_2_3_1 += _Y0_2_2*_tmp18
+    _P1_2_3_1 = _Y2_2_2*_tmp19
     _P1_2_3_3 = _Y2_1_1*_Y2_2_2
     _P1_3_3_1 = _P1_2_2_0*_Y2_1_1
-    _P1_3_3_1 += _P1_2_2_2*_tmp30
-    _tmp35 = _tmp13*_DetInv_1
-    _tmp36 = -_Adj00_1*_tmp35
-    _tmp37 = _tmp23*_DetInv_1
-    del _DetInv_1
-    _tmp38 = _tmp37*(_Adj01_1 - _Adj00_1)
-    del _Adj00_1, _Adj01_1
-    _Y0_3_1 = _P0_2_3_1*_tmp36
-    _Y0_3_1 += _P1_3_3_1*_tmp38
-    _tmp39 = -_Adj20_1*_tmp35
-    del _tmp35
-    _tmp40 = _tmp37*(_Adj21_1 - _Adj20_1)
-    del _Adj20_1, _Adj21_1, _tmp37
-    _Y2_3_1 = _P0_2_3_1*_tmp39
+    _P1_3_3_1 += _P1_2_2_2*_tmp19
+    _M6 = _Dinv_1*_inverse(_tmp0 - k2, -_tmp6, _tmp12)
+    del _tmp6
+    _tmp23 = _tmp0*_Dinv_1
+    _M7 = _tmp15*_tmp23
+    _Y0_3_1 = _M6*_P0_2_3_1
+    _Y0_3_1 += _M7*_P1_3_3_1
+    _M10 = _tmp12*_tmp23
+    del _tmp23
+    _tmp24 = Omega*c1
+    _M11 = _Dinv_1*_inverse(2*_tmp0 - k1, -_tmp24, _tmp15)
+    del _Dinv_1, _tmp0, _tmp24
+    _Y2_3_1 = _M10*_P0_2_3_1
     del _P0_2_3_1
-    _Y2_3_1 += _P1_3_3_1*_tmp40
+    _Y2_3_1 += _M11*_P1_3_3_1
     del _P1_3_3_1
-    _Adj20_3 = _s_3**2
-    _Adj21_3 = -k1 - _s_3*_tmp16
-    del _s_3, _tmp16
-    _tmp41 = -_Adj20_3*_tmp21
-    del _tmp21
-    _tmp42 = _tmp24*(_Adj21_3 - _Adj20_3)
-    del _Adj20_3, _Adj21_3, _tmp24
-    _Y2_3_3 = _P0_2_3_3*_tmp41
+    _M16 = _tmp12*_tmp16
+    del _tmp16
+    _M17 = _Dinv_3*_inverse(2*_tmp13 - k1, -_tmp17, _tmp15)
+    del _Dinv_3, _tmp13, _tmp17
+    _Y2_3_3 = _M16*_P0_2_3_3
     del _P0_2_3_3
-    _Y2_3_3 += _P1_3_3_3*_tmp42
+    _Y2_3_3 += _M17*_P1_3_3_3
     del _P1_3_3_3
     _P0_2_4_2 = _Y0_1_1*_Y0_3_1
     _P0_2_4_2 += _Y0_2_0*_Y0_2_2
-    _P0_2_4_2 += _Y0_3_3*_tmp29
+    _P0_2_4_2 += _Y0_3_3*_tmp18
     _P0_2_4_4 = 0.5*_Y0_2_2**2
     _P0_2_4_4 += _Y0_1_1*_Y0_3_3
     _P1_2_4_2 = _Y2_1_1*_Y2_3_1
-    _P1_2_4_2 += _Y2_3_3*_tmp30
+    _P1_2_4_2 += _Y2_3_3*_tmp19
     _P1_2_4_4 = 0.5*_Y2_2_2**2
     _P1_2_4_4 += _Y2_1_1*_Y2_3_3
     _P1_3_4_2 = _P1_2_2_0*_Y2_2_2
     _P1_3_4_2 += _P1_2_3_1*_Y2_1_1
-    _P1_3_4_2 += _P1_2_3_3*_tmp30
+    _P1_3_4_2 += _P1_2_3_3*_tmp19
     _P1_3_4_4 = _P1_2_2_2*_Y2_2_2
     _P1_3_4_4 += _P1_2_3_3*_Y2_1_1
-    _tmp43 = _tmp23*_DetInv_2
-    del _DetInv_2
-    _tmp44 = _tmp43*(_Adj01_2 - _Adj00_2)
-    del _Adj00_2, _Adj01_2
-    _Y0_4_2 = _P0_2_4_2*_tmp15
-    _Y0_4_2 += _P1_3_4_2*_tmp44
-    _s_4 = 4*_tmp1
-    _tmp45 = c1 + _s_4
-    _tmp46 = _s_4*(_tmp5 + _s_4*(_tmp4 + _s_4*(_tmp0 + _tmp45)))
-    _tmp46 += _tmp6
-    _DetInv_4 = 1/_tmp46
-    del _tmp46
-    _tmp47 = c2 + _s_4
-    _Adj00_4 = _s_4*_tmp47
-    del _tmp47
-    _Adj00_4 += k2
-    _tmp48 = c2*_s_4
-    _tmp48 += k2
-    _Adj01_4 = _tmp48
-    del _tmp48
-    _tmp49 = _tmp13*_DetInv_4
-    _tmp50 = -_Adj00_4*_tmp49
-    _tmp51 = _tmp23*_DetInv_4
-    del _DetInv_4
-    _tmp52 = _tmp51*(_Adj01_4 - _Adj00_4)
-    del _Adj00_4, _Adj01_4
-    _Y0_4_4 = _P0_2_4_4*_tmp50
-    _Y0_4_4 += _P1_3_4_4*_tmp52
+    _M18 = _tmp15*_tmp22
+    del _tmp22
+    _Y0_4_2 = _M18*_P1_3_4_2
+    _Y0_4_2 += _M3*_P0_2_4_2
+    _w_4 = 4*Omega
+    _tmp25 = _w_4**2
+    _Dni_4 = _w_4*(_tmp1*_tmp25 - _tmp2)
+    _Dre_4 = _tmp3 + _tmp25*(_tmp25 - _tmp5)
+    _Rd_4 = 1/(_Dni_4**2 + _Dre_4**2)
+    _Dinv_4 = _inverse(_Dre_4, _Dni_4, _Rd_4)
+    del _Dni_4, _Dre_4, _Rd_4
+    _tmp26 = -_w_4*c2
+    _M21 = _Dinv_4*_inverse(_tmp25 - k2, _tmp26, _tmp12)
+    del _tmp26
+    _tmp27 = _tmp25*_Dinv_4
+    _M22 = _tmp15*_tmp27
+    _Y0_4_4 = _M21*_P0_2_4_4
+    _Y0_4_4 += _M22*_P1_3_4_4
     _P0_2_5_3 = _Y0_1_1*_Y0_4_2
     _P0_2_5_3 += _Y0_2_0*_Y0_3_3
     _P0_2_5_3 += _Y0_2_2*_Y0_3_1
-    _P0_2_5_3 += _Y0_4_4*_tmp29
+    _P0_2_5_3 += _Y0_4_4*_tmp18
     _P1_3_5_3 = _P1_2_2_0*_Y2_3_3
     _P1_3_5_3 += _P1_2_2_2*_Y2_3_1
     _P1_3_5_3 += _P1_2_3_1*_Y2_2_2
     _P1_3_5_3 += _P1_2_4_2*_Y2_1_1
-    _P1_3_5_3 += _P1_2_4_4*_tmp30
-    _Y0_5_3 = _P0_2_5_3*_tmp22
-    _Y0_5_3 += _P1_3_5_3*_tmp25
-    _Y1_5_3 = _P0_2_5_3*_tmp26
-    _Y1_5_3 += _P1_3_5_3*_tmp27
+    _P1_3_5_3 += _P1_2_4_4*_tmp19
+    _Y0_5_3 = _M12*_P0_2_5_3
+    _Y0_5_3 += _M13*_P1_3_5_3
+    _Y1_5_3 = _M14*_P0_2_5_3
+    _Y1_5_3 += _M15*_P1_3_5_3
     _c[0 * order + 4] = _Y0_5_3
     _c[1 * order + 4] = _Y1_5_3
     if order < 7:
         return _c
-    # order 7. Ops: 330
-    _Adj21_2 = -k1 - _s_2*_tmp10
-    del _s_2, _tmp10
-    _tmp53 = np.conjugate(_Y0_3_1)
-    _Ph0_2_4_0 = _Y0_1_1*_tmp53
-    _tmp54 = np.conjugate(_Y0_2_2)
+    # order 7. Ops: 329
+    _tmp28 = np.conjugate(_Y0_3_1)
+    _Ph0_2_4_0 = _Y0_1_1*_tmp28
+    _tmp29 = np.conjugate(_Y0_2_2)
     _P0_2_4_0 = 0.5*_Y0_2_0**2
     _P0_2_4_0 += _Ph0_2_4_0
-    _P0_2_4_0 += _Y0_2_2*_tmp54
+    _P0_2_4_0 += _Y0_2_2*_tmp29
     _P0_2_4_0 += np.conjugate(_Ph0_2_4_0)
     del _Ph0_2_4_0
-    _tmp55 = np.conjugate(_Y2_3_1)
-    _Ph1_2_4_0 = _Y2_1_1*_tmp55
-    _tmp56 = np.conjugate(_Y2_2_2)
-    _P1_2_4_0 = _Y2_2_2*_tmp56
+    _tmp30 = np.conjugate(_Y2_3_1)
+    _Ph1_2_4_0 = _Y2_1_1*_tmp30
+    _tmp31 = np.conjugate(_Y2_2_2)
+    _P1_2_4_0 = _Y2_2_2*_tmp31
     _P1_2_4_0 += _Ph1_2_4_0
     _P1_2_4_0 += np.conjugate(_Ph1_2_4_0)
     del _Ph1_2_4_0
-    _Ph1_3_4_0 = _P1_2_2_2*_tmp56
-    _Ph1_3_4_0 += _P1_2_3_1*_tmp30
+    _Ph1_3_4_0 = _P1_2_2_2*_tmp31
+    _Ph1_3_4_0 += _P1_2_3_1*_tmp19
     _P1_3_4_0 = np.conjugate(_Ph1_3_4_0)
     _P1_3_4_0 += _Ph1_3_4_0
     del _Ph1_3_4_0
-    _tmp57 = _tmp31*_P0_2_4_0
+    _tmp32 = _tmp20*_P0_2_4_0
     del _P0_2_4_0
-    _Y0_4_0 = _tmp57
-    del _tmp57
-    _tmp58 = _DetInv_0*_tmp23
+    _Y0_4_0 = _tmp32
+    del _tmp32
+    _tmp33 = _DetInv_0*_tmp15
     del _DetInv_0
-    _tmp59 = -_tmp58*k1
-    del _tmp58
-    _Y2_4_0 = _tmp59*_P1_3_4_0
+    _tmp34 = -_tmp33*k1
+    del _tmp33
+    _Y2_4_0 = _tmp34*_P1_3_4_0
     del _P1_3_4_0
-    _tmp60 = _tmp43*(_Adj21_2 - _Adj20_2)
-    del _Adj20_2, _Adj21_2, _tmp43
-    _Y2_4_2 = _P0_2_4_2*_tmp34
-    del _P0_2_4_2
-    _Y2_4_2 += _P1_3_4_2*_tmp60
+    _tmp35 = _w_2*c1
+    del _w_2
+    _M20 = _Dinv_2*_inverse(2*_tmp10 - k1, -_tmp35, _tmp15)
+    del _Dinv_2, _tmp10, _tmp35
+    _Y2_4_2 = _M20*_P1_3_4_2
     del _P1_3_4_2
-    _Adj20_4 = _s_4**2
-    _Adj21_4 = -k1 - _s_4*_tmp45
-    del _s_4, _tmp45
-    _tmp61 = -_Adj20_4*_tmp49
-    del _tmp49
-    _tmp62 = _tmp51*(_Adj21_4 - _Adj20_4)
-    del _Adj20_4, _Adj21_4, _tmp51
-    _Y2_4_4 = _P0_2_4_4*_tmp61
+    _Y2_4_2 += _M5*_P0_2_4_2
+    del _P0_2_4_2
+    _M25 = _tmp12*_tmp27
+    del _tmp27
+    _tmp36 = _w_4*c1
+    del _w_4
+    _M26 = _Dinv_4*_inverse(2*_tmp25 - k1, -_tmp36, _tmp15)
+    del _Dinv_4, _tmp25, _tmp36
+    _Y2_4_4 = _M25*_P0_2_4_4
     del _P0_2_4_4
-    _Y2_4_4 += _P1_3_4_4*_tmp62
+    _Y2_4_4 += _M26*_P1_3_4_4
     del _P1_3_4_4
     _P0_2_5_1 = _Y0_1_1*_Y0_4_0
     _P0_2_5_1 += _Y0_2_0*_Y0_3_1
-    _P0_2_5_1 += _Y0_2_2*_tmp53
-    _P0_2_5_1 += _Y0_3_3*_tmp54
-    _P0_2_5_1 += _Y0_4_2*_tmp29
+    _P0_2_5_1 += _Y0_2_2*_tmp28
+    _P0_2_5_1 += _Y0_3_3*_tmp29
+    _P0_2_5_1 += _Y0_4_2*_tmp18
     _P0_2_5_5 = _Y0_1_1*_Y0_4_4
     _P0_2_5_5 += _Y0_2_2*_Y0_3_3
     _P1_2_5_1 = _Y2_1_1*_Y2_4_0
-    _P1_2_5_1 += _Y2_2_2*_tmp55
-    _P1_2_5_1 += _Y2_3_3*_tmp56
-    _P1_2_5_1 += _Y2_4_2*_tmp30
+    _P1_2_5_1 += _Y2_2_2*_tmp30
+    _P1_2_5_1 += _Y2_3_3*_tmp31
+    _P1_2_5_1 += _Y2_4_2*_tmp19
     _P1_2_5_3 = _Y2_1_1*_Y2_4_2
     _P1_2_5_3 += _Y2_2_2*_Y2_3_1
-    _P1_2_5_3 += _Y2_4_4*_tmp30
+    _P1_2_5_3 += _Y2_4_4*_tmp19
     _P1_2_5_5 = _Y2_1_1*_Y2_4_4
     _P1_2_5_5 += _Y2_2_2*_Y2_3_3
-    _tmp63 = np.conjugate(_P1_2_3_1)
-    _tmp64 = np.conjugate(_P1_2_2_2)
+    _tmp37 = np.conjugate(_P1_2_3_1)
+    _tmp38 = np.conjugate(_P1_2_2_2)
     _P1_3_5_1 = _P1_2_2_0*_Y2_3_1
-    _P1_3_5_1 += _P1_2_2_2*_tmp55
-    _P1_3_5_1 += _P1_2_3_3*_tmp56
+    _P1_3_5_1 += _P1_2_2_2*_tmp30
+    _P1_3_5_1 += _P1_2_3_3*_tmp31
     _P1_3_5_1 += _P1_2_4_0*_Y2_1_1
-    _P1_3_5_1 += _P1_2_4_2*_tmp30
-    _P1_3_5_1 += _Y2_2_2*_tmp63
-    _P1_3_5_1 += _Y2_3_3*_tmp64
+    _P1_3_5_1 += _P1_2_4_2*_tmp19
+    _P1_3_5_1 += _Y2_2_2*_tmp37
+    _P1_3_5_1 += _Y2_3_3*_tmp38
     _P1_3_5_5 = _P1_2_2_2*_Y2_3_3
     _P1_3_5_5 += _P1_2_3_3*_Y2_2_2
     _P1_3_5_5 += _P1_2_4_4*_Y2_1_1
-    _Y0_5_1 = _P0_2_5_1*_tmp36
-    _Y0_5_1 += _P1_3_5_1*_tmp38
-    _Y2_5_1 = _P0_2_5_1*_tmp39
+    _Y0_5_1 = _M6*_P0_2_5_1
+    _Y0_5_1 += _M7*_P1_3_5_1
+    _Y2_5_1 = _M10*_P0_2_5_1
     del _P0_2_5_1
-    _Y2_5_1 += _P1_3_5_1*_tmp40
+    _Y2_5_1 += _M11*_P1_3_5_1
     del _P1_3_5_1
-    _Y2_5_3 = _P0_2_5_3*_tmp41
+    _Y2_5_3 = _M16*_P0_2_5_3
     del _P0_2_5_3
-    _Y2_5_3 += _P1_3_5_3*_tmp42
+    _Y2_5_3 += _M17*_P1_3_5_3
     del _P1_3_5_3
-    _s_5 = 5*_tmp1
-    _tmp65 = c1 + _s_5
-    _tmp66 = _s_5*(_tmp5 + _s_5*(_tmp4 + _s_5*(_tmp0 + _tmp65)))
-    _tmp66 += _tmp6
-    _DetInv_5 = 1/_tmp66
-    del _tmp66
-    _tmp67 = c2 + _s_5
-    _Adj00_5 = _s_5*_tmp67
-    del _tmp67
-    _Adj00_5 += k2
-    _tmp68 = c2*_s_5
-    _tmp68 += k2
-    _Adj01_5 = _tmp68
-    del _tmp68
-    _Adj20_5 = _s_5**2
-    _Adj21_5 = -k1 - _s_5*_tmp65
-    del _s_5, _tmp65
-    _tmp69 = _tmp13*_DetInv_5
-    _tmp70 = -_Adj00_5*_tmp69
-    _tmp71 = _tmp23*_DetInv_5
-    del _DetInv_5
-    _tmp72 = _tmp71*(_Adj01_5 - _Adj00_5)
-    del _Adj00_5, _Adj01_5
-    _Y0_5_5 = _P0_2_5_5*_tmp70
-    _Y0_5_5 += _P1_3_5_5*_tmp72
-    _tmp73 = -_Adj20_5*_tmp69
-    del _tmp69
-    _tmp74 = _tmp71*(_Adj21_5 - _Adj20_5)
-    del _Adj20_5, _Adj21_5, _tmp71
-    _Y2_5_5 = _P0_2_5_5*_tmp73
+    _w_5 = 5*Omega
+    _tmp39 = _w_5**2
+    _Dni_5 = _w_5*(_tmp1*_tmp39 - _tmp2)
+    _Dre_5 = _tmp3 + _tmp39*(_tmp39 - _tmp5)
+    _Rd_5 = 1/(_Dni_5**2 + _Dre_5**2)
+    _Dinv_5 = _inverse(_Dre_5, _Dni_5, _Rd_5)
+    del _Dni_5, _Dre_5, _Rd_5
+    _tmp40 = -_w_5*c2
+    _M27 = _Dinv_5*_inverse(_tmp39 - k2, _tmp40, _tmp12)
+    del _tmp40
+    _tmp41 = _tmp39*_Dinv_5
+    _M28 = _tmp15*_tmp41
+    _Y0_5_5 = _M27*_P0_2_5_5
+    _Y0_5_5 += _M28*_P1_3_5_5
+    _M31 = _tmp12*_tmp41
+    del _tmp41
+    _tmp42 = _w_5*c1
+    del _w_5
+    _M32 = _Dinv_5*_inverse(2*_tmp39 - k1, -_tmp42, _tmp15)
+    del _Dinv_5, _tmp39, _tmp42
+    _Y2_5_5 = _M31*_P0_2_5_5
     del _P0_2_5_5
-    _Y2_5_5 += _P1_3_5_5*_tmp74
+    _Y2_5_5 += _M32*_P1_3_5_5
     del _P1_3_5_5
     _P0_2_6_2 = 0.5*_Y0_3_1**2
     _P0_2_6_2 += _Y0_1_1*_Y0_5_1
     _P0_2_6_2 += _Y0_2_0*_Y0_4_2
     _P0_2_6_2 += _Y0_2_2*_Y0_4_0
-    _P0_2_6_2 += _Y0_3_3*_tmp53
-    _P0_2_6_2 += _Y0_4_4*_tmp54
-    _P0_2_6_2 += _Y0_5_3*_tmp29
+    _P0_2_6_2 += _Y0_3_3*_tmp28
+    _P0_2_6_2 += _Y0_4_4*_tmp29
+    _P0_2_6_2 += _Y0_5_3*_tmp18
     _P0_2_6_4 = _Y0_1_1*_Y0_5_3
     _P0_2_6_4 += _Y0_2_0*_Y0_4_4
     _P0_2_6_4 += _Y0_2_2*_Y0_4_2
     _P0_2_6_4 += _Y0_3_1*_Y0_3_3
-    _P0_2_6_4 += _Y0_5_5*_tmp29
+    _P0_2_6_4 += _Y0_5_5*_tmp18
     _P1_2_6_2 = 0.5*_Y2_3_1**2
     _P1_2_6_2 += _Y2_1_1*_Y2_5_1
     _P1_2_6_2 += _Y2_2_2*_Y2_4_0
-    _P1_2_6_2 += _Y2_3_3*_tmp55
-    _P1_2_6_2 += _Y2_4_4*_tmp56
-    _P1_2_6_2 += _Y2_5_3*_tmp30
+    _P1_2_6_2 += _Y2_3_3*_tmp30
+    _P1_2_6_2 += _Y2_4_4*_tmp31
+    _P1_2_6_2 += _Y2_5_3*_tmp19
     _P1_2_6_4 = _Y2_1_1*_Y2_5_3
     _P1_2_6_4 += _Y2_2_2*_Y2_4_2
     _P1_2_6_4 += _Y2_3_1*_Y2_3_3
-    _P1_2_6_4 += _Y2_5_5*_tmp30
+    _P1_2_6_4 += _Y2_5_5*_tmp19
     _P1_3_6_2 = _P1_2_2_0*_Y2_4_2
     _P1_3_6_2 += _P1_2_2_2*_Y2_4_0
     _P1_3_6_2 += _P1_2_3_1*_Y2_3_1
-    _P1_3_6_2 += _P1_2_3_3*_tmp55
+    _P1_3_6_2 += _P1_2_3_3*_tmp30
     _P1_3_6_2 += _P1_2_4_0*_Y2_2_2
-    _P1_3_6_2 += _P1_2_4_4*_tmp56
+    _P1_3_6_2 += _P1_2_4_4*_tmp31
     _P1_3_6_2 += _P1_2_5_1*_Y2_1_1
-    _P1_3_6_2 += _P1_2_5_3*_tmp30
-    _P1_3_6_2 += _Y2_3_3*_tmp63
-    _P1_3_6_2 += _Y2_4_4*_tmp64
+    _P1_3_6_2 += _P1_2_5_3*_tmp19
+    _P1_3_6_2 += _Y2_3_3*_tmp37
+    _P1_3_6_2 += _Y2_4_4*_tmp38
     _P1_3_6_4 = _P1_2_2_0*_Y2_4_4
     _P1_3_6_4 += _P1_2_2_2*_Y2_4_2
     _P1_3_6_4 += _P1_2_3_1*_Y2_3_3
     _P1_3_6_4 += _P1_2_3_3*_Y2_3_1
     _P1_3_6_4 += _P1_2_4_2*_Y2_2_2
     _P1_3_6_4 += _P1_2_5_3*_Y2_1_1
-    _P1_3_6_4 += _P1_2_5_5*_tmp30
-    _Y0_6_2 = _P0_2_6_2*_tmp15
-    _Y0_6_2 += _P1_3_6_2*_tmp44
-    _Y0_6_4 = _P0_2_6_4*_tmp50
-    _Y0_6_4 += _P1_3_6_4*_tmp52
+    _P1_3_6_4 += _P1_2_5_5*_tmp19
+    _Y0_6_2 = _M18*_P1_3_6_2
+    _Y0_6_2 += _M3*_P0_2_6_2
+    _Y0_6_4 = _M21*_P0_2_6_4
+    _Y0_6_4 += _M22*_P1_3_6_4
     _P0_2_7_3 = _Y0_1_1*_Y0_6_2
     _P0_2_7_3 += _Y0_2_0*_Y0_5_3
     _P0_2_7_3 += _Y0_2_2*_Y0_5_1
     _P0_2_7_3 += _Y0_3_1*_Y0_4_2
     _P0_2_7_3 += _Y0_3_3*_Y0_4_0
-    _P0_2_7_3 += _Y0_4_4*_tmp53
-    _P0_2_7_3 += _Y0_5_5*_tmp54
-    _P0_2_7_3 += _Y0_6_4*_tmp29
+    _P0_2_7_3 += _Y0_4_4*_tmp28
+    _P0_2_7_3 += _Y0_5_5*_tmp29
+    _P0_2_7_3 += _Y0_6_4*_tmp18
     _P1_3_7_3 = _P1_2_2_0*_Y2_5_3
     _P1_3_7_3 += _P1_2_2_2*_Y2_5_1
     _P1_3_7_3 += _P1_2_3_1*_Y2_4_2
     _P1_3_7_3 += _P1_2_3_3*_Y2_4_0
     _P1_3_7_3 += _P1_2_4_0*_Y2_3_3
     _P1_3_7_3 += _P1_2_4_2*_Y2_3_1
-    _P1_3_7_3 += _P1_2_4_4*_tmp55
+    _P1_3_7_3 += _P1_2_4_4*_tmp30
     _P1_3_7_3 += _P1_2_5_1*_Y2_2_2
-    _P1_3_7_3 += _P1_2_5_5*_tmp56
+    _P1_3_7_3 += _P1_2_5_5*_tmp31
     _P1_3_7_3 += _P1_2_6_2*_Y2_1_1
-    _P1_3_7_3 += _P1_2_6_4*_tmp30
-    _P1_3_7_3 += _Y2_4_4*_tmp63
-    _P1_3_7_3 += _Y2_5_5*_tmp64
-    _Y0_7_3 = _P0_2_7_3*_tmp22
-    _Y0_7_3 += _P1_3_7_3*_tmp25
-    _Y1_7_3 = _P0_2_7_3*_tmp26
-    _Y1_7_3 += _P1_3_7_3*_tmp27
+    _P1_3_7_3 += _P1_2_6_4*_tmp19
+    _P1_3_7_3 += _Y2_4_4*_tmp37
+    _P1_3_7_3 += _Y2_5_5*_tmp38
+    _Y0_7_3 = _M12*_P0_2_7_3
+    _Y0_7_3 += _M13*_P1_3_7_3
+    _Y1_7_3 = _M14*_P0_2_7_3
+    _Y1_7_3 += _M15*_P1_3_7_3
     _c[0 * order + 6] = _Y0_7_3
     _c[1 * order + 6] = _Y1_7_3
     if order < 9:
         return _c
-    # order 9. Ops: 525
-    _tmp75 = np.conjugate(_Y0_5_1)
-    _tmp76 = np.conjugate(_Y0_4_2)
-    _Ph0_2_6_0 = _Y0_1_1*_tmp75
-    _Ph0_2_6_0 += _Y0_2_2*_tmp76
-    _tmp77 = np.conjugate(_Y0_3_3)
+    # order 9. Ops: 523
+    _tmp43 = np.conjugate(_Y0_5_1)
+    _tmp44 = np.conjugate(_Y0_4_2)
+    _Ph0_2_6_0 = _Y0_1_1*_tmp43
+    _Ph0_2_6_0 += _Y0_2_2*_tmp44
+    _tmp45 = np.conjugate(_Y0_3_3)
     _P0_2_6_0 = _Y0_2_0*_Y0_4_0
     _P0_2_6_0 += _Ph0_2_6_0
-    _P0_2_6_0 += _Y0_3_1*_tmp53
-    _P0_2_6_0 += _Y0_3_3*_tmp77
+    _P0_2_6_0 += _Y0_3_1*_tmp28
+    _P0_2_6_0 += _Y0_3_3*_tmp45
     _P0_2_6_0 += np.conjugate(_Ph0_2_6_0)
     del _Ph0_2_6_0
     _P0_2_6_6 = 0.5*_Y0_3_3**2
     _P0_2_6_6 += _Y0_1_1*_Y0_5_5
     _P0_2_6_6 += _Y0_2_2*_Y0_4_4
-    _tmp78 = np.conjugate(_Y2_5_1)
-    _tmp79 = np.conjugate(_Y2_4_2)
-    _Ph1_2_6_0 = _Y2_1_1*_tmp78
-    _Ph1_2_6_0 += _Y2_2_2*_tmp79
-    _tmp80 = np.conjugate(_Y2_3_3)
-    _P1_2_6_0 = _Y2_3_1*_tmp55
+    _tmp46 = np.conjugate(_Y2_5_1)
+    _tmp47 = np.conjugate(_Y2_4_2)
+    _Ph1_2_6_0 = _Y2_1_1*_tmp46
+    _Ph1_2_6_0 += _Y2_2_2*_tmp47
+    _tmp48 = np.conjugate(_Y2_3_3)
+    _P1_2_6_0 = _Y2_3_1*_tmp30
     _P1_2_6_0 += _Ph1_2_6_0
-    _P1_2_6_0 += _Y2_3_3*_tmp80
+    _P1_2_6_0 += _Y2_3_3*_tmp48
     _P1_2_6_0 += np.conjugate(_Ph1_2_6_0)
     del _Ph1_2_6_0
     _P1_2_6_6 = 0.5*_Y2_3_3**2
     _P1_2_6_6 += _Y2_1_1*_Y2_5_5
     _P1_2_6_6 += _Y2_2_2*_Y2_4_4
-    _Ph1_3_6_0 = _P1_2_2_2*_tmp79
-    _Ph1_3_6_0 += _P1_2_3_1*_tmp55
-    _Ph1_3_6_0 += _P1_2_3_3*_tmp80
-    _Ph1_3_6_0 += _P1_2_4_2*_tmp56
-    _Ph1_3_6_0 += _P1_2_5_1*_tmp30
+    _Ph1_3_6_0 = _P1_2_2_2*_tmp47
+    _Ph1_3_6_0 += _P1_2_3_1*_tmp30
+    _Ph1_3_6_0 += _P1_2_3_3*_tmp48
+    _Ph1_3_6_0 += _P1_2_4_2*_tmp31
+    _Ph1_3_6_0 += _P1_2_5_1*_tmp19
     _P1_3_6_0 = _P1_2_2_0*_Y2_4_0
     _P1_3_6_0 += _Ph1_3_6_0
     _P1_3_6_0 += np.conjugate(_Ph1_3_6_0)
@@ -5275,112 +4906,101 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_6_6 += _P1_2_3_3*_Y2_3_3
     _P1_3_6_6 += _P1_2_4_4*_Y2_2_2
     _P1_3_6_6 += _P1_2_5_5*_Y2_1_1
-    _tmp81 = _tmp31*_P0_2_6_0
-    del _P0_2_6_0, _tmp31
-    _Y0_6_0 = _tmp81
-    del _tmp81
-    _Y2_6_0 = _tmp59*_P1_3_6_0
-    del _P1_3_6_0, _tmp59
-    _Y2_6_2 = _P0_2_6_2*_tmp34
-    del _P0_2_6_2, _tmp34
-    _Y2_6_2 += _P1_3_6_2*_tmp60
-    del _P1_3_6_2, _tmp60
-    _Y2_6_4 = _P0_2_6_4*_tmp61
-    del _P0_2_6_4, _tmp61
-    _Y2_6_4 += _P1_3_6_4*_tmp62
-    del _P1_3_6_4, _tmp62
-    _s_6 = 6*_tmp1
-    del _tmp1
-    _tmp82 = c1 + _s_6
-    _tmp83 = _s_6*(_tmp5 + _s_6*(_tmp4 + _s_6*(_tmp0 + _tmp82)))
-    del _tmp0, _tmp4, _tmp5
-    _tmp83 += _tmp6
-    del _tmp6
-    _DetInv_6 = 1/_tmp83
-    del _tmp83
-    _tmp84 = c2 + _s_6
-    _Adj00_6 = _s_6*_tmp84
-    del _tmp84
-    _Adj00_6 += k2
-    _tmp85 = c2*_s_6
-    _tmp85 += k2
-    _Adj01_6 = _tmp85
-    del _tmp85
-    _Adj20_6 = _s_6**2
-    _Adj21_6 = -k1 - _s_6*_tmp82
-    del _s_6, _tmp82
-    _tmp86 = _tmp13*_DetInv_6
-    del _tmp13
-    _tmp87 = -_Adj00_6*_tmp86
-    _tmp88 = _tmp23*_DetInv_6
-    del _DetInv_6, _tmp23
-    _tmp89 = _tmp88*(_Adj01_6 - _Adj00_6)
-    del _Adj00_6, _Adj01_6
-    _Y0_6_6 = _P0_2_6_6*_tmp87
-    del _tmp87
-    _Y0_6_6 += _P1_3_6_6*_tmp89
-    del _tmp89
-    _tmp90 = -_Adj20_6*_tmp86
-    del _tmp86
-    _tmp91 = _tmp88*(_Adj21_6 - _Adj20_6)
-    del _Adj20_6, _Adj21_6, _tmp88
-    _Y2_6_6 = _P0_2_6_6*_tmp90
-    del _P0_2_6_6, _tmp90
-    _Y2_6_6 += _P1_3_6_6*_tmp91
-    del _P1_3_6_6, _tmp91
+    _tmp49 = _tmp20*_P0_2_6_0
+    del _P0_2_6_0, _tmp20
+    _Y0_6_0 = _tmp49
+    del _tmp49
+    _Y2_6_0 = _tmp34*_P1_3_6_0
+    del _P1_3_6_0, _tmp34
+    _Y2_6_2 = _M20*_P1_3_6_2
+    del _M20, _P1_3_6_2
+    _Y2_6_2 += _M5*_P0_2_6_2
+    del _M5, _P0_2_6_2
+    _Y2_6_4 = _M25*_P0_2_6_4
+    del _M25, _P0_2_6_4
+    _Y2_6_4 += _M26*_P1_3_6_4
+    del _M26, _P1_3_6_4
+    _w_6 = 6*Omega
+    _tmp50 = _w_6**2
+    _Dni_6 = _w_6*(_tmp1*_tmp50 - _tmp2)
+    del _tmp1, _tmp2
+    _Dre_6 = _tmp3 + _tmp50*(_tmp50 - _tmp5)
+    del _tmp3, _tmp5
+    _Rd_6 = 1/(_Dni_6**2 + _Dre_6**2)
+    _Dinv_6 = _inverse(_Dre_6, _Dni_6, _Rd_6)
+    del _Dni_6, _Dre_6, _Rd_6
+    _tmp51 = -_w_6*c2
+    _M33 = _Dinv_6*_inverse(_tmp50 - k2, _tmp51, _tmp12)
+    del _tmp51
+    _tmp52 = _tmp50*_Dinv_6
+    _M34 = _tmp15*_tmp52
+    _Y0_6_6 = _M33*_P0_2_6_6
+    del _M33
+    _Y0_6_6 += _M34*_P1_3_6_6
+    del _M34
+    _M37 = _tmp12*_tmp52
+    del _tmp12, _tmp52
+    _tmp53 = _w_6*c1
+    del _w_6
+    _M38 = _Dinv_6*_inverse(2*_tmp50 - k1, -_tmp53, _tmp15)
+    del _Dinv_6, _tmp15, _tmp50, _tmp53
+    _Y2_6_6 = _M37*_P0_2_6_6
+    del _M37, _P0_2_6_6
+    _Y2_6_6 += _M38*_P1_3_6_6
+    del _M38, _P1_3_6_6
     _P0_2_7_1 = _Y0_1_1*_Y0_6_0
     _P0_2_7_1 += _Y0_2_0*_Y0_5_1
-    _P0_2_7_1 += _Y0_2_2*_tmp75
+    _P0_2_7_1 += _Y0_2_2*_tmp43
     _P0_2_7_1 += _Y0_3_1*_Y0_4_0
-    _P0_2_7_1 += _Y0_3_3*_tmp76
-    _P0_2_7_1 += _Y0_4_2*_tmp53
-    _P0_2_7_1 += _Y0_4_4*_tmp77
-    _P0_2_7_1 += _Y0_5_3*_tmp54
-    _P0_2_7_1 += _Y0_6_2*_tmp29
+    _P0_2_7_1 += _Y0_3_3*_tmp44
+    _P0_2_7_1 += _Y0_4_2*_tmp28
+    _P0_2_7_1 += _Y0_4_4*_tmp45
+    _P0_2_7_1 += _Y0_5_3*_tmp29
+    _P0_2_7_1 += _Y0_6_2*_tmp18
     _P0_2_7_5 = _Y0_1_1*_Y0_6_4
     _P0_2_7_5 += _Y0_2_0*_Y0_5_5
     _P0_2_7_5 += _Y0_2_2*_Y0_5_3
     _P0_2_7_5 += _Y0_3_1*_Y0_4_4
     _P0_2_7_5 += _Y0_3_3*_Y0_4_2
-    _P0_2_7_5 += _Y0_6_6*_tmp29
+    _P0_2_7_5 += _Y0_6_6*_tmp18
     _P1_2_7_1 = _Y2_1_1*_Y2_6_0
-    _P1_2_7_1 += _Y2_2_2*_tmp78
+    _P1_2_7_1 += _Y2_2_2*_tmp46
     _P1_2_7_1 += _Y2_3_1*_Y2_4_0
-    _P1_2_7_1 += _Y2_3_3*_tmp79
-    _P1_2_7_1 += _Y2_4_2*_tmp55
-    _P1_2_7_1 += _Y2_4_4*_tmp80
-    _P1_2_7_1 += _Y2_5_3*_tmp56
-    _P1_2_7_1 += _Y2_6_2*_tmp30
+    _P1_2_7_1 += _Y2_3_3*_tmp47
+    _P1_2_7_1 += _Y2_4_2*_tmp30
+    _P1_2_7_1 += _Y2_4_4*_tmp48
+    _P1_2_7_1 += _Y2_5_3*_tmp31
+    _P1_2_7_1 += _Y2_6_2*_tmp19
     _P1_2_7_3 = _Y2_1_1*_Y2_6_2
     _P1_2_7_3 += _Y2_2_2*_Y2_5_1
     _P1_2_7_3 += _Y2_3_1*_Y2_4_2
     _P1_2_7_3 += _Y2_3_3*_Y2_4_0
-    _P1_2_7_3 += _Y2_4_4*_tmp55
-    _P1_2_7_3 += _Y2_5_5*_tmp56
-    _P1_2_7_3 += _Y2_6_4*_tmp30
+    _P1_2_7_3 += _Y2_4_4*_tmp30
+    _P1_2_7_3 += _Y2_5_5*_tmp31
+    _P1_2_7_3 += _Y2_6_4*_tmp19
     _P1_2_7_5 = _Y2_1_1*_Y2_6_4
     _P1_2_7_5 += _Y2_2_2*_Y2_5_3
     _P1_2_7_5 += _Y2_3_1*_Y2_4_4
     _P1_2_7_5 += _Y2_3_3*_Y2_4_2
-    _P1_2_7_5 += _Y2_6_6*_tmp30
-    _tmp92 = np.conjugate(_P1_2_5_1)
-    _tmp93 = np.conjugate(_P1_2_4_2)
-    _tmp94 = np.conjugate(_P1_2_3_3)
+    _P1_2_7_5 += _Y2_6_6*_tmp19
+    _tmp54 = np.conjugate(_P1_2_5_1)
+    _tmp55 = np.conjugate(_P1_2_4_2)
+    _tmp56 = np.conjugate(_P1_2_3_3)
     _P1_3_7_1 = _P1_2_2_0*_Y2_5_1
-    _P1_3_7_1 += _P1_2_2_2*_tmp78
+    _P1_3_7_1 += _P1_2_2_2*_tmp46
     _P1_3_7_1 += _P1_2_3_1*_Y2_4_0
-    _P1_3_7_1 += _P1_2_3_3*_tmp79
+    _P1_3_7_1 += _P1_2_3_3*_tmp47
     _P1_3_7_1 += _P1_2_4_0*_Y2_3_1
-    _P1_3_7_1 += _P1_2_4_2*_tmp55
-    _P1_3_7_1 += _P1_2_4_4*_tmp80
-    _P1_3_7_1 += _P1_2_5_3*_tmp56
+    _P1_3_7_1 += _P1_2_4_2*_tmp30
+    _P1_3_7_1 += _P1_2_4_4*_tmp48
+    _P1_3_7_1 += _P1_2_5_3*_tmp31
     _P1_3_7_1 += _P1_2_6_0*_Y2_1_1
-    _P1_3_7_1 += _P1_2_6_2*_tmp30
-    _P1_3_7_1 += _Y2_2_2*_tmp92
-    _P1_3_7_1 += _Y2_3_3*_tmp93
-    _P1_3_7_1 += _Y2_4_2*_tmp63
-    _P1_3_7_1 += _Y2_4_4*_tmp94
-    _P1_3_7_1 += _Y2_5_3*_tmp64
+    _P1_3_7_1 += _P1_2_6_2*_tmp19
+    _P1_3_7_1 += _Y2_2_2*_tmp54
+    _P1_3_7_1 += _Y2_3_3*_tmp55
+    _P1_3_7_1 += _Y2_4_2*_tmp37
+    _P1_3_7_1 += _Y2_4_4*_tmp56
+    _P1_3_7_1 += _Y2_5_3*_tmp38
     _P1_3_7_5 = _P1_2_2_0*_Y2_5_5
     _P1_3_7_5 += _P1_2_2_2*_Y2_5_3
     _P1_3_7_5 += _P1_2_3_1*_Y2_4_4
@@ -5389,38 +5009,38 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_7_5 += _P1_2_4_4*_Y2_3_1
     _P1_3_7_5 += _P1_2_5_3*_Y2_2_2
     _P1_3_7_5 += _P1_2_6_4*_Y2_1_1
-    _P1_3_7_5 += _P1_2_6_6*_tmp30
-    _Y0_7_1 = _P0_2_7_1*_tmp36
-    del _tmp36
-    _Y0_7_1 += _P1_3_7_1*_tmp38
-    del _tmp38
-    _Y2_7_1 = _P0_2_7_1*_tmp39
-    del _P0_2_7_1, _tmp39
-    _Y2_7_1 += _P1_3_7_1*_tmp40
-    del _P1_3_7_1, _tmp40
-    _Y2_7_3 = _P0_2_7_3*_tmp41
-    del _P0_2_7_3, _tmp41
-    _Y2_7_3 += _P1_3_7_3*_tmp42
-    del _P1_3_7_3, _tmp42
-    _Y0_7_5 = _P0_2_7_5*_tmp70
-    del _tmp70
-    _Y0_7_5 += _P1_3_7_5*_tmp72
-    del _tmp72
-    _Y2_7_5 = _P0_2_7_5*_tmp73
-    del _P0_2_7_5, _tmp73
-    _Y2_7_5 += _P1_3_7_5*_tmp74
-    del _P1_3_7_5, _tmp74
+    _P1_3_7_5 += _P1_2_6_6*_tmp19
+    _Y0_7_1 = _M6*_P0_2_7_1
+    del _M6
+    _Y0_7_1 += _M7*_P1_3_7_1
+    del _M7
+    _Y2_7_1 = _M10*_P0_2_7_1
+    del _M10, _P0_2_7_1
+    _Y2_7_1 += _M11*_P1_3_7_1
+    del _M11, _P1_3_7_1
+    _Y2_7_3 = _M16*_P0_2_7_3
+    del _M16, _P0_2_7_3
+    _Y2_7_3 += _M17*_P1_3_7_3
+    del _M17, _P1_3_7_3
+    _Y0_7_5 = _M27*_P0_2_7_5
+    del _M27
+    _Y0_7_5 += _M28*_P1_3_7_5
+    del _M28
+    _Y2_7_5 = _M31*_P0_2_7_5
+    del _M31, _P0_2_7_5
+    _Y2_7_5 += _M32*_P1_3_7_5
+    del _M32, _P1_3_7_5
     _P0_2_8_2 = _Y0_1_1*_Y0_7_1
     _P0_2_8_2 += _Y0_2_0*_Y0_6_2
     _P0_2_8_2 += _Y0_2_2*_Y0_6_0
     _P0_2_8_2 += _Y0_3_1*_Y0_5_1
-    _P0_2_8_2 += _Y0_3_3*_tmp75
+    _P0_2_8_2 += _Y0_3_3*_tmp43
     _P0_2_8_2 += _Y0_4_0*_Y0_4_2
-    _P0_2_8_2 += _Y0_4_4*_tmp76
-    _P0_2_8_2 += _Y0_5_3*_tmp53
-    _P0_2_8_2 += _Y0_5_5*_tmp77
-    _P0_2_8_2 += _Y0_6_4*_tmp54
-    _P0_2_8_2 += _Y0_7_3*_tmp29
+    _P0_2_8_2 += _Y0_4_4*_tmp44
+    _P0_2_8_2 += _Y0_5_3*_tmp28
+    _P0_2_8_2 += _Y0_5_5*_tmp45
+    _P0_2_8_2 += _Y0_6_4*_tmp29
+    _P0_2_8_2 += _Y0_7_3*_tmp18
     _P0_2_8_4 = 0.5*_Y0_4_2**2
     _P0_2_8_4 += _Y0_1_1*_Y0_7_3
     _P0_2_8_4 += _Y0_2_0*_Y0_6_4
@@ -5428,47 +5048,47 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P0_2_8_4 += _Y0_3_1*_Y0_5_3
     _P0_2_8_4 += _Y0_3_3*_Y0_5_1
     _P0_2_8_4 += _Y0_4_0*_Y0_4_4
-    _P0_2_8_4 += _Y0_5_5*_tmp53
-    _P0_2_8_4 += _Y0_6_6*_tmp54
-    _P0_2_8_4 += _Y0_7_5*_tmp29
+    _P0_2_8_4 += _Y0_5_5*_tmp28
+    _P0_2_8_4 += _Y0_6_6*_tmp29
+    _P0_2_8_4 += _Y0_7_5*_tmp18
     _P1_2_8_2 = _Y2_1_1*_Y2_7_1
     _P1_2_8_2 += _Y2_2_2*_Y2_6_0
     _P1_2_8_2 += _Y2_3_1*_Y2_5_1
-    _P1_2_8_2 += _Y2_3_3*_tmp78
+    _P1_2_8_2 += _Y2_3_3*_tmp46
     _P1_2_8_2 += _Y2_4_0*_Y2_4_2
-    _P1_2_8_2 += _Y2_4_4*_tmp79
-    _P1_2_8_2 += _Y2_5_3*_tmp55
-    _P1_2_8_2 += _Y2_5_5*_tmp80
-    _P1_2_8_2 += _Y2_6_4*_tmp56
-    _P1_2_8_2 += _Y2_7_3*_tmp30
+    _P1_2_8_2 += _Y2_4_4*_tmp47
+    _P1_2_8_2 += _Y2_5_3*_tmp30
+    _P1_2_8_2 += _Y2_5_5*_tmp48
+    _P1_2_8_2 += _Y2_6_4*_tmp31
+    _P1_2_8_2 += _Y2_7_3*_tmp19
     _P1_2_8_4 = 0.5*_Y2_4_2**2
     _P1_2_8_4 += _Y2_1_1*_Y2_7_3
     _P1_2_8_4 += _Y2_2_2*_Y2_6_2
     _P1_2_8_4 += _Y2_3_1*_Y2_5_3
     _P1_2_8_4 += _Y2_3_3*_Y2_5_1
     _P1_2_8_4 += _Y2_4_0*_Y2_4_4
-    _P1_2_8_4 += _Y2_5_5*_tmp55
-    _P1_2_8_4 += _Y2_6_6*_tmp56
-    _P1_2_8_4 += _Y2_7_5*_tmp30
+    _P1_2_8_4 += _Y2_5_5*_tmp30
+    _P1_2_8_4 += _Y2_6_6*_tmp31
+    _P1_2_8_4 += _Y2_7_5*_tmp19
     _P1_3_8_2 = _P1_2_2_0*_Y2_6_2
     _P1_3_8_2 += _P1_2_2_2*_Y2_6_0
     _P1_3_8_2 += _P1_2_3_1*_Y2_5_1
-    _P1_3_8_2 += _P1_2_3_3*_tmp78
+    _P1_3_8_2 += _P1_2_3_3*_tmp46
     _P1_3_8_2 += _P1_2_4_0*_Y2_4_2
     _P1_3_8_2 += _P1_2_4_2*_Y2_4_0
-    _P1_3_8_2 += _P1_2_4_4*_tmp79
+    _P1_3_8_2 += _P1_2_4_4*_tmp47
     _P1_3_8_2 += _P1_2_5_1*_Y2_3_1
-    _P1_3_8_2 += _P1_2_5_3*_tmp55
-    _P1_3_8_2 += _P1_2_5_5*_tmp80
+    _P1_3_8_2 += _P1_2_5_3*_tmp30
+    _P1_3_8_2 += _P1_2_5_5*_tmp48
     _P1_3_8_2 += _P1_2_6_0*_Y2_2_2
-    _P1_3_8_2 += _P1_2_6_4*_tmp56
+    _P1_3_8_2 += _P1_2_6_4*_tmp31
     _P1_3_8_2 += _P1_2_7_1*_Y2_1_1
-    _P1_3_8_2 += _P1_2_7_3*_tmp30
-    _P1_3_8_2 += _Y2_3_3*_tmp92
-    _P1_3_8_2 += _Y2_4_4*_tmp93
-    _P1_3_8_2 += _Y2_5_3*_tmp63
-    _P1_3_8_2 += _Y2_5_5*_tmp94
-    _P1_3_8_2 += _Y2_6_4*_tmp64
+    _P1_3_8_2 += _P1_2_7_3*_tmp19
+    _P1_3_8_2 += _Y2_3_3*_tmp54
+    _P1_3_8_2 += _Y2_4_4*_tmp55
+    _P1_3_8_2 += _Y2_5_3*_tmp37
+    _P1_3_8_2 += _Y2_5_5*_tmp56
+    _P1_3_8_2 += _Y2_6_4*_tmp38
     _P1_3_8_4 = _P1_2_2_0*_Y2_6_4
     _P1_3_8_4 += _P1_2_2_2*_Y2_6_2
     _P1_3_8_4 += _P1_2_3_1*_Y2_5_3
@@ -5478,22 +5098,22 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     _P1_3_8_4 += _P1_2_4_4*_Y2_4_0
     _P1_3_8_4 += _P1_2_5_1*_Y2_3_3
     _P1_3_8_4 += _P1_2_5_3*_Y2_3_1
-    _P1_3_8_4 += _P1_2_5_5*_tmp55
+    _P1_3_8_4 += _P1_2_5_5*_tmp30
     _P1_3_8_4 += _P1_2_6_2*_Y2_2_2
-    _P1_3_8_4 += _P1_2_6_6*_tmp56
+    _P1_3_8_4 += _P1_2_6_6*_tmp31
     _P1_3_8_4 += _P1_2_7_3*_Y2_1_1
     del _P1_2_7_3
-    _P1_3_8_4 += _P1_2_7_5*_tmp30
-    _P1_3_8_4 += _Y2_5_5*_tmp63
-    _P1_3_8_4 += _Y2_6_6*_tmp64
-    _Y0_8_2 = _P0_2_8_2*_tmp15
-    del _P0_2_8_2, _tmp15
-    _Y0_8_2 += _P1_3_8_2*_tmp44
-    del _P1_3_8_2, _tmp44
-    _Y0_8_4 = _P0_2_8_4*_tmp50
-    del _P0_2_8_4, _tmp50
-    _Y0_8_4 += _P1_3_8_4*_tmp52
-    del _P1_3_8_4, _tmp52
+    _P1_3_8_4 += _P1_2_7_5*_tmp19
+    _P1_3_8_4 += _Y2_5_5*_tmp37
+    _P1_3_8_4 += _Y2_6_6*_tmp38
+    _Y0_8_2 = _M18*_P1_3_8_2
+    del _M18, _P1_3_8_2
+    _Y0_8_2 += _M3*_P0_2_8_2
+    del _M3, _P0_2_8_2
+    _Y0_8_4 = _M21*_P0_2_8_4
+    del _M21, _P0_2_8_4
+    _Y0_8_4 += _M22*_P1_3_8_4
+    del _M22, _P1_3_8_4
     _P0_2_9_3 = _Y0_1_1*_Y0_8_2
     del _Y0_1_1, _Y0_8_2
     _P0_2_9_3 += _Y0_2_0*_Y0_7_3
@@ -5508,18 +5128,18 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _Y0_4_0
     _P0_2_9_3 += _Y0_4_2*_Y0_5_1
     del _Y0_4_2, _Y0_5_1
-    _P0_2_9_3 += _Y0_4_4*_tmp75
-    del _Y0_4_4, _tmp75
-    _P0_2_9_3 += _Y0_5_5*_tmp76
-    del _Y0_5_5, _tmp76
-    _P0_2_9_3 += _Y0_6_4*_tmp53
-    del _Y0_6_4, _tmp53
-    _P0_2_9_3 += _Y0_6_6*_tmp77
-    del _Y0_6_6, _tmp77
-    _P0_2_9_3 += _Y0_7_5*_tmp54
-    del _Y0_7_5, _tmp54
-    _P0_2_9_3 += _Y0_8_4*_tmp29
-    del _Y0_8_4, _tmp29
+    _P0_2_9_3 += _Y0_4_4*_tmp43
+    del _Y0_4_4, _tmp43
+    _P0_2_9_3 += _Y0_5_5*_tmp44
+    del _Y0_5_5, _tmp44
+    _P0_2_9_3 += _Y0_6_4*_tmp28
+    del _Y0_6_4, _tmp28
+    _P0_2_9_3 += _Y0_6_6*_tmp45
+    del _Y0_6_6, _tmp45
+    _P0_2_9_3 += _Y0_7_5*_tmp29
+    del _Y0_7_5, _tmp29
+    _P0_2_9_3 += _Y0_8_4*_tmp18
+    del _Y0_8_4, _tmp18
     _P1_3_9_3 = _P1_2_2_0*_Y2_7_3
     del _P1_2_2_0, _Y2_7_3
     _P1_3_9_3 += _P1_2_2_2*_Y2_7_1
@@ -5532,48 +5152,48 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     del _P1_2_4_0, _Y2_5_3
     _P1_3_9_3 += _P1_2_4_2*_Y2_5_1
     del _P1_2_4_2, _Y2_5_1
-    _P1_3_9_3 += _P1_2_4_4*_tmp78
-    del _P1_2_4_4, _tmp78
+    _P1_3_9_3 += _P1_2_4_4*_tmp46
+    del _P1_2_4_4, _tmp46
     _P1_3_9_3 += _P1_2_5_1*_Y2_4_2
     del _P1_2_5_1, _Y2_4_2
     _P1_3_9_3 += _P1_2_5_3*_Y2_4_0
     del _P1_2_5_3, _Y2_4_0
-    _P1_3_9_3 += _P1_2_5_5*_tmp79
-    del _P1_2_5_5, _tmp79
+    _P1_3_9_3 += _P1_2_5_5*_tmp47
+    del _P1_2_5_5, _tmp47
     _P1_3_9_3 += _P1_2_6_0*_Y2_3_3
     del _P1_2_6_0, _Y2_3_3
     _P1_3_9_3 += _P1_2_6_2*_Y2_3_1
     del _P1_2_6_2, _Y2_3_1
-    _P1_3_9_3 += _P1_2_6_4*_tmp55
-    del _P1_2_6_4, _tmp55
-    _P1_3_9_3 += _P1_2_6_6*_tmp80
-    del _P1_2_6_6, _tmp80
+    _P1_3_9_3 += _P1_2_6_4*_tmp30
+    del _P1_2_6_4, _tmp30
+    _P1_3_9_3 += _P1_2_6_6*_tmp48
+    del _P1_2_6_6, _tmp48
     _P1_3_9_3 += _P1_2_7_1*_Y2_2_2
     del _P1_2_7_1, _Y2_2_2
-    _P1_3_9_3 += _P1_2_7_5*_tmp56
-    del _P1_2_7_5, _tmp56
+    _P1_3_9_3 += _P1_2_7_5*_tmp31
+    del _P1_2_7_5, _tmp31
     _P1_3_9_3 += _P1_2_8_2*_Y2_1_1
     del _P1_2_8_2, _Y2_1_1
-    _P1_3_9_3 += _P1_2_8_4*_tmp30
-    del _P1_2_8_4, _tmp30
-    _P1_3_9_3 += _Y2_4_4*_tmp92
-    del _Y2_4_4, _tmp92
-    _P1_3_9_3 += _Y2_5_5*_tmp93
-    del _Y2_5_5, _tmp93
-    _P1_3_9_3 += _Y2_6_4*_tmp63
-    del _Y2_6_4, _tmp63
-    _P1_3_9_3 += _Y2_6_6*_tmp94
-    del _Y2_6_6, _tmp94
-    _P1_3_9_3 += _Y2_7_5*_tmp64
-    del _Y2_7_5, _tmp64
-    _Y0_9_3 = _P0_2_9_3*_tmp22
-    del _tmp22
-    _Y0_9_3 += _P1_3_9_3*_tmp25
-    del _tmp25
-    _Y1_9_3 = _P0_2_9_3*_tmp26
-    del _P0_2_9_3, _tmp26
-    _Y1_9_3 += _P1_3_9_3*_tmp27
-    del _P1_3_9_3, _tmp27
+    _P1_3_9_3 += _P1_2_8_4*_tmp19
+    del _P1_2_8_4, _tmp19
+    _P1_3_9_3 += _Y2_4_4*_tmp54
+    del _Y2_4_4, _tmp54
+    _P1_3_9_3 += _Y2_5_5*_tmp55
+    del _Y2_5_5, _tmp55
+    _P1_3_9_3 += _Y2_6_4*_tmp37
+    del _Y2_6_4, _tmp37
+    _P1_3_9_3 += _Y2_6_6*_tmp56
+    del _Y2_6_6, _tmp56
+    _P1_3_9_3 += _Y2_7_5*_tmp38
+    del _Y2_7_5, _tmp38
+    _Y0_9_3 = _M12*_P0_2_9_3
+    del _M12
+    _Y0_9_3 += _M13*_P1_3_9_3
+    del _M13
+    _Y1_9_3 = _M14*_P0_2_9_3
+    del _M14, _P0_2_9_3
+    _Y1_9_3 += _M15*_P1_3_9_3
+    del _M15, _P1_3_9_3
     _c[0 * order + 8] = _Y0_9_3
     _c[1 * order + 8] = _Y1_9_3
     return _c
@@ -5597,10 +5217,10 @@ _HARMONIC_ORDERS = {
 # power of two (2048..8192) whose live temporaries fit about 1.5 MiB (see _run)
 _BLOCKS.update({
     _c0: (8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c0_orders: (8192, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c0_orders: (8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
     _c1: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c1_orders: (4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
-    _c2: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
+    _c2: (8192, 4096, 4096, 2048, 2048, 2048, 2048, 2048, 2048),
     _c2_orders: (8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c3: (8192, 8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048),
     _c3_orders: (8192, 8192, 2048, 2048, 2048, 2048, 2048, 2048, 2048),

@@ -22,7 +22,7 @@ from typing import Iterable, Sequence
 
 import sympy as sp
 
-from ._printer import ComplexInverse
+from ._printer import ComplexInverse, ScaledComplex
 
 __all__ = ["operation_count", "cumulative_ops", "live_arrays", "block_size", "BLOCK_BYTES", "BLOCK_MIN", "BLOCK_MAX"]
 
@@ -80,6 +80,8 @@ def operation_count(expr: sp.Expr) -> int:
         return operation_count(expr.base) + _power_ops(expr.exp)
     if isinstance(expr, ComplexInverse):
         return inner + (4 if len(expr.args) == 2 else 2)
+    if isinstance(expr, ScaledComplex):
+        return inner + 2
     return inner + 1
 
 

@@ -30,7 +30,7 @@ from sympy.printing.precedence import PRECEDENCE
 
 from ..errors import CodegenError
 
-__all__ = ["StrictNumPyPrinter", "ComplexInverse", "ALLOWED_FUNCTIONS"]
+__all__ = ["StrictNumPyPrinter", "ComplexInverse", "ScaledComplex", "ALLOWED_FUNCTIONS"]
 
 #: sympy function classes the printer accepts, with their numpy spelling.
 ALLOWED_FUNCTIONS: dict[str, str] = {
@@ -65,8 +65,20 @@ class ComplexInverse(sp.Function):
     nargs = (2, 3)
 
 
+class ScaledComplex(sp.Function):
+    """``(re + I*im)*scale`` of real ``re``, ``im``, ``scale``: printed as the runtime helper ``_inverse(re, im, scale)``.
+
+    The helper writes the two real products into the real and imaginary parts of a new
+    complex array: no operation mixes a real and a complex array. System bodies assemble
+    their solver coefficients this way (:mod:`volterra_sym.codegen._system_solver`).
+    """
+
+    nargs = 3
+
+
 _ALLOWED_NODES = (
     ComplexInverse,
+    ScaledComplex,
     sp.Add,
     sp.Mul,
     sp.Pow,
@@ -297,6 +309,10 @@ class StrictNumPyPrinter(NumPyPrinter):
         re, im, *r = expr.args
         extra = f", {self._print(r[0])}" if r else ""
         return f"_inverse({self._print(re)}, {self._print(-im)}{extra})"
+
+    def _print_ScaledComplex(self, expr) -> str:
+        re, im, scale = (self._print(a) for a in expr.args)
+        return f"_inverse({re}, {im}, {scale})"
 
     def _print_conjugate(self, expr) -> str:
         return f"np.conjugate({self._print(expr.args[0])})"

@@ -6,12 +6,13 @@ A :class:`~volterra_sym._derivation.Derivation` whose ``ode`` is a
 (same header, arguments, documentation, runtime) whose harmonic bodies return **every
 output at once**. Each body ``_c{m}`` is one straight-line program over the orders, from
 :func:`~volterra_sym._system_harmonics.system_harmonic_program`: per harmonic
-``1/det L(s_m)`` and the adjugate entries in Horner form in ``s_m = j m Omega``, then the
-convolution of every order, all outputs sharing every table. The program is rewritten for
-fewer array operations, the same numbers (:func:`_solver_assignments`): each solve is
-collected over its product tables (parameters folded into order-independent coefficients),
-the tables hold half their value (no doubled factors) and a static table sums each
-conjugate pair once.
+``1/det L(j m Omega)`` and the solver coefficients, then the convolution of every order, all
+outputs sharing every table. The program is rewritten for fewer and cheaper array
+operations, the same numbers (:func:`_solver_assignments`): each solve is collected over its
+product tables (parameters folded into order-independent coefficients), the coefficients are
+computed in real arithmetic from the real and imaginary parts of the determinant and the
+adjugate entries (:mod:`~volterra_sym.codegen._system_solver`), the tables hold half their
+value (no doubled factors) and a static table sums each conjugate pair once.
 The bodies run the recursion on :func:`coupling_outputs` of the system: a power of a linear
 form of the outputs (``a*(y1 - y2)**3``) is one auxiliary output with one power chain instead
 of one product table per expanded monomial (the same numbers, half the operations on
@@ -50,6 +51,7 @@ from ._cost import block_size
 from ._explicit_path import fix_denominator
 from ._printer import StrictNumPyPrinter
 from ._straight import Line, straight_line
+from ._system_solver import real_coefficients
 
 __all__ = ["SystemStage", "SystemHarmonic", "SystemModuleContext", "build_system_context", "coupling_outputs"]
 
@@ -100,22 +102,26 @@ class SystemModuleContext(ModuleContext):
         return "system_module.py.jinja" if backend == "numpy" else "system_numba_module.py.jinja"
 
 
-def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
-    """The program on private names, the solver entries as polynomials in ``s_m = j m Omega``.
+def _solver_assignments(prog, values: dict, params: set = frozenset()) -> tuple[list, dict, set]:
+    """The program on private names, each solve ``sum_j M_j P_j`` with real-arithmetic coefficients.
 
-    ``det L(s_m)`` and the adjugate entries are printed in Horner form in the complex
-    ``_s_m`` (assigned once per harmonic; their real coefficients, functions of the
-    parameters only, are shared by every harmonic), ``DetInv_m`` as the reciprocal of the
-    determinant's Horner form: a third of the array operations of their expanded real and
-    imaginary parts. ``Det_m`` itself is folded into ``DetInv_m``; the static harmonic
-    (real) keeps its closed form. The solver symbols (``G_m``, ``DetInv_m``, ``Adj_m``, ``s_m``)
-    are returned as order-independent.
+    Every coefficient ``M_j`` of a harmonic ``m != 0`` is rewritten by
+    :func:`~volterra_sym.codegen._system_solver.real_coefficients` (real and imaginary parts of
+    ``det L`` and of the adjugate entries in ``w = m Omega``, one complex assembly each); the
+    solver entries it does not read are dropped. A coefficient it cannot rewrite keeps the
+    complex form: ``det L(s_m)`` and the adjugate entries in Horner form in ``_s_m = j m Omega``
+    and ``DetInv_m`` the reciprocal of the determinant's Horner form. The static harmonic
+    (real) keeps its closed form. ``params`` (the public argument symbols) and the solver
+    symbols are returned as order-independent.
     """
     rename = {s: sp.Symbol("_" + s.name) for s, _ in prog.assignments}
-    dets, asg, invariant, frequencies = {}, [], set(), {}
+    dets, asg, invariant, frequencies, polys, solver = {}, [], set(), {}, {}, {}
     for s, e in prog.assignments:
         kind = getattr(meaning(s), "kind", None)
         e = sp.sympify(e).xreplace(values)
+        if kind in SOLVER_KINDS:
+            polys[s] = e.xreplace(polys)
+            solver[rename[s]] = (kind, _harmonic_of(s), polys[s])
         if kind in ("determinant", "adjugate"):
             e = _horner_in_frequency(e, _harmonic_of(s), asg, frequencies, invariant)
         if kind == "determinant":
@@ -128,9 +134,11 @@ def _solver_assignments(prog, values: dict) -> tuple[list, dict, set]:
         if kind in SOLVER_KINDS:
             invariant.add(rename[s])
         asg.append((rename[s], e.xreplace(rename)))
-    solver = {rename[s] for s, _ in prog.assignments if getattr(meaning(s), "kind", None) in SOLVER_KINDS}
     asg = _half_tables(asg)
-    return [b for s, e in asg for b in _static_table(s, _collect_solve(e, solver))], rename, invariant
+    asg = [b for s, e in asg for b in _static_table(s, _collect_solve(e, set(solver)))]
+    solver.update({s: ("frequency", 0, e) for s, e in asg if s in frequencies.values()})
+    invariant |= set(params)
+    return real_coefficients(asg, solver, invariant), rename, invariant
 
 
 def _half_tables(asg: list) -> list:
@@ -318,8 +326,8 @@ def coupling_outputs(system: PolynomialSystem) -> PolynomialSystem:
 def _harmonics(der: Derivation, real: list[str], zero: str) -> tuple[tuple, tuple, dict, dict]:
     system, N = der.ode, der.orders
     prog = system_harmonic_program(coupling_outputs(system), N, conjugate=True)
-    asg, rename, invariant = _solver_assignments(prog, der.internal_values())
-    invariant |= {der.symbol(n) for n, _ in der.public}
+    params = {der.symbol(n) for n, _ in der.public}
+    asg, rename, invariant = _solver_assignments(prog, der.internal_values(), params)
     top = max(der.harmonics)
     per_output = {m: tuple(tuple(n for n in range(1, N + 1) if prog.outputs.get((i, n, m), 0) != 0)
                            for i in range(system.p)) for m in range(top + 1)}
