@@ -93,6 +93,7 @@ from ._steady import (
     check_options,
     check_positive,
     steady_response,
+    transient_rate,
 )
 from ._system import PolynomialSystem
 from ._validation import check_real
@@ -328,11 +329,7 @@ def simulate_ode(
     if not isinstance(ode, PolynomialODE):
         raise SimulationError(f"`ode` must be a PolynomialODE; got {type(ode).__name__} (or a PolynomialSystem)")
     system = first_order_system(ode, values, Q0, Omega)
-    rate = system.decay_rate if decay_rate is None else decay_rate
-    if decay_rate is None and not rate > 0:
-        raise SimulationError(f"L(s) = {ode.L} has a root with non-negative real part at these `values` "
-                              f"(slowest decay rate {rate:.3g}): the rest state is not asymptotically stable, "
-                              f"so there is no transient time to wait for; pass `decay_rate=` explicitly")
+    rate = transient_rate(system.decay_rate, decay_rate, f"L(s) = {ode.L}")
     check_options(options)
     return simulate_system(system.fun, system.n_state, Omega, decay_rate=rate, method=method,
                            harmonics=harmonics, args=system.args, Q0=system.args[0], **options)

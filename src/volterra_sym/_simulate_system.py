@@ -38,7 +38,7 @@ import sympy as sp
 
 from ._model import S
 from ._simulate import _decay_rate_of, _float_values, _forcing_derivative
-from ._steady import check_finite, check_options, check_positive, steady_response
+from ._steady import check_finite, check_options, check_positive, steady_response, transient_rate
 from ._validation import is_integer
 from .errors import SimulationError
 
@@ -356,11 +356,7 @@ def simulate_polynomial_system(
         Override the transient decay rate (default: from the roots of ``det L(s)``).
     """
     first = system_first_order(system, values, Q0, Omega)
-    rate = first.decay_rate if decay_rate is None else decay_rate
-    if decay_rate is None and not rate > 0:
-        raise SimulationError(f"det L(s) = {system.determinant} has a root with non-negative real part at these "
-                              f"`values` (slowest decay rate {rate:.3g}): the rest state is not asymptotically "
-                              f"stable, so there is no transient time to wait for; pass `decay_rate=` explicitly")
+    rate = transient_rate(first.decay_rate, decay_rate, f"det L(s) = {system.determinant}")
     check_options(options)
     st = steady_response(first.fun, first.n_state, Omega, decay_rate=rate, method=method, harmonics=harmonics,
                          args=first.args, outputs=first.output_states, restart_clock=True,

@@ -24,7 +24,7 @@ from scipy.integrate import solve_ivp
 from ._validation import check_int
 from .errors import SimulationError
 
-__all__ = ["METHODS", "PAPER_SETTINGS", "OPTIONS", "Steady", "steady_response", "check_options", "check_finite", "check_positive"]
+__all__ = ["METHODS", "PAPER_SETTINGS", "OPTIONS", "Steady", "steady_response", "check_options", "check_finite", "check_positive", "transient_rate"]
 
 #: Integration settings of each method: solver, rtol, atol.
 METHODS: dict[str, dict[str, object]] = {
@@ -260,6 +260,22 @@ def check_finite(v: object, name: str) -> float:
     if not math.isfinite(f):
         raise SimulationError(f"`{name}` must be a finite real number; got {v!r}")
     return f
+
+
+def transient_rate(computed: float, given: float | None, operator: str) -> float:
+    """The decay rate the transient is waited out with: ``given`` if set, else ``computed > 0``.
+
+    ``operator`` names the linear operator whose roots gave ``computed`` (``"L(s) = ..."``);
+    a rest state that is not asymptotically stable has no transient time, so the caller must
+    pass ``decay_rate=`` (a :class:`SimulationError` says so).
+    """
+    if given is not None:
+        return given
+    if not computed > 0:
+        raise SimulationError(f"{operator} has a root with non-negative real part at these `values` (slowest "
+                              f"decay rate {computed:.3g}): the rest state is not asymptotically stable, so there "
+                              f"is no transient time to wait for; pass `decay_rate=` explicitly")
+    return computed
 
 
 def check_positive(v: object, name: str) -> float:
