@@ -275,12 +275,11 @@ def test_system_derivations_that_cannot_be_generated_say_why():
 
     t = sp.Symbol("t")
     y1, y2, u1, u2 = (sp.Function(n)(t) for n in ("y1", "y2", "u1", "u2"))
+    # two inputs and nonlinear input terms are generated (tests/test_generated_system_inputs.py), but
+    # every amplitude Q0_1..Q0_q must be an argument
     two_inputs = PolynomialSystem([y1.diff(t) + y1 - y2 - u1, y2.diff(t) + 2 * y2 + y1 ** 2 - u2], [y1, y2], [u1, u2])
-    with pytest.raises(CodegenError, match=r"`ode` is a system with 2 inputs \('u1', 'u2'\)"):
-        Derivation(name="two_inputs", ode=two_inputs)
-    input_term = PolynomialSystem([y1.diff(t) + y1 - y2 - u1 + y1 * u1, y2.diff(t) + 2 * y2 + y1 ** 2], [y1, y2], [u1])
-    with pytest.raises(CodegenError, match="do not take nonlinear input terms yet"):
-        compile_module(Derivation(name="input_term", ode=input_term, orders=2))
+    with pytest.raises(CodegenError, match=r"the forcing amplitude 'Q0_2' \(u1 = Q0_1 sin\(Omega t\), u2 = Q0_2"):
+        Derivation(name="two_inputs", ode=two_inputs, arguments=("Omega", "Q0_1"))
     one_input = PolynomialSystem([y1.diff(t) + y1 - y2 - u1, y2.diff(t) + 2 * y2 + y1 ** 2], [y1, y2], [u1])
     with pytest.raises(CodegenError, match=r"`tones` = 2 with a system `ode`.*system_multitone_value"):
         Derivation(name="tones", ode=one_input, tones=2, harmonics=((1, 0),))

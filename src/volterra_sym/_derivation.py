@@ -25,11 +25,13 @@ from ._harmonics import OMEGA, Q0
 from ._model import PolynomialODE
 from ._multitone import MAX_TONES, tone_symbols
 from ._system import PolynomialSystem
+from ._system_harmonics import amplitude_symbols
 from ._validation import check_int_tuple, is_integer
 
 __all__ = ["Derivation", "FORCING", "BACKEND_FOLDERS"]
 
-#: Names of the forcing ``u = Q0 sin(Omega t)``: always arguments of ``harmonic(...)``.
+#: Names of the forcing ``u = Q0 sin(Omega t)``: always arguments of ``harmonic(...)`` (a system
+#: with ``q > 1`` inputs has ``Omega, Q0_1, ..., Q0_q`` instead: :attr:`Derivation.forcing_names`).
 FORCING = ("Omega", "Q0")
 
 #: Sub-folders of the output folder holding other modules (``generated/numba``, ``generated/balance``).
@@ -145,6 +147,11 @@ def _forcing_text(K: int) -> str:
     return " + ".join(f"Q{k} sin(Omega{k} t + phi{k})" for k in range(1, K + 1)).join(("u = ", ""))
 
 
+def _system_forcing_text(system: PolynomialSystem) -> str:
+    """The forcing of a system with ``q > 1`` inputs, as text for messages and docstrings."""
+    return ", ".join(f"{u} = {a.name} sin(Omega t)" for u, a in zip(system.input_names, amplitude_symbols(system)))
+
+
 def _check_tones(value: object) -> int:
     """``tones`` as an int from 1 to ``MAX_TONES``, or a CodegenError."""
     if not is_integer(value) or not 1 <= value <= MAX_TONES:
@@ -191,12 +198,8 @@ def _tone_names(der: "Derivation") -> None:
 
 def _check_fields(der: "Derivation") -> None:
     """Type checks of the plain fields of ``der`` (CodegenError naming the field)."""
-    # Systems: a PolynomialSystem with one input is generated too
-    if isinstance(der.ode, PolynomialSystem):
-        if der.ode.q != 1:
-            raise CodegenError(f"`ode` is a system with {der.ode.q} inputs {der.ode.input_names}: generated "
-                               f"modules take one forcing u = Q0 sin(Omega t); use system_harmonic_value")
-    elif not isinstance(der.ode, PolynomialODE):
+    # Systems: any number q of inputs, forced at one frequency (amplitudes Q0_1..Q0_q for q > 1)
+    if not isinstance(der.ode, (PolynomialODE, PolynomialSystem)):
         raise CodegenError(f"`ode` must be a PolynomialODE or a PolynomialSystem; got {type(der.ode).__name__}")
     if not is_integer(der.orders) or not 1 <= der.orders <= MAX_ORDERS:
         raise CodegenError(f"`orders` must be an integer from 1 to {MAX_ORDERS}; got {der.orders!r}"
@@ -234,12 +237,17 @@ class Derivation:
         (``sys``, ``math``, ``numpy``, ...).
     ode : PolynomialODE or PolynomialSystem
         The system ``L(D) y + nonlinear terms = B(D) u``, forced by ``u = Q0 sin(Omega t)``.
-        A :class:`~volterra_sym._system.PolynomialSystem` (one input) generates a system
-        module (:mod:`volterra_sym.codegen._system_context`): every function takes ``output=``.
+        A :class:`~volterra_sym._system.PolynomialSystem` generates a system module
+        (:mod:`volterra_sym.codegen._system_context`): every function takes ``output=``.
+        Its ``q`` inputs are forced at one frequency, ``u_j = Q0_j sin(Omega t)``: the
+        amplitude is ``Q0`` for ``q = 1`` and ``Q0_1, ..., Q0_q`` (input order,
+        :func:`~volterra_sym._system_harmonics.amplitude_symbols`) for ``q > 1``, each an
+        argument of the generated functions (``Q0_j = 0`` leaves input ``j`` unforced). Its
+        nonlinear terms may hold inputs (``y1*u``, ``u**2``, ``y1*u'``).
     params : sequence of str, optional
         Order of the ODE's parameters in the generated signatures, by name (default
         :attr:`PolynomialODE.params`). Must list every parameter exactly once. No
-        parameter may be named ``Omega`` or ``Q0`` (the forcing's names).
+        parameter may be named ``Omega``, ``Q0`` or ``Q0_<j>`` (the forcing's names).
     orders : int
         Highest order (1 to 25, :data:`MAX_ORDERS`; Python or numpy integer) ``N`` generated: kernels ``H1..HN`` and harmonic truncations up
         to total order ``N``.
@@ -253,13 +261,16 @@ class Derivation:
         One paragraph on the system; printed in the module docstring.
     arguments : sequence of str or (str, float), optional
         The public arguments of ``harmonic(...)``, in positional order, each a name
-        or ``(name, default)`` with a finite real default. Default: ``("Omega", *params, "Q0")``. ``"Omega"``
-        (forcing frequency, rad/s) and ``"Q0"`` (forcing amplitude) must be among
-        them, or be given by ``substitutions``. Arguments with defaults must come
+        or ``(name, default)`` with a finite real default. Default: ``("Omega", *params, "Q0")``
+        (a system with ``q > 1`` inputs: ``("Omega", *params, "Q0_1", ..., "Q0_q")``). ``"Omega"``
+        (forcing frequency, rad/s) and ``"Q0"`` (forcing amplitude; every ``"Q0_j"`` of a
+        system with ``q > 1`` inputs, in any order) must be among them, or be given by
+        ``substitutions``; an amplitude name the forcing does not have (``"Q0"`` or
+        ``"Q0_3"`` for two inputs) is refused. Arguments with defaults must come
         after those without (Python's rule). Kernels ``Hn(s1..sn, ...)`` take the
         arguments that the ODE parameters depend on, in the same order.
     substitutions : mapping of str to sympy expression, optional
-        Internal symbols (ODE parameters, ``Omega``, ``Q0``) expressed through the
+        Internal symbols (ODE parameters, ``Omega``, ``Q0`` or ``Q0_1..Q0_q``) expressed through the
         public arguments, e.g. ``{"k": kappa(F) / I0, "a": alpha(F) / I0}`` for a
         joint whose public argument is a physical tension ``F``. A value may be a
         string (``"K*r/I"``), in which every argument or parameter name is a plain
@@ -353,7 +364,7 @@ class Derivation:
             reserved = ", ".join(f"`{n}`" for n in self.forcing_names[:-1]) + f" and `{self.forcing_names[-1]}`"
             raise CodegenError(
                 f"the ODE has a parameter named `{forcing[0]}`, but {reserved} are reserved for the "
-                f"forcing {_forcing_text(self.tones)}; rename the parameter (e.g. `{forcing[0]}_0`)"
+                f"forcing {self.forcing_text}; rename the parameter (e.g. `{forcing[0]}_0`)"
             )
         if self.params is None:
             return tuple(names)
@@ -365,10 +376,13 @@ class Derivation:
         return given
 
     def _arguments(self) -> list[tuple[str, float | None]]:
-        """``arguments`` (or its default) as checked ``(name, default or None)`` pairs."""
-        half = len(self.forcing_names) // 2
+        """``arguments`` (or its default) as checked ``(name, default or None)`` pairs.
+
+        The default is the forcing's frequencies (``self.tones`` of them), the parameters, then its amplitudes.
+        """
+        K = self.tones
         raw = self.arguments if self.arguments is not None else (
-            *self.forcing_names[:half], *self.param_names, *self.forcing_names[half:])
+            *self.forcing_names[:K], *self.param_names, *self.forcing_names[K:])
         if isinstance(raw, str) or not isinstance(raw, Sequence):
             raise CodegenError(f"`arguments` must be a sequence of names or (name, default); got {raw!r}")
         out: list[tuple[str, float | None]] = []
@@ -396,7 +410,14 @@ class Derivation:
         names = [n for n, _ in out]
         subs = self.substitution_map
         internal = [*self.param_names, *self.forcing_names]
+        self._check_amplitude_names(names, subs)
         for nm in internal:
+            if nm not in names and nm not in subs and nm in self._amplitude_names():
+                raise CodegenError(
+                    f"the forcing amplitude {nm!r} ({self.forcing_text}) is neither a public argument nor "
+                    f"given by `substitutions`; list every amplitude {', '.join(self._amplitude_names())} in "
+                    f"`arguments` (an input is unforced where its amplitude is 0)"
+                )
             if nm not in names and nm not in subs:
                 raise CodegenError(
                     f"{nm!r} is neither a public argument nor given by `substitutions`; "
@@ -433,7 +454,7 @@ class Derivation:
         return sp.Symbol(name, real=True)
 
     def internal_values(self) -> dict[sp.Symbol, sp.Expr]:
-        """Each internal symbol (ODE parameter, ``Omega``, ``Q0``) as an expression of public symbols."""
+        """Each internal symbol (ODE parameter, forcing frequency and amplitudes) as an expression of public symbols."""
         pub = {n: self.symbol(n) for n, _ in self.public}
         subs = self.substitution_map
         out: dict[sp.Symbol, sp.Expr] = {}
@@ -451,11 +472,17 @@ class Derivation:
                 out[sym] = pub[nm]
         return out
 
-    # Multi-tone forcing
+    # Multi-tone forcing; systems with q > 1 inputs
     @property
     def forcing_symbols(self) -> tuple[sp.Symbol, ...]:
-        """The forcing's frequency then amplitude symbols: ``Omega, Q0`` or ``Omega1..OmegaK, Q1..QK``."""
+        """The forcing's frequency then amplitude symbols.
+
+        ``Omega, Q0``; ``Omega1..OmegaK, Q1..QK`` for ``K`` tones; ``Omega, Q0_1..Q0_q`` for a
+        system with ``q > 1`` inputs (:func:`~volterra_sym._system_harmonics.amplitude_symbols`).
+        """
         if self.tones == 1:
+            if isinstance(self.ode, PolynomialSystem):
+                return (OMEGA, *amplitude_symbols(self.ode))
             return (OMEGA, Q0)
         omegas, amps = tone_symbols(self.tones)
         return (*omegas, *amps)
@@ -464,6 +491,29 @@ class Derivation:
     def forcing_names(self) -> tuple[str, ...]:
         """The names of :attr:`forcing_symbols` (always arguments of the generated functions)."""
         return tuple(s.name for s in self.forcing_symbols)
+
+    def _amplitude_names(self) -> tuple[str, ...]:
+        return self.forcing_names[self.tones:]
+
+    def _check_amplitude_names(self, names: list[str], subs: dict[str, sp.Expr]) -> None:
+        """Refuse an argument named like an amplitude (``Q0``, ``Q0_<j>``) that this forcing does not have.
+
+        (Unless ``substitutions`` use it: then it is an ordinary public argument.)
+        """
+        used = {s.name for e in subs.values() for s in e.free_symbols}
+        for nm in names:
+            if re.fullmatch(r"Q0(_[0-9]+)?", nm) and nm not in self.forcing_names and nm not in used:
+                raise CodegenError(
+                    f"`arguments` lists {nm!r}, which is not a forcing amplitude here: the amplitudes are "
+                    f"{', '.join(self._amplitude_names())} ({self.forcing_text}); rename or drop it"
+                )
+
+    @property
+    def forcing_text(self) -> str:
+        """The forcing as text, e.g. ``u = Q0 sin(Omega t)`` or ``u1 = Q0_1 sin(Omega t), u2 = ...``."""
+        if isinstance(self.ode, PolynomialSystem) and self.ode.q > 1:
+            return _system_forcing_text(self.ode)
+        return _forcing_text(self.tones)
 
     @property
     def kernel_arguments(self) -> tuple[tuple[str, float | None], ...]:

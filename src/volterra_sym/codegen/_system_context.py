@@ -1,7 +1,7 @@
 """The template context of a generated module for a system of polynomial ODEs (issue 12).
 
 A :class:`~volterra_sym._derivation.Derivation` whose ``ode`` is a
-:class:`~volterra_sym._system.PolynomialSystem` (one input) becomes a
+:class:`~volterra_sym._system.PolynomialSystem` becomes a
 :class:`SystemModuleContext`: a :class:`~volterra_sym.codegen._context.ModuleContext`
 (same header, arguments, documentation, runtime) whose harmonic bodies return **every
 output at once**. Each body ``_c{m}`` is one straight-line program over the orders, from
@@ -17,6 +17,19 @@ The bodies run the recursion on :func:`coupling_outputs` of the system: a power 
 form of the outputs (``a*(y1 - y2)**3``) is one auxiliary output with one power chain instead
 of one product table per expanded monomial (the same numbers, half the operations on
 two_dof); only the original outputs are returned.
+
+Forcing: the ``q`` inputs share one frequency, ``u_j = Q0_j sin(Omega t)``. With one input
+the amplitude argument is ``Q0`` (the single-equation convention); with ``q > 1`` the
+public arguments are by default ``Omega, <params>, Q0_1, ..., Q0_q`` (the engine's
+:func:`~volterra_sym._system_harmonics.amplitude_symbols`, in input order; ``arguments=``
+may reorder them, but lists every amplitude), and ``Q0_j = 0`` leaves input ``j`` unforced.
+Nonlinear input terms (``b*y1*u``, ``a*u**2``, ``y1*u'``) need nothing of their own: the
+program convolves an input factor's lines ``U_j(+-1) = -+j Q0_j/2`` like an output's, so
+they land in the product tables and the collected solves as any other monomial
+(:func:`coupling_outputs` leaves a degree with an input factor expanded). Every
+``c_{i,n}(m)`` stays homogeneous of degree ``n`` in the amplitudes, so ``convergence``
+estimates the ratio to the radius of convergence along the ray of the given amplitudes
+(``r (Q0_1, ..., Q0_q)``, at ``r = 1``).
 
 The public functions (``templates/system_harmonics.py.jinja``) take ``output=``: an
 output index (from 0), an output name, or ``None`` (the default) for every output
@@ -44,9 +57,8 @@ from .._progress import progress_iter
 from .._stability import hurwitz_conditions
 from .._symbols import meaning
 from .._system import PolynomialSystem
-from .._system_harmonics import SOLVER_KINDS, system_harmonic_program
-from ..errors import CodegenError
-from ._context import ModuleContext, _arguments, _signature, _source_label
+from .._system_harmonics import SOLVER_KINDS, amplitude_symbols, system_harmonic_program
+from ._context import Argument, ModuleContext, _arguments, _signature, _source_label
 from ._cost import block_size
 from ._explicit_path import fix_denominator
 from ._printer import StrictNumPyPrinter
@@ -88,6 +100,14 @@ class SystemModuleContext(ModuleContext):
     """A :class:`ModuleContext` for a system: ``p`` outputs, bodies returning all of them."""
 
     p: int
+    #: the number of inputs; ``forcing`` is their forcing as docstring text (``u(t) = Q0 sin(Omega t)``
+    #: for one input, one ``uj(t) = Q0_j sin(Omega t)`` per input for ``q > 1``)
+    q: int
+    forcing: str
+    #: the amplitude arguments, ``("Q0",)`` or ``("Q0_1", ..., "Q0_q")``
+    amplitude_names: tuple[str, ...]
+    #: the nonlinear terms holding an input, as printed (empty when none)
+    input_terms: tuple[str, ...]
     output_names: tuple[str, ...]
     equations: tuple[str, ...]
     determinant: str
@@ -339,6 +359,37 @@ def _harmonics(der: Derivation, real: list[str], zero: str) -> tuple[tuple, tupl
     return harm, supported, {m: nonzero[m] for m in supported}, {m: per_output[m] for m in supported}
 
 
+def _forcing(system: PolynomialSystem) -> str:
+    """The forcing as docstring text: ``u(t) = Q0 sin(Omega t)`` for one input, else one per input."""
+    if system.q == 1:
+        return "``u(t) = Q0 sin(Omega t)``"
+    amps = amplitude_symbols(system)
+    return ", ".join(f"``{u}(t) = {a} sin(Omega t)``" for u, a in zip(system.input_names, amps))
+
+
+def _public(der: Derivation, items) -> tuple[Argument, ...]:
+    """The documented arguments; with ``q > 1`` inputs ``Omega`` and each ``Q0_j`` say which input they force."""
+    system, out = der.ode, _arguments(der, items)
+    if system.q == 1:
+        return out
+    amps = {a.name: u for u, a in zip(system.input_names, amplitude_symbols(system))}
+    docs = {"Omega": f"Forcing frequency (rad/s) of every input, u_j(t) = Q0_j sin(Omega t)."}
+    docs.update({a: f"Forcing amplitude of the input {u}: {u}(t) = {a} sin(Omega t) (0: unforced)."
+                 for a, u in amps.items()})
+    return tuple(Argument(a.name, a.default, docs[a.name]) if a.name in docs and a.name not in der.argument_docs
+                 else a for a in out)
+
+
+def _terminates(system: PolynomialSystem, N: int) -> bool:
+    """Whether the series is a polynomial of degree ``<= N`` in the amplitudes.
+
+    A linear system, or one whose nonlinear terms hold inputs only (``a*u**2``): no output
+    factor feeds a product back, so no order exceeds the highest degree of a term.
+    """
+    monos = [m for row in system.monomials for m in row]
+    return all(not m.y_factors for m in monos) and max((m.degree for m in monos), default=1) <= N
+
+
 def _common(der: Derivation, root: str | os.PathLike | None, equation: str) -> dict:
     """The fields a system module shares with a single-equation one (names, arguments, docs)."""
     description = textwrap.wrap(" ".join(der.description.split()), 88) if der.description else []
@@ -352,7 +403,7 @@ def _common(der: Derivation, root: str | os.PathLike | None, equation: str) -> d
         max_order=der.orders,
         argument_names=tuple(n for n, _ in der.public),
         kernel_argument_names=tuple(n for n, _ in der.kernel_arguments),
-        public=_arguments(der, der.public),
+        public=_public(der, der.public),
         kernel_arguments=_arguments(der, der.kernel_arguments),
         signature=_signature(der.public),
         call=", ".join(n for n, _ in der.public),
@@ -365,22 +416,22 @@ def _common(der: Derivation, root: str | os.PathLike | None, equation: str) -> d
 def build_system_context(der: Derivation, root: str | os.PathLike | None = None) -> SystemModuleContext:
     """The typed template context of a system derivation (see the module docstring)."""
     system = der.ode
-    if any(m.u_factors for row in system.monomials for m in row):
-        raise CodegenError(f"derivation {der.name!r}: generated system modules do not take nonlinear input "
-                           f"terms yet; use system_harmonic_value")
     real = [n for n, _ in der.public]
     zero = "(" + " + ".join(real) + ") * 0j"
     harm, supported, nonzero, per_output = _harmonics(der, real, zero)
     stability, stability_text, never, stability_lines = _stability(der, real)
     equations = system.equation_strs()
     common = _common(der, root, "; ".join(equations))
-    terminates = {m: not nonzero[m] or not any(system.monomials) for m in supported}
+    terminates = {m: not nonzero[m] or _terminates(system, der.orders) for m in supported}
     base = dict(common, linear_operator=sp.sstr(system.L.tolist()), supported_m=supported,
                 zero_m=tuple(m for m in supported if not nonzero[m]), nonzero_orders=nonzero, kernels=(), harm=(),
                 stability=stability, stability_text=stability_text, always_unstable=never, equilibrium="",
                 series_terminates=terminates)
     return SystemModuleContext(
-        **base, p=system.p, output_names=system.output_names, equations=equations,
+        **base, p=system.p, q=system.q, forcing=_forcing(system),
+        amplitude_names=tuple(a.name for a in amplitude_symbols(system)), output_names=system.output_names,
+        input_terms=tuple(system._side_str([(m.coeff, m.factors)]) for row in system.monomials for m in row
+                          if m.u_factors), equations=equations,
         stability_lines=stability_lines,
         determinant=sp.sstr(sp.collect(system.determinant, S)), output_orders=per_output, system_harm=harm)
 
