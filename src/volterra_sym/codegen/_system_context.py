@@ -373,7 +373,7 @@ def _public(der: Derivation, items) -> tuple[Argument, ...]:
     if system.q == 1:
         return out
     amps = {a.name: u for u, a in zip(system.input_names, amplitude_symbols(system))}
-    docs = {"Omega": f"Forcing frequency (rad/s) of every input, u_j(t) = Q0_j sin(Omega t)."}
+    docs = {"Omega": "Forcing frequency (rad/s) of every input, u_j(t) = Q0_j sin(Omega t)."}
     docs.update({a: f"Forcing amplitude of the input {u}: {u}(t) = {a} sin(Omega t) (0: unforced)."
                  for a, u in amps.items()})
     return tuple(Argument(a.name, a.default, docs[a.name]) if a.name in docs and a.name not in der.argument_docs
