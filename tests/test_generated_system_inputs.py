@@ -38,7 +38,10 @@ from volterra_sym._system_harmonics import system_harmonic_value
 from volterra_sym.codegen import compile_module
 from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import render_module
-from volterra_sym.codegen._numba_backend import compile_numba_module, render_numba_module
+from volterra_sym.codegen._numba_backend import (
+    compile_numba_module,
+    render_numba_module,
+)
 from volterra_sym.codegen._system_context import coupling_outputs
 from volterra_sym.errors import CodegenError
 from volterra_sym.generated import two_dof
@@ -286,7 +289,7 @@ def test_agrees_with_converged_simulation_with_both_masses_forced(project, force
     order 2 or 3); dropping the force on the second mass changes ``c(1)`` by half its size.
     """
     system = load_derivation(project / "derivations" / "two_forces.py").ode
-    P = dict(k1=1.0, k2=0.6, c1=0.1, c2=0.08, a=0.3, b=0.2)
+    P = {"k1": 1.0, "k2": 0.6, "c1": 0.1, "c2": 0.08, "a": 0.3, "b": 0.2}
     sim = simulate_ode(system, P, 1.2, [0.05, 0.03])
     assert forces.convergence(1.2, *P.values(), 0.05, 0.03).max() < 0.2
     for m, tol in ((1, 2e-5), (0, 2e-3), (2, 2e-3), (3, 2e-3)):
