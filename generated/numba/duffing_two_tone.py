@@ -84,7 +84,7 @@ NONZERO_ORDERS = {(1, 0): (1, 3, 5, 7), (0, 1): (1, 3, 5, 7), (2, 0): (2, 4, 6),
 ARGUMENTS = ('Omega1', 'Omega2', 'k', 'zeta', 'a', 'b', 'Q1', 'Q2')
 #: Extra (non-frequency) arguments of the kernels ``H1..H7``, in order.
 KERNEL_ARGUMENTS = ('k', 'zeta', 'a', 'b')
-#: The ODE this module evaluates, ``u(t) = Q0 sin(Omega t)``.
+#: The ODE this module evaluates, ``u(t) = Q1 sin(Omega1 t + phi1) + Q2 sin(Omega2 t + phi2)``.
 EQUATION = "y'' + y'*zeta + k*y + b*y**2 + a*y**3 = u"
 #: The derivation file this module was generated from.
 DERIVATION = 'derivations/duffing_two_tone.py'

@@ -113,9 +113,14 @@ class ModuleContext:
     series_terminates: dict
     derivation: Derivation
 
+    @property
+    def forcing_text(self) -> str:
+        """The forcing as docstring text (the runtime's comments): ``u(t) = Q0 sin(Omega t)``."""
+        return "``u(t) = Q0 sin(Omega t)``"
+
     def template_dict(self) -> dict:
-        """The fields as a mapping (the top-level names templates and extras read)."""
-        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+        """The fields as a mapping (the top-level names templates and extras read), and ``forcing_text``."""
+        return {**{name: getattr(self, name) for name in self.__dataclass_fields__}, "forcing_text": self.forcing_text}
 
 
 # ---------------------------------------------------------------------- documentation

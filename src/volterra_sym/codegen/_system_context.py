@@ -117,6 +117,11 @@ class SystemModuleContext(ModuleContext):
     output_orders: dict
     system_harm: tuple[SystemHarmonic, ...]
 
+    @property
+    def forcing_text(self) -> str:
+        """The forcing as docstring text, one ``u_j(t) = Q0_j sin(Omega t)`` per input."""
+        return self.forcing
+
     def template_for(self, backend: str) -> str:
         """The top-level template of ``backend`` ("numpy" or "numba") for a system module."""
         return "system_module.py.jinja" if backend == "numpy" else "system_numba_module.py.jinja"

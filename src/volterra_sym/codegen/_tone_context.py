@@ -149,8 +149,9 @@ class ToneModuleContext:
     derivation: Derivation
 
     def template_dict(self) -> dict:
-        """The fields as a mapping (the top-level names the templates read)."""
-        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+        """The fields as a mapping (the top-level names the templates read), and ``forcing_text``."""
+        return {**{name: getattr(self, name) for name in self.__dataclass_fields__},
+                "forcing_text": f"``u(t) = {self.forcing}``"}
 
 
 def _renamed(prog, values: dict) -> tuple[list, dict, set]:
