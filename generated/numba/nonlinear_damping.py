@@ -2287,6 +2287,8 @@ _BLOCKS.update({
 # ----------------------------------------------------------------- numba backend
 # points per parallel task (each task restarts the multi-index once)
 _BLOCK = 1024
+# points per call of a block kernel (SIMD lanes: each of its loops runs over them)
+_VW = 8
 
 
 def _scalar_inverse(re, nim, r=None):
@@ -3043,13 +3045,24 @@ def _loop_H9(out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4, v5, s5, v
                 idx[d] += 1
 
 
-_s_c0 = _jit(_c0)
-_s_c0_orders = _jit(_c0_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c0(order, inp, sc, res, w):
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        _t1 = (((Omega + k) + zeta) + c) + Q0
+        res[0 * _VW + i] = 0.0 * _t1
+        res[1 * _VW + i] = 0.0 * _t1
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3077,35 +3090,45 @@ def _loop_c0(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3133,35 +3156,67 @@ def _loop_c0_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c0_orders(order, inp, sc, res, w):
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        _t1 = (((Omega + k) + zeta) + c) + Q0
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _0r = sc[0 * _VW + i]
+            _0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _0r
+            res[(2 * (k) + 1) * _VW + i] = _0i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3189,36 +3244,46 @@ def _loop_c0_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3246,40 +3311,942 @@ def _loop_c0_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
-_s_c1 = _jit(_c1)
-_s_c1_orders = _jit(_c1_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c1(order, inp, sc, res, w):
+    if order <= 9:
+        if order < 3:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                k = inp[1 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                _0 = Omega * Omega
+                _1 = k - _0
+                _2 = 1.0 / ((_1 * _1) + (_0 * (zeta * zeta)))
+                _t1 = (-Omega) * zeta
+                _3r = _1 * _2
+                _3i = _t1 * _2
+                _t2 = (-0.5) * Q0
+                _t3 = _3r * _t2
+                _t4 = _3i * _t2
+                _4r = _t3 * 0.0 - _t4 * 1.0
+                _4i = _t3 * 1.0 + _t4 * 0.0
+                sc[92 * _VW + i] = _4r
+                sc[93 * _VW + i] = _4i
+            for i in range(w):
+                _4r = sc[92 * _VW + i]
+                _4i = sc[93 * _VW + i]
+                res[0 * _VW + i] = _4r
+                res[1 * _VW + i] = _4i
+            return
+        if order < 5:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                k = inp[1 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                c = inp[3 * _VW + i]
+                _5 = Omega * Omega
+                _6 = k - _5
+                _7 = 1.0 / ((_6 * _6) + (_5 * (zeta * zeta)))
+                _t5 = (-Omega) * zeta
+                _8r = _6 * _7
+                _8i = _t5 * _7
+                _t6 = (((0.125 * Omega) * (Q0 * Q0)) * _7) * c
+                _t7 = _8r * Q0
+                _t8 = _8i * Q0
+                _t9 = (-0.0) - (_8r * _t6)
+                _t10 = (-0.5) - (_8i * _t6)
+                _9r = _t7 * _t9 - _t8 * _t10
+                _9i = _t7 * _t10 + _t8 * _t9
+                sc[96 * _VW + i] = _9r
+                sc[97 * _VW + i] = _9i
+            for i in range(w):
+                _9r = sc[96 * _VW + i]
+                _9i = sc[97 * _VW + i]
+                res[0 * _VW + i] = _9r
+                res[1 * _VW + i] = _9i
+            return
+        if order < 7:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                k = inp[1 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                c = inp[3 * _VW + i]
+                _10 = Omega * Omega
+                _11 = k - _10
+                _12 = _10 * (zeta * zeta)
+                _13 = 1.0 / ((_11 * _11) + _12)
+                _14 = Omega * zeta
+                _t11 = -_14
+                _15r = _11 * _13
+                _15i = _t11 * _13
+                _16 = ((Omega * (Q0 * Q0)) * _13) * c
+                _17 = k - (9.0 * _10)
+                _18 = 1.0 / ((9.0 * _12) + (_17 * _17))
+                _t12 = (-3.0) * _14
+                _19r = _17 * _18
+                _19i = _t12 * _18
+                _20r = _15r * 0.0 - _15i * 0.0625
+                _20i = _15r * 0.0625 + _15i * 0.0
+                _21r = _20r + (_19r * 0.0 - _19i * 0.03125)
+                _21i = _20i + (_19r * 0.03125 + _19i * 0.0)
+                _t13 = -_15i
+                _22r = _21r - (_15r * 0.0 - _t13 * 0.03125)
+                _22i = _21i - (_15r * 0.03125 + _t13 * 0.0)
+                _23r = _22r * _16
+                _23i = _22i * _16
+                _24r = _23r + (-0.125)
+                _24i = _23i
+                _t14 = _15r * _16
+                _t15 = _15i * _16
+                _25r = _24r * _t14 - _24i * _t15
+                _25i = _24r * _t15 + _24i * _t14
+                _26r = _25r - 0.0
+                _26i = _25i - 0.5
+                _t16 = _15r * Q0
+                _t17 = _15i * Q0
+                _27r = _26r * _t16 - _26i * _t17
+                _27i = _26r * _t17 + _26i * _t16
+                sc[90 * _VW + i] = _27r
+                sc[91 * _VW + i] = _27i
+            for i in range(w):
+                _27r = sc[90 * _VW + i]
+                _27i = sc[91 * _VW + i]
+                res[0 * _VW + i] = _27r
+                res[1 * _VW + i] = _27i
+            return
+        if order < 9:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                k = inp[1 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                c = inp[3 * _VW + i]
+                _28 = Omega * Omega
+                _29 = k - _28
+                _30 = _28 * (zeta * zeta)
+                _31 = 1.0 / ((_29 * _29) + _30)
+                _32 = Omega * zeta
+                _t18 = -_32
+                _33r = _29 * _31
+                _33i = _t18 * _31
+                _34 = ((Omega * (Q0 * Q0)) * _31) * c
+                _35 = k - (9.0 * _28)
+                _36 = 1.0 / ((9.0 * _30) + (_35 * _35))
+                _t19 = (-3.0) * _32
+                _37r = _35 * _36
+                _37i = _t19 * _36
+                _38r = _33r
+                _38i = -_33i
+                _39r = _33r * 0.0390625
+                _39i = _33i * 0.0390625
+                _40r = _38r * 0.015625
+                _40i = _38i * 0.015625
+                _41r = _37r
+                _41i = -_37i
+                _42r = _37r * 0.046875
+                _42i = _37i * 0.046875
+                _43r = _42r + _39r
+                _43i = _42i + _39i
+                _44r = _43r - _40r
+                _44i = _43i - _40i
+                _45r = _44r - (_41r * 0.015625)
+                _45i = _44i - (_41i * 0.015625)
+                _46r = _41r * 0.0078125
+                _46i = _41i * 0.0078125
+                _47r = _46r - _39r
+                _47i = _46i - _39i
+                _48r = _47r + _40r
+                _48i = _47i + _40i
+                _49r = _33r * _39r - _33i * _39i
+                _49i = _33r * _39i + _33i * _39r
+                _50r = _49r + (_37r * _45r - _37i * _45i)
+                _50i = _49i + (_37r * _45i + _37i * _45r)
+                _51r = _50r + (_48r * _38r - _48i * _38i)
+                _51i = _50i + (_48r * _38i + _48i * _38r)
+                _52r = _33r * 0.0 - _33i * 0.0625
+                _52i = _33r * 0.0625 + _33i * 0.0
+                _53r = _52r + (_37r * 0.0 - _37i * 0.03125)
+                _53i = _52i + (_37r * 0.03125 + _37i * 0.0)
+                _54r = _53r - (_38r * 0.0 - _38i * 0.03125)
+                _54i = _53i - (_38r * 0.03125 + _38i * 0.0)
+                _55r = _54r + (_51r * _34)
+                _55i = _54i + (_51i * _34)
+                _56r = _55r * _34
+                _56i = _55i * _34
+                _57r = _56r + (-0.125)
+                _57i = _56i
+                _t20 = _33r * _34
+                _t21 = _33i * _34
+                _58r = _57r * _t20 - _57i * _t21
+                _58i = _57r * _t21 + _57i * _t20
+                _59r = _58r - 0.0
+                _59i = _58i - 0.5
+                _t22 = _33r * Q0
+                _t23 = _33i * Q0
+                _60r = _59r * _t22 - _59i * _t23
+                _60i = _59r * _t23 + _59i * _t22
+                sc[94 * _VW + i] = _60r
+                sc[95 * _VW + i] = _60i
+            for i in range(w):
+                _60r = sc[94 * _VW + i]
+                _60i = sc[95 * _VW + i]
+                res[0 * _VW + i] = _60r
+                res[1 * _VW + i] = _60i
+            return
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            k = inp[1 * _VW + i]
+            zeta = inp[2 * _VW + i]
+            Q0 = inp[4 * _VW + i]
+            c = inp[3 * _VW + i]
+            _61 = Omega * Omega
+            _62 = k - _61
+            _63 = _61 * (zeta * zeta)
+            _64 = 1.0 / ((_62 * _62) + _63)
+            _65 = Omega * zeta
+            _t24 = -_65
+            _66r = _62 * _64
+            _66i = _t24 * _64
+            _67 = ((Omega * (Q0 * Q0)) * _64) * c
+            _68 = k - (9.0 * _61)
+            _69 = 1.0 / ((9.0 * _63) + (_68 * _68))
+            _t25 = (-3.0) * _65
+            _70r = _68 * _69
+            _70i = _t25 * _69
+            _71r = _66r
+            _71i = -_66i
+            _72r = _66r * 0.0 - _66i * 1.0
+            _72i = _66r * 1.0 + _66i * 0.0
+            _73r = _66r * _66r - _66i * _66i
+            _73i = _66r * _66i + _66i * _66r
+            _74r = _71r * 0.015625
+            _74i = _71i * 0.015625
+            _75r = _70r
+            _75i = -_70i
+            _76r = _66r * 0.0390625
+            _76i = _66i * 0.0390625
+            _77r = _70r * 0.046875
+            _77i = _70i * 0.046875
+            _78r = _77r - (_75r * 0.015625)
+            _78i = _77i - (_75i * 0.015625)
+            _79r = _78r + _76r
+            _79i = _78i + _76i
+            _80r = _79r - _74r
+            _80i = _79i - _74i
+            _81r = 0.0 * _64
+            _81i = 1.0 * _64
+            _82 = k - (25.0 * _61)
+            _83 = 1.0 / ((_82 * _82) + (25.0 * _63))
+            _t26 = (-5.0) * _65
+            _84r = _82 * _83
+            _84i = _t26 * _83
+            _85r = _84r * 0.0 - _84i * 1.0
+            _85i = _84r * 1.0 + _84i * 0.0
+            _86r = _73r * 0.0 - _73i * 1.0
+            _86i = _73r * 1.0 + _73i * 0.0
+            _t27 = 0.0234375 * _69
+            _87r = 0.0 * _t27
+            _87i = 1.0 * _t27
+            _88r = _81r * 0.041015625
+            _88i = _81i * 0.041015625
+            _89r = _88r - (_86r * 0.02734375)
+            _89i = _88i - (_86i * 0.02734375)
+            _90r = _89r + _87r
+            _90i = _89i + _87i
+            _91r = _74r * 0.0 - _74i * 2.25
+            _91i = _74r * 2.25 + _74i * 0.0
+            _92r = _91r - (_85r * 0.029296875)
+            _92i = _91i - (_85i * 0.029296875)
+            _93r = _92r - (_72r * 0.076171875)
+            _93i = _92i - (_72i * 0.076171875)
+            _94r = _93r - (_70r * 0.0 - _70i * 0.0703125)
+            _94i = _93i - (_70r * 0.0703125 + _70i * 0.0)
+            _95r = _81r * 0.03515625
+            _95i = _81i * 0.03515625
+            _96r = _95r - (_86r * 0.041015625)
+            _96i = _95i - (_86i * 0.041015625)
+            _97r = _96r + _87r
+            _97i = _96i + _87i
+            _98r = _97r + (_70r * _94r - _70i * _94i)
+            _98i = _97i + (_70r * _94i + _70i * _94r)
+            _t28 = _71r * _74r - _71i * _74i
+            _t29 = _71r * _74i + _71i * _74r
+            _99r = _98r - (_t28 * 0.0 - _t29 * 0.625)
+            _99i = _98i - (_t28 * 0.625 + _t29 * 0.0)
+            _100r = _75r * 0.0 - _75i * 0.009765625
+            _100i = _75r * 0.009765625 + _75i * 0.0
+            _101r = _100r + (_74r * 0.0 - _74i * 0.625)
+            _101i = _100i + (_74r * 0.625 + _74i * 0.0)
+            _102r = _101r * _71r - _101i * _71i
+            _102i = _101r * _71i + _101i * _71r
+            _103r = _102r - (_81r * 0.029296875)
+            _103i = _102i - (_81i * 0.029296875)
+            _t30 = 0.01953125 * _69
+            _104r = _103r - (0.0 * _t30)
+            _104i = _103i - (1.0 * _t30)
+            _t31 = _75r * _75r - _75i * _75i
+            _t32 = _75r * _75i + _75i * _75r
+            _105r = _104r + (_t31 * 0.0 - _t32 * 0.01171875)
+            _105i = _104i + (_t31 * 0.01171875 + _t32 * 0.0)
+            _106r = _85r * 0.01953125
+            _106i = _85i * 0.01953125
+            _107r = _106r - (_75r * 0.0 - _75i * 0.0234375)
+            _107i = _106i - (_75r * 0.0234375 + _75i * 0.0)
+            _108r = _107r * _69
+            _108i = _107i * _69
+            _109r = _108r + (_66r * _90r - _66i * _90i)
+            _109i = _108i + (_66r * _90i + _66i * _90r)
+            _110r = _109r + (_70r * _99r - _70i * _99i)
+            _110i = _109i + (_70r * _99i + _70i * _99r)
+            _t33 = _75r * 0.01171875
+            _t34 = _75i * 0.01171875
+            _111r = _110r - (_t33 * _81r - _t34 * _81i)
+            _111i = _110i - (_t33 * _81i + _t34 * _81r)
+            _112r = _111r + (_105r * _71r - _105i * _71i)
+            _112i = _111i + (_105r * _71i + _105i * _71r)
+            _113r = _75r * 0.0078125
+            _113i = _75i * 0.0078125
+            _114r = _113r - _76r
+            _114i = _113i - _76i
+            _115r = _114r + _74r
+            _115i = _114i + _74i
+            _116r = _73r * 0.0390625
+            _116i = _73i * 0.0390625
+            _117r = _116r + (_70r * _80r - _70i * _80i)
+            _117i = _116i + (_70r * _80i + _70i * _80r)
+            _118r = _117r + (_112r * _67)
+            _118i = _117i + (_112i * _67)
+            _119r = _118r + (_115r * _71r - _115i * _71i)
+            _119i = _118i + (_115r * _71i + _115i * _71r)
+            _120r = _72r * 0.0625
+            _120i = _72i * 0.0625
+            _121r = _120r + (_70r * 0.0 - _70i * 0.03125)
+            _121i = _120i + (_70r * 0.03125 + _70i * 0.0)
+            _122r = _121r - (_71r * 0.0 - _71i * 0.03125)
+            _122i = _121i - (_71r * 0.03125 + _71i * 0.0)
+            _123r = _122r + (_119r * _67)
+            _123i = _122i + (_119i * _67)
+            _124r = _123r * _67
+            _124i = _123i * _67
+            _125r = _124r + (-0.125)
+            _125i = _124i
+            _t35 = _66r * _67
+            _t36 = _66i * _67
+            _126r = _125r * _t35 - _125i * _t36
+            _126i = _125r * _t36 + _125i * _t35
+            _127r = _126r - 0.0
+            _127i = _126i - 0.5
+            _t37 = _66r * Q0
+            _t38 = _66i * Q0
+            _128r = _127r * _t37 - _127i * _t38
+            _128i = _127r * _t38 + _127i * _t37
+            sc[0 * _VW + i] = _128r
+            sc[1 * _VW + i] = _128i
+        for i in range(w):
+            _128r = sc[0 * _VW + i]
+            _128i = sc[1 * _VW + i]
+            res[0 * _VW + i] = _128r
+            res[1 * _VW + i] = _128i
+        return
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        k = inp[1 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        _129 = Omega * Omega
+        _130 = Omega * zeta
+        _t39 = k - _129
+        _t40 = -_130
+        _t41 = 1.0 / (_t39 * _t39 + _t40 * _t40)
+        _131r = _t39 * _t41
+        _131i = _t40 * _t41
+        _t42 = (-0.5) * Q0
+        _t43 = _131r * _t42
+        _t44 = _131i * _t42
+        _132r = _t43 * 0.0 - _t44 * 1.0
+        _132i = _t43 * 1.0 + _t44 * 0.0
+        sc[2 * _VW + i] = _129
+        sc[3 * _VW + i] = _130
+        sc[4 * _VW + i] = _131r
+        sc[5 * _VW + i] = _131i
+        sc[6 * _VW + i] = _132r
+        sc[7 * _VW + i] = _132i
+    if order < 3:
+        for i in range(w):
+            _132r = sc[6 * _VW + i]
+            _132i = sc[7 * _VW + i]
+            res[0 * _VW + i] = _132r
+            res[1 * _VW + i] = _132i
+        return
+    for i in range(w):
+        _132r = sc[6 * _VW + i]
+        _132i = sc[7 * _VW + i]
+        Omega = inp[0 * _VW + i]
+        _131r = sc[4 * _VW + i]
+        _131i = sc[5 * _VW + i]
+        c = inp[3 * _VW + i]
+        _133r = _132r
+        _133i = -_132i
+        _134r = _132r * 2.0
+        _134i = _132i * 2.0
+        _135r = _133r * _134r - _133i * _134i
+        _135i = _133r * _134i + _133i * _134r
+        _136r = _132r * _132r - _132i * _132i
+        _136i = _132r * _132i + _132i * _132r
+        _137r = 0.0 * Omega
+        _137i = 1.0 * Omega
+        _138r = _132r * _137r - _132i * _137i
+        _138i = _132r * _137i + _132i * _137r
+        _139r = -_137r
+        _139i = -_137i
+        _140r = _136r * _139r - _136i * _139i
+        _140i = _136r * _139i + _136i * _139r
+        _141r = _135r * _138r - _135i * _138i
+        _141i = _135r * _138i + _135i * _138r
+        _142r = _141r + (_133r * _140r - _133i * _140i)
+        _142i = _141i + (_133r * _140i + _133i * _140r)
+        _t45 = -c
+        _143r = _131r * _t45
+        _143i = _131i * _t45
+        _144r = _142r * _143r - _142i * _143i
+        _144i = _142r * _143i + _142i * _143r
+        _145r = _132r + _144r
+        _145i = _132i + _144i
+        sc[8 * _VW + i] = _133r
+        sc[9 * _VW + i] = _133i
+        sc[10 * _VW + i] = _134r
+        sc[11 * _VW + i] = _134i
+        sc[12 * _VW + i] = _135r
+        sc[13 * _VW + i] = _135i
+        sc[14 * _VW + i] = _136r
+        sc[15 * _VW + i] = _136i
+        sc[16 * _VW + i] = _137r
+        sc[17 * _VW + i] = _137i
+        sc[18 * _VW + i] = _138r
+        sc[19 * _VW + i] = _138i
+        sc[20 * _VW + i] = _139r
+        sc[21 * _VW + i] = _139i
+        sc[22 * _VW + i] = _140r
+        sc[23 * _VW + i] = _140i
+        sc[24 * _VW + i] = _143r
+        sc[25 * _VW + i] = _143i
+        sc[26 * _VW + i] = _144r
+        sc[27 * _VW + i] = _144i
+        sc[28 * _VW + i] = _145r
+        sc[29 * _VW + i] = _145i
+    if order < 5:
+        for i in range(w):
+            _145r = sc[28 * _VW + i]
+            _145i = sc[29 * _VW + i]
+            res[0 * _VW + i] = _145r
+            res[1 * _VW + i] = _145i
+        return
+    for i in range(w):
+        _136r = sc[14 * _VW + i]
+        _136i = sc[15 * _VW + i]
+        _138r = sc[18 * _VW + i]
+        _138i = sc[19 * _VW + i]
+        _129 = sc[2 * _VW + i]
+        _130 = sc[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        c = inp[3 * _VW + i]
+        _144r = sc[26 * _VW + i]
+        _144i = sc[27 * _VW + i]
+        _133r = sc[8 * _VW + i]
+        _133i = sc[9 * _VW + i]
+        _134r = sc[10 * _VW + i]
+        _134i = sc[11 * _VW + i]
+        _139r = sc[20 * _VW + i]
+        _139i = sc[21 * _VW + i]
+        _137r = sc[16 * _VW + i]
+        _137i = sc[17 * _VW + i]
+        _135r = sc[12 * _VW + i]
+        _135i = sc[13 * _VW + i]
+        _140r = sc[22 * _VW + i]
+        _140i = sc[23 * _VW + i]
+        _143r = sc[24 * _VW + i]
+        _143i = sc[25 * _VW + i]
+        _145r = sc[28 * _VW + i]
+        _145i = sc[29 * _VW + i]
+        _146r = _136r * _138r - _136i * _138i
+        _146i = _136r * _138i + _136i * _138r
+        _t46 = k - (9.0 * _129)
+        _t47 = (-3.0) * _130
+        _t48 = 1.0 / (_t46 * _t46 + _t47 * _t47)
+        _147r = _t46 * _t48
+        _147i = _t47 * _t48
+        _t49 = -c
+        _148r = _147r * _t49
+        _148i = _147i * _t49
+        _149r = _146r * _148r - _146i * _148i
+        _149i = _146r * _148i + _146i * _148r
+        _150r = _144r
+        _150i = -_144i
+        _151r = _133r * 2.0
+        _151i = _133i * 2.0
+        _152r = _144r * _151r - _144i * _151i
+        _152i = _144r * _151i + _144i * _151r
+        _153r = _152r + (_150r * _134r - _150i * _134i)
+        _153i = _152i + (_150r * _134i + _150i * _134r)
+        _154r = _144r * _134r - _144i * _134i
+        _154i = _144r * _134i + _144i * _134r
+        _155r = _154r + (_149r * _151r - _149i * _151i)
+        _155i = _154i + (_149r * _151i + _149i * _151r)
+        _156r = _133r * _139r - _133i * _139i
+        _156i = _133r * _139i + _133i * _139r
+        _157r = _136r
+        _157i = -_136i
+        _158r = _137r * 3.0
+        _158i = _137i * 3.0
+        _159r = _149r * _158r - _149i * _158i
+        _159i = _149r * _158i + _149i * _158r
+        _160r = _144r * _137r - _144i * _137i
+        _160i = _144r * _137i + _144i * _137r
+        _161r = _135r * _160r - _135i * _160i
+        _161i = _135r * _160i + _135i * _160r
+        _162r = _161r + (_153r * _138r - _153i * _138i)
+        _162i = _161i + (_153r * _138i + _153i * _138r)
+        _163r = _162r + (_155r * _156r - _155i * _156i)
+        _163i = _162i + (_155r * _156i + _155i * _156r)
+        _164r = _163r + (_150r * _140r - _150i * _140i)
+        _164i = _163i + (_150r * _140i + _150i * _140r)
+        _165r = _164r + (_157r * _159r - _157i * _159i)
+        _165i = _164i + (_157r * _159i + _157i * _159r)
+        _166r = _165r * _143r - _165i * _143i
+        _166i = _165r * _143i + _165i * _143r
+        _167r = _145r + _166r
+        _167i = _145i + _166i
+        sc[30 * _VW + i] = _148r
+        sc[31 * _VW + i] = _148i
+        sc[32 * _VW + i] = _149r
+        sc[33 * _VW + i] = _149i
+        sc[34 * _VW + i] = _150r
+        sc[35 * _VW + i] = _150i
+        sc[36 * _VW + i] = _151r
+        sc[37 * _VW + i] = _151i
+        sc[38 * _VW + i] = _153r
+        sc[39 * _VW + i] = _153i
+        sc[40 * _VW + i] = _155r
+        sc[41 * _VW + i] = _155i
+        sc[42 * _VW + i] = _156r
+        sc[43 * _VW + i] = _156i
+        sc[44 * _VW + i] = _157r
+        sc[45 * _VW + i] = _157i
+        sc[46 * _VW + i] = _158r
+        sc[47 * _VW + i] = _158i
+        sc[48 * _VW + i] = _159r
+        sc[49 * _VW + i] = _159i
+        sc[50 * _VW + i] = _160r
+        sc[51 * _VW + i] = _160i
+        sc[52 * _VW + i] = _166r
+        sc[53 * _VW + i] = _166i
+        sc[54 * _VW + i] = _167r
+        sc[55 * _VW + i] = _167i
+    if order < 7:
+        for i in range(w):
+            _167r = sc[54 * _VW + i]
+            _167i = sc[55 * _VW + i]
+            res[0 * _VW + i] = _167r
+            res[1 * _VW + i] = _167i
+        return
+    for i in range(w):
+        _134r = sc[10 * _VW + i]
+        _134i = sc[11 * _VW + i]
+        _149r = sc[32 * _VW + i]
+        _149i = sc[33 * _VW + i]
+        _135r = sc[12 * _VW + i]
+        _135i = sc[13 * _VW + i]
+        _159r = sc[48 * _VW + i]
+        _159i = sc[49 * _VW + i]
+        _136r = sc[14 * _VW + i]
+        _136i = sc[15 * _VW + i]
+        _160r = sc[50 * _VW + i]
+        _160i = sc[51 * _VW + i]
+        _138r = sc[18 * _VW + i]
+        _138i = sc[19 * _VW + i]
+        _155r = sc[40 * _VW + i]
+        _155i = sc[41 * _VW + i]
+        _156r = sc[42 * _VW + i]
+        _156i = sc[43 * _VW + i]
+        _148r = sc[30 * _VW + i]
+        _148i = sc[31 * _VW + i]
+        _166r = sc[52 * _VW + i]
+        _166i = sc[53 * _VW + i]
+        _150r = sc[34 * _VW + i]
+        _150i = sc[35 * _VW + i]
+        _144r = sc[26 * _VW + i]
+        _144i = sc[27 * _VW + i]
+        _151r = sc[36 * _VW + i]
+        _151i = sc[37 * _VW + i]
+        _137r = sc[16 * _VW + i]
+        _137i = sc[17 * _VW + i]
+        _139r = sc[20 * _VW + i]
+        _139i = sc[21 * _VW + i]
+        _158r = sc[46 * _VW + i]
+        _158i = sc[47 * _VW + i]
+        _153r = sc[38 * _VW + i]
+        _153i = sc[39 * _VW + i]
+        _157r = sc[44 * _VW + i]
+        _157i = sc[45 * _VW + i]
+        _140r = sc[22 * _VW + i]
+        _140i = sc[23 * _VW + i]
+        _143r = sc[24 * _VW + i]
+        _143i = sc[25 * _VW + i]
+        _167r = sc[54 * _VW + i]
+        _167i = sc[55 * _VW + i]
+        _168r = _149r * _134r - _149i * _134i
+        _168i = _149r * _134i + _149i * _134r
+        _169r = _135r * _159r - _135i * _159i
+        _169i = _135r * _159i + _135i * _159r
+        _170r = _169r + (_136r * _160r - _136i * _160i)
+        _170i = _169i + (_136r * _160i + _136i * _160r)
+        _171r = _170r + (_155r * _138r - _155i * _138i)
+        _171i = _170i + (_155r * _138i + _155i * _138r)
+        _172r = _171r + (_168r * _156r - _168i * _156i)
+        _172i = _171i + (_168r * _156i + _168i * _156r)
+        _173r = _172r * _148r - _172i * _148i
+        _173i = _172r * _148i + _172i * _148r
+        _174r = _166r
+        _174i = -_166i
+        _175r = _150r * 2.0
+        _175i = _150i * 2.0
+        _176r = _149r
+        _176i = -_149i
+        _177r = _149r * 2.0
+        _177i = _149i * 2.0
+        _178r = _144r * _175r - _144i * _175i
+        _178i = _144r * _175i + _144i * _175r
+        _179r = _178r + (_166r * _151r - _166i * _151i)
+        _179i = _178i + (_166r * _151i + _166i * _151r)
+        _180r = _179r + (_174r * _134r - _174i * _134i)
+        _180i = _179i + (_174r * _134i + _174i * _134r)
+        _181r = _180r + (_176r * _177r - _176i * _177i)
+        _181i = _180i + (_176r * _177i + _176i * _177r)
+        _182r = _144r * _144r - _144i * _144i
+        _182i = _144r * _144i + _144i * _144r
+        _183r = _182r + (_149r * _175r - _149i * _175i)
+        _183i = _182i + (_149r * _175i + _149i * _175r)
+        _184r = _183r + (_166r * _134r - _166i * _134i)
+        _184i = _183i + (_166r * _134i + _166i * _134r)
+        _185r = _184r + (_173r * _151r - _173i * _151i)
+        _185i = _184i + (_173r * _151i + _173i * _151r)
+        _186r = _166r * _137r - _166i * _137i
+        _186i = _166r * _137i + _166i * _137r
+        _187r = _150r * _139r - _150i * _139i
+        _187i = _150r * _139i + _150i * _139r
+        _188r = -_158r
+        _188i = -_158i
+        _189r = _168r * _188r - _168i * _188i
+        _189i = _168r * _188i + _168i * _188r
+        _190r = _155r
+        _190i = -_155i
+        _191r = _173r * _158r - _173i * _158i
+        _191i = _173r * _158i + _173i * _158r
+        _192r = _135r * _186r - _135i * _186i
+        _192i = _135r * _186i + _135i * _186r
+        _193r = _192r + (_153r * _160r - _153i * _160i)
+        _193i = _192i + (_153r * _160i + _153i * _160r)
+        _194r = _193r + (_155r * _187r - _155i * _187i)
+        _194i = _193i + (_155r * _187i + _155i * _187r)
+        _195r = _194r + (_181r * _138r - _181i * _138i)
+        _195i = _194i + (_181r * _138i + _181i * _138r)
+        _196r = _195r + (_185r * _156r - _185i * _156i)
+        _196i = _195i + (_185r * _156i + _185i * _156r)
+        _197r = _196r + (_157r * _191r - _157i * _191i)
+        _197i = _196i + (_157r * _191i + _157i * _191r)
+        _198r = _197r + (_159r * _190r - _159i * _190i)
+        _198i = _197i + (_159r * _190i + _159i * _190r)
+        _199r = _198r + (_174r * _140r - _174i * _140i)
+        _199i = _198i + (_174r * _140i + _174i * _140r)
+        _200r = _199r + (_176r * _189r - _176i * _189i)
+        _200i = _199i + (_176r * _189i + _176i * _189r)
+        _201r = _200r * _143r - _200i * _143i
+        _201i = _200r * _143i + _200i * _143r
+        _202r = _167r + _201r
+        _202i = _167i + _201i
+        sc[56 * _VW + i] = _168r
+        sc[57 * _VW + i] = _168i
+        sc[58 * _VW + i] = _173r
+        sc[59 * _VW + i] = _173i
+        sc[60 * _VW + i] = _174r
+        sc[61 * _VW + i] = _174i
+        sc[62 * _VW + i] = _175r
+        sc[63 * _VW + i] = _175i
+        sc[64 * _VW + i] = _176r
+        sc[65 * _VW + i] = _176i
+        sc[66 * _VW + i] = _177r
+        sc[67 * _VW + i] = _177i
+        sc[68 * _VW + i] = _181r
+        sc[69 * _VW + i] = _181i
+        sc[70 * _VW + i] = _185r
+        sc[71 * _VW + i] = _185i
+        sc[72 * _VW + i] = _186r
+        sc[73 * _VW + i] = _186i
+        sc[74 * _VW + i] = _187r
+        sc[75 * _VW + i] = _187i
+        sc[76 * _VW + i] = _188r
+        sc[77 * _VW + i] = _188i
+        sc[78 * _VW + i] = _189r
+        sc[79 * _VW + i] = _189i
+        sc[80 * _VW + i] = _190r
+        sc[81 * _VW + i] = _190i
+        sc[82 * _VW + i] = _191r
+        sc[83 * _VW + i] = _191i
+        sc[84 * _VW + i] = _201r
+        sc[85 * _VW + i] = _201i
+        sc[86 * _VW + i] = _202r
+        sc[87 * _VW + i] = _202i
+    if order < 9:
+        for i in range(w):
+            _202r = sc[86 * _VW + i]
+            _202i = sc[87 * _VW + i]
+            res[0 * _VW + i] = _202r
+            res[1 * _VW + i] = _202i
+        return
+    for i in range(w):
+        _136r = sc[14 * _VW + i]
+        _136i = sc[15 * _VW + i]
+        _159r = sc[48 * _VW + i]
+        _159i = sc[49 * _VW + i]
+        _138r = sc[18 * _VW + i]
+        _138i = sc[19 * _VW + i]
+        _168r = sc[56 * _VW + i]
+        _168i = sc[57 * _VW + i]
+        _129 = sc[2 * _VW + i]
+        _130 = sc[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        c = inp[3 * _VW + i]
+        _144r = sc[26 * _VW + i]
+        _144i = sc[27 * _VW + i]
+        _177r = sc[66 * _VW + i]
+        _177i = sc[67 * _VW + i]
+        _134r = sc[10 * _VW + i]
+        _134i = sc[11 * _VW + i]
+        _173r = sc[58 * _VW + i]
+        _173i = sc[59 * _VW + i]
+        _151r = sc[36 * _VW + i]
+        _151i = sc[37 * _VW + i]
+        _137r = sc[16 * _VW + i]
+        _137i = sc[17 * _VW + i]
+        _135r = sc[12 * _VW + i]
+        _135i = sc[13 * _VW + i]
+        _191r = sc[82 * _VW + i]
+        _191i = sc[83 * _VW + i]
+        _186r = sc[72 * _VW + i]
+        _186i = sc[73 * _VW + i]
+        _153r = sc[38 * _VW + i]
+        _153i = sc[39 * _VW + i]
+        _155r = sc[40 * _VW + i]
+        _155i = sc[41 * _VW + i]
+        _160r = sc[50 * _VW + i]
+        _160i = sc[51 * _VW + i]
+        _187r = sc[74 * _VW + i]
+        _187i = sc[75 * _VW + i]
+        _185r = sc[70 * _VW + i]
+        _185i = sc[71 * _VW + i]
+        _156r = sc[42 * _VW + i]
+        _156i = sc[43 * _VW + i]
+        _157r = sc[44 * _VW + i]
+        _157i = sc[45 * _VW + i]
+        _148r = sc[30 * _VW + i]
+        _148i = sc[31 * _VW + i]
+        _201r = sc[84 * _VW + i]
+        _201i = sc[85 * _VW + i]
+        _176r = sc[64 * _VW + i]
+        _176i = sc[65 * _VW + i]
+        _166r = sc[52 * _VW + i]
+        _166i = sc[53 * _VW + i]
+        _175r = sc[62 * _VW + i]
+        _175i = sc[63 * _VW + i]
+        _174r = sc[60 * _VW + i]
+        _174i = sc[61 * _VW + i]
+        _139r = sc[20 * _VW + i]
+        _139i = sc[21 * _VW + i]
+        _188r = sc[76 * _VW + i]
+        _188i = sc[77 * _VW + i]
+        _158r = sc[46 * _VW + i]
+        _158i = sc[47 * _VW + i]
+        _181r = sc[68 * _VW + i]
+        _181i = sc[69 * _VW + i]
+        _189r = sc[78 * _VW + i]
+        _189i = sc[79 * _VW + i]
+        _190r = sc[80 * _VW + i]
+        _190i = sc[81 * _VW + i]
+        _140r = sc[22 * _VW + i]
+        _140i = sc[23 * _VW + i]
+        _143r = sc[24 * _VW + i]
+        _143i = sc[25 * _VW + i]
+        _202r = sc[86 * _VW + i]
+        _202i = sc[87 * _VW + i]
+        _203r = _136r * _159r - _136i * _159i
+        _203i = _136r * _159i + _136i * _159r
+        _204r = _203r + (_168r * _138r - _168i * _138i)
+        _204i = _203i + (_168r * _138i + _168i * _138r)
+        _t50 = k - (25.0 * _129)
+        _t51 = (-5.0) * _130
+        _t52 = 1.0 / (_t50 * _t50 + _t51 * _t51)
+        _205r = _t50 * _t52
+        _205i = _t51 * _t52
+        _t53 = -c
+        _206r = _205r * _t53
+        _206i = _205i * _t53
+        _207r = _204r * _206r - _204i * _206i
+        _207i = _204r * _206i + _204i * _206r
+        _208r = _144r * _177r - _144i * _177i
+        _208i = _144r * _177i + _144i * _177r
+        _209r = _208r + (_173r * _134r - _173i * _134i)
+        _209i = _208i + (_173r * _134i + _173i * _134r)
+        _210r = _209r + (_207r * _151r - _207i * _151i)
+        _210i = _209i + (_207r * _151i + _207i * _151r)
+        _211r = _137r * 5.0
+        _211i = _137i * 5.0
+        _212r = _207r * _211r - _207i * _211i
+        _212i = _207r * _211i + _207i * _211r
+        _213r = _135r * _191r - _135i * _191i
+        _213i = _135r * _191i + _135i * _191r
+        _214r = _213r + (_136r * _186r - _136i * _186i)
+        _214i = _213i + (_136r * _186i + _136i * _186r)
+        _215r = _214r + (_153r * _159r - _153i * _159i)
+        _215i = _214i + (_153r * _159i + _153i * _159r)
+        _216r = _215r + (_155r * _160r - _155i * _160i)
+        _216i = _215i + (_155r * _160i + _155i * _160r)
+        _217r = _216r + (_168r * _187r - _168i * _187i)
+        _217i = _216i + (_168r * _187i + _168i * _187r)
+        _218r = _217r + (_185r * _138r - _185i * _138i)
+        _218i = _217i + (_185r * _138i + _185i * _138r)
+        _219r = _218r + (_210r * _156r - _210i * _156i)
+        _219i = _218i + (_210r * _156i + _210i * _156r)
+        _220r = _219r + (_157r * _212r - _157i * _212i)
+        _220i = _219i + (_157r * _212i + _157i * _212r)
+        _221r = _220r * _148r - _220i * _148i
+        _221i = _220r * _148i + _220i * _148r
+        _222r = _201r
+        _222i = -_201i
+        _223r = _144r * 2.0
+        _223i = _144i * 2.0
+        _224r = _173r
+        _224i = -_173i
+        _225r = _176r * 2.0
+        _225i = _176i * 2.0
+        _226r = _166r * _175r - _166i * _175i
+        _226i = _166r * _175i + _166i * _175r
+        _227r = _226r + (_173r * _225r - _173i * _225i)
+        _227i = _226i + (_173r * _225i + _173i * _225r)
+        _228r = _227r + (_201r * _151r - _201i * _151i)
+        _228i = _227i + (_201r * _151i + _201i * _151r)
+        _229r = _228r + (_174r * _223r - _174i * _223i)
+        _229i = _228i + (_174r * _223i + _174i * _223r)
+        _230r = _229r + (_177r * _224r - _177i * _224i)
+        _230i = _229i + (_177r * _224i + _177i * _224r)
+        _231r = _230r + (_134r * _222r - _134i * _222i)
+        _231i = _230i + (_134r * _222i + _134i * _222r)
+        _232r = _166r * _223r - _166i * _223i
+        _232i = _166r * _223i + _166i * _223r
+        _233r = _232r + (_173r * _175r - _173i * _175i)
+        _233i = _232i + (_173r * _175i + _173i * _175r)
+        _234r = _233r + (_207r * _225r - _207i * _225i)
+        _234i = _233i + (_207r * _225i + _207i * _225r)
+        _235r = _234r + (_201r * _134r - _201i * _134i)
+        _235i = _234i + (_201r * _134i + _201i * _134r)
+        _236r = _235r + (_221r * _151r - _221i * _151i)
+        _236i = _235i + (_221r * _151i + _221i * _151r)
+        _237r = _236r + (_174r * _177r - _174i * _177i)
+        _237i = _236i + (_174r * _177i + _174i * _177r)
+        _238r = _201r * _137r - _201i * _137i
+        _238i = _201r * _137i + _201i * _137r
+        _239r = _174r * _139r - _174i * _139i
+        _239i = _174r * _139i + _174i * _139r
+        _240r = _176r * _188r - _176i * _188i
+        _240i = _176r * _188i + _176i * _188r
+        _241r = _221r * _158r - _221i * _158i
+        _241i = _221r * _158i + _221i * _158r
+        _242r = _135r * _238r - _135i * _238i
+        _242i = _135r * _238i + _135i * _238r
+        _243r = _242r + (_153r * _186r - _153i * _186i)
+        _243i = _242i + (_153r * _186i + _153i * _186r)
+        _244r = _243r + (_155r * _239r - _155i * _239i)
+        _244i = _243i + (_155r * _239i + _155i * _239r)
+        _245r = _244r + (_181r * _160r - _181i * _160i)
+        _245i = _244i + (_181r * _160i + _181i * _160r)
+        _246r = _245r + (_185r * _187r - _185i * _187i)
+        _246i = _245i + (_185r * _187i + _185i * _187r)
+        _247r = _246r + (_210r * _240r - _210i * _240i)
+        _247i = _246i + (_210r * _240i + _210i * _240r)
+        _248r = _247r + (_231r * _138r - _231i * _138i)
+        _248i = _247i + (_231r * _138i + _231i * _138r)
+        _249r = _248r + (_237r * _156r - _237i * _156i)
+        _249i = _248i + (_237r * _156i + _237i * _156r)
+        _250r = _249r + (_157r * _241r - _157i * _241i)
+        _250i = _249i + (_157r * _241i + _157i * _241r)
+        _t54 = -_185i
+        _251r = _250r + (_159r * _185r - _159i * _t54)
+        _251i = _250i + (_159r * _t54 + _159i * _185r)
+        _252r = _251r + (_189r * _224r - _189i * _224i)
+        _252i = _251i + (_189r * _224i + _189i * _224r)
+        _253r = _252r + (_190r * _191r - _190i * _191i)
+        _253i = _252i + (_190r * _191i + _190i * _191r)
+        _t55 = -_168i
+        _254r = _253r + (_212r * _168r - _212i * _t55)
+        _254i = _253i + (_212r * _t55 + _212i * _168r)
+        _255r = _254r + (_222r * _140r - _222i * _140i)
+        _255i = _254i + (_222r * _140i + _222i * _140r)
+        _256r = _255r * _143r - _255i * _143i
+        _256i = _255r * _143i + _255i * _143r
+        _257r = _202r + _256r
+        _257i = _202i + _256i
+        sc[88 * _VW + i] = _257r
+        sc[89 * _VW + i] = _257i
+    for i in range(w):
+        _257r = sc[88 * _VW + i]
+        _257i = sc[89 * _VW + i]
+        res[0 * _VW + i] = _257r
+        res[1 * _VW + i] = _257i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3307,35 +4274,45 @@ def _loop_c1(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(98 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3363,35 +4340,857 @@ def _loop_c1_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(98 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c1_orders(order, inp, sc, res, w):
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        _t1 = (((Omega + k) + zeta) + c) + Q0
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _0r = sc[0 * _VW + i]
+            _0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _0r
+            res[(2 * (k) + 1) * _VW + i] = _0i
+    if order <= 9:
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            k = inp[1 * _VW + i]
+            zeta = inp[2 * _VW + i]
+            Q0 = inp[4 * _VW + i]
+            _1 = Omega * Omega
+            _2 = k - _1
+            _3 = _1 * (zeta * zeta)
+            _4 = 1.0 / ((_2 * _2) + _3)
+            _5 = Omega * zeta
+            _t2 = -_5
+            _6r = _2 * _4
+            _6i = _t2 * _4
+            _t3 = (-0.5) * Q0
+            _t4 = _6r * _t3
+            _t5 = _6i * _t3
+            res[0 * _VW + i] = _t4 * 0.0 - _t5 * 1.0
+            res[1 * _VW + i] = _t4 * 1.0 + _t5 * 0.0
+            sc[2 * _VW + i] = _1
+            sc[57 * _VW + i] = _3
+            sc[58 * _VW + i] = _4
+            sc[59 * _VW + i] = _5
+            sc[60 * _VW + i] = _6r
+            sc[61 * _VW + i] = _6i
+        if order < 3:
+            return
+        for i in range(w):
+            Q0 = inp[4 * _VW + i]
+            _6r = sc[60 * _VW + i]
+            _6i = sc[61 * _VW + i]
+            Omega = inp[0 * _VW + i]
+            _4 = sc[58 * _VW + i]
+            c = inp[3 * _VW + i]
+            _7 = Q0 * Q0
+            _8 = Q0 * _7
+            _9r = _6r * _6r - _6i * _6i
+            _9i = _6r * _6i + _6i * _6r
+            _t6 = ((((-0.125) * Omega) * _4) * _8) * c
+            res[4 * _VW + i] = _9r * _t6
+            res[5 * _VW + i] = _9i * _t6
+            sc[70 * _VW + i] = _7
+            sc[87 * _VW + i] = _8
+            sc[100 * _VW + i] = _9r
+            sc[101 * _VW + i] = _9i
+        if order < 5:
+            return
+        for i in range(w):
+            _9r = sc[100 * _VW + i]
+            _9i = sc[101 * _VW + i]
+            _4 = sc[58 * _VW + i]
+            c = inp[3 * _VW + i]
+            _7 = sc[70 * _VW + i]
+            _8 = sc[87 * _VW + i]
+            _1 = sc[2 * _VW + i]
+            k = inp[1 * _VW + i]
+            _3 = sc[57 * _VW + i]
+            _5 = sc[59 * _VW + i]
+            _6r = sc[60 * _VW + i]
+            _6i = sc[61 * _VW + i]
+            _10r = _9r * 0.0 - _9i * 1.0
+            _10i = _9r * 1.0 + _9i * 0.0
+            _11 = _4 * _4
+            _12 = c * c
+            _13 = _7 * _8
+            _14 = k - (9.0 * _1)
+            _15 = 1.0 / ((_14 * _14) + (9.0 * _3))
+            _t7 = (-3.0) * _5
+            _16r = _14 * _15
+            _16i = _t7 * _15
+            _17r = _6r
+            _17i = -_6i
+            _18r = _6r * 2.0
+            _18i = _6i * 2.0
+            _19r = _18r + _16r
+            _19i = _18i + _16i
+            _20r = _19r - _17r
+            _20i = _19i - _17i
+            _t8 = (((0.03125 * _1) * _13) * _11) * _12
+            _t9 = _20r * _t8
+            _t10 = _20i * _t8
+            res[8 * _VW + i] = _t9 * _10r - _t10 * _10i
+            res[9 * _VW + i] = _t9 * _10i + _t10 * _10r
+            sc[3 * _VW + i] = _10r
+            sc[4 * _VW + i] = _10i
+            sc[15 * _VW + i] = _11
+            sc[24 * _VW + i] = _12
+            sc[37 * _VW + i] = _13
+            sc[40 * _VW + i] = _15
+            sc[41 * _VW + i] = _16r
+            sc[42 * _VW + i] = _16i
+            sc[43 * _VW + i] = _17r
+            sc[44 * _VW + i] = _17i
+        if order < 7:
+            return
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            _1 = sc[2 * _VW + i]
+            _11 = sc[15 * _VW + i]
+            _4 = sc[58 * _VW + i]
+            _12 = sc[24 * _VW + i]
+            c = inp[3 * _VW + i]
+            _13 = sc[37 * _VW + i]
+            _7 = sc[70 * _VW + i]
+            _16r = sc[41 * _VW + i]
+            _16i = sc[42 * _VW + i]
+            _17r = sc[43 * _VW + i]
+            _17i = sc[44 * _VW + i]
+            _15 = sc[40 * _VW + i]
+            _9r = sc[100 * _VW + i]
+            _9i = sc[101 * _VW + i]
+            _6r = sc[60 * _VW + i]
+            _6i = sc[61 * _VW + i]
+            _21 = Omega * _1
+            _22 = _4 * _11
+            _23 = _12 * c
+            _24 = _13 * _7
+            _25r = _16r
+            _25i = -_16i
+            _26r = _16r * 5.0
+            _26i = _16i * 5.0
+            _27r = _16r * _16r - _16i * _16i
+            _27i = _16r * _16i + _16i * _16r
+            _28r = _17r * _17r - _17i * _17i
+            _28i = _17r * _17i + _17i * _17r
+            _29r = _27r * 6.0
+            _29i = _27i * 6.0
+            _30r = _29r + ((-(5.0 * _4)) - (2.0 * _15))
+            _30i = _29i
+            _31r = _30r + (_28r * 2.0)
+            _31i = _30i + (_28i * 2.0)
+            _32r = _31r + (_9r * 5.0)
+            _32i = _31i + (_9i * 5.0)
+            _33r = _32r + (_6r * _26r - _6i * _26i)
+            _33i = _32i + (_6r * _26i + _6i * _26r)
+            _t11 = _16r * 2.0
+            _t12 = _16i * 2.0
+            _34r = _33r - (_t11 * _17r - _t12 * _17i)
+            _34i = _33i - (_t11 * _17i + _t12 * _17r)
+            _35r = _34r + (_17r * _25r - _17i * _25i)
+            _35i = _34i + (_17r * _25i + _17i * _25r)
+            _t13 = (((0.0078125 * _21) * _22) * _23) * _24
+            _t14 = _35r * _t13
+            _t15 = _35i * _t13
+            res[12 * _VW + i] = _t14 * _9r - _t15 * _9i
+            res[13 * _VW + i] = _t14 * _9i + _t15 * _9r
+            sc[45 * _VW + i] = _21
+            sc[46 * _VW + i] = _22
+            sc[47 * _VW + i] = _23
+            sc[48 * _VW + i] = _24
+            sc[49 * _VW + i] = _25r
+            sc[50 * _VW + i] = _25i
+            sc[51 * _VW + i] = _26r
+            sc[52 * _VW + i] = _26i
+            sc[53 * _VW + i] = _27r
+            sc[54 * _VW + i] = _27i
+            sc[55 * _VW + i] = _28r
+            sc[56 * _VW + i] = _28i
+        if order < 9:
+            return
+        for i in range(w):
+            _22 = sc[46 * _VW + i]
+            _4 = sc[58 * _VW + i]
+            _23 = sc[47 * _VW + i]
+            c = inp[3 * _VW + i]
+            Omega = inp[0 * _VW + i]
+            _21 = sc[45 * _VW + i]
+            _24 = sc[48 * _VW + i]
+            _7 = sc[70 * _VW + i]
+            _1 = sc[2 * _VW + i]
+            k = inp[1 * _VW + i]
+            _3 = sc[57 * _VW + i]
+            _5 = sc[59 * _VW + i]
+            _16r = sc[41 * _VW + i]
+            _16i = sc[42 * _VW + i]
+            _27r = sc[53 * _VW + i]
+            _27i = sc[54 * _VW + i]
+            _17r = sc[43 * _VW + i]
+            _17i = sc[44 * _VW + i]
+            _28r = sc[55 * _VW + i]
+            _28i = sc[56 * _VW + i]
+            _6r = sc[60 * _VW + i]
+            _6i = sc[61 * _VW + i]
+            _9r = sc[100 * _VW + i]
+            _9i = sc[101 * _VW + i]
+            _15 = sc[40 * _VW + i]
+            _25r = sc[49 * _VW + i]
+            _25i = sc[50 * _VW + i]
+            _26r = sc[51 * _VW + i]
+            _26i = sc[52 * _VW + i]
+            _10r = sc[3 * _VW + i]
+            _10i = sc[4 * _VW + i]
+            _36 = _4 * _22
+            _37 = _23 * c
+            _38 = Omega * _21
+            _39 = _24 * _7
+            _40 = k - (25.0 * _1)
+            _41 = 1.0 / ((25.0 * _3) + (_40 * _40))
+            _t16 = (-5.0) * _5
+            _42r = _40 * _41
+            _42i = _t16 * _41
+            _43r = _16r * _27r - _16i * _27i
+            _43i = _16r * _27i + _16i * _27r
+            _44r = _17r * _28r - _17i * _28i
+            _44i = _17r * _28i + _17i * _28r
+            _45r = _6r * _9r - _6i * _9i
+            _45i = _6r * _9i + _6i * _9r
+            _46r = _44r * 5.0
+            _46i = _44i * 5.0
+            _47r = _46r - (_43r * 36.0)
+            _47i = _46i - (_43i * 36.0)
+            _48r = _47r - (_45r * 14.0)
+            _48i = _47i - (_45i * 14.0)
+            _t17 = 21.0 * _4
+            _49r = _48r + (_6r * _t17)
+            _49i = _48i + (_6i * _t17)
+            _t18 = 12.0 * _15
+            _50r = _49r + (_6r * _t18)
+            _50i = _49i + (_6i * _t18)
+            _t19 = _6r * 39.0
+            _t20 = _6i * 39.0
+            _51r = _50r - (_t19 * _27r - _t20 * _27i)
+            _51i = _50i - (_t19 * _27i + _t20 * _27r)
+            _t21 = 18.0 * _4
+            _52r = _51r + (_16r * _t21)
+            _52i = _51i + (_16i * _t21)
+            _t22 = 12.0 * _15
+            _53r = _52r + (_16r * _t22)
+            _53i = _52i + (_16i * _t22)
+            _t23 = _16r * 21.0
+            _t24 = _16i * 21.0
+            _54r = _53r - (_t23 * _9r - _t24 * _9i)
+            _54i = _53i - (_t23 * _9i + _t24 * _9r)
+            _t25 = 10.0 * _15
+            _55r = _54r + (_42r * _t25)
+            _55i = _54i + (_42i * _t25)
+            _t26 = _42r * 15.0
+            _t27 = _42i * 15.0
+            _56r = _55r - (_t26 * _27r - _t27 * _27i)
+            _56i = _55i - (_t26 * _27i + _t27 * _27r)
+            _t28 = 15.0 * _4
+            _57r = _56r - (_17r * _t28)
+            _57i = _56i - (_17i * _t28)
+            _t29 = 6.0 * _4
+            _58r = _57r - (_25r * _t29)
+            _58i = _57i - (_25i * _t29)
+            _t30 = 10.0 * _15
+            _59r = _58r - (_17r * _t30)
+            _59i = _58i - (_17i * _t30)
+            _t31 = 12.0 * _15
+            _60r = _59r - (_25r * _t31)
+            _60i = _59i - (_25i * _t31)
+            _t32 = _17r * 6.0
+            _t33 = _17i * 6.0
+            _t34 = _25r * _25r - _25i * _25i
+            _t35 = _25r * _25i + _25i * _25r
+            _61r = _60r + (_t32 * _t34 - _t33 * _t35)
+            _61i = _60i + (_t32 * _t35 + _t33 * _t34)
+            _t36 = _17r * 18.0
+            _t37 = _17i * 18.0
+            _62r = _61r + (_t36 * _27r - _t37 * _27i)
+            _62i = _61i + (_t36 * _27i + _t37 * _27r)
+            _t38 = _25r * 5.0
+            _t39 = _25i * 5.0
+            _63r = _62r + (_t38 * _28r - _t39 * _28i)
+            _63i = _62i + (_t38 * _28i + _t39 * _28r)
+            _64r = _63r - (_26r * _28r - _26i * _28i)
+            _64i = _63i - (_26r * _28i + _26i * _28r)
+            _t40 = (((0.001953125 * _36) * _37) * _38) * _39
+            _t41 = _64r * _t40
+            _t42 = _64i * _t40
+            res[16 * _VW + i] = _t41 * _10r - _t42 * _10i
+            res[17 * _VW + i] = _t41 * _10i + _t42 * _10r
+        return
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        k = inp[1 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        _65 = Omega * Omega
+        _66 = Omega * zeta
+        _t43 = k - _65
+        _t44 = -_66
+        _t45 = 1.0 / (_t43 * _t43 + _t44 * _t44)
+        _67r = _t43 * _t45
+        _67i = _t44 * _t45
+        _t46 = (-0.5) * Q0
+        _t47 = _67r * _t46
+        _t48 = _67i * _t46
+        _68r = _t47 * 0.0 - _t48 * 1.0
+        _68i = _t47 * 1.0 + _t48 * 0.0
+        res[0 * _VW + i] = _68r
+        res[1 * _VW + i] = _68i
+        sc[62 * _VW + i] = _65
+        sc[63 * _VW + i] = _66
+        sc[64 * _VW + i] = _67r
+        sc[65 * _VW + i] = _67i
+        sc[66 * _VW + i] = _68r
+        sc[67 * _VW + i] = _68i
+    if order < 3:
+        return
+    for i in range(w):
+        _68r = sc[66 * _VW + i]
+        _68i = sc[67 * _VW + i]
+        Omega = inp[0 * _VW + i]
+        _67r = sc[64 * _VW + i]
+        _67i = sc[65 * _VW + i]
+        c = inp[3 * _VW + i]
+        _69r = _68r
+        _69i = -_68i
+        _70r = _68r * 2.0
+        _70i = _68i * 2.0
+        _71r = _69r * _70r - _69i * _70i
+        _71i = _69r * _70i + _69i * _70r
+        _72r = _68r * _68r - _68i * _68i
+        _72i = _68r * _68i + _68i * _68r
+        _73r = 0.0 * Omega
+        _73i = 1.0 * Omega
+        _74r = _68r * _73r - _68i * _73i
+        _74i = _68r * _73i + _68i * _73r
+        _75r = -_73r
+        _75i = -_73i
+        _76r = _72r * _75r - _72i * _75i
+        _76i = _72r * _75i + _72i * _75r
+        _77r = _71r * _74r - _71i * _74i
+        _77i = _71r * _74i + _71i * _74r
+        _78r = _77r + (_69r * _76r - _69i * _76i)
+        _78i = _77i + (_69r * _76i + _69i * _76r)
+        _t49 = -c
+        _79r = _67r * _t49
+        _79i = _67i * _t49
+        _80r = _78r * _79r - _78i * _79i
+        _80i = _78r * _79i + _78i * _79r
+        res[4 * _VW + i] = _80r
+        res[5 * _VW + i] = _80i
+        sc[68 * _VW + i] = _69r
+        sc[69 * _VW + i] = _69i
+        sc[71 * _VW + i] = _70r
+        sc[72 * _VW + i] = _70i
+        sc[73 * _VW + i] = _71r
+        sc[74 * _VW + i] = _71i
+        sc[75 * _VW + i] = _72r
+        sc[76 * _VW + i] = _72i
+        sc[77 * _VW + i] = _73r
+        sc[78 * _VW + i] = _73i
+        sc[79 * _VW + i] = _74r
+        sc[80 * _VW + i] = _74i
+        sc[81 * _VW + i] = _75r
+        sc[82 * _VW + i] = _75i
+        sc[83 * _VW + i] = _76r
+        sc[84 * _VW + i] = _76i
+        sc[85 * _VW + i] = _79r
+        sc[86 * _VW + i] = _79i
+        sc[88 * _VW + i] = _80r
+        sc[89 * _VW + i] = _80i
+    if order < 5:
+        return
+    for i in range(w):
+        _72r = sc[75 * _VW + i]
+        _72i = sc[76 * _VW + i]
+        _74r = sc[79 * _VW + i]
+        _74i = sc[80 * _VW + i]
+        _65 = sc[62 * _VW + i]
+        _66 = sc[63 * _VW + i]
+        k = inp[1 * _VW + i]
+        c = inp[3 * _VW + i]
+        _80r = sc[88 * _VW + i]
+        _80i = sc[89 * _VW + i]
+        _69r = sc[68 * _VW + i]
+        _69i = sc[69 * _VW + i]
+        _70r = sc[71 * _VW + i]
+        _70i = sc[72 * _VW + i]
+        _75r = sc[81 * _VW + i]
+        _75i = sc[82 * _VW + i]
+        _73r = sc[77 * _VW + i]
+        _73i = sc[78 * _VW + i]
+        _71r = sc[73 * _VW + i]
+        _71i = sc[74 * _VW + i]
+        _76r = sc[83 * _VW + i]
+        _76i = sc[84 * _VW + i]
+        _79r = sc[85 * _VW + i]
+        _79i = sc[86 * _VW + i]
+        _81r = _72r * _74r - _72i * _74i
+        _81i = _72r * _74i + _72i * _74r
+        _t50 = k - (9.0 * _65)
+        _t51 = (-3.0) * _66
+        _t52 = 1.0 / (_t50 * _t50 + _t51 * _t51)
+        _82r = _t50 * _t52
+        _82i = _t51 * _t52
+        _t53 = -c
+        _83r = _82r * _t53
+        _83i = _82i * _t53
+        _84r = _81r * _83r - _81i * _83i
+        _84i = _81r * _83i + _81i * _83r
+        _85r = _80r
+        _85i = -_80i
+        _86r = _69r * 2.0
+        _86i = _69i * 2.0
+        _87r = _80r * _86r - _80i * _86i
+        _87i = _80r * _86i + _80i * _86r
+        _88r = _87r + (_85r * _70r - _85i * _70i)
+        _88i = _87i + (_85r * _70i + _85i * _70r)
+        _89r = _80r * _70r - _80i * _70i
+        _89i = _80r * _70i + _80i * _70r
+        _90r = _89r + (_84r * _86r - _84i * _86i)
+        _90i = _89i + (_84r * _86i + _84i * _86r)
+        _91r = _69r * _75r - _69i * _75i
+        _91i = _69r * _75i + _69i * _75r
+        _92r = _72r
+        _92i = -_72i
+        _93r = _73r * 3.0
+        _93i = _73i * 3.0
+        _94r = _84r * _93r - _84i * _93i
+        _94i = _84r * _93i + _84i * _93r
+        _95r = _80r * _73r - _80i * _73i
+        _95i = _80r * _73i + _80i * _73r
+        _96r = _71r * _95r - _71i * _95i
+        _96i = _71r * _95i + _71i * _95r
+        _97r = _96r + (_88r * _74r - _88i * _74i)
+        _97i = _96i + (_88r * _74i + _88i * _74r)
+        _98r = _97r + (_90r * _91r - _90i * _91i)
+        _98i = _97i + (_90r * _91i + _90i * _91r)
+        _99r = _98r + (_85r * _76r - _85i * _76i)
+        _99i = _98i + (_85r * _76i + _85i * _76r)
+        _100r = _99r + (_92r * _94r - _92i * _94i)
+        _100i = _99i + (_92r * _94i + _92i * _94r)
+        _101r = _100r * _79r - _100i * _79i
+        _101i = _100r * _79i + _100i * _79r
+        res[8 * _VW + i] = _101r
+        res[9 * _VW + i] = _101i
+        sc[5 * _VW + i] = _101r
+        sc[6 * _VW + i] = _101i
+        sc[90 * _VW + i] = _83r
+        sc[91 * _VW + i] = _83i
+        sc[92 * _VW + i] = _84r
+        sc[93 * _VW + i] = _84i
+        sc[94 * _VW + i] = _85r
+        sc[95 * _VW + i] = _85i
+        sc[96 * _VW + i] = _86r
+        sc[97 * _VW + i] = _86i
+        sc[98 * _VW + i] = _88r
+        sc[99 * _VW + i] = _88i
+        sc[102 * _VW + i] = _90r
+        sc[103 * _VW + i] = _90i
+        sc[104 * _VW + i] = _91r
+        sc[105 * _VW + i] = _91i
+        sc[106 * _VW + i] = _92r
+        sc[107 * _VW + i] = _92i
+        sc[108 * _VW + i] = _93r
+        sc[109 * _VW + i] = _93i
+        sc[110 * _VW + i] = _94r
+        sc[111 * _VW + i] = _94i
+        sc[112 * _VW + i] = _95r
+        sc[113 * _VW + i] = _95i
+    if order < 7:
+        return
+    for i in range(w):
+        _70r = sc[71 * _VW + i]
+        _70i = sc[72 * _VW + i]
+        _84r = sc[92 * _VW + i]
+        _84i = sc[93 * _VW + i]
+        _71r = sc[73 * _VW + i]
+        _71i = sc[74 * _VW + i]
+        _94r = sc[110 * _VW + i]
+        _94i = sc[111 * _VW + i]
+        _72r = sc[75 * _VW + i]
+        _72i = sc[76 * _VW + i]
+        _95r = sc[112 * _VW + i]
+        _95i = sc[113 * _VW + i]
+        _74r = sc[79 * _VW + i]
+        _74i = sc[80 * _VW + i]
+        _90r = sc[102 * _VW + i]
+        _90i = sc[103 * _VW + i]
+        _91r = sc[104 * _VW + i]
+        _91i = sc[105 * _VW + i]
+        _83r = sc[90 * _VW + i]
+        _83i = sc[91 * _VW + i]
+        _101r = sc[5 * _VW + i]
+        _101i = sc[6 * _VW + i]
+        _85r = sc[94 * _VW + i]
+        _85i = sc[95 * _VW + i]
+        _80r = sc[88 * _VW + i]
+        _80i = sc[89 * _VW + i]
+        _86r = sc[96 * _VW + i]
+        _86i = sc[97 * _VW + i]
+        _73r = sc[77 * _VW + i]
+        _73i = sc[78 * _VW + i]
+        _75r = sc[81 * _VW + i]
+        _75i = sc[82 * _VW + i]
+        _93r = sc[108 * _VW + i]
+        _93i = sc[109 * _VW + i]
+        _88r = sc[98 * _VW + i]
+        _88i = sc[99 * _VW + i]
+        _92r = sc[106 * _VW + i]
+        _92i = sc[107 * _VW + i]
+        _76r = sc[83 * _VW + i]
+        _76i = sc[84 * _VW + i]
+        _79r = sc[85 * _VW + i]
+        _79i = sc[86 * _VW + i]
+        _102r = _84r * _70r - _84i * _70i
+        _102i = _84r * _70i + _84i * _70r
+        _103r = _71r * _94r - _71i * _94i
+        _103i = _71r * _94i + _71i * _94r
+        _104r = _103r + (_72r * _95r - _72i * _95i)
+        _104i = _103i + (_72r * _95i + _72i * _95r)
+        _105r = _104r + (_90r * _74r - _90i * _74i)
+        _105i = _104i + (_90r * _74i + _90i * _74r)
+        _106r = _105r + (_102r * _91r - _102i * _91i)
+        _106i = _105i + (_102r * _91i + _102i * _91r)
+        _107r = _106r * _83r - _106i * _83i
+        _107i = _106r * _83i + _106i * _83r
+        _108r = _101r
+        _108i = -_101i
+        _109r = _85r * 2.0
+        _109i = _85i * 2.0
+        _110r = _84r
+        _110i = -_84i
+        _111r = _84r * 2.0
+        _111i = _84i * 2.0
+        _112r = _80r * _109r - _80i * _109i
+        _112i = _80r * _109i + _80i * _109r
+        _113r = _112r + (_101r * _86r - _101i * _86i)
+        _113i = _112i + (_101r * _86i + _101i * _86r)
+        _114r = _113r + (_108r * _70r - _108i * _70i)
+        _114i = _113i + (_108r * _70i + _108i * _70r)
+        _115r = _114r + (_110r * _111r - _110i * _111i)
+        _115i = _114i + (_110r * _111i + _110i * _111r)
+        _116r = _80r * _80r - _80i * _80i
+        _116i = _80r * _80i + _80i * _80r
+        _117r = _116r + (_84r * _109r - _84i * _109i)
+        _117i = _116i + (_84r * _109i + _84i * _109r)
+        _118r = _117r + (_101r * _70r - _101i * _70i)
+        _118i = _117i + (_101r * _70i + _101i * _70r)
+        _119r = _118r + (_107r * _86r - _107i * _86i)
+        _119i = _118i + (_107r * _86i + _107i * _86r)
+        _120r = _101r * _73r - _101i * _73i
+        _120i = _101r * _73i + _101i * _73r
+        _121r = _85r * _75r - _85i * _75i
+        _121i = _85r * _75i + _85i * _75r
+        _122r = -_93r
+        _122i = -_93i
+        _123r = _102r * _122r - _102i * _122i
+        _123i = _102r * _122i + _102i * _122r
+        _124r = _90r
+        _124i = -_90i
+        _125r = _107r * _93r - _107i * _93i
+        _125i = _107r * _93i + _107i * _93r
+        _126r = _71r * _120r - _71i * _120i
+        _126i = _71r * _120i + _71i * _120r
+        _127r = _126r + (_88r * _95r - _88i * _95i)
+        _127i = _126i + (_88r * _95i + _88i * _95r)
+        _128r = _127r + (_90r * _121r - _90i * _121i)
+        _128i = _127i + (_90r * _121i + _90i * _121r)
+        _129r = _128r + (_115r * _74r - _115i * _74i)
+        _129i = _128i + (_115r * _74i + _115i * _74r)
+        _130r = _129r + (_119r * _91r - _119i * _91i)
+        _130i = _129i + (_119r * _91i + _119i * _91r)
+        _131r = _130r + (_92r * _125r - _92i * _125i)
+        _131i = _130i + (_92r * _125i + _92i * _125r)
+        _132r = _131r + (_94r * _124r - _94i * _124i)
+        _132i = _131i + (_94r * _124i + _94i * _124r)
+        _133r = _132r + (_108r * _76r - _108i * _76i)
+        _133i = _132i + (_108r * _76i + _108i * _76r)
+        _134r = _133r + (_110r * _123r - _110i * _123i)
+        _134i = _133i + (_110r * _123i + _110i * _123r)
+        _135r = _134r * _79r - _134i * _79i
+        _135i = _134r * _79i + _134i * _79r
+        res[12 * _VW + i] = _135r
+        res[13 * _VW + i] = _135i
+        sc[7 * _VW + i] = _102r
+        sc[8 * _VW + i] = _102i
+        sc[9 * _VW + i] = _107r
+        sc[10 * _VW + i] = _107i
+        sc[11 * _VW + i] = _108r
+        sc[12 * _VW + i] = _108i
+        sc[13 * _VW + i] = _109r
+        sc[14 * _VW + i] = _109i
+        sc[16 * _VW + i] = _110r
+        sc[17 * _VW + i] = _110i
+        sc[18 * _VW + i] = _111r
+        sc[19 * _VW + i] = _111i
+        sc[20 * _VW + i] = _115r
+        sc[21 * _VW + i] = _115i
+        sc[22 * _VW + i] = _119r
+        sc[23 * _VW + i] = _119i
+        sc[25 * _VW + i] = _120r
+        sc[26 * _VW + i] = _120i
+        sc[27 * _VW + i] = _121r
+        sc[28 * _VW + i] = _121i
+        sc[29 * _VW + i] = _122r
+        sc[30 * _VW + i] = _122i
+        sc[31 * _VW + i] = _123r
+        sc[32 * _VW + i] = _123i
+        sc[33 * _VW + i] = _124r
+        sc[34 * _VW + i] = _124i
+        sc[35 * _VW + i] = _125r
+        sc[36 * _VW + i] = _125i
+        sc[38 * _VW + i] = _135r
+        sc[39 * _VW + i] = _135i
+    if order < 9:
+        return
+    for i in range(w):
+        _72r = sc[75 * _VW + i]
+        _72i = sc[76 * _VW + i]
+        _94r = sc[110 * _VW + i]
+        _94i = sc[111 * _VW + i]
+        _102r = sc[7 * _VW + i]
+        _102i = sc[8 * _VW + i]
+        _74r = sc[79 * _VW + i]
+        _74i = sc[80 * _VW + i]
+        _65 = sc[62 * _VW + i]
+        _66 = sc[63 * _VW + i]
+        k = inp[1 * _VW + i]
+        c = inp[3 * _VW + i]
+        _111r = sc[18 * _VW + i]
+        _111i = sc[19 * _VW + i]
+        _80r = sc[88 * _VW + i]
+        _80i = sc[89 * _VW + i]
+        _107r = sc[9 * _VW + i]
+        _107i = sc[10 * _VW + i]
+        _70r = sc[71 * _VW + i]
+        _70i = sc[72 * _VW + i]
+        _86r = sc[96 * _VW + i]
+        _86i = sc[97 * _VW + i]
+        _73r = sc[77 * _VW + i]
+        _73i = sc[78 * _VW + i]
+        _125r = sc[35 * _VW + i]
+        _125i = sc[36 * _VW + i]
+        _71r = sc[73 * _VW + i]
+        _71i = sc[74 * _VW + i]
+        _120r = sc[25 * _VW + i]
+        _120i = sc[26 * _VW + i]
+        _88r = sc[98 * _VW + i]
+        _88i = sc[99 * _VW + i]
+        _90r = sc[102 * _VW + i]
+        _90i = sc[103 * _VW + i]
+        _95r = sc[112 * _VW + i]
+        _95i = sc[113 * _VW + i]
+        _121r = sc[27 * _VW + i]
+        _121i = sc[28 * _VW + i]
+        _119r = sc[22 * _VW + i]
+        _119i = sc[23 * _VW + i]
+        _91r = sc[104 * _VW + i]
+        _91i = sc[105 * _VW + i]
+        _92r = sc[106 * _VW + i]
+        _92i = sc[107 * _VW + i]
+        _83r = sc[90 * _VW + i]
+        _83i = sc[91 * _VW + i]
+        _135r = sc[38 * _VW + i]
+        _135i = sc[39 * _VW + i]
+        _110r = sc[16 * _VW + i]
+        _110i = sc[17 * _VW + i]
+        _101r = sc[5 * _VW + i]
+        _101i = sc[6 * _VW + i]
+        _109r = sc[13 * _VW + i]
+        _109i = sc[14 * _VW + i]
+        _108r = sc[11 * _VW + i]
+        _108i = sc[12 * _VW + i]
+        _75r = sc[81 * _VW + i]
+        _75i = sc[82 * _VW + i]
+        _122r = sc[29 * _VW + i]
+        _122i = sc[30 * _VW + i]
+        _93r = sc[108 * _VW + i]
+        _93i = sc[109 * _VW + i]
+        _115r = sc[20 * _VW + i]
+        _115i = sc[21 * _VW + i]
+        _123r = sc[31 * _VW + i]
+        _123i = sc[32 * _VW + i]
+        _124r = sc[33 * _VW + i]
+        _124i = sc[34 * _VW + i]
+        _76r = sc[83 * _VW + i]
+        _76i = sc[84 * _VW + i]
+        _79r = sc[85 * _VW + i]
+        _79i = sc[86 * _VW + i]
+        _136r = _72r * _94r - _72i * _94i
+        _136i = _72r * _94i + _72i * _94r
+        _137r = _136r + (_102r * _74r - _102i * _74i)
+        _137i = _136i + (_102r * _74i + _102i * _74r)
+        _t54 = k - (25.0 * _65)
+        _t55 = (-5.0) * _66
+        _t56 = 1.0 / (_t54 * _t54 + _t55 * _t55)
+        _138r = _t54 * _t56
+        _138i = _t55 * _t56
+        _t57 = -c
+        _139r = _138r * _t57
+        _139i = _138i * _t57
+        _140r = _137r * _139r - _137i * _139i
+        _140i = _137r * _139i + _137i * _139r
+        _141r = _80r * _111r - _80i * _111i
+        _141i = _80r * _111i + _80i * _111r
+        _142r = _141r + (_107r * _70r - _107i * _70i)
+        _142i = _141i + (_107r * _70i + _107i * _70r)
+        _143r = _142r + (_140r * _86r - _140i * _86i)
+        _143i = _142i + (_140r * _86i + _140i * _86r)
+        _144r = _73r * 5.0
+        _144i = _73i * 5.0
+        _145r = _140r * _144r - _140i * _144i
+        _145i = _140r * _144i + _140i * _144r
+        _146r = _71r * _125r - _71i * _125i
+        _146i = _71r * _125i + _71i * _125r
+        _147r = _146r + (_72r * _120r - _72i * _120i)
+        _147i = _146i + (_72r * _120i + _72i * _120r)
+        _148r = _147r + (_88r * _94r - _88i * _94i)
+        _148i = _147i + (_88r * _94i + _88i * _94r)
+        _149r = _148r + (_90r * _95r - _90i * _95i)
+        _149i = _148i + (_90r * _95i + _90i * _95r)
+        _150r = _149r + (_102r * _121r - _102i * _121i)
+        _150i = _149i + (_102r * _121i + _102i * _121r)
+        _151r = _150r + (_119r * _74r - _119i * _74i)
+        _151i = _150i + (_119r * _74i + _119i * _74r)
+        _152r = _151r + (_143r * _91r - _143i * _91i)
+        _152i = _151i + (_143r * _91i + _143i * _91r)
+        _153r = _152r + (_92r * _145r - _92i * _145i)
+        _153i = _152i + (_92r * _145i + _92i * _145r)
+        _154r = _153r * _83r - _153i * _83i
+        _154i = _153r * _83i + _153i * _83r
+        _155r = _135r
+        _155i = -_135i
+        _156r = _80r * 2.0
+        _156i = _80i * 2.0
+        _157r = _107r
+        _157i = -_107i
+        _158r = _110r * 2.0
+        _158i = _110i * 2.0
+        _159r = _101r * _109r - _101i * _109i
+        _159i = _101r * _109i + _101i * _109r
+        _160r = _159r + (_107r * _158r - _107i * _158i)
+        _160i = _159i + (_107r * _158i + _107i * _158r)
+        _161r = _160r + (_135r * _86r - _135i * _86i)
+        _161i = _160i + (_135r * _86i + _135i * _86r)
+        _162r = _161r + (_108r * _156r - _108i * _156i)
+        _162i = _161i + (_108r * _156i + _108i * _156r)
+        _163r = _162r + (_111r * _157r - _111i * _157i)
+        _163i = _162i + (_111r * _157i + _111i * _157r)
+        _164r = _163r + (_70r * _155r - _70i * _155i)
+        _164i = _163i + (_70r * _155i + _70i * _155r)
+        _165r = _101r * _156r - _101i * _156i
+        _165i = _101r * _156i + _101i * _156r
+        _166r = _165r + (_107r * _109r - _107i * _109i)
+        _166i = _165i + (_107r * _109i + _107i * _109r)
+        _167r = _166r + (_140r * _158r - _140i * _158i)
+        _167i = _166i + (_140r * _158i + _140i * _158r)
+        _168r = _167r + (_135r * _70r - _135i * _70i)
+        _168i = _167i + (_135r * _70i + _135i * _70r)
+        _169r = _168r + (_154r * _86r - _154i * _86i)
+        _169i = _168i + (_154r * _86i + _154i * _86r)
+        _170r = _169r + (_108r * _111r - _108i * _111i)
+        _170i = _169i + (_108r * _111i + _108i * _111r)
+        _171r = _135r * _73r - _135i * _73i
+        _171i = _135r * _73i + _135i * _73r
+        _172r = _108r * _75r - _108i * _75i
+        _172i = _108r * _75i + _108i * _75r
+        _173r = _110r * _122r - _110i * _122i
+        _173i = _110r * _122i + _110i * _122r
+        _174r = _154r * _93r - _154i * _93i
+        _174i = _154r * _93i + _154i * _93r
+        _175r = _71r * _171r - _71i * _171i
+        _175i = _71r * _171i + _71i * _171r
+        _176r = _175r + (_88r * _120r - _88i * _120i)
+        _176i = _175i + (_88r * _120i + _88i * _120r)
+        _177r = _176r + (_90r * _172r - _90i * _172i)
+        _177i = _176i + (_90r * _172i + _90i * _172r)
+        _178r = _177r + (_115r * _95r - _115i * _95i)
+        _178i = _177i + (_115r * _95i + _115i * _95r)
+        _179r = _178r + (_119r * _121r - _119i * _121i)
+        _179i = _178i + (_119r * _121i + _119i * _121r)
+        _180r = _179r + (_143r * _173r - _143i * _173i)
+        _180i = _179i + (_143r * _173i + _143i * _173r)
+        _181r = _180r + (_164r * _74r - _164i * _74i)
+        _181i = _180i + (_164r * _74i + _164i * _74r)
+        _182r = _181r + (_170r * _91r - _170i * _91i)
+        _182i = _181i + (_170r * _91i + _170i * _91r)
+        _183r = _182r + (_92r * _174r - _92i * _174i)
+        _183i = _182i + (_92r * _174i + _92i * _174r)
+        _t58 = -_119i
+        _184r = _183r + (_94r * _119r - _94i * _t58)
+        _184i = _183i + (_94r * _t58 + _94i * _119r)
+        _185r = _184r + (_123r * _157r - _123i * _157i)
+        _185i = _184i + (_123r * _157i + _123i * _157r)
+        _186r = _185r + (_124r * _125r - _124i * _125i)
+        _186i = _185i + (_124r * _125i + _124i * _125r)
+        _t59 = -_102i
+        _187r = _186r + (_145r * _102r - _145i * _t59)
+        _187i = _186i + (_145r * _t59 + _145i * _102r)
+        _188r = _187r + (_155r * _76r - _155i * _76i)
+        _188i = _187i + (_155r * _76i + _155i * _76r)
+        _189r = _188r * _79r - _188i * _79i
+        _189i = _188r * _79i + _188i * _79r
+        res[16 * _VW + i] = _189r
+        res[17 * _VW + i] = _189i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3419,36 +5218,46 @@ def _loop_c1_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(114 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3476,40 +5285,60 @@ def _loop_c1_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(114 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
-_s_c2 = _jit(_c2)
-_s_c2_orders = _jit(_c2_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c2(order, inp, sc, res, w):
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        _t1 = (((Omega + k) + zeta) + c) + Q0
+        res[0 * _VW + i] = 0.0 * _t1
+        res[1 * _VW + i] = 0.0 * _t1
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3537,35 +5366,45 @@ def _loop_c2(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3593,35 +5432,67 @@ def _loop_c2_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c2_orders(order, inp, sc, res, w):
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        _t1 = (((Omega + k) + zeta) + c) + Q0
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _0r = sc[0 * _VW + i]
+            _0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _0r
+            res[(2 * (k) + 1) * _VW + i] = _0i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3649,36 +5520,46 @@ def _loop_c2_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3706,40 +5587,892 @@ def _loop_c2_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
-_s_c3 = _jit(_c3)
-_s_c3_orders = _jit(_c3_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c3(order, inp, sc, res, w):
+    if order <= 9:
+        if order < 3:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                c = inp[3 * _VW + i]
+                k = inp[1 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                _t1 = (((Omega + k) + zeta) + c) + Q0
+                res[0 * _VW + i] = 0.0 * _t1
+                res[1 * _VW + i] = 0.0 * _t1
+            return
+        if order < 5:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                k = inp[1 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                c = inp[3 * _VW + i]
+                _0 = Omega * Omega
+                _1 = _0 * (zeta * zeta)
+                _2 = k - (9.0 * _0)
+                _3 = 1.0 / ((9.0 * _1) + (_2 * _2))
+                _4 = Omega * zeta
+                _t2 = (-3.0) * _4
+                _5r = _2 * _3
+                _5i = _t2 * _3
+                _6 = Q0 * Q0
+                _7 = Q0 * _6
+                _8 = k - _0
+                _9 = 1.0 / (_1 + (_8 * _8))
+                _t3 = -_4
+                _10r = _8 * _9
+                _10i = _t3 * _9
+                _11r = _10r * _10r - _10i * _10i
+                _11i = _10r * _10i + _10i * _10r
+                _12r = _10r * _11r - _10i * _11i
+                _12i = _10r * _11i + _10i * _11r
+                _t4 = ((0.125 * Omega) * _7) * c
+                _t5 = _5r * _t4
+                _t6 = _5i * _t4
+                _13r = _t5 * _12r - _t6 * _12i
+                _13i = _t5 * _12i + _t6 * _12r
+                sc[18 * _VW + i] = _13r
+                sc[19 * _VW + i] = _13i
+            for i in range(w):
+                _13r = sc[18 * _VW + i]
+                _13i = sc[19 * _VW + i]
+                res[0 * _VW + i] = _13r
+                res[1 * _VW + i] = _13i
+            return
+        if order < 7:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                k = inp[1 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                c = inp[3 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                _14 = Omega * Omega
+                _15 = k - _14
+                _16 = _14 * (zeta * zeta)
+                _17 = 1.0 / ((_15 * _15) + _16)
+                _18 = Omega * zeta
+                _t7 = -_18
+                _19r = _15 * _17
+                _19i = _t7 * _17
+                _20 = k - (9.0 * _14)
+                _21 = 1.0 / ((9.0 * _16) + (_20 * _20))
+                _t8 = (-3.0) * _18
+                _22r = _20 * _21
+                _22i = _t8 * _21
+                _23 = Omega * c
+                _24 = Q0 * Q0
+                _25 = Q0 * _24
+                _26r = _19r * _19r - _19i * _19i
+                _26i = _19r * _19i + _19i * _19r
+                _27r = _19r * _26r - _19i * _26i
+                _27i = _19r * _26i + _19i * _26r
+                _28r = (-(_19r * 0.0 - _19i * 0.09375)) - (_22r * 0.0 - _22i * 0.1875)
+                _28i = (-(_19r * 0.09375 + _19i * 0.0)) - (_22r * 0.1875 + _22i * 0.0)
+                _t9 = (_17 * _23) * _24
+                _29r = _28r * _t9
+                _29i = _28i * _t9
+                _30r = _29r + 0.125
+                _30i = _29i
+                _t10 = _23 * _25
+                _t11 = _22r * _t10
+                _t12 = _22i * _t10
+                _t13 = _t11 * _27r - _t12 * _27i
+                _t14 = _t11 * _27i + _t12 * _27r
+                _31r = _30r * _t13 - _30i * _t14
+                _31i = _30r * _t14 + _30i * _t13
+                sc[84 * _VW + i] = _31r
+                sc[85 * _VW + i] = _31i
+            for i in range(w):
+                _31r = sc[84 * _VW + i]
+                _31i = sc[85 * _VW + i]
+                res[0 * _VW + i] = _31r
+                res[1 * _VW + i] = _31i
+            return
+        if order < 9:
+            for i in range(w):
+                Omega = inp[0 * _VW + i]
+                zeta = inp[2 * _VW + i]
+                k = inp[1 * _VW + i]
+                c = inp[3 * _VW + i]
+                Q0 = inp[4 * _VW + i]
+                _32 = Omega * Omega
+                _33 = _32 * (zeta * zeta)
+                _34 = k - (9.0 * _32)
+                _35 = 1.0 / ((9.0 * _33) + (_34 * _34))
+                _36 = Omega * zeta
+                _t15 = (-3.0) * _36
+                _37r = _34 * _35
+                _37i = _t15 * _35
+                _38 = k - _32
+                _39 = 1.0 / (_33 + (_38 * _38))
+                _40 = Omega * c
+                _41 = Q0 * Q0
+                _42 = Q0 * _41
+                _t16 = -_36
+                _43r = _38 * _39
+                _43i = _t16 * _39
+                _44r = _43r * _43r - _43i * _43i
+                _44i = _43r * _43i + _43i * _43r
+                _45r = _43r * _44r - _43i * _44i
+                _45i = _43r * _44i + _43i * _44r
+                _46r = _43r
+                _46i = -_43i
+                _47 = k - (25.0 * _32)
+                _48 = 1.0 / ((25.0 * _33) + (_47 * _47))
+                _t17 = (-5.0) * _36
+                _49r = _47 * _48
+                _49i = _t17 * _48
+                _50r = _46r * 0.046875
+                _50i = _46i * 0.046875
+                _51r = _50r - (_43r * 0.2109375)
+                _51i = _50i - (_43i * 0.2109375)
+                _52r = _51r - (_37r * 0.28125)
+                _52i = _51i - (_37i * 0.28125)
+                _53r = _52r - (_49r * 0.1171875)
+                _53i = _52i - (_49i * 0.1171875)
+                _t18 = _43r * 0.0234375
+                _t19 = _43i * 0.0234375
+                _54r = _t18 * _46r - _t19 * _46i
+                _54i = _t18 * _46i + _t19 * _46r
+                _55r = _54r - (_44r * 0.0703125)
+                _55i = _54i - (_44i * 0.0703125)
+                _56r = _55r + (_37r * _53r - _37i * _53i)
+                _56i = _55i + (_37r * _53i + _37i * _53r)
+                _t20 = (_39 * _40) * _41
+                _57r = _56r * _t20
+                _57i = _56i * _t20
+                _58r = _57r - (_43r * 0.0 - _43i * 0.09375)
+                _58i = _57i - (_43r * 0.09375 + _43i * 0.0)
+                _59r = _58r - (_37r * 0.0 - _37i * 0.1875)
+                _59i = _58i - (_37r * 0.1875 + _37i * 0.0)
+                _t21 = _40 * _42
+                _t22 = _37r * _t21
+                _t23 = _37i * _t21
+                _t24 = (_39 * _40) * _41
+                _t25 = _t22 * _45r - _t23 * _45i
+                _t26 = _t22 * _45i + _t23 * _45r
+                _t27 = 0.125 + (_59r * _t24)
+                _t28 = _59i * _t24
+                _60r = _t25 * _t27 - _t26 * _t28
+                _60i = _t25 * _t28 + _t26 * _t27
+                sc[86 * _VW + i] = _60r
+                sc[87 * _VW + i] = _60i
+            for i in range(w):
+                _60r = sc[86 * _VW + i]
+                _60i = sc[87 * _VW + i]
+                res[0 * _VW + i] = _60r
+                res[1 * _VW + i] = _60i
+            return
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            zeta = inp[2 * _VW + i]
+            k = inp[1 * _VW + i]
+            c = inp[3 * _VW + i]
+            Q0 = inp[4 * _VW + i]
+            _61 = Omega * Omega
+            _62 = _61 * (zeta * zeta)
+            _63 = k - (9.0 * _61)
+            _64 = 1.0 / ((9.0 * _62) + (_63 * _63))
+            _65 = Omega * zeta
+            _t29 = (-3.0) * _65
+            _66r = _63 * _64
+            _66i = _t29 * _64
+            _67 = Omega * c
+            _68 = k - _61
+            _69 = 1.0 / (_62 + (_68 * _68))
+            _70 = Q0 * Q0
+            _71 = (_69 * _67) * _70
+            _72 = Q0 * _70
+            _t30 = -_65
+            _73r = _68 * _69
+            _73i = _t30 * _69
+            _74r = _73r * _73r - _73i * _73i
+            _74i = _73r * _73i + _73i * _73r
+            _75r = _73r * _74r - _73i * _74i
+            _75i = _73r * _74i + _73i * _74r
+            _76r = _66r * 0.0 - _66i * 1.0
+            _76i = _66r * 1.0 + _66i * 0.0
+            _77r = _73r * 0.0 - _73i * 1.0
+            _77i = _73r * 1.0 + _73i * 0.0
+            _78r = _73r
+            _78i = -_73i
+            _79 = k - (25.0 * _61)
+            _80 = 1.0 / ((25.0 * _62) + (_79 * _79))
+            _t31 = (-5.0) * _65
+            _81r = _79 * _80
+            _81i = _t31 * _80
+            _82r = _78r * 0.046875
+            _82i = _78i * 0.046875
+            _83r = _82r - (_73r * 0.2109375)
+            _83i = _82i - (_73i * 0.2109375)
+            _84r = _83r - (_66r * 0.28125)
+            _84i = _83i - (_66i * 0.28125)
+            _85r = _84r - (_81r * 0.1171875)
+            _85i = _84i - (_81i * 0.1171875)
+            _86r = _78r * 0.0 - _78i * 1.0
+            _86i = _78r * 1.0 + _78i * 0.0
+            _87r = _81r * 0.0 - _81i * 1.0
+            _87i = _81r * 1.0 + _81i * 0.0
+            _88r = 0.0 * _64
+            _88i = 1.0 * _64
+            _89r = 0.0 * _69
+            _89i = 1.0 * _69
+            _90r = _74r * 0.0 - _74i * 0.0546875
+            _90i = _74r * 0.0546875 + _74i * 0.0
+            _91r = _90r - (_88r * 0.01171875)
+            _91i = _90i - (_88i * 0.01171875)
+            _92r = _91r - (_89r * 0.041015625)
+            _92i = _91i - (_89i * 0.041015625)
+            _93r = _76r * 0.421875
+            _93i = _76i * 0.421875
+            _94r = _93r + (_77r * 0.43359375)
+            _94i = _93i + (_77i * 0.43359375)
+            _95r = _94r - (_86r * 0.140625)
+            _95i = _94i - (_86i * 0.140625)
+            _96r = _95r + (_87r * 0.380859375)
+            _96i = _95i + (_87i * 0.380859375)
+            _97r = _77r * 0.146484375
+            _97i = _77i * 0.146484375
+            _98r = _97r - (_86r * 0.05859375)
+            _98i = _97i - (_86i * 0.05859375)
+            _99r = _98r + (_87r * 0.29296875)
+            _99i = _98i + (_87i * 0.29296875)
+            _100r = _74r * 0.0 - _74i * 0.205078125
+            _100i = _74r * 0.205078125 + _74i * 0.0
+            _101r = _100r - (_88r * 0.005859375)
+            _101i = _100i - (_88i * 0.005859375)
+            _102r = _101r - (_89r * 0.1171875)
+            _102i = _101i - (_89i * 0.1171875)
+            _103r = _102r + (_66r * _96r - _66i * _96i)
+            _103i = _102i + (_66r * _96i + _66i * _96r)
+            _104r = _103r + (_81r * _99r - _81i * _99i)
+            _104i = _103i + (_81r * _99i + _81i * _99r)
+            _t32 = _78r * 0.0234375
+            _t33 = _78i * 0.0234375
+            _105r = _104r + (_t32 * _86r - _t33 * _86i)
+            _105i = _104i + (_t32 * _86i + _t33 * _86r)
+            _106r = _73r * _92r - _73i * _92i
+            _106i = _73r * _92i + _73i * _92r
+            _107r = _106r + (_66r * _105r - _66i * _105i)
+            _107i = _106i + (_66r * _105i + _66i * _105r)
+            _t34 = -_66i
+            _108r = _107r + (((_86r * 0.01171875) + (_66r * 0.0 - _t34 * 0.005859375)) * _69)
+            _108i = _107i + (((_86i * 0.01171875) + (_66r * 0.005859375 + _t34 * 0.0)) * _69)
+            _109r = _108r + (((_86r * 0.01171875) - (_87r * 0.05859375)) * _64)
+            _109i = _108i + (((_86i * 0.01171875) - (_87i * 0.05859375)) * _64)
+            _110r = _78r * 0.0234375
+            _110i = _78i * 0.0234375
+            _111r = _110r - (_73r * 0.0703125)
+            _111i = _110i - (_73i * 0.0703125)
+            _112r = _111r * _73r - _111i * _73i
+            _112i = _111r * _73i + _111i * _73r
+            _113r = _112r + (_66r * _85r - _66i * _85i)
+            _113i = _112i + (_66r * _85i + _66i * _85r)
+            _114r = _113r + (_109r * _71)
+            _114i = _113i + (_109i * _71)
+            _115r = _114r * _71
+            _115i = _114i * _71
+            _116r = _115r - (_76r * 0.1875)
+            _116i = _115i - (_76i * 0.1875)
+            _117r = _116r - (_77r * 0.09375)
+            _117i = _116i - (_77i * 0.09375)
+            _t35 = _67 * _72
+            _t36 = _66r * _t35
+            _t37 = _66i * _t35
+            _t38 = _t36 * _75r - _t37 * _75i
+            _t39 = _t36 * _75i + _t37 * _75r
+            _t40 = 0.125 + (_117r * _71)
+            _t41 = _117i * _71
+            _118r = _t38 * _t40 - _t39 * _t41
+            _118i = _t38 * _t41 + _t39 * _t40
+            sc[0 * _VW + i] = _118r
+            sc[1 * _VW + i] = _118i
+        for i in range(w):
+            _118r = sc[0 * _VW + i]
+            _118i = sc[1 * _VW + i]
+            res[0 * _VW + i] = _118r
+            res[1 * _VW + i] = _118i
+        return
+    if order < 3:
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            Q0 = inp[4 * _VW + i]
+            c = inp[3 * _VW + i]
+            k = inp[1 * _VW + i]
+            zeta = inp[2 * _VW + i]
+            _t42 = (((Omega + k) + zeta) + c) + Q0
+            res[0 * _VW + i] = 0.0 * _t42
+            res[1 * _VW + i] = 0.0 * _t42
+        return
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        k = inp[1 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        _119 = Omega * Omega
+        _120 = Omega * zeta
+        _t43 = k - _119
+        _t44 = -_120
+        _t45 = 1.0 / (_t43 * _t43 + _t44 * _t44)
+        _121r = _t43 * _t45
+        _121i = _t44 * _t45
+        _t46 = (-0.5) * Q0
+        _t47 = _121r * _t46
+        _t48 = _121i * _t46
+        _122r = _t47 * 0.0 - _t48 * 1.0
+        _122i = _t47 * 1.0 + _t48 * 0.0
+        _123r = _122r * _122r - _122i * _122i
+        _123i = _122r * _122i + _122i * _122r
+        _124r = 0.0 * Omega
+        _124i = 1.0 * Omega
+        _125r = _122r * _124r - _122i * _124i
+        _125i = _122r * _124i + _122i * _124r
+        _126r = _123r * _125r - _123i * _125i
+        _126i = _123r * _125i + _123i * _125r
+        _t49 = k - (9.0 * _119)
+        _t50 = (-3.0) * _120
+        _t51 = 1.0 / (_t49 * _t49 + _t50 * _t50)
+        _127r = _t49 * _t51
+        _127i = _t50 * _t51
+        _t52 = -c
+        _128r = _127r * _t52
+        _128i = _127i * _t52
+        _129r = _126r * _128r - _126i * _128i
+        _129i = _126r * _128i + _126i * _128r
+        sc[2 * _VW + i] = _119
+        sc[3 * _VW + i] = _120
+        sc[4 * _VW + i] = _121r
+        sc[5 * _VW + i] = _121i
+        sc[6 * _VW + i] = _122r
+        sc[7 * _VW + i] = _122i
+        sc[8 * _VW + i] = _123r
+        sc[9 * _VW + i] = _123i
+        sc[10 * _VW + i] = _124r
+        sc[11 * _VW + i] = _124i
+        sc[12 * _VW + i] = _125r
+        sc[13 * _VW + i] = _125i
+        sc[14 * _VW + i] = _128r
+        sc[15 * _VW + i] = _128i
+        sc[16 * _VW + i] = _129r
+        sc[17 * _VW + i] = _129i
+    if order < 5:
+        for i in range(w):
+            _129r = sc[16 * _VW + i]
+            _129i = sc[17 * _VW + i]
+            res[0 * _VW + i] = _129r
+            res[1 * _VW + i] = _129i
+        return
+    for i in range(w):
+        _122r = sc[6 * _VW + i]
+        _122i = sc[7 * _VW + i]
+        _124r = sc[10 * _VW + i]
+        _124i = sc[11 * _VW + i]
+        _123r = sc[8 * _VW + i]
+        _123i = sc[9 * _VW + i]
+        _125r = sc[12 * _VW + i]
+        _125i = sc[13 * _VW + i]
+        _121r = sc[4 * _VW + i]
+        _121i = sc[5 * _VW + i]
+        c = inp[3 * _VW + i]
+        _129r = sc[16 * _VW + i]
+        _129i = sc[17 * _VW + i]
+        _128r = sc[14 * _VW + i]
+        _128i = sc[15 * _VW + i]
+        _130r = _122r
+        _130i = -_122i
+        _131r = _122r * 2.0
+        _131i = _122i * 2.0
+        _132r = _130r * _131r - _130i * _131i
+        _132i = _130r * _131i + _130i * _131r
+        _133r = -_124r
+        _133i = -_124i
+        _134r = _123r * _133r - _123i * _133i
+        _134i = _123r * _133i + _123i * _133r
+        _135r = _132r * _125r - _132i * _125i
+        _135i = _132r * _125i + _132i * _125r
+        _136r = _135r + (_130r * _134r - _130i * _134i)
+        _136i = _135i + (_130r * _134i + _130i * _134r)
+        _t53 = -c
+        _137r = _121r * _t53
+        _137i = _121i * _t53
+        _138r = _136r * _137r - _136i * _137i
+        _138i = _136r * _137i + _136i * _137r
+        _139r = _130r * 2.0
+        _139i = _130i * 2.0
+        _140r = _138r * _131r - _138i * _131i
+        _140i = _138r * _131i + _138i * _131r
+        _141r = _140r + (_129r * _139r - _129i * _139i)
+        _141i = _140i + (_129r * _139i + _129i * _139r)
+        _142r = _129r * _131r - _129i * _131i
+        _142i = _129r * _131i + _129i * _131r
+        _143r = _130r * _133r - _130i * _133i
+        _143i = _130r * _133i + _130i * _133r
+        _144r = _124r * 3.0
+        _144i = _124i * 3.0
+        _145r = _129r * _144r - _129i * _144i
+        _145i = _129r * _144i + _129i * _144r
+        _146r = _138r * _124r - _138i * _124i
+        _146i = _138r * _124i + _138i * _124r
+        _147r = _132r * _145r - _132i * _145i
+        _147i = _132r * _145i + _132i * _145r
+        _148r = _147r + (_123r * _146r - _123i * _146i)
+        _148i = _147i + (_123r * _146i + _123i * _146r)
+        _149r = _148r + (_141r * _125r - _141i * _125i)
+        _149i = _148i + (_141r * _125i + _141i * _125r)
+        _150r = _149r + (_142r * _143r - _142i * _143i)
+        _150i = _149i + (_142r * _143i + _142i * _143r)
+        _151r = _150r * _128r - _150i * _128i
+        _151i = _150r * _128i + _150i * _128r
+        _152r = _129r + _151r
+        _152i = _129i + _151i
+        sc[20 * _VW + i] = _131r
+        sc[21 * _VW + i] = _131i
+        sc[22 * _VW + i] = _132r
+        sc[23 * _VW + i] = _132i
+        sc[24 * _VW + i] = _133r
+        sc[25 * _VW + i] = _133i
+        sc[26 * _VW + i] = _134r
+        sc[27 * _VW + i] = _134i
+        sc[28 * _VW + i] = _137r
+        sc[29 * _VW + i] = _137i
+        sc[30 * _VW + i] = _138r
+        sc[31 * _VW + i] = _138i
+        sc[32 * _VW + i] = _139r
+        sc[33 * _VW + i] = _139i
+        sc[34 * _VW + i] = _141r
+        sc[35 * _VW + i] = _141i
+        sc[36 * _VW + i] = _142r
+        sc[37 * _VW + i] = _142i
+        sc[38 * _VW + i] = _143r
+        sc[39 * _VW + i] = _143i
+        sc[40 * _VW + i] = _144r
+        sc[41 * _VW + i] = _144i
+        sc[42 * _VW + i] = _145r
+        sc[43 * _VW + i] = _145i
+        sc[44 * _VW + i] = _146r
+        sc[45 * _VW + i] = _146i
+        sc[46 * _VW + i] = _151r
+        sc[47 * _VW + i] = _151i
+        sc[48 * _VW + i] = _152r
+        sc[49 * _VW + i] = _152i
+    if order < 7:
+        for i in range(w):
+            _152r = sc[48 * _VW + i]
+            _152i = sc[49 * _VW + i]
+            res[0 * _VW + i] = _152r
+            res[1 * _VW + i] = _152i
+        return
+    for i in range(w):
+        _138r = sc[30 * _VW + i]
+        _138i = sc[31 * _VW + i]
+        _139r = sc[32 * _VW + i]
+        _139i = sc[33 * _VW + i]
+        _131r = sc[20 * _VW + i]
+        _131i = sc[21 * _VW + i]
+        _123r = sc[8 * _VW + i]
+        _123i = sc[9 * _VW + i]
+        _132r = sc[22 * _VW + i]
+        _132i = sc[23 * _VW + i]
+        _146r = sc[44 * _VW + i]
+        _146i = sc[45 * _VW + i]
+        _125r = sc[12 * _VW + i]
+        _125i = sc[13 * _VW + i]
+        _141r = sc[34 * _VW + i]
+        _141i = sc[35 * _VW + i]
+        _143r = sc[38 * _VW + i]
+        _143i = sc[39 * _VW + i]
+        _145r = sc[42 * _VW + i]
+        _145i = sc[43 * _VW + i]
+        _134r = sc[26 * _VW + i]
+        _134i = sc[27 * _VW + i]
+        _142r = sc[36 * _VW + i]
+        _142i = sc[37 * _VW + i]
+        _137r = sc[28 * _VW + i]
+        _137i = sc[29 * _VW + i]
+        _119 = sc[2 * _VW + i]
+        _120 = sc[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        c = inp[3 * _VW + i]
+        _129r = sc[16 * _VW + i]
+        _129i = sc[17 * _VW + i]
+        _151r = sc[46 * _VW + i]
+        _151i = sc[47 * _VW + i]
+        _124r = sc[10 * _VW + i]
+        _124i = sc[11 * _VW + i]
+        _133r = sc[24 * _VW + i]
+        _133i = sc[25 * _VW + i]
+        _144r = sc[40 * _VW + i]
+        _144i = sc[41 * _VW + i]
+        _128r = sc[14 * _VW + i]
+        _128i = sc[15 * _VW + i]
+        _152r = sc[48 * _VW + i]
+        _152i = sc[49 * _VW + i]
+        _153r = _138r
+        _153i = -_138i
+        _154r = _138r * _139r - _138i * _139i
+        _154i = _138r * _139i + _138i * _139r
+        _155r = _154r + (_153r * _131r - _153i * _131i)
+        _155i = _154i + (_153r * _131i + _153i * _131r)
+        _156r = _123r
+        _156i = -_123i
+        _157r = _132r * _146r - _132i * _146i
+        _157i = _132r * _146i + _132i * _146r
+        _158r = _157r + (_155r * _125r - _155i * _125i)
+        _158i = _157i + (_155r * _125i + _155i * _125r)
+        _159r = _158r + (_141r * _143r - _141i * _143i)
+        _159i = _158i + (_141r * _143i + _141i * _143r)
+        _160r = _159r + (_145r * _156r - _145i * _156i)
+        _160i = _159i + (_145r * _156i + _145i * _156r)
+        _161r = _160r + (_153r * _134r - _153i * _134i)
+        _161i = _160i + (_153r * _134i + _153i * _134r)
+        _162r = _123r * _145r - _123i * _145i
+        _162i = _123r * _145i + _123i * _145r
+        _163r = _162r + (_142r * _125r - _142i * _125i)
+        _163i = _162i + (_142r * _125i + _142i * _125r)
+        _164r = _161r * _137r - _161i * _137i
+        _164i = _161r * _137i + _161i * _137r
+        _t54 = k - (25.0 * _119)
+        _t55 = (-5.0) * _120
+        _t56 = 1.0 / (_t54 * _t54 + _t55 * _t55)
+        _165r = _t54 * _t56
+        _165i = _t55 * _t56
+        _t57 = -c
+        _166r = _165r * _t57
+        _166i = _165i * _t57
+        _167r = _163r * _166r - _163i * _166i
+        _167i = _163r * _166i + _163i * _166r
+        _168r = _153r * 2.0
+        _168i = _153i * 2.0
+        _169r = _138r * _138r - _138i * _138i
+        _169i = _138r * _138i + _138i * _138r
+        _170r = _169r + (_129r * _168r - _129i * _168i)
+        _170i = _169i + (_129r * _168i + _129i * _168r)
+        _171r = _170r + (_164r * _131r - _164i * _131i)
+        _171i = _170i + (_164r * _131i + _164i * _131r)
+        _172r = _171r + (_151r * _139r - _151i * _139i)
+        _172i = _171i + (_151r * _139i + _151i * _139r)
+        _173r = _129r * 2.0
+        _173i = _129i * 2.0
+        _174r = _138r * _173r - _138i * _173i
+        _174i = _138r * _173i + _138i * _173r
+        _175r = _174r + (_151r * _131r - _151i * _131i)
+        _175i = _174i + (_151r * _131i + _151i * _131r)
+        _176r = _175r + (_167r * _139r - _167i * _139i)
+        _176i = _175i + (_167r * _139i + _167i * _139r)
+        _177r = _164r * _124r - _164i * _124i
+        _177i = _164r * _124i + _164i * _124r
+        _178r = _153r * _133r - _153i * _133i
+        _178i = _153r * _133i + _153i * _133r
+        _179r = _151r * _144r - _151i * _144i
+        _179i = _151r * _144i + _151i * _144r
+        _180r = _124r * 5.0
+        _180i = _124i * 5.0
+        _181r = _167r * _180r - _167i * _180i
+        _181i = _167r * _180i + _167i * _180r
+        _182r = _132r * _179r - _132i * _179i
+        _182i = _132r * _179i + _132i * _179r
+        _183r = _182r + (_123r * _177r - _123i * _177i)
+        _183i = _182i + (_123r * _177i + _123i * _177r)
+        _184r = _183r + (_155r * _145r - _155i * _145i)
+        _184i = _183i + (_155r * _145i + _155i * _145r)
+        _185r = _184r + (_141r * _146r - _141i * _146i)
+        _185i = _184i + (_141r * _146i + _141i * _146r)
+        _186r = _185r + (_142r * _178r - _142i * _178i)
+        _186i = _185i + (_142r * _178i + _142i * _178r)
+        _187r = _186r + (_172r * _125r - _172i * _125i)
+        _187i = _186i + (_172r * _125i + _172i * _125r)
+        _188r = _187r + (_176r * _143r - _176i * _143i)
+        _188i = _187i + (_176r * _143i + _176i * _143r)
+        _189r = _188r + (_156r * _181r - _156i * _181i)
+        _189i = _188i + (_156r * _181i + _156i * _181r)
+        _190r = _189r * _128r - _189i * _128i
+        _190i = _189r * _128i + _189i * _128r
+        _191r = _152r + _190r
+        _191i = _152i + _190i
+        sc[50 * _VW + i] = _155r
+        sc[51 * _VW + i] = _155i
+        sc[52 * _VW + i] = _156r
+        sc[53 * _VW + i] = _156i
+        sc[54 * _VW + i] = _164r
+        sc[55 * _VW + i] = _164i
+        sc[56 * _VW + i] = _166r
+        sc[57 * _VW + i] = _166i
+        sc[58 * _VW + i] = _167r
+        sc[59 * _VW + i] = _167i
+        sc[60 * _VW + i] = _168r
+        sc[61 * _VW + i] = _168i
+        sc[62 * _VW + i] = _172r
+        sc[63 * _VW + i] = _172i
+        sc[64 * _VW + i] = _173r
+        sc[65 * _VW + i] = _173i
+        sc[66 * _VW + i] = _176r
+        sc[67 * _VW + i] = _176i
+        sc[68 * _VW + i] = _177r
+        sc[69 * _VW + i] = _177i
+        sc[70 * _VW + i] = _178r
+        sc[71 * _VW + i] = _178i
+        sc[72 * _VW + i] = _179r
+        sc[73 * _VW + i] = _179i
+        sc[74 * _VW + i] = _180r
+        sc[75 * _VW + i] = _180i
+        sc[76 * _VW + i] = _181r
+        sc[77 * _VW + i] = _181i
+        sc[78 * _VW + i] = _190r
+        sc[79 * _VW + i] = _190i
+        sc[80 * _VW + i] = _191r
+        sc[81 * _VW + i] = _191i
+    if order < 9:
+        for i in range(w):
+            _191r = sc[80 * _VW + i]
+            _191i = sc[81 * _VW + i]
+            res[0 * _VW + i] = _191r
+            res[1 * _VW + i] = _191i
+        return
+    for i in range(w):
+        _164r = sc[54 * _VW + i]
+        _164i = sc[55 * _VW + i]
+        _129r = sc[16 * _VW + i]
+        _129i = sc[17 * _VW + i]
+        _138r = sc[30 * _VW + i]
+        _138i = sc[31 * _VW + i]
+        _168r = sc[60 * _VW + i]
+        _168i = sc[61 * _VW + i]
+        _139r = sc[32 * _VW + i]
+        _139i = sc[33 * _VW + i]
+        _173r = sc[64 * _VW + i]
+        _173i = sc[65 * _VW + i]
+        _131r = sc[20 * _VW + i]
+        _131i = sc[21 * _VW + i]
+        _167r = sc[58 * _VW + i]
+        _167i = sc[59 * _VW + i]
+        _144r = sc[40 * _VW + i]
+        _144i = sc[41 * _VW + i]
+        _142r = sc[36 * _VW + i]
+        _142i = sc[37 * _VW + i]
+        _141r = sc[34 * _VW + i]
+        _141i = sc[35 * _VW + i]
+        _132r = sc[22 * _VW + i]
+        _132i = sc[23 * _VW + i]
+        _177r = sc[68 * _VW + i]
+        _177i = sc[69 * _VW + i]
+        _146r = sc[44 * _VW + i]
+        _146i = sc[45 * _VW + i]
+        _155r = sc[50 * _VW + i]
+        _155i = sc[51 * _VW + i]
+        _178r = sc[70 * _VW + i]
+        _178i = sc[71 * _VW + i]
+        _125r = sc[12 * _VW + i]
+        _125i = sc[13 * _VW + i]
+        _143r = sc[38 * _VW + i]
+        _143i = sc[39 * _VW + i]
+        _172r = sc[62 * _VW + i]
+        _172i = sc[63 * _VW + i]
+        _145r = sc[42 * _VW + i]
+        _145i = sc[43 * _VW + i]
+        _156r = sc[52 * _VW + i]
+        _156i = sc[53 * _VW + i]
+        _179r = sc[72 * _VW + i]
+        _179i = sc[73 * _VW + i]
+        _134r = sc[26 * _VW + i]
+        _134i = sc[27 * _VW + i]
+        _181r = sc[76 * _VW + i]
+        _181i = sc[77 * _VW + i]
+        _123r = sc[8 * _VW + i]
+        _123i = sc[9 * _VW + i]
+        _176r = sc[66 * _VW + i]
+        _176i = sc[67 * _VW + i]
+        _137r = sc[28 * _VW + i]
+        _137i = sc[29 * _VW + i]
+        _166r = sc[56 * _VW + i]
+        _166i = sc[57 * _VW + i]
+        _151r = sc[46 * _VW + i]
+        _151i = sc[47 * _VW + i]
+        _190r = sc[78 * _VW + i]
+        _190i = sc[79 * _VW + i]
+        _124r = sc[10 * _VW + i]
+        _124i = sc[11 * _VW + i]
+        _133r = sc[24 * _VW + i]
+        _133i = sc[25 * _VW + i]
+        _180r = sc[74 * _VW + i]
+        _180i = sc[75 * _VW + i]
+        _128r = sc[14 * _VW + i]
+        _128i = sc[15 * _VW + i]
+        _191r = sc[80 * _VW + i]
+        _191i = sc[81 * _VW + i]
+        _192r = _164r
+        _192i = -_164i
+        _193r = _129r
+        _193i = -_129i
+        _194r = _138r * _168r - _138i * _168i
+        _194i = _138r * _168i + _138i * _168r
+        _195r = _194r + (_164r * _139r - _164i * _139i)
+        _195i = _194i + (_164r * _139i + _164i * _139r)
+        _196r = _195r + (_173r * _193r - _173i * _193i)
+        _196i = _195i + (_173r * _193i + _173i * _193r)
+        _197r = _196r + (_192r * _131r - _192i * _131i)
+        _197i = _196i + (_192r * _131i + _192i * _131r)
+        _198r = _129r * _129r - _129i * _129i
+        _198i = _129r * _129i + _129i * _129r
+        _199r = _198r + (_167r * _131r - _167i * _131i)
+        _199i = _198i + (_167r * _131i + _167i * _131r)
+        _200r = -_144r
+        _200i = -_144i
+        _201r = _142r * _200r - _142i * _200i
+        _201i = _142r * _200i + _142i * _200r
+        _202r = _141r
+        _202i = -_141i
+        _203r = _132r * _177r - _132i * _177i
+        _203i = _132r * _177i + _132i * _177r
+        _204r = _203r + (_155r * _146r - _155i * _146i)
+        _204i = _203i + (_155r * _146i + _155i * _146r)
+        _205r = _204r + (_141r * _178r - _141i * _178i)
+        _205i = _204i + (_141r * _178i + _141i * _178r)
+        _206r = _205r + (_197r * _125r - _197i * _125i)
+        _206i = _205i + (_197r * _125i + _197i * _125r)
+        _207r = _206r + (_172r * _143r - _172i * _143i)
+        _207i = _206i + (_172r * _143i + _172i * _143r)
+        _208r = _207r + (_145r * _202r - _145i * _202i)
+        _208i = _207i + (_145r * _202i + _145i * _202r)
+        _209r = _208r + (_156r * _179r - _156i * _179i)
+        _209i = _208i + (_156r * _179i + _156i * _179r)
+        _210r = _209r + (_192r * _134r - _192i * _134i)
+        _210i = _209i + (_192r * _134i + _192i * _134r)
+        _211r = _210r + (_193r * _201r - _193i * _201i)
+        _211i = _210i + (_193r * _201i + _193i * _201r)
+        _212r = _132r * _181r - _132i * _181i
+        _212i = _132r * _181i + _132i * _181r
+        _213r = _212r + (_123r * _179r - _123i * _179i)
+        _213i = _212i + (_123r * _179i + _123i * _179r)
+        _214r = _213r + (_141r * _145r - _141i * _145i)
+        _214i = _213i + (_141r * _145i + _141i * _145r)
+        _215r = _214r + (_142r * _146r - _142i * _146i)
+        _215i = _214i + (_142r * _146i + _142i * _146r)
+        _216r = _215r + (_176r * _125r - _176i * _125i)
+        _216i = _215i + (_176r * _125i + _176i * _125r)
+        _217r = _216r + (_199r * _143r - _199i * _143i)
+        _217i = _216i + (_199r * _143i + _199i * _143r)
+        _218r = _211r * _137r - _211i * _137i
+        _218i = _211r * _137i + _211i * _137r
+        _219r = _217r * _166r - _217i * _166i
+        _219i = _217r * _166i + _217i * _166r
+        _220r = _138r * 2.0
+        _220i = _138i * 2.0
+        _221r = _193r * 2.0
+        _221i = _193i * 2.0
+        _222r = _164r * _220r - _164i * _220i
+        _222i = _164r * _220i + _164i * _220r
+        _223r = _222r + (_151r * _168r - _151i * _168i)
+        _223i = _222i + (_151r * _168i + _151i * _168r)
+        _224r = _223r + (_167r * _221r - _167i * _221i)
+        _224i = _223i + (_167r * _221i + _167i * _221r)
+        _225r = _224r + (_218r * _131r - _218i * _131i)
+        _225i = _224i + (_218r * _131i + _218i * _131r)
+        _226r = _225r + (_190r * _139r - _190i * _139i)
+        _226i = _225i + (_190r * _139i + _190i * _139r)
+        _227r = _226r + (_173r * _192r - _173i * _192i)
+        _227i = _226i + (_173r * _192i + _173i * _192r)
+        _228r = _164r * _173r - _164i * _173i
+        _228i = _164r * _173i + _164i * _173r
+        _229r = _228r + (_151r * _220r - _151i * _220i)
+        _229i = _228i + (_151r * _220i + _151i * _220r)
+        _230r = _229r + (_167r * _168r - _167i * _168i)
+        _230i = _229i + (_167r * _168i + _167i * _168r)
+        _231r = _230r + (_190r * _131r - _190i * _131i)
+        _231i = _230i + (_190r * _131i + _190i * _131r)
+        _232r = _231r + (_219r * _139r - _219i * _139i)
+        _232i = _231i + (_219r * _139i + _219i * _139r)
+        _233r = _218r * _124r - _218i * _124i
+        _233i = _218r * _124i + _218i * _124r
+        _234r = _192r * _133r - _192i * _133i
+        _234i = _192r * _133i + _192i * _133r
+        _235r = _193r * _200r - _193i * _200i
+        _235i = _193r * _200i + _193i * _200r
+        _236r = _190r * _144r - _190i * _144i
+        _236i = _190r * _144i + _190i * _144r
+        _237r = _219r * _180r - _219i * _180i
+        _237i = _219r * _180i + _219i * _180r
+        _238r = _132r * _236r - _132i * _236i
+        _238i = _132r * _236i + _132i * _236r
+        _239r = _238r + (_123r * _233r - _123i * _233i)
+        _239i = _238i + (_123r * _233i + _123i * _233r)
+        _240r = _239r + (_155r * _179r - _155i * _179i)
+        _240i = _239i + (_155r * _179i + _155i * _179r)
+        _241r = _240r + (_141r * _177r - _141i * _177i)
+        _241i = _240i + (_141r * _177i + _141i * _177r)
+        _242r = _241r + (_142r * _234r - _142i * _234i)
+        _242i = _241i + (_142r * _234i + _142i * _234r)
+        _243r = _242r + (_197r * _145r - _197i * _145i)
+        _243i = _242i + (_197r * _145i + _197i * _145r)
+        _244r = _243r + (_172r * _146r - _172i * _146i)
+        _244i = _243i + (_172r * _146i + _172i * _146r)
+        _245r = _244r + (_176r * _178r - _176i * _178i)
+        _245i = _244i + (_176r * _178i + _176i * _178r)
+        _246r = _245r + (_199r * _235r - _199i * _235i)
+        _246i = _245i + (_199r * _235i + _199i * _235r)
+        _247r = _246r + (_227r * _125r - _227i * _125i)
+        _247i = _246i + (_227r * _125i + _227i * _125r)
+        _248r = _247r + (_232r * _143r - _232i * _143i)
+        _248i = _247i + (_232r * _143i + _232i * _143r)
+        _249r = _248r + (_156r * _237r - _156i * _237i)
+        _249i = _248i + (_156r * _237i + _156i * _237r)
+        _250r = _249r + (_181r * _202r - _181i * _202i)
+        _250i = _249i + (_181r * _202i + _181i * _202r)
+        _251r = _250r * _128r - _250i * _128i
+        _251i = _250r * _128i + _250i * _128r
+        _252r = _191r + _251r
+        _252i = _191i + _251i
+        sc[82 * _VW + i] = _252r
+        sc[83 * _VW + i] = _252i
+    for i in range(w):
+        _252r = sc[82 * _VW + i]
+        _252i = sc[83 * _VW + i]
+        res[0 * _VW + i] = _252r
+        res[1 * _VW + i] = _252i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3767,35 +6500,45 @@ def _loop_c3(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(88 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3823,35 +6566,830 @@ def _loop_c3_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(88 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c3_orders(order, inp, sc, res, w):
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        k = inp[1 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        _t1 = (((Omega + k) + zeta) + c) + Q0
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _0r = sc[0 * _VW + i]
+            _0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _0r
+            res[(2 * (k) + 1) * _VW + i] = _0i
+    if order <= 9:
+        if order < 3:
+            return
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            zeta = inp[2 * _VW + i]
+            k = inp[1 * _VW + i]
+            Q0 = inp[4 * _VW + i]
+            c = inp[3 * _VW + i]
+            _1 = Omega * Omega
+            _2 = _1 * (zeta * zeta)
+            _3 = k - (9.0 * _1)
+            _4 = 1.0 / ((9.0 * _2) + (_3 * _3))
+            _5 = Omega * zeta
+            _t2 = (-3.0) * _5
+            _6r = _3 * _4
+            _6i = _t2 * _4
+            _7 = k - _1
+            _8 = 1.0 / (_2 + (_7 * _7))
+            _t3 = -_5
+            _9r = _7 * _8
+            _9i = _t3 * _8
+            _10r = _9r * _9r - _9i * _9i
+            _10i = _9r * _9i + _9i * _9r
+            _11r = _9r * _10r - _9i * _10i
+            _11i = _9r * _10i + _9i * _10r
+            _12r = _6r * _11r - _6i * _11i
+            _12i = _6r * _11i + _6i * _11r
+            _13 = Q0 * Q0
+            _14 = Q0 * _13
+            _t4 = ((0.125 * Omega) * _14) * c
+            res[4 * _VW + i] = _12r * _t4
+            res[5 * _VW + i] = _12i * _t4
+            sc[2 * _VW + i] = _1
+            sc[3 * _VW + i] = _10r
+            sc[4 * _VW + i] = _10i
+            sc[13 * _VW + i] = _11r
+            sc[14 * _VW + i] = _11i
+            sc[29 * _VW + i] = _12r
+            sc[30 * _VW + i] = _12i
+            sc[35 * _VW + i] = _13
+            sc[36 * _VW + i] = _14
+            sc[43 * _VW + i] = _2
+            sc[56 * _VW + i] = _4
+            sc[57 * _VW + i] = _5
+            sc[59 * _VW + i] = _6r
+            sc[60 * _VW + i] = _6i
+            sc[90 * _VW + i] = _8
+            sc[103 * _VW + i] = _9r
+            sc[104 * _VW + i] = _9i
+        if order < 5:
+            return
+        for i in range(w):
+            _6r = sc[59 * _VW + i]
+            _6i = sc[60 * _VW + i]
+            _8 = sc[90 * _VW + i]
+            c = inp[3 * _VW + i]
+            _13 = sc[35 * _VW + i]
+            _14 = sc[36 * _VW + i]
+            _1 = sc[2 * _VW + i]
+            _11r = sc[13 * _VW + i]
+            _11i = sc[14 * _VW + i]
+            _9r = sc[103 * _VW + i]
+            _9i = sc[104 * _VW + i]
+            _15r = _6r * _8
+            _15i = _6i * _8
+            _16 = c * c
+            _17 = _13 * _14
+            _t5 = (((-0.09375) * _1) * _16) * _17
+            _t6 = _15r * _t5
+            _t7 = _15i * _t5
+            _t8 = _t6 * _11r - _t7 * _11i
+            _t9 = _t6 * _11i + _t7 * _11r
+            _t10 = _9r + (_6r * 2.0)
+            _t11 = _9i + (_6i * 2.0)
+            _t12 = _t8 * _t10 - _t9 * _t11
+            _t13 = _t8 * _t11 + _t9 * _t10
+            res[8 * _VW + i] = _t12 * 0.0 - _t13 * 1.0
+            res[9 * _VW + i] = _t12 * 1.0 + _t13 * 0.0
+            sc[37 * _VW + i] = _15r
+            sc[38 * _VW + i] = _15i
+            sc[39 * _VW + i] = _16
+            sc[40 * _VW + i] = _17
+        if order < 7:
+            return
+        for i in range(w):
+            Omega = inp[0 * _VW + i]
+            _1 = sc[2 * _VW + i]
+            _8 = sc[90 * _VW + i]
+            _16 = sc[39 * _VW + i]
+            c = inp[3 * _VW + i]
+            _13 = sc[35 * _VW + i]
+            _17 = sc[40 * _VW + i]
+            _6r = sc[59 * _VW + i]
+            _6i = sc[60 * _VW + i]
+            _9r = sc[103 * _VW + i]
+            _9i = sc[104 * _VW + i]
+            k = inp[1 * _VW + i]
+            _2 = sc[43 * _VW + i]
+            _5 = sc[57 * _VW + i]
+            _10r = sc[3 * _VW + i]
+            _10i = sc[4 * _VW + i]
+            _12r = sc[29 * _VW + i]
+            _12i = sc[30 * _VW + i]
+            _18 = Omega * _1
+            _19 = _8 * _8
+            _20 = _16 * c
+            _21 = _17 * _13
+            _22r = _9r * _6r - _9i * _6i
+            _22i = _9r * _6i + _9i * _6r
+            _23r = _9r
+            _23i = -_9i
+            _24 = k - (25.0 * _1)
+            _25 = 1.0 / ((25.0 * _2) + (_24 * _24))
+            _t14 = (-5.0) * _5
+            _26r = _24 * _25
+            _26i = _t14 * _25
+            _27r = _6r * _26r - _6i * _26i
+            _27i = _6r * _26i + _6i * _26r
+            _28r = _6r * _6r - _6i * _6i
+            _28i = _6r * _6i + _6i * _6r
+            _t15 = _6r * 2.0
+            _t16 = _6i * 2.0
+            _29r = _t15 * _23r - _t16 * _23i
+            _29i = _t15 * _23i + _t16 * _23r
+            _30r = _29r + _8
+            _30i = _29i
+            _31r = _30r - (_22r * 9.0)
+            _31i = _30i - (_22i * 9.0)
+            _32r = _31r - (_27r * 5.0)
+            _32i = _31i - (_27i * 5.0)
+            _33r = _32r - (_28r * 12.0)
+            _33i = _32i - (_28i * 12.0)
+            _34r = _33r - (_10r * 3.0)
+            _34i = _33i - (_10i * 3.0)
+            _t17 = (((0.0234375 * _18) * _19) * _20) * _21
+            _t18 = _34r * _t17
+            _t19 = _34i * _t17
+            res[12 * _VW + i] = _t18 * _12r - _t19 * _12i
+            res[13 * _VW + i] = _t18 * _12i + _t19 * _12r
+            sc[41 * _VW + i] = _18
+            sc[42 * _VW + i] = _19
+            sc[44 * _VW + i] = _20
+            sc[45 * _VW + i] = _21
+            sc[46 * _VW + i] = _22r
+            sc[47 * _VW + i] = _22i
+            sc[48 * _VW + i] = _23r
+            sc[49 * _VW + i] = _23i
+            sc[50 * _VW + i] = _26r
+            sc[51 * _VW + i] = _26i
+            sc[52 * _VW + i] = _27r
+            sc[53 * _VW + i] = _27i
+            sc[54 * _VW + i] = _28r
+            sc[55 * _VW + i] = _28i
+        if order < 9:
+            return
+        for i in range(w):
+            _19 = sc[42 * _VW + i]
+            _8 = sc[90 * _VW + i]
+            _20 = sc[44 * _VW + i]
+            c = inp[3 * _VW + i]
+            Omega = inp[0 * _VW + i]
+            _18 = sc[41 * _VW + i]
+            _13 = sc[35 * _VW + i]
+            _21 = sc[45 * _VW + i]
+            _4 = sc[56 * _VW + i]
+            _28r = sc[54 * _VW + i]
+            _28i = sc[55 * _VW + i]
+            _6r = sc[59 * _VW + i]
+            _6i = sc[60 * _VW + i]
+            _15r = sc[37 * _VW + i]
+            _15i = sc[38 * _VW + i]
+            _11r = sc[13 * _VW + i]
+            _11i = sc[14 * _VW + i]
+            _9r = sc[103 * _VW + i]
+            _9i = sc[104 * _VW + i]
+            _26r = sc[50 * _VW + i]
+            _26i = sc[51 * _VW + i]
+            _23r = sc[48 * _VW + i]
+            _23i = sc[49 * _VW + i]
+            _10r = sc[3 * _VW + i]
+            _10i = sc[4 * _VW + i]
+            _22r = sc[46 * _VW + i]
+            _22i = sc[47 * _VW + i]
+            _27r = sc[52 * _VW + i]
+            _27i = sc[53 * _VW + i]
+            _12r = sc[29 * _VW + i]
+            _12i = sc[30 * _VW + i]
+            _35 = _8 * _19
+            _36 = _20 * c
+            _37 = Omega * _18
+            _38 = _21 * _13
+            _39 = 6.0 * _4
+            _40r = _6r * _28r - _6i * _28i
+            _40i = _6r * _28i + _6i * _28r
+            _41r = _40r * 216.0
+            _41i = _40i * 216.0
+            _42r = _41r - (_15r * 60.0)
+            _42i = _41i - (_15i * 60.0)
+            _43r = _42r + (_11r * 28.0)
+            _43i = _42i + (_11i * 28.0)
+            _t20 = 21.0 * _8
+            _44r = _43r - (_9r * _t20)
+            _44i = _43i - (_9i * _t20)
+            _t21 = _9r * 222.0
+            _t22 = _9i * 222.0
+            _45r = _44r + (_t21 * _28r - _t22 * _28i)
+            _45i = _44i + (_t21 * _28i + _t22 * _28r)
+            _46r = _45r - (_9r * _39)
+            _46i = _45i - (_9i * _39)
+            _t23 = _6r * 150.0
+            _t24 = _6i * 150.0
+            _t25 = _26r * _26r - _26i * _26i
+            _t26 = _26r * _26i + _26i * _26r
+            _47r = _46r + (_t23 * _t25 - _t24 * _t26)
+            _47i = _46i + (_t23 * _t26 + _t24 * _t25)
+            _t27 = 3.0 * _4
+            _48r = _47r - (_6r * _t27)
+            _48i = _47i - (_6i * _t27)
+            _t28 = _6r * 12.0
+            _t29 = _6i * 12.0
+            _t30 = _23r * _23r - _23i * _23i
+            _t31 = _23r * _23i + _23i * _23r
+            _49r = _48r + (_t28 * _t30 - _t29 * _t31)
+            _49i = _48i + (_t28 * _t31 + _t29 * _t30)
+            _t32 = _6r * 105.0
+            _t33 = _6i * 105.0
+            _50r = _49r + (_t32 * _10r - _t33 * _10i)
+            _50i = _49i + (_t32 * _10i + _t33 * _10r)
+            _t34 = 30.0 * _4
+            _51r = _50r - (_26r * _t34)
+            _51i = _50i - (_26i * _t34)
+            _t35 = _26r * 75.0
+            _t36 = _26i * 75.0
+            _52r = _51r + (_t35 * _22r - _t36 * _22i)
+            _52i = _51i + (_t35 * _22i + _t36 * _22r)
+            _t37 = _26r * 195.0
+            _t38 = _26i * 195.0
+            _53r = _52r + (_t37 * _28r - _t38 * _28i)
+            _53i = _52i + (_t37 * _28i + _t38 * _28r)
+            _t39 = 6.0 * _8
+            _54r = _53r + (_23r * _t39)
+            _54i = _53i + (_23i * _t39)
+            _t40 = 3.0 * _8
+            _55r = _54r + (_6r * _t40)
+            _55i = _54i + ((-_6i) * _t40)
+            _t41 = _23r * 30.0
+            _t42 = _23i * 30.0
+            _56r = _55r - (_t41 * _27r - _t42 * _27i)
+            _56i = _55i - (_t41 * _27i + _t42 * _27r)
+            _t43 = _23r * 72.0
+            _t44 = _23i * 72.0
+            _57r = _56r - (_t43 * _28r - _t44 * _28i)
+            _57i = _56i - (_t43 * _28i + _t44 * _28r)
+            _58r = _57r + (_23r * _39)
+            _58i = _57i + (_23i * _39)
+            _t45 = (((0.001953125 * _35) * _36) * _37) * _38
+            _t46 = _58r * _t45
+            _t47 = _58i * _t45
+            _t48 = _t46 * _12r - _t47 * _12i
+            _t49 = _t46 * _12i + _t47 * _12r
+            res[16 * _VW + i] = _t48 * 0.0 - _t49 * 1.0
+            res[17 * _VW + i] = _t48 * 1.0 + _t49 * 0.0
+        return
+    if order < 3:
+        return
+    for i in range(w):
+        Omega = inp[0 * _VW + i]
+        zeta = inp[2 * _VW + i]
+        k = inp[1 * _VW + i]
+        Q0 = inp[4 * _VW + i]
+        c = inp[3 * _VW + i]
+        _59 = Omega * Omega
+        _60 = Omega * zeta
+        _t50 = k - _59
+        _t51 = -_60
+        _t52 = 1.0 / (_t50 * _t50 + _t51 * _t51)
+        _61r = _t50 * _t52
+        _61i = _t51 * _t52
+        _t53 = (-0.5) * Q0
+        _t54 = _61r * _t53
+        _t55 = _61i * _t53
+        _62r = _t54 * 0.0 - _t55 * 1.0
+        _62i = _t54 * 1.0 + _t55 * 0.0
+        _63r = _62r * _62r - _62i * _62i
+        _63i = _62r * _62i + _62i * _62r
+        _64r = 0.0 * Omega
+        _64i = 1.0 * Omega
+        _65r = _62r * _64r - _62i * _64i
+        _65i = _62r * _64i + _62i * _64r
+        _66r = _63r * _65r - _63i * _65i
+        _66i = _63r * _65i + _63i * _65r
+        _t56 = k - (9.0 * _59)
+        _t57 = (-3.0) * _60
+        _t58 = 1.0 / (_t56 * _t56 + _t57 * _t57)
+        _67r = _t56 * _t58
+        _67i = _t57 * _t58
+        _t59 = -c
+        _68r = _67r * _t59
+        _68i = _67i * _t59
+        _69r = _66r * _68r - _66i * _68i
+        _69i = _66r * _68i + _66i * _68r
+        res[4 * _VW + i] = _69r
+        res[5 * _VW + i] = _69i
+        sc[58 * _VW + i] = _59
+        sc[61 * _VW + i] = _60
+        sc[62 * _VW + i] = _61r
+        sc[63 * _VW + i] = _61i
+        sc[64 * _VW + i] = _62r
+        sc[65 * _VW + i] = _62i
+        sc[66 * _VW + i] = _63r
+        sc[67 * _VW + i] = _63i
+        sc[68 * _VW + i] = _64r
+        sc[69 * _VW + i] = _64i
+        sc[70 * _VW + i] = _65r
+        sc[71 * _VW + i] = _65i
+        sc[72 * _VW + i] = _68r
+        sc[73 * _VW + i] = _68i
+        sc[74 * _VW + i] = _69r
+        sc[75 * _VW + i] = _69i
+    if order < 5:
+        return
+    for i in range(w):
+        _62r = sc[64 * _VW + i]
+        _62i = sc[65 * _VW + i]
+        _64r = sc[68 * _VW + i]
+        _64i = sc[69 * _VW + i]
+        _63r = sc[66 * _VW + i]
+        _63i = sc[67 * _VW + i]
+        _65r = sc[70 * _VW + i]
+        _65i = sc[71 * _VW + i]
+        _61r = sc[62 * _VW + i]
+        _61i = sc[63 * _VW + i]
+        c = inp[3 * _VW + i]
+        _69r = sc[74 * _VW + i]
+        _69i = sc[75 * _VW + i]
+        _68r = sc[72 * _VW + i]
+        _68i = sc[73 * _VW + i]
+        _70r = _62r
+        _70i = -_62i
+        _71r = _62r * 2.0
+        _71i = _62i * 2.0
+        _72r = _70r * _71r - _70i * _71i
+        _72i = _70r * _71i + _70i * _71r
+        _73r = -_64r
+        _73i = -_64i
+        _74r = _63r * _73r - _63i * _73i
+        _74i = _63r * _73i + _63i * _73r
+        _75r = _72r * _65r - _72i * _65i
+        _75i = _72r * _65i + _72i * _65r
+        _76r = _75r + (_70r * _74r - _70i * _74i)
+        _76i = _75i + (_70r * _74i + _70i * _74r)
+        _t60 = -c
+        _77r = _61r * _t60
+        _77i = _61i * _t60
+        _78r = _76r * _77r - _76i * _77i
+        _78i = _76r * _77i + _76i * _77r
+        _79r = _70r * 2.0
+        _79i = _70i * 2.0
+        _80r = _78r * _71r - _78i * _71i
+        _80i = _78r * _71i + _78i * _71r
+        _81r = _80r + (_69r * _79r - _69i * _79i)
+        _81i = _80i + (_69r * _79i + _69i * _79r)
+        _82r = _69r * _71r - _69i * _71i
+        _82i = _69r * _71i + _69i * _71r
+        _83r = _70r * _73r - _70i * _73i
+        _83i = _70r * _73i + _70i * _73r
+        _84r = _64r * 3.0
+        _84i = _64i * 3.0
+        _85r = _69r * _84r - _69i * _84i
+        _85i = _69r * _84i + _69i * _84r
+        _86r = _78r * _64r - _78i * _64i
+        _86i = _78r * _64i + _78i * _64r
+        _87r = _72r * _85r - _72i * _85i
+        _87i = _72r * _85i + _72i * _85r
+        _88r = _87r + (_63r * _86r - _63i * _86i)
+        _88i = _87i + (_63r * _86i + _63i * _86r)
+        _89r = _88r + (_81r * _65r - _81i * _65i)
+        _89i = _88i + (_81r * _65i + _81i * _65r)
+        _90r = _89r + (_82r * _83r - _82i * _83i)
+        _90i = _89i + (_82r * _83i + _82i * _83r)
+        _91r = _90r * _68r - _90i * _68i
+        _91i = _90r * _68i + _90i * _68r
+        res[8 * _VW + i] = _91r
+        res[9 * _VW + i] = _91i
+        sc[76 * _VW + i] = _71r
+        sc[77 * _VW + i] = _71i
+        sc[78 * _VW + i] = _72r
+        sc[79 * _VW + i] = _72i
+        sc[80 * _VW + i] = _73r
+        sc[81 * _VW + i] = _73i
+        sc[82 * _VW + i] = _74r
+        sc[83 * _VW + i] = _74i
+        sc[84 * _VW + i] = _77r
+        sc[85 * _VW + i] = _77i
+        sc[86 * _VW + i] = _78r
+        sc[87 * _VW + i] = _78i
+        sc[88 * _VW + i] = _79r
+        sc[89 * _VW + i] = _79i
+        sc[91 * _VW + i] = _81r
+        sc[92 * _VW + i] = _81i
+        sc[93 * _VW + i] = _82r
+        sc[94 * _VW + i] = _82i
+        sc[95 * _VW + i] = _83r
+        sc[96 * _VW + i] = _83i
+        sc[97 * _VW + i] = _84r
+        sc[98 * _VW + i] = _84i
+        sc[99 * _VW + i] = _85r
+        sc[100 * _VW + i] = _85i
+        sc[101 * _VW + i] = _86r
+        sc[102 * _VW + i] = _86i
+        sc[105 * _VW + i] = _91r
+        sc[106 * _VW + i] = _91i
+    if order < 7:
+        return
+    for i in range(w):
+        _78r = sc[86 * _VW + i]
+        _78i = sc[87 * _VW + i]
+        _79r = sc[88 * _VW + i]
+        _79i = sc[89 * _VW + i]
+        _71r = sc[76 * _VW + i]
+        _71i = sc[77 * _VW + i]
+        _63r = sc[66 * _VW + i]
+        _63i = sc[67 * _VW + i]
+        _72r = sc[78 * _VW + i]
+        _72i = sc[79 * _VW + i]
+        _86r = sc[101 * _VW + i]
+        _86i = sc[102 * _VW + i]
+        _65r = sc[70 * _VW + i]
+        _65i = sc[71 * _VW + i]
+        _81r = sc[91 * _VW + i]
+        _81i = sc[92 * _VW + i]
+        _83r = sc[95 * _VW + i]
+        _83i = sc[96 * _VW + i]
+        _85r = sc[99 * _VW + i]
+        _85i = sc[100 * _VW + i]
+        _74r = sc[82 * _VW + i]
+        _74i = sc[83 * _VW + i]
+        _82r = sc[93 * _VW + i]
+        _82i = sc[94 * _VW + i]
+        _77r = sc[84 * _VW + i]
+        _77i = sc[85 * _VW + i]
+        _59 = sc[58 * _VW + i]
+        _60 = sc[61 * _VW + i]
+        k = inp[1 * _VW + i]
+        c = inp[3 * _VW + i]
+        _69r = sc[74 * _VW + i]
+        _69i = sc[75 * _VW + i]
+        _91r = sc[105 * _VW + i]
+        _91i = sc[106 * _VW + i]
+        _64r = sc[68 * _VW + i]
+        _64i = sc[69 * _VW + i]
+        _73r = sc[80 * _VW + i]
+        _73i = sc[81 * _VW + i]
+        _84r = sc[97 * _VW + i]
+        _84i = sc[98 * _VW + i]
+        _68r = sc[72 * _VW + i]
+        _68i = sc[73 * _VW + i]
+        _92r = _78r
+        _92i = -_78i
+        _93r = _78r * _79r - _78i * _79i
+        _93i = _78r * _79i + _78i * _79r
+        _94r = _93r + (_92r * _71r - _92i * _71i)
+        _94i = _93i + (_92r * _71i + _92i * _71r)
+        _95r = _63r
+        _95i = -_63i
+        _96r = _72r * _86r - _72i * _86i
+        _96i = _72r * _86i + _72i * _86r
+        _97r = _96r + (_94r * _65r - _94i * _65i)
+        _97i = _96i + (_94r * _65i + _94i * _65r)
+        _98r = _97r + (_81r * _83r - _81i * _83i)
+        _98i = _97i + (_81r * _83i + _81i * _83r)
+        _99r = _98r + (_85r * _95r - _85i * _95i)
+        _99i = _98i + (_85r * _95i + _85i * _95r)
+        _100r = _99r + (_92r * _74r - _92i * _74i)
+        _100i = _99i + (_92r * _74i + _92i * _74r)
+        _101r = _63r * _85r - _63i * _85i
+        _101i = _63r * _85i + _63i * _85r
+        _102r = _101r + (_82r * _65r - _82i * _65i)
+        _102i = _101i + (_82r * _65i + _82i * _65r)
+        _103r = _100r * _77r - _100i * _77i
+        _103i = _100r * _77i + _100i * _77r
+        _t61 = k - (25.0 * _59)
+        _t62 = (-5.0) * _60
+        _t63 = 1.0 / (_t61 * _t61 + _t62 * _t62)
+        _104r = _t61 * _t63
+        _104i = _t62 * _t63
+        _t64 = -c
+        _105r = _104r * _t64
+        _105i = _104i * _t64
+        _106r = _102r * _105r - _102i * _105i
+        _106i = _102r * _105i + _102i * _105r
+        _107r = _92r * 2.0
+        _107i = _92i * 2.0
+        _108r = _78r * _78r - _78i * _78i
+        _108i = _78r * _78i + _78i * _78r
+        _109r = _108r + (_69r * _107r - _69i * _107i)
+        _109i = _108i + (_69r * _107i + _69i * _107r)
+        _110r = _109r + (_103r * _71r - _103i * _71i)
+        _110i = _109i + (_103r * _71i + _103i * _71r)
+        _111r = _110r + (_91r * _79r - _91i * _79i)
+        _111i = _110i + (_91r * _79i + _91i * _79r)
+        _112r = _69r * 2.0
+        _112i = _69i * 2.0
+        _113r = _78r * _112r - _78i * _112i
+        _113i = _78r * _112i + _78i * _112r
+        _114r = _113r + (_91r * _71r - _91i * _71i)
+        _114i = _113i + (_91r * _71i + _91i * _71r)
+        _115r = _114r + (_106r * _79r - _106i * _79i)
+        _115i = _114i + (_106r * _79i + _106i * _79r)
+        _116r = _103r * _64r - _103i * _64i
+        _116i = _103r * _64i + _103i * _64r
+        _117r = _92r * _73r - _92i * _73i
+        _117i = _92r * _73i + _92i * _73r
+        _118r = _91r * _84r - _91i * _84i
+        _118i = _91r * _84i + _91i * _84r
+        _119r = _64r * 5.0
+        _119i = _64i * 5.0
+        _120r = _106r * _119r - _106i * _119i
+        _120i = _106r * _119i + _106i * _119r
+        _121r = _72r * _118r - _72i * _118i
+        _121i = _72r * _118i + _72i * _118r
+        _122r = _121r + (_63r * _116r - _63i * _116i)
+        _122i = _121i + (_63r * _116i + _63i * _116r)
+        _123r = _122r + (_94r * _85r - _94i * _85i)
+        _123i = _122i + (_94r * _85i + _94i * _85r)
+        _124r = _123r + (_81r * _86r - _81i * _86i)
+        _124i = _123i + (_81r * _86i + _81i * _86r)
+        _125r = _124r + (_82r * _117r - _82i * _117i)
+        _125i = _124i + (_82r * _117i + _82i * _117r)
+        _126r = _125r + (_111r * _65r - _111i * _65i)
+        _126i = _125i + (_111r * _65i + _111i * _65r)
+        _127r = _126r + (_115r * _83r - _115i * _83i)
+        _127i = _126i + (_115r * _83i + _115i * _83r)
+        _128r = _127r + (_95r * _120r - _95i * _120i)
+        _128i = _127i + (_95r * _120i + _95i * _120r)
+        _129r = _128r * _68r - _128i * _68i
+        _129i = _128r * _68i + _128i * _68r
+        res[12 * _VW + i] = _129r
+        res[13 * _VW + i] = _129i
+        sc[5 * _VW + i] = _103r
+        sc[6 * _VW + i] = _103i
+        sc[7 * _VW + i] = _105r
+        sc[8 * _VW + i] = _105i
+        sc[9 * _VW + i] = _106r
+        sc[10 * _VW + i] = _106i
+        sc[11 * _VW + i] = _107r
+        sc[12 * _VW + i] = _107i
+        sc[15 * _VW + i] = _111r
+        sc[16 * _VW + i] = _111i
+        sc[17 * _VW + i] = _112r
+        sc[18 * _VW + i] = _112i
+        sc[19 * _VW + i] = _115r
+        sc[20 * _VW + i] = _115i
+        sc[21 * _VW + i] = _116r
+        sc[22 * _VW + i] = _116i
+        sc[23 * _VW + i] = _117r
+        sc[24 * _VW + i] = _117i
+        sc[25 * _VW + i] = _118r
+        sc[26 * _VW + i] = _118i
+        sc[27 * _VW + i] = _119r
+        sc[28 * _VW + i] = _119i
+        sc[31 * _VW + i] = _120r
+        sc[32 * _VW + i] = _120i
+        sc[33 * _VW + i] = _129r
+        sc[34 * _VW + i] = _129i
+        sc[107 * _VW + i] = _94r
+        sc[108 * _VW + i] = _94i
+        sc[109 * _VW + i] = _95r
+        sc[110 * _VW + i] = _95i
+    if order < 9:
+        return
+    for i in range(w):
+        _103r = sc[5 * _VW + i]
+        _103i = sc[6 * _VW + i]
+        _69r = sc[74 * _VW + i]
+        _69i = sc[75 * _VW + i]
+        _107r = sc[11 * _VW + i]
+        _107i = sc[12 * _VW + i]
+        _78r = sc[86 * _VW + i]
+        _78i = sc[87 * _VW + i]
+        _79r = sc[88 * _VW + i]
+        _79i = sc[89 * _VW + i]
+        _112r = sc[17 * _VW + i]
+        _112i = sc[18 * _VW + i]
+        _71r = sc[76 * _VW + i]
+        _71i = sc[77 * _VW + i]
+        _106r = sc[9 * _VW + i]
+        _106i = sc[10 * _VW + i]
+        _84r = sc[97 * _VW + i]
+        _84i = sc[98 * _VW + i]
+        _82r = sc[93 * _VW + i]
+        _82i = sc[94 * _VW + i]
+        _81r = sc[91 * _VW + i]
+        _81i = sc[92 * _VW + i]
+        _116r = sc[21 * _VW + i]
+        _116i = sc[22 * _VW + i]
+        _72r = sc[78 * _VW + i]
+        _72i = sc[79 * _VW + i]
+        _86r = sc[101 * _VW + i]
+        _86i = sc[102 * _VW + i]
+        _94r = sc[107 * _VW + i]
+        _94i = sc[108 * _VW + i]
+        _117r = sc[23 * _VW + i]
+        _117i = sc[24 * _VW + i]
+        _65r = sc[70 * _VW + i]
+        _65i = sc[71 * _VW + i]
+        _111r = sc[15 * _VW + i]
+        _111i = sc[16 * _VW + i]
+        _83r = sc[95 * _VW + i]
+        _83i = sc[96 * _VW + i]
+        _85r = sc[99 * _VW + i]
+        _85i = sc[100 * _VW + i]
+        _118r = sc[25 * _VW + i]
+        _118i = sc[26 * _VW + i]
+        _95r = sc[109 * _VW + i]
+        _95i = sc[110 * _VW + i]
+        _74r = sc[82 * _VW + i]
+        _74i = sc[83 * _VW + i]
+        _120r = sc[31 * _VW + i]
+        _120i = sc[32 * _VW + i]
+        _63r = sc[66 * _VW + i]
+        _63i = sc[67 * _VW + i]
+        _115r = sc[19 * _VW + i]
+        _115i = sc[20 * _VW + i]
+        _77r = sc[84 * _VW + i]
+        _77i = sc[85 * _VW + i]
+        _105r = sc[7 * _VW + i]
+        _105i = sc[8 * _VW + i]
+        _91r = sc[105 * _VW + i]
+        _91i = sc[106 * _VW + i]
+        _129r = sc[33 * _VW + i]
+        _129i = sc[34 * _VW + i]
+        _64r = sc[68 * _VW + i]
+        _64i = sc[69 * _VW + i]
+        _73r = sc[80 * _VW + i]
+        _73i = sc[81 * _VW + i]
+        _119r = sc[27 * _VW + i]
+        _119i = sc[28 * _VW + i]
+        _68r = sc[72 * _VW + i]
+        _68i = sc[73 * _VW + i]
+        _130r = _103r
+        _130i = -_103i
+        _131r = _69r
+        _131i = -_69i
+        _132r = _78r * _107r - _78i * _107i
+        _132i = _78r * _107i + _78i * _107r
+        _133r = _132r + (_103r * _79r - _103i * _79i)
+        _133i = _132i + (_103r * _79i + _103i * _79r)
+        _134r = _133r + (_112r * _131r - _112i * _131i)
+        _134i = _133i + (_112r * _131i + _112i * _131r)
+        _135r = _134r + (_130r * _71r - _130i * _71i)
+        _135i = _134i + (_130r * _71i + _130i * _71r)
+        _136r = _69r * _69r - _69i * _69i
+        _136i = _69r * _69i + _69i * _69r
+        _137r = _136r + (_106r * _71r - _106i * _71i)
+        _137i = _136i + (_106r * _71i + _106i * _71r)
+        _138r = -_84r
+        _138i = -_84i
+        _139r = _82r * _138r - _82i * _138i
+        _139i = _82r * _138i + _82i * _138r
+        _140r = _81r
+        _140i = -_81i
+        _141r = _72r * _116r - _72i * _116i
+        _141i = _72r * _116i + _72i * _116r
+        _142r = _141r + (_94r * _86r - _94i * _86i)
+        _142i = _141i + (_94r * _86i + _94i * _86r)
+        _143r = _142r + (_81r * _117r - _81i * _117i)
+        _143i = _142i + (_81r * _117i + _81i * _117r)
+        _144r = _143r + (_135r * _65r - _135i * _65i)
+        _144i = _143i + (_135r * _65i + _135i * _65r)
+        _145r = _144r + (_111r * _83r - _111i * _83i)
+        _145i = _144i + (_111r * _83i + _111i * _83r)
+        _146r = _145r + (_85r * _140r - _85i * _140i)
+        _146i = _145i + (_85r * _140i + _85i * _140r)
+        _147r = _146r + (_95r * _118r - _95i * _118i)
+        _147i = _146i + (_95r * _118i + _95i * _118r)
+        _148r = _147r + (_130r * _74r - _130i * _74i)
+        _148i = _147i + (_130r * _74i + _130i * _74r)
+        _149r = _148r + (_131r * _139r - _131i * _139i)
+        _149i = _148i + (_131r * _139i + _131i * _139r)
+        _150r = _72r * _120r - _72i * _120i
+        _150i = _72r * _120i + _72i * _120r
+        _151r = _150r + (_63r * _118r - _63i * _118i)
+        _151i = _150i + (_63r * _118i + _63i * _118r)
+        _152r = _151r + (_81r * _85r - _81i * _85i)
+        _152i = _151i + (_81r * _85i + _81i * _85r)
+        _153r = _152r + (_82r * _86r - _82i * _86i)
+        _153i = _152i + (_82r * _86i + _82i * _86r)
+        _154r = _153r + (_115r * _65r - _115i * _65i)
+        _154i = _153i + (_115r * _65i + _115i * _65r)
+        _155r = _154r + (_137r * _83r - _137i * _83i)
+        _155i = _154i + (_137r * _83i + _137i * _83r)
+        _156r = _149r * _77r - _149i * _77i
+        _156i = _149r * _77i + _149i * _77r
+        _157r = _155r * _105r - _155i * _105i
+        _157i = _155r * _105i + _155i * _105r
+        _158r = _78r * 2.0
+        _158i = _78i * 2.0
+        _159r = _131r * 2.0
+        _159i = _131i * 2.0
+        _160r = _103r * _158r - _103i * _158i
+        _160i = _103r * _158i + _103i * _158r
+        _161r = _160r + (_91r * _107r - _91i * _107i)
+        _161i = _160i + (_91r * _107i + _91i * _107r)
+        _162r = _161r + (_106r * _159r - _106i * _159i)
+        _162i = _161i + (_106r * _159i + _106i * _159r)
+        _163r = _162r + (_156r * _71r - _156i * _71i)
+        _163i = _162i + (_156r * _71i + _156i * _71r)
+        _164r = _163r + (_129r * _79r - _129i * _79i)
+        _164i = _163i + (_129r * _79i + _129i * _79r)
+        _165r = _164r + (_112r * _130r - _112i * _130i)
+        _165i = _164i + (_112r * _130i + _112i * _130r)
+        _166r = _103r * _112r - _103i * _112i
+        _166i = _103r * _112i + _103i * _112r
+        _167r = _166r + (_91r * _158r - _91i * _158i)
+        _167i = _166i + (_91r * _158i + _91i * _158r)
+        _168r = _167r + (_106r * _107r - _106i * _107i)
+        _168i = _167i + (_106r * _107i + _106i * _107r)
+        _169r = _168r + (_129r * _71r - _129i * _71i)
+        _169i = _168i + (_129r * _71i + _129i * _71r)
+        _170r = _169r + (_157r * _79r - _157i * _79i)
+        _170i = _169i + (_157r * _79i + _157i * _79r)
+        _171r = _156r * _64r - _156i * _64i
+        _171i = _156r * _64i + _156i * _64r
+        _172r = _130r * _73r - _130i * _73i
+        _172i = _130r * _73i + _130i * _73r
+        _173r = _131r * _138r - _131i * _138i
+        _173i = _131r * _138i + _131i * _138r
+        _174r = _129r * _84r - _129i * _84i
+        _174i = _129r * _84i + _129i * _84r
+        _175r = _157r * _119r - _157i * _119i
+        _175i = _157r * _119i + _157i * _119r
+        _176r = _72r * _174r - _72i * _174i
+        _176i = _72r * _174i + _72i * _174r
+        _177r = _176r + (_63r * _171r - _63i * _171i)
+        _177i = _176i + (_63r * _171i + _63i * _171r)
+        _178r = _177r + (_94r * _118r - _94i * _118i)
+        _178i = _177i + (_94r * _118i + _94i * _118r)
+        _179r = _178r + (_81r * _116r - _81i * _116i)
+        _179i = _178i + (_81r * _116i + _81i * _116r)
+        _180r = _179r + (_82r * _172r - _82i * _172i)
+        _180i = _179i + (_82r * _172i + _82i * _172r)
+        _181r = _180r + (_135r * _85r - _135i * _85i)
+        _181i = _180i + (_135r * _85i + _135i * _85r)
+        _182r = _181r + (_111r * _86r - _111i * _86i)
+        _182i = _181i + (_111r * _86i + _111i * _86r)
+        _183r = _182r + (_115r * _117r - _115i * _117i)
+        _183i = _182i + (_115r * _117i + _115i * _117r)
+        _184r = _183r + (_137r * _173r - _137i * _173i)
+        _184i = _183i + (_137r * _173i + _137i * _173r)
+        _185r = _184r + (_165r * _65r - _165i * _65i)
+        _185i = _184i + (_165r * _65i + _165i * _65r)
+        _186r = _185r + (_170r * _83r - _170i * _83i)
+        _186i = _185i + (_170r * _83i + _170i * _83r)
+        _187r = _186r + (_95r * _175r - _95i * _175i)
+        _187i = _186i + (_95r * _175i + _95i * _175r)
+        _188r = _187r + (_120r * _140r - _120i * _140i)
+        _188i = _187i + (_120r * _140i + _120i * _140r)
+        _189r = _188r * _68r - _188i * _68i
+        _189i = _188r * _68i + _188i * _68r
+        res[16 * _VW + i] = _189r
+        res[17 * _VW + i] = _189i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3879,36 +7417,46 @@ def _loop_c3_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(111 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3936,31 +7484,40 @@ def _loop_c3_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(111 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
 #: body -> (loop writing complex values, loop writing scale*abs); _run looks bodies up here
