@@ -10,8 +10,9 @@ One run, with ratios against baselines measured in the same run:
   - ``harmonic m`` -- ``volterra_sym.generated.duffing_two_tone.harmonic(..., m=m, order=7)``
     for a fundamental, a second-order product, the static offset and third-order products;
   - ``intermod`` -- every generated line's amplitude (12 lines);
-  - with ``--numba``: the numba module's ``harmonic(m=(2, -1))`` after a warm-up call
-    (its compile time printed apart).
+  - with ``--numba``: the numba module's ``harmonic(m=m)`` for the same lines, each after
+    a warm-up call (compile times printed apart), on ``NUMBA_NUM_THREADS`` threads (default:
+    every core; set it to compare per core).
 
   Target: each single line within 10x of the bare pass.
 * **derivation + generation**: ``build_context`` (engine program, CSE, kernels) and the
@@ -62,18 +63,24 @@ def evaluation(points: int, repeat: int, with_numba: bool) -> None:
     if with_numba:
         from volterra_sym.generated.numba import duffing_two_tone as nmod
 
-        t0 = time.perf_counter()
-        nmod.harmonic(*(x[:10] if np.ndim(x) else x for x in args), m=(2, -1))
-        print(f"numba compile of harmonic m=(2, -1): {time.perf_counter() - t0:.1f} s (first call)")
-        cases["numba harmonic m=(2, -1)"] = lambda: nmod.harmonic(*args, m=(2, -1))
+        import numba
+
+        print(f"numba threads: {numba.get_num_threads()}")
+        for m in LINES:
+            t0 = time.perf_counter()
+            nmod.harmonic(*(x[:10] if np.ndim(x) else x for x in args), m=m)
+            print(f"numba compile of harmonic m={m}: {time.perf_counter() - t0:.1f} s (first call)")
+            cases[f"numba harmonic m={m}"] = lambda m=m: nmod.harmonic(*args, m=m)
     times = interleaved(cases, repeat)
     base = times["bare 2 x H1"][0]
     print(f"\nevaluation on {points:.0e} (Omega1, Omega2) points, order 7, best of {repeat}:")
     print(f"{'case':28s} {'best (s)':>9s} {'median (s)':>11s} {'/ bare':>8s}")
     for name, (best, median) in times.items():
         print(f"{name:28s} {best:9.3f} {median:11.3f} {best / base:8.1f}")
-    worst = max(times[f"harmonic m={m}"][0] for m in LINES) / base
-    print(f"slowest single line: {worst:.1f}x the bare pass (target <= 10x): {'met' if worst <= 10 else 'NOT met'}")
+    for prefix in ("", "numba ") if with_numba else ("",):
+        worst = max(times[f"{prefix}harmonic m={m}"][0] for m in LINES) / base
+        print(f"slowest single line ({prefix or 'numpy '}module): {worst:.1f}x the bare pass (target <= 10x): "
+              f"{'met' if worst <= 10 else 'NOT met'}")
 
 
 def generation() -> None:
