@@ -74,9 +74,9 @@ class VectorConfig(CodegenConfig):
         return next((k for k in self.kernels if k.body == body), None)
 
 
-def _harmonic_bodies(text: str) -> list[str]:
+def _harmonic_bodies(tree: ast.Module) -> list[str]:
     """Names of the harmonic bodies the fused loops call (``_c<m>``, ``_c<m>_orders``)."""
-    return [n.name for n in ast.parse(text).body
+    return [n.name for n in tree.body
             if isinstance(n, ast.FunctionDef) and n.name.startswith("_c") and n.name != "_check_order"
             and [a.arg for a in n.args.args][:1] == ["order"]]
 
@@ -110,13 +110,7 @@ def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = Non
     if context is None and isinstance(der, Derivation):
         context = build_context(der, root)  # once for both renderings
     scalar = render_module(der, root=root, config=NUMBA, context=context)
-    config = VectorConfig(chunk=NUMBA.chunk, numba_block=NUMBA.numba_block,
-                          kernels=vector_kernels(scalar, _harmonic_bodies(scalar)))
-    text = render_module(der, root=root, config=config, context=context)
-    try:
-        tree = ast.parse(text)
-    except SyntaxError as exc:  # pragma: no cover - a template bug, never user input
-        raise CodegenError(f"generated numba code for {der.name!r} does not parse: {exc}") from exc
+    tree = ast.parse(scalar)  # the kernels add no import: checking the scalar module's suffices
     imports = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -125,6 +119,9 @@ def render_numba_module(der: Derivation, *, root: str | os.PathLike | None = Non
             imports.add((node.module or "").split(".")[0])
     if not imports <= {"numpy", "numba"}:  # pragma: no cover - a template bug
         raise CodegenError(f"generated numba module for {der.name!r} imports {sorted(imports)}; only numpy and numba are allowed")
+    config = VectorConfig(chunk=NUMBA.chunk, numba_block=NUMBA.numba_block,
+                          kernels=vector_kernels(tree, _harmonic_bodies(tree)))
+    text = render_module(der, root=root, config=config, context=context)  # (parsed there)
     return text
 
 

@@ -20,11 +20,20 @@ real arithmetic, so that LLVM vectorises it across the points (SIMD):
   (``_3``), so every name has one type in every branch.
 
 Only the statement forms the body printers emit are accepted (assignments and ``+=``
-``-=`` ``*=`` to names; ``+ - * /``, integer powers, ``np.conjugate``, ``_inverse``;
+``-=`` ``*=`` to names; ``+ - * /``, integer powers, ``np.conjugate``, ``_inverse``,
+``np.sqrt`` of real values;
 ``if order < N`` style tests; ``_c = [_zero] * rows`` and ``_c[k] = value`` per-order
 lists; returns of a value, a list of values or the per-order list). Any other body is
 left to the scalar path (:func:`vector_kernel` returns None), so the rewrite can only
-speed a module up, never change what it computes beyond rounding.
+speed a module up, never change what it computes beyond rounding. (One difference in
+non-finite arithmetic: a real times a complex value is two real products, where numpy
+promotes the real value to complex, so an infinite part can give ``inf`` here where
+numpy gives ``nan``; a nan input gives nan as in numpy.)
+
+On the two-tone Duffing module (order 7, line (1, 0), 10**6 points) the kernels take
+about half the time of the scalar bodies per core (AVX2/AVX-512 machine, ``_VW = 8``;
+4 to 16 within 3 %, 64 is slower: the scratch rows leave L1), for about twice the
+compile time (~20 s a body on first call).
 """
 
 from __future__ import annotations
@@ -457,11 +466,12 @@ def vector_kernel(fn: ast.FunctionDef) -> VectorKernel | None:
     return VectorKernel(fn.name, f"_v{fn.name}", source, kernel.slots)
 
 
-def vector_kernels(text: str, bodies: list[str] | tuple[str, ...]) -> tuple[VectorKernel, ...]:
-    """The block kernels of the functions named ``bodies`` in the module source ``text``.
+def vector_kernels(module: ast.Module | str, bodies: list[str] | tuple[str, ...]) -> tuple[VectorKernel, ...]:
+    """The block kernels of the functions named ``bodies`` in ``module`` (parsed or source text).
 
     Bodies that cannot be rewritten (see :func:`vector_kernel`) are left out.
     """
     wanted = set(bodies)
-    found = (vector_kernel(n) for n in ast.parse(text).body if isinstance(n, ast.FunctionDef) and n.name in wanted)
+    tree = ast.parse(module) if isinstance(module, str) else module
+    found = (vector_kernel(n) for n in tree.body if isinstance(n, ast.FunctionDef) and n.name in wanted)
     return tuple(k for k in found if k is not None)
