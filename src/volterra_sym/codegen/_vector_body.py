@@ -212,6 +212,8 @@ class _Lowering:
         self.types = types
         self.lines: list[str] = []
         self.n = 0
+        #: names read from memory in the current loop -> their local names
+        self.alias: dict[str, str] = {}
 
     def atom(self, x: str) -> str:
         """``x`` itself if a name or a literal, else a fresh local assigned ``x`` (read more than once)."""
@@ -237,7 +239,8 @@ class _Lowering:
     def expr(self, e: ast.expr) -> tuple[str, ...]:
         """``("r", x)`` or ``("c", re, im)``: names, literals or parenthesised expressions."""
         if isinstance(e, ast.Name):
-            return ("c", f"{e.id}r", f"{e.id}i") if self.types[e.id] == "c" else ("r", e.id)
+            n = self.alias.get(e.id, e.id)
+            return ("c", f"{n}r", f"{n}i") if self.types[e.id] == "c" else ("r", n)
         if isinstance(e, ast.Constant):
             if isinstance(e.value, complex):
                 return ("c", repr(e.value.real), repr(e.value.imag))
@@ -337,7 +340,7 @@ class _Kernel:
         self.slots = max(1, sum(2 if self.types[n] == "c" else 1 for n in self.slot))
         self.low = _Lowering(self.types)
         self.lines: list[str] = []
-        self.next_run = 0
+        self.next_run = self.loops = 0
 
     def _collect(self, body: list[ast.stmt]) -> None:
         current = None
@@ -382,12 +385,18 @@ class _Kernel:
             i += len(run)
 
     def _load(self, name: str) -> list[str]:
+        """Lines reading ``name`` (an argument or a value of another run) into a local of this loop.
+
+        Each loop reads into names of its own (``_l<loop>_<k>``): numba's SSA pass is slow
+        for names assigned in several places.
+        """
+        local = self.low.alias[name] = f"_l{self.loops}_{len(self.low.alias)}"
         if name in self.inputs:
-            return [f"{name} = inp[{self.inputs.index(name)} * {WIDTH} + i]"]
+            return [f"{local} = inp[{self.inputs.index(name)} * {WIDTH} + i]"]
         s = self.slot[name]
         if self.types[name] == "c":
-            return [f"{name}r = sc[{s} * {WIDTH} + i]", f"{name}i = sc[{s + 1} * {WIDTH} + i]"]
-        return [f"{name} = sc[{s} * {WIDTH} + i]"]
+            return [f"{local}r = sc[{s} * {WIDTH} + i]", f"{local}i = sc[{s + 1} * {WIDTH} + i]"]
+        return [f"{local} = sc[{s} * {WIDTH} + i]"]
 
     def _store(self, name: str) -> list[str]:
         s = self.slot[name]
@@ -402,6 +411,8 @@ class _Kernel:
             return
         if _is_list_assignment(s0):
             zero = s0.value.left.elts[0].id
+            self.loops += 1
+            self.low.alias = {}
             self._put(depth, f"for k in range({ast.unparse(s0.value.right)}):")
             self._put(depth + 1, "for i in range(w):")
             for line in self._load(zero):
@@ -416,17 +427,18 @@ class _Kernel:
     def _loop(self, run: list[ast.stmt], depth: int) -> None:
         """One ``for i in range(w)`` loop: load what the run reads, compute, store what others read."""
         defined: set[str] = set()
-        reads: list[str] = []
-        self.low.lines = []
+        loads: list[str] = []
+        self.loops += 1
+        self.low.lines, self.low.alias = [], {}
         for s in run:
             for name in sorted(_names(s.value)):
-                if name in self.types and name not in defined and name not in reads:
-                    reads.append(name)
+                if name in self.types and name not in defined and name not in self.low.alias:
+                    loads += self._load(name)
             self._statement(s)
             if isinstance(s, ast.Assign) and isinstance(s.targets[0], ast.Name):
                 defined.add(s.targets[0].id)
         self._put(depth, "for i in range(w):")
-        for line in [ln for name in reads for ln in self._load(name)] + self.low.lines:
+        for line in loads + self.low.lines:
             self._put(depth + 1, line)
         for line in [ln for name in sorted(defined & set(self.slot)) for ln in self._store(name)]:
             self._put(depth + 1, line)
