@@ -12,6 +12,7 @@ import ast
 import dataclasses
 import importlib.util
 import inspect
+import re
 import textwrap
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import compile_module
 from volterra_sym.codegen._numba_backend import VectorConfig, compile_numba_module, render_numba_module
 from volterra_sym.codegen._vector_body import vector_kernel, vector_kernels
-from volterra_sym.generated import double_well, duffing, duffing_two_tone
+from volterra_sym.generated import double_well, duffing, duffing_two_tone, two_dof
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL = 1e-12
@@ -63,7 +64,8 @@ def _run_kernel(fn, order, args, rows=1):
 
 def _check(body, order, args, rows=0):
     got = _run_kernel(body, order, args, max(rows, 1))
-    ref = np.asarray(body(order, *np.broadcast_arrays(*[np.asarray(a, dtype=float) for a in args])))
+    with np.errstate(invalid="ignore"):  # nan inputs
+        ref = np.asarray(body(order, *np.broadcast_arrays(*[np.asarray(a, dtype=float) for a in args])))
     ref = np.broadcast_to(ref, (rows, *got.shape[1:]) if rows else got.shape[1:])
     got = got if rows else got[0]
     np.testing.assert_array_equal(np.isnan(got), np.isnan(ref))
@@ -109,6 +111,20 @@ def test_single_equation_kernels_with_nested_branches_and_roots(mod, m):
     _check(orders, top, args, rows=top)
     args[1] = np.nan
     _check(body, top, args)
+
+
+@pytest.mark.parametrize("m", [0, 1, 2])
+def test_system_kernels_rows_and_complex_quotients(m):
+    """Systems return every output as a row (and divide by complex determinants): kernels ready for them."""
+    body, orders = getattr(two_dof, f"_c{m}"), getattr(two_dof, f"_c{m}_orders")
+    rng = np.random.default_rng(10 + m)
+    args = [rng.uniform(0.3, 2.5, (4, 1)), 1.0, rng.uniform(0.5, 1.5, (1, 3)), 0.1, 0.2, 0.3, 0.2, 0.2]
+    n_out = len(two_dof.OUTPUTS)
+    for order in (1, 2, 3, 6, two_dof.MAX_ORDER):
+        _check(body, order, args, rows=n_out)
+    _check(orders, two_dof.MAX_ORDER, args, rows=n_out * two_dof.MAX_ORDER)
+    args[3] = np.nan
+    _check(body, two_dof.MAX_ORDER, args, rows=n_out)
 
 
 def _c_demo(order, x, y):
@@ -158,13 +174,12 @@ def test_unsupported_forms_stay_on_the_scalar_path(src):
 def test_generated_modules_use_kernels_for_every_harmonic_body():
     for name in ("duffing_two_tone", "duffing", "compliant_joint", "double_well"):
         text = (ROOT / "generated" / "numba" / f"{name}.py").read_text(encoding="utf-8")
-        bodies = [n.name for n in ast.parse(text).body if isinstance(n, ast.FunctionDef)
-                  and n.name.startswith("_c") and n.args.args and n.args.args[0].arg == "order"
-                  and n.name != "_check_order"]
-        assert bodies and {k.body for k in vector_kernels(text, bodies)} == set(bodies), name
+        bodies = re.findall(r"^def (_c\w*)\(order, ", text, flags=re.M)
+        assert len(bodies) >= 4, name
         for b in bodies:
-            assert f"\ndef _v{b}(order, inp, sc, res, w):\n" in text and f"_s{b} = _jit" not in text
+            assert f"\ndef _v{b}(order, inp, sc, res, w):\n" in text and f"_s{b} = _jit" not in text, (name, b)
     assert VectorConfig().vector("_c1") is None and VectorConfig().numba
+    assert vector_kernels("def _c1(order, x):\n    return x * 1j\n", ["_c1"])[0].slots == 1
 
 
 @pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="numba not installed")
