@@ -11,7 +11,8 @@ is one pass over the grid with no temporary array of the grid's size; broadcasti
 is index arithmetic over strides (no copies).
 
 The two back ends differ only by their :class:`~volterra_sym.codegen._emit.CodegenConfig`
-(:data:`~volterra_sym.codegen._emit.NUMBA` here): the shared templates leave out the
+(:data:`~volterra_sym.codegen._emit.NUMBA`, and here :class:`VectorConfig`, the same
+with the block kernels below): the shared templates leave out the
 ``del`` statements (which the numpy bodies use to release temporaries early and numba
 does not compile) and name the numpy entry point ``_numpy_run``, so that the module
 defines ``_run`` once, in ``numba_runtime.py.jinja``.
