@@ -31,7 +31,6 @@ from pathlib import Path
 import numpy as np
 
 from bench._common import interleaved, machine_line
-
 from volterra_sym import set_progress
 from volterra_sym.codegen._context import build_context
 from volterra_sym.codegen._derive import load_derivation
@@ -61,9 +60,8 @@ def evaluation(points: int, repeat: int, with_numba: bool) -> None:
         cases[f"harmonic m={m}"] = lambda m=m: mod.harmonic(*args, m=m)
     cases["intermod (12 lines)"] = lambda: mod.intermod(*args)
     if with_numba:
-        from volterra_sym.generated.numba import duffing_two_tone as nmod
-
         import numba
+        from volterra_sym.generated.numba import duffing_two_tone as nmod
 
         print(f"numba threads: {numba.get_num_threads()}")
         for m in LINES:

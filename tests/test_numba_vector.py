@@ -21,7 +21,11 @@ import pytest
 
 from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import compile_module
-from volterra_sym.codegen._numba_backend import VectorConfig, compile_numba_module, render_numba_module
+from volterra_sym.codegen._numba_backend import (
+    VectorConfig,
+    compile_numba_module,
+    render_numba_module,
+)
 from volterra_sym.codegen._vector_body import vector_kernel, vector_kernels
 from volterra_sym.generated import double_well, duffing, duffing_two_tone, two_dof
 
@@ -40,7 +44,7 @@ def _kernel(fn):
     vk = vector_kernel(ast.parse(textwrap.dedent(inspect.getsource(fn))).body[0])
     assert vk is not None, f"{fn.__name__} was not rewritten"
     scope = {"_VW": VW, "np": np}
-    exec(compile(vk.source, vk.name, "exec"), scope)
+    exec(compile(vk.source, vk.name, "exec"), scope)  # noqa: S102 - the kernel text this test checks
     return scope[vk.name], vk.slots
 
 
@@ -174,7 +178,7 @@ def test_unsupported_forms_stay_on_the_scalar_path(src):
 def test_generated_modules_use_kernels_for_every_harmonic_body():
     for name in ("duffing_two_tone", "duffing", "compliant_joint", "double_well"):
         text = (ROOT / "generated" / "numba" / f"{name}.py").read_text(encoding="utf-8")
-        bodies = re.findall(r"^def (_c\w*)\(order, ", text, flags=re.M)
+        bodies = re.findall(r"^def (_c\w*)\(order, ", text, flags=re.MULTILINE)
         assert len(bodies) >= 4, name
         for b in bodies:
             assert f"\ndef _v{b}(order, inp, sc, res, w):\n" in text and f"_s{b} = _jit" not in text, (name, b)

@@ -40,12 +40,18 @@ from pathlib import Path
 from .._derivation import Derivation
 from ..errors import CodegenError
 from ._context import ModuleContext, build_context
-from ._output import load_source, write_atomic
 from ._emit import NUMBA, CodegenConfig, render_module
+from ._output import load_source, write_atomic
 from ._vector_body import VectorKernel, vector_kernels
 
-__all__ = ["NUMBA_SUBDIR", "VectorConfig", "render_numba_module", "write_numba_module", "compile_numba_module",
-           "numba_available"]
+__all__ = [
+    "NUMBA_SUBDIR",
+    "VectorConfig",
+    "compile_numba_module",
+    "numba_available",
+    "render_numba_module",
+    "write_numba_module",
+]
 
 #: Sub-folder of the output folder (``generated/numba``) holding the numba modules.
 NUMBA_SUBDIR = "numba"
