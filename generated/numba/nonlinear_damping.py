@@ -2287,6 +2287,8 @@ _BLOCKS.update({
 # ----------------------------------------------------------------- numba backend
 # points per parallel task (each task restarts the multi-index once)
 _BLOCK = 1024
+# points per call of a block kernel (SIMD lanes: each of its loops runs over them)
+_VW = 8
 
 
 def _scalar_inverse(re, nim, r=None):
@@ -3043,13 +3045,24 @@ def _loop_H9(out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4, v5, s5, v
                 idx[d] += 1
 
 
-_s_c0 = _jit(_c0)
-_s_c0_orders = _jit(_c0_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c0(order, inp, sc, res, w):
+    for i in range(w):
+        _l1_0 = inp[0 * _VW + i]
+        _l1_1 = inp[4 * _VW + i]
+        _l1_2 = inp[3 * _VW + i]
+        _l1_3 = inp[1 * _VW + i]
+        _l1_4 = inp[2 * _VW + i]
+        _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+        res[0 * _VW + i] = 0.0 * _t1
+        res[1 * _VW + i] = 0.0 * _t1
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3077,35 +3090,45 @@ def _loop_c0(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3133,35 +3156,67 @@ def _loop_c0_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c0_orders(order, inp, sc, res, w):
+    for i in range(w):
+        _l1_0 = inp[0 * _VW + i]
+        _l1_1 = inp[4 * _VW + i]
+        _l1_2 = inp[3 * _VW + i]
+        _l1_3 = inp[1 * _VW + i]
+        _l1_4 = inp[2 * _VW + i]
+        _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _l2_0r = sc[0 * _VW + i]
+            _l2_0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _l2_0r
+            res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3189,36 +3244,46 @@ def _loop_c0_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c0_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3246,40 +3311,942 @@ def _loop_c0_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c0_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c0_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
-_s_c1 = _jit(_c1)
-_s_c1_orders = _jit(_c1_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c1(order, inp, sc, res, w):
+    if order <= 9:
+        if order < 3:
+            for i in range(w):
+                _l1_0 = inp[0 * _VW + i]
+                _l1_1 = inp[1 * _VW + i]
+                _l1_2 = inp[2 * _VW + i]
+                _l1_3 = inp[4 * _VW + i]
+                _0 = _l1_0 * _l1_0
+                _1 = _l1_1 - _0
+                _2 = 1.0 / ((_1 * _1) + (_0 * (_l1_2 * _l1_2)))
+                _t1 = (-_l1_0) * _l1_2
+                _3r = _1 * _2
+                _3i = _t1 * _2
+                _t2 = (-0.5) * _l1_3
+                _t3 = _3r * _t2
+                _t4 = _3i * _t2
+                _4r = _t3 * 0.0 - _t4 * 1.0
+                _4i = _t3 * 1.0 + _t4 * 0.0
+                sc[92 * _VW + i] = _4r
+                sc[93 * _VW + i] = _4i
+            for i in range(w):
+                _l2_0r = sc[92 * _VW + i]
+                _l2_0i = sc[93 * _VW + i]
+                res[0 * _VW + i] = _l2_0r
+                res[1 * _VW + i] = _l2_0i
+            return
+        if order < 5:
+            for i in range(w):
+                _l3_0 = inp[0 * _VW + i]
+                _l3_1 = inp[1 * _VW + i]
+                _l3_2 = inp[2 * _VW + i]
+                _l3_3 = inp[4 * _VW + i]
+                _l3_4 = inp[3 * _VW + i]
+                _5 = _l3_0 * _l3_0
+                _6 = _l3_1 - _5
+                _7 = 1.0 / ((_6 * _6) + (_5 * (_l3_2 * _l3_2)))
+                _t5 = (-_l3_0) * _l3_2
+                _8r = _6 * _7
+                _8i = _t5 * _7
+                _t6 = (((0.125 * _l3_0) * (_l3_3 * _l3_3)) * _7) * _l3_4
+                _t7 = _8r * _l3_3
+                _t8 = _8i * _l3_3
+                _t9 = (-0.0) - (_8r * _t6)
+                _t10 = (-0.5) - (_8i * _t6)
+                _9r = _t7 * _t9 - _t8 * _t10
+                _9i = _t7 * _t10 + _t8 * _t9
+                sc[96 * _VW + i] = _9r
+                sc[97 * _VW + i] = _9i
+            for i in range(w):
+                _l4_0r = sc[96 * _VW + i]
+                _l4_0i = sc[97 * _VW + i]
+                res[0 * _VW + i] = _l4_0r
+                res[1 * _VW + i] = _l4_0i
+            return
+        if order < 7:
+            for i in range(w):
+                _l5_0 = inp[0 * _VW + i]
+                _l5_1 = inp[1 * _VW + i]
+                _l5_2 = inp[2 * _VW + i]
+                _l5_3 = inp[4 * _VW + i]
+                _l5_4 = inp[3 * _VW + i]
+                _10 = _l5_0 * _l5_0
+                _11 = _l5_1 - _10
+                _12 = _10 * (_l5_2 * _l5_2)
+                _13 = 1.0 / ((_11 * _11) + _12)
+                _14 = _l5_0 * _l5_2
+                _t11 = -_14
+                _15r = _11 * _13
+                _15i = _t11 * _13
+                _16 = ((_l5_0 * (_l5_3 * _l5_3)) * _13) * _l5_4
+                _17 = _l5_1 - (9.0 * _10)
+                _18 = 1.0 / ((9.0 * _12) + (_17 * _17))
+                _t12 = (-3.0) * _14
+                _19r = _17 * _18
+                _19i = _t12 * _18
+                _20r = _15r * 0.0 - _15i * 0.0625
+                _20i = _15r * 0.0625 + _15i * 0.0
+                _21r = _20r + (_19r * 0.0 - _19i * 0.03125)
+                _21i = _20i + (_19r * 0.03125 + _19i * 0.0)
+                _t13 = -_15i
+                _22r = _21r - (_15r * 0.0 - _t13 * 0.03125)
+                _22i = _21i - (_15r * 0.03125 + _t13 * 0.0)
+                _23r = _22r * _16
+                _23i = _22i * _16
+                _24r = _23r + (-0.125)
+                _24i = _23i
+                _t14 = _15r * _16
+                _t15 = _15i * _16
+                _25r = _24r * _t14 - _24i * _t15
+                _25i = _24r * _t15 + _24i * _t14
+                _26r = _25r - 0.0
+                _26i = _25i - 0.5
+                _t16 = _15r * _l5_3
+                _t17 = _15i * _l5_3
+                _27r = _26r * _t16 - _26i * _t17
+                _27i = _26r * _t17 + _26i * _t16
+                sc[90 * _VW + i] = _27r
+                sc[91 * _VW + i] = _27i
+            for i in range(w):
+                _l6_0r = sc[90 * _VW + i]
+                _l6_0i = sc[91 * _VW + i]
+                res[0 * _VW + i] = _l6_0r
+                res[1 * _VW + i] = _l6_0i
+            return
+        if order < 9:
+            for i in range(w):
+                _l7_0 = inp[0 * _VW + i]
+                _l7_1 = inp[1 * _VW + i]
+                _l7_2 = inp[2 * _VW + i]
+                _l7_3 = inp[4 * _VW + i]
+                _l7_4 = inp[3 * _VW + i]
+                _28 = _l7_0 * _l7_0
+                _29 = _l7_1 - _28
+                _30 = _28 * (_l7_2 * _l7_2)
+                _31 = 1.0 / ((_29 * _29) + _30)
+                _32 = _l7_0 * _l7_2
+                _t18 = -_32
+                _33r = _29 * _31
+                _33i = _t18 * _31
+                _34 = ((_l7_0 * (_l7_3 * _l7_3)) * _31) * _l7_4
+                _35 = _l7_1 - (9.0 * _28)
+                _36 = 1.0 / ((9.0 * _30) + (_35 * _35))
+                _t19 = (-3.0) * _32
+                _37r = _35 * _36
+                _37i = _t19 * _36
+                _38r = _33r
+                _38i = -_33i
+                _39r = _33r * 0.0390625
+                _39i = _33i * 0.0390625
+                _40r = _38r * 0.015625
+                _40i = _38i * 0.015625
+                _41r = _37r
+                _41i = -_37i
+                _42r = _37r * 0.046875
+                _42i = _37i * 0.046875
+                _43r = _42r + _39r
+                _43i = _42i + _39i
+                _44r = _43r - _40r
+                _44i = _43i - _40i
+                _45r = _44r - (_41r * 0.015625)
+                _45i = _44i - (_41i * 0.015625)
+                _46r = _41r * 0.0078125
+                _46i = _41i * 0.0078125
+                _47r = _46r - _39r
+                _47i = _46i - _39i
+                _48r = _47r + _40r
+                _48i = _47i + _40i
+                _49r = _33r * _39r - _33i * _39i
+                _49i = _33r * _39i + _33i * _39r
+                _50r = _49r + (_37r * _45r - _37i * _45i)
+                _50i = _49i + (_37r * _45i + _37i * _45r)
+                _51r = _50r + (_48r * _38r - _48i * _38i)
+                _51i = _50i + (_48r * _38i + _48i * _38r)
+                _52r = _33r * 0.0 - _33i * 0.0625
+                _52i = _33r * 0.0625 + _33i * 0.0
+                _53r = _52r + (_37r * 0.0 - _37i * 0.03125)
+                _53i = _52i + (_37r * 0.03125 + _37i * 0.0)
+                _54r = _53r - (_38r * 0.0 - _38i * 0.03125)
+                _54i = _53i - (_38r * 0.03125 + _38i * 0.0)
+                _55r = _54r + (_51r * _34)
+                _55i = _54i + (_51i * _34)
+                _56r = _55r * _34
+                _56i = _55i * _34
+                _57r = _56r + (-0.125)
+                _57i = _56i
+                _t20 = _33r * _34
+                _t21 = _33i * _34
+                _58r = _57r * _t20 - _57i * _t21
+                _58i = _57r * _t21 + _57i * _t20
+                _59r = _58r - 0.0
+                _59i = _58i - 0.5
+                _t22 = _33r * _l7_3
+                _t23 = _33i * _l7_3
+                _60r = _59r * _t22 - _59i * _t23
+                _60i = _59r * _t23 + _59i * _t22
+                sc[94 * _VW + i] = _60r
+                sc[95 * _VW + i] = _60i
+            for i in range(w):
+                _l8_0r = sc[94 * _VW + i]
+                _l8_0i = sc[95 * _VW + i]
+                res[0 * _VW + i] = _l8_0r
+                res[1 * _VW + i] = _l8_0i
+            return
+        for i in range(w):
+            _l9_0 = inp[0 * _VW + i]
+            _l9_1 = inp[1 * _VW + i]
+            _l9_2 = inp[2 * _VW + i]
+            _l9_3 = inp[4 * _VW + i]
+            _l9_4 = inp[3 * _VW + i]
+            _61 = _l9_0 * _l9_0
+            _62 = _l9_1 - _61
+            _63 = _61 * (_l9_2 * _l9_2)
+            _64 = 1.0 / ((_62 * _62) + _63)
+            _65 = _l9_0 * _l9_2
+            _t24 = -_65
+            _66r = _62 * _64
+            _66i = _t24 * _64
+            _67 = ((_l9_0 * (_l9_3 * _l9_3)) * _64) * _l9_4
+            _68 = _l9_1 - (9.0 * _61)
+            _69 = 1.0 / ((9.0 * _63) + (_68 * _68))
+            _t25 = (-3.0) * _65
+            _70r = _68 * _69
+            _70i = _t25 * _69
+            _71r = _66r
+            _71i = -_66i
+            _72r = _66r * 0.0 - _66i * 1.0
+            _72i = _66r * 1.0 + _66i * 0.0
+            _73r = _66r * _66r - _66i * _66i
+            _73i = _66r * _66i + _66i * _66r
+            _74r = _71r * 0.015625
+            _74i = _71i * 0.015625
+            _75r = _70r
+            _75i = -_70i
+            _76r = _66r * 0.0390625
+            _76i = _66i * 0.0390625
+            _77r = _70r * 0.046875
+            _77i = _70i * 0.046875
+            _78r = _77r - (_75r * 0.015625)
+            _78i = _77i - (_75i * 0.015625)
+            _79r = _78r + _76r
+            _79i = _78i + _76i
+            _80r = _79r - _74r
+            _80i = _79i - _74i
+            _81r = 0.0 * _64
+            _81i = 1.0 * _64
+            _82 = _l9_1 - (25.0 * _61)
+            _83 = 1.0 / ((_82 * _82) + (25.0 * _63))
+            _t26 = (-5.0) * _65
+            _84r = _82 * _83
+            _84i = _t26 * _83
+            _85r = _84r * 0.0 - _84i * 1.0
+            _85i = _84r * 1.0 + _84i * 0.0
+            _86r = _73r * 0.0 - _73i * 1.0
+            _86i = _73r * 1.0 + _73i * 0.0
+            _t27 = 0.0234375 * _69
+            _87r = 0.0 * _t27
+            _87i = 1.0 * _t27
+            _88r = _81r * 0.041015625
+            _88i = _81i * 0.041015625
+            _89r = _88r - (_86r * 0.02734375)
+            _89i = _88i - (_86i * 0.02734375)
+            _90r = _89r + _87r
+            _90i = _89i + _87i
+            _91r = _74r * 0.0 - _74i * 2.25
+            _91i = _74r * 2.25 + _74i * 0.0
+            _92r = _91r - (_85r * 0.029296875)
+            _92i = _91i - (_85i * 0.029296875)
+            _93r = _92r - (_72r * 0.076171875)
+            _93i = _92i - (_72i * 0.076171875)
+            _94r = _93r - (_70r * 0.0 - _70i * 0.0703125)
+            _94i = _93i - (_70r * 0.0703125 + _70i * 0.0)
+            _95r = _81r * 0.03515625
+            _95i = _81i * 0.03515625
+            _96r = _95r - (_86r * 0.041015625)
+            _96i = _95i - (_86i * 0.041015625)
+            _97r = _96r + _87r
+            _97i = _96i + _87i
+            _98r = _97r + (_70r * _94r - _70i * _94i)
+            _98i = _97i + (_70r * _94i + _70i * _94r)
+            _t28 = _71r * _74r - _71i * _74i
+            _t29 = _71r * _74i + _71i * _74r
+            _99r = _98r - (_t28 * 0.0 - _t29 * 0.625)
+            _99i = _98i - (_t28 * 0.625 + _t29 * 0.0)
+            _100r = _75r * 0.0 - _75i * 0.009765625
+            _100i = _75r * 0.009765625 + _75i * 0.0
+            _101r = _100r + (_74r * 0.0 - _74i * 0.625)
+            _101i = _100i + (_74r * 0.625 + _74i * 0.0)
+            _102r = _101r * _71r - _101i * _71i
+            _102i = _101r * _71i + _101i * _71r
+            _103r = _102r - (_81r * 0.029296875)
+            _103i = _102i - (_81i * 0.029296875)
+            _t30 = 0.01953125 * _69
+            _104r = _103r - (0.0 * _t30)
+            _104i = _103i - (1.0 * _t30)
+            _t31 = _75r * _75r - _75i * _75i
+            _t32 = _75r * _75i + _75i * _75r
+            _105r = _104r + (_t31 * 0.0 - _t32 * 0.01171875)
+            _105i = _104i + (_t31 * 0.01171875 + _t32 * 0.0)
+            _106r = _85r * 0.01953125
+            _106i = _85i * 0.01953125
+            _107r = _106r - (_75r * 0.0 - _75i * 0.0234375)
+            _107i = _106i - (_75r * 0.0234375 + _75i * 0.0)
+            _108r = _107r * _69
+            _108i = _107i * _69
+            _109r = _108r + (_66r * _90r - _66i * _90i)
+            _109i = _108i + (_66r * _90i + _66i * _90r)
+            _110r = _109r + (_70r * _99r - _70i * _99i)
+            _110i = _109i + (_70r * _99i + _70i * _99r)
+            _t33 = _75r * 0.01171875
+            _t34 = _75i * 0.01171875
+            _111r = _110r - (_t33 * _81r - _t34 * _81i)
+            _111i = _110i - (_t33 * _81i + _t34 * _81r)
+            _112r = _111r + (_105r * _71r - _105i * _71i)
+            _112i = _111i + (_105r * _71i + _105i * _71r)
+            _113r = _75r * 0.0078125
+            _113i = _75i * 0.0078125
+            _114r = _113r - _76r
+            _114i = _113i - _76i
+            _115r = _114r + _74r
+            _115i = _114i + _74i
+            _116r = _73r * 0.0390625
+            _116i = _73i * 0.0390625
+            _117r = _116r + (_70r * _80r - _70i * _80i)
+            _117i = _116i + (_70r * _80i + _70i * _80r)
+            _118r = _117r + (_112r * _67)
+            _118i = _117i + (_112i * _67)
+            _119r = _118r + (_115r * _71r - _115i * _71i)
+            _119i = _118i + (_115r * _71i + _115i * _71r)
+            _120r = _72r * 0.0625
+            _120i = _72i * 0.0625
+            _121r = _120r + (_70r * 0.0 - _70i * 0.03125)
+            _121i = _120i + (_70r * 0.03125 + _70i * 0.0)
+            _122r = _121r - (_71r * 0.0 - _71i * 0.03125)
+            _122i = _121i - (_71r * 0.03125 + _71i * 0.0)
+            _123r = _122r + (_119r * _67)
+            _123i = _122i + (_119i * _67)
+            _124r = _123r * _67
+            _124i = _123i * _67
+            _125r = _124r + (-0.125)
+            _125i = _124i
+            _t35 = _66r * _67
+            _t36 = _66i * _67
+            _126r = _125r * _t35 - _125i * _t36
+            _126i = _125r * _t36 + _125i * _t35
+            _127r = _126r - 0.0
+            _127i = _126i - 0.5
+            _t37 = _66r * _l9_3
+            _t38 = _66i * _l9_3
+            _128r = _127r * _t37 - _127i * _t38
+            _128i = _127r * _t38 + _127i * _t37
+            sc[0 * _VW + i] = _128r
+            sc[1 * _VW + i] = _128i
+        for i in range(w):
+            _l10_0r = sc[0 * _VW + i]
+            _l10_0i = sc[1 * _VW + i]
+            res[0 * _VW + i] = _l10_0r
+            res[1 * _VW + i] = _l10_0i
+        return
+    for i in range(w):
+        _l11_0 = inp[0 * _VW + i]
+        _l11_1 = inp[2 * _VW + i]
+        _l11_2 = inp[1 * _VW + i]
+        _l11_3 = inp[4 * _VW + i]
+        _129 = _l11_0 * _l11_0
+        _130 = _l11_0 * _l11_1
+        _t39 = _l11_2 - _129
+        _t40 = -_130
+        _t41 = 1.0 / (_t39 * _t39 + _t40 * _t40)
+        _131r = _t39 * _t41
+        _131i = _t40 * _t41
+        _t42 = (-0.5) * _l11_3
+        _t43 = _131r * _t42
+        _t44 = _131i * _t42
+        _132r = _t43 * 0.0 - _t44 * 1.0
+        _132i = _t43 * 1.0 + _t44 * 0.0
+        sc[2 * _VW + i] = _129
+        sc[3 * _VW + i] = _130
+        sc[4 * _VW + i] = _131r
+        sc[5 * _VW + i] = _131i
+        sc[6 * _VW + i] = _132r
+        sc[7 * _VW + i] = _132i
+    if order < 3:
+        for i in range(w):
+            _l12_0r = sc[6 * _VW + i]
+            _l12_0i = sc[7 * _VW + i]
+            res[0 * _VW + i] = _l12_0r
+            res[1 * _VW + i] = _l12_0i
+        return
+    for i in range(w):
+        _l13_0r = sc[6 * _VW + i]
+        _l13_0i = sc[7 * _VW + i]
+        _l13_1 = inp[0 * _VW + i]
+        _l13_2r = sc[4 * _VW + i]
+        _l13_2i = sc[5 * _VW + i]
+        _l13_3 = inp[3 * _VW + i]
+        _133r = _l13_0r
+        _133i = -_l13_0i
+        _134r = _l13_0r * 2.0
+        _134i = _l13_0i * 2.0
+        _135r = _133r * _134r - _133i * _134i
+        _135i = _133r * _134i + _133i * _134r
+        _136r = _l13_0r * _l13_0r - _l13_0i * _l13_0i
+        _136i = _l13_0r * _l13_0i + _l13_0i * _l13_0r
+        _137r = 0.0 * _l13_1
+        _137i = 1.0 * _l13_1
+        _138r = _l13_0r * _137r - _l13_0i * _137i
+        _138i = _l13_0r * _137i + _l13_0i * _137r
+        _139r = -_137r
+        _139i = -_137i
+        _140r = _136r * _139r - _136i * _139i
+        _140i = _136r * _139i + _136i * _139r
+        _141r = _135r * _138r - _135i * _138i
+        _141i = _135r * _138i + _135i * _138r
+        _142r = _141r + (_133r * _140r - _133i * _140i)
+        _142i = _141i + (_133r * _140i + _133i * _140r)
+        _t45 = -_l13_3
+        _143r = _l13_2r * _t45
+        _143i = _l13_2i * _t45
+        _144r = _142r * _143r - _142i * _143i
+        _144i = _142r * _143i + _142i * _143r
+        _145r = _l13_0r + _144r
+        _145i = _l13_0i + _144i
+        sc[8 * _VW + i] = _133r
+        sc[9 * _VW + i] = _133i
+        sc[10 * _VW + i] = _134r
+        sc[11 * _VW + i] = _134i
+        sc[12 * _VW + i] = _135r
+        sc[13 * _VW + i] = _135i
+        sc[14 * _VW + i] = _136r
+        sc[15 * _VW + i] = _136i
+        sc[16 * _VW + i] = _137r
+        sc[17 * _VW + i] = _137i
+        sc[18 * _VW + i] = _138r
+        sc[19 * _VW + i] = _138i
+        sc[20 * _VW + i] = _139r
+        sc[21 * _VW + i] = _139i
+        sc[22 * _VW + i] = _140r
+        sc[23 * _VW + i] = _140i
+        sc[24 * _VW + i] = _143r
+        sc[25 * _VW + i] = _143i
+        sc[26 * _VW + i] = _144r
+        sc[27 * _VW + i] = _144i
+        sc[28 * _VW + i] = _145r
+        sc[29 * _VW + i] = _145i
+    if order < 5:
+        for i in range(w):
+            _l14_0r = sc[28 * _VW + i]
+            _l14_0i = sc[29 * _VW + i]
+            res[0 * _VW + i] = _l14_0r
+            res[1 * _VW + i] = _l14_0i
+        return
+    for i in range(w):
+        _l15_0r = sc[14 * _VW + i]
+        _l15_0i = sc[15 * _VW + i]
+        _l15_1r = sc[18 * _VW + i]
+        _l15_1i = sc[19 * _VW + i]
+        _l15_2 = sc[2 * _VW + i]
+        _l15_3 = sc[3 * _VW + i]
+        _l15_4 = inp[1 * _VW + i]
+        _l15_5 = inp[3 * _VW + i]
+        _l15_6r = sc[26 * _VW + i]
+        _l15_6i = sc[27 * _VW + i]
+        _l15_7r = sc[8 * _VW + i]
+        _l15_7i = sc[9 * _VW + i]
+        _l15_8r = sc[10 * _VW + i]
+        _l15_8i = sc[11 * _VW + i]
+        _l15_9r = sc[20 * _VW + i]
+        _l15_9i = sc[21 * _VW + i]
+        _l15_10r = sc[16 * _VW + i]
+        _l15_10i = sc[17 * _VW + i]
+        _l15_11r = sc[12 * _VW + i]
+        _l15_11i = sc[13 * _VW + i]
+        _l15_12r = sc[22 * _VW + i]
+        _l15_12i = sc[23 * _VW + i]
+        _l15_13r = sc[24 * _VW + i]
+        _l15_13i = sc[25 * _VW + i]
+        _l15_14r = sc[28 * _VW + i]
+        _l15_14i = sc[29 * _VW + i]
+        _146r = _l15_0r * _l15_1r - _l15_0i * _l15_1i
+        _146i = _l15_0r * _l15_1i + _l15_0i * _l15_1r
+        _t46 = _l15_4 - (9.0 * _l15_2)
+        _t47 = (-3.0) * _l15_3
+        _t48 = 1.0 / (_t46 * _t46 + _t47 * _t47)
+        _147r = _t46 * _t48
+        _147i = _t47 * _t48
+        _t49 = -_l15_5
+        _148r = _147r * _t49
+        _148i = _147i * _t49
+        _149r = _146r * _148r - _146i * _148i
+        _149i = _146r * _148i + _146i * _148r
+        _150r = _l15_6r
+        _150i = -_l15_6i
+        _151r = _l15_7r * 2.0
+        _151i = _l15_7i * 2.0
+        _152r = _l15_6r * _151r - _l15_6i * _151i
+        _152i = _l15_6r * _151i + _l15_6i * _151r
+        _153r = _152r + (_150r * _l15_8r - _150i * _l15_8i)
+        _153i = _152i + (_150r * _l15_8i + _150i * _l15_8r)
+        _154r = _l15_6r * _l15_8r - _l15_6i * _l15_8i
+        _154i = _l15_6r * _l15_8i + _l15_6i * _l15_8r
+        _155r = _154r + (_149r * _151r - _149i * _151i)
+        _155i = _154i + (_149r * _151i + _149i * _151r)
+        _156r = _l15_7r * _l15_9r - _l15_7i * _l15_9i
+        _156i = _l15_7r * _l15_9i + _l15_7i * _l15_9r
+        _157r = _l15_0r
+        _157i = -_l15_0i
+        _158r = _l15_10r * 3.0
+        _158i = _l15_10i * 3.0
+        _159r = _149r * _158r - _149i * _158i
+        _159i = _149r * _158i + _149i * _158r
+        _160r = _l15_6r * _l15_10r - _l15_6i * _l15_10i
+        _160i = _l15_6r * _l15_10i + _l15_6i * _l15_10r
+        _161r = _l15_11r * _160r - _l15_11i * _160i
+        _161i = _l15_11r * _160i + _l15_11i * _160r
+        _162r = _161r + (_153r * _l15_1r - _153i * _l15_1i)
+        _162i = _161i + (_153r * _l15_1i + _153i * _l15_1r)
+        _163r = _162r + (_155r * _156r - _155i * _156i)
+        _163i = _162i + (_155r * _156i + _155i * _156r)
+        _164r = _163r + (_150r * _l15_12r - _150i * _l15_12i)
+        _164i = _163i + (_150r * _l15_12i + _150i * _l15_12r)
+        _165r = _164r + (_157r * _159r - _157i * _159i)
+        _165i = _164i + (_157r * _159i + _157i * _159r)
+        _166r = _165r * _l15_13r - _165i * _l15_13i
+        _166i = _165r * _l15_13i + _165i * _l15_13r
+        _167r = _l15_14r + _166r
+        _167i = _l15_14i + _166i
+        sc[30 * _VW + i] = _148r
+        sc[31 * _VW + i] = _148i
+        sc[32 * _VW + i] = _149r
+        sc[33 * _VW + i] = _149i
+        sc[34 * _VW + i] = _150r
+        sc[35 * _VW + i] = _150i
+        sc[36 * _VW + i] = _151r
+        sc[37 * _VW + i] = _151i
+        sc[38 * _VW + i] = _153r
+        sc[39 * _VW + i] = _153i
+        sc[40 * _VW + i] = _155r
+        sc[41 * _VW + i] = _155i
+        sc[42 * _VW + i] = _156r
+        sc[43 * _VW + i] = _156i
+        sc[44 * _VW + i] = _157r
+        sc[45 * _VW + i] = _157i
+        sc[46 * _VW + i] = _158r
+        sc[47 * _VW + i] = _158i
+        sc[48 * _VW + i] = _159r
+        sc[49 * _VW + i] = _159i
+        sc[50 * _VW + i] = _160r
+        sc[51 * _VW + i] = _160i
+        sc[52 * _VW + i] = _166r
+        sc[53 * _VW + i] = _166i
+        sc[54 * _VW + i] = _167r
+        sc[55 * _VW + i] = _167i
+    if order < 7:
+        for i in range(w):
+            _l16_0r = sc[54 * _VW + i]
+            _l16_0i = sc[55 * _VW + i]
+            res[0 * _VW + i] = _l16_0r
+            res[1 * _VW + i] = _l16_0i
+        return
+    for i in range(w):
+        _l17_0r = sc[10 * _VW + i]
+        _l17_0i = sc[11 * _VW + i]
+        _l17_1r = sc[32 * _VW + i]
+        _l17_1i = sc[33 * _VW + i]
+        _l17_2r = sc[12 * _VW + i]
+        _l17_2i = sc[13 * _VW + i]
+        _l17_3r = sc[48 * _VW + i]
+        _l17_3i = sc[49 * _VW + i]
+        _l17_4r = sc[14 * _VW + i]
+        _l17_4i = sc[15 * _VW + i]
+        _l17_5r = sc[50 * _VW + i]
+        _l17_5i = sc[51 * _VW + i]
+        _l17_6r = sc[18 * _VW + i]
+        _l17_6i = sc[19 * _VW + i]
+        _l17_7r = sc[40 * _VW + i]
+        _l17_7i = sc[41 * _VW + i]
+        _l17_8r = sc[42 * _VW + i]
+        _l17_8i = sc[43 * _VW + i]
+        _l17_9r = sc[30 * _VW + i]
+        _l17_9i = sc[31 * _VW + i]
+        _l17_10r = sc[52 * _VW + i]
+        _l17_10i = sc[53 * _VW + i]
+        _l17_11r = sc[34 * _VW + i]
+        _l17_11i = sc[35 * _VW + i]
+        _l17_12r = sc[26 * _VW + i]
+        _l17_12i = sc[27 * _VW + i]
+        _l17_13r = sc[36 * _VW + i]
+        _l17_13i = sc[37 * _VW + i]
+        _l17_14r = sc[16 * _VW + i]
+        _l17_14i = sc[17 * _VW + i]
+        _l17_15r = sc[20 * _VW + i]
+        _l17_15i = sc[21 * _VW + i]
+        _l17_16r = sc[46 * _VW + i]
+        _l17_16i = sc[47 * _VW + i]
+        _l17_17r = sc[38 * _VW + i]
+        _l17_17i = sc[39 * _VW + i]
+        _l17_18r = sc[44 * _VW + i]
+        _l17_18i = sc[45 * _VW + i]
+        _l17_19r = sc[22 * _VW + i]
+        _l17_19i = sc[23 * _VW + i]
+        _l17_20r = sc[24 * _VW + i]
+        _l17_20i = sc[25 * _VW + i]
+        _l17_21r = sc[54 * _VW + i]
+        _l17_21i = sc[55 * _VW + i]
+        _168r = _l17_1r * _l17_0r - _l17_1i * _l17_0i
+        _168i = _l17_1r * _l17_0i + _l17_1i * _l17_0r
+        _169r = _l17_2r * _l17_3r - _l17_2i * _l17_3i
+        _169i = _l17_2r * _l17_3i + _l17_2i * _l17_3r
+        _170r = _169r + (_l17_4r * _l17_5r - _l17_4i * _l17_5i)
+        _170i = _169i + (_l17_4r * _l17_5i + _l17_4i * _l17_5r)
+        _171r = _170r + (_l17_7r * _l17_6r - _l17_7i * _l17_6i)
+        _171i = _170i + (_l17_7r * _l17_6i + _l17_7i * _l17_6r)
+        _172r = _171r + (_168r * _l17_8r - _168i * _l17_8i)
+        _172i = _171i + (_168r * _l17_8i + _168i * _l17_8r)
+        _173r = _172r * _l17_9r - _172i * _l17_9i
+        _173i = _172r * _l17_9i + _172i * _l17_9r
+        _174r = _l17_10r
+        _174i = -_l17_10i
+        _175r = _l17_11r * 2.0
+        _175i = _l17_11i * 2.0
+        _176r = _l17_1r
+        _176i = -_l17_1i
+        _177r = _l17_1r * 2.0
+        _177i = _l17_1i * 2.0
+        _178r = _l17_12r * _175r - _l17_12i * _175i
+        _178i = _l17_12r * _175i + _l17_12i * _175r
+        _179r = _178r + (_l17_10r * _l17_13r - _l17_10i * _l17_13i)
+        _179i = _178i + (_l17_10r * _l17_13i + _l17_10i * _l17_13r)
+        _180r = _179r + (_174r * _l17_0r - _174i * _l17_0i)
+        _180i = _179i + (_174r * _l17_0i + _174i * _l17_0r)
+        _181r = _180r + (_176r * _177r - _176i * _177i)
+        _181i = _180i + (_176r * _177i + _176i * _177r)
+        _182r = _l17_12r * _l17_12r - _l17_12i * _l17_12i
+        _182i = _l17_12r * _l17_12i + _l17_12i * _l17_12r
+        _183r = _182r + (_l17_1r * _175r - _l17_1i * _175i)
+        _183i = _182i + (_l17_1r * _175i + _l17_1i * _175r)
+        _184r = _183r + (_l17_10r * _l17_0r - _l17_10i * _l17_0i)
+        _184i = _183i + (_l17_10r * _l17_0i + _l17_10i * _l17_0r)
+        _185r = _184r + (_173r * _l17_13r - _173i * _l17_13i)
+        _185i = _184i + (_173r * _l17_13i + _173i * _l17_13r)
+        _186r = _l17_10r * _l17_14r - _l17_10i * _l17_14i
+        _186i = _l17_10r * _l17_14i + _l17_10i * _l17_14r
+        _187r = _l17_11r * _l17_15r - _l17_11i * _l17_15i
+        _187i = _l17_11r * _l17_15i + _l17_11i * _l17_15r
+        _188r = -_l17_16r
+        _188i = -_l17_16i
+        _189r = _168r * _188r - _168i * _188i
+        _189i = _168r * _188i + _168i * _188r
+        _190r = _l17_7r
+        _190i = -_l17_7i
+        _191r = _173r * _l17_16r - _173i * _l17_16i
+        _191i = _173r * _l17_16i + _173i * _l17_16r
+        _192r = _l17_2r * _186r - _l17_2i * _186i
+        _192i = _l17_2r * _186i + _l17_2i * _186r
+        _193r = _192r + (_l17_17r * _l17_5r - _l17_17i * _l17_5i)
+        _193i = _192i + (_l17_17r * _l17_5i + _l17_17i * _l17_5r)
+        _194r = _193r + (_l17_7r * _187r - _l17_7i * _187i)
+        _194i = _193i + (_l17_7r * _187i + _l17_7i * _187r)
+        _195r = _194r + (_181r * _l17_6r - _181i * _l17_6i)
+        _195i = _194i + (_181r * _l17_6i + _181i * _l17_6r)
+        _196r = _195r + (_185r * _l17_8r - _185i * _l17_8i)
+        _196i = _195i + (_185r * _l17_8i + _185i * _l17_8r)
+        _197r = _196r + (_l17_18r * _191r - _l17_18i * _191i)
+        _197i = _196i + (_l17_18r * _191i + _l17_18i * _191r)
+        _198r = _197r + (_l17_3r * _190r - _l17_3i * _190i)
+        _198i = _197i + (_l17_3r * _190i + _l17_3i * _190r)
+        _199r = _198r + (_174r * _l17_19r - _174i * _l17_19i)
+        _199i = _198i + (_174r * _l17_19i + _174i * _l17_19r)
+        _200r = _199r + (_176r * _189r - _176i * _189i)
+        _200i = _199i + (_176r * _189i + _176i * _189r)
+        _201r = _200r * _l17_20r - _200i * _l17_20i
+        _201i = _200r * _l17_20i + _200i * _l17_20r
+        _202r = _l17_21r + _201r
+        _202i = _l17_21i + _201i
+        sc[56 * _VW + i] = _168r
+        sc[57 * _VW + i] = _168i
+        sc[58 * _VW + i] = _173r
+        sc[59 * _VW + i] = _173i
+        sc[60 * _VW + i] = _174r
+        sc[61 * _VW + i] = _174i
+        sc[62 * _VW + i] = _175r
+        sc[63 * _VW + i] = _175i
+        sc[64 * _VW + i] = _176r
+        sc[65 * _VW + i] = _176i
+        sc[66 * _VW + i] = _177r
+        sc[67 * _VW + i] = _177i
+        sc[68 * _VW + i] = _181r
+        sc[69 * _VW + i] = _181i
+        sc[70 * _VW + i] = _185r
+        sc[71 * _VW + i] = _185i
+        sc[72 * _VW + i] = _186r
+        sc[73 * _VW + i] = _186i
+        sc[74 * _VW + i] = _187r
+        sc[75 * _VW + i] = _187i
+        sc[76 * _VW + i] = _188r
+        sc[77 * _VW + i] = _188i
+        sc[78 * _VW + i] = _189r
+        sc[79 * _VW + i] = _189i
+        sc[80 * _VW + i] = _190r
+        sc[81 * _VW + i] = _190i
+        sc[82 * _VW + i] = _191r
+        sc[83 * _VW + i] = _191i
+        sc[84 * _VW + i] = _201r
+        sc[85 * _VW + i] = _201i
+        sc[86 * _VW + i] = _202r
+        sc[87 * _VW + i] = _202i
+    if order < 9:
+        for i in range(w):
+            _l18_0r = sc[86 * _VW + i]
+            _l18_0i = sc[87 * _VW + i]
+            res[0 * _VW + i] = _l18_0r
+            res[1 * _VW + i] = _l18_0i
+        return
+    for i in range(w):
+        _l19_0r = sc[14 * _VW + i]
+        _l19_0i = sc[15 * _VW + i]
+        _l19_1r = sc[48 * _VW + i]
+        _l19_1i = sc[49 * _VW + i]
+        _l19_2r = sc[18 * _VW + i]
+        _l19_2i = sc[19 * _VW + i]
+        _l19_3r = sc[56 * _VW + i]
+        _l19_3i = sc[57 * _VW + i]
+        _l19_4 = sc[2 * _VW + i]
+        _l19_5 = sc[3 * _VW + i]
+        _l19_6 = inp[1 * _VW + i]
+        _l19_7 = inp[3 * _VW + i]
+        _l19_8r = sc[26 * _VW + i]
+        _l19_8i = sc[27 * _VW + i]
+        _l19_9r = sc[66 * _VW + i]
+        _l19_9i = sc[67 * _VW + i]
+        _l19_10r = sc[10 * _VW + i]
+        _l19_10i = sc[11 * _VW + i]
+        _l19_11r = sc[58 * _VW + i]
+        _l19_11i = sc[59 * _VW + i]
+        _l19_12r = sc[36 * _VW + i]
+        _l19_12i = sc[37 * _VW + i]
+        _l19_13r = sc[16 * _VW + i]
+        _l19_13i = sc[17 * _VW + i]
+        _l19_14r = sc[12 * _VW + i]
+        _l19_14i = sc[13 * _VW + i]
+        _l19_15r = sc[82 * _VW + i]
+        _l19_15i = sc[83 * _VW + i]
+        _l19_16r = sc[72 * _VW + i]
+        _l19_16i = sc[73 * _VW + i]
+        _l19_17r = sc[38 * _VW + i]
+        _l19_17i = sc[39 * _VW + i]
+        _l19_18r = sc[40 * _VW + i]
+        _l19_18i = sc[41 * _VW + i]
+        _l19_19r = sc[50 * _VW + i]
+        _l19_19i = sc[51 * _VW + i]
+        _l19_20r = sc[74 * _VW + i]
+        _l19_20i = sc[75 * _VW + i]
+        _l19_21r = sc[70 * _VW + i]
+        _l19_21i = sc[71 * _VW + i]
+        _l19_22r = sc[42 * _VW + i]
+        _l19_22i = sc[43 * _VW + i]
+        _l19_23r = sc[44 * _VW + i]
+        _l19_23i = sc[45 * _VW + i]
+        _l19_24r = sc[30 * _VW + i]
+        _l19_24i = sc[31 * _VW + i]
+        _l19_25r = sc[84 * _VW + i]
+        _l19_25i = sc[85 * _VW + i]
+        _l19_26r = sc[64 * _VW + i]
+        _l19_26i = sc[65 * _VW + i]
+        _l19_27r = sc[52 * _VW + i]
+        _l19_27i = sc[53 * _VW + i]
+        _l19_28r = sc[62 * _VW + i]
+        _l19_28i = sc[63 * _VW + i]
+        _l19_29r = sc[60 * _VW + i]
+        _l19_29i = sc[61 * _VW + i]
+        _l19_30r = sc[20 * _VW + i]
+        _l19_30i = sc[21 * _VW + i]
+        _l19_31r = sc[76 * _VW + i]
+        _l19_31i = sc[77 * _VW + i]
+        _l19_32r = sc[46 * _VW + i]
+        _l19_32i = sc[47 * _VW + i]
+        _l19_33r = sc[68 * _VW + i]
+        _l19_33i = sc[69 * _VW + i]
+        _l19_34r = sc[78 * _VW + i]
+        _l19_34i = sc[79 * _VW + i]
+        _l19_35r = sc[80 * _VW + i]
+        _l19_35i = sc[81 * _VW + i]
+        _l19_36r = sc[22 * _VW + i]
+        _l19_36i = sc[23 * _VW + i]
+        _l19_37r = sc[24 * _VW + i]
+        _l19_37i = sc[25 * _VW + i]
+        _l19_38r = sc[86 * _VW + i]
+        _l19_38i = sc[87 * _VW + i]
+        _203r = _l19_0r * _l19_1r - _l19_0i * _l19_1i
+        _203i = _l19_0r * _l19_1i + _l19_0i * _l19_1r
+        _204r = _203r + (_l19_3r * _l19_2r - _l19_3i * _l19_2i)
+        _204i = _203i + (_l19_3r * _l19_2i + _l19_3i * _l19_2r)
+        _t50 = _l19_6 - (25.0 * _l19_4)
+        _t51 = (-5.0) * _l19_5
+        _t52 = 1.0 / (_t50 * _t50 + _t51 * _t51)
+        _205r = _t50 * _t52
+        _205i = _t51 * _t52
+        _t53 = -_l19_7
+        _206r = _205r * _t53
+        _206i = _205i * _t53
+        _207r = _204r * _206r - _204i * _206i
+        _207i = _204r * _206i + _204i * _206r
+        _208r = _l19_8r * _l19_9r - _l19_8i * _l19_9i
+        _208i = _l19_8r * _l19_9i + _l19_8i * _l19_9r
+        _209r = _208r + (_l19_11r * _l19_10r - _l19_11i * _l19_10i)
+        _209i = _208i + (_l19_11r * _l19_10i + _l19_11i * _l19_10r)
+        _210r = _209r + (_207r * _l19_12r - _207i * _l19_12i)
+        _210i = _209i + (_207r * _l19_12i + _207i * _l19_12r)
+        _211r = _l19_13r * 5.0
+        _211i = _l19_13i * 5.0
+        _212r = _207r * _211r - _207i * _211i
+        _212i = _207r * _211i + _207i * _211r
+        _213r = _l19_14r * _l19_15r - _l19_14i * _l19_15i
+        _213i = _l19_14r * _l19_15i + _l19_14i * _l19_15r
+        _214r = _213r + (_l19_0r * _l19_16r - _l19_0i * _l19_16i)
+        _214i = _213i + (_l19_0r * _l19_16i + _l19_0i * _l19_16r)
+        _215r = _214r + (_l19_17r * _l19_1r - _l19_17i * _l19_1i)
+        _215i = _214i + (_l19_17r * _l19_1i + _l19_17i * _l19_1r)
+        _216r = _215r + (_l19_18r * _l19_19r - _l19_18i * _l19_19i)
+        _216i = _215i + (_l19_18r * _l19_19i + _l19_18i * _l19_19r)
+        _217r = _216r + (_l19_3r * _l19_20r - _l19_3i * _l19_20i)
+        _217i = _216i + (_l19_3r * _l19_20i + _l19_3i * _l19_20r)
+        _218r = _217r + (_l19_21r * _l19_2r - _l19_21i * _l19_2i)
+        _218i = _217i + (_l19_21r * _l19_2i + _l19_21i * _l19_2r)
+        _219r = _218r + (_210r * _l19_22r - _210i * _l19_22i)
+        _219i = _218i + (_210r * _l19_22i + _210i * _l19_22r)
+        _220r = _219r + (_l19_23r * _212r - _l19_23i * _212i)
+        _220i = _219i + (_l19_23r * _212i + _l19_23i * _212r)
+        _221r = _220r * _l19_24r - _220i * _l19_24i
+        _221i = _220r * _l19_24i + _220i * _l19_24r
+        _222r = _l19_25r
+        _222i = -_l19_25i
+        _223r = _l19_8r * 2.0
+        _223i = _l19_8i * 2.0
+        _224r = _l19_11r
+        _224i = -_l19_11i
+        _225r = _l19_26r * 2.0
+        _225i = _l19_26i * 2.0
+        _226r = _l19_27r * _l19_28r - _l19_27i * _l19_28i
+        _226i = _l19_27r * _l19_28i + _l19_27i * _l19_28r
+        _227r = _226r + (_l19_11r * _225r - _l19_11i * _225i)
+        _227i = _226i + (_l19_11r * _225i + _l19_11i * _225r)
+        _228r = _227r + (_l19_25r * _l19_12r - _l19_25i * _l19_12i)
+        _228i = _227i + (_l19_25r * _l19_12i + _l19_25i * _l19_12r)
+        _229r = _228r + (_l19_29r * _223r - _l19_29i * _223i)
+        _229i = _228i + (_l19_29r * _223i + _l19_29i * _223r)
+        _230r = _229r + (_l19_9r * _224r - _l19_9i * _224i)
+        _230i = _229i + (_l19_9r * _224i + _l19_9i * _224r)
+        _231r = _230r + (_l19_10r * _222r - _l19_10i * _222i)
+        _231i = _230i + (_l19_10r * _222i + _l19_10i * _222r)
+        _232r = _l19_27r * _223r - _l19_27i * _223i
+        _232i = _l19_27r * _223i + _l19_27i * _223r
+        _233r = _232r + (_l19_11r * _l19_28r - _l19_11i * _l19_28i)
+        _233i = _232i + (_l19_11r * _l19_28i + _l19_11i * _l19_28r)
+        _234r = _233r + (_207r * _225r - _207i * _225i)
+        _234i = _233i + (_207r * _225i + _207i * _225r)
+        _235r = _234r + (_l19_25r * _l19_10r - _l19_25i * _l19_10i)
+        _235i = _234i + (_l19_25r * _l19_10i + _l19_25i * _l19_10r)
+        _236r = _235r + (_221r * _l19_12r - _221i * _l19_12i)
+        _236i = _235i + (_221r * _l19_12i + _221i * _l19_12r)
+        _237r = _236r + (_l19_29r * _l19_9r - _l19_29i * _l19_9i)
+        _237i = _236i + (_l19_29r * _l19_9i + _l19_29i * _l19_9r)
+        _238r = _l19_25r * _l19_13r - _l19_25i * _l19_13i
+        _238i = _l19_25r * _l19_13i + _l19_25i * _l19_13r
+        _239r = _l19_29r * _l19_30r - _l19_29i * _l19_30i
+        _239i = _l19_29r * _l19_30i + _l19_29i * _l19_30r
+        _240r = _l19_26r * _l19_31r - _l19_26i * _l19_31i
+        _240i = _l19_26r * _l19_31i + _l19_26i * _l19_31r
+        _241r = _221r * _l19_32r - _221i * _l19_32i
+        _241i = _221r * _l19_32i + _221i * _l19_32r
+        _242r = _l19_14r * _238r - _l19_14i * _238i
+        _242i = _l19_14r * _238i + _l19_14i * _238r
+        _243r = _242r + (_l19_17r * _l19_16r - _l19_17i * _l19_16i)
+        _243i = _242i + (_l19_17r * _l19_16i + _l19_17i * _l19_16r)
+        _244r = _243r + (_l19_18r * _239r - _l19_18i * _239i)
+        _244i = _243i + (_l19_18r * _239i + _l19_18i * _239r)
+        _245r = _244r + (_l19_33r * _l19_19r - _l19_33i * _l19_19i)
+        _245i = _244i + (_l19_33r * _l19_19i + _l19_33i * _l19_19r)
+        _246r = _245r + (_l19_21r * _l19_20r - _l19_21i * _l19_20i)
+        _246i = _245i + (_l19_21r * _l19_20i + _l19_21i * _l19_20r)
+        _247r = _246r + (_210r * _240r - _210i * _240i)
+        _247i = _246i + (_210r * _240i + _210i * _240r)
+        _248r = _247r + (_231r * _l19_2r - _231i * _l19_2i)
+        _248i = _247i + (_231r * _l19_2i + _231i * _l19_2r)
+        _249r = _248r + (_237r * _l19_22r - _237i * _l19_22i)
+        _249i = _248i + (_237r * _l19_22i + _237i * _l19_22r)
+        _250r = _249r + (_l19_23r * _241r - _l19_23i * _241i)
+        _250i = _249i + (_l19_23r * _241i + _l19_23i * _241r)
+        _t54 = -_l19_21i
+        _251r = _250r + (_l19_1r * _l19_21r - _l19_1i * _t54)
+        _251i = _250i + (_l19_1r * _t54 + _l19_1i * _l19_21r)
+        _252r = _251r + (_l19_34r * _224r - _l19_34i * _224i)
+        _252i = _251i + (_l19_34r * _224i + _l19_34i * _224r)
+        _253r = _252r + (_l19_35r * _l19_15r - _l19_35i * _l19_15i)
+        _253i = _252i + (_l19_35r * _l19_15i + _l19_35i * _l19_15r)
+        _t55 = -_l19_3i
+        _254r = _253r + (_212r * _l19_3r - _212i * _t55)
+        _254i = _253i + (_212r * _t55 + _212i * _l19_3r)
+        _255r = _254r + (_222r * _l19_36r - _222i * _l19_36i)
+        _255i = _254i + (_222r * _l19_36i + _222i * _l19_36r)
+        _256r = _255r * _l19_37r - _255i * _l19_37i
+        _256i = _255r * _l19_37i + _255i * _l19_37r
+        _257r = _l19_38r + _256r
+        _257i = _l19_38i + _256i
+        sc[88 * _VW + i] = _257r
+        sc[89 * _VW + i] = _257i
+    for i in range(w):
+        _l20_0r = sc[88 * _VW + i]
+        _l20_0i = sc[89 * _VW + i]
+        res[0 * _VW + i] = _l20_0r
+        res[1 * _VW + i] = _l20_0i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3307,35 +4274,45 @@ def _loop_c1(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(98 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3363,35 +4340,857 @@ def _loop_c1_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(98 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c1_orders(order, inp, sc, res, w):
+    for i in range(w):
+        _l1_0 = inp[0 * _VW + i]
+        _l1_1 = inp[4 * _VW + i]
+        _l1_2 = inp[3 * _VW + i]
+        _l1_3 = inp[1 * _VW + i]
+        _l1_4 = inp[2 * _VW + i]
+        _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _l2_0r = sc[0 * _VW + i]
+            _l2_0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _l2_0r
+            res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    if order <= 9:
+        for i in range(w):
+            _l3_0 = inp[0 * _VW + i]
+            _l3_1 = inp[1 * _VW + i]
+            _l3_2 = inp[2 * _VW + i]
+            _l3_3 = inp[4 * _VW + i]
+            _1 = _l3_0 * _l3_0
+            _2 = _l3_1 - _1
+            _3 = _1 * (_l3_2 * _l3_2)
+            _4 = 1.0 / ((_2 * _2) + _3)
+            _5 = _l3_0 * _l3_2
+            _t2 = -_5
+            _6r = _2 * _4
+            _6i = _t2 * _4
+            _t3 = (-0.5) * _l3_3
+            _t4 = _6r * _t3
+            _t5 = _6i * _t3
+            res[0 * _VW + i] = _t4 * 0.0 - _t5 * 1.0
+            res[1 * _VW + i] = _t4 * 1.0 + _t5 * 0.0
+            sc[2 * _VW + i] = _1
+            sc[57 * _VW + i] = _3
+            sc[58 * _VW + i] = _4
+            sc[59 * _VW + i] = _5
+            sc[60 * _VW + i] = _6r
+            sc[61 * _VW + i] = _6i
+        if order < 3:
+            return
+        for i in range(w):
+            _l4_0 = inp[4 * _VW + i]
+            _l4_1r = sc[60 * _VW + i]
+            _l4_1i = sc[61 * _VW + i]
+            _l4_2 = inp[0 * _VW + i]
+            _l4_3 = sc[58 * _VW + i]
+            _l4_4 = inp[3 * _VW + i]
+            _7 = _l4_0 * _l4_0
+            _8 = _l4_0 * _7
+            _9r = _l4_1r * _l4_1r - _l4_1i * _l4_1i
+            _9i = _l4_1r * _l4_1i + _l4_1i * _l4_1r
+            _t6 = ((((-0.125) * _l4_2) * _l4_3) * _8) * _l4_4
+            res[4 * _VW + i] = _9r * _t6
+            res[5 * _VW + i] = _9i * _t6
+            sc[70 * _VW + i] = _7
+            sc[87 * _VW + i] = _8
+            sc[100 * _VW + i] = _9r
+            sc[101 * _VW + i] = _9i
+        if order < 5:
+            return
+        for i in range(w):
+            _l5_0r = sc[100 * _VW + i]
+            _l5_0i = sc[101 * _VW + i]
+            _l5_1 = sc[58 * _VW + i]
+            _l5_2 = inp[3 * _VW + i]
+            _l5_3 = sc[70 * _VW + i]
+            _l5_4 = sc[87 * _VW + i]
+            _l5_5 = sc[2 * _VW + i]
+            _l5_6 = inp[1 * _VW + i]
+            _l5_7 = sc[57 * _VW + i]
+            _l5_8 = sc[59 * _VW + i]
+            _l5_9r = sc[60 * _VW + i]
+            _l5_9i = sc[61 * _VW + i]
+            _10r = _l5_0r * 0.0 - _l5_0i * 1.0
+            _10i = _l5_0r * 1.0 + _l5_0i * 0.0
+            _11 = _l5_1 * _l5_1
+            _12 = _l5_2 * _l5_2
+            _13 = _l5_3 * _l5_4
+            _14 = _l5_6 - (9.0 * _l5_5)
+            _15 = 1.0 / ((_14 * _14) + (9.0 * _l5_7))
+            _t7 = (-3.0) * _l5_8
+            _16r = _14 * _15
+            _16i = _t7 * _15
+            _17r = _l5_9r
+            _17i = -_l5_9i
+            _18r = _l5_9r * 2.0
+            _18i = _l5_9i * 2.0
+            _19r = _18r + _16r
+            _19i = _18i + _16i
+            _20r = _19r - _17r
+            _20i = _19i - _17i
+            _t8 = (((0.03125 * _l5_5) * _13) * _11) * _12
+            _t9 = _20r * _t8
+            _t10 = _20i * _t8
+            res[8 * _VW + i] = _t9 * _10r - _t10 * _10i
+            res[9 * _VW + i] = _t9 * _10i + _t10 * _10r
+            sc[3 * _VW + i] = _10r
+            sc[4 * _VW + i] = _10i
+            sc[15 * _VW + i] = _11
+            sc[24 * _VW + i] = _12
+            sc[37 * _VW + i] = _13
+            sc[40 * _VW + i] = _15
+            sc[41 * _VW + i] = _16r
+            sc[42 * _VW + i] = _16i
+            sc[43 * _VW + i] = _17r
+            sc[44 * _VW + i] = _17i
+        if order < 7:
+            return
+        for i in range(w):
+            _l6_0 = inp[0 * _VW + i]
+            _l6_1 = sc[2 * _VW + i]
+            _l6_2 = sc[15 * _VW + i]
+            _l6_3 = sc[58 * _VW + i]
+            _l6_4 = sc[24 * _VW + i]
+            _l6_5 = inp[3 * _VW + i]
+            _l6_6 = sc[37 * _VW + i]
+            _l6_7 = sc[70 * _VW + i]
+            _l6_8r = sc[41 * _VW + i]
+            _l6_8i = sc[42 * _VW + i]
+            _l6_9r = sc[43 * _VW + i]
+            _l6_9i = sc[44 * _VW + i]
+            _l6_10 = sc[40 * _VW + i]
+            _l6_11r = sc[100 * _VW + i]
+            _l6_11i = sc[101 * _VW + i]
+            _l6_12r = sc[60 * _VW + i]
+            _l6_12i = sc[61 * _VW + i]
+            _21 = _l6_0 * _l6_1
+            _22 = _l6_3 * _l6_2
+            _23 = _l6_4 * _l6_5
+            _24 = _l6_6 * _l6_7
+            _25r = _l6_8r
+            _25i = -_l6_8i
+            _26r = _l6_8r * 5.0
+            _26i = _l6_8i * 5.0
+            _27r = _l6_8r * _l6_8r - _l6_8i * _l6_8i
+            _27i = _l6_8r * _l6_8i + _l6_8i * _l6_8r
+            _28r = _l6_9r * _l6_9r - _l6_9i * _l6_9i
+            _28i = _l6_9r * _l6_9i + _l6_9i * _l6_9r
+            _29r = _27r * 6.0
+            _29i = _27i * 6.0
+            _30r = _29r + ((-(5.0 * _l6_3)) - (2.0 * _l6_10))
+            _30i = _29i
+            _31r = _30r + (_28r * 2.0)
+            _31i = _30i + (_28i * 2.0)
+            _32r = _31r + (_l6_11r * 5.0)
+            _32i = _31i + (_l6_11i * 5.0)
+            _33r = _32r + (_l6_12r * _26r - _l6_12i * _26i)
+            _33i = _32i + (_l6_12r * _26i + _l6_12i * _26r)
+            _t11 = _l6_8r * 2.0
+            _t12 = _l6_8i * 2.0
+            _34r = _33r - (_t11 * _l6_9r - _t12 * _l6_9i)
+            _34i = _33i - (_t11 * _l6_9i + _t12 * _l6_9r)
+            _35r = _34r + (_l6_9r * _25r - _l6_9i * _25i)
+            _35i = _34i + (_l6_9r * _25i + _l6_9i * _25r)
+            _t13 = (((0.0078125 * _21) * _22) * _23) * _24
+            _t14 = _35r * _t13
+            _t15 = _35i * _t13
+            res[12 * _VW + i] = _t14 * _l6_11r - _t15 * _l6_11i
+            res[13 * _VW + i] = _t14 * _l6_11i + _t15 * _l6_11r
+            sc[45 * _VW + i] = _21
+            sc[46 * _VW + i] = _22
+            sc[47 * _VW + i] = _23
+            sc[48 * _VW + i] = _24
+            sc[49 * _VW + i] = _25r
+            sc[50 * _VW + i] = _25i
+            sc[51 * _VW + i] = _26r
+            sc[52 * _VW + i] = _26i
+            sc[53 * _VW + i] = _27r
+            sc[54 * _VW + i] = _27i
+            sc[55 * _VW + i] = _28r
+            sc[56 * _VW + i] = _28i
+        if order < 9:
+            return
+        for i in range(w):
+            _l7_0 = sc[46 * _VW + i]
+            _l7_1 = sc[58 * _VW + i]
+            _l7_2 = sc[47 * _VW + i]
+            _l7_3 = inp[3 * _VW + i]
+            _l7_4 = inp[0 * _VW + i]
+            _l7_5 = sc[45 * _VW + i]
+            _l7_6 = sc[48 * _VW + i]
+            _l7_7 = sc[70 * _VW + i]
+            _l7_8 = sc[2 * _VW + i]
+            _l7_9 = inp[1 * _VW + i]
+            _l7_10 = sc[57 * _VW + i]
+            _l7_11 = sc[59 * _VW + i]
+            _l7_12r = sc[41 * _VW + i]
+            _l7_12i = sc[42 * _VW + i]
+            _l7_13r = sc[53 * _VW + i]
+            _l7_13i = sc[54 * _VW + i]
+            _l7_14r = sc[43 * _VW + i]
+            _l7_14i = sc[44 * _VW + i]
+            _l7_15r = sc[55 * _VW + i]
+            _l7_15i = sc[56 * _VW + i]
+            _l7_16r = sc[60 * _VW + i]
+            _l7_16i = sc[61 * _VW + i]
+            _l7_17r = sc[100 * _VW + i]
+            _l7_17i = sc[101 * _VW + i]
+            _l7_18 = sc[40 * _VW + i]
+            _l7_19r = sc[49 * _VW + i]
+            _l7_19i = sc[50 * _VW + i]
+            _l7_20r = sc[51 * _VW + i]
+            _l7_20i = sc[52 * _VW + i]
+            _l7_21r = sc[3 * _VW + i]
+            _l7_21i = sc[4 * _VW + i]
+            _36 = _l7_1 * _l7_0
+            _37 = _l7_2 * _l7_3
+            _38 = _l7_4 * _l7_5
+            _39 = _l7_6 * _l7_7
+            _40 = _l7_9 - (25.0 * _l7_8)
+            _41 = 1.0 / ((25.0 * _l7_10) + (_40 * _40))
+            _t16 = (-5.0) * _l7_11
+            _42r = _40 * _41
+            _42i = _t16 * _41
+            _43r = _l7_12r * _l7_13r - _l7_12i * _l7_13i
+            _43i = _l7_12r * _l7_13i + _l7_12i * _l7_13r
+            _44r = _l7_14r * _l7_15r - _l7_14i * _l7_15i
+            _44i = _l7_14r * _l7_15i + _l7_14i * _l7_15r
+            _45r = _l7_16r * _l7_17r - _l7_16i * _l7_17i
+            _45i = _l7_16r * _l7_17i + _l7_16i * _l7_17r
+            _46r = _44r * 5.0
+            _46i = _44i * 5.0
+            _47r = _46r - (_43r * 36.0)
+            _47i = _46i - (_43i * 36.0)
+            _48r = _47r - (_45r * 14.0)
+            _48i = _47i - (_45i * 14.0)
+            _t17 = 21.0 * _l7_1
+            _49r = _48r + (_l7_16r * _t17)
+            _49i = _48i + (_l7_16i * _t17)
+            _t18 = 12.0 * _l7_18
+            _50r = _49r + (_l7_16r * _t18)
+            _50i = _49i + (_l7_16i * _t18)
+            _t19 = _l7_16r * 39.0
+            _t20 = _l7_16i * 39.0
+            _51r = _50r - (_t19 * _l7_13r - _t20 * _l7_13i)
+            _51i = _50i - (_t19 * _l7_13i + _t20 * _l7_13r)
+            _t21 = 18.0 * _l7_1
+            _52r = _51r + (_l7_12r * _t21)
+            _52i = _51i + (_l7_12i * _t21)
+            _t22 = 12.0 * _l7_18
+            _53r = _52r + (_l7_12r * _t22)
+            _53i = _52i + (_l7_12i * _t22)
+            _t23 = _l7_12r * 21.0
+            _t24 = _l7_12i * 21.0
+            _54r = _53r - (_t23 * _l7_17r - _t24 * _l7_17i)
+            _54i = _53i - (_t23 * _l7_17i + _t24 * _l7_17r)
+            _t25 = 10.0 * _l7_18
+            _55r = _54r + (_42r * _t25)
+            _55i = _54i + (_42i * _t25)
+            _t26 = _42r * 15.0
+            _t27 = _42i * 15.0
+            _56r = _55r - (_t26 * _l7_13r - _t27 * _l7_13i)
+            _56i = _55i - (_t26 * _l7_13i + _t27 * _l7_13r)
+            _t28 = 15.0 * _l7_1
+            _57r = _56r - (_l7_14r * _t28)
+            _57i = _56i - (_l7_14i * _t28)
+            _t29 = 6.0 * _l7_1
+            _58r = _57r - (_l7_19r * _t29)
+            _58i = _57i - (_l7_19i * _t29)
+            _t30 = 10.0 * _l7_18
+            _59r = _58r - (_l7_14r * _t30)
+            _59i = _58i - (_l7_14i * _t30)
+            _t31 = 12.0 * _l7_18
+            _60r = _59r - (_l7_19r * _t31)
+            _60i = _59i - (_l7_19i * _t31)
+            _t32 = _l7_14r * 6.0
+            _t33 = _l7_14i * 6.0
+            _t34 = _l7_19r * _l7_19r - _l7_19i * _l7_19i
+            _t35 = _l7_19r * _l7_19i + _l7_19i * _l7_19r
+            _61r = _60r + (_t32 * _t34 - _t33 * _t35)
+            _61i = _60i + (_t32 * _t35 + _t33 * _t34)
+            _t36 = _l7_14r * 18.0
+            _t37 = _l7_14i * 18.0
+            _62r = _61r + (_t36 * _l7_13r - _t37 * _l7_13i)
+            _62i = _61i + (_t36 * _l7_13i + _t37 * _l7_13r)
+            _t38 = _l7_19r * 5.0
+            _t39 = _l7_19i * 5.0
+            _63r = _62r + (_t38 * _l7_15r - _t39 * _l7_15i)
+            _63i = _62i + (_t38 * _l7_15i + _t39 * _l7_15r)
+            _64r = _63r - (_l7_20r * _l7_15r - _l7_20i * _l7_15i)
+            _64i = _63i - (_l7_20r * _l7_15i + _l7_20i * _l7_15r)
+            _t40 = (((0.001953125 * _36) * _37) * _38) * _39
+            _t41 = _64r * _t40
+            _t42 = _64i * _t40
+            res[16 * _VW + i] = _t41 * _l7_21r - _t42 * _l7_21i
+            res[17 * _VW + i] = _t41 * _l7_21i + _t42 * _l7_21r
+        return
+    for i in range(w):
+        _l8_0 = inp[0 * _VW + i]
+        _l8_1 = inp[2 * _VW + i]
+        _l8_2 = inp[1 * _VW + i]
+        _l8_3 = inp[4 * _VW + i]
+        _65 = _l8_0 * _l8_0
+        _66 = _l8_0 * _l8_1
+        _t43 = _l8_2 - _65
+        _t44 = -_66
+        _t45 = 1.0 / (_t43 * _t43 + _t44 * _t44)
+        _67r = _t43 * _t45
+        _67i = _t44 * _t45
+        _t46 = (-0.5) * _l8_3
+        _t47 = _67r * _t46
+        _t48 = _67i * _t46
+        _68r = _t47 * 0.0 - _t48 * 1.0
+        _68i = _t47 * 1.0 + _t48 * 0.0
+        res[0 * _VW + i] = _68r
+        res[1 * _VW + i] = _68i
+        sc[62 * _VW + i] = _65
+        sc[63 * _VW + i] = _66
+        sc[64 * _VW + i] = _67r
+        sc[65 * _VW + i] = _67i
+        sc[66 * _VW + i] = _68r
+        sc[67 * _VW + i] = _68i
+    if order < 3:
+        return
+    for i in range(w):
+        _l9_0r = sc[66 * _VW + i]
+        _l9_0i = sc[67 * _VW + i]
+        _l9_1 = inp[0 * _VW + i]
+        _l9_2r = sc[64 * _VW + i]
+        _l9_2i = sc[65 * _VW + i]
+        _l9_3 = inp[3 * _VW + i]
+        _69r = _l9_0r
+        _69i = -_l9_0i
+        _70r = _l9_0r * 2.0
+        _70i = _l9_0i * 2.0
+        _71r = _69r * _70r - _69i * _70i
+        _71i = _69r * _70i + _69i * _70r
+        _72r = _l9_0r * _l9_0r - _l9_0i * _l9_0i
+        _72i = _l9_0r * _l9_0i + _l9_0i * _l9_0r
+        _73r = 0.0 * _l9_1
+        _73i = 1.0 * _l9_1
+        _74r = _l9_0r * _73r - _l9_0i * _73i
+        _74i = _l9_0r * _73i + _l9_0i * _73r
+        _75r = -_73r
+        _75i = -_73i
+        _76r = _72r * _75r - _72i * _75i
+        _76i = _72r * _75i + _72i * _75r
+        _77r = _71r * _74r - _71i * _74i
+        _77i = _71r * _74i + _71i * _74r
+        _78r = _77r + (_69r * _76r - _69i * _76i)
+        _78i = _77i + (_69r * _76i + _69i * _76r)
+        _t49 = -_l9_3
+        _79r = _l9_2r * _t49
+        _79i = _l9_2i * _t49
+        _80r = _78r * _79r - _78i * _79i
+        _80i = _78r * _79i + _78i * _79r
+        res[4 * _VW + i] = _80r
+        res[5 * _VW + i] = _80i
+        sc[68 * _VW + i] = _69r
+        sc[69 * _VW + i] = _69i
+        sc[71 * _VW + i] = _70r
+        sc[72 * _VW + i] = _70i
+        sc[73 * _VW + i] = _71r
+        sc[74 * _VW + i] = _71i
+        sc[75 * _VW + i] = _72r
+        sc[76 * _VW + i] = _72i
+        sc[77 * _VW + i] = _73r
+        sc[78 * _VW + i] = _73i
+        sc[79 * _VW + i] = _74r
+        sc[80 * _VW + i] = _74i
+        sc[81 * _VW + i] = _75r
+        sc[82 * _VW + i] = _75i
+        sc[83 * _VW + i] = _76r
+        sc[84 * _VW + i] = _76i
+        sc[85 * _VW + i] = _79r
+        sc[86 * _VW + i] = _79i
+        sc[88 * _VW + i] = _80r
+        sc[89 * _VW + i] = _80i
+    if order < 5:
+        return
+    for i in range(w):
+        _l10_0r = sc[75 * _VW + i]
+        _l10_0i = sc[76 * _VW + i]
+        _l10_1r = sc[79 * _VW + i]
+        _l10_1i = sc[80 * _VW + i]
+        _l10_2 = sc[62 * _VW + i]
+        _l10_3 = sc[63 * _VW + i]
+        _l10_4 = inp[1 * _VW + i]
+        _l10_5 = inp[3 * _VW + i]
+        _l10_6r = sc[88 * _VW + i]
+        _l10_6i = sc[89 * _VW + i]
+        _l10_7r = sc[68 * _VW + i]
+        _l10_7i = sc[69 * _VW + i]
+        _l10_8r = sc[71 * _VW + i]
+        _l10_8i = sc[72 * _VW + i]
+        _l10_9r = sc[81 * _VW + i]
+        _l10_9i = sc[82 * _VW + i]
+        _l10_10r = sc[77 * _VW + i]
+        _l10_10i = sc[78 * _VW + i]
+        _l10_11r = sc[73 * _VW + i]
+        _l10_11i = sc[74 * _VW + i]
+        _l10_12r = sc[83 * _VW + i]
+        _l10_12i = sc[84 * _VW + i]
+        _l10_13r = sc[85 * _VW + i]
+        _l10_13i = sc[86 * _VW + i]
+        _81r = _l10_0r * _l10_1r - _l10_0i * _l10_1i
+        _81i = _l10_0r * _l10_1i + _l10_0i * _l10_1r
+        _t50 = _l10_4 - (9.0 * _l10_2)
+        _t51 = (-3.0) * _l10_3
+        _t52 = 1.0 / (_t50 * _t50 + _t51 * _t51)
+        _82r = _t50 * _t52
+        _82i = _t51 * _t52
+        _t53 = -_l10_5
+        _83r = _82r * _t53
+        _83i = _82i * _t53
+        _84r = _81r * _83r - _81i * _83i
+        _84i = _81r * _83i + _81i * _83r
+        _85r = _l10_6r
+        _85i = -_l10_6i
+        _86r = _l10_7r * 2.0
+        _86i = _l10_7i * 2.0
+        _87r = _l10_6r * _86r - _l10_6i * _86i
+        _87i = _l10_6r * _86i + _l10_6i * _86r
+        _88r = _87r + (_85r * _l10_8r - _85i * _l10_8i)
+        _88i = _87i + (_85r * _l10_8i + _85i * _l10_8r)
+        _89r = _l10_6r * _l10_8r - _l10_6i * _l10_8i
+        _89i = _l10_6r * _l10_8i + _l10_6i * _l10_8r
+        _90r = _89r + (_84r * _86r - _84i * _86i)
+        _90i = _89i + (_84r * _86i + _84i * _86r)
+        _91r = _l10_7r * _l10_9r - _l10_7i * _l10_9i
+        _91i = _l10_7r * _l10_9i + _l10_7i * _l10_9r
+        _92r = _l10_0r
+        _92i = -_l10_0i
+        _93r = _l10_10r * 3.0
+        _93i = _l10_10i * 3.0
+        _94r = _84r * _93r - _84i * _93i
+        _94i = _84r * _93i + _84i * _93r
+        _95r = _l10_6r * _l10_10r - _l10_6i * _l10_10i
+        _95i = _l10_6r * _l10_10i + _l10_6i * _l10_10r
+        _96r = _l10_11r * _95r - _l10_11i * _95i
+        _96i = _l10_11r * _95i + _l10_11i * _95r
+        _97r = _96r + (_88r * _l10_1r - _88i * _l10_1i)
+        _97i = _96i + (_88r * _l10_1i + _88i * _l10_1r)
+        _98r = _97r + (_90r * _91r - _90i * _91i)
+        _98i = _97i + (_90r * _91i + _90i * _91r)
+        _99r = _98r + (_85r * _l10_12r - _85i * _l10_12i)
+        _99i = _98i + (_85r * _l10_12i + _85i * _l10_12r)
+        _100r = _99r + (_92r * _94r - _92i * _94i)
+        _100i = _99i + (_92r * _94i + _92i * _94r)
+        _101r = _100r * _l10_13r - _100i * _l10_13i
+        _101i = _100r * _l10_13i + _100i * _l10_13r
+        res[8 * _VW + i] = _101r
+        res[9 * _VW + i] = _101i
+        sc[5 * _VW + i] = _101r
+        sc[6 * _VW + i] = _101i
+        sc[90 * _VW + i] = _83r
+        sc[91 * _VW + i] = _83i
+        sc[92 * _VW + i] = _84r
+        sc[93 * _VW + i] = _84i
+        sc[94 * _VW + i] = _85r
+        sc[95 * _VW + i] = _85i
+        sc[96 * _VW + i] = _86r
+        sc[97 * _VW + i] = _86i
+        sc[98 * _VW + i] = _88r
+        sc[99 * _VW + i] = _88i
+        sc[102 * _VW + i] = _90r
+        sc[103 * _VW + i] = _90i
+        sc[104 * _VW + i] = _91r
+        sc[105 * _VW + i] = _91i
+        sc[106 * _VW + i] = _92r
+        sc[107 * _VW + i] = _92i
+        sc[108 * _VW + i] = _93r
+        sc[109 * _VW + i] = _93i
+        sc[110 * _VW + i] = _94r
+        sc[111 * _VW + i] = _94i
+        sc[112 * _VW + i] = _95r
+        sc[113 * _VW + i] = _95i
+    if order < 7:
+        return
+    for i in range(w):
+        _l11_0r = sc[71 * _VW + i]
+        _l11_0i = sc[72 * _VW + i]
+        _l11_1r = sc[92 * _VW + i]
+        _l11_1i = sc[93 * _VW + i]
+        _l11_2r = sc[73 * _VW + i]
+        _l11_2i = sc[74 * _VW + i]
+        _l11_3r = sc[110 * _VW + i]
+        _l11_3i = sc[111 * _VW + i]
+        _l11_4r = sc[75 * _VW + i]
+        _l11_4i = sc[76 * _VW + i]
+        _l11_5r = sc[112 * _VW + i]
+        _l11_5i = sc[113 * _VW + i]
+        _l11_6r = sc[79 * _VW + i]
+        _l11_6i = sc[80 * _VW + i]
+        _l11_7r = sc[102 * _VW + i]
+        _l11_7i = sc[103 * _VW + i]
+        _l11_8r = sc[104 * _VW + i]
+        _l11_8i = sc[105 * _VW + i]
+        _l11_9r = sc[90 * _VW + i]
+        _l11_9i = sc[91 * _VW + i]
+        _l11_10r = sc[5 * _VW + i]
+        _l11_10i = sc[6 * _VW + i]
+        _l11_11r = sc[94 * _VW + i]
+        _l11_11i = sc[95 * _VW + i]
+        _l11_12r = sc[88 * _VW + i]
+        _l11_12i = sc[89 * _VW + i]
+        _l11_13r = sc[96 * _VW + i]
+        _l11_13i = sc[97 * _VW + i]
+        _l11_14r = sc[77 * _VW + i]
+        _l11_14i = sc[78 * _VW + i]
+        _l11_15r = sc[81 * _VW + i]
+        _l11_15i = sc[82 * _VW + i]
+        _l11_16r = sc[108 * _VW + i]
+        _l11_16i = sc[109 * _VW + i]
+        _l11_17r = sc[98 * _VW + i]
+        _l11_17i = sc[99 * _VW + i]
+        _l11_18r = sc[106 * _VW + i]
+        _l11_18i = sc[107 * _VW + i]
+        _l11_19r = sc[83 * _VW + i]
+        _l11_19i = sc[84 * _VW + i]
+        _l11_20r = sc[85 * _VW + i]
+        _l11_20i = sc[86 * _VW + i]
+        _102r = _l11_1r * _l11_0r - _l11_1i * _l11_0i
+        _102i = _l11_1r * _l11_0i + _l11_1i * _l11_0r
+        _103r = _l11_2r * _l11_3r - _l11_2i * _l11_3i
+        _103i = _l11_2r * _l11_3i + _l11_2i * _l11_3r
+        _104r = _103r + (_l11_4r * _l11_5r - _l11_4i * _l11_5i)
+        _104i = _103i + (_l11_4r * _l11_5i + _l11_4i * _l11_5r)
+        _105r = _104r + (_l11_7r * _l11_6r - _l11_7i * _l11_6i)
+        _105i = _104i + (_l11_7r * _l11_6i + _l11_7i * _l11_6r)
+        _106r = _105r + (_102r * _l11_8r - _102i * _l11_8i)
+        _106i = _105i + (_102r * _l11_8i + _102i * _l11_8r)
+        _107r = _106r * _l11_9r - _106i * _l11_9i
+        _107i = _106r * _l11_9i + _106i * _l11_9r
+        _108r = _l11_10r
+        _108i = -_l11_10i
+        _109r = _l11_11r * 2.0
+        _109i = _l11_11i * 2.0
+        _110r = _l11_1r
+        _110i = -_l11_1i
+        _111r = _l11_1r * 2.0
+        _111i = _l11_1i * 2.0
+        _112r = _l11_12r * _109r - _l11_12i * _109i
+        _112i = _l11_12r * _109i + _l11_12i * _109r
+        _113r = _112r + (_l11_10r * _l11_13r - _l11_10i * _l11_13i)
+        _113i = _112i + (_l11_10r * _l11_13i + _l11_10i * _l11_13r)
+        _114r = _113r + (_108r * _l11_0r - _108i * _l11_0i)
+        _114i = _113i + (_108r * _l11_0i + _108i * _l11_0r)
+        _115r = _114r + (_110r * _111r - _110i * _111i)
+        _115i = _114i + (_110r * _111i + _110i * _111r)
+        _116r = _l11_12r * _l11_12r - _l11_12i * _l11_12i
+        _116i = _l11_12r * _l11_12i + _l11_12i * _l11_12r
+        _117r = _116r + (_l11_1r * _109r - _l11_1i * _109i)
+        _117i = _116i + (_l11_1r * _109i + _l11_1i * _109r)
+        _118r = _117r + (_l11_10r * _l11_0r - _l11_10i * _l11_0i)
+        _118i = _117i + (_l11_10r * _l11_0i + _l11_10i * _l11_0r)
+        _119r = _118r + (_107r * _l11_13r - _107i * _l11_13i)
+        _119i = _118i + (_107r * _l11_13i + _107i * _l11_13r)
+        _120r = _l11_10r * _l11_14r - _l11_10i * _l11_14i
+        _120i = _l11_10r * _l11_14i + _l11_10i * _l11_14r
+        _121r = _l11_11r * _l11_15r - _l11_11i * _l11_15i
+        _121i = _l11_11r * _l11_15i + _l11_11i * _l11_15r
+        _122r = -_l11_16r
+        _122i = -_l11_16i
+        _123r = _102r * _122r - _102i * _122i
+        _123i = _102r * _122i + _102i * _122r
+        _124r = _l11_7r
+        _124i = -_l11_7i
+        _125r = _107r * _l11_16r - _107i * _l11_16i
+        _125i = _107r * _l11_16i + _107i * _l11_16r
+        _126r = _l11_2r * _120r - _l11_2i * _120i
+        _126i = _l11_2r * _120i + _l11_2i * _120r
+        _127r = _126r + (_l11_17r * _l11_5r - _l11_17i * _l11_5i)
+        _127i = _126i + (_l11_17r * _l11_5i + _l11_17i * _l11_5r)
+        _128r = _127r + (_l11_7r * _121r - _l11_7i * _121i)
+        _128i = _127i + (_l11_7r * _121i + _l11_7i * _121r)
+        _129r = _128r + (_115r * _l11_6r - _115i * _l11_6i)
+        _129i = _128i + (_115r * _l11_6i + _115i * _l11_6r)
+        _130r = _129r + (_119r * _l11_8r - _119i * _l11_8i)
+        _130i = _129i + (_119r * _l11_8i + _119i * _l11_8r)
+        _131r = _130r + (_l11_18r * _125r - _l11_18i * _125i)
+        _131i = _130i + (_l11_18r * _125i + _l11_18i * _125r)
+        _132r = _131r + (_l11_3r * _124r - _l11_3i * _124i)
+        _132i = _131i + (_l11_3r * _124i + _l11_3i * _124r)
+        _133r = _132r + (_108r * _l11_19r - _108i * _l11_19i)
+        _133i = _132i + (_108r * _l11_19i + _108i * _l11_19r)
+        _134r = _133r + (_110r * _123r - _110i * _123i)
+        _134i = _133i + (_110r * _123i + _110i * _123r)
+        _135r = _134r * _l11_20r - _134i * _l11_20i
+        _135i = _134r * _l11_20i + _134i * _l11_20r
+        res[12 * _VW + i] = _135r
+        res[13 * _VW + i] = _135i
+        sc[7 * _VW + i] = _102r
+        sc[8 * _VW + i] = _102i
+        sc[9 * _VW + i] = _107r
+        sc[10 * _VW + i] = _107i
+        sc[11 * _VW + i] = _108r
+        sc[12 * _VW + i] = _108i
+        sc[13 * _VW + i] = _109r
+        sc[14 * _VW + i] = _109i
+        sc[16 * _VW + i] = _110r
+        sc[17 * _VW + i] = _110i
+        sc[18 * _VW + i] = _111r
+        sc[19 * _VW + i] = _111i
+        sc[20 * _VW + i] = _115r
+        sc[21 * _VW + i] = _115i
+        sc[22 * _VW + i] = _119r
+        sc[23 * _VW + i] = _119i
+        sc[25 * _VW + i] = _120r
+        sc[26 * _VW + i] = _120i
+        sc[27 * _VW + i] = _121r
+        sc[28 * _VW + i] = _121i
+        sc[29 * _VW + i] = _122r
+        sc[30 * _VW + i] = _122i
+        sc[31 * _VW + i] = _123r
+        sc[32 * _VW + i] = _123i
+        sc[33 * _VW + i] = _124r
+        sc[34 * _VW + i] = _124i
+        sc[35 * _VW + i] = _125r
+        sc[36 * _VW + i] = _125i
+        sc[38 * _VW + i] = _135r
+        sc[39 * _VW + i] = _135i
+    if order < 9:
+        return
+    for i in range(w):
+        _l12_0r = sc[75 * _VW + i]
+        _l12_0i = sc[76 * _VW + i]
+        _l12_1r = sc[110 * _VW + i]
+        _l12_1i = sc[111 * _VW + i]
+        _l12_2r = sc[7 * _VW + i]
+        _l12_2i = sc[8 * _VW + i]
+        _l12_3r = sc[79 * _VW + i]
+        _l12_3i = sc[80 * _VW + i]
+        _l12_4 = sc[62 * _VW + i]
+        _l12_5 = sc[63 * _VW + i]
+        _l12_6 = inp[1 * _VW + i]
+        _l12_7 = inp[3 * _VW + i]
+        _l12_8r = sc[18 * _VW + i]
+        _l12_8i = sc[19 * _VW + i]
+        _l12_9r = sc[88 * _VW + i]
+        _l12_9i = sc[89 * _VW + i]
+        _l12_10r = sc[9 * _VW + i]
+        _l12_10i = sc[10 * _VW + i]
+        _l12_11r = sc[71 * _VW + i]
+        _l12_11i = sc[72 * _VW + i]
+        _l12_12r = sc[96 * _VW + i]
+        _l12_12i = sc[97 * _VW + i]
+        _l12_13r = sc[77 * _VW + i]
+        _l12_13i = sc[78 * _VW + i]
+        _l12_14r = sc[35 * _VW + i]
+        _l12_14i = sc[36 * _VW + i]
+        _l12_15r = sc[73 * _VW + i]
+        _l12_15i = sc[74 * _VW + i]
+        _l12_16r = sc[25 * _VW + i]
+        _l12_16i = sc[26 * _VW + i]
+        _l12_17r = sc[98 * _VW + i]
+        _l12_17i = sc[99 * _VW + i]
+        _l12_18r = sc[102 * _VW + i]
+        _l12_18i = sc[103 * _VW + i]
+        _l12_19r = sc[112 * _VW + i]
+        _l12_19i = sc[113 * _VW + i]
+        _l12_20r = sc[27 * _VW + i]
+        _l12_20i = sc[28 * _VW + i]
+        _l12_21r = sc[22 * _VW + i]
+        _l12_21i = sc[23 * _VW + i]
+        _l12_22r = sc[104 * _VW + i]
+        _l12_22i = sc[105 * _VW + i]
+        _l12_23r = sc[106 * _VW + i]
+        _l12_23i = sc[107 * _VW + i]
+        _l12_24r = sc[90 * _VW + i]
+        _l12_24i = sc[91 * _VW + i]
+        _l12_25r = sc[38 * _VW + i]
+        _l12_25i = sc[39 * _VW + i]
+        _l12_26r = sc[16 * _VW + i]
+        _l12_26i = sc[17 * _VW + i]
+        _l12_27r = sc[5 * _VW + i]
+        _l12_27i = sc[6 * _VW + i]
+        _l12_28r = sc[13 * _VW + i]
+        _l12_28i = sc[14 * _VW + i]
+        _l12_29r = sc[11 * _VW + i]
+        _l12_29i = sc[12 * _VW + i]
+        _l12_30r = sc[81 * _VW + i]
+        _l12_30i = sc[82 * _VW + i]
+        _l12_31r = sc[29 * _VW + i]
+        _l12_31i = sc[30 * _VW + i]
+        _l12_32r = sc[108 * _VW + i]
+        _l12_32i = sc[109 * _VW + i]
+        _l12_33r = sc[20 * _VW + i]
+        _l12_33i = sc[21 * _VW + i]
+        _l12_34r = sc[31 * _VW + i]
+        _l12_34i = sc[32 * _VW + i]
+        _l12_35r = sc[33 * _VW + i]
+        _l12_35i = sc[34 * _VW + i]
+        _l12_36r = sc[83 * _VW + i]
+        _l12_36i = sc[84 * _VW + i]
+        _l12_37r = sc[85 * _VW + i]
+        _l12_37i = sc[86 * _VW + i]
+        _136r = _l12_0r * _l12_1r - _l12_0i * _l12_1i
+        _136i = _l12_0r * _l12_1i + _l12_0i * _l12_1r
+        _137r = _136r + (_l12_2r * _l12_3r - _l12_2i * _l12_3i)
+        _137i = _136i + (_l12_2r * _l12_3i + _l12_2i * _l12_3r)
+        _t54 = _l12_6 - (25.0 * _l12_4)
+        _t55 = (-5.0) * _l12_5
+        _t56 = 1.0 / (_t54 * _t54 + _t55 * _t55)
+        _138r = _t54 * _t56
+        _138i = _t55 * _t56
+        _t57 = -_l12_7
+        _139r = _138r * _t57
+        _139i = _138i * _t57
+        _140r = _137r * _139r - _137i * _139i
+        _140i = _137r * _139i + _137i * _139r
+        _141r = _l12_9r * _l12_8r - _l12_9i * _l12_8i
+        _141i = _l12_9r * _l12_8i + _l12_9i * _l12_8r
+        _142r = _141r + (_l12_10r * _l12_11r - _l12_10i * _l12_11i)
+        _142i = _141i + (_l12_10r * _l12_11i + _l12_10i * _l12_11r)
+        _143r = _142r + (_140r * _l12_12r - _140i * _l12_12i)
+        _143i = _142i + (_140r * _l12_12i + _140i * _l12_12r)
+        _144r = _l12_13r * 5.0
+        _144i = _l12_13i * 5.0
+        _145r = _140r * _144r - _140i * _144i
+        _145i = _140r * _144i + _140i * _144r
+        _146r = _l12_15r * _l12_14r - _l12_15i * _l12_14i
+        _146i = _l12_15r * _l12_14i + _l12_15i * _l12_14r
+        _147r = _146r + (_l12_0r * _l12_16r - _l12_0i * _l12_16i)
+        _147i = _146i + (_l12_0r * _l12_16i + _l12_0i * _l12_16r)
+        _148r = _147r + (_l12_17r * _l12_1r - _l12_17i * _l12_1i)
+        _148i = _147i + (_l12_17r * _l12_1i + _l12_17i * _l12_1r)
+        _149r = _148r + (_l12_18r * _l12_19r - _l12_18i * _l12_19i)
+        _149i = _148i + (_l12_18r * _l12_19i + _l12_18i * _l12_19r)
+        _150r = _149r + (_l12_2r * _l12_20r - _l12_2i * _l12_20i)
+        _150i = _149i + (_l12_2r * _l12_20i + _l12_2i * _l12_20r)
+        _151r = _150r + (_l12_21r * _l12_3r - _l12_21i * _l12_3i)
+        _151i = _150i + (_l12_21r * _l12_3i + _l12_21i * _l12_3r)
+        _152r = _151r + (_143r * _l12_22r - _143i * _l12_22i)
+        _152i = _151i + (_143r * _l12_22i + _143i * _l12_22r)
+        _153r = _152r + (_l12_23r * _145r - _l12_23i * _145i)
+        _153i = _152i + (_l12_23r * _145i + _l12_23i * _145r)
+        _154r = _153r * _l12_24r - _153i * _l12_24i
+        _154i = _153r * _l12_24i + _153i * _l12_24r
+        _155r = _l12_25r
+        _155i = -_l12_25i
+        _156r = _l12_9r * 2.0
+        _156i = _l12_9i * 2.0
+        _157r = _l12_10r
+        _157i = -_l12_10i
+        _158r = _l12_26r * 2.0
+        _158i = _l12_26i * 2.0
+        _159r = _l12_27r * _l12_28r - _l12_27i * _l12_28i
+        _159i = _l12_27r * _l12_28i + _l12_27i * _l12_28r
+        _160r = _159r + (_l12_10r * _158r - _l12_10i * _158i)
+        _160i = _159i + (_l12_10r * _158i + _l12_10i * _158r)
+        _161r = _160r + (_l12_25r * _l12_12r - _l12_25i * _l12_12i)
+        _161i = _160i + (_l12_25r * _l12_12i + _l12_25i * _l12_12r)
+        _162r = _161r + (_l12_29r * _156r - _l12_29i * _156i)
+        _162i = _161i + (_l12_29r * _156i + _l12_29i * _156r)
+        _163r = _162r + (_l12_8r * _157r - _l12_8i * _157i)
+        _163i = _162i + (_l12_8r * _157i + _l12_8i * _157r)
+        _164r = _163r + (_l12_11r * _155r - _l12_11i * _155i)
+        _164i = _163i + (_l12_11r * _155i + _l12_11i * _155r)
+        _165r = _l12_27r * _156r - _l12_27i * _156i
+        _165i = _l12_27r * _156i + _l12_27i * _156r
+        _166r = _165r + (_l12_10r * _l12_28r - _l12_10i * _l12_28i)
+        _166i = _165i + (_l12_10r * _l12_28i + _l12_10i * _l12_28r)
+        _167r = _166r + (_140r * _158r - _140i * _158i)
+        _167i = _166i + (_140r * _158i + _140i * _158r)
+        _168r = _167r + (_l12_25r * _l12_11r - _l12_25i * _l12_11i)
+        _168i = _167i + (_l12_25r * _l12_11i + _l12_25i * _l12_11r)
+        _169r = _168r + (_154r * _l12_12r - _154i * _l12_12i)
+        _169i = _168i + (_154r * _l12_12i + _154i * _l12_12r)
+        _170r = _169r + (_l12_29r * _l12_8r - _l12_29i * _l12_8i)
+        _170i = _169i + (_l12_29r * _l12_8i + _l12_29i * _l12_8r)
+        _171r = _l12_25r * _l12_13r - _l12_25i * _l12_13i
+        _171i = _l12_25r * _l12_13i + _l12_25i * _l12_13r
+        _172r = _l12_29r * _l12_30r - _l12_29i * _l12_30i
+        _172i = _l12_29r * _l12_30i + _l12_29i * _l12_30r
+        _173r = _l12_26r * _l12_31r - _l12_26i * _l12_31i
+        _173i = _l12_26r * _l12_31i + _l12_26i * _l12_31r
+        _174r = _154r * _l12_32r - _154i * _l12_32i
+        _174i = _154r * _l12_32i + _154i * _l12_32r
+        _175r = _l12_15r * _171r - _l12_15i * _171i
+        _175i = _l12_15r * _171i + _l12_15i * _171r
+        _176r = _175r + (_l12_17r * _l12_16r - _l12_17i * _l12_16i)
+        _176i = _175i + (_l12_17r * _l12_16i + _l12_17i * _l12_16r)
+        _177r = _176r + (_l12_18r * _172r - _l12_18i * _172i)
+        _177i = _176i + (_l12_18r * _172i + _l12_18i * _172r)
+        _178r = _177r + (_l12_33r * _l12_19r - _l12_33i * _l12_19i)
+        _178i = _177i + (_l12_33r * _l12_19i + _l12_33i * _l12_19r)
+        _179r = _178r + (_l12_21r * _l12_20r - _l12_21i * _l12_20i)
+        _179i = _178i + (_l12_21r * _l12_20i + _l12_21i * _l12_20r)
+        _180r = _179r + (_143r * _173r - _143i * _173i)
+        _180i = _179i + (_143r * _173i + _143i * _173r)
+        _181r = _180r + (_164r * _l12_3r - _164i * _l12_3i)
+        _181i = _180i + (_164r * _l12_3i + _164i * _l12_3r)
+        _182r = _181r + (_170r * _l12_22r - _170i * _l12_22i)
+        _182i = _181i + (_170r * _l12_22i + _170i * _l12_22r)
+        _183r = _182r + (_l12_23r * _174r - _l12_23i * _174i)
+        _183i = _182i + (_l12_23r * _174i + _l12_23i * _174r)
+        _t58 = -_l12_21i
+        _184r = _183r + (_l12_1r * _l12_21r - _l12_1i * _t58)
+        _184i = _183i + (_l12_1r * _t58 + _l12_1i * _l12_21r)
+        _185r = _184r + (_l12_34r * _157r - _l12_34i * _157i)
+        _185i = _184i + (_l12_34r * _157i + _l12_34i * _157r)
+        _186r = _185r + (_l12_35r * _l12_14r - _l12_35i * _l12_14i)
+        _186i = _185i + (_l12_35r * _l12_14i + _l12_35i * _l12_14r)
+        _t59 = -_l12_2i
+        _187r = _186r + (_145r * _l12_2r - _145i * _t59)
+        _187i = _186i + (_145r * _t59 + _145i * _l12_2r)
+        _188r = _187r + (_155r * _l12_36r - _155i * _l12_36i)
+        _188i = _187i + (_155r * _l12_36i + _155i * _l12_36r)
+        _189r = _188r * _l12_37r - _188i * _l12_37i
+        _189i = _188r * _l12_37i + _188i * _l12_37r
+        res[16 * _VW + i] = _189r
+        res[17 * _VW + i] = _189i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3419,36 +5218,46 @@ def _loop_c1_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(114 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c1_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3476,40 +5285,60 @@ def _loop_c1_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c1_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(114 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c1_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
-_s_c2 = _jit(_c2)
-_s_c2_orders = _jit(_c2_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c2(order, inp, sc, res, w):
+    for i in range(w):
+        _l1_0 = inp[0 * _VW + i]
+        _l1_1 = inp[4 * _VW + i]
+        _l1_2 = inp[3 * _VW + i]
+        _l1_3 = inp[1 * _VW + i]
+        _l1_4 = inp[2 * _VW + i]
+        _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+        res[0 * _VW + i] = 0.0 * _t1
+        res[1 * _VW + i] = 0.0 * _t1
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3537,35 +5366,45 @@ def _loop_c2(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3593,35 +5432,67 @@ def _loop_c2_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(1 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c2_orders(order, inp, sc, res, w):
+    for i in range(w):
+        _l1_0 = inp[0 * _VW + i]
+        _l1_1 = inp[4 * _VW + i]
+        _l1_2 = inp[3 * _VW + i]
+        _l1_3 = inp[1 * _VW + i]
+        _l1_4 = inp[2 * _VW + i]
+        _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _l2_0r = sc[0 * _VW + i]
+            _l2_0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _l2_0r
+            res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3649,36 +5520,46 @@ def _loop_c2_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c2_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3706,40 +5587,892 @@ def _loop_c2_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c2_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(2 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c2_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
-_s_c3 = _jit(_c3)
-_s_c3_orders = _jit(_c3_orders)
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c3(order, inp, sc, res, w):
+    if order <= 9:
+        if order < 3:
+            for i in range(w):
+                _l1_0 = inp[0 * _VW + i]
+                _l1_1 = inp[4 * _VW + i]
+                _l1_2 = inp[3 * _VW + i]
+                _l1_3 = inp[1 * _VW + i]
+                _l1_4 = inp[2 * _VW + i]
+                _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+                res[0 * _VW + i] = 0.0 * _t1
+                res[1 * _VW + i] = 0.0 * _t1
+            return
+        if order < 5:
+            for i in range(w):
+                _l2_0 = inp[0 * _VW + i]
+                _l2_1 = inp[2 * _VW + i]
+                _l2_2 = inp[1 * _VW + i]
+                _l2_3 = inp[4 * _VW + i]
+                _l2_4 = inp[3 * _VW + i]
+                _0 = _l2_0 * _l2_0
+                _1 = _0 * (_l2_1 * _l2_1)
+                _2 = _l2_2 - (9.0 * _0)
+                _3 = 1.0 / ((9.0 * _1) + (_2 * _2))
+                _4 = _l2_0 * _l2_1
+                _t2 = (-3.0) * _4
+                _5r = _2 * _3
+                _5i = _t2 * _3
+                _6 = _l2_3 * _l2_3
+                _7 = _l2_3 * _6
+                _8 = _l2_2 - _0
+                _9 = 1.0 / (_1 + (_8 * _8))
+                _t3 = -_4
+                _10r = _8 * _9
+                _10i = _t3 * _9
+                _11r = _10r * _10r - _10i * _10i
+                _11i = _10r * _10i + _10i * _10r
+                _12r = _10r * _11r - _10i * _11i
+                _12i = _10r * _11i + _10i * _11r
+                _t4 = ((0.125 * _l2_0) * _7) * _l2_4
+                _t5 = _5r * _t4
+                _t6 = _5i * _t4
+                _13r = _t5 * _12r - _t6 * _12i
+                _13i = _t5 * _12i + _t6 * _12r
+                sc[18 * _VW + i] = _13r
+                sc[19 * _VW + i] = _13i
+            for i in range(w):
+                _l3_0r = sc[18 * _VW + i]
+                _l3_0i = sc[19 * _VW + i]
+                res[0 * _VW + i] = _l3_0r
+                res[1 * _VW + i] = _l3_0i
+            return
+        if order < 7:
+            for i in range(w):
+                _l4_0 = inp[0 * _VW + i]
+                _l4_1 = inp[1 * _VW + i]
+                _l4_2 = inp[2 * _VW + i]
+                _l4_3 = inp[3 * _VW + i]
+                _l4_4 = inp[4 * _VW + i]
+                _14 = _l4_0 * _l4_0
+                _15 = _l4_1 - _14
+                _16 = _14 * (_l4_2 * _l4_2)
+                _17 = 1.0 / ((_15 * _15) + _16)
+                _18 = _l4_0 * _l4_2
+                _t7 = -_18
+                _19r = _15 * _17
+                _19i = _t7 * _17
+                _20 = _l4_1 - (9.0 * _14)
+                _21 = 1.0 / ((9.0 * _16) + (_20 * _20))
+                _t8 = (-3.0) * _18
+                _22r = _20 * _21
+                _22i = _t8 * _21
+                _23 = _l4_0 * _l4_3
+                _24 = _l4_4 * _l4_4
+                _25 = _l4_4 * _24
+                _26r = _19r * _19r - _19i * _19i
+                _26i = _19r * _19i + _19i * _19r
+                _27r = _19r * _26r - _19i * _26i
+                _27i = _19r * _26i + _19i * _26r
+                _28r = (-(_19r * 0.0 - _19i * 0.09375)) - (_22r * 0.0 - _22i * 0.1875)
+                _28i = (-(_19r * 0.09375 + _19i * 0.0)) - (_22r * 0.1875 + _22i * 0.0)
+                _t9 = (_17 * _23) * _24
+                _29r = _28r * _t9
+                _29i = _28i * _t9
+                _30r = _29r + 0.125
+                _30i = _29i
+                _t10 = _23 * _25
+                _t11 = _22r * _t10
+                _t12 = _22i * _t10
+                _t13 = _t11 * _27r - _t12 * _27i
+                _t14 = _t11 * _27i + _t12 * _27r
+                _31r = _30r * _t13 - _30i * _t14
+                _31i = _30r * _t14 + _30i * _t13
+                sc[84 * _VW + i] = _31r
+                sc[85 * _VW + i] = _31i
+            for i in range(w):
+                _l5_0r = sc[84 * _VW + i]
+                _l5_0i = sc[85 * _VW + i]
+                res[0 * _VW + i] = _l5_0r
+                res[1 * _VW + i] = _l5_0i
+            return
+        if order < 9:
+            for i in range(w):
+                _l6_0 = inp[0 * _VW + i]
+                _l6_1 = inp[2 * _VW + i]
+                _l6_2 = inp[1 * _VW + i]
+                _l6_3 = inp[3 * _VW + i]
+                _l6_4 = inp[4 * _VW + i]
+                _32 = _l6_0 * _l6_0
+                _33 = _32 * (_l6_1 * _l6_1)
+                _34 = _l6_2 - (9.0 * _32)
+                _35 = 1.0 / ((9.0 * _33) + (_34 * _34))
+                _36 = _l6_0 * _l6_1
+                _t15 = (-3.0) * _36
+                _37r = _34 * _35
+                _37i = _t15 * _35
+                _38 = _l6_2 - _32
+                _39 = 1.0 / (_33 + (_38 * _38))
+                _40 = _l6_0 * _l6_3
+                _41 = _l6_4 * _l6_4
+                _42 = _l6_4 * _41
+                _t16 = -_36
+                _43r = _38 * _39
+                _43i = _t16 * _39
+                _44r = _43r * _43r - _43i * _43i
+                _44i = _43r * _43i + _43i * _43r
+                _45r = _43r * _44r - _43i * _44i
+                _45i = _43r * _44i + _43i * _44r
+                _46r = _43r
+                _46i = -_43i
+                _47 = _l6_2 - (25.0 * _32)
+                _48 = 1.0 / ((25.0 * _33) + (_47 * _47))
+                _t17 = (-5.0) * _36
+                _49r = _47 * _48
+                _49i = _t17 * _48
+                _50r = _46r * 0.046875
+                _50i = _46i * 0.046875
+                _51r = _50r - (_43r * 0.2109375)
+                _51i = _50i - (_43i * 0.2109375)
+                _52r = _51r - (_37r * 0.28125)
+                _52i = _51i - (_37i * 0.28125)
+                _53r = _52r - (_49r * 0.1171875)
+                _53i = _52i - (_49i * 0.1171875)
+                _t18 = _43r * 0.0234375
+                _t19 = _43i * 0.0234375
+                _54r = _t18 * _46r - _t19 * _46i
+                _54i = _t18 * _46i + _t19 * _46r
+                _55r = _54r - (_44r * 0.0703125)
+                _55i = _54i - (_44i * 0.0703125)
+                _56r = _55r + (_37r * _53r - _37i * _53i)
+                _56i = _55i + (_37r * _53i + _37i * _53r)
+                _t20 = (_39 * _40) * _41
+                _57r = _56r * _t20
+                _57i = _56i * _t20
+                _58r = _57r - (_43r * 0.0 - _43i * 0.09375)
+                _58i = _57i - (_43r * 0.09375 + _43i * 0.0)
+                _59r = _58r - (_37r * 0.0 - _37i * 0.1875)
+                _59i = _58i - (_37r * 0.1875 + _37i * 0.0)
+                _t21 = _40 * _42
+                _t22 = _37r * _t21
+                _t23 = _37i * _t21
+                _t24 = (_39 * _40) * _41
+                _t25 = _t22 * _45r - _t23 * _45i
+                _t26 = _t22 * _45i + _t23 * _45r
+                _t27 = 0.125 + (_59r * _t24)
+                _t28 = _59i * _t24
+                _60r = _t25 * _t27 - _t26 * _t28
+                _60i = _t25 * _t28 + _t26 * _t27
+                sc[86 * _VW + i] = _60r
+                sc[87 * _VW + i] = _60i
+            for i in range(w):
+                _l7_0r = sc[86 * _VW + i]
+                _l7_0i = sc[87 * _VW + i]
+                res[0 * _VW + i] = _l7_0r
+                res[1 * _VW + i] = _l7_0i
+            return
+        for i in range(w):
+            _l8_0 = inp[0 * _VW + i]
+            _l8_1 = inp[2 * _VW + i]
+            _l8_2 = inp[1 * _VW + i]
+            _l8_3 = inp[3 * _VW + i]
+            _l8_4 = inp[4 * _VW + i]
+            _61 = _l8_0 * _l8_0
+            _62 = _61 * (_l8_1 * _l8_1)
+            _63 = _l8_2 - (9.0 * _61)
+            _64 = 1.0 / ((9.0 * _62) + (_63 * _63))
+            _65 = _l8_0 * _l8_1
+            _t29 = (-3.0) * _65
+            _66r = _63 * _64
+            _66i = _t29 * _64
+            _67 = _l8_0 * _l8_3
+            _68 = _l8_2 - _61
+            _69 = 1.0 / (_62 + (_68 * _68))
+            _70 = _l8_4 * _l8_4
+            _71 = (_69 * _67) * _70
+            _72 = _l8_4 * _70
+            _t30 = -_65
+            _73r = _68 * _69
+            _73i = _t30 * _69
+            _74r = _73r * _73r - _73i * _73i
+            _74i = _73r * _73i + _73i * _73r
+            _75r = _73r * _74r - _73i * _74i
+            _75i = _73r * _74i + _73i * _74r
+            _76r = _66r * 0.0 - _66i * 1.0
+            _76i = _66r * 1.0 + _66i * 0.0
+            _77r = _73r * 0.0 - _73i * 1.0
+            _77i = _73r * 1.0 + _73i * 0.0
+            _78r = _73r
+            _78i = -_73i
+            _79 = _l8_2 - (25.0 * _61)
+            _80 = 1.0 / ((25.0 * _62) + (_79 * _79))
+            _t31 = (-5.0) * _65
+            _81r = _79 * _80
+            _81i = _t31 * _80
+            _82r = _78r * 0.046875
+            _82i = _78i * 0.046875
+            _83r = _82r - (_73r * 0.2109375)
+            _83i = _82i - (_73i * 0.2109375)
+            _84r = _83r - (_66r * 0.28125)
+            _84i = _83i - (_66i * 0.28125)
+            _85r = _84r - (_81r * 0.1171875)
+            _85i = _84i - (_81i * 0.1171875)
+            _86r = _78r * 0.0 - _78i * 1.0
+            _86i = _78r * 1.0 + _78i * 0.0
+            _87r = _81r * 0.0 - _81i * 1.0
+            _87i = _81r * 1.0 + _81i * 0.0
+            _88r = 0.0 * _64
+            _88i = 1.0 * _64
+            _89r = 0.0 * _69
+            _89i = 1.0 * _69
+            _90r = _74r * 0.0 - _74i * 0.0546875
+            _90i = _74r * 0.0546875 + _74i * 0.0
+            _91r = _90r - (_88r * 0.01171875)
+            _91i = _90i - (_88i * 0.01171875)
+            _92r = _91r - (_89r * 0.041015625)
+            _92i = _91i - (_89i * 0.041015625)
+            _93r = _76r * 0.421875
+            _93i = _76i * 0.421875
+            _94r = _93r + (_77r * 0.43359375)
+            _94i = _93i + (_77i * 0.43359375)
+            _95r = _94r - (_86r * 0.140625)
+            _95i = _94i - (_86i * 0.140625)
+            _96r = _95r + (_87r * 0.380859375)
+            _96i = _95i + (_87i * 0.380859375)
+            _97r = _77r * 0.146484375
+            _97i = _77i * 0.146484375
+            _98r = _97r - (_86r * 0.05859375)
+            _98i = _97i - (_86i * 0.05859375)
+            _99r = _98r + (_87r * 0.29296875)
+            _99i = _98i + (_87i * 0.29296875)
+            _100r = _74r * 0.0 - _74i * 0.205078125
+            _100i = _74r * 0.205078125 + _74i * 0.0
+            _101r = _100r - (_88r * 0.005859375)
+            _101i = _100i - (_88i * 0.005859375)
+            _102r = _101r - (_89r * 0.1171875)
+            _102i = _101i - (_89i * 0.1171875)
+            _103r = _102r + (_66r * _96r - _66i * _96i)
+            _103i = _102i + (_66r * _96i + _66i * _96r)
+            _104r = _103r + (_81r * _99r - _81i * _99i)
+            _104i = _103i + (_81r * _99i + _81i * _99r)
+            _t32 = _78r * 0.0234375
+            _t33 = _78i * 0.0234375
+            _105r = _104r + (_t32 * _86r - _t33 * _86i)
+            _105i = _104i + (_t32 * _86i + _t33 * _86r)
+            _106r = _73r * _92r - _73i * _92i
+            _106i = _73r * _92i + _73i * _92r
+            _107r = _106r + (_66r * _105r - _66i * _105i)
+            _107i = _106i + (_66r * _105i + _66i * _105r)
+            _t34 = -_66i
+            _108r = _107r + (((_86r * 0.01171875) + (_66r * 0.0 - _t34 * 0.005859375)) * _69)
+            _108i = _107i + (((_86i * 0.01171875) + (_66r * 0.005859375 + _t34 * 0.0)) * _69)
+            _109r = _108r + (((_86r * 0.01171875) - (_87r * 0.05859375)) * _64)
+            _109i = _108i + (((_86i * 0.01171875) - (_87i * 0.05859375)) * _64)
+            _110r = _78r * 0.0234375
+            _110i = _78i * 0.0234375
+            _111r = _110r - (_73r * 0.0703125)
+            _111i = _110i - (_73i * 0.0703125)
+            _112r = _111r * _73r - _111i * _73i
+            _112i = _111r * _73i + _111i * _73r
+            _113r = _112r + (_66r * _85r - _66i * _85i)
+            _113i = _112i + (_66r * _85i + _66i * _85r)
+            _114r = _113r + (_109r * _71)
+            _114i = _113i + (_109i * _71)
+            _115r = _114r * _71
+            _115i = _114i * _71
+            _116r = _115r - (_76r * 0.1875)
+            _116i = _115i - (_76i * 0.1875)
+            _117r = _116r - (_77r * 0.09375)
+            _117i = _116i - (_77i * 0.09375)
+            _t35 = _67 * _72
+            _t36 = _66r * _t35
+            _t37 = _66i * _t35
+            _t38 = _t36 * _75r - _t37 * _75i
+            _t39 = _t36 * _75i + _t37 * _75r
+            _t40 = 0.125 + (_117r * _71)
+            _t41 = _117i * _71
+            _118r = _t38 * _t40 - _t39 * _t41
+            _118i = _t38 * _t41 + _t39 * _t40
+            sc[0 * _VW + i] = _118r
+            sc[1 * _VW + i] = _118i
+        for i in range(w):
+            _l9_0r = sc[0 * _VW + i]
+            _l9_0i = sc[1 * _VW + i]
+            res[0 * _VW + i] = _l9_0r
+            res[1 * _VW + i] = _l9_0i
+        return
+    if order < 3:
+        for i in range(w):
+            _l10_0 = inp[0 * _VW + i]
+            _l10_1 = inp[4 * _VW + i]
+            _l10_2 = inp[3 * _VW + i]
+            _l10_3 = inp[1 * _VW + i]
+            _l10_4 = inp[2 * _VW + i]
+            _t42 = (((_l10_0 + _l10_3) + _l10_4) + _l10_2) + _l10_1
+            res[0 * _VW + i] = 0.0 * _t42
+            res[1 * _VW + i] = 0.0 * _t42
+        return
+    for i in range(w):
+        _l11_0 = inp[0 * _VW + i]
+        _l11_1 = inp[2 * _VW + i]
+        _l11_2 = inp[1 * _VW + i]
+        _l11_3 = inp[4 * _VW + i]
+        _l11_4 = inp[3 * _VW + i]
+        _119 = _l11_0 * _l11_0
+        _120 = _l11_0 * _l11_1
+        _t43 = _l11_2 - _119
+        _t44 = -_120
+        _t45 = 1.0 / (_t43 * _t43 + _t44 * _t44)
+        _121r = _t43 * _t45
+        _121i = _t44 * _t45
+        _t46 = (-0.5) * _l11_3
+        _t47 = _121r * _t46
+        _t48 = _121i * _t46
+        _122r = _t47 * 0.0 - _t48 * 1.0
+        _122i = _t47 * 1.0 + _t48 * 0.0
+        _123r = _122r * _122r - _122i * _122i
+        _123i = _122r * _122i + _122i * _122r
+        _124r = 0.0 * _l11_0
+        _124i = 1.0 * _l11_0
+        _125r = _122r * _124r - _122i * _124i
+        _125i = _122r * _124i + _122i * _124r
+        _126r = _123r * _125r - _123i * _125i
+        _126i = _123r * _125i + _123i * _125r
+        _t49 = _l11_2 - (9.0 * _119)
+        _t50 = (-3.0) * _120
+        _t51 = 1.0 / (_t49 * _t49 + _t50 * _t50)
+        _127r = _t49 * _t51
+        _127i = _t50 * _t51
+        _t52 = -_l11_4
+        _128r = _127r * _t52
+        _128i = _127i * _t52
+        _129r = _126r * _128r - _126i * _128i
+        _129i = _126r * _128i + _126i * _128r
+        sc[2 * _VW + i] = _119
+        sc[3 * _VW + i] = _120
+        sc[4 * _VW + i] = _121r
+        sc[5 * _VW + i] = _121i
+        sc[6 * _VW + i] = _122r
+        sc[7 * _VW + i] = _122i
+        sc[8 * _VW + i] = _123r
+        sc[9 * _VW + i] = _123i
+        sc[10 * _VW + i] = _124r
+        sc[11 * _VW + i] = _124i
+        sc[12 * _VW + i] = _125r
+        sc[13 * _VW + i] = _125i
+        sc[14 * _VW + i] = _128r
+        sc[15 * _VW + i] = _128i
+        sc[16 * _VW + i] = _129r
+        sc[17 * _VW + i] = _129i
+    if order < 5:
+        for i in range(w):
+            _l12_0r = sc[16 * _VW + i]
+            _l12_0i = sc[17 * _VW + i]
+            res[0 * _VW + i] = _l12_0r
+            res[1 * _VW + i] = _l12_0i
+        return
+    for i in range(w):
+        _l13_0r = sc[6 * _VW + i]
+        _l13_0i = sc[7 * _VW + i]
+        _l13_1r = sc[10 * _VW + i]
+        _l13_1i = sc[11 * _VW + i]
+        _l13_2r = sc[8 * _VW + i]
+        _l13_2i = sc[9 * _VW + i]
+        _l13_3r = sc[12 * _VW + i]
+        _l13_3i = sc[13 * _VW + i]
+        _l13_4r = sc[4 * _VW + i]
+        _l13_4i = sc[5 * _VW + i]
+        _l13_5 = inp[3 * _VW + i]
+        _l13_6r = sc[16 * _VW + i]
+        _l13_6i = sc[17 * _VW + i]
+        _l13_7r = sc[14 * _VW + i]
+        _l13_7i = sc[15 * _VW + i]
+        _130r = _l13_0r
+        _130i = -_l13_0i
+        _131r = _l13_0r * 2.0
+        _131i = _l13_0i * 2.0
+        _132r = _130r * _131r - _130i * _131i
+        _132i = _130r * _131i + _130i * _131r
+        _133r = -_l13_1r
+        _133i = -_l13_1i
+        _134r = _l13_2r * _133r - _l13_2i * _133i
+        _134i = _l13_2r * _133i + _l13_2i * _133r
+        _135r = _132r * _l13_3r - _132i * _l13_3i
+        _135i = _132r * _l13_3i + _132i * _l13_3r
+        _136r = _135r + (_130r * _134r - _130i * _134i)
+        _136i = _135i + (_130r * _134i + _130i * _134r)
+        _t53 = -_l13_5
+        _137r = _l13_4r * _t53
+        _137i = _l13_4i * _t53
+        _138r = _136r * _137r - _136i * _137i
+        _138i = _136r * _137i + _136i * _137r
+        _139r = _130r * 2.0
+        _139i = _130i * 2.0
+        _140r = _138r * _131r - _138i * _131i
+        _140i = _138r * _131i + _138i * _131r
+        _141r = _140r + (_l13_6r * _139r - _l13_6i * _139i)
+        _141i = _140i + (_l13_6r * _139i + _l13_6i * _139r)
+        _142r = _l13_6r * _131r - _l13_6i * _131i
+        _142i = _l13_6r * _131i + _l13_6i * _131r
+        _143r = _130r * _133r - _130i * _133i
+        _143i = _130r * _133i + _130i * _133r
+        _144r = _l13_1r * 3.0
+        _144i = _l13_1i * 3.0
+        _145r = _l13_6r * _144r - _l13_6i * _144i
+        _145i = _l13_6r * _144i + _l13_6i * _144r
+        _146r = _138r * _l13_1r - _138i * _l13_1i
+        _146i = _138r * _l13_1i + _138i * _l13_1r
+        _147r = _132r * _145r - _132i * _145i
+        _147i = _132r * _145i + _132i * _145r
+        _148r = _147r + (_l13_2r * _146r - _l13_2i * _146i)
+        _148i = _147i + (_l13_2r * _146i + _l13_2i * _146r)
+        _149r = _148r + (_141r * _l13_3r - _141i * _l13_3i)
+        _149i = _148i + (_141r * _l13_3i + _141i * _l13_3r)
+        _150r = _149r + (_142r * _143r - _142i * _143i)
+        _150i = _149i + (_142r * _143i + _142i * _143r)
+        _151r = _150r * _l13_7r - _150i * _l13_7i
+        _151i = _150r * _l13_7i + _150i * _l13_7r
+        _152r = _l13_6r + _151r
+        _152i = _l13_6i + _151i
+        sc[20 * _VW + i] = _131r
+        sc[21 * _VW + i] = _131i
+        sc[22 * _VW + i] = _132r
+        sc[23 * _VW + i] = _132i
+        sc[24 * _VW + i] = _133r
+        sc[25 * _VW + i] = _133i
+        sc[26 * _VW + i] = _134r
+        sc[27 * _VW + i] = _134i
+        sc[28 * _VW + i] = _137r
+        sc[29 * _VW + i] = _137i
+        sc[30 * _VW + i] = _138r
+        sc[31 * _VW + i] = _138i
+        sc[32 * _VW + i] = _139r
+        sc[33 * _VW + i] = _139i
+        sc[34 * _VW + i] = _141r
+        sc[35 * _VW + i] = _141i
+        sc[36 * _VW + i] = _142r
+        sc[37 * _VW + i] = _142i
+        sc[38 * _VW + i] = _143r
+        sc[39 * _VW + i] = _143i
+        sc[40 * _VW + i] = _144r
+        sc[41 * _VW + i] = _144i
+        sc[42 * _VW + i] = _145r
+        sc[43 * _VW + i] = _145i
+        sc[44 * _VW + i] = _146r
+        sc[45 * _VW + i] = _146i
+        sc[46 * _VW + i] = _151r
+        sc[47 * _VW + i] = _151i
+        sc[48 * _VW + i] = _152r
+        sc[49 * _VW + i] = _152i
+    if order < 7:
+        for i in range(w):
+            _l14_0r = sc[48 * _VW + i]
+            _l14_0i = sc[49 * _VW + i]
+            res[0 * _VW + i] = _l14_0r
+            res[1 * _VW + i] = _l14_0i
+        return
+    for i in range(w):
+        _l15_0r = sc[30 * _VW + i]
+        _l15_0i = sc[31 * _VW + i]
+        _l15_1r = sc[32 * _VW + i]
+        _l15_1i = sc[33 * _VW + i]
+        _l15_2r = sc[20 * _VW + i]
+        _l15_2i = sc[21 * _VW + i]
+        _l15_3r = sc[8 * _VW + i]
+        _l15_3i = sc[9 * _VW + i]
+        _l15_4r = sc[22 * _VW + i]
+        _l15_4i = sc[23 * _VW + i]
+        _l15_5r = sc[44 * _VW + i]
+        _l15_5i = sc[45 * _VW + i]
+        _l15_6r = sc[12 * _VW + i]
+        _l15_6i = sc[13 * _VW + i]
+        _l15_7r = sc[34 * _VW + i]
+        _l15_7i = sc[35 * _VW + i]
+        _l15_8r = sc[38 * _VW + i]
+        _l15_8i = sc[39 * _VW + i]
+        _l15_9r = sc[42 * _VW + i]
+        _l15_9i = sc[43 * _VW + i]
+        _l15_10r = sc[26 * _VW + i]
+        _l15_10i = sc[27 * _VW + i]
+        _l15_11r = sc[36 * _VW + i]
+        _l15_11i = sc[37 * _VW + i]
+        _l15_12r = sc[28 * _VW + i]
+        _l15_12i = sc[29 * _VW + i]
+        _l15_13 = sc[2 * _VW + i]
+        _l15_14 = sc[3 * _VW + i]
+        _l15_15 = inp[1 * _VW + i]
+        _l15_16 = inp[3 * _VW + i]
+        _l15_17r = sc[16 * _VW + i]
+        _l15_17i = sc[17 * _VW + i]
+        _l15_18r = sc[46 * _VW + i]
+        _l15_18i = sc[47 * _VW + i]
+        _l15_19r = sc[10 * _VW + i]
+        _l15_19i = sc[11 * _VW + i]
+        _l15_20r = sc[24 * _VW + i]
+        _l15_20i = sc[25 * _VW + i]
+        _l15_21r = sc[40 * _VW + i]
+        _l15_21i = sc[41 * _VW + i]
+        _l15_22r = sc[14 * _VW + i]
+        _l15_22i = sc[15 * _VW + i]
+        _l15_23r = sc[48 * _VW + i]
+        _l15_23i = sc[49 * _VW + i]
+        _153r = _l15_0r
+        _153i = -_l15_0i
+        _154r = _l15_0r * _l15_1r - _l15_0i * _l15_1i
+        _154i = _l15_0r * _l15_1i + _l15_0i * _l15_1r
+        _155r = _154r + (_153r * _l15_2r - _153i * _l15_2i)
+        _155i = _154i + (_153r * _l15_2i + _153i * _l15_2r)
+        _156r = _l15_3r
+        _156i = -_l15_3i
+        _157r = _l15_4r * _l15_5r - _l15_4i * _l15_5i
+        _157i = _l15_4r * _l15_5i + _l15_4i * _l15_5r
+        _158r = _157r + (_155r * _l15_6r - _155i * _l15_6i)
+        _158i = _157i + (_155r * _l15_6i + _155i * _l15_6r)
+        _159r = _158r + (_l15_7r * _l15_8r - _l15_7i * _l15_8i)
+        _159i = _158i + (_l15_7r * _l15_8i + _l15_7i * _l15_8r)
+        _160r = _159r + (_l15_9r * _156r - _l15_9i * _156i)
+        _160i = _159i + (_l15_9r * _156i + _l15_9i * _156r)
+        _161r = _160r + (_153r * _l15_10r - _153i * _l15_10i)
+        _161i = _160i + (_153r * _l15_10i + _153i * _l15_10r)
+        _162r = _l15_3r * _l15_9r - _l15_3i * _l15_9i
+        _162i = _l15_3r * _l15_9i + _l15_3i * _l15_9r
+        _163r = _162r + (_l15_11r * _l15_6r - _l15_11i * _l15_6i)
+        _163i = _162i + (_l15_11r * _l15_6i + _l15_11i * _l15_6r)
+        _164r = _161r * _l15_12r - _161i * _l15_12i
+        _164i = _161r * _l15_12i + _161i * _l15_12r
+        _t54 = _l15_15 - (25.0 * _l15_13)
+        _t55 = (-5.0) * _l15_14
+        _t56 = 1.0 / (_t54 * _t54 + _t55 * _t55)
+        _165r = _t54 * _t56
+        _165i = _t55 * _t56
+        _t57 = -_l15_16
+        _166r = _165r * _t57
+        _166i = _165i * _t57
+        _167r = _163r * _166r - _163i * _166i
+        _167i = _163r * _166i + _163i * _166r
+        _168r = _153r * 2.0
+        _168i = _153i * 2.0
+        _169r = _l15_0r * _l15_0r - _l15_0i * _l15_0i
+        _169i = _l15_0r * _l15_0i + _l15_0i * _l15_0r
+        _170r = _169r + (_l15_17r * _168r - _l15_17i * _168i)
+        _170i = _169i + (_l15_17r * _168i + _l15_17i * _168r)
+        _171r = _170r + (_164r * _l15_2r - _164i * _l15_2i)
+        _171i = _170i + (_164r * _l15_2i + _164i * _l15_2r)
+        _172r = _171r + (_l15_18r * _l15_1r - _l15_18i * _l15_1i)
+        _172i = _171i + (_l15_18r * _l15_1i + _l15_18i * _l15_1r)
+        _173r = _l15_17r * 2.0
+        _173i = _l15_17i * 2.0
+        _174r = _l15_0r * _173r - _l15_0i * _173i
+        _174i = _l15_0r * _173i + _l15_0i * _173r
+        _175r = _174r + (_l15_18r * _l15_2r - _l15_18i * _l15_2i)
+        _175i = _174i + (_l15_18r * _l15_2i + _l15_18i * _l15_2r)
+        _176r = _175r + (_167r * _l15_1r - _167i * _l15_1i)
+        _176i = _175i + (_167r * _l15_1i + _167i * _l15_1r)
+        _177r = _164r * _l15_19r - _164i * _l15_19i
+        _177i = _164r * _l15_19i + _164i * _l15_19r
+        _178r = _153r * _l15_20r - _153i * _l15_20i
+        _178i = _153r * _l15_20i + _153i * _l15_20r
+        _179r = _l15_18r * _l15_21r - _l15_18i * _l15_21i
+        _179i = _l15_18r * _l15_21i + _l15_18i * _l15_21r
+        _180r = _l15_19r * 5.0
+        _180i = _l15_19i * 5.0
+        _181r = _167r * _180r - _167i * _180i
+        _181i = _167r * _180i + _167i * _180r
+        _182r = _l15_4r * _179r - _l15_4i * _179i
+        _182i = _l15_4r * _179i + _l15_4i * _179r
+        _183r = _182r + (_l15_3r * _177r - _l15_3i * _177i)
+        _183i = _182i + (_l15_3r * _177i + _l15_3i * _177r)
+        _184r = _183r + (_155r * _l15_9r - _155i * _l15_9i)
+        _184i = _183i + (_155r * _l15_9i + _155i * _l15_9r)
+        _185r = _184r + (_l15_7r * _l15_5r - _l15_7i * _l15_5i)
+        _185i = _184i + (_l15_7r * _l15_5i + _l15_7i * _l15_5r)
+        _186r = _185r + (_l15_11r * _178r - _l15_11i * _178i)
+        _186i = _185i + (_l15_11r * _178i + _l15_11i * _178r)
+        _187r = _186r + (_172r * _l15_6r - _172i * _l15_6i)
+        _187i = _186i + (_172r * _l15_6i + _172i * _l15_6r)
+        _188r = _187r + (_176r * _l15_8r - _176i * _l15_8i)
+        _188i = _187i + (_176r * _l15_8i + _176i * _l15_8r)
+        _189r = _188r + (_156r * _181r - _156i * _181i)
+        _189i = _188i + (_156r * _181i + _156i * _181r)
+        _190r = _189r * _l15_22r - _189i * _l15_22i
+        _190i = _189r * _l15_22i + _189i * _l15_22r
+        _191r = _l15_23r + _190r
+        _191i = _l15_23i + _190i
+        sc[50 * _VW + i] = _155r
+        sc[51 * _VW + i] = _155i
+        sc[52 * _VW + i] = _156r
+        sc[53 * _VW + i] = _156i
+        sc[54 * _VW + i] = _164r
+        sc[55 * _VW + i] = _164i
+        sc[56 * _VW + i] = _166r
+        sc[57 * _VW + i] = _166i
+        sc[58 * _VW + i] = _167r
+        sc[59 * _VW + i] = _167i
+        sc[60 * _VW + i] = _168r
+        sc[61 * _VW + i] = _168i
+        sc[62 * _VW + i] = _172r
+        sc[63 * _VW + i] = _172i
+        sc[64 * _VW + i] = _173r
+        sc[65 * _VW + i] = _173i
+        sc[66 * _VW + i] = _176r
+        sc[67 * _VW + i] = _176i
+        sc[68 * _VW + i] = _177r
+        sc[69 * _VW + i] = _177i
+        sc[70 * _VW + i] = _178r
+        sc[71 * _VW + i] = _178i
+        sc[72 * _VW + i] = _179r
+        sc[73 * _VW + i] = _179i
+        sc[74 * _VW + i] = _180r
+        sc[75 * _VW + i] = _180i
+        sc[76 * _VW + i] = _181r
+        sc[77 * _VW + i] = _181i
+        sc[78 * _VW + i] = _190r
+        sc[79 * _VW + i] = _190i
+        sc[80 * _VW + i] = _191r
+        sc[81 * _VW + i] = _191i
+    if order < 9:
+        for i in range(w):
+            _l16_0r = sc[80 * _VW + i]
+            _l16_0i = sc[81 * _VW + i]
+            res[0 * _VW + i] = _l16_0r
+            res[1 * _VW + i] = _l16_0i
+        return
+    for i in range(w):
+        _l17_0r = sc[54 * _VW + i]
+        _l17_0i = sc[55 * _VW + i]
+        _l17_1r = sc[16 * _VW + i]
+        _l17_1i = sc[17 * _VW + i]
+        _l17_2r = sc[30 * _VW + i]
+        _l17_2i = sc[31 * _VW + i]
+        _l17_3r = sc[60 * _VW + i]
+        _l17_3i = sc[61 * _VW + i]
+        _l17_4r = sc[32 * _VW + i]
+        _l17_4i = sc[33 * _VW + i]
+        _l17_5r = sc[64 * _VW + i]
+        _l17_5i = sc[65 * _VW + i]
+        _l17_6r = sc[20 * _VW + i]
+        _l17_6i = sc[21 * _VW + i]
+        _l17_7r = sc[58 * _VW + i]
+        _l17_7i = sc[59 * _VW + i]
+        _l17_8r = sc[40 * _VW + i]
+        _l17_8i = sc[41 * _VW + i]
+        _l17_9r = sc[36 * _VW + i]
+        _l17_9i = sc[37 * _VW + i]
+        _l17_10r = sc[34 * _VW + i]
+        _l17_10i = sc[35 * _VW + i]
+        _l17_11r = sc[22 * _VW + i]
+        _l17_11i = sc[23 * _VW + i]
+        _l17_12r = sc[68 * _VW + i]
+        _l17_12i = sc[69 * _VW + i]
+        _l17_13r = sc[44 * _VW + i]
+        _l17_13i = sc[45 * _VW + i]
+        _l17_14r = sc[50 * _VW + i]
+        _l17_14i = sc[51 * _VW + i]
+        _l17_15r = sc[70 * _VW + i]
+        _l17_15i = sc[71 * _VW + i]
+        _l17_16r = sc[12 * _VW + i]
+        _l17_16i = sc[13 * _VW + i]
+        _l17_17r = sc[38 * _VW + i]
+        _l17_17i = sc[39 * _VW + i]
+        _l17_18r = sc[62 * _VW + i]
+        _l17_18i = sc[63 * _VW + i]
+        _l17_19r = sc[42 * _VW + i]
+        _l17_19i = sc[43 * _VW + i]
+        _l17_20r = sc[52 * _VW + i]
+        _l17_20i = sc[53 * _VW + i]
+        _l17_21r = sc[72 * _VW + i]
+        _l17_21i = sc[73 * _VW + i]
+        _l17_22r = sc[26 * _VW + i]
+        _l17_22i = sc[27 * _VW + i]
+        _l17_23r = sc[76 * _VW + i]
+        _l17_23i = sc[77 * _VW + i]
+        _l17_24r = sc[8 * _VW + i]
+        _l17_24i = sc[9 * _VW + i]
+        _l17_25r = sc[66 * _VW + i]
+        _l17_25i = sc[67 * _VW + i]
+        _l17_26r = sc[28 * _VW + i]
+        _l17_26i = sc[29 * _VW + i]
+        _l17_27r = sc[56 * _VW + i]
+        _l17_27i = sc[57 * _VW + i]
+        _l17_28r = sc[46 * _VW + i]
+        _l17_28i = sc[47 * _VW + i]
+        _l17_29r = sc[78 * _VW + i]
+        _l17_29i = sc[79 * _VW + i]
+        _l17_30r = sc[10 * _VW + i]
+        _l17_30i = sc[11 * _VW + i]
+        _l17_31r = sc[24 * _VW + i]
+        _l17_31i = sc[25 * _VW + i]
+        _l17_32r = sc[74 * _VW + i]
+        _l17_32i = sc[75 * _VW + i]
+        _l17_33r = sc[14 * _VW + i]
+        _l17_33i = sc[15 * _VW + i]
+        _l17_34r = sc[80 * _VW + i]
+        _l17_34i = sc[81 * _VW + i]
+        _192r = _l17_0r
+        _192i = -_l17_0i
+        _193r = _l17_1r
+        _193i = -_l17_1i
+        _194r = _l17_2r * _l17_3r - _l17_2i * _l17_3i
+        _194i = _l17_2r * _l17_3i + _l17_2i * _l17_3r
+        _195r = _194r + (_l17_0r * _l17_4r - _l17_0i * _l17_4i)
+        _195i = _194i + (_l17_0r * _l17_4i + _l17_0i * _l17_4r)
+        _196r = _195r + (_l17_5r * _193r - _l17_5i * _193i)
+        _196i = _195i + (_l17_5r * _193i + _l17_5i * _193r)
+        _197r = _196r + (_192r * _l17_6r - _192i * _l17_6i)
+        _197i = _196i + (_192r * _l17_6i + _192i * _l17_6r)
+        _198r = _l17_1r * _l17_1r - _l17_1i * _l17_1i
+        _198i = _l17_1r * _l17_1i + _l17_1i * _l17_1r
+        _199r = _198r + (_l17_7r * _l17_6r - _l17_7i * _l17_6i)
+        _199i = _198i + (_l17_7r * _l17_6i + _l17_7i * _l17_6r)
+        _200r = -_l17_8r
+        _200i = -_l17_8i
+        _201r = _l17_9r * _200r - _l17_9i * _200i
+        _201i = _l17_9r * _200i + _l17_9i * _200r
+        _202r = _l17_10r
+        _202i = -_l17_10i
+        _203r = _l17_11r * _l17_12r - _l17_11i * _l17_12i
+        _203i = _l17_11r * _l17_12i + _l17_11i * _l17_12r
+        _204r = _203r + (_l17_14r * _l17_13r - _l17_14i * _l17_13i)
+        _204i = _203i + (_l17_14r * _l17_13i + _l17_14i * _l17_13r)
+        _205r = _204r + (_l17_10r * _l17_15r - _l17_10i * _l17_15i)
+        _205i = _204i + (_l17_10r * _l17_15i + _l17_10i * _l17_15r)
+        _206r = _205r + (_197r * _l17_16r - _197i * _l17_16i)
+        _206i = _205i + (_197r * _l17_16i + _197i * _l17_16r)
+        _207r = _206r + (_l17_18r * _l17_17r - _l17_18i * _l17_17i)
+        _207i = _206i + (_l17_18r * _l17_17i + _l17_18i * _l17_17r)
+        _208r = _207r + (_l17_19r * _202r - _l17_19i * _202i)
+        _208i = _207i + (_l17_19r * _202i + _l17_19i * _202r)
+        _209r = _208r + (_l17_20r * _l17_21r - _l17_20i * _l17_21i)
+        _209i = _208i + (_l17_20r * _l17_21i + _l17_20i * _l17_21r)
+        _210r = _209r + (_192r * _l17_22r - _192i * _l17_22i)
+        _210i = _209i + (_192r * _l17_22i + _192i * _l17_22r)
+        _211r = _210r + (_193r * _201r - _193i * _201i)
+        _211i = _210i + (_193r * _201i + _193i * _201r)
+        _212r = _l17_11r * _l17_23r - _l17_11i * _l17_23i
+        _212i = _l17_11r * _l17_23i + _l17_11i * _l17_23r
+        _213r = _212r + (_l17_24r * _l17_21r - _l17_24i * _l17_21i)
+        _213i = _212i + (_l17_24r * _l17_21i + _l17_24i * _l17_21r)
+        _214r = _213r + (_l17_10r * _l17_19r - _l17_10i * _l17_19i)
+        _214i = _213i + (_l17_10r * _l17_19i + _l17_10i * _l17_19r)
+        _215r = _214r + (_l17_9r * _l17_13r - _l17_9i * _l17_13i)
+        _215i = _214i + (_l17_9r * _l17_13i + _l17_9i * _l17_13r)
+        _216r = _215r + (_l17_25r * _l17_16r - _l17_25i * _l17_16i)
+        _216i = _215i + (_l17_25r * _l17_16i + _l17_25i * _l17_16r)
+        _217r = _216r + (_199r * _l17_17r - _199i * _l17_17i)
+        _217i = _216i + (_199r * _l17_17i + _199i * _l17_17r)
+        _218r = _211r * _l17_26r - _211i * _l17_26i
+        _218i = _211r * _l17_26i + _211i * _l17_26r
+        _219r = _217r * _l17_27r - _217i * _l17_27i
+        _219i = _217r * _l17_27i + _217i * _l17_27r
+        _220r = _l17_2r * 2.0
+        _220i = _l17_2i * 2.0
+        _221r = _193r * 2.0
+        _221i = _193i * 2.0
+        _222r = _l17_0r * _220r - _l17_0i * _220i
+        _222i = _l17_0r * _220i + _l17_0i * _220r
+        _223r = _222r + (_l17_28r * _l17_3r - _l17_28i * _l17_3i)
+        _223i = _222i + (_l17_28r * _l17_3i + _l17_28i * _l17_3r)
+        _224r = _223r + (_l17_7r * _221r - _l17_7i * _221i)
+        _224i = _223i + (_l17_7r * _221i + _l17_7i * _221r)
+        _225r = _224r + (_218r * _l17_6r - _218i * _l17_6i)
+        _225i = _224i + (_218r * _l17_6i + _218i * _l17_6r)
+        _226r = _225r + (_l17_29r * _l17_4r - _l17_29i * _l17_4i)
+        _226i = _225i + (_l17_29r * _l17_4i + _l17_29i * _l17_4r)
+        _227r = _226r + (_l17_5r * _192r - _l17_5i * _192i)
+        _227i = _226i + (_l17_5r * _192i + _l17_5i * _192r)
+        _228r = _l17_0r * _l17_5r - _l17_0i * _l17_5i
+        _228i = _l17_0r * _l17_5i + _l17_0i * _l17_5r
+        _229r = _228r + (_l17_28r * _220r - _l17_28i * _220i)
+        _229i = _228i + (_l17_28r * _220i + _l17_28i * _220r)
+        _230r = _229r + (_l17_7r * _l17_3r - _l17_7i * _l17_3i)
+        _230i = _229i + (_l17_7r * _l17_3i + _l17_7i * _l17_3r)
+        _231r = _230r + (_l17_29r * _l17_6r - _l17_29i * _l17_6i)
+        _231i = _230i + (_l17_29r * _l17_6i + _l17_29i * _l17_6r)
+        _232r = _231r + (_219r * _l17_4r - _219i * _l17_4i)
+        _232i = _231i + (_219r * _l17_4i + _219i * _l17_4r)
+        _233r = _218r * _l17_30r - _218i * _l17_30i
+        _233i = _218r * _l17_30i + _218i * _l17_30r
+        _234r = _192r * _l17_31r - _192i * _l17_31i
+        _234i = _192r * _l17_31i + _192i * _l17_31r
+        _235r = _193r * _200r - _193i * _200i
+        _235i = _193r * _200i + _193i * _200r
+        _236r = _l17_29r * _l17_8r - _l17_29i * _l17_8i
+        _236i = _l17_29r * _l17_8i + _l17_29i * _l17_8r
+        _237r = _219r * _l17_32r - _219i * _l17_32i
+        _237i = _219r * _l17_32i + _219i * _l17_32r
+        _238r = _l17_11r * _236r - _l17_11i * _236i
+        _238i = _l17_11r * _236i + _l17_11i * _236r
+        _239r = _238r + (_l17_24r * _233r - _l17_24i * _233i)
+        _239i = _238i + (_l17_24r * _233i + _l17_24i * _233r)
+        _240r = _239r + (_l17_14r * _l17_21r - _l17_14i * _l17_21i)
+        _240i = _239i + (_l17_14r * _l17_21i + _l17_14i * _l17_21r)
+        _241r = _240r + (_l17_10r * _l17_12r - _l17_10i * _l17_12i)
+        _241i = _240i + (_l17_10r * _l17_12i + _l17_10i * _l17_12r)
+        _242r = _241r + (_l17_9r * _234r - _l17_9i * _234i)
+        _242i = _241i + (_l17_9r * _234i + _l17_9i * _234r)
+        _243r = _242r + (_197r * _l17_19r - _197i * _l17_19i)
+        _243i = _242i + (_197r * _l17_19i + _197i * _l17_19r)
+        _244r = _243r + (_l17_18r * _l17_13r - _l17_18i * _l17_13i)
+        _244i = _243i + (_l17_18r * _l17_13i + _l17_18i * _l17_13r)
+        _245r = _244r + (_l17_25r * _l17_15r - _l17_25i * _l17_15i)
+        _245i = _244i + (_l17_25r * _l17_15i + _l17_25i * _l17_15r)
+        _246r = _245r + (_199r * _235r - _199i * _235i)
+        _246i = _245i + (_199r * _235i + _199i * _235r)
+        _247r = _246r + (_227r * _l17_16r - _227i * _l17_16i)
+        _247i = _246i + (_227r * _l17_16i + _227i * _l17_16r)
+        _248r = _247r + (_232r * _l17_17r - _232i * _l17_17i)
+        _248i = _247i + (_232r * _l17_17i + _232i * _l17_17r)
+        _249r = _248r + (_l17_20r * _237r - _l17_20i * _237i)
+        _249i = _248i + (_l17_20r * _237i + _l17_20i * _237r)
+        _250r = _249r + (_l17_23r * _202r - _l17_23i * _202i)
+        _250i = _249i + (_l17_23r * _202i + _l17_23i * _202r)
+        _251r = _250r * _l17_33r - _250i * _l17_33i
+        _251i = _250r * _l17_33i + _250i * _l17_33r
+        _252r = _l17_34r + _251r
+        _252i = _l17_34i + _251i
+        sc[82 * _VW + i] = _252r
+        sc[83 * _VW + i] = _252i
+    for i in range(w):
+        _l18_0r = sc[82 * _VW + i]
+        _l18_0i = sc[83 * _VW + i]
+        res[0 * _VW + i] = _l18_0r
+        res[1 * _VW + i] = _l18_0i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3767,35 +6500,45 @@ def _loop_c3(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = r
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(88 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = complex(res[t], res[_VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = 1
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3823,35 +6566,830 @@ def _loop_c3_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                out[i + j] = scale * abs(r)
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(88 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3(order, inp, sc, res, w)
+            for t in range(w):
+                out[p + t] = scale * abs(complex(res[t], res[_VW + t]))
+            p += w
+
+
+@_nb.njit(error_model="numpy", cache=False)
+def _v_c3_orders(order, inp, sc, res, w):
+    for i in range(w):
+        _l1_0 = inp[0 * _VW + i]
+        _l1_1 = inp[4 * _VW + i]
+        _l1_2 = inp[3 * _VW + i]
+        _l1_3 = inp[1 * _VW + i]
+        _l1_4 = inp[2 * _VW + i]
+        _t1 = (((_l1_0 + _l1_3) + _l1_4) + _l1_2) + _l1_1
+        _0r = 0.0 * _t1
+        _0i = 0.0 * _t1
+        sc[0 * _VW + i] = _0r
+        sc[1 * _VW + i] = _0i
+    for k in range(order):
+        for i in range(w):
+            _l2_0r = sc[0 * _VW + i]
+            _l2_0i = sc[1 * _VW + i]
+            res[(2 * (k) + 0) * _VW + i] = _l2_0r
+            res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    if order <= 9:
+        if order < 3:
+            return
+        for i in range(w):
+            _l3_0 = inp[0 * _VW + i]
+            _l3_1 = inp[2 * _VW + i]
+            _l3_2 = inp[1 * _VW + i]
+            _l3_3 = inp[4 * _VW + i]
+            _l3_4 = inp[3 * _VW + i]
+            _1 = _l3_0 * _l3_0
+            _2 = _1 * (_l3_1 * _l3_1)
+            _3 = _l3_2 - (9.0 * _1)
+            _4 = 1.0 / ((9.0 * _2) + (_3 * _3))
+            _5 = _l3_0 * _l3_1
+            _t2 = (-3.0) * _5
+            _6r = _3 * _4
+            _6i = _t2 * _4
+            _7 = _l3_2 - _1
+            _8 = 1.0 / (_2 + (_7 * _7))
+            _t3 = -_5
+            _9r = _7 * _8
+            _9i = _t3 * _8
+            _10r = _9r * _9r - _9i * _9i
+            _10i = _9r * _9i + _9i * _9r
+            _11r = _9r * _10r - _9i * _10i
+            _11i = _9r * _10i + _9i * _10r
+            _12r = _6r * _11r - _6i * _11i
+            _12i = _6r * _11i + _6i * _11r
+            _13 = _l3_3 * _l3_3
+            _14 = _l3_3 * _13
+            _t4 = ((0.125 * _l3_0) * _14) * _l3_4
+            res[4 * _VW + i] = _12r * _t4
+            res[5 * _VW + i] = _12i * _t4
+            sc[2 * _VW + i] = _1
+            sc[3 * _VW + i] = _10r
+            sc[4 * _VW + i] = _10i
+            sc[13 * _VW + i] = _11r
+            sc[14 * _VW + i] = _11i
+            sc[29 * _VW + i] = _12r
+            sc[30 * _VW + i] = _12i
+            sc[35 * _VW + i] = _13
+            sc[36 * _VW + i] = _14
+            sc[43 * _VW + i] = _2
+            sc[56 * _VW + i] = _4
+            sc[57 * _VW + i] = _5
+            sc[59 * _VW + i] = _6r
+            sc[60 * _VW + i] = _6i
+            sc[90 * _VW + i] = _8
+            sc[103 * _VW + i] = _9r
+            sc[104 * _VW + i] = _9i
+        if order < 5:
+            return
+        for i in range(w):
+            _l4_0r = sc[59 * _VW + i]
+            _l4_0i = sc[60 * _VW + i]
+            _l4_1 = sc[90 * _VW + i]
+            _l4_2 = inp[3 * _VW + i]
+            _l4_3 = sc[35 * _VW + i]
+            _l4_4 = sc[36 * _VW + i]
+            _l4_5 = sc[2 * _VW + i]
+            _l4_6r = sc[13 * _VW + i]
+            _l4_6i = sc[14 * _VW + i]
+            _l4_7r = sc[103 * _VW + i]
+            _l4_7i = sc[104 * _VW + i]
+            _15r = _l4_0r * _l4_1
+            _15i = _l4_0i * _l4_1
+            _16 = _l4_2 * _l4_2
+            _17 = _l4_3 * _l4_4
+            _t5 = (((-0.09375) * _l4_5) * _16) * _17
+            _t6 = _15r * _t5
+            _t7 = _15i * _t5
+            _t8 = _t6 * _l4_6r - _t7 * _l4_6i
+            _t9 = _t6 * _l4_6i + _t7 * _l4_6r
+            _t10 = _l4_7r + (_l4_0r * 2.0)
+            _t11 = _l4_7i + (_l4_0i * 2.0)
+            _t12 = _t8 * _t10 - _t9 * _t11
+            _t13 = _t8 * _t11 + _t9 * _t10
+            res[8 * _VW + i] = _t12 * 0.0 - _t13 * 1.0
+            res[9 * _VW + i] = _t12 * 1.0 + _t13 * 0.0
+            sc[37 * _VW + i] = _15r
+            sc[38 * _VW + i] = _15i
+            sc[39 * _VW + i] = _16
+            sc[40 * _VW + i] = _17
+        if order < 7:
+            return
+        for i in range(w):
+            _l5_0 = inp[0 * _VW + i]
+            _l5_1 = sc[2 * _VW + i]
+            _l5_2 = sc[90 * _VW + i]
+            _l5_3 = sc[39 * _VW + i]
+            _l5_4 = inp[3 * _VW + i]
+            _l5_5 = sc[35 * _VW + i]
+            _l5_6 = sc[40 * _VW + i]
+            _l5_7r = sc[59 * _VW + i]
+            _l5_7i = sc[60 * _VW + i]
+            _l5_8r = sc[103 * _VW + i]
+            _l5_8i = sc[104 * _VW + i]
+            _l5_9 = inp[1 * _VW + i]
+            _l5_10 = sc[43 * _VW + i]
+            _l5_11 = sc[57 * _VW + i]
+            _l5_12r = sc[3 * _VW + i]
+            _l5_12i = sc[4 * _VW + i]
+            _l5_13r = sc[29 * _VW + i]
+            _l5_13i = sc[30 * _VW + i]
+            _18 = _l5_0 * _l5_1
+            _19 = _l5_2 * _l5_2
+            _20 = _l5_3 * _l5_4
+            _21 = _l5_6 * _l5_5
+            _22r = _l5_8r * _l5_7r - _l5_8i * _l5_7i
+            _22i = _l5_8r * _l5_7i + _l5_8i * _l5_7r
+            _23r = _l5_8r
+            _23i = -_l5_8i
+            _24 = _l5_9 - (25.0 * _l5_1)
+            _25 = 1.0 / ((25.0 * _l5_10) + (_24 * _24))
+            _t14 = (-5.0) * _l5_11
+            _26r = _24 * _25
+            _26i = _t14 * _25
+            _27r = _l5_7r * _26r - _l5_7i * _26i
+            _27i = _l5_7r * _26i + _l5_7i * _26r
+            _28r = _l5_7r * _l5_7r - _l5_7i * _l5_7i
+            _28i = _l5_7r * _l5_7i + _l5_7i * _l5_7r
+            _t15 = _l5_7r * 2.0
+            _t16 = _l5_7i * 2.0
+            _29r = _t15 * _23r - _t16 * _23i
+            _29i = _t15 * _23i + _t16 * _23r
+            _30r = _29r + _l5_2
+            _30i = _29i
+            _31r = _30r - (_22r * 9.0)
+            _31i = _30i - (_22i * 9.0)
+            _32r = _31r - (_27r * 5.0)
+            _32i = _31i - (_27i * 5.0)
+            _33r = _32r - (_28r * 12.0)
+            _33i = _32i - (_28i * 12.0)
+            _34r = _33r - (_l5_12r * 3.0)
+            _34i = _33i - (_l5_12i * 3.0)
+            _t17 = (((0.0234375 * _18) * _19) * _20) * _21
+            _t18 = _34r * _t17
+            _t19 = _34i * _t17
+            res[12 * _VW + i] = _t18 * _l5_13r - _t19 * _l5_13i
+            res[13 * _VW + i] = _t18 * _l5_13i + _t19 * _l5_13r
+            sc[41 * _VW + i] = _18
+            sc[42 * _VW + i] = _19
+            sc[44 * _VW + i] = _20
+            sc[45 * _VW + i] = _21
+            sc[46 * _VW + i] = _22r
+            sc[47 * _VW + i] = _22i
+            sc[48 * _VW + i] = _23r
+            sc[49 * _VW + i] = _23i
+            sc[50 * _VW + i] = _26r
+            sc[51 * _VW + i] = _26i
+            sc[52 * _VW + i] = _27r
+            sc[53 * _VW + i] = _27i
+            sc[54 * _VW + i] = _28r
+            sc[55 * _VW + i] = _28i
+        if order < 9:
+            return
+        for i in range(w):
+            _l6_0 = sc[42 * _VW + i]
+            _l6_1 = sc[90 * _VW + i]
+            _l6_2 = sc[44 * _VW + i]
+            _l6_3 = inp[3 * _VW + i]
+            _l6_4 = inp[0 * _VW + i]
+            _l6_5 = sc[41 * _VW + i]
+            _l6_6 = sc[35 * _VW + i]
+            _l6_7 = sc[45 * _VW + i]
+            _l6_8 = sc[56 * _VW + i]
+            _l6_9r = sc[54 * _VW + i]
+            _l6_9i = sc[55 * _VW + i]
+            _l6_10r = sc[59 * _VW + i]
+            _l6_10i = sc[60 * _VW + i]
+            _l6_11r = sc[37 * _VW + i]
+            _l6_11i = sc[38 * _VW + i]
+            _l6_12r = sc[13 * _VW + i]
+            _l6_12i = sc[14 * _VW + i]
+            _l6_13r = sc[103 * _VW + i]
+            _l6_13i = sc[104 * _VW + i]
+            _l6_14r = sc[50 * _VW + i]
+            _l6_14i = sc[51 * _VW + i]
+            _l6_15r = sc[48 * _VW + i]
+            _l6_15i = sc[49 * _VW + i]
+            _l6_16r = sc[3 * _VW + i]
+            _l6_16i = sc[4 * _VW + i]
+            _l6_17r = sc[46 * _VW + i]
+            _l6_17i = sc[47 * _VW + i]
+            _l6_18r = sc[52 * _VW + i]
+            _l6_18i = sc[53 * _VW + i]
+            _l6_19r = sc[29 * _VW + i]
+            _l6_19i = sc[30 * _VW + i]
+            _35 = _l6_1 * _l6_0
+            _36 = _l6_2 * _l6_3
+            _37 = _l6_4 * _l6_5
+            _38 = _l6_7 * _l6_6
+            _39 = 6.0 * _l6_8
+            _40r = _l6_10r * _l6_9r - _l6_10i * _l6_9i
+            _40i = _l6_10r * _l6_9i + _l6_10i * _l6_9r
+            _41r = _40r * 216.0
+            _41i = _40i * 216.0
+            _42r = _41r - (_l6_11r * 60.0)
+            _42i = _41i - (_l6_11i * 60.0)
+            _43r = _42r + (_l6_12r * 28.0)
+            _43i = _42i + (_l6_12i * 28.0)
+            _t20 = 21.0 * _l6_1
+            _44r = _43r - (_l6_13r * _t20)
+            _44i = _43i - (_l6_13i * _t20)
+            _t21 = _l6_13r * 222.0
+            _t22 = _l6_13i * 222.0
+            _45r = _44r + (_t21 * _l6_9r - _t22 * _l6_9i)
+            _45i = _44i + (_t21 * _l6_9i + _t22 * _l6_9r)
+            _46r = _45r - (_l6_13r * _39)
+            _46i = _45i - (_l6_13i * _39)
+            _t23 = _l6_10r * 150.0
+            _t24 = _l6_10i * 150.0
+            _t25 = _l6_14r * _l6_14r - _l6_14i * _l6_14i
+            _t26 = _l6_14r * _l6_14i + _l6_14i * _l6_14r
+            _47r = _46r + (_t23 * _t25 - _t24 * _t26)
+            _47i = _46i + (_t23 * _t26 + _t24 * _t25)
+            _t27 = 3.0 * _l6_8
+            _48r = _47r - (_l6_10r * _t27)
+            _48i = _47i - (_l6_10i * _t27)
+            _t28 = _l6_10r * 12.0
+            _t29 = _l6_10i * 12.0
+            _t30 = _l6_15r * _l6_15r - _l6_15i * _l6_15i
+            _t31 = _l6_15r * _l6_15i + _l6_15i * _l6_15r
+            _49r = _48r + (_t28 * _t30 - _t29 * _t31)
+            _49i = _48i + (_t28 * _t31 + _t29 * _t30)
+            _t32 = _l6_10r * 105.0
+            _t33 = _l6_10i * 105.0
+            _50r = _49r + (_t32 * _l6_16r - _t33 * _l6_16i)
+            _50i = _49i + (_t32 * _l6_16i + _t33 * _l6_16r)
+            _t34 = 30.0 * _l6_8
+            _51r = _50r - (_l6_14r * _t34)
+            _51i = _50i - (_l6_14i * _t34)
+            _t35 = _l6_14r * 75.0
+            _t36 = _l6_14i * 75.0
+            _52r = _51r + (_t35 * _l6_17r - _t36 * _l6_17i)
+            _52i = _51i + (_t35 * _l6_17i + _t36 * _l6_17r)
+            _t37 = _l6_14r * 195.0
+            _t38 = _l6_14i * 195.0
+            _53r = _52r + (_t37 * _l6_9r - _t38 * _l6_9i)
+            _53i = _52i + (_t37 * _l6_9i + _t38 * _l6_9r)
+            _t39 = 6.0 * _l6_1
+            _54r = _53r + (_l6_15r * _t39)
+            _54i = _53i + (_l6_15i * _t39)
+            _t40 = 3.0 * _l6_1
+            _55r = _54r + (_l6_10r * _t40)
+            _55i = _54i + ((-_l6_10i) * _t40)
+            _t41 = _l6_15r * 30.0
+            _t42 = _l6_15i * 30.0
+            _56r = _55r - (_t41 * _l6_18r - _t42 * _l6_18i)
+            _56i = _55i - (_t41 * _l6_18i + _t42 * _l6_18r)
+            _t43 = _l6_15r * 72.0
+            _t44 = _l6_15i * 72.0
+            _57r = _56r - (_t43 * _l6_9r - _t44 * _l6_9i)
+            _57i = _56i - (_t43 * _l6_9i + _t44 * _l6_9r)
+            _58r = _57r + (_l6_15r * _39)
+            _58i = _57i + (_l6_15i * _39)
+            _t45 = (((0.001953125 * _35) * _36) * _37) * _38
+            _t46 = _58r * _t45
+            _t47 = _58i * _t45
+            _t48 = _t46 * _l6_19r - _t47 * _l6_19i
+            _t49 = _t46 * _l6_19i + _t47 * _l6_19r
+            res[16 * _VW + i] = _t48 * 0.0 - _t49 * 1.0
+            res[17 * _VW + i] = _t48 * 1.0 + _t49 * 0.0
+        return
+    if order < 3:
+        return
+    for i in range(w):
+        _l7_0 = inp[0 * _VW + i]
+        _l7_1 = inp[2 * _VW + i]
+        _l7_2 = inp[1 * _VW + i]
+        _l7_3 = inp[4 * _VW + i]
+        _l7_4 = inp[3 * _VW + i]
+        _59 = _l7_0 * _l7_0
+        _60 = _l7_0 * _l7_1
+        _t50 = _l7_2 - _59
+        _t51 = -_60
+        _t52 = 1.0 / (_t50 * _t50 + _t51 * _t51)
+        _61r = _t50 * _t52
+        _61i = _t51 * _t52
+        _t53 = (-0.5) * _l7_3
+        _t54 = _61r * _t53
+        _t55 = _61i * _t53
+        _62r = _t54 * 0.0 - _t55 * 1.0
+        _62i = _t54 * 1.0 + _t55 * 0.0
+        _63r = _62r * _62r - _62i * _62i
+        _63i = _62r * _62i + _62i * _62r
+        _64r = 0.0 * _l7_0
+        _64i = 1.0 * _l7_0
+        _65r = _62r * _64r - _62i * _64i
+        _65i = _62r * _64i + _62i * _64r
+        _66r = _63r * _65r - _63i * _65i
+        _66i = _63r * _65i + _63i * _65r
+        _t56 = _l7_2 - (9.0 * _59)
+        _t57 = (-3.0) * _60
+        _t58 = 1.0 / (_t56 * _t56 + _t57 * _t57)
+        _67r = _t56 * _t58
+        _67i = _t57 * _t58
+        _t59 = -_l7_4
+        _68r = _67r * _t59
+        _68i = _67i * _t59
+        _69r = _66r * _68r - _66i * _68i
+        _69i = _66r * _68i + _66i * _68r
+        res[4 * _VW + i] = _69r
+        res[5 * _VW + i] = _69i
+        sc[58 * _VW + i] = _59
+        sc[61 * _VW + i] = _60
+        sc[62 * _VW + i] = _61r
+        sc[63 * _VW + i] = _61i
+        sc[64 * _VW + i] = _62r
+        sc[65 * _VW + i] = _62i
+        sc[66 * _VW + i] = _63r
+        sc[67 * _VW + i] = _63i
+        sc[68 * _VW + i] = _64r
+        sc[69 * _VW + i] = _64i
+        sc[70 * _VW + i] = _65r
+        sc[71 * _VW + i] = _65i
+        sc[72 * _VW + i] = _68r
+        sc[73 * _VW + i] = _68i
+        sc[74 * _VW + i] = _69r
+        sc[75 * _VW + i] = _69i
+    if order < 5:
+        return
+    for i in range(w):
+        _l8_0r = sc[64 * _VW + i]
+        _l8_0i = sc[65 * _VW + i]
+        _l8_1r = sc[68 * _VW + i]
+        _l8_1i = sc[69 * _VW + i]
+        _l8_2r = sc[66 * _VW + i]
+        _l8_2i = sc[67 * _VW + i]
+        _l8_3r = sc[70 * _VW + i]
+        _l8_3i = sc[71 * _VW + i]
+        _l8_4r = sc[62 * _VW + i]
+        _l8_4i = sc[63 * _VW + i]
+        _l8_5 = inp[3 * _VW + i]
+        _l8_6r = sc[74 * _VW + i]
+        _l8_6i = sc[75 * _VW + i]
+        _l8_7r = sc[72 * _VW + i]
+        _l8_7i = sc[73 * _VW + i]
+        _70r = _l8_0r
+        _70i = -_l8_0i
+        _71r = _l8_0r * 2.0
+        _71i = _l8_0i * 2.0
+        _72r = _70r * _71r - _70i * _71i
+        _72i = _70r * _71i + _70i * _71r
+        _73r = -_l8_1r
+        _73i = -_l8_1i
+        _74r = _l8_2r * _73r - _l8_2i * _73i
+        _74i = _l8_2r * _73i + _l8_2i * _73r
+        _75r = _72r * _l8_3r - _72i * _l8_3i
+        _75i = _72r * _l8_3i + _72i * _l8_3r
+        _76r = _75r + (_70r * _74r - _70i * _74i)
+        _76i = _75i + (_70r * _74i + _70i * _74r)
+        _t60 = -_l8_5
+        _77r = _l8_4r * _t60
+        _77i = _l8_4i * _t60
+        _78r = _76r * _77r - _76i * _77i
+        _78i = _76r * _77i + _76i * _77r
+        _79r = _70r * 2.0
+        _79i = _70i * 2.0
+        _80r = _78r * _71r - _78i * _71i
+        _80i = _78r * _71i + _78i * _71r
+        _81r = _80r + (_l8_6r * _79r - _l8_6i * _79i)
+        _81i = _80i + (_l8_6r * _79i + _l8_6i * _79r)
+        _82r = _l8_6r * _71r - _l8_6i * _71i
+        _82i = _l8_6r * _71i + _l8_6i * _71r
+        _83r = _70r * _73r - _70i * _73i
+        _83i = _70r * _73i + _70i * _73r
+        _84r = _l8_1r * 3.0
+        _84i = _l8_1i * 3.0
+        _85r = _l8_6r * _84r - _l8_6i * _84i
+        _85i = _l8_6r * _84i + _l8_6i * _84r
+        _86r = _78r * _l8_1r - _78i * _l8_1i
+        _86i = _78r * _l8_1i + _78i * _l8_1r
+        _87r = _72r * _85r - _72i * _85i
+        _87i = _72r * _85i + _72i * _85r
+        _88r = _87r + (_l8_2r * _86r - _l8_2i * _86i)
+        _88i = _87i + (_l8_2r * _86i + _l8_2i * _86r)
+        _89r = _88r + (_81r * _l8_3r - _81i * _l8_3i)
+        _89i = _88i + (_81r * _l8_3i + _81i * _l8_3r)
+        _90r = _89r + (_82r * _83r - _82i * _83i)
+        _90i = _89i + (_82r * _83i + _82i * _83r)
+        _91r = _90r * _l8_7r - _90i * _l8_7i
+        _91i = _90r * _l8_7i + _90i * _l8_7r
+        res[8 * _VW + i] = _91r
+        res[9 * _VW + i] = _91i
+        sc[76 * _VW + i] = _71r
+        sc[77 * _VW + i] = _71i
+        sc[78 * _VW + i] = _72r
+        sc[79 * _VW + i] = _72i
+        sc[80 * _VW + i] = _73r
+        sc[81 * _VW + i] = _73i
+        sc[82 * _VW + i] = _74r
+        sc[83 * _VW + i] = _74i
+        sc[84 * _VW + i] = _77r
+        sc[85 * _VW + i] = _77i
+        sc[86 * _VW + i] = _78r
+        sc[87 * _VW + i] = _78i
+        sc[88 * _VW + i] = _79r
+        sc[89 * _VW + i] = _79i
+        sc[91 * _VW + i] = _81r
+        sc[92 * _VW + i] = _81i
+        sc[93 * _VW + i] = _82r
+        sc[94 * _VW + i] = _82i
+        sc[95 * _VW + i] = _83r
+        sc[96 * _VW + i] = _83i
+        sc[97 * _VW + i] = _84r
+        sc[98 * _VW + i] = _84i
+        sc[99 * _VW + i] = _85r
+        sc[100 * _VW + i] = _85i
+        sc[101 * _VW + i] = _86r
+        sc[102 * _VW + i] = _86i
+        sc[105 * _VW + i] = _91r
+        sc[106 * _VW + i] = _91i
+    if order < 7:
+        return
+    for i in range(w):
+        _l9_0r = sc[86 * _VW + i]
+        _l9_0i = sc[87 * _VW + i]
+        _l9_1r = sc[88 * _VW + i]
+        _l9_1i = sc[89 * _VW + i]
+        _l9_2r = sc[76 * _VW + i]
+        _l9_2i = sc[77 * _VW + i]
+        _l9_3r = sc[66 * _VW + i]
+        _l9_3i = sc[67 * _VW + i]
+        _l9_4r = sc[78 * _VW + i]
+        _l9_4i = sc[79 * _VW + i]
+        _l9_5r = sc[101 * _VW + i]
+        _l9_5i = sc[102 * _VW + i]
+        _l9_6r = sc[70 * _VW + i]
+        _l9_6i = sc[71 * _VW + i]
+        _l9_7r = sc[91 * _VW + i]
+        _l9_7i = sc[92 * _VW + i]
+        _l9_8r = sc[95 * _VW + i]
+        _l9_8i = sc[96 * _VW + i]
+        _l9_9r = sc[99 * _VW + i]
+        _l9_9i = sc[100 * _VW + i]
+        _l9_10r = sc[82 * _VW + i]
+        _l9_10i = sc[83 * _VW + i]
+        _l9_11r = sc[93 * _VW + i]
+        _l9_11i = sc[94 * _VW + i]
+        _l9_12r = sc[84 * _VW + i]
+        _l9_12i = sc[85 * _VW + i]
+        _l9_13 = sc[58 * _VW + i]
+        _l9_14 = sc[61 * _VW + i]
+        _l9_15 = inp[1 * _VW + i]
+        _l9_16 = inp[3 * _VW + i]
+        _l9_17r = sc[74 * _VW + i]
+        _l9_17i = sc[75 * _VW + i]
+        _l9_18r = sc[105 * _VW + i]
+        _l9_18i = sc[106 * _VW + i]
+        _l9_19r = sc[68 * _VW + i]
+        _l9_19i = sc[69 * _VW + i]
+        _l9_20r = sc[80 * _VW + i]
+        _l9_20i = sc[81 * _VW + i]
+        _l9_21r = sc[97 * _VW + i]
+        _l9_21i = sc[98 * _VW + i]
+        _l9_22r = sc[72 * _VW + i]
+        _l9_22i = sc[73 * _VW + i]
+        _92r = _l9_0r
+        _92i = -_l9_0i
+        _93r = _l9_0r * _l9_1r - _l9_0i * _l9_1i
+        _93i = _l9_0r * _l9_1i + _l9_0i * _l9_1r
+        _94r = _93r + (_92r * _l9_2r - _92i * _l9_2i)
+        _94i = _93i + (_92r * _l9_2i + _92i * _l9_2r)
+        _95r = _l9_3r
+        _95i = -_l9_3i
+        _96r = _l9_4r * _l9_5r - _l9_4i * _l9_5i
+        _96i = _l9_4r * _l9_5i + _l9_4i * _l9_5r
+        _97r = _96r + (_94r * _l9_6r - _94i * _l9_6i)
+        _97i = _96i + (_94r * _l9_6i + _94i * _l9_6r)
+        _98r = _97r + (_l9_7r * _l9_8r - _l9_7i * _l9_8i)
+        _98i = _97i + (_l9_7r * _l9_8i + _l9_7i * _l9_8r)
+        _99r = _98r + (_l9_9r * _95r - _l9_9i * _95i)
+        _99i = _98i + (_l9_9r * _95i + _l9_9i * _95r)
+        _100r = _99r + (_92r * _l9_10r - _92i * _l9_10i)
+        _100i = _99i + (_92r * _l9_10i + _92i * _l9_10r)
+        _101r = _l9_3r * _l9_9r - _l9_3i * _l9_9i
+        _101i = _l9_3r * _l9_9i + _l9_3i * _l9_9r
+        _102r = _101r + (_l9_11r * _l9_6r - _l9_11i * _l9_6i)
+        _102i = _101i + (_l9_11r * _l9_6i + _l9_11i * _l9_6r)
+        _103r = _100r * _l9_12r - _100i * _l9_12i
+        _103i = _100r * _l9_12i + _100i * _l9_12r
+        _t61 = _l9_15 - (25.0 * _l9_13)
+        _t62 = (-5.0) * _l9_14
+        _t63 = 1.0 / (_t61 * _t61 + _t62 * _t62)
+        _104r = _t61 * _t63
+        _104i = _t62 * _t63
+        _t64 = -_l9_16
+        _105r = _104r * _t64
+        _105i = _104i * _t64
+        _106r = _102r * _105r - _102i * _105i
+        _106i = _102r * _105i + _102i * _105r
+        _107r = _92r * 2.0
+        _107i = _92i * 2.0
+        _108r = _l9_0r * _l9_0r - _l9_0i * _l9_0i
+        _108i = _l9_0r * _l9_0i + _l9_0i * _l9_0r
+        _109r = _108r + (_l9_17r * _107r - _l9_17i * _107i)
+        _109i = _108i + (_l9_17r * _107i + _l9_17i * _107r)
+        _110r = _109r + (_103r * _l9_2r - _103i * _l9_2i)
+        _110i = _109i + (_103r * _l9_2i + _103i * _l9_2r)
+        _111r = _110r + (_l9_18r * _l9_1r - _l9_18i * _l9_1i)
+        _111i = _110i + (_l9_18r * _l9_1i + _l9_18i * _l9_1r)
+        _112r = _l9_17r * 2.0
+        _112i = _l9_17i * 2.0
+        _113r = _l9_0r * _112r - _l9_0i * _112i
+        _113i = _l9_0r * _112i + _l9_0i * _112r
+        _114r = _113r + (_l9_18r * _l9_2r - _l9_18i * _l9_2i)
+        _114i = _113i + (_l9_18r * _l9_2i + _l9_18i * _l9_2r)
+        _115r = _114r + (_106r * _l9_1r - _106i * _l9_1i)
+        _115i = _114i + (_106r * _l9_1i + _106i * _l9_1r)
+        _116r = _103r * _l9_19r - _103i * _l9_19i
+        _116i = _103r * _l9_19i + _103i * _l9_19r
+        _117r = _92r * _l9_20r - _92i * _l9_20i
+        _117i = _92r * _l9_20i + _92i * _l9_20r
+        _118r = _l9_18r * _l9_21r - _l9_18i * _l9_21i
+        _118i = _l9_18r * _l9_21i + _l9_18i * _l9_21r
+        _119r = _l9_19r * 5.0
+        _119i = _l9_19i * 5.0
+        _120r = _106r * _119r - _106i * _119i
+        _120i = _106r * _119i + _106i * _119r
+        _121r = _l9_4r * _118r - _l9_4i * _118i
+        _121i = _l9_4r * _118i + _l9_4i * _118r
+        _122r = _121r + (_l9_3r * _116r - _l9_3i * _116i)
+        _122i = _121i + (_l9_3r * _116i + _l9_3i * _116r)
+        _123r = _122r + (_94r * _l9_9r - _94i * _l9_9i)
+        _123i = _122i + (_94r * _l9_9i + _94i * _l9_9r)
+        _124r = _123r + (_l9_7r * _l9_5r - _l9_7i * _l9_5i)
+        _124i = _123i + (_l9_7r * _l9_5i + _l9_7i * _l9_5r)
+        _125r = _124r + (_l9_11r * _117r - _l9_11i * _117i)
+        _125i = _124i + (_l9_11r * _117i + _l9_11i * _117r)
+        _126r = _125r + (_111r * _l9_6r - _111i * _l9_6i)
+        _126i = _125i + (_111r * _l9_6i + _111i * _l9_6r)
+        _127r = _126r + (_115r * _l9_8r - _115i * _l9_8i)
+        _127i = _126i + (_115r * _l9_8i + _115i * _l9_8r)
+        _128r = _127r + (_95r * _120r - _95i * _120i)
+        _128i = _127i + (_95r * _120i + _95i * _120r)
+        _129r = _128r * _l9_22r - _128i * _l9_22i
+        _129i = _128r * _l9_22i + _128i * _l9_22r
+        res[12 * _VW + i] = _129r
+        res[13 * _VW + i] = _129i
+        sc[5 * _VW + i] = _103r
+        sc[6 * _VW + i] = _103i
+        sc[7 * _VW + i] = _105r
+        sc[8 * _VW + i] = _105i
+        sc[9 * _VW + i] = _106r
+        sc[10 * _VW + i] = _106i
+        sc[11 * _VW + i] = _107r
+        sc[12 * _VW + i] = _107i
+        sc[15 * _VW + i] = _111r
+        sc[16 * _VW + i] = _111i
+        sc[17 * _VW + i] = _112r
+        sc[18 * _VW + i] = _112i
+        sc[19 * _VW + i] = _115r
+        sc[20 * _VW + i] = _115i
+        sc[21 * _VW + i] = _116r
+        sc[22 * _VW + i] = _116i
+        sc[23 * _VW + i] = _117r
+        sc[24 * _VW + i] = _117i
+        sc[25 * _VW + i] = _118r
+        sc[26 * _VW + i] = _118i
+        sc[27 * _VW + i] = _119r
+        sc[28 * _VW + i] = _119i
+        sc[31 * _VW + i] = _120r
+        sc[32 * _VW + i] = _120i
+        sc[33 * _VW + i] = _129r
+        sc[34 * _VW + i] = _129i
+        sc[107 * _VW + i] = _94r
+        sc[108 * _VW + i] = _94i
+        sc[109 * _VW + i] = _95r
+        sc[110 * _VW + i] = _95i
+    if order < 9:
+        return
+    for i in range(w):
+        _l10_0r = sc[5 * _VW + i]
+        _l10_0i = sc[6 * _VW + i]
+        _l10_1r = sc[74 * _VW + i]
+        _l10_1i = sc[75 * _VW + i]
+        _l10_2r = sc[11 * _VW + i]
+        _l10_2i = sc[12 * _VW + i]
+        _l10_3r = sc[86 * _VW + i]
+        _l10_3i = sc[87 * _VW + i]
+        _l10_4r = sc[88 * _VW + i]
+        _l10_4i = sc[89 * _VW + i]
+        _l10_5r = sc[17 * _VW + i]
+        _l10_5i = sc[18 * _VW + i]
+        _l10_6r = sc[76 * _VW + i]
+        _l10_6i = sc[77 * _VW + i]
+        _l10_7r = sc[9 * _VW + i]
+        _l10_7i = sc[10 * _VW + i]
+        _l10_8r = sc[97 * _VW + i]
+        _l10_8i = sc[98 * _VW + i]
+        _l10_9r = sc[93 * _VW + i]
+        _l10_9i = sc[94 * _VW + i]
+        _l10_10r = sc[91 * _VW + i]
+        _l10_10i = sc[92 * _VW + i]
+        _l10_11r = sc[21 * _VW + i]
+        _l10_11i = sc[22 * _VW + i]
+        _l10_12r = sc[78 * _VW + i]
+        _l10_12i = sc[79 * _VW + i]
+        _l10_13r = sc[101 * _VW + i]
+        _l10_13i = sc[102 * _VW + i]
+        _l10_14r = sc[107 * _VW + i]
+        _l10_14i = sc[108 * _VW + i]
+        _l10_15r = sc[23 * _VW + i]
+        _l10_15i = sc[24 * _VW + i]
+        _l10_16r = sc[70 * _VW + i]
+        _l10_16i = sc[71 * _VW + i]
+        _l10_17r = sc[15 * _VW + i]
+        _l10_17i = sc[16 * _VW + i]
+        _l10_18r = sc[95 * _VW + i]
+        _l10_18i = sc[96 * _VW + i]
+        _l10_19r = sc[99 * _VW + i]
+        _l10_19i = sc[100 * _VW + i]
+        _l10_20r = sc[25 * _VW + i]
+        _l10_20i = sc[26 * _VW + i]
+        _l10_21r = sc[109 * _VW + i]
+        _l10_21i = sc[110 * _VW + i]
+        _l10_22r = sc[82 * _VW + i]
+        _l10_22i = sc[83 * _VW + i]
+        _l10_23r = sc[31 * _VW + i]
+        _l10_23i = sc[32 * _VW + i]
+        _l10_24r = sc[66 * _VW + i]
+        _l10_24i = sc[67 * _VW + i]
+        _l10_25r = sc[19 * _VW + i]
+        _l10_25i = sc[20 * _VW + i]
+        _l10_26r = sc[84 * _VW + i]
+        _l10_26i = sc[85 * _VW + i]
+        _l10_27r = sc[7 * _VW + i]
+        _l10_27i = sc[8 * _VW + i]
+        _l10_28r = sc[105 * _VW + i]
+        _l10_28i = sc[106 * _VW + i]
+        _l10_29r = sc[33 * _VW + i]
+        _l10_29i = sc[34 * _VW + i]
+        _l10_30r = sc[68 * _VW + i]
+        _l10_30i = sc[69 * _VW + i]
+        _l10_31r = sc[80 * _VW + i]
+        _l10_31i = sc[81 * _VW + i]
+        _l10_32r = sc[27 * _VW + i]
+        _l10_32i = sc[28 * _VW + i]
+        _l10_33r = sc[72 * _VW + i]
+        _l10_33i = sc[73 * _VW + i]
+        _130r = _l10_0r
+        _130i = -_l10_0i
+        _131r = _l10_1r
+        _131i = -_l10_1i
+        _132r = _l10_3r * _l10_2r - _l10_3i * _l10_2i
+        _132i = _l10_3r * _l10_2i + _l10_3i * _l10_2r
+        _133r = _132r + (_l10_0r * _l10_4r - _l10_0i * _l10_4i)
+        _133i = _132i + (_l10_0r * _l10_4i + _l10_0i * _l10_4r)
+        _134r = _133r + (_l10_5r * _131r - _l10_5i * _131i)
+        _134i = _133i + (_l10_5r * _131i + _l10_5i * _131r)
+        _135r = _134r + (_130r * _l10_6r - _130i * _l10_6i)
+        _135i = _134i + (_130r * _l10_6i + _130i * _l10_6r)
+        _136r = _l10_1r * _l10_1r - _l10_1i * _l10_1i
+        _136i = _l10_1r * _l10_1i + _l10_1i * _l10_1r
+        _137r = _136r + (_l10_7r * _l10_6r - _l10_7i * _l10_6i)
+        _137i = _136i + (_l10_7r * _l10_6i + _l10_7i * _l10_6r)
+        _138r = -_l10_8r
+        _138i = -_l10_8i
+        _139r = _l10_9r * _138r - _l10_9i * _138i
+        _139i = _l10_9r * _138i + _l10_9i * _138r
+        _140r = _l10_10r
+        _140i = -_l10_10i
+        _141r = _l10_12r * _l10_11r - _l10_12i * _l10_11i
+        _141i = _l10_12r * _l10_11i + _l10_12i * _l10_11r
+        _142r = _141r + (_l10_14r * _l10_13r - _l10_14i * _l10_13i)
+        _142i = _141i + (_l10_14r * _l10_13i + _l10_14i * _l10_13r)
+        _143r = _142r + (_l10_10r * _l10_15r - _l10_10i * _l10_15i)
+        _143i = _142i + (_l10_10r * _l10_15i + _l10_10i * _l10_15r)
+        _144r = _143r + (_135r * _l10_16r - _135i * _l10_16i)
+        _144i = _143i + (_135r * _l10_16i + _135i * _l10_16r)
+        _145r = _144r + (_l10_17r * _l10_18r - _l10_17i * _l10_18i)
+        _145i = _144i + (_l10_17r * _l10_18i + _l10_17i * _l10_18r)
+        _146r = _145r + (_l10_19r * _140r - _l10_19i * _140i)
+        _146i = _145i + (_l10_19r * _140i + _l10_19i * _140r)
+        _147r = _146r + (_l10_21r * _l10_20r - _l10_21i * _l10_20i)
+        _147i = _146i + (_l10_21r * _l10_20i + _l10_21i * _l10_20r)
+        _148r = _147r + (_130r * _l10_22r - _130i * _l10_22i)
+        _148i = _147i + (_130r * _l10_22i + _130i * _l10_22r)
+        _149r = _148r + (_131r * _139r - _131i * _139i)
+        _149i = _148i + (_131r * _139i + _131i * _139r)
+        _150r = _l10_12r * _l10_23r - _l10_12i * _l10_23i
+        _150i = _l10_12r * _l10_23i + _l10_12i * _l10_23r
+        _151r = _150r + (_l10_24r * _l10_20r - _l10_24i * _l10_20i)
+        _151i = _150i + (_l10_24r * _l10_20i + _l10_24i * _l10_20r)
+        _152r = _151r + (_l10_10r * _l10_19r - _l10_10i * _l10_19i)
+        _152i = _151i + (_l10_10r * _l10_19i + _l10_10i * _l10_19r)
+        _153r = _152r + (_l10_9r * _l10_13r - _l10_9i * _l10_13i)
+        _153i = _152i + (_l10_9r * _l10_13i + _l10_9i * _l10_13r)
+        _154r = _153r + (_l10_25r * _l10_16r - _l10_25i * _l10_16i)
+        _154i = _153i + (_l10_25r * _l10_16i + _l10_25i * _l10_16r)
+        _155r = _154r + (_137r * _l10_18r - _137i * _l10_18i)
+        _155i = _154i + (_137r * _l10_18i + _137i * _l10_18r)
+        _156r = _149r * _l10_26r - _149i * _l10_26i
+        _156i = _149r * _l10_26i + _149i * _l10_26r
+        _157r = _155r * _l10_27r - _155i * _l10_27i
+        _157i = _155r * _l10_27i + _155i * _l10_27r
+        _158r = _l10_3r * 2.0
+        _158i = _l10_3i * 2.0
+        _159r = _131r * 2.0
+        _159i = _131i * 2.0
+        _160r = _l10_0r * _158r - _l10_0i * _158i
+        _160i = _l10_0r * _158i + _l10_0i * _158r
+        _161r = _160r + (_l10_28r * _l10_2r - _l10_28i * _l10_2i)
+        _161i = _160i + (_l10_28r * _l10_2i + _l10_28i * _l10_2r)
+        _162r = _161r + (_l10_7r * _159r - _l10_7i * _159i)
+        _162i = _161i + (_l10_7r * _159i + _l10_7i * _159r)
+        _163r = _162r + (_156r * _l10_6r - _156i * _l10_6i)
+        _163i = _162i + (_156r * _l10_6i + _156i * _l10_6r)
+        _164r = _163r + (_l10_29r * _l10_4r - _l10_29i * _l10_4i)
+        _164i = _163i + (_l10_29r * _l10_4i + _l10_29i * _l10_4r)
+        _165r = _164r + (_l10_5r * _130r - _l10_5i * _130i)
+        _165i = _164i + (_l10_5r * _130i + _l10_5i * _130r)
+        _166r = _l10_0r * _l10_5r - _l10_0i * _l10_5i
+        _166i = _l10_0r * _l10_5i + _l10_0i * _l10_5r
+        _167r = _166r + (_l10_28r * _158r - _l10_28i * _158i)
+        _167i = _166i + (_l10_28r * _158i + _l10_28i * _158r)
+        _168r = _167r + (_l10_7r * _l10_2r - _l10_7i * _l10_2i)
+        _168i = _167i + (_l10_7r * _l10_2i + _l10_7i * _l10_2r)
+        _169r = _168r + (_l10_29r * _l10_6r - _l10_29i * _l10_6i)
+        _169i = _168i + (_l10_29r * _l10_6i + _l10_29i * _l10_6r)
+        _170r = _169r + (_157r * _l10_4r - _157i * _l10_4i)
+        _170i = _169i + (_157r * _l10_4i + _157i * _l10_4r)
+        _171r = _156r * _l10_30r - _156i * _l10_30i
+        _171i = _156r * _l10_30i + _156i * _l10_30r
+        _172r = _130r * _l10_31r - _130i * _l10_31i
+        _172i = _130r * _l10_31i + _130i * _l10_31r
+        _173r = _131r * _138r - _131i * _138i
+        _173i = _131r * _138i + _131i * _138r
+        _174r = _l10_29r * _l10_8r - _l10_29i * _l10_8i
+        _174i = _l10_29r * _l10_8i + _l10_29i * _l10_8r
+        _175r = _157r * _l10_32r - _157i * _l10_32i
+        _175i = _157r * _l10_32i + _157i * _l10_32r
+        _176r = _l10_12r * _174r - _l10_12i * _174i
+        _176i = _l10_12r * _174i + _l10_12i * _174r
+        _177r = _176r + (_l10_24r * _171r - _l10_24i * _171i)
+        _177i = _176i + (_l10_24r * _171i + _l10_24i * _171r)
+        _178r = _177r + (_l10_14r * _l10_20r - _l10_14i * _l10_20i)
+        _178i = _177i + (_l10_14r * _l10_20i + _l10_14i * _l10_20r)
+        _179r = _178r + (_l10_10r * _l10_11r - _l10_10i * _l10_11i)
+        _179i = _178i + (_l10_10r * _l10_11i + _l10_10i * _l10_11r)
+        _180r = _179r + (_l10_9r * _172r - _l10_9i * _172i)
+        _180i = _179i + (_l10_9r * _172i + _l10_9i * _172r)
+        _181r = _180r + (_135r * _l10_19r - _135i * _l10_19i)
+        _181i = _180i + (_135r * _l10_19i + _135i * _l10_19r)
+        _182r = _181r + (_l10_17r * _l10_13r - _l10_17i * _l10_13i)
+        _182i = _181i + (_l10_17r * _l10_13i + _l10_17i * _l10_13r)
+        _183r = _182r + (_l10_25r * _l10_15r - _l10_25i * _l10_15i)
+        _183i = _182i + (_l10_25r * _l10_15i + _l10_25i * _l10_15r)
+        _184r = _183r + (_137r * _173r - _137i * _173i)
+        _184i = _183i + (_137r * _173i + _137i * _173r)
+        _185r = _184r + (_165r * _l10_16r - _165i * _l10_16i)
+        _185i = _184i + (_165r * _l10_16i + _165i * _l10_16r)
+        _186r = _185r + (_170r * _l10_18r - _170i * _l10_18i)
+        _186i = _185i + (_170r * _l10_18i + _170i * _l10_18r)
+        _187r = _186r + (_l10_21r * _175r - _l10_21i * _175i)
+        _187i = _186i + (_l10_21r * _175i + _l10_21i * _175r)
+        _188r = _187r + (_l10_23r * _140r - _l10_23i * _140i)
+        _188i = _187i + (_l10_23r * _140i + _l10_23i * _140r)
+        _189r = _188r * _l10_33r - _188i * _l10_33i
+        _189i = _188r * _l10_33i + _188i * _l10_33r
+        res[16 * _VW + i] = _189r
+        res[17 * _VW + i] = _189i
+    return
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3879,36 +7417,46 @@ def _loop_c3_orders(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = r[n]
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(111 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t])
+            p += w
 
 
 @_nb.njit(parallel=True, error_model="numpy", cache=False)
 def _loop_c3_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3, v4, s4):
     size = out.shape[-1]
+    rows = out.shape[0]
     nd = dims.shape[0]
     nblocks = (size + _BLOCK - 1) // _BLOCK
     for b in _nb.prange(nblocks):
@@ -3936,31 +7484,40 @@ def _loop_c3_orders_abs(order, out, scale, dims, v0, s0, v1, s1, v2, s2, v3, s3,
         l2 = s2[last]
         l3 = s3[last]
         l4 = s4[last]
-        i = start
-        while i < stop:
-            # a run of points along the last axis: a plain strided loop
-            run = min(stop - i, dims[last] - idx[last])
-            for j in range(run):
-                r = _s_c3_orders(order, v0[i0 + j * l0], v1[i1 + j * l1], v2[i2 + j * l2], v3[i3 + j * l3], v4[i4 + j * l4])
-                for n in range(out.shape[0]):
-                    out[n, i + j] = scale * abs(r[n])
-            i += run
-            idx[last] += run
-            i0 += run * l0
-            i1 += run * l1
-            i2 += run * l2
-            i3 += run * l3
-            i4 += run * l4
-            d = last
-            while d > 0 and idx[d] == dims[d]:
-                i0 += s0[d - 1] - s0[d] * dims[d]
-                i1 += s1[d - 1] - s1[d] * dims[d]
-                i2 += s2[d - 1] - s2[d] * dims[d]
-                i3 += s3[d - 1] - s3[d] * dims[d]
-                i4 += s4[d - 1] - s4[d] * dims[d]
-                idx[d] = 0
-                d -= 1
-                idx[d] += 1
+        # the block kernel's rows: inputs, values shared between its loops, results
+        inp = np.empty(5 * _VW)
+        sc = np.empty(111 * _VW)
+        res = np.empty(rows * 2 * _VW)
+        p = start
+        while p < stop:
+            w = min(_VW, stop - p)
+            for t in range(w):
+                inp[0 * _VW + t] = v0[i0]
+                inp[1 * _VW + t] = v1[i1]
+                inp[2 * _VW + t] = v2[i2]
+                inp[3 * _VW + t] = v3[i3]
+                inp[4 * _VW + t] = v4[i4]
+                idx[last] += 1
+                i0 += l0
+                i1 += l1
+                i2 += l2
+                i3 += l3
+                i4 += l4
+                d = last
+                while d > 0 and idx[d] == dims[d]:
+                    i0 += s0[d - 1] - s0[d] * dims[d]
+                    i1 += s1[d - 1] - s1[d] * dims[d]
+                    i2 += s2[d - 1] - s2[d] * dims[d]
+                    i3 += s3[d - 1] - s3[d] * dims[d]
+                    i4 += s4[d - 1] - s4[d] * dims[d]
+                    idx[d] = 0
+                    d -= 1
+                    idx[d] += 1
+            _v_c3_orders(order, inp, sc, res, w)
+            for t in range(w):
+                for n in range(rows):
+                    out[n, p + t] = scale * abs(complex(res[2 * n * _VW + t], res[(2 * n + 1) * _VW + t]))
+            p += w
 
 
 #: body -> (loop writing complex values, loop writing scale*abs); _run looks bodies up here
