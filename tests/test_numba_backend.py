@@ -190,7 +190,11 @@ def test_one_context_renders_both_back_ends_and_run_is_defined_once():
     numpy_text = render_module(der, context=ctx)
     numba_text = render_numba_module(der, context=ctx)
     assert numpy_text == render_module(der, config=NUMPY)
-    assert numba_text == render_module(der, config=NUMBA, context=ctx)
+    assert numba_text == render_numba_module(der)  # the same text from a fresh context
+    # the harmonic bodies run as SIMD block kernels (codegen/_vector_body.py); the plain NUMBA
+    # configuration renders the per-point (scalar) module those kernels are made from
+    assert "def _v_c1(order, inp, sc, res, w):" in numba_text
+    assert "def _v_c1(" not in render_module(der, config=NUMBA, context=ctx)
     for text in (numpy_text, numba_text):
         tree = ast.parse(text)
         runs = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "_run"]
