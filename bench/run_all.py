@@ -21,7 +21,8 @@ benchmark                   what (issue)                                        
 ``bench_mhb.py``            MHB curve (numba/numpy/generated) vs simulated      defaults
                             sweeps; cost vs H (14)
 ``bench_system.py``         two_dof: derivation, c(1) vs bare 2x2 solve (12)    defaults
-``bench_two_tone.py``       two-tone module vs bare H1 pass; derivation (13)    defaults
+``bench_two_tone.py``       two-tone module vs bare H1 pass; derivation (13)    ``--numba``
+``bench_floor.py``          the recursion's convolution alone vs bare (12, 13)  defaults
 ==========================  ==================================================  =========
 """
 
@@ -51,7 +52,8 @@ BENCHMARKS = [
     ("bench_symbolic.py", [], 240),
     ("bench_mhb.py", [], 150),
     ("bench_system.py", [], 240),
-    ("bench_two_tone.py", [], 300),
+    ("bench_two_tone.py", ["--numba"], 420),
+    ("bench_floor.py", [], 180),
 ]
 
 
