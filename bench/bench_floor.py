@@ -12,7 +12,9 @@ cache-sized blocks as the body. It prints, in one run, interleaved, best of ``--
 * ``body``: the generated body over the blocks (as ``harmonic`` runs it, without the checks);
 * ``convolution``: the convolution statements alone over the same blocks;
 
-and the convolution's numpy operations per point. ``convolution / bare`` is a lower bound on
+and the convolution's numpy operations per point. For the two-tone line it also counts the terms
+of the expanded closed form of ``c_n(1, 0)`` (:func:`closed_form_terms`): what a closed-form
+evaluator would sum instead of the recursion. ``convolution / bare`` is a lower bound on
 ``generated / bare`` for any numpy evaluator that runs this recursion; with it above a target,
 the target needs a different algorithm (``harmonic`` also pays the stability test and the output
 copies). The statements are classified on the body's source (``ast``), not rewritten.
@@ -38,6 +40,55 @@ from bench.bench_two_tone import bare_h1 as tone_bare
 from volterra_sym.generated import duffing_two_tone, two_dof
 
 CONVOLUTION = ("_P", "_Ph", "_Y", "_acc")
+
+
+def closed_form_terms(order: int) -> dict[int, int]:
+    """Terms of the expanded closed forms ``c_n(1, 0)``, ``n <= order``, of the two-tone quadratic-cubic Duffing.
+
+    ``c_n(m) = G(m) [b sum c_{n1}(m1) c_{n2}(m2) + a sum c c c]`` over the lower orders and
+    lines, ``c_1(+-e_k) = U(+-e_k)``: expanded as polynomials in ``a``, ``b``, the four input
+    lines and one ``G`` per line (exact integer coefficients), the number of distinct monomials.
+    """
+    def lines(n):
+        return [(p, q) for p in range(-n, n + 1) for q in range(-n, n + 1)
+                if abs(p) + abs(q) <= n and (abs(p) + abs(q) - n) % 2 == 0]
+
+    def mul(x, y):
+        out: dict = {}
+        for kx, vx in x.items():
+            for ky, vy in y.items():
+                k = tuple(sorted({**dict(kx), **{v: dict(kx).get(v, 0) + e for v, e in ky}}.items()))
+                out[k] = out.get(k, 0) + vx * vy
+        return {k: v for k, v in out.items() if v}
+
+    def var(v):
+        return {((v, 1),): 1}
+
+    memo: dict = {}
+
+    def c(n, m):
+        if abs(m[0]) + abs(m[1]) > n or (abs(m[0]) + abs(m[1]) - n) % 2:
+            return {}
+        if (n, m) not in memo:
+            if n == 1:
+                memo[(n, m)] = var(("U", m))
+            else:
+                acc: dict = {}
+                for n1 in range(1, n):
+                    for m1 in lines(n1):
+                        pair = mul(c(n1, m1), c(n - n1, (m[0] - m1[0], m[1] - m1[1])))
+                        for k, v in mul(pair, var(("b",))).items():
+                            acc[k] = acc.get(k, 0) + v
+                        for n2 in range(1, n - n1):
+                            for m2 in lines(n2):
+                                rest = (m[0] - m1[0] - m2[0], m[1] - m1[1] - m2[1])
+                                triple = mul(mul(c(n1, m1), c(n2, m2)), c(n - n1 - n2, rest))
+                                for k, v in mul(triple, var(("a",))).items():
+                                    acc[k] = acc.get(k, 0) + v
+                memo[(n, m)] = mul({k: v for k, v in acc.items() if v}, var(("G", m)))
+        return memo[(n, m)]
+
+    return {n: len(c(n, (1, 0))) for n in range(1, order + 1, 2)}
 
 
 def _target(stmt: ast.stmt) -> str | None:
@@ -142,6 +193,10 @@ def main(argv=None) -> dict:
         print(f"  the convolution alone: {ops} numpy operations per point, {floor:.2f} x bare "
               f"({'below' if floor < target else 'ABOVE'} the {target:g}x target)")
         out[title] = {"body": t["body"][0] / base, "convolution": floor, "ops": ops}
+    terms = closed_form_terms(7)
+    print("\ntwo-tone c_n(1, 0) expanded closed forms, terms per order: "
+          + ", ".join(f"n = {n}: {k}" for n, k in terms.items()))
+    out["closed form terms"] = terms
     return out
 
 
