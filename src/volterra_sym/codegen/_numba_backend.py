@@ -82,10 +82,10 @@ class VectorConfig(CodegenConfig):
 
 
 def _harmonic_bodies(tree: ast.Module) -> list[str]:
-    """Names of the harmonic bodies the fused loops call (``_c<m>``, ``_c<m>_orders``)."""
+    """Names of the harmonic bodies the fused loops call (``_c<m>``, ``_c<m>_orders``): ``(order, *arguments)``."""
     return [n.name for n in tree.body
-            if isinstance(n, ast.FunctionDef) and n.name.startswith("_c") and n.name != "_check_order"
-            and [a.arg for a in n.args.args][:1] == ["order"]]
+            if isinstance(n, ast.FunctionDef) and n.name.startswith("_c")
+            and len(n.args.args) > 1 and n.args.args[0].arg == "order"]
 
 
 def numba_available() -> bool:

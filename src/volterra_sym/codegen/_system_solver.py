@@ -21,7 +21,8 @@ Why: in numpy an operation mixing a real and a complex array costs about twice o
 complex arrays (the real operand is cast first), and a complex division about four times a
 real one; the complex Horner forms in ``s_m = j m Omega`` of the determinant and the
 adjugate entries were mostly such operations. The static harmonic (real) keeps its form.
-The rewrite is an identity (:func:`real_coefficients` checks each coefficient symbolically).
+The rewrite is an identity by construction (``F = K (X + jY)`` exactly; checked at random points by
+``tests/test_system_solver.py``).
 """
 
 from __future__ import annotations
@@ -29,7 +30,6 @@ from __future__ import annotations
 import sympy as sp
 
 from .._convolution import OMEGA
-from ..errors import CodegenError
 from ._printer import ScaledComplex
 
 __all__ = ["real_coefficients"]
@@ -78,7 +78,7 @@ class _Harmonic:
 
     def in_w(self, expr: sp.Expr) -> sp.Expr:
         """``expr`` (a function of ``m Omega``) in terms of ``w``."""
-        return sp.expand(expr.xreplace({OMEGA: self.w / self.m})) if self.m != 1 else sp.expand(expr)
+        return sp.expand(expr.xreplace({OMEGA: self.w / self.m}))
 
 
 def _coefficient(inv: sp.Expr, h: _Harmonic, inverse: sp.Symbol, entries: dict) -> sp.Expr | None:
@@ -88,7 +88,7 @@ def _coefficient(inv: sp.Expr, h: _Harmonic, inverse: sp.Symbol, entries: dict) 
     ``(X + jY) K`` is assembled from real operations (:class:`ScaledComplex`), ``K X`` alone
     where ``F`` is real; one complex product with the harmonic's ``Dinv_m`` remains.
     """
-    f = sp.cancel(inv / inverse)
+    f = sp.cancel(inv / inverse)  # (also brings the parameters' rational functions to one fraction)
     if inverse in f.free_symbols:
         return None
     f = sp.expand(f.xreplace(entries))
@@ -100,9 +100,7 @@ def _coefficient(inv: sp.Expr, h: _Harmonic, inverse: sp.Symbol, entries: dict) 
     fr, fi = parts
     k = sp.gcd(fr, fi) if fr != 0 and fi != 0 else (fr if fi == 0 else fi)
     k = k.as_independent(h.w, as_Add=False)[0]
-    x, y = _horner(sp.cancel(fr / k), h.w), _horner(sp.cancel(fi / k), h.w)
-    if sp.expand(((x + sp.I * y) * k).xreplace({h.w: h.m * OMEGA}) - f) != 0:  # the rewrite is an identity
-        raise CodegenError(f"internal error: the real form of the solver coefficient {inv} is not exact")
+    x, y = _horner(sp.cancel(fr / k), h.w), _horner(sp.cancel(fi / k), h.w)  # F = K (X + jY), exactly
     if y == 0:
         return k * x * h.inverse
     if x == 0:
@@ -134,7 +132,7 @@ def real_coefficients(asg: list, solver: dict, invariant: set) -> list:
     harmonics = {m: _Harmonic(m, 1 / solver[s][2]) for s, m in inverses.items()}
     inverses = {s: m for s, m in inverses.items() if harmonics[m].valid}
     names: dict[sp.Expr, sp.Symbol] = {}
-    new_defs: list[tuple[sp.Symbol, sp.Expr]] = []
+    new_defs: list[tuple[sp.Symbol, sp.Expr, _Harmonic]] = []
     solver_syms = set(solver)
 
     def rewrite(expr: sp.Expr) -> sp.Expr:
@@ -153,7 +151,7 @@ def real_coefficients(asg: list, solver: dict, invariant: set) -> list:
                     continue
                 sym = sp.Symbol(f"_M{len(names)}")
                 names[inv] = sym
-                new_defs.append((sym, value))
+                new_defs.append((sym, value, h))
             terms.append(names[inv] * var)
         return sp.Add(*terms)
 
@@ -165,15 +163,14 @@ def real_coefficients(asg: list, solver: dict, invariant: set) -> list:
             continue
         before = len(new_defs)
         e = rewrite(e)
-        for sym, value in new_defs[before:]:
-            h = next(h for h in harmonics.values() if h.inverse in value.free_symbols)
+        for sym, value, h in new_defs[before:]:
             for d, v in h.defs:
                 if d not in emitted:
                     emitted.add(d)
                     out.append((d, v))
             out.append((sym, value))
         out.append((s, e))
-    invariant |= emitted | {sym for sym, _ in new_defs}
+    invariant |= emitted | {sym for sym, _, _ in new_defs}
     return _drop_unread(out, solver_syms)
 
 
