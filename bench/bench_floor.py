@@ -129,17 +129,15 @@ def split_body(fn, order: int) -> tuple[list[ast.stmt], list[ast.stmt]]:
     return pre, conv
 
 
-def _compiled(stmts: list[ast.stmt], module) -> object:
-    code = compile(ast.Module(body=stmts, type_ignores=[]), "<floor>", "exec")
-    return code, dict(vars(module))
+def _compiled(stmts: list[ast.stmt]) -> object:
+    return compile(ast.Module(body=stmts, type_ignores=[]), "<floor>", "exec")
 
 
 def floor_case(module, fn, order: int, blocks: int, values: list) -> tuple:
     """(body over blocks, convolution over blocks, array ops per point of the convolution)."""
     pre, conv = split_body(fn, order)
     names = list(inspect.signature(fn).parameters)[1:]
-    pre_code, scope = _compiled(pre, module)
-    conv_code, _ = _compiled(conv, module)
+    pre_code, conv_code, scope = _compiled(pre), _compiled(conv), vars(module)
     size = max(np.size(v) for v in values)
     envs = []
     with np.errstate(all="ignore"):
