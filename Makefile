@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.stamp-install
 EXTRAS ?= test
 
-.PHONY: venv derive check-generated test test-slow paper bench docs clean
+.PHONY: venv derive check-generated lint test test-slow paper bench docs clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,8 +23,12 @@ derive: $(STAMP)
 check-generated: $(STAMP)
 	$(BIN)/python -m volterra_sym derive derivations --out generated --check
 
-## test: generated/ is current, then the test suite (slow checks excluded)
-test: $(STAMP) check-generated
+## lint: ruff (configured in pyproject.toml)
+lint: $(STAMP)
+	$(BIN)/python -m ruff check src tests paper bench derivations notebooks docs
+
+## test: generated/ is current, the lint passes, then the test suite (slow checks excluded)
+test: $(STAMP) check-generated lint
 	$(BIN)/python -m pytest -m "not slow" -q -n 2 --dist loadfile
 
 test-slow: $(STAMP)

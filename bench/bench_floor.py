@@ -144,7 +144,7 @@ def floor_case(module, fn, order: int, blocks: int, values: list) -> tuple:
         for i in range(0, size, blocks):
             env = dict(scope)
             env.update({n: (v[i:i + blocks] if np.ndim(v) else v) for n, v in zip(names, values)})
-            exec(pre_code, env)  # noqa: S102 - the generated module's own statements
+            exec(pre_code, env)  # the generated module's own statements
             envs.append(env)
 
     def body():
@@ -155,7 +155,7 @@ def floor_case(module, fn, order: int, blocks: int, values: list) -> tuple:
     def convolution():
         with np.errstate(all="ignore"):
             for env in envs:
-                exec(conv_code, dict(env))  # noqa: S102
+                exec(conv_code, dict(env))
 
     ops = sum(sum(isinstance(n, (ast.BinOp, ast.UnaryOp, ast.Call)) for n in ast.walk(s)) + isinstance(s, ast.AugAssign)
               for s in conv)

@@ -61,7 +61,7 @@ def old_total(ode, order: int, m: int = 1) -> sp.Expr:
     gsyms = [s for s, _ in prog.assignments if inverse_index(s) is not None]
     R, *gens = ring([*gsyms, OMEGA, Q0, *ode.params], sp.QQ_I)
     env = dict(zip([*gsyms, OMEGA, Q0, *ode.params], R.gens))
-    const = lambda e: R.ground_new(R.domain.from_sympy(e))  # noqa: E731
+    const = lambda e: R.ground_new(R.domain.from_sympy(e))
     cache: dict = {}
     for sym, expr in prog.assignments:
         if sym not in env:

@@ -336,7 +336,7 @@ def _simulation_c7(sim: Callable) -> str:
     c_sim = res.harmonic(1)
     per = harmonic_value(DUFFING, Om, q, vals, order=25, per_order=True)
     eng = sum(per.values())
-    h1 = lambda x: 1 / (x**2 + vals["zeta"] * x + vals["k"])  # noqa: E731
+    h1 = lambda x: 1 / (x**2 + vals["zeta"] * x + vals["k"])
     Y7 = complex(printed_eqs.output_ft_orders()[7].subs({printed_eqs.a: 1, printed_eqs.Q0: q, printed_eqs.H1p: h1(1j * Om), printed_eqs.H1m: h1(-1j * Om),
                                                printed_eqs.H3p: h1(3j * Om), printed_eqs.H3m: h1(-3j * Om)}))
     pap = eng - per[7] + Y7 / (-2 * math.pi)

@@ -12,11 +12,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import LogNorm  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import LogNorm
 
-from paper import joint  # noqa: E402
+from paper import joint
 
 __all__ = ["fig_error_angle", "fig_torque", "fig_amplitude_map", "fig_hb_vs_volterra", "fig_cuts", "fig_validity"]
 

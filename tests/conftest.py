@@ -12,7 +12,7 @@ y = sp.Function("y")(t)
 u = sp.Function("u")(t)
 zeta, k, a, b, c, m, g = sp.symbols("zeta k a b c m g")
 
-D = lambda f, n=1: f.diff(t, n)  # noqa: E731
+D = lambda f, n=1: f.diff(t, n)
 
 
 def duffing() -> PolynomialODE:

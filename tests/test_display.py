@@ -90,7 +90,7 @@ def test_explicit_kernel_latex_with_and_without_h1():
         r"- b H_{1}{\left(s_{1} \right)} H_{1}{\left(s_{2} \right)} H_{1}{\left(s_{1} + s_{2} \right)}"
     )
     explicit = kernel(ode, 2)
-    L = lambda x: x**2 + zeta * x + k  # noqa: E731
+    L = lambda x: x**2 + zeta * x + k
     assert sp.cancel(explicit - (-b / (L(s1) * L(s2) * L(s1 + s2)))) == 0
     assert explicit._repr_latex_().startswith(r"$\displaystyle - \frac{b}{")
 

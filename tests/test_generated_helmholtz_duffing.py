@@ -80,7 +80,7 @@ def test_against_brute_force_tuple_sum(n, m):
     poly = vs.brute_force_contribution(ODE, n, m)
     vals = {"k": 1.3, "zeta": 0.25, "b": 0.3, "a": -0.4}
     Om, Q = 0.9, 0.2
-    L = lambda s: s**2 + vals["zeta"] * s + vals["k"]  # noqa: E731
+    L = lambda s: s**2 + vals["zeta"] * s + vals["k"]
     env = {G(j): 1 / L(1j * j * Om) for j in range(-n, n + 1)}
     env.update({vs.OMEGA: Om, vs.Q0: Q, **{SYMS[p]: v for p, v in vals.items()}})
     ref = complex(poly.xreplace(env))

@@ -65,7 +65,7 @@ def test_against_brute_force_tuple_sum(n, m):
     poly = vs.brute_force_contribution(ODE, n, m)
     vals = {"k": 1.3, "zeta": 0.25, "c": 0.6}
     Om, Q = 0.9, 0.2
-    L = lambda s: s**2 + vals["zeta"] * s + vals["k"]  # noqa: E731
+    L = lambda s: s**2 + vals["zeta"] * s + vals["k"]
     env = {G(j): 1 / L(1j * j * Om) for j in range(-n, n + 1)}
     env.update({vs.OMEGA: Om, vs.Q0: Q, **{SYMS[p]: v for p, v in vals.items()}})
     ref = complex(poly.xreplace(env))
@@ -77,7 +77,7 @@ def test_kernel_carries_block_frequency_sums():
     """H3 = -c H1(s1+s2+s3) H1(s1) H1(s2) s3 H1(s3) for the block order (y, y, y')."""
     vals = {"k": 1.1, "zeta": 0.3, "c": 0.7}
     s = (0.3 + 0.2j, -0.1 + 0.9j, 0.5 - 0.4j)
-    H1 = lambda x: 1 / (x**2 + vals["zeta"] * x + vals["k"])  # noqa: E731
+    H1 = lambda x: 1 / (x**2 + vals["zeta"] * x + vals["k"])
     ref = -vals["c"] * H1(sum(s)) * H1(s[0]) * H1(s[1]) * s[2] * H1(s[2])
     np.testing.assert_allclose(mod.H3(*s, **vals), ref, rtol=1e-14)
     for n in (5, 7):

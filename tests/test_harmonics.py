@@ -71,7 +71,7 @@ def test_contribution_forms_agree_numerically():
 
 def test_duffing_first_harmonic_low_orders_in_h1_form():
     hs = harmonic_series(duffing(), 3)
-    h = lambda x: H(1)(sp.I * x)  # noqa: E731
+    h = lambda x: H(1)(sp.I * x)
     assert hs.contribution(1, 1) == -sp.I * Q0 * h(OMEGA) / 2
     assert sp.expand(hs.contribution(3, 1) - sp.Rational(3, 8) * sp.I * a * Q0**3 * h(-OMEGA) * h(OMEGA) ** 3) == 0
     assert hs.contribution(3, 3) == sp.expand(-a * h(3 * OMEGA) * h(OMEGA) ** 3 * (-sp.I * Q0 / 2) ** 3)
@@ -82,7 +82,7 @@ def test_duffing_first_harmonic_low_orders_in_h1_form():
 def test_static_offset_and_second_harmonic_of_quadratic_system():
     hs = harmonic_series(helmholtz(), 2)
     b = sp.Symbol("b")
-    h = lambda x: H(1)(sp.I * x)  # noqa: E731
+    h = lambda x: H(1)(sp.I * x)
     # c_2(0) = -b H1(0) * 2 U_+ U_- H1(jW) H1(-jW) = -b H1(0) Q0^2/2 |H1|^2
     assert sp.expand(hs.contribution(2, 0) + b * h(0) * Q0**2 / 2 * h(OMEGA) * h(-OMEGA)) == 0
     assert sp.expand(hs.contribution(2, 2) - b * h(2 * OMEGA) * h(OMEGA) ** 2 * Q0**2 / 4) == 0

@@ -54,7 +54,8 @@ def battery():
     c = np.zeros((BATTERY.MAX_ORDER, len(points)), dtype=complex)
     for case, (_label, name, values, *_) in enumerate(BATTERY.BATTERY):
         rows = [p for p, point in enumerate(points) if point[0] == case]
-        Om = np.array([points[p][4] for p in rows]); Q0 = np.array([points[p][5] for p in rows])
+        Om = np.array([points[p][4] for p in rows])
+        Q0 = np.array([points[p][5] for p in rows])
         per_order = harmonic_value(BATTERY.ode_of(name), Om, Q0, values, order=BATTERY.MAX_ORDER, per_order=True)
         for n, value in per_order.items():
             c[n - 1, rows] = value

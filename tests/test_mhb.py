@@ -173,7 +173,7 @@ def test_coexisting_solutions_and_their_stability(curves, Q0, Omega):
 def _simulate(Omega, Q0, x0, periods, per=64):
     """Duffing from ``x0`` over ``periods`` periods; the last period's ``c(1)`` and the final state."""
     T = 2 * np.pi / Omega
-    rhs = lambda tt, z: [z[1], Q0 * np.sin(Omega * tt) - 0.1 * z[1] - z[0] - z[0] ** 3]  # noqa: E731
+    rhs = lambda tt, z: [z[1], Q0 * np.sin(Omega * tt) - 0.1 * z[1] - z[0] - z[0] ** 3]
     tt = (periods - 1) * T + np.arange(per) * T / per
     sol = solve_ivp(rhs, (0.0, periods * T), x0, t_eval=np.append(tt, periods * T), method="DOP853",
                     rtol=1e-11, atol=1e-13)

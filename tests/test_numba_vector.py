@@ -44,7 +44,7 @@ def _kernel(fn):
     vk = vector_kernel(ast.parse(textwrap.dedent(inspect.getsource(fn))).body[0])
     assert vk is not None, f"{fn.__name__} was not rewritten"
     scope = {"_VW": VW, "np": np}
-    exec(compile(vk.source, vk.name, "exec"), scope)  # noqa: S102 - the kernel text this test checks
+    exec(compile(vk.source, vk.name, "exec"), scope)  # the kernel text this test checks
     return scope[vk.name], vk.slots
 
 

@@ -99,7 +99,7 @@ def test_eq_output_ft_order_7_differs_by_one_sign(series):
 
 
 def _printed_truncation(vals, Om, q, sign_fixed=False):
-    H1n = lambda x: 1 / ((1j * x) ** 2 + vals["zeta"] * 1j * x + vals["k"])  # noqa: E731
+    H1n = lambda x: 1 / ((1j * x) ** 2 + vals["zeta"] * 1j * x + vals["k"])
     subs = {printed_eqs.a: vals["a"], printed_eqs.Q0: q, printed_eqs.H1p: H1n(Om), printed_eqs.H1m: H1n(-Om), printed_eqs.H3p: H1n(3 * Om), printed_eqs.H3m: H1n(-3 * Om)}
     Y = complex(printed_eqs.output_ft().subs(subs))
     return Y / (-2 * math.pi)

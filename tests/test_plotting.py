@@ -84,7 +84,7 @@ def test_amplitude_response_draws_every_branch_and_the_series(duff):
 
 def test_amplitude_response_accepts_callables_and_series_alone(duff):
     W = np.linspace(0.2, 3.0, 50)
-    roots = lambda w, q: HarmonicBalance(duffing()).roots(w, q, **P)  # noqa: E731
+    roots = lambda w, q: HarmonicBalance(duffing()).roots(w, q, **P)
     fig, ax = vp.amplitude_response(W, [0.01], balance=roots, logy=True, level_label="F")
     assert ax.get_yscale() == "log" and len(_data_lines(ax)) == 1
     fig, ax = vp.amplitude_response(W, [0.01], volterra=lambda w, q: duff.amplitude(w, Q0=q, **P))
@@ -216,7 +216,7 @@ def test_helpers_draw_into_a_given_axes(duff):
 # ---------------------------------------------------------------- errors
 def test_argument_errors(duff):
     W = np.linspace(0.5, 2.0, 10)
-    vol = lambda w, q: duff.amplitude(w, Q0=q, **P)  # noqa: E731
+    vol = lambda w, q: duff.amplitude(w, Q0=q, **P)
     with pytest.raises(PlottingError, match=r"`Omega` must be a 1-D array of at least 2 values; got shape \(\)"):
         vp.amplitude_response(1.0, [0.1], volterra=vol)
     with pytest.raises(PlottingError, match=r"`Omega` must be a 1-D array of real numbers; got dict"):

@@ -76,8 +76,8 @@ def test_folds_are_marked_at_the_response_folds(response):
 
 
 def test_volterra_drawn_only_where_it_converges(response):
-    volterra = lambda W: duffing_module.amplitude(W, Q0=Q0, **P)  # noqa: E731
-    rho = lambda W: duffing_module.convergence(W, Q0=Q0, **P)  # noqa: E731
+    volterra = lambda W: duffing_module.amplitude(W, Q0=Q0, **P)
+    rho = lambda W: duffing_module.convergence(W, Q0=Q0, **P)
     _, _, art = vp.frequency_response_curve(response, volterra=volterra, convergence=rho, points=300)
     W = art["volterra"].get_xdata()
     assert_allclose(W, np.linspace(response.values.min(), response.values.max(), 300), rtol=1e-15)

@@ -34,9 +34,9 @@ def probe_exponentials(ode, n, point=None):
     """
     svars = s_symbols(n)
     if point is None:
-        num = lambda e: e  # noqa: E731
+        num = lambda e: e
     else:
-        num = lambda e: QQ_I.from_sympy(sp.sympify(e).xreplace(point))  # noqa: E731
+        num = lambda e: QQ_I.from_sympy(sp.sympify(e).xreplace(point))
     sv = [num(s) for s in svars]
     full = frozenset(range(n))
     A: dict[frozenset, object] = {}

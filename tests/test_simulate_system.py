@@ -28,8 +28,8 @@ from conftest import D, b, c, g, input_nonlinearity, k, t, u, y, zeta
 
 DATA = Path(__file__).resolve().parent / "data"
 sys.path.insert(0, str(DATA))
-from make_two_dof_reference import PARAMS as REF_PARAMS
-from make_two_dof_reference import two_dof
+from make_two_dof_reference import PARAMS as REF_PARAMS  # noqa: E402
+from make_two_dof_reference import two_dof  # noqa: E402
 
 y1, y2 = sp.Function("y1")(t), sp.Function("y2")(t)
 u1, u2 = sp.Function("u1")(t), sp.Function("u2")(t)

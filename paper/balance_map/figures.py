@@ -11,13 +11,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import LogNorm  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import LogNorm
 
-from paper import duffing_model as dm  # noqa: E402
+from paper import duffing_model as dm
 
-from .simulations import FORCINGS, SWEEP  # noqa: E402
+from .simulations import FORCINGS, SWEEP
 
 __all__ = ["fig_branch_maps", "fig_sweep", "fig_validity"]
 

@@ -235,7 +235,7 @@ def run_scenario(scn: Scenario, schedule_f: np.ndarray, schedule_F: np.ndarray, 
     est = np.empty((keep.size, 2))
     command = np.empty(len(names))
     command[4:] = actuator.saturate(fixed)
-    sched = lambda om: np.interp(om / (2 * math.pi), schedule_f, schedule_F)  # noqa: E731
+    sched = lambda om: np.interp(om / (2 * math.pi), schedule_f, schedule_F)
     for k in range(n):
         e = sines[2 * k]
         w_afo, w_zc = afo.update(e), zc.update(e)

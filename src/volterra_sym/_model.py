@@ -152,7 +152,7 @@ class PolynomialODE(Printable):
     ) -> None:
         self._build(equation, y, u, params, taylor, equilibrium)
         if about is not None:
-            from ._equilibria import about as shift  # noqa: PLC0415 - the shift lives with the equilibria
+            from ._equilibria import about as shift  # the shift lives with the equilibria
 
             self.__dict__.update(shift(self, about).__dict__)
         self._check_stable()
@@ -316,7 +316,7 @@ class PolynomialODE(Printable):
 
     def _stable_equilibria_hint(self) -> str:
         """``': PolynomialODE(..., about=y0) with y0 in [...]'`` for the stable real equilibria, if any."""
-        from ._equilibria import equilibria  # noqa: PLC0415 - the equilibria need the parsed model
+        from ._equilibria import equilibria  # the equilibria need the parsed model
 
         try:
             stable = [e.y0 for e in equilibria(self) if e.y0 != 0 and e.stable]

@@ -36,7 +36,6 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 import numpy as np
 import sympy as sp
 
-from ._model import S
 from ._simulate import _decay_rate_of, _float_values, _forcing_derivative
 from ._steady import check_finite, check_options, check_positive, steady_response, transient_rate
 from ._validation import is_integer

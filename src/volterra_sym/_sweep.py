@@ -420,7 +420,7 @@ def _collect_finished(futures, seen, record) -> None:
             continue
         try:
             record(fut.result())
-        except BaseException:  # noqa: BLE001 -- a failed or interrupted task is simply not done
+        except BaseException:  # a failed or interrupted task is simply not done
             pass
 
 

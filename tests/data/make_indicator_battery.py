@@ -50,7 +50,7 @@ SIMULATION = {"rtol": 1e-11, "atol": 1e-13, "periodic_tol": 1e-10, "max_periods"
 t = sp.Symbol("t")
 y, u = sp.Function("y")(t), sp.Function("u")(t)
 zeta, k, a, b, c = sp.symbols("zeta k a b c")
-D = lambda f, n=1: f.diff(t, n)  # noqa: E731
+D = lambda f, n=1: f.diff(t, n)
 
 #: name -> the ODE (every term on the left, ``= u``)
 EQUATIONS = {

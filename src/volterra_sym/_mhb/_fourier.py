@@ -132,8 +132,8 @@ class BalanceSystem:
         """``(nL, nB, y_ptr, y_ord, u_ptr, u_ord)``: the monomials as flat arrays (:mod:`._kernel`)."""
         y = [[d for d, r in t.y_groups for _ in range(r)] for t in self.terms]
         u = [sorted(t.u_orders) for t in self.terms]
-        ptr = lambda rows: np.cumsum([0, *map(len, rows)]).astype(np.int64)  # noqa: E731
-        flat = lambda rows: np.array([v for row in rows for v in row], dtype=np.int64)  # noqa: E731
+        ptr = lambda rows: np.cumsum([0, *map(len, rows)]).astype(np.int64)
+        flat = lambda rows: np.array([v for row in rows for v in row], dtype=np.int64)
         return self.nL, self.nB, ptr(y), flat(y), ptr(u), flat(u)
 
     def theta(self, coeffs: np.ndarray, Omega: float, Q0: float) -> np.ndarray:
