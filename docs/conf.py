@@ -41,7 +41,8 @@ exclude_patterns = ["_build", "_tools", "conf.py", "paper_results/*.md", "**.ipy
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 myst_heading_anchors = 3
 
-# -- notebooks: executed at every build, any error fails it ----------------------------
+# -- notebooks: executed at every html build, any error fails it; the doctest build (which
+#    runs only the ``{doctest}`` blocks) does not execute them a second time (:func:`setup`)
 nb_execution_mode = "force"
 nb_execution_timeout = 600
 nb_execution_raise_on_error = True
@@ -104,3 +105,14 @@ def _copy_paper() -> None:
 
 _copy_notebooks()
 _copy_paper()
+
+
+def _execute_once(app) -> None:
+    """The doctest builder reads the pages without executing the notebooks (the html build did)."""
+    if app.builder.name == "doctest":
+        app.config.nb_execution_mode = "off"
+
+
+def setup(app):
+    app.connect("builder-inited", _execute_once, priority=400)  # before myst-nb reads its configuration
+    return {"parallel_read_safe": True}
