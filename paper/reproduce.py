@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -36,6 +37,8 @@ SIZES = {
 F_RANGE = (2e-3, 0.3)  #: tensions of the maps and cuts (N)
 FREQ_RANGE = (0.02, 3.0)  #: Omega / 2 pi of the maps (Hz); the Table's range is (0, 3]
 CUTS_HZ = (0.5, 1.5)
+#: The environment variable of the progress bars' default (``volterra_sym.set_progress``): off for the run.
+PROGRESS_ENV = "VOLTERRA_SYM_PROGRESS"
 
 
 def _sim_runner(executor):
@@ -359,6 +362,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="small grids (the test suite's version)")
     ap.add_argument("--serial", action="store_true", help="simulate in this process")
     args = ap.parse_args(argv)
+    # a batch job: no progress bars, in this process or its workers (both read the environment)
+    previous = os.environ.get(PROGRESS_ENV)
+    os.environ[PROGRESS_ENV] = "0"
+    try:
+        return _run(args)
+    finally:
+        if previous is None:
+            os.environ.pop(PROGRESS_ENV)
+        else:
+            os.environ[PROGRESS_ENV] = previous
+
+
+def _run(args: argparse.Namespace) -> int:
+    """What :func:`main` does, once its arguments are parsed."""
     t0 = time.time()
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
