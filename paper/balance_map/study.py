@@ -149,6 +149,18 @@ def check_table(cache: dict) -> list[dict]:
     return rows
 
 
+def compile_kernels_here(executor=None) -> None:
+    """Trace one short curve in this process before the sweeps start their workers.
+
+    The balance's compiled kernels (numba, ``evaluator="auto"``) are compiled on first use and
+    cached on disk; on a fresh clone each worker of a process pool would compile them at once
+    (about 15 s of CPU each). Compiled here, the forked workers inherit them.
+    """
+    if executor is None or executor == "processes":
+        first = next(iter(FORCINGS))
+        trace_tension(F_BOUNDS[1], params=FORCINGS[first], f_range_hz=(2.9, 3.0))
+
+
 def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
     """Compute the section; write its figures and ``balance_map.md``.
 
@@ -172,6 +184,7 @@ def run_study(out_dir, *, quick: bool = False, executor=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     cfg = SETTINGS[bool(quick)]
     cache = load_cache()
+    compile_kernels_here(executor)
     maps = {name: forcing_map(name, cfg, executor) for name in FORCINGS}
     grid_simulations(cache, maps)
     rows = check_table(cache)

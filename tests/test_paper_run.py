@@ -1,4 +1,4 @@
-"""``make paper`` prints no progress bar: ``paper.reproduce.main`` turns them off for its run and restores the setting."""
+"""How ``make paper`` runs: no progress bars; the balance kernels compiled once, before the workers start."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import pytest
 from volterra_sym import _progress
 
 from paper import reproduce
+from paper.balance_map import study as balance_map_study
 
 
 @pytest.mark.parametrize("before", [None, "1"])
@@ -30,3 +31,11 @@ def test_reproduce_runs_without_bars_and_restores_the_environment(monkeypatch, t
     assert reproduce.main(["--out", str(tmp_path), "--quick"]) == 0
     assert seen == {"env": "0", "setting": False, "out": tmp_path}
     assert os.environ.get(reproduce.PROGRESS_ENV) == before
+
+
+@pytest.mark.parametrize(("executor", "traced"), [(None, 1), ("processes", 1), ("serial", 0), ("threads", 0)])
+def test_balance_kernels_are_compiled_before_a_process_pool_starts(monkeypatch, executor, traced):
+    calls = []
+    monkeypatch.setattr(balance_map_study, "trace_tension", lambda *a, **k: calls.append((a, k)))
+    balance_map_study.compile_kernels_here(executor)
+    assert len(calls) == traced
