@@ -10,6 +10,7 @@ the build.
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 from pathlib import Path
@@ -108,9 +109,15 @@ _copy_paper()
 
 
 def _execute_once(app) -> None:
-    """The doctest builder reads the pages without executing the notebooks (the html build did)."""
+    """The doctest builder reads the pages without executing the notebooks (the html build did).
+
+    Unexecuted cells carry no kernel language, so their highlighting warning is moot there; the
+    doctests print no progress bars.
+    """
     if app.builder.name == "doctest":
         app.config.nb_execution_mode = "off"
+        app.config.suppress_warnings = [*app.config.suppress_warnings, "myst-nb.lexer"]
+        os.environ["VOLTERRA_SYM_PROGRESS"] = "0"
 
 
 def setup(app):
