@@ -26,7 +26,8 @@ from ._fourier import MAX_H, BalanceSystem, balance_system
 from ._kernel import kernel_evaluate, kernel_hill
 from ._loops import compiled
 from ._newton import linear_guess, newton, series_guess
-from ._stability import check_hill, hill_exponents
+from ._selection import Selection, liouville_log, resolve
+from ._stability import check_hill, floquet_multipliers, hill_selection
 
 __all__ = ["BalanceProblem", "Analysis", "real_number", "kernels", "EVALUATORS"]
 
@@ -89,12 +90,25 @@ def _values(ode: PolynomialODE, values: object) -> dict[str, float]:
 
 @dataclass(frozen=True)
 class Analysis:
-    """Stability of one solution by Hill's method."""
+    """Stability of one solution by Hill's method (the monodromy matrix where Hill's choice is ambiguous)."""
 
     exponents: np.ndarray  #: the ``n`` Floquet exponents, decreasing real part
     multipliers: np.ndarray  #: ``exp(exponents T)``
-    stable: bool  #: every exponent has a negative real part
+    stability: str  #: one of :data:`._selection.STABILITIES`
     even_sign: float  #: sign of det of the even-harmonic Jacobian block (odd solutions), else nan
+    method: str = "hill"  #: ``"hill"``, ``"monodromy"`` (Hill's choice was ambiguous) or ``"none"`` (undetermined)
+
+    @property
+    def stable(self) -> bool:
+        """``stability == "stable"``: every multiplier inside the unit circle by more than the marginal band."""
+        return self.stability == "stable"
+
+    @classmethod
+    def of(cls, selection: Selection, monodromy: Callable[[], np.ndarray], Omega: float, log_det: float,
+           even_sign: float) -> "Analysis":
+        """The analysis from Hill's selection, falling back on ``monodromy()`` (:func:`._selection.resolve`)."""
+        ex, stability, method = resolve(selection, monodromy, Omega, log_det)
+        return cls(ex, np.exp(ex * 2 * np.pi / Omega), stability, even_sign, method)
 
 
 class BalanceProblem:
@@ -224,11 +238,18 @@ class BalanceProblem:
         Omega = theta[-2]
         check_hill(S)
         A = list(self._hill(x, theta, S.H, self.structure))
-        ex, _ = hill_exponents(S, x, Omega, theta[-1], theta[:-2], parity=self.odd, matrices=A)
+        selection, _ = hill_selection(S, x, Omega, theta[-1], theta[:-2], parity=self.odd, matrices=A)
         sign = math.nan
         if self.even is not None:  # A[0] is the balance Jacobian over every harmonic
             sign = float(np.linalg.slogdet(A[0][self._even_block])[0])
-        return Analysis(ex, np.exp(ex * 2 * np.pi / Omega), bool(np.all(ex.real < 0)), sign)
+        n = S.order
+        log_det = liouville_log(A, (n,), np.array([[1 / theta[n]]]), S.H, Omega)
+        return Analysis.of(selection, lambda: self.monodromy(xr, lam), Omega, log_det, sign)
+
+    def monodromy(self, xr: np.ndarray, lam: float) -> np.ndarray:
+        """Floquet multipliers of the solution ``xr`` at ``lam`` from the monodromy matrix (``solve_ivp``)."""
+        Omega, Q0, values = self.at(lam)
+        return floquet_multipliers(self.system, self.full(xr), Omega, Q0, values)
 
     def residual_norm(self, xr: np.ndarray, lam: float) -> float:
         """Largest residual component over every harmonic ``0..H`` (also the ones not kept)."""

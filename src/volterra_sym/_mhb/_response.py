@@ -37,7 +37,8 @@ class BalancePoint:
     Omega: float
     Q0: float
     coefficients: np.ndarray  #: complex ``c(0), ..., c(H)``; a system: shape ``(p, H + 1)``, row ``k`` output ``k``
-    stable: bool
+    stable: bool  #: ``stability == "stable"``
+    stability: str  #: ``"stable"``, ``"unstable"``, ``"marginal"`` or ``"undetermined"`` (:mod:`._selection`)
     exponents: np.ndarray  #: Floquet exponents (Hill; a system: of its first-order form, ``sum highest_orders``)
     multipliers: np.ndarray  #: Floquet multipliers ``exp(exponents 2 pi / Omega)``
     residual: float  #: largest balance residual over harmonics ``0..H``
@@ -51,7 +52,7 @@ class BalancePoint:
 
     def __repr__(self) -> str:
         return (f"BalancePoint(Omega={self.Omega:.6g}, Q0={self.Q0:.6g}, amplitude={_fmt(self.amplitude)}, "
-                f"{'stable' if self.stable else 'unstable'}, H={self.coefficients.shape[-1] - 1}, "
+                f"{self.stability}, H={self.coefficients.shape[-1] - 1}, "
                 f"residual={self.residual:.1e})")
 
 
@@ -80,7 +81,12 @@ class FrequencyResponse:
     amplitude : numpy.ndarray
         ``2 |c(1)|``, shape ``(n,)``; a system: ``(n, p)``.
     stable : numpy.ndarray of bool
-        Hill's verdict at each point.
+        ``stability == "stable"`` at each point.
+    stability : numpy.ndarray of str
+        The verdict at each point: ``"stable"``, ``"unstable"``, ``"marginal"`` (the largest
+        multiplier on the unit circle within :data:`~._selection.MARGINAL_TOL`: the folds, an undamped
+        solution) or ``"undetermined"`` (neither Hill's choice of exponents nor the monodromy matrix
+        satisfies Liouville's formula; :mod:`._selection`).
     exponents, multipliers : numpy.ndarray
         Floquet exponents and multipliers, shape ``(n, order of L)``; a system: ``(n, sum of highest_orders)``.
     folds, branch_points : tuple of Bifurcation
@@ -98,6 +104,7 @@ class FrequencyResponse:
     coefficients: np.ndarray
     amplitude: np.ndarray
     stable: np.ndarray
+    stability: np.ndarray
     exponents: np.ndarray
     multipliers: np.ndarray
     folds: tuple[Bifurcation, ...]
@@ -115,6 +122,12 @@ class FrequencyResponse:
     def solutions_at(self, value: float) -> list[BalancePoint]:
         """Every solution on the curve at ``parameter = value`` (Newton-polished), by amplitude.
 
+        One per curve segment whose closed interval of values holds ``value``; solutions found twice
+        (within ``1e-8`` in every real unknown) are returned once. A curve point exactly at ``value``
+        is taken as it is (it solves the balance to the corrector's tolerance), Newton-polished
+        where Newton converges from it: so at a fold's value (:attr:`Bifurcation.value`, a curve
+        point) the two solutions that meet there are one double root, returned once (its
+        stability ``"marginal"``), and just inside the fold they are two.
         A system's points are sorted by the amplitude of output 0, then of output 1, ...
         """
         v = real_number(value, "value")
@@ -126,6 +139,8 @@ class FrequencyResponse:
             w = (v - lam[i]) / (lam[i + 1] - lam[i])
             x0 = pb.system.to_real((1 - w) * self.coefficients[i] + w * self.coefficients[i + 1])[pb.idx]
             xr, _, ok = pb.solve(v, x0)
+            if not ok and w in (0.0, 1.0):  # on a curve point (a fold: Newton's Jacobian is singular there)
+                xr, ok = x0, True
             if ok and not any(np.allclose(xr, pb.system.to_real(p.coefficients)[pb.idx], atol=1e-8) for p in out):
                 out.append(_point(pb, xr, v))
         return sorted(out, key=lambda p: tuple(np.atleast_1d(p.amplitude)))
@@ -133,7 +148,7 @@ class FrequencyResponse:
     def __repr__(self) -> str:
         lo, hi = np.min(self.values), np.max(self.values)
         lines = [f"FrequencyResponse({self.parameter} in [{lo:.6g}, {hi:.6g}], {len(self)} points, H={self.H}"
-                 f"{' (odd harmonics)' if self.odd else ''}, {int(np.sum(~self.stable))} unstable points; "
+                 f"{' (odd harmonics)' if self.odd else ''}, {_counts(self.stability)}; "
                  f"{self.status})"]
         for b in (*self.folds, *self.branch_points):
             lines.append(f"  {b.kind} at {self.parameter} = {b.value:.10g}, amplitude {_fmt(b.amplitude)}")
@@ -155,6 +170,13 @@ def _scalar(a: np.ndarray):
     return float(a) if np.ndim(a) == 0 else a
 
 
+def _counts(stability: np.ndarray) -> str:
+    """``"k unstable points"``, with the marginal and undetermined ones where there are any."""
+    parts = [f"{int(np.sum(stability == 'unstable'))} unstable points"]
+    parts += [f"{int(np.sum(stability == s))} {s}" for s in ("marginal", "undetermined") if np.any(stability == s)]
+    return ", ".join(parts)
+
+
 def _fmt(a) -> str:
     return f"{a:.10g}" if np.ndim(a) == 0 else "[" + ", ".join(f"{v:.10g}" for v in np.ravel(a)) + "]"
 # -- end of system hook
@@ -163,7 +185,8 @@ def _fmt(a) -> str:
 def _point(pb: BalanceProblem, xr: np.ndarray, lam: float, iterations: int = 0, start: str = "") -> BalancePoint:
     Omega, Q0, _ = pb.at(lam)
     an = pb.analyse(xr, lam)
-    return BalancePoint(Omega, Q0, pb.system.to_complex(pb.full(xr)), an.stable, an.exponents, an.multipliers,
+    return BalancePoint(Omega, Q0, pb.system.to_complex(pb.full(xr)), an.stable, an.stability, an.exponents,
+                        an.multipliers,
                         pb.residual_norm(xr, lam), iterations, start)
 
 
@@ -380,7 +403,8 @@ def _trace(pb: BalanceProblem, bounds, step, max_step, min_step, max_points, sta
         branch.append(Bifurcation("symmetry-breaking", float(0.5 * (Z[i, -1] + Z[i + 1, -1])),
                                   _scalar(0.5 * (amp[i] + amp[i + 1])), int(i)))
     return FrequencyResponse(pb.parameter, Z[:, -1], coeffs, amp,
-                             np.array([a.stable for a in analyses]), np.array([a.exponents for a in analyses]),
+                             np.array([a.stable for a in analyses]), np.array([a.stability for a in analyses]),
+                             np.array([a.exponents for a in analyses]),
                              np.array([a.multipliers for a in analyses]), folds,
                              tuple(sorted(branch, key=lambda b: b.index)), pb.system.H, pb.odd, curve.status,
                              f"{how}, {its} Newton iterations", pb.evaluator, pb)

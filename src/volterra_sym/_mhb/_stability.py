@@ -11,12 +11,15 @@ companion linearisation of size ``n (2H + 1)``. All harmonics ``-H..H`` are kept
 odd solution: a perturbation of the even harmonics is how symmetry breaks.
 
 Each Floquet exponent appears ``2H + 1`` times, shifted by ``j k Omega``; the copies far from
-``Im = 0`` carry the truncation error (their eigenvectors sit at the edge ``|m| ~ H``), so the
-exponents are the ``n`` eigenvalues of smallest ``|Im|`` (Moore 2005; Lazarus & Thomas 2010),
-one copy per family (:func:`select_exponents`); the multipliers are ``exp(lambda T)``,
-``T = 2 pi / Omega``, which do not depend on the copy. Stable when every exponent has
-``Re lambda < 0``. (The eigenvector-centroid criterion was tried: with ``H = 1`` it picks the
-one-harmonic ``m = 0`` block of an odd solution and misses the saddle of the middle branch.)
+``Im = 0`` carry the truncation error (their eigenvectors sit at the edge ``|m| ~ H``). The ``n``
+exponents are chosen among the ``2n`` eigenvalues of smallest ``|Im|`` (Moore 2005; Lazarus &
+Thomas 2010) as the most central set that satisfies Liouville's formula, the product of the
+multipliers known from the harmonics (:mod:`._selection`, which also says what happens when the
+choice is ambiguous: the monodromy matrix, else *undetermined*). The multipliers are
+``exp(lambda T)``, ``T = 2 pi / Omega``, which do not depend on the copy; the verdict is
+``"stable"``, ``"unstable"`` or ``"marginal"`` (``|mu| = 1`` within
+:data:`._selection.MARGINAL_TOL`). (The eigenvector-centroid criterion was tried: with ``H = 1`` it
+picks the one-harmonic ``m = 0`` block of an odd solution and misses the saddle of the middle branch.)
 
 Floquet (the cross-check)
 -------------------------
@@ -37,8 +40,10 @@ from scipy.integrate import solve_ivp
 from ..errors import ModelError, SimulationError
 from .._model import S, PolynomialODE
 from ._fourier import BalanceSystem, real_jacobian
+from ._selection import Selection, liouville_log, select_exponents
 
-__all__ = ["check_hill", "hill_matrices", "hill_exponents", "select_exponents", "parity_blocks", "floquet_multipliers", "state_at_zero"]
+__all__ = ["check_hill", "hill_matrices", "hill_selection", "hill_exponents", "select_exponents", "parity_blocks",
+           "floquet_multipliers", "state_at_zero"]
 
 
 def check_hill(system: BalanceSystem) -> None:
@@ -80,57 +85,28 @@ def parity_blocks(H: int) -> tuple[np.ndarray, np.ndarray]:
 
 @lru_cache(maxsize=None)
 def _blocks(H: int, parity: bool) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    """``numpy.ix_`` of the Hill blocks solved: the odd-harmonic block, or every harmonic."""
-    ix = parity_blocks(H)[1] if parity else np.arange(2 * H + 1)
-    return (np.ix_(ix, ix),)
+    """``numpy.ix_`` of the Hill blocks solved: the even- and the odd-harmonic block, or every harmonic."""
+    return tuple(np.ix_(ix, ix) for ix in (parity_blocks(H) if parity else (np.arange(2 * H + 1),)))
 
 
-def select_exponents(spectrum: np.ndarray, n: int, Omega: float) -> np.ndarray:
-    """The ``n`` Floquet exponents from a Hill spectrum: smallest ``|Im|``, one copy per family.
-
-    The copies ``lambda + j k Omega`` of one exponent have the same multiplier; when two of them tie
-    for the smallest ``|Im|`` (``Im lambda = Omega/2``: a negative real multiplier), the second copy
-    is skipped so that each family is counted once; at that edge the conjugate of a picked exponent is
-    that copy too (the truncated spectrum's copies are off by its truncation error, conjugates are not).
-    """
-    tol = 1e-7 * (1 + np.abs(spectrum))
-    picked: list[complex] = []
-    for i in np.argsort(np.abs(spectrum.imag), kind="stable"):
-        lam = spectrum[i]
-        shift = [(lam.imag - p.imag) / Omega for p in picked]
-        if any(abs(lam.real - p.real) < tol[i] and abs(k) > 0.5 and abs(k - round(k)) < 1e-6
-               for p, k in zip(picked, shift)):
-            continue
-        # at the edge (Im lambda ~ Omega/2: a multiplier near the negative real axis) the truncated
-        # spectrum's copy lambda - j Omega is off by the truncation error, but the conjugate of a picked
-        # exponent is exact (a real Hill matrix): it is that copy, never another family (two real negative
-        # multipliers would otherwise be reported as one conjugate pair)
-        if any(abs(lam - np.conj(p)) < tol[i] and abs(abs(p.imag) - Omega / 2) < 1e-3 * Omega for p in picked):
-            continue
-        picked.append(lam)
-        if len(picked) == n:
-            break
-    ex = np.array(picked)
-    return ex[np.argsort(-ex.real, kind="stable")]
-
-
-def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
-                   parity: bool = False, matrices: list[np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The ``n`` Floquet exponents selected from the Hill spectrum, and the whole spectrum.
+def hill_selection(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
+                   parity: bool = False, matrices: list[np.ndarray] | None = None) -> tuple[Selection, np.ndarray]:
+    """The Floquet exponents chosen from the Hill spectrum (:func:`._selection.select_exponents`), and the spectrum.
 
     ``parity=True`` for a solution with odd harmonics only: the Hill matrices then couple even
-    with even and odd with odd harmonics. A Floquet solution ``e^{lambda t} p(t)`` with ``p`` on
-    the even harmonics is also ``e^{(lambda - j Omega) t} (e^{j Omega t} p(t))`` on the odd ones, so
-    each block holds every exponent (up to ``j Omega``, which leaves the multiplier unchanged):
-    only the odd block is solved (an eighth of the work of the full matrix; Floquet agreement is
-    tested). ``matrices`` reuses :func:`hill_matrices` at this point.
+    with even and odd with odd harmonics, and the two blocks are solved apart (a quarter of the
+    work of the full matrix, the same eigenvalues). Both are needed: a Floquet solution
+    ``e^{lambda t} p(t)`` with ``p`` on the even harmonics is also ``e^{(lambda - j Omega) t}
+    (e^{j Omega t} p(t))`` on the odd ones, but in the odd block that family's central copies are
+    ``lambda +- j Omega``, off by the truncation error, where a real multiplier's family then looks
+    like a complex pair. ``matrices`` reuses :func:`hill_matrices` at this point.
 
     Returns
     -------
-    exponents : numpy.ndarray
-        Shape ``(n,)``, complex, sorted by decreasing real part (:func:`select_exponents`).
+    selection : Selection
+        The ``n`` exponents (decreasing real part), their Liouville error, whether the choice is ambiguous.
     spectrum : numpy.ndarray
-        The Hill eigenvalues: all ``n (2H + 1)``, or the ``2 n ceil(H/2)`` of the odd block.
+        All ``n (2H + 1)`` Hill eigenvalues.
     """
     A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
     n = system.order
@@ -144,7 +120,23 @@ def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
         C[(n - 1) * N:] = np.hstack([Ar[block] for Ar in A[:n]]) / -coeffs[n]
         lams.append(np.linalg.eigvals(C))
     spectrum = np.concatenate(lams)
-    return select_exponents(spectrum, n, Omega), spectrum
+    log_det = liouville_log(A, (n,), np.array([[1 / coeffs[n]]]), system.H, Omega)
+    return select_exponents(spectrum, n, Omega, log_det), spectrum
+
+
+def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
+                   parity: bool = False, matrices: list[np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ``n`` Floquet exponents chosen from the Hill spectrum, and the whole spectrum (:func:`hill_selection`).
+
+    Returns
+    -------
+    exponents : numpy.ndarray
+        Shape ``(n,)``, complex, sorted by decreasing real part.
+    spectrum : numpy.ndarray
+        All ``n (2H + 1)`` Hill eigenvalues.
+    """
+    selection, spectrum = hill_selection(system, x, Omega, Q0, coeffs, parity=parity, matrices=matrices)
+    return selection.exponents, spectrum
 
 
 def state_at_zero(system: BalanceSystem, x: np.ndarray, Omega: float) -> np.ndarray:

@@ -45,7 +45,8 @@ from ._fourier import MAX_H, complex_to_real, real_to_complex
 from ._kernel import _centred, kernel_spectrum, real_jacobian_rows, real_rows
 from ._newton import SERIES_ORDER
 from ._problem import Analysis, BalanceProblem
-from ._stability import parity_blocks, select_exponents
+from ._selection import Selection, liouville_log, select_exponents
+from ._stability import parity_blocks
 
 __all__ = ["SystemBalance", "SystemBalanceProblem", "system_floquet_multipliers"]
 
@@ -278,10 +279,23 @@ class SystemBalance:
         return M
 
     def exponents(self, A: list[np.ndarray], theta: np.ndarray, parity: bool) -> np.ndarray:
-        """The ``sum n_k`` Floquet exponents from the Hill matrices ``A`` (odd block when ``parity``)."""
+        """The ``sum n_k`` Floquet exponents chosen from the Hill spectrum of ``A`` (:meth:`selection`)."""
+        return self.selection(A, theta, parity).exponents
+
+    def liouville_log(self, A: list[np.ndarray], theta: np.ndarray) -> float:
+        """``log`` of the product of the multipliers (:func:`._selection.liouville_log`)."""
+        return liouville_log(A, self.orders, np.linalg.inv(self.mass(theta)), self.H, theta[-2])
+
+    def selection(self, A: list[np.ndarray], theta: np.ndarray, parity: bool) -> Selection:
+        """The exponents from the Hill matrices ``A`` (even and odd blocks apart when ``parity``), checked by Liouville."""
+        spectrum = np.concatenate([self._spectrum(A, theta, blk)
+                                   for blk in (parity_blocks(self.H) if parity else (np.arange(2 * self.H + 1),))])
+        return select_exponents(spectrum, sum(self.orders), theta[-2], self.liouville_log(A, theta))
+
+    def _spectrum(self, A: list[np.ndarray], theta: np.ndarray, blk: np.ndarray) -> np.ndarray:
+        """Eigenvalues of the first-order Hill matrix on the harmonics ``blk`` (real-layout indices)."""
         Minv = np.linalg.inv(self.mass(theta))
         N, p, n = 2 * self.H + 1, self.p, self.orders
-        blk = parity_blocks(self.H)[1] if parity else np.arange(N)
         Nb = len(blk)
         start = np.cumsum((0,) + n[:-1])
         C = np.zeros((Nb * sum(n), Nb * sum(n)))
@@ -296,7 +310,7 @@ class SystemBalance:
         for k in range(p):
             top = start[k] + n[k] - 1
             C[top * Nb:(top + 1) * Nb] = np.tensordot(Minv[k], F, axes=1)
-        return select_exponents(np.linalg.eigvals(C), sum(n), theta[-2])
+        return np.linalg.eigvals(C)
 
     # -------------------------------------------------------------- starts
     def linear_guess(self, theta: np.ndarray) -> np.ndarray:
@@ -349,11 +363,17 @@ class SystemBalanceProblem(BalanceProblem):
         x, theta = self.full(xr), self.theta(lam)
         self.system.mass(theta)
         A = self._hill(x, theta, self.system.H, None)
-        ex = self.system.exponents(A, theta, self.odd)
+        selection = self.system.selection(A, theta, self.odd)
         sign = math.nan
         if self.even is not None:
             sign = float(np.linalg.slogdet(A[0][self._even_block])[0])
-        return Analysis(ex, np.exp(ex * 2 * np.pi / theta[-2]), bool(np.all(ex.real < 0)), sign)
+        return Analysis.of(selection, lambda: self.monodromy(xr, lam), theta[-2], self.system.liouville_log(A, theta),
+                           sign)
+
+    def monodromy(self, xr: np.ndarray, lam: float) -> np.ndarray:
+        """Floquet multipliers from the monodromy matrix (:func:`system_floquet_multipliers`)."""
+        Omega, Q0, values = self.at(lam)
+        return system_floquet_multipliers(self.system, self.full(xr), Omega, Q0, values)
 
 
 def system_floquet_multipliers(balance: SystemBalance, x: np.ndarray, Omega: float, Q0: float, values,

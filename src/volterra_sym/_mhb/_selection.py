@@ -1,0 +1,175 @@
+"""The Floquet exponents chosen from a Hill spectrum, checked by Liouville's formula, and the verdict.
+
+The truncated Hill spectrum holds every Floquet exponent ``lambda`` ``2H + 1`` times, as copies
+``lambda + j k Omega`` (:mod:`._stability`). Which ``n`` eigenvalues stand for the ``n`` families
+cannot be told from the imaginary parts alone: where a multiplier is real the central copies of
+its family sit on the edge ``|Im| = Omega/2`` (negative multiplier) of the strip, next to those of
+another family, and ranking them by ``|Im|`` with hand-set tolerances flips with rounding.
+
+The choice here rests on an identity instead: **Liouville's formula**. The product of the
+multipliers is ``det Phi(T) = exp(int_0^T tr J(t) dt)``, ``J`` the Jacobian of the first-order
+form along the periodic solution; its trace is ``-M^{-1}`` times the coefficient of the
+next-to-highest derivatives, linear part plus the derivative of the nonlinear terms, whose mean over
+the period is the ``m = 0`` entry of the Hill matrix ``A_{n-1}`` (exact from the harmonics,
+:func:`liouville_log`). For ``y'' + zeta y' + ...`` it is ``exp(-zeta T)``.
+
+:func:`select_exponents` takes the ``2n`` eigenvalues of smallest ``|Im|`` (the ``n`` central
+copies and their nearest neighbours) and every ``n``-subset of them; a subset is *consistent* when
+the sum of its exponents times ``T`` equals :func:`liouville_log` to :data:`LIOUVILLE_TOL`
+(real part, and imaginary part modulo ``2 pi``). Two copies of one family in place of two
+families fail it (``mu_1^2`` is not ``mu_1 mu_2``; ``mu^2`` is not ``|mu|^2`` unless ``mu`` is
+real), so does a subset not closed under conjugation. Of the consistent subsets the most central
+one (least ``sum |Im|``) is reported. The selection is **ambiguous** when no subset is consistent,
+or when two consistent subsets disagree on the verdict; the caller then computes the multipliers
+from the monodromy matrix (the variational equation integrated over one period,
+:func:`._stability.floquet_multipliers`), accepts them if they satisfy Liouville to
+:data:`MONODROMY_TOL`, and otherwise reports the point **undetermined** rather than guess
+(:func:`resolve`).
+
+The verdict (:func:`verdict`) is one of :data:`STABILITIES`: ``"stable"`` when every multiplier has
+``log |mu| = T Re lambda < -MARGINAL_TOL``; ``"unstable"`` when one has ``log |mu| > MARGINAL_TOL``;
+``"marginal"`` otherwise (the largest ``|mu|`` is 1 within :data:`MARGINAL_TOL`: a fold, where an
+exponent is 0, or an undamped conservative solution, whose multipliers lie on the unit circle;
+first-order stability does not decide there); ``"undetermined"`` as above.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+from typing import Callable
+
+import numpy as np
+
+from ..errors import SimulationError
+
+__all__ = ["LIOUVILLE_TOL", "MONODROMY_TOL", "MARGINAL_TOL", "STABILITIES", "Selection", "liouville_log",
+           "liouville_error", "select_exponents", "verdict", "resolve"]
+
+#: Largest ``|sum(lambda) T - log det Phi(T)|`` (real part, imaginary part modulo ``2 pi``) of a consistent
+#: choice of Hill exponents. The truncated Hill spectrum satisfies the identity to rounding (``1e-14`` measured
+#: on the Duffing curves); a wrong choice misses it by the log of a ratio of multipliers (``> 1e-3`` there).
+LIOUVILLE_TOL = 1e-8
+#: The same bound for the multipliers of the monodromy matrix (``solve_ivp``, ``rtol = 1e-11``, from the balance
+#: state: with a nonlinear damping the trajectory's trace differs from the balance solution's by its truncation).
+MONODROMY_TOL = 1e-6
+#: ``|log |mu||`` (``= T |Re lambda|``) up to which the largest multiplier counts as on the unit circle: marginal.
+MARGINAL_TOL = 1e-6
+#: The verdicts, in :attr:`Analysis.stability` and :attr:`FrequencyResponse.stability`.
+STABILITIES = ("stable", "unstable", "marginal", "undetermined")
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The exponents chosen from a Hill spectrum (decreasing real part) and how sure the choice is."""
+
+    exponents: np.ndarray  #: the ``n`` exponents, decreasing real part
+    error: float  #: their Liouville error (:func:`liouville_error`)
+    ambiguous: bool  #: no consistent subset, or two consistent subsets with different verdicts
+
+
+def liouville_log(A: list[np.ndarray], orders: tuple[int, ...], Minv: np.ndarray, H: int, Omega: float) -> float:
+    """``T`` times the mean trace of the first-order Jacobian: ``log`` of the product of the multipliers.
+
+    Parameters
+    ----------
+    A : list of numpy.ndarray
+        The Hill matrices ``A_0, A_1, ...`` in the real layout, output-major blocks of ``2H + 1``
+        (entry ``0`` of a block: the real part of harmonic 0).
+    orders : tuple of int
+        The highest derivative ``n_k`` of each output.
+    Minv : numpy.ndarray
+        Inverse of the mass matrix (the coefficients of the highest derivatives), ``(p, p)``.
+    H : int
+        Highest harmonic.
+    Omega : float
+        Forcing frequency; ``T = 2 pi / Omega``.
+
+    Returns
+    -------
+    float
+        ``T * mean(tr J) = -T sum_k sum_i Minv[k, i] A_{n_k - 1}[(i, 0), (k, 0)]``.
+    """
+    N = 2 * H + 1
+    trace = -sum(Minv[k, i] * A[orders[k] - 1][i * N, k * N] for k in range(len(orders)) for i in range(len(orders)))
+    return float(np.real(trace)) * 2 * np.pi / Omega
+
+
+def liouville_error(exponents: np.ndarray, log_det: float, Omega: float) -> np.ndarray:
+    """``|Re e| + |Im e|`` (imaginary part taken modulo ``2 pi``), ``e = T sum(exponents) - log_det``.
+
+    ``exponents`` may carry leading axes (one set per row); the sum runs over the last one.
+    """
+    e = np.sum(exponents, axis=-1) * (2 * np.pi / Omega) - log_det
+    return np.abs(e.real) + np.abs((e.imag + np.pi) % (2 * np.pi) - np.pi)
+
+
+def verdict(exponents: np.ndarray, Omega: float) -> str:
+    """``"stable"``, ``"unstable"`` or ``"marginal"`` from ``max log |mu| = T max Re(exponents)``."""
+    top = float(np.max(np.real(exponents))) * 2 * np.pi / Omega
+    if top > MARGINAL_TOL:
+        return "unstable"
+    return "stable" if top < -MARGINAL_TOL else "marginal"
+
+
+def select_exponents(spectrum: np.ndarray, n: int, Omega: float, log_det: float) -> Selection:
+    """The ``n`` Floquet exponents from a Hill spectrum, chosen to satisfy Liouville's formula.
+
+    Parameters
+    ----------
+    spectrum : numpy.ndarray
+        Every eigenvalue of the Hill problem (complex; a real matrix's, so closed under conjugation).
+    n : int
+        Dimension of the first-order form: how many exponents.
+    Omega : float
+        Forcing frequency.
+    log_det : float
+        :func:`liouville_log`: what ``T sum(exponents)`` must equal (modulo ``2 pi j``).
+
+    Returns
+    -------
+    Selection
+        The most central consistent subset (least ``sum |Im|``), or, if none is consistent, the one
+        of least Liouville error, flagged ambiguous.
+    """
+    spectrum = np.asarray(spectrum, dtype=complex)
+    order = np.argsort(np.abs(spectrum.imag), kind="stable")
+    pool = spectrum[order[:min(len(spectrum), 2 * n, n + 6)]]
+    subsets = np.array(list(combinations(range(len(pool)), n)), dtype=int).reshape(-1, n)
+    sets = pool[subsets]
+    err = liouville_error(sets, log_det, Omega)
+    ok = np.flatnonzero(err <= LIOUVILLE_TOL)
+    if ok.size == 0:
+        best = int(np.argmin(err))
+        return Selection(_sorted(sets[best]), float(err[best]), True)
+    centrality = np.sum(np.abs(sets[ok].imag), axis=1)
+    best = int(ok[np.argmin(centrality)])
+    verdicts = {verdict(sets[i], Omega) for i in ok}
+    return Selection(_sorted(sets[best]), float(err[best]), len(verdicts) > 1)
+
+
+def _sorted(ex: np.ndarray) -> np.ndarray:
+    return ex[np.argsort(-ex.real, kind="stable")]
+
+
+def resolve(selection: Selection, monodromy: Callable[[], np.ndarray], Omega: float,
+            log_det: float) -> tuple[np.ndarray, str, str]:
+    """``(exponents, stability, method)``: Hill's choice, or the monodromy's where Hill's is ambiguous.
+
+    ``monodromy()`` returns the ``n`` multipliers of the monodromy matrix (it is called only when
+    ``selection.ambiguous``). Their exponents are ``log(mu) / T`` (principal branch). When they too
+    fail Liouville by more than :data:`MONODROMY_TOL`, or the integration fails, the point is
+    ``"undetermined"`` and Hill's least-error choice is returned. ``method`` is ``"hill"``,
+    ``"monodromy"`` or ``"none"``.
+    """
+    if not selection.ambiguous:
+        return selection.exponents, verdict(selection.exponents, Omega), "hill"
+    try:
+        mu = np.asarray(monodromy(), dtype=complex)
+    except SimulationError:
+        return selection.exponents, "undetermined", "none"
+    if np.all(np.isfinite(mu)) and np.all(mu != 0):
+        ex = _sorted(np.log(mu) * (Omega / (2 * np.pi)))
+        if liouville_error(ex, log_det, Omega) <= MONODROMY_TOL:
+            return ex, verdict(ex, Omega), "monodromy"
+    return selection.exponents, "undetermined", "none"
