@@ -13,24 +13,30 @@ next-to-highest derivatives, linear part plus the derivative of the nonlinear te
 the period is the ``m = 0`` entry of the Hill matrix ``A_{n-1}`` (exact from the harmonics,
 :func:`liouville_log`). For ``y'' + zeta y' + ...`` it is ``exp(-zeta T)``.
 
-:func:`select_exponents` takes the ``2n`` eigenvalues of smallest ``|Im|`` (the ``n`` central
-copies and their nearest neighbours) and every ``n``-subset of them; a subset is *consistent* when
-the sum of its exponents times ``T`` equals :func:`liouville_log` to :data:`LIOUVILLE_TOL`
-(real part, and imaginary part modulo ``2 pi``). Two copies of one family in place of two
-families fail it (``mu_1^2`` is not ``mu_1 mu_2``; ``mu^2`` is not ``|mu|^2`` unless ``mu`` is
-real), so does a subset not closed under conjugation. Of the consistent subsets the most central
-one (least ``sum |Im|``) is reported. The selection is **ambiguous** when no subset is consistent,
-or when two consistent subsets disagree on the verdict; the caller then computes the multipliers
+:func:`select_exponents` takes the ``n`` eigenvalues of smallest ``|Im|`` (the central copies, Moore
+2005; Lazarus & Thomas 2010) when they are *consistent*: the sum of the exponents times ``T`` equals
+:func:`liouville_log` to :data:`LIOUVILLE_TOL` (real part, and imaginary part modulo ``2 pi``).
+Two copies of one family in place of two families fail it (``mu_1^2`` is not ``mu_1 mu_2``;
+``mu^2`` is not ``|mu|^2`` unless ``mu`` is real), so does a set not closed under conjugation:
+a tie in ``|Im|`` broken the wrong way by rounding is caught, not reported. Otherwise every
+``n``-subset of the ``2n`` eigenvalues of smallest ``|Im|`` is tried, and the consistent one of least
+Liouville error is taken (at a tie in ``|Im|`` between the edge copies of two real families, the
+set that pairs each with the other's conjugate satisfies the identity exactly, the others only to
+the copies' truncation error). The selection is **ambiguous** when no subset is consistent, or
+when two consistent subsets disagree on the verdict (with a linear damping every conjugate pair of
+copies with ``Re = -zeta/2`` is consistent for ``n = 2``, including the spurious complex pairs the
+truncation makes where two real families meet at the edge); the caller then computes the multipliers
 from the monodromy matrix (the variational equation integrated over one period,
 :func:`._stability.floquet_multipliers`), accepts them if they satisfy Liouville to
 :data:`MONODROMY_TOL`, and otherwise reports the point **undetermined** rather than guess
 (:func:`resolve`).
 
-The verdict (:func:`verdict`) is one of :data:`STABILITIES`: ``"stable"`` when every multiplier has
-``log |mu| = T Re lambda < -MARGINAL_TOL``; ``"unstable"`` when one has ``log |mu| > MARGINAL_TOL``;
-``"marginal"`` otherwise (the largest ``|mu|`` is 1 within :data:`MARGINAL_TOL`: a fold, where an
-exponent is 0, or an undamped conservative solution, whose multipliers lie on the unit circle;
-first-order stability does not decide there); ``"undetermined"`` as above.
+The verdict (:func:`verdict`) is one of :data:`STABILITIES`, from ``top``, the largest
+``log |mu| = T Re lambda``: ``"marginal"`` when ``|top| <= MARGINAL_TOL`` (the largest ``|mu|`` is 1:
+a fold, where an exponent is 0, or an undamped conservative solution, whose multipliers lie on the
+unit circle; first-order stability does not decide there); ``"stable"`` when ``top < 0`` and
+``"unstable"`` when ``top > 0``, provided ``|top|`` exceeds the Liouville error of the exponents (the
+estimate of their accuracy); ``"undetermined"`` when it does not, and as above.
 """
 
 from __future__ import annotations
@@ -47,12 +53,14 @@ __all__ = ["LIOUVILLE_TOL", "MONODROMY_TOL", "MARGINAL_TOL", "STABILITIES", "Sel
            "liouville_error", "select_exponents", "verdict", "resolve"]
 
 #: Largest ``|sum(lambda) T - log det Phi(T)|`` (real part, imaginary part modulo ``2 pi``) of a consistent
-#: choice of Hill exponents. The truncated Hill spectrum satisfies the identity to rounding (``1e-14`` measured
-#: on the Duffing curves); a wrong choice misses it by the log of a ratio of multipliers (``> 1e-3`` there).
-LIOUVILLE_TOL = 1e-8
+#: choice of exponents: the product of the multipliers right to 0.1 %. The truncated Hill spectrum misses the
+#: identity by its truncation error (rounding for a Duffing oscillator, whose ``e^{zeta t/2}``-scaled
+#: linearisation is Hamiltonian; ``5e-4`` measured for the two-mass chain at ``H = 7``, ``1e-7`` at ``H = 14``);
+#: a wrong choice by the log of a ratio of multipliers (``0.3`` for the saddle of issue 24).
+LIOUVILLE_TOL = 1e-3
 #: The same bound for the multipliers of the monodromy matrix (``solve_ivp``, ``rtol = 1e-11``, from the balance
-#: state: with a nonlinear damping the trajectory's trace differs from the balance solution's by its truncation).
-MONODROMY_TOL = 1e-6
+#: state), against the balance solution's trace: with a nonlinear damping they differ by its truncation.
+MONODROMY_TOL = LIOUVILLE_TOL
 #: ``|log |mu||`` (``= T |Re lambda|``) up to which the largest multiplier counts as on the unit circle: marginal.
 MARGINAL_TOL = 1e-6
 #: The verdicts, in :attr:`Analysis.stability` and :attr:`FrequencyResponse.stability`.
@@ -104,12 +112,19 @@ def liouville_error(exponents: np.ndarray, log_det: float, Omega: float) -> np.n
     return np.abs(e.real) + np.abs((e.imag + np.pi) % (2 * np.pi) - np.pi)
 
 
-def verdict(exponents: np.ndarray, Omega: float) -> str:
-    """``"stable"``, ``"unstable"`` or ``"marginal"`` from ``max log |mu| = T max Re(exponents)``."""
+def verdict(exponents: np.ndarray, Omega: float, error: float = 0.0) -> str:
+    """The verdict from ``top = max log |mu| = T max Re(exponents)``, given the exponents' Liouville ``error``.
+
+    ``"marginal"`` when ``|top| <= MARGINAL_TOL``; ``"undetermined"`` when ``top`` is beyond that band
+    but not beyond ``error`` (the multipliers are not known well enough to tell); else ``"unstable"``
+    (``top > 0``) or ``"stable"``.
+    """
     top = float(np.max(np.real(exponents))) * 2 * np.pi / Omega
-    if top > MARGINAL_TOL:
-        return "unstable"
-    return "stable" if top < -MARGINAL_TOL else "marginal"
+    if abs(top) <= MARGINAL_TOL:
+        return "marginal"
+    if abs(top) <= error:
+        return "undetermined"
+    return "unstable" if top > 0 else "stable"
 
 
 def select_exponents(spectrum: np.ndarray, n: int, Omega: float, log_det: float) -> Selection:
@@ -129,23 +144,28 @@ def select_exponents(spectrum: np.ndarray, n: int, Omega: float, log_det: float)
     Returns
     -------
     Selection
-        The most central consistent subset (least ``sum |Im|``), or, if none is consistent, the one
-        of least Liouville error, flagged ambiguous.
+        The ``n`` most central eigenvalues if consistent; else the consistent subset of least
+        Liouville error among the ``2n`` most central, flagged ambiguous if consistent subsets
+        disagree on the verdict; if none is consistent, the one of least Liouville error, flagged
+        ambiguous.
     """
     spectrum = np.asarray(spectrum, dtype=complex)
     order = np.argsort(np.abs(spectrum.imag), kind="stable")
+    central = spectrum[order[:n]]
+    err = float(liouville_error(central, log_det, Omega))
+    if err <= LIOUVILLE_TOL:
+        return Selection(_sorted(central), err, False)
     pool = spectrum[order[:min(len(spectrum), 2 * n, n + 6)]]
     subsets = np.array(list(combinations(range(len(pool)), n)), dtype=int).reshape(-1, n)
     sets = pool[subsets]
-    err = liouville_error(sets, log_det, Omega)
-    ok = np.flatnonzero(err <= LIOUVILLE_TOL)
+    errs = liouville_error(sets, log_det, Omega)
+    ok = np.flatnonzero(errs <= LIOUVILLE_TOL)
     if ok.size == 0:
-        best = int(np.argmin(err))
-        return Selection(_sorted(sets[best]), float(err[best]), True)
-    centrality = np.sum(np.abs(sets[ok].imag), axis=1)
-    best = int(ok[np.argmin(centrality)])
-    verdicts = {verdict(sets[i], Omega) for i in ok}
-    return Selection(_sorted(sets[best]), float(err[best]), len(verdicts) > 1)
+        best = int(np.argmin(errs))
+        return Selection(_sorted(sets[best]), float(errs[best]), True)
+    best = int(ok[np.argmin(errs[ok])])
+    verdicts = {verdict(sets[i], Omega, errs[i]) for i in ok}
+    return Selection(_sorted(sets[best]), float(errs[best]), len(verdicts) > 1)
 
 
 def _sorted(ex: np.ndarray) -> np.ndarray:
@@ -163,13 +183,14 @@ def resolve(selection: Selection, monodromy: Callable[[], np.ndarray], Omega: fl
     ``"monodromy"`` or ``"none"``.
     """
     if not selection.ambiguous:
-        return selection.exponents, verdict(selection.exponents, Omega), "hill"
+        return selection.exponents, verdict(selection.exponents, Omega, selection.error), "hill"
     try:
         mu = np.asarray(monodromy(), dtype=complex)
     except SimulationError:
         return selection.exponents, "undetermined", "none"
     if np.all(np.isfinite(mu)) and np.all(mu != 0):
         ex = _sorted(np.log(mu) * (Omega / (2 * np.pi)))
-        if liouville_error(ex, log_det, Omega) <= MONODROMY_TOL:
-            return ex, verdict(ex, Omega), "monodromy"
+        err = float(liouville_error(ex, log_det, Omega))
+        if err <= MONODROMY_TOL:
+            return ex, verdict(ex, Omega, err), "monodromy"
     return selection.exponents, "undetermined", "none"
