@@ -67,13 +67,15 @@ def test_one_output_system_equals_single_equation(quadratic):
     assert len(system) == len(single) and len(system.folds) == len(single.folds) >= 2
     assert_allclose(system.coefficients[:, 0], single.coefficients, rtol=0, atol=1e-12)
     assert_allclose(system.values, single.values, rtol=0, atol=1e-12)
-    # where both multipliers are near the negative real axis, the copy picked by select_exponents is
-    # decided by rounding (in either code): compare the other points
-    clear = np.all(np.abs(np.angle(single.multipliers)) < 2.9, axis=1)
-    assert clear.sum() > 0.8 * len(clear)
-    assert_allclose(system.multipliers[clear], single.multipliers[clear], rtol=0, atol=1e-9)
-    clear[[f.index for f in single.folds]] = False  # an exponent 0 (to rounding) at a fold
-    assert np.array_equal(system.stable[clear], single.stable[clear]) and not system.stable[clear].all()
+    # Liouville at every point (the product of the multipliers is exp(-zeta T)): both paths choose the same
+    # exponents everywhere, also where the multipliers are real and the Hill copies meet at the edge
+    T = 2 * np.pi / single.values
+    for curve in (single, system):
+        assert_allclose(np.prod(curve.multipliers, axis=1), np.exp(-0.1 * T), rtol=0, atol=1e-9)
+    assert_allclose(system.multipliers, single.multipliers, rtol=0, atol=1e-9)
+    assert np.array_equal(system.stability, single.stability)
+    assert [single.stability[f.index] for f in single.folds] == ["marginal"] * len(single.folds)
+    assert {"stable", "unstable"} <= set(single.stability) <= {"stable", "unstable", "marginal"}
     assert [bp.kind for bp in system.branch_points] == [bp.kind for bp in single.branch_points]
 
 

@@ -169,7 +169,17 @@ def select_exponents(spectrum: np.ndarray, n: int, Omega: float, log_det: float)
 
 
 def _sorted(ex: np.ndarray) -> np.ndarray:
-    return ex[np.argsort(-ex.real, kind="stable")]
+    """By decreasing real part, then decreasing imaginary part; conjugated if the first has ``Im < 0``.
+
+    The conjugate of a consistent set is consistent with the same error (the spectrum of a real matrix
+    is closed under conjugation): where two real families are represented by edge copies, ``{a, conj b}``
+    and ``{conj a, b}`` tie exactly, and this picks one whatever the order rounding gave them.
+    """
+    ex = ex[np.lexsort((-ex.imag, -ex.real))]
+    if ex[0].imag < 0:
+        ex = np.conj(ex)
+        ex = ex[np.lexsort((-ex.imag, -ex.real))]
+    return ex
 
 
 def resolve(selection: Selection, monodromy: Callable[[], np.ndarray], Omega: float,
