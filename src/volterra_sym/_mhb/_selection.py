@@ -43,14 +43,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import combinations
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
 from ..errors import SimulationError
 
 __all__ = ["LIOUVILLE_TOL", "MONODROMY_TOL", "MARGINAL_TOL", "STABILITIES", "Selection", "liouville_log",
-           "liouville_error", "select_exponents", "verdict", "resolve"]
+           "liouville_error", "select_exponents", "select_from_blocks", "verdict", "resolve"]
 
 #: Largest ``|sum(lambda) T - log det Phi(T)|`` (real part, imaginary part modulo ``2 pi``) of a consistent
 #: choice of exponents: the product of the multipliers right to 0.1 %. The truncated Hill spectrum misses the
@@ -166,6 +166,25 @@ def select_exponents(spectrum: np.ndarray, n: int, Omega: float, log_det: float)
     best = int(ok[np.argmin(errs[ok])])
     verdicts = {verdict(sets[i], Omega, errs[i]) for i in ok}
     return Selection(_sorted(sets[best]), float(errs[best]), len(verdicts) > 1)
+
+
+def select_from_blocks(blocks: Iterable[Callable[[], np.ndarray]], n: int, Omega: float,
+                       log_det: float) -> tuple[Selection, np.ndarray]:
+    """:func:`select_exponents` on the spectra of the Hill blocks, solved only as far as needed.
+
+    ``blocks`` yields functions returning the eigenvalues of each block (for an odd solution: the odd
+    block, then the even one). After each block, if the ``n`` eigenvalues of smallest ``|Im|`` so far
+    are consistent they are taken; otherwise the next block is solved, and the whole spectrum decides.
+    Returns the selection and the eigenvalues computed.
+    """
+    parts: list[np.ndarray] = []
+    for block in blocks:
+        parts.append(np.asarray(block(), dtype=complex))
+        spectrum = np.concatenate(parts)
+        central = spectrum[np.argsort(np.abs(spectrum.imag), kind="stable")[:n]]
+        if len(central) == n and liouville_error(central, log_det, Omega) <= LIOUVILLE_TOL:
+            break
+    return select_exponents(spectrum, n, Omega, log_det), spectrum
 
 
 def _sorted(ex: np.ndarray) -> np.ndarray:

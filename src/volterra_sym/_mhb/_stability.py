@@ -40,9 +40,9 @@ from scipy.integrate import solve_ivp
 from ..errors import ModelError, SimulationError
 from .._model import S, PolynomialODE
 from ._fourier import BalanceSystem, real_jacobian
-from ._selection import Selection, liouville_log, select_exponents
+from ._selection import Selection, liouville_log, select_from_blocks
 
-__all__ = ["check_hill", "hill_matrices", "hill_selection", "hill_exponents", "select_exponents", "parity_blocks",
+__all__ = ["check_hill", "hill_matrices", "hill_selection", "hill_exponents", "parity_blocks",
            "floquet_multipliers", "state_at_zero"]
 
 
@@ -85,8 +85,8 @@ def parity_blocks(H: int) -> tuple[np.ndarray, np.ndarray]:
 
 @lru_cache(maxsize=None)
 def _blocks(H: int, parity: bool) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    """``numpy.ix_`` of the Hill blocks solved: the even- and the odd-harmonic block, or every harmonic."""
-    return tuple(np.ix_(ix, ix) for ix in (parity_blocks(H) if parity else (np.arange(2 * H + 1),)))
+    """``numpy.ix_`` of the Hill blocks: the odd-harmonic block then the even one, or every harmonic."""
+    return tuple(np.ix_(ix, ix) for ix in (parity_blocks(H)[::-1] if parity else (np.arange(2 * H + 1),)))
 
 
 def hill_selection(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,
@@ -94,34 +94,37 @@ def hill_selection(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float
     """The Floquet exponents chosen from the Hill spectrum (:func:`._selection.select_exponents`), and the spectrum.
 
     ``parity=True`` for a solution with odd harmonics only: the Hill matrices then couple even
-    with even and odd with odd harmonics, and the two blocks are solved apart (a quarter of the
-    work of the full matrix, the same eigenvalues). Both are needed: a Floquet solution
-    ``e^{lambda t} p(t)`` with ``p`` on the even harmonics is also ``e^{(lambda - j Omega) t}
-    (e^{j Omega t} p(t))`` on the odd ones, but in the odd block that family's central copies are
-    ``lambda +- j Omega``, off by the truncation error, where a real multiplier's family then looks
-    like a complex pair. ``matrices`` reuses :func:`hill_matrices` at this point.
+    with even and odd with odd harmonics, and the blocks are solved apart (together the same
+    eigenvalues as the full matrix). A Floquet solution ``e^{lambda t} p(t)`` with ``p`` on the
+    even harmonics is also ``e^{(lambda - j Omega) t} (e^{j Omega t} p(t))`` on the odd ones, so the
+    odd block holds every exponent up to ``j Omega`` (an eighth of the work of the full matrix), and
+    is enough when its central copies satisfy Liouville; but there an even-type family's central
+    copies are ``lambda +- j Omega``, off by the truncation error, and a real multiplier's family can
+    look like a complex pair: then the even block is solved too and the union decides
+    (:func:`._selection.select_from_blocks`). ``matrices`` reuses :func:`hill_matrices` at this point.
 
     Returns
     -------
     selection : Selection
         The ``n`` exponents (decreasing real part), their Liouville error, whether the choice is ambiguous.
     spectrum : numpy.ndarray
-        All ``n (2H + 1)`` Hill eigenvalues.
+        The Hill eigenvalues computed: all ``n (2H + 1)``, or the ``2 n ceil(H/2)`` of the odd block
+        when that was enough.
     """
     A = hill_matrices(system, x, Omega, Q0, coeffs) if matrices is None else matrices
     n = system.order
-    lams = []
-    # A_n = l_n I: the nonlinear terms hold derivatives of order < n only (checked)
-    for block in _blocks(system.H, parity):
+
+    def eigenvalues(block):
+        # A_n = l_n I: the nonlinear terms hold derivatives of order < n only (checked)
         N = len(block[0])
         C = np.zeros((n * N, n * N))
         for r in range(n - 1):
             C[r * N:(r + 1) * N, (r + 1) * N:(r + 2) * N] = np.eye(N)
         C[(n - 1) * N:] = np.hstack([Ar[block] for Ar in A[:n]]) / -coeffs[n]
-        lams.append(np.linalg.eigvals(C))
-    spectrum = np.concatenate(lams)
+        return np.linalg.eigvals(C)
+
     log_det = liouville_log(A, (n,), np.array([[1 / coeffs[n]]]), system.H, Omega)
-    return select_exponents(spectrum, n, Omega, log_det), spectrum
+    return select_from_blocks((lambda b=b: eigenvalues(b) for b in _blocks(system.H, parity)), n, Omega, log_det)
 
 
 def hill_exponents(system: BalanceSystem, x: np.ndarray, Omega: float, Q0: float, coeffs: np.ndarray, *,

@@ -45,7 +45,7 @@ from ._fourier import MAX_H, complex_to_real, real_to_complex
 from ._kernel import _centred, kernel_spectrum, real_jacobian_rows, real_rows
 from ._newton import SERIES_ORDER
 from ._problem import Analysis, BalanceProblem
-from ._selection import Selection, liouville_log, select_exponents
+from ._selection import Selection, liouville_log, select_from_blocks
 from ._stability import parity_blocks
 
 __all__ = ["SystemBalance", "SystemBalanceProblem", "system_floquet_multipliers"]
@@ -287,10 +287,14 @@ class SystemBalance:
         return liouville_log(A, self.orders, np.linalg.inv(self.mass(theta)), self.H, theta[-2])
 
     def selection(self, A: list[np.ndarray], theta: np.ndarray, parity: bool) -> Selection:
-        """The exponents from the Hill matrices ``A`` (even and odd blocks apart when ``parity``), checked by Liouville."""
-        spectrum = np.concatenate([self._spectrum(A, theta, blk)
-                                   for blk in (parity_blocks(self.H) if parity else (np.arange(2 * self.H + 1),))])
-        return select_exponents(spectrum, sum(self.orders), theta[-2], self.liouville_log(A, theta))
+        """The exponents from the Hill matrices ``A``, checked by Liouville (:func:`._selection.select_from_blocks`).
+
+        ``parity``: the odd block, and the even one where the odd block's central copies fail Liouville
+        (:func:`._stability.hill_selection` says why).
+        """
+        blocks = parity_blocks(self.H)[::-1] if parity else (np.arange(2 * self.H + 1),)
+        return select_from_blocks((lambda b=b: self._spectrum(A, theta, b) for b in blocks), sum(self.orders),
+                                  theta[-2], self.liouville_log(A, theta))[0]
 
     def _spectrum(self, A: list[np.ndarray], theta: np.ndarray, blk: np.ndarray) -> np.ndarray:
         """Eigenvalues of the first-order Hill matrix on the harmonics ``blk`` (real-layout indices)."""
