@@ -173,3 +173,67 @@ def test_solutions_at_a_fold_value_give_its_double_root_once():
         (double,) = [p for p in at if p.stability == "marginal"]
         assert_allclose(double.amplitude, fold.amplitude, rtol=1e-6)
         assert double.residual < 1e-10
+
+
+# ------------------------------------------------------------ Liouville's value and the fallback, wired
+def test_liouville_value_with_a_nonlinear_damping_is_the_monodromy_determinant():
+    """``y'' + zeta y' + c y^2 y' + ...``: the trace ``-(zeta + c y^2)`` varies along the orbit; its mean is exact."""
+    import sympy as sp
+
+    from conftest import D, a, k, u, y, zeta
+    from volterra_sym import PolynomialODE
+    from volterra_sym._mhb._selection import liouville_log
+    from volterra_sym._mhb._stability import hill_matrices
+
+    c = sp.Symbol("c")
+    ode = PolynomialODE(D(y, 2) + zeta * D(y) + c * y**2 * D(y) + k * y + a * y**3 - u, y, u)
+    vals = dict(zeta=0.05, c=0.2, k=1.0, a=1.0)
+    H, Omega, Q0 = 25, 1.1, 1.5
+    p = harmonic_balance(ode, vals, Omega, Q0, H=H)
+    S = balance_system(ode, H)
+    x, coeffs = S.to_real(p.coefficients), S.coefficients(vals)
+    log_det = liouville_log(hill_matrices(S, x, Omega, Q0, coeffs), (2,), np.array([[1.0]]), H, Omega)
+    Y = S.spectrum(x)
+    mean_y2 = np.sum(np.abs(Y) ** 2)  # Parseval: the mean of y^2
+    assert_allclose(log_det, -(0.05 + 0.2 * mean_y2) * 2 * np.pi / Omega, rtol=1e-12)
+    mu = floquet_multipliers(S, x, Omega, Q0, vals)
+    assert_allclose(np.log(np.prod(mu)).real, log_det, rtol=0, atol=1e-8)
+    assert_allclose(np.log(np.prod(p.multipliers)).real, log_det, rtol=0, atol=1e-8)
+
+
+def test_system_liouville_value_is_the_damping_trace():
+    """Two-mass chain, unit masses: ``tr J = -(c1 + c2) - c2`` whatever the solution."""
+    from test_mhb_system import SYSTEM, VALUES
+
+    from volterra_sym._mhb._system import SystemBalanceProblem
+
+    pb = SystemBalanceProblem(SYSTEM, VALUES, 0.55, 0.12, 7)
+    x = pb.full(pb.solve(0.55)[0])
+    theta = pb.theta(0.55)
+    log_det = pb.system.liouville_log(pb.system.hill(x, theta, 7, None), theta)
+    assert_allclose(log_det, -(0.1 + 2 * 0.05) * 2 * np.pi / 0.55, rtol=1e-13)
+
+
+def test_without_a_consistent_hill_choice_the_monodromy_matrix_decides(curve, monkeypatch):
+    """Every Hill choice refused (tolerance below zero): the verdicts come from the monodromy matrix, the same."""
+    from test_mhb_system import SYSTEM, VALUES
+
+    from volterra_sym._mhb import _selection
+    from volterra_sym._mhb._system import SystemBalanceProblem
+
+    (saddle,) = curve.solutions_at(OMEGA)
+    single = curve._problem
+    system = SystemBalanceProblem(SYSTEM, VALUES, 0.55, 0.12, 7)
+    xs = system.solve(0.55)
+    assert xs[2]
+    cases = [(single, single.system.to_real(saddle.coefficients)[single.idx], OMEGA), (system, xs[0], 0.55)]
+    hill = [pb.analyse(x, lam) for pb, x, lam in cases]
+    assert [(an.method, an.stability) for an in hill] == [("hill", "unstable"), ("hill", "stable")]
+    monkeypatch.setattr(_selection, "LIOUVILLE_TOL", -1.0)
+    for (pb, x, lam), h in zip(cases, hill):
+        an = pb.analyse(x, lam)
+        assert an.method == "monodromy" and an.stability == h.stability
+        assert_allclose(np.sort(np.abs(an.multipliers)), np.sort(np.abs(h.multipliers)), rtol=2e-3)  # H = 7
+    monkeypatch.setattr(_selection, "MONODROMY_TOL", -1.0)
+    an = single.analyse(*cases[0][1:])
+    assert (an.method, an.stability, an.stable) == ("none", "undetermined", False)
