@@ -84,7 +84,7 @@ def test_no_consistent_choice_is_ambiguous():
 
 
 def test_consistent_choices_with_different_verdicts_are_ambiguous():
-    """The two most central fail Liouville; a saddle (one family as a copy ``+ j Omega``) and a complex pair both fit."""
+    """The two most central fail Liouville; a saddle (a family as its copy ``+ j Omega``) and a complex pair fit."""
     spectrum = np.array([0.05, -0.05 + 0.3j, -0.05 - 0.3j, -0.15 + 1j * OMEGA])
     sel = select_exponents(spectrum, 2, OMEGA, -0.1 * T)
     assert sel.ambiguous and sel.error <= LIOUVILLE_TOL

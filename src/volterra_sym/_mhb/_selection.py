@@ -3,8 +3,11 @@
 The truncated Hill spectrum holds every Floquet exponent ``lambda`` ``2H + 1`` times, as copies
 ``lambda + j k Omega`` (:mod:`._stability`). Which ``n`` eigenvalues stand for the ``n`` families
 cannot be told from the imaginary parts alone: where a multiplier is real the central copies of
-its family sit on the edge ``|Im| = Omega/2`` (negative multiplier) of the strip, next to those of
-another family, and ranking them by ``|Im|`` with hand-set tolerances flips with rounding.
+its family sit on the edge of the strip, ``|Im| = Omega/2`` for a negative multiplier (and, in the
+odd-harmonic block of an odd solution, ``|Im| = Omega`` for a positive one), next to those of
+another family, and ranking them by ``|Im|`` with hand-set tolerances flips with rounding (issue 24:
+a saddle reported stable). The eigenvectors' weight on the central harmonics ties at the same
+edges, so it cannot decide there either.
 
 The choice here rests on an identity instead: **Liouville's formula**. The product of the
 multipliers is ``det Phi(T) = exp(int_0^T tr J(t) dt)``, ``J`` the Jacobian of the first-order
