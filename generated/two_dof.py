@@ -1085,6 +1085,8 @@ def _c0_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 64
     _tmp0 = Omega**2
     _tmp1 = c1 + 2*c2
@@ -3325,6 +3327,8 @@ def _c2_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 92
     _tmp0 = Omega**2
     _tmp1 = c1 + 2*c2
@@ -4523,6 +4527,8 @@ def _c3_orders(order, Omega, k1, k2, c1, c2, a, b, Q0):
     """c_{i,n}(3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega + k1 + k2 + c1 + c2 + a + b + Q0) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 151
     _tmp0 = Omega**2
     _tmp1 = c1 + 2*c2
@@ -5229,6 +5235,17 @@ _BLOCKS.update({
 #: A system module has no kernel evaluators (one kernel per output and input tuple:
 #: ``volterra_sym.system_kernel``).
 KERNELS = {}
+
+
+def __getattr__(name):
+    """``H1``, ``H2``, ...: not in a system module; the error says where the kernels are."""
+    if name[:1] == "H" and name[1:].isdigit():
+        raise AttributeError(
+            f"module {__name__!r} has no attribute {name!r}: a system module has no kernel evaluators "
+            f"(a system has one kernel per output and input tuple; KERNELS is empty); evaluate them "
+            f"with volterra_sym.system_kernel_value(system, n, s, values, output=..., inputs=...)"
+        )
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 #: The outputs, in the order of the leading axis of ``output=None`` results.
 OUTPUTS = ('y1', 'y2')
 #: For each harmonic ``m``, per output, the orders whose contribution is not identically zero.

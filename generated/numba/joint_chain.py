@@ -6012,6 +6012,17 @@ _BLOCKS.update({
 #: A system module has no kernel evaluators (one kernel per output and input tuple:
 #: ``volterra_sym.system_kernel``).
 KERNELS = {}
+
+
+def __getattr__(name):
+    """``H1``, ``H2``, ...: not in a system module; the error says where the kernels are."""
+    if name[:1] == "H" and name[1:].isdigit():
+        raise AttributeError(
+            f"module {__name__!r} has no attribute {name!r}: a system module has no kernel evaluators "
+            f"(a system has one kernel per output and input tuple; KERNELS is empty); evaluate them "
+            f"with volterra_sym.system_kernel_value(system, n, s, values, output=..., inputs=...)"
+        )
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 #: The outputs, in the order of the leading axis of ``output=None`` results.
 OUTPUTS = ('theta1', 'theta2')
 #: For each harmonic ``m``, per output, the orders whose contribution is not identically zero.

@@ -8,6 +8,7 @@ into ``generated/<name>.py``. The in-memory path
 
 from __future__ import annotations
 
+import builtins
 import keyword
 import math
 import numbers
@@ -37,8 +38,27 @@ FORCING = ("Omega", "Q0")
 #: Sub-folders of the output folder holding other modules (``generated/numba``, ``generated/balance``).
 BACKEND_FOLDERS = ("numba", "balance")
 
-#: Names generated code uses itself.
+#: Names generated code uses itself (a derivation ``name`` must not take them either).
 _RESERVED = {"m", "order", "np", "numpy", "s"}
+
+#: Keywords of the generated public functions (``harmonic(..., m=1, order=N, output=None)``,
+#: ``convergence(..., orders=...)``, ``amplitude_hb(..., branch=...)``): an argument of that
+#: name would be a duplicate argument.
+_KEYWORDS = ("m", "order", "orders", "output", "branch")
+
+#: Module-level names of generated modules (functions, constants, the numpy alias): an
+#: argument of that name would shadow them inside the functions that use them.
+_MODULE_NAMES = (
+    "np", "numpy", "harmonic", "harmonic_orders", "amplitude", "convergence", "convergence_ratio",
+    "stable", "intermod", "amplitude_hb", "amplitude_hb_roots", "ArgumentError", "KERNELS", "MAX_ORDER",
+    "HARMONICS", "NONZERO_ORDERS", "ARGUMENTS", "KERNEL_ARGUMENTS", "EQUATION", "DERIVATION",
+    "SERIES_TERMINATES", "OUTPUTS", "OUTPUT_ORDERS", "TONES", "LINES", "PHASES", "DEFAULT_ORDER",
+    "CONVERGENCE_ORDERS", "HB_BRANCHES",
+)
+
+#: Python's builtins (``abs``, ``isinstance``, ``len``, ``sum``, ...): generated bodies call them,
+#: so an argument of that name would replace the function by a number.
+_BUILTINS = frozenset(n for n in dir(builtins) if not n.startswith("_"))
 
 #: Module names a derivation must not take: a generated module of that name would shadow
 #: them when its folder is on ``sys.path`` (or shadow a back-end sub-folder).
@@ -59,6 +79,29 @@ def _name_ok(name: object, what: str) -> str:
             f"({', '.join(sorted(_RESERVED))}, s1, s2, ...); rename it"
         )
     return name
+
+
+def _argument_name_ok(name: object, what: str = "argument") -> str:
+    """``name`` if a public argument (a parameter of every generated function) may take it.
+
+    Beyond :func:`_name_ok`: not a keyword of the generated functions, not a module-level
+    name of a generated module (``harmonic``, ``KERNELS``, ``H1``, ``H2``, ...), not a builtin
+    the bodies call (``abs``, ``len``, ...). Each refusal names the clash and says to rename.
+    """
+    _name_ok(name, what)
+    if name in _KEYWORDS:
+        clash = f"the keyword `{name}` of the generated functions (a duplicate argument)"
+    elif name in _MODULE_NAMES or re.fullmatch(r"H[0-9]+", name):
+        clash = f"the module-level name `{name}` of a generated module"
+    elif name in _BUILTINS:
+        clash = f"the Python builtin `{name}`, which generated code calls"
+    else:
+        return name
+    raise CodegenError(
+        f"{what} {name!r} clashes with a name generated code uses ({clash}); rename it, "
+        f"e.g. `{name}_0` (for an ODE parameter: rename the sympy symbol, or keep it internal "
+        f"and give it by `substitutions`)"
+    )
 
 
 def _module_name_ok(name: object) -> str:
@@ -388,9 +431,9 @@ class Derivation:
         out: list[tuple[str, float | None]] = []
         for item in raw:
             if isinstance(item, str):
-                out.append((_name_ok(item, "argument"), None))
+                out.append((_argument_name_ok(item), None))
             elif isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], str):
-                out.append((_name_ok(item[0], "argument"), _default(item[0], item[1])))
+                out.append((_argument_name_ok(item[0]), _default(item[0], item[1])))
             else:
                 raise CodegenError(f"`arguments` entries must be a name or (name, default); got {item!r}")
             if out[-1][1] is None and any(d is not None for _, d in out[:-1]):

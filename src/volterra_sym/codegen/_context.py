@@ -29,7 +29,7 @@ from .._stability import hurwitz_conditions
 from .._symbols import inverse_index, register
 from .._system import PolynomialSystem
 from ._cost import harmonic_blocks
-from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator
+from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator, inline_inverses
 from ._explicit import explicit_contributions
 from ._printer import StrictNumPyPrinter
 from ._straight import Line, Stage, straight_line
@@ -201,8 +201,9 @@ def _harmonics(der: Derivation, real: list[str]) -> tuple[tuple[HarmonicEntry, .
     top = max(der.harmonics)
     nonzero = {m: tuple(n for n in range(1, N + 1) if outputs.get((n, m), 0) != 0) for m in range(top + 1)}
     supported = tuple(m for m in range(top + 1) if m in der.harmonics or not nonzero[m])
-    explicit = explicit_contributions(der.ode, N, [m for m in supported if nonzero[m]])
     gdefs = {sym: e for sym, e in asg if sym in gsyms}
+    explicit = inline_inverses(explicit_contributions(der.ode, N, [m for m in supported if nonzero[m]]),
+                               der.ode, {inverse_index(sym) for sym in gdefs})
     harm = []
     for m in progress_iter(supported, desc=f"{der.name}: harmonics", unit="harmonic"):
         entry, stages = _harmonic_entry(prog, m, nonzero[m], asg, rename, outputs, invariant, real)

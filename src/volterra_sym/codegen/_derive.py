@@ -12,8 +12,10 @@ files not starting with ``_``, in sorted order) through four steps:
    multi-harmonic balance modules ``<out>/balance/<name>.py`` and
    ``<out>/numba/balance/<name>.py`` (:mod:`~volterra_sym.codegen._balance`);
 3. **verify** -- each text is compiled and executed in a throwaway module object (the
-   numba one only compiled when numba is not installed): a module that does not import
-   is never written;
+   numba one only compiled when numba is not installed), and every public function of
+   the numpy module is called at every truncation order, harmonic and output
+   (:func:`~volterra_sym.codegen._smoke.smoke_check`): a module that does not import,
+   or fails when called, is never written;
 4. **write** -- all of a derivation's modules or none (atomically, only when their
    bytes change; a failed write restores what this derivation had written), or, with
    ``check=True``, a unified diff against the output folder.
@@ -46,6 +48,7 @@ from ._balance import BALANCE_FOLDERS, balance_texts
 from ._context import build_context
 from ._emit import render_module, write_atomic
 from ._numba_backend import render_numba_module
+from ._smoke import smoke_check
 
 __all__ = ["load_derivation", "derivation_files", "derive", "HEADER"]
 
@@ -130,7 +133,8 @@ def _render(der: Derivation, root: Path) -> dict[str, str]:
 
 
 def _verify(der: Derivation, texts: dict[str, str]) -> None:
-    """Compile and execute each text in a throwaway module; CodegenError if one fails."""
+    """Compile and execute each text in a throwaway module, and smoke-call the numpy module
+    (:func:`~volterra_sym.codegen._smoke.smoke_check`); CodegenError if one fails."""
     numba_installed = importlib.util.find_spec("numba") is not None
     for sub, text in texts.items():
         backend = sub or "numpy"
@@ -138,7 +142,9 @@ def _verify(der: Derivation, texts: dict[str, str]) -> None:
         try:
             code = compile(text, filename, "exec")
             if not sub.startswith("numba") or numba_installed:
-                exec(code, types.ModuleType(der.name).__dict__)
+                module = types.ModuleType(der.name)
+                module.__file__ = filename
+                exec(code, module.__dict__)
         except KeyboardInterrupt:
             raise
         except BaseException as exc:
@@ -148,6 +154,11 @@ def _verify(der: Derivation, texts: dict[str, str]) -> None:
                 f"the generated {backend} module {der.name!r} of {der.path} does not import{where} "
                 f"({_describe(exc)}); nothing was written for it"
             ) from None
+        if not sub:
+            try:
+                smoke_check(module, f"the generated numpy module {der.name!r} of {der.path}")
+            except CodegenError as exc:
+                raise CodegenError(f"{exc}; nothing was written for it") from None
 
 
 def _target(out: Path, sub: str, name: str) -> Path:

@@ -15,14 +15,15 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .._harmonics import G
+from .._harmonics import G, OMEGA
+from .._model import S, PolynomialODE
 from .._symbols import inverse_index, register
 from ._cost import cumulative_ops
 from ._nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
 from ._printer import ComplexInverse, StrictNumPyPrinter
 from ._straight import Line, Stage, straight_line
 
-__all__ = ["StageContext", "Truncation", "ExplicitPath", "explicit_path", "fix_denominator"]
+__all__ = ["StageContext", "Truncation", "ExplicitPath", "explicit_path", "fix_denominator", "inline_inverses"]
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,26 @@ def fix_denominator(expr: sp.Expr) -> sp.Expr:
     if im == 0:
         return 1 / sp.expand(re)
     return ComplexInverse(sp.expand(re), sp.expand(im))
+
+
+def inline_inverses(forms: dict, ode: PolynomialODE, defined: set[int]) -> dict:
+    """``forms`` (``m -> {n: c_n(m)}``) with every ``G_k``, ``|k|`` not in ``defined``, replaced by its value.
+
+    The recursion's program names ``1/L(j k Omega)`` only where the value is not trivial
+    (:meth:`~volterra_sym._program.Program.assign`): a numeric ``L(0)`` (a numeric
+    linear stiffness) gives no ``G_0`` definition, so the closed forms must carry the
+    number itself, never the symbol (which no generated body defines).
+    """
+    out = {}
+    for m, by_order in forms.items():
+        used = set().union(*(e.free_symbols for e in by_order.values()))
+        inline = {}
+        for sym in used:
+            k = inverse_index(sym)
+            if k is not None and abs(k) not in defined:
+                inline[sym] = 1 / ode.L.subs(S, sp.I * k * OMEGA)
+        out[m] = {n: e.xreplace(inline) for n, e in by_order.items()} if inline else by_order
+    return out
 
 
 def _modulus_symbol(g: sp.Symbol) -> sp.Symbol:

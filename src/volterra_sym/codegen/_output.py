@@ -19,6 +19,7 @@ from typing import Any, Iterable
 from .._derivation import Derivation
 from .._model import PolynomialODE
 from ..errors import CodegenError
+from ._smoke import smoke_check
 
 __all__ = ["write_module", "write_atomic", "compile_module", "load_source"]
 
@@ -69,13 +70,15 @@ def compile_module(
     obj: Derivation | PolynomialODE,
     *,
     name: str | None = None,
-    orders: int = 7,
-    harmonics: Iterable[int] = (1,),
+    orders: int | None = None,
+    harmonics: Iterable[int] | None = None,
     **derivation_kwargs: Any,
 ) -> types.ModuleType:
     """The generated module for an ODE or a derivation, compiled in memory (no file written).
 
-    Same templates, same contract and same numbers as ``generated/<name>.py``.
+    Same templates, same contract and same numbers as ``generated/<name>.py``. Before
+    the module is returned, every public function is called at every truncation order,
+    harmonic and output on a fixed grid (:func:`~volterra_sym.codegen._smoke.smoke_check`).
 
     Parameters
     ----------
@@ -84,6 +87,14 @@ def compile_module(
         other :class:`Derivation` field are taken from the keywords).
     name : str, optional
         Module name (default: the derivation's, or ``"oscillator"`` for an ODE).
+    orders : int, optional
+        Highest order (default 7 for an ODE; a derivation's own ``orders`` otherwise).
+    harmonics : sequence of int, optional
+        Harmonics (default ``(1,)`` for an ODE; a derivation's own otherwise).
+    **derivation_kwargs
+        Other :class:`Derivation` fields. With a derivation, every keyword given
+        (``name``, ``orders``, ``harmonics`` included) replaces that field of a copy
+        (:func:`dataclasses.replace`), checked as the constructor checks it.
 
     Returns
     -------
@@ -91,6 +102,13 @@ def compile_module(
         With ``H1..HN``, ``harmonic``, ``harmonic_orders``, ``amplitude``,
         ``convergence``, ``stable`` and the constants of a generated module; its
         source is in ``module.__source__``.
+
+    Raises
+    ------
+    CodegenError
+        ``obj`` is neither a derivation nor an ODE, a field is invalid, or the
+        module fails the smoke-call check (a code-generation defect: the message
+        names the function and its keywords).
 
     Examples
     --------
@@ -106,14 +124,16 @@ def compile_module(
     from ._emit import render_module
 
     if isinstance(obj, PolynomialODE):
-        der = Derivation(name=name or "oscillator", ode=obj, orders=orders, harmonics=harmonics, **derivation_kwargs)
+        der = Derivation(name=name or "oscillator", ode=obj, orders=7 if orders is None else orders,
+                         harmonics=(1,) if harmonics is None else harmonics, **derivation_kwargs)
     elif isinstance(obj, Derivation):
-        if derivation_kwargs or name is not None:
-            der = dataclasses.replace(obj, name=name or obj.name, **derivation_kwargs)
-        else:
-            der = obj
+        given = {"name": name, "orders": orders, "harmonics": harmonics}
+        changes = {**{k: v for k, v in given.items() if v is not None}, **derivation_kwargs}
+        der = dataclasses.replace(obj, **changes) if changes else obj
     else:
         raise CodegenError(f"`obj` must be a Derivation or a PolynomialODE; got {type(obj).__name__}")
     text = render_module(der)
-    return load_source(text, der.name, f"<volterra_sym.generated {der.name} (in memory)>",
-                       f"in-memory module for {der.name}")
+    module = load_source(text, der.name, f"<volterra_sym.generated {der.name} (in memory)>",
+                         f"in-memory module for {der.name}")
+    smoke_check(module, f"the in-memory module {der.name!r}")
+    return module
