@@ -5246,6 +5246,8 @@ def __getattr__(name):
             f"with volterra_sym.system_kernel_value(system, n, s, values, output=..., inputs=...)"
         )
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 #: The outputs, in the order of the leading axis of ``output=None`` results.
 OUTPUTS = ('y1', 'y2')
 #: For each harmonic ``m``, per output, the orders whose contribution is not identically zero.
