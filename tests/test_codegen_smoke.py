@@ -15,6 +15,7 @@ from __future__ import annotations
 import ast
 import builtins
 import importlib
+import importlib.util
 import io
 import re
 from pathlib import Path
@@ -274,3 +275,19 @@ def test_reserved_names_cover_what_generated_functions_use():
                 missing.add((path.name, fn.name, name))
     assert checked > 10 * len(modules) // 2
     assert not missing
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="numba is an optional extra")
+def test_numba_twin_of_the_numeric_stiffness_model_matches_numpy_at_every_order():
+    """The numba bodies come from the same context (so the numeric ``1/L(0)`` too); they are not
+    smoke-called by ``derive`` (seconds of compilation per body): compared with numpy here."""
+    from volterra_sym.codegen import compile_numba_module
+
+    der = Derivation(name="quad", ode=_quadratic_numeric_stiffness(), orders=3, harmonics=(0, 1))
+    ref, nb = compile_module(der), compile_numba_module(der)
+    Om = np.linspace(0.3, 2.0, 50)
+    for m in (0, 1):
+        for order in (1, 2, 3):
+            np.testing.assert_allclose(nb.harmonic(Om, 0.5, 0.2, 0.04, m=m, order=order),
+                                       ref.harmonic(Om, 0.5, 0.2, 0.04, m=m, order=order), rtol=1e-13, atol=1e-17)

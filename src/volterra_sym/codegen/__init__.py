@@ -26,6 +26,9 @@ The flow, one derivation at a time (``make derive`` / ``volterra-sym derive`` in
   :func:`compile_numba_module`;
 * :mod:`~volterra_sym.codegen._output` -- :func:`write_module`, :func:`write_atomic`
   (atomic files) and :func:`compile_module` (in memory);
+* :mod:`~volterra_sym.codegen._smoke` -- the smoke-call check: every public function
+  of a numpy module called at every order, harmonic and output before
+  :func:`compile_module` returns it or ``derive`` writes it;
 * :mod:`~volterra_sym.codegen._derive` -- loading ``derivations/*.py`` and the ``derive``
   command.
 
