@@ -3,21 +3,27 @@
 The public face is this package root, :mod:`volterra_sym.errors`,
 :mod:`volterra_sym.codegen`, :mod:`volterra_sym.balance`, :mod:`volterra_sym.plotting`
 and the generated modules :mod:`volterra_sym.generated`; modules whose names start
-with ``_`` are internal. The path through the package:
+with ``_`` are internal. Every call takes the model first (a :class:`PolynomialODE` or
+a :class:`PolynomialSystem`), then the parameter values, then the forcing (a
+:class:`Forcing`, or the numbers ``Omega, Q0`` of one sine) or the range swept:
 
-* :class:`PolynomialODE` -- the ODE, parsed and validated once (``_model``);
-* :func:`kernel_relation`, :func:`kernel` -- harmonic probing (``_probing``);
-* :func:`harmonic_series`, :func:`harmonic_value` -- closed-form harmonic outputs
-  ``c_n(m)`` for ``u = Q0 sin(Omega t)`` (``_harmonics``);
-* :class:`PolynomialSystem`, :func:`system_kernel` -- systems of ``p`` coupled
-  equations in ``q`` inputs (``_system``, ``_system_probing``);
-* :func:`multitone_value`, :func:`periodic_response`, :func:`nofrf`,
-  :func:`output_frequencies` -- multi-tone and periodic inputs, NOFRFs and the output
-  frequency range (``_multitone``, ``_spectrum``, ``_nofrf``);
+* :class:`PolynomialODE`, :class:`PolynomialSystem` -- the model, parsed and checked
+  once; :func:`about`, :func:`equilibria`, :func:`stability_condition`;
+* :class:`Forcing` -- one sine (the default), several tones, a periodic input;
+* :func:`kernel_relation`, :func:`kernel`, :func:`kernel_value` -- harmonic probing;
+* :func:`harmonic_series`, :func:`harmonic_value` -- the harmonic outputs ``c_n(m)``,
+  closed form and numeric; :func:`output_frequencies`, :func:`nofrf`;
+* :func:`simulate`, :func:`harmonic_balance`, :func:`frequency_response`,
+  :func:`parameter_response`, :func:`response_grid` -- references to check the series
+  against (direct integration, multi-harmonic balance);
 * :class:`Derivation` and :mod:`volterra_sym.codegen` -- ``generated/`` modules;
-* :class:`HarmonicBalance`, :func:`simulate_ode`, :func:`sweep`,
-  :func:`evaluate_chunked` -- references to check the series against and tools to
-  evaluate it on large grids; :func:`set_progress` switches every progress bar.
+  :func:`sweep`, :func:`grid`, :func:`evaluate_chunked`, :func:`convergence_ratio`,
+  :func:`set_progress` -- large grids.
+
+The wave-2 names (``system_*``, ``multitone_*``, ``simulate_ode``, ...) stay importable
+from the root as deprecated aliases (a :class:`DeprecationWarning` names the new call);
+result types and lower-level tools (``HarmonicSeries``, ``harmonic_program``, ...) are
+importable from the root but outside ``__all__`` (:mod:`volterra_sym._deprecated`).
 
 Every input error is a :class:`VolterraError` (a ``ValueError``); the subclasses are in
 :mod:`volterra_sym.errors`.
@@ -26,118 +32,75 @@ Conventions: ``u(t) = Q0 sin(Omega t)``; ``y(t) = sum_m c(m) exp(j m Omega t)``;
 the amplitude of harmonic ``m >= 1`` is ``2 |c(m)|``.
 """
 
-from .balance import HarmonicBalance, line_of_maxima
 from ._chunked import evaluate_chunked
 from ._derivation import Derivation
+from ._deprecated import lookup as _lookup
 from ._equilibria import Equilibrium, about, equilibria, stability_condition
-from ._progress import set_progress
-from .errors import CodegenError, ModelError, NonPolynomialError, OrderError, VolterraError
+from ._face import harmonic_series, harmonic_value, kernel, kernel_relation, kernel_value, nofrf, output_frequencies
+from ._face_response import frequency_response, harmonic_balance, parameter_response, simulate
+from ._forcing import Forcing
+from ._harmonics import OMEGA, Q0
 from ._indicator import convergence_ratio
-from ._harmonics import OMEGA, Q0, HarmonicSeries, brute_force_contribution, harmonic_program, harmonic_series, harmonic_value
-from ._mhb import (
-    BalancePoint,
-    Bifurcation,
-    FrequencyResponse,
-    frequency_response,
-    harmonic_balance,
-    parameter_response,
-    response_grid,
-)
-from ._model import Monomial, PolynomialODE, s_symbols
-from ._probing import H, KernelRelation, kernel, kernel_program, kernel_relation, kernel_value, symmetrize
-from ._multitone import MultitoneSeries, multitone_lines, multitone_program, multitone_series, multitone_value
-from ._nofrf import NOFRF, band_lines, input_power_spectrum, nofrf
-from ._simulate import SimulationResult, simulate_ode, simulate_second_order, simulate_system
-from ._simulate_system import SystemSimulationResult
-from ._spectrum import line_spectrum, output_frequencies, output_frequency_bands, periodic_response, sine_lines
-from ._system import PolynomialSystem, SystemMonomial
-from ._system_harmonics import (
-    SystemHarmonicSeries,
-    system_brute_force_value,
-    system_harmonic_program,
-    system_harmonic_series,
-    system_harmonic_value,
-)
-from ._system_tones import system_multitone_lines, system_multitone_value, system_periodic_response
-from ._system_probing import SystemKernelRelation, system_kernel, system_kernel_relation, system_kernel_value
+from ._mhb import BalancePoint, FrequencyResponse, response_grid
+from ._model import PolynomialODE
+from ._probing import H
+from ._progress import set_progress
+from ._simulate import SimulationResult
 from ._sweep import SweepResult, grid, sweep
+from ._system import PolynomialSystem
+from .errors import ModelError, OrderError, VolterraError
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "H",
-    "SweepResult",
-    "convergence_ratio",
+    # models
+    "PolynomialODE",
+    "PolynomialSystem",
+    "about",
+    "equilibria",
+    "Equilibrium",
+    "stability_condition",
+    # forcing
+    "Forcing",
+    # probing and harmonics
+    "kernel",
+    "kernel_relation",
+    "kernel_value",
+    "harmonic_series",
+    "harmonic_value",
+    "output_frequencies",
+    "nofrf",
+    # references
+    "simulate",
+    "SimulationResult",
     "harmonic_balance",
     "frequency_response",
     "parameter_response",
     "response_grid",
     "FrequencyResponse",
     "BalancePoint",
-    "Bifurcation",
-    "PolynomialODE",
+    # code generation and grids
     "Derivation",
-    "evaluate_chunked",
-    "set_progress",
-    "Monomial",
-    "Equilibrium",
-    "equilibria",
-    "about",
-    "stability_condition",
-    "s_symbols",
-    "KernelRelation",
-    "kernel_relation",
-    "kernel",
-    "kernel_program",
-    "kernel_value",
-    "symmetrize",
-    "HarmonicSeries",
-    "harmonic_series",
-    "harmonic_program",
-    "harmonic_value",
-    "brute_force_contribution",
-    "HarmonicBalance",
-    "line_of_maxima",
-    "simulate_ode",
-    "simulate_second_order",
-    "simulate_system",
-    "SimulationResult",
-    "SystemSimulationResult",
-    "PolynomialSystem",
-    "SystemMonomial",
-    "SystemKernelRelation",
-    "system_kernel",
-    "system_kernel_relation",
-    "system_kernel_value",
-    "SystemHarmonicSeries",
-    "system_brute_force_value",
-    "system_harmonic_program",
-    "system_harmonic_series",
-    "system_harmonic_value",
-    "system_multitone_lines",
-    "system_multitone_value",
-    "system_periodic_response",
-    "MultitoneSeries",
-    "multitone_lines",
-    "multitone_program",
-    "multitone_series",
-    "multitone_value",
-    "periodic_response",
-    "line_spectrum",
-    "sine_lines",
-    "output_frequencies",
-    "output_frequency_bands",
-    "NOFRF",
-    "nofrf",
-    "input_power_spectrum",
-    "band_lines",
     "sweep",
     "grid",
+    "SweepResult",
+    "evaluate_chunked",
+    "convergence_ratio",
+    "set_progress",
+    # symbols and errors
     "OMEGA",
     "Q0",
+    "H",
     "VolterraError",
-    "NonPolynomialError",
     "ModelError",
     "OrderError",
-    "CodegenError",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """The deprecated wave-2 names (with a DeprecationWarning) and the supporting names."""
+    return _lookup(name, __name__)
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Iterable
+from typing import Iterable, Mapping
 
 import numpy as np
 
-from .errors import OrderError, VolterraError
+from .errors import ModelError, OrderError, VolterraError
 
-__all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple", "check_real", "real_array"]
+__all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple", "check_real", "real_array",
+           "check_values"]
 
 
 def is_integer(value: object) -> bool:
@@ -97,3 +98,65 @@ def real_array(value: object, name: str, what: str) -> np.ndarray:
         kind = "complex" if arr.dtype.kind == "c" else type(value).__name__
         raise VolterraError(f"`{name}` must be real ({what}); got a {kind} value {value!r:.60}")
     return arr.astype(float)
+
+
+def _real_value(value: object, name: str) -> float | np.ndarray:
+    """One parameter value: a finite real number or array (numpy, Python or sympy numbers)."""
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
+        raise VolterraError(f"`{name}` must be a finite real number; got {value!r:.60}")
+    try:
+        arr = np.asarray(value)
+        if arr.dtype.kind == "O":
+            arr = np.asarray(arr.tolist(), dtype=complex)
+    except (TypeError, ValueError):
+        raise VolterraError(f"`{name}` must be a finite real number (or array); got {value!r:.60}") from None
+    if arr.dtype.kind == "c":
+        if np.any(arr.imag != 0):
+            raise VolterraError(f"`{name}` must be real; got the complex value {value!r:.60} (parameters are "
+                                f"physical coefficients)")
+        arr = arr.real
+    if arr.dtype.kind not in "iuf" or arr.size == 0:
+        raise VolterraError(f"`{name}` must be a finite real number (or array); got {value!r:.60}")
+    arr = arr.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise VolterraError(f"`{name}` must be finite; got {value!r:.60}")
+    return float(arr) if arr.ndim == 0 else arr
+
+
+def check_values(params: tuple, values: object, *, complete: bool = True) -> dict:
+    """``values`` keyed by parameter symbol, each a finite real float or float array.
+
+    The one check of parameter values of the public face: ``values`` is a mapping whose
+    keys are parameter symbols or their names, each parameter given once (a symbol and
+    its name for one parameter is refused), none unknown, and (``complete``) none missing.
+
+    Raises
+    ------
+    ModelError
+        Not a mapping, an unknown, doubled or missing parameter.
+    VolterraError
+        A value that is not a finite real number or array.
+    """
+    names = {p.name: p for p in params}
+    if not isinstance(values, Mapping):
+        raise ModelError(f"`values` must be a mapping parameter name -> number such as "
+                         f"{ {n: 1.0 for n in list(names)[:2]} }; got {type(values).__name__} {values!r:.60}")
+    out: dict = {}
+    for key, val in values.items():
+        sym = names.get(key) if isinstance(key, str) else (key if key in params else None)
+        if sym is None:
+            raise ModelError(f"`values` names an unknown parameter {key!r}; the parameters are {list(names)}")
+        if sym in out:
+            raise ModelError(f"`values` gives the parameter {sym.name!r} twice (as a symbol and as a name); "
+                             f"give it once")
+        out[sym] = _real_value(val, f"values[{sym.name!r}]")
+    missing = [p.name for p in params if p not in out]
+    if complete and missing:
+        raise ModelError(f"`values` lacks the parameter(s) {', '.join(missing)}; give a number for each")
+    try:
+        np.broadcast_shapes(*(np.shape(v) for v in out.values()))
+    except ValueError:
+        shapes = {s.name: np.shape(v) for s, v in out.items()}
+        raise VolterraError(f"the arrays of `values` do not broadcast together (shapes {shapes}); give "
+                            f"scalars or arrays of one shape") from None
+    return {p: out[p] for p in params if p in out}

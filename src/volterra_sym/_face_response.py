@@ -1,0 +1,151 @@
+"""The public face of the references: simulation and the multi-harmonic balance.
+
+As in :mod:`._face`: the model first (an equation or a system), then the parameter
+values (checked once: finite, real, known, each once), then the forcing (a one-sine
+:class:`~volterra_sym.Forcing`, or the numbers ``Omega, Q0``) or the range swept. The
+Fourier coefficients returned follow the conventions of :func:`~volterra_sym.harmonic_value`:
+``c(m)`` of ``u = Q0 sin(Omega t + phase)`` and ``c(0)`` including the equilibrium of a
+model written ``about=`` one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ._face_checks import equilibrium_value, input_names, model_kind, model_values
+from ._forcing import Forcing, as_forcing
+from ._mhb import BalancePoint, FrequencyResponse
+from ._mhb import frequency_response as _frequency_response
+from ._mhb import harmonic_balance as _harmonic_balance
+from ._mhb import parameter_response as _parameter_response
+from ._model import PolynomialODE
+from ._simulate import SimulationResult, simulate_ode
+from ._simulate_system import SystemSimulationResult
+from ._system import PolynomialSystem
+from .errors import VolterraError
+
+__all__ = ["simulate", "harmonic_balance", "frequency_response", "parameter_response"]
+
+
+def _by_name(env: Mapping) -> dict[str, float]:
+    return {sym.name: float(v) for sym, v in env.items()}
+
+
+def _one_sine(model, forcing: Forcing, what: str) -> tuple[float, object, float]:
+    """``(Omega, Q0, phase)`` of a scalar one-sine forcing (``Q0`` per input for a system)."""
+    if forcing.kind != "sine":
+        raise VolterraError(f"{what} takes one sine (Forcing.sine); got {forcing!r}. Tones and periodic inputs: "
+                            f"harmonic_value")
+    if forcing.shape:
+        raise VolterraError(f"{what} takes one forcing point (scalar Omega, Q0, phase); got arrays of shape "
+                            f"{forcing.shape}: loop over the points (or use sweep)")
+    idx = forcing.input_indices(input_names(model))
+    amps = {j: float(q) for j, (_, q) in zip(idx, forcing.amplitudes)}
+    Q0 = amps.get(0, 0.0) if isinstance(model, PolynomialODE) else amps
+    return float(forcing.Omega), Q0, float(forcing.phases[0])
+
+
+def _shifted(c: np.ndarray, phase: float, y0) -> np.ndarray:
+    """Coefficients ``c(0..M)`` (last axis) of the phase-shifted forcing, ``c(0)`` plus the equilibrium."""
+    m = np.arange(c.shape[-1])
+    out = c * np.exp(1j * m * phase) if phase else c.copy()
+    out[..., 0] += y0
+    return out
+
+
+def simulate(model: PolynomialODE | PolynomialSystem, values: Mapping, forcing: Forcing | float,
+             Q0: float | None = None, *, method: str = "converged", harmonics: int = 3,
+             decay_rate: float | None = None, **options) -> SimulationResult | SystemSimulationResult:
+    """The steady periodic response by direct integration (a reference for the series).
+
+    Parameters
+    ----------
+    model : PolynomialODE or PolynomialSystem
+    values : mapping
+        Every parameter's finite real value.
+    forcing : Forcing or float
+        One sine (:meth:`Forcing.sine`; a system: amplitudes per input), or its ``Omega``
+        with ``Q0`` next.
+    method : {"converged", "paper"}
+        Integrate until the transient has decayed below ``periodic_tol`` (default), or the
+        paper's fixed-length integration with the Hilbert envelope.
+    harmonics : int
+        Highest harmonic of ``c`` returned.
+    decay_rate : float, optional
+        Override the transient decay rate (default: from the roots of ``L(s)``).
+    **options
+        ``rtol``, ``atol``, ``periodic_tol``, ``max_periods``, ``x0``, ... (see
+        :mod:`volterra_sym._simulate`).
+
+    Returns
+    -------
+    SimulationResult or SystemSimulationResult
+        ``c`` in the conventions of :func:`harmonic_value` (per output for a system).
+    """
+    kind = model_kind(model)
+    env = model_values(model, values)
+    Omega, Q, phase = _one_sine(model, as_forcing(forcing, Q0), "simulate")
+    res = simulate_ode(model, _by_name(env), Omega, Q, method=method, harmonics=harmonics,
+                       decay_rate=decay_rate, **options)
+    y0 = equilibrium_value(model, env) if kind == "ode" else 0.0
+    if res.c is None or (not phase and y0 == 0):
+        return res
+    return dataclasses.replace(res, c=_shifted(res.c, phase, y0))
+
+
+def harmonic_balance(model: PolynomialODE | PolynomialSystem, values: Mapping, forcing: Forcing | float,
+                     Q0: float | None = None, *, H: int = 9, start: str | Sequence[complex] = "linear",
+                     odd: bool | None = None, evaluator: object = "auto") -> BalancePoint:
+    """The periodic solution with harmonics ``0..H`` at one forcing point (multi-harmonic balance).
+
+    ``forcing`` is one sine (or its ``Omega`` with ``Q0`` next); the other arguments as
+    in :func:`volterra_sym._mhb.harmonic_balance` (``start``: "linear", "series" or
+    ``c(0), c(1), ...``). The coefficients follow :func:`harmonic_value`'s conventions.
+
+    Raises
+    ------
+    SimulationError
+        Newton did not converge from the start.
+    """
+    kind = model_kind(model)
+    env = model_values(model, values)
+    Omega, Q, phase = _one_sine(model, as_forcing(forcing, Q0), "harmonic_balance")
+    if isinstance(Q, dict):
+        if len(model.input_names) != 1:
+            raise VolterraError("harmonic_balance takes a system with one input")
+        Q = Q.get(0, 0.0)
+    y0 = equilibrium_value(model, env) if kind == "ode" else 0.0
+    if phase and not (start is None or isinstance(start, str)):
+        m = np.arange(np.shape(start)[-1])
+        start = np.asarray(start, dtype=complex) * np.exp(-1j * m * phase)
+    point = _harmonic_balance(model, _by_name(env), Omega, Q, H=H, start=start, odd=odd, evaluator=evaluator)
+    if not phase and y0 == 0:
+        return point
+    return dataclasses.replace(point, coefficients=_shifted(point.coefficients, phase, y0))
+
+
+def frequency_response(model: PolynomialODE | PolynomialSystem, values: Mapping, Omega_range: tuple[float, float],
+                       Q0: float, **options) -> FrequencyResponse:
+    """The response curve over ``Omega`` in ``Omega_range`` at amplitude ``Q0`` (every branch met, folds, stability).
+
+    ``options`` as in :func:`volterra_sym._mhb.frequency_response` (``H``, ``step``,
+    ``max_step``, ``min_step``, ``max_points``, ``odd``, ``start``, ``evaluator``).
+    """
+    model_kind(model)
+    env = model_values(model, values)
+    return _frequency_response(model, _by_name(env), Omega_range, Q0, **options)
+
+
+def parameter_response(model: PolynomialODE | PolynomialSystem, values: Mapping, parameter: str,
+                       bounds: tuple[float, float], *, Omega: float, Q0: float, **options) -> FrequencyResponse:
+    """The response curve in ``parameter`` (``"Q0"`` or a parameter's name) over ``bounds``.
+
+    As :func:`frequency_response`, at fixed ``Omega`` (and ``Q0`` unless it is the
+    parameter varied).
+    """
+    model_kind(model)
+    env = model_values(model, values)
+    return _parameter_response(model, _by_name(env), parameter, bounds, Omega=Omega, Q0=Q0, **options)
