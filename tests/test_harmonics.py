@@ -179,13 +179,13 @@ def test_harmonic_value_refuses_a_non_integer_harmonic_and_a_complex_frequency()
     ode = duffing()
     vals = {"k": 1.0, "zeta": 0.1, "a": 0.2}
     with pytest.raises(OrderError, match=r"`m` must be an integer harmonic; got 1\.5"):
-        harmonic_value(ode, 1.0, 0.1, vals, m=1.5, order=3)
+        harmonic_value(ode, vals, 1.0, 0.1, m=1.5, order=3)
     with pytest.raises(VolterraError, match=r"`Omega` must be real \(a forcing frequency in rad/s\); got a complex"):
-        harmonic_value(ode, 1.0 + 0.5j, 0.1, vals, order=3)
-    with pytest.raises(VolterraError, match=r"`Q0_value` must be real"):
-        harmonic_value(ode, 1.0, "big", vals, order=3)
-    same = harmonic_value(ode, 1.0, 0.1, vals, m=np.int64(1), order=3)
-    assert same == harmonic_value(ode, 1.0, 0.1, vals, m=1, order=3)
+        harmonic_value(ode, vals, 1.0 + 0.5j, 0.1, order=3)
+    with pytest.raises(VolterraError, match=r"`Q0` must be a forcing amplitude"):
+        harmonic_value(ode, vals, 1.0, "big", order=3)
+    same = harmonic_value(ode, vals, 1.0, 0.1, m=np.int64(1), order=3)
+    assert same == harmonic_value(ode, vals, 1.0, 0.1, m=1, order=3)
 
 
 def test_static_harmonic_includes_the_equilibrium():

@@ -227,8 +227,8 @@ def test_bad_orders():
             kernel_relation(ode, bad)
     with pytest.raises(OrderError, match=r"`s` must hold 3 frequencies for H_3; got 2"):
         kernel_value(ode, 3, (1j, 2j), {"k": 1, "zeta": 1, "a": 1})
-    with pytest.raises(ValueError, match=r"missing value\(s\) for parameter\(s\) a"):
-        kernel_value(ode, 1, (1j,), {"k": 1, "zeta": 1})
+    with pytest.raises(ModelError, match=r"`values` lacks the parameter\(s\) a"):
+        kernel_value(ode, {"k": 1, "zeta": 1}, (1j,))
     with pytest.raises(OrderError, match=r"symbolic symmetrisation of order 8 needs 40320 terms"):
         symmetrize(sp.Integer(1), s_symbols(8))
 
@@ -247,12 +247,12 @@ def test_entry_points_refuse_what_is_not_an_ode(bad):
         lambda: kernel_relation(bad, 3),
         lambda: kernel(bad, 3),
         lambda: kernel_program(bad, 3),
-        lambda: kernel_value(bad, 1, (1j,), {}),
+        lambda: kernel_value(bad, {}, (1j,)),
         lambda: harmonic_program(bad, 3),
         lambda: harmonic_series(bad, 3),
-        lambda: harmonic_value(bad, 1.0, 0.1, {}, order=3),
+        lambda: harmonic_value(bad, {}, 1.0, 0.1, order=3),
         lambda: brute_force_contribution(bad, 3, 1),
     ]
     for call in calls:
-        with pytest.raises(ModelError, match=r"`ode` must be a PolynomialODE, e\.g\. PolynomialODE\(.*got "):
+        with pytest.raises(ModelError, match=r"`(ode|model)` must be a PolynomialODE(, e\.g\.| or a PolynomialSystem, e\.g\.) PolynomialODE\(.*got "):
             call()

@@ -24,6 +24,7 @@ derivations take it unchanged.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -103,7 +104,7 @@ def _check_static(ode: PolynomialODE, y0: sp.Expr) -> None:
         return
     if all(p.is_number for p in parts):
         scale = sum(abs(complex(p)) for p in parts)
-        if abs(complex(residual)) <= _STATIC_TOL * scale:
+        if math.isfinite(scale) and abs(complex(residual)) <= _STATIC_TOL * scale:
             return
     elif sp.simplify(residual) == 0:
         return
@@ -167,10 +168,14 @@ def about(ode: PolynomialODE, y0: object) -> PolynomialODE:
     """
     if not isinstance(ode, PolynomialODE):
         raise ModelError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
-    try:
-        y0 = sp.sympify(y0)
-    except (sp.SympifyError, TypeError) as exc:
-        raise ModelError(f"`y0` must be a number or a sympy expression; got {y0!r}") from exc
+    if isinstance(y0, (str, bytes, bool)) or not isinstance(y0, (sp.Basic, int, float, np.integer, np.floating)):
+        raise ModelError(f"`y0` (`about=`) must be a real number or a sympy expression in the parameters; got "
+                         f"{type(y0).__name__} {y0!r:.60}")
+    y0 = sp.sympify(y0)
+    if not isinstance(y0, sp.Expr):
+        raise ModelError(f"`y0` (`about=`) must be a real number or a sympy expression; got {y0!r:.60}")
+    if y0.is_number and (y0.is_real is False or not math.isfinite(complex(y0).real) or complex(y0).imag != 0):
+        raise ModelError(f"`y0` (`about=`) must be a finite real number; got {y0}")
     if y0.has(ode.t) or y0.atoms(sp.Function) & {ode.y, ode.u}:
         raise ModelError(f"`y0` must be a constant (an expression in the parameters); got {y0}")
     _check_static(ode, y0)
