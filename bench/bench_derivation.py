@@ -43,7 +43,7 @@ from bench._common import machine_line
 from volterra_sym import PolynomialODE, brute_force_contribution, harmonic_program
 from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import render_module
-from volterra_sym._derivation import Derivation
+from volterra_sym import Derivation
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_SECONDS = 10.0

@@ -6,7 +6,7 @@ Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_memory [--big 10000] [--budg
    the evaluator) of ``duffing.amplitude`` (order 7), ``harmonic_orders`` and the numba
    backend: ``tracemalloc`` peak (numpy's allocations) and bytes per point, for growing
    ``n``: the direct call grows linearly with the grid.
-3. :func:`volterra_sym._chunked.evaluate_chunked` on the same maps with a fixed budget:
+3. :func:`volterra_sym.evaluate_chunked` on the same maps with a fixed budget:
    the working memory stays flat.
 1. (first, so that maxrss means something) The ``--big`` x ``--big`` map (10^8 points by default) of ``duffing.amplitude`` at
    order 7, through ``evaluate_chunked`` into a ``.npy`` memory map under
@@ -27,7 +27,7 @@ import numpy as np
 
 from bench._common import machine_line, mib, peak_memory
 
-from volterra_sym._chunked import evaluate_chunked
+from volterra_sym import evaluate_chunked
 from volterra_sym.generated import duffing
 
 try:

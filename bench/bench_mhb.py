@@ -10,7 +10,7 @@ Run: ``PYTHONPATH=. .venv/bin/python -m bench.bench_mhb [--sim-points 6] [--repe
   kernels, and the generated module ``generated/numba/balance/duffing.py``. Wall time (min and
   median of ``--repeat`` runs) and the process CPU time of the fastest run.
 * Baseline: the same curve traced by simulating to steady state at each frequency
-  (``simulate_ode(method="converged")``: DOP853 1e-10, run until periodic to 1e-10, Fourier
+  (``simulate(method="converged")``: DOP853 1e-10, run until periodic to 1e-10, Fourier
   projection), sweeping up and then down, each point started from the previous steady state
   (that is how a sweep finds both stable branches; it never finds the unstable one). Timed on
   ``--sim-points`` points spread over the range, swept up and down, and **extrapolated**
@@ -33,7 +33,7 @@ import sympy as sp
 from bench._common import machine_line
 
 from volterra_sym import PolynomialODE, frequency_response
-from volterra_sym._simulate import simulate_ode
+from volterra_sym import simulate
 
 VALUES = dict(zeta=0.1, k=1.0, a=1.0)
 Q0, RANGE, H, MAX_STEP = 0.3, (0.5, 3.0), 9, 0.012
@@ -63,7 +63,7 @@ def time_sweep(ode: PolynomialODE, omegas: np.ndarray) -> tuple[float, float, li
     x0, amps = None, []
     t0, c0 = time.perf_counter(), time.process_time()
     for om in omegas:
-        res = simulate_ode(ode, VALUES, float(om), Q0, method="converged", harmonics=3, x0=x0)
+        res = simulate(ode, VALUES, float(om), Q0, method="converged", harmonics=3, x0=x0)
         m = np.arange(len(res.c))
         c = res.c
         # the steady state at t = 0 (a multiple of the period) from its Fourier coefficients

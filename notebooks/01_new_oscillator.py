@@ -35,7 +35,7 @@ from IPython.display import display
 import volterra_sym as vs
 from volterra_sym import plotting as vp
 from volterra_sym.codegen import compile_module
-from volterra_sym import simulate_ode
+from volterra_sym import simulate
 
 # %% [markdown]
 # ## 1. Define the ODE
@@ -100,13 +100,13 @@ w = np.linspace(-2.5, 2.5, 161)
 fig, ax, _ = vp.kernel_map(mod.H2, w, kwargs=dict(k=p["k"], zeta=p["zeta"], b=p["b"], a=p["a"]),
                            title="Helmholtz-Duffing $H_2$ (symmetrised)")
 s1, s2 = 0.7j, -1.3j
-prog_value = vs.kernel_value(ode, 2, (s1, s2), p, symmetric=False)
+prog_value = vs.kernel_value(ode, p, (s1, s2), symmetric=False)
 assert abs(complex(mod.H2(s1, s2, **{kk: p[kk] for kk in mod.KERNEL_ARGUMENTS})) - prog_value) < 1e-12 * abs(prog_value)
 
 # %% [markdown]
 # ## 4. Amplitude response and harmonics, checked against simulation
 # At a moderate forcing $Q_0 = 0.1$ the series converges across the band. Circles are
-# time-domain simulations (`volterra_sym._simulate`: DOP853, transient discarded, Fourier
+# time-domain simulations (`volterra_sym.simulate`: DOP853, transient discarded, Fourier
 # coefficients by projection over whole periods). Note the super-harmonic resonances: the
 # second and third harmonics peak at $\Omega = 1/2$ (where $2\Omega$ hits $\sqrt{k} = 1$), the
 # third shows a shoulder at $\Omega = 1/3$.
@@ -117,7 +117,7 @@ Om = np.linspace(0.2, 2.0, 400)
 amps = {m: mod.amplitude(Om, Q0=Q0, m=m, **p) for m in (1, 2, 3)}
 amps[0] = np.abs(mod.harmonic(Om, Q0=Q0, m=0, **p))  # the static offset |c(0)|
 W_sim = np.array([0.33, 0.5, 0.8, 1.2, 1.7])
-sims = [simulate_ode(ode, p, w_, Q0, harmonics=3) for w_ in W_sim]
+sims = [simulate(ode, p, w_, Q0, harmonics=3) for w_ in W_sim]
 assert all(r.ok for r in sims), [r.reason for r in sims if not r.ok]
 sim_points = {m: (W_sim, np.array([(1 if m == 0 else 2) * abs(r.c[m]) for r in sims])) for m in (0, 1, 2, 3)}
 fig, ax = vp.harmonics_response(Om, amps, simulation=sim_points)
@@ -152,7 +152,7 @@ fig, ax, _ = vp.convergence_map(Om_map, Q_map, rho, xlabel=r"$\Omega$ (rad/s)", 
 
 # %%
 w_bad, Q_bad = 1.0, 0.2
-r = simulate_ode(ode, p, w_bad, Q_bad, harmonics=3)
+r = simulate(ode, p, w_bad, Q_bad, harmonics=3)
 series_amp = float(mod.amplitude(w_bad, Q0=Q_bad, **p))
 rho_bad = float(mod.convergence(w_bad, Q0=Q_bad, **p))
 print(f"rho = {rho_bad:.2f}: series amplitude {series_amp:.3g}, simulation {r.amplitude:.3g}")
@@ -186,7 +186,7 @@ pd = dict(k=1.0, zeta=0.2, a=0.5)
 levels = [0.05, 0.2, 0.45]
 Om_hb = np.linspace(0.3, 2.6, 500)
 W_chk = np.array([0.6, 1.0, 2.2])
-sim_hb = {Q: (W_chk, np.array([simulate_ode(duffing, pd, w_, Q).amplitude for w_ in W_chk])) for Q in levels[::2]}
+sim_hb = {Q: (W_chk, np.array([simulate(duffing, pd, w_, Q).amplitude for w_ in W_chk])) for Q in levels[::2]}
 fig, ax = vp.amplitude_response(
     Om_hb, levels,
     volterra=lambda W, Q: mod.amplitude(W, Q0=Q, b=0.0, **pd),

@@ -42,7 +42,7 @@ import numpy as np
 
 from paper import joint
 from paper.duffing_model import DUFFING, duffing_params
-from volterra_sym import multitone_lines, nofrf, output_frequencies, periodic_response, simulate_system, sine_lines
+from volterra_sym import Forcing, harmonic_value, multitone_lines, nofrf, output_frequencies, simulate_first_order, sine_lines
 
 # %% [markdown]
 # ## 1. The joint and the forcing
@@ -59,6 +59,7 @@ omega_n = math.sqrt(values["k"])
 Omega = omega_n / 2.5
 A = list(4 * TABLE.Q0 * np.array([1.0, 0.5, 0.3]))
 phases = [0.0, 0.6, -0.9]
+forcing = Forcing.periodic(Omega, A, phases)
 lines = sine_lines(A, phases)
 print(DUFFING.equation_str())
 print({k: round(v, 3) for k, v in values.items()}, f"omega_n = {omega_n:.2f} rad/s, Omega = {Omega:.2f} rad/s")
@@ -73,21 +74,23 @@ print("input lines U(r):", {r: np.round(v, 3) for r, v in lines.items()})
 
 # %%
 for n in range(1, 6):
-    reach = [M for M in output_frequencies(range(1, 4), n, DUFFING) if M >= 0]
-    odd_only = [M for M in output_frequencies([1, 3], n, DUFFING) if M >= 0]
+    reach = [M for M in output_frequencies(DUFFING, forcing, n) if M >= 0]
+    odd_only = [M for M in output_frequencies(DUFFING, Forcing.lines(Omega, {1: lines[1], 3: lines[3]}), n) if M >= 0]
     print(f"order {n}: harmonics {reach if reach else 'none'};  forcing with harmonics 1, 3 only: {odd_only}")
 
 # %% [markdown]
 # ## 3. The output spectrum order by order
-# `periodic_response` runs the one harmonic recursion on the lines $\pm1..\pm3$. The same lines
+# `harmonic_value` with a periodic `Forcing` runs the one harmonic recursion on the lines $\pm1..\pm3$. The same lines
 # follow from the three-tone result ($\Omega_r = r\Omega$) by summing the coefficients of the
 # multi-indices that fall on the same frequency: both ways agree to rounding.
 
 # %%
 ORDER, HARMONICS = 9, 14
-per = periodic_response(DUFFING, Omega, A, phases, values, order=ORDER, harmonics=HARMONICS, per_order=True)
-tones = periodic_response(DUFFING, Omega, A, phases, values, order=5, harmonics=HARMONICS, per_order=True,
-                          method="tones")
+per = harmonic_value(DUFFING, values, forcing, m=range(HARMONICS + 1), order=ORDER, per_order=True)
+tones = {n: np.zeros(HARMONICS + 1, dtype=complex) for n in range(1, 6)}
+for (n, m), v in multitone_lines(DUFFING, [Omega, 2 * Omega, 3 * Omega], A, values, order=5, phases=phases).items():
+    if 0 <= m[0] + 2 * m[1] + 3 * m[2] <= HARMONICS:  # multi-indices at the same frequency add
+        tones[n][m[0] + 2 * m[1] + 3 * m[2]] += v
 gap = max(np.max(np.abs(tones[n] - per[n])) / np.max(np.abs(per[n]) + 1e-300) for n in (1, 3, 5))
 print(f"recursion on the harmonic lines vs summed 3-tone lines, orders 1..5: max relative difference {gap:.1e}")
 raw = multitone_lines(DUFFING, [Omega, 2 * Omega, 3 * Omega], A, values, order=3, phases=phases)
@@ -119,7 +122,7 @@ plt.show()
 # $H_1(j\omega)$ at the input lines; the higher NOFRFs peak where $\omega$ meets the resonance.
 
 # %%
-result = nofrf(DUFFING, Omega, lines, values, order=7)
+result = nofrf(DUFFING, values, forcing, order=7)
 check = max(abs(result.output(m) - sum(per[n][m] for n in range(1, 8))) for m in range(HARMONICS + 1))
 H1 = lambda w: 1 / (values["k"] - w**2 + 1j * values["zeta"] * w)
 print(f"sum_n G_n U_n vs the output spectrum: max difference {check:.1e}; "
@@ -149,7 +152,7 @@ def simulate(law, amplitudes, Om):
     def rhs(t, x):
         u = sum(a_r * math.sin(r * Om * t + p) for r, (a_r, p) in enumerate(zip(amplitudes, phases), start=1))
         return [x[1], u - law(x[0], x[1])]
-    return simulate_system(rhs, 2, Om, decay_rate=values["zeta"] / 2, harmonics=HARMONICS, samples_per_period=128)
+    return simulate_first_order(rhs, 2, Om, decay_rate=values["zeta"] / 2, harmonics=HARMONICS, samples_per_period=128)
 
 
 sim_duffing = simulate(partial(joint.duffing_restoring, F=F), A, Omega)
@@ -182,7 +185,8 @@ plt.show()
 
 # %%
 Om_grid = np.linspace(0.2 * omega_n, 1.3 * omega_n, 80)
-curves = np.array([periodic_response(DUFFING, Om, A, phases, values, order=7, harmonics=5) for Om in Om_grid])
+curves = np.array([harmonic_value(DUFFING, values, Forcing.periodic(Om, A, phases), m=range(6), order=7)
+                   for Om in Om_grid])
 checks = {Om: simulate(partial(joint.duffing_restoring, F=F), A, Om) for Om in (0.3, 0.55, 1.1) * np.array(omega_n)}
 fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
 for Mh in range(1, 6):

@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-from volterra_sym import OMEGA, Q0, brute_force_contribution, harmonic_series, harmonic_value, kernel_value
+from volterra_sym import OMEGA, Q0, brute_force_contribution, harmonic_series, harmonic_value, kernel, kernel_value, simulate
 from volterra_sym import H as linear_transfer
 from volterra_sym.errors import VolterraError
 from volterra_sym.balance import XSQ, HarmonicBalance
@@ -203,7 +203,7 @@ def check_recursive() -> dict:
         errs = []
         for _ in range(1 if n == 7 else 3):
             s = rng.normal(size=n) + 1j * rng.normal(size=n)
-            eng = kernel_value(DUFFING, n, list(s), vals, symmetric=True)
+            eng = kernel_value(DUFFING, vals, list(s), symmetric=True)
             tot = sum(kern[n](*perm) for perm in itertools.permutations(s)) / math.factorial(n)
             errs.append(abs(tot - eng) / abs(eng))
         worst[n] = max(errs)
@@ -222,10 +222,8 @@ def check_recursive() -> dict:
 
 
 def check_even_kernels() -> dict:
-    from volterra_sym import kernel
-
     zero = {n: kernel(DUFFING, n) == 0 for n in (2, 4, 6)}
-    c_even = harmonic_value(DUFFING, 0.7, 0.5, {"k": 1.0, "a": 1.0, "zeta": 0.2}, m=0, order=8, per_order=True)
+    c_even = harmonic_value(DUFFING, {"k": 1.0, "a": 1.0, "zeta": 0.2}, 0.7, 0.5, m=0, order=8, per_order=True)
     return entry(
         "even-order kernels", "agrees" if all(zero.values()) else "differs",
         "\"Due to the symmetry of Eq. DuffingO, all even order kernels are zero\"",
@@ -320,7 +318,7 @@ def _tuple_sum_check(n: int) -> dict:
             continue
         Y += kern(*(1j * kk * Om for kk in ks)) * np.prod([X[kk] for kk in ks])
     Y *= (2 * math.pi) ** (1 - n)
-    c_eng = harmonic_value(DUFFING, Om, q, vals, order=n, per_order=True)[n]
+    c_eng = harmonic_value(DUFFING, vals, Om, q, order=n, per_order=True)[n]
     pr = complex(printed_eqs.output_ft_orders()[n].subs({printed_eqs.a: 1, printed_eqs.Q0: q, printed_eqs.H1p: h1(1j * Om), printed_eqs.H1m: h1(-1j * Om),
                                                printed_eqs.H3p: h1(3j * Om), printed_eqs.H3m: h1(-3j * Om)}))
     return {"engine": abs(Y - (-2 * math.pi * c_eng)) / abs(Y), "printed": abs(Y - pr) / abs(Y)}
@@ -330,11 +328,9 @@ def _simulation_c7(sim: Callable) -> str:
     """Simulated c(1) of a Duffing oscillator vs the series with the engine's or the printed 7th order."""
     vals = {"k": 1.0, "a": 1.0, "zeta": 0.2}
     Om, q = 0.4, 0.2
-    from volterra_sym import simulate_ode
-
-    res = simulate_ode(DUFFING, vals, Om, q, method="converged", harmonics=3)
+    res = simulate(DUFFING, vals, Om, q, method="converged", harmonics=3)
     c_sim = res.harmonic(1)
-    per = harmonic_value(DUFFING, Om, q, vals, order=25, per_order=True)
+    per = harmonic_value(DUFFING, vals, Om, q, order=25, per_order=True)
     eng = sum(per.values())
     h1 = lambda x: 1 / (x**2 + vals["zeta"] * x + vals["k"])  # noqa: E731
     Y7 = complex(printed_eqs.output_ft_orders()[7].subs({printed_eqs.a: 1, printed_eqs.Q0: q, printed_eqs.H1p: h1(1j * Om), printed_eqs.H1m: h1(-1j * Om),

@@ -4,7 +4,7 @@
 :func:`paper.chain.model.exact_equations` at numbers (the same small-angle inertia and fluid
 damping; only the torque is exact), in scalar ``math`` so that the integrator's many small
 calls stay cheap, and picklable so that :func:`volterra_sym.sweep` ships it to worker
-processes. :func:`simulate_point` runs :func:`volterra_sym.simulate_system` (the
+processes. :func:`simulate_point` runs :func:`volterra_sym.simulate_first_order` (the
 library's converged steady state: DOP853 at ``rtol = 1e-10``, the first harmonics by
 projection over whole periods) once per joint, with that joint's angle first in the state
 (the entry point reports the state's first component).
@@ -18,7 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
-from volterra_sym import simulate_system
+from volterra_sym import simulate_first_order
 from volterra_sym.errors import SimulationError
 
 from paper import joint
@@ -148,7 +148,7 @@ def simulate_point(point: tuple[tuple[float, ...], float, float], params: joint.
     """Converged steady state of the exact chain at ``point = (F, Omega, Q0)`` (``F``: one tension per joint).
 
     Module level, so a sweep can ship it: ``sweep(simulate_point, points)``. ``inertia`` as in
-    :class:`ExactChain`; ``options`` go to :func:`volterra_sym.simulate_system`
+    :class:`ExactChain`; ``options`` go to :func:`volterra_sym.simulate_first_order`
     (``rtol``, ``periodic_tol``, ...).
     """
     F, Omega, Q0 = point
@@ -161,7 +161,7 @@ def simulate_point(point: tuple[tuple[float, ...], float, float], params: joint.
     for j in range(n):
         order = (j, *(i for i in range(n) if i != j))
         rhs = ExactChain(F, float(Omega), float(Q0), order, params, inertia)
-        res = simulate_system(rhs, 2 * n, float(Omega), decay_rate=rate, harmonics=HARMONICS, Q0=float(Q0),
+        res = simulate_first_order(rhs, 2 * n, float(Omega), decay_rate=rate, harmonics=HARMONICS, Q0=float(Q0),
                               **options)
         if res.ok:
             c[j] = res.c

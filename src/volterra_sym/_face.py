@@ -66,11 +66,8 @@ def _ode_harmonic(ode: PolynomialODE, env: dict, f: Forcing, m, order: int, per_
         if not per_order and not any(m):
             out = out + equilibrium_value(ode, env)
     elif f.kind == "periodic":
-        _scalars(f, env, "a periodic forcing of an equation")
-        (_, A), = f.amplitudes
-        res = periodic_response(ode, float(f.Omega), [float(a) for a in A], [float(p) for p in f.phases[0]], env,
-                                order=order, harmonics=m, per_order=per_order)
-        out = {n: complex(v[m]) for n, v in res.items()} if per_order else complex(res[m])
+        res = _periodic_all(ode, env, f, m, order, None, per_order)
+        out = {n: v[..., m] for n, v in res.items()} if per_order else res[..., m]
         shift = 1.0
     else:
         _scalars(f, env, "a line forcing")
@@ -96,12 +93,23 @@ def _system_harmonic(system: PolynomialSystem, env: dict, f: Forcing, m, order: 
         tones = [(j, w, q, p) for j, w, (_, q), p in zip(idx, f.Omega, f.amplitudes, f.phases)]
         return system_multitone_value(system, tones, env, m=m, order=order, output=output, per_order=per_order)
     if f.kind == "periodic":
-        amps = {j: list(A) for j, (_, A) in zip(idx, f.amplitudes)}
-        phis = {j: list(P) for j, P in zip(idx, f.phases)}
-        res = system_periodic_response(system, f.Omega, amps, phis, env, order=order, harmonics=m, output=output,
-                                       per_order=per_order)
+        res = _periodic_all(system, env, f, m, order, output, per_order)
         return {n: v[..., m] for n, v in res.items()} if per_order else res[..., m]
     raise VolterraError("a line forcing (Forcing.lines) is for equations; give a system Forcing.periodic")
+
+
+def _periodic_all(model, env: dict, f: Forcing, M: int, order: int, output, per_order: bool):
+    """``c(0..M)`` (last axis) of a periodic forcing: one run of the recursion for every harmonic."""
+    if isinstance(model, PolynomialSystem):
+        idx = f.input_indices(input_names(model))
+        amps = {j: list(A) for j, (_, A) in zip(idx, f.amplitudes)}
+        phis = {j: list(P) for j, P in zip(idx, f.phases)}
+        return system_periodic_response(model, f.Omega, amps, phis, env, order=order, harmonics=M, output=output,
+                                        per_order=per_order)
+    _scalars(f, env, "a periodic forcing of an equation")
+    (_, A), = f.amplitudes
+    return periodic_response(model, float(f.Omega), [float(a) for a in A], [float(p) for p in f.phases[0]], env,
+                             order=order, harmonics=M, per_order=per_order)
 
 
 def harmonic_value(model: PolynomialODE | PolynomialSystem, values: Mapping, forcing: Forcing | float,
@@ -118,8 +126,9 @@ def harmonic_value(model: PolynomialODE | PolynomialSystem, values: Mapping, for
         The input; or the frequency ``Omega`` of ``u = Q0 sin(Omega t)`` with ``Q0`` next.
     Q0 : float, optional
         The amplitude, when ``forcing`` is a frequency.
-    m : int or tuple of int
-        The harmonic (a tuple of ``K`` integers for ``K`` tones): the line at ``m Omega``.
+    m : int, tuple of int, or a list of them
+        The harmonic (a tuple of ``K`` integers for ``K`` tones): the line at ``m Omega``. A
+        list (or range) of harmonics stacks their values on a last axis.
     order : int
         Truncation order, ``1..25``.
     output : int, str or None
@@ -161,6 +170,18 @@ def harmonic_value(model: PolynomialODE | PolynomialSystem, values: Mapping, for
     env = model_values(model, values)
     f = as_forcing(forcing, Q0)
     _check_output(model, output)
+    if isinstance(m, (list, range, np.ndarray)):
+        if len(m) == 0:
+            raise OrderError("`m` must not be an empty sequence of harmonics")
+        if f.kind == "periodic" and all(isinstance(x, (int, np.integer)) and x >= 0 for x in m):
+            top = check_harmonic(max(m))
+            res = mask_unstable(_periodic_all(model, env, f, top, order, output, per_order), stable_mask(model, env))
+            pick = list(m)
+            return {n: v[..., pick] for n, v in res.items()} if per_order else res[..., pick]
+        outs = [harmonic_value(model, env, f, m=mi, order=order, output=output, per_order=per_order) for mi in m]
+        if per_order:
+            return {n: np.stack([o[n] for o in outs], axis=-1) for n in outs[0]}
+        return np.stack(outs, axis=-1)
     if f.kind == "tones":
         m = check_multi_index(m, f.tone_count)
         flip = next((x < 0 for x in m if x), False)
