@@ -57,7 +57,7 @@ def forcing_array(value: object, name: str, what: str, *, positive: bool = False
     if arr.size == 0:
         raise VolterraError(f"`{name}` must not be empty ({what})")
     if not np.all(np.isfinite(arr)):
-        raise VolterraError(f"`{name}` must be finite ({what}); got {value!r:.60}")
+        raise VolterraError(f"`{name}` must be a finite real number ({what}); got {value!r:.60}")
     if positive and not np.all(arr > 0):
         raise VolterraError(f"`{name}` must be > 0 ({what}); got {value!r:.60}. The series describes a "
                             f"forced response at a positive frequency; a static input is an equilibrium "

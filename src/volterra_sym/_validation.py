@@ -112,14 +112,14 @@ def _real_value(value: object, name: str) -> float | np.ndarray:
         raise VolterraError(f"`{name}` must be a finite real number (or array); got {value!r:.60}") from None
     if arr.dtype.kind == "c":
         if np.any(arr.imag != 0):
-            raise VolterraError(f"`{name}` must be real; got the complex value {value!r:.60} (parameters are "
-                                f"physical coefficients)")
+            raise VolterraError(f"`{name}` must be a finite real number; got the complex value {value!r:.60} "
+                                f"(parameters are physical coefficients)")
         arr = arr.real
     if arr.dtype.kind not in "iuf" or arr.size == 0:
         raise VolterraError(f"`{name}` must be a finite real number (or array); got {value!r:.60}")
     arr = arr.astype(float)
     if not np.all(np.isfinite(arr)):
-        raise VolterraError(f"`{name}` must be finite; got {value!r:.60}")
+        raise VolterraError(f"`{name}` must be a finite real number; got {value!r:.60} (not finite)")
     return float(arr) if arr.ndim == 0 else arr
 
 
@@ -145,7 +145,7 @@ def check_values(params: tuple, values: object, *, complete: bool = True) -> dic
     for key, val in values.items():
         sym = names.get(key) if isinstance(key, str) else (key if key in params else None)
         if sym is None:
-            raise ModelError(f"`values` names an unknown parameter {key!r}; the parameters are {list(names)}")
+            raise ModelError(f"`values` has an unknown parameter {key!r}; the parameters are {list(names)}")
         if sym in out:
             raise ModelError(f"`values` gives the parameter {sym.name!r} twice (as a symbol and as a name); "
                              f"give it once")
