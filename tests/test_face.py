@@ -82,6 +82,8 @@ def test_the_face_returns_the_engine_numbers_for_a_system():
     sine = Forcing.sine(1.1, {"u1": 0.2, "u2": 0.1})
     np.testing.assert_allclose(vs.harmonic_value(SYSTEM, SYSTEM_VALUES, sine, m=1, order=5),
                                system_harmonic_value(SYSTEM, 1.1, [0.2, 0.1], SYSTEM_VALUES, m=1, order=5), **TOL)
+    np.testing.assert_allclose(vs.harmonic_value(SYSTEM, SYSTEM_VALUES, 1.1, [0.2, 0.1], m=1, order=5),
+                               vs.harmonic_value(SYSTEM, SYSTEM_VALUES, sine, m=1, order=5), **TOL)
     tones = Forcing.tones([1.0, 1.6], [0.2, 0.1], inputs=["u1", "u2"])
     np.testing.assert_allclose(vs.harmonic_value(SYSTEM, SYSTEM_VALUES, tones, m=(1, 1), order=5, output="y2"),
                                system_multitone_value(SYSTEM, [(0, 1.0, 0.2), (1, 1.6, 0.1)], SYSTEM_VALUES,

@@ -126,10 +126,15 @@ class Forcing:
     def sine(cls, Omega: object, Q0: object, *, input: int | str = 0, phase: object = 0.0) -> "Forcing":
         """``u = Q0 sin(Omega t + phase)`` on ``input`` (default input 0).
 
-        ``Q0`` may also be a mapping ``{input: amplitude}`` (several inputs of a system
-        driven at the one frequency; inputs left out are unforced).
+        ``Q0`` may also be a mapping ``{input: amplitude}`` or a list (tuple) of one
+        amplitude per input (several inputs of a system driven at the one frequency;
+        inputs left out, or 0, are unforced). A grid of amplitudes is a numpy array.
         """
         Om = forcing_array(Omega, "Omega", "a forcing frequency in rad/s", positive=True)
+        if isinstance(Q0, (list, tuple)):
+            if not Q0:
+                raise VolterraError("`Q0` must not be an empty list; give one amplitude per input")
+            Q0 = dict(enumerate(Q0))
         if isinstance(Q0, Mapping):
             if not Q0:
                 raise VolterraError("`Q0` must not be an empty mapping; give {input: amplitude}")
@@ -251,7 +256,8 @@ class Forcing:
                 out.append(input_names.index(key))
             elif key >= len(input_names):
                 raise VolterraError(f"the forcing drives input {key}; the model has {len(input_names)} input(s) "
-                                    f"{list(input_names)} (indices 0..{len(input_names) - 1})")
+                                    f"{list(input_names)} (indices 0..{len(input_names) - 1}). A list `Q0` gives "
+                                    f"one amplitude per input; a grid of amplitudes is a numpy array")
             else:
                 out.append(key)
         if self.kind != "tones" and len(set(out)) != len(out):
