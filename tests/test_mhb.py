@@ -277,7 +277,7 @@ def test_repr_is_readable(curves):
     (dict(odd="yes"), VolterraError, "`odd` must be True, False or None"),
     (dict(start=[0, 1, 2, 3, 4]), VolterraError, "`start` must be at most H \\+ 1 = 4"),
     (dict(start=["x"]), VolterraError, "`start` must be 'linear', 'series' or complex numbers"),
-    (dict(ode="y''"), ModelError, "`model` must be a PolynomialODE"),
+    (dict(ode="y''"), ModelError, "`ode` must be a PolynomialODE"),
 ])
 def test_bad_arguments_name_the_argument(kwargs, error, match):
     args = dict(ode=duffing(), values=DUFF, Omega=1.5, Q0=0.3, H=3) | kwargs
