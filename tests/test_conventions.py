@@ -12,9 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from conftest import helmholtz
-from volterra_sym import Q0, harmonic_value
+from volterra_sym import Q0, harmonic_value, simulate
 from volterra_sym._harmonics import _input_coeff
-from volterra_sym._simulate import simulate_ode
 
 
 def test_input_coefficients_are_the_fourier_coefficients_of_sine():
@@ -30,11 +29,11 @@ def test_output_is_sum_of_c_m_exponentials_and_amplitude_is_twice_modulus():
     ode = helmholtz()
     vals = {"k": 1.0, "zeta": 0.3, "b": 0.5}
     Om, q = 0.8, 0.05
-    c = {m: harmonic_value(ode, Om, q, vals, m=m, order=10) for m in range(0, 4)}
+    c = {m: harmonic_value(ode, vals, Om, q, m=m, order=10) for m in range(0, 4)}
     np.testing.assert_allclose(
-        harmonic_value(ode, Om, q, vals, m=-1, order=10), np.conj(c[1]), rtol=1e-14, atol=0
+        harmonic_value(ode, vals, Om, q, m=-1, order=10), np.conj(c[1]), rtol=1e-14, atol=0
     )
-    sim = simulate_ode(ode, vals, Om, q, method="converged", harmonics=3)
+    sim = simulate(ode, vals, Om, q, method="converged", harmonics=3)
     assert sim.ok, sim.reason
     for m in range(0, 4):
         np.testing.assert_allclose(sim.harmonic(m), c[m], rtol=1e-6, atol=1e-11 * abs(c[1]))
