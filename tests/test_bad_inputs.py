@@ -105,6 +105,19 @@ def test_parameter_arrays_that_do_not_broadcast_are_refused(entry):
         call(values)
 
 
+@pytest.mark.parametrize("entry", ["harmonic_value ode sine", "harmonic_value system sine",
+                                   "harmonic_value system tones", "harmonic_value system periodic"])
+def test_values_and_forcing_arrays_that_do_not_broadcast_are_refused(entry):
+    model, _ = _values_entry_points()[entry]
+    forcing = {"harmonic_value ode sine": Forcing.sine(np.linspace(0.5, 1.5, 3), 0.1),
+               "harmonic_value system sine": Forcing.sine(np.linspace(0.5, 1.5, 3), {"u1": 0.1}),
+               "harmonic_value system tones": Forcing.tones([np.linspace(0.5, 1.5, 3), 1.7], [0.1, 0.05]),
+               "harmonic_value system periodic": Forcing.periodic(np.linspace(0.5, 1.5, 3), {"u1": [0.1]})}[entry]
+    m = (1, 0) if "tones" in entry else 1
+    with pytest.raises(VolterraError, match=r"the forcing's arrays \(shape \(3,\)\) and those of `values`"):
+        vs.harmonic_value(model, {**_good(model), "a": np.ones(2)}, forcing, m=m, order=3)
+
+
 # ---------------------------------------------------------------- forcing
 def _forcing_entry_points():
     """``name -> call(Omega, Q0)`` through the shorthand ``Omega, Q0``."""

@@ -50,6 +50,15 @@ def _scalars(forcing: Forcing, env: Mapping, what: str) -> None:
                             f"arrays in the forcing or `values`: loop over the points")
 
 
+def _check_broadcast(forcing: Forcing, env: Mapping) -> None:
+    try:
+        np.broadcast_shapes(forcing.shape, *(np.shape(v) for v in env.values()))
+    except ValueError:
+        shapes = {s.name: np.shape(v) for s, v in env.items() if np.ndim(v)}
+        raise VolterraError(f"the forcing's arrays (shape {forcing.shape}) and those of `values` ({shapes}) do not "
+                            f"broadcast together; give arrays of one shape (or of shapes that broadcast)") from None
+
+
 def _one_input(model: PolynomialODE, forcing: Forcing) -> None:
     forcing.input_indices(input_names(model))  # an equation has one input: every tone is on input 0
 
@@ -170,6 +179,7 @@ def harmonic_value(model: PolynomialODE | PolynomialSystem, values: Mapping, for
     env = model_values(model, values)
     f = as_forcing(forcing, Q0)
     _check_output(model, output)
+    _check_broadcast(f, env)
     if isinstance(m, (list, range, np.ndarray)):
         if len(m) == 0:
             raise OrderError("`m` must not be an empty sequence of harmonics")
