@@ -409,3 +409,21 @@ def test_the_equilibrium_is_in_c0_for_every_forcing_of_an_about_model():
     for value in (sine, tones, periodic):
         np.testing.assert_allclose(value, sine, rtol=1e-12, atol=1e-14)
     assert abs(sine - 1.0) < 0.05
+
+
+# ---------------------------------------------------------------- the deprecated names are bounded too
+DEPRECATED_HUGE_ORDERS = {
+    "system_harmonic_value": lambda f: f(SYSTEM, 1.0, [0.1, 0.1], SYSTEM_VALUES, order=60),
+    "system_multitone_value": lambda f: f(SYSTEM, [(0, 1.0, 0.1)], SYSTEM_VALUES, m=1, order=60),
+    "system_periodic_response": lambda f: f(SYSTEM, 1.0, {0: [0.1]}, None, SYSTEM_VALUES, order=60, harmonics=2),
+    "multitone_value": lambda f: f(ODE, [1.0, 1.7], [0.1, 0.1], ODE_VALUES, m=(1, 0), order=60),
+    "periodic_response": lambda f: f(ODE, 1.0, [0.1], None, ODE_VALUES, order=60, harmonics=2),
+}
+
+
+@pytest.mark.parametrize("name", list(DEPRECATED_HUGE_ORDERS))
+def test_the_deprecated_numeric_names_cap_the_order_as_the_face_does(name):
+    with pytest.warns(DeprecationWarning, match=rf"volterra_sym\.{name} is deprecated"):
+        old = getattr(vs, name)
+    with pytest.raises(OrderError, match=r"`order` = 60 exceeds the maximum 25"):
+        DEPRECATED_HUGE_ORDERS[name](old)

@@ -22,14 +22,11 @@ import sympy as sp
 from ._model import S, PolynomialODE
 from ._stability import hurwitz_conditions
 from ._system import PolynomialSystem
-from ._validation import check_int, check_values
+from ._validation import MAX_ORDER, check_int, check_values
 from .errors import ModelError, OrderError
 
 __all__ = ["MAX_ORDER", "model_kind", "check_model", "input_names", "model_values", "check_series_order",
            "check_harmonic", "stable_mask", "mask_unstable", "equilibrium_value", "deprecated_call"]
-
-#: Highest truncation order of the numeric engine (the same cap as :class:`~volterra_sym.Derivation`).
-MAX_ORDER = 25
 
 
 def model_kind(model: object, name: str = "model") -> str:

@@ -48,7 +48,7 @@ from ._probing import H, _param_env, check_ode, check_order, kernel
 from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
 from ._symbols import inverse_symbol
-from ._validation import check_int, real_array
+from ._validation import MAX_ORDER, check_int, real_array
 
 __all__ = [
     "OMEGA",
@@ -168,7 +168,7 @@ def harmonic_value(
         ``Omega`` or ``Q0_value`` is not real.
     """
     ode = check_ode(ode)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     m = check_int(m, "m", what="an integer harmonic")
     Om = real_array(Omega, "Omega", "a forcing frequency in rad/s")
     q0 = real_array(Q0_value, "Q0_value", "a forcing amplitude")

@@ -39,7 +39,7 @@ from ._probing import _param_env, check_ode, check_order
 from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
 from ._symbols import inverse_symbol, meaning
-from ._validation import check_positive_int
+from ._validation import MAX_ORDER, check_positive_int
 from .errors import ModelError, OrderError, VolterraError
 
 __all__ = [
@@ -201,7 +201,7 @@ def multitone_value(
     the equilibrium (the series' static offset only).
     """
     ode = check_ode(ode)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     K = _check_tones(_tone_count(Omegas))
     m = check_multi_index(m, K)
     om = _per_tone(Omegas, "Omegas", K)
@@ -240,7 +240,7 @@ def multitone_lines(
     the parameter values must be real.
     """
     ode = check_ode(ode)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     K = _check_tones(_tone_count(Omegas))
     om = _per_tone(Omegas, "Omegas", K)
     qs = _per_tone(Qs, "Qs", K)

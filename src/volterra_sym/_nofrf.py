@@ -34,6 +34,7 @@ import sympy as sp
 from ._convolution import Harmonic, add_harmonics
 from ._model import PolynomialODE
 from ._probing import check_ode, check_order
+from ._validation import MAX_ORDER
 from ._spectrum import _closed_lines, line_spectrum
 from .errors import VolterraError
 
@@ -162,7 +163,7 @@ def nofrf(
         Highest order.
     """
     ode = check_ode(ode)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     c = line_spectrum(ode, Omega, lines, values, order=order)
     Y = {n: {} for n in range(1, order + 1)}
     for (n, m), v in c.items():

@@ -34,7 +34,7 @@ from ._convolution import Convolution, Harmonic, add_harmonics, negate_harmonic
 from ._model import Monomial, PolynomialODE, S, s_symbols
 from ._multitone import multitone_lines
 from ._probing import _param_env, check_ode, check_order, kernel_program
-from ._validation import check_int, check_real, is_integer
+from ._validation import MAX_ORDER, check_int, check_real, is_integer
 from .errors import OrderError, VolterraError
 
 __all__ = [
@@ -180,7 +180,7 @@ def line_spectrum(
         structurally zero lines are left out).
     """
     ode = check_ode(ode)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     U = _closed_lines(lines, "lines")
     multi = isinstance(next(iter(U)), tuple)
     Om = np.atleast_1d(np.asarray(Omega, dtype=float)) if multi else float(Omega)
@@ -289,7 +289,7 @@ def periodic_response(
     ``ode.equilibrium``), or with ``per_order=True`` a dict ``n -> array`` (without it).
     """
     ode = check_ode(ode)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     harmonics = check_int(harmonics, "harmonics", minimum=0, what="a non-negative integer (highest harmonic)")
     U = sine_lines(amplitudes, phases)
     R = len(U)

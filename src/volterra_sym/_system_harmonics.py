@@ -47,7 +47,7 @@ from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
 from ._symbols import inverse_symbol, register
 from ._system import PolynomialSystem, SystemMonomial
-from ._validation import check_int, real_array
+from ._validation import MAX_ORDER, check_int, real_array
 from .errors import ModelError, OrderError, VolterraError
 
 __all__ = [
@@ -258,7 +258,7 @@ def system_harmonic_value(
         ``Omega`` or an amplitude is not real, or ``Q0`` does not fit the inputs.
     """
     system = _check_system(system)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     m = check_int(m, "m", what="an integer harmonic")
     rows = _outputs_of(system, output)
     Om = real_array(Omega, "Omega", "a forcing frequency in rad/s")

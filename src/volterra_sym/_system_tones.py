@@ -53,7 +53,7 @@ from ._spectrum import NumericAlgebra, output_frequencies
 from ._system import PolynomialSystem, SystemMonomial
 from ._system_harmonics import output_index
 from ._system_probing import channel_index, check_system
-from ._validation import check_int, real_array
+from ._validation import MAX_ORDER, check_int, real_array
 from .errors import OrderError, VolterraError
 
 __all__ = ["MAX_CLOSED_FORM", "system_multitone_lines", "system_multitone_value", "system_periodic_response"]
@@ -229,7 +229,7 @@ def system_multitone_lines(
     Arguments as for :func:`system_multitone_value`.
     """
     system = check_system(system)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     outputs, lines, shape = _tone_run(system, tones, values, order)
     zero = np.zeros(shape, complex)[()]
     return {(i, n, m): table.get((n, m), 0) + zero for i, table in enumerate(outputs)
@@ -275,7 +275,7 @@ def system_multitone_value(
         A tone is malformed or not real, or a parameter value is not real.
     """
     system = check_system(system)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     K = len(_tones(system, tones))
     m = check_multi_index(m, K)
     rows = list(range(system.p)) if output is None else [output_index(system, output)]
@@ -349,7 +349,7 @@ def system_periodic_response(
         ``c(0)`` is the series' static offset only.
     """
     system = check_system(system)
-    order = check_order(order, "order")
+    order = check_order(order, "order", maximum=MAX_ORDER)
     harmonics = check_int(harmonics, "harmonics", minimum=0, what="a non-negative integer (highest harmonic)")
     rows = list(range(system.p)) if output is None else [output_index(system, output)]
     Om = real_array(Omega, "Omega", "a fundamental frequency in rad/s")

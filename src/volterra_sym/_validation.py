@@ -17,7 +17,11 @@ import numpy as np
 from .errors import ModelError, OrderError, VolterraError
 
 __all__ = ["is_integer", "check_int", "check_positive_int", "check_int_tuple", "check_real", "real_array",
-           "check_values"]
+           "check_values", "MAX_ORDER"]
+
+#: Highest truncation order of the numeric engine (the cost grows like a high power of the order);
+#: the same cap as :class:`~volterra_sym.Derivation`.
+MAX_ORDER = 25
 
 
 def is_integer(value: object) -> bool:
