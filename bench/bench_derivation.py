@@ -40,9 +40,8 @@ import sympy as sp
 
 from bench._common import machine_line
 
-from volterra_sym import PolynomialODE, brute_force_contribution, harmonic_program
-from volterra_sym.codegen._derive import load_derivation
-from volterra_sym.codegen._emit import render_module
+from volterra_sym import OMEGA, PolynomialODE, brute_force_contribution, harmonic_program, kernel
+from volterra_sym.codegen import load_derivation, render_module
 from volterra_sym import Derivation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,11 +61,9 @@ def _brute_any_order(ode: PolynomialODE, n: int, m: int) -> sp.Expr:
     """The steps of :func:`brute_force_contribution`, without its ``n <= 10`` guard."""
     if n <= 10:
         return brute_force_contribution(ode, n, m)
-    from volterra_sym._harmonics import G, _input_coeff
-    from volterra_sym._model import S
-    from volterra_sym._harmonics import OMEGA
-    from volterra_sym._probing import kernel
+    from volterra_sym._harmonics import G, _input_coeff  # the oracle's steps, without its guard
 
+    S = ode.s
     block = kernel(ode, n)
     svars = sp.symbols(f"s1:{n + 1}")
     lvals = {sp.expand(ode.L.subs(S, sp.I * k * OMEGA)): G(k) for k in range(-n, n + 1)}

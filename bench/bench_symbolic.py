@@ -32,8 +32,7 @@ from volterra_sym import OMEGA, Q0, harmonic_program, harmonic_series, set_progr
 from volterra_sym._program import interpret
 from volterra_sym._symbols import inverse_index
 from volterra_sym._expansion import Poly
-from volterra_sym.codegen import compile_module
-from volterra_sym.codegen._derive import load_derivation
+from volterra_sym.codegen import compile_module, load_derivation
 
 ROOT = Path(__file__).resolve().parents[1]
 OSCILLATORS = ("duffing", "helmholtz_duffing", "nonlinear_damping", "compliant_joint")

@@ -28,11 +28,14 @@ from pathlib import Path
 import numpy as np
 
 from bench._common import interleaved, machine_line
-from volterra_sym.codegen._context import build_context
-from volterra_sym.codegen._derive import load_derivation
-from volterra_sym.codegen._emit import render_module
-from volterra_sym.codegen._numba_backend import numba_available, render_numba_module
+from volterra_sym.codegen import build_context, load_derivation, render_module, render_numba_module
 from volterra_sym.generated import two_dof
+
+
+def numba_available() -> bool:
+    """Whether numba can be imported (the optional ``numba`` extra)."""
+    return importlib.util.find_spec("numba") is not None
+
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_DERIVE, TARGET_BARE, TARGET_COMPILED = 20.0, 5.0, 1.5

@@ -25,6 +25,7 @@ Run with ``PYTHONPATH=. .venv/bin/python -m bench.bench_two_tone``.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 from pathlib import Path
 
@@ -32,11 +33,14 @@ import numpy as np
 
 from bench._common import interleaved, machine_line
 from volterra_sym import set_progress
-from volterra_sym.codegen._context import build_context
-from volterra_sym.codegen._derive import load_derivation
-from volterra_sym.codegen._emit import render_module
-from volterra_sym.codegen._numba_backend import numba_available, render_numba_module
+from volterra_sym.codegen import build_context, load_derivation, render_module, render_numba_module
 from volterra_sym.generated import duffing_two_tone as mod
+
+
+def numba_available() -> bool:
+    """Whether numba can be imported (the optional ``numba`` extra)."""
+    return importlib.util.find_spec("numba") is not None
+
 
 ROOT = Path(__file__).resolve().parents[1]
 PARAMS = {"k": 1.0, "zeta": 0.2, "a": 0.3, "b": 0.2}
