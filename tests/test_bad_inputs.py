@@ -427,3 +427,8 @@ def test_the_deprecated_numeric_names_cap_the_order_as_the_face_does(name):
         old = getattr(vs, name)
     with pytest.raises(OrderError, match=r"`order` = 60 exceeds the maximum 25"):
         DEPRECATED_HUGE_ORDERS[name](old)
+
+
+def test_response_grid_refuses_a_parameter_given_twice():
+    with pytest.raises(ModelError, match=r"`values_grid` entry 0 gives the parameter 'a' twice"):
+        vs.response_grid(ODE, [{**ODE_VALUES, a: 0.3}], (0.5, 1.5), 0.1, H=3)

@@ -19,7 +19,7 @@ from typing import Any, Mapping, Sequence
 
 import sympy as sp
 
-from ..errors import SweepError, VolterraError
+from ..errors import ModelError, SweepError, VolterraError
 from .._model import PolynomialODE
 from .._system import PolynomialSystem
 from .._sweep import SweepResult, grid, sweep
@@ -83,6 +83,12 @@ def _points(values_grid: object) -> list[dict]:
     bad = [i for i, p in enumerate(values_grid) if not isinstance(p, Mapping)]
     if bad:
         raise VolterraError(f"`values_grid` entry {bad[0]} is not a mapping name -> value: {values_grid[bad[0]]!r}")
+    for i, p in enumerate(values_grid):
+        names = [_name(key) for key in p]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ModelError(f"`values_grid` entry {i} gives the parameter {twice[0]!r} twice (as a symbol and as a "
+                             f"name); give it once")
     return [dict(p) for p in values_grid]
 
 

@@ -80,6 +80,8 @@ def _values(ode: PolynomialODE, values: object) -> dict[str, float]:
         name = key.name if isinstance(key, sp.Symbol) else key
         if name not in names:
             raise ModelError(f"`values` has an unknown parameter {key!r}; the parameters are {names}")
+        if name in out:
+            raise ModelError(f"`values` gives the parameter {name!r} twice (as a symbol and as a name); give it once")
         out[name] = real_number(val, f"values[{name!r}]")
     missing = [n for n in names if n not in out]
     if missing:
