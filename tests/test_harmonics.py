@@ -65,7 +65,7 @@ def test_contribution_forms_agree_numerically():
         for m in range(0, n + 1):
             nested = complex(hs.contribution(n, m, "nested").subs(vals))
             explicit = complex(hs.contribution(n, m, "explicit").subs(vals))
-            numeric = harmonic_value(hs.ode, 0.7, 0.2, {"k": 1.3, "zeta": 0.2, "b": 0.6}, m=m, order=n, per_order=True)[n]
+            numeric = harmonic_value(hs.ode, {"k": 1.3, "zeta": 0.2, "b": 0.6}, 0.7, 0.2, m=m, order=n, per_order=True)[n]
             np.testing.assert_allclose([nested, explicit], [numeric, numeric], rtol=1e-12, atol=1e-15)
 
 
@@ -140,11 +140,11 @@ def test_harmonic_value_broadcasts_arrays_and_program_evaluates_conjugates():
     ode = duffing()
     Om = np.array([0.5, 1.0, 1.7])
     kk = np.array([[1.0], [2.0]])
-    grid = harmonic_value(ode, Om, 0.1, {"k": kk, "zeta": 0.1, "a": 1.0}, order=5)
+    grid = harmonic_value(ode, {"k": kk, "zeta": 0.1, "a": 1.0}, Om, 0.1, order=5)
     assert grid.shape == (2, 3)
     for i in range(2):
         for j in range(3):
-            point = harmonic_value(ode, Om[j], 0.1, {"k": kk[i, 0], "zeta": 0.1, "a": 1.0}, order=5)
+            point = harmonic_value(ode, {"k": kk[i, 0], "zeta": 0.1, "a": 1.0}, Om[j], 0.1, order=5)
             np.testing.assert_allclose(grid[i, j], point, rtol=1e-14, atol=0)
     prog = harmonic_program(ode, 5, conjugate=True)
     env = {OMEGA: Om, Q0: 0.1, sp.Symbol("k"): 1.0, sp.Symbol("zeta"): 0.1, sp.Symbol("a"): 1.0}
@@ -171,7 +171,7 @@ def test_rational_coefficient_beside_another_parameter_expands():
     vals = {"k": 1.3, "zeta": 0.2, "b": 0.4, "a": 0.7}
     point = {sp.Symbol(n): v for n, v in vals.items()} | {OMEGA: 0.9, Q0: 0.3}
     explicit = complex(hs.total(m=1, form="explicit").subs(point))
-    np.testing.assert_allclose(explicit, harmonic_value(ode, 0.9, 0.3, vals, order=3), rtol=1e-12, atol=0)
+    np.testing.assert_allclose(explicit, harmonic_value(ode, vals, 0.9, 0.3, order=3), rtol=1e-12, atol=0)
 
 
 def test_harmonic_value_refuses_a_non_integer_harmonic_and_a_complex_frequency():
@@ -198,10 +198,10 @@ def test_static_harmonic_includes_the_equilibrium():
     assert sp.expand(hs.total(m=0) - bb / kk - series) == 0
     assert sp.expand(hs.total(m=2) - hs.contribution(2, 2) - hs.contribution(4, 2)) == 0
     vals = {"k": 1.5, "zeta": 0.2, "b": 0.3}
-    per_order = harmonic_value(ode, 0.8, 0.2, vals, m=0, order=4, per_order=True)
-    total = harmonic_value(ode, 0.8, 0.2, vals, m=0, order=4)
+    per_order = harmonic_value(ode, vals, 0.8, 0.2, m=0, order=4, per_order=True)
+    total = harmonic_value(ode, vals, 0.8, 0.2, m=0, order=4)
     np.testing.assert_allclose(total, 0.3 / 1.5 + sum(per_order.values()), rtol=1e-14, atol=0)
-    np.testing.assert_allclose(per_order[2], harmonic_value(helmholtz(), 0.8, 0.2, vals, m=0, order=2), rtol=1e-14, atol=0)
+    np.testing.assert_allclose(per_order[2], harmonic_value(helmholtz(), vals, 0.8, 0.2, m=0, order=2), rtol=1e-14, atol=0)
 
 
 def test_expansion_refuses_orders_predicted_beyond_the_budget(monkeypatch):

@@ -215,7 +215,7 @@ def test_balance_equals_the_volterra_series_where_it_converges(name, Omega):
     Q0 = 0.05 if name == "duffing" else 0.04
     p = harmonic_balance(ode, v, Omega, Q0, H=12)
     with progress_setting(False):
-        c = [complex(harmonic_value(ode, Omega, Q0, v, m=m, order=15)) for m in range(4)]
+        c = [complex(harmonic_value(ode, v, Omega, Q0, m=m, order=15)) for m in range(4)]
     assert_allclose(p.coefficients[:4], c, rtol=0, atol=1e-10)
     assert abs(c[1]) > 1e-2 and (name == "duffing" or abs(c[2]) > 1e-5)
 

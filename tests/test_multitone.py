@@ -115,7 +115,7 @@ def test_one_tone_is_bit_identical_to_the_single_tone_engine(filename):
     Omega = np.linspace(0.3, 2.0, 5)
     Q = 0.5
     for mm in range(8):
-        single = harmonic_value(ode, Omega, Q, values, m=mm, order=7, per_order=True)
+        single = harmonic_value(ode, values, Omega, Q, m=mm, order=7, per_order=True)
         multi = multitone_value(ode, [Omega], [Q], values, m=(mm,), order=7, per_order=True)
         for n in range(1, 8):
             assert np.array_equal(np.asarray(single[n]), np.asarray(multi[n])), (filename, n, mm)

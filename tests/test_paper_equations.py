@@ -119,7 +119,7 @@ def test_simulation_decides_order_7_sign():
         sim = simulate_ode(ode, vals, Om, q, method="converged", harmonics=1)
         assert sim.ok, sim.reason
         c_sim = sim.harmonic(1)
-        err_engine.append(abs(harmonic_value(ode, Om, q, vals, order=7) - c_sim))
+        err_engine.append(abs(harmonic_value(ode, vals, Om, q, order=7) - c_sim))
         err_printed.append(abs(_printed_truncation(vals, Om, q) - c_sim))
     slope_engine = np.polyfit(np.log(qs), np.log(err_engine), 1)[0]
     slope_printed = np.polyfit(np.log(qs), np.log(err_printed), 1)[0]
@@ -136,7 +136,7 @@ def test_amplitude_rule_is_twice_the_amplitude():
     vals = {"k": 1.0, "zeta": 0.2, "a": 1.0}
     Om, q = 0.7, 0.01
     sim = simulate_ode(ode, vals, Om, q, method="converged", harmonics=1)
-    Y = -2 * math.pi * harmonic_value(ode, Om, q, vals, order=7)
+    Y = -2 * math.pi * harmonic_value(ode, vals, Om, q, order=7)
     np.testing.assert_allclose(printed_eqs.amplitude_rule(Y), 2 * sim.amplitude, rtol=1e-8, atol=0)
     np.testing.assert_allclose(abs(Y) / math.pi, sim.amplitude, rtol=1e-8, atol=0)
 

@@ -44,7 +44,7 @@ def test_weak_forcing_matches_series(name):
     vals = _values(ode)
     res = simulate_ode(ode, vals, 0.9, 0.01, harmonics=3)
     assert res.ok and res.reason == ""
-    series = np.array([harmonic_value(ode, 0.9, 0.01, vals, m=mm, order=8) for mm in range(4)])
+    series = np.array([harmonic_value(ode, vals, 0.9, 0.01, m=mm, order=8) for mm in range(4)])
     # simulation accuracy ~1e-10 relative (periodic_tol), series truncation ~Q0^8 ~ 1e-16
     assert_allclose(res.c, series, rtol=0, atol=2e-9 * abs(series[1]))
     assert res.amplitude == pytest.approx(2 * abs(series[1]), rel=2e-9)
@@ -66,7 +66,7 @@ def test_duffing_truncation_error_slope():
     Q0s = np.array([0.005, 0.01, 0.02, 0.04])
     sims = np.array([simulate_ode(ode, DUFF, 1.2, q, harmonics=1).c[1] for q in Q0s])
     for N, lo, hi in ((1, 2.9, 3.1), (3, 4.85, 5.15)):
-        series = np.array([harmonic_value(ode, 1.2, q, DUFF, m=1, order=N) for q in Q0s])
+        series = np.array([harmonic_value(ode, DUFF, 1.2, q, m=1, order=N) for q in Q0s])
         err = np.abs(series - sims)
         # far above the simulation's own error (~1e-10 |c1|)
         assert np.all(err > 100 * 1e-10 * np.abs(sims)), (N, err)
@@ -81,14 +81,14 @@ def test_helmholtz_offset_and_second_harmonic():
     Om = 0.8
     tight = simulate_ode(ode, vals, Om, 0.01, harmonics=3)
     for mm in range(4):
-        ref = harmonic_value(ode, Om, 0.01, vals, m=mm, order=10)
+        ref = harmonic_value(ode, vals, Om, 0.01, m=mm, order=10)
         assert_allclose(tight.c[mm], ref, rtol=0, atol=1e-9 * abs(tight.c[1]))
     assert abs(tight.c[0]) > 1e-3 * abs(tight.c[1])  # the offset is really there
     Q0s = np.array([0.005, 0.01, 0.02, 0.04])
     sims = [simulate_ode(ode, vals, Om, q, harmonics=2) for q in Q0s]
     # c(0) and c(2) start at order 2; truncating at N = 2 leaves an O(Q0^4) error
     for mm, N, expect in ((0, 2, 4), (2, 2, 4), (1, 1, 3), (1, 3, 5)):
-        series = np.array([harmonic_value(ode, Om, q, vals, m=mm, order=N) for q in Q0s])
+        series = np.array([harmonic_value(ode, vals, Om, q, m=mm, order=N) for q in Q0s])
         err = np.abs(series - np.array([s.c[mm] for s in sims]))
         slope = _log_slope(Q0s, err)
         assert abs(slope - expect) < 0.15, (mm, N, slope)

@@ -67,7 +67,7 @@ def _ode_harmonic(ode: PolynomialODE, env: dict, f: Forcing, m, order: int, per_
     if f.kind == "sine":
         (_, Q), = f.amplitudes
         out = _ode_value(ode, f.Omega, Q, env, m=m, order=order, per_order=per_order)
-        shift = np.exp(1j * m * f.phases[0])
+        shift = np.exp(1j * m * f.phases[0]) if np.any(f.phases[0]) else 1.0
     elif f.kind == "tones":
         out = multitone_value(ode, list(f.Omega), [q for _, q in f.amplitudes], env, m=m, order=order,
                               phases=list(f.phases), per_order=per_order)
@@ -86,6 +86,8 @@ def _ode_harmonic(ode: PolynomialODE, env: dict, f: Forcing, m, order: int, per_
         if per_order:
             return per
         return sum(per.values()) + (equilibrium_value(ode, env) if m == 0 else 0.0)
+    if isinstance(shift, float):
+        return out
     if isinstance(out, dict):
         return {n: v * shift for n, v in out.items()}
     return out * shift if m else out
@@ -96,6 +98,8 @@ def _system_harmonic(system: PolynomialSystem, env: dict, f: Forcing, m, order: 
     if f.kind == "sine":
         Q = {j: q for j, (_, q) in zip(idx, f.amplitudes)}
         out = system_harmonic_value(system, f.Omega, Q, env, m=m, order=order, output=output, per_order=per_order)
+        if not np.any(f.phases[0]):
+            return out
         shift = np.exp(1j * m * f.phases[0])
         return {n: v * shift for n, v in out.items()} if per_order else out * shift
     if f.kind == "tones":

@@ -73,12 +73,21 @@ def check_harmonic(m: object, name: str = "m") -> int:
     return check_int(m, name, what="an integer harmonic")
 
 
+#: Up to this degree of ``L(s)`` (``det L(s)``) the Routh-Hurwitz conditions are built symbolically and
+#: evaluated on arrays; above it the roots are computed per distinct parameter point.
+_HURWITZ_DEGREE = 4
+
+
 @lru_cache(maxsize=64)
-def _conditions(model: PolynomialODE | PolynomialSystem):
+def _characteristic(model: PolynomialODE | PolynomialSystem):
+    """``(params, kind, function)``: vectorised Hurwitz conditions, or the coefficients of ``L(s)``."""
     L = model.determinant if isinstance(model, PolynomialSystem) else model.L
     params = tuple(model.params)
-    conds = [sp.sympify(c) for c in hurwitz_conditions(L, S)]
-    return params, [sp.lambdify(params, c, "numpy") for c in conds]
+    poly = sp.Poly(sp.expand(L), S)
+    if poly.degree() <= _HURWITZ_DEGREE:
+        conds = [sp.sympify(c) for c in hurwitz_conditions(L, S)]
+        return params, "hurwitz", [sp.lambdify(params, c, "numpy") for c in conds]
+    return params, "roots", sp.lambdify(params, poly.all_coeffs(), "numpy")
 
 
 def stable_mask(model: PolynomialODE | PolynomialSystem, env: Mapping) -> bool | np.ndarray:
@@ -86,13 +95,19 @@ def stable_mask(model: PolynomialODE | PolynomialSystem, env: Mapping) -> bool |
 
     A bool for scalar values, else a bool array of the values' broadcast shape.
     """
-    params, funcs = _conditions(model)
+    params, kind, funcs = _characteristic(model)
     args = [np.asarray(env[p], dtype=float) for p in params]
     shape = np.broadcast_shapes(*(a.shape for a in args)) if args else ()
-    ok = np.ones(shape, bool)
-    with np.errstate(all="ignore"):
-        for f in funcs:
-            ok &= np.asarray(f(*args), dtype=float) > 0
+    if kind == "hurwitz":
+        ok = np.ones(shape, bool)
+        with np.errstate(all="ignore"):
+            for f in funcs:
+                ok &= np.asarray(f(*args), dtype=float) > 0
+    else:
+        rows = np.stack([np.broadcast_to(a, shape).ravel() for a in args], axis=-1) if args else np.zeros((1, 0))
+        distinct, where = np.unique(rows, axis=0, return_inverse=True)
+        flags = np.array([bool(np.all(np.roots(np.asarray(funcs(*row), dtype=float)).real < 0)) for row in distinct])
+        ok = flags[np.ravel(where)].reshape(shape)
     return bool(ok) if ok.ndim == 0 else ok
 
 
