@@ -156,3 +156,13 @@ def test_forcing_is_an_immutable_value_with_a_short_repr():
     assert Forcing.tones([1.0, 2.0], [0.1, 0.2]).tone_count == 2
     assert Forcing.periodic(1.0, [0.1, 0.2, 0.3]).harmonic_count == 3
     assert Forcing.sine(np.ones(4), 0.1).shape == (4,)
+
+
+def test_unstable_points_are_nan_for_a_high_order_model_too():
+    """``L(s) = (s + 1)^4 (s + c)``: degree 5, stable exactly when ``c > 0`` (the roots, not Hurwitz)."""
+    s = sp.Symbol("s")
+    L = sp.expand((s + 1) ** 4 * (s + c))
+    lhs = sum(L.coeff(s, r) * (y.diff(t, r) if r else y) for r in range(6))
+    model = PolynomialODE(lhs + a * y**3 - u, y, u)
+    out = vs.harmonic_value(model, {"c": np.array([0.5, -0.5, 2.0]), "a": 0.1}, 0.7, 0.1, order=3)
+    assert np.isfinite(out[0]) and np.isnan(out[1]) and np.isfinite(out[2])
