@@ -370,16 +370,16 @@ def test_every_entry_point_refuses_what_is_not_a_model(entry, bad):
 
 WELL = y.diff(t, 2) + 0.2 * y.diff(t) - y + y**3 - u
 BAD_ABOUT = {
-    "list": ([1], r"must be a real number or a sympy expression"),
-    "string": ("1", r"must be a real number or a sympy expression"),
-    "complex": (1j, r"must be a real number or a sympy expression"),
+    "list": ([1], r"`y0` must be a number or a sympy expression"),
+    "string": ("1", r"`y0` must be a number or a sympy expression"),
+    "complex": (1j, r"`y0` must be a number or a sympy expression"),
     "nan": (float("nan"), r"must be a finite real number"),
     "inf": (np.inf, r"must be a finite real number"),
     "huge": (1e200, r"is not an equilibrium"),
     "large": (1e10, r"is not an equilibrium"),
     "not an equilibrium": (0.5, r"is not an equilibrium"),
-    "dict": ({"y": 1}, r"must be a real number or a sympy expression"),
-    "array": (np.array([1.0]), r"must be a real number or a sympy expression"),
+    "dict": ({"y": 1}, r"`y0` must be a number or a sympy expression"),
+    "array": (np.array([1.0]), r"`y0` must be a number or a sympy expression"),
 }
 
 

@@ -169,11 +169,11 @@ def about(ode: PolynomialODE, y0: object) -> PolynomialODE:
     if not isinstance(ode, PolynomialODE):
         raise ModelError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
     if isinstance(y0, (str, bytes, bool)) or not isinstance(y0, (sp.Basic, int, float, np.integer, np.floating)):
-        raise ModelError(f"`y0` (`about=`) must be a real number or a sympy expression in the parameters; got "
-                         f"{type(y0).__name__} {y0!r:.60}")
+        raise ModelError(f"`y0` must be a number or a sympy expression (`about=`: a real number or an expression "
+                         f"in the parameters); got {type(y0).__name__} {y0!r:.60}")
     y0 = sp.sympify(y0)
     if not isinstance(y0, sp.Expr):
-        raise ModelError(f"`y0` (`about=`) must be a real number or a sympy expression; got {y0!r:.60}")
+        raise ModelError(f"`y0` must be a number or a sympy expression (`about=`); got {y0!r:.60}")
     if y0.is_number and (y0.is_real is False or not math.isfinite(complex(y0).real) or complex(y0).imag != 0):
         raise ModelError(f"`y0` (`about=`) must be a finite real number; got {y0}")
     if y0.has(ode.t) or y0.atoms(sp.Function) & {ode.y, ode.u}:
