@@ -23,7 +23,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from volterra_sym._harmonics import harmonic_value
-from volterra_sym._indicator import convergence_ratio
+from volterra_sym._indicator import convergence_ratio, indicator_source, series_convergence
 
 DATA = Path(__file__).resolve().parent / "data"
 TRUST, TRUST_ERROR = 0.5, 0.10
@@ -156,6 +156,40 @@ def test_from_rest_may_end_on_a_branch_the_series_cannot_see(battery):
     assert_allclose(convergence_ratio(c[:, jumped], battery["nonzero"]).min(), 0.46, atol=0.01)
 
 
+@pytest.fixture(scope="module")
+def harmonics(battery):
+    """``c_n(m)``, ``m = 0..3`` (the harmonics of most generated modules), per point: (m, n, point)."""
+    points = battery["points"]
+    c = np.zeros((4,) + battery["c"].shape, dtype=complex)
+    c[1] = battery["c"]
+    for case, (_label, name, values, *_) in enumerate(BATTERY.BATTERY):
+        rows = [p for p, point in enumerate(points) if point[0] == case]
+        Om = np.array([points[p][4] for p in rows]); Q0 = np.array([points[p][5] for p in rows])
+        for m in (0, 2, 3):
+            per_order = harmonic_value(BATTERY.ode_of(name), Om, Q0, values, m=m, order=BATTERY.MAX_ORDER, per_order=True)
+            for n, value in per_order.items():
+                c[m, n - 1, rows] = value
+    cases = np.array([p[0] for p in points])
+    return c, cases
+
+
+@pytest.mark.parametrize("N", BATTERY.ORDERS)
+def test_the_modules_indicator_keeps_both_promises(battery, harmonics, N):
+    """Issue 24: one reading from the norms over the harmonics 0..3 keeps (a) and (b) on the battery."""
+    c, cases = harmonics
+    rho = np.zeros(len(cases))
+    for case in np.unique(cases):
+        at = cases == case
+        nonzero = [tuple(n for n in range(1, N + 1) if np.any(c[m, n - 1, at] != 0)) for m in range(4)]
+        rho[at] = series_convergence([c[m, :N][:, at] for m in range(4) if nonzero[m]],
+                                     [z for z in nonzero if z], [False] * sum(map(bool, nonzero)))
+    error = battery["error"][N]
+    assert not np.any((rho < TRUST) & (error > TRUST_ERROR))
+    assert rho[error > TRUST_ERROR].min() > 0.7 and (rho < TRUST).sum() >= 25
+    if N == 11:
+        assert np.all(rho[error < PLAIN_ERROR] < 1.0), rho[error < PLAIN_ERROR].max()
+
+
 # --------------------------------------------------------------- edge cases (e)
 ODD = (1, 3, 5, 7)
 
@@ -199,11 +233,46 @@ def test_terminating_series_is_zero():
     assert_array_equal(convergence_ratio(c[:1], (1, 3), terminates=True), [np.inf, np.nan, np.inf])
 
 
-def test_zero_forcing_is_zero_and_a_vanishing_anchor_is_inf():
+def test_zero_forcing_is_zero_and_a_vanishing_lowest_order_is_inf():
     zero = np.zeros((7, 2))
     assert_array_equal(convergence_ratio(zero, ODD), [0.0, 0.0])
+    assert convergence_ratio(np.array([0.0, 0, 0.1, 0, 0.01, 0, 0.001]), ODD) == np.inf
+
+
+def test_a_vanishing_second_order_passes_the_anchor_on():
+    """Issue 24: ``b = 0`` removes the even orders of a structurally mixed series: the next order anchors."""
     vanishing = np.array([1.0, 0, 0.0, 0, 0.1, 0, 0.01])
-    assert convergence_ratio(vanishing, ODD) == np.inf
+    assert_allclose(convergence_ratio(vanishing, ODD), max(0.1 ** 0.25, 0.01 ** (1 / 6), 0.1 ** 0.5), rtol=1e-14)
+    mixed = np.array([1.0, 0.0, 0.25, 0.0, 0.25**2, 0.0, 0.25**3])  # geometric in Q0**2, even orders zero here
+    assert_allclose(convergence_ratio(mixed, tuple(range(1, 8))), 0.5, rtol=1e-14)
+
+
+def test_no_order_at_all():
+    """Issue 24 item 5: ``convergence_ratio([], [])`` raised IndexError; nothing to judge is inf (0 if exact)."""
+    assert convergence_ratio([], []) == np.inf and type(convergence_ratio([], [])) is np.float64
+    assert convergence_ratio([], [], terminates=True) == 0.0
+    assert convergence_ratio(np.zeros((0, 3)), (1, 3)).tolist() == [np.inf] * 3
+
+
+def test_each_parity_anchors_its_own_orders():
+    """Issue 24: a faint parity (a small quadratic term: s_2, s_4, ... tiny) must not anchor the other."""
+    b = 1e-4
+    s = np.array([1.0, b * 0.1, 0.01, b * 0.001, 1e-4, b * 1e-5, 1e-6])
+    rho = convergence_ratio(s, tuple(range(1, 8)))
+    assert_allclose(rho, 0.1, rtol=1e-12)
+    assert (s[2] / s[1]) > 1  # what an even anchor would make of the odd orders
+
+
+def test_series_convergence_sums_the_lines():
+    """One estimate from every line: a line first reached at order 4 that dips cannot lower it."""
+    q = 0.4
+    fundamental = np.array([q**n if n % 2 else 0.0 for n in range(1, 8)])
+    late = np.array([0, 0, 0, 1e-3 * q**4, 0, 1e-9, 0])  # orders 4 and 6 of a faint line
+    rho = series_convergence([fundamental, late, np.zeros(7)], [ODD, (4, 6), ()], [False, False, True])
+    assert_allclose(rho, q, rtol=1e-3)
+    assert convergence_ratio(late, (4, 6)) < 0.01  # its own reading
+    assert series_convergence([fundamental], [(1,)], [True]) == 0.0  # every line terminates: exact
+    assert series_convergence([fundamental[:1]], [ODD], [False]) == np.inf  # one order: cannot judge
 
 
 def test_nan_in_nan_out_pointwise():
@@ -236,9 +305,10 @@ def test_inputs_are_not_modified():
 def test_source_is_self_contained():
     """Generated modules include the source verbatim: it must run with numpy as its only name."""
     namespace = {"np": np}
-    exec(inspect.getsource(convergence_ratio), namespace)
+    exec(indicator_source(), namespace)
     c = np.array([[0.3, 1.0], [0, 0], [0.02, 0.5], [0, 0], [0.004, 0.2]])
     assert_array_equal(namespace["convergence_ratio"](c, ODD), convergence_ratio(c, ODD))
+    assert_array_equal(namespace["series_convergence"]([c, c], [ODD, ODD], [False, False]), convergence_ratio(c, ODD))
 
 
 def test_dask_stays_lazy():
@@ -250,7 +320,7 @@ def test_dask_stays_lazy():
 
 
 def test_convergence_template_renders_a_working_function():
-    """``codegen/templates/convergence.py.jinja`` (for the lead's wiring) renders valid code calling it."""
+    """``codegen/templates/convergence.py.jinja`` renders valid code: one indicator from every harmonic."""
     from types import SimpleNamespace
 
     from volterra_sym.codegen import template_environment
@@ -258,29 +328,30 @@ def test_convergence_template_renders_a_working_function():
     context = dict(
         signature="Omega, a, Q0", max_order=7, public=[SimpleNamespace(name=n) for n in ("Omega", "a", "Q0")],
         arg_docs="    Omega, a, Q0 : array_like of float\n        Arguments.\n",
-        indicator_source=inspect.getsource(convergence_ratio), series_terminates={1: False, 2: True})
+        indicator_source=indicator_source(), series_terminates={1: False, 2: True, 3: False})
     template = template_environment().get_template("convergence.py.jinja")
     text = template.render(overridden=[], **context)
     overridden = template.render(overridden=["convergence"], **context)
     assert "def convergence_ratio(" in overridden and "def convergence(" not in overridden
     rows = np.array([[0.5, 2.0], [0, 0], [0.02, 0.3], [0, 0], [0.004, 0.2], [0, 0], [1e-5, 0.1]])
+    third = np.array([[0, 0], [0, 0], [0.01, 0.1], [0, 0], [0.003, 0.2], [0, 0], [1e-4, 0.1]])
 
     class ArgumentError(ValueError):
         pass
 
     namespace = {
         "np": np, "ArgumentError": ArgumentError, "MAX_ORDER": 7, "ARGUMENTS": ("Omega", "a", "Q0"),
-        "NONZERO_ORDERS": {1: ODD, 2: ()}, "_HARMONIC_ORDERS": {1: "c1", 2: "c2"},
+        "HARMONICS": (1, 2, 3), "NONZERO_ORDERS": {1: ODD, 2: (), 3: (3, 5, 7)},
+        "_HARMONIC_ORDERS": {1: "c1", 2: "c2", 3: "c3"},
         "_where_stable": lambda r, values, fill=np.nan: r,  # the module's stability mask: all stable here
-        "_check_order": lambda order: order, "_check_m": lambda m, minimum=None: m, "_real": lambda name, x: x,
+        "_check_order": lambda order: order, "_real": lambda name, x: x,
         "_run": lambda body, names, values, extra, rows, post: post(
             rows_of[body][:rows] * (1.0 + 0.0 * values[0])),
     }
-    rows_of = {"c1": rows, "c2": np.zeros((7, 2))}
+    rows_of = {"c1": rows, "c2": np.zeros((7, 2)), "c3": third}
     exec(compile(text, "convergence.py", "exec"), namespace)
     convergence = namespace["convergence"]
-    assert_allclose(convergence(1.0, 0.1, 0.3, order=7), convergence_ratio(rows, ODD), rtol=1e-15)
-    assert_array_equal(convergence(1.0, 0.1, 0.3, m=2), [0.0, 0.0])  # identically zero harmonic: exact
-    with pytest.raises(ArgumentError, match=r"`order` = 1 leaves 1 nonzero order\(s\) of c\(1\).*raise `order`"):
+    assert_allclose(convergence(1.0, 0.1, 0.3, order=7), convergence_ratio(rows + third, ODD), rtol=1e-15)
+    with pytest.raises(ArgumentError, match=r"`order` = 1 leaves 1 nonzero order\(s\) of the series.*raise `order`"):
         convergence(1.0, 0.1, 0.3, order=1)
-    assert namespace["SERIES_TERMINATES"] == {1: False, 2: True}
+    assert namespace["SERIES_TERMINATES"] == {1: False, 2: True, 3: False}

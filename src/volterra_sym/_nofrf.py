@@ -32,6 +32,7 @@ import numpy as np
 import sympy as sp
 
 from ._convolution import Harmonic, add_harmonics
+from ._indicator import orders_convergence
 from ._model import PolynomialODE
 from ._probing import check_ode, check_order
 from ._spectrum import _closed_lines, line_spectrum
@@ -127,6 +128,15 @@ class NOFRF:
         """``Y(m) = sum_{n <= order} G_n(m) U_n(m)`` (default: every order)."""
         order = self.order if order is None else check_order(order, "order", self.order)
         return sum((self.G[n][m] * self.U[n][m] for n in range(1, order + 1) if m in self.G[n]), 0j)
+
+    def convergence(self) -> float:
+        """Estimated ``1 / R`` of the series in the input's scale, from every line and order of ``Y``.
+
+        The lines share one radius of convergence; the estimate is
+        :func:`~volterra_sym._indicator.orders_convergence` of ``Y`` (below 0.5 trust the
+        truncation at ``order``, at or above 1 the series diverges).
+        """
+        return orders_convergence(self.Y)
 
     def unresolved(self) -> dict[int, dict[Harmonic, complex]]:
         """``n -> {m: Y_n(m)}`` where ``Y_n != 0`` but ``U_n`` vanishes (no NOFRF describes it)."""

@@ -287,6 +287,8 @@ def periodic_response(
     sums the coefficients of the multi-indices that coincide at ``M Omega``. Returns a
     complex array of ``harmonics + 1`` entries (``c(0)`` includes the equilibrium
     ``ode.equilibrium``), or with ``per_order=True`` a dict ``n -> array`` (without it).
+    Its convergence indicator (one for every line, as a generated module's
+    ``convergence``) is :func:`volterra_sym._indicator.orders_convergence` of that dict.
     """
     ode = check_ode(ode)
     order = check_order(order, "order")

@@ -11,7 +11,6 @@ templates (:mod:`~volterra_sym.codegen._emit`).
 
 from __future__ import annotations
 
-import inspect
 import os
 import textwrap
 from dataclasses import dataclass
@@ -21,7 +20,7 @@ import sympy as sp
 
 from .._derivation import Derivation
 from .._harmonics import harmonic_program
-from .._indicator import convergence_ratio
+from .._indicator import indicator_source
 from .._model import S
 from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
@@ -314,7 +313,7 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
         stability_text=stability_text,
         always_unstable=never,
         equilibrium=_equilibrium(der, real),
-        indicator_source=inspect.getsource(convergence_ratio),
+        indicator_source=indicator_source(),
         series_terminates={m: _terminates(der, m) for m in supported},
         derivation=der,
     )

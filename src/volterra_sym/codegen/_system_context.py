@@ -42,7 +42,6 @@ evaluators (``KERNELS`` is empty; kernels per output and input tuple are
 
 from __future__ import annotations
 
-import inspect
 import os
 import textwrap
 from dataclasses import dataclass
@@ -51,7 +50,7 @@ import sympy as sp
 
 from .._convolution import OMEGA
 from .._derivation import Derivation
-from .._indicator import convergence_ratio
+from .._indicator import indicator_source
 from .._model import S
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
@@ -413,7 +412,7 @@ def _common(der: Derivation, root: str | os.PathLike | None, equation: str) -> d
         signature=_signature(der.public),
         call=", ".join(n for n, _ in der.public),
         kernel_call=", ".join(n for n, _ in der.kernel_arguments),
-        indicator_source=inspect.getsource(convergence_ratio),
+        indicator_source=indicator_source(),
         derivation=der,
     )
 

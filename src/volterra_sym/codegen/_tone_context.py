@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import ast
 import dataclasses
-import inspect
 import os
 import re
 import textwrap
@@ -31,7 +30,7 @@ import sympy as sp
 
 from .._convolution import is_negative, mname
 from .._derivation import Derivation
-from .._indicator import convergence_ratio
+from .._indicator import indicator_source
 from .._multitone import multitone_program
 from .._progress import progress_iter
 from .._symbols import meaning, register
@@ -266,7 +265,7 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
         stability_text=stability_text,
         always_unstable=never,
         equilibrium=_equilibrium(der, real),
-        indicator_source=inspect.getsource(convergence_ratio),
+        indicator_source=indicator_source(),
         exports=(*(f"H{k.n}" for k in kernels), "KERNELS", *_BUILTIN, "ArgumentError"),
         derivation=der,
     )
