@@ -130,11 +130,10 @@ def test_broadcasting_shapes_and_scalars():
     (lambda a: mod.harmonic(*a, m=(4, 1)), r"`m` = \(4, 1\) is not generated.*make derive"),
     (lambda a: mod.harmonic(*a, m="Omega1*3"), r"`m` = 'Omega1\*3' is not the name of a generated line"),
     (lambda a: mod.amplitude(*a, m=(0, 0)), r"`m` must not be \(0, 0\) here: the static offset"),
-    (lambda a: mod.convergence(*a, m=(0, 0)), r"`m` must not be \(0, 0\)"),
     (lambda a: mod.harmonic(*a, order=8), r"`order` = 8 is outside 1..7"),
     (lambda a: mod.intermod(*a, order=0), r"`order` = 0 is outside 1..7"),
     (lambda a: mod.harmonic(*a, order=2.0), r"`order` must be an integer"),
-    (lambda a: mod.convergence(*a, m=(2, -1), order=4), r"`order` = 4 leaves 1 nonzero order"),
+    (lambda a: mod.convergence(*a, order=8), r"`order` = 8 is outside 1..7"),
     (lambda a: mod.harmonic(*a, phi1=1j), r"`phi1` must be real"),
     (lambda a: mod.harmonic(*a, phi2=np.zeros(3)), r"`phi2` has shape \(3,\), which does not broadcast"),
     (lambda a: mod.harmonic(*a[:6], 1j, a[7]), r"`Q1` must be real"),
@@ -156,19 +155,21 @@ def test_nan_outside_stability_and_nan_in_nan_out():
         assert np.all(np.isfinite(r[0])) and np.all(np.isnan(r[1:]))
     rows = mod.harmonic_orders(*args, m=(1, 1), phi1=0.5)
     assert np.all(np.isfinite(rows[1, 0])) and np.all(np.isnan(rows[:, 1:]))
-    conv = mod.convergence(*args, m=(1, 0))
+    conv = mod.convergence(*args)
     assert np.isfinite(conv[0]) and conv[1] == np.inf and np.isnan(conv[2])
     assert all(np.isnan(v[1]) for v in mod.intermod(*args).values())
     np.testing.assert_array_equal(mod.stable(1.0, zeta, 0.3, 0.1), [True, False, True])
 
 
 def test_convergence_indicator_reads_the_orders():
+    """One reading for every line (issue 24): the root ratios of the norms over all lines."""
     args = (0.7, 1.1, 1.0, 0.3, 0.5, 0.3, 0.12, 0.10)
-    c = np.abs(mod.harmonic_orders(*args, m=(1, 0)))
-    rho = max((c[j - 1] / c[i - 1]) ** (1 / (j - i)) for i in (1, 3) for j in (3, 5, 7) if j > i)
-    np.testing.assert_allclose(mod.convergence(*args, m=(1, 0)), rho, rtol=1e-12)
-    half = mod.convergence(*args[:6], 0.06, 0.05, m=(1, 0))
-    assert 0.4 < half / rho < 0.6  # the series is in the amplitudes' common scale
+    s = sum(np.abs(mod.harmonic_orders(*args, m=m)) for m in mod.LINES.values())
+    rho = max([(s[j - 1] / s[0]) ** (1 / (j - 1)) for j in range(2, 8)]
+              + [(s[j - 1] / s[i - 1]) ** (1 / (j - i)) for i in (2, 3) for j in range(i + 2, 8, 2)])
+    np.testing.assert_allclose(mod.convergence(*args), rho, rtol=1e-12)
+    half = mod.convergence(*args[:6], 0.06, 0.05)
+    np.testing.assert_allclose(half, 0.5 * rho, rtol=1e-12)  # the series is in the amplitudes' common scale
 
 
 # ---------------------------------------------------------------------- derivation rules

@@ -32,7 +32,7 @@ import sympy as sp
 
 from volterra_sym import simulate_ode
 from volterra_sym._derivation import Derivation
-from volterra_sym._indicator import convergence_ratio
+from volterra_sym._indicator import series_convergence
 from volterra_sym._system import PolynomialSystem
 from volterra_sym._system_harmonics import system_harmonic_value
 from volterra_sym.codegen import compile_module
@@ -186,9 +186,9 @@ def test_an_unforced_second_input_gives_the_single_input_module(forces, m):
     got = forces.harmonic_orders(**one, Q0_1=g["Q0_1"], Q0_2=0.0, m=m)
     ref = two_dof.harmonic_orders(**one, Q0=g["Q0_1"], m=m, order=5)
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-14 * np.abs(ref).max() + 1e-300)
-    if m:
-        np.testing.assert_allclose(forces.convergence(**one, Q0_1=g["Q0_1"], Q0_2=0, m=m),
-                                   two_dof.convergence(**one, Q0=g["Q0_1"], m=m, order=5), rtol=1e-12)
+    if m == 1:  # one indicator for every output and harmonic (the same lines at order 5)
+        np.testing.assert_allclose(forces.convergence(**one, Q0_1=g["Q0_1"], Q0_2=0),
+                                   two_dof.convergence(**one, Q0=g["Q0_1"], order=5), rtol=1e-12)
 
 
 def test_amplitude_arguments_are_checked_and_may_be_reordered(project, forces):
@@ -222,8 +222,9 @@ def test_convergence_is_the_indicator_along_the_ray_of_the_amplitudes(which, req
     g = _points(mod.ARGUMENTS, seed=30, shape=(8, 4))
     rho = mod.convergence(**g)
     c = mod.harmonic_orders(**g)
-    for i in (0, 1):
-        np.testing.assert_allclose(rho[i], convergence_ratio(c[i], mod.OUTPUT_ORDERS[1][i]), rtol=1e-14)
+    lines = [np.abs(mod.harmonic_orders(**g, m=m)[i]) for m in mod.HARMONICS for i in (0, 1) if mod.OUTPUT_ORDERS[m][i]]
+    nonzero = [mod.OUTPUT_ORDERS[m][i] for m in mod.HARMONICS for i in (0, 1) if mod.OUTPUT_ORDERS[m][i]]
+    np.testing.assert_allclose(rho, series_convergence(lines, nonzero, [False] * len(lines)), rtol=1e-14)
     scaled = {k: (0.5 * v if k.startswith("Q0") else v) for k, v in g.items()}
     for n in range(1, 6):
         np.testing.assert_allclose(mod.harmonic_orders(**scaled)[:, n - 1], 0.5**n * c[:, n - 1], rtol=1e-12,
@@ -245,7 +246,7 @@ def test_a_series_nonlinear_in_the_input_alone_terminates():
     for m in (0, 2):
         ref = system_harmonic_value(system, Om, 0.3, {"k": 1.5, "c": 0.2, "e": 0.4}, m=m, order=4)
         np.testing.assert_allclose(mod.harmonic(Om, 0.2, 0.4, 1.5, 0.3, m=m), ref, rtol=1e-12)
-    assert np.all(mod.convergence(Om, 0.2, 0.4, 1.5, 0.3, m=2, order=2) == 0.0)
+    assert np.all(mod.convergence(Om, 0.2, 0.4, 1.5, 0.3, order=2) == 0.0)
 
 
 def test_stability_and_nan_rules(forces, terms):
@@ -253,7 +254,7 @@ def test_stability_and_nan_rules(forces, terms):
     c = forces.harmonic(1.0, k1, 0.6, 0.1, 0.08, 0.3, 0.2, 0.1, 0.05)
     assert np.isfinite(c[:, [0, 2]]).all() and np.isnan(c[:, 1:4:2]).all()
     np.testing.assert_array_equal(forces.stable(k1, 0.6, 0.1, 0.08, 0.3, 0.2), [True, False, True, False])
-    assert np.all(forces.convergence(1.0, k1, 0.6, 0.1, 0.08, 0.3, 0.2, 0.1, 0.05)[:, 1] == np.inf)
+    assert forces.convergence(1.0, k1, 0.6, 0.1, 0.08, 0.3, 0.2, 0.1, 0.05)[1] == np.inf
     assert np.isnan(forces.harmonic(1.0, 1.0, 0.6, 0.1, 0.08, 0.3, 0.2, 0.1, np.nan)).all()
     assert np.isnan(terms.amplitude(1.0, 1.0, -0.2, 0.1, 0.2, 0.3, 0.1, 0.1)).all()  # c < 0: unstable
     assert isinstance(terms.harmonic(1.0, 1.0, 0.2, 0.1, 0.2, 0.3, 0.1, 0.1, output="y1"), np.complex128)
@@ -291,7 +292,7 @@ def test_agrees_with_converged_simulation_with_both_masses_forced(project, force
     system = load_derivation(project / "derivations" / "two_forces.py").ode
     P = {"k1": 1.0, "k2": 0.6, "c1": 0.1, "c2": 0.08, "a": 0.3, "b": 0.2}
     sim = simulate_ode(system, P, 1.2, [0.05, 0.03])
-    assert forces.convergence(1.2, *P.values(), 0.05, 0.03).max() < 0.2
+    assert forces.convergence(1.2, *P.values(), 0.05, 0.03) < 0.2
     for m, tol in ((1, 2e-5), (0, 2e-3), (2, 2e-3), (3, 2e-3)):
         ref = np.asarray(sim.harmonic(m))
         got = forces.harmonic(1.2, *P.values(), 0.05, 0.03, m=m)

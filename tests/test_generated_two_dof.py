@@ -5,7 +5,7 @@
 * ``c_i(m)``, ``m = 0..3``, agree with converged simulations (``tests/data/two_dof_reference.npz``) and
   the truncation error falls like ``Q0**(N+2)``;
 * ``output=`` (index, name, None = stacked), errors naming their argument, NaN outside stability
-  (Routh-Hurwitz on det L against numeric roots), ``convergence`` per output, dask, the numba
+  (Routh-Hurwitz on det L against numeric roots), ``convergence`` (one for every output and harmonic), dask, the numba
   back end, and a byte-identical regeneration under another hash seed.
 """
 
@@ -22,7 +22,7 @@ import pytest
 import sympy as sp
 
 from volterra_sym._derivation import Derivation
-from volterra_sym._indicator import convergence_ratio
+from volterra_sym._indicator import convergence_ratio, series_convergence
 from volterra_sym._system import PolynomialSystem
 from volterra_sym._system_harmonics import system_harmonic_value
 from volterra_sym.codegen import compile_module
@@ -132,23 +132,24 @@ def test_stability_is_routh_hurwitz_on_det_L_and_nan_outside():
     c = mod.harmonic(1.0, k1, k2, c1, c2, 0.3, 0.2, 0.1)
     assert np.all(np.isnan(c[:, ~expected])) and np.all(np.isfinite(c[:, expected]))
     assert np.all(np.isnan(mod.amplitude(1.0, k1, k2, c1, c2, 0.3, 0.2, 0.1, output="y2")[~expected]))
-    assert np.all(mod.convergence(1.0, k1, k2, c1, c2, 0.3, 0.2, 0.1)[:, ~expected] == np.inf)
+    assert np.all(mod.convergence(1.0, k1, k2, c1, c2, 0.3, 0.2, 0.1)[~expected] == np.inf)
     assert np.all(np.isnan(mod.harmonic_orders(1.0, k1, k2, c1, c2, 0.3, 0.2, 0.1, order=3)[:, :, ~expected]))
     # nan in, nan out (and not stable)
     assert np.isnan(mod.harmonic(np.nan, 1.0, 0.6, 0.1, 0.08, 0.3, 0.2, 0.1)).all()
     assert not mod.stable(np.nan, 0.6, 0.1, 0.08, 0.3, 0.2)
 
 
-def test_convergence_is_the_indicator_per_output():
+def test_convergence_is_one_indicator_for_every_output_and_harmonic():
+    """Issue 24: the norms over both outputs and the harmonics 0..3, one reading per point."""
     g = _grid(30, seed=11)
     rho = mod.convergence(**g, order=9)
-    assert rho.shape == (2, 30)
-    c = mod.harmonic_orders(**g, order=9)
-    for i in (0, 1):
-        np.testing.assert_allclose(rho[i], convergence_ratio(c[i], mod.OUTPUT_ORDERS[1][i]), rtol=1e-14)
-        np.testing.assert_array_equal(mod.convergence(**g, order=9, output=mod.OUTPUTS[i]), rho[i])
-    # the outputs share the radius of convergence: their estimates agree to a few per cent
-    assert np.median(np.abs(rho[0] / rho[1] - 1)) < 0.05
+    assert rho.shape == (30,)
+    lines = [np.abs(mod.harmonic_orders(**g, m=m, order=9)[i]) for m in mod.HARMONICS for i in (0, 1)]
+    nonzero = [mod.OUTPUT_ORDERS[m][i] for m in mod.HARMONICS for i in (0, 1)]
+    np.testing.assert_allclose(rho, series_convergence(lines, nonzero, [False] * len(lines)), rtol=1e-14)
+    # what each output's c(1) alone reads is close where the series are regular
+    own = np.stack([convergence_ratio(mod.harmonic_orders(**g, order=9)[i], mod.OUTPUT_ORDERS[1][i]) for i in (0, 1)])
+    assert np.median(np.abs(rho / own.max(axis=0) - 1)) < 0.2
 
 
 def test_dask_inputs_stay_lazy_and_equal():
@@ -244,7 +245,7 @@ def test_agrees_with_converged_simulation(reference, m):
     assert err[np.ix_(small, ~near)].max() < 5e-5
     assert err[np.ix_(small, near)].max() < 2e-3
     P = [float(d[p]) for p in PARAMS]
-    rho = mod.convergence(d["Omega"][None, :], *P, d["Q0"][:, None], m=max(m, 1), order=N).max(axis=0)
+    rho = mod.convergence(d["Omega"][None, :], *P, d["Q0"][:, None], order=N)
     trusted = rho < 0.5
     assert trusted.sum() >= 30
     assert err[trusted].max() < 0.1

@@ -5428,8 +5428,9 @@ SERIES_TERMINATES = {0: True, 1: False}
 def convergence_ratio(c, nonzero, terminates=False):
     """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
 
-    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
-    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the lowest
+    order (with every later ``j``) and the first later order of each parity nonzero at
+    the point (with the later ``j`` of its parity); the choice is justified,
     and the battery that validates it described, in ``volterra_sym._indicator``.
 
     Parameters
@@ -5453,18 +5454,58 @@ def convergence_ratio(c, nonzero, terminates=False):
     size = np.abs(c)
     orders = [n for n in nonzero if n <= size.shape[0]]
     used = [size[n - 1] for n in orders]
-    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if used:
+        nan = sum(used) * 0.0  # 0, or nan where c is nan
+    else:  # no order to judge (N = 0 gives a scalar)
+        nan = size[0] * 0.0 if size.shape[0] else np.zeros(size.shape[1:])
     if terminates and len(orders) == len(nonzero):
         return (nan + 0.0)[()]
     if len(orders) < 2:
         return (nan + np.inf)[()]
-    rho = nan
+    # the second anchors: per parity of n, the first later order nonzero at the point, compared
+    # with the later orders of its parity only (a faint parity must not anchor the other)
+    rho, second, n2 = nan, [nan, nan], [nan, nan]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for a, i in enumerate(orders[:2]):
-            for j, top in zip(orders[a + 1:], used[a + 1:]):
-                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
-                rho = np.maximum(rho, r)
+        for j, top in zip(orders[1:], used[1:]):
+            rho = np.maximum(rho, np.where(top == 0.0, 0.0, top / used[0]) ** (1.0 / (j - orders[0])))
+            p = j % 2
+            has = second[p] > 0.0
+            use = has & (top != 0.0)
+            rho = np.maximum(rho, np.where(use, top / second[p], 0.0) ** (1.0 / np.where(use, j - n2[p], 2.0)))
+            second[p], n2[p] = np.where(has | (top == 0.0), second[p], top), np.where(has | (top == 0.0), n2[p], j)
     return rho[()]
+
+
+def series_convergence(lines, nonzero, terminates):
+    """Estimate ``1 / R`` of the whole response from the orders of every line and output.
+
+    The lines ``c(m)`` (and the outputs ``c_i(m)`` of a system) are one power series
+    in the scale of the forcing, ``y(t) = sum_n y_n(t)`` with ``y_n`` homogeneous of
+    degree ``n`` in the amplitudes, and share its radius of convergence ``R``. The
+    estimate is :func:`convergence_ratio` of the norms ``s_n = sum_l |c_n(l)|`` (the
+    coefficients' ``l1`` norm of ``y_n``), whose nonzero orders are the union of the
+    lines': a line first reached at a high order, a line whose lowest orders happen to
+    be small, or an identically zero line cannot lower (or inflate) it.
+
+    Parameters
+    ----------
+    lines : sequence of array_like, each of shape (N, ...)
+        ``c_n(l)``, ``n = 1..N``, of every line and output ``l`` (complex, or moduli).
+    nonzero : sequence of tuple of int
+        For each line, the orders whose ``c_n(l)`` is not identically zero.
+    terminates : sequence of bool
+        For each line, whether its ``nonzero`` lists every nonzero order of its full
+        series: the response terminates (``0.0``) only where every line does.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        As :func:`convergence_ratio`, shape ``c.shape[1:]``.
+    """
+    rows = [np.abs(c) for c in lines]
+    norms = sum(rows) if rows else np.zeros(0)
+    union = tuple(sorted(set(n for orders in nonzero for n in orders)))
+    return convergence_ratio(norms, union, all(terminates))
 
 
 def stable(F, r=0.02024, d=0.02768, K=81.0, I=3.1e-05, zeta_I=0.00022):

@@ -1021,8 +1021,9 @@ SERIES_TERMINATES = {0: True, 1: False, 2: True, 3: False}
 def convergence_ratio(c, nonzero, terminates=False):
     """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
 
-    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
-    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the lowest
+    order (with every later ``j``) and the first later order of each parity nonzero at
+    the point (with the later ``j`` of its parity); the choice is justified,
     and the battery that validates it described, in ``volterra_sym._indicator``.
 
     Parameters
@@ -1046,40 +1047,85 @@ def convergence_ratio(c, nonzero, terminates=False):
     size = np.abs(c)
     orders = [n for n in nonzero if n <= size.shape[0]]
     used = [size[n - 1] for n in orders]
-    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if used:
+        nan = sum(used) * 0.0  # 0, or nan where c is nan
+    else:  # no order to judge (N = 0 gives a scalar)
+        nan = size[0] * 0.0 if size.shape[0] else np.zeros(size.shape[1:])
     if terminates and len(orders) == len(nonzero):
         return (nan + 0.0)[()]
     if len(orders) < 2:
         return (nan + np.inf)[()]
-    rho = nan
+    # the second anchors: per parity of n, the first later order nonzero at the point, compared
+    # with the later orders of its parity only (a faint parity must not anchor the other)
+    rho, second, n2 = nan, [nan, nan], [nan, nan]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for a, i in enumerate(orders[:2]):
-            for j, top in zip(orders[a + 1:], used[a + 1:]):
-                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
-                rho = np.maximum(rho, r)
+        for j, top in zip(orders[1:], used[1:]):
+            rho = np.maximum(rho, np.where(top == 0.0, 0.0, top / used[0]) ** (1.0 / (j - orders[0])))
+            p = j % 2
+            has = second[p] > 0.0
+            use = has & (top != 0.0)
+            rho = np.maximum(rho, np.where(use, top / second[p], 0.0) ** (1.0 / np.where(use, j - n2[p], 2.0)))
+            second[p], n2[p] = np.where(has | (top == 0.0), second[p], top), np.where(has | (top == 0.0), n2[p], j)
     return rho[()]
 
 
-def convergence(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
-    """Estimated ``Q0 / R`` of the series for ``c(m)``: below 0.5 trust the truncation.
+def series_convergence(lines, nonzero, terminates):
+    """Estimate ``1 / R`` of the whole response from the orders of every line and output.
 
-    ``c(m) = sum_n c_n(m)`` is a power series in ``Q0`` with radius of convergence ``R``
-    (set by the nearest singularity, e.g. the fold that ends the small-amplitude
-    branch). With ``n_0 < n_1 < ...`` the nonzero orders ``<= order``
-    (``NONZERO_ORDERS[m]``), the estimate is the largest root ratio from the two lowest
-    orders to every later one,
+    The lines ``c(m)`` (and the outputs ``c_i(m)`` of a system) are one power series
+    in the scale of the forcing, ``y(t) = sum_n y_n(t)`` with ``y_n`` homogeneous of
+    degree ``n`` in the amplitudes, and share its radius of convergence ``R``. The
+    estimate is :func:`convergence_ratio` of the norms ``s_n = sum_l |c_n(l)|`` (the
+    coefficients' ``l1`` norm of ``y_n``), whose nonzero orders are the union of the
+    lines': a line first reached at a high order, a line whose lowest orders happen to
+    be small, or an identically zero line cannot lower (or inflate) it.
 
-        ``rho = max (|c_j(m)| / |c_i(m)|) ** (1 / (j - i))``, ``i in (n_0, n_1)``, ``j > i``,
+    Parameters
+    ----------
+    lines : sequence of array_like, each of shape (N, ...)
+        ``c_n(l)``, ``n = 1..N``, of every line and output ``l`` (complex, or moduli).
+    nonzero : sequence of tuple of int
+        For each line, the orders whose ``c_n(l)`` is not identically zero.
+    terminates : sequence of bool
+        For each line, whether its ``nonzero`` lists every nonzero order of its full
+        series: the response terminates (``0.0``) only where every line does.
 
-    so an accidentally small order cannot make it dip. Below 0.5 the truncation at
-    ``order`` is within 10 % of a converged simulation on the validation battery of
-    ``tests/test_indicator.py``; at or above 1 the series diverges and no truncation
-    can be trusted. Between 0.5 and 1 nothing is proven: next to a fold the estimate
-    reads only 0.72-0.78 of the true ratio, so a reading of 0.8 can belong to a series
-    that diverges. ``0.0`` where the series terminates (``SERIES_TERMINATES[m]``: the
-    truncation is exact), ``inf`` where a vanishing order leaves it undetermined,
-    ``nan`` where an input is nan, ``inf`` where no series exists (the
-    Routh-Hurwitz conditions of ``L`` fail, see :func:`stable`).
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        As :func:`convergence_ratio`, shape ``c.shape[1:]``.
+    """
+    rows = [np.abs(c) for c in lines]
+    norms = sum(rows) if rows else np.zeros(0)
+    union = tuple(sorted(set(n for orders in nonzero for n in orders)))
+    return convergence_ratio(norms, union, all(terminates))
+
+
+def convergence(Omega, k, zeta, c, Q0, *, order=MAX_ORDER):
+    """Estimated ``Q0 / R`` of the whole series, from every harmonic: below 0.5 trust the truncation.
+
+    Every ``c(m) = sum_n c_n(m)`` is a power series in ``Q0``, and they share one
+    radius of convergence ``R`` (set by the nearest singularity of the response, e.g.
+    the fold that ends the small-amplitude branch): one estimate per point serves
+    every harmonic. It is ``convergence_ratio`` of the norms
+    ``s_n = sum_m |c_n(m)|`` over the harmonics ``HARMONICS`` (``series_convergence``):
+    with ``n_0 < n_1 < ...`` the orders ``<= order`` nonzero for some harmonic, the
+    largest root ratio from ``n_0`` and from the first later order nonzero at the
+    point to every later one,
+
+        ``rho = max (s_j / s_i) ** (1 / (j - i))``, ``j > i``,
+
+    so an accidentally small order, a harmonic first reached at a high order or an
+    identically zero one cannot make it dip. Below 0.5 the truncation at ``order`` of
+    every harmonic with two nonzero orders ``<= order`` is within 10 % of a converged
+    simulation on the validation batteries of ``tests/test_indicator.py`` and
+    ``tests/test_indicator_lines.py``; at or above 1 the series diverges and no
+    truncation can be trusted. Between 0.5 and 1 nothing is proven: next to a fold the
+    estimate reads only 0.72-0.78 of the true ratio, so a reading of 0.8 can belong to
+    a series that diverges. ``0.0`` where the series terminates (every
+    ``SERIES_TERMINATES[m]``: the truncation is exact), ``nan`` where an input is nan,
+    ``inf`` where no series exists (the Routh-Hurwitz conditions of ``L`` fail, see
+    :func:`stable`).
 
     Parameters
     ----------
@@ -1093,8 +1139,6 @@ def convergence(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
         Nonlinear damping coefficient, the coefficient of y**2 y'.
     Q0 : array_like of float
         Forcing amplitude of u(t) = Q0 sin(Omega t).
-    m : int, default 1
-        Harmonic, ``m >= 1``.
     order : int, default MAX_ORDER = 9
         Highest order used; it needs two nonzero orders unless the series terminates.
 
@@ -1104,16 +1148,18 @@ def convergence(Omega, k, zeta, c, Q0, *, m=1, order=MAX_ORDER):
         Broadcast shape of the arguments, float64.
     """
     order = _check_order(order)
-    m = _check_m(m, minimum=1)
-    _orders = [n for n in NONZERO_ORDERS[m] if n <= order]
-    if len(_orders) < 2 and not (SERIES_TERMINATES[m] and len(_orders) == len(NONZERO_ORDERS[m])):
+    _lines = [m for m in HARMONICS if NONZERO_ORDERS[m]]
+    _every = sorted({n for m in _lines for n in NONZERO_ORDERS[m]})
+    _orders = [n for n in _every if n <= order]
+    if len(_orders) < 2 and not (all(SERIES_TERMINATES[m] for m in _lines) and _orders == _every):
         raise ArgumentError(
-            f"`order` = {order} leaves {len(_orders)} nonzero order(s) of c({m}) "
-            f"(nonzero orders: {NONZERO_ORDERS[m]}); the indicator needs two: raise `order`"
+            f"`order` = {order} leaves {len(_orders)} nonzero order(s) of the series "
+            f"(nonzero orders: {tuple(_every)}); the indicator needs two: raise `order`"
         )
     _values = (_real("Omega", Omega), _real("k", k), _real("zeta", zeta), _real("c", c), _real("Q0", Q0), )
-    c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs)
-    return _where_stable(convergence_ratio(c, NONZERO_ORDERS[m], SERIES_TERMINATES[m]), _values, fill=np.inf)
+    c = [_run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=order, post=np.abs) for m in _lines]
+    rho = series_convergence(c, [NONZERO_ORDERS[m] for m in _lines], [SERIES_TERMINATES[m] for m in _lines])
+    return _where_stable(rho, _values, fill=np.inf)
 
 
 def stable(k, zeta, c):

@@ -33,7 +33,7 @@ Contents
 ``harmonic``, ``harmonic_orders``, ``amplitude``, ``convergence``
     Fourier coefficient ``c_i(m)`` of each steady output for the sinusoidal input,
     its per-order contributions, the amplitude ``2|c_i(m)|`` and a ratio-test
-    convergence indicator per output; orders up to 9, harmonics (0, 1, 2, 3).
+    convergence indicator (one for every output and harmonic); orders up to 9, harmonics (0, 1, 2, 3).
 ``stable``
     Where the series exists (Routh-Hurwitz conditions of ``det L(s)``).
 
@@ -459,8 +459,9 @@ SERIES_TERMINATES = {0: False, 1: False, 2: False, 3: False}
 def convergence_ratio(c, nonzero, terminates=False):
     """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
 
-    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
-    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the lowest
+    order (with every later ``j``) and the first later order of each parity nonzero at
+    the point (with the later ``j`` of its parity); the choice is justified,
     and the battery that validates it described, in ``volterra_sym._indicator``.
 
     Parameters
@@ -484,32 +485,74 @@ def convergence_ratio(c, nonzero, terminates=False):
     size = np.abs(c)
     orders = [n for n in nonzero if n <= size.shape[0]]
     used = [size[n - 1] for n in orders]
-    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if used:
+        nan = sum(used) * 0.0  # 0, or nan where c is nan
+    else:  # no order to judge (N = 0 gives a scalar)
+        nan = size[0] * 0.0 if size.shape[0] else np.zeros(size.shape[1:])
     if terminates and len(orders) == len(nonzero):
         return (nan + 0.0)[()]
     if len(orders) < 2:
         return (nan + np.inf)[()]
-    rho = nan
+    # the second anchors: per parity of n, the first later order nonzero at the point, compared
+    # with the later orders of its parity only (a faint parity must not anchor the other)
+    rho, second, n2 = nan, [nan, nan], [nan, nan]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for a, i in enumerate(orders[:2]):
-            for j, top in zip(orders[a + 1:], used[a + 1:]):
-                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
-                rho = np.maximum(rho, r)
+        for j, top in zip(orders[1:], used[1:]):
+            rho = np.maximum(rho, np.where(top == 0.0, 0.0, top / used[0]) ** (1.0 / (j - orders[0])))
+            p = j % 2
+            has = second[p] > 0.0
+            use = has & (top != 0.0)
+            rho = np.maximum(rho, np.where(use, top / second[p], 0.0) ** (1.0 / np.where(use, j - n2[p], 2.0)))
+            second[p], n2[p] = np.where(has | (top == 0.0), second[p], top), np.where(has | (top == 0.0), n2[p], j)
     return rho[()]
 
 
-def convergence(Omega, k1, k2, c1, c2, a, b, Q0, *, m=1, order=MAX_ORDER, output=None):
-    """Estimated ``Q0 / R`` of the series for ``c_i(m)``, per output: below 0.5 trust the truncation.
+def series_convergence(lines, nonzero, terminates):
+    """Estimate ``1 / R`` of the whole response from the orders of every line and output.
 
-    The indicator of the single-equation modules (``convergence_ratio``), applied to
-    each output's own series ``c_i(m) = sum_n c_{i,n}(m)`` over its nonzero orders
-    (``OUTPUT_ORDERS[m][i]``): ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` from the
-    two lowest orders to every later one. The outputs share one radius of convergence
-    in ``Q0`` (the nearest singularity of the system), so their estimates agree where
-    the series are regular; take the **largest over the output axis** (the stacked
-    result of ``output=None``) as the system's. ``0.0`` where a series terminates,
-    ``inf`` where a vanishing order leaves it undetermined or where no series exists
-    (see :func:`stable`), ``nan`` where an input is nan.
+    The lines ``c(m)`` (and the outputs ``c_i(m)`` of a system) are one power series
+    in the scale of the forcing, ``y(t) = sum_n y_n(t)`` with ``y_n`` homogeneous of
+    degree ``n`` in the amplitudes, and share its radius of convergence ``R``. The
+    estimate is :func:`convergence_ratio` of the norms ``s_n = sum_l |c_n(l)|`` (the
+    coefficients' ``l1`` norm of ``y_n``), whose nonzero orders are the union of the
+    lines': a line first reached at a high order, a line whose lowest orders happen to
+    be small, or an identically zero line cannot lower (or inflate) it.
+
+    Parameters
+    ----------
+    lines : sequence of array_like, each of shape (N, ...)
+        ``c_n(l)``, ``n = 1..N``, of every line and output ``l`` (complex, or moduli).
+    nonzero : sequence of tuple of int
+        For each line, the orders whose ``c_n(l)`` is not identically zero.
+    terminates : sequence of bool
+        For each line, whether its ``nonzero`` lists every nonzero order of its full
+        series: the response terminates (``0.0``) only where every line does.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        As :func:`convergence_ratio`, shape ``c.shape[1:]``.
+    """
+    rows = [np.abs(c) for c in lines]
+    norms = sum(rows) if rows else np.zeros(0)
+    union = tuple(sorted(set(n for orders in nonzero for n in orders)))
+    return convergence_ratio(norms, union, all(terminates))
+
+
+def convergence(Omega, k1, k2, c1, c2, a, b, Q0, *, order=MAX_ORDER):
+    """Estimated ``Q0 / R`` of the whole series, from every output and harmonic: below 0.5 trust the truncation.
+
+    Every ``c_i(m) = sum_n c_{i,n}(m)`` is a power series in ``Q0``, and they share one
+    radius of convergence ``R`` (the nearest singularity of the system): one
+    estimate per point serves every output and harmonic.
+    It is the single-equation modules' ``convergence_ratio`` of the norms
+    ``s_n = sum_{i, m} |c_{i,n}(m)|`` (``series_convergence``), over the nonzero orders
+    of any output and harmonic (``OUTPUT_ORDERS``): the largest root ratio
+    ``(s_j / s_i) ** (1 / (j - i))`` from the lowest order and the first later one
+    nonzero at the point to every later one, so an identically zero output, a
+    harmonic first reached at a high order or an accidentally small order cannot
+    make it dip or blow up. ``0.0`` where the series terminates, ``inf`` where no
+    series exists (see :func:`stable`), ``nan`` where an input is nan.
 
     Parameters
     ----------
@@ -529,34 +572,30 @@ def convergence(Omega, k1, k2, c1, c2, a, b, Q0, *, m=1, order=MAX_ORDER, output
         Quadratic stiffness of the grounding spring, the coefficient of y1**2.
     Q0 : array_like of float
         Forcing amplitude of u(t) = Q0 sin(Omega t).
-    m : int, default 1
-        Harmonic, ``m >= 1``.
     order : int, default MAX_ORDER = 9
         Highest order used; it needs two nonzero orders unless the series terminates.
-    output : int, str or None, default None
-        An output index (0..1) or name (y1, y2); ``None``:
-        every output, stacked on a new leading axis of length 2 (order of ``OUTPUTS``).
 
     Returns
     -------
     numpy.ndarray or numpy.float64
-        float64, shaped as :func:`amplitude`.
+        float64, the broadcast shape of the arguments (one value for every output).
     """
     order = _check_order(order)
-    m = _check_m(m, minimum=1)
-    output = _check_output(output)
-    _orders = [n for n in NONZERO_ORDERS[m] if n <= order]
-    if len(_orders) < 2 and not (SERIES_TERMINATES[m] and len(_orders) == len(NONZERO_ORDERS[m])):
+    _lines = [(m, i) for m in HARMONICS for i in range(2) if OUTPUT_ORDERS[m][i]]
+    _every = sorted({n for m, i in _lines for n in OUTPUT_ORDERS[m][i]})
+    _orders = [n for n in _every if n <= order]
+    if len(_orders) < 2 and not (all(SERIES_TERMINATES[m] for m, _ in _lines) and _orders == _every):
         raise ArgumentError(
-            f"`order` = {order} leaves {len(_orders)} nonzero order(s) of c({m}) "
-            f"(nonzero orders: {NONZERO_ORDERS[m]}); the indicator needs two: raise `order`"
+            f"`order` = {order} leaves {len(_orders)} nonzero order(s) of the series "
+            f"(nonzero orders: {tuple(_every)}); the indicator needs two: raise `order`"
         )
     _values = (_real("Omega", Omega), _real("k1", k1), _real("k2", k2), _real("c1", c1), _real("c2", c2), _real("a", a), _real("b", b), _real("Q0", Q0), )
-    c = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=2 * order, post=np.abs)
-    c = c.reshape((2, order) + c.shape[1:])
-    rows = range(2) if output is None else (output,)
-    rho = [convergence_ratio(c[i], OUTPUT_ORDERS[m][i], SERIES_TERMINATES[m]) for i in rows]
-    rho = np.stack(rho) if output is None else rho[0]
+    c = {}
+    for m in sorted({m for m, _ in _lines}):
+        rows = _run(_HARMONIC_ORDERS[m], ARGUMENTS, _values, extra=(order,), rows=2 * order, post=np.abs)
+        c[m] = rows.reshape((2, order) + rows.shape[1:])
+    rho = series_convergence([c[m][i] for m, i in _lines], [OUTPUT_ORDERS[m][i] for m, i in _lines],
+                             [SERIES_TERMINATES[m] for m, _ in _lines])
     return _where_stable(rho, _values, fill=np.inf)
 
 

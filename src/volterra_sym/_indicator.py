@@ -83,8 +83,9 @@ the norms over the harmonics 0..5 (the modules' indicator) keep both promises th
 ``tests/test_indicator_lines.py`` checks every line on 80 more points (two-tone
 sweeps, the ``two_dof`` system, periodic inputs): wherever the modules' indicator
 reads below 0.5, every line with two nonzero orders ``<= N`` (``N`` = 7 for the tones,
-9 otherwise) is within 10 % of the simulation (lines below ``1e-5`` of the largest:
-within ``1e-6`` of it). At ``N = 5`` one softening two-tone point (0.455) is 16 % off.
+9 otherwise) is within 10 % of the simulation (in fact within 3 %; a line fainter than
+1 % of the norm of its lowest order, within 10 % of that 1 %: its own orders rise towards
+the common envelope). At ``N = 5`` two two-tone points (0.42, 0.50) are 10 % and 26 % off.
 
 The series describes the small-amplitude branch (continued quasi-statically from
 ``Q0 = 0``). Where a large-amplitude branch coexists, the response *from rest* may
