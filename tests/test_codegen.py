@@ -321,8 +321,9 @@ def test_convergence_indicator():
     small = duffing.convergence(1.5, 1.0, 0.2, 0.1, 0.05)
     large = duffing.convergence(1.0, 1.0, 0.05, 1.0, 2.0)
     assert small < 0.2 and large > 1
-    c = np.abs(duffing.harmonic_orders(1.5, 1.0, 0.2, 0.1, 0.05))
-    # the all-orders estimate: the largest root ratio from the two lowest nonzero orders (1, 3)
+    c = sum(np.abs(duffing.harmonic_orders(1.5, 1.0, 0.2, 0.1, 0.05, m=m)) for m in duffing.HARMONICS)
+    # the all-orders estimate of the norms over the harmonics (issue 24): the largest root ratio
+    # from the two lowest nonzero orders (1, 3)
     expected = max((c[j - 1] / c[i - 1]) ** (1 / (j - i)) for i in (1, 3) for j in range(i + 2, 16, 2))
     np.testing.assert_allclose(small, expected, rtol=1e-14)
 
