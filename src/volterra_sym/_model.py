@@ -33,14 +33,13 @@ from ._model_checks import (
     offending_subexpression,
     taylor_expand,
 )
+from ._shift import find_equilibria, shift
 from ._stability import is_stable
+from ._symbols import S
 from ._validation import check_positive_int
 from .errors import ModelError, NonPolynomialError, VolterraError
 
 __all__ = ["Monomial", "PolynomialODE", "s_symbols"]
-
-#: The Laplace variable of the linear operators ``L(s)`` and ``B(s)``.
-S = sp.Symbol("s")
 
 
 def s_symbols(n: int) -> tuple[sp.Symbol, ...]:
@@ -152,8 +151,6 @@ class PolynomialODE(Printable):
     ) -> None:
         self._build(equation, y, u, params, taylor, equilibrium)
         if about is not None:
-            from ._equilibria import about as shift  # noqa: PLC0415 - the shift lives with the equilibria
-
             self.__dict__.update(shift(self, about).__dict__)
         self._check_stable()
 
@@ -316,10 +313,8 @@ class PolynomialODE(Printable):
 
     def _stable_equilibria_hint(self) -> str:
         """``': PolynomialODE(..., about=y0) with y0 in [...]'`` for the stable real equilibria, if any."""
-        from ._equilibria import equilibria  # noqa: PLC0415 - the equilibria need the parsed model
-
         try:
-            stable = [e.y0 for e in equilibria(self) if e.y0 != 0 and e.stable]
+            stable = [e.y0 for e in find_equilibria(self) if e.y0 != 0 and e.stable]
         except VolterraError:  # e.g. a static polynomial sympy cannot solve
             return ""
         if not stable:

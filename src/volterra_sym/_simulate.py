@@ -80,27 +80,27 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import TYPE_CHECKING, Callable, Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
 
 from ._model import PolynomialODE, S
+from ._simulate_system import SystemSimulationResult, simulate_polynomial_system
 from ._steady import (
     METHODS,
     PAPER_SETTINGS,
     check_finite,
     check_options,
     check_positive,
+    decay_rate_of,
+    float_values,
+    forcing_derivative,
     steady_response,
     transient_rate,
 )
 from ._system import PolynomialSystem
-from ._validation import check_real
 from .errors import SimulationError
-
-if TYPE_CHECKING:
-    from ._simulate_system import SystemSimulationResult
 
 __all__ = [
     "SimulationError",
@@ -201,11 +201,6 @@ def _rebuild_system(ode, args, n_state, decay_rate) -> FirstOrderSystem:
     return FirstOrderSystem(ode, args, n_state, decay_rate, _compile(ode, ode.params)[0])
 
 
-def _forcing_derivative(e: int, q: sp.Symbol, w: sp.Symbol, t: sp.Symbol) -> sp.Expr:
-    """``D^e [q sin(w t)] = q w^e sin(w t + e pi/2)``."""
-    return q * w**e * [sp.sin, sp.cos, lambda z: -sp.sin(z), lambda z: -sp.cos(z)][e % 4](w * t)
-
-
 @lru_cache(maxsize=128)
 def _compile(ode: PolynomialODE, params: tuple[sp.Symbol, ...]) -> tuple[Callable, int]:
     """Lambdify ``f(t, x, Q0, Omega, *params)`` once per ODE and parameter order (per process)."""
@@ -227,28 +222,16 @@ def _compile(ode: PolynomialODE, params: tuple[sp.Symbol, ...]) -> tuple[Callabl
         for d in mono.y_orders:
             val *= xs[d]
         for e in mono.u_orders:
-            val *= _forcing_derivative(e, q, w, t)
+            val *= forcing_derivative(e, q, w, t)
         nonlinear.append(val)
     forcing = 0
     if ode.B != 0:
-        forcing = sum(c * _forcing_derivative(k[0], q, w, t) for k, c in sp.Poly(ode.B, S).terms())
+        forcing = sum(c * forcing_derivative(k[0], q, w, t) for k, c in sp.Poly(ode.B, S).terms())
     lower = sum(coeffs.get(k, 0) * xs[k] for k in range(n))
     highest = (forcing - lower - sp.Add(*nonlinear)) / coeffs[n]
     exprs = [*xs[1:], highest]
     fun = sp.lambdify((t, list(xs), q, w, *params), exprs, modules="math", cse=True)
     return fun, n
-
-
-def _float_values(ode: PolynomialODE, values: Mapping[sp.Symbol | str, float]) -> tuple[float, ...]:
-    got = ode.parameter_values(values, complete=True)  # the one unknown/missing parameter check
-    return tuple(check_real(got[p], f"values[{p.name}]", error=SimulationError) for p in ode.params)
-
-
-def _decay_rate_of(L: sp.Expr, env: dict) -> float:
-    """``min(-Re(root))`` over the roots of ``L(s)`` at the given values."""
-    coeffs = [complex(c) for c in sp.Poly(L.subs(env), S).all_coeffs()]
-    roots = np.roots(coeffs)
-    return float(np.min(-roots.real)) if len(roots) else math.inf
 
 
 def first_order_system(
@@ -280,14 +263,14 @@ def first_order_system(
     if not isinstance(ode, PolynomialODE):
         raise SimulationError(f"`ode` must be a PolynomialODE; got {type(ode).__name__}")
     fun, n = _compile(ode, ode.params)
-    params = _float_values(ode, values)
+    params = float_values(ode, values)
     env, lead = dict(zip(ode.params, params)), sp.Poly(ode.L, S).LC()
     if float(sp.sympify(lead).subs(env)) == 0.0:
         raise SimulationError(f"the leading coefficient {lead} of L(s) = {ode.L} is zero at the given "
                               f"`values`: the ODE cannot be solved for its highest derivative; make it non-zero")
     Q0 = check_finite(Q0, "Q0")
     Omega = check_positive(Omega, "Omega")
-    return FirstOrderSystem(ode, (Q0, Omega, *params), n, _decay_rate_of(ode.L, env), fun)
+    return FirstOrderSystem(ode, (Q0, Omega, *params), n, decay_rate_of(ode.L, env), fun)
 
 
 # ------------------------------------------------------------- entry points
@@ -301,7 +284,7 @@ def simulate_ode(
     harmonics: int = 3,
     decay_rate: float | None = None,
     **options,
-) -> "SimulationResult | SystemSimulationResult":
+) -> SimulationResult | SystemSimulationResult:
     """Steady response of a polynomial ODE (or system) to ``u = Q0 sin(Omega t)``.
 
     Parameters
@@ -320,9 +303,6 @@ def simulate_ode(
         Override the transient decay rate (default: from the roots of ``L(s)``, ``det L(s)``
         for a system).
     """
-    # imported here: the system code imports this module
-    from ._simulate_system import simulate_polynomial_system
-
     if isinstance(ode, PolynomialSystem):
         return simulate_polynomial_system(ode, values, Omega, Q0, method=method, harmonics=harmonics,
                                           decay_rate=decay_rate, **options)

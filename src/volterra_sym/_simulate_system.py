@@ -36,9 +36,16 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 import numpy as np
 import sympy as sp
 
-from ._model import S
-from ._simulate import _decay_rate_of, _float_values, _forcing_derivative
-from ._steady import check_finite, check_options, check_positive, steady_response, transient_rate
+from ._steady import (
+    check_finite,
+    check_options,
+    check_positive,
+    decay_rate_of,
+    float_values,
+    forcing_derivative,
+    steady_response,
+    transient_rate,
+)
 from ._validation import is_integer
 from .errors import SimulationError
 
@@ -152,7 +159,7 @@ def _state_substitution(equations, outputs, inputs, t, orders, states, highest, 
     for i, f in enumerate(outputs):
         subs[f] = states[i][0]
     for j, u in enumerate(inputs):
-        subs[u] = _forcing_derivative(0, Q0s[j], w, tt)
+        subs[u] = forcing_derivative(0, Q0s[j], w, tt)
     for eq in equations:
         for der in eq.atoms(sp.Derivative):
             d = _derivative_order(der, t)
@@ -160,7 +167,7 @@ def _state_substitution(equations, outputs, inputs, t, orders, states, highest, 
                 i = outputs.index(der.expr)
                 subs[der] = highest[i] if d == orders[i] else states[i][d]
             elif der.expr in inputs:
-                subs[der] = _forcing_derivative(d, Q0s[inputs.index(der.expr)], w, tt)
+                subs[der] = forcing_derivative(d, Q0s[inputs.index(der.expr)], w, tt)
     return subs
 
 
@@ -317,14 +324,14 @@ def system_first_order(system, values: Mapping[sp.Symbol | str, float], Q0: obje
         in no derivative, the mass matrix is singular at ``values``, or an argument is bad.
     """
     compiled = _compiled_of(system)
-    params = _float_values(system, values)
+    params = float_values(system, values)
     env = dict(zip(system.params, params))
     minv = _mass_inverse(compiled, env, tuple(system.outputs))
     amplitudes = input_amplitudes(system, Q0)
     Omega = check_positive(Omega, "Omega")
     offsets = tuple(int(v) for v in np.cumsum((0,) + compiled.orders[:-1]))
     args = (*amplitudes, Omega, *params, *(float(v) for v in minv.ravel()))
-    rate = _decay_rate_of(system.determinant, env)
+    rate = decay_rate_of(system.determinant, env)
     return SystemFirstOrder(system, args, sum(compiled.orders), rate, offsets, compiled.fun)
 
 

@@ -19,12 +19,15 @@ from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
+import sympy as sp
 from scipy.integrate import solve_ivp
 
-from ._validation import check_int
+from ._symbols import S
+from ._validation import check_int, check_real
 from .errors import SimulationError
 
-__all__ = ["METHODS", "PAPER_SETTINGS", "OPTIONS", "Steady", "steady_response", "check_options", "check_finite", "check_positive", "transient_rate"]
+__all__ = ["METHODS", "PAPER_SETTINGS", "OPTIONS", "Steady", "steady_response", "check_options", "check_finite", "check_positive", "transient_rate",
+           "forcing_derivative", "float_values", "decay_rate_of"]
 
 #: Integration settings of each method: solver, rtol, atol.
 METHODS: dict[str, dict[str, object]] = {
@@ -305,3 +308,22 @@ def check_options(options: Mapping[str, object]) -> None:
 
 def _check_int(v: object, name: str, minimum: int) -> int:
     return check_int(v, name, minimum=minimum, error=SimulationError)
+
+
+# ------------------------------------------- the model side, shared by both entry points
+def forcing_derivative(e: int, q: sp.Symbol, w: sp.Symbol, t: sp.Symbol) -> sp.Expr:
+    """``D^e [q sin(w t)] = q w^e sin(w t + e pi/2)``."""
+    return q * w**e * [sp.sin, sp.cos, lambda z: -sp.sin(z), lambda z: -sp.cos(z)][e % 4](w * t)
+
+
+def float_values(model, values: Mapping[sp.Symbol | str, float]) -> tuple[float, ...]:
+    """The real value of every parameter of ``model`` (a PolynomialODE or PolynomialSystem), in its order."""
+    got = model.parameter_values(values, complete=True)  # the one unknown/missing parameter check
+    return tuple(check_real(got[p], f"values[{p.name}]", error=SimulationError) for p in model.params)
+
+
+def decay_rate_of(L: sp.Expr, env: dict) -> float:
+    """``min(-Re(root))`` over the roots of ``L(s)`` at the given values."""
+    coeffs = [complex(c) for c in sp.Poly(L.subs(env), S).all_coeffs()]
+    roots = np.roots(coeffs)
+    return float(np.min(-roots.real)) if len(roots) else math.inf

@@ -12,7 +12,11 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-__all__ = ["Meaning", "register", "meaning", "inverse_symbol", "inverse_index"]
+__all__ = ["S", "Meaning", "register", "meaning", "inverse_symbol", "inverse_index"]
+
+
+#: The Laplace variable of the linear operators ``L(s)`` and ``B(s)`` of every model.
+S = sp.Symbol("s")
 
 
 @dataclass(frozen=True)
