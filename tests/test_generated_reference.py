@@ -1,14 +1,21 @@
-"""Every generated function reproduces the snapshot taken before the codegen redesign (issue 10).
+"""Every generated function reproduces the snapshot ``tests/data/generated_reference.npz``.
 
-``tests/data/generated_reference.npz`` holds every public function of every module in
-``generated/`` and ``generated/numba/`` evaluated on a seeded grid, written by
-``tests/data/make_generated_reference.py`` before any refactor. The current modules
-must return the same arrays to 1e-15 relative (``assert_allclose(rtol=1e-15, atol=0)``),
-except ``convergence`` (its indicator is redesigned on purpose, issue 11) and the
-compliant joint's harmonic-balance extra (``amplitude_hb*``, rewritten as a generic
-extension). The numba modules compile on first call (minutes for everything): the
-default run checks ``H1..H3`` and ``harmonic`` at ``MAX_ORDER`` for ``m = 1``; the
-full comparison is marked slow.
+The snapshot (written by ``tests/data/make_generated_reference.py``, whose docstring gives
+its history) holds every public function of every module in ``generated/`` and
+``generated/balance/`` evaluated on a seeded grid: the single-tone modules as they were
+before the issue-10 codegen redesign (04f9f06), the wave-2 and balance modules and the
+functions added to the old ones as they were at aa58a9a (issue 21). ``generated/`` may
+change in layout, comments and order, never in a number: the current modules must return
+every entry to ``rtol = 1e-15``, ``atol = 0`` (complex and float; NaN where and only where
+the snapshot has NaN; same shape and dtype; booleans exactly).
+
+Nothing is exempt: :data:`EXEMPT` is empty (the entries of functions redesigned on purpose,
+``convergence`` and the compliant joint's ``amplitude_hb*``, were retaken at aa58a9a); a
+function whose numbers change on purpose is listed there, by name, with its reason.
+The numba modules compile on first call (about a minute a body): the default run checks
+the snapshot's subset (``make_generated_reference.numba_subset``: kernels ``H1..H3`` and one
+harmonic at ``MAX_ORDER``, the balance residual, Jacobian and Hill matrices at one point);
+the full comparison of the 04f9f06 numba modules is marked slow.
 """
 
 from __future__ import annotations
@@ -19,10 +26,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
+#: relative tolerance of every comparison (atol = 0)
+RTOL = 1e-15
+#: functions whose numbers may change, ``{function name: reason}``: none
+EXEMPT: dict[str, str] = {}
 
 
 def _reference_script():
@@ -34,68 +45,78 @@ def _reference_script():
 
 REF = _reference_script()
 SNAPSHOT = dict(np.load(DATA / "generated_reference.npz"))
-#: the modules the snapshot holds (a derivation added after it, e.g. double_well, has none)
-MODULES = [(k, p) for k, p in REF.modules(ROOT) if any(s.startswith(k + "|") for s in SNAPSHOT)]
+MODULES = REF.modules(ROOT)
+HELD = {s.split("|", 1)[0] for s in SNAPSHOT}
 NUMPY = [(k, p) for k, p in MODULES if k.startswith("numpy/")]
-NUMBA = [(k, p) for k, p in MODULES if k.startswith("numba/")]
+#: the numba twins the snapshot holds (without numba installed, none are checked)
+NUMBA = [(k, p) for k, p in MODULES if k.startswith("numba/") and k in HELD]
 
 
-def _compared(key: str, name: str) -> bool:
-    function = name.split("|", 1)[0]
-    return function not in REF.EXEMPT and not function.startswith("amplitude_hb")
+def _entries(key: str) -> set[str]:
+    """The snapshot's entry names (``"<function>|<options>"``) of module ``key``, exemptions left out."""
+    names = {s.split("|", 1)[1] for s in SNAPSHOT if s.split("|", 1)[0] == key}
+    return {n for n in names if n.split("|", 1)[0] not in EXEMPT}
 
 
 def _check(key: str, values: dict[str, np.ndarray]) -> int:
     """Compare ``values`` (``{"<function>|<options>": array}``) with the snapshot of module ``key``."""
     checked = 0
-    for name, got in values.items():
-        if not _compared(key, name):
-            continue
-        want = SNAPSHOT[f"{key}|{name}"]
-        assert got.shape == want.shape and got.dtype == want.dtype, f"{key}|{name}"
-        assert_allclose(got, want, rtol=1e-15, atol=0, equal_nan=True, err_msg=f"{key}|{name}")
+    for name in sorted(_entries(key) & set(values)):
+        got, want = values[name], SNAPSHOT[f"{key}|{name}"]
+        label = f"{key}|{name}"
+        assert got.shape == want.shape and got.dtype == want.dtype, label
+        if want.dtype.kind in "fc":
+            assert_allclose(got, want, rtol=RTOL, atol=0, equal_nan=True, err_msg=label)
+        else:
+            assert_array_equal(got, want, err_msg=label)
         checked += 1
     return checked
 
 
-def _subset(mod, seed: int = 1234) -> dict[str, np.ndarray]:
-    """``H1..H3`` and ``harmonic(order=MAX_ORDER)`` per ``m``, on the snapshot's grid (same draws)."""
-    rng = np.random.default_rng(seed)
-    args = REF.arguments(mod, rng)
-    kargs = {n: v for n, v in args.items() if n in mod.KERNEL_ARGUMENTS}
-    out = {}
-    for n in range(1, min(mod.MAX_ORDER, 3) + 1):
-        out[f"H{n}"] = np.asarray(getattr(mod, f"H{n}")(*REF.kernel_points(n, rng), **kargs))
-    for m in (1,):  # one compiled body per module in the default run (numba compiles on first call)
-        out[f"harmonic|m={m}|order={mod.MAX_ORDER}"] = np.asarray(mod.harmonic(**args, m=m, order=mod.MAX_ORDER))
-    return out
+def test_snapshot_covers_every_module_and_function():
+    """Every numpy module (series and balance) and numba twin has entries; every public function is in them."""
+    assert {k for k, _ in NUMPY} <= HELD
+    assert len(NUMPY) == 13
+    for key, path in NUMPY:
+        mod = importlib.import_module(path)
+        functions = {n.split("|", 1)[0] for n in _entries(key)}
+        assert REF.public_functions(mod) - set(EXEMPT) <= functions, key
 
 
-def test_snapshot_covers_every_module():
-    keys = {k.split("|", 1)[0] for k in SNAPSHOT}
-    assert {k for k, _ in NUMPY} <= keys
-    assert len(NUMPY) == 4
+def test_comparison_catches_a_change_above_the_tolerance_and_of_the_nan_pattern():
+    """The comparison fails for values changed by 3e-15 relative or a NaN moved; passes within 1 ulp."""
+    key, name = "numpy/two_dof", "harmonic|m=1|order=9|output=y1"
+    want = SNAPSHOT[f"{key}|{name}"]
+    assert _check(key, {name: want * (1 + np.finfo(float).eps / 2)}) == 1
+    with pytest.raises(AssertionError):
+        _check(key, {name: want * (1 + 3 * RTOL)})
+    moved = want.copy()
+    moved[0] = np.nan
+    with pytest.raises(AssertionError):
+        _check(key, {name: moved})
 
 
 @pytest.mark.parametrize("key, path", NUMPY, ids=[k for k, _ in NUMPY])
 def test_numpy_module_reproduces_snapshot(key, path):
     mod = importlib.import_module(path)
     values = REF.evaluate(mod)
-    expected = [n for n in (k.split("|", 1)[1] for k in SNAPSHOT if k.startswith(key + "|")) if _compared(key, n)]
-    assert sorted(n for n in values if _compared(key, n)) == sorted(expected)
-    assert _check(key, values) == len(expected)
+    assert set(values) - {n for n in values if n.split("|", 1)[0] in EXEMPT} == _entries(key)
+    assert _check(key, values) == len(_entries(key))
 
 
 @pytest.mark.parametrize("key, path", NUMBA, ids=[k for k, _ in NUMBA])
 def test_numba_module_reproduces_snapshot_subset(key, path):
     mod = importlib.import_module(path)
-    assert _check(key, _subset(mod)) >= 4
+    values = REF.numba_subset(mod)
+    assert set(values) <= _entries(key)
+    assert _check(key, values) == len(values) >= 1
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key, path", NUMBA, ids=[k for k, _ in NUMBA])
+@pytest.mark.parametrize("key, path", [(k, p) for k, p in NUMBA if k in REF.FULL_NUMBA],
+                         ids=[k for k, _ in NUMBA if k in REF.FULL_NUMBA])
 def test_numba_module_reproduces_snapshot(key, path):
     mod = importlib.import_module(path)
     values = REF.evaluate(mod)
-    expected = [n for n in (k.split("|", 1)[1] for k in SNAPSHOT if k.startswith(key + "|")) if _compared(key, n)]
-    assert _check(key, values) == len(expected)
+    assert _entries(key) <= set(values)
+    assert _check(key, values) == len(_entries(key))
