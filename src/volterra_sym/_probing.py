@@ -52,15 +52,13 @@ __all__ = [
 ]
 
 
-#: The order of each unevaluated kernel function ``H_n`` made by :func:`H` (looked up, never parsed from names).
-_KERNEL_ORDER: dict = {}
-
-
 def H(n: int) -> sp.Function:
-    """The unevaluated kernel function ``H_n`` used in relations."""
-    func = sp.Function(f"H_{n}")
-    _KERNEL_ORDER[func] = n
-    return func
+    """The unevaluated kernel function ``H_n`` used in relations.
+
+    Its order is the function's own attribute ``kernel_order`` (read back by
+    :meth:`Relation.explicit`, never parsed from the name, never kept in a table).
+    """
+    return sp.Function(f"H_{n}", kernel_order=n)
 
 
 def check_order(n: object, name: str = "n", maximum: int | None = None) -> int:
@@ -143,7 +141,7 @@ class KernelRelation(Relation):
         """The right-hand side with every lower kernel replaced by its explicit block form."""
         reps = {}
         for f in self.rhs.atoms(sp.Function):
-            k = _KERNEL_ORDER.get(f.func)
+            k = getattr(f.func, "kernel_order", None)
             if k is not None:
                 reps[f] = kernel(self.ode, k).xreplace(dict(zip(s_symbols(k), f.args)))
         return self.rhs.xreplace(reps)

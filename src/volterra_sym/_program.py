@@ -46,7 +46,7 @@ class Program:
         """Append ``name = expr`` and return the symbol (or ``expr`` itself if trivial).
 
         ``name`` is a string (a complex symbol of that name is made) or the target symbol
-        itself (e.g. a registered one, :mod:`volterra_sym._symbols`).
+        itself (e.g. an internal one, :mod:`volterra_sym._symbols`).
         """
         expr = sp.sympify(expr)
         if expr.is_Atom or (isinstance(expr, sp.Mul) and len(expr.args) == 2 and expr.args[0].is_Number and expr.args[1].is_Symbol):

@@ -45,7 +45,7 @@ from ._model import S, s_symbols
 from ._probing import _param_env, check_order
 from ._program import Program, ProgramAlgebra
 from ._progress import progress_iter
-from ._symbols import inverse_symbol, register
+from ._symbols import internal_symbol, inverse_symbol
 from ._system import PolynomialSystem, SystemMonomial
 from ._validation import check_int, real_array
 from .errors import ModelError, OrderError, VolterraError
@@ -89,12 +89,12 @@ def output_index(system: PolynomialSystem, output: object, name: str = "output")
                      f"(or None for all outputs); got {output!r}")
 
 
-#: Kinds of the registered symbols a system program assigns once per harmonic (order-independent).
+#: Kinds of the internal symbols a system program assigns once per harmonic (order-independent).
 SOLVER_KINDS = ("inverse", "determinant", "determinant inverse", "adjugate")
 
 
 def _symbol(name: str, kind: str, index) -> sp.Symbol:
-    return register(sp.Symbol(name, complex=True), kind, index)
+    return internal_symbol(name, kind, index, complex=True)
 
 
 class _SystemProgramAlgebra(ProgramAlgebra):

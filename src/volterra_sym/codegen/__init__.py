@@ -30,7 +30,7 @@ The flow, one derivation at a time (``make derive`` / ``volterra-sym derive`` in
   command.
 
 Symbols that carry a meaning (``_G_m = 1/L(j m Omega)``, ``_R_m = |G_m|**2``) are
-looked up in :mod:`volterra_sym._symbols`, never parsed from their names.
+read from the symbols themselves (:mod:`volterra_sym._symbols`), never parsed from their names.
 """
 
 from ._context import ModuleContext, build_context

@@ -26,7 +26,7 @@ from .._model import S
 from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
-from .._symbols import inverse_index, register
+from .._symbols import inverse_index, renamed
 from .._system import PolynomialSystem
 from ._cost import harmonic_blocks
 from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator
@@ -160,16 +160,13 @@ def _source_label(der: Derivation, root: str | os.PathLike | None) -> str:
 
 # ---------------------------------------------------------------------- harmonics
 def _renamed(prog, values: dict) -> tuple[list, dict, set]:
-    """The program's assignments on private names (``_G_m`` registered), ``1/L`` as ``ComplexInverse``.
+    """The program's assignments on private names (``_G_m`` keep their meaning), ``1/L`` as ``ComplexInverse``.
 
-    The engine's ``G_m`` are the registry's :func:`~volterra_sym._symbols.inverse_symbol`.
+    The engine's ``G_m`` are :func:`~volterra_sym._symbols.inverse_symbol`.
     """
     rename = {}
     for s, _ in prog.assignments:
-        rename[s] = sp.Symbol("_" + s.name)
-        m = inverse_index(s)
-        if m is not None:
-            register(rename[s], "inverse", m)
+        rename[s] = renamed(s, "_" + s.name)  # an inverse keeps its meaning
     asg = []
     for s, e in prog.assignments:
         e = sp.sympify(e).xreplace(values).xreplace(rename)

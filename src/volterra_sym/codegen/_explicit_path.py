@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from .._harmonics import G
-from .._symbols import inverse_index, register
+from .._symbols import internal_symbol, inverse_index
 from ._cost import cumulative_ops
 from ._nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
 from ._printer import ComplexInverse, StrictNumPyPrinter
@@ -80,9 +80,9 @@ def fix_denominator(expr: sp.Expr) -> sp.Expr:
 
 
 def _modulus_symbol(g: sp.Symbol) -> sp.Symbol:
-    """The real ``_R_m = |G_m|**2`` beside the registered ``_G_m``."""
+    """The real ``_R_m = |G_m|**2`` beside the internal ``_G_m``."""
     m = inverse_index(g)
-    return register(sp.Symbol(f"_R_{m}" if m >= 0 else f"_R_m{-m}", real=True), "modulus", m)
+    return internal_symbol(f"_R_{m}" if m >= 0 else f"_R_m{-m}", "modulus", m, real=True)
 
 
 def _g_assignments(gdefs: dict, moduli: dict, used: set) -> list[tuple[sp.Symbol, sp.Expr]]:

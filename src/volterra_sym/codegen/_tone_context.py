@@ -34,7 +34,7 @@ from .._derivation import Derivation
 from .._indicator import convergence_ratio
 from .._multitone import multitone_program
 from .._progress import progress_iter
-from .._symbols import meaning, register
+from .._symbols import meaning, renamed
 from ..errors import CodegenError
 from ._context import (
     Argument,
@@ -158,10 +158,10 @@ def _renamed(prog, values: dict) -> tuple[list, dict, set]:
     """The program's assignments on private names; ``1/L(j m.Omega)`` as ``ComplexInverse``."""
     rename, inverses = {}, set()
     for s, _ in prog.assignments:
-        rename[s] = sp.Symbol("_" + s.name)
+        rename[s] = renamed(s, "_" + s.name)  # an inverse keeps its meaning
         info = meaning(s)
         if info is not None and info.kind == "tone inverse":
-            inverses.add(register(rename[s], "tone inverse", info.index))
+            inverses.add(rename[s])
     asg = []
     for s, e in prog.assignments:
         e = sp.sympify(e).xreplace(values).xreplace(rename)
