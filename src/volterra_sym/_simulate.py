@@ -86,7 +86,7 @@ import numpy as np
 import sympy as sp
 
 from ._model import PolynomialODE, S
-from ._simulate_system import SystemSimulationResult, simulate_polynomial_system
+from ._simulate_system import SimulationResult, SystemSimulationResult, result_of, simulate_polynomial_system
 from ._steady import (
     METHODS,
     PAPER_SETTINGS,
@@ -113,64 +113,6 @@ __all__ = [
     "METHODS",
     "PAPER_SETTINGS",
 ]
-
-@dataclass(frozen=True)
-class SimulationResult:
-    """The steady periodic response at one forcing point.
-
-    Attributes
-    ----------
-    method : str
-        ``"converged"`` or ``"paper"``.
-    Omega, Q0 : float
-        The forcing ``u = Q0 sin(Omega t)`` (``Q0`` nan if a raw ``rhs`` hid it).
-    amplitude : float
-        ``2 |c(1)|`` (converged) or the mean Hilbert envelope (paper); nan if not ok.
-    c : numpy.ndarray or None
-        Complex ``c(0), ..., c(M)`` of ``y`` (converged; nan if not ok); None (paper).
-    ok : bool
-        The integration succeeded and the response has period ``2 pi/Omega``.
-    reason : str
-        Empty when ok, else why the point failed.
-    periods, window : int
-        Periods integrated in total; whole periods in the analysis window.
-    periodicity : float
-        Relative change of the state over the last period (converged: the
-        residual-transient estimate of the module docstring).
-    ripple : float
-        Paper method: relative peak-to-peak of the Hilbert envelope (else nan).
-    nfev : int
-        Right-hand-side evaluations.
-    """
-
-    method: str
-    Omega: float
-    Q0: float
-    amplitude: float
-    c: np.ndarray | None
-    ok: bool
-    reason: str
-    periods: int
-    window: int
-    periodicity: float
-    ripple: float = math.nan
-    nfev: int = 0
-
-    def harmonic(self, m: int) -> complex:
-        """``c(m)`` for ``0 <= |m| <= M`` (``c(-m) = conj(c(m))``: the output is real)."""
-        if self.c is None:
-            raise SimulationError("the paper method measures only the envelope amplitude; use "
-                                  "`method='converged'` for the Fourier coefficients c(m)")
-        M = len(self.c) - 1
-        if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or abs(m) > M:
-            raise SimulationError(f"`m` must be an integer with |m| <= {M} (the `harmonics` simulated); got {m!r}")
-        return complex(self.c[m]) if m >= 0 else complex(np.conj(self.c[-m]))
-
-    def __repr__(self) -> str:
-        status = "ok" if self.ok else f"FAILED ({self.reason})"
-        return (f"SimulationResult({self.method}, Omega={self.Omega:.6g}, amplitude={self.amplitude:.10g}, "
-                f"{status}, periods={self.periods}, periodicity={self.periodicity:.2g})")
-
 
 # ------------------------------------------------------- ODE -> first order
 @dataclass(frozen=True)
@@ -417,6 +359,4 @@ def simulate_system(
                          args=args, x0=x0, rtol=rtol, atol=atol, periodic_tol=periodic_tol,
                          max_periods=max_periods, samples_per_period=samples_per_period,
                          fourier_periods=fourier_periods, blowup=blowup)
-    c = None if st.c is None else st.c[0]
-    return SimulationResult(st.method, float(Omega), float(Q0), st.amplitude[0], c, st.ok, st.reason,
-                            st.periods, st.window, st.periodicity, st.ripple[0], st.nfev)
+    return result_of(st, Omega, (float(Q0),), ("y",), ("u",), single=True)

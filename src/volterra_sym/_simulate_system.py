@@ -20,7 +20,8 @@ same transient rule and periodicity test (:mod:`volterra_sym._simulate`,
   give.
 * **Transient.** The decay rate is that of the slowest linear mode: ``min(-Re(s))``
   over the roots of ``det L(s)`` at the values.
-* **Result.** A :class:`SystemSimulationResult`: ``c`` of shape ``(p, M + 1)`` (row ``i``
+* **Result.** A :class:`SimulationResult` (also named ``SystemSimulationResult``; the
+  single-equation entry points return its ``p = 1`` form): ``c`` of shape ``(p, M + 1)`` (row ``i``
   is output ``i``), ``amplitude`` of shape ``(p,)`` (``2|c_i(1)|``), and
   :meth:`SystemSimulationResult.harmonic` for one output or all. It pickles, so
   sweeps over processes carry it (``sweep(partial(simulate_ode, system, values, Q0=...),
@@ -49,13 +50,19 @@ from ._steady import (
 from ._validation import is_integer
 from .errors import SimulationError
 
-__all__ = ["SystemSimulationResult", "SystemFirstOrder", "system_first_order", "simulate_polynomial_system",
+__all__ = ["SimulationResult", "SystemSimulationResult", "result_of", "SystemFirstOrder", "system_first_order", "simulate_polynomial_system",
            "input_amplitudes", "model_equations", "compile_equations"]
 
 
 @dataclass(frozen=True, eq=False)
-class SystemSimulationResult:
-    """The steady periodic response of a system at one forcing point.
+class SimulationResult:
+    """The steady periodic response at one forcing point: ``p`` outputs, ``q`` inputs.
+
+    One class for every model: a :class:`~volterra_sym._system.PolynomialSystem` gives
+    the general form, a single equation (or a raw ``rhs``) the ``p = q = 1`` case built
+    with ``single=True``, whose attributes drop the output axis (a number for
+    ``amplitude``, ``Q0`` and ``ripple``, one row for ``c``, one complex value from
+    :meth:`harmonic`), as the single-equation result always read.
 
     Attributes
     ----------
@@ -63,37 +70,66 @@ class SystemSimulationResult:
         ``"converged"`` or ``"paper"``.
     Omega : float
         The forcing frequency.
-    Q0 : tuple of float
-        The amplitude on each input (0 for an input not forced).
-    amplitude : numpy.ndarray
+    Q0 : tuple of float, or float (single)
+        The amplitude on each input (0 for an input not forced; nan if a raw ``rhs`` hid it).
+    amplitude : numpy.ndarray, or float (single)
         Shape ``(p,)``: ``2 |c_i(1)|`` (converged) or the mean Hilbert envelope (paper)
         of each output; nan if not ok.
     c : numpy.ndarray or None
-        Shape ``(p, M + 1)``: complex ``c_i(0..M)`` of output ``i`` (converged; nan if
-        not ok); None (paper).
-    ok, reason, periods, window, periodicity, nfev
-        As in :class:`~volterra_sym._simulate.SimulationResult` (``periodicity`` over the
-        whole state).
-    ripple : numpy.ndarray
+        Shape ``(p, M + 1)`` (single: ``(M + 1,)``): complex ``c_i(0..M)`` of output ``i``
+        (converged; nan if not ok); None (paper).
+    ok : bool
+        The integration succeeded and the response has period ``2 pi/Omega``.
+    reason : str
+        Empty when ok, else why the point failed.
+    periods, window : int
+        Periods integrated in total; whole periods in the analysis window.
+    periodicity : float
+        Relative change of the state over the last period (converged: the
+        residual-transient estimate of :mod:`volterra_sym._simulate`), over the whole state.
+    ripple : numpy.ndarray, or float (single)
         Shape ``(p,)``: paper method's relative envelope ripple per output (else nan).
+    nfev : int
+        Right-hand-side evaluations.
     output_names, input_names : tuple of str
-        The system's outputs and inputs, in order.
+        The model's outputs and inputs, in order (``("y",)``, ``("u",)`` for a single equation).
+    single : bool
+        The single-equation form (the output axis dropped).
     """
 
     method: str
     Omega: float
-    Q0: tuple[float, ...]
-    amplitude: np.ndarray
-    c: np.ndarray | None
+    amplitudes: tuple[float, ...]
+    amplitude_rows: np.ndarray
+    coefficients: np.ndarray | None
     ok: bool
     reason: str
     periods: int
     window: int
     periodicity: float
-    ripple: np.ndarray
+    ripples: np.ndarray
     nfev: int
     output_names: tuple[str, ...]
     input_names: tuple[str, ...]
+    single: bool = False
+
+    @property
+    def Q0(self) -> tuple[float, ...] | float:
+        return self.amplitudes[0] if self.single else self.amplitudes
+
+    @property
+    def amplitude(self) -> np.ndarray | float:
+        return self.amplitude_rows[0] if self.single else self.amplitude_rows
+
+    @property
+    def c(self) -> np.ndarray | None:
+        if self.coefficients is None or not self.single:
+            return self.coefficients
+        return self.coefficients[0]
+
+    @property
+    def ripple(self) -> np.ndarray | float:
+        return self.ripples[0] if self.single else self.ripples
 
     def output_index(self, output: int | str) -> int:
         """The row of ``output``: an index ``0..p-1`` or an output name."""
@@ -109,22 +145,41 @@ class SystemSimulationResult:
         """``c_i(m)`` for ``0 <= |m| <= M`` (``c(-m) = conj(c(m))``: the outputs are real).
 
         ``output`` is an index or a name (one complex value); the default None stacks
-        every output, an array of shape ``(p,)`` in the order of :attr:`output_names`.
+        every output, an array of shape ``(p,)`` in the order of :attr:`output_names`
+        (single form: the one complex value).
         """
-        if self.c is None:
+        if self.coefficients is None:
             raise SimulationError("the paper method measures only the envelope amplitude; use "
                                   "`method='converged'` for the Fourier coefficients c(m)")
-        M = self.c.shape[1] - 1
+        M = self.coefficients.shape[1] - 1
         if not is_integer(m) or abs(m) > M:
             raise SimulationError(f"`m` must be an integer with |m| <= {M} (the `harmonics` simulated); got {m!r}")
-        col = self.c[:, m] if m >= 0 else np.conj(self.c[:, -m])
+        col = self.coefficients[:, m] if m >= 0 else np.conj(self.coefficients[:, -m])
+        if output is None and self.single:
+            output = 0
         return col.copy() if output is None else complex(col[self.output_index(output)])
 
     def __repr__(self) -> str:
         status = "ok" if self.ok else f"FAILED ({self.reason})"
+        if self.single:
+            return (f"SimulationResult({self.method}, Omega={self.Omega:.6g}, amplitude={self.amplitude:.10g}, "
+                    f"{status}, periods={self.periods}, periodicity={self.periodicity:.2g})")
         amps = ", ".join(f"{n}={a:.10g}" for n, a in zip(self.output_names, self.amplitude))
         return (f"SystemSimulationResult({self.method}, Omega={self.Omega:.6g}, amplitude: {amps}, "
                 f"{status}, periods={self.periods}, periodicity={self.periodicity:.2g})")
+
+
+#: The name of :class:`SimulationResult` for systems (the same class).
+SystemSimulationResult = SimulationResult
+
+
+def result_of(st, Omega: float, Q0: tuple[float, ...], output_names: tuple[str, ...],
+              input_names: tuple[str, ...], *, single: bool = False) -> SimulationResult:
+    """The :class:`SimulationResult` of a :class:`~volterra_sym._steady.Steady` record."""
+    c = None if st.c is None else np.array(st.c)
+    return SimulationResult(st.method, float(Omega), tuple(Q0), np.array(st.amplitude, dtype=float), c, st.ok,
+                            st.reason, st.periods, st.window, st.periodicity, np.array(st.ripple, dtype=float),
+                            st.nfev, tuple(output_names), tuple(input_names), single)
 
 
 # ---------------------------------------------------- system -> first order
@@ -368,9 +423,4 @@ def simulate_polynomial_system(
     st = steady_response(first.fun, first.n_state, Omega, decay_rate=rate, method=method, harmonics=harmonics,
                          args=first.args, outputs=first.output_states, restart_clock=True,
                          **options)
-    c = None if st.c is None else np.array(st.c)
-    q = len(system.inputs)
-    return SystemSimulationResult(st.method, float(Omega), first.args[:q], np.array(st.amplitude, dtype=float), c,
-                                  st.ok, st.reason, st.periods, st.window, st.periodicity,
-                                  np.array(st.ripple, dtype=float), st.nfev, tuple(system.output_names),
-                                  tuple(system.input_names))
+    return result_of(st, Omega, first.args[:len(system.inputs)], system.output_names, system.input_names)
