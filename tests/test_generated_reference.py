@@ -75,7 +75,7 @@ def _check(key: str, values: dict[str, np.ndarray]) -> int:
 
 def test_snapshot_covers_every_module_and_function():
     """Every numpy module (series and balance) and numba twin has entries; every public function is in them."""
-    assert {k for k, _ in NUMPY} <= HELD
+    assert {k for k, _ in MODULES} <= HELD  # numba twins included, when numba is installed
     assert len(NUMPY) == 13
     for key, path in NUMPY:
         mod = importlib.import_module(path)
