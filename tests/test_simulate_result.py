@@ -32,7 +32,7 @@ def test_the_single_result_is_the_system_class(single):
 def test_the_single_form_drops_the_output_axis(single):
     """``amplitude``, ``Q0``, ``ripple`` numbers, ``c`` one row, ``harmonic`` one value: the rows of the general form."""
     assert single.ok and single.Q0 == 0.3 and isinstance(single.amplitude, float)
-    assert single.amplitude == single.amplitude_rows[0] and single.amplitudes == (0.3,)
+    assert single.amplitude == single.output_amplitudes[0] and single.input_amplitudes == (0.3,)
     assert single.c.shape == (4,) and single.coefficients.shape == (1, 4)
     assert_array_equal(single.c, single.coefficients[0])
     assert math.isnan(single.ripple) and single.ripples.shape == (1,)

@@ -95,12 +95,16 @@ class SimulationResult:
         The model's outputs and inputs, in order (``("y",)``, ``("u",)`` for a single equation).
     single : bool
         The single-equation form (the output axis dropped).
+
+    The stored fields behind ``Q0``, ``amplitude``, ``c`` and ``ripple`` keep both axes
+    in either form: ``input_amplitudes`` (one float per input), ``output_amplitudes`` and
+    ``ripples`` (shape ``(p,)``) and ``coefficients`` (``(p, M + 1)`` or None).
     """
 
     method: str
     Omega: float
-    amplitudes: tuple[float, ...]
-    amplitude_rows: np.ndarray
+    input_amplitudes: tuple[float, ...]
+    output_amplitudes: np.ndarray
     coefficients: np.ndarray | None
     ok: bool
     reason: str
@@ -115,11 +119,11 @@ class SimulationResult:
 
     @property
     def Q0(self) -> tuple[float, ...] | float:
-        return self.amplitudes[0] if self.single else self.amplitudes
+        return self.input_amplitudes[0] if self.single else self.input_amplitudes
 
     @property
     def amplitude(self) -> np.ndarray | float:
-        return self.amplitude_rows[0] if self.single else self.amplitude_rows
+        return self.output_amplitudes[0] if self.single else self.output_amplitudes
 
     @property
     def c(self) -> np.ndarray | None:
