@@ -17,7 +17,7 @@ import sympy as sp
 
 from .._harmonics import G, OMEGA
 from .._model import S, PolynomialODE
-from .._symbols import inverse_index, register
+from .._symbols import internal_symbol, inverse_index
 from ._cost import cumulative_ops
 from ._nested import horner, moduli_in_sums, nest_terms, push_numbers, use_moduli
 from ._printer import ComplexInverse, StrictNumPyPrinter
@@ -101,9 +101,9 @@ def inline_inverses(forms: dict, ode: PolynomialODE, defined: set[int]) -> dict:
 
 
 def _modulus_symbol(g: sp.Symbol) -> sp.Symbol:
-    """The real ``_R_m = |G_m|**2`` beside the registered ``_G_m``."""
+    """The real ``_R_m = |G_m|**2`` beside the internal ``_G_m``."""
     m = inverse_index(g)
-    return register(sp.Symbol(f"_R_{m}" if m >= 0 else f"_R_m{-m}", real=True), "modulus", m)
+    return internal_symbol(f"_R_{m}" if m >= 0 else f"_R_m{-m}", "modulus", m, real=True)
 
 
 def _g_assignments(gdefs: dict, moduli: dict, used: set) -> list[tuple[sp.Symbol, sp.Expr]]:
