@@ -334,10 +334,11 @@ class Derivation:
         object.__setattr__(self, "orders", int(self.orders))
         # Multi-tone forcing
         object.__setattr__(self, "tones", _check_tones(self.tones))
-        if self.tones > 1 and isinstance(self.ode, PolynomialSystem):
+        if self.tones > 1 and isinstance(self.ode, PolynomialSystem) and self.ode.q > 1:
             raise CodegenError(
-                f"`tones` = {self.tones} with a system `ode`: generated multi-tone modules take one equation; "
-                "evaluate a system under several tones with volterra_sym.system_multitone_value"
+                f"`tones` = {self.tones} with a system `ode` of {self.ode.q} inputs: generated multi-tone modules "
+                "force one input (every tone on it); evaluate several forced inputs with "
+                "volterra_sym.system_multitone_value"
             )
         hs = _tone_harmonics(self) if self.tones > 1 else _harmonics(self.harmonics)
         if self.tones == 1 and max(hs) > self.orders:

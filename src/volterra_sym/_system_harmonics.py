@@ -40,7 +40,7 @@ import numpy as np
 import sympy as sp
 from sympy.printing.defaults import Printable
 
-from ._convolution import OMEGA, Q0, Convolution, Harmonic, mname
+from ._convolution import OMEGA, Q0, Convolution, Harmonic, is_negative, mname, negate_harmonic
 from ._model import S, s_symbols
 from ._probing import _param_env, check_order
 from ._program import Program, ProgramAlgebra
@@ -116,9 +116,9 @@ class _SystemProgramAlgebra(ProgramAlgebra):
     def _solver(self, m: int) -> tuple:
         """``(inverse determinant or G_m, adjugate entries)`` at ``j m Omega``, assigned once."""
         if m not in self._solvers:
-            s_m = sp.I * m * OMEGA
-            if self.conj and m < 0:
-                inv, adj = self._solver(-m)
+            s_m = sp.I * self.frequency(m)
+            if self.conj and is_negative(m):
+                inv, adj = self._solver(negate_harmonic(m))
                 self._solvers[m] = (sp.conjugate(inv), [[sp.conjugate(a) for a in row] for row in adj])
             elif self.sys.p == 1:
                 self._solvers[m] = (self.prog.assign(inverse_symbol(m), 1 / self.sys.L[0, 0].subs(S, s_m)), [[1]])
@@ -126,7 +126,8 @@ class _SystemProgramAlgebra(ProgramAlgebra):
                 det = self.prog.assign(_symbol(f"Det_{mname(m)}", "determinant", m),
                                        sp.expand(self.sys.determinant.subs(S, s_m)))
                 inv = self.prog.assign(_symbol(f"DetInv_{mname(m)}", "determinant inverse", m), 1 / det)
-                adj = [[self.prog.assign(_symbol(f"Adj{i}{k}_{mname(m)}", "adjugate", (i, k, m)),
+                adj = [[self.prog.assign(_symbol(f"Adj{i}{k}_{mname(m)}", "adjugate",
+                                                         (i, k, *m) if isinstance(m, tuple) else (i, k, m)),
                                          sp.expand(self.sys.adjugate[i, k].subs(S, s_m)))
                         for k in range(self.sys.p)] for i in range(self.sys.p)]
                 self._solvers[m] = (inv, adj)
@@ -138,7 +139,8 @@ class _SystemProgramAlgebra(ProgramAlgebra):
         return [sp.Add(*(inv * a * v for a, v in zip(row, sums))) for row in adj]
 
     def drive(self, i: int, m: int) -> sp.Expr:
-        return sp.Add(*(self.sys.B[i, j].subs(S, sp.I * m * OMEGA) * self.line(j, m) for j in range(self.sys.q)))
+        return sp.Add(*(self.sys.B[i, j].subs(S, sp.I * self.frequency(m)) * self.line(j, m)
+                        for j in range(self.sys.q)))
 
     def frequency(self, m: int) -> sp.Expr:
         return m * OMEGA

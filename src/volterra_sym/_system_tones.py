@@ -30,8 +30,9 @@ Parameters and frequencies must be real: the negative harmonics are the conjugat
 the positive ones.
 
 Entry points: :func:`system_multitone_value` (one line ``m``), :func:`system_multitone_lines`
-(every line of every order in one run) and :func:`system_periodic_response` (the summed
-line spectrum of periodic inputs). One tone on one input reproduces
+(every line of every order in one run), :func:`system_periodic_response` (the summed
+line spectrum of periodic inputs) and :func:`system_multitone_program` (the same recursion
+as a straight-line program, shared with code generation). One tone on one input reproduces
 :func:`~volterra_sym._system_harmonics.system_harmonic_value` (to rounding: the
 closed forms are evaluated in another order); a ``p = 1`` system reproduces
 :func:`~volterra_sym._multitone.multitone_value` and
@@ -47,16 +48,19 @@ import sympy as sp
 
 from ._convolution import Convolution, Harmonic, negate_harmonic
 from ._model import S
-from ._multitone import MAX_TONES, check_multi_index, tone_lines
+from ._multitone import MAX_TONES, _check_tones, check_multi_index, tone_frequency, tone_lines, tone_symbols
 from ._probing import _param_env, check_order
+from ._program import Program
+from ._progress import progress_iter
 from ._spectrum import NumericAlgebra, output_frequencies
 from ._system import PolynomialSystem, SystemMonomial
-from ._system_harmonics import output_index
+from ._system_harmonics import _SystemProgramAlgebra, output_index
 from ._system_probing import channel_index, check_system
 from ._validation import check_int, real_array
 from .errors import OrderError, VolterraError
 
-__all__ = ["MAX_CLOSED_FORM", "system_multitone_lines", "system_multitone_value", "system_periodic_response"]
+__all__ = ["MAX_CLOSED_FORM", "system_multitone_lines", "system_multitone_program", "system_multitone_value",
+           "system_periodic_response"]
 
 #: The largest number of outputs solved by the closed-form adjugate/determinant (beyond: numpy.linalg.solve).
 MAX_CLOSED_FORM = 3
@@ -145,6 +149,69 @@ class _SystemToneAlgebra(NumericAlgebra):
         if index not in self._coeff:
             self._coeff[index] = sp.lambdify(self.params, mono.coeff, "numpy")(*self.args)
         return self._coeff[index]
+
+
+class _SystemToneProgramAlgebra(_SystemProgramAlgebra):
+    """The system program's algebra on multi-indices: ``K`` tones, tone ``k`` on input ``inputs[k]``."""
+
+    def __init__(self, system: PolynomialSystem, prog: Program, inputs: tuple[int, ...], conjugate: bool) -> None:
+        super().__init__(system, prog, conjugate)
+        self.omegas, self.tone_amps = tone_symbols(len(inputs))
+        self.inputs = inputs
+
+    def frequency(self, m: tuple) -> sp.Expr:
+        return tone_frequency(m, self.omegas)
+
+    def line(self, j: int, m: tuple) -> sp.Expr:
+        """``U_j(m)`` at zero phase: ``-+j Q_k/2`` at ``m = +-e_k`` on the input of tone ``k``, else 0."""
+        k = next(i for i, x in enumerate(m) if x)
+        return -m[k] * sp.I * self.tone_amps[k] / 2 if self.inputs[k] == j else sp.Integer(0)
+
+
+def system_multitone_program(
+    system: PolynomialSystem,
+    tones: int,
+    order: int,
+    *,
+    inputs: Sequence[int | str] | None = None,
+    conjugate: bool = False,
+    progress: bool | None = None,
+) -> Program:
+    """Straight-line program of every ``c_{i,n}(m)``, ``n <= order``, of a ``tones``-tone forcing.
+
+    Tone ``k`` is ``Q_k sin(Omega_k t)`` (zero phase: multiply ``c(m)`` by ``exp(j m.phi)``) on
+    the input ``inputs[k]`` (default: every tone on the first input). Outputs are keyed
+    ``(i, n, m)`` (output ``i`` from 0, ``m`` a tuple of ``tones`` integers); the program reads
+    ``Omega1..OmegaK``, ``Q1..QK`` and the parameters, and per line assigns ``Det_m``,
+    ``DetInv_m`` and the adjugate entries as
+    :func:`~volterra_sym._system_harmonics.system_harmonic_program` does at ``j m.Omega``.
+    ``conjugate``: negative lines as conjugates of positive ones (real arguments).
+
+    Raises
+    ------
+    ModelError
+        ``system`` is not a PolynomialSystem.
+    OrderError
+        ``tones`` or ``order`` is not a positive integer (``tones`` at most ``MAX_TONES``), or
+        ``inputs`` does not name one input per tone.
+    """
+    system = check_system(system)
+    order = check_order(order, "order")
+    K = _check_tones(tones)
+    raw = [0] * K if inputs is None else list(inputs)
+    if len(raw) != K:
+        raise OrderError(f"`inputs` must name one input per tone ({K}); got {inputs!r}")
+    chans = tuple(channel_index(j, system.input_names, f"inputs[{k}]", "input") for k, j in enumerate(raw))
+    omegas, amps = tone_symbols(K)
+    prog = Program(inputs=(*omegas, *amps, *system.params))
+    conv = Convolution(system, _SystemToneProgramAlgebra(system, prog, chans, conjugate), conjugate=conjugate,
+                       share=system.p > 1, lines=tone_lines(K))
+    for _ in progress_iter(range(order), desc=f"system {K}-tone program, order {order}", unit="order",
+                           progress=progress):
+        conv.advance()
+    for i, table in enumerate(conv.outputs):
+        prog.outputs.update({(i, n, m): v for (n, m), v in table.items()})
+    return prog
 
 
 def _real_env(system: PolynomialSystem, values: Mapping) -> dict:

@@ -274,15 +274,15 @@ def build_context(der: Derivation, root: str | os.PathLike | None = None) -> Mod
     ``root`` is the directory the header's derivation path is relative to. Extras
     (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen._emit.render_module`.
     """
-    # Systems and multi-tone forcing: their own contexts
-    if isinstance(der.ode, PolynomialSystem):
-        from ._system_context import build_system_context
-
-        return build_system_context(der, root)
+    # Multi-tone forcing (one equation or a system) and systems: their own contexts
     if der.tones > 1:
         from ._tone_context import build_tone_context
 
         return build_tone_context(der, root)  # type: ignore[return-value]
+    if isinstance(der.ode, PolynomialSystem):
+        from ._system_context import build_system_context
+
+        return build_system_context(der, root)
     real = [n for n, _ in der.public]
     harm, supported, nonzero = _harmonics(der, real)
     kernels = tuple(_kernel(der, n, real)

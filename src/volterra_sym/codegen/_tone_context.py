@@ -32,9 +32,12 @@ import sympy as sp
 from .._convolution import is_negative, mname
 from .._derivation import Derivation
 from .._indicator import convergence_ratio
+from .._model import S
 from .._multitone import multitone_program
 from .._progress import progress_iter
 from .._symbols import meaning, register
+from .._system import PolynomialSystem
+from .._system_tones import system_multitone_program
 from ..errors import CodegenError
 from ._context import (
     Argument,
@@ -49,6 +52,10 @@ from ._context import (
 from ._cost import block_size, harmonic_blocks
 from ._explicit_path import StageContext, fix_denominator
 from ._straight import Line, straight_line
+from ._system_context import _harmonic as _system_line
+from ._system_context import _stability as _system_stability
+from ._system_context import _terminates as _system_terminates
+from ._system_context import coupling_outputs
 
 if TYPE_CHECKING:
     from ._emit import CodegenConfig
@@ -94,6 +101,9 @@ class ToneLine:
     explicit: None = None
     blocks: tuple[int, ...] = ()
     blocks_orders: tuple[int, ...] = ()
+    #: a system's line (``p > 1``): the list the body returns, and per output its nonzero orders
+    result: str = ""
+    output_orders: tuple[tuple[int, ...], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -147,6 +157,13 @@ class ToneModuleContext:
     indicator_source: str
     exports: tuple[str, ...]
     derivation: Derivation
+    #: a system (``p`` outputs, bodies returning every output): the outputs, per line their
+    #: nonzero orders, ``det L(s)`` and the assignments its printed stability conditions use
+    p: int = 1
+    output_names: tuple[str, ...] = ()
+    output_orders: dict = dataclasses.field(default_factory=dict)
+    determinant: str = ""
+    stability_lines: tuple[str, ...] = ()
 
     def template_dict(self) -> dict:
         """The fields as a mapping (the top-level names the templates read), and ``forcing_text``."""
@@ -219,6 +236,78 @@ def _lines(der: Derivation, real: list[str]) -> tuple[tuple[ToneLine, ...], tupl
     return (harm, *_every_line(prog, harm, asg, rename, outputs, invariant, real, der.orders))
 
 
+def _system_renamed(prog, values: dict) -> tuple[list, dict, set]:
+    """A system program on private names: ``DetInv_m`` (or ``1/L``) as ``ComplexInverse`` of the expanded determinant.
+
+    The ``Det_m`` assignments are folded into their reciprocals; the reciprocals and the adjugate
+    entries are returned as order-independent (with the public symbols, added by the caller).
+    """
+    rename, dets, asg, invariant = {}, {}, [], set()
+    for s, e in prog.assignments:
+        kind = getattr(meaning(s), "kind", None)
+        e = sp.sympify(e).xreplace(values)
+        rename[s] = sp.Symbol("_" + s.name)
+        if kind == "determinant":
+            dets[s] = sp.expand(e)
+            continue
+        if kind in ("determinant inverse", "tone inverse"):
+            e = fix_denominator(e.xreplace(dets))
+        if kind in ("determinant inverse", "tone inverse", "adjugate"):
+            invariant.add(rename[s])
+        asg.append((rename[s], e.xreplace(rename)))
+    return asg, rename, invariant
+
+
+def _system_every_line(prog, harm, p, ctx, top) -> tuple[tuple[LinesStage, ...], tuple]:
+    """The body computing every output of every line (entry ``line * p + output``), staged by order."""
+    asg, rename, invariant, real, _ = ctx
+    defined = {s for s, _ in asg}
+    outputs = {k: sp.sympify(v).xreplace(rename) for k, v in prog.outputs.items()}
+    stages_in, done, keys = [], set(), []
+    for n in range(1, top + 1):
+        here = [(j, i) for j, h in enumerate(harm) for i in range(p) if n in h.output_orders[i]]
+        if not here:
+            continue
+        keys += [(i, n, harm[j].body) for j, i in here]
+        targets = [rename[s] for s, _ in prog.pruned(keys).assignments if rename[s] not in done and rename[s] in defined]
+        done |= set(targets)
+        stages_in.append((n, targets, [outputs[(i, n, harm[j].body)] for j, i in here], [j * p + i for j, i in here]))
+    stages = straight_line(asg, [st[:3] for st in stages_in], real=real, invariant=invariant)
+    out, seen = [], set()
+    for (n, _, _, here), st in zip(stages_in, stages):
+        out.append(LinesStage(n, tuple(st.lines), tuple((i, v, i not in seen) for i, v in zip(here, st.values)),
+                              st.ops))
+        seen |= set(here)
+    blocks = tuple(block_size([ln for st in out if st.n <= N for ln in st.lines], rows=len(harm) * p)
+                   for N in range(1, top + 1))
+    return tuple(out), blocks
+
+
+def _system_lines(der: Derivation, real: list[str]) -> tuple[tuple[ToneLine, ...], tuple[LinesStage, ...], tuple]:
+    """The per-line bodies (every output at once) and the every-line body of a system under ``der.tones`` tones.
+
+    The recursion runs on :func:`~volterra_sym.codegen._system_context.coupling_outputs` of the
+    system (a power of a linear form of the outputs is one auxiliary output); only the original
+    outputs are returned.
+    """
+    system, N = der.ode, der.orders
+    prog = system_multitone_program(coupling_outputs(system), der.tones, N, conjugate=True, progress=False)
+    asg, rename, invariant = _system_renamed(prog, der.internal_values())
+    invariant |= {der.symbol(n) for n, _ in der.public}
+    ctx = (asg, rename, invariant, real, "(" + " + ".join(real) + ") * 0j")
+    harm = []
+    for m in progress_iter(der.harmonics, desc=f"{der.name}: lines", unit="line"):
+        body = tuple(-x for x in m) if is_negative(m) else m
+        per_output = tuple(tuple(n for n in range(1, N + 1) if prog.outputs.get((i, n, body), 0) != 0)
+                           for i in range(system.p))
+        orders = tuple(sorted(set().union(*per_output)))
+        h = _system_line(prog, body, system.p, orders, N, ctx)
+        harm.append(ToneLine(m, body, body != m, mname(body), line_name(m), orders, h.stages, blocks=h.blocks,
+                             blocks_orders=h.blocks_orders, result=h.result, output_orders=per_output))
+    harm = tuple(harm)
+    return (harm, *_system_every_line(prog, harm, system.p, ctx, N))
+
+
 def _terminates(der: Derivation, m: tuple[int, ...]) -> bool:
     """Whether every structurally nonzero order of ``c(m)`` is ``<= der.orders``."""
     p = sum(map(abs, m))
@@ -226,23 +315,41 @@ def _terminates(der: Derivation, m: tuple[int, ...]) -> bool:
 
 
 def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -> ToneModuleContext:
-    """The typed template context of a multi-tone derivation (``der.tones > 1``)."""
+    """The typed template context of a multi-tone derivation (``der.tones > 1``; one equation or a system)."""
     if not isinstance(der, Derivation) or der.tones < 2:
         raise CodegenError("`der` must be a Derivation with `tones` >= 2 (one tone: build_context)")
     real = [n for n, _ in der.public]
-    harm, every_line, every_line_blocks = _lines(der, real)
-    kernels = tuple(_kernel(der, n, real)
-                    for n in progress_iter(range(1, der.orders + 1), desc=f"{der.name}: kernels", unit="order"))
-    stability, stability_text, never = _stability(der, real)
     K = der.tones
+    if isinstance(der.ode, PolynomialSystem):
+        system = der.ode
+        harm, every_line, every_line_blocks = _system_lines(der, real)
+        kernels: tuple[KernelContext, ...] = ()
+        stability, stability_text, never, stability_lines = _system_stability(der, real)
+        equation = "; ".join(system.equation_strs())
+        system_fields = dict(
+            p=system.p, output_names=system.output_names, stability_lines=stability_lines,
+            output_orders={h.index: h.output_orders for h in harm},
+            determinant=sp.sstr(sp.collect(system.determinant, S)))
+        terminates = {h.index: not h.orders or _system_terminates(system, der.orders) for h in harm}
+        linear_operator, equilibrium, u = sp.sstr(system.L.tolist()), "", system.input_names[0]
+        title = f"{der.name}: generated {K}-tone Volterra-series evaluators for the system {equation}."
+    else:
+        harm, every_line, every_line_blocks = _lines(der, real)
+        kernels = tuple(_kernel(der, n, real)
+                        for n in progress_iter(range(1, der.orders + 1), desc=f"{der.name}: kernels", unit="order"))
+        stability, stability_text, never = _stability(der, real)
+        equation, system_fields = der.ode.equation_str(), {}
+        terminates = {h.index: _terminates(der, h.index) for h in harm}
+        linear_operator, equilibrium, u = sp.sstr(der.ode.L), _equilibrium(der, real), "u"
+        title = f"{der.name}: generated {K}-tone Volterra-series evaluators for {equation}."
     description = textwrap.wrap(" ".join(der.description.split()), 88) if der.description else []
     return ToneModuleContext(
         name=der.name,
-        title=f"{der.name}: generated {K}-tone Volterra-series evaluators for {der.ode.equation_str()}.",
+        title=title,
         source_file=_source_label(der, root),
-        equation=der.ode.equation_str(),
+        equation=equation,
         forcing=" + ".join(f"Q{k} sin(Omega{k} t + phi{k})" for k in range(1, K + 1)),
-        linear_operator=sp.sstr(der.ode.L),
+        linear_operator=linear_operator,
         description=tuple(description),
         source=tuple(textwrap.wrap("Source: " + " ".join(der.source.split()), 88) if der.source.strip() else []),
         tones=K,
@@ -252,7 +359,7 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
         every_line=every_line,
         every_line_blocks=every_line_blocks,
         nonzero_orders={h.index: h.orders for h in harm},
-        series_terminates={h.index: _terminates(der, h.index) for h in harm},
+        series_terminates=terminates,
         argument_names=tuple(n for n, _ in der.public),
         kernel_argument_names=tuple(n for n, _ in der.kernel_arguments),
         public=_arguments(der, der.public),
@@ -265,10 +372,11 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
         stability=stability,
         stability_text=stability_text,
         always_unstable=never,
-        equilibrium=_equilibrium(der, real),
+        equilibrium=equilibrium,
         indicator_source=inspect.getsource(convergence_ratio),
         exports=(*(f"H{k.n}" for k in kernels), "KERNELS", *_BUILTIN, "ArgumentError"),
         derivation=der,
+        **system_fields,
     )
 
 
