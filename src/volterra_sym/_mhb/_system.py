@@ -23,14 +23,14 @@ linearised equations for ``lambda^{n_k} p_k`` with ``M^{-1}`` (a singular ``M``,
 holding a highest derivative, is refused). :func:`system_floquet_multipliers` is the independent
 check (variational equation over one period).
 
-Numpy only: the compiled and generated balance kernels are single-equation.
+Numpy only: the kernels are the plain functions of :mod:`._system_kernel` on a flat structure, which the
+generated system balance modules copy.
 """
 
 from __future__ import annotations
 
 import math
 from functools import cached_property
-from math import comb
 
 import numpy as np
 import sympy as sp
@@ -42,7 +42,7 @@ from .._system import PolynomialSystem
 from .._validation import check_positive_int
 from ..errors import ModelError, SimulationError, VolterraError
 from ._fourier import MAX_H, complex_to_real, real_to_complex
-from ._kernel import _centred, kernel_spectrum, real_jacobian_rows, real_rows
+from ._system_kernel import system_evaluate, system_hill, system_linear, system_products, system_spectra, system_split
 from ._newton import SERIES_ORDER
 from ._problem import Analysis, BalanceProblem
 from ._stability import parity_blocks, select_exponents
@@ -102,7 +102,11 @@ class SystemBalance:
         self._diff = 2 * self.H + self.m[:, None] - self.m[None, :]
         self._unit = np.zeros(2 * self.H + 1, dtype=complex)
         self._unit[self.H + 1], self._unit[self.H - 1] = -0.5j, 0.5j
-        self.structure = None  # the kernels below are bound methods: no flat structure
+        y_ptr, u_ptr = np.cumsum([0] + [len(f) for f in self.y_factors]), np.cumsum([0] + [len(u) for u in self.u_orders])
+        #: the flat structure of :mod:`._system_kernel` (what a generated system balance module holds)
+        self.structure = (p, self.nL, self.nB, tuple(self.eq), tuple(int(v) for v in y_ptr),
+                          tuple(k for f in self.y_factors for k, _ in f), tuple(d for f in self.y_factors for _, d in f),
+                          tuple(int(v) for v in u_ptr), tuple(e for u in self.u_orders for e in u), self.orders)
 
     # ------------------------------------------------------------ layout
     @property
@@ -148,111 +152,28 @@ class SystemBalance:
 
     def split(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(l[i, k, r], b[i, r], c[j])`` of ``theta``."""
-        p, nL, nB = self.p, self.nL, self.nB
-        nl = p * p * nL
-        return (theta[:nl].reshape(p, p, nL), theta[nl:nl + p * nB].reshape(p, nB),
-                theta[nl + p * nB:len(theta) - 2])
+        return system_split(theta, self.structure)
 
     def linear(self, theta: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``L(s)`` of shape ``(p, p, len(s))`` and ``B(s)`` of shape ``(p, len(s))``."""
-        l, b, _ = self.split(theta)
-        spow = s[None, :] ** np.arange(max(self.nL, self.nB, 1))[:, None]
-        return np.einsum("ikr,rn->ikn", l, spow[:self.nL]), b @ spow[:self.nB]
+        return system_linear(theta, s, self.structure)
 
-    # ------------------------------------------------------------ kernels
+    # ------------------------------------------------------------ kernels (._system_kernel)
     def products(self, Y: np.ndarray, theta: np.ndarray, operators: bool):
         """Monomial spectra ``P_j`` (at ``Q0 = 1``) and operators ``G[(i, k, d)]`` (two-sided, ``-H..H``)."""
-        H, s, Q0 = self.H, 1j * theta[-2] * self.m, theta[-1]
-        c = self.split(theta)[2]
-        P = np.zeros((len(self.eq), 2 * H + 1), dtype=complex)
-        G: dict[tuple[int, int, int], np.ndarray] = {}
-        for j, ys in enumerate(self.y_factors):
-            rest = np.ones(1, dtype=complex)
-            for e in self.u_orders[j]:
-                rest = np.convolve(rest, s**e * self._unit)
-            spectra = [s**d * Y[k] for k, d in ys]
-            full = rest
-            for F in spectra:
-                full = np.convolve(full, F)
-            P[j] = _centred(full, H)
-            if not operators:
-                continue
-            weight = c[j] * Q0 ** self.nu[j]
-            for kd in sorted(set(ys)):
-                Q, left_out = rest, False
-                for f, F in zip(ys, spectra):
-                    if f == kd and not left_out:
-                        left_out = True
-                        continue
-                    Q = np.convolve(Q, F)
-                key = (self.eq[j], *kd)
-                G[key] = G.get(key, 0) + (weight * ys.count(kd)) * _centred(Q, 2 * H)[self._diff]
-        return P, G
+        return system_products(Y, theta, self.H, self.structure, operators)
 
     def spectra(self, x: np.ndarray) -> np.ndarray:
         """Two-sided ``Y_k(m)``, shape ``(p, 2H + 1)``."""
-        N = 2 * self.H + 1
-        return np.array([kernel_spectrum(x[k * N:(k + 1) * N], self.H) for k in range(self.p)])
+        return system_spectra(x, self.H, self.p)
 
     def evaluate(self, x, theta, H, structure, jacobian, dtheta):
         """``(R, J, D)`` as :func:`._kernel.kernel_evaluate`, in the system's real layout."""
-        p, N, Q0 = self.p, 2 * self.H + 1, theta[-1]
-        Y, s = self.spectra(x), 1j * theta[-2] * self.m
-        Lv, Bv = self.linear(theta, s)
-        P, G = self.products(Y, theta, jacobian)
-        c, eq = self.split(theta)[2], np.array(self.eq, dtype=int)
-        cq = c * Q0 ** self.nu
-        R = np.einsum("ikn,kn->in", Lv, Y) - Q0 * Bv * self._unit
-        np.add.at(R, eq, cq[:, None] * P)
-        Rr = np.concatenate([real_rows(R[i], self.H) for i in range(p)])
-        Jr = np.empty((0, p * N))
-        if jacobian:
-            Jr = np.block([[real_jacobian_rows(self._block(Lv, None, G, s, i, k, 0), self.H) for k in range(p)]
-                           for i in range(p)])
-        Dr = np.empty((0, len(theta)))
-        if dtheta:
-            Dr = self._dtheta(Y, theta, s, Lv, Bv, P, cq)
-        return Rr, Jr, Dr
-
-    def _block(self, Lv, l, G, s, i, k, r):
-        """Block ``(i, k)`` of the Hill matrix ``A_r`` (``r = 0``: the Jacobian), complex two-sided."""
-        diag = Lv[i, k] if r == 0 else sum(l[i, k, q] * comb(q, r) * s ** (q - r) for q in range(r, self.nL))
-        A = np.diag(np.asarray(diag, dtype=complex) * np.ones(len(s)))
-        for (ii, kk, d), Gm in G.items():
-            if ii == i and kk == k and d >= r:
-                A = A + Gm * (comb(d, r) * s[None, :] ** (d - r))
-        return A
-
-    def _dtheta(self, Y, theta, s, Lv, Bv, P, cq):
-        p, nL, nB, N = self.p, self.nL, self.nB, 2 * self.H + 1
-        Omega, Q0 = theta[-2], theta[-1]
-        l, b, c = self.split(theta)
-        spow = s[None, :] ** np.arange(max(nL, nB, 1))[:, None]
-        D = np.zeros((p, N, len(theta)), dtype=complex)
-        for i in range(p):
-            for k in range(p):
-                D[i, :, (i * p + k) * nL:(i * p + k + 1) * nL] = (spow[:nL] * Y[k]).T
-            off = p * p * nL + i * nB
-            D[i, :, off:off + nB] = -Q0 * (spow[:nB] * self._unit).T
-        base = p * p * nL + p * nB
-        r_l, r_b = np.arange(nL), np.arange(nB)
-        dL = np.einsum("ikr,rn->ikn", l * r_l, spow[:nL])
-        D[:, :, -2] = (np.einsum("ikn,kn->in", dL, Y) - Q0 * ((b * r_b) @ spow[:nB]) * self._unit) / Omega
-        D[:, :, -1] = -Bv * self._unit
-        for j, i in enumerate(self.eq):
-            D[i, :, base + j] = Q0 ** self.nu[j] * P[j]
-            D[i, :, -2] += cq[j] * self.deg[j] / Omega * P[j]
-            if self.nu[j]:
-                D[i, :, -1] += c[j] * self.nu[j] * Q0 ** (self.nu[j] - 1) * P[j]
-        return np.concatenate([real_rows(D[i], self.H) for i in range(p)])
+        return system_evaluate(x, theta, self.H, self.structure, jacobian, dtheta)
 
     def hill(self, x, theta, H, structure):
         """``A_0 .. A_{n-1}`` (``n = max highest order``), each ``(p (2H+1), p (2H+1))``, real layout."""
-        Y, s, l = self.spectra(x), 1j * theta[-2] * self.m, self.split(theta)[0]
-        Lv = self.linear(theta, s)[0]
-        G = self.products(Y, theta, True)[1]
-        return [np.block([[real_jacobian_rows(self._block(Lv, l, G, s, i, k, r), self.H) for k in range(self.p)]
-                          for i in range(self.p)]) for r in range(max(self.orders))]
+        return system_hill(x, theta, self.H, self.structure)
 
     @cached_property
     def _refused(self) -> str:

@@ -32,9 +32,11 @@ import sympy as sp
 
 from .._derivation import Derivation
 from .._harmonics import OMEGA, Q0
-from .._model import PolynomialODE
-from .._mhb import _kernel, _loops
+from .._model import PolynomialODE, S
+from .._mhb import _kernel, _loops, _system_kernel
 from .._mhb._fourier import MAX_H, BalanceSystem, coefficient_exprs
+from .._mhb._system import SystemBalance
+from .._system import PolynomialSystem
 from ..errors import CodegenError
 from ._context import Argument, _arguments, _signature, _source_label
 from ._emit import template_environment
@@ -78,6 +80,8 @@ class BalanceContext:
     grad_ops: int
     numpy_source: str
     numba_source: str
+    #: a system: ``p`` outputs (unknowns and rows ``p (2H + 1)``), the kernels of ``_mhb._system_kernel``
+    p: int = 1
 
 
 def _theta_names(ode: PolynomialODE, nL: int, nB: int) -> tuple[str, ...]:
@@ -97,8 +101,69 @@ def _sources(names: tuple[str, ...], module: types.ModuleType, decorator: str = 
     return "\n\n\n".join(decorator + p for p in parts)
 
 
+#: The functions of :mod:`volterra_sym._mhb._kernel` the system kernels call.
+_SYSTEM_HELPERS = ("kernel_spectrum", "_centred", "real_rows", "real_jacobian_rows", "_binomial")
+
+
+def _system_balance_context(der: Derivation, root: str | os.PathLike | None) -> BalanceContext:
+    """The context of a one-input system's balance module: theta and the kernels of ``_mhb._system_kernel``."""
+    system = der.ode
+    balance = SystemBalance(system, 1)
+    values = der.internal_values()
+    p, nL, nB = system.p, balance.nL, balance.nB
+    exprs = [c for i in range(p) for k in range(p) for c in _poly(system.L[i, k], nL)]
+    exprs += [c for i in range(p) for c in _poly(system.B[i, 0], nB)]
+    exprs += [mono.coeff for row in system.monomials for mono in row]
+    theta = [sp.sympify(e).xreplace(values) for e in exprs] + [values[OMEGA], values[Q0]]
+    real = [n for n, _ in der.public]
+    grad = [sp.diff(e, der.symbol(n)) for n in real for e in theta]
+    coeff_lines, coeff_values, coeff_ops = _block(theta, real)
+    grad_lines, grad_flat, grad_ops = _block(grad, real)
+    nt = len(theta)
+    monos = [sp.sstr(m.expr(system.outputs, system.inputs, system.t) / m.coeff).replace("(t)", "")
+             for row in system.monomials for m in row]
+    names = (*(f"l{i}{k}_{r}" for i in range(p) for k in range(p) for r in range(nL)),
+             *(f"b{i}_{r}" for i in range(p) for r in range(nB)),
+             *(f"c{i}[{m}]" for i, m in zip(balance.eq, monos)), "Omega", "Q0")
+    return BalanceContext(
+        name=der.name,
+        module=f"balance.{der.name}",
+        source_file=_source_label(der, root),
+        equation="; ".join(system.equation_strs()),
+        description=tuple(textwrap.wrap(" ".join(der.description.split()), 88)) if der.description else (),
+        public=_arguments(der, der.public),
+        argument_names=tuple(real),
+        signature=_signature(der.public),
+        call=", ".join(real),
+        structure=balance.structure,
+        theta_names=names,
+        odd=bool(system.is_odd),
+        order=max(balance.orders),
+        hill_ok=not balance._refused,
+        max_h=MAX_H,
+        coeff_lines=coeff_lines,
+        coeff_values=coeff_values,
+        coeff_ops=coeff_ops,
+        grad_lines=grad_lines,
+        grad_values=tuple(grad_flat[i * nt:(i + 1) * nt] for i in range(len(real))),
+        grad_ops=grad_ops,
+        numpy_source=_sources(_SYSTEM_HELPERS, _kernel) + "\n\n\n" + _sources(_system_kernel.SYSTEM_KERNELS,
+                                                                             _system_kernel),
+        numba_source="",
+        p=p,
+    )
+
+
+def _poly(expr: sp.Expr, n: int) -> list[sp.Expr]:
+    """The coefficients of ``s**0 .. s**(n-1)`` of ``expr`` (as :class:`SystemBalance` orders them)."""
+    poly = sp.Poly(sp.expand(expr), S)
+    return [poly.coeff_monomial(S**r) for r in range(n)]
+
+
 def build_balance_context(der: Derivation, root: str | os.PathLike | None = None) -> BalanceContext:
-    """The template context of ``der``'s balance module (``der.ode`` a single :class:`PolynomialODE`)."""
+    """The template context of ``der``'s balance module (one :class:`PolynomialODE`, or a one-input system)."""
+    if isinstance(der.ode, PolynomialSystem):
+        return _system_balance_context(der, root)
     ode = der.ode
     system = BalanceSystem(ode, 1)
     values = der.internal_values()
@@ -146,10 +211,14 @@ def render_balance_module(der: Derivation, *, root: str | os.PathLike | None = N
     CodegenError
         ``der`` is not a Derivation of a single polynomial ODE, or ``backend`` is unknown.
     """
-    if not isinstance(der, Derivation) or not isinstance(der.ode, PolynomialODE):
-        raise CodegenError(f"`der` must be a Derivation of a single PolynomialODE; got {der!r}")
+    if not isinstance(der, Derivation) or not has_balance_module(der):
+        raise CodegenError(f"`der` must be a Derivation of a PolynomialODE or a one-input PolynomialSystem, "
+                           f"forced by one tone; got {der!r}")
     if backend not in ("numpy", "numba"):
         raise CodegenError(f"`backend` must be 'numpy' or 'numba'; got {backend!r}")
+    if backend == "numba" and isinstance(der.ode, PolynomialSystem):
+        raise CodegenError("`backend` 'numba' has no system balance kernels yet (the system kernels are numpy); "
+                           "render the system's balance module with backend='numpy'")
     context = build_balance_context(der, root) if context is None else context
     data = {f.name: getattr(context, f.name) for f in dataclasses.fields(context)}
     text = template_environment().get_template("balance_module.py.jinja").render(data, numba=backend == "numba")
@@ -157,21 +226,25 @@ def render_balance_module(der: Derivation, *, root: str | os.PathLike | None = N
 
 
 def has_balance_module(der: Derivation) -> bool:
-    """Whether ``der`` gets balance modules: one ODE forced by one tone ``u = Q0 sin(Omega t)``.
+    """Whether ``der`` gets balance modules: one ODE, or a system with one input, forced by ``u = Q0 sin(Omega t)``.
 
-    Systems and multi-tone derivations have none (their balance runs in the library:
-    :func:`volterra_sym.frequency_response` takes systems; several tones have no periodic balance).
+    Multi-tone derivations and systems of several inputs have none (several tones have no periodic
+    balance; the library's system balance forces one input). A system's module is numpy only.
     """
-    return isinstance(der.ode, PolynomialODE) and der.tones == 1
+    if der.tones != 1:
+        return False
+    return isinstance(der.ode, PolynomialODE) or (isinstance(der.ode, PolynomialSystem) and der.ode.q == 1)
 
 
 def balance_texts(der: Derivation, root: str | os.PathLike | None) -> dict[str, str]:
-    """``{sub-folder: text}`` of both back ends (:data:`BALANCE_FOLDERS`); empty unless :func:`has_balance_module`."""
+    """``{sub-folder: text}`` of the back ends (:data:`BALANCE_FOLDERS`; a system: numpy only); empty unless
+    :func:`has_balance_module`."""
     if not has_balance_module(der):
         return {}
     context = build_balance_context(der, root)
+    backends = ("numpy",) if isinstance(der.ode, PolynomialSystem) else ("numpy", "numba")
     return {sub: render_balance_module(der, root=root, backend=backend, context=context)
-            for sub, backend in zip(BALANCE_FOLDERS, ("numpy", "numba"))}
+            for sub, backend in zip(BALANCE_FOLDERS, backends)}
 
 
 def compile_balance_module(obj: Derivation | PolynomialODE, *, backend: str = "numpy",
