@@ -15,6 +15,8 @@ from __future__ import annotations
 import ast
 import functools
 import importlib.util
+import inspect
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +25,7 @@ import pytest
 import volterra_sym._system_tones as system_tones
 from volterra_sym import Derivation, PolynomialSystem
 from volterra_sym.codegen._derive import load_derivation
+from volterra_sym.codegen._vector_body import vector_kernel
 from volterra_sym.errors import CodegenError
 from volterra_sym.generated import duffing_two_tone, two_dof_two_tone as mod
 
@@ -150,6 +153,27 @@ def test_lines_agree_with_converged_simulations_and_errors_fall_with_amplitude()
         n0 = mod.NONZERO_ORDERS[m if m in mod.NONZERO_ORDERS else tuple(-x for x in m)][0]
         n1 = 9 if n0 % 2 else 8
         assert np.all(errors[1:, q] > errors[:-1, q] * 2.0 ** (n1 - n0) / 4), (m, errors[:, q])
+
+
+@pytest.mark.parametrize("m", [(1, 0), (2, -1), (0, 0)])
+def test_simd_block_kernels_equal_the_numpy_bodies(m):
+    """The numba module's block kernels (codegen/_vector_body.py) run as plain Python over ``_VW``-point
+    rows, a partial block included, against the numpy bodies: every output as a row."""
+    name = "_c" + "_".join(str(x) if x >= 0 else f"m{-x}" for x in m)
+    for body, rows in ((getattr(mod, name), 2), (getattr(mod, name + "_orders"), 2 * mod.MAX_ORDER)):
+        vk = vector_kernel(ast.parse(textwrap.dedent(inspect.getsource(body))).body[0])
+        assert vk is not None, body.__name__
+        scope = {"_VW": 8, "np": np}
+        exec(compile(vk.source, vk.name, "exec"), scope)  # noqa: S102 - the kernel text under test
+        g = _grid(5, seed=9)
+        args = [g[n] for n in mod.ARGUMENTS]
+        inp = np.full(len(args) * 8, np.inf)  # rows beyond the 5 points are never read
+        for j, a in enumerate(args):
+            inp[j * 8:j * 8 + 5] = a
+        res = np.full(rows * 16, np.inf)
+        scope[vk.name](mod.MAX_ORDER, inp, np.full(vk.slots * 8, np.inf), res, 5)
+        got = np.array([res[16 * r:16 * r + 5] + 1j * res[16 * r + 8:16 * r + 13] for r in range(rows)])
+        np.testing.assert_allclose(got, np.array(body(mod.MAX_ORDER, *args)), rtol=1e-12, atol=1e-300)
 
 
 @pytest.mark.slow
