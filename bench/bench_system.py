@@ -8,7 +8,7 @@ One run measures and prints, with the ratios against baselines timed in the same
   ``--points`` random points, against ``bare H1``: one numpy pass evaluating ``H_1(j Omega)`` of
   both outputs (the closed-form 2x2 solve, adjugate over determinant) alone (target: within 5x);
 * ``numba`` -- ``generated/numba/two_dof.py``'s ``harmonic`` against a plain ``numba.njit(parallel=True)``
-  loop calling the same compiled scalar body (``_s_c1``) (target: within 1.5x).
+  loop calling the same compiled scalar body (``_jit(_c1)``) (target: within 1.5x).
 
 Each ratio is printed for the best and for the median of the interleaved repeats (and, for
 numpy, the median CPU time); a target is met when all of them are within it.
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from bench._common import interleaved, machine_line
-from volterra_sym.codegen._context import build_context
+from volterra_sym.codegen import build_context
 from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import render_module
 from volterra_sym.codegen._numba_backend import numba_available, render_numba_module
@@ -85,7 +85,7 @@ def numba_cases(p: tuple, repeat: int) -> dict:
     spec = importlib.util.spec_from_file_location("two_dof_numba", ROOT / "generated" / "numba" / "two_dof.py")
     nbm = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(nbm)
-    body = nbm._s_c1
+    body = nbm._jit(nbm._c1)  # the scalar compiled body (the module itself runs its SIMD block kernel)
 
     @nb.njit(parallel=True, error_model="numpy", cache=False)
     def plain(order, Om, k1, k2, c1, c2, a, b, Q0, out):

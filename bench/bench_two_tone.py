@@ -32,7 +32,7 @@ import numpy as np
 
 from bench._common import interleaved, machine_line
 from volterra_sym import set_progress
-from volterra_sym.codegen._context import build_context
+from volterra_sym.codegen import build_context
 from volterra_sym.codegen._derive import load_derivation
 from volterra_sym.codegen._emit import render_module
 from volterra_sym.codegen._numba_backend import numba_available, render_numba_module

@@ -9,7 +9,8 @@ import sympy as sp
 from volterra_sym import PolynomialODE
 from volterra_sym._derivation import Derivation
 from volterra_sym.codegen import _derive as derive_module
-from volterra_sym.codegen._emit import compile_module, render_module
+from volterra_sym.codegen import compile_module
+from volterra_sym.codegen._emit import render_module
 from volterra_sym.errors import CodegenError
 
 t = sp.Symbol("t")

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from volterra_sym.codegen._derive import derivation_files, load_derivation
-from volterra_sym.codegen._emit import compile_module
+from volterra_sym.codegen import compile_module
 from volterra_sym.codegen._numba_backend import NUMBA_SUBDIR, compile_numba_module, numba_available, render_numba_module
 from volterra_sym.errors import CodegenError
 

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from volterra_sym.codegen._derive import load_derivation
-from volterra_sym.codegen._emit import compile_module
+from volterra_sym.codegen import compile_module
 from volterra_sym.codegen._numba_backend import (
     VectorConfig,
     compile_numba_module,

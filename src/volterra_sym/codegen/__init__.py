@@ -3,13 +3,17 @@
 The flow, one derivation at a time (``make derive`` / ``volterra-sym derive`` in
 :mod:`~volterra_sym.codegen._derive`, or :func:`compile_module` in memory)::
 
-    Derivation --build_context--> ModuleContext --render_module(config)--> text --> file / module
-                  (_context)                        (emit + templates)          (_output)
+    Derivation --build_context--> context --render_module(config)--> text --> file / module
+                   (_build)                   (emit + templates)          (_output)
 
-* :mod:`~volterra_sym.codegen._context` -- :func:`build_context`: the typed template
-  context (:class:`~volterra_sym.codegen._context.ModuleContext`: kernels, harmonic
-  bodies, Routh-Hurwitz conditions from :mod:`volterra_sym._stability`, docs),
-  built once per derivation from the engine programs;
+* :mod:`~volterra_sym.codegen._build` -- :func:`build_context`: the one place the model and
+  the forcing pick the typed template context, built once per derivation from the engine
+  programs: :mod:`~volterra_sym.codegen._context` (one equation:
+  :class:`~volterra_sym.codegen._context.ModuleContext`, kernels, harmonic bodies,
+  Routh-Hurwitz conditions from :mod:`volterra_sym._stability`, docs),
+  :mod:`~volterra_sym.codegen._system_context` (a system) or
+  :mod:`~volterra_sym.codegen._tone_context` (several tones, one equation or a system);
+  each context names its top-level template;
 * :mod:`~volterra_sym.codegen._straight` -- grouping, CSE and scheduling of each body
   into typed :class:`~volterra_sym.codegen._straight.Line` statements, printed by
 * :mod:`~volterra_sym.codegen._printer` -- :class:`StrictNumPyPrinter`, the strict numpy printer;
@@ -33,7 +37,8 @@ Symbols that carry a meaning (``_G_m = 1/L(j m Omega)``, ``_R_m = |G_m|**2``) ar
 looked up in :mod:`volterra_sym._symbols`, never parsed from their names.
 """
 
-from ._context import ModuleContext, build_context
+from ._build import build_context
+from ._context import ModuleContext
 from ._output import compile_module, write_atomic, write_module
 from ._emit import NUMBA, NUMPY, TEMPLATES, CodegenConfig, render_module, template_environment
 from ._numba_backend import compile_numba_module, render_numba_module, write_numba_module

@@ -1,12 +1,14 @@
 """The template context of a generated module, built once per derivation as typed data.
 
-:func:`build_context` turns a :class:`~volterra_sym._derivation.Derivation` into a
+:func:`build_equation_context` turns a :class:`~volterra_sym._derivation.Derivation` into a
 :class:`ModuleContext`: the kernels (:class:`KernelContext`), the harmonic bodies
 (:class:`HarmonicEntry` with their recursion :class:`StageContext` list and, where
 cheaper, an :class:`ExplicitPath` of closed forms, see
 :mod:`~volterra_sym.codegen._explicit_path`), the Routh-Hurwitz stability conditions
 and the documentation strings. Every back end renders the same context with its own
-templates (:mod:`~volterra_sym.codegen._emit`).
+templates (:mod:`~volterra_sym.codegen._emit`). Systems and several tones build theirs in
+:mod:`~volterra_sym.codegen._system_context` and :mod:`~volterra_sym.codegen._tone_context` (from the
+parts defined here); :func:`~volterra_sym.codegen._build.build_context` picks the builder.
 """
 
 from __future__ import annotations
@@ -27,14 +29,13 @@ from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
 from .._symbols import inverse_index, register
-from .._system import PolynomialSystem
 from ._cost import harmonic_blocks
 from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator
 from ._explicit import explicit_contributions
 from ._printer import StrictNumPyPrinter
 from ._straight import Line, Stage, straight_line
 
-__all__ = ["Argument", "StageContext", "KernelContext", "HarmonicEntry", "ModuleContext", "build_context"]
+__all__ = ["Argument", "StageContext", "KernelContext", "HarmonicEntry", "ModuleContext", "build_equation_context"]
 
 
 @dataclass(frozen=True)
@@ -117,6 +118,10 @@ class ModuleContext:
     def forcing_text(self) -> str:
         """The forcing as docstring text (the runtime's comments): ``u(t) = Q0 sin(Omega t)``."""
         return "``u(t) = Q0 sin(Omega t)``"
+
+    def template_for(self, backend: str) -> str:
+        """The top-level template of ``backend`` ("numpy" or "numba")."""
+        return "module.py.jinja" if backend == "numpy" else "numba_module.py.jinja"
 
     def template_dict(self) -> dict:
         """The fields as a mapping (the top-level names templates and extras read), and ``forcing_text``."""
@@ -268,21 +273,12 @@ def _equilibrium(der: Derivation, real: list[str]) -> str:
     return "" if y0 == 0 else StrictNumPyPrinter(real=real).doprint(y0)
 
 
-def build_context(der: Derivation, root: str | os.PathLike | None = None) -> ModuleContext:
-    """The typed template context of ``der`` (engine programs, CSE, cost decisions, docs).
+def build_equation_context(der: Derivation, root: str | os.PathLike | None = None) -> ModuleContext:
+    """The typed template context of a one-equation, one-tone ``der`` (engine programs, CSE, cost decisions, docs).
 
     ``root`` is the directory the header's derivation path is relative to. Extras
     (``der.extras``) are rendered later, by :func:`~volterra_sym.codegen._emit.render_module`.
     """
-    # Multi-tone forcing (one equation or a system) and systems: their own contexts
-    if der.tones > 1:
-        from ._tone_context import build_tone_context
-
-        return build_tone_context(der, root)  # type: ignore[return-value]
-    if isinstance(der.ode, PolynomialSystem):
-        from ._system_context import build_system_context
-
-        return build_system_context(der, root)
     real = [n for n, _ in der.public]
     harm, supported, nonzero = _harmonics(der, real)
     kernels = tuple(_kernel(der, n, real)

@@ -43,8 +43,9 @@ from typing import IO, Callable, Iterable, Sequence
 from .._derivation import Derivation
 from ..errors import CodegenError, VolterraError
 from ._balance import BALANCE_FOLDERS, balance_texts
-from ._context import build_context
-from ._emit import render_module, write_atomic
+from ._build import build_context
+from ._emit import render_module
+from ._output import write_atomic
 from ._numba_backend import render_numba_module
 
 __all__ = ["load_derivation", "derivation_files", "derive", "HEADER"]

@@ -23,13 +23,13 @@ import sympy as sp
 
 from .._derivation import Derivation
 from ..errors import CodegenError
-from ._context import ModuleContext, build_context
+from ._build import build_context
+from ._context import ModuleContext
 from ._printer import StrictNumPyPrinter
 from ._straight import straight_line
-from ._system_context import SystemModuleContext
+from ._tone_context import ToneModuleContext
 
-__all__ = ["CodegenConfig", "NUMPY", "NUMBA", "render_module", "write_module", "write_atomic", "compile_module",
-           "TEMPLATES", "template_environment", "build_context"]
+__all__ = ["CodegenConfig", "NUMPY", "NUMBA", "render_module", "TEMPLATES", "template_environment", "build_context"]
 
 #: The folder of the jinja2 templates.
 TEMPLATES = Path(__file__).resolve().parent / "templates"
@@ -137,7 +137,7 @@ def render_module(
     *,
     root: str | os.PathLike | None = None,
     config: CodegenConfig | None = None,
-    context: ModuleContext | None = None,
+    context: ModuleContext | ToneModuleContext | None = None,
 ) -> str:
     """The generated module's source text for ``der``.
 
@@ -164,21 +164,18 @@ def render_module(
     config = NUMPY if config is None else config
     if not isinstance(config, CodegenConfig):
         raise CodegenError(f"`config` must be a CodegenConfig; got {type(config).__name__}")
-    # Multi-tone derivations: their own context and template, codegen/_tone_context.py
-    if der.tones > 1:
-        from ._tone_context import render_tone_module
-        return render_tone_module(der, root=root, config=config, context=context)  # type: ignore[arg-type]
     if context is None:
         context = build_context(der, root)
-    elif not isinstance(context, ModuleContext) or context.derivation is not der:
-        raise CodegenError("`context` must be the ModuleContext that build_context made for this `der`")
+    elif not isinstance(context, (ModuleContext, ToneModuleContext)) or context.derivation is not der:
+        raise CodegenError("`context` must be the context that build_context made for this `der`")
     extra_dirs = [str(Path(der.path).resolve().parent)] if der.path else []
     env = template_environment(extra_dirs)
     data = {**context.template_dict(), "config": config}
-    data.update(_extras(der, env, data, extra_dirs))
-    # Systems: a system context names its own top-level templates
-    template = context.template_for(config.backend) if isinstance(context, SystemModuleContext) else config.template
-    text = env.get_template(template).render(data)
+    if isinstance(context, ToneModuleContext):  # several tones take no extras (Derivation refuses them)
+        data["overridden"] = ()
+    else:
+        data.update(_extras(der, env, data, extra_dirs))
+    text = env.get_template(context.template_for(config.backend)).render(data)
     text = re.sub(r"\n{4,}", "\n\n\n", text)  # at most two blank lines between sections
     try:
         ast.parse(text)
@@ -186,5 +183,3 @@ def render_module(
         raise CodegenError(f"generated code for {der.name!r} does not parse: {exc}") from exc
     return text
 
-
-from ._output import compile_module, write_atomic, write_module  # noqa: E402  (they render through here)

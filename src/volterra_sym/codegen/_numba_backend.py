@@ -39,7 +39,8 @@ from pathlib import Path
 
 from .._derivation import Derivation
 from ..errors import CodegenError
-from ._context import ModuleContext, build_context
+from ._build import build_context
+from ._context import ModuleContext
 from ._emit import NUMBA, CodegenConfig, render_module
 from ._output import load_source, write_atomic
 from ._vector_body import VectorKernel, vector_kernels

@@ -19,6 +19,7 @@ from typing import Any, Iterable
 from .._derivation import Derivation
 from .._model import PolynomialODE
 from ..errors import CodegenError
+from ._emit import render_module
 
 __all__ = ["write_module", "write_atomic", "compile_module", "load_source"]
 
@@ -29,8 +30,6 @@ def write_module(der: Derivation, out_dir: str | os.PathLike, *, root: str | os.
     The file is rewritten only when its bytes change (so ``make derive`` is idempotent
     and leaves modification times alone).
     """
-    from ._emit import render_module
-
     text = render_module(der, root=root if root is not None else Path(out_dir).resolve().parent)
     return write_atomic(Path(out_dir), der.name, text)
 
@@ -103,8 +102,6 @@ def compile_module(
     >>> float(mod.amplitude(1.2, a=0.1, k=1.0, zeta=0.2, Q0=0.3)) > 0
     True
     """
-    from ._emit import render_module
-
     if isinstance(obj, PolynomialODE):
         der = Derivation(name=name or "oscillator", ode=obj, orders=orders, harmonics=harmonics, **derivation_kwargs)
     elif isinstance(obj, Derivation):

@@ -8,9 +8,12 @@ intermodulation products). :func:`build_tone_context` runs the engine's
 as conjugates), cuts it into one straight-line body per line listed in
 ``harmonics`` (stages by order, as for one tone), and gathers the kernels, the
 Routh-Hurwitz conditions and the documentation from
-:mod:`~volterra_sym.codegen._context`. :func:`render_tone_module` renders it with
-``templates/tone_module.py.jinja`` (numpy or numba, by the
-:class:`~volterra_sym.codegen._emit.CodegenConfig`).
+:mod:`~volterra_sym.codegen._context`. :func:`~volterra_sym.codegen._emit.render_module` renders it
+with ``templates/tone_module.py.jinja`` (numpy or numba, by the
+:class:`~volterra_sym.codegen._emit.CodegenConfig`). A system with one input under ``K`` tones
+(every tone on that input) is the same context with ``p`` outputs: its bodies return every
+output at once (:func:`~volterra_sym._system_tones.system_multitone_program` on
+:func:`~volterra_sym.codegen._system_context.coupling_outputs`), the templates branch on ``p > 1``.
 
 Phases are not arguments of the bodies: every term of ``c_n(m)`` carries
 ``exp(j m.phi)``, so the public functions multiply the zero-phase value by it.
@@ -18,14 +21,11 @@ Phases are not arguments of the bodies: every term of ``c_n(m)`` carries
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import inspect
 import os
-import re
 import textwrap
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import sympy as sp
 
@@ -57,10 +57,7 @@ from ._system_context import _stability as _system_stability
 from ._system_context import _terminates as _system_terminates
 from ._system_context import coupling_outputs
 
-if TYPE_CHECKING:
-    from ._emit import CodegenConfig
-
-__all__ = ["TONE_TEMPLATE", "ToneLine", "ToneModuleContext", "build_tone_context", "line_name", "render_tone_module"]
+__all__ = ["TONE_TEMPLATE", "ToneLine", "ToneModuleContext", "build_tone_context", "line_name"]
 
 #: The top-level template of a multi-tone module (both back ends).
 TONE_TEMPLATE = "tone_module.py.jinja"
@@ -164,6 +161,10 @@ class ToneModuleContext:
     output_orders: dict = dataclasses.field(default_factory=dict)
     determinant: str = ""
     stability_lines: tuple[str, ...] = ()
+
+    def template_for(self, backend: str) -> str:
+        """The top-level template (both back ends: it branches on the configuration)."""
+        return TONE_TEMPLATE
 
     def template_dict(self) -> dict:
         """The fields as a mapping (the top-level names the templates read), and ``forcing_text``."""
@@ -378,31 +379,3 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
         derivation=der,
         **system_fields,
     )
-
-
-def render_tone_module(
-    der: Derivation,
-    *,
-    root: str | os.PathLike | None = None,
-    config: CodegenConfig | None = None,
-    context: ToneModuleContext | None = None,
-) -> str:
-    """The source text of the multi-tone module of ``der`` for the back end ``config``.
-
-    Called by :func:`~volterra_sym.codegen._emit.render_module` for ``der.tones > 1``.
-    """
-    from ._emit import NUMPY, template_environment
-
-    config = NUMPY if config is None else config
-    if context is None:
-        context = build_tone_context(der, root)
-    elif not isinstance(context, ToneModuleContext) or context.derivation is not der:
-        raise CodegenError("`context` must be the ToneModuleContext that build_context made for this `der`")
-    data = {**context.template_dict(), "config": config, "overridden": ()}
-    text = template_environment().get_template(TONE_TEMPLATE).render(data)
-    text = re.sub(r"\n{4,}", "\n\n\n", text)  # at most two blank lines between sections
-    try:
-        ast.parse(text)
-    except SyntaxError as exc:  # pragma: no cover - a template bug, never user input
-        raise CodegenError(f"generated code for {der.name!r} does not parse: {exc}") from exc
-    return text
