@@ -305,7 +305,9 @@ class Derivation:
         one of ``m``/``-m`` each, ``|m_1| + ... + |m_K| <= orders``), ``extras`` are not taken,
         and the module (:mod:`volterra_sym.codegen._tone_context`) has ``harmonic``,
         ``harmonic_orders``, ``amplitude``, ``intermod``, ``convergence`` and ``stable``
-        with ``m=(m1, ..., mK)`` and the phases as keywords ``phi1..phiK``.
+        with ``m=(m1, ..., mK)`` and the phases as keywords ``phi1..phiK``. A system ``ode``
+        with one input takes every tone on that input (its functions take ``output=`` as
+        a system module's); a system with several inputs is refused.
 
     Raises
     ------
