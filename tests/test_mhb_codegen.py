@@ -23,6 +23,7 @@ import sympy as sp
 from numpy.testing import assert_allclose
 
 from volterra_sym._harmonics import OMEGA, Q0
+from volterra_sym._model import PolynomialODE
 from volterra_sym._mhb import balance_system
 from volterra_sym._mhb._stability import hill_matrices
 from volterra_sym.codegen._balance import compile_balance_module, has_balance_module, render_balance_module
@@ -31,8 +32,10 @@ from volterra_sym.codegen._numba_backend import numba_available
 from volterra_sym.errors import CodegenError
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The derivations that get balance modules (one ODE, one tone; systems and several tones have none).
-DERIVATIONS = sorted(f for f in derivation_files([ROOT / "derivations"]) if has_balance_module(load_derivation(f)))
+#: The single-equation derivations with balance modules (one ODE, one tone; the one-input systems' modules,
+#: numpy only: tests/test_mhb_system_codegen.py; several tones have none).
+DERIVATIONS = sorted(f for f in derivation_files([ROOT / "derivations"])
+                     if has_balance_module(d := load_derivation(f)) and isinstance(d.ode, PolynomialODE))
 NAMES = [f.stem for f in DERIVATIONS]
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is an optional extra: pip install 'volterra-sym[numba]'")
 
@@ -153,11 +156,12 @@ def test_checked_in_modules_are_current_and_standalone(case):
 _RENDER_ALL = """
 import hashlib, sys
 from pathlib import Path
+from volterra_sym._model import PolynomialODE
 from volterra_sym.codegen._balance import has_balance_module, render_balance_module
 from volterra_sym.codegen._derive import derivation_files, load_derivation
 for f in derivation_files(["derivations"]):
     der = load_derivation(f)
-    if not has_balance_module(der):
+    if not has_balance_module(der) or not isinstance(der.ode, PolynomialODE):
         continue
     for backend in ("numpy", "numba"):
         text = render_balance_module(der, root=Path.cwd(), backend=backend)
