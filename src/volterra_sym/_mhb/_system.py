@@ -102,10 +102,12 @@ class SystemBalance:
         self._diff = 2 * self.H + self.m[:, None] - self.m[None, :]
         self._unit = np.zeros(2 * self.H + 1, dtype=complex)
         self._unit[self.H + 1], self._unit[self.H - 1] = -0.5j, 0.5j
-        y_ptr, u_ptr = np.cumsum([0] + [len(f) for f in self.y_factors]), np.cumsum([0] + [len(u) for u in self.u_orders])
+        y_ptr = np.cumsum([0] + [len(f) for f in self.y_factors])
+        u_ptr = np.cumsum([0] + [len(u) for u in self.u_orders])
         #: the flat structure of :mod:`._system_kernel` (what a generated system balance module holds)
         self.structure = (p, self.nL, self.nB, tuple(self.eq), tuple(int(v) for v in y_ptr),
-                          tuple(k for f in self.y_factors for k, _ in f), tuple(d for f in self.y_factors for _, d in f),
+                          tuple(k for f in self.y_factors for k, _ in f),
+                          tuple(d for f in self.y_factors for _, d in f),
                           tuple(int(v) for v in u_ptr), tuple(e for u in self.u_orders for e in u), self.orders)
 
     # ------------------------------------------------------------ layout

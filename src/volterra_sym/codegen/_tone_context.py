@@ -270,7 +270,8 @@ def _system_every_line(prog, harm, p, ctx, top) -> tuple[tuple[LinesStage, ...],
         if not here:
             continue
         keys += [(i, n, harm[j].body) for j, i in here]
-        targets = [rename[s] for s, _ in prog.pruned(keys).assignments if rename[s] not in done and rename[s] in defined]
+        targets = [rename[s] for s, _ in prog.pruned(keys).assignments
+                   if rename[s] not in done and rename[s] in defined]
         done |= set(targets)
         stages_in.append((n, targets, [outputs[(i, n, harm[j].body)] for j, i in here], [j * p + i for j, i in here]))
     stages = straight_line(asg, [st[:3] for st in stages_in], real=real, invariant=invariant)
