@@ -22,16 +22,8 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / "src"
 PACKAGE = "volterra_sym"
 
-#: circles known and left on purpose (being removed by the codegen work of issue 21)
-KNOWN_CYCLES: list[frozenset[str]] = [
-    frozenset({
-        "volterra_sym.codegen._context",
-        "volterra_sym.codegen._emit",
-        "volterra_sym.codegen._output",
-        "volterra_sym.codegen._system_context",
-        "volterra_sym.codegen._tone_context",
-    }),
-]
+#: circles known and left on purpose (none: every room imports downwards)
+KNOWN_CYCLES: list[frozenset[str]] = []
 
 
 def module_names(root: Path, package: str) -> dict[str, Path]:

@@ -19,6 +19,7 @@ from typing import Any, Iterable
 from .._derivation import Derivation
 from .._model import PolynomialODE
 from ..errors import CodegenError
+from ._emit import render_module
 from ._smoke import smoke_check
 
 __all__ = ["write_module", "write_atomic", "compile_module", "load_source"]
@@ -30,8 +31,6 @@ def write_module(der: Derivation, out_dir: str | os.PathLike, *, root: str | os.
     The file is rewritten only when its bytes change (so ``make derive`` is idempotent
     and leaves modification times alone).
     """
-    from ._emit import render_module
-
     text = render_module(der, root=root if root is not None else Path(out_dir).resolve().parent)
     return write_atomic(Path(out_dir), der.name, text)
 
@@ -121,8 +120,6 @@ def compile_module(
     >>> float(mod.amplitude(1.2, a=0.1, k=1.0, zeta=0.2, Q0=0.3)) > 0
     True
     """
-    from ._emit import render_module
-
     if isinstance(obj, PolynomialODE):
         der = Derivation(name=name or "oscillator", ode=obj, orders=7 if orders is None else orders,
                          harmonics=(1,) if harmonics is None else harmonics, **derivation_kwargs)
