@@ -17,11 +17,11 @@ venv: $(STAMP)
 
 ## derive: run every derivation in derivations/ and (re)write generated/
 derive: $(STAMP)
-	$(BIN)/python -m volterra_sym derive derivations --out generated
+	$(BIN)/python -m volterra_sym derive derivations --out generated --jobs 2
 
 ## check-generated: regenerate into a temporary directory and diff against generated/
 check-generated: $(STAMP)
-	$(BIN)/python -m volterra_sym derive derivations --out generated --check
+	$(BIN)/python -m volterra_sym derive derivations --out generated --check --jobs 2
 
 ## lint: ruff (configured in pyproject.toml)
 lint: $(STAMP)

@@ -646,8 +646,9 @@ def intermod(Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2, *, order=MAX_ORDER, o
 def convergence_ratio(c, nonzero, terminates=False):
     """Estimate ``Q0 / R`` of the series ``c(m) = sum_n c_n(m)`` from all its orders.
 
-    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the two
-    lowest nonzero orders and every later nonzero order ``j``; the choice is justified,
+    ``rho = max (|c_j| / |c_i|) ** (1 / (j - i))`` over the anchors ``i`` = the lowest
+    order (with every later ``j``) and the first later order of each parity nonzero at
+    the point (with the later ``j`` of its parity); the choice is justified,
     and the battery that validates it described, in ``volterra_sym._indicator``.
 
     Parameters
@@ -671,30 +672,75 @@ def convergence_ratio(c, nonzero, terminates=False):
     size = np.abs(c)
     orders = [n for n in nonzero if n <= size.shape[0]]
     used = [size[n - 1] for n in orders]
-    nan = np.abs(size[0]) * 0.0 if not used else sum(used) * 0.0  # 0, or nan where c is nan
+    if used:
+        nan = sum(used) * 0.0  # 0, or nan where c is nan
+    else:  # no order to judge (N = 0 gives a scalar)
+        nan = size[0] * 0.0 if size.shape[0] else np.zeros(size.shape[1:])
     if terminates and len(orders) == len(nonzero):
         return (nan + 0.0)[()]
     if len(orders) < 2:
         return (nan + np.inf)[()]
-    rho = nan
+    # the second anchors: per parity of n, the first later order nonzero at the point, compared
+    # with the later orders of its parity only (a faint parity must not anchor the other)
+    rho, second, n2 = nan, [nan, nan], [nan, nan]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for a, i in enumerate(orders[:2]):
-            for j, top in zip(orders[a + 1:], used[a + 1:]):
-                r = np.where(top == 0.0, 0.0, top / used[a]) ** (1.0 / (j - i))
-                rho = np.maximum(rho, r)
+        for j, top in zip(orders[1:], used[1:]):
+            rho = np.maximum(rho, np.where(top == 0.0, 0.0, top / used[0]) ** (1.0 / (j - orders[0])))
+            p = j % 2
+            has = second[p] > 0.0
+            use = has & (top != 0.0)
+            rho = np.maximum(rho, np.where(use, top / second[p], 0.0) ** (1.0 / np.where(use, j - n2[p], 2.0)))
+            second[p], n2[p] = np.where(has | (top == 0.0), second[p], top), np.where(has | (top == 0.0), n2[p], j)
     return rho[()]
 
 
-def convergence(Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2, *, m=(1, 0), order=MAX_ORDER, output=None):
-    """Estimated ``s / R`` of the series for ``c(m)`` along the ray of amplitudes ``s (Q1, ..., Q2)``.
+def series_convergence(lines, nonzero, terminates):
+    """Estimate ``1 / R`` of the whole response from the orders of every line and output.
 
-    ``c_n(m)`` is homogeneous of degree ``n`` in the amplitudes, so ``c(m)`` is a power
-    series in their common scale. With ``n_0 < n_1 < ...`` the nonzero orders ``<= order``
-    (``NONZERO_ORDERS[m]``) the estimate is the largest root ratio from the two lowest
-    orders to every later one, ``max (|c_j(m)| / |c_i(m)|) ** (1 / (j - i))``; read it as
-    for one tone (below 0.5 trust the truncation, at or above 1 the series diverges).
-    ``0.0`` where the series terminates (``SERIES_TERMINATES[m]``), ``inf`` where no series
-    exists (see :func:`stable`), ``nan`` where an input is nan.
+    The lines ``c(m)`` (and the outputs ``c_i(m)`` of a system) are one power series
+    in the scale of the forcing, ``y(t) = sum_n y_n(t)`` with ``y_n`` homogeneous of
+    degree ``n`` in the amplitudes, and share its radius of convergence ``R``. The
+    estimate is :func:`convergence_ratio` of the norms ``s_n = sum_l |c_n(l)|`` (the
+    coefficients' ``l1`` norm of ``y_n``), whose nonzero orders are the union of the
+    lines': a line first reached at a high order, a line whose lowest orders happen to
+    be small, or an identically zero line cannot lower (or inflate) it.
+
+    Parameters
+    ----------
+    lines : sequence of array_like, each of shape (N, ...)
+        ``c_n(l)``, ``n = 1..N``, of every line and output ``l`` (complex, or moduli).
+    nonzero : sequence of tuple of int
+        For each line, the orders whose ``c_n(l)`` is not identically zero.
+    terminates : sequence of bool
+        For each line, whether its ``nonzero`` lists every nonzero order of its full
+        series: the response terminates (``0.0``) only where every line does.
+
+    Returns
+    -------
+    numpy.ndarray or numpy.float64
+        As :func:`convergence_ratio`, shape ``c.shape[1:]``.
+    """
+    rows = [np.abs(c) for c in lines]
+    norms = sum(rows) if rows else np.zeros(0)
+    union = tuple(sorted(set(n for orders in nonzero for n in orders)))
+    return convergence_ratio(norms, union, all(terminates))
+
+
+def convergence(Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2, *, order=MAX_ORDER):
+    """Estimated ``s / R`` of the whole series along the ray of amplitudes ``s (Q1, ..., Q2)``, from every line.
+
+    ``c_n(m)`` is homogeneous of degree ``n`` in the amplitudes, so every line ``c(m)``
+    is a power series in their common scale, and they share its radius of convergence
+    ``R``: one estimate per point serves every line. It is ``convergence_ratio`` of the
+    norms ``s_n = sum_m |c_n(m)|`` over the lines ``LINES`` (``series_convergence``),
+    over the orders nonzero for any line: the largest root ratio
+    ``(s_j / s_i) ** (1 / (j - i))`` from the lowest order and the first later one
+    nonzero at the point to every later one, so a line first reached at a high order
+    or an accidentally small order cannot make it dip. Read it as for one tone (below
+    0.5 trust the truncation of every line with two nonzero orders ``<= order``, at or
+    above 1 the series diverges). ``0.0`` where the series terminates (every
+    ``SERIES_TERMINATES[m]``), ``inf`` where no series exists (see :func:`stable`),
+    ``nan`` where an input is nan.
 
     Parameters
     ----------
@@ -718,37 +764,32 @@ def convergence(Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2, *, m=(1, 0), order
         Amplitude of the first tone.
     Q2 : array_like of float
         Amplitude of the second tone.
-    m : tuple of 2 int or str, default (1, 0)
-        The line, as in :func:`harmonic`, not ``(0, ..., 0)``.
     order : int, default MAX_ORDER = 7
         Highest order used; it needs two nonzero orders unless the series terminates.
-    output : int, str or None, default None
-        An output index (0..1) or name (y1, y2); ``None``:
-        every output, stacked on a new leading axis of length 2 (order of ``OUTPUTS``).
 
     Returns
     -------
     numpy.ndarray or numpy.float64
-        Broadcast shape of the arguments (``(2, *shape)`` for ``output=None``: each output's
-        own series, ``OUTPUT_ORDERS[m][i]``; they share one radius, take the largest), float64.
+        Broadcast shape of the arguments (one value for every line and output), float64.
     """
     order = _check_order(order)
-    m = _check_line(m, nonzero=True)
-    key, _ = _body(m)
-    _listed = m if m in NONZERO_ORDERS else tuple(-x for x in m)
-    _orders = [n for n in NONZERO_ORDERS[_listed] if n <= order]
-    if len(_orders) < 2 and not (SERIES_TERMINATES[_listed] and len(_orders) == len(NONZERO_ORDERS[_listed])):
+    _lines = [m for m in NONZERO_ORDERS if NONZERO_ORDERS[m]]
+    _every = sorted({n for m in _lines for n in NONZERO_ORDERS[m]})
+    _orders = [n for n in _every if n <= order]
+    if len(_orders) < 2 and not (all(SERIES_TERMINATES[m] for m in _lines) and _orders == _every):
         raise ArgumentError(
-            f"`order` = {order} leaves {len(_orders)} nonzero order(s) of c{m} "
-            f"(nonzero orders: {NONZERO_ORDERS[_listed]}); the indicator needs two: raise `order`"
+            f"`order` = {order} leaves {len(_orders)} nonzero order(s) of the series "
+            f"(nonzero orders: {tuple(_every)}); the indicator needs two: raise `order`"
         )
     _values = (_real("Omega1", Omega1), _real("Omega2", Omega2), _real("k1", k1), _real("k2", k2), _real("c1", c1), _real("c2", c2), _real("a", a), _real("b", b), _real("Q1", Q1), _real("Q2", Q2), )
-    output = _check_output(output)
-    c = _run(_HARMONIC_ORDERS[key], ARGUMENTS, _values, extra=(order,), rows=2 * order, post=np.abs)
-    c = c.reshape((2, order) + c.shape[1:])
-    rho = [convergence_ratio(c[i], OUTPUT_ORDERS[_listed][i], SERIES_TERMINATES[_listed])
-           for i in (range(2) if output is None else (output,))]
-    return _where_stable(np.stack(rho) if output is None else rho[0], _values, fill=np.inf)
+    _rows = [(m, i) for m in _lines for i in range(2) if OUTPUT_ORDERS[m][i]]
+    c = {}
+    for m in sorted({m for m, _ in _rows}):
+        _c = _run(_HARMONIC_ORDERS[_body(m)[0]], ARGUMENTS, _values, extra=(order,), rows=2 * order, post=np.abs)
+        c[m] = _c.reshape((2, order) + _c.shape[1:])
+    rho = series_convergence([c[m][i] for m, i in _rows], [OUTPUT_ORDERS[m][i] for m, i in _rows],
+                             [SERIES_TERMINATES[m] for m, _ in _rows])
+    return _where_stable(rho, _values, fill=np.inf)
 
 
 def stable(k1, k2, c1, c2, a, b):
@@ -10971,6 +11012,8 @@ def _c2_0_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(2, 0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 119
     _tmp0 = -k1*k2
     _tmp1 = 2*k2
@@ -13800,6 +13843,8 @@ def _c0_2_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(0, 2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 121
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -16669,6 +16714,8 @@ def _c1_1_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(1, 1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 217
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -19553,6 +19600,8 @@ def _c1_m1_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(1, -1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 207
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -22206,6 +22255,8 @@ def _c0_0_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(0, 0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 2:
+        return _c
     # order 2. Ops: 135
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -25352,6 +25403,8 @@ def _c3_0_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(3, 0) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 205
     _tmp0 = -k1*k2
     _tmp1 = 2*k2
@@ -29331,6 +29384,8 @@ def _c0_3_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(0, 3) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 209
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -33522,6 +33577,8 @@ def _c2_1_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(2, 1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 400
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -37889,6 +37946,8 @@ def _c2_m1_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(2, -1) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 388
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -42289,6 +42348,8 @@ def _c1_2_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(1, 2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 391
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1
@@ -46723,6 +46784,8 @@ def _c1_m2_orders(order, Omega1, Omega2, k1, k2, c1, c2, a, b, Q1, Q2):
     """c_{i,n}(1, -2) for every output i and n = 1..order, as a list (entry i*order + n - 1)."""
     _zero = (Omega1 + Omega2 + k1 + k2 + c1 + c2 + a + b + Q1 + Q2) * 0j
     _c = [_zero] * (2 * order)
+    if order < 3:
+        return _c
     # order 3. Ops: 378
     _tmp0 = Omega2*c2
     _tmp1 = _tmp0*k1

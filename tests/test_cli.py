@@ -306,3 +306,28 @@ def test_paths_and_out_must_be_paths(project):
         derive([project / "derivations"], None)
     with pytest.raises(CodegenError, match=r"`paths` and `out` must be paths"):
         derive([3], project / "generated")
+
+
+def test_worker_processes_write_the_same_bytes_and_report_the_same_failures(project, capsys):
+    """``--jobs 2`` renders in spawned worker processes: the same files, the same messages."""
+    d = project / "derivations"
+    (d / "second.py").write_text(GOOD.format(name="second"))
+    (d / "broken_syntax.py").write_text("DERIVATION = (\n")
+    serial, pooled = project / "serial", project / "pooled"
+    assert main(["derive", str(d), "--out", str(serial), "--no-progress"]) == 1
+    err_serial = capsys.readouterr().err
+    assert main(["derive", str(d), "--out", str(pooled), "--jobs", "2", "--no-progress"]) == 1
+    err_pooled = capsys.readouterr().err
+    assert err_pooled == err_serial and f"{d / 'broken_syntax.py'}: SyntaxError" in err_pooled
+    names = sorted(p.relative_to(serial) for p in serial.rglob("*.py"))
+    assert names and names == sorted(p.relative_to(pooled) for p in pooled.rglob("*.py"))
+    for name in names:
+        assert (pooled / name).read_bytes() == (serial / name).read_bytes()
+    assert main(["derive", str(d / "good.py"), str(d / "second.py"), "--out", str(pooled), "--check",
+                 "--jobs", "2"]) == 0
+
+
+@pytest.mark.parametrize("jobs", [0, -1, 1.5, True, "2"])
+def test_jobs_must_be_a_positive_integer(project, jobs):
+    with pytest.raises(CodegenError, match=r"`jobs` must be a positive integer"):
+        derive(project / "derivations", project / "generated", jobs=jobs)

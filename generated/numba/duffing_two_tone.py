@@ -1391,7 +1391,7 @@ def convergence(Omega1, Omega2, k, zeta, a, b, Q1, Q2, *, order=MAX_ORDER):
     Returns
     -------
     numpy.ndarray or numpy.float64
-        Broadcast shape of the arguments, float64.
+        Broadcast shape of the arguments (one value for every line), float64.
     """
     order = _check_order(order)
     _lines = [m for m in NONZERO_ORDERS if NONZERO_ORDERS[m]]

@@ -5686,6 +5686,8 @@ def _v_c0_orders(order, inp, sc, res, w):
             _l2_0i = sc[1 * _VW + i]
             res[(2 * (k) + 0) * _VW + i] = _l2_0r
             res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    if order < 2:
+        return
     for i in range(w):
         _l3_0 = inp[0 * _VW + i]
         _l3_1 = inp[3 * _VW + i]
@@ -11787,6 +11789,8 @@ def _v_c2_orders(order, inp, sc, res, w):
             _l2_0i = sc[1 * _VW + i]
             res[(2 * (k) + 0) * _VW + i] = _l2_0r
             res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    if order < 2:
+        return
     for i in range(w):
         _l3_0 = inp[0 * _VW + i]
         _l3_1 = inp[3 * _VW + i]
@@ -15011,6 +15015,8 @@ def _v_c3_orders(order, inp, sc, res, w):
             _l2_0i = sc[1 * _VW + i]
             res[(2 * (k) + 0) * _VW + i] = _l2_0r
             res[(2 * (k) + 1) * _VW + i] = _l2_0i
+    if order < 3:
+        return
     for i in range(w):
         _l3_0 = inp[0 * _VW + i]
         _l3_1 = inp[3 * _VW + i]

@@ -53,6 +53,14 @@ def build_parser() -> argparse.ArgumentParser:
         "exit 1 and print the diff when they differ",
     )
     d.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="render and verify the derivation files in N worker processes (default: 1); "
+        "the output does not depend on N",
+    )
+    d.add_argument(
         "--no-progress",
         action="store_true",
         help="no progress bars (also: VOLTERRA_SYM_PROGRESS=0); by default a bar appears "
@@ -71,7 +79,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             from ._progress import set_progress
 
             set_progress(False)
-        return derive(args.paths, args.out, check=args.check)
+        return derive(args.paths, args.out, check=args.check, jobs=args.jobs)
     return 2  # pragma: no cover - argparse rejects unknown commands
 
 

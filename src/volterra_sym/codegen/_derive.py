@@ -30,8 +30,10 @@ output folder are left alone.
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import difflib
+import multiprocessing
 import importlib.util
 import os
 import sys
@@ -43,6 +45,7 @@ from pathlib import Path
 from typing import IO, Callable, Iterable, Sequence
 
 from .._derivation import Derivation
+from .._progress import get_progress, set_progress
 from ..errors import CodegenError, VolterraError
 from ._balance import BALANCE_FOLDERS, balance_texts
 from ._build import build_context
@@ -283,16 +286,54 @@ def _remove(stale: list[tuple[Path, str]], stdout: IO[str], stderr: IO[str]) -> 
     return removed
 
 
-def _derive_one(f: Path, root: Path, produced: dict[str, Path], loaded: dict[Path, str]) -> tuple[Derivation, dict[str, str]]:
-    """Load, render and verify one derivation file (recording its name)."""
-    der = _execute(f)
+def _record(der: Derivation, f: Path, produced: dict[str, Path], loaded: dict[Path, str]) -> None:
+    """Note that ``f`` generates ``der.name`` (CodegenError if another file already does)."""
     loaded[f.resolve()] = der.name
     if der.name in produced:
         raise CodegenError(f"derivation name {der.name!r} is already used by {produced[der.name]}")
     produced[der.name] = f
+
+
+def _derive_one(f: Path, root: Path, produced: dict[str, Path], loaded: dict[Path, str]) -> tuple[Derivation, dict[str, str]]:
+    """Load, render and verify one derivation file (recording its name)."""
+    der = _execute(f)
+    _record(der, f, produced, loaded)
     texts = _render(der, root)
     _verify(der, texts)
     return der, texts
+
+
+class _WorkerFailure(Exception):
+    """A derivation file that failed in a worker process; its one argument is the description."""
+
+
+def _render_file(f: Path, root: Path, progress: bool | str) -> tuple[str, dict[str, str] | str]:
+    """Load, render and verify one derivation file in a worker process: ``("ok", texts)``,
+    or ``("error", description)`` (exceptions are described here: they need not pickle)."""
+    set_progress(progress)
+    try:
+        der = _execute(f)
+        texts = _render(der, root)
+        _verify(der, texts)
+    except KeyboardInterrupt:
+        raise
+    except BaseException as exc:
+        return "error", _describe(exc)
+    return "ok", texts
+
+
+def _rendered(files: list[Path], root: Path, jobs: int) -> dict[Path, tuple[str, dict[str, str] | str]]:
+    """The texts of every file rendered by ``jobs`` worker processes (spawned: no state is shared);
+    the files with the largest existing numpy module go first, so the longest runs beside the rest."""
+    def cost(f: Path) -> int:
+        module = root / "generated" / f"{f.stem}.py"
+        return module.stat().st_size if module.is_file() else 0
+
+    order = sorted(files, key=cost, reverse=True)
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures = {f: pool.submit(_render_file, f, root, get_progress()) for f in order}
+        return {f: future.result() for f, future in futures.items()}
 
 
 def derive(
@@ -300,6 +341,7 @@ def derive(
     out: str | os.PathLike,
     *,
     check: bool = False,
+    jobs: int = 1,
     stdout: IO[str] | None = None,
     stderr: IO[str] | None = None,
 ) -> int:
@@ -316,6 +358,9 @@ def derive(
     check : bool
         Render and compare with ``out`` instead of writing: differences (and stale
         modules) are printed as a unified diff followed by "run `make derive`".
+    jobs : int
+        Worker processes that render and verify the files (``1``: in this process). The
+        output is the same bytes whatever ``jobs`` is; files are reported in sorted order.
     stdout, stderr : text streams, optional
         Where progress and diffs (``stdout``) and failures (``stderr``) are printed.
 
@@ -337,6 +382,8 @@ def derive(
     given = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
     if not isinstance(out, (str, os.PathLike)) or not all(isinstance(p, (str, os.PathLike)) for p in given):
         raise CodegenError(f"`paths` and `out` must be paths (str or Path); got {paths!r} and {out!r}")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise CodegenError(f"`jobs` must be a positive integer; got {jobs!r}")
     given, out = [Path(p) for p in given], Path(out)
     try:
         files = derivation_files(given)
@@ -347,10 +394,20 @@ def derive(
     produced: dict[str, Path] = {}
     loaded: dict[Path, str] = {}
     outputs: dict[str, dict[str, str]] = {}
+    root = out.resolve().parent
+    pooled = _rendered(files, root, jobs) if jobs > 1 and len(files) > 1 else {}
     for f in files:
         t0 = time.perf_counter()
         try:
-            der, texts = _derive_one(f, out.resolve().parent, produced, loaded)
+            if f in pooled:
+                status, result = pooled[f]
+                if status == "error":
+                    raise _WorkerFailure(result)
+                der = _execute(f)  # cheap: the model only; the texts were rendered by a worker
+                _record(der, f, produced, loaded)
+                texts = result
+            else:
+                der, texts = _derive_one(f, root, produced, loaded)
             outputs[der.name] = texts
             if not check:
                 written = _write_all(der, out, texts)
@@ -359,7 +416,7 @@ def derive(
             raise
         except BaseException as exc:  # report (SystemExit included) and go on with the other files
             failed += 1
-            print(f"{f}: {_describe(exc)}", file=stderr)
+            print(f"{f}: {exc.args[0] if isinstance(exc, _WorkerFailure) else _describe(exc)}", file=stderr)
     stale = _stale(out, given, produced, loaded)
     if check:
         current = not _compare(out, outputs, stale, stdout)
