@@ -49,7 +49,7 @@ _KEYWORDS = ("m", "order", "orders", "output", "branch")
 #: Module-level names of generated modules (functions, constants, the numpy alias): an
 #: argument of that name would shadow them inside the functions that use them.
 _MODULE_NAMES = (
-    "np", "numpy", "harmonic", "harmonic_orders", "amplitude", "convergence", "convergence_ratio",
+    "np", "numpy", "harmonic", "harmonic_orders", "amplitude", "convergence", "convergence_ratio", "series_convergence",
     "stable", "intermod", "amplitude_hb", "amplitude_hb_roots", "ArgumentError", "KERNELS", "MAX_ORDER",
     "HARMONICS", "NONZERO_ORDERS", "ARGUMENTS", "KERNEL_ARGUMENTS", "EQUATION", "DERIVATION",
     "SERIES_TERMINATES", "OUTPUTS", "OUTPUT_ORDERS", "TONES", "LINES", "PHASES", "DEFAULT_ORDER",
