@@ -96,9 +96,9 @@ def test_smoke_check_names_function_and_order():
 
 
 def test_smoke_check_accepts_the_modules_own_refusals():
-    mod = compile_module(_quadratic_numeric_stiffness(), name="quad", orders=2, harmonics=(0, 1, 2))
+    mod = compile_module(_quadratic_numeric_stiffness(), name="quad", orders=2, harmonics=(1,))
     with pytest.raises(mod.ArgumentError, match=r"the indicator needs two"):
-        mod.convergence(1.3, 0.5, 0.2, 0.04)  # one nonzero order of c(1) at orders = 2: refused at every order
+        mod.convergence(1.3, 0.5, 0.2, 0.04)  # c(1) alone has one nonzero order at orders = 2: refused at every order
     assert smoke_check(mod, "quad") > 0
 
 
