@@ -15,7 +15,6 @@ error of at most 10 %; "plainly converges" is an order-11 error below 1e-4 and m
 from __future__ import annotations
 
 import importlib.util
-import inspect
 from pathlib import Path
 
 import numpy as np
@@ -165,7 +164,8 @@ def harmonics(battery):
     c[1] = battery["c"]
     for case, (_label, name, values, *_) in enumerate(BATTERY.BATTERY):
         rows = [p for p, point in enumerate(points) if point[0] == case]
-        Om = np.array([points[p][4] for p in rows]); Q0 = np.array([points[p][5] for p in rows])
+        Om = np.array([points[p][4] for p in rows])
+        Q0 = np.array([points[p][5] for p in rows])
         for m in (0, 2, 3):
             per_order = harmonic_value(BATTERY.ode_of(name), Om, Q0, values, m=m, order=BATTERY.MAX_ORDER, per_order=True)
             for n, value in per_order.items():

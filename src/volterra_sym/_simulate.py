@@ -82,7 +82,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Callable, Mapping, Sequence
 
-import numpy as np
 import sympy as sp
 
 from ._model import PolynomialODE, S

@@ -28,7 +28,6 @@ from .._probing import kernel_program, kernel_relation
 from .._progress import progress_iter
 from .._stability import hurwitz_conditions
 from .._symbols import inverse_index, renamed
-from .._system import PolynomialSystem
 from ._cost import harmonic_blocks
 from ._explicit_path import ExplicitPath, StageContext, explicit_path, fix_denominator, inline_inverses
 from ._explicit import explicit_contributions

@@ -332,7 +332,7 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
             output_orders={h.index: h.output_orders for h in harm},
             determinant=sp.sstr(sp.collect(system.determinant, S)))
         terminates = {h.index: not h.orders or _system_terminates(system, der.orders) for h in harm}
-        linear_operator, equilibrium, u = sp.sstr(system.L.tolist()), "", system.input_names[0]
+        linear_operator, equilibrium = sp.sstr(system.L.tolist()), ""
         title = f"{der.name}: generated {K}-tone Volterra-series evaluators for the system {equation}."
     else:
         harm, every_line, every_line_blocks = _lines(der, real)
@@ -341,7 +341,7 @@ def build_tone_context(der: Derivation, root: str | os.PathLike | None = None) -
         stability, stability_text, never = _stability(der, real)
         equation, system_fields = der.ode.equation_str(), {}
         terminates = {h.index: _terminates(der, h.index) for h in harm}
-        linear_operator, equilibrium, u = sp.sstr(der.ode.L), _equilibrium(der, real), "u"
+        linear_operator, equilibrium = sp.sstr(der.ode.L), _equilibrium(der, real)
         title = f"{der.name}: generated {K}-tone Volterra-series evaluators for {equation}."
     description = textwrap.wrap(" ".join(der.description.split()), 88) if der.description else []
     return ToneModuleContext(
