@@ -9,9 +9,10 @@ change in layout, comments and order, never in a number: the current modules mus
 every entry to ``rtol = 1e-15``, ``atol = 0`` (complex and float; NaN where and only where
 the snapshot has NaN; same shape and dtype; booleans exactly).
 
-Nothing is exempt: :data:`EXEMPT` is empty (the entries of functions redesigned on purpose,
-``convergence`` and the compliant joint's ``amplitude_hb*``, were retaken at aa58a9a); a
-function whose numbers change on purpose is listed there, by name, with its reason.
+:data:`EXEMPT` names the functions whose numbers changed on purpose, with the reason:
+``convergence`` (one indicator for every line, issue 24; its aa58a9a entries stay in the
+snapshot as the record of the old indicator). A new module's entries are added by the script
+(``--only numpy/NAME``) from the commit that adds it.
 The numba modules compile on first call (about a minute a body): the default run checks
 the snapshot's subset (``make_generated_reference.numba_subset``: kernels ``H1..H3`` and one
 harmonic at ``MAX_ORDER``, the balance residual, Jacobian and Hill matrices at one point);
@@ -33,7 +34,11 @@ DATA = ROOT / "tests" / "data"
 #: relative tolerance of every comparison (atol = 0)
 RTOL = 1e-15
 #: functions whose numbers may change, ``{function name: reason}``: none
-EXEMPT: dict[str, str] = {}
+EXEMPT: dict[str, str] = {
+    "convergence": "redesigned on purpose (issue 24 item 3): one reading per point from every line and output, "
+                   "no `m`/`output` keywords; its promise is tested in tests/test_indicator.py and "
+                   "tests/test_indicator_lines.py against converged simulations",
+}
 
 
 def _reference_script():
@@ -76,7 +81,7 @@ def _check(key: str, values: dict[str, np.ndarray]) -> int:
 def test_snapshot_covers_every_module_and_function():
     """Every numpy module (series and balance) and numba twin has entries; every public function is in them."""
     assert {k for k, _ in MODULES} <= HELD  # numba twins included, when numba is installed
-    assert len(NUMPY) == 13
+    assert len(NUMPY) == 16
     for key, path in NUMPY:
         mod = importlib.import_module(path)
         functions = {n.split("|", 1)[0] for n in _entries(key)}

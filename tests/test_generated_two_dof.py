@@ -281,9 +281,9 @@ def test_system_derivations_that_cannot_be_generated_say_why():
     two_inputs = PolynomialSystem([y1.diff(t) + y1 - y2 - u1, y2.diff(t) + 2 * y2 + y1 ** 2 - u2], [y1, y2], [u1, u2])
     with pytest.raises(CodegenError, match=r"the forcing amplitude 'Q0_2' \(u1 = Q0_1 sin\(Omega t\), u2 = Q0_2"):
         Derivation(name="two_inputs", ode=two_inputs, arguments=("Omega", "Q0_1"))
-    one_input = PolynomialSystem([y1.diff(t) + y1 - y2 - u1, y2.diff(t) + 2 * y2 + y1 ** 2], [y1, y2], [u1])
-    with pytest.raises(CodegenError, match=r"`tones` = 2 with a system `ode`.*system_multitone_value"):
-        Derivation(name="tones", ode=one_input, tones=2, harmonics=((1, 0),))
+    # a one-input system under two tones is generated (two_dof_two_tone); several inputs under tones are not
+    with pytest.raises(CodegenError, match=r"`tones`"):
+        Derivation(name="tones", ode=two_inputs, tones=2, harmonics=((1, 0),))
     assert "two_dof" in repr(DER) and "; y2''" in repr(DER)
 
 

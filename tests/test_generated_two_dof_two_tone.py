@@ -101,9 +101,10 @@ def test_outputs_amplitudes_intermod_and_convergence():
     np.testing.assert_allclose(mod.intermod(**g, output="y1")["Omega1+Omega2"], table["Omega1+Omega2"][0],
                                rtol=1e-12)
     assert set(mod.intermod(**g, order=1)) == {"Omega1", "Omega2"}
-    rho = mod.convergence(**g, m=(1, 0))
-    assert rho.shape == (2, 8) and np.all(np.isfinite(rho) | ~mod.stable(**{p: g[p] for p in PARAMS}))
-    np.testing.assert_array_equal(mod.convergence(**g, m=(1, 0), output=1), rho[1])
+    rho = mod.convergence(**g)  # one reading per point for every line and output (issue 24)
+    assert rho.shape == (8,) and np.all(np.isfinite(rho) | ~mod.stable(**{p: g[p] for p in PARAMS}))
+    with pytest.raises(TypeError):
+        mod.convergence(**g, m=(1, 0))
     scalar = mod.harmonic(*(float(g[n][0]) for n in mod.ARGUMENTS), output=0)
     assert isinstance(scalar, np.complex128)
 

@@ -205,7 +205,7 @@ def test_one_context_renders_both_back_ends_and_run_is_defined_once():
         CodegenConfig(backend="jax")
     with pytest.raises(CodegenError, match=r"`config` must be a CodegenConfig; got str"):
         render_module(der, config="numba")
-    with pytest.raises(CodegenError, match=r"`context` must be the ModuleContext"):
+    with pytest.raises(CodegenError, match=r"`context` must be the context that build_context made for this `der`"):
         render_module(_small("duffing", 3, (1,)), context=ctx)
 
 

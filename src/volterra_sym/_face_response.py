@@ -93,7 +93,7 @@ def simulate(model: PolynomialODE | PolynomialSystem, values: Mapping, forcing: 
     y0 = equilibrium_value(model, env) if kind == "ode" else 0.0
     if res.c is None or (not phase and y0 == 0):
         return res
-    return dataclasses.replace(res, c=_shifted(res.c, phase, y0))
+    return dataclasses.replace(res, coefficients=_shifted(res.coefficients, phase, y0))
 
 
 def harmonic_balance(model: PolynomialODE | PolynomialSystem, values: Mapping, forcing: Forcing | float,

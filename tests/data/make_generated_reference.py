@@ -24,6 +24,9 @@ History of the snapshot:
   every function of double_well, duffing_two_tone, two_dof, joint_chain and of the balance
   modules ``generated/balance/*``; of their numba twins the subset :func:`numba_subset`
   (a numba body compiles on first call: about a minute each on the project machine).
+* issue 24/21 merge (after aa58a9a): the new modules two_dof_two_tone (numpy, numba subset),
+  balance/two_dof and balance/joint_chain added (``--only``); ``convergence`` is exempt in the
+  test (one indicator per point, redesigned on purpose), its aa58a9a entries kept as a record.
 """
 
 from __future__ import annotations
@@ -72,7 +75,7 @@ RETAKEN = ("convergence", "amplitude_hb", "amplitude_hb_roots")
 #: public names that are building blocks of the evaluated functions, not evaluated themselves:
 #: the convolution kernels a balance module includes verbatim (numpy) or as compiled loops (numba),
 #: reached through ``evaluate_theta`` / ``hill_theta``
-BUILDING_BLOCKS = ("kernel_", "loop_", "real_rows", "real_jacobian_rows")
+BUILDING_BLOCKS = ("kernel_", "loop_", "real_rows", "real_jacobian_rows", "system_")
 #: highest harmonics ``H`` of the balance grid, and its number of parameter points
 BALANCE_H = (1, 2, 4)
 BALANCE_POINTS = 3
@@ -113,6 +116,8 @@ def evaluate(mod, seed: int = 1234) -> dict[str, np.ndarray]:
 
 
 def _kernels(mod, rng, kargs, out):
+    if not mod.KERNELS:  # a system module has no kernel evaluators (and draws nothing here)
+        return
     for n in range(1, min(mod.MAX_ORDER, KERNEL_ORDERS) + 1):
         s = kernel_points(n, rng)
         out[f"H{n}"] = np.asarray(getattr(mod, f"H{n}")(*s, **kargs))
@@ -172,9 +177,11 @@ def _system(mod, seed):
             out[f"harmonic_orders|m={m}|{tag}"] = np.asarray(orders)
             if m >= 1:
                 out[f"amplitude|m={m}|{tag}"] = np.asarray(mod.amplitude(**args, m=m, output=output))
-            if m >= 1:
+            if m >= 1 and "m" in inspect.signature(mod.convergence).parameters:  # the aa58a9a indicator
                 out[f"convergence|m={m}|{tag}"] = np.asarray(mod.convergence(**args, m=m, output=output))
             _ratio(mod, m, orders, out, "|" + tag)
+    if "m" not in inspect.signature(mod.convergence).parameters:  # one reading for every line and output
+        out["convergence"] = np.asarray(mod.convergence(**args))
     return out
 
 
@@ -196,9 +203,11 @@ def _two_tone(mod, seed):
         orders = mod.harmonic_orders(**args, m=m)
         out[f"harmonic_orders|m={line}"] = np.asarray(orders)
         out[f"harmonic_orders|m={line}|phases"] = np.asarray(mod.harmonic_orders(**args, m=m, **phases))
-        if any(m):
+        if any(m) and "m" in inspect.signature(mod.convergence).parameters:  # the aa58a9a indicator, per line
             out[f"convergence|m={line}"] = np.asarray(mod.convergence(**args, m=m))
         _ratio(mod, m, orders, out)
+    if "m" not in inspect.signature(mod.convergence).parameters:  # one reading for every line (issue 24)
+        out["convergence"] = np.asarray(mod.convergence(**args))
     for order in range(1, mod.MAX_ORDER + 1):
         for name, values in mod.intermod(**args, order=order).items():
             out[f"intermod|order={order}|line={name}"] = np.asarray(values)
@@ -209,6 +218,7 @@ def _balance(mod, seed):
     """Balance modules: ``BALANCE_POINTS`` scalar parameter points times the ``BALANCE_H`` grid."""
     rng = np.random.default_rng(seed)
     ranges = ranges_of(mod)
+    outputs = mod.STRUCTURE[0] if hasattr(mod, "system_evaluate") else 1  # a system balance module: p outputs
     out: dict[str, np.ndarray] = {}
     for p in range(BALANCE_POINTS):
         args = {n: float(rng.uniform(*ranges[n])) for n in mod.ARGUMENTS if n in ranges}
@@ -216,7 +226,7 @@ def _balance(mod, seed):
         out[f"balance_coefficient_gradient|point={p}"] = np.asarray(mod.balance_coefficient_gradient(**args))
         theta = mod.balance_coefficients(**args)
         for H in BALANCE_H:
-            x = rng.normal(0.0, 0.2, 2 * H + 1)
+            x = rng.normal(0.0, 0.2, outputs * (2 * H + 1))
             tag = f"point={p}|H={H}"
             out[f"balance_residual|{tag}"] = np.asarray(mod.balance_residual(x, **args, H=H))
             out[f"balance_jacobian|{tag}"] = np.asarray(mod.balance_jacobian(x, **args, H=H))
