@@ -322,11 +322,11 @@ def _render_file(f: Path, root: Path, progress: bool | str) -> tuple[str, dict[s
     return "ok", texts
 
 
-def _rendered(files: list[Path], root: Path, jobs: int) -> dict[Path, tuple[str, dict[str, str] | str]]:
+def _rendered(files: list[Path], root: Path, out: Path, jobs: int) -> dict[Path, tuple[str, dict[str, str] | str]]:
     """The texts of every file rendered by ``jobs`` worker processes (spawned: no state is shared);
     the files with the largest existing numpy module go first, so the longest runs beside the rest."""
     def cost(f: Path) -> int:
-        module = root / "generated" / f"{f.stem}.py"
+        module = out / f"{f.stem}.py"
         return module.stat().st_size if module.is_file() else 0
 
     order = sorted(files, key=cost, reverse=True)
@@ -395,7 +395,7 @@ def derive(
     loaded: dict[Path, str] = {}
     outputs: dict[str, dict[str, str]] = {}
     root = out.resolve().parent
-    pooled = _rendered(files, root, jobs) if jobs > 1 and len(files) > 1 else {}
+    pooled = _rendered(files, root, out, jobs) if jobs > 1 and len(files) > 1 else {}
     for f in files:
         t0 = time.perf_counter()
         try:
